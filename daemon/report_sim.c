@@ -1,7 +1,7 @@
 /* report_sim.c -- the virtual sample's model state for the HTML report:
  * embedment per face and the retained-fines profile of a simulated test,
  * re-computed from the test's scene file and stored recipe by the planner
- * on the continuum tier (sim/plan.h).
+ * on the tier the virtual rig runs (the default, continuum; sim/tier.h).
  *
  * Why re-compute: the database holds the measured channels only, and
  * neither quantity is one; they are the simulator's internal state.  The
@@ -123,6 +123,8 @@ report_model_run(const struct report_data *d, struct report_model *m,
 	struct scene *sc = NULL, *cut = NULL;
 	struct plan_stage out[SCENE_MAX_STAGES];
 	struct plan p;
+	/* the tier the virtual rig ran the test on (rig_new) */
+	const struct sim_tier_ops *tier = sim_tier_default();
 	char err[FR_ERRLEN] = "";
 	double *prof = NULL;
 	int rc;
@@ -152,9 +154,9 @@ report_model_run(const struct report_data *d, struct report_model *m,
 	}
 	plan_make(&p, sc);
 	/* The whole schedule first: embedment, and whether anything is retained. */
-	if ((rc = plan_run(sc, &p, FID_CONTINUUM, out, row(m, prof, m->n - 1),
+	if ((rc = plan_run(sc, &p, tier, out, row(m, prof, m->n - 1),
 			   err, sizeof err)) < 0) {
-		snprintf(why, len, "the continuum tier failed: %s", err);
+		snprintf(why, len, "the %s tier failed: %s", tier->name, err);
 		goto out;
 	}
 	for (int k = 0; k < m->n; k++) {
@@ -168,9 +170,9 @@ report_model_run(const struct report_data *d, struct report_model *m,
 
 		*cut = *sc;
 		cut->sched.n = k;
-		if ((rc = plan_run(cut, &p, FID_CONTINUUM, part, row(m, prof, k - 1),
+		if ((rc = plan_run(cut, &p, tier, part, row(m, prof, k - 1),
 				   err, sizeof err)) < 0) {
-			snprintf(why, len, "the continuum tier failed: %s", err);
+			snprintf(why, len, "the %s tier failed: %s", tier->name, err);
 			goto out;
 		}
 	}

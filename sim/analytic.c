@@ -210,16 +210,16 @@ mech(struct analytic *a, double sp, double d_prev, double hold)
 	o->k_clean = s->k0 * exp(s->alpha * sp);
 }
 
-/* The fines of one stage, passed through the cells; returns the damage sum. */
+/* The fines of one stage (m kg arriving at the inlet over it), passed
+ * through the cells; returns the damage sum. */
 static double
-fines(struct analytic *a, const struct scene_stage *st, double mu)
+fines(struct analytic *a, const struct scene_stage *st, double mu, double m)
 {
 	const struct scene *s = &a->sc;
 	const struct cell_obs *o = &a->obs;
 	double area = s->width * o->width, u = st->flow / area;
 	double nd = law_drag(&a->lw, s, mu, u / o->porosity);
 	double lam = law_lambda(&a->lw, s, nd), beta = law_beta(&a->lw, s, nd);
-	double m = st->flow * scene_fines_conc(s, st->fines) * st->injection;
 	double carry = law_carry(nd), kappa = lam / (area * s->sigma_max);
 	double r_max = s->sigma_max * area * a->dx, f, rel, tot = 0;
 
@@ -266,18 +266,15 @@ front(const struct analytic *a)
 	return a->sc.length;
 }
 
-int
-analytic_stage(struct analytic *a, const struct scene_stage *st)
+/* The state at the end of stage st, m_fines kg of fines arriving over it. */
+static int
+solve(struct analytic *a, const struct scene_stage *st, double m_fines)
 {
-	const struct scene *s;
+	const struct scene *s = &a->sc;
 	struct astate before;
-	struct cell_obs *o;
+	struct cell_obs *o = &a->obs;
 	double mu, sp1, sp, dp, dmg = 0, area;
 
-	if (a == NULL || st == NULL || !(st->hold > 0) || !(st->flow >= 0))
-		return FR_EINVAL;
-	s = &a->sc;
-	o = &a->obs;
 	mu = stage_viscosity(s, st);
 	if (!isfinite(mu) || mu <= 0)
 		return FR_EINVAL;
@@ -294,7 +291,7 @@ analytic_stage(struct analytic *a, const struct scene_stage *st)
 		sp = fmax(0, st->stress - st->p_out - 0.5 * dp);
 		a->st.max_s = fmax(before.max_s, fmax(sp1, sp));
 		mech(a, sp, before.d_e, st->hold);
-		dmg = fines(a, st, mu);
+		dmg = fines(a, st, mu, m_fines);
 		if (st->flow == 0)
 			for (size_t i = 0; i < a->n; i++)
 				dmg += a->dmg[i];
@@ -325,6 +322,37 @@ analytic_stage(struct analytic *a, const struct scene_stage *st)
 		o->m_ret += a->ret[i];
 	o->damage = dmg;
 	return 0;
+}
+
+int
+analytic_stage(struct analytic *a, const struct scene_stage *st)
+{
+	if (a == NULL || st == NULL || !(st->hold > 0) || !(st->flow >= 0))
+		return FR_EINVAL;
+	return solve(a, st, st->flow * scene_fines_conc(&a->sc, st->fines)
+		     * st->injection);
+}
+
+int
+analytic_step(struct analytic *a, const struct cell_load *ld, double dt)
+{
+	struct scene_stage st;
+
+	if (a == NULL || ld == NULL || !(dt > 0) || !isfinite(dt)
+	    || !isfinite(ld->stress) || !isfinite(ld->p_out) || !isfinite(ld->temp)
+	    || !(ld->flow >= 0) || !isfinite(ld->flow) || !(ld->c_in >= 0)
+	    || !isfinite(ld->c_in))
+		return FR_EINVAL;
+	/* A stage of dt at the load, the fines arriving throughout; the
+	 * scene's [fluid] law gives the viscosity, as it does the cell's. */
+	memset(&st, 0, sizeof(st));
+	st.stress = ld->stress;
+	st.hold = dt;
+	st.flow = ld->flow;
+	st.injection = dt;
+	st.temp = ld->temp;
+	st.p_out = ld->p_out;
+	return solve(a, &st, ld->flow * ld->c_in * dt);
 }
 
 void

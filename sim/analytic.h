@@ -65,6 +65,14 @@ int  analytic_new(struct analytic **out, const struct scene *s, char *err,
 void analytic_free(struct analytic *a);
 /* The steady state at the end of one stage; FR_EINVAL for a bad stage. */
 int  analytic_stage(struct analytic *a, const struct scene_stage *st);
+/* The same for a stage of dt seconds at a load held constant, the fines
+ * arriving at load->c_in throughout (the virtual rig's step).  Steps
+ * compose: the embedment relaxation, the erosion release and the Langmuir
+ * blocking of successive steps multiply to those of their sum, so n steps
+ * of a constant load give one stage of n dt, up to the width and drag
+ * being taken at the end of each step rather than of the whole.
+ * FR_EINVAL for dt <= 0 or a non-finite or negative load. */
+int  analytic_step(struct analytic *a, const struct cell_load *ld, double dt);
 void analytic_observe(const struct analytic *a, struct cell_obs *o);
 size_t analytic_profile(const struct analytic *a, double *x, double *sigma,
 			size_t n);

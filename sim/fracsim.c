@@ -10,7 +10,7 @@
 #include <string.h>
 #include "scene.h"
 #include "plan.h"
-#include "analytic.h"
+#include "tier.h"
 #include "err.h"
 #include "serve.h"
 
@@ -25,23 +25,39 @@ struct verb {
 
 struct run_opts {
 	const char *scene;
-	enum fidelity tier;
+	const struct sim_tier_ops *tier;        /* NULL: the scene's */
 	bool json, explain, csv, profile;
 };
 
+/* --fidelity NAME: a registered tier ("auto": the default one). */
 static int
-parse_tier(const char *v, enum fidelity *t)
+parse_tier(const char *v, const struct sim_tier_ops **t)
 {
-	if (strcmp(v, "analytic") == 0)
-		*t = FID_ANALYTIC;
-	else if (strcmp(v, "continuum") == 0 || strcmp(v, "auto") == 0)
-		*t = FID_CONTINUUM;
-	else {
-		fprintf(stderr, "fracsim: --fidelity '%s': expected analytic or "
-			"continuum (cfd-dem is not built yet)\n", v);
+	char err[FR_ERRLEN];
+
+	if (sim_tier_lookup(v, t, err, sizeof(err)) < 0) {
+		fprintf(stderr, "fracsim: --fidelity: %s\n", err);
 		return FR_EINVAL;
 	}
 	return 0;
+}
+
+/* "[--fidelity analytic|continuum]", from the registry. */
+static const char *
+tier_usage(void)
+{
+	static char buf[256];
+	size_t len;
+
+	snprintf(buf, sizeof(buf), "[--fidelity ");
+	for (size_t i = 0; i < sim_tier_count(); i++) {
+		len = strlen(buf);
+		snprintf(buf + len, sizeof(buf) - len, "%s%s", i ? "|" : "",
+			 sim_tier_at(i)->name);
+	}
+	len = strlen(buf);
+	snprintf(buf + len, sizeof(buf) - len, "]");
+	return buf;
 }
 
 /* Load a scene and apply KEY=VALUE overrides ("fines.damage=0.1 m3/kg",
@@ -102,11 +118,11 @@ print_text(const struct scene *s, const struct plan_stage *r, const double *prof
 }
 
 static void
-print_json(const struct scene *s, const struct plan_stage *r, enum fidelity t,
-	   const double *prof)
+print_json(const struct scene *s, const struct plan_stage *r,
+	   const struct sim_tier_ops *t, const double *prof)
 {
 	printf("{\"scene\": \"%s\", \"fidelity\": \"%s\", \"stages\": [", s->path,
-	       t == FID_ANALYTIC ? "analytic" : "continuum");
+	       t->name);
 	for (int i = 0; i < s->sched.n; i++) {
 		const struct cell_obs *o = &r[i].obs;
 		const struct scene_stage *st = &s->sched.st[i];
@@ -144,7 +160,7 @@ options(int argc, char **argv, struct run_opts *o, char **pos, int maxpos)
 	int np = 0;
 
 	memset(o, 0, sizeof(*o));
-	o->tier = FID_AUTO;     /* the scene's [numerics] fidelity */
+	o->tier = NULL;         /* the scene's [numerics] fidelity */
 	for (int i = 0; i < argc; i++) {
 		if (strcmp(argv[i], "--fidelity") == 0 && i + 1 < argc) {
 			if (parse_tier(argv[++i], &o->tier) < 0)
@@ -167,18 +183,24 @@ options(int argc, char **argv, struct run_opts *o, char **pos, int maxpos)
 	return np;
 }
 
+/* tier NULL: the scene's.  A scene asking for a tier that is not built
+ * says so whenever the stand-in answers (not when --fidelity chose
+ * another). */
 static int
-run_scene(const struct scene *s, enum fidelity tier, struct plan *p,
-	  struct plan_stage *r, double *profile)
+run_scene(const struct scene *s, const struct sim_tier_ops *tier,
+	  struct plan *p, struct plan_stage *r, double *profile)
 {
 	char err[FR_ERRLEN] = "";
+	const char *missing;
+	const struct sim_tier_ops *asked = sim_tier_for_scene(s, &missing);
 	int rc;
 
-	if (tier == FID_AUTO)
-		tier = s->fidelity == FID_ANALYTIC ? FID_ANALYTIC : FID_CONTINUUM;
-	if (s->fidelity == FID_CFD_DEM && tier != FID_ANALYTIC) {
-		fprintf(stderr, "fracsim: %s: [numerics] fidelity = cfd-dem: that tier "
-			"is not built yet; the continuum tier answers\n", s->path);
+	if (tier == NULL)
+		tier = asked;
+	if (missing != NULL && tier == asked) {
+		fprintf(stderr, "fracsim: %s: [numerics] fidelity = %s: that tier "
+			"is not built yet; the %s tier answers\n", s->path,
+			missing, tier->name);
 	}
 	plan_make(p, s);
 	rc = plan_run(s, p, tier, r, profile, err, sizeof(err));
@@ -199,13 +221,14 @@ cmd_run(int argc, char **argv)
 	int np = options(argc, argv, &o, pos, 1);
 
 	if (np != 1) {
-		fprintf(stderr, "usage: fracsim run SCENE [--fidelity analytic|continuum] [--json] [--explain] [--profile]\n");
+		fprintf(stderr, "usage: fracsim run SCENE %s [--json] [--explain] [--profile]\n",
+			tier_usage());
 		return 2;
 	}
 	if (load_scene(&s, pos[0], err, sizeof(err)) < 0)
 		return 1;
-	if (o.tier == FID_AUTO)
-		o.tier = s.fidelity == FID_ANALYTIC ? FID_ANALYTIC : FID_CONTINUUM;
+	if (o.tier == NULL)
+		o.tier = sim_tier_for_scene(&s, NULL);
 	prof = calloc((size_t)s.cells, sizeof(double));
 	if (prof == NULL || run_scene(&s, o.tier, &p, r, prof) < 0) {
 		free(prof);
@@ -367,7 +390,7 @@ cmd_sweep(int argc, char **argv)
 
 struct vctx {
 	const char *dir;
-	enum fidelity tier;
+	const struct sim_tier_ops *tier;
 	int fails, rows;
 };
 
@@ -627,7 +650,7 @@ v7(struct vctx *v)
 static int
 cmd_validate(int argc, char **argv)
 {
-	struct vctx v = { "etc/scenes", FID_CONTINUUM, 0, 0 };
+	struct vctx v = { "etc/scenes", sim_tier_default(), 0, 0 };
 
 	for (int i = 0; i < argc; i++) {
 		if (strcmp(argv[i], "--fidelity") == 0 && i + 1 < argc) {
@@ -636,12 +659,13 @@ cmd_validate(int argc, char **argv)
 		} else if (strcmp(argv[i], "--scenes") == 0 && i + 1 < argc)
 			v.dir = argv[++i];
 		else {
-			fprintf(stderr, "usage: fracsim validate [--fidelity analytic|continuum] [--scenes DIR]\n");
+			fprintf(stderr, "usage: fracsim validate %s [--scenes DIR]\n",
+				tier_usage());
 			return 2;
 		}
 	}
 	printf("fracsim validate: %s tier, scenes in %s (PHYSICS.md §7)\n",
-	       v.tier == FID_ANALYTIC ? "analytic" : "continuum", v.dir);
+	       v.tier->name, v.dir);
 	printf("%-4s %-44s %-24s %-22s %-10s %s\n", "id", "case", "model", "target",
 	       "tol", "result");
 	v1(&v);
@@ -657,8 +681,8 @@ cmd_validate(int argc, char **argv)
 static int cmd_help(int argc, char **argv);
 
 static const struct verb verbs[] = {
-	{ "run", cmd_run, "run SCENE [--fidelity analytic|continuum] [--json] [--explain]" },
-	{ "validate", cmd_validate, "validate [--fidelity analytic|continuum] [--scenes DIR]" },
+	{ "run", cmd_run, "run SCENE [--fidelity TIER] [--json] [--explain]" },
+	{ "validate", cmd_validate, "validate [--fidelity TIER] [--scenes DIR]" },
 	{ "serve", serve_main, "serve [--listen 127.0.0.1:1502] [--scene SCENE] [--speed N] [--faults FILE] [--seed N] [--registers FILE]" },
 	{ "sweep", cmd_sweep, "sweep SCENE --vary KEY=v1,v2,... [--vary ...] [--stages] --csv" },
 	{ "help", cmd_help, "help" },
@@ -669,9 +693,14 @@ cmd_help(int argc, char **argv)
 {
 	(void)argc;
 	(void)argv;
+	char names[256];
+
 	printf("usage: fracsim VERB ...\n");
 	for (size_t i = 0; i < sizeof(verbs) / sizeof(verbs[0]); i++)
 		printf("  fracsim %s\n", verbs[i].help);
+	sim_tier_names(names, sizeof(names));
+	printf("  TIER: %s (auto: %s); without --fidelity, the scene's "
+	       "[numerics] fidelity\n", names, SIM_TIER_DEFAULT);
 	return 0;
 }
 

@@ -1,6 +1,8 @@
 libfracsim = static_library('fracsim',
   'err.c', 'units.c', 'conf.c', 'channel.c', 'fluid.c',
   'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rng.c', 'rig.c',
+  # the physics tiers (tier.h): the registry, then one file per tier
+  'tier.c', 'tier_analytic.c', 'tier_continuum.c',
   'regmap.c', 'faults.c', 'serve.c',
   dependencies : [inih_dep, m_dep, modbus_dep])
 fracsim_dep = declare_dependency(

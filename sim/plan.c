@@ -5,6 +5,7 @@
 #include <string.h>
 #include "plan.h"
 #include "analytic.h"
+#include "tier.h"
 #include "fluid.h"
 #include "err.h"
 
@@ -205,16 +206,16 @@ phase_names(unsigned ph, char *buf, size_t n)
 }
 
 void
-plan_print(const struct plan *p, enum fidelity tier, FILE *f)
+plan_print(const struct plan *p, const struct sim_tier_ops *tier, FILE *f)
 {
 	char ph[64];
 
-	fprintf(f, "plan (%s tier):\n", tier == FID_ANALYTIC ? "analytic" : "continuum");
+	fprintf(f, "plan (%s tier):\n", tier->name);
 	for (int i = 0; i < PM_COUNT; i++) {
 		phase_names(plan_modules[i].phases, ph, sizeof(ph));
 		fprintf(f, "  %-16s %-5s %-16s %s%s\n", plan_modules[i].name,
 			p->need[i] || p->force[i] ? "run" : "skip", ph, p->note[i].why,
-			i == PM_KEPS && p->need[i] && tier != FID_CFD_DEM
+			i == PM_KEPS && p->need[i] && !tier->turbulence
 			? " -- NOT AVAILABLE at this tier: results ignore turbulence" : "");
 	}
 }
@@ -242,24 +243,28 @@ stage_mu(const struct scene *s, const struct scene_stage *st)
 	return s->viscosity;
 }
 
-/* One stage on the continuum tier. */
+/* One stage: begun by the tier, which may solve it whole; otherwise
+ * marched.  Returns 0 or an error. */
 static int
-cont_stage(struct cell *c, const struct scene *s, const struct plan *p,
-	   const struct scene_stage *st, int first, double mu_once, double *steps)
+run_stage(struct sim_tier *c, const struct scene *s, const struct plan *p,
+	  const struct scene_stage *st, int first, double mu_once, double *steps)
 {
 	struct cell_load ld = { st->stress, st->p_out, st->flow, st->temp, 0 };
 	bool on = p->need[PM_TRANSPORT] || p->force[PM_TRANSPORT];
-	double t = 0, mu = p->need[PM_HEAT] || p->force[PM_HEAT]
-		|| st->visc_mode == 2 ? stage_mu(s, st) : mu_once;
+	double t = 0;
+	struct sim_stage sg = {
+		.st = st,
+		.mu = p->need[PM_HEAT] || p->force[PM_HEAT] || st->visc_mode == 2
+			? stage_mu(s, st) : mu_once,
+		.settle = first && !p->need[PM_HISTORY] && !p->force[PM_HISTORY],
+	};
 	int rc;
 
-	if ((rc = cell_set_viscosity(c, mu)) < 0)
-		return rc;
-	if (first && !p->need[PM_HISTORY] && !p->force[PM_HISTORY])
-		cell_settle(c, &ld);
+	if ((rc = sim_tier_begin(c, &sg)) != SIM_STAGE_MARCH)
+		return rc < 0 ? rc : 0;         /* solved whole, or refused */
 	if (st->injection > 0 && st->fines > 0) {
 		ld.c_in = scene_fines_conc(s, st->fines);
-		if ((rc = cell_step(c, &ld, st->injection)) < 0)
+		if ((rc = sim_tier_step(c, &ld, st->injection)) < 0)
 			return rc;
 		t = st->injection;
 		++*steps;
@@ -268,14 +273,14 @@ cont_stage(struct cell *c, const struct scene *s, const struct plan *p,
 	while (t < st->hold) {
 		double h = fmin(MARCH_STEP, st->hold - t);
 
-		if ((!on || cell_idle(c)) && !p->need[PM_MARCH] && !p->force[PM_MARCH]
+		if ((!on || sim_tier_idle(c)) && !p->need[PM_MARCH] && !p->force[PM_MARCH]
 		    && st->hold - t > 4 * LAG_STEP)
 			/* the rest in one exact step, less a few short ones that
 			 * let s' = s - p_out - dp/2 catch up with its own dp */
 			h = st->hold - t - 3 * LAG_STEP;
 		else if (st->hold - t <= 4 * LAG_STEP)
 			h = fmin(LAG_STEP, st->hold - t);
-		if ((rc = cell_step(c, &ld, h)) < 0)
+		if ((rc = sim_tier_step(c, &ld, h)) < 0)
 			return rc;
 		t += h;
 		++*steps;
@@ -303,12 +308,12 @@ summarize(struct plan_stage *r, const double *sig, size_t n, double dx)
 }
 
 int
-plan_run(const struct scene *s0, const struct plan *p, enum fidelity tier,
-	 struct plan_stage *out, double *profile, char *err, size_t errlen)
+plan_run(const struct scene *s0, const struct plan *p,
+	 const struct sim_tier_ops *tier, struct plan_stage *out,
+	 double *profile, char *err, size_t errlen)
 {
 	struct scene s;
-	struct cell *c = NULL;
-	struct analytic *a = NULL;
+	struct sim_tier *c = NULL;
 	double *sig = NULL, mu_once;
 	int rc;
 
@@ -316,8 +321,7 @@ plan_run(const struct scene *s0, const struct plan *p, enum fidelity tier,
 	sig = calloc((size_t)s.cells, sizeof(double));
 	if (sig == NULL)
 		return FR_ENOMEM;
-	rc = tier == FID_ANALYTIC ? analytic_new(&a, &s, err, errlen)
-		: cell_new(&c, &s, err, errlen);
+	rc = sim_tier_new(&c, tier, &s, err, errlen);
 	if (rc < 0)
 		goto out;
 	{
@@ -331,15 +335,9 @@ plan_run(const struct scene *s0, const struct plan *p, enum fidelity tier,
 		struct plan_stage *r = &out[i];
 
 		memset(r, 0, sizeof(*r));
-		if (a != NULL) {
-			rc = analytic_stage(a, &s.sched.st[i]);
-			analytic_observe(a, &r->obs);
-			analytic_profile(a, NULL, sig, (size_t)s.cells);
-		} else {
-			rc = cont_stage(c, &s, p, &s.sched.st[i], i == 0, mu_once, &r->steps);
-			cell_observe(c, &r->obs);
-			cell_profile(c, NULL, sig, (size_t)s.cells);
-		}
+		rc = run_stage(c, &s, p, &s.sched.st[i], i == 0, mu_once, &r->steps);
+		sim_tier_observe(c, &r->obs);
+		sim_tier_profile(c, NULL, sig, (size_t)s.cells);
 		if (rc < 0) {
 			snprintf(err, errlen, "%s: stage %d: the model refused the "
 				 "load (%s)", s.path[0] ? s.path : "scene", i + 1,
@@ -351,8 +349,7 @@ plan_run(const struct scene *s0, const struct plan *p, enum fidelity tier,
 			memcpy(profile, sig, (size_t)s.cells * sizeof(double));
 	}
 out:
-	cell_free(c);
-	analytic_free(a);
+	sim_tier_free(c);
 	free(sig);
 	return rc;
 }

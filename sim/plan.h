@@ -1,6 +1,12 @@
 /* plan.h -- the planner: which physics modules a scene needs, and the run
  * of a scene's schedule through a tier (DESIGN.md "Sim tiers").
  *
+ * The run reaches the tier only through its ops (tier.h): each stage is
+ * begun by the tier, which either solves it whole (analytic) or leaves it
+ * to the planner to march with step (continuum), the plan deciding how
+ * finely: fines moving, one outer step per MARCH_STEP; idle, the rest of
+ * the hold in one exact step.
+ *
  * Each module is a row of a const ops table: its name, the phases of a
  * step it joins, and needed(scene, why), asked once before the run; the
  * answer and its reason are what `fracsim run --explain` prints.  A module
@@ -17,6 +23,7 @@
 #include <stdio.h>
 #include "scene.h"
 #include "cell.h"
+#include "tier.h"
 
 enum phase {
 	PH_MECH = 1 << 0,       /* stress history, embedment, compaction */
@@ -58,7 +65,8 @@ struct plan {
 };
 
 void plan_make(struct plan *p, const struct scene *s);
-void plan_print(const struct plan *p, enum fidelity tier, FILE *f);
+/* The plan as `fracsim run --explain` prints it, for that tier. */
+void plan_print(const struct plan *p, const struct sim_tier_ops *tier, FILE *f);
 
 struct plan_stage {
 	struct cell_obs obs;
@@ -66,15 +74,16 @@ struct plan_stage {
 	double sigma_max;       /* kg/m3, the largest retained concentration */
 	double x_sigma_max;     /* m, where it is */
 	double sigma_mean;      /* kg/m3, retained mass over the pack volume */
-	double steps;           /* cell_step calls (continuum) */
+	double steps;           /* step calls (a marched tier; 0 when solved whole) */
 };
 
-/* Run the schedule at `tier` (FID_ANALYTIC or FID_CONTINUUM; FID_AUTO means
- * continuum).  out has room for s->sched.n stages; profile, if not NULL,
+/* Run the schedule at `tier` (a registered tier, tier.h, or any complete
+ * ops table).  out has room for s->sched.n stages; profile, if not NULL,
  * has room for s->cells values and receives the last stage's retained
  * fines (kg/m3 at the cell centres).  Returns 0 or an error
  * with err filled. */
-int plan_run(const struct scene *s, const struct plan *p, enum fidelity tier,
-	     struct plan_stage *out, double *profile, char *err, size_t errlen);
+int plan_run(const struct scene *s, const struct plan *p,
+	     const struct sim_tier_ops *tier, struct plan_stage *out,
+	     double *profile, char *err, size_t errlen);
 
 #endif

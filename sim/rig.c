@@ -1,4 +1,5 @@
-/* rig.c -- the virtual instruments of PHYSICS.md §8 around a struct cell.
+/* rig.c -- the virtual instruments of PHYSICS.md §8 around a model of the
+ * cell at any tier (tier.h), which it drives by step and observe alone.
  *
  * Every lag is a first-order system advanced by its exact exponential
  * solution over a sub-step (the set point held constant, or ramping
@@ -13,6 +14,7 @@
 #include "err.h"
 #include "rig.h"
 #include "rng.h"
+#include "tier.h"
 
 /* The virtual rig's datasheet (PHYSICS.md §8, figures as the project
  * specified them for a servo-hydraulic jack, an HPLC-class pump, a
@@ -76,8 +78,8 @@
 
 struct rig {
 	struct scene     sc;
-	struct cell     *cell;
-	struct cell_obs  obs;        /* after the last cell_step */
+	struct sim_tier *tier;
+	struct cell_obs  obs;        /* after the last step */
 	struct rng       rng;
 	double           t;          /* s */
 	double           sp[CH_COUNT]; /* set points as written; PV slots unused */
@@ -232,10 +234,10 @@ substep(struct rig *r, double h)
 	load.flow = q;
 	load.temp = r->temp;
 	load.c_in = c_in;
-	rc = cell_step(r->cell, &load, h);
+	rc = sim_tier_step(r->tier, &load, h);
 	if (rc < 0)
 		return rc;
-	cell_observe(r->cell, &r->obs);
+	sim_tier_observe(r->tier, &r->obs);
 	return 0;
 }
 
@@ -446,6 +448,14 @@ int
 rig_new(struct rig **out, const struct scene *s, uint64_t seed,
 	char *err, size_t errlen)
 {
+	return rig_new_tier(out, s, sim_tier_default(), seed, err, errlen);
+}
+
+int
+rig_new_tier(struct rig **out, const struct scene *s,
+	     const struct sim_tier_ops *tier, uint64_t seed, char *err,
+	     size_t errlen)
+{
 	struct rig *r = NULL;
 	int rc;
 
@@ -464,7 +474,7 @@ rig_new(struct rig **out, const struct scene *s, uint64_t seed,
 		goto fail;
 	}
 	r->sc = *s;
-	rc = cell_new(&r->cell, s, err, errlen);
+	rc = sim_tier_new(&r->tier, tier, s, err, errlen);
 	if (rc < 0)
 		goto fail;
 	rng_seed(&r->rng, seed);
@@ -476,7 +486,7 @@ rig_new(struct rig **out, const struct scene *s, uint64_t seed,
 	r->temp = OVEN_T0;
 	r->sp[CH_TEMP_SP] = OVEN_T0;
 	r->t_settle = settling_time(s);
-	cell_observe(r->cell, &r->obs);
+	sim_tier_observe(r->tier, &r->obs);
 	*out = r;
 	return 0;
 fail:
@@ -489,7 +499,7 @@ rig_free(struct rig *r)
 {
 	if (r == NULL)
 		return;
-	cell_free(r->cell);
+	sim_tier_free(r->tier);
 	free(r);
 }
 
@@ -499,10 +509,16 @@ rig_time(const struct rig *r)
 	return r->t;
 }
 
-const struct cell *
-rig_cell(const struct rig *r)
+struct sim_tier *
+rig_tier(const struct rig *r)
 {
-	return r->cell;
+	return r->tier;
+}
+
+void
+rig_observe(const struct rig *r, struct cell_obs *o)
+{
+	*o = r->obs;
 }
 
 void

@@ -1,5 +1,6 @@
-/* rig.h -- the virtual rig: the instruments of PHYSICS.md §8 around the
- * reduced cell model (cell.h).
+/* rig.h -- the virtual rig: the instruments of PHYSICS.md §8 around a
+ * model of the cell at any physics tier (tier.h; rig_new: the default,
+ * continuum).
  *
  *   jack      follows stress_sp under ramp_sp (capped by a jack maximum rate)
  *             with a first-order lag and a force limit
@@ -23,6 +24,11 @@
  * scaled wall clock.  All noise comes from one generator seeded by
  * rig_new's seed, so the same seed and the same calls give the same frames.
  *
+ * The rig drives its tier by step (one per sub-step of at most 1 s, the
+ * instruments' loads held over it) and observe, never by begin: it has no
+ * stages, only set points.  So on the analytic tier each sub-step is a
+ * closed-form stage of that length.
+ *
  * Ownership: rig_new copies the scene and allocates; rig_free releases
  * (accepts NULL). */
 #ifndef FR_RIG_H
@@ -33,11 +39,17 @@
 #include "channel.h"
 #include "scene.h"
 #include "cell.h"
+#include "tier.h"
 
 struct rig;
 
 int  rig_new(struct rig **out, const struct scene *s, uint64_t seed,
 	     char *err, size_t errlen);
+/* The same on `tier` (a registered tier, or any complete ops table: the
+ * rig's unit test hands in a fake).  The tier's own errors come back. */
+int  rig_new_tier(struct rig **out, const struct scene *s,
+		  const struct sim_tier_ops *tier, uint64_t seed, char *err,
+		  size_t errlen);
 void rig_free(struct rig *r);
 
 /* Write a set point (a CHAN_SP channel), in SI.  FR_EINVAL for a PV channel
@@ -59,6 +71,9 @@ double rig_time(const struct rig *r);
  * STATUS_PUMP_STALL and STATUS_JACK_FAULT. */
 void rig_fault_pump_stall(struct rig *r, int on);
 void rig_fault_jack_leak(struct rig *r, double rate);
-const struct cell *rig_cell(const struct rig *r);
+/* The tier's observables after the last sub-step (no instrument noise). */
+void rig_observe(const struct rig *r, struct cell_obs *o);
+/* The tier the rig drives (its ops: sim_tier_ops_of). */
+struct sim_tier *rig_tier(const struct rig *r);
 
 #endif

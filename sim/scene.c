@@ -639,3 +639,11 @@ scene_set(struct scene *s, const char *section, const char *key,
 	wrap_out(s, &w);
 	return 0;
 }
+
+const char *
+scene_fidelity_name(enum fidelity f)
+{
+	if ((int)f < 0 || (size_t)f >= sizeof(fidelities) / sizeof(fidelities[0]) - 1)
+		return "?";
+	return fidelities[f];
+}

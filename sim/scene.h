@@ -173,4 +173,8 @@ double scene_fines_conc(const struct scene *s, double w);
 /* Physical consistency; the message names the key and value. */
 int scene_validate(const struct scene *s, char *err, size_t errlen);
 
+/* The [numerics] fidelity as the file spells it ("auto", "analytic",
+ * "continuum", "cfd-dem"); tier.h looks the tier up by that name. */
+const char *scene_fidelity_name(enum fidelity f);
+
 #endif

@@ -19,6 +19,7 @@ unit_tests = {
   'sim/analytic'   : [fracsim_dep],
   'sim/verify'     : [fracsim_dep],
   'sim/plan'       : [fracsim_dep],
+  'sim/tier'       : [fracsim_dep],
   'sim/rng'        : [fracsim_dep],
   'sim/regmap'     : [fracsim_dep],
   'sim/faults'     : [fracsim_dep],
@@ -44,12 +45,11 @@ foreach name, deps : unit_tests
   test(name, exe, env : test_env, workdir : srcdir, suite : 'unit', timeout : 120)
 endforeach
 
-# The rig's unit test replaces the cell model with a fake (a cmocka-style
-# mock of one module), so it links rig.c and its helpers without cell.c.
+# The rig's unit test hands the rig a fake tier (tier.h), so its checks of
+# the instruments see no physics; its last cases run the registered tiers.
 test_rig = executable('test_rig', 'sim/test_rig.c',
-  '../sim/rig.c', '../sim/rng.c', '../sim/channel.c', '../sim/err.c', '../sim/units.c',
-  include_directories : include_directories('../sim'),
-  dependencies : [cmocka_dep, m_dep])
+  include_directories : config_inc,
+  dependencies : [fracsim_dep, cmocka_dep])
 test('sim/rig', test_rig, env : test_env, workdir : srcdir, suite : 'unit')
 
 # The interop tests' window on driver.h: one frame from any backend.

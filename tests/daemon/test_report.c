@@ -600,7 +600,7 @@ test_model_numbers(void **state)
 	prof = calloc((size_t)sc.cells, sizeof *prof);
 	assert_non_null(prof);
 	plan_make(&p, &sc);
-	assert_int_equal(plan_run(&sc, &p, FID_CONTINUUM, r, prof, err, sizeof err), 0);
+	assert_int_equal(plan_run(&sc, &p, sim_tier_default(), r, prof, err, sizeof err), 0);
 	for (int k = 0; k < 5; k++) {
 		assert_rel(m.stress_MPa[k], 3.0 + 6.0 * k, 1e-12);
 		assert_rel(m.embed_um[k], r[k].obs.embed * 1e6, 1e-9);

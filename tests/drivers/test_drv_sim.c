@@ -227,13 +227,13 @@ test_real_rig_fines_mass_balance(void **state)
 	assert_int_equal(rig_set(r, CH_FINES_SP, f, err, sizeof(err)), 0);
 	assert_int_equal(rig_advance(r, 600.0), 0);
 	rig_read(r, &f0);
-	cell_observe(rig_cell(r), &o);
+	rig_observe(r, &o);
 	assert_true(o.m_in == 0.0);                  /* route 0: bypass */
 	assert_int_equal(rig_set(r, CH_ROUTE_SP, 1.0, err, sizeof(err)), 0);
 	/* 100 container volumes: e^-100 is far below the 1e-12 kg floor */
 	assert_int_equal(rig_advance(r, 100.0 * s.container_volume / Q200), 0);
 	rig_read(r, &f1);
-	cell_observe(rig_cell(r), &o);
+	rig_observe(r, &o);
 	assert_true(fabs(o.m_in - m0) < 1e-9 * m0);
 	assert_true(fabs(o.m_in - (o.m_deposit + o.m_susp + o.m_ret + o.m_out))
 		    < 1e-9 * m0);

@@ -129,8 +129,8 @@ cmp_tiers(const struct scene *s, double tol_w, double tol_kw, double tol_m,
 
 	plan_make(&p, s);
 	p.force[PM_HISTORY] = true;     /* the full model; skips: test_plan.c */
-	if (plan_run(s, &p, FID_ANALYTIC, a, NULL, err, sizeof(err)) != 0
-	    || plan_run(s, &p, FID_CONTINUUM, c, NULL, err, sizeof(err)) != 0)
+	if (plan_run(s, &p, &sim_tier_analytic, a, NULL, err, sizeof(err)) != 0
+	    || plan_run(s, &p, &sim_tier_continuum, c, NULL, err, sizeof(err)) != 0)
 		fail_msg("%s", err);
 	for (int i = 0; i < s->sched.n; i++) {
 		rel_close(c[i].obs.width, a[i].obs.width, tol_w);
@@ -189,8 +189,8 @@ test_tiers_converge(void **state)
 	plan_make(&p, &s);
 	for (int k = 0; k < 3; k++) {
 		s.cells = n[k];
-		assert_int_equal(plan_run(&s, &p, FID_ANALYTIC, a, NULL, NULL, 0), 0);
-		assert_int_equal(plan_run(&s, &p, FID_CONTINUUM, c, NULL, NULL, 0), 0);
+		assert_int_equal(plan_run(&s, &p, &sim_tier_analytic, a, NULL, NULL, 0), 0);
+		assert_int_equal(plan_run(&s, &p, &sim_tier_continuum, c, NULL, NULL, 0), 0);
 		e[k] = fabs(c[1].obs.front - a[1].obs.front);
 	}
 	if (!(e[1] < 0.7 * e[0] && e[2] < 0.7 * e[1]))

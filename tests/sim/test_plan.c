@@ -54,11 +54,13 @@ skip_is_harmless(const char *rel, const char *const *kv, enum plan_mod m,
 	if (strstr(p.note[m].why, why) == NULL)
 		fail_msg("%s: reason '%s' lacks '%s'", plan_modules[m].name,
 			 p.note[m].why, why);
-	for (int tier = FID_ANALYTIC; tier <= FID_CONTINUUM; tier++) {
+	for (size_t k = 0; k < sim_tier_count(); k++) {
+		const struct sim_tier_ops *tier = sim_tier_at(k);
+
 		p.force[m] = false;
-		assert_int_equal(plan_run(&s, &p, (enum fidelity)tier, a, NULL, NULL, 0), 0);
+		assert_int_equal(plan_run(&s, &p, tier, a, NULL, NULL, 0), 0);
 		p.force[m] = true;
-		assert_int_equal(plan_run(&s, &p, (enum fidelity)tier, b, NULL, NULL, 0), 0);
+		assert_int_equal(plan_run(&s, &p, tier, b, NULL, NULL, 0), 0);
 		for (int i = 0; i < s.sched.n; i++) {
 			close_to("kw", i + 1, b[i].obs.conductivity, a[i].obs.conductivity, tol);
 			close_to("dp", i + 1, b[i].obs.dp, a[i].obs.dp, tol);
@@ -177,7 +179,7 @@ test_heat_matters(void **state)
 	(void)state;
 	load(&s, "etc/scenes/paper.ini", warm);
 	plan_make(&p, &s);
-	assert_int_equal(plan_run(&s, &p, FID_CONTINUUM, a, NULL, NULL, 0), 0);
+	assert_int_equal(plan_run(&s, &p, &sim_tier_continuum, a, NULL, NULL, 0), 0);
 	assert_true(a[2].obs.viscosity < 0.6e-3 && a[1].obs.viscosity > 0.8e-3);
 }
 

@@ -1,36 +1,40 @@
 /* test_rig.c -- the virtual instruments against their datasheet.
  *
- * The cell is a fake (the cell.h API, defined here): a Darcy resistor
- * dp = mu L Q / (k0 W w0) with a fixed width, which books the fines mass
- * that arrives.  So every number below is the instruments' alone, and each
- * is checked against the closed-form answer of its lag, ramp or washout. */
+ * The cell is a fake tier (a sim_tier_ops table, tier.h, defined here and
+ * handed to rig_new_tier): a Darcy resistor dp = mu L Q / (k0 W w0) with a
+ * fixed width, which books the fines mass that arrives.  So every number
+ * below is the instruments' alone, and each is checked against the
+ * closed-form answer of its lag, ramp or washout.  The last tests run the
+ * rig on the registered tiers. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 #include "err.h"
 #include "rig.h"
+#include "plan.h"
 
-/* ---- the fake cell ---------------------------------------------------- */
+/* ---- the fake tier ---------------------------------------------------- */
 
-struct cell {
+struct fake_cell {
 	double coef;            /* Pa per m3/s */
 	double width;           /* m */
 	struct cell_load last;
 	double m_in;            /* kg, sum of flow c_in dt */
 	double max_dt;
 	int    steps;
-	int    fail;            /* cell_step returns this when < 0 */
+	int    fail;            /* step returns this when < 0 */
 };
 
-int
-cell_new(struct cell **out, const struct scene *s, char *err, size_t errlen)
+static int
+fake_create(void **out, const struct scene *s, char *err, size_t errlen)
 {
-	struct cell *c = calloc(1, sizeof(*c));
+	struct fake_cell *c = calloc(1, sizeof(*c));
 
 	(void)err;
 	(void)errlen;
@@ -42,15 +46,17 @@ cell_new(struct cell **out, const struct scene *s, char *err, size_t errlen)
 	return 0;
 }
 
-void
-cell_free(struct cell *c)
+static void
+fake_free(void *m)
 {
-	free(c);
+	free(m);
 }
 
-int
-cell_step(struct cell *c, const struct cell_load *load, double dt)
+static int
+fake_step(void *m, const struct cell_load *load, double dt)
 {
+	struct fake_cell *c = m;
+
 	if (c->fail < 0)
 		return c->fail;
 	if (!(dt > 0) || !(load->flow >= 0) || !(load->c_in >= 0) ||
@@ -64,24 +70,26 @@ cell_step(struct cell *c, const struct cell_load *load, double dt)
 	return 0;
 }
 
-void
-cell_observe(const struct cell *c, struct cell_obs *o)
+static void
+fake_observe(const void *m, struct cell_obs *o)
 {
+	const struct fake_cell *c = m;
+
 	memset(o, 0, sizeof(*o));
 	o->width = c->width;
 	o->dp = c->coef * c->last.flow;
 	o->m_in = c->m_in;
 }
 
-size_t
-cell_profile(const struct cell *c, double *x, double *sigma, size_t n)
-{
-	(void)c;
-	(void)x;
-	(void)sigma;
-	(void)n;
-	return 0;
-}
+/* No begin, idle or profile: the rig needs none of them. */
+static const struct sim_tier_ops fake_tier = {
+	.version = 1,
+	.name = "fake",
+	.create = fake_create,
+	.step = fake_step,
+	.observe = fake_observe,
+	.free = fake_free,
+};
 
 /* ---- helpers ---------------------------------------------------------- */
 
@@ -91,11 +99,10 @@ cell_profile(const struct cell *c, double *x, double *sigma, size_t n)
 #define Q200     (200.0 * ML_MIN)
 #define VOL      1.0e-4          /* m3, container */
 
-static struct cell *
+static struct fake_cell *
 fake(struct rig *r)
 {
-	/* the rig allocated it non-const; the test may poke it */
-	return (struct cell *)rig_cell(r);
+	return sim_tier_model(rig_tier(r));
 }
 
 static void
@@ -129,7 +136,7 @@ make(const struct scene *s, uint64_t seed)
 	struct rig *r = NULL;
 	char err[FR_ERRLEN];
 
-	assert_int_equal(rig_new(&r, s, seed, err, sizeof(err)), 0);
+	assert_int_equal(rig_new_tier(&r, s, &fake_tier, seed, err, sizeof(err)), 0);
 	assert_non_null(r);
 	return r;
 }
@@ -363,7 +370,7 @@ test_pump_stall_and_recovery(void **state)
 	r = make(&s, 7);
 	set(r, CH_FLOW_SP, Q200);
 	for (int i = 0; i < 300; i++) {
-		struct cell *c = fake(r);
+		struct fake_cell *c = fake(r);
 		double p_in = c->last.p_out + c->coef * c->last.flow;
 		int now;
 

@@ -1,0 +1,142 @@
+/* tier.h -- the physics tiers behind one ops table, and their registry.
+ *
+ * A tier is one way of solving the same model of the cell (the laws of
+ * analytic.h): `analytic` answers a stage in closed form, `continuum`
+ * integrates it in time along the cell.  The planner (plan.h), the virtual
+ * rig (rig.h) and fracsim reach a tier only through this table, so they
+ * never ask which tier they hold, and the rig runs on any of them.
+ *
+ * What a tier implements (struct sim_tier_ops, version 1):
+ *   create   a model of the scene's sample (the scene is copied; a tier may
+ *            validate it and refuse with err filled)
+ *   begin    the planner begins a stage of the schedule: the stage as
+ *            scheduled, with the viscosity and settling the plan chose.
+ *            Returns SIM_STAGE_MARCH (0) when the caller is to march the
+ *            stage with step, SIM_STAGE_SOLVED (1) when the tier has solved
+ *            the whole stage at once (a closed form: nothing to march), or
+ *            a negative error.  Optional (NULL: nothing to prepare, march).
+ *   step     advance dt seconds (> 0) under a load held constant over the
+ *            step, the fines arriving at c_in throughout.  The rig drives a
+ *            tier by step alone, never by begin.
+ *   idle     nothing left to transport, so any dt is cheap (the planner
+ *            then takes the rest of a hold in one step).  Optional (NULL:
+ *            never idle).
+ *   observe  the observables after the last step or stage (struct cell_obs,
+ *            whatever tier computed them).
+ *   profile  retained fines per pack volume (kg/m3) at the cell centres:
+ *            up to n values into x (m, may be NULL) and sigma (may be NULL);
+ *            returns the number of cells.  Optional (NULL: 0 cells).
+ *   free     release the model (accepts NULL).
+ * and declares what it can do as data, for callers to read without asking
+ * its name: `turbulence` (it resolves turbulent flow, the planner's
+ * flow.k-eps module).
+ *
+ * Adding a tier: write tier_NAME.c defining
+ *     const struct sim_tier_ops sim_tier_NAME = { 1, "NAME", ... };
+ * list it in sim/meson.build, and add X(NAME) to SIM_TIERS below (the
+ * registry line).  Nothing else names it: `--fidelity NAME` and a scene's
+ * `[numerics] fidelity = NAME` find it by name.  (A scene's fidelity is
+ * parsed by scene.c from a fixed list, so a name not on that list must be
+ * added there too.)
+ *
+ * Names: "auto" is not a tier; it means SIM_TIER_DEFAULT.  A name the
+ * scene may ask for but no tier answers (cfd-dem, not built yet) is not
+ * registered: sim_tier_lookup refuses it, naming the registered tiers, and
+ * sim_tier_for_scene answers with the default and says what was missing.
+ *
+ * Ownership: sim_tier_new allocates the handle and the tier's model;
+ * sim_tier_free releases both (accepts NULL).  No allocation after
+ * sim_tier_new.  The ops tables are static and const. */
+#ifndef FR_TIER_H
+#define FR_TIER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include "scene.h"
+#include "cell.h"
+
+/* What begin returns when it is not an error. */
+enum { SIM_STAGE_MARCH = 0, SIM_STAGE_SOLVED = 1 };
+
+/* A stage as the planner begins it. */
+struct sim_stage {
+	const struct scene_stage *st;   /* loads, hold and injection as scheduled */
+	double mu;      /* Pa.s, the viscosity the plan chose (0: the scene's law) */
+	bool settle;    /* bring the mechanics to equilibrium at the stage's load
+			 * now and freeze them (the plan's "settled once") */
+};
+
+struct sim_tier_ops {
+	int version;            /* 1 */
+	const char *name;       /* "analytic", "continuum" */
+	const char *summary;    /* one line: how it solves */
+	bool turbulence;        /* resolves turbulent flow (flow.k-eps) */
+	int    (*create)(void **model, const struct scene *s, char *err,
+			 size_t errlen);
+	int    (*begin)(void *model, const struct sim_stage *stage);
+	int    (*step)(void *model, const struct cell_load *load, double dt);
+	bool   (*idle)(const void *model);
+	void   (*observe)(const void *model, struct cell_obs *o);
+	size_t (*profile)(const void *model, double *x, double *sigma, size_t n);
+	void   (*free)(void *model);
+};
+
+/* The registry, in listing order.  One line per tier. */
+#define SIM_TIERS(X) \
+	X(analytic) \
+	X(continuum)
+
+#define SIM_TIER_DECLARE(name) extern const struct sim_tier_ops sim_tier_##name;
+SIM_TIERS(SIM_TIER_DECLARE)
+#undef SIM_TIER_DECLARE
+
+/* What "auto" means: the tier that answers when nothing else is asked. */
+#define SIM_TIER_DEFAULT "continuum"
+
+/* The registered tier called name ("auto": the default), or NULL. */
+const struct sim_tier_ops *sim_tier_find(const char *name);
+
+/* The same, or FR_ENOTFOUND with "no tier 'x' (registered: analytic,
+ * continuum; auto: continuum)" in err. */
+int sim_tier_lookup(const char *name, const struct sim_tier_ops **out,
+		    char *err, size_t errlen);
+
+/* The default tier (never NULL). */
+const struct sim_tier_ops *sim_tier_default(void);
+
+/* Listing: the number of registered tiers, the i-th (NULL past the end),
+ * and their names as "analytic, continuum" (truncated to n, NUL-ended). */
+size_t sim_tier_count(void);
+const struct sim_tier_ops *sim_tier_at(size_t i);
+void sim_tier_names(char *buf, size_t n);
+
+/* The tier a scene's [numerics] fidelity asks for ("auto": the default).
+ * When it names a tier that is not registered, the default answers and
+ * *missing (if not NULL) gets the name asked for; otherwise *missing is
+ * NULL.  Never returns NULL. */
+const struct sim_tier_ops *sim_tier_for_scene(const struct scene *s,
+					      const char **missing);
+
+/* ---- a model of one sample at one tier ---- */
+
+struct sim_tier;
+
+/* FR_EINVAL for a NULL or incomplete ops table (name, create, step,
+ * observe and free are required) or a version other than 1; the tier's
+ * own error from create; FR_ENOMEM.  err names the tier. */
+int    sim_tier_new(struct sim_tier **out, const struct sim_tier_ops *ops,
+		    const struct scene *s, char *err, size_t errlen);
+void   sim_tier_free(struct sim_tier *t);
+int    sim_tier_begin(struct sim_tier *t, const struct sim_stage *stage);
+int    sim_tier_step(struct sim_tier *t, const struct cell_load *load, double dt);
+bool   sim_tier_idle(const struct sim_tier *t);
+void   sim_tier_observe(const struct sim_tier *t, struct cell_obs *o);
+size_t sim_tier_profile(const struct sim_tier *t, double *x, double *sigma,
+			size_t n);
+const struct sim_tier_ops *sim_tier_ops_of(const struct sim_tier *t);
+
+/* The tier's own model (a struct cell for continuum), for a test that
+ * hands in a fake tier and inspects it. */
+void  *sim_tier_model(const struct sim_tier *t);
+
+#endif
