@@ -79,6 +79,34 @@ for tier in ["continuum", "analytic"]:
             check(all(abs(a - b) <= 0.05 * b for a, b in zip(kw, cont)),
                   "analytic within 5 %% of continuum on v1 (%s vs %s)" % (kw, cont))
 
+# --- tiers come from the registry: an unknown one names those registered ---
+for tier in ["cfd-dem", "bogus"]:
+    p = fracsim("run", "etc/scenes/v1-fines.ini", "--fidelity", tier)
+    want = "no tier '%s' (registered: analytic, continuum; auto: continuum)" % tier
+    check(p.returncode == 2 and want in p.stderr and p.stdout == "",
+          "--fidelity %s: refused, naming the registered tiers (rc %d: %s)"
+          % (tier, p.returncode, p.stderr.strip()))
+p = fracsim("help")
+check("TIER: analytic, continuum (auto: continuum)" in p.stdout, "help lists the tiers")
+# a scene asking for cfd-dem (not built): the continuum tier answers, and says so,
+# unless --fidelity chose another tier
+cfd = write(os.path.join(work, "cfd.ini"),
+            "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n"
+            % os.path.join(SRC, "etc", "scenes", "v1-fines.ini"))
+for args, tier, warned in [((), "continuum", True), (("--fidelity", "auto"), "continuum", True),
+                           (("--fidelity", "continuum"), "continuum", True),
+                           (("--fidelity", "analytic"), "analytic", False)]:
+    p = fracsim("run", cfd, "--json", *args)
+    try:
+        got = json.loads(p.stdout).get("fidelity")
+    except ValueError:
+        got = None
+    said = "fidelity = cfd-dem: that tier is not built yet; the continuum tier answers" in p.stderr
+    check(p.returncode == 0 and got == tier and said == warned,
+          "cfd-dem scene %s: the %s tier answers%s (rc %d, %s: %s)"
+          % (" ".join(args) or "(no --fidelity)", tier, ", with a warning" if warned else "",
+             p.returncode, got, p.stderr.strip()))
+
 # --- sweep: one row per combination, parseable CSV ---
 p = fracsim("sweep", "etc/scenes/v6-rate.ini", "--vary", "stage 2.flow=100 mL/min,200 mL/min,300 mL/min",
             "--vary", "fines.damage=0.05 m3/kg,0.093 m3/kg", "--csv")

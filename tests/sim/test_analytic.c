@@ -197,6 +197,76 @@ test_tiers_converge(void **state)
 		fail_msg("front error %.3g %.3g %.3g does not shrink", e[0], e[1], e[2]);
 }
 
+/* analytic_step, the rig's way in: n steps of a constant load are one
+ * stage of n dt.  After a long settling stage the width is fixed, so the
+ * embedment relaxation and the Langmuir blocking compose exactly in each
+ * finite volume, up to the retained fines being averaged over a volume
+ * between steps. */
+static void
+test_steps_compose(void **state)
+{
+	struct scene s;
+	struct analytic *a, *b;
+	struct scene_stage settle, st;
+	struct cell_obs oa, ob;
+	struct cell_load ld;
+	double sa[50], sb[50];
+	const int n = 60;
+
+	(void)state;
+	slug_scene(&s, 20.0);
+	s.sched.st[0].fines = 1e-4;     /* 0.2 g over 10 min: half the capacity */
+	s.beta *= 1e-3;                 /* dp triples, not 1000x: the width holds */
+	settle = s.sched.st[0];
+	settle.fines = 0;
+	settle.injection = 0;
+	settle.hold = 1e5;
+	st = s.sched.st[0];
+	st.hold = st.injection = 600;
+	st.visc_mode = 0;               /* the scene's [fluid] law, as a step's */
+	assert_int_equal(analytic_new(&a, &s, NULL, 0), 0);
+	assert_int_equal(analytic_new(&b, &s, NULL, 0), 0);
+	assert_int_equal(analytic_stage(a, &settle), 0);
+	assert_int_equal(analytic_stage(b, &settle), 0);
+	assert_int_equal(analytic_stage(a, &st), 0);
+	ld = (struct cell_load){ st.stress, st.p_out, st.flow, st.temp,
+				 scene_fines_conc(&s, st.fines) };
+	for (int i = 0; i < n; i++)
+		assert_int_equal(analytic_step(b, &ld, st.hold / n), 0);
+	analytic_observe(a, &oa);
+	analytic_observe(b, &ob);
+	analytic_profile(a, NULL, sa, 50);
+	analytic_profile(b, NULL, sb, 50);
+	/* blocking matters: the inlet volume is over half full */
+	assert_true(oa.m_ret > 0.2 * oa.m_in && oa.m_out > 0.05 * oa.m_in);
+	assert_true(sa[0] > 0.5 * s.sigma_max);
+	rel_close(ob.m_in, oa.m_in, 1e-12);
+	rel_close(ob.embed, oa.embed, 1e-12);
+	rel_close(ob.width, oa.width, 1e-9);
+	/* measured: 7e-7, 3e-6, 3e-5 (the entry sees the width of each step,
+	 * which the damage moves by 1e-5 over the stage), 6e-6, 2e-6 */
+	rel_close(ob.m_ret, oa.m_ret, 1e-5);
+	rel_close(ob.m_out, oa.m_out, 3e-5);
+	rel_close(ob.m_deposit, oa.m_deposit, 3e-4);
+	rel_close(ob.dp, oa.dp, 1e-4);
+	for (int i = 0; i < 50; i++)
+		rel_close(sb[i], sa[i], 2e-5);
+	/* a load the model cannot take */
+	assert_int_equal(analytic_step(b, &ld, 0), FR_EINVAL);
+	assert_int_equal(analytic_step(b, &ld, NAN), FR_EINVAL);
+	assert_int_equal(analytic_step(b, NULL, 1), FR_EINVAL);
+	ld.flow = -1;
+	assert_int_equal(analytic_step(b, &ld, 1), FR_EINVAL);
+	ld.flow = st.flow;
+	ld.c_in = -1;
+	assert_int_equal(analytic_step(b, &ld, 1), FR_EINVAL);
+	ld.c_in = 0;
+	ld.stress = INFINITY;
+	assert_int_equal(analytic_step(b, &ld, 1), FR_EINVAL);
+	analytic_free(a);
+	analytic_free(b);
+}
+
 int
 main(void)
 {
@@ -205,6 +275,7 @@ main(void)
 		cmocka_unit_test(test_langmuir_slug),
 		cmocka_unit_test(test_tiers_agree),
 		cmocka_unit_test(test_tiers_converge),
+		cmocka_unit_test(test_steps_compose),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

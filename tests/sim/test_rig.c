@@ -719,6 +719,128 @@ test_reproducible(void **state)
 	rig_free(rc);
 }
 
+/* ---- the rig on the registered tiers ---------------------------------- */
+
+/* A short schedule of the paper's cell: 3 MPa, 9 MPa, then 9 MPa again
+ * with 2 % fines charged into the container (the container's volume over
+ * the flow is the plan's injection time: a washout c0 exp(-Q t / V)
+ * delivers the same c0 V as a constant c0 over V / Q). */
+static void
+short_schedule(struct scene *s)
+{
+	static const char *const kv[][3] = {
+		{ "schedule", "stress", "3 MPa, 9 MPa, 9 MPa" },
+		{ "stage 3", "fines", "2 %" },
+	};
+	char path[600], err[FR_ERRLEN] = "";
+	const char *dir = getenv("FRACRIG_SRCDIR");
+
+	snprintf(path, sizeof(path), "%s/etc/scenes/paper.ini",
+		 dir != NULL && dir[0] ? dir : ".");
+	if (scene_load(s, path, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	for (size_t i = 0; i < sizeof(kv) / sizeof(kv[0]); i++)
+		if (scene_set(s, kv[i][0], kv[i][1], kv[i][2], err, sizeof(err)) != 0)
+			fail_msg("%s", err);
+	s->sched.st[2].injection = s->container_volume / s->sched.st[2].flow;
+	assert_int_equal(scene_validate(s, err, sizeof(err)), 0);
+}
+
+/* Drive the rig through the schedule the way the sequencer does (set
+ * points at a stage's start, the state read at its end). */
+static void
+rig_schedule(struct rig *r, const struct scene *s, struct cell_obs *out)
+{
+	set(r, CH_STIR_SP, 5.0);
+	for (int i = 0; i < s->sched.n; i++) {
+		const struct scene_stage *st = &s->sched.st[i];
+
+		set(r, CH_STRESS_SP, st->stress);
+		set(r, CH_FLOW_SP, st->flow);
+		set(r, CH_TEMP_SP, st->temp);
+		set(r, CH_BPR_SP, st->p_out);
+		if (st->fines > 0) {
+			set(r, CH_FINES_SP, st->fines);
+			set(r, CH_ROUTE_SP, 1.0);
+		}
+		assert_int_equal(rig_advance(r, st->hold), 0);
+		rig_observe(r, &out[i]);
+	}
+}
+
+static void
+rel_close(const char *tier, int stage, const char *what, double got,
+	  double want, double tol)
+{
+	if (!(fabs(got - want) <= tol * fabs(want)))
+		fail_msg("%s tier, stage %d, %s: rig %.10g vs plan %.10g "
+			 "(tol %g)", tier, stage, what, got, want, tol);
+}
+
+/* The rig runs on every registered tier (the analytic one by closed-form
+ * stages of one sub-step each), and at the end of each hold agrees with
+ * plan_run of the same schedule on that tier.  They differ only where the
+ * rig is a rig, and the tolerances say by how much (measured: about 5x
+ * below each):
+ *   embedment 5e-4  the plan's first stage takes its first step at dp = 0,
+ *                   so its largest s' is dp/2 (1 kPa of 3 MPa) higher, and
+ *                   d_eq goes as s'^(2/3); the jack's ramp delays settling
+ *   dp, kw    2e-4  and the width 1e-5: the same, through the width
+ *   viscosity 1e-5  the oven is e^-12 short of its set point after 1 h
+ *   fines     1e-3  the container washes out over minutes, the plan
+ *                   injects c0 for V/Q (the same mass, 1e-9); the
+ *                   continuum's capture sees the difference
+ * and the fines books balance on the rig as in the cell. */
+static void
+test_rig_on_every_tier(void **state)
+{
+	struct scene s;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	short_schedule(&s);
+	for (size_t k = 0; k < sim_tier_count(); k++) {
+		const struct sim_tier_ops *tier = sim_tier_at(k);
+		struct plan p;
+		struct plan_stage want[SCENE_MAX_STAGES];
+		struct cell_obs got[SCENE_MAX_STAGES];
+		struct rig *r = NULL;
+
+		plan_make(&p, &s);
+		assert_int_equal(plan_run(&s, &p, tier, want, NULL, err, sizeof(err)), 0);
+		assert_int_equal(rig_new_tier(&r, &s, tier, 1, err, sizeof(err)), 0);
+		assert_ptr_equal(sim_tier_ops_of(rig_tier(r)), tier);
+		rig_schedule(r, &s, got);
+		for (int i = 0; i < s.sched.n; i++) {
+			const struct cell_obs *w = &want[i].obs, *g = &got[i];
+
+			double books = g->m_deposit + g->m_susp + g->m_ret + g->m_out;
+
+			rel_close(tier->name, i + 1, "width", g->width, w->width, 1e-5);
+			rel_close(tier->name, i + 1, "embedment", g->embed, w->embed, 5e-4);
+			rel_close(tier->name, i + 1, "dp", g->dp, w->dp, 2e-4);
+			rel_close(tier->name, i + 1, "kw", g->conductivity,
+				  w->conductivity, 2e-4);
+			rel_close(tier->name, i + 1, "viscosity", g->viscosity,
+				  w->viscosity, 1e-5);
+			rel_close(tier->name, i + 1, "fines in", g->m_in, w->m_in, 1e-9);
+			rel_close(tier->name, i + 1, "retained", g->m_ret, w->m_ret, 1e-3);
+			rel_close(tier->name, i + 1, "deposit", g->m_deposit,
+				  w->m_deposit, 1e-3);
+			rel_close(tier->name, i + 1, "produced", g->m_out, w->m_out, 1e-3);
+			rel_close(tier->name, i + 1, "front", g->front, w->front, 1e-4);
+			rel_close(tier->name, i + 1, "books", books, g->m_in + g->m_eroded,
+				  1e-9);
+		}
+		/* the schedule did what it says: the pack narrowed with the
+		 * stress, and the fines cost it conductivity */
+		assert_true(got[1].width < got[0].width);
+		assert_true(got[2].m_ret > 0 && got[2].conductivity
+			    < 0.2 * got[1].conductivity);
+		rig_free(r);
+	}
+}
+
 int
 main(void)
 {
@@ -738,6 +860,7 @@ main(void)
 		cmocka_unit_test(test_set_errors),
 		cmocka_unit_test(test_bad_scene),
 		cmocka_unit_test(test_reproducible),
+		cmocka_unit_test(test_rig_on_every_tier),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
