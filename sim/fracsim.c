@@ -691,10 +691,10 @@ static const struct verb verbs[] = {
 static int
 cmd_help(int argc, char **argv)
 {
-	(void)argc;
-	(void)argv;
 	char names[256];
 
+	(void)argc;
+	(void)argv;
 	printf("usage: fracsim VERB ...\n");
 	for (size_t i = 0; i < sizeof(verbs) / sizeof(verbs[0]); i++)
 		printf("  fracsim %s\n", verbs[i].help);

@@ -5,7 +5,6 @@
 #include <string.h>
 #include "plan.h"
 #include "analytic.h"
-#include "tier.h"
 #include "fluid.h"
 #include "err.h"
 
@@ -246,7 +245,7 @@ stage_mu(const struct scene *s, const struct scene_stage *st)
 /* One stage: begun by the tier, which may solve it whole; otherwise
  * marched.  Returns 0 or an error. */
 static int
-run_stage(struct sim_tier *c, const struct scene *s, const struct plan *p,
+run_stage(struct sim_tier *model, const struct scene *s, const struct plan *p,
 	  const struct scene_stage *st, int first, double mu_once, double *steps)
 {
 	struct cell_load ld = { st->stress, st->p_out, st->flow, st->temp, 0 };
@@ -260,11 +259,11 @@ run_stage(struct sim_tier *c, const struct scene *s, const struct plan *p,
 	};
 	int rc;
 
-	if ((rc = sim_tier_begin(c, &sg)) != SIM_STAGE_MARCH)
+	if ((rc = sim_tier_begin(model, &sg)) != SIM_STAGE_MARCH)
 		return rc < 0 ? rc : 0;         /* solved whole, or refused */
 	if (st->injection > 0 && st->fines > 0) {
 		ld.c_in = scene_fines_conc(s, st->fines);
-		if ((rc = sim_tier_step(c, &ld, st->injection)) < 0)
+		if ((rc = sim_tier_step(model, &ld, st->injection)) < 0)
 			return rc;
 		t = st->injection;
 		++*steps;
@@ -273,14 +272,14 @@ run_stage(struct sim_tier *c, const struct scene *s, const struct plan *p,
 	while (t < st->hold) {
 		double h = fmin(MARCH_STEP, st->hold - t);
 
-		if ((!on || sim_tier_idle(c)) && !p->need[PM_MARCH] && !p->force[PM_MARCH]
+		if ((!on || sim_tier_idle(model)) && !p->need[PM_MARCH] && !p->force[PM_MARCH]
 		    && st->hold - t > 4 * LAG_STEP)
 			/* the rest in one exact step, less a few short ones that
 			 * let s' = s - p_out - dp/2 catch up with its own dp */
 			h = st->hold - t - 3 * LAG_STEP;
 		else if (st->hold - t <= 4 * LAG_STEP)
 			h = fmin(LAG_STEP, st->hold - t);
-		if ((rc = sim_tier_step(c, &ld, h)) < 0)
+		if ((rc = sim_tier_step(model, &ld, h)) < 0)
 			return rc;
 		t += h;
 		++*steps;
@@ -313,7 +312,7 @@ plan_run(const struct scene *s0, const struct plan *p,
 	 double *profile, char *err, size_t errlen)
 {
 	struct scene s;
-	struct sim_tier *c = NULL;
+	struct sim_tier *model = NULL;
 	double *sig = NULL, mu_once;
 	int rc;
 
@@ -321,7 +320,7 @@ plan_run(const struct scene *s0, const struct plan *p,
 	sig = calloc((size_t)s.cells, sizeof(double));
 	if (sig == NULL)
 		return FR_ENOMEM;
-	rc = sim_tier_new(&c, tier, &s, err, errlen);
+	rc = sim_tier_new(&model, tier, &s, err, errlen);
 	if (rc < 0)
 		goto out;
 	{
@@ -335,9 +334,10 @@ plan_run(const struct scene *s0, const struct plan *p,
 		struct plan_stage *r = &out[i];
 
 		memset(r, 0, sizeof(*r));
-		rc = run_stage(c, &s, p, &s.sched.st[i], i == 0, mu_once, &r->steps);
-		sim_tier_observe(c, &r->obs);
-		sim_tier_profile(c, NULL, sig, (size_t)s.cells);
+		rc = run_stage(model, &s, p, &s.sched.st[i], i == 0, mu_once,
+			       &r->steps);
+		sim_tier_observe(model, &r->obs);
+		sim_tier_profile(model, NULL, sig, (size_t)s.cells);
 		if (rc < 0) {
 			snprintf(err, errlen, "%s: stage %d: the model refused the "
 				 "load (%s)", s.path[0] ? s.path : "scene", i + 1,
@@ -349,7 +349,7 @@ plan_run(const struct scene *s0, const struct plan *p,
 			memcpy(profile, sig, (size_t)s.cells * sizeof(double));
 	}
 out:
-	sim_tier_free(c);
+	sim_tier_free(model);
 	free(sig);
 	return rc;
 }
