@@ -28,10 +28,7 @@ static const char *const stmt_sql[S_N] = {
 	[S_BEGIN]      = "BEGIN IMMEDIATE",
 	[S_COMMIT]     = "COMMIT",
 	[S_ROLLBACK]   = "ROLLBACK",
-	[S_FRAME]      = "INSERT INTO frame (test_id, tick, t_s, stage_idx, state) "
-	                 "VALUES (?1, ?2, ?3, ?4, ?5)",
-	[S_SAMPLE]     = NULL,	/* built by sample_sql() */
-	[S_FRAME_UNDO] = "DELETE FROM frame WHERE test_id = ?1 AND tick = ?2",
+	[S_FRAME]      = NULL,	/* built by frame_sql() */
 	[S_TEST_INS]   = "INSERT INTO test (uuid, status, started_at, name, operator, "
 	                 "sample, recipe_path, recipe_text, config_path, config_text, "
 	                 "backend, scene_path, software_version, proppant, fluid, seed, "
@@ -71,11 +68,7 @@ static const char *const stmt_sql[S_N] = {
 	                 "ORDER BY stage_idx",
 	[S_EVENTS_GET] = "SELECT test_id, t_s, level, kind, msg FROM event "
 	                 "WHERE test_id = ?1 ORDER BY id",
-	/* One pass over the frame and sample b-trees, both in key order. */
-	[S_FRAMES_GET] = "SELECT f.tick, f.t_s, s.chan, s.value FROM frame f "
-	                 "LEFT JOIN sample s ON s.test_id = f.test_id AND s.tick = f.tick "
-	                 "WHERE f.test_id = ?1 AND f.t_s BETWEEN ?2 AND ?3 "
-	                 "ORDER BY f.tick, s.chan",
+	[S_FRAMES_GET] = NULL,	/* built by store__frames_sql() */
 };
 
 void
@@ -309,13 +302,16 @@ set_pragmas(struct store *st)
 	return rc == SQLITE_OK ? 0 : store__db_fail(st, rc, "setting pragmas");
 }
 
+/* The migration that made frames wide rows (schema/004_wide_frame.sql). */
+#define WIDE_FRAME_VERSION 4
+
 /* Each migration and its user_version in one transaction; the version is
  * read again inside it, in case another process migrated meanwhile. */
 static int
 migrate(struct store *st, int version)
 {
 	char what[160], sql[64];
-	int rc = SQLITE_OK;
+	int rc = SQLITE_OK, from = version;
 
 	for (int i = 0; i < STORE_N_MIGRATIONS; i++) {
 		const struct store_migration *m = &store_migrations[i];
@@ -332,6 +328,17 @@ migrate(struct store *st, int version)
 		     (rc = sqlite3_exec(st->db, sql, NULL, NULL, NULL))))
 			goto fail;
 		if ((rc = sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL)))
+			goto fail;
+		if (version < m->version)
+			version = m->version;
+	}
+	/* 004 rewrote the frames of an existing file into a third of their
+	 * pages; the rest are free but stay in the file until a VACUUM, which
+	 * cannot run inside the migration's transaction. */
+	if (from >= 1 && from < WIDE_FRAME_VERSION && version >= WIDE_FRAME_VERSION) {
+		snprintf(what, sizeof what, "compacting the file after migration %d",
+		    WIDE_FRAME_VERSION);
+		if ((rc = sqlite3_exec(st->db, "VACUUM", NULL, NULL, NULL)))
 			goto fail;
 	}
 	return 0;
@@ -427,35 +434,46 @@ out:
 	return ret;
 }
 
-/* INSERT INTO sample ... VALUES (?1,?2,0,?3),(?1,?2,1,?4),...: one statement
- * per frame is about twice as fast as one per sample, and all of a frame's
- * samples go in or none do. */
+/* INSERT INTO frame (test_id, tick, t_s, stage_idx, state, stress_sp, ...)
+ * VALUES (?1, ..., ?24): one row per frame, every channel a column named as
+ * in chan_info(), so a file whose columns differ fails to prepare here
+ * rather than storing a value under another channel's name.  One statement
+ * per frame: all of a frame's samples go in or none do. */
 static int
-sample_sql(char *buf, size_t len)
+frame_sql(char *buf, size_t len)
 {
-	size_t o = (size_t)snprintf(buf, len, "INSERT INTO sample (test_id, tick, "
-	    "chan, value) VALUES ");
+	size_t o = (size_t)snprintf(buf, len, "INSERT INTO frame (test_id, tick, "
+	    "t_s, stage_idx, state");
 
 	for (int c = 0; c < CH_COUNT && o < len; c++)
-		o += (size_t)snprintf(buf + o, len - o, "%s(?1, ?2, %d, ?%d)",
-		    c ? ", " : "", c, c + 3);
+		o += (size_t)snprintf(buf + o, len - o, ", %s", chan_info((enum chan)c)->name);
+	if (o < len)
+		o += (size_t)snprintf(buf + o, len - o, ") VALUES (?1, ?2, ?3, ?4, ?5");
+	for (int c = 0; c < CH_COUNT && o < len; c++)
+		o += (size_t)snprintf(buf + o, len - o, ", ?%d", c + 6);
+	if (o < len)
+		o += (size_t)snprintf(buf + o, len - o, ")");
 	return o < len ? 0 : FR_ERANGE;
 }
 
 static int
 prepare_all(struct store *st)
 {
-	char sample[64 + 24 * CH_COUNT];
+	char frame[128 + 20 * CH_COUNT], frames[128 + 20 * CH_COUNT];
 	int rc;
 
-	if (sample_sql(sample, sizeof sample) != 0) {
-		store__set_err(st, "database '%s': the sample statement does not "
+	if (frame_sql(frame, sizeof frame) != 0 ||
+	    store__frames_sql(frames, sizeof frames, STORE_ALL_CHANS) != 0) {
+		store__set_err(st, "database '%s': the frame statements do not "
 		    "fit", st->path);
 		return FR_ERANGE;
 	}
 	for (int i = 0; i < S_N; i++) {
-		rc = sqlite3_prepare_v3(st->db, i == S_SAMPLE ? sample : stmt_sql[i],
-		    -1, SQLITE_PREPARE_PERSISTENT, &st->stmt[i], NULL);
+		const char *sql = i == S_FRAME ? frame : i == S_FRAMES_GET ? frames :
+		    stmt_sql[i];
+
+		rc = sqlite3_prepare_v3(st->db, sql, -1, SQLITE_PREPARE_PERSISTENT,
+		    &st->stmt[i], NULL);
 		if (rc != SQLITE_OK)
 			return store__db_fail(st, rc, "preparing statements");
 	}
@@ -600,7 +618,8 @@ out:
 	return rc;
 }
 
-/* A failed frame: report it and keep the file a set of whole frames. */
+/* A failed frame: report it.  The frame is one row, so the file holds whole
+ * frames whatever failed. */
 static int
 frame_fail(struct store *st, sqlite3_stmt *s, int rc, int64_t test_id,
 	   int64_t tick)
@@ -612,21 +631,15 @@ frame_fail(struct store *st, sqlite3_stmt *s, int rc, int64_t test_id,
 	rc = store__db_fail(st, rc, what);
 	sqlite3_reset(s);
 	txn_check(st);
-	if (s == st->stmt[S_SAMPLE] && st->in_txn) {
-		sqlite3_bind_int64(st->stmt[S_FRAME_UNDO], 1, test_id);
-		sqlite3_bind_int64(st->stmt[S_FRAME_UNDO], 2, tick);
-		if (step_done(st->stmt[S_FRAME_UNDO]) != 0)
-			rollback(st);
-	}
 	return rc;
 }
 
-/* The hot path: two prepared inserts, no allocation. */
+/* The hot path: one prepared insert, no allocation. */
 int
 store_frame(struct store *st, int64_t test_id, int64_t tick, int stage_idx,
 	    int state, const struct frame *f)
 {
-	sqlite3_stmt *fs, *ss;
+	sqlite3_stmt *fs;
 	int rc;
 
 	if (st == NULL || f == NULL)
@@ -650,17 +663,11 @@ store_frame(struct store *st, int64_t test_id, int64_t tick, int stage_idx,
 	sqlite3_bind_double(fs, 3, f->t);
 	sqlite3_bind_int(fs, 4, stage_idx);
 	sqlite3_bind_int(fs, 5, state);
+	for (int c = 0; c < CH_COUNT; c++)
+		store__bind_real(fs, c + 6, f->v[c]);
 	if ((rc = sqlite3_step(fs)) != SQLITE_DONE)
 		return frame_fail(st, fs, rc, test_id, tick);
 	sqlite3_reset(fs);
-	ss = st->stmt[S_SAMPLE];
-	sqlite3_bind_int64(ss, 1, test_id);
-	sqlite3_bind_int64(ss, 2, tick);
-	for (int c = 0; c < CH_COUNT; c++)
-		store__bind_real(ss, c + 3, f->v[c]);
-	if ((rc = sqlite3_step(ss)) != SQLITE_DONE)
-		return frame_fail(st, ss, rc, test_id, tick);
-	sqlite3_reset(ss);
 	if (f->t - st->t_first >= st->commit_interval)
 		return store_flush(st);
 	return 0;

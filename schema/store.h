@@ -1,11 +1,13 @@
 /* store.h -- the data layer: the only C in fracrig that speaks SQL.
  *
  * One SQLite file holds every test: a `test` row (recipe and rig config
- * stored verbatim), its `stage` rows, the raw `frame`/`sample` rows (every
- * channel at every tick, SI, never rewritten), `event` rows and `result`
- * rows (reduced, tagged with the reduction method's version; a re-reduction
- * adds rows).  The view raw_samples(test_id, stage_index, t_s, channel, value)
- * is the outside tools' way in.
+ * stored verbatim), its `stage` rows, the raw `frame` rows (one per tick,
+ * every channel in a column of its own, SI, never rewritten), `event` rows
+ * and `result` rows (reduced, tagged with the reduction method's version; a
+ * re-reduction adds rows).  The view raw_samples(test_id, stage_index, t_s,
+ * channel, value) is the outside tools' way in; the view sample(test_id,
+ * tick, chan, value) keeps the shape of the one-row-per-sample table that
+ * schema versions 1 to 3 stored (schema/004_wide_frame.sql).
  *
  * The schema lives in the numbered files schema/NNN_*.sql, compiled into the
  * program; store_open applies the ones newer than PRAGMA user_version, each in
@@ -159,6 +161,24 @@ int  store_frames_get(struct store *st, int64_t test_id, double t0, double t1,
  * chans; the others are NaN.  For plots of a few channels over a long test. */
 int  store_frames_get_chans(struct store *st, int64_t test_id, double t0, double t1,
 			    uint32_t chans, struct frame **out, size_t *n);
+
+/* Frames one at a time, for a test of any length in constant memory: a
+ * cursor over the frames with t in [t0, t1] in tick order, reading only the
+ * channels whose bit is set in chans (STORE_ALL_CHANS: all), the others NaN.
+ * store_frames_next returns 1 with *f (and *tick, if not NULL) filled, 0 at
+ * the end, or a negative code (message in store_errmsg).  A cursor holds a
+ * read transaction until it reaches the end or is closed; write nothing
+ * through the same store meanwhile.  store_frames_close accepts NULL. */
+#define STORE_ALL_CHANS ((uint32_t)((1u << CH_COUNT) - 1u))
+struct store_cursor;
+int  store_frames_open(struct store *st, int64_t test_id, double t0, double t1,
+		       uint32_t chans, struct store_cursor **out);
+int  store_frames_next(struct store_cursor *c, struct frame *f, int64_t *tick);
+void store_frames_close(struct store_cursor *c);
+/* How many frames a test has, and the test time of its first and last
+ * (NaN when it has none). */
+int  store_frames_span(struct store *st, int64_t test_id, int64_t *n,
+		       double *t_first, double *t_last);
 
 /* For the daemon's restart (h-daemon).  store_test_running: the newest test
  * whose status is still "running" (a crash left it so); FR_ENOTFOUND if

@@ -15,7 +15,7 @@
 
 /* Every statement is prepared once at open and reset after each use. */
 enum stmt_id {
-	S_BEGIN, S_COMMIT, S_ROLLBACK, S_FRAME, S_SAMPLE, S_FRAME_UNDO,
+	S_BEGIN, S_COMMIT, S_ROLLBACK, S_FRAME,
 	S_TEST_INS, S_TEST_FIN, S_STAGE_PUT, S_EVENT_INS, S_RESULT_INS,
 	S_TEST_GET, S_TEST_LIST, S_TEST_LAST, S_STAGES_GET, S_RESULTS_GET,
 	S_EVENTS_GET, S_FRAMES_GET, S_N
@@ -30,6 +30,12 @@ struct store {
 	sqlite3_stmt *stmt[S_N];
 	char          errmsg[FR_ERRLEN];
 };
+
+/* SELECT tick, t_s, stage_idx, state and the channels of `chans` (bits
+ * 1u << chan) FROM frame WHERE test_id = ?1 AND t_s BETWEEN ?2 AND ?3 in
+ * tick order: the query of every frame reader.  Column 4 + k is the k-th
+ * set bit's channel.  0, or FR_ERANGE if buf is too short. */
+int store__frames_sql(char *buf, size_t len, uint32_t chans);
 
 /* Write the store's one-line message (store_errmsg). */
 void store__set_err(struct store *st, const char *fmt, ...)

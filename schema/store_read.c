@@ -307,94 +307,201 @@ store_events_get(struct store *st, int64_t test_id, struct store_event **out, si
 	    (void **)out, n, "reading events");
 }
 
-/* Rows come ordered by tick then channel: a new tick starts a new frame.
- * Resets s; finalizes nothing. */
+/* --- frames ------------------------------------------------------------- */
+
+int
+store__frames_sql(char *buf, size_t len, uint32_t chans)
+{
+	size_t o = (size_t)snprintf(buf, len, "SELECT tick, t_s, stage_idx, state");
+
+	for (int c = 0; c < CH_COUNT && o < len; c++)
+		if (chans & (1u << c))
+			o += (size_t)snprintf(buf + o, len - o, ", %s",
+			    chan_info((enum chan)c)->name);
+	if (o < len)
+		o += (size_t)snprintf(buf + o, len - o, " FROM frame WHERE test_id = ?1 "
+		    "AND t_s BETWEEN ?2 AND ?3 ORDER BY tick");
+	return o < len ? 0 : FR_ERANGE;
+}
+
+struct store_cursor {
+	struct store *st;
+	sqlite3_stmt *s;
+	int           owned;            /* s was prepared for this cursor */
+	int           done;
+	int           nch;
+	int8_t        chan[CH_COUNT];   /* column 4 + k holds channel chan[k] */
+};
+
+int
+store_frames_open(struct store *st, int64_t test_id, double t0, double t1,
+		  uint32_t chans, struct store_cursor **out)
+{
+	struct store_cursor *c;
+	char sql[128 + 20 * CH_COUNT];
+	int rc;
+
+	if (out != NULL)
+		*out = NULL;
+	if (st == NULL || out == NULL || chans == 0 || (chans >> CH_COUNT) != 0)
+		return FR_EINVAL;
+	if ((c = calloc(1, sizeof *c)) == NULL) {
+		store__set_err(st, "database '%s': reading frames: out of memory", st->path);
+		return FR_ENOMEM;
+	}
+	c->st = st;
+	for (int k = 0; k < CH_COUNT; k++)
+		if (chans & (1u << k))
+			c->chan[c->nch++] = (int8_t)k;
+	/* The statement prepared at open serves one cursor over every channel
+	 * at a time; any other (a subset, or a second cursor) gets its own. */
+	if (chans == STORE_ALL_CHANS && !sqlite3_stmt_busy(st->stmt[S_FRAMES_GET])) {
+		c->s = st->stmt[S_FRAMES_GET];
+	} else {
+		if (store__frames_sql(sql, sizeof sql, chans) != 0) {
+			free(c);
+			return FR_ERANGE;
+		}
+		if ((rc = sqlite3_prepare_v2(st->db, sql, -1, &c->s, NULL)) != SQLITE_OK) {
+			free(c);
+			return store__db_fail(st, rc, "reading frames");
+		}
+		c->owned = 1;
+	}
+	sqlite3_bind_int64(c->s, 1, test_id);
+	store__bind_real(c->s, 2, t0);
+	store__bind_real(c->s, 3, t1);
+	*out = c;
+	return 0;
+}
+
+int
+store_frames_next(struct store_cursor *c, struct frame *f, int64_t *tick)
+{
+	int rc;
+
+	if (c == NULL || f == NULL)
+		return FR_EINVAL;
+	if (c->done)
+		return 0;
+	if ((rc = sqlite3_step(c->s)) == SQLITE_DONE) {
+		c->done = 1;
+		sqlite3_reset(c->s);	/* ends the read transaction now */
+		return 0;
+	}
+	if (rc != SQLITE_ROW) {
+		c->done = 1;
+		rc = store__db_fail(c->st, rc, "reading frames");
+		sqlite3_reset(c->s);
+		return rc;
+	}
+	if (tick != NULL)
+		*tick = sqlite3_column_int64(c->s, 0);
+	f->t = sqlite3_column_double(c->s, 1);
+	for (int k = 0; k < CH_COUNT; k++)
+		f->v[k] = NAN;
+	for (int k = 0; k < c->nch; k++)
+		f->v[c->chan[k]] = col_real(c->s, 4 + k);
+	return 1;
+}
+
+void
+store_frames_close(struct store_cursor *c)
+{
+	if (c == NULL)
+		return;
+	if (c->owned) {
+		sqlite3_finalize(c->s);
+	} else {
+		sqlite3_reset(c->s);
+		sqlite3_clear_bindings(c->s);
+	}
+	free(c);
+}
+
+int
+store_frames_span(struct store *st, int64_t test_id, int64_t *n, double *t_first,
+		  double *t_last)
+{
+	sqlite3_stmt *s = NULL;
+	int rc;
+
+	if (st == NULL || n == NULL)
+		return FR_EINVAL;
+	/* count(*) over the primary key's range of this test: the frame rows
+	 * are visited but none is decoded past t_s. */
+	rc = sqlite3_prepare_v2(st->db, "SELECT count(*), min(t_s), max(t_s) FROM frame "
+	    "WHERE test_id = ?1", -1, &s, NULL);
+	if (rc == SQLITE_OK) {
+		sqlite3_bind_int64(s, 1, test_id);
+		rc = sqlite3_step(s);
+	}
+	if (rc != SQLITE_ROW) {
+		rc = store__db_fail(st, rc, "counting frames");
+		sqlite3_finalize(s);
+		return rc;
+	}
+	*n = sqlite3_column_int64(s, 0);
+	if (t_first != NULL)
+		*t_first = col_real(s, 1);
+	if (t_last != NULL)
+		*t_last = col_real(s, 2);
+	sqlite3_finalize(s);
+	return 0;
+}
+
+/* Every frame of a cursor into a heap array; closes the cursor. */
 static int
-frames_read(struct store *st, sqlite3_stmt *s, int64_t test_id, double t0, double t1,
-	    struct frame **out, size_t *nout)
+frames_read(struct store *st, struct store_cursor *c, struct frame **out, size_t *nout)
 {
 	struct frame *v = NULL;
 	size_t n = 0, cap = 0;
-	sqlite3_int64 tick = 0;
 	int rc;
 
 	*out = NULL;
 	*nout = 0;
-	sqlite3_bind_int64(s, 1, test_id);
-	store__bind_real(s, 2, t0);
-	store__bind_real(s, 3, t1);
-	while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
-		sqlite3_int64 tk = sqlite3_column_int64(s, 0);
-		int c = sqlite3_column_int(s, 2);
-
-		if (n == 0 || tk != tick) {
-			if (grow((void **)&v, &cap, n, sizeof *v) != 0) {
-				store__set_err(st, "database '%s': reading frames: "
-				    "out of memory", st->path);
-				rc = FR_ENOMEM;
-				goto fail;
-			}
-			v[n].t = sqlite3_column_double(s, 1);
-			for (int i = 0; i < CH_COUNT; i++)
-				v[n].v[i] = NAN;
-			tick = tk;
-			n++;
+	for (;;) {
+		if (grow((void **)&v, &cap, n, sizeof *v) != 0) {
+			store__set_err(st, "database '%s': reading frames: out of memory",
+			    st->path);
+			rc = FR_ENOMEM;
+			break;
 		}
-		if (sqlite3_column_type(s, 2) != SQLITE_NULL && c >= 0 && c < CH_COUNT)
-			v[n - 1].v[c] = col_real(s, 3);
+		if ((rc = store_frames_next(c, &v[n], NULL)) <= 0)
+			break;
+		n++;
 	}
-	if (rc != SQLITE_DONE) {
-		rc = store__db_fail(st, rc, "reading frames");
-		goto fail;
+	store_frames_close(c);
+	if (rc < 0) {
+		free(v);
+		return rc;
 	}
-	sqlite3_reset(s);
 	*out = v;
 	*nout = n;
 	return 0;
-fail:
-	sqlite3_reset(s);
-	free(v);
-	return rc;
 }
 
 int
 store_frames_get(struct store *st, int64_t test_id, double t0, double t1,
 		 struct frame **out, size_t *nout)
 {
-	if (st == NULL || out == NULL || nout == NULL)
-		return FR_EINVAL;
-	return frames_read(st, st->stmt[S_FRAMES_GET], test_id, t0, t1, out, nout);
+	return store_frames_get_chans(st, test_id, t0, t1, STORE_ALL_CHANS, out, nout);
 }
 
 int
 store_frames_get_chans(struct store *st, int64_t test_id, double t0, double t1,
 		       uint32_t chans, struct frame **out, size_t *nout)
 {
-	char sql[512], list[128] = "";
-	size_t len = 0;
-	sqlite3_stmt *s = NULL;
+	struct store_cursor *c;
 	int rc;
 
-	if (st == NULL || out == NULL || nout == NULL || chans == 0 ||
-	    (chans >> CH_COUNT) != 0)
+	if (st == NULL || out == NULL || nout == NULL)
 		return FR_EINVAL;
-	/* The IN list lets SQLite seek each wanted channel of a tick in the
-	 * sample primary key instead of visiting all of them. */
-	for (int c = 0; c < CH_COUNT; c++)
-		if (chans & (1u << c))
-			len += (size_t)snprintf(list + len, sizeof list - len, "%s%d",
-						len > 0 ? "," : "", c);
-	snprintf(sql, sizeof sql,
-		 "SELECT f.tick, f.t_s, s.chan, s.value FROM frame f "
-		 "LEFT JOIN sample s ON s.test_id = f.test_id AND s.tick = f.tick "
-		 "AND s.chan IN (%s) "
-		 "WHERE f.test_id = ?1 AND f.t_s BETWEEN ?2 AND ?3 "
-		 "ORDER BY f.tick, s.chan", list);
-	if ((rc = sqlite3_prepare_v2(st->db, sql, -1, &s, NULL)) != SQLITE_OK)
-		return store__db_fail(st, rc, "reading frames");
-	rc = frames_read(st, s, test_id, t0, t1, out, nout);
-	sqlite3_finalize(s);
-	return rc;
+	*out = NULL;
+	*nout = 0;
+	if ((rc = store_frames_open(st, test_id, t0, t1, chans, &c)) != 0)
+		return rc;
+	return frames_read(st, c, out, nout);
 }
 
 /* --- the daemon's restart ------------------------------------------------ */

@@ -16,9 +16,9 @@
 #include "err.h"
 #include "store.h"
 
-/* The newest schema/NNN_*.sql (002_outbox.sql). */
-#define NEWEST_SCHEMA 2
-#define NEWEST_SCHEMA_S "2"
+/* The newest schema/NNN_*.sql (004_wide_frame.sql). */
+#define NEWEST_SCHEMA 4
+#define NEWEST_SCHEMA_S "4"
 
 /* cmocka 1.1.5 has no double comparison (assert_float_equal rounds to float). */
 #define assert_double_equal(a, b, tol) \
@@ -500,18 +500,8 @@ test_frame_errors(void **state)
 	db = peer(fx);
 	assert_int_equal(visible_frames(db), 2);
 	assert_int_equal(peer_int(db, "SELECT count(*) FROM sample"), 2 * CH_COUNT);
-	/* a sample insert that fails takes its frame row with it: the peer
-	 * (foreign keys off) removes a channel the samples refer to */
-	assert_int_equal(sqlite3_exec(db, "DELETE FROM channel WHERE id = 18",
-	    NULL, NULL, NULL), SQLITE_OK);
-	f.t = 0.9;
-	assert_int_equal(store_frame(fx->st, id, 2, 0, 0, &f), FR_EDB);
-	assert_non_null(strstr(store_errmsg(fx->st), "storing frame 2 of test 1"));
-	f.t = 1.0;
-	assert_int_equal(store_frame(fx->st, id, 3, 0, 0, &f), FR_EDB);
-	assert_int_equal(store_flush(fx->st), 0);
-	assert_int_equal(visible_frames(db), 2);
-	assert_int_equal(peer_int(db, "SELECT count(*) FROM sample"), 2 * CH_COUNT);
+	/* a frame is one row: a failed one leaves nothing behind */
+	assert_int_equal(peer_int(db, "SELECT count(*) FROM frame WHERE test_id = 999"), 0);
 	sqlite3_close(db);
 }
 
@@ -639,6 +629,241 @@ test_status_check(void **state)
 	assert_int_equal(store_test_finish(fx->st, id, "aborted", "operator"), 0);
 }
 
+/* The cursor gives the frames of store_frames_get one at a time, and the
+ * span counts them; a subset of channels leaves the others NaN. */
+static void
+test_cursor(void **state)
+{
+	struct fx *fx = *state;
+	struct store_cursor *c = NULL, *c2 = NULL;
+	struct frame f, *all;
+	size_t n;
+	int64_t id, tick, nf = -1;
+	double t0, t1;
+	int k = 0;
+
+	open_ok(fx);
+	id = begin_test(fx);
+	assert_int_equal(store_frames_span(fx->st, id, &nf, &t0, &t1), 0);
+	assert_int_equal(nf, 0);
+	assert_true(isnan(t0) && isnan(t1));
+	for (int i = 0; i < 50; i++) {
+		make_frame(&f, 0.5 * i, 100.0 * i);
+		f.v[CH_DP] = i == 7 ? NAN : f.v[CH_DP];
+		assert_int_equal(store_frame(fx->st, id, i, i / 10, 2, &f), 0);
+	}
+	assert_int_equal(store_flush(fx->st), 0);
+	assert_int_equal(store_frames_span(fx->st, id, &nf, &t0, &t1), 0);
+	assert_int_equal(nf, 50);
+	assert_double_equal(t0, 0, 0);
+	assert_double_equal(t1, 24.5, 0);
+	assert_int_equal(store_frames_get(fx->st, id, 2.0, 20.0, &all, &n), 0);
+	assert_int_equal(n, 37);
+	assert_int_equal(store_frames_open(fx->st, id, 2.0, 20.0, STORE_ALL_CHANS, &c), 0);
+	/* a second cursor at the same time gets its own statement */
+	assert_int_equal(store_frames_open(fx->st, id, 2.0, 20.0, 1u << CH_DP, &c2), 0);
+	while ((k < 40) && store_frames_next(c, &f, &tick) == 1) {
+		struct frame g;
+
+		assert_int_equal(tick, 4 + k);
+		assert_memory_equal(&f.t, &all[k].t, sizeof f.t);
+		for (int ch = 0; ch < CH_COUNT; ch++)
+			if (isnan(all[k].v[ch]))
+				assert_true(isnan(f.v[ch]));
+			else
+				assert_double_equal(f.v[ch], all[k].v[ch], 0);
+		assert_int_equal(store_frames_next(c2, &g, NULL), 1);
+		assert_double_equal(g.t, f.t, 0);
+		assert_true(isnan(g.v[CH_STRESS]));
+		if (tick == 7)
+			assert_true(isnan(g.v[CH_DP]));
+		else
+			assert_double_equal(g.v[CH_DP], f.v[CH_DP], 0);
+		k++;
+	}
+	assert_int_equal(k, 37);
+	assert_int_equal(store_frames_next(c, &f, NULL), 0);	/* stays at the end */
+	store_frames_close(c);
+	store_frames_close(c2);
+	store_frames_close(NULL);
+	free(all);
+	assert_int_equal(store_frames_open(fx->st, id, 0, 1, 0, &c), FR_EINVAL);
+	assert_null(c);
+	/* writing works again once the cursors are closed */
+	make_frame(&f, 30, 1);
+	assert_int_equal(store_frame(fx->st, id, 60, 5, 2, &f), 0);
+	assert_int_equal(store_flush(fx->st), 0);
+}
+
+/* The bytes of a file, for building a database in an older layout from the
+ * migrations as they were. */
+static char *
+slurp_src(const char *rel)
+{
+	const char *src = getenv("FRACRIG_SRCDIR");
+	char path[1024];
+	FILE *fp;
+	long len;
+	char *buf;
+
+	snprintf(path, sizeof path, "%s/%s", src != NULL ? src : ".", rel);
+	assert_non_null(fp = fopen(path, "rb"));
+	assert_int_equal(fseek(fp, 0, SEEK_END), 0);
+	assert_true((len = ftell(fp)) > 0);
+	rewind(fp);
+	assert_non_null(buf = malloc((size_t)len + 1));
+	assert_int_equal(fread(buf, 1, (size_t)len, fp), (size_t)len);
+	buf[len] = '\0';
+	fclose(fp);
+	return buf;
+}
+
+/* raw_samples in a canonical text: every value as the hex of its bits, so
+ * that "identical" means the same doubles, not the same 15 digits. */
+static char *
+raw_dump(sqlite3 *db, size_t *rows)
+{
+	sqlite3_stmt *s = NULL;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *fp = open_memstream(&buf, &len);
+
+	assert_non_null(fp);
+	*rows = 0;
+	assert_int_equal(sqlite3_prepare_v2(db, "SELECT test_id, stage_index, t_s, "
+	    "channel, value, typeof(value) FROM raw_samples", -1, &s, NULL), SQLITE_OK);
+	while (sqlite3_step(s) == SQLITE_ROW) {
+		double t = sqlite3_column_double(s, 2), v = sqlite3_column_double(s, 4);
+		uint64_t tb, vb;
+
+		memcpy(&tb, &t, sizeof tb);
+		memcpy(&vb, &v, sizeof vb);
+		fprintf(fp, "%lld %s %016llx %s %s %016llx\n",
+		    (long long)sqlite3_column_int64(s, 0),
+		    sqlite3_column_type(s, 1) == SQLITE_NULL ? "-" :
+		    (const char *)sqlite3_column_text(s, 1), (unsigned long long)tb,
+		    (const char *)sqlite3_column_text(s, 3),
+		    (const char *)sqlite3_column_text(s, 5),
+		    sqlite3_column_type(s, 4) == SQLITE_NULL ? 0ull : (unsigned long long)vb);
+		(*rows)++;
+	}
+	sqlite3_finalize(s);
+	fclose(fp);
+	return buf;
+}
+
+/* A database of schema version 2 (one sample row per channel per tick),
+ * written by a plain connection with the old migrations, opens as version
+ * 4 with the same raw_samples, bit for bit, and the frames read back. */
+static void
+test_migrate_wide(void **state)
+{
+	struct fx *fx = *state;
+	static const double odd[] = { 0.1, -1e-300, 1e300, 5e-324, 32768, -7,
+	    2.2250738585072014e-308, 123456789012345.6, 3.141592653589793 };
+	char *init = slurp_src("schema/001_init.sql");
+	char *outbox = slurp_src("schema/002_outbox.sql");
+	char *before, *after;
+	size_t rows_before, rows_after, n;
+	sqlite3_stmt *s = NULL;
+	struct frame *f;
+	sqlite3 *db;
+	long long pages_before;
+
+	assert_int_equal(sqlite3_open(fx->db, &db), SQLITE_OK);
+	assert_int_equal(sqlite3_exec(db, "PRAGMA journal_mode = WAL", NULL, NULL, NULL),
+	    SQLITE_OK);
+	assert_int_equal(sqlite3_exec(db, init, NULL, NULL, NULL), SQLITE_OK);
+	assert_int_equal(sqlite3_exec(db, outbox, NULL, NULL, NULL), SQLITE_OK);
+	assert_int_equal(sqlite3_exec(db, "PRAGMA user_version = 2; BEGIN", NULL, NULL,
+	    NULL), SQLITE_OK);
+	for (int c = 0; c < CH_COUNT; c++) {
+		char sql[256];
+		const struct chan_info *ci = chan_info((enum chan)c);
+
+		snprintf(sql, sizeof sql, "INSERT INTO channel VALUES (%d, '%s', '%s', "
+		    "'%s', NULL)", c, ci->name, ci->unit, ci->kind == CHAN_SP ? "sp" : "pv");
+		assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
+	}
+	assert_int_equal(sqlite3_exec(db, "INSERT INTO test (id, uuid, status, "
+	    "started_at, recipe_text, config_text) VALUES (1, 'u1', 'completed', "
+	    "'2026-01-01T00:00:00Z', '', ''), (2, 'u2', 'aborted', "
+	    "'2026-01-02T00:00:00Z', '', '')", NULL, NULL, NULL), SQLITE_OK);
+	assert_int_equal(sqlite3_prepare_v2(db, "INSERT INTO frame VALUES (?1, ?2, ?3, "
+	    "?4, 2)", -1, &s, NULL), SQLITE_OK);
+	for (int t = 1; t <= 2; t++)
+		for (int k = 0; k < 300; k++) {
+			sqlite3_bind_int(s, 1, t);
+			sqlite3_bind_int(s, 2, k);
+			sqlite3_bind_double(s, 3, 0.1 * k);
+			if (k < 20)
+				sqlite3_bind_null(s, 4);	/* before the first stage */
+			else
+				sqlite3_bind_int(s, 4, k / 100);
+			assert_int_equal(sqlite3_step(s), SQLITE_DONE);
+			sqlite3_reset(s);
+		}
+	sqlite3_finalize(s);
+	assert_int_equal(sqlite3_prepare_v2(db, "INSERT INTO sample VALUES (?1, ?2, ?3, ?4)",
+	    -1, &s, NULL), SQLITE_OK);
+	for (int t = 1; t <= 2; t++)
+		for (int k = 0; k < 300; k++)
+			for (int c = 0; c < CH_COUNT; c++) {
+				sqlite3_bind_int(s, 1, t);
+				sqlite3_bind_int(s, 2, k);
+				sqlite3_bind_int(s, 3, c);
+				if ((k + c) % 17 == 0)
+					sqlite3_bind_null(s, 4);	/* a dropout */
+				else if ((k + c) % 5 == 0)
+					sqlite3_bind_double(s, 4, odd[(k + c) % 9]);
+				else
+					sqlite3_bind_double(s, 4, sin(k * 0.37 + c) * 1e5 / (c + 1));
+				assert_int_equal(sqlite3_step(s), SQLITE_DONE);
+				sqlite3_reset(s);
+			}
+	sqlite3_finalize(s);
+	assert_int_equal(sqlite3_exec(db, "COMMIT", NULL, NULL, NULL), SQLITE_OK);
+	before = raw_dump(db, &rows_before);
+	assert_int_equal(rows_before, 2 * 300 * CH_COUNT);
+	pages_before = peer_int(db, "PRAGMA page_count");
+	sqlite3_close(db);
+
+	open_ok(fx);
+	assert_int_equal(store_schema_version(fx->st), NEWEST_SCHEMA);
+	db = peer(fx);
+	after = raw_dump(db, &rows_after);
+	assert_int_equal(rows_after, rows_before);
+	assert_string_equal(after, before);
+	/* the old table's shape is still there, as a view */
+	assert_int_equal(peer_int(db, "SELECT count(*) FROM sample WHERE test_id = 2"),
+	    300 * CH_COUNT);
+	assert_int_equal(peer_int(db, "SELECT count(*) FROM sample WHERE value IS NULL"),
+	    peer_int(db, "SELECT count(*) FROM raw_samples WHERE value IS NULL"));
+	assert_int_equal(peer_int(db, "SELECT count(*) FROM sqlite_schema WHERE "
+	    "type = 'table' AND name = 'sample'"), 0);
+	/* the VACUUM after the migration gave the freed pages back */
+	assert_true(peer_int(db, "PRAGMA page_count") < pages_before * 2 / 3);
+	assert_int_equal(peer_int(db, "PRAGMA freelist_count"), 0);
+	sqlite3_close(db);
+	/* and the store reads the migrated frames */
+	assert_int_equal(store_frames_get(fx->st, 2, 1.0, 1.05, &f, &n), 0);
+	assert_int_equal(n, 1);
+	assert_double_equal(f[0].t, 0.1 * 10, 0);
+	assert_double_equal(f[0].v[CH_STRESS], sin(10 * 0.37 + 1) * 1e5 / 2, 0);
+	assert_true(isnan(f[0].v[CH_P_IN]));	/* (10 + 7) % 17 == 0: a dropout */
+	free(f);
+	/* the next test goes into the new layout */
+	int64_t id = begin_test(fx);
+	struct frame g;
+	make_frame(&g, 0, 1);
+	assert_int_equal(store_frame(fx->st, id, 0, 0, 0, &g), 0);
+	assert_int_equal(store_flush(fx->st), 0);
+	free(before);
+	free(after);
+	free(init);
+	free(outbox);
+}
+
 static void
 test_begin_requires_texts(void **state)
 {
@@ -671,6 +896,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_last_empty, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_status_check, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_begin_requires_texts, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_cursor, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_migrate_wide, setup, teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
