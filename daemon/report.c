@@ -479,15 +479,17 @@ stage_at(const struct report_data *d, double t)
 	return -1;
 }
 
+/* Row by row from a cursor: a test of any length in constant memory. */
 static int
 write_samples(struct store *st, const struct report_data *d, FILE *out,
 	      char *err, size_t errlen)
 {
-	struct frame *f = NULL;
-	size_t n = 0;
+	struct store_cursor *cur = NULL;
+	struct frame f;
 	int rc;
 
-	if ((rc = store_frames_get(st, d->test.id, -INFINITY, INFINITY, &f, &n)) != 0) {
+	if ((rc = store_frames_open(st, d->test.id, -INFINITY, INFINITY,
+				    STORE_ALL_CHANS, &cur)) != 0) {
 		snprintf(err, errlen, "%s", store_errmsg(st));
 		return rc;
 	}
@@ -498,17 +500,21 @@ write_samples(struct store *st, const struct report_data *d, FILE *out,
 		csv_unit(out, ci->unit);
 	}
 	fputc('\n', out);
-	for (size_t i = 0; i < n; i++) {
-		int g = stage_at(d, f[i].t);
+	while ((rc = store_frames_next(cur, &f, NULL)) == 1) {
+		int g = stage_at(d, f.t);
 
-		fprintf(out, "%.10g,", f[i].t);
+		fprintf(out, "%.10g,", f.t);
 		if (g >= 0)
 			fprintf(out, "%d", g + 1);
 		for (int c = 0; c < CH_COUNT; c++)
-			csv_num(out, f[i].v[c], c == CH_STATUS ? 10 : 8);
+			csv_num(out, f.v[c], c == CH_STATUS ? 10 : 8);
 		fputc('\n', out);
 	}
-	free(f);
+	store_frames_close(cur);
+	if (rc < 0) {
+		snprintf(err, errlen, "%s", store_errmsg(st));
+		return rc;
+	}
 	if (ferror(out) || fflush(out) != 0) {
 		snprintf(err, errlen, "report: test %lld: writing the samples CSV failed",
 			 (long long)d->test.id);

@@ -27,7 +27,6 @@
 #include "units.h"
 #include "err.h"
 
-#define MAX_LINE_PTS 900     /* points per time series (bucket means) */
 
 static const char css[] =
 	"body{font-family:sans-serif;font-size:10.5pt;color:#222;max-width:1000px;"
@@ -388,75 +387,133 @@ plot_vs_stress(FILE *out, const struct report_data *d, size_t n, int width_plot)
 	plot_or_note(out, p, width_plot ? "width" : "conductivity");
 }
 
-/* Frames [i0, i1) of channel c averaged into one point (SI -> scale*v). */
-static double
-bucket_mean(const struct frame *f, size_t i0, size_t i1, int c, double scale)
+/* The time plot of a test of any length, in constant memory: the frames
+ * are streamed once from a cursor into the plot's pixel columns (x in
+ * [0, last frame], the axis's range or less, so a column is at most one
+ * pixel wide), and each column keeps, per series, its lowest and highest
+ * value with their times.  Drawn in time order, min and max give every
+ * column the vertical extent the full line would cover there, so spikes,
+ * steps and noise bands look exactly as with every frame drawn, at 2
+ * points a column whatever the test's length (a mean per bucket would
+ * flatten a spike into its neighbours). */
+struct envelope {
+	double t_lo, lo, t_hi, hi;   /* s, and the plotted value; n == 0: empty */
+	int n;
+};
+
+static void
+envelope_add(struct envelope *e, double t, double v)
 {
-	double s = 0;
+	if (!isfinite(v))
+		return;
+	if (e->n == 0 || v < e->lo) {
+		e->lo = v;
+		e->t_lo = t;
+	}
+	if (e->n == 0 || v > e->hi) {
+		e->hi = v;
+		e->t_hi = t;
+	}
+	e->n++;
+}
+
+/* The points of columns [0, ncol) in time order into x (h) and y; returns
+ * how many. */
+static size_t
+envelope_points(const struct envelope *e, size_t ncol, double *x, double *y)
+{
 	size_t m = 0;
 
-	for (size_t i = i0; i < i1; i++)
-		if (isfinite(f[i].v[c])) {
-			s += f[i].v[c];
-			m++;
+	for (size_t k = 0; k < ncol; k++) {
+		if (e[k].n == 0)
+			continue;
+		int hi_first = e[k].t_hi < e[k].t_lo;
+
+		x[m] = (hi_first ? e[k].t_hi : e[k].t_lo) / 3600.0;
+		y[m++] = hi_first ? e[k].hi : e[k].lo;
+		if (e[k].t_hi != e[k].t_lo) {
+			x[m] = (hi_first ? e[k].t_lo : e[k].t_hi) / 3600.0;
+			y[m++] = hi_first ? e[k].lo : e[k].hi;
 		}
-	return m > 0 ? s / (double)m * scale : NAN;
+	}
+	return m;
 }
 
 static void
 plot_time(FILE *out, struct store *st, const struct report_data *d)
 {
 	struct svg_plot *p = NULL;
-	struct frame *f = NULL;
-	double *t = NULL, *dp = NULL, *sg = NULL;
-	size_t n = 0, m, step;
+	struct store_cursor *cur = NULL;
+	struct envelope *edp = NULL, *esg = NULL;
+	double *x = NULL, *y = NULL, t_first = NAN, t_last = NAN, *x2, *y2;
+	size_t ncol, mdp, msg;
+	int64_t n = 0, k = 0;
+	struct frame f;
 	char lab[32];
+	int rc;
 
-	if (store_frames_get_chans(st, d->test.id, -INFINITY, INFINITY,
-				   1u << CH_DP | 1u << CH_STRESS, &f, &n) != 0 || n == 0) {
+	if (store_frames_span(st, d->test.id, &n, &t_first, &t_last) != 0 || n == 0) {
 		fputs("<p class=\"note\">No raw samples stored for this test.</p>\n", out);
-		free(f);
 		return;
 	}
-	step = (n + MAX_LINE_PTS - 1) / MAX_LINE_PTS;
-	m = (n + step - 1) / step;
-	t = malloc(m * sizeof *t);
-	dp = malloc(m * sizeof *dp);
-	sg = malloc(m * sizeof *sg);
-	if (t == NULL || dp == NULL || sg == NULL ||
-	    svg_plot_new(&p, 760, 360, "\xce\x94P and closure stress against time") != 0)
+	if (svg_plot_new(&p, 760, 360, "\xce\x94P and closure stress against time") != 0)
+		return;
+	ncol = (size_t)svg_data_width(p, 1);
+	edp = calloc(ncol, sizeof *edp);
+	esg = calloc(ncol, sizeof *esg);
+	x = malloc(4 * ncol * sizeof *x);
+	y = malloc(4 * ncol * sizeof *y);
+	if (edp == NULL || esg == NULL || x == NULL || y == NULL ||
+	    store_frames_open(st, d->test.id, -INFINITY, INFINITY,
+			      1u << CH_DP | 1u << CH_STRESS, &cur) != 0)
 		goto out;
-	for (size_t k = 0; k < m; k++) {
-		size_t i0 = k * step, i1 = i0 + step < n ? i0 + step : n;
+	while ((rc = store_frames_next(cur, &f, NULL)) == 1) {
+		double c = t_last > 0 ? floor(f.t / t_last * (double)ncol) : 0;
+		size_t col = c < 0 ? 0 : c >= (double)ncol ? ncol - 1 : (size_t)c;
 
-		t[k] = (f[i0].t + f[i1 - 1].t) / 2.0 / 3600.0;
-		dp[k] = bucket_mean(f, i0, i1, CH_DP, 1e-3);
-		sg[k] = bucket_mean(f, i0, i1, CH_STRESS, 1e-6);
+		envelope_add(&edp[col], f.t, f.v[CH_DP] * 1e-3);
+		envelope_add(&esg[col], f.t, f.v[CH_STRESS] * 1e-6);
+		k++;
 	}
+	store_frames_close(cur);
+	cur = NULL;
+	if (rc < 0)
+		goto out;
+	/* dp's points in the first half of x and y, stress's in the second */
+	mdp = envelope_points(edp, ncol, x, y);
+	x2 = x + 2 * ncol;
+	y2 = y + 2 * ncol;
+	msg = envelope_points(esg, ncol, x2, y2);
 	svg_axis(p, SVG_X, "test time (h)", 0, 0, NAN);
 	svg_axis(p, SVG_Y, "\xce\x94P (kPa)", 0, 0, NAN);
 	svg_axis(p, SVG_Y2, "closure stress (MPa)", 0, 0, NAN);
 	for (size_t i = 0; i < d->n_stages; i++) {
 		const struct store_stage *g = &d->stages[i];
-		double t1 = isfinite(g->t_end) ? g->t_end : f[n - 1].t;
+		double t1 = isfinite(g->t_end) ? g->t_end : t_last;
 
 		snprintf(lab, sizeof lab, "S%d", g->idx + 1);
 		if (isfinite(g->t_start))
 			svg_band(p, g->t_start / 3600.0, t1 / 3600.0, lab);
 	}
-	svg_series(p, "\xce\x94P", SVG_LINE, 0, SVG_Y, t, dp, NULL, m);
-	svg_series(p, "closure stress", SVG_LINE, 1, SVG_Y2, t, sg, NULL, m);
-	fprintf(out, "<p class=\"note\">%zu frames, shown as %zu means of %zu; shaded: "
-		"the stages (ramp start to end); left axis and blue: &Delta;P; right axis "
-		"and red: closure stress.</p>\n", n, m, step);
+	svg_series(p, "\xce\x94P", SVG_LINE, 0, SVG_Y, x, y, NULL, mdp);
+	svg_series(p, "closure stress", SVG_LINE, 1, SVG_Y2, x2, y2, NULL, msg);
+	fprintf(out, "<p class=\"note\">%lld frames, drawn as the lowest and highest "
+		"value in each of the plot's %zu pixel columns (%zu and %zu points), so "
+		"every spike and step shows; shaded: the stages (ramp start to end); left "
+		"axis and blue: &Delta;P; right axis and red: closure stress.</p>\n",
+		(long long)k, ncol, mdp, msg);
 	plot_or_note(out, p, "time");
 	p = NULL;
 out:
+	if (p != NULL)	/* out of memory or a read error: say so, draw nothing */
+		fputs("<p class=\"note\">The time plot could not be made (reading the "
+		      "frames failed).</p>\n", out);
+	store_frames_close(cur);
 	svg_plot_free(p);
-	free(t);
-	free(dp);
-	free(sg);
-	free(f);
+	free(edp);
+	free(esg);
+	free(x);
+	free(y);
 }
 
 /* ---- the virtual sample's model state (report_sim.c) ---- */

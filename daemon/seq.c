@@ -46,10 +46,13 @@ struct seq {
 	struct store_result   res;         /* the last stage's result */
 	int                   have_res;
 
-	/* Frames of the current stage from the moment it reached stress;
-	 * allocated once for the longest stage the recipe allows. */
+	/* The newest frames of the current stage since it reached stress:
+	 * the stability test reads the last stab_window of them and the
+	 * reduction the last measure_window, so `keep` frames cover both,
+	 * however long the hold (ISO 13503-5 holds 50 h).  Allocated once, 2 x
+	 * keep; when full, the newest keep move to the front. */
 	struct frame         *buf;
-	size_t                nbuf, cap;
+	size_t                nbuf, cap, keep;
 
 	seq_stage_fn          on_stage;
 	void                 *user;
@@ -74,7 +77,6 @@ seq_new(struct seq **out, const struct recipe *r, const struct rigconf *c,
 	struct drv *d, struct store *st, int64_t test_id, char *err, size_t errlen)
 {
 	struct seq *s;
-	double longest = 0;
 
 	*out = NULL;
 	s = calloc(1, sizeof *s);
@@ -88,12 +90,8 @@ seq_new(struct seq **out, const struct recipe *r, const struct rigconf *c,
 	s->state = SEQ_PREPARE;
 	s->t_state = -1;        /* entry actions pending */
 	safety_watch_init(&s->watch, c);
-	for (size_t i = 0; i < r->n_stages; i++)
-		if (r->stage[i].hold > longest)
-			longest = r->stage[i].hold;
-	/* At stress a stage lasts at most max(timeout + measure, hold). */
-	longest = fmax(longest, r->stab_timeout + r->measure_window);
-	s->cap = (size_t)ceil(longest / r->tick) + 16;
+	s->keep = (size_t)ceil(fmax(r->stab_window, r->measure_window) / r->tick) + 16;
+	s->cap = 2 * s->keep;
 	s->buf = malloc(s->cap * sizeof *s->buf);
 	if (s->buf == NULL)
 		goto nomem;
@@ -614,11 +612,10 @@ seq_tick(struct seq *s, double t)
 	s->tick++;
 	if (s->state >= SEQ_STABILIZE && s->state <= SEQ_MEASURE) {
 		if (s->nbuf == s->cap) {
-			/* Cannot happen for a recipe seq_new sized for; refuse
-			 * rather than reallocate in the loop. */
-			snprintf(s->reason, sizeof s->reason, "stage %zu ran past its planned length", s->k + 1);
-			rc = FR_ESTATE;
-			goto failed;
+			/* Older frames are in no window any more (and in the
+			 * store): memory stays flat with the hold's length. */
+			memmove(s->buf, s->buf + s->nbuf - s->keep, s->keep * sizeof *s->buf);
+			s->nbuf = s->keep;
 		}
 		s->buf[s->nbuf++] = f;
 	}

@@ -196,6 +196,12 @@ svg_plot_new(struct svg_plot **out, double width_px, double height_px,
 	return 0;
 }
 
+double
+svg_data_width(const struct svg_plot *p, int right_axis)
+{
+	return p != NULL ? p->w - ML - (right_axis ? MR2 : MR) : NAN;
+}
+
 void
 svg_plot_free(struct svg_plot *p)
 {

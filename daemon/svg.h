@@ -46,6 +46,10 @@ struct svg_plot;
 int  svg_plot_new(struct svg_plot **out, double width_px, double height_px,
 		  const char *title);
 void svg_plot_free(struct svg_plot *p);
+/* The width in px (viewBox units) of the data area, with or without a
+ * right-hand axis: the number of pixel columns a line series can use, for a
+ * caller that reduces a long series to what can be seen. */
+double svg_data_width(const struct svg_plot *p, int right_axis);
 /* Axis label (with its unit, e.g. "closure stress (MPa)") and scale; a NaN
  * lo or hi is taken from the data.  SVG_Y2 appears only if a series uses it. */
 int  svg_axis(struct svg_plot *p, enum svg_axis_id a, const char *label,
