@@ -699,6 +699,47 @@ test_samples_csv(void **state)
 	free(h);
 }
 
+/* The time plot of a long test: streamed into the plot's 612 pixel
+ * columns, each drawn as its lowest and highest value.  A one-frame dp spike
+ * of 80 kPa on 10 kPa must reach the axis (a mean of the ~33 frames of its
+ * column would be 12 kPa); a constant column is one point, a column with a
+ * spike or a step two: 612 + 1 dp points, 612 + 1 stress points. */
+static void
+test_html_time_envelope(void **state)
+{
+	struct fixture *fx = *state;
+	struct store_test t = { 0 };
+	char err[FR_ERRLEN] = "", *h, *plot;
+	struct frame f;
+	int rc;
+
+	t.name = "long";
+	t.recipe_text = "";
+	t.config_text = "";
+	assert_int_equal(store_test_begin(fx->st, &t), 0);
+	free(t.uuid);
+	store_set_commit_interval(fx->st, 1e9);
+	for (int k = 0; k < 20000; k++) {
+		f.t = k;
+		for (int c = 0; c < CH_COUNT; c++)
+			f.v[c] = 1.0;
+		f.v[CH_DP] = k == 12345 ? 80e3 : 10e3;
+		f.v[CH_STRESS] = k < 10100 ? 3e6 : 9e6;	/* inside column 309 */
+		assert_int_equal(store_frame(fx->st, t.id, k, 0, 3, &f), 0);
+	}
+	assert_int_equal(store_flush(fx->st), 0);
+	h = write_to_string(fx, &t.id, 1, REPORT_HTML, &rc, err, sizeof err);
+	assert_int_equal(rc, 0);
+	plot = strstr(h, "against time</text>");
+	assert_non_null(plot);
+	assert_non_null(strstr(h, "20000 frames, drawn as the lowest and highest value "
+			       "in each of the plot's 612 pixel columns (613 and 613 points)"));
+	assert_non_null(strstr(plot, "data-name=\"\xce\x94P\" data-n=\"613\""));
+	assert_non_null(strstr(plot, "data-name=\"closure stress\" data-n=\"613\""));
+	assert_non_null(strstr(plot, "text-anchor=\"end\">80</text>"));	/* dp axis to 80 kPa */
+	free(h);
+}
+
 static void
 test_format_parse(void **state)
 {
@@ -733,6 +774,7 @@ main(void)
 		cmocka_unit_test(test_format_parse),
 		cmocka_unit_test(test_html),
 		cmocka_unit_test(test_samples_csv),
+		cmocka_unit_test(test_html_time_envelope),
 		cmocka_unit_test(test_html_model),
 		cmocka_unit_test(test_model_numbers),
 		cmocka_unit_test(test_html_model_no_fines),

@@ -180,7 +180,8 @@ check(dom["model"] == [[1, 5, []]] + [[2, 5, [50] * 5]] * 3,
 want = [[str(len([k for k in t if k])), len([k for k in t if k])] for t in kw]
 check(len(dom["overlay"]) == 2 and all(p == want for p in dom["overlay"]),
       "overlay plots: 4 series of 5 points each (%s)" % dom["overlay"])
-check(len(dom["lines"]) == 2 * len(ids) and all(100 < n <= 900 for n in dom["lines"]),
-      "time plots: dp and stress lines of 100..900 points (%s)" % dom["lines"])
+# the time plot draws each of its 612 pixel columns' lowest and highest value
+check(len(dom["lines"]) == 2 * len(ids) and all(100 < n <= 2 * 612 for n in dom["lines"]),
+      "time plots: dp and stress lines of 100..1224 points (%s)" % dom["lines"])
 check(dom["rows"] == len(ids) * 6, "results tables: a header and 5 rows per test (%d)" % dom["rows"])
 finish()
