@@ -3,12 +3,18 @@
  * transaction (the peer), so tests/bench/run.sh can compare them.
  *
  *   bench_ingest DB FRAMES COMMIT_INTERVAL_S [SCRIPT.sql]
- * prints "store_frame: N frames, R rows in S s = X rows/s" for frames 1 s
- * of test time apart, committed every COMMIT_INTERVAL_S of test time (1 on
- * wall clocks, 60 in `fracrig run` on the virtual clock). */
+ * prints "store_frame, commit every C s: N frames, M samples in S s = X
+ * samples/s" for frames 1 s of test time apart, committed every
+ * COMMIT_INTERVAL_S of test time (1 on wall clocks, 60 in `fracrig run` on
+ * the virtual clock), then "bytes per sample: B (file F bytes)" after a
+ * checkpoint.  Every value is a full-precision double, the worst case for
+ * the file's size (a set point that is a whole number takes fewer bytes).
+ * Samples rather than rows: schema 4 stores a frame as one row of all its
+ * channels, schema 1..3 stored one row per channel and one per frame. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <time.h>
 #include "channel.h"
 #include "err.h"
@@ -67,10 +73,17 @@ main(int argc, char **argv)
 	}
 	store_flush(st);
 	dt = now() - t0;
-	printf("store_frame, commit every %g s: %ld frames, %ld rows in %.3f s = %.0f rows/s\n",
-	       every, n, n * (CH_COUNT + 1), dt, (double)(n * (CH_COUNT + 1)) / dt);
-	store_close(st);
+	printf("store_frame, commit every %g s: %ld frames, %ld samples in %.3f s = %.0f samples/s\n",
+	       every, n, n * CH_COUNT, dt, (double)(n * CH_COUNT) / dt);
+	store_close(st);	/* the last connection: checkpoints the WAL into the file */
 	free(t.uuid);
+	{
+		struct stat sb;
+
+		if (stat(argv[1], &sb) == 0)
+			printf("bytes per sample: %.2f (file %lld bytes)\n",
+			       (double)sb.st_size / (double)(n * CH_COUNT), (long long)sb.st_size);
+	}
 
 	if (argc > 4) {
 		/* The same rows for the sqlite3 CLI, test row 1 assumed present. */
@@ -82,9 +95,10 @@ main(int argc, char **argv)
 		fputs("BEGIN;\n", fp);
 		for (long k = 0; k < n; k++) {
 			fill(&f, k);
-			fprintf(fp, "INSERT INTO frame VALUES(1,%ld,%.17g,%ld,2);\n", k, f.t, k / 3600);
+			fprintf(fp, "INSERT INTO frame VALUES(1,%ld,%.17g,%ld,2", k, f.t, k / 3600);
 			for (int c = 0; c < CH_COUNT; c++)
-				fprintf(fp, "INSERT INTO sample VALUES(1,%ld,%d,%.17g);\n", k, c, f.v[c]);
+				fprintf(fp, ",%.17g", f.v[c]);
+			fputs(");\n", fp);
 		}
 		fputs("COMMIT;\n", fp);
 		fclose(fp);

@@ -6,9 +6,16 @@
 #
 # 1. The baseline recipe (five 1-hour holds at 1 Hz on the virtual clock):
 #    wall time (median of 5) and peak memory (/usr/bin/time -v).
-# 2. Sample ingest: rows/s through schema/store (batched transactions, WAL)
-#    beside the same rows inserted by the sqlite3 CLI in one transaction.
-# 3. Instruction count of one baseline run (valgrind --tool=callgrind):
+# 2. Sample ingest: samples/s through schema/store (batched transactions,
+#    WAL) beside the same rows inserted by the sqlite3 CLI in one
+#    transaction, and the file's bytes per sample when every value is a
+#    full-precision double (the worst case).
+# 3. A long-term test (tests/bench/recipes/long-250h.ini: five 50-hour holds,
+#    250 h at 1 Hz, ~905000 frames): peak RSS of the run (which writes the
+#    JSON, CSV and HTML reports) and of each report and export on its own,
+#    and the database's bytes per sample (file size / samples stored).
+#    LONG=0 skips it (it takes ~30 s and ~270 MB of temporary files).
+# 4. Instruction count of one baseline run (valgrind --tool=callgrind):
 #    repeatable on a noisy machine.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -30,9 +37,10 @@ done
 med=$(printf '%s\n' "${walls[@]}" | sort -g | sed -n 3p)
 rssmed=$(printf '%s\n' "${rss[@]}" | sort -g | sed -n 3p)
 ticks=$(sqlite3 "$tmp/b1.db" "SELECT n_ticks FROM test WHERE id = 1")
-rows=$(sqlite3 "$tmp/b1.db" "SELECT count(*) FROM sample")
+rows=$(sqlite3 "$tmp/b1.db" "SELECT count(*) FROM raw_samples")
 echo "runs (s): ${walls[*]}"
-echo "median wall time: ${med} s for ${ticks} ticks (${rows} sample rows) = $(awk -v t="$ticks" -v s="$med" 'BEGIN { printf "%.0f", t / s }') ticks/s"
+echo "median wall time: ${med} s for ${ticks} ticks (${rows} samples) = $(awk -v t="$ticks" -v s="$med" 'BEGIN { printf "%.0f", t / s }') ticks/s"
+echo "database: $(awk -v b="$(stat -c %s "$tmp/b1.db")" -v n="$rows" 'BEGIN { printf "%.2f", b / n }') bytes per sample"
 echo "median peak RSS: ${rssmed} kB"
 echo "model time / wall time: $(awk -v t="$ticks" -v s="$med" 'BEGIN { printf "%.0f", t / s }')x real time"
 
@@ -41,8 +49,8 @@ echo "== sample ingest: schema/store vs the sqlite3 CLI (same rows)"
 N=${INGEST_FRAMES:-21000}
 "$B/tests/bench/bench_ingest" "$tmp/ingest1.db" "$N" 1 | tee "$tmp/ingest1.txt"
 "$B/tests/bench/bench_ingest" "$tmp/ingest.db" "$N" 60 "$tmp/rows.sql" | tee "$tmp/ingest.txt"
-ours1=$(awk '{ print $(NF-1) }' "$tmp/ingest1.txt")
-ours=$(awk '{ print $(NF-1) }' "$tmp/ingest.txt")
+ours1=$(awk '/samples\/s/ { print $(NF-1) }' "$tmp/ingest1.txt")
+ours=$(awk '/samples\/s/ { print $(NF-1) }' "$tmp/ingest.txt")
 # the peer gets the same schema and the same test row, then the same rows
 sqlite3 "$tmp/ingest.db" ".schema" > "$tmp/schema.sql"
 sqlite3 "$tmp/peer.db" < "$tmp/schema.sql"
@@ -52,9 +60,29 @@ sqlite3 "$tmp/peer.db" < "$tmp/seed.sql"
 t0=$(date +%s.%N)
 sqlite3 "$tmp/peer.db" < "$tmp/rows.sql"
 t1=$(date +%s.%N)
-peer=$(awk -v a="$t0" -v b="$t1" -v n="$N" 'BEGIN { printf "%.0f", n * 20 / (b - a) }')
-echo "sqlite3 CLI, one transaction: $((N * 20)) rows in $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }') s = ${peer} rows/s"
+peer=$(awk -v a="$t0" -v b="$t1" -v n="$N" 'BEGIN { printf "%.0f", n * 19 / (b - a) }')
+echo "sqlite3 CLI, one transaction: $((N * 19)) samples in $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }') s = ${peer} samples/s"
 echo "ratio store/CLI: $(awk -v a="$ours" -v b="$peer" 'BEGIN { printf "%.2f", a / b }') (commit every 60 s), $(awk -v a="$ours1" -v b="$peer" 'BEGIN { printf "%.2f", a / b }') (every 1 s)"
+
+if [ "${LONG:-1}" != 0 ]; then
+	echo
+	echo "== a 250-hour test at 1 Hz (tests/bench/recipes/long-250h.ini)"
+	peak() { awk -F': ' '/Maximum resident set size/ { printf "%.1f MB", $2 / 1024 }' "$1"; }
+	wall() { awk -F': ' '/Elapsed \(wall clock\)/ { print $2 }' "$1"; }
+	/usr/bin/time -v -o "$tmp/long.time" "$FR" run tests/bench/recipes/long-250h.ini -q \
+		--db "$tmp/long.db" --reports "$tmp/longrep" >/dev/null
+	lticks=$(sqlite3 "$tmp/long.db" "SELECT n_ticks FROM test WHERE id = 1")
+	lsamples=$(sqlite3 "$tmp/long.db" "SELECT count(*) FROM raw_samples WHERE test_id = 1")
+	lbytes=$(stat -c %s "$tmp/long.db")
+	echo "run (with its JSON, CSV and HTML reports): $lticks frames, peak RSS $(peak "$tmp/long.time"), wall $(wall "$tmp/long.time")"
+	echo "database: $lbytes bytes / $lsamples samples = $(awk -v b="$lbytes" -v n="$lsamples" 'BEGIN { printf "%.2f", b / n }') bytes per sample"
+	for f in json csv html samples-csv; do
+		/usr/bin/time -v -o "$tmp/long-$f.time" "$FR" report 1 --db "$tmp/long.db" \
+			--format "$f" -o "$tmp/long.$f"
+		echo "report --format $f: peak RSS $(peak "$tmp/long-$f.time"), wall $(wall "$tmp/long-$f.time"), $(stat -c %s "$tmp/long.$f") bytes"
+	done
+	rm -rf "$tmp"/long*
+fi
 
 if command -v valgrind >/dev/null; then
 	echo
