@@ -334,13 +334,11 @@ migrate(struct store *st, int version)
 	}
 	/* 004 rewrote the frames of an existing file into a third of their
 	 * pages; the rest are free but stay in the file until a VACUUM, which
-	 * cannot run inside the migration's transaction. */
-	if (from >= 1 && from < WIDE_FRAME_VERSION && version >= WIDE_FRAME_VERSION) {
-		snprintf(what, sizeof what, "compacting the file after migration %d",
-		    WIDE_FRAME_VERSION);
-		if ((rc = sqlite3_exec(st->db, "VACUUM", NULL, NULL, NULL)))
-			goto fail;
-	}
+	 * cannot run inside the migration's transaction.  Best effort: another
+	 * process reading the file makes it busy, and then the free pages are
+	 * simply reused by the next frames (the migration itself is done). */
+	if (from >= 1 && from < WIDE_FRAME_VERSION && version >= WIDE_FRAME_VERSION)
+		sqlite3_exec(st->db, "VACUUM", NULL, NULL, NULL);
 	return 0;
 fail:
 	rc = store__db_fail(st, rc, what);

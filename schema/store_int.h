@@ -28,6 +28,7 @@ struct store {
 	int           in_txn;            /* frames pending in an open transaction */
 	double        t_first;           /* s, first frame of that transaction */
 	sqlite3_stmt *stmt[S_N];
+	int           frames_taken;      /* a cursor holds stmt[S_FRAMES_GET] */
 	char          errmsg[FR_ERRLEN];
 };
 

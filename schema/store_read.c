@@ -355,8 +355,9 @@ store_frames_open(struct store *st, int64_t test_id, double t0, double t1,
 			c->chan[c->nch++] = (int8_t)k;
 	/* The statement prepared at open serves one cursor over every channel
 	 * at a time; any other (a subset, or a second cursor) gets its own. */
-	if (chans == STORE_ALL_CHANS && !sqlite3_stmt_busy(st->stmt[S_FRAMES_GET])) {
+	if (chans == STORE_ALL_CHANS && !st->frames_taken) {
 		c->s = st->stmt[S_FRAMES_GET];
+		st->frames_taken = 1;
 	} else {
 		if (store__frames_sql(sql, sizeof sql, chans) != 0) {
 			free(c);
@@ -415,6 +416,7 @@ store_frames_close(struct store_cursor *c)
 	} else {
 		sqlite3_reset(c->s);
 		sqlite3_clear_bindings(c->s);
+		c->st->frames_taken = 0;
 	}
 	free(c);
 }

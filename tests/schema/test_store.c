@@ -683,7 +683,19 @@ test_cursor(void **state)
 	}
 	assert_int_equal(k, 37);
 	assert_int_equal(store_frames_next(c, &f, NULL), 0);	/* stays at the end */
+	/* a cursor opened while a finished one is still open is independent of
+	 * it: closing the old one must not reset the new one */
+	struct store_cursor *c3 = NULL;
+	assert_int_equal(store_frames_open(fx->st, id, 0.0, 1.0, STORE_ALL_CHANS, &c3), 0);
 	store_frames_close(c);
+	assert_int_equal(store_frames_next(c3, &f, &tick), 1);
+	assert_int_equal(tick, 0);
+	assert_int_equal(store_frames_next(c3, &f, &tick), 1);
+	assert_int_equal(tick, 1);
+	assert_int_equal(store_frames_next(c3, &f, &tick), 1);
+	assert_int_equal(tick, 2);
+	assert_int_equal(store_frames_next(c3, &f, NULL), 0);
+	store_frames_close(c3);
 	store_frames_close(c2);
 	store_frames_close(NULL);
 	free(all);
