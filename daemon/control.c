@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
+#include <time.h>
 #include <unistd.h>
 #include "control.h"
 #include "err.h"
@@ -16,19 +17,42 @@ struct client {
 	int    fd;                      /* -1: free slot */
 	int    watch;
 	size_t nin;
-	char   in[CTL_MAX_LINE + 1];
+	/* A whole line of CTL_MAX_LINE bytes with its CR LF, and a NUL. */
+	char   in[CTL_MAX_LINE + 3];
 	char  *out;                     /* queued reply bytes */
 	size_t nout, cap;
 	int    closing;                 /* close once out is sent */
+	double t_active;                /* accepted, or last whole request */
+	double t_line;                  /* first byte of the unfinished line */
+	unsigned pass;                  /* ctl_process pass that accepted it */
 };
 
 struct ctl {
 	int           fd;
 	char          path[sizeof(((struct sockaddr_un *)0)->sun_path)];
+	dev_t         dev;              /* the socket file we bound */
+	ino_t         ino;
 	ctl_handler   fn;
 	void         *user;
+	double      (*now)(void);
+	unsigned      pass;
 	struct client c[CTL_MAX_CLIENTS];
 };
+
+static double
+mono_now(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+void
+ctl_set_clock(struct ctl *s, double (*now)(void))
+{
+	s->now = now != NULL ? now : mono_now;
+}
 
 json_t *
 ctl_error(const char *fmt, ...)
@@ -84,6 +108,46 @@ nonblock(int fd)
 	return 0;
 }
 
+/* What is at path may go only if it is a socket nobody listens on: a dead
+ * daemon's.  A regular file (a database, a config a typo pointed at) or a
+ * live server's socket is refused and left alone.  0 when the path is free
+ * now. */
+static int
+clear_stale(const char *path, const struct sockaddr_un *sa, char *err, size_t errlen)
+{
+	struct stat sb;
+	int fd, rc;
+
+	if (lstat(path, &sb) < 0) {
+		if (errno == ENOENT)
+			return 0;
+		snprintf(err, errlen, "control socket '%s': %s", path, strerror(errno));
+		return FR_EIO;
+	}
+	if (!S_ISSOCK(sb.st_mode)) {
+		snprintf(err, errlen, "control socket '%s': the path exists and is not a socket "
+			 "(refusing to remove it; check [daemon] socket or --socket)", path);
+		return FR_EINVAL;
+	}
+	if ((fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0)) < 0) {
+		snprintf(err, errlen, "control socket '%s': %s", path, strerror(errno));
+		return FR_EIO;
+	}
+	rc = connect(fd, (const struct sockaddr *)sa, sizeof *sa);
+	close(fd);
+	if (rc == 0 || errno == EAGAIN || errno == EINPROGRESS) {
+		snprintf(err, errlen, "control socket '%s': another server is listening on it "
+			 "(a second fracrigd with another lock file?)", path);
+		return FR_ESTATE;
+	}
+	if (unlink(path) < 0 && errno != ENOENT) {
+		snprintf(err, errlen, "control socket '%s': cannot remove the stale socket: %s",
+			 path, strerror(errno));
+		return FR_EIO;
+	}
+	return 0;
+}
+
 int
 ctl_open(struct ctl **out, const char *path, ctl_handler fn, void *user,
 	 char *err, size_t errlen)
@@ -102,6 +166,7 @@ ctl_open(struct ctl **out, const char *path, ctl_handler fn, void *user,
 		s->c[i].fd = -1;
 	s->fn = fn;
 	s->user = user;
+	s->now = mono_now;
 	memset(&sa, 0, sizeof sa);
 	sa.sun_family = AF_UNIX;
 	if (strlen(path) >= sizeof sa.sun_path) {
@@ -114,9 +179,9 @@ ctl_open(struct ctl **out, const char *path, ctl_handler fn, void *user,
 	memcpy(s->path, path, strlen(path) + 1);
 	if ((s->fd = socket(AF_UNIX, SOCK_STREAM, 0)) < 0 || nonblock(s->fd) < 0)
 		goto syserr;
-	/* The caller holds the rig's lock, so a socket file here is a dead
-	 * daemon's. */
-	(void)unlink(path);
+	if ((rc = clear_stale(path, &sa, err, errlen)) < 0)
+		goto fail;
+	rc = FR_EIO;
 	{
 		/* Created 0660 from the start: no window in which anyone may
 		 * connect. */
@@ -125,6 +190,13 @@ ctl_open(struct ctl **out, const char *path, ctl_handler fn, void *user,
 		umask(old);
 		if (b < 0)
 			goto syserr;
+	}
+	{
+		struct stat sb;
+		if (stat(path, &sb) < 0)
+			goto syserr;
+		s->dev = sb.st_dev;
+		s->ino = sb.st_ino;
 	}
 	if (chmod(path, 0660) < 0 || listen(s->fd, 64) < 0)
 		goto syserr;
@@ -157,17 +229,62 @@ ctl_close(struct ctl *s)
 	for (int i = 0; i < CTL_MAX_CLIENTS; i++)
 		drop(&s->c[i]);
 	if (s->fd >= 0) {
+		struct stat sb;
 		close(s->fd);
-		unlink(s->path);
+		/* Only the socket we bound: if something else now sits at the
+		 * path, it is not ours to remove. */
+		if (lstat(s->path, &sb) == 0 && S_ISSOCK(sb.st_mode) && sb.st_dev == s->dev &&
+		    sb.st_ino == s->ino)
+			unlink(s->path);
 	}
 	free(s);
 }
 
+/* Say why (best effort: the client may not read) and hang up. */
+static void
+kick(struct client *c, const char *why)
+{
+	json_t *j = ctl_error("%s", why);
+	char *txt = j != NULL ? json_dumps(j, JSON_COMPACT | JSON_ENSURE_ASCII) : NULL;
+
+	if (txt != NULL) {
+		size_t n = strlen(txt);
+		txt[n] = '\n';   /* json_dumps's NUL becomes the line end */
+		(void)send(c->fd, txt, n + 1, MSG_NOSIGNAL | MSG_DONTWAIT);
+	}
+	free(txt);
+	json_decref(j);
+	drop(c);
+}
+
+/* The timeouts: a silent client and a half-sent line do not hold a slot. */
+static void
+expire(struct ctl *s)
+{
+	double now = s->now();
+	char why[128];
+
+	for (int i = 0; i < CTL_MAX_CLIENTS; i++) {
+		struct client *c = &s->c[i];
+		if (c->fd < 0)
+			continue;
+		if (c->nin > 0 && now - c->t_line > CTL_REQUEST_TIMEOUT) {
+			snprintf(why, sizeof why, "request line not finished within %.0f s",
+				 CTL_REQUEST_TIMEOUT);
+			kick(c, why);
+		} else if (!c->watch && now - c->t_active > CTL_IDLE_TIMEOUT) {
+			snprintf(why, sizeof why, "no request for %.0f s: closing", CTL_IDLE_TIMEOUT);
+			kick(c, why);
+		}
+	}
+}
+
 size_t
-ctl_pollfds(const struct ctl *s, struct pollfd *pfd, size_t n)
+ctl_pollfds(struct ctl *s, struct pollfd *pfd, size_t n)
 {
 	size_t k = 0;
 
+	expire(s);
 	if (n == 0)
 		return 0;
 	pfd[k].fd = s->fd;
@@ -280,6 +397,8 @@ readable(struct ctl *s, int i)
 	}
 	if (r < 0)
 		return;
+	if (c->nin == 0)
+		c->t_line = s->now();
 	c->nin += (size_t)r;
 	for (;;) {
 		char *nl = memchr(c->in, '\n', c->nin);
@@ -290,6 +409,8 @@ readable(struct ctl *s, int i)
 		request(s, i, c->in, len);
 		if (c->fd < 0)
 			return;
+		c->t_active = s->now();
+		c->t_line = c->t_active;        /* for what follows the line */
 		memmove(c->in, nl + 1, c->nin - len - 1);
 		c->nin -= len + 1;
 	}
@@ -318,6 +439,29 @@ accept_one(struct ctl *s)
 		if (s->c[i].fd < 0) {
 			memset(&s->c[i], 0, sizeof s->c[i]);
 			s->c[i].fd = fd;
+			s->c[i].t_active = s->now();
+			s->c[i].pass = s->pass;
+			return 1;
+		}
+	}
+	{
+		/* Every slot taken: the client idle the longest gives its slot
+		 * up, so that an operator's abort always gets through.  Not one
+		 * accepted in this pass: it has not had its chance to speak. */
+		struct client *v = NULL;
+		for (int i = 0; i < CTL_MAX_CLIENTS; i++) {
+			struct client *c = &s->c[i];
+			if (c->pass == s->pass)
+				continue;
+			if (v == NULL || (v->watch && !c->watch) ||
+			    (v->watch == c->watch && c->t_active < v->t_active))
+				v = c;
+		}
+		if (v != NULL) {
+			kick(v, "evicted: every slot was taken and this client was idle the longest");
+			v->fd = fd;
+			v->t_active = s->now();
+			v->pass = s->pass;
 			return 1;
 		}
 	}
@@ -332,6 +476,7 @@ accept_one(struct ctl *s)
 void
 ctl_process(struct ctl *s, const struct pollfd *pfd, size_t n)
 {
+	s->pass++;
 	for (size_t k = 0; k < n; k++) {
 		if (pfd[k].revents == 0)
 			continue;
@@ -344,7 +489,9 @@ ctl_process(struct ctl *s, const struct pollfd *pfd, size_t n)
 		}
 		for (int i = 0; i < CTL_MAX_CLIENTS; i++) {
 			struct client *c = &s->c[i];
-			if (c->fd != pfd[k].fd)
+			/* One accepted in this pass may have reused the number
+			 * of a descriptor closed in it: pfd is not about it. */
+			if (c->fd != pfd[k].fd || c->pass == s->pass)
 				continue;
 			if (pfd[k].revents & POLLIN)
 				readable(s, i);
@@ -364,6 +511,16 @@ ctl_watch(struct ctl *s, int client)
 {
 	if (client >= 0 && client < CTL_MAX_CLIENTS)
 		s->c[client].watch = 1;
+}
+
+int
+ctl_clients(const struct ctl *s)
+{
+	int n = 0;
+
+	for (int i = 0; i < CTL_MAX_CLIENTS; i++)
+		n += s->c[i].fd >= 0;
+	return n;
 }
 
 int
