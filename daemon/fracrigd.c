@@ -7,10 +7,15 @@
  *   fracrigd [-c etc/fracrig.conf] [--db FILE] [--socket PATH]
  *            [--clock wall|virtual|scaled:N] [-n] [-v]
  *
- * A lock file (fcntl write lock, holding the pid) keeps a second daemon off
- * the same rig.  At start-up a test the store still calls "running" (a
+ * A lock file (fcntl write lock, holding the pid) keeps a second daemon, or
+ * a `fracrig run`, off the same rig, and a lock on the database keeps
+ * any other writer off it (run_lock_rig, run_lock_db); the daemon refuses
+ * to start when its socket, lock, database or reports paths name the same
+ * file (run_check_paths), so no typo can make it overwrite one with
+ * another.  At start-up the newest test the store still calls "running" (a
  * crash, a kill -9, a power cut) is resumed at its stage with a fresh
- * stability wait, or marked interrupted ([daemon] on_restart).  SIGTERM:
+ * stability wait, or marked interrupted ([daemon] on_restart); any older
+ * one still "running" is marked interrupted.  SIGTERM:
  * the test in progress goes to the rig's safe state, everything is
  * committed and the test is recorded "interrupted".  SIGHUP re-reads the
  * config when no test runs. */
@@ -126,41 +131,13 @@ dmn_load_config(struct dmn *g, char *err, size_t errlen)
 	return 0;
 }
 
-/* The rig's lock: an fcntl write lock on a file holding our pid.  The lock
- * dies with the process, however it dies, so a stale file never blocks. */
-static int
-take_lock(struct dmn *g, char *err, size_t errlen)
-{
-	struct flock fl = { .l_type = F_WRLCK, .l_whence = SEEK_SET };
-	char pid[32], old[32] = "";
-	ssize_t n;
-	int fd;
-
-	if ((fd = open(g->c.lock_path, O_RDWR | O_CREAT | O_CLOEXEC, 0644)) < 0) {
-		snprintf(err, errlen, "lock file '%.300s': %s", g->c.lock_path, strerror(errno));
-		return FR_EIO;
-	}
-	if (fcntl(fd, F_SETLK, &fl) < 0) {
-		n = read(fd, old, sizeof old - 1);
-		old[n > 0 ? n : 0] = '\0';
-		old[strcspn(old, "\n")] = '\0';
-		snprintf(err, errlen, "another fracrigd (pid %.20s) holds the lock '%.300s' for this rig",
-			 old[0] ? old : "?", g->c.lock_path);
-		close(fd);
-		return FR_ESTATE;
-	}
-	snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
-	if (ftruncate(fd, 0) < 0 || pwrite(fd, pid, strlen(pid), 0) != (ssize_t)strlen(pid))
-		log_warn("lock file '%s': cannot write the pid", g->c.lock_path);
-	g->lock_fd = fd;
-	return 0;
-}
-
 static int
 open_store(struct dmn *g, char *err, size_t errlen)
 {
 	if (run_make_dirs(&g->c, err, errlen) != 0)
 		return FR_EIO;
+	if (run_lock_db(&g->lk, g->c.db_path, err, errlen) < 0)
+		return FR_ESTATE;
 	if (store_open(&g->st, g->c.db_path, err, errlen) < 0)
 		return FR_EDB;
 	/* On wall and scaled clocks a crash loses at most a second of test
@@ -169,7 +146,37 @@ open_store(struct dmn *g, char *err, size_t errlen)
 	return 0;
 }
 
-/* A test the store still calls running: resume or mark it interrupted. */
+/* Tests the store still calls running besides the newest (two crashes in a
+ * row, a killed `fracrig run`): nothing can resume them, and a record that
+ * says "running" for ever is wrong. */
+static void
+interrupt_older(struct dmn *g, int64_t newest)
+{
+	struct store_test *v = NULL;
+	size_t n = 0;
+
+	if (store_test_list(g->st, &v, &n) < 0) {
+		log_warnx("%s", store_errmsg(g->st));
+		return;
+	}
+	for (size_t k = 0; k < n; k++) {
+		if (v[k].id == newest || v[k].status == NULL || strcmp(v[k].status, "running") != 0)
+			continue;
+		(void)store_event(g->st, v[k].id, NAN, "warn", "restart",
+				  "fracrigd started; a newer test was running after this one");
+		if (store_test_finish(g->st, v[k].id, "interrupted",
+				      "found running at fracrigd start-up behind a newer test") < 0)
+			log_warnx("%s", store_errmsg(g->st));
+		else
+			log_warnx("test %lld was left running by an earlier crash: marked interrupted",
+				  (long long)v[k].id);
+	}
+	store_test_list_free(v, n);
+}
+
+/* A test the store still calls running: resume or mark it interrupted.
+ * Nobody else writes this database (run_lock_db), so it is a dead
+ * process's. */
 static void
 recover(struct dmn *g)
 {
@@ -179,6 +186,7 @@ recover(struct dmn *g)
 
 	if (store_test_running(g->st, &id) < 0)
 		return;
+	interrupt_older(g, id);
 	if (!g->c.restart_resume) {
 		(void)store_event(g->st, id, NAN, "warn", "restart",
 				  "fracrigd restarted; [daemon] on_restart = interrupt");
@@ -222,9 +230,15 @@ reload(struct dmn *g)
 		log_warnx("SIGHUP: %s (keeping the old config)", err);
 	} else {
 		log_info("SIGHUP: reloaded %s", g->conf_path);
-		if (strcmp(old_db, g->c.db_path) != 0) {
+		if (run_check_paths(&g->c, 1, err, sizeof err) < 0) {
+			/* The lock and socket stay as they are; a new database
+			 * that collides with them is not opened. */
+			log_msg(LOG_ERR, "SIGHUP: %s", err);
+			got_term = 1;
+		} else if (strcmp(old_db, g->c.db_path) != 0) {
 			store_close(g->st);
 			g->st = NULL;
+			run_unlock_db(&g->lk);
 			if (open_store(g, err, sizeof err) < 0) {
 				log_msg(LOG_ERR, "%s", err);
 				got_term = 1;
@@ -335,7 +349,7 @@ main(int argc, char **argv)
 	int code = 1;
 
 	memset(&g, 0, sizeof g);
-	g.lock_fd = -1;
+	g.lk = (struct run_lock)RUN_LOCK_INIT;
 	log_init("fracrigd", LOG_INFO);
 	if (parse_args(&g, argc, argv) < 0)
 		return 2;
@@ -343,6 +357,11 @@ main(int argc, char **argv)
 		log_init("fracrigd", LOG_DEBUG);
 	if (dmn_load_config(&g, err, sizeof err) < 0) {
 		log_msg(LOG_ERR, "%s", err);
+		return 2;
+	}
+	if (run_check_paths(&g.c, 1, err, sizeof err) < 0) {
+		log_msg(LOG_ERR, "%s", err);
+		rigconf_clear(&g.c);
 		return 2;
 	}
 	if (g.check_only) {
@@ -359,7 +378,7 @@ main(int argc, char **argv)
 	sa.sa_handler = SIG_IGN;
 	sigaction(SIGPIPE, &sa, NULL);
 
-	if (run_make_dirs(&g.c, err, sizeof err) != 0 || take_lock(&g, err, sizeof err) < 0 ||
+	if (run_make_dirs(&g.c, err, sizeof err) != 0 || run_lock_rig(&g.lk, g.c.lock_path, err, sizeof err) < 0 ||
 	    open_store(&g, err, sizeof err) < 0 ||
 	    ctl_open(&g.ctl, g.c.socket_path, dmn_handle, &g, err, sizeof err) < 0) {
 		log_msg(LOG_ERR, "%s", err);
@@ -379,10 +398,7 @@ out:
 	run_ctx_clear(&g.x);
 	ctl_close(g.ctl);
 	store_close(g.st);
-	if (g.lock_fd >= 0) {
-		unlink(g.c.lock_path);
-		close(g.lock_fd);
-	}
+	run_unlock(&g.lk);      /* after store_close: see run_lock_db */
 	rigconf_clear(&g.c);
 	return code;
 }

@@ -20,7 +20,7 @@ struct dmn {
 	struct rigconf  c;
 	struct store   *st;
 	struct ctl     *ctl;
-	int             lock_fd;
+	struct run_lock lk;             /* the rig's and the database's */
 
 	struct run_ctx  x;              /* the test, when running */
 	int             running;

@@ -1,10 +1,14 @@
 /* run.c -- `fracrig run`: check everything, then run one test to the end. */
+/* realpath (XSI) and flock (BSD) for the path checks and the locks. */
+#define _DEFAULT_SOURCE
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <limits.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -188,6 +192,220 @@ run_make_dirs(const struct rigconf *c, char *err, size_t errlen)
 	    make_dirs(c->report_dir, err, errlen) < 0)
 		return RUN_IOERR;
 	return 0;
+}
+
+/* Which file a path names: its device and inode when it exists, else the
+ * real path of its directory and its last name. */
+struct ident {
+	const char *what, *path;
+	int         written;           /* fracrig writes or removes it */
+	int         exists;
+	dev_t       dev;
+	ino_t       ino;
+	char        real[PATH_MAX + 256];
+};
+
+static void
+ident_of(struct ident *d, const char *what, const char *path, int written)
+{
+	struct stat sb;
+	char dir[PATH_MAX], rdir[PATH_MAX];
+	const char *base;
+
+	d->what = what;
+	d->path = path;
+	d->written = written;
+	d->exists = stat(path, &sb) == 0;
+	if (d->exists) {
+		d->dev = sb.st_dev;
+		d->ino = sb.st_ino;
+		return;
+	}
+	base = strrchr(path, '/');
+	if (base == NULL) {
+		snprintf(dir, sizeof dir, ".");
+		base = path;
+	} else {
+		snprintf(dir, sizeof dir, "%.*s", base == path ? 1 : (int)(base - path), path);
+		base++;
+	}
+	if (realpath(dir, rdir) != NULL)
+		snprintf(d->real, sizeof d->real, "%s/%s", rdir, base);
+	else
+		snprintf(d->real, sizeof d->real, "%s", path);
+}
+
+static int
+same_file(const struct ident *a, const struct ident *b)
+{
+	if (a->exists != b->exists)
+		return 0;
+	return a->exists ? a->dev == b->dev && a->ino == b->ino : strcmp(a->real, b->real) == 0;
+}
+
+int
+run_check_paths(const struct rigconf *c, int with_socket, char *err, size_t errlen)
+{
+	static const char *const journal[] = { "-journal", "-wal", "-shm" };
+	char jpath[3][600];
+	struct ident id[12];
+	size_t n = 0;
+
+	ident_of(&id[n++], "[database] path", c->db_path, 1);
+	for (int k = 0; k < 3; k++) {
+		snprintf(jpath[k], sizeof jpath[k], "%s%s", c->db_path, journal[k]);
+		ident_of(&id[n++], "the database's journal", jpath[k], 1);
+	}
+	ident_of(&id[n++], "[database] reports", c->report_dir, 1);
+	ident_of(&id[n++], "[daemon] lock", c->lock_path, 1);
+	if (with_socket)
+		ident_of(&id[n++], "[daemon] socket", c->socket_path, 1);
+	ident_of(&id[n++], "the config", c->path, 0);
+	if (c->upload_token_file[0] != '\0')
+		ident_of(&id[n++], "[upload] token_file", c->upload_token_file, 0);
+	if (c->scene[0] != '\0' && strcmp(c->backend, "sim") == 0)
+		ident_of(&id[n++], "[rig] scene", c->scene, 0);
+	if (c->mb_registers[0] != '\0')
+		ident_of(&id[n++], "[modbus] registers", c->mb_registers, 0);
+	for (size_t i = 0; i < n; i++) {
+		for (size_t j = i + 1; j < n; j++) {
+			if (!(id[i].written || id[j].written) || !same_file(&id[i], &id[j]))
+				continue;
+			/* The journals share the database's prefix by design. */
+			if (i == 0 && j < 4)
+				continue;
+			snprintf(err, errlen, "%s: %s '%s' and %s '%s' name the same file "
+				 "(each must be its own; refusing to start rather than overwrite one)",
+				 c->path, id[i].what, id[i].path, id[j].what, id[j].path);
+			return FR_EINVAL;
+		}
+	}
+	return 0;
+}
+
+/* A file already at the lock's path is ours to take over only if it looks
+ * like a lock: a regular file, empty or holding a pid. */
+static int
+looks_like_lock(int fd, char *pid, size_t n)
+{
+	struct stat sb;
+	ssize_t r;
+
+	pid[0] = '\0';
+	if (fstat(fd, &sb) < 0 || !S_ISREG(sb.st_mode) || sb.st_size > 24)
+		return 0;
+	if ((r = pread(fd, pid, n - 1, 0)) < 0)
+		return 0;
+	pid[r] = '\0';
+	for (ssize_t i = 0; i < r; i++)
+		if (!((pid[i] >= '0' && pid[i] <= '9') || (pid[i] == '\n' && i == r - 1)))
+			return 0;
+	pid[strcspn(pid, "\n")] = '\0';
+	return 1;
+}
+
+int
+run_lock_rig(struct run_lock *l, const char *path, char *err, size_t errlen)
+{
+	struct flock fl = { .l_type = F_WRLCK, .l_whence = SEEK_SET };
+	char pid[32], old[32];
+	struct stat sb;
+	int fd;
+
+	snprintf(l->path, sizeof l->path, "%s", path);
+	l->created = 0;
+	fd = open(path, O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0644);
+	if (fd >= 0)
+		l->created = 1;
+	else if (errno == EEXIST)
+		fd = open(path, O_RDWR | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK | O_NOCTTY);
+	if (fd < 0) {
+		snprintf(err, errlen, "lock file '%.300s': %s%s", path, strerror(errno),
+			 errno == ELOOP ? " (a symbolic link: not a lock file)" : "");
+		return errno == ELOOP ? FR_EINVAL : FR_EIO;
+	}
+	if (!l->created && !looks_like_lock(fd, old, sizeof old)) {
+		snprintf(err, errlen, "lock file '%.300s' exists and is not a lock (expected an empty "
+			 "file or a pid): refusing to overwrite it; check [daemon] lock", path);
+		close(fd);
+		return FR_EINVAL;
+	}
+	if (fcntl(fd, F_SETLK, &fl) < 0) {
+		if (l->created || !looks_like_lock(fd, old, sizeof old))
+			old[0] = '\0';
+		snprintf(err, errlen, "another fracrigd or fracrig run (pid %.20s) holds the lock "
+			 "'%.300s' for this rig", old[0] ? old : "?", path);
+		close(fd);
+		/* Even one we created stays: the holder opened it first. */
+		l->created = 0;
+		return FR_ESTATE;
+	}
+	if (fstat(fd, &sb) == 0) {
+		l->dev = sb.st_dev;
+		l->ino = sb.st_ino;
+	}
+	snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+	/* Held and checked: the file is a lock, so it may be rewritten. */
+	if (ftruncate(fd, 0) < 0 || pwrite(fd, pid, strlen(pid), 0) != (ssize_t)strlen(pid))
+		fprintf(stderr, "lock file '%s': cannot write the pid: %s\n", path, strerror(errno));
+	l->rig_fd = fd;
+	return 0;
+}
+
+int
+run_lock_db(struct run_lock *l, const char *db_path, char *err, size_t errlen)
+{
+	struct stat sb;
+	int fd;
+
+	/* Created empty if absent (SQLite takes an empty file as a new
+	 * database); a path that cannot be opened is left to store_open's
+	 * own message. */
+	fd = open(db_path, O_RDONLY | O_CREAT | O_CLOEXEC | O_NONBLOCK | O_NOCTTY, 0644);
+	if (fd < 0)
+		return 0;
+	if (fstat(fd, &sb) < 0 || !S_ISREG(sb.st_mode)) {
+		snprintf(err, errlen, "database '%.300s': not a regular file", db_path);
+		close(fd);
+		return FR_EINVAL;
+	}
+	if (flock(fd, LOCK_EX | LOCK_NB) < 0) {
+		int e = errno;
+		close(fd);
+		if (e == EWOULDBLOCK) {
+			snprintf(err, errlen, "database '%.300s' is being written by another fracrigd or "
+				 "fracrig run (one writer per database)", db_path);
+			return FR_ESTATE;
+		}
+		snprintf(err, errlen, "database '%.300s': cannot lock: %s", db_path, strerror(e));
+		return FR_EIO;
+	}
+	l->db_fd = fd;
+	return 0;
+}
+
+void
+run_unlock_db(struct run_lock *l)
+{
+	if (l->db_fd >= 0)
+		close(l->db_fd);
+	l->db_fd = -1;
+}
+
+void
+run_unlock(struct run_lock *l)
+{
+	struct stat sb;
+
+	run_unlock_db(l);
+	if (l->rig_fd < 0)
+		return;
+	if (l->created && lstat(l->path, &sb) == 0 && S_ISREG(sb.st_mode) &&
+	    sb.st_dev == l->dev && sb.st_ino == l->ino)
+		unlink(l->path);
+	close(l->rig_fd);
+	l->rig_fd = -1;
+	l->created = 0;
 }
 
 /* Write text to a private temporary file for a loader that reads paths. */
@@ -432,13 +650,22 @@ run_test(const struct run_opts *o, struct run_outcome *out, char *err, size_t er
 	struct store *st = NULL;
 	struct drv *d = NULL;
 	struct run_ctx x = { 0 };
+	struct run_lock lk = RUN_LOCK_INIT;
 	struct progress prog = { o->quiet };
 	double w0;
 	int rc, code = RUN_BADINPUT;
 
 	memset(out, 0, sizeof *out);
-	if ((rc = check_inputs(o, &c, &r, err, errlen)) < 0)
+	if ((rc = check_inputs(o, &c, &r, err, errlen)) < 0 ||
+	    (rc = run_check_paths(&c, 0, err, errlen)) < 0)
 		goto done;
+	/* A real rig has one driver at a time, fracrigd's or ours.  The
+	 * simulator is private to each process: two runs on it share nothing
+	 * but a database, which has its own lock below. */
+	code = RUN_IOERR;
+	if (strcmp(c.backend, "sim") != 0 && run_lock_rig(&lk, c.lock_path, err, errlen) < 0)
+		goto done;
+	code = RUN_BADINPUT;
 	/* The driver (and for sim, the scene) is input too: open it before
 	 * anything touches the disk. */
 	if ((code = run_open_driver(&c, &d, err, errlen)) != 0)
@@ -447,7 +674,8 @@ run_test(const struct run_opts *o, struct run_outcome *out, char *err, size_t er
 	snprintf(out->db_path, sizeof out->db_path, "%s", c.db_path);
 	if (run_make_dirs(&c, err, errlen) != 0)
 		goto done;
-	if ((rc = store_open(&st, c.db_path, err, errlen)) < 0)
+	if (run_lock_db(&lk, c.db_path, err, errlen) < 0 ||
+	    (rc = store_open(&st, c.db_path, err, errlen)) < 0)
 		goto done;
 	/* The commit interval bounds what a crash can lose in test time.  On
 	 * the virtual clock a minute of test time passes in milliseconds, so
@@ -480,6 +708,7 @@ done:
 	run_ctx_clear(&x);
 	drv_close(d);
 	store_close(st);
+	run_unlock(&lk);        /* after store_close: see run_lock_db */
 	recipe_clear(&r);
 	rigconf_clear(&c);
 	return code;

@@ -11,13 +11,20 @@
  *
  * Exit codes (run_exit_code): 0 completed; 1 the test started and did not
  * complete; 2 bad input (usage, config, recipe, scene, a set point outside
- * the rig's limits); 3 the database or a report could not be written. */
+ * the rig's limits, config paths that name the same file); 3 the database
+ * or a report could not be written, or another process drives the rig or
+ * writes the database.
+ *
+ * One writer per rig and per database: `fracrig run` and fracrigd take
+ * the same two locks (run_lock below) before they touch either, so neither
+ * can "resume" or write into a test the other is driving. */
 #ifndef FR_RUN_H
 #define FR_RUN_H
 
 #include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <sys/types.h>
 #include "clock.h"
 #include "driver.h"
 #include "recipe.h"
@@ -107,5 +114,37 @@ int  run_rigconf_from_text(struct rigconf *c, const char *text, const char *path
 			   char *err, size_t errlen);
 /* mkdir -p the database's directory and the report directory. */
 int  run_make_dirs(const struct rigconf *c, char *err, size_t errlen);
+
+/* The paths a config names that fracrig writes or removes (database and
+ * its journals, reports directory, lock, and with_socket the control
+ * socket) must each be their own file, distinct from each other and from
+ * what it only reads (the config, the token, the scene, the register map).
+ * Compared by device and inode when the file exists, else by the real path
+ * of its directory.  FR_EINVAL with err naming both keys and paths. */
+int  run_check_paths(const struct rigconf *c, int with_socket, char *err, size_t errlen);
+
+/* The two locks of one writer.  run_lock_rig: an fcntl write lock on
+ * [daemon] lock, a file holding the holder's pid; a file already there is
+ * used only if it looks like a lock (regular, empty or a pid), never
+ * truncated otherwise, and run_unlock removes the file only if this process
+ * created it and it is still the same file.  run_lock_db: flock on the
+ * database file itself (SQLite's own locks are fcntl ones, which flock does
+ * not touch), taken before the store is opened.  Both die with the
+ * process.  FR_ESTATE when another process holds one, FR_EINVAL for a path
+ * that is not a lock or a regular file, FR_EIO otherwise; err says which.
+ * run_unlock (idempotent) must follow store_close: closing a descriptor of
+ * the database would drop SQLite's fcntl locks with it. */
+struct run_lock {
+	int   rig_fd, db_fd;           /* -1: not held */
+	int   created;                 /* this process created the lock file */
+	dev_t dev;
+	ino_t ino;
+	char  path[512];
+};
+#define RUN_LOCK_INIT { .rig_fd = -1, .db_fd = -1 }
+int  run_lock_rig(struct run_lock *l, const char *path, char *err, size_t errlen);
+int  run_lock_db(struct run_lock *l, const char *db_path, char *err, size_t errlen);
+void run_unlock_db(struct run_lock *l);
+void run_unlock(struct run_lock *l);
 
 #endif

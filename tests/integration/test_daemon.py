@@ -117,11 +117,11 @@ r = d.request({"cmd": "pause"})
 check(err_of(r) is not None and "no test is running" in err_of(r), "pause with no test is refused")
 s = d.connect()
 try:
-    s.sendall(b"x" * 10000)     # fits the socket buffer: all sent before the reply
+    s.sendall(b"x" * 70000)     # fits the socket buffer: all sent before the reply
 except BrokenPipeError:
     pass
 r = read_line(s)
-check(err_of(r) is not None and "longer than 4096" in err_of(r), "an oversized line gets an error reply")
+check(err_of(r) is not None and "longer than 65536" in err_of(r), "an oversized line gets an error reply")
 s.settimeout(5)
 try:
     rest = s.recv(100)
