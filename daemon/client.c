@@ -1,5 +1,6 @@
 /* client.c -- the control-socket client behind `fracrig start|status|...`. */
 #include <errno.h>
+#include <fcntl.h>
 #include <getopt.h>
 #include <jansson.h>
 #include <limits.h>
@@ -9,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 #include "client.h"
@@ -234,18 +236,65 @@ socket_path(const char *sock, const char *config, char *buf, size_t n)
 	return 0;
 }
 
+/* The recipe's text, read here with the engineer's own permissions: the
+ * daemon opens no file a client names (it could be made to read, and quote
+ * back, any file it can read, or to wait on a FIFO).  A FIFO or device is
+ * refused before a byte is read.  A new string, or NULL after saying why. */
+static json_t *
+read_recipe(const char *arg)
+{
+	char *buf = NULL;
+	size_t len = 0;
+	struct stat sb;
+	json_t *j = NULL;
+	ssize_t r;
+	int fd;
+
+	if ((fd = open(arg, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC)) < 0) {
+		log_msg(LOG_ERR, "start: recipe '%s': %s", arg, strerror(errno));
+		return NULL;
+	}
+	if (fstat(fd, &sb) < 0 || !S_ISREG(sb.st_mode)) {
+		log_msg(LOG_ERR, "start: recipe '%s': not a regular file (expected a recipe file)", arg);
+		goto out;
+	}
+	if ((buf = malloc(CTL_MAX_LINE + 1)) == NULL) {
+		log_msg(LOG_ERR, "start: out of memory");
+		goto out;
+	}
+	while (len <= CTL_MAX_LINE && (r = read(fd, buf + len, CTL_MAX_LINE + 1 - len)) != 0) {
+		if (r < 0) {
+			if (errno == EINTR)
+				continue;
+			log_msg(LOG_ERR, "start: recipe '%s': %s", arg, strerror(errno));
+			goto out;
+		}
+		len += (size_t)r;
+	}
+	if (len > CTL_MAX_LINE) {
+		log_msg(LOG_ERR, "start: recipe '%s': larger than %d bytes (a start request carries "
+			"the recipe's text and is at most that long)", arg, CTL_MAX_LINE);
+		goto out;
+	}
+	if (memchr(buf, '\0', len) != NULL || (j = json_stringn(buf, len)) == NULL)
+		log_msg(LOG_ERR, "start: recipe '%s': not UTF-8 text (expected an INI file)", arg);
+out:
+	free(buf);
+	close(fd);
+	return j;
+}
+
 static json_t *
 make_request(const char *verb, const char *arg)
 {
 	char abs[PATH_MAX];
 
 	if (strcmp(verb, "start") == 0) {
-		/* The daemon runs in its own directory: send an absolute path. */
-		char cwd[PATH_MAX];
-		if (access(arg, R_OK) < 0) {
-			log_msg(LOG_ERR, "start: recipe '%s': %s", arg, strerror(errno));
-			return NULL;
-		}
+		/* The path is only the record's name for the recipe: absolute,
+		 * so that it says where the text came from. */
+		char cwd[PATH_MAX], *txt;
+		json_t *text, *req;
+		size_t n;
 		if (arg[0] == '/')
 			snprintf(abs, sizeof abs, "%s", arg);
 		else if (getcwd(cwd, sizeof cwd) == NULL ||
@@ -253,7 +302,25 @@ make_request(const char *verb, const char *arg)
 			log_msg(LOG_ERR, "start: recipe '%s': path too long", arg);
 			return NULL;
 		}
-		return json_pack("{s:s, s:s}", "cmd", "start", "recipe", abs);
+		if ((text = read_recipe(arg)) == NULL)
+			return NULL;
+		req = json_pack("{s:s, s:s%, s:o}", "cmd", "start", "recipe", abs, strlen(abs),
+				"text", text);
+		txt = req != NULL ? json_dumps(req, JSON_COMPACT) : NULL;
+		n = txt != NULL ? strlen(txt) : 0;
+		free(txt);
+		if (req == NULL || n == 0) {
+			log_msg(LOG_ERR, "start: recipe '%s': cannot encode the request", arg);
+			json_decref(req);
+			return NULL;
+		}
+		if (n > CTL_MAX_LINE) {
+			log_msg(LOG_ERR, "start: recipe '%s': the request would be %zu bytes, more than "
+				"the socket's %d (shorten the recipe's comments)", arg, n, CTL_MAX_LINE);
+			json_decref(req);
+			return NULL;
+		}
+		return req;
 	}
 	return json_pack("{s:s}", "cmd", verb);
 }

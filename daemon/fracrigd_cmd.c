@@ -190,20 +190,37 @@ dmn_tick(struct dmn *g)
 	}
 }
 
+/* start takes the recipe's text, not a path: fracrigd opens no file a
+ * client names.  A path would let anyone on the socket have the daemon read
+ * (and quote back in its error) any file it can read, the upload token
+ * included, or wait for ever on a FIFO.  Confining paths to a recipes
+ * directory would need a new config key and still quote what is there; the
+ * text is what the engineer can read anyway, read with their own rights by
+ * `fracrig start`, and errors about it quote only what they sent.  The
+ * "recipe" path is the record's name for it. */
 static json_t *
 cmd_start(struct dmn *g, json_t *req)
 {
+	json_t *jtext = json_object_get(req, "text");
 	const char *path = json_string_value(json_object_get(req, "recipe"));
 	struct recipe r = { 0 };
 	struct drv *d = NULL;
-	char err[FR_ERRLEN];
+	char err[FR_ERRLEN], name[512];
 	int code;
 
-	if (path == NULL)
-		return ctl_error("start: needs \"recipe\": a recipe file path");
+	if (!json_is_string(jtext))
+		return ctl_error("start: needs \"text\": the recipe's text (and \"recipe\": its name); "
+				 "fracrigd reads no file a client names, `fracrig start FILE` sends it");
+	if (strlen(json_string_value(jtext)) != json_string_length(jtext))
+		return ctl_error("start: the recipe's text contains a NUL byte (expected an INI file)");
 	if (g->running)
 		return ctl_error("start: test %lld is running (abort it first)", (long long)g->x.test_id);
-	if (recipe_load(&r, path, err, sizeof err) < 0 ||
+	/* A name for the record and the messages, printable and bounded. */
+	snprintf(name, sizeof name, "%s", path != NULL && path[0] ? path : "recipe");
+	for (char *p = name; *p; p++)
+		if ((unsigned char)*p < 0x20 || *p == 0x7f)
+			*p = '?';
+	if (run_recipe_from_text(&r, json_string_value(jtext), name, err, sizeof err) < 0 ||
 	    safety_check_recipe(&g->c, &r, err, sizeof err) < 0 ||
 	    run_open_driver(&g->c, &d, err, sizeof err) != 0) {
 		recipe_clear(&r);

@@ -431,6 +431,19 @@ text_file(const char *text, char *tmp, size_t n, char *err, size_t errlen)
 	return 0;
 }
 
+/* A loader's message names the temporary file: name the text's own. */
+static void
+rename_in_err(char *err, size_t errlen, const char *tmp, const char *path)
+{
+	char buf[FR_ERRLEN * 2];
+	const char *p = strstr(err, tmp);
+
+	if (p == NULL)
+		return;
+	snprintf(buf, sizeof buf, "%.*s%s%s", (int)(p - err), err, path, p + strlen(tmp));
+	snprintf(err, errlen, "%s", buf);
+}
+
 int
 run_recipe_from_text(struct recipe *r, const char *text, const char *path,
 		     char *err, size_t errlen)
@@ -442,6 +455,8 @@ run_recipe_from_text(struct recipe *r, const char *text, const char *path,
 		return rc;
 	rc = recipe_load(r, tmp, err, errlen);
 	unlink(tmp);
+	if (rc < 0 && path != NULL)
+		rename_in_err(err, errlen, tmp, path);
 	if (rc == 0 && path != NULL)
 		snprintf(r->path, sizeof r->path, "%s", path);
 	return rc;

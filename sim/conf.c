@@ -31,6 +31,7 @@
  * table entry that leaves them out gets, and [0, 0] is never meant. */
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <ini.h>
 #include <math.h>
 #include <stdarg.h>
@@ -39,6 +40,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include "conf.h"
 #include "err.h"
 
@@ -604,17 +607,33 @@ static int
 read_whole(const char *path, char **out, size_t *lenp, char *err,
 	   size_t errlen)
 {
-	FILE *f = fopen(path, "rb");
+	/* O_NONBLOCK: opening a FIFO must not wait for a writer (a daemon
+	 * would freeze), and a FIFO, device or directory is refused before
+	 * a byte is read. */
+	int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
 	char *buf = NULL, msg[128];
 	size_t len = 0, cap = 0;
+	struct stat sb;
+	FILE *f;
 	int rc = 0;
 
-	if (f == NULL) {
+	if (fd < 0) {
 		int e = errno;
 		if (strerror_r(e, msg, sizeof msg) != 0)
 			seterr(msg, sizeof msg, "error %d", e);
 		seterr(err, errlen, "%s: cannot open: %s", path, msg);
 		return e == ENOENT ? FR_ENOTFOUND : FR_EIO;
+	}
+	if (fstat(fd, &sb) < 0 || !S_ISREG(sb.st_mode)) {
+		seterr(err, errlen, "%s: not a regular file (expected a text file; a FIFO, "
+		    "device or directory is refused)", path);
+		close(fd);
+		return FR_EINVAL;
+	}
+	if ((f = fdopen(fd, "rb")) == NULL) {
+		seterr(err, errlen, "%s: cannot open: out of memory", path);
+		close(fd);
+		return FR_ENOMEM;
 	}
 	for (;;) {
 		if (cap - len < 4096) {

@@ -11,7 +11,9 @@
  *   - stops at the first error and reports it as one line:
  *       "<path>:<line>: [<section>] <key> = '<value>': <reason>"
  *     ("<path>: [<section>] <key>: missing (expected <what>)" for a missing
- *     key; "<path>: cannot open: <strerror>" for a missing file).
+ *     key; "<path>: cannot open: <strerror>" for a missing file; "<path>: not a
+ *     regular file ..." for a FIFO, device or directory, which is refused
+ *     without waiting on it: opened O_NONBLOCK, checked before any read).
  * Keys not in the file keep whatever the caller put in the struct before
  * the call (so defaults are set by the caller, then overwritten).
  *

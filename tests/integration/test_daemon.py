@@ -111,8 +111,11 @@ check(err_of(r) is not None and '"cmd"' in err_of(r), "a request without cmd get
 r = d.request({"cmd": "start"})
 check(err_of(r) is not None and "recipe" in err_of(r), "start without a recipe gets an error reply")
 r = d.request({"cmd": "start", "recipe": "/nonexistent/recipe.ini"})
-check(err_of(r) is not None and "/nonexistent/recipe.ini" in err_of(r),
-      "start with a missing recipe names it: %r" % r)
+check(err_of(r) is not None and '"text"' in err_of(r) and "reads no file" in err_of(r),
+      "start with a path and no text is refused: the daemon reads no file a client names: %r" % r)
+r = d.request({"cmd": "start", "recipe": "/x/bad.ini", "text": "[test]\nname = x\nnot a key line\n"})
+check(err_of(r) is not None and "/x/bad.ini:3:" in err_of(r) and "fracrig-stored" not in err_of(r),
+      "a bad recipe text is named by the client's name and line, not a temporary file: %r" % r)
 r = d.request({"cmd": "pause"})
 check(err_of(r) is not None and "no test is running" in err_of(r), "pause with no test is refused")
 s = d.connect()

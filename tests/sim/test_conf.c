@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include "conf.h"
 #include "err.h"
@@ -396,9 +397,32 @@ test_missing_file(void **state)
 	    "directory", nofile);
 	assert_string_equal(err, want);
 	assert_int_equal(conf_load(dir, keys, NKEYS, &c, NULL, NULL, err,
-	    sizeof err), FR_EIO);             /* a directory opens, reads fail */
+	    sizeof err), FR_EINVAL);          /* a directory is not a file */
+	assert_non_null(strstr(err, "not a regular file"));
 	assert_int_equal(conf_load(NULL, keys, NKEYS, &c, NULL, NULL, err,
 	    sizeof err), FR_EINVAL);
+}
+
+/* A FIFO (nobody writing: opening it used to wait for ever) and a device
+ * (/dev/zero: endless bytes) are refused at once, before any read. */
+static void
+test_not_regular(void **state)
+{
+	char err[FR_ERRLEN], fifo[160];
+	struct tconf c;
+
+	(void)state;
+	snprintf(fifo, sizeof fifo, "%s/fifo.ini", dir);
+	assert_int_equal(mkfifo(fifo, 0600), 0);
+	defaults(&c);
+	assert_int_equal(conf_load(fifo, keys, NKEYS, &c, NULL, NULL, err,
+	    sizeof err), FR_EINVAL);
+	assert_non_null(strstr(err, fifo));
+	assert_non_null(strstr(err, "not a regular file"));
+	unlink(fifo);
+	assert_int_equal(conf_load("/dev/zero", keys, NKEYS, &c, NULL, NULL,
+	    err, sizeof err), FR_EINVAL);
+	assert_non_null(strstr(err, "/dev/zero: not a regular file"));
 }
 
 /* inih reads 199 bytes at a time and would cut a longer line in two; a
@@ -591,6 +615,7 @@ main(void)
 		cmocka_unit_test(test_unknown_section),
 		cmocka_unit_test(test_missing),
 		cmocka_unit_test(test_missing_file),
+		cmocka_unit_test(test_not_regular),
 		cmocka_unit_test(test_long_line),
 		cmocka_unit_test(test_nul_byte),
 		cmocka_unit_test(test_continuation),
