@@ -15,7 +15,14 @@
  * another.  At start-up the newest test the store still calls "running" (a
  * crash, a kill -9, a power cut) is resumed at its stage with a fresh
  * stability wait, or marked interrupted ([daemon] on_restart); any older
- * one still "running" is marked interrupted.  SIGTERM:
+ * one still "running" is marked interrupted.
+ *
+ * fracrigd opens no file a client names: `start` carries the recipe's
+ * text, which `fracrig start` reads with the engineer's own rights (a
+ * path would let any socket user have the daemon read, and quote back in
+ * an error, any file it can read, the upload token included, or block the
+ * loop on a FIFO; a recipes directory would need a new config key and
+ * still be a path the daemon opens for a client).  SIGTERM:
  * the test in progress goes to the rig's safe state, everything is
  * committed and the test is recorded "interrupted".  SIGHUP re-reads the
  * config when no test runs. */

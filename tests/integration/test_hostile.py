@@ -4,6 +4,7 @@ secret as a recipe, 40 silent clients, and two writers on one rig or one
 database.  Each must get a clear refusal and nothing may be lost."""
 import hashlib
 import os
+import select
 import signal
 import socket
 import subprocess
@@ -16,19 +17,28 @@ from daemon_common import FRACRIGD, Daemon, read_line, recipe, rig_config  # noq
 
 
 def sha(path):
-    with open(path, "rb") as f:
-        return hashlib.sha256(f.read()).hexdigest()
+    try:
+        with open(path, "rb") as f:
+            return hashlib.sha256(f.read()).hexdigest()
+    except OSError as e:
+        return "unreadable: %s" % e
 
 
 def client(d, *args, timeout=60):
     return fracrig("--socket", d.sock, *args, timeout=timeout)
 
 
-def daemon_once(conf, *extra, timeout=30):
+def daemon_once(conf, *extra, timeout=10):
     """fracrigd expected to refuse to start: its exit code and stderr."""
-    p = subprocess.run([FRACRIGD, "-c", conf, *extra], capture_output=True, text=True,
-                       timeout=timeout)
-    return p.returncode, p.stderr.strip()
+    p = subprocess.Popen([FRACRIGD, "-c", conf, *extra], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        _, err = p.communicate(timeout=timeout)
+        return p.returncode, err.strip()
+    except subprocess.TimeoutExpired:      # it started: that is the failure
+        p.terminate()
+        _, err = p.communicate(timeout=30)
+        return 0, "started and ran for %g s: %s" % (timeout, err.strip())
 
 
 def edit(conf, old, new, name):
@@ -175,7 +185,8 @@ check(p.returncode == 0 and "too many clients" not in p.stderr,
       "40 silent clients: fracrig abort still gets through (%d: %s)" % (p.returncode, p.stderr.strip()))
 print("status and abort past 40 silent clients: %.2f s" % dt)
 evicted = 0
-for s in silent:
+readable, _, _ = select.select(silent, [], [], 1.0)   # the evicted: a line, then EOF
+for s in readable:
     s.settimeout(2)
     try:
         line = read_line(s)
@@ -183,6 +194,7 @@ for s in silent:
                                          "too many clients" in line.get("error", ""))
     except (OSError, ValueError):
         pass
+for s in silent:
     s.close()
 check(evicted >= 8, "the silent clients beyond the slots were evicted or turned away, with a reason (%d)"
       % evicted)
