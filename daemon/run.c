@@ -312,8 +312,14 @@ run_lock_rig(struct run_lock *l, const char *path, char *err, size_t errlen)
 	struct stat sb;
 	int fd;
 
+	char dir[1024];
+
 	snprintf(l->path, sizeof l->path, "%s", path);
 	l->created = 0;
+	/* Its directory is made like the database's (var/ on a fresh
+	 * checkout). */
+	if (parent_dir(path, dir, sizeof dir) < 0 || make_dirs(dir, err, errlen) < 0)
+		return FR_EIO;
 	fd = open(path, O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0644);
 	if (fd >= 0)
 		l->created = 1;

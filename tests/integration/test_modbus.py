@@ -149,6 +149,9 @@ def config(regs, name, speed=SPEED, **over):
     text = text.replace("backoff_max = 2 s", "backoff_max = 0.02 s")
     for k, v in over.items():
         text = re.sub(r"^%s = .*$" % k, "%s = %s" % (k, v), text, flags=re.M)
+    # fracrig run on a real (here Modbus) rig takes the rig's lock: keep it
+    # out of the source tree.
+    text += "\n[daemon]\nlock = %s\n" % os.path.join(work, name + ".lock")
     return write(os.path.join(work, name), text)
 
 
