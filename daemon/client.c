@@ -118,6 +118,29 @@ nget(json_t *j, const char *key)
 	return json_is_number(v) ? json_number_value(v) : NAN;
 }
 
+/* The outbox sender's line(s): what waits, and why the last try failed. */
+static void
+print_delivery(json_t *r)
+{
+	json_t *dv = json_object_get(r, "delivery");
+	double next;
+
+	if (!json_is_object(dv))
+		return;
+	next = nget(dv, "next_attempt_in_s");
+	printf("delivery to %s: %lld pending, %lld delivered, %lld failed",
+	       sget(dv, "url"), (long long)json_integer_value(json_object_get(dv, "pending")),
+	       (long long)json_integer_value(json_object_get(dv, "delivered")),
+	       (long long)json_integer_value(json_object_get(dv, "failed")));
+	if (json_is_true(json_object_get(dv, "in_flight")))
+		printf("; sending now");
+	else if (isfinite(next))
+		printf("; next attempt in %.0f s", next);
+	printf("\n");
+	if (sget(dv, "last_error")[0] != '\0')
+		printf("  last error: %s\n", sget(dv, "last_error"));
+}
+
 static void
 print_status(json_t *r)
 {
@@ -125,6 +148,7 @@ print_status(json_t *r)
 
 	if (strcmp(sget(r, "state"), "idle") == 0) {
 		printf("idle: no test running (rig %s, database %s)\n", sget(r, "rig"), sget(r, "database"));
+		print_delivery(r);
 		return;
 	}
 	printf("test %lld (%s): stage %lld/%lld, %s, test time %.2f h\n",
@@ -137,6 +161,7 @@ print_status(json_t *r)
 		printf("  stress %.2f MPa  dp %.3f kPa  flow %.2f mL/min  T %.2f C  kw %.2f um2.cm\n",
 		       nget(f, "stress_MPa"), nget(f, "dp_kPa"), nget(f, "flow_mL_min"),
 		       nget(f, "temperature_C"), nget(f, "kw_um2cm"));
+	print_delivery(r);
 }
 
 /* One progress line per frame: a bar for the stage, its stress, dp,

@@ -13,7 +13,11 @@
  * stability wait, or marked interrupted ([daemon] on_restart).  SIGTERM:
  * the test in progress goes to the rig's safe state, everything is
  * committed and the test is recorded "interrupted".  SIGHUP re-reads the
- * config when no test runs. */
+ * config when no test runs.
+ *
+ * With an [upload] url, completed tests' reports are delivered from the
+ * same loop (deliver.h): libcurl's sockets and timer are polled with the
+ * control socket, so a slow or absent server never holds a tick back. */
 #include <errno.h>
 #include <fcntl.h>
 #include <getopt.h>
@@ -222,6 +226,8 @@ reload(struct dmn *g)
 		log_warnx("SIGHUP: %s (keeping the old config)", err);
 	} else {
 		log_info("SIGHUP: reloaded %s", g->conf_path);
+		deliver_free(g->dl);    /* a transfer in flight stays pending */
+		g->dl = NULL;
 		if (strcmp(old_db, g->c.db_path) != 0) {
 			store_close(g->st);
 			g->st = NULL;
@@ -230,6 +236,9 @@ reload(struct dmn *g)
 				got_term = 1;
 			}
 		}
+		if (g->st != NULL && deliver_new(&g->dl, &g->c, g->st, err, sizeof err) < 0)
+			log_warnx("SIGHUP: %s: reports are not delivered until the [upload] "
+				  "section is fixed", err);
 	}
 	notify("READY=1");
 }
@@ -258,22 +267,25 @@ poll_timeout(const struct dmn *g)
 static int
 serve(struct dmn *g)
 {
-	struct pollfd pfd[CTL_MAX_CLIENTS + 1];
+	struct pollfd pfd[CTL_MAX_CLIENTS + 1 + DELIVER_MAX_FDS];
 
 	while (!got_term) {
-		size_t n;
+		size_t n, m;
 		int rc;
 
 		if (got_hup)
 			reload(g);
 		n = ctl_pollfds(g->ctl, pfd, CTL_MAX_CLIENTS + 1);
-		rc = poll(pfd, n, poll_timeout(g));
+		/* the sender's sockets after the control socket's (deliver.h) */
+		m = deliver_pollfds(g->dl, pfd + n, DELIVER_MAX_FDS);
+		rc = poll(pfd, n + m, deliver_timeout(g->dl, poll_timeout(g)));
 		if (rc < 0 && errno != EINTR) {
 			log_warn("poll");
 			return FR_EIO;
 		}
 		if (rc > 0)
 			ctl_process(g->ctl, pfd, n);
+		deliver_process(g->dl, pfd + n, rc > 0 ? m : 0);
 		if (g->running)
 			run_ticks(g);
 	}
@@ -361,6 +373,7 @@ main(int argc, char **argv)
 
 	if (run_make_dirs(&g.c, err, sizeof err) != 0 || take_lock(&g, err, sizeof err) < 0 ||
 	    open_store(&g, err, sizeof err) < 0 ||
+	    deliver_new(&g.dl, &g.c, g.st, err, sizeof err) < 0 ||
 	    ctl_open(&g.ctl, g.c.socket_path, dmn_handle, &g, err, sizeof err) < 0) {
 		log_msg(LOG_ERR, "%s", err);
 		goto out;
@@ -376,6 +389,7 @@ main(int argc, char **argv)
 		dmn_stop_test(&g, "interrupted", "fracrigd stopped (SIGTERM): rig left in its safe state");
 	log_info("stopped");
 out:
+	deliver_free(g.dl);
 	run_ctx_clear(&g.x);
 	ctl_close(g.ctl);
 	store_close(g.st);

@@ -6,6 +6,7 @@
 
 #include <jansson.h>
 #include "control.h"
+#include "deliver.h"
 #include "rigconf.h"
 #include "run.h"
 #include "store.h"
@@ -21,6 +22,7 @@ struct dmn {
 	struct store   *st;
 	struct ctl     *ctl;
 	int             lock_fd;
+	struct deliver *dl;             /* the outbox sender; NULL: no [upload] */
 
 	struct run_ctx  x;              /* the test, when running */
 	int             running;

@@ -163,6 +163,7 @@ dmn_stop_test(struct dmn *g, const char *status, const char *reason)
 	json_decref(j);
 	run_ctx_clear(&g->x);
 	g->running = 0;
+	deliver_kick(g->dl);    /* a completed test has a report in the outbox */
 }
 
 void
@@ -221,14 +222,27 @@ cmd_start(struct dmn *g, json_t *req)
 			 "name", g->x.r.name, "n_stages", (json_int_t)g->x.r.n_stages);
 }
 
+/* The outbox sender's state, when [upload] is set: "delivery". */
+static json_t *
+with_delivery(struct dmn *g, json_t *j)
+{
+	json_t *dv = deliver_status(g->dl);
+
+	if (j != NULL && dv != NULL)
+		json_object_set_new(j, "delivery", dv);
+	else
+		json_decref(dv);
+	return j;
+}
+
 static json_t *
 cmd_status(struct dmn *g)
 {
 	json_t *j, *p;
 
 	if (!g->running)
-		return json_pack("{s:b, s:s, s:n, s:s, s:s}", "ok", 1, "state", "idle", "test",
-				 "rig", g->c.name, "database", g->c.db_path);
+		return with_delivery(g, json_pack("{s:b, s:s, s:n, s:s, s:s}", "ok", 1, "state",
+				     "idle", "test", "rig", g->c.name, "database", g->c.db_path));
 	p = progress(g);
 	j = json_pack("{s:b, s:s, s:{s:I, s:s}, s:I, s:I, s:f, s:I, s:b, s:f, s:s, s:s}",
 		      "ok", 1, "state", seq_state_name(seq_state(g->x.q)),
@@ -241,7 +255,7 @@ cmd_status(struct dmn *g)
 		      "rig", g->c.name, "database", g->c.db_path);
 	json_object_set(j, "frame", p);
 	json_decref(p);
-	return j;
+	return with_delivery(g, j);
 }
 
 static json_t *

@@ -350,12 +350,24 @@ open_for_upload(const struct cli *o, struct rigconf *c, struct store **st)
 	return 0;
 }
 
+/* An uploader for url.  The bearer token goes only to the [upload] url's
+ * own origin over https (or http on loopback): `export --to` another
+ * host sends the report without it, and says so. */
 static int
 new_uploader(const struct rigconf *c, const char *url, struct uploader **u)
 {
 	struct upload_conf uc = { url, c->upload_token_file, c->upload_ca_file, c->upload_timeout };
-	char err[FR_ERRLEN];
+	char err[FR_ERRLEN], shown[1024], conf_shown[1024];
 
+	if (c->upload_token_file[0] != '\0' && !upload_token_allowed(url, c->upload_url) &&
+	    strcmp(url, c->upload_url) != 0) {
+		upload_redact_url(url, shown, sizeof shown);
+		upload_redact_url(c->upload_url, conf_shown, sizeof conf_shown);
+		log_msg(LOG_WARNING, "export: not sending the [upload] token to '%s': it goes only "
+			"to the origin of '%s' over https", shown,
+			conf_shown[0] != '\0' ? conf_shown : "(no [upload] url)");
+		uc.token_file = NULL;
+	}
 	if (upload_new(u, &uc, err, sizeof err) < 0) {
 		log_msg(LOG_ERR, "%s", err);
 		return RUN_BADINPUT;
@@ -453,7 +465,7 @@ export_one(struct uploader *u, struct store *st, int64_t id, const char *url)
 	char key[80] = "", err[FR_ERRLEN], *json = NULL;
 	size_t n = 0;
 	double waited = 0;
-	int code = RUN_IOERR;
+	int code = RUN_IOERR, tries = 0;
 
 	if (report_json_string(st, id, &json, err, sizeof err) < 0 ||
 	    store_test_get(st, id, &t) < 0 ||
@@ -470,6 +482,7 @@ export_one(struct uploader *u, struct store *st, int64_t id, const char *url)
 
 		if (upload_post(u, key, json, &a) < 0)
 			goto out;
+		tries = attempt;
 		if (a.verdict != UPLOAD_RETRY || (d = upload_backoff(attempt, a.retry_after)) +
 		    waited > 60.0)
 			break;
@@ -477,12 +490,16 @@ export_one(struct uploader *u, struct store *st, int64_t id, const char *url)
 		nap(d);
 		waited += d;
 	}
+	(void)url;
 	if (a.verdict == UPLOAD_DELIVERED) {
 		printf("test %lld delivered to %s (HTTP %ld, Idempotency-Key %s)\n",
-		       (long long)id, url, a.http_status, key);
+		       (long long)id, upload_url_shown(u), a.http_status, key);
 		code = RUN_OK;
 	} else {
-		log_msg(LOG_ERR, "export: test %lld: %s", (long long)id, a.error);
+		/* final: nothing retries an export by hand afterwards */
+		log_msg(LOG_ERR, "export: test %lld not delivered: %s (%s after %d attempt%s)",
+			(long long)id, a.error, a.verdict == UPLOAD_RETRY ? "gave up" : "refused",
+			tries, tries == 1 ? "" : "s");
 		code = RUN_INCOMPLETE;
 	}
 out:
@@ -536,7 +553,7 @@ send_after_run(const struct cli *o, const char *db)
 	    new_uploader(&c, c.upload_url, &u) == 0) {
 		int code = send_outbox(u, st, 0);
 		printf("upload:   %s (%s)\n", code == RUN_OK ? "delivered" :
-		       "pending; see 'fracrig outbox'", c.upload_url);
+		       "pending; see 'fracrig outbox'", upload_url_shown(u));
 	}
 	upload_free(u);
 	store_close(st);

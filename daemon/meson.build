@@ -14,7 +14,7 @@ fracrig = executable('fracrig', 'main.c', 'client.c',
   install : true)
 # fracrigd: the daemon.  sd_notify readiness where libsystemd is present.
 systemd_dep = dependency('libsystemd', required : false)
-fracrigd = executable('fracrigd', 'fracrigd.c', 'fracrigd_cmd.c',
+fracrigd = executable('fracrigd', 'fracrigd.c', 'fracrigd_cmd.c', 'deliver.c',
   c_args : systemd_dep.found() ? ['-DHAVE_SYSTEMD'] : [],
   include_directories : config_inc,
   dependencies : [fracd_dep, systemd_dep],

@@ -13,9 +13,142 @@
 
 #define TOKEN_MAX 4096
 
+/* ---- URLs: redaction, origins ---- */
+
+void
+upload_redact_url(const char *url, char *out, size_t len)
+{
+	const char *p = url, *auth, *end, *at;
+	size_t k = 0;
+	int in_query = 0, in_value = 0;
+
+	if (len == 0)
+		return;
+	out[0] = '\0';
+	if (url == NULL)
+		return;
+#define PUT(c) do { if (k + 1 < len) out[k++] = (c); } while (0)
+#define PUTS(s) do { for (const char *q_ = (s); *q_; q_++) PUT(*q_); } while (0)
+	/* the authority: after "scheme://", up to the first / ? or # */
+	auth = strstr(url, "://");
+	auth = auth != NULL ? auth + 3 : url;
+	end = auth + strcspn(auth, "/?#");
+	for (; p < auth; p++)
+		PUT(*p);
+	/* user info: everything before the last '@' of the authority */
+	at = NULL;
+	for (const char *q = auth; q < end; q++)
+		if (*q == '@')
+			at = q;
+	if (at != NULL) {
+		PUTS("***");
+		p = at;
+	}
+	for (; *p != '\0'; p++) {
+		if (*p == '#') {                /* a fragment may hold a token too */
+			PUTS("#***");
+			break;
+		}
+		if (!in_query && *p == '?') {
+			in_query = 1;
+			PUT('?');
+			continue;
+		}
+		if (in_query) {
+			if (*p == '&' || *p == ';') {
+				in_value = 0;
+				PUT(*p);
+			} else if (*p == '=' && !in_value) {
+				in_value = 1;
+				PUTS("=***");
+			} else if (!in_value) {
+				PUT(*p);
+			}
+			continue;
+		}
+		PUT(*p);
+	}
+	out[k] = '\0';
+#undef PUT
+#undef PUTS
+}
+
+/* Scheme, host (lower case, no brackets) and port of url; 0 or -1. */
+static int
+origin(const char *url, char *scheme, size_t sl, char *host, size_t hl, long *port)
+{
+	CURLU *h = curl_url();
+	char *sc = NULL, *ho = NULL, *po = NULL;
+	int rc = -1;
+
+	if (h == NULL)
+		return -1;
+	if (curl_url_set(h, CURLUPART_URL, url, 0) == CURLUE_OK &&
+	    curl_url_get(h, CURLUPART_SCHEME, &sc, 0) == CURLUE_OK &&
+	    curl_url_get(h, CURLUPART_HOST, &ho, 0) == CURLUE_OK &&
+	    curl_url_get(h, CURLUPART_PORT, &po, CURLU_DEFAULT_PORT) == CURLUE_OK) {
+		const char *hp = ho;
+		size_t n;
+
+		if (hp[0] == '[')
+			hp++;
+		snprintf(host, hl, "%s", hp);
+		n = strlen(host);
+		if (n > 0 && host[n - 1] == ']')
+			host[n - 1] = '\0';
+		for (char *c = host; *c; c++)
+			if (*c >= 'A' && *c <= 'Z')
+				*c = (char)(*c - 'A' + 'a');
+		snprintf(scheme, sl, "%s", sc);
+		for (char *c = scheme; *c; c++)
+			if (*c >= 'A' && *c <= 'Z')
+				*c = (char)(*c - 'A' + 'a');
+		*port = strtol(po, NULL, 10);
+		rc = 0;
+	}
+	curl_free(sc);
+	curl_free(ho);
+	curl_free(po);
+	curl_url_cleanup(h);
+	return rc;
+}
+
+static int
+loopback(const char *host)
+{
+	return strcmp(host, "localhost") == 0 || strcmp(host, "::1") == 0 ||
+	    strncmp(host, "127.", 4) == 0;
+}
+
+/* May a bearer token travel to url at all (https, or http on loopback)? */
+static int
+token_transport_ok(const char *url)
+{
+	char sc[16], host[256];
+	long port;
+
+	if (origin(url, sc, sizeof sc, host, sizeof host, &port) < 0)
+		return 0;
+	return strcmp(sc, "https") == 0 || (strcmp(sc, "http") == 0 && loopback(host));
+}
+
+int
+upload_token_allowed(const char *url, const char *configured)
+{
+	char s1[16], s2[16], h1[256], h2[256];
+	long p1, p2;
+
+	if (url == NULL || configured == NULL || configured[0] == '\0' ||
+	    origin(url, s1, sizeof s1, h1, sizeof h1, &p1) < 0 ||
+	    origin(configured, s2, sizeof s2, h2, sizeof h2, &p2) < 0)
+		return 0;
+	return strcmp(s1, s2) == 0 && strcmp(h1, h2) == 0 && p1 == p2 &&
+	    token_transport_ok(url);
+}
+
 struct uploader {
-	CURL *curl;
 	char  url[1024];
+	char  shown[1024];        /* url redacted, for messages */
 	char  ca_file[512];
 	char *auth;               /* "Authorization: Bearer ..." or NULL */
 	long  timeout_ms;
@@ -76,13 +209,23 @@ upload_new(struct uploader **out, const struct upload_conf *c, char *err, size_t
 	if (out == NULL || c == NULL || c->url == NULL)
 		return FR_EINVAL;
 	*out = NULL;
-	if (strncmp(c->url, "http://", 7) != 0 && strncmp(c->url, "https://", 8) != 0) {
-		snprintf(err, errlen, "upload: url '%s': expected an http:// or https:// URL", c->url);
-		return FR_EINVAL;
-	}
 	if ((u = calloc(1, sizeof *u)) == NULL)
 		goto fail;
 	snprintf(u->url, sizeof u->url, "%s", c->url);
+	upload_redact_url(c->url, u->shown, sizeof u->shown);
+	if (strncmp(c->url, "http://", 7) != 0 && strncmp(c->url, "https://", 8) != 0) {
+		snprintf(err, errlen, "upload: url '%s': expected an http:// or https:// URL", u->shown);
+		free(u);
+		return FR_EINVAL;
+	}
+	/* A bearer token over plain http can be read by anyone on the path. */
+	if (c->token_file != NULL && c->token_file[0] != '\0' && !token_transport_ok(c->url)) {
+		snprintf(err, errlen, "upload: url '%s': a token_file is set, and the token would "
+			 "travel in clear text: expected https:// (plain http only to a loopback "
+			 "host)", u->shown);
+		free(u);
+		return FR_EINVAL;
+	}
 	snprintf(u->ca_file, sizeof u->ca_file, "%s", c->ca_file != NULL ? c->ca_file : "");
 	u->timeout_ms = c->timeout > 0 ? (long)(c->timeout * 1000.0) : 10000;
 	if (c->token_file != NULL && c->token_file[0] != '\0' &&
@@ -90,8 +233,7 @@ upload_new(struct uploader **out, const struct upload_conf *c, char *err, size_t
 		goto fail;
 	/* curl_global_init is reference-counted since 7.84 and paired with
 	 * the cleanup in upload_free. */
-	if (curl_global_init(CURL_GLOBAL_DEFAULT) != CURLE_OK ||
-	    (u->curl = curl_easy_init()) == NULL) {
+	if (curl_global_init(CURL_GLOBAL_DEFAULT) != CURLE_OK) {
 		rc = FR_ENOMEM;
 		goto fail;
 	}
@@ -100,7 +242,7 @@ upload_new(struct uploader **out, const struct upload_conf *c, char *err, size_t
 fail:
 	if (rc == FR_ENOMEM)
 		snprintf(err, errlen, "upload: out of memory setting up the sender");
-	if (u != NULL && u->curl == NULL && u->auth != NULL) {
+	if (u != NULL && u->auth != NULL) {
 		memset(u->auth, 0, strlen(u->auth));
 		free(u->auth);
 	}
@@ -113,7 +255,6 @@ upload_free(struct uploader *u)
 {
 	if (u == NULL)
 		return;
-	curl_easy_cleanup(u->curl);
 	curl_global_cleanup();
 	if (u->auth != NULL) {
 		memset(u->auth, 0, strlen(u->auth));
@@ -170,6 +311,12 @@ retryable_curl(CURLcode cc)
 	    cc != CURLE_OUT_OF_MEMORY && cc != CURLE_BAD_FUNCTION_ARGUMENT;
 }
 
+const char *
+upload_url_shown(const struct uploader *u)
+{
+	return u != NULL ? u->shown : "";
+}
+
 static void
 classify(struct upload_attempt *a, const char *url, const struct body *b)
 {
@@ -183,7 +330,7 @@ classify(struct upload_attempt *a, const char *url, const struct body *b)
 		a->error[0] = '\0';
 	} else if (s == 408 || s == 429 || (s >= 500 && s < 600)) {
 		a->verdict = UPLOAD_RETRY;
-		snprintf(a->error, sizeof a->error, "%.120s: HTTP %ld (will retry): %.90s",
+		snprintf(a->error, sizeof a->error, "%.120s: HTTP %ld: %.100s",
 			 url, s, quote);
 	} else {
 		a->verdict = UPLOAD_PERMANENT;
@@ -220,52 +367,141 @@ set_options(const struct uploader *u, CURL *c, const char *payload,
 	curl_easy_setopt(c, CURLOPT_ERRORBUFFER, ebuf);
 }
 
+struct upload_xfer {
+	const struct uploader *u;
+	CURL  *easy;
+	struct curl_slist *h;
+	struct body b;
+	char   ebuf[CURL_ERROR_SIZE];
+};
+
+void
+upload_xfer_free(struct upload_xfer *x)
+{
+	if (x == NULL)
+		return;
+	if (x->easy != NULL)
+		curl_easy_cleanup(x->easy);
+	/* the headers hold the token: wipe before freeing */
+	for (struct curl_slist *t = x->h; t != NULL; t = t->next)
+		memset(t->data, 0, strlen(t->data));
+	curl_slist_free_all(x->h);
+	free(x);
+}
+
+int
+upload_xfer_new(struct uploader *u, const char *key, const char *payload,
+		struct upload_xfer **out)
+{
+	struct upload_xfer *x;
+	char kh[160];
+
+	if (u == NULL || key == NULL || payload == NULL || out == NULL)
+		return FR_EINVAL;
+	*out = NULL;
+	if ((x = calloc(1, sizeof *x)) == NULL)
+		return FR_ENOMEM;
+	x->u = u;
+	snprintf(kh, sizeof kh, "Idempotency-Key: %s", key);
+	const char *hdr[] = { "Content-Type: application/json", "Expect:", kh, u->auth };
+	for (size_t i = 0; i < sizeof hdr / sizeof hdr[0]; i++) {
+		struct curl_slist *t;
+
+		if (hdr[i] == NULL)
+			continue;
+		if ((t = curl_slist_append(x->h, hdr[i])) == NULL) {
+			upload_xfer_free(x);
+			return FR_ENOMEM;
+		}
+		x->h = t;
+	}
+	if ((x->easy = curl_easy_init()) == NULL) {
+		upload_xfer_free(x);
+		return FR_ENOMEM;
+	}
+	set_options(u, x->easy, payload, x->h, &x->b, x->ebuf);
+	curl_easy_setopt(x->easy, CURLOPT_PRIVATE, x);
+	*out = x;
+	return 0;
+}
+
+CURL *
+upload_xfer_easy(struct upload_xfer *x)
+{
+	return x != NULL ? x->easy : NULL;
+}
+
+void
+upload_xfer_result(struct upload_xfer *x, CURLcode cc, struct upload_attempt *a)
+{
+	curl_off_t ra = 0;
+
+	memset(a, 0, sizeof *a);
+	a->retry_after = NAN;
+	if (cc != CURLE_OK) {
+		a->verdict = retryable_curl(cc) ? UPLOAD_RETRY : UPLOAD_PERMANENT;
+		snprintf(a->error, sizeof a->error, "%.120s: %.120s", x->u->shown,
+			 x->ebuf[0] != '\0' ? x->ebuf : curl_easy_strerror(cc));
+		one_line(a->error);
+		return;
+	}
+	curl_easy_getinfo(x->easy, CURLINFO_RESPONSE_CODE, &a->http_status);
+	if (curl_easy_getinfo(x->easy, CURLINFO_RETRY_AFTER, &ra) == CURLE_OK && ra > 0)
+		a->retry_after = (double)ra;
+	classify(a, x->u->shown, &x->b);
+}
+
 int
 upload_post(struct uploader *u, const char *key, const char *payload,
 	    struct upload_attempt *a)
 {
-	struct curl_slist *h = NULL, *t;
-	struct body b = { .len = 0 };
-	char kh[160], ebuf[CURL_ERROR_SIZE] = "";
-	curl_off_t ra = 0;
+	struct upload_xfer *x;
 	CURLcode cc;
-	CURL *c;
+	int rc;
 
-	if (u == NULL || key == NULL || payload == NULL || a == NULL)
+	if (a == NULL)
 		return FR_EINVAL;
-	memset(a, 0, sizeof *a);
-	a->retry_after = NAN;
-	b.text[0] = '\0';
-	snprintf(kh, sizeof kh, "Idempotency-Key: %s", key);
-	const char *hdr[] = { "Content-Type: application/json", "Expect:", kh, u->auth };
-	for (size_t i = 0; i < sizeof hdr / sizeof hdr[0]; i++) {
-		if (hdr[i] == NULL)
-			continue;
-		if ((t = curl_slist_append(h, hdr[i])) == NULL) {
-			curl_slist_free_all(h);
-			return FR_ENOMEM;
-		}
-		h = t;
-	}
-	c = u->curl;
-	set_options(u, c, payload, h, &b, ebuf);
-	cc = curl_easy_perform(c);
-	/* the headers hold the token: drop them from the handle before freeing */
-	curl_easy_setopt(c, CURLOPT_HTTPHEADER, NULL);
-	curl_easy_setopt(c, CURLOPT_ERRORBUFFER, NULL);
-	curl_slist_free_all(h);
-	if (cc != CURLE_OK) {
-		a->verdict = retryable_curl(cc) ? UPLOAD_RETRY : UPLOAD_PERMANENT;
-		snprintf(a->error, sizeof a->error, "%.120s: %.110s%s", u->url,
-			 ebuf[0] != '\0' ? ebuf : curl_easy_strerror(cc),
-			 a->verdict == UPLOAD_RETRY ? " (will retry)" : "");
-		return 0;
-	}
-	curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &a->http_status);
-	if (curl_easy_getinfo(c, CURLINFO_RETRY_AFTER, &ra) == CURLE_OK && ra > 0)
-		a->retry_after = (double)ra;
-	classify(a, u->url, &b);
+	if ((rc = upload_xfer_new(u, key, payload, &x)) != 0)
+		return rc;
+	cc = curl_easy_perform(x->easy);
+	upload_xfer_result(x, cc, a);
+	upload_xfer_free(x);
 	return 0;
+}
+
+int
+upload_record(struct store *st, struct store_outbox *o, const struct upload_attempt *a,
+	      double now, struct upload_stats *stats)
+{
+	struct upload_stats dummy;
+	int rc;
+
+	if (st == NULL || o == NULL || a == NULL)
+		return FR_EINVAL;
+	if (stats == NULL)
+		stats = &dummy;
+	o->attempts++;
+	o->http_status = (int)a->http_status;
+	snprintf(o->last_error, sizeof o->last_error, "%s", a->error);
+	stats->tried++;
+	switch (a->verdict) {
+	case UPLOAD_DELIVERED:
+		snprintf(o->status, sizeof o->status, "delivered");
+		stats->delivered++;
+		break;
+	case UPLOAD_RETRY:
+		o->next_attempt = now + upload_backoff(o->attempts, a->retry_after);
+		stats->retry++;
+		break;
+	case UPLOAD_PERMANENT:
+		snprintf(o->status, sizeof o->status, "failed");
+		stats->failed++;
+		if ((rc = store_event(st, o->test_id, NAN, "alarm", "upload",
+				      "report %s not delivered: %s", o->key, a->error)) != 0)
+			return rc;
+		break;
+	}
+	return store_outbox_update(st, o);
 }
 
 /* Sends one row and records the outcome. */
@@ -278,28 +514,7 @@ send_one(struct uploader *u, struct store *st, struct store_outbox *o, double no
 
 	if ((rc = upload_post(u, o->key, o->payload, &a)) != 0)
 		return rc;
-	o->attempts++;
-	o->http_status = (int)a.http_status;
-	snprintf(o->last_error, sizeof o->last_error, "%s", a.error);
-	stats->tried++;
-	switch (a.verdict) {
-	case UPLOAD_DELIVERED:
-		snprintf(o->status, sizeof o->status, "delivered");
-		stats->delivered++;
-		break;
-	case UPLOAD_RETRY:
-		o->next_attempt = now + upload_backoff(o->attempts, a.retry_after);
-		stats->retry++;
-		break;
-	case UPLOAD_PERMANENT:
-		snprintf(o->status, sizeof o->status, "failed");
-		stats->failed++;
-		if ((rc = store_event(st, o->test_id, NAN, "alarm", "upload",
-				      "report %s not delivered: %s", o->key, a.error)) != 0)
-			return rc;
-		break;
-	}
-	return store_outbox_update(st, o);
+	return upload_record(st, o, &a, now, stats);
 }
 
 int

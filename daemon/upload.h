@@ -22,14 +22,26 @@
  * in an error message, and wiped from memory by upload_free.
  *
  * Bounded time: every request is limited to the configured timeout
- * (connect included), and upload_send_due sends at most `max` rows, so a
- * daemon can call it once per tick with max = 1.
+ * (connect included), and upload_send_due sends at most `max` rows.  The
+ * daemon does not call upload_post (it blocks): it drives one upload_xfer at
+ * a time through the libcurl multi interface inside its own poll loop
+ * (deliver.h), and records the outcome with upload_record, the same rules
+ * as upload_send_due.
+ *
+ * Secrets in messages: a URL may carry credentials (user:password@, a
+ * query such as ?api_key=...).  Every message here shows the URL through
+ * upload_redact_url: the user info and every query value become "***".
+ * The token goes only where upload_token_allowed says.
+ *
+ * Wording: an attempt's error says what happened, never what comes next
+ * ("will retry" is the caller's to say, and only when it is true).
  *
  * Ownership: upload_new allocates, upload_free frees (accepts NULL). */
 #ifndef FR_UPLOAD_H
 #define FR_UPLOAD_H
 
 #include <stddef.h>
+#include <curl/curl.h>
 #include "store.h"
 
 #define UPLOAD_BACKOFF_BASE 1.0      /* s */
@@ -70,6 +82,30 @@ int  upload_post(struct uploader *u, const char *key, const char *payload,
  * capped at UPLOAD_BACKOFF_MAX. */
 double upload_backoff(int attempts, double retry_after);
 
+/* The asynchronous form: upload_xfer_new builds an easy handle with every
+ * option of upload_post (payload is not copied: it must outlive the
+ * transfer); the caller runs it (curl_multi_add_handle on
+ * upload_xfer_easy) and, once libcurl reports it done with code cc, calls
+ * upload_xfer_result to get the verdict, then upload_xfer_free (which
+ * detaches nothing: remove the handle from the multi handle first).
+ * Returns 0, FR_ENOMEM or FR_EINVAL. */
+struct upload_xfer;
+int   upload_xfer_new(struct uploader *u, const char *key, const char *payload,
+		      struct upload_xfer **out);
+CURL *upload_xfer_easy(struct upload_xfer *x);
+void  upload_xfer_result(struct upload_xfer *x, CURLcode cc, struct upload_attempt *a);
+void  upload_xfer_free(struct upload_xfer *x);
+
+/* The URL as messages show it (user info and query values as ***). */
+const char *upload_url_shown(const struct uploader *u);
+void  upload_redact_url(const char *url, char *out, size_t len);
+
+/* May the bearer token of the [upload] url `configured` be sent to `url`?
+ * Yes only to the same origin (scheme, host, port) and over https, or over
+ * http to a loopback host (127.0.0.0/8, ::1, localhost: for tests and a
+ * server on the same machine).  1 yes, 0 no. */
+int   upload_token_allowed(const char *url, const char *configured);
+
 struct upload_stats {
 	size_t tried, delivered, retry, failed;
 };
@@ -77,6 +113,12 @@ struct upload_stats {
 /* Sends up to `max` outbox rows due at Unix time `now` and records each
  * outcome in the store (status, attempts, next attempt, last error; an
  * alarm event on a permanent failure).  Returns 0 or the store's error. */
+/* Records one attempt's outcome in row o and the store: attempts + 1,
+ * status, next attempt at now + backoff, last error; an alarm event on a
+ * permanent failure. *stats may be NULL.  Returns 0 or the store's error. */
+int  upload_record(struct store *st, struct store_outbox *o, const struct upload_attempt *a,
+		   double now, struct upload_stats *stats);
+
 int  upload_send_due(struct uploader *u, struct store *st, double now, size_t max,
 		     struct upload_stats *stats, char *err, size_t errlen);
 

@@ -208,5 +208,16 @@ int  store_outbox_list(struct store *st, int which, double now,
  * (delivered_at is set when status becomes "delivered"). */
 int  store_outbox_update(struct store *st, const struct store_outbox *o);
 void store_outbox_free(struct store_outbox *v, size_t n);
+/* Counts and the soonest due time, without payloads: what the daemon polls
+ * (about once a second) and shows in `fracrig status`.  next_attempt is the
+ * smallest next attempt (Unix s) of the pending rows, NaN if none;
+ * last_error that of the newest row not delivered that has one ("" if
+ * none). */
+struct store_outbox_summary {
+	size_t pending, delivered, failed;
+	double next_attempt;
+	char   last_error[256];
+};
+int  store_outbox_summary(struct store *st, struct store_outbox_summary *out);
 
 #endif

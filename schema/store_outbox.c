@@ -3,6 +3,7 @@
  *
  * These statements run a few times per test, not per tick, so they are
  * prepared on use rather than kept in the store's prepared-statement table. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -293,4 +294,38 @@ store_outbox_free(struct store_outbox *v, size_t n)
 	for (size_t i = 0; i < n; i++)
 		free(v[i].payload);
 	free(v);
+}
+
+int
+store_outbox_summary(struct store *st, struct store_outbox_summary *out)
+{
+	static const char sql[] =
+		"SELECT (SELECT count(*) FROM outbox WHERE status = 'pending'), "
+		"(SELECT count(*) FROM outbox WHERE status = 'delivered'), "
+		"(SELECT count(*) FROM outbox WHERE status = 'failed'), "
+		"(SELECT min(next_attempt_s) FROM outbox WHERE status = 'pending'), "
+		"(SELECT last_error FROM outbox WHERE status != 'delivered' AND "
+		"last_error IS NOT NULL ORDER BY id DESC LIMIT 1)";
+	sqlite3_stmt *s = NULL;
+	int rc;
+
+	if (st == NULL || out == NULL)
+		return FR_EINVAL;
+	memset(out, 0, sizeof *out);
+	out->next_attempt = NAN;
+	if ((rc = prep(st, sql, &s, "reading the outbox")) != 0)
+		return rc;
+	if ((rc = sqlite3_step(s)) != SQLITE_ROW) {
+		rc = store__db_fail(st, rc, "reading the outbox");
+		sqlite3_finalize(s);
+		return rc;
+	}
+	out->pending = (size_t)sqlite3_column_int64(s, 0);
+	out->delivered = (size_t)sqlite3_column_int64(s, 1);
+	out->failed = (size_t)sqlite3_column_int64(s, 2);
+	if (sqlite3_column_type(s, 3) != SQLITE_NULL)
+		out->next_attempt = sqlite3_column_double(s, 3);
+	copy_col(s, 4, out->last_error, sizeof out->last_error);
+	sqlite3_finalize(s);
+	return 0;
 }
