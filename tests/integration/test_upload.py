@@ -2,7 +2,9 @@
 delivery; server down, then up; 503 with Retry-After; a slow response past
 the timeout; a 400 that is final; a restart with pending items; no
 duplicates; a token file with the wrong mode; HTTPS with a private CA,
-refused without ca_file and accepted with it; `fracrig export --to`."""
+refused without ca_file and accepted with it; `fracrig export --to`; and
+fracrigd delivering on its own through an outage, a Retry-After and two
+kill -9, exactly once."""
 import json
 import os
 import re
@@ -13,6 +15,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(__file__))
 from common import SRC, check, db, finish, fracrig, read, tmpdir, write  # noqa: E402
+from daemon_common import Daemon, recipe, rig_config  # noqa: E402
 
 SERVER = os.path.join(SRC, "tests", "http_server.py")
 TOKEN = "s3cr3t-t0ken-4-lims"
@@ -219,6 +222,105 @@ p = fracrig("export", "last", "--to", "http://127.0.0.1:%d/x" % port, "--config"
 r = requests(log)
 check(p.returncode == 0 and len(r) == 1 and r[0]["key"] == uuid_of(dbp) + "-v1",
       "export --to: delivered with the test's key (%d: %s)" % (p.returncode, p.stderr.strip()))
+
+# --- fracrigd delivers by itself: outage, Retry-After across a kill -9, a
+# kill -9 while the server holds the request, exactly one stored copy ---
+def wait_for(cond, what, timeout=30):
+    """Polls cond() until true or the deadline; returns its last value."""
+    end = time.time() + timeout
+    v = cond()
+    while not v and time.time() < end:
+        time.sleep(0.05)
+        v = cond()
+    check(bool(v), "daemon: " + what)
+    return v
+
+
+dwork = os.path.join(work, "daemon")
+os.makedirs(dwork)
+port = free_port()
+dconf = rig_config(dwork, clock="virtual")
+tok = write(os.path.join(dwork, "token"), TOKEN + "\n")
+os.chmod(tok, 0o600)
+with open(dconf, "a") as f:
+    f.write("\n[upload]\nurl = http://127.0.0.1:%d/r\ntoken_file = %s\ntimeout = 2 s\n" % (port, tok))
+ddb = os.path.join(dwork, "d.db")
+d = Daemon(dwork, dconf)
+check(d.wait_ready(), "daemon: fracrigd starts with [upload]")
+r = d.request({"cmd": "start", "recipe": recipe(dwork)})
+check(r.get("ok"), "daemon: start accepted (%s)" % r)
+
+
+def drow():
+    if not os.path.exists(ddb):
+        return None
+    with db(ddb) as con:
+        x = con.execute("SELECT * FROM outbox ORDER BY id").fetchall()
+    return dict(x[0]) if x else None
+
+
+# the server is down: the daemon tries and backs off (1 s, then 2 s) by itself
+o = wait_for(lambda: (drow() or {}).get("attempts", 0) >= 2 and drow(),
+             "with the server down, the completed test's report is tried twice with no command")
+if o:
+    check(o["status"] == "pending" and "onnect" in (o["last_error"] or ""),
+          "daemon: outage: pending, the error names the connection (%s)" % o["last_error"])
+    check("will retry" not in (o["last_error"] or ""), "daemon: the error does not say '(will retry)'")
+p = fracrig("--socket", d.sock, "status", timeout=30)
+check(p.returncode == 0 and re.search(r"delivery to http://127\.0\.0\.1:\d+/r: 1 pending", p.stdout)
+      and "last error:" in p.stdout and "onnect" in p.stdout,
+      "daemon: `fracrig status` shows 1 pending delivery and the last error (%s)" % p.stdout)
+check(TOKEN not in p.stdout + p.stderr, "daemon: status never shows the token")
+st = d.request({"cmd": "status"})
+check(st.get("delivery", {}).get("pending") == 1, "daemon: status --json has delivery.pending = 1")
+d.kill9()
+
+# the server comes back, first busy (503, Retry-After: 3 s), then slow
+_, dlog, _ = start_server("daemon", plan="503:ra=3,slow:4", port=port)
+d = Daemon(dwork, dconf)
+check(d.wait_ready(), "daemon: restarted after kill -9")
+wait_for(lambda: (drow() or {}).get("http_status") == 503,
+         "the restarted daemon sends the pending report and records the 503")
+t503 = requests(dlog)[0]["t"] if requests(dlog) else time.time()
+d.kill9()                       # Retry-After is in the row: a new daemon honours it
+d = Daemon(dwork, dconf)
+check(d.wait_ready(), "daemon: restarted after the second kill -9")
+# the server stores the report and holds its answer 4 s: kill -9 meanwhile
+r = wait_for(lambda: len(requests(dlog)) >= 2 and requests(dlog),
+             "the report is sent again after Retry-After")
+if r and len(r) >= 2:
+    check(r[1]["t"] - t503 >= 2.9, "daemon: Retry-After 3 s honoured across a kill -9 "
+          "(%.2f s after the 503)" % (r[1]["t"] - t503))
+    check(r[1]["stored"], "daemon: the server stored the report (and holds its answer)")
+# the loop is not blocked while the server holds the request (a blocking
+# sender would keep this status waiting up to the 2 s timeout)
+t0 = time.time()
+st = d.request({"cmd": "status"})
+dt = time.time() - t0
+check(st.get("delivery", {}).get("in_flight") is True and dt < 0.5,
+      "daemon: status answers in %.3f s while a delivery is in flight" % dt)
+d.kill9()
+check(drow()["status"] == "pending", "daemon: killed before the answer: the row is still pending")
+d = Daemon(dwork, dconf)
+check(d.wait_ready(), "daemon: restarted after the third kill -9")
+o = wait_for(lambda: (drow() or {}).get("status") == "delivered" and drow(),
+             "delivered after the restart, with no command")
+r = requests(dlog)
+keys = set(x["key"] for x in r)
+check(len(keys) == 1 and sum(x["stored"] for x in r) == 1,
+      "daemon: exactly one stored copy for one Idempotency-Key (%s)" %
+      [(x["status"], x["stored"], x["dup"]) for x in r])
+check(all(x["key"] == uuid_of(ddb) + "-v1" and x["auth"] == "Bearer " + TOKEN for x in r),
+      "daemon: every request carries the test's key and the token")
+check(r[-1]["dup"] and r[-1]["status"] == 200, "daemon: the last request was the server's duplicate")
+p = fracrig("--socket", d.sock, "status", timeout=30)
+check("0 pending, 1 delivered" in p.stdout and "last error" not in p.stdout,
+      "daemon: status after delivery: 0 pending, 1 delivered, no error (%s)" % p.stdout)
+n_before = len(requests(dlog))
+d.stop()
+check(len(requests(dlog)) == n_before, "daemon: nothing sent after the delivery")
+log_text = open(os.path.join(dwork, "fracrigd.log")).read()
+check(TOKEN not in log_text, "daemon: the token never reaches the daemon's log")
 
 for s in servers:
     s.terminate()
