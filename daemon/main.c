@@ -42,7 +42,7 @@ usage(FILE *fp)
 	      "       fracrig import CSV RECIPE [--db FILE] [--config FILE] [--as NAME]\n"
 	      "       fracrig [--socket PATH] start RECIPE | status [--json] | watch | pause | resume | abort\n"
 	      "       fracrig outbox [--send [--wait SECONDS]] [--db FILE] [--config FILE]\n"
-	      "       fracrig export TEST|last --to URL [--db FILE] [--config FILE]\n"
+	      "       fracrig export TEST|last --to URL [--wait SECONDS] [--db FILE] [--config FILE]\n"
 	      "       fracrig --version | --help\n", fp);
 }
 
@@ -56,7 +56,7 @@ bad(const char *msg)
 
 struct cli {
 	const char *config, *db, *scene, *reports, *format, *output, *to;
-	int have_seed, quiet, send;
+	int have_seed, quiet, send, have_wait;
 	double wait_s;
 	uint64_t seed;
 };
@@ -123,6 +123,7 @@ parse_opts(int argc, char **argv, struct cli *o)
 				log_msg(LOG_ERR, "--wait '%s': expected seconds, a number from 0 to 86400", optarg);
 				return -1;
 			}
+			o->have_wait = 1;
 			break;
 		case 'S':
 			if (parse_seed(optarg, &o->seed) < 0) {
@@ -453,11 +454,12 @@ out:
 	return code;
 }
 
-/* POST one report by hand, retrying (backoff, Retry-After) for up to a
- * minute; the key is the newest outbox key of the test, so a server that
- * already has the automatic delivery keeps one copy. */
+/* POST one report by hand, retrying (backoff, Retry-After) for up to
+ * budget seconds (--wait, default 60); the key is the newest outbox key of
+ * the test, so a server that already has the automatic delivery keeps one
+ * copy. */
 static int
-export_one(struct uploader *u, struct store *st, int64_t id, const char *url)
+export_one(struct uploader *u, struct store *st, int64_t id, double budget)
 {
 	struct store_outbox *v = NULL;
 	struct upload_attempt a;
@@ -484,13 +486,12 @@ export_one(struct uploader *u, struct store *st, int64_t id, const char *url)
 			goto out;
 		tries = attempt;
 		if (a.verdict != UPLOAD_RETRY || (d = upload_backoff(attempt, a.retry_after)) +
-		    waited > 60.0)
+		    waited > budget)
 			break;
 		log_msg(LOG_WARNING, "export: %s; retrying in %.0f s", a.error, d);
 		nap(d);
 		waited += d;
 	}
-	(void)url;
 	if (a.verdict == UPLOAD_DELIVERED) {
 		printf("test %lld delivered to %s (HTTP %ld, Idempotency-Key %s)\n",
 		       (long long)id, upload_url_shown(u), a.http_status, key);
@@ -530,7 +531,7 @@ cmd_export(int argc, char **argv)
 		goto out;
 	}
 	if ((code = new_uploader(&c, o.to, &u)) == 0)
-		code = export_one(u, st, id, o.to);
+		code = export_one(u, st, id, o.have_wait ? o.wait_s : 60.0);
 out:
 	upload_free(u);
 	store_close(st);

@@ -145,6 +145,51 @@ test_connection_refused(void **state)
 	upload_free(u);
 }
 
+/* Credentials in a URL never reach a message: user info and every query
+ * value (and a fragment) become ***; the rest stays readable. */
+static void
+test_redact(void **state)
+{
+	static const char *const cases[][2] = {
+		{ "https://lims.lab/r", "https://lims.lab/r" },
+		{ "http://alice:pw@127.0.0.1:8080/r", "http://***@127.0.0.1:8080/r" },
+		{ "https://h/r?api_key=K1&lab=3", "https://h/r?api_key=***&lab=***" },
+		{ "https://u@h/r?token=T;x=y#frag", "https://***@h/r?token=***;x=***#***" },
+		{ "https://h/a@b?x", "https://h/a@b?x" },       /* '@' in the path: no user info */
+		{ "https://a:b@c@h/", "https://***@h/" },
+		{ "http://h/?k==v", "http://h/?k=***" },
+	};
+	char out[128];
+
+	(void)state;
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+		upload_redact_url(cases[i][0], out, sizeof out);
+		assert_string_equal(out, cases[i][1]);
+	}
+	upload_redact_url("https://u:p@h/?token=abcdefghijkl", out, 12);
+	assert_null(strstr(out, "p@"));
+	assert_int_equal(strlen(out), 11);
+}
+
+/* The token goes to the configured origin only, and never in clear text
+ * beyond loopback. */
+static void
+test_token_allowed(void **state)
+{
+	(void)state;
+	assert_true(upload_token_allowed("https://lims.lab/a", "https://lims.lab/r"));
+	assert_true(upload_token_allowed("https://LIMS.lab:443/x", "https://lims.lab/r"));
+	assert_false(upload_token_allowed("https://lims.lab:8443/r", "https://lims.lab/r"));
+	assert_false(upload_token_allowed("https://evil.example/r", "https://lims.lab/r"));
+	assert_false(upload_token_allowed("http://lims.lab/r", "https://lims.lab/r"));
+	assert_false(upload_token_allowed("http://lims.lab/r", "http://lims.lab/r"));
+	assert_true(upload_token_allowed("http://127.0.0.1:8080/x", "http://127.0.0.1:8080/r"));
+	assert_true(upload_token_allowed("http://[::1]:80/x", "http://[::1]/r"));
+	assert_false(upload_token_allowed("http://127.0.0.1:8081/x", "http://127.0.0.1:8080/r"));
+	assert_false(upload_token_allowed("https://lims.lab/r", ""));
+	assert_false(upload_token_allowed("not a url", "https://lims.lab/r"));
+}
+
 static int
 build_ok(void *ctx, struct store *st, int64_t id, char **payload)
 {
@@ -226,6 +271,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_token_mode, setup, teardown),
 		cmocka_unit_test(test_url_scheme),
 		cmocka_unit_test(test_connection_refused),
+		cmocka_unit_test(test_redact),
+		cmocka_unit_test(test_token_allowed),
 		cmocka_unit_test_setup_teardown(test_enqueue_atomic, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -223,6 +223,58 @@ r = requests(log)
 check(p.returncode == 0 and len(r) == 1 and r[0]["key"] == uuid_of(dbp) + "-v1",
       "export --to: delivered with the test's key (%d: %s)" % (p.returncode, p.stderr.strip()))
 
+# --- the token goes only to the [upload] url's origin (issue 10) ---
+port_a, log_a, _ = start_server("origin-a")
+port_b, log_b, _ = start_server("origin-b")
+oconf = config("origin", "http://127.0.0.1:%d/r" % port_a)
+p = fracrig("export", "last", "--to", "http://127.0.0.1:%d/other" % port_b, "--config", oconf,
+            "--db", dbp)
+r = requests(log_b)
+check(p.returncode == 0 and len(r) == 1 and r[0]["auth"] is None,
+      "export --to another origin: delivered without the token (auth %s)" % (r[0]["auth"] if r else "-"))
+check("not sending the [upload] token" in p.stderr, "export --to another origin says the token "
+      "was withheld (%s)" % p.stderr.strip())
+p = fracrig("export", "last", "--to", "http://127.0.0.1:%d/same-origin" % port_a, "--config",
+            oconf, "--db", dbp)
+r = requests(log_a)
+check(p.returncode == 0 and len(r) == 1 and r[0]["auth"] == "Bearer " + TOKEN,
+      "export --to the [upload] origin: the token is sent")
+cconf = config("clear", "http://lims.example.invalid/r")
+p = outbox(cconf, dbp, "--send")
+check(p.returncode == 2 and "clear text" in p.stderr and "https://" in p.stderr,
+      "a token with a plain-http non-loopback url is refused (%d: %s)" % (p.returncode, p.stderr.strip()))
+p = fracrig("export", "last", "--to", "http://lims.example.invalid/r", "--config", oconf,
+            "--db", dbp, "--wait", "0")
+check("not sending the [upload] token" in p.stderr,
+      "export --to a plain-http host: the token is withheld (%s)" % p.stderr.strip())
+
+# --- credentials in URLs never reach a message; a final failure is final ---
+SECRETS = ("pw-s3cret", "KEY123", "TOK456", "FRAG789")
+dead = free_port()
+rconf = config("redact", "http://alice:pw-s3cret@127.0.0.1:%d/r?api_key=KEY123&token=TOK456#FRAG789"
+               % dead)
+rdb, p = run("redact", rconf)
+seen = p.stdout + p.stderr
+p = outbox(rconf, rdb)
+seen += p.stdout + p.stderr
+p = fracrig("export", "last", "--to", "http://bob:pw-s3cret@127.0.0.1:%d/x?api_key=KEY123" % dead,
+            "--config", rconf, "--db", rdb, "--wait", "0")
+seen += p.stdout + p.stderr
+check(p.returncode != 0 and "not delivered" in p.stderr and "will retry" not in p.stderr,
+      "export: a final failure says 'not delivered', never '(will retry)' (%s)" % p.stderr.strip())
+check("***@127.0.0.1" in p.stderr and "api_key=***" in p.stderr,
+      "export: the URL is shown redacted (%s)" % p.stderr.strip())
+p = fracrig("export", "last", "--to", "ftp://carol:pw-s3cret@127.0.0.1/x?token=TOK456",
+            "--config", rconf, "--db", rdb, "--wait", "0")
+seen += p.stdout + p.stderr
+check(p.returncode == 2, "export --to ftp:// refused (%d)" % p.returncode)
+with db(rdb) as con:
+    seen += json.dumps([dict(x) for x in con.execute("SELECT last_error FROM outbox")])
+    seen += json.dumps([x[0] for x in con.execute("SELECT msg FROM event")])
+leaked = [x for x in SECRETS if x in seen]
+check(not leaked, "no URL credential in any message or stored error (leaked: %s)" % leaked)
+check("***@127.0.0.1" in seen, "the redacted URL is still shown")
+
 # --- fracrigd delivers by itself: outage, Retry-After across a kill -9, a
 # kill -9 while the server holds the request, exactly one stored copy ---
 def wait_for(cond, what, timeout=30):
