@@ -143,6 +143,25 @@ parse_opts(int argc, char **argv, struct cli *o)
 	return optind;
 }
 
+/* The verbs that only read open the database read-only, so a
+ * write-protected file works; an older schema is upgraded by a normal open
+ * first (which fails with its own message where the file cannot be
+ * written). */
+static int
+open_reader(const char *path, struct store **st)
+{
+	char err[FR_ERRLEN];
+	int rc = store_open_ro(st, path, err, sizeof err);
+
+	if (rc == FR_ESTATE)
+		rc = store_open(st, path, err, sizeof err);
+	if (rc < 0) {
+		log_msg(LOG_ERR, "%s", err);
+		return -1;
+	}
+	return 0;
+}
+
 /* The database a read-only verb uses: --db, else the config's. */
 static int
 db_path(const struct cli *o, char *buf, size_t n)
@@ -212,6 +231,54 @@ cmd_run(int argc, char **argv)
 	return RUN_OK;
 }
 
+/* s with what a terminal would act on escaped: C0 and C1 controls, DEL,
+ * bytes that are not UTF-8 (\xNN), and the backslash itself, so that a
+ * recipe name cannot move the cursor, retitle the window or hide a line.
+ * Always, not only on a terminal: the output of `fracrig tests` is read by
+ * people even when it passes through a pipe or a log.  out holds up to
+ * 4 times strlen(s) + 1 bytes; longer input is cut. */
+static const char *
+safe_text(const char *s, char *out, size_t len)
+{
+	const unsigned char *p = (const unsigned char *)(s != NULL ? s : "");
+	size_t k = 0;
+
+	while (*p != '\0' && k + 5 < len) {
+		size_t n = 0;
+
+		if (*p >= 0xc2 && *p <= 0xdf)
+			n = 2;
+		else if (*p >= 0xe0 && *p <= 0xef)
+			n = 3;
+		else if (*p >= 0xf0 && *p <= 0xf4)
+			n = 4;
+		if (n > 1) {
+			size_t j = 1;
+
+			while (j < n && (p[j] & 0xc0) == 0x80)
+				j++;
+			/* a whole sequence, and not a C1 control (U+0080..U+009F) */
+			if (j == n && !(p[0] == 0xc2 && p[1] <= 0x9f)) {
+				if (k + n + 1 >= len)
+					break;
+				memcpy(out + k, p, n);
+				k += n;
+				p += n;
+				continue;
+			}
+		}
+		if (*p < 0x20 || *p >= 0x7f)
+			k += (size_t)snprintf(out + k, len - k, "\\x%02x", *p);
+		else if (*p == '\\')
+			k += (size_t)snprintf(out + k, len - k, "\\\\");
+		else
+			out[k++] = (char)*p;
+		p++;
+	}
+	out[k] = '\0';
+	return out;
+}
+
 static int
 cmd_tests(int argc, char **argv)
 {
@@ -219,7 +286,7 @@ cmd_tests(int argc, char **argv)
 	struct store *st = NULL;
 	struct store_test *v = NULL;
 	size_t n = 0;
-	char path[512], err[FR_ERRLEN];
+	char path[512], name[1024], status[64], started[128];
 	int i;
 
 	if ((i = parse_opts(argc, argv, &o)) < 0)
@@ -228,10 +295,8 @@ cmd_tests(int argc, char **argv)
 		return bad("tests: unexpected argument");
 	if (db_path(&o, path, sizeof path) < 0)
 		return RUN_BADINPUT;
-	if (store_open(&st, path, err, sizeof err) < 0) {
-		log_msg(LOG_ERR, "%s", err);
+	if (open_reader(path, &st) < 0)
 		return RUN_IOERR;
-	}
 	if (store_test_list(st, &v, &n) < 0) {
 		log_msg(LOG_ERR, "%s", store_errmsg(st));
 		store_close(st);
@@ -240,8 +305,10 @@ cmd_tests(int argc, char **argv)
 	printf("%4s  %-10s  %-20s  %8s  %-9s  %s\n", "id", "status", "started (UTC)", "hours", "ticks", "name");
 	for (size_t k = 0; k < n; k++)
 		printf("%4lld  %-10s  %-20s  %8.2f  %-9lld  %s\n", (long long)v[k].id,
-		       v[k].status ? v[k].status : "", v[k].started_at ? v[k].started_at : "",
-		       v[k].duration_s / 3600.0, (long long)v[k].n_ticks, v[k].name ? v[k].name : "");
+		       safe_text(v[k].status, status, sizeof status),
+		       safe_text(v[k].started_at, started, sizeof started),
+		       v[k].duration_s / 3600.0, (long long)v[k].n_ticks,
+		       safe_text(v[k].name, name, sizeof name));
 	store_test_list_free(v, n);
 	store_close(st);
 	return RUN_OK;
@@ -292,10 +359,8 @@ cmd_report(int argc, char **argv)
 	}
 	if (db_path(&o, path, sizeof path) < 0)
 		return RUN_BADINPUT;
-	if (store_open(&st, path, err, sizeof err) < 0) {
-		log_msg(LOG_ERR, "%s", err);
+	if (open_reader(path, &st) < 0)
 		return RUN_IOERR;
-	}
 	for (; i < argc; i++)
 		if (parse_test_id(st, argv[i], &ids[n++]) < 0) {
 			code = RUN_BADINPUT;

@@ -506,6 +506,79 @@ fail:
 	return rc;
 }
 
+/* Read-only (store.h).  A WAL database needs its -shm file; where this
+ * user cannot create it (a read-only directory) the file is opened as
+ * immutable instead, which is right for a file nobody here can write. */
+static int
+open_file_ro(struct store *st)
+{
+	char uri[8192];
+	size_t k;
+	int rc, n = 0;
+
+	rc = sqlite3_open_v2(st->path, &st->db, SQLITE_OPEN_READONLY, NULL);
+	if (rc == SQLITE_OK && (rc = query_int(st->db, "SELECT count(*) FROM sqlite_schema",
+	    &n)) == SQLITE_CANTOPEN) {
+		sqlite3_close(st->db);
+		st->db = NULL;
+		k = (size_t)snprintf(uri, sizeof uri, "file:");
+		for (const char *p = st->path; *p != '\0' && k + 4 < sizeof uri; p++)
+			k += (size_t)(*p == '%' || *p == '?' || *p == '#' ?
+			    snprintf(uri + k, sizeof uri - k, "%%%02X", (unsigned char)*p) :
+			    snprintf(uri + k, sizeof uri - k, "%c", *p));
+		snprintf(uri + k, sizeof uri - k, "?immutable=1");
+		rc = sqlite3_open_v2(uri, &st->db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, NULL);
+	}
+	if (rc != SQLITE_OK && rc != SQLITE_NOTADB) {
+		int sys = st->db != NULL ? sqlite3_system_errno(st->db) : 0;
+		store__set_err(st, "database '%s': cannot open for reading: %s%s%s%s", st->path,
+		    st->db != NULL ? sqlite3_errmsg(st->db) : sqlite3_errstr(rc),
+		    sys ? " (" : "", sys ? strerror(sys) : "", sys ? ")" : "");
+		return FR_EIO;
+	}
+	sqlite3_busy_timeout(st->db, 5000);
+	return 0;
+}
+
+int
+store_open_ro(struct store **out, const char *path, char *err, size_t errlen)
+{
+	struct store *st = NULL;
+	int rc, version = 0, newest = store_migrations[STORE_N_MIGRATIONS - 1].version;
+
+	if (out != NULL)
+		*out = NULL;
+	if (out == NULL || path == NULL || *path == '\0') {
+		snprintf(err, err ? errlen : 0, "store_open_ro: no database path given");
+		return FR_EINVAL;
+	}
+	if ((st = calloc(1, sizeof *st)) == NULL || (st->path = strdup(path)) == NULL) {
+		snprintf(err, err ? errlen : 0, "database '%s': out of memory", path);
+		free(st);
+		return FR_ENOMEM;
+	}
+	st->commit_interval = 1.0;
+	if ((rc = check_dir(st)) || (rc = open_file_ro(st)) || (rc = check_file(st, &version)))
+		goto fail;
+	if (version < newest) {
+		store__set_err(st, "database '%s': schema version %d is older than this "
+		    "fracrig's (%d) and the file is opened read-only: open it once with a "
+		    "command that writes (fracrig run, fracrigd) to upgrade it", st->path,
+		    version, newest);
+		rc = FR_ESTATE;
+		goto fail;
+	}
+	if ((rc = prepare_all(st)))
+		goto fail;
+	*out = st;
+	return 0;
+fail:
+	if (err != NULL && errlen > 0)
+		snprintf(err, errlen, "%s", st->errmsg);
+	store_destroy(st);
+	return rc;
+}
+
 void
 store_close(struct store *st)
 {

@@ -119,6 +119,12 @@ struct store_event {
 };
 
 int  store_open(struct store **out, const char *path, char *err, size_t errlen);
+/* The same for commands that only read (tests, report): the file is opened
+ * read-only, nothing is migrated or written, so a write-protected database
+ * (or one on a read-only mount) can be listed and reported.  A schema older
+ * than this program gives FR_ESTATE (a writing open would upgrade it); the
+ * writers then fail with SQLite's "readonly database". */
+int  store_open_ro(struct store **out, const char *path, char *err, size_t errlen);
 void store_close(struct store *st);
 const char *store_errmsg(const struct store *st);
 const char *store_path(const struct store *st);
