@@ -214,10 +214,20 @@ cmd_run(int argc, char **argv)
 
 	code = run_test(&ro, &out, err, sizeof err);
 	if (code != RUN_OK) {
+		/* Say what the database says: completed (reports failed),
+		 * finished otherwise, or not finished at all. */
 		log_msg(LOG_ERR, "%s", err);
-		if (out.test_id > 0)
+		if (out.test_id > 0 && out.completed)
+			fprintf(stderr, "fracrig: test %lld is recorded as completed in %s; only its "
+				"report files are missing\n", (long long)out.test_id, out.db_path);
+		else if (out.test_id > 0 && out.recorded)
 			fprintf(stderr, "fracrig: test %lld is recorded as not completed in %s\n",
 				(long long)out.test_id, out.db_path);
+		else if (out.test_id > 0)
+			fprintf(stderr, "fracrig: test %lld could not be recorded as finished in %s\n",
+				(long long)out.test_id, out.db_path);
+		if (out.completed)
+			send_after_run(&o, out.db_path);
 		return code;
 	}
 	if (!o.quiet)

@@ -370,6 +370,7 @@ run_ctx_finish(struct run_ctx *x, const char *status, const char *reason,
 		reason = why;
 	}
 	if (out != NULL) {
+		out->completed = out->recorded = 0;
 		out->test_id = x->test_id;
 		out->ticks = x->q != NULL ? seq_ticks(x->q) : 0;
 		snprintf(out->db_path, sizeof out->db_path, "%s", store_path(x->st));
@@ -379,9 +380,29 @@ run_ctx_finish(struct run_ctx *x, const char *status, const char *reason,
 	if ((done && x->c->upload_url[0] != '\0' ?
 	     store_test_finish_enqueue(x->st, x->test_id, status, NULL, report_payload, NULL) :
 	     store_test_finish(x->st, x->test_id, status, done ? NULL : reason)) < 0) {
-		snprintf(err, errlen, "%s", store_errmsg(x->st));
+		/* A full database (or disk) must not leave the test "running":
+		 * drop what did not fit, make room, and record it aborted with
+		 * the reason.  If even that fails, say exactly that. */
+		char first[FR_ERRLEN];
+
+		snprintf(first, sizeof first, "%s", store_errmsg(x->st));
+		if (store_make_room(x->st) == 0 &&
+		    store_test_finish(x->st, x->test_id, "aborted",
+				      !done && reason != NULL ? reason : first) == 0) {
+			snprintf(err, errlen, "test %lld recorded as aborted: the database could not "
+				 "be written (a full disk or a file size limit?): %s", (long long)x->test_id,
+				 !done && reason != NULL ? reason : first);
+			if (out != NULL)
+				out->recorded = 1;
+			return RUN_IOERR;
+		}
+		snprintf(err, errlen, "%s; test %lld could not be recorded as finished (%s): the "
+			 "database still calls it running until fracrigd's next start marks it",
+			 first, (long long)x->test_id, store_errmsg(x->st));
 		return RUN_IOERR;
 	}
+	if (out != NULL)
+		out->recorded = 1;
 	if (!done) {
 		snprintf(err, errlen, "test %lld %s: %s", (long long)x->test_id, status,
 			 reason != NULL ? reason : "not completed");
@@ -401,8 +422,19 @@ run_ctx_finish(struct run_ctx *x, const char *status, const char *reason,
 		if (make_dirs(x->c->report_dir, err, errlen) < 0 ||
 		    report_write_file(x->st, &x->test_id, 1, REPORT_JSON, json, err, errlen) < 0 ||
 		    report_write_file(x->st, &x->test_id, 1, REPORT_CSV, csv, err, errlen) < 0 ||
-		    report_write_file(x->st, &x->test_id, 1, REPORT_HTML, html, err, errlen) < 0)
+		    report_write_file(x->st, &x->test_id, 1, REPORT_HTML, html, err, errlen) < 0) {
+			/* The test is completed in the database; its files are not.
+			 * Both say so: an alarm event, and the caller's message. */
+			char rerr[FR_ERRLEN];
+
+			snprintf(rerr, sizeof rerr, "%s", err);
+			(void)store_event(x->st, x->test_id, NAN, "alarm", "report",
+					  "reports not written: %s", rerr);
+			snprintf(err, errlen, "test %lld completed, but its reports were not written: "
+				 "%s (write them again with 'fracrig report %lld --format json|csv|html "
+				 "-o FILE')", (long long)x->test_id, rerr, (long long)x->test_id);
 			return RUN_IOERR;
+		}
 	}
 	return RUN_OK;
 }

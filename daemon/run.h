@@ -40,7 +40,8 @@ struct run_opts {
 
 struct run_outcome {
 	int64_t test_id;
-	int     completed;
+	int     completed;     /* recorded completed (the reports may still have failed) */
+	int     recorded;      /* the test's end is in the database (any status) */
 	char    db_path[512];
 	char    csv_path[1024];
 	char    json_path[1024];

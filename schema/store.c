@@ -506,6 +506,20 @@ fail:
 	return rc;
 }
 
+int
+store_make_room(struct store *st)
+{
+	int rc;
+
+	if (st == NULL)
+		return FR_EINVAL;
+	rollback(st);
+	/* TRUNCATE: the WAL's pages into the database file and the WAL back to
+	 * zero length, so the next small transaction reuses no new space in it. */
+	rc = sqlite3_wal_checkpoint_v2(st->db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+	return rc == SQLITE_OK ? 0 : store__db_fail(st, rc, "making room (checkpoint)");
+}
+
 /* Read-only (store.h).  A WAL database needs its -shm file; where this
  * user cannot create it (a read-only directory) the file is opened as
  * immutable instead, which is right for a file nobody here can write. */

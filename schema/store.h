@@ -147,6 +147,12 @@ int  store_result_put(struct store *st, const struct store_result *r);
 int  store_test_finish(struct store *st, int64_t test_id, const char *status,
 		       const char *reason);
 int  store_flush(struct store *st);
+/* After a write failed for want of space (SQLITE_FULL, a disk I/O error
+ * from a full disk or a file size limit): drops the open transaction (its
+ * frames are lost) and checkpoints the WAL into the database file,
+ * truncating the WAL, so that a small write such as store_test_finish has
+ * a chance to fit.  Returns 0 or the error. */
+int  store_make_room(struct store *st);
 
 /* Reading. */
 int  store_test_get(struct store *st, int64_t id, struct store_test *out);
