@@ -531,8 +531,10 @@ open_file_ro(struct store *st)
 	int rc, n = 0;
 
 	rc = sqlite3_open_v2(st->path, &st->db, SQLITE_OPEN_READONLY, NULL);
+	/* SQLITE_CANTOPEN or SQLITE_READONLY_CANTINIT: no -shm and no right
+	 * to create it */
 	if (rc == SQLITE_OK && (rc = query_int(st->db, "SELECT count(*) FROM sqlite_schema",
-	    &n)) == SQLITE_CANTOPEN) {
+	    &n)) != SQLITE_OK && (rc & 0xff) != SQLITE_NOTADB) {
 		sqlite3_close(st->db);
 		st->db = NULL;
 		k = (size_t)snprintf(uri, sizeof uri, "file:");

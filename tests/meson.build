@@ -57,7 +57,7 @@ mbframe = executable('mbframe', 'drivers/mbframe.c', dependencies : [drivers_dep
 test_env.set('MBFRAME', mbframe.full_path())
 
 python = find_program('python3')
-foreach t : ['run', 'bad_input', 'upload', 'report_schema', 'html', 'modbus', 'fracsim',
+foreach t : ['run', 'bad_input', 'upload', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
            'daemon', 'replay']
   test('integration/' + t, python,
     args : [files('integration/test_' + t + '.py')],
