@@ -369,10 +369,13 @@ p = fracrig("--socket", d.sock, "status", timeout=30)
 check("0 pending, 1 delivered" in p.stdout and "last error" not in p.stdout,
       "daemon: status after delivery: 0 pending, 1 delivered, no error (%s)" % p.stdout)
 n_before = len(requests(dlog))
+check(d.term() == 0, "daemon: SIGTERM stops it cleanly")
 d.stop()
 check(len(requests(dlog)) == n_before, "daemon: nothing sent after the delivery")
 log_text = open(os.path.join(dwork, "fracrigd.log")).read()
 check(TOKEN not in log_text, "daemon: the token never reaches the daemon's log")
+check("Sanitizer" not in log_text and "runtime error" not in log_text,
+      "daemon: no sanitizer report in its log")
 
 for s in servers:
     s.terminate()
