@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 #include "client.h"
 #include "config.h"
 #include "err.h"
@@ -151,8 +152,12 @@ static int
 open_reader(const char *path, struct store **st)
 {
 	char err[FR_ERRLEN];
-	int rc = store_open_ro(st, path, err, sizeof err);
+	int rc;
 
+	/* A reader creates nothing: no file is a database with no tests. */
+	if (access(path, F_OK) != 0 && errno == ENOENT)
+		return FR_ENOTFOUND;
+	rc = store_open_ro(st, path, err, sizeof err);
 	if (rc == FR_ESTATE)
 		rc = store_open(st, path, err, sizeof err);
 	if (rc < 0) {
@@ -305,7 +310,11 @@ cmd_tests(int argc, char **argv)
 		return bad("tests: unexpected argument");
 	if (db_path(&o, path, sizeof path) < 0)
 		return RUN_BADINPUT;
-	if (open_reader(path, &st) < 0)
+	if ((i = open_reader(path, &st)) == FR_ENOTFOUND) {
+		fprintf(stderr, "fracrig: database '%s' does not exist yet: no tests\n", path);
+		return RUN_OK;
+	}
+	if (i < 0)
 		return RUN_IOERR;
 	if (store_test_list(st, &v, &n) < 0) {
 		log_msg(LOG_ERR, "%s", store_errmsg(st));
@@ -369,7 +378,12 @@ cmd_report(int argc, char **argv)
 	}
 	if (db_path(&o, path, sizeof path) < 0)
 		return RUN_BADINPUT;
-	if (open_reader(path, &st) < 0)
+	if ((rc = open_reader(path, &st)) == FR_ENOTFOUND) {
+		log_msg(LOG_ERR, "report: TEST '%s': no such test: database '%s' does not exist",
+			argv[i], path);
+		return RUN_BADINPUT;
+	}
+	if (rc < 0)
 		return RUN_IOERR;
 	for (; i < argc; i++)
 		if (parse_test_id(st, argv[i], &ids[n++]) < 0) {
