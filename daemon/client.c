@@ -104,6 +104,54 @@ recv_line(struct conn *k, int timeout_ms)
 	}
 }
 
+/* s with what a terminal would act on escaped: C0 and C1 controls, DEL,
+ * bytes that are not UTF-8 (\xNN), and the backslash itself, so that a
+ * recipe name cannot move the cursor, retitle the window or hide a line.
+ * Always, not only on a terminal: the output of `fracrig tests` is read by
+ * people even when it passes through a pipe or a log.  out holds up to
+ * 4 times strlen(s) + 1 bytes; longer input is cut. */
+const char *
+cli_safe_text(const char *s, char *out, size_t len)
+{
+	const unsigned char *p = (const unsigned char *)(s != NULL ? s : "");
+	size_t k = 0;
+
+	while (*p != '\0' && k + 5 < len) {
+		size_t n = 0;
+
+		if (*p >= 0xc2 && *p <= 0xdf)
+			n = 2;
+		else if (*p >= 0xe0 && *p <= 0xef)
+			n = 3;
+		else if (*p >= 0xf0 && *p <= 0xf4)
+			n = 4;
+		if (n > 1) {
+			size_t j = 1;
+
+			while (j < n && (p[j] & 0xc0) == 0x80)
+				j++;
+			/* a whole sequence, and not a C1 control (U+0080..U+009F) */
+			if (j == n && !(p[0] == 0xc2 && p[1] <= 0x9f)) {
+				if (k + n + 1 >= len)
+					break;
+				memcpy(out + k, p, n);
+				k += n;
+				p += n;
+				continue;
+			}
+		}
+		if (*p < 0x20 || *p >= 0x7f)
+			k += (size_t)snprintf(out + k, len - k, "\\x%02x", *p);
+		else if (*p == '\\')
+			k += (size_t)snprintf(out + k, len - k, "\\\\");
+		else
+			out[k++] = (char)*p;
+		p++;
+	}
+	out[k] = '\0';
+	return out;
+}
+
 static const char *
 sget(json_t *j, const char *key)
 {
@@ -137,8 +185,12 @@ print_delivery(json_t *r)
 	else if (isfinite(next))
 		printf("; next attempt in %.0f s", next);
 	printf("\n");
-	if (sget(dv, "last_error")[0] != '\0')
-		printf("  last error: %s\n", sget(dv, "last_error"));
+	if (sget(dv, "last_error")[0] != '\0') {
+		char e[1024];
+
+		/* the server's words: anything may be in them */
+		printf("  last error: %s\n", cli_safe_text(sget(dv, "last_error"), e, sizeof e));
+	}
 }
 
 static void
@@ -151,9 +203,11 @@ print_status(json_t *r)
 		print_delivery(r);
 		return;
 	}
+	char name[1024];
+
 	printf("test %lld (%s): stage %lld/%lld, %s, test time %.2f h\n",
 	       (long long)json_integer_value(json_object_get(json_object_get(r, "test"), "id")),
-	       sget(json_object_get(r, "test"), "name"),
+	       cli_safe_text(sget(json_object_get(r, "test"), "name"), name, sizeof name),
 	       (long long)json_integer_value(json_object_get(r, "stage")),
 	       (long long)json_integer_value(json_object_get(r, "n_stages")),
 	       sget(r, "state"), nget(r, "t_s") / 3600);
@@ -198,8 +252,11 @@ watch(struct conn *k)
 		if (strcmp(type, "frame") == 0) {
 			print_frame(m, tty);
 		} else if (strcmp(type, "event") == 0) {
+			char msg[1024];
+
 			printf("%sevent  %8.0f s  %-5s %-9s %s\n", tty ? "\r\033[K" : "",
-			       nget(m, "t_s"), sget(m, "level"), sget(m, "kind"), sget(m, "msg"));
+			       nget(m, "t_s"), sget(m, "level"), sget(m, "kind"),
+			       cli_safe_text(sget(m, "msg"), msg, sizeof msg));
 		} else if (strcmp(type, "end") == 0) {
 			int ok = strcmp(sget(m, "status"), "completed") == 0;
 			printf("%stest %lld %s%s%s\n", tty ? "\r\033[K" : "",
@@ -226,8 +283,11 @@ print_reply(struct conn *k, const char *verb, json_t *rep, int as_json)
 	} else if (strcmp(verb, "status") == 0) {
 		print_status(rep);
 	} else if (strcmp(verb, "start") == 0) {
+		char name[1024];
+
 		printf("test %lld started: %s (%lld stages)\n",
-		       (long long)json_integer_value(json_object_get(rep, "test")), sget(rep, "name"),
+		       (long long)json_integer_value(json_object_get(rep, "test")),
+		       cli_safe_text(sget(rep, "name"), name, sizeof name),
 		       (long long)json_integer_value(json_object_get(rep, "n_stages")));
 	} else if (strcmp(verb, "watch") == 0) {
 		if (json_is_true(json_object_get(rep, "running")))
@@ -330,7 +390,9 @@ client_main(const char *verb, int argc, char **argv)
 		goto out;
 	}
 	if (!json_is_true(json_object_get(rep, "ok"))) {
-		log_msg(LOG_ERR, "%s", sget(rep, "error"));
+		char msg[1024];
+
+		log_msg(LOG_ERR, "%s", cli_safe_text(sget(rep, "error"), msg, sizeof msg));
 		json_decref(rep);
 		goto out;
 	}

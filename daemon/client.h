@@ -9,6 +9,14 @@
 #ifndef FR_CLIENT_H
 #define FR_CLIENT_H
 
+#include <stddef.h>
+
 int client_main(const char *verb, int argc, char **argv);
+
+/* s for a person to read: C0/C1 controls, DEL, bytes that are not UTF-8
+ * become \xNN and '\\' becomes "\\\\", so that text from a database or
+ * the daemon (a recipe name, an event) cannot drive the terminal.  Writes
+ * at most len bytes into out (cut if longer) and returns out. */
+const char *cli_safe_text(const char *s, char *out, size_t len);
 
 #endif

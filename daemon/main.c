@@ -246,54 +246,6 @@ cmd_run(int argc, char **argv)
 	return RUN_OK;
 }
 
-/* s with what a terminal would act on escaped: C0 and C1 controls, DEL,
- * bytes that are not UTF-8 (\xNN), and the backslash itself, so that a
- * recipe name cannot move the cursor, retitle the window or hide a line.
- * Always, not only on a terminal: the output of `fracrig tests` is read by
- * people even when it passes through a pipe or a log.  out holds up to
- * 4 times strlen(s) + 1 bytes; longer input is cut. */
-static const char *
-safe_text(const char *s, char *out, size_t len)
-{
-	const unsigned char *p = (const unsigned char *)(s != NULL ? s : "");
-	size_t k = 0;
-
-	while (*p != '\0' && k + 5 < len) {
-		size_t n = 0;
-
-		if (*p >= 0xc2 && *p <= 0xdf)
-			n = 2;
-		else if (*p >= 0xe0 && *p <= 0xef)
-			n = 3;
-		else if (*p >= 0xf0 && *p <= 0xf4)
-			n = 4;
-		if (n > 1) {
-			size_t j = 1;
-
-			while (j < n && (p[j] & 0xc0) == 0x80)
-				j++;
-			/* a whole sequence, and not a C1 control (U+0080..U+009F) */
-			if (j == n && !(p[0] == 0xc2 && p[1] <= 0x9f)) {
-				if (k + n + 1 >= len)
-					break;
-				memcpy(out + k, p, n);
-				k += n;
-				p += n;
-				continue;
-			}
-		}
-		if (*p < 0x20 || *p >= 0x7f)
-			k += (size_t)snprintf(out + k, len - k, "\\x%02x", *p);
-		else if (*p == '\\')
-			k += (size_t)snprintf(out + k, len - k, "\\\\");
-		else
-			out[k++] = (char)*p;
-		p++;
-	}
-	out[k] = '\0';
-	return out;
-}
-
 static int
 cmd_tests(int argc, char **argv)
 {
@@ -324,10 +276,10 @@ cmd_tests(int argc, char **argv)
 	printf("%4s  %-10s  %-20s  %8s  %-9s  %s\n", "id", "status", "started (UTC)", "hours", "ticks", "name");
 	for (size_t k = 0; k < n; k++)
 		printf("%4lld  %-10s  %-20s  %8.2f  %-9lld  %s\n", (long long)v[k].id,
-		       safe_text(v[k].status, status, sizeof status),
-		       safe_text(v[k].started_at, started, sizeof started),
+		       cli_safe_text(v[k].status, status, sizeof status),
+		       cli_safe_text(v[k].started_at, started, sizeof started),
 		       v[k].duration_s / 3600.0, (long long)v[k].n_ticks,
-		       safe_text(v[k].name, name, sizeof name));
+		       cli_safe_text(v[k].name, name, sizeof name));
 	store_test_list_free(v, n);
 	store_close(st);
 	return RUN_OK;

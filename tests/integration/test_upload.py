@@ -8,6 +8,7 @@ kill -9, exactly once."""
 import json
 import os
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -368,6 +369,12 @@ check(r[-1]["dup"] and r[-1]["status"] == 200, "daemon: the last request was the
 p = fracrig("--socket", d.sock, "status", timeout=30)
 check("0 pending, 1 delivered" in p.stdout and "last error" not in p.stdout,
       "daemon: status after delivery: 0 pending, 1 delivered, no error (%s)" % p.stdout)
+d.p.send_signal(signal.SIGHUP)          # re-reading the config rebuilds the sender
+wait_for(lambda: "SIGHUP: reloaded" in open(os.path.join(dwork, "fracrigd.log")).read(),
+         "SIGHUP reloads the config")
+st = d.request({"cmd": "status"})
+check(st.get("delivery", {}).get("delivered") == 1, "daemon: after SIGHUP the sender is back (%s)"
+      % st.get("delivery"))
 n_before = len(requests(dlog))
 check(d.term() == 0, "daemon: SIGTERM stops it cleanly")
 d.stop()
