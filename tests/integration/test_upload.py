@@ -384,6 +384,46 @@ check(TOKEN not in log_text, "daemon: the token never reaches the daemon's log")
 check("Sanitizer" not in log_text and "runtime error" not in log_text,
       "daemon: no sanitizer report in its log")
 
+# --- a server that never answers holds no tick back ---
+# A listening socket nobody accepts on: the kernel completes the handshake,
+# the request goes out, and no answer ever comes, until the 4 s timeout.
+hole = socket.socket()
+hole.bind(("127.0.0.1", 0))
+hole.listen(8)
+hwork = os.path.join(work, "hole")
+os.makedirs(hwork)
+hurl = "\n[upload]\nurl = http://127.0.0.1:%d/r\ntimeout = 4 s\n" % hole.getsockname()[1]
+vconf = os.path.join(hwork, "virtual.conf")
+os.replace(rig_config(hwork, clock="virtual"), vconf)
+sconf = rig_config(hwork, clock="scaled:60")
+for c in (vconf, sconf):
+    with open(c, "a") as f:
+        f.write(hurl)
+hdb = os.path.join(hwork, "d.db")
+p = fracrig("run", recipe(hwork), "--config", vconf, "-q", timeout=120)
+check(p.returncode == 0 and "pending" in p.stdout, "hole: a test with its report pending (%s)"
+      % p.stdout.strip())
+d = Daemon(hwork, sconf)
+check(d.wait_ready(), "hole: fracrigd starts")
+r = d.request({"cmd": "start", "recipe": recipe(hwork)})
+check(r.get("ok"), "hole: a second test starts on the daemon (%s)" % r)
+st = wait_for(lambda: (lambda x: x.get("delivery", {}).get("in_flight") and x)(
+    d.request({"cmd": "status"})), "hole: the pending report is being sent", timeout=10)
+if st:
+    t0, k0 = time.time(), st.get("tick", 0)
+    # about 1.5 s of wall time while the transfer hangs, by the daemon's clock
+    st2 = wait_for(lambda: (lambda x: x.get("tick", 0) >= k0 + 90 and x)(
+        d.request({"cmd": "status"})), "hole: ticks go on while the server does not answer",
+        timeout=3.5)
+    if st2:
+        dt = time.time() - t0
+        check(st2.get("delivery", {}).get("in_flight") is True,
+              "hole: the transfer was still in flight at the end of the window")
+        check(dt < 3.0, "hole: 90 ticks at 60x took %.2f s of wall time (1.5 s expected)" % dt)
+d.request({"cmd": "abort"})
+d.stop()
+hole.close()
+
 for s in servers:
     s.terminate()
     s.wait(timeout=10)
