@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 #include "client.h"
 #include "config.h"
 #include "err.h"
@@ -42,7 +43,7 @@ usage(FILE *fp)
 	      "       fracrig import CSV RECIPE [--db FILE] [--config FILE] [--as NAME]\n"
 	      "       fracrig [--socket PATH] start RECIPE | status [--json] | watch | pause | resume | abort\n"
 	      "       fracrig outbox [--send [--wait SECONDS]] [--db FILE] [--config FILE]\n"
-	      "       fracrig export TEST|last --to URL [--db FILE] [--config FILE]\n"
+	      "       fracrig export TEST|last --to URL [--wait SECONDS] [--db FILE] [--config FILE]\n"
 	      "       fracrig --version | --help\n", fp);
 }
 
@@ -56,7 +57,7 @@ bad(const char *msg)
 
 struct cli {
 	const char *config, *db, *scene, *reports, *format, *output, *to;
-	int have_seed, quiet, send;
+	int have_seed, quiet, send, have_wait;
 	double wait_s;
 	uint64_t seed;
 };
@@ -123,6 +124,7 @@ parse_opts(int argc, char **argv, struct cli *o)
 				log_msg(LOG_ERR, "--wait '%s': expected seconds, a number from 0 to 86400", optarg);
 				return -1;
 			}
+			o->have_wait = 1;
 			break;
 		case 'S':
 			if (parse_seed(optarg, &o->seed) < 0) {
@@ -140,6 +142,29 @@ parse_opts(int argc, char **argv, struct cli *o)
 		}
 	}
 	return optind;
+}
+
+/* The verbs that only read open the database read-only, so a
+ * write-protected file works; an older schema is upgraded by a normal open
+ * first (which fails with its own message where the file cannot be
+ * written). */
+static int
+open_reader(const char *path, struct store **st)
+{
+	char err[FR_ERRLEN];
+	int rc;
+
+	/* A reader creates nothing: no file is a database with no tests. */
+	if (access(path, F_OK) != 0 && errno == ENOENT)
+		return FR_ENOTFOUND;
+	rc = store_open_ro(st, path, err, sizeof err);
+	if (rc == FR_ESTATE)
+		rc = store_open(st, path, err, sizeof err);
+	if (rc < 0) {
+		log_msg(LOG_ERR, "%s", err);
+		return -1;
+	}
+	return 0;
 }
 
 /* The database a read-only verb uses: --db, else the config's. */
@@ -194,10 +219,20 @@ cmd_run(int argc, char **argv)
 
 	code = run_test(&ro, &out, err, sizeof err);
 	if (code != RUN_OK) {
+		/* Say what the database says: completed (reports failed),
+		 * finished otherwise, or not finished at all. */
 		log_msg(LOG_ERR, "%s", err);
-		if (out.test_id > 0)
+		if (out.test_id > 0 && out.completed)
+			fprintf(stderr, "fracrig: test %lld is recorded as completed in %s; only its "
+				"report files are missing\n", (long long)out.test_id, out.db_path);
+		else if (out.test_id > 0 && out.recorded)
 			fprintf(stderr, "fracrig: test %lld is recorded as not completed in %s\n",
 				(long long)out.test_id, out.db_path);
+		else if (out.test_id > 0)
+			fprintf(stderr, "fracrig: test %lld could not be recorded as finished in %s\n",
+				(long long)out.test_id, out.db_path);
+		if (out.completed)
+			send_after_run(&o, out.db_path);
 		return code;
 	}
 	if (!o.quiet)
@@ -218,7 +253,7 @@ cmd_tests(int argc, char **argv)
 	struct store *st = NULL;
 	struct store_test *v = NULL;
 	size_t n = 0;
-	char path[512], err[FR_ERRLEN];
+	char path[512], name[1024], status[64], started[128];
 	int i;
 
 	if ((i = parse_opts(argc, argv, &o)) < 0)
@@ -227,10 +262,12 @@ cmd_tests(int argc, char **argv)
 		return bad("tests: unexpected argument");
 	if (db_path(&o, path, sizeof path) < 0)
 		return RUN_BADINPUT;
-	if (store_open(&st, path, err, sizeof err) < 0) {
-		log_msg(LOG_ERR, "%s", err);
-		return RUN_IOERR;
+	if ((i = open_reader(path, &st)) == FR_ENOTFOUND) {
+		fprintf(stderr, "fracrig: database '%s' does not exist yet: no tests\n", path);
+		return RUN_OK;
 	}
+	if (i < 0)
+		return RUN_IOERR;
 	if (store_test_list(st, &v, &n) < 0) {
 		log_msg(LOG_ERR, "%s", store_errmsg(st));
 		store_close(st);
@@ -239,8 +276,10 @@ cmd_tests(int argc, char **argv)
 	printf("%4s  %-10s  %-20s  %8s  %-9s  %s\n", "id", "status", "started (UTC)", "hours", "ticks", "name");
 	for (size_t k = 0; k < n; k++)
 		printf("%4lld  %-10s  %-20s  %8.2f  %-9lld  %s\n", (long long)v[k].id,
-		       v[k].status ? v[k].status : "", v[k].started_at ? v[k].started_at : "",
-		       v[k].duration_s / 3600.0, (long long)v[k].n_ticks, v[k].name ? v[k].name : "");
+		       cli_safe_text(v[k].status, status, sizeof status),
+		       cli_safe_text(v[k].started_at, started, sizeof started),
+		       v[k].duration_s / 3600.0, (long long)v[k].n_ticks,
+		       cli_safe_text(v[k].name, name, sizeof name));
 	store_test_list_free(v, n);
 	store_close(st);
 	return RUN_OK;
@@ -291,10 +330,13 @@ cmd_report(int argc, char **argv)
 	}
 	if (db_path(&o, path, sizeof path) < 0)
 		return RUN_BADINPUT;
-	if (store_open(&st, path, err, sizeof err) < 0) {
-		log_msg(LOG_ERR, "%s", err);
-		return RUN_IOERR;
+	if ((rc = open_reader(path, &st)) == FR_ENOTFOUND) {
+		log_msg(LOG_ERR, "report: TEST '%s': no such test: database '%s' does not exist",
+			argv[i], path);
+		return RUN_BADINPUT;
 	}
+	if (rc < 0)
+		return RUN_IOERR;
 	for (; i < argc; i++)
 		if (parse_test_id(st, argv[i], &ids[n++]) < 0) {
 			code = RUN_BADINPUT;
@@ -350,12 +392,24 @@ open_for_upload(const struct cli *o, struct rigconf *c, struct store **st)
 	return 0;
 }
 
+/* An uploader for url.  The bearer token goes only to the [upload] url's
+ * own origin over https (or http on loopback): `export --to` another
+ * host sends the report without it, and says so. */
 static int
 new_uploader(const struct rigconf *c, const char *url, struct uploader **u)
 {
 	struct upload_conf uc = { url, c->upload_token_file, c->upload_ca_file, c->upload_timeout };
-	char err[FR_ERRLEN];
+	char err[FR_ERRLEN], shown[1024], conf_shown[1024];
 
+	if (c->upload_token_file[0] != '\0' && !upload_token_allowed(url, c->upload_url) &&
+	    strcmp(url, c->upload_url) != 0) {
+		upload_redact_url(url, shown, sizeof shown);
+		upload_redact_url(c->upload_url, conf_shown, sizeof conf_shown);
+		log_msg(LOG_WARNING, "export: not sending the [upload] token to '%s': it goes only "
+			"to the origin of '%s' over https", shown,
+			conf_shown[0] != '\0' ? conf_shown : "(no [upload] url)");
+		uc.token_file = NULL;
+	}
 	if (upload_new(u, &uc, err, sizeof err) < 0) {
 		log_msg(LOG_ERR, "%s", err);
 		return RUN_BADINPUT;
@@ -441,11 +495,12 @@ out:
 	return code;
 }
 
-/* POST one report by hand, retrying (backoff, Retry-After) for up to a
- * minute; the key is the newest outbox key of the test, so a server that
- * already has the automatic delivery keeps one copy. */
+/* POST one report by hand, retrying (backoff, Retry-After) for up to
+ * budget seconds (--wait, default 60); the key is the newest outbox key of
+ * the test, so a server that already has the automatic delivery keeps one
+ * copy. */
 static int
-export_one(struct uploader *u, struct store *st, int64_t id, const char *url)
+export_one(struct uploader *u, struct store *st, int64_t id, double budget)
 {
 	struct store_outbox *v = NULL;
 	struct upload_attempt a;
@@ -453,7 +508,7 @@ export_one(struct uploader *u, struct store *st, int64_t id, const char *url)
 	char key[80] = "", err[FR_ERRLEN], *json = NULL;
 	size_t n = 0;
 	double waited = 0;
-	int code = RUN_IOERR;
+	int code = RUN_IOERR, tries = 0;
 
 	if (report_json_string(st, id, &json, err, sizeof err) < 0 ||
 	    store_test_get(st, id, &t) < 0 ||
@@ -470,8 +525,9 @@ export_one(struct uploader *u, struct store *st, int64_t id, const char *url)
 
 		if (upload_post(u, key, json, &a) < 0)
 			goto out;
+		tries = attempt;
 		if (a.verdict != UPLOAD_RETRY || (d = upload_backoff(attempt, a.retry_after)) +
-		    waited > 60.0)
+		    waited > budget)
 			break;
 		log_msg(LOG_WARNING, "export: %s; retrying in %.0f s", a.error, d);
 		nap(d);
@@ -479,10 +535,13 @@ export_one(struct uploader *u, struct store *st, int64_t id, const char *url)
 	}
 	if (a.verdict == UPLOAD_DELIVERED) {
 		printf("test %lld delivered to %s (HTTP %ld, Idempotency-Key %s)\n",
-		       (long long)id, url, a.http_status, key);
+		       (long long)id, upload_url_shown(u), a.http_status, key);
 		code = RUN_OK;
 	} else {
-		log_msg(LOG_ERR, "export: test %lld: %s", (long long)id, a.error);
+		/* final: nothing retries an export by hand afterwards */
+		log_msg(LOG_ERR, "export: test %lld not delivered: %s (%s after %d attempt%s)",
+			(long long)id, a.error, a.verdict == UPLOAD_RETRY ? "gave up" : "refused",
+			tries, tries == 1 ? "" : "s");
 		code = RUN_INCOMPLETE;
 	}
 out:
@@ -513,7 +572,7 @@ cmd_export(int argc, char **argv)
 		goto out;
 	}
 	if ((code = new_uploader(&c, o.to, &u)) == 0)
-		code = export_one(u, st, id, o.to);
+		code = export_one(u, st, id, o.have_wait ? o.wait_s : 60.0);
 out:
 	upload_free(u);
 	store_close(st);
@@ -536,7 +595,7 @@ send_after_run(const struct cli *o, const char *db)
 	    new_uploader(&c, c.upload_url, &u) == 0) {
 		int code = send_outbox(u, st, 0);
 		printf("upload:   %s (%s)\n", code == RUN_OK ? "delivered" :
-		       "pending; see 'fracrig outbox'", c.upload_url);
+		       "pending; see 'fracrig outbox'", upload_url_shown(u));
 	}
 	upload_free(u);
 	store_close(st);

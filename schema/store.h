@@ -121,6 +121,12 @@ struct store_event {
 };
 
 int  store_open(struct store **out, const char *path, char *err, size_t errlen);
+/* The same for commands that only read (tests, report): the file is opened
+ * read-only, nothing is migrated or written, so a write-protected database
+ * (or one on a read-only mount) can be listed and reported.  A schema older
+ * than this program gives FR_ESTATE (a writing open would upgrade it); the
+ * writers then fail with SQLite's "readonly database". */
+int  store_open_ro(struct store **out, const char *path, char *err, size_t errlen);
 void store_close(struct store *st);
 const char *store_errmsg(const struct store *st);
 const char *store_path(const struct store *st);
@@ -143,6 +149,12 @@ int  store_result_put(struct store *st, const struct store_result *r);
 int  store_test_finish(struct store *st, int64_t test_id, const char *status,
 		       const char *reason);
 int  store_flush(struct store *st);
+/* After a write failed for want of space (SQLITE_FULL, a disk I/O error
+ * from a full disk or a file size limit): drops the open transaction (its
+ * frames are lost) and checkpoints the WAL into the database file,
+ * truncating the WAL, so that a small write such as store_test_finish has
+ * a chance to fit.  Returns 0 or the error. */
+int  store_make_room(struct store *st);
 
 /* Reading. */
 int  store_test_get(struct store *st, int64_t id, struct store_test *out);
@@ -228,5 +240,16 @@ int  store_outbox_list(struct store *st, int which, double now,
  * (delivered_at is set when status becomes "delivered"). */
 int  store_outbox_update(struct store *st, const struct store_outbox *o);
 void store_outbox_free(struct store_outbox *v, size_t n);
+/* Counts and the soonest due time, without payloads: what the daemon polls
+ * (about once a second) and shows in `fracrig status`.  next_attempt is the
+ * smallest next attempt (Unix s) of the pending rows, NaN if none;
+ * last_error that of the newest row not delivered that has one ("" if
+ * none). */
+struct store_outbox_summary {
+	size_t pending, delivered, failed;
+	double next_attempt;
+	char   last_error[256];
+};
+int  store_outbox_summary(struct store *st, struct store_outbox_summary *out);
 
 #endif

@@ -75,6 +75,13 @@ def recipe(work, hold="3 min"):
     return path
 
 
+def start_request(path):
+    """The start request `fracrig start PATH` sends: fracrigd opens no file a
+    client names, so the recipe travels as text."""
+    with open(path) as f:
+        return {"cmd": "start", "recipe": os.path.abspath(path), "text": f.read()}
+
+
 _started = []
 
 
