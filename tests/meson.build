@@ -56,7 +56,14 @@ test('sim/rig', test_rig, env : test_env, workdir : srcdir, suite : 'unit')
 mbframe = executable('mbframe', 'drivers/mbframe.c', dependencies : [drivers_dep])
 test_env.set('MBFRAME', mbframe.full_path())
 
-python = find_program('python3')
+# The tests' Python, chosen the same way by .ci/install-deps --check, so
+# the modules checked there are the ones the tests import (meson_options.txt).
+python_path = get_option('python')
+if python_path == ''
+  python_path = import('fs').exists('/usr/bin/python3') ? '/usr/bin/python3' : 'python3'
+endif
+python = find_program(python_path)
+message('integration tests run with ' + python.full_path())
 foreach t : ['run', 'bad_input', 'upload', 'report_schema', 'html', 'modbus', 'fracsim',
            'daemon', 'replay']
   test('integration/' + t, python,
