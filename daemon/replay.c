@@ -32,13 +32,21 @@ load_stored(struct store *st, int64_t id, struct store_test *t, struct recipe *r
 	return run_rigconf_from_text(c, t->config_text, t->config_path, err, errlen);
 }
 
+/* Equal, or both not a number (a permeability with no width): NaN is
+ * never == itself, which made identical results count as different. */
+static int
+same(double a, double b)
+{
+	return a == b || (isnan(a) && isnan(b));
+}
+
 /* "To the last digit": the numbers a report prints, bit for bit. */
 static int
 same_result(const struct store_result *a, const struct store_result *b)
 {
-	return a->n == b->n && a->conductivity == b->conductivity &&
-	       a->permeability == b->permeability && a->dp == b->dp &&
-	       a->uncertainty_pct == b->uncertainty_pct && a->flow == b->flow &&
+	return a->n == b->n && same(a->conductivity, b->conductivity) &&
+	       same(a->permeability, b->permeability) && same(a->dp, b->dp) &&
+	       same(a->uncertainty_pct, b->uncertainty_pct) && same(a->flow, b->flow) &&
 	       a->window_start == b->window_start && a->window_end == b->window_end;
 }
 
@@ -253,16 +261,56 @@ redo_restart(struct run_ctx *x, struct drv_config *dc, const struct restart *rs,
 	return 0;
 }
 
+void
+replay_end_of_recording(struct run_ctx *x, int64_t n_frames)
+{
+	struct seq *q = x->q;
+	const struct frame *f = seq_last_frame(q);
+	const struct store_stage *g = seq_stage(q);
+	enum seq_state s = seq_state(q);
+	double t = clock_now(&x->clk);
+	char why[FR_ERRLEN], at[32] = "no reading", target[32] = "?";
+
+	if (s == SEQ_DONE || s == SEQ_ABORTED)
+		return;
+	if (f != NULL && isfinite(f->v[CH_STRESS]))
+		units_format(f->v[CH_STRESS], UNITS_PRESSURE, "MPa", 4, at, sizeof at);
+	if (s == SEQ_UNLOAD) {
+		snprintf(why, sizeof why, "the recording ends after %lld frames (t = %.0f s) in the "
+			 "unload, at %s: every stage was measured; the unload is not in the recording",
+			 (long long)n_frames, t, at);
+		(void)seq_end_unrecorded(q, t, why);
+		return;
+	}
+	if (s == SEQ_PREPARE) {
+		snprintf(why, sizeof why, "the recording ends after %lld frames (t = %.0f s) in prepare, "
+			 "before stage 1: the temperature or the flow never reached the recipe's",
+			 (long long)n_frames, t);
+	} else {
+		units_format(g->stress_target, UNITS_PRESSURE, "MPa", 4, target, sizeof target);
+		snprintf(why, sizeof why, "the recording ends after %lld frames (t = %.0f s) inside "
+			 "stage %zu/%zu (%s, stress %s, target %s): the stage has no result",
+			 (long long)n_frames, t, seq_stage_index(q) + 1, x->r.n_stages,
+			 seq_state_name(s), at, target);
+	}
+	seq_abort(q, t, why);
+}
+
 /* run_ctx_loop, with the recording's restarts and the operator's commands
- * done at their ticks. */
+ * done at their ticks, and its end (n_frames) handled as an end, not as a
+ * driver failure. */
 static int
 drive_loop(struct run_ctx *x, struct drv_config *dc, const struct restart *rs, size_t nrs,
-	   const struct op *ops, size_t nops, char *err, size_t errlen)
+	   const struct op *ops, size_t nops, int64_t n_frames, char *err, size_t errlen)
 {
 	size_t ri = 0, oi = 0;
 	int rc;
 
 	while (seq_state(x->q) != SEQ_DONE && seq_state(x->q) != SEQ_ABORTED) {
+		if (seq_ticks(x->q) >= n_frames && !(ri < nrs && seq_ticks(x->q) == rs[ri].tick)) {
+			replay_end_of_recording(x, n_frames);
+			break;
+		}
 		if (ri < nrs && seq_ticks(x->q) == rs[ri].tick) {
 			if ((rc = redo_restart(x, dc, &rs[ri++], err, errlen)) < 0)
 				return rc;
@@ -315,6 +363,8 @@ replay_drive(struct store *st, const struct rigconf *cur, int64_t id, const char
 		snprintf(err, errlen, "%s", store_errmsg(st));
 		goto out;
 	}
+	/* An imported test's set points are another rig's (drv_replay.c). */
+	dc.replay_nocheck = t.backend != NULL && strcmp(t.backend, "import") == 0;
 	if ((rc = drv_open(&d, "replay", &dc, err, errlen)) < 0)
 		goto out;
 	snprintf(name, sizeof name, "%s", as != NULL ? as : "");
@@ -330,7 +380,7 @@ replay_drive(struct store *st, const struct rigconf *cur, int64_t id, const char
 	}
 	(void)store_event(st, x.test_id, 0, "info", "replay", "re-driving test %lld from its recording",
 			  (long long)id);
-	if ((rc = drive_loop(&x, &dc, rs, nrs, ops, nops, err, errlen)) < 0 && x.q == NULL) {
+	if ((rc = drive_loop(&x, &dc, rs, nrs, ops, nops, t.n_ticks, err, errlen)) < 0 && x.q == NULL) {
 		(void)store_test_finish(st, x.test_id, "failed", err);
 		goto out;
 	}

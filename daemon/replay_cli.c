@@ -12,9 +12,12 @@
 #include "recipe.h"
 #include "replay.h"
 #include "run.h"
+#include "safety.h"
+#include "seq.h"
 #include "units.h"
 
-#define CSV_LINE 8192
+#define CSV_LINE  8192
+#define CSV_CELLS (CH_COUNT + 2)   /* a row may have one cell too many */
 
 /* One header cell "name (unit)" or "name [unit]": the channel (or -2 for
  * the time column) and the affine map to SI, si = a + b x (temperatures in
@@ -22,6 +25,21 @@
 struct col {
 	int    ch;
 	double a, b;
+	char   name[48];
+};
+
+/* The CSV being read: its header, and one row of look-ahead, so that the
+ * import loop knows the recording has ended before it asks for a frame. */
+struct csv_src {
+	FILE         *fp;
+	const char   *path;
+	struct col    cols[CH_COUNT + 1];
+	size_t        ncol;
+	long          lineno;
+	int64_t       rows;           /* data rows read */
+	double        tick;           /* s, the recipe's */
+	struct frame  cur;
+	int           have, eof;
 };
 
 static char *
@@ -29,25 +47,61 @@ trim(char *s)
 {
 	char *e;
 
-	while (*s == ' ' || *s == '\t' || *s == '"')
+	while (*s == ' ' || *s == '\t')
 		s++;
 	e = s + strlen(s);
-	while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' || e[-1] == '\n' || e[-1] == '"'))
+	while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' || e[-1] == '\n'))
 		*--e = '\0';
+	if (e - s >= 2 && s[0] == '"' && e[-1] == '"') {
+		e[-1] = '\0';
+		s++;
+	}
 	return s;
 }
 
-static int
-parse_col(char *cell, int i, const char *path, struct col *c, char *err, size_t errlen)
+/* Split a line into its cells, in place, at every comma outside double
+ * quotes.  An empty cell is a cell ("1,,3" has three), which strtok would
+ * have merged away, shifting every later value into the wrong channel.
+ * pos[i] is the 1-based character column where cell i begins.  Returns the
+ * number of cells; only the first max are stored. */
+static size_t
+split_cells(char *line, char **cell, size_t *pos, size_t max)
 {
-	char *name = trim(cell), *open = strpbrk(name, "(["), unit[64] = "", q[96];
+	size_t n = 0;
+	int quoted = 0;
+	char *p = line, *start = line;
+
+	for (;; p++) {
+		if (*p == '"')
+			quoted = !quoted;
+		if ((*p == ',' && !quoted) || *p == '\0' || *p == '\n' || *p == '\r') {
+			int end = *p != ',';
+			*p = '\0';
+			if (n < max) {
+				cell[n] = start;
+				pos[n] = (size_t)(start - line) + 1;
+			}
+			n++;
+			if (end)
+				return n;
+			start = p + 1;
+		}
+	}
+}
+
+static int
+parse_col(char *cell, size_t i, size_t pos, const char *path, struct col *c,
+	  char *err, size_t errlen)
+{
+	char *name = trim(cell), *open = strpbrk(name, "(["), unit[64] = "", q[96], why[FR_ERRLEN];
 	enum units_dim dim;
 	double zero, one;
 
 	if (open != NULL) {
 		char *close = strpbrk(open, ")]");
 		if (close == NULL || (size_t)(close - open - 1) >= sizeof unit) {
-			snprintf(err, errlen, "%s:1: column %d '%s': expected 'name (unit)'", path, i + 1, name);
+			snprintf(err, errlen, "%s:1:%zu: column %zu '%s': expected 'name (unit)'", path,
+				 pos, i + 1, name);
 			return FR_EPARSE;
 		}
 		memcpy(unit, open + 1, (size_t)(close - open - 1));
@@ -55,9 +109,11 @@ parse_col(char *cell, int i, const char *path, struct col *c, char *err, size_t 
 		*open = '\0';
 		name = trim(name);
 	}
+	snprintf(c->name, sizeof c->name, "%s", name);
 	if (i == 0) {
 		if (strcmp(name, "t") != 0 && strcmp(name, "time") != 0) {
-			snprintf(err, errlen, "%s:1: column 1 '%s': expected the time, 't (s)'", path, name);
+			snprintf(err, errlen, "%s:1:%zu: column 1 '%s': expected the time, 't (s)'",
+				 path, pos, name);
 			return FR_EPARSE;
 		}
 		c->ch = -2;
@@ -65,8 +121,8 @@ parse_col(char *cell, int i, const char *path, struct col *c, char *err, size_t 
 	} else {
 		int ch = chan_by_name(name);
 		if (ch < 0) {
-			snprintf(err, errlen, "%s:1: column %d '%s': not a channel (expected stress, dp, "
-				 "flow, temp, width_l, ... as in the channel table)", path, i + 1, name);
+			snprintf(err, errlen, "%s:1:%zu: column %zu '%s': not a channel (expected stress, dp, "
+				 "flow, temp, width_l, ... as in the channel table)", path, pos, i + 1, name);
 			return FR_ENOTFOUND;
 		}
 		c->ch = ch;
@@ -78,38 +134,49 @@ parse_col(char *cell, int i, const char *path, struct col *c, char *err, size_t 
 		return 0;
 	}
 	if (unit[0] == '\0') {
-		snprintf(err, errlen, "%s:1: column %d '%s': no unit (expected e.g. '%s (%s)')", path,
-			 i + 1, name, name, units_dim_name(dim));
+		snprintf(err, errlen, "%s:1:%zu: column %zu '%s': no unit (expected e.g. '%s (%s)')", path,
+			 pos, i + 1, name, name, units_dim_name(dim));
 		return FR_EUNIT;
 	}
 	snprintf(q, sizeof q, "0 %s", unit);
-	if (units_parse(q, dim, &zero, err, errlen) < 0)
-		return FR_EUNIT;
+	if (units_parse(q, dim, &zero, why, sizeof why) < 0)
+		goto bad_unit;
 	snprintf(q, sizeof q, "1 %s", unit);
-	if (units_parse(q, dim, &one, err, errlen) < 0)
-		return FR_EUNIT;
+	if (units_parse(q, dim, &one, why, sizeof why) < 0)
+		goto bad_unit;
 	c->a = zero;
 	c->b = one - zero;
 	return 0;
+bad_unit:
+	snprintf(err, errlen, "%s:1:%zu: column %zu '%s (%s)': %s", path, pos, i + 1, name, unit, why);
+	return FR_EUNIT;
 }
 
 static int
 parse_header(char *line, const char *path, struct col *cols, size_t *ncol,
 	     char *err, size_t errlen)
 {
-	char *save = NULL, *cell;
+	char *cell[CSV_CELLS];
+	size_t pos[CSV_CELLS], n = split_cells(line, cell, pos, CSV_CELLS);
 	int rc;
 
 	*ncol = 0;
-	for (cell = strtok_r(line, ",", &save); cell != NULL; cell = strtok_r(NULL, ",", &save)) {
-		if (*ncol == CH_COUNT + 1) {
-			snprintf(err, errlen, "%s:1: more columns than channels", path);
-			return FR_EPARSE;
-		}
-		if ((rc = parse_col(cell, (int)*ncol, path, &cols[*ncol], err, errlen)) < 0)
-			return rc;
-		(*ncol)++;
+	if (n > CH_COUNT + 1) {
+		snprintf(err, errlen, "%s:1:%zu: %zu columns: more than the time and the %d channels",
+			 path, n > CSV_CELLS ? pos[CSV_CELLS - 1] : pos[n - 1], n, (int)CH_COUNT);
+		return FR_EPARSE;
 	}
+	for (size_t i = 0; i < n; i++) {
+		if ((rc = parse_col(cell[i], i, pos[i], path, &cols[i], err, errlen)) < 0)
+			return rc;
+		for (size_t j = 0; j < i; j++)
+			if (cols[j].ch == cols[i].ch) {
+				snprintf(err, errlen, "%s:1:%zu: column %zu '%s': the same channel as "
+					 "column %zu", path, pos[i], i + 1, cols[i].name, j + 1);
+				return FR_EPARSE;
+			}
+	}
+	*ncol = n;
 	return 0;
 }
 
@@ -117,21 +184,37 @@ static int
 parse_row(char *line, long lineno, const char *path, const struct col *cols, size_t ncol,
 	  struct frame *f, char *err, size_t errlen)
 {
-	char *save = NULL, *cell = strtok_r(line, ",", &save);
-	size_t i = 0;
+	char *cell[CSV_CELLS];
+	size_t pos[CSV_CELLS], len = strcspn(line, "\r\n"), n;
 
+	n = split_cells(line, cell, pos, CSV_CELLS);
+	if (n != ncol) {
+		/* Where it goes wrong: the first cell too many, or the end of
+		 * the line for one too few. */
+		size_t at = n > ncol ? pos[ncol] : len + 1;
+		snprintf(err, errlen, "%s:%ld:%zu: %zu cells, expected %zu (one per header column; "
+			 "an empty cell is no reading)", path, lineno, at, n, ncol);
+		return FR_EPARSE;
+	}
 	for (int k = 0; k < CH_COUNT; k++)
 		f->v[k] = NAN;
-	for (; cell != NULL && i < ncol; cell = strtok_r(NULL, ",", &save), i++) {
-		char *s = trim(cell), *end;
+	f->t = NAN;
+	for (size_t i = 0; i < n; i++) {
+		char *s = trim(cell[i]), *end;
 		double x;
-		if (*s == '\0')
+		if (*s == '\0') {
+			if (cols[i].ch == -2) {
+				snprintf(err, errlen, "%s:%ld:%zu: the time is empty (expected a number)",
+					 path, lineno, pos[i]);
+				return FR_EPARSE;
+			}
 			continue;       /* an empty cell: no reading */
+		}
 		errno = 0;
 		x = strtod(s, &end);
-		if (errno != 0 || *end != '\0') {
-			snprintf(err, errlen, "%s:%ld: column %zu = '%.40s': expected a number", path,
-				 lineno, i + 1, s);
+		if (errno != 0 || *end != '\0' || !isfinite(x)) {
+			snprintf(err, errlen, "%s:%ld:%zu: column %zu '%s' = '%.40s': expected a number "
+				 "(an empty cell is no reading)", path, lineno, pos[i], i + 1, cols[i].name, s);
 			return FR_EPARSE;
 		}
 		if (cols[i].ch == -2)
@@ -139,108 +222,198 @@ parse_row(char *line, long lineno, const char *path, const struct col *cols, siz
 		else
 			f->v[cols[i].ch] = cols[i].a + cols[i].b * x;
 	}
-	if (i != ncol || cell != NULL) {
-		snprintf(err, errlen, "%s:%ld: %zu cells, expected %zu (one per header column)", path,
-			 lineno, i + (cell != NULL), ncol);
+	return 0;
+}
+
+static int
+csv_open(struct csv_src *s, const char *path, double tick, char *err, size_t errlen)
+{
+	char line[CSV_LINE];
+
+	memset(s, 0, sizeof *s);
+	s->path = path;
+	s->tick = tick;
+	if ((s->fp = fopen(path, "r")) == NULL) {
+		snprintf(err, errlen, "%s: %s", path, strerror(errno));
+		return FR_EIO;
+	}
+	s->lineno = 1;
+	if (fgets(line, sizeof line, s->fp) == NULL) {
+		snprintf(err, errlen, "%s: empty (expected a header 't (s),dp (kPa),...')", path);
 		return FR_EPARSE;
+	}
+	return parse_header(line, path, s->cols, &s->ncol, err, errlen);
+}
+
+static void
+csv_close(struct csv_src *s)
+{
+	if (s->fp != NULL)
+		fclose(s->fp);
+	s->fp = NULL;
+}
+
+/* Read the next data row into s->cur unless one is waiting (s->have) or the
+ * file has ended (s->eof).  Every row must be on the recipe's tick grid. */
+static int
+csv_fill(struct csv_src *s, char *err, size_t errlen)
+{
+	char line[CSV_LINE];
+	int rc;
+
+	while (!s->have && !s->eof) {
+		if (fgets(line, sizeof line, s->fp) == NULL) {
+			if (ferror(s->fp)) {
+				snprintf(err, errlen, "%s:%ld: %s", s->path, s->lineno + 1, strerror(errno));
+				return FR_EIO;
+			}
+			s->eof = 1;
+			break;
+		}
+		s->lineno++;
+		if (strchr(line, '\n') == NULL && !feof(s->fp)) {
+			snprintf(err, errlen, "%s:%ld:%d: line longer than %d characters", s->path,
+				 s->lineno, CSV_LINE - 1, CSV_LINE - 1);
+			return FR_EPARSE;
+		}
+		if (trim(line)[0] == '\0')
+			continue;
+		if ((rc = parse_row(line, s->lineno, s->path, s->cols, s->ncol, &s->cur, err, errlen)) < 0)
+			return rc;
+		if (fabs(s->cur.t - (double)s->rows * s->tick) > 1e-6 * fmax(1, s->cur.t)) {
+			snprintf(err, errlen, "%s:%ld:1: t = %.9g s: expected %.9g s (one row per "
+				 "recipe tick of %g s, from 0)", s->path, s->lineno, s->cur.t,
+				 (double)s->rows * s->tick, s->tick);
+			return FR_ERANGE;
+		}
+		s->rows++;
+		s->have = 1;
 	}
 	return 0;
 }
 
-/* The CSV's frames into a new test row. */
+/* The import backend's reader (driver.h import_next). */
 static int
-import_rows(FILE *fp, const char *path, struct store *st, int64_t id, double tick,
-	    const struct col *cols, size_t ncol, char *err, size_t errlen)
+csv_next(void *ctx, struct frame *out, char *err, size_t errlen)
 {
-	char line[CSV_LINE];
-	long lineno = 1;
-	int64_t tick_no = 0;
+	struct csv_src *s = ctx;
 	int rc;
 
-	while (fgets(line, sizeof line, fp) != NULL) {
-		struct frame f;
-		lineno++;
-		if (trim(line)[0] == '\0')
-			continue;
-		if ((rc = parse_row(line, lineno, path, cols, ncol, &f, err, errlen)) < 0)
-			return rc;
-		if (fabs(f.t - (double)tick_no * tick) > 1e-6 * fmax(1, f.t)) {
-			snprintf(err, errlen, "%s:%ld: t = %.9g s: expected %.9g s (one row per "
-				 "recipe tick of %g s, from 0)", path, lineno, f.t,
-				 (double)tick_no * tick, tick);
-			return FR_ERANGE;
-		}
-		if ((rc = store_frame(st, id, tick_no++, 0, 0, &f)) < 0) {
-			snprintf(err, errlen, "%s", store_errmsg(st));
-			return rc;
-		}
+	if ((rc = csv_fill(s, err, errlen)) < 0)
+		return rc;
+	if (!s->have)
+		return 0;
+	*out = s->cur;
+	s->have = 0;
+	return 1;
+}
+
+struct progress {
+	FILE *fp;
+};
+
+static void
+on_stage(void *user, const struct store_stage *st, const struct store_result *r, size_t n)
+{
+	const struct progress *p = user;
+	double mpa, kw_um, kw_md, dp_kpa;
+
+	if (p->fp == NULL)
+		return;
+	units_to(st->stress_target, UNITS_PRESSURE, "MPa", &mpa);
+	if (r == NULL) {
+		fprintf(p->fp, "stage %d/%zu  %5.1f MPa  %s: no result\n", st->idx + 1, n, mpa, st->status);
+		return;
 	}
-	if (tick_no == 0) {
-		snprintf(err, errlen, "%s: no data rows", path);
-		return FR_EPARSE;
-	}
-	return store_flush(st);
+	units_to(r->conductivity, UNITS_CONDUCTIVITY, "um2.cm", &kw_um);
+	units_to(r->conductivity, UNITS_CONDUCTIVITY, "mD.ft", &kw_md);
+	units_to(r->dp, UNITS_PRESSURE, "kPa", &dp_kpa);
+	fprintf(p->fp, "stage %d/%zu  %5.1f MPa  dp %8.3f kPa  kw %8.2f um2.cm (%8.1f mD.ft)  +-%.1f%%  "
+		"%s at %.2f h\n", st->idx + 1, n, mpa, dp_kpa, kw_um, kw_md, r->uncertainty_pct,
+		st->status, r->window_end / 3600.0);
+	fflush(p->fp);
 }
 
 int
 replay_import_csv(struct store *st, const struct rigconf *cur, const char *csv_path,
-		  const char *recipe_path, const char *name, int64_t *id,
-		  char *err, size_t errlen)
+		  const char *recipe_path, const char *name, FILE *progress,
+		  struct run_outcome *out, char *err, size_t errlen)
 {
 	struct recipe r = { 0 };
-	struct store_test t = { 0 };
-	struct col cols[CH_COUNT + 1];
-	char line[CSV_LINE];
-	size_t ncol = 0;
-	FILE *fp = NULL;
-	int rc;
+	struct rigconf c = *cur;        /* shallow: cur owns the text */
+	struct csv_src src = { 0 };
+	struct run_ctx x = { 0 };
+	struct drv *d = NULL;
+	struct drv_config dc = { .import_next = csv_next, .import_ctx = &src };
+	struct progress prog = { progress };
+	int64_t rows;
+	int rc, code = RUN_BADINPUT;
 
-	*id = 0;
+	memset(out, 0, sizeof *out);
+	/* Everything is input until the whole file has been read once: bad
+	 * input never leaves a test row. */
 	if ((rc = recipe_load(&r, recipe_path, err, errlen)) < 0)
 		goto out;
-	if ((fp = fopen(csv_path, "r")) == NULL) {
-		snprintf(err, errlen, "%s: %s", csv_path, strerror(errno));
-		rc = FR_EIO;
+	c.clock = CLOCK_VIRTUAL;        /* as fast as the rows can be read */
+	c.clock_scale = 1;
+	if ((rc = safety_check_recipe(&c, &r, err, errlen)) < 0)
+		goto out;
+	if ((rc = csv_open(&src, csv_path, r.tick, err, errlen)) < 0)
+		goto out;
+	do
+		src.have = 0;
+	while ((rc = csv_fill(&src, err, errlen)) == 0 && !src.eof);
+	if (rc < 0)
+		goto out;
+	if ((rows = src.rows) == 0) {
+		snprintf(err, errlen, "%s: no data rows", csv_path);
 		goto out;
 	}
-	if (fgets(line, sizeof line, fp) == NULL) {
-		snprintf(err, errlen, "%s: empty (expected a header 't (s),dp (kPa),...')", csv_path);
-		rc = FR_EPARSE;
+	csv_close(&src);
+	if ((rc = csv_open(&src, csv_path, r.tick, err, errlen)) < 0)
 		goto out;
-	}
-	if ((rc = parse_header(line, csv_path, cols, &ncol, err, errlen)) < 0)
+	if (drv_open(&d, "import", &dc, err, errlen) < 0)
 		goto out;
-	t.name = (char *)(name != NULL ? name : r.name);
-	t.operator_name = r.operator_name;
-	t.sample = r.sample;
-	t.recipe_path = r.path;
-	t.recipe_text = r.text;
-	t.config_path = (char *)cur->path;
-	t.config_text = cur->text;
-	t.backend = "import";
-	t.software_version = "fracrig " FRACRIG_VERSION;
-	t.fluid = r.fluid;
-	t.tick_s = r.tick;
-	t.cell_length = r.length;
-	t.cell_width = r.width;
-	t.fines_fraction = recipe_max_fines(&r);
-	if ((rc = store_test_begin(st, &t)) < 0) {
-		snprintf(err, errlen, "%s", store_errmsg(st));
+
+	/* One test: the sequencer stores every row it reads as a frame. */
+	store_set_commit_interval(st, 60.0);
+	code = run_ctx_start(&x, &c, st, &r, d, name, err, errlen);
+	d = NULL;               /* x owns it, even on failure */
+	out->test_id = x.test_id;
+	if (code != 0)
 		goto out;
+	(void)store_event(st, x.test_id, 0, "info", "import", "imported from %.200s (%lld rows, "
+			  "%zu columns)", csv_path, (long long)rows, src.ncol);
+	seq_on_stage(x.q, on_stage, &prog);
+	while (seq_state(x.q) != SEQ_DONE && seq_state(x.q) != SEQ_ABORTED) {
+		if ((rc = csv_fill(&src, err, errlen)) < 0) {
+			seq_abort(x.q, clock_now(&x.clk), err);
+			break;
+		}
+		if (src.eof) {
+			replay_end_of_recording(&x, src.rows);
+			break;
+		}
+		if (seq_tick(x.q, clock_now(&x.clk)) < 0 || seq_state(x.q) == SEQ_DONE)
+			break;
+		if (clock_tick(&x.clk, x.d, x.r.tick) < 0) {
+			char why[FR_ERRLEN + 16];
+			snprintf(why, sizeof why, "driver: %s", x.d->err);
+			seq_abort(x.q, clock_now(&x.clk), why);
+			break;
+		}
 	}
-	*id = t.id;
-	rc = import_rows(fp, csv_path, st, t.id, r.tick, cols, ncol, err, errlen);
-	(void)store_event(st, t.id, 0, "info", "import", "imported from %.200s", csv_path);
-	if (store_test_finish(st, t.id, rc < 0 ? "failed" : "completed", rc < 0 ? err : NULL) < 0 && rc == 0) {
-		snprintf(err, errlen, "%s", store_errmsg(st));
-		rc = FR_EDB;
-	}
+	if (seq_state(x.q) == SEQ_DONE && csv_fill(&src, err, errlen) == 0 && src.have)
+		(void)store_event(st, x.test_id, clock_now(&x.clk), "info", "import",
+				  "the test was complete at row %lld of %lld; the rows after it are not imported",
+				  (long long)seq_ticks(x.q), (long long)rows);
+	code = run_ctx_finish(&x, NULL, NULL, out, err, errlen);
 out:
-	if (fp != NULL)
-		fclose(fp);
-	free(t.uuid);
+	csv_close(&src);
+	run_ctx_clear(&x);
+	drv_close(d);
 	recipe_clear(&r);
-	return rc;
+	return code;
 }
 
 struct ropts {
@@ -372,8 +545,8 @@ replay_import_main(int argc, char **argv)
 	struct ropts o = { 0 };
 	struct rigconf c = { 0 };
 	struct store *st = NULL;
+	struct run_outcome out;
 	char err[FR_ERRLEN];
-	int64_t id;
 	int i, code;
 
 	if ((i = parse_ropts(argc, argv, &o)) < 0 || argc - i != 2) {
@@ -383,14 +556,18 @@ replay_import_main(int argc, char **argv)
 	}
 	if ((code = open_db(&o, &c, &st)) != 0)
 		goto out;
-	if (replay_import_csv(st, &c, argv[i], argv[i + 1], o.as, &id, err, sizeof err) < 0) {
+	code = replay_import_csv(st, &c, argv[i], argv[i + 1], o.as, stdout, &out, err, sizeof err);
+	if (code == RUN_BADINPUT) {
 		log_msg(LOG_ERR, "import: %s", err);
-		code = RUN_BADINPUT;
 		goto out;
 	}
-	printf("test %lld: imported from %s\n", (long long)id, argv[i]);
-	o.as = NULL;
-	code = drive_and_print(st, &c, id, &o);
+	if (code != RUN_OK) {
+		log_msg(LOG_ERR, "import of %s: %s", argv[i], err);
+		goto out;
+	}
+	printf("test %lld completed: imported from %s, %lld frames\n", (long long)out.test_id,
+	       argv[i], (long long)out.ticks);
+	printf("report:   %s\nreport:   %s\nreport:   %s\n", out.json_path, out.csv_path, out.html_path);
 out:
 	store_close(st);
 	rigconf_clear(&c);

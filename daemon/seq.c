@@ -457,6 +457,17 @@ seq_restart_at(struct seq *s, size_t k, int64_t next_tick, char *err, size_t err
 	return 0;
 }
 
+int
+seq_end_unrecorded(struct seq *s, double t, const char *why)
+{
+	if (s->state != SEQ_UNLOAD)
+		return FR_ESTATE;
+	event(s, t, "warn", "unload", why);
+	event(s, t, "info", "state", "test complete");
+	go(s, SEQ_DONE, t);
+	return 0;
+}
+
 /* Resuming: once the flow is back, the ramp goes on, or a fresh stability
  * wait begins (the buffer restarts, so a window only holds frames after
  * the pause). */

@@ -93,6 +93,12 @@ int  seq_resume(struct seq *s, double t, char *err, size_t errlen);
  * the first tick or for k > n_stages. */
 int  seq_restart_at(struct seq *s, size_t k, int64_t next_tick, char *err, size_t errlen);
 
+/* A recording (an import, a replay of one) that ends in UNLOAD, after the
+ * last stage was measured: every stage has its result, only the unload was
+ * not recorded.  Writes `why` as an event and ends the test DONE.
+ * FR_ESTATE (nothing done) unless the state is UNLOAD. */
+int  seq_end_unrecorded(struct seq *s, double t, const char *why);
+
 /* The reduction parameters of a stage of recipe r on rig c: the ones
  * seq uses, so that a re-reduction (replay.h) computes the same numbers. */
 struct reduce_params;

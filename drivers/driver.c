@@ -9,6 +9,7 @@ static const struct drv_ops *const backends[] = {
 	&drv_sim_ops,
 	&drv_modbus_ops,
 	&drv_replay_ops,
+	&drv_import_ops,
 };
 #define NBACKENDS (sizeof(backends) / sizeof(backends[0]))
 

@@ -52,6 +52,13 @@ struct drv_config {
 	struct store *replay_store;
 	int64_t       replay_test;
 	double        replay_t0;       /* s: frames from this test time on */
+	int           replay_nocheck;  /* 1: do not check set points (see below) */
+
+	/* import: frames from a caller's reader, one per tick, instead of a
+	 * stored test.  import_next returns 1 with *out filled, 0 at the end
+	 * of the recording, < 0 with a one-line reason in err. */
+	int         (*import_next)(void *ctx, struct frame *out, char *err, size_t errlen);
+	void         *import_ctx;
 };
 
 struct drv_ops {
@@ -86,5 +93,6 @@ int  drv_advance(struct drv *d, double dt);      /* FR_ESTATE if not virtual */
 extern const struct drv_ops drv_sim_ops;
 extern const struct drv_ops drv_modbus_ops;
 extern const struct drv_ops drv_replay_ops;
+extern const struct drv_ops drv_import_ops;
 
 #endif

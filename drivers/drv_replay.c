@@ -8,7 +8,16 @@
  * (the sim and Modbus backends report a set point as written).  The first
  * difference fails the read, naming the tick, the channel and both values,
  * so a sequencer that would now act differently stops the replay at once.
- * A recorded set point of NaN (an imported CSV without it) is not checked. */
+ * A recorded set point of NaN (an imported CSV without it) is not checked,
+ * nor is any set point of an imported test (replay_nocheck): another rig's
+ * controller wrote its own set points on its own timeline (its holds, its
+ * ramps), so they are data of that rig, not what this sequencer must do.
+ *
+ * The import backend is the same idea for a recording that is not stored
+ * yet: frames come one per tick from the caller's reader (import_next, the
+ * CSV reader of `fracrig import`), so a file of any length is streamed, and
+ * the sequencer stores each one as it reads it.  Its set points are not
+ * checked, for the reason above. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,6 +30,7 @@ struct replay {
 	size_t        n;
 	size_t        pos;              /* the frame read_frame returns */
 	int64_t       test;
+	int           nocheck;
 	double        pending[CH_COUNT];/* written since the last read */
 	int           written[CH_COUNT];
 };
@@ -41,6 +51,7 @@ replay_open(struct drv *d, const struct drv_config *cfg)
 		return FR_ENOMEM;
 	}
 	p->test = cfg->replay_test;
+	p->nocheck = cfg->replay_nocheck;
 	/* replay_t0: a restart in the recording reopens the backend there,
 	 * as the daemon opened a fresh rig. */
 	rc = store_frames_get(cfg->replay_store, cfg->replay_test, cfg->replay_t0, 1e300,
@@ -87,7 +98,7 @@ replay_read(struct drv *d, struct frame *out)
 		if (!p->written[c])
 			continue;
 		p->written[c] = 0;
-		if (!isnan(f->v[c]) && f->v[c] != p->pending[c]) {
+		if (!p->nocheck && !isnan(f->v[c]) && f->v[c] != p->pending[c]) {
 			snprintf(d->err, sizeof d->err, "replay: frame %zu of test %lld: the "
 				 "sequencer wrote %s = %.17g, the recording has %.17g", p->pos,
 				 (long long)p->test, chan_info((enum chan)c)->name, p->pending[c],
@@ -106,6 +117,15 @@ replay_advance(struct drv *d, double dt)
 
 	(void)dt;
 	p->pos++;
+	return 0;
+}
+
+/* Virtual time, moved by the frames themselves. */
+static int
+replay_advance_none(struct drv *d, double dt)
+{
+	(void)d;
+	(void)dt;
 	return 0;
 }
 
@@ -128,4 +148,75 @@ const struct drv_ops drv_replay_ops = {
 	.read_frame = replay_read,
 	.advance    = replay_advance,
 	.close      = replay_close,
+};
+
+/* The import backend: frames from cfg->import_next. */
+struct import {
+	int   (*next)(void *ctx, struct frame *out, char *err, size_t errlen);
+	void   *ctx;
+	int64_t n;              /* frames read */
+};
+
+static int
+import_open(struct drv *d, const struct drv_config *cfg)
+{
+	struct import *p;
+
+	if (cfg == NULL || cfg->import_next == NULL) {
+		snprintf(d->err, sizeof d->err, "import: no recording to read "
+			 "(the import backend is opened by 'fracrig import', not from a rig config)");
+		return FR_EINVAL;
+	}
+	if ((p = calloc(1, sizeof *p)) == NULL) {
+		snprintf(d->err, sizeof d->err, "import: out of memory");
+		return FR_ENOMEM;
+	}
+	p->next = cfg->import_next;
+	p->ctx = cfg->import_ctx;
+	d->priv = p;
+	d->virtual_time = 1;
+	return 0;
+}
+
+static int
+import_write(struct drv *d, enum chan c, double si)
+{
+	(void)si;
+	if ((unsigned)c >= CH_COUNT || chan_info(c)->kind != CHAN_SP) {
+		snprintf(d->err, sizeof d->err, "import: channel %d is not a set point", (int)c);
+		return FR_EINVAL;
+	}
+	return 0;
+}
+
+static int
+import_read(struct drv *d, struct frame *out)
+{
+	struct import *p = d->priv;
+	int rc = p->next(p->ctx, out, d->err, sizeof d->err);
+
+	if (rc == 0)
+		snprintf(d->err, sizeof d->err, "import: the recording ends after %lld frames",
+			 (long long)p->n);
+	if (rc <= 0)
+		return FR_EDRIVER;
+	p->n++;
+	return 0;
+}
+
+static void
+import_close(struct drv *d)
+{
+	free(d->priv);
+	d->priv = NULL;
+}
+
+const struct drv_ops drv_import_ops = {
+	.version    = 1,
+	.name       = "import",
+	.open       = import_open,
+	.write      = import_write,
+	.read_frame = import_read,
+	.advance    = replay_advance_none,
+	.close      = import_close,
 };

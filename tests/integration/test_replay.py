@@ -133,6 +133,6 @@ check(p.returncode == 2 and "'dp': no unit" in p.stderr, "a CSV column without a
 with open(badcsv, "w") as f:
     f.write("t (s),dp (kPa)\n0,1\n5,1\n")
 p = fracrig("import", badcsv, rec, "--config", conf)
-check(p.returncode == 2 and "bad.csv:3: t = 5 s: expected 1 s" in p.stderr,
+check(p.returncode == 2 and "bad.csv:3:1: t = 5 s: expected 1 s" in p.stderr,
       "a CSV not sampled at the recipe's tick is refused, naming the line")
 finish()
