@@ -70,9 +70,10 @@ HEADER = ["time (s)", "stress (psi)", "stress_sp (psi)", "dp (kPa)", "flow (mL/m
           "temp (F)", "width_l (in)", "width_r (mm)", "pump_vol (mL)", "stir (rpm)"]
 
 
-def generate(seed=20261215, end=None):
+def generate(seed=20261215, end=None, lvdt=True):
     """Rows of the other rig's recording and the tick at which each stage
-    reached stress.  end: cut the recording after that many rows."""
+    reached stress.  end: cut the recording after that many rows; lvdt
+    False: a rig without LVDTs, whose logger writes 0 for the widths."""
     rnd = random.Random(seed)
     rows, reached = [], []
     t, vol = 0, 0.0
@@ -119,6 +120,8 @@ def generate(seed=20261215, end=None):
                 "%.3f" % (vol * 1e6),
                 "0",
             ]
+            if not lvdt:
+                cells[6] = cells[7] = "0"
             if t % 97 == 5:
                 cells[8] = ""            # the logger missed the pump volume
             if t == 60:
@@ -214,6 +217,21 @@ p = fracrig("replay", str(tid), "--config", conf)
 check(p.returncode == 0 and "3 of 3 results identical" in p.stdout,
       "a replay of the imported test gives its results again (%d: %s %s)"
       % (p.returncode, p.stdout.strip(), p.stderr.strip()))
+
+# A rig without LVDTs: kw stands, k is not known (NULL), and a replay still
+# finds every result identical (NaN fields once counted as different).
+nol = write_csv(os.path.join(work, "no-lvdt.csv"), generate(lvdt=False)[0])
+p = fracrig("import", nol, rec, "--config", conf, "--as", "no LVDTs")
+check(p.returncode == 0, "a recording with zero widths imports (%d: %s)" % (p.returncode, p.stderr.strip()))
+nid = max(t["id"] for t in tests())
+con = db(dbp)
+kn = con.execute("SELECT count(*), count(permeability_m2), count(conductivity_m3) FROM result "
+                 "WHERE test_id = ?", (nid,)).fetchone()
+con.close()
+check(tuple(kn) == (3, 0, 3), "no widths: 3 kw, no k (%s)" % (tuple(kn),))
+p = fracrig("replay", str(nid), "--config", conf)
+check(p.returncode == 0 and "3 of 3 results identical" in p.stdout,
+      "its replay: 3 of 3 identical, NaN k included (%d: %s)" % (p.returncode, p.stdout.strip()))
 before = len(tests())
 
 # --- a recording cut off inside a stage ---------------------------------------------
