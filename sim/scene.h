@@ -155,6 +155,13 @@ struct scene {
 /* Fill s with the defaults of PHYSICS.md §2 (the paper's cell, 20/40). */
 void scene_defaults(struct scene *s);
 
+/* The calibrated scene, relative to the top of the tree: the one the
+ * shipped rig config names ([rig] scene) and the one `fracsim serve` runs
+ * without --scene, so that the in-process rig and the served one answer the
+ * same recipe with the same sample.  (scene_defaults is the bare paper
+ * cell, not calibrated: conductivities 50 % off the calibration.) */
+#define SCENE_DEFAULT_PATH "etc/scenes/paper.ini"
+
 /* Defaults, then the file's keys over them, then scene_validate.  Unknown
  * sections or keys are errors (a typo must not fall back to a default).
  * Returns 0, FR_EIO (file missing/unreadable: message names the path and

@@ -47,6 +47,7 @@ struct serve_opts {
 	char     host[128];
 	int      port;
 	const char *scene, *faults, *registers;
+	int      scene_given;
 	double   speed;
 	uint64_t seed;
 };
@@ -81,7 +82,9 @@ parse_opts(int argc, char **argv, struct serve_opts *o)
 
 	snprintf(o->host, sizeof o->host, "127.0.0.1");
 	o->port = 1502;
-	o->scene = o->faults = NULL;
+	o->scene = SCENE_DEFAULT_PATH;
+	o->scene_given = 0;
+	o->faults = NULL;
 	o->registers = "etc/registers.ini";
 	o->speed = 1.0;
 	o->seed = 1;
@@ -123,6 +126,7 @@ parse_opts(int argc, char **argv, struct serve_opts *o)
 			o->seed = s;
 		} else if (strcmp(a, "--scene") == 0) {
 			o->scene = v;
+			o->scene_given = 1;
 		} else if (strcmp(a, "--faults") == 0) {
 			o->faults = v;
 		} else if (strcmp(a, "--registers") == 0) {
@@ -417,13 +421,18 @@ setup(struct server *s, const struct serve_opts *o, char *err, size_t errlen)
 		return rc;
 	if (o->faults && (rc = faults_load(&s->faults, o->faults, &s->map, err, errlen)) < 0)
 		return rc;
-	if (o->scene)
-		rc = scene_load(&sc, o->scene, err, errlen);
-	else {
-		scene_defaults(&sc);
-		rc = scene_validate(&sc, err, errlen);
+	/* Never the bare built-in defaults: without --scene, the calibrated
+	 * scene the rig config names (SCENE_DEFAULT_PATH), or an error saying
+	 * it is the default that is missing. */
+	if ((rc = scene_load(&sc, o->scene, err, errlen)) < 0) {
+		if (!o->scene_given) {
+			size_t n = strlen(err);
+			snprintf(err + n, errlen - n, " (the default scene; run from the top of the "
+				 "tree, or give --scene FILE)");
+		}
+		return rc;
 	}
-	if (rc < 0 || (rc = rig_new(&s->rig, &sc, o->seed, err, errlen)) < 0)
+	if ( (rc = rig_new(&s->rig, &sc, o->seed, err, errlen)) < 0)
 		return rc;
 	if ((rc = make_mappings(s, err, errlen)) < 0)
 		return rc;
@@ -473,8 +482,11 @@ serve_main(int argc, char **argv)
 	s->fdmax = s->lfd;
 	if (getsockname(s->lfd, (struct sockaddr *)&sin, &slen) == 0)
 		o.port = ntohs(sin.sin_port);
-	printf("fracsim serve: listening on %s:%d (%zu devices, speed %gx)\n", o.host, o.port,
-	       s->map.ndev, o.speed);
+	/* One line, with the scene in use: a served rig that answers with
+	 * another sample than the in-process one must say so at once. */
+	printf("fracsim serve: listening on %s:%d (%zu devices, speed %gx, scene %s%s, seed %llu)\n",
+	       o.host, o.port, s->map.ndev, o.speed, o.scene, o.scene_given ? "" : " (default)",
+	       (unsigned long long)o.seed);
 	fflush(stdout);
 	s->wall_last = wall();
 	rc = loop(s, &old);

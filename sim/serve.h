@@ -12,8 +12,10 @@
  * holding registers is decoded and applied to the rig before the reply
  * (a value the instrument refuses gets exception 0x03, illegal data
  * value).  --listen binds loopback unless told otherwise; port 0 picks a
- * free port.  On start it prints one line to stdout,
- *   "fracsim serve: listening on HOST:PORT (D devices, speed Nx)",
+ * free port.  Without --scene it runs SCENE_DEFAULT_PATH (scene.h), the
+ * calibrated scene the rig config names, never the bare built-in
+ * defaults.  On start it prints one line to stdout,
+ *   "fracsim serve: listening on HOST:PORT (D devices, speed Nx, scene S[ (default)], seed N)",
  * and runs until SIGTERM or SIGINT, then exits 0.  Bad arguments or files:
  * one line on stderr naming them, exit 2. */
 /* argv holds the arguments after the verb (argv[0] is the first option),

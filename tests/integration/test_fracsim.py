@@ -108,6 +108,16 @@ for text, want in bad.items():
     check(p.stdout == "", "bad scene prints no results")
 p = fracsim("run")
 check(p.returncode == 2 and "usage" in p.stderr, "run without a scene: usage, exit 2")
+
+# fracsim serve without --scene runs the calibrated default; where that file
+# is not found (started outside the tree) it says so rather than falling back
+# on the uncalibrated built-in scene.  (It fails before it listens.)
+p = subprocess.run([FRACSIM, "serve", "--listen", "127.0.0.1:0", "--registers",
+                    os.path.join(SRC, "etc", "registers.ini")], cwd=work,
+                   capture_output=True, text=True, timeout=30)
+check(p.returncode == 2 and "etc/scenes/paper.ini" in p.stderr and "the default scene" in p.stderr,
+      "serve without --scene away from the tree: the default scene is missing, exit 2 (%d: %s)"
+      % (p.returncode, p.stderr.strip()))
 p = fracsim("frobnicate")
 check(p.returncode == 2 and "unknown verb" in p.stderr, "unknown verb: exit 2")
 finish()

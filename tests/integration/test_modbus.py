@@ -120,6 +120,7 @@ def serve(*args):
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     procs.append(p)
     line = p.stdout.readline()
+    p.first_line = line
     m = re.search(r"listening on 127\.0\.0\.1:(\d+)", line)
     check(m is not None, "fracsim serve prints where it listens (got %r)" % line)
     return p, int(m.group(1)) if m else 0
@@ -326,7 +327,14 @@ else:
 p = fracrig("run", "etc/recipes/baseline-3-27.ini", "--db", os.path.join(work, "sim.db"),
             "--reports", os.path.join(work, "sim-reports"))
 check(p.returncode == 0, "in-process baseline exits 0 (%s)" % p.stderr.strip())
-srv, port = serve("--scene", "etc/scenes/paper.ini", "--speed", str(SPEED), "--seed", "1")
+# No --scene: by default fracsim serve runs the calibrated scene the rig
+# config names, so the two runs agree without being told (issue 9: with the
+# bare built-in defaults they were 50 % apart, and nothing said why).
+srv, port = serve("--speed", str(SPEED), "--seed", "1")
+check("scene etc/scenes/paper.ini (default)" in srv.first_line,
+      "fracsim serve says which scene it runs, and that it is the default (%r)" % srv.first_line)
+check("scene = etc/scenes/paper.ini" in read("etc/fracrig.conf"),
+      "the default is the scene the shipped rig config names")
 regs = map_on(port, "registers.ini")
 conf = config(regs, "modbus.conf")
 mdb = os.path.join(work, "mb.db")
