@@ -298,8 +298,11 @@ summarize(struct plan_stage *r, const double *sig, size_t n, double dx)
 		}
 	}
 	r->sigma_mean = n ? sum / (double)n : 0;
-	r->loss = r->obs.k_clean > 0 && r->obs.k_eff > 0
-		? 1.0 - r->obs.k_eff / r->obs.k_clean : 0;
+	/* A clean pack (no damage in it, no cake at its inlet) has lost
+	 * exactly 0, not the round-off of k_eff / k_clean (-2.2e-14).  Damage
+	 * and cake only lower k, so a negative loss is round-off too. */
+	r->loss = (r->obs.damage > 0 || r->obs.m_deposit > 0) && r->obs.k_clean > 0 &&
+		  r->obs.k_eff > 0 ? fmax(0.0, 1.0 - r->obs.k_eff / r->obs.k_clean) : 0;
 }
 
 int

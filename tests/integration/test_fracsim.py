@@ -53,6 +53,21 @@ p = fracsim("run", "etc/scenes/paper.ini", "--explain")
 check(re.search(r"fines.transport\s+skip\s+\S+\s+no fines: no transport", p.stdout) is not None,
       "paper.ini (no fines): no transport")
 
+# A clean pack has lost nothing: the loss is printed 0, not the round-off
+# of k_eff / k_clean (it was -2.22e-14 at 27 MPa).
+for tier in ["continuum", "analytic"]:
+    p = fracsim("run", "etc/scenes/paper.ini", "--fidelity", tier)
+    rows = [ln.split() for ln in p.stdout.splitlines() if re.match(r"^\d+\s", ln)]
+    check(len(rows) == 5 and all(r[10] == "0" for r in rows),
+          "%s: paper.ini (no fines): the loss column is 0 at every stage (%s)"
+          % (tier, [r[10] for r in rows if len(r) > 10]))
+    p = fracsim("run", "etc/scenes/paper.ini", "--json", "--fidelity", tier)
+    st = json.loads(p.stdout)["stages"] if p.returncode == 0 else []
+    check(len(st) == 5 and all(x["loss"] == 0 for x in st), "%s: --json loss 0 for a clean pack" % tier)
+p = fracsim("run", "etc/scenes/v1-fines.ini")
+rows = [ln.split() for ln in p.stdout.splitlines() if re.match(r"^\d+\s", ln)]
+check(len(rows) == 5 and all(float(r[10]) > 50 for r in rows), "v1-fines: the loss is still there with fines")
+
 for tier in ["continuum", "analytic"]:
     p = fracsim("run", "etc/scenes/v1-fines.ini", "--json", "--fidelity", tier)
     check(p.returncode == 0, "run --json --fidelity %s exits 0" % tier)
