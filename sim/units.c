@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include "err.h"
 #include "units.h"
 
@@ -492,6 +493,34 @@ read_mesh(const char **sp)
 	return v;
 }
 
+static int
+sieve_index(int mesh)
+{
+	for (size_t i = 0; i < NSIEVES; i++)
+		if (sieves[i].mesh == mesh)
+			return (int)i;
+	return -1;
+}
+
+/* "N mesh" (case-insensitive "mesh", blanks around): the number, or -1. */
+static int
+single_sieve(const char *s)
+{
+	int n;
+
+	while (is_blank(*s))
+		s++;
+	if ((n = read_mesh(&s)) < 0)
+		return -1;
+	while (is_blank(*s))
+		s++;
+	if (strncasecmp(s, "mesh", 4) != 0)
+		return -1;
+	for (s += 4; is_blank(*s); s++)
+		;
+	return *s == '\0' ? n : -1;
+}
+
 int
 units_parse_mesh(const char *text, double *d_min, double *d_max,
 		 char *err, size_t errlen)
@@ -502,6 +531,29 @@ units_parse_mesh(const char *text, double *d_min, double *d_max,
 	if (text == NULL || d_min == NULL || d_max == NULL) {
 		seterr(err, errlen, "units_parse_mesh: invalid argument");
 		return FR_EINVAL;
+	}
+	if ((a = single_sieve(text)) >= 0) {
+		/* A single-sieve name ("100 mesh", common for slickwater sands)
+		 * is a nominal size: the grains between the sieves two steps
+		 * coarser and two steps finer in the ASTM E11 series, whose
+		 * openings step by 2^(1/4), so a factor sqrt(2) either side of
+		 * sieve N.  "100 mesh" is then 70/140 (212..106 um), the size
+		 * range 100-mesh frac sand is sold as. */
+		int i = sieve_index(a);
+		if (i < 0) {
+			seterr(err, errlen, "unknown US mesh number %d in '%s' "
+			    "(expected ASTM E11 sieves 4..635, e.g. 100 mesh)", a, text);
+			return FR_EUNIT;
+		}
+		if (i < 2 || (size_t)i + 2 >= NSIEVES) {
+			seterr(err, errlen, "no standard sieves two steps "
+			    "either side of %d mesh (expected %d..%d mesh, or A/B)",
+			    a, sieves[2].mesh, sieves[NSIEVES - 3].mesh);
+			return FR_ERANGE;
+		}
+		*d_max = sieves[i - 2].um * 1e-6;
+		*d_min = sieves[i + 2].um * 1e-6;
+		return 0;
 	}
 	while (is_blank(*s))
 		s++;
@@ -535,6 +587,6 @@ units_parse_mesh(const char *text, double *d_min, double *d_max,
 	return 0;
 malformed:
 	seterr(err, errlen, "malformed sieve designation '%s' (expected "
-	    "A/B in US mesh numbers, e.g. 20/40)", text);
+	    "A/B in US mesh numbers, e.g. 20/40, or N mesh, e.g. 100 mesh)", text);
 	return FR_EPARSE;
 }

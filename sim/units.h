@@ -75,9 +75,14 @@ int units_format(double si, enum units_dim dim, const char *unit, int sig,
 		 char *buf, size_t n);
 
 /* Parse a sieve designation "A/B" (US mesh numbers, A < B: "20/40",
- * "30/50", "40/70", "100" is not accepted) into the opening sizes in metres:
- * *d_max is the opening of sieve A (the grains pass it), *d_min that of
- * sieve B (the grains are retained on it).  20/40 gives 850e-6 and 425e-6.
+ * "30/50", "40/70") into the opening sizes in metres: *d_max is the opening
+ * of sieve A (the grains pass it), *d_min that of sieve B (the grains are
+ * retained on it).  20/40 gives 850e-6 and 425e-6.  A single sieve "N mesh"
+ * ("100 mesh", slickwater sands) is the nominal range from the ASTM E11
+ * sieve two steps coarser to the one two steps finer (openings step by
+ * 2^(1/4): a factor sqrt(2) either side), so "100 mesh" is 70/140, 212e-6
+ * and 106e-6; N must have two sieves either side in the table (6..450);
+ * else FR_ERANGE.  A bare "100" is malformed.
  * Mesh numbers outside the ASTM E11 table are FR_EUNIT; malformed text is
  * FR_EPARSE. */
 int units_parse_mesh(const char *text, double *d_min, double *d_max,

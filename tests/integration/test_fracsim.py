@@ -124,6 +124,23 @@ for text, want in bad.items():
 p = fracsim("run")
 check(p.returncode == 2 and "usage" in p.stderr, "run without a scene: usage, exit 2")
 
+# A single-sieve designation (slickwater sands): "100 mesh" is 70/140, finer
+# than 20/40, so the grains embed deeper into the slabs ((D_ref/D)^m).
+sc100 = write(os.path.join(work, "mesh100.ini"), "[scene]\nbase = %s\n[proppant]\nmesh = 100 mesh\n"
+              % os.path.join(SRC, "etc", "scenes", "paper.ini"))
+outs = {}
+for name, path in (("20/40", "etc/scenes/paper.ini"), ("100 mesh", sc100)):
+    p = fracsim("run", path, "--json", "--fidelity", "analytic")
+    check(p.returncode == 0, "run with mesh %s exits 0 (%s)" % (name, p.stderr.strip()))
+    outs[name] = json.loads(p.stdout)["stages"] if p.returncode == 0 else []
+if all(len(v) == 5 for v in outs.values()):
+    e20, e100 = outs["20/40"][-1]["embedment_per_face_um"][0], outs["100 mesh"][-1]["embedment_per_face_um"][0]
+    check(e100 > e20, "100 mesh (70/140) embeds deeper than 20/40 at 27 MPa (%.3g > %.3g um)" % (e100, e20))
+p = fracsim("run", write(os.path.join(work, "mesh4.ini"), "[scene]\nbase = %s\n[proppant]\nmesh = 4 mesh\n"
+                         % os.path.join(SRC, "etc", "scenes", "paper.ini")))
+check(p.returncode == 1 and "mesh = '4 mesh'" in p.stderr and "two steps either side" in p.stderr,
+      "a single sieve with no neighbours in the table is refused, naming it (%s)" % p.stderr.strip())
+
 # fracsim serve without --scene runs the calibrated default; where that file
 # is not found (started outside the tree) it says so rather than falling back
 # on the uncalibrated built-in scene.  (It fails before it listens.)

@@ -26,6 +26,20 @@ def run(recipe, *extra):
 
 
 base, _ = run("etc/recipes/baseline-3-27.ini")
+
+# A recipe may name a single sieve ("100 mesh", slickwater sands).
+with open(os.path.join(os.environ.get("FRACRIG_SRCDIR", "."), "etc/recipes/baseline-3-27.ini")) as f:
+    text = f.read()
+check("mesh = 20/40" in text, "the baseline recipe names its mesh as 20/40")
+r100 = os.path.join(work, "mesh100.ini")
+with open(r100, "w") as f:
+    f.write(text.replace("mesh = 20/40", "mesh = 100 mesh").replace("hold = 1 h", "hold = 10 min"))
+p = fracrig("run", r100, "--db", os.path.join(work, "mesh.db"), "--reports", os.path.join(work, "mesh"), "-q")
+check(p.returncode == 0, "a 100 mesh recipe runs (%d: %s)" % (p.returncode, p.stderr.strip()))
+jp = os.path.join(work, "mesh", "test-1.json")
+m100 = load_json(jp) if os.path.exists(jp) else None
+check(m100 is not None and m100["test"]["proppant"].startswith("100 mesh"),
+      "a 100 mesh recipe runs, its report names the proppant '100 mesh' (%s)" % (m100 and m100["test"]["proppant"]))
 fines, _ = run("etc/recipes/fines-10pct-3-27.ini")
 
 # --- the report contract (DESIGN.md + issue) ---

@@ -142,6 +142,22 @@ test_mesh(void **state)
 		check_rel(text, dmax, um[i] * 1e-6, REL);
 		check_rel(text, dmin, um[i + 1] * 1e-6, REL);
 	}
+	/* A single sieve: from two sieves coarser to two finer (sqrt 2 each
+	 * side): 100 mesh is 70/140. */
+	assert_int_equal(units_parse_mesh("100 mesh", &dmin, &dmax, err, sizeof err), 0);
+	check_rel("100 mesh d_max", dmax, 212e-6, REL);
+	check_rel("100 mesh d_min", dmin, 106e-6, REL);
+	assert_int_equal(units_parse_mesh(" 40  Mesh ", &dmin, &dmax, err, sizeof err), 0);
+	check_rel("40 mesh d_max", dmax, 600e-6, REL);
+	check_rel("40 mesh d_min", dmin, 300e-6, REL);
+	for (size_t i = 2; i + 2 < sizeof mesh / sizeof mesh[0]; i++) {
+		snprintf(text, sizeof text, "%d mesh", mesh[i]);
+		assert_int_equal(units_parse_mesh(text, &dmin, &dmax, err, sizeof err), 0);
+		check_rel(text, dmax, um[i - 2] * 1e-6, REL);
+		check_rel(text, dmin, um[i + 2] * 1e-6, REL);
+		/* nominal: the range is centred on sieve N within 3 % */
+		check_rel(text, sqrt(dmin * dmax), um[i] * 1e-6, 0.03);
+	}
 }
 
 static void
@@ -287,7 +303,12 @@ test_mesh_errors(void **state)
 {
 	static const struct { const char *text; int rc; const char *msg; } b[] = {
 		{ "100", FR_EPARSE, "malformed sieve designation '100' "
-		    "(expected A/B in US mesh numbers, e.g. 20/40)" },
+		    "(expected A/B in US mesh numbers, e.g. 20/40, or N mesh, e.g. 100 mesh)" },
+		{ "100 meshes", FR_EPARSE, "malformed sieve designation" },
+		{ "mesh", FR_EPARSE, "malformed sieve designation" },
+		{ "101 mesh", FR_EUNIT, "unknown US mesh number 101 in '101 mesh'" },
+		{ "4 mesh", FR_ERANGE, "no standard sieves two steps either side of 4 mesh (expected 6..450 mesh, or A/B)" },
+		{ "635 mesh", FR_ERANGE, "no standard sieves two steps either side" },
 		{ "20-40", FR_EPARSE, "malformed sieve designation '20-40'" },
 		{ "20/40/70", FR_EPARSE, "malformed sieve designation" },
 		{ "a/b", FR_EPARSE, "malformed sieve designation" },
