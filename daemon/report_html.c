@@ -151,6 +151,32 @@ legend_name(char *buf, size_t len, const struct report_data *d)
 
 /* ---- sections ---- */
 
+/* The test's own duration, in test time.  On the virtual clock a test of
+ * hours runs in seconds, so its dates are a moment apart; a scaled clock
+ * runs N times the wall clock; a replay or an import runs on the time of
+ * its recording.  The report says which, so the dates cannot mislead. */
+static void
+duration(FILE *out, const struct store_test *t)
+{
+	char clk[64], buf[256], how[128] = "";
+	const char *b = t->backend != NULL ? t->backend : "";
+
+	if (!(t->duration_s >= 0) || !isfinite(t->duration_s)) {
+		kv(out, "Duration", "(not known)");
+		return;
+	}
+	ini_get(t->config_text, "clock", "mode", clk, sizeof clk);
+	if (strcmp(b, "replay") == 0 || strcmp(b, "import") == 0)
+		snprintf(how, sizeof how, ", the time of the recording (re-driven in seconds)");
+	else if (strcmp(clk, "virtual") == 0)
+		snprintf(how, sizeof how, ", simulated on the virtual clock (the run took seconds)");
+	else if (strncmp(clk, "scaled:", 7) == 0)
+		snprintf(how, sizeof how, ", simulated at %.60s times the wall clock", clk + 7);
+	snprintf(buf, sizeof buf, "%.2f h of test time (%.0f s)%s", t->duration_s / 3600.0,
+		 t->duration_s, how);
+	kv(out, "Duration", buf);
+}
+
 static void
 identity(FILE *out, const struct report_data *d)
 {
@@ -168,6 +194,7 @@ identity(FILE *out, const struct report_data *d)
 	snprintf(buf, sizeof buf, "%s to %s", t->started_at ? t->started_at : "?",
 		 t->finished_at ? t->finished_at : "(not finished)");
 	kv(out, "Date (UTC)", buf);
+	duration(out, t);
 	snprintf(buf, sizeof buf, "%s%s%s", t->status ? t->status : "",
 		 t->reason ? ": " : "", t->reason ? t->reason : "");
 	kv(out, "Status", buf);

@@ -134,4 +134,16 @@ out = os.path.join(work, "r.json")
 p = fracrig("report", str(base["test"]["id"]), "--db", dbp, "--format", "json", "-o", out)
 check(p.returncode == 0 and load_json(out)["stages"][0]["conductivity_um2cm"] == base["stages"][0]["conductivity_um2cm"],
       "report ID --format json -o FILE reproduces the run's report")
+
+# On the virtual clock the run takes seconds, so the dates are a moment
+# apart: the HTML report shows the test's own, simulated duration.
+tid = base["test"]["id"]
+with db(dbp) as con:
+    dur = con.execute("SELECT duration_s FROM test WHERE id = ?", (tid,)).fetchone()[0]
+p = fracrig("report", str(tid), "--db", dbp, "--format", "html")
+m = re.search(r"<tr><td>Duration</td><td>([\d.]+) h of test time \((\d+) s\), simulated on the virtual clock",
+              p.stdout)
+check(m is not None and abs(float(m.group(1)) - dur / 3600) < 0.006 and int(m.group(2)) == round(dur),
+      "the HTML report shows the simulated duration, %.2f h (%s)" % (dur / 3600, m and m.group(0)))
+check(5.8 < dur / 3600 < 7, "the baseline's simulated duration is its 5 h of holds plus ramps (%.2f h)" % (dur / 3600))
 finish()
