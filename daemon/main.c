@@ -36,7 +36,7 @@ usage(FILE *fp)
 	      "                         [--reports DIR] [-q]\n"
 	      "       fracrig tests [--db FILE] [--config FILE]\n"
 	      "       fracrig report TEST|last [TEST...] [--db FILE] [--config FILE]\n"
-	      "                      --format csv|json|html|samples-csv [-o FILE]\n"
+	      "                      --format csv|json|html|samples-csv [-o FILE] [--units si|field]\n"
 	      "       fracrig replay TEST|last [--db FILE] [--config FILE] [--reduce-only] [--speed N]\n"
 	      "                      [--as NEW_NAME]\n"
 	      "       fracrig import CSV RECIPE [--db FILE] [--config FILE] [--as NAME]\n"
@@ -55,7 +55,7 @@ bad(const char *msg)
 }
 
 struct cli {
-	const char *config, *db, *scene, *reports, *format, *output, *to;
+	const char *config, *db, *scene, *reports, *format, *output, *to, *units;
 	int have_seed, quiet, send;
 	double wait_s;
 	uint64_t seed;
@@ -101,13 +101,14 @@ parse_opts(int argc, char **argv, struct cli *o)
 		{ "to",      required_argument, NULL, 'T' },
 		{ "send",    no_argument,       NULL, 'X' },
 		{ "wait",    required_argument, NULL, 'W' },
+		{ "units",   required_argument, NULL, 'U' },
 		{ NULL, 0, NULL, 0 }
 	};
 	int ch;
 
 	opterr = 0;
 	optind = 1;
-	while ((ch = getopt_long(argc, argv, "c:d:s:S:r:f:o:qT:XW:", longopts, NULL)) != -1) {
+	while ((ch = getopt_long(argc, argv, "c:d:s:S:r:f:o:qT:XW:U:", longopts, NULL)) != -1) {
 		switch (ch) {
 		case 'c': o->config = optarg; break;
 		case 'd': o->db = optarg; break;
@@ -118,6 +119,7 @@ parse_opts(int argc, char **argv, struct cli *o)
 		case 'q': o->quiet = 1; break;
 		case 'T': o->to = optarg; break;
 		case 'X': o->send = 1; break;
+		case 'U': o->units = optarg; break;
 		case 'W':
 			if (parse_seconds(optarg, &o->wait_s) < 0) {
 				log_msg(LOG_ERR, "--wait '%s': expected seconds, a number from 0 to 86400", optarg);
@@ -288,6 +290,15 @@ cmd_report(int argc, char **argv)
 	if (report_format_parse(o.format, &fmt) < 0) {
 		log_msg(LOG_ERR, "report: --format '%s': expected csv, json, html or samples-csv", o.format);
 		return RUN_BADINPUT;
+	}
+	if (o.units != NULL) {
+		enum report_units u;
+		if (report_units_parse(o.units, &u) < 0 || fmt != REPORT_HTML) {
+			log_msg(LOG_ERR, "report: --units '%s': expected si or field, with --format html "
+				"(the plots' units; the table shows both)", o.units);
+			return RUN_BADINPUT;
+		}
+		report_set_units(u);
 	}
 	if (db_path(&o, path, sizeof path) < 0)
 		return RUN_BADINPUT;

@@ -50,6 +50,16 @@ int report_write_many(struct store *st, const int64_t *ids, size_t n,
  * fsync'd, renamed over path; on failure path is untouched. */
 int report_write_file(struct store *st, const int64_t *ids, size_t n,
 		      enum report_format fmt, const char *path, char *err, size_t errlen);
+/* The units of the HTML report's plots against closure stress: SI (stress
+ * in MPa, kw in um2.cm, width in mm; the default) or field (psi, mD.ft,
+ * in), as US labs read conductivity.  The results table shows both systems
+ * whichever is chosen, so the SI values stay on the page.  A setting of
+ * this process, made once before writing (fracrig report --units); other
+ * formats ignore it.  report_units_parse takes "si" or "field". */
+enum report_units { REPORT_UNITS_SI = 0, REPORT_UNITS_FIELD };
+int  report_units_parse(const char *s, enum report_units *out);
+void report_set_units(enum report_units u);
+
 /* The JSON report of test id as a heap string (*out, caller frees). */
 int report_json_string(struct store *st, int64_t id, char **out, char *err, size_t errlen);
 /* A store_payload_fn (store.h) for store_test_finish_enqueue: the JSON

@@ -382,20 +382,45 @@ plot_or_note(FILE *out, struct svg_plot *p, const char *what)
 	svg_plot_free(p);
 }
 
-/* Conductivity (log) or width against closure stress, one series per test. */
+/* The plots' units (report.h): one page is written at a time. */
+static enum report_units plot_units = REPORT_UNITS_SI;
+
+void
+report_set_units(enum report_units u)
+{
+	plot_units = u == REPORT_UNITS_FIELD ? REPORT_UNITS_FIELD : REPORT_UNITS_SI;
+}
+
+int
+report_units_parse(const char *s, enum report_units *out)
+{
+	if (s != NULL && strcmp(s, "si") == 0)
+		*out = REPORT_UNITS_SI;
+	else if (s != NULL && strcmp(s, "field") == 0)
+		*out = REPORT_UNITS_FIELD;
+	else
+		return FR_EINVAL;
+	return 0;
+}
+
+/* Conductivity (log) or width against closure stress, one series per test,
+ * in SI or field units (plot_units). */
 static void
 plot_vs_stress(FILE *out, const struct report_data *d, size_t n, int width_plot)
 {
 	struct svg_plot *p = NULL;
 	double x[64], y[64], e[64];
 	char name[160];
+	int field = plot_units == REPORT_UNITS_FIELD;
 
 	if (svg_plot_new(&p, 760, 440, width_plot ? "Pack width against closure stress" :
 			 "Conductivity against closure stress") != 0)
 		return;
-	svg_axis(p, SVG_X, "closure stress (MPa)", 0, 0, NAN);
+	svg_axis(p, SVG_X, field ? "closure stress (psi)" : "closure stress (MPa)", 0, 0, NAN);
 	if (width_plot)
-		svg_axis(p, SVG_Y, "pack width (mm)", 0, NAN, NAN);
+		svg_axis(p, SVG_Y, field ? "pack width (in)" : "pack width (mm)", 0, NAN, NAN);
+	else if (field)
+		svg_axis(p, SVG_Y, "conductivity kw (mD\xc2\xb7" "ft)", 1, NAN, NAN);
 	else
 		svg_axis(p, SVG_Y, "conductivity kw (\xc2\xb5m\xc2\xb2\xc2\xb7" "cm)", 1, NAN, NAN);
 	for (size_t i = 0; i < n; i++) {
@@ -405,9 +430,10 @@ plot_vs_stress(FILE *out, const struct report_data *d, size_t n, int width_plot)
 			struct stage_row w;
 
 			row_fill(&w, NULL, &d[i].results[j]);
-			x[k] = w.stress_MPa;
-			y[k] = width_plot ? w.width_mm : w.kw_um2cm;
-			e[k] = width_plot ? NAN : w.kw_um2cm * w.unc_pct / 100.0;
+			x[k] = field ? w.stress_psi : w.stress_MPa;
+			y[k] = width_plot ? (field ? w.width_mm / 25.4 : w.width_mm) :
+			       field ? w.kw_mDft : w.kw_um2cm;
+			e[k] = width_plot ? NAN : y[k] * w.unc_pct / 100.0;
 		}
 		legend_name(name, sizeof name, &d[i]);
 		svg_series(p, name, SVG_MARKERS, (int)i, SVG_Y, x, y, e, k);

@@ -146,4 +146,55 @@ m = re.search(r"<tr><td>Duration</td><td>([\d.]+) h of test time \((\d+) s\), si
 check(m is not None and abs(float(m.group(1)) - dur / 3600) < 0.006 and int(m.group(2)) == round(dur),
       "the HTML report shows the simulated duration, %.2f h (%s)" % (dur / 3600, m and m.group(0)))
 check(5.8 < dur / 3600 < 7, "the baseline's simulated duration is its 5 h of holds plus ramps (%.2f h)" % (dur / 3600))
+
+# --units field: the plots against stress in psi and mD.ft (US labs), the
+# table still in both systems.  The points are read back through the axes'
+# own ticks (linear x, log y) and compared with the JSON report's values.
+
+
+def plot_points(html, title):
+    i = html.index('aria-label="%s"' % title)
+    svg = html[i:html.index("</svg>", i)]
+    xt = [(float(a), float(v)) for a, v in re.findall(r'<text x="([\d.]+)" y="406.0" text-anchor="middle">([\d.]+)</text>', svg)]
+    # a y tick is its grid line (at y1 = y2), then its label
+    yt = [(float(a), float(v)) for a, v in re.findall(
+        r'<line x1="[\d.]+" y1="([\d.]+)" x2="[\d.]+" y2="\1" stroke="#e3e3e3"/><text x="[\d.]+" '
+        r'y="[\d.]+" text-anchor="end">([\d.]+)</text>', svg)]
+    pts = [(float(a), float(b)) for a, b in re.findall(r'<circle class="pt" cx="([\d.]+)" cy="([\d.]+)"', svg)]
+    label = re.findall(r'class="axis-label"[^>]*>([^<]*)<', svg)
+    return svg, xt, yt, pts, label
+
+
+p = fracrig("report", str(tid), "--db", dbp, "--format", "html", "--units", "field")
+check(p.returncode == 0, "report --format html --units field exits 0 (%s)" % p.stderr.strip())
+svg, xt, yt, pts, label = plot_points(p.stdout, "Conductivity against closure stress")
+check(label == ["closure stress (psi)", "conductivity kw (mD\u00b7ft)"],
+      "field units: the conductivity plot's axes are psi and mD.ft (%s)" % label)
+if len(xt) >= 2 and len(yt) >= 2 and len(pts) == 5:
+    (x0, v0), (x1, v1) = xt[0], xt[-1]
+    (y0, w0), (y1, w1) = yt[0], yt[-1]
+    for (cx, cy), st in zip(pts, base["stages"]):
+        psi = v0 + (cx - x0) * (v1 - v0) / (x1 - x0)
+        md = 10 ** (math.log10(w0) + (cy - y0) * (math.log10(w1) - math.log10(w0)) / (y1 - y0))
+        check(abs(psi - st["closure_stress_psi"]) < 0.01 * st["closure_stress_psi"] + 10,
+              "stage %d plotted at %.0f psi (report: %.0f psi)" % (st["index"] + 1, psi, st["closure_stress_psi"]))
+        check(abs(md / st["conductivity_mDft"] - 1) < 0.02,
+              "stage %d plotted at %.0f mD.ft (report: %.1f mD.ft)" % (st["index"] + 1, md, st["conductivity_mDft"]))
+else:
+    check(False, "the field-unit conductivity plot has its ticks and 5 points (%d, %d, %d)" % (len(xt), len(yt), len(pts)))
+_, _, _, _, wlabel = plot_points(p.stdout, "Pack width against closure stress")
+check(wlabel == ["closure stress (psi)", "pack width (in)"], "field units: width in inches (%s)" % wlabel)
+table = p.stdout[p.stdout.index('<table class="results">'):]
+table = table[:table.index("</table>")]
+check("kw (&micro;m&sup2;&middot;cm)" in table and "kw (mD&middot;ft)" in table,
+      "field units: the results table keeps the SI kw beside mD.ft")
+check(("<td>%.2f</td>" % base["stages"][0]["conductivity_um2cm"]) in table,
+      "the table's SI kw of stage 1 is the report's (%.2f um2.cm)" % base["stages"][0]["conductivity_um2cm"])
+p = fracrig("report", str(tid), "--db", dbp, "--format", "html")
+_, _, _, _, label = plot_points(p.stdout, "Conductivity against closure stress")
+check(label == ["closure stress (MPa)", "conductivity kw (\u00b5m\u00b2\u00b7cm)"], "by default the plots are SI (%s)" % label)
+p = fracrig("report", str(tid), "--db", dbp, "--format", "html", "--units", "imperial")
+check(p.returncode == 2 and "--units 'imperial'" in p.stderr, "an unknown --units is refused, exit 2")
+p = fracrig("report", str(tid), "--db", dbp, "--format", "csv", "--units", "field")
+check(p.returncode == 2 and "with --format html" in p.stderr, "--units with a machine format is refused")
 finish()
