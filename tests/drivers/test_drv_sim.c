@@ -64,7 +64,7 @@ test_registry_unknown_backend(void **state)
 	assert_int_equal(drv_open(&d, "modbuss", NULL, err, sizeof(err)),
 			 FR_ENOTFOUND);
 	assert_null(d);
-	assert_string_equal(err, "unknown backend 'modbuss' (expected one of: sim, modbus, replay)");
+	assert_string_equal(err, "unknown backend 'modbuss' (expected one of: sim, modbus, replay, import)");
 	assert_int_equal(drv_open(&d, NULL, NULL, err, sizeof(err)), FR_EINVAL);
 	drv_close(NULL);
 	assert_string_equal(drv_sim_ops.name, "sim");
