@@ -24,6 +24,7 @@ unit_tests = {
   'sim/faults'     : [fracsim_dep],
   'drivers/drv_sim': [drivers_dep],
   'drivers/drv_modbus': [drivers_dep, dependency('threads')],
+  'drivers/drv_import': [drivers_dep],
   'schema/store'   : [store_dep],
   'daemon/recipe'  : [fracd_dep],
   'daemon/rigconf' : [fracd_dep],
