@@ -554,6 +554,11 @@ replay_import_main(int argc, char **argv)
 			log_msg(LOG_ERR, "import: expected a CSV file and a RECIPE file");
 		return RUN_BADINPUT;
 	}
+	if (o.reduce_only || o.speed > 0) {
+		log_msg(LOG_ERR, "import: --reduce-only and --speed are replay's options "
+			"(an import runs as fast as the rows are read)");
+		return RUN_BADINPUT;
+	}
 	if ((code = open_db(&o, &c, &st)) != 0)
 		goto out;
 	code = replay_import_csv(st, &c, argv[i], argv[i + 1], o.as, stdout, &out, err, sizeof err);

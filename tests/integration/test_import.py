@@ -292,6 +292,9 @@ refused(head + good[0] + "\n" + good[2] + "\n", "bad.csv:3:1: t = 2 s: expected 
 refused(head + good[0] + "\n" + "," + good[1].split(",", 1)[1] + "\n", "bad.csv:3:1: the time is empty",
         "an empty time")
 refused(head + good[0] + "\n" + good[1].replace(",0", ",inf") + "\n", "bad.csv:3:", "a cell 'inf'")
+p = fracrig("import", csvp, rec, "--config", conf, "--speed", "10")
+check(p.returncode == 2 and "replay's options" in p.stderr, "import --speed is refused (replay's option)")
+check(len(tests()) == before, "a refused option leaves no test row")
 p = fracrig("import", os.path.join(work, "missing.csv"), rec, "--config", conf)
 check(p.returncode == 2 and "missing.csv" in p.stderr, "a missing file: exit 2, named")
 check(len(tests()) == before, "a missing file leaves no test row")
