@@ -66,7 +66,7 @@ endif
 python = find_program(python_path)
 message('integration tests run with ' + python.full_path())
 foreach t : ['run', 'bad_input', 'upload', 'report_schema', 'html', 'modbus', 'fracsim',
-           'daemon', 'replay', 'import']
+           'daemon', 'replay', 'import', 'deps']
   test('integration/' + t, python,
     args : [files('integration/test_' + t + '.py')],
     env : test_env, workdir : srcdir, suite : 'integration',
