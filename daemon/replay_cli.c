@@ -478,6 +478,15 @@ parse_ropts(int argc, char **argv, struct ropts *o)
 	return optind;
 }
 
+/* Exit codes as run's: no such test, or a stored recipe or config that no
+ * longer loads, is bad input (2); the database is 3. */
+static int
+replay_exit(int rc)
+{
+	return rc == FR_ENOTFOUND || rc == FR_EPARSE || rc == FR_EUNIT || rc == FR_ERANGE ||
+	       rc == FR_EMISSING || rc == FR_EINVAL ? RUN_BADINPUT : RUN_IOERR;
+}
+
 static int
 drive_and_print(struct store *st, const struct rigconf *c, int64_t id, const struct ropts *o)
 {
@@ -489,7 +498,7 @@ drive_and_print(struct store *st, const struct rigconf *c, int64_t id, const str
 	rc = replay_drive(st, c, id, o->as, o->speed, &nid, &n, &same, err, sizeof err);
 	if (rc < 0) {
 		log_msg(LOG_ERR, "replay of test %lld: %s", (long long)id, err);
-		return rc == FR_EABORT ? RUN_INCOMPLETE : RUN_IOERR;
+		return rc == FR_EABORT ? RUN_INCOMPLETE : replay_exit(rc);
 	}
 	printf("test %lld: replay of test %lld, %zu stages; %zu of %zu results identical to the last digit\n",
 	       (long long)nid, (long long)id, n, same, n);
@@ -525,9 +534,9 @@ replay_main(int argc, char **argv)
 		code = drive_and_print(st, &c, id, &o);
 		goto out;
 	}
-	if (replay_reduce(st, id, &n, &same, err, sizeof err) < 0) {
+	if ((code = replay_reduce(st, id, &n, &same, err, sizeof err)) < 0) {
 		log_msg(LOG_ERR, "replay of test %lld: %s", (long long)id, err);
-		code = RUN_IOERR;
+		code = replay_exit(code);
 		goto out;
 	}
 	printf("test %lld: re-reduced %zu stages from the raw samples; %zu identical to the last digit\n",

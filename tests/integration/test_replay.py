@@ -70,7 +70,10 @@ check(results(2) == orig, "the replayed test's results equal the original's to t
 p = fracrig("replay", "1", "--config", conf, "--speed", "200000")
 check(p.returncode == 0 and "3 of 3 results identical" in p.stdout, "replay --speed N paces it and still matches")
 p = fracrig("replay", "99", "--config", conf)
-check(p.returncode != 0 and "99" in p.stderr, "replay of a missing test fails, naming it")
+check(p.returncode == 2 and "99" in p.stderr, "replay of a missing test: exit 2 (bad input), naming it (%d)"
+      % p.returncode)
+p = fracrig("replay", "99", "--config", conf, "--reduce-only")
+check(p.returncode == 2 and "99" in p.stderr, "replay --reduce-only of a missing test: exit 2 (%d)" % p.returncode)
 p = fracrig("replay", "1", "--config", conf, "--speed", "fast")
 check(p.returncode == 2 and "--speed 'fast'" in p.stderr, "a bad --speed is refused")
 
