@@ -53,6 +53,21 @@ p = fracsim("run", "etc/scenes/paper.ini", "--explain")
 check(re.search(r"fines.transport\s+skip\s+\S+\s+no fines: no transport", p.stdout) is not None,
       "paper.ini (no fines): no transport")
 
+# A clean pack has lost nothing: the loss is printed 0, not the round-off
+# of k_eff / k_clean (it was -2.22e-14 at 27 MPa).
+for tier in ["continuum", "analytic"]:
+    p = fracsim("run", "etc/scenes/paper.ini", "--fidelity", tier)
+    rows = [ln.split() for ln in p.stdout.splitlines() if re.match(r"^\d+\s", ln)]
+    check(len(rows) == 5 and all(r[10] == "0" for r in rows),
+          "%s: paper.ini (no fines): the loss column is 0 at every stage (%s)"
+          % (tier, [r[10] for r in rows if len(r) > 10]))
+    p = fracsim("run", "etc/scenes/paper.ini", "--json", "--fidelity", tier)
+    st = json.loads(p.stdout)["stages"] if p.returncode == 0 else []
+    check(len(st) == 5 and all(x["loss"] == 0 for x in st), "%s: --json loss 0 for a clean pack" % tier)
+p = fracsim("run", "etc/scenes/v1-fines.ini")
+rows = [ln.split() for ln in p.stdout.splitlines() if re.match(r"^\d+\s", ln)]
+check(len(rows) == 5 and all(float(r[10]) > 50 for r in rows), "v1-fines: the loss is still there with fines")
+
 for tier in ["continuum", "analytic"]:
     p = fracsim("run", "etc/scenes/v1-fines.ini", "--json", "--fidelity", tier)
     check(p.returncode == 0, "run --json --fidelity %s exits 0" % tier)
@@ -136,6 +151,33 @@ for text, want in bad.items():
     check(p.stdout == "", "bad scene prints no results")
 p = fracsim("run")
 check(p.returncode == 2 and "usage" in p.stderr, "run without a scene: usage, exit 2")
+
+# A single-sieve designation (slickwater sands): "100 mesh" is 70/140, finer
+# than 20/40, so the grains embed deeper into the slabs ((D_ref/D)^m).
+sc100 = write(os.path.join(work, "mesh100.ini"), "[scene]\nbase = %s\n[proppant]\nmesh = 100 mesh\n"
+              % os.path.join(SRC, "etc", "scenes", "paper.ini"))
+outs = {}
+for name, path in (("20/40", "etc/scenes/paper.ini"), ("100 mesh", sc100)):
+    p = fracsim("run", path, "--json", "--fidelity", "analytic")
+    check(p.returncode == 0, "run with mesh %s exits 0 (%s)" % (name, p.stderr.strip()))
+    outs[name] = json.loads(p.stdout)["stages"] if p.returncode == 0 else []
+if all(len(v) == 5 for v in outs.values()):
+    e20, e100 = outs["20/40"][-1]["embedment_per_face_um"][0], outs["100 mesh"][-1]["embedment_per_face_um"][0]
+    check(e100 > e20, "100 mesh (70/140) embeds deeper than 20/40 at 27 MPa (%.3g > %.3g um)" % (e100, e20))
+p = fracsim("run", write(os.path.join(work, "mesh4.ini"), "[scene]\nbase = %s\n[proppant]\nmesh = 4 mesh\n"
+                         % os.path.join(SRC, "etc", "scenes", "paper.ini")))
+check(p.returncode == 1 and "mesh = '4 mesh'" in p.stderr and "two steps either side" in p.stderr,
+      "a single sieve with no neighbours in the table is refused, naming it (%s)" % p.stderr.strip())
+
+# fracsim serve without --scene runs the calibrated default; where that file
+# is not found (started outside the tree) it says so rather than falling back
+# on the uncalibrated built-in scene.  (It fails before it listens.)
+p = subprocess.run([FRACSIM, "serve", "--listen", "127.0.0.1:0", "--registers",
+                    os.path.join(SRC, "etc", "registers.ini")], cwd=work,
+                   capture_output=True, text=True, timeout=30)
+check(p.returncode == 2 and "etc/scenes/paper.ini" in p.stderr and "the default scene" in p.stderr,
+      "serve without --scene away from the tree: the default scene is missing, exit 2 (%d: %s)"
+      % (p.returncode, p.stderr.strip()))
 p = fracsim("frobnicate")
 check(p.returncode == 2 and "unknown verb" in p.stderr, "unknown verb: exit 2")
 finish()
