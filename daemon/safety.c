@@ -105,6 +105,13 @@ safety_check_frame(const struct rigconf *c, const struct frame *f,
 	return 0;
 }
 
+/* x clamped into [lo, hi]; NaN gives lo. */
+static double
+clamp(double x, double lo, double hi)
+{
+	return !(x > lo) ? lo : x > hi ? hi : x;
+}
+
 int
 safety_safe_state(const struct rigconf *c, struct drv *d, const struct frame *last,
 		  double ramp, char *err, size_t errlen)
@@ -112,7 +119,12 @@ safety_safe_state(const struct rigconf *c, struct drv *d, const struct frame *la
 	int first = 0, rc;
 	double hold = last != NULL && isfinite(last->v[CH_STRESS]) ? last->v[CH_STRESS] : NAN;
 
-	/* Order matters: stop what pushes fluid first, then settle the jack. */
+	/* Every value written here is clamped into its channel's range: the
+	 * measured stress at zero load reads a few kPa below zero, and a
+	 * set point the instrument refuses would leave the rig unsafe because
+	 * of sensor noise.  The jack's range is 0 .. max_stress; its rate
+	 * (0, max_ramp], the configured limit when the recipe's is unusable.
+	 * Order matters: stop what pushes fluid first, then settle the jack. */
 	if ((rc = drv_write(d, CH_ROUTE_SP, 0)) < 0 && first == 0)
 		first = rc;
 	if ((rc = drv_write(d, CH_STIR_SP, 0)) < 0 && first == 0)
@@ -120,13 +132,17 @@ safety_safe_state(const struct rigconf *c, struct drv *d, const struct frame *la
 	if (c->safe_pump_stop && (rc = drv_write(d, CH_FLOW_SP, 0)) < 0 && first == 0)
 		first = rc;
 	if (c->safe_stress_ramp) {
-		if ((rc = drv_write(d, CH_RAMP_SP, ramp > 0 ? ramp : c->max_ramp)) < 0 && first == 0)
+		double rate = ramp > 0 && ramp <= c->max_ramp ? ramp : c->max_ramp;
+
+		if ((rc = drv_write(d, CH_RAMP_SP, rate)) < 0 && first == 0)
 			first = rc;
 		if ((rc = drv_write(d, CH_STRESS_SP, 0)) < 0 && first == 0)
 			first = rc;
 	} else if (isfinite(hold)) {
-		/* Hold where the pack is, but never above the limit. */
-		if ((rc = drv_write(d, CH_STRESS_SP, fmin(hold, c->max_stress))) < 0 && first == 0)
+		/* Hold where the pack is, but never above the limit nor below
+		 * zero. */
+		if ((rc = drv_write(d, CH_STRESS_SP, clamp(hold, 0.0, c->max_stress))) < 0 &&
+		    first == 0)
 			first = rc;
 	}
 	if (first < 0) {

@@ -12,7 +12,10 @@
  *                          in its safe state within the same tick.
  * safety_safe_state writes the configured safe state: pump stopped (or
  * held), stress held at its measured value (or ramped down at the recipe's
- * ramp), fines route closed, stirrer stopped.
+ * ramp), fines route closed, stirrer stopped.  Every value it writes is
+ * clamped into its channel's range (held stress 0 .. max_stress, ramp
+ * (0, max_ramp]), so sensor noise (the load cell reads below zero at zero
+ * load) can never make the safe state a write the instrument refuses.
  * Messages name the channel, the value, the limit, and where the limit came
  * from ("dp 352.1 kPa exceeds max_dp 340 kPa of etc/fracrig.conf"). */
 #ifndef FR_SAFETY_H

@@ -1,7 +1,7 @@
 # The .sql migrations are compiled into the program, so a fracrig binary
 # always carries the schema it expects.
 embed = executable('embed', 'embed.c', native : true)
-migrations = files('001_init.sql', '002_outbox.sql')
+migrations = files('001_init.sql', '002_outbox.sql', '003_stage_failed.sql')
 schema_sql_h = custom_target('schema_sql.h',
   input : migrations,
   output : 'schema_sql.h',

@@ -18,6 +18,11 @@ struct fake {
 	double dp_drift;          /* Pa/s added to dp: an unstable stage */
 	double dp_spike_at;       /* s, dp jumps to 1 MPa from then on (NaN: never) */
 	double fail_read_at;      /* s, read_frame fails from then on (NaN: never) */
+	double stress_offset;     /* Pa added to the measured stress (a load-cell zero) */
+	double dp_offset;         /* Pa added to the measured dp (a transducer zero) */
+	double temp_offset;       /* K added to the measured temperature (a cold oven) */
+	int    strict;            /* refuse set points outside the instrument's range,
+	                           * as the virtual rig and a Modbus device do */
 };
 
 static struct fake fake_state;
@@ -35,6 +40,14 @@ static int
 fake_write(struct drv *d, enum chan c, double v)
 {
 	struct fake *f = d->priv;
+
+	/* The virtual rig's ranges (sim/rig.c): no negative stress, flow, rate
+	 * or speed; a route is 0 or 1. */
+	if (f->strict && (!isfinite(v) || v < 0 || (c == CH_ROUTE_SP && v != 0 && v != 1))) {
+		snprintf(d->err, sizeof d->err, "fake: channel '%s': %g is out of range",
+			 chan_info(c)->name, v);
+		return FR_ERANGE;
+	}
 	f->sp[c] = v;
 	f->writes[c]++;
 	return 0;
@@ -59,10 +72,10 @@ fake_read(struct drv *d, struct frame *out)
 	for (int i = 0; i < CH_COUNT; i++)
 		out->v[i] = f->sp[i];
 	out->t = f->t;
-	out->v[CH_STRESS] = f->stress;
+	out->v[CH_STRESS] = f->stress + f->stress_offset;
 	out->v[CH_FLOW] = f->sp[CH_FLOW_SP];
-	out->v[CH_TEMP] = f->sp[CH_TEMP_SP];
-	out->v[CH_DP] = fake_dp(f);
+	out->v[CH_TEMP] = f->sp[CH_TEMP_SP] + f->temp_offset;
+	out->v[CH_DP] = fake_dp(f) + f->dp_offset;
 	if (!isnan(f->dp_spike_at) && f->t >= f->dp_spike_at)
 		out->v[CH_DP] = 1e6;
 	out->v[CH_P_OUT] = f->sp[CH_BPR_SP];

@@ -141,6 +141,43 @@ test_safe_state(void **state)
 	assert_true(fake_state.sp[CH_STRESS_SP] == 35e6);
 }
 
+/* At zero load the load cell reads a little below zero (-6 kPa on the
+ * virtual rig).  Holding that reading as the set point is a write the
+ * instrument refuses, and the safe state must not be "incomplete" because
+ * of sensor noise: every set point is clamped into its channel's range. */
+static void
+test_safe_state_noise_below_zero(void **state)
+{
+	struct rigconf c;
+	struct frame last;
+	struct drv *d;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	conf(&c);
+	fake_reset();
+	fake_state.strict = 1;
+	d = fake_new();
+	fake_state.sp[CH_STRESS_SP] = 1e6;
+	memset(&last, 0, sizeof last);
+	last.v[CH_STRESS] = -0.006e6;
+	last.v[CH_STATUS] = STATUS_READY;
+	assert_int_equal(safety_safe_state(&c, d, &last, 1e4, err, sizeof err), 0);
+	assert_true(fake_state.sp[CH_STRESS_SP] == 0);          /* clamped to the range */
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0);
+
+	/* ramp_down at a rate above the rig's limit: the limit */
+	c.safe_stress_ramp = 1;
+	assert_int_equal(safety_safe_state(&c, d, &last, 1e9, err, sizeof err), 0);
+	assert_true(fake_state.sp[CH_RAMP_SP] == c.max_ramp);
+	assert_true(fake_state.sp[CH_STRESS_SP] == 0);
+	/* a negative or NaN rate: the limit too, never a refused write */
+	assert_int_equal(safety_safe_state(&c, d, &last, -5, err, sizeof err), 0);
+	assert_true(fake_state.sp[CH_RAMP_SP] == c.max_ramp);
+	assert_int_equal(safety_safe_state(&c, d, &last, NAN, err, sizeof err), 0);
+	assert_true(fake_state.sp[CH_RAMP_SP] == c.max_ramp);
+}
+
 /* ---- safety_watch: bad data, recovery, watchdog ---- */
 
 struct evlog {
@@ -319,6 +356,7 @@ main(void)
 		cmocka_unit_test(test_frame_limits),
 		cmocka_unit_test(test_setpoints),
 		cmocka_unit_test(test_safe_state),
+		cmocka_unit_test(test_safe_state_noise_below_zero),
 		cmocka_unit_test(test_watch_comms_lost_and_back),
 		cmocka_unit_test(test_watch_spike_and_step),
 		cmocka_unit_test(test_watch_status_bits),

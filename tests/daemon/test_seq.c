@@ -272,6 +272,45 @@ test_setpoint_outside_limits_refused(void **state)
 	seq_free(q);
 }
 
+/* An abort while the oven is still heating (prepare), with the load cell
+ * reading -6 kPa at zero load and a driver that refuses a negative set
+ * point as the instruments do: the safe state holds, it is not
+ * "incomplete" because of the noise. */
+static void
+test_abort_in_prepare_safe(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_event *ev;
+	size_t n;
+	char err[FR_ERRLEN];
+	int safe = 0, incomplete = 0;
+
+	fake_state.strict = 1;
+	fake_state.stress_offset = -0.006e6;
+	fake_state.temp_offset = -20;         /* the oven has 20 K to go */
+	fake_state.sp[CH_STRESS_SP] = 0;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 100), 0);
+	assert_int_equal(seq_state(q), SEQ_PREPARE);
+	assert_true(seq_last_frame(q)->v[CH_STRESS] < 0);
+	seq_abort(q, 100, "interrupted by a signal");
+	assert_int_equal(seq_state(q), SEQ_ABORTED);
+	assert_true(fake_state.sp[CH_STRESS_SP] == 0);
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0);
+	assert_int_equal(store_events_get(f->st, f->test_id, &ev, &n), 0);
+	for (size_t i = 0; i < n; i++) {
+		if (strcmp(ev[i].kind, "safety") != 0)
+			continue;
+		safe += strcmp(ev[i].msg, "rig in safe state") == 0;
+		incomplete += strstr(ev[i].msg, "incomplete") != NULL;
+	}
+	assert_int_equal(safe, 1);
+	assert_int_equal(incomplete, 0);
+	free(ev);
+	seq_free(q);
+}
+
 /* Tick on an existing clock until test time `until` or the end. */
 static void
 drive_on(struct seq *q, struct fr_clock *clk, struct drv *d, double until)
@@ -409,6 +448,7 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_setpoint_outside_limits_refused, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_pause_and_resume, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_restart_at_stage, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_abort_in_prepare_safe, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
