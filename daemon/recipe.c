@@ -100,9 +100,13 @@ static const struct conf_key recipe_keys[] = {
 /* [stages] is not in recipe_keys: conf_load gives the `other` callback only
  * sections its table does not know, and stress is parsed here.  So [stages]
  * hold comes through the callback too, and is applied with conf_set. */
+static const char *const failed_choices[] = { "continue", "stop", NULL };  /* index = stop_on_failed */
+
 static const struct conf_key stages_keys[] = {
 	QTY("stages", "hold", UNITS_TIME, offsetof(struct rload, hold), 1, NOB, NOB,
 	    "a time at each stress, e.g. 1 h"),
+	{ "stages", "on_failed_stage", CONF_CHOICE, UNITS_NONE, RF(stop_on_failed), 0, 0, 0,
+	  failed_choices, 0, NOB, NOB, "continue or stop" },
 };
 
 /* [stage N] keys, applied with conf_set to one struct recipe_stage. */
@@ -322,16 +326,17 @@ recipe_other(void *obj, const char *section, const char *key, const char *value,
 	if (strcmp(section, "stages") == 0) {
 		if (strcmp(key, "stress") == 0)
 			return parse_stress(w, value, err, errlen);
-		if (strcmp(key, "hold") != 0) {
+		if (strcmp(key, "hold") != 0 && strcmp(key, "on_failed_stage") != 0) {
 			snprintf(err, errlen, "unknown key '%s' in [stages] (expected one "
-				 "of: stress, hold)", key);
+				 "of: stress, hold, on_failed_stage)", key);
 			return 0;
 		}
 		rc = conf_set(stages_keys, NKEYS(stages_keys), w, section, key, value,
 			      err, errlen);
 		if (rc < 0)
 			return rc;
-		w->have_hold = 1;
+		if (strcmp(key, "hold") == 0)
+			w->have_hold = 1;
 		return 1;
 	}
 	n = stage_number(section, err, errlen);

@@ -14,7 +14,14 @@
  *   [fines]      fraction, stirrer (rev/s, rpm), route (bypass|container),
  *                every_stage (yes|no: re-prepare the container each stage)
  *   [stages]     stress = 3 MPa, 9 MPa, ... (comma list) or
- *                stress = 3 MPa to 27 MPa step 6 MPa;  hold (time at stress)
+ *                stress = 3 MPa to 27 MPa step 6 MPa;  hold (time at stress);
+ *                on_failed_stage = continue | stop (default continue): what
+ *                the test does when a stage's window cannot be reduced (a
+ *                mean dp that is not positive, e.g. a transducer zero offset).
+ *                The stage is recorded 'failed' with the reason as an event
+ *                either way; continue goes on to the next stage (the raw
+ *                frames are kept, so the stage can be re-reduced later), stop
+ *                unloads the cell and ends the test 'failed'.
  *   [stage N]    (1-based, optional) hold, flow, fines: per-stage overrides
  *   [stability]  window, threshold (fraction), timeout, measure (window
  *                length), tick (sampling period)
@@ -71,6 +78,8 @@ struct recipe {
 	double stirrer;            /* rev/s */
 	int    route_container;    /* 1: through the fines container when fines > 0 */
 	int    fines_every_stage;  /* 1: re-prepare the container at each stage */
+
+	int    stop_on_failed;     /* [stages] on_failed_stage: 1 stop, 0 continue */
 
 	size_t n_stages;
 	struct recipe_stage stage[RECIPE_MAX_STAGES];

@@ -363,6 +363,12 @@ run_ctx_finish(struct run_ctx *x, const char *status, const char *reason,
 	int done = x->q != NULL && seq_state(x->q) == SEQ_DONE && status == NULL;
 	char why[FR_ERRLEN];
 
+	/* The recipe stopped the test at a stage it could not reduce: the
+	 * rig unloaded normally, but the test is 'failed', not completed. */
+	if (done && seq_failed(x->q)) {
+		done = 0;
+		status = "failed";
+	}
 	if (status == NULL)
 		status = done ? "completed" : "aborted";
 	if (reason == NULL && !done && x->q != NULL && seq_reason(x->q)[0] != '\0') {
@@ -474,7 +480,8 @@ run_test(const struct run_opts *o, struct run_outcome *out, char *err, size_t er
 	out->wall_s = wall_now() - w0;
 	snprintf(out->db_path, sizeof out->db_path, "%s", c.db_path);
 	if (code == RUN_INCOMPLETE)
-		snprintf(err, errlen, "test %lld aborted: %s", (long long)x.test_id,
+		snprintf(err, errlen, "test %lld %s: %s", (long long)x.test_id,
+			 seq_failed(x.q) ? "failed" : "aborted",
 			 seq_reason(x.q)[0] ? seq_reason(x.q) : "not completed");
 done:
 	run_ctx_clear(&x);

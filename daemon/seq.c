@@ -45,6 +45,7 @@ struct seq {
 
 	struct store_result   res;         /* the last stage's result */
 	int                   have_res;
+	int                   failed;      /* a stage failed and the recipe says stop */
 
 	/* Frames of the current stage from the moment it reached stress;
 	 * allocated once for the longest stage the recipe allows. */
@@ -128,6 +129,7 @@ size_t seq_stage_index(const struct seq *s) { return s->k; }
 const struct frame *seq_last_frame(const struct seq *s) { return s->have_last ? &s->last : NULL; }
 const struct store_stage *seq_stage(const struct seq *s) { return &s->stage; }
 const struct store_result *seq_last_result(const struct seq *s) { return s->have_res ? &s->res : NULL; }
+int seq_failed(const struct seq *s) { return s->failed; }
 
 void
 seq_on_event(struct seq *s, seq_event_fn fn, void *user)
@@ -320,9 +322,20 @@ finish_stage(struct seq *s, double t)
 	if (store_stage_put(s->st, &s->stage) < 0)
 		goto dberr;
 	if (rc < 0) {
-		char msg[FR_ERRLEN + 32];
-		snprintf(msg, sizeof msg, "stage %zu not reduced: %s", s->k + 1, err);
+		/* A stage that cannot be reduced is part of the test's record,
+		 * not a fault of the rig: its status says so, the event says
+		 * why, and the recipe's on_failed_stage says whether the test
+		 * goes on (the raw frames stay, for a re-reduction) or unloads
+		 * and ends 'failed'. */
+		char msg[FR_ERRLEN + 64];
+		snprintf(msg, sizeof msg, "stage %zu not reduced: %s%s", s->k + 1, err,
+			 s->r->stop_on_failed ? " (on_failed_stage = stop: unloading)" : "");
 		event(s, t, "warn", "reduce", msg);
+		if (s->r->stop_on_failed) {
+			s->failed = 1;
+			snprintf(s->reason, sizeof s->reason, "stage %zu not reduced: %.400s",
+				 s->k + 1, err);
+		}
 		if (s->on_stage)
 			s->on_stage(s->user, &s->stage, NULL, s->r->n_stages);
 		return 0;
@@ -530,12 +543,15 @@ advance_state(struct seq *s, double t, const struct frame *f)
 			return 0;
 		if (finish_stage(s, t) < 0)
 			return FR_EDB;
+		if (s->failed)
+			return enter_unload(s, t);
 		if (++s->k < r->n_stages)
 			return start_stage(s, t);
 		return enter_unload(s, t);
 	case SEQ_UNLOAD:
 		if (f->v[CH_STRESS] < UNLOADED) {
-			event(s, t, "info", "state", "test complete");
+			event(s, t, "info", "state", s->failed ? "unloaded after a failed stage"
+			      : "test complete");
 			go(s, SEQ_DONE, t);
 		}
 		return 0;

@@ -13,7 +13,10 @@
  *   MEASURE    the window [max(t_stable, t_at_stress + hold - measure),
  *              + measure]: the stage has held at least `hold` at stress and
  *              the window follows stability; at its end the stage is reduced
- *              (reduce_window) and its result stored
+ *              (reduce_window) and its result stored; a window that
+ *              cannot be reduced makes the stage 'failed' (an event says
+ *              why) and the recipe's on_failed_stage decides: the next
+ *              stage, or UNLOAD and a failed test (seq_failed)
  *   UNLOAD     after the last stage: fines route closed, stirrer and pump
  *              stopped, stress ramped to zero; done below 0.5 MPa
  *   DONE / ABORTED
@@ -115,5 +118,9 @@ const struct frame *seq_last_frame(const struct seq *s);
 const struct store_stage *seq_stage(const struct seq *s);
 /* Result of the last reduced stage (NULL if none yet). */
 const struct store_result *seq_last_result(const struct seq *s);
+/* 1 when a stage could not be reduced and the recipe's on_failed_stage is
+ * stop: the sequencer unloads and reaches DONE, but the test did not
+ * complete (seq_reason names the stage and why). */
+int            seq_failed(const struct seq *s);
 
 #endif

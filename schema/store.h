@@ -73,7 +73,7 @@ struct store_stage {
 	double  t_at_stress;     /* s, ramp done; NaN if never */
 	double  t_stable;        /* s, stability reached; NaN if never */
 	double  t_end;           /* s; NaN while running */
-	char    status[16];      /* "running" "measured" "unstable" "aborted" */
+	char    status[16];      /* "running" "measured" "unstable" "failed" "aborted" */
 };
 
 /* Flags of a result (bit set = true). */

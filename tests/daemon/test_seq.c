@@ -15,6 +15,9 @@
 #include "recipe.h"
 #include "reduce.h"
 #include "rigconf.h"
+/* cmocka's old run_test() macro would swallow run.h's function. */
+#undef run_test
+#include "run.h"
 #include "seq.h"
 #include "store.h"
 
@@ -312,6 +315,7 @@ test_abort_in_prepare_safe(void **state)
 }
 
 /* Tick on an existing clock until test time `until` or the end. */
+
 static void
 drive_on(struct seq *q, struct fr_clock *clk, struct drv *d, double until)
 {
@@ -333,6 +337,100 @@ count_events(struct fx *f, const char *kind)
 		k += strcmp(ev[i].kind, kind) == 0;
 	free(ev);
 	return k;
+}
+
+/* A dp transducer whose zero is 10 kPa low reads a negative dp all along
+ * (the fake's true dp is ~5 kPa): no stage can be reduced.  Each stage is
+ * recorded 'failed' with the reason as an event, never a database error;
+ * with the default policy (continue) every stage runs and the rig unloads. */
+static void
+test_failed_stage_continues(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_stage *stg;
+	struct store_result *res;
+	struct store_event *ev;
+	size_t ns, nr, ne;
+	char err[FR_ERRLEN];
+	int reduce = 0;
+
+	fake_state.dp_offset = -10e3;
+	assert_int_equal(f->r.stop_on_failed, 0);       /* the default */
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(seq_failed(q), 0);
+	assert_string_equal(seq_reason(q), "");
+	assert_int_equal(store_flush(f->st), 0);
+	assert_int_equal(store_stages_get(f->st, f->test_id, &stg, &ns), 0);
+	assert_int_equal(ns, 3);
+	for (size_t i = 0; i < ns; i++) {
+		assert_string_equal(stg[i].status, "failed");
+		assert_true(isfinite(stg[i].t_end));
+	}
+	assert_int_equal(store_results_get(f->st, f->test_id, &res, &nr), 0);
+	assert_int_equal(nr, 0);
+	assert_int_equal(store_events_get(f->st, f->test_id, &ev, &ne), 0);
+	for (size_t i = 0; i < ne; i++)
+		if (strcmp(ev[i].kind, "reduce") == 0) {
+			assert_string_equal(ev[i].level, "warn");
+			assert_non_null(strstr(ev[i].msg, "not reduced"));
+			assert_non_null(strstr(ev[i].msg, "mean dp"));
+			reduce++;
+		}
+	assert_int_equal(reduce, 3);
+	/* unloaded as after any test */
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0 && fake_state.sp[CH_STRESS_SP] == 0);
+	free(ev);
+	free(res);
+	free(stg);
+	seq_free(q);
+}
+
+/* on_failed_stage = stop: the first failed stage unloads the cell and the
+ * test ends failed, naming the stage; no later stage is started. */
+static void
+test_failed_stage_stops(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_stage *stg;
+	size_t ns;
+	char err[FR_ERRLEN];
+
+	fake_state.dp_offset = -10e3;
+	f->r.stop_on_failed = 1;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(seq_failed(q), 1);
+	assert_non_null(strstr(seq_reason(q), "stage 1 not reduced"));
+	assert_int_equal(store_flush(f->st), 0);
+	assert_int_equal(store_stages_get(f->st, f->test_id, &stg, &ns), 0);
+	assert_int_equal(ns, 1);
+	assert_string_equal(stg[0].status, "failed");
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0 && fake_state.sp[CH_STRESS_SP] == 0);
+	assert_true(fake_state.stress < 0.5e6);
+	assert_int_equal(count_events(f, "reduce"), 1);
+	/* the test record: 'failed' with the stage's reason, not completed */
+	{
+		struct run_ctx x = { 0 };
+		struct store_test t = { 0 };
+
+		x.c = &f->c;
+		x.st = f->st;
+		x.q = q;
+		x.test_id = f->test_id;
+		assert_int_equal(run_ctx_finish(&x, NULL, NULL, NULL, err, sizeof err), RUN_INCOMPLETE);
+		assert_non_null(strstr(err, "failed: stage 1 not reduced"));
+		assert_int_equal(store_test_get(f->st, f->test_id, &t), 0);
+		assert_string_equal(t.status, "failed");
+		assert_non_null(strstr(t.reason, "stage 1 not reduced"));
+		store_test_clear(&t);
+	}
+	free(stg);
+	seq_free(q);
 }
 
 static void
@@ -449,6 +547,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_pause_and_resume, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_restart_at_stage, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_abort_in_prepare_safe, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_failed_stage_continues, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_failed_stage_stops, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -17,8 +17,8 @@
 #include "store.h"
 
 /* The newest schema/NNN_*.sql (002_outbox.sql). */
-#define NEWEST_SCHEMA 2
-#define NEWEST_SCHEMA_S "2"
+#define NEWEST_SCHEMA 3
+#define NEWEST_SCHEMA_S "3"
 
 /* cmocka 1.1.5 has no double comparison (assert_float_equal rounds to float). */
 #define assert_double_equal(a, b, tol) \
@@ -580,6 +580,89 @@ test_bad_paths(void **state)
 	expect_open_fail("", FR_EINVAL, "no database path", NULL);
 }
 
+/* A shipped migration file, from the source tree (the test runs there). */
+static char *
+read_migration(const char *name)
+{
+	const char *src = getenv("FRACRIG_SRCDIR");
+	char path[512];
+	char *buf;
+	FILE *f;
+	long n;
+
+	snprintf(path, sizeof path, "%s/schema/%s", src != NULL ? src : ".", name);
+	f = fopen(path, "rb");
+	assert_non_null(f);
+	assert_int_equal(fseek(f, 0, SEEK_END), 0);
+	n = ftell(f);
+	assert_true(n > 0);
+	rewind(f);
+	buf = malloc((size_t)n + 1);
+	assert_non_null(buf);
+	assert_int_equal(fread(buf, 1, (size_t)n, f), (size_t)n);
+	buf[n] = '\0';
+	fclose(f);
+	return buf;
+}
+
+/* 003 widens stage's CHECK to allow 'failed'.  A database made by the
+ * schema before it (001 + 002, user_version 2) is converted in place: its
+ * rows are kept, the new status is accepted, other values still refused. */
+static void
+test_migrate_stage_failed(void **state)
+{
+	struct fx *fx = *state;
+	struct store_stage g = { 0 }, *got = NULL;
+	char *v1 = read_migration("001_init.sql"), *v2 = read_migration("002_outbox.sql");
+	sqlite3 *db;
+	size_t n = 0;
+
+	/* the old schema, as a fracrig of version 2 left it */
+	peer_exec(fx->db, v1);
+	peer_exec(fx->db, v2);
+	peer_exec(fx->db, "PRAGMA user_version = 2; "
+	    "INSERT INTO test (id, uuid, status, started_at, recipe_text, config_text) "
+	    "VALUES (1, 'u-1', 'completed', '2026-01-01T00:00:00Z', '[test]', '[rig]'); "
+	    "INSERT INTO stage (test_id, idx, stress_target_Pa, t_start_s, status) "
+	    "VALUES (1, 0, 3e6, 0.0, 'measured')");
+	free(v1);
+	free(v2);
+	db = peer(fx);
+	/* the defect: the old CHECK refuses a failed stage */
+	assert_int_not_equal(sqlite3_exec(db, "INSERT INTO stage (test_id, idx, status) "
+	    "VALUES (1, 1, 'failed')", NULL, NULL, NULL), SQLITE_OK);
+	assert_non_null(strstr(sqlite3_errmsg(db), "CHECK constraint failed"));
+	sqlite3_close(db);
+
+	open_ok(fx);
+	assert_int_equal(store_schema_version(fx->st), NEWEST_SCHEMA);
+	g.test_id = 1;
+	g.idx = 1;
+	g.stress_target = 9e6;
+	g.t_start = 100;
+	g.t_at_stress = g.t_stable = NAN;
+	g.t_end = 200;
+	snprintf(g.status, sizeof g.status, "failed");
+	assert_int_equal(store_stage_put(fx->st, &g), 0);
+	assert_int_equal(store_stages_get(fx->st, 1, &got, &n), 0);
+	assert_int_equal(n, 2);
+	assert_string_equal(got[0].status, "measured");       /* kept */
+	assert_true(got[0].stress_target == 3e6);
+	assert_string_equal(got[1].status, "failed");
+	free(got);
+	store_close(fx->st);
+	fx->st = NULL;
+
+	db = peer(fx);
+	assert_int_equal(peer_int(db, "PRAGMA user_version"), NEWEST_SCHEMA);
+	assert_int_equal(peer_int(db, "SELECT count(*) FROM sqlite_schema WHERE name = 'stage_new'"), 0);
+	/* the CHECK is still there for anything else */
+	assert_int_not_equal(sqlite3_exec(db, "INSERT INTO stage (test_id, idx, status) "
+	    "VALUES (1, 2, 'bogus')", NULL, NULL, NULL), SQLITE_OK);
+	assert_int_equal(peer_int(db, "SELECT count(*) FROM stage"), 2);
+	sqlite3_close(db);
+}
+
 static void
 test_channel_mismatch(void **state)
 {
@@ -671,6 +754,7 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_last_empty, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_status_check, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_begin_requires_texts, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_migrate_stage_failed, setup, teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
