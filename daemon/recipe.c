@@ -19,6 +19,17 @@
 #include "recipe.h"
 #include "units.h"
 
+/* What a run can live with.  A value outside these bounds is not a slow
+ * test but a broken one: a hold or a timeout of a million hours, a window
+ * of more frames than memory holds, a ramp so slow that loading a stage
+ * never ends.  Each bound is far beyond any procedure of the conductivity
+ * standards (50 h at a stress is a long-term test; loading runs at about
+ * 0.7 MPa/min), and every one is checked before a test row exists. */
+#define HOLD_MAX     (1000.0 * 3600.0)   /* s, time at one stress */
+#define TIMEOUT_MAX  (100.0 * 3600.0)    /* s, stability (and prepare) timeout */
+#define WINDOW_MAX   (24.0 * 3600.0)     /* s, stability and measurement windows */
+#define RAMP_MIN     (0.01e6 / 60.0)     /* Pa/s: 0.01 MPa/min, 35 MPa in 58 h */
+
 /* Per-stage overrides that [stage N] set (bits of rload.ov_set). */
 enum { OV_HOLD = 1, OV_FLOW = 2, OV_FINES = 4 };
 
@@ -411,10 +422,22 @@ fill_stages(struct rload *w, char *err, size_t errlen)
 	return 0;
 }
 
+/* A time in the unit a person reads it in. */
+static const char *
+fmt_time(double s, char *buf, size_t n)
+{
+	const char *unit = s < 120.0 ? "s" : s < 7200.0 ? "min" : "h";
+
+	if (units_format(s, UNITS_TIME, unit, 4, buf, n) < 0)
+		snprintf(buf, n, "%g s", s);
+	return buf;
+}
+
 static int
 check_stages(struct rload *w, char *err, size_t errlen)
 {
 	const struct recipe *r = &w->r;
+	char hi[32];
 
 	for (size_t i = 0; i < r->n_stages; i++) {
 		const struct recipe_stage *st = &r->stage[i];
@@ -424,6 +447,11 @@ check_stages(struct rload *w, char *err, size_t errlen)
 			return bad(w, own ? w->ov_section[i] : "stages", "hold", FR_ERANGE,
 				   err, errlen, "shorter than the measurement window "
 				   "([stability] measure = %g s)", r->measure_window);
+		if (!(st->hold <= HOLD_MAX))
+			return bad(w, own ? w->ov_section[i] : "stages", "hold", FR_ERANGE,
+				   err, errlen, "longer than %s (allowed: the measurement "
+				   "window, %g s, to %s)", fmt_time(HOLD_MAX, hi, sizeof hi),
+				   r->measure_window, hi);
 		if (!(st->flow > 0))
 			return bad(w, w->ov_section[i], "flow", FR_ERANGE, err, errlen,
 				   "must be > 0");
@@ -431,10 +459,29 @@ check_stages(struct rload *w, char *err, size_t errlen)
 	return 0;
 }
 
+/* A stability or measurement window: at least 10 ticks (the lower check
+ * is check_recipe's), at most WINDOW_MAX and RECIPE_WINDOW_TICKS_MAX frames,
+ * which is what the sequencer's buffer holds. */
+static int
+check_window(struct rload *w, const char *key, double v, char *err, size_t errlen)
+{
+	double tick = w->r.tick, most = fmin(WINDOW_MAX, RECIPE_WINDOW_TICKS_MAX * tick);
+	char lo[32], hi[32];
+
+	if (v <= most)
+		return 0;
+	return bad(w, "stability", key, FR_ERANGE, err, errlen,
+		   "longer than %s (allowed: 10 ticks, %s, to %s; at most 24 h and "
+		   "%d ticks of %g s)", fmt_time(most, hi, sizeof hi),
+		   fmt_time(10 * tick, lo, sizeof lo), hi, RECIPE_WINDOW_TICKS_MAX, tick);
+}
+
 static int
 check_recipe(struct rload *w, char *err, size_t errlen)
 {
 	const struct recipe *r = &w->r;
+	char hi[32];
+	int rc;
 
 	if (!(r->length > 0 && r->length < 1.0))
 		return bad(w, "cell", "length", FR_ERANGE, err, errlen, "expected > 0 and < 1 m");
@@ -446,8 +493,11 @@ check_recipe(struct rload *w, char *err, size_t errlen)
 		return bad(w, "fluid", "viscosity", FR_ERANGE, err, errlen, "must be > 0");
 	if (!(r->flow > 0))
 		return bad(w, "conditions", "flow", FR_ERANGE, err, errlen, "must be > 0");
-	if (!(r->ramp > 0))
-		return bad(w, "conditions", "ramp", FR_ERANGE, err, errlen, "must be > 0");
+	if (!(r->ramp >= RAMP_MIN))
+		return bad(w, "conditions", "ramp", FR_ERANGE, err, errlen,
+			   "below %g MPa/min (allowed: %g MPa/min to the rig's [limits] "
+			   "max_ramp; slower, loading a stage would not end)",
+			   RAMP_MIN * 60e-6, RAMP_MIN * 60e-6);
 	if (!(r->stab_threshold > 0 && r->stab_threshold < 0.5))
 		return bad(w, "stability", "threshold", FR_ERANGE, err, errlen,
 			   "expected > 0 and < 50 %%");
@@ -457,9 +507,16 @@ check_recipe(struct rload *w, char *err, size_t errlen)
 	if (!(r->measure_window >= 10 * r->tick))
 		return bad(w, "stability", "measure", FR_ERANGE, err, errlen,
 			   "shorter than 10 ticks (tick = %g s)", r->tick);
+	if ((rc = check_window(w, "window", r->stab_window, err, errlen)) < 0 ||
+	    (rc = check_window(w, "measure", r->measure_window, err, errlen)) < 0)
+		return rc;
 	if (!(r->stab_timeout >= r->stab_window))
 		return bad(w, "stability", "timeout", FR_ERANGE, err, errlen,
 			   "shorter than the stability window (%g s)", r->stab_window);
+	if (!(r->stab_timeout <= TIMEOUT_MAX))
+		return bad(w, "stability", "timeout", FR_ERANGE, err, errlen,
+			   "longer than %s (allowed: the stability window, %g s, to %s)",
+			   fmt_time(TIMEOUT_MAX, hi, sizeof hi), r->stab_window, hi);
 	return check_stages(w, err, errlen);
 }
 

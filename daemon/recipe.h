@@ -27,7 +27,12 @@
  *                length), tick (sampling period)
  *
  * Every key is required unless its default is listed in recipe.c; unknown
- * sections and keys are errors.  Errors read
+ * sections and keys are errors.  Values that would break a run are refused
+ * at load time, with the allowed range: hold at most 1000 h, stability
+ * timeout at most 100 h, windows at most 24 h and RECIPE_WINDOW_TICKS_MAX
+ * ticks, ramp at least 0.01 MPa/min.  Limits that belong to the rig (max
+ * stress, flow, ramp, stirrer speed...) are safety_check_recipe's, against
+ * the rig config, also before the test starts.  Errors read
  *   "etc/recipes/x.ini:12: [conditions] flow = '200 mL/mn': unknown unit
  *    'mL/mn' for a flow rate (expected ...)"
  * The file text is kept verbatim (recipe->text) for the database.
@@ -40,6 +45,9 @@
 #include <stddef.h>
 
 #define RECIPE_MAX_STAGES 64
+/* Frames in one stability or measurement window, at most: the sequencer's
+ * buffer is sized from the windows, so this bounds its memory (~16 MB). */
+#define RECIPE_WINDOW_TICKS_MAX 100000
 
 struct recipe_stage {
 	double stress;     /* Pa */

@@ -68,6 +68,10 @@ static const struct conf_key rig_keys[] = {
 	    "a pump rate, e.g. 400 mL/min"),
 	QTY("limits", "max_ramp", UNITS_STRESS_RATE, max_ramp, 1, NOB, NOB,
 	    "a stress rate, e.g. 5 MPa/min"),
+	/* Optional, unlike the others: a rig config written before it existed
+	 * gets the virtual rig's stirrer range (20 rev/s). */
+	QTY("limits", "max_stirrer", UNITS_ROTATION, max_stirrer, 0, NOB, NOB,
+	    "a stirrer speed, e.g. 1200 rpm"),
 
 	QTY("transducers", "dp_accuracy", UNITS_PRESSURE, u_dp, 0, 0.0, NOB,
 	    "a pressure, e.g. 70 Pa"),
@@ -182,7 +186,7 @@ check_rigconf(struct rcload *w, char *err, size_t errlen)
 	struct rigconf *c = &w->c;
 	char val[256];
 
-	/* Every limit is required and must be a real bound: 0 would trip at once. */
+	/* Every limit must be a real bound: 0 would trip at once. */
 	for (size_t i = 0; i < NKEYS(rig_keys); i++) {
 		const struct conf_key *k = &rig_keys[i];
 		double v;
@@ -233,6 +237,7 @@ set_defaults(struct rigconf *c)
 	snprintf(c->report_dir, sizeof(c->report_dir), "var/reports");
 	c->clock = CLOCK_VIRTUAL;
 	c->clock_scale = 1.0;
+	c->max_stirrer = 20.0;      /* rev/s, the virtual rig's stirrer */
 	c->u_dp = 70.0;
 	c->u_flow = 0.01e-6 / 60.0;
 	c->u_temp = 0.1;

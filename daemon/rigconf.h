@@ -5,7 +5,8 @@
  *   [database]    path, reports (directory for run's reports)
  *   [clock]       mode (virtual|wall|scaled:N)
  *   [limits]      max_stress, max_inlet_pressure, max_dp, max_temperature,
- *                 max_flow, max_ramp
+ *                 max_flow, max_ramp; max_stirrer (optional, default
+ *                 20 rev/s = 1200 rpm, the virtual rig's stirrer range)
  *   [transducers] dp_accuracy (Pa), flow_accuracy (m3/s), temp_accuracy (K),
  *                 lvdt_accuracy (m), length_accuracy (m), width_accuracy (m)
  *   [safe_state]  pump (stop|hold), stress (hold|ramp_down)
@@ -56,6 +57,7 @@ struct rigconf {
 	double max_temperature;    /* K */
 	double max_flow;           /* m3/s */
 	double max_ramp;           /* Pa/s */
+	double max_stirrer;        /* rev/s */
 
 	double u_dp;               /* Pa, standard uncertainty of dp */
 	double u_flow;             /* m3/s */

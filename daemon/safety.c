@@ -2,6 +2,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include "conf.h"
 #include "err.h"
 #include "safety.h"
 #include "units.h"
@@ -37,6 +38,44 @@ over(const struct rigconf *c, const struct limit *l, double v, const char *what,
 	return FR_ESAFETY;
 }
 
+/* "path:line: [section] key = 'value'" of a recipe key, or "path: [section]
+ * key (default)" when the file does not set it, so that a refusal reads
+ * like the recipe loader's own messages. */
+static void
+recipe_where(const struct recipe *r, const char *section, const char *key,
+	     char *buf, size_t n)
+{
+	char val[256];
+	int line = r->text != NULL ? conf_find_line(r->text, section, key, val, sizeof val) : 0;
+
+	if (line > 0)
+		snprintf(buf, n, "%s:%d: [%s] %s = '%s': set point", r->path, line,
+			 section, key, val);
+	else
+		snprintf(buf, n, "%s: [%s] %s (default): set point", r->path, section, key);
+}
+
+/* A recipe value against one limit: "<where> stress_sp 40 MPa exceeds
+ * max_stress 35 MPa of <rig config> (allowed: up to 35 MPa)". */
+static int
+recipe_over(const struct rigconf *c, const struct recipe *r, const struct limit *l,
+	    double v, const char *section, const char *key, char *err, size_t errlen)
+{
+	char where[900], b[64];
+	size_t len;
+	int rc;
+
+	if (!(v > l->max) && !isnan(v))
+		return 0;
+	recipe_where(r, section, key, where, sizeof where);
+	if ((rc = over(c, l, isnan(v) ? INFINITY : v, where, err, errlen)) < 0 &&
+	    (len = strlen(err)) + 1 < errlen) {
+		fmt_qty(l->max, l->dim, l->unit, b, sizeof b);
+		snprintf(err + len, errlen - len, " (allowed: up to %s)", b);
+	}
+	return rc;
+}
+
 int
 safety_check_recipe(const struct rigconf *c, const struct recipe *r,
 		    char *err, size_t errlen)
@@ -46,21 +85,30 @@ safety_check_recipe(const struct rigconf *c, const struct recipe *r,
 	const struct limit temp = { CH_TEMP_SP, "max_temperature", "C", UNITS_TEMPERATURE, c->max_temperature };
 	const struct limit ramp = { CH_RAMP_SP, "max_ramp", "MPa/min", UNITS_STRESS_RATE, c->max_ramp };
 	const struct limit bpr = { CH_BPR_SP, "max_inlet_pressure", "MPa", UNITS_PRESSURE, c->max_inlet_pressure };
-	char where[600];
+	const struct limit stir = { CH_STIR_SP, "max_stirrer", "rpm", UNITS_ROTATION, c->max_stirrer };
+	char sec[32];
 	int rc;
 
-	snprintf(where, sizeof where, "%s: set point", r->path);
 	for (size_t i = 0; i < r->n_stages; i++) {
-		if ((rc = over(c, &stress, r->stage[i].stress, where, err, errlen)) < 0)
+		if ((rc = recipe_over(c, r, &stress, r->stage[i].stress, "stages", "stress",
+				      err, errlen)) < 0)
 			return rc;
-		if ((rc = over(c, &flow, r->stage[i].flow, where, err, errlen)) < 0)
+		/* A stage's own flow is written in [stage N], as numbered here. */
+		snprintf(sec, sizeof sec, "stage %zu", i + 1);
+		if (r->text == NULL || conf_find_line(r->text, sec, "flow", NULL, 0) == 0)
+			snprintf(sec, sizeof sec, "conditions");
+		if ((rc = recipe_over(c, r, &flow, r->stage[i].flow, sec, "flow", err, errlen)) < 0)
 			return rc;
 	}
-	if ((rc = over(c, &temp, r->temperature, where, err, errlen)) < 0)
+	if ((rc = recipe_over(c, r, &temp, r->temperature, "conditions", "temperature",
+			      err, errlen)) < 0 ||
+	    (rc = recipe_over(c, r, &ramp, r->ramp, "conditions", "ramp", err, errlen)) < 0 ||
+	    (rc = recipe_over(c, r, &bpr, r->back_pressure, "conditions", "back_pressure",
+			      err, errlen)) < 0)
 		return rc;
-	if ((rc = over(c, &ramp, r->ramp, where, err, errlen)) < 0)
-		return rc;
-	return over(c, &bpr, r->back_pressure, where, err, errlen);
+	/* The stirrer speed is checked even when no stage has fines: a value
+	 * the rig cannot run is a wrong recipe either way. */
+	return recipe_over(c, r, &stir, r->stirrer, "fines", "stirrer", err, errlen);
 }
 
 int
@@ -80,6 +128,7 @@ safety_check_setpoint(const struct rigconf *c, enum chan ch, double si,
 	case CH_TEMP_SP:   l = (struct limit){ ch, "max_temperature", "C", UNITS_TEMPERATURE, c->max_temperature }; break;
 	case CH_RAMP_SP:   l = (struct limit){ ch, "max_ramp", "MPa/min", UNITS_STRESS_RATE, c->max_ramp }; break;
 	case CH_BPR_SP:    l = (struct limit){ ch, "max_inlet_pressure", "MPa", UNITS_PRESSURE, c->max_inlet_pressure }; break;
+	case CH_STIR_SP:   l = (struct limit){ ch, "max_stirrer", "rpm", UNITS_ROTATION, c->max_stirrer }; break;
 	default:           return 0;
 	}
 	return over(c, &l, si, "set point", err, errlen);

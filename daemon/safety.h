@@ -4,7 +4,10 @@
  * Limits come from the rig config ([limits]).  Three checks:
  *   safety_check_recipe    before a test: every set point the recipe will
  *                          write is inside the limits (a recipe asking for
- *                          40 MPa on a 35 MPa rig never starts)
+ *                          40 MPa on a 35 MPa rig never starts), the
+ *                          stirrer speed included (max_stirrer); the
+ *                          message names the recipe's file:line and key,
+ *                          and the allowed range
  *   safety_check_setpoint  before every write to the driver
  *   safety_check_frame     every tick: measured stress, inlet pressure, dp
  *                          and temperature against their maxima.  A

@@ -47,8 +47,10 @@ struct seq {
 	int                   have_res;
 	int                   failed;      /* a stage failed and the recipe says stop */
 
-	/* Frames of the current stage from the moment it reached stress;
-	 * allocated once for the longest stage the recipe allows. */
+	/* Frames of the current stage's stability wait and measurement:
+	 * allocated once, for twice the longer window, and compacted when
+	 * full to what the state still needs, so that its size does not
+	 * depend on the hold (a stage may hold for weeks). */
 	struct frame         *buf;
 	size_t                nbuf, cap;
 
@@ -75,9 +77,18 @@ seq_new(struct seq **out, const struct recipe *r, const struct rigconf *c,
 	struct drv *d, struct store *st, int64_t test_id, char *err, size_t errlen)
 {
 	struct seq *s;
-	double longest = 0;
+	double wticks;
 
 	*out = NULL;
+	/* recipe_load bounds the windows; a recipe built another way is
+	 * refused here rather than sizing the buffer from nonsense. */
+	wticks = fmax(r->stab_window, r->measure_window) / r->tick;
+	if (!(r->tick > 0) || !(wticks <= RECIPE_WINDOW_TICKS_MAX)) {
+		snprintf(err, errlen, "%s: a window of %g ticks of %g s (expected a tick > 0 and "
+			 "at most %d ticks per window)", r->path, wticks, r->tick,
+			 RECIPE_WINDOW_TICKS_MAX);
+		return FR_ERANGE;
+	}
 	s = calloc(1, sizeof *s);
 	if (s == NULL)
 		goto nomem;
@@ -89,12 +100,7 @@ seq_new(struct seq **out, const struct recipe *r, const struct rigconf *c,
 	s->state = SEQ_PREPARE;
 	s->t_state = -1;        /* entry actions pending */
 	safety_watch_init(&s->watch, c);
-	for (size_t i = 0; i < r->n_stages; i++)
-		if (r->stage[i].hold > longest)
-			longest = r->stage[i].hold;
-	/* At stress a stage lasts at most max(timeout + measure, hold). */
-	longest = fmax(longest, r->stab_timeout + r->measure_window);
-	s->cap = (size_t)ceil(longest / r->tick) + 16;
+	s->cap = 2 * ((size_t)ceil(wticks) + 1) + 16;
 	s->buf = malloc(s->cap * sizeof *s->buf);
 	if (s->buf == NULL)
 		goto nomem;
@@ -494,6 +500,20 @@ resuming_tick(struct seq *s, double t, const struct frame *f, const struct recip
 	return 0;
 }
 
+/* How long a ramp to stage g may take: twice the time the recipe's ramp
+ * needs for the step (from the previous stage's stress, or from zero if
+ * that is further: a restart begins unloaded), plus the stability timeout
+ * for the jack's lag.  Past it the jack is not following (a leak, a
+ * stuck valve) and the test must not wait for ever. */
+static double
+ramp_allowance(const struct seq *s, const struct recipe_stage *g)
+{
+	double from = s->k > 0 ? s->r->stage[s->k - 1].stress : 0.0;
+	double step = fmax(fabs(g->stress - from), g->stress);
+
+	return 2.0 * step / s->r->ramp + s->r->stab_timeout;
+}
+
 /* The transitions that look at the frame. */
 static int
 advance_state(struct seq *s, double t, const struct frame *f)
@@ -518,6 +538,16 @@ advance_state(struct seq *s, double t, const struct frame *f)
 			s->t_stab0 = t;
 			s->nbuf = 0;
 			go(s, SEQ_STABILIZE, t);
+			return 0;
+		}
+		if (t - s->t_state > ramp_allowance(s, g)) {
+			char want[32], got[32];
+			units_format(g->stress, UNITS_PRESSURE, "MPa", 4, want, sizeof want);
+			units_format(f->v[CH_STRESS], UNITS_PRESSURE, "MPa", 4, got, sizeof got);
+			snprintf(s->reason, sizeof s->reason, "ramp: stress %s not reached within "
+				 "%.0f s (measured %s; allowed twice the ramp's time plus the "
+				 "stability timeout)", want, t - s->t_state, got);
+			return FR_ESTATE;
 		}
 		return 0;
 	case SEQ_STABILIZE: {
@@ -595,6 +625,28 @@ watch(struct seq *s, double t, const struct frame *f)
 	return 0;
 }
 
+/* The buffer is full: keep only what the state still needs.  The
+ * stability wait judges the drift over the last window's frames; the
+ * measurement reduces the frames from win_start on, and the frames of a
+ * long hold before it are never used. */
+static void
+buf_compact(struct seq *s)
+{
+	size_t keep = s->nbuf;
+
+	if (s->state == SEQ_STABILIZE) {
+		size_t w = (size_t)llround(s->r->stab_window / s->r->tick);
+		keep = w < s->nbuf ? w : s->nbuf;
+	} else {
+		size_t i0 = 0;
+		while (i0 < s->nbuf && s->buf[i0].t < s->win_start - 1e-9)
+			i0++;
+		keep = s->nbuf - i0;
+	}
+	memmove(s->buf, s->buf + (s->nbuf - keep), keep * sizeof *s->buf);
+	s->nbuf = keep;
+}
+
 int
 seq_tick(struct seq *s, double t)
 {
@@ -629,9 +681,9 @@ seq_tick(struct seq *s, double t)
 	}
 	s->tick++;
 	if (s->state >= SEQ_STABILIZE && s->state <= SEQ_MEASURE) {
-		if (s->nbuf == s->cap) {
-			/* Cannot happen for a recipe seq_new sized for; refuse
-			 * rather than reallocate in the loop. */
+		if (s->nbuf == s->cap && (buf_compact(s), s->nbuf == s->cap)) {
+			/* Cannot happen: a window fits in half the buffer.
+			 * Refuse rather than reallocate in the loop. */
 			snprintf(s->reason, sizeof s->reason, "stage %zu ran past its planned length", s->k + 1);
 			rc = FR_ESTATE;
 			goto failed;

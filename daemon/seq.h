@@ -7,7 +7,9 @@
  *   RAMP       a stage begins: stress set point, stage flow, and the fines
  *              (container charged, stirrer on, route through the container)
  *              when the stage has fines; waits until the measured stress is
- *              within 1 % (or 50 kPa) of the target
+ *              within 1 % (or 50 kPa) of the target; if the jack has
+ *              not got there within twice the recipe ramp's time plus
+ *              the stability timeout, the test aborts
  *   STABILIZE  dp drift over the last stability window (reduce_drift) below
  *              the recipe's threshold, or the stability timeout (flagged)
  *   MEASURE    the window [max(t_stable, t_at_stress + hold - measure),
@@ -44,8 +46,10 @@
  * poll loop alike.
  *
  * Ownership: seq_new borrows the recipe, config, driver and store (they must
- * outlive the sequencer) and allocates the stage's frame buffer once;
- * seq_free releases it (accepts NULL). */
+ * outlive the sequencer) and allocates the stage's frame buffer once, sized
+ * from the stability and measurement windows (never from the hold, so a
+ * long hold costs no memory); FR_ERANGE for windows of more than
+ * RECIPE_WINDOW_TICKS_MAX ticks.  seq_free releases it (accepts NULL). */
 #ifndef FR_SEQ_H
 #define FR_SEQ_H
 

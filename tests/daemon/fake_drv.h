@@ -21,6 +21,7 @@ struct fake {
 	double stress_offset;     /* Pa added to the measured stress (a load-cell zero) */
 	double dp_offset;         /* Pa added to the measured dp (a transducer zero) */
 	double temp_offset;       /* K added to the measured temperature (a cold oven) */
+	double jack_max;          /* Pa, the jack cannot load beyond (0: no limit) */
 	int    strict;            /* refuse set points outside the instrument's range,
 	                           * as the virtual rig and a Modbus device do */
 };
@@ -99,6 +100,8 @@ fake_advance(struct drv *d, double dt)
 		f->stress = to;
 	else
 		f->stress += (to > f->stress ? 1 : -1) * rate * dt;
+	if (f->jack_max > 0 && f->stress > f->jack_max)
+		f->stress = f->jack_max;
 	return 0;
 }
 

@@ -196,6 +196,37 @@ test_defaults(void **state)
 	recipe_clear(&r);
 }
 
+/* The bounds themselves are allowed, and so is the failed-stage policy. */
+static void
+test_limits_accepted(void **state)
+{
+	struct recipe r;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	assert_int_equal(load_text(&r, "[conditions]\nramp = 0.01 MPa/min\n"
+				   "[stages]\nstress = 3 MPa\nhold = 1000 h\n"
+				   "[stability]\nwindow = 24 h\ntimeout = 100 h\nmeasure = 24 h\n",
+				   err, sizeof(err)), 0);
+	near(r.stage[0].hold, 1000 * 3600.0);
+	near(r.stab_timeout, 100 * 3600.0);
+	near(r.ramp, 0.01e6 / 60);
+	assert_int_equal(r.stop_on_failed, 0);
+	recipe_clear(&r);
+	assert_int_equal(load_text(&r, "[stages]\nstress = 3 MPa\nhold = 1 h\n"
+				   "on_failed_stage = stop\n", err, sizeof(err)), 0);
+	assert_int_equal(r.stop_on_failed, 1);
+	recipe_clear(&r);
+	assert_int_equal(load_text(&r, "[stages]\nstress = 3 MPa\nhold = 1 h\n"
+				   "on_failed_stage = continue\n", err, sizeof(err)), 0);
+	assert_int_equal(r.stop_on_failed, 0);
+	recipe_clear(&r);
+	assert_int_equal(load_text(&r, "[stages]\nstress = 3 MPa\nhold = 1 h\n"
+				   "on_failed_stage = maybe\n", err, sizeof(err)), FR_EINVAL);
+	assert_non_null(strstr(err, ":17: [stages] on_failed_stage = 'maybe'"));
+	assert_non_null(strstr(err, "continue"));
+}
+
 /* The list and the range give the same stages; either may step down. */
 static void
 test_stress_forms(void **state)
@@ -397,6 +428,29 @@ static const struct bad_case {
 	  { ":18: [stability] threshold = '50 %'", NULL } },
 	{ STAGES "[stability]\ntick = 5 ms\n", FR_ERANGE,
 	  { ":18: [stability] tick = '5 ms'", NULL } },
+	/* Values that would break a run: refused at load, with the range. */
+	{ "[stages]\nstress = 3 MPa\nhold = 1e6 h\n", FR_ERANGE,
+	  { ":16: [stages] hold = '1e6 h': longer than 1000 h", "to 1000 h" } },
+	{ "[stages]\nstress = 3 MPa\nhold = 1e30 h\n", FR_ERANGE,
+	  { ":16: [stages] hold = '1e30 h'", "to 1000 h" } },
+	{ STAGES "[stage 1]\nhold = 2000 h\n", FR_ERANGE,
+	  { ":18: [stage 1] hold = '2000 h': longer than 1000 h", NULL } },
+	{ STAGES "[stability]\ntimeout = 1e6 h\n", FR_ERANGE,
+	  { ":18: [stability] timeout = '1e6 h': longer than 100 h", "600 s, to 100 h" } },
+	{ STAGES "[stability]\ntimeout = 1e30 h\n", FR_ERANGE,
+	  { ":18: [stability] timeout = '1e30 h'", "to 100 h" } },
+	{ "[conditions]\nramp = 1e-9 MPa/min\n" STAGES, FR_ERANGE,
+	  { ":15: [conditions] ramp = '1e-9 MPa/min': below 0.01 MPa/min", "max_ramp" } },
+	{ "[conditions]\nramp = 0 MPa/min\n" STAGES, FR_ERANGE,
+	  { "[conditions] ramp = '0 MPa/min': below 0.01 MPa/min", NULL } },
+	{ STAGES "[stability]\nwindow = 48 h\ntimeout = 50 h\n", FR_ERANGE,
+	  { ":18: [stability] window = '48 h': longer than 24 h", "10 s, to 24 h" } },
+	{ STAGES "[stability]\nmeasure = 1e30 s\n", FR_ERANGE,
+	  { ":18: [stability] measure = '1e30 s': longer than 24 h", NULL } },
+	{ STAGES "[stability]\ntick = 0.01 s\nmeasure = 30 min\n", FR_ERANGE,
+	  { ":19: [stability] measure = '30 min': longer than 16.67 min", "100000 ticks of 0.01 s" } },
+	{ STAGES "[fines]\nstirrer = -5 rpm\n", FR_ERANGE,
+	  { ":18: [fines] stirrer = '-5 rpm'", NULL } },
 };
 
 static void
@@ -432,6 +486,7 @@ main(void)
 		cmocka_unit_test(test_baseline),
 		cmocka_unit_test(test_fines),
 		cmocka_unit_test(test_defaults),
+		cmocka_unit_test(test_limits_accepted),
 		cmocka_unit_test(test_stress_forms),
 		cmocka_unit_test(test_overrides),
 		cmocka_unit_test(test_bad_files),

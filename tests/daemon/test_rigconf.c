@@ -127,7 +127,15 @@ test_defaults(void **state)
 	near(c.u_width, 0.1e-3);
 	assert_int_equal(c.safe_pump_stop, 1);
 	assert_int_equal(c.safe_stress_ramp, 0);
+	near(c.max_stirrer, 20.0);             /* 1200 rpm, the virtual rig's */
 	rigconf_clear(&c);
+
+	/* the stirrer's range, when the rig says it */
+	assert_int_equal(load_text(&c, "max_stirrer = 600 rpm\n", err, sizeof(err)), 0);
+	near(c.max_stirrer, 10.0);
+	rigconf_clear(&c);
+	assert_int_equal(load_text(&c, "max_stirrer = 0 rpm\n", err, sizeof(err)), FR_ERANGE);
+	assert_non_null(strstr(err, "[limits] max_stirrer = '0 rpm': must be > 0"));
 
 	assert_int_equal(load_text(&c, "[safe_state]\npump = hold\nstress = ramp_down\n"
 				   "[rig]\nseed = 18446744073709551615\n", err, sizeof(err)), 0);

@@ -22,6 +22,7 @@ conf(struct rigconf *c)
 	c->max_temperature = 423.15;
 	c->max_flow = 400e-6 / 60;
 	c->max_ramp = 5e6 / 60;
+	c->max_stirrer = 20;
 	c->safe_pump_stop = 1;
 }
 
@@ -59,6 +60,60 @@ test_recipe_limits(void **state)
 	r.temperature = 473.15;
 	assert_int_equal(safety_check_recipe(&c, &r, err, sizeof err), FR_ESAFETY);
 	assert_non_null(strstr(err, "max_temperature"));
+}
+
+/* Limits that come from the rig, checked before a test: the stirrer speed
+ * against max_stirrer, and every refusal names the recipe's line, key and
+ * the allowed range. */
+static void
+test_recipe_rig_limits(void **state)
+{
+	struct rigconf c;
+	struct recipe r;
+	char err[FR_ERRLEN];
+	char text[] = "[conditions]\nramp = 50 MPa/min\n[fines]\nstirrer = 1000000 rpm\n"
+		      "[stages]\nstress = 3 MPa, 40 MPa\n";
+
+	(void)state;
+	conf(&c);
+	memset(&r, 0, sizeof r);
+	snprintf(r.path, sizeof r.path, "x.ini");
+	r.text = text;
+	r.n_stages = 1;
+	r.stage[0] = (struct recipe_stage){ 3e6, 3600, 200e-6 / 60, 0 };
+	r.temperature = 299.15;
+	r.ramp = 0.7e6 / 60;
+	r.back_pressure = 101325;
+	r.stirrer = 5;
+	assert_int_equal(safety_check_recipe(&c, &r, err, sizeof err), 0);
+
+	r.stirrer = 1e6 / 60;         /* 1e6 rpm: the driver would refuse it at stage 1 */
+	assert_int_equal(safety_check_recipe(&c, &r, err, sizeof err), FR_ESAFETY);
+	assert_non_null(strstr(err, "x.ini:4: [fines] stirrer = '1000000 rpm'"));
+	assert_non_null(strstr(err, "exceeds max_stirrer 1200 rpm of etc/fracrig.conf"));
+	assert_non_null(strstr(err, "allowed: up to 1200 rpm"));
+	/* the same speed written to the rig mid-test */
+	assert_int_equal(safety_check_setpoint(&c, CH_STIR_SP, 1e6 / 60, err, sizeof err), FR_ESAFETY);
+	assert_int_equal(safety_check_setpoint(&c, CH_STIR_SP, 5, err, sizeof err), 0);
+
+	r.stirrer = 5;
+	r.ramp = 50e6 / 60;
+	assert_int_equal(safety_check_recipe(&c, &r, err, sizeof err), FR_ESAFETY);
+	assert_non_null(strstr(err, "x.ini:2: [conditions] ramp = '50 MPa/min'"));
+	assert_non_null(strstr(err, "allowed: up to 5 MPa/min"));
+
+	r.ramp = 0.7e6 / 60;
+	r.n_stages = 2;
+	r.stage[1] = (struct recipe_stage){ 40e6, 3600, 200e-6 / 60, 0 };
+	assert_int_equal(safety_check_recipe(&c, &r, err, sizeof err), FR_ESAFETY);
+	assert_non_null(strstr(err, "x.ini:6: [stages] stress = '3 MPa, 40 MPa'"));
+	assert_non_null(strstr(err, "stress_sp 40 MPa exceeds max_stress 35 MPa"));
+
+	/* a key the file leaves to its default is named as such */
+	r.n_stages = 1;
+	r.back_pressure = 5e6;
+	assert_int_equal(safety_check_recipe(&c, &r, err, sizeof err), FR_ESAFETY);
+	assert_non_null(strstr(err, "x.ini: [conditions] back_pressure (default)"));
 }
 
 static void
@@ -356,6 +411,7 @@ main(void)
 		cmocka_unit_test(test_frame_limits),
 		cmocka_unit_test(test_setpoints),
 		cmocka_unit_test(test_safe_state),
+		cmocka_unit_test(test_recipe_rig_limits),
 		cmocka_unit_test(test_safe_state_noise_below_zero),
 		cmocka_unit_test(test_watch_comms_lost_and_back),
 		cmocka_unit_test(test_watch_spike_and_step),

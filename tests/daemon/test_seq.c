@@ -72,6 +72,7 @@ make_conf(struct rigconf *c)
 	c->max_temperature = 423.15;
 	c->max_flow = 400e-6 / 60;
 	c->max_ramp = 5e6 / 60;
+	c->max_stirrer = 20;
 	c->u_dp = 70;
 	c->u_flow = 0.01e-6 / 60;
 	c->u_temp = 0.1;
@@ -314,6 +315,75 @@ test_abort_in_prepare_safe(void **state)
 	seq_free(q);
 }
 
+/* The frame buffer is sized from the windows, not the hold: a hold of
+ * 1e30 h (whose frame count overflowed the size cast, and at 1e6 h
+ * allocated until out of memory) makes a sequencer like any other, and a
+ * stage holding 20 windows long is still reduced over exactly its window. */
+static void
+test_long_hold_small_buffer(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_result *res;
+	size_t n;
+	char err[FR_ERRLEN];
+
+	f->r.stage[0].hold = 1e30 * 3600;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	seq_free(q);
+	f->r.stage[0].hold = 1e6 * 3600;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	seq_free(q);
+	/* windows beyond the loader's bound are refused, not allocated */
+	f->r.measure_window = 1e30;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), FR_ERANGE);
+	assert_null(q);
+	assert_non_null(strstr(err, "ticks per window"));
+	f->r.measure_window = 300;
+
+	f->r.n_stages = 1;
+	f->r.stage[0].hold = 6000;           /* 20 measurement windows */
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(store_results_get(f->st, f->test_id, &res, &n), 0);
+	assert_int_equal(n, 1);
+	assert_int_equal(res[0].n, 301);
+	assert_true(fabs(res[0].window_end - res[0].window_start - 300) < 1e-9);
+	assert_true(res[0].time_at_stress >= 6000 - 1e-9);
+	{
+		double dp = 5e3 * (1 + 3e6 / 100e6), kw = 1e-3 * (200e-6 / 60) * 0.10 / (0.05 * dp);
+		assert_true(fabs(res[0].conductivity - kw) / kw < 1e-9);
+	}
+	free(res);
+	seq_free(q);
+}
+
+/* A jack that cannot reach the stage's stress (it stalls at 5 MPa; the
+ * second stage asks 9): the ramp ends, bounded, in an abort that says so,
+ * instead of ticking for ever. */
+static void
+test_ramp_not_reached_aborts(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	char err[FR_ERRLEN];
+	/* twice 9 MPa at the ramp (a restart would load from zero) + timeout */
+	double allowed = 2 * 9e6 / f->r.ramp + f->r.stab_timeout;
+
+	fake_state.jack_max = 5e6;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), FR_ESTATE);
+	assert_int_equal(seq_state(q), SEQ_ABORTED);
+	assert_int_equal(seq_stage_index(q), 1);
+	assert_non_null(strstr(seq_reason(q), "ramp: stress 9 MPa not reached"));
+	assert_true(seq_stage(q)->t_end - seq_stage(q)->t_start >= allowed);
+	assert_true(seq_stage(q)->t_end - seq_stage(q)->t_start <= allowed + 2);
+	assert_string_equal(seq_stage(q)->status, "aborted");
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0);          /* safe state */
+	seq_free(q);
+}
+
 /* Tick on an existing clock until test time `until` or the end. */
 
 static void
@@ -549,6 +619,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_abort_in_prepare_safe, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_failed_stage_continues, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_failed_stage_stops, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_long_hold_small_buffer, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_ramp_not_reached_aborts, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

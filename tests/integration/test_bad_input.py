@@ -82,6 +82,34 @@ expect(["frobnicate"], 2, "frobnicate", what="unknown command")
 expect(["report", "99", "--db", dbp, "--format", "json"], 2, "99", what="report of a missing test")
 expect(["report", "last", "--db", dbp, "--format", "xml"], 2, "xml", what="bad report format")
 
+# Values that would break a run are refused before a test row exists, with
+# file:line and the allowed range, and without hanging: a hold or timeout of
+# a million hours (seq_new allocated until out of memory; at 1e30 h the size
+# cast overflowed), a ramp that never loads, a stirrer the rig cannot run.
+def refused(name, old, new, *needles, what):
+    bad = variant(name, old, new)
+    line = line_of(bad, new.split("\n")[-1])
+    p = fracrig(*run_args(bad), timeout=60)
+    err = p.stderr.strip()
+    check(p.returncode == 2, "%s: exit 2 (got %d: %s)" % (what, p.returncode, err))
+    check("%s:%d:" % (name, line) in err, "%s: names %s:%d (got: %s)" % (what, name, line, err))
+    for n in needles:
+        check(n in err, "%s: message names '%s' (got: %s)" % (what, n, err))
+    check(err.count("\n") == 0, what + ": one line")
+
+
+refused("hold-huge.ini", "hold = 1 h", "hold = 1e6 h", "[stages] hold", "to 1000 h", what="huge hold")
+refused("hold-overflow.ini", "hold = 1 h", "hold = 1e30 h", "[stages] hold", "to 1000 h",
+        what="hold past size_t")
+refused("timeout-huge.ini", "timeout = 2 h", "timeout = 1e6 h", "[stability] timeout", "to 100 h",
+        what="huge timeout")
+refused("ramp-tiny.ini", "ramp = 0.7 MPa/min", "ramp = 1e-9 MPa/min", "[conditions] ramp",
+        "0.01 MPa/min", "max_ramp", what="tiny ramp")
+refused("ramp-fast.ini", "ramp = 0.7 MPa/min", "ramp = 50 MPa/min", "[conditions] ramp",
+        "max_ramp 5 MPa/min", "up to 5 MPa/min", what="ramp above the rig's")
+refused("stirrer-huge.ini", "fraction = 0 %", "fraction = 0 %\nstirrer = 1e6 rpm", "[fines] stirrer",
+        "max_stirrer 1200 rpm", "up to 1200 rpm", what="stirrer above the rig's")
+
 # None of that left a test behind (the database may not even exist).
 if os.path.exists(dbp):
     con = db(dbp)
