@@ -3,10 +3,13 @@
  * The loader scans lines itself rather than through inih: Debian's inih
  * gives the handler no line number, and every error here must name one. */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include "err.h"
 #include "regmap.h"
 #include "units.h"
@@ -227,35 +230,61 @@ regmap_ini_scan(const char *path, const char *text, regmap_ini_fn fn, void *user
 	return 0;
 }
 
+/* The INI reader's limits (conf.c): a configuration is a regular file of
+ * at most 1 MiB.  Opened without blocking, so that a FIFO is refused
+ * instead of waiting for a writer, and a device (/dev/zero, whose size
+ * reads as 0 and whose contents never end) is refused before any read. */
+#define FILE_MAX ((size_t)1 << 20)
+
 int
 regmap_read_file(const char *path, char **text, char *err, size_t errlen)
 {
-	FILE *fp = fopen(path, "rb");
+	struct stat sb;
 	char *buf = NULL;
-	long n;
-	int rc = FR_EIO;
+	size_t len = 0;
+	int fd, rc = FR_EIO;
 
 	*text = NULL;
-	if (fp == NULL) {
+	if ((fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC)) < 0) {
 		snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
 		return FR_EIO;
 	}
-	if (fseek(fp, 0, SEEK_END) != 0 || (n = ftell(fp)) < 0 || fseek(fp, 0, SEEK_SET) != 0)
+	if (fstat(fd, &sb) < 0)
 		goto fail;
-	if ((buf = malloc((size_t)n + 1)) == NULL) {
+	if (!S_ISREG(sb.st_mode)) {
+		snprintf(err, errlen, "%s: not a regular file (expected a configuration file)", path);
+		close(fd);
+		return FR_EIO;
+	}
+	if ((size_t)sb.st_size > FILE_MAX) {
+		snprintf(err, errlen, "%s: larger than %zu bytes (expected a configuration file)",
+			 path, FILE_MAX);
+		close(fd);
+		return FR_EIO;
+	}
+	if ((buf = malloc((size_t)sb.st_size + 1)) == NULL) {
 		rc = FR_ENOMEM;
 		goto fail;
 	}
-	if (fread(buf, 1, (size_t)n, fp) != (size_t)n)
-		goto fail;
-	buf[n] = '\0';
-	fclose(fp);
+	/* A file that grows while read is cut at its size when opened. */
+	while (len < (size_t)sb.st_size) {
+		ssize_t got = read(fd, buf + len, (size_t)sb.st_size - len);
+		if (got < 0 && errno == EINTR)
+			continue;
+		if (got < 0)
+			goto fail;
+		if (got == 0)
+			break;
+		len += (size_t)got;
+	}
+	buf[len] = '\0';
+	close(fd);
 	*text = buf;
 	return 0;
 fail:
 	snprintf(err, errlen, "%s: cannot read: %s", path, rc == FR_ENOMEM ? "out of memory" : strerror(errno));
 	free(buf);
-	fclose(fp);
+	close(fd);
 	return rc;
 }
 

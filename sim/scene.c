@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <stdarg.h>
 #include "scene.h"
 #include "conf.h"
@@ -505,39 +506,66 @@ wrap_out(struct scene *s, const struct wrap *w)
 
 /* The value of "base =" in the file's [scene] section ("" if none): a
  * scene may start from another (the validation scenes start from
- * paper.ini), so the base must be read before the file's own keys. */
-static void
-find_base(FILE *f, char *out, size_t n)
+ * paper.ini), so the base must be read before the file's own keys.  The
+ * lookup is a first pass of the INI reader itself, taking every key and
+ * keeping only this one, so that it has the reader's limits (file size,
+ * line length, what counts as a line) and never reads a file the real
+ * parse would refuse. */
+struct base_find {
+	char  *out;
+	size_t n;
+};
+
+static int
+base_other(void *obj, const char *section, const char *key, const char *value,
+	   char *err, size_t errlen)
 {
-	char line[600];
-	int in_scene = 0;
+	struct base_find *b = obj;
+
+	if (strcmp(section, "scene") != 0 || strcmp(key, "base") != 0)
+		return 1;
+	if (strlen(value) >= b->n) {
+		snprintf(err, errlen, "too long: %zu characters (at most %zu)", strlen(value),
+			 b->n - 1);
+		return FR_ERANGE;
+	}
+	snprintf(b->out, b->n, "%s", value);
+	return 1;
+}
+
+static int
+find_base(const char *path, char *out, size_t n, char *err, size_t errlen)
+{
+	struct base_find b = { out, n };
+	char dummy[FR_ERRLEN];
 
 	out[0] = '\0';
-	while (fgets(line, sizeof(line), f) != NULL) {
-		char *p = line, *e;
-
-		while (*p == ' ' || *p == '\t')
-			p++;
-		if (*p == '[') {
-			in_scene = strncmp(p, "[scene]", 7) == 0;
-			continue;
-		}
-		if (!in_scene || strncmp(p, "base", 4) != 0)
-			continue;
-		p += 4;
-		while (*p == ' ' || *p == '\t')
-			p++;
-		if (*p != '=')
-			continue;
-		p++;
-		while (*p == ' ' || *p == '\t')
-			p++;
-		e = p + strlen(p);
-		while (e > p && (e[-1] == '\n' || e[-1] == '\r' || e[-1] == ' '))
-			*--e = '\0';
-		snprintf(out, n, "%s", p);
-		return;
+	if (err == NULL || errlen == 0) {
+		err = dummy;
+		errlen = sizeof(dummy);
 	}
+	return conf_load(path, NULL, 0, &b, base_other, NULL, err, errlen);
+}
+
+/* Only a regular file is a scene: a FIFO would block the open, and a
+ * device (/dev/zero) never ends.  stat() does neither. */
+static int
+check_regular(const char *path, char *err, size_t errlen)
+{
+	struct stat sb;
+
+	if (stat(path, &sb) < 0) {
+		if (err != NULL && errlen > 0)
+			snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+		return FR_EIO;
+	}
+	if (!S_ISREG(sb.st_mode)) {
+		if (err != NULL && errlen > 0)
+			snprintf(err, errlen, "%s: not a regular file (expected a scene file)",
+				 path);
+		return FR_EIO;
+	}
+	return 0;
 }
 
 static int load_depth(struct scene *s, const char *path, int depth, char *err,
@@ -576,7 +604,6 @@ load_depth(struct scene *s, const char *path, int depth, char *err, size_t errle
 {
 	struct wrap w;
 	char *text = NULL, base[256];
-	FILE *f;
 	int rc;
 
 	if (s == NULL || path == NULL)
@@ -589,15 +616,10 @@ load_depth(struct scene *s, const char *path, int depth, char *err, size_t errle
 		return FR_EINVAL;
 	}
 	/* conf_load calls a missing file "not found"; for a scene it is I/O */
-	f = fopen(path, "rb");
-	if (f == NULL) {
-		if (err != NULL && errlen > 0)
-			snprintf(err, errlen, "%s: cannot open: %s", path,
-				 strerror(errno));
-		return FR_EIO;
-	}
-	find_base(f, base, sizeof(base));
-	fclose(f);
+	if ((rc = check_regular(path, err, errlen)) < 0)
+		return rc;
+	if ((rc = find_base(path, base, sizeof(base), err, errlen)) < 0)
+		return rc == FR_ENOTFOUND ? FR_EIO : rc;
 	if (base[0] != '\0' && (rc = load_base(s, path, base, depth, err, errlen)) < 0)
 		return rc;
 	snprintf(s->path, sizeof(s->path), "%s", path);

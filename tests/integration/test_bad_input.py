@@ -7,6 +7,8 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
+FRACSIM = os.environ.get("FRACSIM", os.path.join(os.environ.get("FRACRIG_SRCDIR", os.getcwd()),
+                                                 "build", "sim", "fracsim"))
 from common import FRACRIG, SRC, check, db, finish, fracrig, read, tmpdir, write  # noqa: E402
 
 work = tmpdir()
@@ -109,6 +111,34 @@ refused("ramp-fast.ini", "ramp = 0.7 MPa/min", "ramp = 50 MPa/min", "[conditions
         "max_ramp 5 MPa/min", "up to 5 MPa/min", what="ramp above the rig's")
 refused("stirrer-huge.ini", "fraction = 0 %", "fraction = 0 %\nstirrer = 1e6 rpm", "[fines] stirrer",
         "max_stirrer 1200 rpm", "up to 1200 rpm", what="stirrer above the rig's")
+
+# No input can hang a program: a scene that is a device, a FIFO, or names
+# one as its base is refused at once (the base lookup read /dev/zero for
+# ever and ignored SIGTERM; a FIFO blocked in open).  The timeout is the test.
+fifo = os.path.join(work, "scene.fifo")
+os.mkfifo(fifo)
+zbase = write(os.path.join(work, "zero-base.ini"), "[scene]\nbase = /dev/zero\n")
+for scene_arg, needle, what in (("/dev/zero", "/dev/zero: not a regular file", "--sim /dev/zero"),
+                                (fifo, "scene.fifo: not a regular file", "--sim FIFO"),
+                                (zbase, "base = /dev/zero: /dev/zero: not a regular file",
+                                 "base = /dev/zero")):
+    t0 = time.monotonic()
+    try:
+        p = fracrig(*run_args("etc/recipes/baseline-3-27.ini", "--sim", scene_arg), timeout=30)
+    except subprocess.TimeoutExpired:
+        check(False, "%s: refused within 30 s (it hung)" % what)
+        continue
+    check(p.returncode == 2 and needle in p.stderr,
+          "%s: exit 2 naming the file (%d: %s)" % (what, p.returncode, p.stderr.strip()))
+    check(time.monotonic() - t0 < 10, "%s: refused at once" % what)
+for scene_arg, what in (("/dev/zero", "fracsim run /dev/zero"), (zbase, "fracsim run base = /dev/zero")):
+    try:
+        p = subprocess.run([FRACSIM, "run", scene_arg], cwd=SRC, capture_output=True, text=True,
+                           timeout=30)
+        check(p.returncode != 0 and "not a regular file" in p.stderr,
+              "%s: refused (%d: %s)" % (what, p.returncode, p.stderr.strip()))
+    except subprocess.TimeoutExpired:
+        check(False, "%s: refused within 30 s (it hung)" % what)
 
 # None of that left a test behind (the database may not even exist).
 if os.path.exists(dbp):

@@ -4,6 +4,8 @@
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cmocka.h>
 #include <math.h>
 #include <stdio.h>
@@ -231,6 +233,44 @@ test_rejections(void **state)
 	assert_non_null(strstr(err, "t.ini:21: [channels] stir mapped twice (first at line 20)"));
 }
 
+/* The register map and fault files get the INI reader's limits: a FIFO is
+ * refused without blocking (before, fopen waited for a writer), a device
+ * without reading it, and a file over 1 MiB without loading it.  alarm()
+ * is the timeout. */
+static void
+test_read_file_limits(void **state)
+{
+	struct regmap m;
+	char err[FR_ERRLEN] = "", dir[] = "/tmp/test_regmap_XXXXXX", p[64];
+	char *text = NULL;
+	FILE *f;
+
+	(void)state;
+	alarm(20);
+	assert_non_null(mkdtemp(dir));
+	snprintf(p, sizeof p, "%s/map.fifo", dir);
+	assert_int_equal(mkfifo(p, 0600), 0);
+	assert_int_equal(regmap_load(&m, p, err, sizeof err), FR_EIO);
+	assert_non_null(strstr(err, "map.fifo: not a regular file"));
+	unlink(p);
+	assert_int_equal(regmap_read_file("/dev/zero", &text, err, sizeof err), FR_EIO);
+	assert_null(text);
+	assert_non_null(strstr(err, "/dev/zero: not a regular file"));
+	snprintf(p, sizeof p, "%s/big.ini", dir);
+	f = fopen(p, "w");
+	assert_non_null(f);
+	assert_int_equal(ftruncate(fileno(f), (2 << 20)), 0);
+	assert_int_equal(fclose(f), 0);
+	assert_int_equal(regmap_read_file(p, &text, err, sizeof err), FR_EIO);
+	assert_non_null(strstr(err, "larger than 1048576 bytes"));
+	unlink(p);
+	rmdir(dir);
+	assert_int_equal(regmap_read_file("etc/registers.ini", &text, err, sizeof err), 0);
+	assert_non_null(strstr(text, "[channels]"));
+	free(text);
+	alarm(0);
+}
+
 int
 main(void)
 {
@@ -241,6 +281,7 @@ main(void)
 		cmocka_unit_test(test_no_reading_patterns),
 		cmocka_unit_test(test_load_etc_registers),
 		cmocka_unit_test(test_rejections),
+		cmocka_unit_test(test_read_file_limits),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

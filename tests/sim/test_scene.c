@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <sys/stat.h>
 #include <cmocka.h>
 #include "scene.h"
 #include "err.h"
@@ -358,6 +359,60 @@ test_bad_schedule(void **state)
 		  "nowhere.ini: cannot open", NULL);
 }
 
+/* No input can hang the loader.  The base lookup read the file line by
+ * line with no size limit and no check of what the file is: /dev/zero as
+ * the scene, or as its base, looped for ever, and a FIFO blocked in open.
+ * Both are refused at once now, and the INI reader's limits (file size,
+ * line length) hold for the base lookup too.  alarm() is the timeout: a
+ * hang kills the test instead of stalling the suite. */
+static void
+test_no_hang(void **state)
+{
+	struct scene s;
+	char err[FR_ERRLEN] = "", dir[] = "/tmp/test_scene_XXXXXX", fifo[64], big[64];
+	FILE *f;
+
+	(void)state;
+	alarm(20);
+	assert_int_equal(scene_load(&s, "/dev/zero", err, sizeof(err)), FR_EIO);
+	assert_non_null(strstr(err, "/dev/zero: not a regular file"));
+	bad_scene("[scene]\nbase = /dev/zero\n", FR_EIO,
+		  "[scene] base = /dev/zero: /dev/zero: not a regular file", NULL);
+
+	assert_non_null(mkdtemp(dir));
+	snprintf(fifo, sizeof fifo, "%s/fifo.ini", dir);
+	assert_int_equal(mkfifo(fifo, 0600), 0);
+	err[0] = '\0';
+	assert_int_equal(scene_load(&s, fifo, err, sizeof(err)), FR_EIO);
+	assert_non_null(strstr(err, "fifo.ini: not a regular file"));
+
+	/* more than the INI reader's 1 MiB, with the base at its end */
+	snprintf(big, sizeof big, "%s/big.ini", dir);
+	f = fopen(big, "w");
+	assert_non_null(f);
+	fputs("[scene]\n", f);
+	for (int i = 0; i < 20000; i++)
+		fputs("; a comment line that pads the file past the reader's limit .\n", f);
+	fputs("base = /dev/zero\n", f);
+	assert_int_equal(fclose(f), 0);
+	err[0] = '\0';
+	assert_int_equal(scene_load(&s, big, err, sizeof(err)), FR_EIO);
+	assert_non_null(strstr(err, "larger than"));
+	unlink(big);
+	unlink(fifo);
+	rmdir(dir);
+
+	/* a base line longer than the reader takes is refused, not split */
+	{
+		char text[1200];
+		int n = snprintf(text, sizeof text, "[scene]\nbase = ");
+		memset(text + n, 'x', 700);
+		snprintf(text + n + 700, sizeof text - (size_t)n - 700, ".ini\n");
+		bad_scene(text, FR_EPARSE, ":2:", NULL);
+	}
+	alarm(0);
+}
+
 int
 main(void)
 {
@@ -376,6 +431,7 @@ main(void)
 		cmocka_unit_test(test_schedule),
 		cmocka_unit_test(test_base),
 		cmocka_unit_test(test_bad_schedule),
+		cmocka_unit_test(test_no_hang),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
