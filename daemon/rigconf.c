@@ -118,6 +118,7 @@ static const struct conf_key rig_keys[] = {
 #define NKEYS(t) (sizeof(t) / sizeof((t)[0]))
 
 static const char clock_expect[] = "virtual, wall or scaled:N with N > 0";
+#define SCALE_MIN 0.01     /* scaled:N, the slowest */
 
 /* [clock] mode = virtual | wall | scaled:N */
 static int
@@ -151,6 +152,13 @@ parse_clock(struct rcload *w, const char *value, char *err, size_t errlen)
 		if (!(n > 0)) {
 			snprintf(err, errlen, "scale %s must be > 0 (expected %s)", num,
 				 clock_expect);
+			return FR_ERANGE;
+		}
+		/* A tick sleeps tick / N wall seconds: below 0.01 a 60 s tick
+		 * would wait more than an hour and a tiny N for ever. */
+		if (n < SCALE_MIN) {
+			snprintf(err, errlen, "scale %s below %g (allowed: scaled:N with N >= %g, "
+				 "N simulated seconds per wall second)", num, SCALE_MIN, SCALE_MIN);
 			return FR_ERANGE;
 		}
 		w->c.clock = CLOCK_SCALED;

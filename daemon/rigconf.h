@@ -3,7 +3,7 @@
  *
  *   [rig]         name, backend (sim|modbus), scene (path, sim only), seed (integer)
  *   [database]    path, reports (directory for run's reports)
- *   [clock]       mode (virtual|wall|scaled:N)
+ *   [clock]       mode (virtual|wall|scaled:N, N >= 0.01)
  *   [limits]      max_stress, max_inlet_pressure, max_dp, max_temperature,
  *                 max_flow, max_ramp; max_stirrer (optional, default
  *                 20 rev/s = 1200 rpm, the virtual rig's stirrer range)

@@ -179,6 +179,13 @@ test_clock(void **state)
 			 FR_ERANGE);
 	assert_non_null(strstr(err, "must be > 0"));
 
+	/* a tiny scale would sleep for ever on every tick */
+	assert_int_equal(load_text(&c, "[clock]\nmode = scaled:1e-300\n", err, sizeof(err)),
+			 FR_ERANGE);
+	assert_non_null(strstr(err, ":13: [clock] mode = 'scaled:1e-300': scale 1e-300 below 0.01"));
+	assert_int_equal(load_text(&c, "[clock]\nmode = scaled:0.01\n", err, sizeof(err)), 0);
+	rigconf_clear(&c);
+
 	assert_int_equal(load_text(&c, "[clock]\nmode = scaled:x\n", err, sizeof(err)),
 			 FR_EPARSE);
 	assert_non_null(strstr(err, ":13: [clock] mode = 'scaled:x': 'x' is not a number"));
