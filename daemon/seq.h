@@ -113,7 +113,7 @@ void seq_on_event(struct seq *s, seq_event_fn fn, void *user);
 
 enum seq_state seq_state(const struct seq *s);
 const char    *seq_state_name(enum seq_state st);
-const char    *seq_reason(const struct seq *s);   /* "" unless aborted */
+const char    *seq_reason(const struct seq *s);   /* "" unless aborted or failed */
 int64_t        seq_ticks(const struct seq *s);     /* frames stored */
 size_t         seq_stage_index(const struct seq *s);
 /* The last frame read (NULL before the first tick). */
