@@ -47,12 +47,13 @@ struct seq {
 	int                   have_res;
 	int                   failed;      /* a stage failed and the recipe says stop */
 
-	/* Frames of the current stage's stability wait and measurement:
-	 * allocated once, for twice the longer window, and compacted when
-	 * full to what the state still needs, so that its size does not
-	 * depend on the hold (a stage may hold for weeks). */
+	/* The newest frames of the current stage since it reached stress:
+	 * the stability test reads the last stab_window of them and the
+	 * reduction the last measure_window, so `keep` frames cover both,
+	 * however long the hold (ISO 13503-5 holds 50 h).  Allocated once, 2 x
+	 * keep; when full, the newest keep move to the front. */
 	struct frame         *buf;
-	size_t                nbuf, cap;
+	size_t                nbuf, cap, keep;
 
 	seq_stage_fn          on_stage;
 	void                 *user;
@@ -100,7 +101,8 @@ seq_new(struct seq **out, const struct recipe *r, const struct rigconf *c,
 	s->state = SEQ_PREPARE;
 	s->t_state = -1;        /* entry actions pending */
 	safety_watch_init(&s->watch, c);
-	s->cap = 2 * ((size_t)ceil(wticks) + 1) + 16;
+	s->keep = (size_t)ceil(wticks) + 16;
+	s->cap = 2 * s->keep;
 	s->buf = malloc(s->cap * sizeof *s->buf);
 	if (s->buf == NULL)
 		goto nomem;
@@ -625,28 +627,6 @@ watch(struct seq *s, double t, const struct frame *f)
 	return 0;
 }
 
-/* The buffer is full: keep only what the state still needs.  The
- * stability wait judges the drift over the last window's frames; the
- * measurement reduces the frames from win_start on, and the frames of a
- * long hold before it are never used. */
-static void
-buf_compact(struct seq *s)
-{
-	size_t keep = s->nbuf;
-
-	if (s->state == SEQ_STABILIZE) {
-		size_t w = (size_t)llround(s->r->stab_window / s->r->tick);
-		keep = w < s->nbuf ? w : s->nbuf;
-	} else {
-		size_t i0 = 0;
-		while (i0 < s->nbuf && s->buf[i0].t < s->win_start - 1e-9)
-			i0++;
-		keep = s->nbuf - i0;
-	}
-	memmove(s->buf, s->buf + (s->nbuf - keep), keep * sizeof *s->buf);
-	s->nbuf = keep;
-}
-
 int
 seq_tick(struct seq *s, double t)
 {
@@ -681,12 +661,11 @@ seq_tick(struct seq *s, double t)
 	}
 	s->tick++;
 	if (s->state >= SEQ_STABILIZE && s->state <= SEQ_MEASURE) {
-		if (s->nbuf == s->cap && (buf_compact(s), s->nbuf == s->cap)) {
-			/* Cannot happen: a window fits in half the buffer.
-			 * Refuse rather than reallocate in the loop. */
-			snprintf(s->reason, sizeof s->reason, "stage %zu ran past its planned length", s->k + 1);
-			rc = FR_ESTATE;
-			goto failed;
+		if (s->nbuf == s->cap) {
+			/* Older frames are in no window any more (and in the
+			 * store): memory stays flat with the hold's length. */
+			memmove(s->buf, s->buf + s->nbuf - s->keep, s->keep * sizeof *s->buf);
+			s->nbuf = s->keep;
 		}
 		s->buf[s->nbuf++] = f;
 	}

@@ -1,36 +1,40 @@
 /* test_rig.c -- the virtual instruments against their datasheet.
  *
- * The cell is a fake (the cell.h API, defined here): a Darcy resistor
- * dp = mu L Q / (k0 W w0) with a fixed width, which books the fines mass
- * that arrives.  So every number below is the instruments' alone, and each
- * is checked against the closed-form answer of its lag, ramp or washout. */
+ * The cell is a fake tier (a sim_tier_ops table, tier.h, defined here and
+ * handed to rig_new_tier): a Darcy resistor dp = mu L Q / (k0 W w0) with a
+ * fixed width, which books the fines mass that arrives.  So every number
+ * below is the instruments' alone, and each is checked against the
+ * closed-form answer of its lag, ramp or washout.  The last tests run the
+ * rig on the registered tiers. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 #include "err.h"
 #include "rig.h"
+#include "plan.h"
 
-/* ---- the fake cell ---------------------------------------------------- */
+/* ---- the fake tier ---------------------------------------------------- */
 
-struct cell {
+struct fake_cell {
 	double coef;            /* Pa per m3/s */
 	double width;           /* m */
 	struct cell_load last;
 	double m_in;            /* kg, sum of flow c_in dt */
 	double max_dt;
 	int    steps;
-	int    fail;            /* cell_step returns this when < 0 */
+	int    fail;            /* step returns this when < 0 */
 };
 
-int
-cell_new(struct cell **out, const struct scene *s, char *err, size_t errlen)
+static int
+fake_create(void **out, const struct scene *s, char *err, size_t errlen)
 {
-	struct cell *c = calloc(1, sizeof(*c));
+	struct fake_cell *c = calloc(1, sizeof(*c));
 
 	(void)err;
 	(void)errlen;
@@ -42,15 +46,17 @@ cell_new(struct cell **out, const struct scene *s, char *err, size_t errlen)
 	return 0;
 }
 
-void
-cell_free(struct cell *c)
+static void
+fake_free(void *m)
 {
-	free(c);
+	free(m);
 }
 
-int
-cell_step(struct cell *c, const struct cell_load *load, double dt)
+static int
+fake_step(void *m, const struct cell_load *load, double dt)
 {
+	struct fake_cell *c = m;
+
 	if (c->fail < 0)
 		return c->fail;
 	if (!(dt > 0) || !(load->flow >= 0) || !(load->c_in >= 0) ||
@@ -64,24 +70,26 @@ cell_step(struct cell *c, const struct cell_load *load, double dt)
 	return 0;
 }
 
-void
-cell_observe(const struct cell *c, struct cell_obs *o)
+static void
+fake_observe(const void *m, struct cell_obs *o)
 {
+	const struct fake_cell *c = m;
+
 	memset(o, 0, sizeof(*o));
 	o->width = c->width;
 	o->dp = c->coef * c->last.flow;
 	o->m_in = c->m_in;
 }
 
-size_t
-cell_profile(const struct cell *c, double *x, double *sigma, size_t n)
-{
-	(void)c;
-	(void)x;
-	(void)sigma;
-	(void)n;
-	return 0;
-}
+/* No begin, idle or profile: the rig needs none of them. */
+static const struct sim_tier_ops fake_tier = {
+	.version = 1,
+	.name = "fake",
+	.create = fake_create,
+	.step = fake_step,
+	.observe = fake_observe,
+	.free = fake_free,
+};
 
 /* ---- helpers ---------------------------------------------------------- */
 
@@ -91,11 +99,10 @@ cell_profile(const struct cell *c, double *x, double *sigma, size_t n)
 #define Q200     (200.0 * ML_MIN)
 #define VOL      1.0e-4          /* m3, container */
 
-static struct cell *
+static struct fake_cell *
 fake(struct rig *r)
 {
-	/* the rig allocated it non-const; the test may poke it */
-	return (struct cell *)rig_cell(r);
+	return sim_tier_model(rig_tier(r));
 }
 
 static void
@@ -129,7 +136,7 @@ make(const struct scene *s, uint64_t seed)
 	struct rig *r = NULL;
 	char err[FR_ERRLEN];
 
-	assert_int_equal(rig_new(&r, s, seed, err, sizeof(err)), 0);
+	assert_int_equal(rig_new_tier(&r, s, &fake_tier, seed, err, sizeof(err)), 0);
 	assert_non_null(r);
 	return r;
 }
@@ -363,7 +370,7 @@ test_pump_stall_and_recovery(void **state)
 	r = make(&s, 7);
 	set(r, CH_FLOW_SP, Q200);
 	for (int i = 0; i < 300; i++) {
-		struct cell *c = fake(r);
+		struct fake_cell *c = fake(r);
 		double p_in = c->last.p_out + c->coef * c->last.flow;
 		int now;
 
@@ -712,6 +719,128 @@ test_reproducible(void **state)
 	rig_free(rc);
 }
 
+/* ---- the rig on the registered tiers ---------------------------------- */
+
+/* A short schedule of the paper's cell: 3 MPa, 9 MPa, then 9 MPa again
+ * with 2 % fines charged into the container (the container's volume over
+ * the flow is the plan's injection time: a washout c0 exp(-Q t / V)
+ * delivers the same c0 V as a constant c0 over V / Q). */
+static void
+short_schedule(struct scene *s)
+{
+	static const char *const kv[][3] = {
+		{ "schedule", "stress", "3 MPa, 9 MPa, 9 MPa" },
+		{ "stage 3", "fines", "2 %" },
+	};
+	char path[600], err[FR_ERRLEN] = "";
+	const char *dir = getenv("FRACRIG_SRCDIR");
+
+	snprintf(path, sizeof(path), "%s/etc/scenes/paper.ini",
+		 dir != NULL && dir[0] ? dir : ".");
+	if (scene_load(s, path, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	for (size_t i = 0; i < sizeof(kv) / sizeof(kv[0]); i++)
+		if (scene_set(s, kv[i][0], kv[i][1], kv[i][2], err, sizeof(err)) != 0)
+			fail_msg("%s", err);
+	s->sched.st[2].injection = s->container_volume / s->sched.st[2].flow;
+	assert_int_equal(scene_validate(s, err, sizeof(err)), 0);
+}
+
+/* Drive the rig through the schedule the way the sequencer does (set
+ * points at a stage's start, the state read at its end). */
+static void
+rig_schedule(struct rig *r, const struct scene *s, struct cell_obs *out)
+{
+	set(r, CH_STIR_SP, 5.0);
+	for (int i = 0; i < s->sched.n; i++) {
+		const struct scene_stage *st = &s->sched.st[i];
+
+		set(r, CH_STRESS_SP, st->stress);
+		set(r, CH_FLOW_SP, st->flow);
+		set(r, CH_TEMP_SP, st->temp);
+		set(r, CH_BPR_SP, st->p_out);
+		if (st->fines > 0) {
+			set(r, CH_FINES_SP, st->fines);
+			set(r, CH_ROUTE_SP, 1.0);
+		}
+		assert_int_equal(rig_advance(r, st->hold), 0);
+		rig_observe(r, &out[i]);
+	}
+}
+
+static void
+rel_close(const char *tier, int stage, const char *what, double got,
+	  double want, double tol)
+{
+	if (!(fabs(got - want) <= tol * fabs(want)))
+		fail_msg("%s tier, stage %d, %s: rig %.10g vs plan %.10g "
+			 "(tol %g)", tier, stage, what, got, want, tol);
+}
+
+/* The rig runs on every registered tier (the analytic one by closed-form
+ * stages of one sub-step each), and at the end of each hold agrees with
+ * plan_run of the same schedule on that tier.  They differ only where the
+ * rig is a rig, and the tolerances say by how much (measured: about 5x
+ * below each):
+ *   embedment 5e-4  the plan's first stage takes its first step at dp = 0,
+ *                   so its largest s' is dp/2 (1 kPa of 3 MPa) higher, and
+ *                   d_eq goes as s'^(2/3); the jack's ramp delays settling
+ *   dp, kw    2e-4  and the width 1e-5: the same, through the width
+ *   viscosity 1e-5  the oven is e^-12 short of its set point after 1 h
+ *   fines     1e-3  the container washes out over minutes, the plan
+ *                   injects c0 for V/Q (the same mass, 1e-9); the
+ *                   continuum's capture sees the difference
+ * and the fines books balance on the rig as in the cell. */
+static void
+test_rig_on_every_tier(void **state)
+{
+	struct scene s;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	short_schedule(&s);
+	for (size_t k = 0; k < sim_tier_count(); k++) {
+		const struct sim_tier_ops *tier = sim_tier_at(k);
+		struct plan p;
+		struct plan_stage want[SCENE_MAX_STAGES];
+		struct cell_obs got[SCENE_MAX_STAGES];
+		struct rig *r = NULL;
+
+		plan_make(&p, &s);
+		assert_int_equal(plan_run(&s, &p, tier, want, NULL, err, sizeof(err)), 0);
+		assert_int_equal(rig_new_tier(&r, &s, tier, 1, err, sizeof(err)), 0);
+		assert_ptr_equal(sim_tier_ops_of(rig_tier(r)), tier);
+		rig_schedule(r, &s, got);
+		for (int i = 0; i < s.sched.n; i++) {
+			const struct cell_obs *w = &want[i].obs, *g = &got[i];
+
+			double books = g->m_deposit + g->m_susp + g->m_ret + g->m_out;
+
+			rel_close(tier->name, i + 1, "width", g->width, w->width, 1e-5);
+			rel_close(tier->name, i + 1, "embedment", g->embed, w->embed, 5e-4);
+			rel_close(tier->name, i + 1, "dp", g->dp, w->dp, 2e-4);
+			rel_close(tier->name, i + 1, "kw", g->conductivity,
+				  w->conductivity, 2e-4);
+			rel_close(tier->name, i + 1, "viscosity", g->viscosity,
+				  w->viscosity, 1e-5);
+			rel_close(tier->name, i + 1, "fines in", g->m_in, w->m_in, 1e-9);
+			rel_close(tier->name, i + 1, "retained", g->m_ret, w->m_ret, 1e-3);
+			rel_close(tier->name, i + 1, "deposit", g->m_deposit,
+				  w->m_deposit, 1e-3);
+			rel_close(tier->name, i + 1, "produced", g->m_out, w->m_out, 1e-3);
+			rel_close(tier->name, i + 1, "front", g->front, w->front, 1e-4);
+			rel_close(tier->name, i + 1, "books", books, g->m_in + g->m_eroded,
+				  1e-9);
+		}
+		/* the schedule did what it says: the pack narrowed with the
+		 * stress, and the fines cost it conductivity */
+		assert_true(got[1].width < got[0].width);
+		assert_true(got[2].m_ret > 0 && got[2].conductivity
+			    < 0.2 * got[1].conductivity);
+		rig_free(r);
+	}
+}
+
 int
 main(void)
 {
@@ -731,6 +860,7 @@ main(void)
 		cmocka_unit_test(test_set_errors),
 		cmocka_unit_test(test_bad_scene),
 		cmocka_unit_test(test_reproducible),
+		cmocka_unit_test(test_rig_on_every_tier),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
