@@ -14,13 +14,25 @@
  *   [fines]      fraction, stirrer (rev/s, rpm), route (bypass|container),
  *                every_stage (yes|no: re-prepare the container each stage)
  *   [stages]     stress = 3 MPa, 9 MPa, ... (comma list) or
- *                stress = 3 MPa to 27 MPa step 6 MPa;  hold (time at stress)
+ *                stress = 3 MPa to 27 MPa step 6 MPa;  hold (time at stress);
+ *                on_failed_stage = continue | stop (default continue): what
+ *                the test does when a stage's window cannot be reduced (a
+ *                mean dp that is not positive, e.g. a transducer zero offset).
+ *                The stage is recorded 'failed' with the reason as an event
+ *                either way; continue goes on to the next stage (the raw
+ *                frames are kept, so the stage can be re-reduced later), stop
+ *                unloads the cell and ends the test 'failed'.
  *   [stage N]    (1-based, optional) hold, flow, fines: per-stage overrides
  *   [stability]  window, threshold (fraction), timeout, measure (window
  *                length), tick (sampling period)
  *
  * Every key is required unless its default is listed in recipe.c; unknown
- * sections and keys are errors.  Errors read
+ * sections and keys are errors.  Values that would break a run are refused
+ * at load time, with the allowed range: hold at most 1000 h, stability
+ * timeout at most 100 h, windows at most 24 h and RECIPE_WINDOW_TICKS_MAX
+ * ticks, ramp at least 0.01 MPa/min.  Limits that belong to the rig (max
+ * stress, flow, ramp, stirrer speed...) are safety_check_recipe's, against
+ * the rig config, also before the test starts.  Errors read
  *   "etc/recipes/x.ini:12: [conditions] flow = '200 mL/mn': unknown unit
  *    'mL/mn' for a flow rate (expected ...)"
  * The file text is kept verbatim (recipe->text) for the database.
@@ -33,6 +45,9 @@
 #include <stddef.h>
 
 #define RECIPE_MAX_STAGES 64
+/* Frames in one stability or measurement window, at most: the sequencer's
+ * buffer is sized from the windows, so this bounds its memory (~16 MB). */
+#define RECIPE_WINDOW_TICKS_MAX 100000
 
 struct recipe_stage {
 	double stress;     /* Pa */
@@ -71,6 +86,8 @@ struct recipe {
 	double stirrer;            /* rev/s */
 	int    route_container;    /* 1: through the fines container when fines > 0 */
 	int    fines_every_stage;  /* 1: re-prepare the container at each stage */
+
+	int    stop_on_failed;     /* [stages] on_failed_stage: 1 stop, 0 continue */
 
 	size_t n_stages;
 	struct recipe_stage stage[RECIPE_MAX_STAGES];

@@ -2,6 +2,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include "conf.h"
 #include "err.h"
 #include "safety.h"
 #include "units.h"
@@ -37,6 +38,44 @@ over(const struct rigconf *c, const struct limit *l, double v, const char *what,
 	return FR_ESAFETY;
 }
 
+/* "path:line: [section] key = 'value'" of a recipe key, or "path: [section]
+ * key (default)" when the file does not set it, so that a refusal reads
+ * like the recipe loader's own messages. */
+static void
+recipe_where(const struct recipe *r, const char *section, const char *key,
+	     char *buf, size_t n)
+{
+	char val[256];
+	int line = r->text != NULL ? conf_find_line(r->text, section, key, val, sizeof val) : 0;
+
+	if (line > 0)
+		snprintf(buf, n, "%s:%d: [%s] %s = '%s': set point", r->path, line,
+			 section, key, val);
+	else
+		snprintf(buf, n, "%s: [%s] %s (default): set point", r->path, section, key);
+}
+
+/* A recipe value against one limit: "<where> stress_sp 40 MPa exceeds
+ * max_stress 35 MPa of <rig config> (allowed: up to 35 MPa)". */
+static int
+recipe_over(const struct rigconf *c, const struct recipe *r, const struct limit *l,
+	    double v, const char *section, const char *key, char *err, size_t errlen)
+{
+	char where[900], b[64];
+	size_t len;
+	int rc;
+
+	if (!(v > l->max) && !isnan(v))
+		return 0;
+	recipe_where(r, section, key, where, sizeof where);
+	if ((rc = over(c, l, isnan(v) ? INFINITY : v, where, err, errlen)) < 0 &&
+	    (len = strlen(err)) + 1 < errlen) {
+		fmt_qty(l->max, l->dim, l->unit, b, sizeof b);
+		snprintf(err + len, errlen - len, " (allowed: up to %s)", b);
+	}
+	return rc;
+}
+
 int
 safety_check_recipe(const struct rigconf *c, const struct recipe *r,
 		    char *err, size_t errlen)
@@ -46,21 +85,30 @@ safety_check_recipe(const struct rigconf *c, const struct recipe *r,
 	const struct limit temp = { CH_TEMP_SP, "max_temperature", "C", UNITS_TEMPERATURE, c->max_temperature };
 	const struct limit ramp = { CH_RAMP_SP, "max_ramp", "MPa/min", UNITS_STRESS_RATE, c->max_ramp };
 	const struct limit bpr = { CH_BPR_SP, "max_inlet_pressure", "MPa", UNITS_PRESSURE, c->max_inlet_pressure };
-	char where[600];
+	const struct limit stir = { CH_STIR_SP, "max_stirrer", "rpm", UNITS_ROTATION, c->max_stirrer };
+	char sec[32];
 	int rc;
 
-	snprintf(where, sizeof where, "%s: set point", r->path);
 	for (size_t i = 0; i < r->n_stages; i++) {
-		if ((rc = over(c, &stress, r->stage[i].stress, where, err, errlen)) < 0)
+		if ((rc = recipe_over(c, r, &stress, r->stage[i].stress, "stages", "stress",
+				      err, errlen)) < 0)
 			return rc;
-		if ((rc = over(c, &flow, r->stage[i].flow, where, err, errlen)) < 0)
+		/* A stage's own flow is written in [stage N], as numbered here. */
+		snprintf(sec, sizeof sec, "stage %zu", i + 1);
+		if (r->text == NULL || conf_find_line(r->text, sec, "flow", NULL, 0) == 0)
+			snprintf(sec, sizeof sec, "conditions");
+		if ((rc = recipe_over(c, r, &flow, r->stage[i].flow, sec, "flow", err, errlen)) < 0)
 			return rc;
 	}
-	if ((rc = over(c, &temp, r->temperature, where, err, errlen)) < 0)
+	if ((rc = recipe_over(c, r, &temp, r->temperature, "conditions", "temperature",
+			      err, errlen)) < 0 ||
+	    (rc = recipe_over(c, r, &ramp, r->ramp, "conditions", "ramp", err, errlen)) < 0 ||
+	    (rc = recipe_over(c, r, &bpr, r->back_pressure, "conditions", "back_pressure",
+			      err, errlen)) < 0)
 		return rc;
-	if ((rc = over(c, &ramp, r->ramp, where, err, errlen)) < 0)
-		return rc;
-	return over(c, &bpr, r->back_pressure, where, err, errlen);
+	/* The stirrer speed is checked even when no stage has fines: a value
+	 * the rig cannot run is a wrong recipe either way. */
+	return recipe_over(c, r, &stir, r->stirrer, "fines", "stirrer", err, errlen);
 }
 
 int
@@ -80,6 +128,7 @@ safety_check_setpoint(const struct rigconf *c, enum chan ch, double si,
 	case CH_TEMP_SP:   l = (struct limit){ ch, "max_temperature", "C", UNITS_TEMPERATURE, c->max_temperature }; break;
 	case CH_RAMP_SP:   l = (struct limit){ ch, "max_ramp", "MPa/min", UNITS_STRESS_RATE, c->max_ramp }; break;
 	case CH_BPR_SP:    l = (struct limit){ ch, "max_inlet_pressure", "MPa", UNITS_PRESSURE, c->max_inlet_pressure }; break;
+	case CH_STIR_SP:   l = (struct limit){ ch, "max_stirrer", "rpm", UNITS_ROTATION, c->max_stirrer }; break;
 	default:           return 0;
 	}
 	return over(c, &l, si, "set point", err, errlen);
@@ -105,6 +154,13 @@ safety_check_frame(const struct rigconf *c, const struct frame *f,
 	return 0;
 }
 
+/* x clamped into [lo, hi]; NaN gives lo. */
+static double
+clamp(double x, double lo, double hi)
+{
+	return !(x > lo) ? lo : x > hi ? hi : x;
+}
+
 int
 safety_safe_state(const struct rigconf *c, struct drv *d, const struct frame *last,
 		  double ramp, char *err, size_t errlen)
@@ -112,7 +168,12 @@ safety_safe_state(const struct rigconf *c, struct drv *d, const struct frame *la
 	int first = 0, rc;
 	double hold = last != NULL && isfinite(last->v[CH_STRESS]) ? last->v[CH_STRESS] : NAN;
 
-	/* Order matters: stop what pushes fluid first, then settle the jack. */
+	/* Every value written here is clamped into its channel's range: the
+	 * measured stress at zero load reads a few kPa below zero, and a
+	 * set point the instrument refuses would leave the rig unsafe because
+	 * of sensor noise.  The jack's range is 0 .. max_stress; its rate
+	 * (0, max_ramp], the configured limit when the recipe's is unusable.
+	 * Order matters: stop what pushes fluid first, then settle the jack. */
 	if ((rc = drv_write(d, CH_ROUTE_SP, 0)) < 0 && first == 0)
 		first = rc;
 	if ((rc = drv_write(d, CH_STIR_SP, 0)) < 0 && first == 0)
@@ -120,13 +181,17 @@ safety_safe_state(const struct rigconf *c, struct drv *d, const struct frame *la
 	if (c->safe_pump_stop && (rc = drv_write(d, CH_FLOW_SP, 0)) < 0 && first == 0)
 		first = rc;
 	if (c->safe_stress_ramp) {
-		if ((rc = drv_write(d, CH_RAMP_SP, ramp > 0 ? ramp : c->max_ramp)) < 0 && first == 0)
+		double rate = ramp > 0 && ramp <= c->max_ramp ? ramp : c->max_ramp;
+
+		if ((rc = drv_write(d, CH_RAMP_SP, rate)) < 0 && first == 0)
 			first = rc;
 		if ((rc = drv_write(d, CH_STRESS_SP, 0)) < 0 && first == 0)
 			first = rc;
 	} else if (isfinite(hold)) {
-		/* Hold where the pack is, but never above the limit. */
-		if ((rc = drv_write(d, CH_STRESS_SP, fmin(hold, c->max_stress))) < 0 && first == 0)
+		/* Hold where the pack is, but never above the limit nor below
+		 * zero. */
+		if ((rc = drv_write(d, CH_STRESS_SP, clamp(hold, 0.0, c->max_stress))) < 0 &&
+		    first == 0)
 			first = rc;
 	}
 	if (first < 0) {

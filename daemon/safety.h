@@ -4,7 +4,10 @@
  * Limits come from the rig config ([limits]).  Three checks:
  *   safety_check_recipe    before a test: every set point the recipe will
  *                          write is inside the limits (a recipe asking for
- *                          40 MPa on a 35 MPa rig never starts)
+ *                          40 MPa on a 35 MPa rig never starts), the
+ *                          stirrer speed included (max_stirrer); the
+ *                          message names the recipe's file:line and key,
+ *                          and the allowed range
  *   safety_check_setpoint  before every write to the driver
  *   safety_check_frame     every tick: measured stress, inlet pressure, dp
  *                          and temperature against their maxima.  A
@@ -12,7 +15,10 @@
  *                          in its safe state within the same tick.
  * safety_safe_state writes the configured safe state: pump stopped (or
  * held), stress held at its measured value (or ramped down at the recipe's
- * ramp), fines route closed, stirrer stopped.
+ * ramp), fines route closed, stirrer stopped.  Every value it writes is
+ * clamped into its channel's range (held stress 0 .. max_stress, ramp
+ * (0, max_ramp]), so sensor noise (the load cell reads below zero at zero
+ * load) can never make the safe state a write the instrument refuses.
  * Messages name the channel, the value, the limit, and where the limit came
  * from ("dp 352.1 kPa exceeds max_dp 340 kPa of etc/fracrig.conf"). */
 #ifndef FR_SAFETY_H

@@ -45,6 +45,7 @@ struct seq {
 
 	struct store_result   res;         /* the last stage's result */
 	int                   have_res;
+	int                   failed;      /* a stage failed and the recipe says stop */
 
 	/* The newest frames of the current stage since it reached stress:
 	 * the stability test reads the last stab_window of them and the
@@ -77,8 +78,18 @@ seq_new(struct seq **out, const struct recipe *r, const struct rigconf *c,
 	struct drv *d, struct store *st, int64_t test_id, char *err, size_t errlen)
 {
 	struct seq *s;
+	double wticks;
 
 	*out = NULL;
+	/* recipe_load bounds the windows; a recipe built another way is
+	 * refused here rather than sizing the buffer from nonsense. */
+	wticks = fmax(r->stab_window, r->measure_window) / r->tick;
+	if (!(r->tick > 0) || !(wticks <= RECIPE_WINDOW_TICKS_MAX)) {
+		snprintf(err, errlen, "%s: a window of %g ticks of %g s (expected a tick > 0 and "
+			 "at most %d ticks per window)", r->path, wticks, r->tick,
+			 RECIPE_WINDOW_TICKS_MAX);
+		return FR_ERANGE;
+	}
 	s = calloc(1, sizeof *s);
 	if (s == NULL)
 		goto nomem;
@@ -90,7 +101,7 @@ seq_new(struct seq **out, const struct recipe *r, const struct rigconf *c,
 	s->state = SEQ_PREPARE;
 	s->t_state = -1;        /* entry actions pending */
 	safety_watch_init(&s->watch, c);
-	s->keep = (size_t)ceil(fmax(r->stab_window, r->measure_window) / r->tick) + 16;
+	s->keep = (size_t)ceil(wticks) + 16;
 	s->cap = 2 * s->keep;
 	s->buf = malloc(s->cap * sizeof *s->buf);
 	if (s->buf == NULL)
@@ -126,6 +137,7 @@ size_t seq_stage_index(const struct seq *s) { return s->k; }
 const struct frame *seq_last_frame(const struct seq *s) { return s->have_last ? &s->last : NULL; }
 const struct store_stage *seq_stage(const struct seq *s) { return &s->stage; }
 const struct store_result *seq_last_result(const struct seq *s) { return s->have_res ? &s->res : NULL; }
+int seq_failed(const struct seq *s) { return s->failed; }
 
 void
 seq_on_event(struct seq *s, seq_event_fn fn, void *user)
@@ -318,9 +330,20 @@ finish_stage(struct seq *s, double t)
 	if (store_stage_put(s->st, &s->stage) < 0)
 		goto dberr;
 	if (rc < 0) {
-		char msg[FR_ERRLEN + 32];
-		snprintf(msg, sizeof msg, "stage %zu not reduced: %s", s->k + 1, err);
+		/* A stage that cannot be reduced is part of the test's record,
+		 * not a fault of the rig: its status says so, the event says
+		 * why, and the recipe's on_failed_stage says whether the test
+		 * goes on (the raw frames stay, for a re-reduction) or unloads
+		 * and ends 'failed'. */
+		char msg[FR_ERRLEN + 64];
+		snprintf(msg, sizeof msg, "stage %zu not reduced: %s%s", s->k + 1, err,
+			 s->r->stop_on_failed ? " (on_failed_stage = stop: unloading)" : "");
 		event(s, t, "warn", "reduce", msg);
+		if (s->r->stop_on_failed) {
+			s->failed = 1;
+			snprintf(s->reason, sizeof s->reason, "stage %zu not reduced: %.400s",
+				 s->k + 1, err);
+		}
 		if (s->on_stage)
 			s->on_stage(s->user, &s->stage, NULL, s->r->n_stages);
 		return 0;
@@ -490,6 +513,20 @@ resuming_tick(struct seq *s, double t, const struct frame *f, const struct recip
 	return 0;
 }
 
+/* How long a ramp to stage g may take: twice the time the recipe's ramp
+ * needs for the step (from the previous stage's stress, or from zero if
+ * that is further: a restart begins unloaded), plus the stability timeout
+ * for the jack's lag.  Past it the jack is not following (a leak, a
+ * stuck valve) and the test must not wait for ever. */
+static double
+ramp_allowance(const struct seq *s, const struct recipe_stage *g)
+{
+	double from = s->k > 0 ? s->r->stage[s->k - 1].stress : 0.0;
+	double step = fmax(fabs(g->stress - from), g->stress);
+
+	return 2.0 * step / s->r->ramp + s->r->stab_timeout;
+}
+
 /* The transitions that look at the frame. */
 static int
 advance_state(struct seq *s, double t, const struct frame *f)
@@ -514,6 +551,16 @@ advance_state(struct seq *s, double t, const struct frame *f)
 			s->t_stab0 = t;
 			s->nbuf = 0;
 			go(s, SEQ_STABILIZE, t);
+			return 0;
+		}
+		if (t - s->t_state > ramp_allowance(s, g)) {
+			char want[32], got[32];
+			units_format(g->stress, UNITS_PRESSURE, "MPa", 4, want, sizeof want);
+			units_format(f->v[CH_STRESS], UNITS_PRESSURE, "MPa", 4, got, sizeof got);
+			snprintf(s->reason, sizeof s->reason, "ramp: stress %s not reached within "
+				 "%.0f s (measured %s; allowed twice the ramp's time plus the "
+				 "stability timeout)", want, t - s->t_state, got);
+			return FR_ESTATE;
 		}
 		return 0;
 	case SEQ_STABILIZE: {
@@ -539,12 +586,15 @@ advance_state(struct seq *s, double t, const struct frame *f)
 			return 0;
 		if (finish_stage(s, t) < 0)
 			return FR_EDB;
+		if (s->failed)
+			return enter_unload(s, t);
 		if (++s->k < r->n_stages)
 			return start_stage(s, t);
 		return enter_unload(s, t);
 	case SEQ_UNLOAD:
 		if (f->v[CH_STRESS] < UNLOADED) {
-			event(s, t, "info", "state", "test complete");
+			event(s, t, "info", "state", s->failed ? "unloaded after a failed stage"
+			      : "test complete");
 			go(s, SEQ_DONE, t);
 		}
 		return 0;

@@ -7,13 +7,18 @@
  *   RAMP       a stage begins: stress set point, stage flow, and the fines
  *              (container charged, stirrer on, route through the container)
  *              when the stage has fines; waits until the measured stress is
- *              within 1 % (or 50 kPa) of the target
+ *              within 1 % (or 50 kPa) of the target; if the jack has
+ *              not got there within twice the recipe ramp's time plus
+ *              the stability timeout, the test aborts
  *   STABILIZE  dp drift over the last stability window (reduce_drift) below
  *              the recipe's threshold, or the stability timeout (flagged)
  *   MEASURE    the window [max(t_stable, t_at_stress + hold - measure),
  *              + measure]: the stage has held at least `hold` at stress and
  *              the window follows stability; at its end the stage is reduced
- *              (reduce_window) and its result stored
+ *              (reduce_window) and its result stored; a window that
+ *              cannot be reduced makes the stage 'failed' (an event says
+ *              why) and the recipe's on_failed_stage decides: the next
+ *              stage, or UNLOAD and a failed test (seq_failed)
  *   UNLOAD     after the last stage: fines route closed, stirrer and pump
  *              stopped, stress ramped to zero; done below 0.5 MPa
  *   DONE / ABORTED
@@ -41,8 +46,10 @@
  * poll loop alike.
  *
  * Ownership: seq_new borrows the recipe, config, driver and store (they must
- * outlive the sequencer) and allocates the stage's frame buffer once;
- * seq_free releases it (accepts NULL). */
+ * outlive the sequencer) and allocates the stage's frame buffer once, sized
+ * from the stability and measurement windows (never from the hold, so a
+ * long hold costs no memory); FR_ERANGE for windows of more than
+ * RECIPE_WINDOW_TICKS_MAX ticks.  seq_free releases it (accepts NULL). */
 #ifndef FR_SEQ_H
 #define FR_SEQ_H
 
@@ -112,7 +119,7 @@ void seq_on_event(struct seq *s, seq_event_fn fn, void *user);
 
 enum seq_state seq_state(const struct seq *s);
 const char    *seq_state_name(enum seq_state st);
-const char    *seq_reason(const struct seq *s);   /* "" unless aborted */
+const char    *seq_reason(const struct seq *s);   /* "" unless aborted or failed */
 int64_t        seq_ticks(const struct seq *s);     /* frames stored */
 size_t         seq_stage_index(const struct seq *s);
 /* The last frame read (NULL before the first tick). */
@@ -121,5 +128,9 @@ const struct frame *seq_last_frame(const struct seq *s);
 const struct store_stage *seq_stage(const struct seq *s);
 /* Result of the last reduced stage (NULL if none yet). */
 const struct store_result *seq_last_result(const struct seq *s);
+/* 1 when a stage could not be reduced and the recipe's on_failed_stage is
+ * stop: the sequencer unloads and reaches DONE, but the test did not
+ * complete (seq_reason names the stage and why). */
+int            seq_failed(const struct seq *s);
 
 #endif

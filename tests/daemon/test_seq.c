@@ -15,6 +15,9 @@
 #include "recipe.h"
 #include "reduce.h"
 #include "rigconf.h"
+/* cmocka's old run_test() macro would swallow run.h's function. */
+#undef run_test
+#include "run.h"
 #include "seq.h"
 #include "store.h"
 
@@ -69,6 +72,7 @@ make_conf(struct rigconf *c)
 	c->max_temperature = 423.15;
 	c->max_flow = 400e-6 / 60;
 	c->max_ramp = 5e6 / 60;
+	c->max_stirrer = 20;
 	c->u_dp = 70;
 	c->u_flow = 0.01e-6 / 60;
 	c->u_temp = 0.1;
@@ -272,7 +276,116 @@ test_setpoint_outside_limits_refused(void **state)
 	seq_free(q);
 }
 
+/* An abort while the oven is still heating (prepare), with the load cell
+ * reading -6 kPa at zero load and a driver that refuses a negative set
+ * point as the instruments do: the safe state holds, it is not
+ * "incomplete" because of the noise. */
+static void
+test_abort_in_prepare_safe(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_event *ev;
+	size_t n;
+	char err[FR_ERRLEN];
+	int safe = 0, incomplete = 0;
+
+	fake_state.strict = 1;
+	fake_state.stress_offset = -0.006e6;
+	fake_state.temp_offset = -20;         /* the oven has 20 K to go */
+	fake_state.sp[CH_STRESS_SP] = 0;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 100), 0);
+	assert_int_equal(seq_state(q), SEQ_PREPARE);
+	assert_true(seq_last_frame(q)->v[CH_STRESS] < 0);
+	seq_abort(q, 100, "interrupted by a signal");
+	assert_int_equal(seq_state(q), SEQ_ABORTED);
+	assert_true(fake_state.sp[CH_STRESS_SP] == 0);
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0);
+	assert_int_equal(store_events_get(f->st, f->test_id, &ev, &n), 0);
+	for (size_t i = 0; i < n; i++) {
+		if (strcmp(ev[i].kind, "safety") != 0)
+			continue;
+		safe += strcmp(ev[i].msg, "rig in safe state") == 0;
+		incomplete += strstr(ev[i].msg, "incomplete") != NULL;
+	}
+	assert_int_equal(safe, 1);
+	assert_int_equal(incomplete, 0);
+	free(ev);
+	seq_free(q);
+}
+
+/* The frame buffer is sized from the windows, not the hold: a hold of
+ * 1e30 h (whose frame count overflowed the size cast, and at 1e6 h
+ * allocated until out of memory) makes a sequencer like any other, and a
+ * stage holding 20 windows long is still reduced over exactly its window. */
+static void
+test_long_hold_small_buffer(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_result *res;
+	size_t n;
+	char err[FR_ERRLEN];
+
+	f->r.stage[0].hold = 1e30 * 3600;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	seq_free(q);
+	f->r.stage[0].hold = 1e6 * 3600;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	seq_free(q);
+	/* windows beyond the loader's bound are refused, not allocated */
+	f->r.measure_window = 1e30;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), FR_ERANGE);
+	assert_null(q);
+	assert_non_null(strstr(err, "ticks per window"));
+	f->r.measure_window = 300;
+
+	f->r.n_stages = 1;
+	f->r.stage[0].hold = 6000;           /* 20 measurement windows */
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(store_results_get(f->st, f->test_id, &res, &n), 0);
+	assert_int_equal(n, 1);
+	assert_int_equal(res[0].n, 301);
+	assert_true(fabs(res[0].window_end - res[0].window_start - 300) < 1e-9);
+	assert_true(res[0].time_at_stress >= 6000 - 1e-9);
+	{
+		double dp = 5e3 * (1 + 3e6 / 100e6), kw = 1e-3 * (200e-6 / 60) * 0.10 / (0.05 * dp);
+		assert_true(fabs(res[0].conductivity - kw) / kw < 1e-9);
+	}
+	free(res);
+	seq_free(q);
+}
+
+/* A jack that cannot reach the stage's stress (it stalls at 5 MPa; the
+ * second stage asks 9): the ramp ends, bounded, in an abort that says so,
+ * instead of ticking for ever. */
+static void
+test_ramp_not_reached_aborts(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	char err[FR_ERRLEN];
+	/* twice 9 MPa at the ramp (a restart would load from zero) + timeout */
+	double allowed = 2 * 9e6 / f->r.ramp + f->r.stab_timeout;
+
+	fake_state.jack_max = 5e6;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), FR_ESTATE);
+	assert_int_equal(seq_state(q), SEQ_ABORTED);
+	assert_int_equal(seq_stage_index(q), 1);
+	assert_non_null(strstr(seq_reason(q), "ramp: stress 9 MPa not reached"));
+	assert_true(seq_stage(q)->t_end - seq_stage(q)->t_start >= allowed);
+	assert_true(seq_stage(q)->t_end - seq_stage(q)->t_start <= allowed + 2);
+	assert_string_equal(seq_stage(q)->status, "aborted");
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0);          /* safe state */
+	seq_free(q);
+}
+
 /* Tick on an existing clock until test time `until` or the end. */
+
 static void
 drive_on(struct seq *q, struct fr_clock *clk, struct drv *d, double until)
 {
@@ -294,6 +407,100 @@ count_events(struct fx *f, const char *kind)
 		k += strcmp(ev[i].kind, kind) == 0;
 	free(ev);
 	return k;
+}
+
+/* A dp transducer whose zero is 10 kPa low reads a negative dp all along
+ * (the fake's true dp is ~5 kPa): no stage can be reduced.  Each stage is
+ * recorded 'failed' with the reason as an event, never a database error;
+ * with the default policy (continue) every stage runs and the rig unloads. */
+static void
+test_failed_stage_continues(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_stage *stg;
+	struct store_result *res;
+	struct store_event *ev;
+	size_t ns, nr, ne;
+	char err[FR_ERRLEN];
+	int reduce = 0;
+
+	fake_state.dp_offset = -10e3;
+	assert_int_equal(f->r.stop_on_failed, 0);       /* the default */
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(seq_failed(q), 0);
+	assert_string_equal(seq_reason(q), "");
+	assert_int_equal(store_flush(f->st), 0);
+	assert_int_equal(store_stages_get(f->st, f->test_id, &stg, &ns), 0);
+	assert_int_equal(ns, 3);
+	for (size_t i = 0; i < ns; i++) {
+		assert_string_equal(stg[i].status, "failed");
+		assert_true(isfinite(stg[i].t_end));
+	}
+	assert_int_equal(store_results_get(f->st, f->test_id, &res, &nr), 0);
+	assert_int_equal(nr, 0);
+	assert_int_equal(store_events_get(f->st, f->test_id, &ev, &ne), 0);
+	for (size_t i = 0; i < ne; i++)
+		if (strcmp(ev[i].kind, "reduce") == 0) {
+			assert_string_equal(ev[i].level, "warn");
+			assert_non_null(strstr(ev[i].msg, "not reduced"));
+			assert_non_null(strstr(ev[i].msg, "mean dp"));
+			reduce++;
+		}
+	assert_int_equal(reduce, 3);
+	/* unloaded as after any test */
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0 && fake_state.sp[CH_STRESS_SP] == 0);
+	free(ev);
+	free(res);
+	free(stg);
+	seq_free(q);
+}
+
+/* on_failed_stage = stop: the first failed stage unloads the cell and the
+ * test ends failed, naming the stage; no later stage is started. */
+static void
+test_failed_stage_stops(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_stage *stg;
+	size_t ns;
+	char err[FR_ERRLEN];
+
+	fake_state.dp_offset = -10e3;
+	f->r.stop_on_failed = 1;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(seq_failed(q), 1);
+	assert_non_null(strstr(seq_reason(q), "stage 1 not reduced"));
+	assert_int_equal(store_flush(f->st), 0);
+	assert_int_equal(store_stages_get(f->st, f->test_id, &stg, &ns), 0);
+	assert_int_equal(ns, 1);
+	assert_string_equal(stg[0].status, "failed");
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0 && fake_state.sp[CH_STRESS_SP] == 0);
+	assert_true(fake_state.stress < 0.5e6);
+	assert_int_equal(count_events(f, "reduce"), 1);
+	/* the test record: 'failed' with the stage's reason, not completed */
+	{
+		struct run_ctx x = { 0 };
+		struct store_test t = { 0 };
+
+		x.c = &f->c;
+		x.st = f->st;
+		x.q = q;
+		x.test_id = f->test_id;
+		assert_int_equal(run_ctx_finish(&x, NULL, NULL, NULL, err, sizeof err), RUN_INCOMPLETE);
+		assert_non_null(strstr(err, "failed: stage 1 not reduced"));
+		assert_int_equal(store_test_get(f->st, f->test_id, &t), 0);
+		assert_string_equal(t.status, "failed");
+		assert_non_null(strstr(t.reason, "stage 1 not reduced"));
+		store_test_clear(&t);
+	}
+	free(stg);
+	seq_free(q);
 }
 
 static void
@@ -409,6 +616,11 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_setpoint_outside_limits_refused, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_pause_and_resume, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_restart_at_stage, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_abort_in_prepare_safe, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_failed_stage_continues, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_failed_stage_stops, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_long_hold_small_buffer, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_ramp_not_reached_aborts, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

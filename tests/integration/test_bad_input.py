@@ -7,6 +7,8 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
+FRACSIM = os.environ.get("FRACSIM", os.path.join(os.environ.get("FRACRIG_SRCDIR", os.getcwd()),
+                                                 "build", "sim", "fracsim"))
 from common import FRACRIG, SRC, check, db, finish, fracrig, read, tmpdir, write  # noqa: E402
 
 work = tmpdir()
@@ -81,6 +83,62 @@ expect(["run", "etc/recipes/baseline-3-27.ini", "--seed", "x"], 2, "--seed", wha
 expect(["frobnicate"], 2, "frobnicate", what="unknown command")
 expect(["report", "99", "--db", dbp, "--format", "json"], 2, "99", what="report of a missing test")
 expect(["report", "last", "--db", dbp, "--format", "xml"], 2, "xml", what="bad report format")
+
+# Values that would break a run are refused before a test row exists, with
+# file:line and the allowed range, and without hanging: a hold or timeout of
+# a million hours (seq_new allocated until out of memory; at 1e30 h the size
+# cast overflowed), a ramp that never loads, a stirrer the rig cannot run.
+def refused(name, old, new, *needles, what):
+    bad = variant(name, old, new)
+    line = line_of(bad, new.split("\n")[-1])
+    p = fracrig(*run_args(bad), timeout=60)
+    err = p.stderr.strip()
+    check(p.returncode == 2, "%s: exit 2 (got %d: %s)" % (what, p.returncode, err))
+    check("%s:%d:" % (name, line) in err, "%s: names %s:%d (got: %s)" % (what, name, line, err))
+    for n in needles:
+        check(n in err, "%s: message names '%s' (got: %s)" % (what, n, err))
+    check(err.count("\n") == 0, what + ": one line")
+
+
+refused("hold-huge.ini", "hold = 1 h", "hold = 1e6 h", "[stages] hold", "to 1000 h", what="huge hold")
+refused("hold-overflow.ini", "hold = 1 h", "hold = 1e30 h", "[stages] hold", "to 1000 h",
+        what="hold past size_t")
+refused("timeout-huge.ini", "timeout = 2 h", "timeout = 1e6 h", "[stability] timeout", "to 100 h",
+        what="huge timeout")
+refused("ramp-tiny.ini", "ramp = 0.7 MPa/min", "ramp = 1e-9 MPa/min", "[conditions] ramp",
+        "0.01 MPa/min", "max_ramp", what="tiny ramp")
+refused("ramp-fast.ini", "ramp = 0.7 MPa/min", "ramp = 50 MPa/min", "[conditions] ramp",
+        "max_ramp 5 MPa/min", "up to 5 MPa/min", what="ramp above the rig's")
+refused("stirrer-huge.ini", "fraction = 0 %", "fraction = 0 %\nstirrer = 1e6 rpm", "[fines] stirrer",
+        "max_stirrer 1200 rpm", "up to 1200 rpm", what="stirrer above the rig's")
+
+# No input can hang a program: a scene that is a device, a FIFO, or names
+# one as its base is refused at once (the base lookup read /dev/zero for
+# ever and ignored SIGTERM; a FIFO blocked in open).  The timeout is the test.
+fifo = os.path.join(work, "scene.fifo")
+os.mkfifo(fifo)
+zbase = write(os.path.join(work, "zero-base.ini"), "[scene]\nbase = /dev/zero\n")
+for scene_arg, needle, what in (("/dev/zero", "/dev/zero: not a regular file", "--sim /dev/zero"),
+                                (fifo, "scene.fifo: not a regular file", "--sim FIFO"),
+                                (zbase, "base = /dev/zero: /dev/zero: not a regular file",
+                                 "base = /dev/zero")):
+    t0 = time.monotonic()
+    try:
+        p = fracrig(*run_args("etc/recipes/baseline-3-27.ini", "--sim", scene_arg), timeout=30)
+    except subprocess.TimeoutExpired:
+        check(False, "%s: refused within 30 s (it hung)" % what)
+        continue
+    check(p.returncode == 2 and needle in p.stderr,
+          "%s: exit 2 naming the file (%d: %s)" % (what, p.returncode, p.stderr.strip()))
+    check(time.monotonic() - t0 < 10, "%s: refused at once" % what)
+for scene_arg, what in (("/dev/zero", "fracsim run /dev/zero"), (zbase, "fracsim run base = /dev/zero")):
+    try:
+        p = subprocess.run([FRACSIM, "run", scene_arg], cwd=SRC, capture_output=True, text=True,
+                           timeout=30)
+        check(p.returncode != 0 and "not a regular file" in p.stderr,
+              "%s: refused (%d: %s)" % (what, p.returncode, p.stderr.strip()))
+    except subprocess.TimeoutExpired:
+        check(False, "%s: refused within 30 s (it hung)" % what)
 
 # None of that left a test behind (the database may not even exist).
 if os.path.exists(dbp):
