@@ -1,8 +1,8 @@
 # The .sql migrations are compiled into the program, so a fracrig binary
 # always carries the schema it expects.
 embed = executable('embed', 'embed.c', native : true)
-migrations = files('001_init.sql', '002_outbox.sql', '003_stage_failed.sql',
-  '004_wide_frame.sql')
+migrations = files('001_init.sql', '002_outbox.sql', '004_wide_frame.sql',
+  '005_stage_failed.sql')
 schema_sql_h = custom_target('schema_sql.h',
   input : migrations,
   output : 'schema_sql.h',

@@ -17,8 +17,8 @@
 #include "store.h"
 
 /* The newest schema/NNN_*.sql (004_wide_frame.sql). */
-#define NEWEST_SCHEMA 4
-#define NEWEST_SCHEMA_S "4"
+#define NEWEST_SCHEMA 5
+#define NEWEST_SCHEMA_S "5"
 
 /* cmocka 1.1.5 has no double comparison (assert_float_equal rounds to float). */
 #define assert_double_equal(a, b, tol) \
@@ -595,7 +595,7 @@ read_migration(const char *name)
 	return buf;
 }
 
-/* 003 widens stage's CHECK to allow 'failed'.  A database made by the
+/* 005 widens stage's CHECK to allow 'failed'.  A database made by the
  * schema before it (001 + 002, user_version 2) is converted in place: its
  * rows are kept, the new status is accepted, other values still refused. */
 static void

@@ -1,4 +1,4 @@
--- 003_stage_failed.sql -- a stage whose reduction fails is recorded as
+-- 005_stage_failed.sql -- a stage whose reduction fails is recorded as
 -- 'failed'.
 --
 -- A stage can run to the end of its measurement window and still give no
