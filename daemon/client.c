@@ -14,6 +14,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 #include "client.h"
+#include "fileio.h"
 #include "control.h"
 #include "err.h"
 #include "log.h"
@@ -328,44 +329,18 @@ socket_path(const char *sock, const char *config, char *buf, size_t n)
 static json_t *
 read_recipe(const char *arg)
 {
-	char *buf = NULL;
+	char err[FR_ERRLEN], *buf = NULL;
 	size_t len = 0;
-	struct stat sb;
 	json_t *j = NULL;
-	ssize_t r;
-	int fd;
 
-	if ((fd = open(arg, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC)) < 0) {
-		log_msg(LOG_ERR, "start: recipe '%s': %s", arg, strerror(errno));
+	/* CTL_MAX_LINE: a start request carries the text and is at most that */
+	if (fio_read_text(arg, "a recipe file", CTL_MAX_LINE, &buf, &len, err, sizeof err) < 0) {
+		log_msg(LOG_ERR, "start: recipe %s", err);
 		return NULL;
-	}
-	if (fstat(fd, &sb) < 0 || !S_ISREG(sb.st_mode)) {
-		log_msg(LOG_ERR, "start: recipe '%s': not a regular file (expected a recipe file)", arg);
-		goto out;
-	}
-	if ((buf = malloc(CTL_MAX_LINE + 1)) == NULL) {
-		log_msg(LOG_ERR, "start: out of memory");
-		goto out;
-	}
-	while (len <= CTL_MAX_LINE && (r = read(fd, buf + len, CTL_MAX_LINE + 1 - len)) != 0) {
-		if (r < 0) {
-			if (errno == EINTR)
-				continue;
-			log_msg(LOG_ERR, "start: recipe '%s': %s", arg, strerror(errno));
-			goto out;
-		}
-		len += (size_t)r;
-	}
-	if (len > CTL_MAX_LINE) {
-		log_msg(LOG_ERR, "start: recipe '%s': larger than %d bytes (a start request carries "
-			"the recipe's text and is at most that long)", arg, CTL_MAX_LINE);
-		goto out;
 	}
 	if (memchr(buf, '\0', len) != NULL || (j = json_stringn(buf, len)) == NULL)
 		log_msg(LOG_ERR, "start: recipe '%s': not UTF-8 text (expected an INI file)", arg);
-out:
 	free(buf);
-	close(fd);
 	return j;
 }
 

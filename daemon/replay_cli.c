@@ -8,6 +8,7 @@
 #include <string.h>
 #include "config.h"
 #include "err.h"
+#include "fileio.h"
 #include "log.h"
 #include "recipe.h"
 #include "replay.h"
@@ -229,14 +230,15 @@ static int
 csv_open(struct csv_src *s, const char *path, double tick, char *err, size_t errlen)
 {
 	char line[CSV_LINE];
+	int rc;
 
 	memset(s, 0, sizeof *s);
 	s->path = path;
 	s->tick = tick;
-	if ((s->fp = fopen(path, "r")) == NULL) {
-		snprintf(err, errlen, "%s: %s", path, strerror(errno));
-		return FR_EIO;
-	}
+
+	/* a FIFO or /dev/zero would never end: refused before a read */
+	if ((s->fp = fio_fopen_regular(path, "a CSV recording", &rc, err, errlen)) == NULL)
+		return rc == FR_ENOTFOUND ? FR_EIO : rc;
 	s->lineno = 1;
 	if (fgets(line, sizeof line, s->fp) == NULL) {
 		snprintf(err, errlen, "%s: empty (expected a header 't (s),dp (kPa),...')", path);

@@ -10,6 +10,7 @@
 #include "config.h"
 #include "err.h"
 #include "upload.h"
+#include "fileio.h"
 
 #define TOKEN_MAX 4096
 
@@ -161,17 +162,21 @@ read_token(const char *path, char **auth, char *err, size_t errlen)
 {
 	struct stat sb;
 	char buf[TOKEN_MAX + 2];
+	char msg[FR_ERRLEN];
 	size_t n;
 	FILE *fp;
+	int rc;
 
-	if ((fp = fopen(path, "r")) == NULL) {
-		snprintf(err, errlen, "upload: token_file '%s': %s", path, strerror(errno));
-		return FR_EIO;
+	if ((fp = fio_fopen_regular(path, "a file holding the token", &rc, msg, sizeof msg)) == NULL) {
+		size_t pl = strlen(path);   /* msg is "PATH: why" */
+		snprintf(err, errlen, "upload: token_file '%s': %s", path,
+			 strncmp(msg, path, pl) == 0 && msg[pl] == ':' ? msg + pl + 2 : msg);
+		return rc == FR_EINVAL ? FR_EINVAL : FR_EIO;
 	}
-	if (fstat(fileno(fp), &sb) != 0 || !S_ISREG(sb.st_mode)) {
-		snprintf(err, errlen, "upload: token_file '%s': not a regular file", path);
+	if (fstat(fileno(fp), &sb) != 0) {
+		snprintf(err, errlen, "upload: token_file '%s': %s", path, strerror(errno));
 		fclose(fp);
-		return FR_EINVAL;
+		return FR_EIO;
 	}
 	if ((sb.st_mode & 077) != 0) {
 		snprintf(err, errlen, "upload: token_file '%s' has mode %04o: expected 0600 "

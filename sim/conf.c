@@ -43,6 +43,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include "conf.h"
+#include "fileio.h"
 #include "err.h"
 
 #define FILE_MAX  ((size_t)1 << 20)   /* bytes; a config is a few kB */
@@ -607,69 +608,7 @@ static int
 read_whole(const char *path, char **out, size_t *lenp, char *err,
 	   size_t errlen)
 {
-	/* O_NONBLOCK: opening a FIFO must not wait for a writer (a daemon
-	 * would freeze), and a FIFO, device or directory is refused before
-	 * a byte is read. */
-	int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
-	char *buf = NULL, msg[128];
-	size_t len = 0, cap = 0;
-	struct stat sb;
-	FILE *f;
-	int rc = 0;
-
-	if (fd < 0) {
-		int e = errno;
-		if (strerror_r(e, msg, sizeof msg) != 0)
-			seterr(msg, sizeof msg, "error %d", e);
-		seterr(err, errlen, "%s: cannot open: %s", path, msg);
-		return e == ENOENT ? FR_ENOTFOUND : FR_EIO;
-	}
-	if (fstat(fd, &sb) < 0 || !S_ISREG(sb.st_mode)) {
-		seterr(err, errlen, "%s: not a regular file (expected a text file; a FIFO, "
-		    "device or directory is refused)", path);
-		close(fd);
-		return FR_EINVAL;
-	}
-	if ((f = fdopen(fd, "rb")) == NULL) {
-		seterr(err, errlen, "%s: cannot open: out of memory", path);
-		close(fd);
-		return FR_ENOMEM;
-	}
-	for (;;) {
-		if (cap - len < 4096) {
-			char *p = realloc(buf, cap + 8192 + 1);
-			if (p == NULL) {
-				seterr(err, errlen, "%s: out of memory", path);
-				rc = FR_ENOMEM;
-				goto out;
-			}
-			buf = p;
-			cap += 8192;
-		}
-		size_t got = fread(buf + len, 1, cap - len, f);
-		len += got;
-		if (len > FILE_MAX) {
-			seterr(err, errlen, "%s: larger than %zu bytes (expected "
-			    "a configuration file)", path, FILE_MAX);
-			rc = FR_EIO;
-			goto out;
-		}
-		if (got == 0)
-			break;
-	}
-	if (ferror(f)) {
-		seterr(err, errlen, "%s: cannot read", path);
-		rc = FR_EIO;
-		goto out;
-	}
-	buf[len] = '\0';
-	*out = buf;
-	*lenp = len;
-	buf = NULL;
-out:
-	free(buf);
-	fclose(f);
-	return rc;
+	return fio_read_text(path, "a configuration file", FILE_MAX, out, lenp, err, errlen);
 }
 
 /* After the parse: every required key must have been given. */

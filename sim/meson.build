@@ -1,5 +1,5 @@
 libfracsim = static_library('fracsim',
-  'err.c', 'units.c', 'conf.c', 'channel.c', 'fluid.c',
+  'err.c', 'fileio.c', 'units.c', 'conf.c', 'channel.c', 'fluid.c',
   'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rng.c', 'rig.c',
   # the physics tiers (tier.h): the registry, then one file per tier
   'tier.c', 'tier_analytic.c', 'tier_continuum.c',

@@ -12,6 +12,7 @@
 #include <unistd.h>
 #include "err.h"
 #include "regmap.h"
+#include "fileio.h"
 #include "units.h"
 
 static const char *const enc_names[ENC__COUNT] = {
@@ -239,53 +240,9 @@ regmap_ini_scan(const char *path, const char *text, regmap_ini_fn fn, void *user
 int
 regmap_read_file(const char *path, char **text, char *err, size_t errlen)
 {
-	struct stat sb;
-	char *buf = NULL;
-	size_t len = 0;
-	int fd, rc = FR_EIO;
+	int rc = fio_read_text(path, "a configuration file", FILE_MAX, text, NULL, err, errlen);
 
-	*text = NULL;
-	if ((fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC)) < 0) {
-		snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
-		return FR_EIO;
-	}
-	if (fstat(fd, &sb) < 0)
-		goto fail;
-	if (!S_ISREG(sb.st_mode)) {
-		snprintf(err, errlen, "%s: not a regular file (expected a configuration file)", path);
-		close(fd);
-		return FR_EIO;
-	}
-	if ((size_t)sb.st_size > FILE_MAX) {
-		snprintf(err, errlen, "%s: larger than %zu bytes (expected a configuration file)",
-			 path, FILE_MAX);
-		close(fd);
-		return FR_EIO;
-	}
-	if ((buf = malloc((size_t)sb.st_size + 1)) == NULL) {
-		rc = FR_ENOMEM;
-		goto fail;
-	}
-	/* A file that grows while read is cut at its size when opened. */
-	while (len < (size_t)sb.st_size) {
-		ssize_t got = read(fd, buf + len, (size_t)sb.st_size - len);
-		if (got < 0 && errno == EINTR)
-			continue;
-		if (got < 0)
-			goto fail;
-		if (got == 0)
-			break;
-		len += (size_t)got;
-	}
-	buf[len] = '\0';
-	close(fd);
-	*text = buf;
-	return 0;
-fail:
-	snprintf(err, errlen, "%s: cannot read: %s", path, rc == FR_ENOMEM ? "out of memory" : strerror(errno));
-	free(buf);
-	close(fd);
-	return rc;
+	return rc == FR_ENOTFOUND || rc == FR_EINVAL ? FR_EIO : rc;
 }
 
 /* ---- the map ---- */
