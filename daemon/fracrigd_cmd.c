@@ -158,7 +158,7 @@ dmn_stop_test(struct dmn *g, const char *status, const char *reason)
 		log_warnx("%s", err);
 	j = json_pack("{s:s, s:I, s:s, s:s}", "type", "end", "test", (json_int_t)g->x.test_id,
 		      "status", code == RUN_OK || out.completed ? "completed" :
-		      status != NULL ? status : "aborted",
+		      status != NULL ? status : seq_failed(g->x.q) ? "failed" : "aborted",
 		      "reason", code == RUN_OK ? "" : err);
 	ctl_broadcast(g->ctl, j);
 	json_decref(j);
