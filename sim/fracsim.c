@@ -13,6 +13,7 @@
 #include "analytic.h"
 #include "err.h"
 #include "serve.h"
+#include "dem/dem_bench.h"
 
 #define UM2CM 1e-14             /* m3 per um2.cm */
 #define DARCY 9.869233e-13      /* m2 */
@@ -654,6 +655,127 @@ cmd_validate(int argc, char **argv)
 	return v.fails ? 1 : 0;
 }
 
+/* "X,Y,Z" in mm into metres. */
+static int
+parse_box_mm(const char *v, double box[3])
+{
+	char *end;
+	const char *p = v;
+
+	for (int a = 0; a < 3; a++) {
+		errno = 0;
+		box[a] = strtod(p, &end) * 1e-3;
+		if (end == p || errno || !(box[a] > 0.0) || (a < 2 && *end != ',')
+		    || (a == 2 && *end != '\0')) {
+			fprintf(stderr, "fracsim: bench dem --box '%s': expected X,Y,Z in mm, "
+				"three positive numbers\n", v);
+			return FR_EINVAL;
+		}
+		p = end + 1;
+	}
+	return 0;
+}
+
+static int
+parse_pos(const char *opt, const char *v, double *out)
+{
+	char *end;
+
+	errno = 0;
+	*out = strtod(v, &end);
+	if (end == v || *end || errno || !(*out > 0.0) || !isfinite(*out)) {
+		fprintf(stderr, "fracsim: bench dem %s '%s': expected a positive number\n", opt, v);
+		return FR_EINVAL;
+	}
+	return 0;
+}
+
+/* fracsim bench dem: the DEM core's speed on a settled pack (dem_bench.h). */
+static int
+cmd_bench(int argc, char **argv)
+{
+	struct dem_bench_spec s = { { 0, 0, 0 }, 0, 0, 1, 0.5, 1 };
+	struct dem_bench_result r = { 0 };
+	char err[FR_ERRLEN];
+	bool json = false, have_box = false;
+	double v;
+
+	if (argc < 1 || strcmp(argv[0], "dem") != 0) {
+		fprintf(stderr, "usage: fracsim bench dem --box X,Y,Z --radius R --steps N "
+			"[--threads T] [--fill F] [--seed S] [--json]   (mm)\n");
+		return 2;
+	}
+	for (int i = 1; i < argc; i++) {
+		const char *o = argv[i], *a = i + 1 < argc ? argv[i + 1] : NULL;
+
+		if (strcmp(o, "--json") == 0) {
+			json = true;
+			continue;
+		}
+		if (!a) {
+			fprintf(stderr, "fracsim: bench dem %s: expected a value\n", o);
+			return 2;
+		}
+		i++;
+		if (strcmp(o, "--box") == 0) {
+			if (parse_box_mm(a, s.box) < 0)
+				return 2;
+			have_box = true;
+		} else if (strcmp(o, "--radius") == 0) {
+			if (parse_pos(o, a, &v) < 0)
+				return 2;
+			s.radius = v * 1e-3;
+		} else if (strcmp(o, "--steps") == 0 || strcmp(o, "--threads") == 0
+			   || strcmp(o, "--seed") == 0) {
+			if (parse_pos(o, a, &v) < 0 || v != floor(v) || v > 1e12
+			    || (o[2] == 't' && v > 64)) {
+				if (v == v)
+					fprintf(stderr, "fracsim: bench dem %s '%s': expected a whole "
+						"number%s\n", o, a, o[2] == 't' ? " in 1..64" : "");
+				return 2;
+			}
+			if (o[2] == 's' && o[3] == 't')
+				s.steps = (long)v;
+			else if (o[2] == 't')
+				s.threads = (int)v;
+			else
+				s.seed = (uint64_t)v;
+		} else if (strcmp(o, "--fill") == 0) {
+			if (parse_pos(o, a, &v) < 0 || v > 1.0) {
+				fprintf(stderr, "fracsim: bench dem --fill '%s': expected a fraction "
+					"of the box height in (0, 1]\n", a);
+				return 2;
+			}
+			s.fill = v;
+		} else {
+			fprintf(stderr, "fracsim: bench dem: unknown option '%s'\n", o);
+			return 2;
+		}
+	}
+	if (!have_box || !(s.radius > 0) || s.steps <= 0) {
+		fprintf(stderr, "fracsim: bench dem: --box, --radius and --steps are required\n");
+		return 2;
+	}
+	if (dem_bench_run(&s, &r, err, sizeof(err)) < 0) {
+		fprintf(stderr, "fracsim: %s\n", err);
+		return 1;
+	}
+	if (json)
+		printf("{\"particles\": %zu, \"steps\": %ld, \"seconds\": %.6g, "
+		       "\"particle_steps_per_s\": %.6g, \"solid_fraction\": %.4f, "
+		       "\"threads\": %d, \"setup_seconds\": %.4g, \"settle_steps\": %ld, "
+		       "\"rebuilds\": %ld, \"contacts\": %zu}\n", r.particles, r.steps,
+		       r.seconds, r.particle_steps_per_s, r.solid_fraction, r.threads,
+		       r.setup_seconds, r.settle_steps, r.rebuilds, r.contacts);
+	else
+		printf("particles %zu\nsteps %ld\nseconds %.6g\nparticle_steps_per_s %.6g\n"
+		       "solid_fraction %.4f\nthreads %d\nsetup_seconds %.4g\nsettle_steps %ld\n"
+		       "rebuilds %ld\ncontacts %zu\n", r.particles, r.steps, r.seconds,
+		       r.particle_steps_per_s, r.solid_fraction, r.threads, r.setup_seconds,
+		       r.settle_steps, r.rebuilds, r.contacts);
+	return 0;
+}
+
 static int cmd_help(int argc, char **argv);
 
 static const struct verb verbs[] = {
@@ -661,6 +783,7 @@ static const struct verb verbs[] = {
 	{ "validate", cmd_validate, "validate [--fidelity analytic|continuum] [--scenes DIR]" },
 	{ "serve", serve_main, "serve [--listen 127.0.0.1:1502] [--scene SCENE] [--speed N] [--faults FILE] [--seed N] [--registers FILE]" },
 	{ "sweep", cmd_sweep, "sweep SCENE --vary KEY=v1,v2,... [--vary ...] [--stages] --csv" },
+	{ "bench", cmd_bench, "bench dem --box X,Y,Z --radius R --steps N [--threads T] [--fill F] [--seed S] [--json]  (mm)" },
 	{ "help", cmd_help, "help" },
 };
 

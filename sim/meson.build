@@ -1,3 +1,4 @@
+subdir('dem')
 libfracsim = static_library('fracsim',
   'err.c', 'units.c', 'conf.c', 'channel.c', 'fluid.c',
   'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rng.c', 'rig.c',
@@ -7,4 +8,4 @@ fracsim_dep = declare_dependency(
   link_with : libfracsim,
   include_directories : include_directories('.'),
   dependencies : [inih_dep, m_dep, modbus_dep])
-fracsim = executable('fracsim', 'fracsim.c', dependencies: [fracsim_dep], install: true)
+fracsim = executable('fracsim', 'fracsim.c', dependencies: [fracsim_dep, dem_dep], install: true)

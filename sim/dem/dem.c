@@ -1,0 +1,434 @@
+/* dem.c -- grains, walls, the step loop and the energy balance.
+ *
+ * One step: half kick (forces of the last step), drift (gravity's work is
+ * m g . dx exactly), walls move, rebuild the list if some grain moved half
+ * the skin, forces, half kick.  Every CHECK steps the energy balance is
+ * compared with its reference (dem.h: "unstable"). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+#include "dem_impl.h"
+#include "../err.h"
+
+#define CHECK 50          /* steps between energy checks */
+#define GROWTH 0.1        /* allowed rise of the balance, of its scale */
+
+static int
+bad(char *err, size_t n, int code, const char *what, double v, const char *expect)
+{
+	if (err)
+		snprintf(err, n, "dem: %s = %.6g, expected %s", what, v, expect);
+	return code;
+}
+
+static int
+check_material(const struct dem_material *m, const char *who, char *err, size_t n)
+{
+	char w[64];
+
+	snprintf(w, sizeof(w), "%s.E", who);
+	if (!(m->E > 0.0) || !isfinite(m->E))
+		return bad(err, n, FR_EINVAL, w, m->E, "a positive modulus in Pa");
+	snprintf(w, sizeof(w), "%s.nu", who);
+	if (!(m->nu > -1.0 && m->nu < 0.5))
+		return bad(err, n, FR_EINVAL, w, m->nu, "a Poisson ratio in (-1, 0.5)");
+	snprintf(w, sizeof(w), "%s.rho", who);
+	if (!(m->rho > 0.0) || !isfinite(m->rho))
+		return bad(err, n, FR_EINVAL, w, m->rho, "a positive density in kg/m3");
+	return 0;
+}
+
+static int
+check_params(const struct dem_params *p, const struct dem_box *b, char *err, size_t n)
+{
+	int rc;
+
+	if ((rc = check_material(&p->grain, "grain", err, n)) < 0)
+		return rc;
+	if (!(p->e > 0.0 && p->e <= 1.0))
+		return bad(err, n, FR_EINVAL, "restitution", p->e, "a value in (0, 1]");
+	if (!(p->mu >= 0.0) || !isfinite(p->mu))
+		return bad(err, n, FR_EINVAL, "friction", p->mu, "a value >= 0");
+	if (!(p->dt > 0.0) && !(p->dt_fraction > 0.0 && p->dt_fraction <= 1.0))
+		return bad(err, n, FR_EINVAL, "dt_fraction", p->dt_fraction,
+			   "a fraction of the Rayleigh step in (0, 1]");
+	if (p->dt < 0.0 || !isfinite(p->dt))
+		return bad(err, n, FR_EINVAL, "dt", p->dt, "0 (from dt_fraction) or a positive step in s");
+	if (p->skin < 0.0 || !isfinite(p->skin))
+		return bad(err, n, FR_EINVAL, "skin", p->skin, "0 (automatic) or a positive length in m");
+	if (p->drag < 0.0 || !isfinite(p->drag))
+		return bad(err, n, FR_EINVAL, "drag", p->drag, "a rate >= 0 in 1/s");
+	if (p->threads < 0 || p->threads > 64)
+		return bad(err, n, FR_EINVAL, "threads", p->threads, "0..64");
+	for (int a = 0; a < 3; a++)
+		if (!(b->hi[a] > b->lo[a]) || !isfinite(b->hi[a] - b->lo[a]))
+			return bad(err, n, FR_EINVAL, "box length", b->hi[a] - b->lo[a],
+				   "hi > lo on every axis");
+	return 0;
+}
+
+double
+dem_rayleigh_dt(const struct dem_material *m, double r)
+{
+	double G = m->E / (2.0 * (1.0 + m->nu));
+
+	return M_PI * r * sqrt(m->rho / G) / (0.1631 * m->nu + 0.8766);
+}
+
+struct dem *
+dem_new(const struct dem_params *p, const struct dem_box *box, size_t cap,
+	char *err, size_t errlen)
+{
+	struct dem *d;
+
+	if (check_params(p, box, err, errlen) < 0)
+		return NULL;
+	if (cap == 0 || cap > UINT32_MAX - 1) {
+		bad(err, errlen, FR_EINVAL, "capacity", (double)cap, "1 .. 2^32-2 grains");
+		return NULL;
+	}
+	if (!(d = calloc(1, sizeof(*d))))
+		return NULL;
+	d->p = *p;
+	d->box = *box;
+	d->cap = cap;
+	d->threads = p->threads > 0 ? p->threads : 1;
+	double **a[] = { &d->x, &d->y, &d->z, &d->vx, &d->vy, &d->vz, &d->fx, &d->fy,
+			 &d->fz, &d->wx, &d->wy, &d->wz, &d->tx, &d->ty, &d->tz, &d->r,
+			 &d->m, &d->inv_m, &d->inv_i, &d->x0, &d->y0, &d->z0 };
+	for (size_t k = 0; k < sizeof(a) / sizeof(a[0]); k++)
+		if (!(*a[k] = calloc(cap, sizeof(double))))
+			goto fail;
+	if (!(d->id = calloc(cap, sizeof(uint32_t))))
+		goto fail;
+	return d;
+fail:
+	dem_free(d);
+	if (err)
+		snprintf(err, errlen, "dem: out of memory for %zu grains", cap);
+	return NULL;
+}
+
+void
+dem_free(struct dem *d)
+{
+	if (!d)
+		return;
+	double *a[] = { d->x, d->y, d->z, d->vx, d->vy, d->vz, d->fx, d->fy, d->fz,
+			d->wx, d->wy, d->wz, d->tx, d->ty, d->tz, d->r, d->m, d->inv_m,
+			d->inv_i, d->x0, d->y0, d->z0, d->wsh, d->tbuf };
+	for (size_t k = 0; k < sizeof(a) / sizeof(a[0]); k++)
+		free(a[k]);
+	free(d->id);
+	dem_nlist_free(d->pl);
+	free(d);
+}
+
+static void
+set_mass(struct dem *d, size_t i)
+{
+	double r = d->r[i], m = d->p.grain.rho * 4.0 / 3.0 * M_PI * r * r * r;
+
+	d->m[i] = m;
+	d->inv_m[i] = 1.0 / m;
+	d->inv_i[i] = 1.0 / (0.4 * m * r * r);
+}
+
+int
+dem_add(struct dem *d, const double x[3], const double v[3], double r)
+{
+	size_t i = d->n;
+
+	if (d->prepared)
+		return FR_ESTATE;
+	if (i >= d->cap)
+		return FR_ERANGE;
+	if (!(r > 0.0) || !isfinite(r))
+		return FR_EINVAL;
+	for (int a = 0; a < 3; a++)
+		if (!isfinite(x[a]) || !isfinite(v[a]))
+			return FR_EINVAL;
+	d->x[i] = x[0]; d->y[i] = x[1]; d->z[i] = x[2];
+	d->vx[i] = v[0]; d->vy[i] = v[1]; d->vz[i] = v[2];
+	d->r[i] = r;
+	d->id[i] = (uint32_t)i;
+	set_mass(d, i);
+	d->n++;
+	return 0;
+}
+
+int
+dem_add_wall(struct dem *d, const double n[3], double off, const struct dem_material *mat)
+{
+	double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+	struct dem_wall *w;
+
+	if (d->prepared)
+		return FR_ESTATE;
+	if (d->nwall >= DEM_MAX_WALLS)
+		return FR_ERANGE;
+	if (!(len > 0.0) || !isfinite(off) || check_material(mat, "wall", NULL, 0) < 0)
+		return FR_EINVAL;
+	w = &d->wall[d->nwall];
+	memset(w, 0, sizeof(*w));
+	for (int a = 0; a < 3; a++)
+		w->n[a] = n[a] / len;
+	w->off = off;
+	w->mat = *mat;
+	return d->nwall++;
+}
+
+static void
+kinetic(const struct dem *d, double *kin, double *rot)
+{
+	double k = 0.0, q = 0.0;
+
+	for (size_t i = 0; i < d->n; i++) {
+		k += d->m[i] * (d->vx[i] * d->vx[i] + d->vy[i] * d->vy[i] + d->vz[i] * d->vz[i]);
+		q += (d->wx[i] * d->wx[i] + d->wy[i] * d->wy[i] + d->wz[i] * d->wz[i]) / d->inv_i[i];
+	}
+	*kin = 0.5 * k;
+	*rot = 0.5 * q;
+}
+
+void
+dem_energy(const struct dem *d, struct dem_energy *e)
+{
+	kinetic(d, &e->kin, &e->rot);
+	e->el_n = d->el[0];
+	e->el_t = d->el[1];
+	e->work = d->grav_work;
+	for (int w = 0; w < d->nwall; w++)
+		e->work += d->wall[w].work;
+	e->balance = e->kin + e->rot + e->el_n + e->el_t - e->work;
+}
+
+void
+dem_momentum(const struct dem *d, double p[3])
+{
+	p[0] = p[1] = p[2] = 0.0;
+	for (size_t i = 0; i < d->n; i++) {
+		p[0] += d->m[i] * d->vx[i];
+		p[1] += d->m[i] * d->vy[i];
+		p[2] += d->m[i] * d->vz[i];
+	}
+}
+
+size_t
+dem_contacts(const struct dem *d)
+{
+	const struct dem_pairs *pl = d->pl;
+	size_t c = 0;
+
+	for (size_t i = 0; i < d->n; i++)
+		for (size_t k = pl->row[i]; k < pl->row[i + 1]; k++) {
+			size_t j = pl->j[k];
+			double dd[3] = { d->x[i] - d->x[j], d->y[i] - d->y[j], d->z[i] - d->z[j] };
+			double s = 0.0, rs = d->r[i] + d->r[j];
+
+			for (int a = 0; a < 3; a++) {
+				double L = d->box.hi[a] - d->box.lo[a];
+
+				if (d->box.periodic[a] && dd[a] > 0.5 * L)
+					dd[a] -= L;
+				else if (d->box.periodic[a] && dd[a] < -0.5 * L)
+					dd[a] += L;
+				s += dd[a] * dd[a];
+			}
+			c += s < rs * rs;
+		}
+	return c;
+}
+
+void
+dem_rebase_energy(struct dem *d)
+{
+	struct dem_energy e;
+
+	dem_energy(d, &e);
+	d->e_ref = e.balance;
+	d->e_scale = e.kin + e.rot + e.el_n + e.el_t;
+	d->work_ref = e.work;
+}
+
+int
+dem_prepare(struct dem *d, char *err, size_t errlen)
+{
+	double rmin = INFINITY;
+	int rc;
+
+	if (d->prepared)
+		return FR_ESTATE;
+	if (d->n == 0)
+		return bad(err, errlen, FR_EINVAL, "grains", 0, "at least one");
+	d->rmax = 0.0;
+	for (size_t i = 0; i < d->n; i++) {
+		if (d->r[i] < rmin)
+			rmin = d->r[i];
+		if (d->r[i] > d->rmax)
+			d->rmax = d->r[i];
+	}
+	d->rmin_dt = rmin;
+	d->dt = d->p.dt > 0.0 ? d->p.dt : d->p.dt_fraction * dem_rayleigh_dt(&d->p.grain, rmin);
+	d->skin = d->p.skin > 0.0 ? d->p.skin : 0.3 * d->rmax;
+	if (d->nwall > 0 && !(d->wsh = calloc(d->cap * 3 * (size_t)d->nwall, sizeof(double))))
+		return FR_ENOMEM;
+	if (d->threads > 1
+	    && !(d->tbuf = malloc((size_t)(d->threads - 1) * 6 * d->cap * sizeof(double))))
+		return FR_ENOMEM;
+	if ((rc = dem_nlist_init(d, err, errlen)) < 0)
+		return rc;
+	if ((rc = dem_nlist_build(d)) < 0)
+		return rc;
+	dem_forces(d, d->el);
+	d->prepared = 1;
+	dem_rebase_energy(d);
+	return 0;
+}
+
+void
+dem_scale_radii(struct dem *d, double f)
+{
+	double rmax = 0.0;
+
+	for (size_t i = 0; i < d->n; i++) {
+		d->r[i] *= f;
+		set_mass(d, i);
+		if (d->r[i] > rmax)
+			rmax = d->r[i];
+	}
+	/* surfaces approach by at most twice the largest growth */
+	if (f > 1.0)
+		d->grow += rmax * (1.0 - 1.0 / f);
+	d->rmax = rmax;
+	d->rmin_dt *= f;
+	if (d->prepared) {
+		if (dem_nlist_needed(d))
+			dem_nlist_build(d);
+		dem_forces(d, d->el);
+		dem_rebase_energy(d);
+	}
+}
+
+void
+dem_freeze(struct dem *d)
+{
+	memset(d->vx, 0, d->n * sizeof(double));
+	memset(d->vy, 0, d->n * sizeof(double));
+	memset(d->vz, 0, d->n * sizeof(double));
+	memset(d->wx, 0, d->n * sizeof(double));
+	memset(d->wy, 0, d->n * sizeof(double));
+	memset(d->wz, 0, d->n * sizeof(double));
+}
+
+/* Half kick of every grain; with drift, also moves them and returns the
+ * work of gravity over the move. */
+static double
+kick(struct dem *d, int drift)
+{
+	const size_t n = d->n;
+	const double h = 0.5 * d->dt, dt = d->dt;
+	const double gx = d->p.g[0], gy = d->p.g[1], gz = d->p.g[2];
+	double *restrict x = d->x, *restrict y = d->y, *restrict z = d->z;
+	double *restrict vx = d->vx, *restrict vy = d->vy, *restrict vz = d->vz;
+	double *restrict wx = d->wx, *restrict wy = d->wy, *restrict wz = d->wz;
+	const double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
+	const double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
+	const double *restrict im = d->inv_m, *restrict ii = d->inv_i, *restrict m = d->m;
+	/* the settling drag, applied exactly over the half step */
+	const double damp = d->p.drag > 0.0 ? exp(-d->p.drag * h) : 1.0;
+	double part[64] = { 0 }, work = 0.0;
+	const int nt = d->threads;
+
+#pragma omp parallel num_threads(nt) if (nt > 1)
+	{
+		int t = 0, T = 1;
+#ifdef _OPENMP
+		t = omp_get_thread_num();
+		T = omp_get_num_threads();
+#endif
+		size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
+		double wk = 0.0;
+
+		for (size_t i = lo; i < hi && damp != 1.0; i++) {
+			vx[i] *= damp; vy[i] *= damp; vz[i] *= damp;
+			wx[i] *= damp; wy[i] *= damp; wz[i] *= damp;
+		}
+		for (size_t i = lo; i < hi; i++) {
+			vx[i] += h * (fx[i] * im[i] + gx);
+			vy[i] += h * (fy[i] * im[i] + gy);
+			vz[i] += h * (fz[i] * im[i] + gz);
+			wx[i] += h * tx[i] * ii[i];
+			wy[i] += h * ty[i] * ii[i];
+			wz[i] += h * tz[i] * ii[i];
+			if (drift) {
+				x[i] += dt * vx[i];
+				y[i] += dt * vy[i];
+				z[i] += dt * vz[i];
+				wk += m[i] * (gx * vx[i] + gy * vy[i] + gz * vz[i]);
+			}
+		}
+		part[t] = wk;
+	}
+	/* summed in thread order: the same bits for the same thread count */
+	for (int t = 0; t < nt; t++)
+		work += part[t];
+	return work * dt;
+}
+
+static int
+check_energy(struct dem *d, char *err, size_t errlen)
+{
+	struct dem_energy e;
+	double scale;
+
+	dem_energy(d, &e);
+	scale = d->e_scale + fabs(e.work - d->work_ref);
+	if (!isfinite(e.balance) || e.balance - d->e_ref > GROWTH * scale + 1e-300) {
+		if (err)
+			snprintf(err, errlen, "unstable: the energy balance rose from %.6g J "
+				 "to %.6g J (scale %.3g J) by step %ld with no source; "
+				 "dt = %.4g s (%.3g of the Rayleigh step) is too long",
+				 d->e_ref, e.balance, scale, d->step, d->dt,
+				 d->dt / dem_rayleigh_dt(&d->p.grain, d->rmin_dt));
+		return FR_ERANGE;
+	}
+	return 0;
+}
+
+int
+dem_run(struct dem *d, long steps, char *err, size_t errlen)
+{
+	int rc;
+
+	if (!d->prepared)
+		return FR_ESTATE;
+	for (long s = 0; s < steps; s++) {
+		d->grav_work += kick(d, 1);
+		for (int w = 0; w < d->nwall; w++) {
+			struct dem_wall *W = &d->wall[w];
+
+			if (W->vel != 0.0) {
+				/* force on the grains (-force on the wall) along the move */
+				W->work -= (W->force[0] * W->n[0] + W->force[1] * W->n[1]
+					    + W->force[2] * W->n[2]) * W->vel * d->dt;
+				W->off += W->vel * d->dt;
+			}
+		}
+		if (dem_nlist_needed(d) && (rc = dem_nlist_build(d)) < 0) {
+			if (err)
+				snprintf(err, errlen, "dem: out of memory for the neighbour list");
+			return rc;
+		}
+		dem_forces(d, d->el);
+		kick(d, 0);
+		d->step++;
+		if (d->step % CHECK == 0 && (rc = check_energy(d, err, errlen)) < 0)
+			return rc;
+	}
+	return check_energy(d, err, errlen);
+}

@@ -1,0 +1,179 @@
+/* dem.h -- the discrete-element core: spheres, Hertz-Mindlin contacts,
+ * plane walls, periodic boundaries, velocity-Verlet.  SI units throughout.
+ *
+ * Contact law.  The same as LIGGGHTS `pair_style gran model hertz tangential
+ * history` (tangential damping on, limitForce off), so the two codes can be
+ * compared number for number.  For a contact of overlap dn between grains
+ * (or a grain and a wall) with effective radius R* = ri rj / (ri + rj)
+ * (wall: ri), effective mass m* = mi mj / (mi + mj) (wall: mi),
+ *     Y* = 1 / ((1 - nui^2)/Ei + (1 - nuj^2)/Ej)
+ *     G* = 1 / (2 (2 - nui)(1 + nui)/Ei + 2 (2 - nuj)(1 + nuj)/Ej)
+ *     beta = ln e / sqrt(ln^2 e + pi^2)
+ *     Sn = 2 Y* sqrt(R* dn),  St = 8 G* sqrt(R* dn)
+ *     kn = 4/3 Y* sqrt(R* dn), kt = St
+ *     gn = -2 sqrt(5/6) beta sqrt(Sn m*), gt = -2 sqrt(5/6) beta sqrt(St m*)
+ *     Fn = kn dn - gn vn          (vn < 0 approaching; may pull at the end)
+ * The tangential spring s (history) grows by the tangential slip velocity
+ * times dt and is projected onto the current tangent plane; Ft = -kt s, and
+ * if |Ft| > mu |Fn| it is scaled to mu |Fn| and s is reset to -Ft/kt (then
+ * no tangential damping), else Ft -= gt vt.  Torques act at the lever arms
+ * ri - dn/2.
+ *
+ * Integration.  Velocity-Verlet: half kick, drift, forces with the
+ * half-step velocities (as LAMMPS/LIGGGHTS), half kick.  The step is a
+ * stated fraction (0, 1] of the Rayleigh step of the smallest grain,
+ * pi r sqrt(rho/G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu)).
+ *
+ * Neighbours.  A half list (each pair once) from cell bins, with a skin;
+ * rebuilt only when some grain has moved more than half the skin since the
+ * last build.  At each rebuild the grains are re-sorted along a Morton
+ * curve; tangential histories (grain-grain by grain identity, grain-wall
+ * per grain and wall) are carried across rebuilds and re-sorts.
+ *
+ * Threads.  OpenMP over the rows of the list with a static schedule; each
+ * thread adds into its own force arrays, summed in thread order, so a
+ * given thread count gives the same bits on every run.  No atomics.
+ *
+ * Memory.  All buffers are sized by dem_prepare (with margin); the step
+ * loop does not allocate unless a neighbour list outgrows its buffer, which
+ * then grows geometrically (counted in dem.n_alloc, so tests can check).
+ *
+ * Energy.  dem_energy() gives kinetic (translational and rotational),
+ * elastic (normal Hertz 0.4 kn dn^2 and tangential 0.5 kt |s|^2) and the
+ * work done on the grains by gravity and moving walls since dem_prepare.
+ * dem_run refuses with FR_ERANGE and "unstable: ..." when the balance
+ * kinetic + elastic - work grows by more than a tenth of its scale, or any
+ * state is not finite: energy without a source means the step is too long.
+ *
+ * Ownership.  dem_new returns a handle owned by the caller, freed by
+ * dem_free (NULL accepted).  Arrays in struct dem are readable by callers
+ * (length n, in the current sorted order; id[] gives the original index).
+ * Write to them only between dem_add and dem_prepare, or through the
+ * functions below. */
+#ifndef FR_DEM_H
+#define FR_DEM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define DEM_MAX_WALLS 8
+
+struct dem_material {
+	double E;       /* Young's modulus, Pa */
+	double nu;      /* Poisson's ratio */
+	double rho;     /* density, kg/m3 */
+};
+
+struct dem_params {
+	struct dem_material grain;
+	double e;            /* coefficient of restitution, (0, 1] */
+	double mu;           /* Coulomb friction coefficient, >= 0 */
+	double dt_fraction;  /* of the Rayleigh step, (0, 1]; ignored if dt > 0 */
+	double dt;           /* s; 0: from dt_fraction.  Any positive value is
+			      * taken as is (probing stability is a test's job) */
+	double skin;         /* m; 0: 0.3 of the largest radius */
+	double g[3];         /* gravity, m/s2 */
+	int    threads;      /* OpenMP threads; 0: 1 */
+	double drag;         /* 1/s: a viscous drag -drag m v on every grain (and
+			      * its spin), for settling only; 0 in physics runs */
+};
+
+/* The box: lo..hi on each axis; a periodic axis wraps, the others are
+ * bounded by the walls the caller adds (grains may leave an unbounded,
+ * non-periodic axis; bins then clamp). */
+struct dem_box {
+	double lo[3], hi[3];
+	int    periodic[3];
+};
+
+/* A plane wall: grains live on the side n.x > off (n unit, pointing into
+ * the domain).  It moves along n at vel (m/s); its material sets Y*, G*. */
+struct dem_wall {
+	double n[3];
+	double off;                  /* m */
+	double vel;                  /* m/s along n */
+	struct dem_material mat;
+	double force[3];             /* N, on the wall from the grains (last step) */
+	double work;                 /* J done by the wall on the grains */
+};
+
+struct dem_energy {
+	double kin, rot;             /* J */
+	double el_n, el_t;           /* J, elastic in contacts (normal, tangential) */
+	double work;                 /* J done on the grains by gravity and walls */
+	double balance;              /* kin + rot + el_n + el_t - work */
+};
+
+struct dem_pairs;                    /* the neighbour list (dem_nlist.c) */
+
+struct dem {
+	size_t   n, cap;
+	double  *x, *y, *z, *vx, *vy, *vz, *fx, *fy, *fz;   /* m, m/s, N */
+	double  *wx, *wy, *wz, *tx, *ty, *tz;              /* rad/s, N m */
+	double  *r, *m, *inv_m, *inv_i;                    /* m, kg, 1/kg, 1/(kg m2) */
+	double  *x0, *y0, *z0;                             /* at the last rebuild */
+	double  *wsh;                                      /* wall histories, 3 per wall per grain */
+	uint32_t *id;                                      /* original index */
+	struct dem_params p;
+	struct dem_box    box;
+	struct dem_wall   wall[DEM_MAX_WALLS];
+	int      nwall;
+	double   dt;                 /* s */
+	double   skin, rmax;         /* m */
+	long     step;               /* steps since dem_prepare */
+	long     n_rebuild, n_alloc; /* counters */
+	double   grav_work;          /* J */
+	double   el[2];              /* J, elastic energy (normal, tangential) now */
+	double   e_ref, e_scale, work_ref;  /* the instability check's reference */
+	double   grow;               /* m, radius growth since the last rebuild */
+	double   rmin_dt;            /* m, the radius the step was set from */
+	struct dem_pairs *pl;        /* internal */
+	int      threads;
+	double  *tbuf;               /* per-thread force arrays (threads > 1) */
+	int      prepared;
+};
+
+/* A new, empty set of grains of capacity cap.  Validates p and box (one
+ * line into err naming the bad value).  NULL on error. */
+struct dem *dem_new(const struct dem_params *p, const struct dem_box *box,
+		    size_t cap, char *err, size_t errlen);
+void dem_free(struct dem *d);
+
+/* Add one grain at x with velocity v and radius r (m); mass from rho.
+ * FR_ERANGE if full, FR_EINVAL for r <= 0 or a non-finite value; FR_ESTATE
+ * after dem_prepare. */
+int dem_add(struct dem *d, const double x[3], const double v[3], double r);
+
+/* Add a wall; returns its index (>= 0) or FR_ERANGE / FR_EINVAL. */
+int dem_add_wall(struct dem *d, const double n[3], double off,
+		 const struct dem_material *mat);
+
+/* Fix the time step and skin, size every buffer, build the first list and
+ * forces.  Call once, after the grains are added. */
+int dem_prepare(struct dem *d, char *err, size_t errlen);
+
+/* Advance `steps` steps.  FR_ERANGE with "unstable: ..." in err when the
+ * energy grows without a source (the state is then not to be trusted). */
+int dem_run(struct dem *d, long steps, char *err, size_t errlen);
+
+/* Change radii (growth during pack generation): r[i] *= factor, masses
+ * follow.  Marks the list for a rebuild. */
+void dem_scale_radii(struct dem *d, double factor);
+
+/* Zero every velocity (translational and angular). */
+void dem_freeze(struct dem *d);
+
+/* Reset the energy reference to the current state (after an intentional
+ * change such as radius growth or a wall jump). */
+void dem_rebase_energy(struct dem *d);
+
+void dem_energy(const struct dem *d, struct dem_energy *e);
+void dem_momentum(const struct dem *d, double p[3]);
+
+/* Number of grain-grain contacts (overlapping pairs) now. */
+size_t dem_contacts(const struct dem *d);
+
+/* The Rayleigh step of a grain of radius r of material m, s. */
+double dem_rayleigh_dt(const struct dem_material *m, double r);
+
+#endif

@@ -1,0 +1,356 @@
+/* dem_force.c -- the contact forces: Hertz-Mindlin with tangential history
+ * between grains (from the half list) and against plane walls.
+ *
+ * The formulas are LIGGGHTS's (dem.h).  Each thread adds into its own
+ * force arrays (thread 0 into the grains' own), and the others are summed
+ * into them in thread order afterwards, so the result depends on the thread
+ * count but never on timing. */
+#include <math.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+#include "dem_impl.h"
+
+#define SQRT_5_6 0.91287092917527685576
+
+double
+dem_ystar(const struct dem_material *a, const struct dem_material *b)
+{
+	return 1.0 / ((1.0 - a->nu * a->nu) / a->E + (1.0 - b->nu * b->nu) / b->E);
+}
+
+double
+dem_gstar(const struct dem_material *a, const struct dem_material *b)
+{
+	return 1.0 / (2.0 * (2.0 - a->nu) * (1.0 + a->nu) / a->E
+		      + 2.0 * (2.0 - b->nu) * (1.0 + b->nu) / b->E);
+}
+
+double
+dem_beta(double e)
+{
+	double le = log(e);
+
+	return le / sqrt(le * le + M_PI * M_PI);
+}
+
+/* Constants of one material pair. */
+struct law {
+	double y43;     /* 4/3 Y* */
+	double y2;      /* 2 Y* */
+	double g8;      /* 8 G* */
+	double cd;      /* -2 sqrt(5/6) beta: gn = cd sqrt(Sn m*) */
+	double gtr;     /* gt / gn = sqrt(St / Sn) = sqrt(4 G* / Y*) */
+	double mu;
+};
+
+static void
+law_init(struct law *l, const struct dem_material *a,
+	 const struct dem_material *b, double e, double mu)
+{
+	double ys = dem_ystar(a, b), gs = dem_gstar(a, b);
+
+	l->y43 = 4.0 / 3.0 * ys;
+	l->y2 = 2.0 * ys;
+	l->g8 = 8.0 * gs;
+	l->cd = -2.0 * SQRT_5_6 * dem_beta(e);
+	l->gtr = sqrt(4.0 * gs / ys);
+	l->mu = mu;
+}
+
+/* The per-thread destination of forces and torques. */
+struct fdst {
+	double *fx, *fy, *fz, *tx, *ty, *tz;
+};
+
+/* Tangential part, shared by pairs and walls: updates the spring s from
+ * the slip velocity vt, returns Ft and the spring energy. */
+static inline double
+tangential(double *s, const double en[3], const double vt[3], double kt,
+	   double gt, double fn_abs, double mu, double dt, int update,
+	   double ft[3])
+{
+	double s0 = s[0], s1 = s[1], s2 = s[2], rs, ss, fmax;
+
+	if (update) {
+		s0 += vt[0] * dt;
+		s1 += vt[1] * dt;
+		s2 += vt[2] * dt;
+		rs = s0 * en[0] + s1 * en[1] + s2 * en[2];
+		s0 -= rs * en[0];
+		s1 -= rs * en[1];
+		s2 -= rs * en[2];
+	}
+	ft[0] = -kt * s0;
+	ft[1] = -kt * s1;
+	ft[2] = -kt * s2;
+	ss = s0 * s0 + s1 * s1 + s2 * s2;
+	fmax = mu * fn_abs;
+	if (kt * kt * ss > fmax * fmax) {
+		if (ss > 0.0) {
+			double ratio = fmax / (kt * sqrt(ss));
+
+			ft[0] *= ratio;
+			ft[1] *= ratio;
+			ft[2] *= ratio;
+			s0 = -ft[0] / kt;
+			s1 = -ft[1] / kt;
+			s2 = -ft[2] / kt;
+			ss = s0 * s0 + s1 * s1 + s2 * s2;
+		} else
+			ft[0] = ft[1] = ft[2] = 0.0;
+	} else {
+		ft[0] -= gt * vt[0];
+		ft[1] -= gt * vt[1];
+		ft[2] -= gt * vt[2];
+	}
+	s[0] = s0;
+	s[1] = s1;
+	s[2] = s2;
+	return 0.5 * kt * ss;
+}
+
+/* The pairs of rows lo..hi-1 into dst; returns elastic energies in e[2]. */
+static void
+pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
+	    const struct fdst *o, double e[2])
+{
+	const struct dem_pairs *pl = d->pl;
+	const double *restrict x = d->x, *restrict y = d->y, *restrict z = d->z;
+	const double *restrict vx = d->vx, *restrict vy = d->vy, *restrict vz = d->vz;
+	const double *restrict wx = d->wx, *restrict wy = d->wy, *restrict wz = d->wz;
+	const double *restrict r = d->r, *restrict m = d->m;
+	double *restrict sx = pl->sx, *restrict sy = pl->sy, *restrict sz = pl->sz;
+	double *restrict fx = o->fx, *restrict fy = o->fy, *restrict fz = o->fz;
+	double *restrict tx = o->tx, *restrict ty = o->ty, *restrict tz = o->tz;
+	const int px = d->box.periodic[0], py = d->box.periodic[1], pz = d->box.periodic[2];
+	const double Lx = d->box.hi[0] - d->box.lo[0], Ly = d->box.hi[1] - d->box.lo[1];
+	const double Lz = d->box.hi[2] - d->box.lo[2];
+	const double dt = d->dt;
+	double en_sum = 0.0, et_sum = 0.0;
+
+	for (size_t i = lo; i < hi; i++) {
+		const double xi = x[i], yi = y[i], zi = z[i], ri = r[i], mi = m[i];
+		double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
+
+		for (size_t k = pl->row[i]; k < pl->row[i + 1]; k++) {
+			const size_t j = pl->j[k];
+			double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+			double rs = ri + r[j], r2, rr, rinv, en[3], dn;
+
+			if (px) {
+				if (dx > 0.5 * Lx) dx -= Lx;
+				else if (dx < -0.5 * Lx) dx += Lx;
+			}
+			if (py) {
+				if (dy > 0.5 * Ly) dy -= Ly;
+				else if (dy < -0.5 * Ly) dy += Ly;
+			}
+			if (pz) {
+				if (dz > 0.5 * Lz) dz -= Lz;
+				else if (dz < -0.5 * Lz) dz += Lz;
+			}
+			r2 = dx * dx + dy * dy + dz * dz;
+			if (r2 >= rs * rs) {
+				sx[k] = sy[k] = sz[k] = 0.0;
+				continue;
+			}
+			rr = sqrt(r2);
+			rinv = 1.0 / rr;
+			en[0] = dx * rinv;
+			en[1] = dy * rinv;
+			en[2] = dz * rinv;
+			dn = rs - rr;
+
+			const double rj = r[j], mj = m[j];
+			const double vrx = vx[i] - vx[j], vry = vy[i] - vy[j], vrz = vz[i] - vz[j];
+			const double vn = vrx * en[0] + vry * en[1] + vrz * en[2];
+			const double cri = ri - 0.5 * dn, crj = rj - 0.5 * dn;
+			const double wr1 = (cri * wx[i] + crj * wx[j]) * rinv;
+			const double wr2 = (cri * wy[i] + crj * wy[j]) * rinv;
+			const double wr3 = (cri * wz[i] + crj * wz[j]) * rinv;
+			double vt[3];
+
+			vt[0] = vrx - vn * en[0] - (dz * wr2 - dy * wr3);
+			vt[1] = vry - vn * en[1] - (dx * wr3 - dz * wr1);
+			vt[2] = vrz - vn * en[2] - (dy * wr1 - dx * wr2);
+
+			const double reff = ri * rj / rs, meff = mi * mj / (mi + mj);
+			const double sq = sqrt(reff * dn);
+			const double kn = L->y43 * sq, kt = L->g8 * sq;
+			const double gn = L->cd * sqrt(L->y2 * sq * meff), gt = gn * L->gtr;
+			const double fn = kn * dn - gn * vn;
+			double s[3] = { sx[k], sy[k], sz[k] }, ft[3];
+
+			en_sum += 0.4 * kn * dn * dn;
+			et_sum += tangential(s, en, vt, kt, gt, fabs(fn), L->mu, dt, 1, ft);
+			sx[k] = s[0];
+			sy[k] = s[1];
+			sz[k] = s[2];
+
+			const double Fx = fn * en[0] + ft[0], Fy = fn * en[1] + ft[1];
+			const double Fz = fn * en[2] + ft[2];
+			const double c1 = en[1] * ft[2] - en[2] * ft[1];
+			const double c2 = en[2] * ft[0] - en[0] * ft[2];
+			const double c3 = en[0] * ft[1] - en[1] * ft[0];
+
+			fxi += Fx;
+			fyi += Fy;
+			fzi += Fz;
+			txi -= cri * c1;
+			tyi -= cri * c2;
+			tzi -= cri * c3;
+			fx[j] -= Fx;
+			fy[j] -= Fy;
+			fz[j] -= Fz;
+			tx[j] -= crj * c1;
+			ty[j] -= crj * c2;
+			tz[j] -= crj * c3;
+		}
+		fx[i] += fxi;
+		fy[i] += fyi;
+		fz[i] += fzi;
+		tx[i] += txi;
+		ty[i] += tyi;
+		tz[i] += tzi;
+	}
+	e[0] += en_sum;
+	e[1] += et_sum;
+}
+
+/* Wall contacts of grains lo..hi-1; adds the force on each wall to wf. */
+static void
+walls_range(struct dem *d, size_t lo, size_t hi, const struct law *WL,
+	    const struct fdst *o, double e[2], double (*wf)[3])
+{
+	const double dt = d->dt;
+
+	for (int w = 0; w < d->nwall; w++) {
+		const struct dem_wall *W = &d->wall[w];
+		const double *n = W->n, vw = W->vel;
+		const struct law *L = &WL[w];
+		double wfx = 0, wfy = 0, wfz = 0;
+
+		for (size_t i = lo; i < hi; i++) {
+			const double ri = d->r[i];
+			const double s = n[0] * d->x[i] + n[1] * d->y[i] + n[2] * d->z[i] - W->off;
+			double *h = &d->wsh[(i * (size_t)d->nwall + (size_t)w) * 3];
+
+			if (s >= ri) {
+				h[0] = h[1] = h[2] = 0.0;
+				continue;
+			}
+			const double dn = ri - s, cr = ri - 0.5 * dn;
+			const double vrx = d->vx[i] - vw * n[0], vry = d->vy[i] - vw * n[1];
+			const double vrz = d->vz[i] - vw * n[2];
+			const double vn = vrx * n[0] + vry * n[1] + vrz * n[2];
+			const double wxi = d->wx[i], wyi = d->wy[i], wzi = d->wz[i];
+			double vt[3], ft[3];
+
+			/* slip at the contact point: vt + cr (n x w) */
+			vt[0] = vrx - vn * n[0] + cr * (n[1] * wzi - n[2] * wyi);
+			vt[1] = vry - vn * n[1] + cr * (n[2] * wxi - n[0] * wzi);
+			vt[2] = vrz - vn * n[2] + cr * (n[0] * wyi - n[1] * wxi);
+
+			const double sq = sqrt(ri * dn), meff = d->m[i];
+			const double kn = L->y43 * sq, kt = L->g8 * sq;
+			const double gn = L->cd * sqrt(L->y2 * sq * meff), gt = gn * L->gtr;
+			const double fn = kn * dn - gn * vn;
+
+			e[0] += 0.4 * kn * dn * dn;
+			e[1] += tangential(h, n, vt, kt, gt, fabs(fn), L->mu, dt, 1, ft);
+
+			const double Fx = fn * n[0] + ft[0], Fy = fn * n[1] + ft[1];
+			const double Fz = fn * n[2] + ft[2];
+
+			o->fx[i] += Fx;
+			o->fy[i] += Fy;
+			o->fz[i] += Fz;
+			o->tx[i] -= cr * (n[1] * ft[2] - n[2] * ft[1]);
+			o->ty[i] -= cr * (n[2] * ft[0] - n[0] * ft[2]);
+			o->tz[i] -= cr * (n[0] * ft[1] - n[1] * ft[0]);
+			wfx -= Fx;
+			wfy -= Fy;
+			wfz -= Fz;
+		}
+		wf[w][0] += wfx;
+		wf[w][1] += wfy;
+		wf[w][2] += wfz;
+	}
+}
+
+#define MAX_THREADS 64
+
+void
+dem_forces(struct dem *d, double e_el[2])
+{
+	const size_t n = d->n;
+	const int nt = d->threads;
+	struct law L, WL[DEM_MAX_WALLS];
+	double eacc[MAX_THREADS][2];
+	double wfacc[MAX_THREADS][DEM_MAX_WALLS][3];
+
+	law_init(&L, &d->p.grain, &d->p.grain, d->p.e, d->p.mu);
+	for (int w = 0; w < d->nwall; w++)
+		law_init(&WL[w], &d->p.grain, &d->wall[w].mat, d->p.e, d->p.mu);
+	memset(eacc, 0, sizeof(eacc));
+	memset(wfacc, 0, sizeof(wfacc));
+
+#pragma omp parallel num_threads(nt) if (nt > 1)
+	{
+		int t = 0, T = 1;
+		struct fdst o;
+
+#ifdef _OPENMP
+		t = omp_get_thread_num();
+		T = omp_get_num_threads();
+#endif
+		if (t == 0) {
+			o = (struct fdst){ d->fx, d->fy, d->fz, d->tx, d->ty, d->tz };
+		} else {
+			double *b = d->tbuf + (size_t)(t - 1) * 6 * d->cap;
+
+			o = (struct fdst){ b, b + d->cap, b + 2 * d->cap, b + 3 * d->cap,
+					   b + 4 * d->cap, b + 5 * d->cap };
+		}
+		memset(o.fx, 0, n * sizeof(double));
+		memset(o.fy, 0, n * sizeof(double));
+		memset(o.fz, 0, n * sizeof(double));
+		memset(o.tx, 0, n * sizeof(double));
+		memset(o.ty, 0, n * sizeof(double));
+		memset(o.tz, 0, n * sizeof(double));
+#pragma omp barrier
+		/* equal row blocks: a fixed partition for a given thread count */
+		size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
+
+		pairs_range(d, lo, hi, &L, &o, eacc[t]);
+		walls_range(d, lo, hi, WL, &o, eacc[t], wfacc[t]);
+#pragma omp barrier
+		if (T > 1) {
+#pragma omp for schedule(static)
+			for (size_t i = 0; i < n; i++) {
+				for (int u = 1; u < T; u++) {
+					const double *b = d->tbuf + (size_t)(u - 1) * 6 * d->cap;
+
+					d->fx[i] += b[i];
+					d->fy[i] += b[d->cap + i];
+					d->fz[i] += b[2 * d->cap + i];
+					d->tx[i] += b[3 * d->cap + i];
+					d->ty[i] += b[4 * d->cap + i];
+					d->tz[i] += b[5 * d->cap + i];
+				}
+			}
+		}
+	}
+	e_el[0] = e_el[1] = 0.0;
+	for (int w = 0; w < d->nwall; w++)
+		d->wall[w].force[0] = d->wall[w].force[1] = d->wall[w].force[2] = 0.0;
+	for (int t = 0; t < nt; t++) {
+		e_el[0] += eacc[t][0];
+		e_el[1] += eacc[t][1];
+		for (int w = 0; w < d->nwall; w++)
+			for (int c = 0; c < 3; c++)
+				d->wall[w].force[c] += wfacc[t][w][c];
+	}
+}

@@ -1,0 +1,57 @@
+/* dem_impl.h -- internals shared by dem.c, dem_nlist.c and dem_force.c.
+ * Not part of the library's interface. */
+#ifndef FR_DEM_IMPL_H
+#define FR_DEM_IMPL_H
+
+#include "dem.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* The half neighbour list in CSR form: the pairs of grain i are
+ * row[i] .. row[i+1]-1, partner j[k] > i, tangential history s*[k] (m),
+ * oriented with the normal from j to i.  The previous build is kept in the
+ * o* arrays so that histories can be carried by grain identity. */
+struct dem_pairs {
+	size_t    npair, cap;
+	size_t   *row;                 /* n + 1 */
+	uint32_t *j;
+	double   *sx, *sy, *sz;
+	size_t    onpair, ocap;
+	size_t   *orow;
+	uint32_t *oj;
+	double   *osx, *osy, *osz;
+	/* bins: cells ranked along a Morton curve; the grains of the cell of
+	 * rank c are cstart[c] .. cstart[c+1]-1 after the sort */
+	int       nc[3];
+	double    cs[3];
+	size_t    ncell;
+	uint32_t *rank_of;             /* cell index -> Morton rank */
+	uint32_t *cell_at;             /* Morton rank -> cell index */
+	size_t   *cstart;              /* ncell + 1 */
+	size_t   *cfill;               /* ncell + 1, sort scratch */
+	uint32_t *cell;                /* per grain: rank of its cell */
+	uint32_t *perm;                /* new index -> old index */
+	uint32_t *inv;                 /* old index -> new index */
+	double   *tmp;                 /* n doubles, for permuting */
+	uint32_t *utmp;
+	int       dirty;               /* rebuild before the next force pass */
+};
+
+/* dem_nlist.c */
+int  dem_nlist_init(struct dem *d, char *err, size_t errlen);
+void dem_nlist_free(struct dem_pairs *pl);
+int  dem_nlist_build(struct dem *d);    /* wrap, sort, bin, list, carry */
+int  dem_nlist_needed(const struct dem *d);
+
+/* dem_force.c: zero and compute forces and torques, fill e_el[2] (normal,
+ * tangential elastic energy) and the wall forces. */
+void dem_forces(struct dem *d, double e_el[2]);
+
+/* The combined moduli of LIGGGHTS (see dem.h). */
+double dem_ystar(const struct dem_material *a, const struct dem_material *b);
+double dem_gstar(const struct dem_material *a, const struct dem_material *b);
+double dem_beta(double e);
+
+#endif

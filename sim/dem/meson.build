@@ -1,0 +1,10 @@
+# The discrete-element core: its own static library, knowing nothing of the
+# daemon, SQLite or Modbus.  OpenMP threads the force and integration loops.
+omp_dep = dependency('openmp')
+libdem = static_library('dem',
+  'dem.c', 'dem_force.c', 'dem_nlist.c', 'dem_pack.c', 'dem_bench.c',
+  dependencies : [m_dep, omp_dep])
+dem_dep = declare_dependency(
+  link_with : libdem,
+  include_directories : include_directories('.'),
+  dependencies : [m_dep, omp_dep])

@@ -1,0 +1,416 @@
+/* test_dem.c -- the DEM core against answers known exactly: Hertz impact
+ * (contact time, peak overlap, restitution), a sphere resting on a wall
+ * (Hertz approach), momentum to round-off, energy to the integrator's
+ * order, the stability limit of the step, and determinism. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+#include "dem.h"
+#include "err.h"
+
+#define PI 3.14159265358979323846
+#define R0 2.5e-4
+static const struct dem_material SAND = { 1e9, 0.25, 2650.0 };
+
+static struct dem_params
+params(double e, double mu, double dt)
+{
+	struct dem_params p;
+
+	memset(&p, 0, sizeof(p));
+	p.grain = SAND;
+	p.e = e;
+	p.mu = mu;
+	p.dt = dt;
+	p.dt_fraction = dt > 0 ? 0 : 0.2;
+	return p;
+}
+
+static struct dem_box
+open_box(double half)
+{
+	struct dem_box b = { { -half, -half, -half }, { half, half, half }, { 0, 0, 0 } };
+	return b;
+}
+
+/* E* of two grains of SAND (and of a grain on a SAND wall) */
+static double
+estar(void)
+{
+	return SAND.E / (2.0 * (1.0 - SAND.nu * SAND.nu));
+}
+
+static double
+mass(double r)
+{
+	return SAND.rho * 4.0 / 3.0 * PI * r * r * r;
+}
+
+struct impact {
+	double t_contact, max_overlap, v_after, e_max_err, e0;
+};
+
+/* Two equal spheres approaching at relative speed v0 along x. */
+static void
+impact(double e, double v0, double dt, struct impact *out)
+{
+	struct dem_params p = params(e, 0.0, dt);
+	struct dem_box b = open_box(10 * R0);
+	char err[FR_ERRLEN];
+	struct dem *d = dem_new(&p, &b, 2, err, sizeof(err));
+	double xa[3] = { -R0 - 1e-6, 0, 0 }, xb[3] = { R0 + 1e-6, 0, 0 };
+	double va[3] = { 0.5 * v0, 0, 0 }, vb[3] = { -0.5 * v0, 0, 0 };
+	int in = 0, done = 0;
+	long first = 0, last = 0;
+
+	assert_non_null(d);
+	assert_int_equal(dem_add(d, xa, va, R0), 0);
+	assert_int_equal(dem_add(d, xb, vb, R0), 0);
+	assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+	memset(out, 0, sizeof(*out));
+	{
+		struct dem_energy en;
+
+		dem_energy(d, &en);
+		out->e0 = en.balance;
+	}
+	for (long s = 1; s < 2000000 && !done; s++) {
+		struct dem_energy en;
+		double gap;
+
+		assert_int_equal(dem_run(d, 1, err, sizeof(err)), 0);
+		gap = fabs(d->x[1] - d->x[0]) - 2 * R0;
+		if (gap < 0) {
+			if (!in)
+				first = s;
+			in = 1;
+			last = s;
+			if (-gap > out->max_overlap)
+				out->max_overlap = -gap;
+		} else if (in)
+			done = 1;
+		dem_energy(d, &en);
+		if (fabs(en.balance - out->e0) > out->e_max_err)
+			out->e_max_err = fabs(en.balance - out->e0);
+	}
+	assert_true(done);
+	/* the contact lasts from the step it began to the last step it held;
+	 * on average that is (last - first + 1) dt */
+	out->t_contact = (double)(last - first + 1) * d->dt;
+	out->v_after = fabs(d->vx[0] - d->vx[1]);
+	dem_free(d);
+}
+
+static void
+test_hertz_impact_time_and_overlap(void **state)
+{
+	const double v0 = 0.2, ms = mass(R0) / 2, rs = R0 / 2, es = estar();
+	double tc = 2.87 * pow(ms * ms / (rs * es * es * v0), 0.2);
+	double dmax = pow(15.0 * ms * v0 * v0 / (16.0 * es * sqrt(rs)), 0.4);
+	struct impact im;
+
+	(void)state;
+	impact(1.0, v0, tc / 2000, &im);
+	printf("# contact time %.5g s (Hertz %.5g), peak overlap %.5g m (Hertz %.5g)\n",
+	       im.t_contact, tc, im.max_overlap, dmax);
+	assert_true(fabs(im.t_contact / tc - 1) < 0.01);
+	assert_true(fabs(im.max_overlap / dmax - 1) < 0.01);
+	/* elastic: the speed comes back */
+	assert_true(fabs(im.v_after / v0 - 1) < 1e-4);
+}
+
+static void
+test_restitution(void **state)
+{
+	const double v0 = 0.2, ms = mass(R0) / 2, rs = R0 / 2, es = estar();
+	double tc = 2.87 * pow(ms * ms / (rs * es * es * v0), 0.2);
+	const double es_set[] = { 0.9, 0.5 };
+	struct impact im;
+
+	(void)state;
+	for (int k = 0; k < 2; k++) {
+		impact(es_set[k], v0, tc / 2000, &im);
+		printf("# restitution set %.3g, measured %.5g\n", es_set[k], im.v_after / v0);
+		assert_true(fabs(im.v_after / v0 / es_set[k] - 1) < 0.02);
+	}
+}
+
+/* Energy error of an elastic impact at dt, dt/2, dt/4: falls as dt^2. */
+static void
+test_energy_order(void **state)
+{
+	const double v0 = 0.2, ms = mass(R0) / 2, rs = R0 / 2, es = estar();
+	double tc = 2.87 * pow(ms * ms / (rs * es * es * v0), 0.2), err[3];
+	struct impact im;
+
+	(void)state;
+	for (int k = 0; k < 3; k++) {
+		impact(1.0, v0, tc / (50 << k), &im);
+		err[k] = im.e_max_err / im.e0;
+		printf("# dt = tc/%d: peak energy error %.4g of the total\n", 50 << k, err[k]);
+	}
+	for (int k = 0; k < 2; k++) {
+		double ratio = err[k] / err[k + 1];
+
+		assert_true(ratio > 3.2 && ratio < 4.8);
+	}
+	assert_true(err[0] < 1e-2);
+}
+
+/* A sphere pressed on a wall by a body force F, settled with a drag. */
+static void
+test_sphere_on_wall(void **state)
+{
+	struct dem_params p = params(0.5, 0.0, 0.0);
+	struct dem_box b = open_box(4 * R0);
+	char err[FR_ERRLEN];
+	const double n[3] = { 0, 0, 1 }, m = mass(R0);
+	const double Fs[] = { 1e-3, 1e-2, 1e-1 };
+
+	(void)state;
+	for (int k = 0; k < 3; k++) {
+		double x[3] = { 0, 0, R0 }, v[3] = { 0, 0, 0 }, want, got;
+		struct dem *d;
+
+		p.g[2] = -Fs[k] / m;
+		p.drag = 0.0;
+		d = dem_new(&p, &b, 1, err, sizeof(err));
+		assert_non_null(d);
+		assert_int_equal(dem_add(d, x, v, R0), 0);
+		assert_int_equal(dem_add_wall(d, n, 0.0, &SAND), 0);
+		assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+		d->p.drag = 0.02 / d->dt;
+		assert_int_equal(dem_run(d, 40000, err, sizeof(err)), 0);
+		want = pow(9.0 * Fs[k] * Fs[k] / (16.0 * R0 * estar() * estar()), 1.0 / 3.0);
+		got = R0 - d->z[0];
+		printf("# F = %.3g N: approach %.6g m (Hertz %.6g)\n", Fs[k], got, want);
+		assert_true(fabs(got / want - 1) < 1e-3);
+		assert_true(fabs(d->wall[0].force[2] + Fs[k]) < 1e-3 * Fs[k]);
+		dem_free(d);
+	}
+}
+
+/* A cloud of grains in a periodic box, random velocities. */
+static struct dem *
+cloud(double e, double mu, double dt, int n_side, int threads)
+{
+	struct dem_params p = params(e, mu, dt);
+	double L = n_side * 2.6 * R0;
+	struct dem_box b = { { 0, 0, 0 }, { L, L, L }, { 1, 1, 1 } };
+	char err[FR_ERRLEN];
+	struct dem *d;
+	uint64_t s = 12345;
+
+	p.threads = threads;
+	d = dem_new(&p, &b, (size_t)(n_side * n_side * n_side), err, sizeof(err));
+	assert_non_null(d);
+	for (int i = 0; i < n_side; i++)
+		for (int j = 0; j < n_side; j++)
+			for (int k = 0; k < n_side; k++) {
+				double x[3] = { (i + 0.5) * 2.6 * R0, (j + 0.5) * 2.6 * R0,
+						(k + 0.5) * 2.6 * R0 }, v[3];
+				for (int a = 0; a < 3; a++) {
+					s = s * 6364136223846793005u + 1442695040888963407u;
+					v[a] = 0.5 * ((double)(s >> 11) * 0x1.0p-53 - 0.5);
+				}
+				assert_int_equal(dem_add(d, x, v, R0 * (0.9 + 0.2 * ((i + j + k) % 3) / 2)), 0);
+			}
+	assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+	return d;
+}
+
+static void
+test_momentum_cloud(void **state)
+{
+	struct dem *d = cloud(0.5, 0.5, 0.0, 6, 1);
+	double p0[3], p1[3], scale = 0;
+	char err[FR_ERRLEN];
+	struct dem_energy e0, e1;
+
+	(void)state;
+	dem_momentum(d, p0);
+	for (size_t i = 0; i < d->n; i++)
+		scale += d->m[i] * sqrt(d->vx[i] * d->vx[i] + d->vy[i] * d->vy[i] + d->vz[i] * d->vz[i]);
+	dem_energy(d, &e0);
+	assert_int_equal(dem_run(d, 20000, err, sizeof(err)), 0);
+	dem_momentum(d, p1);
+	dem_energy(d, &e1);
+	printf("# %zu grains, %ld rebuilds: momentum change %.3g of sum m|v|, "
+	       "energy %.3g -> %.3g J\n", d->n, d->n_rebuild,
+	       fabs(p1[0] - p0[0]) / scale, e0.balance, e1.balance);
+	assert_true(d->n_rebuild > 2);
+	for (int a = 0; a < 3; a++)
+		assert_true(fabs(p1[a] - p0[a]) < 1e-12 * scale);
+	/* collisions with e = 0.5 and friction dissipate */
+	assert_true(e1.balance < 0.9 * e0.balance);
+	dem_free(d);
+}
+
+/* The elastic frictionless cloud: the mean energy error over the same
+ * simulated time falls as dt^2 (the peak is too chaotic to compare). */
+static void
+test_energy_cloud(void **state)
+{
+	double dtr = dem_rayleigh_dt(&SAND, 0.9 * R0), err[2];
+	char msg[FR_ERRLEN];
+
+	(void)state;
+	for (int k = 0; k < 2; k++) {
+		struct dem *d = cloud(1.0, 0.0, 0.2 * dtr / (1 << k), 5, 1);
+		struct dem_energy e0, e;
+
+		dem_energy(d, &e0);
+		err[k] = 0;
+		for (int s = 0; s < 4000 << k; s++) {
+			assert_int_equal(dem_run(d, 1, msg, sizeof(msg)), 0);
+			dem_energy(d, &e);
+			err[k] += fabs(e.balance - e0.balance);
+		}
+		err[k] /= e0.balance * (4000 << k);
+		printf("# cloud, dt = %.3g s: mean energy error %.3g\n", d->dt, err[k]);
+		dem_free(d);
+	}
+	assert_true(err[0] / err[1] > 3.0 && err[0] / err[1] < 5.0);
+}
+
+/* A loaded sphere on a wall, undamped: the step at which the scheme blows
+ * up is found by bisection, and lies at the linear limit 2/omega of the
+ * contact stiffness; the Rayleigh step is far inside it; past the limit
+ * the run is refused as unstable, never returned as NaN. */
+static int
+wall_run(double dt, double F, char *err, size_t n)
+{
+	struct dem_params p = params(1.0, 0.0, dt);
+	struct dem_box b = open_box(4 * R0);
+	const double nrm[3] = { 0, 0, 1 }, m = mass(R0);
+	double d0 = pow(9.0 * F * F / (16.0 * R0 * estar() * estar()), 1.0 / 3.0);
+	double x[3] = { 0, 0, R0 - 0.9 * d0 }, v[3] = { 0, 0, 0 };
+	struct dem *d;
+	int rc;
+
+	p.g[2] = -F / m;
+	d = dem_new(&p, &b, 1, err, n);
+	assert_non_null(d);
+	dem_add(d, x, v, R0);
+	dem_add_wall(d, nrm, 0.0, &SAND);
+	assert_int_equal(dem_prepare(d, err, n), 0);
+	rc = dem_run(d, 20000, err, n);
+	dem_free(d);
+	return rc;
+}
+
+static void
+test_step_stability_limit(void **state)
+{
+	const double F = 0.5, m = mass(R0);
+	double d0 = pow(9.0 * F * F / (16.0 * R0 * estar() * estar()), 1.0 / 3.0);
+	double k = 2.0 * estar() * sqrt(R0 * d0);       /* dF/d(overlap) at rest */
+	double lim = 2.0 * sqrt(m / k), lo = 0.2 * lim, hi = 3.0 * lim;
+	double dtr = dem_rayleigh_dt(&SAND, R0);
+	char err[FR_ERRLEN];
+	struct dem_params p = params(0.5, 0.5, 0.0);
+	struct dem_box b = open_box(1e-3);
+
+	(void)state;
+	assert_int_equal(wall_run(lo, F, err, sizeof(err)), 0);
+	assert_int_equal(wall_run(hi, F, err, sizeof(err)), FR_ERANGE);
+	assert_non_null(strstr(err, "unstable: "));
+	for (int it = 0; it < 12; it++) {
+		double mid = 0.5 * (lo + hi);
+
+		if (wall_run(mid, F, err, sizeof(err)) == 0)
+			lo = mid;
+		else
+			hi = mid;
+	}
+	printf("# stability: blows up above %.4g s; 2/omega = %.4g s; Rayleigh step %.4g s\n",
+	       hi, lim, dtr);
+	assert_true(fabs(hi / lim - 1) < 0.1);
+	/* the Rayleigh step is inside the limit even at this load (a mean
+	 * contact pressure of about 50 MPa), and 0.2 of it by a factor 5 */
+	assert_true(dtr < hi);
+	assert_true(0.2 * dtr < hi / 5.0);
+	assert_int_equal(wall_run(dtr, F, err, sizeof(err)), 0);
+	/* a fraction above the Rayleigh step is refused up front */
+	p.dt_fraction = 1.5;
+	assert_null(dem_new(&p, &b, 1, err, sizeof(err)));
+	assert_non_null(strstr(err, "dt_fraction"));
+}
+
+/* Same seed, same threads, same bits; the list is rebuilt and re-sorted
+ * many times on the way. */
+static void
+test_deterministic_threads(void **state)
+{
+	char err[FR_ERRLEN];
+	struct dem *a = cloud(0.5, 0.5, 0.0, 6, 2), *b = cloud(0.5, 0.5, 0.0, 6, 2);
+
+	(void)state;
+	assert_int_equal(dem_run(a, 3000, err, sizeof(err)), 0);
+	assert_int_equal(dem_run(b, 3000, err, sizeof(err)), 0);
+	assert_true(a->n_rebuild > 2);
+	assert_memory_equal(a->x, b->x, a->n * sizeof(double));
+	assert_memory_equal(a->vz, b->vz, a->n * sizeof(double));
+	assert_memory_equal(a->wy, b->wy, a->n * sizeof(double));
+	assert_int_equal(a->n_alloc, b->n_alloc);
+	dem_free(a);
+	dem_free(b);
+}
+
+/* A sheared contact keeps its tangential spring across rebuilds: the same
+ * motion with a rebuild every step and with none gives the same forces. */
+static void
+test_history_across_rebuilds(void **state)
+{
+	char err[FR_ERRLEN];
+	double ft[2];
+
+	(void)state;
+	for (int k = 0; k < 2; k++) {
+		struct dem_params p = params(0.5, 0.5, 0.0);
+		struct dem_box b = { { 0, 0, 0 }, { 20 * R0, 20 * R0, 20 * R0 }, { 1, 1, 0 } };
+		struct dem *d;
+		/* grain 1 below grain 0 in the input, so the sort swaps them */
+		double x0[3] = { 10 * R0, 10 * R0, 10.998 * R0 }, x1[3] = { 10 * R0, 10 * R0, 9 * R0 };
+		double v0[3] = { 0.01, 0, 0 }, v1[3] = { -0.01, 0, 0 };
+
+		p.skin = k == 0 ? 1e-9 : 4 * R0;
+		d = dem_new(&p, &b, 2, err, sizeof(err));
+		assert_non_null(d);
+		dem_add(d, x0, v0, R0);
+		dem_add(d, x1, v1, R0);
+		assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+		assert_int_equal(dem_run(d, 8, err, sizeof(err)), 0);
+		ft[k] = d->id[0] == 0 ? d->fx[0] : d->fx[1];
+		printf("# skin %.3g: %ld rebuilds, Fx on grain 0 %.6g N\n", p.skin,
+		       d->n_rebuild, ft[k]);
+		assert_true(k == 1 || d->n_rebuild >= 8);
+		assert_true(k == 0 || d->n_rebuild == 1);
+		dem_free(d);
+	}
+	assert_true(ft[0] < 0);   /* the spring resists the slip */
+	assert_true(fabs(ft[0] - ft[1]) < 1e-9 * fabs(ft[1]));
+}
+
+int
+main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_hertz_impact_time_and_overlap),
+		cmocka_unit_test(test_restitution),
+		cmocka_unit_test(test_energy_order),
+		cmocka_unit_test(test_sphere_on_wall),
+		cmocka_unit_test(test_momentum_cloud),
+		cmocka_unit_test(test_energy_cloud),
+		cmocka_unit_test(test_step_stability_limit),
+		cmocka_unit_test(test_deterministic_threads),
+		cmocka_unit_test(test_history_across_rebuilds),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
