@@ -763,16 +763,20 @@ cmd_bench(int argc, char **argv)
 	if (json)
 		printf("{\"particles\": %zu, \"steps\": %ld, \"seconds\": %.6g, "
 		       "\"particle_steps_per_s\": %.6g, \"solid_fraction\": %.4f, "
-		       "\"threads\": %d, \"setup_seconds\": %.4g, \"settle_steps\": %ld, "
-		       "\"rebuilds\": %ld, \"contacts\": %zu}\n", r.particles, r.steps,
+		       "\"threads\": %d, \"cpu_seconds\": %.6g, \"particle_steps_per_cpu_s\": %.6g, "
+		       "\"setup_seconds\": %.4g, \"settle_steps\": %ld, "
+		       "\"rebuilds\": %ld, \"contacts\": %zu, \"pairs\": %zu}\n", r.particles, r.steps,
 		       r.seconds, r.particle_steps_per_s, r.solid_fraction, r.threads,
-		       r.setup_seconds, r.settle_steps, r.rebuilds, r.contacts);
+		       r.cpu_seconds, r.particle_steps_per_cpu_s,
+		       r.setup_seconds, r.settle_steps, r.rebuilds, r.contacts, r.pairs);
 	else
 		printf("particles %zu\nsteps %ld\nseconds %.6g\nparticle_steps_per_s %.6g\n"
-		       "solid_fraction %.4f\nthreads %d\nsetup_seconds %.4g\nsettle_steps %ld\n"
-		       "rebuilds %ld\ncontacts %zu\n", r.particles, r.steps, r.seconds,
-		       r.particle_steps_per_s, r.solid_fraction, r.threads, r.setup_seconds,
-		       r.settle_steps, r.rebuilds, r.contacts);
+		       "solid_fraction %.4f\nthreads %d\ncpu_seconds %.6g\n"
+		       "particle_steps_per_cpu_s %.6g\nsetup_seconds %.4g\nsettle_steps %ld\n"
+		       "rebuilds %ld\ncontacts %zu\npairs %zu\n", r.particles, r.steps, r.seconds,
+		       r.particle_steps_per_s, r.solid_fraction, r.threads, r.cpu_seconds,
+		       r.particle_steps_per_cpu_s, r.setup_seconds,
+		       r.settle_steps, r.rebuilds, r.contacts, r.pairs);
 	return 0;
 }
 

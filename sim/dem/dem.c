@@ -325,10 +325,15 @@ dem_freeze(struct dem *d)
 	memset(d->wz, 0, d->n * sizeof(double));
 }
 
-/* Half kick of every grain; with drift, also moves them and returns the
- * work of gravity over the move. */
+/* The kicks.  KICK_END: the half kick that ends a step.  KICK_START: the
+ * half kick and drift that start one.  KICK_FUSED: both, in one pass over
+ * the grains (the forces are the same for the two halves); the step loop
+ * uses it between energy checks.  Returns the work of gravity over the
+ * drift (m g . dx). */
+enum { KICK_END, KICK_START, KICK_FUSED };
+
 static double
-kick(struct dem *d, int drift)
+kick(struct dem *d, int mode)
 {
 	const size_t n = d->n;
 	const double h = 0.5 * d->dt, dt = d->dt;
@@ -339,8 +344,9 @@ kick(struct dem *d, int drift)
 	const double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
 	const double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
 	const double *restrict im = d->inv_m, *restrict ii = d->inv_i, *restrict m = d->m;
-	/* the settling drag, applied exactly over the half step */
+	/* the settling drag, applied exactly over each half step */
 	const double damp = d->p.drag > 0.0 ? exp(-d->p.drag * h) : 1.0;
+	const int passes = mode == KICK_FUSED ? 2 : 1, drift = mode != KICK_END;
 	double part[64] = { 0 }, work = 0.0;
 	const int nt = d->threads;
 
@@ -354,17 +360,19 @@ kick(struct dem *d, int drift)
 		size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
 		double wk = 0.0;
 
-		for (size_t i = lo; i < hi && damp != 1.0; i++) {
-			vx[i] *= damp; vy[i] *= damp; vz[i] *= damp;
-			wx[i] *= damp; wy[i] *= damp; wz[i] *= damp;
-		}
 		for (size_t i = lo; i < hi; i++) {
-			vx[i] += h * (fx[i] * im[i] + gx);
-			vy[i] += h * (fy[i] * im[i] + gy);
-			vz[i] += h * (fz[i] * im[i] + gz);
-			wx[i] += h * tx[i] * ii[i];
-			wy[i] += h * ty[i] * ii[i];
-			wz[i] += h * tz[i] * ii[i];
+			double ax = fx[i] * im[i] + gx, ay = fy[i] * im[i] + gy;
+			double az = fz[i] * im[i] + gz;
+			double bx = tx[i] * ii[i], by = ty[i] * ii[i], bz = tz[i] * ii[i];
+
+			for (int q = 0; q < passes; q++) {
+				vx[i] = vx[i] * damp + h * ax;
+				vy[i] = vy[i] * damp + h * ay;
+				vz[i] = vz[i] * damp + h * az;
+				wx[i] = wx[i] * damp + h * bx;
+				wy[i] = wy[i] * damp + h * by;
+				wz[i] = wz[i] * damp + h * bz;
+			}
 			if (drift) {
 				x[i] += dt * vx[i];
 				y[i] += dt * vy[i];
@@ -403,12 +411,12 @@ check_energy(struct dem *d, char *err, size_t errlen)
 int
 dem_run(struct dem *d, long steps, char *err, size_t errlen)
 {
-	int rc;
+	int rc, pending = 0;   /* pending: the last step's end kick is owed */
 
 	if (!d->prepared)
 		return FR_ESTATE;
 	for (long s = 0; s < steps; s++) {
-		d->grav_work += kick(d, 1);
+		d->grav_work += kick(d, pending ? KICK_FUSED : KICK_START);
 		for (int w = 0; w < d->nwall; w++) {
 			struct dem_wall *W = &d->wall[w];
 
@@ -425,10 +433,16 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 			return rc;
 		}
 		dem_forces(d, d->el);
-		kick(d, 0);
+		pending = 1;
 		d->step++;
-		if (d->step % CHECK == 0 && (rc = check_energy(d, err, errlen)) < 0)
-			return rc;
+		if (d->step % CHECK == 0) {
+			kick(d, KICK_END);
+			pending = 0;
+			if ((rc = check_energy(d, err, errlen)) < 0)
+				return rc;
+		}
 	}
+	if (pending)
+		kick(d, KICK_END);
 	return check_energy(d, err, errlen);
 }

@@ -32,7 +32,9 @@
  *
  * Threads.  OpenMP over the rows of the list with a static schedule; each
  * thread adds into its own force arrays, summed in thread order, so a
- * given thread count gives the same bits on every run.  No atomics.
+ * given thread count (and the same sequence of calls) gives the same bits
+ * on every run.  No atomics.  Between energy checks the end kick of a step
+ * and the start kick of the next are fused into one pass.
  *
  * Memory.  All buffers are sized by dem_prepare (with margin); the step
  * loop does not allocate unless a neighbour list outgrows its buffer, which

@@ -2,19 +2,24 @@
 #include <math.h>
 #include <stdio.h>
 #include <time.h>
-#include <stdlib.h>
 #include "dem_impl.h"
 #include "dem_pack.h"
 #include "dem_bench.h"
 #include "../err.h"
 
 static double
-now(void)
+clk(clockid_t c)
 {
 	struct timespec t;
 
-	clock_gettime(CLOCK_MONOTONIC, &t);
+	clock_gettime(c, &t);
 	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static double
+now(void)
+{
+	return clk(CLOCK_MONOTONIC);
 }
 
 int
@@ -30,7 +35,7 @@ dem_bench_run(const struct dem_bench_spec *s, struct dem_bench_result *res,
 		{ 2 * R, 2 * R, NULL, NULL, 0 }, s->seed ? s->seed : 1, 3000 };
 	double cap_d, t0, t1, ke_lim;
 	struct dem *d;
-	long n, lid;
+	long n;
 	int rc = 0;
 
 	if (!(R > 0.0) || !(s->steps > 0) || !(fill > 0.0 && fill <= 1.0)) {
@@ -52,31 +57,28 @@ dem_bench_run(const struct dem_bench_spec *s, struct dem_bench_result *res,
 		nlo[a] = 1.0;
 		nhi[a] = -1.0;
 		dem_add_wall(d, nlo, 0.0, &mat);
-		dem_add_wall(d, nhi, a == 2 ? -ps.hi[2] : -s->box[a], &mat);   /* the lid first */
+		dem_add_wall(d, nhi, -s->box[a], &mat);
 	}
-	lid = 5;
 	if ((n = dem_pack_place(d, &ps, err, errlen)) < 0) {
 		rc = (int)n;
 		goto out;
 	}
+	/* grow under gravity, with no lid: where the lattice was too dense
+	 * for the walls the pack rises instead of being compressed */
+	d->p.g[2] = -9.81;
 	if ((rc = dem_prepare(d, err, errlen)) < 0 || (rc = dem_pack_grow(d, &ps, err, errlen)) < 0)
 		goto out;
-	if (getenv("DEMDBG")) fprintf(stderr, "after growth: contacts %zu n %zu\n", dem_contacts(d), d->n);
-	/* lift the lid; settle under 50 g with a drag (terminal speed
-	 * 0.1 m/s) so the pack closes its gaps in a few thousand steps; then
-	 * at 1 g without drag until the kinetic energy has decayed */
-	d->wall[lid].off = -s->box[2];
-	d->p.g[2] = -50 * 9.81;
-	d->p.drag = 50 * 9.81 / 0.1;
+	/* settle at 1 g: first with a drag of 500/s (terminal speed 2 cm/s),
+	 * which closes the gaps left by the growth without bouncing, then
+	 * without until the kinetic energy has decayed */
+	d->p.drag = 500.0;
 	dem_rebase_energy(d);
-	if ((rc = dem_run(d, 4000, err, errlen)) < 0)
+	if ((rc = dem_run(d, 6000, err, errlen)) < 0)
 		goto out;
-	if (getenv("DEMDBG")) fprintf(stderr, "after 50g: contacts %zu\n", dem_contacts(d));
-	d->p.g[2] = -9.81;
 	d->p.drag = 0.0;
 	dem_rebase_energy(d);
 	ke_lim = 1e-4 * (double)d->n * d->m[0] * 9.81 * R;
-	res->settle_steps = 4000;
+	res->settle_steps = 6000;
 	for (;;) {
 		struct dem_energy e;
 
@@ -84,23 +86,27 @@ dem_bench_run(const struct dem_bench_spec *s, struct dem_bench_result *res,
 			goto out;
 		res->settle_steps += 500;
 		dem_energy(d, &e);
-		if (getenv("DEMDBG")) fprintf(stderr, "settle %ld ke %.3g lim %.3g contacts %zu\n", res->settle_steps, e.kin+e.rot, ke_lim, dem_contacts(d));
 		if (e.kin + e.rot < ke_lim || res->settle_steps >= 20000)
 			break;
 	}
 	t1 = now();
+	double c1 = clk(CLOCK_PROCESS_CPUTIME_ID);
 	res->setup_seconds = t1 - t0;
 	long nb = d->n_rebuild;
 	if ((rc = dem_run(d, s->steps, err, errlen)) < 0)
 		goto out;
 	res->seconds = now() - t1;
+	res->cpu_seconds = clk(CLOCK_PROCESS_CPUTIME_ID) - c1;
 	res->particles = d->n;
 	res->steps = s->steps;
 	res->particle_steps_per_s = (double)d->n * (double)s->steps / res->seconds;
+	res->particle_steps_per_cpu_s = (double)d->n * (double)s->steps * d->threads
+					/ res->cpu_seconds;
 	res->solid_fraction = dem_solid_fraction(d, 2, 4 * R, 12 * R);
 	res->threads = d->threads;
 	res->rebuilds = d->n_rebuild - nb;
 	res->contacts = dem_contacts(d);
+	res->pairs = d->pl->npair;
 out:
 	dem_free(d);
 	return rc;

@@ -157,13 +157,15 @@ pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
 				continue;
 			}
 			rr = sqrt(r2);
-			rinv = 1.0 / rr;
+			const double rj = r[j], mj = m[j], ms = mi + mj;
+			/* one division for 1/r, R* and m* */
+			const double q = 1.0 / (rr * rs * ms);
+			rinv = rs * ms * q;
 			en[0] = dx * rinv;
 			en[1] = dy * rinv;
 			en[2] = dz * rinv;
 			dn = rs - rr;
 
-			const double rj = r[j], mj = m[j];
 			const double vrx = vx[i] - vx[j], vry = vy[i] - vy[j], vrz = vz[i] - vz[j];
 			const double vn = vrx * en[0] + vry * en[1] + vrz * en[2];
 			const double cri = ri - 0.5 * dn, crj = rj - 0.5 * dn;
@@ -176,7 +178,7 @@ pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
 			vt[1] = vry - vn * en[1] - (dx * wr3 - dz * wr1);
 			vt[2] = vrz - vn * en[2] - (dy * wr1 - dx * wr2);
 
-			const double reff = ri * rj / rs, meff = mi * mj / (mi + mj);
+			const double reff = ri * rj * rr * ms * q, meff = mi * mj * rr * rs * q;
 			const double sq = sqrt(reff * dn);
 			const double kn = L->y43 * sq, kt = L->g8 * sq;
 			const double gn = L->cd * sqrt(L->y2 * sq * meff), gt = gn * L->gtr;
@@ -219,9 +221,10 @@ pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
 	e[1] += et_sum;
 }
 
-/* Wall contacts of grains lo..hi-1; adds the force on each wall to wf. */
+/* Wall contacts of the part t of T of each wall's candidates; adds the
+ * force on each wall to wf. */
 static void
-walls_range(struct dem *d, size_t lo, size_t hi, const struct law *WL,
+walls_range(struct dem *d, int t, int T, const struct law *WL,
 	    const struct fdst *o, double e[2], double (*wf)[3])
 {
 	const double dt = d->dt;
@@ -230,9 +233,13 @@ walls_range(struct dem *d, size_t lo, size_t hi, const struct law *WL,
 		const struct dem_wall *W = &d->wall[w];
 		const double *n = W->n, vw = W->vel;
 		const struct law *L = &WL[w];
+		const uint32_t *cand = d->pl->wc[w];
+		const size_t nc = d->pl->nwc[w];
+		const size_t lo = nc * (size_t)t / (size_t)T, hi = nc * (size_t)(t + 1) / (size_t)T;
 		double wfx = 0, wfy = 0, wfz = 0;
 
-		for (size_t i = lo; i < hi; i++) {
+		for (size_t c = lo; c < hi; c++) {
+			const size_t i = cand[c];
 			const double ri = d->r[i];
 			const double s = n[0] * d->x[i] + n[1] * d->y[i] + n[2] * d->z[i] - W->off;
 			double *h = &d->wsh[(i * (size_t)d->nwall + (size_t)w) * 3];
@@ -325,7 +332,7 @@ dem_forces(struct dem *d, double e_el[2])
 		size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
 
 		pairs_range(d, lo, hi, &L, &o, eacc[t]);
-		walls_range(d, lo, hi, WL, &o, eacc[t], wfacc[t]);
+		walls_range(d, t, T, WL, &o, eacc[t], wfacc[t]);
 #pragma omp barrier
 		if (T > 1) {
 #pragma omp for schedule(static)

@@ -37,6 +37,10 @@ struct dem_pairs {
 	double   *tmp;                 /* n doubles, for permuting */
 	uint32_t *utmp;
 	int       dirty;               /* rebuild before the next force pass */
+	/* per wall, the grains within r + skin of it at the last build */
+	uint32_t *wc[DEM_MAX_WALLS];
+	size_t    nwc[DEM_MAX_WALLS];
+	double    woff0[DEM_MAX_WALLS];
 };
 
 /* dem_nlist.c */

@@ -163,6 +163,9 @@ dem_nlist_init(struct dem *d, char *err, size_t errlen)
 	}
 	pl->oj = o.j; pl->osx = o.sx; pl->osy = o.sy; pl->osz = o.sz;
 	pl->ocap = o.cap;
+	for (int w = 0; w < d->nwall; w++)
+		if (!(pl->wc[w] = malloc(n * sizeof(uint32_t) + 4)))
+			return FR_ENOMEM;
 	pl->dirty = 1;
 	return 0;
 }
@@ -175,6 +178,8 @@ dem_nlist_free(struct dem_pairs *pl)
 	bins_free(pl);
 	free(pl->row); free(pl->j); free(pl->sx); free(pl->sy); free(pl->sz);
 	free(pl->orow); free(pl->oj); free(pl->osx); free(pl->osy); free(pl->osz);
+	for (int w = 0; w < DEM_MAX_WALLS; w++)
+		free(pl->wc[w]);
 	free(pl->cell); free(pl->perm); free(pl->inv); free(pl->utmp); free(pl->tmp);
 	free(pl);
 }
@@ -182,9 +187,11 @@ dem_nlist_free(struct dem_pairs *pl)
 int
 dem_nlist_needed(const struct dem *d)
 {
-	const double lim = 0.5 * d->skin - d->grow;
-	double lim2, mx = 0.0;
+	double lim = 0.5 * d->skin - d->grow, lim2, mx = 0.0;
 
+	/* a wall that moved closes gaps as a grain would */
+	for (int w = 0; w < d->nwall; w++)
+		lim -= fabs(d->wall[w].off - d->pl->woff0[w]);
 	if (d->pl->dirty || lim <= 0.0)
 		return 1;
 	lim2 = lim * lim;
@@ -404,6 +411,23 @@ dem_nlist_build(struct dem *d)
 			return rc;
 	}
 	pl->row[d->n] = pl->npair;
+	for (int w = 0; w < d->nwall; w++) {
+		const struct dem_wall *W = &d->wall[w];
+
+		pl->nwc[w] = 0;
+		pl->woff0[w] = W->off;
+		for (size_t i = 0; i < d->n; i++) {
+			double s = W->n[0] * d->x[i] + W->n[1] * d->y[i] + W->n[2] * d->z[i] - W->off;
+
+			if (s < d->r[i] + d->skin)
+				pl->wc[w][pl->nwc[w]++] = (uint32_t)i;
+			else {
+				double *h = &d->wsh[(i * (size_t)d->nwall + (size_t)w) * 3];
+
+				h[0] = h[1] = h[2] = 0.0;
+			}
+		}
+	}
 	for (size_t i = 0; i < d->n; i++)
 		for (size_t k = pl->row[i]; k < pl->row[i + 1]; k++)
 			carry(pl, i, k);

@@ -9,8 +9,8 @@
  * A pack: the region is filled with the number of grains that gives the
  * target solid fraction, on a shuffled lattice with jitter at a shrunken
  * radius (no overlaps), then the radii grow back to full size in a short
- * DEM run inside the region's walls (friction off while growing, so the
- * grains find a dense random arrangement; restored afterwards).  Seconds,
+ * DEM run (friction off and a strong drag while growing, so the grains
+ * find a dense random arrangement without heating; both restored after).  Seconds,
  * not the minutes of pouring under gravity.  The same seed gives the same
  * pack. */
 #ifndef FR_DEM_PACK_H
