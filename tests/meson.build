@@ -59,7 +59,7 @@ test_env.set('MBFRAME', mbframe.full_path())
 
 python = find_program('python3')
 foreach t : ['run', 'bad_input', 'upload', 'report_schema', 'html', 'modbus', 'fracsim',
-           'daemon', 'replay']
+           'daemon', 'replay', 'bench_dem']
   test('integration/' + t, python,
     args : [files('integration/test_' + t + '.py')],
     env : test_env, workdir : srcdir, suite : 'integration',
