@@ -120,7 +120,7 @@ dem_free(struct dem *d)
 		return;
 	double *a[] = { d->x, d->y, d->z, d->vx, d->vy, d->vz, d->fx, d->fy, d->fz,
 			d->wx, d->wy, d->wz, d->tx, d->ty, d->tz, d->r, d->m, d->inv_m,
-			d->inv_i, d->x0, d->y0, d->z0, d->wsh, d->tbuf };
+			d->inv_i, d->x0, d->y0, d->z0, d->wsh, d->wemb, d->tbuf };
 	for (size_t k = 0; k < sizeof(a) / sizeof(a[0]); k++)
 		free(a[k]);
 	free(d->id);
@@ -275,8 +275,13 @@ dem_prepare(struct dem *d, char *err, size_t errlen)
 	d->rmin_dt = rmin;
 	d->dt = d->p.dt > 0.0 ? d->p.dt : d->p.dt_fraction * dem_rayleigh_dt(&d->p.grain, rmin);
 	d->skin = d->p.skin > 0.0 ? d->p.skin : 0.3 * d->rmax;
-	if (d->nwall > 0 && !(d->wsh = calloc(d->cap * 3 * (size_t)d->nwall, sizeof(double))))
+	if (d->nwall > 0 && (!(d->wsh = calloc(d->cap * 3 * (size_t)d->nwall, sizeof(double)))
+			     || !(d->wemb = calloc(d->cap * (size_t)d->nwall, sizeof(double)))))
 		return FR_ENOMEM;
+	for (int w = 0; w < d->nwall; w++)
+		if (d->wall[w].hardness < 0.0 || !isfinite(d->wall[w].hardness))
+			return bad(err, errlen, FR_EINVAL, "wall hardness", d->wall[w].hardness,
+				   "0 (elastic) or a positive pressure in Pa");
 	if (d->threads > 1
 	    && !(d->tbuf = malloc((size_t)(d->threads - 1) * 6 * d->cap * sizeof(double))))
 		return FR_ENOMEM;
@@ -445,4 +450,43 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 	if (pending)
 		kick(d, KICK_END);
 	return check_energy(d, err, errlen);
+}
+
+static int
+cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+int
+dem_wall_embedment(const struct dem *d, int w, struct dem_embed *out)
+{
+	double *v;
+	size_t k = 0;
+
+	memset(out, 0, sizeof(*out));
+	if (w < 0 || w >= d->nwall || !d->wemb)
+		return FR_EINVAL;
+	if (!(v = malloc(d->n * sizeof(double) + 8)))
+		return FR_ENOMEM;
+	for (size_t i = 0; i < d->n; i++) {
+		double e = d->wemb[i * (size_t)d->nwall + (size_t)w];
+
+		if (e > 0.0) {
+			v[k++] = e;
+			out->mean += e;
+		}
+	}
+	if (k > 0) {
+		qsort(v, k, sizeof(double), cmp_double);
+		out->count = k;
+		out->mean /= (double)k;
+		out->p10 = v[(size_t)floor(0.1 * (double)(k - 1) + 0.5)];
+		out->p90 = v[(size_t)floor(0.9 * (double)(k - 1) + 0.5)];
+		out->max = v[k - 1];
+	}
+	free(v);
+	return 0;
 }

@@ -89,11 +89,24 @@ struct dem_box {
 };
 
 /* A plane wall: grains live on the side n.x > off (n unit, pointing into
- * the domain).  It moves along n at vel (m/s); its material sets Y*, G*. */
+ * the domain).  It moves along n at vel (m/s); its material sets Y*, G*.
+ *
+ * With hardness H > 0 the wall is elastic-perfectly-plastic (a soft rock
+ * slab).  Each grain keeps a plastic embedment dp into the wall (the dent,
+ * kept on unloading and when the grain lifts off).  With the elastic part
+ * de = (r - gap) - dp, the contact radius is a^2 = R de + 2 R dp (Hertz plus
+ * the truncated-sphere dent) and the mean pressure p = 4 Y* / (3 pi)
+ * sqrt(de / R), so F = p pi a^2: Hertz exactly while dp = 0.  When p would
+ * pass H, de stays at de_y = R (3 pi H / (4 Y*))^2 and the rest of the
+ * approach becomes embedment: F = H pi R (de_y + 2 dp) while loading.
+ * Unloading and reloading below H follow F(de) at fixed dp.  Damping and
+ * the tangential spring use the contact radius a (Sn = 2 Y* a, kt = 8 G* a,
+ * as the Hertz law does with a = sqrt(R dn)). */
 struct dem_wall {
 	double n[3];
 	double off;                  /* m */
 	double vel;                  /* m/s along n */
+	double hardness;             /* Pa; 0: elastic (set after dem_add_wall) */
 	struct dem_material mat;
 	double force[3];             /* N, on the wall from the grains (last step) */
 	double work;                 /* J done by the wall on the grains */
@@ -115,6 +128,7 @@ struct dem {
 	double  *r, *m, *inv_m, *inv_i;                    /* m, kg, 1/kg, 1/(kg m2) */
 	double  *x0, *y0, *z0;                             /* at the last rebuild */
 	double  *wsh;                                      /* wall histories, 3 per wall per grain */
+	double  *wemb;                                     /* m, plastic embedment per grain per wall */
 	uint32_t *id;                                      /* original index */
 	struct dem_params p;
 	struct dem_box    box;
@@ -165,8 +179,9 @@ void dem_scale_radii(struct dem *d, double factor);
 /* Zero every velocity (translational and angular). */
 void dem_freeze(struct dem *d);
 
-/* Reset the energy reference to the current state (after an intentional
- * change such as radius growth or a wall jump). */
+/* Reset the energy reference to the current state, after an intentional
+ * change between runs: radius growth, a wall moved by hand, a new gravity
+ * or drag (the work of gravity is counted with its value at each step). */
 void dem_rebase_energy(struct dem *d);
 
 void dem_energy(const struct dem *d, struct dem_energy *e);
@@ -174,6 +189,14 @@ void dem_momentum(const struct dem *d, double p[3]);
 
 /* Number of grain-grain contacts (overlapping pairs) now. */
 size_t dem_contacts(const struct dem *d);
+
+/* The plastic embedment into wall w of the grains that have one (dp > 0):
+ * count, mean, 10th and 90th percentiles (m).  0 or FR_ENOMEM. */
+struct dem_embed {
+	size_t count;
+	double mean, p10, p90, max;
+};
+int dem_wall_embedment(const struct dem *d, int w, struct dem_embed *out);
 
 /* The Rayleigh step of a grain of radius r of material m, s. */
 double dem_rayleigh_dt(const struct dem_material *m, double r);

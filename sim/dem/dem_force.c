@@ -260,12 +260,37 @@ walls_range(struct dem *d, int t, int T, const struct law *WL,
 			vt[1] = vry - vn * n[1] + cr * (n[2] * wxi - n[0] * wzi);
 			vt[2] = vrz - vn * n[2] + cr * (n[0] * wyi - n[1] * wxi);
 
-			const double sq = sqrt(ri * dn), meff = d->m[i];
-			const double kn = L->y43 * sq, kt = L->g8 * sq;
-			const double gn = L->cd * sqrt(L->y2 * sq * meff), gt = gn * L->gtr;
-			const double fn = kn * dn - gn * vn;
+			double sq, fel, uel;
 
-			e[0] += 0.4 * kn * dn * dn;
+			if (W->hardness > 0.0) {
+				/* elastic-perfectly-plastic slab (dem.h) */
+				double *dp = &d->wemb[i * (size_t)d->nwall + (size_t)w];
+				double de = dn - *dp, cp = L->y43 / M_PI;   /* 4 Ystar / (3 pi) */
+
+				if (de <= 0.0) {
+					h[0] = h[1] = h[2] = 0.0;
+					continue;
+				}
+				if (cp * sqrt(de / ri) > W->hardness) {
+					double dy = ri * (W->hardness / cp) * (W->hardness / cp);
+
+					*dp = dn - dy;
+					de = dy;
+				}
+				sq = sqrt(ri * (de + 2.0 * *dp));       /* the contact radius */
+				fel = cp * sqrt(de / ri) * M_PI * ri * (de + 2.0 * *dp);
+				uel = L->y43 * sqrt(ri) * (0.4 * de * de * sqrt(de)
+							   + 4.0 / 3.0 * *dp * de * sqrt(de));
+			} else {
+				sq = sqrt(ri * dn);
+				fel = L->y43 * sq * dn;
+				uel = 0.4 * fel * dn;
+			}
+			const double meff = d->m[i], kt = L->g8 * sq;
+			const double gn = L->cd * sqrt(L->y2 * sq * meff), gt = gn * L->gtr;
+			const double fn = fel - gn * vn;
+
+			e[0] += uel;
 			e[1] += tangential(h, n, vt, kt, gt, fabs(fn), L->mu, dt, 1, ft);
 
 			const double Fx = fn * n[0] + ft[0], Fy = fn * n[1] + ft[1];

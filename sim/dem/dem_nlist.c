@@ -282,6 +282,10 @@ wrap_and_sort(struct dem *d)
 		for (size_t k = 0; k < n; k++)
 			memcpy(pl->tmp + k * w3, d->wsh + pl->perm[k] * w3, w3 * sizeof(double));
 		memcpy(d->wsh, pl->tmp, n * w3 * sizeof(double));
+		for (size_t k = 0; k < n; k++)
+			memcpy(pl->tmp + k * (size_t)d->nwall, d->wemb + pl->perm[k] * (size_t)d->nwall,
+			       (size_t)d->nwall * sizeof(double));
+		memcpy(d->wemb, pl->tmp, n * (size_t)d->nwall * sizeof(double));
 	}
 	memcpy(d->x0, d->x, n * sizeof(double));
 	memcpy(d->y0, d->y, n * sizeof(double));

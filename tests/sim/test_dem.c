@@ -195,6 +195,102 @@ test_sphere_on_wall(void **state)
 	}
 }
 
+/* Load the grain on a wall slowly to F (a ramp from its current load over
+ * `steps`, then a hold with a drag) and return its approach. */
+static double
+load_to(struct dem *d, double F0, double F, long steps)
+{
+	char err[FR_ERRLEN];
+	const long chunk = 10;
+
+	for (long s = 0; s < steps; s += chunk) {
+		double f = F0 + (F - F0) * (double)(s + chunk) / (double)steps;
+
+		d->p.g[2] = -f * d->inv_m[0];
+		dem_rebase_energy(d);   /* the load is a source changed by hand */
+		if (dem_run(d, chunk, err, sizeof(err)) != 0)
+			fail_msg("%s", err);
+	}
+	assert_int_equal(dem_run(d, 20000, err, sizeof(err)), 0);
+	return R0 - d->z[0];
+}
+
+/* The elastic part de of the approach at load F on a dent dp (dem.h). */
+static double
+unload_de(double F, double dp, double H)
+{
+	double cp = 4.0 * estar() / (3.0 * PI), lo = 0, hi = R0 * (H / cp) * (H / cp);
+
+	for (int i = 0; i < 200; i++) {
+		double de = 0.5 * (lo + hi);
+
+		if (cp * sqrt(de / R0) * PI * R0 * (de + 2 * dp) < F)
+			lo = de;
+		else
+			hi = de;
+	}
+	return 0.5 * (lo + hi);
+}
+
+/* A sphere pressed on an elastic-perfectly-plastic wall: the Hertz
+ * approach below the hardness, the plastic branch F = H pi R (de_y + 2 dp)
+ * above it, and the dent kept on unloading. */
+static void
+test_sphere_on_plastic_wall(void **state)
+{
+	const double H = 30e6;               /* e.g. twice a UCS of 15 MPa */
+	const double cp = 4.0 * estar() / (3.0 * PI);
+	const double dy = R0 * (H / cp) * (H / cp);
+	const double Fy = 4.0 / 3.0 * estar() * sqrt(R0) * pow(dy, 1.5);
+	struct dem_params p = params(0.5, 0.5, 0.0);
+	struct dem_box b = open_box(4 * R0);
+	const double nrm[3] = { 0, 0, 1 };
+	double x[3] = { 0, 0, R0 }, v[3] = { 0, 0, 0 }, got, want, dp;
+	char err[FR_ERRLEN];
+	struct dem_embed em;
+	struct dem *d = dem_new(&p, &b, 1, err, sizeof(err));
+	int w;
+
+	(void)state;
+	assert_non_null(d);
+	dem_add(d, x, v, R0);
+	w = dem_add_wall(d, nrm, 0.0, &SAND);
+	d->wall[w].hardness = H;
+	assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+	d->p.drag = 0.01 / d->dt;
+	/* elastic: half the yield load */
+	got = load_to(d, 0.0, 0.5 * Fy, 20000);
+	want = pow(9.0 * 0.25 * Fy * Fy / (16.0 * R0 * estar() * estar()), 1.0 / 3.0);
+	printf("# yield at %.4g N, %.4g m; F = %.4g N: approach %.6g m (Hertz %.6g)\n",
+	       Fy, dy, 0.5 * Fy, got, want);
+	assert_true(fabs(got / want - 1) < 1e-3);
+	assert_int_equal(dem_wall_embedment(d, w, &em), 0);
+	assert_int_equal(em.count, 0);
+	/* plastic: 3 and 10 times the yield load */
+	for (int k = 0; k < 2; k++) {
+		double F = (k == 0 ? 3.0 : 10.0) * Fy;
+
+		got = load_to(d, k == 0 ? 0.5 * Fy : 3.0 * Fy, F, 40000);
+		dp = 0.5 * (F / (H * PI * R0) - dy);
+		assert_int_equal(dem_wall_embedment(d, w, &em), 0);
+		printf("# F = %.4g N: approach %.6g m (plastic branch %.6g), embedment "
+		       "%.6g m (%.6g)\n", F, got, dy + dp, em.mean, dp);
+		assert_int_equal(em.count, 1);
+		assert_true(fabs(got / (dy + dp) - 1) < 3e-3);
+		assert_true(fabs(em.mean / dp - 1) < 5e-3);
+	}
+	/* unloading to the elastic range keeps the dent */
+	dp = em.mean;
+	got = load_to(d, 10.0 * Fy, 0.5 * Fy, 40000);
+	want = dp + unload_de(0.5 * Fy, dp, H);
+	assert_int_equal(dem_wall_embedment(d, w, &em), 0);
+	printf("# unloaded to %.4g N: approach %.6g m (%.6g), embedment %.6g m kept\n",
+	       0.5 * Fy, got, want, em.mean);
+	assert_true(em.mean == dp);
+	assert_true(fabs(got / want - 1) < 1e-3);
+	dem_free(d);
+}
+
 /* A cloud of grains in a periodic box, random velocities. */
 static struct dem *
 cloud(double e, double mu, double dt, int n_side, int threads)
@@ -405,6 +501,7 @@ main(void)
 		cmocka_unit_test(test_restitution),
 		cmocka_unit_test(test_energy_order),
 		cmocka_unit_test(test_sphere_on_wall),
+		cmocka_unit_test(test_sphere_on_plastic_wall),
 		cmocka_unit_test(test_momentum_cloud),
 		cmocka_unit_test(test_energy_cloud),
 		cmocka_unit_test(test_step_stability_limit),
