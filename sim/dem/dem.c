@@ -438,6 +438,16 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 			return rc;
 		}
 		dem_forces(d, d->el);
+		for (int w = 0; w < d->nwall; w++) {
+			struct dem_wall *W = &d->wall[w];
+
+			if (W->servo_stress > 0.0) {
+				double e = (W->servo_stress - dem_wall_stress(d, w))
+					   / (0.1 * W->servo_stress);
+
+				W->vel = W->servo_vmax * (e > 1.0 ? 1.0 : e < -1.0 ? -1.0 : e);
+			}
+		}
 		pending = 1;
 		d->step++;
 		if (d->step % CHECK == 0) {
@@ -489,4 +499,58 @@ dem_wall_embedment(const struct dem *d, int w, struct dem_embed *out)
 	}
 	free(v);
 	return 0;
+}
+
+double
+dem_wall_stress(const struct dem *d, int w)
+{
+	const struct dem_wall *W = &d->wall[w];
+	double a = W->servo_area > 0.0 ? W->servo_area : 1.0;
+
+	return -(W->force[0] * W->n[0] + W->force[1] * W->n[1] + W->force[2] * W->n[2]) / a;
+}
+
+int
+dem_servo(struct dem *d, int w, double target, double area, double vmax,
+	  long max_steps, long *steps, char *err, size_t errlen)
+{
+	struct dem_wall *W;
+	const long win = 200;   /* sampled every 10 steps */
+	int rc;
+
+	*steps = 0;
+	if (w < 0 || w >= d->nwall || !(target > 0.0) || !(area > 0.0) || !(vmax > 0.0))
+		return bad(err, errlen, FR_EINVAL, "servo target", target,
+			   "a wall, a positive stress, area and speed");
+	W = &d->wall[w];
+	W->servo_stress = target;
+	W->servo_area = area;
+	W->servo_vmax = vmax;
+	dem_rebase_energy(d);
+	while (*steps < max_steps) {
+		double mean = 0.0;
+		struct dem_energy e;
+
+		for (long s = 0; s < win; s += 10) {
+			if ((rc = dem_run(d, 10, err, errlen)) < 0)
+				goto out;
+			mean += dem_wall_stress(d, w);
+		}
+		*steps += win;
+		mean /= (double)(win / 10);
+		dem_energy(d, &e);
+		if (fabs(mean - target) < 0.01 * target
+		    && e.kin + e.rot < 1e-3 * (e.el_n + e.el_t)) {
+			rc = 0;
+			goto out;
+		}
+	}
+	rc = FR_ERANGE;
+	if (err)
+		snprintf(err, errlen, "dem: the platen did not settle at %.4g Pa in %ld steps "
+			 "(stress now %.4g Pa)", target, max_steps, dem_wall_stress(d, w));
+out:
+	W->servo_stress = 0.0;
+	W->vel = 0.0;
+	return rc;
 }

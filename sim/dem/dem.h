@@ -107,6 +107,11 @@ struct dem_wall {
 	double off;                  /* m */
 	double vel;                  /* m/s along n */
 	double hardness;             /* Pa; 0: elastic (set after dem_add_wall) */
+	/* the servo platen (dem_servo): a target stress on an area; each step
+	 * vel = vmax * clamp((target - stress) / (0.1 target), -1, 1) */
+	double servo_stress;         /* Pa; 0: the wall moves at vel, by hand */
+	double servo_area;           /* m2 */
+	double servo_vmax;           /* m/s */
 	struct dem_material mat;
 	double force[3];             /* N, on the wall from the grains (last step) */
 	double work;                 /* J done by the wall on the grains */
@@ -197,6 +202,19 @@ struct dem_embed {
 	double mean, p10, p90, max;
 };
 int dem_wall_embedment(const struct dem *d, int w, struct dem_embed *out);
+
+/* The normal stress the grains put on wall w: -force . n / area (Pa);
+ * area: the servo's, else 1 m2. */
+double dem_wall_stress(const struct dem *d, int w);
+
+/* Drive wall w to the stress `target` (Pa) on `area`, at most vmax (m/s),
+ * and run until settled: the stress error, averaged over 200 steps, below
+ * 1 %, and the kinetic energy below 1e-3 of the elastic energy in the
+ * contacts.  The state carries over between calls (stages), so unloading
+ * keeps every embedment.  *steps gets the steps taken.  FR_ERANGE with a
+ * message if not settled in max_steps, or "unstable: ...". */
+int dem_servo(struct dem *d, int w, double target, double area, double vmax,
+	      long max_steps, long *steps, char *err, size_t errlen);
 
 /* The Rayleigh step of a grain of radius r of material m, s. */
 double dem_rayleigh_dt(const struct dem_material *m, double r);

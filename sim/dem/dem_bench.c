@@ -32,7 +32,7 @@ dem_bench_run(const struct dem_bench_spec *s, struct dem_bench_result *res,
 	double fill = s->fill > 0.0 ? s->fill : 0.5, R = s->radius;
 	struct dem_pack_spec ps = {
 		{ 0, 0, 0 }, { s->box[0], s->box[1], fill * s->box[2] }, 0.6,
-		{ 2 * R, 2 * R, NULL, NULL, 0 }, s->seed ? s->seed : 1, 3000 };
+		{ 2 * R, 2 * R, NULL, NULL, 0 }, s->seed ? s->seed : 1, 3000, 0.0 };
 	double cap_d, t0, t1, ke_lim;
 	struct dem *d;
 	long n;

@@ -77,7 +77,7 @@ dem_sizes_draw(const struct dem_sizes *s, uint64_t *state)
 }
 
 long
-dem_pack_place(struct dem *d, const struct dem_pack_spec *s, char *err, size_t errlen)
+dem_pack_place(struct dem *d, struct dem_pack_spec *s, char *err, size_t errlen)
 {
 	double L[3], V = 1.0, vol = 0.0, dmax = 0.0, a, jit;
 	uint64_t st = s->seed;
@@ -123,8 +123,10 @@ dem_pack_place(struct dem *d, const struct dem_pack_spec *s, char *err, size_t e
 		nsite *= (size_t)nc[k];
 	}
 	double amin = fmin(L[0] / nc[0], fmin(L[1] / nc[1], L[2] / nc[2]));
-	jit = 0.45 * (amin - DEM_PACK_SHRINK * dmax);
-	if (jit < 0.0 || amin < 0.5 * DEM_PACK_SHRINK * dmax + 0.0) {
+	/* the largest grain must fit its site with room to jitter */
+	s->shrink = fmin(DEM_PACK_SHRINK, 0.85 * amin / dmax);
+	jit = 0.45 * (amin - s->shrink * dmax);
+	if (s->shrink < 0.3) {
 		snprintf(err, errlen, "dem: pack of solid fraction %.3g too dense for its lattice "
 			 "(spacing %.4g m, diameter %.4g m)", s->phi, amin, dmax);
 		return FR_ERANGE;
@@ -144,7 +146,7 @@ dem_pack_place(struct dem *d, const struct dem_pack_spec *s, char *err, size_t e
 		size_t c = site[g];
 		int ix = (int)(c % (size_t)nc[0]), iy = (int)(c / (size_t)nc[0] % (size_t)nc[1]);
 		int iz = (int)(c / ((size_t)nc[0] * (size_t)nc[1]));
-		double r = d->r[n0 + (size_t)g] * DEM_PACK_SHRINK, x[3], v[3] = { 0, 0, 0 };
+		double r = d->r[n0 + (size_t)g] * s->shrink, x[3], v[3] = { 0, 0, 0 };
 		int idx[3] = { ix, iy, iz };
 
 		for (int k = 0; k < 3; k++) {
@@ -167,7 +169,7 @@ int
 dem_pack_grow(struct dem *d, const struct dem_pack_spec *s, char *err, size_t errlen)
 {
 	long steps = s->grow_steps > 0 ? s->grow_steps : 3000, ng = steps / 2;
-	double mu = d->p.mu, drag = d->p.drag, f = pow(1.0 / DEM_PACK_SHRINK, 1.0 / (double)ng);
+	double mu = d->p.mu, drag = d->p.drag, f = pow(1.0 / s->shrink, 1.0 / (double)ng);
 	int rc = 0;
 
 	/* half the steps growing a little every step (so no step makes large

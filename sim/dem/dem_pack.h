@@ -37,12 +37,15 @@ struct dem_pack_spec {
 	struct dem_sizes sizes;
 	uint64_t seed;
 	long grow_steps;              /* DEM steps of the growth; 0: 3000 */
+	double shrink;                /* set by dem_pack_place: the radii's start
+				       * factor, at most 0.8, less when the
+				       * largest grain needs it to fit */
 };
 
 /* Add the grains of a pack to d (not yet prepared); returns the count
  * added (>= 0) or a negative code.  The radii are shrunk (see above):
  * call dem_pack_grow after dem_prepare. */
-long dem_pack_place(struct dem *d, const struct dem_pack_spec *s, char *err, size_t errlen);
+long dem_pack_place(struct dem *d, struct dem_pack_spec *s, char *err, size_t errlen);
 
 /* Grow the radii back to full size over s->grow_steps steps. */
 int dem_pack_grow(struct dem *d, const struct dem_pack_spec *s, char *err, size_t errlen);
@@ -52,7 +55,7 @@ int dem_pack_grow(struct dem *d, const struct dem_pack_spec *s, char *err, size_
  * cross-section times hi - lo). */
 double dem_solid_fraction(const struct dem *d, int axis, double lo, double hi);
 
-/* The shrink factor of dem_pack_place. */
+/* The largest shrink factor of dem_pack_place. */
 #define DEM_PACK_SHRINK 0.8
 
 #endif

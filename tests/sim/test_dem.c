@@ -11,6 +11,7 @@
 #include <string.h>
 #include <cmocka.h>
 #include "dem.h"
+#include "dem_pack.h"
 #include "err.h"
 
 #define PI 3.14159265358979323846
@@ -291,6 +292,67 @@ test_sphere_on_plastic_wall(void **state)
 	dem_free(d);
 }
 
+/* A small pack between two soft-rock slabs (periodic across x and y), the
+ * top one a servo platen: each stage settles within 1 % of its stress, the
+ * embedment grows with the stress on both faces, and unloading keeps it. */
+static void
+test_platen_stages_embedment(void **state)
+{
+	const double L = 12 * R0, T = 12 * R0, H = 30e6;
+	struct dem_params p = params(0.5, 0.5, 0.0);
+	struct dem_box b = { { 0, 0, 0 }, { L, L, T }, { 1, 1, 0 } };
+	struct dem_pack_spec ps = { { 0, 0, 0 }, { L, L, T }, 0.6,
+				    { 1.6 * R0, 2.4 * R0, NULL, NULL, 0 }, 7, 3000, 0.0 };
+	const double up[3] = { 0, 0, 1 }, down[3] = { 0, 0, -1 };
+	const double stages[] = { 0.5e6, 1e6, 2e6, 0.5e6 };
+	double last_sum[2] = { 0, 0 };
+	char err[FR_ERRLEN];
+	struct dem *d = dem_new(&p, &b, 2000, err, sizeof(err));
+	int bot, top;
+
+	(void)state;
+	assert_non_null(d);
+	bot = dem_add_wall(d, up, 0.0, &SAND);
+	top = dem_add_wall(d, down, -T, &SAND);
+	assert_true(dem_pack_place(d, &ps, err, sizeof(err)) > 100);
+	assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+	assert_int_equal(dem_pack_grow(d, &ps, err, sizeof(err)), 0);
+	/* the slabs turn soft once the pack is made */
+	d->wall[bot].hardness = d->wall[top].hardness = H;
+	for (int k = 0; k < 4; k++) {
+		long steps;
+		struct dem_embed e[2];
+		int rc = dem_servo(d, top, stages[k], L * L, 0.05, 400000, &steps, err, sizeof(err));
+
+		if (rc != 0)
+			fail_msg("stage %d: %s", k, err);
+		dem_wall_embedment(d, bot, &e[0]);
+		dem_wall_embedment(d, top, &e[1]);
+		printf("# %zu grains, %.2g MPa in %ld steps: top %.4g MPa, bottom %.4g MPa; "
+		       "embedment bottom %zu grains mean %.3g p10 %.3g p90 %.3g um, "
+		       "top %zu mean %.3g p10 %.3g p90 %.3g um\n", d->n, stages[k] / 1e6, steps,
+		       dem_wall_stress(d, top) / 1e6, -d->wall[bot].force[2] / (L * L) / 1e6,
+		       e[0].count, e[0].mean * 1e6, e[0].p10 * 1e6, e[0].p90 * 1e6,
+		       e[1].count, e[1].mean * 1e6, e[1].p10 * 1e6, e[1].p90 * 1e6);
+		assert_true(fabs(dem_wall_stress(d, top) / stages[k] - 1) < 0.03);
+		assert_true(fabs(-d->wall[bot].force[2] / (L * L) / stages[k] - 1) < 0.03);
+		for (int f = 0; f < 2; f++) {
+			double sum = e[f].mean * (double)e[f].count;
+
+			assert_true(e[f].count > 0);
+			assert_true(e[f].p10 <= e[f].mean && e[f].mean <= e[f].p90);
+			/* loading deepens the dents; unloading keeps every one */
+			if (k > 0 && k < 3)
+				assert_true(sum > 1.05 * last_sum[f]);
+			/* (the unloading transient may push a grain a little deeper) */
+			if (k == 3)
+				assert_true(sum >= last_sum[f] && sum < 1.01 * last_sum[f]);
+			last_sum[f] = sum;
+		}
+	}
+	dem_free(d);
+}
+
 /* A cloud of grains in a periodic box, random velocities. */
 static struct dem *
 cloud(double e, double mu, double dt, int n_side, int threads)
@@ -502,6 +564,7 @@ main(void)
 		cmocka_unit_test(test_energy_order),
 		cmocka_unit_test(test_sphere_on_wall),
 		cmocka_unit_test(test_sphere_on_plastic_wall),
+		cmocka_unit_test(test_platen_stages_embedment),
 		cmocka_unit_test(test_momentum_cloud),
 		cmocka_unit_test(test_energy_cloud),
 		cmocka_unit_test(test_step_stability_limit),
