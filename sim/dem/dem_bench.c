@@ -86,7 +86,7 @@ dem_bench_run(const struct dem_bench_spec *s, struct dem_bench_result *res,
 			goto out;
 		res->settle_steps += 500;
 		dem_energy(d, &e);
-		if (e.kin + e.rot < ke_lim || res->settle_steps >= 20000)
+		if (e.kin + e.rot < ke_lim || res->settle_steps >= 12000)
 			break;
 	}
 	t1 = now();
