@@ -24,12 +24,12 @@ spread3(uint32_t v)
 	return v;
 }
 
-static uint32_t *morton_key;    /* only during the qsort of dem_bins_init */
-
+/* Morton code in the high half, cell index in the low: sorting these
+ * needs no global state (two packs may be built in two threads). */
 static int
-cmp_rank(const void *a, const void *b)
+cmp_u64(const void *a, const void *b)
 {
-	uint32_t ka = morton_key[*(const uint32_t *)a], kb = morton_key[*(const uint32_t *)b];
+	uint64_t ka = *(const uint64_t *)a, kb = *(const uint64_t *)b;
 
 	return (ka > kb) - (ka < kb);
 }
@@ -53,6 +53,7 @@ bins_init(struct dem *d, char *err, size_t errlen)
 	struct dem_pairs *pl = d->pl;
 	double cut = 2.0 * d->rmax + d->skin;
 	size_t ncell;
+	uint64_t *key;
 
 	bins_free(pl);
 again:
@@ -85,9 +86,9 @@ again:
 	pl->cell_at = malloc(ncell * sizeof(uint32_t));
 	pl->cstart = calloc(ncell + 1, sizeof(size_t));
 	pl->cfill = calloc(ncell + 1, sizeof(size_t));
-	morton_key = malloc(ncell * sizeof(uint32_t));
-	if (!pl->rank_of || !pl->cell_at || !pl->cstart || !pl->cfill || !morton_key) {
-		free(morton_key);
+	key = malloc(ncell * sizeof(uint64_t));
+	if (!pl->rank_of || !pl->cell_at || !pl->cstart || !pl->cfill || !key) {
+		free(key);
 		bins_free(pl);
 		return FR_ENOMEM;
 	}
@@ -96,14 +97,14 @@ again:
 		uint32_t cy = (uint32_t)(c / (size_t)pl->nc[0] % (size_t)pl->nc[1]);
 		uint32_t cz = (uint32_t)(c / ((size_t)pl->nc[0] * (size_t)pl->nc[1]));
 
-		morton_key[c] = spread3(cx) | spread3(cy) << 1 | spread3(cz) << 2;
-		pl->cell_at[c] = (uint32_t)c;
+		key[c] = (uint64_t)(spread3(cx) | spread3(cy) << 1 | spread3(cz) << 2) << 32 | c;
 	}
-	qsort(pl->cell_at, ncell, sizeof(uint32_t), cmp_rank);
-	for (size_t k = 0; k < ncell; k++)
+	qsort(key, ncell, sizeof(uint64_t), cmp_u64);
+	for (size_t k = 0; k < ncell; k++) {
+		pl->cell_at[k] = (uint32_t)(key[k] & 0xffffffffu);
 		pl->rank_of[pl->cell_at[k]] = (uint32_t)k;
-	free(morton_key);
-	morton_key = NULL;
+	}
+	free(key);
 	d->n_alloc++;
 	return 0;
 }
