@@ -23,6 +23,7 @@ unit_tests = {
   'sim/rng'        : [fracsim_dep],
   'sim/regmap'     : [fracsim_dep],
   'sim/faults'     : [fracsim_dep],
+  'sim/dem'        : [dem_dep, fracsim_dep],
   'drivers/drv_sim': [drivers_dep],
   'drivers/drv_modbus': [drivers_dep, dependency('threads')],
   'drivers/drv_import': [drivers_dep],
@@ -66,7 +67,7 @@ endif
 python = find_program(python_path)
 message('integration tests run with ' + python.full_path())
 foreach t : ['run', 'bad_input', 'upload', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
-           'daemon', 'replay', 'hostile', 'import', 'deps']
+           'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem']
   test('integration/' + t, python,
     args : [files('integration/test_' + t + '.py')],
     env : test_env, workdir : srcdir, suite : 'integration',
