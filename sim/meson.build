@@ -1,3 +1,4 @@
+subdir('cfd')
 libfracsim = static_library('fracsim',
   'err.c', 'units.c', 'conf.c', 'channel.c', 'fluid.c',
   'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rng.c', 'rig.c',

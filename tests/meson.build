@@ -23,6 +23,7 @@ unit_tests = {
   'sim/rng'        : [fracsim_dep],
   'sim/regmap'     : [fracsim_dep],
   'sim/faults'     : [fracsim_dep],
+  'sim/cfd_frac'   : [cfd_dep],
   'drivers/drv_sim': [drivers_dep],
   'drivers/drv_modbus': [drivers_dep, dependency('threads')],
   'schema/store'   : [store_dep],

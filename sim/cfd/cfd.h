@@ -1,0 +1,182 @@
+/* cfd.h -- the volume-averaged fluid on a grid of cells over a frozen pack.
+ *
+ * What it solves.  The steady, low-Reynolds limit of the volume-averaged
+ * (locally averaged) fluid equations: continuity div(U) = 0 of the
+ * superficial velocity U = alpha u_f, and momentum reduced to a drag law
+ * -grad p = R(alpha, d, |U|) U, where R (Pa s / m2) is the closure's
+ * resistivity: the momentum exchange with the grains M_fs = -beta u_f
+ * written per unit fluid volume, R = beta / alpha^2.  In the Darcy limit
+ * R = mu / k, so each cell has a permeability k = mu / R(alpha, d, 0).
+ * With `forchheimer` set, R depends on the cell's |U| and the solve is a
+ * Picard iteration (the Ergun quadratic term, or the Wen-Yu / Di Felice
+ * Reynolds dependence).  p is the piezometric pressure (gravity folded in);
+ * for a horizontal cell the port pressure difference is the same either way.
+ * The Brinkman viscous term is NOT solved yet: it matters only where a
+ * cell's permeability is not small against its area (open channels,
+ * no-slip walls); there the cell permeability is capped at h^2 / 12, the
+ * permeability of a slot as wide as the cell's smallest side.
+ *
+ * Grid.  nx * ny * nz equal cells over the box lo..hi (m).  The flow axis
+ * is x: the inlet port is the face x = lo[0] at pressure p_in, the outlet
+ * the face x = hi[0] at p_out.  Across the flow, an axis flagged periodic
+ * is periodic for the fluid too; otherwise its two faces are walls (no
+ * flux).  y is the extent W across the flow in the fracture plane and z
+ * the pack width between the slabs, so that the conductivity
+ * kw = mu Q L / (W dP) (m3) uses L = hi[0] - lo[0], W = hi[1] - lo[1]
+ * and the permeability is k = kw / (hi[2] - lo[2]).  Cell index
+ * c = i + nx (j + ny k).
+ *
+ * Discretisation.  Cell-centred finite volumes; the flux through a face is
+ * F = T (p_a - p_b) with T = area / (h (R_a + R_b) / 2): the harmonic mean
+ * of the two cell permeabilities, exact for layers in series; a port face
+ * uses the half cell.  Every face flux is added to one cell and taken from
+ * the other, so fluid mass is conserved to round-off over the domain and
+ * to the linear solver's residual in each cell.  The pressure system is
+ * symmetric positive definite and is solved by conjugate gradients with a
+ * symmetric Gauss-Seidel preconditioner, to a relative residual
+ * |b - A p| / |b| below cg_tol (default 1e-10).
+ *
+ * Fluid fraction.  Two methods, both conservative (the solid volume of
+ * each sphere inside the box is handed out to cells exactly or in equal
+ * shares): CFD_FRAC_POINTS is the point count of the paper's eq. 5 with
+ * n_points sample points per sphere, a deterministic quasi-random
+ * (Roberts R3) set mapped uniformly into the ball, each point carrying
+ * V / n_points to the cell it falls in; CFD_FRAC_OVERLAP is the divided
+ * (smoothed) volume: the exact sphere-cell intersection, by the exact
+ * disc-rectangle area integrated across x with Gauss-Legendre between the
+ * breakpoints of that area (relative error below 1e-9).  Periodic axes
+ * wrap; the parts of spheres outside a non-periodic face are dropped.
+ * alpha is clamped to [CFD_ALPHA_MIN, 1].  The grain size of a cell is the
+ * Sauter mean of the solid in it (volume over volume / d); a cell without
+ * solid takes the pack's Sauter mean.
+ *
+ * Re-solve.  cfd_update_porosity / cfd_set_fraction recompute the cell
+ * resistivities and return 1 when some cell's Darcy permeability differs
+ * from the one of the last solve by more than resolve_tol (relative), 0
+ * when the last solution still stands.  cfd_solve always solves.
+ *
+ * Memory.  cfd_new allocates every buffer; nothing after it allocates.
+ * The handle is owned by the caller and freed by cfd_free (NULL accepted).
+ * The arrays behind cfd_alpha / cfd_pressure / cfd_perm belong to the
+ * handle, length cfd_ncells.  No global state.  Errors: 0 or a negative
+ * fr_err code, with a one-line message in err (may be NULL). */
+#ifndef FR_CFD_H
+#define FR_CFD_H
+
+#include <stddef.h>
+
+#define CFD_ALPHA_MIN 0.02
+
+/* A frozen pack as flat arrays, caller-owned: n spheres, centres and
+ * radii in m, the box and which of its axes are periodic. */
+struct cfd_pack {
+	size_t        n;
+	const double *x, *y, *z, *r;
+	double        lo[3], hi[3];
+	int           periodic[3];
+};
+
+enum cfd_frac {
+	CFD_FRAC_POINTS  = 0,   /* eq. 5, n_points per sphere */
+	CFD_FRAC_OVERLAP = 1,   /* exact sphere-cell overlap ("divided") */
+};
+
+/* Drag closures, with R the resistivity of -grad p = R U (see above).
+ * alpha_s = 1 - alpha, Re = rho d |U| / mu.
+ * CFD_DRAG_ERGUN_WENYU (Gidaspow 1994): alpha < 0.8 Ergun,
+ *     R = 150 mu alpha_s^2 / (alpha^3 d^2) + 1.75 rho alpha_s |U| / (alpha^3 d);
+ *     alpha >= 0.8 Wen & Yu, beta = 0.75 Cd rho alpha alpha_s |u_f|
+ *     alpha^-2.65 / d with Cd = 24 / Re (1 + 0.15 Re^0.687) (Re < 1000,
+ *     else 0.44), which is R = 18 mu alpha_s alpha^-4.65 (1 + 0.15
+ *     Re^0.687) / d^2.
+ * CFD_DRAG_CARMAN: the same with the Carman-Kozeny constant 180 and
+ *     Macdonald et al.'s (1979) 1.8, whose Darcy limit is Kozeny-Carman,
+ *     k = alpha^3 d^2 / (180 alpha_s^2).
+ * CFD_DRAG_DIFELICE (Di Felice 1994): R = 0.75 alpha_s alpha^(-1-chi)
+ *     mu (0.63 sqrt(Re) + 4.8)^2 / d^2, chi = 3.7 - 0.65 exp(-(1.5 -
+ *     log10 Re)^2 / 2). */
+enum cfd_drag {
+	CFD_DRAG_ERGUN_WENYU = 0,
+	CFD_DRAG_CARMAN      = 1,
+	CFD_DRAG_DIFELICE    = 2,
+};
+
+struct cfd_params {
+	int           n[3];         /* cells along x, y, z; each >= 1 */
+	double        lo[3], hi[3]; /* box, m */
+	int           periodic[3];  /* x periodicity only affects the fraction */
+	enum cfd_frac frac;
+	int           n_points;     /* samples per sphere (POINTS); 0: 64 */
+	enum cfd_drag drag;
+	double        mu;           /* Pa s, > 0 */
+	double        rho;          /* kg/m3, > 0 */
+	double        p_in, p_out;  /* Pa at the inlet and outlet ports */
+	int           forchheimer;  /* 1: R depends on |U| (Picard) */
+	double        cg_tol;       /* relative residual; 0: 1e-10 */
+	int           cg_maxit;     /* 0: 10 * cells + 100 */
+	double        resolve_tol;  /* relative change of k; 0: 0.01 */
+	double        min_cell_d;   /* smallest cell side in grain diameters,
+				     * checked by cfd_update_porosity; 0: 2 */
+};
+
+struct cfd_result {
+	double      q;          /* m3/s through the ports (mean of in and out) */
+	double      q_in, q_out;
+	double      dp;         /* p_in - p_out, Pa */
+	double      kw;         /* mu Q L / (W dP), m3 */
+	double      k;          /* kw / width, m2 */
+	double      alpha_mean; /* volume mean of the fluid fraction */
+	double      div_max;    /* max over cells of |net outflow| / q */
+	double      cg_resid;   /* relative residual reached (last solve) */
+	int         cg_iters;   /* total over Picard iterations */
+	int         picard_iters;
+	const char *drag;       /* the closure's name */
+};
+
+struct cfd;
+
+/* The closure's name as printed, e.g. "ergun-wen-yu (Gidaspow 1994)". */
+const char *cfd_drag_name(enum cfd_drag drag);
+
+/* R (Pa s / m2) for fluid fraction alpha (0, 1], grain size d (m) and
+ * superficial speed u (m/s); 0 at alpha = 1.  Pure function. */
+double cfd_drag_resistivity(enum cfd_drag drag, double alpha, double d,
+			    double mu, double rho, double u);
+
+/* The fraction of a pack on an n[0] x n[1] x n[2] grid over the pack's
+ * box, into alpha (length n0 n1 n2) and, if dcell is not NULL, each cell's
+ * Sauter grain size (m).  n_points only for CFD_FRAC_POINTS (>= 1).
+ * Allocates nothing; usable without a handle (any cell size). */
+int cfd_fraction(const struct cfd_pack *pk, const int n[3], enum cfd_frac m,
+		 int n_points, double *alpha, double *dcell,
+		 char *err, size_t errlen);
+
+/* Volume of the intersection of a sphere (centre c, radius r) with the box
+ * [b0, b1] (m3).  Pure function. */
+double cfd_sphere_box(const double c[3], double r, const double b0[3],
+		      const double b1[3]);
+
+struct cfd *cfd_new(const struct cfd_params *p, char *err, size_t errlen);
+void        cfd_free(struct cfd *c);
+
+size_t cfd_ncells(const struct cfd *c);
+
+/* New fluid fraction from a pack whose box must be the grid's; refuses
+ * cells narrower than min_cell_d grain (Sauter) diameters.  Returns 1 if a
+ * re-solve is due, 0 if not, < 0 on error (then nothing changed). */
+int cfd_update_porosity(struct cfd *c, const struct cfd_pack *pk,
+			char *err, size_t errlen);
+
+/* The same from a given field: alpha per cell in (0, 1], d per cell (m;
+ * NULL: d0 everywhere).  For tests and for deposits computed elsewhere. */
+int cfd_set_fraction(struct cfd *c, const double *alpha, const double *d,
+		     double d0, char *err, size_t errlen);
+
+/* Solve for the pressure with the current fraction; fills out. */
+int cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen);
+
+const double *cfd_alpha(const struct cfd *c);     /* fluid fraction */
+const double *cfd_pressure(const struct cfd *c);  /* Pa, last solve */
+const double *cfd_perm(const struct cfd *c);      /* Darcy k per cell, m2 */
+
+#endif

@@ -1,0 +1,26 @@
+/* cfd_impl.h -- the handle's layout, shared by cfd.c and cfd_solve.c only.
+ * Each cell has NSLOT neighbour slots (-x, +x, -y, +y, -z, +z); nb < 0
+ * is a wall or a port, tn the face transmissibility (m3 / (Pa s)). */
+#ifndef FR_CFD_IMPL_H
+#define FR_CFD_IMPL_H
+
+#include <stddef.h>
+#include "cfd.h"
+
+#define NSLOT 6
+
+struct cfd {
+	struct cfd_params prm;
+	int     n[3];
+	size_t  nc, nyz;
+	double  h[3], area[3], vcell, kmax;
+	double *alpha, *dcell, *res, *kd, *ksolved, *speed;
+	double *p, *b, *r, *z, *dir, *adir, *diag, *tn, *tin, *tout;
+	int    *nb;
+	int     solved;
+};
+
+/* Resistivity of cell i at superficial speed u, floored at mu / kmax. */
+double cfd_cell_res(const struct cfd *c, size_t i, double u);
+
+#endif

@@ -1,0 +1,275 @@
+/* cfd_solve.c -- assembly of the pressure system, its SGS-preconditioned
+ * conjugate gradients, the Picard loop of the Forchheimer terms, and the
+ * port fluxes reduced to a conductivity. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "cfd.h"
+#include "cfd_impl.h"
+#include "err.h"
+
+/* Face transmissibility between cells of resistivity ra, rb across a face
+ * of this area at centre spacing h: harmonic mean of the permeabilities. */
+static double
+face_t(double area, double h, double ra, double rb)
+{
+	return 2.0 * area / (h * (ra + rb));
+}
+
+static void
+slot(struct cfd *c, size_t i, int s, long nb, int axis)
+{
+	c->nb[i * NSLOT + s] = (int)nb;
+	c->tn[i * NSLOT + s] = nb < 0 ? 0.0
+		: face_t(c->area[axis], c->h[axis], c->res[i], c->res[(size_t)nb]);
+}
+
+/* Rows of A p = b: A has diag on the diagonal and -tn in the slots; the
+ * ports put their half-cell transmissibility on diag and into b. */
+static void
+assemble(struct cfd *c)
+{
+	const int nx = c->n[0], ny = c->n[1], nz = c->n[2];
+	const long sy = nx, sz = (long)nx * ny;
+	const int py = c->prm.periodic[1] && ny > 1, pz = c->prm.periodic[2] && nz > 1;
+
+	for (int k = 0; k < nz; k++)
+	for (int j = 0; j < ny; j++)
+	for (int i = 0; i < nx; i++) {
+		size_t id = (size_t)i + (size_t)sy * ((size_t)j + (size_t)ny * (size_t)k);
+		long  ci = (long)id;
+		size_t yz = (size_t)j + (size_t)ny * (size_t)k;
+		double d = 0.0;
+
+		slot(c, id, 0, i > 0 ? ci - 1 : -1, 0);
+		slot(c, id, 1, i < nx - 1 ? ci + 1 : -1, 0);
+		slot(c, id, 2, j > 0 ? ci - sy : py ? ci + (ny - 1) * sy : -1, 1);
+		slot(c, id, 3, j < ny - 1 ? ci + sy : py ? ci - (ny - 1) * sy : -1, 1);
+		slot(c, id, 4, k > 0 ? ci - sz : pz ? ci + (nz - 1) * sz : -1, 2);
+		slot(c, id, 5, k < nz - 1 ? ci + sz : pz ? ci - (nz - 1) * sz : -1, 2);
+		for (int s = 0; s < NSLOT; s++)
+			d += c->tn[id * NSLOT + s];
+		c->b[id] = 0.0;
+		if (i == 0) {
+			c->tin[yz] = 2.0 * c->area[0] / (c->h[0] * c->res[id]);
+			d += c->tin[yz];
+			c->b[id] += c->tin[yz] * c->prm.p_in;
+		}
+		if (i == nx - 1) {
+			c->tout[yz] = 2.0 * c->area[0] / (c->h[0] * c->res[id]);
+			d += c->tout[yz];
+			c->b[id] += c->tout[yz] * c->prm.p_out;
+		}
+		c->diag[id] = d;
+	}
+}
+
+static void
+matvec(const struct cfd *c, const double *v, double *out)
+{
+	for (size_t i = 0; i < c->nc; i++) {
+		double s = c->diag[i] * v[i];
+		for (int k = 0; k < NSLOT; k++) {
+			int nb = c->nb[i * NSLOT + k];
+			if (nb >= 0)
+				s -= c->tn[i * NSLOT + k] * v[nb];
+		}
+		out[i] = s;
+	}
+}
+
+/* z = M^-1 r with M = (D + L) D^-1 (D + L^T), L the part of A below the
+ * diagonal in cell order: one forward and one backward Gauss-Seidel sweep.
+ * M is symmetric positive definite, as conjugate gradients needs. */
+static void
+precond(const struct cfd *c, const double *r, double *z)
+{
+	for (size_t i = 0; i < c->nc; i++) {
+		double s = r[i];
+		for (int k = 0; k < NSLOT; k++) {
+			int nb = c->nb[i * NSLOT + k];
+			if (nb >= 0 && (size_t)nb < i)
+				s += c->tn[i * NSLOT + k] * z[nb];
+		}
+		z[i] = s / c->diag[i];
+	}
+	for (size_t i = c->nc; i-- > 0;) {
+		double s = 0.0;
+		for (int k = 0; k < NSLOT; k++) {
+			int nb = c->nb[i * NSLOT + k];
+			if (nb >= 0 && (size_t)nb > i)
+				s += c->tn[i * NSLOT + k] * z[nb];
+		}
+		z[i] += s / c->diag[i];
+	}
+}
+
+static double
+dot(const double *a, const double *b, size_t n)
+{
+	double s = 0.0;
+
+	for (size_t i = 0; i < n; i++)
+		s += a[i] * b[i];
+	return s;
+}
+
+/* Conjugate gradients from the current p; returns iterations, or -1 if
+ * cg_maxit passed first.  *resid is |b - A p| / |b| at the end. */
+static int
+pcg(struct cfd *c, double *resid)
+{
+	const size_t n = c->nc;
+	double bn = sqrt(dot(c->b, c->b, n)), rz, rn;
+	int it;
+
+	matvec(c, c->p, c->adir);
+	for (size_t i = 0; i < n; i++)
+		c->r[i] = c->b[i] - c->adir[i];
+	precond(c, c->r, c->z);
+	for (size_t i = 0; i < n; i++)
+		c->dir[i] = c->z[i];
+	rz = dot(c->r, c->z, n);
+	rn = sqrt(dot(c->r, c->r, n));
+	for (it = 0; rn > c->prm.cg_tol * bn; it++) {
+		if (it >= c->prm.cg_maxit) {
+			*resid = rn / bn;
+			return -1;
+		}
+		matvec(c, c->dir, c->adir);
+		double a = rz / dot(c->dir, c->adir, n);
+		for (size_t i = 0; i < n; i++) {
+			c->p[i] += a * c->dir[i];
+			c->r[i] -= a * c->adir[i];
+		}
+		rn = sqrt(dot(c->r, c->r, n));
+		precond(c, c->r, c->z);
+		double rz1 = dot(c->r, c->z, n);
+		for (size_t i = 0; i < n; i++)
+			c->dir[i] = c->z[i] + rz1 / rz * c->dir[i];
+		rz = rz1;
+	}
+	*resid = rn / bn;
+	return it;
+}
+
+/* Superficial speed of each cell: the mean of its two face fluxes on each
+ * axis over the face area. */
+static void
+speeds(struct cfd *c)
+{
+	const int nx = c->n[0];
+
+	for (size_t i = 0; i < c->nc; i++) {
+		size_t ix = i % (size_t)nx, yz = i / (size_t)nx;
+		double u2 = 0.0;
+		for (int a = 0; a < 3; a++) {
+			double fm = 0.0, fp = 0.0;
+			int m = c->nb[i * NSLOT + 2 * a], pl = c->nb[i * NSLOT + 2 * a + 1];
+			if (m >= 0)
+				fm = c->tn[i * NSLOT + 2 * a] * (c->p[m] - c->p[i]);
+			else if (a == 0 && ix == 0)
+				fm = c->tin[yz] * (c->prm.p_in - c->p[i]);
+			if (pl >= 0)
+				fp = c->tn[i * NSLOT + 2 * a + 1] * (c->p[i] - c->p[pl]);
+			else if (a == 0 && ix == (size_t)nx - 1)
+				fp = c->tout[yz] * (c->p[i] - c->prm.p_out);
+			double u = 0.5 * (fm + fp) / c->area[a];
+			u2 += u * u;
+		}
+		c->speed[i] = sqrt(u2);
+	}
+}
+
+static void
+port_flux(const struct cfd *c, double *qin, double *qout)
+{
+	const size_t nx = (size_t)c->n[0];
+
+	*qin = *qout = 0.0;
+	for (size_t yz = 0; yz < c->nyz; yz++) {
+		*qin += c->tin[yz] * (c->prm.p_in - c->p[yz * nx]);
+		*qout += c->tout[yz] * (c->p[yz * nx + nx - 1] - c->prm.p_out);
+	}
+}
+
+static void
+initial_guess(struct cfd *c)
+{
+	const size_t nx = (size_t)c->n[0];
+
+	if (c->solved)
+		return;   /* warm start from the last solution */
+	for (size_t i = 0; i < c->nc; i++) {
+		double f = ((double)(i % nx) + 0.5) / (double)nx;
+		c->p[i] = c->prm.p_in + f * (c->prm.p_out - c->prm.p_in);
+	}
+}
+
+int
+cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen)
+{
+	const int maxpic = c->prm.forchheimer ? 200 : 1;
+	double qprev = 0.0, resid = 0.0, qin = 0.0, qout = 0.0, amean = 0.0, q;
+	int iters = 0, pic;
+
+	memset(out, 0, sizeof *out);
+	initial_guess(c);
+	if (!c->prm.forchheimer)
+		for (size_t i = 0; i < c->nc; i++)
+			c->speed[i] = 0.0;
+	for (pic = 1; pic <= maxpic; pic++) {
+		for (size_t i = 0; i < c->nc; i++)
+			c->res[i] = cfd_cell_res(c, i, c->speed[i]);
+		assemble(c);
+		int it = pcg(c, &resid);
+		if (it < 0) {
+			if (err)
+				snprintf(err, errlen, "cfd: conjugate gradients stopped at %d "
+					 "iterations with relative residual %.3g; expected < %g",
+					 c->prm.cg_maxit, resid, c->prm.cg_tol);
+			return FR_ERANGE;
+		}
+		iters += it;
+		port_flux(c, &qin, &qout);
+		q = 0.5 * (qin + qout);
+		if (!c->prm.forchheimer)
+			break;
+		speeds(c);
+		if (pic > 1 && fabs(q - qprev) <= 1e-10 * fabs(q))
+			break;
+		qprev = q;
+	}
+	if (pic > maxpic) {
+		if (err)
+			snprintf(err, errlen, "cfd: Forchheimer iteration did not settle in %d "
+				 "passes (Q %g -> %g m3/s)", maxpic, qprev, q);
+		return FR_ERANGE;
+	}
+	/* per-cell net outflow is the linear residual: A p - b */
+	matvec(c, c->p, c->adir);
+	q = 0.5 * (qin + qout);
+	for (size_t i = 0; i < c->nc; i++) {
+		double dv = fabs(c->adir[i] - c->b[i]) / fabs(q);
+		if (dv > out->div_max)
+			out->div_max = dv;
+		amean += c->alpha[i];
+		c->ksolved[i] = c->kd[i];
+	}
+	c->solved = 1;
+	out->q = q;
+	out->q_in = qin;
+	out->q_out = qout;
+	out->dp = c->prm.p_in - c->prm.p_out;
+	{
+		double len = c->prm.hi[0] - c->prm.lo[0], wid = c->prm.hi[1] - c->prm.lo[1];
+		out->kw = c->prm.mu * q * len / (wid * out->dp);
+		out->k = out->kw / (c->prm.hi[2] - c->prm.lo[2]);
+	}
+	out->alpha_mean = amean / (double)c->nc;
+	out->cg_resid = resid;
+	out->cg_iters = iters;
+	out->picard_iters = pic > maxpic ? maxpic : pic;
+	out->drag = cfd_drag_name(c->prm.drag);
+	return 0;
+}
