@@ -24,6 +24,7 @@ unit_tests = {
   'sim/regmap'     : [fracsim_dep],
   'sim/faults'     : [fracsim_dep],
   'sim/cfd_frac'   : [cfd_dep],
+  'sim/cfd_solve'  : [cfd_dep],
   'drivers/drv_sim': [drivers_dep],
   'drivers/drv_modbus': [drivers_dep, dependency('threads')],
   'schema/store'   : [store_dep],

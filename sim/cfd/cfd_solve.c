@@ -53,12 +53,12 @@ assemble(struct cfd *c)
 		if (i == 0) {
 			c->tin[yz] = 2.0 * c->area[0] / (c->h[0] * c->res[id]);
 			d += c->tin[yz];
-			c->b[id] += c->tin[yz] * c->prm.p_in;
+			c->b[id] += c->tin[yz] * (c->prm.p_in - c->prm.p_out);
 		}
 		if (i == nx - 1) {
 			c->tout[yz] = 2.0 * c->area[0] / (c->h[0] * c->res[id]);
 			d += c->tout[yz];
-			c->b[id] += c->tout[yz] * c->prm.p_out;
+			/* the unknown is p - p_out, so the outlet adds nothing to b */
 		}
 		c->diag[id] = d;
 	}
@@ -169,11 +169,11 @@ speeds(struct cfd *c)
 			if (m >= 0)
 				fm = c->tn[i * NSLOT + 2 * a] * (c->p[m] - c->p[i]);
 			else if (a == 0 && ix == 0)
-				fm = c->tin[yz] * (c->prm.p_in - c->p[i]);
+				fm = c->tin[yz] * (c->prm.p_in - c->prm.p_out - c->p[i]);
 			if (pl >= 0)
 				fp = c->tn[i * NSLOT + 2 * a + 1] * (c->p[i] - c->p[pl]);
 			else if (a == 0 && ix == (size_t)nx - 1)
-				fp = c->tout[yz] * (c->p[i] - c->prm.p_out);
+				fp = c->tout[yz] * c->p[i];
 			double u = 0.5 * (fm + fp) / c->area[a];
 			u2 += u * u;
 		}
@@ -188,8 +188,8 @@ port_flux(const struct cfd *c, double *qin, double *qout)
 
 	*qin = *qout = 0.0;
 	for (size_t yz = 0; yz < c->nyz; yz++) {
-		*qin += c->tin[yz] * (c->prm.p_in - c->p[yz * nx]);
-		*qout += c->tout[yz] * (c->p[yz * nx + nx - 1] - c->prm.p_out);
+		*qin += c->tin[yz] * (c->prm.p_in - c->prm.p_out - c->p[yz * nx]);
+		*qout += c->tout[yz] * c->p[yz * nx + nx - 1];
 	}
 }
 
@@ -198,11 +198,14 @@ initial_guess(struct cfd *c)
 {
 	const size_t nx = (size_t)c->n[0];
 
-	if (c->solved)
-		return;   /* warm start from the last solution */
+	/* the unknown is the gauge p - p_out, which keeps the residual on the
+	 * scale of the pressure drop rather than of the absolute pressure */
 	for (size_t i = 0; i < c->nc; i++) {
 		double f = ((double)(i % nx) + 0.5) / (double)nx;
-		c->p[i] = c->prm.p_in + f * (c->prm.p_out - c->prm.p_in);
+		if (c->solved)
+			c->p[i] -= c->prm.p_out;   /* warm start from the last solution */
+		else
+			c->p[i] = (1.0 - f) * (c->prm.p_in - c->prm.p_out);
 	}
 }
 
@@ -228,6 +231,7 @@ cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen)
 				snprintf(err, errlen, "cfd: conjugate gradients stopped at %d "
 					 "iterations with relative residual %.3g; expected < %g",
 					 c->prm.cg_maxit, resid, c->prm.cg_tol);
+			c->solved = 0;   /* p is not a solution: start afresh next time */
 			return FR_ERANGE;
 		}
 		iters += it;
@@ -244,6 +248,7 @@ cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen)
 		if (err)
 			snprintf(err, errlen, "cfd: Forchheimer iteration did not settle in %d "
 				 "passes (Q %g -> %g m3/s)", maxpic, qprev, q);
+		c->solved = 0;
 		return FR_ERANGE;
 	}
 	/* per-cell net outflow is the linear residual: A p - b */
@@ -256,6 +261,8 @@ cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen)
 		amean += c->alpha[i];
 		c->ksolved[i] = c->kd[i];
 	}
+	for (size_t i = 0; i < c->nc; i++)
+		c->p[i] += c->prm.p_out;
 	c->solved = 1;
 	out->q = q;
 	out->q_in = qin;
