@@ -25,6 +25,7 @@ unit_tests = {
   'sim/faults'     : [fracsim_dep],
   'sim/cfd_frac'   : [cfd_dep],
   'sim/cfd_solve'  : [cfd_dep],
+  'sim/cfd_pack'   : [cfd_dep],
   'drivers/drv_sim': [drivers_dep],
   'drivers/drv_modbus': [drivers_dep, dependency('threads')],
   'schema/store'   : [store_dep],
