@@ -130,6 +130,11 @@ struct cfd_result {
 	double      cg_resid;   /* relative residual reached (last solve) */
 	int         cg_iters;   /* total over Picard iterations */
 	int         picard_iters;
+	double      re_max;     /* largest pore Reynolds number rho d |U| / mu */
+	double      brinkman_max; /* largest k / h^2 of a cell not capped: the
+				 * weight of the (unsolved) Brinkman term
+				 * against the drag on the cell scale */
+	size_t      n_capped;   /* cells at the slot cap h^2 / 12 */
 	const char *drag;       /* the closure's name */
 };
 
@@ -172,8 +177,19 @@ int cfd_update_porosity(struct cfd *c, const struct cfd_pack *pk,
 int cfd_set_fraction(struct cfd *c, const double *alpha, const double *d,
 		     double d0, char *err, size_t errlen);
 
-/* Solve for the pressure with the current fraction; fills out. */
+/* Solve for the pressure with the current fraction and port pressures;
+ * fills out.  On error the last solution is kept in p but not trusted as
+ * a warm start. */
 int cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen);
+
+/* New port pressures (Pa, different), for the next solve. */
+int cfd_set_ports(struct cfd *c, double p_in, double p_out, char *err, size_t errlen);
+
+/* Solve for a given flow rate q (m3/s, > 0) with p_out kept: the inlet
+ * pressure is found by secant steps on dP (one step in the Darcy limit,
+ * where Q is linear in dP) to |Q / q - 1| < 1e-9.  Leaves p_in there. */
+int cfd_solve_flow(struct cfd *c, double q, struct cfd_result *out,
+		   char *err, size_t errlen);
 
 const double *cfd_alpha(const struct cfd *c);     /* fluid fraction */
 const double *cfd_pressure(const struct cfd *c);  /* Pa, last solve */

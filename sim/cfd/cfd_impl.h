@@ -18,6 +18,7 @@ struct cfd {
 	double *p, *b, *r, *z, *dir, *adir, *diag, *tn, *tin, *tout;
 	int    *nb;
 	int     solved;
+	double  p_out_last, dp_last;   /* ports of the last solution */
 };
 
 /* Resistivity of cell i at superficial speed u, floored at mu / kmax. */

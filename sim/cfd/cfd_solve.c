@@ -200,12 +200,14 @@ initial_guess(struct cfd *c)
 
 	/* the unknown is the gauge p - p_out, which keeps the residual on the
 	 * scale of the pressure drop rather than of the absolute pressure */
+	const double dp = c->prm.p_in - c->prm.p_out;
+
 	for (size_t i = 0; i < c->nc; i++) {
 		double f = ((double)(i % nx) + 0.5) / (double)nx;
-		if (c->solved)
-			c->p[i] -= c->prm.p_out;   /* warm start from the last solution */
+		if (c->solved)   /* warm start: the last solution, scaled to dP */
+			c->p[i] = (c->p[i] - c->p_out_last) * (dp / c->dp_last);
 		else
-			c->p[i] = (1.0 - f) * (c->prm.p_in - c->prm.p_out);
+			c->p[i] = (1.0 - f) * dp;
 	}
 }
 
@@ -254,16 +256,28 @@ cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen)
 	/* per-cell net outflow is the linear residual: A p - b */
 	matvec(c, c->p, c->adir);
 	q = 0.5 * (qin + qout);
+	if (!c->prm.forchheimer)
+		speeds(c);
 	for (size_t i = 0; i < c->nc; i++) {
 		double dv = fabs(c->adir[i] - c->b[i]) / fabs(q);
+		double re = c->prm.rho * c->dcell[i] * c->speed[i] / c->prm.mu;
+		double kc = c->prm.mu / c->res[i];
 		if (dv > out->div_max)
 			out->div_max = dv;
+		if (re > out->re_max)
+			out->re_max = re;
+		if (kc >= c->kmax * (1.0 - 1e-12))
+			out->n_capped++;
+		else if (kc / (12.0 * c->kmax) > out->brinkman_max)
+			out->brinkman_max = kc / (12.0 * c->kmax);
 		amean += c->alpha[i];
 		c->ksolved[i] = c->kd[i];
 	}
 	for (size_t i = 0; i < c->nc; i++)
 		c->p[i] += c->prm.p_out;
 	c->solved = 1;
+	c->p_out_last = c->prm.p_out;
+	c->dp_last = c->prm.p_in - c->prm.p_out;
 	out->q = q;
 	out->q_in = qin;
 	out->q_out = qout;
@@ -279,4 +293,57 @@ cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen)
 	out->picard_iters = pic > maxpic ? maxpic : pic;
 	out->drag = cfd_drag_name(c->prm.drag);
 	return 0;
+}
+
+int
+cfd_set_ports(struct cfd *c, double p_in, double p_out, char *err, size_t errlen)
+{
+	if (!isfinite(p_in) || !isfinite(p_out) || p_in == p_out) {
+		if (err)
+			snprintf(err, errlen, "cfd: p_in = %g Pa, p_out = %g Pa; expected finite "
+				 "and different", p_in, p_out);
+		return FR_EINVAL;
+	}
+	c->prm.p_in = p_in;
+	c->prm.p_out = p_out;
+	return 0;
+}
+
+int
+cfd_solve_flow(struct cfd *c, double q, struct cfd_result *out, char *err, size_t errlen)
+{
+	double dp0, q0, dp1, q1;
+	int rc;
+
+	if (!(q > 0.0) || !isfinite(q)) {
+		if (err)
+			snprintf(err, errlen, "cfd: flow rate %g m3/s; expected > 0", q);
+		return FR_EINVAL;
+	}
+	rc = cfd_solve(c, out, err, errlen);
+	if (rc)
+		return rc;
+	dp0 = out->dp;
+	q0 = out->q;
+	/* Q is linear in dP without inertia: the first step is exact there */
+	dp1 = dp0 * q / q0;
+	for (int it = 0; it < 50; it++) {
+		rc = cfd_set_ports(c, c->prm.p_out + dp1, c->prm.p_out, err, errlen);
+		if (rc)
+			return rc;
+		rc = cfd_solve(c, out, err, errlen);
+		if (rc)
+			return rc;
+		q1 = out->q;
+		if (fabs(q1 / q - 1.0) < 1e-9)
+			return 0;
+		double next = dp1 + (q - q1) * (dp1 - dp0) / (q1 - q0);
+		dp0 = dp1;
+		q0 = q1;
+		dp1 = next;
+	}
+	if (err)
+		snprintf(err, errlen, "cfd: no inlet pressure found for Q = %g m3/s in 50 "
+			 "secant steps (last %g m3/s at dP %g Pa)", q, q1, dp1);
+	return FR_ERANGE;
 }

@@ -345,6 +345,56 @@ test_closures_named_and_limits(void **state)
 	assert_non_null(strstr(cfd_drag_name(CFD_DRAG_CARMAN), "180"));
 }
 
+/* At a set flow rate: Darcy's dP = mu Q L / (k A) in one step, and the
+ * Ergun quadratic's dP = L (a U + b U^2) by secant steps; the pore Re and
+ * the Brinkman weight k / h^2 are reported. */
+static void
+test_set_flow_rate(void **state)
+{
+	struct cfd_params p = base(10, 3, 3);
+	char err[FR_ERRLEN];
+	struct cfd_result res;
+	static double a[90];
+	const double al = 0.42, as = 1 - al, area = 0.05 * 0.004;
+	const double q = 200e-6 / 60;   /* 200 mL/min */
+
+	(void)state;
+	for (int forch = 0; forch < 2; forch++) {
+		p.forchheimer = forch;
+		struct cfd *c = cfd_new(&p, err, sizeof err);
+		assert_non_null(c);
+		for (int i = 0; i < 90; i++)
+			a[i] = al;
+		assert_int_equal(cfd_set_fraction(c, a, NULL, D, err, sizeof err), 1);
+		assert_int_equal(cfd_solve_flow(c, q, &res, err, sizeof err), 0);
+		double u = q / area;
+		double ca = 150 * MU * as * as / (al * al * al * D * D);
+		double cb = forch ? 1.75 * RHO * as / (al * al * al * D) : 0.0;
+		double want = 0.10 * (ca * u + cb * u * u);
+		printf("Q = 200 mL/min, %s: dP %.6g Pa (exact %.6g, 1 %+.1e), pore Re %.3f, "
+		       "k/h^2 %.1e, %zu capped cells\n", forch ? "Ergun" : "Darcy", res.dp, want,
+		       res.dp / want - 1, res.re_max, res.brinkman_max, res.n_capped);
+		assert_true(fabs(res.dp / want - 1) < 1e-8);
+		assert_true(fabs(res.q / q - 1) < 1e-9);
+		assert_true(fabs(res.re_max / (RHO * D * u / MU) - 1) < 1e-6);
+		assert_int_equal(res.n_capped, 0);
+		assert_true(res.brinkman_max < 1e-4);
+		cfd_free(c);
+	}
+	/* an empty cell is capped at the slot permeability h^2 / 12 */
+	struct cfd *c = cfd_new(&p, err, sizeof err);
+	for (int i = 0; i < 90; i++)
+		a[i] = i == 45 ? 1.0 : al;
+	assert_int_equal(cfd_set_fraction(c, a, NULL, D, err, sizeof err), 1);
+	assert_int_equal(cfd_solve(c, &res, err, sizeof err), 0);
+	assert_int_equal(res.n_capped, 1);
+	double hmin = 0.004 / 3;
+	assert_true(fabs(cfd_perm(c)[45] / (hmin * hmin / 12) - 1) < 1e-12);
+	assert_int_equal(cfd_solve_flow(c, -1.0, &res, err, sizeof err), FR_EINVAL);
+	assert_non_null(strstr(err, "flow rate -1"));
+	cfd_free(c);
+}
+
 int
 main(void)
 {
@@ -357,6 +407,7 @@ main(void)
 		cmocka_unit_test(test_bad_parameters_are_refused),
 		cmocka_unit_test(test_grid_convergence_order),
 		cmocka_unit_test(test_closures_named_and_limits),
+		cmocka_unit_test(test_set_flow_rate),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
