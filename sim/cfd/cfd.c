@@ -34,6 +34,7 @@ cfd_free(struct cfd *c)
 	for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
 		free(bufs[i]);
 	free(c->nb);
+	cfd_mg_free(c);
 	free(c);
 }
 
@@ -118,6 +119,7 @@ cfd_new(const struct cfd_params *p, char *err, size_t errlen)
 	ok &= (c->nb = calloc(c->nc * NSLOT, sizeof(int))) != NULL;
 	ok &= (c->tin = calloc(c->nyz, sizeof(double))) != NULL;
 	ok &= (c->tout = calloc(c->nyz, sizeof(double))) != NULL;
+	ok &= cfd_mg_alloc(c) == 0;
 	if (!ok) {
 		cfd_free(c);
 		fail(err, errlen, FR_ENOMEM, "cfd: out of memory");

@@ -32,9 +32,10 @@
  * uses the half cell.  Every face flux is added to one cell and taken from
  * the other, so fluid mass is conserved to round-off over the domain and
  * to the linear solver's residual in each cell.  The pressure system is
- * symmetric positive definite and is solved by conjugate gradients with a
- * symmetric Gauss-Seidel preconditioner, to a relative residual
- * |b - A p| / |b| below cg_tol (default 1e-10).
+ * symmetric positive definite and is solved by conjugate gradients,
+ * preconditioned by an aggregation multigrid V-cycle (default) or by one
+ * symmetric Gauss-Seidel sweep, to a relative residual |b - A p| / |b|
+ * below cg_tol (default 1e-10).
  *
  * Fluid fraction.  Two methods, both conservative (the solid volume of
  * each sphere inside the box is handed out to cells exactly or in equal
@@ -101,6 +102,11 @@ enum cfd_drag {
 	CFD_DRAG_DIFELICE    = 2,
 };
 
+enum cfd_precond {
+	CFD_PRECOND_MG  = 0,   /* aggregation multigrid V-cycle (cfd_mg.c) */
+	CFD_PRECOND_SGS = 1,   /* one symmetric Gauss-Seidel sweep */
+};
+
 struct cfd_params {
 	int           n[3];         /* cells along x, y, z; each >= 1 */
 	double        lo[3], hi[3]; /* box, m */
@@ -113,6 +119,7 @@ struct cfd_params {
 	double        p_in, p_out;  /* Pa at the inlet and outlet ports */
 	int           forchheimer;  /* 1: R depends on |U| (Picard) */
 	double        cg_tol;       /* relative residual; 0: 1e-10 */
+	enum cfd_precond precond;   /* of the conjugate gradients */
 	int           cg_maxit;     /* 0: 10 * cells + 100 */
 	double        resolve_tol;  /* relative change of k; 0: 0.01 */
 	double        min_cell_d;   /* smallest cell side in grain diameters,

@@ -8,6 +8,16 @@
 #include "cfd.h"
 
 #define NSLOT 6
+#define CFD_MAXLEV 16
+
+/* A coarser multigrid level; agg maps each cell of the finer level to
+ * its aggregate here. */
+struct cfd_level {
+	int     n[3];
+	size_t  nc;
+	int    *agg, *nb;
+	double *diag, *tn, *r, *z;
+};
 
 struct cfd {
 	struct cfd_params prm;
@@ -18,10 +28,19 @@ struct cfd {
 	double *p, *b, *r, *z, *dir, *adir, *diag, *tn, *tin, *tout;
 	int    *nb;
 	int     solved;
+	struct cfd_level lev[CFD_MAXLEV];
+	int     nlev;
 	double  p_out_last, dp_last;   /* ports of the last solution */
 };
 
 /* Resistivity of cell i at superficial speed u, floored at mu / kmax. */
 double cfd_cell_res(const struct cfd *c, size_t i, double u);
+
+/* cfd_mg.c: the multigrid preconditioner's levels (allocated once), its
+ * coarse operators (after each assembly) and one V-cycle z = M^-1 r. */
+int  cfd_mg_alloc(struct cfd *c);
+void cfd_mg_free(struct cfd *c);
+void cfd_mg_setup(struct cfd *c);
+void cfd_mg_apply(const struct cfd *c, const double *r, double *z);
 
 #endif

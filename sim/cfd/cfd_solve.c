@@ -104,6 +104,15 @@ precond(const struct cfd *c, const double *r, double *z)
 	}
 }
 
+static void
+apply_precond(const struct cfd *c, const double *r, double *z)
+{
+	if (c->prm.precond == CFD_PRECOND_MG)
+		cfd_mg_apply(c, r, z);
+	else
+		precond(c, r, z);
+}
+
 static double
 dot(const double *a, const double *b, size_t n)
 {
@@ -126,7 +135,9 @@ pcg(struct cfd *c, double *resid)
 	matvec(c, c->p, c->adir);
 	for (size_t i = 0; i < n; i++)
 		c->r[i] = c->b[i] - c->adir[i];
-	precond(c, c->r, c->z);
+	if (c->prm.precond == CFD_PRECOND_MG)
+		cfd_mg_setup(c);
+	apply_precond(c, c->r, c->z);
 	for (size_t i = 0; i < n; i++)
 		c->dir[i] = c->z[i];
 	rz = dot(c->r, c->z, n);
@@ -143,7 +154,7 @@ pcg(struct cfd *c, double *resid)
 			c->r[i] -= a * c->adir[i];
 		}
 		rn = sqrt(dot(c->r, c->r, n));
-		precond(c, c->r, c->z);
+		apply_precond(c, c->r, c->z);
 		double rz1 = dot(c->r, c->z, n);
 		for (size_t i = 0; i < n; i++)
 			c->dir[i] = c->z[i] + rz1 / rz * c->dir[i];

@@ -395,6 +395,46 @@ test_set_flow_rate(void **state)
 	cfd_free(c);
 }
 
+/* Both preconditioners reach the same pressure; the multigrid V-cycle in
+ * a fraction of the iterations, and its count barely grows with the grid
+ * while one Gauss-Seidel sweep's grows with the grid's side. */
+static void
+test_preconditioners_agree(void **state)
+{
+	static double a[128 * 64 * 6];
+	char err[FR_ERRLEN];
+	int its[2][2];
+	double k[2][2];
+
+	(void)state;
+	for (int g = 0; g < 2; g++) {
+		int nx = 64 << g, ny = 32 << g;
+		uint64_t s = 99;
+		for (int i = 0; i < nx * ny * 6; i++) {
+			s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+			a[i] = 0.35 + 0.2 * (double)(s >> 11) * 0x1.0p-53;
+		}
+		for (int m = 0; m < 2; m++) {
+			struct cfd_params p = base(nx, ny, 6);
+			struct cfd_result res;
+			p.precond = m ? CFD_PRECOND_SGS : CFD_PRECOND_MG;
+			struct cfd *c = cfd_new(&p, err, sizeof err);
+			assert_non_null(c);
+			assert_int_equal(cfd_set_fraction(c, a, NULL, D, err, sizeof err), 1);
+			assert_int_equal(cfd_solve(c, &res, err, sizeof err), 0);
+			its[g][m] = res.cg_iters;
+			k[g][m] = res.k;
+			assert_true(res.cg_resid < 1e-12);
+			cfd_free(c);
+		}
+		printf("random field %d x %d x 6: CG iterations to 1e-12: multigrid %d, SGS %d; "
+		       "k agree to %.1e\n", nx, ny, its[g][0], its[g][1], k[g][0] / k[g][1] - 1);
+		assert_true(fabs(k[g][0] / k[g][1] - 1) < 1e-10);
+		assert_true(its[g][0] * 3 < its[g][1]);
+	}
+	assert_true(its[1][0] < 1.5 * its[0][0]);
+}
+
 int
 main(void)
 {
@@ -408,6 +448,7 @@ main(void)
 		cmocka_unit_test(test_grid_convergence_order),
 		cmocka_unit_test(test_closures_named_and_limits),
 		cmocka_unit_test(test_set_flow_rate),
+		cmocka_unit_test(test_preconditioners_agree),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
