@@ -56,7 +56,16 @@
  * from the one of the last solve by more than resolve_tol (relative), 0
  * when the last solution still stands.  cfd_solve always solves.
  *
- * Memory.  cfd_new allocates every buffer; nothing after it allocates.
+ * Regime.  Each solve reports the largest pore Reynolds number rho d |U|
+ * / mu (a planner skips the Forchheimer terms and turbulence only where it
+ * is far below 1; at 200 mL/min of 1 mPa s brine through 0.25 mm grains
+ * in the paper's channel it is about 4) and the largest k / h^2, the
+ * weight of the unsolved Brinkman term on the cell scale (about 5e-5 in a
+ * packed cell of 2.5 grains).
+ *
+ * Memory.  cfd_new allocates every buffer, the multigrid levels included;
+ * nothing after it allocates (set_fraction, update_porosity, solve and
+ * solve_flow work in those buffers).
  * The handle is owned by the caller and freed by cfd_free (NULL accepted).
  * The arrays behind cfd_alpha / cfd_pressure / cfd_perm belong to the
  * handle, length cfd_ncells.  No global state.  Errors: 0 or a negative
