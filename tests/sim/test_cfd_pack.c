@@ -131,12 +131,43 @@ test_kozeny_carman_permeability(void **state)
 	assert_true(fabs(r.k / kc - 1) < 0.10);
 }
 
+/* A pack that barely moves needs no re-solve; one that loses grains does. */
+static void
+test_resolve_due_only_when_pack_changes(void **state)
+{
+	struct cfd_params p = {
+		.n = { 6, 3, 3 }, .lo = { 0, 0, 0 }, .hi = { pack.L[0], pack.L[1], pack.L[2] },
+		.periodic = { 1, 1, 1 }, .frac = CFD_FRAC_OVERLAP, .drag = CFD_DRAG_ERGUN_WENYU,
+		.mu = MU, .rho = RHO, .p_in = 1e5 + 100, .p_out = 1e5, .resolve_tol = 0.01,
+	};
+	struct cfd_pack pk = { .n = pack.n, .x = pack.x, .y = pack.y, .z = pack.z,
+			       .r = pack.r, .lo = { 0, 0, 0 },
+			       .hi = { pack.L[0], pack.L[1], pack.L[2] }, .periodic = { 1, 1, 1 } };
+	struct cfd_result res;
+	char err[FR_ERRLEN];
+
+	(void)state;
+	struct cfd *c = cfd_new(&p, err, sizeof err);
+	assert_non_null(c);
+	assert_int_equal(cfd_update_porosity(c, &pk, err, sizeof err), 1);
+	assert_int_equal(cfd_solve(c, &res, err, sizeof err), 0);
+	for (size_t i = 0; i < pack.n; i++)
+		pack.x[i] += 1e-3 * D0;
+	assert_int_equal(cfd_update_porosity(c, &pk, err, sizeof err), 0);
+	for (size_t i = 0; i < pack.n; i++)
+		pack.x[i] -= 1e-3 * D0;
+	pk.n = pack.n - pack.n / 50;   /* 2% of the grains gone */
+	assert_int_equal(cfd_update_porosity(c, &pk, err, sizeof err), 1);
+	cfd_free(c);
+}
+
 int
 main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_ergun_pressure_drop),
 		cmocka_unit_test(test_kozeny_carman_permeability),
+		cmocka_unit_test(test_resolve_due_only_when_pack_changes),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
