@@ -1,4 +1,5 @@
 subdir('dem')
+subdir('cfd')
 libfracsim = static_library('fracsim',
   'err.c', 'fileio.c', 'units.c', 'conf.c', 'channel.c', 'fluid.c',
   'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rng.c', 'rig.c',
