@@ -8,14 +8,6 @@
 #include "clock.h"
 #include "fake_drv.h"
 
-static double
-mono(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 static void
 test_virtual(void **state)
 {
@@ -38,18 +30,19 @@ test_scaled_waits_its_share(void **state)
 {
 	struct fr_clock c;
 	struct drv *d;
-	double w0, w;
 
 	(void)state;
 	fake_reset();
 	d = fake_new();
 	clock_start(&c, CLOCK_SCALED, 100);
-	w0 = mono();
-	for (int i = 0; i < 5; i++)
+	for (int i = 0; i < 5; i++) {
 		assert_int_equal(clock_tick(&c, d, 1.0), 0);
-	w = mono() - w0;
-	/* 5 test seconds at 100x are at least 50 ms of wall time */
-	assert_true(w >= 0.049);
+		/* A tick never ends before its due time (1/100 s of wall time
+		 * per test second after the start; a clock that did not wait
+		 * would be 50 ms early after five).  Only this lower bound is
+		 * asserted: a loaded machine may end a tick later. */
+		assert_true(clock_due(&c, 0) <= 1e-6);   /* 1 us: the sleep rounds to ns */
+	}
 	assert_true(clock_now(&c) == 5);
 	assert_true(fake_state.t == 5);
 }

@@ -241,7 +241,14 @@ test_watch_broadcast(void **state)
 		assert_int_equal(poll(&p, 1, 20), 0);
 	}
 	close(w);
-	(void)reply(f, other, &eof);    /* let the server see the hang-up */
+	/* serve until the server has seen the hang-up (bounded, not timed) */
+	for (int i = 0; i < 3000 && ctl_watchers(f->s) > 0; i++) {
+		struct pollfd p[CTL_MAX_CLIENTS + 2];
+		size_t k = ctl_pollfds(f->s, p, CTL_MAX_CLIENTS + 1);
+
+		if (poll(p, k, 10) > 0)
+			ctl_process(f->s, p, k);
+	}
 	assert_int_equal(ctl_watchers(f->s), 0);
 	close(other);
 	json_decref(m);

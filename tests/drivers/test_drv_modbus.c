@@ -22,6 +22,10 @@
 #include "driver.h"
 #include "regmap.h"
 
+/* The response timeout of the cases that are not about timeouts: long
+ * enough that a loaded machine never turns a slow reply into a fault. */
+#define RTO_SURE 5.0
+
 #define near(a, b, eps) assert_true(fabs((double)(a) - (double)(b)) <= (eps))
 
 /* Two devices behind one server (the server ignores the unit id: device
@@ -59,9 +63,12 @@ struct srv {
 	modbus_t         *ctx;
 	modbus_mapping_t *mb;
 	int               lfd, port, stop;
+	pthread_cond_t    cv;
 	int               exception;   /* reply to reads with this code */
-	int               delay_ms;    /* before each reply */
+	int               hold;        /* keep every reply until cleared */
+	int               held;        /* requests the server is holding now */
 	int               refuse;      /* close every connection */
+	long              epoch;       /* server loop passes (set() waits on it) */
 	long              reads, writes;
 	struct regmap     map;
 	char              path[64];
@@ -92,12 +99,17 @@ srv_main(void *arg)
 					close(fd);
 					FD_CLR(fd, &all);
 				}
+		/* Every setting read above is now in force: tell set(). */
+		pthread_mutex_lock(&s->mu);
+		s->epoch++;
+		pthread_cond_broadcast(&s->cv);
+		pthread_mutex_unlock(&s->mu);
 		rd = all;
 		if (select(fdmax + 1, &rd, NULL, NULL, &tv) <= 0)
 			continue;
 		for (int fd = 0; fd <= fdmax; fd++) {
 			uint8_t q[MODBUS_TCP_MAX_ADU_LENGTH];
-			int n, hdr, fc, ex, delay;
+			int n, hdr, fc, ex;
 
 			if (!FD_ISSET(fd, &rd))
 				continue;
@@ -123,18 +135,19 @@ srv_main(void *arg)
 			hdr = modbus_get_header_length(s->ctx);
 			fc = q[hdr];
 			pthread_mutex_lock(&s->mu);
-			ex = s->exception;
-			delay = s->delay_ms;
 			if (fc == MODBUS_FC_READ_HOLDING_REGISTERS || fc == MODBUS_FC_READ_INPUT_REGISTERS)
 				s->reads++;
 			else
 				s->writes++;
-			pthread_mutex_unlock(&s->mu);
-			if (delay > 0) {
-				struct timespec ts = { 0, delay * 1000000L };
-				nanosleep(&ts, NULL);
-			}
-			pthread_mutex_lock(&s->mu);
+			/* A device that does not answer: the reply waits for
+			 * the test, not for a time, so only the client's
+			 * response timeout can end the client's wait. */
+			s->held++;
+			pthread_cond_broadcast(&s->cv);
+			while (s->hold && !s->stop)
+				pthread_cond_wait(&s->cv, &s->mu);
+			s->held--;
+			ex = s->exception;
 			if (ex && (fc == MODBUS_FC_READ_HOLDING_REGISTERS || fc == MODBUS_FC_READ_INPUT_REGISTERS ||
 				   ex == MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE))
 				modbus_reply_exception(s->ctx, q, (unsigned)ex);
@@ -178,6 +191,7 @@ setup(void **state)
 
 	assert_non_null(s);
 	pthread_mutex_init(&s->mu, NULL);
+	pthread_cond_init(&s->cv, NULL);
 	s->ctx = modbus_new_tcp("127.0.0.1", 0);
 	assert_non_null(s->ctx);
 	s->lfd = modbus_tcp_listen(s->ctx, 8);
@@ -207,6 +221,7 @@ teardown(void **state)
 
 	pthread_mutex_lock(&s->mu);
 	s->stop = 1;
+	pthread_cond_broadcast(&s->cv);
 	pthread_mutex_unlock(&s->mu);
 	pthread_join(s->th, NULL);
 	close(s->lfd);
@@ -214,6 +229,7 @@ teardown(void **state)
 	modbus_free(s->ctx);
 	unlink(s->path);
 	pthread_mutex_destroy(&s->mu);
+	pthread_cond_destroy(&s->cv);
 	free(s);
 	return 0;
 }
@@ -233,11 +249,20 @@ open_drv(struct srv *s, double rto, double stale, double scale)
 	return d;
 }
 
+/* Change a server setting and return once the server loop has started a
+ * pass with it (two epochs later), so the next request meets it; a fixed
+ * pause would not be enough on a loaded machine. */
 static void
 set(struct srv *s, int *field, int v)
 {
+	long e;
+
 	pthread_mutex_lock(&s->mu);
 	*field = v;
+	pthread_cond_broadcast(&s->cv);
+	e = s->epoch;
+	while (s->epoch < e + 2 && s->held == 0)
+		pthread_cond_wait(&s->cv, &s->mu);
 	pthread_mutex_unlock(&s->mu);
 }
 
@@ -253,7 +278,7 @@ static void
 test_frame_every_encoding(void **state)
 {
 	struct srv *s = *state;
-	struct drv *d = open_drv(s, 0.5, 0, 1);
+	struct drv *d = open_drv(s, RTO_SURE, 0, 1);
 	struct frame f;
 	long before;
 
@@ -277,7 +302,7 @@ static void
 test_write_set_point(void **state)
 {
 	struct srv *s = *state;
-	struct drv *d = open_drv(s, 0.5, 0, 1);
+	struct drv *d = open_drv(s, RTO_SURE, 0, 1);
 	uint16_t w[2];
 
 	assert_int_equal(drv_write(d, CH_FLOW_SP, 150e-6 / 60), 0);
@@ -302,7 +327,7 @@ static void
 test_exceptions(void **state)
 {
 	struct srv *s = *state;
-	struct drv *d = open_drv(s, 0.5, 0, 1);
+	struct drv *d = open_drv(s, RTO_SURE, 0, 1);
 	struct frame f;
 
 	set(s, &s->exception, MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE);
@@ -331,27 +356,58 @@ now_s(void)
 	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+/* Read frames until done(f) or a generous wall-clock deadline: a wait on
+ * a condition, bounded so that a broken driver fails instead of hanging.
+ * The short pause between reads lets the wall-clock backoff run out. */
+static int
+read_until(struct drv *d, struct frame *f, int (*done)(const struct drv *, const struct frame *))
+{
+	double end = now_s() + 30.0;
+
+	while (now_s() < end) {
+		pause_ms(2);
+		assert_int_equal(drv_read_frame(d, f), 0);
+		if (done(d, f))
+			return 1;
+	}
+	return 0;
+}
+
+static int
+has_readings(const struct drv *d, const struct frame *f)
+{
+	(void)d;
+	return isfinite(f->v[CH_DP] + f->v[CH_STRESS]);
+}
+
+static int
+reconnected_a(const struct drv *d, const struct frame *f)
+{
+	(void)f;
+	return strstr(d->err, "a: reconnected after") != NULL;
+}
+
 static void
 test_timeout_then_reconnect(void **state)
 {
 	struct srv *s = *state;
 	struct drv *d = open_drv(s, 0.1, 0, 1);
 	struct frame f;
-	double t0;
+	int held;
 
-	set(s, &s->delay_ms, 300);
-	t0 = now_s();
+	/* The server keeps its replies until the test lets them go, so the
+	 * read can only come back because the response timeout ended it. */
+	set(s, &s->hold, 1);
 	assert_int_equal(drv_read_frame(d, &f), 0);
-	/* the response timeout, not the server's delay, bounds the wait */
-	assert_true(now_s() - t0 < 0.29);
+	pthread_mutex_lock(&s->mu);
+	held = s->held;
+	pthread_mutex_unlock(&s->mu);
+	assert_int_equal(held, 1);      /* still holding the first request */
 	assert_true(((unsigned)f.v[CH_STATUS] & STATUS_COMMS_FAULT) != 0);
+	assert_true(isnan(f.v[CH_DP]) && isnan(f.v[CH_STRESS]));
 	assert_non_null(strstr(d->err, "failed: Connection timed out: device down, retry in 0.01 s"));
-	set(s, &s->delay_ms, 0);
-	pause_ms(350);          /* let the delayed replies drain */
-	for (int i = 0; i < 50 && !isfinite(f.v[CH_DP] + f.v[CH_STRESS]); i++) {
-		pause_ms(10);
-		assert_int_equal(drv_read_frame(d, &f), 0);
-	}
+	set(s, &s->hold, 0);
+	assert_true(read_until(d, &f, has_readings));
 	near(f.v[CH_DP], 1959.0, 1e-3);
 	near(f.v[CH_STRESS], 26.95e6, 10.0);
 	drv_close(d);
@@ -364,27 +420,23 @@ test_outage_keeps_set_points(void **state)
 	struct drv *d = open_drv(s, 0.1, 0, 1);
 	struct frame f;
 	uint16_t w[2];
-	int seen_reconnect = 0;
 
+	/* set() returns once the server has closed every connection */
 	set(s, &s->refuse, 1);
-	pause_ms(30);
 	assert_int_equal(drv_read_frame(d, &f), 0);
 	assert_true(((unsigned)f.v[CH_STATUS] & STATUS_COMMS_FAULT) != 0);
 	assert_true(isnan(f.v[CH_DP]));
 	/* written while the jack is away: kept, sent on reconnect */
 	assert_int_equal(drv_write(d, CH_STRESS_SP, 9e6), 0);
+	/* while the server refuses, every frame (retries included) is a
+	 * comms fault */
 	for (int i = 0; i < 10; i++) {
 		pause_ms(10);
 		assert_int_equal(drv_read_frame(d, &f), 0);
 		assert_true(((unsigned)f.v[CH_STATUS] & STATUS_COMMS_FAULT) != 0);
 	}
 	set(s, &s->refuse, 0);
-	for (int i = 0; i < 100 && !seen_reconnect; i++) {
-		pause_ms(5);
-		assert_int_equal(drv_read_frame(d, &f), 0);
-		seen_reconnect = strstr(d->err, "a: reconnected after") != NULL;
-	}
-	assert_true(seen_reconnect);
+	assert_true(read_until(d, &f, reconnected_a));
 	pthread_mutex_lock(&s->mu);
 	memcpy(w, regs(s, CH_STRESS_SP), sizeof w);
 	pthread_mutex_unlock(&s->mu);
@@ -398,7 +450,7 @@ test_stale_reading(void **state)
 	struct srv *s = *state;
 	/* 1000 test seconds per wall second: a 20 s stale_time is 20 ms;
 	 * stale also takes 5 identical reads in a row */
-	struct drv *d = open_drv(s, 0.5, 20.0, 1000.0);
+	struct drv *d = open_drv(s, RTO_SURE, 20.0, 1000.0);
 	struct frame f;
 
 	assert_int_equal(drv_read_frame(d, &f), 0);
@@ -433,17 +485,18 @@ test_open_without_server(void **state)
 	FILE *fp;
 	int port;
 
-	/* A port nothing listens on: bind one, learn it, close it. */
-	{
-		modbus_t *c = modbus_new_tcp("127.0.0.1", 0);
-		int fd = modbus_tcp_listen(c, 1);
-		struct sockaddr_in sin;
-		socklen_t len = sizeof sin;
-		getsockname(fd, (struct sockaddr *)&sin, &len);
-		port = ntohs(sin.sin_port);
-		close(fd);
-		modbus_free(c);
-	}
+	/* A port nothing listens on: bound (so no one else can take it
+	 * while the test runs) but never listening, so a connect is
+	 * refused. */
+	struct sockaddr_in sin = { .sin_family = AF_INET, .sin_port = 0,
+				   .sin_addr.s_addr = htonl(INADDR_LOOPBACK) };
+	socklen_t len = sizeof sin;
+	int fd = socket(AF_INET, SOCK_STREAM, 0);
+
+	assert_true(fd >= 0);
+	assert_int_equal(bind(fd, (struct sockaddr *)&sin, sizeof sin), 0);
+	assert_int_equal(getsockname(fd, (struct sockaddr *)&sin, &len), 0);
+	port = ntohs(sin.sin_port);
 	snprintf(text, sizeof text, map_fmt, port, port);
 	snprintf(path, sizeof path, "%s.none", s->path);
 	fp = fopen(path, "w");
@@ -458,6 +511,7 @@ test_open_without_server(void **state)
 	cfg.registers = NULL;
 	assert_int_equal(drv_open(&d, "modbus", &cfg, err, sizeof err), FR_EMISSING);
 	assert_non_null(strstr(err, "no register map"));
+	close(fd);
 	unlink(path);
 }
 
