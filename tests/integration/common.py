@@ -3,10 +3,12 @@ real files and read its real SQLite database with Python's own sqlite3 (an
 independent reader of the raw_samples contract)."""
 import json
 import os
+import socket
 import sqlite3
 import subprocess
 import sys
 import tempfile
+import time
 
 SRC = os.environ.get("FRACRIG_SRCDIR", os.getcwd())
 FRACRIG = os.environ.get("FRACRIG", os.path.join(SRC, "build", "daemon", "fracrig"))
@@ -59,3 +61,27 @@ def write(path, text):
     with open(path, "w") as f:
         f.write(text)
     return path
+
+
+def wait_for(cond, timeout=120.0, poll=0.02):
+    """Call cond() until it returns something true, and return that (or its
+    last value once timeout wall seconds have passed).  The deadline only
+    keeps a broken test from hanging; nothing is asserted about how long
+    the wait took, so a loaded machine makes a test slower, never red."""
+    end = time.monotonic() + timeout
+    while True:
+        v = cond()
+        if v or time.monotonic() >= end:
+            return v
+        time.sleep(poll)
+
+
+def reserved_port():
+    """A loopback TCP socket on a port the kernel picked, bound but not
+    listening: a connect to it is refused, and no other process can take
+    the port while the socket is open (closing a probe socket and hoping
+    the port stays free is a race on a busy machine).  A server started
+    later can be handed the socket itself (pass_fds) to come up on it."""
+    s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    s.bind(("127.0.0.1", 0))
+    return s

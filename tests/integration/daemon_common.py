@@ -96,9 +96,9 @@ class Daemon:
                                   stdout=self.log, stderr=subprocess.STDOUT)
         _started.append(self.p)
 
-    def wait_ready(self, timeout=20):
-        end = time.time() + timeout
-        while time.time() < end:
+    def wait_ready(self, timeout=60):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
             if self.p.poll() is not None:
                 return False
             try:

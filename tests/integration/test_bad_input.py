@@ -2,12 +2,12 @@
 a non-zero exit, and never a test marked completed."""
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import FRACRIG, SRC, check, db, finish, fracrig, read, tmpdir, write  # noqa: E402
+from common import FRACRIG, SRC, check, db, finish, fracrig, read, tmpdir, wait_for, write  # noqa: E402
 
 work = tmpdir()
 dbp = os.path.join(work, "bad.db")
@@ -109,7 +109,22 @@ con.close()
 slow = variant("slow.conf", "mode = virtual", "mode = scaled:2000", conf)
 proc = subprocess.Popen([FRACRIG, *run_args("etc/recipes/baseline-3-27.ini", "--config", slow)],
                         cwd=SRC, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-time.sleep(1.5)
+
+
+def running_with_frames():
+    """The run has started its test (a frame is committed): SIGINT now
+    interrupts a running test, however slowly the machine got there."""
+    if proc.poll() is not None:
+        return True
+    try:
+        with db(dbp) as c:
+            return c.execute("SELECT count(*) FROM frame f JOIN test t ON t.id = f.test_id "
+                             "WHERE t.status = 'running'").fetchone()[0] > 0
+    except sqlite3.Error:        # not created yet, or busy
+        return False
+
+
+wait_for(running_with_frames)
 proc.send_signal(signal.SIGINT)
 out, err = proc.communicate(timeout=60)
 check(proc.returncode == 1 and "interrupted" in err, "SIGINT: exit 1, says interrupted (%d: %s)" % (proc.returncode, err.strip()))

@@ -13,7 +13,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import FRACRIG, check, db, finish, fracrig, tmpdir  # noqa: E402
+from common import FRACRIG, check, db, finish, fracrig, tmpdir, wait_for  # noqa: E402
 from daemon_common import FRACRIGD, Daemon, read_line, recipe, rig_config  # noqa: E402
 
 CHANNELS = 19
@@ -23,14 +23,26 @@ def client(d, *args, **kw):
     return fracrig("--socket", d.sock, *args, timeout=60, **kw)
 
 
-def wait_state(d, states, timeout=30):
-    end = time.time() + timeout
-    while time.time() < end:
-        r = d.request({"cmd": "status"})
-        if r.get("state") in states:
-            return r
-        time.sleep(0.02)
-    return d.request({"cmd": "status"})
+def wait_status(d, ok, timeout=120):
+    """The first status reply for which ok(reply) holds (or the last one
+    when the bounding deadline passed)."""
+    last = {}
+
+    def probe():
+        last["r"] = d.request({"cmd": "status"})
+        return ok(last["r"])
+    wait_for(probe, timeout)
+    return last["r"]
+
+
+def wait_state(d, states, timeout=120):
+    return wait_status(d, lambda r: r.get("state") in states, timeout)
+
+
+def wait_ticks(d, tick):
+    """Status once the test has run to tick `tick`: a wait in test time, so
+    a slow machine makes it longer in wall time, never shorter in ticks."""
+    return wait_status(d, lambda r: r.get("tick", 0) >= tick)
 
 
 def wait_idle(d, timeout=120):
@@ -141,7 +153,6 @@ for _ in range(20):              # clients that connect and vanish
     s = d.connect()
     s.sendall(b'{"cmd":"sta')
     s.close()
-time.sleep(0.2)
 check(d.request({"cmd": "status"}).get("state") == "idle" and d.p.poll() is None,
       "the daemon survives all of it and still answers")
 
@@ -189,8 +200,8 @@ check(js.get("test", {}).get("id") == 1 and js.get("state") in ("stabilize", "me
 check(js.get("commit_interval_s", 99) <= 1.0, "the scaled clock commits at least every second of test time")
 p = client(d, "pause")
 check(p.returncode == 0 and "paused" in p.stdout, "fracrig pause: %r %r" % (p.stdout, p.stderr))
-time.sleep(0.5)                  # 150 s of test time: the 20 s ramp-down is over
-r = d.request({"cmd": "status"})
+# 150 s of test time after the pause: the 20 s ramp-down is long over.
+r = wait_ticks(d, d.request({"cmd": "status"}).get("tick", 0) + 150)
 check(r.get("state") == "paused" and r.get("paused") is True, "status says paused")
 paused_stage = r.get("stage", 1)
 check(abs(r["frame"]["flow_mL_min"]) < 0.5
@@ -232,9 +243,15 @@ check(p.returncode == 0 and "3 of 3 results identical" in p.stdout,
 r = d.request({"cmd": "tests"})
 check(r.get("ok") and r["tests"][0]["status"] == "completed", "the tests command lists the test")
 d.p.send_signal(signal.SIGHUP)
-time.sleep(0.3)
-with open(os.path.join(work, "fracrigd.log")) as f:
-    log = f.read()
+
+
+def daemon_log():
+    with open(os.path.join(work, "fracrigd.log")) as f:
+        return f.read()
+
+
+wait_for(lambda: "SIGHUP: reloaded" in daemon_log())
+log = daemon_log()
 check("SIGHUP: not reloading %s: test 1 is running" % conf in log,
       "SIGHUP during a test: no reload, and the log says why")
 check("SIGHUP: reloaded %s" % conf in log, "SIGHUP when idle reloads the config")
@@ -300,21 +317,18 @@ con.close()
 check(r.get("state") == "idle" and row["status"] == "interrupted" and "on_restart = interrupt" in row["reason"],
       "on_restart = interrupt: the killed test is marked interrupted, not resumed (%s, %s)"
       % (r.get("state"), tuple(row)))
-if linked:
-    ns.settimeout(0.2)
-    try:
-        while True:
-            ns.recv(4096)        # the second daemon's READY=1
-    except OSError:
-        pass
-    ns.settimeout(10)
 d.term()
 if linked:
+    # Read on past the second daemon's READY=1 (sent whenever it got
+    # there) to the message SIGTERM caused; the socket's timeout bounds it.
+    msgs = []
     try:
-        msg = ns.recv(4096).decode()
+        while not any("STOPPING=1" in m for m in msgs):
+            msgs.append(ns.recv(4096).decode())
     except OSError:
-        msg = ""
-    check("STOPPING=1" in msg, "on SIGTERM fracrigd tells systemd it is stopping (%r)" % msg)
+        pass
+    check(any("STOPPING=1" in m for m in msgs),
+          "on SIGTERM fracrigd tells systemd it is stopping (%r)" % msgs)
 ns.close()
 d.stop()
 
@@ -336,6 +350,15 @@ for i in range(12):
     seen = st.get("tick", 0)
     interval = st.get("commit_interval_s", 99)
     d.kill9()
+    con = db(dbp)
+    ended = con.execute("SELECT status FROM test WHERE id = 1").fetchone()[0] == "completed"
+    con.close()
+    if ended:
+        # The test ended between the status request and the kill: there
+        # is nothing to resume, and this kill is not one of the crash tests.
+        d = Daemon(work, conf)
+        check(d.wait_ready(), "fracrigd restarts after the test's end")
+        break
     kills += 1
     if not integrity(dbp):
         integrity_failures += 1
