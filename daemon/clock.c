@@ -34,6 +34,35 @@ clock_due(const struct fr_clock *c, double dt)
 	return (c->t + dt - c->t_origin) / c->scale - el;
 }
 
+/* A tick that ended more than one tick period late means the loop was
+ * stalled (a loaded host, a stopped process).  Running the missed ticks
+ * back to back would read one instant of the instruments several times,
+ * label the readings a tick apart and count the stall as test time: on a
+ * scaled clock a 20 s outage seen during such a burst lasted 61 ticks and
+ * tripped the 60 s watchdog.  So the origin moves forward by the lateness
+ * beyond one period: test time counts the ticks the loop really ran, and
+ * never runs faster than its scale.  (Up to one period late is jitter,
+ * made up by the next tick as before.) */
+static void
+rebase_if_late(struct fr_clock *c, double dt)
+{
+	double late, shift, whole;
+
+	if (c->mode == CLOCK_VIRTUAL || !(dt > 0))
+		return;
+	late = -clock_due(c, 0);
+	if (!(late > dt / c->scale))
+		return;
+	shift = late - dt / c->scale;
+	whole = floor(shift);
+	c->t0.tv_sec += (time_t)whole;
+	c->t0.tv_nsec += (long)((shift - whole) * 1e9);
+	if (c->t0.tv_nsec >= 1000000000L) {
+		c->t0.tv_sec++;
+		c->t0.tv_nsec -= 1000000000L;
+	}
+}
+
 int
 clock_step(struct fr_clock *c, struct drv *d, double dt)
 {
@@ -41,8 +70,10 @@ clock_step(struct fr_clock *c, struct drv *d, double dt)
 
 	if (d != NULL && d->virtual_time)
 		rc = drv_advance(d, dt);
-	if (rc == 0)
+	if (rc == 0) {
 		c->t += dt;
+		rebase_if_late(c, dt);
+	}
 	return rc;
 }
 
@@ -81,7 +112,9 @@ clock_tick(struct fr_clock *c, struct drv *d, double dt)
 		rc = drv_advance(d, dt);
 	if (rc == 0 && c->mode != CLOCK_VIRTUAL)
 		sleep_until(&c->t0, (c->t + dt - c->t_origin) / c->scale);
-	if (rc == 0)
+	if (rc == 0) {
 		c->t += dt;
+		rebase_if_late(c, dt);
+	}
 	return rc;
 }

@@ -10,6 +10,12 @@
  *             every period divided by N; test time still counts in
  *             simulated seconds
  *
+ * On wall and scaled clocks a tick that ends more than one period late
+ * (the loop was stalled) moves the clock's origin forward instead of
+ * leaving a backlog of ticks to run back to back: test time counts the
+ * ticks that ran, each frame is read about one period after the last, and
+ * test time never runs faster than the clock's scale.
+ *
  * clock_now is test time in seconds, 0 at clock_start.  The struct is
  * caller-owned; nothing is allocated. */
 #ifndef FR_CLOCK_H
