@@ -18,7 +18,6 @@ import json
 import os
 import re
 import shutil
-import socket
 import struct
 import subprocess
 import sys
@@ -105,14 +104,6 @@ def decode(c, regs):
     else:
         raw = struct.unpack(">i", struct.pack(">HH", *regs))[0]
     return a * (raw * c["scale"] + c["offset"]) + b
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
 
 
 def serve(*args):
@@ -233,9 +224,8 @@ for exe in (sys.executable, "/usr/bin/python3"):
 SERVER = r"""
 import json, sys, logging
 logging.disable(logging.CRITICAL)
-from pymodbus.server import StartTcpServer
 from pymodbus.datastore import ModbusSequentialDataBlock, ModbusSlaveContext, ModbusServerContext
-img = json.loads(sys.argv[2])
+img = json.loads(sys.argv[1])
 slaves = {}
 for unit, t in img.items():
     hr = [0] * 200
@@ -244,9 +234,19 @@ for unit, t in img.items():
     for a, v in t["input"].items(): ir[int(a)] = v
     slaves[int(unit)] = ModbusSlaveContext(hr=ModbusSequentialDataBlock(0, hr),
                                            ir=ModbusSequentialDataBlock(0, ir), zero_mode=True)
-print("ready", flush=True)
-StartTcpServer(context=ModbusServerContext(slaves=slaves, single=False),
-               address=("127.0.0.1", int(sys.argv[1])))
+import asyncio
+from pymodbus.server.async_io import ModbusTcpServer
+
+
+async def main():
+    # Port 0: the kernel picks a free one; "ready PORT" once it listens.
+    srv = ModbusTcpServer(ModbusServerContext(slaves=slaves, single=False),
+                          address=("127.0.0.1", 0))
+    run = asyncio.ensure_future(srv.serve_forever())
+    await srv.serving
+    print("ready %d" % srv.server.sockets[0].getsockname()[1], flush=True)
+    await run
+asyncio.run(main())
 """
 # Every encoding, both tables, process values in holding registers too.
 PMAP = """[device one]
@@ -284,9 +284,7 @@ KNOWN = {"stress_sp": 27e6, "ramp_sp": 0.7e6 / 60, "flow_sp": 200e-6 / 60, "bpr_
 if PYMB is None:
     check(False, "python3-pymodbus is installed (.ci/install-deps)")
 else:
-    pport = free_port()
-    text = PMAP % {"port": pport}
-    pdevs, pch = parse_map(text)
+    pdevs, pch = parse_map(PMAP % {"port": 0})
     img = {}
     for k, c in pch.items():
         unit = pdevs[c["dev"]]["unit"]
@@ -298,16 +296,14 @@ else:
                       ("float32_badc", [0xF147, 0x0020]), ("float32_cdab", [0x2000, 0x47F1])):
         c = dict(enc=enc, unit="Pa", scale=1.0, offset=0.0)
         check(encode(c, 123456.0) == want, "reference codec: 123456.0 as %s is %s" % (enc, want))
-    pm = subprocess.Popen([PYMB, "-c", SERVER, str(pport), json.dumps(img)], stdout=subprocess.PIPE,
+    pm = subprocess.Popen([PYMB, "-c", SERVER, json.dumps(img)], stdout=subprocess.PIPE,
                           stderr=subprocess.PIPE, text=True)
     procs.append(pm)
-    check(pm.stdout.readline().strip() == "ready", "the pymodbus server starts")
-    for _ in range(100):
-        try:
-            socket.create_connection(("127.0.0.1", pport), timeout=0.2).close()
-            break
-        except OSError:
-            time.sleep(0.05)
+    line = pm.stdout.readline()
+    m = re.match(r"ready (\d+)$", line.strip())
+    check(m is not None, "the pymodbus server listens (got %r)" % line)
+    pport = int(m.group(1)) if m else 0
+    text = PMAP % {"port": pport}
     ppath = write(os.path.join(work, "pymodbus-registers.ini"), text)
     f = frame("modbus", ppath)
     for k, want in KNOWN.items():
@@ -367,29 +363,33 @@ for a, b in (("stress = 3 MPa to 27 MPa step 6 MPa", "stress = 3 MPa to 9 MPa st
 short = write(os.path.join(work, "short.ini"), short)
 # Stage 1 is at stress from about 940 s, measured over [1840, 2140] s at
 # the earliest; stage 2 from about 2520 s to at least 3720 s (each window
-# restart moves the ends later).  Each fault lands where it shows.
+# restart moves the ends later).  Each fault lands where it shows.  The
+# windows are in the served rig's time, a few tens of ms of wall time each:
+# each lasts as long as the schedule allows (all below the 60 s watchdog,
+# which the client's ticks cannot outrun: clock.h), so that a client
+# starved for a moment still reads inside it.
 TRANSIENT = """
 [fault drop]
 kind = drop
 at = 500 s
-duration = 20 s
+duration = 40 s
 [fault slow daq]
 kind = delay
 device = daq
 delay = 0.3 s
 at = 1300 s
-duration = 10 s
+duration = 30 s
 [fault daq exception]
 kind = exception
 device = daq
 code = 4
 at = 2000 s
-duration = 10 s
+duration = 30 s
 [fault frozen dp]
 kind = freeze
 channel = dp
 at = 2800 s
-duration = 40 s
+duration = 80 s
 [fault dp spike]
 kind = spike
 channel = dp
@@ -400,16 +400,16 @@ duration = 4 s
 kind = dropout
 channel = width_l
 at = 3150 s
-duration = 5 s
+duration = 20 s
 [fault pump stall]
 kind = pump_stall
 at = 3300 s
-duration = 10 s
+duration = 20 s
 [fault jack leak]
 kind = jack_leak
 value = 0.5 MPa/min
 at = 3450 s
-duration = 10 s
+duration = 20 s
 """
 
 
@@ -458,7 +458,11 @@ with db(fdb) as con:
         check(r["flags"] & 4 == 0, "stage %d: result not flagged RESULT_BAD_DATA (%d)"
               % (r["stage_idx"] + 1, r["flags"]))
 
-p, fdb, ev = fault_run("lost", "[fault long drop]\nkind = drop\nat = 300 s\nduration = 300 s\n")
+# The drop is in the served rig's time; the watchdog counts the client's
+# ticks, which a starved client runs slower than the served clock (never
+# faster: clock.h).  One hour served (7 s of wall time at 500x) outlasts
+# 61 client ticks on any machine that runs the test at all.
+p, fdb, ev = fault_run("lost", "[fault long drop]\nkind = drop\nat = 300 s\nduration = 1 h\n")
 check(p.returncode != 0 and "watchdog" in p.stderr,
       "a drop past the watchdog ends the test (rc %d: %s)" % (p.returncode, p.stderr.strip()))
 kinds = [(e["level"], e["kind"]) for e in ev]
@@ -467,10 +471,15 @@ check(any(e["kind"] == "safety" for e in ev), "lost comms: a safe-state event")
 check(any("comms lost, the set points go out when the instruments reconnect" in e["msg"] for e in ev),
       "lost comms: the safe-state event says the set points wait for the reconnect")
 wd = [e for e in ev if e["kind"] == "watchdog"]
-down = [e for e in ev if e["kind"] == "fault"]
-check(wd and down and 60 < wd[0]["t_s"] - down[0]["t_s"] <= 62,
-      "the watchdog trips 60 s (the config's) after comms were lost (%s)"
-      % ([wd[0]["t_s"] - down[0]["t_s"]] if wd and down else None))
+# The bad period the watchdog ended opened with the last "bad data:" event
+# before it (a timeout earlier in the run, on a loaded machine, opens and
+# closes a bad period of its own).  Both are tick times, so the watchdog
+# is exactly the first tick past its 60 s: 61 s with the recipe's 1 s tick.
+down = [e for e in ev if e["kind"] == "fault" and e["msg"].startswith("bad data:")
+        and wd and e["t_s"] <= wd[0]["t_s"]]
+check(wd and down and 60 < wd[0]["t_s"] - down[-1]["t_s"] <= 61,
+      "the watchdog trips at the first tick past 60 s (the config's) after comms were lost (%s)"
+      % ([wd[0]["t_s"] - down[-1]["t_s"]] if wd and down else None))
 
 p, fdb, ev = fault_run("over", "[fault overpressure]\nkind = spike\nchannel = dp\nvalue = 400 kPa\n"
                        "at = 1500 s\nduration = 30 s\n")
