@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <curl/curl.h>
 #include "config.h"
 #include "err.h"
@@ -268,6 +269,15 @@ upload_post(struct uploader *u, const char *key, const char *payload,
 	return 0;
 }
 
+static double
+real_now(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_REALTIME, &ts);
+	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
 /* Sends one row and records the outcome. */
 static int
 send_one(struct uploader *u, struct store *st, struct store_outbox *o, double now,
@@ -278,6 +288,11 @@ send_one(struct uploader *u, struct store *st, struct store_outbox *o, double no
 
 	if ((rc = upload_post(u, o->key, o->payload, &a)) != 0)
 		return rc;
+	/* The backoff and a Retry-After count from the answer, not from the
+	 * caller's `now` taken before the request: a slow server, a timeout
+	 * or a loaded machine would otherwise eat into the wait the server
+	 * asked for (and a long batch would age every later row's `now`). */
+	now = fmax(now, real_now());
 	o->attempts++;
 	o->http_status = (int)a.http_status;
 	snprintf(o->last_error, sizeof o->last_error, "%s", a.error);

@@ -76,7 +76,9 @@ struct upload_stats {
 
 /* Sends up to `max` outbox rows due at Unix time `now` and records each
  * outcome in the store (status, attempts, next attempt, last error; an
- * alarm event on a permanent failure).  Returns 0 or the store's error. */
+ * alarm event on a permanent failure).  A retry's next attempt counts
+ * from when the answer came (the later of `now` and the real-time clock
+ * after the request).  Returns 0 or the store's error. */
 int  upload_send_due(struct uploader *u, struct store *st, double now, size_t max,
 		     struct upload_stats *stats, char *err, size_t errlen);
 

@@ -2,11 +2,13 @@
 """A small test server for report delivery: it records every request it
 receives and can be told to fail.
 
-    http_server.py --port-file F --log L [--port N] [--plan PLAN]
+    http_server.py --port-file F --log L [--port N | --fd FD] [--plan PLAN]
                    [--cert C --key K] [--lifetime S]
 
-It listens on 127.0.0.1 only (port N, or a free one written to F), and
-stops by itself after --lifetime seconds (default 120).  Every request
+It listens on 127.0.0.1 only (port N, or a free one, or the bound socket it
+inherited as FD: a test that kept the port reserved while the server was
+"down"), writes the port to F once it listens, and stops by itself after
+--lifetime seconds (default 120).  Every request
 is appended to L as one JSON line:
     {"t": unix time, "path", "key": Idempotency-Key, "auth": Authorization,
      "len": body bytes, "json_ok": bool, "status": what was answered,
@@ -17,10 +19,13 @@ PLAN: comma-separated responses for successive POSTs, then 201 for ever:
     NNN       answer status NNN without storing (e.g. 400, 503)
     NNN:ra=S  the same with "Retry-After: S"
     slow:S    store the report, then wait S seconds before answering 201
+    NNN:ra=S:after=D  as NNN:ra=S, answered D seconds after the request came
+                      (Retry-After counts from the answer)
 A report is stored once per Idempotency-Key: a repeated key is answered 200
 and recorded with "dup": true, as a server honouring the key would."""
 import argparse
 import json
+import socket
 import ssl
 import threading
 import time
@@ -78,6 +83,7 @@ def make_handler(state):
                      "json_ok": json_ok, "stored": False, "dup": False,
                      "content_type": self.headers.get("Content-Type")}
             kind, _, arg = action.partition(":")
+            opts = dict(o.split("=", 1) for o in arg.split(":") if "=" in o)
             if kind in ("ok", "slow"):
                 with state.lock:
                     dup = key in state.keys
@@ -90,9 +96,12 @@ def make_handler(state):
                 return
             status = int(kind)
             headers = []
-            if arg.startswith("ra="):
-                headers.append(("Retry-After", arg[3:]))
+            if "ra" in opts:
+                headers.append(("Retry-After", opts["ra"]))
+            if "after" in opts:
+                time.sleep(float(opts["after"]))
             entry["status"] = status
+            entry["t_answer"] = time.time()
             state.record(entry)
             self.answer(status, '{"error": "told to fail with %d"}' % status, headers)
 
@@ -105,6 +114,7 @@ def make_handler(state):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--port", type=int, default=0)
+    ap.add_argument("--fd", type=int)
     ap.add_argument("--port-file", required=True)
     ap.add_argument("--log", required=True)
     ap.add_argument("--plan", default="")
@@ -113,7 +123,14 @@ def main():
     ap.add_argument("--lifetime", type=float, default=120.0)
     a = ap.parse_args()
     state = State(a.plan, a.log)
-    srv = ThreadingHTTPServer(("127.0.0.1", a.port), make_handler(state))
+    if a.fd is not None:
+        srv = ThreadingHTTPServer(("127.0.0.1", 0), make_handler(state), bind_and_activate=False)
+        srv.socket.close()
+        srv.socket = socket.socket(fileno=a.fd)
+        srv.server_address = srv.socket.getsockname()
+        srv.server_activate()
+    else:
+        srv = ThreadingHTTPServer(("127.0.0.1", a.port), make_handler(state))
     srv.daemon_threads = True
     if a.cert:
         ctx = ssl.SSLContext(ssl.PROTOCOL_TLS_SERVER)

@@ -6,13 +6,11 @@ refused without ca_file and accepted with it; `fracrig export --to`."""
 import json
 import os
 import re
-import socket
 import subprocess
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import SRC, check, db, finish, fracrig, read, tmpdir, write  # noqa: E402
+from common import SRC, check, db, finish, fracrig, read, reserved_port, tmpdir, wait_for, write  # noqa: E402
 
 SERVER = os.path.join(SRC, "tests", "http_server.py")
 TOKEN = "s3cr3t-t0ken-4-lims"
@@ -20,26 +18,20 @@ work = tmpdir()
 servers = []
 
 
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
-
-
-def start_server(name, plan="", port=0, tls=None):
+def start_server(name, plan="", sock=None, tls=None):
+    """Start tests/http_server.py (on the reserved socket sock, if given) and
+    wait until it has written its port file, which it does once it listens.
+    The lifetime only reaps a server a crashed test left behind."""
     pf, log = os.path.join(work, name + ".port"), os.path.join(work, name + ".log")
     args = [sys.executable, SERVER, "--port-file", pf, "--log", log, "--plan", plan,
-            "--port", str(port), "--lifetime", "60"]
+            "--lifetime", "600"]
+    if sock is not None:
+        args += ["--fd", str(sock.fileno())]
     if tls:
         args += ["--cert", tls[0], "--key", tls[1]]
-    p = subprocess.Popen(args)
+    p = subprocess.Popen(args, pass_fds=(sock.fileno(),) if sock is not None else ())
     servers.append(p)
-    for _ in range(200):
-        if os.path.exists(pf):
-            break
-        time.sleep(0.02)
+    wait_for(lambda: os.path.exists(pf) or p.poll() is not None)
     with open(pf) as f:
         return int(f.read()), log, p
 
@@ -51,7 +43,9 @@ def requests(log):
         return [json.loads(line) for line in f]
 
 
-def config(name, url, timeout="2 s", ca=None, token_mode=0o600):
+# Generous: a loopback server answers in milliseconds, but a loaded machine
+# must not turn a slow answer into a timeout (the slow case sets its own).
+def config(name, url, timeout="10 s", ca=None, token_mode=0o600):
     tok = write(os.path.join(work, name + ".token"), TOKEN + "\n")
     os.chmod(tok, token_mode)
     text = read("etc/fracrig.conf")
@@ -114,7 +108,8 @@ check(re.search(r"^\s+1\s+1\s+delivered\s+1\s", p.stdout, re.M) is not None,
       "outbox lists the delivered row (%s)" % p.stdout)
 
 # --- server down, then up; a restart (a new process) delivers what is pending ---
-port = free_port()
+held = reserved_port()            # refused until the server takes it over
+port = held.getsockname()[1]
 conf = config("down", "http://127.0.0.1:%d/r" % port)
 dbp, p = run("down", conf)
 dbp2, p2 = run("down", conf)       # a second test into the same database
@@ -127,7 +122,8 @@ check(all("onnect" in (x["last_error"] or "") for x in o), "down: last error nam
       % [x["last_error"] for x in o])
 p = outbox(conf, dbp)
 check(p.returncode == 0 and p.stdout.count("pending") == 2, "down: `fracrig outbox` lists 2 pending")
-_, log, _ = start_server("down", port=port)
+_, log, _ = start_server("down", sock=held)
+held.close()
 p = outbox(conf, dbp, "--send", "--wait", "10")
 check(p.returncode == 0, "up: --send --wait delivers everything (%d: %s)" % (p.returncode, p.stderr))
 r = requests(log)
@@ -137,25 +133,34 @@ check(keys == want, "restart: both tests delivered once each, distinct keys (%s)
 check(all(x["status"] == "delivered" for x in rows(dbp)), "restart: outbox all delivered")
 
 # --- 503 with Retry-After: 3 s: not retried before then ---
-port, log, _ = start_server("busy", plan="503:ra=3")
+# The answer comes 1 s after the request (a slow server, or a loaded
+# machine): Retry-After counts from the answer, so the next attempt is at
+# least 3 s after the server answered (its clock is the client's: both are
+# this machine's real-time clock).  Only lower bounds: nothing here is
+# faster on a loaded machine.
+port, log, _ = start_server("busy", plan="503:ra=3:after=1")
 conf = config("busy", "http://127.0.0.1:%d/r" % port)
 dbp, p = run("busy", conf)
 o = rows(dbp)
+r = requests(log)
 check(o[0]["status"] == "pending" and o[0]["http_status"] == 503, "503: pending with HTTP 503")
-check(o[0]["next_attempt_s"] - time.time() > 1.0, "503: next attempt honours Retry-After (%.2f s away)"
-      % (o[0]["next_attempt_s"] - time.time()))
+check(len(r) == 1 and o[0]["next_attempt_s"] >= r[0]["t_answer"] + 3.0,
+      "503: next attempt Retry-After 3 s after the answer (%.2f s after it)"
+      % (o[0]["next_attempt_s"] - r[0]["t_answer"] if r else float("nan")))
 p = outbox(conf, dbp, "--send", "--wait", "10")
 r = requests(log)
 check(p.returncode == 0 and len(r) == 2, "503: delivered on the second request (%d)" % len(r))
 if len(r) == 2:
-    gap = r[1]["t"] - r[0]["t"]
-    check(gap >= 2.9, "503: second request %.2f s after the first (>= Retry-After 3 s)" % gap)
+    gap = r[1]["t"] - r[0]["t_answer"]
+    check(gap >= 3.0, "503: second request %.2f s after the first answer (>= Retry-After 3 s)" % gap)
     check(r[0]["key"] == r[1]["key"], "503: the retry carries the same Idempotency-Key")
 
 # --- a slow response past the timeout: retried with the same key; stored once ---
-port, log, _ = start_server("slow", plan="slow:2.5")
-conf = config("slow", "http://127.0.0.1:%d/r" % port, timeout="1 s")
-t0 = time.time()
+# 30 s is far past the 2 s timeout; the retry's answer is immediate (and
+# should a loaded machine make a retry time out too, the next one still
+# carries the same key: the count of stored reports is what must hold).
+port, log, _ = start_server("slow", plan="slow:30")
+conf = config("slow", "http://127.0.0.1:%d/r" % port, timeout="2 s")
 dbp, p = run("slow", conf)
 o = rows(dbp)
 check(o[0]["status"] == "pending" and "timed out" in (o[0]["last_error"] or ""),
@@ -163,8 +168,10 @@ check(o[0]["status"] == "pending" and "timed out" in (o[0]["last_error"] or ""),
 p = outbox(conf, dbp, "--send", "--wait", "10")
 r = requests(log)
 check(p.returncode == 0 and rows(dbp)[0]["status"] == "delivered", "slow: delivered on retry")
-check(len(r) == 2 and sum(x["stored"] for x in r) == 1 and r[1]["dup"],
-      "slow: two requests, one stored report (no duplicate) %s" % [(x["stored"], x["dup"]) for x in r])
+check(len(r) >= 2 and sum(x["stored"] for x in r) == 1 and r[0]["stored"]
+      and all(x["dup"] for x in r[1:]) and len(set(x["key"] for x in r)) == 1,
+      "slow: retried with the same key, one stored report (no duplicate) %s"
+      % [(x["stored"], x["dup"]) for x in r])
 
 # --- a 400 is final: failed, an alarm event, never retried ---
 port, log, _ = start_server("bad", plan="400,400")
