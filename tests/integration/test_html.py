@@ -125,7 +125,8 @@ argv = [chrome, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
         "--disable-background-networking", "--disable-component-update", "--disable-sync",
         "--user-data-dir=" + prof, "--remote-debugging-pipe", "--window-size=1100,900",
         "about:blank"]
-deadline = time.time() + 60
+# Bounds a hung browser only: a loaded machine may take long to start one.
+deadline = time.time() + 300
 b = Pipe(argv)
 try:
     tgt = b.send("Target.createTarget", {"url": "about:blank"}, deadline=deadline)["result"]["targetId"]
