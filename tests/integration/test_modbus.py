@@ -413,6 +413,8 @@ duration = 20 s
 """
 
 
+# The timeouts below only bound a hung run: a loaded machine runs a scaled
+# test slower than its scale (clock.h), never faster.
 def fault_run(name, faults, speed=FAULT_SPEED, **over):
     fpath = write(os.path.join(work, name + "-faults.ini"), faults)
     srv_, port_ = serve("--scene", "etc/scenes/paper.ini", "--speed", str(speed), "--faults", fpath)
@@ -420,7 +422,7 @@ def fault_run(name, faults, speed=FAULT_SPEED, **over):
     conf_ = config(regs_, name + ".conf", speed=speed, **over)
     dbp = os.path.join(work, name + ".db")
     p_ = fracrig("run", short, "--config", conf_, "--db", dbp, "--reports",
-                 os.path.join(work, name + "-reports"), timeout=120)
+                 os.path.join(work, name + "-reports"), timeout=300)
     stop(srv_)
     with db(dbp) as con:
         ev = [dict(r) for r in con.execute("SELECT t_s, level, kind, msg FROM event ORDER BY id")]
@@ -481,8 +483,10 @@ check(wd and down and 60 < wd[0]["t_s"] - down[-1]["t_s"] <= 61,
       "the watchdog trips at the first tick past 60 s (the config's) after comms were lost (%s)"
       % ([wd[0]["t_s"] - down[-1]["t_s"]] if wd and down else None))
 
+# Long enough (0.6 s of wall time) that a starved client reads inside it:
+# the first reading over max_dp ends the test, however long it would last.
 p, fdb, ev = fault_run("over", "[fault overpressure]\nkind = spike\nchannel = dp\nvalue = 400 kPa\n"
-                       "at = 1500 s\nduration = 30 s\n")
+                       "at = 1500 s\nduration = 300 s\n")
 check(p.returncode != 0 and "exceeds max_dp" in p.stderr,
       "an overpressure ends the test (rc %d: %s)" % (p.returncode, p.stderr.strip()))
 with db(fdb) as con:
