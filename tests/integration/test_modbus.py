@@ -364,15 +364,16 @@ short = write(os.path.join(work, "short.ini"), short)
 # Stage 1 is at stress from about 940 s, measured over [1840, 2140] s at
 # the earliest; stage 2 from about 2520 s to at least 3720 s (each window
 # restart moves the ends later).  Each fault lands where it shows.  The
-# windows are in the served rig's time, a few tens of ms of wall time each:
-# each lasts as long as the schedule allows (all below the 60 s watchdog,
-# which the client's ticks cannot outrun: clock.h), so that a client
-# starved for a moment still reads inside it.
+# windows are in the served rig's time, under 0.2 s of wall time each, and
+# a client starved through one misses it: each lasts as long as it may
+# (bad data under the 60 s watchdog, which the client's ticks cannot outrun
+# (clock.h); the freeze is bad only after its 20 s stale_time; the spike
+# must stay under 5 ticks to be a spike, not a step).
 TRANSIENT = """
 [fault drop]
 kind = drop
 at = 500 s
-duration = 40 s
+duration = 45 s
 [fault slow daq]
 kind = delay
 device = daq
@@ -384,12 +385,12 @@ kind = exception
 device = daq
 code = 4
 at = 2000 s
-duration = 30 s
+duration = 45 s
 [fault frozen dp]
 kind = freeze
 channel = dp
 at = 2800 s
-duration = 80 s
+duration = 60 s
 [fault dp spike]
 kind = spike
 channel = dp
@@ -400,16 +401,16 @@ duration = 4 s
 kind = dropout
 channel = width_l
 at = 3150 s
-duration = 20 s
+duration = 45 s
 [fault pump stall]
 kind = pump_stall
 at = 3300 s
-duration = 20 s
+duration = 45 s
 [fault jack leak]
 kind = jack_leak
 value = 0.5 MPa/min
 at = 3450 s
-duration = 20 s
+duration = 45 s
 """
 
 
