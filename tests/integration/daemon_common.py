@@ -103,9 +103,9 @@ class Daemon:
                 return False
             try:
                 r = self.request({"cmd": "status"}, timeout=2)
-                if r.get("ok"):
+                if r and r.get("ok"):
                     return True
-            except OSError:
+            except (OSError, ValueError):   # not listening yet, or cut off
                 pass
             time.sleep(0.05)
         return False
