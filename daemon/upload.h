@@ -112,9 +112,12 @@ struct upload_stats {
 
 /* Sends up to `max` outbox rows due at Unix time `now` and records each
  * outcome in the store (status, attempts, next attempt, last error; an
- * alarm event on a permanent failure).  Returns 0 or the store's error. */
+ * alarm event on a permanent failure).  A retry's next attempt counts
+ * from when the answer came (the later of `now` and the real-time clock
+ * after the request).  Returns 0 or the store's error. */
 /* Records one attempt's outcome in row o and the store: attempts + 1,
- * status, next attempt at now + backoff, last error; an alarm event on a
+ * status, next attempt at backoff after the later of `now` and the
+ * real-time clock (the answer's arrival), last error; an alarm event on a
  * permanent failure. *stats may be NULL.  Returns 0 or the store's error. */
 int  upload_record(struct store *st, struct store_outbox *o, const struct upload_attempt *a,
 		   double now, struct upload_stats *stats);

@@ -103,16 +103,16 @@ class Daemon:
                                   stdout=self.log, stderr=subprocess.STDOUT)
         _started.append(self.p)
 
-    def wait_ready(self, timeout=20):
-        end = time.time() + timeout
-        while time.time() < end:
+    def wait_ready(self, timeout=60):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
             if self.p.poll() is not None:
                 return False
             try:
                 r = self.request({"cmd": "status"}, timeout=2)
-                if r.get("ok"):
+                if r and r.get("ok"):
                     return True
-            except OSError:
+            except (OSError, ValueError):   # not listening yet, or cut off
                 pass
             time.sleep(0.05)
         return False

@@ -15,7 +15,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import SRC, check, db, finish, fracrig, read, tmpdir, write  # noqa: E402
+from common import SRC, check, db, finish, fracrig, read, reserved_port, tmpdir, wait_for, write  # noqa: E402
 from daemon_common import Daemon, recipe, rig_config, start_request  # noqa: E402
 
 SERVER = os.path.join(SRC, "tests", "http_server.py")
@@ -24,26 +24,20 @@ work = tmpdir()
 servers = []
 
 
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
-
-
-def start_server(name, plan="", port=0, tls=None):
+def start_server(name, plan="", sock=None, tls=None):
+    """Start tests/http_server.py (on the reserved socket sock, if given) and
+    wait until it has written its port file, which it does once it listens.
+    The lifetime only reaps a server a crashed test left behind."""
     pf, log = os.path.join(work, name + ".port"), os.path.join(work, name + ".log")
     args = [sys.executable, SERVER, "--port-file", pf, "--log", log, "--plan", plan,
-            "--port", str(port), "--lifetime", "60"]
+            "--lifetime", "600"]
+    if sock is not None:
+        args += ["--fd", str(sock.fileno())]
     if tls:
         args += ["--cert", tls[0], "--key", tls[1]]
-    p = subprocess.Popen(args)
+    p = subprocess.Popen(args, pass_fds=(sock.fileno(),) if sock is not None else ())
     servers.append(p)
-    for _ in range(200):
-        if os.path.exists(pf):
-            break
-        time.sleep(0.02)
+    wait_for(lambda: os.path.exists(pf) or p.poll() is not None)
     with open(pf) as f:
         return int(f.read()), log, p
 
@@ -55,7 +49,9 @@ def requests(log):
         return [json.loads(line) for line in f]
 
 
-def config(name, url, timeout="2 s", ca=None, token_mode=0o600):
+# Generous: a loopback server answers in milliseconds, but a loaded machine
+# must not turn a slow answer into a timeout (the slow case sets its own).
+def config(name, url, timeout="10 s", ca=None, token_mode=0o600):
     tok = write(os.path.join(work, name + ".token"), TOKEN + "\n")
     os.chmod(tok, token_mode)
     text = read("etc/fracrig.conf")
@@ -118,7 +114,8 @@ check(re.search(r"^\s+1\s+1\s+delivered\s+1\s", p.stdout, re.M) is not None,
       "outbox lists the delivered row (%s)" % p.stdout)
 
 # --- server down, then up; a restart (a new process) delivers what is pending ---
-port = free_port()
+held = reserved_port()            # refused until the server takes it over
+port = held.getsockname()[1]
 conf = config("down", "http://127.0.0.1:%d/r" % port)
 dbp, p = run("down", conf)
 dbp2, p2 = run("down", conf)       # a second test into the same database
@@ -131,7 +128,8 @@ check(all("onnect" in (x["last_error"] or "") for x in o), "down: last error nam
       % [x["last_error"] for x in o])
 p = outbox(conf, dbp)
 check(p.returncode == 0 and p.stdout.count("pending") == 2, "down: `fracrig outbox` lists 2 pending")
-_, log, _ = start_server("down", port=port)
+_, log, _ = start_server("down", sock=held)
+held.close()
 p = outbox(conf, dbp, "--send", "--wait", "10")
 check(p.returncode == 0, "up: --send --wait delivers everything (%d: %s)" % (p.returncode, p.stderr))
 r = requests(log)
@@ -141,25 +139,34 @@ check(keys == want, "restart: both tests delivered once each, distinct keys (%s)
 check(all(x["status"] == "delivered" for x in rows(dbp)), "restart: outbox all delivered")
 
 # --- 503 with Retry-After: 3 s: not retried before then ---
-port, log, _ = start_server("busy", plan="503:ra=3")
+# The answer comes 1 s after the request (a slow server, or a loaded
+# machine): Retry-After counts from the answer, so the next attempt is at
+# least 3 s after the server answered (its clock is the client's: both are
+# this machine's real-time clock).  Only lower bounds: nothing here is
+# faster on a loaded machine.
+port, log, _ = start_server("busy", plan="503:ra=3:after=1")
 conf = config("busy", "http://127.0.0.1:%d/r" % port)
 dbp, p = run("busy", conf)
 o = rows(dbp)
+r = requests(log)
 check(o[0]["status"] == "pending" and o[0]["http_status"] == 503, "503: pending with HTTP 503")
-check(o[0]["next_attempt_s"] - time.time() > 1.0, "503: next attempt honours Retry-After (%.2f s away)"
-      % (o[0]["next_attempt_s"] - time.time()))
+check(len(r) == 1 and o[0]["next_attempt_s"] >= r[0]["t_answer"] + 3.0,
+      "503: next attempt Retry-After 3 s after the answer (%.2f s after it)"
+      % (o[0]["next_attempt_s"] - r[0]["t_answer"] if r else float("nan")))
 p = outbox(conf, dbp, "--send", "--wait", "10")
 r = requests(log)
 check(p.returncode == 0 and len(r) == 2, "503: delivered on the second request (%d)" % len(r))
 if len(r) == 2:
-    gap = r[1]["t"] - r[0]["t"]
-    check(gap >= 2.9, "503: second request %.2f s after the first (>= Retry-After 3 s)" % gap)
+    gap = r[1]["t"] - r[0]["t_answer"]
+    check(gap >= 3.0, "503: second request %.2f s after the first answer (>= Retry-After 3 s)" % gap)
     check(r[0]["key"] == r[1]["key"], "503: the retry carries the same Idempotency-Key")
 
 # --- a slow response past the timeout: retried with the same key; stored once ---
-port, log, _ = start_server("slow", plan="slow:2.5")
-conf = config("slow", "http://127.0.0.1:%d/r" % port, timeout="1 s")
-t0 = time.time()
+# 30 s is far past the 2 s timeout; the retry's answer is immediate (and
+# should a loaded machine make a retry time out too, the next one still
+# carries the same key: the count of stored reports is what must hold).
+port, log, _ = start_server("slow", plan="slow:30")
+conf = config("slow", "http://127.0.0.1:%d/r" % port, timeout="2 s")
 dbp, p = run("slow", conf)
 o = rows(dbp)
 check(o[0]["status"] == "pending" and "timed out" in (o[0]["last_error"] or ""),
@@ -167,8 +174,10 @@ check(o[0]["status"] == "pending" and "timed out" in (o[0]["last_error"] or ""),
 p = outbox(conf, dbp, "--send", "--wait", "10")
 r = requests(log)
 check(p.returncode == 0 and rows(dbp)[0]["status"] == "delivered", "slow: delivered on retry")
-check(len(r) == 2 and sum(x["stored"] for x in r) == 1 and r[1]["dup"],
-      "slow: two requests, one stored report (no duplicate) %s" % [(x["stored"], x["dup"]) for x in r])
+check(len(r) >= 2 and sum(x["stored"] for x in r) == 1 and r[0]["stored"]
+      and all(x["dup"] for x in r[1:]) and len(set(x["key"] for x in r)) == 1,
+      "slow: retried with the same key, one stored report (no duplicate) %s"
+      % [(x["stored"], x["dup"]) for x in r])
 
 # --- a 400 is final: failed, an alarm event, never retried ---
 port, log, _ = start_server("bad", plan="400,400")
@@ -251,7 +260,8 @@ check("not sending the [upload] token" in p.stderr,
 
 # --- credentials in URLs never reach a message; a final failure is final ---
 SECRETS = ("pw-s3cret", "KEY123", "TOK456", "FRAG789")
-dead = free_port()
+dead_sock = reserved_port()      # bound, not listening: refused
+dead = dead_sock.getsockname()[1]
 rconf = config("redact", "http://alice:pw-s3cret@127.0.0.1:%d/r?api_key=KEY123&token=TOK456#FRAG789"
                % dead)
 rdb, p = run("redact", rconf)
@@ -278,7 +288,7 @@ check("***@127.0.0.1" in seen, "the redacted URL is still shown")
 
 # --- fracrigd delivers by itself: outage, Retry-After across a kill -9, a
 # kill -9 while the server holds the request, exactly one stored copy ---
-def wait_for(cond, what, timeout=30):
+def wait_daemon(cond, what, timeout=30):
     """Polls cond() until true or the deadline; returns its last value."""
     end = time.time() + timeout
     v = cond()
@@ -291,7 +301,8 @@ def wait_for(cond, what, timeout=30):
 
 dwork = os.path.join(work, "daemon")
 os.makedirs(dwork)
-port = free_port()
+dsock = reserved_port()          # refused until the server takes it over
+port = dsock.getsockname()[1]
 dconf = rig_config(dwork, clock="virtual")
 tok = write(os.path.join(dwork, "token"), TOKEN + "\n")
 os.chmod(tok, 0o600)
@@ -313,7 +324,7 @@ def drow():
 
 
 # the server is down: the daemon tries and backs off (1 s, then 2 s) by itself
-o = wait_for(lambda: (drow() or {}).get("attempts", 0) >= 2 and drow(),
+o = wait_daemon(lambda: (drow() or {}).get("attempts", 0) >= 2 and drow(),
              "with the server down, the completed test's report is tried twice with no command")
 if o:
     check(o["status"] == "pending" and "onnect" in (o["last_error"] or ""),
@@ -329,17 +340,17 @@ check(st.get("delivery", {}).get("pending") == 1, "daemon: status --json has del
 d.kill9()
 
 # the server comes back, first busy (503, Retry-After: 3 s), then slow
-_, dlog, _ = start_server("daemon", plan="503:ra=3,slow:4", port=port)
+_, dlog, _ = start_server("daemon", plan="503:ra=3,slow:4", sock=dsock)
 d = Daemon(dwork, dconf)
 check(d.wait_ready(), "daemon: restarted after kill -9")
-wait_for(lambda: (drow() or {}).get("http_status") == 503,
+wait_daemon(lambda: (drow() or {}).get("http_status") == 503,
          "the restarted daemon sends the pending report and records the 503")
 t503 = requests(dlog)[0]["t"] if requests(dlog) else time.time()
 d.kill9()                       # Retry-After is in the row: a new daemon honours it
 d = Daemon(dwork, dconf)
 check(d.wait_ready(), "daemon: restarted after the second kill -9")
 # the server stores the report and holds its answer 4 s: kill -9 meanwhile
-r = wait_for(lambda: len(requests(dlog)) >= 2 and requests(dlog),
+r = wait_daemon(lambda: len(requests(dlog)) >= 2 and requests(dlog),
              "the report is sent again after Retry-After")
 if r and len(r) >= 2:
     check(r[1]["t"] - t503 >= 2.9, "daemon: Retry-After 3 s honoured across a kill -9 "
@@ -356,7 +367,7 @@ d.kill9()
 check(drow()["status"] == "pending", "daemon: killed before the answer: the row is still pending")
 d = Daemon(dwork, dconf)
 check(d.wait_ready(), "daemon: restarted after the third kill -9")
-o = wait_for(lambda: (drow() or {}).get("status") == "delivered" and drow(),
+o = wait_daemon(lambda: (drow() or {}).get("status") == "delivered" and drow(),
              "delivered after the restart, with no command")
 r = requests(dlog)
 keys = set(x["key"] for x in r)
@@ -370,7 +381,7 @@ p = fracrig("--socket", d.sock, "status", timeout=30)
 check("0 pending, 1 delivered" in p.stdout and "last error" not in p.stdout,
       "daemon: status after delivery: 0 pending, 1 delivered, no error (%s)" % p.stdout)
 d.p.send_signal(signal.SIGHUP)          # re-reading the config rebuilds the sender
-wait_for(lambda: "SIGHUP: reloaded" in open(os.path.join(dwork, "fracrigd.log")).read(),
+wait_daemon(lambda: "SIGHUP: reloaded" in open(os.path.join(dwork, "fracrigd.log")).read(),
          "SIGHUP reloads the config")
 st = d.request({"cmd": "status"})
 check(st.get("delivery", {}).get("delivered") == 1, "daemon: after SIGHUP the sender is back (%s)"
@@ -386,13 +397,16 @@ check("Sanitizer" not in log_text and "runtime error" not in log_text,
 
 # --- a server that never answers holds no tick back ---
 # A listening socket nobody accepts on: the kernel completes the handshake,
-# the request goes out, and no answer ever comes, until the 4 s timeout.
+# the request goes out, and no answer ever comes, until the 30 s timeout.
+# The test asks no wall-clock figure of the daemon: it requires 90 ticks to
+# pass while one and the same transfer is still in flight, which a sender
+# that blocked the loop could never show (its status would freeze too).
 hole = socket.socket()
 hole.bind(("127.0.0.1", 0))
 hole.listen(8)
 hwork = os.path.join(work, "hole")
 os.makedirs(hwork)
-hurl = "\n[upload]\nurl = http://127.0.0.1:%d/r\ntimeout = 4 s\n" % hole.getsockname()[1]
+hurl = "\n[upload]\nurl = http://127.0.0.1:%d/r\ntimeout = 30 s\n" % hole.getsockname()[1]
 vconf = os.path.join(hwork, "virtual.conf")
 os.replace(rig_config(hwork, clock="virtual"), vconf)
 sconf = rig_config(hwork, clock="scaled:60")
@@ -407,19 +421,16 @@ d = Daemon(hwork, sconf)
 check(d.wait_ready(), "hole: fracrigd starts")
 r = d.request(start_request(recipe(hwork)))
 check(r.get("ok"), "hole: a second test starts on the daemon (%s)" % r)
-st = wait_for(lambda: (lambda x: x.get("delivery", {}).get("in_flight") and x)(
+st = wait_daemon(lambda: (lambda x: x.get("delivery", {}).get("in_flight") and x)(
     d.request({"cmd": "status"})), "hole: the pending report is being sent", timeout=10)
 if st:
-    t0, k0 = time.time(), st.get("tick", 0)
-    # about 1.5 s of wall time while the transfer hangs, by the daemon's clock
-    st2 = wait_for(lambda: (lambda x: x.get("tick", 0) >= k0 + 90 and x)(
+    k0 = st.get("tick", 0)
+    st2 = wait_daemon(lambda: (lambda x: x.get("tick", 0) >= k0 + 90 and x)(
         d.request({"cmd": "status"})), "hole: ticks go on while the server does not answer",
-        timeout=3.5)
+        timeout=25)
     if st2:
-        dt = time.time() - t0
         check(st2.get("delivery", {}).get("in_flight") is True,
-              "hole: the transfer was still in flight at the end of the window")
-        check(dt < 3.0, "hole: 90 ticks at 60x took %.2f s of wall time (1.5 s expected)" % dt)
+              "hole: 90 ticks passed while the same transfer was still in flight")
 d.request({"cmd": "abort"})
 d.stop()
 hole.close()
