@@ -65,3 +65,4 @@ foreach t : ['run', 'bad_input', 'upload', 'report_schema', 'html', 'modbus', 'f
     is_parallel : false, timeout : 600)
 endforeach
 subdir('bench')
+subdir('fuzz')

@@ -1,0 +1,64 @@
+/* fuzz_csv.c -- the CSV import (replay_import_csv) on any text, with
+ * etc/recipes/baseline-3-27.ini (tick 1 s) and etc/fracrig.conf, into a
+ * scratch database.  Properties: no sanitizer report; a refusal has a
+ * one-line message; an accepted CSV leaves a completed test of backend
+ * "import" whose frame count is the number of data rows it stored.
+ * The database is fuzz_store.h's scratch file. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "err.h"
+#include "replay.h"
+#include "rigconf.h"
+#include "store.h"
+#include "fuzz.h"
+#include "fuzz_store.h"
+#include "fuzz_ini_check.h"
+
+#define STORE_REUSE 200
+
+static struct rigconf rig;
+static char recipe[1024];
+static struct store *st;
+
+int
+LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+	char err[FR_ERRLEN];
+
+	(void)argc;
+	(void)argv;
+	if (rigconf_load(&rig, fuzz_src("etc/fracrig.conf"), err, sizeof err) < 0)
+		fuzz_fail("etc/fracrig.conf: %s", err);
+	snprintf(recipe, sizeof recipe, "%s", fuzz_copy("etc/recipes/baseline-3-27.ini", "recipe.ini"));
+	return 0;
+}
+
+int
+LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+	char err[FR_ERRLEN] = "";
+	const char *csv;
+	int64_t id = 0;
+	int rc;
+
+	if (recipe[0] == '\0')
+		LLVMFuzzerInitialize(NULL, NULL);
+	st = fuzz_store(STORE_REUSE);
+	csv = fuzz_file("import.csv", data, size);
+	rc = replay_import_csv(st, &rig, csv, recipe, NULL, &id, err, sizeof err);
+	fuzz_check_err("replay_import_csv", rc, err);
+	fuzz_debug("replay_import_csv: %d %s", rc, err);
+	if (rc == 0) {
+		struct store_test t = { 0 };
+		if (store_test_get(st, id, &t) < 0)
+			fuzz_fail("import returned test %lld, which is not stored", (long long)id);
+		if (t.status == NULL || strcmp(t.status, "completed") != 0 ||
+		    t.backend == NULL || strcmp(t.backend, "import") != 0 || t.n_ticks < 1)
+			fuzz_fail("imported test %lld: status %s, backend %s, %lld frames",
+				  (long long)id, t.status ? t.status : "NULL",
+				  t.backend ? t.backend : "NULL", (long long)t.n_ticks);
+		store_test_clear(&t);
+	}
+	return 0;
+}

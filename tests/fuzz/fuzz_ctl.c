@@ -1,0 +1,183 @@
+/* fuzz_ctl.c -- the control socket's request parser, two ways:
+ *   1. ctl_parse_request on every line of the input (split at '\n'), and
+ *      on the whole input as one line (so lengths past CTL_MAX_LINE come);
+ *   2. the whole input sent byte for byte to a real server (ctl_open on a
+ *      socket in a private directory) by a real client, the server driven
+ *      by ctl_pollfds/ctl_process as fracrigd's loop does, its handler a
+ *      stub ("watch" watches and gets a broadcast; "status" answers; the
+ *      rest are unknown commands); then the client shuts its side and
+ *      reads every reply until the server closes.
+ * Properties: no sanitizer report; the parser returns 0 with an object
+ * whose "cmd" is a string, or < 0 with a message and no object; every
+ * reply line from the server is a JSON object with a boolean "ok"; the
+ * server never stalls (nothing to do for a second with input unsent or
+ * the connection open is a failure). */
+#include <errno.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+#include <jansson.h>
+#include "control.h"
+#include "err.h"
+#include "fuzz.h"
+
+static struct ctl *srv;
+static char sock_path[300];
+
+static json_t *
+handler(void *user, struct ctl *s, int client, const char *cmd, json_t *req)
+{
+	(void)user;
+	(void)req;
+	if (strcmp(cmd, "watch") == 0) {
+		json_t *ev = json_pack("{s:s, s:s}", "event", "state", "cmd", cmd);
+		ctl_watch(s, client);
+		ctl_broadcast(s, ev);
+		json_decref(ev);
+		return json_pack("{s:b}", "ok", 1);
+	}
+	if (strcmp(cmd, "status") == 0)
+		return json_pack("{s:b, s:s}", "ok", 1, "state", "idle");
+	return NULL;
+}
+
+static void
+close_srv(void)
+{
+	ctl_close(srv);
+	srv = NULL;
+}
+
+int
+LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+	char err[FR_ERRLEN];
+
+	(void)argc;
+	(void)argv;
+	snprintf(sock_path, sizeof sock_path, "%s/ctl.sock", fuzz_dir());
+	if (ctl_open(&srv, sock_path, handler, NULL, err, sizeof err) < 0)
+		fuzz_fail("ctl_open: %s", err);
+	atexit(close_srv);
+	return 0;
+}
+
+static void
+parse_one(const char *line, size_t n)
+{
+	char err[FR_ERRLEN] = "";
+	json_t *req = (json_t *)1;
+	int rc = ctl_parse_request(line, n, &req, err, sizeof err);
+
+	if (rc == 0) {
+		if (!json_is_object(req) || !json_is_string(json_object_get(req, "cmd")))
+			fuzz_fail("ctl_parse_request accepted a request without a string cmd");
+		json_decref(req);
+	} else if (req != NULL || err[0] == '\0') {
+		fuzz_fail("ctl_parse_request failed (%d) with %s", rc,
+			  req != NULL ? "an object" : "no message");
+	}
+}
+
+/* One reply line: a JSON object with a boolean "ok", or a broadcast. */
+static void
+check_reply(const char *line, size_t n)
+{
+	json_error_t je;
+	json_t *j = json_loadb(line, n, 0, &je);
+
+	fuzz_debug("reply: %.*s", (int)(n > 200 ? 200 : n), line);
+	if (j == NULL || !json_is_object(j) ||
+	    (!json_is_boolean(json_object_get(j, "ok")) && json_object_get(j, "event") == NULL))
+		fuzz_fail("reply '%.*s' is not an object with a boolean ok", (int)(n > 200 ? 200 : n),
+			  line);
+	json_decref(j);
+}
+
+static void
+converse(const uint8_t *data, size_t size)
+{
+	struct sockaddr_un sa = { .sun_family = AF_UNIX };
+	static char in[1 << 21];
+	size_t sent = 0, nin = 0;
+	int fd, shut = 0, open_ = 1;
+
+	memcpy(sa.sun_path, sock_path, strlen(sock_path) + 1);
+	fd = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+	if (fd < 0 || connect(fd, (struct sockaddr *)&sa, sizeof sa) < 0)
+		fuzz_fail("connect %s: %s", sock_path, strerror(errno));
+	while (open_) {
+		struct pollfd pfd[CTL_MAX_CLIENTS + 2];
+		size_t n = ctl_pollfds(srv, pfd, CTL_MAX_CLIENTS + 1);
+		pfd[n].fd = fd;
+		pfd[n].events = POLLIN | (sent < size ? POLLOUT : 0);
+		pfd[n].revents = 0;
+		int r = poll(pfd, n + 1, 1000);
+		if (r < 0 && errno == EINTR)
+			continue;
+		if (r <= 0)
+			fuzz_fail("control socket stalled (%zu of %zu bytes sent)", sent, size);
+		ctl_process(srv, pfd, n);
+		if (sent < size && (pfd[n].revents & POLLOUT)) {
+			ssize_t w = send(fd, data + sent, size - sent, MSG_NOSIGNAL);
+			if (w > 0)
+				sent += (size_t)w;
+			else if (w < 0 && errno != EAGAIN)
+				sent = size;       /* the server closed: an oversized line */
+		}
+		if (sent == size && !shut) {
+			shutdown(fd, SHUT_WR);
+			shut = 1;
+		}
+		if (pfd[n].revents & (POLLIN | POLLHUP | POLLERR)) {
+			ssize_t got = recv(fd, in + nin, sizeof in - nin, 0);
+			if (got == 0 || (got < 0 && errno != EAGAIN)) {
+				open_ = 0;
+			} else if (got > 0) {
+				nin += (size_t)got;
+				char *p = in, *nl;
+				while ((nl = memchr(p, '\n', nin - (size_t)(p - in))) != NULL) {
+					check_reply(p, (size_t)(nl - p));
+					p = nl + 1;
+				}
+				nin -= (size_t)(p - in);
+				memmove(in, p, nin);
+				if (nin == sizeof in)
+					fuzz_fail("a reply line longer than %zu bytes", sizeof in);
+			}
+		}
+	}
+	if (nin > 0)
+		fuzz_fail("the server closed in the middle of a reply line");
+	close(fd);
+	/* Let the server see the close before the next input connects. */
+	for (int i = 0; i < 4; i++) {
+		struct pollfd pfd[CTL_MAX_CLIENTS + 1];
+		size_t n = ctl_pollfds(srv, pfd, CTL_MAX_CLIENTS + 1);
+		if (n <= 1 || poll(pfd, n, 0) <= 0)
+			break;
+		ctl_process(srv, pfd, n);
+	}
+}
+
+int
+LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+	const char *p = (const char *)data, *end = p + size;
+
+	if (srv == NULL)
+		LLVMFuzzerInitialize(NULL, NULL);
+	while (p < end) {
+		const char *nl = memchr(p, '\n', (size_t)(end - p));
+		size_t n = nl != NULL ? (size_t)(nl - p) : (size_t)(end - p);
+		parse_one(p, n);
+		p += n + 1;
+	}
+	parse_one((const char *)data, size);
+	converse(data, size);
+	return 0;
+}
