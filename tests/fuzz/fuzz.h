@@ -34,6 +34,9 @@ const char *fuzz_dir(void);
 const char *fuzz_file(const char *name, const void *data, size_t size);
 /* Copy a file of the source tree into fuzz_dir under name. */
 const char *fuzz_copy(const char *rel, const char *name);
+/* The same without its comment and blank lines: a shorter text to store
+ * for every input where the comments are not what is fuzzed. */
+const char *fuzz_copy_bare(const char *rel, const char *name);
 
 /* A line on stderr when FUZZ_DEBUG is set (what an input did: for
  * checking that seeds reach the paths they are meant for). */

@@ -145,6 +145,28 @@ fuzz_copy(const char *rel, const char *name)
 	return fuzz_file(name, buf, n);
 }
 
+const char *
+fuzz_copy_bare(const char *rel, const char *name)
+{
+	FILE *f = fopen(fuzz_src(rel), "rb");
+	static char buf[1 << 16];
+	char line[1024];
+	size_t n = 0;
+
+	if (f == NULL)
+		fuzz_fail("%s: %s (run from the source tree or set FRACRIG_SRCDIR)",
+			  fuzz_src(rel), strerror(errno));
+	while (fgets(line, sizeof line, f) != NULL) {
+		size_t k = strlen(line);
+		if (line[0] == '#' || line[0] == ';' || line[0] == '\n' || n + k >= sizeof buf)
+			continue;
+		memcpy(buf + n, line, k);
+		n += k;
+	}
+	fclose(f);
+	return fuzz_file(name, buf, n);
+}
+
 uint8_t
 fuzz_u8(struct fuzz_in *in)
 {

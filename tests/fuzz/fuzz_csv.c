@@ -1,5 +1,6 @@
 /* fuzz_csv.c -- the CSV import (replay_import_csv) on any text, with
- * etc/recipes/baseline-3-27.ini (tick 1 s) and etc/fracrig.conf, into a
+ * etc/recipes/baseline-3-27.ini (tick 1 s) and etc/fracrig.conf (both
+ * without their comments, which every input would store again), into a
  * scratch database.  Properties: no sanitizer report; a refusal has a
  * one-line message; an accepted CSV leaves a completed test of backend
  * "import" whose frame count is the number of data rows it stored.
@@ -15,7 +16,7 @@
 #include "fuzz_store.h"
 #include "fuzz_ini_check.h"
 
-#define STORE_REUSE 200
+#define STORE_REUSE 2000
 
 static struct rigconf rig;
 static char recipe[1024];
@@ -28,9 +29,9 @@ LLVMFuzzerInitialize(int *argc, char ***argv)
 
 	(void)argc;
 	(void)argv;
-	if (rigconf_load(&rig, fuzz_src("etc/fracrig.conf"), err, sizeof err) < 0)
+	if (rigconf_load(&rig, fuzz_copy_bare("etc/fracrig.conf", "fracrig.conf"), err, sizeof err) < 0)
 		fuzz_fail("etc/fracrig.conf: %s", err);
-	snprintf(recipe, sizeof recipe, "%s", fuzz_copy("etc/recipes/baseline-3-27.ini", "recipe.ini"));
+	snprintf(recipe, sizeof recipe, "%s", fuzz_copy_bare("etc/recipes/baseline-3-27.ini", "recipe.ini"));
 	return 0;
 }
 

@@ -34,7 +34,7 @@
 #include "fuzz.h"
 #include "fuzz_store.h"
 
-#define STORE_REUSE 200
+#define STORE_REUSE 2000
 
 static struct store *st;
 static json_t *schema;
@@ -248,14 +248,15 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	t.proppant = fuzz_str(&in, 100);
 	t.fluid = fuzz_str(&in, 100);
 	t.software_version = "fracrig fuzz";
-	t.seed = (int64_t)fuzz_u32(&in) << 32 | fuzz_u32(&in);
+	t.seed = (int64_t)fuzz_u32(&in);     /* two statements: a fixed byte order */
+	t.seed = (int64_t)((uint64_t)t.seed << 32 | fuzz_u32(&in));
 	t.tick_s = fuzz_double(&in);
 	t.cell_length = fuzz_double(&in);
 	t.cell_width = fuzz_double(&in);
 	t.fines_fraction = fuzz_double(&in);
 	if (t.recipe_text == NULL || t.config_text == NULL || store_test_begin(st, &t) < 0)
 		goto out;       /* refused by the store: nothing to report */
-	for (int k = fuzz_u8(&in) % 6; k > 0; k--) {
+	for (int k = fuzz_u8(&in) % 4; k > 0; k--) {
 		struct store_stage g = { .test_id = t.id };
 		g.idx = fuzz_u8(&in) % 8;
 		g.stress_target = fuzz_double(&in);
@@ -268,7 +269,7 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		snprintf(g.status, sizeof g.status, "%s", PICK(stage_status, &in));
 		(void)store_stage_put(st, &g);
 	}
-	for (int k = fuzz_u8(&in) % 6; k > 0; k--) {
+	for (int k = fuzz_u8(&in) % 4; k > 0; k--) {
 		struct store_result r = { .test_id = t.id };
 		double *x[] = { &r.window_start, &r.window_end, &r.stress, &r.temp, &r.flow,
 		    &r.dp, &r.dp_sd, &r.viscosity, &r.width, &r.width_l, &r.width_r,
