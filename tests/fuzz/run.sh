@@ -20,8 +20,11 @@ shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(recipe rigconf scene regmap csv ctl modbus report)
 
+# Debian's clang-14 (the `clang` name comes from another package).
+cc=$(command -v clang-14 || command -v clang || true)
+[ -n "$cc" ] || { echo "run.sh: no clang (bash .ci/install-deps installs clang-14)" >&2; exit 2; }
 if [ ! -f build-fuzz/build.ninja ]; then
-	CC=clang meson setup build-fuzz -Dfuzz=true -Db_sanitize=address,undefined \
+	CC=$cc meson setup build-fuzz -Dfuzz=true -Db_sanitize=address,undefined \
 		-Db_lundef=false -Dbuildtype=debugoptimized \
 		-Dc_args='-fsanitize=fuzzer-no-link -fno-sanitize-recover=undefined' >/dev/null
 fi
