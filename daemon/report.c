@@ -184,10 +184,17 @@ jstr(const char *s)
 	return v;
 }
 
+/* The report prints 10 significant digits (JSON_REAL_PRECISION below); a
+ * number within that rounding of DBL_MAX prints as 1.797693135e308, which
+ * no JSON reader can take back (it overflows a double), so such a number
+ * is as unreportable as inf and becomes null too.  Found by
+ * tests/fuzz/fuzz_report.c. */
+#define JNUM_MAX 1.797693134e308
+
 static json_t *
 jnum(double x)
 {
-	return isfinite(x) ? json_real(x) : json_null();
+	return isfinite(x) && fabs(x) <= JNUM_MAX ? json_real(x) : json_null();
 }
 
 /* json_object_set_new steals v even on failure, and fails on a NULL v, so
