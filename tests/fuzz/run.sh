@@ -31,8 +31,14 @@ fi
 meson compile -C build-fuzz $(printf 'tests/fuzz/fuzz_%s ' "${targets[@]}") >/dev/null
 
 export FRACRIG_SRCDIR=$PWD
-# The scratch files go to memory when it is there.
-[ -d /dev/shm ] && export TMPDIR=/dev/shm
+# The targets' scratch files go to memory when it is there, in a directory
+# of this run's own: libFuzzer ends a timed run with _Exit, so a target's
+# atexit clean-up does not run, and the directory goes here instead.
+base=/tmp
+[ -d /dev/shm ] && base=/dev/shm
+TMPDIR=$(mktemp -d "$base/fracrig-fuzz-run.XXXXXX")
+export TMPDIR
+trap 'rm -rf "$TMPDIR"' EXIT
 export ASAN_OPTIONS=abort_on_error=1:detect_leaks=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 fail=0
