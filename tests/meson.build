@@ -77,3 +77,4 @@ foreach t : ['run', 'bad_input', 'upload', 'cli_io', 'report_schema', 'html', 'm
     is_parallel : false, timeout : 600)
 endforeach
 subdir('bench')
+subdir('fuzz')
