@@ -14,6 +14,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 #include "client.h"
+#include "cmd.h"
 #include "control.h"
 #include "err.h"
 #include "log.h"
@@ -276,28 +277,35 @@ watch(struct conn *k)
 
 /* What a successful reply means to the person who typed the verb. */
 static int
-print_reply(struct conn *k, const char *verb, json_t *rep, int as_json)
+print_reply(struct conn *k, enum ctl_cmd_id id, json_t *rep, int as_json)
 {
+	char name[1024];
+
 	if (as_json) {
 		char *txt = json_dumps(rep, JSON_COMPACT);
 		printf("%s\n", txt != NULL ? txt : "{}");
 		free(txt);
-	} else if (strcmp(verb, "status") == 0) {
+		return 0;
+	}
+	switch (id) {
+	case CTL_STATUS:
 		print_status(rep);
-	} else if (strcmp(verb, "start") == 0) {
-		char name[1024];
-
+		break;
+	case CTL_START:
 		printf("test %lld started: %s (%lld stages)\n",
 		       (long long)json_integer_value(json_object_get(rep, "test")),
 		       cli_safe_text(sget(rep, "name"), name, sizeof name),
 		       (long long)json_integer_value(json_object_get(rep, "n_stages")));
-	} else if (strcmp(verb, "watch") == 0) {
+		break;
+	case CTL_WATCH:
 		if (json_is_true(json_object_get(rep, "running")))
 			return watch(k);
 		printf("no test is running\n");
-	} else {
+		break;
+	default:
 		printf("test %lld: %s\n", (long long)json_integer_value(json_object_get(rep, "test")),
-		       strcmp(verb, "abort") == 0 ? "aborted" : sget(rep, "state"));
+		       id == CTL_ABORT ? "aborted" : sget(rep, "state"));
+		break;
 	}
 	return 0;
 }
@@ -370,11 +378,11 @@ out:
 }
 
 static json_t *
-make_request(const char *verb, const char *arg)
+make_request(enum ctl_cmd_id id, const char *arg)
 {
 	char abs[PATH_MAX];
 
-	if (strcmp(verb, "start") == 0) {
+	if (id == CTL_START) {
 		/* The path is only the record's name for the recipe: absolute,
 		 * so that it says where the text came from. */
 		char cwd[PATH_MAX], *txt;
@@ -389,7 +397,7 @@ make_request(const char *verb, const char *arg)
 		}
 		if ((text = read_recipe(arg)) == NULL)
 			return NULL;
-		req = json_pack("{s:s, s:s%, s:o}", "cmd", "start", "recipe", abs, strlen(abs),
+		req = json_pack("{s:s, s:s%, s:o}", "cmd", ctl_cmds[id].name, "recipe", abs, strlen(abs),
 				"text", text);
 		txt = req != NULL ? json_dumps(req, JSON_COMPACT) : NULL;
 		n = txt != NULL ? strlen(txt) : 0;
@@ -407,11 +415,11 @@ make_request(const char *verb, const char *arg)
 		}
 		return req;
 	}
-	return json_pack("{s:s}", "cmd", verb);
+	return json_pack("{s:s}", "cmd", ctl_cmds[id].name);
 }
 
 int
-client_main(const char *verb, int argc, char **argv)
+client_verb(const struct cli_verb *v, int argc, char **argv)
 {
 	static const struct option longopts[] = {
 		{ "socket", required_argument, NULL, 's' },
@@ -419,6 +427,9 @@ client_main(const char *verb, int argc, char **argv)
 		{ "json",   no_argument,       NULL, 'j' },
 		{ NULL, 0, NULL, 0 }
 	};
+	/* the socket command's row names the request, and the verb */
+	const enum ctl_cmd_id id = (enum ctl_cmd_id)(v->sock - ctl_cmds);
+	const char *verb = v->sock->name;
 	const char *sock = NULL, *config = NULL;
 	struct conn *k;
 	char path[PATH_MAX];
@@ -437,14 +448,14 @@ client_main(const char *verb, int argc, char **argv)
 			return 2;
 		}
 	}
-	nargs = strcmp(verb, "start") == 0 ? 1 : 0;
+	nargs = id == CTL_START ? 1 : 0;
 	if (argc - optind != nargs) {
 		log_msg(LOG_ERR, "%s: expected %s", verb, nargs ? "one RECIPE file" : "no argument");
 		return 2;
 	}
 	if (socket_path(sock, config, path, sizeof path) < 0)
 		return 2;
-	if ((req = make_request(verb, nargs ? argv[optind] : NULL)) == NULL)
+	if ((req = make_request(id, nargs ? argv[optind] : NULL)) == NULL)
 		return 2;
 	if ((k = malloc(sizeof *k)) == NULL || connect_to(k, path) < 0) {
 		json_decref(req);
@@ -463,7 +474,7 @@ client_main(const char *verb, int argc, char **argv)
 		json_decref(rep);
 		goto out;
 	}
-	code = print_reply(k, verb, rep, as_json);
+	code = print_reply(k, id, rep, as_json);
 	json_decref(rep);
 out:
 	close(k->fd);

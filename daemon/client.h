@@ -1,5 +1,7 @@
 /* client.h -- fracrig's verbs that talk to fracrigd over its control
  * socket: start RECIPE, status [--json], watch, pause, resume, abort.
+ * Each is a row of main.c's verb table whose sock names the socket
+ * command (cmd.h); the request's "cmd" is that command's name.
  * The socket is --socket PATH, else the config's [daemon] socket
  * (--config FILE, default etc/fracrig.conf).
  *
@@ -10,8 +12,10 @@
 #define FR_CLIENT_H
 
 #include <stddef.h>
+#include "cmd.h"
 
-int client_main(const char *verb, int argc, char **argv);
+/* The handler of every such row: argv[0] is the verb, v->sock is set. */
+int client_verb(const struct cli_verb *v, int argc, char **argv);
 
 /* s for a person to read: C0/C1 controls, DEL, bytes that are not UTF-8
  * become \xNN and '\\' becomes "\\\\", so that text from a database or

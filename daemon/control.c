@@ -11,6 +11,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "control.h"
+#include "cmd.h"
 #include "err.h"
 
 struct client {
@@ -375,9 +376,12 @@ request(struct ctl *s, int i, const char *line, size_t n)
 	} else {
 		const char *cmd = json_string_value(json_object_get(req, "cmd"));
 		rep = s->fn(s->user, s, i, cmd, req);
-		if (rep == NULL)
-			rep = ctl_error("unknown command '%.64s' (expected start, status, watch, "
-					"pause, resume, abort, tests, report)", cmd);
+		if (rep == NULL) {
+			char names[256];
+
+			rep = ctl_error("unknown command '%.64s' (expected %s)", cmd,
+					ctl_cmd_list(names, sizeof names));
+		}
 	}
 	send_json(c, rep);
 	json_decref(rep);

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include "cmd.h"
 #include "fluid.h"
 #include "fracrigd.h"
 #include "log.h"
@@ -353,33 +354,47 @@ cmd_pause_resume(struct dmn *g, int pause)
 			 "state", seq_state_name(seq_state(g->x.q)));
 }
 
+static json_t *
+cmd_abort(struct dmn *g)
+{
+	int64_t id = g->x.test_id;
+
+	if (!g->running)
+		return ctl_error("abort: no test is running");
+	dmn_stop_test(g, NULL, "aborted by the operator");
+	return json_pack("{s:b, s:I, s:s}", "ok", 1, "test", (json_int_t)id, "status", "aborted");
+}
+
+/* The socket's commands are cmd.h's rows; the switch has no default, so
+ * a row without its case here is a compile error (-Wswitch). */
 json_t *
 dmn_handle(void *user, struct ctl *s, int client, const char *cmd, json_t *req)
 {
 	struct dmn *g = user;
+	int id = ctl_cmd_find(cmd);
 
-	if (strcmp(cmd, "status") == 0)
+	if (id < 0)
+		return NULL;    /* control.c: "unknown command", listing ctl_cmds */
+	switch ((enum ctl_cmd_id)id) {
+	case CTL_STATUS:
 		return cmd_status(g);
-	if (strcmp(cmd, "start") == 0)
+	case CTL_START:
 		return cmd_start(g, req);
-	if (strcmp(cmd, "pause") == 0)
+	case CTL_PAUSE:
 		return cmd_pause_resume(g, 1);
-	if (strcmp(cmd, "resume") == 0)
+	case CTL_RESUME:
 		return cmd_pause_resume(g, 0);
-	if (strcmp(cmd, "tests") == 0)
+	case CTL_TESTS:
 		return cmd_tests(g);
-	if (strcmp(cmd, "report") == 0)
+	case CTL_REPORT:
 		return cmd_report(g, req);
-	if (strcmp(cmd, "abort") == 0) {
-		int64_t id = g->x.test_id;
-		if (!g->running)
-			return ctl_error("abort: no test is running");
-		dmn_stop_test(g, NULL, "aborted by the operator");
-		return json_pack("{s:b, s:I, s:s}", "ok", 1, "test", (json_int_t)id, "status", "aborted");
-	}
-	if (strcmp(cmd, "watch") == 0) {
+	case CTL_ABORT:
+		return cmd_abort(g);
+	case CTL_WATCH:
 		ctl_watch(s, client);
 		return json_pack("{s:b, s:b, s:b}", "ok", 1, "watching", 1, "running", g->running);
+	case CTL_NCMD:
+		break;
 	}
 	return NULL;
 }

@@ -10,6 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "client.h"
+#include "cmd.h"
 #include "config.h"
 #include "err.h"
 #include "log.h"
@@ -30,22 +31,7 @@ on_signal(int sig)
 	stop_flag = 1;
 }
 
-static void
-usage(FILE *fp)
-{
-	fputs("usage: fracrig run RECIPE [--config FILE] [--db FILE] [--sim SCENE] [--seed N]\n"
-	      "                         [--reports DIR] [-q]\n"
-	      "       fracrig tests [--db FILE] [--config FILE]\n"
-	      "       fracrig report TEST|last [TEST...] [--db FILE] [--config FILE]\n"
-	      "                      --format csv|json|html|samples-csv [-o FILE] [--units si|field]\n"
-	      "       fracrig replay TEST|last [--db FILE] [--config FILE] [--reduce-only] [--speed N]\n"
-	      "                      [--as NEW_NAME]\n"
-	      "       fracrig import CSV RECIPE [--db FILE] [--config FILE] [--as NAME]\n"
-	      "       fracrig [--socket PATH] start RECIPE | status [--json] | watch | pause | resume | abort\n"
-	      "       fracrig outbox [--send [--wait SECONDS]] [--db FILE] [--config FILE]\n"
-	      "       fracrig export TEST|last --to URL [--wait SECONDS] [--db FILE] [--config FILE]\n"
-	      "       fracrig --version | --help\n", fp);
-}
+static void usage(FILE *fp);
 
 static int
 bad(const char *msg)
@@ -190,7 +176,7 @@ db_path(const struct cli *o, char *buf, size_t n)
 }
 
 static int
-cmd_run(int argc, char **argv)
+cmd_run(const struct cli_verb *self, int argc, char **argv)
 {
 	struct cli o = { 0 };
 	struct run_opts ro = { 0 };
@@ -199,6 +185,7 @@ cmd_run(int argc, char **argv)
 	char err[FR_ERRLEN] = "";
 	int i, code;
 
+	(void)self;
 	if ((i = parse_opts(argc, argv, &o)) < 0)
 		return RUN_BADINPUT;
 	if (argc - i != 1)
@@ -249,7 +236,7 @@ cmd_run(int argc, char **argv)
 }
 
 static int
-cmd_tests(int argc, char **argv)
+cmd_tests(const struct cli_verb *self, int argc, char **argv)
 {
 	struct cli o = { 0 };
 	struct store *st = NULL;
@@ -258,6 +245,7 @@ cmd_tests(int argc, char **argv)
 	char path[512], name[1024], status[64], started[128];
 	int i;
 
+	(void)self;
 	if ((i = parse_opts(argc, argv, &o)) < 0)
 		return RUN_BADINPUT;
 	if (argc != i)
@@ -310,7 +298,7 @@ parse_test_id(struct store *st, const char *arg, int64_t *id)
 }
 
 static int
-cmd_report(int argc, char **argv)
+cmd_report(const struct cli_verb *self, int argc, char **argv)
 {
 	struct cli o = { 0 };
 	struct store *st = NULL;
@@ -320,6 +308,7 @@ cmd_report(int argc, char **argv)
 	size_t n = 0;
 	int i, rc, code = RUN_OK;
 
+	(void)self;
 	if ((i = parse_opts(argc, argv, &o)) < 0)
 		return RUN_BADINPUT;
 	if (argc - i < 1 || argc - i > REPORT_MAX_TESTS)
@@ -458,7 +447,7 @@ send_outbox(struct uploader *u, struct store *st, double wait)
 }
 
 static int
-cmd_outbox(int argc, char **argv)
+cmd_outbox(const struct cli_verb *self, int argc, char **argv)
 {
 	struct cli o = { 0 };
 	struct rigconf c = { 0 };
@@ -468,6 +457,7 @@ cmd_outbox(int argc, char **argv)
 	size_t n = 0;
 	int i, code;
 
+	(void)self;
 	if ((i = parse_opts(argc, argv, &o)) < 0)
 		return RUN_BADINPUT;
 	if (argc != i)
@@ -563,7 +553,7 @@ out:
 }
 
 static int
-cmd_export(int argc, char **argv)
+cmd_export(const struct cli_verb *self, int argc, char **argv)
 {
 	struct cli o = { 0 };
 	struct rigconf c = { 0 };
@@ -572,6 +562,7 @@ cmd_export(int argc, char **argv)
 	int64_t id;
 	int i, code;
 
+	(void)self;
 	if ((i = parse_opts(argc, argv, &o)) < 0)
 		return RUN_BADINPUT;
 	if (argc - i != 1 || o.to == NULL)
@@ -613,22 +604,94 @@ send_after_run(const struct cli *o, const char *db)
 	rigconf_clear(&c);
 }
 
+static int
+cmd_replay(const struct cli_verb *self, int argc, char **argv)
+{
+	(void)self;
+	return replay_main(argc, argv);
+}
+
+static int
+cmd_import(const struct cli_verb *self, int argc, char **argv)
+{
+	(void)self;
+	return replay_import_main(argc, argv);
+}
+
+static int
+cmd_help(const struct cli_verb *self, int argc, char **argv)
+{
+	(void)self;
+	(void)argc;
+	(void)argv;
+	usage(stdout);
+	return 0;
+}
+
+static int
+cmd_version(const struct cli_verb *self, int argc, char **argv)
+{
+	(void)self;
+	(void)argc;
+	(void)argv;
+	printf("fracrig %s\n", FRACRIG_VERSION);
+	return 0;
+}
+
+#define SOCK_OPTS "[--socket PATH] [--config FILE]"
+
+/* Every verb, once: what --help prints, what main() dispatches on, and
+ * the lines README.md's usage blocks hold (cmd.h). */
+static const struct cli_verb verbs[] = {
+	{ "run", { 0 }, NULL,
+	  "RECIPE [--config FILE] [--db FILE] [--sim SCENE] [--seed N] [--reports DIR] [-q]",
+	  "run a whole test in this process, without the daemon", cmd_run },
+	{ "tests", { 0 }, NULL, "[--db FILE] [--config FILE]",
+	  "list the tests in the database", cmd_tests },
+	{ "report", { 0 }, NULL, "TEST|last [TEST...] [--db FILE] [--config FILE] "
+	  "--format csv|json|html|samples-csv [-o FILE] [--units si|field]",
+	  "write a test's report (html: several tests overlaid)", cmd_report },
+	{ "outbox", { 0 }, NULL, "[--send [--wait SECONDS]] [--db FILE] [--config FILE]",
+	  "list the reports waiting for the lab's server; --send sends what is due", cmd_outbox },
+	{ "export", { 0 }, NULL, "TEST|last --to URL [--wait SECONDS] [--db FILE] [--config FILE]",
+	  "POST one test's JSON report to URL by hand", cmd_export },
+	{ "replay", { 0 }, NULL,
+	  "TEST|last [--db FILE] [--config FILE] [--reduce-only] [--speed N] [--as NEW_NAME]",
+	  "run a recorded test again and compare its results", cmd_replay },
+	{ "import", { 0 }, NULL, "CSV RECIPE [--db FILE] [--config FILE] [--as NAME]",
+	  "bring in a test recorded elsewhere, reduced as if it ran here", cmd_import },
+	{ NULL, { 0 }, &ctl_cmds[CTL_START], "RECIPE " SOCK_OPTS,
+	  "start a test on fracrigd", client_verb },
+	{ NULL, { 0 }, &ctl_cmds[CTL_STATUS], "[--json] " SOCK_OPTS,
+	  "what fracrigd runs (--json: its answer as is)", client_verb },
+	{ NULL, { 0 }, &ctl_cmds[CTL_WATCH], SOCK_OPTS,
+	  "follow the running test until it ends", client_verb },
+	{ NULL, { 0 }, &ctl_cmds[CTL_PAUSE], SOCK_OPTS,
+	  "pause the running test", client_verb },
+	{ NULL, { 0 }, &ctl_cmds[CTL_RESUME], SOCK_OPTS,
+	  "resume the paused test", client_verb },
+	{ NULL, { 0 }, &ctl_cmds[CTL_ABORT], SOCK_OPTS,
+	  "abort the running test", client_verb },
+	{ "--version", { 0 }, NULL, "", "print the version", cmd_version },
+	{ "--help", { "-h", "help" }, NULL, "", "print this text", cmd_help },
+};
+#define N_VERBS (sizeof verbs / sizeof verbs[0])
+
+static void
+usage(FILE *fp)
+{
+	cli_usage(fp, "fracrig", verbs, N_VERBS);
+}
+
 int
 main(int argc, char **argv)
 {
+	const struct cli_verb *v;
+
 	log_init("fracrig", LOG_INFO);
 	if (argc < 2) {
 		usage(stderr);
 		return RUN_BADINPUT;
-	}
-	if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
-	    strcmp(argv[1], "help") == 0) {
-		usage(stdout);
-		return 0;
-	}
-	if (strcmp(argv[1], "--version") == 0) {
-		printf("fracrig %s\n", FRACRIG_VERSION);
-		return 0;
 	}
 	if (strcmp(argv[1], "--socket") == 0 && argc >= 4) {
 		/* fracrig --socket PATH VERB ...: move the verb first. */
@@ -636,26 +699,9 @@ main(int argc, char **argv)
 		argv[1] = argv[3];
 		argv[2] = (char *)"--socket";
 		argv[3] = sock;
-		return client_main(argv[1], argc - 1, argv + 1);
 	}
-	if (strcmp(argv[1], "start") == 0 || strcmp(argv[1], "status") == 0 ||
-	    strcmp(argv[1], "watch") == 0 || strcmp(argv[1], "pause") == 0 ||
-	    strcmp(argv[1], "resume") == 0 || strcmp(argv[1], "abort") == 0)
-		return client_main(argv[1], argc - 1, argv + 1);
-	if (strcmp(argv[1], "replay") == 0)
-		return replay_main(argc - 1, argv + 1);
-	if (strcmp(argv[1], "import") == 0)
-		return replay_import_main(argc - 1, argv + 1);
-	if (strcmp(argv[1], "run") == 0)
-		return cmd_run(argc - 1, argv + 1);
-	if (strcmp(argv[1], "tests") == 0)
-		return cmd_tests(argc - 1, argv + 1);
-	if (strcmp(argv[1], "report") == 0)
-		return cmd_report(argc - 1, argv + 1);
-	if (strcmp(argv[1], "outbox") == 0)
-		return cmd_outbox(argc - 1, argv + 1);
-	if (strcmp(argv[1], "export") == 0)
-		return cmd_export(argc - 1, argv + 1);
+	if ((v = cli_find(verbs, N_VERBS, argv[1])) != NULL)
+		return v->fn(v, argc - 1, argv + 1);
 	log_msg(LOG_ERR, "unknown command '%s'", argv[1]);
 	usage(stderr);
 	return RUN_BADINPUT;
