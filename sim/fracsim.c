@@ -1,7 +1,10 @@
 /* fracsim.c -- the physics on the command line: run a scene's schedule,
  * validate the calibration against the paper (PHYSICS.md §7), sweep keys.
  *
- * Verbs are rows of one table { name, fn, help }; adding one is one row. */
+ * Verbs are rows of one table { name, args, help, fn }; adding one is one
+ * row.  `fracsim help` prints the table, main() dispatches on it, each
+ * verb's usage message is its row, and README.md's usage block holds the
+ * same lines (tests/integration/test_usage.py compares them both ways). */
 #include <errno.h>
 #include <math.h>
 #include <stdbool.h>
@@ -19,9 +22,12 @@
 
 struct verb {
 	const char *name;
+	const char *args;       /* after the name; TIER stands for the registry's tiers */
+	const char *help;       /* one line */
 	int (*fn)(int argc, char **argv);
-	const char *help;
 };
+
+static void verb_usage(FILE *fp, const char *name);
 
 struct run_opts {
 	const char *scene;
@@ -40,24 +46,6 @@ parse_tier(const char *v, const struct sim_tier_ops **t)
 		return FR_EINVAL;
 	}
 	return 0;
-}
-
-/* "[--fidelity analytic|continuum]", from the registry. */
-static const char *
-tier_usage(void)
-{
-	static char buf[256];
-	size_t len;
-
-	snprintf(buf, sizeof(buf), "[--fidelity ");
-	for (size_t i = 0; i < sim_tier_count(); i++) {
-		len = strlen(buf);
-		snprintf(buf + len, sizeof(buf) - len, "%s%s", i ? "|" : "",
-			 sim_tier_at(i)->name);
-	}
-	len = strlen(buf);
-	snprintf(buf + len, sizeof(buf) - len, "]");
-	return buf;
 }
 
 /* Load a scene and apply KEY=VALUE overrides ("fines.damage=0.1 m3/kg",
@@ -221,8 +209,7 @@ cmd_run(int argc, char **argv)
 	int np = options(argc, argv, &o, pos, 1);
 
 	if (np != 1) {
-		fprintf(stderr, "usage: fracsim run SCENE %s [--json] [--explain] [--profile]\n",
-			tier_usage());
+		verb_usage(stderr, "run");
 		return 2;
 	}
 	if (load_scene(&s, pos[0], err, sizeof(err)) < 0)
@@ -357,8 +344,7 @@ cmd_sweep(int argc, char **argv)
 	}
 	np = options(nr, rest, &o, pos, 1);
 	if (np != 1 || nv == 0) {
-		fprintf(stderr, "usage: fracsim sweep SCENE --vary KEY=v1,v2,... [--vary ...] "
-			"[--stages | --profile] [--csv] [--fidelity T]\n");
+		verb_usage(stderr, "sweep");
 		return 2;
 	}
 	if (load_scene(&base, pos[0], err, sizeof(err)) < 0)
@@ -659,8 +645,7 @@ cmd_validate(int argc, char **argv)
 		} else if (strcmp(argv[i], "--scenes") == 0 && i + 1 < argc)
 			v.dir = argv[++i];
 		else {
-			fprintf(stderr, "usage: fracsim validate %s [--scenes DIR]\n",
-				tier_usage());
+			verb_usage(stderr, "validate");
 			return 2;
 		}
 	}
@@ -681,12 +666,45 @@ cmd_validate(int argc, char **argv)
 static int cmd_help(int argc, char **argv);
 
 static const struct verb verbs[] = {
-	{ "run", cmd_run, "run SCENE [--fidelity TIER] [--json] [--explain]" },
-	{ "validate", cmd_validate, "validate [--fidelity TIER] [--scenes DIR]" },
-	{ "serve", serve_main, "serve [--listen 127.0.0.1:1502] [--scene SCENE] [--speed N] [--faults FILE] [--seed N] [--registers FILE]" },
-	{ "sweep", cmd_sweep, "sweep SCENE --vary KEY=v1,v2,... [--vary ...] [--stages] --csv" },
-	{ "help", cmd_help, "help" },
+	{ "run", "SCENE [--fidelity TIER] [--json] [--explain] [--profile]",
+	  "run a scene's schedule: per stage conductivity, width, embedment, fines", cmd_run },
+	{ "validate", "[--fidelity TIER] [--scenes DIR]",
+	  "check the calibration against the paper's figures", cmd_validate },
+	{ "sweep", "SCENE --vary KEY=v1,v2,... [--vary ...] [--stages | --profile] [--csv] [--fidelity TIER]",
+	  "run every combination of the values, one CSV row each", cmd_sweep },
+	{ "serve", "[--listen 127.0.0.1:1502] [--scene SCENE] [--speed N] [--faults FILE] "
+	  "[--seed N] [--registers FILE]",
+	  "serve the virtual rig as Modbus TCP instruments", serve_main },
+	{ "help", "", "print this text", cmd_help },
 };
+#define N_VERBS (sizeof(verbs) / sizeof(verbs[0]))
+
+/* "fracsim NAME ARGS", with TIER spelled out from the registry
+ * ("analytic|continuum"), so a new tier shows up in every usage line. */
+static void
+print_line(FILE *fp, const struct verb *v)
+{
+	const char *a = v->args, *t;
+
+	fprintf(fp, "fracsim %s%s", v->name, a[0] != '\0' ? " " : "");
+	while ((t = strstr(a, "TIER")) != NULL) {
+		fprintf(fp, "%.*s", (int)(t - a), a);
+		for (size_t i = 0; i < sim_tier_count(); i++)
+			fprintf(fp, "%s%s", i ? "|" : "", sim_tier_at(i)->name);
+		a = t + 4;
+	}
+	fprintf(fp, "%s\n", a);
+}
+
+static void
+verb_usage(FILE *fp, const char *name)
+{
+	for (size_t i = 0; i < N_VERBS; i++)
+		if (strcmp(name, verbs[i].name) == 0) {
+			fprintf(fp, "usage: ");
+			print_line(fp, &verbs[i]);
+		}
+}
 
 static int
 cmd_help(int argc, char **argv)
@@ -696,8 +714,11 @@ cmd_help(int argc, char **argv)
 	(void)argc;
 	(void)argv;
 	printf("usage: fracsim VERB ...\n");
-	for (size_t i = 0; i < sizeof(verbs) / sizeof(verbs[0]); i++)
-		printf("  fracsim %s\n", verbs[i].help);
+	for (size_t i = 0; i < N_VERBS; i++) {
+		printf("  ");
+		print_line(stdout, &verbs[i]);
+		printf("      %s\n", verbs[i].help);
+	}
 	sim_tier_names(names, sizeof(names));
 	printf("  TIER: %s (auto: %s); without --fidelity, the scene's "
 	       "[numerics] fidelity\n", names, SIM_TIER_DEFAULT);
@@ -711,7 +732,7 @@ main(int argc, char **argv)
 		cmd_help(0, NULL);
 		return 2;
 	}
-	for (size_t i = 0; i < sizeof(verbs) / sizeof(verbs[0]); i++)
+	for (size_t i = 0; i < N_VERBS; i++)
 		if (strcmp(argv[1], verbs[i].name) == 0)
 			return verbs[i].fn(argc - 2, argv + 2);
 	fprintf(stderr, "fracsim: unknown verb '%s' (try fracsim help)\n", argv[1]);

@@ -37,6 +37,7 @@ unit_tests = {
   'daemon/seq'     : [fracd_dep],
   'daemon/clock'   : [fracd_dep],
   'daemon/control' : [fracd_dep],
+  'daemon/cmd'     : [fracd_dep],
 }
 foreach name, deps : unit_tests
   parts = name.split('/')
@@ -66,7 +67,7 @@ endif
 python = find_program(python_path)
 message('integration tests run with ' + python.full_path())
 foreach t : ['run', 'bad_input', 'upload', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
-           'daemon', 'replay', 'hostile', 'import', 'deps']
+           'daemon', 'replay', 'hostile', 'import', 'deps', 'usage']
   test('integration/' + t, python,
     args : [files('integration/test_' + t + '.py')],
     env : test_env, workdir : srcdir, suite : 'integration',
