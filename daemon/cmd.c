@@ -2,6 +2,7 @@
  * find fracrig's verbs (cmd.h). */
 #include <string.h>
 #include "cmd.h"
+#include "err.h"
 
 /* The requests as README.md's socket table writes them ("cmd" first). */
 const struct ctl_cmd ctl_cmds[CTL_NCMD] = {
@@ -23,7 +24,7 @@ ctl_cmd_find(const char *name)
 	for (int i = 0; i < CTL_NCMD; i++)
 		if (name != NULL && strcmp(name, ctl_cmds[i].name) == 0)
 			return i;
-	return -1;
+	return FR_ENOTFOUND;
 }
 
 char *

@@ -39,7 +39,8 @@ struct ctl_cmd {
 
 extern const struct ctl_cmd ctl_cmds[CTL_NCMD];
 
-/* The index (an enum ctl_cmd_id) of the command called name, or -1. */
+/* The index (an enum ctl_cmd_id) of the command called name, or
+ * FR_ENOTFOUND. */
 int    ctl_cmd_find(const char *name);
 /* "start, status, ..." into buf (cut to n bytes); returns buf. */
 char  *ctl_cmd_list(char *buf, size_t n);

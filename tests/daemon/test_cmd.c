@@ -11,6 +11,7 @@
 #include <string.h>
 #include <cmocka.h>
 #include "cmd.h"
+#include "err.h"
 
 static void
 test_commands_found_by_name(void **state)
@@ -25,10 +26,10 @@ test_commands_found_by_name(void **state)
 	}
 	assert_int_equal(ctl_cmd_find("start"), CTL_START);
 	assert_int_equal(ctl_cmd_find("report"), CTL_REPORT);
-	assert_int_equal(ctl_cmd_find("teleport"), -1);
-	assert_int_equal(ctl_cmd_find("Start"), -1);
-	assert_int_equal(ctl_cmd_find(""), -1);
-	assert_int_equal(ctl_cmd_find(NULL), -1);
+	assert_int_equal(ctl_cmd_find("teleport"), FR_ENOTFOUND);
+	assert_int_equal(ctl_cmd_find("Start"), FR_ENOTFOUND);
+	assert_int_equal(ctl_cmd_find(""), FR_ENOTFOUND);
+	assert_int_equal(ctl_cmd_find(NULL), FR_ENOTFOUND);
 }
 
 static void
