@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Our DEM core side by side with LIGGGHTS, in one run (on demand; not a test).
 #
-#   bash tests/bench/dem_vs_liggghts.sh [FRACSIM] [--small-only] [--repeats K]
+#   bash tests/bench/dem_vs_liggghts.sh [FRACSIM] [--small-only|--large-only] [--repeats K]
 #        [--steps-small N] [--steps-large N] [--cache DIR] [--keep DIR]
 #
 #   FRACSIM        our binary (default build/sim/fracsim)
-#   --small-only   only the 20 x 4 x 12 mm box (about a minute or two)
+#   --small-only   only the 20 x 4 x 12 mm box (a minute or two on idle cores)
+#   --large-only   only the 40 x 16 x 24 mm box (tens of minutes: each of our
+#                  runs and LIGGGHTS's deposition settle 70,000 grains)
 #   --repeats K    timed repeats per code and core count (default 1); the
 #                  figures are the medians
 #   --steps-*      timed steps (default 2000 small, 300 large)
@@ -37,6 +39,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 deck=$here/liggghts
 FRACSIM=
 SMALL_ONLY=0
+LARGE_ONLY=0
 K=1
 STEPS_SMALL=2000
 STEPS_LARGE=300
@@ -45,6 +48,7 @@ KEEP=
 while [ $# -gt 0 ]; do
 	case $1 in
 	--small-only) SMALL_ONLY=1 ;;
+	--large-only) LARGE_ONLY=1 ;;
 	--repeats) K=${2:?--repeats needs a count}; shift ;;
 	--steps-small) STEPS_SMALL=${2:?--steps-small needs a count}; shift ;;
 	--steps-large) STEPS_LARGE=${2:?--steps-large needs a count}; shift ;;
@@ -57,6 +61,7 @@ while [ $# -gt 0 ]; do
 	esac
 	shift
 done
+[ "$SMALL_ONLY$LARGE_ONLY" != 11 ] || { echo "dem_vs_liggghts.sh: --small-only and --large-only exclude each other" >&2; exit 2; }
 for v in "$K" "$STEPS_SMALL" "$STEPS_LARGE"; do
 	case $v in ''|*[!0-9]*|0) echo "dem_vs_liggghts.sh: count '$v': expected a positive integer" >&2; exit 2 ;; esac
 done
@@ -77,6 +82,9 @@ fi
 # cores than ranks, and a spinning rank would steal its peer's core.
 export OMPI_MCA_ess_singleton_isolated=1
 export OMPI_MCA_mpi_yield_when_idle=1
+# Likewise our OpenMP threads: spinning at barriers while the peer thread is
+# descheduled cost minutes of CPU per run here; passive waiting sleeps.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
 MPIRUN=(mpirun -np)
 MPIFLAGS=(--bind-to none)
 [ "$(id -u)" = 0 ] && MPIFLAGS+=(--allow-run-as-root)
@@ -194,7 +202,7 @@ PY
 }
 
 : >"$tmp/summary.json"
-run_case small 20 4 12 "$STEPS_SMALL" 12000
+[ "$LARGE_ONLY" = 1 ] || run_case small 20 4 12 "$STEPS_SMALL" 12000
 [ "$SMALL_ONLY" = 1 ] || run_case large 40 16 24 "$STEPS_LARGE" 18000
 
 python3 - "$tmp/summary.json" "$(load)" <<'PY'
