@@ -12,7 +12,8 @@
 #                  figures are the medians
 #   --steps-*      timed steps (default 2000 small, 300 large)
 #   --cache DIR    keep LIGGGHTS's settled packs there, by their parameters,
-#                  and reuse them (settling the large box takes many minutes)
+#                  and reuse them (settling the large box takes many minutes;
+#                  empty DIR when the decks in liggghts/ change)
 #   --keep DIR     keep the logs, decks' outputs and dumps there
 #
 # The problem: a dense pack settled between six walls, z up, 1 g.  Spheres
