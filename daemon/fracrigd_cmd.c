@@ -51,6 +51,8 @@ on_stage(void *user, const struct store_stage *st, const struct store_result *r,
 			  st->idx + 1, n, st->status);
 }
 
+static void on_tick(void *user, struct run_ctx *x);
+
 void
 dmn_attach(struct dmn *g)
 {
@@ -58,6 +60,8 @@ dmn_attach(struct dmn *g)
 	g->t_sent = 0;
 	seq_on_event(g->x.q, on_event, g);
 	seq_on_stage(g->x.q, on_stage, g);
+	g->x.on_tick = on_tick;
+	g->x.tick_user = g;
 }
 
 /* Conductivity so far: Darcy on this frame alone (the stage's reduced
@@ -167,29 +171,29 @@ dmn_stop_test(struct dmn *g, const char *status, const char *reason)
 	deliver_kick(g->dl);    /* a completed test has a report in the outbox */
 }
 
-void
-dmn_tick(struct dmn *g)
+/* run_ctx_step's hook, at the tick's own test time: a frame for the
+ * watchers, at most one per FRAME_PERIOD of wall time. */
+static void
+on_tick(void *user, struct run_ctx *x)
 {
-	struct run_ctx *x = &g->x;
-	int rc;
+	struct dmn *g = user;
 
-	rc = seq_tick(x->q, clock_now(&x->clk));
+	(void)x;
 	if (ctl_watchers(g->ctl) > 0 && wall_s() - g->t_sent >= FRAME_PERIOD) {
 		json_t *j = progress(g);
 		ctl_broadcast(g->ctl, j);
 		json_decref(j);
 		g->t_sent = wall_s();
 	}
-	if (rc < 0 || seq_state(x->q) == SEQ_DONE || seq_state(x->q) == SEQ_ABORTED) {
+}
+
+/* One due tick (fracrigd.c's poll loop decides when); the poll waits for
+ * the next, so the step does not sleep. */
+void
+dmn_tick(struct dmn *g)
+{
+	if (run_ctx_step(&g->x, 0) == 0)
 		dmn_stop_test(g, NULL, NULL);
-		return;
-	}
-	if ((rc = clock_step(&x->clk, x->d, x->r.tick)) < 0) {
-		char why[FR_ERRLEN + 16];
-		snprintf(why, sizeof why, "driver: %s", x->d->err);
-		seq_abort(x->q, clock_now(&x->clk), why);
-		dmn_stop_test(g, NULL, NULL);
-	}
 }
 
 /* start takes the recipe's text, not a path: fracrigd opens no file a

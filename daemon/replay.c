@@ -298,7 +298,7 @@ replay_end_of_recording(struct run_ctx *x, int64_t n_frames)
 
 /* run_ctx_loop, with the recording's restarts and the operator's commands
  * done at their ticks, and its end (n_frames) handled as an end, not as a
- * driver failure. */
+ * driver failure.  < 0 only when a restart could not be redone. */
 static int
 drive_loop(struct run_ctx *x, struct drv_config *dc, const struct restart *rs, size_t nrs,
 	   const struct op *ops, size_t nops, int64_t n_frames, char *err, size_t errlen)
@@ -306,7 +306,7 @@ drive_loop(struct run_ctx *x, struct drv_config *dc, const struct restart *rs, s
 	size_t ri = 0, oi = 0;
 	int rc;
 
-	while (seq_state(x->q) != SEQ_DONE && seq_state(x->q) != SEQ_ABORTED) {
+	while (!run_ctx_ended(x)) {
 		if (seq_ticks(x->q) >= n_frames && !(ri < nrs && seq_ticks(x->q) == rs[ri].tick)) {
 			replay_end_of_recording(x, n_frames);
 			break;
@@ -317,16 +317,7 @@ drive_loop(struct run_ctx *x, struct drv_config *dc, const struct restart *rs, s
 		}
 		if ((rc = redo_ops(x, ops, nops, &oi, clock_now(&x->clk), err, errlen)) < 0)
 			return rc;
-		if (seq_state(x->q) == SEQ_ABORTED)
-			break;
-		if ((rc = seq_tick(x->q, clock_now(&x->clk))) < 0 || seq_state(x->q) == SEQ_DONE)
-			break;
-		if ((rc = clock_tick(&x->clk, x->d, x->r.tick)) < 0) {
-			char why[FR_ERRLEN + 16];
-			snprintf(why, sizeof why, "driver: %s", x->d->err);
-			seq_abort(x->q, clock_now(&x->clk), why);
-			return rc;
-		}
+		(void)run_ctx_step(x, 1);
 	}
 	return 0;
 }

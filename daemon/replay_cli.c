@@ -377,8 +377,8 @@ replay_import_csv(struct store *st, const struct rigconf *cur, const char *csv_p
 	if (drv_open(&d, "import", &dc, err, errlen) < 0)
 		goto out;
 
-	/* One test: the sequencer stores every row it reads as a frame. */
-	store_set_commit_interval(st, 60.0);
+	/* One test: the sequencer stores every row it reads as a frame (its
+	 * commit interval is the virtual clock's, run_commit_interval). */
 	code = run_ctx_start(&x, &c, st, &r, d, name, err, errlen);
 	d = NULL;               /* x owns it, even on failure */
 	out->test_id = x.test_id;
@@ -387,7 +387,7 @@ replay_import_csv(struct store *st, const struct rigconf *cur, const char *csv_p
 	(void)store_event(st, x.test_id, 0, "info", "import", "imported from %.200s (%lld rows, "
 			  "%zu columns)", csv_path, (long long)rows, src.ncol);
 	seq_on_stage(x.q, on_stage, &prog);
-	while (seq_state(x.q) != SEQ_DONE && seq_state(x.q) != SEQ_ABORTED) {
+	while (!run_ctx_ended(&x)) {
 		if ((rc = csv_fill(&src, err, errlen)) < 0) {
 			seq_abort(x.q, clock_now(&x.clk), err);
 			break;
@@ -396,14 +396,7 @@ replay_import_csv(struct store *st, const struct rigconf *cur, const char *csv_p
 			replay_end_of_recording(&x, src.rows);
 			break;
 		}
-		if (seq_tick(x.q, clock_now(&x.clk)) < 0 || seq_state(x.q) == SEQ_DONE)
-			break;
-		if (clock_tick(&x.clk, x.d, x.r.tick) < 0) {
-			char why[FR_ERRLEN + 16];
-			snprintf(why, sizeof why, "driver: %s", x.d->err);
-			seq_abort(x.q, clock_now(&x.clk), why);
-			break;
-		}
+		(void)run_ctx_step(&x, 1);
 	}
 	if (seq_state(x.q) == SEQ_DONE && csv_fill(&src, err, errlen) == 0 && src.have)
 		(void)store_event(st, x.test_id, clock_now(&x.clk), "info", "import",

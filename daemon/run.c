@@ -139,31 +139,6 @@ check_inputs(const struct run_opts *o, struct rigconf *c, struct recipe *r,
 	return safety_check_recipe(c, r, err, errlen);
 }
 
-static int
-loop(struct seq *q, struct fr_clock *clk, struct drv *d, const struct recipe *r,
-     volatile sig_atomic_t *stop)
-{
-	int rc;
-
-	while (seq_state(q) != SEQ_DONE && seq_state(q) != SEQ_ABORTED) {
-		if (stop != NULL && *stop) {
-			seq_abort(q, clock_now(clk), "interrupted by a signal");
-			return FR_EABORT;
-		}
-		if ((rc = seq_tick(q, clock_now(clk))) < 0)
-			return rc;
-		if (seq_state(q) == SEQ_DONE)
-			break;
-		if ((rc = clock_tick(clk, d, r->tick)) < 0) {
-			char why[FR_ERRLEN + 16];
-			snprintf(why, sizeof why, "driver: %s", d->err);
-			seq_abort(q, clock_now(clk), why);
-			return rc;
-		}
-	}
-	return seq_state(q) == SEQ_DONE ? 0 : FR_EABORT;
-}
-
 int
 run_open_driver(const struct rigconf *c, struct drv **d, char *err, size_t errlen)
 {
@@ -528,6 +503,7 @@ run_ctx_start(struct run_ctx *x, struct rigconf *c, struct store *st,
 		return RUN_IOERR;
 	}
 	clock_start(&x->clk, c->clock, c->clock_scale);
+	store_set_commit_interval(st, run_commit_interval(c->clock));
 	return 0;
 }
 
@@ -589,6 +565,7 @@ run_ctx_resume(struct run_ctx *x, struct rigconf *c, struct store *st,
 	/* Test time goes on from the last committed frame: the frames stay one
 	 * continuous series, and the outage is an event, not a gap. */
 	clock_start_at(&x->clk, c->clock, c->clock_scale, tick < 0 ? 0 : t_last + x->r.tick);
+	store_set_commit_interval(st, run_commit_interval(c->clock));
 	code = 0;
 out:
 	store_test_clear(&t);
@@ -684,10 +661,54 @@ run_ctx_finish(struct run_ctx *x, const char *status, const char *reason,
 	return RUN_OK;
 }
 
+double
+run_commit_interval(enum clock_mode mode)
+{
+	return mode == CLOCK_VIRTUAL ? 60.0 : 1.0;
+}
+
+int
+run_ctx_ended(const struct run_ctx *x)
+{
+	enum seq_state s = seq_state(x->q);
+
+	return s == SEQ_DONE || s == SEQ_ABORTED;
+}
+
+int
+run_ctx_step(struct run_ctx *x, int wait)
+{
+	int rc;
+
+	if (run_ctx_ended(x))
+		return 0;
+	/* < 0 only when the tick aborted the test (seq_reason says why). */
+	rc = seq_tick(x->q, clock_now(&x->clk));
+	if (x->on_tick != NULL)
+		x->on_tick(x->tick_user, x);
+	if (rc < 0 || run_ctx_ended(x))
+		return 0;
+	rc = wait ? clock_tick(&x->clk, x->d, x->r.tick) : clock_step(&x->clk, x->d, x->r.tick);
+	if (rc < 0) {
+		char why[FR_ERRLEN + 16];
+		snprintf(why, sizeof why, "driver: %s", x->d->err);
+		seq_abort(x->q, clock_now(&x->clk), why);
+		return 0;
+	}
+	return 1;
+}
+
 int
 run_ctx_loop(struct run_ctx *x, volatile sig_atomic_t *stop)
 {
-	return loop(x->q, &x->clk, x->d, &x->r, stop);
+	while (!run_ctx_ended(x)) {
+		if (stop != NULL && *stop) {
+			seq_abort(x->q, clock_now(&x->clk), "interrupted by a signal");
+			break;
+		}
+		(void)run_ctx_step(x, 1);
+	}
+	return seq_state(x->q) == SEQ_DONE ? 0 : FR_EABORT;
 }
 
 void
@@ -736,12 +757,6 @@ run_test(const struct run_opts *o, struct run_outcome *out, char *err, size_t er
 	if (run_lock_db(&lk, c.db_path, err, errlen) < 0 ||
 	    (rc = store_open(&st, c.db_path, err, errlen)) < 0)
 		goto done;
-	/* The commit interval bounds what a crash can lose in test time.  On
-	 * the virtual clock a minute of test time passes in milliseconds, so
-	 * committing every test second would only buy fsync-free transaction
-	 * overhead; batch a minute's frames instead. */
-	if (c.clock == CLOCK_VIRTUAL)
-		store_set_commit_interval(st, 60.0);
 	code = run_ctx_start(&x, &c, st, &r, d, NULL, err, errlen);
 	d = NULL;               /* x owns it, even on failure */
 	if (x.test_id > 0)
@@ -755,7 +770,7 @@ run_test(const struct run_opts *o, struct run_outcome *out, char *err, size_t er
 		fflush(stdout);
 	}
 	w0 = wall_now();
-	(void)loop(x.q, &x.clk, x.d, &x.r, o->stop);
+	(void)run_ctx_loop(&x, o->stop);
 	out->wall_s = wall_now() - w0;
 	code = run_ctx_finish(&x, NULL, NULL, out, err, errlen);
 	out->wall_s = wall_now() - w0;

@@ -89,6 +89,11 @@ struct run_ctx {
 	struct fr_clock clk;
 	int64_t         test_id;
 	size_t          resumed_at;    /* stage index after run_ctx_resume */
+	/* Called after each tick's seq_tick, before the tick ends (so at that
+	 * tick's test time): fracrigd's frames for its watchers.  Set it after
+	 * run_ctx_start or run_ctx_resume (they clear the ctx). */
+	void          (*on_tick)(void *user, struct run_ctx *x);
+	void           *tick_user;
 };
 
 int  run_ctx_start(struct run_ctx *x, struct rigconf *c, struct store *st,
@@ -99,9 +104,30 @@ int  run_ctx_resume(struct run_ctx *x, struct rigconf *c, struct store *st,
 int  run_ctx_finish(struct run_ctx *x, const char *status, const char *reason,
 		    struct run_outcome *out, char *err, size_t errlen);
 void run_ctx_clear(struct run_ctx *x);
-/* Tick x's sequencer on its clock to the end (`fracrig run`, replay); a set
- * *stop aborts the test safely.  0 when DONE, else < 0. */
+/* The one tick of every loop (`fracrig run`, replay, import, fracrigd):
+ * seq_tick at the clock's test time (the driver's frame read, stamped,
+ * stored, checked by safety, the state advanced, a stage reduced and its
+ * result and events recorded), x->on_tick, then the tick ended on the
+ * clock (a virtual-time driver advanced by the recipe's tick; with wait,
+ * on the wall and scaled clocks, a sleep until the next tick is due;
+ * without, the caller's poll waits, see clock_due).  A driver error while
+ * ending the tick aborts the test safely, naming the driver's message.
+ * Frames are committed by the store's interval, which run_ctx_start and
+ * run_ctx_resume set from the clock (run_commit_interval).  Callers only
+ * decide when to call it and what happens between ticks (a signal, an
+ * operator's command, a recording's restart or end).  Returns 1 while the
+ * test goes on, 0 once it has ended (seq_state: DONE or ABORTED). */
+int  run_ctx_step(struct run_ctx *x, int wait);
+/* 1 when x's sequencer is DONE or ABORTED. */
+int  run_ctx_ended(const struct run_ctx *x);
+/* run_ctx_step with wait until the end (`fracrig run`); a set *stop aborts
+ * the test safely before the next tick.  0 when DONE, else FR_EABORT. */
 int  run_ctx_loop(struct run_ctx *x, volatile sig_atomic_t *stop);
+/* The commit interval for a clock, s of test time: what a crash may lose.
+ * A second on the wall and scaled clocks; a minute on the virtual clock,
+ * where it passes in milliseconds and a commit per test second would only
+ * buy transaction overhead. */
+double run_commit_interval(enum clock_mode mode);
 
 /* Open the config's driver backend (checks that the virtual clock has an
  * in-process backend).  RUN_BADINPUT with err on failure. */
