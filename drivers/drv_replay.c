@@ -25,15 +25,48 @@
 #include "driver.h"
 #include "store.h"
 
+/* Frames are read from the store a chunk at a time, by tick: a 250-hour
+ * test at 1 Hz is ~900000 frames (~145 MB as one array), a chunk is
+ * REPLAY_CHUNK of them (~650 kB), whatever the test's length.  A chunk,
+ * not a cursor: the replay writes its new test through the same store
+ * between two reads, and a cursor must not span writes (store.h). */
+#define REPLAY_CHUNK 4096
+
 struct replay {
-	struct frame *f;
-	size_t        n;
-	size_t        pos;              /* the frame read_frame returns */
+	struct store *st;
+	struct frame *f;                /* the current chunk */
+	size_t        n;                /* frames in it */
+	size_t        pos;              /* the frame read_frame returns, in the chunk */
+	size_t        base;             /* frames before the chunk (from t0) */
+	int64_t       next_tick;        /* the first tick of the next chunk */
+	int           last;             /* the chunk is the recording's last */
+	double        t0;
 	int64_t       test;
 	int           nocheck;
 	double        pending[CH_COUNT];/* written since the last read */
 	int           written[CH_COUNT];
 };
+
+/* The chunk after the current one (the first at open). */
+static int
+next_chunk(struct drv *d, struct replay *p)
+{
+	size_t n = 0;
+	int rc;
+
+	p->base += p->n;
+	p->n = p->pos = 0;
+	rc = store_frames_chunk(p->st, p->test, p->next_tick, p->t0, p->f, REPLAY_CHUNK, &n,
+				&p->next_tick);
+	if (rc < 0) {
+		snprintf(d->err, sizeof d->err, "replay: test %lld: %s", (long long)p->test,
+			 store_errmsg(p->st));
+		return rc;
+	}
+	p->n = n;
+	p->last = n < REPLAY_CHUNK;
+	return 0;
+}
 
 static int
 replay_open(struct drv *d, const struct drv_config *cfg)
@@ -46,19 +79,22 @@ replay_open(struct drv *d, const struct drv_config *cfg)
 			 "(the replay backend is opened by 'fracrig replay', not from a rig config)");
 		return FR_EINVAL;
 	}
-	if ((p = calloc(1, sizeof *p)) == NULL) {
+	if ((p = calloc(1, sizeof *p)) == NULL ||
+	    (p->f = malloc(REPLAY_CHUNK * sizeof *p->f)) == NULL) {
+		free(p);
 		snprintf(d->err, sizeof d->err, "replay: out of memory");
 		return FR_ENOMEM;
 	}
+	p->st = cfg->replay_store;
 	p->test = cfg->replay_test;
 	p->nocheck = cfg->replay_nocheck;
 	/* replay_t0: a restart in the recording reopens the backend there,
 	 * as the daemon opened a fresh rig. */
-	rc = store_frames_get(cfg->replay_store, cfg->replay_test, cfg->replay_t0, 1e300,
-			      &p->f, &p->n);
-	if (rc < 0 || p->n == 0) {
-		snprintf(d->err, sizeof d->err, "replay: test %lld: %s", (long long)p->test,
-			 rc < 0 ? store_errmsg(cfg->replay_store) : "no recorded frames");
+	p->t0 = cfg->replay_t0;
+	if ((rc = next_chunk(d, p)) < 0 || p->n == 0) {
+		if (rc == 0)
+			snprintf(d->err, sizeof d->err, "replay: test %lld: no recorded frames",
+				 (long long)p->test);
 		free(p->f);
 		free(p);
 		return rc < 0 ? rc : FR_ENOTFOUND;
@@ -87,10 +123,14 @@ replay_read(struct drv *d, struct frame *out)
 {
 	struct replay *p = d->priv;
 	const struct frame *f;
+	int rc;
 
+	if (p->pos >= p->n && !p->last && (rc = next_chunk(d, p)) < 0)
+		return rc;
 	if (p->pos >= p->n) {
 		snprintf(d->err, sizeof d->err, "replay: the recording of test %lld ends after "
-			 "%zu frames, but the sequencer wants more", (long long)p->test, p->n);
+			 "%zu frames, but the sequencer wants more", (long long)p->test,
+			 p->base + p->n);
 		return FR_EDRIVER;
 	}
 	f = &p->f[p->pos];
@@ -100,7 +140,7 @@ replay_read(struct drv *d, struct frame *out)
 		p->written[c] = 0;
 		if (!p->nocheck && !isnan(f->v[c]) && f->v[c] != p->pending[c]) {
 			snprintf(d->err, sizeof d->err, "replay: frame %zu of test %lld: the "
-				 "sequencer wrote %s = %.17g, the recording has %.17g", p->pos,
+				 "sequencer wrote %s = %.17g, the recording has %.17g", p->base + p->pos,
 				 (long long)p->test, chan_info((enum chan)c)->name, p->pending[c],
 				 f->v[c]);
 			return FR_EDRIVER;

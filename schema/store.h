@@ -187,6 +187,15 @@ int  store_frames_open(struct store *st, int64_t test_id, double t0, double t1,
 		       uint32_t chans, struct store_cursor **out);
 int  store_frames_next(struct store_cursor *c, struct frame *f, int64_t *tick);
 void store_frames_close(struct store_cursor *c);
+/* A chunk of a test's frames for a reader that holds no cursor across
+ * writes (the replay backend writes its new test meanwhile): up to max
+ * frames with tick >= tick0 and t >= t0, in tick order, every channel,
+ * into the caller's buf; *n is how many (fewer than max: the end), *next
+ * the tick after the last one returned (tick0 if none), the next call's
+ * tick0.  Seeks on the primary key, so reading a test chunk by chunk
+ * costs its rows once, in memory of one chunk. */
+int  store_frames_chunk(struct store *st, int64_t test_id, int64_t tick0, double t0,
+			struct frame *buf, size_t max, size_t *n, int64_t *next);
 /* How many frames a test has, and the test time of its first and last
  * (NaN when it has none). */
 int  store_frames_span(struct store *st, int64_t test_id, int64_t *n,

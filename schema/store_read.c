@@ -452,6 +452,48 @@ store_frames_span(struct store *st, int64_t test_id, int64_t *n, double *t_first
 	return 0;
 }
 
+int
+store_frames_chunk(struct store *st, int64_t test_id, int64_t tick0, double t0,
+		   struct frame *buf, size_t max, size_t *n, int64_t *next)
+{
+	char sql[192 + 20 * CH_COUNT];
+	sqlite3_stmt *s = NULL;
+	size_t o;
+	int rc;
+
+	if (st == NULL || buf == NULL || n == NULL || next == NULL || max == 0)
+		return FR_EINVAL;
+	*n = 0;
+	*next = tick0;
+	/* tick first, so the primary key seeks to the chunk's start: each
+	 * chunk costs its own rows, not a scan of the test before it. */
+	o = (size_t)snprintf(sql, sizeof sql, "SELECT tick, t_s");
+	for (int c = 0; c < CH_COUNT; c++)
+		o += (size_t)snprintf(sql + o, sizeof sql - o, ", %s", chan_info((enum chan)c)->name);
+	snprintf(sql + o, sizeof sql - o, " FROM frame WHERE test_id = ?1 AND tick >= ?2 "
+	    "AND t_s >= ?3 ORDER BY tick LIMIT ?4");
+	if ((rc = sqlite3_prepare_v2(st->db, sql, -1, &s, NULL)) != SQLITE_OK)
+		return store__db_fail(st, rc, "reading frames");
+	sqlite3_bind_int64(s, 1, test_id);
+	sqlite3_bind_int64(s, 2, tick0);
+	store__bind_real(s, 3, t0);
+	sqlite3_bind_int64(s, 4, (sqlite3_int64)(max > INT64_MAX ? INT64_MAX : max));
+	while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+		struct frame *f = &buf[(*n)++];
+		*next = sqlite3_column_int64(s, 0) + 1;
+		f->t = sqlite3_column_double(s, 1);
+		for (int c = 0; c < CH_COUNT; c++)
+			f->v[c] = col_real(s, 2 + c);
+	}
+	if (rc != SQLITE_DONE) {
+		rc = store__db_fail(st, rc, "reading frames");
+		sqlite3_finalize(s);
+		return rc;
+	}
+	sqlite3_finalize(s);
+	return 0;
+}
+
 /* Every frame of a cursor into a heap array; closes the cursor. */
 static int
 frames_read(struct store *st, struct store_cursor *c, struct frame **out, size_t *nout)

@@ -27,6 +27,7 @@ unit_tests = {
   'drivers/drv_sim': [drivers_dep],
   'drivers/drv_modbus': [drivers_dep, dependency('threads')],
   'drivers/drv_import': [drivers_dep],
+  'drivers/drv_replay': [drivers_dep, store_dep],
   'schema/store'   : [store_dep],
   'daemon/recipe'  : [fracd_dep],
   'daemon/rigconf' : [fracd_dep],

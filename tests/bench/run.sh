@@ -13,8 +13,11 @@
 # 3. A long-term test (tests/bench/recipes/long-250h.ini: five 50-hour holds,
 #    250 h at 1 Hz, ~905000 frames): peak RSS of the run (which writes the
 #    JSON, CSV and HTML reports) and of each report and export on its own,
-#    and the database's bytes per sample (file size / samples stored).
-#    LONG=0 skips it (it takes ~30 s and ~270 MB of temporary files).
+#    and the database's bytes per sample (file size / samples stored); then
+#    peak RSS and wall time of `fracrig replay` of it (the replay backend
+#    reads the recording in chunks, so its memory does not grow with the
+#    test; the replay adds a second test of the same size to the database).
+#    LONG=0 skips it (it takes ~1 min and ~400 MB of temporary files).
 # 4. Instruction count of one baseline run (valgrind --tool=callgrind):
 #    repeatable on a noisy machine.
 set -euo pipefail
@@ -81,6 +84,12 @@ if [ "${LONG:-1}" != 0 ]; then
 			--format "$f" -o "$tmp/long.$f"
 		echo "report --format $f: peak RSS $(peak "$tmp/long-$f.time"), wall $(wall "$tmp/long-$f.time"), $(stat -c %s "$tmp/long.$f") bytes"
 	done
+	# the replay's reports go to the config's directory: a copy of the
+	# default config that names a temporary one
+	sed "s|^reports = .*|reports = $tmp/longrep|" etc/fracrig.conf > "$tmp/long.conf"
+	/usr/bin/time -v -o "$tmp/long-replay.time" "$FR" replay 1 --db "$tmp/long.db" \
+		--config "$tmp/long.conf" > "$tmp/long-replay.out"
+	echo "replay (re-drive, with its reports): peak RSS $(peak "$tmp/long-replay.time"), wall $(wall "$tmp/long-replay.time"): $(cat "$tmp/long-replay.out")"
 	rm -rf "$tmp"/long*
 fi
 

@@ -790,6 +790,62 @@ test_cursor(void **state)
 	assert_int_equal(store_flush(fx->st), 0);
 }
 
+/* store_frames_chunk: chunks by tick, t0 filtering, the next tick, and
+ * reading between writes of another test (as the replay backend does). */
+static void
+test_frames_chunk(void **state)
+{
+	struct fx *fx = *state;
+	struct frame f, buf[16];
+	size_t n = 99, total = 0;
+	int64_t id, other, next = -1;
+
+	open_ok(fx);
+	id = begin_test(fx);
+	other = begin_test(fx);
+	assert_int_equal(store_frames_chunk(fx->st, id, 0, -1e300, buf, 16, &n, &next), 0);
+	assert_int_equal(n, 0);
+	assert_int_equal(next, 0);
+	for (int i = 0; i < 40; i++) {
+		make_frame(&f, 0.5 * i, 100.0 * i);
+		f.v[CH_DP] = i == 7 ? NAN : f.v[CH_DP];
+		assert_int_equal(store_frame(fx->st, id, i, i / 10, 2, &f), 0);
+	}
+	assert_int_equal(store_flush(fx->st), 0);
+	/* 40 frames by 16: 16, 16, 8; each chunk goes on after the last */
+	for (int64_t tick = 0;;) {
+		assert_int_equal(store_frames_chunk(fx->st, id, tick, -1e300, buf, 16, &n, &next), 0);
+		for (size_t k = 0; k < n; k++) {
+			int i = (int)(total + k);
+			assert_double_equal(buf[k].t, 0.5 * i, 0);
+			if (i == 7)
+				assert_true(isnan(buf[k].v[CH_DP]));
+			else
+				assert_double_equal(buf[k].v[CH_DP], 100.0 * i + CH_DP, 0);
+			assert_double_equal(buf[k].v[CH_STATUS], 100.0 * i + CH_STATUS, 0);
+		}
+		total += n;
+		assert_int_equal(next, (int64_t)total);
+		/* a write between two chunks, as a replay writes its new test */
+		make_frame(&f, (double)total, 1);
+		assert_int_equal(store_frame(fx->st, other, (int64_t)total, 0, 2, &f), 0);
+		if (n < 16)
+			break;
+		tick = next;
+	}
+	assert_int_equal(total, 40);
+	/* t0: the frames from that test time on (a restart's), by tick */
+	assert_int_equal(store_frames_chunk(fx->st, id, 0, 10.25, buf, 16, &n, &next), 0);
+	assert_int_equal(n, 16);
+	assert_double_equal(buf[0].t, 10.5, 0);
+	assert_int_equal(next, 21 + 16);
+	assert_int_equal(store_frames_chunk(fx->st, id, next, 10.25, buf, 16, &n, &next), 0);
+	assert_int_equal(n, 3);
+	assert_double_equal(buf[2].t, 19.5, 0);
+	assert_int_equal(next, 40);
+	assert_int_equal(store_frames_chunk(fx->st, id, 0, 0, buf, 0, &n, &next), FR_EINVAL);
+}
+
 /* The bytes of a file, for building a database in an older layout from the
  * migrations as they were. */
 static char *
@@ -993,6 +1049,7 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_begin_requires_texts, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_migrate_stage_failed, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_cursor, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_frames_chunk, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_migrate_wide, setup, teardown),
 	};
 
