@@ -503,6 +503,109 @@ test_failed_stage_stops(void **state)
 	seq_free(q);
 }
 
+/* run_ctx_step, the one tick of every loop: the hook sees each tick at its
+ * own test time, the step says 1 while the test goes on and 0 at its end,
+ * and the results are the fake's exact ones, as with drive() above. */
+struct hook {
+	int64_t calls;
+	int     bad;          /* a call whose time was not its tick's */
+};
+
+static void
+count_tick(void *user, struct run_ctx *x)
+{
+	struct hook *h = user;
+
+	h->bad += clock_now(&x->clk) != (double)h->calls;
+	h->calls++;
+}
+
+static void
+test_step_is_the_loop(void **state)
+{
+	struct fx *f = *state;
+	struct run_ctx x = { 0 };
+	struct hook h = { 0 };
+	struct store_result *res;
+	size_t n;
+	int64_t steps = 0;
+	char err[FR_ERRLEN];
+
+	x.c = &f->c;
+	x.st = f->st;
+	x.r = f->r;
+	x.d = f->d;
+	x.test_id = f->test_id;
+	x.on_tick = count_tick;
+	x.tick_user = &h;
+	assert_int_equal(seq_new(&x.q, &x.r, x.c, x.d, x.st, x.test_id, err, sizeof err), 0);
+	clock_start(&x.clk, CLOCK_VIRTUAL, 1);
+	while (run_ctx_step(&x, 1) == 1)
+		steps++;
+	assert_int_equal(seq_state(x.q), SEQ_DONE);
+	assert_int_equal(run_ctx_ended(&x), 1);
+	assert_int_equal(run_ctx_step(&x, 1), 0);      /* ended: nothing more */
+	/* every tick but the last was ended on the clock; each one hooked */
+	assert_int_equal(h.calls, seq_ticks(x.q));
+	assert_int_equal(steps + 1, seq_ticks(x.q));
+	assert_int_equal(h.bad, 0);
+	assert_true(clock_now(&x.clk) == (double)steps);
+	assert_int_equal(store_flush(f->st), 0);
+	assert_int_equal(store_results_get(f->st, f->test_id, &res, &n), 0);
+	assert_int_equal(n, 3);
+	for (size_t i = 0; i < n; i++) {
+		double q_ = 200e-6 / 60, dp = 5e3 * (1 + f->r.stage[i].stress / 100e6);
+		double kw = 1e-3 * q_ * 0.10 / (0.05 * dp);
+		assert_true(fabs(res[i].conductivity - kw) / kw < 1e-9);
+	}
+	free(res);
+	seq_free(x.q);
+	/* the commit interval each clock gets */
+	assert_true(run_commit_interval(CLOCK_VIRTUAL) == 60.0);
+	assert_true(run_commit_interval(CLOCK_WALL) == 1.0);
+	assert_true(run_commit_interval(CLOCK_SCALED) == 1.0);
+}
+
+/* A driver that fails to end a tick (a simulator that cannot advance):
+ * the step aborts the test safely with the driver's message. */
+static int
+stuck_advance(struct drv *d, double dt)
+{
+	if (fake_state.t >= 100) {
+		snprintf(d->err, sizeof d->err, "fake: the jack is stuck");
+		return FR_EDRIVER;
+	}
+	return fake_advance(d, dt);
+}
+
+static void
+test_step_driver_error_aborts(void **state)
+{
+	struct fx *f = *state;
+	struct drv_ops ops = fake_ops;
+	struct run_ctx x = { 0 };
+	char err[FR_ERRLEN];
+
+	ops.advance = stuck_advance;
+	f->d->ops = &ops;
+	x.c = &f->c;
+	x.st = f->st;
+	x.r = f->r;
+	x.d = f->d;
+	x.test_id = f->test_id;
+	assert_int_equal(seq_new(&x.q, &x.r, x.c, x.d, x.st, x.test_id, err, sizeof err), 0);
+	clock_start(&x.clk, CLOCK_VIRTUAL, 1);
+	assert_int_equal(run_ctx_loop(&x, NULL), FR_EABORT);
+	assert_int_equal(seq_state(x.q), SEQ_ABORTED);
+	assert_string_equal(seq_reason(x.q), "driver: fake: the jack is stuck");
+	/* the tick that could not end is not counted as time */
+	assert_true(clock_now(&x.clk) == 100);
+	/* the abort put the rig in its safe state: pump stopped */
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0);
+	seq_free(x.q);
+	f->d->ops = &fake_ops;
+}
+
 static void
 test_pause_and_resume(void **state)
 {
@@ -614,6 +717,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_abort_from_outside, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_unstable_stage_is_flagged, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_setpoint_outside_limits_refused, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_step_is_the_loop, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_step_driver_error_aborts, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_pause_and_resume, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_restart_at_stage, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_abort_in_prepare_safe, setup, teardown),
