@@ -1,4 +1,4 @@
-/* reduce.c -- Darcy reduction of a measurement window (PHYSICS.md §3).
+/* reduce.c -- Darcy reduction of a measurement window (sim/PHYSICS.md §3).
  *
  * kw is computed from the window's MEANS: kw = mu <Q> L / (W <dp>), a ratio
  * of means, not the mean of per-frame ratios.  The two differ by the
@@ -18,7 +18,7 @@
 #include "fluid.h"
 #include "err.h"
 
-/* Vogel's stated accuracy (PHYSICS.md §3), the model part of an auto mu. */
+/* Vogel's stated accuracy (sim/PHYSICS.md §3), the model part of an auto mu. */
 #define VISC_MODEL_REL 0.01
 #define VISC_RECIPE_REL_DEFAULT 0.01
 

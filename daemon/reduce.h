@@ -1,5 +1,5 @@
 /* reduce.h -- Darcy reduction of one stage's measurement window
- * (PHYSICS.md §3).
+ * (sim/PHYSICS.md §3).
  *
  *   kw = mu Q L / (W dp)        conductivity, m^3  (means over the window)
  *   k  = kw / w_f               permeability, m^2  (w_f = mean of both LVDTs)

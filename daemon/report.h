@@ -1,5 +1,5 @@
 /* report.h -- conductivity reports of stored tests: CSV and JSON (the
- * machine formats; DESIGN.md "Contracts"), raw samples as CSV, and HTML
+ * machine formats; README "Layout", contracts), raw samples as CSV, and HTML
  * (the document an engineer sends; report_html.c).
  *
  * JSON: {"report_version":1, "test":{...}, "stages":[...], "events":[...]}

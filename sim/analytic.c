@@ -1,5 +1,5 @@
 /* analytic.c -- the model's laws, and its closed-form steady state per
- * stage (the `analytic` tier, PHYSICS.md §4; the equations are in
+ * stage (the `analytic` tier, sim/PHYSICS.md §4; the equations are in
  * analytic.h). */
 #include <math.h>
 #include <stdio.h>

@@ -1,6 +1,6 @@
 /* analytic.h -- the model's laws, and the `analytic` tier: the closed-form
  * steady state of the same model that cell.h integrates in time
- * (PHYSICS.md §4).
+ * (sim/PHYSICS.md §4).
  *
  * The laws (struct law and law_*) are the single statement of the
  * constitutive model; cell.c (continuum) and analytic.c (analytic) both call

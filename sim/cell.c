@@ -1,5 +1,5 @@
 /* cell.c -- the continuum tier: mechanics of the pack plus 1-D deep-bed
- * filtration of fines along the cell (PHYSICS.md §4).
+ * filtration of fines along the cell (sim/PHYSICS.md §4).
  *
  * The fines field is held as masses per finite volume (suspended and
  * retained), never as concentrations, so that a change of width or porosity

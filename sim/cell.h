@@ -1,5 +1,5 @@
 /* cell.h -- the reduced physical model of the conductivity cell: the
- * `continuum` tier of PHYSICS.md §4.
+ * `continuum` tier of sim/PHYSICS.md §4.
  *
  * One proppant pack between two soft-rock slabs, length L along the flow,
  * extent W across it, width w_f between the slabs.  The model holds the

@@ -1,5 +1,5 @@
 /* channel.h -- the channel contract shared by the daemon, the drivers, the
- * virtual rig and the Modbus map (DESIGN.md, "The channel contract").
+ * virtual rig and the Modbus map (README "Layout", the channel contract).
  *
  * A channel is one named quantity of one instrument, always in SI.  Set-point
  * channels (kind CHAN_SP) are written by the sequencer and read back as the
@@ -42,7 +42,7 @@ enum chan {
 enum chan_kind { CHAN_SP, CHAN_PV };
 
 struct chan_info {
-	const char    *name;  /* "stress_sp" ... exactly as in DESIGN.md */
+	const char    *name;  /* "stress_sp" ... exactly as in the README channel table */
 	const char    *unit;  /* SI unit as stored: "Pa", "m3/s", "K", "bits" */
 	enum chan_kind kind;
 	enum units_dim dim;   /* for parsing/formatting; UNITS_NONE for route/status */

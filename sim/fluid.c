@@ -1,7 +1,7 @@
 /* fluid.c -- brine viscosity: Vogel for water times a KCl factor.
  *
  * Water: Vogel, mu_w = a 10^(b / (T - c)), a = 2.414e-5 Pa.s, b = 247.8 K,
- * c = 140 K (PHYSICS.md §3; within about 1% of IAPWS over 0..100 C).
+ * c = 140 K (sim/PHYSICS.md §3; within about 1% of IAPWS over 0..100 C).
  * Below T = c the form has no meaning and the functions return NaN.
  *
  * KCl: the Jones-Dole form eta_r = 1 + A sqrt(c) + B(T) c, with c the

@@ -1,4 +1,4 @@
-/* fluid.h -- brine properties (PHYSICS.md §3).
+/* fluid.h -- brine properties (sim/PHYSICS.md §3).
  *
  * Water viscosity follows Vogel, mu = 2.414e-5 * 10^(247.8/(T-140)) Pa.s
  * (T in K; +-1% over 0..100 C).  KCl brine multiplies it by a salinity

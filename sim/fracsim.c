@@ -1,5 +1,5 @@
 /* fracsim.c -- the physics on the command line: run a scene's schedule,
- * validate the calibration against the paper (PHYSICS.md §7), sweep keys.
+ * validate the calibration against the paper (sim/PHYSICS.md §7), sweep keys.
  *
  * Verbs are rows of one table { name, fn, help }; adding one is one row. */
 #include <errno.h>
@@ -387,7 +387,7 @@ cmd_sweep(int argc, char **argv)
 	return rc;
 }
 
-/* ---- validate (PHYSICS.md §7) ---- */
+/* ---- validate (sim/PHYSICS.md §7) ---- */
 
 struct vctx {
 	const char *dir;
@@ -665,7 +665,7 @@ cmd_validate(int argc, char **argv)
 			return 2;
 		}
 	}
-	printf("fracsim validate: %s tier, scenes in %s (PHYSICS.md §7)\n",
+	printf("fracsim validate: %s tier, scenes in %s (sim/PHYSICS.md §7)\n",
 	       v.tier->name, v.dir);
 	printf("%-4s %-44s %-24s %-22s %-10s %s\n", "id", "case", "model", "target",
 	       "tol", "result");

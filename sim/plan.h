@@ -1,5 +1,5 @@
 /* plan.h -- the planner: which physics modules a scene needs, and the run
- * of a scene's schedule through a tier (DESIGN.md "Sim tiers").
+ * of a scene's schedule through a tier (README "The virtual rig and its physics tiers").
  *
  * The run reaches the tier only through its ops (tier.h): each stage is
  * begun by the tier, which either solves it whole (analytic) or leaves it

@@ -1,4 +1,4 @@
-/* rig.c -- the virtual instruments of PHYSICS.md §8 around a model of the
+/* rig.c -- the virtual instruments of sim/PHYSICS.md §8 around a model of the
  * cell at any tier (tier.h), which it drives by step and observe alone.
  *
  * Every lag is a first-order system advanced by its exact exponential
@@ -16,7 +16,7 @@
 #include "rng.h"
 #include "tier.h"
 
-/* The virtual rig's datasheet (PHYSICS.md §8, figures as the project
+/* The virtual rig's datasheet (sim/PHYSICS.md §8, figures as the project
  * specified them for a servo-hydraulic jack, an HPLC-class pump, a
  * dome-loaded BPR, a forced-air oven and a 350 kPa DP cell).  A later issue
  * may read them from the rig config. */

@@ -1,4 +1,4 @@
-/* rig.h -- the virtual rig: the instruments of PHYSICS.md §8 around a
+/* rig.h -- the virtual rig: the instruments of sim/PHYSICS.md §8 around a
  * model of the cell at any physics tier (tier.h; rig_new: the default,
  * continuum).
  *

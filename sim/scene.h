@@ -1,8 +1,8 @@
 /* scene.h -- a virtual sample: the cell, the proppant pack, the rock, the
- * fluid, the fines and the numerics the simulator needs (PHYSICS.md §2, §4).
+ * fluid, the fines and the numerics the simulator needs (sim/PHYSICS.md §2, §4).
  *
  * A scene is read from an INI file (etc/scenes/paper.ini is the calibration
- * scene).  Every key has a default (the paper's cell, PHYSICS.md §2), and
+ * scene).  Every key has a default (the paper's cell, sim/PHYSICS.md §2), and
  * every value carries a unit, parsed by units.h.  After loading, the scene is
  * checked for physical consistency (scene_validate): porosity in (0,1),
  * positive viscosity, fines smaller than the proppant, embedment below half
@@ -152,7 +152,7 @@ struct scene {
 	double cfl;              /* Courant number of the explicit transport */
 };
 
-/* Fill s with the defaults of PHYSICS.md §2 (the paper's cell, 20/40). */
+/* Fill s with the defaults of sim/PHYSICS.md §2 (the paper's cell, 20/40). */
 void scene_defaults(struct scene *s);
 
 /* The calibrated scene, relative to the top of the tree: the one the

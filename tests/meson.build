@@ -76,4 +76,5 @@ foreach t : ['run', 'bad_input', 'upload', 'cli_io', 'report_schema', 'html', 'm
     env : test_env, workdir : srcdir, suite : 'integration',
     is_parallel : false, timeout : 600)
 endforeach
+test('integration/self_contained', python, args : [files('integration/test_self_contained.py')], env : test_env, workdir : srcdir, suite : 'integration', timeout : 60)
 subdir('bench')

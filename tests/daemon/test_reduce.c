@@ -12,7 +12,7 @@
 
 #define NF 64
 
-/* Conversions as PHYSICS.md §3 states them, independent of units.c. */
+/* Conversions as sim/PHYSICS.md §3 states them, independent of units.c. */
 #define MDFT   3.008142e-16          /* m3 */
 #define UM2CM  1e-14                 /* m3 */
 #define INCH   0.0254                /* m */
@@ -106,7 +106,7 @@ test_kw_ratio_of_means(void **state)
 	assert_rel(r.permeability, r.conductivity / 0.004, 1e-12);
 }
 
-/* PHYSICS.md §3: the API cell's field formulas. */
+/* sim/PHYSICS.md §3: the API cell's field formulas. */
 static void
 test_api_cell(void **state)
 {

@@ -196,7 +196,7 @@ test_real_run_paper(void **state)
 		assert_true(f.v[c] < s.pack_width + 10e-6 &&
 			    f.v[c] > 0.9 * s.pack_width);
 	/* units wired end to end: the fines-free conductivity of a 0.4 cm
-	 * 20/40 pack is of order 100..1000 um2.cm (PHYSICS.md §4, §7) */
+	 * 20/40 pack is of order 100..1000 um2.cm (sim/PHYSICS.md §4, §7) */
 	mu = s.visc_auto ? 0.87e-3 : s.viscosity;   /* brine at 26 C */
 	kw = kw_of(&s, &f, mu) / 1e-14;
 	assert_true(kw > 50.0 && kw < 2000.0);

@@ -1,4 +1,4 @@
-"""fracsim on real scene files: validate passes every row of PHYSICS.md §7 on
+"""fracsim on real scene files: validate passes every row of sim/PHYSICS.md §7 on
 paper.ini (continuum tier), run prints and --json gives the per-stage physics,
 --explain gives the plan, sweep writes one CSV row per combination, and bad
 scenes are one-line errors naming the key."""

@@ -42,7 +42,7 @@ check(m100 is not None and m100["test"]["proppant"].startswith("100 mesh"),
       "a 100 mesh recipe runs, its report names the proppant '100 mesh' (%s)" % (m100 and m100["test"]["proppant"]))
 fines, _ = run("etc/recipes/fines-10pct-3-27.ini")
 
-# --- the report contract (DESIGN.md + issue) ---
+# --- the report contract (README "Layout", contracts) ---
 stage_keys = ["index", "closure_stress_MPa", "flow_mL_min", "dp_kPa", "viscosity_mPas",
               "width_mm", "conductivity_um2cm", "conductivity_mDft", "permeability_D",
               "window_start_s", "window_end_s", "uncertainty_pct"]

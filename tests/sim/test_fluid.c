@@ -54,7 +54,7 @@ test_kcl_factor(void **state)
 	 * 1 + 0.0052 sqrt(c) - 0.014 c at 25 C. */
 	f = fluid_kcl_factor(0.02, C0 + 25);
 	check_rel("factor 2 wt% 25 C", f, 0.9989061588802588, 1e-12);
-	/* "close to 1 at 2 wt%" (PHYSICS.md §3) over the usual cell range */
+	/* "close to 1 at 2 wt%" (sim/PHYSICS.md §3) over the usual cell range */
 	for (double t = 0; t <= 60; t += 10) {
 		f = fluid_kcl_factor(0.02, C0 + t);
 		assert_true(f >= 0.99 && f <= 1.01);

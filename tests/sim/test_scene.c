@@ -87,7 +87,7 @@ test_defaults(void **state)
 	scene_defaults(&s);
 	assert_int_equal(scene_validate(&s, err, sizeof(err)), 0);
 	assert_string_equal(s.path, "");
-	rel_close(s.k0, 400 * DARCY, 1e-12);   /* PHYSICS.md §1.2 */
+	rel_close(s.k0, 400 * DARCY, 1e-12);   /* sim/PHYSICS.md §1.2 */
 	rel_close(s.beta, 182, 1e-15);          /* Table 1 at face value */
 	rel_close(s.porosity0, 0.36, 1e-15);
 	rel_close(s.loading, 5, 1e-15);

@@ -1,5 +1,5 @@
 /* test_verify.c -- verification of the continuum scheme against the
- * answers of PHYSICS.md §6: Herzig's constant-lambda filtration, the
+ * answers of sim/PHYSICS.md §6: Herzig's constant-lambda filtration, the
  * observed order of the scheme, conservation of fines over a whole
  * schedule, time-step independence, Kozeny-Carman consistency. */
 #include <stdarg.h>
