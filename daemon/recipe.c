@@ -541,8 +541,10 @@ set_defaults(struct recipe *r)
 	r->tick = 1.0;
 }
 
-int
-recipe_load(struct recipe *r, const char *path, char *err, size_t errlen)
+/* text == NULL: read the file at path; else parse text, named path. */
+static int
+load(struct recipe *r, const char *path, const char *text, size_t len, char *err,
+     size_t errlen)
 {
 	struct rload *w = NULL;
 	int rc;
@@ -564,8 +566,12 @@ recipe_load(struct recipe *r, const char *path, char *err, size_t errlen)
 		goto out;
 	}
 	set_defaults(&w->r);
-	rc = conf_load(path, recipe_keys, NKEYS(recipe_keys), w, recipe_other,
-		       &w->r.text, err, errlen);
+	if (text != NULL)
+		rc = conf_load_text(path, text, len, recipe_keys, NKEYS(recipe_keys), w,
+				    recipe_other, &w->r.text, err, errlen);
+	else
+		rc = conf_load(path, recipe_keys, NKEYS(recipe_keys), w, recipe_other,
+			       &w->r.text, err, errlen);
 	if (rc < 0)
 		goto out;
 	if ((rc = fill_stages(w, err, errlen)) < 0 || (rc = check_recipe(w, err, errlen)) < 0)
@@ -576,6 +582,20 @@ out:
 	free(w->r.text);
 	free(w);
 	return rc < 0 ? rc : 0;
+}
+
+int
+recipe_load(struct recipe *r, const char *path, char *err, size_t errlen)
+{
+	return load(r, path, NULL, 0, err, errlen);
+}
+
+int
+recipe_load_text(struct recipe *r, const char *name, const char *text, char *err,
+		 size_t errlen)
+{
+	return load(r, name, text != NULL ? text : "", text != NULL ? strlen(text) : 0,
+		    err, errlen);
 }
 
 void

@@ -100,6 +100,10 @@ struct recipe {
 };
 
 int  recipe_load(struct recipe *r, const char *path, char *err, size_t errlen);
+/* The same from a recipe's text (stored with a test, sent to the daemon);
+ * name stands for the path in r->path and in messages. */
+int  recipe_load_text(struct recipe *r, const char *name, const char *text, char *err,
+		      size_t errlen);
 void recipe_clear(struct recipe *r);
 
 /* Longest fines fraction over the stages. */

@@ -267,8 +267,10 @@ set_defaults(struct rigconf *c)
 	c->upload_timeout = 10.0;
 }
 
-int
-rigconf_load(struct rigconf *c, const char *path, char *err, size_t errlen)
+/* text == NULL: read the file at path; else parse text, named path. */
+static int
+load(struct rigconf *c, const char *path, const char *text, size_t len, char *err,
+     size_t errlen)
 {
 	struct rcload *w;
 	int rc;
@@ -289,8 +291,12 @@ rigconf_load(struct rigconf *c, const char *path, char *err, size_t errlen)
 		goto out;
 	}
 	set_defaults(&w->c);
-	rc = conf_load(path, rig_keys, NKEYS(rig_keys), w, rig_other, &w->c.text,
-		       err, errlen);
+	if (text != NULL)
+		rc = conf_load_text(path, text, len, rig_keys, NKEYS(rig_keys), w, rig_other,
+				    &w->c.text, err, errlen);
+	else
+		rc = conf_load(path, rig_keys, NKEYS(rig_keys), w, rig_other, &w->c.text,
+			       err, errlen);
 	if (rc < 0 || (rc = check_rigconf(w, err, errlen)) < 0)
 		goto out;
 	*c = w->c;
@@ -299,6 +305,20 @@ out:
 	free(w->c.text);
 	free(w);
 	return rc < 0 ? rc : 0;
+}
+
+int
+rigconf_load(struct rigconf *c, const char *path, char *err, size_t errlen)
+{
+	return load(c, path, NULL, 0, err, errlen);
+}
+
+int
+rigconf_load_text(struct rigconf *c, const char *name, const char *text, char *err,
+		  size_t errlen)
+{
+	return load(c, name, text != NULL ? text : "", text != NULL ? strlen(text) : 0,
+		    err, errlen);
 }
 
 void

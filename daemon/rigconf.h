@@ -89,6 +89,10 @@ struct rigconf {
 };
 
 int  rigconf_load(struct rigconf *c, const char *path, char *err, size_t errlen);
+/* The same from a config's text (stored with a test); name stands for the
+ * path in c->path and in messages. */
+int  rigconf_load_text(struct rigconf *c, const char *name, const char *text, char *err,
+		       size_t errlen);
 void rigconf_clear(struct rigconf *c);
 
 #endif

@@ -414,74 +414,20 @@ run_unlock(struct run_lock *l)
 	l->created = 0;
 }
 
-/* Write text to a private temporary file for a loader that reads paths. */
-static int
-text_file(const char *text, char *tmp, size_t n, char *err, size_t errlen)
-{
-	const char *dir = getenv("TMPDIR");
-	size_t len = strlen(text);
-	int fd;
-
-	snprintf(tmp, n, "%s/fracrig-stored-XXXXXX", dir != NULL && dir[0] ? dir : "/tmp");
-	if ((fd = mkstemp(tmp)) < 0) {
-		snprintf(err, errlen, "cannot write a temporary file '%s': %s", tmp, strerror(errno));
-		return FR_EIO;
-	}
-	if (write(fd, text, len) != (ssize_t)len) {
-		snprintf(err, errlen, "cannot write a temporary file '%s': %s", tmp, strerror(errno));
-		close(fd);
-		unlink(tmp);
-		return FR_EIO;
-	}
-	close(fd);
-	return 0;
-}
-
-/* A loader's message names the temporary file: name the text's own. */
-static void
-rename_in_err(char *err, size_t errlen, const char *tmp, const char *path)
-{
-	char buf[FR_ERRLEN * 2];
-	const char *p = strstr(err, tmp);
-
-	if (p == NULL)
-		return;
-	snprintf(buf, sizeof buf, "%.*s%s%s", (int)(p - err), err, path, p + strlen(tmp));
-	snprintf(err, errlen, "%s", buf);
-}
-
+/* Parsed from the text itself: a stored recipe or config never goes
+ * through a file (which could be raced, or fail on a full /tmp). */
 int
 run_recipe_from_text(struct recipe *r, const char *text, const char *path,
 		     char *err, size_t errlen)
 {
-	char tmp[512];
-	int rc;
-
-	if ((rc = text_file(text, tmp, sizeof tmp, err, errlen)) < 0)
-		return rc;
-	rc = recipe_load(r, tmp, err, errlen);
-	unlink(tmp);
-	if (rc < 0 && path != NULL)
-		rename_in_err(err, errlen, tmp, path);
-	if (rc == 0 && path != NULL)
-		snprintf(r->path, sizeof r->path, "%s", path);
-	return rc;
+	return recipe_load_text(r, path != NULL ? path : "(stored recipe)", text, err, errlen);
 }
 
 int
 run_rigconf_from_text(struct rigconf *c, const char *text, const char *path,
 		      char *err, size_t errlen)
 {
-	char tmp[512];
-	int rc;
-
-	if ((rc = text_file(text, tmp, sizeof tmp, err, errlen)) < 0)
-		return rc;
-	rc = rigconf_load(c, tmp, err, errlen);
-	unlink(tmp);
-	if (rc == 0 && path != NULL)
-		snprintf(c->path, sizeof c->path, "%s", path);
-	return rc;
+	return rigconf_load_text(c, path != NULL ? path : "(stored config)", text, err, errlen);
 }
 
 int

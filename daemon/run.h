@@ -106,8 +106,8 @@ int  run_ctx_loop(struct run_ctx *x, volatile sig_atomic_t *stop);
 /* Open the config's driver backend (checks that the virtual clock has an
  * in-process backend).  RUN_BADINPUT with err on failure. */
 int  run_open_driver(const struct rigconf *c, struct drv **d, char *err, size_t errlen);
-/* A recipe from its stored text (written to a private temporary file and
- * loaded); r->path is set to `path` afterwards. */
+/* A recipe from its stored text, parsed in memory (recipe_load_text);
+ * r->path and the messages name `path` (NULL: "(stored recipe)"). */
 int  run_recipe_from_text(struct recipe *r, const char *text, const char *path,
 			  char *err, size_t errlen);
 /* Same for a rig config stored with a test. */

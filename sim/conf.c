@@ -61,6 +61,8 @@ struct ctx {
 	size_t                 nkeys;
 	void                  *obj;
 	conf_other_fn          other;
+	conf_scan_fn           scan;    /* conf_scan_text: every key goes here */
+	void                  *scan_user;
 	const char            *text;    /* the whole file */
 	size_t                 len, pos;
 	int                    line;    /* number of the line last read */
@@ -526,6 +528,43 @@ take(struct ctx *c, const char *section, const char *key, const char *value,
 	return add_seen(c, section, key, reason, n);
 }
 
+/* conf_scan_text: the reader's own checks, then the caller's function,
+ * whose message (it names the line itself) is kept as it is.  Returns 1
+ * when err is already complete. */
+static int
+scan_take(struct ctx *c, const char *section, const char *key, const char *value,
+	  char *reason, size_t n, int *rcp)
+{
+	const struct seen *prev = c->nseen ? &c->seen[c->nseen - 1] : NULL;
+	int rc;
+
+	if (c->curlen > 0 && (c->cur[0] == ' ' || c->cur[0] == '\t') &&
+	    prev != NULL && strcmp(prev->section, section) == 0 &&
+	    strcmp(prev->key, key) == 0) {
+		seterr(reason, n, "indented line continues the value of '%s' "
+		    "from line %d; multi-line values are not allowed (remove "
+		    "the leading blanks)", key, prev->line);
+		*rcp = FR_EPARSE;
+		return 0;
+	}
+	rc = c->scan(c->scan_user, c->line, section, key, value, c->err, c->errlen);
+	if (rc < 0) {
+		if (c->err != NULL && c->errlen > 0 && c->err[0] == '\0')
+			seterr(c->err, c->errlen, "%s:%d: [%s] %s = '%s': %s", c->path,
+			    c->line, section, key, value, fr_strerror(rc));
+		*rcp = rc;
+		return 1;
+	}
+	/* Only the last key is needed (for continuation lines): keep one. */
+	if (prev != NULL) {
+		free(c->seen[0].section);
+		free(c->seen[0].key);
+		c->nseen = 0;
+	}
+	*rcp = add_seen(c, section, key, reason, n);
+	return 0;
+}
+
 static int
 handler(void *user, const char *section, const char *key, const char *value)
 {
@@ -535,7 +574,15 @@ handler(void *user, const char *section, const char *key, const char *value)
 
 	if (c->rc < 0)
 		return 0;
-	rc = take(c, section, key, value, reason, sizeof reason);
+	if (c->scan != NULL) {
+		if (scan_take(c, section, key, value, reason, sizeof reason, &rc) == 1) {
+			c->rc = rc;
+			c->err_line = c->line;
+			return 0;
+		}
+	} else {
+		rc = take(c, section, key, value, reason, sizeof reason);
+	}
 	if (rc >= 0)
 		return 1;
 	c->rc = rc;
@@ -598,10 +645,14 @@ syntax_error(const struct ctx *c, int line)
 		e = end;
 	while (e > s && is_blank(e[-1]))
 		e--;
+	/* conf_scan_text keeps the wording its callers (the register map,
+	 * the fault schedule) have always used. */
 	seterr(c->err, c->errlen, "%s:%d: '%.*s': %s", c->path, line,
 	    (int)(e - s > 80 ? 80 : e - s), s, s < e && *s == '[' ?
-	    "expected ']' to close the section name" :
-	    "expected 'key = value' or '[section]'");
+	    (c->scan != NULL ? "malformed section header (expected [name])" :
+	    "expected ']' to close the section name") :
+	    (c->scan != NULL ? "no '=' (expected key = value)" :
+	    "expected 'key = value' or '[section]'"));
 }
 
 static int
@@ -629,6 +680,105 @@ check_required(const struct ctx *c)
 	return 0;
 }
 
+/* The parse proper, over text that c->text/c->len already point at. */
+static int
+parse_text(struct ctx *c)
+{
+	int line = ini_parse_stream(reader, c, handler, c);
+
+	if (line == -2) {
+		seterr(c->err, c->errlen, "%s: out of memory", c->path);
+		return FR_ENOMEM;
+	}
+	if (line > 0 && (c->rc == 0 || line < c->err_line)) {
+		syntax_error(c, line);
+		return FR_EPARSE;
+	}
+	return c->rc < 0 ? c->rc : check_required(c);
+}
+
+static void
+ctx_free(struct ctx *c)
+{
+	for (size_t i = 0; i < c->nseen; i++) {
+		free(c->seen[i].section);
+		free(c->seen[i].key);
+	}
+	free(c->seen);
+}
+
+int
+conf_load_text(const char *name, const char *text, size_t len,
+	       const struct conf_key *keys, size_t nkeys, void *obj,
+	       conf_other_fn other, char **text_out, char *err, size_t errlen)
+{
+	struct ctx c = { .path = name, .keys = keys, .nkeys = nkeys,
+	    .obj = obj, .other = other, .err = err, .errlen = errlen,
+	    .text = text, .len = len };
+	char *copy = NULL;
+	int rc;
+
+	if (text_out != NULL)
+		*text_out = NULL;
+	if (name == NULL || (text == NULL && len > 0) || obj == NULL ||
+	    (keys == NULL && nkeys > 0)) {
+		seterr(err, errlen, "conf_load_text: invalid argument");
+		return FR_EINVAL;
+	}
+	/* The same bound a file has, so a text and the file it came from
+	 * are accepted or refused alike. */
+	if (len > FILE_MAX) {
+		seterr(err, errlen, "%s: %zu bytes (at most %zu for a "
+		    "configuration)", name, len, FILE_MAX);
+		return FR_ERANGE;
+	}
+	if (text_out != NULL) {
+		if ((copy = malloc(len + 1)) == NULL) {
+			seterr(err, errlen, "%s: out of memory", name);
+			return FR_ENOMEM;
+		}
+		if (len > 0)
+			memcpy(copy, text, len);
+		copy[len] = '\0';
+	}
+	if (text == NULL)
+		c.text = "";
+	rc = parse_text(&c);
+	ctx_free(&c);
+	if (rc == 0 && text_out != NULL) {
+		*text_out = copy;
+		copy = NULL;
+	}
+	free(copy);
+	return rc;
+}
+
+int
+conf_scan_text(const char *name, const char *text, size_t len, conf_scan_fn fn,
+	       void *user, char *err, size_t errlen)
+{
+	struct ctx c = { .path = name, .scan = fn, .scan_user = user,
+	    .obj = user, .err = err, .errlen = errlen, .text = text, .len = len };
+	int rc;
+
+	if (err != NULL && errlen > 0)
+		err[0] = '\0';
+	if (name == NULL || fn == NULL || (text == NULL && len > 0)) {
+		seterr(err, errlen, "conf_scan_text: invalid argument");
+		return FR_EINVAL;
+	}
+	if (len > FILE_MAX) {
+		seterr(err, errlen, "%s: %zu bytes (at most %zu for a "
+		    "configuration)", name, len, FILE_MAX);
+		return FR_ERANGE;
+	}
+	if (text == NULL)
+		c.text = "";
+	rc = parse_text(&c);
+	ctx_free(&c);
+	return rc;
+}
+
 int
 conf_load(const char *path, const struct conf_key *keys, size_t nkeys,
 	  void *obj, conf_other_fn other, char **text_out,
@@ -637,7 +787,7 @@ conf_load(const char *path, const struct conf_key *keys, size_t nkeys,
 	struct ctx c = { .path = path, .keys = keys, .nkeys = nkeys,
 	    .obj = obj, .other = other, .err = err, .errlen = errlen };
 	char *text = NULL;
-	int rc, line;
+	int rc;
 
 	if (text_out != NULL)
 		*text_out = NULL;
@@ -647,28 +797,14 @@ conf_load(const char *path, const struct conf_key *keys, size_t nkeys,
 	}
 	rc = read_whole(path, &text, &c.len, err, errlen);
 	if (rc < 0)
-		goto out;
+		return rc;
 	c.text = text;
-	line = ini_parse_stream(reader, &c, handler, &c);
-	if (line == -2) {
-		seterr(err, errlen, "%s: out of memory", path);
-		rc = FR_ENOMEM;
-	} else if (line > 0 && (c.rc == 0 || line < c.err_line)) {
-		syntax_error(&c, line);
-		rc = FR_EPARSE;
-	} else {
-		rc = c.rc < 0 ? c.rc : check_required(&c);
-	}
+	rc = parse_text(&c);
+	ctx_free(&c);
 	if (rc == 0 && text_out != NULL) {
 		*text_out = text;
 		text = NULL;
 	}
-out:
-	for (size_t i = 0; i < c.nseen; i++) {
-		free(c.seen[i].section);
-		free(c.seen[i].key);
-	}
-	free(c.seen);
 	free(text);
 	return rc;
 }

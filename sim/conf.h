@@ -23,7 +23,9 @@
  * values; NaN bounds mean "no bound".
  *
  * Ownership: *text_out (if text_out != NULL) is malloc'd; the caller frees
- * it.  Nothing is allocated on failure. */
+ * it.  Nothing is allocated on failure.  conf_load_text (below) takes
+ * the text instead of a path; every INI reader in the project is one of the
+ * two. */
 #ifndef FR_CONF_H
 #define FR_CONF_H
 
@@ -62,6 +64,31 @@ typedef int (*conf_other_fn)(void *obj, const char *section, const char *key,
 int conf_load(const char *path, const struct conf_key *keys, size_t nkeys,
 	      void *obj, conf_other_fn other, char **text_out,
 	      char *err, size_t errlen);
+
+/* conf_load on text already in memory (a recipe or scene stored in the
+ * database, a config sent over the control socket): the same tables, checks
+ * and messages, with `name` where the path would be ("<name>:<line>: ...").
+ * text need not end in NUL (len bytes are read); a NUL byte inside it is an
+ * error as in a file.  *text_out (when asked) is a malloc'd, NUL-terminated
+ * copy of the text.  conf_load is fio_read_text + this. */
+int conf_load_text(const char *name, const char *text, size_t len,
+		   const struct conf_key *keys, size_t nkeys, void *obj,
+		   conf_other_fn other, char **text_out, char *err,
+		   size_t errlen);
+
+/* The same reader for a file no key table can describe (the register map,
+ * the fault schedule: sections and keys named by the file itself, a value
+ * of several words): fn gets every key with its 1-based line and section
+ * ("" before the first) and judges it.  The reader's own checks stay
+ * (syntax, NUL bytes, line length, continuation lines), with conf_load's
+ * messages; a key given twice is fn's to judge.  fn returning < 0 stops
+ * the parse with that code; fn fills err with the whole message (naming
+ * "<name>:<line>:" itself). */
+typedef int (*conf_scan_fn)(void *user, int line, const char *section,
+			    const char *key, const char *value, char *err,
+			    size_t errlen);
+int conf_scan_text(const char *name, const char *text, size_t len,
+		   conf_scan_fn fn, void *user, char *err, size_t errlen);
 
 /* Parse one value the way conf_load would (for scene_set and sweeps).
  * err gets only the reason (no file:line). */

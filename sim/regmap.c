@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include "err.h"
+#include "conf.h"
 #include "regmap.h"
 #include "fileio.h"
 #include "units.h"
@@ -172,63 +173,14 @@ regmap_decode(const struct regmap_chan *c, const uint16_t *w)
 
 /* ---- INI scanning ---- */
 
-static char *
-trim(char *s)
-{
-	char *e;
-
-	while (*s == ' ' || *s == '\t')
-		s++;
-	e = s + strlen(s);
-	while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r'))
-		*--e = '\0';
-	return s;
-}
-
+/* The project's one INI reader (conf.c) does the reading; the map's
+ * sections and keys are the file's own, so they are judged by fn. */
 int
 regmap_ini_scan(const char *path, const char *text, regmap_ini_fn fn, void *user,
 		char *err, size_t errlen)
 {
-	char line[1024], section[128] = "";
-	const char *p = text;
-	int n = 0, rc;
-
-	while (*p != '\0') {
-		const char *nl = strchr(p, '\n');
-		size_t len = nl ? (size_t)(nl - p) : strlen(p);
-		char *s, *eq;
-
-		n++;
-		if (len >= sizeof line) {
-			snprintf(err, errlen, "%s:%d: line longer than %zu bytes", path, n, sizeof line - 1);
-			return FR_EPARSE;
-		}
-		memcpy(line, p, len);
-		line[len] = '\0';
-		p += len + (nl != NULL);
-		s = trim(line);
-		if (*s == '\0' || *s == '#' || *s == ';')
-			continue;
-		if (*s == '[') {
-			char *close = strchr(s, ']');
-			if (close == NULL || close[1] != '\0') {
-				snprintf(err, errlen, "%s:%d: '%s': malformed section header (expected [name])",
-					 path, n, s);
-				return FR_EPARSE;
-			}
-			*close = '\0';
-			snprintf(section, sizeof section, "%s", trim(s + 1));
-			continue;
-		}
-		if ((eq = strchr(s, '=')) == NULL) {
-			snprintf(err, errlen, "%s:%d: '%s': no '=' (expected key = value)", path, n, s);
-			return FR_EPARSE;
-		}
-		*eq = '\0';
-		if ((rc = fn(user, n, section, trim(s), trim(eq + 1), err, errlen)) < 0)
-			return rc;
-	}
-	return 0;
+	return conf_scan_text(path, text, text != NULL ? strlen(text) : 0, fn, user, err,
+			      errlen);
 }
 
 /* The INI reader's limits (conf.c): a configuration is a regular file of

@@ -30,8 +30,9 @@
  * is rejected with "<file>:<line>: ...".
  *
  * Pure data: the caller owns struct regmap (no allocation); the codec
- * functions are pure.  Also here: the small INI line scanner the map and
- * the fault schedule (faults.h) share, because they report exact lines. */
+ * functions are pure.  Also here: regmap_ini_scan, the map's and the fault
+ * schedule's (faults.h) way into conf.c's INI reader (conf_scan_text),
+ * because their sections and keys are named by the file. */
 #ifndef FR_REGMAP_H
 #define FR_REGMAP_H
 
@@ -100,10 +101,11 @@ int    regmap_encode(const struct regmap_chan *c, double si, uint16_t *w, int cl
 double regmap_decode(const struct regmap_chan *c, const uint16_t *w);
 
 /* Calls fn for every "key = value" line of text, with its 1-based line
- * number and the current [section] ("" before the first).  Lines starting
- * with '#' or ';' and blank lines are skipped.  A malformed line stops the
- * scan with FR_EPARSE and "<path>:<line>: ..." in err; fn returning < 0
- * (with err filled) stops it with that code. */
+ * number and the current [section] ("" before the first): conf_scan_text
+ * (conf.h), so the syntax is conf_load's.  Lines starting with '#' or ';'
+ * and blank lines are skipped; " ;" starts a comment after a value.  A
+ * malformed line stops the scan with FR_EPARSE and "<path>:<line>: ..." in
+ * err; fn returning < 0 (with err filled) stops it with that code. */
 typedef int (*regmap_ini_fn)(void *user, int line, const char *section,
 			     const char *key, const char *value,
 			     char *err, size_t errlen);

@@ -337,6 +337,46 @@ test_errors(void **state)
 }
 
 /* Without an `other` callback a section the table lacks is unknown. */
+/* conf_load_text is conf_load without the file: for the good text and
+ * every bad one, the same values, the same code and the same message (the
+ * caller's name standing where the path was). */
+static void
+test_load_text(void **state)
+{
+	struct tconf a, b;
+	char ea[FR_ERRLEN], eb[FR_ERRLEN], want[2 * FR_ERRLEN], *text = NULL;
+
+	(void)state;
+	write_bytes(good, strlen(good));
+	defaults(&a);
+	defaults(&b);
+	assert_int_equal(conf_load(path, keys, NKEYS, &a, stage_other, NULL, ea, sizeof ea), 0);
+	assert_int_equal(conf_load_text("stored", good, strlen(good), keys, NKEYS, &b,
+	    stage_other, &text, eb, sizeof eb), 0);
+	assert_memory_equal(&a, &b, sizeof a);
+	assert_non_null(text);
+	assert_string_equal(text, good);
+	free(text);
+	for (size_t i = 0; i < sizeof bads / sizeof bads[0]; i++) {
+		int ra = load(bads[i].text, &a, ea, sizeof ea), rb;
+
+		defaults(&b);
+		text = (char *)"x";
+		rb = conf_load_text("stored", bads[i].text, strlen(bads[i].text), keys, NKEYS,
+		    &b, stage_other, &text, eb, sizeof eb);
+		assert_int_equal(rb, ra);
+		assert_null(text);              /* nothing on failure */
+		snprintf(want, sizeof want, "stored:%s", ea + strlen(path) + 1);
+		assert_string_equal(eb, want);
+	}
+	/* not NUL-terminated: only len bytes are read */
+	defaults(&b);
+	assert_int_equal(conf_load_text("n", "[conditions]\nflow = 1 mL/min\n" REQ "XX",
+	    strlen("[conditions]\nflow = 1 mL/min\n" REQ), keys, NKEYS, &b, NULL, NULL,
+	    eb, sizeof eb), 0);
+	assert_int_equal(b.fidelity, 0);
+}
+
 static void
 test_unknown_section(void **state)
 {
@@ -610,6 +650,7 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_good),
+		cmocka_unit_test(test_load_text),
 		cmocka_unit_test(test_crlf_bom_auto),
 		cmocka_unit_test(test_errors),
 		cmocka_unit_test(test_unknown_section),
