@@ -2,7 +2,7 @@
 # always carries the schema it expects.
 embed = executable('embed', 'embed.c', native : true)
 migrations = files('001_init.sql', '002_outbox.sql', '004_wide_frame.sql',
-  '005_stage_failed.sql')
+  '005_stage_failed.sql', '006_scene_text.sql')
 schema_sql_h = custom_target('schema_sql.h',
   input : migrations,
   output : 'schema_sql.h',

@@ -22,7 +22,7 @@
 	"started_at, finished_at, recipe_path, recipe_text, config_path, " \
 	"config_text, backend, scene_path, software_version, proppant, fluid, " \
 	"seed, tick_s, cell_length_m, cell_width_m, fines_fraction, " \
-	"duration_s, n_ticks"
+	"duration_s, n_ticks, scene_text, scene_hash"
 
 static const char *const stmt_sql[S_N] = {
 	[S_BEGIN]      = "BEGIN IMMEDIATE",
@@ -32,9 +32,10 @@ static const char *const stmt_sql[S_N] = {
 	[S_TEST_INS]   = "INSERT INTO test (uuid, status, started_at, name, operator, "
 	                 "sample, recipe_path, recipe_text, config_path, config_text, "
 	                 "backend, scene_path, software_version, proppant, fluid, seed, "
-	                 "tick_s, cell_length_m, cell_width_m, fines_fraction) VALUES "
+	                 "tick_s, cell_length_m, cell_width_m, fines_fraction, scene_text, "
+	                 "scene_hash) VALUES "
 	                 "(?1, 'running', ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, "
-	                 "?13, ?14, ?15, ?16, ?17, ?18, ?19)",
+	                 "?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21)",
 	[S_TEST_FIN]   = "UPDATE test SET status = ?2, reason = ?3, finished_at = ?4, "
 	                 "duration_s = (SELECT max(t_s) FROM frame WHERE test_id = ?1), "
 	                 "n_ticks = (SELECT count(*) FROM frame WHERE test_id = ?1) "
@@ -793,6 +794,8 @@ store_test_begin(struct store *st, struct store_test *t)
 	store__bind_real(s, 17, t->cell_length);
 	store__bind_real(s, 18, t->cell_width);
 	store__bind_real(s, 19, t->fines_fraction);
+	BIND_STR(s, 20, t->scene_text);
+	BIND_STR(s, 21, t->scene_hash);
 	if ((rc = write_one(st, s, "inserting the test", NULL)) != 0) {
 		free(dup);
 		return rc;

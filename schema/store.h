@@ -63,6 +63,8 @@ struct store_test {
 	double  fines_fraction;  /* kg/kg (max over the stages) */
 	double  duration_s;      /* test time at the last frame */
 	int64_t n_ticks;         /* frames recorded */
+	char   *scene_text;      /* the scene as loaded (scene_bundle), NULL if none stored */
+	char   *scene_hash;      /* 64-bit FNV-1a of scene_text, 16 hex digits */
 };
 
 struct store_stage {

@@ -49,7 +49,7 @@ store_test_clear(struct store_test *t)
 	    &t->status, &t->reason, &t->started_at, &t->finished_at,
 	    &t->recipe_path, &t->recipe_text, &t->config_path, &t->config_text,
 	    &t->backend, &t->scene_path, &t->software_version, &t->proppant,
-	    &t->fluid };
+	    &t->fluid, &t->scene_text, &t->scene_hash };
 	for (size_t i = 0; i < sizeof str / sizeof str[0]; i++)
 		free(*str[i]);
 	memset(t, 0, sizeof *t);
@@ -86,6 +86,8 @@ row_test(sqlite3_stmt *s, void *out)
 	t->fines_fraction = col_real(s, 22);
 	t->duration_s = col_real(s, 23);
 	t->n_ticks = sqlite3_column_int64(s, 24);
+	t->scene_text = col_dup(s, 25, &oom);
+	t->scene_hash = col_dup(s, 26, &oom);
 	if (oom) {
 		store_test_clear(t);
 		return FR_ENOMEM;

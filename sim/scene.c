@@ -17,6 +17,7 @@
 #include "units.h"
 #include "err.h"
 #include "scene_sched.h"
+#include "fileio.h"
 
 #define JACK_MAX 70e6   /* Pa, the jack's maximum stress, for the checks */
 #define PHI_FLOOR 0.05  /* porosity the compacted pack must keep */
@@ -533,8 +534,75 @@ base_other(void *obj, const char *section, const char *key, const char *value,
 	return 1;
 }
 
+/* Where the scene's files come from: the disk (bundle == NULL), or a
+ * bundle stored with a test, whose parts are named by the paths they were
+ * read from. */
+struct src {
+	const char *bundle;
+};
+
+#define PART_TAG "; fracrig scene file: "
+
+/* The part of bundle named name: its text and length.  0, or FR_ENOTFOUND. */
 static int
-find_base(const char *path, char *out, size_t n, char *err, size_t errlen)
+bundle_part(const char *bundle, const char *name, const char **text, size_t *len)
+{
+	const char *p = bundle;
+	size_t tl = strlen(PART_TAG), nl = strlen(name);
+
+	while (p != NULL && strncmp(p, PART_TAG, tl) == 0) {
+		const char *nm = p + tl, *eol = strchr(nm, '\n'), *paren;
+		unsigned long long n;
+		char *end;
+
+		if (eol == NULL)
+			break;
+		paren = eol;
+		while (paren > nm && paren[-1] != '(')
+			paren--;
+		if (paren <= nm + 1)
+			break;
+		n = strtoull(paren, &end, 10);
+		if (strncmp(end, " bytes)", 7) != 0 || strlen(eol + 1) < n)
+			break;
+		if ((size_t)(paren - 2 - nm) == nl && strncmp(nm, name, nl) == 0) {
+			*text = eol + 1;
+			*len = (size_t)n;
+			return 0;
+		}
+		p = eol + 1 + n;
+		if (*p == '\n')
+			p++;
+	}
+	return FR_ENOTFOUND;
+}
+
+/* The text of path from src: malloc'd for the disk (in *own), borrowed
+ * from the bundle. */
+static int
+src_text(const struct src *src, const char *path, const char **text, size_t *len,
+	 char **own, char *err, size_t errlen)
+{
+	int rc;
+
+	*own = NULL;
+	if (src->bundle == NULL) {
+		rc = fio_read_text(path, "a configuration file", (size_t)1 << 20, own, len,
+				   err, errlen);
+		*text = *own;
+		return rc;
+	}
+	if (bundle_part(src->bundle, path, text, len) == 0)
+		return 0;
+	if (err != NULL && errlen > 0)
+		snprintf(err, errlen, "%s: not in the stored scene (expected a part "
+			 "\"" PART_TAG "%s (N bytes)\")", path, path);
+	return FR_EIO;
+}
+
+static int
+find_base(const char *path, const char *text, size_t len, char *out, size_t n, char *err,
+	  size_t errlen)
 {
 	struct base_find b = { out, n };
 	char dummy[FR_ERRLEN];
@@ -544,7 +612,7 @@ find_base(const char *path, char *out, size_t n, char *err, size_t errlen)
 		err = dummy;
 		errlen = sizeof(dummy);
 	}
-	return conf_load(path, NULL, 0, &b, base_other, NULL, err, errlen);
+	return conf_load_text(path, text, len, NULL, 0, &b, base_other, NULL, err, errlen);
 }
 
 /* Only a regular file is a scene: a FIFO would block the open, and a
@@ -568,17 +636,28 @@ check_regular(const char *path, char *err, size_t errlen)
 	return 0;
 }
 
-static int load_depth(struct scene *s, const char *path, int depth, char *err,
-		      size_t errlen);
+static int load_depth(struct scene *s, const struct src *src, const char *path, int depth,
+		      char *err, size_t errlen);
 
-/* The base named in path's [scene], relative to path's directory; an error
- * inside it is reported as this file's key. */
+/* The path of the base named in path's [scene], relative to path's
+ * directory (absolute: as written). */
+static void
+base_path(const char *path, const char *base, char *bpath, size_t n)
+{
+	const char *slash = strrchr(path, '/');
+
+	if (base[0] == '/')
+		slash = NULL;
+	snprintf(bpath, n, "%.*s%s", slash ? (int)(slash - path + 1) : 0, path, base);
+}
+
+/* The base named in path's [scene]; an error inside it is reported as
+ * this file's key. */
 static int
-load_base(struct scene *s, const char *path, const char *base, int depth,
-	  char *err, size_t errlen)
+load_base(struct scene *s, const struct src *src, const char *path, const char *base,
+	  int depth, char *err, size_t errlen)
 {
 	char bpath[800], inner[FR_ERRLEN];
-	const char *slash = strrchr(path, '/');
 	int rc;
 
 	if (depth >= 4) {
@@ -587,11 +666,8 @@ load_base(struct scene *s, const char *path, const char *base, int depth,
 				 "deeper than 4 (a loop?)", path, base);
 		return FR_ERANGE;
 	}
-	if (base[0] == '/')     /* absolute: as written */
-		slash = NULL;
-	snprintf(bpath, sizeof(bpath), "%.*s%s", slash ? (int)(slash - path + 1) : 0,
-		 path, base);
-	rc = load_depth(s, bpath, depth + 1, err, errlen);
+	base_path(path, base, bpath, sizeof bpath);
+	rc = load_depth(s, src, bpath, depth + 1, err, errlen);
 	if (rc < 0 && err != NULL && errlen > 0) {
 		snprintf(inner, sizeof(inner), "%s", err);
 		snprintf(err, errlen, "%s: [scene] base = %s: %s", path, base, inner);
@@ -600,10 +676,13 @@ load_base(struct scene *s, const char *path, const char *base, int depth,
 }
 
 static int
-load_depth(struct scene *s, const char *path, int depth, char *err, size_t errlen)
+load_depth(struct scene *s, const struct src *src, const char *path, int depth, char *err,
+	   size_t errlen)
 {
 	struct wrap w;
-	char *text = NULL, base[256];
+	char *text = NULL, *own = NULL, base[256];
+	const char *in;
+	size_t len;
 	int rc;
 
 	if (s == NULL || path == NULL)
@@ -616,15 +695,20 @@ load_depth(struct scene *s, const char *path, int depth, char *err, size_t errle
 		return FR_EINVAL;
 	}
 	/* conf_load calls a missing file "not found"; for a scene it is I/O */
-	if ((rc = check_regular(path, err, errlen)) < 0)
+	if (src->bundle == NULL && (rc = check_regular(path, err, errlen)) < 0)
 		return rc;
-	if ((rc = find_base(path, base, sizeof(base), err, errlen)) < 0)
+	/* Read once: the base lookup and the parse see the same text. */
+	if ((rc = src_text(src, path, &in, &len, &own, err, errlen)) < 0)
 		return rc == FR_ENOTFOUND ? FR_EIO : rc;
-	if (base[0] != '\0' && (rc = load_base(s, path, base, depth, err, errlen)) < 0)
-		return rc;
+	if ((rc = find_base(path, in, len, base, sizeof(base), err, errlen)) < 0) {
+		rc = rc == FR_ENOTFOUND ? FR_EIO : rc;
+		goto out;
+	}
+	if (base[0] != '\0' && (rc = load_base(s, src, path, base, depth, err, errlen)) < 0)
+		goto out;
 	snprintf(s->path, sizeof(s->path), "%s", path);
 	wrap_in(&w, s);
-	rc = conf_load(path, keys, NKEYS, &w, sched_other, &text, err, errlen);
+	rc = conf_load_text(path, in, len, keys, NKEYS, &w, sched_other, &text, err, errlen);
 	if (rc < 0)
 		goto out;
 	wrap_out(s, &w);
@@ -634,13 +718,133 @@ load_depth(struct scene *s, const char *path, int depth, char *err, size_t errle
 	rc = validate(s, text, err, errlen);
 out:
 	free(text);
+	free(own);
 	return rc;
 }
 
 int
 scene_load(struct scene *s, const char *path, char *err, size_t errlen)
 {
-	return load_depth(s, path, 0, err, errlen);
+	struct src src = { NULL };
+
+	return load_depth(s, &src, path, 0, err, errlen);
+}
+
+int
+scene_load_text(struct scene *s, const char *path, const char *bundle, char *err,
+		size_t errlen)
+{
+	struct src src = { bundle };
+
+	if (bundle == NULL)
+		return FR_EINVAL;
+	return load_depth(s, &src, path, 0, err, errlen);
+}
+
+/* Append one part to *buf (size *len). */
+static int
+add_part(char **buf, size_t *len, const char *path, const char *text, size_t n)
+{
+	size_t hl = strlen(PART_TAG) + strlen(path) + 40;
+	char *p = realloc(*buf, *len + hl + n + 2);
+	int h;
+
+	if (p == NULL)
+		return FR_ENOMEM;
+	*buf = p;
+	h = snprintf(p + *len, hl, PART_TAG "%s (%zu bytes)\n", path, n);
+	*len += (size_t)h;
+	memcpy(p + *len, text, n);
+	*len += n;
+	p[(*len)++] = '\n';
+	p[*len] = '\0';
+	return 0;
+}
+
+int
+scene_bundle(const char *path, char **out, char *err, size_t errlen)
+{
+	struct src disk = { NULL };
+	char cur[800], base[256], *buf = NULL, *own = NULL;
+	const char *in;
+	size_t len = 0, n;
+	int rc = 0;
+
+	if (out == NULL || path == NULL)
+		return FR_EINVAL;
+	*out = NULL;
+	snprintf(cur, sizeof cur, "%s", path);
+	for (int depth = 0; depth <= 4; depth++) {
+		if ((rc = check_regular(cur, err, errlen)) < 0 ||
+		    (rc = src_text(&disk, cur, &in, &n, &own, err, errlen)) < 0 ||
+		    (rc = find_base(cur, in, n, base, sizeof base, err, errlen)) < 0)
+			break;
+		if (strchr(cur, '\n') != NULL) {
+			if (err != NULL && errlen > 0)
+				snprintf(err, errlen, "scene path contains a newline");
+			rc = FR_EINVAL;
+			break;
+		}
+		if ((rc = add_part(&buf, &len, cur, in, n)) < 0) {
+			if (err != NULL && errlen > 0)
+				snprintf(err, errlen, "%s: out of memory", cur);
+			break;
+		}
+		free(own);
+		own = NULL;
+		if (base[0] == '\0') {
+			*out = buf;
+			return 0;
+		}
+		{
+			char next[sizeof cur];
+
+			base_path(cur, base, next, sizeof next);
+			memcpy(cur, next, sizeof cur);
+		}
+	}
+	if (rc == 0) {
+		if (err != NULL && errlen > 0)
+			snprintf(err, errlen, "%s: bases nested deeper than 4 (a loop?)", path);
+		rc = FR_ERANGE;
+	}
+	free(own);
+	free(buf);
+	return rc < 0 ? rc : FR_EINVAL;
+}
+
+int
+scene_bundle_own(const char *bundle, const char **text, size_t *len)
+{
+	const char *eol;
+
+	if (bundle == NULL || strncmp(bundle, PART_TAG, strlen(PART_TAG)) != 0 ||
+	    (eol = strchr(bundle, '\n')) == NULL)
+		return FR_ENOTFOUND;
+	{
+		const char *nm = bundle + strlen(PART_TAG), *paren = eol;
+		char name[800];
+
+		while (paren > nm && paren[-1] != '(')
+			paren--;
+		if (paren <= nm + 1 || (size_t)(paren - 2 - nm) >= sizeof name)
+			return FR_ENOTFOUND;
+		memcpy(name, nm, (size_t)(paren - 2 - nm));
+		name[paren - 2 - nm] = '\0';
+		return bundle_part(bundle, name, text, len);
+	}
+}
+
+uint64_t
+scene_hash64(const char *text)
+{
+	uint64_t h = 0xcbf29ce484222325ULL;   /* FNV-1a, 64-bit */
+
+	for (const unsigned char *p = (const unsigned char *)text; p != NULL && *p; p++) {
+		h ^= *p;
+		h *= 0x100000001b3ULL;
+	}
+	return h;
 }
 
 int

@@ -54,11 +54,13 @@
  * Without [schedule] the schedule is the lab's: 3..27 MPa by 6, 1 h holds,
  * 200 mL/min, no fines, 26 C, 1 atm.
  *
- * Ownership: scene_load fills a caller-owned struct; it allocates nothing. */
+ * Ownership: scene_load fills a caller-owned struct; it allocates nothing
+ * (scene_bundle allocates the text it returns). */
 #ifndef FR_SCENE_H
 #define FR_SCENE_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 enum fidelity { FID_AUTO = 0, FID_ANALYTIC, FID_CONTINUUM, FID_CFD_DEM };
 
@@ -168,6 +170,31 @@ void scene_defaults(struct scene *s);
  * strerror), FR_EPARSE/FR_EUNIT/FR_ERANGE/FR_EMISSING with "file:line: key
  * 'k' = 'v': ..." in err. */
 int scene_load(struct scene *s, const char *path, char *err, size_t errlen);
+
+/* A scene as it was on disk, for storing with a test so that its report
+ * and replay never depend on the file again.  The bundle is the scene
+ * file's text and the text of every base it names, each as one part:
+ *     "; fracrig scene file: <path> (<N> bytes)\n" <N bytes of text> "\n"
+ * the scene's own part first, then its base, its base's base.  The
+ * header is an INI comment, so a scene without a base is stored as one
+ * part that conf_load_text reads on its own; with bases, each part is
+ * such a text (a merged, rewritten scene was not chosen: the stored text
+ * is what was read, byte for byte, and loading it runs the very code
+ * that loaded the file, [stage N] over a base's schedule included).
+ * scene_bundle: *out malloc'd, the caller frees it; 0 or < 0 with err.
+ * scene_load_text: scene_load with every file taken from the bundle (the
+ * part named path, its base by the same relative-path rule); a part that
+ * is missing is FR_EIO.  Messages name the paths as scene_load's do.
+ * scene_bundle_own: the scene's own part (text, len borrowed from the
+ * bundle), FR_ENOTFOUND if bundle is not one.
+ * scene_hash64: 64-bit FNV-1a of a text.  Not a cryptographic hash: it
+ * tells two stored scenes apart and detects an edit, it does not resist a
+ * forger; it needs no library and is 12 lines any reader can check. */
+int scene_bundle(const char *path, char **out, char *err, size_t errlen);
+int scene_load_text(struct scene *s, const char *path, const char *bundle, char *err,
+		    size_t errlen);
+int scene_bundle_own(const char *bundle, const char **text, size_t *len);
+uint64_t scene_hash64(const char *text);
 
 /* Set one key as scene_load would ("proppant.modulus", "3000 MPa"), for
  * sweeps and tests.  Does not validate; call scene_validate after. */

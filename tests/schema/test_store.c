@@ -17,8 +17,8 @@
 #include "store.h"
 
 /* The newest schema/NNN_*.sql (004_wide_frame.sql). */
-#define NEWEST_SCHEMA 5
-#define NEWEST_SCHEMA_S "5"
+#define NEWEST_SCHEMA 6
+#define NEWEST_SCHEMA_S "6"
 
 /* cmocka 1.1.5 has no double comparison (assert_float_equal rounds to float). */
 #define assert_double_equal(a, b, tol) \
