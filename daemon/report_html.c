@@ -25,6 +25,9 @@
 #include "reduce.h"
 #include "svg.h"
 #include "units.h"
+#include "conf.h"
+#include "fileio.h"
+#include "scene.h"
 #include "err.h"
 
 
@@ -77,58 +80,40 @@ kv(FILE *out, const char *key, const char *val)
 	fputs("</td></tr>\n", out);
 }
 
-/* The value of `key` in `[section]` of an INI text (first occurrence, the
- * way the recipe and rig config loaders refuse a second one), trimmed;
- * "" if absent. */
+/* The value of `key` in `[section]` of an INI text, as the loaders read
+ * it (conf_find_line: the first occurrence, trimmed, an inline " ;"
+ * comment dropped); "" if absent. */
 static void
 ini_get(const char *text, const char *section, const char *key, char *buf, size_t len)
 {
-	size_t sl = strlen(section), kl = strlen(key);
-	int in = 0;
-
 	buf[0] = '\0';
-	for (const char *l = text; l != NULL && *l != '\0';) {
-		const char *e = strchr(l, '\n');
-		size_t n = e != NULL ? (size_t)(e - l) : strlen(l);
-
-		if (l[0] == '[')
-			in = n > sl + 1 && strncmp(l + 1, section, sl) == 0 && l[sl + 1] == ']';
-		else if (in && n > kl && strncmp(l, key, kl) == 0 &&
-			 (l[kl] == ' ' || l[kl] == '=')) {
-			const char *v = memchr(l, '=', n);
-			if (v != NULL) {
-				size_t vl;
-				for (v++; *v == ' ' || *v == '\t'; v++)
-					;
-				vl = n - (size_t)(v - l);
-				while (vl > 0 && (v[vl - 1] == ' ' || v[vl - 1] == '\r'))
-					vl--;
-				snprintf(buf, len, "%.*s", (int)vl, v);
-				return;
-			}
-		}
-		l = e != NULL ? e + 1 : NULL;
-	}
+	if (text != NULL)
+		(void)conf_find_line(text, section, key, buf, len);
 }
 
-/* The same from a file (the scene), read whole; "" if unreadable. */
+/* The same in the scene's own file: from the copy stored with the test,
+ * or (a database from before the copy was kept) the file as it is now;
+ * *disk says which.  "" if neither. */
 static void
-file_ini_get(const char *path, const char *section, const char *key, char *buf, size_t len)
+scene_ini_get(const struct store_test *t, const char *section, const char *key,
+	      char *buf, size_t len, int *disk)
 {
-	FILE *fp;
-	char *text;
+	const char *own;
 	size_t n;
+	char *text = NULL, err[FR_ERRLEN];
 
 	buf[0] = '\0';
-	if (path == NULL || (fp = fopen(path, "r")) == NULL)
-		return;
-	if ((text = calloc(1, 1 << 17)) != NULL) {
-		n = fread(text, 1, (1 << 17) - 1, fp);
-		text[n] = '\0';
+	*disk = t->scene_text == NULL;
+	if (t->scene_text != NULL) {
+		if (scene_bundle_own(t->scene_text, &own, &n) == 0 &&
+		    (text = strndup(own, n)) != NULL)
+			ini_get(text, section, key, buf, len);
+	} else if (t->scene_path != NULL &&
+		   fio_read_text(t->scene_path, "a scene file", (size_t)1 << 20, &text, NULL,
+				 err, sizeof err) == 0) {
 		ini_get(text, section, key, buf, len);
-		free(text);
 	}
-	fclose(fp);
+	free(text);
 }
 
 static double
@@ -181,11 +166,12 @@ identity(FILE *out, const struct report_data *d)
 {
 	const struct store_test *t = &d->test;
 	char rig[128], temp[64], rock[64], loading[64], buf[256];
+	int rock_disk;
 
 	ini_get(t->config_text, "rig", "name", rig, sizeof rig);
 	ini_get(t->recipe_text, "conditions", "temperature", temp, sizeof temp);
 	ini_get(t->recipe_text, "proppant", "loading", loading, sizeof loading);
-	file_ini_get(t->scene_path, "rock", "ucs", rock, sizeof rock);
+	scene_ini_get(t, "rock", "ucs", rock, sizeof rock, &rock_disk);
 	fputs("<h3>Identity</h3>\n<table class=\"kv\">\n", out);
 	kv(out, "Test", t->name);
 	snprintf(buf, sizeof buf, "%lld (uuid %s)", (long long)t->id, t->uuid ? t->uuid : "");
@@ -207,7 +193,8 @@ identity(FILE *out, const struct report_data *d)
 		 loading[0] ? ", loading " : "", loading);
 	kv(out, "Proppant", buf);
 	if (rock[0] != '\0')
-		snprintf(buf, sizeof buf, "slabs of UCS %s (from %s)", rock, t->scene_path);
+		snprintf(buf, sizeof buf, "slabs of UCS %s (from %s%s)", rock, t->scene_path,
+			 rock_disk ? " as the file reads now: not stored with this test" : "");
 	else
 		snprintf(buf, sizeof buf, "not recorded");
 	kv(out, "Rock", buf);

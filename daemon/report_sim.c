@@ -84,7 +84,14 @@ model_scene(const struct report_data *d, struct scene *sc, struct report_model *
 	char err[FR_ERRLEN] = "";
 	int rc;
 
-	if ((rc = scene_load(sc, t->scene_path, err, sizeof err)) < 0) {
+	/* The scene stored with the test, as it was when the test ran; only a
+	 * database from before migration 006 sends us to the file (and the
+	 * report says so, run_model below). */
+	if (t->scene_text != NULL)
+		rc = scene_load_text(sc, t->scene_path, t->scene_text, err, sizeof err);
+	else
+		rc = scene_load(sc, t->scene_path, err, sizeof err);
+	if (rc < 0) {
 		snprintf(why, len, rc == FR_EIO ? "scene file %s not readable (%s)" :
 			 "scene file %s does not load (%s)", t->scene_path, err);
 		return rc;
@@ -144,7 +151,10 @@ report_model_run(const struct report_data *d, struct report_model *m,
 	}
 	if ((rc = model_scene(d, sc, m, why, len)) < 0)
 		goto out;
-	snprintf(m->scene, sizeof m->scene, "%s", d->test.scene_path);
+	snprintf(m->scene, sizeof m->scene, "%s%s", d->test.scene_path,
+		 d->test.scene_text != NULL ? "" :
+		 " as the file reads now (this database holds no copy of the scene "
+		 "the test ran on)");
 	m->cells = sc->cells;
 	m->length = sc->length;
 	if ((prof = calloc((size_t)m->n * (size_t)sc->cells, sizeof *prof)) == NULL) {

@@ -19,6 +19,7 @@
 #include "recipe.h"
 #include "rigconf.h"
 #include "run.h"
+#include "scene.h"
 #include "safety.h"
 #include "seq.h"
 #include "store.h"
@@ -436,6 +437,7 @@ run_ctx_start(struct run_ctx *x, struct rigconf *c, struct store *st,
 	      char *err, size_t errlen)
 {
 	struct store_test t = { 0 };
+	char *scene = NULL, hash[17] = "";
 	int rc;
 
 	memset(x, 0, sizeof *x);
@@ -444,6 +446,13 @@ run_ctx_start(struct run_ctx *x, struct rigconf *c, struct store *st,
 	x->r = *r;              /* moved: x owns r's text now */
 	memset(r, 0, sizeof *r);
 	x->d = d;
+	/* The scene goes into the test's row, so that its report and replay
+	 * never read the file again (it may have changed by then). */
+	if (strcmp(d->ops->name, "sim") == 0 && c->scene[0] != '\0') {
+		if (scene_bundle(c->scene, &scene, err, errlen) < 0)
+			return RUN_BADINPUT;
+		snprintf(hash, sizeof hash, "%016llx", (unsigned long long)scene_hash64(scene));
+	}
 	t.name = name != NULL ? (char *)name : x->r.name;
 	t.operator_name = x->r.operator_name;
 	t.sample = x->r.sample;
@@ -461,7 +470,10 @@ run_ctx_start(struct run_ctx *x, struct rigconf *c, struct store *st,
 	t.cell_length = x->r.length;
 	t.cell_width = x->r.width;
 	t.fines_fraction = recipe_max_fines(&x->r);
+	t.scene_text = scene;
+	t.scene_hash = scene != NULL ? hash : NULL;
 	rc = store_test_begin(st, &t);
+	free(scene);
 	free(t.proppant);
 	free(t.uuid);
 	if (rc < 0) {

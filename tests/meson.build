@@ -67,7 +67,7 @@ endif
 python = find_program(python_path)
 message('integration tests run with ' + python.full_path())
 foreach t : ['run', 'bad_input', 'upload', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
-           'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem']
+           'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'scene_stored']
   test('integration/' + t, python,
     args : [files('integration/test_' + t + '.py')],
     env : test_env, workdir : srcdir, suite : 'integration',
