@@ -632,6 +632,10 @@ model_state(FILE *out, const struct report_data *d)
 				"over V/Q (%.3g s at stage %d).", m.injection_s[k], k + 1);
 			break;
 		}
+	/* A database from before the scene was stored with its test. */
+	if (d->test.scene_text == NULL)
+		fputs(" The scene was read from its file as the file reads now: this "
+		      "database holds no copy of the scene the test ran on.", out);
 	fputs("</p>\n", out);
 	plot_embedment(out, &m);
 	if (m.profile != NULL)

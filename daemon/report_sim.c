@@ -151,10 +151,7 @@ report_model_run(const struct report_data *d, struct report_model *m,
 	}
 	if ((rc = model_scene(d, sc, m, why, len)) < 0)
 		goto out;
-	snprintf(m->scene, sizeof m->scene, "%s%s", d->test.scene_path,
-		 d->test.scene_text != NULL ? "" :
-		 " as the file reads now (this database holds no copy of the scene "
-		 "the test ran on)");
+	snprintf(m->scene, sizeof m->scene, "%s", d->test.scene_path);
 	m->cells = sc->cells;
 	m->length = sc->length;
 	if ((prof = calloc((size_t)m->n * (size_t)sc->cells, sizeof *prof)) == NULL) {

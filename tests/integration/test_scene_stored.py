@@ -100,7 +100,7 @@ con.execute("UPDATE test SET scene_text = NULL, scene_hash = NULL WHERE id = 1")
 con.commit()
 con.close()
 old = reports("old")
-check("as the file reads now" in old["html"] and "holds no copy" in old["html"],
+check("as the file reads now" in old["html"] and "holds no copy of the scene" in old["html"],
       "without a stored scene the HTML report says the scene was read from disk")
 check("UCS 60 MPa" in old["html"], "... and shows what the file says now")
 check(old["html"] != before["html"], "... which differs from the stored scene's report (the edit mattered)")
