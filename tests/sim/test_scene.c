@@ -1,3 +1,4 @@
+#define _GNU_SOURCE   /* memmem */
 /* test_scene.c -- the calibration scene loads; defaults; bad scenes are
  * refused with one line naming the file, line, key and value. */
 #include <stdarg.h>
@@ -413,11 +414,47 @@ test_no_hang(void **state)
 	alarm(0);
 }
 
+/* A stored scene loads exactly as its files did: v6-rate.ini has a base
+ * (v5) with a base (paper.ini) and [stage N] sections on both levels. */
+static void
+test_bundle(void **state)
+{
+	struct scene a, b;
+	char err[FR_ERRLEN] = "", *bundle = NULL, *cut;
+	const char *own;
+	size_t n;
+
+	(void)state;
+	assert_int_equal(scene_load(&a, "etc/scenes/v6-rate.ini", err, sizeof err), 0);
+	assert_int_equal(scene_bundle("etc/scenes/v6-rate.ini", &bundle, err, sizeof err), 0);
+	assert_non_null(strstr(bundle, "; fracrig scene file: etc/scenes/v6-rate.ini ("));
+	assert_non_null(strstr(bundle, "; fracrig scene file: etc/scenes/v5-viscosity.ini ("));
+	assert_non_null(strstr(bundle, "; fracrig scene file: etc/scenes/paper.ini ("));
+	memset(&b, 0x5a, sizeof b);
+	assert_int_equal(scene_load_text(&b, "etc/scenes/v6-rate.ini", bundle, err, sizeof err), 0);
+	assert_memory_equal(&a, &b, sizeof a);
+	/* the scene's own part is its file, byte for byte */
+	assert_int_equal(scene_bundle_own(bundle, &own, &n), 0);
+	assert_non_null(memmem(own, n, "base = v5-viscosity.ini", 23));
+	assert_null(memmem(own, n, "; fracrig scene", 15));   /* ends before the next part */
+	/* a bundle without its base's part: FR_EIO naming the missing file */
+	cut = strstr(bundle, "; fracrig scene file: etc/scenes/paper.ini (");
+	*cut = '\0';
+	assert_int_equal(scene_load_text(&b, "etc/scenes/v6-rate.ini", bundle, err, sizeof err),
+			 FR_EIO);
+	assert_non_null(strstr(err, "etc/scenes/paper.ini: not in the stored scene"));
+	free(bundle);
+	/* FNV-1a 64 of "a" (the published test vector) */
+	assert_true(scene_hash64("a") == 0xaf63dc4c8601ec8cULL);
+	assert_true(scene_hash64("") == 0xcbf29ce484222325ULL);
+}
+
 int
 main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_paper_ini),
+		cmocka_unit_test(test_bundle),
 		cmocka_unit_test(test_defaults),
 		cmocka_unit_test(test_set),
 		cmocka_unit_test(test_bad_viscosity),
