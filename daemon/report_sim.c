@@ -84,7 +84,14 @@ model_scene(const struct report_data *d, struct scene *sc, struct report_model *
 	char err[FR_ERRLEN] = "";
 	int rc;
 
-	if ((rc = scene_load(sc, t->scene_path, err, sizeof err)) < 0) {
+	/* The scene stored with the test, as it was when the test ran; only a
+	 * database from before migration 006 sends us to the file (and the
+	 * report says so, run_model below). */
+	if (t->scene_text != NULL)
+		rc = scene_load_text(sc, t->scene_path, t->scene_text, err, sizeof err);
+	else
+		rc = scene_load(sc, t->scene_path, err, sizeof err);
+	if (rc < 0) {
 		snprintf(why, len, rc == FR_EIO ? "scene file %s not readable (%s)" :
 			 "scene file %s does not load (%s)", t->scene_path, err);
 		return rc;
