@@ -11,19 +11,22 @@ add_project_arguments(
   '-Wformat=2', '-Wno-format-nonliteral',
   language : 'c')
 
-# Every dependency is found with pkg-config.  libmodbus and libcurl are the
-# Modbus backend's and the uploader's; they are required now so that a
-# machine set up by .ci/install-deps builds every later part too.
+# Every dependency is found with pkg-config.  libmodbus is the Modbus
+# backend's and always required; libcurl (the uploader) and libsystemd
+# (daemon/meson.build) are feature options (meson_options.txt).
 m_dep       = cc.find_library('m')
 sqlite_dep  = dependency('sqlite3', version : '>= 3.37')   # STRICT tables
 inih_dep    = dependency('inih')
 jansson_dep = dependency('jansson')
 modbus_dep  = dependency('libmodbus')
-curl_dep    = dependency('libcurl')
+curl_dep    = dependency('libcurl', required : get_option('curl'))
 cmocka_dep  = dependency('cmocka', required : get_option('tests'))
 
 conf = configuration_data()
 conf.set_quoted('FRACRIG_VERSION', meson.project_version())
+# 0 or 1, tested with #if: without it upload.c and deliver.c build their
+# stubs, and a rig config with an [upload] url is refused.
+conf.set10('HAVE_CURL', curl_dep.found())
 configure_file(output : 'config.h', configuration : conf)
 config_inc = include_directories('.')
 
@@ -34,3 +37,6 @@ subdir('daemon')
 if get_option('tests')
   subdir('tests')
 endif
+
+summary({'libsystemd (sd_notify)' : systemd_dep.found(),
+         'libcurl (upload)'       : curl_dep.found()}, section : 'Optional features')

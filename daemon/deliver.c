@@ -5,11 +5,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <curl/curl.h>
+#include "config.h"
 #include "deliver.h"
 #include "err.h"
 #include "log.h"
 #include "upload.h"
+
+#if HAVE_CURL
+#include <curl/curl.h>
 
 /* How often the outbox is looked at when nothing is known to be due: new
  * rows appear when a test completes (deliver_kick), but a row may also be
@@ -342,3 +345,61 @@ deliver_status(struct deliver *d)
 			 "next_attempt_in_s", next,
 			 "last_error", d->last_error[0] != '\0' ? d->last_error : sum.last_error);
 }
+#else /* !HAVE_CURL: a build without upload support never has a sender */
+
+int
+deliver_new(struct deliver **out, const struct rigconf *c, struct store *st,
+	    char *err, size_t errlen)
+{
+	(void)st;
+	*out = NULL;
+	if (c->upload_url[0] == '\0')
+		return 0;
+	/* rigconf_load refuses the [upload] url first; this is a second line */
+	snprintf(err, errlen, "upload: %s", UPLOAD_UNSUPPORTED);
+	return FR_EINVAL;
+}
+
+void
+deliver_free(struct deliver *d)
+{
+	(void)d;
+}
+
+size_t
+deliver_pollfds(const struct deliver *d, struct pollfd *pfd, size_t max)
+{
+	(void)d;
+	(void)pfd;
+	(void)max;
+	return 0;
+}
+
+int
+deliver_timeout(const struct deliver *d, int caller_ms)
+{
+	(void)d;
+	return caller_ms;
+}
+
+void
+deliver_process(struct deliver *d, const struct pollfd *pfd, size_t n)
+{
+	(void)d;
+	(void)pfd;
+	(void)n;
+}
+
+void
+deliver_kick(struct deliver *d)
+{
+	(void)d;
+}
+
+json_t *
+deliver_status(struct deliver *d)
+{
+	(void)d;
+	return NULL;
+}
+#endif /* HAVE_CURL */

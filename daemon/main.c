@@ -472,6 +472,8 @@ cmd_outbox(int argc, char **argv)
 		return RUN_BADINPUT;
 	if (argc != i)
 		return bad("outbox: unexpected argument");
+	if (o.send && !upload_supported())
+		return bad("outbox --send: " UPLOAD_UNSUPPORTED);
 	if ((code = open_for_upload(&o, &c, &st)) != 0)
 		goto out;
 	if (o.send) {
@@ -576,6 +578,8 @@ cmd_export(int argc, char **argv)
 		return RUN_BADINPUT;
 	if (argc - i != 1 || o.to == NULL)
 		return bad("export: expected one TEST id (or 'last') and --to URL");
+	if (!upload_supported())
+		return bad("export: " UPLOAD_UNSUPPORTED);
 	if ((code = open_for_upload(&o, &c, &st)) != 0)
 		goto out;
 	if (parse_test_id(st, argv[i], &id) < 0) {

@@ -12,8 +12,8 @@ fracrig = executable('fracrig', 'main.c', 'client.c',
   include_directories : config_inc,
   dependencies : [fracd_dep],
   install : true)
-# fracrigd: the daemon.  sd_notify readiness where libsystemd is present.
-systemd_dep = dependency('libsystemd', required : false)
+# fracrigd: the daemon.  sd_notify readiness with libsystemd (-Dsystemd).
+systemd_dep = dependency('libsystemd', required : get_option('systemd'))
 fracrigd = executable('fracrigd', 'fracrigd.c', 'fracrigd_cmd.c', 'deliver.c',
   c_args : systemd_dep.found() ? ['-DHAVE_SYSTEMD'] : [],
   include_directories : config_inc,

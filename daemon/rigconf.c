@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "config.h"
 #include "conf.h"
 #include "err.h"
 #include "rigconf.h"
@@ -222,6 +223,16 @@ check_rigconf(struct rcload *w, char *err, size_t errlen)
 			 "required when backend = sim)", c->path);
 		return FR_EMISSING;
 	}
+#if !HAVE_CURL
+	/* Refused, not ignored: the lab expects its reports to arrive. */
+	if (c->upload_url[0] != '\0') {
+		snprintf(err, errlen, "%s:%d: [upload] url: this build has no upload support "
+			 "(configured with -Dcurl=disabled; expected no [upload] url, or a build "
+			 "with libcurl)", c->path,
+			 conf_find_line(c->text, "upload", "url", val, sizeof(val)));
+		return FR_EINVAL;
+	}
+#endif
 	return 0;
 }
 

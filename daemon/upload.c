@@ -6,7 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <curl/curl.h>
 #include "config.h"
 #include "err.h"
 #include "upload.h"
@@ -73,6 +72,13 @@ upload_redact_url(const char *url, char *out, size_t len)
 #undef PUTS
 }
 
+int
+upload_supported(void)
+{
+	return HAVE_CURL;
+}
+
+#if HAVE_CURL
 /* Scheme, host (lower case, no brackets) and port of url; 0 or -1. */
 static int
 origin(const char *url, char *scheme, size_t sl, char *host, size_t hl, long *port)
@@ -262,6 +268,7 @@ upload_free(struct uploader *u)
 	}
 	free(u);
 }
+#endif /* HAVE_CURL */
 
 double
 upload_backoff(int attempts, double retry_after)
@@ -276,6 +283,7 @@ upload_backoff(int attempts, double retry_after)
 	return d < UPLOAD_BACKOFF_MAX ? d : UPLOAD_BACKOFF_MAX;
 }
 
+#if HAVE_CURL
 /* The server's body, first bytes only: enough to quote in a message. */
 struct body {
 	char   text[160];
@@ -468,6 +476,55 @@ upload_post(struct uploader *u, const char *key, const char *payload,
 	upload_xfer_free(x);
 	return 0;
 }
+#else /* !HAVE_CURL: what needs no network is above and below */
+
+int
+upload_token_allowed(const char *url, const char *configured)
+{
+	(void)url;
+	(void)configured;
+	return 0;
+}
+
+int
+upload_new(struct uploader **out, const struct upload_conf *c, char *err, size_t errlen)
+{
+	(void)c;
+	if (out != NULL)
+		*out = NULL;
+	snprintf(err, errlen, "upload: %s", UPLOAD_UNSUPPORTED);
+	return FR_EINVAL;
+}
+
+void
+upload_free(struct uploader *u)
+{
+	(void)u;                /* upload_new never makes one */
+}
+
+const char *
+upload_url_shown(const struct uploader *u)
+{
+	(void)u;
+	return "";
+}
+
+int
+upload_post(struct uploader *u, const char *key, const char *payload,
+	    struct upload_attempt *a)
+{
+	(void)u;
+	(void)key;
+	(void)payload;
+	if (a != NULL) {
+		memset(a, 0, sizeof *a);
+		a->verdict = UPLOAD_PERMANENT;
+		a->retry_after = NAN;
+		snprintf(a->error, sizeof a->error, "%s", UPLOAD_UNSUPPORTED);
+	}
+	return FR_EINVAL;
+}
+#endif /* HAVE_CURL */
 
 int
 upload_record(struct store *st, struct store_outbox *o, const struct upload_attempt *a,

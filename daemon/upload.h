@@ -36,12 +36,21 @@
  * Wording: an attempt's error says what happened, never what comes next
  * ("will retry" is the caller's to say, and only when it is true).
  *
+ * A build without libcurl (-Dcurl=disabled, HAVE_CURL 0 in config.h) keeps
+ * the functions that need no network (redaction, backoff, upload_record);
+ * upload_new then fails with FR_EINVAL and a message saying the build has
+ * no upload support, upload_post with FR_EINVAL, and the asynchronous
+ * (libcurl multi) functions are not declared.
+ *
  * Ownership: upload_new allocates, upload_free frees (accepts NULL). */
 #ifndef FR_UPLOAD_H
 #define FR_UPLOAD_H
 
 #include <stddef.h>
+#include "config.h"
+#if HAVE_CURL
 #include <curl/curl.h>
+#endif
 #include "store.h"
 
 #define UPLOAD_BACKOFF_BASE 1.0      /* s */
@@ -89,12 +98,18 @@ double upload_backoff(int attempts, double retry_after);
  * upload_xfer_result to get the verdict, then upload_xfer_free (which
  * detaches nothing: remove the handle from the multi handle first).
  * Returns 0, FR_ENOMEM or FR_EINVAL. */
+#if HAVE_CURL
 struct upload_xfer;
 int   upload_xfer_new(struct uploader *u, const char *key, const char *payload,
 		      struct upload_xfer **out);
 CURL *upload_xfer_easy(struct upload_xfer *x);
 void  upload_xfer_result(struct upload_xfer *x, CURLcode cc, struct upload_attempt *a);
 void  upload_xfer_free(struct upload_xfer *x);
+#endif
+
+/* 1 if this build can send (libcurl), 0 if not. */
+int   upload_supported(void);
+#define UPLOAD_UNSUPPORTED "this build has no upload support (configured with -Dcurl=disabled)"
 
 /* The URL as messages show it (user info and query values as ***). */
 const char *upload_url_shown(const struct uploader *u);

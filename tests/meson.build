@@ -32,12 +32,16 @@ unit_tests = {
   'daemon/reduce'  : [fracd_dep],
   'daemon/report'  : [fracd_dep],
   'daemon/svg'     : [fracd_dep],
-  'daemon/upload'  : [fracd_dep],
   'daemon/safety'  : [fracd_dep],
   'daemon/seq'     : [fracd_dep],
   'daemon/clock'   : [fracd_dep],
   'daemon/control' : [fracd_dep],
 }
+# The sender's unit test needs libcurl (-Dcurl); without it the refusals
+# are checked by integration/noupload instead.
+if curl_dep.found()
+  unit_tests += { 'daemon/upload' : [fracd_dep] }
+endif
 foreach name, deps : unit_tests
   parts = name.split('/')
   exe = executable('test_' + parts[1], parts[0] / 'test_' + parts[1] + '.c',
@@ -65,8 +69,16 @@ if python_path == ''
 endif
 python = find_program(python_path)
 message('integration tests run with ' + python.full_path())
-foreach t : ['run', 'bad_input', 'upload', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
-           'daemon', 'replay', 'hostile', 'import', 'deps']
+# The browser of integration/html (-Dbrowser): its path, or '' when the
+# build has none, and the test skips its browser checks (exit 77).
+chromium = find_program('chromium', 'chromium-browser', required : get_option('browser'))
+test_env.set('FRACRIG_CHROMIUM', chromium.found() ? chromium.full_path() : '')
+# A feature the build lacks leaves its tests unregistered, and the test of
+# its absence registered instead: upload with libcurl, noupload without.
+integration = ['run', 'bad_input', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
+               'daemon', 'replay', 'hostile', 'import', 'deps']
+integration += curl_dep.found() ? ['upload'] : ['noupload']
+foreach t : integration
   test('integration/' + t, python,
     args : [files('integration/test_' + t + '.py')],
     env : test_env, workdir : srcdir, suite : 'integration',

@@ -66,11 +66,16 @@ check(kw[0][4] > 10 * kw[3][4], "Fig. 3 shape: at 27 MPa 10 %% fines loses > 90 
 check(all(a[k] > b[k] for a, b in zip(kw, kw[1:]) for k in range(5)),
       "Fig. 3 shape: more fines, lower kw at every stress")
 
-chrome = shutil.which("chromium") or shutil.which("chromium-browser")
+# meson says which browser (-Dbrowser, tests/meson.build): '' is none.
+if "FRACRIG_CHROMIUM" in os.environ:
+    chrome = os.environ["FRACRIG_CHROMIUM"] or None
+else:
+    chrome = shutil.which("chromium") or shutil.which("chromium-browser")
 if chrome is None:
     from common import _failures  # noqa: E402
-    print("SKIP: browser checks: Debian's chromium is not installed "
-          "(.ci/install-deps installs it); static checks: %d failed" % len(_failures))
+    print("SKIP: browser checks: no chromium in this build (-Dbrowser=disabled, or Debian's "
+          "chromium not installed: .ci/install-deps installs it); static checks: %d failed"
+          % len(_failures))
     sys.exit(1 if _failures else 77)
 
 
