@@ -84,4 +84,5 @@ foreach t : integration
     env : test_env, workdir : srcdir, suite : 'integration',
     is_parallel : false, timeout : 600)
 endforeach
+subdir('allocfail')
 subdir('bench')

@@ -1,0 +1,14 @@
+# Allocation-failure injection (test_allocfail.c).  The link wraps the
+# allocator calls of every static library linked in (the project's code);
+# SQLite and jansson are hooked through their own allocator settings.  Run
+# in the plain build (clean returns, no crash) and the ASan build (no leak).
+wrap = []
+foreach f : ['malloc', 'calloc', 'realloc', 'strdup', 'strndup']
+  wrap += '-Wl,--wrap=' + f
+endforeach
+test_allocfail = executable('test_allocfail', 'test_allocfail.c',
+  include_directories : config_inc,
+  dependencies : [fracd_dep, sqlite_dep, jansson_dep],
+  link_args : wrap)
+test('allocfail', test_allocfail, env : test_env, workdir : srcdir, suite : 'allocfail',
+  timeout : 600)

@@ -1,0 +1,402 @@
+/* test_allocfail.c -- allocation-failure injection, after SQLite's malloc
+ * tests: every scenario (the parsers of a recipe, a rig config, a scene and
+ * a register map; the store: open, write frames, read them back; the
+ * report writers csv, json, html) runs once for every N = 1, 2, ... with
+ * the Nth allocation failing, until a run in which fewer than N allocations
+ * were made passes.  Each failing run must return cleanly: an error code
+ * with a message (or success, where the code has a fallback), no crash, and
+ * under ASan no leak (LSan is asked after every run, so a leak is named by
+ * its scenario and N).
+ *
+ * What is counted: every malloc, calloc, realloc, strdup and strndup of the
+ * project's code (the link wraps them: -Wl,--wrap=malloc etc.,
+ * tests/allocfail/meson.build), and every allocation of SQLite
+ * (SQLITE_CONFIG_MALLOC) and of jansson (json_set_alloc_funcs), which are
+ * shared libraries the wrapping does not reach.  libinih parses with a
+ * line buffer on the stack.  Not counted: allocations inside libc itself
+ * (fopen's FILE, for one), which are a file that fails to open.
+ *
+ * The report scenarios need a test in a database: the setup runs one short
+ * simulated test with run_test, injection off, as `fracrig run` does.
+ *
+ * FRACRIG_ALLOCFAIL_ONLY=name runs one scenario; FRACRIG_ALLOCFAIL_VERBOSE=1
+ * prints every N's outcome. */
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <sqlite3.h>
+#include <jansson.h>
+#include "err.h"
+#include "recipe.h"
+#include "regmap.h"
+#include "report.h"
+#include "rigconf.h"
+#include "run.h"
+#include "scene.h"
+#include "store.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#define HAVE_LSAN 1
+static int leaked(void) { return __lsan_do_recoverable_leak_check() != 0; }
+#else
+#define HAVE_LSAN 0
+static int leaked(void) { return 0; }
+#endif
+
+/* ---- the counter ---- */
+
+static long fail_at;          /* the allocation that fails (1-based); 0: none */
+static long n_alloc;          /* allocations since the counter was reset */
+static int  injected;         /* the failure happened in this run */
+
+static int
+should_fail(void)
+{
+	n_alloc++;
+	if (fail_at > 0 && n_alloc == fail_at) {
+		injected = 1;
+		return 1;
+	}
+	return 0;
+}
+
+void *__real_malloc(size_t n);
+void *__real_calloc(size_t k, size_t n);
+void *__real_realloc(void *p, size_t n);
+char *__real_strdup(const char *s);
+char *__real_strndup(const char *s, size_t n);
+void *__wrap_malloc(size_t n);
+void *__wrap_calloc(size_t k, size_t n);
+void *__wrap_realloc(void *p, size_t n);
+char *__wrap_strdup(const char *s);
+char *__wrap_strndup(const char *s, size_t n);
+
+void *__wrap_malloc(size_t n) { return should_fail() ? NULL : __real_malloc(n); }
+void *__wrap_calloc(size_t k, size_t n) { return should_fail() ? NULL : __real_calloc(k, n); }
+void *__wrap_realloc(void *p, size_t n) { return should_fail() ? NULL : __real_realloc(p, n); }
+char *__wrap_strdup(const char *s) { return should_fail() ? NULL : __real_strdup(s); }
+char *__wrap_strndup(const char *s, size_t n) { return should_fail() ? NULL : __real_strndup(s, n); }
+
+/* jansson frees with free(), so its blocks are plain malloc's. */
+static void *
+json_malloc(size_t n)
+{
+	return __wrap_malloc(n);
+}
+
+/* SQLite asks the size of a block: it is kept in front of it (16 bytes, so
+ * the block stays aligned as malloc's). */
+#define HDR 16
+
+static void *
+sq_malloc(int n)
+{
+	char *p;
+
+	if (should_fail() || (p = __real_malloc((size_t)n + HDR)) == NULL)
+		return NULL;
+	memcpy(p, &n, sizeof n);
+	return p + HDR;
+}
+
+static void
+sq_free(void *p)
+{
+	if (p != NULL)
+		free((char *)p - HDR);
+}
+
+static int
+sq_size(void *p)
+{
+	int n = 0;
+
+	if (p != NULL)
+		memcpy(&n, (char *)p - HDR, sizeof n);
+	return n;
+}
+
+static void *
+sq_realloc(void *p, int n)
+{
+	char *q;
+
+	if (p == NULL)
+		return sq_malloc(n);
+	if (should_fail() || (q = __real_realloc((char *)p - HDR, (size_t)n + HDR)) == NULL)
+		return NULL;
+	memcpy(q, &n, sizeof n);
+	return q + HDR;
+}
+
+static int sq_roundup(int n) { return (n + 7) & ~7; }
+static int sq_init(void *ctx) { (void)ctx; return SQLITE_OK; }
+static void sq_shutdown(void *ctx) { (void)ctx; }
+
+static const sqlite3_mem_methods sq_methods = {
+	sq_malloc, sq_free, sq_realloc, sq_size, sq_roundup, sq_init, sq_shutdown, NULL
+};
+
+/* ---- the scenarios: 0 or a negative FR_E* with err set ---- */
+
+static char dir[256], report_db[300];
+static int64_t report_id;
+
+static int
+sc_recipe(char *err, size_t errlen)
+{
+	struct recipe r;
+	int rc = recipe_load(&r, "etc/recipes/fines-10pct-3-27.ini", err, errlen);
+
+	if (rc == 0)
+		recipe_clear(&r);
+	return rc;
+}
+
+static int
+sc_rigconf(char *err, size_t errlen)
+{
+	struct rigconf c;
+	int rc = rigconf_load(&c, "etc/fracrig-modbus.conf", err, errlen);
+
+	if (rc == 0)
+		rigconf_clear(&c);
+	return rc;
+}
+
+static int
+sc_scene(char *err, size_t errlen)
+{
+	struct scene s;
+
+	return scene_load(&s, "etc/scenes/paper.ini", err, errlen);
+}
+
+static int
+sc_regmap(char *err, size_t errlen)
+{
+	static struct regmap m;
+
+	return regmap_load(&m, "etc/registers.ini", err, errlen);
+}
+
+static int
+sc_store(char *err, size_t errlen)
+{
+	char path[320];
+	struct store *st = NULL;
+	struct store_test t = { 0 };
+	struct frame f, *got = NULL;
+	size_t n = 0;
+	int rc;
+
+	snprintf(path, sizeof path, "%s/store.db", dir);
+	unlink(path);
+	if ((rc = store_open(&st, path, err, errlen)) != 0)
+		goto out;
+	t.name = "allocfail";
+	t.operator_name = "op";
+	t.sample = "s1";
+	t.recipe_path = "r.ini";
+	t.recipe_text = "[test]\n";
+	t.config_path = "c.conf";
+	t.config_text = "[rig]\n";
+	t.backend = "sim";
+	t.scene_path = "etc/scenes/paper.ini";
+	t.software_version = "0";
+	t.proppant = "20/40";
+	t.fluid = "brine";
+	t.seed = 1;
+	t.tick_s = 1.0;
+	t.cell_length = 0.1;
+	t.cell_width = 0.05;
+	if ((rc = store_test_begin(st, &t)) != 0)
+		goto db_err;
+	for (int k = 0; k < 3; k++) {
+		f.t = k;
+		for (int c = 0; c < CH_COUNT; c++)
+			f.v[c] = 1000.0 * k + c;
+		if ((rc = store_frame(st, t.id, k, 0, 0, &f)) != 0)
+			goto db_err;
+	}
+	if ((rc = store_test_finish(st, t.id, "completed", NULL)) != 0 ||
+	    (rc = store_frames_get(st, t.id, 0, 10, &got, &n)) != 0)
+		goto db_err;
+	/* what was written is what is read, even on the path past a failure */
+	if (n != 3 || got[2].v[1] != 2001.0) {
+		snprintf(err, errlen, "store: read back %zu frames, expected 3", n);
+		rc = FR_EDB;
+	}
+	goto out;
+db_err:
+	snprintf(err, errlen, "%s", store_errmsg(st));
+out:
+	free(got);
+	free(t.uuid);
+	store_close(st);
+	unlink(path);
+	return rc;
+}
+
+static int
+sc_report(enum report_format fmt, char *err, size_t errlen)
+{
+	struct store *st = NULL;
+	FILE *out;
+	int rc;
+
+	if ((out = fopen("/dev/null", "w")) == NULL) {
+		snprintf(err, errlen, "/dev/null: %s", strerror(errno));
+		return FR_EIO;
+	}
+	if ((rc = store_open_ro(&st, report_db, err, errlen)) == 0)
+		rc = report_write(st, report_id, fmt, out, err, errlen);
+	store_close(st);
+	fclose(out);
+	return rc;
+}
+
+static int sc_csv(char *e, size_t l) { return sc_report(REPORT_CSV, e, l); }
+static int sc_json(char *e, size_t l) { return sc_report(REPORT_JSON, e, l); }
+static int sc_html(char *e, size_t l) { return sc_report(REPORT_HTML, e, l); }
+
+static const struct {
+	const char *name;
+	int (*fn)(char *err, size_t errlen);
+} scenarios[] = {
+	{ "recipe",  sc_recipe },
+	{ "rigconf", sc_rigconf },
+	{ "scene",   sc_scene },
+	{ "regmap",  sc_regmap },
+	{ "store",   sc_store },
+	{ "csv",     sc_csv },
+	{ "json",    sc_json },
+	{ "html",    sc_html },
+};
+
+/* The short test the report scenarios read (injection off). */
+static int
+setup(void)
+{
+	static const char recipe[] =
+		"[test]\nname = allocfail\noperator = it\nsample = af-1\n"
+		"[cell]\nlength = 10 cm\nwidth = 5 cm\n"
+		"[proppant]\nmesh = 20/40\nloading = 5 kg/m2\ntype = ceramic\n"
+		"[fluid]\nname = 2 wt% KCl brine\nviscosity = auto\nsalinity = 2 %\n"
+		"[conditions]\ntemperature = 26 C\nback_pressure = 1 atm\nflow = 200 mL/min\n"
+		"ramp = 3 MPa/min\n[fines]\nfraction = 5 %\n"
+		"[stages]\nstress = 3 MPa, 9 MPa\nhold = 3 min\n"
+		"[stability]\nwindow = 1 min\nthreshold = 1 %\ntimeout = 30 min\n"
+		"measure = 1 min\ntick = 1 s\n";
+	char rpath[300], rdir[300], err[FR_ERRLEN];
+	struct run_opts o = { 0 };
+	struct run_outcome res;
+	FILE *fp;
+	int rc;
+
+	/* In memory where there is a tmpfs: the store scenario creates and
+	 * fsyncs a database some 10 000 times, minutes on a disk. */
+	const char *tmp = access("/dev/shm", W_OK) == 0 ? "/dev/shm" : getenv("TMPDIR");
+	snprintf(dir, sizeof dir, "%s/allocfail.XXXXXX", tmp != NULL && *tmp ? tmp : "/tmp");
+	if (mkdtemp(dir) == NULL) {
+		perror("mkdtemp");
+		return -1;
+	}
+	snprintf(rpath, sizeof rpath, "%s/r.ini", dir);
+	snprintf(rdir, sizeof rdir, "%s/reports", dir);
+	snprintf(report_db, sizeof report_db, "%s/report.db", dir);
+	if ((fp = fopen(rpath, "w")) == NULL || fputs(recipe, fp) < 0 || fclose(fp) != 0) {
+		perror(rpath);
+		return -1;
+	}
+	o.recipe_path = rpath;
+	o.db_path = report_db;
+	o.report_dir = rdir;
+	o.quiet = 1;
+	if ((rc = run_test(&o, &res, err, sizeof err)) != RUN_OK) {
+		fprintf(stderr, "setup: run_test: %d: %s\n", rc, err);
+		return -1;
+	}
+	report_id = res.test_id;
+	return 0;
+}
+
+static void
+cleanup(void)
+{
+	char cmd[400];
+
+	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+	if (system(cmd) != 0)
+		fprintf(stderr, "cleanup: %s failed\n", cmd);
+}
+
+int
+main(void)
+{
+	const char *only = getenv("FRACRIG_ALLOCFAIL_ONLY");
+	int verbose = getenv("FRACRIG_ALLOCFAIL_VERBOSE") != NULL;
+	int failures = 0;
+
+	if (sqlite3_config(SQLITE_CONFIG_MALLOC, &sq_methods) != SQLITE_OK) {
+		fprintf(stderr, "sqlite3_config(SQLITE_CONFIG_MALLOC) refused\n");
+		return 1;
+	}
+	json_set_alloc_funcs(json_malloc, free);
+	if (setup() < 0)
+		return 1;
+	for (size_t i = 0; i < sizeof scenarios / sizeof scenarios[0]; i++) {
+		long n, errors = 0, ok_anyway = 0;
+
+		if (only != NULL && strcmp(only, scenarios[i].name) != 0)
+			continue;
+		for (n = 1;; n++) {
+			char err[FR_ERRLEN] = "";
+			int rc;
+
+			fail_at = n;
+			n_alloc = 0;
+			injected = 0;
+			rc = scenarios[i].fn(err, sizeof err);
+			fail_at = 0;
+			if (verbose)
+				printf("%s N=%ld: rc %d%s: %s\n", scenarios[i].name, n, rc,
+				       injected ? "" : " (no failure)", err);
+			if (leaked()) {
+				printf("FAIL: %s: a leak after allocation %ld failed (rc %d: %s)\n",
+				       scenarios[i].name, n, rc, err);
+				cleanup();
+				return 1;
+			}
+			if (!injected) {
+				if (rc != 0) {
+					printf("FAIL: %s: fails with no allocation failing: %d: %s\n",
+					       scenarios[i].name, rc, err);
+					failures++;
+				}
+				break;
+			}
+			if (rc == 0) {
+				ok_anyway++;
+			} else {
+				errors++;
+				if (err[0] == '\0') {
+					printf("FAIL: %s: allocation %ld failed: error %d without a "
+					       "message\n", scenarios[i].name, n, rc);
+					failures++;
+				}
+			}
+		}
+		printf("%-8s %5ld allocations: %ld runs ended in an error, %ld recovered%s\n",
+		       scenarios[i].name, n - 1, errors, ok_anyway,
+		       HAVE_LSAN ? ", no leak (LSan)" : "");
+	}
+	cleanup();
+	printf("%s\n", failures ? "FAILED" : "ok");
+	return failures ? 1 : 0;
+}
