@@ -48,6 +48,8 @@ static int leaked(void) { return __lsan_do_recoverable_leak_check() != 0; }
 static int leaked(void) { return 0; }
 #endif
 
+#define LEAK_EVERY 64
+
 /* ---- the counter ---- */
 
 static long fail_at;          /* the allocation that fails (1-based); 0: none */
@@ -243,21 +245,59 @@ out:
 	return rc;
 }
 
+/* Whole files, compared: a report that "succeeds" past a failed
+ * allocation must be the report, not a part of it. */
 static int
-sc_report(enum report_format fmt, char *err, size_t errlen)
+same_file(const char *a, const char *b)
+{
+	FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+	int ca, cb, same = fa != NULL && fb != NULL;
+
+	while (same && ((ca = getc(fa)) != EOF) | ((cb = getc(fb)) != EOF))
+		same = ca == cb;
+	if (fa != NULL)
+		fclose(fa);
+	if (fb != NULL)
+		fclose(fb);
+	return same;
+}
+
+static int
+report_to(enum report_format fmt, const char *path, char *err, size_t errlen)
 {
 	struct store *st = NULL;
 	FILE *out;
 	int rc;
 
-	if ((out = fopen("/dev/null", "w")) == NULL) {
-		snprintf(err, errlen, "/dev/null: %s", strerror(errno));
+	if ((out = fopen(path, "w")) == NULL) {
+		snprintf(err, errlen, "%s: %s", path, strerror(errno));
 		return FR_EIO;
 	}
 	if ((rc = store_open_ro(&st, report_db, err, errlen)) == 0)
 		rc = report_write(st, report_id, fmt, out, err, errlen);
 	store_close(st);
-	fclose(out);
+	if (fclose(out) != 0 && rc == 0) {
+		snprintf(err, errlen, "%s: %s", path, strerror(errno));
+		rc = FR_EIO;
+	}
+	return rc;
+}
+
+static int
+sc_report(enum report_format fmt, char *err, size_t errlen)
+{
+	char ref[320], got[320];
+	int rc;
+
+	snprintf(ref, sizeof ref, "%s/ref.%s", dir, report_format_name(fmt));
+	snprintf(got, sizeof got, "%s/got.%s", dir, report_format_name(fmt));
+	if (access(ref, F_OK) != 0)
+		return report_to(fmt, ref, err, errlen);    /* setup: no injection */
+	if ((rc = report_to(fmt, got, err, errlen)) == 0 && !same_file(ref, got)) {
+		snprintf(err, errlen, "report %s: succeeded, and differs from the report "
+			 "written with no allocation failing", report_format_name(fmt));
+		rc = FR_EINVAL;
+	}
 	return rc;
 }
 
@@ -268,15 +308,20 @@ static int sc_html(char *e, size_t l) { return sc_report(REPORT_HTML, e, l); }
 static const struct {
 	const char *name;
 	int (*fn)(char *err, size_t errlen);
+	/* KNOWN, not fixed: report_html.c's plot functions are void and leave
+	 * a plot out when an allocation fails, so the report "succeeds" with
+	 * a part missing.  Counted and printed, not failed, until they return
+	 * the error. */
+	int known_partial;
 } scenarios[] = {
-	{ "recipe",  sc_recipe },
-	{ "rigconf", sc_rigconf },
-	{ "scene",   sc_scene },
-	{ "regmap",  sc_regmap },
-	{ "store",   sc_store },
-	{ "csv",     sc_csv },
-	{ "json",    sc_json },
-	{ "html",    sc_html },
+	{ "recipe",  sc_recipe, 0 },
+	{ "rigconf", sc_rigconf, 0 },
+	{ "scene",   sc_scene, 0 },
+	{ "regmap",  sc_regmap, 0 },
+	{ "store",   sc_store, 0 },
+	{ "csv",     sc_csv, 0 },
+	{ "json",    sc_json, 0 },
+	{ "html",    sc_html, 1 },
 };
 
 /* The short test the report scenarios read (injection off). */
@@ -323,6 +368,12 @@ setup(void)
 		return -1;
 	}
 	report_id = res.test_id;
+	/* the reference reports, injection off */
+	for (int f = REPORT_CSV; f <= REPORT_HTML; f++)
+		if (sc_report((enum report_format)f, err, sizeof err) != 0) {
+			fprintf(stderr, "setup: report: %s\n", err);
+			return -1;
+		}
 	return 0;
 }
 
@@ -343,6 +394,7 @@ main(void)
 	int verbose = getenv("FRACRIG_ALLOCFAIL_VERBOSE") != NULL;
 	int failures = 0;
 
+	setvbuf(stdout, NULL, _IOLBF, 0);     /* a timeout still shows how far it got */
 	if (sqlite3_config(SQLITE_CONFIG_MALLOC, &sq_methods) != SQLITE_OK) {
 		fprintf(stderr, "sqlite3_config(SQLITE_CONFIG_MALLOC) refused\n");
 		return 1;
@@ -351,7 +403,7 @@ main(void)
 	if (setup() < 0)
 		return 1;
 	for (size_t i = 0; i < sizeof scenarios / sizeof scenarios[0]; i++) {
-		long n, errors = 0, ok_anyway = 0;
+		long n, errors = 0, ok_anyway = 0, partial = 0;
 
 		if (only != NULL && strcmp(only, scenarios[i].name) != 0)
 			continue;
@@ -367,9 +419,14 @@ main(void)
 			if (verbose)
 				printf("%s N=%ld: rc %d%s: %s\n", scenarios[i].name, n, rc,
 				       injected ? "" : " (no failure)", err);
-			if (leaked()) {
-				printf("FAIL: %s: a leak after allocation %ld failed (rc %d: %s)\n",
-				       scenarios[i].name, n, rc, err);
+			/* A heap scan per run costs minutes over 10 000 runs: every
+			 * LEAK_EVERY runs and at the end, which names a range of N (a
+			 * leaked block stays leaked).  FRACRIG_ALLOCFAIL_ONLY and a
+			 * LEAK_EVERY of 1 pin it down. */
+			if ((n % LEAK_EVERY == 0 || !injected) && leaked()) {
+				printf("FAIL: %s: a leak after one of allocations %ld..%ld failed "
+				       "(last rc %d: %s)\n", scenarios[i].name,
+				       n > LEAK_EVERY ? n - LEAK_EVERY + 1 : 1, n, rc, err);
 				cleanup();
 				return 1;
 			}
@@ -385,7 +442,16 @@ main(void)
 				ok_anyway++;
 			} else {
 				errors++;
-				if (err[0] == '\0') {
+				if (strstr(err, "differs from the report") != NULL) {
+					if (scenarios[i].known_partial) {
+						errors--;
+						partial++;
+					} else {
+						printf("FAIL: %s: allocation %ld failed: %s\n",
+						       scenarios[i].name, n, err);
+						failures++;
+					}
+				} else if (err[0] == '\0') {
 					printf("FAIL: %s: allocation %ld failed: error %d without a "
 					       "message\n", scenarios[i].name, n, rc);
 					failures++;
@@ -395,6 +461,10 @@ main(void)
 		printf("%-8s %5ld allocations: %ld runs ended in an error, %ld recovered%s\n",
 		       scenarios[i].name, n - 1, errors, ok_anyway,
 		       HAVE_LSAN ? ", no leak (LSan)" : "");
+		if (partial > 0)
+			printf("KNOWN: %s: %ld runs returned success with a report that is not the "
+			       "reference (a plot left out), not yet an error\n",
+			       scenarios[i].name, partial);
 	}
 	cleanup();
 	printf("%s\n", failures ? "FAILED" : "ok");
