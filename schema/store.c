@@ -491,16 +491,17 @@ store_destroy(struct store *st)
 	free(st);
 }
 
-int
-store_open(struct store **out, const char *path, char *err, size_t errlen)
+/* The handle both opens start from: *out cleared, path copied. */
+static int
+store_alloc(struct store **out, const char *path, const char *who, struct store **stp,
+	    char *err, size_t errlen)
 {
-	struct store *st = NULL;
-	int rc, version = 0;
+	struct store *st;
 
 	if (out != NULL)
 		*out = NULL;
 	if (out == NULL || path == NULL || *path == '\0') {
-		snprintf(err, err ? errlen : 0, "store_open: no database path given");
+		snprintf(err, err ? errlen : 0, "%s: no database path given", who);
 		return FR_EINVAL;
 	}
 	if ((st = calloc(1, sizeof *st)) == NULL || (st->path = strdup(path)) == NULL) {
@@ -509,6 +510,18 @@ store_open(struct store **out, const char *path, char *err, size_t errlen)
 		return FR_ENOMEM;
 	}
 	st->commit_interval = 1.0;
+	*stp = st;
+	return 0;
+}
+
+int
+store_open(struct store **out, const char *path, char *err, size_t errlen)
+{
+	struct store *st = NULL;
+	int rc, version = 0;
+
+	if ((rc = store_alloc(out, path, "store_open", &st, err, errlen)) < 0)
+		return rc;
 	if ((rc = check_dir(st)) || (rc = open_file(st)) ||
 	    (rc = check_file(st, &version)) || (rc = set_pragmas(st)) ||
 	    (rc = migrate(st, version)) || (rc = seed_channels(st)) ||
@@ -579,18 +592,8 @@ store_open_ro(struct store **out, const char *path, char *err, size_t errlen)
 	struct store *st = NULL;
 	int rc, version = 0, newest = store_migrations[STORE_N_MIGRATIONS - 1].version;
 
-	if (out != NULL)
-		*out = NULL;
-	if (out == NULL || path == NULL || *path == '\0') {
-		snprintf(err, err ? errlen : 0, "store_open_ro: no database path given");
-		return FR_EINVAL;
-	}
-	if ((st = calloc(1, sizeof *st)) == NULL || (st->path = strdup(path)) == NULL) {
-		snprintf(err, err ? errlen : 0, "database '%s': out of memory", path);
-		free(st);
-		return FR_ENOMEM;
-	}
-	st->commit_interval = 1.0;
+	if ((rc = store_alloc(out, path, "store_open_ro", &st, err, errlen)) < 0)
+		return rc;
 	if ((rc = check_dir(st)) || (rc = open_file_ro(st)) || (rc = check_file(st, &version)))
 		goto fail;
 	if (version < newest) {
