@@ -333,8 +333,10 @@ dem_freeze(struct dem *d)
 /* The kicks.  KICK_END: the half kick that ends a step.  KICK_START: the
  * half kick and drift that start one.  KICK_FUSED: both, in one pass over
  * the grains (the forces are the same for the two halves); the step loop
- * uses it between energy checks.  Returns the work of gravity over the
- * drift (m g . dx). */
+ * uses it between energy checks.  No sum runs through the loop (gravity's
+ * work is telescoped, see potential()), so it vectorises; when it drifts it
+ * returns the largest squared displacement since the last rebuild (the
+ * list's check, fused here instead of a pass of its own), else 0. */
 enum { KICK_END, KICK_START, KICK_FUSED };
 
 static double
@@ -348,11 +350,11 @@ kick(struct dem *d, int mode)
 	double *restrict wx = d->wx, *restrict wy = d->wy, *restrict wz = d->wz;
 	const double *restrict fx = d->fx, *restrict fy = d->fy, *restrict fz = d->fz;
 	const double *restrict tx = d->tx, *restrict ty = d->ty, *restrict tz = d->tz;
-	const double *restrict im = d->inv_m, *restrict ii = d->inv_i, *restrict m = d->m;
+	const double *restrict im = d->inv_m, *restrict ii = d->inv_i;
+	const double *restrict x0 = d->x0, *restrict y0 = d->y0, *restrict z0 = d->z0;
 	/* the settling drag, applied exactly over each half step */
 	const double damp = d->p.drag > 0.0 ? exp(-d->p.drag * h) : 1.0;
-	const int passes = mode == KICK_FUSED ? 2 : 1, drift = mode != KICK_END;
-	double part[64] = { 0 }, work = 0.0;
+	double part[64] = { 0 }, mx = 0.0;
 	const int nt = d->threads;
 
 #pragma omp parallel num_threads(nt) if (nt > 1)
@@ -363,34 +365,77 @@ kick(struct dem *d, int mode)
 		T = omp_get_num_threads();
 #endif
 		size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
-		double wk = 0.0;
+		double m2 = 0.0;
 
-		for (size_t i = lo; i < hi; i++) {
-			double ax = fx[i] * im[i] + gx, ay = fy[i] * im[i] + gy;
-			double az = fz[i] * im[i] + gz;
-			double bx = tx[i] * ii[i], by = ty[i] * ii[i], bz = tz[i] * ii[i];
-
-			for (int q = 0; q < passes; q++) {
-				vx[i] = vx[i] * damp + h * ax;
-				vy[i] = vy[i] * damp + h * ay;
-				vz[i] = vz[i] * damp + h * az;
-				wx[i] = wx[i] * damp + h * bx;
-				wy[i] = wy[i] * damp + h * by;
-				wz[i] = wz[i] * damp + h * bz;
+		if (mode == KICK_END) {
+#pragma omp simd
+			for (size_t i = lo; i < hi; i++) {
+				vx[i] = vx[i] * damp + h * (fx[i] * im[i] + gx);
+				vy[i] = vy[i] * damp + h * (fy[i] * im[i] + gy);
+				vz[i] = vz[i] * damp + h * (fz[i] * im[i] + gz);
+				wx[i] = wx[i] * damp + h * (tx[i] * ii[i]);
+				wy[i] = wy[i] * damp + h * (ty[i] * ii[i]);
+				wz[i] = wz[i] * damp + h * (tz[i] * ii[i]);
 			}
-			if (drift) {
-				x[i] += dt * vx[i];
-				y[i] += dt * vy[i];
-				z[i] += dt * vz[i];
-				wk += m[i] * (gx * vx[i] + gy * vy[i] + gz * vz[i]);
+		} else {
+			/* two half kicks (fused) or one, then the drift */
+			const double d2 = mode == KICK_FUSED ? damp : 1.0;
+			const double h2 = mode == KICK_FUSED ? h : 0.0;
+
+#pragma omp simd reduction(max : m2)
+			for (size_t i = lo; i < hi; i++) {
+				const double ax = h * (fx[i] * im[i] + gx), ay = h * (fy[i] * im[i] + gy);
+				const double az = h * (fz[i] * im[i] + gz);
+				const double bx = h * (tx[i] * ii[i]), by = h * (ty[i] * ii[i]);
+				const double bz = h * (tz[i] * ii[i]);
+				/* the first half kick is skipped when not fused: v*1 + 0 */
+				const double ux = vx[i] * d2 + (h2 > 0.0 ? ax : 0.0);
+				const double uy = vy[i] * d2 + (h2 > 0.0 ? ay : 0.0);
+				const double uz = vz[i] * d2 + (h2 > 0.0 ? az : 0.0);
+				const double qx = wx[i] * d2 + (h2 > 0.0 ? bx : 0.0);
+				const double qy = wy[i] * d2 + (h2 > 0.0 ? by : 0.0);
+				const double qz = wz[i] * d2 + (h2 > 0.0 ? bz : 0.0);
+				const double nx = ux * damp + ax, ny = uy * damp + ay, nz = uz * damp + az;
+
+				vx[i] = nx;
+				vy[i] = ny;
+				vz[i] = nz;
+				wx[i] = qx * damp + bx;
+				wy[i] = qy * damp + by;
+				wz[i] = qz * damp + bz;
+				const double px = x[i] + dt * nx, py = y[i] + dt * ny, pz = z[i] + dt * nz;
+				const double ex = px - x0[i], ey = py - y0[i], ez = pz - z0[i];
+				const double s2 = ex * ex + ey * ey + ez * ez;
+
+				x[i] = px;
+				y[i] = py;
+				z[i] = pz;
+				m2 = s2 > m2 ? s2 : m2;
 			}
 		}
-		part[t] = wk;
+		part[t] = m2;
 	}
-	/* summed in thread order: the same bits for the same thread count */
 	for (int t = 0; t < nt; t++)
-		work += part[t];
-	return work * dt;
+		mx = part[t] > mx ? part[t] : mx;
+	return mx;
+}
+
+/* Gravity's potential term sum m g . x.  Its work over a run of steps is
+ * the change of this sum (the drift is exact: m g . dx per step), so the
+ * step loop needs no running sum; the account is closed before anything
+ * moves grains without a drift (the periodic wrap of a rebuild) or changes
+ * m or g (between runs). */
+static double
+potential(const struct dem *d)
+{
+	const double gx = d->p.g[0], gy = d->p.g[1], gz = d->p.g[2];
+	double s = 0.0;
+
+	if (gx == 0.0 && gy == 0.0 && gz == 0.0)
+		return 0.0;
+	for (size_t i = 0; i < d->n; i++)
+		s += d->m[i] * (gx * d->x[i] + gy * d->y[i] + gz * d->z[i]);
+	return s;
 }
 
 static int
@@ -417,11 +462,14 @@ int
 dem_run(struct dem *d, long steps, char *err, size_t errlen)
 {
 	int rc, pending = 0;   /* pending: the last step's end kick is owed */
+	double pot0;
 
 	if (!d->prepared)
 		return FR_ESTATE;
+	pot0 = potential(d);
 	for (long s = 0; s < steps; s++) {
-		d->grav_work += kick(d, pending ? KICK_FUSED : KICK_START);
+		double mx = kick(d, pending ? KICK_FUSED : KICK_START);
+
 		for (int w = 0; w < d->nwall; w++) {
 			struct dem_wall *W = &d->wall[w];
 
@@ -432,12 +480,20 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 				W->off += W->vel * d->dt;
 			}
 		}
-		if (dem_nlist_needed(d) && (rc = dem_nlist_build(d)) < 0) {
-			if (err)
-				snprintf(err, errlen, "dem: out of memory for the neighbour list");
-			return rc;
+		if (dem_nlist_needed_after(d, mx)) {
+			d->grav_work += potential(d) - pot0;
+			if ((rc = dem_nlist_build(d)) < 0) {
+				if (err)
+					snprintf(err, errlen, "dem: out of memory for the neighbour list");
+				return rc;
+			}
+			pot0 = potential(d);
 		}
-		dem_forces(d, d->el);
+		/* the elastic energy only where it is read: at the checks and at
+		 * the end of the run */
+		const int energy = (d->step + 1) % CHECK == 0 || s == steps - 1;
+
+		dem_forces(d, energy ? d->el : NULL);
 		for (int w = 0; w < d->nwall; w++) {
 			struct dem_wall *W = &d->wall[w];
 
@@ -453,12 +509,15 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 		if (d->step % CHECK == 0) {
 			kick(d, KICK_END);
 			pending = 0;
+			d->grav_work += potential(d) - pot0;
+			pot0 = potential(d);
 			if ((rc = check_energy(d, err, errlen)) < 0)
 				return rc;
 		}
 	}
 	if (pending)
 		kick(d, KICK_END);
+	d->grav_work += potential(d) - pot0;
 	return check_energy(d, err, errlen);
 }
 

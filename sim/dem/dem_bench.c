@@ -68,17 +68,19 @@ dem_bench_run(const struct dem_bench_spec *s, struct dem_bench_result *res,
 	d->p.g[2] = -9.81;
 	if ((rc = dem_prepare(d, err, errlen)) < 0 || (rc = dem_pack_grow(d, &ps, err, errlen)) < 0)
 		goto out;
-	/* settle at 1 g: first with a drag of 500/s (terminal speed 2 cm/s),
-	 * which closes the gaps left by the growth without bouncing, then
-	 * without until the kinetic energy has decayed */
+	/* settle at 1 g: first with a drag of 500/s (terminal speed 2 cm/s)
+	 * for 11000 steps, which closes the gaps left by the growth without
+	 * bouncing, then without until the kinetic energy has decayed (at most
+	 * 12000 steps in all; with 6000 steps of drag the pack was still falling
+	 * into place when the timing started) */
 	d->p.drag = 500.0;
 	dem_rebase_energy(d);
-	if ((rc = dem_run(d, 6000, err, errlen)) < 0)
+	if ((rc = dem_run(d, 11000, err, errlen)) < 0)
 		goto out;
 	d->p.drag = 0.0;
 	dem_rebase_energy(d);
 	ke_lim = 1e-4 * (double)d->n * d->m[0] * 9.81 * R;
-	res->settle_steps = 6000;
+	res->settle_steps = 11000;
 	for (;;) {
 		struct dem_energy e;
 

@@ -7,7 +7,7 @@
  * is made for the lower `fill` of the box height (default 0.5) at solid
  * fraction 0.6: placed on a jittered lattice and grown (dem_pack.h) under
  * gravity with no lid, then settled at 1 g, first with a drag of 500/s for
- * 6000 steps, then without until its kinetic energy is below 1e-4 of
+ * 11000 steps, then without until its kinetic energy is below 1e-4 of
  * m g R per grain (at most 12000 steps in all).  Then `steps` steps are
  * timed.
  *

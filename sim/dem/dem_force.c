@@ -111,114 +111,211 @@ tangential(double *s, const double en[3], const double vt[3], double kt,
 	return 0.5 * kt * ss;
 }
 
-/* The pairs of rows lo..hi-1 into dst; returns elastic energies in e[2]. */
-static void
-pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
-	    const struct fdst *o, double e[2])
+/* The grain-grain contacts go in three passes over batches of BATCH:
+ * 1. walk the list rows, take the separation, keep the touching pairs
+ *    (and clear the history of the others): cheap, branchy, scalar;
+ * 2. the contact law on the batch: no branch and no sum, so it vectorises
+ *    (gathers of the grains' state by index);
+ * 3. add the forces into the grains' arrays and write the histories back,
+ *    in the list's order (so the sums are the same for the same list).
+ * The vector pass is built for AVX2 and for the baseline and picked at
+ * load time; no contraction to FMA (ISO C), so both give the same bits. */
+#define BATCH 64
+
+struct cbatch {
+	uint32_t i[BATCH], j[BATCH];
+	size_t   k[BATCH];
+	double   dx[BATCH], dy[BATCH], dz[BATCH], r2[BATCH];
+	double   sx[BATCH], sy[BATCH], sz[BATCH];
+	double   Fx[BATCH], Fy[BATCH], Fz[BATCH];
+	double   tix[BATCH], tiy[BATCH], tiz[BATCH], tjx[BATCH], tjy[BATCH], tjz[BATCH];
+	double   en[BATCH], et[BATCH];
+};
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define DEM_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define DEM_CLONES
+#endif
+
+DEM_CLONES static void
+contact_law(const struct dem *d, struct cbatch *restrict b, int nb, const struct law *L)
 {
-	const struct dem_pairs *pl = d->pl;
-	const double *restrict x = d->x, *restrict y = d->y, *restrict z = d->z;
 	const double *restrict vx = d->vx, *restrict vy = d->vy, *restrict vz = d->vz;
 	const double *restrict wx = d->wx, *restrict wy = d->wy, *restrict wz = d->wz;
 	const double *restrict r = d->r, *restrict m = d->m;
-	double *restrict sx = pl->sx, *restrict sy = pl->sy, *restrict sz = pl->sz;
+	const double dt = d->dt, y43 = L->y43, y2 = L->y2, g8 = L->g8, cd = L->cd;
+	const double gtr = L->gtr, mu = L->mu;
+
+#pragma omp simd
+	for (int c = 0; c < nb; c++) {
+		const uint32_t i = b->i[c], j = b->j[c];
+		const double dx = b->dx[c], dy = b->dy[c], dz = b->dz[c];
+		const double rr = sqrt(b->r2[c]);
+		const double ri = r[i], rj = r[j], mi = m[i], mj = m[j];
+		const double rs = ri + rj, ms = mi + mj;
+		/* one division for 1/r, R* and m* */
+		const double q = 1.0 / (rr * rs * ms), rinv = rs * ms * q;
+		const double e0 = dx * rinv, e1 = dy * rinv, e2 = dz * rinv, dn = rs - rr;
+		const double vrx = vx[i] - vx[j], vry = vy[i] - vy[j], vrz = vz[i] - vz[j];
+		const double vn = vrx * e0 + vry * e1 + vrz * e2;
+		const double cri = ri - 0.5 * dn, crj = rj - 0.5 * dn;
+		const double wr1 = (cri * wx[i] + crj * wx[j]) * rinv;
+		const double wr2 = (cri * wy[i] + crj * wy[j]) * rinv;
+		const double wr3 = (cri * wz[i] + crj * wz[j]) * rinv;
+		const double vt0 = vrx - vn * e0 - (dz * wr2 - dy * wr3);
+		const double vt1 = vry - vn * e1 - (dx * wr3 - dz * wr1);
+		const double vt2 = vrz - vn * e2 - (dy * wr1 - dx * wr2);
+		const double reff = ri * rj * rr * ms * q, meff = mi * mj * rr * rs * q;
+		const double sq = sqrt(reff * dn);
+		const double kn = y43 * sq, kt = g8 * sq;
+		const double gn = cd * sqrt(y2 * sq * meff), gt = gn * gtr;
+		const double fn = kn * dn - gn * vn;
+		/* the spring grows by the slip and is turned into the tangent plane */
+		double s0 = b->sx[c] + vt0 * dt, s1 = b->sy[c] + vt1 * dt, s2 = b->sz[c] + vt2 * dt;
+		const double ps = s0 * e0 + s1 * e1 + s2 * e2;
+
+		s0 -= ps * e0;
+		s1 -= ps * e1;
+		s2 -= ps * e2;
+		/* Coulomb: past mu |Fn| the force is scaled to it, the spring with
+		 * it, and there is no tangential damping */
+		const double ss = s0 * s0 + s1 * s1 + s2 * s2, fmax = mu * fabs(fn);
+		/* both branches computed, then selected: no jump in the loop
+		 * (the unused ratio may be inf where ss is 0; it is not taken) */
+		const int slip = kt * kt * ss > fmax * fmax;
+		const double rslip = fmax / (kt * sqrt(ss));
+		const double ratio = slip ? rslip : 1.0;
+		const double f0 = -kt * s0, f1 = -kt * s1, f2 = -kt * s2;
+		const double a0 = f0 * ratio, a1 = f1 * ratio, a2 = f2 * ratio;
+		const double d0 = f0 - gt * vt0, d1 = f1 - gt * vt1, d2 = f2 - gt * vt2;
+		const double ft0 = slip ? a0 : d0, ft1 = slip ? a1 : d1, ft2 = slip ? a2 : d2;
+
+		s0 *= ratio;
+		s1 *= ratio;
+		s2 *= ratio;
+		b->sx[c] = s0;
+		b->sy[c] = s1;
+		b->sz[c] = s2;
+		b->en[c] = 0.4 * kn * dn * dn;
+		b->et[c] = 0.5 * kt * (s0 * s0 + s1 * s1 + s2 * s2);
+
+		const double c1 = e1 * ft2 - e2 * ft1;
+		const double c2 = e2 * ft0 - e0 * ft2;
+		const double c3 = e0 * ft1 - e1 * ft0;
+
+		b->Fx[c] = fn * e0 + ft0;
+		b->Fy[c] = fn * e1 + ft1;
+		b->Fz[c] = fn * e2 + ft2;
+		b->tix[c] = cri * c1;
+		b->tiy[c] = cri * c2;
+		b->tiz[c] = cri * c3;
+		b->tjx[c] = crj * c1;
+		b->tjy[c] = crj * c2;
+		b->tjz[c] = crj * c3;
+	}
+}
+
+static void
+flush(struct dem *d, struct cbatch *b, int nb, const struct law *L,
+      const struct fdst *o, double *e)
+{
+	struct dem_pairs *pl = d->pl;
 	double *restrict fx = o->fx, *restrict fy = o->fy, *restrict fz = o->fz;
 	double *restrict tx = o->tx, *restrict ty = o->ty, *restrict tz = o->tz;
+
+	contact_law(d, b, nb, L);
+	for (int c = 0; c < nb; c++) {
+		const size_t i = b->i[c], j = b->j[c], k = b->k[c];
+
+		fx[i] += b->Fx[c];
+		fy[i] += b->Fy[c];
+		fz[i] += b->Fz[c];
+		tx[i] -= b->tix[c];
+		ty[i] -= b->tiy[c];
+		tz[i] -= b->tiz[c];
+		fx[j] -= b->Fx[c];
+		fy[j] -= b->Fy[c];
+		fz[j] -= b->Fz[c];
+		tx[j] -= b->tjx[c];
+		ty[j] -= b->tjy[c];
+		tz[j] -= b->tjz[c];
+		pl->sx[k] = b->sx[c];
+		pl->sy[k] = b->sy[c];
+		pl->sz[k] = b->sz[c];
+	}
+	if (e)
+		for (int c = 0; c < nb; c++) {
+			e[0] += b->en[c];
+			e[1] += b->et[c];
+		}
+}
+
+/* The minimum image of a separation on a periodic axis of length L. */
+static inline double
+wrap(double v, double L)
+{
+	return v > 0.5 * L ? v - L : v < -0.5 * L ? v + L : v;
+}
+
+/* The pairs of rows lo..hi-1 into dst; adds elastic energies to e[2]
+ * unless e is NULL. */
+static void
+pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
+	    const struct fdst *o, double *e)
+{
+	struct dem_pairs *pl = d->pl;
+	const double *restrict x = d->x, *restrict y = d->y, *restrict z = d->z;
+	const double *restrict r = d->r;
+	double *restrict sx = pl->sx, *restrict sy = pl->sy, *restrict sz = pl->sz;
+	const uint32_t *restrict pj = pl->j;
+	const size_t *restrict row = pl->row;
 	const int px = d->box.periodic[0], py = d->box.periodic[1], pz = d->box.periodic[2];
+	const int per = px || py || pz;
 	const double Lx = d->box.hi[0] - d->box.lo[0], Ly = d->box.hi[1] - d->box.lo[1];
 	const double Lz = d->box.hi[2] - d->box.lo[2];
-	const double dt = d->dt;
-	double en_sum = 0.0, et_sum = 0.0;
+	struct cbatch b;
+	int nb = 0;
 
 	for (size_t i = lo; i < hi; i++) {
-		const double xi = x[i], yi = y[i], zi = z[i], ri = r[i], mi = m[i];
-		double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
+		const double xi = x[i], yi = y[i], zi = z[i], ri = r[i];
 
-		for (size_t k = pl->row[i]; k < pl->row[i + 1]; k++) {
-			const size_t j = pl->j[k];
+		for (size_t k = row[i]; k < row[i + 1]; k++) {
+			const uint32_t j = pj[k];
 			double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-			double rs = ri + r[j], r2, rr, rinv, en[3], dn;
+			const double rs = ri + r[j];
 
-			if (px) {
-				if (dx > 0.5 * Lx) dx -= Lx;
-				else if (dx < -0.5 * Lx) dx += Lx;
+			if (per) {
+				if (px) dx = wrap(dx, Lx);
+				if (py) dy = wrap(dy, Ly);
+				if (pz) dz = wrap(dz, Lz);
 			}
-			if (py) {
-				if (dy > 0.5 * Ly) dy -= Ly;
-				else if (dy < -0.5 * Ly) dy += Ly;
+			const double r2 = dx * dx + dy * dy + dz * dz;
+
+			/* appended without a jump: the slot is written whether or
+			 * not the pair touches, and kept only if it does (a jump
+			 * here is mispredicted about every third pair).  The
+			 * history is cleared: flush() writes the touching ones back */
+			b.i[nb] = (uint32_t)i;
+			b.j[nb] = j;
+			b.k[nb] = k;
+			b.dx[nb] = dx;
+			b.dy[nb] = dy;
+			b.dz[nb] = dz;
+			b.r2[nb] = r2;
+			b.sx[nb] = sx[k];
+			b.sy[nb] = sy[k];
+			b.sz[nb] = sz[k];
+			sx[k] = sy[k] = sz[k] = 0.0;
+			nb += r2 < rs * rs;
+			if (nb == BATCH) {
+				flush(d, &b, nb, L, o, e);
+				nb = 0;
 			}
-			if (pz) {
-				if (dz > 0.5 * Lz) dz -= Lz;
-				else if (dz < -0.5 * Lz) dz += Lz;
-			}
-			r2 = dx * dx + dy * dy + dz * dz;
-			if (r2 >= rs * rs) {
-				sx[k] = sy[k] = sz[k] = 0.0;
-				continue;
-			}
-			rr = sqrt(r2);
-			const double rj = r[j], mj = m[j], ms = mi + mj;
-			/* one division for 1/r, R* and m* */
-			const double q = 1.0 / (rr * rs * ms);
-			rinv = rs * ms * q;
-			en[0] = dx * rinv;
-			en[1] = dy * rinv;
-			en[2] = dz * rinv;
-			dn = rs - rr;
-
-			const double vrx = vx[i] - vx[j], vry = vy[i] - vy[j], vrz = vz[i] - vz[j];
-			const double vn = vrx * en[0] + vry * en[1] + vrz * en[2];
-			const double cri = ri - 0.5 * dn, crj = rj - 0.5 * dn;
-			const double wr1 = (cri * wx[i] + crj * wx[j]) * rinv;
-			const double wr2 = (cri * wy[i] + crj * wy[j]) * rinv;
-			const double wr3 = (cri * wz[i] + crj * wz[j]) * rinv;
-			double vt[3];
-
-			vt[0] = vrx - vn * en[0] - (dz * wr2 - dy * wr3);
-			vt[1] = vry - vn * en[1] - (dx * wr3 - dz * wr1);
-			vt[2] = vrz - vn * en[2] - (dy * wr1 - dx * wr2);
-
-			const double reff = ri * rj * rr * ms * q, meff = mi * mj * rr * rs * q;
-			const double sq = sqrt(reff * dn);
-			const double kn = L->y43 * sq, kt = L->g8 * sq;
-			const double gn = L->cd * sqrt(L->y2 * sq * meff), gt = gn * L->gtr;
-			const double fn = kn * dn - gn * vn;
-			double s[3] = { sx[k], sy[k], sz[k] }, ft[3];
-
-			en_sum += 0.4 * kn * dn * dn;
-			et_sum += tangential(s, en, vt, kt, gt, fabs(fn), L->mu, dt, 1, ft);
-			sx[k] = s[0];
-			sy[k] = s[1];
-			sz[k] = s[2];
-
-			const double Fx = fn * en[0] + ft[0], Fy = fn * en[1] + ft[1];
-			const double Fz = fn * en[2] + ft[2];
-			const double c1 = en[1] * ft[2] - en[2] * ft[1];
-			const double c2 = en[2] * ft[0] - en[0] * ft[2];
-			const double c3 = en[0] * ft[1] - en[1] * ft[0];
-
-			fxi += Fx;
-			fyi += Fy;
-			fzi += Fz;
-			txi -= cri * c1;
-			tyi -= cri * c2;
-			tzi -= cri * c3;
-			fx[j] -= Fx;
-			fy[j] -= Fy;
-			fz[j] -= Fz;
-			tx[j] -= crj * c1;
-			ty[j] -= crj * c2;
-			tz[j] -= crj * c3;
 		}
-		fx[i] += fxi;
-		fy[i] += fyi;
-		fz[i] += fzi;
-		tx[i] += txi;
-		ty[i] += tyi;
-		tz[i] += tzi;
 	}
-	e[0] += en_sum;
-	e[1] += et_sum;
+	if (nb > 0)
+		flush(d, &b, nb, L, o, e);
 }
 
 /* Wall contacts of the part t of T of each wall's candidates; adds the
@@ -356,7 +453,7 @@ dem_forces(struct dem *d, double e_el[2])
 		/* equal row blocks: a fixed partition for a given thread count */
 		size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
 
-		pairs_range(d, lo, hi, &L, &o, eacc[t]);
+		pairs_range(d, lo, hi, &L, &o, e_el ? eacc[t] : NULL);
 		walls_range(d, t, T, WL, &o, eacc[t], wfacc[t]);
 #pragma omp barrier
 		if (T > 1) {
@@ -375,12 +472,15 @@ dem_forces(struct dem *d, double e_el[2])
 			}
 		}
 	}
-	e_el[0] = e_el[1] = 0.0;
+	if (e_el)
+		e_el[0] = e_el[1] = 0.0;
 	for (int w = 0; w < d->nwall; w++)
 		d->wall[w].force[0] = d->wall[w].force[1] = d->wall[w].force[2] = 0.0;
 	for (int t = 0; t < nt; t++) {
-		e_el[0] += eacc[t][0];
-		e_el[1] += eacc[t][1];
+		if (e_el) {
+			e_el[0] += eacc[t][0];
+			e_el[1] += eacc[t][1];
+		}
 		for (int w = 0; w < d->nwall; w++)
 			for (int c = 0; c < 3; c++)
 				d->wall[w].force[c] += wfacc[t][w][c];

@@ -48,9 +48,11 @@ int  dem_nlist_init(struct dem *d, char *err, size_t errlen);
 void dem_nlist_free(struct dem_pairs *pl);
 int  dem_nlist_build(struct dem *d);    /* wrap, sort, bin, list, carry */
 int  dem_nlist_needed(const struct dem *d);
+/* the same, given the largest squared displacement since the last build */
+int  dem_nlist_needed_after(const struct dem *d, double mx2);
 
-/* dem_force.c: zero and compute forces and torques, fill e_el[2] (normal,
- * tangential elastic energy) and the wall forces. */
+/* dem_force.c: zero and compute forces and torques and the wall forces;
+ * fill e_el[2] (normal, tangential elastic energy) unless it is NULL. */
 void dem_forces(struct dem *d, double e_el[2]);
 
 /* The combined moduli of LIGGGHTS (see dem.h). */

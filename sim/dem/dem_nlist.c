@@ -185,17 +185,31 @@ dem_nlist_free(struct dem_pairs *pl)
 	free(pl);
 }
 
+/* The allowance left of half the skin: radius growth and wall moves use
+ * it up as grain motion would. */
+static double
+allowance(const struct dem *d)
+{
+	double lim = 0.5 * d->skin - d->grow;
+
+	for (int w = 0; w < d->nwall; w++)
+		lim -= fabs(d->wall[w].off - d->pl->woff0[w]);
+	return lim;
+}
+
+int
+dem_nlist_needed_after(const struct dem *d, double mx2)
+{
+	double lim = allowance(d);
+
+	return d->pl->dirty || lim <= 0.0 || mx2 > lim * lim;
+}
+
 int
 dem_nlist_needed(const struct dem *d)
 {
-	double lim = 0.5 * d->skin - d->grow, lim2, mx = 0.0;
+	double mx = 0.0;
 
-	/* a wall that moved closes gaps as a grain would */
-	for (int w = 0; w < d->nwall; w++)
-		lim -= fabs(d->wall[w].off - d->pl->woff0[w]);
-	if (d->pl->dirty || lim <= 0.0)
-		return 1;
-	lim2 = lim * lim;
 	for (size_t i = 0; i < d->n; i++) {
 		double dx = d->x[i] - d->x0[i], dy = d->y[i] - d->y0[i], dz = d->z[i] - d->z0[i];
 		double s = dx * dx + dy * dy + dz * dz;
@@ -203,7 +217,7 @@ dem_nlist_needed(const struct dem *d)
 		if (s > mx)
 			mx = s;
 	}
-	return mx > lim2;
+	return dem_nlist_needed_after(d, mx);
 }
 
 static void

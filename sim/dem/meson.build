@@ -4,8 +4,9 @@ omp_dep = dependency('openmp')
 libdem = static_library('dem',
   'dem.c', 'dem_force.c', 'dem_nlist.c', 'dem_pack.c', 'dem_bench.c',
   dependencies : [m_dep, omp_dep],
-  # sqrt without the errno branch; the results are the same IEEE values
-  c_args : ['-fno-math-errno'],
+  # sqrt without the errno branch, and selects instead of jumps in the
+  # contact loop (no FP traps are used); the results are the same IEEE values
+  c_args : ['-fno-math-errno', '-fno-trapping-math'],
   override_options : ['optimization=3'])
 dem_dep = declare_dependency(
   link_with : libdem,
