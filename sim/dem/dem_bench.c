@@ -1,6 +1,7 @@
 /* dem_bench.c -- build, settle and time the benchmark pack (dem_bench.h). */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <time.h>
 #include "dem_impl.h"
 #include "dem_pack.h"
@@ -20,6 +21,54 @@ static double
 now(void)
 {
 	return clk(CLOCK_MONOTONIC);
+}
+
+/* The settled pack as a LIGGGHTS data file (atom_style granular: id type
+ * diameter density x y z, then the velocities and spins), so that LIGGGHTS
+ * can time the very pack we timed.  0, or FR_EIO with a message. */
+static int
+write_data(const struct dem *d, const char *path, char *err, size_t errlen)
+{
+	size_t *at = malloc(d->n * sizeof(size_t) + 1);
+	FILE *f;
+	int ok;
+
+	if (!at)
+		return FR_ENOMEM;
+	for (size_t i = 0; i < d->n; i++)
+		at[d->id[i]] = i;
+	if (!(f = fopen(path, "w"))) {
+		free(at);
+		snprintf(err, errlen, "bench dem: %s: cannot write the pack (%s=%s)", path,
+			 DEM_BENCH_DATA_ENV, path);
+		return FR_EIO;
+	}
+	fprintf(f, "LIGGGHTS data file: the settled pack of fracsim bench dem\n\n"
+		"%zu atoms\n1 atom types\n\n", d->n);
+	for (int a = 0; a < 3; a++)
+		fprintf(f, "%.17g %.17g %clo %chi\n", d->box.lo[a], d->box.hi[a], 'x' + a, 'x' + a);
+	fprintf(f, "\nAtoms\n\n");
+	/* in the grains' original order, ids from 1 */
+	for (size_t k = 0; k < d->n; k++) {
+		const size_t i = at[k];
+
+		fprintf(f, "%zu 1 %.17g %.17g %.17g %.17g %.17g\n", k + 1, 2.0 * d->r[i],
+			d->p.grain.rho, d->x[i], d->y[i], d->z[i]);
+	}
+	fprintf(f, "\nVelocities\n\n");
+	for (size_t k = 0; k < d->n; k++) {
+		const size_t i = at[k];
+
+		fprintf(f, "%zu %.17g %.17g %.17g %.17g %.17g %.17g\n", k + 1, d->vx[i], d->vy[i],
+			d->vz[i], d->wx[i], d->wy[i], d->wz[i]);
+	}
+	free(at);
+	ok = !ferror(f);
+	if (fclose(f) != 0 || !ok) {
+		snprintf(err, errlen, "bench dem: %s: write failed", path);
+		return FR_EIO;
+	}
+	return 0;
 }
 
 int
@@ -91,6 +140,10 @@ dem_bench_run(const struct dem_bench_spec *s, struct dem_bench_result *res,
 		if (e.kin + e.rot < ke_lim || res->settle_steps >= 12000)
 			break;
 	}
+	const char *data = getenv(DEM_BENCH_DATA_ENV);
+
+	if (data && *data && (rc = write_data(d, data, err, errlen)) < 0)
+		goto out;
 	t1 = now();
 	double c1 = clk(CLOCK_PROCESS_CPUTIME_ID);
 	res->setup_seconds = t1 - t0;

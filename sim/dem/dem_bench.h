@@ -11,6 +11,11 @@
  * m g R per grain (at most 12000 steps in all).  Then `steps` steps are
  * timed.
  *
+ * With the environment variable DEM_BENCH_DATA naming a file, the settled
+ * pack is written there as a LIGGGHTS data file (read_data, atom_style
+ * granular, with velocities and spins) before the timing, so that
+ * LIGGGHTS can time the same pack (tests/bench/dem_vs_liggghts.sh).
+ *
  * The solid fraction reported is that of the band 4R..12R above the bottom
  * wall: the volume of the spheres whose centres lie in it over its volume. */
 #ifndef FR_DEM_BENCH_H
@@ -18,6 +23,8 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+#define DEM_BENCH_DATA_ENV "DEM_BENCH_DATA"
 
 struct dem_bench_spec {
 	double box[3];       /* m */

@@ -318,10 +318,27 @@ pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
 		flush(d, &b, nb, L, o, e);
 }
 
-/* Wall contacts of the part t of T of each wall's candidates; adds the
- * force on each wall to wf. */
+/* The first of the sorted candidates cand[0..nc-1] that is >= v. */
+static size_t
+lower_bound(const uint32_t *cand, size_t nc, size_t v)
+{
+	size_t a = 0, b = nc;
+
+	while (a < b) {
+		size_t m = a + (b - a) / 2;
+
+		if (cand[m] < v)
+			a = m + 1;
+		else
+			b = m;
+	}
+	return a;
+}
+
+/* Wall contacts of the grains glo..ghi-1 (the caller's rows; each wall's
+ * candidates are in ascending order); adds the force on each wall to wf. */
 static void
-walls_range(struct dem *d, int t, int T, const struct law *WL,
+walls_range(struct dem *d, size_t glo, size_t ghi, const struct law *WL,
 	    const struct fdst *o, double e[2], double (*wf)[3])
 {
 	const double dt = d->dt;
@@ -332,7 +349,7 @@ walls_range(struct dem *d, int t, int T, const struct law *WL,
 		const struct law *L = &WL[w];
 		const uint32_t *cand = d->pl->wc[w];
 		const size_t nc = d->pl->nwc[w];
-		const size_t lo = nc * (size_t)t / (size_t)T, hi = nc * (size_t)(t + 1) / (size_t)T;
+		const size_t lo = lower_bound(cand, nc, glo), hi = lower_bound(cand, nc, ghi);
 		double wfx = 0, wfy = 0, wfz = 0;
 
 		for (size_t c = lo; c < hi; c++) {
@@ -443,23 +460,27 @@ dem_forces(struct dem *d, double e_el[2])
 			o = (struct fdst){ b, b + d->cap, b + 2 * d->cap, b + 3 * d->cap,
 					   b + 4 * d->cap, b + 5 * d->cap };
 		}
-		memset(o.fx, 0, n * sizeof(double));
-		memset(o.fy, 0, n * sizeof(double));
-		memset(o.fz, 0, n * sizeof(double));
-		memset(o.tx, 0, n * sizeof(double));
-		memset(o.ty, 0, n * sizeof(double));
-		memset(o.tz, 0, n * sizeof(double));
-#pragma omp barrier
-		/* equal row blocks: a fixed partition for a given thread count */
-		size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
+		/* equal row blocks: a fixed partition for a given thread count.
+		 * Thread t writes only grains >= lo (its rows' partners j > i,
+		 * its walls' grains in lo..hi-1), so it clears and the merge reads
+		 * only that part of its buffer; no barrier before the pass: no
+		 * thread reads another's forces until the merge */
+		const size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
+		const size_t z0 = t == 0 ? 0 : lo, zn = n - z0;
 
+		memset(o.fx + z0, 0, zn * sizeof(double));
+		memset(o.fy + z0, 0, zn * sizeof(double));
+		memset(o.fz + z0, 0, zn * sizeof(double));
+		memset(o.tx + z0, 0, zn * sizeof(double));
+		memset(o.ty + z0, 0, zn * sizeof(double));
+		memset(o.tz + z0, 0, zn * sizeof(double));
 		pairs_range(d, lo, hi, &L, &o, e_el ? eacc[t] : NULL);
-		walls_range(d, t, T, WL, &o, eacc[t], wfacc[t]);
-#pragma omp barrier
+		walls_range(d, lo, hi, WL, &o, eacc[t], wfacc[t]);
 		if (T > 1) {
-#pragma omp for schedule(static)
+#pragma omp barrier
+#pragma omp for schedule(static) nowait
 			for (size_t i = 0; i < n; i++) {
-				for (int u = 1; u < T; u++) {
+				for (int u = 1; u < T && n * (size_t)u / (size_t)T <= i; u++) {
 					const double *b = d->tbuf + (size_t)(u - 1) * 6 * d->cap;
 
 					d->fx[i] += b[i];

@@ -2,36 +2,39 @@
 # Our DEM core side by side with LIGGGHTS, in one run (on demand; not a test).
 #
 #   bash tests/bench/dem_vs_liggghts.sh [FRACSIM] [--small-only|--large-only] [--repeats K]
-#        [--steps-small N] [--steps-large N] [--cache DIR] [--keep DIR]
+#        [--steps-small N] [--steps-large N] [--keep DIR]
 #
 #   FRACSIM        our binary (default build/sim/fracsim)
 #   --small-only   only the 20 x 4 x 12 mm box (a minute or two on idle cores)
-#   --large-only   only the 40 x 16 x 24 mm box (tens of minutes: each of our
-#                  runs and LIGGGHTS's deposition settle 70,000 grains)
+#   --large-only   only the 40 x 16 x 24 mm box (each of our runs builds and
+#                  settles its 67,000 grains: minutes)
 #   --repeats K    timed repeats per code and core count (default 1); the
-#                  figures are the medians
+#                  figures are the medians (each of ours builds its pack)
 #   --steps-*      timed steps (default 2000 small, 300 large)
-#   --cache DIR    keep LIGGGHTS's settled packs there, by their parameters,
-#                  and reuse them (settling the large box takes many minutes;
-#                  empty DIR when the decks in liggghts/ change)
-#   --keep DIR     keep the logs, decks' outputs and dumps there
+#   --keep DIR     keep the logs, the settled packs and the dumps there
 #
 # The problem: a dense pack settled between six walls, z up, 1 g.  Spheres
 # R 0.25 mm, rho 2650 kg/m3, E 1 GPa, nu 0.25, e 0.5, mu 0.5 (grains and
 # walls), Hertz-Mindlin with tangential history, dt 4e-7 s; boxes 20 x 4 x 12
 # and 40 x 16 x 24 mm.  Ours (`fracsim bench dem`) builds and settles its
-# pack and times the steps on it.  LIGGGHTS gets the same number of grains
-# (read from our run), inserted as densely as its insert/pack manages and
-# settled under gravity (tests/bench/liggghts/settle.in), then the same
-# number of steps is timed on the settled pack with mu 0.5 (time.in), on
-# 1 rank and on 2 (mpirun -np 2); ours on --threads 1 and 2.
+# pack and times the steps on it; its first run writes the settled pack
+# (positions, radii, velocities and spins) as a LIGGGHTS data file
+# (DEM_BENCH_DATA, see sim/dem/dem_bench.h).  LIGGGHTS reads that very pack
+# (tests/bench/liggghts/time.in: read_data), runs 100 steps to build its
+# contact histories, then times the same number of steps on it with the
+# same walls, gravity and materials, on 1 rank and on 2 (mpirun -np 2); ours
+# on --threads 1 and 2.  So both codes time the same settled pack, and the
+# large box needs no LIGGGHTS deposition (which did not settle 70,000 grains
+# in reasonable time).  Both use the same neighbour skin, 0.3 R.
 #
 # Printed per size and core count: particle-steps per second of wall clock
 # and per CPU-second x cores (what the steps would do on idle cores; the
 # figure to compare on a loaded machine), the ratio ours/LIGGGHTS, the
 # speed-up from the second core, and the solid fraction of each settled
 # pack in the band 4R..12R above the bottom wall, which must agree within
-# 3% (exit 1 if not).  Timings are never asserted.
+# 3% (exit 1 if not; LIGGGHTS's is measured on its pack after its timed
+# steps, so it checks that the pack stayed as settled in the other code).
+# Timings are never asserted.
 #
 # Peers: liggghts and mpirun (Debian: apt-get install -y
 # --no-install-recommends liggghts openmpi-bin); python3 (standard library).
@@ -44,7 +47,6 @@ LARGE_ONLY=0
 K=1
 STEPS_SMALL=2000
 STEPS_LARGE=300
-CACHE=
 KEEP=
 while [ $# -gt 0 ]; do
 	case $1 in
@@ -53,7 +55,6 @@ while [ $# -gt 0 ]; do
 	--repeats) K=${2:?--repeats needs a count}; shift ;;
 	--steps-small) STEPS_SMALL=${2:?--steps-small needs a count}; shift ;;
 	--steps-large) STEPS_LARGE=${2:?--steps-large needs a count}; shift ;;
-	--cache) CACHE=${2:?--cache needs a folder}; shift ;;
 	--keep) KEEP=${2:?--keep needs a folder}; shift ;;
 	-h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
 	-*) echo "dem_vs_liggghts.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
@@ -95,64 +96,40 @@ if [ -n "$KEEP" ]; then
 else
 	tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fi
-[ -z "$CACHE" ] || { mkdir -p "$CACHE"; CACHE=$(cd "$CACHE" && pwd); }
 
 R_MM=0.25
 R=0.00025
 SKIN=0.000075         # 0.3 R, as ours
-MU_SETTLE=0.25        # deposition friction: brings LIGGGHTS's pack to ours
-G1=981                # deposition gravity, m/s2 (100 g) ...
-DRAG1=200             # ... with a drag of 200/s (terminal speed 5 m/s)
-EVERY=3000            # top-up insertions every so many steps
-S2=4000               # then 1 g with a drag of 500/s, as ours settles
-S3=2000               # then 1 g free
 load() { cut -d' ' -f1-3 /proc/loadavg; }
 
-# run_case NAME X Y Z (mm) STEPS S1 -> appends to $tmp/summary.json
+# run_case NAME X Y Z (mm) STEPS -> appends to $tmp/summary.json
 run_case() {
-	local name=$1 xm=$2 ym=$3 zm=$4 steps=$5 s1=$6
+	local name=$1 xm=$2 ym=$3 zm=$4 steps=$5
 	local X Y Z n out
 	X=$(python3 -c "print($xm/1000)"); Y=$(python3 -c "print($ym/1000)"); Z=$(python3 -c "print($zm/1000)")
 	echo "== $name box $xm x $ym x $zm mm, $steps timed steps, $K repeats (load $(load))"
 
-	# ours, on 1 and 2 threads
+	# ours, on 1 and 2 threads; the first run leaves its settled pack
 	for t in 1 2; do
 		for k in $(seq "$K"); do
-			"$FRACSIM" bench dem --box "$xm,$ym,$zm" --radius "$R_MM" --steps "$steps" \
-				--threads "$t" --json >"$tmp/$name.ours.t$t.$k.json"
+			local data=
+			[ "$t$k" = 11 ] && data=$tmp/$name.data
+			DEM_BENCH_DATA=$data "$FRACSIM" bench dem --box "$xm,$ym,$zm" --radius "$R_MM" \
+				--steps "$steps" --threads "$t" --json >"$tmp/$name.ours.t$t.$k.json"
 			echo "   ours   threads $t run $k: $(cat "$tmp/$name.ours.t$t.$k.json")"
 		done
 	done
 	n=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["particles"])' "$tmp/$name.ours.t1.1.json")
+	[ -s "$tmp/$name.data" ] || { echo "dem_vs_liggghts.sh: no settled pack from our run ($tmp/$name.data)" >&2; exit 1; }
 
-	# LIGGGHTS: settle N grains once (on one rank), then time on 1 and 2
-	local key="pack-${X}x${Y}x${Z}-r$R-n$n-mu$MU_SETTLE-g$G1-d$DRAG1-s$s1-e$EVERY-s$S2-s$S3"
-	local pack=${CACHE:-$tmp}/$key
-	if [ -n "$CACHE" ] && [ -s "$pack.restart" ]; then
-		echo "   liggghts: settled pack from the cache, $pack.restart"
-	else
-		echo "   liggghts: inserting and settling $n grains ($s1 + $S2 + $S3 steps; load $(load))"
-		local t0=$SECONDS
-		if ! liggghts -in "$deck/settle.in" -log none -var dir "$deck" \
-			-var X "$X" -var Y "$Y" -var Z "$Z" -var R "$R" -var N "$n" -var skin "$SKIN" \
-			-var mu "$MU_SETTLE" -var G1 "$G1" -var drag1 "$DRAG1" -var S1 "$s1" \
-			-var every "$EVERY" -var S2 "$S2" -var S3 "$S3" -var out "$pack.tmp" \
-			>"$tmp/$name.settle.log" 2>&1; then
-			echo "dem_vs_liggghts.sh: LIGGGHTS settling failed; its log: $tmp/$name.settle.log" >&2
-			tail -5 "$tmp/$name.settle.log" >&2
-			exit 1
-		fi
-		mv "$pack.tmp.restart" "$pack.restart"
-		mv "$pack.tmp.settled.dump" "$pack.settled.dump"
-		echo "   liggghts: settled in $((SECONDS - t0)) s"
-	fi
+	# LIGGGHTS times the same n grains, read from our settled pack
 	for np in 1 2; do
 		out=$tmp/$name.lig.np$np
 		rm -f "$out.stamps"
 		if ! "${MPIRUN[@]}" "$np" "${MPIFLAGS[@]}" liggghts -in "$deck/time.in" -log none \
 			-var dir "$deck" -var X "$X" -var Y "$Y" -var Z "$Z" -var R "$R" -var skin "$SKIN" \
 			-var mu 0.5 -var steps "$steps" -var K "$K" -var np "$np" \
-			-var stamps "$out.stamps" -var out "$pack" -var dumpdir "$tmp/$name" \
+			-var stamps "$out.stamps" -var data "$tmp/$name.data" -var dumpdir "$tmp/$name" \
 			>"$out.log" 2>&1; then
 			echo "dem_vs_liggghts.sh: LIGGGHTS timing on $np ranks failed; its log: $out.log" >&2
 			tail -5 "$out.log" >&2
@@ -203,8 +180,8 @@ PY
 }
 
 : >"$tmp/summary.json"
-[ "$LARGE_ONLY" = 1 ] || run_case small 20 4 12 "$STEPS_SMALL" 12000
-[ "$SMALL_ONLY" = 1 ] || run_case large 40 16 24 "$STEPS_LARGE" 18000
+[ "$LARGE_ONLY" = 1 ] || run_case small 20 4 12 "$STEPS_SMALL"
+[ "$SMALL_ONLY" = 1 ] || run_case large 40 16 24 "$STEPS_LARGE"
 
 python3 - "$tmp/summary.json" "$(load)" <<'PY'
 import json, sys
