@@ -8,10 +8,13 @@
 #include <stdint.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <cmocka.h>
 #include "dem.h"
 #include "dem_pack.h"
+#include "dem_bench.h"
 #include "err.h"
 
 #define PI 3.14159265358979323846
@@ -555,6 +558,108 @@ test_history_across_rebuilds(void **state)
 	assert_true(fabs(ft[0] - ft[1]) < 1e-9 * fabs(ft[1]));
 }
 
+/* Gravity's work is not summed step by step but telescoped (the change of
+ * sum m g . x over a run); the periodic wrap at rebuilds moves grains by a
+ * box length without any work.  Grains falling freely through a box that
+ * is periodic along g, wrapping many times: the work equals the kinetic
+ * energy gained, and the balance stays at zero to round-off. */
+static void
+test_gravity_work_across_wraps(void **state)
+{
+	struct dem_params p = params(0.5, 0.5, 0.0);
+	const double L = 20 * R0;
+	struct dem_box b = { { 0, 0, 0 }, { L, L, L }, { 1, 1, 1 } };
+	char err[FR_ERRLEN];
+	struct dem *d;
+	struct dem_energy e;
+
+	(void)state;
+	p.g[2] = -2000.0;
+	d = dem_new(&p, &b, 8, err, sizeof(err));
+	assert_non_null(d);
+	for (int k = 0; k < 8; k++) {
+		double x[3] = { (2 + 10 * (k & 1)) * R0, (2 + 10 * (k >> 1 & 1)) * R0,
+				(2 + 10 * (k >> 2 & 1)) * R0 }, v[3] = { 0, 0, 0 };
+
+		assert_int_equal(dem_add(d, x, v, R0), 0);
+	}
+	assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+	/* in several runs, so that the account is closed and reopened too */
+	for (int r = 0; r < 4; r++)
+		assert_int_equal(dem_run(d, 5000, err, sizeof(err)), 0);
+	dem_energy(d, &e);
+	double fall = 0.5 * 2000.0 * pow(20000 * d->dt, 2);
+	printf("# fell %.3g box lengths, %ld rebuilds: work %.6g J, kinetic %.6g J, "
+	       "balance %.3g J\n", fall / L, d->n_rebuild, e.work, e.kin, e.balance);
+	assert_true(fall > 5 * L);
+	assert_true(d->n_rebuild > 10);
+	for (size_t i = 0; i < d->n; i++)
+		assert_true(d->z[i] >= 0.0 && d->z[i] < L + 0.5 * d->skin);
+	assert_true(fabs(e.work - e.kin) < 1e-9 * e.kin);
+	assert_true(fabs(e.balance) < 1e-9 * e.kin);
+	dem_free(d);
+}
+
+/* The benchmark's settled pack as a LIGGGHTS data file: every grain once,
+ * ids 1..n, full diameter and density, inside the box, with velocities. */
+static void
+test_bench_data_file(void **state)
+{
+	char path[] = "/tmp/test_dem_data_XXXXXX", err[FR_ERRLEN], line[512];
+	struct dem_bench_spec s = { { 4e-3, 3e-3, 8e-3 }, 2.5e-4, 10, 1, 0.5, 1 };
+	struct dem_bench_result r;
+	int fd = mkstemp(path), section = 0;
+	size_t natoms = 0, nat = 0, nvel = 0;
+	unsigned char *seen;
+	FILE *f;
+
+	(void)state;
+	assert_true(fd >= 0);
+	close(fd);
+	memset(&r, 0, sizeof(r));
+	setenv("DEM_BENCH_DATA", path, 1);
+	assert_int_equal(dem_bench_run(&s, &r, err, sizeof(err)), 0);
+	unsetenv("DEM_BENCH_DATA");
+	assert_true(r.particles > 400);
+	seen = calloc(r.particles + 1, 1);
+	assert_non_null(seen);
+	f = fopen(path, "r");
+	assert_non_null(f);
+	while (fgets(line, sizeof(line), f)) {
+		size_t id;
+		int type;
+		double dia, rho, x[3], v[6];
+
+		if (sscanf(line, "%zu atoms", &natoms) == 1 && strstr(line, "atoms"))
+			continue;
+		if (strncmp(line, "Atoms", 5) == 0 || strncmp(line, "Velocities", 10) == 0) {
+			section = line[0] == 'A' ? 1 : 2;
+			continue;
+		}
+		if (section == 1 && sscanf(line, "%zu %d %lf %lf %lf %lf %lf", &id, &type, &dia,
+					   &rho, &x[0], &x[1], &x[2]) == 7) {
+			assert_true(id >= 1 && id <= r.particles && !seen[id]);
+			seen[id] = 1;
+			assert_int_equal(type, 1);
+			assert_true(fabs(dia - 5e-4) < 1e-9 && rho == 2650.0);
+			for (int a = 0; a < 3; a++)
+				assert_true(x[a] > 0.0 && x[a] < s.box[a]);
+			nat++;
+		} else if (section == 2 && sscanf(line, "%zu %lf %lf %lf %lf %lf %lf", &id, &v[0],
+						  &v[1], &v[2], &v[3], &v[4], &v[5]) == 7) {
+			assert_true(id >= 1 && id <= r.particles);
+			nvel++;
+		}
+	}
+	fclose(f);
+	unlink(path);
+	free(seen);
+	printf("# data file: %zu atoms declared, %zu listed, %zu velocities\n", natoms, nat, nvel);
+	assert_int_equal(natoms, r.particles);
+	assert_int_equal(nat, r.particles);
+	assert_int_equal(nvel, r.particles);
+}
+
 int
 main(void)
 {
@@ -570,6 +675,8 @@ main(void)
 		cmocka_unit_test(test_step_stability_limit),
 		cmocka_unit_test(test_deterministic_threads),
 		cmocka_unit_test(test_history_across_rebuilds),
+		cmocka_unit_test(test_gravity_work_across_wraps),
+		cmocka_unit_test(test_bench_data_file),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
