@@ -330,19 +330,16 @@ dem_freeze(struct dem *d)
 	memset(d->wz, 0, d->n * sizeof(double));
 }
 
-/* The kicks.  KICK_END: the half kick that ends a step.  KICK_START: the
- * half kick and drift that start one.  KICK_FUSED: both, in one pass over
- * the grains (the forces are the same for the two halves); the step loop
- * uses it between energy checks.  No sum runs through the loop (gravity's
- * work is telescoped, see potential()), so it vectorises; when it drifts it
+/* The kicks (dem_impl.h).  kick_range works on grains lo..hi-1 and needs
+ * nothing of the others, so the force pass can apply the fused kick to
+ * each block of grains as soon as its forces are merged, inside its own
+ * parallel region.  No sum runs through the loop (gravity's work is
+ * telescoped, see potential()), so it vectorises; when it drifts it
  * returns the largest squared displacement since the last rebuild (the
  * list's check, fused here instead of a pass of its own), else 0. */
-enum { KICK_END, KICK_START, KICK_FUSED };
-
-static double
-kick(struct dem *d, int mode)
+double
+dem_kick_range(struct dem *d, int mode, size_t lo, size_t hi)
 {
-	const size_t n = d->n;
 	const double h = 0.5 * d->dt, dt = d->dt;
 	const double gx = d->p.g[0], gy = d->p.g[1], gz = d->p.g[2];
 	double *restrict x = d->x, *restrict y = d->y, *restrict z = d->z;
@@ -354,8 +351,64 @@ kick(struct dem *d, int mode)
 	const double *restrict x0 = d->x0, *restrict y0 = d->y0, *restrict z0 = d->z0;
 	/* the settling drag, applied exactly over each half step */
 	const double damp = d->p.drag > 0.0 ? exp(-d->p.drag * h) : 1.0;
-	double part[64] = { 0 }, mx = 0.0;
+	double m2 = 0.0;
+
+	if (mode == DEM_KICK_END) {
+#pragma omp simd
+		for (size_t i = lo; i < hi; i++) {
+			vx[i] = vx[i] * damp + h * (fx[i] * im[i] + gx);
+			vy[i] = vy[i] * damp + h * (fy[i] * im[i] + gy);
+			vz[i] = vz[i] * damp + h * (fz[i] * im[i] + gz);
+			wx[i] = wx[i] * damp + h * (tx[i] * ii[i]);
+			wy[i] = wy[i] * damp + h * (ty[i] * ii[i]);
+			wz[i] = wz[i] * damp + h * (tz[i] * ii[i]);
+		}
+		return 0.0;
+	}
+	/* two half kicks (fused) or one, then the drift */
+	const double d2 = mode == DEM_KICK_FUSED ? damp : 1.0;
+	const double h2 = mode == DEM_KICK_FUSED ? h : 0.0;
+
+#pragma omp simd reduction(max : m2)
+	for (size_t i = lo; i < hi; i++) {
+		const double ax = h * (fx[i] * im[i] + gx), ay = h * (fy[i] * im[i] + gy);
+		const double az = h * (fz[i] * im[i] + gz);
+		const double bx = h * (tx[i] * ii[i]), by = h * (ty[i] * ii[i]);
+		const double bz = h * (tz[i] * ii[i]);
+		/* the first half kick is skipped when not fused: v*1 + 0 */
+		const double ux = vx[i] * d2 + (h2 > 0.0 ? ax : 0.0);
+		const double uy = vy[i] * d2 + (h2 > 0.0 ? ay : 0.0);
+		const double uz = vz[i] * d2 + (h2 > 0.0 ? az : 0.0);
+		const double qx = wx[i] * d2 + (h2 > 0.0 ? bx : 0.0);
+		const double qy = wy[i] * d2 + (h2 > 0.0 ? by : 0.0);
+		const double qz = wz[i] * d2 + (h2 > 0.0 ? bz : 0.0);
+		const double nx = ux * damp + ax, ny = uy * damp + ay, nz = uz * damp + az;
+
+		vx[i] = nx;
+		vy[i] = ny;
+		vz[i] = nz;
+		wx[i] = qx * damp + bx;
+		wy[i] = qy * damp + by;
+		wz[i] = qz * damp + bz;
+		const double px = x[i] + dt * nx, py = y[i] + dt * ny, pz = z[i] + dt * nz;
+		const double ex = px - x0[i], ey = py - y0[i], ez = pz - z0[i];
+		const double s2 = ex * ex + ey * ey + ez * ez;
+
+		x[i] = px;
+		y[i] = py;
+		z[i] = pz;
+		m2 = s2 > m2 ? s2 : m2;
+	}
+	return m2;
+}
+
+/* A kick of every grain, in equal blocks per thread. */
+static double
+kick(struct dem *d, int mode)
+{
+	const size_t n = d->n;
 	const int nt = d->threads;
+	double part[64] = { 0 }, mx = 0.0;
 
 #pragma omp parallel num_threads(nt) if (nt > 1)
 	{
@@ -364,56 +417,8 @@ kick(struct dem *d, int mode)
 		t = omp_get_thread_num();
 		T = omp_get_num_threads();
 #endif
-		size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
-		double m2 = 0.0;
-
-		if (mode == KICK_END) {
-#pragma omp simd
-			for (size_t i = lo; i < hi; i++) {
-				vx[i] = vx[i] * damp + h * (fx[i] * im[i] + gx);
-				vy[i] = vy[i] * damp + h * (fy[i] * im[i] + gy);
-				vz[i] = vz[i] * damp + h * (fz[i] * im[i] + gz);
-				wx[i] = wx[i] * damp + h * (tx[i] * ii[i]);
-				wy[i] = wy[i] * damp + h * (ty[i] * ii[i]);
-				wz[i] = wz[i] * damp + h * (tz[i] * ii[i]);
-			}
-		} else {
-			/* two half kicks (fused) or one, then the drift */
-			const double d2 = mode == KICK_FUSED ? damp : 1.0;
-			const double h2 = mode == KICK_FUSED ? h : 0.0;
-
-#pragma omp simd reduction(max : m2)
-			for (size_t i = lo; i < hi; i++) {
-				const double ax = h * (fx[i] * im[i] + gx), ay = h * (fy[i] * im[i] + gy);
-				const double az = h * (fz[i] * im[i] + gz);
-				const double bx = h * (tx[i] * ii[i]), by = h * (ty[i] * ii[i]);
-				const double bz = h * (tz[i] * ii[i]);
-				/* the first half kick is skipped when not fused: v*1 + 0 */
-				const double ux = vx[i] * d2 + (h2 > 0.0 ? ax : 0.0);
-				const double uy = vy[i] * d2 + (h2 > 0.0 ? ay : 0.0);
-				const double uz = vz[i] * d2 + (h2 > 0.0 ? az : 0.0);
-				const double qx = wx[i] * d2 + (h2 > 0.0 ? bx : 0.0);
-				const double qy = wy[i] * d2 + (h2 > 0.0 ? by : 0.0);
-				const double qz = wz[i] * d2 + (h2 > 0.0 ? bz : 0.0);
-				const double nx = ux * damp + ax, ny = uy * damp + ay, nz = uz * damp + az;
-
-				vx[i] = nx;
-				vy[i] = ny;
-				vz[i] = nz;
-				wx[i] = qx * damp + bx;
-				wy[i] = qy * damp + by;
-				wz[i] = qz * damp + bz;
-				const double px = x[i] + dt * nx, py = y[i] + dt * ny, pz = z[i] + dt * nz;
-				const double ex = px - x0[i], ey = py - y0[i], ez = pz - z0[i];
-				const double s2 = ex * ex + ey * ey + ez * ez;
-
-				x[i] = px;
-				y[i] = py;
-				z[i] = pz;
-				m2 = s2 > m2 ? s2 : m2;
-			}
-		}
-		part[t] = m2;
+		part[t] = dem_kick_range(d, mode, n * (size_t)t / (size_t)T,
+					 n * (size_t)(t + 1) / (size_t)T);
 	}
 	for (int t = 0; t < nt; t++)
 		mx = part[t] > mx ? part[t] : mx;
@@ -462,14 +467,15 @@ int
 dem_run(struct dem *d, long steps, char *err, size_t errlen)
 {
 	int rc, pending = 0;   /* pending: the last step's end kick is owed */
-	double pot0;
+	double pot0, mx = 0.0;
+	int kicked = 0;        /* the force pass has done the next fused kick */
 
 	if (!d->prepared)
 		return FR_ESTATE;
 	pot0 = potential(d);
 	for (long s = 0; s < steps; s++) {
-		double mx = kick(d, pending ? KICK_FUSED : KICK_START);
-
+		if (!kicked)
+			mx = kick(d, pending ? DEM_KICK_FUSED : DEM_KICK_START);
 		for (int w = 0; w < d->nwall; w++) {
 			struct dem_wall *W = &d->wall[w];
 
@@ -490,10 +496,13 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 			pot0 = potential(d);
 		}
 		/* the elastic energy only where it is read: at the checks and at
-		 * the end of the run */
-		const int energy = (d->step + 1) % CHECK == 0 || s == steps - 1;
+		 * the end of the run, where the end kick is done on its own; on the
+		 * other steps the force pass goes on into the next step's fused
+		 * kick (one parallel region a step instead of two) */
+		const int last = (d->step + 1) % CHECK == 0 || s == steps - 1;
 
-		dem_forces(d, energy ? d->el : NULL);
+		kicked = !last;
+		mx = dem_forces_kick(d, last ? d->el : NULL, kicked);
 		for (int w = 0; w < d->nwall; w++) {
 			struct dem_wall *W = &d->wall[w];
 
@@ -507,7 +516,7 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 		pending = 1;
 		d->step++;
 		if (d->step % CHECK == 0) {
-			kick(d, KICK_END);
+			kick(d, DEM_KICK_END);
 			pending = 0;
 			d->grav_work += potential(d) - pot0;
 			pot0 = potential(d);
@@ -516,7 +525,7 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 		}
 	}
 	if (pending)
-		kick(d, KICK_END);
+		kick(d, DEM_KICK_END);
 	d->grav_work += potential(d) - pot0;
 	return check_energy(d, err, errlen);
 }

@@ -431,11 +431,18 @@ walls_range(struct dem *d, size_t glo, size_t ghi, const struct law *WL,
 void
 dem_forces(struct dem *d, double e_el[2])
 {
+	dem_forces_kick(d, e_el, 0);
+}
+
+double
+dem_forces_kick(struct dem *d, double e_el[2], int kick)
+{
 	const size_t n = d->n;
 	const int nt = d->threads;
 	struct law L, WL[DEM_MAX_WALLS];
 	double eacc[MAX_THREADS][2];
 	double wfacc[MAX_THREADS][DEM_MAX_WALLS][3];
+	double mx[MAX_THREADS] = { 0 }, m2 = 0.0;
 
 	law_init(&L, &d->p.grain, &d->p.grain, d->p.e, d->p.mu);
 	for (int w = 0; w < d->nwall; w++)
@@ -477,9 +484,10 @@ dem_forces(struct dem *d, double e_el[2])
 		pairs_range(d, lo, hi, &L, &o, e_el ? eacc[t] : NULL);
 		walls_range(d, lo, hi, WL, &o, eacc[t], wfacc[t]);
 		if (T > 1) {
+			/* the merge: each thread its own block of grains, then the
+			 * kick of that block (it needs no other grain's force) */
 #pragma omp barrier
-#pragma omp for schedule(static) nowait
-			for (size_t i = 0; i < n; i++) {
+			for (size_t i = lo; i < hi; i++) {
 				for (int u = 1; u < T && n * (size_t)u / (size_t)T <= i; u++) {
 					const double *b = d->tbuf + (size_t)(u - 1) * 6 * d->cap;
 
@@ -492,6 +500,8 @@ dem_forces(struct dem *d, double e_el[2])
 				}
 			}
 		}
+		if (kick)
+			mx[t] = dem_kick_range(d, DEM_KICK_FUSED, lo, hi);
 	}
 	if (e_el)
 		e_el[0] = e_el[1] = 0.0;
@@ -506,4 +516,7 @@ dem_forces(struct dem *d, double e_el[2])
 			for (int c = 0; c < 3; c++)
 				d->wall[w].force[c] += wfacc[t][w][c];
 	}
+	for (int t = 0; t < nt; t++)
+		m2 = mx[t] > m2 ? mx[t] : m2;
+	return m2;
 }

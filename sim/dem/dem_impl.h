@@ -54,6 +54,17 @@ int  dem_nlist_needed_after(const struct dem *d, double mx2);
 /* dem_force.c: zero and compute forces and torques and the wall forces;
  * fill e_el[2] (normal, tangential elastic energy) unless it is NULL. */
 void dem_forces(struct dem *d, double e_el[2]);
+/* The same, then (if kick) the fused kick of the next step on each block
+ * of grains once its forces are merged; returns the kick's largest squared
+ * displacement since the last rebuild (0 without the kick). */
+double dem_forces_kick(struct dem *d, double e_el[2], int kick);
+
+/* dem.c: the kick of grains lo..hi-1.  END: the half kick that ends a step;
+ * START: the half kick and drift that start one; FUSED: both in one pass.
+ * Returns the largest squared displacement since the last rebuild when it
+ * drifts, else 0. */
+enum { DEM_KICK_END, DEM_KICK_START, DEM_KICK_FUSED };
+double dem_kick_range(struct dem *d, int mode, size_t lo, size_t hi);
 
 /* The combined moduli of LIGGGHTS (see dem.h). */
 double dem_ystar(const struct dem_material *a, const struct dem_material *b);
