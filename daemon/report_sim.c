@@ -1,7 +1,7 @@
 /* report_sim.c -- the virtual sample's model state for the HTML report:
  * embedment per face and the retained-fines profile of a simulated test,
  * re-computed from the test's scene file and stored recipe by the planner
- * on the tier the virtual rig runs (the default, continuum; sim/tier.h).
+ * on the tier the virtual rig runs (the default, continuum; sim/physics/tier.h).
  *
  * Why re-compute: the database holds the measured channels only, and
  * neither quantity is one; they are the simulator's internal state.  The

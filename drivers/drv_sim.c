@@ -1,4 +1,4 @@
-/* drv_sim.c -- the in-process backend: the virtual rig (sim/rig.h) on the
+/* drv_sim.c -- the in-process backend: the virtual rig (sim/physics/rig.h) on the
  * virtual clock.  Its frames are the rig's, timestamped by rig_time. */
 #include <math.h>
 #include <stdio.h>

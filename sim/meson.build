@@ -1,14 +1,16 @@
+# sim/ in three libraries, each knowing only the ones above it:
+#   base/    what every layer uses: errors, units, the INI tables, the
+#            channel table, the random numbers, whole-file reads;
+#   physics/ the scene, the fluid, the tiers, the planner, the virtual rig
+#            (base only: it does not link libmodbus);
+#   modbus/  the register map and its codec, the faults, `fracsim serve`
+#            (physics and libmodbus).
+# dem/ and cfd/ are the particle and grid cores, each on the base alone.
+subdir('base')
 subdir('dem')
 subdir('cfd')
-libfracsim = static_library('fracsim',
-  'err.c', 'fileio.c', 'units.c', 'conf.c', 'channel.c', 'fluid.c',
-  'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rng.c', 'rig.c',
-  # the physics tiers (tier.h): the registry, then one file per tier
-  'tier.c', 'tier_analytic.c', 'tier_continuum.c',
-  'regmap.c', 'faults.c', 'serve.c',
-  dependencies : [inih_dep, m_dep, modbus_dep])
-fracsim_dep = declare_dependency(
-  link_with : libfracsim,
-  include_directories : include_directories('.'),
-  dependencies : [inih_dep, m_dep, modbus_dep])
+subdir('physics')
+subdir('modbus')
+# The umbrella the rest of the build links: every part of sim/.
+fracsim_dep = declare_dependency(dependencies : [simbase_dep, simphys_dep, simmodbus_dep])
 fracsim = executable('fracsim', 'fracsim.c', dependencies: [fracsim_dep, dem_dep], install: true)

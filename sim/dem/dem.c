@@ -12,7 +12,7 @@
 #include <omp.h>
 #endif
 #include "dem_impl.h"
-#include "../err.h"
+#include "err.h"
 
 #define CHECK 50          /* steps between energy checks */
 #define GROWTH 0.1        /* allowed rise of the balance, of its scale */

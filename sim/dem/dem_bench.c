@@ -5,7 +5,7 @@
 #include "dem_impl.h"
 #include "dem_pack.h"
 #include "dem_bench.h"
-#include "../err.h"
+#include "err.h"
 
 static double
 clk(clockid_t c)

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "dem_impl.h"
-#include "../err.h"
+#include "err.h"
 
 static uint32_t
 spread3(uint32_t v)

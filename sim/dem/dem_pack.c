@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include "dem_impl.h"
 #include "dem_pack.h"
-#include "../err.h"
+#include "err.h"
 
 /* splitmix64: the pack needs a small, seedable stream of its own (the
  * library links nothing of the rest of sim/). */

@@ -3,11 +3,12 @@
 omp_dep = dependency('openmp')
 libdem = static_library('dem',
   'dem.c', 'dem_force.c', 'dem_nlist.c', 'dem_pack.c', 'dem_bench.c',
+  include_directories : simbase_inc,
   dependencies : [m_dep, omp_dep],
   # sqrt without the errno branch; the results are the same IEEE values
   c_args : ['-fno-math-errno'],
   override_options : ['optimization=3'])
 dem_dep = declare_dependency(
   link_with : libdem,
-  include_directories : include_directories('.'),
+  include_directories : [include_directories('.'), simbase_inc],
   dependencies : [m_dep, omp_dep])

@@ -42,7 +42,7 @@ fake_write(struct drv *d, enum chan c, double v)
 {
 	struct fake *f = d->priv;
 
-	/* The virtual rig's ranges (sim/rig.c): no negative stress, flow, rate
+	/* The virtual rig's ranges (sim/physics/rig.c): no negative stress, flow, rate
 	 * or speed; a route is 0 or 1. */
 	if (f->strict && (!isfinite(v) || v < 0 || (c == CH_ROUTE_SP && v != 0 && v != 1))) {
 		snprintf(d->err, sizeof d->err, "fake: channel '%s': %g is out of range",

@@ -1,5 +1,5 @@
 /* test_drv_sim.c -- the backend registry and the "sim" backend, run on the
- * real virtual rig and the real cell model (sim/cell.c, sim/scene.c) with
+ * real virtual rig and the real cell model (sim/physics/cell.c, sim/physics/scene.c) with
  * the calibration scene etc/scenes/paper.ini.
  *
  * The scene is found under $FRACRIG_SRCDIR, or the current directory (the

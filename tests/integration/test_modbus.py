@@ -35,7 +35,7 @@ FAULT_SPEED = 500
 work = tmpdir()
 procs = []
 
-# ---- the map, read independently of sim/regmap.c ----
+# ---- the map, read independently of sim/modbus/regmap.c ----
 TO_SI = {  # engineering unit -> (a, b): SI = a * eng + b
     "MPa": (1e6, 0), "kPa": (1e3, 0), "Pa": (1, 0), "MPa/min": (1e6 / 60, 0),
     "mL/min": (1e-6 / 60, 0), "mL": (1e-6, 0), "C": (1, 273.15), "rpm": (1 / 60, 0),

@@ -33,7 +33,7 @@
  *
  * Adding a tier: write tier_NAME.c defining
  *     const struct sim_tier_ops sim_tier_NAME = { 1, "NAME", ... };
- * list it in sim/meson.build, and add X(NAME) to SIM_TIERS below (the
+ * list it in sim/physics/meson.build, and add X(NAME) to SIM_TIERS below (the
  * registry line).  Nothing else names it: `--fidelity NAME` and a scene's
  * `[numerics] fidelity = NAME` find it by name.  (A scene's fidelity is
  * parsed by scene.c from a fixed list, so a name not on that list must be

@@ -1,0 +1,12 @@
+# The physics: scene, fluid, the tiers, the planner and the virtual rig.
+# It builds on the base alone and must not link libmodbus: the register
+# map belongs to modbus/; the rig speaks channels (base/channel.h).
+libsimphys = static_library('simphys',
+  'fluid.c', 'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rig.c',
+  # the physics tiers (tier.h): the registry, then one file per tier
+  'tier.c', 'tier_analytic.c', 'tier_continuum.c',
+  dependencies : [simbase_dep])
+simphys_dep = declare_dependency(
+  link_with : libsimphys,
+  include_directories : include_directories('.'),
+  dependencies : [simbase_dep])
