@@ -63,6 +63,15 @@ test_rig = executable('test_rig', 'sim/test_rig.c',
   dependencies : [fracsim_dep, cmocka_dep])
 test('sim/rig', test_rig, env : test_env, workdir : srcdir, suite : 'unit')
 
+# The physics library alone: built from simphys_dep with no Modbus part,
+# and --no-as-needed so that libmodbus among the physics library's
+# dependencies, used or not, is loaded and caught (test_physonly.c).
+test_physonly = executable('test_physonly', 'sim/test_physonly.c',
+  include_directories : config_inc,
+  dependencies : [simphys_dep, cmocka_dep],
+  link_args : ['-Wl,--no-as-needed'])
+test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit')
+
 # The interop tests' window on driver.h: one frame from any backend.
 mbframe = executable('mbframe', 'drivers/mbframe.c', dependencies : [drivers_dep])
 test_env.set('MBFRAME', mbframe.full_path())

@@ -1,6 +1,7 @@
 # The physics: scene, fluid, the tiers, the planner and the virtual rig.
 # It builds on the base alone and must not link libmodbus: the register
 # map belongs to modbus/; the rig speaks channels (base/channel.h).
+# tests/sim/test_physonly.c, built from simphys_dep alone, fails if it does.
 libsimphys = static_library('simphys',
   'fluid.c', 'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rig.c',
   # the physics tiers (tier.h): the registry, then one file per tier
