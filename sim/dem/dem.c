@@ -1,9 +1,10 @@
 /* dem.c -- grains, walls, the step loop and the energy balance.
  *
  * One step: half kick (forces of the last step), drift (gravity's work is
- * m g . dx exactly), walls move, rebuild the list if some grain moved half
- * the skin, forces, half kick.  Every CHECK steps the energy balance is
- * compared with its reference (dem.h: "unstable"). */
+ * m g . dx exactly, summed as the change of sum m g . x), walls move,
+ * rebuild the list if some grain moved half the skin, forces, half kick.
+ * Every CHECK steps the energy balance is compared with its reference
+ * (dem.h: "unstable"). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -30,11 +30,15 @@
  * curve; tangential histories (grain-grain by grain identity, grain-wall
  * per grain and wall) are carried across rebuilds and re-sorts.
  *
- * Threads.  OpenMP over the rows of the list with a static schedule; each
- * thread adds into its own force arrays, summed in thread order, so a
- * given thread count (and the same sequence of calls) gives the same bits
- * on every run.  No atomics.  Between energy checks the end kick of a step
- * and the start kick of the next are fused into one pass.
+ * Threads.  OpenMP over equal blocks of rows of the list; each thread adds
+ * into its own force arrays (only the grains from its first row on), summed
+ * in thread order, so a given thread count (and the same sequence of calls)
+ * gives the same bits on every run.  No atomics.  Between energy checks the
+ * end kick of a step and the start kick of the next are fused into one pass,
+ * done inside the force pass's parallel region (one region a step).  The
+ * contact law runs on batches of touching pairs as a vector loop (built for
+ * AVX2 and for the baseline, picked at load time; no FMA contraction, so
+ * both give the same bits).
  *
  * Memory.  All buffers are sized by dem_prepare (with margin); the step
  * loop does not allocate unless a neighbour list outgrows its buffer, which
@@ -42,7 +46,9 @@
  *
  * Energy.  dem_energy() gives kinetic (translational and rotational),
  * elastic (normal Hertz 0.4 kn dn^2 and tangential 0.5 kt |s|^2) and the
- * work done on the grains by gravity and moving walls since dem_prepare.
+ * work done on the grains by gravity and moving walls since dem_prepare
+ * (the elastic part is computed at the energy checks and at the end of
+ * each dem_run, so it is current whenever a caller can read it).
  * dem_run refuses with FR_ERANGE and "unstable: ..." when the balance
  * kinetic + elastic - work grows by more than a tenth of its scale, or any
  * state is not finite: energy without a source means the step is too long.
