@@ -22,7 +22,55 @@ fault_kind_name(enum fault_kind k)
 int
 faults_active(const struct faults *fs, size_t i, double t)
 {
-	return i < fs->n && t >= fs->f[i].at && t < fs->f[i].at + fs->f[i].duration;
+	const struct fault *f;
+
+	if (i >= fs->n || !(t >= fs->f[i].at))
+		return 0;
+	f = &fs->f[i];
+	return f->reads > 0 ? f->seen < f->reads : t < f->at + f->duration;
+}
+
+/* Whether a read of device dev, table, registers [addr, addr + n) is one
+ * that fault f counts (faults.h). */
+static int
+concerns(const struct fault *f, const struct regmap *m, int dev, enum regmap_table table,
+	 int addr, int n)
+{
+	const struct regmap_chan *rc;
+
+	switch (f->kind) {
+	case FAULT_DELAY:
+	case FAULT_EXCEPTION:
+	case FAULT_PUMP_STALL:
+	case FAULT_JACK_LEAK:
+		return f->device < 0 || f->device == dev;
+	case FAULT_FREEZE:
+	case FAULT_SPIKE:
+	case FAULT_DROPOUT:
+		rc = &m->chan[f->chan];
+		return rc->mapped && rc->dev == dev && rc->table == table &&
+		       rc->addr < addr + n && rc->addr + regmap_width(rc->enc) > addr;
+	default:
+		return 0;     /* a drop counts refused connections */
+	}
+}
+
+void
+faults_count_read(struct faults *fs, const struct regmap *m, double t, int dev,
+		  enum regmap_table table, int addr, int n)
+{
+	for (size_t i = 0; i < fs->n; i++)
+		if (fs->f[i].reads > 0 && faults_active(fs, i, t) &&
+		    concerns(&fs->f[i], m, dev, table, addr, n))
+			fs->f[i].seen++;
+}
+
+void
+faults_count_refused(struct faults *fs, double t)
+{
+	for (size_t i = 0; i < fs->n; i++)
+		if (fs->f[i].reads > 0 && fs->f[i].kind == FAULT_DROP && faults_active(fs, i, t))
+			fs->f[i].seen++;
 }
 
 struct fload {
@@ -71,21 +119,27 @@ fault_key(struct fload *w, struct fault *f, int line, const char *key, const cha
 	} else if (strcmp(key, "channel") == 0) {
 		if ((f->chan = chan_by_name(val)) < 0)
 			return bad(w, line, f, key, val, "a channel name, e.g. dp", err, errlen);
-	} else if (strcmp(key, "code") == 0) {
+	} else if (strcmp(key, "code") == 0 || strcmp(key, "reads") == 0) {
+		int code = key[0] == 'c';
 		char *end;
 		long c;
 		errno = 0;
 		c = strtol(val, &end, 10);
-		if (end == val || *end != '\0' || c < 1 || c > 11)
-			return bad(w, line, f, key, val, "a Modbus exception code 1..11", err, errlen);
-		f->code = (int)c;
+		if (end == val || *end != '\0' || errno != 0 || c < 1 || (code && c > 11) ||
+		    c > 1000000000L)
+			return bad(w, line, f, key, val, code ? "a Modbus exception code 1..11"
+				   : "a whole number of reads >= 1", err, errlen);
+		if (code)
+			f->code = (int)c;
+		else
+			f->reads = c;
 	} else if (strcmp(key, "value") == 0) {
 		/* Parsed against the kind's dimension once the section is read. */
 		snprintf(f->value_text, sizeof f->value_text, "%s", val);
 		f->value_line = line;
 	} else {
 		snprintf(err, errlen, "%s:%d: [fault %s] unknown key '%s' (expected kind, at, duration, "
-			 "device, channel, delay, code, value)", w->path, line, f->name, key);
+			 "reads, device, channel, delay, code, value)", w->path, line, f->name, key);
 		return FR_EPARSE;
 	}
 	return 0;
@@ -131,9 +185,15 @@ check_fault(struct fload *w, size_t i, char *err, size_t errlen)
 	int vline = f->value_line;
 	char uerr[256];
 
-	if (!w->have_kind[i] || !w->have_at[i] || !(f->duration > 0)) {
-		snprintf(err, errlen, "%s: [fault %s]: needs kind, at and duration > 0", w->path, f->name);
+	if (!w->have_kind[i] || !w->have_at[i] || !(f->duration > 0 || f->reads > 0)) {
+		snprintf(err, errlen, "%s: [fault %s]: needs kind, at and duration > 0 (or reads)",
+			 w->path, f->name);
 		return FR_EMISSING;
+	}
+	if (f->duration > 0 && f->reads > 0) {
+		snprintf(err, errlen, "%s: [fault %s]: duration or reads, not both (it ends one "
+			 "way)", w->path, f->name);
+		return FR_EINVAL;
 	}
 	if ((f->kind == FAULT_FREEZE || f->kind == FAULT_SPIKE || f->kind == FAULT_DROPOUT) &&
 	    f->chan < 0) {

@@ -5,9 +5,22 @@
  *              pump_stall | jack_leak
  *   at       = 1.5 h        start, in simulated time since the first write
  *                           of a set point (a test's first tick)
- *   duration = 30 s         how long it lasts (simulated time)
+ *   duration = 30 s         how long it lasts (simulated time), or
+ *   reads    = 3            how many reads it lasts (give one of the two):
+ *                           it ends once it has seen that many of the
+ *                           requests it concerns, however slowly or fast
+ *                           a client polls.  A window of simulated time
+ *                           that a client starved by a loaded machine
+ *                           steps over is never seen; a count always is.
+ *                           Counted: delay, exception, pump_stall,
+ *                           jack_leak: the reads of its device (of every
+ *                           device without one); freeze, spike, dropout:
+ *                           the reads that cover its channel's registers;
+ *                           drop: the connections it refuses (a dropped
+ *                           client reconnects before it reads again)
  *   device   = daq          delay, exception: the instrument affected
- *                           (default every device)
+ *                           (default every device); pump_stall,
+ *                           jack_leak: whose reads count (with reads)
  *   channel  = dp           freeze, spike, dropout: the channel affected
  *   delay    = 0.5 s        delay: extra wall-clock time before each reply
  *                           (the gateway is one loop: every client waits)
@@ -25,7 +38,8 @@
  *
  * Errors are "<file>:<line>: ..." as for the register map, whose device
  * and channel names the schedule must use.  Caller-owned struct; no
- * allocation. */
+ * allocation.  A schedule with counted faults holds their counts: the
+ * server that serves it owns it (faults_count_* update it). */
 #ifndef FR_FAULTS_H
 #define FR_FAULTS_H
 
@@ -43,6 +57,8 @@ struct fault {
 	char            name[64];
 	enum fault_kind kind;
 	double          at, duration;  /* s, simulated */
+	long            reads;         /* > 0: lasts this many counted requests */
+	long            seen;          /* counted requests so far (the server's) */
 	int             device;        /* index into the map, -1: all */
 	int             chan;          /* enum chan, -1: none */
 	double          delay;         /* s, wall */
@@ -62,8 +78,17 @@ int  faults_load(struct faults *fs, const char *path, const struct regmap *m,
 		 char *err, size_t errlen);
 int  faults_parse(struct faults *fs, const char *path, const char *text,
 		  const struct regmap *m, char *err, size_t errlen);
-/* 1 while fault i is active at simulated time t. */
+/* 1 while fault i is active at simulated time t: from its start, for its
+ * duration or until it has counted its reads. */
 int  faults_active(const struct faults *fs, size_t i, double t);
+/* A read request of device dev (an index into m), registers addr ..
+ * addr + n - 1 of table, was answered at simulated time t (with data or
+ * an exception): every active counted fault it concerns counts it. */
+void faults_count_read(struct faults *fs, const struct regmap *m, double t, int dev,
+		       enum regmap_table table, int addr, int n);
+/* A connection was refused at simulated time t: active counted drops
+ * count it. */
+void faults_count_refused(struct faults *fs, double t);
 const char *fault_kind_name(enum fault_kind k);
 
 #endif

@@ -332,6 +332,10 @@ handle(struct server *s, const uint8_t *q, int len)
 		ex = MODBUS_EXCEPTION_ILLEGAL_FUNCTION;
 	if (ex == 0 && (fc == MODBUS_FC_WRITE_SINGLE_REGISTER || fc == MODBUS_FC_WRITE_MULTIPLE_REGISTERS))
 		ex = apply_write(s, dev, q, hdr, len);
+	if (fc == MODBUS_FC_READ_HOLDING_REGISTERS || fc == MODBUS_FC_READ_INPUT_REGISTERS)
+		faults_count_read(&s->faults, &s->map, t, dev, fc == MODBUS_FC_READ_HOLDING_REGISTERS
+				  ? TABLE_HOLDING : TABLE_INPUT, q[hdr + 1] << 8 | q[hdr + 2],
+				  q[hdr + 3] << 8 | q[hdr + 4]);
 	if (ex != 0) {
 		modbus_reply_exception(s->ctx, q, (unsigned)ex);
 		return;
@@ -369,6 +373,7 @@ serve_fd(struct server *s, int fd)
 		if (c < 0)
 			return;
 		if (dropping(s) || c >= FD_SETSIZE) {
+			faults_count_refused(&s->faults, fault_time(s));
 			close(c);
 			return;
 		}

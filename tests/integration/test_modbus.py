@@ -374,54 +374,61 @@ for a, b in (("stress = 3 MPa to 27 MPa step 6 MPa", "stress = 3 MPa to 9 MPa st
 short = write(os.path.join(work, "short.ini"), short)
 # Stage 1 is at stress from about 940 s, measured over [1840, 2140] s at
 # the earliest; stage 2 from about 2520 s to at least 3720 s (each window
-# restart moves the ends later).  Each fault lands where it shows.  The
-# windows are in the served rig's time, under 0.2 s of wall time each, and
-# a client starved through one misses it: each lasts as long as it may
-# (bad data under the 60 s watchdog, which the client's ticks cannot outrun
-# (clock.h); the freeze is bad only after its 20 s stale_time; the spike
-# must stay under 5 ticks to be a spike, not a step).
+# restart moves the ends later).  Each fault lands where it shows.  Each
+# starts at a time of the served rig and lasts a number of reads, not a
+# window of time: a window lasts under 0.2 s of wall time, and a client
+# that a loaded machine starves through it never sees it; a count of
+# reads it sees whatever its pace.  The driver reads each device's holding
+# and input registers once a tick (one block each; the daq has only
+# inputs), and every count keeps the bad data under the 60 s watchdog: a
+# drop refuses 3 reconnections of each of the 6 devices; the freeze is bad
+# only after its 20 s stale_time (45 reads of dp); the spike lasts 3 ticks
+# (under 5 it is a spike, not a step); the stall and the leak count their
+# device's 2 reads a tick (30 ticks).
 TRANSIENT = """
 [fault drop]
 kind = drop
 at = 500 s
-duration = 45 s
+reads = 18
 [fault slow daq]
 kind = delay
 device = daq
 delay = 0.3 s
 at = 1300 s
-duration = 30 s
+reads = 1
 [fault daq exception]
 kind = exception
 device = daq
 code = 4
 at = 2000 s
-duration = 45 s
+reads = 30
 [fault frozen dp]
 kind = freeze
 channel = dp
 at = 2800 s
-duration = 60 s
+reads = 45
 [fault dp spike]
 kind = spike
 channel = dp
 value = 50 kPa
 at = 3000 s
-duration = 4 s
+reads = 3
 [fault lvdt dropout]
 kind = dropout
 channel = width_l
 at = 3150 s
-duration = 45 s
+reads = 30
 [fault pump stall]
 kind = pump_stall
+device = pump
 at = 3300 s
-duration = 45 s
+reads = 60
 [fault jack leak]
 kind = jack_leak
+device = jack
 value = 0.5 MPa/min
 at = 3450 s
-duration = 45 s
+reads = 60
 """
 
 
@@ -441,10 +448,7 @@ def fault_run(name, faults, speed=FAULT_SPEED, **over):
     return p_, dbp, ev
 
 
-# The spike lasts 4 ticks of test time (a spike, not a step, is shorter
-# than 5); at 500x that is 8 ms of wall time, which a client delayed by a
-# busy machine can step over while it catches up.  250x doubles the margin.
-p, fdb, ev = fault_run("transient", TRANSIENT, speed=250)
+p, fdb, ev = fault_run("transient", TRANSIENT)
 check(p.returncode == 0, "the short recipe completes through transient faults (%s)" % p.stderr.strip())
 text = "\n".join("%s %s %s" % (e["level"], e["kind"], e["msg"]) for e in ev)
 for what, pat in (("connection drop", r"Connection reset by peer: device down"),
@@ -495,10 +499,10 @@ check(wd and down and 60 < wd[0]["t_s"] - down[-1]["t_s"] <= 61,
       "the watchdog trips at the first tick past 60 s (the config's) after comms were lost (%s)"
       % ([wd[0]["t_s"] - down[-1]["t_s"]] if wd and down else None))
 
-# Long enough (0.6 s of wall time) that a starved client reads inside it:
-# the first reading over max_dp ends the test, however long it would last.
+# Counted, so a starved client reads it: the first reading over max_dp
+# ends the test, however long it would last.
 p, fdb, ev = fault_run("over", "[fault overpressure]\nkind = spike\nchannel = dp\nvalue = 400 kPa\n"
-                       "at = 1500 s\nduration = 300 s\n")
+                       "at = 1500 s\nreads = 100\n")
 check(p.returncode != 0 and "exceeds max_dp" in p.stderr,
       "an overpressure ends the test (rc %d: %s)" % (p.returncode, p.stderr.strip()))
 with db(fdb) as con:

@@ -1,5 +1,6 @@
 /* test_faults.c -- the fault schedule of fracsim serve: a good file read
- * into SI, its windows, and the rejections with their file:line. */
+ * into SI, its windows, its counted faults, and the rejections with their
+ * file:line. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -59,6 +60,70 @@ test_good_schedule(void **state)
 	assert_false(faults_active(&fs, 9, 100));
 }
 
+/* A counted fault is on from its start until it has seen its reads, and
+ * counts only the reads it concerns, whatever the time between them. */
+static void
+test_counted(void **state)
+{
+	static const char text[] =
+		"[fault exc]\nkind = exception\ndevice = daq\nat = 100 s\nreads = 3\n"
+		"[fault frz]\nkind = freeze\nchannel = dp\nat = 0 s\nreads = 2\n"
+		"[fault stall]\nkind = pump_stall\nat = 0 s\nreads = 4\n"
+		"[fault drop]\nkind = drop\nat = 0 s\nreads = 2\n"
+		"[fault leak]\nkind = jack_leak\nvalue = 1 MPa/min\ndevice = jack\nat = 0 s\n"
+		"reads = 2\n";
+	int daq = regmap_dev_by_name(&map, "daq"), jack = regmap_dev_by_name(&map, "jack");
+	const struct regmap_chan *dp = &map.chan[CH_DP];
+	struct faults fs;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	assert_int_equal(faults_parse(&fs, "f.ini", text, &map, err, sizeof err), 0);
+	assert_int_equal(fs.n, 5);
+	assert_true(fs.f[0].reads == 3 && fs.f[0].duration == 0);
+	/* Not before its start, and reads before it do not count. */
+	assert_false(faults_active(&fs, 0, 99.9));
+	faults_count_read(&fs, &map, 99.9, daq, TABLE_INPUT, 0, 10);
+	assert_int_equal(fs.f[0].seen, 0);
+	/* Time alone never ends it: a day later it is still on. */
+	assert_true(faults_active(&fs, 0, 100));
+	assert_true(faults_active(&fs, 0, 86500));
+	/* Another device's reads are not its own. */
+	faults_count_read(&fs, &map, 200, jack, TABLE_INPUT, 0, 2);
+	assert_int_equal(fs.f[0].seen, 0);
+	for (int k = 0; k < 3; k++) {
+		assert_true(faults_active(&fs, 0, 200 + k));
+		faults_count_read(&fs, &map, 200 + k, daq, TABLE_INPUT, 0, 10);
+	}
+	assert_int_equal(fs.f[0].seen, 3);
+	assert_false(faults_active(&fs, 0, 203));
+	/* The freeze counted only the two daq reads that covered dp's
+	 * registers (the first, at 99.9 s, and the next); the jack read and a
+	 * daq read beside dp do not count. */
+	assert_int_equal(fs.f[1].seen, 2);
+	assert_false(faults_active(&fs, 1, 203));
+	fs.f[1].seen = 0;
+	faults_count_read(&fs, &map, 300, daq, TABLE_INPUT, dp->addr + 2, 2);
+	faults_count_read(&fs, &map, 300, daq, TABLE_HOLDING, dp->addr, 2);
+	assert_int_equal(fs.f[1].seen, 0);
+	faults_count_read(&fs, &map, 300, daq, TABLE_INPUT, dp->addr + 1, 1);
+	assert_int_equal(fs.f[1].seen, 1);
+	/* The stall counts every read: 1 + 1 + 3 above, so it ended at 4. */
+	assert_int_equal(fs.f[2].seen, 4);
+	assert_false(faults_active(&fs, 2, 300));
+	/* The leak counts only the jack's reads: one so far. */
+	assert_int_equal(fs.f[4].seen, 1);
+	assert_true(faults_active(&fs, 4, 300));
+	/* The drop counts the connections it refuses, not reads. */
+	assert_int_equal(fs.f[3].seen, 0);
+	faults_count_refused(&fs, 300);
+	assert_true(faults_active(&fs, 3, 300));
+	faults_count_refused(&fs, 301);
+	assert_false(faults_active(&fs, 3, 301));
+	faults_count_refused(&fs, 302);
+	assert_int_equal(fs.f[3].seen, 2);
+}
+
 static void
 expect(const char *text, int code, const char *msg)
 {
@@ -89,7 +154,13 @@ test_rejections(void **state)
 	expect("[fault a]\nkind = spike\nchannel = temp\nvalue = 5 C\nat = 1 s\nduration = 1 s\n",
 	       FR_EUNIT, "f.ini:4: [fault a] value = '5 C': a temperature difference, write it in K");
 	expect("[fault a]\nkind = drop\nat = 1 s\n", FR_EMISSING,
-	       "f.ini: [fault a]: needs kind, at and duration > 0");
+	       "f.ini: [fault a]: needs kind, at and duration > 0 (or reads)");
+	expect("[fault a]\nkind = drop\nat = 1 s\nduration = 1 s\nreads = 2\n", FR_EINVAL,
+	       "f.ini: [fault a]: duration or reads, not both");
+	expect("[fault a]\nkind = drop\nat = 1 s\nreads = 0\n", FR_EPARSE,
+	       "f.ini:4: [fault a] reads = '0': expected a whole number of reads >= 1");
+	expect("[fault a]\nkind = drop\nat = 1 s\nreads = 2.5\n", FR_EPARSE,
+	       "f.ini:4: [fault a] reads = '2.5': expected a whole number of reads >= 1");
 	expect("[fault a]\nkind = exception\ncode = 12\nat = 1 s\nduration = 1 s\n", FR_EPARSE,
 	       "f.ini:3: [fault a] code = '12': expected a Modbus exception code 1..11");
 	expect("[faults]\nkind = drop\n", FR_EPARSE, "f.ini:2: unknown section [faults]");
@@ -102,6 +173,7 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_good_schedule),
+		cmocka_unit_test(test_counted),
 		cmocka_unit_test(test_rejections),
 	};
 	return cmocka_run_group_tests(tests, setup, NULL);
