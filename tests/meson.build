@@ -9,6 +9,7 @@ test_env.set('FRACSIM', fracsim.full_path())
 test_env.set('FRACRIGD', fracrigd.full_path())
 test_env.set('ASAN_OPTIONS', 'abort_on_error=1:detect_leaks=1')
 test_env.set('UBSAN_OPTIONS', 'halt_on_error=1:print_stacktrace=1')
+subdir('common')
 
 unit_tests = {
   'sim/units'      : [fracsim_dep],
@@ -52,7 +53,7 @@ foreach name, deps : unit_tests
   parts = name.split('/')
   exe = executable('test_' + parts[1], parts[0] / 'test_' + parts[1] + '.c',
     include_directories : config_inc,
-    dependencies : deps + [cmocka_dep])
+    dependencies : deps + [cmocka_dep, tc_dep])
   test(name, exe, env : test_env, workdir : srcdir, suite : 'unit', timeout : 120)
 endforeach
 
@@ -60,7 +61,7 @@ endforeach
 # the instruments see no physics; its last cases run the registered tiers.
 test_rig = executable('test_rig', 'sim/test_rig.c',
   include_directories : config_inc,
-  dependencies : [fracsim_dep, cmocka_dep])
+  dependencies : [fracsim_dep, cmocka_dep, tc_dep])
 test('sim/rig', test_rig, env : test_env, workdir : srcdir, suite : 'unit')
 
 # The interop tests' window on driver.h: one frame from any backend.

@@ -21,6 +21,7 @@
 #include <unistd.h>
 #include "driver.h"
 #include "regmap.h"
+#include "tc.h"
 
 /* The response timeout of the cases that are not about timeouts: long
  * enough that a loaded machine never turns a slow reply into a fault. */
@@ -29,32 +30,10 @@
 #define near(a, b, eps) assert_true(fabs((double)(a) - (double)(b)) <= (eps))
 
 /* Two devices behind one server (the server ignores the unit id: device
- * b's registers sit at 100 and up).  One gap (dp at 12 after p_out at 8:
- * p_in 10) keeps blocks honest. */
-static const char map_fmt[] =
-	"[device a]\naddress = 127.0.0.1:%d\nunit = 1\n"
-	"[device b]\naddress = 127.0.0.1:%d\nunit = 2\n"
-	"[channels]\n"
-	"stress_sp = a holding 0 float32_abcd MPa\n"
-	"ramp_sp   = a holding 2 float32_dcba MPa/min\n"
-	"flow_sp   = a holding 4 float32_badc mL/min\n"
-	"bpr_sp    = a holding 6 float32_cdab MPa\n"
-	"temp_sp   = a holding 8 i16 C scale=0.01\n"
-	"stir_sp   = a holding 9 u16 rpm scale=0.1\n"
-	"fines_sp  = a holding 10 u16 ppm scale=10\n"
-	"route_sp  = a holding 11 u16 0/1\n"
-	"stress    = a input 0 float32_abcd MPa stale\n"
-	"flow      = a input 2 float32_cdab mL/min\n"
-	"pump_vol  = a input 4 i32 mL scale=0.001\n"
-	"p_out     = a input 6 float32_badc kPa\n"
-	"p_in      = a input 8 float32_dcba kPa\n"
-	"dp        = b input 100 float32_abcd Pa\n"
-	"temp      = b input 102 i16 C scale=0.01\n"
-	"width_l   = b input 103 float32_cdab mm\n"
-	"width_r   = b input 105 float32_dcba mm\n"
-	"stir      = b input 107 u16 rpm scale=0.1\n"
-	"status    = b holding 120 u16 bits\n";
-/* Blocks: a holding 0..11, a input 0..9, b input 100..107, b holding 120. */
+ * b's registers sit at 100 and up): tc_modbus_map's map of every encoding,
+ * with stress checked for staleness.  Blocks: a holding 0..11, a input
+ * 0..9, b input 100..107, b holding 120 (the gap at 10..99 keeps blocks
+ * honest). */
 #define NBLOCKS 4
 
 struct srv {
@@ -71,7 +50,7 @@ struct srv {
 	long              epoch;       /* server loop passes (set() waits on it) */
 	long              reads, writes;
 	struct regmap     map;
-	char              path[64];
+	char              dir[256], path[320];
 };
 
 static void *
@@ -187,7 +166,6 @@ setup(void **state)
 	struct sockaddr_in sin;
 	socklen_t len = sizeof sin;
 	char text[4096], err[FR_ERRLEN];
-	FILE *fp;
 
 	assert_non_null(s);
 	pthread_mutex_init(&s->mu, NULL);
@@ -200,12 +178,10 @@ setup(void **state)
 	s->port = ntohs(sin.sin_port);
 	s->mb = modbus_mapping_new(0, 0, 130, 110);
 	assert_non_null(s->mb);
-	snprintf(text, sizeof text, map_fmt, s->port, s->port);
-	snprintf(s->path, sizeof s->path, "/tmp/test_drv_modbus.%d.ini", (int)getpid());
-	fp = fopen(s->path, "w");
-	assert_non_null(fp);
-	fputs(text, fp);
-	fclose(fp);
+	assert_int_equal(tc_modbus_map(text, sizeof text, s->port, s->port, "stress"), 0);
+	assert_int_equal(tc_tmpdir(s->dir, sizeof s->dir, "drv-modbus"), 0);
+	snprintf(s->path, sizeof s->path, "%s/map.ini", s->dir);
+	assert_int_equal(tc_write(s->path, text), 0);
 	assert_int_equal(regmap_parse(&s->map, s->path, text, err, sizeof err), 0);
 	for (int c = 0; c < CH_COUNT; c++)
 		assert_int_equal(regmap_encode(&s->map.chan[c], image[c], regs(s, (enum chan)c), 0), 0);
@@ -227,7 +203,7 @@ teardown(void **state)
 	close(s->lfd);
 	modbus_mapping_free(s->mb);
 	modbus_free(s->ctx);
-	unlink(s->path);
+	assert_int_equal(tc_rmtree(s->dir), 0);
 	pthread_mutex_destroy(&s->mu);
 	pthread_cond_destroy(&s->cv);
 	free(s);
@@ -479,10 +455,9 @@ static void
 test_open_without_server(void **state)
 {
 	struct srv *s = *state;
-	char text[4096], path[96], err[FR_ERRLEN] = "", want[96];
+	char text[4096], path[340], err[FR_ERRLEN] = "", want[96];
 	struct drv_config cfg = { 0 };
 	struct drv *d = (struct drv *)1;
-	FILE *fp;
 	int port;
 
 	/* A port nothing listens on: bound (so no one else can take it
@@ -497,12 +472,9 @@ test_open_without_server(void **state)
 	assert_int_equal(bind(fd, (struct sockaddr *)&sin, sizeof sin), 0);
 	assert_int_equal(getsockname(fd, (struct sockaddr *)&sin, &len), 0);
 	port = ntohs(sin.sin_port);
-	snprintf(text, sizeof text, map_fmt, port, port);
+	assert_int_equal(tc_modbus_map(text, sizeof text, port, port, "stress"), 0);
 	snprintf(path, sizeof path, "%s.none", s->path);
-	fp = fopen(path, "w");
-	assert_non_null(fp);
-	fputs(text, fp);
-	fclose(fp);
+	assert_int_equal(tc_write(path, text), 0);
 	cfg.registers = path;
 	assert_int_equal(drv_open(&d, "modbus", &cfg, err, sizeof err), FR_EDRIVER);
 	assert_null(d);
@@ -512,7 +484,6 @@ test_open_without_server(void **state)
 	assert_int_equal(drv_open(&d, "modbus", &cfg, err, sizeof err), FR_EMISSING);
 	assert_non_null(strstr(err, "no register map"));
 	close(fd);
-	unlink(path);
 }
 
 int

@@ -29,33 +29,11 @@
 #include "driver.h"
 #include "err.h"
 #include "fuzz.h"
+#include "tc.h"
 
 int __wrap_modbus_connect(modbus_t *ctx);
 
-static const char map1[] =
-	"[device a]\naddress = 127.0.0.1:1502\nunit = 1\n"
-	"[channels]\n"
-	"stress_sp = a holding 0 float32_abcd MPa\n"
-	"ramp_sp   = a holding 2 float32_dcba MPa/min\n"
-	"flow_sp   = a holding 4 float32_badc mL/min\n"
-	"bpr_sp    = a holding 6 float32_cdab MPa\n"
-	"temp_sp   = a holding 8 i16 C scale=0.01\n"
-	"stir_sp   = a holding 9 u16 rpm scale=0.1\n"
-	"fines_sp  = a holding 10 u16 ppm scale=10\n"
-	"route_sp  = a holding 11 u16 0/1\n"
-	"stress    = a input 0 float32_abcd MPa stale\n"
-	"flow      = a input 2 float32_cdab mL/min stale\n"
-	"pump_vol  = a input 4 i32 mL scale=0.001\n"
-	"p_out     = a input 6 float32_badc kPa\n"
-	"p_in      = a input 8 float32_dcba kPa\n"
-	"dp        = a input 100 float32_abcd Pa stale\n"
-	"temp      = a input 102 i16 C scale=0.01\n"
-	"width_l   = a input 103 float32_cdab mm\n"
-	"width_r   = a input 105 float32_dcba mm\n"
-	"stir      = a input 107 u16 rpm scale=0.1\n"
-	"status    = a holding 120 u16 bits\n";
-
-static char maps[2][320];
+static char maps[2][320];   /* paths */
 static const uint8_t *stream;
 static size_t nstream;
 static int peers[32], npeers, nconnects;
@@ -63,10 +41,16 @@ static int peers[32], npeers, nconnects;
 int
 LLVMFuzzerInitialize(int *argc, char ***argv)
 {
+	/* The map of every encoding on one device, stress, flow and dp
+	 * checked for staleness. */
+	char map1[2048];
+
 	(void)argc;
 	(void)argv;
+	if (tc_modbus_map(map1, sizeof map1, 1502, 0, "stress flow dp") < 0)
+		fuzz_fail("tc_modbus_map: buffer too small");
 	snprintf(maps[0], sizeof maps[0], "%s", fuzz_copy("etc/registers.ini", "registers.ini"));
-	snprintf(maps[1], sizeof maps[1], "%s", fuzz_file("one-device.ini", map1, sizeof map1 - 1));
+	snprintf(maps[1], sizeof maps[1], "%s", fuzz_file("one-device.ini", map1, strlen(map1)));
 	return 0;
 }
 
