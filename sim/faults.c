@@ -24,9 +24,11 @@ faults_active(const struct faults *fs, size_t i, double t)
 {
 	const struct fault *f;
 
-	if (i >= fs->n || !(t >= fs->f[i].at))
+	if (i >= fs->n)
 		return 0;
 	f = &fs->f[i];
+	if (f->after > 0 ? f->before < f->after : !(t >= f->at))
+		return 0;
 	return f->reads > 0 ? f->seen < f->reads : t < f->at + f->duration;
 }
 
@@ -39,6 +41,7 @@ concerns(const struct fault *f, const struct regmap *m, int dev, enum regmap_tab
 	const struct regmap_chan *rc;
 
 	switch (f->kind) {
+	case FAULT_DROP:
 	case FAULT_DELAY:
 	case FAULT_EXCEPTION:
 	case FAULT_PUMP_STALL:
@@ -51,7 +54,7 @@ concerns(const struct fault *f, const struct regmap *m, int dev, enum regmap_tab
 		return rc->mapped && rc->dev == dev && rc->table == table &&
 		       rc->addr < addr + n && rc->addr + regmap_width(rc->enc) > addr;
 	default:
-		return 0;     /* a drop counts refused connections */
+		return 0;
 	}
 }
 
@@ -59,10 +62,18 @@ void
 faults_count_read(struct faults *fs, const struct regmap *m, double t, int dev,
 		  enum regmap_table table, int addr, int n)
 {
-	for (size_t i = 0; i < fs->n; i++)
-		if (fs->f[i].reads > 0 && faults_active(fs, i, t) &&
-		    concerns(&fs->f[i], m, dev, table, addr, n))
-			fs->f[i].seen++;
+	if (!(t >= 0))
+		return;        /* no test yet: nothing counts */
+	for (size_t i = 0; i < fs->n; i++) {
+		struct fault *f = &fs->f[i];
+		if (!concerns(f, m, dev, table, addr, n))
+			continue;
+		/* One read counts once: towards the start, or the end. */
+		if (f->after > 0 && f->before < f->after)
+			f->before++;
+		else if (f->reads > 0 && f->kind != FAULT_DROP && faults_active(fs, i, t))
+			f->seen++;
+	}
 }
 
 void
@@ -119,7 +130,8 @@ fault_key(struct fload *w, struct fault *f, int line, const char *key, const cha
 	} else if (strcmp(key, "channel") == 0) {
 		if ((f->chan = chan_by_name(val)) < 0)
 			return bad(w, line, f, key, val, "a channel name, e.g. dp", err, errlen);
-	} else if (strcmp(key, "code") == 0 || strcmp(key, "reads") == 0) {
+	} else if (strcmp(key, "code") == 0 || strcmp(key, "reads") == 0 ||
+		   strcmp(key, "after") == 0) {
 		int code = key[0] == 'c';
 		char *end;
 		long c;
@@ -131,15 +143,17 @@ fault_key(struct fload *w, struct fault *f, int line, const char *key, const cha
 				   : "a whole number of reads >= 1", err, errlen);
 		if (code)
 			f->code = (int)c;
-		else
+		else if (key[0] == 'r')
 			f->reads = c;
+		else
+			f->after = c;
 	} else if (strcmp(key, "value") == 0) {
 		/* Parsed against the kind's dimension once the section is read. */
 		snprintf(f->value_text, sizeof f->value_text, "%s", val);
 		f->value_line = line;
 	} else {
-		snprintf(err, errlen, "%s:%d: [fault %s] unknown key '%s' (expected kind, at, duration, "
-			 "reads, device, channel, delay, code, value)", w->path, line, f->name, key);
+		snprintf(err, errlen, "%s:%d: [fault %s] unknown key '%s' (expected kind, at, after, "
+			 "duration, reads, device, channel, delay, code, value)", w->path, line, f->name, key);
 		return FR_EPARSE;
 	}
 	return 0;
@@ -185,14 +199,16 @@ check_fault(struct fload *w, size_t i, char *err, size_t errlen)
 	int vline = f->value_line;
 	char uerr[256];
 
-	if (!w->have_kind[i] || !w->have_at[i] || !(f->duration > 0 || f->reads > 0)) {
-		snprintf(err, errlen, "%s: [fault %s]: needs kind, at and duration > 0 (or reads)",
-			 w->path, f->name);
+	if (!w->have_kind[i] || !(w->have_at[i] || f->after > 0) ||
+	    !(f->duration > 0 || f->reads > 0)) {
+		snprintf(err, errlen, "%s: [fault %s]: needs kind, at (or after) and duration > 0 "
+			 "(or reads)", w->path, f->name);
 		return FR_EMISSING;
 	}
-	if (f->duration > 0 && f->reads > 0) {
-		snprintf(err, errlen, "%s: [fault %s]: duration or reads, not both (it ends one "
-			 "way)", w->path, f->name);
+	if ((f->duration > 0 && f->reads > 0) || (w->have_at[i] && f->after > 0)) {
+		snprintf(err, errlen, "%s: [fault %s]: %s, not both (it %s one way)", w->path,
+			 f->name, f->after > 0 && w->have_at[i] ? "at or after" : "duration or reads",
+			 f->after > 0 && w->have_at[i] ? "starts" : "ends");
 		return FR_EINVAL;
 	}
 	if ((f->kind == FAULT_FREEZE || f->kind == FAULT_SPIKE || f->kind == FAULT_DROPOUT) &&

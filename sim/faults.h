@@ -4,7 +4,13 @@
  *   kind     = drop | delay | exception | freeze | spike | dropout |
  *              pump_stall | jack_leak
  *   at       = 1.5 h        start, in simulated time since the first write
- *                           of a set point (a test's first tick)
+ *                           of a set point (a test's first tick), or
+ *   after    = 500          start once that many of the reads it concerns
+ *                           (below) have been answered since then: a
+ *                           client's tick reads each block of registers
+ *                           once, so after counts the client's ticks
+ *                           (its test time), however far a loaded
+ *                           machine makes it lag the served rig's time
  *   duration = 30 s         how long it lasts (simulated time), or
  *   reads    = 3            how many reads it lasts (give one of the two):
  *                           it ends once it has seen that many of the
@@ -12,15 +18,16 @@
  *                           a client polls.  A window of simulated time
  *                           that a client starved by a loaded machine
  *                           steps over is never seen; a count always is.
- *                           Counted: delay, exception, pump_stall,
- *                           jack_leak: the reads of its device (of every
- *                           device without one); freeze, spike, dropout:
- *                           the reads that cover its channel's registers;
- *                           drop: the connections it refuses (a dropped
- *                           client reconnects before it reads again)
+ *                           The reads a fault concerns: drop, delay,
+ *                           exception, pump_stall, jack_leak: those of its
+ *                           device (of every device without one); freeze,
+ *                           spike, dropout: those that cover its channel's
+ *                           registers.  But a drop's reads counts the
+ *                           connections it refuses (a dropped client
+ *                           reconnects before it reads again)
  *   device   = daq          delay, exception: the instrument affected
- *                           (default every device); pump_stall,
- *                           jack_leak: whose reads count (with reads)
+ *                           (default every device); drop, pump_stall,
+ *                           jack_leak: whose reads count (after, reads)
  *   channel  = dp           freeze, spike, dropout: the channel affected
  *   delay    = 0.5 s        delay: extra wall-clock time before each reply
  *                           (the gateway is one loop: every client waits)
@@ -57,8 +64,10 @@ struct fault {
 	char            name[64];
 	enum fault_kind kind;
 	double          at, duration;  /* s, simulated */
+	long            after;         /* > 0: starts after this many counted reads */
 	long            reads;         /* > 0: lasts this many counted requests */
-	long            seen;          /* counted requests so far (the server's) */
+	long            before, seen;  /* counted so far, to the start and to the end
+					* (the server's state) */
 	int             device;        /* index into the map, -1: all */
 	int             chan;          /* enum chan, -1: none */
 	double          delay;         /* s, wall */
@@ -78,12 +87,13 @@ int  faults_load(struct faults *fs, const char *path, const struct regmap *m,
 		 char *err, size_t errlen);
 int  faults_parse(struct faults *fs, const char *path, const char *text,
 		  const struct regmap *m, char *err, size_t errlen);
-/* 1 while fault i is active at simulated time t: from its start, for its
- * duration or until it has counted its reads. */
+/* 1 while fault i is active at simulated time t: from its start (at, or
+ * after its reads), for its duration or until it has counted its reads. */
 int  faults_active(const struct faults *fs, size_t i, double t);
 /* A read request of device dev (an index into m), registers addr ..
  * addr + n - 1 of table, was answered at simulated time t (with data or
- * an exception): every active counted fault it concerns counts it. */
+ * an exception; t < 0, before the first write, counts nothing): every
+ * counted fault it concerns counts it, towards its start or its end. */
 void faults_count_read(struct faults *fs, const struct regmap *m, double t, int dev,
 		       enum regmap_table table, int addr, int n);
 /* A connection was refused at simulated time t: active counted drops

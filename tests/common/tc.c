@@ -62,6 +62,28 @@ tc_write(const char *path, const char *text)
 }
 
 int
+tc_tmpfile(char *buf, size_t n, const char *tag, const char *text)
+{
+	const char *tmp = getenv("TMPDIR");
+	int len = snprintf(buf, n, "%s/fracrig-%s-XXXXXX", tmp != NULL && *tmp ? tmp : "/tmp", tag);
+	size_t size = strlen(text);
+	int fd, ok;
+
+	if (len < 0 || (size_t)len >= n) {
+		errno = ENAMETOOLONG;
+		return -1;
+	}
+	if ((fd = mkstemp(buf)) < 0)
+		return -1;
+	ok = write(fd, text, size) == (ssize_t)size;
+	if (close(fd) < 0 || !ok) {
+		unlink(buf);
+		return -1;
+	}
+	return 0;
+}
+
+int
 tc_modbus_map(char *buf, size_t n, int port_a, int port_b, const char *stale)
 {
 	static const struct { const char *name, *dev, *rest; } ch[] = {

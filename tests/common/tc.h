@@ -25,6 +25,11 @@ int tc_rmtree(const char *dir);
 /* Write text to path, replacing it. */
 int tc_write(const char *path, const char *text);
 
+/* Write text to a fresh file "<$TMPDIR or /tmp>/fracrig-<tag>-XXXXXX"
+ * (its path to buf), for a loader that reads a path; the caller unlinks
+ * it. */
+int tc_tmpfile(char *buf, size_t n, const char *tag, const char *text);
+
 /* The register map of every encoding: each channel once, every encoding
  * at least once, a gap between blocks.  The set points (holding 0..11)
  * and stress .. p_in (input 0..9) sit on device a at 127.0.0.1:port_a,

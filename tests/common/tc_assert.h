@@ -27,22 +27,27 @@ tc_rel_what(const char *what, double got, double want, double tol)
 			 want != 0.0 ? d / fabs(want) : d, tol);
 }
 
-/* Every piece (NULL-terminated list) is in text, which is one line: the
+/* Every piece (a NULL-terminated list) is in text, which is one line: the
  * pieces of an error message a test expects.  what names the case. */
 static inline void
-tc_has_all(const char *what, const char *text, ...)
+tc_has_allv(const char *what, const char *text, va_list ap)
 {
 	const char *piece;
-	va_list ap;
 
 	if (strchr(text, '\n') != NULL)
 		fail_msg("%s: more than one line: \"%s\"", what, text);
-	va_start(ap, text);
 	while ((piece = va_arg(ap, const char *)) != NULL)
-		if (strstr(text, piece) == NULL) {
-			va_end(ap);
+		if (strstr(text, piece) == NULL)
 			fail_msg("%s: '%s' not in \"%s\"", what, piece, text);
-		}
+}
+
+static inline void
+tc_has_all(const char *what, const char *text, ...)
+{
+	va_list ap;
+
+	va_start(ap, text);
+	tc_has_allv(what, text, ap);
 	va_end(ap);
 }
 

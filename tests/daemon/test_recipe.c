@@ -15,45 +15,12 @@
 
 #include "err.h"
 #include "recipe.h"
+#include "tc.h"
+#include "tc_assert.h"
 
 /* Path of a file in the source tree. */
-static const char *
-src(const char *rel, char *buf, size_t n)
-{
-	const char *dir = getenv("FRACRIG_SRCDIR");
-
-	if (dir == NULL || *dir == '\0')
-		snprintf(buf, n, "%s", rel);
-	else
-		snprintf(buf, n, "%s/%s", dir, rel);
-	return buf;
-}
-
 /* Relative agreement to 1e-12 (SI values computed from exact decimals). */
-static void
-near(double got, double want)
-{
-	if (!(fabs(got - want) <= 1e-12 * fabs(want) + 1e-300)) {
-		print_error("got %.17g, want %.17g\n", got, want);
-		fail();
-	}
-}
-
-/* Write text to a fresh temporary file; its path goes to buf. */
-static const char *
-tmpfile_with(const char *text, char *buf, size_t n)
-{
-	const char *dir = getenv("TMPDIR");
-	size_t len = strlen(text);
-	int fd;
-
-	snprintf(buf, n, "%s/test_recipe-XXXXXX", dir != NULL && *dir ? dir : "/tmp");
-	fd = mkstemp(buf);
-	assert_true(fd >= 0);
-	assert_int_equal(write(fd, text, len), (ssize_t)len);
-	assert_int_equal(close(fd), 0);
-	return buf;
-}
+#define near(got, want) tc_rel((got), (want), 1e-12)
 
 /* A good minimal recipe; [stages] and anything else appended by the test. */
 static const char minimal[] =
@@ -70,7 +37,7 @@ load_text(struct recipe *r, const char *tail, char *err, size_t errlen)
 	int rc;
 
 	snprintf(text, sizeof(text), "%s%s", minimal, tail);
-	tmpfile_with(text, path, sizeof(path));
+	assert_int_equal(tc_tmpfile(path, sizeof path, "recipe", text), 0);
 	rc = recipe_load(r, path, err, errlen);
 	unlink(path);
 	return rc;
@@ -121,7 +88,7 @@ test_baseline(void **state)
 	char path[512], err[FR_ERRLEN] = "";
 
 	(void)state;
-	src("etc/recipes/baseline-3-27.ini", path, sizeof(path));
+	tc_src("etc/recipes/baseline-3-27.ini", path, sizeof(path));
 	assert_int_equal(recipe_load(&r, path, err, sizeof(err)), 0);
 	assert_string_equal(r.path, path);
 	assert_string_equal(r.name, "Baseline 20/40, 2 wt% KCl, no fines, 3-27 MPa");
@@ -143,7 +110,7 @@ test_fines(void **state)
 	char path[512], err[FR_ERRLEN] = "";
 
 	(void)state;
-	src("etc/recipes/fines-10pct-3-27.ini", path, sizeof(path));
+	tc_src("etc/recipes/fines-10pct-3-27.ini", path, sizeof(path));
 	assert_int_equal(recipe_load(&r, path, err, sizeof(err)), 0);
 	assert_string_equal(r.name, "Fines 10 wt%, 20/40, 2 wt% KCl, 3-27 MPa");
 	near(r.fines, 0.10);
@@ -314,24 +281,18 @@ expect_bad(const char *rel, int code, ...)
 {
 	struct recipe r;
 	char path[512], err[FR_ERRLEN] = "";
-	const char *piece;
 	va_list ap;
 	int rc;
 
-	src(rel, path, sizeof(path));
+	tc_src(rel, path, sizeof(path));
 	rc = recipe_load(&r, path, err, sizeof(err));
 	if (rc != code) {
 		print_error("%s: code %d, want %d: %s\n", rel, rc, code, err);
 		fail();
 	}
 	assert_null(r.text);
-	assert_null(strchr(err, '\n'));
 	va_start(ap, code);
-	while ((piece = va_arg(ap, const char *)) != NULL)
-		if (strstr(err, piece) == NULL) {
-			print_error("%s: '%s' not in \"%s\"\n", rel, piece, err);
-			fail();
-		}
+	tc_has_allv(rel, err, ap);
 	va_end(ap);
 	recipe_clear(&r);
 }

@@ -9,6 +9,7 @@
 #include "reduce.h"
 #include "fluid.h"
 #include "err.h"
+#include "tc_assert.h"
 
 #define NF 64
 
@@ -50,12 +51,6 @@ params(void)
 	return p;
 }
 
-static void
-assert_rel(double got, double want, double tol)
-{
-	if (!(fabs(got - want) <= tol * fabs(want)))
-		fail_msg("got %.17g, want %.17g (rel tol %g)", got, want, tol);
-}
 
 static void
 test_kw_constant(void **state)
@@ -69,11 +64,11 @@ test_kw_constant(void **state)
 
 	fill(f, NF, 5000.0, q, 299.15, 0.004);
 	assert_int_equal(reduce_window(&p, f, NF, &r, err, sizeof err), 0);
-	assert_rel(r.conductivity, 1e-3 * q * 0.10 / (0.05 * 5000.0), 1e-12);
-	assert_rel(r.permeability, r.conductivity / 0.004, 1e-12);
-	assert_rel(r.dp, 5000.0, 1e-14);
-	assert_rel(r.width, 0.004, 1e-14);
-	assert_rel(r.stress, 15e6, 1e-14);
+	tc_rel(r.conductivity, 1e-3 * q * 0.10 / (0.05 * 5000.0), 1e-12);
+	tc_rel(r.permeability, r.conductivity / 0.004, 1e-12);
+	tc_rel(r.dp, 5000.0, 1e-14);
+	tc_rel(r.width, 0.004, 1e-14);
+	tc_rel(r.stress, 15e6, 1e-14);
 	assert_true(r.dp_sd < 1e-9);
 	assert_string_equal(r.method, REDUCE_METHOD);
 	assert_string_equal(r.visc_source, "recipe");
@@ -101,9 +96,9 @@ test_kw_ratio_of_means(void **state)
 		sq += q;
 	}
 	assert_int_equal(reduce_window(&p, f, NF, &r, err, sizeof err), 0);
-	assert_rel(r.conductivity, 1e-3 * (sq / NF) * 0.10 / (0.05 * (sdp / NF)), 1e-12);
-	assert_rel(r.width, 0.004, 1e-12);
-	assert_rel(r.permeability, r.conductivity / 0.004, 1e-12);
+	tc_rel(r.conductivity, 1e-3 * (sq / NF) * 0.10 / (0.05 * (sdp / NF)), 1e-12);
+	tc_rel(r.width, 0.004, 1e-12);
+	tc_rel(r.permeability, r.conductivity / 0.004, 1e-12);
 }
 
 /* sim/PHYSICS.md §3: the API cell's field formulas. */
@@ -121,8 +116,8 @@ test_api_cell(void **state)
 	p.viscosity = 1e-3;                              /* 1 cP */
 	fill(f, 8, 1.0 * PSI, 10 * ML_MIN, 299.15, 0.004);
 	assert_int_equal(reduce_window(&p, f, 8, &r, err, sizeof err), 0);
-	assert_rel(r.conductivity / MDFT, 26.78 * 1.0 * 10.0 / 1.0, 1e-3);
-	assert_rel(r.conductivity / UM2CM, 5.556 * 1.0 * 10.0 / (PSI / 1000.0), 1e-3);
+	tc_rel(r.conductivity / MDFT, 26.78 * 1.0 * 10.0 / 1.0, 1e-3);
+	tc_rel(r.conductivity / UM2CM, 5.556 * 1.0 * 10.0 / (PSI / 1000.0), 1e-3);
 }
 
 static void
@@ -142,9 +137,9 @@ test_auto_viscosity(void **state)
 	fill(f, 8, 5000.0, 3e-6, T, 0.004);
 	assert_int_equal(reduce_window(&p, f, 8, &r, err, sizeof err), 0);
 	assert_string_equal(r.visc_source, "auto");
-	assert_rel(r.viscosity, vogel, 0.01);
-	assert_rel(r.viscosity, 0.8705e-3, 0.01);       /* water at 26 C */
-	assert_rel(r.conductivity, r.viscosity * 3e-6 * 0.10 / (0.05 * 5000.0), 1e-12);
+	tc_rel(r.viscosity, vogel, 0.01);
+	tc_rel(r.viscosity, 0.8705e-3, 0.01);       /* water at 26 C */
+	tc_rel(r.conductivity, r.viscosity * 3e-6 * 0.10 / (0.05 * 5000.0), 1e-12);
 }
 
 /* The alternating window dp0 +- a (n even) has sample sd a sqrt(n/(n-1)). */
@@ -178,22 +173,22 @@ test_uncertainty_recipe(void **state)
 	assert_int_equal(reduce_window(&p, f, NF, &r, err, sizeof err), 0);
 
 	double sd_dp = a * sqrt(n / (n - 1)), sd_q = b * sqrt(n / (n - 1));
-	assert_rel(r.dp_sd, sd_dp, 1e-12);
+	tc_rel(r.dp_sd, sd_dp, 1e-12);
 	double t[] = { 5.0 / dp0, 1.7e-10 / q0, 0.02, 1e-4 / 0.10, 5e-5 / 0.05,
 		       sd_dp / (sqrt(n) * dp0), sd_q / (sqrt(n) * q0) };
 	double s = 0.0;
 	for (size_t i = 0; i < sizeof t / sizeof t[0]; i++)
 		s += t[i] * t[i];
-	assert_rel(r.uncertainty_pct, 100.0 * sqrt(s), 1e-9);
+	tc_rel(r.uncertainty_pct, 100.0 * sqrt(s), 1e-9);
 
 	double w = 0.004, lv = 1e-6 / sqrt(2.0) / w, tilt = 0.0004 / 2.0 / w;
-	assert_rel(r.k_uncertainty_pct, 100.0 * sqrt(s + lv * lv + tilt * tilt), 1e-9);
+	tc_rel(r.k_uncertainty_pct, 100.0 * sqrt(s + lv * lv + tilt * tilt), 1e-9);
 
 	/* u_visc_rel 0 means the default 1 %. */
 	p.u_visc_rel = 0.0;
 	assert_int_equal(reduce_window(&p, f, NF, &r, err, sizeof err), 0);
 	s += 0.01 * 0.01 - 0.02 * 0.02;
-	assert_rel(r.uncertainty_pct, 100.0 * sqrt(s), 1e-9);
+	tc_rel(r.uncertainty_pct, 100.0 * sqrt(s), 1e-9);
 }
 
 static void
@@ -213,7 +208,7 @@ test_uncertainty_auto(void **state)
 	assert_int_equal(reduce_window(&p, f, NF, &r, err, sizeof err), 0);
 	double mu = fluid_brine_viscosity(T, 0.02);
 	double ut = fabs(fluid_brine_dmu_dT(T, 0.02)) * 0.5 / mu;
-	assert_rel(r.uncertainty_pct, 100.0 * sqrt(ut * ut + 0.01 * 0.01), 1e-9);
+	tc_rel(r.uncertainty_pct, 100.0 * sqrt(ut * ut + 0.01 * 0.01), 1e-9);
 	/* Vogel's slope near 27 C is about -2.2 %/K: 0.5 K is about 1.1 %. */
 	assert_true(ut > 0.009 && ut < 0.013);
 }
@@ -231,7 +226,7 @@ test_single_frame_has_no_scatter(void **state)
 	assert_int_equal(reduce_window(&p, f, 1, &r, err, sizeof err), 0);
 	assert_true(isnan(r.dp_sd));
 	assert_true(isnan(r.uncertainty_pct));
-	assert_rel(r.conductivity, 1e-3 * 3e-6 * 0.10 / (0.05 * 2000.0), 1e-12);
+	tc_rel(r.conductivity, 1e-3 * 3e-6 * 0.10 / (0.05 * 2000.0), 1e-12);
 }
 
 static void
@@ -254,9 +249,9 @@ test_bad_frames_excluded(void **state)
 	f[15].v[CH_STRESS] = NAN;                          /* not needed: kept */
 	assert_int_equal(reduce_window(&p, f, NF, &r, err, sizeof err), 0);
 	assert_int_equal(r.n, NF - 5);
-	assert_rel(r.dp, 3000.0, 1e-14);
-	assert_rel(r.flow, 3e-6, 1e-14);
-	assert_rel(r.stress, 15e6, 1e-14);
+	tc_rel(r.dp, 3000.0, 1e-14);
+	tc_rel(r.flow, 3e-6, 1e-14);
+	tc_rel(r.stress, 15e6, 1e-14);
 	assert_true(r.flags & RESULT_BAD_DATA);
 	assert_false(r.flags & RESULT_OVERRANGE);
 	assert_true(r.window_start == f[0].t && r.window_end == f[NF - 1].t);
@@ -343,14 +338,14 @@ test_drift(void **state)
 		f[i].v[CH_DP] = 1000.0 + 2.0 * f[i].t;
 	}
 	double mean = 1000.0 + 2.0 * (50.0 + (NF - 1) / 2.0);
-	assert_rel(reduce_drift(f, NF, CH_DP), 2.0 * (NF - 1) / mean, 1e-12);
+	tc_rel(reduce_drift(f, NF, CH_DP), 2.0 * (NF - 1) / mean, 1e-12);
 
 	/* NaN samples are skipped; a ramp stays a ramp, and the span is the
 	 * span of the finite samples. */
 	f[0].v[CH_DP] = NAN;
 	f[NF - 1].v[CH_DP] = NAN;
 	mean = 1000.0 + 2.0 * (51.0 + (NF - 3) / 2.0);
-	assert_rel(reduce_drift(f, NF, CH_DP), 2.0 * (NF - 3) / mean, 1e-12);
+	tc_rel(reduce_drift(f, NF, CH_DP), 2.0 * (NF - 3) / mean, 1e-12);
 
 	for (size_t i = 0; i < NF; i++)
 		f[i].v[CH_DP] = 1234.5;

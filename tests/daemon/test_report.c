@@ -17,6 +17,7 @@
 #include "reduce.h"
 #include "store.h"
 #include "err.h"
+#include "tc_assert.h"
 
 #define PSI   6894.757293168
 #define MDFT  3.008142e-16
@@ -155,12 +156,6 @@ teardown(void **state)
 	return 0;
 }
 
-static void
-assert_rel(double got, double want, double tol)
-{
-	if (!(fabs(got - want) <= tol * fabs(want)))
-		fail_msg("got %.17g, want %.17g (rel tol %g)", got, want, tol);
-}
 
 static json_t *
 report_json(struct fixture *fx, int64_t id)
@@ -219,9 +214,9 @@ test_json_test_object(void **state)
 	assert_string_equal(str(t, "software_version"), "0.1.0");
 	assert_string_equal(str(t, "proppant"), "20/40 ceramic, 5 kg/m2");
 	assert_string_equal(str(t, "fluid"), "2 wt% KCl brine");
-	assert_rel(num(t, "cell_length_m"), 0.1, 1e-12);
-	assert_rel(num(t, "cell_width_m"), 0.05, 1e-12);
-	assert_rel(num(t, "fines_mass_fraction"), 0.04, 1e-12);
+	tc_rel(num(t, "cell_length_m"), 0.1, 1e-12);
+	tc_rel(num(t, "cell_width_m"), 0.05, 1e-12);
+	tc_rel(num(t, "fines_mass_fraction"), 0.04, 1e-12);
 	assert_string_equal(str(t, "recipe"), recipe_text);
 	assert_string_equal(str(t, "recipe_path"), "etc/recipes/a.ini");
 	assert_string_equal(str(t, "method"), REDUCE_METHOD);
@@ -230,7 +225,7 @@ test_json_test_object(void **state)
 	json_t *ev = json_object_get(root, "events");
 	assert_int_equal(json_array_size(ev), 2);
 	json_t *e = json_array_get(ev, 1);
-	assert_rel(num(e, "t_s"), 7300.5, 1e-12);
+	tc_rel(num(e, "t_s"), 7300.5, 1e-12);
 	assert_string_equal(str(e, "level"), "alarm");
 	assert_string_equal(str(e, "kind"), "safety");
 	assert_string_equal(str(e, "msg"), "dp \"high\"");
@@ -247,26 +242,26 @@ test_json_stages(void **state)
 	assert_int_equal(json_array_size(a), 3);
 	json_t *s = json_array_get(a, 0);
 	assert_int_equal(json_integer_value(json_object_get(s, "index")), 0);
-	assert_rel(num(s, "closure_stress_MPa"), r->stress / 1e6, 1e-9);
-	assert_rel(num(s, "closure_stress_psi"), r->stress / PSI, 1e-9);
-	assert_rel(num(s, "flow_mL_min"), 200.0, 1e-9);
-	assert_rel(num(s, "dp_kPa"), r->dp / 1e3, 1e-9);   /* the newer result */
-	assert_rel(num(s, "dp_sd_kPa"), r->dp_sd / 1e3, 1e-9);
-	assert_rel(num(s, "viscosity_mPas"), 0.87, 1e-9);
+	tc_rel(num(s, "closure_stress_MPa"), r->stress / 1e6, 1e-9);
+	tc_rel(num(s, "closure_stress_psi"), r->stress / PSI, 1e-9);
+	tc_rel(num(s, "flow_mL_min"), 200.0, 1e-9);
+	tc_rel(num(s, "dp_kPa"), r->dp / 1e3, 1e-9);   /* the newer result */
+	tc_rel(num(s, "dp_sd_kPa"), r->dp_sd / 1e3, 1e-9);
+	tc_rel(num(s, "viscosity_mPas"), 0.87, 1e-9);
 	assert_string_equal(str(s, "viscosity_source"), "auto");
-	assert_rel(num(s, "temperature_C"), 26.0, 1e-9);
-	assert_rel(num(s, "width_mm"), 4.0, 1e-9);
-	assert_rel(num(s, "width_l_mm"), 4.1, 1e-9);
-	assert_rel(num(s, "width_r_mm"), 3.9, 1e-9);
-	assert_rel(num(s, "conductivity_um2cm"), r->conductivity / 1e-14, 1e-9);
-	assert_rel(num(s, "conductivity_mDft"), r->conductivity / MDFT, 1e-6);
-	assert_rel(num(s, "permeability_D"), r->permeability / DARCY, 1e-6);
-	assert_rel(num(s, "uncertainty_pct"), 2.125, 1e-12);
-	assert_rel(num(s, "k_uncertainty_pct"), 5.5, 1e-12);
-	assert_rel(num(s, "window_start_s"), 1800.25, 1e-12);
-	assert_rel(num(s, "window_end_s"), 2400.25, 1e-12);
+	tc_rel(num(s, "temperature_C"), 26.0, 1e-9);
+	tc_rel(num(s, "width_mm"), 4.0, 1e-9);
+	tc_rel(num(s, "width_l_mm"), 4.1, 1e-9);
+	tc_rel(num(s, "width_r_mm"), 3.9, 1e-9);
+	tc_rel(num(s, "conductivity_um2cm"), r->conductivity / 1e-14, 1e-9);
+	tc_rel(num(s, "conductivity_mDft"), r->conductivity / MDFT, 1e-6);
+	tc_rel(num(s, "permeability_D"), r->permeability / DARCY, 1e-6);
+	tc_rel(num(s, "uncertainty_pct"), 2.125, 1e-12);
+	tc_rel(num(s, "k_uncertainty_pct"), 5.5, 1e-12);
+	tc_rel(num(s, "window_start_s"), 1800.25, 1e-12);
+	tc_rel(num(s, "window_end_s"), 2400.25, 1e-12);
 	assert_int_equal(json_integer_value(json_object_get(s, "samples")), 600);
-	assert_rel(num(s, "time_at_stress_h"), 2400.0 / 3600.0, 1e-9);
+	tc_rel(num(s, "time_at_stress_h"), 2400.0 / 3600.0, 1e-9);
 	assert_true(json_is_true(json_object_get(s, "stable")));
 	assert_string_equal(str(s, "status"), "measured");
 	assert_int_equal(json_array_size(json_object_get(s, "warnings")), 0);
@@ -351,23 +346,23 @@ test_csv(void **state)
 	assert_non_null(fgets(line, sizeof line, out));
 	assert_int_equal(csv_split(line, f, 20), 20);
 	assert_string_equal(f[0], "1");                       /* 1-based */
-	assert_rel(cnum(f[1]), r->stress / 1e6, 5e-6);
-	assert_rel(cnum(f[2]), r->stress / PSI, 5e-6);
-	assert_rel(cnum(f[3]), 26.0, 5e-6);
-	assert_rel(cnum(f[4]), 200.0, 5e-6);
-	assert_rel(cnum(f[5]), r->dp / 1e3, 5e-6);
-	assert_rel(cnum(f[6]), r->dp_sd / 1e3, 5e-6);
-	assert_rel(cnum(f[7]), 0.87, 5e-6);
+	tc_rel(cnum(f[1]), r->stress / 1e6, 5e-6);
+	tc_rel(cnum(f[2]), r->stress / PSI, 5e-6);
+	tc_rel(cnum(f[3]), 26.0, 5e-6);
+	tc_rel(cnum(f[4]), 200.0, 5e-6);
+	tc_rel(cnum(f[5]), r->dp / 1e3, 5e-6);
+	tc_rel(cnum(f[6]), r->dp_sd / 1e3, 5e-6);
+	tc_rel(cnum(f[7]), 0.87, 5e-6);
 	assert_string_equal(f[8], "auto");
-	assert_rel(cnum(f[9]), 4.0, 5e-6);
-	assert_rel(cnum(f[10]), r->conductivity / 1e-14, 5e-6);
-	assert_rel(cnum(f[11]), r->conductivity / MDFT, 5e-6);
-	assert_rel(cnum(f[12]), r->permeability / DARCY, 5e-6);
-	assert_rel(cnum(f[13]), 2.125, 5e-6);
-	assert_rel(cnum(f[14]), 1800.25, 1e-12);
-	assert_rel(cnum(f[15]), 2400.25, 1e-12);
+	tc_rel(cnum(f[9]), 4.0, 5e-6);
+	tc_rel(cnum(f[10]), r->conductivity / 1e-14, 5e-6);
+	tc_rel(cnum(f[11]), r->conductivity / MDFT, 5e-6);
+	tc_rel(cnum(f[12]), r->permeability / DARCY, 5e-6);
+	tc_rel(cnum(f[13]), 2.125, 5e-6);
+	tc_rel(cnum(f[14]), 1800.25, 1e-12);
+	tc_rel(cnum(f[15]), 2400.25, 1e-12);
 	assert_string_equal(f[16], "600");
-	assert_rel(cnum(f[17]), 2400.0 / 3600.0, 5e-6);
+	tc_rel(cnum(f[17]), 2400.0 / 3600.0, 5e-6);
 	assert_string_equal(f[18], "yes");
 	assert_string_equal(f[19], "");
 
@@ -596,19 +591,19 @@ test_model_numbers(void **state)
 	assert_int_equal(scene_load(&sc, "etc/scenes/v1-fines.ini", err, sizeof err), 0);
 	assert_int_equal(m.n, 5);
 	assert_int_equal(m.cells, sc.cells);
-	assert_rel(m.injection_s[4], 30.0, 1e-9);
+	tc_rel(m.injection_s[4], 30.0, 1e-9);
 	prof = calloc((size_t)sc.cells, sizeof *prof);
 	assert_non_null(prof);
 	plan_make(&p, &sc);
 	assert_int_equal(plan_run(&sc, &p, sim_tier_default(), r, prof, err, sizeof err), 0);
 	for (int k = 0; k < 5; k++) {
-		assert_rel(m.stress_MPa[k], 3.0 + 6.0 * k, 1e-12);
-		assert_rel(m.embed_um[k], r[k].obs.embed * 1e6, 1e-9);
+		tc_rel(m.stress_MPa[k], 3.0 + 6.0 * k, 1e-12);
+		tc_rel(m.embed_um[k], r[k].obs.embed * 1e6, 1e-9);
 		assert_true(k == 0 || m.embed_um[k] > m.embed_um[k - 1]);
 	}
 	assert_non_null(m.profile);
 	for (int i = 0; i < sc.cells; i++)
-		assert_rel(m.profile[4 * sc.cells + i], prof[i], 1e-9);
+		tc_rel(m.profile[4 * sc.cells + i], prof[i], 1e-9);
 	report_model_clear(&m);
 	free(prof);
 	free(d.stages);

@@ -15,27 +15,11 @@
 
 #include "err.h"
 #include "rigconf.h"
+#include "tc.h"
+#include "tc_assert.h"
 
-static const char *
-src(const char *rel, char *buf, size_t n)
-{
-	const char *dir = getenv("FRACRIG_SRCDIR");
-
-	if (dir == NULL || *dir == '\0')
-		snprintf(buf, n, "%s", rel);
-	else
-		snprintf(buf, n, "%s/%s", dir, rel);
-	return buf;
-}
-
-static void
-near(double got, double want)
-{
-	if (!(fabs(got - want) <= 1e-12 * fabs(want) + 1e-300)) {
-		print_error("got %.17g, want %.17g\n", got, want);
-		fail();
-	}
-}
+/* Relative agreement to 1e-12 (SI values computed from exact decimals). */
+#define near(got, want) tc_rel((got), (want), 1e-12)
 
 /* A good minimal configuration; text appended by the test. */
 static const char minimal[] =
@@ -46,20 +30,11 @@ static const char minimal[] =
 static int
 load_text(struct rigconf *c, const char *tail, char *err, size_t errlen)
 {
-	const char *dir = getenv("TMPDIR");
-	char path[512];
-	size_t len;
-	int fd, rc;
-	FILE *f;
+	char text[4096], path[512];
+	int rc;
 
-	snprintf(path, sizeof(path), "%s/test_rigconf-XXXXXX", dir != NULL && *dir ? dir : "/tmp");
-	fd = mkstemp(path);
-	assert_true(fd >= 0);
-	f = fdopen(fd, "w");
-	assert_non_null(f);
-	len = strlen(minimal) + strlen(tail);
-	assert_int_equal(fprintf(f, "%s%s", minimal, tail), (int)len);
-	assert_int_equal(fclose(f), 0);
+	snprintf(text, sizeof text, "%s%s", minimal, tail);
+	assert_int_equal(tc_tmpfile(path, sizeof path, "rigconf", text), 0);
 	rc = rigconf_load(c, path, err, errlen);
 	unlink(path);
 	return rc;
@@ -72,7 +47,7 @@ test_shipped(void **state)
 	char path[512], err[FR_ERRLEN] = "";
 
 	(void)state;
-	src("etc/fracrig.conf", path, sizeof(path));
+	tc_src("etc/fracrig.conf", path, sizeof(path));
 	if (rigconf_load(&c, path, err, sizeof(err)) != 0) {
 		print_error("%s\n", err);
 		fail();
@@ -216,24 +191,18 @@ expect_bad(const char *rel, int code, ...)
 {
 	struct rigconf c;
 	char path[512], err[FR_ERRLEN] = "";
-	const char *piece;
 	va_list ap;
 	int rc;
 
-	src(rel, path, sizeof(path));
+	tc_src(rel, path, sizeof(path));
 	rc = rigconf_load(&c, path, err, sizeof(err));
 	if (rc != code) {
 		print_error("%s: code %d, want %d: %s\n", rel, rc, code, err);
 		fail();
 	}
 	assert_null(c.text);
-	assert_null(strchr(err, '\n'));
 	va_start(ap, code);
-	while ((piece = va_arg(ap, const char *)) != NULL)
-		if (strstr(err, piece) == NULL) {
-			print_error("%s: '%s' not in \"%s\"\n", rel, piece, err);
-			fail();
-		}
+	tc_has_allv(rel, err, ap);
 	va_end(ap);
 	rigconf_clear(&c);
 }
@@ -294,7 +263,7 @@ test_modbus(void **state)
 	char path[512], err[FR_ERRLEN] = "";
 
 	(void)state;
-	src("etc/fracrig-modbus.conf", path, sizeof(path));
+	tc_src("etc/fracrig-modbus.conf", path, sizeof(path));
 	if (rigconf_load(&c, path, err, sizeof(err)) != 0) {
 		print_error("%s\n", err);
 		fail();

@@ -16,18 +16,12 @@
 #include "driver.h"
 #include "rig.h"
 #include "scene.h"
+#include "tc.h"
 
 #define MPA      1.0e6
 #define ML_MIN   (1.0e-6 / 60.0)
 #define Q200     (200.0 * ML_MIN)
 
-static void
-paper_path(char *buf, size_t n)
-{
-	const char *dir = getenv("FRACRIG_SRCDIR");
-
-	snprintf(buf, n, "%s/etc/scenes/paper.ini", dir != NULL ? dir : ".");
-}
 
 static struct drv *
 open_sim(const char *path, uint64_t seed)
@@ -163,7 +157,7 @@ test_real_run_paper(void **state)
 	double mu, kw, t = 0;
 
 	(void)state;
-	paper_path(path, sizeof(path));
+	tc_src("etc/scenes/paper.ini", path, sizeof path);
 	assert_int_equal(scene_load(&s, path, err, sizeof(err)), 0);
 	d = open_sim(path, 42);
 	wr(d, CH_TEMP_SP, 299.15);
@@ -216,7 +210,7 @@ test_real_rig_fines_mass_balance(void **state)
 	double f = 0.01, rho, m0;
 
 	(void)state;
-	paper_path(path, sizeof(path));
+	tc_src("etc/scenes/paper.ini", path, sizeof path);
 	assert_int_equal(scene_load(&s, path, err, sizeof(err)), 0);
 	rho = 1.0 / ((1.0 - f) / s.rho_f + f / s.rho_s);
 	m0 = f * rho * s.container_volume;
@@ -265,7 +259,7 @@ test_real_run_reproducible(void **state)
 	struct drv *da, *db, *dc;
 
 	(void)state;
-	paper_path(path, sizeof(path));
+	tc_src("etc/scenes/paper.ini", path, sizeof path);
 	da = open_sim(path, 7);
 	db = open_sim(path, 7);
 	dc = open_sim(path, 8);

@@ -375,59 +375,62 @@ short = write(os.path.join(work, "short.ini"), short)
 # Stage 1 is at stress from about 940 s, measured over [1840, 2140] s at
 # the earliest; stage 2 from about 2520 s to at least 3720 s (each window
 # restart moves the ends later).  Each fault lands where it shows.  Each
-# starts at a time of the served rig and lasts a number of reads, not a
-# window of time: a window lasts under 0.2 s of wall time, and a client
-# that a loaded machine starves through it never sees it; a count of
-# reads it sees whatever its pace.  The driver reads each device's holding
-# and input registers once a tick (one block each; the daq has only
-# inputs), and every count keeps the bad data under the 60 s watchdog: a
-# drop refuses 3 reconnections of each of the 6 devices; the freeze is bad
-# only after its 20 s stale_time (45 reads of dp); the spike lasts 3 ticks
-# (under 5 it is a spike, not a step); the stall and the leak count their
-# device's 2 reads a tick (30 ticks).
+# starts and ends on counts of the reads it concerns (faults.h), not on
+# the served rig's clock: a window of served time lasts under 0.2 s of
+# wall time, a client that a loaded machine starves through it never
+# sees it, and a client that lags the served clock sees it at another
+# point of its own test.  The driver reads each block once a tick: the
+# daq's inputs in one block, the pump's and the jack's holding and input
+# registers in two each, so `after` is the client's test time in seconds
+# for the daq's faults and twice it for the pump's and the jack's.  Every
+# count keeps the bad data under the 60 s watchdog: a drop refuses 3
+# reconnections of each of the 6 devices; the freeze is bad only after
+# its 20 s stale_time (45 reads of dp); the spike lasts 3 ticks (under 5
+# it is a spike, not a step); the stall and the leak last 30 ticks.
 TRANSIENT = """
 [fault drop]
 kind = drop
-at = 500 s
+device = daq
+after = 500
 reads = 18
 [fault slow daq]
 kind = delay
 device = daq
 delay = 0.3 s
-at = 1300 s
+after = 1300
 reads = 1
 [fault daq exception]
 kind = exception
 device = daq
 code = 4
-at = 2000 s
+after = 2000
 reads = 30
 [fault frozen dp]
 kind = freeze
 channel = dp
-at = 2800 s
+after = 2800
 reads = 45
 [fault dp spike]
 kind = spike
 channel = dp
 value = 50 kPa
-at = 3000 s
+after = 3000
 reads = 3
 [fault lvdt dropout]
 kind = dropout
 channel = width_l
-at = 3150 s
+after = 3150
 reads = 30
 [fault pump stall]
 kind = pump_stall
 device = pump
-at = 3300 s
+after = 6600
 reads = 60
 [fault jack leak]
 kind = jack_leak
 device = jack
 value = 0.5 MPa/min
-at = 3450 s
+after = 6900
 reads = 60
 """
 
@@ -502,7 +505,7 @@ check(wd and down and 60 < wd[0]["t_s"] - down[-1]["t_s"] <= 61,
 # Counted, so a starved client reads it: the first reading over max_dp
 # ends the test, however long it would last.
 p, fdb, ev = fault_run("over", "[fault overpressure]\nkind = spike\nchannel = dp\nvalue = 400 kPa\n"
-                       "at = 1500 s\nreads = 100\n")
+                       "after = 1500\nreads = 100\n")
 check(p.returncode != 0 and "exceeds max_dp" in p.stderr,
       "an overpressure ends the test (rc %d: %s)" % (p.returncode, p.stderr.strip()))
 with db(fdb) as con:

@@ -15,6 +15,7 @@
 #include <sqlite3.h>
 #include "err.h"
 #include "store.h"
+#include "tc.h"
 
 /* The newest schema/NNN_*.sql (004_wide_frame.sql). */
 #define NEWEST_SCHEMA 6
@@ -574,13 +575,13 @@ test_bad_paths(void **state)
 static char *
 read_migration(const char *name)
 {
-	const char *src = getenv("FRACRIG_SRCDIR");
-	char path[512];
+	char path[512], rel[256];
 	char *buf;
 	FILE *f;
 	long n;
 
-	snprintf(path, sizeof path, "%s/schema/%s", src != NULL ? src : ".", name);
+	snprintf(rel, sizeof rel, "schema/%s", name);
+	tc_src(rel, path, sizeof path);
 	f = fopen(path, "rb");
 	assert_non_null(f);
 	assert_int_equal(fseek(f, 0, SEEK_END), 0);
@@ -851,13 +852,12 @@ test_frames_chunk(void **state)
 static char *
 slurp_src(const char *rel)
 {
-	const char *src = getenv("FRACRIG_SRCDIR");
 	char path[1024];
 	FILE *fp;
 	long len;
 	char *buf;
 
-	snprintf(path, sizeof path, "%s/%s", src != NULL ? src : ".", rel);
+	tc_src(rel, path, sizeof path);
 	assert_non_null(fp = fopen(path, "rb"));
 	assert_int_equal(fseek(fp, 0, SEEK_END), 0);
 	assert_true((len = ftell(fp)) > 0);

@@ -13,33 +13,14 @@
 #include "plan.h"
 #include "scene.h"
 #include "err.h"
+#include "tc_assert.h"
+#include "tc.h"
+#include "tc_scene.h"
 
 #define Q200 (200e-6 / 60.0)
 
-static void
-rel_close(double got, double want, double tol)
-{
-	if (!(fabs(got - want) <= tol * fabs(want)))
-		fail_msg("got %.17g, want %.17g (rel tol %g)", got, want, tol);
-}
 
-static void
-src_path(char *buf, size_t n, const char *rel)
-{
-	const char *dir = getenv("FRACRIG_SRCDIR");
 
-	snprintf(buf, n, "%s/%s", dir != NULL && dir[0] != '\0' ? dir : ".", rel);
-}
-
-static void
-load(struct scene *s, const char *rel)
-{
-	char path[600], err[FR_ERRLEN] = "";
-
-	src_path(path, sizeof(path), rel);
-	if (scene_load(s, path, err, sizeof(err)) != 0)
-		fail_msg("%s", err);
-}
 
 /* One slug through a clean pack at 15 MPa, fixed viscosity. */
 static void
@@ -83,9 +64,9 @@ test_linear_slug(void **state)
 	dx = s.length / 50;
 	vol = area * dx;
 	for (int i = 0; i < 50; i++)
-		rel_close(sig[i] * vol, f0 * (exp(-lam * dx * i) - exp(-lam * dx * (i + 1))), 1e-9);
-	rel_close(o.m_out, f0 * exp(-lam * s.length), 1e-9);
-	rel_close(o.m_in, o.m_deposit + o.m_ret + o.m_out, 1e-13);
+		tc_rel(sig[i] * vol, f0 * (exp(-lam * dx * i) - exp(-lam * dx * (i + 1))), 1e-9);
+	tc_rel(o.m_out, f0 * exp(-lam * s.length), 1e-9);
+	tc_rel(o.m_in, o.m_deposit + o.m_ret + o.m_out, 1e-13);
 	analytic_free(a);
 }
 
@@ -114,7 +95,7 @@ test_langmuir_slug(void **state)
 	kappa = lam / (area * s.sigma_max);
 	g0 = kappa * f0;
 	assert_true(g0 > 1);       /* well into blocking */
-	rel_close(o.m_out, log1p(expm1(g0) * exp(-lam * s.length)) / kappa, 1e-10);
+	tc_rel(o.m_out, log1p(expm1(g0) * exp(-lam * s.length)) / kappa, 1e-10);
 	assert_true(o.m_ret <= s.sigma_max * area * s.length * (1 + 1e-12));
 	analytic_free(a);
 }
@@ -133,12 +114,12 @@ cmp_tiers(const struct scene *s, double tol_w, double tol_kw, double tol_m,
 	    || plan_run(s, &p, &sim_tier_continuum, c, NULL, err, sizeof(err)) != 0)
 		fail_msg("%s", err);
 	for (int i = 0; i < s->sched.n; i++) {
-		rel_close(c[i].obs.width, a[i].obs.width, tol_w);
-		rel_close(c[i].obs.embed, a[i].obs.embed, tol_w);
-		rel_close(c[i].obs.conductivity, a[i].obs.conductivity, tol_kw);
-		rel_close(c[i].obs.dp, a[i].obs.dp, tol_kw);
+		tc_rel(c[i].obs.width, a[i].obs.width, tol_w);
+		tc_rel(c[i].obs.embed, a[i].obs.embed, tol_w);
+		tc_rel(c[i].obs.conductivity, a[i].obs.conductivity, tol_kw);
+		tc_rel(c[i].obs.dp, a[i].obs.dp, tol_kw);
 		if (a[i].obs.m_in > 0) {
-			rel_close(c[i].obs.m_ret + c[i].obs.m_deposit,
+			tc_rel(c[i].obs.m_ret + c[i].obs.m_deposit,
 				  a[i].obs.m_ret + a[i].obs.m_deposit, tol_m);
 			if (fabs(c[i].obs.front - a[i].obs.front) > tol_front * s->length)
 				fail_msg("stage %d: front %.4g vs %.4g", i + 1,
@@ -161,15 +142,15 @@ test_tiers_agree(void **state)
 	struct scene s;
 
 	(void)state;
-	load(&s, "etc/scenes/paper.ini");        /* no fines: exact */
+	tc_scene(&s, "etc/scenes/paper.ini", NULL, 0);        /* no fines: exact */
 	cmp_tiers(&s, 1e-8, 1e-8, 0, 0);
-	load(&s, "etc/scenes/v4-filtration.ini");
+	tc_scene(&s, "etc/scenes/v4-filtration.ini", NULL, 0);
 	cmp_tiers(&s, 1e-6, 2e-3, 2e-3, 0.04);
-	load(&s, "etc/scenes/v6-rate.ini");
+	tc_scene(&s, "etc/scenes/v6-rate.ini", NULL, 0);
 	cmp_tiers(&s, 1e-6, 1e-2, 1e-2, 0.04);
 	/* five stages, saturating: the largest s' of a stage comes from the
 	 * transient dp, which the steady state only brackets (1e-4) */
-	load(&s, "etc/scenes/v1-fines.ini");
+	tc_scene(&s, "etc/scenes/v1-fines.ini", NULL, 0);
 	cmp_tiers(&s, 1e-4, 2e-2, 1e-2, 0.06);
 }
 
@@ -185,7 +166,7 @@ test_tiers_converge(void **state)
 	int n[3] = { 25, 50, 100 };
 
 	(void)state;
-	load(&s, "etc/scenes/v6-rate.ini");
+	tc_scene(&s, "etc/scenes/v6-rate.ini", NULL, 0);
 	plan_make(&p, &s);
 	for (int k = 0; k < 3; k++) {
 		s.cells = n[k];
@@ -240,17 +221,17 @@ test_steps_compose(void **state)
 	/* blocking matters: the inlet volume is over half full */
 	assert_true(oa.m_ret > 0.2 * oa.m_in && oa.m_out > 0.05 * oa.m_in);
 	assert_true(sa[0] > 0.5 * s.sigma_max);
-	rel_close(ob.m_in, oa.m_in, 1e-12);
-	rel_close(ob.embed, oa.embed, 1e-12);
-	rel_close(ob.width, oa.width, 1e-9);
+	tc_rel(ob.m_in, oa.m_in, 1e-12);
+	tc_rel(ob.embed, oa.embed, 1e-12);
+	tc_rel(ob.width, oa.width, 1e-9);
 	/* measured: 7e-7, 3e-6, 3e-5 (the entry sees the width of each step,
 	 * which the damage moves by 1e-5 over the stage), 6e-6, 2e-6 */
-	rel_close(ob.m_ret, oa.m_ret, 1e-5);
-	rel_close(ob.m_out, oa.m_out, 3e-5);
-	rel_close(ob.m_deposit, oa.m_deposit, 3e-4);
-	rel_close(ob.dp, oa.dp, 1e-4);
+	tc_rel(ob.m_ret, oa.m_ret, 1e-5);
+	tc_rel(ob.m_out, oa.m_out, 3e-5);
+	tc_rel(ob.m_deposit, oa.m_deposit, 3e-4);
+	tc_rel(ob.dp, oa.dp, 1e-4);
 	for (int i = 0; i < 50; i++)
-		rel_close(sb[i], sa[i], 2e-5);
+		tc_rel(sb[i], sa[i], 2e-5);
 	/* a load the model cannot take */
 	assert_int_equal(analytic_step(b, &ld, 0), FR_EINVAL);
 	assert_int_equal(analytic_step(b, &ld, NAN), FR_EINVAL);

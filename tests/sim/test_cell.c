@@ -10,6 +10,7 @@
 #include "cell.h"
 #include "scene.h"
 #include "err.h"
+#include "tc_assert.h"
 
 #define Q200 (200e-6 / 60.0)    /* m3/s */
 #define MPA 1e6
@@ -35,12 +36,6 @@ make(const struct scene *s)
 	return c;
 }
 
-static void
-rel_close(double got, double want, double tol)
-{
-	if (!(fabs(got - want) <= tol * fabs(want)))
-		fail_msg("got %.17g, want %.17g (rel tol %g)", got, want, tol);
-}
 
 /* Embedment equilibrium of the law, written out independently. */
 static double
@@ -71,13 +66,13 @@ test_darcy_no_fines(void **state)
 	w = s.pack_width * (1 - eps) - 2 * d_eq(&s, sp);
 	k = s.k0 * exp(s.alpha * sp);
 	dp = s.viscosity * Q200 * s.length / (s.width * w * k);
-	rel_close(o.eff_stress, sp, 1e-15);
-	rel_close(o.width, w, 1e-12);
-	rel_close(o.k_clean, k, 1e-12);
-	rel_close(o.dp, dp, 1e-12);
-	rel_close(o.conductivity, k * w, 1e-12);
-	rel_close(o.k_eff, k, 1e-12);
-	rel_close(o.porosity, 1 - (1 - s.porosity0) / (1 - eps), 1e-12);
+	tc_rel(o.eff_stress, sp, 1e-15);
+	tc_rel(o.width, w, 1e-12);
+	tc_rel(o.k_clean, k, 1e-12);
+	tc_rel(o.dp, dp, 1e-12);
+	tc_rel(o.conductivity, k * w, 1e-12);
+	tc_rel(o.k_eff, k, 1e-12);
+	tc_rel(o.porosity, 1 - (1 - s.porosity0) / (1 - eps), 1e-12);
 	cell_free(c);
 }
 
@@ -172,11 +167,11 @@ test_unloading(void **state)
 	ld.stress = 3 * MPA;
 	assert_int_equal(cell_step(c, &ld, 1e6), 0);
 	cell_observe(c, &back);
-	rel_close(back.embed, o27.embed, 1e-14);
+	tc_rel(back.embed, o27.embed, 1e-14);
 	assert_true(back.embed > o3.embed);
 	assert_true(back.max_stress == 27 * MPA);
 	/* w(3 back) - w(27) = w0 (1 - f_pl) (27 - 3) MPa / M_pack */
-	rel_close(back.width - o27.width, s.pack_width * (1 - s.plastic_fraction)
+	tc_rel(back.width - o27.width, s.pack_width * (1 - s.plastic_fraction)
 		  * 24 * MPA / s.pack_modulus, 1e-9);
 	assert_true(back.width < o3.width);
 	cell_free(c);
@@ -294,7 +289,7 @@ test_conductivity_falls(void **state)
 			assert_int_equal(cell_step(c, &ld, 1.0), 0);
 		cell_observe(c, &o);
 		assert_true(o.conductivity < prev);
-		rel_close(o.conductivity, o.k_clean * o.width, 1e-12);
+		tc_rel(o.conductivity, o.k_clean * o.width, 1e-12);
 		prev = o.conductivity;
 	}
 	cell_free(c);
@@ -336,13 +331,13 @@ test_no_fines_skip(void **state)
 		cell_observe(b, &ob);
 		assert_true(oa.m_in == 0 && oa.m_deposit == 0 && oa.m_susp == 0
 			    && oa.m_ret == 0 && oa.m_out == 0 && oa.front == 0);
-		rel_close(oa.dp, ob.dp, 1e-12);
+		tc_rel(oa.dp, ob.dp, 1e-12);
 	}
 	/* and dp stays analytic at the last load */
 	sp = oa.eff_stress;
 	k = s.k0 * exp(s.alpha * sp);
 	w = oa.width;
-	rel_close(oa.dp, s.viscosity * ld.flow * s.length / (s.width * w * k), 1e-12);
+	tc_rel(oa.dp, s.viscosity * ld.flow * s.length / (s.width * w * k), 1e-12);
 	cell_free(a);
 	cell_free(b);
 }
@@ -405,14 +400,14 @@ test_set_viscosity(void **state)
 	assert_int_equal(cell_set_viscosity(c, 10e-3), 0);
 	assert_int_equal(cell_step(c, &ld, 1e5), 0);
 	cell_observe(c, &o2);
-	rel_close(o2.viscosity, 10e-3, 1e-15);
-	rel_close(o2.conductivity, o1.conductivity, 1e-4);     /* dp/2 shifts s' */
+	tc_rel(o2.viscosity, 10e-3, 1e-15);
+	tc_rel(o2.conductivity, o1.conductivity, 1e-4);     /* dp/2 shifts s' */
 	assert_true(o2.dp > 9.9 * o1.dp);
 	assert_int_equal(cell_set_viscosity(c, -1), FR_EINVAL);
 	assert_int_equal(cell_set_viscosity(c, 0), 0);
 	assert_int_equal(cell_step(c, &ld, 1e5), 0);
 	cell_observe(c, &o2);
-	rel_close(o2.viscosity, 1e-3, 1e-15);
+	tc_rel(o2.viscosity, 1e-3, 1e-15);
 	cell_free(c);
 }
 
@@ -442,12 +437,12 @@ test_erosion(void **state)
 	cell_observe(c, &o);
 	u = 2 * Q200 / (s.width * o.width);
 	want = 2 * s.length * s.width * s.er_mass * (1 - pow(s.er_velocity / u, 2));
-	rel_close(o.m_eroded, want, 1e-9);
-	rel_close(o.m_eroded, o.m_susp + o.m_ret + o.m_out + o.m_deposit, 1e-12);
+	tc_rel(o.m_eroded, want, 1e-9);
+	tc_rel(o.m_eroded, o.m_susp + o.m_ret + o.m_out + o.m_deposit, 1e-12);
 	ld.flow = Q200;                                 /* slower: nothing more */
 	assert_int_equal(cell_step(c, &ld, 60), 0);
 	cell_observe(c, &o);
-	rel_close(o.m_eroded, want, 1e-9);
+	tc_rel(o.m_eroded, want, 1e-9);
 	cell_free(c);
 }
 
@@ -467,16 +462,16 @@ test_settle_freeze(void **state)
 	cell_settle(c, &ld);
 	assert_int_equal(cell_step(c, &ld, 1), 0);
 	cell_observe(c, &o);
-	rel_close(o.embed, d_eq(&s, 15 * MPA), 1e-12);
+	tc_rel(o.embed, d_eq(&s, 15 * MPA), 1e-12);
 	ld.stress = 30 * MPA;
 	assert_int_equal(cell_step(c, &ld, 1e4), 0);
 	cell_observe(c, &o);
-	rel_close(o.embed, d_eq(&s, 15 * MPA), 1e-12);
-	rel_close(o.eff_stress, 15 * MPA, 1e-12);
+	tc_rel(o.embed, d_eq(&s, 15 * MPA), 1e-12);
+	tc_rel(o.eff_stress, 15 * MPA, 1e-12);
 	cell_freeze(c, 0);
 	assert_int_equal(cell_step(c, &ld, 1e5), 0);
 	cell_observe(c, &o);
-	rel_close(o.embed, d_eq(&s, 30 * MPA), 1e-9);
+	tc_rel(o.embed, d_eq(&s, 30 * MPA), 1e-9);
 	cell_free(c);
 }
 

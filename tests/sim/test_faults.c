@@ -124,6 +124,42 @@ test_counted(void **state)
 	assert_int_equal(fs.f[3].seen, 2);
 }
 
+/* A fault that starts after N reads starts on its own count, not the
+ * clock: the reads before the first write (t < 0) and those it does not
+ * concern do not move it; the read that completes the start does not
+ * count towards the end. */
+static void
+test_after(void **state)
+{
+	static const char text[] =
+		"[fault spike]\nkind = spike\nchannel = dp\nvalue = 50 kPa\nafter = 2\nreads = 2\n"
+		"[fault drop]\nkind = drop\ndevice = daq\nafter = 1\nreads = 1\n";
+	int daq = regmap_dev_by_name(&map, "daq"), jack = regmap_dev_by_name(&map, "jack");
+	struct faults fs;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	assert_int_equal(faults_parse(&fs, "f.ini", text, &map, err, sizeof err), 0);
+	assert_true(fs.f[0].after == 2 && fs.f[0].reads == 2);
+	faults_count_read(&fs, &map, -1, daq, TABLE_INPUT, 0, 10);      /* before the test */
+	faults_count_read(&fs, &map, 1e6, jack, TABLE_INPUT, 0, 2);     /* not dp */
+	assert_false(faults_active(&fs, 0, 1e6));
+	assert_false(faults_active(&fs, 1, 1e6));
+	faults_count_read(&fs, &map, 0, daq, TABLE_INPUT, 0, 10);
+	assert_false(faults_active(&fs, 0, 0));
+	assert_true(faults_active(&fs, 1, 0));    /* the drop: after its 1 read of daq */
+	faults_count_read(&fs, &map, 0, daq, TABLE_INPUT, 0, 10);
+	assert_true(faults_active(&fs, 0, 0));
+	assert_int_equal(fs.f[0].seen, 0);
+	faults_count_read(&fs, &map, 0, daq, TABLE_INPUT, 0, 10);
+	faults_count_read(&fs, &map, 0, daq, TABLE_INPUT, 0, 10);
+	assert_false(faults_active(&fs, 0, 0));
+	/* The drop ends on refused connections, never on reads. */
+	assert_true(faults_active(&fs, 1, 0));
+	faults_count_refused(&fs, 0);
+	assert_false(faults_active(&fs, 1, 0));
+}
+
 static void
 expect(const char *text, int code, const char *msg)
 {
@@ -154,9 +190,13 @@ test_rejections(void **state)
 	expect("[fault a]\nkind = spike\nchannel = temp\nvalue = 5 C\nat = 1 s\nduration = 1 s\n",
 	       FR_EUNIT, "f.ini:4: [fault a] value = '5 C': a temperature difference, write it in K");
 	expect("[fault a]\nkind = drop\nat = 1 s\n", FR_EMISSING,
-	       "f.ini: [fault a]: needs kind, at and duration > 0 (or reads)");
+	       "f.ini: [fault a]: needs kind, at (or after) and duration > 0 (or reads)");
 	expect("[fault a]\nkind = drop\nat = 1 s\nduration = 1 s\nreads = 2\n", FR_EINVAL,
 	       "f.ini: [fault a]: duration or reads, not both");
+	expect("[fault a]\nkind = drop\nat = 1 s\nafter = 3\nreads = 2\n", FR_EINVAL,
+	       "f.ini: [fault a]: at or after, not both (it starts one way)");
+	expect("[fault a]\nkind = drop\nafter = -3\nreads = 2\n", FR_EPARSE,
+	       "f.ini:3: [fault a] after = '-3': expected a whole number of reads >= 1");
 	expect("[fault a]\nkind = drop\nat = 1 s\nreads = 0\n", FR_EPARSE,
 	       "f.ini:4: [fault a] reads = '0': expected a whole number of reads >= 1");
 	expect("[fault a]\nkind = drop\nat = 1 s\nreads = 2.5\n", FR_EPARSE,
@@ -174,6 +214,7 @@ main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_good_schedule),
 		cmocka_unit_test(test_counted),
+		cmocka_unit_test(test_after),
 		cmocka_unit_test(test_rejections),
 	};
 	return cmocka_run_group_tests(tests, setup, NULL);

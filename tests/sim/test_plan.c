@@ -13,21 +13,8 @@
 #include "plan.h"
 #include "scene.h"
 #include "err.h"
+#include "tc_scene.h"
 
-static void
-load(struct scene *s, const char *rel, const char *const *kv)
-{
-	char path[600], err[FR_ERRLEN] = "";
-	const char *dir = getenv("FRACRIG_SRCDIR");
-
-	snprintf(path, sizeof(path), "%s/%s", dir != NULL && dir[0] ? dir : ".", rel);
-	if (scene_load(s, path, err, sizeof(err)) != 0)
-		fail_msg("%s", err);
-	for (int i = 0; kv != NULL && kv[i] != NULL; i += 3)
-		if (scene_set(s, kv[i], kv[i + 1], kv[i + 2], err, sizeof(err)) != 0)
-			fail_msg("%s", err);
-	assert_int_equal(scene_validate(s, err, sizeof(err)), 0);
-}
 
 static void
 close_to(const char *what, int stage, double got, double want, double tol)
@@ -47,7 +34,7 @@ skip_is_harmless(const char *rel, const char *const *kv, enum plan_mod m,
 	struct plan_stage a[SCENE_MAX_STAGES], b[SCENE_MAX_STAGES];
 	double tol = plan_modules[m].tol;
 
-	load(&s, rel, kv);
+	tc_scene(&s, rel, kv, 1);
 	plan_make(&p, &s);
 	if (p.need[m])
 		fail_msg("%s: %s needed (%s)", rel, plan_modules[m].name, p.note[m].why);
@@ -148,21 +135,21 @@ test_needed(void **state)
 	struct plan p;
 
 	(void)state;
-	load(&s, "etc/scenes/paper.ini", fines);
+	tc_scene(&s, "etc/scenes/paper.ini", fines, 1);
 	plan_make(&p, &s);
 	assert_true(p.need[PM_TRANSPORT] && p.need[PM_HISTORY] && p.need[PM_EMBEDMENT]);
 	assert_false(p.need[PM_KEPS]);
 	assert_non_null(strstr(p.note[PM_KEPS].why, "laminar"));
-	load(&s, "etc/scenes/v6-rate.ini", fast);
+	tc_scene(&s, "etc/scenes/v6-rate.ini", fast, 1);
 	plan_make(&p, &s);
 	assert_true(p.need[PM_EROSION]);
-	load(&s, "etc/scenes/v4-filtration.ini", short_hold);
+	tc_scene(&s, "etc/scenes/v4-filtration.ini", short_hold, 1);
 	plan_make(&p, &s);
 	assert_true(p.need[PM_HISTORY]);        /* too short to settle */
-	load(&s, "etc/scenes/paper.ini", warm);
+	tc_scene(&s, "etc/scenes/paper.ini", warm, 1);
 	plan_make(&p, &s);
 	assert_true(p.need[PM_HEAT]);
-	load(&s, "etc/scenes/v5-viscosity.ini", NULL);
+	tc_scene(&s, "etc/scenes/v5-viscosity.ini", NULL, 1);
 	plan_make(&p, &s);
 	assert_true(p.need[PM_BRIDGING]);
 }
@@ -177,7 +164,7 @@ test_heat_matters(void **state)
 	struct plan_stage a[SCENE_MAX_STAGES];
 
 	(void)state;
-	load(&s, "etc/scenes/paper.ini", warm);
+	tc_scene(&s, "etc/scenes/paper.ini", warm, 1);
 	plan_make(&p, &s);
 	assert_int_equal(plan_run(&s, &p, &sim_tier_continuum, a, NULL, NULL, 0), 0);
 	assert_true(a[2].obs.viscosity < 0.6e-3 && a[1].obs.viscosity > 0.8e-3);

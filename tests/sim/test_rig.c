@@ -18,6 +18,7 @@
 #include "err.h"
 #include "rig.h"
 #include "plan.h"
+#include "tc_scene.h"
 
 /* ---- the fake tier ---------------------------------------------------- */
 
@@ -728,20 +729,14 @@ test_reproducible(void **state)
 static void
 short_schedule(struct scene *s)
 {
-	static const char *const kv[][3] = {
-		{ "schedule", "stress", "3 MPa, 9 MPa, 9 MPa" },
-		{ "stage 3", "fines", "2 %" },
+	static const char *const kv[] = {
+		"schedule", "stress", "3 MPa, 9 MPa, 9 MPa",
+		"stage 3", "fines", "2 %",
+		NULL,
 	};
-	char path[600], err[FR_ERRLEN] = "";
-	const char *dir = getenv("FRACRIG_SRCDIR");
+	char err[FR_ERRLEN] = "";
 
-	snprintf(path, sizeof(path), "%s/etc/scenes/paper.ini",
-		 dir != NULL && dir[0] ? dir : ".");
-	if (scene_load(s, path, err, sizeof(err)) != 0)
-		fail_msg("%s", err);
-	for (size_t i = 0; i < sizeof(kv) / sizeof(kv[0]); i++)
-		if (scene_set(s, kv[i][0], kv[i][1], kv[i][2], err, sizeof(err)) != 0)
-			fail_msg("%s", err);
+	tc_scene(s, "etc/scenes/paper.ini", kv, 0);
 	s->sched.st[2].injection = s->container_volume / s->sched.st[2].flow;
 	assert_int_equal(scene_validate(s, err, sizeof(err)), 0);
 }

@@ -14,23 +14,12 @@
 #include <cmocka.h>
 #include "scene.h"
 #include "err.h"
+#include "tc_assert.h"
+#include "tc.h"
 
 #define DARCY 9.869233e-13
 
-static void
-rel_close(double got, double want, double tol)
-{
-	if (!(fabs(got - want) <= tol * fabs(want)))
-		fail_msg("got %.17g, want %.17g (rel tol %g)", got, want, tol);
-}
 
-static void
-src_path(char *buf, size_t n, const char *rel)
-{
-	const char *dir = getenv("FRACRIG_SRCDIR");
-
-	snprintf(buf, n, "%s/%s", dir != NULL && dir[0] != '\0' ? dir : ".", rel);
-}
 
 static void
 test_paper_ini(void **state)
@@ -39,42 +28,42 @@ test_paper_ini(void **state)
 	char path[600], err[FR_ERRLEN] = "";
 
 	(void)state;
-	src_path(path, sizeof(path), "etc/scenes/paper.ini");
+	tc_src("etc/scenes/paper.ini", path, sizeof path);
 	if (scene_load(&s, path, err, sizeof(err)) != 0)
 		fail_msg("%s", err);
 	assert_string_equal(s.path, path);
-	rel_close(s.length, 0.10, 1e-15);
-	rel_close(s.width, 0.05, 1e-15);
-	rel_close(s.pack_width, 0.004, 1e-15);
+	tc_rel(s.length, 0.10, 1e-15);
+	tc_rel(s.width, 0.05, 1e-15);
+	tc_rel(s.pack_width, 0.004, 1e-15);
 	assert_string_equal(s.mesh, "20/40");
-	rel_close(s.d50, sqrt(425e-6 * 850e-6), 1e-12);
-	rel_close(s.k0, 850 * DARCY, 1e-12);
-	rel_close(s.alpha, -0.028e-6, 1e-12);
-	rel_close(s.emb_size_ref, s.d50, 1e-6);
-	rel_close(s.emb_b, log(2) / log(3), 1e-15);
-	rel_close(s.emb_time, 300, 1e-15);
+	tc_rel(s.d50, sqrt(425e-6 * 850e-6), 1e-12);
+	tc_rel(s.k0, 850 * DARCY, 1e-12);
+	tc_rel(s.alpha, -0.028e-6, 1e-12);
+	tc_rel(s.emb_size_ref, s.d50, 1e-6);
+	tc_rel(s.emb_b, log(2) / log(3), 1e-15);
+	tc_rel(s.emb_time, 300, 1e-15);
 	assert_int_equal(s.visc_auto, 1);
-	rel_close(s.salinity, 0.02, 1e-15);
-	rel_close(s.lambda, 10, 1e-15);
-	rel_close(s.beta, 0.093, 1e-15);
-	rel_close(s.throat_factor, 0.2, 1e-15);
-	rel_close(s.bridge_gain, 14, 1e-15);
-	rel_close(s.er_velocity, 0.021, 1e-15);
-	rel_close(s.er_mass, 0.135, 1e-15);
-	rel_close(s.adhesion, 2.5e-5, 1e-15);
+	tc_rel(s.salinity, 0.02, 1e-15);
+	tc_rel(s.lambda, 10, 1e-15);
+	tc_rel(s.beta, 0.093, 1e-15);
+	tc_rel(s.throat_factor, 0.2, 1e-15);
+	tc_rel(s.bridge_gain, 14, 1e-15);
+	tc_rel(s.er_velocity, 0.021, 1e-15);
+	tc_rel(s.er_mass, 0.135, 1e-15);
+	tc_rel(s.adhesion, 2.5e-5, 1e-15);
 	assert_int_equal(s.cake_auto, 1);
-	rel_close(s.container_volume, 100e-6, 1e-15);
+	tc_rel(s.container_volume, 100e-6, 1e-15);
 	assert_int_equal(s.fidelity, FID_AUTO);
 	assert_int_equal(s.cells, 50);
-	rel_close(s.cfl, 0.9, 1e-15);
+	tc_rel(s.cfl, 0.9, 1e-15);
 	/* the lab's schedule, written out */
 	assert_int_equal(s.sched.n, 5);
 	for (int i = 0; i < 5; i++) {
-		rel_close(s.sched.st[i].stress, (3 + 6 * i) * 1e6, 1e-12);
-		rel_close(s.sched.st[i].hold, 3600, 1e-15);
-		rel_close(s.sched.st[i].flow, 200e-6 / 60, 1e-12);
+		tc_rel(s.sched.st[i].stress, (3 + 6 * i) * 1e6, 1e-12);
+		tc_rel(s.sched.st[i].hold, 3600, 1e-15);
+		tc_rel(s.sched.st[i].flow, 200e-6 / 60, 1e-12);
 		assert_true(s.sched.st[i].fines == 0);
-		rel_close(s.sched.st[i].temp, 299.15, 1e-12);
+		tc_rel(s.sched.st[i].temp, 299.15, 1e-12);
 	}
 }
 
@@ -88,16 +77,16 @@ test_defaults(void **state)
 	scene_defaults(&s);
 	assert_int_equal(scene_validate(&s, err, sizeof(err)), 0);
 	assert_string_equal(s.path, "");
-	rel_close(s.k0, 400 * DARCY, 1e-12);   /* sim/PHYSICS.md §1.2 */
-	rel_close(s.beta, 182, 1e-15);          /* Table 1 at face value */
-	rel_close(s.porosity0, 0.36, 1e-15);
-	rel_close(s.loading, 5, 1e-15);
-	rel_close(s.modulus, 2000e6, 1e-15);
-	rel_close(s.emb_ref, 0.040e-3, 1e-15);
-	rel_close(s.emb_n, 2.0 / 3.0, 1e-15);
-	rel_close(s.d_f, 10e-6, 1e-15);
-	rel_close(s.sigma_max, 150, 1e-15);
-	rel_close(s.throat_factor, 0.155, 1e-15);
+	tc_rel(s.k0, 400 * DARCY, 1e-12);   /* sim/PHYSICS.md §1.2 */
+	tc_rel(s.beta, 182, 1e-15);          /* Table 1 at face value */
+	tc_rel(s.porosity0, 0.36, 1e-15);
+	tc_rel(s.loading, 5, 1e-15);
+	tc_rel(s.modulus, 2000e6, 1e-15);
+	tc_rel(s.emb_ref, 0.040e-3, 1e-15);
+	tc_rel(s.emb_n, 2.0 / 3.0, 1e-15);
+	tc_rel(s.d_f, 10e-6, 1e-15);
+	tc_rel(s.sigma_max, 150, 1e-15);
+	tc_rel(s.throat_factor, 0.155, 1e-15);
 	assert_int_equal(s.visc_auto, 1);
 	assert_int_equal(s.cake_auto, 1);
 	assert_int_equal(s.cells, 50);
@@ -114,17 +103,17 @@ test_set(void **state)
 	scene_defaults(&s);
 	assert_int_equal(scene_set(&s, "proppant", "modulus", "3000 MPa", err,
 				   sizeof(err)), 0);
-	rel_close(s.modulus, 3000e6, 1e-15);
+	tc_rel(s.modulus, 3000e6, 1e-15);
 	assert_int_equal(scene_set(&s, "fluid", "viscosity", "10 cP", err,
 				   sizeof(err)), 0);
 	assert_int_equal(s.visc_auto, 0);
-	rel_close(s.viscosity, 0.010, 1e-15);
+	tc_rel(s.viscosity, 0.010, 1e-15);
 	assert_int_equal(scene_set(&s, "fluid", "viscosity", "auto", err,
 				   sizeof(err)), 0);
 	assert_int_equal(s.visc_auto, 1);
 	assert_int_equal(scene_set(&s, "proppant", "mesh", "40/70", err,
 				   sizeof(err)), 0);
-	rel_close(s.d50, sqrt(212e-6 * 425e-6), 1e-12);
+	tc_rel(s.d50, sqrt(212e-6 * 425e-6), 1e-12);
 	assert_int_equal(scene_set(&s, "numerics", "cells", "200", err,
 				   sizeof(err)), 0);
 	assert_int_equal(s.cells, 200);
@@ -141,15 +130,10 @@ static void
 bad_scene(const char *text, int code, const char *want1, const char *want2)
 {
 	struct scene s;
-	char path[] = "/tmp/test_scene_XXXXXX", err[FR_ERRLEN] = "";
-	int fd = mkstemp(path), rc;
-	FILE *f;
+	char path[320], err[FR_ERRLEN] = "";
+	int rc;
 
-	assert_true(fd >= 0);
-	f = fdopen(fd, "w");
-	assert_non_null(f);
-	fputs(text, f);
-	fclose(f);
+	assert_int_equal(tc_tmpfile(path, sizeof path, "scene", text), 0);
 	rc = scene_load(&s, path, err, sizeof(err));
 	unlink(path);
 	if (rc != code)
@@ -259,15 +243,10 @@ test_validate_messages(void **state)
 static void
 good_scene(struct scene *s, const char *text)
 {
-	char path[] = "/tmp/test_scene_XXXXXX", err[FR_ERRLEN] = "";
-	int fd = mkstemp(path), rc;
-	FILE *f;
+	char path[320], err[FR_ERRLEN] = "";
+	int rc;
 
-	assert_true(fd >= 0);
-	f = fdopen(fd, "w");
-	assert_non_null(f);
-	fputs(text, f);
-	fclose(f);
+	assert_int_equal(tc_tmpfile(path, sizeof path, "scene", text), 0);
 	rc = scene_load(s, path, err, sizeof(err));
 	unlink(path);
 	if (rc != 0)
@@ -285,27 +264,27 @@ test_schedule(void **state)
 		   "[schedule]\nstress = 5 MPa, 10 MPa, 15 MPa\nhold = 10 min\n"
 		   "fines = 4 %\ninjection = 1 s\nviscosity = auto\n");
 	assert_int_equal(s.sched.n, 3);
-	rel_close(s.sched.st[2].stress, 15e6, 1e-15);
-	rel_close(s.sched.st[0].hold, 600, 1e-15);
-	rel_close(s.sched.st[1].flow, 300e-6 / 60, 1e-12);
-	rel_close(s.sched.st[2].flow, 200e-6 / 60, 1e-12);
+	tc_rel(s.sched.st[2].stress, 15e6, 1e-15);
+	tc_rel(s.sched.st[0].hold, 600, 1e-15);
+	tc_rel(s.sched.st[1].flow, 300e-6 / 60, 1e-12);
+	tc_rel(s.sched.st[2].flow, 200e-6 / 60, 1e-12);
 	assert_int_equal(s.sched.st[1].visc_mode, 2);
-	rel_close(s.sched.st[1].viscosity, 0.010, 1e-15);
+	tc_rel(s.sched.st[1].viscosity, 0.010, 1e-15);
 	assert_int_equal(s.sched.st[0].visc_mode, 1);
-	rel_close(s.sched.st[0].fines, 0.04, 1e-15);
+	tc_rel(s.sched.st[0].fines, 0.04, 1e-15);
 	good_scene(&s, "[schedule]\nstress = 0 MPa to 35 MPa step 5 MPa\n");
 	assert_int_equal(s.sched.n, 8);
-	rel_close(s.sched.st[7].stress, 35e6, 1e-12);
+	tc_rel(s.sched.st[7].stress, 35e6, 1e-12);
 	/* scene_set: all stages, one stage, the list */
 	assert_int_equal(scene_set(&s, "schedule", "flow", "100 mL/min", NULL, 0), 0);
-	rel_close(s.sched.st[5].flow, 100e-6 / 60, 1e-12);
+	tc_rel(s.sched.st[5].flow, 100e-6 / 60, 1e-12);
 	assert_int_equal(scene_set(&s, "stage 3", "fines", "2 %", NULL, 0), 0);
-	rel_close(s.sched.st[2].fines, 0.02, 1e-15);
+	tc_rel(s.sched.st[2].fines, 0.02, 1e-15);
 	assert_true(s.sched.st[3].fines == 0);
 	assert_int_equal(scene_set(&s, "schedule", "stress", "27 MPa", NULL, 0), 0);
 	assert_int_equal(s.sched.n, 1);
 	/* concentration of a mass fraction: w / ((1-w)/rho_f + w/rho_s) */
-	rel_close(scene_fines_conc(&s, 0.04), 0.04 / (0.96 / 1010 + 0.04 / 2650), 1e-12);
+	tc_rel(scene_fines_conc(&s, 0.04), 0.04 / (0.96 / 1010 + 0.04 / 2650), 1e-12);
 }
 
 /* A scene may start from another: paper.ini's values, then its own. */
@@ -316,18 +295,18 @@ test_base(void **state)
 	char path[600], err[FR_ERRLEN] = "";
 
 	(void)state;
-	src_path(path, sizeof(path), "etc/scenes/v6-rate.ini");
+	tc_src("etc/scenes/v6-rate.ini", path, sizeof path);
 	if (scene_load(&s, path, err, sizeof(err)) != 0)
 		fail_msg("%s", err);
-	src_path(path, sizeof(path), "etc/scenes/paper.ini");
+	tc_src("etc/scenes/paper.ini", path, sizeof path);
 	assert_int_equal(scene_load(&p, path, err, sizeof(err)), 0);
-	rel_close(s.beta, p.beta, 1e-15);               /* from paper.ini */
+	tc_rel(s.beta, p.beta, 1e-15);               /* from paper.ini */
 	assert_string_equal(s.mesh, "50/70");           /* from v5-viscosity.ini */
 	assert_int_equal(s.sched.n, 2);
-	rel_close(s.sched.st[1].injection, 1, 1e-15);
+	tc_rel(s.sched.st[1].injection, 1, 1e-15);
 	assert_true(s.sched.st[0].flow == 0);
-	rel_close(s.sched.st[1].flow, 200e-6 / 60, 1e-12);
-	rel_close(s.sched.st[1].viscosity, 0.010, 1e-15);
+	tc_rel(s.sched.st[1].flow, 200e-6 / 60, 1e-12);
+	tc_rel(s.sched.st[1].viscosity, 0.010, 1e-15);
 }
 
 static void

@@ -15,17 +15,11 @@
 #include "cell.h"
 #include "scene.h"
 #include "err.h"
+#include "tc.h"
 
 #define Q200 (200e-6 / 60.0)
 #define NMAX 800
 
-static void
-src_path(char *buf, size_t n, const char *rel)
-{
-	const char *dir = getenv("FRACRIG_SRCDIR");
-
-	snprintf(buf, n, "%s/%s", dir != NULL && dir[0] != '\0' ? dir : ".", rel);
-}
 
 /* Constant lambda, no blocking, no damage, no bridging, fixed viscosity,
  * no stress: u and phi are the scene's own. */
@@ -171,7 +165,7 @@ conserve(const char *rel, const char *flow2)
 	struct cell_obs o;
 	char path[600], err[FR_ERRLEN] = "";
 
-	src_path(path, sizeof(path), rel);
+	tc_src(rel, path, sizeof path);
 	if (scene_load(&s, path, err, sizeof(err)) != 0)
 		fail_msg("%s", err);
 	if (flow2 != NULL)
@@ -270,9 +264,9 @@ test_kozeny_carman(void **state)
 	if (!(s.k0 / kc > 0.5 && s.k0 / kc < 2))
 		fail_msg("default k0 %.4g D vs Kozeny-Carman %.4g D", s.k0 / 9.869233e-13,
 			 kc / 9.869233e-13);
-	src_path(path, sizeof(path), "etc/scenes/v5-viscosity.ini");
+	tc_src("etc/scenes/v5-viscosity.ini", path, sizeof path);
 	assert_int_equal(scene_load(&v, path, err, sizeof(err)), 0);
-	src_path(path, sizeof(path), "etc/scenes/paper.ini");
+	tc_src("etc/scenes/paper.ini", path, sizeof path);
 	assert_int_equal(scene_load(&s, path, err, sizeof(err)), 0);
 	kc50 = s.k0 * (v.d50 / s.d50) * (v.d50 / s.d50);
 	assert_true(fabs(v.k0 - kc50) <= 0.01 * kc50);
