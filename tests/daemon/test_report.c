@@ -18,6 +18,7 @@
 #include "store.h"
 #include "err.h"
 #include "tc_assert.h"
+#include "tc.h"
 
 #define PSI   6894.757293168
 #define MDFT  3.008142e-16
@@ -101,10 +102,7 @@ setup(void **state)
 	char err[FR_ERRLEN];
 
 	assert_non_null(fx);
-	const char *tmp = getenv("TMPDIR");
-	snprintf(fx->dir, sizeof fx->dir, "%s/test_report.XXXXXX",
-		 tmp != NULL && *tmp != '\0' ? tmp : "/tmp");
-	assert_non_null(mkdtemp(fx->dir));
+	assert_int_equal(tc_tmpdir(fx->dir, sizeof fx->dir, "report"), 0);
 	snprintf(fx->path, sizeof fx->path, "%s/fr.db", fx->dir);
 	assert_int_equal(store_open(&fx->st, fx->path, err, sizeof err), 0);
 
@@ -143,15 +141,9 @@ static int
 teardown(void **state)
 {
 	struct fixture *fx = *state;
-	char p[320];
 
 	store_close(fx->st);
-	static const char *suffix[] = { "", "-wal", "-shm", "-journal" };
-	for (size_t i = 0; i < 4; i++) {
-		snprintf(p, sizeof p, "%s%s", fx->path, suffix[i]);
-		unlink(p);
-	}
-	rmdir(fx->dir);
+	assert_int_equal(tc_rmtree(fx->dir), 0);
 	free(fx);
 	return 0;
 }

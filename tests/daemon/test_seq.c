@@ -20,6 +20,7 @@
 #include "run.h"
 #include "seq.h"
 #include "store.h"
+#include "tc.h"
 
 struct fx {
 	char dir[64];
@@ -89,8 +90,7 @@ setup(void **state)
 	char err[FR_ERRLEN];
 	struct store_test t = { 0 };
 
-	snprintf(f->dir, sizeof f->dir, "/tmp/fracrig-seq-XXXXXX");
-	assert_non_null(mkdtemp(f->dir));
+	assert_int_equal(tc_tmpdir(f->dir, sizeof f->dir, "seq"), 0);
 	snprintf(f->db, sizeof f->db, "%s/t.db", f->dir);
 	assert_int_equal(store_open(&f->st, f->db, err, sizeof err), 0);
 	make_recipe(&f->r);
@@ -111,11 +111,9 @@ static int
 teardown(void **state)
 {
 	struct fx *f = *state;
-	char cmd[160];
 
 	store_close(f->st);
-	snprintf(cmd, sizeof cmd, "rm -rf %s", f->dir);
-	assert_int_equal(system(cmd), 0);
+	assert_int_equal(tc_rmtree(f->dir), 0);
 	free(f);
 	return 0;
 }

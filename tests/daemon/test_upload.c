@@ -16,6 +16,7 @@
 #include "upload.h"
 #include "store.h"
 #include "err.h"
+#include "tc.h"
 
 struct fx {
 	char dir[256], db[300], tok[300];
@@ -28,19 +29,13 @@ setup(void **state)
 {
 	struct fx *fx = calloc(1, sizeof *fx);
 	struct store_test t = { 0 };
-	const char *tmp = getenv("TMPDIR");
 	char err[FR_ERRLEN];
-	FILE *fp;
 
 	assert_non_null(fx);
-	snprintf(fx->dir, sizeof fx->dir, "%s/test_upload.XXXXXX",
-		 tmp != NULL && *tmp != '\0' ? tmp : "/tmp");
-	assert_non_null(mkdtemp(fx->dir));
+	assert_int_equal(tc_tmpdir(fx->dir, sizeof fx->dir, "upload"), 0);
 	snprintf(fx->db, sizeof fx->db, "%s/u.db", fx->dir);
 	snprintf(fx->tok, sizeof fx->tok, "%s/token", fx->dir);
-	assert_non_null(fp = fopen(fx->tok, "w"));
-	fputs("tok-123\n", fp);
-	fclose(fp);
+	assert_int_equal(tc_write(fx->tok, "tok-123\n"), 0);
 	assert_int_equal(store_open(&fx->st, fx->db, err, sizeof err), 0);
 	t.name = "u";
 	t.recipe_text = "[test]\n";
@@ -56,16 +51,9 @@ static int
 teardown(void **state)
 {
 	struct fx *fx = *state;
-	char p[400];
 
 	store_close(fx->st);
-	unlink(fx->tok);
-	unlink(fx->db);
-	snprintf(p, sizeof p, "%s-wal", fx->db);
-	unlink(p);
-	snprintf(p, sizeof p, "%s-shm", fx->db);
-	unlink(p);
-	rmdir(fx->dir);
+	assert_int_equal(tc_rmtree(fx->dir), 0);
 	free(fx);
 	return 0;
 }

@@ -17,13 +17,14 @@
 #include <cmocka.h>
 #include "driver.h"
 #include "store.h"
+#include "tc.h"
 
 /* More than two of the backend's chunks (4096 frames), not a multiple. */
 #define NFRAMES 8292
 #define ODD     4200         /* the frame whose recorded stress set point differs */
 
 struct fx {
-	char          dir[64], db[128];
+	char          dir[256], db[320];
 	struct store *st;
 	int64_t       id, other;
 };
@@ -58,8 +59,7 @@ setup(void **state)
 	struct frame f;
 
 	assert_non_null(fx);
-	snprintf(fx->dir, sizeof fx->dir, "/tmp/fracrig-test-replay-XXXXXX");
-	assert_non_null(mkdtemp(fx->dir));
+	assert_int_equal(tc_tmpdir(fx->dir, sizeof fx->dir, "replay"), 0);
 	snprintf(fx->db, sizeof fx->db, "%s/t.db", fx->dir);
 	assert_int_equal(store_open(&fx->st, fx->db, err, sizeof err), 0);
 	fx->id = begin(fx->st);
@@ -81,15 +81,9 @@ static int
 teardown(void **state)
 {
 	struct fx *fx = *state;
-	char path[192];
-	static const char *const suffix[] = { "", "-wal", "-shm", "-journal" };
 
 	store_close(fx->st);
-	for (size_t k = 0; k < sizeof suffix / sizeof *suffix; k++) {
-		snprintf(path, sizeof path, "%s%s", fx->db, suffix[k]);
-		unlink(path);
-	}
-	rmdir(fx->dir);
+	assert_int_equal(tc_rmtree(fx->dir), 0);
 	free(fx);
 	return 0;
 }

@@ -46,8 +46,7 @@ setup(void **state)
 	struct fx *fx = calloc(1, sizeof *fx);
 
 	assert_non_null(fx);
-	snprintf(fx->dir, sizeof fx->dir, "/tmp/fracrig-test-store-XXXXXX");
-	assert_non_null(mkdtemp(fx->dir));
+	assert_int_equal(tc_tmpdir(fx->dir, sizeof fx->dir, "store"), 0);
 	snprintf(fx->db, sizeof fx->db, "%s/t.db", fx->dir);
 	*state = fx;
 	return 0;
@@ -57,21 +56,9 @@ static int
 teardown(void **state)
 {
 	struct fx *fx = *state;
-	char path[512];
-	struct dirent *de;
-	DIR *d;
 
 	store_close(fx->st);
-	if ((d = opendir(fx->dir)) != NULL) {
-		while ((de = readdir(d)) != NULL) {
-			if (strcmp(de->d_name, ".") == 0 || strcmp(de->d_name, "..") == 0)
-				continue;
-			snprintf(path, sizeof path, "%s/%s", fx->dir, de->d_name);
-			unlink(path);
-		}
-		closedir(d);
-	}
-	rmdir(fx->dir);
+	assert_int_equal(tc_rmtree(fx->dir), 0);
 	free(fx);
 	return 0;
 }

@@ -15,6 +15,7 @@
 #include <unistd.h>
 #include "conf.h"
 #include "err.h"
+#include "tc.h"
 
 struct tconf {
 	double   temperature;
@@ -77,8 +78,7 @@ static int
 setup(void **state)
 {
 	(void)state;
-	snprintf(dir, sizeof dir, "/tmp/test_conf.XXXXXX");
-	if (mkdtemp(dir) == NULL)
+	if (tc_tmpdir(dir, sizeof dir, "conf") < 0)
 		return -1;
 	snprintf(path, sizeof path, "%s/t.ini", dir);
 	return 0;
@@ -88,8 +88,7 @@ static int
 teardown(void **state)
 {
 	(void)state;
-	unlink(path);
-	return rmdir(dir);
+	return tc_rmtree(dir);
 }
 
 static void
