@@ -7,7 +7,7 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 FRACSIM = os.environ.get("FRACSIM", os.path.join(os.environ.get("FRACRIG_SRCDIR", os.getcwd()),
                                                  "build", "sim", "fracsim"))
 from common import FRACRIG, SRC, check, db, finish, fracrig, read, tmpdir, wait_for, write  # noqa: E402

@@ -12,7 +12,7 @@ import sqlite3
 import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import FRACRIG, SRC, check, db, finish, fracrig, tmpdir  # noqa: E402
 
 RECIPE = "etc/recipes/baseline-3-27.ini"

@@ -12,9 +12,9 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import FRACRIG, check, db, finish, fracrig, tmpdir, wait_for  # noqa: E402
-from daemon_common import FRACRIGD, Daemon, read_line, recipe, rig_config  # noqa: E402
+from common import FRACRIGD, Daemon, read_line, recipe, rig_config  # noqa: E402
 
 CHANNELS = 19
 

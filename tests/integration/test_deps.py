@@ -9,7 +9,7 @@ import re
 import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import SRC, check, finish  # noqa: E402
 
 deps = open(os.path.join(SRC, ".ci", "install-deps")).read()

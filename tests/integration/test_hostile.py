@@ -11,9 +11,9 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import FRACRIG, SRC, check, db, finish, fracrig, tmpdir  # noqa: E402
-from daemon_common import FRACRIGD, Daemon, read_line, recipe, rig_config  # noqa: E402
+from common import FRACRIGD, Daemon, read_line, recipe, rig_config  # noqa: E402
 
 
 def sha(path):

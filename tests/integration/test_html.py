@@ -15,7 +15,7 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import check, finish, fracrig, load_json, read, tmpdir, write  # noqa: E402
 
 work = tmpdir()

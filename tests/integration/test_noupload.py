@@ -9,9 +9,9 @@ import os
 import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import check, finish, fracrig  # noqa: E402
-from daemon_common import FRACRIGD, recipe, rig_config  # noqa: E402
+from common import FRACRIGD, recipe, rig_config  # noqa: E402
 from common import tmpdir  # noqa: E402
 
 NOSUPPORT = "this build has no upload support (configured with -Dcurl=disabled"

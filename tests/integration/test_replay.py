@@ -6,9 +6,9 @@ import os
 import shutil
 import sys
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import check, db, finish, fracrig, tmpdir  # noqa: E402
-from daemon_common import recipe, rig_config  # noqa: E402
+from common import recipe, rig_config  # noqa: E402
 
 work = tmpdir()
 conf = rig_config(work)

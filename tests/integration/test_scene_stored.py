@@ -11,9 +11,9 @@ import shutil
 import sqlite3
 import sys
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import check, finish, fracrig, tmpdir  # noqa: E402
-from daemon_common import SRC, recipe, rig_config  # noqa: E402
+from common import SRC, recipe, rig_config  # noqa: E402
 
 work = tmpdir()
 scenes = os.path.join(work, "scenes")

@@ -7,14 +7,16 @@ not in it; a reader of a clone could not follow a reference to them.  What
 a reader needs of them is now sim/PHYSICS.md (the physics) and the README's
 "Layout" (the design map).  This test keeps it that way.
 
-Standard library only.  The forbidden names are assembled from pieces so
+Standard library only (and tests/common).  The forbidden names are assembled from pieces so
 that this file does not cite them itself."""
 import os
 import re
 import subprocess
 import sys
 
-SRC = os.environ.get("FRACRIG_SRCDIR", os.getcwd())
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from common import SRC, check, finish  # noqa: E402
+
 PHYSICS = "sim/PHYSICS.md"
 
 _MD = r"\.md"
@@ -33,19 +35,6 @@ CITE = re.compile(r"sim/PHYSICS" + _MD + r"[\s*;#/,(]*((?:§\d+(?:\.\d+)?(?:\s*(
 SECTION = re.compile(r"§(\d+)(?:\.(\d+))?")
 
 SKIP_DIRS = {".git", "subprojects", "__pycache__"}
-
-_failures = []
-_passed = 0
-
-
-def check(cond, what):
-    global _passed
-    if cond:
-        _passed += 1
-    else:
-        _failures.append(what)
-        print("FAIL: " + what, file=sys.stderr)
-
 
 def tracked_files():
     """git ls-files when the tree is a checkout; otherwise a walk of the
@@ -157,5 +146,4 @@ for rel in files:
     ncite += len(CITE.findall(text))
 check(ncite > 20, "the tree cites %s sections (%d citations seen)" % (PHYSICS, ncite))
 
-print("%d passed, %d failed" % (_passed, len(_failures)))
-sys.exit(1 if _failures else 0)
+finish()

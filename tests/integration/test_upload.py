@@ -14,9 +14,9 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import SRC, check, db, finish, fracrig, read, reserved_port, tmpdir, wait_for, write  # noqa: E402
-from daemon_common import Daemon, recipe, rig_config, start_request  # noqa: E402
+from common import Daemon, recipe, rig_config, start_request  # noqa: E402
 
 SERVER = os.path.join(SRC, "tests", "http_server.py")
 TOKEN = "s3cr3t-t0ken-4-lims"
