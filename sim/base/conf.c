@@ -784,9 +784,8 @@ conf_load(const char *path, const struct conf_key *keys, size_t nkeys,
 	  void *obj, conf_other_fn other, char **text_out,
 	  char *err, size_t errlen)
 {
-	struct ctx c = { .path = path, .keys = keys, .nkeys = nkeys,
-	    .obj = obj, .other = other, .err = err, .errlen = errlen };
 	char *text = NULL;
+	size_t len = 0;
 	int rc;
 
 	if (text_out != NULL)
@@ -795,12 +794,12 @@ conf_load(const char *path, const struct conf_key *keys, size_t nkeys,
 		seterr(err, errlen, "conf_load: invalid argument");
 		return FR_EINVAL;
 	}
-	rc = read_whole(path, &text, &c.len, err, errlen);
+	rc = read_whole(path, &text, &len, err, errlen);
 	if (rc < 0)
 		return rc;
-	c.text = text;
-	rc = parse_text(&c);
-	ctx_free(&c);
+	/* A file is its text: the one parse of conf_load_text, which need
+	 * not copy what is already the caller's buffer. */
+	rc = conf_load_text(path, text, len, keys, nkeys, obj, other, NULL, err, errlen);
 	if (rc == 0 && text_out != NULL) {
 		*text_out = text;
 		text = NULL;
