@@ -16,6 +16,7 @@ unit_tests = {
   'sim/conf'       : [fracsim_dep],
   'sim/fluid'      : [fracsim_dep],
   'sim/scene'      : [fracsim_dep],
+  'sim/scene_sched': [fracsim_dep],
   'sim/cell'       : [fracsim_dep],
   'sim/analytic'   : [fracsim_dep],
   'sim/verify'     : [fracsim_dep],

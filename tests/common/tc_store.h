@@ -10,6 +10,7 @@
 #define FR_TC_STORE_H
 
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include "err.h"
 #include "store.h"
