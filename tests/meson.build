@@ -44,6 +44,7 @@ unit_tests = {
   'daemon/clock'   : [fracd_dep],
   'daemon/control' : [fracd_dep],
   'daemon/cmd'     : [fracd_dep],
+  'daemon/replay'  : [fracd_dep],
 }
 # The sender's unit test needs libcurl (-Dcurl); without it the refusals
 # are checked by integration/noupload instead.
