@@ -182,6 +182,43 @@ test_mismatch_names_the_frame(void **state)
 	drv_close(d);
 }
 
+/* A recording of exactly two chunks: the second chunk ends the
+ * recording only when the next read finds nothing, and the count the
+ * error names is still every frame, none lost or repeated at the seam. */
+static void
+test_whole_chunks(void **state)
+{
+	struct fx *fx = *state;
+	struct drv_config cfg = { .replay_store = fx->st, .replay_test = fx->other,
+				  .replay_t0 = -1e300 };
+	struct drv *d = NULL;
+	struct frame f;
+	char err[FR_ERRLEN], want[256];
+	const int n = 2 * 4096;
+
+	for (int i = 0; i < n; i++) {
+		f.t = 0.5 * i;
+		for (int c = 0; c < CH_COUNT; c++)
+			f.v[c] = NAN;
+		f.v[CH_DP] = 7.0 * i;
+		assert_int_equal(store_frame(fx->st, fx->other, i, 0, 1, &f), 0);
+	}
+	assert_int_equal(store_flush(fx->st), 0);
+	assert_int_equal(drv_open(&d, "replay", &cfg, err, sizeof err), 0);
+	for (int i = 0; i < n; i++) {
+		if (drv_read_frame(d, &f) != 0)
+			fail_msg("frame %d: %s", i, d->err);
+		assert_true(f.t == 0.5 * i);
+		assert_true(f.v[CH_DP] == 7.0 * i);
+		assert_int_equal(drv_advance(d, 0.5), 0);
+	}
+	assert_int_equal(drv_read_frame(d, &f), FR_EDRIVER);
+	snprintf(want, sizeof want, "replay: the recording of test %lld ends after %d frames, "
+		 "but the sequencer wants more", (long long)fx->other, n);
+	assert_string_equal(d->err, want);
+	drv_close(d);
+}
+
 int
 main(void)
 {
@@ -191,6 +228,7 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_streams_across_chunks, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_from_t0, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_mismatch_names_the_frame, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_whole_chunks, setup, teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
