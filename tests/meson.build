@@ -75,6 +75,14 @@ test_physonly = executable('test_physonly', 'sim/test_physonly.c',
   link_args : ['-Wl,--no-as-needed'])
 test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit')
 
+# The daemon's socket commands (fracrigd_cmd.c) are the daemon program's,
+# not the library's: the test builds them with it.
+test_fracrigd_cmd = executable('test_fracrigd_cmd', 'daemon/test_fracrigd_cmd.c',
+  '../daemon/fracrigd_cmd.c', '../daemon/deliver.c',
+  include_directories : config_inc,
+  dependencies : [fracd_dep, cmocka_dep, tc_dep])
+test('daemon/fracrigd_cmd', test_fracrigd_cmd, env : test_env, workdir : srcdir, suite : 'unit')
+
 # The interop tests' window on driver.h: one frame from any backend.
 mbframe = executable('mbframe', 'drivers/mbframe.c', dependencies : [drivers_dep])
 test_env.set('MBFRAME', mbframe.full_path())
