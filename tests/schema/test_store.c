@@ -365,6 +365,97 @@ test_round_trip(void **state)
 	store_test_list_free(list, n);
 }
 
+/* The readers with three tests in one database: each reads its own
+ * test's rows only, in their order; the newest result of a stage wins;
+ * a test with nothing reads as empty; the list is every test in id order
+ * with its own fields; a chunk read never crosses into another test. */
+static void
+test_readers_many(void **state)
+{
+	struct fx *fx = *state;
+	struct store_result res = { 0 }, *r;
+	struct store_event *e;
+	struct store_test *list;
+	struct frame f, buf[8];
+	int64_t a, b, c, next, nf;
+	double t0, t1;
+	size_t n;
+
+	open_ok(fx);
+	a = begin_test(fx);
+	b = begin_test(fx);
+	c = begin_test(fx);
+	for (int i = 0; i < 5; i++) {
+		make_frame(&f, i, 100.0 * (double)a);
+		assert_int_equal(store_frame(fx->st, a, i, 0, 1, &f), 0);
+		make_frame(&f, 10 + i, 100.0 * (double)b);
+		assert_int_equal(store_frame(fx->st, b, i, 0, 1, &f), 0);
+	}
+	assert_int_equal(store_flush(fx->st), 0);
+	/* results: a has stage 0 twice (the second wins) and stage 2; b none */
+	res.test_id = a;
+	snprintf(res.method, sizeof res.method, "darcy-2");
+	res.conductivity = 1e-12;
+	res.stage_idx = 2;
+	assert_int_equal(store_result_put(fx->st, &res), 0);
+	res.stage_idx = 0;
+	assert_int_equal(store_result_put(fx->st, &res), 0);
+	res.conductivity = 4e-12;
+	assert_int_equal(store_result_put(fx->st, &res), 0);
+	assert_int_equal(store_event(fx->st, b, 7.5, "warn", "fault", "b's %s", "first"), 0);
+	assert_int_equal(store_event(fx->st, a, 1.0, "info", "state", "a's only"), 0);
+	assert_int_equal(store_event(fx->st, b, 8.0, "alarm", "safety", "b's second"), 0);
+	assert_int_equal(store_test_finish(fx->st, b, "aborted", "operator"), 0);
+
+	assert_int_equal(store_results_get(fx->st, a, &r, &n), 0);
+	assert_int_equal(n, 2);
+	assert_int_equal(r[0].stage_idx, 0);
+	assert_double_equal(r[0].conductivity, 4e-12, 0);
+	assert_int_equal(r[1].stage_idx, 2);
+	assert_double_equal(r[1].conductivity, 1e-12, 0);
+	free(r);
+	assert_int_equal(store_results_get(fx->st, b, &r, &n), 0);
+	assert_int_equal(n, 0);
+	free(r);
+	assert_int_equal(store_events_get(fx->st, b, &e, &n), 0);
+	assert_int_equal(n, 2);
+	assert_string_equal(e[0].msg, "b's first");
+	assert_double_equal(e[0].t, 7.5, 0);
+	assert_string_equal(e[1].level, "alarm");
+	assert_string_equal(e[1].msg, "b's second");
+	free(e);
+	assert_int_equal(store_events_get(fx->st, c, &e, &n), 0);
+	assert_int_equal(n, 0);
+	free(e);
+	/* frames: b's own times and values, the span of each, c none */
+	assert_int_equal(store_frames_chunk(fx->st, b, 0, -1e300, buf, 8, &n, &next), 0);
+	assert_int_equal(n, 5);
+	assert_int_equal(next, 5);
+	for (size_t i = 0; i < n; i++) {
+		assert_double_equal(buf[i].t, 10.0 + (double)i, 0);
+		assert_double_equal(buf[i].v[CH_DP], 100.0 * (double)b + CH_DP, 0);
+	}
+	assert_int_equal(store_frames_chunk(fx->st, b, 3, -1e300, buf, 8, &n, &next), 0);
+	assert_int_equal(n, 2);
+	assert_double_equal(buf[0].t, 13.0, 0);
+	assert_int_equal(store_frames_span(fx->st, a, &nf, &t0, &t1), 0);
+	assert_true(nf == 5 && t0 == 0.0 && t1 == 4.0);
+	assert_int_equal(store_frames_span(fx->st, c, &nf, &t0, &t1), 0);
+	assert_true(nf == 0 && isnan(t0) && isnan(t1));
+	assert_int_equal(store_frames_chunk(fx->st, c, 0, -1e300, buf, 8, &n, &next), 0);
+	assert_int_equal(n, 0);
+	assert_int_equal(next, 0);
+	/* the list: all three, by id, each its own status */
+	assert_int_equal(store_test_list(fx->st, &list, &n), 0);
+	assert_int_equal(n, 3);
+	assert_true(list[0].id == a && list[1].id == b && list[2].id == c);
+	assert_string_equal(list[0].status, "running");
+	assert_string_equal(list[1].status, "aborted");
+	assert_string_equal(list[1].reason, "operator");
+	assert_string_equal(list[2].name, "baseline");
+	store_test_list_free(list, n);
+}
+
 static void
 test_raw_samples_view(void **state)
 {
@@ -1026,6 +1117,7 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_open_creates_schema, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_reopen_idempotent, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_round_trip, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_readers_many, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_raw_samples_view, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_commit_interval, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_frame_errors, setup, teardown),
