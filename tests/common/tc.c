@@ -8,6 +8,17 @@
 #include <unistd.h>
 #include "tc.h"
 
+const char tc_recipe_short[] =
+	"[test]\nname = short\noperator = it\nsample = s-1\n"
+	"[cell]\nlength = 10 cm\nwidth = 5 cm\n"
+	"[proppant]\nmesh = 20/40\nloading = 5 kg/m2\ntype = ceramic\n"
+	"[fluid]\nname = 2 wt% KCl brine\nviscosity = auto\nsalinity = 2 %\n"
+	"[conditions]\ntemperature = 26 C\nback_pressure = 1 atm\nflow = 200 mL/min\n"
+	"ramp = 3 MPa/min\n[fines]\nfraction = 0 %\n"
+	"[stages]\nstress = 3 MPa, 9 MPa\nhold = 3 min\n"
+	"[stability]\nwindow = 1 min\nthreshold = 1 %\ntimeout = 30 min\n"
+	"measure = 1 min\ntick = 1 s\n";
+
 const char *
 tc_src(const char *rel, char *buf, size_t n)
 {

@@ -30,6 +30,11 @@ int tc_write(const char *path, const char *text);
  * it. */
 int tc_tmpfile(char *buf, size_t n, const char *tag, const char *text);
 
+/* A short recipe for tests that run a whole test: two stages (3 and
+ * 9 MPa) of 3 min, 1 min windows, 1 s ticks, no fines -- some 10 min of
+ * test time, well under a second on the virtual clock. */
+extern const char tc_recipe_short[];
+
 /* The register map of every encoding: each channel once, every encoding
  * at least once, a gap between blocks.  The set points (holding 0..11)
  * and stress .. p_in (input 0..9) sit on device a at 127.0.0.1:port_a,

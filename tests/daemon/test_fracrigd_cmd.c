@@ -23,17 +23,6 @@
 #include "tc_assert.h"
 #include "tc_store.h"
 
-static const char recipe[] =
-	"[test]\nname = command unit\noperator = it\nsample = cmd-1\n"
-	"[cell]\nlength = 10 cm\nwidth = 5 cm\n"
-	"[proppant]\nmesh = 20/40\nloading = 5 kg/m2\ntype = ceramic\n"
-	"[fluid]\nname = 2 wt% KCl brine\nviscosity = auto\nsalinity = 2 %\n"
-	"[conditions]\ntemperature = 26 C\nback_pressure = 1 atm\nflow = 200 mL/min\n"
-	"ramp = 3 MPa/min\n[fines]\nfraction = 0 %\n"
-	"[stages]\nstress = 3 MPa, 9 MPa\nhold = 3 min\n"
-	"[stability]\nwindow = 1 min\nthreshold = 1 %\ntimeout = 30 min\n"
-	"measure = 1 min\ntick = 1 s\n";
-
 struct fx {
 	struct tc_db db;
 	struct dmn   g;
@@ -170,15 +159,15 @@ test_a_test(void **state)
 	long ticks = 0;
 	size_t nr;
 
-	j = ask(fx, "start", "{s:s, s:s}", "recipe", "cmd\x01.ini", "text", recipe);
+	j = ask(fx, "start", "{s:s, s:s}", "recipe", "cmd\x01.ini", "text", tc_recipe_short);
 	want_ok(j);
 	id = num(j, "test");
 	assert_true(id >= 1);
-	assert_string_equal(str(j, "name"), "command unit");
+	assert_string_equal(str(j, "name"), "short");
 	assert_int_equal(num(j, "n_stages"), 2);
 	json_decref(j);
 	assert_true(fx->g.running);
-	refused(ask(fx, "start", "{s:s}", "text", recipe), "is running (abort it first)");
+	refused(ask(fx, "start", "{s:s}", "text", tc_recipe_short), "is running (abort it first)");
 	for (int i = 0; i < 10; i++)
 		dmn_tick(&fx->g);
 	j = ask(fx, "status", NULL);
@@ -215,7 +204,7 @@ test_a_test(void **state)
 	t = json_array_get(json_object_get(j, "tests"), 0);
 	assert_int_equal(num(t, "id"), id);
 	assert_string_equal(str(t, "status"), "completed");
-	assert_string_equal(str(t, "name"), "command unit");
+	assert_string_equal(str(t, "name"), "short");
 	assert_true(num(t, "ticks") > 360);
 	json_decref(j);
 	/* The report, by id and as "last": its two stages' results. */
@@ -248,7 +237,7 @@ test_a_test(void **state)
 	refused(ask(fx, "report", "{s:f}", "test", 1.5), "\"test\" must be a test id or \"last\"");
 	refused(ask(fx, "report", "{s:I}", "test", id + 7), "");
 	/* A second test, aborted by the operator. */
-	j = ask(fx, "start", "{s:s}", "text", recipe);
+	j = ask(fx, "start", "{s:s}", "text", tc_recipe_short);
 	want_ok(j);
 	assert_int_equal(num(j, "test"), id + 1);
 	json_decref(j);

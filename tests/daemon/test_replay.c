@@ -25,17 +25,6 @@
 #include "store.h"
 #include "tc.h"
 
-static const char recipe[] =
-	"[test]\nname = replay unit\noperator = it\nsample = rp-1\n"
-	"[cell]\nlength = 10 cm\nwidth = 5 cm\n"
-	"[proppant]\nmesh = 20/40\nloading = 5 kg/m2\ntype = ceramic\n"
-	"[fluid]\nname = 2 wt% KCl brine\nviscosity = auto\nsalinity = 2 %\n"
-	"[conditions]\ntemperature = 26 C\nback_pressure = 1 atm\nflow = 200 mL/min\n"
-	"ramp = 3 MPa/min\n[fines]\nfraction = 0 %\n"
-	"[stages]\nstress = 3 MPa, 9 MPa\nhold = 3 min\n"
-	"[stability]\nwindow = 1 min\nthreshold = 1 %\ntimeout = 30 min\n"
-	"measure = 1 min\ntick = 1 s\n";
-
 struct fx {
 	char                 dir[256], db[320], reports[320];
 	int64_t              id;       /* the recorded test */
@@ -57,7 +46,7 @@ setup(void **state)
 	snprintf(rpath, sizeof rpath, "%s/r.ini", fx->dir);
 	snprintf(fx->db, sizeof fx->db, "%s/t.db", fx->dir);
 	snprintf(fx->reports, sizeof fx->reports, "%s/reports", fx->dir);
-	assert_int_equal(tc_write(rpath, recipe), 0);
+	assert_int_equal(tc_write(rpath, tc_recipe_short), 0);
 	o.recipe_path = rpath;
 	o.db_path = fx->db;
 	o.report_dir = fx->reports;
