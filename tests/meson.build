@@ -9,12 +9,14 @@ test_env.set('FRACSIM', fracsim.full_path())
 test_env.set('FRACRIGD', fracrigd.full_path())
 test_env.set('ASAN_OPTIONS', 'abort_on_error=1:detect_leaks=1')
 test_env.set('UBSAN_OPTIONS', 'halt_on_error=1:print_stacktrace=1')
+subdir('common')
 
 unit_tests = {
   'sim/units'      : [fracsim_dep],
   'sim/conf'       : [fracsim_dep],
   'sim/fluid'      : [fracsim_dep],
   'sim/scene'      : [fracsim_dep],
+  'sim/scene_sched': [fracsim_dep],
   'sim/cell'       : [fracsim_dep],
   'sim/analytic'   : [fracsim_dep],
   'sim/verify'     : [fracsim_dep],
@@ -42,6 +44,7 @@ unit_tests = {
   'daemon/clock'   : [fracd_dep],
   'daemon/control' : [fracd_dep],
   'daemon/cmd'     : [fracd_dep],
+  'daemon/replay'  : [fracd_dep],
 }
 # The sender's unit test needs libcurl (-Dcurl); without it the refusals
 # are checked by integration/noupload instead.
@@ -52,7 +55,7 @@ foreach name, deps : unit_tests
   parts = name.split('/')
   exe = executable('test_' + parts[1], parts[0] / 'test_' + parts[1] + '.c',
     include_directories : config_inc,
-    dependencies : deps + [cmocka_dep])
+    dependencies : deps + [cmocka_dep, tc_dep])
   test(name, exe, env : test_env, workdir : srcdir, suite : 'unit', timeout : 120)
 endforeach
 
@@ -60,7 +63,7 @@ endforeach
 # the instruments see no physics; its last cases run the registered tiers.
 test_rig = executable('test_rig', 'sim/test_rig.c',
   include_directories : config_inc,
-  dependencies : [fracsim_dep, cmocka_dep])
+  dependencies : [fracsim_dep, cmocka_dep, tc_dep])
 test('sim/rig', test_rig, env : test_env, workdir : srcdir, suite : 'unit')
 
 # The physics library alone: built from simphys_dep with no Modbus part,
@@ -71,6 +74,14 @@ test_physonly = executable('test_physonly', 'sim/test_physonly.c',
   dependencies : [simphys_dep, cmocka_dep],
   link_args : ['-Wl,--no-as-needed'])
 test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit')
+
+# The daemon's socket commands (fracrigd_cmd.c) are the daemon program's,
+# not the library's: the test builds them with it.
+test_fracrigd_cmd = executable('test_fracrigd_cmd', 'daemon/test_fracrigd_cmd.c',
+  '../daemon/fracrigd_cmd.c', '../daemon/deliver.c',
+  include_directories : config_inc,
+  dependencies : [fracd_dep, cmocka_dep, tc_dep])
+test('daemon/fracrigd_cmd', test_fracrigd_cmd, env : test_env, workdir : srcdir, suite : 'unit')
 
 # The interop tests' window on driver.h: one frame from any backend.
 mbframe = executable('mbframe', 'drivers/mbframe.c', dependencies : [drivers_dep])
