@@ -13,6 +13,7 @@
 #include "control.h"
 #include "cmd.h"
 #include "err.h"
+#include "util.h"
 
 struct client {
 	int    fd;                      /* -1: free slot */
@@ -40,19 +41,10 @@ struct ctl {
 	struct client c[CTL_MAX_CLIENTS];
 };
 
-static double
-mono_now(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 void
 ctl_set_clock(struct ctl *s, double (*now)(void))
 {
-	s->now = now != NULL ? now : mono_now;
+	s->now = now != NULL ? now : fr_mono_s;
 }
 
 json_t *
@@ -167,7 +159,7 @@ ctl_open(struct ctl **out, const char *path, ctl_handler fn, void *user,
 		s->c[i].fd = -1;
 	s->fn = fn;
 	s->user = user;
-	s->now = mono_now;
+	s->now = fr_mono_s;
 	memset(&sa, 0, sizeof sa);
 	sa.sun_family = AF_UNIX;
 	if (strlen(path) >= sizeof sa.sun_path) {

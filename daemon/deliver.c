@@ -10,6 +10,7 @@
 #include "err.h"
 #include "log.h"
 #include "upload.h"
+#include "util.h"
 
 #if HAVE_CURL
 #include <curl/curl.h>
@@ -36,24 +37,6 @@ struct deliver {
 	double              next_check; /* wall s: look at the outbox again */
 	char                last_error[256];
 };
-
-static double
-mono_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
-static double
-wall_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_REALTIME, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 /* libcurl: watch fd for `what`, or stop watching it. */
 static int
@@ -90,7 +73,7 @@ on_timer(CURLM *m, long ms, void *user)
 	struct deliver *d = user;
 
 	(void)m;
-	d->timer_at = ms < 0 ? NAN : mono_s() + (double)ms / 1000.0;
+	d->timer_at = ms < 0 ? NAN : fr_mono_s() + (double)ms / 1000.0;
 	return 0;
 }
 
@@ -193,9 +176,9 @@ deliver_timeout(const struct deliver *d, int caller_ms)
 		return caller_ms;
 	if (d->x != NULL) {
 		if (isfinite(d->timer_at))
-			ms = ms_until(d->timer_at - mono_s());
+			ms = ms_until(d->timer_at - fr_mono_s());
 	} else {
-		ms = ms_until(d->next_check - wall_s());
+		ms = ms_until(d->next_check - fr_wall_s());
 	}
 	if (ms < 0)
 		return caller_ms;
@@ -214,7 +197,7 @@ static void
 finished(struct deliver *d, CURLcode cc)
 {
 	struct upload_attempt a;
-	double now = wall_s();
+	double now = fr_wall_s();
 
 	upload_xfer_result(d->x, cc, &a);
 	if (upload_record(d->st, &d->row, &a, now, NULL) < 0)
@@ -251,7 +234,7 @@ start_due(struct deliver *d)
 {
 	struct store_outbox_summary sum;
 	struct store_outbox *v = NULL;
-	double now = wall_s();
+	double now = fr_wall_s();
 	size_t n = 0;
 	int rc;
 
@@ -312,7 +295,7 @@ deliver_process(struct deliver *d, const struct pollfd *pfd, size_t n)
 				ev |= CURL_CSELECT_ERR;
 			curl_multi_socket_action(d->multi, pfd[i].fd, ev, &running);
 		}
-		if (isfinite(d->timer_at) && mono_s() >= d->timer_at) {
+		if (isfinite(d->timer_at) && fr_mono_s() >= d->timer_at) {
 			d->timer_at = NAN;
 			curl_multi_socket_action(d->multi, CURL_SOCKET_TIMEOUT, 0, &running);
 		}
@@ -336,7 +319,7 @@ deliver_status(struct deliver *d)
 
 	if (d == NULL || store_outbox_summary(d->st, &sum) < 0)
 		return NULL;
-	next = isfinite(sum.next_attempt) ? json_real(fmax(sum.next_attempt - wall_s(), 0))
+	next = isfinite(sum.next_attempt) ? json_real(fmax(sum.next_attempt - fr_wall_s(), 0))
 					  : json_null();
 	return json_pack("{s:s, s:I, s:I, s:I, s:b, s:o, s:s}",
 			 "url", upload_url_shown(d->u),

@@ -12,17 +12,9 @@
 #include "log.h"
 #include "report.h"
 #include "safety.h"
+#include "util.h"
 
 #define FRAME_PERIOD 0.2     /* wall s between frames sent to watchers */
-
-static double
-wall_s(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 static void
 on_event(void *user, double t, const char *level, const char *kind, const char *msg)
@@ -180,11 +172,11 @@ on_tick(void *user, struct run_ctx *x)
 	struct dmn *g = user;
 
 	(void)x;
-	if (ctl_watchers(g->ctl) > 0 && wall_s() - g->t_sent >= FRAME_PERIOD) {
+	if (ctl_watchers(g->ctl) > 0 && fr_mono_s() - g->t_sent >= FRAME_PERIOD) {
 		json_t *j = progress(g);
 		ctl_broadcast(g->ctl, j);
 		json_decref(j);
-		g->t_sent = wall_s();
+		g->t_sent = fr_mono_s();
 	}
 }
 

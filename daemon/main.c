@@ -21,6 +21,7 @@
 #include "store.h"
 #include "units.h"
 #include "upload.h"
+#include "util.h"
 
 static volatile sig_atomic_t stop_flag;
 
@@ -357,15 +358,6 @@ out:
 
 /* ---- delivery to the lab's server (upload.h) ---- */
 
-static double
-wall_now(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_REALTIME, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
 static void
 nap(double s)
 {
@@ -422,7 +414,7 @@ new_uploader(const struct rigconf *c, const char *url, struct uploader **u)
 static int
 send_outbox(struct uploader *u, struct store *st, double wait)
 {
-	double end = wall_now() + wait;
+	double end = fr_wall_s() + wait;
 	struct upload_stats s;
 	char err[FR_ERRLEN];
 
@@ -431,7 +423,7 @@ send_outbox(struct uploader *u, struct store *st, double wait)
 		size_t n = 0;
 		double next = INFINITY;
 
-		if (upload_send_due(u, st, wall_now(), (size_t)-1, &s, err, sizeof err) < 0 ||
+		if (upload_send_due(u, st, fr_wall_s(), (size_t)-1, &s, err, sizeof err) < 0 ||
 		    store_outbox_list(st, STORE_OUTBOX_PENDING, 0, &v, &n) < 0) {
 			log_msg(LOG_ERR, "%s", s.tried ? err : store_errmsg(st));
 			return RUN_IOERR;
@@ -440,9 +432,9 @@ send_outbox(struct uploader *u, struct store *st, double wait)
 			if (v[i].next_attempt < next)
 				next = v[i].next_attempt;
 		store_outbox_free(v, n);
-		if (n == 0 || wall_now() >= end || next > end)
+		if (n == 0 || fr_wall_s() >= end || next > end)
 			return n == 0 ? RUN_OK : RUN_INCOMPLETE;
-		nap(next - wall_now());
+		nap(next - fr_wall_s());
 	}
 }
 
@@ -484,7 +476,7 @@ cmd_outbox(const struct cli_verb *self, int argc, char **argv)
 	printf("%4s  %4s  %-9s  %4s  %8s  %4s  %-42s  %s\n", "id", "test", "status",
 	       "try", "next (s)", "http", "idempotency key", "last error");
 	for (size_t k = 0; k < n; k++) {
-		double dt = v[k].next_attempt - wall_now();
+		double dt = v[k].next_attempt - fr_wall_s();
 		printf("%4lld  %4lld  %-9s  %4d  %8.0f  %4d  %-42s  %s\n", (long long)v[k].id,
 		       (long long)v[k].test_id, v[k].status, v[k].attempts,
 		       strcmp(v[k].status, "pending") == 0 && dt > 0 ? dt : 0.0,

@@ -18,6 +18,7 @@
 #include "err.h"
 #include "recipe.h"
 #include "units.h"
+#include "util.h"
 
 /* What a run can live with.  A value outside these bounds is not a slow
  * test but a broken one: a hold or a timeout of a million hours, a window
@@ -137,24 +138,10 @@ static const char stress_expect[] =
 
 /* ---- [stages] stress ---- */
 
-/* Trim blanks in place; returns the first non-blank. */
-static char *
-trim(char *s)
-{
-	char *e;
-
-	while (isspace((unsigned char)*s))
-		s++;
-	e = s + strlen(s);
-	while (e > s && isspace((unsigned char)e[-1]))
-		*--e = '\0';
-	return s;
-}
-
 static int
 stress_one(char *text, double *si, char *err, size_t errlen)
 {
-	char *t = trim(text);
+	char *t = fr_trim(text);
 	int rc;
 
 	if (*t == '\0') {
@@ -193,7 +180,7 @@ stress_range(struct recipe *r, char *buf, char *to, char *err, size_t errlen)
 	k = nearbyint(n);
 	if (fabs(n - k) > 1e-9 * fmax(n, 1.0)) {
 		snprintf(err, errlen, "step %s does not divide %s to %s evenly "
-			 "(%.6g steps)", trim(step + 6), trim(buf), trim(to + 4), n);
+			 "(%.6g steps)", fr_trim(step + 6), fr_trim(buf), fr_trim(to + 4), n);
 		return FR_EINVAL;
 	}
 	if (k + 1 > RECIPE_MAX_STAGES) {

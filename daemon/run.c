@@ -24,15 +24,7 @@
 #include "seq.h"
 #include "store.h"
 #include "units.h"
-
-static double
-wall_now(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
+#include "util.h"
 
 /* mkdir -p for the directory part of a file path or a directory. */
 static int
@@ -727,11 +719,11 @@ run_test(const struct run_opts *o, struct run_outcome *out, char *err, size_t er
 		       (long long)x.test_id, x.r.name, x.r.n_stages, c.backend, c.db_path);
 		fflush(stdout);
 	}
-	w0 = wall_now();
+	w0 = fr_mono_s();
 	(void)run_ctx_loop(&x, o->stop);
-	out->wall_s = wall_now() - w0;
+	out->wall_s = fr_mono_s() - w0;
 	code = run_ctx_finish(&x, NULL, NULL, out, err, errlen);
-	out->wall_s = wall_now() - w0;
+	out->wall_s = fr_mono_s() - w0;
 	snprintf(out->db_path, sizeof out->db_path, "%s", c.db_path);
 	if (code == RUN_INCOMPLETE)
 		snprintf(err, errlen, "test %lld %s: %s", (long long)x.test_id,

@@ -11,6 +11,7 @@
 #include "err.h"
 #include "upload.h"
 #include "fileio.h"
+#include "util.h"
 
 #define TOKEN_MAX 4096
 
@@ -532,15 +533,6 @@ upload_post(struct uploader *u, const char *key, const char *payload,
 }
 #endif /* HAVE_CURL */
 
-static double
-real_now(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_REALTIME, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
 int
 upload_record(struct store *st, struct store_outbox *o, const struct upload_attempt *a,
 	      double now, struct upload_stats *stats)
@@ -556,7 +548,7 @@ upload_record(struct store *st, struct store_outbox *o, const struct upload_atte
 	 * caller's `now` taken before the request: a slow server, a timeout
 	 * or a loaded machine would otherwise eat into the wait the server
 	 * asked for (and a long batch would age every later row's `now`). */
-	now = fmax(now, real_now());
+	now = fmax(now, fr_wall_s());
 	o->attempts++;
 	o->http_status = (int)a->http_status;
 	snprintf(o->last_error, sizeof o->last_error, "%s", a->error);

@@ -32,6 +32,7 @@
 #include <time.h>
 #include "driver.h"
 #include "regmap.h"
+#include "util.h"
 
 #define MB_MAX_BLOCK 125
 /* A stalled client or server can put a long gap between two reads; a
@@ -66,15 +67,6 @@ struct mb {
 	double          t_change[CH_COUNT];   /* s, test time */
 	int             same[CH_COUNT];       /* reads in a row with the same registers */
 };
-
-static double
-wall(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 /* Append one note to d->err ("; " between notes). */
 static void
@@ -239,7 +231,7 @@ mb_open(struct drv *d, const struct drv_config *cfg)
 	m->bmin = cfg->backoff_min > 0 ? cfg->backoff_min : 0.1;
 	m->bmax = cfg->backoff_max >= m->bmin ? cfg->backoff_max : fmax(m->bmin, 5.0);
 	make_blocks(m);
-	now = wall();
+	now = fr_mono_s();
 	for (size_t i = 0; i < m->map.ndev; i++) {
 		const struct regmap_dev *v = &m->map.dev[i];
 		modbus_t *ctx = v->serial[0] ? modbus_new_rtu(v->serial, v->baud, v->parity, 8, 1)
@@ -309,7 +301,7 @@ mb_write(struct drv *d, enum chan c, double si)
 	}
 	note(d, "%s: writing %s failed (%s): device down, written on reconnect",
 	     m->map.dev[rc->dev].name, ci->name, modbus_strerror(e));
-	dev_down(m, rc->dev, wall());
+	dev_down(m, rc->dev, fr_mono_s());
 	return 0;
 }
 
@@ -393,7 +385,7 @@ static int
 mb_read_frame(struct drv *d, struct frame *f)
 {
 	struct mb *m = d->priv;
-	double now = wall(), t = (now - m->t0) * m->scale, st;
+	double now = fr_mono_s(), t = (now - m->t0) * m->scale, st;
 	unsigned bits = 0;
 
 	f->t = t;

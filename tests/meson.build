@@ -21,6 +21,7 @@ unit_tests = {
   'sim/plan'       : [fracsim_dep],
   'sim/tier'       : [fracsim_dep],
   'sim/rng'        : [fracsim_dep],
+  'sim/util'       : [simbase_dep],
   'sim/regmap'     : [fracsim_dep],
   'sim/faults'     : [fracsim_dep],
   'sim/dem'        : [dem_dep, fracsim_dep],

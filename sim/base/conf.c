@@ -45,6 +45,7 @@
 #include "conf.h"
 #include "fileio.h"
 #include "err.h"
+#include "util.h"
 
 #define FILE_MAX  ((size_t)1 << 20)   /* bytes; a config is a few kB */
 #define VALUE_MAX 1024          /* bytes of one value (conf_set) */
@@ -90,19 +91,6 @@ static const char *const show_unit[UNITS__COUNT] = {
 	[UNITS_CONDUCTIVITY] = "mD.ft", [UNITS_SPEC_RESISTANCE] = "m/kg",
 };
 
-__attribute__((format(printf, 3, 4)))
-static void
-seterr(char *err, size_t errlen, const char *fmt, ...)
-{
-	va_list ap;
-
-	if (err == NULL || errlen == 0)
-		return;
-	va_start(ap, fmt);
-	vsnprintf(err, errlen, fmt, ap);
-	va_end(ap);
-}
-
 /* Append to the string in buf (size n), truncating. */
 __attribute__((format(printf, 3, 4)))
 static void
@@ -116,13 +104,6 @@ append(char *buf, size_t n, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(buf + o, n - o, fmt, ap);
 	va_end(ap);
-}
-
-static int
-is_blank(char c)
-{
-	return c == ' ' || c == '\t' || c == '\r' || c == '\n' ||
-	    c == '\f' || c == '\v';
 }
 
 static const char *
@@ -174,16 +155,16 @@ unknown_key(const struct conf_key *keys, size_t nkeys, const char *section,
 
 	if (!section_known(keys, nkeys, section)) {
 		if (section[0] == '\0')
-			seterr(reason, n, "key '%s' is before any [section] "
+			fr_seterr(reason, n, "key '%s' is before any [section] "
 			    "(expected a section first: ", key);
 		else
-			seterr(reason, n, "unknown section [%s] (expected one "
+			fr_seterr(reason, n, "unknown section [%s] (expected one "
 			    "of: ", section);
 		list_sections(keys, nkeys, reason, n);
 		append(reason, n, ")");
 		return FR_ENOTFOUND;
 	}
-	seterr(reason, n, "unknown key '%s' in [%s] (expected one of: ", key,
+	fr_seterr(reason, n, "unknown key '%s' in [%s] (expected one of: ", key,
 	    section);
 	for (size_t i = 0; i < nkeys; i++) {
 		if (strcmp(keys[i].section, section) != 0)
@@ -201,7 +182,7 @@ static void
 other_unknown(const struct conf_key *keys, size_t nkeys, const char *section,
 	      const char *key, char *reason, size_t n)
 {
-	seterr(reason, n, "unknown key '%s' in [%s] (sections: ", key, section);
+	fr_seterr(reason, n, "unknown key '%s' in [%s] (sections: ", key, section);
 	list_sections(keys, nkeys, reason, n);
 	append(reason, n, ", ...)");
 }
@@ -213,38 +194,38 @@ describe(const struct conf_key *k, char *buf, size_t n)
 	const char *dim = units_dim_name(k->dim);
 
 	if (k->expect != NULL) {
-		seterr(buf, n, "%s", k->expect);
+		fr_seterr(buf, n, "%s", k->expect);
 		return;
 	}
 	switch (k->type) {
 	case CONF_QTY:
 	case CONF_QTY_AUTO:
-		seterr(buf, n, "%s %s with its unit%s", article(dim), dim,
+		fr_seterr(buf, n, "%s %s with its unit%s", article(dim), dim,
 		    k->type == CONF_QTY_AUTO ? ", or auto" : "");
 		break;
 	case CONF_STRING:
-		seterr(buf, n, "a text of at most %zu characters",
+		fr_seterr(buf, n, "a text of at most %zu characters",
 		    k->size ? k->size - 1 : 0);
 		break;
 	case CONF_INT:
-		seterr(buf, n, "a whole number");
+		fr_seterr(buf, n, "a whole number");
 		break;
 	case CONF_UINT64:
-		seterr(buf, n, "a whole number >= 0");
+		fr_seterr(buf, n, "a whole number >= 0");
 		break;
 	case CONF_BOOL:
-		seterr(buf, n, "yes or no");
+		fr_seterr(buf, n, "yes or no");
 		break;
 	case CONF_CHOICE:
-		seterr(buf, n, "one of: ");
+		fr_seterr(buf, n, "one of: ");
 		for (size_t i = 0; k->choices && k->choices[i]; i++)
 			append(buf, n, "%s%s", i ? ", " : "", k->choices[i]);
 		break;
 	case CONF_MESH:
-		seterr(buf, n, "a sieve designation such as 20/40");
+		fr_seterr(buf, n, "a sieve designation such as 20/40");
 		break;
 	default:
-		seterr(buf, n, "a value");
+		fr_seterr(buf, n, "a value");
 		break;
 	}
 }
@@ -257,7 +238,7 @@ show(const struct conf_key *k, double x, char *buf, size_t n)
 	    (int)k->dim >= 0 && k->dim < UNITS__COUNT;
 
 	if (!qty || units_format(x, k->dim, show_unit[k->dim], 6, buf, n) < 0)
-		seterr(buf, n, "%.15g", x);
+		fr_seterr(buf, n, "%.15g", x);
 }
 
 static int
@@ -273,7 +254,7 @@ check_range(const struct conf_key *k, double x, char *reason, size_t n)
 		return 0;
 	show(k, low ? k->min : k->max, b, sizeof b);
 	show(k, x, v, sizeof v);
-	seterr(reason, n, "%s the %s %s (got %s)", low ? "below" : "above",
+	fr_seterr(reason, n, "%s the %s %s (got %s)", low ? "below" : "above",
 	    low ? "minimum" : "maximum", b, v);
 	return FR_ERANGE;
 }
@@ -310,7 +291,7 @@ set_string(const struct conf_key *k, char *base, const char *v, char *reason,
 	size_t len = strlen(v);
 
 	if (len >= k->size) {
-		seterr(reason, n, "too long: %zu characters (at most %zu)",
+		fr_seterr(reason, n, "too long: %zu characters (at most %zu)",
 		    len, k->size ? k->size - 1 : 0);
 		return FR_ERANGE;
 	}
@@ -339,12 +320,12 @@ set_integer(const struct conf_key *k, char *base, const char *v,
 			s = strtoll(v, &end, 10);
 	}
 	if (end == v || *end != '\0') {
-		seterr(reason, n, "expected a whole number%s, e.g. 42",
+		fr_seterr(reason, n, "expected a whole number%s, e.g. 42",
 		    u64 ? " >= 0" : "");
 		return FR_EPARSE;
 	}
 	if (errno == ERANGE) {
-		seterr(reason, n, "out of range of %s 64-bit integer",
+		fr_seterr(reason, n, "out of range of %s 64-bit integer",
 		    u64 ? "an unsigned" : "a signed");
 		return FR_ERANGE;
 	}
@@ -371,7 +352,7 @@ set_bool(const struct conf_key *k, char *base, const char *v, char *reason,
 			return 0;
 		}
 	}
-	seterr(reason, n, "expected yes or no (or true/false, on/off, 1/0)");
+	fr_seterr(reason, n, "expected yes or no (or true/false, on/off, 1/0)");
 	return FR_EINVAL;
 }
 
@@ -385,7 +366,7 @@ set_choice(const struct conf_key *k, char *base, const char *v, char *reason,
 			return 0;
 		}
 	}
-	seterr(reason, n, "expected ");
+	fr_seterr(reason, n, "expected ");
 	describe(k, reason + strlen(reason), n - strlen(reason));
 	return FR_EINVAL;
 }
@@ -415,13 +396,13 @@ apply(const struct conf_key *k, void *obj, const char *value, char *reason,
 	char v[VALUE_MAX];
 	const char *s = value, *e;
 
-	while (is_blank(*s))
+	while (fr_is_space(*s))
 		s++;
 	e = s + strlen(s);
-	while (e > s && is_blank(e[-1]))
+	while (e > s && fr_is_space(e[-1]))
 		e--;
 	if ((size_t)(e - s) >= sizeof v) {
-		seterr(reason, n, "value too long (at most %zu characters)",
+		fr_seterr(reason, n, "value too long (at most %zu characters)",
 		    sizeof v - 1);
 		return FR_ERANGE;
 	}
@@ -443,7 +424,7 @@ apply(const struct conf_key *k, void *obj, const char *value, char *reason,
 	case CONF_MESH:
 		return set_mesh(k, obj, v, reason, n);
 	}
-	seterr(reason, n, "key table: unknown type %d", (int)k->type);
+	fr_seterr(reason, n, "key table: unknown type %d", (int)k->type);
 	return FR_EINVAL;
 }
 
@@ -478,7 +459,7 @@ add_seen(struct ctx *c, const char *section, const char *key, char *reason,
 nomem:
 	free(s.section);
 	free(s.key);
-	seterr(reason, n, "out of memory");
+	fr_seterr(reason, n, "out of memory");
 	return FR_ENOMEM;
 }
 
@@ -497,13 +478,13 @@ take(struct ctx *c, const char *section, const char *key, const char *value,
 	if (c->curlen > 0 && (c->cur[0] == ' ' || c->cur[0] == '\t') &&
 	    prev != NULL && strcmp(prev->section, section) == 0 &&
 	    strcmp(prev->key, key) == 0) {
-		seterr(reason, n, "indented line continues the value of '%s' "
+		fr_seterr(reason, n, "indented line continues the value of '%s' "
 		    "from line %d; multi-line values are not allowed (remove "
 		    "the leading blanks)", key, prev->line);
 		return FR_EPARSE;
 	}
 	if (dup != NULL) {
-		seterr(reason, n, "duplicate key (first given on line %d)",
+		fr_seterr(reason, n, "duplicate key (first given on line %d)",
 		    dup->line);
 		return FR_EPARSE;
 	}
@@ -519,7 +500,7 @@ take(struct ctx *c, const char *section, const char *key, const char *value,
 		if (rc == 0)
 			rc = FR_ENOTFOUND;
 		else if (rc < 0 && reason[0] == '\0')
-			seterr(reason, n, "%s", fr_strerror(rc));
+			fr_seterr(reason, n, "%s", fr_strerror(rc));
 	} else {
 		rc = unknown_key(c->keys, c->nkeys, section, key, reason, n);
 	}
@@ -541,7 +522,7 @@ scan_take(struct ctx *c, const char *section, const char *key, const char *value
 	if (c->curlen > 0 && (c->cur[0] == ' ' || c->cur[0] == '\t') &&
 	    prev != NULL && strcmp(prev->section, section) == 0 &&
 	    strcmp(prev->key, key) == 0) {
-		seterr(reason, n, "indented line continues the value of '%s' "
+		fr_seterr(reason, n, "indented line continues the value of '%s' "
 		    "from line %d; multi-line values are not allowed (remove "
 		    "the leading blanks)", key, prev->line);
 		*rcp = FR_EPARSE;
@@ -550,7 +531,7 @@ scan_take(struct ctx *c, const char *section, const char *key, const char *value
 	rc = c->scan(c->scan_user, c->line, section, key, value, c->err, c->errlen);
 	if (rc < 0) {
 		if (c->err != NULL && c->errlen > 0 && c->err[0] == '\0')
-			seterr(c->err, c->errlen, "%s:%d: [%s] %s = '%s': %s", c->path,
+			fr_seterr(c->err, c->errlen, "%s:%d: [%s] %s = '%s': %s", c->path,
 			    c->line, section, key, value, fr_strerror(rc));
 		*rcp = rc;
 		return 1;
@@ -587,7 +568,7 @@ handler(void *user, const char *section, const char *key, const char *value)
 		return 1;
 	c->rc = rc;
 	c->err_line = c->line;
-	seterr(c->err, c->errlen, "%s:%d: [%s] %s = '%s': %s", c->path,
+	fr_seterr(c->err, c->errlen, "%s:%d: [%s] %s = '%s': %s", c->path,
 	    c->line, section, key, value, reason);
 	return 0;
 }
@@ -610,11 +591,11 @@ reader(char *str, int num, void *stream)
 	c->curlen = nl != NULL ? len - 1 : len;
 	if (memchr(s, '\0', c->curlen) != NULL) {
 		c->rc = FR_EPARSE;
-		seterr(c->err, c->errlen, "%s:%d: line contains a NUL byte "
+		fr_seterr(c->err, c->errlen, "%s:%d: line contains a NUL byte "
 		    "(expected a text file)", c->path, c->line);
 	} else if (num < 2 || c->curlen > (size_t)num - 2) {
 		c->rc = FR_EPARSE;
-		seterr(c->err, c->errlen, "%s:%d: line is %zu characters long "
+		fr_seterr(c->err, c->errlen, "%s:%d: line is %zu characters long "
 		    "(at most %d: the INI reader cannot take longer lines)",
 		    c->path, c->line, c->curlen, num - 2);
 	}
@@ -638,16 +619,16 @@ syntax_error(const struct ctx *c, int line)
 		const char *nl = memchr(s, '\n', (size_t)(end - s));
 		s = nl != NULL ? nl + 1 : end;
 	}
-	while (s < end && is_blank(*s) && *s != '\n')
+	while (s < end && fr_is_space(*s) && *s != '\n')
 		s++;
 	e = memchr(s, '\n', (size_t)(end - s));
 	if (e == NULL)
 		e = end;
-	while (e > s && is_blank(e[-1]))
+	while (e > s && fr_is_space(e[-1]))
 		e--;
 	/* conf_scan_text keeps the wording its callers (the register map,
 	 * the fault schedule) have always used. */
-	seterr(c->err, c->errlen, "%s:%d: '%.*s': %s", c->path, line,
+	fr_seterr(c->err, c->errlen, "%s:%d: '%.*s': %s", c->path, line,
 	    (int)(e - s > 80 ? 80 : e - s), s, s < e && *s == '[' ?
 	    (c->scan != NULL ? "malformed section header (expected [name])" :
 	    "expected ']' to close the section name") :
@@ -673,7 +654,7 @@ check_required(const struct ctx *c)
 		if (!k->required || find_seen(c, k->section, k->key) != NULL)
 			continue;
 		describe(k, what, sizeof what);
-		seterr(c->err, c->errlen, "%s: [%s] %s: missing (expected %s)",
+		fr_seterr(c->err, c->errlen, "%s: [%s] %s: missing (expected %s)",
 		    c->path, k->section, k->key, what);
 		return FR_EMISSING;
 	}
@@ -687,7 +668,7 @@ parse_text(struct ctx *c)
 	int line = ini_parse_stream(reader, c, handler, c);
 
 	if (line == -2) {
-		seterr(c->err, c->errlen, "%s: out of memory", c->path);
+		fr_seterr(c->err, c->errlen, "%s: out of memory", c->path);
 		return FR_ENOMEM;
 	}
 	if (line > 0 && (c->rc == 0 || line < c->err_line)) {
@@ -722,19 +703,19 @@ conf_load_text(const char *name, const char *text, size_t len,
 		*text_out = NULL;
 	if (name == NULL || (text == NULL && len > 0) || obj == NULL ||
 	    (keys == NULL && nkeys > 0)) {
-		seterr(err, errlen, "conf_load_text: invalid argument");
+		fr_seterr(err, errlen, "conf_load_text: invalid argument");
 		return FR_EINVAL;
 	}
 	/* The same bound a file has, so a text and the file it came from
 	 * are accepted or refused alike. */
 	if (len > FILE_MAX) {
-		seterr(err, errlen, "%s: %zu bytes (at most %zu for a "
+		fr_seterr(err, errlen, "%s: %zu bytes (at most %zu for a "
 		    "configuration)", name, len, FILE_MAX);
 		return FR_ERANGE;
 	}
 	if (text_out != NULL) {
 		if ((copy = malloc(len + 1)) == NULL) {
-			seterr(err, errlen, "%s: out of memory", name);
+			fr_seterr(err, errlen, "%s: out of memory", name);
 			return FR_ENOMEM;
 		}
 		if (len > 0)
@@ -764,11 +745,11 @@ conf_scan_text(const char *name, const char *text, size_t len, conf_scan_fn fn,
 	if (err != NULL && errlen > 0)
 		err[0] = '\0';
 	if (name == NULL || fn == NULL || (text == NULL && len > 0)) {
-		seterr(err, errlen, "conf_scan_text: invalid argument");
+		fr_seterr(err, errlen, "conf_scan_text: invalid argument");
 		return FR_EINVAL;
 	}
 	if (len > FILE_MAX) {
-		seterr(err, errlen, "%s: %zu bytes (at most %zu for a "
+		fr_seterr(err, errlen, "%s: %zu bytes (at most %zu for a "
 		    "configuration)", name, len, FILE_MAX);
 		return FR_ERANGE;
 	}
@@ -792,7 +773,7 @@ conf_load(const char *path, const struct conf_key *keys, size_t nkeys,
 	if (text_out != NULL)
 		*text_out = NULL;
 	if (path == NULL || obj == NULL || (keys == NULL && nkeys > 0)) {
-		seterr(err, errlen, "conf_load: invalid argument");
+		fr_seterr(err, errlen, "conf_load: invalid argument");
 		return FR_EINVAL;
 	}
 	rc = read_whole(path, &text, &c.len, err, errlen);
@@ -820,7 +801,7 @@ conf_set(const struct conf_key *keys, size_t nkeys, void *obj,
 
 	if (obj == NULL || section == NULL || key == NULL || value == NULL ||
 	    (keys == NULL && nkeys > 0)) {
-		seterr(err, errlen, "conf_set: invalid argument");
+		fr_seterr(err, errlen, "conf_set: invalid argument");
 		return FR_EINVAL;
 	}
 	k = find_key(keys, nkeys, section, key);
@@ -830,22 +811,8 @@ conf_set(const struct conf_key *keys, size_t nkeys, void *obj,
 	else
 		rc = apply(k, obj, value, reason, sizeof reason);
 	if (rc < 0)
-		seterr(err, errlen, "%s", reason);
+		fr_seterr(err, errlen, "%s", reason);
 	return rc;
-}
-
-/* Trim blanks in place; returns the first non-blank. */
-static char *
-trim(char *s)
-{
-	char *e;
-
-	while (isspace((unsigned char)*s))
-		s++;
-	e = s + strlen(s);
-	while (e > s && isspace((unsigned char)e[-1]))
-		*--e = '\0';
-	return s;
 }
 
 /* It reads lines the way inih does: '=' or ':' separates, ';' and '#'
@@ -869,13 +836,13 @@ conf_find_line(const char *text, const char *section, const char *key,
 		no++;
 		snprintf(line, sizeof(line), "%.*s", (int)(n < sizeof(line) ? n : sizeof(line) - 1), p);
 		p = eol != NULL ? eol + 1 : NULL;
-		s = trim(line);
+		s = fr_trim(line);
 		if (*s == '[') {
 			char *close = strchr(s, ']');
 
 			if (close != NULL)
 				*close = '\0';
-			snprintf(cur, sizeof(cur), "%s", trim(s + 1));
+			snprintf(cur, sizeof(cur), "%s", fr_trim(s + 1));
 			if (key == NULL && strcmp(cur, section) == 0)
 				return no;
 			continue;
@@ -886,7 +853,7 @@ conf_find_line(const char *text, const char *section, const char *key,
 		if (sep == NULL)
 			continue;
 		*sep = '\0';
-		if (strcmp(trim(s), key) != 0)
+		if (strcmp(fr_trim(s), key) != 0)
 			continue;
 		for (char *c = sep + 1; *c != '\0'; c++)
 			if (*c == ';' && isspace((unsigned char)c[-1])) {
@@ -894,7 +861,7 @@ conf_find_line(const char *text, const char *section, const char *key,
 				break;
 			}
 		if (val != NULL && vlen > 0)
-			snprintf(val, vlen, "%s", trim(sep + 1));
+			snprintf(val, vlen, "%s", fr_trim(sep + 1));
 		return no;
 	}
 	return 0;

@@ -1,5 +1,19 @@
-/* err.c -- names for the codes of err.h. */
+/* err.c -- names for the codes of err.h, and the error writer. */
+#include <stdarg.h>
+#include <stdio.h>
 #include "err.h"
+
+void
+fr_seterr(char *err, size_t errlen, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (err == NULL || errlen == 0)
+		return;
+	va_start(ap, fmt);
+	vsnprintf(err, errlen, fmt, ap);
+	va_end(ap);
+}
 
 const char *
 fr_strerror(int code)

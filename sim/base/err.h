@@ -31,4 +31,9 @@ enum fr_err {
 
 const char *fr_strerror(int code);
 
+/* Write a message into err, printf style, truncated to errlen; nothing
+ * when err is NULL or errlen is 0 (the caller does not want the text). */
+__attribute__((format(printf, 3, 4)))
+void fr_seterr(char *err, size_t errlen, const char *fmt, ...);
+
 #endif

@@ -1,6 +1,7 @@
 # The base every layer uses; it depends on nothing but libinih and libm.
+# util.c holds the small helpers (a monotonic clock, trim, ...) written once.
 libsimbase = static_library('simbase',
-  'err.c', 'fileio.c', 'units.c', 'conf.c', 'channel.c', 'rng.c',
+  'err.c', 'fileio.c', 'units.c', 'conf.c', 'channel.c', 'rng.c', 'util.c',
   dependencies : [inih_dep, m_dep])
 simbase_inc = include_directories('.')
 simbase_dep = declare_dependency(

@@ -14,6 +14,7 @@
 #include <string.h>
 #include <strings.h>
 #include "err.h"
+#include "util.h"
 #include "units.h"
 
 #define PSI      6894.757293168          /* Pa, 1 lbf/in^2 exactly */
@@ -221,26 +222,6 @@ static const struct { int mesh; int um; } sieves[] = {
 
 #define NSIEVES (sizeof sieves / sizeof sieves[0])
 
-__attribute__((format(printf, 3, 4)))
-static void
-seterr(char *err, size_t errlen, const char *fmt, ...)
-{
-	va_list ap;
-
-	if (err == NULL || errlen == 0)
-		return;
-	va_start(ap, fmt);
-	vsnprintf(err, errlen, fmt, ap);
-	va_end(ap);
-}
-
-static int
-is_blank(char c)
-{
-	return c == ' ' || c == '\t' || c == '\r' || c == '\n' ||
-	    c == '\f' || c == '\v';
-}
-
 /* Copy the unit text [s, s+len) to out in normalised form (see the top of
  * this file).  Returns -1 if it does not fit. */
 static int
@@ -334,7 +315,7 @@ unit_error(const char *text, size_t tlen, const char *unit, size_t ulen,
 
 	expected_list(dim, list, sizeof list);
 	if (ulen == 0) {
-		seterr(err, errlen, "missing unit in '%.*s' for %s %s "
+		fr_seterr(err, errlen, "missing unit in '%.*s' for %s %s "
 		    "(expected <number> <unit>, e.g. %s; units: %s)",
 		    (int)tlen, text, dims[dim].article, dims[dim].name,
 		    dims[dim].example, list);
@@ -345,12 +326,12 @@ unit_error(const char *text, size_t tlen, const char *unit, size_t ulen,
 			if (strcmp(table[i].name, norm) == 0 && table[i].name[0])
 				other = &table[i];
 	if (other != NULL)
-		seterr(err, errlen, "unit '%.*s' is for %s %s, not %s %s "
+		fr_seterr(err, errlen, "unit '%.*s' is for %s %s, not %s %s "
 		    "(expected %s)", (int)ulen, unit,
 		    dims[other->dim].article, dims[other->dim].name,
 		    dims[dim].article, dims[dim].name, list);
 	else
-		seterr(err, errlen, "unknown unit '%.*s' for %s %s (expected %s)",
+		fr_seterr(err, errlen, "unknown unit '%.*s' for %s %s (expected %s)",
 		    (int)ulen, unit, dims[dim].article, dims[dim].name, list);
 	return FR_EUNIT;
 }
@@ -390,22 +371,22 @@ units_parse(const char *text, enum units_dim dim, double *si,
 	double v, x;
 
 	if (text == NULL || si == NULL || !valid_dim(dim)) {
-		seterr(err, errlen, "units_parse: invalid argument");
+		fr_seterr(err, errlen, "units_parse: invalid argument");
 		return FR_EINVAL;
 	}
 	s = text;
-	while (is_blank(*s))
+	while (fr_is_space(*s))
 		s++;
 	end = s + strlen(s);
-	while (end > s && is_blank(end[-1]))
+	while (end > s && fr_is_space(end[-1]))
 		end--;
 	if (read_number(s, end, &v, &unit) < 0) {
-		seterr(err, errlen, "malformed number in '%.*s' (expected "
+		fr_seterr(err, errlen, "malformed number in '%.*s' (expected "
 		    "<number> <unit>, e.g. %s)", (int)(end - s), s,
 		    dims[dim].example);
 		return FR_EPARSE;
 	}
-	while (unit < end && is_blank(*unit))
+	while (unit < end && fr_is_space(*unit))
 		unit++;
 	if (unit == end && dim != UNITS_NONE)
 		return unit_error(s, (size_t)(end - s), unit, 0, dim, err,
@@ -416,13 +397,13 @@ units_parse(const char *text, enum units_dim dim, double *si,
 		    (size_t)(end - unit), dim, err, errlen);
 	x = (v + u->pre) * u->scale + u->post;
 	if (!isfinite(x)) {
-		seterr(err, errlen, "'%.*s' is too large to hold "
+		fr_seterr(err, errlen, "'%.*s' is too large to hold "
 		    "(expected a %s that fits a double)", (int)(end - s), s,
 		    dims[dim].name);
 		return FR_EPARSE;
 	}
 	if (dim == UNITS_TEMPERATURE && x < 0.0) {
-		seterr(err, errlen, "'%.*s' is below absolute zero (%.6g K; "
+		fr_seterr(err, errlen, "'%.*s' is below absolute zero (%.6g K; "
 		    "expected an absolute temperature, e.g. 26 C)",
 		    (int)(end - s), s, x);
 		return FR_ERANGE;
@@ -508,15 +489,15 @@ single_sieve(const char *s)
 {
 	int n;
 
-	while (is_blank(*s))
+	while (fr_is_space(*s))
 		s++;
 	if ((n = read_mesh(&s)) < 0)
 		return -1;
-	while (is_blank(*s))
+	while (fr_is_space(*s))
 		s++;
 	if (strncasecmp(s, "mesh", 4) != 0)
 		return -1;
-	for (s += 4; is_blank(*s); s++)
+	for (s += 4; fr_is_space(*s); s++)
 		;
 	return *s == '\0' ? n : -1;
 }
@@ -529,7 +510,7 @@ units_parse_mesh(const char *text, double *d_min, double *d_max,
 	int a, b, ua, ub;
 
 	if (text == NULL || d_min == NULL || d_max == NULL) {
-		seterr(err, errlen, "units_parse_mesh: invalid argument");
+		fr_seterr(err, errlen, "units_parse_mesh: invalid argument");
 		return FR_EINVAL;
 	}
 	if ((a = single_sieve(text)) >= 0) {
@@ -541,12 +522,12 @@ units_parse_mesh(const char *text, double *d_min, double *d_max,
 		 * range 100-mesh frac sand is sold as. */
 		int i = sieve_index(a);
 		if (i < 0) {
-			seterr(err, errlen, "unknown US mesh number %d in '%s' "
+			fr_seterr(err, errlen, "unknown US mesh number %d in '%s' "
 			    "(expected ASTM E11 sieves 4..635, e.g. 100 mesh)", a, text);
 			return FR_EUNIT;
 		}
 		if (i < 2 || (size_t)i + 2 >= NSIEVES) {
-			seterr(err, errlen, "no standard sieves two steps "
+			fr_seterr(err, errlen, "no standard sieves two steps "
 			    "either side of %d mesh (expected %d..%d mesh, or A/B)",
 			    a, sieves[2].mesh, sieves[NSIEVES - 3].mesh);
 			return FR_ERANGE;
@@ -555,30 +536,30 @@ units_parse_mesh(const char *text, double *d_min, double *d_max,
 		*d_min = sieves[i + 2].um * 1e-6;
 		return 0;
 	}
-	while (is_blank(*s))
+	while (fr_is_space(*s))
 		s++;
 	a = read_mesh(&s);
-	while (is_blank(*s))
+	while (fr_is_space(*s))
 		s++;
 	if (a < 0 || *s++ != '/')
 		goto malformed;
-	while (is_blank(*s))
+	while (fr_is_space(*s))
 		s++;
 	b = read_mesh(&s);
-	while (is_blank(*s))
+	while (fr_is_space(*s))
 		s++;
 	if (b < 0 || *s != '\0')
 		goto malformed;
 	ua = sieve_um(a);
 	ub = sieve_um(b);
 	if (ua < 0 || ub < 0) {
-		seterr(err, errlen, "unknown US mesh number %d in '%s' "
+		fr_seterr(err, errlen, "unknown US mesh number %d in '%s' "
 		    "(expected ASTM E11 sieves 4..635, e.g. 20/40, 30/50, "
 		    "40/70)", ua < 0 ? a : b, text);
 		return FR_EUNIT;
 	}
 	if (a >= b) {
-		seterr(err, errlen, "sieve designation '%s' must name the "
+		fr_seterr(err, errlen, "sieve designation '%s' must name the "
 		    "coarser sieve first, A < B (e.g. 20/40)", text);
 		return FR_EPARSE;
 	}
@@ -586,7 +567,7 @@ units_parse_mesh(const char *text, double *d_min, double *d_max,
 	*d_min = ub * 1e-6;
 	return 0;
 malformed:
-	seterr(err, errlen, "malformed sieve designation '%s' (expected "
+	fr_seterr(err, errlen, "malformed sieve designation '%s' (expected "
 	    "A/B in US mesh numbers, e.g. 20/40, or N mesh, e.g. 100 mesh)", text);
 	return FR_EPARSE;
 }

@@ -24,6 +24,7 @@
 #include "rig.h"
 #include "scene.h"
 #include "serve.h"
+#include "util.h"
 
 struct server {
 	struct regmap     map;
@@ -51,15 +52,6 @@ struct serve_opts {
 	double   speed;
 	uint64_t seed;
 };
-
-static double
-wall(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 static void
 on_signal(int sig)
@@ -192,7 +184,7 @@ fault_time(const struct server *s)
 static void
 step(struct server *s)
 {
-	double now = wall(), dt = (now - s->wall_last) * s->speed, t;
+	double now = fr_mono_s(), dt = (now - s->wall_last) * s->speed, t;
 	int stall = 0;
 	double leak = 0;
 
@@ -488,7 +480,7 @@ serve_main(int argc, char **argv)
 	       o.host, o.port, s->map.ndev, o.speed, o.scene, o.scene_given ? "" : " (default)",
 	       (unsigned long long)o.seed);
 	fflush(stdout);
-	s->wall_last = wall();
+	s->wall_last = fr_mono_s();
 	rc = loop(s, &old);
 	printf("fracsim serve: stopped after %ld requests, %.1f s simulated\n", s->requests,
 	       rig_time(s->rig));
