@@ -16,6 +16,7 @@
 #include "safety.h"
 #include "seq.h"
 #include "units.h"
+#include "util.h"
 
 #define CSV_LINE  8192
 #define CSV_CELLS (CH_COUNT + 2)   /* a row may have one cell too many */
@@ -43,18 +44,16 @@ struct csv_src {
 	int           have, eof;
 };
 
+/* A CSV cell's text: trimmed, then one pair of enclosing quotes dropped. */
 static char *
-trim(char *s)
+cell_text(char *s)
 {
-	char *e;
+	size_t n;
 
-	while (*s == ' ' || *s == '\t')
-		s++;
-	e = s + strlen(s);
-	while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' || e[-1] == '\n'))
-		*--e = '\0';
-	if (e - s >= 2 && s[0] == '"' && e[-1] == '"') {
-		e[-1] = '\0';
+	s = fr_trim(s);
+	n = strlen(s);
+	if (n >= 2 && s[0] == '"' && s[n - 1] == '"') {
+		s[n - 1] = '\0';
 		s++;
 	}
 	return s;
@@ -94,7 +93,7 @@ static int
 parse_col(char *cell, size_t i, size_t pos, const char *path, struct col *c,
 	  char *err, size_t errlen)
 {
-	char *name = trim(cell), *open = strpbrk(name, "(["), unit[64] = "", q[96], why[FR_ERRLEN];
+	char *name = cell_text(cell), *open = strpbrk(name, "(["), unit[64] = "", q[96], why[FR_ERRLEN];
 	enum units_dim dim;
 	double zero, one;
 
@@ -108,7 +107,7 @@ parse_col(char *cell, size_t i, size_t pos, const char *path, struct col *c,
 		memcpy(unit, open + 1, (size_t)(close - open - 1));
 		unit[close - open - 1] = '\0';
 		*open = '\0';
-		name = trim(name);
+		name = cell_text(name);
 	}
 	snprintf(c->name, sizeof c->name, "%s", name);
 	if (i == 0) {
@@ -201,7 +200,7 @@ parse_row(char *line, long lineno, const char *path, const struct col *cols, siz
 		f->v[k] = NAN;
 	f->t = NAN;
 	for (size_t i = 0; i < n; i++) {
-		char *s = trim(cell[i]), *end;
+		char *s = cell_text(cell[i]), *end;
 		double x;
 		if (*s == '\0') {
 			if (cols[i].ch == -2) {
@@ -278,7 +277,7 @@ csv_fill(struct csv_src *s, char *err, size_t errlen)
 				 s->lineno, CSV_LINE - 1, CSV_LINE - 1);
 			return FR_EPARSE;
 		}
-		if (trim(line)[0] == '\0')
+		if (cell_text(line)[0] == '\0')
 			continue;
 		if ((rc = parse_row(line, s->lineno, s->path, s->cols, s->ncol, &s->cur, err, errlen)) < 0)
 			return rc;
