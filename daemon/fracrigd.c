@@ -131,7 +131,7 @@ dmn_load_config(struct dmn *g, char *err, size_t errlen)
 		c.clock = g->o_clock;
 		c.clock_scale = g->o_scale;
 	}
-	if (c.clock == CLOCK_VIRTUAL && strcmp(c.backend, "sim") != 0) {
+	if (c.clock == CLOCK_VIRTUAL && (c.drv == NULL || !c.drv->virtual_clock)) {
 		snprintf(err, errlen, "%s: [clock] mode = virtual needs backend sim (backend is '%s')",
 			 c.path, c.backend);
 		rigconf_clear(&c);

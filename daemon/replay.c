@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "config.h"
+#include "drv_replay.h"
 #include "err.h"
 #include "log.h"
 #include "recipe.h"
@@ -242,6 +243,8 @@ static int
 redo_restart(struct run_ctx *x, struct drv_config *dc, const struct restart *rs,
 	     char *err, size_t errlen)
 {
+	struct drv_replay_conf rp = *(const struct drv_replay_conf *)dc->conf;
+	struct drv_config at = *dc;
 	struct drv *d = NULL;
 	int rc;
 
@@ -249,8 +252,9 @@ redo_restart(struct run_ctx *x, struct drv_config *dc, const struct restart *rs,
 	x->q = NULL;
 	drv_close(x->d);
 	x->d = NULL;
-	dc->replay_t0 = rs->t;
-	if ((rc = drv_open(&d, "replay", dc, err, errlen)) < 0)
+	rp.t0 = rs->t;          /* the same recording, from the restart on */
+	at.conf = &rp;
+	if ((rc = drv_open(&d, "replay", &at, err, errlen)) < 0)
 		return rc;
 	x->d = d;
 	if ((rc = safety_safe_state(x->c, d, NULL, x->r.ramp, err, errlen)) < 0 ||
@@ -332,7 +336,8 @@ replay_drive(struct store *st, const struct rigconf *cur, int64_t id, const char
 	struct rigconf c = { 0 };
 	struct run_ctx x = { 0 };
 	struct drv *d = NULL;
-	struct drv_config dc = { .replay_store = st, .replay_test = id, .replay_t0 = -1e300 };
+	struct drv_replay_conf rconf = { .store = st, .test = id, .t0 = -1e300 };
+	struct drv_config dc = { .conf = &rconf };
 	struct restart *rs = NULL;
 	struct op *ops = NULL;
 	size_t nrs = 0, nops = 0;
@@ -355,7 +360,7 @@ replay_drive(struct store *st, const struct rigconf *cur, int64_t id, const char
 		goto out;
 	}
 	/* An imported test's set points are another rig's (drv_replay.c). */
-	dc.replay_nocheck = t.backend != NULL && strcmp(t.backend, "import") == 0;
+	rconf.nocheck = t.backend != NULL && strcmp(t.backend, "import") == 0;
 	if ((rc = drv_open(&d, "replay", &dc, err, errlen)) < 0)
 		goto out;
 	snprintf(name, sizeof name, "%s", as != NULL ? as : "");

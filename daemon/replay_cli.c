@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "config.h"
+#include "drv_replay.h"
 #include "err.h"
 #include "fileio.h"
 #include "log.h"
@@ -346,7 +347,8 @@ replay_import_csv(struct store *st, const struct rigconf *cur, const char *csv_p
 	struct csv_src src = { 0 };
 	struct run_ctx x = { 0 };
 	struct drv *d = NULL;
-	struct drv_config dc = { .import_next = csv_next, .import_ctx = &src };
+	struct drv_import_conf ic = { .next = csv_next, .ctx = &src };
+	struct drv_config dc = { .conf = &ic };
 	struct progress prog = { progress };
 	int64_t rows;
 	int rc, code = RUN_BADINPUT;

@@ -1,9 +1,18 @@
 /* rigconf.c -- the rig configuration (etc/fracrig.conf): the table behind rigconf.h.
  *
- * conf_load reads the file; here are the key table, the [clock] mode (which
- * is not one word of a list: "scaled:N"), and the checks conf_load's
- * inclusive ranges cannot say: limits strictly > 0, and a scene when the
- * backend is the simulator. */
+ * conf_load reads the file; here are the daemon's key tables, the [clock]
+ * mode (which is not one word of a list: "scaled:N"), and the checks
+ * conf_load's inclusive ranges cannot say (limits strictly > 0).
+ *
+ * The backends' settings are not here: each driver backend declares its
+ * keys in its ops table (driver.h), and this file parses them with that
+ * table into an object of the backend's, which it hands to drv_open
+ * unread.  rig_keys holds the sections only the daemon has; the sections
+ * a backend has a key in ([rig], where sim's scene is, and [modbus], where
+ * the daemon's watchdog is) are not in it, so conf_load passes their keys
+ * to rig_other, which gives each to the daemon's shared_keys or to every
+ * backend that declares it.  Every registered backend's keys are checked,
+ * whichever [rig] backend is; the selected one's object is kept. */
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -16,21 +25,24 @@
 #include "config.h"
 #include "conf.h"
 #include "err.h"
+#include "driver.h"
 #include "rigconf.h"
 #include "units.h"
+
+#define RC_MAX_BACKENDS 32
 
 /* One load in progress: the configuration plus what the file said that
  * struct rigconf keeps in another form.  The configuration is the first
  * member, so the table's offsets and the `other` callback share one object. */
 struct rcload {
 	struct rigconf c;
-	int backend;        /* index into backends[] */
 	int have_clock;
+	unsigned given;                      /* bit i: shared_keys[i] was given */
+	size_t nb;                           /* backends with keys */
+	const struct drv_ops *bops[RC_MAX_BACKENDS];
+	void *bconf[RC_MAX_BACKENDS];        /* each one's settings */
 };
 
-/* The driver backends this build knows.  modbus and replay join the list
- * when their drivers do. */
-static const char *const backends[] = { "sim", "modbus", NULL };
 static const char *const pump_choices[] = { "hold", "stop", NULL };        /* index = safe_pump_stop */
 static const char *const stress_choices[] = { "hold", "ramp_down", NULL }; /* index = safe_stress_ramp */
 static const char *const restart_choices[] = { "interrupt", "resume", NULL }; /* index = restart_resume */
@@ -46,14 +58,24 @@ static const char *const restart_choices[] = { "interrupt", "resume", NULL }; /*
 #define CHOICE(sec, k, off, list, exp) \
 	{ sec, k, CONF_CHOICE, UNITS_NONE, off, 0, 0, 0, list, 0, NOB, NOB, exp }
 
-static const struct conf_key rig_keys[] = {
-	STR("rig", "name", name, 1, "a name for this rig"),
-	{ "rig", "backend", CONF_CHOICE, UNITS_NONE, offsetof(struct rcload, backend), 0, 0, 0,
-	  backends, 1, NOB, NOB, "a driver backend: sim or modbus" },
-	STR("rig", "scene", scene, 0, "a scene file, e.g. etc/scenes/paper.ini"),
-	{ "rig", "seed", CONF_UINT64, UNITS_NONE, CF(seed), 0, 0, 0, NULL, 0, NOB, NOB,
-	  "a whole number >= 0" },
+/* The daemon's keys in the sections backends share (rig_other). */
+static const struct conf_key shared_keys[] = {
+	{ "rig", "name", CONF_STRING, UNITS_NONE, offsetof(struct rcload, c.name),
+	  sizeof(((struct rigconf *)0)->name), 0, 0, NULL, 1, NAN, NAN, "a name for this rig" },
+	/* Checked against the registry in rig_other. */
+	{ "rig", "backend", CONF_STRING, UNITS_NONE, offsetof(struct rcload, c.backend),
+	  sizeof(((struct rigconf *)0)->backend), 0, 0, NULL, 1, NAN, NAN,
+	  "a driver backend" },
+	{ "rig", "seed", CONF_UINT64, UNITS_NONE, offsetof(struct rcload, c.seed), 0, 0, 0, NULL,
+	  0, NAN, NAN, "a whole number >= 0" },
+	/* The daemon's (safety.c), for every backend; in [modbus] since the
+	 * Modbus rig was the first to lose its instruments. */
+	{ "modbus", "watchdog", CONF_QTY, UNITS_TIME, offsetof(struct rcload, c.watchdog), 0, 0, 0,
+	  NULL, 0, 0.0, NAN, "a test time, e.g. 10 s" },
+};
 
+/* The sections only the daemon has. */
+static const struct conf_key rig_keys[] = {
 	STR("database", "path", db_path, 0, "a database file, e.g. var/fracrig.db"),
 	STR("database", "reports", report_dir, 0, "a directory, e.g. var/reports"),
 
@@ -105,15 +127,6 @@ static const struct conf_key rig_keys[] = {
 	QTY("upload", "timeout", UNITS_TIME, upload_timeout, 0, 0.1, 600.0,
 	    "a time from 0.1 s to 10 min, e.g. 10 s"),
 
-	STR("modbus", "registers", mb_registers, 0, "a register map, e.g. etc/registers.ini"),
-	QTY("modbus", "response_timeout", UNITS_TIME, mb_response_timeout, 0, 1e-3, 60.0,
-	    "a time, e.g. 0.2 s"),
-	QTY("modbus", "byte_timeout", UNITS_TIME, mb_byte_timeout, 0, 0.0, 60.0,
-	    "a time, e.g. 0.05 s"),
-	QTY("modbus", "watchdog", UNITS_TIME, watchdog, 0, 0.0, NOB, "a test time, e.g. 10 s"),
-	QTY("modbus", "stale_time", UNITS_TIME, stale_time, 0, 0.0, NOB, "a test time, e.g. 30 s"),
-	QTY("modbus", "backoff_min", UNITS_TIME, backoff_min, 0, 1e-3, 3600.0, "a time, e.g. 0.1 s"),
-	QTY("modbus", "backoff_max", UNITS_TIME, backoff_max, 0, 1e-3, 3600.0, "a time, e.g. 5 s"),
 };
 
 #define NKEYS(t) (sizeof(t) / sizeof((t)[0]))
@@ -172,20 +185,183 @@ parse_clock(struct rcload *w, const char *value, char *err, size_t errlen)
 	return 1;
 }
 
+static const struct conf_key *
+find_key(const struct conf_key *keys, size_t n, const char *section, const char *key)
+{
+	for (size_t i = 0; i < n; i++)
+		if (strcmp(keys[i].section, section) == 0 && strcmp(keys[i].key, key) == 0)
+			return &keys[i];
+	return NULL;
+}
+
+static int
+has_section(const struct conf_key *keys, size_t n, const char *section)
+{
+	for (size_t i = 0; i < n; i++)
+		if (strcmp(keys[i].section, section) == 0)
+			return 1;
+	return 0;
+}
+
+/* Append to buf (always NUL-terminated, cut at n). */
+__attribute__((format(printf, 3, 4)))
+static void
+add(char *buf, size_t n, const char *fmt, ...)
+{
+	size_t len = strlen(buf);
+	va_list ap;
+
+	if (len + 1 >= n)
+		return;
+	va_start(ap, fmt);
+	vsnprintf(buf + len, n - len, fmt, ap);
+	va_end(ap);
+}
+
+/* The backends a rig config may name: "sim or modbus". */
+static void
+list_backends(char *buf, size_t n)
+{
+	const struct drv_ops *o;
+	size_t k = 0, total = 0;
+
+	for (size_t i = 0; (o = drv_backend(i)) != NULL; i++)
+		total += !o->by_code;
+	for (size_t i = 0; (o = drv_backend(i)) != NULL; i++) {
+		if (o->by_code)
+			continue;
+		add(buf, n, "%s%s", k == 0 ? "" : k + 1 == total ? " or " : ", ", o->name);
+		k++;
+	}
+}
+
+/* [rig] backend: one of the registry's, named by a rig config. */
+static int
+check_backend(const char *name, char *err, size_t errlen)
+{
+	const struct drv_ops *o = drv_find(name);
+
+	if (o != NULL && !o->by_code)
+		return 0;
+	snprintf(err, errlen, "%s (expected a driver backend: ",
+		 o != NULL ? "opened by its own command, not by a rig config" : "unknown backend");
+	list_backends(err, errlen);
+	add(err, errlen, ")");
+	return FR_EINVAL;
+}
+
+/* "unknown key 'x' in [modbus], a section of backend modbus (expected one
+ * of: registers, ..., watchdog)": the keys every owner of the section has. */
+static void
+unknown_key(const struct rcload *w, const char *section, const char *key, char *err,
+	    size_t errlen)
+{
+	const char *sep = "";
+	int daemon = has_section(shared_keys, NKEYS(shared_keys), section);
+
+	snprintf(err, errlen, "unknown key '%s' in [%s], a section of %s", key, section,
+		 daemon ? "the daemon and of backend " : "backend ");
+	for (size_t b = 0; b < w->nb; b++)
+		if (has_section(w->bops[b]->keys, w->bops[b]->nkeys, section)) {
+			add(err, errlen, "%s%s", sep, w->bops[b]->name);
+			sep = ", ";
+		}
+	add(err, errlen, " (expected one of: ");
+	sep = "";
+	for (size_t i = 0; i < NKEYS(shared_keys); i++)
+		if (strcmp(shared_keys[i].section, section) == 0) {
+			add(err, errlen, "%s%s", sep, shared_keys[i].key);
+			sep = ", ";
+		}
+	for (size_t b = 0; b < w->nb; b++)
+		for (size_t i = 0; i < w->bops[b]->nkeys; i++)
+			if (strcmp(w->bops[b]->keys[i].section, section) == 0) {
+				add(err, errlen, "%s%s", sep, w->bops[b]->keys[i].key);
+				sep = ", ";
+			}
+	add(err, errlen, ")");
+}
+
+/* Each section once: the daemon's, [clock], then the backends' new ones. */
+static void
+unknown_section(const struct rcload *w, const char *section, char *err, size_t errlen)
+{
+	snprintf(err, errlen, "unknown section [%s] (expected one of: [rig]", section);
+	for (size_t i = 0; i < NKEYS(rig_keys); i++)
+		if (!has_section(rig_keys, i, rig_keys[i].section))
+			add(err, errlen, ", [%s]", rig_keys[i].section);
+	add(err, errlen, ", [clock]");
+	for (size_t i = 0; i < NKEYS(shared_keys); i++)
+		if (!has_section(shared_keys, i, shared_keys[i].section) &&
+		    strcmp(shared_keys[i].section, "rig") != 0)
+			add(err, errlen, ", [%s]", shared_keys[i].section);
+	for (size_t b = 0; b < w->nb; b++) {
+		const struct drv_ops *o = w->bops[b];
+
+		for (size_t i = 0; i < o->nkeys; i++) {
+			const char *sec = o->keys[i].section;
+			int seen = has_section(rig_keys, NKEYS(rig_keys), sec) ||
+				   has_section(shared_keys, NKEYS(shared_keys), sec) ||
+				   has_section(o->keys, i, sec) || strcmp(sec, "clock") == 0;
+
+			for (size_t a = 0; a < b && !seen; a++)
+				seen = has_section(w->bops[a]->keys, w->bops[a]->nkeys, sec);
+			if (!seen)
+				add(err, errlen, ", [%s]", sec);
+		}
+	}
+	add(err, errlen, ")");
+}
+
+/* Every key of a section rig_keys does not hold: [clock], the daemon's
+ * keys of the shared sections, and the backends' keys. */
 static int
 rig_other(void *obj, const char *section, const char *key, const char *value,
 	  char *err, size_t errlen)
 {
-	if (strcmp(section, "clock") != 0)
-		snprintf(err, errlen, "unknown section [%s] (expected one of: [rig], "
-			 "[database], [clock], [limits], [transducers], [safe_state], [daemon], "
-			 "[upload], [modbus])",
-			 section);
-	else if (strcmp(key, "mode") == 0)
-		return parse_clock(obj, value, err, errlen);
-	else
-		snprintf(err, errlen, "unknown key '%s' in [clock] (expected one of: mode)",
-			 key);
+	struct rcload *w = obj;
+	const struct conf_key *k;
+	int taken = 0, rc;
+
+	if (strcmp(section, "clock") == 0) {
+		if (strcmp(key, "mode") == 0)
+			return parse_clock(obj, value, err, errlen);
+		snprintf(err, errlen, "unknown key '%s' in [clock] (expected one of: mode)", key);
+		return 0;
+	}
+	if ((k = find_key(shared_keys, NKEYS(shared_keys), section, key)) != NULL) {
+		if ((rc = conf_set(shared_keys, NKEYS(shared_keys), w, section, key, value, err,
+				   errlen)) < 0)
+			return rc;
+		if (k->offset == offsetof(struct rcload, c.backend) &&
+		    (rc = check_backend(w->c.backend, err, errlen)) < 0)
+			return rc;
+		w->given |= 1u << (k - shared_keys);
+		taken = 1;
+	}
+	/* A key two backends declare (one register map for two Modbus
+	 * flavours) goes to both. */
+	for (size_t b = 0; b < w->nb; b++) {
+		const struct drv_ops *o = w->bops[b];
+
+		if (find_key(o->keys, o->nkeys, section, key) == NULL)
+			continue;
+		if ((rc = drv_conf_set(o, w->bconf[b], section, key, value, err, errlen)) < 0)
+			return rc;
+		taken = 1;
+	}
+	if (taken)
+		return 1;
+	if (has_section(shared_keys, NKEYS(shared_keys), section))
+		unknown_key(w, section, key, err, errlen);
+	else {
+		for (size_t b = 0; b < w->nb; b++)
+			if (has_section(w->bops[b]->keys, w->bops[b]->nkeys, section)) {
+				unknown_key(w, section, key, err, errlen);
+				return 0;
+			}
+		unknown_section(w, section, err, errlen);
+	}
 	return 0;
 }
 
@@ -195,6 +371,22 @@ check_rigconf(struct rcload *w, char *err, size_t errlen)
 	struct rigconf *c = &w->c;
 	char val[256];
 
+	/* The daemon's required keys of the shared sections, as conf_load
+	 * says a missing key. */
+	for (size_t i = 0; i < NKEYS(shared_keys); i++) {
+		const struct conf_key *k = &shared_keys[i];
+
+		if (!k->required || (w->given & (1u << i)))
+			continue;
+		snprintf(err, errlen, "%s: [%s] %s: missing (expected %s%s", c->path,
+			 k->section, k->key, k->expect,
+			 k->offset == offsetof(struct rcload, c.backend) ? ": " : ")");
+		if (k->offset == offsetof(struct rcload, c.backend)) {
+			list_backends(err, errlen);
+			add(err, errlen, ")");
+		}
+		return FR_EMISSING;
+	}
 	/* Every limit must be a real bound: 0 would trip at once. */
 	for (size_t i = 0; i < NKEYS(rig_keys); i++) {
 		const struct conf_key *k = &rig_keys[i];
@@ -218,22 +410,17 @@ check_rigconf(struct rcload *w, char *err, size_t errlen)
 			 val, c->u_temp);
 		return FR_ERANGE;
 	}
-	snprintf(c->backend, sizeof(c->backend), "%s", backends[w->backend]);
-	if (strcmp(c->backend, "modbus") == 0 && c->mb_registers[0] == '\0') {
-		snprintf(err, errlen, "%s: [modbus] registers: missing (expected a register map, "
-			 "required when backend = modbus)", c->path);
-		return FR_EMISSING;
-	}
-	if (c->backoff_max < c->backoff_min) {
-		snprintf(err, errlen, "%s:%d: [modbus] backoff_max = '%s': below backoff_min (expected "
-			 "backoff_max >= backoff_min)", c->path,
-			 conf_find_line(c->text, "modbus", "backoff_max", val, sizeof(val)), val);
-		return FR_ERANGE;
-	}
-	if (strcmp(c->backend, "sim") == 0 && c->scene[0] == '\0') {
-		snprintf(err, errlen, "%s: [rig] scene: missing (expected a scene file, "
-			 "required when backend = sim)", c->path);
-		return FR_EMISSING;
+	c->drv = drv_find(c->backend);
+	/* Each backend judges its own settings; what it requires only when
+	 * it is the one selected, it requires then. */
+	for (size_t b = 0; b < w->nb; b++) {
+		const struct drv_ops *o = w->bops[b];
+		int rc;
+
+		if (o->conf_check != NULL &&
+		    (rc = o->conf_check(w->bconf[b], o == c->drv, c->path, c->text, err,
+					errlen)) < 0)
+			return rc;
 	}
 #if !HAVE_CURL
 	/* Refused, not ignored: the lab expects its reports to arrive. */
@@ -265,17 +452,34 @@ set_defaults(struct rigconf *c)
 	c->u_width = 0.1e-3;
 	c->safe_pump_stop = 1;
 	c->safe_stress_ramp = 0;
-	c->mb_response_timeout = 0.5;
-	c->mb_byte_timeout = 0.0;
 	c->watchdog = 10.0;
-	c->stale_time = 30.0;
-	c->backoff_min = 0.1;
-	c->backoff_max = 5.0;
 	snprintf(c->socket_path, sizeof(c->socket_path), "var/fracrigd.sock");
 	snprintf(c->lock_path, sizeof(c->lock_path), "var/fracrigd.pid");
 	c->restart_resume = 1;
 	c->pause_rampdown = 60.0;
 	c->upload_timeout = 10.0;
+}
+
+/* Every registered backend with keys gets an object of its defaults. */
+static int
+backends_new(struct rcload *w, char *err, size_t errlen)
+{
+	const struct drv_ops *o;
+	int rc;
+
+	for (size_t i = 0; (o = drv_backend(i)) != NULL; i++) {
+		if (o->nkeys == 0)
+			continue;
+		if (w->nb == RC_MAX_BACKENDS) {
+			snprintf(err, errlen, "%s: more than %d backends with settings", w->c.path,
+				 RC_MAX_BACKENDS);
+			return FR_ERANGE;
+		}
+		if ((rc = drv_conf_new(&w->bconf[w->nb], o, err, errlen)) < 0)
+			return rc;
+		w->bops[w->nb++] = o;
+	}
+	return 0;
 }
 
 /* text == NULL: read the file at path; else parse text, named path. */
@@ -302,6 +506,8 @@ load(struct rigconf *c, const char *path, const char *text, size_t len, char *er
 		goto out;
 	}
 	set_defaults(&w->c);
+	if ((rc = backends_new(w, err, errlen)) < 0)
+		goto out;
 	if (text != NULL)
 		rc = conf_load_text(path, text, len, rig_keys, NKEYS(rig_keys), w, rig_other,
 				    &w->c.text, err, errlen);
@@ -310,9 +516,17 @@ load(struct rigconf *c, const char *path, const char *text, size_t len, char *er
 			       err, errlen);
 	if (rc < 0 || (rc = check_rigconf(w, err, errlen)) < 0)
 		goto out;
+	/* The selected backend's settings go with the config. */
+	for (size_t b = 0; b < w->nb; b++)
+		if (w->bops[b] == w->c.drv) {
+			w->c.drv_conf = w->bconf[b];
+			w->bconf[b] = NULL;
+		}
 	*c = w->c;
 	w->c.text = NULL;
 out:
+	for (size_t b = 0; b < w->nb; b++)
+		drv_conf_free(w->bconf[b]);
 	free(w->c.text);
 	free(w);
 	return rc < 0 ? rc : 0;
@@ -332,11 +546,34 @@ rigconf_load_text(struct rigconf *c, const char *name, const char *text, char *e
 		    err, errlen);
 }
 
+const void *
+rigconf_backend_field(const struct rigconf *c, const char *section, const char *key,
+		      const struct conf_key **k)
+{
+	if (c == NULL || c->drv == NULL)
+		return NULL;
+	return drv_conf_field(c->drv, c->drv_conf, section, key, k);
+}
+
+int
+rigconf_backend_set(struct rigconf *c, const char *section, const char *key,
+		    const char *value, char *err, size_t errlen)
+{
+	if (c == NULL || c->drv == NULL || c->drv_conf == NULL ||
+	    drv_conf_field(c->drv, c->drv_conf, section, key, NULL) == NULL) {
+		snprintf(err, errlen, "backend '%s' has no key [%s] %s",
+			 c != NULL ? c->backend : "?", section, key);
+		return FR_ENOTFOUND;
+	}
+	return drv_conf_set(c->drv, c->drv_conf, section, key, value, err, errlen);
+}
+
 void
 rigconf_clear(struct rigconf *c)
 {
 	if (c == NULL)
 		return;
 	free(c->text);
+	drv_conf_free(c->drv_conf);
 	memset(c, 0, sizeof(*c));
 }

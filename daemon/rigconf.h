@@ -1,7 +1,8 @@
 /* rigconf.h -- the rig configuration (etc/fracrig.conf): which backend, the
  * safety limits, the transducer accuracies, where the data goes.
  *
- *   [rig]         name, backend (sim|modbus), scene (path, sim only), seed (integer)
+ *   [rig]         name, backend (a registered backend: sim|modbus), seed
+ *                 (integer, the run's), and the sim backend's scene
  *   [database]    path, reports (directory for run's reports)
  *   [clock]       mode (virtual|wall|scaled:N, N >= 0.01)
  *   [limits]      max_stress, max_inlet_pressure, max_dp, max_temperature,
@@ -17,22 +18,30 @@
  *   [upload]      url (http:// or https://; none: no uploads), token_file
  *                 (mode 0600, else refused when sending), ca_file (PEM, a
  *                 private CA), timeout (per request, default 10 s)
- *   [modbus]      registers (the map, required for backend modbus),
- *                 response_timeout, byte_timeout, backoff_min, backoff_max
- *                 (wall times: 0.5 s, libmodbus's, 0.1 s, 5 s), watchdog
- *                 and stale_time (test times: 10 s, 30 s)
+ *   [modbus]      watchdog (test time, default 10 s: bad data longer than
+ *                 this puts any rig in its safe state), and the modbus
+ *                 backend's keys
+ *   backends'     each driver backend declares its own keys (driver.h:
+ *                 drv_ops.keys; sim: [rig] scene; modbus: [modbus]
+ *                 registers, response_timeout, byte_timeout, stale_time,
+ *                 backoff_min, backoff_max).  They are parsed with the
+ *                 backend's table into an object only the backend reads
+ *                 (drv_conf), kept here for drv_open; every registered
+ *                 backend's keys are checked, the selected one's kept.
  *
  * Paths are used as written (relative to the working directory).  Errors
  * name file:line, section, key, value and what was expected; unknown keys
  * are errors.  The text is kept verbatim for the database.
  *
- * Ownership: rigconf_load fills a caller-owned struct and allocates text;
- * rigconf_clear frees it. */
+ * Ownership: rigconf_load fills a caller-owned struct and allocates text
+ * and drv_conf; rigconf_clear frees them.  A struct copy shares them: clear
+ * one copy only. */
 #ifndef FR_RIGCONF_H
 #define FR_RIGCONF_H
 
 #include <stddef.h>
 #include <stdint.h>
+#include "driver.h"
 
 enum clock_mode { CLOCK_VIRTUAL = 0, CLOCK_WALL, CLOCK_SCALED };
 
@@ -42,8 +51,10 @@ struct rigconf {
 
 	char   name[128];
 	char   backend[32];
-	char   scene[512];
-	uint64_t seed;
+	uint64_t seed;             /* the run's random seed, recorded with the test */
+	const struct drv_ops *drv; /* the backend [rig] backend names */
+	void  *drv_conf;           /* its settings (NULL: it has no keys), for
+				    * drv_config.conf */
 
 	char   db_path[512];
 	char   report_dir[512];
@@ -69,13 +80,8 @@ struct rigconf {
 	int    safe_pump_stop;     /* 1: stop the pump; 0: hold the rate */
 	int    safe_stress_ramp;   /* 1: ramp the stress down; 0: hold it */
 
-	char   mb_registers[512];  /* [modbus] registers */
-	double mb_response_timeout;/* s, wall */
-	double mb_byte_timeout;    /* s, wall; 0: libmodbus default */
-	double watchdog;           /* s, test time: comms or data lost longer -> safe state */
-	double stale_time;         /* s, test time: unchanged reading -> stale */
-	double backoff_min;        /* s, wall, reconnect backoff */
-	double backoff_max;
+	double watchdog;           /* s, test time, [modbus] watchdog: comms or data
+				    * lost longer -> safe state */
 
 	char   socket_path[108];   /* [daemon] socket (sun_path's size) */
 	char   lock_path[512];     /* [daemon] lock */
@@ -94,5 +100,15 @@ int  rigconf_load(struct rigconf *c, const char *path, char *err, size_t errlen)
 int  rigconf_load_text(struct rigconf *c, const char *name, const char *text, char *err,
 		       size_t errlen);
 void rigconf_clear(struct rigconf *c);
+
+/* The selected backend's setting [section] key: where its value sits in
+ * drv_conf (drv_conf_field; *k its table entry, may be NULL), NULL when
+ * that backend has no such key. */
+const void *rigconf_backend_field(const struct rigconf *c, const char *section,
+				  const char *key, const struct conf_key **k);
+/* Set it from text as the file would (a command-line override such as
+ * --scene); FR_ENOTFOUND when the backend has no such key. */
+int rigconf_backend_set(struct rigconf *c, const char *section, const char *key,
+			const char *value, char *err, size_t errlen);
 
 #endif

@@ -129,8 +129,10 @@ check_inputs(const struct run_opts *o, struct rigconf *c, struct recipe *r,
 		return rc;
 	if (o->db_path != NULL)
 		snprintf(c->db_path, sizeof c->db_path, "%s", o->db_path);
-	if (o->scene_path != NULL)
-		snprintf(c->scene, sizeof c->scene, "%s", o->scene_path);
+	/* --scene is the sim backend's [rig] scene; another backend has none. */
+	if (o->scene_path != NULL && rigconf_backend_field(c, "rig", "scene", NULL) != NULL &&
+	    (rc = rigconf_backend_set(c, "rig", "scene", o->scene_path, err, errlen)) < 0)
+		return rc;
 	if (o->report_dir != NULL)
 		snprintf(c->report_dir, sizeof c->report_dir, "%s", o->report_dir);
 	if (o->have_seed)
@@ -143,15 +145,14 @@ check_inputs(const struct run_opts *o, struct rigconf *c, struct recipe *r,
 int
 run_open_driver(const struct rigconf *c, struct drv **d, char *err, size_t errlen)
 {
+	/* The backend's own settings go as the config parsed them. */
 	struct drv_config dc = {
-		.scene_path = c->scene, .seed = c->seed,
-		.registers = c->mb_registers, .response_timeout = c->mb_response_timeout,
-		.byte_timeout = c->mb_byte_timeout, .stale_time = c->stale_time,
-		.backoff_min = c->backoff_min, .backoff_max = c->backoff_max,
+		.seed = c->seed,
 		.time_scale = c->clock == CLOCK_SCALED ? c->clock_scale : 1.0,
+		.conf = c->drv_conf,
 	};
 
-	if (c->clock == CLOCK_VIRTUAL && strcmp(c->backend, "sim") != 0) {
+	if (c->clock == CLOCK_VIRTUAL && (c->drv == NULL || !c->drv->virtual_clock)) {
 		snprintf(err, errlen, "%s: [clock] mode = virtual needs backend sim (backend is '%s')",
 			 c->path, c->backend);
 		return RUN_BADINPUT;
@@ -223,9 +224,9 @@ int
 run_check_paths(const struct rigconf *c, int with_socket, char *err, size_t errlen)
 {
 	static const char *const journal[] = { "-journal", "-wal", "-shm" };
-	char jpath[3][600];
-	struct ident id[12];
-	size_t n = 0;
+	char jpath[3][600], what[8][80];
+	struct ident id[16];
+	size_t n = 0, nwhat = 0;
 
 	ident_of(&id[n++], "[database] path", c->db_path, 1);
 	for (int k = 0; k < 3; k++) {
@@ -239,10 +240,17 @@ run_check_paths(const struct rigconf *c, int with_socket, char *err, size_t errl
 	ident_of(&id[n++], "the config", c->path, 0);
 	if (c->upload_token_file[0] != '\0')
 		ident_of(&id[n++], "[upload] token_file", c->upload_token_file, 0);
-	if (c->scene[0] != '\0' && strcmp(c->backend, "sim") == 0)
-		ident_of(&id[n++], "[rig] scene", c->scene, 0);
-	if (c->mb_registers[0] != '\0')
-		ident_of(&id[n++], "[modbus] registers", c->mb_registers, 0);
+	/* The files the backend reads: its text settings. */
+	for (size_t i = 0; c->drv != NULL && c->drv_conf != NULL && i < c->drv->nkeys &&
+			   n < sizeof id / sizeof id[0] && nwhat < sizeof what / sizeof what[0]; i++) {
+		const struct conf_key *k = &c->drv->keys[i];
+		const char *v = (const char *)c->drv_conf + k->offset;
+
+		if (k->type != CONF_STRING || v[0] == '\0')
+			continue;
+		snprintf(what[nwhat], sizeof what[nwhat], "[%s] %s", k->section, k->key);
+		ident_of(&id[n++], what[nwhat++], v, 0);
+	}
 	for (size_t i = 0; i < n; i++) {
 		for (size_t j = i + 1; j < n; j++) {
 			if (!(id[i].written || id[j].written) || !same_file(&id[i], &id[j]))
@@ -412,6 +420,7 @@ run_ctx_start(struct run_ctx *x, struct rigconf *c, struct store *st,
 	      char *err, size_t errlen)
 {
 	struct store_test t = { 0 };
+	const char *scene_path;
 	char *scene = NULL, hash[17] = "";
 	int rc;
 
@@ -423,8 +432,9 @@ run_ctx_start(struct run_ctx *x, struct rigconf *c, struct store *st,
 	x->d = d;
 	/* The scene goes into the test's row, so that its report and replay
 	 * never read the file again (it may have changed by then). */
-	if (strcmp(d->ops->name, "sim") == 0 && c->scene[0] != '\0') {
-		if (scene_bundle(c->scene, &scene, err, errlen) < 0)
+	scene_path = rigconf_backend_field(c, "rig", "scene", NULL);
+	if (strcmp(d->ops->name, "sim") == 0 && scene_path != NULL && scene_path[0] != '\0') {
+		if (scene_bundle(scene_path, &scene, err, errlen) < 0)
 			return RUN_BADINPUT;
 		snprintf(hash, sizeof hash, "%016llx", (unsigned long long)scene_hash64(scene));
 	}
@@ -436,7 +446,7 @@ run_ctx_start(struct run_ctx *x, struct rigconf *c, struct store *st,
 	t.config_path = c->path;
 	t.config_text = c->text;
 	t.backend = (char *)d->ops->name;
-	t.scene_path = c->scene;
+	t.scene_path = (char *)(scene_path != NULL ? scene_path : "");
 	t.software_version = "fracrig " FRACRIG_VERSION;
 	t.proppant = join(x->r.mesh, x->r.proppant_type);
 	t.fluid = x->r.fluid;
@@ -701,7 +711,7 @@ run_test(const struct run_opts *o, struct run_outcome *out, char *err, size_t er
 	 * simulator is private to each process: two runs on it share nothing
 	 * but a database, which has its own lock below. */
 	code = RUN_IOERR;
-	if (strcmp(c.backend, "sim") != 0 && run_lock_rig(&lk, c.lock_path, err, errlen) < 0)
+	if (!c.drv->virtual_clock && run_lock_rig(&lk, c.lock_path, err, errlen) < 0)
 		goto done;
 	code = RUN_BADINPUT;
 	/* The driver (and for sim, the scene) is input too: open it before

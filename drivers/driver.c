@@ -1,25 +1,59 @@
 /* driver.c -- the backend registry and the drv_* wrappers of driver.h. */
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "driver.h"
 
-/* Known backends, by name.  A new backend adds its ops table here. */
-static const struct drv_ops *const backends[] = {
+/* Known backends, by name.  A new backend adds its ops table here (and
+ * nothing else: the rig config reads its keys from the table). */
+static const struct drv_ops *const builtin[] = {
 	&drv_sim_ops,
 	&drv_modbus_ops,
 	&drv_replay_ops,
 	&drv_import_ops,
 };
-#define NBACKENDS (sizeof(backends) / sizeof(backends[0]))
+#define NBUILTIN (sizeof(builtin) / sizeof(builtin[0]))
 
-static const struct drv_ops *
-lookup(const char *name)
+/* Those drv_register added (tests, embedders). */
+static const struct drv_ops *extra[DRV_MAX_EXTRA];
+static size_t nextra;
+
+const struct drv_ops *
+drv_backend(size_t i)
 {
-	for (size_t i = 0; i < NBACKENDS; i++)
-		if (strcmp(backends[i]->name, name) == 0)
-			return backends[i];
+	if (i < NBUILTIN)
+		return builtin[i];
+	i -= NBUILTIN;
+	return i < nextra ? extra[i] : NULL;
+}
+
+const struct drv_ops *
+drv_find(const char *name)
+{
+	const struct drv_ops *o;
+
+	if (name == NULL)
+		return NULL;
+	for (size_t i = 0; (o = drv_backend(i)) != NULL; i++)
+		if (strcmp(o->name, name) == 0)
+			return o;
 	return NULL;
+}
+
+int
+drv_register(const struct drv_ops *ops)
+{
+	if (ops == NULL || ops->name == NULL || ops->name[0] == '\0' || ops->open == NULL ||
+	    ops->write == NULL || ops->read_frame == NULL || ops->close == NULL ||
+	    (ops->nkeys > 0 && (ops->keys == NULL || ops->conf_size == 0)))
+		return FR_EINVAL;
+	if (drv_find(ops->name) != NULL)
+		return FR_ESTATE;
+	if (nextra == DRV_MAX_EXTRA)
+		return FR_ERANGE;
+	extra[nextra++] = ops;
+	return 0;
 }
 
 /* "unknown backend 'x' (expected one of: sim, modbus)" */
@@ -31,10 +65,10 @@ unknown(const char *name, char *err, size_t errlen)
 
 	n = snprintf(err, errlen, "unknown backend '%s' (expected one of: ",
 		     name);
-	for (size_t i = 0; i < NBACKENDS && n >= 0; i++) {
+	for (size_t i = 0; drv_backend(i) != NULL && n >= 0; i++) {
 		len = strlen(err);
 		n = snprintf(err + len, errlen - len, "%s%s", i ? ", " : "",
-			     backends[i]->name);
+			     drv_backend(i)->name);
 	}
 	len = strlen(err);
 	snprintf(err + len, errlen - len, ")");
@@ -45,7 +79,9 @@ drv_open(struct drv **out, const char *name, const struct drv_config *cfg,
 	 char *err, size_t errlen)
 {
 	const struct drv_ops *ops;
+	struct drv_config mine = { 0 };
 	struct drv *d = NULL;
+	void *defaults = NULL;
 	int rc;
 
 	if (out == NULL || name == NULL) {
@@ -53,7 +89,7 @@ drv_open(struct drv **out, const char *name, const struct drv_config *cfg,
 		return FR_EINVAL;
 	}
 	*out = NULL;
-	ops = lookup(name);
+	ops = drv_find(name);
 	if (ops == NULL) {
 		unknown(name, err, errlen);
 		return FR_ENOTFOUND;
@@ -69,7 +105,20 @@ drv_open(struct drv **out, const char *name, const struct drv_config *cfg,
 		return FR_ENOMEM;
 	}
 	d->ops = ops;
+	/* A backend with keys always sees its settings: its defaults when
+	 * the caller gave none. */
+	if (ops->conf_size > 0 && (cfg == NULL || cfg->conf == NULL)) {
+		if (cfg != NULL)
+			mine = *cfg;
+		if ((rc = drv_conf_new(&defaults, ops, err, errlen)) < 0) {
+			free(d);
+			return rc;
+		}
+		mine.conf = defaults;
+		cfg = &mine;
+	}
 	rc = ops->open(d, cfg);
+	drv_conf_free(defaults);       /* conf is borrowed for open only */
 	if (rc < 0) {
 		snprintf(err, errlen, "%s", d->err[0] ? d->err : fr_strerror(rc));
 		free(d);     /* a failed open leaves nothing to close */
@@ -118,4 +167,115 @@ drv_advance(struct drv *d, double dt)
 		return FR_ESTATE;
 	}
 	return d->ops->advance(d, dt);
+}
+
+/* ---- a backend's settings ---- */
+
+int
+drv_conf_new(void **out, const struct drv_ops *ops, char *err, size_t errlen)
+{
+	void *c;
+
+	if (out == NULL || ops == NULL) {
+		snprintf(err, errlen, "drv_conf_new: no backend given");
+		return FR_EINVAL;
+	}
+	*out = NULL;
+	if (ops->conf_size == 0)
+		return 0;
+	if ((c = calloc(1, ops->conf_size)) == NULL) {
+		snprintf(err, errlen, "backend '%s': out of memory", ops->name);
+		return FR_ENOMEM;
+	}
+	if (ops->conf_defaults != NULL)
+		ops->conf_defaults(c);
+	*out = c;
+	return 0;
+}
+
+void
+drv_conf_free(void *conf)
+{
+	free(conf);
+}
+
+static const struct conf_key *
+find_key(const struct drv_ops *ops, const char *section, const char *key)
+{
+	for (size_t i = 0; ops != NULL && i < ops->nkeys; i++)
+		if (strcmp(ops->keys[i].section, section) == 0 &&
+		    strcmp(ops->keys[i].key, key) == 0)
+			return &ops->keys[i];
+	return NULL;
+}
+
+int
+drv_conf_set(const struct drv_ops *ops, void *conf, const char *section, const char *key,
+	     const char *value, char *err, size_t errlen)
+{
+	if (ops == NULL || conf == NULL || section == NULL || key == NULL || value == NULL) {
+		snprintf(err, errlen, "drv_conf_set: invalid argument");
+		return FR_EINVAL;
+	}
+	if (find_key(ops, section, key) == NULL) {
+		snprintf(err, errlen, "backend '%s' has no key [%s] %s", ops->name, section, key);
+		return FR_ENOTFOUND;
+	}
+	return conf_set(ops->keys, ops->nkeys, conf, section, key, value, err, errlen);
+}
+
+const void *
+drv_conf_field(const struct drv_ops *ops, const void *conf, const char *section,
+	       const char *key, const struct conf_key **kp)
+{
+	const struct conf_key *k;
+
+	if (conf == NULL || section == NULL || key == NULL ||
+	    (k = find_key(ops, section, key)) == NULL)
+		return NULL;
+	if (kp != NULL)
+		*kp = k;
+	return (const char *)conf + k->offset;
+}
+
+int
+drv_conf_make(void **out, const char *name, char *err, size_t errlen, ...)
+{
+	const struct drv_ops *ops = drv_find(name);
+	const char *sk, *value, *dot;
+	char section[64], why[FR_ERRLEN];
+	va_list ap;
+	int rc;
+
+	if (out == NULL) {
+		snprintf(err, errlen, "drv_conf_make: no place for the settings");
+		return FR_EINVAL;
+	}
+	*out = NULL;
+	if (ops == NULL) {
+		unknown(name != NULL ? name : "(null)", err, errlen);
+		return FR_ENOTFOUND;
+	}
+	if ((rc = drv_conf_new(out, ops, err, errlen)) < 0)
+		return rc;
+	va_start(ap, errlen);
+	while (rc == 0 && (sk = va_arg(ap, const char *)) != NULL) {
+		value = va_arg(ap, const char *);
+		dot = strchr(sk, '.');
+		if (dot == NULL || (size_t)(dot - sk) >= sizeof section || value == NULL) {
+			snprintf(err, errlen, "drv_conf_make: '%s' is not section.key = value", sk);
+			rc = FR_EINVAL;
+			break;
+		}
+		snprintf(section, sizeof section, "%.*s", (int)(dot - sk), sk);
+		if ((rc = drv_conf_set(ops, *out, section, dot + 1, value, why, sizeof why)) < 0)
+			snprintf(err, errlen, "backend %s: [%s] %s = '%s': %s", ops->name, section,
+				 dot + 1, value, why);
+	}
+	va_end(ap);
+	if (rc < 0) {
+		drv_conf_free(*out);
+		*out = NULL;
+	}
+	return rc;
 }

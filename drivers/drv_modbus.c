@@ -21,11 +21,17 @@
  *     STATUS_SENSOR_FAULT; so does any channel of a device whose status
  *     word reports STATUS_SENSOR_FAULT.
  * open fails (with the device and address named) if a device cannot be
- * reached at all: a test should not start on a rig that is not there. */
+ * reached at all: a test should not start on a rig that is not there.
+ *
+ * Its settings are the [modbus] section of the rig config (mb_keys below;
+ * [modbus] watchdog, also there, is the daemon's, for every backend).
+ * Times are wall seconds except stale_time, which is test time
+ * (drv_config.time_scale test s per wall s). */
 #include <errno.h>
 #include <math.h>
 #include <modbus.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -216,14 +222,72 @@ make_blocks(struct mb *m)
 	m->nblk = k + 1;
 }
 
+struct mb_conf {
+	char   registers[512];   /* the register map (regmap.h) */
+	double response_timeout; /* s, wall */
+	double byte_timeout;     /* s, wall; 0: libmodbus default */
+	double stale_time;       /* s, test time; 0: no stale check */
+	double backoff_min, backoff_max; /* s, wall, reconnect backoff */
+};
+
+#define MBF(f) offsetof(struct mb_conf, f)
+#define MBTIME(k, f, lo, hi, exp) \
+	{ "modbus", k, CONF_QTY, UNITS_TIME, MBF(f), 0, 0, 0, NULL, 0, lo, hi, exp }
+
+static const struct conf_key mb_keys[] = {
+	{ "modbus", "registers", CONF_STRING, UNITS_NONE, MBF(registers),
+	  sizeof(((struct mb_conf *)0)->registers), 0, 0, NULL, 0, NAN, NAN,
+	  "a register map, e.g. etc/registers.ini" },
+	MBTIME("response_timeout", response_timeout, 1e-3, 60.0, "a time, e.g. 0.2 s"),
+	MBTIME("byte_timeout", byte_timeout, 0.0, 60.0, "a time, e.g. 0.05 s"),
+	MBTIME("stale_time", stale_time, 0.0, NAN, "a test time, e.g. 30 s"),
+	MBTIME("backoff_min", backoff_min, 1e-3, 3600.0, "a time, e.g. 0.1 s"),
+	MBTIME("backoff_max", backoff_max, 1e-3, 3600.0, "a time, e.g. 5 s"),
+};
+
+/* What a rig config that leaves a key out gets. */
+static void
+mb_conf_defaults(void *conf)
+{
+	struct mb_conf *c = conf;
+
+	c->response_timeout = 0.5;
+	c->byte_timeout = 0.0;
+	c->stale_time = 30.0;
+	c->backoff_min = 0.1;
+	c->backoff_max = 5.0;
+}
+
+static int
+mb_conf_check(const void *conf, int selected, const char *name, const char *text,
+	      char *err, size_t errlen)
+{
+	const struct mb_conf *c = conf;
+	char val[256];
+
+	if (selected && c->registers[0] == '\0') {
+		snprintf(err, errlen, "%s: [modbus] registers: missing (expected a register map, "
+			 "required when backend = modbus)", name);
+		return FR_EMISSING;
+	}
+	if (c->backoff_max < c->backoff_min) {
+		snprintf(err, errlen, "%s:%d: [modbus] backoff_max = '%s': below backoff_min (expected "
+			 "backoff_max >= backoff_min)", name,
+			 conf_find_line(text, "modbus", "backoff_max", val, sizeof(val)), val);
+		return FR_ERANGE;
+	}
+	return 0;
+}
+
 static int
 mb_open(struct drv *d, const struct drv_config *cfg)
 {
+	const struct mb_conf *mc = cfg->conf;
 	struct mb *m;
 	char buf[200];
 	double now;
 
-	if (cfg == NULL || cfg->registers == NULL || cfg->registers[0] == '\0') {
+	if (mc->registers[0] == '\0') {
 		snprintf(d->err, sizeof d->err, "modbus: no register map ([modbus] registers in the rig config)");
 		return FR_EMISSING;
 	}
@@ -232,12 +296,12 @@ mb_open(struct drv *d, const struct drv_config *cfg)
 		return FR_ENOMEM;
 	}
 	d->priv = m;
-	if (regmap_load(&m->map, cfg->registers, d->err, sizeof d->err) < 0)
+	if (regmap_load(&m->map, mc->registers, d->err, sizeof d->err) < 0)
 		goto fail;
 	m->scale = cfg->time_scale > 0 ? cfg->time_scale : 1.0;
-	m->stale = cfg->stale_time > 0 ? cfg->stale_time : 0;
-	m->bmin = cfg->backoff_min > 0 ? cfg->backoff_min : 0.1;
-	m->bmax = cfg->backoff_max >= m->bmin ? cfg->backoff_max : fmax(m->bmin, 5.0);
+	m->stale = mc->stale_time > 0 ? mc->stale_time : 0;
+	m->bmin = mc->backoff_min > 0 ? mc->backoff_min : 0.1;
+	m->bmax = mc->backoff_max >= m->bmin ? mc->backoff_max : fmax(m->bmin, 5.0);
 	make_blocks(m);
 	now = wall();
 	for (size_t i = 0; i < m->map.ndev; i++) {
@@ -251,9 +315,9 @@ mb_open(struct drv *d, const struct drv_config *cfg)
 		}
 		m->dev[i].ctx = ctx;
 		modbus_set_slave(ctx, v->unit_id);
-		set_timeout(ctx, cfg->response_timeout > 0 ? cfg->response_timeout : 0.5, 0);
-		if (cfg->byte_timeout > 0)
-			set_timeout(ctx, cfg->byte_timeout, 1);
+		set_timeout(ctx, mc->response_timeout > 0 ? mc->response_timeout : 0.5, 0);
+		if (mc->byte_timeout > 0)
+			set_timeout(ctx, mc->byte_timeout, 1);
 		if (modbus_connect(ctx) < 0) {
 			snprintf(d->err, sizeof d->err, "modbus: cannot connect to device %s at %s: %s",
 				 v->name, where(v, buf, sizeof buf), modbus_strerror(errno));
@@ -440,4 +504,9 @@ const struct drv_ops drv_modbus_ops = {
 	.read_frame = mb_read_frame,
 	.advance    = NULL,
 	.close      = mb_close,
+	.keys       = mb_keys,
+	.nkeys      = sizeof(mb_keys) / sizeof(mb_keys[0]),
+	.conf_size  = sizeof(struct mb_conf),
+	.conf_defaults = mb_conf_defaults,
+	.conf_check = mb_conf_check,
 };

@@ -17,12 +17,15 @@
  * yet: frames come one per tick from the caller's reader (import_next, the
  * CSV reader of `fracrig import`), so a file of any length is streamed, and
  * the sequencer stores each one as it reads it.  Its set points are not
- * checked, for the reason above. */
+ * checked, for the reason above.
+ *
+ * Both are opened by code with a struct of drv_replay.h in cfg->conf. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "driver.h"
+#include "drv_replay.h"
 #include "store.h"
 
 /* Frames are read from the store a chunk at a time, by tick: a 250-hour
@@ -71,10 +74,11 @@ next_chunk(struct drv *d, struct replay *p)
 static int
 replay_open(struct drv *d, const struct drv_config *cfg)
 {
+	const struct drv_replay_conf *rp = cfg != NULL ? cfg->conf : NULL;
 	struct replay *p;
 	int rc;
 
-	if (cfg == NULL || cfg->replay_store == NULL) {
+	if (rp == NULL || rp->store == NULL) {
 		snprintf(d->err, sizeof d->err, "replay: no recorded test to replay "
 			 "(the replay backend is opened by 'fracrig replay', not from a rig config)");
 		return FR_EINVAL;
@@ -85,12 +89,12 @@ replay_open(struct drv *d, const struct drv_config *cfg)
 		snprintf(d->err, sizeof d->err, "replay: out of memory");
 		return FR_ENOMEM;
 	}
-	p->st = cfg->replay_store;
-	p->test = cfg->replay_test;
-	p->nocheck = cfg->replay_nocheck;
+	p->st = rp->store;
+	p->test = rp->test;
+	p->nocheck = rp->nocheck;
 	/* replay_t0: a restart in the recording reopens the backend there,
 	 * as the daemon opened a fresh rig. */
-	p->t0 = cfg->replay_t0;
+	p->t0 = rp->t0;
 	if ((rc = next_chunk(d, p)) < 0 || p->n == 0) {
 		if (rc == 0)
 			snprintf(d->err, sizeof d->err, "replay: test %lld: no recorded frames",
@@ -188,9 +192,11 @@ const struct drv_ops drv_replay_ops = {
 	.read_frame = replay_read,
 	.advance    = replay_advance,
 	.close      = replay_close,
+	.virtual_clock = 1,
+	.by_code    = 1,
 };
 
-/* The import backend: frames from cfg->import_next. */
+/* The import backend: frames from the caller's next(). */
 struct import {
 	int   (*next)(void *ctx, struct frame *out, char *err, size_t errlen);
 	void   *ctx;
@@ -200,9 +206,10 @@ struct import {
 static int
 import_open(struct drv *d, const struct drv_config *cfg)
 {
+	const struct drv_import_conf *ic = cfg != NULL ? cfg->conf : NULL;
 	struct import *p;
 
-	if (cfg == NULL || cfg->import_next == NULL) {
+	if (ic == NULL || ic->next == NULL) {
 		snprintf(d->err, sizeof d->err, "import: no recording to read "
 			 "(the import backend is opened by 'fracrig import', not from a rig config)");
 		return FR_EINVAL;
@@ -211,8 +218,8 @@ import_open(struct drv *d, const struct drv_config *cfg)
 		snprintf(d->err, sizeof d->err, "import: out of memory");
 		return FR_ENOMEM;
 	}
-	p->next = cfg->import_next;
-	p->ctx = cfg->import_ctx;
+	p->next = ic->next;
+	p->ctx = ic->ctx;
 	d->priv = p;
 	d->virtual_time = 1;
 	return 0;
@@ -259,4 +266,6 @@ const struct drv_ops drv_import_ops = {
 	.read_frame = import_read,
 	.advance    = replay_advance_none,
 	.close      = import_close,
+	.virtual_clock = 1,
+	.by_code    = 1,
 };

@@ -1,18 +1,52 @@
 /* drv_sim.c -- the in-process backend: the virtual rig (sim/rig.h) on the
- * virtual clock.  Its frames are the rig's, timestamped by rig_time. */
+ * virtual clock.  Its frames are the rig's, timestamped by rig_time.
+ *
+ * Its one setting is the virtual sample, [rig] scene of the rig config (in
+ * [rig], not a section of its own, as rig configs have always written it):
+ * required when the config selects this backend.  An empty scene (a caller
+ * that gave no settings) is the built-in defaults.  The noise seed is the
+ * run's (drv_config.seed). */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
+#include <string.h>
 #include "driver.h"
 #include "rig.h"
 #include "scene.h"
 
+struct sim_conf {
+	char scene[512];        /* "": the built-in defaults */
+};
+
+static const struct conf_key sim_keys[] = {
+	{ "rig", "scene", CONF_STRING, UNITS_NONE, offsetof(struct sim_conf, scene),
+	  sizeof(((struct sim_conf *)0)->scene), 0, 0, NULL, 0, NAN, NAN,
+	  "a scene file, e.g. etc/scenes/paper.ini" },
+};
+
+static int
+sim_conf_check(const void *conf, int selected, const char *name, const char *text,
+	       char *err, size_t errlen)
+{
+	const struct sim_conf *s = conf;
+
+	(void)text;
+	if (selected && s->scene[0] == '\0') {
+		snprintf(err, errlen, "%s: [rig] scene: missing (expected a scene file, "
+			 "required when backend = sim)", name);
+		return FR_EMISSING;
+	}
+	return 0;
+}
+
 static int
 sim_open(struct drv *d, const struct drv_config *cfg)
 {
+	const struct sim_conf *s = cfg->conf;
 	struct scene sc;
 	struct rig *r = NULL;
-	const char *path = cfg != NULL ? cfg->scene_path : NULL;
-	uint64_t seed = cfg != NULL ? cfg->seed : 0;
+	const char *path = s->scene[0] != '\0' ? s->scene : NULL;
+	uint64_t seed = cfg->seed;
 	int rc;
 
 	if (path != NULL) {
@@ -77,4 +111,9 @@ const struct drv_ops drv_sim_ops = {
 	.read_frame = sim_read_frame,
 	.advance    = sim_advance,
 	.close      = sim_close,
+	.keys       = sim_keys,
+	.nkeys      = sizeof(sim_keys) / sizeof(sim_keys[0]),
+	.conf_size  = sizeof(struct sim_conf),
+	.conf_check = sim_conf_check,
+	.virtual_clock = 1,
 };

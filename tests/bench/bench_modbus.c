@@ -32,6 +32,7 @@ main(int argc, char **argv)
 {
 	struct drv_config cfg = { 0 };
 	struct drv *d = NULL;
+	void *conf = NULL;
 	struct frame f;
 	char err[FR_ERRLEN];
 	double *lat, t0, t1;
@@ -42,14 +43,22 @@ main(int argc, char **argv)
 		fprintf(stderr, "usage: bench_modbus REGISTERS N (N >= 10)\n");
 		return 2;
 	}
-	cfg.registers = argv[1];
-	cfg.response_timeout = 1.0;
-	if ((lat = malloc((size_t)n * sizeof *lat)) == NULL)
+	if (drv_conf_make(&conf, "modbus", err, sizeof err, "modbus.registers", argv[1],
+			  "modbus.response_timeout", "1 s", "modbus.stale_time", "0 s", NULL) < 0) {
+		fprintf(stderr, "bench_modbus: %s\n", err);
 		return 1;
+	}
+	cfg.conf = conf;
+	if ((lat = malloc((size_t)n * sizeof *lat)) == NULL) {
+		drv_conf_free(conf);
+		return 1;
+	}
 	if (drv_open(&d, "modbus", &cfg, err, sizeof err) < 0) {
+		drv_conf_free(conf);
 		fprintf(stderr, "bench_modbus: %s\n", err);
 		goto out;
 	}
+	drv_conf_free(conf);    /* open copies what it keeps */
 	for (int i = 0; i < 50; i++)      /* warm up: connections, caches */
 		drv_read_frame(d, &f);
 	t0 = now();

@@ -108,7 +108,9 @@ fake_advance(struct drv *d, double dt)
 static void fake_close(struct drv *d) { (void)d; }
 
 static const struct drv_ops fake_ops = {
-	1, "fake", fake_open, fake_write, fake_read, fake_advance, fake_close
+	.version = 1, .name = "fake", .open = fake_open, .write = fake_write,
+	.read_frame = fake_read, .advance = fake_advance, .close = fake_close,
+	.virtual_clock = 1,
 };
 
 static void

@@ -37,6 +37,32 @@ near(double got, double want)
 	}
 }
 
+/* The selected backend's settings, read through its own key table (the
+ * backend owns their layout). */
+static const char *
+bstr(const struct rigconf *c, const char *section, const char *key)
+{
+	const struct conf_key *k = NULL;
+	const char *v = rigconf_backend_field(c, section, key, &k);
+
+	assert_non_null(v);
+	assert_int_equal(k->type, CONF_STRING);
+	return v;
+}
+
+static double
+bqty(const struct rigconf *c, const char *section, const char *key)
+{
+	const struct conf_key *k = NULL;
+	const void *v = rigconf_backend_field(c, section, key, &k);
+	double x;
+
+	assert_non_null(v);
+	assert_int_equal(k->type, CONF_QTY);
+	memcpy(&x, v, sizeof x);
+	return x;
+}
+
 /* A good minimal configuration; text appended by the test. */
 static const char minimal[] =
 	"[rig]\nname = t\nbackend = sim\nscene = etc/scenes/paper.ini\n"
@@ -80,7 +106,7 @@ test_shipped(void **state)
 	assert_string_equal(c.path, path);
 	assert_string_equal(c.name, "virtual conductivity cell");
 	assert_string_equal(c.backend, "sim");
-	assert_string_equal(c.scene, "etc/scenes/paper.ini");
+	assert_string_equal(bstr(&c, "rig", "scene"), "etc/scenes/paper.ini");
 	assert_true(c.seed == 1);
 	assert_string_equal(c.db_path, "var/fracrig.db");
 	assert_string_equal(c.report_dir, "var/reports");
@@ -300,15 +326,15 @@ test_modbus(void **state)
 		fail();
 	}
 	assert_string_equal(c.backend, "modbus");
-	assert_string_equal(c.mb_registers, "etc/registers.ini");
+	assert_string_equal(bstr(&c, "modbus", "registers"), "etc/registers.ini");
 	assert_int_equal(c.clock, CLOCK_SCALED);
 	near(c.clock_scale, 100);
-	near(c.mb_response_timeout, 0.2);
-	near(c.mb_byte_timeout, 0.05);
-	near(c.backoff_min, 0.05);
-	near(c.backoff_max, 2);
+	near(bqty(&c, "modbus", "response_timeout"), 0.2);
+	near(bqty(&c, "modbus", "byte_timeout"), 0.05);
+	near(bqty(&c, "modbus", "backoff_min"), 0.05);
+	near(bqty(&c, "modbus", "backoff_max"), 2);
 	near(c.watchdog, 60);
-	near(c.stale_time, 20);
+	near(bqty(&c, "modbus", "stale_time"), 20);
 	rigconf_clear(&c);
 
 	assert_int_equal(load_text(&c, "[modbus]\nbackoff_min = 1 s\nbackoff_max = 500 ms\n",

@@ -46,6 +46,7 @@ main(int argc, char **argv)
 {
 	struct drv_config cfg = { 0 };
 	struct drv *d = NULL;
+	void *conf = NULL;
 	struct frame f;
 	char err[FR_ERRLEN];
 	int rc = 1;
@@ -55,16 +56,20 @@ main(int argc, char **argv)
 		return 2;
 	}
 	if (strcmp(argv[1], "sim") == 0) {
-		cfg.scene_path = argv[2];
+		rc = drv_conf_make(&conf, "sim", err, sizeof err, "rig.scene", argv[2], NULL);
 		cfg.seed = strtoull(argv[3], NULL, 10);
 	} else {
-		cfg.registers = argv[2];
-		cfg.response_timeout = 1.0;
+		rc = drv_conf_make(&conf, "modbus", err, sizeof err, "modbus.registers", argv[2],
+				   "modbus.response_timeout", "1 s", "modbus.stale_time", "0 s", NULL);
 	}
-	if (drv_open(&d, argv[1], &cfg, err, sizeof err) < 0) {
+	cfg.conf = conf;
+	if (rc < 0 || drv_open(&d, argv[1], &cfg, err, sizeof err) < 0) {
 		fprintf(stderr, "mbframe: %s\n", err);
+		drv_conf_free(conf);
 		return 1;
 	}
+	drv_conf_free(conf);
+	rc = 1;
 	if (strcmp(argv[1], "modbus") == 0 && set_points(d, argc - 3, argv + 3) != 0)
 		goto out;
 	if (drv_read_frame(d, &f) < 0) {

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <cmocka.h>
 #include "driver.h"
+#include "drv_replay.h"
 
 struct src {
 	int n, given, fail_at;
@@ -51,7 +52,8 @@ static void
 test_streams_then_ends(void **state)
 {
 	struct src s = { .n = 3, .fail_at = -1 };
-	struct drv_config cfg = { .import_next = next, .import_ctx = &s };
+	struct drv_import_conf ic = { .next = next, .ctx = &s };
+	struct drv_config cfg = { .conf = &ic };
 	struct drv *d = NULL;
 	struct frame f;
 	char err[FR_ERRLEN];
@@ -77,7 +79,8 @@ static void
 test_reader_error(void **state)
 {
 	struct src s = { .n = 5, .fail_at = 1 };
-	struct drv_config cfg = { .import_next = next, .import_ctx = &s };
+	struct drv_import_conf ic = { .next = next, .ctx = &s };
+	struct drv_config cfg = { .conf = &ic };
 	struct drv *d = NULL;
 	struct frame f;
 	char err[FR_ERRLEN];

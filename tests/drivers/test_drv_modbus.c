@@ -237,14 +237,24 @@ teardown(void **state)
 static struct drv *
 open_drv(struct srv *s, double rto, double stale, double scale)
 {
-	struct drv_config cfg = {
-		.registers = s->path, .response_timeout = rto, .byte_timeout = 0.05,
-		.stale_time = stale, .backoff_min = 0.01, .backoff_max = 0.04, .time_scale = scale,
-	};
+	struct drv_config cfg = { .time_scale = scale };
 	struct drv *d = NULL;
-	char err[FR_ERRLEN] = "";
+	void *conf = NULL;
+	char err[FR_ERRLEN] = "", rtos[32], stales[32];
 
+	/* Given as the rig config gives them: text, through the backend's
+	 * own key table. */
+	snprintf(rtos, sizeof rtos, "%.17g s", rto);
+	snprintf(stales, sizeof stales, "%.17g s", stale);
+	if (drv_conf_make(&conf, "modbus", err, sizeof err, "modbus.registers", s->path,
+			  "modbus.response_timeout", rtos, "modbus.byte_timeout", "0.05 s",
+			  "modbus.stale_time", stales, "modbus.backoff_min", "0.01 s",
+			  "modbus.backoff_max", "0.04 s", NULL) != 0)
+		print_error("%s\n", err);
+	assert_non_null(conf);
+	cfg.conf = conf;
 	assert_int_equal(drv_open(&d, "modbus", &cfg, err, sizeof err), 0);
+	drv_conf_free(conf);
 	assert_non_null(d);
 	return d;
 }
@@ -482,6 +492,7 @@ test_open_without_server(void **state)
 	char text[4096], path[96], err[FR_ERRLEN] = "", want[96];
 	struct drv_config cfg = { 0 };
 	struct drv *d = (struct drv *)1;
+	void *conf = NULL;
 	FILE *fp;
 	int port;
 
@@ -503,12 +514,15 @@ test_open_without_server(void **state)
 	assert_non_null(fp);
 	fputs(text, fp);
 	fclose(fp);
-	cfg.registers = path;
+	assert_int_equal(drv_conf_make(&conf, "modbus", err, sizeof err, "modbus.registers", path,
+				       "modbus.stale_time", "0 s", NULL), 0);
+	cfg.conf = conf;
 	assert_int_equal(drv_open(&d, "modbus", &cfg, err, sizeof err), FR_EDRIVER);
 	assert_null(d);
 	snprintf(want, sizeof want, "modbus: cannot connect to device a at 127.0.0.1:%d unit 1: ", port);
 	assert_non_null(strstr(err, want));
-	cfg.registers = NULL;
+	drv_conf_free(conf);
+	cfg.conf = NULL;        /* the defaults: no register map */
 	assert_int_equal(drv_open(&d, "modbus", &cfg, err, sizeof err), FR_EMISSING);
 	assert_non_null(strstr(err, "no register map"));
 	close(fd);

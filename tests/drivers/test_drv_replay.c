@@ -16,6 +16,7 @@
 #include <unistd.h>
 #include <cmocka.h>
 #include "driver.h"
+#include "drv_replay.h"
 #include "store.h"
 
 /* More than two of the backend's chunks (4096 frames), not a multiple. */
@@ -111,8 +112,8 @@ static void
 test_no_frames(void **state)
 {
 	struct fx *fx = *state;
-	struct drv_config cfg = { .replay_store = fx->st, .replay_test = fx->other,
-				  .replay_t0 = -1e300 };
+	struct drv_replay_conf rp = { .store = fx->st, .test = fx->other, .t0 = -1e300 };
+	struct drv_config cfg = { .conf = &rp };
 	struct drv *d = NULL;
 	char err[FR_ERRLEN];
 
@@ -126,7 +127,8 @@ test_no_frames(void **state)
 static void
 replay_from(struct fx *fx, double t0, int first)
 {
-	struct drv_config cfg = { .replay_store = fx->st, .replay_test = fx->id, .replay_t0 = t0 };
+	struct drv_replay_conf rp = { .store = fx->st, .test = fx->id, .t0 = t0 };
+	struct drv_config cfg = { .conf = &rp };
 	struct drv *d = NULL;
 	struct frame f;
 	char err[FR_ERRLEN], want[256];
@@ -167,8 +169,8 @@ static void
 test_mismatch_names_the_frame(void **state)
 {
 	struct fx *fx = *state;
-	struct drv_config cfg = { .replay_store = fx->st, .replay_test = fx->id,
-				  .replay_t0 = -1e300 };
+	struct drv_replay_conf rp = { .store = fx->st, .test = fx->id, .t0 = -1e300 };
+	struct drv_config cfg = { .conf = &rp };
 	struct drv *d = NULL;
 	struct frame f;
 	char err[FR_ERRLEN], want[256];

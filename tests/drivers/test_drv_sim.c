@@ -32,11 +32,18 @@ paper_path(char *buf, size_t n)
 static struct drv *
 open_sim(const char *path, uint64_t seed)
 {
-	struct drv_config cfg = { .scene_path = path, .seed = seed };
+	struct drv_config cfg = { .seed = seed };
 	struct drv *d = NULL;
+	void *conf = NULL;
 	char err[FR_ERRLEN] = "";
-	int rc = drv_open(&d, "sim", &cfg, err, sizeof(err));
+	int rc = drv_conf_make(&conf, "sim", err, sizeof(err), "rig.scene",
+			       path != NULL ? path : "", NULL);
 
+	if (rc == 0) {
+		cfg.conf = conf;
+		rc = drv_open(&d, "sim", &cfg, err, sizeof(err));
+	}
+	drv_conf_free(conf);    /* open copies what it keeps */
 	if (rc != 0)
 		print_error("drv_open: %s\n", err);
 	assert_int_equal(rc, 0);
@@ -93,14 +100,19 @@ test_open_defaults(void **state)
 static void
 test_open_missing_scene(void **state)
 {
-	struct drv_config cfg = { .scene_path = "/nonexistent/x.ini", .seed = 1 };
+	struct drv_config cfg = { .seed = 1 };
 	struct drv *d = (struct drv *)&cfg;
+	void *conf = NULL;
 	char err[FR_ERRLEN] = "";
 
 	(void)state;
+	assert_int_equal(drv_conf_make(&conf, "sim", err, sizeof(err), "rig.scene",
+				       "/nonexistent/x.ini", NULL), 0);
+	cfg.conf = conf;
 	assert_true(drv_open(&d, "sim", &cfg, err, sizeof(err)) < 0);
 	assert_null(d);
 	assert_non_null(strstr(err, "/nonexistent/x.ini"));
+	drv_conf_free(conf);
 }
 
 static void

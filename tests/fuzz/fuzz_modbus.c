@@ -113,11 +113,13 @@ check_frame(const struct frame *f)
 int
 LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-	struct drv_config cfg = { .response_timeout = 0.5, .backoff_min = 60, .backoff_max = 60 };
+	struct drv_config cfg = { 0 };
 	struct drv *d = NULL;
+	void *conf = NULL;
 	struct frame f;
 	char err[FR_ERRLEN];
 	uint8_t mode;
+	int rc_open;
 
 	if (maps[0][0] == '\0')
 		LLVMFuzzerInitialize(NULL, NULL);
@@ -127,14 +129,19 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	stream = data + 1;
 	nstream = size - 1;
 	npeers = nconnects = 0;
-	cfg.registers = maps[mode & 1];
-	if (mode & 2) {
-		/* Test time runs a million times faster than the wall, so that
-		 * five identical reads are "stale" at once. */
-		cfg.stale_time = 1e-3;
+	/* Test time runs a million times faster than the wall (mode & 2), so
+	 * that five identical reads are "stale" at once. */
+	if (drv_conf_make(&conf, "modbus", err, sizeof err, "modbus.registers", maps[mode & 1],
+			  "modbus.response_timeout", "0.5 s", "modbus.backoff_min", "60 s",
+			  "modbus.backoff_max", "60 s", "modbus.stale_time",
+			  mode & 2 ? "1 ms" : "0 s", NULL) < 0)
+		fuzz_fail("modbus settings: %s", err);
+	cfg.conf = conf;
+	if (mode & 2)
 		cfg.time_scale = 1e6;
-	}
-	if (drv_open(&d, "modbus", &cfg, err, sizeof err) == 0) {
+	rc_open = drv_open(&d, "modbus", &cfg, err, sizeof err);
+	drv_conf_free(conf);
+	if (rc_open == 0) {
 		for (int i = 0; i < 6; i++) {
 			if (i == 3) {
 				(void)drv_write(d, CH_STRESS_SP, 3e6);
