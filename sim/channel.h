@@ -9,7 +9,42 @@
  * per-device fault/ready bits below (as a double holding an exact integer).
  *
  * The numeric order of enum chan is part of the database contract (the
- * `channel` table is seeded from it): append, never reorder. */
+ * `channel` table is seeded from it): append, never reorder.
+ *
+ * Adding a channel, step by step (each step has a test that fails until
+ * it is done, so none is forgotten):
+ *   1. The table.  Append CH_X before CH_COUNT here, and its row (name,
+ *      SI unit, kind, dimension, one line of doc) at the same index of
+ *      the table in channel.c.  Never renumber: stored frames and the
+ *      `channel` table of every database use these numbers.
+ *   2. The database.  A new migration in schema/ (the next NNN_*.sql,
+ *      listed in schema/embed.c) adds a REAL column named as the channel
+ *      to `frame` and recreates the raw_samples and sample views with the
+ *      new WHEN; store.c checks at open that the columns are the table's,
+ *      in order.  Old frames read NULL for it, like a dropout.
+ *   3. The backends (drivers/): each fills the channel in its frames or
+ *      leaves it NaN.  sim: the virtual rig (rig.c: its value, and for a
+ *      set point what rig_set accepts); modbus: nothing in code, the
+ *      register map gives it a register; replay and import: nothing, they
+ *      copy whole frames (import reads a CSV column named as the channel).
+ *   4. The register map.  etc/registers.ini, and every map under tests/
+ *      and tests/fuzz/corpus/regmap/, gives it a device, table, address
+ *      and encoding: regmap.c refuses a map with a channel unmapped.
+ *      `fracsim serve` then serves it with no code change.
+ *   5. The daemon, only if it acts on it: a set point the sequencer writes
+ *      (seq.c, from a recipe key in daemon/recipe.c) and its safety limit
+ *      (daemon/safety.c, with its [limits] key in daemon/rigconf.c); a
+ *      reading reduction uses (daemon/reduce.c).  A channel that is only
+ *      recorded needs none of this.
+ *   6. Reports: the raw-samples CSV loops over this table, so it gets a
+ *      column by itself (named <name>_<unit>; the report tests count the
+ *      columns); a channel drawn in the HTML report or used by the model
+ *      re-computation of a simulated test is added there (daemon/report*).
+ *   7. The README's channel table (under "Layout"), which names every
+ *      channel exactly as chan_info does, and the tests: tests/sim (the
+ *      table, the rig), tests/schema (the migration on an old database),
+ *      the register-map tests, and tests/integration/test_modbus.py for a
+ *      served channel. */
 #ifndef FR_CHANNEL_H
 #define FR_CHANNEL_H
 
