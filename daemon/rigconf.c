@@ -412,11 +412,22 @@ check_rigconf(struct rcload *w, char *err, size_t errlen)
 	}
 	c->drv = drv_find(c->backend);
 	/* Each backend judges its own settings; what it requires only when
-	 * it is the one selected, it requires then. */
+	 * it is the one selected (its table's required keys, its check's),
+	 * it requires then. */
 	for (size_t b = 0; b < w->nb; b++) {
 		const struct drv_ops *o = w->bops[b];
 		int rc;
 
+		for (size_t i = 0; o == c->drv && i < o->nkeys; i++) {
+			const struct conf_key *k = &o->keys[i];
+
+			if (!k->required || conf_find_line(c->text, k->section, k->key, NULL, 0) > 0)
+				continue;
+			snprintf(err, errlen, "%s: [%s] %s: missing (expected %s, required when "
+				 "backend = %s)", c->path, k->section, k->key,
+				 k->expect != NULL ? k->expect : "a value", o->name);
+			return FR_EMISSING;
+		}
 		if (o->conf_check != NULL &&
 		    (rc = o->conf_check(w->bconf[b], o == c->drv, c->path, c->text, err,
 					errlen)) < 0)

@@ -213,13 +213,17 @@ int
 drv_conf_set(const struct drv_ops *ops, void *conf, const char *section, const char *key,
 	     const char *value, char *err, size_t errlen)
 {
-	if (ops == NULL || conf == NULL || section == NULL || key == NULL || value == NULL) {
+	if (ops == NULL || section == NULL || key == NULL || value == NULL) {
 		snprintf(err, errlen, "drv_conf_set: invalid argument");
 		return FR_EINVAL;
 	}
 	if (find_key(ops, section, key) == NULL) {
 		snprintf(err, errlen, "backend '%s' has no key [%s] %s", ops->name, section, key);
 		return FR_ENOTFOUND;
+	}
+	if (conf == NULL) {
+		snprintf(err, errlen, "drv_conf_set: no settings object for backend '%s'", ops->name);
+		return FR_EINVAL;
 	}
 	return conf_set(ops->keys, ops->nkeys, conf, section, key, value, err, errlen);
 }

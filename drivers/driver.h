@@ -62,7 +62,7 @@ struct drv_config {
  * ([modbus]) or in [rig] beside the daemon's (sim's scene); every backend's
  * keys are checked in every rig config, whichever backend it selects, so
  * that a config holding several rigs' sections changes backend by one
- * line.  conf_defaults (NULL: all zero) fills the object before the file
+ * line.  A key marked required is required when the backend is selected.  conf_defaults (NULL: all zero) fills the object before the file
  * is read; conf_check (NULL: none) judges what one key cannot, once the
  * whole file is read: keys that depend on each other, and keys required
  * only when `selected` (the file's [rig] backend is this one).  Its

@@ -13,6 +13,7 @@
 #include <unistd.h>
 #include <cmocka.h>
 
+#include "driver.h"
 #include "err.h"
 #include "rigconf.h"
 
@@ -345,6 +346,70 @@ test_modbus(void **state)
 	assert_non_null(strstr(err, "[modbus] response_timeout = '0 s'"));
 }
 
+/* The backends' keys are the backends' (their ops tables): a key no one
+ * declares is refused naming the backend whose section it is in; the
+ * selected backend's object is the one kept; sim's scene is required only
+ * when sim is the backend. */
+static void
+test_backend_sections(void **state)
+{
+	struct rigconf c;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	assert_int_equal(load_text(&c, "[modbus]\nbaud = 9600\n", err, sizeof(err)), FR_ENOTFOUND);
+	assert_non_null(strstr(err, ":13: [modbus] baud = '9600': unknown key 'baud' in [modbus], "
+			       "a section of the daemon and of backend modbus (expected one of: "
+			       "watchdog, registers, response_timeout, byte_timeout, stale_time, "
+			       "backoff_min, backoff_max)"));
+	assert_null(c.text);
+	assert_int_equal(load_text(&c, "[rig]\nscenery = x\n", err, sizeof(err)), FR_ENOTFOUND);
+	assert_non_null(strstr(err, ":13: [rig] scenery = 'x': unknown key 'scenery' in [rig], a "
+			       "section of the daemon and of backend sim (expected one of: name, "
+			       "backend, seed, scene)"));
+	/* a bad value in a backend's section: file:line, key, value, reason */
+	assert_int_equal(load_text(&c, "[modbus]\nstale_time = 5 kPa\n", err, sizeof(err)), FR_EUNIT);
+	assert_non_null(strstr(err, ":13: [modbus] stale_time = '5 kPa': "));
+	assert_int_equal(load_text(&c, "[modbus]\nregisters = a.ini\nregisters = b.ini\n", err,
+				   sizeof(err)), FR_EPARSE);
+	assert_non_null(strstr(err, ":14: [modbus] registers = 'b.ini': duplicate key"));
+	/* the same from a stored text */
+	assert_int_equal(rigconf_load_text(&c, "(stored)", "[rig]\nname = x\nbackend = modbus\n"
+					   "[modbus]\nregisters = r.ini\nfoo = 1\n", err, sizeof(err)),
+			 FR_ENOTFOUND);
+	assert_non_null(strstr(err, "(stored):6: [modbus] foo = '1': unknown key 'foo' in [modbus], "
+			       "a section of the daemon and of backend modbus"));
+
+	/* sim selected: [modbus] checked, but only sim's settings kept */
+	assert_int_equal(load_text(&c, "[modbus]\nregisters = etc/registers.ini\n", err,
+				   sizeof(err)), 0);
+	assert_ptr_equal(c.drv, drv_find("sim"));
+	assert_non_null(c.drv_conf);
+	assert_null(rigconf_backend_field(&c, "modbus", "registers", NULL));
+	assert_string_equal(bstr(&c, "rig", "scene"), "etc/scenes/paper.ini");
+	assert_int_equal(rigconf_backend_set(&c, "rig", "scene", "etc/scenes/fines.ini", err,
+					     sizeof(err)), 0);
+	assert_string_equal(bstr(&c, "rig", "scene"), "etc/scenes/fines.ini");
+	rigconf_clear(&c);
+	assert_null(c.drv_conf);
+	/* modbus selected without a scene: fine, and no scene to read */
+	assert_int_equal(rigconf_load_text(&c, "m.conf", "[rig]\nname = x\nbackend = modbus\n"
+					   "[modbus]\nregisters = r.ini\n[limits]\nmax_stress = 35 MPa\n"
+					   "max_inlet_pressure = 3 MPa\nmax_dp = 340 kPa\n"
+					   "max_temperature = 150 C\nmax_flow = 400 mL/min\n"
+					   "max_ramp = 5 MPa/min\n", err, sizeof(err)), 0);
+	assert_null(rigconf_backend_field(&c, "rig", "scene", NULL));
+	assert_string_equal(bstr(&c, "modbus", "registers"), "r.ini");
+	rigconf_clear(&c);
+	assert_int_equal(rigconf_load_text(&c, "m.conf", "[rig]\nname = x\n[limits]\n"
+					   "max_stress = 35 MPa\nmax_inlet_pressure = 3 MPa\n"
+					   "max_dp = 340 kPa\nmax_temperature = 150 C\n"
+					   "max_flow = 400 mL/min\nmax_ramp = 5 MPa/min\n", err,
+					   sizeof(err)), FR_EMISSING);
+	assert_non_null(strstr(err, "m.conf: [rig] backend: missing (expected a driver backend: sim "
+			       "or modbus)"));
+}
+
 /* fracrigd's [daemon] section: defaults, values, bad values. */
 static void
 test_daemon(void **state)
@@ -383,6 +448,7 @@ main(void)
 		cmocka_unit_test(test_bad_files),
 		cmocka_unit_test(test_bad_inline),
 		cmocka_unit_test(test_modbus),
+		cmocka_unit_test(test_backend_sections),
 		cmocka_unit_test(test_daemon),
 	};
 

@@ -141,6 +141,15 @@ for scene_arg, what in (("/dev/zero", "fracsim run /dev/zero"), (zbase, "fracsim
     except subprocess.TimeoutExpired:
         check(False, "%s: refused within 30 s (it hung)" % what)
 
+# A backend's section is parsed by the backend's own key table: an unknown
+# key is refused naming the backend, a bad value with file:line and key.
+for name, tail, needles in (
+        ("badkey.conf", "baud = 9600", ("baud", "backend modbus")),
+        ("badval.conf", "stale_time = 5 kPa", ("stale_time", "5 kPa"))):
+    path = write(os.path.join(work, name), conf + "\n[modbus]\n" + tail + "\n")
+    expect(run_args("etc/recipes/baseline-3-27.ini", "--config", path), 2,
+           "%s:%d: [modbus]" % (name, line_of(path, tail)), *needles, what=name)
+
 # None of that left a test behind (the database may not even exist).
 if os.path.exists(dbp):
     con = db(dbp)
