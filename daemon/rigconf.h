@@ -1,8 +1,9 @@
 /* rigconf.h -- the rig configuration (etc/fracrig.conf): which backend, the
  * safety limits, the transducer accuracies, where the data goes.
  *
- *   [rig]         name, backend (a registered backend: sim|modbus), seed
- *                 (integer, the run's), and the sim backend's scene
+ *   [rig]         name, backend (one of the registry's: drv_find),
+ *                 seed (integer, the run's), and a backend's keys if it
+ *                 puts them there (sim's scene)
  *   [database]    path, reports (directory for run's reports)
  *   [clock]       mode (virtual|wall|scaled:N, N >= 0.01)
  *   [limits]      max_stress, max_inlet_pressure, max_dp, max_temperature,
@@ -21,13 +22,15 @@
  *   [modbus]      watchdog (test time, default 10 s: bad data longer than
  *                 this puts any rig in its safe state), and the modbus
  *                 backend's keys
- *   backends'     each driver backend declares its own keys (driver.h:
- *                 drv_ops.keys; sim: [rig] scene; modbus: [modbus]
- *                 registers, response_timeout, byte_timeout, stale_time,
- *                 backoff_min, backoff_max).  They are parsed with the
+ *   backends'     each driver backend declares its own keys in its ops
+ *                 table (driver.h: drv_ops.keys; e.g. sim's [rig] scene,
+ *                 modbus's [modbus] registers ...), in [rig], [modbus] or
+ *                 a section of its own.  They are parsed with the
  *                 backend's table into an object only the backend reads
  *                 (drv_conf), kept here for drv_open; every registered
  *                 backend's keys are checked, the selected one's kept.
+ *                 Nothing here names a backend's key: a new backend's
+ *                 settings need no change to this file.
  *
  * Paths are used as written (relative to the working directory).  Errors
  * name file:line, section, key, value and what was expected; unknown keys

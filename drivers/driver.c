@@ -5,14 +5,16 @@
 #include <string.h>
 #include "driver.h"
 
-/* Known backends, by name.  A new backend adds its ops table here (and
- * nothing else: the rig config reads its keys from the table). */
-static const struct drv_ops *const builtin[] = {
-	&drv_sim_ops,
-	&drv_modbus_ops,
-	&drv_replay_ops,
-	&drv_import_ops,
-};
+/* Known backends, by name, in this order.  A new backend is one X(name)
+ * here, for the ops table drv_<name>_ops of its file (listed in
+ * meson.build), and nothing else: the rig config reads its keys from the
+ * table, the daemon passes them on unread. */
+#define BACKENDS(X) X(sim) X(modbus) X(replay) X(import)
+
+#define DECLARE(n) extern const struct drv_ops drv_##n##_ops;
+#define ENTRY(n) &drv_##n##_ops,
+BACKENDS(DECLARE)
+static const struct drv_ops *const builtin[] = { BACKENDS(ENTRY) };
 #define NBUILTIN (sizeof(builtin) / sizeof(builtin[0]))
 
 /* Those drv_register added (tests, embedders). */

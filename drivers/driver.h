@@ -39,7 +39,6 @@
 #include "err.h"
 
 struct drv;
-struct store;
 
 /* What every backend shares: the run's seed and clock.  The rest is the
  * backend's own (conf).  Every field may be left 0. */
@@ -62,12 +61,17 @@ struct drv_config {
  * ([modbus]) or in [rig] beside the daemon's (sim's scene); every backend's
  * keys are checked in every rig config, whichever backend it selects, so
  * that a config holding several rigs' sections changes backend by one
- * line.  A key marked required is required when the backend is selected.  conf_defaults (NULL: all zero) fills the object before the file
- * is read; conf_check (NULL: none) judges what one key cannot, once the
- * whole file is read: keys that depend on each other, and keys required
- * only when `selected` (the file's [rig] backend is this one).  Its
- * message names "<name>:<line>: [section] key = 'value': ..." as conf's do
- * (conf_find_line over text finds the line). */
+ * line; a key marked required is required when the backend is selected.
+ * conf_defaults (NULL: all zero) fills the object before the file is
+ * read; conf_check (NULL: none) judges what one key cannot, once the whole
+ * file is read: keys that depend on each other, and keys required only
+ * when `selected` (the file's [rig] backend is this one).  Its message
+ * names "<name>:<line>: [section] key = 'value': ..." as conf's do
+ * (conf_find_line over text finds the line).
+ *
+ * A new backend is therefore one file, drivers/drv_<name>.c, with its ops
+ * table (keys included), plus its line in driver.c's table: the rig
+ * config, fracrig and fracrigd take its settings without a change. */
 struct drv_ops {
 	int         version;     /* 1 */
 	const char *name;
@@ -147,7 +151,8 @@ int  drv_conf_make(void **out, const char *name, char *err, size_t errlen, ...)
 const void *drv_conf_field(const struct drv_ops *ops, const void *conf, const char *section,
 			   const char *key, const struct conf_key **k);
 
-/* Backends, for the registry in driver.c. */
+/* The built-in backends (driver.c's BACKENDS list), for code that names
+ * one directly. */
 extern const struct drv_ops drv_sim_ops;
 extern const struct drv_ops drv_modbus_ops;
 extern const struct drv_ops drv_replay_ops;
