@@ -7,9 +7,14 @@
  * is made for the lower `fill` of the box height (default 0.5) at solid
  * fraction 0.6: placed on a jittered lattice and grown (dem_pack.h) under
  * gravity with no lid, then settled at 1 g, first with a drag of 500/s for
- * 6000 steps, then without until its kinetic energy is below 1e-4 of
+ * 11000 steps, then without until its kinetic energy is below 1e-4 of
  * m g R per grain (at most 12000 steps in all).  Then `steps` steps are
  * timed.
+ *
+ * With the environment variable DEM_BENCH_DATA naming a file, the settled
+ * pack is written there as a LIGGGHTS data file (read_data, atom_style
+ * granular, with velocities and spins) before the timing, so that
+ * LIGGGHTS can time the same pack (tests/bench/dem_vs_liggghts.sh).
  *
  * The solid fraction reported is that of the band 4R..12R above the bottom
  * wall: the volume of the spheres whose centres lie in it over its volume. */
@@ -18,6 +23,8 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+#define DEM_BENCH_DATA_ENV "DEM_BENCH_DATA"
 
 struct dem_bench_spec {
 	double box[3];       /* m */

@@ -18,13 +18,14 @@
 #include "driver.h"
 #include "drv_replay.h"
 #include "store.h"
+#include "tc.h"
 
 /* More than two of the backend's chunks (4096 frames), not a multiple. */
 #define NFRAMES 8292
 #define ODD     4200         /* the frame whose recorded stress set point differs */
 
 struct fx {
-	char          dir[64], db[128];
+	char          dir[256], db[320];
 	struct store *st;
 	int64_t       id, other;
 };
@@ -59,8 +60,7 @@ setup(void **state)
 	struct frame f;
 
 	assert_non_null(fx);
-	snprintf(fx->dir, sizeof fx->dir, "/tmp/fracrig-test-replay-XXXXXX");
-	assert_non_null(mkdtemp(fx->dir));
+	assert_int_equal(tc_tmpdir(fx->dir, sizeof fx->dir, "replay"), 0);
 	snprintf(fx->db, sizeof fx->db, "%s/t.db", fx->dir);
 	assert_int_equal(store_open(&fx->st, fx->db, err, sizeof err), 0);
 	fx->id = begin(fx->st);
@@ -82,15 +82,9 @@ static int
 teardown(void **state)
 {
 	struct fx *fx = *state;
-	char path[192];
-	static const char *const suffix[] = { "", "-wal", "-shm", "-journal" };
 
 	store_close(fx->st);
-	for (size_t k = 0; k < sizeof suffix / sizeof *suffix; k++) {
-		snprintf(path, sizeof path, "%s%s", fx->db, suffix[k]);
-		unlink(path);
-	}
-	rmdir(fx->dir);
+	assert_int_equal(tc_rmtree(fx->dir), 0);
 	free(fx);
 	return 0;
 }
@@ -190,6 +184,43 @@ test_mismatch_names_the_frame(void **state)
 	drv_close(d);
 }
 
+/* A recording of exactly two chunks: the second chunk ends the
+ * recording only when the next read finds nothing, and the count the
+ * error names is still every frame, none lost or repeated at the seam. */
+static void
+test_whole_chunks(void **state)
+{
+	struct fx *fx = *state;
+	struct drv_replay_conf rp = { .store = fx->st, .test = fx->other, .t0 = -1e300 };
+	struct drv_config cfg = { .conf = &rp };
+	struct drv *d = NULL;
+	struct frame f;
+	char err[FR_ERRLEN], want[256];
+	const int n = 2 * 4096;
+
+	for (int i = 0; i < n; i++) {
+		f.t = 0.5 * i;
+		for (int c = 0; c < CH_COUNT; c++)
+			f.v[c] = NAN;
+		f.v[CH_DP] = 7.0 * i;
+		assert_int_equal(store_frame(fx->st, fx->other, i, 0, 1, &f), 0);
+	}
+	assert_int_equal(store_flush(fx->st), 0);
+	assert_int_equal(drv_open(&d, "replay", &cfg, err, sizeof err), 0);
+	for (int i = 0; i < n; i++) {
+		if (drv_read_frame(d, &f) != 0)
+			fail_msg("frame %d: %s", i, d->err);
+		assert_true(f.t == 0.5 * i);
+		assert_true(f.v[CH_DP] == 7.0 * i);
+		assert_int_equal(drv_advance(d, 0.5), 0);
+	}
+	assert_int_equal(drv_read_frame(d, &f), FR_EDRIVER);
+	snprintf(want, sizeof want, "replay: the recording of test %lld ends after %d frames, "
+		 "but the sequencer wants more", (long long)fx->other, n);
+	assert_string_equal(d->err, want);
+	drv_close(d);
+}
+
 int
 main(void)
 {
@@ -199,6 +230,7 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_streams_across_chunks, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_from_t0, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_mismatch_names_the_frame, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_whole_chunks, setup, teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
