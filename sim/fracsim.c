@@ -17,6 +17,7 @@
 #include "err.h"
 #include "serve.h"
 #include "dem/dem_bench.h"
+#include "dem/dem_cell.h"
 
 #define UM2CM 1e-14             /* m3 per um2.cm */
 #define DARCY 9.869233e-13      /* m2 */
@@ -699,6 +700,55 @@ parse_pos(const char *opt, const char *v, double *out)
 	return 0;
 }
 
+/* fracsim bench cell: the paper's 20/40 pack through 3..27 MPa, as an RVE
+ * tiled over the cell or as the whole cell (dem_cell.h), timed. */
+static int
+cmd_bench_cell(int argc, char **argv)
+{
+	static const double stress[] = { 3e6, 9e6, 15e6, 21e6, 27e6 };
+	struct dem_cell_spec s;
+	char err[FR_ERRLEN];
+	bool json = false;
+	double v;
+
+	dem_cell_paper(&s);
+	for (int i = 1; i < argc; i++) {
+		const char *o = argv[i], *a = i + 1 < argc ? argv[i + 1] : NULL;
+
+		if (strcmp(o, "--json") == 0) {
+			json = true;
+			continue;
+		}
+		if (!a) {
+			fprintf(stderr, "fracsim: bench cell %s: expected a value\n", o);
+			return 2;
+		}
+		i++;
+		if (strcmp(o, "--domain") == 0 && (strcmp(a, "rve") == 0 || strcmp(a, "cell") == 0))
+			s.domain = a[0] == 'r' ? DEM_DOMAIN_RVE : DEM_DOMAIN_CELL;
+		else if (strcmp(o, "--cache") == 0)
+			s.cache_dir = a;
+		else if ((strcmp(o, "--threads") == 0 || strcmp(o, "--seed") == 0
+			  || strcmp(o, "--rve") == 0) && parse_pos(o, a, &v) == 0 && v <= 1e9) {
+			if (o[2] == 't')
+				s.threads = (int)v;
+			else if (o[2] == 's')
+				s.seed = (uint64_t)v;
+			else
+				s.rve_diameters = v;
+		} else {
+			fprintf(stderr, "fracsim: bench cell %s '%s': expected --domain rve|cell, "
+				"--threads T, --seed S, --rve D50S, --cache DIR\n", o, a);
+			return 2;
+		}
+	}
+	if (dem_cell_bench(&s, stress, 5, json, stdout, err, sizeof(err)) < 0) {
+		fprintf(stderr, "fracsim: bench cell: %s\n", err);
+		return 1;
+	}
+	return 0;
+}
+
 /* fracsim bench dem: the DEM core's speed on a settled pack (dem_bench.h). */
 static int
 cmd_bench(int argc, char **argv)
@@ -709,9 +759,13 @@ cmd_bench(int argc, char **argv)
 	bool json = false, have_box = false;
 	double v;
 
+	if (argc >= 1 && strcmp(argv[0], "cell") == 0)
+		return cmd_bench_cell(argc, argv);
 	if (argc < 1 || strcmp(argv[0], "dem") != 0) {
 		fprintf(stderr, "usage: fracsim bench dem --box X,Y,Z --radius R --steps N "
-			"[--threads T] [--fill F] [--seed S] [--json]   (mm)\n");
+			"[--threads T] [--fill F] [--seed S] [--json]   (mm)\n"
+			"       fracsim bench cell [--domain rve|cell] [--rve D50S] [--threads T] "
+			"[--seed S] [--cache DIR] [--json]\n");
 		return 2;
 	}
 	for (int i = 1; i < argc; i++) {
@@ -802,7 +856,8 @@ static const struct verb verbs[] = {
 	  "[--seed N] [--registers FILE]",
 	  "serve the virtual rig as Modbus TCP instruments", serve_main },
 	{ "bench", "dem --box X,Y,Z --radius R --steps N [--threads T] [--fill F] [--seed S] [--json]",
-	  "time the DEM core on a settled pack (lengths in mm)", cmd_bench },
+	  "time the DEM core on a settled pack (lengths in mm); bench cell [--domain rve|cell]: "
+	  "the paper's 20/40 pack through 3-27 MPa", cmd_bench },
 	{ "help", "", "print this text", cmd_help },
 };
 #define N_VERBS (sizeof(verbs) / sizeof(verbs[0]))

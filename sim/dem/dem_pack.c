@@ -1,8 +1,10 @@
 /* dem_pack.c -- grain sizes, the jittered-lattice pack and its growth,
- * and the solid fraction of a band. */
+ * the geometric pack (collective rearrangement), and the solid fraction
+ * of a band. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include "dem_impl.h"
 #include "dem_pack.h"
 #include "../err.h"
@@ -203,4 +205,359 @@ dem_solid_fraction(const struct dem *d, int axis, double lo, double hi)
 		if (c[i] >= lo && c[i] < hi)
 			v += 4.0 / 3.0 * M_PI * d->r[i] * d->r[i] * d->r[i];
 	return v / (area * (hi - lo));
+}
+
+/* --- the geometric pack (dem_pack.h: dem_packing_make) ------------------ */
+
+#define GROW_SWEEPS 20     /* sweeps over which the radii grow to full size */
+/* Each sweep moves the grains by 1.9 times the Jacobi push: over-relaxed,
+ * as in SOR.  Measured on 20/40 sand between two bounds at solid fraction
+ * 0.60, 1.9 needs about a sixth of the sweeps of the plain push (1.0) and
+ * 2 diverges. */
+#define RELAX       1.9
+#define PHI_START   0.35   /* the solid fraction the grains start at */
+
+struct grid {
+	int      nc[3], per[3];
+	double   lo[3], L[3], cs[3];
+	size_t   ncell;
+	size_t  *start;        /* ncell + 1: grains of cell c are order[start[c]..] */
+	size_t  *fill;         /* ncell, scratch */
+	uint32_t *order;       /* n */
+	uint32_t *cell;        /* n */
+};
+
+static void
+grid_free(struct grid *g)
+{
+	free(g->start);
+	free(g->fill);
+	free(g->order);
+	free(g->cell);
+}
+
+static int
+grid_init(struct grid *g, const struct dem_packing_spec *s, double rmax, size_t n)
+{
+	memset(g, 0, sizeof(*g));
+	g->ncell = 1;
+	for (int a = 0; a < 3; a++) {
+		g->lo[a] = s->lo[a];
+		g->L[a] = s->hi[a] - s->lo[a];
+		g->per[a] = s->periodic[a] != 0;
+		g->nc[a] = (int)floor(g->L[a] / (2.0 * rmax));
+		if (g->nc[a] < 1)
+			g->nc[a] = 1;
+		if (g->nc[a] > 1024)
+			g->nc[a] = 1024;
+		g->cs[a] = g->L[a] / g->nc[a];
+		g->ncell *= (size_t)g->nc[a];
+	}
+	g->start = calloc(g->ncell + 1, sizeof(size_t));
+	g->fill = calloc(g->ncell, sizeof(size_t));
+	g->order = malloc(n * sizeof(uint32_t) + 4);
+	g->cell = malloc(n * sizeof(uint32_t) + 4);
+	if (!g->start || !g->fill || !g->order || !g->cell) {
+		grid_free(g);
+		return FR_ENOMEM;
+	}
+	return 0;
+}
+
+/* Counting sort of the grains into their cells. */
+static void
+grid_bin(struct grid *g, size_t n, double *const c[3])
+{
+	memset(g->start, 0, (g->ncell + 1) * sizeof(size_t));
+	for (size_t i = 0; i < n; i++) {
+		size_t cell = 0;
+
+		for (int a = 2; a >= 0; a--) {
+			int k = (int)floor((c[a][i] - g->lo[a]) / g->cs[a]);
+
+			k = k < 0 ? 0 : k >= g->nc[a] ? g->nc[a] - 1 : k;
+			cell = cell * (size_t)g->nc[a] + (size_t)k;
+		}
+		g->cell[i] = (uint32_t)cell;
+		g->start[cell + 1]++;
+	}
+	for (size_t c2 = 0; c2 < g->ncell; c2++) {
+		g->start[c2 + 1] += g->start[c2];
+		g->fill[c2] = g->start[c2];
+	}
+	for (size_t i = 0; i < n; i++)
+		g->order[g->fill[g->cell[i]]++] = (uint32_t)i;
+}
+
+/* Put the grains in cell order (the arrays of `arr`, and the cells), so
+ * that the sweep reads neighbours from nearby memory: with the grains in
+ * their drawn (random) order a sweep of 80k grains was 4x slower per grain
+ * than one of 6k.  Afterwards order[] is the identity. */
+static void
+grid_sort(struct grid *g, size_t n, double *const *arr, int narr, double *tmp)
+{
+	for (int k = 0; k < narr; k++) {
+		for (size_t q = 0; q < n; q++)
+			tmp[q] = arr[k][g->order[q]];
+		memcpy(arr[k], tmp, n * sizeof(double));
+	}
+	for (size_t c = 0; c < g->ncell; c++)
+		for (size_t q = g->start[c]; q < g->start[c + 1]; q++)
+			g->cell[q] = (uint32_t)c;
+	for (size_t q = 0; q < n; q++)
+		g->order[q] = (uint32_t)q;
+}
+
+/* The neighbour cells of index k on axis a (no repeats when a periodic
+ * axis has fewer than 3 cells); returns their count. */
+static int
+near_cells(const struct grid *g, int a, int k, int out[3])
+{
+	int m = 0;
+
+	for (int o = -1; o <= 1; o++) {
+		int t = k + o, dup = 0;
+
+		if (g->per[a])
+			t = (t + g->nc[a]) % g->nc[a];
+		else if (t < 0 || t >= g->nc[a])
+			continue;
+		for (int q = 0; q < m; q++)
+			dup |= out[q] == t;
+		if (!dup)
+			out[m++] = t;
+	}
+	return m;
+}
+
+/* One Jacobi sweep: every grain's push from its overlaps into dx; returns
+ * the largest overlap over the smaller radius. */
+static double
+sweep(const struct grid *g, size_t n, double *const c[3], const double *r,
+      const double *r3, double *const dx[3], int threads)
+{
+	double worst = 0.0;
+	const double *cx = c[0], *cy = c[1], *cz = c[2];
+
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max:worst) if (threads > 1)
+	for (size_t i = 0; i < n; i++) {
+		size_t cell = g->cell[i];
+		int ck[3], nb[3][3], nn[3];
+		double m0 = 0.0, m1 = 0.0, m2 = 0.0;
+
+		ck[0] = (int)(cell % (size_t)g->nc[0]);
+		ck[1] = (int)(cell / (size_t)g->nc[0] % (size_t)g->nc[1]);
+		ck[2] = (int)(cell / ((size_t)g->nc[0] * (size_t)g->nc[1]));
+		for (int a = 0; a < 3; a++)
+			nn[a] = near_cells(g, a, ck[a], nb[a]);
+		for (int p = 0; p < nn[2]; p++)
+			for (int q = 0; q < nn[1]; q++)
+				for (int u = 0; u < nn[0]; u++) {
+					size_t cc = (size_t)nb[0][u] + (size_t)g->nc[0]
+						    * ((size_t)nb[1][q] + (size_t)g->nc[1] * (size_t)nb[2][p]);
+
+					for (size_t k = g->start[cc]; k < g->start[cc + 1]; k++) {
+						uint32_t j = g->order[k];
+						double d0 = cx[i] - cx[j], d1 = cy[i] - cy[j];
+						double d2 = cz[i] - cz[j], rs = r[i] + r[j], s2, dist, ov, w;
+
+						if (j == i)
+							continue;
+						if (g->per[0] && d0 > 0.5 * g->L[0])
+							d0 -= g->L[0];
+						else if (g->per[0] && d0 < -0.5 * g->L[0])
+							d0 += g->L[0];
+						if (g->per[1] && d1 > 0.5 * g->L[1])
+							d1 -= g->L[1];
+						else if (g->per[1] && d1 < -0.5 * g->L[1])
+							d1 += g->L[1];
+						if (g->per[2] && d2 > 0.5 * g->L[2])
+							d2 -= g->L[2];
+						else if (g->per[2] && d2 < -0.5 * g->L[2])
+							d2 += g->L[2];
+						s2 = d0 * d0 + d1 * d1 + d2 * d2;
+						if (s2 >= rs * rs)
+							continue;
+						dist = sqrt(s2);
+						ov = rs - dist;
+						if (ov / fmin(r[i], r[j]) > worst)
+							worst = ov / fmin(r[i], r[j]);
+						w = ov * r3[j] / (r3[i] + r3[j]);
+						if (dist > 1e-9 * rs) {
+							m0 += w * d0 / dist;
+							m1 += w * d1 / dist;
+							m2 += w * d2 / dist;
+						} else {
+							/* coincident centres: apart along x by identity */
+							m0 += i < j ? w : -w;
+						}
+					}
+				}
+		dx[0][i] = m0;
+		dx[1][i] = m1;
+		dx[2][i] = m2;
+	}
+	return worst;
+}
+
+void
+dem_packing_free(struct dem_packing *p)
+{
+	if (!p)
+		return;
+	free(p->x);
+	free(p->y);
+	free(p->z);
+	free(p->r);
+	memset(p, 0, sizeof(*p));
+}
+
+int
+dem_packing_make(const struct dem_packing_spec *s, struct dem_packing *out,
+		 char *err, size_t errlen)
+{
+	double L[3], V = 1.0, vol = 0.0, rmax = 0.0, tol = s->tol > 0.0 ? s->tol : 0.005;
+	double *rf = NULL, *r3 = NULL, *dx[3] = { NULL, NULL, NULL }, s0;
+	long max_iter = s->max_iter > 0 ? s->max_iter : 4000;
+	int threads = s->threads > 0 ? s->threads : 1, rc;
+	uint64_t st = s->seed;
+	size_t n = 0, cap = 1024;
+	struct grid g;
+
+	memset(out, 0, sizeof(*out));
+	if ((rc = dem_sizes_check(&s->sizes, err, errlen)) < 0)
+		return rc;
+	if (!(s->phi > 0.0 && s->phi <= 0.7)) {
+		snprintf(err, errlen, "dem: pack solid fraction %.4g: expected (0, 0.7]", s->phi);
+		return FR_EINVAL;
+	}
+	if (!(tol < 1.0) || threads > 64) {
+		snprintf(err, errlen, "dem: pack tolerance %.4g, threads %d: expected a tolerance "
+			 "below 1 and 1..64 threads", tol, threads);
+		return FR_EINVAL;
+	}
+	for (int k = 0; k < 3; k++) {
+		L[k] = s->hi[k] - s->lo[k];
+		if (!(L[k] > 0.0) || !isfinite(L[k])) {
+			snprintf(err, errlen, "dem: pack region %c length %.4g m: expected > 0",
+				 'x' + k, L[k]);
+			return FR_EINVAL;
+		}
+		V *= L[k];
+	}
+	if (!(rf = malloc(cap * sizeof(double))))
+		return FR_ENOMEM;
+	while (vol < s->phi * V) {
+		double dd = dem_sizes_draw(&s->sizes, &st);
+
+		if (n == cap) {
+			double *t;
+
+			if (cap > ((size_t)1 << 31)
+			    || !(t = realloc(rf, 2 * cap * sizeof(double)))) {
+				free(rf);
+				return FR_ENOMEM;
+			}
+			rf = t;
+			cap *= 2;
+		}
+		rf[n++] = 0.5 * dd;
+		vol += M_PI / 6.0 * dd * dd * dd;
+		if (0.5 * dd > rmax)
+			rmax = 0.5 * dd;
+	}
+	for (int k = 0; k < 3; k++)
+		if (s->periodic[k] ? L[k] < 4.0 * rmax : L[k] <= 2.0 * rmax) {
+			snprintf(err, errlen, "dem: pack region %c length %.4g m is too short for "
+				 "grains of diameter %.4g m: expected more than %s diameter%s",
+				 'x' + k, L[k], 2.0 * rmax, s->periodic[k] ? "2" : "1",
+				 s->periodic[k] ? "s (periodic)" : "");
+			free(rf);
+			return FR_ERANGE;
+		}
+	out->n = n;
+	out->x = malloc(n * sizeof(double));
+	out->y = malloc(n * sizeof(double));
+	out->z = malloc(n * sizeof(double));
+	out->r = malloc(n * sizeof(double));
+	r3 = malloc(n * sizeof(double));
+	for (int a = 0; a < 3; a++)
+		dx[a] = malloc(n * sizeof(double));
+	if (!out->x || !out->y || !out->z || !out->r || !r3 || !dx[0] || !dx[1] || !dx[2]
+	    || grid_init(&g, s, rmax, n) < 0) {
+		rc = FR_ENOMEM;
+		goto fail_nogrid;
+	}
+	double *const c[3] = { out->x, out->y, out->z };
+	double *const sorted[4] = { out->x, out->y, out->z, rf };
+
+	/* uniform positions: a centre is never closer than its full radius to
+	 * a bound, so the growth needs no special case there */
+	for (size_t i = 0; i < n; i++)
+		for (int a = 0; a < 3; a++) {
+			double u = uniform(&st);
+
+			c[a][i] = s->periodic[a] ? s->lo[a] + L[a] * u
+				  : s->lo[a] + rf[i] + (L[a] - 2.0 * rf[i]) * u;
+		}
+	s0 = s->phi > PHI_START ? cbrt(PHI_START / s->phi) : 1.0;
+	out->sweeps = 0;
+	for (long it = 0;; it++) {
+		double f = it >= GROW_SWEEPS ? 1.0 : pow(s0, 1.0 - (double)it / GROW_SWEEPS);
+		double worst;
+
+		grid_bin(&g, n, c);
+		grid_sort(&g, n, sorted, 4, r3);
+		for (size_t i = 0; i < n; i++) {
+			out->r[i] = f == 1.0 ? rf[i] : f * rf[i];
+			r3[i] = out->r[i] * out->r[i] * out->r[i];
+		}
+		worst = sweep(&g, n, c, out->r, r3, dx, threads);
+		out->max_overlap = worst;
+		if (f == 1.0 && (worst < tol || it >= max_iter))
+			break;
+		out->sweeps++;
+		for (size_t i = 0; i < n; i++)
+			for (int a = 0; a < 3; a++) {
+				double v = c[a][i] + RELAX * dx[a][i];
+
+				if (s->periodic[a]) {
+					v -= L[a] * floor((v - s->lo[a]) / L[a]);
+					if (v >= s->hi[a])   /* floor's rounding at the top */
+						v = s->lo[a];
+				} else {
+					double lo = s->lo[a] + rf[i], hi = s->hi[a] - rf[i];
+
+					v = v < lo ? lo : v > hi ? hi : v;
+				}
+				c[a][i] = v;
+			}
+	}
+	out->phi = vol / V;
+	rc = 0;
+	grid_free(&g);
+	goto done;
+fail_nogrid:
+	dem_packing_free(out);
+done:
+	free(rf);
+	free(r3);
+	for (int a = 0; a < 3; a++)
+		free(dx[a]);
+	return rc;
+}
+
+int
+dem_packing_add(struct dem *d, const struct dem_packing *p)
+{
+	const double v[3] = { 0, 0, 0 };
+	int rc;
+
+	for (size_t i = 0; i < p->n; i++) {
+		double x[3] = { p->x[i], p->y[i], p->z[i] };
+
+		if ((rc = dem_add(d, x, v, p->r[i])) < 0)
+			return rc;
+	}
+	return 0;
 }

@@ -55,6 +55,61 @@ int dem_pack_grow(struct dem *d, const struct dem_pack_spec *s, char *err, size_
  * cross-section times hi - lo). */
 double dem_solid_fraction(const struct dem *d, int axis, double lo, double hi);
 
+/* A pack made by geometry alone, at full size, before any DEM.
+ *
+ * Collective rearrangement (the "force-biased" family of Jodrey-Tory and
+ * Mościński-Bargieł): the grains are drawn (dem_sizes_draw) until their
+ * volume is phi of the region, put at uniform random positions, at first at
+ * radii shrunk to a solid fraction of 0.35, and then swept: in each sweep
+ * every overlapping pair is pushed apart along its normal by its overlap
+ * (each grain by the share r_other^3 / (r_i^3 + r_j^3), so the small move
+ * more), all at once (Jacobi, from the positions of the last sweep), the
+ * centres wrapped on periodic axes and kept at least r from the bounds on
+ * the others.  The radii grow back to full size over the first 60 sweeps
+ * (the Lubachevsky-Stillinger idea without events: the overlaps stay small
+ * while the grains find room).  Sweeps go on at full size until no overlap
+ * exceeds tol of the smaller radius, or max_iter.  A cell grid of side at
+ * least the largest diameter finds the pairs; each sweep is O(n), threaded
+ * over grains with each thread writing only its own grains' moves (so the
+ * result does not depend on the thread count).  Same spec, same bits.
+ *
+ * A sweep costs a fraction of a DEM step (no history, no velocities) and
+ * moves grains by up to their overlap, where a DEM step moves them by
+ * v dt: this is what makes the pack cheap.  Solid fractions up to about
+ * 0.6 converge in some hundred sweeps; near random close packing (0.64
+ * for these size ratios) it slows down and may stop at max_iter with
+ * max_overlap above tol (reported, not an error: a DEM relax takes the
+ * rest). */
+struct dem_packing_spec {
+	double lo[3], hi[3];          /* m: the region the grains fill */
+	double phi;                   /* target solid fraction of the region, (0, 0.7] */
+	struct dem_sizes sizes;
+	uint64_t seed;
+	int periodic[3];              /* axes that wrap (the others are hard bounds) */
+	double tol;                   /* stop when no overlap exceeds tol of the
+				       * smaller radius; 0: 0.005 */
+	long max_iter;                /* sweeps at most; 0: 4000 */
+	int threads;                  /* OpenMP threads; 0: 1 */
+};
+
+struct dem_packing {
+	size_t n;
+	double *x, *y, *z, *r;        /* m */
+	double phi;                   /* the grains' volume over the region's */
+	long   sweeps;
+	double max_overlap;           /* at the end, of the smaller radius */
+};
+
+/* Fill out (zeroed by the caller or reused after dem_packing_free) from
+ * spec s.  0, or FR_EINVAL / FR_ERANGE (one line into err) / FR_ENOMEM. */
+int dem_packing_make(const struct dem_packing_spec *s, struct dem_packing *out,
+		     char *err, size_t errlen);
+void dem_packing_free(struct dem_packing *p);
+
+/* Add the grains of p to d (not yet prepared), at rest.  0 or the code of
+ * dem_add. */
+int dem_packing_add(struct dem *d, const struct dem_packing *p);
+
 /* The largest shrink factor of dem_pack_place. */
 #define DEM_PACK_SHRINK 0.8
 

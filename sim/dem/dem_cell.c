@@ -1,0 +1,405 @@
+/* dem_cell.c -- the cell's pack through the stress schedule (dem_cell.h). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <time.h>
+#include "dem_impl.h"
+#include "dem_cache.h"
+#include "dem_cell.h"
+#include "../err.h"
+
+#define RELAX_STEPS 200      /* the frictionless relax after the geometric pack */
+#define AUTO_GRAINS 20000.0  /* auto: the RVE above this many grains in the cell */
+#define I_LIMIT     1e-3     /* the quasi-static bound on the inertial number */
+
+static double
+clk(clockid_t c)
+{
+	struct timespec t;
+
+	clock_gettime(c, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* The median diameter: by number for the uniform sieve range, by mass
+ * (f = 0.5 of the PSD) otherwise. */
+static double
+median_d(const struct dem_sizes *z)
+{
+	if (!z->psd_d)
+		return 0.5 * (z->d_min + z->d_max);
+	for (int k = 1; k < z->psd_n; k++)
+		if (z->psd_f[k] >= 0.5 && z->psd_f[k] > z->psd_f[k - 1]) {
+			double t = (0.5 - z->psd_f[k - 1]) / (z->psd_f[k] - z->psd_f[k - 1]);
+
+			return z->psd_d[k - 1] + t * (z->psd_d[k] - z->psd_d[k - 1]);
+		}
+	return z->psd_d[z->psd_n - 1];
+}
+
+/* The mean grain volume (uniform: pi/6 E[d^3] exactly; PSD: of d50). */
+static double
+mean_volume(const struct dem_sizes *z)
+{
+	double a = z->d_min, b = z->d_max, d3;
+
+	if (z->psd_d) {
+		d3 = median_d(z);
+		return M_PI / 6.0 * d3 * d3 * d3;
+	}
+	d3 = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
+	return M_PI / 6.0 * d3;
+}
+
+int
+dem_cell_domain(const char *domain, double rve_diameters, const struct dem_cell_spec *s,
+		struct dem_domain *out, char *err, size_t errlen)
+{
+	double d50 = median_d(&s->sizes), side, n_cell;
+	int kind;
+
+	memset(out, 0, sizeof(*out));
+	if (rve_diameters == 0.0)
+		rve_diameters = 12.0;
+	if (!(rve_diameters >= 4.0 && rve_diameters <= 1000.0)) {
+		snprintf(err, errlen, "grains: rve_size = %.6g grain diameters: expected 4 to 1000",
+			 rve_diameters);
+		return FR_EINVAL;
+	}
+	if (!(s->length > 0.0 && s->height > 0.0 && s->width > 0.0 && s->phi > 0.0
+	      && d50 > 0.0)) {
+		snprintf(err, errlen, "grains: cell %.4g x %.4g x %.4g m, phi %.4g, d50 %.4g m: "
+			 "expected positive", s->length, s->height, s->width, s->phi, d50);
+		return FR_EINVAL;
+	}
+	n_cell = s->phi * s->length * s->height * s->width / mean_volume(&s->sizes);
+	side = rve_diameters * d50;
+	if (!domain || strcasecmp(domain, "auto") == 0)
+		kind = n_cell > AUTO_GRAINS ? DEM_DOMAIN_RVE : DEM_DOMAIN_CELL;
+	else if (strcasecmp(domain, "rve") == 0)
+		kind = DEM_DOMAIN_RVE;
+	else if (strcasecmp(domain, "cell") == 0)
+		kind = DEM_DOMAIN_CELL;
+	else {
+		snprintf(err, errlen, "grains: domain = '%s': expected rve, cell or auto", domain);
+		return FR_EINVAL;
+	}
+	if (kind == DEM_DOMAIN_RVE && (side >= s->length || side >= s->height)) {
+		kind = DEM_DOMAIN_CELL;
+		snprintf(out->why, sizeof(out->why), "the whole cell: a representative volume "
+			 "of %.4g d50 (%.3g mm) would not fit in the %.3g x %.3g mm cell",
+			 rve_diameters, side * 1e3, s->length * 1e3, s->height * 1e3);
+	}
+	out->kind = kind;
+	if (kind == DEM_DOMAIN_RVE) {
+		out->size[0] = out->size[1] = side;
+		out->tiles = s->length * s->height / (side * side);
+		out->grains = n_cell / out->tiles;
+		snprintf(out->why, sizeof(out->why), "a representative volume (%s): %.4g d50 = "
+			 "%.3g mm square, periodic along the flow and the height, about %.0f "
+			 "grains, tiled %.1f times over the cell (%.0f grains); tiling assumes "
+			 "the stress is homogeneous along the cell",
+			 domain ? "scene choice" : n_cell > AUTO_GRAINS ? "auto: the cell has more "
+			 "than 20000 grains" : "auto", rve_diameters, side * 1e3, out->grains,
+			 out->tiles, n_cell);
+	} else {
+		out->size[0] = s->length;
+		out->size[1] = s->height;
+		out->tiles = 1.0;
+		out->grains = n_cell;
+		if (!out->why[0])
+			snprintf(out->why, sizeof(out->why), "the whole cell (%s): %.3g x %.3g mm "
+				 "with its side walls, about %.0f grains",
+				 domain ? "scene choice" : "auto: 20000 grains or fewer",
+				 s->length * 1e3, s->height * 1e3, n_cell);
+	}
+	return 0;
+}
+
+void
+dem_cell_paper(struct dem_cell_spec *s)
+{
+	memset(s, 0, sizeof(*s));
+	s->length = 0.10;
+	s->height = 0.05;
+	s->width = 0.004;
+	s->phi = 1.0 - 0.36;
+	s->sizes.d_min = 425e-6;
+	s->sizes.d_max = 850e-6;
+	s->grain = (struct dem_material){ 2000e6, 0.25, 2650.0 };
+	s->rock = (struct dem_material){ 5e9, 0.25, 2200.0 };
+	s->body = (struct dem_material){ 200e9, 0.3, 7800.0 };
+	s->e = 0.5;
+	s->mu = 0.5;
+	s->hardness = 3.0 * 15e6;
+	s->seed = 1;
+}
+
+double
+dem_cell_width(const struct dem_cell *c)
+{
+	/* bottom: z > off0; top (normal -z): -z > off1, z < -off1 */
+	return -c->d->wall[1].off - c->d->wall[0].off;
+}
+
+struct dem_cell *
+dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
+{
+	struct dem_cell *c;
+	struct dem_packing pk;
+	struct dem_packing_spec ps;
+	struct dem_params p;
+	struct dem_box box;
+	double phi_gen = s->phi_gen > 0.0 ? s->phi_gen : 0.58, wgen, t0, c0;
+	double rs = s->density_scale > 0.0 ? s->density_scale : 1.0;
+	int per;
+
+	if (!(rs >= 1.0 && rs <= 1e6) || !(s->hardness >= 0.0) || s->threads < 0) {
+		snprintf(err, errlen, "grains: density scale %.4g, hardness %.4g Pa, threads %d: "
+			 "expected a scale of 1 or more, hardness >= 0, threads >= 0",
+			 rs, s->hardness, s->threads);
+		return NULL;
+	}
+	if (!(c = calloc(1, sizeof(*c)))) {
+		snprintf(err, errlen, "grains: out of memory");
+		return NULL;
+	}
+	c->s = *s;
+	if (dem_cell_domain(s->domain == DEM_DOMAIN_CELL ? "cell" : "rve", s->rve_diameters,
+			    s, &c->dom, err, errlen) < 0)
+		goto fail;
+	c->d50 = median_d(&s->sizes);
+	if (phi_gen > s->phi)
+		phi_gen = s->phi;
+	wgen = s->width * s->phi / phi_gen;
+	per = c->dom.kind == DEM_DOMAIN_RVE;
+	memset(&ps, 0, sizeof(ps));
+	ps.hi[0] = c->dom.size[0];
+	ps.hi[1] = c->dom.size[1];
+	ps.hi[2] = wgen;
+	ps.phi = phi_gen;
+	ps.sizes = s->sizes;
+	ps.seed = s->seed;
+	ps.periodic[0] = ps.periodic[1] = per;
+	ps.tol = 0.02;
+	ps.max_iter = 4000;
+	ps.threads = s->threads;
+	t0 = clk(CLOCK_MONOTONIC);
+	c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
+	if (dem_cache_packing(s->cache_dir, &ps, &pk, &c->cache_hit, err, errlen) < 0)
+		goto fail;
+	c->pack_seconds = clk(CLOCK_MONOTONIC) - t0;
+	c->pack_cpu_seconds = clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
+	c->pack_sweeps = pk.sweeps;
+	c->pack_overlap = pk.max_overlap;
+	memset(&p, 0, sizeof(p));
+	p.grain = s->grain;
+	p.grain.rho *= rs;
+	p.e = s->e;
+	p.mu = s->mu;
+	p.dt_fraction = s->dt_fraction > 0.0 ? s->dt_fraction : 0.25;
+	p.threads = s->threads;
+	memset(&box, 0, sizeof(box));
+	box.hi[0] = c->dom.size[0];
+	box.hi[1] = c->dom.size[1];
+	box.hi[2] = wgen * 1.02;
+	box.periodic[0] = box.periodic[1] = per;
+	if (!(c->d = dem_new(&p, &box, pk.n, err, errlen))) {
+		dem_packing_free(&pk);
+		goto fail;
+	}
+	{
+		const double up[3] = { 0, 0, 1 }, down[3] = { 0, 0, -1 };
+		int ok = dem_add_wall(c->d, up, 0.0, &s->rock) == 0
+			 && dem_add_wall(c->d, down, -wgen, &s->rock) == 1;
+
+		for (int a = 0; a < 2 && !per; a++) {
+			double lo[3] = { 0, 0, 0 }, hi[3] = { 0, 0, 0 };
+
+			lo[a] = 1.0;
+			hi[a] = -1.0;
+			ok = ok && dem_add_wall(c->d, lo, 0.0, &s->body) >= 0
+			     && dem_add_wall(c->d, hi, -c->dom.size[a], &s->body) >= 0;
+		}
+		if (!ok || dem_packing_add(c->d, &pk) < 0) {
+			snprintf(err, errlen, "grains: cannot set up the walls and %zu grains", pk.n);
+			dem_packing_free(&pk);
+			goto fail;
+		}
+	}
+	dem_packing_free(&pk);
+	if (dem_prepare(c->d, err, errlen) < 0)
+		goto fail;
+	c->area = c->dom.size[0] * c->dom.size[1];
+	/* the relax: friction off and a drag of 1/(100 dt), as the growth of
+	 * dem_pack_grow, so the generator's overlaps open without heating */
+	t0 = clk(CLOCK_MONOTONIC);
+	c->d->p.mu = 0.0;
+	c->d->p.drag = 0.01 / c->d->dt;
+	dem_rebase_energy(c->d);
+	if (dem_run(c->d, RELAX_STEPS, err, errlen) < 0)
+		goto fail;
+	c->d->p.mu = s->mu;
+	c->d->p.drag = 0.0;
+	dem_freeze(c->d);
+	dem_rebase_energy(c->d);
+	c->relax_steps = RELAX_STEPS;
+	c->relax_seconds = clk(CLOCK_MONOTONIC) - t0;
+	/* the slabs turn soft once the pack is made */
+	c->d->wall[0].hardness = c->d->wall[1].hardness = s->hardness;
+	return c;
+fail:
+	dem_cell_free(c);
+	return NULL;
+}
+
+void
+dem_cell_free(struct dem_cell *c)
+{
+	if (!c)
+		return;
+	dem_free(c->d);
+	free(c);
+}
+
+int
+dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
+	       char *err, size_t errlen)
+{
+	struct dem *d = c->d;
+	struct dem_wall *W = &d->wall[1];
+	const double rho = d->p.grain.rho;
+	double imax = c->s.inertial_max > 0.0 ? c->s.inertial_max : 5e-4;
+	long max_steps = c->s.max_steps > 0 ? c->s.max_steps : 400000;
+	double t0 = clk(CLOCK_MONOTONIC), c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
+	const long win = 200;   /* sampled every 10 steps */
+	int rc;
+
+	memset(r, 0, sizeof(*r));
+	if (!(stress > 0.0) || !isfinite(stress)) {
+		snprintf(err, errlen, "grains: stage stress %.4g Pa: expected > 0", stress);
+		return FR_EINVAL;
+	}
+	r->stress = stress;
+	r->vmax = imax * dem_cell_width(c) / (c->d50 * sqrt(rho / stress));
+	W->servo_stress = stress;
+	W->servo_area = c->area;
+	W->servo_vmax = r->vmax;
+	dem_rebase_energy(d);
+	rc = FR_ERANGE;
+	while (r->steps < max_steps) {
+		double mean = 0.0;
+		struct dem_energy e;
+
+		for (long k = 0; k < win; k += 10) {
+			double P, I;
+
+			if ((rc = dem_run(d, 10, err, errlen)) < 0)
+				goto out;
+			P = dem_wall_stress(d, 1);
+			mean += P;
+			I = fabs(W->vel) / dem_cell_width(c) * c->d50 * sqrt(rho / fmax(P, stress));
+			if (I > r->inertial)
+				r->inertial = I;
+		}
+		r->steps += win;
+		mean /= (double)(win / 10);
+		if (r->inertial > I_LIMIT) {
+			snprintf(err, errlen, "grains: inertial number %.3g at %.4g MPa: expected "
+				 "below %.0e for quasi-static loading (platen %.3g m/s)",
+				 r->inertial, stress / 1e6, I_LIMIT, fabs(W->vel));
+			rc = FR_ERANGE;
+			goto out;
+		}
+		dem_energy(d, &e);
+		if (fabs(mean - stress) < 0.01 * stress && e.kin + e.rot < 1e-3 * (e.el_n + e.el_t)) {
+			rc = 0;
+			break;
+		}
+		rc = FR_ERANGE;
+	}
+	if (rc < 0)
+		snprintf(err, errlen, "grains: the platen did not settle at %.4g MPa in %ld steps "
+			 "(stress now %.4g MPa)", stress / 1e6, max_steps,
+			 dem_wall_stress(d, 1) / 1e6);
+out:
+	W->servo_stress = 0.0;
+	W->vel = 0.0;
+	r->stress_top = dem_wall_stress(d, 1);
+	r->stress_bottom = dem_wall_stress(d, 0) / c->area;   /* wall 0 has no servo area */
+	r->width = dem_cell_width(c);
+	if (rc == 0 && ((rc = dem_wall_embedment(d, 0, &r->emb[0])) < 0
+			|| (rc = dem_wall_embedment(d, 1, &r->emb[1])) < 0))
+		snprintf(err, errlen, "grains: out of memory for the embedment");
+	r->seconds = clk(CLOCK_MONOTONIC) - t0;
+	r->cpu_seconds = clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
+	return rc;
+}
+
+int
+dem_cell_bench(const struct dem_cell_spec *s, const double *stress, int nstage,
+	       int json, FILE *out, char *err, size_t errlen)
+{
+	double t0 = clk(CLOCK_MONOTONIC), c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
+	struct dem_stage_result r;
+	struct dem_cell *c;
+	long steps = 0;
+	int rc = 0;
+
+	if (!(c = dem_cell_new(s, err, errlen)))
+		return FR_EINVAL;
+	if (json)
+		fprintf(out, "{\"domain\": \"%s\", \"why\": \"%s\", \"grains\": %zu, \"tiles\": %.4g, "
+			"\"threads\": %d, \"dt\": %.4g, \"density_scale\": %.4g, "
+			"\"pack_cache_hit\": %s, \"pack_seconds\": %.4g, "
+			"\"pack_cpu_seconds\": %.4g, \"pack_sweeps\": %ld, \"relax_steps\": %ld, "
+			"\"stages\": [",
+			c->dom.kind == DEM_DOMAIN_RVE ? "rve" : "cell", c->dom.why, c->d->n,
+			c->dom.tiles, c->d->threads, c->d->dt, s->density_scale > 0 ? s->density_scale : 1.0,
+			c->cache_hit ? "true" : "false", c->pack_seconds, c->pack_cpu_seconds,
+			c->pack_sweeps, c->relax_steps);
+	else
+		fprintf(out, "domain %s: %s\ngrains %zu (tiles %.4g), threads %d, dt %.4g s, "
+			"density scale %.4g\npack %s in %.3g s (CPU %.3g s), %ld sweeps, largest "
+			"overlap %.3g r; relax %ld steps\n"
+			"stage_MPa width_mm emb_bot_mean_um p10 p90 n emb_top_mean_um p10 p90 n "
+			"steps inertial seconds cpu_seconds\n",
+			c->dom.kind == DEM_DOMAIN_RVE ? "rve" : "cell", c->dom.why, c->d->n,
+			c->dom.tiles, c->d->threads, c->d->dt, s->density_scale > 0 ? s->density_scale : 1.0,
+			c->cache_hit ? "loaded from the cache" : "made", c->pack_seconds,
+			c->pack_cpu_seconds, c->pack_sweeps, c->pack_overlap, c->relax_steps);
+	for (int k = 0; k < nstage; k++) {
+		if ((rc = dem_cell_stage(c, stress[k], &r, err, errlen)) < 0)
+			break;
+		steps += r.steps;
+		if (json)
+			fprintf(out, "%s{\"stress_MPa\": %.4g, \"width_mm\": %.6g, "
+				"\"embedment_bottom_um\": [%.4g, %.4g, %.4g, %zu], "
+				"\"embedment_top_um\": [%.4g, %.4g, %.4g, %zu], \"steps\": %ld, "
+				"\"inertial\": %.3g, \"seconds\": %.4g, \"cpu_seconds\": %.4g}",
+				k ? ", " : "", r.stress / 1e6, r.width * 1e3,
+				r.emb[0].mean * 1e6, r.emb[0].p10 * 1e6, r.emb[0].p90 * 1e6, r.emb[0].count,
+				r.emb[1].mean * 1e6, r.emb[1].p10 * 1e6, r.emb[1].p90 * 1e6, r.emb[1].count,
+				r.steps, r.inertial, r.seconds, r.cpu_seconds);
+		else
+			fprintf(out, "%g %.5f %.3f %.3f %.3f %zu %.3f %.3f %.3f %zu %ld %.2g %.3g %.3g\n",
+				r.stress / 1e6, r.width * 1e3,
+				r.emb[0].mean * 1e6, r.emb[0].p10 * 1e6, r.emb[0].p90 * 1e6, r.emb[0].count,
+				r.emb[1].mean * 1e6, r.emb[1].p10 * 1e6, r.emb[1].p90 * 1e6, r.emb[1].count,
+				r.steps, r.inertial, r.seconds, r.cpu_seconds);
+		fflush(out);
+	}
+	if (rc == 0) {
+		double sec = clk(CLOCK_MONOTONIC) - t0, cpu = clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
+
+		if (json)
+			fprintf(out, "], \"steps\": %ld, \"seconds\": %.4g, \"cpu_seconds\": %.4g}\n",
+				steps, sec, cpu);
+		else
+			fprintf(out, "total %ld steps, %.4g s (CPU %.4g s)\n", steps, sec, cpu);
+	}
+	dem_cell_free(c);
+	return rc;
+}

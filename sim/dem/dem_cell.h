@@ -1,0 +1,150 @@
+/* dem_cell.h -- the grain mechanics of the conductivity cell, stage by
+ * stage: a pack between two elastic-perfectly-plastic rock slabs, the top
+ * one the servo platen, driven through the closure-stress schedule.
+ *
+ * Axes: x along the flow (the cell's length), y across the height (the
+ * cell's width W of the permeability law), z across the pack thickness,
+ * from the bottom slab (wall 0, z = 0, normal +z) to the platen (wall 1,
+ * normal -z).
+ *
+ * The domain (dem_cell_domain).
+ *   rve:  a representative volume, periodic along x and y, of side
+ *         rve_diameters x d50 on both, the slabs bounding z.  It is tiled
+ *         over the cell: tiles = (length x height) / side^2.  Tiling
+ *         assumes that the closure stress and the pack are statistically
+ *         homogeneous along the cell (the platen is rigid and the slabs
+ *         flat, so every tile sees the same stress history) and that the
+ *         side walls of the real cell touch a layer of grains too thin to
+ *         matter (a grain diameter of 5 cm).  Then the cell's width is the
+ *         RVE's, its embedment distribution per face is the RVE's (mean and
+ *         percentiles unchanged; the count of dents times tiles), and any
+ *         per-area figure is the RVE's.
+ *   cell: the whole cell, x and y bounded by elastic side walls of the
+ *         cell body (steel), no periodicity.
+ *
+ * The pack.  The number of grains is the solid fraction phi (1 - the
+ * scene's porosity) of the domain at the nominal width.  The geometric pack
+ * (dem_packing_make, cached by dem_cache) is made at the looser phi_gen in
+ * a taller gap, width x phi / phi_gen, because the generator is fast below
+ * 0.6 and slow near random close packing; the first stage's platen closes
+ * the rest.  A short frictionless relax (RELAX_STEPS DEM steps, drag on)
+ * takes up the generator's small overlaps (at most tol of a radius).
+ *
+ * A stage (dem_cell_stage).  The platen is driven to the stress: its speed
+ * is vmax clamp((target - stress) / (0.1 target), -1, 1), and the stage is
+ * settled when the stress error averaged over 200 steps is below 1 % and
+ * the kinetic energy is below 1e-3 of the elastic energy in the contacts
+ * (the criteria of dem_servo).  The state carries over between stages:
+ * unloading keeps each grain's plastic dent.  vmax is set per stage from the
+ * inertial number I = (v / width) d50 sqrt(rho / P): at the target stress
+ * the fastest platen gives I = inertial_max (default 5e-4), so the loading
+ * is quasi-static; the largest I met over the stage (from the platen's
+ * speed and the larger of the measured and target stress) is returned, and
+ * the stage is refused (FR_ERANGE, "inertial number ...") if it exceeds
+ * 1e-3.
+ *
+ * Density scaling.  density_scale multiplies the grain density for the
+ * whole run (stated in the result).  It lengthens the step as its square
+ * root but, at a fixed inertial number, also slows the platen by the same
+ * factor, so it does not shorten a quasi-static stage; the default is 1
+ * (none). */
+#ifndef FR_DEM_CELL_H
+#define FR_DEM_CELL_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include "dem.h"
+#include "dem_pack.h"
+
+enum { DEM_DOMAIN_RVE = 0, DEM_DOMAIN_CELL = 1 };
+
+struct dem_cell_spec {
+	double length, height, width;  /* m: the cell along x and y; the nominal pack width (z) */
+	double phi;                    /* solid fraction at the nominal width, (0, 0.7] */
+	struct dem_sizes sizes;
+	struct dem_material grain, rock, body;   /* body: the side walls (domain cell) */
+	double e, mu;                  /* restitution, friction (grains and walls) */
+	double hardness;               /* Pa: the slabs' (a multiple of the rock's UCS) */
+	double dt_fraction;            /* of the Rayleigh step; 0: 0.25 */
+	double density_scale;          /* 0 or 1: none */
+	double inertial_max;           /* 0: 5e-4 */
+	double phi_gen;                /* 0: 0.58 */
+	double rve_diameters;          /* the RVE's side in d50; 0: 12 */
+	int    domain;                 /* DEM_DOMAIN_RVE or DEM_DOMAIN_CELL */
+	uint64_t seed;
+	int    threads;                /* 0: 1 */
+	const char *cache_dir;         /* NULL: the default; "": no cache */
+	long   max_steps;              /* per stage; 0: 400000 */
+};
+
+/* The domain choice, for the planner to report.  `domain` is the scene's
+ * text: "rve", "cell" or NULL/"auto" (auto: the RVE when the whole cell
+ * would need more than 20000 grains, else the cell).  `rve_diameters` 0:
+ * 12.  Fills kind, the simulated extent along x and y, the tile count, the
+ * estimated grains and a sentence in why.  FR_EINVAL (one line naming the
+ * value) for an unknown domain or a side below 4 or above 1000 d50. */
+struct dem_domain {
+	int    kind;
+	double size[2];                /* m, along x and y */
+	double tiles;                  /* cell area over the domain's (1: the cell) */
+	double grains;                 /* estimated count in the domain */
+	char   why[320];
+};
+int dem_cell_domain(const char *domain, double rve_diameters, const struct dem_cell_spec *s,
+		    struct dem_domain *out, char *err, size_t errlen);
+
+struct dem_stage_result {
+	double stress;                 /* Pa, the target */
+	double stress_top, stress_bottom;   /* Pa, measured at the end */
+	double width;                  /* m, slab to slab */
+	struct dem_embed emb[2];       /* the dents per face: 0 bottom, 1 top (platen) */
+	long   steps;                  /* to settle */
+	double inertial;               /* the largest inertial number met */
+	double vmax;                   /* m/s, the platen's speed limit */
+	double seconds, cpu_seconds;   /* wall and process CPU time of the stage */
+};
+
+struct dem_cell {
+	struct dem_cell_spec s;
+	struct dem_domain dom;
+	struct dem *d;
+	double d50;                    /* m */
+	double area;                   /* m2, the platen's (the domain's x-y area) */
+	int    cache_hit;
+	long   pack_sweeps;
+	double pack_overlap;           /* the generator's largest, of a radius */
+	double pack_seconds, pack_cpu_seconds;     /* making or loading the pack */
+	double relax_seconds;
+	long   relax_steps;
+};
+
+/* Build the domain (dem_cell_domain with the spec's choice), the pack
+ * (from the cache when there), the walls, and relax.  NULL on error with
+ * one line in err. */
+struct dem_cell *dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen);
+void dem_cell_free(struct dem_cell *c);
+
+/* One stage at `stress` Pa (> 0). */
+int dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
+		   char *err, size_t errlen);
+
+/* The slab-to-slab width now, m. */
+double dem_cell_width(const struct dem_cell *c);
+
+/* The paper's cell with 20/40 sand (for the bench and the tests): 10 x 5
+ * cm, 0.4 cm wide, porosity 0.36, grains E 2000 MPa, nu 0.25, 2650 kg/m3,
+ * e 0.5, mu 0.5; rock slabs E 5 GPa, nu 0.25 (a soft sandstone: an
+ * assumption, the paper gives only the UCS), hardness 3 x UCS 15 MPa
+ * (the indentation hardness of an ideally plastic solid); body steel. */
+void dem_cell_paper(struct dem_cell_spec *s);
+
+/* The bench behind `fracsim bench cell`: build c from s, run the stages
+ * (Pa), print one line per stage and the totals (or one JSON object) to
+ * out: grains, pack seconds and cache hit, per stage the width, the
+ * embedment per face, the steps, the inertial number, wall and CPU
+ * seconds.  0 or the failing call's code (message in err). */
+int dem_cell_bench(const struct dem_cell_spec *s, const double *stress, int nstage,
+		   int json, FILE *out, char *err, size_t errlen);
+
+#endif
