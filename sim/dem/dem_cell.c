@@ -199,7 +199,7 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	p.grain.rho *= rs;
 	p.e = s->e;
 	p.mu = s->mu;
-	p.dt_fraction = s->dt_fraction > 0.0 ? s->dt_fraction : 0.25;
+	p.dt_fraction = s->dt_fraction > 0.0 ? s->dt_fraction : 0.2;
 	p.threads = s->threads;
 	memset(&box, 0, sizeof(box));
 	box.hi[0] = c->dom.size[0];
@@ -290,7 +290,7 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 	dem_rebase_energy(d);
 	rc = FR_ERANGE;
 	while (r->steps < max_steps) {
-		double mean = 0.0;
+		double mean = 0.0, lo = INFINITY, hi = -INFINITY;
 		struct dem_energy e;
 
 		for (long k = 0; k < win; k += 10) {
@@ -300,12 +300,15 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 				goto out;
 			P = dem_wall_stress(d, 1);
 			mean += P;
+			lo = fmin(lo, P);
+			hi = fmax(hi, P);
 			I = fabs(W->vel) / dem_cell_width(c) * c->d50 * sqrt(rho / fmax(P, stress));
 			if (I > r->inertial)
 				r->inertial = I;
 		}
 		r->steps += win;
 		mean /= (double)(win / 10);
+		r->stress_mean = mean;
 		if (r->inertial > I_LIMIT) {
 			snprintf(err, errlen, "grains: inertial number %.3g at %.4g MPa: expected "
 				 "below %.0e for quasi-static loading (platen %.3g m/s)",
@@ -314,10 +317,20 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 			goto out;
 		}
 		dem_energy(d, &e);
-		if (fabs(mean - stress) < 0.01 * stress && e.kin + e.rot < 1e-3 * (e.el_n + e.el_t)) {
+		if (fabs(mean - stress) < 0.01 * stress && hi - stress < 0.02 * stress
+		    && stress - lo < 0.02 * stress && e.kin + e.rot < 1e-3 * (e.el_n + e.el_t)) {
 			rc = 0;
 			break;
 		}
+		/* The platen's law (dem.c) has a fixed proportional band of 10 %
+		 * of the target, so its gain is vmax over that band.  Where the
+		 * pack is stiff (unloading from a higher stress) and the stress
+		 * reaches the platen late, that gain makes the stress swing
+		 * about the target with the mean on it: halve vmax while the
+		 * stress swings by more than 4 % about a mean within 5 %. */
+		if (hi - lo > 0.04 * stress && fabs(mean - stress) < 0.05 * stress
+		    && W->servo_vmax > r->vmax / 64)
+			W->servo_vmax *= 0.5;
 		rc = FR_ERANGE;
 	}
 	if (rc < 0)

@@ -32,9 +32,12 @@
  *
  * A stage (dem_cell_stage).  The platen is driven to the stress: its speed
  * is vmax clamp((target - stress) / (0.1 target), -1, 1), and the stage is
- * settled when the stress error averaged over 200 steps is below 1 % and
- * the kinetic energy is below 1e-3 of the elastic energy in the contacts
- * (the criteria of dem_servo).  The state carries over between stages:
+ * settled when the stress error averaged over 200 steps is below 1 %, no
+ * sample of those 200 steps (one every 10) is more than 2 % off, and the
+ * kinetic energy is below 1e-3 of the elastic energy in the contacts (the
+ * criteria of dem_servo, plus the swing).  While the stress swings by more
+ * than 4 % about a mean near the target the platen's speed limit is halved
+ * (down to 1/64).  The state carries over between stages:
  * unloading keeps each grain's plastic dent.  vmax is set per stage from the
  * inertial number I = (v / width) d50 sqrt(rho / P): at the target stress
  * the fastest platen gives I = inertial_max (default 5e-4), so the loading
@@ -42,6 +45,14 @@
  * speed and the larger of the measured and target stress) is returned, and
  * the stage is refused (FR_ERANGE, "inertial number ...") if it exceeds
  * 1e-3.
+ *
+ * The step.  The plastic slab's unloading branch (dem.h: F = p pi a^2 at a
+ * fixed dent) stiffens without bound as the elastic part de goes to 0
+ * (dF/dde grows as dp / sqrt(de)), so a contact that unloads towards
+ * lift-off needs a shorter step than Hertz.  At 0.25 of the Rayleigh step
+ * a 100-grain RVE unloaded from 15 to 9 MPa gained 10 % of dent depth at
+ * one face (energy from integration error); at 0.2 and below it kept them
+ * to 0.1 %.  Hence the default 0.2.
  *
  * Density scaling.  density_scale multiplies the grain density for the
  * whole run (stated in the result).  It lengthens the step as its square
@@ -66,7 +77,7 @@ struct dem_cell_spec {
 	struct dem_material grain, rock, body;   /* body: the side walls (domain cell) */
 	double e, mu;                  /* restitution, friction (grains and walls) */
 	double hardness;               /* Pa: the slabs' (a multiple of the rock's UCS) */
-	double dt_fraction;            /* of the Rayleigh step; 0: 0.25 */
+	double dt_fraction;            /* of the Rayleigh step; 0: 0.2 (see below) */
 	double density_scale;          /* 0 or 1: none */
 	double inertial_max;           /* 0: 5e-4 */
 	double phi_gen;                /* 0: 0.58 */
@@ -97,6 +108,7 @@ int dem_cell_domain(const char *domain, double rve_diameters, const struct dem_c
 struct dem_stage_result {
 	double stress;                 /* Pa, the target */
 	double stress_top, stress_bottom;   /* Pa, measured at the end */
+	double stress_mean;            /* Pa, the platen's over the last 200 steps */
 	double width;                  /* m, slab to slab */
 	struct dem_embed emb[2];       /* the dents per face: 0 bottom, 1 top (platen) */
 	long   steps;                  /* to settle */
