@@ -25,7 +25,7 @@
 #include <stddef.h>
 #include "dem_pack.h"
 
-#define DEM_PACK_CODE_VERSION "dem_packing 1"
+#define DEM_PACK_CODE_VERSION "dem_packing 2"
 
 /* The default directory into out.  0, or FR_ENOTFOUND when neither
  * XDG_CACHE_HOME nor HOME is set, FR_ERANGE when it does not fit. */

@@ -383,6 +383,7 @@ dem_cell_bench(const struct dem_cell_spec *s, const double *stress, int nstage,
 			c->dom.tiles, c->d->threads, c->d->dt, s->density_scale > 0 ? s->density_scale : 1.0,
 			c->cache_hit ? "loaded from the cache" : "made", c->pack_seconds,
 			c->pack_cpu_seconds, c->pack_sweeps, c->pack_overlap, c->relax_steps);
+	fflush(out);
 	for (int k = 0; k < nstage; k++) {
 		if ((rc = dem_cell_stage(c, stress[k], &r, err, errlen)) < 0)
 			break;

@@ -330,69 +330,131 @@ near_cells(const struct grid *g, int a, int k, int out[3])
 	return m;
 }
 
+/* The minimum image on the periodic axes. */
+static inline void
+wrap_d(const struct grid *g, double *d0, double *d1, double *d2)
+{
+	if (g->per[0] && *d0 > 0.5 * g->L[0])
+		*d0 -= g->L[0];
+	else if (g->per[0] && *d0 < -0.5 * g->L[0])
+		*d0 += g->L[0];
+	if (g->per[1] && *d1 > 0.5 * g->L[1])
+		*d1 -= g->L[1];
+	else if (g->per[1] && *d1 < -0.5 * g->L[1])
+		*d1 += g->L[1];
+	if (g->per[2] && *d2 > 0.5 * g->L[2])
+		*d2 -= g->L[2];
+	else if (g->per[2] && *d2 < -0.5 * g->L[2])
+		*d2 += g->L[2];
+}
+
+/* The Verlet list of the sweeps: for each grain (after grid_sort) every
+ * other within r_i + r_j + skin at full size, both ways (each grain sums
+ * its own pushes, so threads write only their own grains). */
+struct vlist {
+	size_t *start;          /* n + 1 */
+	uint32_t *j;
+	size_t cap;
+};
+
+/* Count (out == NULL) or list the neighbours of grain i. */
+static size_t
+near_grains(const struct grid *g, size_t i, double *const c[3], const double *rf,
+	    double skin, uint32_t *out)
+{
+	size_t cell = g->cell[i], m = 0;
+	int ck[3], nb[3][3], nn[3];
+
+	ck[0] = (int)(cell % (size_t)g->nc[0]);
+	ck[1] = (int)(cell / (size_t)g->nc[0] % (size_t)g->nc[1]);
+	ck[2] = (int)(cell / ((size_t)g->nc[0] * (size_t)g->nc[1]));
+	for (int a = 0; a < 3; a++)
+		nn[a] = near_cells(g, a, ck[a], nb[a]);
+	for (int p = 0; p < nn[2]; p++)
+		for (int q = 0; q < nn[1]; q++)
+			for (int u = 0; u < nn[0]; u++) {
+				size_t cc = (size_t)nb[0][u] + (size_t)g->nc[0]
+					    * ((size_t)nb[1][q] + (size_t)g->nc[1] * (size_t)nb[2][p]);
+
+				for (size_t k = g->start[cc]; k < g->start[cc + 1]; k++) {
+					uint32_t j = g->order[k];
+					double d0 = c[0][i] - c[0][j], d1 = c[1][i] - c[1][j];
+					double d2 = c[2][i] - c[2][j], rs = rf[i] + rf[j] + skin;
+
+					if (j == i)
+						continue;
+					wrap_d(g, &d0, &d1, &d2);
+					if (d0 * d0 + d1 * d1 + d2 * d2 < rs * rs) {
+						if (out)
+							out[m] = j;
+						m++;
+					}
+				}
+			}
+	return m;
+}
+
+static int
+vlist_build(struct vlist *v, const struct grid *g, size_t n, double *const c[3],
+	    const double *rf, double skin, int threads)
+{
+	v->start[0] = 0;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+	for (size_t i = 0; i < n; i++)
+		v->start[i + 1] = near_grains(g, i, c, rf, skin, NULL);
+	for (size_t i = 0; i < n; i++)
+		v->start[i + 1] += v->start[i];
+	if (v->start[n] > v->cap) {
+		size_t cap = v->start[n] + v->start[n] / 4 + 16;
+		uint32_t *t = realloc(v->j, cap * sizeof(uint32_t));
+
+		if (!t)
+			return FR_ENOMEM;
+		v->j = t;
+		v->cap = cap;
+	}
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+	for (size_t i = 0; i < n; i++)
+		near_grains(g, i, c, rf, skin, v->j + v->start[i]);
+	return 0;
+}
+
 /* One Jacobi sweep: every grain's push from its overlaps into dx; returns
  * the largest overlap over the smaller radius. */
 static double
-sweep(const struct grid *g, size_t n, double *const c[3], const double *r,
-      const double *r3, double *const dx[3], int threads)
+sweep(const struct grid *g, const struct vlist *v, size_t n, double *const c[3],
+      const double *r, const double *r3, double *const dx[3], int threads)
 {
 	double worst = 0.0;
 	const double *cx = c[0], *cy = c[1], *cz = c[2];
 
 #pragma omp parallel for num_threads(threads) schedule(static) reduction(max:worst) if (threads > 1)
 	for (size_t i = 0; i < n; i++) {
-		size_t cell = g->cell[i];
-		int ck[3], nb[3][3], nn[3];
 		double m0 = 0.0, m1 = 0.0, m2 = 0.0;
 
-		ck[0] = (int)(cell % (size_t)g->nc[0]);
-		ck[1] = (int)(cell / (size_t)g->nc[0] % (size_t)g->nc[1]);
-		ck[2] = (int)(cell / ((size_t)g->nc[0] * (size_t)g->nc[1]));
-		for (int a = 0; a < 3; a++)
-			nn[a] = near_cells(g, a, ck[a], nb[a]);
-		for (int p = 0; p < nn[2]; p++)
-			for (int q = 0; q < nn[1]; q++)
-				for (int u = 0; u < nn[0]; u++) {
-					size_t cc = (size_t)nb[0][u] + (size_t)g->nc[0]
-						    * ((size_t)nb[1][q] + (size_t)g->nc[1] * (size_t)nb[2][p]);
+		for (size_t k = v->start[i]; k < v->start[i + 1]; k++) {
+			uint32_t j = v->j[k];
+			double d0 = cx[i] - cx[j], d1 = cy[i] - cy[j];
+			double d2 = cz[i] - cz[j], rs = r[i] + r[j], s2, dist, ov, w;
 
-					for (size_t k = g->start[cc]; k < g->start[cc + 1]; k++) {
-						uint32_t j = g->order[k];
-						double d0 = cx[i] - cx[j], d1 = cy[i] - cy[j];
-						double d2 = cz[i] - cz[j], rs = r[i] + r[j], s2, dist, ov, w;
-
-						if (j == i)
-							continue;
-						if (g->per[0] && d0 > 0.5 * g->L[0])
-							d0 -= g->L[0];
-						else if (g->per[0] && d0 < -0.5 * g->L[0])
-							d0 += g->L[0];
-						if (g->per[1] && d1 > 0.5 * g->L[1])
-							d1 -= g->L[1];
-						else if (g->per[1] && d1 < -0.5 * g->L[1])
-							d1 += g->L[1];
-						if (g->per[2] && d2 > 0.5 * g->L[2])
-							d2 -= g->L[2];
-						else if (g->per[2] && d2 < -0.5 * g->L[2])
-							d2 += g->L[2];
-						s2 = d0 * d0 + d1 * d1 + d2 * d2;
-						if (s2 >= rs * rs)
-							continue;
-						dist = sqrt(s2);
-						ov = rs - dist;
-						if (ov / fmin(r[i], r[j]) > worst)
-							worst = ov / fmin(r[i], r[j]);
-						w = ov * r3[j] / (r3[i] + r3[j]);
-						if (dist > 1e-9 * rs) {
-							m0 += w * d0 / dist;
-							m1 += w * d1 / dist;
-							m2 += w * d2 / dist;
-						} else {
-							/* coincident centres: apart along x by identity */
-							m0 += i < j ? w : -w;
-						}
-					}
-				}
+			wrap_d(g, &d0, &d1, &d2);
+			s2 = d0 * d0 + d1 * d1 + d2 * d2;
+			if (s2 >= rs * rs)
+				continue;
+			dist = sqrt(s2);
+			ov = rs - dist;
+			if (ov / fmin(r[i], r[j]) > worst)
+				worst = ov / fmin(r[i], r[j]);
+			w = ov * r3[j] / (r3[i] + r3[j]);
+			if (dist > 1e-9 * rs) {
+				m0 += w * d0 / dist;
+				m1 += w * d1 / dist;
+				m2 += w * d2 / dist;
+			} else {
+				/* coincident centres: apart along x by identity */
+				m0 += i < j ? w : -w;
+			}
+		}
 		dx[0][i] = m0;
 		dx[1][i] = m1;
 		dx[2][i] = m2;
@@ -417,7 +479,7 @@ dem_packing_make(const struct dem_packing_spec *s, struct dem_packing *out,
 		 char *err, size_t errlen)
 {
 	double L[3], V = 1.0, vol = 0.0, rmax = 0.0, tol = s->tol > 0.0 ? s->tol : 0.005;
-	double *rf = NULL, *r3 = NULL, *dx[3] = { NULL, NULL, NULL }, s0;
+	double *rf = NULL, *r3 = NULL, *dx[3] = { NULL, NULL, NULL }, *acc = NULL, s0;
 	long max_iter = s->max_iter > 0 ? s->max_iter : 4000;
 	int threads = s->threads > 0 ? s->threads : 1, rc;
 	uint64_t st = s->seed;
@@ -490,6 +552,17 @@ dem_packing_make(const struct dem_packing_spec *s, struct dem_packing *out,
 	}
 	double *const c[3] = { out->x, out->y, out->z };
 	double *const sorted[4] = { out->x, out->y, out->z, rf };
+	/* the list's skin: half the largest radius.  Measured on 6.5k grains
+	 * at 0.60: 0.1, 0.25, 0.5, 1.0 rmax took 1.18, 0.99, 1.07, 0.90 CPU s
+	 * (the over-relaxed moves are large, so rebuilds stay frequent) */
+	const double skin = 0.5 * rmax;
+	struct vlist vl = { NULL, NULL, 0 };
+	int rebuild = 1;
+
+	if (!(vl.start = malloc((n + 1) * sizeof(size_t))) || !(acc = malloc(3 * n * sizeof(double)))) {
+		rc = FR_ENOMEM;
+		goto fail;
+	}
 
 	/* uniform positions: a centre is never closer than its full radius to
 	 * a bound, so the growth needs no special case there */
@@ -506,22 +579,35 @@ dem_packing_make(const struct dem_packing_spec *s, struct dem_packing *out,
 		double f = it >= GROW_SWEEPS ? 1.0 : pow(s0, 1.0 - (double)it / GROW_SWEEPS);
 		double worst;
 
-		grid_bin(&g, n, c);
-		grid_sort(&g, n, sorted, 4, r3);
+		if (rebuild) {
+			grid_bin(&g, n, c);
+			grid_sort(&g, n, sorted, 4, r3);
+			if (vlist_build(&vl, &g, n, c, rf, skin, threads) < 0) {
+				rc = FR_ENOMEM;
+				goto fail;
+			}
+			memset(acc, 0, 3 * n * sizeof(double));
+			rebuild = 0;
+			out->rebuilds++;
+		}
 		for (size_t i = 0; i < n; i++) {
 			out->r[i] = f == 1.0 ? rf[i] : f * rf[i];
 			r3[i] = out->r[i] * out->r[i] * out->r[i];
 		}
-		worst = sweep(&g, n, c, out->r, r3, dx, threads);
+		worst = sweep(&g, &vl, n, c, out->r, r3, dx, threads);
 		out->max_overlap = worst;
 		if (f == 1.0 && (worst < tol || it >= max_iter))
 			break;
 		out->sweeps++;
-		for (size_t i = 0; i < n; i++)
+		double far = 0.0;
+		for (size_t i = 0; i < n; i++) {
+			double m2 = 0.0;
+
 			for (int a = 0; a < 3; a++) {
-				double v = c[a][i] + RELAX * dx[a][i];
+				double v = c[a][i] + RELAX * dx[a][i], moved;
 
 				if (s->periodic[a]) {
+					moved = v - c[a][i];
 					v -= L[a] * floor((v - s->lo[a]) / L[a]);
 					if (v >= s->hi[a])   /* floor's rounding at the top */
 						v = s->lo[a];
@@ -529,19 +615,33 @@ dem_packing_make(const struct dem_packing_spec *s, struct dem_packing *out,
 					double lo = s->lo[a] + rf[i], hi = s->hi[a] - rf[i];
 
 					v = v < lo ? lo : v > hi ? hi : v;
+					moved = v - c[a][i];
 				}
 				c[a][i] = v;
+				acc[a * n + i] += moved;
+				m2 += acc[a * n + i] * acc[a * n + i];
 			}
+			if (m2 > far)
+				far = m2;
+		}
+		/* two grains that each moved less than skin/2 since the build
+		 * cannot have come into contact unlisted */
+		rebuild = 2.0 * sqrt(far) >= skin;
 	}
 	out->phi = vol / V;
 	rc = 0;
+fail:
 	grid_free(&g);
-	goto done;
+	free(vl.start);
+	free(vl.j);
+	if (rc == 0)
+		goto done;
 fail_nogrid:
 	dem_packing_free(out);
 done:
 	free(rf);
 	free(r3);
+	free(acc);
 	for (int a = 0; a < 3; a++)
 		free(dx[a]);
 	return rc;

@@ -68,10 +68,12 @@ double dem_solid_fraction(const struct dem *d, int axis, double lo, double hi);
  * the others.  The radii grow back to full size over the first 60 sweeps
  * (the Lubachevsky-Stillinger idea without events: the overlaps stay small
  * while the grains find room).  Sweeps go on at full size until no overlap
- * exceeds tol of the smaller radius, or max_iter.  A cell grid of side at
- * least the largest diameter finds the pairs; each sweep is O(n), threaded
- * over grains with each thread writing only its own grains' moves (so the
- * result does not depend on the thread count).  Same spec, same bits.
+ * exceeds tol of the smaller radius, or max_iter.  A Verlet list (pairs
+ * within r_i + r_j + skin, found on a cell grid of side at least the largest
+ * diameter, the grains sorted by cell at each build) is rebuilt when some
+ * grain has moved half the skin; each sweep is O(n), threaded over grains
+ * with each thread writing only its own grains' moves (so the result does
+ * not depend on the thread count).  Same spec, same bits.
  *
  * A sweep costs a fraction of a DEM step (no history, no velocities) and
  * moves grains by up to their overlap, where a DEM step moves them by
@@ -97,6 +99,7 @@ struct dem_packing {
 	double *x, *y, *z, *r;        /* m */
 	double phi;                   /* the grains' volume over the region's */
 	long   sweeps;
+	long   rebuilds;              /* of the sweeps' neighbour list */
 	double max_overlap;           /* at the end, of the smaller radius */
 };
 
