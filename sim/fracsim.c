@@ -708,15 +708,16 @@ cmd_bench_cell(int argc, char **argv)
 	static const double stress[] = { 3e6, 9e6, 15e6, 21e6, 27e6 };
 	struct dem_cell_spec s;
 	char err[FR_ERRLEN];
-	bool json = false;
+	bool json = false, pack_only = false;
 	double v;
 
 	dem_cell_paper(&s);
 	for (int i = 1; i < argc; i++) {
 		const char *o = argv[i], *a = i + 1 < argc ? argv[i + 1] : NULL;
 
-		if (strcmp(o, "--json") == 0) {
-			json = true;
+		if (strcmp(o, "--json") == 0 || strcmp(o, "--pack-only") == 0) {
+			json |= o[2] == 'j';
+			pack_only |= o[2] == 'p';
 			continue;
 		}
 		if (!a) {
@@ -742,7 +743,7 @@ cmd_bench_cell(int argc, char **argv)
 			return 2;
 		}
 	}
-	if (dem_cell_bench(&s, stress, 5, json, stdout, err, sizeof(err)) < 0) {
+	if (dem_cell_bench(&s, stress, pack_only ? 0 : 5, json, stdout, err, sizeof(err)) < 0) {
 		fprintf(stderr, "fracsim: bench cell: %s\n", err);
 		return 1;
 	}
@@ -765,7 +766,7 @@ cmd_bench(int argc, char **argv)
 		fprintf(stderr, "usage: fracsim bench dem --box X,Y,Z --radius R --steps N "
 			"[--threads T] [--fill F] [--seed S] [--json]   (mm)\n"
 			"       fracsim bench cell [--domain rve|cell] [--rve D50S] [--threads T] "
-			"[--seed S] [--cache DIR] [--json]\n");
+			"[--seed S] [--cache DIR] [--pack-only] [--json]\n");
 		return 2;
 	}
 	for (int i = 1; i < argc; i++) {
