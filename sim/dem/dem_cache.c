@@ -8,7 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include "dem_cache.h"
-#include "../err.h"
+#include "err.h"
 
 #define MAGIC "FRPACK01"
 

@@ -8,7 +8,7 @@
 #include "dem_impl.h"
 #include "dem_cache.h"
 #include "dem_cell.h"
-#include "../err.h"
+#include "err.h"
 
 #define RELAX_STEPS 200      /* the frictionless relax after the geometric pack */
 #define AUTO_GRAINS 20000.0  /* auto: the RVE above this many grains in the cell */
