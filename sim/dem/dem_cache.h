@@ -18,7 +18,8 @@
  * sees the whole file or none.  Read back bit for bit.
  *
  * The directory: the caller's, else $XDG_CACHE_HOME/fracrig/packs, else
- * $HOME/.cache/fracrig/packs; created (with parents) on the first store. */
+ * $HOME/.cache/fracrig/packs (with neither set, dem_cache_packing makes
+ * the pack without a cache); created (with parents) on the first store. */
 #ifndef FR_DEM_CACHE_H
 #define FR_DEM_CACHE_H
 

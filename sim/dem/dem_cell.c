@@ -58,7 +58,7 @@ dem_cell_domain(const char *domain, double rve_diameters, const struct dem_cell_
 		struct dem_domain *out, char *err, size_t errlen)
 {
 	double d50 = median_d(&s->sizes), side, n_cell;
-	int kind;
+	int kind, is_auto = !domain || strcasecmp(domain, "auto") == 0;
 
 	memset(out, 0, sizeof(*out));
 	if (rve_diameters == 0.0)
@@ -76,7 +76,7 @@ dem_cell_domain(const char *domain, double rve_diameters, const struct dem_cell_
 	}
 	n_cell = s->phi * s->length * s->height * s->width / mean_volume(&s->sizes);
 	side = rve_diameters * d50;
-	if (!domain || strcasecmp(domain, "auto") == 0)
+	if (is_auto)
 		kind = n_cell > AUTO_GRAINS ? DEM_DOMAIN_RVE : DEM_DOMAIN_CELL;
 	else if (strcasecmp(domain, "rve") == 0)
 		kind = DEM_DOMAIN_RVE;
@@ -101,8 +101,8 @@ dem_cell_domain(const char *domain, double rve_diameters, const struct dem_cell_
 			 "%.3g mm square, periodic along the flow and the height, about %.0f "
 			 "grains, tiled %.1f times over the cell (%.0f grains); tiling assumes "
 			 "the stress is homogeneous along the cell",
-			 domain ? "scene choice" : n_cell > AUTO_GRAINS ? "auto: the cell has more "
-			 "than 20000 grains" : "auto", rve_diameters, side * 1e3, out->grains,
+			 !is_auto ? "scene choice" : "auto: the whole cell would have more than "
+			 "20000 grains", rve_diameters, side * 1e3, out->grains,
 			 out->tiles, n_cell);
 	} else {
 		out->size[0] = s->length;
@@ -112,7 +112,7 @@ dem_cell_domain(const char *domain, double rve_diameters, const struct dem_cell_
 		if (!out->why[0])
 			snprintf(out->why, sizeof(out->why), "the whole cell (%s): %.3g x %.3g mm "
 				 "with its side walls, about %.0f grains",
-				 domain ? "scene choice" : "auto: 20000 grains or fewer",
+				 !is_auto ? "scene choice" : "auto: 20000 grains or fewer",
 				 s->length * 1e3, s->height * 1e3, n_cell);
 	}
 	return 0;

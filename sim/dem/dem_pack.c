@@ -211,9 +211,7 @@ dem_solid_fraction(const struct dem *d, int axis, double lo, double hi)
 
 #define GROW_SWEEPS 20     /* sweeps over which the radii grow to full size */
 /* Each sweep moves the grains by 1.9 times the Jacobi push: over-relaxed,
- * as in SOR.  Measured on 20/40 sand between two bounds at solid fraction
- * 0.60, 1.9 needs about a sixth of the sweeps of the plain push (1.0) and
- * 2 diverges. */
+ * as in SOR (dem_pack.h gives the measurement). */
 #define RELAX       1.9
 #define PHI_START   0.35   /* the solid fraction the grains start at */
 

@@ -63,10 +63,13 @@ double dem_solid_fraction(const struct dem *d, int axis, double lo, double hi);
  * radii shrunk to a solid fraction of 0.35, and then swept: in each sweep
  * every overlapping pair is pushed apart along its normal by its overlap
  * (each grain by the share r_other^3 / (r_i^3 + r_j^3), so the small move
- * more), all at once (Jacobi, from the positions of the last sweep), the
- * centres wrapped on periodic axes and kept at least r from the bounds on
- * the others.  The radii grow back to full size over the first 60 sweeps
- * (the Lubachevsky-Stillinger idea without events: the overlaps stay small
+ * more), all at once (Jacobi, from the positions of the last sweep), over-
+ * relaxed by 1.9 (as in SOR; measured on 850 grains of 20/40 at solid
+ * fraction 0.60: 156 sweeps against 3239 for the plain push; 1.95 took a
+ * few fewer but sits closer to the limit 2 of over-relaxation), the centres wrapped on
+ * periodic axes and kept at least r from the bounds on the others.  The
+ * radii grow back to full size over the first 20 sweeps (the
+ * Lubachevsky-Stillinger idea without events: the overlaps stay small
  * while the grains find room).  Sweeps go on at full size until no overlap
  * exceeds tol of the smaller radius, or max_iter.  A Verlet list (pairs
  * within r_i + r_j + skin, found on a cell grid of side at least the largest
