@@ -710,6 +710,7 @@ cmd_bench_cell(int argc, char **argv)
 	char err[FR_ERRLEN];
 	bool json = false, pack_only = false;
 	double v;
+	char *end;
 
 	dem_cell_paper(&s);
 	for (int i = 1; i < argc; i++) {
@@ -730,7 +731,8 @@ cmd_bench_cell(int argc, char **argv)
 		else if (strcmp(o, "--cache") == 0)
 			s.cache_dir = a;
 		else if ((strcmp(o, "--threads") == 0 || strcmp(o, "--seed") == 0
-			  || strcmp(o, "--rve") == 0) && parse_pos(o, a, &v) == 0 && v <= 1e9) {
+			  || strcmp(o, "--rve") == 0) && (v = strtod(a, &end)) > 0 && !*end
+			 && v <= (o[2] == 't' ? 64 : 1e9) && (o[2] == 'r' || v == floor(v))) {
 			if (o[2] == 't')
 				s.threads = (int)v;
 			else if (o[2] == 's')
@@ -739,7 +741,7 @@ cmd_bench_cell(int argc, char **argv)
 				s.rve_diameters = v;
 		} else {
 			fprintf(stderr, "fracsim: bench cell %s '%s': expected --domain rve|cell, "
-				"--threads T, --seed S, --rve D50S, --cache DIR\n", o, a);
+				"--threads 1..64, --seed S (whole), --rve D50S (> 0), --cache DIR\n", o, a);
 			return 2;
 		}
 	}

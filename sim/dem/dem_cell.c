@@ -86,6 +86,19 @@ dem_cell_domain(const char *domain, double rve_diameters, const struct dem_cell_
 		snprintf(err, errlen, "grains: domain = '%s': expected rve, cell or auto", domain);
 		return FR_EINVAL;
 	}
+	{
+		/* the DEM list wraps a periodic axis of at least 3 cutoffs
+		 * (2 rmax + its skin of 0.3 rmax): 3.45 largest diameters */
+		double dmax = s->sizes.psd_d ? s->sizes.psd_d[s->sizes.psd_n - 1] : s->sizes.d_max;
+
+		if (kind == DEM_DOMAIN_RVE && side < 3.5 * dmax) {
+			snprintf(err, errlen, "grains: rve_size = %.6g grain diameters (%.3g mm): "
+				 "expected at least %.3g (3.5 of the largest grain, %.3g mm)",
+				 rve_diameters, side * 1e3, ceil(3.5 * dmax / d50 * 10) / 10,
+				 dmax * 1e3);
+			return FR_EINVAL;
+		}
+	}
 	if (kind == DEM_DOMAIN_RVE && (side >= s->length || side >= s->height)) {
 		kind = DEM_DOMAIN_CELL;
 		snprintf(out->why, sizeof(out->why), "the whole cell: a representative volume "
