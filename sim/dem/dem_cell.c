@@ -165,7 +165,7 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	struct dem_packing_spec ps;
 	struct dem_params p;
 	struct dem_box box;
-	double phi_gen = s->phi_gen > 0.0 ? s->phi_gen : 0.58, wgen, t0, c0;
+	double phi_gen = s->phi_gen > 0.0 ? s->phi_gen : 0.60, wgen, t0, c0;
 	double rs = s->density_scale > 0.0 ? s->density_scale : 1.0;
 	int per;
 
@@ -284,7 +284,7 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 	struct dem *d = c->d;
 	struct dem_wall *W = &d->wall[1];
 	const double rho = d->p.grain.rho;
-	double imax = c->s.inertial_max > 0.0 ? c->s.inertial_max : 5e-4;
+	double imax = c->s.inertial_max > 0.0 ? c->s.inertial_max : 8e-4;
 	long max_steps = c->s.max_steps > 0 ? c->s.max_steps : 400000;
 	double t0 = clk(CLOCK_MONOTONIC), c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
 	const long win = 200;   /* sampled every 10 steps */

@@ -24,10 +24,12 @@
  *
  * The pack.  The number of grains is the solid fraction phi (1 - the
  * scene's porosity) of the domain at the nominal width.  The geometric pack
- * (dem_packing_make, cached by dem_cache) is made at the looser phi_gen in
- * a taller gap, width x phi / phi_gen, because the generator is fast below
- * 0.6 and slow near random close packing; the first stage's platen closes
- * the rest.  A short frictionless relax (RELAX_STEPS DEM steps, drag on)
+ * (dem_packing_make, cached by dem_cache) is made at the looser phi_gen
+ * (default 0.60) in a taller gap, width x phi / phi_gen, because the
+ * generator is fast up to 0.6 and slow near random close packing; the
+ * first stage's platen closes the rest (on the RVE, 0.58, 0.60 and 0.62
+ * took 80, 142 and 577 sweeps and 10000, 8400 and 7200 steps in the first
+ * stage: a sweep costs about four DEM steps).  A short frictionless relax (RELAX_STEPS DEM steps, drag on)
  * takes up the generator's small overlaps (at most tol of a radius).
  *
  * A stage (dem_cell_stage).  The platen is driven to the stress: its speed
@@ -40,8 +42,10 @@
  * (down to 1/64).  The state carries over between stages:
  * unloading keeps each grain's plastic dent.  vmax is set per stage from the
  * inertial number I = (v / width) d50 sqrt(rho / P): at the target stress
- * the fastest platen gives I = inertial_max (default 5e-4), so the loading
- * is quasi-static; the largest I met over the stage (from the platen's
+ * the fastest platen gives I = inertial_max (default 8e-4), so the loading
+ * is quasi-static (measured on the paper's RVE through 3..27 MPa: with
+ * 5e-4 and 9e-4 the widths agree to 0.1 % and the mean dents to 1.5 %,
+ * in 24400 and 14000 steps); the largest I met over the stage (from the platen's
  * speed and the larger of the measured and target stress) is returned, and
  * the stage is refused (FR_ERANGE, "inertial number ...") if it exceeds
  * 1e-3.
@@ -79,8 +83,8 @@ struct dem_cell_spec {
 	double hardness;               /* Pa: the slabs' (a multiple of the rock's UCS) */
 	double dt_fraction;            /* of the Rayleigh step; 0: 0.2 (see below) */
 	double density_scale;          /* 0 or 1: none */
-	double inertial_max;           /* 0: 5e-4 */
-	double phi_gen;                /* 0: 0.58 */
+	double inertial_max;           /* 0: 8e-4 */
+	double phi_gen;                /* 0: 0.60 */
 	double rve_diameters;          /* the RVE's side in d50; 0: 12 */
 	int    domain;                 /* DEM_DOMAIN_RVE or DEM_DOMAIN_CELL */
 	uint64_t seed;

@@ -313,6 +313,11 @@ test_domain_choice(void **state)
 	assert_non_null(strstr(err, "'tiles'"));
 	assert_int_equal(dem_cell_domain("rve", 2, &s, &d, err, sizeof(err)), FR_EINVAL);
 	assert_non_null(strstr(err, "rve_size = 2"));
+	/* the DEM list needs 3.5 largest diameters on a periodic axis */
+	assert_int_equal(dem_cell_domain("rve", 4.6, &s, &d, err, sizeof(err)), FR_EINVAL);
+	printf("# %s\n", err);
+	assert_non_null(strstr(err, "at least 4.7"));
+	assert_int_equal(dem_cell_domain("rve", 4.7, &s, &d, err, sizeof(err)), 0);
 }
 
 /* A small RVE (5 d50 square, 2.4 mm) through 3, 9, 15 and back to 9 MPa. */
