@@ -17,7 +17,9 @@ FRACSIM = os.environ.get("FRACSIM", os.path.join(SRC, "build", "sim", "fracsim")
 
 
 def bench(*args):
-    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE")
+    # the default cache too is the test's own: a refusal that regressed
+    # must not leave packs in the user's ~/.cache
+    env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE", XDG_CACHE_HOME=cache)
     return subprocess.run([FRACSIM, "bench", "cell", *args], cwd=SRC, capture_output=True,
                           text=True, timeout=300, env=env)
 
