@@ -27,6 +27,7 @@ unit_tests = {
   'sim/regmap'     : [fracsim_dep],
   'sim/faults'     : [fracsim_dep],
   'sim/dem'        : [dem_dep, fracsim_dep],
+  'sim/dem_pack'   : [dem_dep],
   'sim/cfd_frac'   : [cfd_dep],
   'sim/cfd_solve'  : [cfd_dep],
   'sim/cfd_pack'   : [cfd_dep],
@@ -105,7 +106,7 @@ test_env.set('FRACRIG_CHROMIUM', chromium.found() ? chromium.full_path() : '')
 # A feature the build lacks leaves its tests unregistered, and the test of
 # its absence registered instead: upload with libcurl, noupload without.
 integration = ['run', 'bad_input', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
-               'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'usage', 'scene_stored']
+               'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'bench_cell', 'usage', 'scene_stored']
 integration += curl_dep.found() ? ['upload'] : ['noupload']
 foreach t : integration
   test('integration/' + t, python,
