@@ -163,12 +163,16 @@ regmap_decode(const struct regmap_chan *c, const uint16_t *w)
 		break;
 	}
 	default:
+		/* An instrument cannot measure infinity: +-inf is what a
+		 * transmitter sends on overrange or an open loop, so it is no
+		 * reading, as NaN is, and never a number for the reduction. */
 		raw = regmap_get_f32(w, c->enc);
-		if (isnan(raw))
+		if (!isfinite(raw))
 			return NAN;
 		break;
 	}
-	return (raw * c->scale + c->offset - c->b) / c->a;
+	raw = (raw * c->scale + c->offset - c->b) / c->a;
+	return isfinite(raw) ? raw : NAN;
 }
 
 /* ---- INI scanning ---- */

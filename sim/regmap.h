@@ -96,7 +96,8 @@ float regmap_get_f32(const uint16_t w[2], enum regmap_enc e);
 /* SI value <-> registers of one channel.  encode: NaN gives the no-reading
  * pattern; a value the encoding cannot hold is FR_ERANGE (clamp = 0) or
  * is clamped to the nearest representable (clamp = 1, for instruments).
- * decode: NaN for the no-reading pattern. */
+ * decode: NaN for the no-reading pattern, and for a float32 of +-inf or a
+ * result that is not finite: no reading either, never an infinite value. */
 int    regmap_encode(const struct regmap_chan *c, double si, uint16_t *w, int clamp);
 double regmap_decode(const struct regmap_chan *c, const uint16_t *w);
 

@@ -16,8 +16,9 @@
  * a one-device map with every encoding) and the stale check (bit 1); the
  * rest is the reply stream.  Per input: drv_open, three frames, two set
  * points written (stress_sp, temp_sp), three frames, drv_close.
- * Properties: no sanitizer report; the status channel of every frame is a
- * whole number of 16 bits, and a frame with a fault bit is not READY. */
+ * Properties: no sanitizer report; no channel of a frame is +-inf (a
+ * float32 infinity is no reading: NaN); the status channel of every frame
+ * is a whole number of 16 bits, and a frame with a fault bit is not READY. */
 #include <errno.h>
 #include <math.h>
 #include <modbus.h>
@@ -103,6 +104,10 @@ check_frame(const struct frame *f)
 	double st = f->v[CH_STATUS];
 	unsigned bits;
 
+	for (int c = 0; c < CH_COUNT; c++)
+		if (isinf(f->v[c]))
+			fuzz_fail("channel %s reads %g: an infinity is no reading (NaN)",
+				  chan_info((enum chan)c)->name, f->v[c]);
 	if (!(st >= 0 && st <= 65535 && st == floor(st)))
 		fuzz_fail("status channel %g is not a 16-bit word", st);
 	bits = (unsigned)st;

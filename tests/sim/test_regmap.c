@@ -125,6 +125,21 @@ test_no_reading_patterns(void **state)
 	assert_true(isnan(regmap_decode(&l, w)));
 	assert_int_equal(regmap_encode(&f, NAN, w, 0), 0);
 	assert_true(isnan(regmap_decode(&f, w)));
+	/* A float32 of +-inf (a transmitter's overrange) is no reading too:
+	 * it decoded to inf, which the reduction took for a number. */
+	for (int e = ENC_F32_ABCD; e <= ENC_F32_CDAB; e++) {
+		f.enc = (enum regmap_enc)e;
+		regmap_put_f32(w, INFINITY, f.enc);
+		assert_true(isnan(regmap_decode(&f, w)));
+		regmap_put_f32(w, -INFINITY, f.enc);
+		assert_true(isnan(regmap_decode(&f, w)));
+		regmap_put_f32(w, 3.0e38f, f.enc);      /* large but finite: a number */
+		assert_near(regmap_decode(&f, w), 3.0e38, 1e32);
+	}
+	/* A scale that takes a finite float past the double range. */
+	f = chan(ENC_F32_ABCD, 1, 0, 1e300, 0);
+	regmap_put_f32(w, 1e30f, f.enc);
+	assert_true(isnan(regmap_decode(&f, w)));
 }
 
 static void
