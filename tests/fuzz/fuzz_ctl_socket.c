@@ -1,17 +1,24 @@
-/* fuzz_ctl.c -- the control socket's request parser, two ways:
- *   1. ctl_parse_request on every line of the input (split at '\n'), and
- *      on the whole input as one line (so lengths past CTL_MAX_LINE come);
- *   2. the whole input sent byte for byte to a real server (ctl_open on a
- *      socket in a private directory) by a real client, the server driven
- *      by ctl_pollfds/ctl_process as fracrigd's loop does, its handler a
- *      stub ("watch" watches and gets a broadcast; "status" answers; the
- *      rest are unknown commands); then the client shuts its side and
- *      reads every reply until the server closes.
- * Properties: no sanitizer report; the parser returns 0 with an object
- * whose "cmd" is a string, or < 0 with a message and no object; every
- * reply line from the server is a JSON object with a boolean "ok"; the
- * server never stalls (nothing to do for a second with input unsent or
- * the connection open is a failure). */
+/* fuzz_ctl_socket.c -- the control socket end to end: the input sent
+ * byte for byte to a real server (ctl_open on a socket in a private
+ * directory) by a real client, the server driven by ctl_pollfds and
+ * ctl_process as fracrigd's loop does, its handler a stub ("watch" watches
+ * and gets a broadcast; "status" answers; the rest are unknown commands);
+ * then the client shuts its side and reads every reply until the server
+ * closes.  A connection per input makes this the slow half of the control
+ * socket's fuzzing; the parser alone is fuzz_ctl.c.
+ *
+ * Input: byte 0 is the mode, the rest is what the client sends.  Mode 'P'
+ * pads the first line with leading blanks to exactly CTL_MAX_LINE bytes
+ * (it must fit: it is answered as the unpadded line would be); mode 'L'
+ * pads it to CTL_MAX_LINE + 2 bytes, past what the server can frame,
+ * which it must refuse with an error and a close.  Any other mode sends
+ * the rest as it is (the common, fast case: 64 KiB through a socket is
+ * what makes a padded input slow).
+ *
+ * Properties: no sanitizer report; every reply line from the server is a
+ * JSON object with a boolean "ok" (or a broadcast event); an overlong line
+ * gets {"ok":false,...} first; the server never stalls (nothing to do for
+ * a second with input unsent or the connection open is a failure). */
 #include <errno.h>
 #include <poll.h>
 #include <stdio.h>
@@ -66,24 +73,9 @@ LLVMFuzzerInitialize(int *argc, char ***argv)
 	return 0;
 }
 
-static void
-parse_one(const char *line, size_t n)
-{
-	char err[FR_ERRLEN] = "";
-	json_t *req = (json_t *)1;
-	int rc = ctl_parse_request(line, n, &req, err, sizeof err);
-
-	if (rc == 0) {
-		if (!json_is_object(req) || !json_is_string(json_object_get(req, "cmd")))
-			fuzz_fail("ctl_parse_request accepted a request without a string cmd");
-		json_decref(req);
-	} else if (req != NULL || err[0] == '\0') {
-		fuzz_fail("ctl_parse_request failed (%d) with %s", rc,
-			  req != NULL ? "an object" : "no message");
-	}
-}
-
 /* One reply line: a JSON object with a boolean "ok", or a broadcast. */
+static int n_replies, first_ok;
+
 static void
 check_reply(const char *line, size_t n)
 {
@@ -95,6 +87,8 @@ check_reply(const char *line, size_t n)
 	    (!json_is_boolean(json_object_get(j, "ok")) && json_object_get(j, "event") == NULL))
 		fuzz_fail("reply '%.*s' is not an object with a boolean ok", (int)(n > 200 ? 200 : n),
 			  line);
+	if (n_replies++ == 0)
+		first_ok = json_is_true(json_object_get(j, "ok"));
 	json_decref(j);
 }
 
@@ -167,17 +161,30 @@ converse(const uint8_t *data, size_t size)
 int
 LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-	const char *p = (const char *)data, *end = p + size;
+	static char msg[CTL_MAX_LINE + 2 + 65536];
+	const uint8_t *body = data + 1;
+	size_t nbody, first, pad = 0;
+	uint8_t mode;
 
 	if (srv == NULL)
 		LLVMFuzzerInitialize(NULL, NULL);
-	while (p < end) {
-		const char *nl = memchr(p, '\n', (size_t)(end - p));
-		size_t n = nl != NULL ? (size_t)(nl - p) : (size_t)(end - p);
-		parse_one(p, n);
-		p += n + 1;
-	}
-	parse_one((const char *)data, size);
-	converse(data, size);
+	if (size < 1 || size - 1 > 65536)
+		return 0;
+	mode = data[0];
+	nbody = size - 1;
+	first = nbody;
+	if (memchr(body, '\n', nbody) != NULL)
+		first = (size_t)((const uint8_t *)memchr(body, '\n', nbody) - body);
+	if (mode == 'P' && first < CTL_MAX_LINE)
+		pad = CTL_MAX_LINE - first;
+	else if (mode == 'L')
+		pad = CTL_MAX_LINE + 2 - first;
+	memset(msg, ' ', pad);
+	memcpy(msg + pad, body, nbody);
+	n_replies = 0;
+	first_ok = 0;
+	converse((const uint8_t *)msg, pad + nbody);
+	if (mode == 'L' && (n_replies == 0 || first_ok))
+		fuzz_fail("a line of %zu bytes was not refused", first + pad);
 	return 0;
 }

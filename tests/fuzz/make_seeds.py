@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """make_seeds.py -- write the hand-made seeds of the fuzz corpora (the
 ones not copied from etc/ and tests/data): register maps, CSV imports,
-control-socket request lines, Modbus reply streams and report inputs.
+control-socket request lines (parser and socket), Modbus reply streams and report inputs.
 Standard library only.  Run from the source tree:
     python3 tests/fuzz/make_seeds.py
 Seeds found by the fuzzer (crashes, and coverage kept by -merge=1) are
@@ -81,6 +81,14 @@ put("ctl", "many", "\n".join(lines) + "\n")
 put("ctl", "no-newline", '{"cmd":"status"}')
 put("ctl", "exact-4096", '{"cmd":"status","pad":"' + "x" * (4096 - 26) + '"}\n')
 put("ctl", "over-4096", '{"cmd":"status","pad":"' + "x" * 4200 + '"}\n{"cmd":"status"}\n')
+# The same through the socket (fuzz_ctl_socket.c: byte 0 is the mode; 0
+# sends the rest as it is, 'P' pads the first line to the limit, 'L' past
+# it).
+for f in os.listdir(os.path.join(C, "ctl")):
+    with open(os.path.join(C, "ctl", f), "rb") as fp:
+        put("ctl_socket", f, b"\0" + fp.read())
+put("ctl_socket", "P-exact-limit", 'P{"cmd":"status"}\n{"cmd":"watch"}\n')
+put("ctl_socket", "L-over-limit", 'L{"cmd":"status"}\n{"cmd":"status"}\n')
 
 # --- Modbus reply streams (fuzz_modbus.c: byte 0 = map and stale bit).
 def mbap(tid, unit, pdu):

@@ -9,6 +9,7 @@ fuzz_targets = {
   'regmap'  : {'deps' : [fracsim_dep]},
   'csv'     : {'deps' : [fracd_dep]},
   'ctl'     : {'deps' : [fracd_dep]},
+  'ctl_socket' : {'deps' : [fracd_dep]},
   'modbus'  : {'deps' : [drivers_dep, modbus_dep], 'link' : ['-Wl,--wrap=modbus_connect']},
   'report'  : {'deps' : [fracd_dep]},
 }

@@ -18,7 +18,7 @@ cd "$(dirname "$0")/../.."
 secs=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(recipe rigconf scene regmap csv ctl modbus report)
+[ ${#targets[@]} -gt 0 ] || targets=(recipe rigconf scene regmap csv ctl ctl_socket modbus report)
 
 # Debian's clang-14 (the `clang` name comes from another package).
 cc=$(command -v clang-14 || command -v clang || true)
@@ -39,17 +39,20 @@ base=/tmp
 TMPDIR=$(mktemp -d "$base/fracrig-fuzz-run.XXXXXX")
 export TMPDIR
 trap 'rm -rf "$TMPDIR"' EXIT
-export ASAN_OPTIONS=abort_on_error=1:detect_leaks=1
+# A 16 MB quarantine instead of 256: freed memory is reused sooner, so
+# each allocation stops touching fresh pages (a page fault each), which
+# cost a third of report's time; a use after free within one input is
+# still caught, as an input frees far less than 16 MB.
+export ASAN_OPTIONS=abort_on_error=1:detect_leaks=1:quarantine_size_mb=16
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 fail=0
 printf '%-8s %12s %8s %8s %10s  %s\n' target execs exec/s cov ft corpus
 for t in "${targets[@]}"; do
 	mkdir -p build-fuzz/fuzz-corpus/$t build-fuzz/fuzz-crash/$t
 	log=build-fuzz/fuzz-$t.log
-	# Request lines go past the 4 KiB limit; the files stay at 4 KiB,
-	# far more than a key, a line or a section needs.
+	# The files stay at 4 KiB, far more than a key, a line or a section
+	# needs; ctl and ctl_socket pad to the request line limit themselves.
 	opts=(-max_len=4096)
-	[ "$t" = ctl ] && opts=(-max_len=9000)
 	# SQLite keeps caches across inputs, so libFuzzer's per-input leak
 	# check would fire (and cost a scan) on every input of these two; the
 	# smoke suite's ASan run still checks them for leaks at exit.
