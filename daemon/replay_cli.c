@@ -218,10 +218,19 @@ parse_row(char *line, long lineno, const char *path, const struct col *cols, siz
 				 "(an empty cell is no reading)", path, lineno, pos[i], i + 1, cols[i].name, s);
 			return FR_EPARSE;
 		}
+		/* A finite cell can still overflow in SI units (1e308 kPa):
+		 * an infinity is no reading, never a value for the reduction. */
+		x = cols[i].a + cols[i].b * x;
+		if (!isfinite(x)) {
+			snprintf(err, errlen, "%s:%ld:%zu: column %zu '%s' = '%.40s': out of range "
+				 "(not a finite number in SI units)", path, lineno, pos[i], i + 1,
+				 cols[i].name, s);
+			return FR_EPARSE;
+		}
 		if (cols[i].ch == -2)
-			f->t = cols[i].a + cols[i].b * x;
+			f->t = x;
 		else
-			f->v[cols[i].ch] = cols[i].a + cols[i].b * x;
+			f->v[cols[i].ch] = x;
 	}
 	return 0;
 }

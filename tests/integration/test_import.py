@@ -292,6 +292,11 @@ refused(head + good[0] + "\n" + good[2] + "\n", "bad.csv:3:1: t = 2 s: expected 
 refused(head + good[0] + "\n" + "," + good[1].split(",", 1)[1] + "\n", "bad.csv:3:1: the time is empty",
         "an empty time")
 refused(head + good[0] + "\n" + good[1].replace(",0", ",inf") + "\n", "bad.csv:3:", "a cell 'inf'")
+big = good[1].split(",")
+big[3] = "1e308"                                # kPa: finite, but inf in Pa
+refused(head + good[0] + "\n" + ",".join(big) + "\n",
+        "bad.csv:3:%d: column 4 'dp' = '1e308': out of range" % (len(",".join(big[:3])) + 2),
+        "a cell that overflows in SI units")
 p = fracrig("import", csvp, rec, "--config", conf, "--speed", "10")
 check(p.returncode == 2 and "replay's options" in p.stderr, "import --speed is refused (replay's option)")
 check(len(tests()) == before, "a refused option leaves no test row")
