@@ -201,6 +201,7 @@ safety_safe_state(const struct rigconf *c, struct drv *d, const struct frame *la
 	/* A driver keeps what it cannot deliver to a lost device until it
 	 * reconnects: say so rather than claim a safe rig. */
 	if (last != NULL && isfinite(last->v[CH_STATUS]) && last->v[CH_STATUS] >= 0 &&
+	    last->v[CH_STATUS] < 4294967296.0 &&     /* else the cast is undefined */
 	    ((unsigned)last->v[CH_STATUS] & STATUS_COMMS_FAULT)) {
 		snprintf(err, errlen, "safe state incomplete: comms lost, the set points go out when "
 			 "the instruments reconnect (their own watchdogs must act meanwhile)");

@@ -401,6 +401,14 @@ test_safe_state_comms_lost(void **state)
 	assert_int_equal(safety_safe_state(&c, d, &last, 1e4, err, sizeof err), FR_EDRIVER);
 	assert_true(fake_state.sp[CH_STRESS_SP] == 9e6);
 	assert_non_null(strstr(err, "safe state incomplete: comms lost, the set points go out when the instruments reconnect"));
+
+	/* A status past 32 bits (an imported CSV's cell of 3e107, found by
+	 * fuzz_csv) is no status word, as in the watch and the reduction: its
+	 * cast was undefined, and on x86 kept the low bits (here COMMS). */
+	last.v[CH_STATUS] = 4294967296.0 + STATUS_COMMS_FAULT;
+	assert_int_equal(safety_safe_state(&c, d, &last, 1e4, err, sizeof err), 0);
+	last.v[CH_STATUS] = 3.27e107;
+	assert_int_equal(safety_safe_state(&c, d, &last, 1e4, err, sizeof err), 0);
 }
 
 int
