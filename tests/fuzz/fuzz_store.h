@@ -8,6 +8,7 @@
 
 #include <stdio.h>
 #include <unistd.h>
+#include <sqlite3.h>
 #include "err.h"
 #include "store.h"
 #include "fuzz.h"
@@ -22,6 +23,17 @@ fuzz_store(unsigned reuse)
 
 	if (st != NULL && ++uses < reuse)
 		return st;
+	if (path[0] == '\0') {
+		/* SQLite's pages from one static buffer instead of a malloc
+		 * each: under ASan every page allocation was a 4 KiB fill and
+		 * fresh pages, a third of the time per input.  Before the
+		 * first connection (later, SQLite refuses it: no harm). */
+		static char pages[2048][4096 + 256];
+		int hdr = 0;
+		if (sqlite3_config(SQLITE_CONFIG_PCACHE_HDRSZ, &hdr) == SQLITE_OK &&
+		    hdr >= 0 && hdr <= 256)
+			(void)sqlite3_config(SQLITE_CONFIG_PAGECACHE, pages, 4096 + hdr, 2048);
+	}
 	store_close(st);
 	st = NULL;
 	uses = 0;

@@ -7,11 +7,11 @@ fuzz_targets = {
   'rigconf' : {'deps' : [fracd_dep]},
   'scene'   : {'deps' : [fracsim_dep]},
   'regmap'  : {'deps' : [fracsim_dep]},
-  'csv'     : {'deps' : [fracd_dep]},
+  'csv'     : {'deps' : [fracd_dep, sqlite_dep]},
   'ctl'     : {'deps' : [fracd_dep]},
   'ctl_socket' : {'deps' : [fracd_dep]},
   'modbus'  : {'deps' : [drivers_dep, modbus_dep], 'link' : ['-Wl,--wrap=modbus_connect']},
-  'report'  : {'deps' : [fracd_dep]},
+  'report'  : {'deps' : [fracd_dep, sqlite_dep]},
 }
 fuzz_common = files('fuzz_common.c')
 fuzz_replay_main = files('replay_main.c')
