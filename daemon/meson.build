@@ -1,6 +1,7 @@
 libfracd = static_library('fracd',
   'log.c', 'clock.c', 'recipe.c', 'rigconf.c', 'safety.c', 'seq.c',
-  'reduce.c', 'report.c', 'report_html.c', 'report_sim.c', 'svg.c', 'upload.c', 'run.c', 'control.c', 'cmd.c',
+  'reduce.c', 'report.c', 'report_csv.c', 'report_json.c', 'report_html.c',
+  'report_samples.c', 'report_sim.c', 'svg.c', 'upload.c', 'run.c', 'control.c', 'cmd.c',
   'replay.c', 'replay_cli.c',
   include_directories : config_inc,
   dependencies : [drivers_dep, store_dep, jansson_dep, curl_dep])

@@ -1,7 +1,11 @@
-/* report.c -- CSV and JSON conductivity reports of a stored test.
+/* report.c -- what every report format shares: the registry of formats
+ * (report_fmt.h), loading a test's report data from the store, the
+ * per-stage numbers in report units, and the atomic file write.  The
+ * formats are one file each: report_csv.c, report_json.c, report_html.c,
+ * report_samples.c.
  *
- * Both formats are built from one per-stage row of converted numbers
- * (stage_row), so the two can never disagree about a unit.  Conversions go
+ * Every format is built from one per-stage row of converted numbers
+ * (stage_row), so no two formats can disagree about a unit.  Conversions go
  * through units_to: the report is an edge, the only place SI leaves.
  *
  * Numbering: JSON "index" is 0-based, as in the database (stage.idx,
@@ -9,16 +13,10 @@
  * "stage" column is 1-based, as engineers count stages and as recipes name
  * them ([stage N]).
  *
- * JSON goes through jansson rather than printf: string escaping (a recipe
- * holds quotes, backslashes, newlines, maybe non-ASCII), shortest-exact
- * number formatting and rejecting NaN are exactly what hand-rolled JSON gets
- * wrong.  NaN and inf (not measured, not estimable) become null.  JSON stages
- * are every stage of the test (one without a result has nulls), CSV rows
- * only the stages with a result: a CSV row with empty numbers is noise in a
- * spreadsheet.  In CSV a missing number is an empty field.
- *
- * CSV follows RFC 4180 quoting; rows end in LF (every CSV reader accepts it
- * and line-oriented Unix tools prefer it to CRLF). */
+ * What a format asks for (its `needs`) is parsed here, once per test, from
+ * the texts stored with the test: a format never reads a file or parses
+ * text itself, and the stored copies, not the files as they read now, are
+ * what a report of an old test shows. */
 #include <errno.h>
 #include <math.h>
 #include <stdbool.h>
@@ -26,19 +24,94 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <jansson.h>
 #include "report.h"
-#include "report_int.h"
-#include "reduce.h"
+#include "report_fmt.h"
+#include "recipe.h"
+#include "rigconf.h"
+#include "run.h"
+#include "conf.h"
+#include "fileio.h"
 #include "units.h"
 #include "err.h"
 
-#define MAX_WARN REPORT_MAX_WARN
+/* ---- the registry ---- */
+
+#define REPORT_FMT_ENTRY(name) &report_fmt_##name,
+static const struct report_fmt *const formats[] = {
+	REPORT_FORMATS(REPORT_FMT_ENTRY)
+};
+#undef REPORT_FMT_ENTRY
+#define N_FORMATS (sizeof formats / sizeof formats[0])
+
+_Static_assert(REPORT_SAMPLES_CSV < N_FORMATS, "report.h names more formats than are registered");
+
+const struct report_fmt *
+report_fmt_at(size_t i)
+{
+	return i < N_FORMATS ? formats[i] : NULL;
+}
+
+int
+report_format_parse(const char *s, enum report_format *out)
+{
+	if (s == NULL || out == NULL)
+		return FR_EINVAL;
+	for (size_t i = 0; i < N_FORMATS; i++)
+		if (strcmp(s, formats[i]->name) == 0) {
+			*out = (enum report_format)i;
+			return 0;
+		}
+	return FR_EINVAL;
+}
+
+const char *
+report_format_name(enum report_format fmt)
+{
+	return (size_t)fmt < N_FORMATS ? formats[fmt]->name : NULL;
+}
+
+const char *
+report_format_extension(enum report_format fmt)
+{
+	return (size_t)fmt < N_FORMATS ? formats[fmt]->extension : NULL;
+}
+
+const char *
+report_format_content_type(enum report_format fmt)
+{
+	return (size_t)fmt < N_FORMATS ? formats[fmt]->content_type : NULL;
+}
+
+/* "csv, json, html or samples-csv": the registered names (only those that
+ * overlay several tests, with many_only), for messages. */
+static void
+format_list(char *buf, size_t len, bool many_only, size_t *count)
+{
+	size_t n = 0, k = 0, at = 0;
+
+	for (size_t i = 0; i < N_FORMATS; i++)
+		n += !many_only || formats[i]->many;
+	buf[0] = '\0';
+	for (size_t i = 0; i < N_FORMATS && at < len; i++) {
+		int w;
+
+		if (many_only && !formats[i]->many)
+			continue;
+		w = snprintf(buf + at, len - at, "%s%s", k == 0 ? "" : k + 1 == n ?
+			     (many_only ? " and " : " or ") : ", ", formats[i]->name);
+		k++;
+		if (w > 0)
+			at += (size_t)w;
+	}
+	*count = n;
+}
+
+/* ---- per-stage rows ---- */
 
 static const struct {
 	unsigned flag;
 	const char *text;
-} warning_text[MAX_WARN] = {
+} warning_text[REPORT_MAX_WARN] = {
 	{ RESULT_LOW_DP,    "dp below 0.01 kPa (ISO 13503-5 minimum)" },
 	{ RESULT_UNSTABLE,  "measured after stability timeout (unstable)" },
 	{ RESULT_BAD_DATA,  "window contained flagged samples (excluded)" },
@@ -46,10 +119,11 @@ static const struct {
 	{ RESULT_NONDARCY,  "non-Darcy flow" },
 };
 
-/* The unit names are fixed strings of this file, so a failure is a bug in
- * it; NaN makes such a bug visible as a null rather than a wrong number. */
-static double
-conv(double si, enum units_dim dim, const char *unit)
+/* The unit names are fixed strings of the formats, so a failure is a bug
+ * in one; NaN makes such a bug visible as a null rather than a wrong
+ * number. */
+double
+report_conv(double si, enum units_dim dim, const char *unit)
 {
 	double v;
 
@@ -76,30 +150,30 @@ row_fill(struct stage_row *w, const struct store_stage *s, const struct store_re
 			*x[i] = NAN;
 		return;
 	}
-	w->stress_MPa = conv(r->stress, UNITS_PRESSURE, "MPa");
-	w->stress_psi = conv(r->stress, UNITS_PRESSURE, "psi");
-	w->temp_C = conv(r->temp, UNITS_TEMPERATURE, "C");
-	w->flow_mLmin = conv(r->flow, UNITS_FLOW, "mL/min");
-	w->dp_kPa = conv(r->dp, UNITS_PRESSURE, "kPa");
-	w->dp_sd_kPa = conv(r->dp_sd, UNITS_PRESSURE, "kPa");
-	w->visc_mPas = conv(r->viscosity, UNITS_VISCOSITY, "mPa.s");
+	w->stress_MPa = report_conv(r->stress, UNITS_PRESSURE, "MPa");
+	w->stress_psi = report_conv(r->stress, UNITS_PRESSURE, "psi");
+	w->temp_C = report_conv(r->temp, UNITS_TEMPERATURE, "C");
+	w->flow_mLmin = report_conv(r->flow, UNITS_FLOW, "mL/min");
+	w->dp_kPa = report_conv(r->dp, UNITS_PRESSURE, "kPa");
+	w->dp_sd_kPa = report_conv(r->dp_sd, UNITS_PRESSURE, "kPa");
+	w->visc_mPas = report_conv(r->viscosity, UNITS_VISCOSITY, "mPa.s");
 	w->visc_source = r->visc_source;
-	w->width_mm = conv(r->width, UNITS_LENGTH, "mm");
-	w->wl_mm = conv(r->width_l, UNITS_LENGTH, "mm");
-	w->wr_mm = conv(r->width_r, UNITS_LENGTH, "mm");
-	w->kw_um2cm = conv(r->conductivity, UNITS_CONDUCTIVITY, "um2.cm");
-	w->kw_mDft = conv(r->conductivity, UNITS_CONDUCTIVITY, "mD.ft");
-	w->k_D = conv(r->permeability, UNITS_PERMEABILITY, "D");
+	w->width_mm = report_conv(r->width, UNITS_LENGTH, "mm");
+	w->wl_mm = report_conv(r->width_l, UNITS_LENGTH, "mm");
+	w->wr_mm = report_conv(r->width_r, UNITS_LENGTH, "mm");
+	w->kw_um2cm = report_conv(r->conductivity, UNITS_CONDUCTIVITY, "um2.cm");
+	w->kw_mDft = report_conv(r->conductivity, UNITS_CONDUCTIVITY, "mD.ft");
+	w->k_D = report_conv(r->permeability, UNITS_PERMEABILITY, "D");
 	w->unc_pct = isfinite(r->uncertainty_pct) ? r->uncertainty_pct : NAN;
 	w->k_unc_pct = isfinite(r->k_uncertainty_pct) ? r->k_uncertainty_pct : NAN;
 	w->win_start_s = r->window_start;
 	w->win_end_s = r->window_end;
 	w->samples = r->n;
-	w->tas_h = conv(r->time_at_stress, UNITS_TIME, "h");
+	w->tas_h = report_conv(r->time_at_stress, UNITS_TIME, "h");
 	w->flags = r->flags;
 	w->stable = !(r->flags & RESULT_UNSTABLE) &&
 	    !(s != NULL && strcmp(s->status, "unstable") == 0);
-	for (size_t i = 0; i < MAX_WARN; i++)
+	for (size_t i = 0; i < REPORT_MAX_WARN; i++)
 		if (r->flags & warning_text[i].flag)
 			w->warn[w->n_warn++] = warning_text[i].text;
 	if (!w->stable && !(r->flags & RESULT_UNSTABLE))
@@ -124,260 +198,12 @@ report_stage_of(const struct report_data *d, int idx)
 	return NULL;
 }
 
-/* ---- JSON ---- */
-
-/* Valid UTF-8 (RFC 3629: no overlongs, surrogates or > U+10FFFF), the same
- * rule jansson applies; returns the length of the sequence at s, 0 if bad. */
-static size_t
-utf8_len(const unsigned char *s)
-{
-	unsigned char c = s[0];
-	unsigned char lo = 0x80, hi = 0xbf;
-	size_t n;
-
-	if (c < 0x80)
-		return 1;
-	if (c >= 0xc2 && c <= 0xdf)
-		n = 2;
-	else if (c >= 0xe0 && c <= 0xef)
-		n = 3;
-	else if (c >= 0xf0 && c <= 0xf4)
-		n = 4;
-	else
-		return 0;
-	if (c == 0xe0) lo = 0xa0;
-	if (c == 0xed) hi = 0x9f;
-	if (c == 0xf0) lo = 0x90;
-	if (c == 0xf4) hi = 0x8f;
-	if (s[1] < lo || s[1] > hi)
-		return 0;
-	for (size_t i = 2; i < n; i++)
-		if (s[i] < 0x80 || s[i] > 0xbf)
-			return 0;
-	return n;
-}
-
-/* A JSON string of s, or null for NULL.  Text typed on a lab PC may be
- * Latin-1 (a degree sign in a recipe comment); rather than fail the whole
- * report, each byte of an invalid sequence becomes '?'. */
-static json_t *
-jstr(const char *s)
-{
-	json_t *v;
-	char *c;
-
-	if (s == NULL)
-		return json_null();
-	if ((v = json_string(s)) != NULL)
-		return v;
-	if ((c = strdup(s)) == NULL)
-		return NULL;
-	for (unsigned char *p = (unsigned char *)c; *p != '\0';) {
-		size_t n = utf8_len(p);
-		if (n == 0)
-			*p++ = '?';
-		else
-			p += n;
-	}
-	v = json_string(c);
-	free(c);
-	return v;
-}
-
-/* The report prints 10 significant digits (JSON_REAL_PRECISION below); a
- * number within that rounding of DBL_MAX prints as 1.797693135e308, which
- * no JSON reader can take back (it overflows a double), so such a number
- * is as unreportable as inf and becomes null too.  Found by
- * tests/fuzz/fuzz_report.c. */
-#define JNUM_MAX 1.797693134e308
-
-static json_t *
-jnum(double x)
-{
-	return isfinite(x) && fabs(x) <= JNUM_MAX ? json_real(x) : json_null();
-}
-
-/* json_object_set_new steals v even on failure, and fails on a NULL v, so
- * one flag collects every allocation failure of a build. */
-static void
-put(json_t *o, const char *key, json_t *v, bool *bad)
-{
-	if (json_object_set_new(o, key, v) != 0)
-		*bad = true;
-}
-
-static json_t *
-json_test(const struct store_test *t, bool *bad)
-{
-	json_t *o = json_object();
-
-	if (o == NULL) {
-		*bad = true;
-		return NULL;
-	}
-	put(o, "id", json_integer(t->id), bad);
-	put(o, "uuid", jstr(t->uuid), bad);
-	put(o, "name", jstr(t->name), bad);
-	put(o, "status", jstr(t->status), bad);
-	put(o, "operator", jstr(t->operator_name), bad);
-	put(o, "sample", jstr(t->sample), bad);
-	put(o, "started_at", jstr(t->started_at), bad);
-	put(o, "finished_at", jstr(t->finished_at), bad);
-	put(o, "backend", jstr(t->backend), bad);
-	put(o, "scene", jstr(t->scene_path), bad);
-	put(o, "seed", json_integer(t->seed), bad);
-	put(o, "software_version", jstr(t->software_version), bad);
-	put(o, "proppant", jstr(t->proppant), bad);
-	put(o, "fluid", jstr(t->fluid), bad);
-	put(o, "cell_length_m", jnum(t->cell_length), bad);
-	put(o, "cell_width_m", jnum(t->cell_width), bad);
-	put(o, "fines_mass_fraction", jnum(t->fines_fraction), bad);
-	put(o, "recipe", jstr(t->recipe_text), bad);
-	put(o, "recipe_path", jstr(t->recipe_path), bad);
-	put(o, "method", jstr(REDUCE_METHOD), bad);
-	return o;
-}
-
-static json_t *
-json_stage(const struct stage_row *w, bool *bad)
-{
-	json_t *o = json_object(), *warn = json_array();
-	bool r = w->has_result;
-
-	if (o == NULL || warn == NULL) {
-		json_decref(o);
-		json_decref(warn);
-		*bad = true;
-		return NULL;
-	}
-	put(o, "index", json_integer(w->idx), bad);
-	put(o, "closure_stress_MPa", jnum(w->stress_MPa), bad);
-	put(o, "closure_stress_psi", jnum(w->stress_psi), bad);
-	put(o, "flow_mL_min", jnum(w->flow_mLmin), bad);
-	put(o, "dp_kPa", jnum(w->dp_kPa), bad);
-	put(o, "dp_sd_kPa", jnum(w->dp_sd_kPa), bad);
-	put(o, "viscosity_mPas", jnum(w->visc_mPas), bad);
-	put(o, "viscosity_source", jstr(w->visc_source), bad);
-	put(o, "temperature_C", jnum(w->temp_C), bad);
-	put(o, "width_mm", jnum(w->width_mm), bad);
-	put(o, "width_l_mm", jnum(w->wl_mm), bad);
-	put(o, "width_r_mm", jnum(w->wr_mm), bad);
-	put(o, "conductivity_um2cm", jnum(w->kw_um2cm), bad);
-	put(o, "conductivity_mDft", jnum(w->kw_mDft), bad);
-	put(o, "permeability_D", jnum(w->k_D), bad);
-	put(o, "uncertainty_pct", jnum(w->unc_pct), bad);
-	put(o, "k_uncertainty_pct", jnum(w->k_unc_pct), bad);
-	put(o, "window_start_s", jnum(w->win_start_s), bad);
-	put(o, "window_end_s", jnum(w->win_end_s), bad);
-	put(o, "samples", r ? json_integer(w->samples) : json_null(), bad);
-	put(o, "time_at_stress_h", jnum(w->tas_h), bad);
-	put(o, "stable", r ? json_boolean(w->stable) : json_null(), bad);
-	put(o, "status", jstr(w->status), bad);
-	for (size_t i = 0; i < w->n_warn; i++)
-		if (json_array_append_new(warn, json_string(w->warn[i])) != 0)
-			*bad = true;
-	put(o, "warnings", warn, bad);
-	return o;
-}
-
-/* Every stage row, then any result whose stage row is missing (so that no
- * reduced number is ever dropped from a report). */
-static json_t *
-json_stages(const struct report_data *d, bool *bad)
-{
-	json_t *a = json_array();
-	struct stage_row w;
-
-	if (a == NULL) {
-		*bad = true;
-		return NULL;
-	}
-	for (size_t i = 0; i < d->n_stages; i++) {
-		row_fill(&w, &d->stages[i], report_result_of(d, d->stages[i].idx));
-		if (json_array_append_new(a, json_stage(&w, bad)) != 0)
-			*bad = true;
-	}
-	for (size_t i = 0; i < d->n_results; i++) {
-		if (report_stage_of(d, d->results[i].stage_idx) != NULL)
-			continue;
-		row_fill(&w, NULL, &d->results[i]);
-		if (json_array_append_new(a, json_stage(&w, bad)) != 0)
-			*bad = true;
-	}
-	return a;
-}
-
-static json_t *
-json_events(const struct report_data *d, bool *bad)
-{
-	json_t *a = json_array();
-
-	if (a == NULL) {
-		*bad = true;
-		return NULL;
-	}
-	for (size_t i = 0; i < d->n_events; i++) {
-		const struct store_event *e = &d->events[i];
-		json_t *o = json_object();
-
-		if (o != NULL) {
-			put(o, "t_s", jnum(e->t), bad);
-			put(o, "level", jstr(e->level), bad);
-			put(o, "kind", jstr(e->kind), bad);
-			put(o, "msg", jstr(e->msg), bad);
-		}
-		if (json_array_append_new(a, o) != 0)
-			*bad = true;
-	}
-	return a;
-}
-
-static int
-write_json(const struct report_data *d, FILE *out, char *err, size_t errlen)
-{
-	bool bad = false;
-	json_t *root = json_object();
-	int rc = 0;
-
-	if (root == NULL) {
-		rc = FR_ENOMEM;
-		goto out;
-	}
-	put(root, "report_version", json_integer(REPORT_VERSION), &bad);
-	put(root, "test", json_test(&d->test, &bad), &bad);
-	put(root, "stages", json_stages(d, &bad), &bad);
-	put(root, "events", json_events(d, &bad), &bad);
-	if (bad) {
-		rc = FR_ENOMEM;
-		goto out;
-	}
-	if (json_dumpf(root, out, JSON_INDENT(2) | JSON_PRESERVE_ORDER |
-		       JSON_REAL_PRECISION(10)) != 0 || fputc('\n', out) == EOF) {
-		snprintf(err, errlen, "report: test %lld: writing the JSON report failed",
-			 (long long)d->test.id);
-		rc = FR_EIO;
-		goto out;
-	}
-out:
-	if (rc == FR_ENOMEM)
-		snprintf(err, errlen, "report: test %lld: out of memory building the "
-			 "JSON report", (long long)d->test.id);
-	json_decref(root);
-	return rc;
-}
-
-/* ---- CSV ---- */
-
-static const char csv_header[] =
-	"stage,closure_stress_MPa,closure_stress_psi,temperature_C,flow_mL_min,"
-	"dp_kPa,dp_sd_kPa,viscosity_mPas,viscosity_source,width_mm,"
-	"conductivity_um2cm,conductivity_mDft,permeability_D,uncertainty_pct,"
-	"window_start_s,window_end_s,samples,time_at_stress_h,stable,warnings";
+/* ---- CSV fields (csv and samples-csv) ---- */
 
 /* RFC 4180: a field with a comma, quote or line break is quoted, and its
  * quotes doubled. */
-static void
-csv_text(FILE *out, const char *s)
+void
+report_csv_text(FILE *out, const char *s)
 {
 	fputc(',', out);
 	if (s == NULL)
@@ -395,229 +221,285 @@ csv_text(FILE *out, const char *s)
 	fputc('"', out);
 }
 
-/* %.6g: six significant digits, more than any transducer resolves; times
- * take %.10g so a window edge five hours in keeps its tenths of a second. */
-static void
-csv_num(FILE *out, double x, int sig)
+void
+report_csv_num(FILE *out, double x, int sig)
 {
 	fputc(',', out);
 	if (isfinite(x))
 		fprintf(out, "%.*g", sig, x);
 }
 
-static void
-csv_row(FILE *out, const struct stage_row *w)
-{
-	char warn[256] = "";
-	size_t len = 0;
+/* ---- values as written ---- */
 
-	fprintf(out, "%d", w->idx + 1);
-	csv_num(out, w->stress_MPa, 6);
-	csv_num(out, w->stress_psi, 6);
-	csv_num(out, w->temp_C, 6);
-	csv_num(out, w->flow_mLmin, 6);
-	csv_num(out, w->dp_kPa, 6);
-	csv_num(out, w->dp_sd_kPa, 6);
-	csv_num(out, w->visc_mPas, 6);
-	csv_text(out, w->visc_source);
-	csv_num(out, w->width_mm, 6);
-	csv_num(out, w->kw_um2cm, 6);
-	csv_num(out, w->kw_mDft, 6);
-	csv_num(out, w->k_D, 6);
-	csv_num(out, w->unc_pct, 6);
-	csv_num(out, w->win_start_s, 10);
-	csv_num(out, w->win_end_s, 10);
-	fprintf(out, ",%lld", (long long)w->samples);
-	csv_num(out, w->tas_h, 6);
-	csv_text(out, w->stable ? "yes" : "no");
-	for (size_t i = 0; i < w->n_warn && len < sizeof warn; i++) {
-		int k = snprintf(warn + len, sizeof warn - len, "%s%s",
-				 i > 0 ? "; " : "", w->warn[i]);
-		if (k > 0)
-			len += (size_t)k;
+static int
+asis_put(struct report_asis *a, const char *section, const char *key, const char *value)
+{
+	size_t ls = strlen(section) + 1, lk = strlen(key) + 1, lv = strlen(value) + 1;
+	size_t need = a->len + ls + lk + lv;
+
+	if (need > a->cap) {
+		size_t cap = a->cap > 0 ? a->cap : 256;
+		char *p;
+
+		while (cap < need)
+			cap *= 2;
+		if ((p = realloc(a->pool, cap)) == NULL)
+			return FR_ENOMEM;
+		a->pool = p;
+		a->cap = cap;
 	}
-	csv_text(out, warn);
-	fputc('\n', out);
+	memcpy(a->pool + a->len, section, ls);
+	memcpy(a->pool + a->len + ls, key, lk);
+	memcpy(a->pool + a->len + ls + lk, value, lv);
+	a->len = need;
+	a->n++;
+	return 0;
 }
 
 static int
-write_csv(const struct report_data *d, FILE *out, char *err, size_t errlen)
+asis_take(void *user, int line, const char *section, const char *key,
+	  const char *value, char *err, size_t errlen)
 {
-	struct stage_row w;
-
-	fprintf(out, "%s\n", csv_header);
-	for (size_t i = 0; i < d->n_results; i++) {
-		row_fill(&w, report_stage_of(d, d->results[i].stage_idx), &d->results[i]);
-		csv_row(out, &w);
-	}
-	if (ferror(out) || fflush(out) != 0) {
-		snprintf(err, errlen, "report: test %lld: writing the CSV report failed",
-			 (long long)d->test.id);
-		return FR_EIO;
+	(void)line;
+	if (asis_put(user, section, key, value) < 0) {
+		snprintf(err, errlen, "out of memory");
+		return FR_ENOMEM;
 	}
 	return 0;
 }
 
-/* ---- raw samples ---- */
-
-/* "m3/s" -> "m3_per_s", "0/1" -> "0_1": a header cell without '/', which
- * some spreadsheet imports read as a date or a division. */
-static void
-csv_unit(FILE *out, const char *u)
-{
-	for (size_t i = 0; u[i] != '\0'; i++) {
-		if (u[i] == '/')
-			fputs(i > 0 && u[i - 1] >= '0' && u[i - 1] <= '9' &&
-			      u[i + 1] >= '0' && u[i + 1] <= '9' ? "_" : "_per_", out);
-		else
-			fputc(u[i], out);
-	}
-}
-
-/* The stage whose [t_start, t_end) holds t, 0-based, or -1. */
+/* text[0..len) read into a.  A text that does not read leaves what was
+ * read before the bad line (it was read by the parsers when the test ran,
+ * so this is a database edited by hand); only running out of memory is an
+ * error. */
 static int
-stage_at(const struct report_data *d, double t)
+asis_read(struct report_asis *a, const char *name, const char *text, size_t len,
+	  char *err, size_t errlen)
 {
-	for (size_t i = 0; i < d->n_stages; i++) {
-		const struct store_stage *g = &d->stages[i];
-		if (t >= g->t_start && (!isfinite(g->t_end) || t < g->t_end))
-			return g->idx;
-	}
-	return -1;
-}
-
-/* Row by row from a cursor: a test of any length in constant memory. */
-static int
-write_samples(struct store *st, const struct report_data *d, FILE *out,
-	      char *err, size_t errlen)
-{
-	struct store_cursor *cur = NULL;
-	struct frame f;
 	int rc;
 
-	if ((rc = store_frames_open(st, d->test.id, -INFINITY, INFINITY,
-				    STORE_ALL_CHANS, &cur)) != 0) {
-		snprintf(err, errlen, "%s", store_errmsg(st));
-		return rc;
+	if (text == NULL)
+		return 0;
+	/* The texts are short (a recipe is ~2 kB): one block nearly always. */
+	if (a->pool == NULL && (a->pool = malloc(a->cap = 2 * len + 256)) == NULL) {
+		a->cap = 0;
+		snprintf(err, errlen, "out of memory");
+		return FR_ENOMEM;
 	}
-	fputs("t_s,stage", out);
-	for (int c = 0; c < CH_COUNT; c++) {
-		const struct chan_info *ci = chan_info((enum chan)c);
-		fprintf(out, ",%s_", ci->name);
-		csv_unit(out, ci->unit);
-	}
-	fputc('\n', out);
-	while ((rc = store_frames_next(cur, &f, NULL)) == 1) {
-		int g = stage_at(d, f.t);
-
-		fprintf(out, "%.10g,", f.t);
-		if (g >= 0)
-			fprintf(out, "%d", g + 1);
-		for (int c = 0; c < CH_COUNT; c++)
-			csv_num(out, f.v[c], c == CH_STATUS ? 10 : 8);
-		fputc('\n', out);
-	}
-	store_frames_close(cur);
-	if (rc < 0) {
-		snprintf(err, errlen, "%s", store_errmsg(st));
-		return rc;
-	}
-	if (ferror(out) || fflush(out) != 0) {
-		snprintf(err, errlen, "report: test %lld: writing the samples CSV failed",
-			 (long long)d->test.id);
-		return FR_EIO;
-	}
-	return 0;
+	rc = conf_scan_text(name, text, len, asis_take, a, err, errlen);
+	return rc == FR_ENOMEM ? rc : 0;
 }
 
-/* ---- entry ---- */
-
-static int
-fmt_csv(struct store *st, const struct report_data *d, size_t n, FILE *out,
-	char *err, size_t errlen)
+static void
+asis_clear(struct report_asis *a)
 {
-	(void)st;
-	(void)n;
-	return write_csv(d, out, err, errlen);
-}
-
-static int
-fmt_json(struct store *st, const struct report_data *d, size_t n, FILE *out,
-	 char *err, size_t errlen)
-{
-	(void)st;
-	(void)n;
-	return write_json(d, out, err, errlen);
-}
-
-static int
-fmt_samples(struct store *st, const struct report_data *d, size_t n, FILE *out,
-	    char *err, size_t errlen)
-{
-	(void)n;
-	return write_samples(st, d, out, err, errlen);
-}
-
-/* The formats, by enum report_format. */
-static const struct report_fmt {
-	const char *name;
-	int many;                 /* takes several tests */
-	int (*write)(struct store *st, const struct report_data *d, size_t n,
-		     FILE *out, char *err, size_t errlen);
-} formats[] = {
-	[REPORT_CSV]         = { "csv",         0, fmt_csv },
-	[REPORT_JSON]        = { "json",        0, fmt_json },
-	[REPORT_HTML]        = { "html",        1, report_html },
-	[REPORT_SAMPLES_CSV] = { "samples-csv", 0, fmt_samples },
-};
-#define N_FORMATS (sizeof formats / sizeof formats[0])
-
-int
-report_format_parse(const char *s, enum report_format *out)
-{
-	if (s == NULL || out == NULL)
-		return FR_EINVAL;
-	for (size_t i = 0; i < N_FORMATS; i++)
-		if (strcmp(s, formats[i].name) == 0) {
-			*out = (enum report_format)i;
-			return 0;
-		}
-	return FR_EINVAL;
+	free(a->pool);
+	memset(a, 0, sizeof *a);
 }
 
 const char *
-report_format_name(enum report_format fmt)
+report_asis(const struct report_asis *a, const char *section, const char *key)
 {
-	return (unsigned)fmt < N_FORMATS ? formats[fmt].name : NULL;
+	const char *p = a->pool, *end = a->pool + a->len;
+
+	while (p != NULL && p < end) {
+		const char *k = p + strlen(p) + 1, *v = k + strlen(k) + 1;
+
+		if (strcmp(p, section) == 0 && strcmp(k, key) == 0)
+			return v;
+		p = v + strlen(v) + 1;
+	}
+	return "";
 }
 
-static int
-load(struct store *st, int64_t test_id, struct report_data *d, char *err, size_t errlen)
-{
-	int rc = store_test_get(st, test_id, &d->test);
+/* ---- loading ---- */
 
+/* Big enough for "scene file <path> does not load (<err>)" whole. */
+#define WHY_LEN (FR_ERRLEN + 640)
+
+/* What REPORT_NEEDS_SETUP parses, in one block (report_data.parsed). */
+struct parsed {
+	struct recipe recipe;
+	struct rigconf config;
+	struct scene scene;
+	char recipe_why[WHY_LEN], config_why[WHY_LEN], scene_why[WHY_LEN];
+};
+
+static int
+load_scene(struct report_data *d, struct parsed *p, char *err, size_t errlen)
+{
+	const struct store_test *t = &d->test;
+	char e[FR_ERRLEN] = "", *text = NULL;
+	const char *own;
+	size_t n = 0;
+	int rc = 0;
+
+	d->scene_from_disk = t->scene_text == NULL;
+	/* The scene's own text, as written: the stored copy, or the file. */
+	if (t->scene_text != NULL) {
+		if (scene_bundle_own(t->scene_text, &own, &n) == 0)
+			rc = asis_read(&d->scene_asis, t->scene_path != NULL ? t->scene_path :
+				       "(stored scene)", own, n, err, errlen);
+	} else if (t->scene_path != NULL) {
+		rc = fio_read_text(t->scene_path, "a scene file", (size_t)1 << 20, &text, &n,
+				   e, sizeof e);
+		if (rc == 0)
+			rc = asis_read(&d->scene_asis, t->scene_path, text, n, err, errlen);
+		else if (rc != FR_ENOMEM)
+			rc = 0;         /* not readable: not recorded, and the report says so */
+		else
+			snprintf(err, errlen, "%s", e);
+		free(text);
+	}
+	if (rc < 0)
+		return rc;
+
+	/* The scene parsed, for the model's re-computation (report_sim.c). */
+	if (t->backend == NULL || strcmp(t->backend, "sim") != 0 ||
+	    t->scene_path == NULL || t->scene_path[0] == '\0') {
+		snprintf(p->scene_why, sizeof p->scene_why,
+			 "not a simulated test with a scene file");
+		return 0;
+	}
+	if (t->scene_text != NULL)
+		rc = scene_load_text(&p->scene, t->scene_path, t->scene_text, e, sizeof e);
+	else
+		rc = scene_load(&p->scene, t->scene_path, e, sizeof e);
+	if (rc == FR_ENOMEM) {
+		snprintf(err, errlen, "%s", e);
+		return rc;
+	}
+	if (rc < 0)
+		snprintf(p->scene_why, sizeof p->scene_why, rc == FR_EIO ?
+			 "scene file %s not readable (%s)" : "scene file %s does not load (%s)",
+			 t->scene_path, e);
+	else
+		d->scene = &p->scene;
+	return 0;
+}
+
+/* The recipe, rig config and scene of d->test, parsed and as written. */
+static int
+load_setup(struct report_data *d, char *err, size_t errlen)
+{
+	const struct store_test *t = &d->test;
+	struct parsed *p = calloc(1, sizeof *p);
+	char e[FR_ERRLEN] = "";
+	int rc;
+
+	if (p == NULL) {
+		snprintf(err, errlen, "out of memory");
+		return FR_ENOMEM;
+	}
+	d->parsed = p;
+	d->recipe_why = p->recipe_why;
+	d->config_why = p->config_why;
+	d->scene_why = p->scene_why;
+
+	rc = run_recipe_from_text(&p->recipe, t->recipe_text != NULL ? t->recipe_text : "",
+				  t->recipe_path, e, sizeof e);
+	if (rc == FR_ENOMEM)
+		goto nomem;
+	if (rc < 0)
+		snprintf(p->recipe_why, sizeof p->recipe_why,
+			 "the stored recipe does not load (%s)", e);
+	else
+		d->recipe = &p->recipe;
+
+	rc = run_rigconf_from_text(&p->config, t->config_text != NULL ? t->config_text : "",
+				   t->config_path, e, sizeof e);
+	if (rc == FR_ENOMEM)
+		goto nomem;
+	if (rc < 0)
+		snprintf(p->config_why, sizeof p->config_why,
+			 "the stored rig config does not load (%s)", e);
+	else
+		d->config = &p->config;
+
+	if (t->recipe_text != NULL &&
+	    (rc = asis_read(&d->recipe_asis, t->recipe_path != NULL ? t->recipe_path :
+			    "(stored recipe)", t->recipe_text, strlen(t->recipe_text),
+			    err, errlen)) < 0)
+		return rc;
+	if (t->config_text != NULL &&
+	    (rc = asis_read(&d->config_asis, t->config_path != NULL ? t->config_path :
+			    "(stored config)", t->config_text, strlen(t->config_text),
+			    err, errlen)) < 0)
+		return rc;
+	return load_scene(d, p, err, errlen);
+nomem:
+	snprintf(err, errlen, "%s", e[0] != '\0' ? e : "out of memory");
+	return FR_ENOMEM;
+}
+
+void
+report_data_clear(struct report_data *d)
+{
+	struct parsed *p;
+
+	if (d == NULL)
+		return;
+	/* Both clears accept a struct that failed to load (calloc'd). */
+	if ((p = d->parsed) != NULL) {
+		recipe_clear(&p->recipe);
+		rigconf_clear(&p->config);
+		free(p);
+	}
+	store_test_clear(&d->test);
+	free(d->stages);
+	free(d->results);
+	free(d->events);
+	asis_clear(&d->recipe_asis);
+	asis_clear(&d->config_asis);
+	asis_clear(&d->scene_asis);
+	memset(d, 0, sizeof *d);
+}
+
+int
+report_data_load(struct store *st, int64_t id, unsigned needs, struct report_data *d,
+		 char *err, size_t errlen)
+{
+	int rc;
+
+	memset(d, 0, sizeof *d);
+	d->st = st;
+	rc = store_test_get(st, id, &d->test);
 	if (rc == FR_ENOTFOUND) {
 		snprintf(err, errlen, "no test %lld in database '%s'",
-			 (long long)test_id, store_path(st));
+			 (long long)id, store_path(st));
 		return rc;
 	}
 	if (rc == 0)
-		rc = store_stages_get(st, test_id, &d->stages, &d->n_stages);
+		rc = store_stages_get(st, id, &d->stages, &d->n_stages);
 	if (rc == 0)
-		rc = store_results_get(st, test_id, &d->results, &d->n_results);
+		rc = store_results_get(st, id, &d->results, &d->n_results);
 	if (rc == 0)
-		rc = store_events_get(st, test_id, &d->events, &d->n_events);
+		rc = store_events_get(st, id, &d->events, &d->n_events);
 	if (rc != 0)
 		snprintf(err, errlen, "%s", store_errmsg(st));
+	else if (needs & REPORT_NEEDS_SETUP)
+		rc = load_setup(d, err, errlen);
+	if (rc == FR_ENOMEM) {
+		char why[FR_ERRLEN];
+
+		snprintf(why, sizeof why, "%s", err);
+		snprintf(err, errlen, "report: test %lld: %s", (long long)id, why);
+	}
+	if (rc != 0)
+		report_data_clear(d);
 	return rc;
 }
+
+/* ---- writing ---- */
 
 int
 report_write_many(struct store *st, const int64_t *ids, size_t n,
 		  enum report_format fmt, FILE *out, char *err, size_t errlen)
 {
 	struct report_data d[REPORT_MAX_TESTS];
-	size_t loaded = 0;
+	const struct report_fmt *f;
+	char names[256];
+	size_t loaded = 0, count;
 	int rc = 0;
 
 	memset(d, 0, sizeof d);
@@ -625,30 +507,30 @@ report_write_many(struct store *st, const int64_t *ids, size_t n,
 		snprintf(err, errlen, "report: NULL store, ids or output");
 		return FR_EINVAL;
 	}
-	if ((unsigned)fmt >= N_FORMATS) {
-		snprintf(err, errlen, "report: format %d: expected csv, json, html or "
-			 "samples-csv", (int)fmt);
+	if ((f = report_fmt_at((size_t)fmt)) == NULL) {
+		format_list(names, sizeof names, false, &count);
+		snprintf(err, errlen, "report: format %d: expected %s", (int)fmt, names);
 		return FR_EINVAL;
 	}
-	if (n < 1 || n > REPORT_MAX_TESTS || (n > 1 && !formats[fmt].many)) {
-		snprintf(err, errlen, "report: %zu tests for --format %s: expected %s", n,
-			 formats[fmt].name, formats[fmt].many ? "1 to 8 tests" :
-			 "one test (only html overlays several)");
+	if (n < 1 || n > REPORT_MAX_TESTS || (n > 1 && !f->many)) {
+		format_list(names, sizeof names, true, &count);
+		if (f->many)
+			snprintf(err, errlen, "report: %zu tests for --format %s: expected "
+				 "1 to %d tests", n, f->name, REPORT_MAX_TESTS);
+		else
+			snprintf(err, errlen, "report: %zu tests for --format %s: expected "
+				 "one test (only %s overlay%s several)", n, f->name, names,
+				 count == 1 ? "s" : "");
 		return FR_EINVAL;
 	}
 	for (; loaded < n; loaded++)
-		if ((rc = load(st, ids[loaded], &d[loaded], err, errlen)) != 0) {
-			loaded++;
+		if ((rc = report_data_load(st, ids[loaded], f->needs, &d[loaded],
+					   err, errlen)) != 0)
 			goto out;
-		}
-	rc = formats[fmt].write(st, d, n, out, err, errlen);
+	rc = f->write(d, n, out, err, errlen);
 out:
-	for (size_t i = 0; i < loaded; i++) {
-		store_test_clear(&d[i].test);
-		free(d[i].stages);
-		free(d[i].results);
-		free(d[i].events);
-	}
+	for (size_t i = 0; i < loaded; i++)
+		report_data_clear(&d[i]);
 	return rc;
 }
 

@@ -1,6 +1,8 @@
 /* report.h -- conductivity reports of stored tests: CSV and JSON (the
  * machine formats; README "Layout", contracts), raw samples as CSV, and HTML
- * (the document an engineer sends; report_html.c).
+ * (the document an engineer sends).  Each format is a plug-in of its own
+ * file (report_csv.c, report_json.c, report_samples.c, report_html.c)
+ * behind one ops table; report_fmt.h says how to add one.
  *
  * JSON: {"report_version":1, "test":{...}, "stages":[...], "events":[...]}
  *   test:   id, uuid, name, status, operator, sample, started_at,
@@ -35,15 +37,25 @@
 #define REPORT_VERSION 1
 #define REPORT_MAX_TESTS 8      /* tests overlaid in one HTML report */
 
+/* A format is its position in the registry (report_fmt.h).  The constants
+ * name the formats C code writes by itself; any registered format, these
+ * and one added later, is found by its name with report_format_parse. */
 enum report_format { REPORT_CSV, REPORT_JSON, REPORT_HTML, REPORT_SAMPLES_CSV };
 
-/* "csv", "json", "html", "samples-csv". */
+/* "csv", "json", "html", "samples-csv", ...: 0, or FR_EINVAL for a name no
+ * format has (*out untouched). */
 int report_format_parse(const char *s, enum report_format *out);
+/* The format's name, file name extension ("csv") and MIME type with its
+ * charset ("text/csv; charset=utf-8"); NULL for no such format. */
 const char *report_format_name(enum report_format fmt);
+const char *report_format_extension(enum report_format fmt);
+const char *report_format_content_type(enum report_format fmt);
 int report_write(struct store *st, int64_t test_id, enum report_format fmt,
 		 FILE *out, char *err, size_t errlen);
-/* ids[0..n), 1 <= n <= REPORT_MAX_TESTS; n > 1 only for REPORT_HTML
- * (FR_EINVAL otherwise, err says so). */
+/* ids[0..n), 1 <= n <= REPORT_MAX_TESTS; n > 1 only for a format that
+ * overlays tests, REPORT_HTML (FR_EINVAL otherwise, err says so).  Any
+ * failure, running out of memory included, is an error with err set: a
+ * report is whole or not written. */
 int report_write_many(struct store *st, const int64_t *ids, size_t n,
 		      enum report_format fmt, FILE *out, char *err, size_t errlen);
 /* The same into `path`, atomically: a temporary file in the same directory,

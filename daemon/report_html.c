@@ -10,23 +10,30 @@
  *
  * Embedment and the retained-fines profile are the simulator's internal
  * state, not measurements, and the store has no channel for either.  For
- * a simulated test whose scene file still loads they are re-computed
- * (report_sim.c: the scene, this test's schedule, the continuum tier) and
- * plotted in a section that says so on every plot; otherwise the report
- * says why they are not plotted instead of inventing them.
+ * a simulated test whose scene loads they are re-computed (report_sim.c:
+ * the scene, this test's schedule, the continuum tier) and plotted in a
+ * section that says so on every plot; otherwise the report says why they
+ * are not plotted instead of inventing them.
+ *
+ * The page quotes the recipe, rig config and scene as the operator wrote
+ * them ("26 C"), from the values the loader read (report_data's *_asis):
+ * this file parses no text.
  *
  * Text from the database is HTML-escaped (svg_escape); numbers that are not
- * known (NaN) print as a dash, never as 0. */
+ * known (NaN) print as a dash, never as 0.
+ *
+ * Errors: running out of memory anywhere (a plot, the model's
+ * re-computation) or failing to read the frames fails the whole page with
+ * the code; a plot is left out only for a reason the page states (no data,
+ * no frames, the model cannot be made for this test). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include "report.h"
-#include "report_int.h"
+#include "report_fmt.h"
 #include "reduce.h"
 #include "svg.h"
 #include "units.h"
-#include "conf.h"
-#include "fileio.h"
 #include "scene.h"
 #include "err.h"
 
@@ -80,50 +87,14 @@ kv(FILE *out, const char *key, const char *val)
 	fputs("</td></tr>\n", out);
 }
 
-/* The value of `key` in `[section]` of an INI text, as the loaders read
- * it (conf_find_line: the first occurrence, trimmed, an inline " ;"
- * comment dropped); "" if absent. */
+/* The value of `key` in `[section]` as written (the first occurrence,
+ * trimmed, an inline " ;" comment dropped), cut to len - 1 bytes; "" if
+ * absent. */
 static void
-ini_get(const char *text, const char *section, const char *key, char *buf, size_t len)
+ini_get(const struct report_asis *a, const char *section, const char *key,
+	char *buf, size_t len)
 {
-	buf[0] = '\0';
-	if (text != NULL)
-		(void)conf_find_line(text, section, key, buf, len);
-}
-
-/* The same in the scene's own file: from the copy stored with the test,
- * or (a database from before the copy was kept) the file as it is now;
- * *disk says which.  "" if neither. */
-static void
-scene_ini_get(const struct store_test *t, const char *section, const char *key,
-	      char *buf, size_t len, int *disk)
-{
-	const char *own;
-	size_t n;
-	char *text = NULL, err[FR_ERRLEN];
-
-	buf[0] = '\0';
-	*disk = t->scene_text == NULL;
-	if (t->scene_text != NULL) {
-		if (scene_bundle_own(t->scene_text, &own, &n) == 0 &&
-		    (text = strndup(own, n)) != NULL)
-			ini_get(text, section, key, buf, len);
-	} else if (t->scene_path != NULL &&
-		   fio_read_text(t->scene_path, "a scene file", (size_t)1 << 20, &text, NULL,
-				 err, sizeof err) == 0) {
-		ini_get(text, section, key, buf, len);
-	}
-	free(text);
-}
-
-static double
-to(double si, enum units_dim dim, const char *unit)
-{
-	double v;
-
-	if (!isfinite(si) || units_to(si, dim, unit, &v) != 0)
-		return NAN;
-	return v;
+	snprintf(buf, len, "%s", report_asis(a, section, key));
 }
 
 static void
@@ -140,8 +111,9 @@ legend_name(char *buf, size_t len, const struct report_data *d)
  * runs N times the wall clock; a replay or an import runs on the time of
  * its recording.  The report says which, so the dates cannot mislead. */
 static void
-duration(FILE *out, const struct store_test *t)
+duration(FILE *out, const struct report_data *d)
 {
+	const struct store_test *t = &d->test;
 	char clk[64], buf[256], how[128] = "";
 	const char *b = t->backend != NULL ? t->backend : "";
 
@@ -149,7 +121,7 @@ duration(FILE *out, const struct store_test *t)
 		kv(out, "Duration", "(not known)");
 		return;
 	}
-	ini_get(t->config_text, "clock", "mode", clk, sizeof clk);
+	ini_get(&d->config_asis, "clock", "mode", clk, sizeof clk);
 	if (strcmp(b, "replay") == 0 || strcmp(b, "import") == 0)
 		snprintf(how, sizeof how, ", the time of the recording (re-driven in seconds)");
 	else if (strcmp(clk, "virtual") == 0)
@@ -166,12 +138,13 @@ identity(FILE *out, const struct report_data *d)
 {
 	const struct store_test *t = &d->test;
 	char rig[128], temp[64], rock[64], loading[64], buf[256];
-	int rock_disk;
+	int rock_disk = d->scene_from_disk;
 
-	ini_get(t->config_text, "rig", "name", rig, sizeof rig);
-	ini_get(t->recipe_text, "conditions", "temperature", temp, sizeof temp);
-	ini_get(t->recipe_text, "proppant", "loading", loading, sizeof loading);
-	scene_ini_get(t, "rock", "ucs", rock, sizeof rock, &rock_disk);
+	ini_get(&d->config_asis, "rig", "name", rig, sizeof rig);
+	ini_get(&d->recipe_asis, "conditions", "temperature", temp, sizeof temp);
+	ini_get(&d->recipe_asis, "proppant", "loading", loading, sizeof loading);
+	/* the scene's own file, stored or (rock_disk) as it reads now */
+	ini_get(&d->scene_asis, "rock", "ucs", rock, sizeof rock);
 	fputs("<h3>Identity</h3>\n<table class=\"kv\">\n", out);
 	kv(out, "Test", t->name);
 	snprintf(buf, sizeof buf, "%lld (uuid %s)", (long long)t->id, t->uuid ? t->uuid : "");
@@ -179,7 +152,7 @@ identity(FILE *out, const struct report_data *d)
 	snprintf(buf, sizeof buf, "%s to %s", t->started_at ? t->started_at : "?",
 		 t->finished_at ? t->finished_at : "(not finished)");
 	kv(out, "Date (UTC)", buf);
-	duration(out, t);
+	duration(out, d);
 	snprintf(buf, sizeof buf, "%s%s%s", t->status ? t->status : "",
 		 t->reason ? ": " : "", t->reason ? t->reason : "");
 	kv(out, "Status", buf);
@@ -223,7 +196,7 @@ procedure(FILE *out, const struct report_data *d)
 
 	fputs("<h3>Procedure</h3>\n<table class=\"kv\">\n", out);
 	for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
-		ini_get(d->test.recipe_text, keys[i][0], keys[i][1], v, sizeof v);
+		ini_get(&d->recipe_asis, keys[i][0], keys[i][1], v, sizeof v);
 		if (v[0] != '\0')
 			kv(out, keys[i][2], v);
 	}
@@ -235,8 +208,8 @@ procedure(FILE *out, const struct report_data *d)
 		const struct store_stage *g = &d->stages[i];
 
 		fprintf(out, "<tr><td>%d</td>", g->idx + 1);
-		td_num(out, to(g->stress_target, UNITS_PRESSURE, "MPa"), 1);
-		td_num(out, to(g->flow_target, UNITS_FLOW, "mL/min"), 0);
+		td_num(out, report_conv(g->stress_target, UNITS_PRESSURE, "MPa"), 1);
+		td_num(out, report_conv(g->flow_target, UNITS_FLOW, "mL/min"), 0);
 		td_num(out, g->fines_target * 100.0, 1);
 		td_num(out, g->t_start / 3600.0, 2);
 		td_num(out, g->t_at_stress / 3600.0, 2);
@@ -332,7 +305,7 @@ method(FILE *out, const struct report_data *d)
 	const char *vs = d->n_results > 0 ? d->results[0].visc_source : "?";
 	char visc[64];
 
-	ini_get(t->recipe_text, "fluid", "viscosity", visc, sizeof visc);
+	ini_get(&d->recipe_asis, "fluid", "viscosity", visc, sizeof visc);
 	fputs("<h3>Method</h3>\n<p>Each stage is reduced over its measurement window "
 	      "by Darcy's law (ISO 13503-5), with the means of the window:</p>\n"
 	      "<p style=\"text-align:center\"><i>kw</i> = <i>&mu; Q L</i> / "
@@ -358,14 +331,20 @@ method(FILE *out, const struct report_data *d)
 
 /* ---- plots ---- */
 
-static void
+/* p is written and freed.  A plot with no finite data to scale its axes
+ * (svg_plot_write's FR_EINVAL) is a note; a write error is the page's. */
+static int
 plot_or_note(FILE *out, struct svg_plot *p, const char *what)
 {
+	int rc;
+
 	fputs("<div class=\"plot-block\">\n", out);
-	if (p == NULL || svg_plot_write(p, out) != 0)
+	rc = svg_plot_write(p, out);
+	if (rc == FR_EINVAL)
 		fprintf(out, "<p class=\"note\">No data for the %s plot.</p>\n", what);
 	fputs("</div>\n", out);
 	svg_plot_free(p);
+	return rc == FR_EINVAL ? 0 : rc;
 }
 
 /* The plots' units (report.h): one page is written at a time. */
@@ -391,17 +370,17 @@ report_units_parse(const char *s, enum report_units *out)
 
 /* Conductivity (log) or width against closure stress, one series per test,
  * in SI or field units (plot_units). */
-static void
+static int
 plot_vs_stress(FILE *out, const struct report_data *d, size_t n, int width_plot)
 {
 	struct svg_plot *p = NULL;
 	double x[64], y[64], e[64];
 	char name[160];
-	int field = plot_units == REPORT_UNITS_FIELD;
+	int field = plot_units == REPORT_UNITS_FIELD, rc;
 
-	if (svg_plot_new(&p, 760, 440, width_plot ? "Pack width against closure stress" :
-			 "Conductivity against closure stress") != 0)
-		return;
+	if ((rc = svg_plot_new(&p, 760, 440, width_plot ? "Pack width against closure stress" :
+			       "Conductivity against closure stress")) != 0)
+		return rc;
 	svg_axis(p, SVG_X, field ? "closure stress (psi)" : "closure stress (MPa)", 0, 0, NAN);
 	if (width_plot)
 		svg_axis(p, SVG_Y, field ? "pack width (in)" : "pack width (mm)", 0, NAN, NAN);
@@ -422,9 +401,12 @@ plot_vs_stress(FILE *out, const struct report_data *d, size_t n, int width_plot)
 			e[k] = width_plot ? NAN : y[k] * w.unc_pct / 100.0;
 		}
 		legend_name(name, sizeof name, &d[i]);
-		svg_series(p, name, SVG_MARKERS, (int)i, SVG_Y, x, y, e, k);
+		if ((rc = svg_series(p, name, SVG_MARKERS, (int)i, SVG_Y, x, y, e, k)) != 0) {
+			svg_plot_free(p);
+			return rc;
+		}
 	}
-	plot_or_note(out, p, width_plot ? "width" : "conductivity");
+	return plot_or_note(out, p, width_plot ? "width" : "conductivity");
 }
 
 /* The time plot of a test of any length, in constant memory: the frames
@@ -479,8 +461,8 @@ envelope_points(const struct envelope *e, size_t ncol, double *x, double *y)
 	return m;
 }
 
-static void
-plot_time(FILE *out, struct store *st, const struct report_data *d)
+static int
+plot_time(FILE *out, const struct report_data *d, char *err, size_t errlen)
 {
 	struct svg_plot *p = NULL;
 	struct store_cursor *cur = NULL;
@@ -492,21 +474,28 @@ plot_time(FILE *out, struct store *st, const struct report_data *d)
 	char lab[32];
 	int rc;
 
-	if (store_frames_span(st, d->test.id, &n, &t_first, &t_last) != 0 || n == 0) {
-		fputs("<p class=\"note\">No raw samples stored for this test.</p>\n", out);
-		return;
+	if ((rc = store_frames_span(d->st, d->test.id, &n, &t_first, &t_last)) != 0) {
+		snprintf(err, errlen, "%s", store_errmsg(d->st));
+		return rc;
 	}
-	if (svg_plot_new(&p, 760, 360, "\xce\x94P and closure stress against time") != 0)
-		return;
+	if (n == 0) {
+		fputs("<p class=\"note\">No raw samples stored for this test.</p>\n", out);
+		return 0;
+	}
+	if ((rc = svg_plot_new(&p, 760, 360, "\xce\x94P and closure stress against time")) != 0)
+		return rc;
 	ncol = (size_t)svg_data_width(p, 1);
 	edp = calloc(ncol, sizeof *edp);
 	esg = calloc(ncol, sizeof *esg);
 	x = malloc(4 * ncol * sizeof *x);
 	y = malloc(4 * ncol * sizeof *y);
-	if (edp == NULL || esg == NULL || x == NULL || y == NULL ||
-	    store_frames_open(st, d->test.id, -INFINITY, INFINITY,
-			      1u << CH_DP | 1u << CH_STRESS, &cur) != 0)
+	if (edp == NULL || esg == NULL || x == NULL || y == NULL) {
+		rc = FR_ENOMEM;
 		goto out;
+	}
+	if ((rc = store_frames_open(d->st, d->test.id, -INFINITY, INFINITY,
+				    1u << CH_DP | 1u << CH_STRESS, &cur)) != 0)
+		goto db_err;
 	while ((rc = store_frames_next(cur, &f, NULL)) == 1) {
 		double c = t_last > 0 ? floor(f.t / t_last * (double)ncol) : 0;
 		size_t col = c < 0 ? 0 : c >= (double)ncol ? ncol - 1 : (size_t)c;
@@ -515,10 +504,8 @@ plot_time(FILE *out, struct store *st, const struct report_data *d)
 		envelope_add(&esg[col], f.t, f.v[CH_STRESS] * 1e-6);
 		k++;
 	}
-	store_frames_close(cur);
-	cur = NULL;
 	if (rc < 0)
-		goto out;
+		goto db_err;
 	/* dp's points in the first half of x and y, stress's in the second */
 	mdp = envelope_points(edp, ncol, x, y);
 	x2 = x + 2 * ncol;
@@ -532,89 +519,119 @@ plot_time(FILE *out, struct store *st, const struct report_data *d)
 		double t1 = isfinite(g->t_end) ? g->t_end : t_last;
 
 		snprintf(lab, sizeof lab, "S%d", g->idx + 1);
+		/* shading only, allocates nothing: past the plot's 32 bands a
+		 * stage is drawn unshaded (FR_ERANGE) */
 		if (isfinite(g->t_start))
-			svg_band(p, g->t_start / 3600.0, t1 / 3600.0, lab);
+			(void)svg_band(p, g->t_start / 3600.0, t1 / 3600.0, lab);
 	}
-	svg_series(p, "\xce\x94P", SVG_LINE, 0, SVG_Y, x, y, NULL, mdp);
-	svg_series(p, "closure stress", SVG_LINE, 1, SVG_Y2, x2, y2, NULL, msg);
+	if ((rc = svg_series(p, "\xce\x94P", SVG_LINE, 0, SVG_Y, x, y, NULL, mdp)) != 0 ||
+	    (rc = svg_series(p, "closure stress", SVG_LINE, 1, SVG_Y2, x2, y2, NULL, msg)) != 0)
+		goto out;
 	fprintf(out, "<p class=\"note\">%lld frames, drawn as the lowest and highest "
 		"value in each of the plot's %zu pixel columns (%zu and %zu points), so "
 		"every spike and step shows; shaded: the stages (ramp start to end); left "
 		"axis and blue: &Delta;P; right axis and red: closure stress.</p>\n",
 		(long long)k, ncol, mdp, msg);
-	plot_or_note(out, p, "time");
+	rc = plot_or_note(out, p, "time");
 	p = NULL;
+	goto out;
+db_err:
+	snprintf(err, errlen, "%s", store_errmsg(d->st));
 out:
-	if (p != NULL)	/* out of memory or a read error: say so, draw nothing */
-		fputs("<p class=\"note\">The time plot could not be made (reading the "
-		      "frames failed).</p>\n", out);
 	store_frames_close(cur);
 	svg_plot_free(p);
 	free(edp);
 	free(esg);
 	free(x);
 	free(y);
+	return rc;
 }
 
 /* ---- the virtual sample's model state (report_sim.c) ---- */
 
 #define MODEL_TAG " (model, re-computed; not measured)"
 
-static void
+static int
 plot_embedment(FILE *out, const struct report_model *m)
 {
 	struct svg_plot *p = NULL;
+	int rc;
 
-	if (svg_plot_new(&p, 760, 360, "Embedment per face against closure stress"
-			 MODEL_TAG) != 0)
-		return;
+	if ((rc = svg_plot_new(&p, 760, 360, "Embedment per face against closure stress"
+			       MODEL_TAG)) != 0)
+		return rc;
 	svg_axis(p, SVG_X, "closure stress (MPa)", 0, 0, NAN);
 	svg_axis(p, SVG_Y, "embedment per face (\xc2\xb5m)", 0, 0, NAN);
-	svg_series(p, "embedment per face, continuum tier", SVG_MARKERS, 0, SVG_Y,
-		   m->stress_MPa, m->embed_um, NULL, (size_t)m->n);
-	plot_or_note(out, p, "embedment");
+	if ((rc = svg_series(p, "embedment per face, continuum tier", SVG_MARKERS, 0, SVG_Y,
+			     m->stress_MPa, m->embed_um, NULL, (size_t)m->n)) != 0) {
+		svg_plot_free(p);
+		return rc;
+	}
+	return plot_or_note(out, p, "embedment");
 }
 
-/* sigma(x) at the end of each stage, one line per stage. */
-static void
+/* sigma(x) at the end of each stage, one line per stage: as many as a
+ * plot holds (svg.c's 16 series), and the page says which are left out. */
+static int
 plot_profile(FILE *out, const struct report_model *m)
 {
 	struct svg_plot *p = NULL;
 	double *x = malloc((size_t)m->cells * sizeof *x);
 	char name[64];
+	int rc, drawn = 0;
 
-	if (x == NULL || svg_plot_new(&p, 760, 380, "Retained fines along the pack "
-				      "after each stage" MODEL_TAG) != 0) {
+	if (x == NULL)
+		return FR_ENOMEM;
+	if ((rc = svg_plot_new(&p, 760, 380, "Retained fines along the pack "
+			       "after each stage" MODEL_TAG)) != 0) {
 		free(x);
-		return;
+		return rc;
 	}
 	for (int i = 0; i < m->cells; i++)
 		x[i] = 1e3 * m->length * (i + 0.5) / m->cells;
 	svg_axis(p, SVG_X, "distance from the inlet port (mm)", 0, 0, 1e3 * m->length);
 	svg_axis(p, SVG_Y, "retained fines \xcf\x83 (kg/m\xc2\xb3 of pack)", 0, 0, NAN);
-	for (int k = 0; k < m->n; k++) {
+	for (int k = 0; k < m->n; k++, drawn++) {
 		snprintf(name, sizeof name, "after stage %d (%.4g MPa)", k + 1, m->stress_MPa[k]);
-		svg_series(p, name, SVG_LINE, k, SVG_Y, x,
-			   m->profile + (size_t)k * (size_t)m->cells, NULL, (size_t)m->cells);
+		rc = svg_series(p, name, SVG_LINE, k, SVG_Y, x,
+				m->profile + (size_t)k * (size_t)m->cells, NULL, (size_t)m->cells);
+		if (rc == FR_ERANGE)
+			break;
+		if (rc != 0) {
+			svg_plot_free(p);
+			free(x);
+			return rc;
+		}
 	}
-	plot_or_note(out, p, "retained-fines profile");
 	free(x);
+	if ((rc = plot_or_note(out, p, "retained-fines profile")) != 0)
+		return rc;
+	if (drawn < m->n)
+		fprintf(out, "<p class=\"note\">Profiles after stages %d to %d: not drawn "
+			"(a plot holds %d lines).</p>\n", drawn + 1, m->n, drawn);
+	return 0;
 }
 
-static void
-model_state(FILE *out, const struct report_data *d)
+static int
+model_state(FILE *out, const struct report_data *d, char *err, size_t errlen)
 {
 	struct report_model m;
 	char why[FR_ERRLEN + 640];
+	int rc = report_model_run(d, &m, why, sizeof why);
 
-	if (report_model_run(d, &m, why, sizeof why) < 0) {
+	if (rc == FR_ENOMEM) {
+		snprintf(err, errlen, "report: test %lld: out of memory re-computing the "
+			 "model state", (long long)d->test.id);
+		return rc;
+	}
+	if (rc < 0) {
 		fputs("<p class=\"note model-none\">Embedment and the retained-fines profile: "
 		      "not plotted: ", out);
 		esc(out, why);
 		fputs(". The database holds the measured channels only, and neither is "
 		      "a measured channel (they are the simulator's internal state); the "
 		      "width plot shows the pack's compaction and embedment together.</p>\n", out);
-		return;
+		return 0;
 	}
 	fputs("<div class=\"model-state\">\n<h3>Model state of the virtual sample</h3>\n"
 	      "<p class=\"note\"><b>Model state of the virtual sample (re-computed from "
@@ -633,25 +650,29 @@ model_state(FILE *out, const struct report_data *d)
 			break;
 		}
 	/* A database from before the scene was stored with its test. */
-	if (d->test.scene_text == NULL)
+	if (d->scene_from_disk)
 		fputs(" The scene was read from its file as the file reads now: this "
 		      "database holds no copy of the scene the test ran on.", out);
 	fputs("</p>\n", out);
-	plot_embedment(out, &m);
-	if (m.profile != NULL)
-		plot_profile(out, &m);
-	else
+	rc = plot_embedment(out, &m);
+	if (rc == 0 && m.profile != NULL)
+		rc = plot_profile(out, &m);
+	else if (rc == 0)
 		fputs("<p class=\"note\">Retained-fines profile: no fines: nothing "
 		      "retained.</p>\n", out);
-	fputs("</div>\n", out);
+	if (rc == 0)
+		fputs("</div>\n", out);
 	report_model_clear(&m);
+	return rc;
 }
 
 /* ---- page ---- */
 
-static void
-test_section(FILE *out, struct store *st, const struct report_data *d, int first)
+static int
+test_section(FILE *out, const struct report_data *d, int first, char *err, size_t errlen)
 {
+	int rc;
+
 	fprintf(out, "<section class=\"test%s\" id=\"test-%lld\">\n<h2>Test %lld: ",
 		first ? " first" : "", (long long)d->test.id, (long long)d->test.id);
 	esc(out, d->test.name);
@@ -660,22 +681,26 @@ test_section(FILE *out, struct store *st, const struct report_data *d, int first
 	procedure(out, d);
 	results(out, d);
 	fputs("<h3>Plots</h3>\n", out);
-	plot_vs_stress(out, d, 1, 0);
-	plot_vs_stress(out, d, 1, 1);
-	plot_time(out, st, d);
-	if (d->test.backend != NULL && strcmp(d->test.backend, "sim") == 0)
-		model_state(out, d);
+	if ((rc = plot_vs_stress(out, d, 1, 0)) != 0 ||
+	    (rc = plot_vs_stress(out, d, 1, 1)) != 0 ||
+	    (rc = plot_time(out, d, err, errlen)) != 0)
+		return rc;
+	if (d->test.backend != NULL && strcmp(d->test.backend, "sim") == 0 &&
+	    (rc = model_state(out, d, err, errlen)) != 0)
+		return rc;
 	events(out, d);
 	method(out, d);
 	fputs("<h3>Recipe (verbatim)</h3>\n<pre>", out);
 	esc(out, d->test.recipe_text);
 	fputs("</pre>\n</section>\n", out);
+	return 0;
 }
 
-int
-report_html(struct store *st, const struct report_data *d, size_t n,
-	    FILE *out, char *err, size_t errlen)
+static int
+page(const struct report_data *d, size_t n, FILE *out, char *err, size_t errlen)
 {
+	int rc;
+
 	fputs("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
 	      "<meta name=\"generator\" content=\"fracrig\">\n<title>", out);
 	if (n == 1) {
@@ -696,17 +721,41 @@ report_html(struct store *st, const struct report_data *d, size_t n,
 	fputs("</p>\n", out);
 	if (n > 1) {
 		fputs("<section class=\"overlay\">\n<h2>Overlay</h2>\n", out);
-		plot_vs_stress(out, d, n, 0);
-		plot_vs_stress(out, d, n, 1);
+		if ((rc = plot_vs_stress(out, d, n, 0)) != 0 ||
+		    (rc = plot_vs_stress(out, d, n, 1)) != 0)
+			return rc;
 		fputs("</section>\n", out);
 	}
 	for (size_t i = 0; i < n; i++)
-		test_section(out, st, &d[i], i == 0 && n == 1);
+		if ((rc = test_section(out, &d[i], i == 0 && n == 1, err, errlen)) != 0)
+			return rc;
 	fputs("</body>\n</html>\n", out);
-	if (ferror(out) || fflush(out) != 0) {
-		snprintf(err, errlen, "report: test %lld: writing the HTML report failed",
-			 (long long)d[0].test.id);
-		return FR_EIO;
-	}
 	return 0;
 }
+
+static int
+write_html(const struct report_data *d, size_t n, FILE *out, char *err, size_t errlen)
+{
+	int rc;
+
+	if (errlen > 0)
+		err[0] = '\0';
+	rc = page(d, n, out, err, errlen);
+	if (rc == 0 && (ferror(out) || fflush(out) != 0))
+		rc = FR_EIO;
+	if (rc != 0 && (errlen == 0 || err[0] == '\0'))
+		snprintf(err, errlen, "report: test %lld: %s the HTML report failed",
+			 (long long)d[0].test.id, rc == FR_ENOMEM ? "out of memory: writing" :
+			 "writing");
+	return rc;
+}
+
+const struct report_fmt report_fmt_html = {
+	.version = 1,
+	.name = "html",
+	.extension = "html",
+	.content_type = "text/html; charset=utf-8",
+	.needs = REPORT_NEEDS_SETUP,
+	.many = true,
+	.write = write_html,
+};

@@ -1,7 +1,8 @@
 /* report_sim.c -- the virtual sample's model state for the HTML report:
  * embedment per face and the retained-fines profile of a simulated test,
- * re-computed from the test's scene file and stored recipe by the planner
- * on the tier the virtual rig runs (the default, continuum; sim/tier.h).
+ * re-computed from the test's scene and recipe as the report loaded them
+ * (report_data: the stored copies, parsed once) by the planner on the
+ * tier the virtual rig runs (the default, continuum; sim/tier.h).
  *
  * Why re-compute: the database holds the measured channels only, and
  * neither quantity is one; they are the simulator's internal state.  The
@@ -27,9 +28,8 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "report_int.h"
+#include "report_fmt.h"
 #include "recipe.h"
-#include "run.h"
 #include "plan.h"
 #include "err.h"
 
@@ -74,45 +74,35 @@ fill_schedule(struct scene *sc, const struct recipe *r, int n, double *inj)
 	}
 }
 
-/* The scene with the test's schedule, validated; why says what failed. */
+/* sc: the test's scene with its schedule, validated; why says what failed. */
 static int
 model_scene(const struct report_data *d, struct scene *sc, struct report_model *m,
 	    char *why, size_t len)
 {
-	const struct store_test *t = &d->test;
-	struct recipe r;
+	const struct recipe *r = d->recipe;
 	char err[FR_ERRLEN] = "";
 	int rc;
 
-	/* The scene stored with the test, as it was when the test ran; only a
-	 * database from before migration 006 sends us to the file (and the
-	 * report says so, run_model below). */
-	if (t->scene_text != NULL)
-		rc = scene_load_text(sc, t->scene_path, t->scene_text, err, sizeof err);
-	else
-		rc = scene_load(sc, t->scene_path, err, sizeof err);
-	if (rc < 0) {
-		snprintf(why, len, rc == FR_EIO ? "scene file %s not readable (%s)" :
-			 "scene file %s does not load (%s)", t->scene_path, err);
-		return rc;
+	/* The loader's reasons, in the order the model needs the two. */
+	if (d->scene == NULL) {
+		snprintf(why, len, "%s", d->scene_why != NULL ? d->scene_why :
+			 "the report loaded no scene");
+		return FR_EINVAL;
 	}
-	memset(&r, 0, sizeof r);
-	if ((rc = run_recipe_from_text(&r, t->recipe_text != NULL ? t->recipe_text : "",
-				       t->recipe_path, err, sizeof err)) < 0) {
-		snprintf(why, len, "the stored recipe does not load (%s)", err);
-		goto out;
+	if (r == NULL) {
+		snprintf(why, len, "%s", d->recipe_why != NULL ? d->recipe_why :
+			 "the report loaded no recipe");
+		return FR_EINVAL;
 	}
-	if ((m->n = stages_ran(d, &r, &m->truncated)) == 0) {
+	*sc = *d->scene;
+	if ((m->n = stages_ran(d, r, &m->truncated)) == 0) {
 		snprintf(why, len, "no stage of this test started");
-		rc = FR_EMISSING;
-		goto out;
+		return FR_EMISSING;
 	}
-	fill_schedule(sc, &r, m->n, m->injection_s);
+	fill_schedule(sc, r, m->n, m->injection_s);
 	if ((rc = scene_validate(sc, err, sizeof err)) < 0)
 		snprintf(why, len, "scene %s with this test's schedule: %s",
-			 t->scene_path, err);
-out:
-	recipe_clear(&r);
+			 d->test.scene_path, err);
 	return rc;
 }
 

@@ -12,7 +12,7 @@
 #include <unistd.h>
 #include <jansson.h>
 #include "report.h"
-#include "report_int.h"
+#include "report_fmt.h"
 #include "plan.h"
 #include "reduce.h"
 #include "store.h"
@@ -590,8 +590,8 @@ test_model_numbers(void **state)
 	int64_t id = sim_test(fx, "etc/scenes/paper.ini", "10 %", 5);
 
 	memset(&d, 0, sizeof d);
-	assert_int_equal(store_test_get(fx->st, id, &d.test), 0);
-	assert_int_equal(store_stages_get(fx->st, id, &d.stages, &d.n_stages), 0);
+	assert_int_equal(report_data_load(fx->st, id, REPORT_NEEDS_SETUP, &d, err,
+					  sizeof err), 0);
 	assert_int_equal(report_model_run(&d, &m, why, sizeof why), 0);
 	assert_int_equal(scene_load(&sc, "etc/scenes/v1-fines.ini", err, sizeof err), 0);
 	assert_int_equal(m.n, 5);
@@ -611,13 +611,12 @@ test_model_numbers(void **state)
 		assert_rel(m.profile[4 * sc.cells + i], prof[i], 1e-9);
 	report_model_clear(&m);
 	free(prof);
-	free(d.stages);
-	store_test_clear(&d.test);
+	report_data_clear(&d);
 
 	memset(&d, 0, sizeof d);
 	id = sim_test(fx, "etc/scenes/paper.ini", "2 % ", 3);
-	assert_int_equal(store_test_get(fx->st, id, &d.test), 0);
-	assert_int_equal(store_stages_get(fx->st, id, &d.stages, &d.n_stages), 0);
+	assert_int_equal(report_data_load(fx->st, id, REPORT_NEEDS_SETUP, &d, err,
+					  sizeof err), 0);
 	assert_int_equal(report_model_run(&d, &m, why, sizeof why), 0);
 	assert_int_equal(m.n, 3);
 	for (int k = 1; k < 3; k++) {
@@ -631,8 +630,7 @@ test_model_numbers(void **state)
 			fail_msg("stage %d retained %g <= stage %d's %g kg/m3 summed", k + 1, b, k, a);
 	}
 	report_model_clear(&m);
-	free(d.stages);
-	store_test_clear(&d.test);
+	report_data_clear(&d);
 }
 
 /* No fines: the embedment plot, and a note for the profile. */
