@@ -1,12 +1,14 @@
 /* test_allocfail.c -- allocation-failure injection, after SQLite's malloc
  * tests: every scenario (the parsers of a recipe, a rig config, a scene and
  * a register map; the store: open, write frames, read them back; the
- * report writers csv, json, html) runs once for every N = 1, 2, ... with
- * the Nth allocation failing, until a run in which fewer than N allocations
- * were made passes.  Each failing run must return cleanly: an error code
- * with a message (or success, where the code has a fallback), no crash, and
- * under ASan no leak (LSan is asked after every run, so a leak is named by
- * its scenario and N).
+ * report writers csv, json, html, samples-csv) runs once for every N = 1,
+ * 2, ... with the Nth allocation failing, until a run in which fewer than N
+ * allocations were made passes.  Each failing run must return cleanly: an
+ * error code with a message (or success, where the code has a fallback, and
+ * then a report identical to the one written with nothing failing), no
+ * partial report file left (neither the target nor the atomic write's
+ * temporary), no crash, and under ASan no leak (LSan is asked after every
+ * run, so a leak is named by its scenario and N).
  *
  * What is counted: every malloc, calloc, realloc, strdup and strndup of the
  * project's code (the link wraps them: -Wl,--wrap=malloc etc.,
@@ -21,6 +23,7 @@
  *
  * FRACRIG_ALLOCFAIL_ONLY=name runs one scenario; FRACRIG_ALLOCFAIL_VERBOSE=1
  * prints every N's outcome. */
+#include <dirent.h>
 #include <errno.h>
 #include <inttypes.h>
 #include <math.h>
@@ -262,41 +265,64 @@ same_file(const char *a, const char *b)
 	return same;
 }
 
+/* Through report_write_file, as `fracrig report -o` and run's reports
+ * write: the atomic write must leave nothing behind when the report
+ * fails, neither the target nor its temporary. */
 static int
 report_to(enum report_format fmt, const char *path, char *err, size_t errlen)
 {
 	struct store *st = NULL;
-	FILE *out;
 	int rc;
 
-	if ((out = fopen(path, "w")) == NULL) {
+	if (unlink(path) != 0 && errno != ENOENT) {
 		snprintf(err, errlen, "%s: %s", path, strerror(errno));
 		return FR_EIO;
 	}
 	if ((rc = store_open_ro(&st, report_db, err, errlen)) == 0)
-		rc = report_write(st, report_id, fmt, out, err, errlen);
+		rc = report_write_file(st, &report_id, 1, fmt, path, err, errlen);
 	store_close(st);
-	if (fclose(out) != 0 && rc == 0) {
-		snprintf(err, errlen, "%s: %s", path, strerror(errno));
-		rc = FR_EIO;
-	}
 	return rc;
+}
+
+/* A file of dir whose name starts with prefix (into name), or 0. */
+static int
+left_behind(const char *prefix, char *name, size_t len)
+{
+	DIR *dp = opendir(dir);
+	struct dirent *e;
+	int found = 0;
+
+	while (dp != NULL && !found && (e = readdir(dp)) != NULL)
+		if (strncmp(e->d_name, prefix, strlen(prefix)) == 0) {
+			snprintf(name, len, "%s", e->d_name);
+			found = 1;
+		}
+	if (dp != NULL)
+		closedir(dp);
+	return found;
 }
 
 static int
 sc_report(enum report_format fmt, char *err, size_t errlen)
 {
-	char ref[320], got[320];
+	char ref[320], got[320], prefix[64], left[256];
 	int rc;
 
 	snprintf(ref, sizeof ref, "%s/ref.%s", dir, report_format_name(fmt));
 	snprintf(got, sizeof got, "%s/got.%s", dir, report_format_name(fmt));
 	if (access(ref, F_OK) != 0)
 		return report_to(fmt, ref, err, errlen);    /* setup: no injection */
-	if ((rc = report_to(fmt, got, err, errlen)) == 0 && !same_file(ref, got)) {
+	rc = report_to(fmt, got, err, errlen);
+	if (rc == 0 && !same_file(ref, got)) {
 		snprintf(err, errlen, "report %s: succeeded, and differs from the report "
 			 "written with no allocation failing", report_format_name(fmt));
-		rc = FR_EINVAL;
+		return FR_EINVAL;
+	}
+	snprintf(prefix, sizeof prefix, "got.%s.tmp", report_format_name(fmt));
+	if (rc != 0 && (access(got, F_OK) == 0 || left_behind(prefix, left, sizeof left))) {
+		snprintf(err, errlen, "report %s: failed, and left a partial file behind "
+			 "(%s)", report_format_name(fmt), access(got, F_OK) == 0 ? got : left);
+		return FR_EINVAL;
 	}
 	return rc;
 }
@@ -304,24 +330,23 @@ sc_report(enum report_format fmt, char *err, size_t errlen)
 static int sc_csv(char *e, size_t l) { return sc_report(REPORT_CSV, e, l); }
 static int sc_json(char *e, size_t l) { return sc_report(REPORT_JSON, e, l); }
 static int sc_html(char *e, size_t l) { return sc_report(REPORT_HTML, e, l); }
+static int sc_samples(char *e, size_t l) { return sc_report(REPORT_SAMPLES_CSV, e, l); }
 
+/* Every report, the HTML page's plots and model included, is whole or an
+ * error: no scenario may "succeed" with a part left out. */
 static const struct {
 	const char *name;
 	int (*fn)(char *err, size_t errlen);
-	/* KNOWN, not fixed: report_html.c's plot functions are void and leave
-	 * a plot out when an allocation fails, so the report "succeeds" with
-	 * a part missing.  Counted and printed, not failed, until they return
-	 * the error. */
-	int known_partial;
 } scenarios[] = {
-	{ "recipe",  sc_recipe, 0 },
-	{ "rigconf", sc_rigconf, 0 },
-	{ "scene",   sc_scene, 0 },
-	{ "regmap",  sc_regmap, 0 },
-	{ "store",   sc_store, 0 },
-	{ "csv",     sc_csv, 0 },
-	{ "json",    sc_json, 0 },
-	{ "html",    sc_html, 1 },
+	{ "recipe",  sc_recipe },
+	{ "rigconf", sc_rigconf },
+	{ "scene",   sc_scene },
+	{ "regmap",  sc_regmap },
+	{ "store",   sc_store },
+	{ "csv",     sc_csv },
+	{ "json",    sc_json },
+	{ "html",    sc_html },
+	{ "samples-csv", sc_samples },
 };
 
 /* The short test the report scenarios read (injection off). */
@@ -369,7 +394,7 @@ setup(void)
 	}
 	report_id = res.test_id;
 	/* the reference reports, injection off */
-	for (int f = REPORT_CSV; f <= REPORT_HTML; f++)
+	for (int f = REPORT_CSV; f <= REPORT_SAMPLES_CSV; f++)
 		if (sc_report((enum report_format)f, err, sizeof err) != 0) {
 			fprintf(stderr, "setup: report: %s\n", err);
 			return -1;
@@ -403,7 +428,7 @@ main(void)
 	if (setup() < 0)
 		return 1;
 	for (size_t i = 0; i < sizeof scenarios / sizeof scenarios[0]; i++) {
-		long n, errors = 0, ok_anyway = 0, partial = 0;
+		long n, errors = 0, ok_anyway = 0;
 
 		if (only != NULL && strcmp(only, scenarios[i].name) != 0)
 			continue;
@@ -442,15 +467,12 @@ main(void)
 				ok_anyway++;
 			} else {
 				errors++;
-				if (strstr(err, "differs from the report") != NULL) {
-					if (scenarios[i].known_partial) {
-						errors--;
-						partial++;
-					} else {
-						printf("FAIL: %s: allocation %ld failed: %s\n",
-						       scenarios[i].name, n, err);
-						failures++;
-					}
+				/* a report that is not the reference, or a part left on disk */
+				if (strstr(err, "differs from the report") != NULL ||
+				    strstr(err, "left a partial file") != NULL) {
+					printf("FAIL: %s: allocation %ld failed: %s\n",
+					       scenarios[i].name, n, err);
+					failures++;
 				} else if (err[0] == '\0') {
 					printf("FAIL: %s: allocation %ld failed: error %d without a "
 					       "message\n", scenarios[i].name, n, rc);
@@ -458,13 +480,9 @@ main(void)
 				}
 			}
 		}
-		printf("%-8s %5ld allocations: %ld runs ended in an error, %ld recovered%s\n",
+		printf("%-11s %5ld allocations: %ld runs ended in an error, %ld recovered%s\n",
 		       scenarios[i].name, n - 1, errors, ok_anyway,
 		       HAVE_LSAN ? ", no leak (LSan)" : "");
-		if (partial > 0)
-			printf("KNOWN: %s: %ld runs returned success with a report that is not the "
-			       "reference (a plot left out), not yet an error\n",
-			       scenarios[i].name, partial);
 	}
 	cleanup();
 	printf("%s\n", failures ? "FAILED" : "ok");
