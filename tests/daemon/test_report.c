@@ -14,6 +14,7 @@
 #include "report.h"
 #include "report_fmt.h"
 #include "plan.h"
+#include "recipe.h"
 #include "reduce.h"
 #include "store.h"
 #include "err.h"
@@ -488,6 +489,253 @@ test_html(void **state)
 	free(h);
 }
 
+/* ---- the plots' points against the stage results ---- */
+
+/* One axis of a plot as drawn: value = v0 + (px - p0) / (p1 - p0) * (v1 - v0),
+ * in log10 for a log axis, from its first and last tick. */
+struct axis_fit {
+	double p0, v0, p1, v1;
+	int logscale, n;
+};
+
+static double
+axis_value(const struct axis_fit *a, double px)
+{
+	double f = (px - a->p0) / (a->p1 - a->p0);
+
+	if (a->logscale)
+		return pow(10.0, log10(a->v0) + f * (log10(a->v1) - log10(a->v0)));
+	return a->v0 + f * (a->v1 - a->v0);
+}
+
+/* The ticks of svg[0..end): x ticks are <text x=P ... anchor="middle">V,
+ * y ticks <text ... y=P+4 anchor="end">V (svg.c's draw_axis). */
+static void
+fit_axes(const char *svg, const char *end, struct axis_fit *x, struct axis_fit *y)
+{
+	memset(x, 0, sizeof *x);
+	memset(y, 0, sizeof *y);
+	for (const char *p = svg; (p = strstr(p, "<text x=\"")) != NULL && p < end; p++) {
+		double px, py, v;
+		char anchor[16];
+		struct axis_fit *a;
+		double at;
+
+		if (sscanf(p, "<text x=\"%lf\" y=\"%lf\" text-anchor=\"%15[a-z]\">%lf</text>",
+			   &px, &py, anchor, &v) != 4)
+			continue;
+		if (strcmp(anchor, "middle") == 0) {
+			a = x;
+			at = px;
+		} else if (strcmp(anchor, "end") == 0) {
+			a = y;
+			at = py - 4;
+		} else {
+			continue;
+		}
+		if (a->n++ == 0) {
+			a->p0 = at;
+			a->v0 = v;
+		}
+		a->p1 = at;
+		a->v1 = v;
+	}
+	assert_true(x->n >= 2 && y->n >= 2);
+}
+
+/* The plot whose title is `title` (from its <svg> to its </svg>). */
+static const char *
+plot_of(const char *h, const char *title, const char **end)
+{
+	char key[200];
+	const char *p;
+
+	snprintf(key, sizeof key, "aria-label=\"%s\"", title);
+	p = strstr(h, key);
+	if (p == NULL)
+		fail_msg("no plot '%s'", title);
+	*end = strstr(p, "</svg>");
+	assert_non_null(*end);
+	return p;
+}
+
+/* Every marker of the plot as (x, y) in axis units; returns how many. */
+static size_t
+plot_points(const char *svg, const char *end, int ylog, double *xs, double *ys, size_t max)
+{
+	struct axis_fit ax, ay;
+	size_t n = 0;
+
+	fit_axes(svg, end, &ax, &ay);
+	ay.logscale = ylog;
+	for (const char *p = svg; (p = strstr(p, "<circle class=\"pt\" cx=\"")) != NULL &&
+	     p < end; p++) {
+		double cx, cy;
+
+		assert_int_equal(sscanf(p, "<circle class=\"pt\" cx=\"%lf\" cy=\"%lf\"", &cx, &cy), 2);
+		assert_true(n < max);
+		xs[n] = axis_value(&ax, cx);
+		ys[n++] = axis_value(&ay, cy);
+	}
+	return n;
+}
+
+/* A point drawn at 0.1 px on an axis of ~600 px: within 0.05 % of the
+ * axis's span (linear) or of the value (log, a few decades). */
+static void
+assert_near_px(double got, double want, double span)
+{
+	if (!(fabs(got - want) <= 5e-4 * span))
+		fail_msg("plotted %.6g, stage result %.6g (span %g)", got, want, span);
+}
+
+/* The conductivity and width plots show each stage's result where it is:
+ * the markers, read back through the axes' ticks, are the stored
+ * results' closure stress, kw and width, in SI and in field units. */
+static void
+test_html_plot_points(void **state)
+{
+	struct fixture *fx = *state;
+	char err[FR_ERRLEN] = "", *h;
+	const char *svg, *end;
+	double x[8], y[8];
+	int rc;
+
+	for (int field = 0; field <= 1; field++) {
+		report_set_units(field ? REPORT_UNITS_FIELD : REPORT_UNITS_SI);
+		h = write_to_string(fx, &fx->id, 1, REPORT_HTML, &rc, err, sizeof err);
+		report_set_units(REPORT_UNITS_SI);
+		assert_int_equal(rc, 0);
+
+		svg = plot_of(h, "Conductivity against closure stress", &end);
+		assert_int_equal(plot_points(svg, end, 1, x, y, 8), 2);
+		for (int k = 0; k < 2; k++) {
+			const struct store_result *r = &fx->r[k];
+			double s = field ? r->stress / PSI : r->stress / 1e6;
+			double kw = field ? r->conductivity / MDFT : r->conductivity / 1e-14;
+
+			assert_near_px(x[k], s, field ? 10e6 / PSI : 10.0);
+			assert_near_px(y[k], kw, kw * 10.0);
+		}
+		svg = plot_of(h, "Pack width against closure stress", &end);
+		assert_int_equal(plot_points(svg, end, 0, x, y, 8), 2);
+		for (int k = 0; k < 2; k++) {
+			double w = field ? fx->r[k].width / 0.0254 : fx->r[k].width * 1e3;
+
+			assert_near_px(y[k], w, w);
+		}
+		free(h);
+	}
+}
+
+/* The registry: every format is a version-1 table with its name, file
+ * extension and MIME type, found by its name at its own position, and
+ * report.h's constants are the positions of their formats. */
+static void
+test_format_registry(void **state)
+{
+	static const struct { enum report_format f; const char *name, *ext, *type; } want[] = {
+		{ REPORT_CSV, "csv", "csv", "text/csv; charset=utf-8" },
+		{ REPORT_JSON, "json", "json", "application/json" },
+		{ REPORT_HTML, "html", "html", "text/html; charset=utf-8" },
+		{ REPORT_SAMPLES_CSV, "samples-csv", "csv", "text/csv; charset=utf-8" },
+	};
+	size_t n = 0;
+	(void)state;
+
+	for (const struct report_fmt *f; (f = report_fmt_at(n)) != NULL; n++) {
+		enum report_format got;
+
+		assert_int_equal(f->version, 1);
+		assert_non_null(f->write);
+		assert_true(f->extension != NULL && f->content_type != NULL);
+		assert_int_equal(report_format_parse(f->name, &got), 0);
+		assert_int_equal((size_t)got, n);
+	}
+	assert_true(n >= 4);
+	for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
+		assert_string_equal(report_format_name(want[i].f), want[i].name);
+		assert_string_equal(report_format_extension(want[i].f), want[i].ext);
+		assert_string_equal(report_format_content_type(want[i].f), want[i].type);
+	}
+	/* only the HTML page overlays tests, and only it asks for the setup */
+	assert_true(report_fmt_at(REPORT_HTML)->many);
+	assert_false(report_fmt_at(REPORT_CSV)->many || report_fmt_at(REPORT_JSON)->many);
+	assert_int_equal(report_fmt_at(REPORT_JSON)->needs, 0);
+	assert_null(report_format_name((enum report_format)n));
+}
+
+/* The loader: the rows always; the parsed recipe, config and scene and
+ * their values as written only for REPORT_NEEDS_SETUP.  A text that does
+ * not parse is a reason, not an error. */
+static void
+test_data_load(void **state)
+{
+	struct fixture *fx = *state;
+	struct report_data d;
+	struct store_test t = { 0 };
+	char err[FR_ERRLEN] = "";
+
+	assert_int_equal(report_data_load(fx->st, fx->id, 0, &d, err, sizeof err), 0);
+	assert_int_equal(d.n_stages, 3);
+	assert_int_equal(d.n_results, 2);
+	assert_int_equal(d.n_events, 2);
+	assert_null(d.recipe);
+	assert_null(d.scene);
+	assert_string_equal(report_asis(&d.recipe_asis, "fluid", "viscosity"), "");
+	report_data_clear(&d);
+	report_data_clear(&d);                          /* idempotent */
+
+	/* fx's recipe is two keys: it does not load, its values read as written */
+	assert_int_equal(report_data_load(fx->st, fx->id, REPORT_NEEDS_SETUP, &d, err,
+					  sizeof err), 0);
+	assert_null(d.recipe);
+	assert_non_null(strstr(d.recipe_why, "the stored recipe does not load (etc/recipes/a.ini"));
+	assert_null(d.config);
+	assert_non_null(strstr(d.config_why, "the stored rig config does not load ("));
+	assert_string_equal(report_asis(&d.recipe_asis, "test", "name"), "\"run A\", 1");
+	assert_string_equal(report_asis(&d.recipe_asis, "fluid", "viscosity"), "auto");
+	assert_string_equal(report_asis(&d.recipe_asis, "fluid", "name"), "");
+	assert_string_equal(report_asis(&d.recipe_asis, "stages", "viscosity"), "");
+	/* no stored scene: the file as it reads now, and the data says so */
+	assert_int_equal(d.scene_from_disk, 1);
+	assert_non_null(d.scene);
+	assert_int_equal(d.scene->cells, 50);
+	assert_string_not_equal(report_asis(&d.scene_asis, "rock", "ucs"), "");
+	report_data_clear(&d);
+
+	/* a stored recipe that loads: parsed; an inline comment is not the value */
+	t.name = "asis";
+	t.recipe_path = "etc/recipes/baseline-3-27.ini";
+	t.recipe_text = "[test]\nname = asis ; a comment\noperator = op\nsample = s\n"
+		"[cell]\nlength = 10 cm\nwidth = 5 cm\n"
+		"[proppant]\nmesh = 20/40\nloading = 5 kg/m2\ntype = ceramic\n"
+		"[fluid]\nname = brine\nviscosity = auto\nsalinity = 2 %\n"
+		"[conditions]\ntemperature = 26 C ; room\nback_pressure = 1 atm\n"
+		"flow = 200 mL/min\nramp = 3 MPa/min\n[fines]\nfraction = 0 %\n"
+		"[stages]\nstress = 3 MPa, 9 MPa\nhold = 3 min\n"
+		"[stability]\nwindow = 1 min\nthreshold = 1 %\ntimeout = 30 min\n"
+		"measure = 1 min\ntick = 1 s\n";
+	t.config_text = "";
+	t.backend = "modbus";
+	assert_int_equal(store_test_begin(fx->st, &t), 0);
+	free(t.uuid);
+	assert_int_equal(report_data_load(fx->st, t.id, REPORT_NEEDS_SETUP, &d, err,
+					  sizeof err), 0);
+	assert_non_null(d.recipe);
+	assert_int_equal(d.recipe->n_stages, 2);
+	assert_rel(d.recipe->temperature, 299.15, 1e-12);
+	assert_string_equal(report_asis(&d.recipe_asis, "conditions", "temperature"), "26 C");
+	assert_string_equal(report_asis(&d.recipe_asis, "test", "name"), "asis");
+	assert_null(d.scene);                           /* not a simulated test */
+	assert_string_equal(d.scene_why, "not a simulated test with a scene file");
+	report_data_clear(&d);
+
+	assert_int_equal(report_data_load(fx->st, 424242, REPORT_NEEDS_SETUP, &d, err,
+					  sizeof err), FR_ENOTFOUND);
+	assert_non_null(strstr(err, "no test 424242 in database"));
+}
+
 /* A simulated test of `fraction` fines (the lab's recipe) on scene `scene`,
  * with stage rows for its first `n_stages` stages; returns its id. */
 static int64_t
@@ -771,6 +1019,9 @@ main(void)
 		cmocka_unit_test(test_latin1_recipe),
 		cmocka_unit_test(test_format_parse),
 		cmocka_unit_test(test_html),
+		cmocka_unit_test(test_html_plot_points),
+		cmocka_unit_test(test_format_registry),
+		cmocka_unit_test(test_data_load),
 		cmocka_unit_test(test_samples_csv),
 		cmocka_unit_test(test_html_time_envelope),
 		cmocka_unit_test(test_html_model),
