@@ -316,7 +316,9 @@ cmd_report(const struct cli_verb *self, int argc, char **argv)
 	if (o.format == NULL)
 		return bad("report: --format csv|json|html|samples-csv is required");
 	if (report_format_parse(o.format, &fmt) < 0) {
-		log_msg(LOG_ERR, "report: --format '%s': expected csv, json, html or samples-csv", o.format);
+		char names[256];
+		log_msg(LOG_ERR, "report: --format '%s': expected %s", o.format,
+			report_format_list(names, sizeof names));
 		return RUN_BADINPUT;
 	}
 	if (o.units != NULL) {

@@ -106,6 +106,16 @@ format_list(char *buf, size_t len, bool many_only, size_t *count)
 	*count = n;
 }
 
+const char *
+report_format_list(char *buf, size_t len)
+{
+	size_t count;
+
+	if (buf != NULL && len > 0)
+		format_list(buf, len, false, &count);
+	return buf;
+}
+
 /* ---- per-stage rows ---- */
 
 static const struct {

@@ -50,6 +50,9 @@ int report_format_parse(const char *s, enum report_format *out);
 const char *report_format_name(enum report_format fmt);
 const char *report_format_extension(enum report_format fmt);
 const char *report_format_content_type(enum report_format fmt);
+/* The registered names for a message, "csv, json, html or samples-csv";
+ * returns buf. */
+const char *report_format_list(char *buf, size_t len);
 int report_write(struct store *st, int64_t test_id, enum report_format fmt,
 		 FILE *out, char *err, size_t errlen);
 /* ids[0..n), 1 <= n <= REPORT_MAX_TESTS; n > 1 only for a format that

@@ -663,6 +663,12 @@ test_format_registry(void **state)
 	assert_false(report_fmt_at(REPORT_CSV)->many || report_fmt_at(REPORT_JSON)->many);
 	assert_int_equal(report_fmt_at(REPORT_JSON)->needs, 0);
 	assert_null(report_format_name((enum report_format)n));
+	{
+		char names[256];
+
+		assert_string_equal(report_format_list(names, sizeof names),
+				    "csv, json, html or samples-csv");
+	}
 }
 
 /* The loader: the rows always; the parsed recipe, config and scene and
