@@ -744,11 +744,13 @@ test_data_load(void **state)
 
 /* A simulated test of `fraction` fines (the lab's recipe) on scene `scene`,
  * with stage rows for its first `n_stages` stages; returns its id. */
+static int64_t sim_test_text(struct fixture *fx, const char *scene, const char *text,
+			     int n_stages);
+
 static int64_t
 sim_test(struct fixture *fx, const char *scene, const char *fraction, int n_stages)
 {
 	static char text[8192];
-	struct store_test t = { 0 };
 	char *at;
 	FILE *f = fopen("etc/recipes/fines-10pct-3-27.ini", "r");
 	size_t n;
@@ -760,9 +762,18 @@ sim_test(struct fixture *fx, const char *scene, const char *fraction, int n_stag
 	at = strstr(text, "fraction = 10 %\n");
 	assert_non_null(at);
 	memcpy(at + strlen("fraction = "), fraction, 4);        /* 4 characters: "2 % " */
+	return sim_test_text(fx, scene, text, n_stages);
+}
+
+/* The same with the recipe `text`. */
+static int64_t
+sim_test_text(struct fixture *fx, const char *scene, const char *text, int n_stages)
+{
+	struct store_test t = { 0 };
+
 	t.name = "sim";
 	t.recipe_path = "etc/recipes/fines-10pct-3-27.ini";
-	t.recipe_text = text;
+	t.recipe_text = (char *)text;
 	t.config_text = "";
 	t.backend = "sim";
 	t.scene_path = (char *)scene;
@@ -885,6 +896,43 @@ test_model_numbers(void **state)
 	}
 	report_model_clear(&m);
 	report_data_clear(&d);
+}
+
+/* A plot holds 16 lines: a 17-stage test draws the profiles after its
+ * first 16 stages and says that the 17th is not drawn (it was dropped
+ * without a word before). */
+static void
+test_html_model_many_stages(void **state)
+{
+	struct fixture *fx = *state;
+	static const char five[] = "stress = 3 MPa to 27 MPa step 6 MPa\nhold = 1 h\n";
+	static char text[8192], text17[8300];
+	char err[FR_ERRLEN] = "", *h, *m, *at;
+	FILE *f = fopen("etc/recipes/fines-10pct-3-27.ini", "r");
+	size_t n;
+	int64_t id;
+	int rc;
+
+	assert_non_null(f);
+	n = fread(text, 1, sizeof text - 1, f);
+	fclose(f);
+	text[n] = '\0';
+	at = strstr(text, five);
+	assert_non_null(at);
+	snprintf(text17, sizeof text17, "%.*s%s%s", (int)(at - text), text,
+		 "stress = 1 MPa to 33 MPa step 2 MPa\nhold = 10 min\n", at + strlen(five));
+	id = sim_test_text(fx, "etc/scenes/paper.ini", text17, 17);
+	h = write_to_string(fx, &id, 1, REPORT_HTML, &rc, err, sizeof err);
+	assert_int_equal(rc, 0);
+	m = model_block(h);
+	assert_non_null(m);
+	assert_int_equal(count_of(m, "class=\"pt\""), 17);             /* embedment */
+	assert_int_equal(count_of(m, "<polyline class=\"line\""), 16);
+	assert_non_null(strstr(m, "data-name=\"after stage 16 (31 MPa)\""));
+	assert_non_null(strstr(m, "<p class=\"note\">Profiles after stages 17 to 17: not "
+			       "drawn (a plot holds 16 lines).</p>"));
+	free(m);
+	free(h);
 }
 
 /* No fines: the embedment plot, and a note for the profile. */
@@ -1033,6 +1081,7 @@ main(void)
 		cmocka_unit_test(test_html_model),
 		cmocka_unit_test(test_model_numbers),
 		cmocka_unit_test(test_html_model_no_fines),
+		cmocka_unit_test(test_html_model_many_stages),
 		cmocka_unit_test(test_html_model_missing),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
