@@ -286,6 +286,7 @@ static int
 asis_read(struct report_asis *a, const char *name, const char *text, size_t len,
 	  char *err, size_t errlen)
 {
+	char why[FR_ERRLEN];
 	int rc;
 
 	if (text == NULL)
@@ -296,8 +297,11 @@ asis_read(struct report_asis *a, const char *name, const char *text, size_t len,
 		snprintf(err, errlen, "out of memory");
 		return FR_ENOMEM;
 	}
-	rc = conf_scan_text(name, text, len, asis_take, a, err, errlen);
-	return rc == FR_ENOMEM ? rc : 0;
+	rc = conf_scan_text(name, text, len, asis_take, a, why, sizeof why);
+	if (rc != FR_ENOMEM)
+		return 0;
+	snprintf(err, errlen, "%s", why);
+	return rc;
 }
 
 static void

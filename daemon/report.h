@@ -21,7 +21,7 @@
  * SAMPLES_CSV ("samples-csv"): every frame of the test, one row per tick:
  *   t_s, stage (1-based; empty outside a stage), then every channel in
  *   enum chan order as NAME_UNIT in SI as stored (dp_Pa, flow_m3_per_s,
- *   temp_K ...; see report.c).  Empty field: no reading.
+ *   temp_K ...; see report_samples.c).  Empty field: no reading.
  * HTML: one self-contained page (no network: inline CSS, inline SVG).
  *   Several tests give one page whose conductivity and width plots overlay
  *   them (the paper's Fig. 3); the other formats take exactly one test.

@@ -34,7 +34,6 @@
 #include "reduce.h"
 #include "svg.h"
 #include "units.h"
-#include "scene.h"
 #include "err.h"
 
 
