@@ -2,7 +2,7 @@
  * embedment per face and the retained-fines profile of a simulated test,
  * re-computed from the test's scene and recipe as the report loaded them
  * (report_data: the stored copies, parsed once) by the planner on the
- * tier the virtual rig runs (the default, continuum; sim/tier.h).
+ * tier the virtual rig runs (the default, continuum; sim/physics/tier.h).
  *
  * Why re-compute: the database holds the measured channels only, and
  * neither quantity is one; they are the simulator's internal state.  The
