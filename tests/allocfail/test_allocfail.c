@@ -1,8 +1,8 @@
 /* test_allocfail.c -- allocation-failure injection, after SQLite's malloc
  * tests: every scenario (the parsers of a recipe, a rig config, a scene and
  * a register map; the store: open, write frames, read them back; the
- * report writers csv, json, html, samples-csv) runs once for every N = 1,
- * 2, ... with the Nth allocation failing, until a run in which fewer than N
+ * report writers csv, json, html) runs once for every N = 1, 2, ...
+ * with the Nth allocation failing, until a run in which fewer than N
  * allocations were made passes.  Each failing run must return cleanly: an
  * error code with a message (or success, where the code has a fallback, and
  * then a report identical to the one written with nothing failing), no
@@ -330,10 +330,12 @@ sc_report(enum report_format fmt, char *err, size_t errlen)
 static int sc_csv(char *e, size_t l) { return sc_report(REPORT_CSV, e, l); }
 static int sc_json(char *e, size_t l) { return sc_report(REPORT_JSON, e, l); }
 static int sc_html(char *e, size_t l) { return sc_report(REPORT_HTML, e, l); }
-static int sc_samples(char *e, size_t l) { return sc_report(REPORT_SAMPLES_CSV, e, l); }
 
 /* Every report, the HTML page's plots and model included, is whole or an
- * error: no scenario may "succeed" with a part left out. */
+ * error: no scenario may "succeed" with a part left out.  (samples-csv is
+ * not run: its allocations are SQLite's cursor, which the csv and json
+ * runs already fail, and its ~2600 runs of a whole frame dump cost most
+ * of a minute.) */
 static const struct {
 	const char *name;
 	int (*fn)(char *err, size_t errlen);
@@ -346,7 +348,6 @@ static const struct {
 	{ "csv",     sc_csv },
 	{ "json",    sc_json },
 	{ "html",    sc_html },
-	{ "samples-csv", sc_samples },
 };
 
 /* The short test the report scenarios read (injection off). */
@@ -394,7 +395,7 @@ setup(void)
 	}
 	report_id = res.test_id;
 	/* the reference reports, injection off */
-	for (int f = REPORT_CSV; f <= REPORT_SAMPLES_CSV; f++)
+	for (int f = REPORT_CSV; f <= REPORT_HTML; f++)
 		if (sc_report((enum report_format)f, err, sizeof err) != 0) {
 			fprintf(stderr, "setup: report: %s\n", err);
 			return -1;
@@ -480,7 +481,7 @@ main(void)
 				}
 			}
 		}
-		printf("%-11s %5ld allocations: %ld runs ended in an error, %ld recovered%s\n",
+		printf("%-8s %5ld allocations: %ld runs ended in an error, %ld recovered%s\n",
 		       scenarios[i].name, n - 1, errors, ok_anyway,
 		       HAVE_LSAN ? ", no leak (LSan)" : "");
 	}
