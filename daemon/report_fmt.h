@@ -6,8 +6,8 @@
  * The shared part (report.c) loads a test's report data from the store
  * once, parses what a format asked for, hands the data to the format's
  * write function, and owns the atomic file write and the registry.  A
- * format only writes: it never opens a file, reads the database (but for
- * streaming frames, below) or parses text itself.
+ * format only writes: it never opens a file or parses text itself, and it
+ * reads the database only to stream a test's frames (below).
  *
  * Writing: write(d, n, out, err, errlen) puts tests d[0..n) on out (n is 1
  * unless the format sets `many`) and returns 0, or a negative FR_E* code
