@@ -305,8 +305,12 @@ cmd_report(struct dmn *g, json_t *req)
 	FILE *fp;
 	int rc;
 
-	if (fs != NULL && report_format_parse(fs, &fmt) < 0)
-		return ctl_error("report: format '%.32s': expected csv or json", fs);
+	if (fs != NULL && report_format_parse(fs, &fmt) < 0) {
+		char names[128];
+
+		return ctl_error("report: format '%.32s': expected one of %s", fs,
+				 report_format_list(names, sizeof names));
+	}
 	if (json_is_integer(jt))
 		id = json_integer_value(jt);
 	else if (jt == NULL || (json_is_string(jt) && strcmp(json_string_value(jt), "last") == 0)) {

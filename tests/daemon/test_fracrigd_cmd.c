@@ -233,7 +233,7 @@ test_a_test(void **state)
 	assert_int_equal(num(j, "test"), id);
 	assert_non_null(strstr(str(j, "report"), "conductivity"));
 	json_decref(j);
-	refused(ask(fx, "report", "{s:s}", "format", "xml"), "report: format 'xml': expected csv or json");
+	refused(ask(fx, "report", "{s:s}", "format", "xml"), "report: format 'xml': expected one of csv, json, html or samples-csv");
 	refused(ask(fx, "report", "{s:f}", "test", 1.5), "\"test\" must be a test id or \"last\"");
 	refused(ask(fx, "report", "{s:I}", "test", id + 7), "");
 	/* A second test, aborted by the operator. */

@@ -717,7 +717,7 @@ test_data_load(void **state)
 					  sizeof err), 0);
 	assert_non_null(d.recipe);
 	assert_int_equal(d.recipe->n_stages, 2);
-	assert_rel(d.recipe->temperature, 299.15, 1e-12);
+	tc_rel(d.recipe->temperature, 299.15, 1e-12);
 	assert_string_equal(report_asis(&d.recipe_asis, "conditions", "temperature"), "26 C");
 	assert_string_equal(report_asis(&d.recipe_asis, "test", "name"), "asis");
 	assert_null(d.scene);                           /* not a simulated test */
