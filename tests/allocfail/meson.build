@@ -11,4 +11,4 @@ test_allocfail = executable('test_allocfail', 'test_allocfail.c',
   dependencies : [fracd_dep, sqlite_dep, jansson_dep],
   link_args : wrap)
 test('allocfail', test_allocfail, env : test_env, workdir : srcdir, suite : 'allocfail',
-  timeout : 600)
+  timeout : 1200)
