@@ -24,6 +24,7 @@ unit_tests = {
   'sim/regmap'     : [fracsim_dep],
   'sim/faults'     : [fracsim_dep],
   'sim/dem'        : [dem_dep, fracsim_dep],
+  'sim/dem_report' : [dem_dep, fracsim_dep],
   'sim/cfd_frac'   : [cfd_dep],
   'sim/cfd_solve'  : [cfd_dep],
   'sim/cfd_pack'   : [cfd_dep],

@@ -3,6 +3,8 @@
 omp_dep = dependency('openmp')
 libdem = static_library('dem',
   'dem.c', 'dem_force.c', 'dem_nlist.c', 'dem_pack.c', 'dem_bench.c',
+  # what a stage reports, and its VTK snapshots
+  'dem_report.c', 'dem_vtk.c',
   dependencies : [m_dep, omp_dep],
   # sqrt without the errno branch; the results are the same IEEE values
   c_args : ['-fno-math-errno'],
