@@ -11,6 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 #include "scene.h"
 #include "plan.h"
 #include "tier.h"
@@ -34,6 +37,7 @@ struct run_opts {
 	const char *scene;
 	const struct sim_tier_ops *tier;        /* NULL: the scene's */
 	bool json, explain, csv, profile;
+	const char *vtk;                        /* --vtk DIR: the dem tier's snapshots */
 };
 
 /* --fidelity NAME: a registered tier ("auto": the default one). */
@@ -162,6 +166,8 @@ options(int argc, char **argv, struct run_opts *o, char **pos, int maxpos)
 			o->csv = true;
 		else if (strcmp(argv[i], "--profile") == 0)
 			o->profile = true;
+		else if (strcmp(argv[i], "--vtk") == 0 && i + 1 < argc)
+			o->vtk = argv[++i];
 		else if (np < maxpos)
 			pos[np++] = argv[i];
 		else {
@@ -198,6 +204,20 @@ run_scene(const struct scene *s, const struct sim_tier_ops *tier,
 	return rc;
 }
 
+/* --vtk DIR must be a directory we can write into. */
+static int
+vtk_dir_ok(const char *dir)
+{
+	struct stat st;
+
+	if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode) || access(dir, W_OK) != 0) {
+		fprintf(stderr, "fracsim: --vtk '%s': %s (expected a writable directory)\n",
+			dir, errno ? strerror(errno) : "not a directory");
+		return FR_EINVAL;
+	}
+	return 0;
+}
+
 static int
 cmd_run(int argc, char **argv)
 {
@@ -217,6 +237,10 @@ cmd_run(int argc, char **argv)
 		return 1;
 	if (o.tier == NULL)
 		o.tier = sim_tier_for_scene(&s, NULL);
+	if (o.vtk != NULL && vtk_dir_ok(o.vtk) < 0)
+		return 1;
+	/* the dem tier's per-stage report (stderr under --json) and snapshots */
+	sim_tier_dem_outputs(o.json ? stderr : stdout, o.vtk);
 	prof = calloc((size_t)s.cells, sizeof(double));
 	if (prof == NULL || run_scene(&s, o.tier, &p, r, prof) < 0) {
 		free(prof);
@@ -699,6 +723,164 @@ parse_pos(const char *opt, const char *v, double *out)
 	return 0;
 }
 
+/* ---- embed: the V2/V3 embedment table from grains ---- */
+
+#define EMB_MODS 2
+#define EMB_MESHES 3
+
+/* One V2/V3 series: v2-embedment.ini with the modulus, mesh and (if given)
+ * hardness set, on tier t; the embedment per face of every stage into e[],
+ * the stresses into st[]. */
+static int
+embed_series(const char *dir, const struct sim_tier_ops *t, const char *mod,
+	     const char *mesh, const char *hardness, double *e, double *st, int *n)
+{
+	struct scene s;
+	struct plan p;
+	struct plan_stage r[SCENE_MAX_STAGES];
+	char path[1024], kv[3][64], err[FR_ERRLEN] = "";
+
+	snprintf(path, sizeof(path), "%s/v2-embedment.ini", dir);
+	if (load_scene(&s, path, err, sizeof(err)) < 0)
+		return FR_EIO;
+	snprintf(kv[0], sizeof(kv[0]), "proppant.modulus=%s", mod);
+	snprintf(kv[1], sizeof(kv[1]), "proppant.mesh=%s", mesh);
+	snprintf(kv[2], sizeof(kv[2]), "rock.hardness=%s", hardness ? hardness : "");
+	for (int i = 0; i < (hardness ? 3 : 2); i++)
+		if (set_key(&s, kv[i], err, sizeof(err)) < 0) {
+			fprintf(stderr, "fracsim: %s: %s: %s\n", path, kv[i], err);
+			return FR_EINVAL;
+		}
+	if (run_scene(&s, t, &p, r, NULL) < 0)
+		return FR_EINVAL;
+	*n = s.sched.n;
+	for (int i = 0; i < s.sched.n; i++) {
+		e[i] = r[i].obs.embed;
+		st[i] = s.sched.st[i].stress;
+	}
+	return 0;
+}
+
+static double
+wall_now(void)
+{
+	struct timespec t;
+
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* fracsim embed: V2 and V3 on the dem tier, beside the continuum tier's
+ * law and the paper's numbers (§3.2: 0.040 mm at 35 MPa for 3000 MPa,
+ * 0.020 mm for 1000 MPa; larger grains embed less). */
+static int
+cmd_embed(int argc, char **argv)
+{
+	static const char *const mods[EMB_MODS] = { "1000 MPa", "3000 MPa" };
+	static const char *const meshes[EMB_MESHES] = { "20/40", "30/50", "40/70" };
+	static const double paper35[EMB_MODS] = { 0.020e-3, 0.040e-3 };
+	const char *dir = "etc/scenes", *hard = NULL;
+	const struct sim_tier_ops *dem = sim_tier_find("dem"), *cont = sim_tier_find("continuum");
+	double e[2][EMB_MODS][EMB_MESHES][SCENE_MAX_STAGES], st[SCENE_MAX_STAGES];
+	double t0 = wall_now(), secs[EMB_MODS][EMB_MESHES];
+	struct scene s;
+	char err[FR_ERRLEN];
+	int n = 0, grow = 0, last;
+
+	for (int i = 0; i < argc; i++) {
+		if (strcmp(argv[i], "--scenes") == 0 && i + 1 < argc)
+			dir = argv[++i];
+		else if (strcmp(argv[i], "--hardness") == 0 && i + 1 < argc)
+			hard = argv[++i];
+		else {
+			verb_usage(stderr, "embed");
+			return 2;
+		}
+	}
+	if (dem == NULL || cont == NULL) {
+		fprintf(stderr, "fracsim: embed needs the dem and continuum tiers\n");
+		return 1;
+	}
+	for (int i = 0; i < EMB_MODS; i++)
+		for (int j = 0; j < EMB_MESHES; j++) {
+			double t1 = wall_now();
+
+			if (embed_series(dir, dem, mods[i], meshes[j], hard, e[0][i][j], st, &n) < 0
+			    || embed_series(dir, cont, mods[i], meshes[j], NULL, e[1][i][j], st, &n) < 0)
+				return 1;
+			secs[i][j] = wall_now() - t1;
+		}
+	last = n - 1;
+	{
+		char path[1024];
+
+		snprintf(path, sizeof(path), "%s/v2-embedment.ini", dir);
+		if (load_scene(&s, path, err, sizeof(err)) < 0)
+			return 1;
+		if (hard != NULL) {
+			char kv[80];
+
+			snprintf(kv, sizeof(kv), "rock.hardness=%s", hard);
+			if (set_key(&s, kv, err, sizeof(err)) < 0) {
+				fprintf(stderr, "fracsim: %s\n", err);
+				return 1;
+			}
+		}
+	}
+	printf("fracsim embed: V2/V3 (%s/v2-embedment.ini) on the dem tier: slab hardness "
+	       "%.4g x UCS = %.4g MPa%s, rock modulus %.4g MPa, box %.3g d50 across\n",
+	       dir, s.hardness, s.hardness * s.ucs / 1e6,
+	       hard ? " (--hardness)" : " (the calibration, fitted to V2 at 3000 MPa)",
+	       s.rock_modulus / 1e6, s.dem_box);
+	printf("embedment per face, um (dem: mean dent of the dented grains, both faces)\n");
+	printf("%-8s %-6s %-10s", "E_p", "mesh", "tier");
+	for (int k = 0; k < n; k++)
+		printf(" %6.4g", st[k] / 1e6);
+	printf("  MPa\n");
+	for (int i = 0; i < EMB_MODS; i++)
+		for (int j = 0; j < EMB_MESHES; j++)
+			for (int t = 0; t < 2; t++) {
+				printf("%-8s %-6s %-10s", mods[i], meshes[j], t ? "continuum" : "dem");
+				for (int k = 0; k < n; k++)
+					printf(" %6.2f", e[t][i][j][k] * 1e6);
+				if (t == 0)
+					printf("  (%.1f s)", secs[i][j]);
+				printf("\n");
+			}
+	printf("V2 at %.4g MPa, 20/40 (paper: 0.040 +- 0.004 mm at 3000 MPa, 0.020 +- 0.002 "
+	       "at 1000):\n", st[last] / 1e6);
+	for (int i = EMB_MODS - 1; i >= 0; i--) {
+		double d = e[0][i][0][last], c = e[1][i][0][last];
+
+		printf("  %-8s dem %.4f mm, continuum %.4f mm, paper %.3f mm: dem %+.1f %% "
+		       "(%+.4f mm)%s\n", mods[i], d * 1e3, c * 1e3, paper35[i] * 1e3,
+		       100 * (d / paper35[i] - 1), (d - paper35[i]) * 1e3,
+		       fabs(d - paper35[i]) <= 0.1 * paper35[i] ? ", within the tolerance" : "");
+	}
+	printf("  ratio 3000/1000: dem %.2f, continuum %.2f, paper 2\n",
+	       e[0][1][0][last] / e[0][0][0][last], e[1][1][0][last] / e[1][0][0][last]);
+	for (int i = 0; i < EMB_MODS; i++)
+		for (int j = 0; j < EMB_MESHES; j++) {
+			int ok = 1;
+
+			for (int k = 2; k < n; k++)
+				ok &= e[0][i][j][k] >= e[0][i][j][k - 1];
+			grow += ok;
+		}
+	printf("V3: the dem embedment never falls with stress in %d of %d series "
+	       "(paper: grows in all)\n", grow, EMB_MODS * EMB_MESHES);
+	for (int i = 0; i < EMB_MODS; i++) {
+		const double *a = &e[0][i][0][last], *b = &e[0][i][1][last], *c = &e[0][i][2][last];
+
+		printf("  %s at %.4g MPa: dem 20/40 %.2f, 30/50 %.2f, 40/70 %.2f um (%s); "
+		       "paper 20/40 < 30/50 < 40/70\n", mods[i], st[last] / 1e6, *a * 1e6,
+		       *b * 1e6, *c * 1e6, *a < *b && *b < *c ? "the paper's order"
+		       : *a > *b && *b > *c ? "reversed: larger grains embed deeper" : "mixed");
+	}
+	printf("elapsed %.1f s\n", wall_now() - t0);
+	return 0;
+}
+
 /* fracsim bench dem: the DEM core's speed on a settled pack (dem_bench.h). */
 static int
 cmd_bench(int argc, char **argv)
@@ -792,7 +974,7 @@ cmd_bench(int argc, char **argv)
 static int cmd_help(int argc, char **argv);
 
 static const struct verb verbs[] = {
-	{ "run", "SCENE [--fidelity TIER] [--json] [--explain] [--profile]",
+	{ "run", "SCENE [--fidelity TIER] [--json] [--explain] [--profile] [--vtk DIR]",
 	  "run a scene's schedule: per stage conductivity, width, embedment, fines", cmd_run },
 	{ "validate", "[--fidelity TIER] [--scenes DIR]",
 	  "check the calibration against the paper's figures", cmd_validate },
@@ -801,6 +983,9 @@ static const struct verb verbs[] = {
 	{ "serve", "[--listen 127.0.0.1:1502] [--scene SCENE] [--speed N] [--faults FILE] "
 	  "[--seed N] [--registers FILE]",
 	  "serve the virtual rig as Modbus TCP instruments", serve_main },
+	{ "embed", "[--scenes DIR] [--hardness X]",
+	  "the V2/V3 embedment table from grains (dem tier) beside the continuum law and the paper",
+	  cmd_embed },
 	{ "bench", "dem --box X,Y,Z --radius R --steps N [--threads T] [--fill F] [--seed S] [--json]",
 	  "time the DEM core on a settled pack (lengths in mm)", cmd_bench },
 	{ "help", "", "print this text", cmd_help },

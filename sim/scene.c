@@ -30,7 +30,7 @@ struct wrap {
 };
 
 static const char *const fidelities[] = {
-	"auto", "analytic", "continuum", "cfd-dem", NULL
+	"auto", "analytic", "continuum", "cfd-dem", "dem", NULL
 };
 
 #define S(f) (offsetof(struct wrap, s) + offsetof(struct scene, f))
@@ -90,10 +90,14 @@ static const struct conf_key keys[] = {
 	Q("rock", "erosion_velocity", UNITS_NONE, er_velocity, "a velocity in m/s such as 0.022"),
 	Q("rock", "erosion_time", UNITS_TIME, er_time, "a time such as 1 s"),
 	{ "numerics", "fidelity", CONF_CHOICE, UNITS_NONE, offsetof(struct wrap, fidelity),
-	  0, 0, 0, fidelities, 0, NB, NB, "auto, analytic, continuum or cfd-dem" },
+	  0, 0, 0, fidelities, 0, NB, NB, "auto, analytic, continuum, cfd-dem or dem" },
 	{ "numerics", "cells", CONF_INT, UNITS_NONE, offsetof(struct wrap, cells),
 	  0, 0, 0, NULL, 0, 4, 10000, "a whole number of cells in 4..10000" },
 	Q("numerics", "cfl", UNITS_NONE, cfl, "a Courant number in (0, 1]"),
+	Q("numerics", "dem_box", UNITS_NONE, dem_box, "a number of grain diameters such as 8"),
+	Q("rock", "modulus", UNITS_PRESSURE, rock_modulus, "a modulus such as 3000 MPa"),
+	Q("rock", "hardness", UNITS_NONE, hardness, "a multiple of ucs such as 20"),
+	Q("proppant", "strength", UNITS_PRESSURE, grain_strength, "a contact pressure such as 500 MPa"),
 };
 
 #define NKEYS (sizeof(keys) / sizeof(keys[0]))
@@ -172,6 +176,12 @@ scene_defaults(struct scene *s)
 	s->er_mass = 0;                 /* consolidated faces: nothing to erode */
 	s->er_velocity = 1;
 	s->er_time = 1;
+	/* the dem tier: a modulus ratio E/UCS of 200 (weak sandstones, Deere and
+	 * Miller 1966); hardness and strength: see tier_dem.c */
+	s->rock_modulus = 200 * s->ucs;
+	s->hardness = DEM_HARDNESS_DEFAULT;
+	s->grain_strength = 500e6;
+	s->dem_box = 8;
 	s->fidelity = FID_AUTO;
 	s->cells = 50;
 	s->cfl = 0.9;
@@ -312,6 +322,9 @@ check_rock_fluid(const struct vctx *v)
 	FIN("rock", "modulus_exponent", emb_b);
 	FIN("rock", "size_exponent", emb_m);
 	POS("rock", "embedment_time", emb_time, UNITS_TIME, "min");
+	POS("rock", "modulus", rock_modulus, UNITS_PRESSURE, "MPa");
+	POS("rock", "hardness", hardness, UNITS_NONE, "");
+	POS("proppant", "strength", grain_strength, UNITS_PRESSURE, "MPa");
 	if (!s->visc_auto)
 		POS("fluid", "viscosity", viscosity, UNITS_VISCOSITY, "mPa.s");
 	POS("fluid", "density", rho_f, UNITS_DENSITY, "kg/m3");
@@ -453,6 +466,9 @@ validate(const struct scene *s, const char *text, char *err, size_t errlen)
 	if (!(s->cfl > 0 && s->cfl <= 1))
 		return bad(&v, "numerics", "cfl", s->cfl, UNITS_NONE, "",
 			   "must be in (0, 1]");
+	if (!(s->dem_box >= 3 && s->dem_box <= 200))
+		return bad(&v, "numerics", "dem_box", s->dem_box, UNITS_NONE, "",
+			   "must be in [3, 200] grain diameters");
 	return check_at_jack_max(&v);
 }
 

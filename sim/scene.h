@@ -41,8 +41,14 @@
  *               erosion_velocity [m/s, a bare number: units.h has no velocity
  *               dimension] (critical superficial velocity at the
  *               faces), erosion_time [s]
- *   [numerics]  fidelity (auto|analytic|continuum|cfd-dem), cells (integer),
- *               cfl [-]
+ *   [numerics]  fidelity (auto|analytic|continuum|cfd-dem|dem), cells (integer),
+ *               cfl [-], dem_box [-] (the dem tier's box side across the
+ *               flow and the height, in median grain diameters)
+ *   [rock]      (also, the dem tier) modulus [Pa] (the slabs' Young's
+ *               modulus), hardness [-] (the slabs' indentation hardness as
+ *               a multiple of ucs: the dem tier's one calibration knob)
+ *   [proppant]  (also, the dem tier) strength [Pa] (the mean contact
+ *               pressure above which a contact is flagged as crushing)
  *   [schedule]  what the scene is put through (fracsim run): stress (a comma
  *               list or "A to B step S"), hold [s], flow [m3/s], fines
  *               [kg/kg] (mass fraction of the injected suspension),
@@ -62,9 +68,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
-enum fidelity { FID_AUTO = 0, FID_ANALYTIC, FID_CONTINUUM, FID_CFD_DEM };
+enum fidelity { FID_AUTO = 0, FID_ANALYTIC, FID_CONTINUUM, FID_CFD_DEM, FID_DEM };
 
 #define SCENE_MAX_STAGES 32
+
+/* The dem tier's slab hardness over UCS when a scene gives none: its one
+ * calibration knob, fitted to V2's 0.040 mm at 35 MPa (tier_dem.c). */
+#define DEM_HARDNESS_DEFAULT 9.8
 
 /* One stage of the schedule, SI.  visc_mode: 0 the scene's [fluid] law,
  * 1 auto (temperature), 2 the fixed viscosity below. */
@@ -115,6 +125,12 @@ struct scene {
 	double emb_size_ref;     /* m */
 	double emb_n, emb_b, emb_m;
 	double emb_time;         /* s, relaxation time of embedment toward equilibrium */
+
+	/* the dem tier (tier_dem.c) */
+	double rock_modulus;     /* Pa, the slabs' Young's modulus */
+	double hardness;         /* -, the slabs' hardness over ucs */
+	double grain_strength;   /* Pa, crush flag threshold */
+	double dem_box;          /* -, box side across flow and height, in d50 */
 
 	/* fluid */
 	int    visc_auto;        /* 1: viscosity from temperature (fluid.h) */
@@ -208,7 +224,7 @@ double scene_fines_conc(const struct scene *s, double w);
 int scene_validate(const struct scene *s, char *err, size_t errlen);
 
 /* The [numerics] fidelity as the file spells it ("auto", "analytic",
- * "continuum", "cfd-dem"); tier.h looks the tier up by that name. */
+ * "continuum", "cfd-dem", "dem"); tier.h looks the tier up by that name. */
 const char *scene_fidelity_name(enum fidelity f);
 
 #endif

@@ -29,7 +29,9 @@
  *   free     release the model (accepts NULL).
  * and declares what it can do as data, for callers to read without asking
  * its name: `turbulence` (it resolves turbulent flow, the planner's
- * flow.k-eps module).
+ * flow.k-eps module) and `fines` (it transports fines; a tier without
+ * leaves the pack clean, every fines mass 0, so checks of the fines
+ * physics skip it).
  *
  * Adding a tier: write tier_NAME.c defining
  *     const struct sim_tier_ops sim_tier_NAME = { 1, "NAME", ... };
@@ -52,6 +54,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdio.h>
 #include "scene.h"
 #include "cell.h"
 
@@ -71,6 +74,7 @@ struct sim_tier_ops {
 	const char *name;       /* "analytic", "continuum" */
 	const char *summary;    /* one line: how it solves */
 	bool turbulence;        /* resolves turbulent flow (flow.k-eps) */
+	bool fines;             /* transports fines */
 	int    (*create)(void **model, const struct scene *s, char *err,
 			 size_t errlen);
 	int    (*begin)(void *model, const struct sim_stage *stage);
@@ -81,10 +85,14 @@ struct sim_tier_ops {
 	void   (*free)(void *model);
 };
 
-/* The registry, in listing order.  One line per tier. */
+/* The registry, in listing order.  One line per tier.  `dem` (tier_dem.c):
+ * the mechanics from grains (a DEM box between plastic slabs, a servo
+ * platen to each stress) and Kozeny-Carman on the measured pack; no fines
+ * and no fluid grid (those are the cfd-dem tier's). */
 #define SIM_TIERS(X) \
 	X(analytic) \
-	X(continuum)
+	X(continuum) \
+	X(dem)
 
 #define SIM_TIER_DECLARE(name) extern const struct sim_tier_ops sim_tier_##name;
 SIM_TIERS(SIM_TIER_DECLARE)
@@ -100,6 +108,13 @@ const struct sim_tier_ops *sim_tier_find(const char *name);
  * continuum; auto: continuum)" in err. */
 int sim_tier_lookup(const char *name, const struct sim_tier_ops **out,
 		    char *err, size_t errlen);
+
+/* The dem tier's extra outputs, process-wide (fracsim sets them): after
+ * each stage it settles, a report (dem_report.h: width, porosity profile,
+ * embedment per face, contact forces, coordination, crush flag) to
+ * `report`, and a legacy VTK snapshot vtk_dir/stageNN.vtk; its errors go
+ * to `report` too.  NULL: none (the default). */
+void sim_tier_dem_outputs(FILE *report, const char *vtk_dir);
 
 /* The default tier (never NULL). */
 const struct sim_tier_ops *sim_tier_default(void);

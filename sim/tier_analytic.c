@@ -65,6 +65,7 @@ const struct sim_tier_ops sim_tier_analytic = {
 	.name = "analytic",
 	.summary = "closed-form steady state of each stage",
 	.turbulence = false,
+	.fines = true,
 	.create = a_create,
 	.begin = a_begin,
 	.step = a_step,

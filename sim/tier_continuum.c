@@ -67,6 +67,7 @@ const struct sim_tier_ops sim_tier_continuum = {
 	.name = "continuum",
 	.summary = "transient finite volumes along the cell",
 	.turbulence = false,
+	.fines = true,
 	.create = c_create,
 	.begin = c_begin,
 	.step = c_step,

@@ -25,6 +25,7 @@ unit_tests = {
   'sim/faults'     : [fracsim_dep],
   'sim/dem'        : [dem_dep, fracsim_dep],
   'sim/dem_report' : [dem_dep, fracsim_dep],
+  'sim/tier_dem'   : [fracsim_dep],
   'sim/cfd_frac'   : [cfd_dep],
   'sim/cfd_solve'  : [cfd_dep],
   'sim/cfd_pack'   : [cfd_dep],

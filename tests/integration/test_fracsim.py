@@ -97,12 +97,12 @@ for tier in ["continuum", "analytic"]:
 # --- tiers come from the registry: an unknown one names those registered ---
 for tier in ["cfd-dem", "bogus"]:
     p = fracsim("run", "etc/scenes/v1-fines.ini", "--fidelity", tier)
-    want = "no tier '%s' (registered: analytic, continuum; auto: continuum)" % tier
+    want = "no tier '%s' (registered: analytic, continuum, dem; auto: continuum)" % tier
     check(p.returncode == 2 and want in p.stderr and p.stdout == "",
           "--fidelity %s: refused, naming the registered tiers (rc %d: %s)"
           % (tier, p.returncode, p.stderr.strip()))
 p = fracsim("help")
-check("TIER: analytic, continuum (auto: continuum)" in p.stdout, "help lists the tiers")
+check("TIER: analytic, continuum, dem (auto: continuum)" in p.stdout, "help lists the tiers")
 # a scene asking for cfd-dem (not built): the continuum tier answers, and says so,
 # unless --fidelity chose another tier
 cfd = write(os.path.join(work, "cfd.ini"),

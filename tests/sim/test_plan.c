@@ -57,6 +57,11 @@ skip_is_harmless(const char *rel, const char *const *kv, enum plan_mod m,
 	for (size_t k = 0; k < sim_tier_count(); k++) {
 		const struct sim_tier_ops *tier = sim_tier_at(k);
 
+		/* checked on the tiers that model the fines: the dem tier
+		 * settles every stage from grains whatever the plan skips, and
+		 * its runs take seconds (tests/sim/test_tier_dem.c covers it) */
+		if (!tier->fines)
+			continue;
 		p.force[m] = false;
 		assert_int_equal(plan_run(&s, &p, tier, a, NULL, NULL, 0), 0);
 		p.force[m] = true;

@@ -806,6 +806,11 @@ test_rig_on_every_tier(void **state)
 		struct cell_obs got[SCENE_MAX_STAGES];
 		struct rig *r = NULL;
 
+		/* the checks below are of the fines' books; a tier without fines
+		 * (dem) runs on the rig in tests/sim/test_tier_dem.c */
+		if (!tier->fines)
+			continue;
+
 		plan_make(&p, &s);
 		assert_int_equal(plan_run(&s, &p, tier, want, NULL, err, sizeof(err)), 0);
 		assert_int_equal(rig_new_tier(&r, &s, tier, 1, err, sizeof(err)), 0);

@@ -20,10 +20,11 @@ test_registry(void **state)
 	char names[256];
 
 	(void)state;
-	assert_int_equal(sim_tier_count(), 2);
+	assert_int_equal(sim_tier_count(), 3);
 	assert_ptr_equal(sim_tier_at(0), &sim_tier_analytic);
 	assert_ptr_equal(sim_tier_at(1), &sim_tier_continuum);
-	assert_null(sim_tier_at(2));
+	assert_ptr_equal(sim_tier_at(2), &sim_tier_dem);
+	assert_null(sim_tier_at(3));
 	for (size_t i = 0; i < sim_tier_count(); i++) {
 		const struct sim_tier_ops *t = sim_tier_at(i);
 
@@ -38,7 +39,7 @@ test_registry(void **state)
 	assert_null(sim_tier_find("Analytic"));
 	assert_null(sim_tier_find(NULL));
 	sim_tier_names(names, sizeof(names));
-	assert_string_equal(names, "analytic, continuum");
+	assert_string_equal(names, "analytic, continuum, dem");
 	sim_tier_names(names, 5);               /* truncated, still a string */
 	assert_string_equal(names, "anal");
 }
@@ -54,7 +55,7 @@ test_lookup_error(void **state)
 			 FR_ENOTFOUND);
 	assert_null(t);
 	assert_string_equal(err, "no tier 'cfd-dem' (registered: analytic, "
-			    "continuum; auto: continuum)");
+			    "continuum, dem; auto: continuum)");
 	assert_int_equal(sim_tier_lookup("analytic", &t, err, sizeof(err)), 0);
 	assert_ptr_equal(t, &sim_tier_analytic);
 	assert_int_equal(sim_tier_lookup("auto", &t, NULL, 0), 0);
@@ -62,7 +63,8 @@ test_lookup_error(void **state)
 }
 
 /* [numerics] fidelity: auto and continuum give continuum, analytic gives
- * analytic, cfd-dem (not built) gives the default and says so. */
+ * analytic, dem gives dem, cfd-dem (not built) gives the default and says
+ * so. */
 static void
 test_for_scene(void **state)
 {
@@ -73,6 +75,7 @@ test_for_scene(void **state)
 		{ "analytic", "analytic", NULL },
 		{ "continuum", "continuum", NULL },
 		{ "cfd-dem", "continuum", "cfd-dem" },
+		{ "dem", "dem", NULL },
 	};
 	struct scene s;
 	char err[FR_ERRLEN] = "";
