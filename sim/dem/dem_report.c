@@ -5,7 +5,7 @@
 #include <string.h>
 #include "dem_impl.h"
 #include "dem_report.h"
-#include "../err.h"
+#include "err.h"
 
 double
 dem_sphere_slice(double r, double c, double a, double b)

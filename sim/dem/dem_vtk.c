@@ -5,7 +5,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "dem_vtk.h"
-#include "../err.h"
+#include "err.h"
 
 #define SAY(...) do { if (err != NULL && errlen > 0) snprintf(err, errlen, __VA_ARGS__); } while (0)
 

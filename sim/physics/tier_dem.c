@@ -57,10 +57,10 @@
 #include "tier.h"
 #include "err.h"
 #include "fluid.h"
-#include "dem/dem.h"
-#include "dem/dem_pack.h"
-#include "dem/dem_report.h"
-#include "dem/dem_vtk.h"
+#include "dem.h"
+#include "dem_pack.h"
+#include "dem_report.h"
+#include "dem_vtk.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
