@@ -178,6 +178,32 @@ p = subprocess.run([FRACSIM, "serve", "--listen", "127.0.0.1:0", "--registers",
 check(p.returncode == 2 and "etc/scenes/paper.ini" in p.stderr and "the default scene" in p.stderr,
       "serve without --scene away from the tree: the default scene is missing, exit 2 (%d: %s)"
       % (p.returncode, p.stderr.strip()))
+# --- the dem tier: per-stage grain report and VTK snapshots ParaView opens ---
+dem = write(os.path.join(work, "dem.ini"), "[scene]\nbase = %s\n[numerics]\ndem_box = 5\n"
+            "[schedule]\nstress = 5 MPa, 20 MPa\nhold = 10 min\n"
+            % os.path.join(SRC, "etc", "scenes", "paper.ini"))
+vtk = os.path.join(work, "vtk")
+os.mkdir(vtk)
+p = fracsim("run", dem, "--fidelity", "dem", "--vtk", vtk)
+check(p.returncode == 0, "run --fidelity dem --vtk exits 0 (%s)" % p.stderr.strip())
+for k in (1, 2):
+    check(re.search(r"^dem stage %d: s' [0-9.]+ MPa, \d+ grains" % k, p.stdout, re.M) is not None,
+          "dem stage %d report" % k)
+for what in ("embedment bottom", "contact forces", "coordination", "crush flag", "porosity profile"):
+    check(p.stdout.count(what) == 2, "dem report: %s per stage" % what)
+for k in (1, 2):
+    path = os.path.join(vtk, "stage%02d.vtk" % k)
+    text = open(path).read() if os.path.exists(path) else ""
+    m = re.search(r"^POINTS (\d+) double$", text, re.M)
+    check(text.startswith("# vtk DataFile Version 3.0\n") and "DATASET POLYDATA" in text and m,
+          "stage %d snapshot is legacy VTK polydata" % k)
+    for field in ("SCALARS radius double 1", "SCALARS id int 1", "SCALARS embedment double 1",
+                  "VECTORS velocity double", "POLYGONS 2 10"):
+        check(field in text, "stage %d snapshot has %s" % (k, field))
+check(sorted(os.listdir(vtk)) == ["stage01.vtk", "stage02.vtk"], "only the snapshots, no temporaries")
+p = fracsim("run", dem, "--fidelity", "dem", "--vtk", os.path.join(work, "nowhere"))
+check(p.returncode == 1 and "--vtk" in p.stderr and "nowhere" in p.stderr and p.stdout == "",
+      "--vtk to a missing directory: one-line error, nothing run (%s)" % p.stderr.strip())
 p = fracsim("frobnicate")
 check(p.returncode == 2 and "unknown verb" in p.stderr, "unknown verb: exit 2")
 finish()
