@@ -237,6 +237,11 @@ cmd_run(int argc, char **argv)
 		return 1;
 	if (o.tier == NULL)
 		o.tier = sim_tier_for_scene(&s, NULL);
+	if (o.vtk != NULL && o.tier != sim_tier_find("dem")) {
+		fprintf(stderr, "fracsim: --vtk %s: only the dem tier has grains to write "
+			"(this run's tier: %s)\n", o.vtk, o.tier->name);
+		return 2;
+	}
 	if (o.vtk != NULL && vtk_dir_ok(o.vtk) < 0)
 		return 1;
 	/* the dem tier's per-stage report (stderr under --json) and snapshots */

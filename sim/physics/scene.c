@@ -177,7 +177,8 @@ scene_defaults(struct scene *s)
 	s->er_velocity = 1;
 	s->er_time = 1;
 	/* the dem tier: a modulus ratio E/UCS of 200 (weak sandstones, Deere and
-	 * Miller 1966); hardness and strength: see tier_dem.c */
+	 * Miller 1966); the hardness multiple and the grain strength are
+	 * explained in tier_dem.c */
 	s->rock_modulus = 200 * s->ucs;
 	s->hardness = DEM_HARDNESS_DEFAULT;
 	s->grain_strength = 500e6;

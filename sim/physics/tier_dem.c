@@ -15,6 +15,10 @@
  *                      (scene.h) is the value that puts V2's 3000 MPa, 20/40
  *                      grains at 0.040 mm at 35 MPa (`fracsim embed`
  *                      prints the table it was read from)
+ * The crush flag (dem_report.h) counts the contacts whose mean contact
+ * pressure passes [proppant] strength (default 500 MPa: a stated
+ * placeholder of the order at which sand grains chip at contacts, not a
+ * value from the paper; nothing is broken, there is no crushing model).
  * The grains: diameters uniform over the mesh's sieve openings, Young's
  * modulus [proppant] modulus, Poisson 0.25 (grains and rock, stated, not
  * in the paper), restitution 0.5 and friction 0.5 (those of the LIGGGHTS

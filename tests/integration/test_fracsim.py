@@ -204,6 +204,9 @@ check(sorted(os.listdir(vtk)) == ["stage01.vtk", "stage02.vtk"], "only the snaps
 p = fracsim("run", dem, "--fidelity", "dem", "--vtk", os.path.join(work, "nowhere"))
 check(p.returncode == 1 and "--vtk" in p.stderr and "nowhere" in p.stderr and p.stdout == "",
       "--vtk to a missing directory: one-line error, nothing run (%s)" % p.stderr.strip())
+p = fracsim("run", dem, "--fidelity", "continuum", "--vtk", vtk)
+check(p.returncode == 2 and "only the dem tier" in p.stderr and p.stdout == "",
+      "--vtk on a tier without grains is refused (%s)" % p.stderr.strip())
 p = fracsim("frobnicate")
 check(p.returncode == 2 and "unknown verb" in p.stderr, "unknown verb: exit 2")
 finish()
