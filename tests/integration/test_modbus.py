@@ -23,7 +23,7 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import SRC, check, db, finish, fracrig, read, tmpdir, write  # noqa: E402
 
 FRACSIM = os.environ.get("FRACSIM", os.path.join(SRC, "build", "sim", "fracsim"))
@@ -374,54 +374,64 @@ for a, b in (("stress = 3 MPa to 27 MPa step 6 MPa", "stress = 3 MPa to 9 MPa st
 short = write(os.path.join(work, "short.ini"), short)
 # Stage 1 is at stress from about 940 s, measured over [1840, 2140] s at
 # the earliest; stage 2 from about 2520 s to at least 3720 s (each window
-# restart moves the ends later).  Each fault lands where it shows.  The
-# windows are in the served rig's time, under 0.2 s of wall time each, and
-# a client starved through one misses it: each lasts as long as it may
-# (bad data under the 60 s watchdog, which the client's ticks cannot outrun
-# (clock.h); the freeze is bad only after its 20 s stale_time; the spike
-# must stay under 5 ticks to be a spike, not a step).
+# restart moves the ends later).  Each fault lands where it shows.  Each
+# starts and ends on counts of the reads it concerns (faults.h), not on
+# the served rig's clock: a window of served time lasts under 0.2 s of
+# wall time, a client that a loaded machine starves through it never
+# sees it, and a client that lags the served clock sees it at another
+# point of its own test.  The driver reads each block once a tick: the
+# daq's inputs in one block, the pump's and the jack's holding and input
+# registers in two each, so `after` is the client's test time in seconds
+# for the daq's faults and twice it for the pump's and the jack's.  Every
+# count keeps the bad data under the 60 s watchdog: a drop refuses 3
+# reconnections of each of the 6 devices; the freeze is bad only after
+# its 20 s stale_time (45 reads of dp); the spike lasts 3 ticks (under 5
+# it is a spike, not a step); the stall and the leak last 30 ticks.
 TRANSIENT = """
 [fault drop]
 kind = drop
-at = 500 s
-duration = 45 s
+device = daq
+after = 500
+reads = 18
 [fault slow daq]
 kind = delay
 device = daq
 delay = 0.3 s
-at = 1300 s
-duration = 30 s
+after = 1300
+reads = 1
 [fault daq exception]
 kind = exception
 device = daq
 code = 4
-at = 2000 s
-duration = 45 s
+after = 2000
+reads = 30
 [fault frozen dp]
 kind = freeze
 channel = dp
-at = 2800 s
-duration = 60 s
+after = 2800
+reads = 45
 [fault dp spike]
 kind = spike
 channel = dp
 value = 50 kPa
-at = 3000 s
-duration = 4 s
+after = 3000
+reads = 3
 [fault lvdt dropout]
 kind = dropout
 channel = width_l
-at = 3150 s
-duration = 45 s
+after = 3150
+reads = 30
 [fault pump stall]
 kind = pump_stall
-at = 3300 s
-duration = 45 s
+device = pump
+after = 6600
+reads = 60
 [fault jack leak]
 kind = jack_leak
+device = jack
 value = 0.5 MPa/min
-at = 3450 s
-duration = 45 s
+after = 6900
+reads = 60
 """
 
 
@@ -441,10 +451,7 @@ def fault_run(name, faults, speed=FAULT_SPEED, **over):
     return p_, dbp, ev
 
 
-# The spike lasts 4 ticks of test time (a spike, not a step, is shorter
-# than 5); at 500x that is 8 ms of wall time, which a client delayed by a
-# busy machine can step over while it catches up.  250x doubles the margin.
-p, fdb, ev = fault_run("transient", TRANSIENT, speed=250)
+p, fdb, ev = fault_run("transient", TRANSIENT)
 check(p.returncode == 0, "the short recipe completes through transient faults (%s)" % p.stderr.strip())
 text = "\n".join("%s %s %s" % (e["level"], e["kind"], e["msg"]) for e in ev)
 for what, pat in (("connection drop", r"Connection reset by peer: device down"),
@@ -495,10 +502,10 @@ check(wd and down and 60 < wd[0]["t_s"] - down[-1]["t_s"] <= 61,
       "the watchdog trips at the first tick past 60 s (the config's) after comms were lost (%s)"
       % ([wd[0]["t_s"] - down[-1]["t_s"]] if wd and down else None))
 
-# Long enough (0.6 s of wall time) that a starved client reads inside it:
-# the first reading over max_dp ends the test, however long it would last.
+# Counted, so a starved client reads it: the first reading over max_dp
+# ends the test, however long it would last.
 p, fdb, ev = fault_run("over", "[fault overpressure]\nkind = spike\nchannel = dp\nvalue = 400 kPa\n"
-                       "at = 1500 s\nduration = 300 s\n")
+                       "after = 1500\nreads = 100\n")
 check(p.returncode != 0 and "exceeds max_dp" in p.stderr,
       "an overpressure ends the test (rc %d: %s)" % (p.returncode, p.stderr.strip()))
 with db(fdb) as con:
