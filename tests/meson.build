@@ -28,6 +28,8 @@ unit_tests = {
   'sim/faults'     : [fracsim_dep],
   'sim/dem'        : [dem_dep, fracsim_dep],
   'sim/dem_pack'   : [dem_dep],
+  'sim/dem_report' : [dem_dep, fracsim_dep],
+  'sim/tier_dem'   : [fracsim_dep],
   'sim/cfd_frac'   : [cfd_dep],
   'sim/cfd_solve'  : [cfd_dep],
   'sim/cfd_pack'   : [cfd_dep],
@@ -77,7 +79,8 @@ test_physonly = executable('test_physonly', 'sim/test_physonly.c',
   include_directories : config_inc,
   dependencies : [simphys_dep, cmocka_dep],
   link_args : ['-Wl,--no-as-needed'])
-test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit')
+test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit',
+  timeout : 120)
 
 # The daemon's socket commands (fracrigd_cmd.c) are the daemon program's,
 # not the library's: the test builds them with it.

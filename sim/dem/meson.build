@@ -4,6 +4,8 @@ omp_dep = dependency('openmp')
 libdem = static_library('dem',
   'dem.c', 'dem_force.c', 'dem_nlist.c', 'dem_pack.c', 'dem_bench.c',
   'dem_cache.c', 'dem_cell.c',
+  # what a stage reports, and its VTK snapshots
+  'dem_report.c', 'dem_vtk.c',
   include_directories : simbase_inc,
   dependencies : [m_dep, omp_dep],
   # sqrt without the errno branch, and selects instead of jumps in the

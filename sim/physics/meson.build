@@ -6,8 +6,10 @@ libsimphys = static_library('simphys',
   'fluid.c', 'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rig.c',
   # the physics tiers (tier.h): the registry, then one file per tier
   'tier.c', 'tier_analytic.c', 'tier_continuum.c',
-  dependencies : [simbase_dep])
+  # the dem tier: the mechanics from grains (the dem/ core, on the base alone)
+  'tier_dem.c',
+  dependencies : [simbase_dep, dem_dep])
 simphys_dep = declare_dependency(
   link_with : libsimphys,
   include_directories : include_directories('.'),
-  dependencies : [simbase_dep])
+  dependencies : [simbase_dep, dem_dep])

@@ -16,6 +16,7 @@
 #define _GNU_SOURCE             /* dl_iterate_phdr */
 #include <link.h>
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
@@ -71,6 +72,17 @@ paper(struct scene *s)
 		 dir != NULL && dir[0] ? dir : ".");
 	if (scene_load(s, path, err, sizeof(err)) != 0)
 		fail_msg("%s", err);
+	/* the dem tier on its smallest box (150 grains), to keep this quick */
+	s->dem_box = 5;
+}
+
+/* The tiers that solve the scene's laws (analytic, continuum) have the
+ * clean permeability k0 exp(alpha s'); the one without fines (dem) takes
+ * it from its own grains by Kozeny-Carman (tests/sim/test_tier_dem.c). */
+static bool
+scene_law_k(const struct sim_tier_ops *t)
+{
+	return t->fines;
 }
 
 static void
@@ -108,8 +120,9 @@ test_every_tier_through_the_planner(void **state)
 			double q = s.sched.st[i].flow;
 
 			assert_true(o->eff_stress > 0 && o->dp > 0 && q > 0);
-			rel_close(tier->name, i + 1, "k_clean", o->k_clean,
-				  s.k0 * exp(s.alpha * o->eff_stress), 1e-9);
+			if (scene_law_k(tier))
+				rel_close(tier->name, i + 1, "k_clean", o->k_clean,
+					  s.k0 * exp(s.alpha * o->eff_stress), 1e-9);
 			rel_close(tier->name, i + 1, "kw", o->conductivity,
 				  o->viscosity * q * s.length / (s.width * o->dp), 1e-9);
 		}
@@ -143,8 +156,9 @@ test_rig_on_every_tier(void **state)
 		rig_observe(r, &o);
 		rel_close(tier->name, 0, "stress", f.v[CH_STRESS], 10 * MPA, 0.01);
 		assert_true(o.width < s.pack_width);
-		rel_close(tier->name, 0, "k_clean", o.k_clean,
-			  s.k0 * exp(s.alpha * o.eff_stress), 1e-9);
+		if (scene_law_k(tier))
+			rel_close(tier->name, 0, "k_clean", o.k_clean,
+				  s.k0 * exp(s.alpha * o.eff_stress), 1e-9);
 		rig_free(r);
 	}
 }
