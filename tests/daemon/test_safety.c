@@ -10,20 +10,12 @@
 #include "err.h"
 #include "fake_drv.h"
 #include "safety.h"
+#include "tc_rigconf.h"
 
 static void
 conf(struct rigconf *c)
 {
-	memset(c, 0, sizeof *c);
-	snprintf(c->path, sizeof c->path, "etc/fracrig.conf");
-	c->max_stress = 35e6;
-	c->max_inlet_pressure = 3e6;
-	c->max_dp = 340e3;
-	c->max_temperature = 423.15;
-	c->max_flow = 400e-6 / 60;
-	c->max_ramp = 5e6 / 60;
-	c->max_stirrer = 20;
-	c->safe_pump_stop = 1;
+	tc_rigconf_limits(c, "etc/fracrig.conf");
 }
 
 static void

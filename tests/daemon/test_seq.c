@@ -21,6 +21,7 @@
 #include "seq.h"
 #include "store.h"
 #include "tc.h"
+#include "tc_rigconf.h"
 
 struct fx {
 	char dir[64];
@@ -65,22 +66,13 @@ make_recipe(struct recipe *r)
 static void
 make_conf(struct rigconf *c)
 {
-	memset(c, 0, sizeof *c);
-	snprintf(c->path, sizeof c->path, "rig.conf");
-	c->max_stress = 35e6;
-	c->max_inlet_pressure = 3e6;
-	c->max_dp = 340e3;
-	c->max_temperature = 423.15;
-	c->max_flow = 400e-6 / 60;
-	c->max_ramp = 5e6 / 60;
-	c->max_stirrer = 20;
+	tc_rigconf_limits(c, "rig.conf");
 	c->u_dp = 70;
 	c->u_flow = 0.01e-6 / 60;
 	c->u_temp = 0.1;
 	c->u_lvdt = 1e-6;
 	c->u_length = 1e-4;
 	c->u_width = 1e-4;
-	c->safe_pump_stop = 1;
 }
 
 static int
