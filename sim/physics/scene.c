@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 #include <stdarg.h>
 #include "scene.h"
+#include "tier.h"
 #include "conf.h"
 #include "units.h"
 #include "err.h"
@@ -29,9 +30,18 @@ struct wrap {
 	struct sched_raw raw;
 };
 
+/* "auto", then the tiers' names from the registry (tier.h), so a new tier
+ * needs no line here. */
+#define FID_NAME(id, str) str,
+#define FID_PLANNED(str) str,
 static const char *const fidelities[] = {
-	"auto", "analytic", "continuum", "cfd-dem", "dem", NULL
+	"auto", SIM_TIERS(FID_NAME) SIM_TIERS_PLANNED(FID_PLANNED) NULL
 };
+#undef FID_NAME
+#undef FID_PLANNED
+#define FID_HINT(id, str) ", " str
+#define FID_PLANNED_HINT(str) ", " str " (not built yet)"
+#define FID_HINTS "auto" SIM_TIERS(FID_HINT) SIM_TIERS_PLANNED(FID_PLANNED_HINT)
 
 #define S(f) (offsetof(struct wrap, s) + offsetof(struct scene, f))
 #define NB NAN
@@ -90,7 +100,7 @@ static const struct conf_key keys[] = {
 	Q("rock", "erosion_velocity", UNITS_NONE, er_velocity, "a velocity in m/s such as 0.022"),
 	Q("rock", "erosion_time", UNITS_TIME, er_time, "a time such as 1 s"),
 	{ "numerics", "fidelity", CONF_CHOICE, UNITS_NONE, offsetof(struct wrap, fidelity),
-	  0, 0, 0, fidelities, 0, NB, NB, "auto, analytic, continuum, cfd-dem or dem" },
+	  0, 0, 0, fidelities, 0, NB, NB, FID_HINTS },
 	{ "numerics", "cells", CONF_INT, UNITS_NONE, offsetof(struct wrap, cells),
 	  0, 0, 0, NULL, 0, 4, 10000, "a whole number of cells in 4..10000" },
 	Q("numerics", "cfl", UNITS_NONE, cfl, "a Courant number in (0, 1]"),
@@ -508,7 +518,7 @@ wrap_out(struct scene *s, const struct wrap *w)
 
 	*s = w->s;
 	s->cells = (int)w->cells;
-	s->fidelity = (enum fidelity)w->fidelity;
+	s->fidelity = w->fidelity;
 	if (!s->visc_auto && isnan(s->viscosity)) {
 		s->visc_auto = old.visc_auto;
 		s->viscosity = old.viscosity;
@@ -884,9 +894,9 @@ scene_set(struct scene *s, const char *section, const char *key,
 }
 
 const char *
-scene_fidelity_name(enum fidelity f)
+scene_fidelity_name(int f)
 {
-	if ((int)f < 0 || (size_t)f >= sizeof(fidelities) / sizeof(fidelities[0]) - 1)
+	if (f < 0 || (size_t)f >= sizeof(fidelities) / sizeof(fidelities[0]) - 1)
 		return "?";
 	return fidelities[f];
 }

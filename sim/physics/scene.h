@@ -68,7 +68,11 @@
 #include <stddef.h>
 #include <stdint.h>
 
-enum fidelity { FID_AUTO = 0, FID_ANALYTIC, FID_CONTINUUM, FID_CFD_DEM, FID_DEM };
+/* A scene's [numerics] fidelity: an index into the names scene.c accepts,
+ * "auto" (FID_AUTO), then every registered tier and every planned one, in
+ * tier.h's order; scene_fidelity_name gives the name, and the tier is
+ * looked up by it. */
+#define FID_AUTO 0
 
 #define SCENE_MAX_STAGES 32
 
@@ -165,7 +169,7 @@ struct scene {
 	struct scene_schedule sched;
 
 	/* numerics */
-	enum fidelity fidelity;
+	int    fidelity;         /* FID_AUTO or a tier name's index (above) */
 	int    cells;            /* finite volumes along the length */
 	double cfl;              /* Courant number of the explicit transport */
 };
@@ -223,8 +227,9 @@ double scene_fines_conc(const struct scene *s, double w);
 /* Physical consistency; the message names the key and value. */
 int scene_validate(const struct scene *s, char *err, size_t errlen);
 
-/* The [numerics] fidelity as the file spells it ("auto", "analytic",
- * "continuum", "cfd-dem", "dem"); tier.h looks the tier up by that name. */
-const char *scene_fidelity_name(enum fidelity f);
+/* The [numerics] fidelity as the file spells it ("auto", or a name of
+ * tier.h's SIM_TIERS or SIM_TIERS_PLANNED); "?" for an index out of range.
+ * tier.h looks the tier up by that name. */
+const char *scene_fidelity_name(int f);
 
 #endif

@@ -6,7 +6,7 @@
 #include "tier.h"
 #include "err.h"
 
-#define SIM_TIER_ENTRY(name) &sim_tier_##name,
+#define SIM_TIER_ENTRY(name, str) &sim_tier_##name,
 static const struct sim_tier_ops *const registry[] = {
 	SIM_TIERS(SIM_TIER_ENTRY)
 };

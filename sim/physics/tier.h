@@ -35,11 +35,12 @@
  *
  * Adding a tier: write tier_NAME.c defining
  *     const struct sim_tier_ops sim_tier_NAME = { 1, "NAME", ... };
- * list it in sim/physics/meson.build, and add X(NAME) to SIM_TIERS below (the
- * registry line).  Nothing else names it: `--fidelity NAME` and a scene's
- * `[numerics] fidelity = NAME` find it by name.  (A scene's fidelity is
- * parsed by scene.c from a fixed list, so a name not on that list must be
- * added there too.)
+ * list it in sim/physics/meson.build, and add X(NAME, "NAME") to SIM_TIERS
+ * below (the registry line: the C identifier, then the name, which must be
+ * the ops table's; a name may hold '-', an identifier '_').  Nothing else
+ * names it: `--fidelity NAME` and a scene's `[numerics] fidelity = NAME`
+ * find it by name, and scene.c builds the names it accepts from this list
+ * (test_tier checks the two agree).
  *
  * Names: "auto" is not a tier; it means SIM_TIER_DEFAULT.  A name the
  * scene may ask for but no tier answers (cfd-dem, not built yet) is not
@@ -90,11 +91,17 @@ struct sim_tier_ops {
  * platen to each stress) and Kozeny-Carman on the measured pack; no fines
  * and no fluid grid (those are the cfd-dem tier's). */
 #define SIM_TIERS(X) \
-	X(analytic) \
-	X(continuum) \
-	X(dem)
+	X(analytic, "analytic") \
+	X(continuum, "continuum") \
+	X(dem, "dem")
 
-#define SIM_TIER_DECLARE(name) extern const struct sim_tier_ops sim_tier_##name;
+/* Names a scene may ask for that no tier answers yet: scene.c accepts them,
+ * and sim_tier_for_scene answers with the default and says what was
+ * missing.  A tier that gets built moves from here to SIM_TIERS. */
+#define SIM_TIERS_PLANNED(X) \
+	X("cfd-dem")
+
+#define SIM_TIER_DECLARE(name, str) extern const struct sim_tier_ops sim_tier_##name;
 SIM_TIERS(SIM_TIER_DECLARE)
 #undef SIM_TIER_DECLARE
 

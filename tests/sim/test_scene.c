@@ -119,7 +119,7 @@ test_set(void **state)
 	assert_int_equal(s.cells, 200);
 	assert_int_equal(scene_set(&s, "numerics", "fidelity", "continuum", err,
 				   sizeof(err)), 0);
-	assert_int_equal(s.fidelity, FID_CONTINUUM);
+	assert_string_equal(scene_fidelity_name(s.fidelity), "continuum");
 	assert_int_equal(scene_validate(&s, err, sizeof(err)), 0);
 	assert_true(scene_set(&s, "fines", "sise", "10 um", err, sizeof(err)) < 0);
 	assert_non_null(strstr(err, "unknown key 'sise'"));

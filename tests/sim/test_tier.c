@@ -95,7 +95,27 @@ test_for_scene(void **state)
 			assert_string_equal(missing, cases[i].missing);
 		assert_string_equal(scene_fidelity_name(s.fidelity), cases[i].fid);
 	}
-	assert_string_equal(scene_fidelity_name((enum fidelity)99), "?");
+	assert_string_equal(scene_fidelity_name(99), "?");
+
+	/* The names a scene accepts come from the registry line (tier.h), so
+	 * every registered tier is one a scene can ask for by its ops name,
+	 * and it answers (a mismatch between X(id, "name") and the ops table's
+	 * name would answer with the default and a missing name). */
+	for (size_t i = 0; i < sim_tier_count(); i++) {
+		const char *name = sim_tier_at(i)->name, *missing = "unset";
+
+		scene_defaults(&s);
+		assert_int_equal(scene_set(&s, "numerics", "fidelity", name, err,
+					   sizeof(err)), 0);
+		assert_ptr_equal(sim_tier_for_scene(&s, &missing), sim_tier_at(i));
+		assert_null(missing);
+	}
+	/* and a name nothing registers or plans is refused, naming them all */
+	scene_defaults(&s);
+	assert_true(scene_set(&s, "numerics", "fidelity", "lbm", err, sizeof(err)) < 0);
+	for (size_t i = 0; i < sim_tier_count(); i++)
+		assert_non_null(strstr(err, sim_tier_at(i)->name));
+	assert_non_null(strstr(err, "cfd-dem"));
 }
 
 static int
