@@ -41,7 +41,7 @@
  *               erosion_velocity [m/s, a bare number: units.h has no velocity
  *               dimension] (critical superficial velocity at the
  *               faces), erosion_time [s]
- *   [numerics]  fidelity (auto|analytic|continuum|cfd-dem|dem), cells (integer),
+ *   [numerics]  fidelity (auto or a tier name of tier.h), cells (integer),
  *               cfl [-], dem_box [-] (the dem tier's box side across the
  *               flow and the height, in median grain diameters)
  *   [rock]      (also, the dem tier) modulus [Pa] (the slabs' Young's
