@@ -463,6 +463,24 @@ nomem:
 	return FR_ENOMEM;
 }
 
+/* inih passes an indented line after a key as another value of that key
+ * (INI_ALLOW_MULTILINE): refuse it, naming the line it would continue.
+ * True (reason set) when it does. */
+static bool
+continues(const struct ctx *c, const struct seen *prev, const char *section,
+	  const char *key, char *reason, size_t n)
+{
+	if (c->curlen > 0 && (c->cur[0] == ' ' || c->cur[0] == '\t') &&
+	    prev != NULL && strcmp(prev->section, section) == 0 &&
+	    strcmp(prev->key, key) == 0) {
+		fr_seterr(reason, n, "indented line continues the value of '%s' "
+		    "from line %d; multi-line values are not allowed (remove "
+		    "the leading blanks)", key, prev->line);
+		return true;
+	}
+	return false;
+}
+
 /* Take one key=value inih found on line c->line. */
 static int
 take(struct ctx *c, const char *section, const char *key, const char *value,
@@ -473,16 +491,8 @@ take(struct ctx *c, const char *section, const char *key, const char *value,
 	const struct conf_key *k;
 	int rc;
 
-	/* inih passes an indented line after a key as another value of
-	 * that key (INI_ALLOW_MULTILINE). */
-	if (c->curlen > 0 && (c->cur[0] == ' ' || c->cur[0] == '\t') &&
-	    prev != NULL && strcmp(prev->section, section) == 0 &&
-	    strcmp(prev->key, key) == 0) {
-		fr_seterr(reason, n, "indented line continues the value of '%s' "
-		    "from line %d; multi-line values are not allowed (remove "
-		    "the leading blanks)", key, prev->line);
+	if (continues(c, prev, section, key, reason, n))
 		return FR_EPARSE;
-	}
 	if (dup != NULL) {
 		fr_seterr(reason, n, "duplicate key (first given on line %d)",
 		    dup->line);
@@ -519,12 +529,7 @@ scan_take(struct ctx *c, const char *section, const char *key, const char *value
 	const struct seen *prev = c->nseen ? &c->seen[c->nseen - 1] : NULL;
 	int rc;
 
-	if (c->curlen > 0 && (c->cur[0] == ' ' || c->cur[0] == '\t') &&
-	    prev != NULL && strcmp(prev->section, section) == 0 &&
-	    strcmp(prev->key, key) == 0) {
-		fr_seterr(reason, n, "indented line continues the value of '%s' "
-		    "from line %d; multi-line values are not allowed (remove "
-		    "the leading blanks)", key, prev->line);
+	if (continues(c, prev, section, key, reason, n)) {
 		*rcp = FR_EPARSE;
 		return 0;
 	}

@@ -25,9 +25,10 @@ cmp_double(const void *a, const void *b)
 	return (x > y) - (x < y);
 }
 
-/* The thickness axis of wall w, or -1 if its normal is not along one. */
-static int
-wall_axis(const struct dem_wall *W)
+/* The axis a wall's normal lies along (dem_report.h); the VTK writer uses
+ * it too. */
+int
+dem_wall_axis(const struct dem_wall *W)
 {
 	for (int a = 0; a < 3; a++)
 		if (fabs(fabs(W->n[a]) - 1.0) < 1e-12)
@@ -101,8 +102,8 @@ dem_report(const struct dem *d, const struct dem_report_spec *spec,
 		return FR_EINVAL;
 	W0 = &d->wall[spec->wall_lo];
 	W1 = &d->wall[spec->wall_hi];
-	o->axis = wall_axis(W0);
-	if (o->axis < 0 || wall_axis(W1) != o->axis || W0->n[o->axis] * W1->n[o->axis] > 0)
+	o->axis = dem_wall_axis(W0);
+	if (o->axis < 0 || dem_wall_axis(W1) != o->axis || W0->n[o->axis] * W1->n[o->axis] > 0)
 		return FR_EINVAL;
 	/* the plane n.x = off, n = +-e_axis, sits at axis coordinate off n[axis] */
 	{

@@ -87,4 +87,9 @@ int dem_report(const struct dem *d, const struct dem_report_spec *spec,
  * b (a <= b) of one axis, m3. */
 double dem_sphere_slice(double r, double c, double a, double b);
 
+/* The axis (0, 1, 2) a plane wall's normal lies along, or -1 if it lies
+ * along none (a slab wall of the report and the VTK writer must be
+ * axis-aligned). */
+int dem_wall_axis(const struct dem_wall *W);
+
 #endif

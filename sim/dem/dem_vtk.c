@@ -5,18 +5,10 @@
 #include <string.h>
 #include <unistd.h>
 #include "dem_vtk.h"
+#include "dem_report.h"
 #include "err.h"
 
 #define SAY(...) do { if (err != NULL && errlen > 0) snprintf(err, errlen, __VA_ARGS__); } while (0)
-
-static int
-wall_axis(const struct dem_wall *W)
-{
-	for (int a = 0; a < 3; a++)
-		if (fabs(fabs(W->n[a]) - 1.0) < 1e-12)
-			return a;
-	return -1;
-}
 
 static int
 drawn(const struct dem *d)
@@ -24,7 +16,7 @@ drawn(const struct dem *d)
 	int m = 0;
 
 	for (int w = 0; w < d->nwall; w++)
-		m += wall_axis(&d->wall[w]) >= 0;
+		m += dem_wall_axis(&d->wall[w]) >= 0;
 	return m;
 }
 
@@ -32,7 +24,7 @@ drawn(const struct dem *d)
 static void
 corners(const struct dem *d, const struct dem_wall *W, double c[4][3])
 {
-	const int a = wall_axis(W), b1 = (a + 1) % 3, b2 = (a + 2) % 3;
+	const int a = dem_wall_axis(W), b1 = (a + 1) % 3, b2 = (a + 2) % 3;
 	const double at = W->off * W->n[a];
 	static const int u[4] = { 0, 1, 1, 0 }, v[4] = { 0, 0, 1, 1 };
 
@@ -69,7 +61,7 @@ write_body(FILE *fp, const struct dem *d, const char *title)
 	for (size_t i = 0; i < n; i++)
 		fprintf(fp, "%.17g %.17g %.17g\n", d->x[i], d->y[i], d->z[i]);
 	for (int w = 0; w < d->nwall; w++) {
-		if (wall_axis(&d->wall[w]) < 0)
+		if (dem_wall_axis(&d->wall[w]) < 0)
 			continue;
 		corners(d, &d->wall[w], c);
 		for (int k = 0; k < 4; k++)
@@ -103,7 +95,7 @@ write_body(FILE *fp, const struct dem *d, const char *title)
 	for (int w = 0; w < d->nwall; w++) {
 		const struct dem_wall *W = &d->wall[w];
 
-		if (wall_axis(W) < 0)
+		if (dem_wall_axis(W) < 0)
 			continue;
 		for (int k = 0; k < 4; k++)
 			fprintf(fp, "%.17g %.17g %.17g\n", W->vel * W->n[0], W->vel * W->n[1],
