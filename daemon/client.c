@@ -446,6 +446,9 @@ client_verb(const struct cli_verb *v, int argc, char **argv)
 		char msg[1024];
 
 		log_msg(LOG_ERR, "%s", cli_safe_text(sget(rep, "error"), msg, sizeof msg));
+		/* bad input (a recipe refused): 2, as `fracrig run` exits */
+		if (json_is_true(json_object_get(rep, "input")))
+			code = 2;
 		json_decref(rep);
 		goto out;
 	}

@@ -219,9 +219,17 @@ cmd_start(struct dmn *g, json_t *req)
 	for (char *p = name; *p; p++)
 		if ((unsigned char)*p < 0x20 || *p == 0x7f)
 			*p = '?';
+	/* A recipe refused by its own checks or the rig's limits is bad input
+	 * ("input": true), so the client exits 2 as `fracrig run` does. */
 	if (run_recipe_from_text(&r, json_string_value(jtext), name, err, sizeof err) < 0 ||
-	    safety_check_recipe(&g->c, &r, err, sizeof err) < 0 ||
-	    run_open_driver(&g->c, &d, err, sizeof err) != 0) {
+	    safety_check_recipe(&g->c, &r, err, sizeof err) < 0) {
+		json_t *rep = ctl_error("%s", err);
+
+		recipe_clear(&r);
+		json_object_set_new(rep, "input", json_true());
+		return rep;
+	}
+	if (run_open_driver(&g->c, &d, err, sizeof err) != 0) {
 		recipe_clear(&r);
 		return ctl_error("%s", err);
 	}

@@ -142,8 +142,9 @@ test_idle(void **state)
 	refused(ask(fx, "abort", NULL), "abort: no test is running");
 	refused(ask(fx, "start", "{s:s}", "recipe", "/etc/passwd"),
 		"start: needs \"text\": the recipe's text");
-	refused(ask(fx, "start", "{s:s, s:s}", "recipe", "bad.ini", "text", "[test]\nname\n"),
-		"bad.ini:2:");
+	j = ask(fx, "start", "{s:s, s:s}", "recipe", "bad.ini", "text", "[test]\nname\n");
+	assert_true(json_is_true(json_object_get(j, "input")));  /* bad input: exit 2 */
+	refused(j, "bad.ini:2:");
 	/* No such command: control.c answers it, listing the table. */
 	assert_null(ask(fx, "teleport", NULL));
 }
@@ -167,7 +168,9 @@ test_a_test(void **state)
 	assert_int_equal(num(j, "n_stages"), 2);
 	json_decref(j);
 	assert_true(fx->g.running);
-	refused(ask(fx, "start", "{s:s}", "text", tc_recipe_short), "is running (abort it first)");
+	j = ask(fx, "start", "{s:s}", "text", tc_recipe_short);
+	assert_null(json_object_get(j, "input"));      /* the rig's state, not the input */
+	refused(j, "is running (abort it first)");
 	for (int i = 0; i < 10; i++)
 		dmn_tick(&fx->g);
 	j = ask(fx, "status", NULL);

@@ -190,6 +190,11 @@ else:
     print("SKIP: the socket-group test needs root and useradd (creates two throw-away users)")
 
 # --- start, status, pause, resume, watch through the client -----------------
+# a recipe the daemon refuses is bad input: exit 2, as `fracrig run` exits
+p = client(d, "start", recipe(tmpdir(), hold="1e6 h"))
+check(p.returncode == 2 and "longer than 1000 h" in p.stderr,
+      "fracrig start of a recipe with a 1e6 h hold: exit 2 with the range (%d: %r)"
+      % (p.returncode, p.stderr))
 p = client(d, "start", rec)
 check(p.returncode == 0 and p.stdout.startswith("test 1 started"), "fracrig start: %r %r" % (p.stdout, p.stderr))
 p = client(d, "start", rec)
