@@ -19,15 +19,15 @@
 #include "drv_replay.h"
 #include "store.h"
 #include "tc.h"
+#include "tc_store.h"
 
 /* More than two of the backend's chunks (4096 frames), not a multiple. */
 #define NFRAMES 8292
 #define ODD     4200         /* the frame whose recorded stress set point differs */
 
 struct fx {
-	char          dir[256], db[320];
-	struct store *st;
-	int64_t       id, other;
+	struct tc_db db;             /* the recording's store */
+	int64_t      id, other;
 };
 
 static double
@@ -56,24 +56,21 @@ static int
 setup(void **state)
 {
 	struct fx *fx = calloc(1, sizeof *fx);
-	char err[FR_ERRLEN];
 	struct frame f;
 
 	assert_non_null(fx);
-	assert_int_equal(tc_tmpdir(fx->dir, sizeof fx->dir, "replay"), 0);
-	snprintf(fx->db, sizeof fx->db, "%s/t.db", fx->dir);
-	assert_int_equal(store_open(&fx->st, fx->db, err, sizeof err), 0);
-	fx->id = begin(fx->st);
+	tc_db_open(&fx->db, "replay");
+	fx->id = begin(fx->db.st);
 	for (int i = 0; i < NFRAMES; i++) {
 		f.t = i;
 		for (int c = 0; c < CH_COUNT; c++)
 			f.v[c] = NAN;
 		f.v[CH_DP] = 1000.0 + i;
 		f.v[CH_STRESS_SP] = sp_at(i);
-		assert_int_equal(store_frame(fx->st, fx->id, i, 0, 1, &f), 0);
+		assert_int_equal(store_frame(fx->db.st, fx->id, i, 0, 1, &f), 0);
 	}
-	assert_int_equal(store_flush(fx->st), 0);
-	fx->other = begin(fx->st);
+	assert_int_equal(store_flush(fx->db.st), 0);
+	fx->other = begin(fx->db.st);
 	*state = fx;
 	return 0;
 }
@@ -83,8 +80,7 @@ teardown(void **state)
 {
 	struct fx *fx = *state;
 
-	store_close(fx->st);
-	assert_int_equal(tc_rmtree(fx->dir), 0);
+	tc_db_close(&fx->db);
 	free(fx);
 	return 0;
 }
@@ -106,7 +102,7 @@ static void
 test_no_frames(void **state)
 {
 	struct fx *fx = *state;
-	struct drv_replay_conf rp = { .store = fx->st, .test = fx->other, .t0 = -1e300 };
+	struct drv_replay_conf rp = { .store = fx->db.st, .test = fx->other, .t0 = -1e300 };
 	struct drv_config cfg = { .conf = &rp };
 	struct drv *d = NULL;
 	char err[FR_ERRLEN];
@@ -121,7 +117,7 @@ test_no_frames(void **state)
 static void
 replay_from(struct fx *fx, double t0, int first)
 {
-	struct drv_replay_conf rp = { .store = fx->st, .test = fx->id, .t0 = t0 };
+	struct drv_replay_conf rp = { .store = fx->db.st, .test = fx->id, .t0 = t0 };
 	struct drv_config cfg = { .conf = &rp };
 	struct drv *d = NULL;
 	struct frame f;
@@ -136,7 +132,7 @@ replay_from(struct fx *fx, double t0, int first)
 		assert_true(f.t == i);
 		assert_true(f.v[CH_DP] == 1000.0 + i);
 		assert_true(isnan(f.v[CH_FLOW]));
-		assert_int_equal(store_frame(fx->st, fx->other, i, 0, 1, &f), 0);
+		assert_int_equal(store_frame(fx->db.st, fx->other, i, 0, 1, &f), 0);
 		assert_int_equal(drv_advance(d, 1.0), 0);
 	}
 	assert_int_equal(drv_read_frame(d, &f), FR_EDRIVER);
@@ -163,7 +159,7 @@ static void
 test_mismatch_names_the_frame(void **state)
 {
 	struct fx *fx = *state;
-	struct drv_replay_conf rp = { .store = fx->st, .test = fx->id, .t0 = -1e300 };
+	struct drv_replay_conf rp = { .store = fx->db.st, .test = fx->id, .t0 = -1e300 };
 	struct drv_config cfg = { .conf = &rp };
 	struct drv *d = NULL;
 	struct frame f;
@@ -191,7 +187,7 @@ static void
 test_whole_chunks(void **state)
 {
 	struct fx *fx = *state;
-	struct drv_replay_conf rp = { .store = fx->st, .test = fx->other, .t0 = -1e300 };
+	struct drv_replay_conf rp = { .store = fx->db.st, .test = fx->other, .t0 = -1e300 };
 	struct drv_config cfg = { .conf = &rp };
 	struct drv *d = NULL;
 	struct frame f;
@@ -203,9 +199,9 @@ test_whole_chunks(void **state)
 		for (int c = 0; c < CH_COUNT; c++)
 			f.v[c] = NAN;
 		f.v[CH_DP] = 7.0 * i;
-		assert_int_equal(store_frame(fx->st, fx->other, i, 0, 1, &f), 0);
+		assert_int_equal(store_frame(fx->db.st, fx->other, i, 0, 1, &f), 0);
 	}
-	assert_int_equal(store_flush(fx->st), 0);
+	assert_int_equal(store_flush(fx->db.st), 0);
 	assert_int_equal(drv_open(&d, "replay", &cfg, err, sizeof err), 0);
 	for (int i = 0; i < n; i++) {
 		if (drv_read_frame(d, &f) != 0)
