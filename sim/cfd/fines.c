@@ -1,27 +1,917 @@
-/* fines.c -- stub: the contract is fines.h; the body follows. */
+/* fines.c -- fines as Lagrangian parcels through a frozen pack (fines.h
+ * has the model; this file the bookkeeping that makes it exact). */
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 #include "fines.h"
 #include "err.h"
 
-double fines_drag_factor(double re) { (void)re; return 1.0; }
-struct fines *fines_new(const struct fines_params *p, const struct cfd_pack *pk,
-			char *err, size_t errlen)
-{ (void)p; (void)pk; if (err) snprintf(err, errlen, "fines: not built yet"); return NULL; }
-void fines_free(struct fines *f) { (void)f; }
-int fines_set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
-{ (void)f; (void)pk; (void)err; (void)errlen; return FR_ESTATE; }
-int fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err, size_t errlen)
-{ (void)f; (void)U; (void)alpha; (void)err; (void)errlen; return FR_ESTATE; }
-long fines_inject(struct fines *f, double mass, char *err, size_t errlen)
-{ (void)f; (void)mass; (void)err; (void)errlen; return FR_ESTATE; }
-long fines_add(struct fines *f, const double x[3], const double v[3], char *err, size_t errlen)
-{ (void)f; (void)x; (void)v; (void)err; (void)errlen; return FR_ESTATE; }
-int fines_step(struct fines *f, double dt, char *err, size_t errlen)
-{ (void)f; (void)dt; (void)err; (void)errlen; return FR_ESTATE; }
-void fines_books(const struct fines *f, struct fines_books *b) { (void)f; (void)b; }
-const struct fines_parcel *fines_parcels(const struct fines *f, size_t *n) { (void)f; *n = 0; return NULL; }
-const double *fines_deposit(struct fines *f) { (void)f; return NULL; }
-int fines_profile(const struct fines *f, int nbins, enum fines_mech mech, double *prof, char *err, size_t errlen)
-{ (void)f; (void)nbins; (void)mech; (void)prof; (void)err; (void)errlen; return FR_ESTATE; }
-double fines_throat(const struct fines *f, size_t grain, const double n[3]) { (void)f; (void)grain; (void)n; return -1; }
-size_t fines_ngrains(const struct fines *f) { (void)f; return 0; }
+#define PI 3.14159265358979323846
+#define MAX_CONTACTS 4         /* per sub-step, then the parcel waits */
+#define MAX_BLOCKED  8         /* blocked sub-steps in a row: trapped */
+#define THROAT_SPAN  2         /* bins each side searched for the throat */
+
+struct fines {
+	struct fines_params p;
+	size_t  nc;
+	double  h[3], L[3];
+	/* the pack, copied: centres interleaved, radii; binned (CSR) */
+	size_t  ng;
+	double *gc, *gr;
+	double  rmin, rmax;
+	int     pper[3];
+	int     nb[3];
+	double  bh[3];
+	size_t *bstart, *blist;
+	/* the flow */
+	double *U, *alpha;
+	/* the parcels */
+	size_t  cap;
+	struct fines_parcel *pc;
+	long   *last;      /* the grain of the last contact, -1 none */
+	int    *blk;       /* sub-steps in a row that ended blocked */
+	double *path;      /* LAMBDA: path length left before capture, m */
+	size_t *act, nact; /* suspended slots, in slot order of arrival */
+	size_t *freel, nfree;
+	uint64_t *nret;    /* retained parcels per cell */
+	double *dep;
+	struct fines_books b;
+	double  carry;     /* injected mass not yet a whole parcel, kg */
+	uint64_t rng;
+	double  tau, gp[3], fadh, mm, vp;
+};
+
+static int
+fail(char *err, size_t errlen, int code, const char *fmt, double a, double b)
+{
+	if (err)
+		snprintf(err, errlen, fmt, a, b);
+	return code;
+}
+
+/* splitmix64: small, seedable with any value, good enough for the
+ * injection points and the capture draws. */
+static double
+urand(struct fines *f)
+{
+	uint64_t z = (f->rng += UINT64_C(0x9e3779b97f4a7c15));
+	z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
+	z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
+	z ^= z >> 31;
+	return ((double)(z >> 11) + 0.5) * 0x1.0p-53;
+}
+
+static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+double
+fines_drag_factor(double re)
+{
+	return re <= 0.1 ? 1.0 : 1.0 + 0.15 * pow(re, 0.687);
+}
+
+size_t fines_ngrains(const struct fines *f) { return f->ng; }
+
+void
+fines_books(const struct fines *f, struct fines_books *b)
+{
+	*b = f->b;
+}
+
+const struct fines_parcel *
+fines_parcels(const struct fines *f, size_t *n)
+{
+	*n = f->cap;
+	return f->pc;
+}
+
+static void
+free_pack(struct fines *f)
+{
+	free(f->gc); free(f->gr); free(f->bstart); free(f->blist);
+	f->gc = f->gr = NULL;
+	f->bstart = f->blist = NULL;
+	f->ng = 0;
+}
+
+void
+fines_free(struct fines *f)
+{
+	if (!f)
+		return;
+	free_pack(f);
+	free(f->U); free(f->alpha); free(f->pc); free(f->last); free(f->blk); free(f->path);
+	free(f->act); free(f->freel); free(f->nret); free(f->dep);
+	free(f);
+}
+
+static size_t
+cell_of(const struct fines *f, const double x[3])
+{
+	int i[3];
+	for (int a = 0; a < 3; a++) {
+		double s = floor((x[a] - f->p.lo[a]) / f->h[a]);
+		i[a] = s < 0 ? 0 : s >= f->p.n[a] ? f->p.n[a] - 1 : (int)s;
+	}
+	return (size_t)i[0] + (size_t)f->p.n[0] * ((size_t)i[1] + (size_t)f->p.n[1] * (size_t)i[2]);
+}
+
+static void
+fluid_at(const struct fines *f, size_t c, double u[3])
+{
+	for (int a = 0; a < 3; a++)
+		u[a] = f->U[3 * c + a] / f->alpha[c];
+}
+
+/* The bins of axis a within `span` of coordinate xa, each once. */
+static int
+axis_bins(const struct fines *f, int a, double xa, int span, int *out)
+{
+	int nb = f->nb[a], k = 0;
+	double s = floor((xa - f->p.lo[a]) / f->bh[a]);
+	int b;
+
+	if (2 * span + 1 >= nb) {
+		for (int i = 0; i < nb; i++)
+			out[k++] = i;
+		return k;
+	}
+	if (f->pper[a]) {
+		b = (int)(s - nb * floor(s / nb));
+	} else {
+		b = s < 0 ? 0 : s >= nb ? nb - 1 : (int)s;
+	}
+	for (int o = -span; o <= span; o++) {
+		int bi = b + o;
+		if (f->pper[a])
+			bi = (bi + nb) % nb;
+		else if (bi < 0 || bi >= nb)
+			continue;
+		out[k++] = bi;
+	}
+	return k;
+}
+
+/* d = c_g - x, by the nearest image on the pack's periodic axes. */
+static void
+rel(const struct fines *f, size_t g, const double x[3], double d[3])
+{
+	for (int a = 0; a < 3; a++) {
+		d[a] = f->gc[3 * g + a] - x[a];
+		if (f->pper[a])
+			d[a] -= f->L[a] * nearbyint(d[a] / f->L[a]);
+	}
+}
+
+/* Visit the grains of the bins within span of x: calls back with the
+ * grain index.  Written as a macro-free loop over a small index set. */
+#define FOR_GRAINS(f, x, span, g)                                              \
+	for (int ib_[3][2 * (span) + 1], nb_[3] = {                       \
+		     axis_bins(f, 0, (x)[0], span, ib_[0]),                    \
+		     axis_bins(f, 1, (x)[1], span, ib_[1]),                    \
+		     axis_bins(f, 2, (x)[2], span, ib_[2]) },                  \
+		 o_ = 0; o_ < nb_[0] * nb_[1] * nb_[2]; o_++)                  \
+		for (size_t b_ = (size_t)ib_[0][o_ % nb_[0]] +                 \
+			(size_t)f->nb[0] * ((size_t)ib_[1][(o_ / nb_[0]) % nb_[1]] + \
+			(size_t)f->nb[1] * (size_t)ib_[2][o_ / (nb_[0] * nb_[1])]), \
+			k_ = f->bstart[b_], g = 0;                              \
+		     k_ < f->bstart[b_ + 1] && ((g = f->blist[k_]), 1); k_++)
+
+double
+fines_throat(const struct fines *f, size_t grain, const double nin[3])
+{
+	double n[3], P[3], nn, rho;
+
+	if (!f || grain >= f->ng || !nin)
+		return -1.0;
+	nn = sqrt(dot(nin, nin));
+	if (!(nn > 0) || !isfinite(nn))
+		return -1.0;
+	for (int a = 0; a < 3; a++) {
+		n[a] = nin[a] / nn;
+		P[a] = f->gc[3 * grain + a] + f->gr[grain] * n[a];
+	}
+	/* the neighbours searched reach at least THROAT_SPAN bin sides from
+	 * P; a sphere of radius rho at P + rho n is blocked only by grains
+	 * within 2 rho + r_max of P, so rho is exact below this cap */
+	double bmin = fmin(f->bh[0], fmin(f->bh[1], f->bh[2]));
+	rho = 0.5 * (THROAT_SPAN * bmin - f->rmax);
+	FOR_GRAINS(f, P, THROAT_SPAN, j) {
+		double q[3], rj = f->gr[j];
+		if (j == grain)
+			continue;
+		rel(f, j, P, q);
+		for (int a = 0; a < 3; a++)
+			q[a] = -q[a];             /* q = P - c_j */
+		double qn = dot(q, n), den = rj - qn;
+		if (den <= 0)
+			continue;                 /* j is behind the tangent plane's side */
+		double r = (dot(q, q) - rj * rj) / (2.0 * den);
+		if (r < rho)
+			rho = r;
+	}
+	return rho > 0 ? 2.0 * rho : 0.0;
+}
+
+static int
+set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
+{
+	size_t ng = pk ? pk->n : 0, nbins;
+	double rmin = INFINITY, rmax = 0;
+
+	if (pk && ng) {
+		if (!pk->x || !pk->y || !pk->z || !pk->r)
+			return fail(err, errlen, FR_EINVAL, "fines: pack of %g grains without its "
+				    "arrays%.0s", (double)ng, 0);
+		for (int a = 0; a < 3; a++) {
+			double tol = 1e-9 * f->L[a];
+			if (fabs(pk->lo[a] - f->p.lo[a]) > tol || fabs(pk->hi[a] - f->p.hi[a]) > tol)
+				return fail(err, errlen, FR_EINVAL, "fines: pack box [%g, %g] m on an "
+					    "axis differs from the grid's; expected the same box",
+					    pk->lo[a], pk->hi[a]);
+		}
+		for (size_t i = 0; i < ng; i++) {
+			double r = pk->r[i];
+			if (!(r > 0) || !isfinite(r) || !isfinite(pk->x[i]) || !isfinite(pk->y[i]) ||
+			    !isfinite(pk->z[i]))
+				return fail(err, errlen, FR_EINVAL, "fines: grain %g: radius %g m or "
+					    "its centre not finite and positive", (double)i, r);
+			rmin = fmin(rmin, r);
+			rmax = fmax(rmax, r);
+		}
+	}
+	double *gc = NULL, *gr = NULL;
+	size_t *bstart = NULL, *blist = NULL;
+	int nb[3] = { 1, 1, 1 };
+	double mm = f->p.max_move, bh[3];
+
+	if (!(mm > 0)) {
+		double hmin = fmin(f->h[0], fmin(f->h[1], f->h[2]));
+		mm = ng ? 0.2 * rmin : 0.25 * hmin;
+	}
+	for (int a = 0; a < 3; a++) {
+		if (ng) {
+			double side = 2.0 * rmax + f->p.d_f + mm;
+			nb[a] = (int)floor(f->L[a] / side);
+			if (nb[a] < 1)
+				nb[a] = 1;
+			if (nb[a] > 1024)
+				nb[a] = 1024;
+		}
+		bh[a] = f->L[a] / nb[a];
+	}
+	nbins = (size_t)nb[0] * nb[1] * nb[2];
+	gc = malloc((ng ? ng : 1) * 3 * sizeof *gc);
+	gr = malloc((ng ? ng : 1) * sizeof *gr);
+	bstart = calloc(nbins + 1, sizeof *bstart);
+	blist = malloc((ng ? ng : 1) * sizeof *blist);
+	if (!gc || !gr || !bstart || !blist) {
+		free(gc); free(gr); free(bstart); free(blist);
+		return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g grains%.0s",
+			    (double)ng, 0);
+	}
+	free_pack(f);
+	f->gc = gc; f->gr = gr; f->bstart = bstart; f->blist = blist;
+	f->ng = ng;
+	f->rmin = ng ? rmin : 0;
+	f->rmax = rmax;
+	f->mm = mm;
+	for (int a = 0; a < 3; a++) {
+		f->nb[a] = nb[a];
+		f->bh[a] = bh[a];
+		f->pper[a] = pk ? pk->periodic[a] != 0 : 0;
+	}
+	/* centres into the box on the periodic axes, then counting sort by bin
+	 * (stable: grains of a bin in index order) */
+	size_t *bin = (size_t *)blist;   /* the bin of each grain, for now */
+	for (size_t i = 0; i < ng; i++) {
+		double x[3] = { pk->x[i], pk->y[i], pk->z[i] };
+		for (int a = 0; a < 3; a++)
+			if (f->pper[a])
+				x[a] -= f->L[a] * floor((x[a] - f->p.lo[a]) / f->L[a]);
+		memcpy(gc + 3 * i, x, sizeof x);
+		gr[i] = pk->r[i];
+	}
+	for (size_t i = 0; i < ng; i++) {
+		size_t b = 0, mul = 1;
+		for (int a = 0; a < 3; a++) {
+			double s = floor((gc[3 * i + a] - f->p.lo[a]) / bh[a]);
+			int bi = s < 0 ? 0 : s >= nb[a] ? nb[a] - 1 : (int)s;
+			b += mul * (size_t)bi;
+			mul *= (size_t)nb[a];
+		}
+		bin[i] = b;
+		bstart[b + 1]++;
+	}
+	for (size_t b = 0; b < nbins; b++)
+		bstart[b + 1] += bstart[b];
+	{
+		/* place in a second pass with a cursor per bin; reuse gr-sized
+		 * scratch is not possible, so walk bins (ng small enough) */
+		size_t *cur = malloc((nbins + 1) * sizeof *cur);
+		size_t *tmp = malloc((ng ? ng : 1) * sizeof *tmp);
+		if (!cur || !tmp) {
+			free(cur); free(tmp);
+			free_pack(f);
+			return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g bins%.0s",
+				    (double)nbins, 0);
+		}
+		memcpy(cur, bstart, (nbins + 1) * sizeof *cur);
+		memcpy(tmp, bin, (ng ? ng : 1) * sizeof *tmp);
+		for (size_t i = 0; i < ng; i++)
+			blist[cur[tmp[i]]++] = i;
+		free(cur);
+		free(tmp);
+	}
+	return 0;
+}
+
+int
+fines_set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
+{
+	if (!f)
+		return fail(err, errlen, FR_EINVAL, "fines: no handle%.0s%.0s", 0, 0);
+	return set_pack(f, pk, err, errlen);
+}
+
+struct fines *
+fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, size_t errlen)
+{
+	struct fines *f;
+	size_t nc = 1;
+
+	if (!p) {
+		fail(err, errlen, FR_EINVAL, "fines: no parameters%.0s%.0s", 0, 0);
+		return NULL;
+	}
+	for (int a = 0; a < 3; a++) {
+		if (p->n[a] < 1 || !(p->hi[a] > p->lo[a]) || !isfinite(p->lo[a]) ||
+		    !isfinite(p->hi[a])) {
+			fail(err, errlen, FR_EINVAL, "fines: axis with %g cells over a box ending "
+			     "at %g m; expected >= 1 cell and lo < hi", (double)p->n[a], p->hi[a]);
+			return NULL;
+		}
+		nc *= (size_t)p->n[a];
+	}
+	if (!(p->mu > 0) || !(p->rho > 0) || !isfinite(p->mu) || !isfinite(p->rho)) {
+		fail(err, errlen, FR_EINVAL, "fines: mu = %g Pa s, rho = %g kg/m3; expected both > 0",
+		     p->mu, p->rho);
+		return NULL;
+	}
+	if (!(p->d_f > 0) || !(p->rho_f > 0) || !isfinite(p->d_f) || !isfinite(p->rho_f)) {
+		fail(err, errlen, FR_EINVAL, "fines: d_f = %g m, rho_f = %g kg/m3; expected both > 0",
+		     p->d_f, p->rho_f);
+		return NULL;
+	}
+	if (!(p->m_parcel > 0) || !isfinite(p->m_parcel)) {
+		fail(err, errlen, FR_EINVAL, "fines: m_parcel = %g kg%.0s; expected > 0",
+		     p->m_parcel, 0);
+		return NULL;
+	}
+	unsigned cap = p->capture ? p->capture : FINES_CAP_PHYSICAL;
+	if ((cap & ~15u) || ((cap & FINES_CAP_LAMBDA) && cap != FINES_CAP_LAMBDA) ||
+	    (cap == FINES_CAP_LAMBDA && !(p->lambda > 0 && isfinite(p->lambda)))) {
+		fail(err, errlen, FR_EINVAL, "fines: capture bits %g with lambda = %g 1/m; expected "
+		     "bits of 1|2|4, or 8 alone with lambda > 0", (double)cap, p->lambda);
+		return NULL;
+	}
+	if (p->p_bridge < 0 || p->p_bridge > 1 || p->bridge_ratio < 0 || p->u_detach < 0 ||
+	    p->f_adh < 0 || p->hamaker < 0 || p->z0 < 0 || p->wall_factor < 0 || p->max_move < 0) {
+		fail(err, errlen, FR_EINVAL, "fines: p_bridge = %g, bridge_ratio = %g; expected "
+		     "p_bridge in [0, 1] and no negative ratio, speed, force or length",
+		     p->p_bridge, p->bridge_ratio);
+		return NULL;
+	}
+	for (int a = 0; a < 3; a++)
+		if (!isfinite(p->g[a])) {
+			fail(err, errlen, FR_EINVAL, "fines: gravity component %g m/s2%.0s; expected "
+			     "finite", p->g[a], 0);
+			return NULL;
+		}
+	f = calloc(1, sizeof *f);
+	if (!f) {
+		fail(err, errlen, FR_ENOMEM, "fines: no memory%.0s%.0s", 0, 0);
+		return NULL;
+	}
+	f->p = *p;
+	f->p.capture = cap;
+	if (!(f->p.z0 > 0)) f->p.z0 = 0.4e-9;
+	if (!(f->p.wall_factor > 0)) f->p.wall_factor = 1.7009;
+	if (!(f->p.bridge_ratio > 0)) f->p.bridge_ratio = 0.1;
+	if (!(f->p.p_bridge > 0)) f->p.p_bridge = 1.0;
+	if (!f->p.capacity) f->p.capacity = 65536;
+	f->nc = nc;
+	for (int a = 0; a < 3; a++) {
+		f->L[a] = p->hi[a] - p->lo[a];
+		f->h[a] = f->L[a] / p->n[a];
+	}
+	f->cap = f->p.capacity;
+	f->U = calloc(3 * nc, sizeof *f->U);
+	f->alpha = malloc(nc * sizeof *f->alpha);
+	f->pc = calloc(f->cap, sizeof *f->pc);
+	f->last = malloc(f->cap * sizeof *f->last);
+	f->blk = calloc(f->cap, sizeof *f->blk);
+	f->path = calloc(f->cap, sizeof *f->path);
+	f->act = malloc(f->cap * sizeof *f->act);
+	f->freel = malloc(f->cap * sizeof *f->freel);
+	f->nret = calloc(nc, sizeof *f->nret);
+	f->dep = calloc(nc, sizeof *f->dep);
+	if (!f->U || !f->alpha || !f->pc || !f->last || !f->blk || !f->path || !f->act || !f->freel ||
+	    !f->nret || !f->dep) {
+		fines_free(f);
+		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
+		     (double)p->capacity, (double)nc);
+		return NULL;
+	}
+	for (size_t c = 0; c < nc; c++)
+		f->alpha[c] = 1.0;
+	for (size_t i = 0; i < f->cap; i++) {
+		f->freel[i] = f->cap - 1 - i;   /* pops slot 0 first */
+		f->last[i] = -1;
+	}
+	f->nfree = f->cap;
+	f->rng = p->seed;
+	f->tau = p->rho_f * p->d_f * p->d_f / (18.0 * p->mu);
+	for (int a = 0; a < 3; a++)
+		f->gp[a] = p->g[a] * (1.0 - p->rho / p->rho_f);
+	f->fadh = p->f_adh > 0 ? p->f_adh
+			       : f->p.hamaker * p->d_f / (12.0 * f->p.z0 * f->p.z0);
+	f->vp = p->m_parcel / p->rho_f;
+	f->b.m_parcel = p->m_parcel;
+	if (set_pack(f, pk, err, errlen)) {
+		fines_free(f);
+		return NULL;
+	}
+	return f;
+}
+
+static void
+retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d_t, double t)
+{
+	struct fines_parcel *q = &f->pc[id];
+	memcpy(q->x, x, sizeof q->x);
+	q->v[0] = q->v[1] = q->v[2] = 0.0;
+	q->state = FINES_RETAINED;
+	q->mech = mech;
+	q->grain = g;
+	q->d_t = d_t;
+	q->t = t;
+	q->cell = cell_of(f, x);
+	f->nret[q->cell]++;
+	f->b.suspended--;
+	f->b.retained++;
+	f->b.by_mech[mech]++;
+}
+
+static void
+release_slot(struct fines *f, size_t id)
+{
+	memset(&f->pc[id], 0, sizeof f->pc[id]);
+	f->last[id] = -1;
+	f->blk[id] = 0;
+	f->freel[f->nfree++] = id;
+}
+
+int
+fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err, size_t errlen)
+{
+	int n = 0;
+
+	if (!f || !U || !alpha)
+		return fail(err, errlen, FR_EINVAL, "fines: set_flow without its arrays%.0s%.0s", 0, 0);
+	for (size_t c = 0; c < f->nc; c++) {
+		if (!(alpha[c] > 0 && alpha[c] <= 1) || !isfinite(U[3 * c]) ||
+		    !isfinite(U[3 * c + 1]) || !isfinite(U[3 * c + 2]))
+			return fail(err, errlen, FR_EINVAL, "fines: cell %g: fluid fraction %g or its "
+				    "velocity out of range; expected alpha in (0, 1], U finite",
+				    (double)c, alpha[c]);
+	}
+	memcpy(f->U, U, 3 * f->nc * sizeof *U);
+	memcpy(f->alpha, alpha, f->nc * sizeof *alpha);
+	if (!(f->p.u_detach > 0))
+		return 0;
+	for (size_t id = 0; id < f->cap; id++) {
+		struct fines_parcel *q = &f->pc[id];
+		double u[3];
+		if (q->state != FINES_RETAINED || q->mech != FINES_ATTACH)
+			continue;
+		fluid_at(f, q->cell, u);
+		if (sqrt(dot(u, u)) <= f->p.u_detach)
+			continue;
+		f->nret[q->cell]--;
+		f->b.retained--;
+		f->b.by_mech[FINES_ATTACH]--;
+		f->b.suspended++;
+		f->b.detached++;
+		q->state = FINES_SUSPENDED;
+		q->mech = FINES_NONE;
+		f->last[id] = q->grain;   /* no second chance on the grain it left */
+		memcpy(q->v, u, sizeof u);
+		f->act[f->nact++] = id;
+		n++;
+	}
+	return n;
+}
+
+/* The grain whose contact sphere the segment x + t s, t in [0, 1], meets
+ * first (-1: none); *th the t of the hit.  A start inside a contact sphere
+ * while moving inward is a hit at t = 0.  `skip`: a grain just left. */
+static long
+first_hit(const struct fines *f, const double x[3], const double s[3], long skip, double *th)
+{
+	double ss = dot(s, s), best = 2.0;
+	long hit = -1;
+
+	if (!f->ng || !(ss > 0))
+		return -1;
+	FOR_GRAINS(f, x, 1, g) {
+		double d[3], R = f->gr[g] + 0.5 * f->p.d_f;
+		if ((long)g == skip)
+			continue;
+		rel(f, g, x, d);
+		double bq = dot(s, d), cq = dot(d, d) - R * R, t;
+		if (bq <= 0)
+			continue;                 /* moving away from it */
+		if (cq <= 0) {
+			t = 0.0;
+		} else {
+			double disc = bq * bq - ss * cq;
+			if (disc < 0)
+				continue;
+			t = (bq - sqrt(disc)) / ss;
+			if (t > 1.0)
+				continue;
+		}
+		if (t < best) {
+			best = t;
+			hit = (long)g;
+		}
+	}
+	*th = best;
+	return hit;
+}
+
+static double
+gap(const struct fines *f, long a, long b)
+{
+	double d[3];
+	rel(f, (size_t)b, f->gc + 3 * a, d);
+	return sqrt(dot(d, d)) - f->gr[a] - f->gr[b];
+}
+
+/* Capture decision at a new contact with grain g, outward normal n, the
+ * parcel at x in a fluid u.  Returns the mechanism or FINES_NONE. */
+static int
+decide(struct fines *f, long g, const double n[3], const double u[3], double *d_t)
+{
+	unsigned cap = f->p.capture;
+	double df = f->p.d_f;
+
+	*d_t = 0.0;
+	if (cap & (FINES_CAP_STRAIN | FINES_CAP_BRIDGE)) {
+		*d_t = fines_throat(f, (size_t)g, n);
+		if ((cap & FINES_CAP_STRAIN) && df >= *d_t)
+			return FINES_STRAIN;
+		if ((cap & FINES_CAP_BRIDGE) && df > f->p.bridge_ratio * *d_t &&
+		    (f->p.p_bridge >= 1.0 || urand(f) < f->p.p_bridge))
+			return FINES_BRIDGE;
+	}
+	if (cap & FINES_CAP_ATTACH) {
+		double us = sqrt(dot(u, u));
+		double re = f->p.rho * us * df / f->p.mu;
+		double fd = f->p.wall_factor * 3.0 * PI * f->p.mu * df * fines_drag_factor(re) * us;
+		if (f->fadh > fd && (!(f->p.u_detach > 0) || us < f->p.u_detach))
+			return FINES_ATTACH;
+	}
+	return FINES_NONE;
+}
+
+static void
+random_tangent(struct fines *f, const double n[3], double t[3])
+{
+	for (int k = 0; k < 16; k++) {
+		double r[3] = { 2 * urand(f) - 1, 2 * urand(f) - 1, 2 * urand(f) - 1 };
+		double rn = dot(r, n);
+		for (int a = 0; a < 3; a++)
+			t[a] = r[a] - rn * n[a];
+		double tt = sqrt(dot(t, t));
+		if (tt > 1e-3) {
+			for (int a = 0; a < 3; a++)
+				t[a] /= tt;
+			return;
+		}
+	}
+	/* any vector perpendicular to n */
+	double e[3] = { fabs(n[0]) < 0.9 ? 1.0 : 0.0, fabs(n[0]) < 0.9 ? 0.0 : 1.0, 0.0 };
+	double en = dot(e, n), tt;
+	for (int a = 0; a < 3; a++)
+		t[a] = e[a] - en * n[a];
+	tt = sqrt(dot(t, t));
+	for (int a = 0; a < 3; a++)
+		t[a] /= tt;
+}
+
+/* Move parcel id by s through the pack; capture, slide, boundaries.
+ * tnow: the time at the start of the move, h its length (s).  ghost: the
+ * grains are not seen (a trapped parcel that may not strain).  Returns 1
+ * when the parcel ended blocked (its contacts used up), else 0. */
+static int
+move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, double h,
+     int ghost)
+{
+	struct fines_parcel *q = &f->pc[id];
+	double x[3];
+	long prev = -1, prev2 = -1;
+	int blocked = 0;
+	int lam = f->p.capture == FINES_CAP_LAMBDA;
+	double len0 = sqrt(dot(s, s)), done = 0.0;
+
+	memcpy(x, q->x, sizeof x);
+	for (int k = 0; k <= MAX_CONTACTS; k++) {
+		double th = 1.0, len = sqrt(dot(s, s));
+		long g = k < MAX_CONTACTS && !ghost ? first_hit(f, x, s, prev, &th) : -1;
+		if (k == MAX_CONTACTS) {
+			blocked = 1;            /* waits at its last contact */
+			break;
+		}
+		if (g < 0)
+			th = 1.0;
+		if (lam && f->path[id] <= th * len) {
+			double fr = len > 0 ? f->path[id] / len : 0.0, y[3];
+			for (int a = 0; a < 3; a++)
+				y[a] = x[a] + fr * s[a];
+			for (int a = 1; a < 3; a++)
+				if (f->p.periodic[a])
+					y[a] -= f->L[a] * floor((y[a] - f->p.lo[a]) / f->L[a]);
+			double tc = tnow + (len0 > 0 ? h * (done + f->path[id]) / len0 : 0.0);
+			f->path[id] = 0.0;
+			retain(f, id, y, FINES_LAMBDA, -1, 0.0, tc);
+			return 0;
+		}
+		if (lam)
+			f->path[id] -= th * len;
+		done += th * len;
+		for (int a = 0; a < 3; a++)
+			x[a] += th * s[a];
+		if (g < 0)
+			break;
+		/* the contact: the normal from the grain's centre (image) */
+		double d[3], n[3], nd;
+		rel(f, (size_t)g, x, d);
+		nd = sqrt(dot(d, d));
+		double R = f->gr[g] + 0.5 * f->p.d_f;
+		for (int a = 0; a < 3; a++) {
+			n[a] = nd > 0 ? -d[a] / nd : (a == 0 ? -1.0 : 0.0);
+			x[a] += d[a] + R * (1.0 + 1e-9) * n[a];   /* onto the sphere */
+		}
+		if (g != f->last[id] || (prev >= 0 && prev != g && prev2 == g)) {
+			int mech = FINES_NONE;
+			double d_t = 0.0;
+			if (g != f->last[id])
+				f->b.contacts++;
+			if ((f->p.capture & FINES_CAP_STRAIN) && prev >= 0 && prev != g &&
+			    prev2 == g && gap(f, prev, g) < f->p.d_f)
+				mech = FINES_STRAIN;     /* pinned: g, prev, g again */
+			else if (g != f->last[id])
+				mech = decide(f, g, n, u, &d_t);
+			if (mech != FINES_NONE) {
+				if (mech == FINES_STRAIN && d_t == 0.0)
+					d_t = fines_throat(f, (size_t)g, n);
+				double tc = tnow + (len0 > 0 ? h * done / len0 : 0.0);
+				for (int a = 1; a < 3; a++)
+					if (f->p.periodic[a])
+						x[a] -= f->L[a] * floor((x[a] - f->p.lo[a]) / f->L[a]);
+				retain(f, id, x, mech, g, d_t, tc);
+				f->last[id] = g;
+				return 0;
+			}
+			f->last[id] = g;
+		}
+		prev2 = prev;
+		prev = g;
+		/* slide: the rest of the displacement into the tangent plane */
+		double rem[3], sn, st[3], tl, rl;
+		for (int a = 0; a < 3; a++)
+			rem[a] = (1.0 - th) * s[a];
+		rl = (1.0 - th) * len;
+		sn = dot(rem, n);
+		for (int a = 0; a < 3; a++)
+			st[a] = rem[a] - sn * n[a];
+		tl = sqrt(dot(st, st));
+		if (tl < 0.1 * rl) {
+			random_tangent(f, n, st);
+			tl = 1.0;
+		}
+		for (int a = 0; a < 3; a++)
+			s[a] = rl > 0 ? st[a] * rl / tl : 0.0;
+		double vn = dot(q->v, n);
+		if (vn < 0)
+			for (int a = 0; a < 3; a++)
+				q->v[a] -= vn * n[a];
+		if (!(rl > 0))
+			break;
+	}
+	/* the box: out through a port, wrap or reflect across the flow */
+	if (x[0] >= f->p.hi[0] || x[0] < f->p.lo[0]) {
+		if (x[0] >= f->p.hi[0])
+			f->b.out_outlet++;
+		else
+			f->b.out_inlet++;
+		f->b.suspended--;
+		release_slot(f, id);
+		return 0;
+	}
+	for (int a = 1; a < 3; a++) {
+		if (f->p.periodic[a]) {
+			x[a] -= f->L[a] * floor((x[a] - f->p.lo[a]) / f->L[a]);
+			if (x[a] >= f->p.hi[a])
+				x[a] = f->p.lo[a];
+			continue;
+		}
+		for (int r = 0; r < 4 && (x[a] < f->p.lo[a] || x[a] > f->p.hi[a]); r++) {
+			if (x[a] < f->p.lo[a])
+				x[a] = 2 * f->p.lo[a] - x[a];
+			else
+				x[a] = 2 * f->p.hi[a] - x[a];
+			q->v[a] = -q->v[a];
+		}
+		if (x[a] < f->p.lo[a] || x[a] > f->p.hi[a])
+			x[a] = 0.5 * (f->p.lo[a] + f->p.hi[a]);
+	}
+	memcpy(q->x, x, sizeof x);
+	return blocked;
+}
+
+int
+fines_step(struct fines *f, double dt, char *err, size_t errlen)
+{
+	size_t keep = 0;
+
+	if (!f || !(dt > 0) || !isfinite(dt))
+		return fail(err, errlen, FR_EINVAL, "fines: step dt = %g s%.0s; expected > 0",
+			    f ? dt : 0.0, 0);
+	for (size_t k = 0; k < f->nact; k++) {
+		size_t id = f->act[k];
+		struct fines_parcel *q = &f->pc[id];
+		double t = 0.0;
+		while (q->state == FINES_SUSPENDED && dt - t > 1e-12 * dt) {
+			double u[3], rv[3], vinf[3], s[3];
+			size_t c = cell_of(f, q->x);
+			fluid_at(f, c, u);
+			for (int a = 0; a < 3; a++)
+				rv[a] = q->v[a] - u[a];
+			double re = f->p.rho * sqrt(dot(rv, rv)) * f->p.d_f / f->p.mu;
+			double tf = f->tau / fines_drag_factor(re);
+			for (int a = 0; a < 3; a++)
+				vinf[a] = u[a] + tf * f->gp[a];
+			double sp = fmax(sqrt(dot(q->v, q->v)), sqrt(dot(vinf, vinf)));
+			double h = dt - t;
+			if (sp * h > f->mm)
+				h = f->mm / sp;
+			/* the exact relaxation over h with f frozen: unconditionally
+			 * stable, exact in the Stokes range */
+			double r = h / tf;   /* beyond 700, e^-r is 0 (and slow in libm) */
+			double E = r < 700 ? exp(-r) : 0.0, om = r < 700 ? -tf * expm1(-r) : tf;
+			for (int a = 0; a < 3; a++) {
+				s[a] = vinf[a] * h + (q->v[a] - vinf[a]) * om;
+				q->v[a] = vinf[a] + (q->v[a] - vinf[a]) * E;
+			}
+			f->b.moves++;
+			/* trapped: a pocket it cannot leave is a constriction it
+			 * does not pass, so it strains there; with straining off it
+			 * is let through the grains for one sub-step instead */
+			int ghost = 0;
+			if (f->blk[id] >= MAX_BLOCKED) {
+				f->blk[id] = 0;
+				if (f->p.capture & FINES_CAP_STRAIN) {
+					long g = f->last[id];
+					double d_t = 0.0;
+					if (g >= 0) {
+						double d[3];
+						rel(f, (size_t)g, q->x, d);
+						for (int a = 0; a < 3; a++)
+							d[a] = -d[a];
+						d_t = fines_throat(f, (size_t)g, d);
+					}
+					retain(f, id, q->x, FINES_STRAIN, g, d_t, f->b.time + t);
+					break;
+				}
+				ghost = 1;
+			}
+			if (move(f, id, s, u, f->b.time + t, h, ghost))
+				f->blk[id]++;
+			else
+				f->blk[id] = 0;
+			t += h;
+		}
+		if (q->state == FINES_SUSPENDED)
+			f->act[keep++] = id;
+	}
+	f->nact = keep;
+	f->b.time += dt;
+	return 0;
+}
+
+long
+fines_add(struct fines *f, const double x[3], const double v[3], char *err, size_t errlen)
+{
+	if (!f || !x)
+		return fail(err, errlen, FR_EINVAL, "fines: add without a position%.0s%.0s", 0, 0);
+	for (int a = 0; a < 3; a++)
+		if (!(x[a] >= f->p.lo[a] && x[a] < f->p.hi[a]) || (v && !isfinite(v[a])))
+			return fail(err, errlen, FR_EINVAL, "fines: parcel at %g m on an axis whose "
+				    "box ends at %g m; expected inside the box, finite velocity",
+				    x[a], f->p.hi[a]);
+	if (!f->nfree)
+		return fail(err, errlen, FR_ERANGE, "fines: all %g parcel slots in use%.0s; "
+			    "expected a larger capacity", (double)f->cap, 0);
+	size_t id = f->freel[--f->nfree];
+	struct fines_parcel *q = &f->pc[id];
+	memset(q, 0, sizeof *q);
+	memcpy(q->x, x, sizeof q->x);
+	if (v)
+		memcpy(q->v, v, sizeof q->v);
+	else
+		fluid_at(f, cell_of(f, x), q->v);
+	q->state = FINES_SUSPENDED;
+	q->grain = -1;
+	q->cell = cell_of(f, x);
+	f->last[id] = -1;
+	f->blk[id] = 0;
+	f->path[id] = f->p.capture == FINES_CAP_LAMBDA ? -log(urand(f)) / f->p.lambda : 0.0;
+	f->act[f->nact++] = id;
+	f->b.injected++;
+	f->b.suspended++;
+	return (long)id;
+}
+
+/* Inside some grain's contact sphere? */
+static int
+in_grain(const struct fines *f, const double x[3])
+{
+	if (!f->ng)
+		return 0;
+	FOR_GRAINS(f, x, 1, g) {
+		double d[3], R = f->gr[g] + 0.5 * f->p.d_f;
+		rel(f, g, x, d);
+		if (dot(d, d) < R * R)
+			return 1;
+	}
+	return 0;
+}
+
+long
+fines_inject(struct fines *f, double mass, char *err, size_t errlen)
+{
+	if (!f || !(mass >= 0) || !isfinite(mass))
+		return fail(err, errlen, FR_EINVAL, "fines: inject %g kg%.0s; expected >= 0",
+			    f ? mass : 0.0, 0);
+	double tot = mass + f->carry;
+	double nd = floor(tot / f->p.m_parcel + 1e-9);
+	if (nd > (double)f->nfree)
+		return fail(err, errlen, FR_ERANGE, "fines: %g parcels to inject, %g slots free; "
+			    "expected a larger capacity or a heavier parcel", nd, (double)f->nfree);
+	long n = (long)nd;
+	f->carry = fmax(0.0, tot - nd * f->p.m_parcel);
+	for (long k = 0; k < n; k++) {
+		double x[3];
+		x[0] = f->p.lo[0] + 1e-9 * f->L[0];
+		for (int t = 0; t < 32; t++) {
+			x[1] = f->p.lo[1] + f->L[1] * urand(f);
+			x[2] = f->p.lo[2] + f->L[2] * urand(f);
+			if (!in_grain(f, x))
+				break;
+		}
+		if (fines_add(f, x, NULL, err, errlen) < 0)
+			return FR_ERANGE;   /* cannot happen: the slots were counted */
+	}
+	return n;
+}
+
+const double *
+fines_deposit(struct fines *f)
+{
+	for (size_t c = 0; c < f->nc; c++)
+		f->dep[c] = (double)f->nret[c] * f->vp;
+	return f->dep;
+}
+
+int
+fines_profile(const struct fines *f, int nbins, enum fines_mech mech, double *prof,
+	      char *err, size_t errlen)
+{
+	if (!f || nbins < 1 || !prof || (int)mech < 0 || mech >= FINES_NMECH)
+		return fail(err, errlen, FR_EINVAL, "fines: profile of %g bins, mechanism %g; "
+			    "expected >= 1 bin and a known mechanism", (double)nbins, (double)mech);
+	for (int i = 0; i < nbins; i++)
+		prof[i] = 0.0;
+	for (size_t id = 0; id < f->cap; id++) {
+		const struct fines_parcel *q = &f->pc[id];
+		if (q->state != FINES_RETAINED || (mech != FINES_NONE && q->mech != (int)mech))
+			continue;
+		int b = (int)floor((q->x[0] - f->p.lo[0]) / f->L[0] * nbins);
+		b = b < 0 ? 0 : b >= nbins ? nbins - 1 : b;
+		prof[b] += f->p.m_parcel;
+	}
+	return 0;
+}

@@ -1,0 +1,584 @@
+/* test_fines.c -- fines as Lagrangian parcels (sim/cfd/fines.h):
+ * Stokes and Schiller-Naumann settling against the analytic terminal
+ * speeds, the implicit drag at steps of 100 relaxation times, exact parcel
+ * books through a generated pack, the constant-lambda limit against
+ * Herzig's exponential profile, parcel convergence with its observed
+ * order, bridging from the local throats, attachment and detachment, no
+ * work without suspended fines, and determinism for a seed. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <math.h>
+#include <cmocka.h>
+#include "cfd.h"
+#include "fines.h"
+#include "err.h"
+#include "test_cfd_packgen.h"
+
+static const double MU = 1e-3, RHO = 1000.0, G = 9.81, RHOF = 2650.0;
+static const double D0 = 250e-6;
+static const double PI_ = 3.14159265358979323846;
+
+/* A fines model without grains in a box of side L, one cell, periodic
+ * across the flow, gravity -z. */
+static struct fines_params
+free_params(double d_f, double L)
+{
+	struct fines_params p = {
+		.n = { 1, 1, 1 }, .lo = { 0, 0, 0 }, .hi = { L, L, L },
+		.periodic = { 0, 1, 1 }, .mu = MU, .rho = RHO, .g = { 0, 0, -G },
+		.d_f = d_f, .rho_f = RHOF, .m_parcel = 1e-12, .capacity = 16, .seed = 1,
+	};
+	return p;
+}
+
+/* Stokes: the exact trajectory from rest, at dt = tau / 10 and 100 tau. */
+static void
+test_stokes_settling(void **state)
+{
+	(void)state;
+	const double d_f = 10e-6;
+	const double tau = RHOF * d_f * d_f / (18 * MU);
+	const double vt = tau * G * (1 - RHO / RHOF);
+	const double re = RHO * vt * d_f / MU;
+	const double factors[2] = { 0.1, 100.0 };
+	char err[FR_ERRLEN];
+
+	assert_true(re < 0.1);
+	for (int k = 0; k < 2; k++) {
+		struct fines_params p = free_params(d_f, 1.0);
+		struct fines *f = fines_new(&p, NULL, err, sizeof err);
+		assert_non_null(f);
+		const double x0[3] = { 0.5, 0.5, 0.5 }, v0[3] = { 0, 0, 0 };
+		long id = fines_add(f, x0, v0, err, sizeof err);
+		assert_true(id >= 0);
+		double dt = factors[k] * tau, t = 0;
+		for (int s = 0; s < (k ? 200 : 400); s++) {
+			assert_int_equal(fines_step(f, dt, err, sizeof err), 0);
+			t += dt;
+		}
+		size_t n;
+		const struct fines_parcel *q = fines_parcels(f, &n);
+		double zx = 0.5 - vt * (t - tau * (1 - exp(-t / tau)));
+		printf("Stokes, dt = %g tau: v = %.6e m/s (terminal %.6e, Re %.3g), "
+		       "z error %.2e of the fall\n", factors[k], -q[id].v[2], vt, re,
+		       fabs(q[id].x[2] - zx) / (0.5 - zx));
+		assert_true(fabs(-q[id].v[2] / vt - 1) < 1e-9);
+		assert_true(fabs(q[id].x[2] - zx) < 1e-9 * (0.5 - zx) + 1e-14);
+		assert_true(fabs(q[id].x[0] - 0.5) < 1e-15 && fabs(q[id].v[0]) < 1e-15);
+		fines_free(f);
+	}
+}
+
+/* Schiller-Naumann: the terminal speed solving v = tau g' / f(Re(v)). */
+static void
+test_schiller_naumann(void **state)
+{
+	(void)state;
+	const double d_f = 100e-6;
+	const double tau = RHOF * d_f * d_f / (18 * MU), gp = G * (1 - RHO / RHOF);
+	double v = tau * gp, lo = 0, hi = tau * gp;
+	char err[FR_ERRLEN];
+
+	/* bisection on v f(Re(v)) - tau g' (monotone in v) */
+	for (int i = 0; i < 200; i++) {
+		double m = 0.5 * (lo + hi), re = RHO * m * d_f / MU;
+		if (m * (1 + 0.15 * pow(re, 0.687)) > tau * gp)
+			hi = m;
+		else
+			lo = m;
+	}
+	v = 0.5 * (lo + hi);
+	double re = RHO * v * d_f / MU;
+	assert_true(re > 0.1);
+	assert_true(tau * gp / v - 1 > 0.05);   /* the test tells the laws apart */
+	for (int k = 0; k < 2; k++) {
+		double dt = k ? 100 * tau : 0.1 * tau;
+		struct fines_params p = free_params(d_f, 10.0);
+		struct fines *f = fines_new(&p, NULL, err, sizeof err);
+		assert_non_null(f);
+		const double x0[3] = { 5, 5, 5 }, v0[3] = { 0, 0, 0 };
+		long id = fines_add(f, x0, v0, err, sizeof err);
+		assert_true(id >= 0);
+		for (int s = 0; s < (k ? 100 : 2000); s++)
+			assert_int_equal(fines_step(f, dt, err, sizeof err), 0);
+		size_t n;
+		const struct fines_parcel *q = fines_parcels(f, &n);
+		printf("Schiller-Naumann, dt = %g tau: v = %.6e m/s, terminal %.6e (Re %.3f), "
+		       "Stokes would be %.6e; error %.2e\n", dt / tau, -q[id].v[2], v, re,
+		       tau * gp, fabs(-q[id].v[2] / v - 1));
+		assert_true(fabs(-q[id].v[2] / v - 1) < 0.01);
+		assert_true(isfinite(q[id].x[2]));
+		fines_free(f);
+	}
+}
+
+/* The drag at steps of 100 tau in a moving fluid: the parcel takes the
+ * fluid's velocity plus its settling, no overshoot. */
+static void
+test_implicit_in_flow(void **state)
+{
+	(void)state;
+	const double d_f = 10e-6;
+	const double tau = RHOF * d_f * d_f / (18 * MU);
+	const double vt = tau * G * (1 - RHO / RHOF);
+	char err[FR_ERRLEN];
+	struct fines_params p = free_params(d_f, 1.0);
+	p.n[0] = 4;
+	struct fines *f = fines_new(&p, NULL, err, sizeof err);
+	assert_non_null(f);
+	double U[12], al[4];
+	for (int c = 0; c < 4; c++) {
+		U[3 * c] = 0.02 * 0.4; U[3 * c + 1] = 0; U[3 * c + 2] = 0;
+		al[c] = 0.4;
+	}
+	assert_int_equal(fines_set_flow(f, U, al, err, sizeof err), 0);
+	const double x0[3] = { 0.01, 0.5, 0.5 }, v0[3] = { -1, 0, 0.3 };
+	long id = fines_add(f, x0, v0, err, sizeof err);
+	size_t n;
+	const struct fines_parcel *q = fines_parcels(f, &n);
+	double vmax = 0;
+	for (int s = 0; s < 50; s++) {
+		assert_int_equal(fines_step(f, 100 * tau, err, sizeof err), 0);
+		vmax = fmax(vmax, fabs(q[id].v[0] - 0.02));   /* from the first step on */
+	}
+	assert_true(fabs(q[id].v[0] / 0.02 - 1) < 1e-12);
+	assert_true(fabs(-q[id].v[2] / vt - 1) < 1e-9);
+	assert_true(vmax < 1e-12);   /* relaxed in one step, no overshoot after */
+	fines_free(f);
+}
+
+/* ---- through a generated pack ------------------------------------- */
+
+static struct tpack pack;
+static struct cfd_pack cpk;
+static double t_med;   /* median local throat over random points, m */
+
+static int
+setup_pack(void **state)
+{
+	(void)state;
+	const double L[3] = { 16 * D0, 8 * D0, 8 * D0 };
+	if (tp_make(&pack, L, D0, 0.52, 2026))
+		return -1;
+	cpk = (struct cfd_pack){ .n = pack.n, .x = pack.x, .y = pack.y, .z = pack.z,
+				 .r = pack.r, .lo = { 0, 0, 0 },
+				 .hi = { L[0], L[1], L[2] }, .periodic = { 1, 1, 1 } };
+	return 0;
+}
+
+static int
+teardown_pack(void **state)
+{
+	(void)state;
+	tp_free(&pack);
+	return 0;
+}
+
+static struct fines_params
+pack_params(double d_f, double m_parcel)
+{
+	struct fines_params p = {
+		.n = { 6, 3, 3 }, .lo = { 0, 0, 0 },
+		.hi = { pack.L[0], pack.L[1], pack.L[2] }, .periodic = { 0, 1, 1 },
+		.mu = MU, .rho = RHO, .g = { 0, 0, -G }, .d_f = d_f, .rho_f = RHOF,
+		.m_parcel = m_parcel, .capacity = 1 << 14, .seed = 7,
+	};
+	return p;
+}
+
+/* A uniform superficial flow along x through the pack's porosity. */
+static void
+pack_flow(struct fines *f, const struct fines_params *p, double u_int)
+{
+	size_t nc = (size_t)p->n[0] * p->n[1] * p->n[2];
+	double U[3 * 54], al[54];
+	assert_true(nc <= 54);
+	for (size_t c = 0; c < nc; c++) {
+		al[c] = 1 - pack.solid;
+		U[3 * c] = u_int * al[c]; U[3 * c + 1] = 0; U[3 * c + 2] = 0;
+	}
+	assert_true(fines_set_flow(f, U, al, NULL, 0) >= 0);
+}
+
+static void
+check_books(const struct fines *f)
+{
+	struct fines_books b;
+	size_t n, ns = 0, nr = 0;
+	uint64_t bym = 0;
+	fines_books(f, &b);
+	const struct fines_parcel *q = fines_parcels(f, &n);
+	for (size_t i = 0; i < n; i++) {
+		ns += q[i].state == FINES_SUSPENDED;
+		nr += q[i].state == FINES_RETAINED;
+	}
+	for (int m = 0; m < FINES_NMECH; m++)
+		bym += b.by_mech[m];
+	assert_true(b.injected == b.suspended + b.retained + b.out_outlet + b.out_inlet);
+	assert_true(b.suspended == ns && b.retained == nr && b.retained == bym);
+}
+
+static void
+test_throats(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	struct fines_params p = pack_params(1e-6, 1e-12);
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	assert_int_equal(fines_ngrains(f), pack.n);
+	enum { NS = 4001 };
+	static double ts[NS];
+	uint64_t s = 99;
+	for (int i = 0; i < NS; i++) {
+		double n[3];
+		for (int a = 0; a < 3; a++)
+			n[a] = 2 * tp_unit(&s) - 1;
+		size_t g = (size_t)(tp_unit(&s) * pack.n);
+		ts[i] = fines_throat(f, g, n);
+		assert_true(ts[i] >= 0);
+	}
+	/* insertion-free median: sort a copy */
+	for (int i = 1; i < NS; i++)
+		for (int j = i; j > 0 && ts[j - 1] > ts[j]; j--) {
+			double t = ts[j]; ts[j] = ts[j - 1]; ts[j - 1] = t;
+		}
+	t_med = ts[NS / 2];
+	printf("local throats over %d random grain points: 10%% %.3f, median %.3f, "
+	       "90%% %.3f grain diameters\n", NS, ts[NS / 10] / D0, t_med / D0,
+	       ts[9 * NS / 10] / D0);
+	/* a dense random pack: pores a fraction of a grain, not zero, not huge */
+	assert_true(t_med > 0.05 * D0 && t_med < 1.0 * D0);
+	/* exact for a lone pair: two grains, the sphere between them */
+	fines_free(f);
+	double x[2] = { 1e-3, 1e-3 + 2 * 125e-6 + 50e-6 }, y[2] = { 1e-3, 1e-3 },
+	       z[2] = { 1e-3, 1e-3 }, r[2] = { 125e-6, 125e-6 };
+	struct cfd_pack two = { .n = 2, .x = x, .y = y, .z = z, .r = r, .lo = { 0, 0, 0 },
+				.hi = { 2e-3, 2e-3, 2e-3 } };
+	struct fines_params q = free_params(1e-6, 2e-3);
+	q.n[0] = 2;
+	f = fines_new(&q, &two, err, sizeof err);
+	assert_non_null(f);
+	const double nx[3] = { 1, 0, 0 };
+	assert_true(fabs(fines_throat(f, 0, nx) - 50e-6) < 1e-12);
+	fines_free(f);
+}
+
+/* Run: inject `mass` in `ninj` shots over the first steps, then step until
+ * nothing is suspended (or maxsteps); books checked at every step. */
+static void
+run_pack(struct fines *f, double mass, int ninj, double dt, int maxsteps)
+{
+	char err[FR_ERRLEN];
+	for (int s = 0; s < maxsteps; s++) {
+		if (s < ninj)
+			assert_true(fines_inject(f, mass / ninj, err, sizeof err) >= 0);
+		assert_int_equal(fines_step(f, dt, err, sizeof err), 0);
+		check_books(f);
+		struct fines_books b;
+		fines_books(f, &b);
+		if (s >= ninj && b.suspended == 0)
+			break;
+	}
+}
+
+static void
+test_books_exact(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	const double mp = 1e-13;
+	struct fines_params p = pack_params(0.05 * t_med, mp);
+	p.f_adh = 0;   /* no adhesion: straining, bridging and the outlet */
+	p.p_bridge = 0.1;
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	pack_flow(f, &p, 0.01);
+	run_pack(f, 3000.5 * mp, 30, 0.01, 400);
+	struct fines_books b;
+	fines_books(f, &b);
+	printf("books: injected %llu = suspended %llu + retained %llu (strain %llu, bridge "
+	       "%llu, attach %llu) + out %llu + back %llu; %llu contacts, %llu moves\n",
+	       (unsigned long long)b.injected, (unsigned long long)b.suspended,
+	       (unsigned long long)b.retained, (unsigned long long)b.by_mech[FINES_STRAIN],
+	       (unsigned long long)b.by_mech[FINES_BRIDGE],
+	       (unsigned long long)b.by_mech[FINES_ATTACH], (unsigned long long)b.out_outlet,
+	       (unsigned long long)b.out_inlet, (unsigned long long)b.contacts,
+	       (unsigned long long)b.moves);
+	assert_true(b.injected == 3000);         /* the half parcel carried */
+	assert_true(b.retained > 0 && b.out_outlet > 0);
+	/* the deposit: exactly the retained parcels' solid volume */
+	const double *dep = fines_deposit(f);
+	double vs = 0;
+	for (int c = 0; c < 54; c++)
+		vs += dep[c];
+	assert_true(fabs(vs - b.retained * mp / RHOF) <= 1e-12 * vs);
+	/* no work where nothing is suspended */
+	if (b.suspended == 0) {
+		uint64_t m0 = b.moves;
+		for (int s = 0; s < 100; s++)
+			assert_int_equal(fines_step(f, 0.01, err, sizeof err), 0);
+		fines_books(f, &b);
+		assert_true(b.moves == m0);
+	}
+	/* deterministic for a seed: the same run again, the same slots */
+	struct fines *g = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(g);
+	pack_flow(g, &p, 0.01);
+	run_pack(g, 3000.5 * mp, 30, 0.01, 400);
+	struct fines_books b2;
+	fines_books(g, &b2);
+	size_t n1, n2;
+	const struct fines_parcel *q1 = fines_parcels(f, &n1), *q2 = fines_parcels(g, &n2);
+	assert_true(n1 == n2);
+	assert_true(b2.retained == b.retained && b2.out_outlet == b.out_outlet);
+	assert_memory_equal(q1, q2, n1 * sizeof *q1);
+	fines_free(g);
+	fines_free(f);
+}
+
+/* Attachment where adhesion beats drag, detachment above u_detach. */
+static void
+test_attach_detach(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	const double d_f = 2e-6, u = 0.01;
+	struct fines_params p = pack_params(d_f, 1e-14);
+	p.capture = FINES_CAP_ATTACH;
+	p.u_detach = 0.05;
+	/* adhesion at 3x the contact drag at u: all stick at their first contact */
+	p.f_adh = 3 * 1.7009 * 3 * PI_ * MU * d_f * u;
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	pack_flow(f, &p, u);
+	run_pack(f, 500 * 1e-14, 1, 0.01, 400);
+	struct fines_books b;
+	fines_books(f, &b);
+	assert_true(b.injected == 500 && b.by_mech[FINES_ATTACH] == 500);
+	size_t n;
+	const struct fines_parcel *q = fines_parcels(f, &n);
+	double xm = 0;
+	for (size_t i = 0; i < n; i++)
+		if (q[i].state == FINES_RETAINED) {
+			assert_true(q[i].grain >= 0 && q[i].mech == FINES_ATTACH);
+			xm += q[i].x[0] / 500;
+		}
+	/* above the critical speed: all released, none sticks again */
+	pack_flow(f, &p, 2 * p.u_detach);
+	fines_books(f, &b);
+	assert_true(b.detached == 500 && b.retained == 0 && b.suspended == 500);
+	run_pack(f, 0, 0, 0.002, 2000);
+	fines_books(f, &b);
+	printf("attach: 500 parcels stuck at a mean depth of %.2f grains; released above "
+	       "%.3g m/s, %llu out, %llu still suspended\n", xm / D0, p.u_detach,
+	       (unsigned long long)b.out_outlet, (unsigned long long)b.suspended);
+	assert_true(b.retained == 0 && b.out_outlet + b.suspended == 500);
+	assert_true(b.out_outlet >= 450);
+	fines_free(f);
+	/* adhesion below the drag: none sticks */
+	p.f_adh = 0.3 * 1.7009 * 3 * PI_ * MU * d_f * u;
+	f = fines_new(&p, &cpk, err, sizeof err);
+	pack_flow(f, &p, u);
+	run_pack(f, 200 * 1e-14, 1, 0.01, 400);
+	fines_books(f, &b);
+	assert_true(b.retained == 0);
+	fines_free(f);
+}
+
+/* Bridging from local throats: fines of 0.05 and 0.2 of the median local
+ * throat through the same pack. */
+static void
+test_bridging(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	const double ratios[2] = { 0.05, 0.2 };
+	double depth[2], frac_bridge[2];
+	for (int k = 0; k < 2; k++) {
+		const double mp = 1e-13;
+		struct fines_params p = pack_params(ratios[k] * t_med, mp);
+		p.capture = FINES_CAP_STRAIN | FINES_CAP_BRIDGE;
+		struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+		assert_non_null(f);
+		pack_flow(f, &p, 0.01);
+		run_pack(f, 1000 * mp, 1, 0.01, 600);
+		struct fines_books b;
+		fines_books(f, &b);
+		size_t n;
+		const struct fines_parcel *q = fines_parcels(f, &n);
+		double sum = 0;
+		for (size_t i = 0; i < n; i++)
+			if (q[i].state == FINES_RETAINED) {
+				sum += q[i].x[0];
+				if (q[i].mech == FINES_BRIDGE)
+					assert_true(p.d_f > 0.1 * q[i].d_t);
+			}
+		/* a parcel that left or is still moving counts at the outlet:
+		 * the mean depth is then a lower bound for the finer fines */
+		sum += (double)(b.injected - b.retained) * pack.L[0];
+		depth[k] = sum / (double)b.injected;
+		frac_bridge[k] = (double)b.by_mech[FINES_BRIDGE] / (double)b.injected;
+		printf("d_f / d_t,median = %.2f: mean capture depth %.2f grains (pack %.0f), "
+		       "bridged %.3f, strained %.3f, out %.3f\n", ratios[k], depth[k] / D0,
+		       pack.L[0] / D0, frac_bridge[k],
+		       (double)b.by_mech[FINES_STRAIN] / (double)b.injected,
+		       (double)b.out_outlet / (double)b.injected);
+		fines_free(f);
+	}
+	assert_true(depth[1] < depth[0] / 3);
+	assert_true(frac_bridge[1] > 0.5);
+}
+
+/* ---- the constant-lambda limit ------------------------------------ */
+
+/* Retained parcels per bin of a lambda run: N parcels, lambda L = 2. */
+static void
+lambda_run(long N, uint64_t seed, int nbins, double *prof, struct fines_books *bk)
+{
+	char err[FR_ERRLEN];
+	const double L = 0.01, lam = 200.0;
+	struct fines_params p = {
+		.n = { 10, 1, 1 }, .lo = { 0, 0, 0 }, .hi = { L, 1e-3, 1e-3 },
+		.periodic = { 0, 1, 1 }, .mu = MU, .rho = RHO, .d_f = 1e-6, .rho_f = RHOF,
+		.capture = FINES_CAP_LAMBDA, .lambda = lam, .m_parcel = 1e-6 / (double)N,
+		.capacity = (size_t)N, .seed = seed,
+	};
+	struct fines *f = fines_new(&p, NULL, err, sizeof err);
+	assert_non_null(f);
+	double U[30], al[10];
+	for (int c = 0; c < 10; c++) {
+		U[3 * c] = 1e-3; U[3 * c + 1] = U[3 * c + 2] = 0; al[c] = 1;
+	}
+	assert_int_equal(fines_set_flow(f, U, al, err, sizeof err), 0);
+	assert_int_equal(fines_inject(f, 1e-6, err, sizeof err), N);
+	for (int s = 0; s < 100; s++) {
+		assert_int_equal(fines_step(f, 1.0, err, sizeof err), 0);
+		fines_books(f, bk);
+		if (!bk->suspended)
+			break;
+	}
+	assert_int_equal(fines_profile(f, nbins, FINES_LAMBDA, prof, err, sizeof err), 0);
+	for (int i = 0; i < nbins; i++)
+		prof[i] /= p.m_parcel;   /* parcels */
+	check_books(f);
+	fines_free(f);
+}
+
+static void
+test_herzig(void **state)
+{
+	(void)state;
+	const long N = 100000;
+	const double lam = 200.0, L = 0.01;
+	double prof[10], worst = 0, cum = 0;
+	struct fines_books b;
+	lambda_run(N, 3, 10, prof, &b);
+	assert_true(b.suspended == 0 && b.out_inlet == 0);
+	for (int i = 0; i < 10; i++) {
+		double x0 = i * L / 10, x1 = (i + 1) * L / 10;
+		double want = N * (exp(-lam * x0) - exp(-lam * x1));
+		worst = fmax(worst, fabs(prof[i] / want - 1));
+		cum += prof[i];
+		/* the suspended flux past x1: c / c0 */
+		double c = 1 - cum / N;
+		assert_true(fabs(c / exp(-lam * x1) - 1) < 0.05);
+	}
+	double out = (double)b.out_outlet / N;
+	printf("Herzig, lambda L = 2, %ld parcels: retained per slice within %.2f%% of "
+	       "c0 exp(-lambda x), out %.4f (exp(-2) = %.4f)\n", N, 100 * worst, out,
+	       exp(-2.0));
+	assert_true(worst < 0.05);
+	assert_true(fabs(out / exp(-2.0) - 1) < 0.05);
+}
+
+static void
+test_parcel_convergence(void **state)
+{
+	(void)state;
+	const double lam = 200.0, L = 0.01;
+	const long Ns[4] = { 500, 2000, 8000, 32000 };
+	double e[4];
+	for (int k = 0; k < 4; k++) {
+		e[k] = 0;
+		for (uint64_t seed = 1; seed <= 6; seed++) {
+			double prof[10], err = 0;
+			struct fines_books b;
+			lambda_run(Ns[k], 100 * seed + (uint64_t)k, 10, prof, &b);
+			for (int i = 0; i < 10; i++) {
+				double x0 = i * L / 10, x1 = (i + 1) * L / 10;
+				double want = exp(-lam * x0) - exp(-lam * x1);
+				err += fabs(prof[i] / Ns[k] - want);
+			}
+			e[k] += err / 6;
+		}
+	}
+	printf("parcel convergence (retained profile, L1 error over 6 seeds):\n");
+	for (int k = 0; k < 4; k++) {
+		printf("  %6ld parcels (m_parcel = M/%ld): error %.4e", Ns[k], Ns[k], e[k]);
+		if (k)
+			printf(", observed order %.2f in 1/m_parcel",
+			       log(e[k - 1] / e[k]) / log((double)Ns[k] / Ns[k - 1]));
+		printf("\n");
+	}
+	double order = log(e[0] / e[3]) / log((double)Ns[3] / Ns[0]);
+	printf("  overall order %.2f (Monte Carlo: 0.5)\n", order);
+	for (int k = 1; k < 4; k++)
+		assert_true(e[k] < e[k - 1]);
+	assert_true(order > 0.35 && order < 0.7);
+}
+
+static void
+test_bad_input(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	struct fines_params p = free_params(1e-6, 1.0);
+	p.m_parcel = 0;
+	assert_null(fines_new(&p, NULL, err, sizeof err));
+	assert_non_null(strstr(err, "m_parcel"));
+	p = free_params(1e-6, 1.0);
+	p.capture = FINES_CAP_LAMBDA;
+	assert_null(fines_new(&p, NULL, err, sizeof err));
+	assert_non_null(strstr(err, "lambda"));
+	p = free_params(1e-6, 1.0);
+	p.capacity = 2;
+	struct fines *f = fines_new(&p, NULL, err, sizeof err);
+	assert_non_null(f);
+	assert_int_equal(fines_inject(f, 3e-12, err, sizeof err), FR_ERANGE);
+	struct fines_books b;
+	fines_books(f, &b);
+	assert_true(b.injected == 0);   /* nothing injected on refusal */
+	const double out[3] = { 2, 0.5, 0.5 };
+	assert_true(fines_add(f, out, NULL, err, sizeof err) == FR_EINVAL);
+	double U[3] = { 0, 0, 0 }, al[1] = { 1.5 };
+	assert_int_equal(fines_set_flow(f, U, al, err, sizeof err), FR_EINVAL);
+	assert_non_null(strstr(err, "fluid fraction"));
+	fines_free(f);
+}
+
+int
+main(void)
+{
+	const struct CMUnitTest free_tests[] = {
+		cmocka_unit_test(test_stokes_settling),
+		cmocka_unit_test(test_schiller_naumann),
+		cmocka_unit_test(test_implicit_in_flow),
+		cmocka_unit_test(test_herzig),
+		cmocka_unit_test(test_parcel_convergence),
+		cmocka_unit_test(test_bad_input),
+	};
+	const struct CMUnitTest pack_tests[] = {
+		cmocka_unit_test(test_throats),
+		cmocka_unit_test(test_books_exact),
+		cmocka_unit_test(test_attach_detach),
+		cmocka_unit_test(test_bridging),
+	};
+	int rc = cmocka_run_group_tests_name("fines", free_tests, NULL, NULL);
+	return rc | cmocka_run_group_tests_name("fines in a pack", pack_tests, setup_pack,
+						teardown_pack);
+}
