@@ -10,7 +10,6 @@
 #define PI 3.14159265358979323846
 #define MAX_CONTACTS 4         /* per sub-step, then the parcel waits */
 #define MAX_BLOCKED  8         /* blocked sub-steps in a row: trapped */
-#define THROAT_SPAN  2         /* bins each side searched for the throat */
 
 struct fines {
 	struct fines_params p;
@@ -177,10 +176,35 @@ rel(const struct fines *f, size_t g, const double x[3], double d[3])
 			k_ = f->bstart[b_], g = 0;                              \
 		     k_ < f->bstart[b_ + 1] && ((g = f->blist[k_]), 1); k_++)
 
+static void sub3(const double a[3], const double b[3], double o[3]) { for (int k = 0; k < 3; k++) o[k] = a[k] - b[k]; }
+
+static void
+cross(const double a[3], const double b[3], double o[3])
+{
+	o[0] = a[1] * b[2] - a[2] * b[1];
+	o[1] = a[2] * b[0] - a[0] * b[2];
+	o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* The largest circle between two grains (centres A, B, radii ra, rb) on
+ * their centre line: its centre mid-gap. */
+static void
+midgap(const double A[3], double ra, const double B[3], double rb, double X[3])
+{
+	double d[3], l;
+	sub3(B, A, d);
+	l = sqrt(dot(d, d));
+	double s = l > 0 ? (ra + 0.5 * (l - ra - rb)) / l : 0.0;
+	for (int k = 0; k < 3; k++)
+		X[k] = A[k] + s * d[k];
+}
+
 double
 fines_throat(const struct fines *f, size_t grain, const double nin[3])
 {
-	double n[3], P[3], nn, rho;
+	double n[3], P[3], nn;
+	long nb1 = -1, nb2 = -1;
+	double s1 = INFINITY, s2 = INFINITY, c1[3] = { 0 }, c2[3] = { 0 };
 
 	if (!f || grain >= f->ng || !nin)
 		return -1.0;
@@ -191,25 +215,69 @@ fines_throat(const struct fines *f, size_t grain, const double nin[3])
 		n[a] = nin[a] / nn;
 		P[a] = f->gc[3 * grain + a] + f->gr[grain] * n[a];
 	}
-	/* the neighbours searched reach at least THROAT_SPAN bin sides from
-	 * P; a sphere of radius rho at P + rho n is blocked only by grains
-	 * within 2 rho + r_max of P, so rho is exact below this cap */
-	double bmin = fmin(f->bh[0], fmin(f->bh[1], f->bh[2]));
-	rho = 0.5 * (THROAT_SPAN * bmin - f->rmax);
-	FOR_GRAINS(f, P, THROAT_SPAN, j) {
-		double q[3], rj = f->gr[j];
+	/* the face the fine is entering: the grain hit and the two grains
+	 * whose surfaces are nearest the contact point */
+	FOR_GRAINS(f, P, 1, j) {
+		double d[3];
 		if (j == grain)
 			continue;
-		rel(f, j, P, q);
-		for (int a = 0; a < 3; a++)
-			q[a] = -q[a];             /* q = P - c_j */
-		double qn = dot(q, n), den = rj - qn;
-		if (den <= 0)
-			continue;                 /* j is behind the tangent plane's side */
-		double r = (dot(q, q) - rj * rj) / (2.0 * den);
-		if (r < rho)
-			rho = r;
+		rel(f, j, P, d);
+		double sd = sqrt(dot(d, d)) - f->gr[j];
+		if (sd < s1) {
+			s2 = s1; nb2 = nb1; memcpy(c2, c1, sizeof c1);
+			s1 = sd; nb1 = (long)j;
+			for (int a = 0; a < 3; a++) c1[a] = P[a] + d[a];
+		} else if (sd < s2) {
+			s2 = sd; nb2 = (long)j;
+			for (int a = 0; a < 3; a++) c2[a] = P[a] + d[a];
+		}
 	}
+	double bmin = fmin(f->bh[0], fmin(f->bh[1], f->bh[2]));
+	if (nb1 < 0)
+		return bmin;              /* no neighbour within a bin: open */
+	const double *A = f->gc + 3 * grain;
+	double ra = f->gr[grain], r1 = f->gr[nb1], X[3];
+	if (nb2 < 0) {
+		midgap(A, ra, c1, r1, X);
+	} else {
+		double r2 = f->gr[nb2], e1[3], e2[3], e3[3], m[3], w[3], num[3];
+		sub3(c1, A, e1);
+		sub3(c2, A, e2);
+		sub3(c2, c1, e3);
+		cross(e1, e2, m);
+		double mm = dot(m, m);
+		/* acute at every corner: the circumcentre lies inside the face */
+		int acute = dot(e1, e2) > 0 && -dot(e1, e3) > 0 && dot(e2, e3) > 0 &&
+			    mm > 1e-12 * dot(e1, e1) * dot(e2, e2);
+		if (acute) {
+			for (int a = 0; a < 3; a++)
+				w[a] = dot(e1, e1) * e2[a] - dot(e2, e2) * e1[a];
+			cross(w, m, num);
+			for (int a = 0; a < 3; a++)
+				X[a] = A[a] + num[a] / (2.0 * mm);
+		} else {
+			/* obtuse: the constriction is the gap of the longest edge */
+			double l1 = dot(e1, e1), l2 = dot(e2, e2), l3 = dot(e3, e3);
+			if (l1 >= l2 && l1 >= l3)
+				midgap(A, ra, c1, r1, X);
+			else if (l2 >= l3)
+				midgap(A, ra, c2, r2, X);
+			else
+				midgap(c1, r1, c2, r2, X);
+		}
+	}
+	/* the circle's radius: the nearest surface of the three (or two) */
+	double rho = INFINITY, d[3];
+	sub3(X, A, d);
+	rho = fmin(rho, sqrt(dot(d, d)) - ra);
+	sub3(X, c1, d);
+	rho = fmin(rho, sqrt(dot(d, d)) - r1);
+	if (nb2 >= 0) {
+		sub3(X, c2, d);
+		rho = fmin(rho, sqrt(dot(d, d)) - f->gr[nb2]);
+	}
+	if (2.0 * rho > bmin)
+		return bmin;
 	return rho > 0 ? 2.0 * rho : 0.0;
 }
 

@@ -44,18 +44,27 @@
  * it, not one per sub-step (it remembers the last grain).
  *
  * Local throat.  At a contact at point P of grain g (outward normal n) the
- * local pore size d_t is the diameter of the largest sphere that touches g
- * at P and overlaps no other grain (its centre on P + rho n; each
- * neighbour j bounds rho by (|q|^2 - r_j^2) / (2 (r_j - q.n)), q = P - c_j,
- * where r_j > q.n), over the grains of the 27 bins, capped at one bin
- * side.  It is a property of the pack at that point: small in the wedges
- * where grains nearly touch, large facing an open pore.  fines_throat
- * returns it for any grain and direction.
+ * throat d_t is the constriction of the pore face the fine is entering:
+ * the face of g and the two grains whose surfaces are nearest P (from the
+ * 27 bins around P).  When that triangle of centres is acute, d_t is the
+ * diameter of the circle at its circumcentre clear of the three surfaces
+ * (exact for equal grains, a little small for unequal ones); when it is
+ * obtuse, or only one neighbour is near, the constriction is the gap of
+ * its longest edge, d_t = that gap; capped at one bin side (open pore).
+ * It is a property of the pack at that point, not a global factor: in the
+ * dense random test pack it runs from 0.08 (10 %) through 0.18 (median) to
+ * 0.35 (90 %) grain diameters.  fines_throat returns it for any grain and
+ * direction.
  *
  * Capture (enum fines_mech), decided at each new contact, in this order:
- *   STRAIN  d_f >= d_t (the fine does not fit the local pore), or the
- *           parcel is pinned between two grains whose surfaces are closer
- *           than d_f (consecutive contacts in one sub-step);
+ *   STRAIN  d_f >= d_t (the fine does not fit the local throat), or the
+ *           parcel is pinned in the wedge of two grains whose surfaces are
+ *           closer than d_f (its slide goes from one to the other and back
+ *           within one sub-step: straining at grain junctions, which
+ *           retains fines far below the throat size), or it is trapped: its
+ *           sub-steps ended blocked (all 4 contacts used) 8 times in a row.
+ *           With straining off, a trapped parcel instead passes through the
+ *           grains for one sub-step, so that no parcel waits for ever;
  *   BRIDGE  d_f / d_t > bridge_ratio (0.1), with probability p_bridge;
  *   ATTACH  adhesion beats the drag at the contact, F_adh > wall_factor
  *           3 pi mu d_f f(Re) |u|, and |u| < u_detach (a fine released by

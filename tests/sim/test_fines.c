@@ -266,6 +266,21 @@ test_throats(void **state)
 	const double nx[3] = { 1, 0, 0 };
 	assert_true(fabs(fines_throat(f, 0, nx) - 50e-6) < 1e-12);
 	fines_free(f);
+	/* three touching grains on a triangle: the classic constriction
+	 * 2 R (2 / sqrt 3 - 1) = 0.1547 d */
+	const double R = 125e-6, h3 = sqrt(3.0) * R;
+	double x3[3] = { 1e-3 - R, 1e-3 + R, 1e-3 }, y3[3] = { 1e-3, 1e-3, 1e-3 + h3 },
+	       z3[3] = { 1e-3, 1e-3, 1e-3 }, r3[3] = { R, R, R };
+	struct cfd_pack tri = { .n = 3, .x = x3, .y = y3, .z = z3, .r = r3,
+				.lo = { 0, 0, 0 }, .hi = { 2e-3, 2e-3, 2e-3 } };
+	f = fines_new(&q, &tri, err, sizeof err);
+	assert_non_null(f);
+	const double toc[3] = { R, h3 / 3, 0 };   /* grain 0 toward the centroid */
+	double dt3 = fines_throat(f, 0, toc);
+	printf("triangle of touching grains: d_t = %.6f d (exact %.6f)\n", dt3 / (2 * R),
+	       2 / sqrt(3.0) - 1);
+	assert_true(fabs(dt3 - 2 * R * (2 / sqrt(3.0) - 1)) < 1e-9 * R);
+	fines_free(f);
 }
 
 /* Run: inject `mass` in `ninj` shots over the first steps, then step until
@@ -434,6 +449,62 @@ test_bridging(void **state)
 	assert_true(frac_bridge[1] > 0.5);
 }
 
+/* Two-way coupling: the deposit lowers the fluid fraction of its cells,
+ * the fluid is due a re-solve and its conductivity falls. */
+static void
+test_coupling(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	struct cfd_params cp = {
+		.n = { 6, 3, 3 }, .lo = { 0, 0, 0 }, .hi = { pack.L[0], pack.L[1], pack.L[2] },
+		.periodic = { 1, 1, 1 }, .frac = CFD_FRAC_OVERLAP, .drag = CFD_DRAG_CARMAN,
+		.mu = MU, .rho = RHO, .p_in = 1e5 + 100, .p_out = 1e5,
+	};
+	struct cfd *c = cfd_new(&cp, err, sizeof err);
+	assert_non_null(c);
+	assert_true(cfd_update_porosity(c, &cpk, err, sizeof err) >= 0);
+	struct cfd_result r0, r1;
+	assert_int_equal(cfd_solve(c, &r0, err, sizeof err), 0);
+	const size_t nc = cfd_ncells(c);
+	const double vcell = pack.L[0] * pack.L[1] * pack.L[2] / (double)nc;
+	double alpha[54], U[3 * 54];
+	memcpy(alpha, cfd_alpha(c), nc * sizeof *alpha);
+	/* the mean superficial velocity of the solve, along x */
+	for (size_t k = 0; k < nc; k++) {
+		U[3 * k] = r0.q / (pack.L[1] * pack.L[2]); U[3 * k + 1] = U[3 * k + 2] = 0;
+	}
+	/* fines of 0.2 throats, a charge of 2 % of the pore volume */
+	double mp = 5e-11, d_f = 0.2 * t_med;
+	struct fines_params p = pack_params(d_f, mp);
+	p.capture = FINES_CAP_STRAIN | FINES_CAP_BRIDGE;
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	assert_true(fines_set_flow(f, U, alpha, err, sizeof err) >= 0);
+	double mass = 0.02 * r0.alpha_mean * vcell * (double)nc * RHOF;
+	double dt = 0.2 * D0 / (U[0] / r0.alpha_mean);
+	run_pack(f, mass, 1, dt, 2000);
+	struct fines_books b;
+	fines_books(f, &b);
+	const double *dep = fines_deposit(f);
+	double a1[54], amin = 1;
+	for (size_t k = 0; k < nc; k++) {
+		a1[k] = alpha[k] - dep[k] / vcell;
+		amin = fmin(amin, a1[k] / alpha[k]);
+	}
+	int due = cfd_set_fraction(c, a1, NULL, pack.d32, err, sizeof err);
+	assert_int_equal(due, 1);
+	assert_int_equal(cfd_solve(c, &r1, err, sizeof err), 0);
+	printf("coupling: %llu of %llu parcels retained, the inlet cells' fluid fraction down "
+	       "to %.3f of clean; kw %.4g -> %.4g um2 cm (%.1f%% down)\n",
+	       (unsigned long long)b.retained, (unsigned long long)b.injected, amin,
+	       r0.kw * 1e16, r1.kw * 1e16, 100 * (1 - r1.kw / r0.kw));
+	assert_true(b.retained > 0 && amin < 0.99);
+	assert_true(r1.kw < r0.kw);
+	fines_free(f);
+	cfd_free(c);
+}
+
 /* ---- the constant-lambda limit ------------------------------------ */
 
 /* Retained parcels per bin of a lambda run: N parcels, lambda L = 2. */
@@ -577,6 +648,7 @@ main(void)
 		cmocka_unit_test(test_books_exact),
 		cmocka_unit_test(test_attach_detach),
 		cmocka_unit_test(test_bridging),
+		cmocka_unit_test(test_coupling),
 	};
 	int rc = cmocka_run_group_tests_name("fines", free_tests, NULL, NULL);
 	return rc | cmocka_run_group_tests_name("fines in a pack", pack_tests, setup_pack,
