@@ -1,6 +1,7 @@
 /* fines.c -- fines as Lagrangian parcels through a frozen pack (fines.h
  * has the model; this file the bookkeeping that makes it exact). */
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,11 +42,16 @@ struct fines {
 	double  tau, gp[3], fadh, mm, vp;
 };
 
+__attribute__((format(printf, 4, 5)))
 static int
-fail(char *err, size_t errlen, int code, const char *fmt, double a, double b)
+fail(char *err, size_t errlen, int code, const char *fmt, ...)
 {
-	if (err)
-		snprintf(err, errlen, fmt, a, b);
+	if (err && errlen) {
+		va_list ap;
+		va_start(ap, fmt);
+		vsnprintf(err, errlen, fmt, ap);
+		va_end(ap);
+	}
 	return code;
 }
 
@@ -290,13 +296,13 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 	if (pk && ng) {
 		if (!pk->x || !pk->y || !pk->z || !pk->r)
 			return fail(err, errlen, FR_EINVAL, "fines: pack of %g grains without its "
-				    "arrays%.0s", (double)ng, 0);
+				    "arrays", (double)ng);
 		for (int a = 0; a < 3; a++) {
 			double tol = 1e-9 * f->L[a];
 			if (fabs(pk->lo[a] - f->p.lo[a]) > tol || fabs(pk->hi[a] - f->p.hi[a]) > tol)
-				return fail(err, errlen, FR_EINVAL, "fines: pack box [%g, %g] m on an "
-					    "axis differs from the grid's; expected the same box",
-					    pk->lo[a], pk->hi[a]);
+				return fail(err, errlen, FR_EINVAL, "fines: pack box [%g, %g] m on "
+					    "axis %d, the grid's [%g, %g] m; expected the same box",
+					    pk->lo[a], pk->hi[a], a, f->p.lo[a], f->p.hi[a]);
 		}
 		for (size_t i = 0; i < ng; i++) {
 			double r = pk->r[i];
@@ -335,8 +341,8 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 	blist = malloc((ng ? ng : 1) * sizeof *blist);
 	if (!gc || !gr || !bstart || !blist) {
 		free(gc); free(gr); free(bstart); free(blist);
-		return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g grains%.0s",
-			    (double)ng, 0);
+		return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g grains",
+			    (double)ng);
 	}
 	free_pack(f);
 	f->gc = gc; f->gr = gr; f->bstart = bstart; f->blist = blist;
@@ -381,8 +387,8 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		if (!cur || !tmp) {
 			free(cur); free(tmp);
 			free_pack(f);
-			return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g bins%.0s",
-				    (double)nbins, 0);
+			return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g bins",
+				    (double)nbins);
 		}
 		memcpy(cur, bstart, (nbins + 1) * sizeof *cur);
 		memcpy(tmp, bin, (ng ? ng : 1) * sizeof *tmp);
@@ -398,7 +404,7 @@ int
 fines_set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 {
 	if (!f)
-		return fail(err, errlen, FR_EINVAL, "fines: no handle%.0s%.0s", 0, 0);
+		return fail(err, errlen, FR_EINVAL, "fines: no handle");
 	return set_pack(f, pk, err, errlen);
 }
 
@@ -409,14 +415,14 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	size_t nc = 1;
 
 	if (!p) {
-		fail(err, errlen, FR_EINVAL, "fines: no parameters%.0s%.0s", 0, 0);
+		fail(err, errlen, FR_EINVAL, "fines: no parameters");
 		return NULL;
 	}
 	for (int a = 0; a < 3; a++) {
 		if (p->n[a] < 1 || !(p->hi[a] > p->lo[a]) || !isfinite(p->lo[a]) ||
 		    !isfinite(p->hi[a])) {
-			fail(err, errlen, FR_EINVAL, "fines: axis with %g cells over a box ending "
-			     "at %g m; expected >= 1 cell and lo < hi", (double)p->n[a], p->hi[a]);
+			fail(err, errlen, FR_EINVAL, "fines: axis %d: %d cells over [%g, %g] m; "
+			     "expected >= 1 cell and lo < hi", a, p->n[a], p->lo[a], p->hi[a]);
 			return NULL;
 		}
 		nc *= (size_t)p->n[a];
@@ -432,8 +438,8 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 		return NULL;
 	}
 	if (!(p->m_parcel > 0) || !isfinite(p->m_parcel)) {
-		fail(err, errlen, FR_EINVAL, "fines: m_parcel = %g kg%.0s; expected > 0",
-		     p->m_parcel, 0);
+		fail(err, errlen, FR_EINVAL, "fines: m_parcel = %g kg; expected > 0",
+		     p->m_parcel);
 		return NULL;
 	}
 	unsigned cap = p->capture ? p->capture : FINES_CAP_PHYSICAL;
@@ -452,13 +458,13 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	}
 	for (int a = 0; a < 3; a++)
 		if (!isfinite(p->g[a])) {
-			fail(err, errlen, FR_EINVAL, "fines: gravity component %g m/s2%.0s; expected "
-			     "finite", p->g[a], 0);
+			fail(err, errlen, FR_EINVAL, "fines: gravity component %g m/s2; expected "
+			     "finite", p->g[a]);
 			return NULL;
 		}
 	f = calloc(1, sizeof *f);
 	if (!f) {
-		fail(err, errlen, FR_ENOMEM, "fines: no memory%.0s%.0s", 0, 0);
+		fail(err, errlen, FR_ENOMEM, "fines: no memory");
 		return NULL;
 	}
 	f->p = *p;
@@ -546,7 +552,7 @@ fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err,
 	int n = 0;
 
 	if (!f || !U || !alpha)
-		return fail(err, errlen, FR_EINVAL, "fines: set_flow without its arrays%.0s%.0s", 0, 0);
+		return fail(err, errlen, FR_EINVAL, "fines: set_flow without its arrays");
 	for (size_t c = 0; c < f->nc; c++) {
 		if (!(alpha[c] > 0 && alpha[c] <= 1) || !isfinite(U[3 * c]) ||
 		    !isfinite(U[3 * c + 1]) || !isfinite(U[3 * c + 2]))
@@ -816,8 +822,8 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 	size_t keep = 0;
 
 	if (!f || !(dt > 0) || !isfinite(dt))
-		return fail(err, errlen, FR_EINVAL, "fines: step dt = %g s%.0s; expected > 0",
-			    f ? dt : 0.0, 0);
+		return fail(err, errlen, FR_EINVAL, "fines: step dt = %g s; expected > 0",
+			    f ? dt : 0.0);
 	for (size_t k = 0; k < f->nact; k++) {
 		size_t id = f->act[k];
 		struct fines_parcel *q = &f->pc[id];
@@ -884,15 +890,15 @@ long
 fines_add(struct fines *f, const double x[3], const double v[3], char *err, size_t errlen)
 {
 	if (!f || !x)
-		return fail(err, errlen, FR_EINVAL, "fines: add without a position%.0s%.0s", 0, 0);
+		return fail(err, errlen, FR_EINVAL, "fines: add without a position");
 	for (int a = 0; a < 3; a++)
 		if (!(x[a] >= f->p.lo[a] && x[a] < f->p.hi[a]) || (v && !isfinite(v[a])))
-			return fail(err, errlen, FR_EINVAL, "fines: parcel at %g m on an axis whose "
-				    "box ends at %g m; expected inside the box, finite velocity",
-				    x[a], f->p.hi[a]);
+			return fail(err, errlen, FR_EINVAL, "fines: parcel at %g m on axis %d, "
+				    "box [%g, %g) m; expected inside the box, finite velocity",
+				    x[a], a, f->p.lo[a], f->p.hi[a]);
 	if (!f->nfree)
-		return fail(err, errlen, FR_ERANGE, "fines: all %g parcel slots in use%.0s; "
-			    "expected a larger capacity", (double)f->cap, 0);
+		return fail(err, errlen, FR_ERANGE, "fines: all %g parcel slots in use; "
+			    "expected a larger capacity", (double)f->cap);
 	size_t id = f->freel[--f->nfree];
 	struct fines_parcel *q = &f->pc[id];
 	memset(q, 0, sizeof *q);
@@ -932,8 +938,8 @@ long
 fines_inject(struct fines *f, double mass, char *err, size_t errlen)
 {
 	if (!f || !(mass >= 0) || !isfinite(mass))
-		return fail(err, errlen, FR_EINVAL, "fines: inject %g kg%.0s; expected >= 0",
-			    f ? mass : 0.0, 0);
+		return fail(err, errlen, FR_EINVAL, "fines: inject %g kg; expected >= 0",
+			    f ? mass : 0.0);
 	double tot = mass + f->carry;
 	double nd = floor(tot / f->p.m_parcel + 1e-9);
 	if (nd > (double)f->nfree)

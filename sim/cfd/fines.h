@@ -196,7 +196,8 @@ struct fines *fines_new(const struct fines_params *p, const struct cfd_pack *pk,
 			char *err, size_t errlen);
 void          fines_free(struct fines *f);
 
-/* A new frozen pack (re-binned; allocates).  Parcels keep their state. */
+/* A new frozen pack (re-binned; allocates).  Parcels keep their state;
+ * a retained parcel's grain index still names a grain of the old pack. */
 int fines_set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen);
 
 /* The flow: U superficial, interleaved 3 per cell (m/s), alpha per cell in
