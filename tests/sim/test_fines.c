@@ -11,6 +11,7 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 #include <math.h>
 #include <cmocka.h>
 #include "cfd.h"
@@ -313,9 +314,13 @@ test_books_exact(void **state)
 	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
 	assert_non_null(f);
 	pack_flow(f, &p, 0.01);
+	clock_t c0 = clock();
 	run_pack(f, 3000.5 * mp, 30, 0.01, 400);
+	double cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
 	struct fines_books b;
 	fines_books(f, &b);
+	printf("throughput (printed, not asserted): %.3g parcel sub-steps per CPU second "
+	       "in a pack of %zu grains\n", cpu > 0 ? (double)b.moves / cpu : 0.0, pack.n);
 	printf("books: injected %llu = suspended %llu + retained %llu (strain %llu, bridge "
 	       "%llu, attach %llu) + out %llu + back %llu; %llu contacts, %llu moves\n",
 	       (unsigned long long)b.injected, (unsigned long long)b.suspended,
