@@ -207,7 +207,8 @@ int fines_set_flow(struct fines *f, const double *U, const double *alpha,
 		   char *err, size_t errlen);
 
 /* Inject `mass` kg at the inlet face (x just inside lo[0], y and z uniform
- * over the face, moved off any grain they land on), at the local fluid
+ * over the face, drawn again, up to 32 times, while they land inside a
+ * grain: fines enter through the open area), at the local fluid
  * velocity.  Whole parcels: the remainder below m_parcel is carried to the
  * next call, so a rate injected in many calls is exact on the whole.
  * Returns the parcels injected, or FR_ERANGE (nothing injected) when the
