@@ -207,6 +207,28 @@ int cfd_set_ports(struct cfd *c, double p_in, double p_out, char *err, size_t er
 int cfd_solve_flow(struct cfd *c, double q, struct cfd_result *out,
 		   char *err, size_t errlen);
 
+/* The fluid's velocity, from the face fluxes of the last successful solve
+ * (port pressures of that solve, whatever cfd_set_ports / set_fraction
+ * did since).  Both return FR_EINVAL, writing nothing, before the first
+ * solve or after a failed one.
+ *
+ * cfd_flux: f (length 6 cfd_ncells) gets each cell's outward flux (m3/s)
+ * through its faces in the order -x, +x, -y, +y, -z, +z; 0 at a wall, the
+ * port flux on the inlet (-x of the first column) and outlet (+x of the
+ * last) faces.  A face shared by two cells carries the same number with
+ * opposite signs, and each cell's six add up to its imbalance, the linear
+ * solver's residual (cfd_result.div_max).
+ *
+ * cfd_velocity: u (length 3 cfd_ncells, u[3c + a]) gets each cell's
+ * superficial velocity U = alpha u_f (m/s) along x, y, z: on each axis the
+ * mean of the flux in through the cell's - face and out through its +
+ * face, over that face's area.  It is flux-consistent: summed over a
+ * column of cells along x, U_x times the cell's area and length is the
+ * integral of the face fluxes, and in a uniform channel U_x = Q / A in
+ * every cell.  Interstitial velocity is U / alpha. */
+int cfd_flux(const struct cfd *c, double *f);
+int cfd_velocity(const struct cfd *c, double *u);
+
 const double *cfd_alpha(const struct cfd *c);     /* fluid fraction */
 const double *cfd_pressure(const struct cfd *c);  /* Pa, last solve */
 const double *cfd_perm(const struct cfd *c);      /* Darcy k per cell, m2 */

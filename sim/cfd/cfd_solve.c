@@ -164,32 +164,73 @@ pcg(struct cfd *c, double *resid)
 	return it;
 }
 
-/* Superficial speed of each cell: the mean of its two face fluxes on each
- * axis over the face area. */
+/* The six outward face fluxes of cell i (m3/s, slots -x, +x, -y, +y, -z,
+ * +z) for the pressures p (any offset) with pin / pout the port
+ * pressures on the same offset.  A wall's flux is 0; the inlet face of the
+ * first column and the outlet face of the last are the ports.  The same
+ * face gives the same number (opposite sign) from either side, so the
+ * fluxes are conservative by construction. */
+static void
+cell_flux(const struct cfd *c, const double *p, size_t i, double pin, double pout,
+	  double f[NSLOT])
+{
+	const size_t nx = (size_t)c->n[0], ix = i % nx, yz = i / nx;
+
+	for (int s = 0; s < NSLOT; s++) {
+		int nb = c->nb[i * NSLOT + s];
+		f[s] = nb >= 0 ? c->tn[i * NSLOT + s] * (p[i] - p[nb]) : 0.0;
+	}
+	if (ix == 0)
+		f[0] = c->tin[yz] * (p[i] - pin);
+	if (ix == nx - 1)
+		f[1] = c->tout[yz] * (p[i] - pout);
+}
+
+/* Cell-centred superficial velocity from the outward fluxes: on each axis
+ * the mean of the flux in through the - face and out through the + face,
+ * over the face area. */
+static void
+flux_velocity(const struct cfd *c, const double f[NSLOT], double u[3])
+{
+	for (int a = 0; a < 3; a++)
+		u[a] = 0.5 * (f[2 * a + 1] - f[2 * a]) / c->area[a];
+}
+
+/* Superficial speed of each cell, during the solve (gauge pressures). */
 static void
 speeds(struct cfd *c)
 {
-	const int nx = c->n[0];
+	const double pin = c->prm.p_in - c->prm.p_out;
 
 	for (size_t i = 0; i < c->nc; i++) {
-		size_t ix = i % (size_t)nx, yz = i / (size_t)nx;
-		double u2 = 0.0;
-		for (int a = 0; a < 3; a++) {
-			double fm = 0.0, fp = 0.0;
-			int m = c->nb[i * NSLOT + 2 * a], pl = c->nb[i * NSLOT + 2 * a + 1];
-			if (m >= 0)
-				fm = c->tn[i * NSLOT + 2 * a] * (c->p[m] - c->p[i]);
-			else if (a == 0 && ix == 0)
-				fm = c->tin[yz] * (c->prm.p_in - c->prm.p_out - c->p[i]);
-			if (pl >= 0)
-				fp = c->tn[i * NSLOT + 2 * a + 1] * (c->p[i] - c->p[pl]);
-			else if (a == 0 && ix == (size_t)nx - 1)
-				fp = c->tout[yz] * c->p[i];
-			double u = 0.5 * (fm + fp) / c->area[a];
-			u2 += u * u;
-		}
-		c->speed[i] = sqrt(u2);
+		double f[NSLOT], u[3];
+		cell_flux(c, c->p, i, pin, 0.0, f);
+		flux_velocity(c, f, u);
+		c->speed[i] = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
 	}
+}
+
+int
+cfd_flux(const struct cfd *c, double *f)
+{
+	if (!c->solved)
+		return FR_EINVAL;
+	for (size_t i = 0; i < c->nc; i++)
+		cell_flux(c, c->p, i, c->p_out_last + c->dp_last, c->p_out_last, f + i * NSLOT);
+	return 0;
+}
+
+int
+cfd_velocity(const struct cfd *c, double *u)
+{
+	if (!c->solved)
+		return FR_EINVAL;
+	for (size_t i = 0; i < c->nc; i++) {
+		double f[NSLOT];
+		cell_flux(c, c->p, i, c->p_out_last + c->dp_last, c->p_out_last, f);
+		flux_velocity(c, f, u + 3 * i);
+	}
+	return 0;
 }
 
 static void

@@ -435,6 +435,66 @@ test_preconditioners_agree(void **state)
 	assert_true(its[1][0] < 1.5 * its[0][0]);
 }
 
+/* The velocity field: in a uniform channel U = (Q / A, 0, 0) in every
+ * cell; in a random field each cell's outward fluxes add up to the solver
+ * residual, a face carries the same flux from both sides, the x velocity
+ * of every cross-section carries Q, and nothing is given before a solve. */
+static void
+test_velocity_is_flux_consistent(void **state)
+{
+	enum { NX = 24, NY = 12, NZ = 6, NC = NX * NY * NZ };
+	static double a[NC], u[3 * NC], f[6 * NC];
+	char err[FR_ERRLEN];
+	struct cfd_result res;
+	uint64_t s = 777;
+
+	(void)state;
+	for (int rnd = 0; rnd < 2; rnd++) {
+		struct cfd_params p = base(NX, NY, NZ);
+		p.periodic[1] = rnd;
+		struct cfd *c = cfd_new(&p, err, sizeof err);
+		assert_non_null(c);
+		assert_int_equal(cfd_velocity(c, u), FR_EINVAL);
+		assert_int_equal(cfd_flux(c, f), FR_EINVAL);
+		for (int i = 0; i < NC; i++) {
+			s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+			a[i] = rnd ? 0.3 + 0.5 * (double)(s >> 11) * 0x1.0p-53 : 0.4;
+		}
+		assert_int_equal(cfd_set_fraction(c, a, NULL, D, err, sizeof err), 1);
+		assert_int_equal(cfd_solve(c, &res, err, sizeof err), 0);
+		/* later port changes do not touch the last solution's field */
+		assert_int_equal(cfd_set_ports(c, p.p_in + 5000.0, p.p_out, err, sizeof err), 0);
+		assert_int_equal(cfd_velocity(c, u), 0);
+		assert_int_equal(cfd_flux(c, f), 0);
+		const double area = 0.05 * 0.004, q = res.q, ua = q / area;
+		const double ax = area / (NY * NZ);
+		double worst = 0.0, qsec[NX] = { 0 };
+		for (int i = 0; i < NC; i++) {
+			double net = 0.0;
+			for (int k = 0; k < 6; k++)
+				net += f[6 * i + k];
+			worst = fmax(worst, fabs(net) / q);
+			qsec[i % NX] += u[3 * i] * ax;
+			if (!rnd) {
+				assert_true(fabs(u[3 * i] / ua - 1) < 1e-10);
+				assert_true(fabs(u[3 * i + 1]) < 1e-10 * ua);
+				assert_true(fabs(u[3 * i + 2]) < 1e-10 * ua);
+			}
+			/* the +x face of i is the -x face of i + 1 */
+			if (i % NX < NX - 1)
+				assert_true(fabs(f[6 * i + 1] + f[6 * (i + 1)]) <= 1e-13 * q);
+		}
+		/* U_x at a cell is the mean of its two faces, so a section's sum
+		 * is the mean of two face sections' fluxes: Q to the residual */
+		for (int i = 0; i < NX; i++)
+			assert_true(fabs(qsec[i] / q - 1) < 1e-10);
+		printf("velocity, %s field: max cell imbalance %.1e of Q, U_x at the first "
+		       "cell %.6e m/s (Q/A %.6e)\n", rnd ? "random" : "uniform", worst, u[0], ua);
+		assert_true(worst < 1e-11);
+		cfd_free(c);
+	}
+}
+
 int
 main(void)
 {
@@ -449,6 +509,7 @@ main(void)
 		cmocka_unit_test(test_closures_named_and_limits),
 		cmocka_unit_test(test_set_flow_rate),
 		cmocka_unit_test(test_preconditioners_agree),
+		cmocka_unit_test(test_velocity_is_flux_consistent),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
