@@ -35,6 +35,7 @@ cfd_free(struct cfd *c)
 		free(bufs[i]);
 	free(c->nb);
 	cfd_mg_free(c);
+	cfd_brink_free(c);
 	free(c);
 }
 
@@ -65,6 +66,11 @@ check_params(const struct cfd_params *p, char *err, size_t errlen)
 	    || (p->frac != CFD_FRAC_POINTS && p->frac != CFD_FRAC_OVERLAP)) {
 		snprintf(msg, sizeof msg, "cfd: drag %d, fraction %d; expected a known closure "
 			 "and method", (int)p->drag, (int)p->frac);
+		return fail(err, errlen, FR_EINVAL, msg);
+	}
+	if (!(p->mu_eff >= 0.0) || !isfinite(p->mu_eff) || (p->brinkman != 0 && p->brinkman != 1)) {
+		snprintf(msg, sizeof msg, "cfd: brinkman %d, mu_eff = %g Pa s; expected 0 or 1 "
+			 "and mu_eff >= 0 (0: mu)", p->brinkman, p->mu_eff);
 		return fail(err, errlen, FR_EINVAL, msg);
 	}
 	if (p->n_points < 0 || p->cg_tol < 0.0 || p->cg_maxit < 0 || p->resolve_tol < 0.0
@@ -104,8 +110,20 @@ cfd_new(const struct cfd_params *p, char *err, size_t errlen)
 	}
 	for (int a = 0; a < 3; a++)
 		c->area[a] = c->vcell / c->h[a];
-	/* the Brinkman stand-in: no cell is more permeable than a slot */
-	c->kmax = hmin * hmin / 12.0;
+	/* Darcy mode, the Brinkman stand-in: no cell is more permeable than a
+	 * slot as wide as the cell.  Brinkman mode: no cap, only a floor on R
+	 * a million times below the shear of the box's widest span, which
+	 * keeps K definite in a box open and periodic across the flow. */
+	c->hmin = hmin;
+	c->kcap = hmin * hmin / 12.0;
+	c->kmax = c->kcap;
+	c->mu_e = p->mu_eff > 0.0 ? p->mu_eff : p->mu;
+	if (p->brinkman) {
+		double lmax = 0.0;
+		for (int a = 0; a < 3; a++)
+			lmax = fmax(lmax, p->hi[a] - p->lo[a]);
+		c->kmax = 1e6 * lmax * lmax;
+	}
 	c->nc = (size_t)c->n[0] * (size_t)c->n[1] * (size_t)c->n[2];
 	c->nyz = (size_t)c->n[1] * (size_t)c->n[2];
 	if (!c->prm.cg_maxit)
@@ -120,6 +138,8 @@ cfd_new(const struct cfd_params *p, char *err, size_t errlen)
 	ok &= (c->tin = calloc(c->nyz, sizeof(double))) != NULL;
 	ok &= (c->tout = calloc(c->nyz, sizeof(double))) != NULL;
 	ok &= cfd_mg_alloc(c) == 0;
+	if (ok && p->brinkman)
+		ok &= cfd_brink_alloc(c) == 0;
 	if (!ok) {
 		cfd_free(c);
 		fail(err, errlen, FR_ENOMEM, "cfd: out of memory");
@@ -132,7 +152,9 @@ cfd_new(const struct cfd_params *p, char *err, size_t errlen)
 	return c;
 }
 
-/* Resistivity of one cell at its current speed, floored at mu / kmax. */
+/* Resistivity of one cell at its current speed, floored at mu / kmax
+ * (the slot cap in the Darcy mode, a floor far below any wall's shear in
+ * the Brinkman mode). */
 double
 cfd_cell_res(const struct cfd *c, size_t i, double u)
 {

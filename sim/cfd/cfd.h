@@ -11,10 +11,24 @@
  * Picard iteration (the Ergun quadratic term, or the Wen-Yu / Di Felice
  * Reynolds dependence).  p is the piezometric pressure (gravity folded in);
  * for a horizontal cell the port pressure difference is the same either way.
- * The Brinkman viscous term is NOT solved yet: it matters only where a
- * cell's permeability is not small against its area (open channels,
- * no-slip walls); there the cell permeability is capped at h^2 / 12, the
- * permeability of a slot as wide as the cell's smallest side.
+ * Brinkman.  With `brinkman` set the momentum keeps the viscous term,
+ * -grad p = R U - mu_e lap U (Darcy-Brinkman; mu_e = mu_eff, 0: mu, which
+ * is Brinkman's own choice), solved on a staggered grid of face velocities
+ * with no-slip walls (cfd_brink.c says how).  That is what an open region
+ * needs: a slot N cells wide gets the plane Poiseuille conductivity
+ * w^3 / 12 times (1 + 2 / N^2) exactly (second order: 3.1% high at 8
+ * cells, 0.8% at 16), and a boundary layer resolved by a few cells per
+ * sqrt(k mu_e / mu) follows the analytic solution at second order.  Where
+ * k / h^2 is small (a packed cell: 7e-5 for 0.25 mm grains in cells of
+ * 1 mm) the term changes Q by about k / h^2 and the result is Darcy's to
+ * well under 1e-3; the true wall layer there, a relative 2 sqrt(k) / W
+ * of the flow (0.4% across a 4 mm pack of 0.25 mm grains), is thinner
+ * than a cell and is NOT resolved, in either mode.  Without `brinkman`
+ * (the Darcy mode) the term is dropped and a cell's permeability is
+ * capped at h^2 / 12, the slot as wide as the cell's smallest side: exact
+ * for one open cell between walls, too low by N^2 for an open run of N
+ * cells; the planner (cfd_plan) asks for the Brinkman mode where some
+ * cell's k / h^2 exceeds CFD_BRINKMAN_WEIGHT.
  *
  * Grid.  nx * ny * nz equal cells over the box lo..hi (m).  The flow axis
  * is x: the inlet port is the face x = lo[0] at pressure p_in, the outlet
@@ -54,14 +68,19 @@
  * Re-solve.  cfd_update_porosity / cfd_set_fraction recompute the cell
  * resistivities and return 1 when some cell's Darcy permeability differs
  * from the one of the last solve by more than resolve_tol (relative), 0
- * when the last solution still stands.  cfd_solve always solves.
+ * when the last solution still stands.  cfd_solve always solves.  In the
+ * Brinkman mode the permeability compared is uncapped (a fluid-only cell
+ * has a huge finite one, mu over a floor on R), so open cells never ask
+ * for a re-solve by themselves.
  *
  * Regime.  Each solve reports the largest pore Reynolds number rho d |U|
  * / mu (a planner skips the Forchheimer terms and turbulence only where it
  * is far below 1; at 200 mL/min of 1 mPa s brine through 0.25 mm grains
- * in the paper's channel it is about 4) and the largest k / h^2, the
- * weight of the unsolved Brinkman term on the cell scale (about 5e-5 in a
- * packed cell of 2.5 grains).
+ * in the paper's channel it is about 4) and the largest k / h^2 among the
+ * cells below the slot permeability h^2 / 12, the weight of the Brinkman
+ * term on the cell scale (about 5e-5 in a packed cell of 2.5 grains), and
+ * how many cells are above it (open: capped in the Darcy mode, carried by
+ * the Brinkman term in the other).
  *
  * Memory.  cfd_new allocates every buffer, the multigrid levels included;
  * nothing after it allocates (set_fraction, update_porosity, solve and
@@ -127,6 +146,8 @@ struct cfd_params {
 	double        rho;          /* kg/m3, > 0 */
 	double        p_in, p_out;  /* Pa at the inlet and outlet ports */
 	int           forchheimer;  /* 1: R depends on |U| (Picard) */
+	int           brinkman;     /* 1: solve Darcy-Brinkman (no cap) */
+	double        mu_eff;       /* Brinkman viscosity, Pa s; 0: mu */
 	double        cg_tol;       /* relative residual; 0: 1e-10 */
 	enum cfd_precond precond;   /* of the conjugate gradients */
 	int           cg_maxit;     /* 0: 10 * cells + 100 */
@@ -147,10 +168,11 @@ struct cfd_result {
 	int         cg_iters;   /* total over Picard iterations */
 	int         picard_iters;
 	double      re_max;     /* largest pore Reynolds number rho d |U| / mu */
-	double      brinkman_max; /* largest k / h^2 of a cell not capped: the
-				 * weight of the (unsolved) Brinkman term
-				 * against the drag on the cell scale */
-	size_t      n_capped;   /* cells at the slot cap h^2 / 12 */
+	double      brinkman_max; /* largest k / h^2 of a cell below h^2 / 12:
+				 * the weight of the Brinkman term against
+				 * the drag on the cell scale */
+	size_t      n_capped;   /* cells whose k reaches h^2 / 12 (capped
+				 * there in the Darcy mode) */
 	const char *drag;       /* the closure's name */
 };
 

@@ -19,6 +19,18 @@ struct cfd_level {
 	double *diag, *tn, *r, *z;
 };
 
+/* The faces normal to one axis, for the Darcy-Brinkman solve
+ * (cfd_brink.c): m faces along each axis (n, plus one on its own), NSLOT
+ * Laplacian links per face (nb < 0: none) with their 1 / h^2. */
+struct cfd_faces {
+	int            m[3];
+	size_t         nf;
+	int           *nb;
+	double        *cl, *ldiag, *vd, *kd, *kr;
+	unsigned char *fixed;       /* a wall face: u = 0, not an unknown */
+	double        *u, *ug, *y, *w, *r, *z, *d, *q;
+};
+
 struct cfd {
 	struct cfd_params prm;
 	int     n[3];
@@ -31,10 +43,27 @@ struct cfd {
 	struct cfd_level lev[CFD_MAXLEV];
 	int     nlev;
 	double  p_out_last, dp_last;   /* ports of the last solution */
+	double  hmin, kcap;            /* smallest side; the slot cap h^2 / 12 */
+	double  mu_e;                  /* Brinkman viscosity, Pa s */
+	double *rb;                    /* uncapped R per cell (Brinkman) */
+	struct cfd_faces fc[3];
 };
 
 /* Resistivity of cell i at superficial speed u, floored at mu / kmax. */
 double cfd_cell_res(const struct cfd *c, size_t i, double u);
+
+/* cfd_solve.c: the Darcy operator's preconditioner z = M^-1 r. */
+void cfd_apply_precond(const struct cfd *c, const double *r, double *z);
+
+/* cfd_brink.c: faces allocated once, freed; the solve from the gauge p in
+ * c->p with c->rb set and the capped Darcy operator assembled (returns
+ * outer iterations, -1 if an iteration cap passed); a cell's outward
+ * fluxes from the face velocities. */
+int  cfd_brink_alloc(struct cfd *c);
+void cfd_brink_free(struct cfd *c);
+int  cfd_brink_solve(struct cfd *c, double *resid);
+void cfd_brink_precond_res(struct cfd *c);
+void cfd_brink_cell_flux(const struct cfd *c, size_t i, double f[NSLOT]);
 
 /* cfd_mg.c: the multigrid preconditioner's levels (allocated once), its
  * coarse operators (after each assembly) and one V-cycle z = M^-1 r. */

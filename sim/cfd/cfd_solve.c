@@ -104,8 +104,8 @@ precond(const struct cfd *c, const double *r, double *z)
 	}
 }
 
-static void
-apply_precond(const struct cfd *c, const double *r, double *z)
+void
+cfd_apply_precond(const struct cfd *c, const double *r, double *z)
 {
 	if (c->prm.precond == CFD_PRECOND_MG)
 		cfd_mg_apply(c, r, z);
@@ -137,7 +137,7 @@ pcg(struct cfd *c, double *resid)
 		c->r[i] = c->b[i] - c->adir[i];
 	if (c->prm.precond == CFD_PRECOND_MG)
 		cfd_mg_setup(c);
-	apply_precond(c, c->r, c->z);
+	cfd_apply_precond(c, c->r, c->z);
 	for (size_t i = 0; i < n; i++)
 		c->dir[i] = c->z[i];
 	rz = dot(c->r, c->z, n);
@@ -154,7 +154,7 @@ pcg(struct cfd *c, double *resid)
 			c->r[i] -= a * c->adir[i];
 		}
 		rn = sqrt(dot(c->r, c->r, n));
-		apply_precond(c, c->r, c->z);
+		cfd_apply_precond(c, c->r, c->z);
 		double rz1 = dot(c->r, c->z, n);
 		for (size_t i = 0; i < n; i++)
 			c->dir[i] = c->z[i] + rz1 / rz * c->dir[i];
@@ -167,7 +167,8 @@ pcg(struct cfd *c, double *resid)
 /* The six outward face fluxes of cell i (m3/s, slots -x, +x, -y, +y, -z,
  * +z) for the pressures p (any offset) with pin / pout the port
  * pressures on the same offset.  A wall's flux is 0; the inlet face of the
- * first column and the outlet face of the last are the ports.  The same
+ * first column and the outlet face of the last are the ports.  In the
+ * Brinkman mode the faces carry their own velocities and p is unused.  The same
  * face gives the same number (opposite sign) from either side, so the
  * fluxes are conservative by construction. */
 static void
@@ -176,6 +177,10 @@ cell_flux(const struct cfd *c, const double *p, size_t i, double pin, double pou
 {
 	const size_t nx = (size_t)c->n[0], ix = i % nx, yz = i / nx;
 
+	if (c->prm.brinkman) {
+		cfd_brink_cell_flux(c, i, f);
+		return;
+	}
 	for (int s = 0; s < NSLOT; s++) {
 		int nb = c->nb[i * NSLOT + s];
 		f[s] = nb >= 0 ? c->tn[i * NSLOT + s] * (p[i] - p[nb]) : 0.0;
@@ -240,8 +245,11 @@ port_flux(const struct cfd *c, double *qin, double *qout)
 
 	*qin = *qout = 0.0;
 	for (size_t yz = 0; yz < c->nyz; yz++) {
-		*qin += c->tin[yz] * (c->prm.p_in - c->prm.p_out - c->p[yz * nx]);
-		*qout += c->tout[yz] * c->p[yz * nx + nx - 1];
+		double fi[NSLOT], fo[NSLOT];
+		cell_flux(c, c->p, yz * nx, c->prm.p_in - c->prm.p_out, 0.0, fi);
+		cell_flux(c, c->p, yz * nx + nx - 1, c->prm.p_in - c->prm.p_out, 0.0, fo);
+		*qin -= fi[0];
+		*qout += fo[1];
 	}
 }
 
@@ -278,8 +286,12 @@ cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen)
 	for (pic = 1; pic <= maxpic; pic++) {
 		for (size_t i = 0; i < c->nc; i++)
 			c->res[i] = cfd_cell_res(c, i, c->speed[i]);
+		if (c->prm.brinkman) {   /* a Darcy operator preconditions */
+			memcpy(c->rb, c->res, c->nc * sizeof(double));
+			cfd_brink_precond_res(c);
+		}
 		assemble(c);
-		int it = pcg(c, &resid);
+		int it = c->prm.brinkman ? cfd_brink_solve(c, &resid) : pcg(c, &resid);
 		if (it < 0) {
 			if (err)
 				snprintf(err, errlen, "cfd: conjugate gradients stopped at %d "
@@ -305,23 +317,26 @@ cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen)
 		c->solved = 0;
 		return FR_ERANGE;
 	}
-	/* per-cell net outflow is the linear residual: A p - b */
-	matvec(c, c->p, c->adir);
+	/* per-cell net outflow is the linear residual */
 	q = 0.5 * (qin + qout);
 	if (!c->prm.forchheimer)
 		speeds(c);
 	for (size_t i = 0; i < c->nc; i++) {
-		double dv = fabs(c->adir[i] - c->b[i]) / fabs(q);
+		double f[NSLOT], net = 0.0;
+		cell_flux(c, c->p, i, c->prm.p_in - c->prm.p_out, 0.0, f);
+		for (int s = 0; s < NSLOT; s++)
+			net += f[s];
+		double dv = fabs(net) / fabs(q);
 		double re = c->prm.rho * c->dcell[i] * c->speed[i] / c->prm.mu;
-		double kc = c->prm.mu / c->res[i];
+		double kc = c->prm.mu / (c->prm.brinkman ? c->rb[i] : c->res[i]);
 		if (dv > out->div_max)
 			out->div_max = dv;
 		if (re > out->re_max)
 			out->re_max = re;
-		if (kc >= c->kmax * (1.0 - 1e-12))
+		if (kc >= c->kcap * (1.0 - 1e-12))
 			out->n_capped++;
-		else if (kc / (12.0 * c->kmax) > out->brinkman_max)
-			out->brinkman_max = kc / (12.0 * c->kmax);
+		else if (kc / (c->hmin * c->hmin) > out->brinkman_max)
+			out->brinkman_max = kc / (c->hmin * c->hmin);
 		amean += c->alpha[i];
 		c->ksolved[i] = c->kd[i];
 	}
