@@ -34,6 +34,7 @@ unit_tests = {
   'sim/cfd_solve'  : [cfd_dep],
   'sim/cfd_pack'   : [cfd_dep],
   'sim/cfd_brinkman' : [cfd_dep],
+  'sim/cfd_plan'   : [cfd_dep],
   'drivers/drv_sim': [drivers_dep],
   'drivers/drv_conf': [drivers_dep],
   'drivers/drv_modbus': [drivers_dep, dependency('threads')],

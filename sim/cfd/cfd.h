@@ -82,6 +82,30 @@
  * how many cells are above it (open: capped in the Darcy mode, carried by
  * the Brinkman term in the other).
  *
+ * Regime planner.  cfd_plan decides, from the grain size, the bulk and the
+ * most open cell's fluid fraction, the flow, the fluid and the cell size,
+ * which equations the flow needs, and says why in one line (--explain):
+ *   - the pore Reynolds number Re = rho d U / mu with U = Q / (w height),
+ *     the superficial speed (about 4 at 200 mL/min of 1 mPa s brine
+ *     through 0.25 mm grains in a 4 mm x 5 cm section).  Ergun's inertial
+ *     share of the drag is x / (1 + x), x = 1.75 Re / (150 (1 - alpha)):
+ *     7.5% there.  Below CFD_RE_DARCY (0.1: share under 0.2%) the steady
+ *     Darcy(-Brinkman) limit is solved directly; up to CFD_RE_UNSTEADY
+ *     (150, where Dybbs & Edwards (1984) see pore flow turn unsteady,
+ *     turbulent from about 300) the steady Darcy-Forchheimer problem is
+ *     solved (forchheimer = 1, a Picard loop); above it a turbulence
+ *     model (k-epsilon) is needed, which is not built: cfd_plan returns
+ *     FR_ERANGE with "not built: pore Re ..." as its reason.
+ *   - the channel Re of the paper's eqs. 7-8 (U = Q / (w H) over the length
+ *     w H / (2 (w + H))), about 30 in the lab cell, is reported but does
+ *     not decide: inside a pack the pores, not the channel, set the
+ *     scale, and the paper's "weak turbulence" at 200 mL/min is pore Re 4,
+ *     steady inertial flow.
+ *   - the Brinkman weight k / h^2 of the most open cell (k the closure's
+ *     Darcy limit): above CFD_BRINKMAN_WEIGHT (1e-3) the Brinkman term is
+ *     solved (brinkman = 1), below it it changes Q by about k / h^2 and is
+ *     dropped (the Darcy mode; its h^2 / 12 cap then never binds).
+ *
  * Memory.  cfd_new allocates every buffer, the multigrid levels included;
  * nothing after it allocates (set_fraction, update_porosity, solve and
  * solve_flow work in those buffers).
@@ -177,6 +201,42 @@ struct cfd_result {
 };
 
 struct cfd;
+
+#define CFD_RE_DARCY        0.1    /* pore Re below which inertia is dropped */
+#define CFD_RE_UNSTEADY     150.0  /* pore Re above which steady flow fails */
+#define CFD_BRINKMAN_WEIGHT 1e-3   /* k / h^2 above which Brinkman is solved */
+
+enum cfd_regime {
+	CFD_REGIME_DARCY_BRINKMAN = 0,  /* steady, no inertia */
+	CFD_REGIME_FORCHHEIMER    = 1,  /* steady, with the inertial drag */
+	CFD_REGIME_TURBULENT      = 2,  /* needs k-epsilon: not built */
+};
+
+struct cfd_plan_in {
+	double        d;          /* grain (Sauter) diameter, m */
+	double        alpha;      /* bulk fluid fraction, (0, 1) */
+	double        alpha_max;  /* most open cell's; 0: alpha */
+	double        q;          /* flow rate, m3/s */
+	double        w, height;  /* pack width between the slabs and its
+				   * extent across the flow, m */
+	double        mu, rho;    /* Pa s, kg/m3 */
+	double        h;          /* smallest cell side, m */
+	enum cfd_drag drag;       /* for k of the most open cell */
+};
+
+struct cfd_plan {
+	enum cfd_regime regime;
+	int    forchheimer, brinkman;   /* what to set in cfd_params */
+	double re_pore, re_channel;     /* rho d U / mu; the paper's eq. 7 */
+	double inertia;                 /* Ergun's inertial share of the drag */
+	double weight;                  /* k / h^2 of the most open cell */
+	char   reason[320];             /* one line, for --explain */
+};
+
+/* Fill out (reason included) and return 0; FR_ERANGE with "not built:
+ * ..." in reason and err when the flow needs turbulence; FR_EINVAL on bad
+ * input (nothing meaningful in out).  Pure function. */
+int cfd_plan(const struct cfd_plan_in *in, struct cfd_plan *out, char *err, size_t errlen);
 
 /* The closure's name as printed, e.g. "ergun-wen-yu (Gidaspow 1994)". */
 const char *cfd_drag_name(enum cfd_drag drag);

@@ -2,7 +2,7 @@
 # nothing of the DEM, the daemon, SQLite or Modbus.  It takes the pack as
 # flat arrays (cfd.h) and shares only the error codes of base/err.h.
 libcfd = static_library('cfd',
-  'cfd.c', 'cfd_solve.c', 'cfd_brink.c', 'cfd_mg.c', 'cfd_frac.c', 'cfd_drag.c',
+  'cfd.c', 'cfd_solve.c', 'cfd_brink.c', 'cfd_plan.c', 'cfd_mg.c', 'cfd_frac.c', 'cfd_drag.c',
   include_directories : simbase_inc,
   dependencies : [m_dep])
 cfd_dep = declare_dependency(
