@@ -68,6 +68,10 @@ check_params(const struct cfd_params *p, char *err, size_t errlen)
 			 "and method", (int)p->drag, (int)p->frac);
 		return fail(err, errlen, FR_EINVAL, msg);
 	}
+	if (!(p->smooth >= 0.0) || !isfinite(p->smooth)) {
+		snprintf(msg, sizeof msg, "cfd: smooth = %g m; expected >= 0 (0: none)", p->smooth);
+		return fail(err, errlen, FR_EINVAL, msg);
+	}
 	if (!(p->mu_eff >= 0.0) || !isfinite(p->mu_eff) || (p->brinkman != 0 && p->brinkman != 1)) {
 		snprintf(msg, sizeof msg, "cfd: brinkman %d, mu_eff = %g Pa s; expected 0 or 1 "
 			 "and mu_eff >= 0 (0: mu)", p->brinkman, p->mu_eff);
@@ -198,6 +202,72 @@ cfd_set_fraction(struct cfd *c, const double *alpha, const double *d, double d0,
 	return adopt(c, alpha, d, d0);
 }
 
+/* The fraction filtered to a width independent of the grid: the cell
+ * average is already a box filter of variance h^2 / 12 on each axis, so a
+ * Gaussian of variance sig_a^2 = smooth^2 - h_a^2 / 12 is added on top
+ * (none on an axis whose cells are wider than that), making the total
+ * smooth^2 on every grid.  It is explicit diffusion of the solid fraction
+ * s = 1 - alpha and of s / d (so that d stays the Sauter mean) with
+ * D_a t = sig_a^2 / 2, in equal steps within the explicit limit
+ * sum_a D_a dt / h_a^2 <= 1/2.  Each step moves solid between
+ * neighbours in flux form, so the solid volume is kept to round-off, and
+ * is a convex combination of neighbours, so alpha stays in range.  No flux
+ * through a wall or port face; periodic axes wrap.  Works in place (alpha
+ * and d hold s and s / d meanwhile); c->dir and c->adir are scratch. */
+static void
+smooth(struct cfd *c, double *alpha, double *d)
+{
+	double *s = alpha, *w = d, *ns = c->dir, *nw = c->adir, f[3], sum = 0.0;
+	const long st[3] = { 1, c->n[0], (long)c->n[0] * c->n[1] };
+
+	for (int a = 0; a < 3; a++) {
+		double var = c->prm.smooth * c->prm.smooth - c->h[a] * c->h[a] / 12.0;
+		f[a] = var > 0.0 ? 0.5 * var / (c->h[a] * c->h[a]) : 0.0;
+		sum += f[a];
+	}
+	if (sum == 0.0)
+		return;
+	int steps = (int)ceil(sum / 0.5);
+	for (int a = 0; a < 3; a++)
+		f[a] /= steps;
+	for (size_t i = 0; i < c->nc; i++) {
+		double si = 1.0 - alpha[i];
+		w[i] = d[i] > 0.0 ? si / d[i] : 0.0;
+		s[i] = si;
+	}
+	for (int it = 0; it < steps; it++) {
+		for (size_t i = 0; i < c->nc; i++) {
+			ns[i] = s[i];
+			nw[i] = w[i];
+		}
+		for (int a = 0; a < 3; a++) {
+			int wrap = c->prm.periodic[a] && c->n[a] > 1;
+			for (size_t i = 0; i < c->nc; i++) {
+				int ia = (int)((i / (size_t)st[a]) % (size_t)c->n[a]);
+				long j;
+				if (ia + 1 < c->n[a])
+					j = (long)i + st[a];
+				else if (wrap)
+					j = (long)i - st[a] * (c->n[a] - 1);
+				else
+					continue;
+				double fs = f[a] * (s[i] - s[j]), fw = f[a] * (w[i] - w[j]);
+				ns[i] -= fs; ns[j] += fs;
+				nw[i] -= fw; nw[j] += fw;
+			}
+		}
+		for (size_t i = 0; i < c->nc; i++) {
+			s[i] = ns[i];
+			w[i] = nw[i];
+		}
+	}
+	for (size_t i = 0; i < c->nc; i++) {
+		double si = s[i], wi = w[i];
+		d[i] = wi > 0.0 ? si / wi : 0.0;
+		alpha[i] = fmin(1.0, fmax(CFD_ALPHA_MIN, 1.0 - si));
+	}
+}
+
 int
 cfd_update_porosity(struct cfd *c, const struct cfd_pack *pk, char *err, size_t errlen)
 {
@@ -231,6 +301,8 @@ cfd_update_porosity(struct cfd *c, const struct cfd_pack *pk, char *err, size_t 
 	rc = cfd_fraction(pk, c->n, c->prm.frac, c->prm.n_points, c->r, c->z, err, errlen);
 	if (rc)
 		return rc;
+	if (c->prm.smooth > 0.0)
+		smooth(c, c->r, c->z);
 	for (size_t i = 0; i < c->nc; i++)
 		if (!(c->z[i] > 0.0))
 			c->z[i] = d32 > 0.0 ? d32 : 1.0;

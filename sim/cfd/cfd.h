@@ -61,7 +61,16 @@
  * disc-rectangle area integrated across x with Gauss-Legendre between the
  * breakpoints of that area (relative error below 1e-9).  Periodic axes
  * wrap; the parts of spheres outside a non-periodic face are dropped.
- * alpha is clamped to [CFD_ALPHA_MIN, 1].  The grain size of a cell is the
+ * With `smooth` set, cfd_update_porosity then filters the field to that
+ * total width (standard deviation, m) whatever the grid: the cell average
+ * is itself a box filter of variance h^2 / 12, and a conservative
+ * diffusion adds a Gaussian of the rest (cfd.c).  The plain cell average
+ * makes the averaging width the cell, so refining the grid changes what
+ * is averaged: through a random pack the pressure drop converges from 6 to
+ * 3 grain diameters (observed order about 1.3) and drifts again at 2
+ * (0.6%), where cells see the pack's own heterogeneity; filtered to 2
+ * grain diameters it is the same within 0.1% on cells of 6, 4, 3 and 2
+ * (tests/sim/test_cfd_pack.c).  alpha is clamped to [CFD_ALPHA_MIN, 1].  The grain size of a cell is the
  * Sauter mean of the solid in it (volume over volume / d); a cell without
  * solid takes the pack's Sauter mean.
  *
@@ -147,7 +156,20 @@ enum cfd_frac {
  *     k = alpha^3 d^2 / (180 alpha_s^2).
  * CFD_DRAG_DIFELICE (Di Felice 1994): R = 0.75 alpha_s alpha^(-1-chi)
  *     mu (0.63 sqrt(Re) + 4.8)^2 / d^2, chi = 3.7 - 0.65 exp(-(1.5 -
- *     log10 Re)^2 / 2). */
+ *     log10 Re)^2 / 2).
+ *
+ * Which closure for the pack.  CFD_DRAG_CARMAN.  The fines-free pack's
+ * permeability is the quantity the tier is judged on (k0 from the pack
+ * itself), and Kozeny-Carman's 180 is the low-Re constant for random
+ * packs of near-spherical grains; Ergun's 150 came from fits over crushed,
+ * angular materials and higher Re, and puts k 20% above Kozeny-Carman
+ * (+17.5% measured through the generated pack, where the Carman closure
+ * is -2.1%: test_cfd_pack.c).  Macdonald et al.'s 1.8 for the inertial
+ * term is within 3% of Ergun's 1.75, and at the paper's pore Re of about
+ * 4 inertia is 8% of the drag, so the choice of the viscous constant is
+ * what matters there.  Ergun-Wen-Yu stays the enum's default (0) for
+ * the callers that have it; Di Felice (+43% on k here) is for dilute
+ * suspensions, not packs. */
 enum cfd_drag {
 	CFD_DRAG_ERGUN_WENYU = 0,
 	CFD_DRAG_CARMAN      = 1,
@@ -176,6 +198,9 @@ struct cfd_params {
 	enum cfd_precond precond;   /* of the conjugate gradients */
 	int           cg_maxit;     /* 0: 10 * cells + 100 */
 	double        resolve_tol;  /* relative change of k; 0: 0.01 */
+	double        smooth;       /* m: the fraction's total filter width
+				     * (std dev) in cfd_update_porosity;
+				     * 0: the cell average alone */
 	double        min_cell_d;   /* smallest cell side in grain diameters,
 				     * checked by cfd_update_porosity; 0: 2 */
 };

@@ -296,6 +296,10 @@ test_brinkman_parameters(void **state)
 	p.brinkman = 2;
 	assert_null(cfd_new(&p, err, sizeof err));
 	assert_non_null(strstr(err, "brinkman 2"));
+	p.brinkman = 1;
+	p.smooth = -1e-3;
+	assert_null(cfd_new(&p, err, sizeof err));
+	assert_non_null(strstr(err, "smooth = -0.001 m"));
 }
 
 int
