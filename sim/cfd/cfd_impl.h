@@ -1,4 +1,4 @@
-/* cfd_impl.h -- the handle's layout, shared by cfd.c and cfd_solve.c only.
+/* cfd_impl.h -- the handle's layout, shared by the files of sim/cfd only.
  * Each cell has NSLOT neighbour slots (-x, +x, -y, +y, -z, +z); nb < 0
  * is a wall or a port, tn the face transmissibility (m3 / (Pa s)). */
 #ifndef FR_CFD_IMPL_H

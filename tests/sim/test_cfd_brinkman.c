@@ -78,9 +78,18 @@ test_open_slot_is_plane_poiseuille(void **state)
 		assert_true(fabs(e[l] - 2.0 / (nz * nz)) < 1e-6);
 		assert_true(res.div_max < 1e-10);
 		assert_true(fabs(res.q_in / res.q_out - 1) < 1e-10);
-		/* the profile is the parabola of the solved column, the same along x */
+		/* the profile is the parabola of the solved column, the same along
+		 * x, and the velocity field carries Q through every section */
 		for (int k = 0; k < nz; k++)
 			assert_true(fabs(u[3 * (4 * k)] / u[3 * (4 * k + 3)] - 1) < 1e-9);
+		for (int i = 0; i < 4; i++) {
+			double qs = 0.0;
+			for (int k = 0; k < nz; k++) {
+				qs += u[3 * (4 * k + i)] * 0.01 * WID / nz;
+				assert_true(fabs(u[3 * (4 * k + i) + 2]) < 1e-12 * u[3 * (4 * k + i)]);
+			}
+			assert_true(fabs(qs / res.q - 1) < 1e-10);
+		}
 		assert_int_equal(res.n_capped, 4 * nz);
 	}
 	for (int l = 1; l < 4; l++)
@@ -270,10 +279,16 @@ test_random_field_matches_darcy_limit(void **state)
 			assert_true(fabs(rb.k / rd.k - 1) < 1e-9);
 		else
 			assert_true(rb.cg_iters < 3 * rd.cg_iters);
-		if (open) {
+		if (open) {    /* on every other cell of the field, to stay quick */
+			static double a2[NC / 8];
+			for (int i = 0; i < NC / 8; i++) {
+				int ix = i % (NX / 2), iy = (i / (NX / 2)) % (NY / 2), iz = i / (NC / 16);
+				a2[i] = a[2 * ix + NX * (2 * iy + NY * 2 * iz)];
+			}
+			p.n[0] = NX / 2; p.n[1] = NY / 2; p.n[2] = NZ / 2;
 			p.forchheimer = 1;
 			p.p_in = p.p_out + 5e3;
-			solve_kw(&p, a, 250e-6, &rb, NULL);
+			solve_kw(&p, a2, 250e-6, &rb, NULL);
 			printf("  with Forchheimer at dP 5e3 Pa: %d Picard passes, pore Re %.1f, "
 			       "imbalance %.1e\n", rb.picard_iters, rb.re_max, rb.div_max);
 			assert_true(rb.picard_iters > 2);
