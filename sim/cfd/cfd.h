@@ -15,10 +15,14 @@
  * -grad p = R U - mu_e lap U (Darcy-Brinkman; mu_e = mu_eff, 0: mu, which
  * is Brinkman's own choice), solved on a staggered grid of face velocities
  * with no-slip walls (cfd_brink.c says how).  That is what an open region
- * needs: a slot N cells wide gets the plane Poiseuille conductivity
- * w^3 / 12 times (1 + 2 / N^2) exactly (second order: 3.1% high at 8
- * cells, 0.8% at 16), and a boundary layer resolved by a few cells per
- * sqrt(k mu_e / mu) follows the analytic solution at second order.  Where
+ * needs: with its wall correction a slot of any number of cells across
+ * (one included) gets the plane Poiseuille conductivity w^3 / 12 exactly,
+ * and so does a gap between a wall and a tight pack (k / h^2 < 0.1; the
+ * slip at the pack's surface, a relative 3 sqrt(k) / gap, is not
+ * resolved: 2.5% for a 1 mm gap over 0.25 mm grains); a rectangular duct
+ * converges at second order (0.9% at 8 cells across), and a boundary
+ * layer resolved by a few cells per sqrt(k mu_e / mu) follows the
+ * analytic solution at second order.  Where
  * k / h^2 is small (a packed cell: 7e-5 for 0.25 mm grains in cells of
  * 1 mm) the term changes Q by about k / h^2 and the result is Darcy's to
  * well under 1e-3; the true wall layer there, a relative 2 sqrt(k) / W

@@ -13,7 +13,8 @@
  * half cell with that cell's R and the port pressure; L = -lap, the
  * 7-point Laplacian of that velocity component: no-slip at a wall parallel
  * to the face (ghost value -u half a cell behind the wall, second order),
- * u = 0 on a wall face normal to it, periodic where the axis is, and zero
+ * u = 0 on a wall face normal to it (a wall correction on the diagonal,
+ * below, makes open slots exact), periodic where the axis is, and zero
  * gradient across the port planes (fully developed flow; the port face
  * and the first interior face are not linked along x, which keeps K
  * symmetric with the port's half-cell volume).  Continuity:
@@ -54,7 +55,7 @@ cfd_brink_free(struct cfd *c)
 {
 	for (int a = 0; a < 3; a++) {
 		struct cfd_faces *F = &c->fc[a];
-		double *bufs[] = { F->cl, F->ldiag, F->vd, F->kd, F->kr, F->u, F->ug, F->y,
+		double *bufs[] = { F->cl, F->ldiag, F->lw, F->vd, F->kd, F->kr, F->u, F->ug, F->y,
 				   F->w, F->r, F->z, F->d, F->q };
 		for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
 			free(bufs[i]);
@@ -84,7 +85,7 @@ cfd_brink_alloc(struct cfd *c)
 		for (int b = 0; b < 3; b++)
 			F->m[b] = c->n[b] + (b == a);
 		F->nf = (size_t)F->m[0] * (size_t)F->m[1] * (size_t)F->m[2];
-		double **bufs[] = { &F->ldiag, &F->vd, &F->kd, &F->kr, &F->u, &F->ug, &F->y,
+		double **bufs[] = { &F->ldiag, &F->lw, &F->vd, &F->kd, &F->kr, &F->u, &F->ug, &F->y,
 				    &F->w, &F->r, &F->z, &F->d, &F->q };
 		for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
 			ok &= (*bufs[i] = calloc(F->nf, sizeof(double))) != NULL;
@@ -170,12 +171,119 @@ face_cells(const struct cfd *c, int a, const int idx[3], long *cm, long *cp)
 		*cm = -1;
 }
 
+/* A face's kind for the wall correction: 1 open (every cell beside it
+ * is fluid: R h^2 / mu below 1e-3, so the drag is nothing against one
+ * cell's shear), 2 tight (some cell beside it has k / h^2 below 0.1: its
+ * wall layer sqrt(k) is under a third of a cell, so to the open side it
+ * is nearly a wall, and a link to its centre velocity alone would put
+ * that wall a whole cell away), 0 neither. */
+static int
+face_kind(const struct cfd *c, int a, const int idx[3])
+{
+	long cm, cp;
+	int open = 1, tight = 0;
+	const double h2 = c->hmin * c->hmin;
+
+	face_cells(c, a, idx, &cm, &cp);
+	for (int s = 0; s < 2; s++) {
+		long ci = s ? cp : cm;
+		if (ci < 0)
+			continue;
+		double r = c->rb[ci] * h2 / c->prm.mu;
+		open &= r < 1e-3;
+		tight |= 1.0 / r < 0.1;
+	}
+	return tight ? 2 : open;
+}
+
+/* The wall correction.  With the no-slip ghost alone, a run of N open
+ * cells between two walls carries (1 + 2 / N^2) times the plane
+ * Poiseuille flow (the discrete solution is u_j = G h^2 / mu (-j^2 / 2 +
+ * (N - 1) j / 2 + N / (2 c)) with wall coefficient c = 2).  The wall
+ * coefficient c = 6 N / (3 N - 2) makes the run's flow exactly w^3 / 12
+ * for every N (6 for one cell, 3 for two, 2 as N grows), so each end face
+ * of a run of open faces across axis b that ends at a wall gets the
+ * extra 4 / (3 N - 2) / h_b^2 on its diagonal; an end at a tight face
+ * (a packed region seen from the open side) is a wall too, and gets 1 +
+ * 4 / (3 N - 2) on top of its link (the wall is at the face, half a cell
+ * away, not at the packed cell's centre).  Only diagonal terms: K stays
+ * symmetric.  Ends at a port or at a porous face that is neither are
+ * left alone; a run that closes on itself across a periodic axis has no
+ * end.  The correction tends to 0 as the run is resolved, so the scheme
+ * stays second order, and is exact for open slots and for gaps between
+ * a wall and a tight pack. */
+static void
+wall_correction(struct cfd *c)
+{
+	for (int a = 0; a < 3; a++) {
+		struct cfd_faces *F = &c->fc[a];
+		for (size_t f = 0; f < F->nf; f++)
+			F->lw[f] = 0.0;
+		for (int b = 1; b < 3; b++) {
+			if (b == a)
+				continue;
+			int ax[2], na = 0, e[3];
+			for (int q = 0; q < 3; q++)
+				if (q != b)
+					ax[na++] = q;     /* the line's fixed indices */
+			for (e[ax[0]] = 0; e[ax[0]] < F->m[ax[0]]; e[ax[0]]++)
+			for (e[ax[1]] = 0; e[ax[1]] < F->m[ax[1]]; e[ax[1]]++) {
+				int nb = c->n[b], j = 0;
+				e[b] = 0;
+				if (F->fixed[fid(F, e[0], e[1], e[2])])
+					continue;
+				while (j < nb) {
+					e[b] = j;
+					if (face_kind(c, a, e) != 1) {
+						j++;
+						continue;
+					}
+					int j1 = j;
+					while (j1 < nb) {
+						e[b] = j1;
+						if (face_kind(c, a, e) != 1)
+							break;
+						j1++;
+					}
+					int len = j1 - j;
+					if (len == nb && c->prm.periodic[b]) {
+						j = j1;
+						continue;
+					}
+					double dl = 4.0 / (3.0 * len - 2.0), coef = 1.0 / (c->h[b] * c->h[b]);
+					for (int end = 0; end < 2; end++) {
+						int at = end ? j1 - 1 : j, out = end ? j1 : j - 1;
+						double add = 0.0;
+						if (out < 0 || out >= nb) {
+							if (!c->prm.periodic[b])
+								add = dl;        /* a wall */
+							else {
+								e[b] = (out + nb) % nb;
+								if (face_kind(c, a, e) == 2)
+									add = 1.0 + dl;
+							}
+						} else {
+							e[b] = out;
+							if (face_kind(c, a, e) == 2)
+								add = 1.0 + dl;  /* a tight pack */
+						}
+						e[b] = at;
+						F->lw[fid(F, e[0], e[1], e[2])] += add * coef;
+					}
+					j = j1;
+				}
+			}
+		}
+	}
+}
+
 /* Drag part of K from the cells' resistivities c->rb. */
 static void
 setup_drag(struct cfd *c)
 {
 	const double mue = c->mu_e;
 
+	wall_correction(c);
 	for (int a = 0; a < 3; a++) {
 		struct cfd_faces *F = &c->fc[a];
 		for (int k = 0; k < F->m[2]; k++)
@@ -192,7 +300,7 @@ setup_drag(struct cfd *c)
 			double rf = cm >= 0 && cp >= 0 ? 0.5 * (c->rb[cm] + c->rb[cp])
 				  : c->rb[cm >= 0 ? cm : cp];
 			F->kr[f] = F->vd[f] * rf;
-			F->kd[f] = F->kr[f] + mue * F->vd[f] * F->ldiag[f];
+			F->kd[f] = F->kr[f] + mue * F->vd[f] * (F->ldiag[f] + F->lw[f]);
 		}
 	}
 }

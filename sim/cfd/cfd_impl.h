@@ -26,7 +26,7 @@ struct cfd_faces {
 	int            m[3];
 	size_t         nf;
 	int           *nb;
-	double        *cl, *ldiag, *vd, *kd, *kr;
+	double        *cl, *ldiag, *lw, *vd, *kd, *kr;   /* lw: wall correction */
 	unsigned char *fixed;       /* a wall face: u = 0, not an unknown */
 	double        *u, *ug, *y, *w, *r, *z, *d, *q;
 };

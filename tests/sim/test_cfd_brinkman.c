@@ -1,6 +1,7 @@
 /* test_cfd_brinkman.c -- the Darcy-Brinkman solve against exact answers:
- * plane Poiseuille flow in an open slot (conductivity w^3 / 12, with the
- * observed grid order), Darcy in a packed channel where k / h^2 is small,
+ * plane Poiseuille flow in an open slot (conductivity w^3 / 12, exact for
+ * any number of cells across), a rectangular duct (observed order 2), a
+ * gap beside a tight pack, Darcy in a packed channel where k / h^2 is small,
  * and a half-packed, half-open channel against the analytic Brinkman
  * solution with its boundary layer of thickness sqrt(k mu_e / mu). */
 #include <stdarg.h>
@@ -49,37 +50,32 @@ solve_kw(struct cfd_params *p, const double *alpha, double d, struct cfd_result 
 	return res->kw;
 }
 
-/* With the no-slip ghost at the walls the discrete slot conductivity is
- * (1 + 2 / N^2) w^3 / 12 exactly for N cells across (the 1-D operator's
- * solution), so the error is second order with a known constant. */
+/* An open slot: the wall correction makes the discrete conductivity the
+ * plane Poiseuille w^3 / 12 for every number N of cells across, one
+ * included (the no-slip ghost alone gives (1 + 2 / N^2) times it). */
 static void
 test_open_slot_is_plane_poiseuille(void **state)
 {
-	static double a[4 * 64], u[3 * 4 * 64];
+	static double a[4 * 32], u[3 * 4 * 32];
+	static const int ns[6] = { 1, 2, 3, 4, 8, 32 };
 	struct cfd_result res;
-	double e[4];
 
 	(void)state;
-	for (int l = 0; l < 4; l++) {
-		int nz = 4 << l;
+	for (int l = 0; l < 6; l++) {
+		int nz = ns[l];
 		struct cfd_params p = slot_params(4, nz);
 		for (int i = 0; i < 4 * nz; i++)
 			a[i] = 1.0;
 		double kw = solve_kw(&p, a, 250e-6, &res, u);
 		double want = WID * WID * WID / 12.0;
-		e[l] = kw / want - 1;
-		if (l)
-			printf("open slot, %2d cells across: kw/(w^3/12) - 1 = %.6e (2/N^2 = %.6e), "
-			       "observed order %.4f, %d CG iterations\n", nz, e[l],
-			       2.0 / (nz * nz), log(e[l - 1] / e[l]) / log(2.0), res.cg_iters);
-		else
-			printf("open slot, %2d cells across: kw/(w^3/12) - 1 = %.6e (2/N^2 = %.6e), "
-			       "%d CG iterations\n", nz, e[l], 2.0 / (nz * nz), res.cg_iters);
-		assert_true(fabs(e[l] - 2.0 / (nz * nz)) < 1e-6);
+		printf("open slot, %2d cells across: kw/(w^3/12) - 1 = %+.2e (ghost alone: "
+		       "2/N^2 = %.2e), %d CG iterations\n", nz, kw / want - 1, 2.0 / (nz * nz),
+		       res.cg_iters);
+		assert_true(fabs(kw / want - 1) < 1e-8);
 		assert_true(res.div_max < 1e-10);
 		assert_true(fabs(res.q_in / res.q_out - 1) < 1e-10);
-		/* the profile is the parabola of the solved column, the same along
-		 * x, and the velocity field carries Q through every section */
+		/* the profile is the same along x, and the velocity field
+		 * carries Q through every section */
 		for (int k = 0; k < nz; k++)
 			assert_true(fabs(u[3 * (4 * k)] / u[3 * (4 * k + 3)] - 1) < 1e-9);
 		for (int i = 0; i < 4; i++) {
@@ -92,9 +88,83 @@ test_open_slot_is_plane_poiseuille(void **state)
 		}
 		assert_int_equal(res.n_capped, 4 * nz);
 	}
+}
+
+/* A rectangular duct w x H (walls all round, no grains): the series
+ * solution Q = G w^3 H / (12 mu) (1 - 192 w / (pi^5 H) sum over odd n of
+ * tanh(n pi H / (2 w)) / n^5).  The wall correction is exact only for
+ * one-dimensional profiles, so the corners leave an error whose observed
+ * order is printed and must be about 2. */
+static void
+test_duct_converges_at_second_order(void **state)
+{
+	static double a[2 * 64 * 32];
+	const double w = WID, H = 2 * WID, PI = 3.14159265358979323846;
+	struct cfd_result res;
+	double sum = 0.0, e[4];
+
+	(void)state;
+	for (int n = 1; n < 200; n += 2)
+		sum += tanh(n * PI * H / (2 * w)) / pow(n, 5);
+	double want = w * w * w * H / 12.0 * (1 - 192 * w / (pow(PI, 5) * H) * sum) / H;
+	for (int l = 0; l < 4; l++) {
+		int nz = 4 << l;
+		struct cfd_params p = slot_params(2, nz);
+		p.n[1] = 2 * nz;
+		p.hi[1] = H;
+		p.periodic[1] = 0;
+		for (int i = 0; i < 2 * 2 * nz * nz; i++)
+			a[i] = 1.0;
+		double kw = solve_kw(&p, a, 250e-6, &res, NULL);
+		e[l] = kw / want - 1;
+		printf("duct %d x %d cells: kw error %+.4e", 2 * nz, nz, e[l]);
+		if (l)
+			printf(", observed order %.3f", log(fabs(e[l - 1] / e[l])) / log(2.0));
+		printf(", %d CG iterations\n", res.cg_iters);
+	}
 	for (int l = 1; l < 4; l++)
-		assert_true(fabs(log(e[l - 1] / e[l]) / log(2.0) - 2.0) < 0.01);
-	assert_true(e[1] < 0.032);   /* 8 cells across: within 3.2 % */
+		assert_true(fabs(log(fabs(e[l - 1] / e[l])) / log(2.0) - 2.0) < 0.3);
+	assert_true(fabs(e[1]) < 0.02);
+}
+
+/* A gap of N open cells between a wall and a tight pack (k / h^2 1e-4):
+ * the pack is a wall to the gap, so the gap carries w_g^3 / 12 and the
+ * pack its Darcy flow; the analytic Brinkman answer adds the slip at the
+ * pack's surface, a relative O(sqrt(k) / w_g), which the grid does not
+ * resolve.  Without the correction a one-cell gap would carry 4 times too
+ * much. */
+static void
+test_gap_beside_a_tight_pack(void **state)
+{
+	static double a[2 * 16];
+	const double al = 0.4, d = 250e-6;
+	const double k = MU / cfd_drag_resistivity(CFD_DRAG_ERGUN_WENYU, al, d, MU, RHO, 0.0);
+	const double L = sqrt(k);
+	struct cfd_result res;
+
+	(void)state;
+	for (int ng = 1; ng <= 4; ng *= 2) {
+		int nz = 4 * ng;
+		struct cfd_params p = slot_params(2, nz);
+		p.hi[0] = 0.004;
+		for (int i = 0; i < 2 * nz; i++)
+			a[i] = i / 2 < nz - ng ? al : 1.0;
+		double kw = solve_kw(&p, a, d, &res, NULL);
+		double g = 1.0, gap = WID / 4, b = WID - gap, ud = g * k / MU;
+		/* semi-infinite pack below the gap (b / L is 300): the layers
+		 * decay as exp(-distance / L) from the interface and the wall */
+		double ui = (g * gap * gap / (2 * MU) + ud * gap / L) / (1 + gap / L);
+		double cc = (ui - ud) / L;
+		double qgap = -g * gap * gap * gap / (6 * MU) + cc * gap * gap / 2 + ui * gap;
+		double qpack = ud * b + (ui - ud) * L - ud * L;
+		double want = MU * (qgap + qpack) / g, noslip = gap * gap * gap / 12 + k * b;
+		printf("gap of %d cells (%.1f mm) over a tight pack: kw %.5e m3, analytic %.5e "
+		       "(1 %+.2e; slip estimate 3 sqrt(k)/w_g = %.1e), no-slip %.5e (1 %+.1e)\n",
+		       ng, gap * 1e3, kw, want, kw / want - 1, 3 * L / gap, noslip,
+		       kw / noslip - 1);
+		assert_true(fabs(kw / noslip - 1) < 1e-3);
+		assert_true(fabs(kw / want - 1) < 4 * L / gap);
+	}
 }
 
 /* A packed channel with walls on both sides: Darcy to 1e-3 where k / h^2
@@ -322,6 +392,8 @@ main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_open_slot_is_plane_poiseuille),
+		cmocka_unit_test(test_duct_converges_at_second_order),
+		cmocka_unit_test(test_gap_beside_a_tight_pack),
 		cmocka_unit_test(test_packed_channel_is_darcy),
 		cmocka_unit_test(test_half_packed_channel_boundary_layer),
 		cmocka_unit_test(test_random_field_matches_darcy_limit),
