@@ -48,18 +48,19 @@ main(int argc, char **argv)
 		};
 		struct cfd_result r;
 		double t0 = now();
+		clock_t c0 = clock();
 		struct cfd *c = cfd_new(&p, err, sizeof err);
 		if (!c || cfd_set_fraction(c, a, NULL, 250e-6, err, sizeof err) < 0
 		    || cfd_solve_flow(c, 200e-6 / 60, &r, err, sizeof err)) {
 			fprintf(stderr, "bench_cfd: %s\n", err);
 			return 1;
 		}
-		double t1 = now();
-		printf("%d x %d x %d, %-34s: %.3f s; dP %.1f Pa, %d CG iterations, %d Picard "
+		double t1 = now(), cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
+		printf("%d x %d x %d, %-30s: %.3f s CPU (%.3f s wall); dP %.1f Pa, %d CG iterations, %d Picard "
 		       "passes (last solve), pore Re %.2f, %zu open cells\n", nx, ny, nz,
 		       pass == 0 ? "Darcy" : pass == 1 ? "Darcy-Forchheimer"
 		       : pass == 2 ? "Darcy-Brinkman-Forchheimer" : "the same, open layer at a slab",
-		       t1 - t0, r.dp, r.cg_iters, r.picard_iters, r.re_max, r.n_capped);
+		       cpu, t1 - t0, r.dp, r.cg_iters, r.picard_iters, r.re_max, r.n_capped);
 		cfd_free(c);
 	}
 	free(a);
