@@ -11,6 +11,7 @@
  * Picard iteration (the Ergun quadratic term, or the Wen-Yu / Di Felice
  * Reynolds dependence).  p is the piezometric pressure (gravity folded in);
  * for a horizontal cell the port pressure difference is the same either way.
+ *
  * Brinkman.  With `brinkman` set the momentum keeps the viscous term,
  * -grad p = R U - mu_e lap U (Darcy-Brinkman; mu_e = mu_eff, 0: mu, which
  * is Brinkman's own choice), solved on a staggered grid of face velocities
@@ -22,12 +23,12 @@
  * resolved: 2.5% for a 1 mm gap over 0.25 mm grains); a rectangular duct
  * converges at second order (0.9% at 8 cells across), and a boundary
  * layer resolved by a few cells per sqrt(k mu_e / mu) follows the
- * analytic solution at second order.  Where
- * k / h^2 is small (a packed cell: 7e-5 for 0.25 mm grains in cells of
- * 1 mm) the term changes Q by about k / h^2 and the result is Darcy's to
- * well under 1e-3; the true wall layer there, a relative 2 sqrt(k) / W
- * of the flow (0.4% across a 4 mm pack of 0.25 mm grains), is thinner
- * than a cell and is NOT resolved, in either mode.  Without `brinkman`
+ * analytic solution at second order.  Where k / h^2 is small (a packed
+ * cell: 7e-5 for 0.25 mm grains in cells of 1 mm) the term changes Q by
+ * about k / h^2 and the result is Darcy's to well under 1e-3; the true
+ * wall layer there, a relative 2 sqrt(k) / W of the flow (0.4% across a
+ * 4 mm pack of 0.25 mm grains), is thinner than a cell and is NOT
+ * resolved, in either mode.  Without `brinkman`
  * (the Darcy mode) the term is dropped and a cell's permeability is
  * capped at h^2 / 12, the slot as wide as the cell's smallest side: exact
  * for one open cell between walls, too low by N^2 for an open run of N
@@ -74,9 +75,10 @@
  * 3 grain diameters (observed order about 1.3) and drifts again at 2
  * (0.6%), where cells see the pack's own heterogeneity; filtered to 2
  * grain diameters it is the same within 0.1% on cells of 6, 4, 3 and 2
- * (tests/sim/test_cfd_pack.c).  alpha is clamped to [CFD_ALPHA_MIN, 1].  The grain size of a cell is the
- * Sauter mean of the solid in it (volume over volume / d); a cell without
- * solid takes the pack's Sauter mean.
+ * (tests/sim/test_cfd_pack.c).  alpha is clamped to [CFD_ALPHA_MIN, 1].
+ * The grain size of a cell is the Sauter mean of the solid in it (volume
+ * over volume / d; the filter keeps it so); a cell without solid takes the
+ * pack's Sauter mean.
  *
  * Re-solve.  cfd_update_porosity / cfd_set_fraction recompute the cell
  * resistivities and return 1 when some cell's Darcy permeability differs
@@ -119,7 +121,8 @@
  *     solved (brinkman = 1), below it it changes Q by about k / h^2 and is
  *     dropped (the Darcy mode; its h^2 / 12 cap then never binds).
  *
- * Memory.  cfd_new allocates every buffer, the multigrid levels included;
+ * Memory.  cfd_new allocates every buffer, the multigrid levels and the
+ * Brinkman mode's face arrays included;
  * nothing after it allocates (set_fraction, update_porosity, solve and
  * solve_flow work in those buffers).
  * The handle is owned by the caller and freed by cfd_free (NULL accepted).
@@ -342,6 +345,9 @@ int cfd_velocity(const struct cfd *c, double *u);
 
 const double *cfd_alpha(const struct cfd *c);     /* fluid fraction */
 const double *cfd_pressure(const struct cfd *c);  /* Pa, last solve */
-const double *cfd_perm(const struct cfd *c);      /* Darcy k per cell, m2 */
+/* Darcy k per cell, m2: mu / R at U = 0, capped at h^2 / 12 in the Darcy
+ * mode; uncapped in the Brinkman mode (a fluid-only cell: mu over the
+ * floor on R, a million times the box's widest span squared). */
+const double *cfd_perm(const struct cfd *c);
 
 #endif
