@@ -119,7 +119,9 @@ cfd_brink_alloc(struct cfd *c)
 				for (int dir = 0; dir < 2; dir++) {
 					int s = 2 * b + dir, t[3] = { i, j, k };
 					t[b] += dir ? 1 : -1;
-					int top = b == a ? c->n[b] : c->n[b] - 1;
+					/* faces along their own axis run 0..n, or 0..n-1
+					 * where it is periodic (face n is face 0) */
+					int top = b == a && !per(c, a) ? c->n[b] : c->n[b] - 1;
 					if (t[b] < 0 || t[b] > top) {
 						if (b == a && !per(c, a))
 							continue;     /* port plane: zero gradient */
@@ -228,50 +230,54 @@ wall_correction(struct cfd *c)
 					ax[na++] = q;     /* the line's fixed indices */
 			for (e[ax[0]] = 0; e[ax[0]] < F->m[ax[0]]; e[ax[0]]++)
 			for (e[ax[1]] = 0; e[ax[1]] < F->m[ax[1]]; e[ax[1]]++) {
-				int nb = c->n[b], j = 0;
+				const int nb = c->n[b], pb = c->prm.periodic[b];
+				int start = 0, j = 0;
 				e[b] = 0;
 				if (F->fixed[fid(F, e[0], e[1], e[2])])
 					continue;
+				/* on a periodic axis start at a face that is not
+				 * open, so that no run straddles the wrap */
+				if (pb) {
+					for (start = 0; start < nb; start++) {
+						e[b] = start;
+						if (face_kind(c, a, e) != 1)
+							break;
+					}
+					if (start == nb)
+						continue;     /* open all round: no ends */
+				}
+#define AT(q) (pb ? ((q) + start) % nb : (q))
 				while (j < nb) {
-					e[b] = j;
+					e[b] = AT(j);
 					if (face_kind(c, a, e) != 1) {
 						j++;
 						continue;
 					}
 					int j1 = j;
 					while (j1 < nb) {
-						e[b] = j1;
+						e[b] = AT(j1);
 						if (face_kind(c, a, e) != 1)
 							break;
 						j1++;
 					}
-					int len = j1 - j;
-					if (len == nb && c->prm.periodic[b]) {
-						j = j1;
-						continue;
-					}
-					double dl = 4.0 / (3.0 * len - 2.0), coef = 1.0 / (c->h[b] * c->h[b]);
+					double dl = 4.0 / (3.0 * (j1 - j) - 2.0);
+					double coef = 1.0 / (c->h[b] * c->h[b]);
 					for (int end = 0; end < 2; end++) {
 						int at = end ? j1 - 1 : j, out = end ? j1 : j - 1;
 						double add = 0.0;
-						if (out < 0 || out >= nb) {
-							if (!c->prm.periodic[b])
-								add = dl;        /* a wall */
-							else {
-								e[b] = (out + nb) % nb;
-								if (face_kind(c, a, e) == 2)
-									add = 1.0 + dl;
-							}
+						if (!pb && (out < 0 || out >= nb)) {
+							add = dl;   /* a wall */
 						} else {
-							e[b] = out;
+							e[b] = AT((out + nb) % nb);
 							if (face_kind(c, a, e) == 2)
 								add = 1.0 + dl;  /* a tight pack */
 						}
-						e[b] = at;
+						e[b] = AT(at);
 						F->lw[fid(F, e[0], e[1], e[2])] += add * coef;
 					}
 					j = j1;
 				}
+#undef AT
 			}
 		}
 	}

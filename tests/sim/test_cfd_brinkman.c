@@ -367,6 +367,42 @@ test_random_field_matches_darcy_limit(void **state)
 	}
 }
 
+/* A periodic axis has no ends: shifting the field along it (y here, with
+ * an open block so that the Brinkman term and the cross-flow u_y matter)
+ * leaves the flow unchanged. */
+static void
+test_periodic_axis_is_shift_invariant(void **state)
+{
+	enum { NX = 12, NY = 6, NZ = 3, NC = NX * NY * NZ };
+	static double a[NC], b[NC];
+	struct cfd_result r0, r1;
+	uint64_t s = 99;
+
+	(void)state;
+	for (int i = 0; i < NC; i++) {
+		s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+		int ix = i % NX, iy = (i / NX) % NY;
+		a[i] = 0.3 + 0.4 * (double)(s >> 11) * 0x1.0p-53;
+		if (ix >= 3 && ix < 8 && iy >= 1 && iy < 3)
+			a[i] = 1.0;
+	}
+	for (int i = 0; i < NC; i++) {
+		int ix = i % NX, iy = (i / NX) % NY, iz = i / (NX * NY);
+		b[ix + NX * ((iy + 4) % NY + NY * iz)] = a[i];
+	}
+	struct cfd_params p = {
+		.n = { NX, NY, NZ }, .lo = { 0, 0, 0 }, .hi = { 0.10, 0.05, 0.004 },
+		.periodic = { 0, 1, 0 }, .frac = CFD_FRAC_OVERLAP, .drag = CFD_DRAG_ERGUN_WENYU,
+		.mu = MU, .rho = RHO, .p_in = 101325.0 + 2000.0, .p_out = 101325.0,
+		.cg_tol = 1e-12, .brinkman = 1,
+	};
+	solve_kw(&p, a, 250e-6, &r0, NULL);
+	solve_kw(&p, b, 250e-6, &r1, NULL);
+	printf("periodic y, field shifted by 4 cells: k %.10e vs %.10e m2 (1 %+.1e)\n", r0.k,
+	       r1.k, r1.k / r0.k - 1);
+	assert_true(fabs(r1.k / r0.k - 1) < 1e-9);
+}
+
 static void
 test_brinkman_parameters(void **state)
 {
@@ -397,6 +433,7 @@ main(void)
 		cmocka_unit_test(test_packed_channel_is_darcy),
 		cmocka_unit_test(test_half_packed_channel_boundary_layer),
 		cmocka_unit_test(test_random_field_matches_darcy_limit),
+		cmocka_unit_test(test_periodic_axis_is_shift_invariant),
 		cmocka_unit_test(test_brinkman_parameters),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
