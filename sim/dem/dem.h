@@ -98,16 +98,30 @@ struct dem_box {
  * the domain).  It moves along n at vel (m/s); its material sets Y*, G*.
  *
  * With hardness H > 0 the wall is elastic-perfectly-plastic (a soft rock
- * slab).  Each grain keeps a plastic embedment dp into the wall (the dent,
- * kept on unloading and when the grain lifts off).  With the elastic part
- * de = (r - gap) - dp, the contact radius is a^2 = R de + 2 R dp (Hertz plus
- * the truncated-sphere dent) and the mean pressure p = 4 Y* / (3 pi)
- * sqrt(de / R), so F = p pi a^2: Hertz exactly while dp = 0.  When p would
- * pass H, de stays at de_y = R (3 pi H / (4 Y*))^2 and the rest of the
- * approach becomes embedment: F = H pi R (de_y + 2 dp) while loading.
- * Unloading and reloading below H follow F(de) at fixed dp.  Damping and
- * the tangential spring use the contact radius a (Sn = 2 Y* a, kt = 8 G* a,
- * as the Hertz law does with a = sqrt(R dn)). */
+ * slab), after Thornton & Ning (Powder Technol. 99, 1998) and Stronge
+ * (Impact Mechanics, 2000, ch. 4).  Each grain keeps a plastic embedment dp
+ * into the wall (its plastic approach; kept on unloading and when the grain
+ * lifts off; this is the embedment reported).  With dn = r - gap:
+ *   loading: Hertz, F = 4/3 Y* sqrt(R) dn^1.5, until the mean pressure
+ *     4 Y* / (3 pi) sqrt(dn / R) reaches H, at dn = de_y = R (3 pi H / (4 Y*))^2;
+ *     beyond it the approach past de_y is embedment, dp = dn - de_y, on a
+ *     contact of radius a_p^2 = R (de_y + 2 dp) (Hertz plus the truncated-
+ *     sphere dent) at the pressure H: F = H pi a_p^2.
+ *   unloading (and reloading up to dp + de_y): the dent springs back as a
+ *     Hertz contact of a larger radius Rp whose initial stiffness is the
+ *     flat punch's (Sneddon), dF/ddn = 2 Y* a_p:
+ *       u0 = 3 F_p / (4 Y* a_p) = sqrt(de_y (de_y + 2 dp)),  Rp = a_p^2 / u0,
+ *       F = F_p (u / u0)^1.5,  u = dn - dr,  dr = dp + de_y - u0,
+ *     a = a_p sqrt(u / u0), stiffness 2 Y* a <= 2 Y* a_p (bounded: the step
+ *     that is stable for the loading branch is stable here too), elastic
+ *     energy 0.4 F u.  dr is the depth of the residual dent at lift-off
+ *     (dr < dp: the elastic recovery grows with the contact radius).  At
+ *     dp = 0 this is Hertz (u0 = de_y, Rp = R, dr = 0): the law is
+ *     continuous at the yield point, and F, a, dF/ddn are continuous where
+ *     unloading starts.  The energy lost in a cycle is the loop between the
+ *     loading curve and F_p (u / u0)^1.5 (dem_slab_force).
+ * Damping and the tangential spring use the contact radius a (Sn = 2 Y* a,
+ * kt = 8 G* a, as the Hertz law does with a = sqrt(R dn)). */
 struct dem_wall {
 	double n[3];
 	double off;                  /* m */
@@ -221,6 +235,14 @@ double dem_wall_stress(const struct dem *d, int w);
  * message if not settled in max_steps, or "unstable: ...". */
 int dem_servo(struct dem *d, int w, double target, double area, double vmax,
 	      long max_steps, long *steps, char *err, size_t errlen);
+
+/* The slab law above for a grain of radius r on a wall with combined
+ * modulus ystar (Pa) and hardness H > 0 (Pa), at the approach dn (m), with
+ * the embedment *dp (updated by plastic flow).  Returns the normal elastic
+ * force F (N, 0 out of contact) and sets *a (the contact radius, m) and *u
+ * (the approach past the residual dent, m; elastic energy 0.4 F u). */
+double dem_slab_force(double r, double ystar, double H, double dn, double *dp,
+		      double *a, double *u);
 
 /* The Rayleigh step of a grain of radius r of material m, s. */
 double dem_rayleigh_dt(const struct dem_material *m, double r);

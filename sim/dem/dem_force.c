@@ -59,6 +59,41 @@ law_init(struct law *l, const struct dem_material *a,
 	l->mu = mu;
 }
 
+double
+dem_slab_force(double r, double ystar, double H, double dn, double *dp,
+	       double *a, double *u)
+{
+	/* the elastic limit: mean Hertz pressure 4 Y* / (3 pi) sqrt(de / r) = H */
+	const double hc = 3.0 * M_PI * H / (4.0 * ystar), dy = r * hc * hc;
+	double p, a2, u0, x;
+
+	*a = *u = 0.0;
+	if (!(dn > 0.0))
+		return 0.0;
+	if (dn - *dp > dy)
+		*dp = dn - dy;          /* plastic flow: the dent deepens */
+	p = *dp;
+	if (p == 0.0) {                 /* never yielded: Hertz */
+		*a = sqrt(r * dn);
+		*u = dn;
+		return 4.0 / 3.0 * ystar * *a * dn;
+	}
+	/* the Hertz unloading of the dent, whose radius of curvature Rp makes
+	 * its initial stiffness the flat punch's 2 Y* a_p: u0 = 3 F / (4 Y* a_p) */
+	a2 = r * (dy + 2.0 * p);
+	u0 = sqrt(dy * (dy + 2.0 * p));
+	*u = dn - (p + dy - u0);        /* the approach past the residual dent */
+	if (!(*u > 0.0)) {
+		*u = 0.0;
+		return 0.0;
+	}
+	x = *u / u0;
+	if (x > 1.0)
+		x = 1.0;                /* rounding at the plastic point */
+	*a = sqrt(a2 * x);
+	return M_PI * H * a2 * x * sqrt(x);
+}
+
 /* The per-thread destination of forces and torques. */
 struct fdst {
 	double *fx, *fy, *fz, *tx, *ty, *tz;
@@ -379,22 +414,15 @@ walls_range(struct dem *d, size_t glo, size_t ghi, const struct law *WL,
 			if (W->hardness > 0.0) {
 				/* elastic-perfectly-plastic slab (dem.h) */
 				double *dp = &d->wemb[i * (size_t)d->nwall + (size_t)w];
-				double de = dn - *dp, cp = L->y43 / M_PI;   /* 4 Ystar / (3 pi) */
+				double a, u;
 
-				if (de <= 0.0) {
+				fel = dem_slab_force(ri, 0.5 * L->y2, W->hardness, dn, dp, &a, &u);
+				if (!(fel > 0.0)) {
 					h[0] = h[1] = h[2] = 0.0;
 					continue;
 				}
-				if (cp * sqrt(de / ri) > W->hardness) {
-					double dy = ri * (W->hardness / cp) * (W->hardness / cp);
-
-					*dp = dn - dy;
-					de = dy;
-				}
-				sq = sqrt(ri * (de + 2.0 * *dp));       /* the contact radius */
-				fel = cp * sqrt(de / ri) * M_PI * ri * (de + 2.0 * *dp);
-				uel = L->y43 * sqrt(ri) * (0.4 * de * de * sqrt(de)
-							   + 4.0 / 3.0 * *dp * de * sqrt(de));
+				sq = a;
+				uel = 0.4 * fel * u;
 			} else {
 				sq = sqrt(ri * dn);
 				fel = L->y43 * sq * dn;

@@ -156,20 +156,27 @@ dem_report(const struct dem *d, const struct dem_report_spec *spec,
 	/* grain-wall contacts, on every wall (the slabs and any others) */
 	for (int w = 0; w < d->nwall; w++) {
 		const struct dem_wall *W = &d->wall[w];
-		const double cp = 4.0 * dem_ystar(&d->p.grain, &W->mat) / (3.0 * M_PI);
+		const double ys = dem_ystar(&d->p.grain, &W->mat), cp = 4.0 * ys / (3.0 * M_PI);
 
 		for (size_t i = 0; i < d->n; i++) {
 			const double s = W->n[0] * d->x[i] + W->n[1] * d->y[i]
 					 + W->n[2] * d->z[i] - W->off;
 			double dn = d->r[i] - s, p;
 
-			if (W->hardness > 0.0)
-				dn -= d->wemb[i * (size_t)d->nwall + (size_t)w];
-			if (!(dn > 0.0))
-				continue;
-			p = cp * sqrt(dn / d->r[i]);
-			if (W->hardness > 0.0)
-				p = fmin(p, W->hardness);
+			if (W->hardness > 0.0) {
+				/* the slab's law (a copy of the dent: nothing flows here) */
+				double dp = d->wemb[i * (size_t)d->nwall + (size_t)w], a, u;
+				double fs = dem_slab_force(d->r[i], ys, W->hardness,
+							  dn, &dp, &a, &u);
+
+				if (!(fs > 0.0))
+					continue;
+				p = fmin(fs / (M_PI * a * a), W->hardness);
+			} else {
+				if (!(dn > 0.0))
+					continue;
+				p = cp * sqrt(dn / d->r[i]);
+			}
 			nc[i] += 1u << 16;       /* wall contacts in the high half */
 			o->c_walls++;
 			if (w == spec->wall_lo)

@@ -219,21 +219,43 @@ load_to(struct dem *d, double F0, double F, long steps)
 	return R0 - d->z[0];
 }
 
-/* The elastic part de of the approach at load F on a dent dp (dem.h). */
-static double
-unload_de(double F, double dp, double H)
+/* The slab's unloading law (dem.h), written out again from its statement:
+ * on a dent dp, at the load F, the approach is dr + u0 (F / Fp)^(2/3). */
+struct slab {
+	double dy, Fy, dp, ap2, Fp, u0, dr;
+};
+
+static struct slab
+slab_of(double H, double dp)
 {
-	double cp = 4.0 * estar() / (3.0 * PI), lo = 0, hi = R0 * (H / cp) * (H / cp);
+	const double ys = estar(), hc = 3.0 * PI * H / (4.0 * ys);
+	struct slab s;
 
-	for (int i = 0; i < 200; i++) {
-		double de = 0.5 * (lo + hi);
+	s.dy = R0 * hc * hc;
+	s.Fy = 4.0 / 3.0 * ys * sqrt(R0) * pow(s.dy, 1.5);
+	s.dp = dp;
+	s.ap2 = R0 * (s.dy + 2.0 * dp);
+	s.Fp = H * PI * s.ap2;
+	s.u0 = 3.0 * s.Fp / (4.0 * ys * sqrt(s.ap2));
+	s.dr = dp + s.dy - s.u0;
+	return s;
+}
 
-		if (cp * sqrt(de / R0) * PI * R0 * (de + 2 * dp) < F)
-			lo = de;
-		else
-			hi = de;
-	}
-	return 0.5 * (lo + hi);
+static double
+unload_approach(const struct slab *s, double F)
+{
+	return s->dr + s->u0 * pow(F / s->Fp, 2.0 / 3.0);
+}
+
+/* The work of loading from contact to the approach dy + dp: Hertz to the
+ * yield point, then F = H pi R (2 dn - dy). */
+static double
+load_work(const struct slab *s, double H)
+{
+	const double dn = s->dy + s->dp;
+
+	return 0.4 * s->Fy * s->dy
+	       + H * PI * R0 * ((dn * dn - s->dy * s->dy) - s->dy * (dn - s->dy));
 }
 
 /* A sphere pressed on an elastic-perfectly-plastic wall: the Hertz
@@ -286,13 +308,167 @@ test_sphere_on_plastic_wall(void **state)
 	/* unloading to the elastic range keeps the dent */
 	dp = em.mean;
 	got = load_to(d, 10.0 * Fy, 0.5 * Fy, 40000);
-	want = dp + unload_de(0.5 * Fy, dp, H);
+	{
+		struct slab sl = slab_of(H, dp);
+
+		want = unload_approach(&sl, 0.5 * Fy);
+	}
 	assert_int_equal(dem_wall_embedment(d, w, &em), 0);
 	printf("# unloaded to %.4g N: approach %.6g m (%.6g), embedment %.6g m kept\n",
 	       0.5 * Fy, got, want, em.mean);
 	assert_true(em.mean == dp);
 	assert_true(fabs(got / want - 1) < 1e-3);
 	dem_free(d);
+}
+
+/* The slab's unloading branch, quasi-statically: a sphere pressed to 10
+ * times its yield load, then unloaded in steps to nearly nothing.  Each
+ * approach is the law's dr + u0 (F / Fp)^(2/3) within 1e-3 u0 (the settled
+ * drag run leaves about 1e-4), and the last one, at 1e-4 Fp, is the
+ * residual dent dr within 0.005 u0 (the law puts it 0.0022 u0 above dr);
+ * the embedment dp stays as it was. */
+static void
+test_plastic_unloading_curve(void **state)
+{
+	const double H = 30e6;
+	struct dem_params p = params(0.5, 0.5, 0.0);
+	struct dem_box b = open_box(4 * R0);
+	const double nrm[3] = { 0, 0, 1 }, frac[] = { 0.7, 0.4, 0.1, 0.01, 1e-4 };
+	double x[3] = { 0, 0, R0 }, v[3] = { 0, 0, 0 }, got, want, last;
+	char err[FR_ERRLEN];
+	struct dem_embed em;
+	struct slab sl = slab_of(H, 0.0);
+	struct dem *d = dem_new(&p, &b, 1, err, sizeof(err));
+	int w;
+
+	(void)state;
+	assert_non_null(d);
+	dem_add(d, x, v, R0);
+	w = dem_add_wall(d, nrm, 0.0, &SAND);
+	d->wall[w].hardness = H;
+	assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+	d->p.drag = 0.01 / d->dt;
+	load_to(d, 0.0, 10.0 * sl.Fy, 60000);
+	assert_int_equal(dem_wall_embedment(d, w, &em), 0);
+	assert_int_equal(em.count, 1);
+	sl = slab_of(H, em.mean);
+	printf("# dent dp %.5g m, de_y %.5g m, u0 %.5g m, residual dr %.5g m, Fp %.5g N\n",
+	       sl.dp, sl.dy, sl.u0, sl.dr, sl.Fp);
+	last = 10.0 * sl.Fy;
+	for (size_t k = 0; k < sizeof(frac) / sizeof(frac[0]); k++) {
+		double F = frac[k] * sl.Fp;
+
+		got = load_to(d, last, F, 40000);
+		last = F;
+		want = unload_approach(&sl, F);
+		printf("# unloaded to %.4g Fp: approach %.7g m, law %.7g m (%.2g u0)\n",
+		       frac[k], got, want, (got - want) / sl.u0);
+		assert_true(fabs(got - want) < 1e-3 * sl.u0);
+		assert_int_equal(dem_wall_embedment(d, w, &em), 0);
+		assert_true(em.mean == sl.dp);
+	}
+	assert_true(fabs(got - sl.dr) < 5e-3 * sl.u0);
+	dem_free(d);
+}
+
+/* Fire a grain at v (m/s, towards the wall) at a plastic wall (its dent, if
+ * any, kept from before) and return its speed after the bounce. */
+static double
+bounce(struct dem *d, double v)
+{
+	char err[FR_ERRLEN];
+	long s;
+
+	d->z[0] = R0 + 1e-7;
+	d->vx[0] = d->vy[0] = 0.0;
+	d->wx[0] = d->wy[0] = d->wz[0] = 0.0;
+	d->vz[0] = -v;
+	dem_rebase_energy(d);
+	for (s = 0; s < 1000000; s++) {
+		if (dem_run(d, 1, err, sizeof(err)) != 0)
+			fail_msg("%s", err);
+		if (d->vz[0] > 0.0 && d->z[0] > R0 + 1e-7)
+			break;
+	}
+	assert_true(s < 1000000);
+	return sqrt(d->vx[0] * d->vx[0] + d->vy[0] * d->vy[0] + d->vz[0] * d->vz[0]);
+}
+
+static struct dem *
+plastic_grain(double H, double dt_fraction)
+{
+	struct dem_params p = params(1.0, 0.0, 0.0);   /* no damping, no friction */
+	struct dem_box b = open_box(4 * R0);
+	const double nrm[3] = { 0, 0, 1 };
+	double x[3] = { 0, 0, R0 + 1e-7 }, v[3] = { 0, 0, 0 };
+	char err[FR_ERRLEN];
+	struct dem *d;
+	int w;
+
+	p.dt_fraction = dt_fraction;
+	d = dem_new(&p, &b, 1, err, sizeof(err));
+	assert_non_null(d);
+	dem_add(d, x, v, R0);
+	w = dem_add_wall(d, nrm, 0.0, &SAND);
+	d->wall[w].hardness = H;
+	assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+	return d;
+}
+
+/* One impact, no damping: the energy lost is the area of the loop between
+ * the loading curve (Hertz, then the plastic branch) and the unloading
+ * branch, 0.4 Fp u0, within 0.2 % of the impact energy. */
+static void
+test_plastic_impact_loop(void **state)
+{
+	const double H = 30e6, m = mass(R0), v0 = 11.0;
+	struct dem *d = plastic_grain(H, 0.2);
+	struct slab sl;
+	double v1, lost, loop;
+
+	(void)state;
+	v1 = bounce(d, v0);
+	sl = slab_of(H, d->wemb[0]);
+	lost = 0.5 * m * (v0 * v0 - v1 * v1);
+	loop = load_work(&sl, H) - 0.4 * sl.Fp * sl.u0;
+	printf("# impact at %.3g m/s: dent %.5g m (%.3g de_y), rebound %.4g m/s; lost %.6g J, "
+	       "loop %.6g J (%.2g of the impact energy)\n", v0, sl.dp, sl.dp / sl.dy, v1, lost,
+	       loop, (lost - loop) / (0.5 * m * v0 * v0));
+	assert_true(sl.dp > 3.0 * sl.dy);
+	assert_true(fabs(lost - loop) < 2e-3 * 0.5 * m * v0 * v0);
+	/* the rebound speed, from the energy given back */
+	assert_true(fabs(0.5 * m * v1 * v1 / (0.4 * sl.Fp * sl.u0) - 1) < 5e-3);
+	dem_free(d);
+}
+
+/* Slow bounces in a deep dent at 0.25 of the Rayleigh step (more than the
+ * loading needs): no damping, so each bounce must give back its energy.
+ * The old unloading law (F = p pi a^2 at the fixed dent, whose stiffness
+ * grows as dp / sqrt(de) near lift-off) gained energy here; this one stays
+ * within 1 % and never gains more than that. */
+static void
+test_plastic_unloading_stable(void **state)
+{
+	const double H = 30e6, vs[] = { 1.0, 0.3, 0.1, 0.03 };
+	const double fr[] = { 0.25, 0.5 };
+
+	(void)state;
+	for (int f = 0; f < 2; f++) {
+		struct dem *d = plastic_grain(H, fr[f]);
+		struct slab sl;
+
+		bounce(d, 11.0);          /* the dent */
+		sl = slab_of(H, d->wemb[0]);
+		for (int k = 0; k < 4; k++) {
+			double v1 = bounce(d, vs[k]), g = v1 * v1 / (vs[k] * vs[k]) - 1;
+
+			printf("# dt %.2g Rayleigh, dent %.3g de_y: bounce at %.3g m/s, energy "
+			       "gained %.3g\n", fr[f], sl.dp / sl.dy, vs[k], g);
+			assert_true(fabs(g) < 1e-2);
+			assert_true(d->wemb[0] == sl.dp);   /* below the dent's load */
+		}
+		dem_free(d);
+	}
 }
 
 /* A small pack between two soft-rock slabs (periodic across x and y), the
@@ -669,6 +845,9 @@ main(void)
 		cmocka_unit_test(test_energy_order),
 		cmocka_unit_test(test_sphere_on_wall),
 		cmocka_unit_test(test_sphere_on_plastic_wall),
+		cmocka_unit_test(test_plastic_unloading_curve),
+		cmocka_unit_test(test_plastic_impact_loop),
+		cmocka_unit_test(test_plastic_unloading_stable),
 		cmocka_unit_test(test_platen_stages_embedment),
 		cmocka_unit_test(test_momentum_cloud),
 		cmocka_unit_test(test_energy_cloud),
