@@ -212,7 +212,7 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	p.grain.rho *= rs;
 	p.e = s->e;
 	p.mu = s->mu;
-	p.dt_fraction = s->dt_fraction > 0.0 ? s->dt_fraction : 0.2;
+	p.dt_fraction = s->dt_fraction > 0.0 ? s->dt_fraction : 0.25;   /* dem_cell.h, "The step" */
 	p.threads = s->threads;
 	memset(&box, 0, sizeof(box));
 	box.hi[0] = c->dom.size[0];

@@ -50,13 +50,15 @@
  * the stage is refused (FR_ERANGE, "inertial number ...") if it exceeds
  * 1e-3.
  *
- * The step.  The plastic slab's unloading branch (dem.h: F = p pi a^2 at a
- * fixed dent) stiffens without bound as the elastic part de goes to 0
- * (dF/dde grows as dp / sqrt(de)), so a contact that unloads towards
- * lift-off needs a shorter step than Hertz.  At 0.25 of the Rayleigh step
- * a 100-grain RVE unloaded from 15 to 9 MPa gained 10 % of dent depth at
- * one face (energy from integration error); at 0.2 and below it kept them
- * to 0.1 %.  Hence the default 0.2.
+ * The step.  0.25 of the Rayleigh step.  The plastic slab's unloading
+ * branch (dem.h) has a bounded stiffness, 2 Y* a_p at most, so unloading
+ * needs no shorter step than loading.  Measured on a 100-grain RVE (5 d50,
+ * 2.4 mm, seeds 1-3) unloaded from 15 to 9 MPa, the change of the dent sum
+ * per face is at most +0.014 % at 0.2 and 0.25, +0.037 % at 0.3; on the
+ * paper's RVE (1032 grains, 3..27 MPa, then 9) 0.25 gives the widths of
+ * 0.2 within 0.04 % and the mean dents within 0.8 %, in 20 % fewer steps,
+ * while at 0.3 the platen did not settle at 15 MPa (and the small RVE's
+ * dents at 15 MPa came out 7 % deeper than at 0.2): 0.3 is too long.
  *
  * Density scaling.  density_scale multiplies the grain density for the
  * whole run (stated in the result).  It lengthens the step as its square
@@ -81,7 +83,7 @@ struct dem_cell_spec {
 	struct dem_material grain, rock, body;   /* body: the side walls (domain cell) */
 	double e, mu;                  /* restitution, friction (grains and walls) */
 	double hardness;               /* Pa: the slabs' (a multiple of the rock's UCS) */
-	double dt_fraction;            /* of the Rayleigh step; 0: 0.2 (see below) */
+	double dt_fraction;            /* of the Rayleigh step; 0: 0.25 (see below) */
 	double density_scale;          /* 0 or 1: none */
 	double inertial_max;           /* 0: 8e-4 */
 	double phi_gen;                /* 0: 0.60 */
