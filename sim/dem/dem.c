@@ -284,7 +284,7 @@ dem_prepare(struct dem *d, char *err, size_t errlen)
 			return bad(err, errlen, FR_EINVAL, "wall hardness", d->wall[w].hardness,
 				   "0 (elastic) or a positive pressure in Pa");
 	if (d->threads > 1
-	    && !(d->tbuf = malloc((size_t)(d->threads - 1) * 6 * d->cap * sizeof(double))))
+	    && !(d->tbuf = calloc((size_t)(d->threads - 1) * 6 * d->cap, sizeof(double))))
 		return FR_ENOMEM;
 	if ((rc = dem_nlist_init(d, err, errlen)) < 0)
 		return rc;

@@ -30,10 +30,14 @@
  * curve; tangential histories (grain-grain by grain identity, grain-wall
  * per grain and wall) are carried across rebuilds and re-sorts.
  *
- * Threads.  OpenMP over equal blocks of rows of the list; each thread adds
- * into its own force arrays (only the grains from its first row on), summed
- * in thread order, so a given thread count (and the same sequence of calls)
- * gives the same bits on every run.  No atomics.  Between energy checks the
+ * Threads.  OpenMP over blocks of rows of the list, cut at each rebuild
+ * at equal shares of their cost (grains, listed pairs, touching pairs).
+ * Each thread writes the forces of the grains of its own block directly,
+ * and those of its partners in later blocks (few, under the Morton order)
+ * into a buffer of its own, which the owning thread adds in, in thread
+ * order, after one barrier.  So a given thread count (and the same
+ * sequence of calls) gives the same bits on every run.  No atomics.
+ * Between energy checks the
  * end kick of a step and the start kick of the next are fused into one pass,
  * done inside the force pass's parallel region (one region a step).  The
  * contact law runs on batches of touching pairs as a vector loop (built for

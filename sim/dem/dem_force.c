@@ -251,17 +251,26 @@ contact_law(const struct dem *d, struct cbatch *restrict b, int nb, const struct
 	}
 }
 
-static void
-flush(struct dem *d, struct cbatch *b, int nb, const struct law *L,
-      const struct fdst *o, double *e)
+/* Adds the batch's forces: to grain i (always of the caller's block) in
+ * o, to its partner j in o if j < jhi (the caller's block), else in x (the
+ * caller's cross-block buffer).  The select is by index, without a jump;
+ * `cross` 0 (one thread, or the last block: no partner beyond it) leaves
+ * it out, as the constant of an inlined copy. */
+static inline void
+flush_impl(struct dem *d, struct cbatch *b, int nb, const struct law *L,
+	   const struct fdst *o, const struct fdst *x, size_t jhi, double *e, int cross)
 {
 	struct dem_pairs *pl = d->pl;
 	double *restrict fx = o->fx, *restrict fy = o->fy, *restrict fz = o->fz;
 	double *restrict tx = o->tx, *restrict ty = o->ty, *restrict tz = o->tz;
+	double *const FX[2] = { o->fx, x->fx }, *const FY[2] = { o->fy, x->fy };
+	double *const FZ[2] = { o->fz, x->fz }, *const TX[2] = { o->tx, x->tx };
+	double *const TY[2] = { o->ty, x->ty }, *const TZ[2] = { o->tz, x->tz };
 
 	contact_law(d, b, nb, L);
 	for (int c = 0; c < nb; c++) {
 		const size_t i = b->i[c], j = b->j[c], k = b->k[c];
+		const int q = cross && j >= jhi;
 
 		fx[i] += b->Fx[c];
 		fy[i] += b->Fy[c];
@@ -269,12 +278,12 @@ flush(struct dem *d, struct cbatch *b, int nb, const struct law *L,
 		tx[i] -= b->tix[c];
 		ty[i] -= b->tiy[c];
 		tz[i] -= b->tiz[c];
-		fx[j] -= b->Fx[c];
-		fy[j] -= b->Fy[c];
-		fz[j] -= b->Fz[c];
-		tx[j] -= b->tjx[c];
-		ty[j] -= b->tjy[c];
-		tz[j] -= b->tjz[c];
+		FX[q][j] -= b->Fx[c];
+		FY[q][j] -= b->Fy[c];
+		FZ[q][j] -= b->Fz[c];
+		TX[q][j] -= b->tjx[c];
+		TY[q][j] -= b->tjy[c];
+		TZ[q][j] -= b->tjz[c];
 		pl->sx[k] = b->sx[c];
 		pl->sy[k] = b->sy[c];
 		pl->sz[k] = b->sz[c];
@@ -286,6 +295,16 @@ flush(struct dem *d, struct cbatch *b, int nb, const struct law *L,
 		}
 }
 
+static void
+flush(struct dem *d, struct cbatch *b, int nb, const struct law *L,
+      const struct fdst *o, const struct fdst *x, size_t jhi, double *e)
+{
+	if (x->fx != o->fx)
+		flush_impl(d, b, nb, L, o, x, jhi, e, 1);
+	else
+		flush_impl(d, b, nb, L, o, x, jhi, e, 0);
+}
+
 /* The minimum image of a separation on a periodic axis of length L. */
 static inline double
 wrap(double v, double L)
@@ -293,11 +312,11 @@ wrap(double v, double L)
 	return v > 0.5 * L ? v - L : v < -0.5 * L ? v + L : v;
 }
 
-/* The pairs of rows lo..hi-1 into dst; adds elastic energies to e[2]
- * unless e is NULL. */
+/* The pairs of rows lo..hi-1 into o (partners from hi on into xo); adds
+ * elastic energies to e[2] unless e is NULL. */
 static void
 pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
-	    const struct fdst *o, double *e)
+	    const struct fdst *o, const struct fdst *xo, double *e)
 {
 	struct dem_pairs *pl = d->pl;
 	const double *restrict x = d->x, *restrict y = d->y, *restrict z = d->z;
@@ -344,13 +363,13 @@ pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
 			sx[k] = sy[k] = sz[k] = 0.0;
 			nb += r2 < rs * rs;
 			if (nb == BATCH) {
-				flush(d, &b, nb, L, o, e);
+				flush(d, &b, nb, L, o, xo, hi, e);
 				nb = 0;
 			}
 		}
 	}
 	if (nb > 0)
-		flush(d, &b, nb, L, o, e);
+		flush(d, &b, nb, L, o, xo, hi, e);
 }
 
 /* The first of the sorted candidates cand[0..nc-1] that is >= v. */
@@ -454,7 +473,7 @@ walls_range(struct dem *d, size_t glo, size_t ghi, const struct law *WL,
 	}
 }
 
-#define MAX_THREADS 64
+#define MAX_THREADS DEM_MAX_THREADS
 
 void
 dem_forces(struct dem *d, double e_el[2])
@@ -467,6 +486,7 @@ dem_forces_kick(struct dem *d, double e_el[2], int kick)
 {
 	const size_t n = d->n;
 	const int nt = d->threads;
+	const struct dem_pairs *pl = d->pl;
 	struct law L, WL[DEM_MAX_WALLS];
 	double eacc[MAX_THREADS][2];
 	double wfacc[MAX_THREADS][DEM_MAX_WALLS][3];
@@ -481,43 +501,55 @@ dem_forces_kick(struct dem *d, double e_el[2], int kick)
 #pragma omp parallel num_threads(nt) if (nt > 1)
 	{
 		int t = 0, T = 1;
-		struct fdst o;
+		size_t lo, hi;
 
 #ifdef _OPENMP
 		t = omp_get_thread_num();
 		T = omp_get_num_threads();
 #endif
-		if (t == 0) {
-			o = (struct fdst){ d->fx, d->fy, d->fz, d->tx, d->ty, d->tz };
-		} else {
-			double *b = d->tbuf + (size_t)(t - 1) * 6 * d->cap;
+		/* the list's row blocks (dem_impl.h: cut by cost at each rebuild,
+		 * a function of the state; should the runtime give fewer threads
+		 * than they were cut for, thread 0 does it all).  Thread t owns the
+		 * grains of its block: it clears them, writes their forces
+		 * (its rows' i, and the partners j within the block) and kicks
+		 * them.  Its partners beyond the block go to its buffer, whose
+		 * entries are zero outside a pass; after the barrier each owner
+		 * adds the buffers of the earlier threads in thread order and
+		 * clears them.  No barrier before the pass: nobody reads another
+		 * block's forces until then */
+		const int part = T == pl->hthreads;
 
-			o = (struct fdst){ b, b + d->cap, b + 2 * d->cap, b + 3 * d->cap,
+		if (part)
+			lo = pl->blk[t], hi = pl->blk[t + 1];
+		else
+			lo = 0, hi = t == 0 ? n : 0;
+		const struct fdst o = { d->fx, d->fy, d->fz, d->tx, d->ty, d->tz };
+		struct fdst x = o;
+
+		if (part && t < T - 1) {
+			double *b = d->tbuf + (size_t)t * 6 * d->cap;
+
+			x = (struct fdst){ b, b + d->cap, b + 2 * d->cap, b + 3 * d->cap,
 					   b + 4 * d->cap, b + 5 * d->cap };
 		}
-		/* equal row blocks: a fixed partition for a given thread count.
-		 * Thread t writes only grains >= lo (its rows' partners j > i,
-		 * its walls' grains in lo..hi-1), so it clears and the merge reads
-		 * only that part of its buffer; no barrier before the pass: no
-		 * thread reads another's forces until the merge */
-		const size_t lo = n * (size_t)t / (size_t)T, hi = n * (size_t)(t + 1) / (size_t)T;
-		const size_t z0 = t == 0 ? 0 : lo, zn = n - z0;
-
-		memset(o.fx + z0, 0, zn * sizeof(double));
-		memset(o.fy + z0, 0, zn * sizeof(double));
-		memset(o.fz + z0, 0, zn * sizeof(double));
-		memset(o.tx + z0, 0, zn * sizeof(double));
-		memset(o.ty + z0, 0, zn * sizeof(double));
-		memset(o.tz + z0, 0, zn * sizeof(double));
-		pairs_range(d, lo, hi, &L, &o, e_el ? eacc[t] : NULL);
+		memset(o.fx + lo, 0, (hi - lo) * sizeof(double));
+		memset(o.fy + lo, 0, (hi - lo) * sizeof(double));
+		memset(o.fz + lo, 0, (hi - lo) * sizeof(double));
+		memset(o.tx + lo, 0, (hi - lo) * sizeof(double));
+		memset(o.ty + lo, 0, (hi - lo) * sizeof(double));
+		memset(o.tz + lo, 0, (hi - lo) * sizeof(double));
+		pairs_range(d, lo, hi, &L, &o, &x, e_el ? eacc[t] : NULL);
 		walls_range(d, lo, hi, WL, &o, eacc[t], wfacc[t]);
-		if (T > 1) {
-			/* the merge: each thread its own block of grains, then the
-			 * kick of that block (it needs no other grain's force) */
+		if (T > 1 && part) {
 #pragma omp barrier
-			for (size_t i = lo; i < hi; i++) {
-				for (int u = 1; u < T && n * (size_t)u / (size_t)T <= i; u++) {
-					const double *b = d->tbuf + (size_t)(u - 1) * 6 * d->cap;
+			for (int u = 0; u < t; u++) {
+				const uint32_t *h = pl->halo + pl->hrow[u];
+				const size_t nh = pl->hrow[u + 1] - pl->hrow[u];
+				const size_t a0 = lower_bound(h, nh, lo), a1 = lower_bound(h, nh, hi);
+				double *b = d->tbuf + (size_t)u * 6 * d->cap;
+
+				for (size_t c = a0; c < a1; c++) {
+					const size_t i = h[c];
 
 					d->fx[i] += b[i];
 					d->fy[i] += b[d->cap + i];
@@ -525,6 +557,8 @@ dem_forces_kick(struct dem *d, double e_el[2], int kick)
 					d->tx[i] += b[3 * d->cap + i];
 					d->ty[i] += b[4 * d->cap + i];
 					d->tz[i] += b[5 * d->cap + i];
+					b[i] = b[d->cap + i] = b[2 * d->cap + i] = 0.0;
+					b[3 * d->cap + i] = b[4 * d->cap + i] = b[5 * d->cap + i] = 0.0;
 				}
 			}
 		}

@@ -9,6 +9,8 @@
 #define M_PI 3.14159265358979323846
 #endif
 
+#define DEM_MAX_THREADS 64
+
 /* The half neighbour list in CSR form: the pairs of grain i are
  * row[i] .. row[i+1]-1, partner j[k] > i, tangential history s*[k] (m),
  * oriented with the normal from j to i.  The previous build is kept in the
@@ -37,6 +39,19 @@ struct dem_pairs {
 	double   *tmp;                 /* n doubles, for permuting */
 	uint32_t *utmp;
 	int       dirty;               /* rebuild before the next force pass */
+	/* The force pass's thread blocks: thread t of hthreads takes the rows
+	 * blk[t] .. blk[t+1]-1, cut at each rebuild so that the blocks cost
+	 * about the same (a row, its list pairs and its contacts weighed as
+	 * profiled).  Thread t writes the grains of its own block straight
+	 * into the force arrays, and those of later blocks (the partners j
+	 * of its rows beyond it, few under the Morton order) into its buffer,
+	 * which the owners add in: halo[hrow[t] .. hrow[t+1]-1] are thread
+	 * t's, ascending. */
+	size_t    blk[DEM_MAX_THREADS + 1];
+	uint32_t *halo;                /* (threads - 1) * cap */
+	uint32_t *hmark;               /* cap, scratch */
+	size_t    hrow[DEM_MAX_THREADS + 1];
+	int       hthreads;
 	/* per wall, the grains within r + skin of it at the last build */
 	uint32_t *wc[DEM_MAX_WALLS];
 	size_t    nwc[DEM_MAX_WALLS];

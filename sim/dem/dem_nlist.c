@@ -167,6 +167,10 @@ dem_nlist_init(struct dem *d, char *err, size_t errlen)
 	for (int w = 0; w < d->nwall; w++)
 		if (!(pl->wc[w] = malloc(n * sizeof(uint32_t) + 4)))
 			return FR_ENOMEM;
+	if (d->threads > 1
+	    && (!(pl->halo = malloc((size_t)(d->threads - 1) * n * sizeof(uint32_t) + 4))
+		|| !(pl->hmark = calloc(n + 1, sizeof(uint32_t)))))
+		return FR_ENOMEM;
 	pl->dirty = 1;
 	return 0;
 }
@@ -182,6 +186,7 @@ dem_nlist_free(struct dem_pairs *pl)
 	for (int w = 0; w < DEM_MAX_WALLS; w++)
 		free(pl->wc[w]);
 	free(pl->cell); free(pl->perm); free(pl->inv); free(pl->utmp); free(pl->tmp);
+	free(pl->halo); free(pl->hmark);
 	free(pl);
 }
 
@@ -406,6 +411,75 @@ carry(struct dem_pairs *pl, size_t i, size_t k)
 		}
 }
 
+/* The cost of row i in the force pass, in units of about 60 instructions
+ * (measured with callgrind on the settled bench pack: about 180 a grain
+ * for its kick, clearing and walls, 60 a listed pair, 160 more a touching
+ * one). */
+static size_t
+row_cost(const struct dem *d, size_t i)
+{
+	const struct dem_pairs *pl = d->pl;
+	size_t c = 3;
+
+	for (size_t k = pl->row[i]; k < pl->row[i + 1]; k++) {
+		const size_t j = pl->j[k];
+		const double dx = sep(d, 0, d->x[i] - d->x[j]);
+		const double dy = sep(d, 1, d->y[i] - d->y[j]);
+		const double dz = sep(d, 2, d->z[i] - d->z[j]);
+		const double rs = d->r[i] + d->r[j];
+
+		c += dx * dx + dy * dy + dz * dz < rs * rs ? 4 : 1;
+	}
+	return c;
+}
+
+/* The thread blocks and their cross-block partners (dem_impl.h): blocks
+ * cut at equal shares of the rows' cost, then each thread's partners beyond
+ * its block marked and collected in ascending order.  O(pairs + threads n),
+ * a function of the state alone. */
+static void
+halo_build(struct dem *d)
+{
+	struct dem_pairs *pl = d->pl;
+	const int T = d->threads;
+	const size_t n = d->n;
+	size_t h = 0, tot = 0, acc = 0, i = 0;
+
+	pl->hthreads = T;
+	pl->blk[0] = 0;
+	pl->blk[T] = n;
+	if (T > 1) {
+		for (size_t r = 0; r < n; r++)
+			tot += row_cost(d, r);
+		for (int t = 1; t < T; t++) {
+			const size_t want = tot / (size_t)T * (size_t)t;
+
+			while (i < n && acc < want)
+				acc += row_cost(d, i++);
+			pl->blk[t] = i;
+		}
+	}
+	pl->hrow[0] = 0;
+	for (int t = 0; t < T; t++) {
+		const size_t lo = pl->blk[t], hi = pl->blk[t + 1];
+
+		if (t < T - 1) {
+			const uint32_t stamp = (uint32_t)t + 1;
+
+			for (size_t r = lo; r < hi; r++)
+				for (size_t k = pl->row[r]; k < pl->row[r + 1]; k++)
+					if (pl->j[k] >= hi)
+						pl->hmark[pl->j[k]] = stamp;
+			for (size_t j = hi; j < n; j++)
+				if (pl->hmark[j] == stamp) {
+					pl->halo[h++] = (uint32_t)j;
+					pl->hmark[j] = 0;
+				}
+		}
+		pl->hrow[t + 1] = h;
+	}
+}
+
 int
 dem_nlist_build(struct dem *d)
 {
@@ -450,6 +524,7 @@ dem_nlist_build(struct dem *d)
 	for (size_t i = 0; i < d->n; i++)
 		for (size_t k = pl->row[i]; k < pl->row[i + 1]; k++)
 			carry(pl, i, k);
+	halo_build(d);
 	pl->dirty = 0;
 	d->grow = 0.0;
 	d->n_rebuild++;

@@ -699,6 +699,46 @@ test_deterministic_threads(void **state)
 	dem_free(b);
 }
 
+/* The thread blocks (cut by cost, each thread's partners beyond its block
+ * added in by their owner) give the one-thread forces: to 1e-9 of the
+ * largest at every step of 2000 (with rebuilds), and the same grains
+ * within 1e-9 of a radius at the end (the sums differ in order only).  Also
+ * with more threads than the grains give work for (27 grains, 4 threads). */
+static void
+test_threads_same_forces(void **state)
+{
+	char err[FR_ERRLEN];
+
+	(void)state;
+	for (int side = 3; side <= 6; side += 3)
+		for (int T = 2; T <= 4; T++) {
+			struct dem *a = cloud(0.5, 0.5, 0.0, side, 1), *b = cloud(0.5, 0.5, 0.0, side, T);
+			double fbig = 0.0, ferr = 0.0, xerr = 0.0;
+
+			/* step by step, the forces compared at each */
+			for (int k = 0; k < 2000; k++) {
+				assert_int_equal(dem_run(a, 1, err, sizeof(err)), 0);
+				assert_int_equal(dem_run(b, 1, err, sizeof(err)), 0);
+				for (size_t i = 0; i < a->n; i++) {
+					assert_int_equal(a->id[i], b->id[i]);
+					fbig = fmax(fbig, fabs(a->fx[i]));
+					ferr = fmax(ferr, fabs(a->fx[i] - b->fx[i])
+							  + fabs(a->fz[i] - b->fz[i]));
+				}
+			}
+			assert_int_equal(a->n_rebuild, b->n_rebuild);
+			for (size_t i = 0; i < a->n; i++)
+				xerr = fmax(xerr, fabs(a->x[i] - b->x[i]) + fabs(a->z[i] - b->z[i]));
+			printf("# %zu grains, %d threads: force error %.2g of the largest, position "
+			       "error after 2000 steps (%ld rebuilds) %.2g r\n", a->n, T, ferr / fbig,
+			       b->n_rebuild, xerr / R0);
+			assert_true(fbig > 0.0 && ferr <= 1e-9 * fbig);
+			assert_true(xerr < 1e-9 * R0);
+			dem_free(a);
+			dem_free(b);
+		}
+}
+
 /* A sheared contact keeps its tangential spring across rebuilds: the same
  * motion with a rebuild every step and with none gives the same forces. */
 static void
@@ -853,6 +893,7 @@ main(void)
 		cmocka_unit_test(test_energy_cloud),
 		cmocka_unit_test(test_step_stability_limit),
 		cmocka_unit_test(test_deterministic_threads),
+		cmocka_unit_test(test_threads_same_forces),
 		cmocka_unit_test(test_history_across_rebuilds),
 		cmocka_unit_test(test_gravity_work_across_wraps),
 		cmocka_unit_test(test_bench_data_file),
