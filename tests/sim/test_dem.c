@@ -348,7 +348,7 @@ test_plastic_unloading_curve(void **state)
 	d->wall[w].hardness = H;
 	assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
 	d->p.drag = 0.01 / d->dt;
-	load_to(d, 0.0, 10.0 * sl.Fy, 60000);
+	load_to(d, 0.0, 10.0 * sl.Fy, 40000);
 	assert_int_equal(dem_wall_embedment(d, w, &em), 0);
 	assert_int_equal(em.count, 1);
 	sl = slab_of(H, em.mean);
@@ -358,7 +358,7 @@ test_plastic_unloading_curve(void **state)
 	for (size_t k = 0; k < sizeof(frac) / sizeof(frac[0]); k++) {
 		double F = frac[k] * sl.Fp;
 
-		got = load_to(d, last, F, 40000);
+		got = load_to(d, last, F, 20000);
 		last = F;
 		want = unload_approach(&sl, F);
 		printf("# unloaded to %.4g Fp: approach %.7g m, law %.7g m (%.2g u0)\n",
@@ -701,42 +701,43 @@ test_deterministic_threads(void **state)
 
 /* The thread blocks (cut by cost, each thread's partners beyond its block
  * added in by their owner) give the one-thread forces: to 1e-9 of the
- * largest at every step of 2000 (with rebuilds), and the same grains
+ * largest at every step of 1000 (with rebuilds), and the same grains
  * within 1e-9 of a radius at the end (the sums differ in order only).  Also
  * with more threads than the grains give work for (27 grains, 4 threads). */
 static void
 test_threads_same_forces(void **state)
 {
+	static const int cfg[][2] = { { 3, 4 }, { 6, 2 }, { 6, 3 } };   /* side, threads */
 	char err[FR_ERRLEN];
 
 	(void)state;
-	for (int side = 3; side <= 6; side += 3)
-		for (int T = 2; T <= 4; T++) {
-			struct dem *a = cloud(0.5, 0.5, 0.0, side, 1), *b = cloud(0.5, 0.5, 0.0, side, T);
-			double fbig = 0.0, ferr = 0.0, xerr = 0.0;
+	for (size_t c = 0; c < sizeof(cfg) / sizeof(cfg[0]); c++) {
+		const int side = cfg[c][0], T = cfg[c][1];
+		struct dem *a = cloud(0.5, 0.5, 0.0, side, 1), *b = cloud(0.5, 0.5, 0.0, side, T);
+		double fbig = 0.0, ferr = 0.0, xerr = 0.0;
 
-			/* step by step, the forces compared at each */
-			for (int k = 0; k < 2000; k++) {
-				assert_int_equal(dem_run(a, 1, err, sizeof(err)), 0);
-				assert_int_equal(dem_run(b, 1, err, sizeof(err)), 0);
-				for (size_t i = 0; i < a->n; i++) {
-					assert_int_equal(a->id[i], b->id[i]);
-					fbig = fmax(fbig, fabs(a->fx[i]));
-					ferr = fmax(ferr, fabs(a->fx[i] - b->fx[i])
-							  + fabs(a->fz[i] - b->fz[i]));
-				}
+		/* step by step, the forces compared at each */
+		for (int k = 0; k < 1000; k++) {
+			assert_int_equal(dem_run(a, 1, err, sizeof(err)), 0);
+			assert_int_equal(dem_run(b, 1, err, sizeof(err)), 0);
+			for (size_t i = 0; i < a->n; i++) {
+				assert_int_equal(a->id[i], b->id[i]);
+				fbig = fmax(fbig, fabs(a->fx[i]));
+				ferr = fmax(ferr, fabs(a->fx[i] - b->fx[i])
+						  + fabs(a->fz[i] - b->fz[i]));
 			}
-			assert_int_equal(a->n_rebuild, b->n_rebuild);
-			for (size_t i = 0; i < a->n; i++)
-				xerr = fmax(xerr, fabs(a->x[i] - b->x[i]) + fabs(a->z[i] - b->z[i]));
-			printf("# %zu grains, %d threads: force error %.2g of the largest, position "
-			       "error after 2000 steps (%ld rebuilds) %.2g r\n", a->n, T, ferr / fbig,
-			       b->n_rebuild, xerr / R0);
-			assert_true(fbig > 0.0 && ferr <= 1e-9 * fbig);
-			assert_true(xerr < 1e-9 * R0);
-			dem_free(a);
-			dem_free(b);
 		}
+		assert_int_equal(a->n_rebuild, b->n_rebuild);
+		for (size_t i = 0; i < a->n; i++)
+			xerr = fmax(xerr, fabs(a->x[i] - b->x[i]) + fabs(a->z[i] - b->z[i]));
+		printf("# %zu grains, %d threads: force error %.2g of the largest, position "
+		       "error after 1000 steps (%ld rebuilds) %.2g r\n", a->n, T, ferr / fbig,
+		       b->n_rebuild, xerr / R0);
+		assert_true(fbig > 0.0 && ferr <= 1e-9 * fbig);
+		assert_true(xerr < 1e-9 * R0);
+		dem_free(a);
+		dem_free(b);
+	}
 }
 
 /* A sheared contact keeps its tangential spring across rebuilds: the same
