@@ -4,3 +4,10 @@ bench_ingest = executable('bench_ingest', 'bench_ingest.c',
   dependencies : [store_dep])
 bench_modbus = executable('bench_modbus', 'bench_modbus.c',
   dependencies : [drivers_dep])
+# the DEM step loop alone on the settled pack of `fracsim bench dem` (for
+# callgrind's instruction counts per thread; see the file's head)
+bench_dem_steps = executable('bench_dem_steps', 'bench_dem_steps.c',
+  dependencies : [dem_dep])
+# the plastic slabs' dents on unloading at a step fraction (dem_cell.h)
+bench_slab_dt = executable('bench_slab_dt', 'bench_slab_dt.c',
+  dependencies : [dem_dep])
