@@ -58,7 +58,7 @@
  * paper's RVE (1032 grains, 3..27 MPa, then 9) 0.25 gives the widths of
  * 0.2 within 0.04 % and the mean dents within 0.8 %, in 20 % fewer steps,
  * while at 0.3 the platen did not settle at 15 MPa (and the small RVE's
- * dents at 15 MPa came out 7 % deeper than at 0.2): 0.3 is too long
+ * dents at 15 MPa came out 7-9 % deeper than at 0.2): 0.3 is too long
  * (tests/bench/bench_slab_dt measures it).
  *
  * Density scaling.  density_scale multiplies the grain density for the
