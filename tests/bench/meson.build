@@ -6,3 +6,10 @@ bench_modbus = executable('bench_modbus', 'bench_modbus.c',
   dependencies : [drivers_dep])
 bench_cfd = executable('bench_cfd', 'bench_cfd.c',
   dependencies : [cfd_dep])
+# the DEM step loop alone on the settled pack of `fracsim bench dem` (for
+# callgrind's instruction counts per thread; see the file's head)
+bench_dem_steps = executable('bench_dem_steps', 'bench_dem_steps.c',
+  dependencies : [dem_dep])
+# the plastic slabs' dents on unloading at a step fraction (dem_cell.h)
+bench_slab_dt = executable('bench_slab_dt', 'bench_slab_dt.c',
+  dependencies : [dem_dep])
