@@ -120,7 +120,7 @@ report_model_run(const struct report_data *d, struct report_model *m,
 	struct scene *sc = NULL, *cut = NULL;
 	struct plan_stage out[SCENE_MAX_STAGES];
 	struct plan p;
-	/* the tier the virtual rig ran the test on (rig_new) */
+	/* the tier the virtual rig ran the test on (rig_new: the scene's) */
 	const struct sim_tier_ops *tier = sim_tier_default();
 	char err[FR_ERRLEN] = "";
 	double *prof = NULL;
@@ -141,6 +141,7 @@ report_model_run(const struct report_data *d, struct report_model *m,
 	}
 	if ((rc = model_scene(d, sc, m, why, len)) < 0)
 		goto out;
+	tier = sim_tier_for_scene(sc, NULL);
 	snprintf(m->scene, sizeof m->scene, "%s", d->test.scene_path);
 	m->cells = sc->cells;
 	m->length = sc->length;

@@ -38,8 +38,8 @@ static void verb_usage(FILE *fp, const char *name);
 struct run_opts {
 	const char *scene;
 	const struct sim_tier_ops *tier;        /* NULL: the scene's */
-	bool json, explain, csv, profile;
-	const char *vtk;                        /* --vtk DIR: the dem tier's snapshots */
+	bool json, explain, csv, profile, progress;
+	const char *vtk;                        /* --vtk DIR: a grain tier's snapshots */
 };
 
 /* --fidelity NAME: a registered tier ("auto": the default one). */
@@ -168,6 +168,8 @@ options(int argc, char **argv, struct run_opts *o, char **pos, int maxpos)
 			o->csv = true;
 		else if (strcmp(argv[i], "--profile") == 0)
 			o->profile = true;
+		else if (strcmp(argv[i], "--progress") == 0)
+			o->progress = true;
 		else if (strcmp(argv[i], "--vtk") == 0 && i + 1 < argc)
 			o->vtk = argv[++i];
 		else if (np < maxpos)
@@ -239,15 +241,19 @@ cmd_run(int argc, char **argv)
 		return 1;
 	if (o.tier == NULL)
 		o.tier = sim_tier_for_scene(&s, NULL);
-	if (o.vtk != NULL && o.tier != sim_tier_find("dem")) {
-		fprintf(stderr, "fracsim: --vtk %s: only the dem tier has grains to write "
-			"(this run's tier: %s)\n", o.vtk, o.tier->name);
+	if (o.vtk != NULL && o.tier != sim_tier_find("dem") && o.tier != sim_tier_find("cfd-dem")) {
+		fprintf(stderr, "fracsim: --vtk %s: only the dem and cfd-dem tiers have grains "
+			"to write (this run's tier: %s)\n", o.vtk, o.tier->name);
 		return 2;
 	}
 	if (o.vtk != NULL && vtk_dir_ok(o.vtk) < 0)
 		return 1;
-	/* the dem tier's per-stage report (stderr under --json) and snapshots */
+	/* the grain tiers' per-stage reports (stderr under --json) and
+	 * snapshots; cfd-dem's progress bar on stderr when it is a terminal
+	 * or --progress asks (the bar shows once the run passes a second) */
 	sim_tier_dem_outputs(o.json ? stderr : stdout, o.vtk);
+	sim_tier_cfddem_outputs(o.json ? stderr : stdout, o.vtk,
+				o.progress || isatty(STDERR_FILENO) ? stderr : NULL);
 	prof = calloc((size_t)s.cells, sizeof(double));
 	if (prof == NULL || run_scene(&s, o.tier, &p, r, prof) < 0) {
 		free(prof);
@@ -1028,7 +1034,7 @@ cmd_bench(int argc, char **argv)
 static int cmd_help(int argc, char **argv);
 
 static const struct verb verbs[] = {
-	{ "run", "SCENE [--fidelity TIER] [--json] [--explain] [--profile] [--vtk DIR]",
+	{ "run", "SCENE [--fidelity TIER] [--json] [--explain] [--profile] [--vtk DIR] [--progress]",
 	  "run a scene's schedule: per stage conductivity, width, embedment, fines", cmd_run },
 	{ "validate", "[--fidelity TIER] [--scenes DIR]",
 	  "check the calibration against the paper's figures", cmd_validate },

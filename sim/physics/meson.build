@@ -8,8 +8,10 @@ libsimphys = static_library('simphys',
   'tier.c', 'tier_analytic.c', 'tier_continuum.c',
   # the dem tier: the mechanics from grains (the dem/ core, on the base alone)
   'tier_dem.c',
-  dependencies : [simbase_dep, dem_dep])
+  # the cfd-dem tier: the dem/ pack with the cfd/ fluid on a grid over it
+  'tier_cfddem.c',
+  dependencies : [simbase_dep, dem_dep, cfd_dep])
 simphys_dep = declare_dependency(
   link_with : libsimphys,
   include_directories : include_directories('.'),
-  dependencies : [simbase_dep, dem_dep])
+  dependencies : [simbase_dep, dem_dep, cfd_dep])

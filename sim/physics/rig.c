@@ -448,7 +448,9 @@ int
 rig_new(struct rig **out, const struct scene *s, uint64_t seed,
 	char *err, size_t errlen)
 {
-	return rig_new_tier(out, s, sim_tier_default(), seed, err, errlen);
+	/* the scene's tier: a scene with fidelity = cfd-dem drives that tier */
+	return rig_new_tier(out, s, s != NULL ? sim_tier_for_scene(s, NULL) : sim_tier_default(),
+			    seed, err, errlen);
 }
 
 int

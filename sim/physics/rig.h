@@ -1,6 +1,7 @@
 /* rig.h -- the virtual rig: the instruments of sim/PHYSICS.md §8 around a
- * model of the cell at any physics tier (tier.h; rig_new: the default,
- * continuum).
+ * model of the cell at any physics tier (tier.h; rig_new: the one the
+ * scene's [numerics] fidelity names, the default for auto or a tier not
+ * built).
  *
  *   jack      follows stress_sp under ramp_sp (capped by a jack maximum rate)
  *             with a first-order lag and a force limit

@@ -43,7 +43,7 @@
  * (test_tier checks the two agree).
  *
  * Names: "auto" is not a tier; it means SIM_TIER_DEFAULT.  A name the
- * scene may ask for but no tier answers (cfd-dem, not built yet) is not
+ * scene may ask for but no tier answers (SIM_TIERS_PLANNED) is not
  * registered: sim_tier_lookup refuses it, naming the registered tiers, and
  * sim_tier_for_scene answers with the default and says what was missing.
  *
@@ -93,13 +93,14 @@ struct sim_tier_ops {
 #define SIM_TIERS(X) \
 	X(analytic, "analytic") \
 	X(continuum, "continuum") \
-	X(dem, "dem")
+	X(dem, "dem") \
+	X(cfd_dem, "cfd-dem")
 
 /* Names a scene may ask for that no tier answers yet: scene.c accepts them,
  * and sim_tier_for_scene answers with the default and says what was
- * missing.  A tier that gets built moves from here to SIM_TIERS. */
-#define SIM_TIERS_PLANNED(X) \
-	X("cfd-dem")
+ * missing.  A tier that gets built moves from here to SIM_TIERS (cfd-dem
+ * did; none waits now). */
+#define SIM_TIERS_PLANNED(X)
 
 #define SIM_TIER_DECLARE(name, str) extern const struct sim_tier_ops sim_tier_##name;
 SIM_TIERS(SIM_TIER_DECLARE)
@@ -122,6 +123,16 @@ int sim_tier_lookup(const char *name, const struct sim_tier_ops **out,
  * `report`, and a legacy VTK snapshot vtk_dir/stageNN.vtk; its errors go
  * to `report` too.  NULL: none (the default). */
 void sim_tier_dem_outputs(FILE *report, const char *vtk_dir);
+
+/* The cfd-dem tier's extra outputs, process-wide (fracsim sets them):
+ * after each stage it settles, a report (width, embedment distribution,
+ * porosity, the fluid grid and its solve, kw against Kozeny-Carman, why
+ * the pack moved, the cost) to `report`; VTK snapshots
+ * vtk_dir/fluid-stageNN.vtk (fluid fraction, pressure, permeability,
+ * velocity per cell) and vtk_dir/grains-stageNN.vtk; and a progress bar on
+ * `progress`, drawn once a run has taken more than a second.  NULL: none
+ * (the default). */
+void sim_tier_cfddem_outputs(FILE *report, const char *vtk_dir, FILE *progress);
 
 /* The default tier (never NULL). */
 const struct sim_tier_ops *sim_tier_default(void);

@@ -95,28 +95,27 @@ for tier in ["continuum", "analytic"]:
                   "analytic within 5 %% of continuum on v1 (%s vs %s)" % (kw, cont))
 
 # --- tiers come from the registry: an unknown one names those registered ---
-for tier in ["cfd-dem", "bogus"]:
+for tier in ["lbm", "bogus"]:
     p = fracsim("run", "etc/scenes/v1-fines.ini", "--fidelity", tier)
-    want = "no tier '%s' (registered: analytic, continuum, dem; auto: continuum)" % tier
+    want = "no tier '%s' (registered: analytic, continuum, dem, cfd-dem; auto: continuum)" % tier
     check(p.returncode == 2 and want in p.stderr and p.stdout == "",
           "--fidelity %s: refused, naming the registered tiers (rc %d: %s)"
           % (tier, p.returncode, p.stderr.strip()))
 p = fracsim("help")
-check("TIER: analytic, continuum, dem (auto: continuum)" in p.stdout, "help lists the tiers")
-# a scene asking for cfd-dem (not built): the continuum tier answers, and says so,
-# unless --fidelity chose another tier
+check("TIER: analytic, continuum, dem, cfd-dem (auto: continuum)" in p.stdout, "help lists the tiers")
+# a scene asking for cfd-dem (built now): the cfd-dem tier answers, unless --fidelity
+# chose another; nothing says a tier is missing
 cfd = write(os.path.join(work, "cfd.ini"),
             "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n"
             % os.path.join(SRC, "etc", "scenes", "v1-fines.ini"))
-for args, tier, warned in [((), "continuum", True), (("--fidelity", "auto"), "continuum", True),
-                           (("--fidelity", "continuum"), "continuum", True),
+for args, tier, warned in [((), "cfd-dem", False), (("--fidelity", "auto"), "continuum", False),
                            (("--fidelity", "analytic"), "analytic", False)]:
     p = fracsim("run", cfd, "--json", *args)
     try:
         got = json.loads(p.stdout).get("fidelity")
     except ValueError:
         got = None
-    said = "fidelity = cfd-dem: that tier is not built yet; the continuum tier answers" in p.stderr
+    said = "not built yet" in p.stderr
     check(p.returncode == 0 and got == tier and said == warned,
           "cfd-dem scene %s: the %s tier answers%s (rc %d, %s: %s)"
           % (" ".join(args) or "(no --fidelity)", tier, ", with a warning" if warned else "",
@@ -205,7 +204,7 @@ p = fracsim("run", dem, "--fidelity", "dem", "--vtk", os.path.join(work, "nowher
 check(p.returncode == 1 and "--vtk" in p.stderr and "nowhere" in p.stderr and p.stdout == "",
       "--vtk to a missing directory: one-line error, nothing run (%s)" % p.stderr.strip())
 p = fracsim("run", dem, "--fidelity", "continuum", "--vtk", vtk)
-check(p.returncode == 2 and "only the dem tier" in p.stderr and p.stdout == "",
+check(p.returncode == 2 and "only the dem and cfd-dem tiers" in p.stderr and p.stdout == "",
       "--vtk on a tier without grains is refused (%s)" % p.stderr.strip())
 p = fracsim("frobnicate")
 check(p.returncode == 2 and "unknown verb" in p.stderr, "unknown verb: exit 2")

@@ -20,11 +20,12 @@ test_registry(void **state)
 	char names[256];
 
 	(void)state;
-	assert_int_equal(sim_tier_count(), 3);
+	assert_int_equal(sim_tier_count(), 4);
 	assert_ptr_equal(sim_tier_at(0), &sim_tier_analytic);
 	assert_ptr_equal(sim_tier_at(1), &sim_tier_continuum);
 	assert_ptr_equal(sim_tier_at(2), &sim_tier_dem);
-	assert_null(sim_tier_at(3));
+	assert_ptr_equal(sim_tier_at(3), &sim_tier_cfd_dem);
+	assert_null(sim_tier_at(4));
 	for (size_t i = 0; i < sim_tier_count(); i++) {
 		const struct sim_tier_ops *t = sim_tier_at(i);
 
@@ -35,11 +36,12 @@ test_registry(void **state)
 	assert_ptr_equal(sim_tier_find("auto"), &sim_tier_continuum);
 	assert_ptr_equal(sim_tier_default(), &sim_tier_continuum);
 	assert_string_equal(sim_tier_default()->name, SIM_TIER_DEFAULT);
-	assert_null(sim_tier_find("cfd-dem"));
+	assert_ptr_equal(sim_tier_find("cfd-dem"), &sim_tier_cfd_dem);
+	assert_null(sim_tier_find("cfd_dem"));  /* the name, not the identifier */
 	assert_null(sim_tier_find("Analytic"));
 	assert_null(sim_tier_find(NULL));
 	sim_tier_names(names, sizeof(names));
-	assert_string_equal(names, "analytic, continuum, dem");
+	assert_string_equal(names, "analytic, continuum, dem, cfd-dem");
 	sim_tier_names(names, 5);               /* truncated, still a string */
 	assert_string_equal(names, "anal");
 }
@@ -51,11 +53,11 @@ test_lookup_error(void **state)
 	char err[FR_ERRLEN] = "";
 
 	(void)state;
-	assert_int_equal(sim_tier_lookup("cfd-dem", &t, err, sizeof(err)),
+	assert_int_equal(sim_tier_lookup("lbm", &t, err, sizeof(err)),
 			 FR_ENOTFOUND);
 	assert_null(t);
-	assert_string_equal(err, "no tier 'cfd-dem' (registered: analytic, "
-			    "continuum, dem; auto: continuum)");
+	assert_string_equal(err, "no tier 'lbm' (registered: analytic, "
+			    "continuum, dem, cfd-dem; auto: continuum)");
 	assert_int_equal(sim_tier_lookup("analytic", &t, err, sizeof(err)), 0);
 	assert_ptr_equal(t, &sim_tier_analytic);
 	assert_int_equal(sim_tier_lookup("auto", &t, NULL, 0), 0);
@@ -63,8 +65,8 @@ test_lookup_error(void **state)
 }
 
 /* [numerics] fidelity: auto and continuum give continuum, analytic gives
- * analytic, dem gives dem, cfd-dem (not built) gives the default and says
- * so. */
+ * analytic, dem gives dem, cfd-dem gives cfd-dem (no tier is planned and
+ * unbuilt now, so none answers with the default). */
 static void
 test_for_scene(void **state)
 {
@@ -74,7 +76,7 @@ test_for_scene(void **state)
 		{ "auto", "continuum", NULL },
 		{ "analytic", "analytic", NULL },
 		{ "continuum", "continuum", NULL },
-		{ "cfd-dem", "continuum", "cfd-dem" },
+		{ "cfd-dem", "cfd-dem", NULL },
 		{ "dem", "dem", NULL },
 	};
 	struct scene s;
@@ -193,8 +195,16 @@ test_each_tier(void **state)
 			assert_int_equal(sim_tier_step(t, &ld, sg.st->hold), 0);
 		}
 		sim_tier_observe(t, &o);
-		/* an hour at 3 MPa: the pack is narrower, dp is positive */
-		assert_true(o.width < s.pack_width && o.dp > 0);
+		/* an hour at 3 MPa: the pack is narrower, dp is positive.  The
+		 * cfd-dem pack holds the grains of the scene's porosity at the
+		 * nominal width, and its grains settle at 3 MPa to their own
+		 * porosity (0.369 for the paper's 20/40, against the scene's
+		 * 0.36): 1.5 % wider than nominal, as grains say, not narrower.
+		 * Its fall with stress is tested in test_tier_cfddem. */
+		if (ops == &sim_tier_cfd_dem)
+			assert_true(fabs(o.width / s.pack_width - 1) < 0.03 && o.dp > 0);
+		else
+			assert_true(o.width < s.pack_width && o.dp > 0);
 		assert_int_equal(sim_tier_begin(t, &(struct sim_stage){ 0 }), FR_EINVAL);
 		sim_tier_free(t);
 	}

@@ -1,0 +1,231 @@
+/* test_tier_cfddem.c -- the cfd-dem tier (tier_cfddem.c) on a tiny RVE of
+ * the paper's 20/40 pack (5 median diameters square, some 200 grains):
+ *   - its kw, from the ports' dP of the solved flow in the Darcy limit,
+ *     against Kozeny-Carman on its own measured pack (the porosity it
+ *     reports, the Sauter diameter its report prints) within 10 %;
+ *   - kw and the width fall from stage to stage as the stress rises;
+ *   - above pore Re 0.1 the Forchheimer term is solved and lowers kw;
+ *   - the rig's step: at an unchanged stress nothing is re-settled (the
+ *     state is bit for bit the same), a new flow in the Darcy limit scales
+ *     dp exactly; a stress step re-settles;
+ *   - it declares that it transports no fines, and its pack stays clean.
+ * The pack cache goes to a private directory ($XDG_CACHE_HOME). */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+#include "tier.h"
+#include "scene.h"
+#include "err.h"
+#include "tc.h"
+#include "tc_assert.h"
+
+static char g_dir[512];
+
+static int
+setup(void **state)
+{
+	(void)state;
+	if (tc_tmpdir(g_dir, sizeof g_dir, "cfddem") != 0)
+		return -1;
+	return setenv("XDG_CACHE_HOME", g_dir, 1);
+}
+
+static int
+teardown(void **state)
+{
+	(void)state;
+	return tc_rmtree(g_dir);
+}
+
+/* The paper's cell, 20/40, a 5 d50 RVE. */
+static void
+tiny_scene(struct scene *s)
+{
+	char err[FR_ERRLEN] = "";
+
+	scene_defaults(s);
+	assert_int_equal(scene_set(s, "numerics", "dem_box", "5", err, sizeof err), 0);
+	assert_int_equal(scene_validate(s, err, sizeof err), 0);
+}
+
+static int
+begin_at(struct sim_tier *t, struct scene_stage *st, double mpa, double ml_min)
+{
+	struct sim_stage sg = { .st = st, .mu = 1e-3, .settle = false };
+
+	st->stress = mpa * 1e6;
+	st->flow = ml_min * 1e-6 / 60.0;
+	return sim_tier_begin(t, &sg);
+}
+
+/* The Sauter diameter (m) the last stage report printed. */
+static double
+report_d32(FILE *fp)
+{
+	char line[1024];
+	double d32 = NAN;
+	const char *p;
+
+	rewind(fp);
+	while (fgets(line, sizeof line, fp))
+		if ((p = strstr(line, "(d32 ")) != NULL)
+			d32 = strtod(p + 5, NULL) * 1e-6;
+	return d32;
+}
+
+static void
+test_kozeny_carman_and_stress(void **state)
+{
+	struct scene s;
+	struct sim_tier *t = NULL;
+	struct scene_stage st;
+	char err[FR_ERRLEN] = "";
+	double kw_prev = INFINITY, w_prev = INFINITY;
+	const double mpa[] = { 3, 15, 27 };
+	FILE *rep = tmpfile();
+
+	(void)state;
+	assert_non_null(rep);
+	tiny_scene(&s);
+	st = s.sched.st[0];
+	sim_tier_cfddem_outputs(rep, NULL, NULL);
+	assert_false(sim_tier_cfd_dem.fines);
+	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
+	for (int i = 0; i < 3; i++) {
+		struct cell_obs o;
+		double d32, phi, kc;
+
+		/* 1 mL/min: pore Re about 0.07, the Darcy limit */
+		assert_int_equal(begin_at(t, &st, mpa[i], 1.0), SIM_STAGE_SOLVED);
+		sim_tier_observe(t, &o);
+		d32 = report_d32(rep);
+		phi = o.porosity;
+		assert_true(d32 > 425e-6 && d32 < 850e-6);
+		assert_true(phi > 0.2 && phi < 0.45);
+		kc = phi * phi * phi * d32 * d32 / (180 * (1 - phi) * (1 - phi)) * o.width;
+		tc_rel_what("kw against Kozeny-Carman on the pack", o.conductivity, kc, 0.10);
+		/* the rig's equation on the tier's own dp */
+		tc_rel_what("kw = mu Q L / (W dP)", o.conductivity,
+			    1e-3 * st.flow * s.length / (s.width * o.dp), 1e-12);
+		tc_rel_what("k = kw / w", o.k_eff, o.conductivity / o.width, 1e-12);
+		assert_true(o.conductivity < kw_prev);
+		assert_true(o.width < w_prev);
+		assert_true(o.embed >= 0.0 && o.eff_stress > 0.0);
+		/* a clean pack */
+		assert_true(o.m_in == 0.0 && o.m_ret == 0.0 && o.front == 0.0);
+		kw_prev = o.conductivity;
+		w_prev = o.width;
+	}
+	/* the report says the regime it solved */
+	{
+		char line[1024];
+		int darcy = 0;
+
+		rewind(rep);
+		while (fgets(line, sizeof line, rep))
+			darcy += strstr(line, "Darcy limit solved directly") != NULL;
+		assert_int_equal(darcy, 3);
+	}
+	sim_tier_free(t);
+	sim_tier_cfddem_outputs(NULL, NULL, NULL);
+	fclose(rep);
+}
+
+/* 200 mL/min through 20/40 is at pore Re 13: the inertial term is solved
+ * and kw (the apparent one, as the rig reduces it) falls below the
+ * Darcy value of the same pack. */
+static void
+test_forchheimer(void **state)
+{
+	struct scene s;
+	struct sim_tier *t = NULL;
+	struct scene_stage st;
+	struct cell_obs lo, hi;
+	char err[FR_ERRLEN] = "";
+	struct cell_load ld;
+
+	(void)state;
+	tiny_scene(&s);
+	st = s.sched.st[0];
+	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
+	assert_int_equal(begin_at(t, &st, 15, 1.0), SIM_STAGE_SOLVED);
+	sim_tier_observe(t, &lo);
+	/* the rig's step at the same stress and 200 mL/min: no re-settling
+	 * (the width is the same bits), a Forchheimer solve */
+	ld = (struct cell_load){ st.stress, st.p_out, 200e-6 / 60, st.temp, 0 };
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	sim_tier_observe(t, &hi);
+	assert_true(hi.width == lo.width);
+	assert_true(hi.conductivity < 0.95 * lo.conductivity);
+	assert_true(hi.conductivity > 0.5 * lo.conductivity);
+	sim_tier_free(t);
+}
+
+/* The rig's 1 Hz step: nothing moves when nothing changed; the Darcy limit
+ * rescales exactly with the flow; a stress step re-settles. */
+static void
+test_step(void **state)
+{
+	struct scene s;
+	struct sim_tier *t = NULL;
+	struct cell_obs a, b;
+	char err[FR_ERRLEN] = "";
+	struct cell_load ld;
+	double x[64], sig[64];
+
+	(void)state;
+	tiny_scene(&s);
+	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
+	ld = (struct cell_load){ 9e6, 101325, 0.5e-6 / 60, 299.15, 0 };
+	/* the first step settles (the rig never calls begin) */
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	sim_tier_observe(t, &a);
+	assert_true(a.width < s.pack_width * 1.03 && a.conductivity > 0);
+	for (int i = 0; i < 50; i++)
+		assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	sim_tier_observe(t, &b);
+	assert_memory_equal(&a, &b, sizeof a);
+	/* twice the flow, same pack: dp doubles, kw stands (Darcy) */
+	ld.flow *= 2;
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	sim_tier_observe(t, &b);
+	assert_true(b.width == a.width);
+	tc_rel_what("dp at twice the flow", b.dp, 2 * a.dp, 1e-12);
+	tc_rel_what("kw at twice the flow", b.conductivity, a.conductivity, 1e-12);
+	/* within the re-settling band (2 %) nothing moves; beyond, it does */
+	ld.stress += 0.1e6;
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	sim_tier_observe(t, &a);
+	assert_true(a.width == b.width);
+	ld.stress = 15e6;
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	sim_tier_observe(t, &a);
+	assert_true(a.width < b.width && a.conductivity < b.conductivity);
+	assert_true(sim_tier_idle(t));
+	/* no fines: a clean profile on the scene's cells */
+	assert_int_equal(sim_tier_profile(t, x, sig, 64), (size_t)s.cells);
+	for (int i = 0; i < s.cells; i++)
+		assert_true(sig[i] == 0.0);
+	/* bad loads are refused */
+	ld.flow = -1;
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), FR_EINVAL);
+	sim_tier_free(t);
+}
+
+int
+main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_kozeny_carman_and_stress),
+		cmocka_unit_test(test_forchheimer),
+		cmocka_unit_test(test_step),
+	};
+
+	return cmocka_run_group_tests(tests, setup, teardown);
+}
