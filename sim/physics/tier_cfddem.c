@@ -91,6 +91,7 @@
 #include "dem_report.h"
 #include "dem_vtk.h"
 #include "cfd.h"
+#include "fines.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -111,6 +112,13 @@
 				 * which rescales exactly to any smaller flow */
 #define RE_DARCY 0.1            /* pore Re below which the Darcy limit is solved */
 #define RESOLVE_TOL 1e-3        /* relative change of flow or viscosity: re-solve */
+#define DT_FINES 0.05           /* s, the fines' outer step (the flow is updated
+				 * between): about one grid cell of travel at the
+				 * lab's rate */
+#define PARCELS_STAGE 4000      /* parcels for the largest stage injection of
+				 * the schedule (the resolution) */
+#define PARCELS_CHARGE 4000     /* parcels for a full container (the rig) */
+#define PARCEL_SLOTS 131072     /* parcels held at once (suspended + retained) */
 #define BAR 30                  /* progress bar characters */
 #define BAR_AFTER 1.0           /* s of wall time before the bar shows */
 
@@ -132,13 +140,33 @@ struct cfdt {
 	struct cfd *f;                  /* the strip's grid, NULL before a settling */
 	int n_rve[3], tiles, n[3];      /* RVE grid, tiles along x, strip grid */
 	double side;                    /* m, the RVE along x and y */
+	double Ls;                      /* m, the strip: tiles x side (the cell's L
+					 * within half a tile) */
 	double zlo, zhi;                /* m, the slab planes at the last settling */
 	double p_out_grid;              /* Pa, the grid's outlet pressure */
 	double mu_grid;                 /* Pa.s, the grid's viscosity */
 	int forch;                      /* the grid solves the Forchheimer term */
 	double *alpha_rve, *d_rve;      /* the RVE's field (n_rve cells) */
-	double *alpha, *dcell;          /* the strip's (n cells) */
-	double *pbuf;                   /* a scratch per strip cell */
+	double *alpha, *dcell;          /* the strip's (n cells), clean */
+	double *alpha_f;                /* the strip's with the fines deposits */
+	double *dep_carry;              /* m3 per cell, deposits of retired fines handles */
+	double *pbuf;                   /* 3 per strip cell: velocities */
+	double *tx, *ty, *tz, *tr;      /* the grains tiled over the strip */
+	size_t ntiled;
+	/* the fines (fines.h): one handle per settled pack */
+	struct fines *fp;
+	double m_parcel;                /* kg per parcel (0: not chosen yet) */
+	double c_inj, c_ret, c_out, c_back;     /* kg in the strip, retired handles */
+	double c_mech[FINES_NMECH];
+	uint64_t c_parcels, c_moves;
+	double *keep;                   /* suspended parcels carried to the next handle */
+	size_t nkeep, capkeep;
+	long fouled_solves;
+	double cpu_fines;
+	double kw, kw_clean;            /* m3, the last solve's (fouled and clean) */
+	double mu_fines;                /* Pa.s of the fines handle */
+	long fines_solves;              /* the solve the fines handle's flow is from */
+	double *prof;                   /* s.cells, scratch of the profile */
 	double d32;                     /* m, the grains' Sauter diameter */
 	double sigma, max_sigma;        /* Pa, s' last settled at (-1: never) */
 	double mu;                      /* Pa.s set by the stage (0: the scene's law) */
@@ -147,7 +175,8 @@ struct cfdt {
 	struct dem_report rep;
 	struct cfd_result fr;           /* the last solve */
 	double q_solved, mu_solved;     /* m3/s through the strip, Pa.s */
-	double f_ratio;                 /* largest fluid / contact force, last solve */
+	double f_ratio;                 /* largest fluid / contact force, last check */
+	double f_ratio_moved;           /* the ratio the pack last moved at (0: none) */
 	const char *moved;              /* why the pack last moved */
 	int stage, nstage;
 	long settles, solves, fluid_moves;
@@ -245,23 +274,101 @@ grid_n(double extent, double d50, double d32)
 	return n < 1 ? 1 : n;
 }
 
-/* The kw of the last solve at the flow and viscosity now (the Darcy
- * limit: dp scales with mu q), by the rig's equation; also dp (Pa). */
+/* The kw of the last solve, by the rig's equation on the strip (its
+ * length Ls, its extent side across the flow and its flow): exact at any
+ * flow and viscosity in the Darcy limit, within RESOLVE_TOL with the
+ * Forchheimer term (solve re-solves beyond); and the cell's dp at the flow
+ * and viscosity now, the same equation turned round. */
 static double
 kw_now(const struct cfdt *m, double *dp)
 {
-	double mu = viscosity(m), q = m->ld.flow > 0.0 ? m->ld.flow : 0.0;
-	double qs = q * m->side / m->s.width, d;
+	double mu = viscosity(m);
 
 	*dp = 0.0;
-	if (m->f == NULL || !(m->fr.dp > 0.0) || !(m->q_solved > 0.0))
+	if (m->f == NULL || !(m->kw > 0.0))
 		return 0.0;
-	d = m->fr.dp * (qs / m->q_solved) * (mu / m->mu_solved);
-	*dp = d;
-	if (!(q > 0.0))
-		/* no flow: the conductivity of the Darcy solve at Q_MIN */
-		return m->mu_solved * m->q_solved * m->s.length / (m->side * m->fr.dp);
-	return mu * q * m->s.length / (m->s.width * d);
+	if (m->ld.flow > 0.0)
+		*dp = mu * m->ld.flow * m->s.length / (m->s.width * m->kw);
+	return m->kw;
+}
+
+/* Retire the fines handle (its pack is about to move, or its viscosity
+ * changed): its books go to the carried totals, its deposits to
+ * dep_carry on the grid as it is, its suspended parcels to keep (x, y and
+ * the height as a share of the gap) for the next handle. */
+static int
+retire(struct cfdt *m)
+{
+	struct fines_books b;
+	const struct fines_parcel *pp;
+	size_t np, nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
+	const double *d;
+
+	if (m->fp == NULL)
+		return 0;
+	fines_books(m->fp, &b);
+	m->c_inj += (double)b.injected * m->m_parcel;
+	m->c_ret += (double)b.retained * m->m_parcel;
+	m->c_out += (double)b.out_outlet * m->m_parcel;
+	m->c_back += (double)b.out_inlet * m->m_parcel;
+	for (int k = 0; k < FINES_NMECH; k++)
+		m->c_mech[k] += (double)b.by_mech[k] * m->m_parcel;
+	m->c_parcels += b.injected - b.suspended;
+	m->c_moves += b.moves;
+	/* the suspended ones are carried as parcels: not injected again */
+	m->c_inj -= (double)b.suspended * m->m_parcel;
+	if (m->dep_carry == NULL && !(m->dep_carry = calloc(nc, sizeof(double))))
+		return FR_ENOMEM;
+	d = fines_deposit(m->fp);
+	for (size_t c = 0; c < nc; c++)
+		m->dep_carry[c] += d[c];
+	pp = fines_parcels(m->fp, &np);
+	m->nkeep = 0;
+	for (size_t i = 0; i < np; i++) {
+		if (pp[i].state != FINES_SUSPENDED)
+			continue;
+		if (m->nkeep == m->capkeep) {
+			size_t cap = m->capkeep ? 2 * m->capkeep : 1024;
+			double *k = realloc(m->keep, 3 * cap * sizeof(double));
+
+			if (k == NULL)
+				return FR_ENOMEM;
+			m->keep = k;
+			m->capkeep = cap;
+		}
+		m->keep[3 * m->nkeep] = pp[i].x[0];
+		m->keep[3 * m->nkeep + 1] = pp[i].x[1];
+		m->keep[3 * m->nkeep + 2] = (pp[i].x[2] - m->zlo) / (m->zhi - m->zlo);
+		m->nkeep++;
+	}
+	fines_free(m->fp);
+	m->fp = NULL;
+	return 0;
+}
+
+/* dep_carry onto a grid with another number of cells across the width
+ * (the only count that changes): each column's deposit spread evenly. */
+static int
+remap_deposits(struct cfdt *m, int old_nz)
+{
+	size_t ncol = (size_t)m->n[0] * (size_t)m->n[1], nc = ncol * (size_t)m->n[2];
+	double *nd;
+
+	if (m->dep_carry == NULL || old_nz == m->n[2])
+		return 0;
+	if (!(nd = calloc(nc, sizeof(double))))
+		return FR_ENOMEM;
+	for (size_t col = 0; col < ncol; col++) {
+		double sum = 0.0;
+
+		for (int k = 0; k < old_nz; k++)
+			sum += m->dep_carry[col + ncol * (size_t)k];
+		for (int k = 0; k < m->n[2]; k++)
+			nd[col + ncol * (size_t)k] = sum / m->n[2];
+	}
+	free(m->dep_carry);
+	m->dep_carry = nd;
+	return 0;
 }
 
 /* The fluid fraction of the settled pack: the RVE's field, tiled over the
@@ -273,9 +380,11 @@ fraction(struct cfdt *m)
 	const double zlo = d->wall[0].off, zhi = -d->wall[1].off;
 	struct cfd_pack pk = { d->n, d->x, d->y, d->z, d->r, { 0.0, 0.0, zlo },
 			       { m->side, m->side, zhi }, { 1, 1, 0 } };
-	int rc, nr[3];
+	int rc, nr[3], old_nz = m->n[2];
 	size_t nrc, nc;
 
+	if ((rc = retire(m)) < 0)
+		return rc;
 	nr[0] = nr[1] = grid_n(m->side, m->s.d50, m->d32);
 	nr[2] = grid_n(zhi - zlo, m->s.d50, m->d32);
 	nrc = (size_t)nr[0] * (size_t)nr[1] * (size_t)nr[2];
@@ -286,7 +395,8 @@ fraction(struct cfdt *m)
 		free(m->alpha);
 		free(m->dcell);
 		free(m->pbuf);
-		m->alpha = m->dcell = m->pbuf = NULL;
+		free(m->alpha_f);
+		m->alpha = m->dcell = m->pbuf = m->alpha_f = NULL;
 		memcpy(m->n_rve, nr, sizeof(nr));
 		m->n[0] = nr[0] * m->tiles;
 		m->n[1] = nr[1];
@@ -297,12 +407,37 @@ fraction(struct cfdt *m)
 		m->alpha = malloc(nc * sizeof(double));
 		m->dcell = malloc(nc * sizeof(double));
 		m->pbuf = malloc(3 * nc * sizeof(double));
-		if (!m->alpha_rve || !m->d_rve || !m->alpha || !m->dcell || !m->pbuf) {
+		m->alpha_f = malloc(nc * sizeof(double));
+		if (!m->alpha_rve || !m->d_rve || !m->alpha || !m->dcell || !m->pbuf
+		    || !m->alpha_f || remap_deposits(m, old_nz) < 0) {
 			snprintf(m->err, sizeof(m->err), "cfd-dem: out of memory for a grid of "
 				 "%zu cells", nc);
 			return FR_ENOMEM;
 		}
 	}
+	if (m->tx == NULL) {
+		m->ntiled = d->n * (size_t)m->tiles;
+		m->tx = malloc(m->ntiled * sizeof(double));
+		m->ty = malloc(m->ntiled * sizeof(double));
+		m->tz = malloc(m->ntiled * sizeof(double));
+		m->tr = malloc(m->ntiled * sizeof(double));
+		if (!m->tx || !m->ty || !m->tz || !m->tr) {
+			snprintf(m->err, sizeof(m->err), "cfd-dem: out of memory for %zu tiled "
+				 "grains", m->ntiled);
+			return FR_ENOMEM;
+		}
+	}
+	/* the grains tiled along the strip, for the fines' contacts */
+	for (int t = 0; t < m->tiles; t++)
+		for (size_t i = 0; i < d->n; i++) {
+			size_t k = (size_t)t * d->n + i;
+			double xr = fmod(d->x[i], m->side), yr = fmod(d->y[i], m->side);
+
+			m->tx[k] = (xr < 0 ? xr + m->side : xr) + t * m->side;
+			m->ty[k] = yr < 0 ? yr + m->side : yr;
+			m->tz[k] = d->z[i];
+			m->tr[k] = d->r[i];
+		}
 	if ((rc = cfd_fraction(&pk, nr, CFD_FRAC_OVERLAP, 0, m->alpha_rve, m->d_rve, m->err,
 			       sizeof(m->err))) < 0)
 		return rc;
@@ -322,6 +457,30 @@ fraction(struct cfdt *m)
 	cfd_free(m->f);         /* the box moved: a new grid */
 	m->f = NULL;
 	return 0;
+}
+
+/* The solid volume of the fines retained per strip cell (m3): the live
+ * handle's and the retired ones'. */
+static void
+deposits(struct cfdt *m, double *dep)
+{
+	size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
+	const double *d = m->fp != NULL ? fines_deposit(m->fp) : NULL;
+
+	for (size_t c = 0; c < nc; c++)
+		dep[c] = (m->dep_carry != NULL ? m->dep_carry[c] : 0.0) + (d != NULL ? d[c] : 0.0);
+}
+
+/* The fouled fraction: the clean one less the deposits' volume share. */
+static void
+fouled(struct cfdt *m)
+{
+	size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
+	double vc = m->Ls / m->n[0] * m->side / m->n[1] * (m->zhi - m->zlo) / m->n[2];
+
+	deposits(m, m->pbuf);
+	for (size_t c = 0; c < nc; c++)
+		m->alpha_f[c] = fmax(CFD_ALPHA_MIN, m->alpha[c] - m->pbuf[c] / vc);
 }
 
 /* The pore Reynolds number rho d32 U / mu of the flow now, U the cell's
@@ -345,7 +504,7 @@ grid(struct cfdt *m, double q, double mu)
 	memset(&p, 0, sizeof(p));
 	memcpy(p.n, m->n, sizeof(p.n));
 	p.lo[2] = m->zlo;
-	p.hi[0] = m->s.length;
+	p.hi[0] = m->Ls;
 	p.hi[1] = m->side;
 	p.hi[2] = m->zhi;
 	p.periodic[1] = 1;
@@ -363,7 +522,7 @@ grid(struct cfdt *m, double q, double mu)
 	m->forch = p.forchheimer;
 	m->mu_grid = mu;
 	m->p_out_grid = p.p_out;
-	if ((rc = cfd_set_fraction(m->f, m->alpha, m->dcell, m->d32, m->err,
+	if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
 				   sizeof(m->err))) < 0)
 		return rc;
 	return 0;
@@ -392,9 +551,234 @@ solve(struct cfdt *m)
 	rc = cfd_solve_flow(m->f, qs, &m->fr, m->err, sizeof(m->err));
 	m->cpu_fluid += clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
 	m->solves++;
-	if (rc < 0)
+	if (rc < 0 || !(m->fr.dp > 0.0)) {
 		m->fr.dp = 0.0;
-	return rc;
+		m->kw = 0.0;
+		return rc < 0 ? rc : FR_ERANGE;
+	}
+	/* the rig's equation on the strip */
+	m->kw = m->mu_solved * m->q_solved * m->Ls / (m->side * m->fr.dp);
+	return 0;
+}
+
+/* The clean pack's kw, then (with deposits) the fouled one's. */
+static int
+solve_both(struct cfdt *m)
+{
+	size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
+	int rc, any = 0;
+
+	fouled(m);
+	for (size_t c = 0; c < nc && !any; c++)
+		any = m->alpha_f[c] != m->alpha[c];
+	if (any) {
+		double *t = m->alpha_f;
+
+		m->alpha_f = m->alpha;          /* the clean field, for one solve */
+		m->fr.dp = 0.0;
+		if (m->f != NULL)
+			cfd_set_fraction(m->f, m->alpha, m->dcell, m->d32, NULL, 0);
+		rc = solve(m);
+		m->alpha_f = t;
+		if (rc < 0)
+			return rc;
+		m->kw_clean = m->kw;
+		if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
+					   sizeof(m->err))) < 0)
+			return rc;
+		m->fr.dp = 0.0;
+		return solve(m);
+	}
+	m->fr.dp = 0.0;
+	if ((rc = solve(m)) < 0)
+		return rc;
+	m->kw_clean = m->kw;
+	return 0;
+}
+
+/* The strip's share of a cell's quantity (mass, flow): side / W. */
+static double
+strip_share(const struct cfdt *m)
+{
+	return m->side / m->s.width;
+}
+
+/* The parcel mass: the largest stage injection of the schedule over
+ * PARCELS_STAGE, or (the rig, whose recipe the scene does not know) a
+ * container charge at c_in over PARCELS_CHARGE. */
+static double
+parcel_mass(const struct cfdt *m, double c_in)
+{
+	double big = 0.0;
+
+	for (int i = 0; i < m->s.sched.n; i++) {
+		const struct scene_stage *st = &m->s.sched.st[i];
+
+		if (st->fines > 0 && st->injection > 0 && st->flow > 0)
+			big = fmax(big, scene_fines_conc(&m->s, st->fines) * st->flow
+				   * st->injection);
+	}
+	if (big > 0.0)
+		return big * strip_share(m) / PARCELS_STAGE;
+	return c_in * m->s.container_volume * strip_share(m) / PARCELS_CHARGE;
+}
+
+/* A fines handle on the grid and pack as they are, for the viscosity
+ * now; the parcels a retired handle left suspended go back in. */
+static int
+ensure_fines(struct cfdt *m, double c_in)
+{
+	struct fines_params fp;
+	struct cfd_pack pk = { m->ntiled, m->tx, m->ty, m->tz, m->tr, { 0.0, 0.0, m->zlo },
+			       { m->Ls, m->side, m->zhi }, { 0, 1, 0 } };
+	double mu = viscosity(m);
+
+	if (m->fp != NULL && fabs(mu / m->mu_fines - 1) < RESOLVE_TOL)
+		return 0;
+	if (m->fp != NULL && retire(m) < 0)
+		return FR_ENOMEM;
+	if (!(m->m_parcel > 0.0))
+		m->m_parcel = parcel_mass(m, c_in);
+	if (!(m->m_parcel > 0.0)) {
+		snprintf(m->err, sizeof(m->err), "cfd-dem: no parcel mass for fines at %.4g kg/m3",
+			 c_in);
+		return FR_EINVAL;
+	}
+	memset(&fp, 0, sizeof(fp));
+	memcpy(fp.n, m->n, sizeof(fp.n));
+	fp.lo[2] = m->zlo;
+	fp.hi[0] = m->Ls;
+	fp.hi[1] = m->side;
+	fp.hi[2] = m->zhi;
+	fp.periodic[1] = 1;
+	fp.mu = mu;
+	fp.rho = m->s.rho_f;
+	fp.g[2] = -9.81;        /* the slabs horizontal, the pack's width vertical */
+	fp.d_f = m->s.d_f;
+	fp.rho_f = m->s.rho_s;
+	fp.f_adh = m->s.adhesion * m->s.d_f;
+	fp.bridge_ratio = m->s.bridge_ratio;
+	fp.capture = FINES_CAP_PHYSICAL;
+	fp.m_parcel = m->m_parcel;
+	fp.capacity = PARCEL_SLOTS;
+	fp.seed = SEED;
+	if (!(m->fp = fines_new(&fp, &pk, m->err, sizeof(m->err))))
+		return FR_EINVAL;
+	m->mu_fines = mu;
+	m->fines_solves = -1;
+	for (size_t i = 0; i < m->nkeep; i++) {
+		double x[3] = { fmin(fmax(m->keep[3 * i], 0.0), m->Ls * (1 - 1e-12)),
+				m->keep[3 * i + 1],
+				m->zlo + fmin(fmax(m->keep[3 * i + 2], 1e-6), 1 - 1e-6)
+				* (m->zhi - m->zlo) };
+
+		if (fines_add(m->fp, x, NULL, m->err, sizeof(m->err)) < 0)
+			return FR_ERANGE;
+	}
+	/* (retire took them off the carried injection: this handle counts
+	 * them as injected, by fines_add) */
+	m->nkeep = 0;
+	return 0;
+}
+
+/* The solved flow to the fines, when it is newer than theirs. */
+static int
+flow_to_fines(struct cfdt *m)
+{
+	int rc;
+
+	if (m->fines_solves == m->solves)
+		return 0;
+	if ((rc = cfd_velocity(m->f, m->pbuf)) < 0
+	    || (rc = fines_set_flow(m->fp, m->pbuf, m->alpha_f, m->err, sizeof(m->err))) < 0)
+		return rc;
+	m->fines_solves = m->solves;
+	return 0;
+}
+
+/* Two-way coupling: the deposits lower the fraction; the flow is solved
+ * again when cfd_set_fraction says a cell's permeability moved by more
+ * than its tolerance (1 %). */
+static int
+couple(struct cfdt *m)
+{
+	int rc;
+
+	fouled(m);
+	if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
+				   sizeof(m->err))) < 0)
+		return rc;
+	if (rc == 1) {
+		m->fr.dp = 0.0;
+		if ((rc = solve(m)) < 0)
+			return rc;
+		m->fouled_solves++;
+	}
+	return 0;
+}
+
+static uint64_t
+suspended(const struct cfdt *m)
+{
+	struct fines_books b;
+
+	if (m->fp == NULL)
+		return 0;
+	fines_books(m->fp, &b);
+	return b.suspended;
+}
+
+/* dt seconds of fines arriving at c_in (kg/m3) with the flow: injected at
+ * the inlet, moved through the solved field, deposited, the flow updated.
+ * Nothing is done when none arrive and none are suspended. */
+static int
+fines_run(struct cfdt *m, double c_in, double dt)
+{
+	double c0 = clk(CLOCK_PROCESS_CPUTIME_ID), t = 0.0;
+	int rc = 0;
+
+	while (t < dt) {
+		double h = fmin(DT_FINES, dt - t);
+		double mass = c_in > 0.0 && m->ld.flow > 0.0
+			      ? c_in * m->ld.flow * h * strip_share(m) : 0.0;
+
+		if (!(mass > 0.0) && suspended(m) == 0)
+			break;
+		if ((rc = ensure_fines(m, c_in)) < 0 || (rc = flow_to_fines(m)) < 0)
+			break;
+		if (mass > 0.0 && (rc = (int)fines_inject(m->fp, mass, m->err,
+							   sizeof(m->err))) < 0)
+			break;
+		if ((rc = fines_step(m->fp, h, m->err, sizeof(m->err))) < 0
+		    || (rc = couple(m)) < 0)
+			break;
+		t += h;
+	}
+	m->cpu_fines += clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
+	if (rc < 0 && g_report != NULL)
+		fprintf(g_report, "cfd-dem: fines: %s\n", m->err);
+	return rc < 0 ? rc : 0;
+}
+
+/* Retained fines (kg) in nb equal slices of the strip: the live handle's
+ * parcels and the retired deposits. */
+static void
+retained_slices(const struct cfdt *m, int nb, double *kg)
+{
+	size_t ncol = (size_t)m->n[0] * (size_t)m->n[1];
+
+	for (int b = 0; b < nb; b++)
+		kg[b] = 0.0;
+	if (m->fp != NULL)
+		fines_profile(m->fp, nb, FINES_NONE, kg, NULL, 0);
+	if (m->dep_carry == NULL)
+		return;
+	for (size_t c = 0; c < ncol * (size_t)m->n[2]; c++) {
+		int i = (int)(c % (size_t)m->n[0]);
+		int b = (int)(((double)i + 0.5) / m->n[0] * nb);
+
+		kg[b < nb ? b : nb - 1] += m->dep_carry[c] * m->s.rho_s;
+	}
 }
 
 /* The largest fluid force on a grain over the mean contact force: each
@@ -408,13 +792,14 @@ fluid_force_ratio(struct cfdt *m, double *g)
 	const struct dem *d = m->dc->d;
 	const double *p = cfd_pressure(m->f), *a = cfd_alpha(m->f);
 	const int nx = m->n[0], ny = m->n[1], nz = m->n[2];
-	const double hx = m->s.length / nx;
+	const double hx = m->Ls / nx;
 	double dp, fmax_ = 0.0, pin, pout;
 
 	kw_now(m, &dp);
 	*g = dp / m->s.length;
 	if (!(m->rep.force.mean > 0.0) || !(dp > 0.0) || !(m->fr.dp > 0.0))
 		return 0.0;
+	dp *= m->Ls / m->s.length;      /* the strip's, at the flow now */
 	pout = m->p_out_grid;
 	pin = pout + m->fr.dp;
 	for (size_t i = 0; i < d->n; i++) {
@@ -456,15 +841,44 @@ report(struct cfdt *m)
 	return dem_report(m->dc->d, &sp, &m->rep);
 }
 
+/* The fluid-force check: when the fluid's force on some grain passes
+ * FLUID_FORCE_FRAC of the mean contact force, the pack is settled again at
+ * the same stress with the mean force on the solid as a body force along
+ * the flow, and the flow solved on it.  Not again while the ratio stays
+ * within 10 % of the one it last moved at (the rig steps at 1 Hz). */
+static int
+fluid_check(struct cfdt *m, double target)
+{
+	struct dem *d = m->dc->d;
+	double g, phi = m->rep.porosity_mean;
+	int rc;
+
+	m->f_ratio = fluid_force_ratio(m, &g);
+	if (!(m->f_ratio > FLUID_FORCE_FRAC) || (m->f_ratio_moved > 0.0
+	    && fabs(m->f_ratio / m->f_ratio_moved - 1) < 0.1))
+		return 0;
+	progress(m, 0.75, "re-settling (fluid)");
+	m->f_ratio_moved = m->f_ratio;
+	d->p.g[0] = g / (d->p.grain.rho * fmax(1.0 - phi, 1e-3));
+	rc = dem_cell_stage(m->dc, target, &m->sr, m->err, sizeof(m->err));
+	d->p.g[0] = 0.0;
+	if (rc < 0 || (rc = report(m)) < 0 || (rc = fraction(m)) < 0
+	    || (rc = solve_both(m)) < 0)
+		return rc;
+	m->moved = "fluid force";
+	m->fluid_moves++;
+	m->settles++;
+	return 0;
+}
+
 /* Settle at s' (Pa), then the fraction, the flow and the fluid-force
- * check; the pack moves again at the same stress under the fluid's body
- * force if that check says so. */
+ * check. */
 static int
 settle(struct cfdt *m, double sp)
 {
 	const double target = fmax(sp, STRESS_FLOOR);
 	struct dem *d = m->dc->d;
-	double c0 = clk(CLOCK_PROCESS_CPUTIME_ID), g;
+	double c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
 	int rc;
 
 	progress(m, 0.05, "settling the pack");
@@ -478,25 +892,11 @@ settle(struct cfdt *m, double sp)
 	if ((rc = fraction(m)) < 0)
 		goto out;
 	progress(m, 0.7, "solving the flow");
-	if ((rc = solve(m)) < 0)
+	if ((rc = solve_both(m)) < 0)
 		goto out;
-	m->f_ratio = fluid_force_ratio(m, &g);
-	if (m->f_ratio > FLUID_FORCE_FRAC) {
-		/* the fluid pushes the grains hard enough to move them: settle
-		 * again with the mean force on the solid as a body force */
-		double phi = m->rep.porosity_mean;
-
-		progress(m, 0.75, "re-settling (fluid)");
-		d->p.g[0] = g / (d->p.grain.rho * fmax(1.0 - phi, 1e-3));
-		rc = dem_cell_stage(m->dc, target, &m->sr, m->err, sizeof(m->err));
-		d->p.g[0] = 0.0;
-		if (rc < 0 || (rc = report(m)) < 0 || (rc = fraction(m)) < 0
-		    || (rc = solve(m)) < 0)
-			goto out;
-		m->moved = "fluid force";
-		m->fluid_moves++;
-		m->settles++;
-	}
+	m->f_ratio_moved = 0.0;
+	if ((rc = fluid_check(m, target)) < 0)
+		goto out;
 	m->sigma = sp;
 	m->max_sigma = fmax(m->max_sigma, sp);
 out:
@@ -504,6 +904,63 @@ out:
 	if (rc < 0 && g_report != NULL)
 		fprintf(g_report, "cfd-dem: %s\n", m->err);
 	return rc;
+}
+
+/* The fines books in the strip, kg: the live handle's and the retired
+ * ones'. */
+struct fbooks {
+	double inj, ret, out, back, susp, mech[FINES_NMECH];
+	uint64_t parcels, moves;
+};
+
+static void
+fines_totals(const struct cfdt *m, struct fbooks *t)
+{
+	struct fines_books b;
+
+	memset(t, 0, sizeof(*t));
+	t->inj = m->c_inj;
+	t->ret = m->c_ret;
+	t->out = m->c_out;
+	t->back = m->c_back;
+	for (int k = 0; k < FINES_NMECH; k++)
+		t->mech[k] = m->c_mech[k];
+	t->parcels = m->c_parcels;
+	t->moves = m->c_moves;
+	if (m->fp == NULL)
+		return;
+	fines_books(m->fp, &b);
+	t->inj += (double)b.injected * m->m_parcel;
+	t->ret += (double)b.retained * m->m_parcel;
+	t->out += (double)b.out_outlet * m->m_parcel;
+	t->back += (double)b.out_inlet * m->m_parcel;
+	t->susp = (double)b.suspended * m->m_parcel;
+	for (int k = 0; k < FINES_NMECH; k++)
+		t->mech[k] += (double)b.by_mech[k] * m->m_parcel;
+	t->parcels += b.injected;
+	t->moves += b.moves;
+}
+
+/* Where the cumulative retained mass along the flow reaches 90 % (m, in
+ * the cell's length), from nb slices; 0 with nothing retained. */
+static double
+front_of(const struct cfdt *m, const double *kg, int nb)
+{
+	double tot = 0.0, acc = 0.0;
+
+	for (int b = 0; b < nb; b++)
+		tot += kg[b];
+	if (!(tot > 0.0))
+		return 0.0;
+	for (int b = 0; b < nb; b++) {
+		if (acc + kg[b] >= 0.9 * tot) {
+			double f = kg[b] > 0 ? (0.9 * tot - acc) / kg[b] : 0.0;
+
+			return ((double)b + f) / nb * m->s.length;
+		}
+		acc += kg[b];
+	}
+	return m->s.length;
 }
 
 static double
@@ -542,7 +999,7 @@ print_report(const struct cfdt *m)
 			r->emb[k].p90 * 1e6, r->emb[k].max * 1e6);
 	fprintf(fp, "  fluid: %d x %d x %d cells (%.3g x %.3g x %.3g mm), fraction by the "
 		"exact overlap, drag %s; CG %d iterations, residual %.2g, div %.2g\n",
-		m->n[0], m->n[1], m->n[2], m->s.length / m->n[0] * 1e3,
+		m->n[0], m->n[1], m->n[2], m->Ls / m->n[0] * 1e3,
 		m->side / m->n[1] * 1e3, (m->zhi - m->zlo) / m->n[2] * 1e3, f->drag,
 		f->cg_iters, f->cg_resid, f->div_max);
 	fprintf(fp, "  regime: pore Re %.3g (cell mean; up to %.3g in a cell): %s; k-eps "
@@ -556,10 +1013,33 @@ print_report(const struct cfdt *m)
 		kc > 0 ? 100 * (kw / kc - 1) : 0.0);
 	fprintf(fp, "  pack moved: %s; fluid force / contact force up to %.2g (moves "
 		"above %.2g)\n", m->moved, m->f_ratio, FLUID_FORCE_FRAC);
-	fprintf(fp, "  fines: not transported (the parcels are not in this tier yet): "
-		"front 0, retained 0 along the flow\n");
-	fprintf(fp, "  cost so far: %ld settlings %.3g s CPU, %ld solves %.3g s CPU\n",
-		m->settles, m->cpu_settle, m->solves, m->cpu_fluid);
+	{
+		struct fbooks t;
+		double kg[PROFILE_BINS], sc = 1.0 / strip_share(m), vb;
+
+		fines_totals(m, &t);
+		retained_slices(m, PROFILE_BINS, kg);
+		fprintf(fp, "  fines (cell, mg): injected %.4g = retained %.4g (strain %.4g, "
+			"bridge %.4g, attach %.4g) + suspended %.4g + out %.4g + back out the "
+			"inlet %.4g; %llu parcels of %.3g ng, %llu sub-steps; front (90 %% of "
+			"the retained) %.3g %% of L; clean kw %.5g um2.cm, loss %.3g %%; %ld "
+			"re-solves for deposits\n",
+			t.inj * sc * 1e6, t.ret * sc * 1e6, t.mech[FINES_STRAIN] * sc * 1e6,
+			t.mech[FINES_BRIDGE] * sc * 1e6, t.mech[FINES_ATTACH] * sc * 1e6,
+			t.susp * sc * 1e6, t.out * sc * 1e6, t.back * sc * 1e6,
+			(unsigned long long)t.parcels, m->m_parcel * 1e12,
+			(unsigned long long)t.moves, 100 * front_of(m, kg, PROFILE_BINS) / m->s.length,
+			m->kw_clean / 1e-14, m->kw_clean > 0 ? 100 * (1 - m->kw / m->kw_clean) : 0.0,
+			m->fouled_solves);
+		vb = m->s.length / PROFILE_BINS * m->side * (m->zhi - m->zlo);
+		fprintf(fp, "  retained along the flow (%d slices, kg/m3 of pack, inlet to "
+			"outlet):", PROFILE_BINS);
+		for (int b = 0; b < PROFILE_BINS; b++)
+			fprintf(fp, " %.4g", kg[b] / vb);
+		fprintf(fp, "\n");
+	}
+	fprintf(fp, "  cost so far: %ld settlings %.3g s CPU, %ld solves %.3g s CPU, fines "
+		"%.3g s CPU\n", m->settles, m->cpu_settle, m->solves, m->cpu_fluid, m->cpu_fines);
 	fflush(fp);
 }
 
@@ -585,7 +1065,7 @@ grid_vtk(struct cfdt *m, const char *path)
 	fprintf(fp, "# vtk DataFile Version 3.0\nfracsim cfd-dem tier, stage %d at %.4g MPa\n"
 		"ASCII\nDATASET STRUCTURED_POINTS\nDIMENSIONS %d %d %d\nORIGIN 0 0 %.17g\n"
 		"SPACING %.17g %.17g %.17g\nCELL_DATA %zu\n", m->stage, m->sigma / 1e6,
-		m->n[0] + 1, m->n[1] + 1, m->n[2] + 1, m->zlo, m->s.length / m->n[0],
+		m->n[0] + 1, m->n[1] + 1, m->n[2] + 1, m->zlo, m->Ls / m->n[0],
 		m->side / m->n[1], (m->zhi - m->zlo) / m->n[2], nc);
 	fprintf(fp, "SCALARS fluid_fraction double 1\nLOOKUP_TABLE default\n");
 	for (size_t c = 0; c < nc; c++)
@@ -610,6 +1090,50 @@ grid_vtk(struct cfdt *m, const char *path)
 	return 0;
 }
 
+/* The parcels as legacy VTK points: state (1 suspended, 2 retained) and
+ * the capture mechanism (fines.h). */
+static int
+parcels_vtk(struct cfdt *m, const char *path)
+{
+	size_t np, k = 0;
+	const struct fines_parcel *pp = fines_parcels(m->fp, &np);
+	char tmp[1300];
+	FILE *fp;
+	int ok;
+
+	for (size_t i = 0; i < np; i++)
+		k += pp[i].state != FINES_FREE;
+	snprintf(tmp, sizeof(tmp), "%s.tmp", path);
+	if (!(fp = fopen(tmp, "w"))) {
+		snprintf(m->err, sizeof(m->err), "%.400s: %s", tmp, strerror(errno));
+		return FR_EIO;
+	}
+	fprintf(fp, "# vtk DataFile Version 3.0\nfracsim cfd-dem tier, fines parcels, stage %d\n"
+		"ASCII\nDATASET POLYDATA\nPOINTS %zu double\n", m->stage, k);
+	for (size_t i = 0; i < np; i++)
+		if (pp[i].state != FINES_FREE)
+			fprintf(fp, "%.17g %.17g %.17g\n", pp[i].x[0], pp[i].x[1], pp[i].x[2]);
+	fprintf(fp, "VERTICES %zu %zu\n", k, 2 * k);
+	for (size_t i = 0; i < k; i++)
+		fprintf(fp, "1 %zu\n", i);
+	fprintf(fp, "POINT_DATA %zu\nSCALARS state int 1\nLOOKUP_TABLE default\n", k);
+	for (size_t i = 0; i < np; i++)
+		if (pp[i].state != FINES_FREE)
+			fprintf(fp, "%d\n", pp[i].state);
+	fprintf(fp, "SCALARS mechanism int 1\nLOOKUP_TABLE default\n");
+	for (size_t i = 0; i < np; i++)
+		if (pp[i].state != FINES_FREE)
+			fprintf(fp, "%d\n", pp[i].mech);
+	ok = !ferror(fp);
+	ok = fclose(fp) == 0 && ok;
+	if (!ok || rename(tmp, path) != 0) {
+		snprintf(m->err, sizeof(m->err), "%.400s: %s", path, strerror(errno));
+		remove(tmp);
+		return FR_EIO;
+	}
+	return 0;
+}
+
 static void
 snapshot(struct cfdt *m)
 {
@@ -624,6 +1148,11 @@ snapshot(struct cfdt *m)
 	snprintf(title, sizeof(title), "fracsim cfd-dem tier, the RVE, stage %d at %.4g MPa",
 		 m->stage, m->sigma / 1e6);
 	if (dem_vtk_write(m->dc->d, path, title, m->err, sizeof(m->err)) < 0 && g_report)
+		fprintf(g_report, "cfd-dem: %s\n", m->err);
+	if (m->fp == NULL)
+		return;
+	snprintf(path, sizeof(path), "%s/parcels-stage%02d.vtk", g_vtk_dir, m->stage);
+	if (parcels_vtk(m, path) < 0 && g_report)
 		fprintf(g_report, "cfd-dem: %s\n", m->err);
 }
 
@@ -656,7 +1185,12 @@ c_create(void **model, const struct scene *s, char *err, size_t errlen)
 	m->tiles = (int)floor(s->length / m->side + 0.5);
 	if (m->tiles < 1)
 		m->tiles = 1;
+	m->Ls = m->tiles * m->side;
 	m->d32 = sauter(m->dc->d);
+	if (!(m->prof = calloc((size_t)s->cells, sizeof(double)))) {
+		c_free(m);
+		return FR_ENOMEM;
+	}
 	*model = m;
 	return 0;
 }
@@ -674,7 +1208,35 @@ c_begin(void *model, const struct sim_stage *stage)
 	m->ld = (struct cell_load){ st->stress, st->p_out, st->flow, st->temp, 0 };
 	m->mu = stage->mu;
 	m->stage++;
-	if ((rc = settle(m, fmax(0.0, st->stress - st->p_out))) < 0)
+	{
+		double sp = fmax(0.0, st->stress - st->p_out);
+
+		if (m->sigma < 0.0 || fabs(sp - m->sigma) > fmax(RESETTLE_REL * m->sigma,
+								  RESETTLE_ABS))
+			rc = settle(m, sp);
+		else {
+			/* the same stress: the pack stays; the flow of this stage */
+			m->moved = "not moved (the stress is within the re-settling band)";
+			rc = solve(m);
+		}
+		if (rc < 0)
+			return rc;
+	}
+	if (st->fines > 0 && st->injection > 0 && st->flow > 0) {
+		double c_in = scene_fines_conc(&m->s, st->fines), inj = fmin(st->injection, st->hold);
+
+		progress(m, 0.8, "fines: injection");
+		m->ld.c_in = c_in;
+		if ((rc = fines_run(m, c_in, inj)) < 0)
+			return rc;
+		m->ld.c_in = 0.0;
+		progress(m, 0.9, "fines: washing");
+		if (st->hold > inj && (rc = fines_run(m, 0.0, st->hold - inj)) < 0)
+			return rc;
+	} else if (suspended(m) > 0 && (rc = fines_run(m, 0.0, st->hold)) < 0)
+		return rc;
+	/* the deposits raised dp: the fluid's force on the grains again */
+	if ((rc = fluid_check(m, fmax(m->sigma, STRESS_FLOOR))) < 0)
 		return rc;
 	progress(m, 1.0, "stage done");
 	print_report(m);
@@ -688,6 +1250,7 @@ c_step(void *model, const struct cell_load *ld, double dt)
 {
 	struct cfdt *m = model;
 	double sp;
+	int rc;
 
 	if (!(dt > 0) || !isfinite(ld->stress) || !isfinite(ld->flow) || ld->flow < 0
 	    || !isfinite(ld->p_out) || !(ld->temp > 0))
@@ -696,15 +1259,21 @@ c_step(void *model, const struct cell_load *ld, double dt)
 	m->mu = 0.0;
 	sp = fmax(0.0, ld->stress - ld->p_out);
 	if (m->sigma < 0.0 || fabs(sp - m->sigma) > fmax(RESETTLE_REL * m->sigma, RESETTLE_ABS))
-		return settle(m, sp);
-	return solve(m);        /* nothing when the last solution stands */
+		rc = settle(m, sp);
+	else
+		rc = solve(m);  /* nothing when the last solution stands */
+	if (rc < 0)
+		return rc;
+	/* fines only when some arrive or some are in the pack */
+	if ((rc = fines_run(m, ld->c_in > 0.0 && isfinite(ld->c_in) ? ld->c_in : 0.0, dt)) < 0)
+		return rc;
+	return m->fouled_solves > 0 ? fluid_check(m, fmax(m->sigma, STRESS_FLOOR)) : 0;
 }
 
 static bool
 c_idle(const void *model)
 {
-	(void)model;
-	return true;            /* nothing in transit: no fines */
+	return suspended(model) == 0;
 }
 
 static void
@@ -712,7 +1281,8 @@ c_observe(const void *model, struct cell_obs *o)
 {
 	const struct cfdt *m = model;
 	const struct dem_report *r = &m->rep;
-	double dp, kw = kw_now(m, &dp), k;
+	double dp, kw = kw_now(m, &dp), sc = 1.0 / strip_share(m), kg[PROFILE_BINS];
+	struct fbooks t;
 
 	memset(o, 0, sizeof(*o));
 	o->viscosity = viscosity(m);
@@ -728,26 +1298,48 @@ c_observe(const void *model, struct cell_obs *o)
 	o->embed = 0.5 * (r->emb[0].mean + r->emb[1].mean);
 	o->strain = 1.0 - (o->width + 2.0 * o->embed) / m->s.pack_width;
 	o->porosity = r->porosity_mean;
-	k = o->width > 0.0 ? kw / o->width : 0.0;
-	o->k_clean = o->k_eff = k;
+	o->k_eff = o->width > 0.0 ? kw / o->width : 0.0;
+	o->k_clean = o->width > 0.0 ? m->kw_clean / o->width : 0.0;
 	if (m->ld.flow > 0.0) {
 		o->conductivity = kw;
 		o->dp = dp;
 	}
+	/* the fines, the strip's books scaled to the cell; the parcels that
+	 * went back out through the inlet never entered the pack: they are
+	 * the inlet's (m_deposit), so m_in = m_deposit + m_susp + m_ret +
+	 * m_out exactly */
+	fines_totals(m, &t);
+	o->m_in = t.inj * sc;
+	o->m_ret = t.ret * sc;
+	o->m_out = t.out * sc;
+	o->m_deposit = t.back * sc;
+	o->m_susp = t.susp * sc;
+	/* "damage" here is the fines' solid volume in the pack (m3), not a
+	 * fitted law: it is what lowered k, and it is > 0 exactly when the
+	 * loss 1 - k_eff / k_clean is the fines' */
+	o->damage = t.ret * sc / m->s.rho_s;
+	retained_slices(m, PROFILE_BINS, kg);
+	o->front = front_of(m, kg, PROFILE_BINS);
 }
 
-/* A clean pack: the retained fines are 0 in every cell of the scene. */
+/* The retained fines per pack volume (kg/m3) at the scene's cells along
+ * the flow. */
 static size_t
 c_profile(const void *model, double *x, double *sigma, size_t n)
 {
 	const struct cfdt *m = model;
 	size_t c = (size_t)m->s.cells;
+	/* per pack volume of the cell: the strip stands for the cell stretched
+	 * by L / Ls, which carries the same mass (the books) */
+	double vb = m->s.length / (double)c * m->side * (m->zhi - m->zlo);
 
+	if (m->f != NULL)
+		retained_slices(m, (int)c, m->prof);
 	for (size_t i = 0; i < c && i < n; i++) {
 		if (x != NULL)
 			x[i] = m->s.length * ((double)i + 0.5) / (double)c;
 		if (sigma != NULL)
-			sigma[i] = 0.0;
+			sigma[i] = m->f != NULL && vb > 0.0 ? m->prof[i] / vb : 0.0;
 	}
 	return c;
 }
@@ -764,7 +1356,16 @@ c_free(void *model)
 		fflush(g_progress);
 	}
 	cfd_free(m->f);
+	fines_free(m->fp);
 	dem_cell_free(m->dc);
+	free(m->alpha_f);
+	free(m->dep_carry);
+	free(m->tx);
+	free(m->ty);
+	free(m->tz);
+	free(m->tr);
+	free(m->keep);
+	free(m->prof);
 	free(m->alpha_rve);
 	free(m->d_rve);
 	free(m->alpha);
@@ -776,10 +1377,10 @@ c_free(void *model)
 const struct sim_tier_ops sim_tier_cfd_dem = {
 	.version = 1,
 	.name = "cfd-dem",
-	.summary = "grains and fluid: the DEM RVE settled at each stress, the Darcy flow "
-		   "solved on a grid over it, kw from the ports' dP; no fines yet",
+	.summary = "grains, fluid and fines: the DEM RVE settled at each stress, the flow "
+		   "solved on a grid over it, kw from the ports' dP, fines as parcels",
 	.turbulence = false,
-	.fines = false,
+	.fines = true,
 	.create = c_create,
 	.begin = c_begin,
 	.step = c_step,

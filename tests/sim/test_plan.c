@@ -46,8 +46,10 @@ skip_is_harmless(const char *rel, const char *const *kv, enum plan_mod m,
 
 		/* checked on the tiers that model the fines: the dem tier
 		 * settles every stage from grains whatever the plan skips, and
-		 * its runs take seconds (tests/sim/test_tier_dem.c covers it) */
-		if (!tier->fines)
+		 * its runs take seconds (tests/sim/test_tier_dem.c covers it);
+		 * so does the cfd-dem tier, whose fines are parcels
+		 * (tests/sim/test_tier_cfddem.c) */
+		if (!tier->fines || tier == &sim_tier_cfd_dem)
 			continue;
 		p.force[m] = false;
 		assert_int_equal(plan_run(&s, &p, tier, a, NULL, NULL, 0), 0);

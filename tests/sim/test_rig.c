@@ -802,8 +802,10 @@ test_rig_on_every_tier(void **state)
 		struct rig *r = NULL;
 
 		/* the checks below are of the fines' books; a tier without fines
-		 * (dem) runs on the rig in tests/sim/test_tier_dem.c */
-		if (!tier->fines)
+		 * (dem) runs on the rig in tests/sim/test_tier_dem.c, and the
+		 * grain-scale cfd-dem tier (whose pack the rig's ramps settle
+		 * step by step, not at once) in tests/sim/test_tier_cfddem.c */
+		if (!tier->fines || tier == &sim_tier_cfd_dem)
 			continue;
 
 		plan_make(&p, &s);

@@ -8,7 +8,14 @@
  *   - the rig's step: at an unchanged stress nothing is re-settled (the
  *     state is bit for bit the same), a new flow in the Darcy limit scales
  *     dp exactly; a stress step re-settles;
- *   - it declares that it transports no fines, and its pack stays clean.
+ *   - the virtual rig on the tier (its 1 Hz steps through the jack's
+ *     ramps) agrees with plan_run of the same schedule (each stage
+ *     settled at once) within 2 %: the rig's measurement noise on kw is
+ *     1.1-1.7 % (its reports' uncertainty for the baseline recipe);
+ *   - fines (the parcels of sim/cfd/fines): the mass books close exactly
+ *     (injected = deposit + suspended + retained + out), the injected mass
+ *     is the stage's, the retained profile holds the retained mass, the
+ *     deposits lower kw below the clean pack's.
  * The pack cache goes to a private directory ($XDG_CACHE_HOME). */
 #include <stdarg.h>
 #include <stddef.h>
@@ -20,6 +27,8 @@
 #include <string.h>
 #include <cmocka.h>
 #include "tier.h"
+#include "plan.h"
+#include "rig.h"
 #include "scene.h"
 #include "err.h"
 #include "tc.h"
@@ -95,7 +104,6 @@ test_kozeny_carman_and_stress(void **state)
 	tiny_scene(&s);
 	st = s.sched.st[0];
 	sim_tier_cfddem_outputs(rep, NULL, NULL);
-	assert_false(sim_tier_cfd_dem.fines);
 	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
 	for (int i = 0; i < 3; i++) {
 		struct cell_obs o;
@@ -218,6 +226,96 @@ test_step(void **state)
 	sim_tier_free(t);
 }
 
+static void
+set(struct rig *r, enum chan c, double v)
+{
+	char err[FR_ERRLEN];
+
+	assert_int_equal(rig_set(r, c, v, err, sizeof(err)), 0);
+}
+
+static void
+test_rig_agrees(void **state)
+{
+	struct scene s;
+	struct plan p;
+	struct plan_stage want[SCENE_MAX_STAGES];
+	struct rig *r = NULL;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	tiny_scene(&s);
+	assert_int_equal(scene_set(&s, "schedule", "stress", "3 MPa, 9 MPa", err, sizeof err), 0);
+	assert_int_equal(scene_set(&s, "schedule", "hold", "10 min", err, sizeof err), 0);
+	assert_int_equal(scene_set(&s, "numerics", "fidelity", "cfd-dem", err, sizeof err), 0);
+	assert_int_equal(scene_validate(&s, err, sizeof err), 0);
+	plan_make(&p, &s);
+	assert_int_equal(plan_run(&s, &p, &sim_tier_cfd_dem, want, NULL, err, sizeof err), 0);
+	/* rig_new: the scene's tier */
+	assert_int_equal(rig_new(&r, &s, 1, err, sizeof err), 0);
+	assert_ptr_equal(sim_tier_ops_of(rig_tier(r)), &sim_tier_cfd_dem);
+	for (int i = 0; i < s.sched.n; i++) {
+		const struct scene_stage *st = &s.sched.st[i];
+		struct cell_obs o;
+
+		set(r, CH_STRESS_SP, st->stress);
+		set(r, CH_FLOW_SP, st->flow);
+		set(r, CH_TEMP_SP, st->temp);
+		set(r, CH_BPR_SP, st->p_out);
+		assert_int_equal(rig_advance(r, st->hold), 0);
+		rig_observe(r, &o);
+		tc_rel_what("the rig's kw against the plan's", o.conductivity,
+			    want[i].obs.conductivity, 0.02);
+		tc_rel_what("the rig's width against the plan's", o.width, want[i].obs.width,
+			    0.005);
+	}
+	rig_free(r);
+}
+
+/* A stage of fines: 4 % at 200 mL/min for 0.2 s, washed for 2 s. */
+static void
+test_fines_books(void **state)
+{
+	struct scene s;
+	struct sim_tier *t = NULL;
+	struct scene_stage st;
+	struct sim_stage sg = { .st = &st, .mu = 1e-3, .settle = false };
+	struct cell_obs o;
+	char err[FR_ERRLEN] = "";
+	double x[64], sig[64], sum = 0.0, want, cls;
+
+	(void)state;
+	tiny_scene(&s);
+	assert_true(sim_tier_cfd_dem.fines);
+	st = s.sched.st[0];
+	st.stress = 15e6;
+	st.flow = 200e-6 / 60;
+	st.fines = 0.04;
+	st.injection = 0.2;
+	st.hold = 2.0;
+	/* in the schedule too: the parcel mass is its largest injection over
+	 * 4000 */
+	s.sched.st[0] = st;
+	s.sched.n = 1;
+	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
+	assert_int_equal(sim_tier_begin(t, &sg), SIM_STAGE_SOLVED);
+	sim_tier_observe(t, &o);
+	want = scene_fines_conc(&s, st.fines) * st.flow * st.injection;
+	/* whole parcels: the remainder under one (1/4000) waits for the next */
+	if (!(o.m_in <= want * (1 + 1e-12) && o.m_in > 0.99 * want))
+		fail_msg("injected %.6g kg, the stage %.6g kg", o.m_in, want);
+	tc_rel_what("fines books", o.m_deposit + o.m_susp + o.m_ret + o.m_out, o.m_in, 1e-12);
+	assert_true(o.m_ret > 0.0);
+	assert_true(o.front > 0.0 && o.front <= s.length);
+	assert_true(o.k_eff < o.k_clean && o.k_clean > 0.0);
+	assert_int_equal(sim_tier_profile(t, x, sig, 64), (size_t)s.cells);
+	cls = s.length / s.cells * s.width * o.width;
+	for (int i = 0; i < s.cells; i++)
+		sum += sig[i] * cls;
+	tc_rel_what("the profile holds the retained mass", sum, o.m_ret, 1e-6);
+	sim_tier_free(t);
+}
+
 int
 main(void)
 {
@@ -225,6 +323,8 @@ main(void)
 		cmocka_unit_test(test_kozeny_carman_and_stress),
 		cmocka_unit_test(test_forchheimer),
 		cmocka_unit_test(test_step),
+		cmocka_unit_test(test_rig_agrees),
+		cmocka_unit_test(test_fines_books),
 	};
 
 	return cmocka_run_group_tests(tests, setup, teardown);
