@@ -249,11 +249,13 @@ cmd_run(int argc, char **argv)
 	if (o.vtk != NULL && vtk_dir_ok(o.vtk) < 0)
 		return 1;
 	/* the grain tiers' per-stage reports (stderr under --json) and
-	 * snapshots; cfd-dem's progress bar on stderr when it is a terminal
-	 * or --progress asks (the bar shows once the run passes a second) */
+	 * snapshots; cfd-dem's progress bar on stderr: from the start with
+	 * --progress, or on a terminal once the run has taken a second (so a
+	 * quick run or a pipe gets none) */
 	sim_tier_dem_outputs(o.json ? stderr : stdout, o.vtk);
 	sim_tier_cfddem_outputs(o.json ? stderr : stdout, o.vtk,
-				o.progress || isatty(STDERR_FILENO) ? stderr : NULL);
+				o.progress || isatty(STDERR_FILENO) ? stderr : NULL,
+				o.progress ? 0.0 : 1.0);
 	prof = calloc((size_t)s.cells, sizeof(double));
 	if (prof == NULL || run_scene(&s, o.tier, &p, r, prof) < 0) {
 		free(prof);

@@ -129,10 +129,12 @@ void sim_tier_dem_outputs(FILE *report, const char *vtk_dir);
  * porosity, the fluid grid and its solve, kw against Kozeny-Carman, why
  * the pack moved, the cost) to `report`; VTK snapshots
  * vtk_dir/fluid-stageNN.vtk (fluid fraction, pressure, permeability,
- * velocity per cell) and vtk_dir/grains-stageNN.vtk; and a progress bar on
- * `progress`, drawn once a run has taken more than a second.  NULL: none
- * (the default). */
-void sim_tier_cfddem_outputs(FILE *report, const char *vtk_dir, FILE *progress);
+ * velocity per cell), vtk_dir/grains-stageNN.vtk and, when fines are in
+ * the pack, vtk_dir/parcels-stageNN.vtk; and a progress bar on `progress`,
+ * drawn once a model has run for `after` seconds of wall time.  NULL:
+ * none (the default). */
+void sim_tier_cfddem_outputs(FILE *report, const char *vtk_dir, FILE *progress,
+			     double after);
 
 /* The default tier (never NULL). */
 const struct sim_tier_ops *sim_tier_default(void);

@@ -120,16 +120,17 @@
 #define PARCELS_CHARGE 4000     /* parcels for a full container (the rig) */
 #define PARCEL_SLOTS 131072     /* parcels held at once (suspended + retained) */
 #define BAR 30                  /* progress bar characters */
-#define BAR_AFTER 1.0           /* s of wall time before the bar shows */
 
 static FILE *g_report, *g_progress;
+static double g_bar_after;      /* s of wall time before the bar shows */
 static char g_vtk_dir[1024];
 
 void
-sim_tier_cfddem_outputs(FILE *report, const char *vtk_dir, FILE *progress)
+sim_tier_cfddem_outputs(FILE *report, const char *vtk_dir, FILE *progress, double after)
 {
 	g_report = report;
 	g_progress = progress;
+	g_bar_after = after;
 	snprintf(g_vtk_dir, sizeof(g_vtk_dir), "%s", vtk_dir != NULL ? vtk_dir : "");
 }
 
@@ -206,7 +207,7 @@ viscosity(const struct cfdt *m)
 
 /* The progress bar: the share of the stages done (the stage in hand
  * counted by its phase, 0..1), on one line rewritten in place, once the
- * run has taken BAR_AFTER seconds of wall time. */
+ * run has taken g_bar_after seconds of wall time. */
 static void
 progress(struct cfdt *m, double phase, const char *what)
 {
@@ -214,7 +215,7 @@ progress(struct cfdt *m, double phase, const char *what)
 	char bar[BAR + 1];
 	int k;
 
-	if (g_progress == NULL || (t < BAR_AFTER && !m->bar_shown))
+	if (g_progress == NULL || (t < g_bar_after && !m->bar_shown))
 		return;
 	share = m->nstage > 0 ? ((double)(m->stage > 0 ? m->stage - 1 : 0) + phase)
 				/ (double)m->nstage : 0.0;

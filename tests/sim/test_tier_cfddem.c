@@ -103,7 +103,7 @@ test_kozeny_carman_and_stress(void **state)
 	assert_non_null(rep);
 	tiny_scene(&s);
 	st = s.sched.st[0];
-	sim_tier_cfddem_outputs(rep, NULL, NULL);
+	sim_tier_cfddem_outputs(rep, NULL, NULL, 0);
 	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
 	for (int i = 0; i < 3; i++) {
 		struct cell_obs o;
@@ -141,7 +141,7 @@ test_kozeny_carman_and_stress(void **state)
 		assert_int_equal(darcy, 3);
 	}
 	sim_tier_free(t);
-	sim_tier_cfddem_outputs(NULL, NULL, NULL);
+	sim_tier_cfddem_outputs(NULL, NULL, NULL, 0);
 	fclose(rep);
 }
 
