@@ -106,7 +106,8 @@
 #define RESTITUTION 0.5
 #define FRICTION 0.5
 #define SEED 20260415
-#define PROFILE_BINS 16
+#define PROFILE_BINS 16         /* slices of the stage report's profiles */
+#define FRONT_BINS 200          /* slices the front is found in (0.5 % of L) */
 #define Q_MIN 1e-9              /* m3/s (0.06 mL/min, pore Re near 0.005): the flow
 				 * solved below it (and at none), in the Darcy limit,
 				 * which rescales exactly to any smaller flow */
@@ -1016,9 +1017,11 @@ print_report(const struct cfdt *m)
 		"above %.2g)\n", m->moved, m->f_ratio, FLUID_FORCE_FRAC);
 	{
 		struct fbooks t;
-		double kg[PROFILE_BINS], sc = 1.0 / strip_share(m), vb;
+		double kg[PROFILE_BINS], fk[FRONT_BINS], sc = 1.0 / strip_share(m), vb, front;
 
 		fines_totals(m, &t);
+		retained_slices(m, FRONT_BINS, fk);
+		front = front_of(m, fk, FRONT_BINS);
 		retained_slices(m, PROFILE_BINS, kg);
 		fprintf(fp, "  fines (cell, mg): injected %.4g = retained %.4g (strain %.4g, "
 			"bridge %.4g, attach %.4g) + suspended %.4g + out %.4g + back out the "
@@ -1029,7 +1032,7 @@ print_report(const struct cfdt *m)
 			t.mech[FINES_BRIDGE] * sc * 1e6, t.mech[FINES_ATTACH] * sc * 1e6,
 			t.susp * sc * 1e6, t.out * sc * 1e6, t.back * sc * 1e6,
 			(unsigned long long)t.parcels, m->m_parcel * 1e12,
-			(unsigned long long)t.moves, 100 * front_of(m, kg, PROFILE_BINS) / m->s.length,
+			(unsigned long long)t.moves, 100 * front / m->s.length,
 			m->kw_clean / 1e-14, m->kw_clean > 0 ? 100 * (1 - m->kw / m->kw_clean) : 0.0,
 			m->fouled_solves);
 		vb = m->s.length / PROFILE_BINS * m->side * (m->zhi - m->zlo);
@@ -1282,7 +1285,7 @@ c_observe(const void *model, struct cell_obs *o)
 {
 	const struct cfdt *m = model;
 	const struct dem_report *r = &m->rep;
-	double dp, kw = kw_now(m, &dp), sc = 1.0 / strip_share(m), kg[PROFILE_BINS];
+	double dp, kw = kw_now(m, &dp), sc = 1.0 / strip_share(m);
 	struct fbooks t;
 
 	memset(o, 0, sizeof(*o));
@@ -1319,8 +1322,12 @@ c_observe(const void *model, struct cell_obs *o)
 	 * fitted law: it is what lowered k, and it is > 0 exactly when the
 	 * loss 1 - k_eff / k_clean is the fines' */
 	o->damage = t.ret * sc / m->s.rho_s;
-	retained_slices(m, PROFILE_BINS, kg);
-	o->front = front_of(m, kg, PROFILE_BINS);
+	{
+		double fk[FRONT_BINS];
+
+		retained_slices(m, FRONT_BINS, fk);
+		o->front = front_of(m, fk, FRONT_BINS);
+	}
 }
 
 /* The retained fines per pack volume (kg/m3) at the scene's cells along
