@@ -11,10 +11,28 @@
  * Picard iteration (the Ergun quadratic term, or the Wen-Yu / Di Felice
  * Reynolds dependence).  p is the piezometric pressure (gravity folded in);
  * for a horizontal cell the port pressure difference is the same either way.
- * The Brinkman viscous term is NOT solved yet: it matters only where a
- * cell's permeability is not small against its area (open channels,
- * no-slip walls); there the cell permeability is capped at h^2 / 12, the
- * permeability of a slot as wide as the cell's smallest side.
+ * Brinkman.  With `brinkman` set the momentum keeps the viscous term,
+ * -grad p = R U - mu_e lap U (Darcy-Brinkman; mu_e = mu_eff, 0: mu, which
+ * is Brinkman's own choice), solved on a staggered grid of face velocities
+ * with no-slip walls (cfd_brink.c says how).  That is what an open region
+ * needs: with its wall correction a slot of any number of cells across
+ * (one included) gets the plane Poiseuille conductivity w^3 / 12 exactly,
+ * and so does a gap between a wall and a tight pack (k / h^2 < 0.1; the
+ * slip at the pack's surface, a relative 3 sqrt(k) / gap, is not
+ * resolved: 2.5% for a 1 mm gap over 0.25 mm grains); a rectangular duct
+ * converges at second order (0.9% at 8 cells across), and a boundary
+ * layer resolved by a few cells per sqrt(k mu_e / mu) follows the
+ * analytic solution at second order.  Where
+ * k / h^2 is small (a packed cell: 7e-5 for 0.25 mm grains in cells of
+ * 1 mm) the term changes Q by about k / h^2 and the result is Darcy's to
+ * well under 1e-3; the true wall layer there, a relative 2 sqrt(k) / W
+ * of the flow (0.4% across a 4 mm pack of 0.25 mm grains), is thinner
+ * than a cell and is NOT resolved, in either mode.  Without `brinkman`
+ * (the Darcy mode) the term is dropped and a cell's permeability is
+ * capped at h^2 / 12, the slot as wide as the cell's smallest side: exact
+ * for one open cell between walls, too low by N^2 for an open run of N
+ * cells; the planner (cfd_plan) asks for the Brinkman mode where some
+ * cell's k / h^2 exceeds CFD_BRINKMAN_WEIGHT.
  *
  * Grid.  nx * ny * nz equal cells over the box lo..hi (m).  The flow axis
  * is x: the inlet port is the face x = lo[0] at pressure p_in, the outlet
@@ -47,21 +65,59 @@
  * disc-rectangle area integrated across x with Gauss-Legendre between the
  * breakpoints of that area (relative error below 1e-9).  Periodic axes
  * wrap; the parts of spheres outside a non-periodic face are dropped.
- * alpha is clamped to [CFD_ALPHA_MIN, 1].  The grain size of a cell is the
+ * With `smooth` set, cfd_update_porosity then filters the field to that
+ * total width (standard deviation, m) whatever the grid: the cell average
+ * is itself a box filter of variance h^2 / 12, and a conservative
+ * diffusion adds a Gaussian of the rest (cfd.c).  The plain cell average
+ * makes the averaging width the cell, so refining the grid changes what
+ * is averaged: through a random pack the pressure drop converges from 6 to
+ * 3 grain diameters (observed order about 1.3) and drifts again at 2
+ * (0.6%), where cells see the pack's own heterogeneity; filtered to 2
+ * grain diameters it is the same within 0.1% on cells of 6, 4, 3 and 2
+ * (tests/sim/test_cfd_pack.c).  alpha is clamped to [CFD_ALPHA_MIN, 1].  The grain size of a cell is the
  * Sauter mean of the solid in it (volume over volume / d); a cell without
  * solid takes the pack's Sauter mean.
  *
  * Re-solve.  cfd_update_porosity / cfd_set_fraction recompute the cell
  * resistivities and return 1 when some cell's Darcy permeability differs
  * from the one of the last solve by more than resolve_tol (relative), 0
- * when the last solution still stands.  cfd_solve always solves.
+ * when the last solution still stands.  cfd_solve always solves.  In the
+ * Brinkman mode the permeability compared is uncapped (a fluid-only cell
+ * has a huge finite one, mu over a floor on R), so open cells never ask
+ * for a re-solve by themselves.
  *
  * Regime.  Each solve reports the largest pore Reynolds number rho d |U|
  * / mu (a planner skips the Forchheimer terms and turbulence only where it
  * is far below 1; at 200 mL/min of 1 mPa s brine through 0.25 mm grains
- * in the paper's channel it is about 4) and the largest k / h^2, the
- * weight of the unsolved Brinkman term on the cell scale (about 5e-5 in a
- * packed cell of 2.5 grains).
+ * in the paper's channel it is about 4) and the largest k / h^2 among the
+ * cells below the slot permeability h^2 / 12, the weight of the Brinkman
+ * term on the cell scale (about 5e-5 in a packed cell of 2.5 grains), and
+ * how many cells are above it (open: capped in the Darcy mode, carried by
+ * the Brinkman term in the other).
+ *
+ * Regime planner.  cfd_plan decides, from the grain size, the bulk and the
+ * most open cell's fluid fraction, the flow, the fluid and the cell size,
+ * which equations the flow needs, and says why in one line (--explain):
+ *   - the pore Reynolds number Re = rho d U / mu with U = Q / (w height),
+ *     the superficial speed (about 4 at 200 mL/min of 1 mPa s brine
+ *     through 0.25 mm grains in a 4 mm x 5 cm section).  Ergun's inertial
+ *     share of the drag is x / (1 + x), x = 1.75 Re / (150 (1 - alpha)):
+ *     7.5% there.  Below CFD_RE_DARCY (0.1: share under 0.2%) the steady
+ *     Darcy(-Brinkman) limit is solved directly; up to CFD_RE_UNSTEADY
+ *     (150, where Dybbs & Edwards (1984) see pore flow turn unsteady,
+ *     turbulent from about 300) the steady Darcy-Forchheimer problem is
+ *     solved (forchheimer = 1, a Picard loop); above it a turbulence
+ *     model (k-epsilon) is needed, which is not built: cfd_plan returns
+ *     FR_ERANGE with "not built: pore Re ..." as its reason.
+ *   - the channel Re of the paper's eqs. 7-8 (U = Q / (w H) over the length
+ *     w H / (2 (w + H))), about 30 in the lab cell, is reported but does
+ *     not decide: inside a pack the pores, not the channel, set the
+ *     scale, and the paper's "weak turbulence" at 200 mL/min is pore Re 4,
+ *     steady inertial flow.
+ *   - the Brinkman weight k / h^2 of the most open cell (k the closure's
+ *     Darcy limit): above CFD_BRINKMAN_WEIGHT (1e-3) the Brinkman term is
+ *     solved (brinkman = 1), below it it changes Q by about k / h^2 and is
+ *     dropped (the Darcy mode; its h^2 / 12 cap then never binds).
  *
  * Memory.  cfd_new allocates every buffer, the multigrid levels included;
  * nothing after it allocates (set_fraction, update_porosity, solve and
@@ -104,7 +160,20 @@ enum cfd_frac {
  *     k = alpha^3 d^2 / (180 alpha_s^2).
  * CFD_DRAG_DIFELICE (Di Felice 1994): R = 0.75 alpha_s alpha^(-1-chi)
  *     mu (0.63 sqrt(Re) + 4.8)^2 / d^2, chi = 3.7 - 0.65 exp(-(1.5 -
- *     log10 Re)^2 / 2). */
+ *     log10 Re)^2 / 2).
+ *
+ * Which closure for the pack.  CFD_DRAG_CARMAN.  The fines-free pack's
+ * permeability is the quantity the tier is judged on (k0 from the pack
+ * itself), and Kozeny-Carman's 180 is the low-Re constant for random
+ * packs of near-spherical grains; Ergun's 150 came from fits over crushed,
+ * angular materials and higher Re, and puts k 20% above Kozeny-Carman
+ * (+17.5% measured through the generated pack, where the Carman closure
+ * is -2.1%: test_cfd_pack.c).  Macdonald et al.'s 1.8 for the inertial
+ * term is within 3% of Ergun's 1.75, and at the paper's pore Re of about
+ * 4 inertia is 8% of the drag, so the choice of the viscous constant is
+ * what matters there.  Ergun-Wen-Yu stays the enum's default (0) for
+ * the callers that have it; Di Felice (+43% on k here) is for dilute
+ * suspensions, not packs. */
 enum cfd_drag {
 	CFD_DRAG_ERGUN_WENYU = 0,
 	CFD_DRAG_CARMAN      = 1,
@@ -127,10 +196,15 @@ struct cfd_params {
 	double        rho;          /* kg/m3, > 0 */
 	double        p_in, p_out;  /* Pa at the inlet and outlet ports */
 	int           forchheimer;  /* 1: R depends on |U| (Picard) */
+	int           brinkman;     /* 1: solve Darcy-Brinkman (no cap) */
+	double        mu_eff;       /* Brinkman viscosity, Pa s; 0: mu */
 	double        cg_tol;       /* relative residual; 0: 1e-10 */
 	enum cfd_precond precond;   /* of the conjugate gradients */
 	int           cg_maxit;     /* 0: 10 * cells + 100 */
 	double        resolve_tol;  /* relative change of k; 0: 0.01 */
+	double        smooth;       /* m: the fraction's total filter width
+				     * (std dev) in cfd_update_porosity;
+				     * 0: the cell average alone */
 	double        min_cell_d;   /* smallest cell side in grain diameters,
 				     * checked by cfd_update_porosity; 0: 2 */
 };
@@ -147,14 +221,51 @@ struct cfd_result {
 	int         cg_iters;   /* total over Picard iterations */
 	int         picard_iters;
 	double      re_max;     /* largest pore Reynolds number rho d |U| / mu */
-	double      brinkman_max; /* largest k / h^2 of a cell not capped: the
-				 * weight of the (unsolved) Brinkman term
-				 * against the drag on the cell scale */
-	size_t      n_capped;   /* cells at the slot cap h^2 / 12 */
+	double      brinkman_max; /* largest k / h^2 of a cell below h^2 / 12:
+				 * the weight of the Brinkman term against
+				 * the drag on the cell scale */
+	size_t      n_capped;   /* cells whose k reaches h^2 / 12 (capped
+				 * there in the Darcy mode) */
 	const char *drag;       /* the closure's name */
 };
 
 struct cfd;
+
+#define CFD_RE_DARCY        0.1    /* pore Re below which inertia is dropped */
+#define CFD_RE_UNSTEADY     150.0  /* pore Re above which steady flow fails */
+#define CFD_BRINKMAN_WEIGHT 1e-3   /* k / h^2 above which Brinkman is solved */
+
+enum cfd_regime {
+	CFD_REGIME_DARCY_BRINKMAN = 0,  /* steady, no inertia */
+	CFD_REGIME_FORCHHEIMER    = 1,  /* steady, with the inertial drag */
+	CFD_REGIME_TURBULENT      = 2,  /* needs k-epsilon: not built */
+};
+
+struct cfd_plan_in {
+	double        d;          /* grain (Sauter) diameter, m */
+	double        alpha;      /* bulk fluid fraction, (0, 1) */
+	double        alpha_max;  /* most open cell's; 0: alpha */
+	double        q;          /* flow rate, m3/s */
+	double        w, height;  /* pack width between the slabs and its
+				   * extent across the flow, m */
+	double        mu, rho;    /* Pa s, kg/m3 */
+	double        h;          /* smallest cell side, m */
+	enum cfd_drag drag;       /* for k of the most open cell */
+};
+
+struct cfd_plan {
+	enum cfd_regime regime;
+	int    forchheimer, brinkman;   /* what to set in cfd_params */
+	double re_pore, re_channel;     /* rho d U / mu; the paper's eq. 7 */
+	double inertia;                 /* Ergun's inertial share of the drag */
+	double weight;                  /* k / h^2 of the most open cell */
+	char   reason[320];             /* one line, for --explain */
+};
+
+/* Fill out (reason included) and return 0; FR_ERANGE with "not built:
+ * ..." in reason and err when the flow needs turbulence; FR_EINVAL on bad
+ * input (nothing meaningful in out).  Pure function. */
+int cfd_plan(const struct cfd_plan_in *in, struct cfd_plan *out, char *err, size_t errlen);
 
 /* The closure's name as printed, e.g. "ergun-wen-yu (Gidaspow 1994)". */
 const char *cfd_drag_name(enum cfd_drag drag);
