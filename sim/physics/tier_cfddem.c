@@ -44,17 +44,19 @@
  *     q = Q x side / W,
  * solved with cfd_solve_flow and the Carman-Kozeny drag closure
  * (CFD_DRAG_CARMAN: Kozeny-Carman per cell in the Darcy limit, Macdonald's
- * 1.8 for the inertial term).  The regime comes from the pore Reynolds
- * number rho d32 U / mu of the cell's superficial velocity U = Q / (W w):
- * below RE_DARCY (0.1) the steady Darcy limit is solved directly, and dp is
+ * 1.8 for the inertial term).  The regime is the fluid's planner's
+ * (cfd_plan, from the pore Reynolds number rho d32 U / mu of the cell's
+ * superficial velocity U = Q / (W w), and the Brinkman weight of the most
+ * open cell; turbulence, beyond pore Re 150, is refused as not built):
+ * below pore Re 0.1 the steady Darcy limit is solved directly, and dp is
  * then linear in Q and mu, so a change of flow or viscosity rescales the
  * last solution exactly; above it the Forchheimer term is solved by Picard
  * iteration (the lab's 200 mL/min of water through 20/40 is at Re 13, where
  * the inertial term is 17 % of dp), and the solution stands while the flow
  * and viscosity stay within RESOLVE_TOL (0.1 %) of the solved ones.  Either
  * way the flow is solved again when the fraction changes (a new settling).
- * Not solved: the Brinkman term (cfd.h caps a cell at the slot value) and
- * turbulence (the plan's flow.k-eps row; the cell is laminar).
+ * The Brinkman term is solved where the planner finds a cell open enough
+ * (k / h^2 above 1e-3), else dropped.
  *
  * Conductivity.  The ports' pressure difference of the strip is the
  * cell's (same length, same superficial velocity), and it is reduced with
@@ -111,7 +113,6 @@
 #define Q_MIN 1e-9              /* m3/s (0.06 mL/min, pore Re near 0.005): the flow
 				 * solved below it (and at none), in the Darcy limit,
 				 * which rescales exactly to any smaller flow */
-#define RE_DARCY 0.1            /* pore Re below which the Darcy limit is solved */
 #define RESOLVE_TOL 1e-3        /* relative change of flow or viscosity: re-solve */
 #define DT_FINES 0.05           /* s, the fines' outer step (the flow is updated
 				 * between): about one grid cell of travel at the
@@ -147,7 +148,8 @@ struct cfdt {
 	double zlo, zhi;                /* m, the slab planes at the last settling */
 	double p_out_grid;              /* Pa, the grid's outlet pressure */
 	double mu_grid;                 /* Pa.s, the grid's viscosity */
-	int forch;                      /* the grid solves the Forchheimer term */
+	int forch, brink;               /* the grid solves the Forchheimer, Brinkman terms */
+	struct cfd_plan plan;           /* the regime of the last solve, and why */
 	double *alpha_rve, *d_rve;      /* the RVE's field (n_rve cells) */
 	double *alpha, *dcell;          /* the strip's (n cells), clean */
 	double *alpha_f;                /* the strip's with the fines deposits */
@@ -485,20 +487,41 @@ fouled(struct cfdt *m)
 		m->alpha_f[c] = fmax(CFD_ALPHA_MIN, m->alpha[c] - m->pbuf[c] / vc);
 }
 
-/* The pore Reynolds number rho d32 U / mu of the flow now, U the cell's
- * superficial velocity Q / (W w): the planner's test of the regime. */
-static double
-pore_re(const struct cfdt *m, double q, double mu)
+/* The regime of flow q (m3/s through the cell) at viscosity mu, by the
+ * fluid's planner (cfd.h cfd_plan: Darcy below pore Re 0.1, Forchheimer up
+ * to 150, turbulence beyond, which is not built; Brinkman where a cell is
+ * open enough), from the grains' Sauter diameter and the fouled field. */
+static int
+plan_flow(struct cfdt *m, double q, double mu, struct cfd_plan *pl)
 {
-	double w = m->zhi - m->zlo;
+	size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
+	struct cfd_plan_in in;
+	double sum = 0.0, amax = 0.0;
+	int rc;
 
-	return w > 0.0 && mu > 0.0 ? m->s.rho_f * m->d32 * q / (m->s.width * w) / mu : 0.0;
+	for (size_t c = 0; c < nc; c++) {
+		sum += m->alpha_f[c];
+		amax = fmax(amax, m->alpha_f[c]);
+	}
+	memset(&in, 0, sizeof(in));
+	in.d = m->d32;
+	in.alpha = fmin(sum / (double)nc, 0.999);
+	in.alpha_max = fmin(fmax(amax, in.alpha), 0.999);
+	in.q = q;
+	in.w = m->zhi - m->zlo;
+	in.height = m->s.width;
+	in.mu = mu;
+	in.rho = m->s.rho_f;
+	in.h = fmin(fmin(m->Ls / m->n[0], m->side / m->n[1]), (m->zhi - m->zlo) / m->n[2]);
+	in.drag = CFD_DRAG_CARMAN;
+	if ((rc = cfd_plan(&in, pl, m->err, sizeof(m->err))) < 0)
+		return rc;
+	return 0;
 }
 
-/* The grid for viscosity mu and the regime of flow q (Darcy where the pore
- * Re is below RE_DARCY, else Forchheimer by Picard), its fraction set. */
+/* The grid for viscosity mu and the planned regime, its fraction set. */
 static int
-grid(struct cfdt *m, double q, double mu)
+grid(struct cfdt *m, const struct cfd_plan *pl, double mu)
 {
 	struct cfd_params p;
 	int rc;
@@ -516,12 +539,14 @@ grid(struct cfdt *m, double q, double mu)
 	p.rho = m->s.rho_f;
 	p.p_out = m->ld.p_out;
 	p.p_in = m->ld.p_out + 1e3;
-	p.forchheimer = pore_re(m, q, mu) >= RE_DARCY;
+	p.forchheimer = pl->forchheimer;
+	p.brinkman = pl->brinkman;
 	p.precond = CFD_PRECOND_MG;
 	cfd_free(m->f);
 	if (!(m->f = cfd_new(&p, m->err, sizeof(m->err))))
 		return FR_EINVAL;
 	m->forch = p.forchheimer;
+	m->brink = p.brinkman;
 	m->mu_grid = mu;
 	m->p_out_grid = p.p_out;
 	if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
@@ -539,15 +564,21 @@ solve(struct cfdt *m)
 {
 	double c0 = clk(CLOCK_PROCESS_CPUTIME_ID), mu = viscosity(m);
 	double q = fmax(m->ld.flow, Q_MIN), qs = q * m->side / m->s.width;
-	int forch = pore_re(m, q, mu) >= RE_DARCY, rc;
+	struct cfd_plan pl;
+	int forch, rc;
 
-	if (m->f != NULL && m->fr.dp > 0.0 && forch == m->forch
+	if ((rc = plan_flow(m, q, mu, &pl)) < 0)
+		return rc;
+	forch = pl.forchheimer;
+	if (m->f != NULL && m->fr.dp > 0.0 && forch == m->forch && pl.brinkman == m->brink
 	    && (!forch || (fabs(qs / m->q_solved - 1) < RESOLVE_TOL
 			   && fabs(mu / m->mu_solved - 1) < RESOLVE_TOL)))
 		return 0;
-	if ((m->f == NULL || forch != m->forch || (forch && fabs(mu / m->mu_grid - 1) >= 1e-12))
-	    && (rc = grid(m, q, mu)) < 0)
+	if ((m->f == NULL || forch != m->forch || pl.brinkman != m->brink
+	     || (forch && fabs(mu / m->mu_grid - 1) >= 1e-12))
+	    && (rc = grid(m, &pl, mu)) < 0)
 		return rc;
+	m->plan = pl;
 	m->q_solved = qs;
 	m->mu_solved = m->mu_grid;
 	rc = cfd_solve_flow(m->f, qs, &m->fr, m->err, sizeof(m->err));
@@ -1004,11 +1035,12 @@ print_report(const struct cfdt *m)
 		m->n[0], m->n[1], m->n[2], m->Ls / m->n[0] * 1e3,
 		m->side / m->n[1] * 1e3, (m->zhi - m->zlo) / m->n[2] * 1e3, f->drag,
 		f->cg_iters, f->cg_resid, f->div_max);
-	fprintf(fp, "  regime: pore Re %.3g (cell mean; up to %.3g in a cell): %s; k-eps "
-		"not solved (see the plan's flow.k-eps row); k/h^2 up to %.2g (Brinkman not "
-		"solved); %zu cells at the slot cap\n", pore_re(m, m->ld.flow, viscosity(m)),
-		f->re_max, m->forch ? "Forchheimer term solved (Picard)" : "Darcy limit solved "
-		"directly (Re below 0.1)", f->brinkman_max, f->n_capped);
+	fprintf(fp, "  regime: %s: %s, %s (the planner: %s); pore Re up to %.3g in a cell, "
+		"k/h^2 up to %.2g, %zu open cells\n",
+		m->plan.regime == CFD_REGIME_FORCHHEIMER ? "Darcy-Forchheimer" : "Darcy-Brinkman",
+		m->forch ? "Forchheimer term solved (Picard)" : "Darcy limit solved directly",
+		m->brink ? "Brinkman term solved" : "Brinkman term dropped", m->plan.reason,
+		f->re_max, f->brinkman_max, f->n_capped);
 	fprintf(fp, "  kw %.5g um2.cm from the ports' dp %.4g kPa (kw = mu Q L / (W dP)); "
 		"Kozeny-Carman on the measured pack %.5g um2.cm (d32 %.4g um): %+.2f %%\n",
 		kw / 1e-14, dp / 1e3, kc / 1e-14, m->d32 * 1e6,
