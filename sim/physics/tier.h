@@ -49,7 +49,9 @@
  *
  * Ownership: sim_tier_new allocates the handle and the tier's model;
  * sim_tier_free releases both (accepts NULL).  No allocation after
- * sim_tier_new.  The ops tables are static and const. */
+ * sim_tier_new, except in cfd-dem: a re-settled pack moves the slabs, so
+ * its fluid grid and fines handle are made again (one per settling).
+ * The ops tables are static and const. */
 #ifndef FR_TIER_H
 #define FR_TIER_H
 

@@ -77,12 +77,13 @@ paper(struct scene *s)
 }
 
 /* The tiers that solve the scene's laws (analytic, continuum) have the
- * clean permeability k0 exp(alpha s'); the one without fines (dem) takes
- * it from its own grains by Kozeny-Carman (tests/sim/test_tier_dem.c). */
+ * clean permeability k0 exp(alpha s'); the grain tiers take it from their
+ * own grains: dem by Kozeny-Carman (tests/sim/test_tier_dem.c), cfd-dem
+ * from the flow solved through them (tests/sim/test_tier_cfddem.c). */
 static bool
 scene_law_k(const struct sim_tier_ops *t)
 {
-	return t->fines;
+	return t->fines && t != &sim_tier_cfd_dem;
 }
 
 static void
