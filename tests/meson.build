@@ -30,6 +30,7 @@ unit_tests = {
   'sim/dem_pack'   : [dem_dep],
   'sim/dem_report' : [dem_dep, fracsim_dep],
   'sim/tier_dem'   : [fracsim_dep],
+  'sim/calib'      : [fracsim_dep],
   'sim/cfd_frac'   : [cfd_dep],
   'sim/cfd_solve'  : [cfd_dep],
   'sim/cfd_pack'   : [cfd_dep],

@@ -6,6 +6,7 @@ libsimphys = static_library('simphys',
   'fluid.c', 'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rig.c',
   # the physics tiers (tier.h): the registry, then one file per tier
   'tier.c', 'tier_analytic.c', 'tier_continuum.c',
+  'calib.c',  # least squares for fracsim calibrate (calib.h)
   # the dem tier: the mechanics from grains (the dem/ core, on the base alone)
   'tier_dem.c',
   dependencies : [simbase_dep, dem_dep])

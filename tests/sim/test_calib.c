@@ -1,0 +1,261 @@
+/* test_calib.c -- the calibration's least squares on synthetic data with
+ * known answers: linear fits exact to round-off, the embedment and
+ * permeability-stress laws' exponents recovered to 1e-6 (also under a
+ * scatter orthogonal to the law), an unvaried factor held at its prior, and
+ * Levenberg-Marquardt recovering the capture law's logistic. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+#include "calib.h"
+#include "err.h"
+
+static void
+test_lsq_exact(void **state)
+{
+	double A[20 * 3], y[20], x[3], rms;
+
+	(void)state;
+	for (int i = 0; i < 20; i++) {
+		double t = 0.1 * i;
+
+		A[i * 3] = 1.0;
+		A[i * 3 + 1] = t;
+		A[i * 3 + 2] = t * t;
+		y[i] = 2.5 - 1.25 * t + 0.375 * t * t;
+	}
+	assert_int_equal(calib_lsq(A, y, 20, 3, x, &rms), 0);
+	assert_true(fabs(x[0] - 2.5) < 1e-12);
+	assert_true(fabs(x[1] + 1.25) < 1e-12);
+	assert_true(fabs(x[2] - 0.375) < 1e-12);
+	assert_true(rms < 1e-12);
+}
+
+/* A residual orthogonal to the columns: the fit ignores it and its rms is
+ * reported.  Columns 1, t; residual +-0.5 alternating on a symmetric t. */
+static void
+test_lsq_residual(void **state)
+{
+	double A[4 * 2] = { 1, -3, 1, -1, 1, 1, 1, 3 };
+	double y[4] = { 1 + 0.5, 1 - 0.5, 1 - 0.5, 1 + 0.5 }, x[2], rms;
+
+	(void)state;
+	assert_int_equal(calib_lsq(A, y, 4, 2, x, &rms), 0);
+	assert_true(fabs(x[0] - 1.0) < 1e-14);
+	assert_true(fabs(x[1]) < 1e-14);
+	assert_true(fabs(rms - 0.5) < 1e-14);
+}
+
+static void
+test_lsq_errors(void **state)
+{
+	double A[2 * 2] = { 1, 2, 2, 4 }, y[2] = { 1, 2 }, x[2];
+	double An[1 * 2] = { 1, NAN };
+
+	(void)state;
+	assert_int_equal(calib_lsq(A, y, 2, 2, x, NULL), FR_ERANGE);   /* dependent columns */
+	assert_int_equal(calib_lsq(A, y, 1, 2, x, NULL), FR_EINVAL);   /* n < p */
+	assert_int_equal(calib_lsq(A, y, 2, 0, x, NULL), FR_EINVAL);
+	assert_int_equal(calib_lsq(An, y, 1, 2, x, NULL), FR_EINVAL);
+	assert_int_equal(calib_lsq(A, y, 2, CALIB_MAX_P + 1, x, NULL), FR_EINVAL);
+}
+
+/* The continuum tier's embedment law, d = d_ref (s/s_ref)^n (E/E_ref)^b
+ * (D_ref/D)^m, on a grid of stresses, moduli and grain sizes: every
+ * exponent and the prefactor come back to 1e-6. */
+#define NS 7
+#define NE 3
+#define ND 3
+static void
+emb_data(double *y, double *u)
+{
+	static const double E[NE] = { 1000e6, 2000e6, 3000e6 };
+	static const double D[ND] = { 601e-6, 424e-6, 300e-6 };
+	const double n = 2.0 / 3.0, b = log(2.0) / log(3.0), m = 0.5;
+	int i = 0;
+
+	for (int a = 0; a < NS; a++)
+		for (int e = 0; e < NE; e++)
+			for (int d = 0; d < ND; d++, i++) {
+				double s = 5e6 * (a + 1);
+
+				u[i * 3] = s / 35e6;
+				u[i * 3 + 1] = E[e] / 3000e6;
+				u[i * 3 + 2] = 601e-6 / D[d];
+				y[i] = 0.040e-3 * pow(u[i * 3], n) * pow(u[i * 3 + 1], b)
+				       * pow(u[i * 3 + 2], m);
+			}
+}
+
+static void
+test_powerlaw_embedment(void **state)
+{
+	double y[NS * NE * ND], u[NS * NE * ND * 3], c, e[3], rms;
+	const double prior[3] = { 1, 1, 1 };
+	bool fit[3];
+
+	(void)state;
+	emb_data(y, u);
+	assert_int_equal(calib_powerlaw(y, u, NS * NE * ND, 3, prior, &c, e, fit, &rms), 0);
+	assert_true(fit[0] && fit[1] && fit[2]);
+	assert_true(fabs(c / 0.040e-3 - 1) < 1e-6);
+	assert_true(fabs(e[0] - 2.0 / 3.0) < 1e-6);
+	assert_true(fabs(e[1] - log(2.0) / log(3.0)) < 1e-6);
+	assert_true(fabs(e[2] - 0.5) < 1e-6);
+	assert_true(rms < 1e-9);
+}
+
+/* Only the stress varies (one modulus, one mesh): the modulus and size
+ * exponents are held at the priors and flagged, the stress exponent and
+ * the prefactor are still exact. */
+static void
+test_powerlaw_held(void **state)
+{
+	double y[NS], u[NS * 3], c, e[3], rms;
+	const double prior[3] = { 0.7, 0.63, 0.5 };
+	bool fit[3];
+
+	(void)state;
+	for (int i = 0; i < NS; i++) {
+		u[i * 3] = 5e6 * (i + 1) / 35e6;
+		u[i * 3 + 1] = 2.0 / 3.0;       /* 2000 MPa over 3000 */
+		u[i * 3 + 2] = 1.0;
+		y[i] = 0.04e-3 * pow(u[i * 3], 0.61) * pow(u[i * 3 + 1], 0.63);
+	}
+	assert_int_equal(calib_powerlaw(y, u, NS, 3, prior, &c, e, fit, &rms), 0);
+	assert_true(fit[0] && !fit[1] && !fit[2]);
+	assert_true(fabs(e[0] - 0.61) < 1e-6);
+	assert_true(e[1] == 0.63 && e[2] == 0.5);
+	assert_true(fabs(c / 0.04e-3 - 1) < 1e-6);
+	assert_true(rms < 1e-9);
+	/* a zero (no embedment at 0 MPa) cannot be taken the log of */
+	y[0] = 0.0;
+	assert_int_equal(calib_powerlaw(y, u, NS, 3, prior, &c, e, fit, &rms), FR_EINVAL);
+}
+
+/* The permeability-stress law k = k0 exp(alpha s) as a power law in
+ * exp(s): calib_powerlaw_ex with x = s.  With a balanced +-2 % scatter the
+ * exponent is still exact (the scatter is orthogonal to the columns) and
+ * the rms says 2 %. */
+static void
+test_exponential_law(void **state)
+{
+	double lny[10], x[10], lnc, alpha, rms;
+	const double prior = 0.0;
+	bool fit;
+
+	(void)state;
+	for (int i = 0; i < 10; i++) {
+		/* pairs at each stress, +-0.02 in the log */
+		x[i] = 3e6 * (i / 2 + 1);
+		lny[i] = log(850 * 9.869233e-13) - 0.028e-6 * x[i] + (i % 2 ? 0.02 : -0.02);
+	}
+	assert_int_equal(calib_powerlaw_ex(lny, x, 10, 1, &prior, &lnc, &alpha, &fit, &rms), 0);
+	assert_true(fit);
+	assert_true(fabs(alpha / -0.028e-6 - 1) < 1e-6);
+	assert_true(fabs(exp(lnc) / (850 * 9.869233e-13) - 1) < 1e-6);
+	assert_true(fabs(rms - 0.02) < 1e-9);
+}
+
+/* The capture law's shape: lambda(N) = L (s + (1 - s)/(1 + (N/Nc)^p)),
+ * fitted by Levenberg-Marquardt in logs of L, Nc, p and s, from a start
+ * 30-60 % off.  The data are exact, so the answer is to 1e-6. */
+struct capture { double N[24], lam[24]; };
+
+static double
+capture_law(const double *q, double N)
+{
+	double L = exp(q[0]), Nc = exp(q[1]), p = exp(q[2]), s = exp(q[3]);
+
+	return L * (s + (1 - s) / (1 + pow(N / Nc, p)));
+}
+
+static int
+capture_resid(void *ctx, const double *q, double *r)
+{
+	const struct capture *c = ctx;
+
+	for (int i = 0; i < 24; i++)
+		r[i] = log(capture_law(q, c->N[i]) / c->lam[i]);
+	return 0;
+}
+
+static void
+test_lm_capture(void **state)
+{
+	const double truth[4] = { log(150.0), log(105.0), log(8.0), log(0.27) };
+	double q[4] = { log(100.0), log(150.0), log(5.0), log(0.4) };
+	const double h[4] = { 1e-7, 1e-7, 1e-7, 1e-7 };
+	struct capture c;
+	struct calib_lm_result res;
+
+	(void)state;
+	for (int i = 0; i < 24; i++) {
+		c.N[i] = 5.0 * pow(1.2, i);     /* 5 .. 330: both sides of Nc */
+		c.lam[i] = capture_law(truth, c.N[i]);
+	}
+	assert_int_equal(calib_lm(capture_resid, &c, 4, 24, q, h, 200, 1e-14, &res), 0);
+	for (int j = 0; j < 4; j++) {
+		assert_true(res.fitted[j]);
+		assert_true(fabs(q[j] - truth[j]) < 1e-6);
+	}
+	assert_true(res.cost < 1e-16 && res.cost < res.cost0);
+}
+
+/* A parameter the residuals do not see is held at its start, flagged. */
+static int
+blind_resid(void *ctx, const double *q, double *r)
+{
+	(void)ctx;
+	for (int i = 0; i < 5; i++)
+		r[i] = q[0] * i - 2.0 * i;      /* q[1] does not enter */
+	return 0;
+}
+
+static int
+failing_resid(void *ctx, const double *q, double *r)
+{
+	(void)ctx;
+	(void)q;
+	(void)r;
+	return FR_EINVAL;
+}
+
+static void
+test_lm_blind_and_errors(void **state)
+{
+	double q[2] = { 0.5, 7.0 };
+	const double h[2] = { 1e-6, 1e-6 }, hbad[2] = { 1e-6, 0.0 };
+	struct calib_lm_result res;
+
+	(void)state;
+	assert_int_equal(calib_lm(blind_resid, NULL, 2, 5, q, h, 50, 1e-14, &res), 0);
+	assert_true(res.fitted[0] && !res.fitted[1]);
+	assert_true(fabs(q[0] - 2.0) < 1e-6);
+	assert_true(q[1] == 7.0);
+	assert_int_equal(calib_lm(failing_resid, NULL, 2, 5, q, h, 50, 1e-14, &res), FR_EINVAL);
+	assert_int_equal(calib_lm(blind_resid, NULL, 2, 5, q, hbad, 50, 1e-14, &res), FR_EINVAL);
+	assert_int_equal(calib_lm(blind_resid, NULL, 2, 1, q, h, 50, 1e-14, &res), FR_EINVAL);
+}
+
+int
+main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_lsq_exact),
+		cmocka_unit_test(test_lsq_residual),
+		cmocka_unit_test(test_lsq_errors),
+		cmocka_unit_test(test_powerlaw_embedment),
+		cmocka_unit_test(test_powerlaw_held),
+		cmocka_unit_test(test_exponential_law),
+		cmocka_unit_test(test_lm_capture),
+		cmocka_unit_test(test_lm_blind_and_errors),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
