@@ -406,10 +406,25 @@ cmd_sweep(int argc, char **argv)
 
 /* ---- validate (sim/PHYSICS.md §7) ---- */
 
+/* One row of the table, kept so that a tier's rows can be printed beside
+ * the continuum tier's.  val is the row's number (the one the difference
+ * is taken of); dir is the sign of the row's trend as the tier gives it,
+ * paper the sign the paper gives (0: the row states no trend). */
+struct vrow {
+	const char *id;
+	char what[64], model[64], target[32], tol[16], trend[32];
+	double val;
+	int dir, paper;
+	bool pass, na;
+};
+
+#define MAX_VROWS 32
+
 struct vctx {
 	const char *dir;
 	const struct sim_tier_ops *tier;
-	int fails, rows;
+	int fails, rows, na;
+	struct vrow row[MAX_VROWS];
 };
 
 /* Run dir/file with overrides kv[] (NULL-terminated); r gets every stage. */
@@ -436,15 +451,47 @@ vrun(struct vctx *v, const char *file, const char *const *kv,
 	return 0;
 }
 
+static int
+sgn(double x)
+{
+	return (x > 0) - (x < 0);
+}
+
+/* Record a row.  A row passes when its number is on target and its trend
+ * (if it states one) has the paper's sign. */
 static void
 row(struct vctx *v, const char *id, const char *what, const char *model,
-    const char *target, const char *tol, bool pass)
+    const char *target, const char *tol, bool pass, double val,
+    const char *trend, int dir, int paper)
 {
-	printf("%-4s %-44s %-24s %-22s %-10s %s\n", id, what, model, target, tol,
-	       pass ? "pass" : "FAIL");
-	v->rows++;
-	if (!pass)
+	struct vrow *w;
+
+	if (v->rows == MAX_VROWS)
+		return;
+	w = &v->row[v->rows++];
+	memset(w, 0, sizeof(*w));
+	w->id = id;
+	snprintf(w->what, sizeof(w->what), "%s", what);
+	snprintf(w->model, sizeof(w->model), "%s", model);
+	snprintf(w->target, sizeof(w->target), "%s", target);
+	snprintf(w->tol, sizeof(w->tol), "%s", tol);
+	snprintf(w->trend, sizeof(w->trend), "%s", trend ? trend : "");
+	w->val = val;
+	w->dir = dir;
+	w->paper = paper;
+	w->pass = pass && (paper == 0 || dir == paper);
+	if (!w->pass)
 		v->fails++;
+}
+
+/* A row this tier cannot answer: a fines row on a tier without fines. */
+static void
+na_row(struct vctx *v, const char *id, const char *what, const char *target,
+       const char *tol)
+{
+	row(v, id, what, "n/a: tier has no fines", target, tol, true, NAN, NULL, 0, 0);
+	v->row[v->rows - 1].na = true;
+	v->na++;
 }
 
 /* Last stage of a scene with overrides, or NULL with the failure counted. */
@@ -464,17 +511,25 @@ static void
 v1(struct vctx *v)
 {
 	static const char *const free_kv[] = { "schedule.fines=0 %", NULL };
+	static const char what[] = "10 % fines, 27 MPa: kw / fines-free";
 	struct plan_stage a[SCENE_MAX_STAGES], b[SCENE_MAX_STAGES];
-	const struct plan_stage *f = vlast(v, "v1-fines.ini", NULL, a);
-	const struct plan_stage *c = vlast(v, "v1-fines.ini", free_kv, b);
+	const struct plan_stage *f, *c;
 	char m[64];
 
+	if (!v->tier->fines) {
+		na_row(v, "V1", what, "< 0.05", "-");
+		return;
+	}
+	f = vlast(v, "v1-fines.ini", NULL, a);
+	c = vlast(v, "v1-fines.ini", free_kv, b);
 	if (f == NULL || c == NULL)
 		return;
 	snprintf(m, sizeof(m), "kw %.3g / %.4g = %.3f", f->obs.conductivity / UM2CM,
 		 c->obs.conductivity / UM2CM, f->obs.conductivity / c->obs.conductivity);
-	row(v, "V1", "10 % fines, 27 MPa: kw / fines-free", m, "< 0.05", "-",
-	    f->obs.conductivity < 0.05 * c->obs.conductivity);
+	row(v, "V1", what, m, "< 0.05", "-",
+	    f->obs.conductivity < 0.05 * c->obs.conductivity,
+	    f->obs.conductivity / c->obs.conductivity, "fines: kw",
+	    sgn(f->obs.conductivity - c->obs.conductivity), -1);
 }
 
 static double
@@ -496,9 +551,9 @@ v2v3(struct vctx *v)
 	static const char *const mods[] = { "1000 MPa", "2000 MPa", "3000 MPa" };
 	static const char *const meshes[] = { "20/40", "30/50", "40/70" };
 	struct plan_stage r[3][3][SCENE_MAX_STAGES];
-	int n = 0, grow = 0, order = 0, nst = 0;
+	int n = 0, grow = 0, order = 0, nst = 0, shrink = 0, rev = 0;
 	char m[64];
-	double e;
+	double e, e1;
 
 	for (int i = 0; i < 3; i++)
 		for (int j = 0; j < 3; j++)
@@ -507,65 +562,85 @@ v2v3(struct vctx *v)
 				return;
 			}
 	e = r[2][0][n - 1].obs.embed;
+	e1 = r[0][0][n - 1].obs.embed;
 	snprintf(m, sizeof(m), "%.4f mm", e * 1e3);
 	row(v, "V2", "embedment at 35 MPa, E_p 3000 MPa, 20/40", m, "0.040 mm",
-	    "0.004 mm", fabs(e - 0.040e-3) <= 0.004e-3);
-	e = r[0][0][n - 1].obs.embed;
-	snprintf(m, sizeof(m), "%.4f mm", e * 1e3);
+	    "0.004 mm", fabs(e - 0.040e-3) <= 0.004e-3, e * 1e3, "E_p 1000->3000",
+	    sgn(e - e1), 1);
+	snprintf(m, sizeof(m), "%.4f mm", e1 * 1e3);
 	row(v, "V2", "embedment at 35 MPa, E_p 1000 MPa, 20/40", m, "0.020 mm",
-	    "0.002 mm", fabs(e - 0.020e-3) <= 0.002e-3);
+	    "0.002 mm", fabs(e1 - 0.020e-3) <= 0.002e-3, e1 * 1e3, "stress 5->35 MPa",
+	    sgn(e1 - r[0][0][1].obs.embed), 1);
 	for (int i = 0; i < 3; i++)
 		for (int j = 0; j < 3; j++) {
-			int ok = 1;
+			int ok = 1, down = 1;
 
-			for (int k = 2; k < n; k++)
+			for (int k = 2; k < n; k++) {
 				ok &= r[i][j][k].obs.embed > r[i][j][k - 1].obs.embed;
+				down &= r[i][j][k].obs.embed < r[i][j][k - 1].obs.embed;
+			}
 			grow += ok;
+			shrink += down;
 		}
 	for (int k = 1; k < n; k++)
-		for (int i = 0; i < 3; i++, nst++)
+		for (int i = 0; i < 3; i++, nst++) {
 			order += r[i][0][k].obs.embed < r[i][1][k].obs.embed
 				&& r[i][1][k].obs.embed < r[i][2][k].obs.embed;
+			rev += r[i][0][k].obs.embed > r[i][1][k].obs.embed
+				&& r[i][1][k].obs.embed > r[i][2][k].obs.embed;
+		}
 	snprintf(m, sizeof(m), "%d/9 grow, %d/%d ordered", grow, order, nst);
+	/* the trend: + when every series grows and every stress is ordered
+	 * finer-deeper, - when all of either is reversed, 0 when mixed */
 	row(v, "V3", "grows with stress; 20/40 < 30/50 < 40/70", m, "all", "-",
-	    grow == 9 && order == nst);
+	    grow == 9 && order == nst, (double)(grow + order) / (9 + nst),
+	    "stress; finer",
+	    grow == 9 && order == nst ? 1 : shrink == 9 || rev == nst ? -1 : 0, 1);
 }
 
 static void
 v4(struct vctx *v)
 {
 	static const char *const lams[] = { "5 1/m", "10 1/m", "20 1/m", "35 1/m", "50 1/m" };
-	static const char *const fr[] = { "1 %", "2 %", "3 %", "4 %" };
+	static const char *const fr[] = { "0 %", "1 %", "2 %", "3 %", "4 %" };
+	static const char *const what[] = { "lambda 35, 15 MPa, 1 % fines: kw",
+		"lambda 35, 15 MPa, 4 % fines: kw", "falls with lambda (5..50) and with 1..4 %" };
 	struct plan_stage r[SCENE_MAX_STAGES];
-	double kw[5];
-	int mono = 1;
+	double kw[5], kl[5];
+	int mono = 1, lmono = 1;
 	char m[64], a[64];
 	const char *kv[] = { a, NULL };
 	const struct plan_stage *x;
 
-	for (int i = 0; i < 4; i++) {
+	if (!v->tier->fines) {
+		na_row(v, "V4", what[0], "150 um2.cm", "15");
+		na_row(v, "V4", what[1], "80 um2.cm", "8");
+		na_row(v, "V4", what[2], "monotone", "-");
+		return;
+	}
+	for (int i = 0; i < 5; i++) {
 		snprintf(a, sizeof(a), "schedule.fines=%s", fr[i]);
 		if ((x = vlast(v, "v4-filtration.ini", kv, r)) == NULL)
 			return;
 		kw[i] = x->obs.conductivity / UM2CM;
-		mono &= i == 0 || kw[i] < kw[i - 1];
+		mono &= i < 2 || kw[i] < kw[i - 1];
 	}
-	snprintf(m, sizeof(m), "%.4g um2.cm", kw[0]);
-	row(v, "V4", "lambda 35, 15 MPa, 1 % fines: kw", m, "150 um2.cm", "15",
-	    fabs(kw[0] - 150) <= 15);
-	snprintf(m, sizeof(m), "%.4g um2.cm", kw[3]);
-	row(v, "V4", "lambda 35, 15 MPa, 4 % fines: kw", m, "80 um2.cm", "8",
-	    fabs(kw[3] - 80) <= 8);
+	snprintf(m, sizeof(m), "%.4g um2.cm", kw[1]);
+	row(v, "V4", what[0], m, "150 um2.cm", "15", fabs(kw[1] - 150) <= 15, kw[1],
+	    "fines 0->1 %", sgn(kw[1] - kw[0]), -1);
+	snprintf(m, sizeof(m), "%.4g um2.cm", kw[4]);
+	row(v, "V4", what[1], m, "80 um2.cm", "8", fabs(kw[4] - 80) <= 8, kw[4],
+	    "fines 1->4 %", sgn(kw[4] - kw[1]), -1);
 	for (int i = 0; i < 5; i++) {
 		snprintf(a, sizeof(a), "fines.filtration=%s", lams[i]);
 		if ((x = vlast(v, "v4-filtration.ini", kv, r)) == NULL)
 			return;
-		kw[i] = x->obs.conductivity / UM2CM;
-		mono &= i == 0 || kw[i] < kw[i - 1];
+		kl[i] = x->obs.conductivity / UM2CM;
+		lmono &= i == 0 || kl[i] < kl[i - 1];
 	}
-	snprintf(m, sizeof(m), "%.4g..%.4g um2.cm", kw[0], kw[4]);
-	row(v, "V4", "falls with lambda (5..50) and with 1..4 %", m, "monotone", "-",
-	    mono);
+	snprintf(m, sizeof(m), "%.4g..%.4g um2.cm", kl[0], kl[4]);
+	row(v, "V4", what[2], m, "monotone", "-", mono && lmono, kl[4],
+	    "lambda 5->50", sgn(kl[4] - kl[0]), -1);
 }
 
 static void
@@ -573,8 +648,9 @@ v5(struct vctx *v)
 {
 	static const char *const mus[] = { "1 mPa.s", "10 mPa.s", "20 mPa.s" };
 	static const double lo[] = { 0, 0.50, 0.45 }, hi[] = { 0.20, 0.60, 0.60 };
+	static const char lw[] = "permeability loss 20 > 10 mPa.s";
 	struct plan_stage r[SCENE_MAX_STAGES];
-	double loss[3];
+	double loss[3], front[3];
 	char m[64], a[64], w[64], t[64];
 	const char *kv[] = { a, NULL };
 
@@ -582,27 +658,41 @@ v5(struct vctx *v)
 		const struct plan_stage *x;
 		double f;
 
-		snprintf(a, sizeof(a), "stage 2.viscosity=%s", mus[i]);
-		if ((x = vlast(v, "v5-viscosity.ini", kv, r)) == NULL)
-			return;
-		f = x->obs.front / 0.10;
-		loss[i] = x->loss;
-		snprintf(m, sizeof(m), "front %.3f L", f);
 		snprintf(w, sizeof(w), "%s: front (90 %% retained)", mus[i]);
 		if (i == 0)
 			snprintf(t, sizeof(t), "< 0.20 L");
 		else
 			snprintf(t, sizeof(t), "%.2f..%.2f L", lo[i], hi[i]);
-		row(v, "V5", w, m, t, "-", f >= lo[i] && f < hi[i]);
+		if (!v->tier->fines) {
+			na_row(v, "V5", w, t, "-");
+			continue;
+		}
+		snprintf(a, sizeof(a), "stage 2.viscosity=%s", mus[i]);
+		if ((x = vlast(v, "v5-viscosity.ini", kv, r)) == NULL)
+			return;
+		f = front[i] = x->obs.front / 0.10;
+		loss[i] = x->loss;
+		snprintf(m, sizeof(m), "front %.3f L", f);
+		/* 1 -> 10 mPa.s carries the fines deeper; at 20 the paper says
+		 * the front holds (what grows is the loss): no sign */
+		row(v, "V5", w, m, t, "-", f >= lo[i] && f < hi[i], f,
+		    i == 1 ? "1->10 mPa.s" : NULL, i == 1 ? sgn(front[1] - front[0]) : 0,
+		    i == 1 ? 1 : 0);
+	}
+	if (!v->tier->fines) {
+		na_row(v, "V5", lw, "larger", "-");
+		return;
 	}
 	snprintf(m, sizeof(m), "%.1f %% vs %.1f %%", 100 * loss[2], 100 * loss[1]);
-	row(v, "V5", "permeability loss 20 > 10 mPa.s", m, "larger", "-", loss[2] > loss[1]);
+	row(v, "V5", lw, m, "larger", "-", loss[2] > loss[1], 100 * loss[2],
+	    "10->20 mPa.s", sgn(loss[2] - loss[1]), 1);
 }
 
 static void
 v6(struct vctx *v)
 {
 	static const char *const q[] = { "100 mL/min", "200 mL/min", "300 mL/min" };
+	static const char *const step[] = { NULL, "100->200", "200->300" };
 	static const double llo[] = { 0.30, 0.50, 0.80 }, lhi[] = { 0.40, 0.65, 1.0 };
 	static const double flo[] = { 0, 0.50, 0.80 }, fhi[] = { 0.25, 0.60, 1.0001 };
 	static const char *const lt[] = { "35 %", "55-60 %", "> 80 %" };
@@ -611,21 +701,31 @@ v6(struct vctx *v)
 	struct plan_stage r[SCENE_MAX_STAGES];
 	char m[64], a[64], w[80];
 	const char *kv[] = { a, NULL };
+	double loss[3], front[3];
 
 	for (int i = 0; i < 3; i++) {
 		const struct plan_stage *x;
 		double f;
+		char wf[80];
 
+		snprintf(w, sizeof(w), "%s: permeability loss", q[i]);
+		snprintf(wf, sizeof(wf), "%s: front", q[i]);
+		if (!v->tier->fines) {
+			na_row(v, "V6", w, lt[i], ltol[i]);
+			na_row(v, "V6", wf, ft[i], "-");
+			continue;
+		}
 		snprintf(a, sizeof(a), "stage 2.flow=%s", q[i]);
 		if ((x = vlast(v, "v6-rate.ini", kv, r)) == NULL)
 			return;
-		f = x->obs.front / 0.10;
-		snprintf(w, sizeof(w), "%s: permeability loss", q[i]);
+		f = front[i] = x->obs.front / 0.10;
+		loss[i] = x->loss;
 		snprintf(m, sizeof(m), "%.1f %%", 100 * x->loss);
-		row(v, "V6", w, m, lt[i], ltol[i], x->loss >= llo[i] && x->loss <= lhi[i]);
-		snprintf(w, sizeof(w), "%s: front", q[i]);
+		row(v, "V6", w, m, lt[i], ltol[i], x->loss >= llo[i] && x->loss <= lhi[i],
+		    100 * x->loss, step[i], i ? sgn(loss[i] - loss[i - 1]) : 0, i ? 1 : 0);
 		snprintf(m, sizeof(m), "%.3f L", f);
-		row(v, "V6", w, m, ft[i], "-", f >= flo[i] && f < fhi[i]);
+		row(v, "V6", wf, m, ft[i], "-", f >= flo[i] && f < fhi[i], f, step[i],
+		    i ? sgn(front[i] - front[i - 1]) : 0, i ? 1 : 0);
 	}
 }
 
@@ -633,6 +733,7 @@ static void
 v7(struct vctx *v)
 {
 	static const double ratio[] = { 0.06, 0.08, 0.09, 0.097, 0.103, 0.11, 0.12, 0.14 };
+	static const char what[] = "retention jumps across d_f/d_t = 0.1";
 	const int n = (int)(sizeof(ratio) / sizeof(ratio[0]));
 	struct plan_stage r[SCENE_MAX_STAGES];
 	double ret[8], d_t;
@@ -640,6 +741,10 @@ v7(struct vctx *v)
 	const char *kv[] = { a, NULL };
 	struct scene sc;
 
+	if (!v->tier->fines) {
+		na_row(v, "V7", what, "x1.3 at 0.09->0.11", "<25% off");
+		return;
+	}
 	snprintf(path, sizeof(path), "%s/v7-bridging.ini", v->dir);
 	if (load_scene(&sc, path, err, sizeof(err)) < 0) {
 		v->fails++;
@@ -660,39 +765,122 @@ v7(struct vctx *v)
 	 * 0.12 -> 0.14) it changes by less than 25 % */
 	snprintf(m, sizeof(m), "%.2f %.2f | %.2f %.2f | %.2f %.2f", ret[0], ret[1],
 		 ret[2], ret[5], ret[6], ret[7]);
-	row(v, "V7", "retention jumps across d_f/d_t = 0.1", m,
-	    "x1.3 at 0.09->0.11", "<25% off", ret[5] / ret[2] >= 1.3
-	    && ret[1] / ret[0] < 1.25 && ret[7] / ret[6] < 1.25);
+	row(v, "V7", what, m, "x1.3 at 0.09->0.11", "<25% off", ret[5] / ret[2] >= 1.3
+	    && ret[1] / ret[0] < 1.25 && ret[7] / ret[6] < 1.25, ret[5] / ret[2],
+	    "d_f/d_t 0.09->0.11", sgn(ret[5] - ret[2]), 1);
+}
+
+static void
+validate_all(struct vctx *v)
+{
+	v1(v);
+	v2v3(v);
+	v4(v);
+	v5(v);
+	v6(v);
+	v7(v);
+}
+
+/* "+ (paper +) ok": the row's trend against the paper's; "-" when the row
+ * states none. */
+static void
+trend_text(const struct vrow *w, char *buf, size_t n)
+{
+	static const char sign[] = "-0+";
+
+	if (w->na || w->paper == 0) {
+		snprintf(buf, n, "-");
+		return;
+	}
+	snprintf(buf, n, "%s %c (paper %c) %s", w->trend, sign[w->dir + 1],
+		 sign[w->paper + 1], w->dir == w->paper ? "ok" : "WRONG");
+}
+
+/* The row of the continuum's table that answers the same case. */
+static const struct vrow *
+same_row(const struct vctx *c, const struct vrow *w)
+{
+	for (int i = 0; i < c->rows; i++)
+		if (strcmp(c->row[i].id, w->id) == 0 && strcmp(c->row[i].what, w->what) == 0)
+			return &c->row[i];
+	return NULL;
 }
 
 static int
 cmd_validate(int argc, char **argv)
 {
-	struct vctx v = { "etc/scenes", sim_tier_default(), 0, 0 };
+	struct vctx *v = calloc(2, sizeof(*v)), *c = v + 1;
+	const struct sim_tier_ops *cont = sim_tier_find("continuum");
+	bool beside;
+	int dirs = 0, dirs_ok = 0, rc;
 
+	if (v == NULL)
+		return 1;
+	v->dir = "etc/scenes";
+	v->tier = sim_tier_default();
 	for (int i = 0; i < argc; i++) {
 		if (strcmp(argv[i], "--fidelity") == 0 && i + 1 < argc) {
-			if (parse_tier(argv[++i], &v.tier) < 0)
+			if (parse_tier(argv[++i], &v->tier) < 0) {
+				free(v);
 				return 2;
+			}
 		} else if (strcmp(argv[i], "--scenes") == 0 && i + 1 < argc)
-			v.dir = argv[++i];
+			v->dir = argv[++i];
 		else {
 			verb_usage(stderr, "validate");
+			free(v);
 			return 2;
 		}
 	}
-	printf("fracsim validate: %s tier, scenes in %s (sim/PHYSICS.md §7)\n",
-	       v.tier->name, v.dir);
-	printf("%-4s %-44s %-24s %-22s %-10s %s\n", "id", "case", "model", "target",
-	       "tol", "result");
-	v1(&v);
-	v2v3(&v);
-	v4(&v);
-	v5(&v);
-	v6(&v);
-	v7(&v);
-	printf("%d rows, %d failed\n", v.rows, v.fails);
-	return v.fails ? 1 : 0;
+	/* another tier is shown beside the continuum tier, the calibrated one */
+	beside = cont != NULL && v->tier != cont;
+	printf("fracsim validate: %s tier, scenes in %s (sim/PHYSICS.md §7)%s\n",
+	       v->tier->name, v->dir, beside ? "; beside it the continuum tier" : "");
+	validate_all(v);
+	if (beside) {
+		c->dir = v->dir;
+		c->tier = cont;
+		validate_all(c);
+		printf("%-4s %-44s %-24s %-24s %-16s %-22s %-10s %-34s %s\n", "id", "case",
+		       v->tier->name, "continuum", "difference", "target", "tol",
+		       "direction", "result");
+	} else
+		printf("%-4s %-44s %-24s %-22s %-10s %-34s %s\n", "id", "case", "model",
+		       "target", "tol", "direction", "result");
+	for (int i = 0; i < v->rows; i++) {
+		const struct vrow *w = &v->row[i];
+		char tr[64];
+
+		trend_text(w, tr, sizeof(tr));
+		dirs += !w->na && w->paper != 0;
+		dirs_ok += !w->na && w->paper != 0 && w->dir == w->paper;
+		if (beside) {
+			const struct vrow *x = same_row(c, w);
+			char d[40];
+
+			if (w->na || x == NULL || isnan(w->val) || isnan(x->val))
+				snprintf(d, sizeof(d), "-");
+			else if (x->val != 0)
+				snprintf(d, sizeof(d), "%+.4g (%+.1f %%)", w->val - x->val,
+					 100 * (w->val / x->val - 1));
+			else
+				snprintf(d, sizeof(d), "%+.4g", w->val - x->val);
+			printf("%-4s %-44s %-24s %-24s %-16s %-22s %-10s %-34s %s\n", w->id, w->what,
+			       w->model, x ? x->model : "(run failed)", d, w->target, w->tol, tr,
+			       w->na ? "n/a" : w->pass ? "pass" : "FAIL");
+		} else
+			printf("%-4s %-44s %-24s %-22s %-10s %-34s %s\n", w->id, w->what, w->model,
+			       w->target, w->tol, tr, w->pass ? "pass" : "FAIL");
+	}
+	if (v->na > 0)
+		printf("%d rows, %d failed, %d n/a (the %s tier has no fines)\n", v->rows,
+		       v->fails, v->na, v->tier->name);
+	else
+		printf("%d rows, %d failed\n", v->rows, v->fails);
+	printf("directions: %d of %d as the paper's\n", dirs_ok, dirs);
+	rc = v->fails ? 1 : 0;
+	free(v);
+	return rc;
 }
 
 /* "X,Y,Z" in mm into metres. */
