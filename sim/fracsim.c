@@ -6,7 +6,10 @@
  * verb's usage message is its row, and README.md's usage block holds the
  * same lines (tests/integration/test_usage.py compares them both ways). */
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
+#include <stddef.h>
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,6 +20,7 @@
 #include "scene.h"
 #include "plan.h"
 #include "tier.h"
+#include "calib.h"
 #include "err.h"
 #include "util.h"
 #include "serve.h"
@@ -883,6 +887,814 @@ cmd_validate(int argc, char **argv)
 	return rc;
 }
 
+/* ---- calibrate: the continuum tier's closures fitted to another tier ---- */
+
+#define CAL_MAX_RUNS 16
+
+/* The closures `calibrate` fits, as scene keys.  SCALE closures are ones a
+ * scene commonly sets for itself (v5's permeability for its finer mesh,
+ * v4's and v7's lambda): the fit moves them by one factor, so each scene
+ * keeps its own ratio to the root scene; the others are one value for
+ * every scene. */
+enum { CL_ABS, CL_SCALE };
+enum { LAW_EMB, LAW_KSTRESS, LAW_PACK, LAW_FINES };
+static const struct closure {
+	const char *sec, *key, *unit;
+	size_t off;
+	double si;              /* SI per unit */
+	int kind, law;
+} closures[] = {
+	{ "rock", "embedment_ref", "um", offsetof(struct scene, emb_ref), 1e-6, CL_ABS, LAW_EMB },
+	{ "rock", "stress_exponent", "", offsetof(struct scene, emb_n), 1, CL_ABS, LAW_EMB },
+	{ "rock", "modulus_exponent", "", offsetof(struct scene, emb_b), 1, CL_ABS, LAW_EMB },
+	{ "rock", "size_exponent", "", offsetof(struct scene, emb_m), 1, CL_ABS, LAW_EMB },
+	{ "proppant", "permeability", "D", offsetof(struct scene, k0), DARCY, CL_SCALE, LAW_KSTRESS },
+	{ "proppant", "compressibility", "1/MPa", offsetof(struct scene, alpha), 1e-6, CL_ABS,
+	  LAW_KSTRESS },
+	{ "proppant", "pack_modulus", "MPa", offsetof(struct scene, pack_modulus), 1e6, CL_ABS,
+	  LAW_PACK },
+	{ "fines", "filtration", "1/m", offsetof(struct scene, lambda), 1, CL_SCALE, LAW_FINES },
+	{ "fines", "bridging_gain", "", offsetof(struct scene, bridge_gain), 1, CL_ABS, LAW_FINES },
+	{ "fines", "strain_share", "", offsetof(struct scene, strain_share), 1, CL_ABS, LAW_FINES },
+	{ "fines", "detach_drag", "", offsetof(struct scene, detach_drag), 1, CL_ABS, LAW_FINES },
+	{ "fines", "detach_exponent", "", offsetof(struct scene, detach_exp), 1, CL_ABS, LAW_FINES },
+	{ "fines", "damage", "m3/kg", offsetof(struct scene, beta), 1, CL_SCALE, LAW_FINES },
+	{ "fines", "damage_drag_exponent", "", offsetof(struct scene, dmg_exp), 1, CL_ABS,
+	  LAW_FINES },
+};
+#define NCL (sizeof(closures) / sizeof(closures[0]))
+enum { CI_EMB_REF, CI_EMB_N, CI_EMB_B, CI_EMB_M, CI_K0, CI_ALPHA, CI_PACK, CI_LAMBDA,
+       CI_GAIN, CI_STRAIN, CI_NC, CI_NEXP, CI_BETA, CI_Q };
+
+static double *
+cl_field(struct scene *s, size_t i)
+{
+	return (double *)(void *)((char *)s + closures[i].off);
+}
+
+static double
+cl_get(const struct scene *s, size_t i)
+{
+	return *(const double *)(const void *)((const char *)s + closures[i].off);
+}
+
+static void
+fmt_val(size_t i, double v, char *buf, size_t n)
+{
+	const struct closure *cl = &closures[i];
+
+	snprintf(buf, n, "%.9g%s%s", v / cl->si, cl->unit[0] ? " " : "", cl->unit);
+}
+
+/* One scene and its run on the tier fitted to. */
+struct crun {
+	struct scene s;
+	const char *path;
+	struct plan_stage r[SCENE_MAX_STAGES];
+};
+
+struct cal {
+	const struct sim_tier_ops *from, *cont;
+	struct scene root;              /* the root base of the first scene */
+	char root_path[PATH_MAX];
+	struct crun *run;               /* nfit fitted runs, then the hold-out */
+	int nfit;
+	bool hold;
+	double val[NCL];                /* the closures, as the root scene's values */
+	bool fitted[NCL];
+	char src[NCL][192];             /* where each value comes from */
+	char names[512];                /* the fitted scenes' names, for the comments */
+	double kd;                      /* k0 grows as d50^kd (0: the continuum's law) */
+	bool kd_fitted;
+};
+
+/* Where closure i's value comes from (the comment above it in the file). */
+__attribute__((format(printf, 3, 4)))
+static void
+setsrc(struct cal *c, size_t i, const char *fmt, ...)
+{
+	va_list ap;
+
+	va_start(ap, fmt);
+	vsnprintf(c->src[i], sizeof(c->src[0]), fmt, ap);
+	va_end(ap);
+}
+
+/* Put the closures val[] into scene s (a copy of a run's scene).  A
+ * scene of another mesh that inherits the root's k0 (it never set its
+ * own) gets it scaled by (d50 / d50_root)^kd, the grain-size law the
+ * fitted tier showed; the file says so, the continuum has no such law. */
+static void
+cl_apply(struct scene *s, const struct cal *c, const double *val)
+{
+	const struct scene *root = &c->root;
+	bool own_k0 = s->k0 != root->k0;
+
+	for (size_t i = 0; i < NCL; i++) {
+		double r = cl_get(root, i);
+
+		if (closures[i].kind == CL_SCALE && r != 0)
+			*cl_field(s, i) = val[i] * (cl_get(s, i) / r);
+		else
+			*cl_field(s, i) = val[i];
+	}
+	if (!own_k0 && c->kd != 0)
+		s->k0 *= pow(s->d50 / root->d50, c->kd);
+}
+
+/* The continuum tier on scene s with the closures val[]; r gets the stages. */
+static int
+cal_continuum(const struct cal *c, const struct scene *s0, const double *val,
+	      struct plan_stage *r)
+{
+	struct scene s = *s0;
+	struct plan p;
+	char err[FR_ERRLEN] = "";
+
+	cl_apply(&s, c, val);
+	if (scene_validate(&s, err, sizeof(err)) < 0)
+		return FR_ERANGE;
+	plan_make(&p, &s);
+	return plan_run(&s, &p, c->cont, r, NULL, err, sizeof(err));
+}
+
+/* The relative differences the agreement is judged on, stage by stage:
+ * width, embedment (below 1 um as 1 um), permeability and conductivity,
+ * and where fines arrived the retained share, the loss and the front
+ * (below 0.05 as 0.05).  Returns the largest, with where in *what. */
+static double
+rel(double c, double t, double floor)
+{
+	return (c - t) / fmax(fabs(t), floor);
+}
+
+static double
+cal_compare(const struct crun *t, const struct plan_stage *c, bool fines, char *what,
+	    size_t n)
+{
+	double worst = 0.0;
+
+	snprintf(what, n, "-");
+	for (int i = 0; i < t->s.sched.n; i++) {
+		const struct cell_obs *a = &t->r[i].obs, *b = &c[i].obs;
+		double d[7] = {
+			rel(b->width, a->width, 1e-9), rel(b->embed, a->embed, 1e-6),
+			rel(b->k_eff, a->k_eff, 1e-30),
+			a->conductivity > 0 ? rel(b->conductivity, a->conductivity, 1e-30) : 0,
+			0, 0, 0 };
+		static const char *const q[7] = { "width", "embedment", "permeability",
+			"conductivity", "retained share", "loss", "front" };
+
+		if (fines && a->m_in > 0) {
+			d[4] = rel(b->m_ret / b->m_in, a->m_ret / a->m_in, 0.05);
+			d[5] = rel(c[i].loss, t->r[i].loss, 0.05);
+			d[6] = rel(b->front / t->s.length, a->front / t->s.length, 0.05);
+		}
+		for (int k = 0; k < 7; k++)
+			if (fabs(d[k]) > worst) {
+				worst = fabs(d[k]);
+				snprintf(what, n, "stage %d %s %+.2f %%", i + 1, q[k], 100 * d[k]);
+			}
+	}
+	return worst;
+}
+
+static const char *
+base_name(const char *p)
+{
+	const char *s = strrchr(p, '/');
+
+	return s ? s + 1 : p;
+}
+
+/* The embedment law on logs: every stage that embeds, its largest
+ * effective stress, modulus and grain size over the law's references. */
+static void
+fit_embedment(struct cal *c)
+{
+	size_t n = 0, cap = (size_t)c->nfit * SCENE_MAX_STAGES;
+	double *y = calloc(cap, sizeof(double)), *u = calloc(cap * 3, sizeof(double));
+	double prior[3] = { c->root.emb_n, c->root.emb_b, c->root.emb_m }, dref, e[3], rms;
+	bool fit[3];
+	int rc;
+
+	for (int k = 0; y != NULL && u != NULL && k < c->nfit; k++) {
+		const struct scene *s = &c->run[k].s;
+
+		for (int i = 0; i < s->sched.n; i++) {
+			const struct cell_obs *o = &c->run[k].r[i].obs;
+
+			if (!(o->embed > 1e-9) || !(o->max_stress > 0))
+				continue;
+			y[n] = o->embed;
+			u[n * 3] = o->max_stress / s->emb_stress_ref;
+			u[n * 3 + 1] = s->modulus / s->emb_modulus_ref;
+			u[n * 3 + 2] = s->emb_size_ref / s->d50;
+			n++;
+		}
+	}
+	rc = n >= 2 ? calib_powerlaw(y, u, n, 3, prior, &dref, e, fit, &rms) : FR_EINVAL;
+	free(y);
+	free(u);
+	if (rc < 0) {
+		for (int j = 0; j < 4; j++)
+			setsrc(c, CI_EMB_REF + j, "kept from %s: the %s "
+				 "runs give %zu stages with embedment, too few for the law",
+				 base_name(c->root_path), c->from->name, n);
+		return;
+	}
+	c->val[CI_EMB_REF] = dref;
+	c->fitted[CI_EMB_REF] = true;
+	setsrc(c, CI_EMB_REF, "fitted to %s runs of %s: %zu stages, "
+		 "least squares on logs, residual %.2g %% rms", c->from->name, c->names, n,
+		 100 * rms);
+	for (int j = 0; j < 3; j++) {
+		static const char *const what[3] = { "stress", "modulus", "grain size" };
+
+		c->val[CI_EMB_N + j] = e[j];
+		c->fitted[CI_EMB_N + j] = fit[j];
+		if (fit[j])
+			setsrc(c, CI_EMB_N + j, "fitted with "
+				 "embedment_ref (same %zu stages, residual %.2g %%)", n, 100 * rms);
+		else
+			setsrc(c, CI_EMB_N + j, "kept from %s: one %s "
+				 "in every run, the exponent is not determined", base_name(c->root_path),
+				 what[j]);
+	}
+}
+
+/* k = k0 exp(alpha s') on logs, every stage, each scene's k over its own
+ * k0 (the fit is then one factor on every scene's k0). */
+static void
+fit_kstress(struct cal *c)
+{
+	size_t n = 0, cap = (size_t)c->nfit * SCENE_MAX_STAGES;
+	double *ly = calloc(cap, sizeof(double)), *x = calloc(cap * 2, sizeof(double));
+	double lnf, e[2], rms, prior[2] = { c->root.alpha, 0.0 };
+	bool fit[2] = { false, false };
+	int rc;
+
+	for (int k = 0; ly != NULL && x != NULL && k < c->nfit; k++) {
+		const struct scene *s = &c->run[k].s;
+
+		for (int i = 0; i < s->sched.n; i++) {
+			const struct cell_obs *o = &c->run[k].r[i].obs;
+
+			if (!(o->k_clean > 0))
+				continue;
+			ly[n] = log(o->k_clean / s->k0);
+			x[n * 2] = fmax(o->eff_stress, 0.0);
+			/* a scene that inherits the root's k0 for another mesh
+			 * shows the grain-size law; one that sets its own k0 has
+			 * it in its k0 already */
+			x[n * 2 + 1] = s->k0 == c->root.k0 ? log(s->d50 / c->root.d50) : 0.0;
+			n++;
+		}
+	}
+	rc = n >= 1 ? calib_powerlaw_ex(ly, x, n, 2, prior, &lnf, e, fit, &rms) : FR_EINVAL;
+	free(ly);
+	free(x);
+	if (rc < 0) {
+		setsrc(c, CI_K0, "kept from %s: no permeability in "
+			 "the runs", base_name(c->root_path));
+		setsrc(c, CI_ALPHA, "%s", c->src[CI_K0]);
+		return;
+	}
+	c->val[CI_K0] = c->root.k0 * exp(lnf);
+	c->fitted[CI_K0] = true;
+	setsrc(c, CI_K0, "fitted to %s runs of %s: clean "
+		 "permeability of %zu stages, least squares on logs, residual %.2g %% rms "
+		 "(a scene with its own k0 moves by the same factor, %.4g)", c->from->name,
+		 c->names, n, 100 * rms, exp(lnf));
+	c->val[CI_ALPHA] = e[0];
+	c->fitted[CI_ALPHA] = fit[0];
+	c->kd = e[1];
+	c->kd_fitted = fit[1];
+	if (fit[0])
+		setsrc(c, CI_ALPHA, "fitted with the permeability "
+			 "(same %zu stages, residual %.2g %%)", n, 100 * rms);
+	else
+		setsrc(c, CI_ALPHA, "kept from %s: one stress in "
+			 "every run", base_name(c->root_path));
+}
+
+/* The pack strain eps = ((1 - f_p) s' + f_p s'_max) / E_pack, a line
+ * through the origin. */
+static void
+fit_pack(struct cal *c)
+{
+	size_t n = 0, cap = (size_t)c->nfit * SCENE_MAX_STAGES;
+	double *A = calloc(cap, sizeof(double)), *y = calloc(cap, sizeof(double)), inv = 0, rms;
+	double ss = 0;
+	int rc;
+
+	for (int k = 0; A != NULL && y != NULL && k < c->nfit; k++) {
+		const struct scene *s = &c->run[k].s;
+
+		for (int i = 0; i < s->sched.n; i++) {
+			const struct cell_obs *o = &c->run[k].r[i].obs;
+			double x = (1 - s->plastic_fraction) * fmax(o->eff_stress, 0)
+				   + s->plastic_fraction * fmax(o->max_stress, 0);
+
+			if (!(x > 0))
+				continue;
+			A[n] = x;
+			y[n] = o->strain;
+			ss += o->strain * o->strain;
+			n++;
+		}
+	}
+	rc = n >= 1 ? calib_lsq(A, y, n, 1, &inv, &rms) : FR_EINVAL;
+	free(A);
+	free(y);
+	if (rc < 0 || !(inv > 0)) {
+		setsrc(c, CI_PACK, "kept from %s: the runs give no "
+			 "compaction under load", base_name(c->root_path));
+		return;
+	}
+	c->val[CI_PACK] = 1.0 / inv;
+	c->fitted[CI_PACK] = true;
+	setsrc(c, CI_PACK, "fitted to %s runs of %s: pack strain "
+		 "of %zu loaded stages, least squares through 0, residual %.2g %% of the rms "
+		 "strain", c->from->name, c->names, n, 100 * rms / sqrt(ss / (double)n));
+}
+
+/* ---- the fines closures: Levenberg-Marquardt on the continuum tier ---- */
+
+enum { TR_LOG, TR_LOGIT, TR_RAW };
+
+struct fctx {
+	struct cal *c;
+	size_t np, idx[CALIB_MAX_P];
+	int tr[CALIB_MAX_P];
+	size_t nr;
+	struct plan_stage *r;   /* work: one run's stages */
+};
+
+static double
+untransform(int tr, double p)
+{
+	return tr == TR_LOG ? exp(p) : tr == TR_LOGIT ? 1.0 / (1.0 + exp(-p)) : p;
+}
+
+/* Residuals: each fines stage's retained share, loss and front, the
+ * continuum's against the tier's (relative, floored at 0.05). */
+static int
+fines_resid(void *ctx, const double *p, double *res)
+{
+	struct fctx *f = ctx;
+	struct cal *c = f->c;
+	double val[NCL];
+	size_t k = 0;
+
+	memcpy(val, c->val, sizeof(val));
+	for (size_t j = 0; j < f->np; j++)
+		val[f->idx[j]] = untransform(f->tr[j], p[j]);
+	for (int q = 0; q < c->nfit; q++) {
+		const struct crun *t = &c->run[q];
+		int rc = cal_continuum(c, &t->s, val, f->r);
+
+		for (int i = 0; i < t->s.sched.n; i++) {
+			const struct cell_obs *a = &t->r[i].obs, *b = &f->r[i].obs;
+
+			if (!(a->m_in > 0))
+				continue;
+			if (rc < 0) {
+				/* closures the scene refuses: a wall, not an error */
+				res[k++] = 1e3;
+				res[k++] = 1e3;
+				res[k++] = 1e3;
+				continue;
+			}
+			res[k++] = rel(b->m_ret / b->m_in, a->m_ret / a->m_in, 0.05);
+			res[k++] = rel(f->r[i].loss, t->r[i].loss, 0.05);
+			res[k++] = rel(b->front / t->s.length, a->front / t->s.length, 0.05);
+		}
+	}
+	return 0;
+}
+
+/* Above this variance inflation a closure is not determined by the runs
+ * apart from the others: it is held at the root's value and the rest
+ * refitted (a VIF of 100 is a standard error ten times the one it would
+ * have alone). */
+#define VIF_MAX 100.0
+
+static double
+transform(int tr, double v)
+{
+	if (tr == TR_LOGIT) {
+		v = fmin(fmax(v, 1e-6), 1 - 1e-6);
+		return log(v / (1 - v));
+	}
+	return tr == TR_RAW ? v : log(fmax(v, 1e-6));
+}
+
+static void
+fit_fines(struct cal *c)
+{
+	struct fctx f = { .c = c };
+	double p[CALIB_MAX_P], h[CALIB_MAX_P];
+	struct calib_lm_result res;
+	bool detach = c->root.detach_drag < 1e20, held[NCL] = { false };
+	size_t want = 0;
+	int rc = 0;
+
+	for (size_t i = CI_LAMBDA; i <= CI_Q; i++) {
+		if (!c->from->fines) {
+			setsrc(c, i, "kept from %s: the %s tier transports no fines",
+			       base_name(c->root_path), c->from->name);
+			held[i] = true;
+			continue;
+		}
+		/* the attachment law is off (capture as Table 1) unless the root
+		 * scene turns it on: its three knobs are then not in the model */
+		if (!detach && (i == CI_STRAIN || i == CI_NC || i == CI_NEXP)) {
+			setsrc(c, i, "kept from %s: the drag-dependent capture is off there",
+			       base_name(c->root_path));
+			held[i] = true;
+			continue;
+		}
+		want++;
+	}
+	for (int q = 0; q < c->nfit; q++)
+		for (int i = 0; i < c->run[q].s.sched.n; i++)
+			f.nr += 3 * (c->run[q].r[i].obs.m_in > 0);
+	if (want == 0)
+		return;
+	if (f.nr < 3) {
+		for (size_t i = CI_LAMBDA; i <= CI_Q; i++)
+			if (!held[i])
+				setsrc(c, i, "kept from %s: no fines arrive in the %s runs",
+				       base_name(c->root_path), c->from->name);
+		return;
+	}
+	f.r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
+	if (f.r == NULL)
+		return;
+	for (;;) {
+		size_t worst = 0;
+		double wv = 0;
+
+		f.np = 0;
+		for (size_t i = CI_LAMBDA; i <= CI_Q; i++) {
+			if (held[i])
+				continue;
+			c->val[i] = cl_get(&c->root, i);
+			f.idx[f.np] = i;
+			f.tr[f.np] = i == CI_STRAIN ? TR_LOGIT : i == CI_Q ? TR_RAW : TR_LOG;
+			p[f.np] = transform(f.tr[f.np], c->val[i]);
+			h[f.np] = 1e-4;
+			f.np++;
+		}
+		if (f.np == 0 || f.nr < f.np)
+			break;
+		rc = calib_lm(fines_resid, &f, f.np, f.nr, p, h, 60, 1e-10, &res);
+		if (rc < 0)
+			break;
+		for (size_t j = 0; j < f.np; j++)
+			if (res.fitted[j] && !(res.vif[j] <= wv)) {
+				wv = res.vif[j];
+				worst = j;
+			}
+		if (!(wv > VIF_MAX))
+			break;
+		held[f.idx[worst]] = true;
+		setsrc(c, f.idx[worst], "kept from %s: the %s runs of %s determine it only "
+		       "together with the other fines closures (variance inflation %.3g)",
+		       base_name(c->root_path), c->from->name, c->names, wv);
+	}
+	free(f.r);
+	for (size_t j = 0; j < f.np; j++) {
+		size_t i = f.idx[j];
+
+		if (rc < 0 || f.nr < f.np) {
+			c->val[i] = cl_get(&c->root, i);
+			if (rc < 0)
+				setsrc(c, i, "kept from %s: the fit failed (%s)",
+				       base_name(c->root_path), fr_strerror(rc));
+			else
+				setsrc(c, i, "kept from %s: %zu fines stages, too few for the "
+				       "closures", base_name(c->root_path), f.nr / 3);
+			continue;
+		}
+		c->val[i] = untransform(f.tr[j], p[j]);
+		c->fitted[i] = res.fitted[j];
+		if (res.fitted[j])
+			setsrc(c, i, "fitted to %s runs of %s: retained share, loss and front "
+			       "of %zu fines stages, Levenberg-Marquardt on the continuum tier, "
+			       "residual %.2g %% rms, variance inflation %.3g", c->from->name,
+			       c->names, f.nr / 3, 100 * sqrt(res.cost / (double)f.nr), res.vif[j]);
+		else
+			setsrc(c, i, "kept from %s: the runs do not see it",
+			       base_name(c->root_path));
+	}
+}
+
+/* A law's fitted closures must make scenes the continuum accepts (the
+ * root and every run's): if not, they are kept from the root, and the
+ * source says what the tier gave and why it was refused. */
+static void
+cal_admit(struct cal *c, int law)
+{
+	char err[FR_ERRLEN] = "", got[256] = "";
+	int bad = 0;
+
+	for (int k = -1; k < c->nfit + (c->hold ? 1 : 0) && !bad; k++) {
+		struct scene s = k < 0 ? c->root : c->run[k].s;
+
+		cl_apply(&s, c, c->val);
+		bad = scene_validate(&s, err, sizeof(err)) < 0;
+	}
+	if (!bad)
+		return;
+	for (size_t i = 0; i < NCL; i++) {
+		char v[64];
+		size_t l = strlen(got);
+
+		if (closures[i].law != law || !c->fitted[i])
+			continue;
+		fmt_val(i, c->val[i], v, sizeof(v));
+		snprintf(got + l, sizeof(got) - l, "%s%s %s", l ? ", " : "", closures[i].key, v);
+	}
+	for (size_t i = 0; i < NCL; i++) {
+		if (closures[i].law != law)
+			continue;
+		c->val[i] = cl_get(&c->root, i);
+		if (c->fitted[i])
+			setsrc(c, i, "kept from %s: the %s runs give %s, which the continuum "
+			       "tier refuses (%s)", base_name(c->root_path), c->from->name, got, err);
+		c->fitted[i] = false;
+	}
+}
+
+/* The root base of a scene: follow [scene] base to the file that has
+ * none (at most 8 levels; scene.c refuses deeper). */
+static int
+root_of(const char *path, char *out, size_t n, struct scene *root)
+{
+	char cur[PATH_MAX], err[FR_ERRLEN] = "";
+
+	snprintf(cur, sizeof(cur), "%s", path);
+	for (int depth = 0; depth < 8; depth++) {
+		const char *slash;
+
+		if (load_scene(root, cur, err, sizeof(err)) < 0)
+			return FR_EIO;
+		if (root->base[0] == '\0') {
+			char wd[PATH_MAX];
+
+			/* absolute, so the written scene finds it from anywhere */
+			if (cur[0] == '/')
+				wd[0] = '\0';
+			else if (getcwd(wd, sizeof(wd)) == NULL)
+				return FR_EIO;
+			if ((size_t)snprintf(out, n, "%s%s%s", wd, wd[0] ? "/" : "", cur) >= n)
+				return FR_ERANGE;
+			return 0;
+		}
+		slash = strrchr(cur, '/');
+		if (root->base[0] == '/')
+			snprintf(cur, sizeof(cur), "%s", root->base);
+		else {
+			char b[PATH_MAX];
+
+			snprintf(b, sizeof(b), "%.*s%s", slash ? (int)(slash - cur + 1) : 0, cur,
+				 root->base);
+			snprintf(cur, sizeof(cur), "%s", b);
+		}
+	}
+	return FR_ERANGE;
+}
+
+/* The scene file: the root as base, every closure with its source. */
+static int
+cal_write(const struct cal *c, FILE *fp, const char *out)
+{
+	const char *sec = "";
+
+	fprintf(fp, "; %s -- the continuum tier's closures fitted to %s runs (fracsim "
+		"calibrate --from %s)\n; fitted to: %s", base_name(out), c->from->name,
+		c->from->name, c->names);
+	if (c->hold)
+		fprintf(fp, "; held out: %s", base_name(c->run[c->nfit].path));
+	fprintf(fp, "\n; Every other key is the base's.  Each value below says where it "
+		"comes from.\n\n[scene]\nbase = %s\n", c->root_path);
+	for (size_t i = 0; i < NCL; i++) {
+		char v[64];
+
+		if (strcmp(sec, closures[i].sec) != 0) {
+			sec = closures[i].sec;
+			fprintf(fp, "\n[%s]\n", sec);
+		}
+		fmt_val(i, c->val[i], v, sizeof(v));
+		fprintf(fp, "; %s\n%s = %s\n", c->src[i], closures[i].key, v);
+		if (i == CI_K0 && c->kd_fitted)
+			fprintf(fp, "; The %s runs of other meshes give k0 growing as d50^%.4g "
+				"(Kozeny-Carman: 2).  The continuum tier has no such law: a scene of "
+				"another mesh based on this one must set its own permeability, this "
+				"value times (d50 / %.4g um)^%.4g.\n", c->from->name, c->kd,
+				c->root.d50 * 1e6, c->kd);
+	}
+	return ferror(fp) ? FR_EIO : 0;
+}
+
+/* Run every scene on the tier fitted to. */
+static int
+cal_run_tier(struct cal *c)
+{
+	int n = c->nfit + (c->hold ? 1 : 0);
+
+	for (int k = 0; k < n; k++) {
+		struct plan p;
+		char err[FR_ERRLEN] = "";
+		double t0 = fr_mono_s();
+
+		plan_make(&p, &c->run[k].s);
+		if (plan_run(&c->run[k].s, &p, c->from, c->run[k].r, NULL, err, sizeof(err)) < 0) {
+			fprintf(stderr, "fracsim: calibrate: %s on the %s tier: %s\n", c->run[k].path,
+				c->from->name, err);
+			return FR_EINVAL;
+		}
+		fprintf(stderr, "fracsim: calibrate: %s on the %s tier: %.1f s\n",
+			c->run[k].path, c->from->name, fr_mono_s() - t0);
+	}
+	return 0;
+}
+
+/* The fitted knobs of the root scene (its departures from the defaults
+ * among the closures): does the tier fitted to explain them? */
+static void
+cal_knobs(const struct cal *c)
+{
+	struct scene d;
+
+	scene_defaults(&d);
+	printf("%s's fitted knobs against the %s runs:\n", base_name(c->root_path),
+	       c->from->name);
+	for (size_t i = 0; i < NCL; i++) {
+		double r = cl_get(&c->root, i), def = cl_get(&d, i);
+		char a[64], b[64];
+
+		if (fabs(r - def) <= 1e-9 * fabs(def))
+			continue;
+		fmt_val(i, r, a, sizeof(a));
+		fmt_val(i, c->val[i], b, sizeof(b));
+		if (!c->fitted[i])
+			printf("  %s.%s = %s: still fitted (the %s runs do not determine it)\n",
+			       closures[i].sec, closures[i].key, a, c->from->name);
+		else
+			printf("  %s.%s = %s: the %s runs give %s (%+.1f %%): %s\n", closures[i].sec,
+			       closures[i].key, a, c->from->name, b, 100 * (c->val[i] / r - 1),
+			       fabs(c->val[i] / r - 1) <= 0.10 ? "explained (within 10 %)"
+			       : "not explained, still fitted");
+	}
+}
+
+static int
+cmd_calibrate(int argc, char **argv)
+{
+	struct cal c = { 0 };
+	const char *out = NULL, *hold = NULL, *paths[CAL_MAX_RUNS];
+	char err[FR_ERRLEN] = "", tmp[PATH_MAX + 16];
+	int np = 0, fd = -1, rc = 1, bad = 0;
+	FILE *fp = NULL;
+	struct scene back;
+
+	for (int i = 0; i < argc; i++) {
+		if (strcmp(argv[i], "--from") == 0 && i + 1 < argc) {
+			if (sim_tier_lookup(argv[++i], &c.from, err, sizeof(err)) < 0) {
+				fprintf(stderr, "fracsim: calibrate --from: %s\n", err);
+				return 2;
+			}
+		} else if (strcmp(argv[i], "--hold-out") == 0 && i + 1 < argc)
+			hold = argv[++i];
+		else if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
+			out = argv[++i];
+		else if (argv[i][0] == '-' || np == CAL_MAX_RUNS - 1) {
+			verb_usage(stderr, "calibrate");
+			return 2;
+		} else
+			paths[np++] = argv[i];
+	}
+	if (c.from == NULL || out == NULL || np == 0) {
+		verb_usage(stderr, "calibrate");
+		return 2;
+	}
+	c.cont = sim_tier_find("continuum");
+	if (c.cont == NULL) {
+		fprintf(stderr, "fracsim: calibrate: no continuum tier to fit\n");
+		return 1;
+	}
+	/* the output first: a temporary file beside it, renamed over it at the
+	 * end, so a failure leaves no partial file and an unwritable path is
+	 * known before any run */
+	snprintf(tmp, sizeof(tmp), "%s.XXXXXX", out);
+	if ((fd = mkstemp(tmp)) < 0 || (fp = fdopen(fd, "w")) == NULL) {
+		fprintf(stderr, "fracsim: calibrate --out %s: %s (expected a writable path)\n",
+			out, strerror(errno));
+		if (fd >= 0) {
+			close(fd);
+			unlink(tmp);
+		}
+		return 1;
+	}
+	c.run = calloc((size_t)np + 1, sizeof(struct crun));
+	if (c.run == NULL)
+		goto out;
+	c.nfit = np;
+	c.hold = hold != NULL;
+	for (int k = 0; k < np + (c.hold ? 1 : 0); k++) {
+		c.run[k].path = k < np ? paths[k] : hold;
+		if (load_scene(&c.run[k].s, c.run[k].path, err, sizeof(err)) < 0)
+			goto out;
+		if (k < np) {
+			size_t l = strlen(c.names);
+
+			snprintf(c.names + l, sizeof(c.names) - l, "%s%s", k ? ", " : "",
+				 base_name(paths[k]));
+		}
+	}
+	if (root_of(paths[0], c.root_path, sizeof(((struct scene *)0)->base), &c.root) < 0) {
+		fprintf(stderr, "fracsim: calibrate: %s: its root scene's path is too long for "
+			"[scene] base (%zu characters)\n", paths[0], sizeof(((struct scene *)0)->base) - 1);
+		goto out;
+	}
+	for (size_t i = 0; i < NCL; i++)
+		c.val[i] = cl_get(&c.root, i);
+	if (cal_run_tier(&c) < 0)
+		goto out;
+	fit_embedment(&c);
+	cal_admit(&c, LAW_EMB);
+	fit_kstress(&c);
+	cal_admit(&c, LAW_KSTRESS);
+	fit_pack(&c);
+	cal_admit(&c, LAW_PACK);
+	fit_fines(&c);
+	cal_admit(&c, LAW_FINES);
+	if (cal_write(&c, fp, out) < 0 || fflush(fp) != 0 || fsync(fd) != 0) {
+		fprintf(stderr, "fracsim: calibrate --out %s: %s\n", out, strerror(errno));
+		goto out;
+	}
+	/* what was written must load, and the check below runs what it says */
+	if (scene_load(&back, tmp, err, sizeof(err)) < 0) {
+		fprintf(stderr, "fracsim: calibrate: the written scene does not load: %s\n", err);
+		goto out;
+	}
+	for (size_t i = 0; i < NCL; i++)
+		c.val[i] = cl_get(&back, i);
+	printf("fracsim calibrate: the continuum tier's closures fitted to %s runs of %s\n",
+	       c.from->name, c.names);
+	printf("%-32s %-16s %-16s %s\n", "closure", base_name(c.root_path), "fitted", "source");
+	for (size_t i = 0; i < NCL; i++) {
+		char a[64], b[64], k[64];
+
+		fmt_val(i, cl_get(&c.root, i), a, sizeof(a));
+		fmt_val(i, c.val[i], b, sizeof(b));
+		snprintf(k, sizeof(k), "%s.%s", closures[i].sec, closures[i].key);
+		printf("%-32s %-16s %-16s %s\n", k, a, b, c.fitted[i] ? "fitted" : "kept");
+	}
+	printf("agreement: the continuum tier with these closures against the %s runs "
+	       "(largest relative difference)\n", c.from->name);
+	for (int k = 0; k < np + (c.hold ? 1 : 0); k++) {
+		struct plan_stage r[SCENE_MAX_STAGES];
+		double tol = k < np ? 0.05 : 0.10, w;
+		char what[96];
+
+		if (cal_continuum(&c, &c.run[k].s, c.val, r) < 0) {
+			fprintf(stderr, "fracsim: calibrate: %s: the continuum tier refuses the "
+				"fitted closures\n", c.run[k].path);
+			goto out;
+		}
+		w = cal_compare(&c.run[k], r, c.from->fines, what, sizeof(what));
+		printf("  %-9s %-28s %6.2f %%  (%s)  tolerance %.0f %%: %s\n",
+		       k < np ? "fitted" : "held out", base_name(c.run[k].path), 100 * w, what,
+		       100 * tol, w <= tol ? "pass" : "MISS");
+		bad += w > tol;
+	}
+	cal_knobs(&c);
+	if (fclose(fp) != 0) {
+		fp = NULL;
+		fprintf(stderr, "fracsim: calibrate --out %s: %s\n", out, strerror(errno));
+		goto out;
+	}
+	fp = NULL;
+	if (rename(tmp, out) != 0) {
+		fprintf(stderr, "fracsim: calibrate --out %s: %s\n", out, strerror(errno));
+		goto out;
+	}
+	tmp[0] = '\0';
+	printf("wrote %s%s\n", out, bad ? " (it misses the agreement above)" : "");
+	rc = bad ? 1 : 0;
+out:
+	if (fp != NULL)
+		fclose(fp);
+	if (tmp[0] != '\0')
+		unlink(tmp);
+	free(c.run);
+	return rc;
+}
+
 /* "X,Y,Z" in mm into metres. */
 static int
 parse_box_mm(const char *v, double box[3])
@@ -1220,6 +2032,9 @@ static const struct verb verbs[] = {
 	  "run a scene's schedule: per stage conductivity, width, embedment, fines", cmd_run },
 	{ "validate", "[--fidelity TIER] [--scenes DIR]",
 	  "check the calibration against the paper's figures", cmd_validate },
+	{ "calibrate", "--from TIER SCENE... [--hold-out SCENE] --out FILE",
+	  "fit the continuum tier's closures to another tier's runs; write them as a scene",
+	  cmd_calibrate },
 	{ "sweep", "SCENE --vary KEY=v1,v2,... [--vary ...] [--stages | --profile] [--csv] [--fidelity TIER]",
 	  "run every combination of the values, one CSV row each", cmd_sweep },
 	{ "serve", "[--listen 127.0.0.1:1502] [--scene SCENE] [--speed N] [--faults FILE] "

@@ -247,7 +247,7 @@ calib_lm(calib_resid_fn f, void *ctx, size_t np, size_t nr, double *p,
 	double *r = NULL, *rt = NULL, *J = NULL;
 	double pt[CALIB_MAX_P], H[CALIB_MAX_P * CALIB_MAX_P], M[CALIB_MAX_P * CALIB_MAX_P];
 	double g[CALIB_MAX_P], d[CALIB_MAX_P], cost, mu = 1e-3;
-	bool free_p[CALIB_MAX_P] = { false };
+	bool free_p[CALIB_MAX_P] = { false }, have_h = false;
 	size_t idx[CALIB_MAX_P], m = 0;
 	struct calib_lm_result out = { 0 };
 	int rc = 0, it;
@@ -268,7 +268,7 @@ calib_lm(calib_resid_fn f, void *ctx, size_t np, size_t nr, double *p,
 	if ((rc = f(ctx, p, r)) < 0)
 		goto out;
 	cost = out.cost0 = sumsq(r, nr);
-	for (it = 0; it < max_iter && cost > 1e-30; it++) {
+	for (it = 0; it < max_iter; it++) {
 		double big = 0.0, prev = cost;
 		bool moved = false;
 
@@ -311,6 +311,9 @@ calib_lm(calib_resid_fn f, void *ctx, size_t np, size_t nr, double *p,
 				H[a * m + b] = H[b * m + a] = t;
 			}
 		}
+		have_h = true;
+		if (cost <= 1e-30)
+			break;  /* exact already: the Jacobian was still wanted */
 		for (int tries = 0; tries < 30 && !moved; tries++) {
 			double ct;
 
@@ -344,8 +347,23 @@ calib_lm(calib_resid_fn f, void *ctx, size_t np, size_t nr, double *p,
 	}
 	out.iterations = it;
 	out.cost = cost;
-	for (size_t j = 0; j < np; j++)
+	for (size_t j = 0; j < np; j++) {
 		out.fitted[j] = m > 0 && free_p[j];
+		out.vif[j] = NAN;
+	}
+	/* the variance inflation of each fitted parameter, H_jj (H^-1)_jj from
+	 * the last Gauss-Newton matrix: 1 when the runs see it apart from the
+	 * others, large when only a combination with others is determined */
+	for (size_t a = 0; have_h && a < m; a++) {
+		memcpy(M, H, m * m * sizeof(double));
+		/* a ridge of 1e-10 keeps an exactly dependent pair from hiding
+		 * the others' verdicts: the pair's inflation is then ~1e10 */
+		for (size_t k = 0; k < m; k++)
+			M[k * m + k] *= 1.0 + 1e-10;
+		memset(d, 0, sizeof(d));
+		d[a] = 1.0;
+		out.vif[idx[a]] = chol_solve(M, d, m) < 0 ? INFINITY : H[a * m + a] * d[a];
+	}
 	if (res != NULL)
 		*res = out;
 out:

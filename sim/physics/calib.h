@@ -65,13 +65,18 @@ struct calib_lm_result {
 	double cost;            /* sum of r^2 at the answer */
 	double cost0;           /* at the start */
 	bool fitted[CALIB_MAX_P];
+	/* variance inflation of each fitted parameter (NAN when held): 1 when
+	 * the residuals determine it apart from the others, >> 1 (INFINITY)
+	 * when they determine only a combination of it with others */
+	double vif[CALIB_MAX_P];
 };
 
 /* Minimise sum r^2 over p (in place: the start in, the answer out).  h[j]
  * is the forward-difference step of p[j] (> 0).  Stops when a step changes
  * the cost by less than tol relative (or 1e-30 absolute), or after
- * max_iter iterations (the answer so far is kept: not an error).  res may
- * be NULL. */
+ * max_iter iterations (the answer so far is kept: not an error); a start
+ * that is exact (cost below 1e-30) is kept, with its Jacobian's verdicts.
+ * res may be NULL. */
 int calib_lm(calib_resid_fn f, void *ctx, size_t np, size_t nr, double *p,
 	     const double *h, int max_iter, double tol,
 	     struct calib_lm_result *res);

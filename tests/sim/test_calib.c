@@ -203,8 +203,41 @@ test_lm_capture(void **state)
 	for (int j = 0; j < 4; j++) {
 		assert_true(res.fitted[j]);
 		assert_true(fabs(q[j] - truth[j]) < 1e-6);
+		assert_true(res.vif[j] >= 1.0 - 1e-9 && isfinite(res.vif[j]));
 	}
 	assert_true(res.cost < 1e-16 && res.cost < res.cost0);
+}
+
+/* Only the sum of two parameters is seen: both are moved, but their
+ * variance inflation says the runs do not tell them apart; a third, seen
+ * in the last residual only, has the inflation of its column's overlap
+ * with the first two's, 1 / (1 - 6^2 / 91) = 91/55.  From an exact start nothing
+ * moves and the verdicts are the same. */
+static int
+sum_resid(void *ctx, const double *q, double *r)
+{
+	(void)ctx;
+	for (int i = 0; i < 6; i++)
+		r[i] = (q[0] + q[1]) * (i + 1) - 3.0 * (i + 1) + (i == 5 ? q[2] - 1.0 : 0.0);
+	return 0;
+}
+
+static void
+test_lm_degenerate(void **state)
+{
+	double q[3] = { 0.5, 0.5, 0.0 }, exact[3] = { 1.0, 2.0, 1.0 };
+	const double h[3] = { 1e-6, 1e-6, 1e-6 };
+	struct calib_lm_result res;
+
+	(void)state;
+	assert_int_equal(calib_lm(sum_resid, NULL, 3, 6, q, h, 100, 1e-14, &res), 0);
+	assert_true(fabs(q[0] + q[1] - 3.0) < 1e-6 && fabs(q[2] - 1.0) < 1e-6);
+	assert_true(res.vif[0] > 1e6 && res.vif[1] > 1e6);
+	assert_true(fabs(res.vif[2] - 91.0 / 55.0) < 1e-3);
+	assert_int_equal(calib_lm(sum_resid, NULL, 3, 6, exact, h, 100, 1e-14, &res), 0);
+	assert_true(exact[0] == 1.0 && exact[1] == 2.0 && exact[2] == 1.0);
+	assert_true(res.fitted[0] && res.fitted[1] && res.fitted[2]);
+	assert_true(res.vif[0] > 1e6 && fabs(res.vif[2] - 91.0 / 55.0) < 1e-3);
 }
 
 /* A parameter the residuals do not see is held at its start, flagged. */
@@ -255,6 +288,7 @@ main(void)
 		cmocka_unit_test(test_exponential_law),
 		cmocka_unit_test(test_lm_capture),
 		cmocka_unit_test(test_lm_blind_and_errors),
+		cmocka_unit_test(test_lm_degenerate),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
