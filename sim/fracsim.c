@@ -1028,34 +1028,48 @@ rel(double c, double t, double floor)
 	return (c - t) / fmax(fabs(t), floor);
 }
 
+#define NQ 8
+
 static double
 cal_compare(const struct crun *t, const struct plan_stage *c, bool fines, char *what,
-	    size_t n)
+	    size_t n, char *by, size_t nby)
 {
-	double worst = 0.0;
+	static const char *const q[NQ] = { "width", "embedment", "clean permeability",
+		"permeability", "conductivity", "retained share", "loss", "front" };
+	double worst = 0.0, qmax[NQ] = { 0 };
+	bool seen[NQ] = { false };
+	size_t l = 0;
 
 	snprintf(what, n, "-");
 	for (int i = 0; i < t->s.sched.n; i++) {
 		const struct cell_obs *a = &t->r[i].obs, *b = &c[i].obs;
-		double d[7] = {
+		bool flow = a->conductivity > 0, fs = fines && a->m_in > 0;
+		double d[NQ] = {
 			rel(b->width, a->width, 1e-9), rel(b->embed, a->embed, 1e-6),
-			rel(b->k_eff, a->k_eff, 1e-30),
-			a->conductivity > 0 ? rel(b->conductivity, a->conductivity, 1e-30) : 0,
-			0, 0, 0 };
-		static const char *const q[7] = { "width", "embedment", "permeability",
-			"conductivity", "retained share", "loss", "front" };
+			rel(b->k_clean, a->k_clean, 1e-30),
+			/* at no flow a tier may report no dp, so no k_eff: only the
+			 * clean permeability is compared then */
+			flow ? rel(b->k_eff, a->k_eff, 1e-30) : 0,
+			flow ? rel(b->conductivity, a->conductivity, 1e-30) : 0,
+			fs ? rel(b->m_ret / b->m_in, a->m_ret / a->m_in, 0.05) : 0,
+			fs ? rel(c[i].loss, t->r[i].loss, 0.05) : 0,
+			fs ? rel(b->front / t->s.length, a->front / t->s.length, 0.05) : 0 };
 
-		if (fines && a->m_in > 0) {
-			d[4] = rel(b->m_ret / b->m_in, a->m_ret / a->m_in, 0.05);
-			d[5] = rel(c[i].loss, t->r[i].loss, 0.05);
-			d[6] = rel(b->front / t->s.length, a->front / t->s.length, 0.05);
-		}
-		for (int k = 0; k < 7; k++)
+		for (int k = 0; k < NQ; k++) {
+			seen[k] |= k < 3 || (k < 5 ? flow : fs);
+			qmax[k] = fmax(qmax[k], fabs(d[k]));
 			if (fabs(d[k]) > worst) {
 				worst = fabs(d[k]);
 				snprintf(what, n, "stage %d %s %+.2f %%", i + 1, q[k], 100 * d[k]);
 			}
+		}
 	}
+	by[0] = '\0';
+	for (int k = 0; k < NQ && l < nby; k++)
+		if (seen[k]) {
+			snprintf(by + l, nby - l, "%s%s %.3g", l ? ", " : "", q[k], 100 * qmax[k]);
+			l += strlen(by + l);
+		}
 	return worst;
 }
 
@@ -1467,19 +1481,45 @@ root_of(const char *path, char *out, size_t n, struct scene *root)
 	return FR_ERANGE;
 }
 
+/* An INI comment wrapped at 78 columns (the INI reader takes lines of
+ * at most 198 characters; a source names every scene fitted). */
+static void
+put_comment(FILE *fp, const char *text)
+{
+	const char *p = text;
+
+	while (*p != '\0') {
+		size_t n = strlen(p), cut = n;
+
+		if (n > 76) {
+			cut = 76;
+			while (cut > 20 && p[cut] != ' ')
+				cut--;
+			if (p[cut] != ' ')
+				cut = 76;   /* one long word: split it */
+		}
+		fprintf(fp, "; %.*s\n", (int)cut, p);
+		p += cut;
+		while (*p == ' ')
+			p++;
+	}
+}
+
 /* The scene file: the root as base, every closure with its source. */
 static int
 cal_write(const struct cal *c, FILE *fp, const char *out)
 {
 	const char *sec = "";
 
-	fprintf(fp, "; %s -- the continuum tier's closures fitted to %s runs (fracsim "
-		"calibrate --from %s)\n; fitted to: %s", base_name(out), c->from->name,
-		c->from->name, c->names);
-	if (c->hold)
-		fprintf(fp, "; held out: %s", base_name(c->run[c->nfit].path));
-	fprintf(fp, "\n; Every other key is the base's.  Each value below says where it "
-		"comes from.\n\n[scene]\nbase = %s\n", c->root_path);
+	char t[1024];
+
+	snprintf(t, sizeof(t), "%s -- the continuum tier's closures fitted to %s runs "
+		 "(fracsim calibrate --from %s) of %s%s%s.  Every other key is the base's; "
+		 "each value below says where it comes from.", base_name(out), c->from->name,
+		 c->from->name, c->names, c->hold ? "; held out: " : "",
+		 c->hold ? base_name(c->run[c->nfit].path) : "");
+	put_comment(fp, t);
+	fprintf(fp, "\n[scene]\nbase = %s\n", c->root_path);
 	for (size_t i = 0; i < NCL; i++) {
 		char v[64];
 
@@ -1488,13 +1528,16 @@ cal_write(const struct cal *c, FILE *fp, const char *out)
 			fprintf(fp, "\n[%s]\n", sec);
 		}
 		fmt_val(i, c->val[i], v, sizeof(v));
-		fprintf(fp, "; %s\n%s = %s\n", c->src[i], closures[i].key, v);
-		if (i == CI_K0 && c->kd_fitted)
-			fprintf(fp, "; The %s runs of other meshes give k0 growing as d50^%.4g "
-				"(Kozeny-Carman: 2).  The continuum tier has no such law: a scene of "
-				"another mesh based on this one must set its own permeability, this "
-				"value times (d50 / %.4g um)^%.4g.\n", c->from->name, c->kd,
-				c->root.d50 * 1e6, c->kd);
+		put_comment(fp, c->src[i]);
+		fprintf(fp, "%s = %s\n", closures[i].key, v);
+		if (i == CI_K0 && c->kd_fitted) {
+			snprintf(t, sizeof(t), "The %s runs of other meshes give k0 growing as "
+				 "d50^%.4g (Kozeny-Carman: 2).  The continuum tier has no such law: "
+				 "a scene of another mesh based on this one must set its own "
+				 "permeability, this value times (d50 / %.4g um)^%.4g.",
+				 c->from->name, c->kd, c->root.d50 * 1e6, c->kd);
+			put_comment(fp, t);
+		}
 	}
 	return ferror(fp) ? FR_EIO : 0;
 }
@@ -1659,17 +1702,18 @@ cmd_calibrate(int argc, char **argv)
 	for (int k = 0; k < np + (c.hold ? 1 : 0); k++) {
 		struct plan_stage r[SCENE_MAX_STAGES];
 		double tol = k < np ? 0.05 : 0.10, w;
-		char what[96];
+		char what[96], by[256];
 
 		if (cal_continuum(&c, &c.run[k].s, c.val, r) < 0) {
 			fprintf(stderr, "fracsim: calibrate: %s: the continuum tier refuses the "
 				"fitted closures\n", c.run[k].path);
 			goto out;
 		}
-		w = cal_compare(&c.run[k], r, c.from->fines, what, sizeof(what));
+		w = cal_compare(&c.run[k], r, c.from->fines, what, sizeof(what), by, sizeof(by));
 		printf("  %-9s %-28s %6.2f %%  (%s)  tolerance %.0f %%: %s\n",
 		       k < np ? "fitted" : "held out", base_name(c.run[k].path), 100 * w, what,
 		       100 * tol, w <= tol ? "pass" : "MISS");
+		printf("            largest by quantity, %%: %s\n", by);
 		bad += w > tol;
 	}
 	cal_knobs(&c);

@@ -1,0 +1,155 @@
+"""fracsim calibrate and fracsim validate --fidelity T on real scene files.
+
+calibrate --from analytic (the self-check: the continuum fitted to the
+analytic tier, which solves the same model in closed form, must reproduce
+it) on two scenes with one held back: exit 0, the fitted scenes agree
+within 5 % and the held-out one within 10 %, the mechanics closures come
+back as the scene's own (the two tiers share those laws exactly), every
+value carries its source, and the file it writes is a scene fracsim runs.
+Bad input is one line and leaves no file.  validate --fidelity analytic
+prints both tiers with their differences; --fidelity dem (a small box, so
+it takes seconds) answers the mechanics rows and says n/a for the fines
+rows."""
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from common import SRC, check, finish, tmpdir, write  # noqa: E402
+
+FRACSIM = os.environ.get("FRACSIM", os.path.join(SRC, "build", "sim", "fracsim"))
+
+
+def fracsim(*args):
+    return subprocess.run([FRACSIM, *args], cwd=SRC, capture_output=True, text=True, timeout=600)
+
+
+def agreement(stdout):
+    """{(kind, scene): (percent, verdict)} from the agreement lines."""
+    out = {}
+    for m in re.finditer(r"^  (fitted|held out)\s+(\S+)\s+([0-9.]+) %.*tolerance (\d+) %: (\w+)$",
+                         stdout, re.M):
+        out[(m.group(1), m.group(2))] = (float(m.group(3)), int(m.group(4)), m.group(5))
+    return out
+
+
+def keys(path):
+    """The file's KEY = VALUE lines, each with the comment lines just above."""
+    out, comment = {}, []
+    with open(path) as f:
+        for ln in f:
+            ln = ln.rstrip("\n")
+            if ln.startswith(";"):
+                comment.append(ln[1:].strip())
+            elif "=" in ln:
+                k, v = [x.strip() for x in ln.split("=", 1)]
+                out[k] = (v, " ".join(comment))
+                comment = []
+            else:
+                comment = []
+    return out
+
+
+work = tmpdir()
+
+# --- calibrate --from analytic: two scenes fitted, one held back ---
+out = os.path.join(work, "cal.ini")
+p = fracsim("calibrate", "--from", "analytic", "etc/scenes/v1-fines.ini", "etc/scenes/v6-rate.ini",
+            "--hold-out", "etc/scenes/v5-viscosity.ini", "--out", out)
+check(p.returncode == 0, "calibrate --from analytic exits 0 (%d: %s)" % (p.returncode, p.stderr))
+ag = agreement(p.stdout)
+check(set(ag) == {("fitted", "v1-fines.ini"), ("fitted", "v6-rate.ini"),
+                  ("held out", "v5-viscosity.ini")}, "an agreement line per scene: %s" % ag)
+for (kind, name), (pct, tol, verdict) in ag.items():
+    want = 5 if kind == "fitted" else 10
+    check(tol == want and pct <= want and verdict == "pass",
+          "%s %s agrees within %d %% (%.2f %%, %s)" % (kind, name, want, pct, verdict))
+check(os.path.exists(out) and not [f for f in os.listdir(work) if f.startswith("cal.ini.")],
+      "the file is written, no temporary left beside it")
+k = keys(out) if os.path.exists(out) else {}
+for key in ["embedment_ref", "stress_exponent", "modulus_exponent", "size_exponent", "permeability",
+            "compressibility", "pack_modulus", "filtration", "bridging_gain", "strain_share",
+            "detach_drag", "detach_exponent", "damage", "damage_drag_exponent"]:
+    check(key in k and ("fitted to analytic runs of" in k[key][1] or "fitted with" in k[key][1]
+                        or "kept from paper.ini" in k[key][1]),
+          "%s is written with its source (%s)" % (key, k.get(key)))
+
+
+def num(key):
+    return float(k[key][0].split()[0]) if key in k else float("nan")
+
+
+# the two tiers share the mechanics: the fit gives paper.ini's own values back
+check(abs(num("permeability") / 850 - 1) < 1e-6, "k0 back to 850 D (%s)" % (k.get("permeability"),))
+check(abs(num("compressibility") / -0.028 - 1) < 1e-6, "alpha back to -0.028 1/MPa")
+check(abs(num("pack_modulus") / 400 - 1) < 1e-6, "pack modulus back to 400 MPa")
+check(abs(num("embedment_ref") / 40 - 1) < 1e-4, "d_ref back to 40 um (%s)" % (k.get("embedment_ref"),))
+check(abs(num("stress_exponent") - 2.0 / 3.0) < 1e-4, "n back to 2/3 (%s)" % (k.get("stress_exponent"),))
+check(abs(num("size_exponent") - 0.5) < 1e-4, "m back to 0.5 (two meshes in the runs)")
+check("one modulus in every run" in k.get("modulus_exponent", ("", ""))[1],
+      "b is kept, and says why (one modulus)")
+check(abs(num("damage") / 0.093 - 1) < 0.05, "beta within 5 %% of paper.ini's (%s)" % (k.get("damage"),))
+check(re.search(r"^\[scene\]\nbase = /", open(out).read() if os.path.exists(out) else "", re.M)
+      is not None, "the file starts from an absolute base")
+# the written file is a scene: fracsim runs it on the continuum tier
+p2 = fracsim("run", out, "--fidelity", "continuum")
+check(p2.returncode == 0 and re.search(r"^5\s", p2.stdout, re.M) is not None,
+      "fracsim run on the written scene (%s)" % p2.stderr.strip())
+check("paper.ini's fitted knobs" in p.stdout, "the knobs of paper.ini are reported")
+
+# the continuum fitted to itself changes nothing: 0 % everywhere
+out2 = os.path.join(work, "self.ini")
+p = fracsim("calibrate", "--from", "continuum", "etc/scenes/v6-rate.ini", "--out", out2)
+ag = agreement(p.stdout)
+check(p.returncode == 0 and ag.get(("fitted", "v6-rate.ini"), (1,))[0] < 1e-6,
+      "continuum from continuum agrees exactly: %s" % ag)
+
+# --- bad input: one line, non-zero, no file ---
+for args, what in [(["--from", "nosuch", "etc/scenes/v1-fines.ini"], "unknown tier"),
+                   (["--from", "analytic", "etc/scenes/no-such.ini"], "missing scene"),
+                   (["--from", "analytic", "etc/scenes/v1-fines.ini", "--hold-out",
+                     "etc/scenes/no-such.ini"], "missing hold-out scene")]:
+    bad = os.path.join(work, "bad.ini")
+    p = fracsim("calibrate", *args, "--out", bad)
+    check(p.returncode != 0 and len(p.stderr.strip().splitlines()) == 1,
+          "%s: non-zero and one line (%d: %r)" % (what, p.returncode, p.stderr))
+    check(not [f for f in os.listdir(work) if f.startswith("bad.ini")], "%s: no file left" % what)
+p = fracsim("calibrate", "--from", "analytic", "etc/scenes/v1-fines.ini", "--out",
+            os.path.join(work, "no-dir", "x.ini"))
+check(p.returncode != 0 and len(p.stderr.strip().splitlines()) == 1 and "--out" in p.stderr,
+      "unwritable --out: one line naming --out (%r)" % p.stderr)
+p = fracsim("calibrate", "--from", "analytic", "etc/scenes/v1-fines.ini")
+check(p.returncode == 2 and p.stderr.startswith("usage: fracsim calibrate"), "no --out: usage")
+
+# --- validate --fidelity analytic: both tiers, the differences, directions ---
+p = fracsim("validate", "--fidelity", "analytic")
+rows = [ln for ln in p.stdout.splitlines() if re.match(r"^V[1-7] ", ln)]
+check(p.returncode == 0 and len(rows) == 18, "validate --fidelity analytic: 18 rows, exit 0")
+check("beside it the continuum tier" in p.stdout and all(re.search(r"[+-][0-9.e+-]+ \([+-][0-9.]+ %\)", r)
+                                                         for r in rows),
+      "every analytic row has its difference from the continuum")
+check(re.search(r"^directions: (\d+) of \1 as the paper's$", p.stdout, re.M) is not None,
+      "every direction as the paper's (analytic)")
+
+# --- validate --fidelity dem: n/a for the fines rows ---
+scenes = os.path.join(work, "scenes")
+shutil.copytree(os.path.join(SRC, "etc", "scenes"), scenes)
+with open(os.path.join(scenes, "v2-embedment.ini"), "a") as f:
+    f.write("\n[numerics]\n; a small box: this test checks the table, not the numbers\ndem_box = 5\n")
+p = fracsim("validate", "--fidelity", "dem", "--scenes", scenes)
+rows = [ln for ln in p.stdout.splitlines() if re.match(r"^V[1-7] ", ln)]
+na = [r for r in rows if "n/a: tier has no fines" in r]
+check(len(rows) == 18 and len(na) == 15, "dem: 18 rows, 15 of them n/a (%d, %d)" % (len(rows), len(na)))
+check(all(r.split()[0] in ("V1", "V4", "V5", "V6", "V7") and r.rstrip().endswith("n/a") for r in na),
+      "the n/a rows are the fines rows, and neither pass nor fail")
+mech = [r for r in rows if r.split()[0] in ("V2", "V3")]
+check(len(mech) == 3 and all(re.search(r"\d", r.split("  ")[0]) for r in mech)
+      and all(re.search(r"(pass|FAIL)$", r) for r in mech), "dem answers V2 and V3 with numbers")
+m = re.search(r"^18 rows, (\d+) failed, 15 n/a \(the dem tier has no fines\)$", p.stdout, re.M)
+check(m is not None, "dem summary names the n/a rows:\n" + p.stdout[-400:])
+if m:
+    check(p.returncode == (1 if int(m.group(1)) else 0), "dem exit status follows the failures")
+
+finish()
