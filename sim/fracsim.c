@@ -962,7 +962,7 @@ struct cal {
 	bool hold;
 	double val[NCL];                /* the closures, as the root scene's values */
 	bool fitted[NCL];
-	char src[NCL][192];             /* where each value comes from */
+	char src[NCL][384];             /* where each value comes from */
 	char names[512];                /* the fitted scenes' names, for the comments */
 	double kd;                      /* k0 grows as d50^kd (0: the continuum's law) */
 	bool kd_fitted;
