@@ -420,6 +420,7 @@ struct vrow {
 	double val;
 	int dir, paper;
 	bool pass, na;
+	bool two;               /* trend holds two signs already (V3) */
 };
 
 #define MAX_VROWS 32
@@ -594,12 +595,20 @@ v2v3(struct vctx *v)
 				&& r[i][1][k].obs.embed > r[i][2][k].obs.embed;
 		}
 	snprintf(m, sizeof(m), "%d/9 grow, %d/%d ordered", grow, order, nst);
-	/* the trend: + when every series grows and every stress is ordered
-	 * finer-deeper, - when all of either is reversed, 0 when mixed */
-	row(v, "V3", "grows with stress; 20/40 < 30/50 < 40/70", m, "all", "-",
-	    grow == 9 && order == nst, (double)(grow + order) / (9 + nst),
-	    "stress; finer",
-	    grow == 9 && order == nst ? 1 : shrink == 9 || rev == nst ? -1 : 0, 1);
+	/* two trends, each + when it holds everywhere (every series grows;
+	 * at every stress finer grains embed deeper), - when it is reversed
+	 * everywhere, 0 when mixed; the row's is + when both are */
+	{
+		int ds = grow == 9 ? 1 : shrink == 9 ? -1 : 0;
+		int dd = order == nst ? 1 : rev == nst ? -1 : 0;
+		char t[32];
+
+		snprintf(t, sizeof(t), "stress %c, finer %c", "-0+"[ds + 1], "-0+"[dd + 1]);
+		row(v, "V3", "grows with stress; 20/40 < 30/50 < 40/70", m, "all", "-",
+		    grow == 9 && order == nst, (double)(grow + order) / (9 + nst), t,
+		    ds == 1 && dd == 1 ? 1 : ds == -1 || dd == -1 ? -1 : 0, 1);
+		v->row[v->rows - 1].two = true;
+	}
 }
 
 static void
@@ -796,8 +805,12 @@ trend_text(const struct vrow *w, char *buf, size_t n)
 		snprintf(buf, n, "-");
 		return;
 	}
-	snprintf(buf, n, "%s %c (paper %c) %s", w->trend, sign[w->dir + 1],
-		 sign[w->paper + 1], w->dir == w->paper ? "ok" : "WRONG");
+	if (w->two)
+		snprintf(buf, n, "%s (paper +, +) %s", w->trend,
+			 w->dir == w->paper ? "ok" : "WRONG");
+	else
+		snprintf(buf, n, "%s %c (paper %c) %s", w->trend, sign[w->dir + 1],
+			 sign[w->paper + 1], w->dir == w->paper ? "ok" : "WRONG");
 }
 
 /* The row of the continuum's table that answers the same case. */
