@@ -9,8 +9,10 @@ libsimphys = static_library('simphys',
   'calib.c',  # least squares for fracsim calibrate (calib.h)
   # the dem tier: the mechanics from grains (the dem/ core, on the base alone)
   'tier_dem.c',
-  dependencies : [simbase_dep, dem_dep])
+  # the cfd-dem tier: the dem/ pack with the cfd/ fluid on a grid over it
+  'tier_cfddem.c',
+  dependencies : [simbase_dep, dem_dep, cfd_dep])
 simphys_dep = declare_dependency(
   link_with : libsimphys,
   include_directories : include_directories('.'),
-  dependencies : [simbase_dep, dem_dep])
+  dependencies : [simbase_dep, dem_dep, cfd_dep])
