@@ -136,8 +136,11 @@ check(re.search(r"^directions: (\d+) of \1 as the paper's$", p.stdout, re.M) is 
 # --- validate --fidelity dem: n/a for the fines rows ---
 scenes = os.path.join(work, "scenes")
 shutil.copytree(os.path.join(SRC, "etc", "scenes"), scenes)
-with open(os.path.join(scenes, "v2-embedment.ini"), "a") as f:
-    f.write("\n[numerics]\n; a small box: this test checks the table, not the numbers\ndem_box = 5\n")
+# the smallest box the dem tier takes (3.5 of the largest grains) and three
+# stresses instead of eight: this test checks the table, not the numbers
+with open(os.path.join(scenes, "v2-embedment.ini")) as f:
+    text = f.read().replace("stress = 0 MPa to 35 MPa step 5 MPa", "stress = 5 MPa, 20 MPa, 35 MPa")
+write(os.path.join(scenes, "v2-embedment.ini"), text + "\n[numerics]\ndem_box = 5\n")
 p = fracsim("validate", "--fidelity", "dem", "--scenes", scenes)
 rows = [ln for ln in p.stdout.splitlines() if re.match(r"^V[1-7] ", ln)]
 na = [r for r in rows if "n/a: tier has no fines" in r]
