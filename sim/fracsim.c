@@ -6,7 +6,10 @@
  * verb's usage message is its row, and README.md's usage block holds the
  * same lines (tests/integration/test_usage.py compares them both ways). */
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
+#include <stddef.h>
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,6 +20,7 @@
 #include "scene.h"
 #include "plan.h"
 #include "tier.h"
+#include "calib.h"
 #include "err.h"
 #include "util.h"
 #include "serve.h"
@@ -414,10 +418,26 @@ cmd_sweep(int argc, char **argv)
 
 /* ---- validate (sim/PHYSICS.md §7) ---- */
 
+/* One row of the table, kept so that a tier's rows can be printed beside
+ * the continuum tier's.  val is the row's number (the one the difference
+ * is taken of); dir is the sign of the row's trend as the tier gives it,
+ * paper the sign the paper gives (0: the row states no trend). */
+struct vrow {
+	const char *id;
+	char what[64], model[64], target[32], tol[16], trend[32];
+	double val;
+	int dir, paper;
+	bool pass, na;
+	bool two;               /* trend holds two signs already (V3) */
+};
+
+#define MAX_VROWS 32
+
 struct vctx {
 	const char *dir;
 	const struct sim_tier_ops *tier;
-	int fails, rows;
+	int fails, rows, na;
+	struct vrow row[MAX_VROWS];
 };
 
 /* Run dir/file with overrides kv[] (NULL-terminated); r gets every stage. */
@@ -444,15 +464,47 @@ vrun(struct vctx *v, const char *file, const char *const *kv,
 	return 0;
 }
 
+static int
+sgn(double x)
+{
+	return (x > 0) - (x < 0);
+}
+
+/* Record a row.  A row passes when its number is on target and its trend
+ * (if it states one) has the paper's sign. */
 static void
 row(struct vctx *v, const char *id, const char *what, const char *model,
-    const char *target, const char *tol, bool pass)
+    const char *target, const char *tol, bool pass, double val,
+    const char *trend, int dir, int paper)
 {
-	printf("%-4s %-44s %-24s %-22s %-10s %s\n", id, what, model, target, tol,
-	       pass ? "pass" : "FAIL");
-	v->rows++;
-	if (!pass)
+	struct vrow *w;
+
+	if (v->rows == MAX_VROWS)
+		return;
+	w = &v->row[v->rows++];
+	memset(w, 0, sizeof(*w));
+	w->id = id;
+	snprintf(w->what, sizeof(w->what), "%s", what);
+	snprintf(w->model, sizeof(w->model), "%s", model);
+	snprintf(w->target, sizeof(w->target), "%s", target);
+	snprintf(w->tol, sizeof(w->tol), "%s", tol);
+	snprintf(w->trend, sizeof(w->trend), "%s", trend ? trend : "");
+	w->val = val;
+	w->dir = dir;
+	w->paper = paper;
+	w->pass = pass && (paper == 0 || dir == paper);
+	if (!w->pass)
 		v->fails++;
+}
+
+/* A row this tier cannot answer: a fines row on a tier without fines. */
+static void
+na_row(struct vctx *v, const char *id, const char *what, const char *target,
+       const char *tol)
+{
+	row(v, id, what, "n/a: tier has no fines", target, tol, true, NAN, NULL, 0, 0);
+	v->row[v->rows - 1].na = true;
+	v->na++;
 }
 
 /* Last stage of a scene with overrides, or NULL with the failure counted. */
@@ -472,17 +524,25 @@ static void
 v1(struct vctx *v)
 {
 	static const char *const free_kv[] = { "schedule.fines=0 %", NULL };
+	static const char what[] = "10 % fines, 27 MPa: kw / fines-free";
 	struct plan_stage a[SCENE_MAX_STAGES], b[SCENE_MAX_STAGES];
-	const struct plan_stage *f = vlast(v, "v1-fines.ini", NULL, a);
-	const struct plan_stage *c = vlast(v, "v1-fines.ini", free_kv, b);
+	const struct plan_stage *f, *c;
 	char m[64];
 
+	if (!v->tier->fines) {
+		na_row(v, "V1", what, "< 0.05", "-");
+		return;
+	}
+	f = vlast(v, "v1-fines.ini", NULL, a);
+	c = vlast(v, "v1-fines.ini", free_kv, b);
 	if (f == NULL || c == NULL)
 		return;
 	snprintf(m, sizeof(m), "kw %.3g / %.4g = %.3f", f->obs.conductivity / UM2CM,
 		 c->obs.conductivity / UM2CM, f->obs.conductivity / c->obs.conductivity);
-	row(v, "V1", "10 % fines, 27 MPa: kw / fines-free", m, "< 0.05", "-",
-	    f->obs.conductivity < 0.05 * c->obs.conductivity);
+	row(v, "V1", what, m, "< 0.05", "-",
+	    f->obs.conductivity < 0.05 * c->obs.conductivity,
+	    f->obs.conductivity / c->obs.conductivity, "fines: kw",
+	    sgn(f->obs.conductivity - c->obs.conductivity), -1);
 }
 
 static double
@@ -504,9 +564,9 @@ v2v3(struct vctx *v)
 	static const char *const mods[] = { "1000 MPa", "2000 MPa", "3000 MPa" };
 	static const char *const meshes[] = { "20/40", "30/50", "40/70" };
 	struct plan_stage r[3][3][SCENE_MAX_STAGES];
-	int n = 0, grow = 0, order = 0, nst = 0;
+	int n = 0, grow = 0, order = 0, nst = 0, shrink = 0, rev = 0;
 	char m[64];
-	double e;
+	double e, e1;
 
 	for (int i = 0; i < 3; i++)
 		for (int j = 0; j < 3; j++)
@@ -515,65 +575,93 @@ v2v3(struct vctx *v)
 				return;
 			}
 	e = r[2][0][n - 1].obs.embed;
+	e1 = r[0][0][n - 1].obs.embed;
 	snprintf(m, sizeof(m), "%.4f mm", e * 1e3);
 	row(v, "V2", "embedment at 35 MPa, E_p 3000 MPa, 20/40", m, "0.040 mm",
-	    "0.004 mm", fabs(e - 0.040e-3) <= 0.004e-3);
-	e = r[0][0][n - 1].obs.embed;
-	snprintf(m, sizeof(m), "%.4f mm", e * 1e3);
+	    "0.004 mm", fabs(e - 0.040e-3) <= 0.004e-3, e * 1e3, "E_p 1000->3000",
+	    sgn(e - e1), 1);
+	snprintf(m, sizeof(m), "%.4f mm", e1 * 1e3);
 	row(v, "V2", "embedment at 35 MPa, E_p 1000 MPa, 20/40", m, "0.020 mm",
-	    "0.002 mm", fabs(e - 0.020e-3) <= 0.002e-3);
+	    "0.002 mm", fabs(e1 - 0.020e-3) <= 0.002e-3, e1 * 1e3, "stress 5->35 MPa",
+	    sgn(e1 - r[0][0][1].obs.embed), 1);
 	for (int i = 0; i < 3; i++)
 		for (int j = 0; j < 3; j++) {
-			int ok = 1;
+			int ok = 1, down = 1;
 
-			for (int k = 2; k < n; k++)
+			for (int k = 2; k < n; k++) {
 				ok &= r[i][j][k].obs.embed > r[i][j][k - 1].obs.embed;
+				down &= r[i][j][k].obs.embed < r[i][j][k - 1].obs.embed;
+			}
 			grow += ok;
+			shrink += down;
 		}
 	for (int k = 1; k < n; k++)
-		for (int i = 0; i < 3; i++, nst++)
+		for (int i = 0; i < 3; i++, nst++) {
 			order += r[i][0][k].obs.embed < r[i][1][k].obs.embed
 				&& r[i][1][k].obs.embed < r[i][2][k].obs.embed;
+			rev += r[i][0][k].obs.embed > r[i][1][k].obs.embed
+				&& r[i][1][k].obs.embed > r[i][2][k].obs.embed;
+		}
 	snprintf(m, sizeof(m), "%d/9 grow, %d/%d ordered", grow, order, nst);
-	row(v, "V3", "grows with stress; 20/40 < 30/50 < 40/70", m, "all", "-",
-	    grow == 9 && order == nst);
+	/* two trends, each + when it holds everywhere (every series grows;
+	 * at every stress finer grains embed deeper), - when it is reversed
+	 * everywhere, 0 when mixed; the row's is + when both are */
+	{
+		int ds = grow == 9 ? 1 : shrink == 9 ? -1 : 0;
+		int dd = order == nst ? 1 : rev == nst ? -1 : 0;
+		char t[32];
+
+		snprintf(t, sizeof(t), "stress %c, finer %c", "-0+"[ds + 1], "-0+"[dd + 1]);
+		row(v, "V3", "grows with stress; 20/40 < 30/50 < 40/70", m, "all", "-",
+		    grow == 9 && order == nst, (double)(grow + order) / (9 + nst), t,
+		    ds == 1 && dd == 1 ? 1 : ds == -1 || dd == -1 ? -1 : 0, 1);
+		v->row[v->rows - 1].two = true;
+	}
 }
 
 static void
 v4(struct vctx *v)
 {
 	static const char *const lams[] = { "5 1/m", "10 1/m", "20 1/m", "35 1/m", "50 1/m" };
-	static const char *const fr[] = { "1 %", "2 %", "3 %", "4 %" };
+	static const char *const fr[] = { "0 %", "1 %", "2 %", "3 %", "4 %" };
+	static const char *const what[] = { "lambda 35, 15 MPa, 1 % fines: kw",
+		"lambda 35, 15 MPa, 4 % fines: kw", "falls with lambda (5..50) and with 1..4 %" };
 	struct plan_stage r[SCENE_MAX_STAGES];
-	double kw[5];
-	int mono = 1;
+	double kw[5], kl[5];
+	int mono = 1, lmono = 1;
 	char m[64], a[64];
 	const char *kv[] = { a, NULL };
 	const struct plan_stage *x;
 
-	for (int i = 0; i < 4; i++) {
+	if (!v->tier->fines) {
+		na_row(v, "V4", what[0], "150 um2.cm", "15");
+		na_row(v, "V4", what[1], "80 um2.cm", "8");
+		na_row(v, "V4", what[2], "monotone", "-");
+		return;
+	}
+	for (int i = 0; i < 5; i++) {
 		snprintf(a, sizeof(a), "schedule.fines=%s", fr[i]);
 		if ((x = vlast(v, "v4-filtration.ini", kv, r)) == NULL)
 			return;
 		kw[i] = x->obs.conductivity / UM2CM;
-		mono &= i == 0 || kw[i] < kw[i - 1];
+		mono &= i < 2 || kw[i] < kw[i - 1];
 	}
-	snprintf(m, sizeof(m), "%.4g um2.cm", kw[0]);
-	row(v, "V4", "lambda 35, 15 MPa, 1 % fines: kw", m, "150 um2.cm", "15",
-	    fabs(kw[0] - 150) <= 15);
-	snprintf(m, sizeof(m), "%.4g um2.cm", kw[3]);
-	row(v, "V4", "lambda 35, 15 MPa, 4 % fines: kw", m, "80 um2.cm", "8",
-	    fabs(kw[3] - 80) <= 8);
+	snprintf(m, sizeof(m), "%.4g um2.cm", kw[1]);
+	row(v, "V4", what[0], m, "150 um2.cm", "15", fabs(kw[1] - 150) <= 15, kw[1],
+	    "fines 0->1 %", sgn(kw[1] - kw[0]), -1);
+	snprintf(m, sizeof(m), "%.4g um2.cm", kw[4]);
+	row(v, "V4", what[1], m, "80 um2.cm", "8", fabs(kw[4] - 80) <= 8, kw[4],
+	    "fines 1->4 %", sgn(kw[4] - kw[1]), -1);
 	for (int i = 0; i < 5; i++) {
 		snprintf(a, sizeof(a), "fines.filtration=%s", lams[i]);
 		if ((x = vlast(v, "v4-filtration.ini", kv, r)) == NULL)
 			return;
-		kw[i] = x->obs.conductivity / UM2CM;
-		mono &= i == 0 || kw[i] < kw[i - 1];
+		kl[i] = x->obs.conductivity / UM2CM;
+		lmono &= i == 0 || kl[i] < kl[i - 1];
 	}
-	snprintf(m, sizeof(m), "%.4g..%.4g um2.cm", kw[0], kw[4]);
-	row(v, "V4", "falls with lambda (5..50) and with 1..4 %", m, "monotone", "-",
-	    mono);
+	snprintf(m, sizeof(m), "%.4g..%.4g um2.cm", kl[0], kl[4]);
+	row(v, "V4", what[2], m, "monotone", "-", mono && lmono, kl[4],
+	    "lambda 5->50", sgn(kl[4] - kl[0]), -1);
 }
 
 static void
@@ -581,8 +669,9 @@ v5(struct vctx *v)
 {
 	static const char *const mus[] = { "1 mPa.s", "10 mPa.s", "20 mPa.s" };
 	static const double lo[] = { 0, 0.50, 0.45 }, hi[] = { 0.20, 0.60, 0.60 };
+	static const char lw[] = "permeability loss 20 > 10 mPa.s";
 	struct plan_stage r[SCENE_MAX_STAGES];
-	double loss[3];
+	double loss[3], front[3];
 	char m[64], a[64], w[64], t[64];
 	const char *kv[] = { a, NULL };
 
@@ -590,27 +679,41 @@ v5(struct vctx *v)
 		const struct plan_stage *x;
 		double f;
 
-		snprintf(a, sizeof(a), "stage 2.viscosity=%s", mus[i]);
-		if ((x = vlast(v, "v5-viscosity.ini", kv, r)) == NULL)
-			return;
-		f = x->obs.front / 0.10;
-		loss[i] = x->loss;
-		snprintf(m, sizeof(m), "front %.3f L", f);
 		snprintf(w, sizeof(w), "%s: front (90 %% retained)", mus[i]);
 		if (i == 0)
 			snprintf(t, sizeof(t), "< 0.20 L");
 		else
 			snprintf(t, sizeof(t), "%.2f..%.2f L", lo[i], hi[i]);
-		row(v, "V5", w, m, t, "-", f >= lo[i] && f < hi[i]);
+		if (!v->tier->fines) {
+			na_row(v, "V5", w, t, "-");
+			continue;
+		}
+		snprintf(a, sizeof(a), "stage 2.viscosity=%s", mus[i]);
+		if ((x = vlast(v, "v5-viscosity.ini", kv, r)) == NULL)
+			return;
+		f = front[i] = x->obs.front / 0.10;
+		loss[i] = x->loss;
+		snprintf(m, sizeof(m), "front %.3f L", f);
+		/* 1 -> 10 mPa.s carries the fines deeper; at 20 the paper says
+		 * the front holds (what grows is the loss): no sign */
+		row(v, "V5", w, m, t, "-", f >= lo[i] && f < hi[i], f,
+		    i == 1 ? "1->10 mPa.s" : NULL, i == 1 ? sgn(front[1] - front[0]) : 0,
+		    i == 1 ? 1 : 0);
+	}
+	if (!v->tier->fines) {
+		na_row(v, "V5", lw, "larger", "-");
+		return;
 	}
 	snprintf(m, sizeof(m), "%.1f %% vs %.1f %%", 100 * loss[2], 100 * loss[1]);
-	row(v, "V5", "permeability loss 20 > 10 mPa.s", m, "larger", "-", loss[2] > loss[1]);
+	row(v, "V5", lw, m, "larger", "-", loss[2] > loss[1], 100 * loss[2],
+	    "10->20 mPa.s", sgn(loss[2] - loss[1]), 1);
 }
 
 static void
 v6(struct vctx *v)
 {
 	static const char *const q[] = { "100 mL/min", "200 mL/min", "300 mL/min" };
+	static const char *const step[] = { NULL, "100->200", "200->300" };
 	static const double llo[] = { 0.30, 0.50, 0.80 }, lhi[] = { 0.40, 0.65, 1.0 };
 	static const double flo[] = { 0, 0.50, 0.80 }, fhi[] = { 0.25, 0.60, 1.0001 };
 	static const char *const lt[] = { "35 %", "55-60 %", "> 80 %" };
@@ -619,21 +722,31 @@ v6(struct vctx *v)
 	struct plan_stage r[SCENE_MAX_STAGES];
 	char m[64], a[64], w[80];
 	const char *kv[] = { a, NULL };
+	double loss[3], front[3];
 
 	for (int i = 0; i < 3; i++) {
 		const struct plan_stage *x;
 		double f;
+		char wf[80];
 
+		snprintf(w, sizeof(w), "%s: permeability loss", q[i]);
+		snprintf(wf, sizeof(wf), "%s: front", q[i]);
+		if (!v->tier->fines) {
+			na_row(v, "V6", w, lt[i], ltol[i]);
+			na_row(v, "V6", wf, ft[i], "-");
+			continue;
+		}
 		snprintf(a, sizeof(a), "stage 2.flow=%s", q[i]);
 		if ((x = vlast(v, "v6-rate.ini", kv, r)) == NULL)
 			return;
-		f = x->obs.front / 0.10;
-		snprintf(w, sizeof(w), "%s: permeability loss", q[i]);
+		f = front[i] = x->obs.front / 0.10;
+		loss[i] = x->loss;
 		snprintf(m, sizeof(m), "%.1f %%", 100 * x->loss);
-		row(v, "V6", w, m, lt[i], ltol[i], x->loss >= llo[i] && x->loss <= lhi[i]);
-		snprintf(w, sizeof(w), "%s: front", q[i]);
+		row(v, "V6", w, m, lt[i], ltol[i], x->loss >= llo[i] && x->loss <= lhi[i],
+		    100 * x->loss, step[i], i ? sgn(loss[i] - loss[i - 1]) : 0, i ? 1 : 0);
 		snprintf(m, sizeof(m), "%.3f L", f);
-		row(v, "V6", w, m, ft[i], "-", f >= flo[i] && f < fhi[i]);
+		row(v, "V6", wf, m, ft[i], "-", f >= flo[i] && f < fhi[i], f, step[i],
+		    i ? sgn(front[i] - front[i - 1]) : 0, i ? 1 : 0);
 	}
 }
 
@@ -641,6 +754,7 @@ static void
 v7(struct vctx *v)
 {
 	static const double ratio[] = { 0.06, 0.08, 0.09, 0.097, 0.103, 0.11, 0.12, 0.14 };
+	static const char what[] = "retention jumps across d_f/d_t = 0.1";
 	const int n = (int)(sizeof(ratio) / sizeof(ratio[0]));
 	struct plan_stage r[SCENE_MAX_STAGES];
 	double ret[8], d_t;
@@ -648,6 +762,10 @@ v7(struct vctx *v)
 	const char *kv[] = { a, NULL };
 	struct scene sc;
 
+	if (!v->tier->fines) {
+		na_row(v, "V7", what, "x1.3 at 0.09->0.11", "<25% off");
+		return;
+	}
 	snprintf(path, sizeof(path), "%s/v7-bridging.ini", v->dir);
 	if (load_scene(&sc, path, err, sizeof(err)) < 0) {
 		v->fails++;
@@ -668,39 +786,978 @@ v7(struct vctx *v)
 	 * 0.12 -> 0.14) it changes by less than 25 % */
 	snprintf(m, sizeof(m), "%.2f %.2f | %.2f %.2f | %.2f %.2f", ret[0], ret[1],
 		 ret[2], ret[5], ret[6], ret[7]);
-	row(v, "V7", "retention jumps across d_f/d_t = 0.1", m,
-	    "x1.3 at 0.09->0.11", "<25% off", ret[5] / ret[2] >= 1.3
-	    && ret[1] / ret[0] < 1.25 && ret[7] / ret[6] < 1.25);
+	row(v, "V7", what, m, "x1.3 at 0.09->0.11", "<25% off", ret[5] / ret[2] >= 1.3
+	    && ret[1] / ret[0] < 1.25 && ret[7] / ret[6] < 1.25, ret[5] / ret[2],
+	    "d_f/d_t 0.09->0.11", sgn(ret[5] - ret[2]), 1);
+}
+
+static void
+validate_all(struct vctx *v)
+{
+	v1(v);
+	v2v3(v);
+	v4(v);
+	v5(v);
+	v6(v);
+	v7(v);
+}
+
+/* "+ (paper +) ok": the row's trend against the paper's; "-" when the row
+ * states none. */
+static void
+trend_text(const struct vrow *w, char *buf, size_t n)
+{
+	static const char sign[] = "-0+";
+
+	if (w->na || w->paper == 0) {
+		snprintf(buf, n, "-");
+		return;
+	}
+	if (w->two)
+		snprintf(buf, n, "%s (paper +, +) %s", w->trend,
+			 w->dir == w->paper ? "ok" : "WRONG");
+	else
+		snprintf(buf, n, "%s %c (paper %c) %s", w->trend, sign[w->dir + 1],
+			 sign[w->paper + 1], w->dir == w->paper ? "ok" : "WRONG");
+}
+
+/* The row of the continuum's table that answers the same case. */
+static const struct vrow *
+same_row(const struct vctx *c, const struct vrow *w)
+{
+	for (int i = 0; i < c->rows; i++)
+		if (strcmp(c->row[i].id, w->id) == 0 && strcmp(c->row[i].what, w->what) == 0)
+			return &c->row[i];
+	return NULL;
 }
 
 static int
 cmd_validate(int argc, char **argv)
 {
-	struct vctx v = { "etc/scenes", sim_tier_default(), 0, 0 };
+	struct vctx *v = calloc(2, sizeof(*v)), *c = v + 1;
+	const struct sim_tier_ops *cont = sim_tier_find("continuum");
+	bool beside;
+	int dirs = 0, dirs_ok = 0, rc;
 
+	if (v == NULL)
+		return 1;
+	v->dir = "etc/scenes";
+	v->tier = sim_tier_default();
 	for (int i = 0; i < argc; i++) {
 		if (strcmp(argv[i], "--fidelity") == 0 && i + 1 < argc) {
-			if (parse_tier(argv[++i], &v.tier) < 0)
+			if (parse_tier(argv[++i], &v->tier) < 0) {
+				free(v);
 				return 2;
+			}
 		} else if (strcmp(argv[i], "--scenes") == 0 && i + 1 < argc)
-			v.dir = argv[++i];
+			v->dir = argv[++i];
 		else {
 			verb_usage(stderr, "validate");
+			free(v);
 			return 2;
 		}
 	}
-	printf("fracsim validate: %s tier, scenes in %s (sim/PHYSICS.md §7)\n",
-	       v.tier->name, v.dir);
-	printf("%-4s %-44s %-24s %-22s %-10s %s\n", "id", "case", "model", "target",
-	       "tol", "result");
-	v1(&v);
-	v2v3(&v);
-	v4(&v);
-	v5(&v);
-	v6(&v);
-	v7(&v);
-	printf("%d rows, %d failed\n", v.rows, v.fails);
-	return v.fails ? 1 : 0;
+	/* another tier is shown beside the continuum tier, the calibrated one */
+	beside = cont != NULL && v->tier != cont;
+	printf("fracsim validate: %s tier, scenes in %s (sim/PHYSICS.md §7)%s\n",
+	       v->tier->name, v->dir, beside ? "; beside it the continuum tier" : "");
+	validate_all(v);
+	if (beside) {
+		c->dir = v->dir;
+		c->tier = cont;
+		validate_all(c);
+		printf("%-4s %-44s %-24s %-24s %-16s %-22s %-10s %-34s %s\n", "id", "case",
+		       v->tier->name, "continuum", "difference", "target", "tol",
+		       "direction", "result");
+	} else
+		printf("%-4s %-44s %-24s %-22s %-10s %-34s %s\n", "id", "case", "model",
+		       "target", "tol", "direction", "result");
+	for (int i = 0; i < v->rows; i++) {
+		const struct vrow *w = &v->row[i];
+		char tr[64];
+
+		trend_text(w, tr, sizeof(tr));
+		dirs += !w->na && w->paper != 0;
+		dirs_ok += !w->na && w->paper != 0 && w->dir == w->paper;
+		if (beside) {
+			const struct vrow *x = same_row(c, w);
+			char d[40];
+
+			if (w->na || x == NULL || isnan(w->val) || isnan(x->val))
+				snprintf(d, sizeof(d), "-");
+			else if (x->val != 0)
+				snprintf(d, sizeof(d), "%+.4g (%+.1f %%)", w->val - x->val,
+					 100 * (w->val / x->val - 1));
+			else
+				snprintf(d, sizeof(d), "%+.4g", w->val - x->val);
+			printf("%-4s %-44s %-24s %-24s %-16s %-22s %-10s %-34s %s\n", w->id, w->what,
+			       w->model, x ? x->model : "(run failed)", d, w->target, w->tol, tr,
+			       w->na ? "n/a" : w->pass ? "pass" : "FAIL");
+		} else
+			printf("%-4s %-44s %-24s %-22s %-10s %-34s %s\n", w->id, w->what, w->model,
+			       w->target, w->tol, tr, w->pass ? "pass" : "FAIL");
+	}
+	if (v->na > 0)
+		printf("%d rows, %d failed, %d n/a (the %s tier has no fines)\n", v->rows,
+		       v->fails, v->na, v->tier->name);
+	else
+		printf("%d rows, %d failed\n", v->rows, v->fails);
+	printf("directions: %d of %d as the paper's\n", dirs_ok, dirs);
+	rc = v->fails ? 1 : 0;
+	free(v);
+	return rc;
+}
+
+/* ---- calibrate: the continuum tier's closures fitted to another tier ---- */
+
+#define CAL_MAX_RUNS 16
+
+/* The closures `calibrate` fits, as scene keys.  SCALE closures are ones a
+ * scene commonly sets for itself (v5's permeability for its finer mesh,
+ * v4's and v7's lambda): the fit moves them by one factor, so each scene
+ * keeps its own ratio to the root scene; the others are one value for
+ * every scene. */
+enum { CL_ABS, CL_SCALE };
+enum { LAW_EMB, LAW_KSTRESS, LAW_PACK, LAW_FINES };
+static const struct closure {
+	const char *sec, *key, *unit;
+	size_t off;
+	double si;              /* SI per unit */
+	int kind, law;
+} closures[] = {
+	{ "rock", "embedment_ref", "um", offsetof(struct scene, emb_ref), 1e-6, CL_ABS, LAW_EMB },
+	{ "rock", "stress_exponent", "", offsetof(struct scene, emb_n), 1, CL_ABS, LAW_EMB },
+	{ "rock", "modulus_exponent", "", offsetof(struct scene, emb_b), 1, CL_ABS, LAW_EMB },
+	{ "rock", "size_exponent", "", offsetof(struct scene, emb_m), 1, CL_ABS, LAW_EMB },
+	{ "proppant", "permeability", "D", offsetof(struct scene, k0), DARCY, CL_SCALE, LAW_KSTRESS },
+	{ "proppant", "compressibility", "1/MPa", offsetof(struct scene, alpha), 1e-6, CL_ABS,
+	  LAW_KSTRESS },
+	{ "proppant", "pack_modulus", "MPa", offsetof(struct scene, pack_modulus), 1e6, CL_ABS,
+	  LAW_PACK },
+	{ "fines", "filtration", "1/m", offsetof(struct scene, lambda), 1, CL_SCALE, LAW_FINES },
+	{ "fines", "bridging_gain", "", offsetof(struct scene, bridge_gain), 1, CL_ABS, LAW_FINES },
+	{ "fines", "strain_share", "", offsetof(struct scene, strain_share), 1, CL_ABS, LAW_FINES },
+	{ "fines", "detach_drag", "", offsetof(struct scene, detach_drag), 1, CL_ABS, LAW_FINES },
+	{ "fines", "detach_exponent", "", offsetof(struct scene, detach_exp), 1, CL_ABS, LAW_FINES },
+	{ "fines", "damage", "m3/kg", offsetof(struct scene, beta), 1, CL_SCALE, LAW_FINES },
+	{ "fines", "damage_drag_exponent", "", offsetof(struct scene, dmg_exp), 1, CL_ABS,
+	  LAW_FINES },
+};
+#define NCL (sizeof(closures) / sizeof(closures[0]))
+enum { CI_EMB_REF, CI_EMB_N, CI_EMB_B, CI_EMB_M, CI_K0, CI_ALPHA, CI_PACK, CI_LAMBDA,
+       CI_GAIN, CI_STRAIN, CI_NC, CI_NEXP, CI_BETA, CI_Q };
+
+static double *
+cl_field(struct scene *s, size_t i)
+{
+	return (double *)(void *)((char *)s + closures[i].off);
+}
+
+static double
+cl_get(const struct scene *s, size_t i)
+{
+	return *(const double *)(const void *)((const char *)s + closures[i].off);
+}
+
+static void
+fmt_val(size_t i, double v, char *buf, size_t n)
+{
+	const struct closure *cl = &closures[i];
+
+	snprintf(buf, n, "%.9g%s%s", v / cl->si, cl->unit[0] ? " " : "", cl->unit);
+}
+
+/* One scene and its run on the tier fitted to. */
+struct crun {
+	struct scene s;
+	const char *path;
+	struct plan_stage r[SCENE_MAX_STAGES];
+};
+
+struct cal {
+	const struct sim_tier_ops *from, *cont;
+	struct scene root;              /* the root base of the first scene */
+	char root_path[PATH_MAX];
+	struct crun *run;               /* nfit fitted runs, then the hold-out */
+	int nfit;
+	bool hold;
+	double val[NCL];                /* the closures, as the root scene's values */
+	bool fitted[NCL];
+	char src[NCL][384];             /* where each value comes from */
+	char names[512];                /* the fitted scenes' names, for the comments */
+	double kd;                      /* k0 grows as d50^kd (0: the continuum's law) */
+	bool kd_fitted;
+};
+
+/* Where closure i's value comes from (the comment above it in the file). */
+__attribute__((format(printf, 3, 4)))
+static void
+setsrc(struct cal *c, size_t i, const char *fmt, ...)
+{
+	va_list ap;
+
+	va_start(ap, fmt);
+	vsnprintf(c->src[i], sizeof(c->src[0]), fmt, ap);
+	va_end(ap);
+}
+
+/* Put the closures val[] into scene s (a copy of a run's scene).  A
+ * scene of another mesh that inherits the root's k0 (it never set its
+ * own) gets it scaled by (d50 / d50_root)^kd, the grain-size law the
+ * fitted tier showed; the file says so, the continuum has no such law. */
+static void
+cl_apply(struct scene *s, const struct cal *c, const double *val)
+{
+	const struct scene *root = &c->root;
+	bool own_k0 = s->k0 != root->k0;
+
+	for (size_t i = 0; i < NCL; i++) {
+		double r = cl_get(root, i);
+
+		if (closures[i].kind == CL_SCALE && r != 0)
+			*cl_field(s, i) = val[i] * (cl_get(s, i) / r);
+		else
+			*cl_field(s, i) = val[i];
+	}
+	if (!own_k0 && c->kd != 0)
+		s->k0 *= pow(s->d50 / root->d50, c->kd);
+}
+
+/* The continuum tier on scene s with the closures val[]; r gets the stages. */
+static int
+cal_continuum(const struct cal *c, const struct scene *s0, const double *val,
+	      struct plan_stage *r)
+{
+	struct scene s = *s0;
+	struct plan p;
+	char err[FR_ERRLEN] = "";
+
+	cl_apply(&s, c, val);
+	if (scene_validate(&s, err, sizeof(err)) < 0)
+		return FR_ERANGE;
+	plan_make(&p, &s);
+	return plan_run(&s, &p, c->cont, r, NULL, err, sizeof(err));
+}
+
+/* The relative differences the agreement is judged on, stage by stage:
+ * width, embedment (below 1 um as 1 um), permeability and conductivity,
+ * and where fines arrived the retained share, the loss and the front
+ * (below 0.05 as 0.05).  Returns the largest, with where in *what. */
+static double
+rel(double c, double t, double floor)
+{
+	return (c - t) / fmax(fabs(t), floor);
+}
+
+#define NQ 8
+
+static double
+cal_compare(const struct crun *t, const struct plan_stage *c, bool fines, char *what,
+	    size_t n, char *by, size_t nby)
+{
+	static const char *const q[NQ] = { "width", "embedment", "clean permeability",
+		"permeability", "conductivity", "retained share", "loss", "front" };
+	double worst = 0.0, qmax[NQ] = { 0 };
+	bool seen[NQ] = { false };
+	size_t l = 0;
+
+	snprintf(what, n, "-");
+	for (int i = 0; i < t->s.sched.n; i++) {
+		const struct cell_obs *a = &t->r[i].obs, *b = &c[i].obs;
+		bool flow = a->conductivity > 0, fs = fines && a->m_in > 0;
+		double d[NQ] = {
+			rel(b->width, a->width, 1e-9), rel(b->embed, a->embed, 1e-6),
+			rel(b->k_clean, a->k_clean, 1e-30),
+			/* at no flow a tier may report no dp, so no k_eff: only the
+			 * clean permeability is compared then */
+			flow ? rel(b->k_eff, a->k_eff, 1e-30) : 0,
+			flow ? rel(b->conductivity, a->conductivity, 1e-30) : 0,
+			fs ? rel(b->m_ret / b->m_in, a->m_ret / a->m_in, 0.05) : 0,
+			fs ? rel(c[i].loss, t->r[i].loss, 0.05) : 0,
+			fs ? rel(b->front / t->s.length, a->front / t->s.length, 0.05) : 0 };
+
+		for (int k = 0; k < NQ; k++) {
+			seen[k] |= k < 3 || (k < 5 ? flow : fs);
+			qmax[k] = fmax(qmax[k], fabs(d[k]));
+			if (fabs(d[k]) > worst) {
+				worst = fabs(d[k]);
+				snprintf(what, n, "stage %d %s %+.2f %%", i + 1, q[k], 100 * d[k]);
+			}
+		}
+	}
+	by[0] = '\0';
+	for (int k = 0; k < NQ && l < nby; k++)
+		if (seen[k]) {
+			snprintf(by + l, nby - l, "%s%s %.3g", l ? ", " : "", q[k], 100 * qmax[k]);
+			l += strlen(by + l);
+		}
+	return worst;
+}
+
+static const char *
+base_name(const char *p)
+{
+	const char *s = strrchr(p, '/');
+
+	return s ? s + 1 : p;
+}
+
+/* The embedment law on logs: every stage that embeds, its largest
+ * effective stress, modulus and grain size over the law's references. */
+static void
+fit_embedment(struct cal *c)
+{
+	size_t n = 0, cap = (size_t)c->nfit * SCENE_MAX_STAGES;
+	double *y = calloc(cap, sizeof(double)), *u = calloc(cap * 3, sizeof(double));
+	double prior[3] = { c->root.emb_n, c->root.emb_b, c->root.emb_m }, dref, e[3], rms;
+	bool fit[3];
+	int rc;
+
+	for (int k = 0; y != NULL && u != NULL && k < c->nfit; k++) {
+		const struct scene *s = &c->run[k].s;
+
+		for (int i = 0; i < s->sched.n; i++) {
+			const struct cell_obs *o = &c->run[k].r[i].obs;
+
+			if (!(o->embed > 1e-9) || !(o->max_stress > 0))
+				continue;
+			y[n] = o->embed;
+			u[n * 3] = o->max_stress / s->emb_stress_ref;
+			u[n * 3 + 1] = s->modulus / s->emb_modulus_ref;
+			u[n * 3 + 2] = s->emb_size_ref / s->d50;
+			n++;
+		}
+	}
+	rc = n >= 2 ? calib_powerlaw(y, u, n, 3, prior, &dref, e, fit, &rms) : FR_EINVAL;
+	free(y);
+	free(u);
+	if (rc < 0) {
+		for (int j = 0; j < 4; j++)
+			setsrc(c, CI_EMB_REF + j, "kept from %s: the %s "
+				 "runs give %zu stages with embedment, too few for the law",
+				 base_name(c->root_path), c->from->name, n);
+		return;
+	}
+	c->val[CI_EMB_REF] = dref;
+	c->fitted[CI_EMB_REF] = true;
+	setsrc(c, CI_EMB_REF, "fitted to %s runs of %s: %zu stages, "
+		 "least squares on logs, residual %.2g %% rms", c->from->name, c->names, n,
+		 100 * rms);
+	for (int j = 0; j < 3; j++) {
+		static const char *const what[3] = { "stress", "modulus", "grain size" };
+
+		c->val[CI_EMB_N + j] = e[j];
+		c->fitted[CI_EMB_N + j] = fit[j];
+		if (fit[j])
+			setsrc(c, CI_EMB_N + j, "fitted with "
+				 "embedment_ref (same %zu stages, residual %.2g %%)", n, 100 * rms);
+		else
+			setsrc(c, CI_EMB_N + j, "kept from %s: one %s "
+				 "in every run, the exponent is not determined", base_name(c->root_path),
+				 what[j]);
+	}
+}
+
+/* k = k0 exp(alpha s') on logs, every stage, each scene's k over its own
+ * k0 (the fit is then one factor on every scene's k0). */
+static void
+fit_kstress(struct cal *c)
+{
+	size_t n = 0, cap = (size_t)c->nfit * SCENE_MAX_STAGES;
+	double *ly = calloc(cap, sizeof(double)), *x = calloc(cap * 2, sizeof(double));
+	double lnf, e[2], rms, prior[2] = { c->root.alpha, 0.0 };
+	bool fit[2] = { false, false };
+	int rc;
+
+	for (int k = 0; ly != NULL && x != NULL && k < c->nfit; k++) {
+		const struct scene *s = &c->run[k].s;
+
+		for (int i = 0; i < s->sched.n; i++) {
+			const struct cell_obs *o = &c->run[k].r[i].obs;
+
+			if (!(o->k_clean > 0))
+				continue;
+			ly[n] = log(o->k_clean / s->k0);
+			x[n * 2] = fmax(o->eff_stress, 0.0);
+			/* a scene that inherits the root's k0 for another mesh
+			 * shows the grain-size law; one that sets its own k0 has
+			 * it in its k0 already */
+			x[n * 2 + 1] = s->k0 == c->root.k0 ? log(s->d50 / c->root.d50) : 0.0;
+			n++;
+		}
+	}
+	rc = n >= 1 ? calib_powerlaw_ex(ly, x, n, 2, prior, &lnf, e, fit, &rms) : FR_EINVAL;
+	free(ly);
+	free(x);
+	if (rc < 0) {
+		setsrc(c, CI_K0, "kept from %s: no permeability in "
+			 "the runs", base_name(c->root_path));
+		setsrc(c, CI_ALPHA, "%s", c->src[CI_K0]);
+		return;
+	}
+	c->val[CI_K0] = c->root.k0 * exp(lnf);
+	c->fitted[CI_K0] = true;
+	setsrc(c, CI_K0, "fitted to %s runs of %s: clean "
+		 "permeability of %zu stages, least squares on logs, residual %.2g %% rms "
+		 "(a scene with its own k0 moves by the same factor, %.4g)", c->from->name,
+		 c->names, n, 100 * rms, exp(lnf));
+	c->val[CI_ALPHA] = e[0];
+	c->fitted[CI_ALPHA] = fit[0];
+	c->kd = e[1];
+	c->kd_fitted = fit[1];
+	if (fit[0])
+		setsrc(c, CI_ALPHA, "fitted with the permeability "
+			 "(same %zu stages, residual %.2g %%)", n, 100 * rms);
+	else
+		setsrc(c, CI_ALPHA, "kept from %s: one stress in "
+			 "every run", base_name(c->root_path));
+}
+
+/* The pack strain eps = ((1 - f_p) s' + f_p s'_max) / E_pack, a line
+ * through the origin. */
+static void
+fit_pack(struct cal *c)
+{
+	size_t n = 0, cap = (size_t)c->nfit * SCENE_MAX_STAGES;
+	double *A = calloc(cap, sizeof(double)), *y = calloc(cap, sizeof(double)), inv = 0, rms;
+	double ss = 0;
+	int rc;
+
+	for (int k = 0; A != NULL && y != NULL && k < c->nfit; k++) {
+		const struct scene *s = &c->run[k].s;
+
+		for (int i = 0; i < s->sched.n; i++) {
+			const struct cell_obs *o = &c->run[k].r[i].obs;
+			double x = (1 - s->plastic_fraction) * fmax(o->eff_stress, 0)
+				   + s->plastic_fraction * fmax(o->max_stress, 0);
+
+			if (!(x > 0))
+				continue;
+			A[n] = x;
+			y[n] = o->strain;
+			ss += o->strain * o->strain;
+			n++;
+		}
+	}
+	rc = n >= 1 ? calib_lsq(A, y, n, 1, &inv, &rms) : FR_EINVAL;
+	free(A);
+	free(y);
+	if (rc < 0 || !(inv > 0)) {
+		setsrc(c, CI_PACK, "kept from %s: the runs give no "
+			 "compaction under load", base_name(c->root_path));
+		return;
+	}
+	c->val[CI_PACK] = 1.0 / inv;
+	c->fitted[CI_PACK] = true;
+	setsrc(c, CI_PACK, "fitted to %s runs of %s: pack strain "
+		 "of %zu loaded stages, least squares through 0, residual %.2g %% of the rms "
+		 "strain", c->from->name, c->names, n, 100 * rms / sqrt(ss / (double)n));
+}
+
+/* ---- the fines closures: Levenberg-Marquardt on the continuum tier ---- */
+
+enum { TR_LOG, TR_LOGIT, TR_RAW };
+
+struct fctx {
+	struct cal *c;
+	size_t np, idx[CALIB_MAX_P];
+	int tr[CALIB_MAX_P];
+	size_t nr;
+	struct plan_stage *r;   /* work: one run's stages */
+};
+
+static double
+untransform(int tr, double p)
+{
+	return tr == TR_LOG ? exp(p) : tr == TR_LOGIT ? 1.0 / (1.0 + exp(-p)) : p;
+}
+
+/* Residuals: each fines stage's retained share, loss and front, the
+ * continuum's against the tier's (relative, floored at 0.05). */
+static int
+fines_resid(void *ctx, const double *p, double *res)
+{
+	struct fctx *f = ctx;
+	struct cal *c = f->c;
+	double val[NCL];
+	size_t k = 0;
+
+	memcpy(val, c->val, sizeof(val));
+	for (size_t j = 0; j < f->np; j++)
+		val[f->idx[j]] = untransform(f->tr[j], p[j]);
+	for (int q = 0; q < c->nfit; q++) {
+		const struct crun *t = &c->run[q];
+		int rc = cal_continuum(c, &t->s, val, f->r);
+
+		for (int i = 0; i < t->s.sched.n; i++) {
+			const struct cell_obs *a = &t->r[i].obs, *b = &f->r[i].obs;
+
+			if (!(a->m_in > 0))
+				continue;
+			if (rc < 0) {
+				/* closures the scene refuses: a wall, not an error */
+				res[k++] = 1e3;
+				res[k++] = 1e3;
+				res[k++] = 1e3;
+				continue;
+			}
+			res[k++] = rel(b->m_ret / b->m_in, a->m_ret / a->m_in, 0.05);
+			res[k++] = rel(f->r[i].loss, t->r[i].loss, 0.05);
+			res[k++] = rel(b->front / t->s.length, a->front / t->s.length, 0.05);
+		}
+	}
+	return 0;
+}
+
+/* Above this variance inflation a closure is not determined by the runs
+ * apart from the others: it is held at the root's value and the rest
+ * refitted (a VIF of 100 is a standard error ten times the one it would
+ * have alone). */
+#define VIF_MAX 100.0
+
+static double
+transform(int tr, double v)
+{
+	if (tr == TR_LOGIT) {
+		v = fmin(fmax(v, 1e-6), 1 - 1e-6);
+		return log(v / (1 - v));
+	}
+	return tr == TR_RAW ? v : log(fmax(v, 1e-6));
+}
+
+static void
+fit_fines(struct cal *c)
+{
+	struct fctx f = { .c = c };
+	double p[CALIB_MAX_P], h[CALIB_MAX_P];
+	struct calib_lm_result res;
+	bool detach = c->root.detach_drag < 1e20, held[NCL] = { false };
+	size_t want = 0;
+	int rc = 0;
+
+	for (size_t i = CI_LAMBDA; i <= CI_Q; i++) {
+		if (!c->from->fines) {
+			setsrc(c, i, "kept from %s: the %s tier transports no fines",
+			       base_name(c->root_path), c->from->name);
+			held[i] = true;
+			continue;
+		}
+		/* the attachment law is off (capture as Table 1) unless the root
+		 * scene turns it on: its three knobs are then not in the model */
+		if (!detach && (i == CI_STRAIN || i == CI_NC || i == CI_NEXP)) {
+			setsrc(c, i, "kept from %s: the drag-dependent capture is off there",
+			       base_name(c->root_path));
+			held[i] = true;
+			continue;
+		}
+		want++;
+	}
+	for (int q = 0; q < c->nfit; q++)
+		for (int i = 0; i < c->run[q].s.sched.n; i++)
+			f.nr += 3 * (c->run[q].r[i].obs.m_in > 0);
+	if (want == 0)
+		return;
+	if (f.nr < 3) {
+		for (size_t i = CI_LAMBDA; i <= CI_Q; i++)
+			if (!held[i])
+				setsrc(c, i, "kept from %s: no fines arrive in the %s runs",
+				       base_name(c->root_path), c->from->name);
+		return;
+	}
+	f.r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
+	if (f.r == NULL)
+		return;
+	for (;;) {
+		size_t worst = 0;
+		double wv = 0;
+
+		f.np = 0;
+		for (size_t i = CI_LAMBDA; i <= CI_Q; i++) {
+			if (held[i])
+				continue;
+			c->val[i] = cl_get(&c->root, i);
+			f.idx[f.np] = i;
+			f.tr[f.np] = i == CI_STRAIN ? TR_LOGIT : i == CI_Q ? TR_RAW : TR_LOG;
+			p[f.np] = transform(f.tr[f.np], c->val[i]);
+			h[f.np] = 1e-4;
+			f.np++;
+		}
+		if (f.np == 0 || f.nr < f.np)
+			break;
+		rc = calib_lm(fines_resid, &f, f.np, f.nr, p, h, 60, 1e-10, &res);
+		if (rc < 0)
+			break;
+		for (size_t j = 0; j < f.np; j++)
+			if (res.fitted[j] && !(res.vif[j] <= wv)) {
+				wv = res.vif[j];
+				worst = j;
+			}
+		if (!(wv > VIF_MAX))
+			break;
+		held[f.idx[worst]] = true;
+		setsrc(c, f.idx[worst], "kept from %s: the %s runs of %s determine it only "
+		       "together with the other fines closures (variance inflation %.3g)",
+		       base_name(c->root_path), c->from->name, c->names, wv);
+	}
+	free(f.r);
+	for (size_t j = 0; j < f.np; j++) {
+		size_t i = f.idx[j];
+
+		if (rc < 0 || f.nr < f.np) {
+			c->val[i] = cl_get(&c->root, i);
+			if (rc < 0)
+				setsrc(c, i, "kept from %s: the fit failed (%s)",
+				       base_name(c->root_path), fr_strerror(rc));
+			else
+				setsrc(c, i, "kept from %s: %zu fines stages, too few for the "
+				       "closures", base_name(c->root_path), f.nr / 3);
+			continue;
+		}
+		c->val[i] = untransform(f.tr[j], p[j]);
+		c->fitted[i] = res.fitted[j];
+		if (res.fitted[j])
+			setsrc(c, i, "fitted to %s runs of %s: retained share, loss and front "
+			       "of %zu fines stages, Levenberg-Marquardt on the continuum tier, "
+			       "residual %.2g %% rms, variance inflation %.3g", c->from->name,
+			       c->names, f.nr / 3, 100 * sqrt(res.cost / (double)f.nr), res.vif[j]);
+		else
+			setsrc(c, i, "kept from %s: the runs do not see it",
+			       base_name(c->root_path));
+	}
+}
+
+/* A law's fitted closures must make scenes the continuum accepts (the
+ * root and every run's): if not, they are kept from the root, and the
+ * source says what the tier gave and why it was refused. */
+static void
+cal_admit(struct cal *c, int law)
+{
+	char err[FR_ERRLEN] = "", got[256] = "";
+	int bad = 0;
+
+	for (int k = -1; k < c->nfit + (c->hold ? 1 : 0) && !bad; k++) {
+		struct scene s = k < 0 ? c->root : c->run[k].s;
+
+		cl_apply(&s, c, c->val);
+		bad = scene_validate(&s, err, sizeof(err)) < 0;
+	}
+	if (!bad)
+		return;
+	for (size_t i = 0; i < NCL; i++) {
+		char v[64];
+		size_t l = strlen(got);
+
+		if (closures[i].law != law || !c->fitted[i])
+			continue;
+		fmt_val(i, c->val[i], v, sizeof(v));
+		snprintf(got + l, sizeof(got) - l, "%s%s %s", l ? ", " : "", closures[i].key, v);
+	}
+	for (size_t i = 0; i < NCL; i++) {
+		if (closures[i].law != law)
+			continue;
+		c->val[i] = cl_get(&c->root, i);
+		if (c->fitted[i])
+			setsrc(c, i, "kept from %s: the %s runs give %s, which the continuum "
+			       "tier refuses (%s)", base_name(c->root_path), c->from->name, got, err);
+		c->fitted[i] = false;
+	}
+}
+
+/* The root base of a scene: follow [scene] base to the file that has
+ * none (at most 8 levels; scene.c refuses deeper). */
+static int
+root_of(const char *path, char *out, size_t n, struct scene *root)
+{
+	char cur[PATH_MAX], err[FR_ERRLEN] = "";
+
+	snprintf(cur, sizeof(cur), "%s", path);
+	for (int depth = 0; depth < 8; depth++) {
+		const char *slash;
+
+		if (load_scene(root, cur, err, sizeof(err)) < 0)
+			return FR_EIO;
+		if (root->base[0] == '\0') {
+			char wd[PATH_MAX];
+
+			/* absolute, so the written scene finds it from anywhere */
+			if (cur[0] == '/')
+				wd[0] = '\0';
+			else if (getcwd(wd, sizeof(wd)) == NULL)
+				return FR_EIO;
+			if ((size_t)snprintf(out, n, "%s%s%s", wd, wd[0] ? "/" : "", cur) >= n)
+				return FR_ERANGE;
+			return 0;
+		}
+		slash = strrchr(cur, '/');
+		if (root->base[0] == '/')
+			snprintf(cur, sizeof(cur), "%s", root->base);
+		else {
+			char b[PATH_MAX];
+
+			snprintf(b, sizeof(b), "%.*s%s", slash ? (int)(slash - cur + 1) : 0, cur,
+				 root->base);
+			snprintf(cur, sizeof(cur), "%s", b);
+		}
+	}
+	return FR_ERANGE;
+}
+
+/* An INI comment wrapped at 78 columns (the INI reader takes lines of
+ * at most 198 characters; a source names every scene fitted). */
+static void
+put_comment(FILE *fp, const char *text)
+{
+	const char *p = text;
+
+	while (*p != '\0') {
+		size_t n = strlen(p), cut = n;
+
+		if (n > 76) {
+			cut = 76;
+			while (cut > 20 && p[cut] != ' ')
+				cut--;
+			if (p[cut] != ' ')
+				cut = 76;   /* one long word: split it */
+		}
+		fprintf(fp, "; %.*s\n", (int)cut, p);
+		p += cut;
+		while (*p == ' ')
+			p++;
+	}
+}
+
+/* The scene file: the root as base, every closure with its source. */
+static int
+cal_write(const struct cal *c, FILE *fp, const char *out)
+{
+	const char *sec = "";
+
+	char t[1024];
+
+	snprintf(t, sizeof(t), "%s -- the continuum tier's closures fitted to %s runs "
+		 "(fracsim calibrate --from %s) of %s%s%s.  Every other key is the base's; "
+		 "each value below says where it comes from.", base_name(out), c->from->name,
+		 c->from->name, c->names, c->hold ? "; held out: " : "",
+		 c->hold ? base_name(c->run[c->nfit].path) : "");
+	put_comment(fp, t);
+	fprintf(fp, "\n[scene]\nbase = %s\n", c->root_path);
+	for (size_t i = 0; i < NCL; i++) {
+		char v[64];
+
+		if (strcmp(sec, closures[i].sec) != 0) {
+			sec = closures[i].sec;
+			fprintf(fp, "\n[%s]\n", sec);
+		}
+		fmt_val(i, c->val[i], v, sizeof(v));
+		put_comment(fp, c->src[i]);
+		fprintf(fp, "%s = %s\n", closures[i].key, v);
+		if (i == CI_K0 && c->kd_fitted) {
+			snprintf(t, sizeof(t), "The %s runs of other meshes give k0 growing as "
+				 "d50^%.4g (Kozeny-Carman: 2).  The continuum tier has no such law: "
+				 "a scene of another mesh based on this one must set its own "
+				 "permeability, this value times (d50 / %.4g um)^%.4g.",
+				 c->from->name, c->kd, c->root.d50 * 1e6, c->kd);
+			put_comment(fp, t);
+		}
+	}
+	return ferror(fp) ? FR_EIO : 0;
+}
+
+/* Run every scene on the tier fitted to. */
+static int
+cal_run_tier(struct cal *c)
+{
+	int n = c->nfit + (c->hold ? 1 : 0);
+
+	for (int k = 0; k < n; k++) {
+		struct plan p;
+		char err[FR_ERRLEN] = "";
+		double t0 = fr_mono_s();
+
+		plan_make(&p, &c->run[k].s);
+		if (plan_run(&c->run[k].s, &p, c->from, c->run[k].r, NULL, err, sizeof(err)) < 0) {
+			fprintf(stderr, "fracsim: calibrate: %s on the %s tier: %s\n", c->run[k].path,
+				c->from->name, err);
+			return FR_EINVAL;
+		}
+		fprintf(stderr, "fracsim: calibrate: %s on the %s tier: %.1f s\n",
+			c->run[k].path, c->from->name, fr_mono_s() - t0);
+	}
+	return 0;
+}
+
+/* The fitted knobs of the root scene (its departures from the defaults
+ * among the closures): does the tier fitted to explain them? */
+static void
+cal_knobs(const struct cal *c)
+{
+	struct scene d;
+
+	scene_defaults(&d);
+	printf("%s's fitted knobs against the %s runs:\n", base_name(c->root_path),
+	       c->from->name);
+	for (size_t i = 0; i < NCL; i++) {
+		double r = cl_get(&c->root, i), def = cl_get(&d, i);
+		char a[64], b[64];
+
+		if (fabs(r - def) <= 1e-9 * fabs(def))
+			continue;
+		fmt_val(i, r, a, sizeof(a));
+		fmt_val(i, c->val[i], b, sizeof(b));
+		if (!c->fitted[i])
+			printf("  %s.%s = %s: still fitted (the %s runs do not determine it)\n",
+			       closures[i].sec, closures[i].key, a, c->from->name);
+		else
+			printf("  %s.%s = %s: the %s runs give %s (%+.1f %%): %s\n", closures[i].sec,
+			       closures[i].key, a, c->from->name, b, 100 * (c->val[i] / r - 1),
+			       fabs(c->val[i] / r - 1) <= 0.10 ? "explained (within 10 %)"
+			       : "not explained, still fitted");
+	}
+}
+
+static int
+cmd_calibrate(int argc, char **argv)
+{
+	struct cal c = { 0 };
+	const char *out = NULL, *hold = NULL, *paths[CAL_MAX_RUNS];
+	char err[FR_ERRLEN] = "", tmp[PATH_MAX + 16];
+	int np = 0, fd = -1, rc = 1, bad = 0;
+	FILE *fp = NULL;
+	struct scene back;
+
+	for (int i = 0; i < argc; i++) {
+		if (strcmp(argv[i], "--from") == 0 && i + 1 < argc) {
+			if (sim_tier_lookup(argv[++i], &c.from, err, sizeof(err)) < 0) {
+				fprintf(stderr, "fracsim: calibrate --from: %s\n", err);
+				return 2;
+			}
+		} else if (strcmp(argv[i], "--hold-out") == 0 && i + 1 < argc)
+			hold = argv[++i];
+		else if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
+			out = argv[++i];
+		else if (argv[i][0] == '-' || np == CAL_MAX_RUNS - 1) {
+			verb_usage(stderr, "calibrate");
+			return 2;
+		} else
+			paths[np++] = argv[i];
+	}
+	if (c.from == NULL || out == NULL || np == 0) {
+		verb_usage(stderr, "calibrate");
+		return 2;
+	}
+	c.cont = sim_tier_find("continuum");
+	if (c.cont == NULL) {
+		fprintf(stderr, "fracsim: calibrate: no continuum tier to fit\n");
+		return 1;
+	}
+	/* the output first: a temporary file beside it, renamed over it at the
+	 * end, so a failure leaves no partial file and an unwritable path is
+	 * known before any run */
+	snprintf(tmp, sizeof(tmp), "%s.XXXXXX", out);
+	if ((fd = mkstemp(tmp)) < 0 || (fp = fdopen(fd, "w")) == NULL) {
+		fprintf(stderr, "fracsim: calibrate --out %s: %s (expected a writable path)\n",
+			out, strerror(errno));
+		if (fd >= 0) {
+			close(fd);
+			unlink(tmp);
+		}
+		return 1;
+	}
+	c.run = calloc((size_t)np + 1, sizeof(struct crun));
+	if (c.run == NULL)
+		goto out;
+	c.nfit = np;
+	c.hold = hold != NULL;
+	for (int k = 0; k < np + (c.hold ? 1 : 0); k++) {
+		c.run[k].path = k < np ? paths[k] : hold;
+		if (load_scene(&c.run[k].s, c.run[k].path, err, sizeof(err)) < 0)
+			goto out;
+		if (k < np) {
+			size_t l = strlen(c.names);
+
+			snprintf(c.names + l, sizeof(c.names) - l, "%s%s", k ? ", " : "",
+				 base_name(paths[k]));
+		}
+	}
+	if (root_of(paths[0], c.root_path, sizeof(((struct scene *)0)->base), &c.root) < 0) {
+		fprintf(stderr, "fracsim: calibrate: %s: its root scene's path is too long for "
+			"[scene] base (%zu characters)\n", paths[0], sizeof(((struct scene *)0)->base) - 1);
+		goto out;
+	}
+	for (size_t i = 0; i < NCL; i++)
+		c.val[i] = cl_get(&c.root, i);
+	if (cal_run_tier(&c) < 0)
+		goto out;
+	fit_embedment(&c);
+	cal_admit(&c, LAW_EMB);
+	fit_kstress(&c);
+	cal_admit(&c, LAW_KSTRESS);
+	fit_pack(&c);
+	cal_admit(&c, LAW_PACK);
+	fit_fines(&c);
+	cal_admit(&c, LAW_FINES);
+	if (cal_write(&c, fp, out) < 0 || fflush(fp) != 0 || fsync(fd) != 0) {
+		fprintf(stderr, "fracsim: calibrate --out %s: %s\n", out, strerror(errno));
+		goto out;
+	}
+	/* what was written must load, and the check below runs what it says */
+	if (scene_load(&back, tmp, err, sizeof(err)) < 0) {
+		fprintf(stderr, "fracsim: calibrate: the written scene does not load: %s\n", err);
+		goto out;
+	}
+	for (size_t i = 0; i < NCL; i++)
+		c.val[i] = cl_get(&back, i);
+	printf("fracsim calibrate: the continuum tier's closures fitted to %s runs of %s\n",
+	       c.from->name, c.names);
+	printf("%-32s %-16s %-16s %s\n", "closure", base_name(c.root_path), "fitted", "source");
+	for (size_t i = 0; i < NCL; i++) {
+		char a[64], b[64], k[64];
+
+		fmt_val(i, cl_get(&c.root, i), a, sizeof(a));
+		fmt_val(i, c.val[i], b, sizeof(b));
+		snprintf(k, sizeof(k), "%s.%s", closures[i].sec, closures[i].key);
+		printf("%-32s %-16s %-16s %s\n", k, a, b, c.fitted[i] ? "fitted" : "kept");
+	}
+	printf("agreement: the continuum tier with these closures against the %s runs "
+	       "(largest relative difference)\n", c.from->name);
+	for (int k = 0; k < np + (c.hold ? 1 : 0); k++) {
+		struct plan_stage r[SCENE_MAX_STAGES];
+		double tol = k < np ? 0.05 : 0.10, w;
+		char what[96], by[256];
+
+		if (cal_continuum(&c, &c.run[k].s, c.val, r) < 0) {
+			fprintf(stderr, "fracsim: calibrate: %s: the continuum tier refuses the "
+				"fitted closures\n", c.run[k].path);
+			goto out;
+		}
+		w = cal_compare(&c.run[k], r, c.from->fines, what, sizeof(what), by, sizeof(by));
+		printf("  %-9s %-28s %6.2f %%  (%s)  tolerance %.0f %%: %s\n",
+		       k < np ? "fitted" : "held out", base_name(c.run[k].path), 100 * w, what,
+		       100 * tol, w <= tol ? "pass" : "MISS");
+		printf("            largest by quantity, %%: %s\n", by);
+		bad += w > tol;
+	}
+	cal_knobs(&c);
+	if (fclose(fp) != 0) {
+		fp = NULL;
+		fprintf(stderr, "fracsim: calibrate --out %s: %s\n", out, strerror(errno));
+		goto out;
+	}
+	fp = NULL;
+	if (rename(tmp, out) != 0) {
+		fprintf(stderr, "fracsim: calibrate --out %s: %s\n", out, strerror(errno));
+		goto out;
+	}
+	tmp[0] = '\0';
+	printf("wrote %s%s\n", out, bad ? " (it misses the agreement above)" : "");
+	rc = bad ? 1 : 0;
+out:
+	if (fp != NULL)
+		fclose(fp);
+	if (tmp[0] != '\0')
+		unlink(tmp);
+	free(c.run);
+	return rc;
 }
 
 /* "X,Y,Z" in mm into metres. */
@@ -1040,6 +2097,9 @@ static const struct verb verbs[] = {
 	  "run a scene's schedule: per stage conductivity, width, embedment, fines", cmd_run },
 	{ "validate", "[--fidelity TIER] [--scenes DIR]",
 	  "check the calibration against the paper's figures", cmd_validate },
+	{ "calibrate", "--from TIER SCENE... [--hold-out SCENE] --out FILE",
+	  "fit the continuum tier's closures to another tier's runs; write them as a scene",
+	  cmd_calibrate },
 	{ "sweep", "SCENE --vary KEY=v1,v2,... [--vary ...] [--stages | --profile] [--csv] [--fidelity TIER]",
 	  "run every combination of the values, one CSV row each", cmd_sweep },
 	{ "serve", "[--listen 127.0.0.1:1502] [--scene SCENE] [--speed N] [--faults FILE] "

@@ -30,6 +30,7 @@ unit_tests = {
   'sim/dem_pack'   : [dem_dep],
   'sim/dem_report' : [dem_dep, fracsim_dep],
   'sim/tier_dem'   : [fracsim_dep],
+  'sim/calib'      : [fracsim_dep],
   'sim/tier_cfddem': [fracsim_dep],
   'sim/cfd_frac'   : [cfd_dep],
   'sim/cfd_solve'  : [cfd_dep],
@@ -114,7 +115,7 @@ test_env.set('FRACRIG_CHROMIUM', chromium.found() ? chromium.full_path() : '')
 # its absence registered instead: upload with libcurl, noupload without.
 integration = ['run', 'bad_input', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
                'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'bench_cell', 'usage', 'scene_stored',
-               'fracsim_cfddem']
+               'fracsim_cfddem', 'calibrate']
 integration += curl_dep.found() ? ['upload'] : ['noupload']
 foreach t : integration
   test('integration/' + t, python,
