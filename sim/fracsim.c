@@ -17,6 +17,7 @@
 #include "scene.h"
 #include "plan.h"
 #include "tier.h"
+#include "stress.h"
 #include "err.h"
 #include "util.h"
 #include "serve.h"
@@ -1025,6 +1026,93 @@ cmd_bench(int argc, char **argv)
 	return 0;
 }
 
+/* ---- stress ---- */
+
+/* A whole number for --n or --seed (decimal or 0x hex), the rest of the
+ * argument empty. */
+static int
+parse_u64(const char *opt, const char *v, unsigned long long max, unsigned long long *out)
+{
+	char *end;
+
+	errno = 0;
+	*out = strtoull(v, &end, 0);
+	if (v[0] == '\0' || v[0] == '-' || *end != '\0' || errno != 0 || *out > max) {
+		fprintf(stderr, "fracsim stress: %s '%s': expected a whole number in 0..%llu\n",
+			opt, v, max);
+		return FR_EINVAL;
+	}
+	return 0;
+}
+
+/* Seeded random scenes at the extremes (stress.h): run N cases, or rerun
+ * one by its case seed, and print the tally (exit 1 if any failed).  The
+ * cases go through stress_range, the loop a process-spreading layer would
+ * split: every case's seed comes from (S, i) and its record stands alone. */
+static int
+cmd_stress(int argc, char **argv)
+{
+	unsigned long long n = 100, seed = 1, one = 0;
+	const struct sim_tier_ops *tier = sim_tier_default();
+	bool json = false, verbose = false, have_case = false;
+	struct stress_record *rec;
+	long failed;
+
+	for (int i = 0; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		int rc = 0;
+
+		if (strcmp(a, "--json") == 0)
+			json = true;
+		else if (strcmp(a, "--verbose") == 0)
+			verbose = true;
+		else if (v != NULL && strcmp(a, "--n") == 0)
+			rc = parse_u64(a, argv[++i], 1000000, &n);
+		else if (v != NULL && strcmp(a, "--seed") == 0)
+			rc = parse_u64(a, argv[++i], UINT64_MAX, &seed);
+		else if (v != NULL && strcmp(a, "--case") == 0) {
+			rc = parse_u64(a, argv[++i], UINT64_MAX, &one);
+			have_case = true;
+		} else if (v != NULL && strcmp(a, "--tier") == 0) {
+			char err[FR_ERRLEN];
+
+			if (sim_tier_lookup(argv[++i], &tier, err, sizeof(err)) < 0) {
+				fprintf(stderr, "fracsim stress: --tier: %s\n", err);
+				return 2;
+			}
+		} else {
+			verb_usage(stderr, "stress");
+			return 2;
+		}
+		if (rc < 0)
+			return 2;
+	}
+	if (have_case)
+		n = 1;
+	rec = calloc(n > 0 ? (size_t)n : 1, sizeof(*rec));
+	if (rec == NULL) {
+		fprintf(stderr, "fracsim stress: out of memory for %llu records\n", n);
+		return 1;
+	}
+	if (have_case)
+		stress_run((uint64_t)one, tier, &rec[0]);
+	else
+		stress_range((uint64_t)seed, tier, 0, (long)n, rec);
+	if (verbose || have_case)
+		for (unsigned long long i = 0; i < n; i++) {
+			if (json) {
+				stress_print_json(stdout, &rec[i]);
+				printf("\n");
+			} else
+				stress_print(stdout, &rec[i]);
+		}
+	if (!json)
+		printf("seed %llu\n", seed);
+	failed = stress_tally(stdout, rec, (long)n, json);
+	free(rec);
+	return failed > 0 ? 1 : 0;
+}
+
 static int cmd_help(int argc, char **argv);
 
 static const struct verb verbs[] = {
@@ -1043,6 +1131,9 @@ static const struct verb verbs[] = {
 	{ "bench", "dem --box X,Y,Z --radius R --steps N [--threads T] [--fill F] [--seed S] [--json]",
 	  "time the DEM core on a settled pack (lengths in mm); bench cell [--domain rve|cell]: "
 	  "the paper's 20/40 pack through 3-27 MPa", cmd_bench },
+	{ "stress", "[--n N] [--seed S] [--tier TIER] [--case SEED] [--verbose] [--json]",
+	  "seeded random scenes at the extremes: passed, recovered, refused by reason, failed "
+	  "(each with its case seed, for --case)", cmd_stress },
 	{ "help", "", "print this text", cmd_help },
 };
 #define N_VERBS (sizeof(verbs) / sizeof(verbs[0]))

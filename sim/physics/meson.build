@@ -4,6 +4,8 @@
 # tests/sim/test_physonly.c, built from simphys_dep alone, fails if it does.
 libsimphys = static_library('simphys',
   'fluid.c', 'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rig.c',
+  # numerical stress tests: seeded scenes at the extremes (stress.h)
+  'stress.c',
   # the physics tiers (tier.h): the registry, then one file per tier
   'tier.c', 'tier_analytic.c', 'tier_continuum.c',
   # the dem tier: the mechanics from grains (the dem/ core, on the base alone)

@@ -287,6 +287,24 @@ run_stage(struct sim_tier *model, const struct scene *s, const struct plan *p,
 	return 0;
 }
 
+/* The pore pressure at the inlet, the back pressure plus dp, above the
+ * closure stress: the fluid, not the pack, would hold the slabs apart
+ * (the pistons lift), so no answer of any tier means anything.  Checked at
+ * the end of each stage, where dp is largest (damage only grows within a
+ * stage).  Tier-independent, so it is here and not in each tier. */
+static int
+lifted(const struct scene_stage *st, const struct cell_obs *o, int i, char *err,
+       size_t errlen)
+{
+	if (!(st->flow > 0) || !(st->p_out + o->dp > st->stress))
+		return 0;
+	snprintf(err, errlen, "out of range: dp = %.4g MPa at stage %d: with the back "
+		 "pressure %.4g MPa it is above the closure stress %.4g MPa (the fluid "
+		 "would lift the pistons; expected p_out + dp <= stress: lower the flow "
+		 "or the viscosity)", o->dp / 1e6, i + 1, st->p_out / 1e6, st->stress / 1e6);
+	return FR_ERANGE;
+}
+
 static void
 summarize(struct plan_stage *r, const double *sig, size_t n, double dx)
 {
@@ -347,6 +365,8 @@ plan_run(const struct scene *s0, const struct plan *p,
 				 fr_strerror(rc));
 			goto out;
 		}
+		if ((rc = lifted(&s.sched.st[i], &r->obs, i, err, errlen)) < 0)
+			goto out;
 		summarize(r, sig, (size_t)s.cells, s.length / s.cells);
 		if (profile != NULL && i == s.sched.n - 1)
 			memcpy(profile, sig, (size_t)s.cells * sizeof(double));
