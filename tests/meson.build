@@ -10,6 +10,7 @@ test_env.set('FRACRIGD', fracrigd.full_path())
 test_env.set('ASAN_OPTIONS', 'abort_on_error=1:detect_leaks=1')
 test_env.set('UBSAN_OPTIONS', 'halt_on_error=1:print_stacktrace=1')
 subdir('common')
+subdir('stress')
 
 unit_tests = {
   'sim/units'      : [fracsim_dep],

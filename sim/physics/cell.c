@@ -7,7 +7,11 @@
  * fluxes: every kilogram leaving one account enters another in the same
  * operation, so m_in = m_deposit + m_susp + m_ret + m_out holds to round-off.
  * The running totals m_in, m_deposit and m_out are compensated (Kahan) sums
- * because they collect millions of small increments. */
+ * because they collect millions of small increments, and so is every
+ * cell's retained mass (a low-order word beside it): a plain update
+ * rounded at each sub-step, and over 10^5 sub-steps those roundings left
+ * the balance 1e-12 off (the stress case 0x14054170b5437222,
+ * tests/stress). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,6 +51,7 @@ struct cell {
 	double front;           /* m */
 	double *susp;           /* kg per cell, n values */
 	double *ret;            /* kg per cell, n values */
+	double *ret_lo;         /* kg, ret's compensation terms (the mass is ret + ret_lo) */
 	double *dmg;            /* m3 per cell: beta_eff x kg captured */
 
 	struct cell_obs obs;    /* observables of the last step */
@@ -83,11 +88,12 @@ cell_new(struct cell **out, const struct scene *s, char *err, size_t errlen)
 	if (c == NULL)
 		goto nomem;
 	c->n = (size_t)s->cells;
-	c->susp = calloc(3 * c->n, sizeof(double));
+	c->susp = calloc(4 * c->n, sizeof(double));
 	if (c->susp == NULL)
 		goto nomem;
 	c->ret = c->susp + c->n;
 	c->dmg = c->ret + c->n;
+	c->ret_lo = c->dmg + c->n;
 	c->sc = *s;
 	c->dx = s->length / (double)c->n;
 	law_init(&c->lw, s);
@@ -188,33 +194,55 @@ struct sweep {                  /* per-sub-step constants of one transport call 
 
 /* One sub-step over the cells: upwind outflow, Langmuir-blocked capture,
  * the eroded source spread evenly; `in` is the mass entering cell 0.
- * Returns the mass leaving the outlet. */
+ * Every kilogram moved is taken from one account and given to another.
+ * The retained mass of a cell grows by small captures on a large total,
+ * so each addition's rounding is kept in its low word (Knuth's TwoSum);
+ * the suspended mass turns over every few sub-steps, so its roundings
+ * stay at round-off of what is in transit and are not compensated (that
+ * would cost the sweep 2x for nothing the balance can see).  Returns the
+ * mass leaving the outlet. */
 static double
 sweep(struct cell *c, const struct sweep *w, double in)
 {
-	double sum_s = 0, sum_r = 0, sum_d = 0, er = w->er_share;
+	double er = w->er_share;
 
 	for (size_t i = 0; i < c->n; i++) {
 		double m = c->susp[i], out = w->k_out * m;
 		double room = w->r_max - c->ret[i];
 		double cap = w->k_cap * m * (room / w->r_max);
+		double r, rr;
 
 		if (cap > room)
 			cap = room;
 		if (cap < 0)
 			cap = 0;
 		c->susp[i] = (m - out - cap) + in + er;
-		c->ret[i] += cap;
+		r = c->ret[i] + cap;
+		rr = r - c->ret[i];
+		c->ret_lo[i] += (c->ret[i] - (r - rr)) + (cap - rr);
+		c->ret[i] = r;
 		c->dmg[i] += w->beta * cap;
 		in = out;
-		sum_s += c->susp[i];
-		sum_r += c->ret[i];
-		sum_d += c->dmg[i];
 	}
-	c->m_susp = sum_s;
-	c->m_ret = sum_r;
-	c->dmg_tot = sum_d;
 	return in;
+}
+
+/* The accounts' totals after a transport call (compensated sums). */
+static void
+totals(struct cell *c)
+{
+	struct ksum s = { 0, 0 }, r = { 0, 0 };
+	double d = 0;
+
+	for (size_t i = 0; i < c->n; i++) {
+		ksum_add(&s, c->susp[i]);
+		ksum_add(&r, c->ret[i]);
+		ksum_add(&r, c->ret_lo[i]);
+		d += c->dmg[i];
+	}
+	c->m_susp = s.s;
+	c->m_ret = r.s;
+	c->dmg_tot = d;
 }
 
 /* Step 5: deep-bed filtration over dt at the current width and porosity.
@@ -270,6 +298,7 @@ transport(struct cell *c, double q, double c_in, double mu, double dt)
 		w.er_share = er / (double)c->n;
 		ksum_add(&c->m_out, sweep(c, &w, in));
 	}
+	totals(c);
 	c->front = find_front(c);
 	return 0;
 }
@@ -362,7 +391,7 @@ cell_profile(const struct cell *c, double *x, double *sigma, size_t n)
 		if (x != NULL)
 			x[i] = c->dx * ((double)i + 0.5);
 		if (sigma != NULL)
-			sigma[i] = c->ret[i] / vol;
+			sigma[i] = (c->ret[i] + c->ret_lo[i]) / vol;
 	}
 	return c->n;
 }

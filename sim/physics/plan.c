@@ -360,9 +360,11 @@ plan_run(const struct scene *s0, const struct plan *p,
 		sim_tier_observe(model, &r->obs);
 		sim_tier_profile(model, NULL, sig, (size_t)s.cells);
 		if (rc < 0) {
+			const char *why = sim_tier_why(model);
+
 			snprintf(err, errlen, "%s: stage %d: the model refused the "
-				 "load (%s)", s.path[0] ? s.path : "scene", i + 1,
-				 fr_strerror(rc));
+				 "load (%s)%s%s", s.path[0] ? s.path : "scene", i + 1,
+				 fr_strerror(rc), why[0] ? ": " : "", why);
 			goto out;
 		}
 		if ((rc = lifted(&s.sched.st[i], &r->obs, i, err, errlen)) < 0)

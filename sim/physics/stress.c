@@ -217,7 +217,7 @@ check(struct stress_record *r, const struct scene *s, const struct sim_tier_ops 
 	for (int i = 0; i < s->sched.n; i++) {
 		const struct cell_obs *o = &out[i].obs;
 		const struct plan_stage *p = &out[i];
-		double v[NOBS], in, bal, sum;
+		double v[NOBS], in, bal, sum, neg;
 
 		memcpy(v, o, sizeof(v));
 		for (int k = 0; k < NOBS; k++)
@@ -237,19 +237,21 @@ check(struct stress_record *r, const struct scene *s, const struct sim_tier_ops 
 				    "dp, conductivity, k or embedment", fmin(fmin(o->dp,
 				    o->conductivity), fmin(o->k_eff, o->embed)));
 		sum = o->m_deposit + o->m_susp + o->m_ret + o->m_out;
-		if (o->m_in < 0 || o->m_deposit < 0 || o->m_susp < 0 || o->m_ret < 0
-		    || o->m_out < 0 || o->m_eroded < 0)
+		in = o->m_in + o->m_eroded;
+		/* a mass may be below 0 by round-off of what came in, no more */
+		neg = -STRESS_MASS_TOL * fmax(in, sum);
+		if (o->m_in < neg || o->m_deposit < neg || o->m_susp < neg || o->m_ret < neg
+		    || o->m_out < neg || o->m_eroded < neg)
 			return fail(r, "stage %d: %s %g kg, expected >= 0", i + 1,
 				    "a fines mass", fmin(fmin(o->m_susp, o->m_ret),
 				    fmin(o->m_out, o->m_deposit)));
 		if (!tier->fines)
 			continue;
-		in = o->m_in + o->m_eroded;
-		bal = in - sum;
-		if (!(fabs(bal) <= STRESS_MASS_TOL * fmax(in, sum)))
+		bal = in > 0 ? fabs(in - sum) / in : fabs(sum);
+		r->imbalance = fmax(r->imbalance, bal);
+		if (!(bal <= STRESS_MASS_TOL))
 			return fail(r, "stage %d: %s %.3g of what came in, expected "
-				    "<= 1e-12", i + 1, "fines mass imbalance",
-				    in > 0 ? fabs(bal) / in : bal);
+				    "<= 1e-12", i + 1, "fines mass imbalance", bal);
 	}
 	for (int i = 0; i < s->cells; i++)
 		if (!isfinite(prof[i]) || prof[i] < 0)
@@ -355,9 +357,15 @@ stress_tally(FILE *f, const struct stress_record *r, long n, bool json)
 	long cnt[4] = { 0 }, rc_n[MAX_REASONS] = { 0 }, other = 0;
 	const char *rs[MAX_REASONS];
 	int nr = 0;
+	double big = 0;
+	long ibig = -1;
 
 	for (long i = 0; i < n; i++) {
 		cnt[r[i].outcome]++;
+		if (r[i].outcome != STRESS_FAILED && r[i].imbalance > big) {
+			big = r[i].imbalance;
+			ibig = i;
+		}
 		if (r[i].outcome != STRESS_REFUSED)
 			continue;
 		int k = 0;
@@ -382,7 +390,8 @@ stress_tally(FILE *f, const struct stress_record *r, long n, bool json)
 			json_str(f, rs[k]);
 			fprintf(f, ", \"count\": %ld}", rc_n[k]);
 		}
-		fprintf(f, "], \"failed\": %ld, \"failures\": [", cnt[STRESS_FAILED]);
+		fprintf(f, "], \"imbalance_max\": %.6g, \"failed\": %ld, \"failures\": [",
+			big, cnt[STRESS_FAILED]);
 		for (long i = 0, j = 0; i < n; i++)
 			if (r[i].outcome == STRESS_FAILED) {
 				fprintf(f, "%s", j++ ? ", " : "");
@@ -398,7 +407,11 @@ stress_tally(FILE *f, const struct stress_record *r, long n, bool json)
 		fprintf(f, "  %6ld  %s\n", rc_n[k], rs[k]);
 	if (other)
 		fprintf(f, "  %6ld  (more reasons than %d)\n", other, MAX_REASONS);
-	fprintf(f, "failed %ld\n", cnt[STRESS_FAILED]);
+	fprintf(f, "largest fines-mass imbalance %.3g of the mass in", big);
+	if (ibig >= 0)
+		fprintf(f, " (case %ld seed 0x%016llx)", r[ibig].index,
+			(unsigned long long)r[ibig].seed);
+	fprintf(f, "\nfailed %ld\n", cnt[STRESS_FAILED]);
 	for (long i = 0; i < n; i++)
 		if (r[i].outcome == STRESS_FAILED) {
 			fprintf(f, "  ");

@@ -79,6 +79,7 @@ struct stress_record {
 	enum stress_outcome outcome;
 	bool recovered;         /* the tier shortened its step (none reports it yet) */
 	double steps;           /* step calls over all stages */
+	double imbalance;       /* the largest relative fines-mass imbalance of its stages */
 	struct stress_draws d;
 	char reason[128];       /* refused: the group key */
 	char detail[FR_ERRLEN]; /* the whole message (refused, failed) */

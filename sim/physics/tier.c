@@ -186,6 +186,14 @@ sim_tier_ops_of(const struct sim_tier *t)
 	return t != NULL ? t->ops : NULL;
 }
 
+const char *
+sim_tier_why(const struct sim_tier *t)
+{
+	const char *w = t != NULL && t->ops->why != NULL ? t->ops->why(t->model) : NULL;
+
+	return w != NULL ? w : "";
+}
+
 void *
 sim_tier_model(const struct sim_tier *t)
 {

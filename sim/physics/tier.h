@@ -84,6 +84,10 @@ struct sim_tier_ops {
 	void   (*observe)(const void *model, struct cell_obs *o);
 	size_t (*profile)(const void *model, double *x, double *sigma, size_t n);
 	void   (*free)(void *model);
+	/* Optional: why the last begin or step failed, naming the quantity
+	 * ("unstable: ...", "out of range: ..."), for the caller's message;
+	 * NULL or "": the error code says all there is. */
+	const char *(*why)(const void *model);
 };
 
 /* The registry, in listing order.  One line per tier.  `dem` (tier_dem.c):
@@ -156,6 +160,8 @@ void   sim_tier_observe(const struct sim_tier *t, struct cell_obs *o);
 size_t sim_tier_profile(const struct sim_tier *t, double *x, double *sigma,
 			size_t n);
 const struct sim_tier_ops *sim_tier_ops_of(const struct sim_tier *t);
+/* The tier's why (never NULL: "" when it has none). */
+const char *sim_tier_why(const struct sim_tier *t);
 
 /* The tier's own model (a struct cell for continuum), for a test that
  * hands in a fake tier and inspects it. */

@@ -402,6 +402,13 @@ d_free(void *model)
 	free(m);
 }
 
+/* The DEM's own message ("unstable: ...", "... not settled in N steps"). */
+static const char *
+d_why(const void *model)
+{
+	return ((const struct demt *)model)->err;
+}
+
 const struct sim_tier_ops sim_tier_dem = {
 	.version = 1,
 	.name = "dem",
@@ -416,4 +423,5 @@ const struct sim_tier_ops sim_tier_dem = {
 	.observe = d_observe,
 	.profile = d_profile,
 	.free = d_free,
+	.why = d_why,
 };

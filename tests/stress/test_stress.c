@@ -1,0 +1,315 @@
+/* test_stress.c -- numerical stress tests (sim/physics/stress.h): seeded
+ * random scenes at and past the extremes run on the analytic, continuum
+ * and dem tiers; every run passes its checks or is refused with a reason,
+ * none fails.  Every failure found is kept as a case seed in
+ * tests/stress/regressions.txt and rerun here.  Also: the refusals added
+ * for the stress tests, the reason parser, and the case loop's seam (any
+ * split of 0..N-1 gives the serial records). */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+#include "stress.h"
+#include "plan.h"
+#include "scene.h"
+#include "tier.h"
+#include "err.h"
+
+#define ML_MIN (1e-6 / 60.0)
+
+/* n cases of a run seeded `seed` on tier; the tally to stdout; fails the
+ * test if any failed.  *passed and *refused, if not NULL, get the counts. */
+static void
+many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
+{
+	const struct sim_tier_ops *t = sim_tier_find(tier);
+	struct stress_record *r = calloc((size_t)n, sizeof(*r));
+	long failed, np = 0, nr = 0;
+
+	assert_non_null(t);
+	assert_non_null(r);
+	stress_range(seed, t, 0, n, r);
+	printf("seed %llu\n", (unsigned long long)seed);
+	failed = stress_tally(stdout, r, n, false);
+	for (long i = 0; i < n; i++) {
+		np += r[i].outcome == STRESS_PASSED || r[i].outcome == STRESS_RECOVERED;
+		nr += r[i].outcome == STRESS_REFUSED;
+		assert_true(r[i].outcome != STRESS_REFUSED || r[i].reason[0] != '\0');
+	}
+	free(r);
+	if (failed > 0)
+		fail_msg("%s: %ld of %ld stress cases failed (their seeds above)", tier,
+			 failed, n);
+	if (passed != NULL)
+		*passed = np;
+	if (refused != NULL)
+		*refused = nr;
+}
+
+/* A few hundred on each fast tier; the generator's ranges make about a
+ * sixth of them physically meaningful, so both outcomes are exercised. */
+static void
+analytic_many(void **state)
+{
+	long np, nr;
+
+	(void)state;
+	many("analytic", 14, 600, &np, &nr);
+	assert_true(np >= 50 && nr >= 50);
+}
+
+static void
+continuum_many(void **state)
+{
+	long np, nr;
+
+	(void)state;
+	many("continuum", 15, 300, &np, &nr);
+	assert_true(np >= 25 && nr >= 25);
+}
+
+/* The dem tier: a small RVE costs seconds per case at the small grain
+ * sizes (d50 < 500 um packs hold thousands of grains across w0), so the
+ * suite runs the first cases of a seeded run that get past validation
+ * with d50 >= 500 um; `fracsim stress --tier dem` runs them all. */
+static void
+dem_few(void **state)
+{
+	const struct sim_tier_ops *t = sim_tier_find("dem");
+	struct stress_record r;
+	struct scene s;
+	char err[FR_ERRLEN];
+	int ran = 0;
+
+	(void)state;
+	assert_non_null(t);
+	for (uint64_t i = 0; i < 200 && ran < 3; i++) {
+		uint64_t seed = stress_case_seed(16, i);
+		struct stress_draws d;
+
+		stress_draw(seed, &s, &d);
+		if (d.d50 < 500e-6 || scene_validate(&s, err, sizeof(err)) < 0)
+			continue;
+		stress_run(seed, t, &r);
+		r.index = (long)i;
+		stress_print(stdout, &r);
+		if (r.outcome == STRESS_FAILED)
+			fail_msg("dem stress case %llu (seed 0x%016llx) failed: %s",
+				 (unsigned long long)i, (unsigned long long)seed, r.detail);
+		ran++;
+	}
+	assert_int_equal(ran, 3);
+}
+
+/* Every seed that once failed: `tier 0xSEED [slow] # what it found`.  A
+ * slow one (seconds of dem) runs only with FRACRIG_STRESS_SLOW=1. */
+static void
+regressions(void **state)
+{
+	FILE *f = fopen("tests/stress/regressions.txt", "r");
+	char line[512], tier[32], flag[16];
+	unsigned long long seed;
+	int n = 0, skipped = 0;
+	const char *slow = getenv("FRACRIG_STRESS_SLOW");
+
+	(void)state;
+	assert_non_null(f);
+	while (fgets(line, sizeof(line), f) != NULL) {
+		struct stress_record r;
+		const struct sim_tier_ops *t;
+		int k;
+
+		if (line[0] == '#' || line[0] == '\n')
+			continue;
+		flag[0] = '\0';
+		k = sscanf(line, "%31s %llx %15s", tier, &seed, flag);
+		if (k < 2)
+			fail_msg("regressions.txt: '%s': expected TIER 0xSEED [slow] # why", line);
+		if (strcmp(flag, "slow") == 0 && !(slow != NULL && strcmp(slow, "1") == 0)) {
+			skipped++;
+			continue;
+		}
+		t = sim_tier_find(tier);
+		if (t == NULL)
+			fail_msg("regressions.txt: no tier '%s'", tier);
+		stress_run((uint64_t)seed, t, &r);
+		stress_print(stdout, &r);
+		if (r.outcome == STRESS_FAILED)
+			fail_msg("regression %s 0x%016llx failed again: %s", tier, seed, r.detail);
+		n++;
+	}
+	fclose(f);
+	printf("%d regression cases rerun, %d slow ones skipped\n", n, skipped);
+	assert_true(n >= 1);
+}
+
+/* Case i's seed is a function of (S, i) alone, and the records of any
+ * split of 0..N-1 are those of the serial loop: a later layer may hand
+ * the cases to several processes and gather them in index order. */
+static void
+case_loop_splits(void **state)
+{
+	const struct sim_tier_ops *t = sim_tier_find("analytic");
+	struct stress_record a[40], b[40];
+
+	(void)state;
+	assert_true(stress_case_seed(3, 7) == stress_case_seed(3, 7));
+	assert_true(stress_case_seed(3, 7) != stress_case_seed(3, 8));
+	assert_true(stress_case_seed(3, 7) != stress_case_seed(4, 7));
+	stress_range(3, t, 0, 40, a);
+	stress_range(3, t, 0, 13, b);
+	stress_range(3, t, 13, 29, b + 13);
+	stress_range(3, t, 29, 40, b + 29);
+	for (int i = 0; i < 40; i++) {
+		assert_int_equal(a[i].index, i);
+		assert_memory_equal(&a[i], &b[i], sizeof(a[i]));
+	}
+}
+
+static void
+reasons(void **state)
+{
+	char k[128];
+
+	(void)state;
+	assert_true(stress_reason("[stage 2] flow = 1500 mL/min: must be in [0, 1000 "
+				  "mL/min] (the pump)", k, sizeof(k)));
+	assert_string_equal(k, "out of range: [stage N] flow");
+	assert_true(stress_reason("x.ini:3: [numerics] cfl = 1.2: must be in (0, 1]", k,
+				  sizeof(k)));
+	assert_string_equal(k, "out of range: [numerics] cfl");
+	assert_true(stress_reason("scene: stage 1: the model refused the load (value out "
+				  "of range): unstable: the energy balance rose from 2.1e-06 "
+				  "J to 8.2e-06 J", k, sizeof(k)));
+	assert_string_equal(k, "unstable: the energy balance rose from");
+	assert_true(stress_reason("out of range: dp = 45.2 MPa at stage 2: ...", k,
+				  sizeof(k)));
+	assert_string_equal(k, "out of range: dp");
+	/* a refusal that names nothing is a failure, not a reason */
+	assert_false(stress_reason("scene: stage 1: the model refused the load "
+				   "(invalid argument)", k, sizeof(k)));
+	assert_false(stress_reason("", k, sizeof(k)));
+}
+
+/* The viscous scene: 200 mPa.s at 1000 mL/min through the paper's pack,
+ * about 4.6 MPa across it at 5 MPa. */
+static void
+viscous(struct scene *s, double stress)
+{
+	scene_defaults(s);
+	s->visc_auto = 0;
+	s->viscosity = 0.2;
+	s->sched.n = 1;
+	s->sched.st[0].stress = stress;
+	s->sched.st[0].flow = 1000 * ML_MIN;
+	s->sched.st[0].hold = 60;
+	s->sched.st[0].fines = 0;
+	s->sched.st[0].injection = 0;
+	s->sched.st[0].visc_mode = 0;
+	assert_int_equal(scene_validate(s, NULL, 0), 0);
+}
+
+/* New refusal: the inlet pore pressure (back pressure + dp) above the
+ * closure stress is refused on every tier, naming dp, its value and the
+ * limit; the same flow under a closure above it runs. */
+static void
+refuses_dp_above_closure(void **state)
+{
+	static const char *const tiers[] = { "analytic", "continuum" };
+	struct scene s;
+	struct plan p;
+	struct plan_stage out[SCENE_MAX_STAGES];
+	double prof[64];
+	char err[FR_ERRLEN];
+
+	(void)state;
+	for (size_t i = 0; i < 2; i++) {
+		const struct sim_tier_ops *t = sim_tier_find(tiers[i]);
+
+		viscous(&s, 3e6);
+		plan_make(&p, &s);
+		err[0] = '\0';
+		assert_int_equal(plan_run(&s, &p, t, out, prof, err, sizeof(err)), FR_ERANGE);
+		if (strstr(err, "out of range: dp = ") == NULL || strstr(err, "stage 1") == NULL
+		    || strstr(err, "closure stress 3 MPa") == NULL)
+			fail_msg("%s: %s", tiers[i], err);
+		viscous(&s, 20e6);
+		plan_make(&p, &s);
+		if (plan_run(&s, &p, t, out, prof, err, sizeof(err)) != 0)
+			fail_msg("%s at 20 MPa: %s", tiers[i], err);
+		assert_true(out[0].obs.dp > 3e6 && out[0].obs.dp + s.sched.st[0].p_out < 20e6);
+	}
+}
+
+/* A fake tier whose step fails with a reason: plan_run's message carries
+ * the tier's why (the dem tier's "unstable: ..." was lost before, and a
+ * refusal that names nothing counts as failed). */
+static int f_create(void **m, const struct scene *s, char *e, size_t n)
+{
+	(void)s; (void)e; (void)n;
+	*m = NULL;
+	return 0;
+}
+static int f_step(void *m, const struct cell_load *l, double dt)
+{
+	(void)m; (void)l; (void)dt;
+	return FR_ERANGE;
+}
+static void f_observe(const void *m, struct cell_obs *o)
+{
+	(void)m;
+	memset(o, 0, sizeof(*o));
+}
+static void f_free(void *m)
+{
+	(void)m;
+}
+static const char *f_why(const void *m)
+{
+	(void)m;
+	return "unstable: the energy balance rose from 1 J to 2 J";
+}
+
+static void
+tier_why_reaches_the_message(void **state)
+{
+	const struct sim_tier_ops fake = { .version = 1, .name = "fake", .summary = "",
+		.create = f_create, .step = f_step, .observe = f_observe, .free = f_free,
+		.why = f_why };
+	struct scene s;
+	struct plan p;
+	struct plan_stage out[SCENE_MAX_STAGES];
+	double prof[64];
+	char err[FR_ERRLEN], k[128];
+
+	(void)state;
+	scene_defaults(&s);
+	plan_make(&p, &s);
+	assert_int_equal(plan_run(&s, &p, &fake, out, prof, err, sizeof(err)), FR_ERANGE);
+	if (strstr(err, "unstable: the energy balance rose from 1 J") == NULL)
+		fail_msg("the tier's reason is not in '%s'", err);
+	assert_true(stress_reason(err, k, sizeof(k)));
+	assert_string_equal(k, "unstable: the energy balance rose from");
+}
+
+int
+main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(reasons),
+		cmocka_unit_test(case_loop_splits),
+		cmocka_unit_test(refuses_dp_above_closure),
+		cmocka_unit_test(tier_why_reaches_the_message),
+		cmocka_unit_test(regressions),
+		cmocka_unit_test(analytic_many),
+		cmocka_unit_test(continuum_many),
+		cmocka_unit_test(dem_few),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
