@@ -112,6 +112,7 @@ struct analytic {
 	double *ret, *dmg;      /* kg and m3 per cell; n each */
 	double *ret0, *dmg0;    /* the same before the stage (fixed-point restarts) */
 	struct cell_obs obs;
+	char why[256];          /* what the last refused stage named (analytic_why) */
 };
 
 int
@@ -272,7 +273,7 @@ solve(struct analytic *a, const struct scene_stage *st, double m_fines)
 {
 	const struct scene *s = &a->sc;
 	struct astate before;
-	struct cell_obs *o = &a->obs;
+	struct cell_obs *o = &a->obs, obs0 = a->obs;
 	double mu, sp1, sp, dp, dmg = 0, area;
 
 	mu = stage_viscosity(s, st);
@@ -291,6 +292,19 @@ solve(struct analytic *a, const struct scene_stage *st, double m_fines)
 		sp = fmax(0, st->stress - st->p_out - 0.5 * dp);
 		a->st.max_s = fmax(before.max_s, fmax(sp1, sp));
 		mech(a, sp, before.d_e, st->hold);
+		/* a load past the jack's can crush the pack (cell.c's refusal) */
+		if (!(o->width > 0)) {
+			snprintf(a->why, sizeof(a->why), "out of range: width = %.4g mm: "
+				 "the pack is crushed to zero width at s' = %.4g MPa (strain "
+				 "%.3g, embedment %.4g mm per face of w0 = %.4g mm; expected a "
+				 "width > 0)", o->width * 1e3, sp / 1e6, o->strain,
+				 a->st.d_e * 1e3, s->pack_width * 1e3);
+			a->st = before;
+			memcpy(a->ret, a->ret0, a->n * sizeof(double));
+			memcpy(a->dmg, a->dmg0, a->n * sizeof(double));
+			*o = obs0;
+			return FR_ERANGE;
+		}
 		dmg = fines(a, st, mu, m_fines);
 		if (st->flow == 0)
 			for (size_t i = 0; i < a->n; i++)
@@ -353,6 +367,12 @@ analytic_step(struct analytic *a, const struct cell_load *ld, double dt)
 	st.temp = ld->temp;
 	st.p_out = ld->p_out;
 	return solve(a, &st, ld->flow * ld->c_in * dt);
+}
+
+const char *
+analytic_why(const struct analytic *a)
+{
+	return a != NULL ? a->why : "";
 }
 
 void

@@ -73,6 +73,10 @@ int  analytic_stage(struct analytic *a, const struct scene_stage *st);
  * being taken at the end of each step rather than of the whole.
  * FR_EINVAL for dt <= 0 or a non-finite or negative load. */
 int  analytic_step(struct analytic *a, const struct cell_load *ld, double dt);
+/* Why the last stage or step was refused: FR_ERANGE with "out of range:
+ * width = ..." for a load that crushes the pack to zero width (the state
+ * as it was).  "" when nothing was refused. */
+const char *analytic_why(const struct analytic *a);
 void analytic_observe(const struct analytic *a, struct cell_obs *o);
 size_t analytic_profile(const struct analytic *a, double *x, double *sigma,
 			size_t n);

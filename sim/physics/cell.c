@@ -55,6 +55,7 @@ struct cell {
 	double *dmg;            /* m3 per cell: beta_eff x kg captured */
 
 	struct cell_obs obs;    /* observables of the last step */
+	char why[256];          /* what the last refused step named (cell_why) */
 };
 
 static void
@@ -336,12 +337,16 @@ int
 cell_step(struct cell *c, const struct cell_load *ld, double dt)
 {
 	const struct scene *s;
-	double mu;
+	struct cell_obs before;
+	double mu, max_s, d_e;
 	int rc;
 
 	if (c == NULL || ld == NULL || !isfinite(dt) || dt <= 0 || !load_ok(ld))
 		return FR_EINVAL;
 	s = &c->sc;
+	before = c->obs;
+	max_s = c->max_s;
+	d_e = c->d_e;
 	if (c->mu_set > 0)
 		mu = c->mu_set;
 	else
@@ -350,6 +355,20 @@ cell_step(struct cell *c, const struct cell_load *ld, double dt)
 	if (!isfinite(mu) || mu <= 0)
 		return FR_EINVAL;       /* temperature outside the viscosity law */
 	mechanics(c, ld, dt);
+	/* A load beyond the one scene_validate checks (the jack's) can crush
+	 * the pack: no width, no flow path, and u = Q / (W w) would be
+	 * infinite or negative.  Refused, the state as it was before. */
+	if (!(c->obs.width > 0)) {
+		snprintf(c->why, sizeof(c->why), "out of range: width = %.4g mm: the pack "
+			 "is crushed to zero width at s' = %.4g MPa (strain %.3g, embedment "
+			 "%.4g mm per face of w0 = %.4g mm; expected a width > 0)",
+			 c->obs.width * 1e3, c->obs.eff_stress / 1e6, c->obs.strain,
+			 c->obs.embed * 1e3, s->pack_width * 1e3);
+		c->obs = before;
+		c->max_s = max_s;
+		c->d_e = d_e;
+		return FR_ERANGE;
+	}
 	/* The planner's "no fines: no transport": nothing arrives, nothing is
 	 * left in suspension and the faces owe nothing, so the step is O(1). */
 	if (ld->flow > 0 && (ld->c_in > 0 || c->m_susp >= SKIP_MASS
@@ -427,6 +446,12 @@ cell_freeze(struct cell *c, int on)
 {
 	if (c != NULL)
 		c->frozen = on != 0;
+}
+
+const char *
+cell_why(const struct cell *c)
+{
+	return c != NULL ? c->why : "";
 }
 
 int

@@ -73,8 +73,9 @@ int  cell_new(struct cell **out, const struct scene *s, char *err, size_t errlen
 void cell_free(struct cell *c);
 
 /* Advance by dt seconds (> 0) under a load held constant over the step.  The
- * model sub-steps internally as stability and accuracy require.  Returns 0 or
- * FR_EINVAL for a non-finite or negative load. */
+ * model sub-steps internally as stability and accuracy require.  Returns 0,
+ * FR_EINVAL for a non-finite or negative load, or FR_ERANGE for a load that
+ * crushes the pack to zero width (cell_why says so). */
 int  cell_step(struct cell *c, const struct cell_load *load, double dt);
 
 /* Observables for the last load applied (dp at the last flow). */
@@ -93,6 +94,11 @@ int  cell_set_viscosity(struct cell *c, double mu);
  * (width, porosity, k_clean) until cell_freeze(c, 0). */
 void cell_settle(struct cell *c, const struct cell_load *load);
 void cell_freeze(struct cell *c, int on);
+
+/* Why the last step was refused, when it names the quantity ("out of
+ * range: width = ..."): a step whose load crushes the pack to zero width
+ * is FR_ERANGE, the state left as it was.  "" when nothing was refused. */
+const char *cell_why(const struct cell *c);
 
 /* Whether anything is left to transport (suspended fines or erosion still
  * releasing); when not, any dt costs O(1). */

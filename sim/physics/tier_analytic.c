@@ -60,6 +60,12 @@ a_free(void *model)
 	analytic_free(model);
 }
 
+static const char *
+a_why(const void *model)
+{
+	return analytic_why(model);
+}
+
 const struct sim_tier_ops sim_tier_analytic = {
 	.version = 1,
 	.name = "analytic",
@@ -73,4 +79,5 @@ const struct sim_tier_ops sim_tier_analytic = {
 	.observe = a_observe,
 	.profile = a_profile,
 	.free = a_free,
+	.why = a_why,
 };

@@ -62,6 +62,12 @@ c_free(void *model)
 	cell_free(model);
 }
 
+static const char *
+c_why(const void *model)
+{
+	return cell_why(model);
+}
+
 const struct sim_tier_ops sim_tier_continuum = {
 	.version = 1,
 	.name = "continuum",
@@ -75,4 +81,5 @@ const struct sim_tier_ops sim_tier_continuum = {
 	.observe = c_observe,
 	.profile = c_profile,
 	.free = c_free,
+	.why = c_why,
 };

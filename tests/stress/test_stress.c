@@ -19,6 +19,8 @@
 #include "scene.h"
 #include "tier.h"
 #include "err.h"
+#include "cell.h"
+#include "analytic.h"
 
 #define ML_MIN (1e-6 / 60.0)
 
@@ -246,6 +248,42 @@ refuses_dp_above_closure(void **state)
 	}
 }
 
+/* New refusal: a load past the jack's that crushes the pack to zero
+ * width (scene_validate checks the scene at the jack's 70 MPa; a tier
+ * driven directly, as the rig does, may be handed more) is refused on
+ * both fast tiers, naming the width, and the state is left as it was:
+ * before, the continuum went on with a negative width (u < 0, dp < 0). */
+static void
+refuses_crushed_pack(void **state)
+{
+	static const char *const tiers[] = { "analytic", "continuum" };
+	struct scene s;
+
+	(void)state;
+	scene_defaults(&s);
+	for (size_t i = 0; i < 2; i++) {
+		struct sim_tier *t = NULL;
+		struct cell_load ok = { 20e6, 101325, 200 * ML_MIN, 299, 0 };
+		struct cell_load crush = { 5e9, 101325, 200 * ML_MIN, 299, 0 };
+		struct cell_obs a, b;
+		char err[FR_ERRLEN];
+
+		assert_int_equal(sim_tier_new(&t, sim_tier_find(tiers[i]), &s, err,
+					      sizeof(err)), 0);
+		assert_int_equal(sim_tier_step(t, &ok, 60), 0);
+		sim_tier_observe(t, &a);
+		assert_string_equal(sim_tier_why(t), "");
+		assert_int_equal(sim_tier_step(t, &crush, 60), FR_ERANGE);
+		if (strstr(sim_tier_why(t), "out of range: width = ") == NULL
+		    || strstr(sim_tier_why(t), "crushed to zero width") == NULL)
+			fail_msg("%s: '%s'", tiers[i], sim_tier_why(t));
+		sim_tier_observe(t, &b);
+		assert_true(b.width > 0 && isfinite(b.dp) && b.dp > 0);
+		assert_memory_equal(&a, &b, sizeof(a));
+		sim_tier_free(t);
+	}
+}
+
 /* A fake tier whose step fails with a reason: plan_run's message carries
  * the tier's why (the dem tier's "unstable: ..." was lost before, and a
  * refusal that names nothing counts as failed). */
@@ -305,6 +343,7 @@ main(void)
 		cmocka_unit_test(case_loop_splits),
 		cmocka_unit_test(refuses_dp_above_closure),
 		cmocka_unit_test(tier_why_reaches_the_message),
+		cmocka_unit_test(refuses_crushed_pack),
 		cmocka_unit_test(regressions),
 		cmocka_unit_test(analytic_many),
 		cmocka_unit_test(continuum_many),
