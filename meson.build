@@ -21,12 +21,19 @@ jansson_dep = dependency('jansson')
 modbus_dep  = dependency('libmodbus')
 curl_dep    = dependency('libcurl', required : get_option('curl'))
 cmocka_dep  = dependency('cmocka', required : get_option('tests'))
+# MPI (OpenMPI's libmpi, found by meson's mpi lookup: mpicc --showme or
+# pkg-config ompi-c) lets `fracsim sweep` spread its cases over the ranks
+# of mpirun or srun (sim/base/par.h).  auto: a machine without it builds
+# the serial map.  Its headers are system headers to -Werror.
+mpi_dep     = dependency('mpi', language : 'c', required : get_option('mpi')).as_system()
 
 conf = configuration_data()
 conf.set_quoted('FRACRIG_VERSION', meson.project_version())
 # 0 or 1, tested with #if: without it upload.c and deliver.c build their
 # stubs, and a rig config with an [upload] url is refused.
 conf.set10('HAVE_CURL', curl_dep.found())
+# 0 or 1: without it sim/base/par.c runs every case in the one process.
+conf.set10('HAVE_MPI', mpi_dep.found())
 configure_file(output : 'config.h', configuration : conf)
 config_inc = include_directories('.')
 
@@ -39,4 +46,5 @@ if get_option('tests')
 endif
 
 summary({'libsystemd (sd_notify)' : systemd_dep.found(),
-         'libcurl (upload)'       : curl_dep.found()}, section : 'Optional features')
+         'libcurl (upload)'       : curl_dep.found(),
+         'MPI (sweep over ranks)' : mpi_dep.found()}, section : 'Optional features')

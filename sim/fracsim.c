@@ -19,6 +19,7 @@
 #include "tier.h"
 #include "err.h"
 #include "util.h"
+#include "par.h"
 #include "serve.h"
 #include "dem/dem_bench.h"
 #include "dem/dem_cell.h"
@@ -184,8 +185,8 @@ options(int argc, char **argv, struct run_opts *o, char **pos, int maxpos)
  * says so whenever the stand-in answers (not when --fidelity chose
  * another). */
 static int
-run_scene(const struct scene *s, const struct sim_tier_ops *tier,
-	  struct plan *p, struct plan_stage *r, double *profile)
+run_scene_to(FILE *ef, const struct scene *s, const struct sim_tier_ops *tier,
+	     struct plan *p, struct plan_stage *r, double *profile)
 {
 	char err[FR_ERRLEN] = "";
 	const char *missing;
@@ -195,15 +196,23 @@ run_scene(const struct scene *s, const struct sim_tier_ops *tier,
 	if (tier == NULL)
 		tier = asked;
 	if (missing != NULL && tier == asked) {
-		fprintf(stderr, "fracsim: %s: [numerics] fidelity = %s: that tier "
+		fprintf(ef, "fracsim: %s: [numerics] fidelity = %s: that tier "
 			"is not built yet; the %s tier answers\n", s->path,
 			missing, tier->name);
 	}
 	plan_make(p, s);
 	rc = plan_run(s, p, tier, r, profile, err, sizeof(err));
 	if (rc < 0)
-		fprintf(stderr, "fracsim: %s\n", err);
+		fprintf(ef, "fracsim: %s\n", err);
 	return rc;
+}
+
+/* The messages on stderr; a sweep's case writes them into its own record. */
+static int
+run_scene(const struct scene *s, const struct sim_tier_ops *tier,
+	  struct plan *p, struct plan_stage *r, double *profile)
+{
+	return run_scene_to(stderr, s, tier, p, r, profile);
 }
 
 /* --vtk DIR must be a directory we can write into. */
@@ -301,56 +310,124 @@ parse_vary(const char *arg, struct vary *v)
 }
 
 static void
-csv_row(const struct scene *s, const struct vary *v, int nv, const int *ix,
+csv_row(FILE *fp, const struct scene *s, const struct vary *v, int nv, const int *ix,
 	int stage, const struct plan_stage *r)
 {
 	const struct cell_obs *o = &r->obs;
 	const struct scene_stage *st = &s->sched.st[stage];
 
 	for (int k = 0; k < nv; k++)
-		printf("\"%s\",", v[k].val[ix[k]]);
-	printf("%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
-	       stage + 1, st->stress / 1e6, st->flow * 6e7, o->viscosity * 1e3,
-	       o->conductivity / UM2CM, o->k_eff / DARCY, o->width * 1e3,
-	       o->embed * 1e6, o->front / s->length, o->dp / 1e3, r->loss,
-	       o->m_ret * 1e6, o->m_deposit * 1e6, o->m_out * 1e6);
+		fprintf(fp, "\"%s\",", v[k].val[ix[k]]);
+	fprintf(fp, "%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+		stage + 1, st->stress / 1e6, st->flow * 6e7, o->viscosity * 1e3,
+		o->conductivity / UM2CM, o->k_eff / DARCY, o->width * 1e3,
+		o->embed * 1e6, o->front / s->length, o->dp / 1e3, r->loss,
+		o->m_ret * 1e6, o->m_deposit * 1e6, o->m_out * 1e6);
 }
 
 #define MAX_CELLS 10000         /* scene_validate's limit on [numerics] cells */
 
-/* One combination: set the keys, run, print its rows. */
-static int
-sweep_one(const struct scene *base, const struct vary *v, int nv, const int *ix,
-	  const struct run_opts *o, int all, double *prof)
+/* A sweep as a map of cases (par.h): case i is one combination, the last
+ * --vary varying fastest, so its rows depend on i alone and the output is
+ * the same on any number of ranks. */
+struct sweep {
+	const struct scene *base;
+	const struct vary *v;
+	int nv, all;
+	const struct run_opts *o;
+	double *prof;           /* MAX_CELLS, this rank's */
+};
+
+/* Case i's value indices: i in mixed radix, the last key the fastest. */
+static void
+sweep_ix(const struct sweep *w, size_t i, int *ix)
 {
-	struct scene s = *base;
+	for (int k = w->nv - 1; k >= 0; k--) {
+		ix[k] = (int)(i % (size_t)w->v[k].n);
+		i /= (size_t)w->v[k].n;
+	}
+}
+
+/* "stage 2.flow=100 mL/min, fines.damage=0.05 m3/kg": a failed case's name. */
+static void
+sweep_name(FILE *fp, const struct sweep *w, const int *ix)
+{
+	for (int k = 0; k < w->nv; k++)
+		fprintf(fp, "%s%s=%s", k ? ", " : "", w->v[k].key, w->v[k].val[ix[k]]);
+}
+
+/* One combination: set the keys, run, write its rows to out. */
+static int
+sweep_case(void *ctx, size_t i, FILE *out, FILE *ef)
+{
+	const struct sweep *w = ctx;
+	struct scene s = *w->base;
 	struct plan p;
 	struct plan_stage r[SCENE_MAX_STAGES];
 	char err[FR_ERRLEN] = "";
+	int ix[MAX_VARY];
 
-	for (int k = 0; k < nv; k++) {
+	sweep_ix(w, i, ix);
+	for (int k = 0; k < w->nv; k++) {
 		char kv[256];
 
-		if (snprintf(kv, sizeof(kv), "%s=%s", v[k].key, v[k].val[ix[k]]) >= (int)sizeof(kv)) {
-			fprintf(stderr, "fracsim: --vary %s: value too long\n", v[k].key);
-			return FR_EINVAL;
-		}
+		snprintf(kv, sizeof(kv), "%s=%s", w->v[k].key, w->v[k].val[ix[k]]);
 		if (set_key(&s, kv, err, sizeof(err)) < 0) {
-			fprintf(stderr, "fracsim: --vary %s: %s\n", kv, err);
+			fprintf(ef, "fracsim: sweep ");
+			sweep_name(ef, w, ix);
+			fprintf(ef, ": %s\n", err);
 			return FR_EINVAL;
 		}
 	}
-	if (run_scene(&s, o->tier, &p, r, prof) < 0)
+	if (run_scene_to(ef, &s, w->o->tier, &p, r, w->prof) < 0) {
+		fprintf(ef, "fracsim: sweep ");
+		sweep_name(ef, w, ix);
+		fprintf(ef, ": the run failed (above)\n");
 		return FR_EINVAL;
-	if (!o->profile) {
-		for (int i = all ? 0 : s.sched.n - 1; i < s.sched.n; i++)
-			csv_row(&s, v, nv, ix, i, &r[i]);
+	}
+	if (!w->o->profile) {
+		for (int k = w->all ? 0 : s.sched.n - 1; k < s.sched.n; k++)
+			csv_row(out, &s, w->v, w->nv, ix, k, &r[k]);
 		return 0;
 	}
-	for (int i = 0; i < s.cells; i++) {
-		for (int k = 0; k < nv; k++)
-			printf("\"%s\",", v[k].val[ix[k]]);
-		printf("%.6g,%.6g\n", 1e3 * s.length * (i + 0.5) / s.cells, prof[i]);
+	for (int c = 0; c < s.cells; c++) {
+		for (int k = 0; k < w->nv; k++)
+			fprintf(out, "\"%s\",", w->v[k].val[ix[k]]);
+		fprintf(out, "%.6g,%.6g\n", 1e3 * s.length * (c + 0.5) / s.cells, w->prof[c]);
+	}
+	return 0;
+}
+
+/* Bad input before any output: each KEY=VALUE must be a key the scene has,
+ * with a value it parses, on the base scene.  (Whether a combination is a
+ * valid scene is the case's to say: two values may only clash together.) */
+static int
+sweep_check(const struct scene *base, const struct vary *v, int nv)
+{
+	char err[FR_ERRLEN] = "", sec[64];
+
+	for (int k = 0; k < nv; k++) {
+		const char *dot = strchr(v[k].key, '.');
+
+		if (dot == NULL || (size_t)(dot - v[k].key) >= sizeof(sec) || dot[1] == '\0') {
+			fprintf(stderr, "fracsim: --vary %s: expected SECTION.KEY=v1,v2,...\n",
+				v[k].key);
+			return FR_EPARSE;
+		}
+		snprintf(sec, sizeof(sec), "%.*s", (int)(dot - v[k].key), v[k].key);
+		for (int j = 0; j < v[k].n; j++) {
+			struct scene s = *base;
+
+			if (strlen(v[k].key) + strlen(v[k].val[j]) + 2 > 256) {
+				fprintf(stderr, "fracsim: --vary %s: value too long\n", v[k].key);
+				return FR_EINVAL;
+			}
+			if (scene_set(&s, sec, dot + 1, v[k].val[j], err, sizeof(err)) < 0) {
+				fprintf(stderr, "fracsim: --vary %s=%s: %s\n", v[k].key,
+					v[k].val[j], err);
+				return FR_EINVAL;
+			}
+		}
 	}
 	return 0;
 }
@@ -361,9 +438,11 @@ cmd_sweep(int argc, char **argv)
 	struct run_opts o;
 	struct vary v[MAX_VARY];
 	struct scene base;
+	struct sweep w;
+	struct par_result res;
 	char *pos[1], err[FR_ERRLEN] = "", *rest[64];
-	int nv = 0, nr = 0, ix[MAX_VARY] = { 0 }, all = 0, np, k, rc = 0;
-	double *prof;
+	int nv = 0, nr = 0, all = 0, np, rc;
+	size_t n = 1;
 
 	for (int i = 0; i < argc; i++) {
 		if (strcmp(argv[i], "--vary") == 0 && i + 1 < argc) {
@@ -381,27 +460,26 @@ cmd_sweep(int argc, char **argv)
 	}
 	if (load_scene(&base, pos[0], err, sizeof(err)) < 0)
 		return 1;
-	prof = calloc(MAX_CELLS, sizeof(double));
-	if (prof == NULL)
+	if (sweep_check(&base, v, nv) < 0)
+		return 2;
+	for (int k = 0; k < nv; k++)
+		n *= (size_t)v[k].n;
+	w = (struct sweep){ .base = &base, .v = v, .nv = nv, .all = all, .o = &o,
+			    .prof = calloc(MAX_CELLS, sizeof(double)) };
+	if (w.prof == NULL)
 		return 1;
-	for (k = 0; k < nv; k++)
+	for (int k = 0; k < nv; k++)
 		printf("\"%s\",", v[k].key);
 	printf(o.profile ? "x_mm,sigma_kg_m3\n" : "stage,stress_MPa,flow_mL_min,"
 	       "viscosity_mPas,conductivity_um2cm,permeability_D,width_mm,embed_um,"
 	       "front_frac,dp_kPa,loss,retained_mg,deposit_mg,out_mg\n");
-	do {
-		if (sweep_one(&base, v, nv, ix, &o, all, prof) < 0) {
-			rc = 1;
-			break;
-		}
-		for (k = nv - 1; k >= 0; k--) {
-			if (++ix[k] < v[k].n)
-				break;
-			ix[k] = 0;
-		}
-	} while (k >= 0);
-	free(prof);
-	return rc;
+	rc = par_map(n, sweep_case, &w, "fracsim sweep", stdout, stderr, &res);
+	free(w.prof);
+	if (rc == 0 && res.failed > 0 && par_rank() == 0)
+		fprintf(stderr, "fracsim sweep: %zu of %zu combinations failed (the first: "
+			"case %zu); the others' rows are written\n", res.failed, n,
+			res.first_failed);
+	return rc < 0 || res.failed > 0 ? 1 : 0;
 }
 
 /* ---- validate (sim/PHYSICS.md §7) ---- */
@@ -1093,16 +1171,48 @@ cmd_help(int argc, char **argv)
 	return 0;
 }
 
-int
-main(int argc, char **argv)
+/* The verbs whose cases spread over MPI ranks (par.h); under mpirun the
+ * others run on rank 0 alone while the other ranks wait for its status. */
+static bool
+verb_par(const char *name)
+{
+	static const char *const par_verbs[] = { "sweep" };
+
+	for (size_t i = 0; i < sizeof(par_verbs) / sizeof(par_verbs[0]); i++)
+		if (strcmp(name, par_verbs[i]) == 0)
+			return true;
+	return false;
+}
+
+static int
+dispatch(int argc, char **argv)
 {
 	if (argc < 2) {
 		cmd_help(0, NULL);
 		return 2;
 	}
-	for (size_t i = 0; i < N_VERBS; i++)
-		if (strcmp(argv[1], verbs[i].name) == 0)
-			return verbs[i].fn(argc - 2, argv + 2);
+	for (size_t i = 0; i < N_VERBS; i++) {
+		if (strcmp(argv[1], verbs[i].name) != 0)
+			continue;
+		if (par_size() > 1 && !verb_par(argv[1])) {
+			if (par_rank() != 0)
+				return 0;
+			fprintf(stderr, "fracsim: %s does not spread over ranks: rank 0 runs "
+				"it, the other %d wait\n", argv[1], par_size() - 1);
+		}
+		return verbs[i].fn(argc - 2, argv + 2);
+	}
 	fprintf(stderr, "fracsim: unknown verb '%s' (try fracsim help)\n", argv[1]);
 	return 2;
+}
+
+/* Under mpirun or srun every rank runs main (par.h); one exit status. */
+int
+main(int argc, char **argv)
+{
+	if (par_init(&argc, &argv) < 0) {
+		fprintf(stderr, "fracsim: MPI would not start (MPI_Init failed)\n");
+		return 1;
+	}
+	return par_finalize(dispatch(argc, argv));
 }

@@ -13,4 +13,4 @@ subdir('physics')
 subdir('modbus')
 # The umbrella the rest of the build links: every part of sim/.
 fracsim_dep = declare_dependency(dependencies : [simbase_dep, simphys_dep, simmodbus_dep])
-fracsim = executable('fracsim', 'fracsim.c', dependencies: [fracsim_dep, dem_dep], install: true)
+fracsim = executable('fracsim', 'fracsim.c', dependencies: [fracsim_dep, dem_dep, simpar_dep], install: true)

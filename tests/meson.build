@@ -82,6 +82,17 @@ test_physonly = executable('test_physonly', 'sim/test_physonly.c',
 test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit',
   timeout : 120)
 
+# The case map (sim/base/par.h), alone: one process here; integration/mpi
+# runs the same binary under mpirun, where its cases spread over the ranks.
+test_par = executable('test_par', 'sim/test_par.c',
+  include_directories : config_inc,
+  dependencies : [simpar_dep, cmocka_dep])
+test('sim/par', test_par, env : test_env, workdir : srcdir, suite : 'unit')
+test_env.set('TEST_PAR', test_par.full_path())
+# '1' when fracsim spreads over MPI ranks (-Dmpi found it); integration/mpi
+# skips without it, and so where no mpirun is on PATH.
+test_env.set('FRACRIG_MPI', mpi_dep.found() ? '1' : '0')
+
 # The daemon's socket commands (fracrigd_cmd.c) are the daemon program's,
 # not the library's: the test builds them with it.
 test_fracrigd_cmd = executable('test_fracrigd_cmd', 'daemon/test_fracrigd_cmd.c',
@@ -109,7 +120,7 @@ test_env.set('FRACRIG_CHROMIUM', chromium.found() ? chromium.full_path() : '')
 # A feature the build lacks leaves its tests unregistered, and the test of
 # its absence registered instead: upload with libcurl, noupload without.
 integration = ['run', 'bad_input', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
-               'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'bench_cell', 'usage', 'scene_stored']
+               'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'bench_cell', 'usage', 'scene_stored', 'mpi']
 integration += curl_dep.found() ? ['upload'] : ['noupload']
 foreach t : integration
   test('integration/' + t, python,

@@ -1,0 +1,319 @@
+/* par.c -- the case map of par.h: run, gather on rank 0, write in order.
+ *
+ * Each case writes into two memory streams (open_memstream), so its bytes
+ * are a record that can be written here or sent to rank 0 unchanged.  Rank
+ * 0 walks the indices in order: it runs its own cases (i mod size == 0) as
+ * it reaches them and receives the others' from their owners, whose
+ * records arrive in the order they were sent (MPI does not let two
+ * messages of one sender and tag overtake each other).  The workers send
+ * with MPI_Isend and keep each record until the sends complete, so a
+ * worker runs ahead of rank 0 instead of waiting in lock step.
+ *
+ * Built without MPI (HAVE_MPI 0), or run without a launcher, the same walk
+ * runs every case on the one process: the serial output is the same code
+ * path as rank 0's. */
+#include <errno.h>
+#include <limits.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include "config.h"
+#include "err.h"
+#include "par.h"
+#if HAVE_MPI
+#include <mpi.h>
+#endif
+
+static struct {
+	bool init, mpi, trace;
+	int rank, size;
+#if HAVE_MPI
+	MPI_Comm comm;          /* a duplicate of WORLD: our tags meet no one else's */
+#endif
+} g = { .rank = 0, .size = 1 };
+
+/* One case's result. */
+struct rec {
+	int status;
+	char *out, *err;
+	size_t nout, nerr;
+#if HAVE_MPI
+	int64_t hdr[4];         /* index, status, nout, nerr: what is sent first */
+	MPI_Request req[3];
+#endif
+};
+
+#if HAVE_MPI
+enum { TAG_HDR = 1, TAG_OUT = 2, TAG_ERR = 3 };
+
+/* Started by a launcher, as each of them says it in the environment. */
+static bool
+launched(void)
+{
+	static const char *const vars[] = { "OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE" };
+	const char *f = getenv("FRACSIM_MPI");
+
+	if (f != NULL && strcmp(f, "0") == 0)
+		return false;
+	if (f != NULL && strcmp(f, "1") == 0)
+		return true;
+	for (size_t i = 0; i < sizeof(vars) / sizeof(vars[0]); i++)
+		if (getenv(vars[i]) != NULL)
+			return true;
+	return false;
+}
+#endif
+
+int
+par_init(int *argc, char ***argv)
+{
+	if (g.init)
+		return 0;
+	g.init = true;
+	g.trace = getenv("FRACSIM_PAR_TRACE") != NULL;
+#if HAVE_MPI
+	if (!launched())
+		return 0;
+	if (MPI_Init(argc, argv) != MPI_SUCCESS)
+		return FR_ESTATE;
+	g.mpi = true;
+	MPI_Comm_dup(MPI_COMM_WORLD, &g.comm);
+	MPI_Comm_rank(g.comm, &g.rank);
+	MPI_Comm_size(g.comm, &g.size);
+	/* only rank 0 speaks on stdout (par.h) */
+	if (g.rank != 0 && freopen("/dev/null", "w", stdout) == NULL)
+		return FR_EIO;
+#else
+	(void)argc;
+	(void)argv;
+#endif
+	return 0;
+}
+
+int
+par_rank(void)
+{
+	return g.rank;
+}
+
+int
+par_size(void)
+{
+	return g.size;
+}
+
+bool
+par_mpi(void)
+{
+	return g.mpi;
+}
+
+/* Run case i into r.  A stream that cannot be opened fails the case, not
+ * the map: the other cases may still fit in memory. */
+static void
+run_case(par_case_fn fn, void *ctx, size_t i, struct rec *r)
+{
+	FILE *o, *e;
+
+	memset(r, 0, sizeof(*r));
+	if (g.trace)    /* straight to stderr, outside the record: who ran it */
+		fprintf(stderr, "par: case %zu on rank %d of %d\n", i, g.rank, g.size);
+	o = open_memstream(&r->out, &r->nout);
+	e = open_memstream(&r->err, &r->nerr);
+	if (o == NULL || e == NULL) {
+		r->status = FR_ENOMEM;
+	} else {
+		r->status = fn(ctx, i, o, e);
+		if (r->status > 0)      /* a case's contract is 0 or negative */
+			r->status = FR_EINVAL;
+	}
+	if (o != NULL && fclose(o) != 0 && r->status == 0)
+		r->status = FR_ENOMEM;
+	if (e != NULL && fclose(e) != 0 && r->status == 0)
+		r->status = FR_ENOMEM;
+	if (o == NULL || r->out == NULL)
+		r->nout = 0;
+	if (e == NULL || r->err == NULL)
+		r->nerr = 0;
+#if HAVE_MPI
+	/* MPI counts are ints: a record that big fails, and says why */
+	if (r->nout > INT_MAX || r->nerr > INT_MAX) {
+		r->status = FR_ERANGE;
+		r->nout = 0;
+		r->nerr = 0;
+	}
+#endif
+}
+
+static void
+rec_free(struct rec *r)
+{
+	free(r->out);
+	free(r->err);
+	r->out = r->err = NULL;
+}
+
+/* Rank 0: case i's bytes, then the failure line. */
+static void
+emit(const struct rec *r, size_t i, size_t n, const char *who, FILE *out, FILE *err,
+     struct par_result *res)
+{
+	if (r->nout > 0 && r->status == 0)     /* a failed case's rows are dropped */
+		fwrite(r->out, 1, r->nout, out);
+	if (r->nerr > 0)
+		fwrite(r->err, 1, r->nerr, err);
+	if (r->status < 0) {
+		fflush(out);
+		fprintf(err, "%s: case %zu (of 0..%zu) failed: %s\n", who, i, n - 1,
+			fr_strerror(r->status));
+		if (res->failed++ == 0)
+			res->first_failed = i;
+	}
+}
+
+#if HAVE_MPI
+/* Rank 0: receive case i's record from its owner. */
+static void
+recv_case(int from, size_t i, struct rec *r)
+{
+	int64_t h[4];
+
+	memset(r, 0, sizeof(*r));
+	MPI_Recv(h, 4, MPI_INT64_T, from, TAG_HDR, g.comm, MPI_STATUS_IGNORE);
+	if (h[0] != (int64_t)i || h[2] < 0 || h[2] > INT_MAX || h[3] < 0 || h[3] > INT_MAX) {
+		fprintf(stderr, "par: rank %d sent case %lld where case %zu was due\n",
+			from, (long long)h[0], i);
+		MPI_Abort(MPI_COMM_WORLD, 70);
+	}
+	r->status = (int)h[1];
+	r->nout = (size_t)h[2];
+	r->nerr = (size_t)h[3];
+	if ((r->nout > 0 && (r->out = malloc(r->nout)) == NULL)
+	    || (r->nerr > 0 && (r->err = malloc(r->nerr)) == NULL)) {
+		/* the sender's bytes must be taken; nowhere to put them */
+		fprintf(stderr, "par: out of memory for case %zu's %zu bytes\n", i,
+			r->nout + r->nerr);
+		MPI_Abort(MPI_COMM_WORLD, 71);
+	}
+	if (r->nout > 0)
+		MPI_Recv(r->out, (int)r->nout, MPI_BYTE, from, TAG_OUT, g.comm, MPI_STATUS_IGNORE);
+	if (r->nerr > 0)
+		MPI_Recv(r->err, (int)r->nerr, MPI_BYTE, from, TAG_ERR, g.comm, MPI_STATUS_IGNORE);
+}
+
+static void
+send_case(size_t i, struct rec *r)
+{
+	r->hdr[0] = (int64_t)i;
+	r->hdr[1] = r->status;
+	r->hdr[2] = (int64_t)r->nout;
+	r->hdr[3] = (int64_t)r->nerr;
+	r->req[0] = r->req[1] = r->req[2] = MPI_REQUEST_NULL;
+	MPI_Isend(r->hdr, 4, MPI_INT64_T, 0, TAG_HDR, g.comm, &r->req[0]);
+	if (r->nout > 0)
+		MPI_Isend(r->out, (int)r->nout, MPI_BYTE, 0, TAG_OUT, g.comm, &r->req[1]);
+	if (r->nerr > 0)
+		MPI_Isend(r->err, (int)r->nerr, MPI_BYTE, 0, TAG_ERR, g.comm, &r->req[2]);
+}
+
+/* A worker: run its cases, send each as it is done, wait for the sends. */
+static void
+worker(size_t n, par_case_fn fn, void *ctx)
+{
+	size_t mine = 0;
+	struct rec *rs;
+
+	for (size_t i = (size_t)g.rank; i < n; i += (size_t)g.size)
+		mine++;
+	rs = calloc(mine > 0 ? mine : 1, sizeof(*rs));
+	for (size_t i = (size_t)g.rank, k = 0; i < n; i += (size_t)g.size, k++) {
+		struct rec one, *r = rs != NULL ? &rs[k] : &one;
+
+		run_case(fn, ctx, i, r);
+		send_case(i, r);
+		if (rs == NULL) {       /* no room to keep it: finish this send now */
+			MPI_Waitall(3, r->req, MPI_STATUSES_IGNORE);
+			rec_free(r);
+		}
+	}
+	if (rs == NULL)
+		return;
+	for (size_t k = 0; k < mine; k++) {
+		MPI_Waitall(3, rs[k].req, MPI_STATUSES_IGNORE);
+		rec_free(&rs[k]);
+	}
+	free(rs);
+}
+#endif
+
+int
+par_map(size_t n, par_case_fn fn, void *ctx, const char *who,
+	FILE *out, FILE *err, struct par_result *res)
+{
+	memset(res, 0, sizeof(*res));
+	res->cases = n;
+	res->first_failed = n;
+#if HAVE_MPI
+	if (g.mpi && g.size > 1 && g.rank != 0) {
+		uint64_t got[2];
+
+		worker(n, fn, ctx);
+		MPI_Bcast(got, 2, MPI_UINT64_T, 0, g.comm);
+		res->failed = (size_t)got[0];
+		res->first_failed = (size_t)got[1];
+		return 0;
+	}
+#endif
+	for (size_t i = 0; i < n; i++) {
+		struct rec r;
+		size_t owner = i % (size_t)g.size;
+
+		if (owner == 0)
+			run_case(fn, ctx, i, &r);
+#if HAVE_MPI
+		else
+			recv_case((int)owner, i, &r);
+#endif
+		emit(&r, i, n, who, out, err, res);
+		rec_free(&r);
+	}
+	fflush(out);
+	fflush(err);
+#if HAVE_MPI
+	if (g.mpi && g.size > 1) {
+		uint64_t sent[2] = { res->failed, res->first_failed };
+
+		MPI_Bcast(sent, 2, MPI_UINT64_T, 0, g.comm);
+	}
+#endif
+	return 0;
+}
+
+int
+par_agree(int rc)
+{
+#if HAVE_MPI
+	if (g.mpi && g.size > 1) {
+		int all = rc;
+
+		MPI_Allreduce(&rc, &all, 1, MPI_INT, MPI_MAX, g.comm);
+		return all;
+	}
+#endif
+	return rc;
+}
+
+int
+par_finalize(int rc)
+{
+	rc = par_agree(rc);
+#if HAVE_MPI
+	if (g.mpi) {
+		fflush(stdout);
+		MPI_Comm_free(&g.comm);
+		MPI_Finalize();
+		g.mpi = false;
+	}
+#endif
+	return rc;
+}
