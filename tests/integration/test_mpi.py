@@ -27,9 +27,11 @@ if os.environ.get("FRACRIG_MPI") != "1" or MPIRUN is None:
     sys.exit(77)
 
 ENV = dict(os.environ)
-# OpenMPI under a sanitizer build: its own allocations at exit are not ours
-# to answer for (the serial runs keep leak detection); a container's ptrace
-# rules refuse the shared-memory single copy, so take the plain copy.
+# Under the sanitizer build LeakSanitizer finds OpenMPI's own allocations
+# left at exit (in its dlclose'd plugins, so no frame can be suppressed by
+# name): leak detection is off for the mpirun runs only; the serial runs and
+# the unit test keep it, over the same record code.  A container's ptrace
+# rules refuse the shared-memory single copy: take the plain copy.
 ENV["ASAN_OPTIONS"] = ENV.get("ASAN_OPTIONS", "") + ":detect_leaks=0"
 ENV["OMPI_MCA_btl_vader_single_copy_mechanism"] = "none"
 for k in [k for k in ENV if k.startswith(("OMPI_COMM_WORLD", "PMIX_", "PMI_"))]:
