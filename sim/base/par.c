@@ -64,6 +64,25 @@ launched(void)
 }
 #endif
 
+/* Several processes that no MPI joined: srun -n N without an MPI plugin,
+ * or mpirun with a build that has no MPI.  Each would run the whole map
+ * and write it all; say so, on each (there is no rank 0 to leave it to). */
+static void
+alone(void)
+{
+	const char *n = getenv("SLURM_NTASKS"), *id = getenv("SLURM_PROCID");
+	const char *mn = getenv("OMPI_COMM_WORLD_SIZE"), *mid = getenv("OMPI_COMM_WORLD_RANK");
+
+	if (!HAVE_MPI && mn != NULL && atoi(mn) > 1)
+		fprintf(stderr, "par: rank %s of %s under mpirun, but this build has no MPI "
+			"(-Dmpi): this rank runs every case\n", mid != NULL ? mid : "?", mn);
+	else if (n != NULL && atoi(n) > 1)
+		fprintf(stderr, "par: task %s of %s started by srun with no MPI launcher "
+			"(srun --mpi=pmix, or mpirun in the allocation%s): this task runs "
+			"every case\n", id != NULL ? id : "?", n,
+			HAVE_MPI ? "" : "; and this build has no MPI: -Dmpi");
+}
+
 int
 par_init(int *argc, char ***argv)
 {
@@ -72,8 +91,10 @@ par_init(int *argc, char ***argv)
 	g.init = true;
 	g.trace = getenv("FRACSIM_PAR_TRACE") != NULL;
 #if HAVE_MPI
-	if (!launched())
+	if (!launched()) {
+		alone();
 		return 0;
+	}
 	if (MPI_Init(argc, argv) != MPI_SUCCESS)
 		return FR_ESTATE;
 	g.mpi = true;
@@ -86,6 +107,7 @@ par_init(int *argc, char ***argv)
 #else
 	(void)argc;
 	(void)argv;
+	alone();
 #endif
 	return 0;
 }

@@ -34,7 +34,9 @@
  * launcher started the process: OMPI_COMM_WORLD_SIZE (mpirun), PMIX_RANK
  * (srun --mpi=pmix) or PMI_SIZE (srun with PMI-2) is in the environment.
  * A plain `fracsim` never calls MPI_Init, so it needs no MPI run time and
- * pays no start-up.  FRACSIM_MPI=0 refuses MPI under a launcher (each rank
+ * pays no start-up.  (Started by srun -n N>1 with none of those, or by
+ * mpirun with a build without MPI, each process runs every case:
+ * par_init says so on stderr.)  FRACSIM_MPI=0 refuses MPI under a launcher (each rank
  * then runs the whole map, as N separate serial runs); FRACSIM_MPI=1 asks
  * for it without one (an OpenMPI singleton, size 1).  FRACSIM_PAR_TRACE
  * set: each case says on stderr which rank runs it (the tests' witness

@@ -85,6 +85,13 @@ check(p.returncode == 0 and p.stdout == ref.stdout
       and re.findall(r"rank (\d+) of (\d+)", p.stderr) == [("0", "1")] * 9,
       "plain fracsim: every case on rank 0 of 1 (%s)" % p.stderr.strip()[:300])
 
+# srun -n 2 with no MPI plugin (Slurm's variables, no launcher's): each task
+# would run every case, and says so
+p = serial(FRACSIM, *SWEEP, env=dict(ENV, SLURM_NTASKS="2", SLURM_PROCID="1"))
+check(p.returncode == 0 and p.stdout == ref.stdout
+      and "par: task 1 of 2 started by srun with no MPI launcher" in p.stderr,
+      "srun's tasks without MPI: warned, each writes the whole sweep (%s)" % p.stderr.strip())
+
 # --- a failing combination: reported with its index, the others written ---
 BAD = ["sweep", "etc/scenes/v6-rate.ini",
        "--vary", "stage 2.flow=100 mL/min,-5 mL/min,300 mL/min",
