@@ -1123,6 +1123,56 @@ parse_u64(const char *opt, const char *v, unsigned long long max, unsigned long 
 	return 0;
 }
 
+/* The stress run as a map of cases (par.h), spread over MPI ranks under
+ * mpirun: case i's record is the bytes of its struct stress_record (plain
+ * data, a function of (S, i) alone; the ranks run the same binary), and on
+ * rank 0 they come back in index order into rec[], as stress_range would
+ * have filled it.  Elsewhere rec[] is left as it was. */
+struct stress_map {
+	uint64_t seed;
+	const struct sim_tier_ops *tier;
+};
+
+static int
+stress_case(void *ctx, size_t i, FILE *out, FILE *ef)
+{
+	const struct stress_map *m = ctx;
+	struct stress_record r;
+
+	(void)ef;
+	memset(&r, 0, sizeof(r));
+	stress_range(m->seed, m->tier, (long)i, (long)i + 1, &r);
+	return fwrite(&r, sizeof(r), 1, out) == 1 ? 0 : FR_ENOMEM;
+}
+
+static int
+stress_par(uint64_t seed, const struct sim_tier_ops *tier, long n, struct stress_record *rec)
+{
+	struct stress_map m = { seed, tier };
+	struct par_result res;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+	int rc;
+
+	if (f == NULL)
+		return FR_ENOMEM;
+	rc = par_map((size_t)n, stress_case, &m, "fracsim stress", f, stderr, &res);
+	if (fclose(f) != 0 && rc == 0)
+		rc = FR_ENOMEM;
+	/* a case fails only when its record found no memory */
+	if (rc == 0 && res.failed > 0)
+		rc = FR_ENOMEM;
+	if (rc == 0 && par_rank() == 0) {
+		if (len == (size_t)n * sizeof(*rec))
+			memcpy(rec, buf, len);
+		else
+			rc = FR_ENOMEM;
+	}
+	free(buf);
+	return rc;
+}
+
 /* Seeded random scenes at the extremes (stress.h): run N cases, or rerun
  * one by its case seed, and print the tally (exit 1 if any failed).  The
  * cases go through stress_range, the loop a process-spreading layer would
@@ -1174,8 +1224,11 @@ cmd_stress(int argc, char **argv)
 	}
 	if (have_case)
 		stress_run((uint64_t)one, tier, &rec[0]);
-	else
-		stress_range((uint64_t)seed, tier, 0, (long)n, rec);
+	else if (stress_par((uint64_t)seed, tier, (long)n, rec) < 0) {
+		fprintf(stderr, "fracsim stress: out of memory gathering %llu records\n", n);
+		free(rec);
+		return 1;
+	}
 	if (verbose || have_case)
 		for (unsigned long long i = 0; i < n; i++) {
 			if (json) {
@@ -1267,7 +1320,7 @@ cmd_help(int argc, char **argv)
 static bool
 verb_par(const char *name)
 {
-	static const char *const par_verbs[] = { "sweep" };
+	static const char *const par_verbs[] = { "sweep", "stress" };
 
 	for (size_t i = 0; i < sizeof(par_verbs) / sizeof(par_verbs[0]); i++)
 		if (strcmp(name, par_verbs[i]) == 0)

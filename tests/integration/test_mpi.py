@@ -1,6 +1,6 @@
-"""fracsim sweep under mpirun: the cases spread over the ranks (each rank
-runs i mod size, as FRACSIM_PAR_TRACE shows) and rank 0 writes the serial
-sweep's output byte for byte, with 2 and 3 ranks; a combination that fails
+"""fracsim sweep and fracsim stress under mpirun: the cases spread over the
+ranks (each rank runs i mod size, as FRACSIM_PAR_TRACE shows) and rank 0
+writes the serial output byte for byte, with 2 and 3 ranks; a combination that fails
 is reported with its case index in the serial words, the others' rows are
 written, and the exit status is the serial one.  The case map's unit test
 (test_par) passes under mpirun too.  A plain fracsim does not start MPI.
@@ -111,6 +111,20 @@ check(p.stdout == sref.stdout, "mpirun -np 2, a case failing on each rank: the s
       "stdout byte for byte\n%s" % p.stdout)
 check(ours(p.stderr) == sref.stderr.splitlines(), "mpirun -np 2: fracsim's messages are "
       "the serial ones, once, in order:\n%s" % p.stderr)
+
+# --- fracsim stress: the same records, tally and exit on 2 ranks ---
+STRESS = ["stress", "--n", "40", "--seed", "7", "--verbose"]
+sref = serial(FRACSIM, *STRESS)
+check(sref.returncode in (0, 1) and re.search(r"^runs 40$", sref.stdout, re.M) is not None
+      and len(re.findall(r"^case \d+ seed ", sref.stdout, re.M)) == 40,
+      "serial stress: 40 case lines and the tally (rc %d: %s)" % (sref.returncode,
+                                                                sref.stderr.strip()))
+p = mpirun(2, FRACSIM, *STRESS, env=env)
+check(p.returncode == sref.returncode and p.stdout == sref.stdout,
+      "mpirun -np 2 stress: the serial output byte for byte, the same exit (rc %d)\n%s"
+      % (p.returncode, p.stdout))
+check(len(re.findall(r"^par: case \d+ on rank 1 of 2$", p.stderr, re.M)) == 20,
+      "mpirun -np 2 stress: rank 1 ran 20 of the 40 cases")
 
 # --- bad input is refused before any output, on every rank ---
 p = mpirun(2, FRACSIM, "sweep", "etc/scenes/v6-rate.ini", "--vary", "fines.damage=lots")
