@@ -44,7 +44,7 @@ struct rec {
 };
 
 #if HAVE_MPI
-enum { TAG_HDR = 1, TAG_OUT = 2, TAG_ERR = 3 };
+enum { TAG_HDR = 1, TAG_OUT = 2, TAG_ERR = 3, TAG_NEXT = 4 };
 
 /* Started by a launcher, as each of them says it in the environment. */
 static bool
@@ -194,17 +194,18 @@ emit(const struct rec *r, size_t i, size_t n, const char *who, FILE *out, FILE *
 }
 
 #if HAVE_MPI
-/* Rank 0: receive case i's record from its owner. */
+/* Rank 0: the rest of a record whose header h came from `from`.  Every
+ * message is checked on receipt: an index outside 0..n-1 or a length that
+ * is no int ends the job, it cannot be a record of ours. */
 static void
-recv_case(int from, size_t i, struct rec *r)
+recv_body(int from, const int64_t *h, size_t n, struct rec *r)
 {
-	int64_t h[4];
-
 	memset(r, 0, sizeof(*r));
-	MPI_Recv(h, 4, MPI_INT64_T, from, TAG_HDR, g.comm, MPI_STATUS_IGNORE);
-	if (h[0] != (int64_t)i || h[2] < 0 || h[2] > INT_MAX || h[3] < 0 || h[3] > INT_MAX) {
-		fprintf(stderr, "par: rank %d sent case %lld where case %zu was due\n",
-			from, (long long)h[0], i);
+	if (h[0] < 0 || (uint64_t)h[0] >= n || h[2] < 0 || h[2] > INT_MAX || h[3] < 0
+	    || h[3] > INT_MAX) {
+		fprintf(stderr, "par: rank %d sent a bad record header (case %lld, %lld + %lld "
+			"bytes, of %zu cases)\n", from, (long long)h[0], (long long)h[2],
+			(long long)h[3], n);
 		MPI_Abort(MPI_COMM_WORLD, 70);
 	}
 	r->status = (int)h[1];
@@ -213,14 +214,30 @@ recv_case(int from, size_t i, struct rec *r)
 	if ((r->nout > 0 && (r->out = malloc(r->nout)) == NULL)
 	    || (r->nerr > 0 && (r->err = malloc(r->nerr)) == NULL)) {
 		/* the sender's bytes must be taken; nowhere to put them */
-		fprintf(stderr, "par: out of memory for case %zu's %zu bytes\n", i,
-			r->nout + r->nerr);
+		fprintf(stderr, "par: out of memory for case %lld's %zu bytes\n",
+			(long long)h[0], r->nout + r->nerr);
 		MPI_Abort(MPI_COMM_WORLD, 71);
 	}
 	if (r->nout > 0)
 		MPI_Recv(r->out, (int)r->nout, MPI_BYTE, from, TAG_OUT, g.comm, MPI_STATUS_IGNORE);
 	if (r->nerr > 0)
 		MPI_Recv(r->err, (int)r->nerr, MPI_BYTE, from, TAG_ERR, g.comm, MPI_STATUS_IGNORE);
+}
+
+/* Rank 0, static schedule: case i's record from its owner, which sends
+ * its cases in index order. */
+static void
+recv_case(int from, size_t i, size_t n, struct rec *r)
+{
+	int64_t h[4];
+
+	MPI_Recv(h, 4, MPI_INT64_T, from, TAG_HDR, g.comm, MPI_STATUS_IGNORE);
+	if (h[0] != (int64_t)i) {
+		fprintf(stderr, "par: rank %d sent case %lld where case %zu was due\n",
+			from, (long long)h[0], i);
+		MPI_Abort(MPI_COMM_WORLD, 70);
+	}
+	recv_body(from, h, n, r);
 }
 
 static void
@@ -266,6 +283,75 @@ worker(size_t n, par_case_fn fn, void *ctx)
 	}
 	free(rs);
 }
+
+/* The dynamic schedule, a worker: say "ready" (a header with index -1),
+ * then run each index rank 0 hands out and send its record, until it
+ * hands out -1.  Blocking sends: rank 0 takes them at once. */
+static void
+dyn_worker(par_case_fn fn, void *ctx)
+{
+	int64_t next, ready[4] = { -1, 0, 0, 0 };
+
+	MPI_Send(ready, 4, MPI_INT64_T, 0, TAG_HDR, g.comm);
+	for (;;) {
+		struct rec r;
+
+		MPI_Recv(&next, 1, MPI_INT64_T, 0, TAG_NEXT, g.comm, MPI_STATUS_IGNORE);
+		if (next < 0)
+			break;
+		run_case(fn, ctx, (size_t)next, &r);
+		send_case((size_t)next, &r);
+		MPI_Waitall(3, r.req, MPI_STATUSES_IGNORE);
+		rec_free(&r);
+	}
+}
+
+/* The dynamic schedule, rank 0: it runs no case itself but hands the next
+ * index to whichever worker reports, keeps the records that arrive ahead
+ * of their turn, and writes each as soon as all before it are written. */
+static int
+dyn_master(size_t n, const char *who, FILE *out, FILE *err, struct par_result *res)
+{
+	struct rec *pend = calloc(n > 0 ? n : 1, sizeof(*pend));
+	bool *have = calloc(n > 0 ? n : 1, sizeof(*have));
+	size_t next = 0, written = 0;
+	int active = g.size - 1;
+
+	if (pend == NULL || have == NULL) {
+		fprintf(stderr, "par: out of memory for %zu cases' records\n", n);
+		MPI_Abort(MPI_COMM_WORLD, 71);
+	}
+	while (active > 0) {
+		int64_t h[4], give;
+		MPI_Status st;
+
+		MPI_Recv(h, 4, MPI_INT64_T, MPI_ANY_SOURCE, TAG_HDR, g.comm, &st);
+		if (h[0] != -1) {
+			recv_body(st.MPI_SOURCE, h, n, &pend[h[0]]);
+			have[h[0]] = true;
+		}
+		for (; written < n && have[written]; written++) {
+			emit(&pend[written], written, n, who, out, err, res);
+			rec_free(&pend[written]);
+		}
+		give = next < n ? (int64_t)next++ : -1;
+		if (give < 0)
+			active--;
+		MPI_Send(&give, 1, MPI_INT64_T, st.MPI_SOURCE, TAG_NEXT, g.comm);
+	}
+	free(pend);
+	free(have);
+	return written == n ? 0 : FR_ESTATE;
+}
+
+/* FRACSIM_SCHEDULE=dynamic (par.h); static otherwise. */
+static bool
+dynamic(void)
+{
+	const char *s = getenv("FRACSIM_SCHEDULE");
+
+	return s != NULL && strcmp(s, "dynamic") == 0;
+}
 #endif
 
 int
@@ -276,6 +362,23 @@ par_map(size_t n, par_case_fn fn, void *ctx, const char *who,
 	res->cases = n;
 	res->first_failed = n;
 #if HAVE_MPI
+	if (g.mpi && g.size > 1 && dynamic()) {
+		uint64_t r2[2];
+		int rc = 0;
+
+		if (g.rank != 0)
+			dyn_worker(fn, ctx);
+		else
+			rc = dyn_master(n, who, out, err, res);
+		fflush(out);
+		fflush(err);
+		r2[0] = res->failed;
+		r2[1] = res->first_failed;
+		MPI_Bcast(r2, 2, MPI_UINT64_T, 0, g.comm);
+		res->failed = (size_t)r2[0];
+		res->first_failed = (size_t)r2[1];
+		return rc;
+	}
 	if (g.mpi && g.size > 1 && g.rank != 0) {
 		uint64_t got[2];
 
@@ -294,7 +397,7 @@ par_map(size_t n, par_case_fn fn, void *ctx, const char *who,
 			run_case(fn, ctx, i, &r);
 #if HAVE_MPI
 		else
-			recv_case((int)owner, i, &r);
+			recv_case((int)owner, i, n, &r);
 #endif
 		emit(&r, i, n, who, out, err, res);
 		rec_free(&r);

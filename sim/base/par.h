@@ -4,10 +4,18 @@
  * A case is a function of its index alone (and of a context that every
  * rank built the same way from the same command line): it writes its whole
  * result to `out` and its messages to `err`, both private to the case, and
- * returns 0 or a negative error code.  par_map runs the cases on the ranks
- * (case i on rank i mod size: neighbouring cases, which often cost alike,
- * land on different ranks), gathers every case's bytes on rank 0, and
- * writes them there in index order.  So what rank 0 writes is the same,
+ * returns 0 or a negative error code.  par_map runs the cases on the ranks,
+ * gathers every case's bytes on rank 0, and writes them there in index
+ * order.  Two schedules:
+ *   static   (the default) case i on rank i mod size, rank 0 included:
+ *            neighbouring cases, which often cost alike, land on different
+ *            ranks; no messages but the records.  Best when the cases cost
+ *            about the same, and on few ranks.
+ *   dynamic  (FRACSIM_SCHEDULE=dynamic) rank 0 runs no case: it hands the
+ *            next index to whichever rank reports a result, and holds the
+ *            records that come early until their turn.  Best for cases of
+ *            very different cost on many ranks (one rank of N dispatches).
+ * The schedule changes who runs what, never the bytes written.  So what rank 0 writes is the same,
  * byte for byte, with 1, 2 or N ranks, and the same as without MPI at all,
  * provided a case's bytes depend on its index only (seeds come from the
  * index, never from the rank or the clock).

@@ -3,7 +3,9 @@ ranks (each rank runs i mod size, as FRACSIM_PAR_TRACE shows) and rank 0
 writes the serial output byte for byte, with 2 and 3 ranks; a combination that fails
 is reported with its case index in the serial words, the others' rows are
 written, and the exit status is the serial one.  The case map's unit test
-(test_par) passes under mpirun too.  A plain fracsim does not start MPI.
+(test_par) passes under mpirun too, and the dynamic schedule
+(FRACSIM_SCHEDULE=dynamic) writes the same bytes.  A plain fracsim does not
+start MPI.
 
 Skips (77) when the build has no MPI (-Dmpi) or no mpirun is on PATH;
 .ci/install-deps installs openmpi-bin so that CI runs it.  Every mpirun is
@@ -112,6 +114,16 @@ check(p.stdout == sref.stdout, "mpirun -np 2, a case failing on each rank: the s
 check(ours(p.stderr) == sref.stderr.splitlines(), "mpirun -np 2: fracsim's messages are "
       "the serial ones, once, in order:\n%s" % p.stderr)
 
+# the dynamic schedule (rank 0 hands out, ranks 1 and 2 run): the same
+# bytes, the same messages, every case on a worker once
+p = mpirun(3, FRACSIM, *BAD, env=dict(env, FRACSIM_SCHEDULE="dynamic"))
+ran = sorted(int(i) for i, r in re.findall(r"^par: case (\d+) on rank ([12]) of 3$",
+                                            p.stderr, re.M))
+check(p.returncode == 1 and p.stdout == sref.stdout and ours(p.stderr) == sref.stderr.splitlines()
+      and ran == list(range(6)),
+      "FRACSIM_SCHEDULE=dynamic -np 3: the serial stdout and messages, cases 0..5 on "
+      "ranks 1-2 once each (rc %d, ran %s)\n%s" % (p.returncode, ran, p.stderr))
+
 # --- fracsim stress: the same records, tally and exit on 2 ranks ---
 STRESS = ["stress", "--n", "40", "--seed", "7", "--verbose"]
 sref = serial(FRACSIM, *STRESS)
@@ -140,7 +152,8 @@ check(p.returncode == 0 and p.stdout.count("usage: fracsim VERB") == 1
 # --- the map's unit test, on 2 and 3 ranks ---
 # (3 ranks: a case fails on rank 1, and 1 case leaves two ranks idle)
 if TEST_PAR:
-    p = mpirun(3, TEST_PAR)
-    check(p.returncode == 0, "mpirun -np 3 test_par passes (rc %d)\n%s%s"
-          % (p.returncode, p.stdout, p.stderr))
+    for sched in ("static", "dynamic"):
+        p = mpirun(3, TEST_PAR, env=dict(ENV, FRACSIM_SCHEDULE=sched))
+        check(p.returncode == 0, "mpirun -np 3 test_par passes, %s schedule (rc %d)\n%s%s"
+              % (sched, p.returncode, p.stdout, p.stderr))
 finish()

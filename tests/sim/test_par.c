@@ -5,10 +5,12 @@
  * It runs as a plain unit test (one process, no MPI), and
  * tests/integration/test_mpi.py runs the same binary under mpirun -np 2
  * and -np 3, where the assertions on the bytes are rank 0's and the ones on
- * the result and on who ran what are every rank's. */
+ * the result and on who ran what are every rank's; and with
+ * FRACSIM_SCHEDULE=dynamic, where rank 0 runs no case. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -66,6 +68,15 @@ expected(size_t n, size_t fail, size_t *len)
 	return buf;
 }
 
+/* Under FRACSIM_SCHEDULE=dynamic on 2+ ranks, whoever asks runs a case. */
+static bool
+dynamic(void)
+{
+	const char *s = getenv("FRACSIM_SCHEDULE");
+
+	return par_size() > 1 && s != NULL && strcmp(s, "dynamic") == 0;
+}
+
 static size_t
 mine(size_t n)
 {
@@ -94,8 +105,12 @@ run_map(size_t n, size_t fail)
 	assert_int_equal(res.cases, n);
 	assert_int_equal(res.failed, fail < n ? 1 : 0);
 	assert_int_equal(res.first_failed, fail < n ? fail : n);
-	assert_int_equal(c.ran, mine(n));
-	assert_int_equal(c.wrong_rank, 0);
+	if (!dynamic()) {
+		assert_int_equal(c.ran, mine(n));
+		assert_int_equal(c.wrong_rank, 0);
+	} else if (par_rank() == 0) {
+		assert_int_equal(c.ran, 0);     /* it only hands out and writes */
+	}
 	if (par_rank() != 0) {
 		assert_int_equal(on, 0);        /* workers write nothing */
 		assert_int_equal(en, 0);
