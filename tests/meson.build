@@ -10,7 +10,6 @@ test_env.set('FRACRIGD', fracrigd.full_path())
 test_env.set('ASAN_OPTIONS', 'abort_on_error=1:detect_leaks=1')
 test_env.set('UBSAN_OPTIONS', 'halt_on_error=1:print_stacktrace=1')
 subdir('common')
-subdir('stress')
 
 unit_tests = {
   'sim/units'      : [fracsim_dep],
@@ -113,6 +112,8 @@ if python_path == ''
   python_path = import('fs').exists('/usr/bin/python3') ? '/usr/bin/python3' : 'python3'
 endif
 python = find_program(python_path)
+# the numerical stress tests, their own suite (needs python for the CLI test)
+subdir('stress')
 message('integration tests run with ' + python.full_path())
 # The browser of integration/html (-Dbrowser): its path, or '' when the
 # build has none, and the test skips its browser checks (exit 77).

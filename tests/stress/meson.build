@@ -13,3 +13,6 @@ test_stress = executable('test_stress', 'test_stress.c',
   dependencies : [fracsim_dep, cmocka_dep, tc_dep])
 test('stress/stress', test_stress, env : stress_env, workdir : srcdir, suite : 'stress',
   timeout : 300)
+# The verb: tally, reruns by seed, --json, bad arguments.
+test('stress/cli', python, args : [files('test_stress_cli.py')], env : test_env,
+  workdir : srcdir, suite : 'stress', timeout : 120)

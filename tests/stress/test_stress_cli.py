@@ -1,0 +1,69 @@
+"""`fracsim stress` on the command line: the tally's lines, the same seed
+giving the same output, a listed case rerun alone by its seed giving the
+same record, --json parsing as JSON with counts that add up, and bad
+arguments refused with exit 2 and a message naming the option."""
+import json
+import os
+import re
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from common import SRC, check, finish  # noqa: E402
+
+FRACSIM = os.environ.get("FRACSIM", os.path.join(SRC, "build", "sim", "fracsim"))
+
+
+def run(*args):
+    return subprocess.run([FRACSIM, "stress"] + list(args), cwd=SRC, capture_output=True,
+                          text=True, timeout=120)
+
+
+a = run("--n", "80", "--seed", "9", "--tier", "analytic", "--verbose")
+check(a.returncode == 0, "stress --n 80: exit 0 (got %d: %s)" % (a.returncode, a.stderr))
+lines = a.stdout.splitlines()
+for key in ("tier analytic", "runs 80", "failed 0"):
+    check(key in lines, "the tally has the line '%s'" % key)
+counts = {k: int(v) for k, v in re.findall(r"^(passed|recovered|refused|failed) (\d+)$",
+                                          a.stdout, re.M)}
+check(sum(counts.values()) == 80, "passed + recovered + refused + failed = runs (%r)" % counts)
+reasons = re.findall(r"^ +(\d+)  (out of range|unstable): ", a.stdout, re.M)
+check(sum(int(n) for n, _ in reasons) == counts.get("refused", -1),
+      "the refusals by reason add up to the refused")
+cases = [ln for ln in lines if ln.startswith("case ")]
+check(len(cases) == 80, "--verbose lists every case (%d)" % len(cases))
+check(all(ln.startswith("case %d " % i) for i, ln in enumerate(cases)),
+      "the cases come in index order")
+
+b = run("--n", "80", "--seed", "9", "--tier", "analytic", "--verbose")
+check(b.stdout == a.stdout, "the same seed gives the same output, byte for byte")
+
+# case 5 rerun alone by its seed: the same record, index -1
+m = re.match(r"case 5 seed (0x[0-9a-f]{16}) (.*)$", cases[5])
+check(m is not None, "a case line names its seed: %s" % cases[5])
+if m:
+    one = run("--case", m.group(1), "--tier", "analytic")
+    first = one.stdout.splitlines()[0] if one.stdout else ""
+    check(first == "case -1 seed %s %s" % (m.group(1), m.group(2)),
+          "--case SEED reruns that case: '%s' vs '%s'" % (first, cases[5]))
+
+j = run("--n", "40", "--seed", "9", "--tier", "continuum", "--json")
+check(j.returncode == 0, "--json: exit 0 (%s)" % j.stderr)
+try:
+    doc = json.loads(j.stdout)
+    check(doc["runs"] == 40 and doc["tier"] == "continuum", "--json: runs and tier")
+    check(doc["passed"] + doc["recovered"] + doc["refused"] + doc["failed"] == 40,
+          "--json: the outcomes add up")
+    check(sum(r["count"] for r in doc["reasons"]) == doc["refused"],
+          "--json: the reasons add up")
+    check(doc["imbalance_max"] <= 1e-12, "--json: fines mass conserved to 1e-12")
+except (ValueError, KeyError) as e:
+    check(False, "--json parses with its keys: %s (%s)" % (e, j.stdout[:200]))
+
+for args, what in ((["--n", "-3"], "--n"), (["--n", "x"], "--n"), (["--seed", "1e3"], "--seed"),
+                   (["--tier", "nope"], "--tier"), (["--bogus"], "usage")):
+    p = run(*args)
+    check(p.returncode == 2, "stress %s: exit 2 (got %d)" % (" ".join(args), p.returncode))
+    check(what in p.stderr, "stress %s: the message names %s: %s" % (" ".join(args), what,
+                                                                    p.stderr.strip()))
+finish()
