@@ -279,6 +279,7 @@ solve(struct analytic *a, const struct scene_stage *st, double m_fines)
 	mu = stage_viscosity(s, st);
 	if (!isfinite(mu) || mu <= 0)
 		return FR_EINVAL;
+	a->why[0] = '\0';
 	before = a->st;
 	memcpy(a->ret0, a->ret, a->n * sizeof(double));
 	memcpy(a->dmg0, a->dmg, a->n * sizeof(double));

@@ -271,8 +271,12 @@ transport(struct cell *c, double q, double c_in, double mu, double dt)
 		h = 0.5 * phi / (lam * u);
 	if (pend > SKIP_MASS && 0.25 * s->er_time < h)
 		h = 0.25 * s->er_time;
-	if (!(dt / h <= MAX_SUB))
+	if (!(dt / h <= MAX_SUB)) {
+		snprintf(c->why, sizeof(c->why), "out of range: dt = %.4g s: the explicit "
+			 "transport would need %.3g sub-steps of %.3g s (at most %.0e; "
+			 "expected a shorter step)", dt, dt / h, h, MAX_SUB);
 		return FR_EINVAL;
+	}
 	nsub = (long)ceil(dt / h);
 	if (nsub < 1)
 		nsub = 1;
@@ -343,6 +347,7 @@ cell_step(struct cell *c, const struct cell_load *ld, double dt)
 
 	if (c == NULL || ld == NULL || !isfinite(dt) || dt <= 0 || !load_ok(ld))
 		return FR_EINVAL;
+	c->why[0] = '\0';
 	s = &c->sc;
 	before = c->obs;
 	max_s = c->max_s;

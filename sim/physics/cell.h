@@ -74,8 +74,9 @@ void cell_free(struct cell *c);
 
 /* Advance by dt seconds (> 0) under a load held constant over the step.  The
  * model sub-steps internally as stability and accuracy require.  Returns 0,
- * FR_EINVAL for a non-finite or negative load, or FR_ERANGE for a load that
- * crushes the pack to zero width (cell_why says so). */
+ * FR_EINVAL for a non-finite or negative load or a dt that would need more
+ * than 1e9 transport sub-steps (cell_why says so), or FR_ERANGE for a load
+ * that crushes the pack to zero width (cell_why says so). */
 int  cell_step(struct cell *c, const struct cell_load *load, double dt);
 
 /* Observables for the last load applied (dp at the last flow). */

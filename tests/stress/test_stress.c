@@ -284,6 +284,32 @@ refuses_crushed_pack(void **state)
 	}
 }
 
+/* New reason: a step the continuum's explicit transport would need more
+ * than 1e9 sub-steps for was refused as a bare "invalid argument"; it now
+ * names dt, the sub-steps and the limit (the code stays FR_EINVAL). */
+static void
+names_too_long_a_step(void **state)
+{
+	struct scene s;
+	struct cell *c = NULL;
+	struct cell_load ld = { 15e6, 101325, 200 * ML_MIN, 299.15, 1.0 };
+	char k[128];
+
+	(void)state;
+	scene_defaults(&s);
+	assert_int_equal(cell_new(&c, &s, NULL, 0), 0);
+	assert_int_equal(cell_step(c, &ld, 1e9), FR_EINVAL);
+	if (strstr(cell_why(c), "out of range: dt = 1e+09 s") == NULL
+	    || strstr(cell_why(c), "sub-steps") == NULL)
+		fail_msg("'%s'", cell_why(c));
+	assert_true(stress_reason(cell_why(c), k, sizeof(k)));
+	assert_string_equal(k, "out of range: dt");
+	ld.c_in = 0;
+	assert_int_equal(cell_step(c, &ld, 1.0), 0);
+	assert_string_equal(cell_why(c), "");
+	cell_free(c);
+}
+
 /* A fake tier whose step fails with a reason: plan_run's message carries
  * the tier's why (the dem tier's "unstable: ..." was lost before, and a
  * refusal that names nothing counts as failed). */
@@ -344,6 +370,7 @@ main(void)
 		cmocka_unit_test(refuses_dp_above_closure),
 		cmocka_unit_test(tier_why_reaches_the_message),
 		cmocka_unit_test(refuses_crushed_pack),
+		cmocka_unit_test(names_too_long_a_step),
 		cmocka_unit_test(regressions),
 		cmocka_unit_test(analytic_many),
 		cmocka_unit_test(continuum_many),
