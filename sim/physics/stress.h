@@ -28,8 +28,13 @@
  *              fines at most retention_max, and the fines mass conserved,
  *              m_in + m_eroded = m_deposit + m_susp + m_ret + m_out to
  *              STRESS_MASS_TOL relative (a tier that transports fines);
- *   recovered  as passed, after the tier shortened its step on its own
- *              (no tier reports that yet: see stress_record.recovered);
+ *   recovered  as passed, after the tier shortened its step on its own.
+ *              No tier does yet: the continuum picks every sub-step at or
+ *              below its stable limit from the scene's cfl, which
+ *              scene_validate keeps in (0, 1] (a draw past 1 is refused),
+ *              and the dem tier refuses "unstable: ..." rather than retry
+ *              with a shorter step (a retry would rebuild the pack and
+ *              replay its stages; see stress_record.recovered);
  *   refused    the scene or the run stopped with a reason naming the
  *              quantity: scene_validate's "[section] key = value: ..."
  *              (counted as "out of range"), or a message holding
@@ -43,6 +48,12 @@
  * seeded S has the seed stress_case_seed(S, i), a pure function, so any
  * process can run any case; a record is plain data (no pointers), complete
  * in itself, and the summary (stress_tally) reads records in index order.
+ * `fracsim stress` hands stress_range's cases to par_map (par.h), which
+ * spreads them over MPI ranks and gathers the records in index order.
+ *
+ * Energy: the dem tier checks its own energy balance and refuses with
+ * "unstable: ..." when it grows without a source; the continuum and the
+ * analytic tier have no energy to bound (their checks are the masses).
  *
  * Ownership: everything is caller-owned; nothing allocates except inside
  * stress_run (plan_run's model, freed before it returns). */
