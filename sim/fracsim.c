@@ -21,8 +21,10 @@
 #include "plan.h"
 #include "tier.h"
 #include "calib.h"
+#include "stress.h"
 #include "err.h"
 #include "util.h"
+#include "par.h"
 #include "serve.h"
 #include "dem/dem_bench.h"
 #include "dem/dem_cell.h"
@@ -190,8 +192,8 @@ options(int argc, char **argv, struct run_opts *o, char **pos, int maxpos)
  * says so whenever the stand-in answers (not when --fidelity chose
  * another). */
 static int
-run_scene(const struct scene *s, const struct sim_tier_ops *tier,
-	  struct plan *p, struct plan_stage *r, double *profile)
+run_scene_to(FILE *ef, const struct scene *s, const struct sim_tier_ops *tier,
+	     struct plan *p, struct plan_stage *r, double *profile)
 {
 	char err[FR_ERRLEN] = "";
 	const char *missing;
@@ -201,15 +203,23 @@ run_scene(const struct scene *s, const struct sim_tier_ops *tier,
 	if (tier == NULL)
 		tier = asked;
 	if (missing != NULL && tier == asked) {
-		fprintf(stderr, "fracsim: %s: [numerics] fidelity = %s: that tier "
+		fprintf(ef, "fracsim: %s: [numerics] fidelity = %s: that tier "
 			"is not built yet; the %s tier answers\n", s->path,
 			missing, tier->name);
 	}
 	plan_make(p, s);
 	rc = plan_run(s, p, tier, r, profile, err, sizeof(err));
 	if (rc < 0)
-		fprintf(stderr, "fracsim: %s\n", err);
+		fprintf(ef, "fracsim: %s\n", err);
 	return rc;
+}
+
+/* The messages on stderr; a sweep's case writes them into its own record. */
+static int
+run_scene(const struct scene *s, const struct sim_tier_ops *tier,
+	  struct plan *p, struct plan_stage *r, double *profile)
+{
+	return run_scene_to(stderr, s, tier, p, r, profile);
 }
 
 /* --vtk DIR must be a directory we can write into. */
@@ -313,56 +323,124 @@ parse_vary(const char *arg, struct vary *v)
 }
 
 static void
-csv_row(const struct scene *s, const struct vary *v, int nv, const int *ix,
+csv_row(FILE *fp, const struct scene *s, const struct vary *v, int nv, const int *ix,
 	int stage, const struct plan_stage *r)
 {
 	const struct cell_obs *o = &r->obs;
 	const struct scene_stage *st = &s->sched.st[stage];
 
 	for (int k = 0; k < nv; k++)
-		printf("\"%s\",", v[k].val[ix[k]]);
-	printf("%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
-	       stage + 1, st->stress / 1e6, st->flow * 6e7, o->viscosity * 1e3,
-	       o->conductivity / UM2CM, o->k_eff / DARCY, o->width * 1e3,
-	       o->embed * 1e6, o->front / s->length, o->dp / 1e3, r->loss,
-	       o->m_ret * 1e6, o->m_deposit * 1e6, o->m_out * 1e6);
+		fprintf(fp, "\"%s\",", v[k].val[ix[k]]);
+	fprintf(fp, "%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+		stage + 1, st->stress / 1e6, st->flow * 6e7, o->viscosity * 1e3,
+		o->conductivity / UM2CM, o->k_eff / DARCY, o->width * 1e3,
+		o->embed * 1e6, o->front / s->length, o->dp / 1e3, r->loss,
+		o->m_ret * 1e6, o->m_deposit * 1e6, o->m_out * 1e6);
 }
 
 #define MAX_CELLS 10000         /* scene_validate's limit on [numerics] cells */
 
-/* One combination: set the keys, run, print its rows. */
-static int
-sweep_one(const struct scene *base, const struct vary *v, int nv, const int *ix,
-	  const struct run_opts *o, int all, double *prof)
+/* A sweep as a map of cases (par.h): case i is one combination, the last
+ * --vary varying fastest, so its rows depend on i alone and the output is
+ * the same on any number of ranks. */
+struct sweep {
+	const struct scene *base;
+	const struct vary *v;
+	int nv, all;
+	const struct run_opts *o;
+	double *prof;           /* MAX_CELLS, this rank's */
+};
+
+/* Case i's value indices: i in mixed radix, the last key the fastest. */
+static void
+sweep_ix(const struct sweep *w, size_t i, int *ix)
 {
-	struct scene s = *base;
+	for (int k = w->nv - 1; k >= 0; k--) {
+		ix[k] = (int)(i % (size_t)w->v[k].n);
+		i /= (size_t)w->v[k].n;
+	}
+}
+
+/* "stage 2.flow=100 mL/min, fines.damage=0.05 m3/kg": a failed case's name. */
+static void
+sweep_name(FILE *fp, const struct sweep *w, const int *ix)
+{
+	for (int k = 0; k < w->nv; k++)
+		fprintf(fp, "%s%s=%s", k ? ", " : "", w->v[k].key, w->v[k].val[ix[k]]);
+}
+
+/* One combination: set the keys, run, write its rows to out. */
+static int
+sweep_case(void *ctx, size_t i, FILE *out, FILE *ef)
+{
+	const struct sweep *w = ctx;
+	struct scene s = *w->base;
 	struct plan p;
 	struct plan_stage r[SCENE_MAX_STAGES];
 	char err[FR_ERRLEN] = "";
+	int ix[MAX_VARY];
 
-	for (int k = 0; k < nv; k++) {
+	sweep_ix(w, i, ix);
+	for (int k = 0; k < w->nv; k++) {
 		char kv[256];
 
-		if (snprintf(kv, sizeof(kv), "%s=%s", v[k].key, v[k].val[ix[k]]) >= (int)sizeof(kv)) {
-			fprintf(stderr, "fracsim: --vary %s: value too long\n", v[k].key);
-			return FR_EINVAL;
-		}
+		snprintf(kv, sizeof(kv), "%s=%s", w->v[k].key, w->v[k].val[ix[k]]);
 		if (set_key(&s, kv, err, sizeof(err)) < 0) {
-			fprintf(stderr, "fracsim: --vary %s: %s\n", kv, err);
+			fprintf(ef, "fracsim: sweep ");
+			sweep_name(ef, w, ix);
+			fprintf(ef, ": %s\n", err);
 			return FR_EINVAL;
 		}
 	}
-	if (run_scene(&s, o->tier, &p, r, prof) < 0)
+	if (run_scene_to(ef, &s, w->o->tier, &p, r, w->prof) < 0) {
+		fprintf(ef, "fracsim: sweep ");
+		sweep_name(ef, w, ix);
+		fprintf(ef, ": the run failed (above)\n");
 		return FR_EINVAL;
-	if (!o->profile) {
-		for (int i = all ? 0 : s.sched.n - 1; i < s.sched.n; i++)
-			csv_row(&s, v, nv, ix, i, &r[i]);
+	}
+	if (!w->o->profile) {
+		for (int k = w->all ? 0 : s.sched.n - 1; k < s.sched.n; k++)
+			csv_row(out, &s, w->v, w->nv, ix, k, &r[k]);
 		return 0;
 	}
-	for (int i = 0; i < s.cells; i++) {
-		for (int k = 0; k < nv; k++)
-			printf("\"%s\",", v[k].val[ix[k]]);
-		printf("%.6g,%.6g\n", 1e3 * s.length * (i + 0.5) / s.cells, prof[i]);
+	for (int c = 0; c < s.cells; c++) {
+		for (int k = 0; k < w->nv; k++)
+			fprintf(out, "\"%s\",", w->v[k].val[ix[k]]);
+		fprintf(out, "%.6g,%.6g\n", 1e3 * s.length * (c + 0.5) / s.cells, w->prof[c]);
+	}
+	return 0;
+}
+
+/* Bad input before any output: each KEY=VALUE must be a key the scene has,
+ * with a value it parses, on the base scene.  (Whether a combination is a
+ * valid scene is the case's to say: two values may only clash together.) */
+static int
+sweep_check(const struct scene *base, const struct vary *v, int nv)
+{
+	char err[FR_ERRLEN] = "", sec[64];
+
+	for (int k = 0; k < nv; k++) {
+		const char *dot = strchr(v[k].key, '.');
+
+		if (dot == NULL || (size_t)(dot - v[k].key) >= sizeof(sec) || dot[1] == '\0') {
+			fprintf(stderr, "fracsim: --vary %s: expected SECTION.KEY=v1,v2,...\n",
+				v[k].key);
+			return FR_EPARSE;
+		}
+		snprintf(sec, sizeof(sec), "%.*s", (int)(dot - v[k].key), v[k].key);
+		for (int j = 0; j < v[k].n; j++) {
+			struct scene s = *base;
+
+			if (strlen(v[k].key) + strlen(v[k].val[j]) + 2 > 256) {
+				fprintf(stderr, "fracsim: --vary %s: value too long\n", v[k].key);
+				return FR_EINVAL;
+			}
+			if (scene_set(&s, sec, dot + 1, v[k].val[j], err, sizeof(err)) < 0) {
+				fprintf(stderr, "fracsim: --vary %s=%s: %s\n", v[k].key,
+					v[k].val[j], err);
+				return FR_EINVAL;
+			}
+		}
 	}
 	return 0;
 }
@@ -373,9 +451,11 @@ cmd_sweep(int argc, char **argv)
 	struct run_opts o;
 	struct vary v[MAX_VARY];
 	struct scene base;
+	struct sweep w;
+	struct par_result res;
 	char *pos[1], err[FR_ERRLEN] = "", *rest[64];
-	int nv = 0, nr = 0, ix[MAX_VARY] = { 0 }, all = 0, np, k, rc = 0;
-	double *prof;
+	int nv = 0, nr = 0, all = 0, np, rc;
+	size_t n = 1;
 
 	for (int i = 0; i < argc; i++) {
 		if (strcmp(argv[i], "--vary") == 0 && i + 1 < argc) {
@@ -393,27 +473,26 @@ cmd_sweep(int argc, char **argv)
 	}
 	if (load_scene(&base, pos[0], err, sizeof(err)) < 0)
 		return 1;
-	prof = calloc(MAX_CELLS, sizeof(double));
-	if (prof == NULL)
+	if (sweep_check(&base, v, nv) < 0)
+		return 2;
+	for (int k = 0; k < nv; k++)
+		n *= (size_t)v[k].n;
+	w = (struct sweep){ .base = &base, .v = v, .nv = nv, .all = all, .o = &o,
+			    .prof = calloc(MAX_CELLS, sizeof(double)) };
+	if (w.prof == NULL)
 		return 1;
-	for (k = 0; k < nv; k++)
+	for (int k = 0; k < nv; k++)
 		printf("\"%s\",", v[k].key);
 	printf(o.profile ? "x_mm,sigma_kg_m3\n" : "stage,stress_MPa,flow_mL_min,"
 	       "viscosity_mPas,conductivity_um2cm,permeability_D,width_mm,embed_um,"
 	       "front_frac,dp_kPa,loss,retained_mg,deposit_mg,out_mg\n");
-	do {
-		if (sweep_one(&base, v, nv, ix, &o, all, prof) < 0) {
-			rc = 1;
-			break;
-		}
-		for (k = nv - 1; k >= 0; k--) {
-			if (++ix[k] < v[k].n)
-				break;
-			ix[k] = 0;
-		}
-	} while (k >= 0);
-	free(prof);
-	return rc;
+	rc = par_map(n, sweep_case, &w, "fracsim sweep", stdout, stderr, &res);
+	free(w.prof);
+	if (rc == 0 && res.failed > 0 && par_rank() == 0)
+		fprintf(stderr, "fracsim sweep: %zu of %zu combinations failed (the first: "
+			"case %zu); the others' rows are written\n", res.failed, n,
+			res.first_failed);
+	return rc < 0 || res.failed > 0 ? 1 : 0;
 }
 
 /* ---- validate (sim/PHYSICS.md §7) ---- */
@@ -2090,6 +2169,146 @@ cmd_bench(int argc, char **argv)
 	return 0;
 }
 
+/* ---- stress ---- */
+
+/* A whole number for --n or --seed (decimal or 0x hex), the rest of the
+ * argument empty. */
+static int
+parse_u64(const char *opt, const char *v, unsigned long long max, unsigned long long *out)
+{
+	char *end;
+
+	errno = 0;
+	*out = strtoull(v, &end, 0);
+	if (v[0] == '\0' || v[0] == '-' || *end != '\0' || errno != 0 || *out > max) {
+		fprintf(stderr, "fracsim stress: %s '%s': expected a whole number in 0..%llu\n",
+			opt, v, max);
+		return FR_EINVAL;
+	}
+	return 0;
+}
+
+/* The stress run as a map of cases (par.h), spread over MPI ranks under
+ * mpirun: case i's record is the bytes of its struct stress_record (plain
+ * data, a function of (S, i) alone; the ranks run the same binary), and on
+ * rank 0 they come back in index order into rec[], as stress_range would
+ * have filled it.  Elsewhere rec[] is left as it was. */
+struct stress_map {
+	uint64_t seed;
+	const struct sim_tier_ops *tier;
+};
+
+static int
+stress_case(void *ctx, size_t i, FILE *out, FILE *ef)
+{
+	const struct stress_map *m = ctx;
+	struct stress_record r;
+
+	(void)ef;
+	memset(&r, 0, sizeof(r));
+	stress_range(m->seed, m->tier, (long)i, (long)i + 1, &r);
+	return fwrite(&r, sizeof(r), 1, out) == 1 ? 0 : FR_ENOMEM;
+}
+
+static int
+stress_par(uint64_t seed, const struct sim_tier_ops *tier, long n, struct stress_record *rec)
+{
+	struct stress_map m = { seed, tier };
+	struct par_result res;
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+	int rc;
+
+	if (f == NULL)
+		return FR_ENOMEM;
+	rc = par_map((size_t)n, stress_case, &m, "fracsim stress", f, stderr, &res);
+	if (fclose(f) != 0 && rc == 0)
+		rc = FR_ENOMEM;
+	/* a case fails only when its record found no memory */
+	if (rc == 0 && res.failed > 0)
+		rc = FR_ENOMEM;
+	if (rc == 0 && par_rank() == 0) {
+		if (len == (size_t)n * sizeof(*rec))
+			memcpy(rec, buf, len);
+		else
+			rc = FR_ENOMEM;
+	}
+	free(buf);
+	return rc;
+}
+
+/* Seeded random scenes at the extremes (stress.h): run N cases, or rerun
+ * one by its case seed, and print the tally (exit 1 if any failed).  The
+ * cases go through stress_range, the loop a process-spreading layer would
+ * split: every case's seed comes from (S, i) and its record stands alone. */
+static int
+cmd_stress(int argc, char **argv)
+{
+	unsigned long long n = 100, seed = 1, one = 0;
+	const struct sim_tier_ops *tier = sim_tier_default();
+	bool json = false, verbose = false, have_case = false;
+	struct stress_record *rec;
+	long failed;
+
+	for (int i = 0; i < argc; i++) {
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		int rc = 0;
+
+		if (strcmp(a, "--json") == 0)
+			json = true;
+		else if (strcmp(a, "--verbose") == 0)
+			verbose = true;
+		else if (v != NULL && strcmp(a, "--n") == 0)
+			rc = parse_u64(a, argv[++i], 1000000, &n);
+		else if (v != NULL && strcmp(a, "--seed") == 0)
+			rc = parse_u64(a, argv[++i], UINT64_MAX, &seed);
+		else if (v != NULL && strcmp(a, "--case") == 0) {
+			rc = parse_u64(a, argv[++i], UINT64_MAX, &one);
+			have_case = true;
+		} else if (v != NULL && strcmp(a, "--tier") == 0) {
+			char err[FR_ERRLEN];
+
+			if (sim_tier_lookup(argv[++i], &tier, err, sizeof(err)) < 0) {
+				fprintf(stderr, "fracsim stress: --tier: %s\n", err);
+				return 2;
+			}
+		} else {
+			verb_usage(stderr, "stress");
+			return 2;
+		}
+		if (rc < 0)
+			return 2;
+	}
+	if (have_case)
+		n = 1;
+	rec = calloc(n > 0 ? (size_t)n : 1, sizeof(*rec));
+	if (rec == NULL) {
+		fprintf(stderr, "fracsim stress: out of memory for %llu records\n", n);
+		return 1;
+	}
+	if (have_case)
+		stress_run((uint64_t)one, tier, &rec[0]);
+	else if (stress_par((uint64_t)seed, tier, (long)n, rec) < 0) {
+		fprintf(stderr, "fracsim stress: out of memory gathering %llu records\n", n);
+		free(rec);
+		return 1;
+	}
+	if (verbose || have_case)
+		for (unsigned long long i = 0; i < n; i++) {
+			if (json) {
+				stress_print_json(stdout, &rec[i]);
+				printf("\n");
+			} else
+				stress_print(stdout, &rec[i]);
+		}
+	if (!json)
+		printf("seed %llu\n", seed);
+	failed = stress_tally(stdout, rec, (long)n, json);
+	free(rec);
+	return failed > 0 ? 1 : 0;
+}
+
 static int cmd_help(int argc, char **argv);
 
 static const struct verb verbs[] = {
@@ -2111,6 +2330,9 @@ static const struct verb verbs[] = {
 	{ "bench", "dem --box X,Y,Z --radius R --steps N [--threads T] [--fill F] [--seed S] [--json]",
 	  "time the DEM core on a settled pack (lengths in mm); bench cell [--domain rve|cell]: "
 	  "the paper's 20/40 pack through 3-27 MPa", cmd_bench },
+	{ "stress", "[--n N] [--seed S] [--tier TIER] [--case SEED] [--verbose] [--json]",
+	  "seeded random scenes at the extremes: passed, recovered, refused by reason, failed "
+	  "(each with its case seed, for --case)", cmd_stress },
 	{ "help", "", "print this text", cmd_help },
 };
 #define N_VERBS (sizeof(verbs) / sizeof(verbs[0]))
@@ -2161,16 +2383,48 @@ cmd_help(int argc, char **argv)
 	return 0;
 }
 
-int
-main(int argc, char **argv)
+/* The verbs whose cases spread over MPI ranks (par.h); under mpirun the
+ * others run on rank 0 alone while the other ranks wait for its status. */
+static bool
+verb_par(const char *name)
+{
+	static const char *const par_verbs[] = { "sweep", "stress" };
+
+	for (size_t i = 0; i < sizeof(par_verbs) / sizeof(par_verbs[0]); i++)
+		if (strcmp(name, par_verbs[i]) == 0)
+			return true;
+	return false;
+}
+
+static int
+dispatch(int argc, char **argv)
 {
 	if (argc < 2) {
 		cmd_help(0, NULL);
 		return 2;
 	}
-	for (size_t i = 0; i < N_VERBS; i++)
-		if (strcmp(argv[1], verbs[i].name) == 0)
-			return verbs[i].fn(argc - 2, argv + 2);
+	for (size_t i = 0; i < N_VERBS; i++) {
+		if (strcmp(argv[1], verbs[i].name) != 0)
+			continue;
+		if (par_size() > 1 && !verb_par(argv[1])) {
+			if (par_rank() != 0)
+				return 0;
+			fprintf(stderr, "fracsim: %s does not spread over ranks: rank 0 runs "
+				"it, the other %d wait\n", argv[1], par_size() - 1);
+		}
+		return verbs[i].fn(argc - 2, argv + 2);
+	}
 	fprintf(stderr, "fracsim: unknown verb '%s' (try fracsim help)\n", argv[1]);
 	return 2;
+}
+
+/* Under mpirun or srun every rank runs main (par.h); one exit status. */
+int
+main(int argc, char **argv)
+{
+	if (par_init(&argc, &argv) < 0) {
+		fprintf(stderr, "fracsim: MPI would not start (MPI_Init failed)\n");
+		return 1;
+	}
+	return par_finalize(dispatch(argc, argv));
 }

@@ -87,6 +87,17 @@ test_physonly = executable('test_physonly', 'sim/test_physonly.c',
 test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit',
   timeout : 120)
 
+# The case map (sim/base/par.h), alone: one process here; integration/mpi
+# runs the same binary under mpirun, where its cases spread over the ranks.
+test_par = executable('test_par', 'sim/test_par.c',
+  include_directories : config_inc,
+  dependencies : [simpar_dep, cmocka_dep])
+test('sim/par', test_par, env : test_env, workdir : srcdir, suite : 'unit')
+test_env.set('TEST_PAR', test_par.full_path())
+# '1' when fracsim spreads over MPI ranks (-Dmpi found it); integration/mpi
+# skips without it, and so where no mpirun is on PATH.
+test_env.set('FRACRIG_MPI', mpi_dep.found() ? '1' : '0')
+
 # The daemon's socket commands (fracrigd_cmd.c) are the daemon program's,
 # not the library's: the test builds them with it.
 test_fracrigd_cmd = executable('test_fracrigd_cmd', 'daemon/test_fracrigd_cmd.c',
@@ -106,6 +117,8 @@ if python_path == ''
   python_path = import('fs').exists('/usr/bin/python3') ? '/usr/bin/python3' : 'python3'
 endif
 python = find_program(python_path)
+# the numerical stress tests, their own suite (needs python for the CLI test)
+subdir('stress')
 message('integration tests run with ' + python.full_path())
 # The browser of integration/html (-Dbrowser): its path, or '' when the
 # build has none, and the test skips its browser checks (exit 77).
@@ -115,7 +128,7 @@ test_env.set('FRACRIG_CHROMIUM', chromium.found() ? chromium.full_path() : '')
 # its absence registered instead: upload with libcurl, noupload without.
 integration = ['run', 'bad_input', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
                'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'bench_cell', 'usage', 'scene_stored',
-               'fracsim_cfddem', 'calibrate']
+               'fracsim_cfddem', 'calibrate', 'mpi']
 integration += curl_dep.found() ? ['upload'] : ['noupload']
 foreach t : integration
   test('integration/' + t, python,
