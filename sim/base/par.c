@@ -130,6 +130,14 @@ par_mpi(void)
 	return g.mpi;
 }
 
+static void
+rec_free(struct rec *r)
+{
+	free(r->out);
+	free(r->err);
+	r->out = r->err = NULL;
+}
+
 /* Run case i into r.  A stream that cannot be opened fails the case, not
  * the map: the other cases may still fit in memory. */
 static void
@@ -160,19 +168,17 @@ run_case(par_case_fn fn, void *ctx, size_t i, struct rec *r)
 #if HAVE_MPI
 	/* MPI counts are ints: a record that big fails, and says why */
 	if (r->nout > INT_MAX || r->nerr > INT_MAX) {
+		char msg[160];
+
+		snprintf(msg, sizeof(msg), "par: case %zu wrote %zu + %zu bytes: more than "
+			 "one MPI message carries (%d)\n", i, r->nout, r->nerr, INT_MAX);
+		rec_free(r);
 		r->status = FR_ERANGE;
 		r->nout = 0;
-		r->nerr = 0;
+		r->err = strdup(msg);
+		r->nerr = r->err != NULL ? strlen(r->err) : 0;
 	}
 #endif
-}
-
-static void
-rec_free(struct rec *r)
-{
-	free(r->out);
-	free(r->err);
-	r->out = r->err = NULL;
 }
 
 /* Rank 0: case i's bytes, then the failure line. */
