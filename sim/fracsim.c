@@ -877,11 +877,20 @@ cmd_embed(int argc, char **argv)
 			}
 		}
 	}
-	printf("fracsim embed: V2/V3 (%s/v2-embedment.ini) on the dem tier: slab hardness "
-	       "%.4g x UCS = %.4g MPa%s, rock modulus %.4g MPa, box %.3g d50 across\n",
-	       dir, s.hardness, s.hardness * s.ucs / 1e6,
-	       hard ? " (--hardness)" : " (the calibration, fitted to V2 at 3000 MPa)",
-	       s.rock_modulus / 1e6, s.dem_box);
+	{
+		struct dem_cell_spec spec;
+		char why[400];
+
+		if (sim_tier_dem_spec(&s, &spec, why, sizeof(why), err, sizeof(err)) < 0) {
+			fprintf(stderr, "fracsim: %s\n", err);
+			return 1;
+		}
+		printf("fracsim embed: V2/V3 (%s/v2-embedment.ini) on the dem tier: slab hardness "
+		       "%.4g x UCS = %.4g MPa%s, rock modulus %.4g MPa\n  (20/40) %s\n",
+		       dir, s.hardness, s.hardness * s.ucs / 1e6,
+		       hard ? " (--hardness)" : " (the calibration, fitted to V2 at 3000 MPa)",
+		       s.rock_modulus / 1e6, why);
+	}
 	printf("embedment per face, um (dem: mean dent of the dented grains, both faces)\n");
 	printf("%-8s %-6s %-10s", "E_p", "mesh", "tier");
 	for (int k = 0; k < n; k++)

@@ -141,12 +141,12 @@ dem_cell_paper(struct dem_cell_spec *s)
 	s->phi = 1.0 - 0.36;
 	s->sizes.d_min = 425e-6;
 	s->sizes.d_max = 850e-6;
-	s->grain = (struct dem_material){ 2000e6, 0.25, 2650.0 };
-	s->rock = (struct dem_material){ 5e9, 0.25, 2200.0 };
+	s->grain = (struct dem_material){ 2000e6, DEM_NU, 2650.0 };
+	s->rock = (struct dem_material){ DEM_ROCK_E_UCS * 15e6, DEM_NU, DEM_ROCK_RHO };
 	s->body = (struct dem_material){ 200e9, 0.3, 7800.0 };
-	s->e = 0.5;
-	s->mu = 0.5;
-	s->hardness = 3.0 * 15e6;
+	s->e = DEM_RESTITUTION;
+	s->mu = DEM_FRICTION;
+	s->hardness = DEM_HARDNESS_UCS * 15e6;
 	s->seed = 1;
 }
 
@@ -180,7 +180,8 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 		return NULL;
 	}
 	c->s = *s;
-	if (dem_cell_domain(s->domain == DEM_DOMAIN_CELL ? "cell" : "rve", s->rve_diameters,
+	if (dem_cell_domain(s->domain == DEM_DOMAIN_CELL ? "cell"
+			    : s->domain == DEM_DOMAIN_AUTO ? NULL : "rve", s->rve_diameters,
 			    s, &c->dom, err, errlen) < 0)
 		goto fail;
 	c->d50 = median_d(&s->sizes);

@@ -72,7 +72,40 @@
 #include "dem.h"
 #include "dem_pack.h"
 
-enum { DEM_DOMAIN_RVE = 0, DEM_DOMAIN_CELL = 1 };
+/* DEM_DOMAIN_AUTO: dem_cell_new resolves it as dem_cell_domain(NULL, ...). */
+enum { DEM_DOMAIN_RVE = 0, DEM_DOMAIN_CELL = 1, DEM_DOMAIN_AUTO = 2 };
+
+/* The materials and contact law that the dem tier (from a scene) and
+ * `fracsim bench cell` (dem_cell_paper) share, so that the two cannot
+ * disagree.  What the paper gives: the grains' Young's modulus (1000 to
+ * 3000 MPa, the scene's [proppant] modulus) and the slabs' UCS (15 MPa,
+ * [rock] ucs).  Everything else here is an assumption, stated:
+ *   DEM_NU             Poisson's ratio of grains and rock, 0.25 (typical of
+ *                      sand grains and sandstone; not in the paper)
+ *   DEM_RESTITUTION    0.5 and DEM_FRICTION 0.5 (those of the LIGGGHTS
+ *                      comparison; quasi-static loading barely depends on
+ *                      the restitution)
+ *   DEM_ROCK_E_UCS     the slabs' Young's modulus over their UCS, 200 (the
+ *                      modulus ratio of weak sandstones in Deere and Miller's
+ *                      classification): 3 GPa at 15 MPa; the scene's [rock]
+ *                      modulus overrides it
+ *   DEM_HARDNESS_UCS   the slabs' indentation hardness over their UCS: the
+ *                      one calibration knob of the grain tier (the textbook
+ *                      value for an ideally plastic solid is about 3 x the
+ *                      yield stress; see its value's comment for the fit);
+ *                      the scene's [rock] hardness overrides it
+ *   DEM_ROCK_RHO       2200 kg/m3 (the slabs' density enters only the
+ *                      contact's effective mass, and the slabs are walls)
+ *   the side walls (domain cell): steel, E 200 GPa, nu 0.3, 7800 kg/m3 */
+#define DEM_NU           0.25
+#define DEM_RESTITUTION  0.5
+#define DEM_FRICTION     0.5
+#define DEM_ROCK_E_UCS   200.0
+#define DEM_ROCK_RHO     2200.0
+/* Fitted to V2 (3000 MPa grains, 20/40, 0.040 mm per face at 35 MPa) on
+ * the tier's default RVE with `fracsim embed` (the table it was read from
+ * is in the README). */
+#define DEM_HARDNESS_UCS 9.8
 
 struct dem_cell_spec {
 	double length, height, width;  /* m: the cell along x and y; the nominal pack width (z) */
@@ -86,7 +119,7 @@ struct dem_cell_spec {
 	double inertial_max;           /* 0: 8e-4 */
 	double phi_gen;                /* 0: 0.60 */
 	double rve_diameters;          /* the RVE's side in d50; 0: 12 */
-	int    domain;                 /* DEM_DOMAIN_RVE or DEM_DOMAIN_CELL */
+	int    domain;                 /* DEM_DOMAIN_RVE, _CELL or _AUTO */
 	uint64_t seed;
 	int    threads;                /* 0: 1 */
 	const char *cache_dir;         /* NULL: the default; "": no cache */
@@ -148,11 +181,13 @@ int dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r
 /* The slab-to-slab width now, m. */
 double dem_cell_width(const struct dem_cell *c);
 
-/* The paper's cell with 20/40 sand (for the bench and the tests): 10 x 5
- * cm, 0.4 cm wide, porosity 0.36, grains E 2000 MPa, nu 0.25, 2650 kg/m3,
- * e 0.5, mu 0.5; rock slabs E 5 GPa, nu 0.25 (a soft sandstone: an
- * assumption, the paper gives only the UCS), hardness 3 x UCS 15 MPa
- * (the indentation hardness of an ideally plastic solid); body steel. */
+/* The paper's cell with 20/40 sand (for the bench and the tests), the
+ * values of etc/scenes/paper.ini as the dem tier reads them: 10 x 5 cm,
+ * 0.4 cm wide, porosity 0.36, grains E 2000 MPa, 2650 kg/m3, and the
+ * shared constants above: rock E DEM_ROCK_E_UCS x UCS 15 MPa, hardness
+ * DEM_HARDNESS_UCS x UCS; body steel; seed 1 (the tier's too, so the two
+ * share cached packs).  tests/sim/test_tier_dem.c checks that the tier's
+ * spec from paper.ini is this one. */
 void dem_cell_paper(struct dem_cell_spec *s);
 
 /* The bench behind `fracsim bench cell`: build c from s, run the stages

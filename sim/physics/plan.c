@@ -7,6 +7,7 @@
 #include "analytic.h"
 #include "fluid.h"
 #include "err.h"
+#include "dem_cell.h"
 
 #define RE_TURB 2000.0          /* channel Reynolds number (eq. 7, L of eq. 8) */
 #define MARCH_STEP 1.0          /* s, the continuum's outer step while fines move */
@@ -187,6 +188,15 @@ plan_make(struct plan *p, const struct scene *s)
 	memset(p, 0, sizeof(*p));
 	for (int i = 0; i < PM_COUNT; i++)
 		p->need[i] = plan_modules[i].needed(s, &p->note[i]);
+	{
+		/* the dem tier's domain choice, printed for that tier only */
+		struct dem_cell_spec spec;
+		char err[FR_ERRLEN];
+
+		if (sim_tier_dem_spec(s, &spec, p->dem_domain, sizeof(p->dem_domain), err,
+				      sizeof(err)) < 0)
+			snprintf(p->dem_domain, sizeof(p->dem_domain), "domain refused: %.380s", err);
+	}
 }
 
 /* "mech+flow": the phases of a step a module joins. */
@@ -217,6 +227,8 @@ plan_print(const struct plan *p, const struct sim_tier_ops *tier, FILE *f)
 			i == PM_KEPS && p->need[i] && !tier->turbulence
 			? " -- NOT AVAILABLE at this tier: results ignore turbulence" : "");
 	}
+	if (strcmp(tier->name, "dem") == 0)
+		fprintf(f, "  grains: %s\n", p->dem_domain);
 }
 
 /* The scene as the plan runs it: skipped modules switched off. */

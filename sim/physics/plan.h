@@ -62,6 +62,7 @@ struct plan {
 	bool need[PM_COUNT];
 	bool force[PM_COUNT];           /* tests: run the module even if skipped */
 	struct plan_note note[PM_COUNT];
+	char dem_domain[400];           /* the dem tier's domain (sim_tier_dem_spec) */
 };
 
 void plan_make(struct plan *p, const struct scene *s);

@@ -19,6 +19,7 @@
 #include "err.h"
 #include "scene_sched.h"
 #include "fileio.h"
+#include "dem_cell.h"
 
 #define JACK_MAX 70e6   /* Pa, the jack's maximum stress, for the checks */
 #define PHI_FLOOR 0.05  /* porosity the compacted pack must keep */
@@ -29,6 +30,9 @@ struct wrap {
 	int fidelity;
 	struct sched_raw raw;
 };
+
+/* [grains] domain, in the order of SCENE_DOMAIN_* (scene.h) */
+static const char *const domains[] = { "auto", "rve", "cell", NULL };
 
 /* "auto", then the tiers' names from the registry (tier.h), so a new tier
  * needs no line here. */
@@ -104,7 +108,9 @@ static const struct conf_key keys[] = {
 	{ "numerics", "cells", CONF_INT, UNITS_NONE, offsetof(struct wrap, cells),
 	  0, 0, 0, NULL, 0, 4, 10000, "a whole number of cells in 4..10000" },
 	Q("numerics", "cfl", UNITS_NONE, cfl, "a Courant number in (0, 1]"),
-	Q("numerics", "dem_box", UNITS_NONE, dem_box, "a number of grain diameters such as 8"),
+	{ "grains", "domain", CONF_CHOICE, UNITS_NONE, S(grains_domain), 0, 0, 0, domains, 0,
+	  NB, NB, "auto, rve or cell" },
+	Q("grains", "rve", UNITS_NONE, grains_rve, "a side in median grain diameters such as 12"),
 	Q("rock", "modulus", UNITS_PRESSURE, rock_modulus, "a modulus such as 3000 MPa"),
 	Q("rock", "hardness", UNITS_NONE, hardness, "a multiple of ucs such as 20"),
 	Q("proppant", "strength", UNITS_PRESSURE, grain_strength, "a contact pressure such as 500 MPa"),
@@ -186,13 +192,17 @@ scene_defaults(struct scene *s)
 	s->er_mass = 0;                 /* consolidated faces: nothing to erode */
 	s->er_velocity = 1;
 	s->er_time = 1;
-	/* the dem tier: a modulus ratio E/UCS of 200 (weak sandstones, Deere and
-	 * Miller 1966); the hardness multiple and the grain strength are
-	 * explained in tier_dem.c */
-	s->rock_modulus = 200 * s->ucs;
-	s->hardness = DEM_HARDNESS_DEFAULT;
+	/* the dem tier: the slabs' modulus and hardness from the constants
+	 * that `fracsim bench cell` uses too (dem_cell.h: E 200 x the default
+	 * UCS, the ratio of weak sandstones; the hardness multiple is the
+	 * tier's calibration); the grain strength is explained in tier_dem.c.
+	 * The domain: auto (the RVE when the whole cell has more than 20000
+	 * grains), the RVE 12 median diameters square (dem_cell.h). */
+	s->rock_modulus = DEM_ROCK_E_UCS * s->ucs;
+	s->hardness = DEM_HARDNESS_UCS;
 	s->grain_strength = 500e6;
-	s->dem_box = 8;
+	s->grains_domain = SCENE_DOMAIN_AUTO;
+	s->grains_rve = 12;
 	s->fidelity = FID_AUTO;
 	s->cells = 50;
 	s->cfl = 0.9;
@@ -477,9 +487,12 @@ validate(const struct scene *s, const char *text, char *err, size_t errlen)
 	if (!(s->cfl > 0 && s->cfl <= 1))
 		return bad(&v, "numerics", "cfl", s->cfl, UNITS_NONE, "",
 			   "must be in (0, 1]");
-	if (!(s->dem_box >= 3 && s->dem_box <= 200))
-		return bad(&v, "numerics", "dem_box", s->dem_box, UNITS_NONE, "",
-			   "must be in [3, 200] grain diameters");
+	/* the RVE's lower bound is also the neighbour list's (3.5 largest
+	 * grains, checked when the tier is made: it depends on the mesh); the
+	 * upper one keeps a side the cell holds a few times */
+	if (!(s->grains_rve >= 4 && s->grains_rve <= 1000))
+		return bad(&v, "grains", "rve", s->grains_rve, UNITS_NONE, "",
+			   "expected a side of 4 to 1000 median grain diameters");
 	return check_at_jack_max(&v);
 }
 
@@ -891,6 +904,14 @@ scene_set(struct scene *s, const char *section, const char *key,
 		return rc;
 	wrap_out(s, &w);
 	return 0;
+}
+
+const char *
+scene_domain_name(int d)
+{
+	if (d < 0 || (size_t)d >= sizeof(domains) / sizeof(domains[0]) - 1)
+		return "?";
+	return domains[d];
 }
 
 const char *

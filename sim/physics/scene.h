@@ -42,11 +42,19 @@
  *               dimension] (critical superficial velocity at the
  *               faces), erosion_time [s]
  *   [numerics]  fidelity (auto or a tier name of tier.h), cells (integer),
- *               cfl [-], dem_box [-] (the dem tier's box side across the
- *               flow and the height, in median grain diameters)
+ *               cfl [-]
+ *   [grains]    (the dem tier) domain = auto, rve or cell (a periodic
+ *               representative volume tiled over the cell, or the whole
+ *               cell with side walls; auto: the RVE when the whole cell
+ *               would hold more than 20000 grains), rve [-] (the RVE's
+ *               side along the flow and the height, in median grain
+ *               diameters, 4..1000; default 12)
  *   [rock]      (also, the dem tier) modulus [Pa] (the slabs' Young's
- *               modulus), hardness [-] (the slabs' indentation hardness as
- *               a multiple of ucs: the dem tier's one calibration knob)
+ *               modulus, default 200 x the default ucs = 3 GPa: an
+ *               assumption, dem_cell.h), hardness [-] (the slabs'
+ *               indentation hardness as a multiple of ucs: the dem tier's
+ *               one calibration knob, default DEM_HARDNESS_UCS of
+ *               dem_cell.h)
  *   [proppant]  (also, the dem tier) strength [Pa] (the mean contact
  *               pressure above which a contact is flagged as crushing)
  *   [schedule]  what the scene is put through (fracsim run): stress (a comma
@@ -76,9 +84,8 @@
 
 #define SCENE_MAX_STAGES 32
 
-/* The dem tier's slab hardness over UCS when a scene gives none: its one
- * calibration knob, fitted to V2's 0.040 mm at 35 MPa (tier_dem.c). */
-#define DEM_HARDNESS_DEFAULT 9.8
+/* [grains] domain: indices into the names scene.c accepts. */
+enum { SCENE_DOMAIN_AUTO = 0, SCENE_DOMAIN_RVE = 1, SCENE_DOMAIN_CELL = 2 };
 
 /* One stage of the schedule, SI.  visc_mode: 0 the scene's [fluid] law,
  * 1 auto (temperature), 2 the fixed viscosity below. */
@@ -134,7 +141,8 @@ struct scene {
 	double rock_modulus;     /* Pa, the slabs' Young's modulus */
 	double hardness;         /* -, the slabs' hardness over ucs */
 	double grain_strength;   /* Pa, crush flag threshold */
-	double dem_box;          /* -, box side across flow and height, in d50 */
+	int    grains_domain;    /* SCENE_DOMAIN_* */
+	double grains_rve;       /* -, the RVE's side in median grain diameters */
 
 	/* fluid */
 	int    visc_auto;        /* 1: viscosity from temperature (fluid.h) */
@@ -226,6 +234,10 @@ double scene_fines_conc(const struct scene *s, double w);
 
 /* Physical consistency; the message names the key and value. */
 int scene_validate(const struct scene *s, char *err, size_t errlen);
+
+/* The [grains] domain as the file spells it ("auto", "rve", "cell"; "?"
+ * out of range). */
+const char *scene_domain_name(int d);
 
 /* The [numerics] fidelity as the file spells it ("auto", or a name of
  * tier.h's SIM_TIERS or SIM_TIERS_PLANNED); "?" for an index out of range.

@@ -123,6 +123,15 @@ int sim_tier_lookup(const char *name, const struct sim_tier_ops **out,
  * to `report` too.  NULL: none (the default). */
 void sim_tier_dem_outputs(FILE *report, const char *vtk_dir);
 
+/* The dem tier's grain problem from a scene (sim/dem/dem_cell.h): the
+ * cell, the pack, the materials and the domain, resolved ("auto" made rve
+ * or cell).  The domain's sentence (dem_cell_domain: which domain, its
+ * size, the grains, the tiles) into why, for `fracsim run --explain`.  0
+ * or FR_EINVAL with one line in err (an RVE too narrow for the mesh). */
+struct dem_cell_spec;
+int sim_tier_dem_spec(const struct scene *s, struct dem_cell_spec *spec, char *why,
+		      size_t whylen, char *err, size_t errlen);
+
 /* The default tier (never NULL). */
 const struct sim_tier_ops *sim_tier_default(void);
 

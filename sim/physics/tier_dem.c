@@ -1,41 +1,48 @@
 /* tier_dem.c -- the `dem` tier: the mechanics from grains.
  *
- * A representative box of the pack, grain by grain (sim/dem): the pack's
- * full width w0 between two soft-rock slabs along z, periodic across the
- * flow and the height (x, y) over a side of [numerics] dem_box median
- * diameters.  The bottom slab is fixed, the top one is the servo platen
- * (dem_servo) that brings the pack to each stage's effective stress
- * s' = stress - p_out and holds it until settled; the state carries over
- * from stage to stage, so unloading keeps every dent.  The slabs are
- * elastic-perfectly-plastic (dem.h) with
- *     Young's modulus  [rock] modulus (default 200 x UCS: the modulus ratio
- *                      of weak sandstones, Deere and Miller 1966)
- *     hardness         [rock] hardness x [rock] ucs.  This multiple is the
- *                      tier's one calibration knob: DEM_HARDNESS_DEFAULT
- *                      (scene.h) is the value that puts V2's 3000 MPa, 20/40
- *                      grains at 0.040 mm at 35 MPa (`fracsim embed`
- *                      prints the table it was read from)
+ * The grain problem is sim/dem/dem_cell.h's: a pack of the scene's grains
+ * (diameters uniform over the mesh's sieve openings, solid fraction 1 -
+ * [proppant] porosity at the width [cell] pack_width) between two
+ * elastic-perfectly-plastic rock slabs along z, the top one the servo
+ * platen.  The domain is the scene's choice, [grains] domain:
+ *   rve   a representative volume periodic along the flow and the height,
+ *         [grains] rve median diameters square, tiled over the cell;
+ *   cell  the whole cell [cell] length x width with steel side walls;
+ *   auto  (the default) the RVE when the whole cell would hold more than
+ *         20000 grains (the paper's 20/40 cell holds about 85000).
+ * The pack is made geometrically, cached by its parameters and seed
+ * (dem_cache.h: V2's two moduli share one pack per mesh), relaxed, and the
+ * platen closes it in the first stage.
+ *
+ * The materials (one set, dem_cell.h, shared with `fracsim bench cell`):
+ *     grains      [proppant] modulus (the paper's 1000-3000 MPa), density;
+ *                 Poisson DEM_NU, restitution and friction DEM_RESTITUTION
+ *                 and DEM_FRICTION (assumptions)
+ *     slabs       [rock] modulus (default DEM_ROCK_E_UCS x the default
+ *                 UCS = 3 GPa: an assumption, the paper gives only the UCS);
+ *                 hardness [rock] hardness x [rock] ucs: the tier's one
+ *                 calibration knob, default DEM_HARDNESS_UCS (fitted to V2's
+ *                 3000 MPa 20/40 grains at 0.040 mm at 35 MPa, the table in
+ *                 `fracsim embed`)
  * The crush flag (dem_report.h) counts the contacts whose mean contact
  * pressure passes [proppant] strength (default 500 MPa: a stated
  * placeholder of the order at which sand grains chip at contacts, not a
  * value from the paper; nothing is broken, there is no crushing model).
- * The grains: diameters uniform over the mesh's sieve openings, Young's
- * modulus [proppant] modulus, Poisson 0.25 (grains and rock, stated, not
- * in the paper), restitution 0.5 and friction 0.5 (those of the LIGGGHTS
- * comparison).
  *
- * Quasi-static settling uses density scaling: the grains' density is
- * DENSITY_SCALE times the proppant's, which lengthens the Rayleigh step
- * by its square root and changes no static answer.  The platen's speed is
- * capped so that the inertial number I = (v / w) d50 sqrt(rho_scaled / s')
- * stays below 1e-3 at the stage's stress (the report prints the bound).
- * A stage of s' below STRESS_FLOOR (0.2 MPa) settles at it: the servo needs
- * a positive target, and a light load settles slowly (the kinetic energy
- * must fall below 1e-3 of a tiny elastic one); 0.2 MPa dents nothing, its
- * contact pressures are a tenth of the hardness.  The pack is made filling
- * the gap w0 (what observe reports before any load); the first settling
- * starts by closing it against the still-hard slabs at that stress with a
- * fast platen (making the pack, not a measurement).
+ * A stage (dem_cell_stage) brings the platen to the effective stress s' =
+ * stress - p_out and holds it until settled: the stress error below 1 %
+ * over 200 steps and the kinetic energy below 1e-3 of the elastic one.  The
+ * platen's speed limit keeps the inertial number I = (v / w) d50
+ * sqrt(rho / s') at 8e-4 or below; the largest I met is measured and a
+ * stage above 1e-3 is refused.  No density scaling (DENSITY_SCALE 1): at a
+ * fixed inertial number a heavier grain allows a longer step but needs a
+ * slower platen by the same factor, so it would not shorten a stage; the
+ * report states it.  The state carries over between stages, so unloading
+ * keeps every dent.  A stage of s' below STRESS_FLOOR (0.2 MPa) settles at
+ * it: the servo needs a positive target, and 0.2 MPa dents nothing (its
+ * contact pressures are far below the hardness).  Before the first stage
+ * the pack is as made (looser than the scene's porosity, in a gap wider
+ * than pack_width, dem_cell.h): what observe reports then.
  *
  * The observables: the width is the gap between the slab planes; the
  * embedment per face is the mean plastic dent of the grains dented into
@@ -51,38 +58,25 @@
  * the effective stress has moved by more than 2 % (or 0.1 MPa) since the
  * last settling, else it only updates the flow and temperature.  The DEM
  * has no time-dependent creep: a hold changes nothing after settling. */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <time.h>
 #include "tier.h"
 #include "err.h"
 #include "fluid.h"
 #include "dem.h"
-#include "dem_pack.h"
+#include "dem_cell.h"
 #include "dem_report.h"
 #include "dem_vtk.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-
-#define DENSITY_SCALE 100.0     /* grains' density over the proppant's, settling only */
+#define DENSITY_SCALE 1.0       /* none (above) */
 #define STRESS_FLOOR 0.2e6      /* Pa */
-#define PREP_STRESS STRESS_FLOOR /* Pa, the pack is closed at, before the first stage */
-#define PREP_SPEED 0.01         /* m/s, the platen then */
-#define INERTIAL_MAX 1e-3
 #define RESETTLE_REL 0.02
 #define RESETTLE_ABS 0.1e6      /* Pa */
-#define MAX_STEPS 400000L       /* per settling */
 #define PROFILE_BINS 16
-#define NU 0.25
-#define RESTITUTION 0.5
-#define FRICTION 0.5
-#define DT_FRACTION 0.2
+#define SEED 1                  /* the pack's; dem_cell_paper's too (shared cache) */
+#define THREADS 1               /* same bits on any machine */
 
 static FILE *g_report;          /* sim_tier_dem_outputs */
 static char g_vtk_dir[1024];
@@ -96,30 +90,55 @@ sim_tier_dem_outputs(FILE *report, const char *vtk_dir)
 
 struct demt {
 	struct scene s;
-	struct dem *d;
-	int lo, hi;             /* the slab walls */
-	double side;            /* m, the box across x and y */
+	struct dem_cell *c;
 	double d_sauter;        /* m */
 	double sigma;           /* Pa, the stress last settled at (-1: never) */
 	double max_sigma;       /* Pa */
 	double mu;              /* Pa.s, 0: the scene's law */
 	struct cell_load ld;
 	struct dem_report rep;
+	struct dem_stage_result res;    /* the last settling */
 	int stage;              /* stages begun, for the report and snapshots */
-	int closed;             /* the pack has been closed against the slabs */
-	long steps;             /* DEM steps of the last settling */
-	double seconds;         /* its wall time */
-	double i_bound;         /* the inertial-number bound of the last settling */
 	char err[FR_ERRLEN];
 };
 
-static double
-now(void)
+int
+sim_tier_dem_spec(const struct scene *s, struct dem_cell_spec *c, char *why, size_t whylen,
+		  char *err, size_t errlen)
 {
-	struct timespec t;
+	struct dem_domain dom;
+	const char *domain = s->grains_domain == SCENE_DOMAIN_RVE ? "rve"
+			     : s->grains_domain == SCENE_DOMAIN_CELL ? "cell" : NULL;
+	char inner[FR_ERRLEN];
 
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+	/* the bench's spec first, so what the scene does not set (the side
+	 * walls, the contact law) is the bench's by construction */
+	dem_cell_paper(c);
+	c->length = s->length;
+	c->height = s->width;
+	c->width = s->pack_width;
+	c->phi = 1.0 - s->porosity0;
+	c->sizes.d_min = s->d_min;
+	c->sizes.d_max = s->d_max;
+	c->grain = (struct dem_material){ s->modulus, DEM_NU, s->rho_p };
+	c->rock = (struct dem_material){ s->rock_modulus, DEM_NU, DEM_ROCK_RHO };
+	c->hardness = s->hardness * s->ucs;
+	c->density_scale = DENSITY_SCALE;
+	c->rve_diameters = s->grains_rve;
+	c->domain = domain == NULL ? DEM_DOMAIN_AUTO
+		    : s->grains_domain == SCENE_DOMAIN_RVE ? DEM_DOMAIN_RVE : DEM_DOMAIN_CELL;
+	c->seed = SEED;
+	c->threads = THREADS;
+	if (dem_cell_domain(domain, s->grains_rve, c, &dom, inner, sizeof(inner)) < 0) {
+		snprintf(err, errlen, "dem tier: %s%s[grains] rve = %.6g (domain %s): %s",
+			 s->path, s->path[0] ? ": " : "", s->grains_rve,
+			 scene_domain_name(s->grains_domain), inner);
+		return FR_EINVAL;
+	}
+	if (why != NULL && whylen > 0)
+		snprintf(why, whylen, "domain %s: %s", dom.kind == DEM_DOMAIN_RVE ? "rve" : "cell",
+			 dom.why);
+	return 0;
 }
 
 static double
@@ -134,54 +153,6 @@ sauter(const struct dem *d)
 	return r2 > 0.0 ? 2.0 * r3 / r2 : 0.0;
 }
 
-/* The pack: made geometrically in the box and grown to full size
- * (dem_pack.h), the slabs still hard.  The one place that builds it, so
- * that another pack (a periodic cell from a cache) is a change here. */
-static int
-build_pack(struct demt *m, char *err, size_t errlen)
-{
-	const struct scene *s = &m->s;
-	const struct dem_material grain = { s->modulus, NU, s->rho_p * DENSITY_SCALE };
-	const struct dem_material rock = { s->rock_modulus, NU, s->rho_p };
-	struct dem_params p = { grain, RESTITUTION, FRICTION, DT_FRACTION, 0.0, 0.0,
-				{ 0, 0, 0 }, 1, 0.0 };
-	const double side = s->dem_box * s->d50, w0 = s->pack_width;
-	struct dem_box box = { { 0, 0, 0 }, { side, side, w0 }, { 1, 1, 0 } };
-	struct dem_pack_spec ps = { { 0, 0, 0 }, { side, side, w0 }, 1.0 - s->porosity0,
-				    { s->d_min, s->d_max, NULL, NULL, 0 }, 20260415, 3000, 0.0 };
-	const double up[3] = { 0, 0, 1 }, down[3] = { 0, 0, -1 };
-	double vg = M_PI / 6.0 * s->d_min * s->d_min * s->d_min;
-	double cap = side * side * w0 * 0.75 / vg + 64;
-	long n;
-	int rc;
-
-	/* the periodic neighbour cells need 3 cutoffs (2.3 largest radii) */
-	if (side < 3.5 * s->d_max) {
-		snprintf(err, errlen, "dem tier: [numerics] dem_box = %.4g: the box, %.4g mm "
-			 "across, must span 3.5 of the largest grains (%.4g mm)", s->dem_box,
-			 side * 1e3, 3.5 * s->d_max * 1e3);
-		return FR_ERANGE;
-	}
-	if (ps.phi > 0.7)
-		ps.phi = 0.7;
-	if (!(cap < 5e6)) {
-		snprintf(err, errlen, "dem tier: a box of %.3g grains (dem_box %.3g, d_min "
-			 "%.3g um): expected fewer than 5e6", cap, s->dem_box, s->d_min * 1e6);
-		return FR_ERANGE;
-	}
-	if (!(m->d = dem_new(&p, &box, (size_t)cap, err, errlen)))
-		return FR_EINVAL;
-	m->lo = dem_add_wall(m->d, up, 0.0, &rock);
-	m->hi = dem_add_wall(m->d, down, -w0, &rock);
-	if ((n = dem_pack_place(m->d, &ps, err, errlen)) < 0)
-		return (int)n;
-	if ((rc = dem_prepare(m->d, err, errlen)) < 0
-	    || (rc = dem_pack_grow(m->d, &ps, err, errlen)) < 0)
-		return rc;
-	m->side = side;
-	return 0;
-}
-
 static double
 viscosity(const struct demt *m)
 {
@@ -194,22 +165,37 @@ viscosity(const struct demt *m)
 static int
 report(struct demt *m)
 {
-	struct dem_report_spec sp = { m->lo, m->hi, PROFILE_BINS, m->s.grain_strength };
+	struct dem_report_spec sp = { 0, 1, PROFILE_BINS, m->s.grain_strength };
 
-	return dem_report(m->d, &sp, &m->rep);
+	return dem_report(m->c->d, &sp, &m->rep);
 }
 
 static void
 print_report(const struct demt *m)
 {
 	const struct dem_report *r = &m->rep;
+	const struct dem_stage_result *g = &m->res;
+	const struct dem_cell *c = m->c;
 	FILE *fp = g_report;
 
 	if (fp == NULL)
 		return;
-	fprintf(fp, "dem stage %d: s' %.4g MPa, %zu grains, %ld steps in %.2f s (I <= %.2g), "
+	if (m->stage == 1)
+		fprintf(fp, "dem domain %s: %s\ndem pack: %zu grains %s in %.3g s (%ld sweeps, "
+			"largest overlap %.3g r), relaxed in %ld steps; dt %.4g s; density "
+			"scale %.4g (%s)\n", c->dom.kind == DEM_DOMAIN_RVE ? "rve" : "cell",
+			c->dom.why, c->d->n, c->cache_hit ? "loaded from the cache" : "made",
+			c->pack_seconds, c->pack_sweeps, c->pack_overlap, c->relax_steps,
+			c->d->dt, DENSITY_SCALE, DENSITY_SCALE == 1.0 ? "none"
+			: "grain density times this, settling only");
+	fprintf(fp, "dem stage %d: s' %.4g MPa, %zu grains, %ld steps in %.2f s, "
 		"width %.4f mm, porosity %.4f\n", m->stage, m->sigma / 1e6, r->n_grains,
-		m->steps, m->seconds, m->i_bound, r->width * 1e3, r->porosity_mean);
+		g->steps, g->seconds, r->width * 1e3, r->porosity_mean);
+	fprintf(fp, "  settling: target %.4g MPa, platen %.4g MPa (mean of the last 200 "
+		"steps %.4g), bottom slab %.4g MPa; largest inertial number %.2g (limit "
+		"1e-3), platen speed limit %.3g m/s, density scale %.4g\n", g->stress / 1e6,
+		g->stress_top / 1e6, g->stress_mean / 1e6, g->stress_bottom / 1e6, g->inertial,
+		g->vmax, DENSITY_SCALE);
 	for (int f = 0; f < 2; f++)
 		fprintf(fp, "  embedment %s: %zu dented of %zu touching, mean %.4g um, p10 %.4g, "
 			"p90 %.4g, max %.4g\n", f ? "top   " : "bottom", r->emb[f].count,
@@ -239,7 +225,7 @@ snapshot(struct demt *m)
 	snprintf(path, sizeof(path), "%s/stage%02d.vtk", g_vtk_dir, m->stage);
 	snprintf(title, sizeof(title), "fracsim dem tier, %s, stage %d at %.4g MPa",
 		 m->s.mesh, m->stage, m->sigma / 1e6);
-	if (dem_vtk_write(m->d, path, title, m->err, sizeof(m->err)) < 0 && g_report)
+	if (dem_vtk_write(m->c->d, path, title, m->err, sizeof(m->err)) < 0 && g_report)
 		fprintf(g_report, "dem: %s\n", m->err);
 }
 
@@ -247,34 +233,8 @@ snapshot(struct demt *m)
 static int
 settle(struct demt *m, double sp)
 {
-	const double target = fmax(sp, STRESS_FLOOR);
-	const double rho = m->s.rho_p * DENSITY_SCALE, w = m->s.pack_width;
-	const double vmax = INERTIAL_MAX * w * sqrt(target / rho) / m->s.d50;
-	double t0 = now(), hard = m->d->wall[m->lo].hardness;
-	long prep = 0;
-	int rc;
+	int rc = dem_cell_stage(m->c, fmax(sp, STRESS_FLOOR), &m->res, m->err, sizeof(m->err));
 
-	/* first, close the pack as made (filling the gap w0) against the
-	 * slabs, still hard, at PREP_STRESS with a fast platen: making the
-	 * pack, not a measurement; the stage then loads from there under the
-	 * inertial bound */
-	if (!m->closed) {
-		m->d->wall[m->lo].hardness = m->d->wall[m->hi].hardness = 0.0;
-		rc = dem_servo(m->d, m->hi, PREP_STRESS, m->side * m->side, PREP_SPEED,
-			       MAX_STEPS, &prep, m->err, sizeof(m->err));
-		m->d->wall[m->lo].hardness = m->d->wall[m->hi].hardness = hard;
-		if (rc < 0) {
-			if (g_report != NULL)
-				fprintf(g_report, "dem: closing the pack: %s\n", m->err);
-			return rc;
-		}
-		m->closed = 1;
-	}
-	rc = dem_servo(m->d, m->hi, target, m->side * m->side, vmax, MAX_STEPS, &m->steps,
-		       m->err, sizeof(m->err));
-	m->seconds = now() - t0;
-	m->steps += prep;
-	m->i_bound = vmax / w * m->s.d50 * sqrt(rho / target);
 	if (rc < 0) {
 		if (g_report != NULL)
 			fprintf(g_report, "dem: %s\n", m->err);
@@ -289,6 +249,7 @@ static int
 d_create(void **model, const struct scene *s, char *err, size_t errlen)
 {
 	struct demt *m = calloc(1, sizeof(*m));
+	struct dem_cell_spec spec;
 	int rc;
 
 	*model = NULL;
@@ -297,16 +258,21 @@ d_create(void **model, const struct scene *s, char *err, size_t errlen)
 	m->s = *s;
 	m->sigma = -1.0;
 	m->ld = (struct cell_load){ 0, s->sched.st[0].p_out, 0, s->sched.st[0].temp, 0 };
-	if ((rc = build_pack(m, err, errlen)) == 0 && (rc = report(m)) < 0)
-		snprintf(err, errlen, "dem tier: the pack's report failed (%s)", fr_strerror(rc));
-	if (rc < 0) {
-		dem_free(m->d);
+	if ((rc = sim_tier_dem_spec(s, &spec, NULL, 0, err, errlen)) < 0) {
 		free(m);
 		return rc;
 	}
-	/* the slabs turn soft once the pack is made (and closed: settle) */
-	m->d->wall[m->lo].hardness = m->d->wall[m->hi].hardness = s->hardness * s->ucs;
-	m->d_sauter = sauter(m->d);
+	if (!(m->c = dem_cell_new(&spec, err, errlen))) {
+		free(m);
+		return FR_EINVAL;
+	}
+	if ((rc = report(m)) < 0) {
+		snprintf(err, errlen, "dem tier: the pack's report failed (%s)", fr_strerror(rc));
+		dem_cell_free(m->c);
+		free(m);
+		return rc;
+	}
+	m->d_sauter = sauter(m->c->d);
 	*model = m;
 	return 0;
 }
@@ -398,14 +364,15 @@ d_free(void *model)
 
 	if (m == NULL)
 		return;
-	dem_free(m->d);
+	dem_cell_free(m->c);
 	free(m);
 }
 
 const struct sim_tier_ops sim_tier_dem = {
 	.version = 1,
 	.name = "dem",
-	.summary = "grains: a DEM box between plastic slabs, servo to each stress; "
+	.summary = "grains: a DEM pack (an RVE tiled over the cell, or the whole cell) "
+		   "between plastic slabs, servo to each stress; "
 		   "Kozeny-Carman on the measured pack, no fines",
 	.turbulence = false,
 	.fines = false,

@@ -16,8 +16,13 @@ from common import SRC, check, finish, tmpdir, write  # noqa: E402
 FRACSIM = os.environ.get("FRACSIM", os.path.join(SRC, "build", "sim", "fracsim"))
 
 
+# the dem tier's pack cache: private to this run, not the user's
+ENV = dict(os.environ, XDG_CACHE_HOME=tmpdir())
+
+
 def fracsim(*args):
-    return subprocess.run([FRACSIM, *args], cwd=SRC, capture_output=True, text=True, timeout=300)
+    return subprocess.run([FRACSIM, *args], cwd=SRC, capture_output=True, text=True, timeout=300,
+                          env=ENV)
 
 
 # --- validate: every row passes on the continuum tier, and says so ---
@@ -179,13 +184,21 @@ check(p.returncode == 2 and "etc/scenes/paper.ini" in p.stderr and "the default 
       "serve without --scene away from the tree: the default scene is missing, exit 2 (%d: %s)"
       % (p.returncode, p.stderr.strip()))
 # --- the dem tier: per-stage grain report and VTK snapshots ParaView opens ---
-dem = write(os.path.join(work, "dem.ini"), "[scene]\nbase = %s\n[numerics]\ndem_box = 5\n"
+dem = write(os.path.join(work, "dem.ini"), "[scene]\nbase = %s\n[grains]\nrve = 5\n"
             "[schedule]\nstress = 5 MPa, 20 MPa\nhold = 10 min\n"
             % os.path.join(SRC, "etc", "scenes", "paper.ini"))
 vtk = os.path.join(work, "vtk")
 os.mkdir(vtk)
-p = fracsim("run", dem, "--fidelity", "dem", "--vtk", vtk)
+p = fracsim("run", dem, "--fidelity", "dem", "--vtk", vtk, "--explain")
 check(p.returncode == 0, "run --fidelity dem --vtk exits 0 (%s)" % p.stderr.strip())
+# --explain names the domain the tier took, from the scene's [grains]
+check(re.search(r"^  grains: domain rve: a representative volume \(auto: [^)]*\): 5 d50 = "
+                r"3\.19 mm square, .* tiled 492\.1 times over the cell", p.stdout, re.M)
+      is not None, "run --explain prints the dem domain line (%s)" % p.stdout[:2000])
+check(re.search(r"^dem domain rve: ", p.stdout, re.M) is not None
+      and p.stdout.count("density scale 1") >= 3
+      and len(re.findall(r"largest inertial number [0-9.e-]+ \(limit 1e-3\)", p.stdout)) == 2,
+      "dem report: the domain, the density scaling and the inertial number per stage")
 for k in (1, 2):
     check(re.search(r"^dem stage %d: s' [0-9.]+ MPa, \d+ grains" % k, p.stdout, re.M) is not None,
           "dem stage %d report" % k)

@@ -72,8 +72,8 @@ paper(struct scene *s)
 		 dir != NULL && dir[0] ? dir : ".");
 	if (scene_load(s, path, err, sizeof(err)) != 0)
 		fail_msg("%s", err);
-	/* the dem tier on its smallest box (150 grains), to keep this quick */
-	s->dem_box = 5;
+	/* the dem tier on a small RVE (about 190 grains), to keep this quick */
+	s->grains_rve = 5;
 }
 
 /* The tiers that solve the scene's laws (analytic, continuum) have the

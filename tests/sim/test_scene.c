@@ -190,6 +190,42 @@ test_unknown_key(void **state)
 		  ":2: [fluids] viscosity", "unknown section [fluids]");
 }
 
+/* [grains]: the dem tier's domain (auto, rve, cell) and the RVE's side;
+ * the defaults, the values taken, and bad values refused with
+ * file:line, the key, the value and what was expected. */
+static void
+test_grains(void **state)
+{
+	struct scene s;
+	char path[320], err[FR_ERRLEN] = "";
+
+	(void)state;
+	scene_defaults(&s);
+	assert_int_equal(s.grains_domain, SCENE_DOMAIN_AUTO);
+	assert_true(s.grains_rve == 12);
+	assert_string_equal(scene_domain_name(s.grains_domain), "auto");
+	assert_int_equal(tc_tmpfile(path, sizeof path, "scene",
+				    "[grains]\ndomain = cell\nrve = 7.5\n"), 0);
+	assert_int_equal(scene_load(&s, path, err, sizeof(err)), 0);
+	unlink(path);
+	assert_int_equal(s.grains_domain, SCENE_DOMAIN_CELL);
+	assert_string_equal(scene_domain_name(s.grains_domain), "cell");
+	assert_true(s.grains_rve == 7.5);
+	assert_int_equal(scene_set(&s, "grains", "domain", "rve", err, sizeof(err)), 0);
+	assert_int_equal(s.grains_domain, SCENE_DOMAIN_RVE);
+	assert_string_equal(scene_domain_name(7), "?");
+	bad_scene("[grains]\ndomain = box\n", FR_EINVAL,
+		  ":2: [grains] domain = 'box': expected auto, rve or cell", NULL);
+	bad_scene("[grains]\n\nrve = 3\n", FR_ERANGE,
+		  ":3: [grains] rve = 3: ", "expected a side of 4 to 1000 median grain diameters");
+	bad_scene("[grains]\nrve = 2000\n", FR_ERANGE,
+		  ":2: [grains] rve = 2000: ", "expected a side of 4 to 1000");
+	bad_scene("[grains]\nrve = 8 mm\n", FR_EUNIT, ":2: [grains] rve = '8 mm': ", NULL);
+	/* the key moved: the old [numerics] dem_box is an unknown key now */
+	bad_scene("[numerics]\ndem_box = 8\n", FR_ENOTFOUND, ":2: [numerics] dem_box",
+		  "unknown key 'dem_box'");
+}
+
 static void
 test_unknown_unit(void **state)
 {
@@ -442,6 +478,7 @@ main(void)
 		cmocka_unit_test(test_bad_embedment),
 		cmocka_unit_test(test_unknown_key),
 		cmocka_unit_test(test_unknown_unit),
+		cmocka_unit_test(test_grains),
 		cmocka_unit_test(test_missing_file),
 		cmocka_unit_test(test_validate_messages),
 		cmocka_unit_test(test_schedule),
