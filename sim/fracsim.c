@@ -792,7 +792,8 @@ cmd_bench_cell(int argc, char **argv)
  * the stresses into st[]. */
 static int
 embed_series(const char *dir, const struct sim_tier_ops *t, const char *mod,
-	     const char *mesh, const char *hardness, double *e, double *st, int *n)
+	     const char *mesh, const char *hardness, double *e, double *st, int *n,
+	     double *d50)
 {
 	struct scene s;
 	struct plan p;
@@ -813,6 +814,7 @@ embed_series(const char *dir, const struct sim_tier_ops *t, const char *mod,
 	if (run_scene(&s, t, &p, r, NULL) < 0)
 		return FR_EINVAL;
 	*n = s.sched.n;
+	*d50 = s.d50;
 	for (int i = 0; i < s.sched.n; i++) {
 		e[i] = r[i].obs.embed;
 		st[i] = s.sched.st[i].stress;
@@ -822,7 +824,9 @@ embed_series(const char *dir, const struct sim_tier_ops *t, const char *mod,
 
 /* fracsim embed: V2 and V3 on the dem tier, beside the continuum tier's
  * law and the paper's numbers (§3.2: 0.040 mm at 35 MPa for 3000 MPa,
- * 0.020 mm for 1000 MPa; larger grains embed less). */
+ * 0.020 mm for 1000 MPa; larger grains embed less).  The size trend is
+ * what the grains give, measured as the exponent of d50 between 20/40
+ * and 40/70, not fitted; only the hardness multiple is (V2, 3000 MPa). */
 static int
 cmd_embed(int argc, char **argv)
 {
@@ -832,7 +836,8 @@ cmd_embed(int argc, char **argv)
 	const char *dir = "etc/scenes", *hard = NULL;
 	const struct sim_tier_ops *dem = sim_tier_find("dem"), *cont = sim_tier_find("continuum");
 	double e[2][EMB_MODS][EMB_MESHES][SCENE_MAX_STAGES], st[SCENE_MAX_STAGES];
-	double t0 = fr_mono_s(), secs[EMB_MODS][EMB_MESHES];
+	double t0 = fr_mono_s(), c0 = (double)clock() / CLOCKS_PER_SEC;
+	double secs[EMB_MODS][EMB_MESHES], d50[EMB_MESHES];
 	struct scene s;
 	char err[FR_ERRLEN];
 	int n = 0, grow = 0, last;
@@ -855,8 +860,10 @@ cmd_embed(int argc, char **argv)
 		for (int j = 0; j < EMB_MESHES; j++) {
 			double t1 = fr_mono_s();
 
-			if (embed_series(dir, dem, mods[i], meshes[j], hard, e[0][i][j], st, &n) < 0
-			    || embed_series(dir, cont, mods[i], meshes[j], NULL, e[1][i][j], st, &n) < 0)
+			if (embed_series(dir, dem, mods[i], meshes[j], hard, e[0][i][j], st, &n,
+					 &d50[j]) < 0
+			    || embed_series(dir, cont, mods[i], meshes[j], NULL, e[1][i][j], st, &n,
+					    &d50[j]) < 0)
 				return 1;
 			secs[i][j] = fr_mono_s() - t1;
 		}
@@ -888,7 +895,8 @@ cmd_embed(int argc, char **argv)
 		printf("fracsim embed: V2/V3 (%s/v2-embedment.ini) on the dem tier: slab hardness "
 		       "%.4g x UCS = %.4g MPa%s, rock modulus %.4g MPa\n  (20/40) %s\n",
 		       dir, s.hardness, s.hardness * s.ucs / 1e6,
-		       hard ? " (--hardness)" : " (the calibration, fitted to V2 at 3000 MPa)",
+		       hard ? " (--hardness)" : " (the calibration: fitted to V2's two points, "
+		       "20/40 at 35 MPa; the textbook 3 x yield stress would be 3 x UCS)",
 		       s.rock_modulus / 1e6, why);
 	}
 	printf("embedment per face, um (dem: mean dent of the dented grains, both faces)\n");
@@ -936,7 +944,26 @@ cmd_embed(int argc, char **argv)
 		       *b * 1e6, *c * 1e6, *a < *b && *b < *c ? "the paper's order"
 		       : *a > *b && *b > *c ? "reversed: larger grains embed deeper" : "mixed");
 	}
-	printf("elapsed %.1f s\n", fr_mono_s() - t0);
+	printf("V3 at %.4g MPa, dem against the continuum law (the paper's trend):\n",
+	       st[last] / 1e6);
+	for (int i = 0; i < EMB_MODS; i++) {
+		printf("  %-8s", mods[i]);
+		for (int j = 0; j < EMB_MESHES; j++)
+			printf(" %s %+.0f %%%s", meshes[j],
+			       100 * (e[0][i][j][last] / e[1][i][j][last] - 1),
+			       j + 1 < EMB_MESHES ? "," : "");
+		printf("; dem embedment ~ d50^%.2f (the law: d50^%.2f)\n",
+		       log(e[0][i][0][last] / e[0][i][EMB_MESHES - 1][last])
+		       / log(d50[0] / d50[EMB_MESHES - 1]),
+		       log(e[1][i][0][last] / e[1][i][EMB_MESHES - 1][last])
+		       / log(d50[0] / d50[EMB_MESHES - 1]));
+	}
+	printf("  The grains' size trend is Hertz and plasticity's: at a fixed stress a grain\n"
+	       "  carries a force ~ d^2, and a plastic dent ~ F / (2 pi H R) ~ d.  Reversing it\n"
+	       "  needs a mechanism the tier does not have: more contacts per grain at the face,\n"
+	       "  a hardness that grows as the dent shrinks, or a rough slab surface.\n");
+	printf("elapsed %.1f s (CPU %.1f s)\n", fr_mono_s() - t0,
+	       (double)clock() / CLOCKS_PER_SEC - c0);
 	return 0;
 }
 

@@ -102,10 +102,16 @@ enum { DEM_DOMAIN_RVE = 0, DEM_DOMAIN_CELL = 1, DEM_DOMAIN_AUTO = 2 };
 #define DEM_FRICTION     0.5
 #define DEM_ROCK_E_UCS   200.0
 #define DEM_ROCK_RHO     2200.0
-/* Fitted to V2 (3000 MPa grains, 20/40, 0.040 mm per face at 35 MPa) on
- * the tier's default RVE with `fracsim embed` (the table it was read from
- * is in the README). */
-#define DEM_HARDNESS_UCS 9.8
+/* The calibration, fitted to V2's two points (20/40 at 35 MPa: 0.040 mm
+ * per face for 3000 MPa grains, 0.020 mm for 1000 MPa) on the tier's
+ * default RVE (12 d50, seed 1) with `fracsim embed`, as the multiple that
+ * makes the larger of the two distances smallest: 10.4 gives +7.0 % and
+ * -4.9 % (9.8: +16 % and +19 %; 10.9: +0.3 % and -24 %: the softer
+ * grains' contact pressures sit near the hardness, so their dents are the
+ * more sensitive).  It is 3.5 times the textbook ~3 x yield stress, if
+ * the UCS were that yield stress; under the confinement of an indent a
+ * weak sandstone yields well above its UCS.  The table is in the README. */
+#define DEM_HARDNESS_UCS 10.4
 
 struct dem_cell_spec {
 	double length, height, width;  /* m: the cell along x and y; the nominal pack width (z) */

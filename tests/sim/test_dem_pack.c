@@ -340,6 +340,9 @@ test_stage_runner(void **state)
 	 * plastic slab (dem.h) made dents grow by 10 % on unloading, a
 	 * numerical artefact gone at 0.2 and below (dem_cell.h) */
 	s.dt_fraction = 0.15;
+	/* slabs soft enough (3 x UCS) that the 98 grains dent at 3 MPa already;
+	 * the calibrated hardness (DEM_HARDNESS_UCS) dents them from about 5 */
+	s.hardness = 3.0 * 15e6;
 	s.cache_dir = "";
 	c = dem_cell_new(&s, err, sizeof(err));
 	if (!c)
