@@ -110,7 +110,9 @@ enum { DEM_DOMAIN_RVE = 0, DEM_DOMAIN_CELL = 1, DEM_DOMAIN_AUTO = 2 };
  * grains' contact pressures sit near the hardness, so their dents are the
  * more sensitive).  It is 3.5 times the textbook ~3 x yield stress, if
  * the UCS were that yield stress; under the confinement of an indent a
- * weak sandstone yields well above its UCS.  The table is in the README. */
+ * weak sandstone yields well above its UCS.  The table is in the README.
+ * The pack sample scatters it: RVEs of 8, 12, 16, 20 d50 give 17.1, 19.0,
+ * 17.8, 18.5 um (1000 MPa) and 40.5, 42.8, 40.5, 40.8 um (3000 MPa). */
 #define DEM_HARDNESS_UCS 10.4
 
 struct dem_cell_spec {
