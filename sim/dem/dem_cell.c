@@ -169,10 +169,12 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	double rs = s->density_scale > 0.0 ? s->density_scale : 1.0;
 	int per;
 
-	if (!(rs >= 1.0 && rs <= 1e6) || !(s->hardness >= 0.0) || s->threads < 0) {
-		snprintf(err, errlen, "grains: density scale %.4g, hardness %.4g Pa, threads %d: "
-			 "expected a scale of 1 or more, hardness >= 0, threads >= 0",
-			 rs, s->hardness, s->threads);
+	if (!(rs >= 1.0 && rs <= 1e6) || !(s->hardness >= 0.0) || s->threads < 0
+	    || !(s->close_stress >= 0.0 && s->close_stress < 1e9)) {
+		snprintf(err, errlen, "grains: density scale %.4g, hardness %.4g Pa, threads %d, "
+			 "closing stress %.4g Pa: expected a scale of 1 or more, hardness >= 0, "
+			 "threads >= 0, closing stress in [0, 1 GPa)",
+			 rs, s->hardness, s->threads, s->close_stress);
 		return NULL;
 	}
 	if (!(c = calloc(1, sizeof(*c)))) {
@@ -260,6 +262,18 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	dem_freeze(c->d);
 	dem_rebase_energy(c->d);
 	c->relax_steps = RELAX_STEPS;
+	if (s->close_stress > 0.0) {
+		struct dem_stage_result r;
+		int rc;
+
+		c->d->p.mu = 0.0;
+		rc = dem_cell_stage(c, s->close_stress, &r, err, errlen);
+		c->d->p.mu = s->mu;
+		c->close_steps = r.steps;
+		if (rc < 0)
+			goto fail;
+		dem_rebase_energy(c->d);
+	}
 	c->relax_seconds = clk(CLOCK_MONOTONIC) - t0;
 	/* the slabs turn soft once the pack is made */
 	c->d->wall[0].hardness = c->d->wall[1].hardness = s->hardness;

@@ -32,6 +32,14 @@
  * stage: a sweep costs about four DEM steps).  A short frictionless relax (RELAX_STEPS DEM steps, drag on)
  * takes up the generator's small overlaps (at most tol of a radius).
  *
+ * Closing (close_stress > 0, the dem tier's 0.2 MPa).  With friction on,
+ * the first stage jams the generator's loose pack before it reaches phi:
+ * on the paper's RVE the pack stands at 4.05 mm at 3 MPa, wider than the
+ * nominal 4 mm.  A lab pack is tamped to its porosity when loaded.  So the
+ * pack is first closed at close_stress with friction off and the slabs
+ * still elastic (a stage by the same runner, counted in close_steps):
+ * making the pack, not a measurement.  The bench leaves it off.
+ *
  * A stage (dem_cell_stage).  The platen is driven to the stress: its speed
  * is vmax clamp((target - stress) / (0.1 target), -1, 1), and the stage is
  * settled when the stress error averaged over 200 steps is below 1 %, no
@@ -104,16 +112,17 @@ enum { DEM_DOMAIN_RVE = 0, DEM_DOMAIN_CELL = 1, DEM_DOMAIN_AUTO = 2 };
 #define DEM_ROCK_RHO     2200.0
 /* The calibration, fitted to V2's two points (20/40 at 35 MPa: 0.040 mm
  * per face for 3000 MPa grains, 0.020 mm for 1000 MPa) on the tier's
- * default RVE (12 d50, seed 1) with `fracsim embed`, as the multiple that
- * makes the larger of the two distances smallest: 10.4 gives +7.0 % and
- * -4.9 % (9.8: +16 % and +19 %; 10.9: +0.3 % and -24 %: the softer
- * grains' contact pressures sit near the hardness, so their dents are the
- * more sensitive).  It is 3.5 times the textbook ~3 x yield stress, if
- * the UCS were that yield stress; under the confinement of an indent a
- * weak sandstone yields well above its UCS.  The table is in the README.
- * The pack sample scatters it: RVEs of 8, 12, 16, 20 d50 give 17.1, 19.0,
- * 17.8, 18.5 um (1000 MPa) and 40.5, 42.8, 40.5, 40.8 um (3000 MPa). */
-#define DEM_HARDNESS_UCS 10.4
+ * default RVE (12 d50, seed 1, closed at 0.2 MPa) with `fracsim embed`, as
+ * the multiple that makes the larger of the two distances smallest: 9.9
+ * gives +2.1 % and -2.9 % (9.7: +5.4 %, +5.6 %; 9.8: +3.8 %, +1.2 %;
+ * 10.4: -4.2 %, -25 %: the softer grains' contact pressures sit near the
+ * hardness, so their dents are the more sensitive).  It is 3.3 times the
+ * textbook ~3 x yield stress, if the UCS were that yield stress; under
+ * the confinement of an indent a weak sandstone yields well above its
+ * UCS.  The table is in the README.  The pack sample scatters it: RVEs
+ * of 8, 12, 16, 20 d50 give 20.85, 19.43, 19.84, 19.92 um (1000 MPa) and
+ * 43.17, 40.86, 41.92, 40.83 um (3000 MPa). */
+#define DEM_HARDNESS_UCS 9.9
 
 struct dem_cell_spec {
 	double length, height, width;  /* m: the cell along x and y; the nominal pack width (z) */
@@ -132,6 +141,9 @@ struct dem_cell_spec {
 	int    threads;                /* 0: 1 */
 	const char *cache_dir;         /* NULL: the default; "": no cache */
 	long   max_steps;              /* per stage; 0: 400000 */
+	double close_stress;           /* Pa: before the first stage, close the pack
+				        * frictionless between still-hard slabs at
+				        * this stress (0: not; see below) */
 };
 
 /* The domain choice, for the planner to report.  `domain` is the scene's
@@ -174,6 +186,7 @@ struct dem_cell {
 	double pack_seconds, pack_cpu_seconds;     /* making or loading the pack */
 	double relax_seconds;
 	long   relax_steps;
+	long   close_steps;            /* of the frictionless closing (0: none) */
 };
 
 /* Build the domain (dem_cell_domain with the spec's choice), the pack

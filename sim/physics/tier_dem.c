@@ -11,8 +11,14 @@
  *   auto  (the default) the RVE when the whole cell would hold more than
  *         20000 grains (the paper's 20/40 cell holds about 85000).
  * The pack is made geometrically, cached by its parameters and seed
- * (dem_cache.h: V2's two moduli share one pack per mesh), relaxed, and the
- * platen closes it in the first stage.
+ * (dem_cache.h: V2's two moduli share one pack per mesh), relaxed, and
+ * closed frictionless at STRESS_FLOOR between the still-elastic slabs
+ * (dem_cell.h: with friction the loose pack would jam wider than the
+ * scene's porosity; a lab pack is tamped when loaded).  Not at a higher
+ * stress, though the platen would be faster there: once the slabs turn
+ * plastic, the stiff grains' contacts that the closing pressed past the
+ * hardness would dent at once (closing at 1 MPa put 2.4 um of dents into
+ * 3000 MPa 20/40 grains before any load).
  *
  * The materials (one set, dem_cell.h, shared with `fracsim bench cell`):
  *     grains      [proppant] modulus (the paper's 1000-3000 MPa), density;
@@ -41,8 +47,10 @@
  * keeps every dent.  A stage of s' below STRESS_FLOOR (0.2 MPa) settles at
  * it: the servo needs a positive target, and 0.2 MPa dents nothing (its
  * contact pressures are far below the hardness).  Before the first stage
- * the pack is as made (looser than the scene's porosity, in a gap wider
- * than pack_width, dem_cell.h): what observe reports then.
+ * the DEM pack is as made (looser than the scene's porosity, in a gap
+ * wider than pack_width, dem_cell.h), which is how it is made, not a
+ * state of the cell: observe then reports the pack as loaded, the width
+ * pack_width at the scene's porosity, no dents.
  *
  * The observables: the width is the gap between the slab planes; the
  * embedment per face is the mean plastic dent of the grains dented into
@@ -129,6 +137,7 @@ sim_tier_dem_spec(const struct scene *s, struct dem_cell_spec *c, char *why, siz
 		    : s->grains_domain == SCENE_DOMAIN_RVE ? DEM_DOMAIN_RVE : DEM_DOMAIN_CELL;
 	c->seed = SEED;
 	c->threads = THREADS;
+	c->close_stress = STRESS_FLOOR;
 	if (dem_cell_domain(domain, s->grains_rve, c, &dom, inner, sizeof(inner)) < 0) {
 		snprintf(err, errlen, "dem tier: %s%s[grains] rve = %.6g (domain %s): %s",
 			 s->path, s->path[0] ? ": " : "", s->grains_rve,
@@ -182,11 +191,11 @@ print_report(const struct demt *m)
 		return;
 	if (m->stage == 1)
 		fprintf(fp, "dem domain %s: %s\ndem pack: %zu grains %s in %.3g s (%ld sweeps, "
-			"largest overlap %.3g r), relaxed in %ld steps; dt %.4g s; density "
-			"scale %.4g (%s)\n", c->dom.kind == DEM_DOMAIN_RVE ? "rve" : "cell",
+			"largest overlap %.3g r), relaxed in %ld steps and closed frictionless "
+			"at %.2g MPa in %ld; dt %.4g s; density scale %.4g (%s)\n", c->dom.kind == DEM_DOMAIN_RVE ? "rve" : "cell",
 			c->dom.why, c->d->n, c->cache_hit ? "loaded from the cache" : "made",
 			c->pack_seconds, c->pack_sweeps, c->pack_overlap, c->relax_steps,
-			c->d->dt, DENSITY_SCALE, DENSITY_SCALE == 1.0 ? "none"
+			STRESS_FLOOR / 1e6, c->close_steps, c->d->dt, DENSITY_SCALE, DENSITY_SCALE == 1.0 ? "none"
 			: "grain density times this, settling only");
 	fprintf(fp, "dem stage %d: s' %.4g MPa, %zu grains, %ld steps in %.2f s, "
 		"width %.4f mm, porosity %.4f\n", m->stage, m->sigma / 1e6, r->n_grains,
@@ -328,6 +337,13 @@ d_observe(const void *model, struct cell_obs *o)
 	memset(o, 0, sizeof(*o));
 	o->width = r->width;
 	o->embed = 0.5 * (r->emb[0].mean + r->emb[1].mean);
+	if (m->sigma < 0.0) {
+		/* never settled: the pack as loaded into the cell (tier.h's
+		 * clean pack before any step), not the generator's looser one */
+		phi = m->s.porosity0;
+		o->width = m->s.pack_width;
+		o->embed = 0.0;
+	}
 	o->strain = 1.0 - (o->width + 2.0 * o->embed) / m->s.pack_width;
 	o->porosity = phi;
 	o->eff_stress = fmax(0.0, m->sigma);
