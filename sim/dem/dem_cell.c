@@ -141,12 +141,12 @@ dem_cell_paper(struct dem_cell_spec *s)
 	s->phi = 1.0 - 0.36;
 	s->sizes.d_min = 425e-6;
 	s->sizes.d_max = 850e-6;
-	s->grain = (struct dem_material){ 2000e6, 0.25, 2650.0 };
-	s->rock = (struct dem_material){ 5e9, 0.25, 2200.0 };
+	s->grain = (struct dem_material){ 2000e6, DEM_NU, 2650.0 };
+	s->rock = (struct dem_material){ DEM_ROCK_E_UCS * 15e6, DEM_NU, DEM_ROCK_RHO };
 	s->body = (struct dem_material){ 200e9, 0.3, 7800.0 };
-	s->e = 0.5;
-	s->mu = 0.5;
-	s->hardness = 3.0 * 15e6;
+	s->e = DEM_RESTITUTION;
+	s->mu = DEM_FRICTION;
+	s->hardness = DEM_HARDNESS_UCS * 15e6;
 	s->seed = 1;
 }
 
@@ -169,10 +169,12 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	double rs = s->density_scale > 0.0 ? s->density_scale : 1.0;
 	int per;
 
-	if (!(rs >= 1.0 && rs <= 1e6) || !(s->hardness >= 0.0) || s->threads < 0) {
-		snprintf(err, errlen, "grains: density scale %.4g, hardness %.4g Pa, threads %d: "
-			 "expected a scale of 1 or more, hardness >= 0, threads >= 0",
-			 rs, s->hardness, s->threads);
+	if (!(rs >= 1.0 && rs <= 1e6) || !(s->hardness >= 0.0) || s->threads < 0
+	    || !(s->close_stress >= 0.0 && s->close_stress < 1e9)) {
+		snprintf(err, errlen, "grains: density scale %.4g, hardness %.4g Pa, threads %d, "
+			 "closing stress %.4g Pa: expected a scale of 1 or more, hardness >= 0, "
+			 "threads >= 0, closing stress in [0, 1 GPa)",
+			 rs, s->hardness, s->threads, s->close_stress);
 		return NULL;
 	}
 	if (!(c = calloc(1, sizeof(*c)))) {
@@ -180,7 +182,8 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 		return NULL;
 	}
 	c->s = *s;
-	if (dem_cell_domain(s->domain == DEM_DOMAIN_CELL ? "cell" : "rve", s->rve_diameters,
+	if (dem_cell_domain(s->domain == DEM_DOMAIN_CELL ? "cell"
+			    : s->domain == DEM_DOMAIN_AUTO ? NULL : "rve", s->rve_diameters,
 			    s, &c->dom, err, errlen) < 0)
 		goto fail;
 	c->d50 = median_d(&s->sizes);
@@ -259,6 +262,18 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	dem_freeze(c->d);
 	dem_rebase_energy(c->d);
 	c->relax_steps = RELAX_STEPS;
+	if (s->close_stress > 0.0) {
+		struct dem_stage_result r;
+		int rc;
+
+		c->d->p.mu = 0.0;
+		rc = dem_cell_stage(c, s->close_stress, &r, err, errlen);
+		c->d->p.mu = s->mu;
+		c->close_steps = r.steps;
+		if (rc < 0)
+			goto fail;
+		dem_rebase_energy(c->d);
+	}
 	c->relax_seconds = clk(CLOCK_MONOTONIC) - t0;
 	/* the slabs turn soft once the pack is made */
 	c->d->wall[0].hardness = c->d->wall[1].hardness = s->hardness;

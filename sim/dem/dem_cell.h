@@ -32,6 +32,14 @@
  * stage: a sweep costs about four DEM steps).  A short frictionless relax (RELAX_STEPS DEM steps, drag on)
  * takes up the generator's small overlaps (at most tol of a radius).
  *
+ * Closing (close_stress > 0, the dem tier's 0.2 MPa).  With friction on,
+ * the first stage jams the generator's loose pack before it reaches phi:
+ * on the paper's RVE the pack stands at 4.05 mm at 3 MPa, wider than the
+ * nominal 4 mm.  A lab pack is tamped to its porosity when loaded.  So the
+ * pack is first closed at close_stress with friction off and the slabs
+ * still elastic (a stage by the same runner, counted in close_steps):
+ * making the pack, not a measurement.  The bench leaves it off.
+ *
  * A stage (dem_cell_stage).  The platen is driven to the stress: its speed
  * is vmax clamp((target - stress) / (0.1 target), -1, 1), and the stage is
  * settled when the stress error averaged over 200 steps is below 1 %, no
@@ -75,7 +83,49 @@
 #include "dem.h"
 #include "dem_pack.h"
 
-enum { DEM_DOMAIN_RVE = 0, DEM_DOMAIN_CELL = 1 };
+/* DEM_DOMAIN_AUTO: dem_cell_new resolves it as dem_cell_domain(NULL, ...). */
+enum { DEM_DOMAIN_RVE = 0, DEM_DOMAIN_CELL = 1, DEM_DOMAIN_AUTO = 2 };
+
+/* The materials and contact law that the dem tier (from a scene) and
+ * `fracsim bench cell` (dem_cell_paper) share, so that the two cannot
+ * disagree.  What the paper gives: the grains' Young's modulus (1000 to
+ * 3000 MPa, the scene's [proppant] modulus) and the slabs' UCS (15 MPa,
+ * [rock] ucs).  Everything else here is an assumption, stated:
+ *   DEM_NU             Poisson's ratio of grains and rock, 0.25 (typical of
+ *                      sand grains and sandstone; not in the paper)
+ *   DEM_RESTITUTION    0.5 and DEM_FRICTION 0.5 (those of the LIGGGHTS
+ *                      comparison; quasi-static loading barely depends on
+ *                      the restitution)
+ *   DEM_ROCK_E_UCS     the slabs' Young's modulus over their UCS, 200 (the
+ *                      modulus ratio of weak sandstones in Deere and Miller's
+ *                      classification): 3 GPa at 15 MPa; the scene's [rock]
+ *                      modulus overrides it
+ *   DEM_HARDNESS_UCS   the slabs' indentation hardness over their UCS: the
+ *                      one calibration knob of the grain tier (the textbook
+ *                      value for an ideally plastic solid is about 3 x the
+ *                      yield stress; see its value's comment for the fit);
+ *                      the scene's [rock] hardness overrides it
+ *   DEM_ROCK_RHO       2200 kg/m3 (the slabs' density enters only the
+ *                      contact's effective mass, and the slabs are walls)
+ *   the side walls (domain cell): steel, E 200 GPa, nu 0.3, 7800 kg/m3 */
+#define DEM_NU           0.25
+#define DEM_RESTITUTION  0.5
+#define DEM_FRICTION     0.5
+#define DEM_ROCK_E_UCS   200.0
+#define DEM_ROCK_RHO     2200.0
+/* The calibration, fitted to V2's two points (20/40 at 35 MPa: 0.040 mm
+ * per face for 3000 MPa grains, 0.020 mm for 1000 MPa) on the tier's
+ * default RVE (12 d50, seed 1, closed at 0.2 MPa) with `fracsim embed`, as
+ * the multiple that makes the larger of the two distances smallest: 9.9
+ * gives +2.1 % and -2.9 % (9.7: +5.4 %, +5.6 %; 9.8: +3.8 %, +1.2 %;
+ * 10.4: -4.2 %, -25 %: the softer grains' contact pressures sit near the
+ * hardness, so their dents are the more sensitive).  It is 3.3 times the
+ * textbook ~3 x yield stress, if the UCS were that yield stress; under
+ * the confinement of an indent a weak sandstone yields well above its
+ * UCS.  The table is in the README.  The pack sample scatters it: RVEs
+ * of 8, 12, 16, 20 d50 give 20.85, 19.43, 19.84, 19.92 um (1000 MPa) and
+ * 43.17, 40.86, 41.92, 40.83 um (3000 MPa). */
+#define DEM_HARDNESS_UCS 9.9
 
 struct dem_cell_spec {
 	double length, height, width;  /* m: the cell along x and y; the nominal pack width (z) */
@@ -89,11 +139,14 @@ struct dem_cell_spec {
 	double inertial_max;           /* 0: 8e-4 */
 	double phi_gen;                /* 0: 0.60 */
 	double rve_diameters;          /* the RVE's side in d50; 0: 12 */
-	int    domain;                 /* DEM_DOMAIN_RVE or DEM_DOMAIN_CELL */
+	int    domain;                 /* DEM_DOMAIN_RVE, _CELL or _AUTO */
 	uint64_t seed;
 	int    threads;                /* 0: 1 */
 	const char *cache_dir;         /* NULL: the default; "": no cache */
 	long   max_steps;              /* per stage; 0: 400000 */
+	double close_stress;           /* Pa: before the first stage, close the pack
+				        * frictionless between still-hard slabs at
+				        * this stress (0: not; see below) */
 };
 
 /* The domain choice, for the planner to report.  `domain` is the scene's
@@ -136,6 +189,7 @@ struct dem_cell {
 	double pack_seconds, pack_cpu_seconds;     /* making or loading the pack */
 	double relax_seconds;
 	long   relax_steps;
+	long   close_steps;            /* of the frictionless closing (0: none) */
 };
 
 /* Build the domain (dem_cell_domain with the spec's choice), the pack
@@ -151,11 +205,13 @@ int dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r
 /* The slab-to-slab width now, m. */
 double dem_cell_width(const struct dem_cell *c);
 
-/* The paper's cell with 20/40 sand (for the bench and the tests): 10 x 5
- * cm, 0.4 cm wide, porosity 0.36, grains E 2000 MPa, nu 0.25, 2650 kg/m3,
- * e 0.5, mu 0.5; rock slabs E 5 GPa, nu 0.25 (a soft sandstone: an
- * assumption, the paper gives only the UCS), hardness 3 x UCS 15 MPa
- * (the indentation hardness of an ideally plastic solid); body steel. */
+/* The paper's cell with 20/40 sand (for the bench and the tests), the
+ * values of etc/scenes/paper.ini as the dem tier reads them: 10 x 5 cm,
+ * 0.4 cm wide, porosity 0.36, grains E 2000 MPa, 2650 kg/m3, and the
+ * shared constants above: rock E DEM_ROCK_E_UCS x UCS 15 MPa, hardness
+ * DEM_HARDNESS_UCS x UCS; body steel; seed 1 (the tier's too, so the two
+ * share cached packs).  tests/sim/test_tier_dem.c checks that the tier's
+ * spec from paper.ini is this one. */
 void dem_cell_paper(struct dem_cell_spec *s);
 
 /* The bench behind `fracsim bench cell`: build c from s, run the stages

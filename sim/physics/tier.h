@@ -142,6 +142,15 @@ void sim_tier_dem_outputs(FILE *report, const char *vtk_dir);
 void sim_tier_cfddem_outputs(FILE *report, const char *vtk_dir, FILE *progress,
 			     double after);
 
+/* The dem tier's grain problem from a scene (sim/dem/dem_cell.h): the
+ * cell, the pack, the materials and the domain, resolved ("auto" made rve
+ * or cell).  The domain's sentence (dem_cell_domain: which domain, its
+ * size, the grains, the tiles) into why, for `fracsim run --explain`.  0
+ * or FR_EINVAL with one line in err (an RVE too narrow for the mesh). */
+struct dem_cell_spec;
+int sim_tier_dem_spec(const struct scene *s, struct dem_cell_spec *spec, char *why,
+		      size_t whylen, char *err, size_t errlen);
+
 /* The default tier (never NULL). */
 const struct sim_tier_ops *sim_tier_default(void);
 

@@ -2,22 +2,19 @@
  * grain pack.
  *
  * The pack.  A representative volume of the scene's pack (dem_cell.h,
- * domain "rve"): [numerics] dem_box median diameters square along the flow
- * (x) and the height (y), periodic on both, between the two rock slabs
- * along z, the top one the servo platen.  Its geometric pack comes from
- * the pack cache (dem_cache.h), so a rerun or a sweep does not rebuild it.
- * Each stage settles it at the stage's effective stress s' = stress - p_out
- * (at least STRESS_FLOOR: the servo needs a positive target; 0.2 MPa dents
- * nothing).  The state carries over from stage to stage, so unloading keeps
- * every dent.  The material: the scene's grains (E [proppant] modulus,
- * density), slabs of [rock] modulus and hardness [rock] hardness x ucs,
- * Poisson 0.25, restitution 0.5 and friction 0.5 (the dem tier's stated
- * values), no density scaling, and a DEM step of 0.1 of the Rayleigh step,
- * not dem_cell's 0.2: the rig unloads the pack from 27 MPa to nothing at
- * the end of a test, and at 0.2 the plastic slabs' unloading branch (which
- * stiffens without bound as a contact lifts off, dem_cell.h) made the
- * energy check refuse the step at 1.3 MPa (baseline recipe through
- * fracrig run); at 0.1 the whole unloading settles.
+ * domain "rve"): [grains] rve median diameters square along the flow (x)
+ * and the height (y), periodic on both, between the two rock slabs along
+ * z, the top one the servo platen.  Grains, slabs, contact law, seed and
+ * step are the dem tier's (sim_tier_dem_spec: one material set for both
+ * grain tiers and the bench), except that no density scaling is used.
+ * The geometric pack comes from the pack cache (dem_cache.h), so a rerun
+ * or a sweep does not rebuild it.  Each stage settles it at the stage's
+ * effective stress s' = stress - p_out (at least STRESS_FLOOR: the servo
+ * needs a positive target; 0.2 MPa dents nothing).  The state carries
+ * over from stage to stage, so unloading keeps every dent (the slabs
+ * unload along the bounded-stiffness curve of dem.h, so the rig's final
+ * unloading from 27 MPa settles at dem_cell's step).  `[grains] domain =
+ * cell` is refused: the whole-cell fluid is not built.
  *
  * Frozen while the fluid runs.  The pack moves only
  *   - when the closure stress moves: a step whose s' differs from the one
@@ -104,9 +101,6 @@
 #define RESETTLE_ABS 0.1e6      /* Pa */
 #define FLUID_FORCE_FRAC 0.01   /* of the mean contact force: the pack moves */
 #define GRID_D50 2.5            /* cell side in median diameters, at least */
-#define NU 0.25
-#define RESTITUTION 0.5
-#define FRICTION 0.5
 #define SEED 20260415
 #define PROFILE_BINS 16         /* slices of the stage report's profiles */
 #define FRONT_BINS 200          /* slices the front is found in (0.5 % of L) */
@@ -234,28 +228,27 @@ progress(struct cfdt *m, double phase, const char *what)
 	m->bar_shown = 1;
 }
 
-static void
-spec_from_scene(struct dem_cell_spec *c, const struct scene *s)
+/* The grains of the dem tier (sim_tier_dem_spec: the one material set,
+ * the pack, the cache), always on the RVE: the fluid field is the RVE's
+ * tiled along the flow, and a whole-cell fluid is not built. */
+static int
+spec_from_scene(struct dem_cell_spec *c, const struct scene *s, char *err, size_t errlen)
 {
-	memset(c, 0, sizeof(*c));
-	c->length = s->length;
-	c->height = s->width;
-	c->width = s->pack_width;
-	c->phi = fmin(0.7, 1.0 - s->porosity0);
-	c->sizes.d_min = s->d_min;
-	c->sizes.d_max = s->d_max;
-	c->grain = (struct dem_material){ s->modulus, NU, s->rho_p };
-	c->rock = (struct dem_material){ s->rock_modulus, NU, s->rho_p };
-	c->body = (struct dem_material){ 200e9, 0.3, 7800.0 };
-	c->e = RESTITUTION;
-	c->mu = FRICTION;
-	c->hardness = s->hardness * s->ucs;
-	c->rve_diameters = s->dem_box;
+	if (s->grains_domain == SCENE_DOMAIN_CELL) {
+		snprintf(err, errlen, "cfd-dem tier: %s%s[grains] domain = cell: this tier runs on "
+			 "a representative volume only (expected rve or auto; the whole-cell "
+			 "fluid is not built)", s->path, s->path[0] ? ": " : "");
+		return FR_EINVAL;
+	}
+	struct scene t = *s;
+	t.grains_domain = SCENE_DOMAIN_RVE;
+	int rc = sim_tier_dem_spec(&t, c, NULL, 0, err, errlen);
+	if (rc < 0)
+		return rc;
 	c->domain = DEM_DOMAIN_RVE;
+	c->density_scale = 0;           /* none: the rig's steps are real time */
 	c->seed = SEED;
-	c->dt_fraction = 0.1;
-	c->threads = 1;
-	c->cache_dir = NULL;            /* the default pack cache */
+	return 0;
 }
 
 static double
@@ -1198,6 +1191,7 @@ static int
 c_create(void **model, const struct scene *s, char *err, size_t errlen)
 {
 	struct cfdt *m = calloc(1, sizeof(*m));
+	int rc;
 
 	*model = NULL;
 	if (m == NULL)
@@ -1208,7 +1202,10 @@ c_create(void **model, const struct scene *s, char *err, size_t errlen)
 	m->nstage = s->sched.n;
 	m->moved = "not yet settled";
 	m->ld = (struct cell_load){ 0, s->sched.st[0].p_out, 0, s->sched.st[0].temp, 0 };
-	spec_from_scene(&m->spec, s);
+	if ((rc = spec_from_scene(&m->spec, s, err, errlen)) < 0) {
+		c_free(m);
+		return rc;
+	}
 	if (!(m->dc = dem_cell_new(&m->spec, err, errlen))) {
 		char why[FR_ERRLEN];
 

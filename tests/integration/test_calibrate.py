@@ -140,7 +140,7 @@ shutil.copytree(os.path.join(SRC, "etc", "scenes"), scenes)
 # stresses instead of eight: this test checks the table, not the numbers
 with open(os.path.join(scenes, "v2-embedment.ini")) as f:
     text = f.read().replace("stress = 0 MPa to 35 MPa step 5 MPa", "stress = 5 MPa, 20 MPa, 35 MPa")
-write(os.path.join(scenes, "v2-embedment.ini"), text + "\n[numerics]\ndem_box = 5\n")
+write(os.path.join(scenes, "v2-embedment.ini"), text + "\n[grains]\nrve = 5\n")
 p = fracsim("validate", "--fidelity", "dem", "--scenes", scenes)
 rows = [ln for ln in p.stdout.splitlines() if re.match(r"^V[1-7] ", ln)]
 na = [r for r in rows if "n/a: tier has no fines" in r]

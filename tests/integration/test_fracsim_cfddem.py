@@ -24,7 +24,7 @@ def fracsim(*args):
 
 
 scene = write(os.path.join(work, "small.ini"),
-              "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\ndem_box = 5\n"
+              "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n[grains]\nrve = 5\n"
               "[schedule]\nstress = 3 MPa, 9 MPa, 9 MPa\nhold = 10 s\n"
               "[stage 3]\nfines = 2 %%\ninjection = 0.2 s\nhold = 3 s\n"
               % os.path.join(SRC, "etc", "scenes", "paper.ini"))

@@ -59,7 +59,7 @@ tiny_scene(struct scene *s)
 	char err[FR_ERRLEN] = "";
 
 	scene_defaults(s);
-	assert_int_equal(scene_set(s, "numerics", "dem_box", "5", err, sizeof err), 0);
+	assert_int_equal(scene_set(s, "grains", "rve", "5", err, sizeof err), 0);
 	assert_int_equal(scene_validate(s, err, sizeof err), 0);
 }
 
