@@ -337,8 +337,19 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 		r->steps += win;
 		mean /= (double)(win / 10);
 		r->stress_mean = mean;
+		/* The speed limit was set from the width at the stage's start;
+		 * a thin pack (a few grains across) closing by a large strain
+		 * raises I as 1 / width, so the limit follows the width down
+		 * and the loading stays at inertial_max.  Found by the stress
+		 * suite: 3 mm grains in a 4 mm pack at 60 MPa met I = 1.02e-3. */
+		{
+			double vcap = imax * dem_cell_width(c) / (c->d50 * sqrt(rho / stress));
+
+			if (W->servo_vmax > vcap)
+				W->servo_vmax = vcap;
+		}
 		if (r->inertial > I_LIMIT) {
-			snprintf(err, errlen, "grains: inertial number %.3g at %.4g MPa: expected "
+			snprintf(err, errlen, "out of range: grains: inertial number %.3g at %.4g MPa: expected "
 				 "below %.0e for quasi-static loading (platen %.3g m/s)",
 				 r->inertial, stress / 1e6, I_LIMIT, fabs(W->vel));
 			rc = FR_ERANGE;

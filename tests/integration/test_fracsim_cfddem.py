@@ -59,7 +59,10 @@ check("cfd-dem stage 3:" in p.stderr, "--json: the stage reports go to stderr")
 if j.get("stages"):
     s = j["stages"][2]
     books = s["m_deposit_kg"] + s["m_suspended_kg"] + s["m_retained_kg"] + s["m_out_kg"]
-    check(s["m_in_kg"] > 0 and abs(books - s["m_in_kg"]) <= 1e-12 * s["m_in_kg"],
+    # fracsim prints each mass to 10 significant digits, so four printed
+    # terms can differ from the printed total by up to 4 x 5e-10 of it; the
+    # books themselves close to 1e-12 in test_tier_cfddem
+    check(s["m_in_kg"] > 0 and abs(books - s["m_in_kg"]) <= 2e-9 * s["m_in_kg"],
           "stage 3: fines injected %g kg = books %g kg" % (s["m_in_kg"], books))
     prof = j["profile"]["sigma_kg_m3"]
     check(len(prof) == 50 and sum(prof) > 0, "the retained profile along the flow (50 cells)")
