@@ -515,6 +515,7 @@ struct vrow {
 struct vctx {
 	const char *dir;
 	const struct sim_tier_ops *tier;
+	const char *cur;        /* the target being run ("V5"), for a refused run's row */
 	int fails, rows, na;
 	struct vrow row[MAX_VROWS];
 };
@@ -586,14 +587,21 @@ na_row(struct vctx *v, const char *id, const char *what, const char *target,
 	v->na++;
 }
 
-/* Last stage of a scene with overrides, or NULL with the failure counted. */
+/* Last stage of a scene with overrides, or NULL with a failed row for the
+ * target being run: a run the tier refused is shown in the table (its
+ * reason went to stderr), so the rows that did run are still printed and
+ * the reader sees which target has no answer. */
 static const struct plan_stage *
 vlast(struct vctx *v, const char *file, const char *const *kv, struct plan_stage *r)
 {
 	int n = 0;
+	char what[64];
 
 	if (vrun(v, file, kv, r, &n) < 0) {
-		v->fails++;
+		snprintf(what, sizeof(what), "%s%s%s", file, kv && kv[0] ? " with " : "",
+			 kv && kv[0] ? kv[0] : "");
+		row(v, v->cur ? v->cur : "?", what, "run refused (stderr)", "-", "-", false,
+		    NAN, NULL, 0, 0);
 		return NULL;
 	}
 	return &r[n - 1];
@@ -650,7 +658,12 @@ v2v3(struct vctx *v)
 	for (int i = 0; i < 3; i++)
 		for (int j = 0; j < 3; j++)
 			if (isnan(embed35(v, mods[i], meshes[j], r[i][j], &n))) {
-				v->fails++;
+				char what[64];
+
+				snprintf(what, sizeof(what), "v2-embedment.ini at %s, %s",
+					 mods[i], meshes[j]);
+				row(v, "V2", what, "run refused (stderr)", "-", "-", false,
+				    NAN, NULL, 0, 0);
 				return;
 			}
 	e = r[2][0][n - 1].obs.embed;
@@ -873,11 +886,17 @@ v7(struct vctx *v)
 static void
 validate_all(struct vctx *v)
 {
+	v->cur = "V1";
 	v1(v);
+	v->cur = "V2";
 	v2v3(v);
+	v->cur = "V4";
 	v4(v);
+	v->cur = "V5";
 	v5(v);
+	v->cur = "V6";
 	v6(v);
+	v->cur = "V7";
 	v7(v);
 }
 

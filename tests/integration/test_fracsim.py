@@ -46,6 +46,24 @@ for f in os.listdir(os.path.join(SRC, "etc", "scenes")):
 p = fracsim("validate", "--scenes", work)
 check(p.returncode != 0 and "FAIL" in p.stdout, "validate exits non-zero when a row fails")
 
+# a run that cannot be made (here v5's base scene is missing) is a row of the
+# table, "run refused", and the other targets' rows are still printed
+work = tmpdir()
+for f in os.listdir(os.path.join(SRC, "etc", "scenes")):
+    with open(os.path.join(SRC, "etc", "scenes", f)) as src:
+        text = src.read()
+    if f == "v5-viscosity.ini":
+        text = "[scene]\nbase = no-such-scene.ini\n"
+    write(os.path.join(work, f), text)
+p = fracsim("validate", "--scenes", work)
+refused = [ln for ln in p.stdout.splitlines() if ln.startswith("V5 ") and "run refused" in ln]
+check(p.returncode == 1 and len(refused) == 1 and "v5-viscosity.ini" in p.stderr,
+      "validate: a run refused is one FAIL row naming its scene, the reason on stderr "
+      "(rc %d, %r)" % (p.returncode, refused))
+check(any(ln.startswith("V6 ") for ln in p.stdout.splitlines())
+      and any(ln.startswith("V7 ") for ln in p.stdout.splitlines()),
+      "validate: the targets after a refused run still print their rows")
+
 # --- run: text, json, explain ---
 p = fracsim("run", "etc/scenes/v1-fines.ini", "--explain")
 check(p.returncode == 0, "run v1-fines exits 0: " + p.stderr.strip())
