@@ -10,5 +10,8 @@ test_allocfail = executable('test_allocfail', 'test_allocfail.c',
   include_directories : config_inc,
   dependencies : [fracd_dep, sqlite_dep, jansson_dep],
   link_args : wrap)
+# The longest test (3 minutes under ASan): started first (priority), so
+# the others run beside it instead of after it, rather than leaving a core
+# idle at the end of the run.
 test('allocfail', test_allocfail, env : test_env, workdir : srcdir, suite : 'allocfail',
-  timeout : 1200)
+  timeout : 1200, priority : 100)
