@@ -31,7 +31,10 @@
  * slot stand-in for the Brinkman resistance of an open cell.  The velocity
  * is carried along the iteration (u = K^-1 (B^T p + g)), and the outer
  * residual is minus its divergence, so each cell's imbalance is the
- * solver's residual as in the Darcy mode. */
+ * solver's residual as in the Darcy mode.  The outer and the inner solves
+ * run the one conjugate-gradient loop of sim/cfd (cfd_cg_solve), each with
+ * its operator and preconditioner as callbacks; each face's cells are
+ * found once, at allocation (cm, cp). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -60,6 +63,8 @@ cfd_brink_free(struct cfd *c)
 		for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
 			free(bufs[i]);
 		free(F->nb);
+		free(F->cm);
+		free(F->cp);
 		free(F->fixed);
 		memset(F, 0, sizeof *F);
 	}
@@ -73,6 +78,24 @@ link(struct cfd_faces *F, size_t f, int s, long nbf, double coef)
 {
 	F->nb[f * NSLOT + s] = (int)nbf;
 	F->cl[f * NSLOT + s] = coef;
+}
+
+/* The cells on the minus and plus side of face f (-1 outside). */
+static void
+face_cells(const struct cfd *c, int a, const int idx[3], int *cm, int *cp)
+{
+	int t[3] = { idx[0], idx[1], idx[2] };
+	long sa = a == 0 ? 1 : a == 1 ? c->n[0] : (long)c->n[0] * c->n[1];
+	long base = (long)t[0] + (long)c->n[0] * ((long)t[1] + (long)c->n[1] * t[2]);
+	int ia = idx[a];
+
+	*cp = ia < c->n[a] ? (int)base : -1;
+	if (ia > 0)
+		*cm = (int)(base - sa);
+	else if (per(c, a))
+		*cm = (int)(base + sa * (c->n[a] - 1));
+	else
+		*cm = -1;
 }
 
 int
@@ -92,6 +115,8 @@ cfd_brink_alloc(struct cfd *c)
 		ok &= (F->cl = calloc(F->nf * NSLOT, sizeof(double))) != NULL;
 		ok &= (F->nb = calloc(F->nf * NSLOT, sizeof(int))) != NULL;
 		ok &= (F->fixed = calloc(F->nf, 1)) != NULL;
+		ok &= (F->cm = calloc(F->nf, sizeof(int))) != NULL;
+		ok &= (F->cp = calloc(F->nf, sizeof(int))) != NULL;
 	}
 	if (!ok)
 		return -1;
@@ -103,6 +128,7 @@ cfd_brink_alloc(struct cfd *c)
 			int idx[3] = { i, j, k };
 			size_t f = fid(F, i, j, k);
 			int ia = idx[a];
+			face_cells(c, a, idx, &F->cm[f], &F->cp[f]);
 			F->vd[f] = c->vcell;
 			if (a == 0 && (ia == 0 || ia == c->n[0]))
 				F->vd[f] = 0.5 * c->vcell;
@@ -155,24 +181,6 @@ cfd_brink_alloc(struct cfd *c)
 	return 0;
 }
 
-/* The cells on the minus and plus side of face f (-1 outside). */
-static void
-face_cells(const struct cfd *c, int a, const int idx[3], long *cm, long *cp)
-{
-	int t[3] = { idx[0], idx[1], idx[2] };
-	long sa = a == 0 ? 1 : a == 1 ? c->n[0] : (long)c->n[0] * c->n[1];
-	long base = (long)t[0] + (long)c->n[0] * ((long)t[1] + (long)c->n[1] * t[2]);
-	int ia = idx[a];
-
-	*cp = ia < c->n[a] ? base : -1;
-	if (ia > 0)
-		*cm = base - sa;
-	else if (per(c, a))
-		*cm = base + sa * (c->n[a] - 1);
-	else
-		*cm = -1;
-}
-
 /* A face's kind for the wall correction: 1 open (every cell beside it
  * is fluid: R h^2 / mu below 1e-3, so the drag is nothing against one
  * cell's shear), 2 tight (some cell beside it has k / h^2 below 0.1: its
@@ -180,15 +188,14 @@ face_cells(const struct cfd *c, int a, const int idx[3], long *cm, long *cp)
  * is nearly a wall, and a link to its centre velocity alone would put
  * that wall a whole cell away), 0 neither. */
 static int
-face_kind(const struct cfd *c, int a, const int idx[3])
+face_kind(const struct cfd *c, const struct cfd_faces *F, const int idx[3])
 {
-	long cm, cp;
+	const size_t f = fid(F, idx[0], idx[1], idx[2]);
 	int open = 1, tight = 0;
 	const double h2 = c->hmin * c->hmin;
 
-	face_cells(c, a, idx, &cm, &cp);
 	for (int s = 0; s < 2; s++) {
-		long ci = s ? cp : cm;
+		int ci = s ? F->cp[f] : F->cm[f];
 		if (ci < 0)
 			continue;
 		double r = c->rb[ci] * h2 / c->prm.mu;
@@ -240,7 +247,7 @@ wall_correction(struct cfd *c)
 				if (pb) {
 					for (start = 0; start < nb; start++) {
 						e[b] = start;
-						if (face_kind(c, a, e) != 1)
+						if (face_kind(c, F, e) != 1)
 							break;
 					}
 					if (start == nb)
@@ -249,14 +256,14 @@ wall_correction(struct cfd *c)
 #define AT(q) (pb ? ((q) + start) % nb : (q))
 				while (j < nb) {
 					e[b] = AT(j);
-					if (face_kind(c, a, e) != 1) {
+					if (face_kind(c, F, e) != 1) {
 						j++;
 						continue;
 					}
 					int j1 = j;
 					while (j1 < nb) {
 						e[b] = AT(j1);
-						if (face_kind(c, a, e) != 1)
+						if (face_kind(c, F, e) != 1)
 							break;
 						j1++;
 					}
@@ -269,7 +276,7 @@ wall_correction(struct cfd *c)
 							add = dl;   /* a wall */
 						} else {
 							e[b] = AT((out + nb) % nb);
-							if (face_kind(c, a, e) == 2)
+							if (face_kind(c, F, e) == 2)
 								add = 1.0 + dl;  /* a tight pack */
 						}
 						e[b] = AT(at);
@@ -292,17 +299,12 @@ setup_drag(struct cfd *c)
 	wall_correction(c);
 	for (int a = 0; a < 3; a++) {
 		struct cfd_faces *F = &c->fc[a];
-		for (int k = 0; k < F->m[2]; k++)
-		for (int j = 0; j < F->m[1]; j++)
-		for (int i = 0; i < F->m[0]; i++) {
-			int idx[3] = { i, j, k };
-			size_t f = fid(F, i, j, k);
-			long cm, cp;
+		for (size_t f = 0; f < F->nf; f++) {
+			int cm = F->cm[f], cp = F->cp[f];
 			if (F->fixed[f]) {
 				F->kr[f] = F->kd[f] = 1.0;
 				continue;
 			}
-			face_cells(c, a, idx, &cm, &cp);
 			double rf = cm >= 0 && cp >= 0 ? 0.5 * (c->rb[cm] + c->rb[cp])
 				  : c->rb[cm >= 0 ? cm : cp];
 			F->kr[f] = F->vd[f] * rf;
@@ -311,15 +313,24 @@ setup_drag(struct cfd *c)
 	}
 }
 
-static void
-kmul(const struct cfd *c, const struct cfd_faces *F, const double *v, double *out)
+/* One axis's velocity block of K, for its inner solves. */
+struct kblock {
+	const struct cfd       *c;
+	const struct cfd_faces *F;
+};
+
+static int
+kmul(void *ctx, const double *v, double *out)
 {
+	const struct kblock *kb = ctx;
+	const struct cfd_faces *F = kb->F;
+
 	for (size_t f = 0; f < F->nf; f++) {
 		if (F->fixed[f]) {
 			out[f] = 0.0;
 			continue;
 		}
-		double o = F->kd[f] * v[f], s = c->mu_e * F->vd[f];
+		double o = F->kd[f] * v[f], s = kb->c->mu_e * F->vd[f];
 		for (int q = 0; q < NSLOT; q++) {
 			int g = F->nb[f * NSLOT + q];
 			if (g >= 0)
@@ -327,53 +338,37 @@ kmul(const struct cfd *c, const struct cfd_faces *F, const double *v, double *ou
 		}
 		out[f] = o;
 	}
+	return 0;
 }
 
-static double
-fdot(const struct cfd_faces *F, const double *x, const double *y)
+/* Jacobi: K's diagonal (1 on a wall face, where r is 0). */
+static void
+kjacobi(void *ctx, const double *r, double *z)
 {
-	double s = 0.0;
+	const struct cfd_faces *F = ((const struct kblock *)ctx)->F;
 
 	for (size_t f = 0; f < F->nf; f++)
-		s += x[f] * y[f];
-	return s;
+		z[f] = r[f] / F->kd[f];
 }
 
 /* w = K^-1 y on axis a (Jacobi CG from 0); -1 past the iteration cap. */
 static int
 ksolve(const struct cfd *c, struct cfd_faces *F, const double *y, double *w, double tol)
 {
-	const size_t n = F->nf;
-	double yn = sqrt(fdot(F, y, y)), rz, rn;
-	int it, maxit = (int)(10 * n + 100);
+	struct kblock kb = { c, F };
+	const struct cfd_cg cg = {
+		.n = F->nf, .x = w, .r = F->r, .z = F->z, .d = F->d, .q = F->q,
+		.mul = kmul, .prec = kjacobi, .ctx = &kb,
+		.tol = tol, .maxit = (int)(10 * F->nf + 100),
+	};
+	const double yn = sqrt(cfd_dot(y, y, F->nf));
+	double resid;
 
-	for (size_t f = 0; f < n; f++) {
+	for (size_t f = 0; f < F->nf; f++) {
 		w[f] = 0.0;
 		F->r[f] = F->fixed[f] ? 0.0 : y[f];
-		F->z[f] = F->r[f] / F->kd[f];
-		F->d[f] = F->z[f];
 	}
-	if (yn == 0.0)
-		return 0;
-	rz = fdot(F, F->r, F->z);
-	rn = yn;
-	for (it = 0; rn > tol * yn; it++) {
-		if (it >= maxit)
-			return -1;
-		kmul(c, F, F->d, F->q);
-		double al = rz / fdot(F, F->d, F->q);
-		for (size_t f = 0; f < n; f++) {
-			w[f] += al * F->d[f];
-			F->r[f] -= al * F->q[f];
-			F->z[f] = F->r[f] / F->kd[f];
-		}
-		rn = sqrt(fdot(F, F->r, F->r));
-		double rz1 = fdot(F, F->r, F->z);
-		for (size_t f = 0; f < n; f++)
-			F->d[f] = F->z[f] + rz1 / rz * F->d[f];
-		rz = rz1;
-	}
-	return it;
+	return yn == 0.0 ? 0 : cfd_cg_solve(&cg, yn, &resid);
 }
 
 /* y = B^T x on every axis (area (x_minus - x_plus); ports count 0). */
@@ -382,39 +377,38 @@ bt(struct cfd *c, const double *x)
 {
 	for (int a = 0; a < 3; a++) {
 		struct cfd_faces *F = &c->fc[a];
-		for (int k = 0; k < F->m[2]; k++)
-		for (int j = 0; j < F->m[1]; j++)
-		for (int i = 0; i < F->m[0]; i++) {
-			int idx[3] = { i, j, k };
-			size_t f = fid(F, i, j, k);
-			long cm, cp;
-			if (F->fixed[f]) {
-				F->y[f] = 0.0;
-				continue;
-			}
-			face_cells(c, a, idx, &cm, &cp);
-			F->y[f] = c->area[a] * ((cm >= 0 ? x[cm] : 0.0) - (cp >= 0 ? x[cp] : 0.0));
+		for (size_t f = 0; f < F->nf; f++) {
+			int cm = F->cm[f], cp = F->cp[f];
+			F->y[f] = F->fixed[f] ? 0.0
+				: c->area[a] * ((cm >= 0 ? x[cm] : 0.0) - (cp >= 0 ? x[cp] : 0.0));
 		}
 	}
+}
+
+/* The faces of cell i on the minus and plus side along axis a. */
+static void
+cell_faces(const struct cfd *c, size_t i, int a, size_t *fm, size_t *fp)
+{
+	const struct cfd_faces *F = &c->fc[a];
+	int t[3] = { (int)(i % (size_t)c->n[0]), (int)((i / (size_t)c->n[0]) % (size_t)c->n[1]),
+		     (int)(i / ((size_t)c->n[0] * (size_t)c->n[1])) };
+
+	*fm = fid(F, t[0], t[1], t[2]);
+	t[a] += 1;
+	if (per(c, a) && t[a] == c->n[a])
+		t[a] = 0;
+	*fp = fid(F, t[0], t[1], t[2]);
 }
 
 /* The outward fluxes of cell i from the face velocities v[a]. */
 void
 cfd_brink_cell_flux(const struct cfd *c, size_t i, double f[NSLOT])
 {
-	int idx[3] = { (int)(i % (size_t)c->n[0]), (int)((i / (size_t)c->n[0]) % (size_t)c->n[1]),
-		       (int)(i / ((size_t)c->n[0] * (size_t)c->n[1])) };
-
 	for (int a = 0; a < 3; a++) {
-		const struct cfd_faces *F = &c->fc[a];
-		int t[3] = { idx[0], idx[1], idx[2] };
-		size_t fm = fid(F, t[0], t[1], t[2]);
-		t[a] += 1;
-		if (per(c, a) && t[a] == c->n[a])
-			t[a] = 0;
-		size_t fp = fid(F, t[0], t[1], t[2]);
-		f[2 * a] = -c->area[a] * F->u[fm];
-		f[2 * a + 1] = c->area[a] * F->u[fp];
+		size_t fm, fp;
+		cell_faces(c, i, a, &fm, &fp);
+		f[2 * a] = -c->area[a] * c->fc[a].u[fm];
+		f[2 * a + 1] = c->area[a] * c->fc[a].u[fp];
 	}
 }
 
@@ -423,31 +417,14 @@ static void
 bmul(const struct cfd *c, double *const w[3], double *out)
 {
 	for (size_t i = 0; i < c->nc; i++) {
-		int idx[3] = { (int)(i % (size_t)c->n[0]), (int)((i / (size_t)c->n[0]) % (size_t)c->n[1]),
-			       (int)(i / ((size_t)c->n[0] * (size_t)c->n[1])) };
 		double s = 0.0;
 		for (int a = 0; a < 3; a++) {
-			const struct cfd_faces *F = &c->fc[a];
-			int t[3] = { idx[0], idx[1], idx[2] };
-			size_t fm = fid(F, t[0], t[1], t[2]);
-			t[a] += 1;
-			if (per(c, a) && t[a] == c->n[a])
-				t[a] = 0;
-			size_t fp = fid(F, t[0], t[1], t[2]);
+			size_t fm, fp;
+			cell_faces(c, i, a, &fm, &fp);
 			s += c->area[a] * (w[a][fp] - w[a][fm]);
 		}
 		out[i] = s;
 	}
-}
-
-static double
-cdot(const double *a, const double *b, size_t n)
-{
-	double s = 0.0;
-
-	for (size_t i = 0; i < n; i++)
-		s += a[i] * b[i];
-	return s;
 }
 
 /* The preconditioner's resistivities.  An open cell (k above h^2 / 12) is
@@ -497,16 +474,48 @@ cfd_brink_precond_res(struct cfd *c)
 	}
 }
 
+/* The outer operator S d = B K^-1 B^T d: the inner solves leave K^-1 B^T d
+ * in each axis's w, which step() then adds to the velocity. */
+static int
+smul(void *ctx, const double *v, double *out)
+{
+	struct cfd *c = ctx;
+	double *w[3] = { c->fc[0].w, c->fc[1].w, c->fc[2].w };
+	const double itol = fmax(1e-15, 1e-3 * c->prm.cg_tol);
+
+	bt(c, v);
+	for (int a = 0; a < 3; a++)
+		if (ksolve(c, &c->fc[a], c->fc[a].y, c->fc[a].w, itol) < 0)
+			return -1;
+	bmul(c, w, out);
+	return 0;
+}
+
+static void
+sstep(void *ctx, double al)
+{
+	struct cfd *c = ctx;
+
+	for (int a = 0; a < 3; a++) {
+		struct cfd_faces *F = &c->fc[a];
+		for (size_t f = 0; f < F->nf; f++)
+			F->u[f] += al * F->w[f];
+	}
+}
+
 int
 cfd_brink_solve(struct cfd *c, double *resid)
 {
 	const size_t n = c->nc;
 	const double itol = fmax(1e-15, 1e-3 * c->prm.cg_tol);
 	const double dp = c->prm.p_in - c->prm.p_out;
-	double *w[3] = { c->fc[0].w, c->fc[1].w, c->fc[2].w };
 	double *ug[3] = { c->fc[0].ug, c->fc[1].ug, c->fc[2].ug };
-	double bn, rz, rn;
-	int it;
+	double *u[3] = { c->fc[0].u, c->fc[1].u, c->fc[2].u };
+	const struct cfd_cg cg = {
+		.n = n, .x = c->p, .r = c->r, .z = c->z, .d = c->dir, .q = c->adir,
+		.mul = smul, .prec = cfd_apply_precond, .step = sstep, .ctx = c,
+		.tol = c->prm.cg_tol, .maxit = c->prm.cg_maxit,
+	};
 
 	*resid = 1.0;
 	setup_drag(c);
@@ -525,7 +534,6 @@ cfd_brink_solve(struct cfd *c, double *resid)
 	bmul(c, ug, c->b);
 	for (size_t i = 0; i < n; i++)
 		c->b[i] = -c->b[i];
-	bn = sqrt(cdot(c->b, c->b, n));
 	/* u = K^-1 (B^T p + g) from the initial p; r = -B u */
 	bt(c, c->p);
 	for (int a = 0; a < 3; a++) {
@@ -535,45 +543,10 @@ cfd_brink_solve(struct cfd *c, double *resid)
 		for (size_t f = 0; f < F->nf; f++)
 			F->u[f] = F->ug[f] + F->w[f];
 	}
-	{
-		double *u[3] = { c->fc[0].u, c->fc[1].u, c->fc[2].u };
-		bmul(c, u, c->r);
-	}
+	bmul(c, u, c->r);
 	for (size_t i = 0; i < n; i++)
 		c->r[i] = -c->r[i];
 	if (c->prm.precond == CFD_PRECOND_MG)
 		cfd_mg_setup(c);
-	cfd_apply_precond(c, c->r, c->z);
-	memcpy(c->dir, c->z, n * sizeof(double));
-	rz = cdot(c->r, c->z, n);
-	rn = sqrt(cdot(c->r, c->r, n));
-	for (it = 0; rn > c->prm.cg_tol * bn; it++) {
-		if (it >= c->prm.cg_maxit) {
-			*resid = rn / bn;
-			return -1;
-		}
-		bt(c, c->dir);
-		for (int a = 0; a < 3; a++)
-			if (ksolve(c, &c->fc[a], c->fc[a].y, c->fc[a].w, itol) < 0)
-				return -1;
-		bmul(c, w, c->adir);
-		double al = rz / cdot(c->dir, c->adir, n);
-		for (size_t i = 0; i < n; i++) {
-			c->p[i] += al * c->dir[i];
-			c->r[i] -= al * c->adir[i];
-		}
-		for (int a = 0; a < 3; a++) {
-			struct cfd_faces *F = &c->fc[a];
-			for (size_t f = 0; f < F->nf; f++)
-				F->u[f] += al * F->w[f];
-		}
-		rn = sqrt(cdot(c->r, c->r, n));
-		cfd_apply_precond(c, c->r, c->z);
-		double rz1 = cdot(c->r, c->z, n);
-		for (size_t i = 0; i < n; i++)
-			c->dir[i] = c->z[i] + rz1 / rz * c->dir[i];
-		rz = rz1;
-	}
-	*resid = rn / bn;
-	return it;
+	return cfd_cg_solve(&cg, sqrt(cfd_dot(c->b, c->b, n)), resid);
 }

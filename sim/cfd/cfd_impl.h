@@ -28,6 +28,8 @@ struct cfd_faces {
 	int           *nb;
 	double        *cl, *ldiag, *lw, *vd, *kd, *kr;   /* lw: wall correction */
 	unsigned char *fixed;       /* a wall face: u = 0, not an unknown */
+	int           *cm, *cp;     /* the cells on the minus and plus side
+				     * of each face (-1: outside) */
 	double        *u, *ug, *y, *w, *r, *z, *d, *q;
 };
 
@@ -49,11 +51,37 @@ struct cfd {
 	struct cfd_faces fc[3];
 };
 
+/* One preconditioned conjugate-gradient solve of A x = b, the loop that
+ * the Darcy pressure, the Brinkman pressure Schur complement and its inner
+ * velocity solves share; the operator and the preconditioner are the
+ * caller's.  On entry x holds the initial guess and r = b - A x; z, d, q
+ * are scratch of n values.  mul: out = A v, < 0 to stop the solve (an
+ * inner solve that failed); prec: z = M^-1 r with M symmetric positive
+ * definite; step (may be NULL): called with each step length after x and
+ * r moved, for what the caller carries along (the Brinkman velocities). */
+struct cfd_cg {
+	size_t  n;
+	double *x, *r, *z, *d, *q;
+	int   (*mul)(void *ctx, const double *v, double *out);
+	void  (*prec)(void *ctx, const double *r, double *z);
+	void  (*step)(void *ctx, double alpha);
+	void   *ctx;
+	double  tol;     /* stop when |r| <= tol |b| */
+	int     maxit;
+};
+
+/* cfd_solve.c: runs cg to |r| <= tol bn (bn = |b|); returns the
+ * iterations, or -1 when maxit passed (*resid = |r| / bn then) or mul
+ * failed (*resid untouched).  On success *resid = |r| / bn. */
+int    cfd_cg_solve(const struct cfd_cg *cg, double bn, double *resid);
+double cfd_dot(const double *a, const double *b, size_t n);
+
 /* Resistivity of cell i at superficial speed u, floored at mu / kmax. */
 double cfd_cell_res(const struct cfd *c, size_t i, double u);
 
-/* cfd_solve.c: the Darcy operator's preconditioner z = M^-1 r. */
-void cfd_apply_precond(const struct cfd *c, const double *r, double *z);
+/* cfd_solve.c: the Darcy operator's preconditioner z = M^-1 r (ctx: the
+ * struct cfd), in the shape of struct cfd_cg's prec. */
+void cfd_apply_precond(void *ctx, const double *r, double *z);
 
 /* cfd_brink.c: faces allocated once, freed; the solve from the gauge p in
  * c->p with c->rb set and the capped Darcy operator assembled (returns

@@ -1,5 +1,7 @@
-/* cfd_solve.c -- assembly of the pressure system, its SGS-preconditioned
- * conjugate gradients, the Picard loop of the Forchheimer terms, and the
+/* cfd_solve.c -- assembly of the pressure system, the conjugate-gradient
+ * loop that every solve of sim/cfd runs (cfd_cg_solve, with the caller's
+ * operator and preconditioner: here the Darcy matrix with SGS or the
+ * multigrid V-cycle), the Picard loop of the Forchheimer terms, and the
  * port fluxes reduced to a conductivity. */
 #include <math.h>
 #include <stdio.h>
@@ -105,16 +107,18 @@ precond(const struct cfd *c, const double *r, double *z)
 }
 
 void
-cfd_apply_precond(const struct cfd *c, const double *r, double *z)
+cfd_apply_precond(void *ctx, const double *r, double *z)
 {
+	const struct cfd *c = ctx;
+
 	if (c->prm.precond == CFD_PRECOND_MG)
 		cfd_mg_apply(c, r, z);
 	else
 		precond(c, r, z);
 }
 
-static double
-dot(const double *a, const double *b, size_t n)
+double
+cfd_dot(const double *a, const double *b, size_t n)
 {
 	double s = 0.0;
 
@@ -123,45 +127,68 @@ dot(const double *a, const double *b, size_t n)
 	return s;
 }
 
-/* Conjugate gradients from the current p; returns iterations, or -1 if
- * cg_maxit passed first.  *resid is |b - A p| / |b| at the end. */
+int
+cfd_cg_solve(const struct cfd_cg *cg, double bn, double *resid)
+{
+	const size_t n = cg->n;
+	double *x = cg->x, *r = cg->r, *z = cg->z, *d = cg->d, *q = cg->q, rz, rn;
+	int it;
+
+	cg->prec(cg->ctx, r, z);
+	for (size_t i = 0; i < n; i++)
+		d[i] = z[i];
+	rz = cfd_dot(r, z, n);
+	rn = sqrt(cfd_dot(r, r, n));
+	for (it = 0; rn > cg->tol * bn; it++) {
+		if (it >= cg->maxit) {
+			*resid = rn / bn;
+			return -1;
+		}
+		if (cg->mul(cg->ctx, d, q) < 0)
+			return -1;
+		double a = rz / cfd_dot(d, q, n);
+		for (size_t i = 0; i < n; i++) {
+			x[i] += a * d[i];
+			r[i] -= a * q[i];
+		}
+		if (cg->step)
+			cg->step(cg->ctx, a);
+		rn = sqrt(cfd_dot(r, r, n));
+		cg->prec(cg->ctx, r, z);
+		double rz1 = cfd_dot(r, z, n);
+		for (size_t i = 0; i < n; i++)
+			d[i] = z[i] + rz1 / rz * d[i];
+		rz = rz1;
+	}
+	*resid = rn / bn;
+	return it;
+}
+
+static int
+darcy_mul(void *ctx, const double *v, double *out)
+{
+	matvec(ctx, v, out);
+	return 0;
+}
+
+/* The Darcy pressure solve from the current p; returns iterations, or -1
+ * if cg_maxit passed first.  *resid is |b - A p| / |b| at the end. */
 static int
 pcg(struct cfd *c, double *resid)
 {
 	const size_t n = c->nc;
-	double bn = sqrt(dot(c->b, c->b, n)), rz, rn;
-	int it;
+	const struct cfd_cg cg = {
+		.n = n, .x = c->p, .r = c->r, .z = c->z, .d = c->dir, .q = c->adir,
+		.mul = darcy_mul, .prec = cfd_apply_precond, .ctx = c,
+		.tol = c->prm.cg_tol, .maxit = c->prm.cg_maxit,
+	};
 
 	matvec(c, c->p, c->adir);
 	for (size_t i = 0; i < n; i++)
 		c->r[i] = c->b[i] - c->adir[i];
 	if (c->prm.precond == CFD_PRECOND_MG)
 		cfd_mg_setup(c);
-	cfd_apply_precond(c, c->r, c->z);
-	for (size_t i = 0; i < n; i++)
-		c->dir[i] = c->z[i];
-	rz = dot(c->r, c->z, n);
-	rn = sqrt(dot(c->r, c->r, n));
-	for (it = 0; rn > c->prm.cg_tol * bn; it++) {
-		if (it >= c->prm.cg_maxit) {
-			*resid = rn / bn;
-			return -1;
-		}
-		matvec(c, c->dir, c->adir);
-		double a = rz / dot(c->dir, c->adir, n);
-		for (size_t i = 0; i < n; i++) {
-			c->p[i] += a * c->dir[i];
-			c->r[i] -= a * c->adir[i];
-		}
-		rn = sqrt(dot(c->r, c->r, n));
-		cfd_apply_precond(c, c->r, c->z);
-		double rz1 = dot(c->r, c->z, n);
-		for (size_t i = 0; i < n; i++)
-			c->dir[i] = c->z[i] + rz1 / rz * c->dir[i];
-		rz = rz1;
-	}
-	*resid = rn / bn;
-	return it;
+	return cfd_cg_solve(&cg, sqrt(cfd_dot(c->b, c->b, n)), resid);
 }
 
 /* The six outward face fluxes of cell i (m3/s, slots -x, +x, -y, +y, -z,
