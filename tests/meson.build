@@ -9,6 +9,26 @@ test_env.set('FRACSIM', fracsim.full_path())
 test_env.set('FRACRIGD', fracrigd.full_path())
 test_env.set('ASAN_OPTIONS', 'abort_on_error=1:detect_leaks=1')
 test_env.set('UBSAN_OPTIONS', 'halt_on_error=1:print_stacktrace=1')
+# The slow tests' case counts (tests/common/tc_cases.h): quick in a
+# sanitizer build unless -Dtest_cases says otherwise.
+test_cases = get_option('test_cases')
+test_quick = test_cases == 'quick' or (test_cases == 'auto' and get_option('b_sanitize') != 'none')
+test_env.set('FRACRIG_TEST_QUICK', test_quick ? '1' : '0')
+# The order in which `meson test` starts the tests (higher first; the rest
+# keep their order, priority 0): the longest first, so that at the end of
+# the run no core idles behind one long test.  The integration tests that
+# mostly wait (on timeouts, on a daemon's scaled clock, on loopback peers:
+# upload, modbus and daemon take a minute of wall time for seconds of CPU)
+# start early too, so their waits overlap the others' computing (.ci/run
+# gives meson test more jobs than cores for that).
+test_priority = {
+  'allocfail' : 100,
+  'integration/upload' : 95, 'integration/modbus' : 94, 'integration/daemon' : 93,
+  'stress/stress' : 90, 'sim/tier' : 85, 'sim/tier_cfddem' : 84,
+  'integration/calibrate' : 80, 'integration/fracsim' : 79, 'sim/physonly' : 70,
+  'sim/dem' : 69, 'sim/tier_dem' : 68, 'integration/mpi' : 60, 'integration/html' : 59,
+  'sim/cfd_frac' : 50, 'sim/fines' : 49, 'sim/cfd_pack' : 48,
+}
 subdir('common')
 
 unit_tests = {
@@ -67,7 +87,8 @@ foreach name, deps : unit_tests
   exe = executable('test_' + parts[1], parts[0] / 'test_' + parts[1] + '.c',
     include_directories : config_inc,
     dependencies : deps + [cmocka_dep, tc_dep])
-  test(name, exe, env : test_env, workdir : srcdir, suite : 'unit', timeout : 120)
+  test(name, exe, env : test_env, workdir : srcdir, suite : 'unit', timeout : 120,
+    priority : test_priority.get(name, 0))
 endforeach
 
 # The rig's unit test hands the rig a fake tier (tier.h), so its checks of
@@ -85,7 +106,7 @@ test_physonly = executable('test_physonly', 'sim/test_physonly.c',
   dependencies : [simphys_dep, cmocka_dep],
   link_args : ['-Wl,--no-as-needed'])
 test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit',
-  timeout : 120)
+  timeout : 120, priority : test_priority['sim/physonly'])
 
 # The case map (sim/base/par.h), alone: one process here; integration/mpi
 # runs the same binary under mpirun, where its cases spread over the ranks.
@@ -126,6 +147,11 @@ chromium = find_program('chromium', 'chromium-browser', required : get_option('b
 test_env.set('FRACRIG_CHROMIUM', chromium.found() ? chromium.full_path() : '')
 # A feature the build lacks leaves its tests unregistered, and the test of
 # its absence registered instead: upload with libcurl, noupload without.
+# They run beside each other and the unit tests: each works in its own
+# temporary folder, on ports the kernel picks, with the pack cache's
+# atomic writes (it used to be is_parallel : false, which made every one of
+# them wait for all running tests to end and run alone: 5 minutes of the
+# ASan run on one core).
 integration = ['run', 'bad_input', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
                'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'bench_cell', 'usage', 'scene_stored',
                'fracsim_cfddem', 'calibrate', 'mpi']
@@ -133,8 +159,8 @@ integration += curl_dep.found() ? ['upload'] : ['noupload']
 foreach t : integration
   test('integration/' + t, python,
     args : [files('integration/test_' + t + '.py')],
-    env : test_env, workdir : srcdir, suite : 'integration',
-    is_parallel : false, timeout : 600)
+    env : test_env, workdir : srcdir, suite : 'integration', timeout : 600,
+    priority : test_priority.get('integration/' + t, 0))
 endforeach
 test('integration/self_contained', python, args : [files('integration/test_self_contained.py')], env : test_env, workdir : srcdir, suite : 'integration', timeout : 60)
 subdir('allocfail')

@@ -7,7 +7,7 @@ foreach f : ['malloc', 'calloc', 'realloc', 'strdup', 'strndup']
   wrap += '-Wl,--wrap=' + f
 endforeach
 test_allocfail = executable('test_allocfail', 'test_allocfail.c',
-  include_directories : config_inc,
+  include_directories : [config_inc, include_directories('../common')],
   dependencies : [fracd_dep, sqlite_dep, jansson_dep],
   link_args : wrap)
 # The longest test (3 minutes under ASan): started first (priority), so

@@ -22,7 +22,15 @@
  * simulated test with run_test, injection off, as `fracrig run` does.
  *
  * FRACRIG_ALLOCFAIL_ONLY=name runs one scenario; FRACRIG_ALLOCFAIL_VERBOSE=1
- * prints every N's outcome. */
+ * prints every N's outcome.
+ *
+ * In the quick setting (tests/common/tc_cases.h: the sanitizer build) every
+ * N up to QUICK_ALL runs, and past it one N in about 8, with steps of 5 to
+ * 11 so that no period of a scenario's allocations (a frame's, a row's)
+ * hides a residue from it: the store's 15 000 runs of a growing database
+ * cost minutes under ASan, nearly all of them past the first few hundred,
+ * where the same call sites fail frame after frame.  The plain build runs
+ * every N. */
 #include <dirent.h>
 #include <errno.h>
 #include <inttypes.h>
@@ -41,6 +49,7 @@
 #include "run.h"
 #include "scene.h"
 #include "store.h"
+#include "tc_cases.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #include <sanitizer/lsan_interface.h>
@@ -52,6 +61,7 @@ static int leaked(void) { return 0; }
 #endif
 
 #define LEAK_EVERY 64
+#define QUICK_ALL  512
 
 /* ---- the counter ---- */
 
@@ -418,6 +428,7 @@ main(void)
 {
 	const char *only = getenv("FRACRIG_ALLOCFAIL_ONLY");
 	int verbose = getenv("FRACRIG_ALLOCFAIL_VERBOSE") != NULL;
+	int quick = tc_quick();
 	int failures = 0;
 
 	setvbuf(stdout, NULL, _IOLBF, 0);     /* a timeout still shows how far it got */
@@ -429,11 +440,11 @@ main(void)
 	if (setup() < 0)
 		return 1;
 	for (size_t i = 0; i < sizeof scenarios / sizeof scenarios[0]; i++) {
-		long n, errors = 0, ok_anyway = 0;
+		long n, runs, errors = 0, ok_anyway = 0;
 
 		if (only != NULL && strcmp(only, scenarios[i].name) != 0)
 			continue;
-		for (n = 1;; n++) {
+		for (n = 1, runs = 1;; runs++, n += quick && n >= QUICK_ALL ? 5 + runs % 7 : 1) {
 			char err[FR_ERRLEN] = "";
 			int rc;
 
@@ -449,10 +460,10 @@ main(void)
 			 * LEAK_EVERY runs and at the end, which names a range of N (a
 			 * leaked block stays leaked).  FRACRIG_ALLOCFAIL_ONLY and a
 			 * LEAK_EVERY of 1 pin it down. */
-			if ((n % LEAK_EVERY == 0 || !injected) && leaked()) {
-				printf("FAIL: %s: a leak after one of allocations %ld..%ld failed "
-				       "(last rc %d: %s)\n", scenarios[i].name,
-				       n > LEAK_EVERY ? n - LEAK_EVERY + 1 : 1, n, rc, err);
+			if ((runs % LEAK_EVERY == 0 || !injected) && leaked()) {
+				printf("FAIL: %s: a leak after one of the %d runs up to allocation "
+				       "%ld failed (last rc %d: %s)\n", scenarios[i].name,
+				       LEAK_EVERY, n, rc, err);
 				cleanup();
 				return 1;
 			}
@@ -481,9 +492,9 @@ main(void)
 				}
 			}
 		}
-		printf("%-8s %5ld allocations: %ld runs ended in an error, %ld recovered%s\n",
-		       scenarios[i].name, n - 1, errors, ok_anyway,
-		       HAVE_LSAN ? ", no leak (LSan)" : "");
+		printf("%-8s %5ld allocations, %5ld failed: %ld runs ended in an error, "
+		       "%ld recovered%s\n", scenarios[i].name, n_alloc, runs - 1, errors,
+		       ok_anyway, HAVE_LSAN ? ", no leak (LSan)" : "");
 	}
 	cleanup();
 	printf("%s\n", failures ? "FAILED" : "ok");

@@ -21,6 +21,16 @@ SRC = os.environ.get("FRACRIG_SRCDIR", os.getcwd())
 FRACRIG = os.environ.get("FRACRIG", os.path.join(SRC, "build", "daemon", "fracrig"))
 FRACRIGD = os.environ.get("FRACRIGD", os.path.join(os.path.dirname(FRACRIG), "fracrigd"))
 
+# The slow tests' case counts (tests/common/tc_cases.h): FRACRIG_TEST_QUICK=1
+# in a sanitizer build, where a test runs fewer cases of each kind.
+QUICK = os.environ.get("FRACRIG_TEST_QUICK") == "1"
+
+
+def cases(full, quick):
+    """full cases, or quick ones in the quick setting."""
+    return quick if QUICK else full
+
+
 _failures = []
 _passed = 0
 

@@ -21,6 +21,7 @@
 #include "err.h"
 #include "cell.h"
 #include "analytic.h"
+#include "tc_cases.h"
 
 #define ML_MIN (1e-6 / 60.0)
 
@@ -54,31 +55,34 @@ many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
 }
 
 /* A few hundred on each fast tier; the generator's ranges make about a
- * sixth of them physically meaningful, so both outcomes are exercised. */
+ * sixth of them physically meaningful, so both outcomes are exercised (at
+ * least one in 12 each).  A quarter of them in the quick setting
+ * (tc_cases.h): the same seeded run's first cases. */
 static void
 analytic_many(void **state)
 {
-	long np, nr;
+	long np, nr, n = tc_cases(600, 150);
 
 	(void)state;
-	many("analytic", 14, 600, &np, &nr);
-	assert_true(np >= 50 && nr >= 50);
+	many("analytic", 14, n, &np, &nr);
+	assert_true(np >= n / 12 && nr >= n / 12);
 }
 
 static void
 continuum_many(void **state)
 {
-	long np, nr;
+	long np, nr, n = tc_cases(300, 75);
 
 	(void)state;
-	many("continuum", 15, 300, &np, &nr);
-	assert_true(np >= 25 && nr >= 25);
+	many("continuum", 15, n, &np, &nr);
+	assert_true(np >= n / 12 && nr >= n / 12);
 }
 
 /* The dem tier: a small RVE costs seconds per case at the small grain
  * sizes (d50 < 500 um packs hold thousands of grains across w0), so the
  * suite runs the first cases of a seeded run that get past validation
- * with d50 >= 500 um; `fracsim stress --tier dem` runs them all. */
+ * with d50 >= 500 um (3, or 1 in the quick setting); `fracsim stress
+ * --tier dem` runs them all. */
 static void
 dem_few(void **state)
 {
@@ -86,11 +90,11 @@ dem_few(void **state)
 	struct stress_record r;
 	struct scene s;
 	char err[FR_ERRLEN];
-	int ran = 0;
+	int ran = 0, want = (int)tc_cases(3, 1);
 
 	(void)state;
 	assert_non_null(t);
-	for (uint64_t i = 0; i < 200 && ran < 3; i++) {
+	for (uint64_t i = 0; i < 200 && ran < want; i++) {
 		uint64_t seed = stress_case_seed(16, i);
 		struct stress_draws d;
 
@@ -105,7 +109,7 @@ dem_few(void **state)
 				 (unsigned long long)i, (unsigned long long)seed, r.detail);
 		ran++;
 	}
-	assert_int_equal(ran, 3);
+	assert_int_equal(ran, want);
 }
 
 /* Every seed that once failed: `tier 0xSEED [slow] # what it found`.  A
