@@ -11,7 +11,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
-from common import SRC, check, finish, tmpdir, write  # noqa: E402
+from common import QUICK, SRC, check, finish, tmpdir, write  # noqa: E402
 
 FRACSIM = os.environ.get("FRACSIM", os.path.join(SRC, "build", "sim", "fracsim"))
 
@@ -127,10 +127,12 @@ for tier in ["lbm", "bogus"]:
 p = fracsim("help")
 check("TIER: analytic, continuum, dem, cfd-dem (auto: continuum)" in p.stdout, "help lists the tiers")
 # a scene asking for cfd-dem (built now): the cfd-dem tier answers, unless --fidelity
-# chose another; nothing says a tier is missing
+# chose another; nothing says a tier is missing.  In the quick setting (the
+# ASan build, common.QUICK) on an RVE of 5 grains, not 12: a quarter of the
+# CPU for the same answer, which is all this asks of it
 cfd = write(os.path.join(work, "cfd.ini"),
-            "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n"
-            % os.path.join(SRC, "etc", "scenes", "v1-fines.ini"))
+            "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n%s"
+            % (os.path.join(SRC, "etc", "scenes", "v1-fines.ini"), "[grains]\nrve = 5\n" if QUICK else ""))
 for args, tier, warned in [((), "cfd-dem", False), (("--fidelity", "auto"), "continuum", False),
                            (("--fidelity", "analytic"), "analytic", False)]:
     p = fracsim("run", cfd, "--json", *args)

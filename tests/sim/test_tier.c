@@ -13,6 +13,7 @@
 #include "tier.h"
 #include "scene.h"
 #include "err.h"
+#include "tc_cases.h"
 
 static void
 test_registry(void **state)
@@ -160,7 +161,9 @@ test_new_refuses(void **state)
 }
 
 /* Each registered tier makes a model of the paper's cell and reports the
- * clean pack before any step; begin says whether it solved the stage. */
+ * clean pack before any step; begin says whether it solved the stage.  In
+ * the quick setting (tc_cases.h) the grain tiers' RVE is 5 grains across,
+ * not 12: the same checks at a fifth of the cost under ASan. */
 static void
 test_each_tier(void **state)
 {
@@ -169,6 +172,8 @@ test_each_tier(void **state)
 
 	(void)state;
 	scene_defaults(&s);
+	if (tc_quick())
+		assert_int_equal(scene_set(&s, "grains", "rve", "5", err, sizeof err), 0);
 	assert_int_equal(scene_validate(&s, err, sizeof(err)), 0);
 	for (size_t i = 0; i < sim_tier_count(); i++) {
 		const struct sim_tier_ops *ops = sim_tier_at(i);
