@@ -11,6 +11,7 @@
 #include "err.h"
 
 #define MAGIC "FRPACK01"
+#define MAGIC_CLOSED "FRCLOS01"
 
 static uint64_t
 fnv1a(const void *buf, size_t n, uint64_t h)
@@ -73,17 +74,6 @@ dem_cache_key(const struct dem_packing_spec *s, char *key, size_t keylen)
 	return 0;
 }
 
-int
-dem_cache_path(const char *dir, const char *key, char *out, size_t outlen)
-{
-	size_t n = strlen(key);
-	uint64_t a = fnv1a(key, n, FNV0), b = fnv1a(key, n, 0x84222325cbf29ce4u ^ n);
-	int k = snprintf(out, outlen, "%s/pack-%016llx%016llx.bin", dir,
-			 (unsigned long long)a, (unsigned long long)b);
-
-	return k < 0 || (size_t)k >= outlen ? FR_ERANGE : 0;
-}
-
 static int
 corrupt(char *err, size_t errlen, const char *path, const char *why)
 {
@@ -92,24 +82,34 @@ corrupt(char *err, size_t errlen, const char *path, const char *why)
 	return FR_EPARSE;
 }
 
-int
-dem_cache_load(const char *dir, const char *key, struct dem_packing *p,
-	       char *err, size_t errlen)
+/* The file of key in dir, named prefix-<hash>.bin. */
+static int
+cache_path(const char *dir, const char *prefix, const char *key, char *out, size_t outlen)
 {
-	char path[4096];
+	size_t n = strlen(key);
+	uint64_t a = fnv1a(key, n, FNV0), b = fnv1a(key, n, 0x84222325cbf29ce4u ^ n);
+	int k = snprintf(out, outlen, "%s/%s-%016llx%016llx.bin", dir, prefix,
+			 (unsigned long long)a, (unsigned long long)b);
+
+	return k < 0 || (size_t)k >= outlen ? FR_ERANGE : 0;
+}
+
+/* The one file layout of both caches: magic (8 bytes), the key (length,
+ * text), n, nmeta 8-byte fields (fixed by the magic), the four arrays of
+ * n doubles, the FNV-1a checksum of all the bytes before it.  Loads into
+ * meta and p (zeroed first); the codes of dem_cache_load. */
+static int
+file_load(const char *path, const char *magic, const char *key, void *meta, size_t nmeta,
+	  struct dem_packing *p, char *err, size_t errlen)
+{
 	unsigned char *buf = NULL;
 	size_t len, o = 0, klen = strlen(key);
 	uint64_t kl, n, sum;
-	int64_t sweeps;
 	long sz;
 	FILE *f;
 	int rc;
 
 	memset(p, 0, sizeof(*p));
-	if ((rc = dem_cache_path(dir, key, path, sizeof(path))) < 0) {
-		snprintf(err, errlen, "dem cache: directory '%s': path too long", dir);
-		return rc;
-	}
 	if (!(f = fopen(path, "rb"))) {
 		if (errno == ENOENT)
 			return FR_ENOTFOUND;
@@ -138,7 +138,7 @@ dem_cache_load(const char *dir, const char *key, struct dem_packing *p,
 		memcpy((dst), buf + o, (size)); \
 		o += (size); \
 	} while (0)
-	if (len < 8 + 8 || memcmp(buf, MAGIC, 8) != 0) {
+	if (len < 8 + 8 || memcmp(buf, magic, 8) != 0) {
 		rc = corrupt(err, errlen, path, "not a pack file: bad magic");
 		goto out;
 	}
@@ -161,14 +161,11 @@ dem_cache_load(const char *dir, const char *key, struct dem_packing *p,
 	}
 	o += klen;
 	TAKE(&n, 8);
-	TAKE(&p->phi, 8);
-	TAKE(&p->max_overlap, 8);
-	TAKE(&sweeps, 8);
+	TAKE(meta, 8 * nmeta);
 	if (n == 0 || n > ((uint64_t)1 << 31) || (len - o) != 4 * 8 * n) {
 		rc = corrupt(err, errlen, path, "grain count does not match the file's size");
 		goto out;
 	}
-	p->sweeps = (long)sweeps;
 	p->n = (size_t)n;
 	double **arr[4] = { &p->x, &p->y, &p->z, &p->r };
 	for (int a = 0; a < 4; a++) {
@@ -191,6 +188,35 @@ out:
 	if (rc < 0)
 		dem_packing_free(p);
 	return rc;
+}
+
+int
+dem_cache_path(const char *dir, const char *key, char *out, size_t outlen)
+{
+	return cache_path(dir, "pack", key, out, outlen);
+}
+
+int
+dem_cache_load(const char *dir, const char *key, struct dem_packing *p,
+	       char *err, size_t errlen)
+{
+	char path[4096];
+	uint64_t meta[3];
+	int64_t sweeps;
+	int rc;
+
+	memset(p, 0, sizeof(*p));
+	if ((rc = dem_cache_path(dir, key, path, sizeof(path))) < 0) {
+		snprintf(err, errlen, "dem cache: directory '%s': path too long", dir);
+		return rc;
+	}
+	if ((rc = file_load(path, MAGIC, key, meta, 3, p, err, errlen)) < 0)
+		return rc;
+	memcpy(&p->phi, &meta[0], 8);
+	memcpy(&p->max_overlap, &meta[1], 8);
+	memcpy(&sweeps, &meta[2], 8);
+	p->sweeps = (long)sweeps;
+	return 0;
 }
 
 /* mkdir -p */
@@ -220,20 +246,15 @@ make_dirs(const char *dir, char *err, size_t errlen)
 	return 0;
 }
 
-int
-dem_cache_store(const char *dir, const char *key, const struct dem_packing *p,
-		char *err, size_t errlen)
+static int
+file_store(const char *dir, const char *path, const char *magic, const char *key,
+	   const void *meta, size_t nmeta, const struct dem_packing *p, char *err, size_t errlen)
 {
-	char path[4096], tmp[4096 + 16];
+	char tmp[4096 + 16];
 	uint64_t kl = strlen(key), n = p->n, sum = FNV0;
-	int64_t sweeps = p->sweeps;
 	int fd, rc;
 	FILE *f;
 
-	if ((rc = dem_cache_path(dir, key, path, sizeof(path))) < 0) {
-		snprintf(err, errlen, "dem cache: directory '%s': path too long", dir);
-		return rc;
-	}
 	if ((rc = make_dirs(dir, err, errlen)) < 0)
 		return rc;
 	snprintf(tmp, sizeof(tmp), "%s/.pack-XXXXXX", dir);
@@ -251,13 +272,11 @@ dem_cache_store(const char *dir, const char *key, const struct dem_packing *p,
 		ok &= fwrite((src), 1, (size), f) == (size); \
 		sum = fnv1a((src), (size), sum); \
 	} while (0)
-	PUT(MAGIC, 8);
+	PUT(magic, 8);
 	PUT(&kl, 8);
 	PUT(key, (size_t)kl);
 	PUT(&n, 8);
-	PUT(&p->phi, 8);
-	PUT(&p->max_overlap, 8);
-	PUT(&sweeps, 8);
+	PUT(meta, 8 * nmeta);
 	PUT(p->x, p->n * sizeof(double));
 	PUT(p->y, p->n * sizeof(double));
 	PUT(p->z, p->n * sizeof(double));
@@ -273,6 +292,106 @@ dem_cache_store(const char *dir, const char *key, const struct dem_packing *p,
 		return FR_EIO;
 	}
 	return 0;
+}
+
+int
+dem_cache_store(const char *dir, const char *key, const struct dem_packing *p,
+		char *err, size_t errlen)
+{
+	char path[4096];
+	uint64_t meta[3];
+	int64_t sweeps = p->sweeps;
+	int rc;
+
+	if ((rc = dem_cache_path(dir, key, path, sizeof(path))) < 0) {
+		snprintf(err, errlen, "dem cache: directory '%s': path too long", dir);
+		return rc;
+	}
+	memcpy(&meta[0], &p->phi, 8);
+	memcpy(&meta[1], &p->max_overlap, 8);
+	memcpy(&meta[2], &sweeps, 8);
+	return file_store(dir, path, MAGIC, key, meta, 3, p, err, errlen);
+}
+
+/* The closed pack's fields after n: the slabs' offsets, the closing's
+ * steps, the generated pack's sweeps and largest overlap. */
+#define CLOSED_META 5
+
+int
+dem_cache_closed_path(const char *dir, const char *key, char *out, size_t outlen)
+{
+	return cache_path(dir, "closed", key, out, outlen);
+}
+
+int
+dem_cache_closed_load(const char *dir, const char *key, struct dem_closed *c,
+		      char *err, size_t errlen)
+{
+	char path[4096];
+	uint64_t meta[CLOSED_META];
+	int64_t k;
+	int rc;
+
+	memset(c, 0, sizeof(*c));
+	if ((rc = dem_cache_closed_path(dir, key, path, sizeof(path))) < 0) {
+		snprintf(err, errlen, "dem cache: directory '%s': path too long", dir);
+		return rc;
+	}
+	if ((rc = file_load(path, MAGIC_CLOSED, key, meta, CLOSED_META, &c->pk, err, errlen)) < 0)
+		return rc;
+	memcpy(&c->off[0], &meta[0], 8);
+	memcpy(&c->off[1], &meta[1], 8);
+	memcpy(&k, &meta[2], 8);
+	c->close_steps = (long)k;
+	memcpy(&k, &meta[3], 8);
+	c->pk.sweeps = (long)k;
+	memcpy(&c->pk.max_overlap, &meta[4], 8);
+	if (!isfinite(c->off[0]) || !isfinite(c->off[1]) || c->close_steps < 0) {
+		dem_packing_free(&c->pk);
+		return corrupt(err, errlen, path, "a slab's offset is not finite");
+	}
+	return 0;
+}
+
+int
+dem_cache_closed_store(const char *dir, const char *key, const struct dem_closed *c,
+		       char *err, size_t errlen)
+{
+	char path[4096];
+	uint64_t meta[CLOSED_META];
+	int64_t k;
+	int rc;
+
+	if ((rc = dem_cache_closed_path(dir, key, path, sizeof(path))) < 0) {
+		snprintf(err, errlen, "dem cache: directory '%s': path too long", dir);
+		return rc;
+	}
+	memcpy(&meta[0], &c->off[0], 8);
+	memcpy(&meta[1], &c->off[1], 8);
+	k = c->close_steps;
+	memcpy(&meta[2], &k, 8);
+	k = c->pk.sweeps;
+	memcpy(&meta[3], &k, 8);
+	memcpy(&meta[4], &c->pk.max_overlap, 8);
+	return file_store(dir, path, MAGIC_CLOSED, key, meta, CLOSED_META, &c->pk, err, errlen);
+}
+
+int
+dem_cache_dir(const char *dir, char *out, size_t outlen)
+{
+	int k;
+
+	if (dir && dir[0] == '\0') {
+		out[0] = '\0';
+		return 0;
+	}
+	if (!dir) {
+		if (dem_cache_default_dir(out, outlen) < 0)
+			out[0] = '\0';   /* nowhere to keep it */
+		return 0;
+	}
+	k = snprintf(out, outlen, "%s", dir);
+	return k < 0 || (size_t)k >= outlen ? FR_ERANGE : 0;
 }
 
 int

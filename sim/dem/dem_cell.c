@@ -8,6 +8,7 @@
 #include "dem_impl.h"
 #include "dem_cache.h"
 #include "dem_cell.h"
+#include "dem_src_hash.h"
 #include "err.h"
 
 #define RELAX_STEPS 200      /* the frictionless relax after the geometric pack */
@@ -157,14 +158,95 @@ dem_cell_width(const struct dem_cell *c)
 	return -c->d->wall[1].off - c->d->wall[0].off;
 }
 
+/* The dem of c over the grains of pk, slab 0 at off0 and the platen at
+ * off1, prepared (mu and drag as in the spec: the caller changes them). */
+static struct dem *
+cell_dem(const struct dem_cell *c, const struct dem_packing *pk, double wgen, double off0,
+	 double off1, char *err, size_t errlen)
+{
+	const struct dem_cell_spec *s = &c->s;
+	const double rs = s->density_scale > 0.0 ? s->density_scale : 1.0;
+	const int per = c->dom.kind == DEM_DOMAIN_RVE;
+	const double up[3] = { 0, 0, 1 }, down[3] = { 0, 0, -1 };
+	struct dem_params p;
+	struct dem_box box;
+	struct dem *d;
+	int ok;
+
+	memset(&p, 0, sizeof(p));
+	p.grain = s->grain;
+	p.grain.rho *= rs;
+	p.e = s->e;
+	p.mu = s->mu;
+	p.dt_fraction = s->dt_fraction > 0.0 ? s->dt_fraction : 0.25;   /* dem_cell.h, "The step" */
+	p.threads = s->threads;
+	memset(&box, 0, sizeof(box));
+	box.hi[0] = c->dom.size[0];
+	box.hi[1] = c->dom.size[1];
+	box.hi[2] = wgen * 1.02;
+	box.periodic[0] = box.periodic[1] = per;
+	if (!(d = dem_new(&p, &box, pk->n, err, errlen)))
+		return NULL;
+	ok = dem_add_wall(d, up, off0, &s->rock) == 0 && dem_add_wall(d, down, off1, &s->rock) == 1;
+	for (int a = 0; a < 2 && !per; a++) {
+		double lo[3] = { 0, 0, 0 }, hi[3] = { 0, 0, 0 };
+
+		lo[a] = 1.0;
+		hi[a] = -1.0;
+		ok = ok && dem_add_wall(d, lo, 0.0, &s->body) >= 0
+		     && dem_add_wall(d, hi, -c->dom.size[a], &s->body) >= 0;
+	}
+	if (!ok || dem_packing_add(d, pk) < 0) {
+		snprintf(err, errlen, "grains: cannot set up the walls and %zu grains", pk->n);
+		dem_free(d);
+		return NULL;
+	}
+	if (dem_prepare(d, err, errlen) < 0) {
+		dem_free(d);
+		return NULL;
+	}
+	return d;
+}
+
+/* The closed pack's key (dem_cache.h): the generated pack's key, then
+ * everything the relax and the closing depend on.  Not the friction (off
+ * in both) nor the hardness (the slabs are elastic until the pack is
+ * made). */
+static int
+closed_key(const struct dem_cell *c, const struct dem_packing_spec *ps, char *key, size_t keylen)
+{
+	const struct dem_cell_spec *s = &c->s;
+	size_t o;
+	int k;
+
+	k = snprintf(key, keylen, "closed pack 1\nsrc %s\n", DEM_SRC_HASH);
+	if (k < 0 || (size_t)k >= keylen)
+		return FR_ERANGE;
+	o = (size_t)k;
+	if (dem_cache_key(ps, key + o, keylen - o) < 0)
+		return FR_ERANGE;
+	o += strlen(key + o);
+	k = snprintf(key + o, keylen - o,
+		     "grain %a %a %a\nrock %a %a %a\nbody %a %a %a\ne %a dt_fraction %a "
+		     "density_scale %a\ninertial_max %a max_steps %ld close %a\nrelax %d "
+		     "threads %d domain %d\n",
+		     s->grain.E, s->grain.nu, s->grain.rho, s->rock.E, s->rock.nu, s->rock.rho,
+		     s->body.E, s->body.nu, s->body.rho, s->e, s->dt_fraction > 0.0 ? s->dt_fraction : 0.25,
+		     s->density_scale > 0.0 ? s->density_scale : 1.0,
+		     s->inertial_max > 0.0 ? s->inertial_max : 8e-4,
+		     s->max_steps > 0 ? s->max_steps : 400000L, s->close_stress, RELAX_STEPS,
+		     s->threads > 0 ? s->threads : 1, c->dom.kind);
+	return k < 0 || (size_t)k >= keylen - o ? FR_ERANGE : 0;
+}
+
 struct dem_cell *
 dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 {
 	struct dem_cell *c;
 	struct dem_packing pk;
 	struct dem_packing_spec ps;
-	struct dem_params p;
-	struct dem_box box;
+	struct dem_closed cl;
+	char dir[4096], ckey[8192] = "";
 	double phi_gen = s->phi_gen > 0.0 ? s->phi_gen : 0.60, wgen, t0, c0;
 	double rs = s->density_scale > 0.0 ? s->density_scale : 1.0;
 	int per;
@@ -202,53 +284,44 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	ps.tol = 0.02;
 	ps.max_iter = 4000;
 	ps.threads = s->threads;
+	c->area = c->dom.size[0] * c->dom.size[1];
+	c->relax_steps = RELAX_STEPS;
+	if (dem_cache_dir(s->cache_dir, dir, sizeof(dir)) < 0) {
+		snprintf(err, errlen, "dem cache: directory '%s': path too long", s->cache_dir);
+		goto fail;
+	}
 	t0 = clk(CLOCK_MONOTONIC);
 	c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
+	/* the closed pack from the cache: any failure to read it (missing,
+	 * another key's, damaged, unreadable) is a rebuild, never a refusal */
+	if (s->close_stress > 0.0 && dir[0] && closed_key(c, &ps, ckey, sizeof(ckey)) == 0) {
+		char e2[FR_ERRLEN];
+
+		if (dem_cache_closed_load(dir, ckey, &cl, e2, sizeof(e2)) == 0) {
+			c->d = cell_dem(c, &cl.pk, wgen, cl.off[0], cl.off[1], err, errlen);
+			c->pack_sweeps = cl.pk.sweeps;
+			c->pack_overlap = cl.pk.max_overlap;
+			c->close_steps = cl.close_steps;
+			dem_packing_free(&cl.pk);
+			if (!c->d)
+				goto fail;
+			c->cache_hit = c->closed_hit = 1;
+			c->pack_seconds = clk(CLOCK_MONOTONIC) - t0;
+			c->pack_cpu_seconds = clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
+			goto soft;
+		}
+	} else
+		ckey[0] = '\0';
 	if (dem_cache_packing(s->cache_dir, &ps, &pk, &c->cache_hit, err, errlen) < 0)
 		goto fail;
 	c->pack_seconds = clk(CLOCK_MONOTONIC) - t0;
 	c->pack_cpu_seconds = clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
 	c->pack_sweeps = pk.sweeps;
 	c->pack_overlap = pk.max_overlap;
-	memset(&p, 0, sizeof(p));
-	p.grain = s->grain;
-	p.grain.rho *= rs;
-	p.e = s->e;
-	p.mu = s->mu;
-	p.dt_fraction = s->dt_fraction > 0.0 ? s->dt_fraction : 0.25;   /* dem_cell.h, "The step" */
-	p.threads = s->threads;
-	memset(&box, 0, sizeof(box));
-	box.hi[0] = c->dom.size[0];
-	box.hi[1] = c->dom.size[1];
-	box.hi[2] = wgen * 1.02;
-	box.periodic[0] = box.periodic[1] = per;
-	if (!(c->d = dem_new(&p, &box, pk.n, err, errlen))) {
-		dem_packing_free(&pk);
-		goto fail;
-	}
-	{
-		const double up[3] = { 0, 0, 1 }, down[3] = { 0, 0, -1 };
-		int ok = dem_add_wall(c->d, up, 0.0, &s->rock) == 0
-			 && dem_add_wall(c->d, down, -wgen, &s->rock) == 1;
-
-		for (int a = 0; a < 2 && !per; a++) {
-			double lo[3] = { 0, 0, 0 }, hi[3] = { 0, 0, 0 };
-
-			lo[a] = 1.0;
-			hi[a] = -1.0;
-			ok = ok && dem_add_wall(c->d, lo, 0.0, &s->body) >= 0
-			     && dem_add_wall(c->d, hi, -c->dom.size[a], &s->body) >= 0;
-		}
-		if (!ok || dem_packing_add(c->d, &pk) < 0) {
-			snprintf(err, errlen, "grains: cannot set up the walls and %zu grains", pk.n);
-			dem_packing_free(&pk);
-			goto fail;
-		}
-	}
+	c->d = cell_dem(c, &pk, wgen, 0.0, -wgen, err, errlen);
 	dem_packing_free(&pk);
-	if (dem_prepare(c->d, err, errlen) < 0)
+	if (!c->d)
 		goto fail;
-	c->area = c->dom.size[0] * c->dom.size[1];
 	/* the relax: friction off and a drag of 1/(100 dt), as the growth of
 	 * dem_pack_grow, so the generator's overlaps open without heating */
 	t0 = clk(CLOCK_MONOTONIC);
@@ -261,9 +334,9 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	c->d->p.drag = 0.0;
 	dem_freeze(c->d);
 	dem_rebase_energy(c->d);
-	c->relax_steps = RELAX_STEPS;
 	if (s->close_stress > 0.0) {
 		struct dem_stage_result r;
+		struct dem *d2;
 		int rc;
 
 		c->d->p.mu = 0.0;
@@ -272,9 +345,39 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 		c->close_steps = r.steps;
 		if (rc < 0)
 			goto fail;
-		dem_rebase_energy(c->d);
+		/* The closed pack, at rest, is what the stages start from, with
+		 * or without a cache: its grains (in their current order) and the
+		 * slabs' offsets are handed to a fresh dem, as a load from the
+		 * cache does, so a run that closed the pack and one that loaded
+		 * it go on with the same bits.  Frictionless, it carries no
+		 * tangential history, and the slabs are still elastic (no dent). */
+		memset(&cl, 0, sizeof(cl));
+		cl.pk.n = c->d->n;
+		cl.pk.x = c->d->x;
+		cl.pk.y = c->d->y;
+		cl.pk.z = c->d->z;
+		cl.pk.r = c->d->r;
+		cl.pk.sweeps = c->pack_sweeps;
+		cl.pk.max_overlap = c->pack_overlap;
+		cl.off[0] = c->d->wall[0].off;
+		cl.off[1] = c->d->wall[1].off;
+		cl.close_steps = c->close_steps;
+		if (!(d2 = cell_dem(c, &cl.pk, wgen, cl.off[0], cl.off[1], err, errlen)))
+			goto fail;
+		if (ckey[0]) {
+			char e2[FR_ERRLEN];
+
+			/* a cache that cannot be written costs the next run the
+			 * closing again, not this run */
+			if (dem_cache_closed_store(dir, ckey, &cl, e2, sizeof(e2)) < 0)
+				snprintf(c->cache_note, sizeof(c->cache_note), "%.300s", e2);
+		}
+		dem_free(c->d);
+		c->d = d2;
 	}
 	c->relax_seconds = clk(CLOCK_MONOTONIC) - t0;
+soft:
+	dem_rebase_energy(c->d);
 	/* the slabs turn soft once the pack is made */
 	c->d->wall[0].hardness = c->d->wall[1].hardness = s->hardness;
 	return c;

@@ -183,7 +183,9 @@ struct dem_cell {
 	struct dem *d;
 	double d50;                    /* m */
 	double area;                   /* m2, the platen's (the domain's x-y area) */
-	int    cache_hit;
+	int    cache_hit;              /* the generated pack, or the closed one, from the cache */
+	int    closed_hit;             /* the closed pack from the cache (no relax, no closing) */
+	char   cache_note[320];        /* why the closed pack could not be stored ("": it was) */
 	long   pack_sweeps;
 	double pack_overlap;           /* the generator's largest, of a radius */
 	double pack_seconds, pack_cpu_seconds;     /* making or loading the pack */

@@ -1,9 +1,17 @@
 # The discrete-element core: its own static library, knowing nothing of the
 # daemon, SQLite or Modbus.  OpenMP threads the force and integration loops.
 omp_dep = dependency('openmp')
+# A checksum of the sources that move the grains: it keys the closed packs
+# of the cache (dem_cache.h), so a change to the code cannot load a stale one.
+dem_src_hash = custom_target('dem_src_hash',
+  input : files('dem.c', 'dem_force.c', 'dem_nlist.c', 'dem_pack.c', 'dem_cell.c',
+                'dem_cache.c', 'dem.h', 'dem_impl.h', 'dem_pack.h', 'dem_cell.h',
+                'dem_cache.h'),
+  output : 'dem_src_hash.h',
+  command : [find_program('sh'), files('src_hash.sh'), '@OUTPUT@', '@INPUT@'])
 libdem = static_library('dem',
   'dem.c', 'dem_force.c', 'dem_nlist.c', 'dem_pack.c', 'dem_bench.c',
-  'dem_cache.c', 'dem_cell.c',
+  'dem_cache.c', 'dem_cell.c', dem_src_hash,
   # what a stage reports, and its VTK snapshots
   'dem_report.c', 'dem_vtk.c',
   include_directories : simbase_inc,

@@ -10,6 +10,10 @@
  *   - the cache: the second build is a hit with identical positions, a
  *     damaged or truncated file is refused with "corrupt", no temporary
  *     file is left behind;
+ *   - the closed pack (relaxed and closed at 0.2 MPa before the first
+ *     stage) is cached too: the second run loads it and its stage gives
+ *     the same bits as the first run's, and as a run without a cache; a
+ *     changed key, a truncated or a damaged file rebuild it (same bits);
  *   - the stage runner: the width falls with stress, the platen meets each
  *     stress within 1 %, the inertial number stays below 1e-3, and unloading
  *     keeps the plastic embedment. */
@@ -388,6 +392,119 @@ test_stage_runner(void **state)
 	assert_non_null(strstr(err, "density scale"));
 }
 
+/* Truncate by 100 bytes (flip 0) or flip one bit in the middle of (flip
+ * 1) every closed pack in dir. */
+static void
+damage_closed(const char *dir, int flip)
+{
+	DIR *dp = opendir(dir);
+	struct dirent *de;
+	char path[4400];
+	FILE *f;
+	long len;
+
+	assert_non_null(dp);
+	while ((de = readdir(dp)))
+		if (strncmp(de->d_name, "closed-", 7) == 0) {
+			snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
+			assert_non_null(f = fopen(path, "r+b"));
+			fseek(f, 0, SEEK_END);
+			len = ftell(f);
+			if (flip) {
+				fseek(f, len / 2, SEEK_SET);
+				int ch = fgetc(f);
+
+				fseek(f, len / 2, SEEK_SET);
+				fputc(ch ^ 0x10, f);
+			}
+			fclose(f);
+			if (!flip)
+				assert_int_equal(truncate(path, len - 100), 0);
+		}
+	closedir(dp);
+}
+
+/* One run of the small RVE (5 d50, 2.4 mm, about 100 grains) closed at
+ * 0.2 MPa, then a stage at 6 MPa; *closed_hit tells where its closed pack
+ * came from. */
+static void
+closed_run(const char *dir, double e, struct dem_stage_result *r, int *closed_hit,
+	   long *close_steps)
+{
+	struct dem_cell_spec s;
+	char err[FR_ERRLEN];
+	struct dem_cell *c;
+
+	dem_cell_paper(&s);
+	s.width = 2.4e-3;
+	s.rve_diameters = 5;
+	s.close_stress = 0.2e6;
+	s.e = e;
+	s.cache_dir = dir;
+	if (!(c = dem_cell_new(&s, err, sizeof(err))))
+		fail_msg("%s", err);
+	assert_string_equal(c->cache_note, "");
+	*closed_hit = c->closed_hit;
+	*close_steps = c->close_steps;
+	if (dem_cell_stage(c, 6e6, r, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	r->seconds = r->cpu_seconds = 0.0;   /* the only fields that may differ */
+	dem_cell_free(c);
+}
+
+static void
+test_closed_pack_cache(void **state)
+{
+	char tmpl[] = "/tmp/test_dem_closed.XXXXXX";
+	struct dem_stage_result a, b;
+	int hit;
+	long steps, steps1;
+
+	(void)state;
+	assert_non_null(mkdtemp(tmpl));
+	closed_run(tmpl, 0.5, &a, &hit, &steps1);
+	assert_int_equal(hit, 0);
+	assert_true(steps1 > 0);
+	assert_int_equal(count_files(tmpl, "closed-"), 1);
+	assert_int_equal(count_files(tmpl, ".pack-"), 0);
+	printf("# closed in %ld steps; 6 MPa: width %.5f mm, %ld steps\n", steps1,
+	       a.width * 1e3, a.steps);
+	/* the second run loads the closed pack: the same stage, bit for bit */
+	closed_run(tmpl, 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 1);
+	assert_int_equal(steps, steps1);
+	assert_memory_equal(&a, &b, sizeof(a));
+	/* and so does a run that makes it without any cache */
+	closed_run("", 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 0);
+	assert_memory_equal(&a, &b, sizeof(a));
+	/* a changed key (the restitution moves the grains while closing) is
+	 * another closed pack: rebuilt, a second file */
+	closed_run(tmpl, 0.6, &b, &hit, &steps);
+	assert_int_equal(hit, 0);
+	assert_int_equal(count_files(tmpl, "closed-"), 2);
+	/* truncated files (both) are rebuilt, not refused, and written over;
+	 * the stage is the same bits as the first run's */
+	damage_closed(tmpl, 0);
+	closed_run(tmpl, 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 0);
+	assert_memory_equal(&a, &b, sizeof(a));
+	closed_run(tmpl, 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 1);      /* the rebuilt file is whole again */
+	assert_memory_equal(&a, &b, sizeof(a));
+	/* a damaged byte: rebuilt too */
+	damage_closed(tmpl, 1);
+	closed_run(tmpl, 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 0);
+	assert_memory_equal(&a, &b, sizeof(a));
+	{
+		char cmd[600];
+
+		snprintf(cmd, sizeof(cmd), "rm -rf '%s'", tmpl);
+		assert_int_equal(system(cmd), 0);
+	}
+}
+
 int
 main(void)
 {
@@ -398,6 +515,7 @@ main(void)
 		cmocka_unit_test(test_cache_hit_and_corrupt),
 		cmocka_unit_test(test_domain_choice),
 		cmocka_unit_test(test_stage_runner),
+		cmocka_unit_test(test_closed_pack_cache),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
