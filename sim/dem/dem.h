@@ -248,6 +248,15 @@ int dem_servo(struct dem *d, int w, double target, double area, double vmax,
 double dem_slab_force(double r, double ystar, double H, double dn, double *dp,
 		      double *a, double *u);
 
+/* An upper bound (rad/s) on the highest frequency of the contact network
+ * now, spin and translation (Gershgorin's bound on the tangent stiffness
+ * of every touching contact, grain-grain and grain-wall; dem_force.c has
+ * the terms).  The Rayleigh step knows only the materials; this knows the
+ * loads, whose contacts stiffen as the square root of their overlap.
+ * Velocity-Verlet is stable for omega dt below 2 undamped, less with the
+ * contacts' damping.  -1 before dem_prepare or when out of memory. */
+double dem_omega_bound(const struct dem *d);
+
 /* The Rayleigh step of a grain of radius r of material m, s. */
 double dem_rayleigh_dt(const struct dem_material *m, double r);
 

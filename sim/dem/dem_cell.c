@@ -14,6 +14,8 @@
 #define RELAX_STEPS 200      /* the frictionless relax after the geometric pack */
 #define AUTO_GRAINS 20000.0  /* auto: the RVE above this many grains in the cell */
 #define I_LIMIT     1e-3     /* the quasi-static bound on the inertial number */
+#define OMEGA_DT    1.8      /* the step keeps dem_omega_bound x dt below this
+			      * (dem_cell.h, "The step") */
 
 static double
 clk(clockid_t c)
@@ -322,6 +324,7 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	dem_packing_free(&pk);
 	if (!c->d)
 		goto fail;
+	c->dt_rayleigh = c->d->dt;
 	/* the relax: friction off and a drag of 1/(100 dt), as the growth of
 	 * dem_pack_grow, so the generator's overlaps open without heating */
 	t0 = clk(CLOCK_MONOTONIC);
@@ -377,6 +380,7 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 	}
 	c->relax_seconds = clk(CLOCK_MONOTONIC) - t0;
 soft:
+	c->dt_rayleigh = c->d->dt;
 	dem_rebase_energy(c->d);
 	/* the slabs turn soft once the pack is made */
 	c->d->wall[0].hardness = c->d->wall[1].hardness = s->hardness;
@@ -393,6 +397,33 @@ dem_cell_free(struct dem_cell *c)
 		return;
 	dem_free(c->d);
 	free(c);
+}
+
+/* Shorten the step (never lengthen it) so that the contacts' highest
+ * frequency keeps omega dt <= OMEGA_DT.  At a stage's start (predict)
+ * omega is the bound now (dem_omega_bound) scaled from the platen's
+ * settled stress to the target as the sixth root (a Hertz contact's
+ * stiffness goes as the cube root of its force, omega as its square root;
+ * a ratio of stresses above 1000, a platen barely touching, is not
+ * extrapolated); within the stage, when the bound now passes OMEGA_DT, the
+ * step is cut to 0.9 OMEGA_DT / omega, the margin for the rest of the
+ * loading.  0 or FR_ENOMEM. */
+static int
+cap_step(struct dem_cell *c, double stress, int predict)
+{
+	struct dem *d = c->d;
+	double om = dem_omega_bound(d), P = dem_wall_stress(d, 1);
+
+	if (om < 0.0)
+		return FR_ENOMEM;
+	if (predict) {
+		if (P > 1e-3 * stress && stress > P)
+			om *= pow(stress / P, 1.0 / 6.0);
+		if (om * d->dt > OMEGA_DT)
+			d->dt = OMEGA_DT / om;
+	} else if (om * d->dt > OMEGA_DT)
+		d->dt = 0.9 * OMEGA_DT / om;
+	return 0;
 }
 
 int
@@ -414,6 +445,9 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 		return FR_EINVAL;
 	}
 	r->stress = stress;
+	d->dt = c->dt_rayleigh;
+	if ((rc = cap_step(c, stress, 1)) < 0)
+		goto nomem;
 	r->vmax = imax * dem_cell_width(c) / (c->d50 * sqrt(rho / stress));
 	W->servo_stress = stress;
 	W->servo_area = c->area;
@@ -438,6 +472,8 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 				r->inertial = I;
 		}
 		r->steps += win;
+		if ((rc = cap_step(c, stress, 0)) < 0)
+			goto nomem;
 		mean /= (double)(win / 10);
 		r->stress_mean = mean;
 		/* The speed limit was set from the width at the stage's start;
@@ -479,7 +515,12 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 		snprintf(err, errlen, "grains: the platen did not settle at %.4g MPa in %ld steps "
 			 "(stress now %.4g MPa)", stress / 1e6, max_steps,
 			 dem_wall_stress(d, 1) / 1e6);
+	if (0) {
+nomem:
+		snprintf(err, errlen, "grains: out of memory for the step's bound");
+	}
 out:
+	r->dt = d->dt;
 	W->servo_stress = 0.0;
 	W->vel = 0.0;
 	r->stress_top = dem_wall_stress(d, 1);

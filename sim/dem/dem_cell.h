@@ -38,7 +38,11 @@
  * nominal 4 mm.  A lab pack is tamped to its porosity when loaded.  So the
  * pack is first closed at close_stress with friction off and the slabs
  * still elastic (a stage by the same runner, counted in close_steps):
- * making the pack, not a measurement.  The bench leaves it off.
+ * making the pack, not a measurement.  The bench leaves it off.  The
+ * closed pack, at rest, is handed to a fresh dem (its grains in their
+ * order and the slabs' offsets), and cached so (dem_cache.h): a rerun
+ * loads it at once, and a run that closed it and one that loaded it go
+ * on with the same bits.
  *
  * A stage (dem_cell_stage).  The platen is driven to the stress: its speed
  * is vmax clamp((target - stress) / (0.1 target), -1, 1), and the stage is
@@ -58,16 +62,39 @@
  * the stage is refused (FR_ERANGE, "inertial number ...") if it exceeds
  * 1e-3.
  *
- * The step.  0.25 of the Rayleigh step.  The plastic slab's unloading
- * branch (dem.h) has a bounded stiffness, 2 Y* a_p at most, so unloading
- * needs no shorter step than loading.  Measured on a 100-grain RVE (5 d50,
+ * The step.  At most dt_fraction (default 0.25) of the Rayleigh step of
+ * the smallest grain, and short enough for the contacts as they are
+ * loaded: each stage keeps dem_omega_bound x dt <= 1.8 (OMEGA_DT), the
+ * bound predicted at the stage's start for its target stress and checked
+ * after every 200 steps (the step is shortened, never lengthened, within a
+ * stage; each stage starts again from the longest).  Why: the Rayleigh
+ * step knows the materials, not the load.  A Hertz contact stiffens as
+ * the square root of its overlap, and a grain's spin, whose inertia is
+ * 0.4 m r^2, sees every tangential spring on it at the lever r: at 15
+ * MPa the spin modes of the V5 scene's narrow 50/70 sieve range (212-300
+ * um, whose Rayleigh step is set by grains near the median) passed
+ * Verlet's limit at 0.25 (bound x dt 2.2-2.3), and the pack never came to
+ * rest: the spin energy stayed at about 1 % of the elastic (the settle
+ * test wants 0.1 %) while the pack crept, and the platen did not settle in
+ * 400000 steps; frictionless, or at 0.18 (bound x dt 1.5), it settled in
+ * 4000.  The paper's 20/40 RVE at 0.25 has bound x dt 1.87 at 15 MPa
+ * and 1.98 at 27 (where its kinetic energy already stays near 1e-5 of
+ * the elastic instead of decaying), so the bound shortens its step by at
+ * most about 15 % at the highest stresses.  On the V5 RVE (2664 grains)
+ * the stage at 14.9 MPa then runs at 0.196 of the Rayleigh step and
+ * settles in 3200 steps to the width of a run at 0.1 within 0.01 %.
+ * tests/sim/test_dem_pack.c (test_step_bounded_by_contacts) is a small
+ * case of it.  Unloading: the plastic slab's unloading branch (dem.h) has
+ * a bounded stiffness, 2 Y* a_p at most, so unloading needs no shorter
+ * step than loading.  Measured on a 100-grain RVE (5 d50,
  * 2.4 mm, seeds 1-3) unloaded from 15 to 9 MPa, the change of the dent sum
  * per face is at most +0.014 % at 0.2 and 0.25, +0.037 % at 0.3; on the
  * paper's RVE (1032 grains, 3..27 MPa, then 9) 0.25 gives the widths of
  * 0.2 within 0.04 % and the mean dents within 0.8 %, in 20 % fewer steps,
  * while at 0.3 the platen did not settle at 15 MPa (and the small RVE's
  * dents at 15 MPa came out 7-9 % deeper than at 0.2): 0.3 is too long
- * (tests/bench/bench_slab_dt measures it).
+ * (tests/bench/bench_slab_dt measures it; those figures predate the
+ * contacts' bound).
  *
  * Density scaling.  density_scale multiplies the grain density for the
  * whole run (stated in the result).  It lengthens the step as its square
@@ -174,6 +201,7 @@ struct dem_stage_result {
 	long   steps;                  /* to settle */
 	double inertial;               /* the largest inertial number met */
 	double vmax;                   /* m/s, the platen's speed limit */
+	double dt;                     /* s, the step at the end of the stage */
 	double seconds, cpu_seconds;   /* wall and process CPU time of the stage */
 };
 
@@ -182,6 +210,7 @@ struct dem_cell {
 	struct dem_domain dom;
 	struct dem *d;
 	double d50;                    /* m */
+	double dt_rayleigh;            /* s, dt_fraction of the Rayleigh step: the longest */
 	double area;                   /* m2, the platen's (the domain's x-y area) */
 	int    cache_hit;              /* the generated pack, or the closed one, from the cache */
 	int    closed_hit;             /* the closed pack from the cache (no relax, no closing) */

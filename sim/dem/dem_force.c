@@ -6,6 +6,7 @@
  * into them in thread order afterwards, so the result depends on the thread
  * count but never on timing. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
@@ -581,4 +582,89 @@ dem_forces_kick(struct dem *d, double e_el[2], int kick)
 	for (int t = 0; t < nt; t++)
 		m2 = mx[t] > m2 ? mx[t] : m2;
 	return m2;
+}
+
+/* dem_omega_bound (dem.h).  Gershgorin's bound on the stiffness matrix of
+ * the contacts now, in mass-normalised form: for each grain the row of its
+ * spin (moment of inertia I, lever arm c = r - dn/2 at each contact) and
+ * of its translation (mass m).  A contact of tangential stiffness kt and
+ * normal stiffness kn between i and j adds to i's spin row
+ *     kt (ci^2 / Ii + ci cj / sqrt(Ii Ij) + ci / sqrt(Ii mi) + ci / sqrt(Ii mj))
+ * and to its translation row
+ *     max(kn, kt) (1 / mi + 1 / sqrt(mi mj)) + kt (ci / sqrt(mi Ii) + cj / sqrt(mi Ij)),
+ * a wall contact the terms of i alone.  The stiffnesses are the tangents
+ * of the law (Sn = 2 Y* a, St = 8 G* a, a the contact radius). */
+double
+dem_omega_bound(const struct dem *d)
+{
+	const struct dem_pairs *pl = d->pl;
+	struct law gg;
+	double *rot, *tra, best = 0.0;
+
+	if (!d->prepared || !(rot = calloc(2 * d->n, sizeof(double))))
+		return -1.0;
+	tra = rot + d->n;
+	law_init(&gg, &d->p.grain, &d->p.grain, d->p.e, d->p.mu);
+	for (size_t i = 0; i < d->n; i++)
+		for (size_t k = pl->row[i]; k < pl->row[i + 1]; k++) {
+			const size_t j = pl->j[k];
+			double dd[3] = { d->x[i] - d->x[j], d->y[i] - d->y[j], d->z[i] - d->z[j] };
+			double s2 = 0.0, rs = d->r[i] + d->r[j];
+
+			for (int a = 0; a < 3; a++) {
+				double L = d->box.hi[a] - d->box.lo[a];
+
+				if (d->box.periodic[a] && dd[a] > 0.5 * L)
+					dd[a] -= L;
+				else if (d->box.periodic[a] && dd[a] < -0.5 * L)
+					dd[a] += L;
+				s2 += dd[a] * dd[a];
+			}
+			if (!(s2 < rs * rs))
+				continue;
+			const double dn = rs - sqrt(s2), R = d->r[i] * d->r[j] / rs;
+			const double a = sqrt(R * dn), kt = gg.g8 * a, kn = fmax(gg.y2 * a, kt);
+			const double ci = d->r[i] - 0.5 * dn, cj = d->r[j] - 0.5 * dn;
+			const double Ii = 1.0 / d->inv_i[i], Ij = 1.0 / d->inv_i[j];
+			const double mi = d->m[i], mj = d->m[j];
+			const double cross = kt * (ci * cj / sqrt(Ii * Ij));
+
+			rot[i] += kt * (ci * ci / Ii + ci / sqrt(Ii * mi) + ci / sqrt(Ii * mj)) + cross;
+			rot[j] += kt * (cj * cj / Ij + cj / sqrt(Ij * mj) + cj / sqrt(Ij * mi)) + cross;
+			tra[i] += kn * (1.0 / mi + 1.0 / sqrt(mi * mj))
+				  + kt * (ci / sqrt(mi * Ii) + cj / sqrt(mi * Ij));
+			tra[j] += kn * (1.0 / mj + 1.0 / sqrt(mi * mj))
+				  + kt * (cj / sqrt(mj * Ij) + ci / sqrt(mj * Ii));
+		}
+	for (int w = 0; w < d->nwall; w++) {
+		const struct dem_wall *W = &d->wall[w];
+		struct law wl;
+
+		law_init(&wl, &d->p.grain, &W->mat, d->p.e, d->p.mu);
+		for (size_t i = 0; i < d->n; i++) {
+			const double ri = d->r[i];
+			const double s = W->n[0] * d->x[i] + W->n[1] * d->y[i] + W->n[2] * d->z[i] - W->off;
+
+			if (s >= ri)
+				continue;
+			const double dn = ri - s, ci = ri - 0.5 * dn;
+			double a = sqrt(ri * dn);
+
+			if (W->hardness > 0.0) {
+				double dp = d->wemb[i * (size_t)d->nwall + (size_t)w], u;
+
+				if (!(dem_slab_force(ri, 0.5 * wl.y2, W->hardness, dn, &dp, &a, &u) > 0.0))
+					continue;
+			}
+			const double kt = wl.g8 * a, kn = fmax(wl.y2 * a, kt);
+			const double Ii = 1.0 / d->inv_i[i], mi = d->m[i];
+
+			rot[i] += kt * (ci * ci / Ii + ci / sqrt(Ii * mi));
+			tra[i] += kn / mi + kt * ci / sqrt(mi * Ii);
+		}
+	}
+	for (size_t i = 0; i < d->n; i++)
+		best = fmax(best, fmax(rot[i], tra[i]));
+	free(rot);
+	return sqrt(best);
 }

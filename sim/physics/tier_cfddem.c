@@ -12,11 +12,8 @@
  * effective stress s' = stress - p_out (at least STRESS_FLOOR: the servo
  * needs a positive target; 0.2 MPa dents nothing).  The state carries
  * over from stage to stage, so unloading keeps every dent.  The step is
- * DT_FRACTION 0.1 of the Rayleigh step, not dem_cell's 0.25: at 0.25 the
- * V5 scene's 12 d50 RVE did not settle at 14.9 MPa in 400000 steps (the
- * rig's baseline recipe did finish at 0.25, in 26 CPU-s); at 0.1 it
- * settles in about 20 CPU-s.  `[grains] domain = cell` is refused: the
- * whole-cell fluid is not built.
+ * dem_cell's (dem_cell.h, "The step").  `[grains] domain = cell` is
+ * refused: the whole-cell fluid is not built.
  *
  * Frozen while the fluid runs.  The pack moves only
  *   - when the closure stress moves: a step whose s' differs from the one
@@ -104,7 +101,6 @@
 #define FLUID_FORCE_FRAC 0.01   /* of the mean contact force: the pack moves */
 #define GRID_D50 2.5            /* cell side in median diameters, at least */
 #define SEED 20260415
-#define DT_FRACTION 0.1         /* of the Rayleigh step: see the head */
 #define PROFILE_BINS 16         /* slices of the stage report's profiles */
 #define FRONT_BINS 200          /* slices the front is found in (0.5 % of L) */
 #define Q_MIN 1e-9              /* m3/s (0.06 mL/min, pore Re near 0.005): the flow
@@ -251,7 +247,6 @@ spec_from_scene(struct dem_cell_spec *c, const struct scene *s, char *err, size_
 	c->domain = DEM_DOMAIN_RVE;
 	c->density_scale = 0;           /* none: the rig's steps are real time */
 	c->seed = SEED;
-	c->dt_fraction = DT_FRACTION;
 	return 0;
 }
 

@@ -505,6 +505,58 @@ test_closed_pack_cache(void **state)
 	}
 }
 
+/* The step (dem_cell.h, "The step").  A small RVE of the V5 scene's 50/70
+ * grains (212-300 um, 5 d50 square, 2 mm) at 0.25 of the Rayleigh step,
+ * pressed to 14.9 MPa: the grains' tangential springs stiffen with the
+ * load until their spin modes pass the step's stability limit, and
+ * before the step was bounded by the contacts' frequency the pack never
+ * came to rest (the spin energy stayed at about 1 % of the elastic; the
+ * platen did not settle in 400000 steps).  Now the stage shortens its
+ * step, settles, and agrees with a run at 0.15 of the Rayleigh step. */
+static void
+v5_rve(double dt_fraction, struct dem_stage_result *r, double *dt_rayleigh)
+{
+	struct dem_cell_spec s;
+	char err[FR_ERRLEN];
+	struct dem_cell *c;
+
+	dem_cell_paper(&s);
+	s.sizes.d_min = 212e-6;
+	s.sizes.d_max = 300e-6;
+	s.width = 2e-3;
+	s.rve_diameters = 5;
+	s.close_stress = 0.2e6;
+	s.seed = 20260415;
+	s.cache_dir = "";
+	if (!(c = dem_cell_new(&s, err, sizeof(err))))
+		fail_msg("%s", err);
+	/* the same closed pack (at dem_cell's 0.25) for both steps, so that
+	 * the stages differ by their step alone */
+	c->dt_rayleigh *= dt_fraction / 0.25;
+	c->s.max_steps = 20000;        /* the stage's: six times what it takes */
+	*dt_rayleigh = c->dt_rayleigh;
+	if (dem_cell_stage(c, 14.9e6, r, err, sizeof(err)) != 0)
+		fail_msg("at %.2f of the Rayleigh step: %s", dt_fraction, err);
+	printf("# %zu grains at %.2f of the Rayleigh step: 14.9 MPa settled in %ld steps, "
+	       "step %.3g s (%.3f of the longest), width %.5f mm\n", c->d->n, dt_fraction,
+	       r->steps, r->dt, r->dt / c->dt_rayleigh, r->width * 1e3);
+	dem_cell_free(c);
+}
+
+static void
+test_step_bounded_by_contacts(void **state)
+{
+	struct dem_stage_result a, b;
+	double ra, rb;
+
+	(void)state;
+	v5_rve(0.25, &a, &ra);
+	assert_true(a.dt < 0.95 * ra);               /* the bound acted */
+	v5_rve(0.15, &b, &rb);
+	assert_true(b.dt == rb);                     /* and leaves a short step alone */
+	assert_true(fabs(a.width / b.width - 1) < 5e-4);
+}
+
 int
 main(void)
 {
@@ -516,6 +568,7 @@ main(void)
 		cmocka_unit_test(test_domain_choice),
 		cmocka_unit_test(test_stage_runner),
 		cmocka_unit_test(test_closed_pack_cache),
+		cmocka_unit_test(test_step_bounded_by_contacts),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
