@@ -10,6 +10,10 @@
  *   - the cache: the second build is a hit with identical positions, a
  *     damaged or truncated file is refused with "corrupt", no temporary
  *     file is left behind;
+ *   - the closed pack (relaxed and closed at 0.2 MPa before the first
+ *     stage) is cached too: the second run loads it and its stage gives
+ *     the same bits as the first run's, and as a run without a cache; a
+ *     changed key, a truncated or a damaged file rebuild it (same bits);
  *   - the stage runner: the width falls with stress, the platen meets each
  *     stress within 1 %, the inertial number stays below 1e-3, and unloading
  *     keeps the plastic embedment. */
@@ -388,6 +392,171 @@ test_stage_runner(void **state)
 	assert_non_null(strstr(err, "density scale"));
 }
 
+/* Truncate by 100 bytes (flip 0) or flip one bit in the middle of (flip
+ * 1) every closed pack in dir. */
+static void
+damage_closed(const char *dir, int flip)
+{
+	DIR *dp = opendir(dir);
+	struct dirent *de;
+	char path[4400];
+	FILE *f;
+	long len;
+
+	assert_non_null(dp);
+	while ((de = readdir(dp)))
+		if (strncmp(de->d_name, "closed-", 7) == 0) {
+			snprintf(path, sizeof(path), "%s/%s", dir, de->d_name);
+			assert_non_null(f = fopen(path, "r+b"));
+			fseek(f, 0, SEEK_END);
+			len = ftell(f);
+			if (flip) {
+				fseek(f, len / 2, SEEK_SET);
+				int ch = fgetc(f);
+
+				fseek(f, len / 2, SEEK_SET);
+				fputc(ch ^ 0x10, f);
+			}
+			fclose(f);
+			if (!flip)
+				assert_int_equal(truncate(path, len - 100), 0);
+		}
+	closedir(dp);
+}
+
+/* One run of the small RVE (5 d50, 2.4 mm, about 100 grains) closed at
+ * 0.2 MPa, then a stage at 6 MPa; *closed_hit tells where its closed pack
+ * came from. */
+static void
+closed_run(const char *dir, double e, struct dem_stage_result *r, int *closed_hit,
+	   long *close_steps)
+{
+	struct dem_cell_spec s;
+	char err[FR_ERRLEN];
+	struct dem_cell *c;
+
+	dem_cell_paper(&s);
+	s.width = 2.4e-3;
+	s.rve_diameters = 5;
+	s.close_stress = 0.2e6;
+	s.e = e;
+	s.cache_dir = dir;
+	if (!(c = dem_cell_new(&s, err, sizeof(err))))
+		fail_msg("%s", err);
+	assert_string_equal(c->cache_note, "");
+	*closed_hit = c->closed_hit;
+	*close_steps = c->close_steps;
+	if (dem_cell_stage(c, 6e6, r, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	r->seconds = r->cpu_seconds = 0.0;   /* the only fields that may differ */
+	dem_cell_free(c);
+}
+
+static void
+test_closed_pack_cache(void **state)
+{
+	char tmpl[] = "/tmp/test_dem_closed.XXXXXX";
+	struct dem_stage_result a, b;
+	int hit;
+	long steps, steps1;
+
+	(void)state;
+	assert_non_null(mkdtemp(tmpl));
+	closed_run(tmpl, 0.5, &a, &hit, &steps1);
+	assert_int_equal(hit, 0);
+	assert_true(steps1 > 0);
+	assert_int_equal(count_files(tmpl, "closed-"), 1);
+	assert_int_equal(count_files(tmpl, ".pack-"), 0);
+	printf("# closed in %ld steps; 6 MPa: width %.5f mm, %ld steps\n", steps1,
+	       a.width * 1e3, a.steps);
+	/* the second run loads the closed pack: the same stage, bit for bit */
+	closed_run(tmpl, 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 1);
+	assert_int_equal(steps, steps1);
+	assert_memory_equal(&a, &b, sizeof(a));
+	/* and so does a run that makes it without any cache */
+	closed_run("", 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 0);
+	assert_memory_equal(&a, &b, sizeof(a));
+	/* a changed key (the restitution moves the grains while closing) is
+	 * another closed pack: rebuilt, a second file */
+	closed_run(tmpl, 0.6, &b, &hit, &steps);
+	assert_int_equal(hit, 0);
+	assert_int_equal(count_files(tmpl, "closed-"), 2);
+	/* truncated files (both) are rebuilt, not refused, and written over;
+	 * the stage is the same bits as the first run's */
+	damage_closed(tmpl, 0);
+	closed_run(tmpl, 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 0);
+	assert_memory_equal(&a, &b, sizeof(a));
+	closed_run(tmpl, 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 1);      /* the rebuilt file is whole again */
+	assert_memory_equal(&a, &b, sizeof(a));
+	/* a damaged byte: rebuilt too */
+	damage_closed(tmpl, 1);
+	closed_run(tmpl, 0.5, &b, &hit, &steps);
+	assert_int_equal(hit, 0);
+	assert_memory_equal(&a, &b, sizeof(a));
+	{
+		char cmd[600];
+
+		snprintf(cmd, sizeof(cmd), "rm -rf '%s'", tmpl);
+		assert_int_equal(system(cmd), 0);
+	}
+}
+
+/* The step (dem_cell.h, "The step").  A small RVE of the V5 scene's 50/70
+ * grains (212-300 um, 5 d50 square, 2 mm) at 0.25 of the Rayleigh step,
+ * pressed to 14.9 MPa: the grains' tangential springs stiffen with the
+ * load until their spin modes pass the step's stability limit, and
+ * before the step was bounded by the contacts' frequency the pack never
+ * came to rest (the spin energy stayed at about 1 % of the elastic; the
+ * platen did not settle in 400000 steps).  Now the stage shortens its
+ * step, settles, and agrees with a run at 0.15 of the Rayleigh step. */
+static void
+v5_rve(double dt_fraction, struct dem_stage_result *r, double *dt_rayleigh)
+{
+	struct dem_cell_spec s;
+	char err[FR_ERRLEN];
+	struct dem_cell *c;
+
+	dem_cell_paper(&s);
+	s.sizes.d_min = 212e-6;
+	s.sizes.d_max = 300e-6;
+	s.width = 2e-3;
+	s.rve_diameters = 5;
+	s.close_stress = 0.2e6;
+	s.seed = 20260415;
+	s.cache_dir = "";
+	if (!(c = dem_cell_new(&s, err, sizeof(err))))
+		fail_msg("%s", err);
+	/* the same closed pack (at dem_cell's 0.25) for both steps, so that
+	 * the stages differ by their step alone */
+	c->dt_rayleigh *= dt_fraction / 0.25;
+	c->s.max_steps = 20000;        /* the stage's: six times what it takes */
+	*dt_rayleigh = c->dt_rayleigh;
+	if (dem_cell_stage(c, 14.9e6, r, err, sizeof(err)) != 0)
+		fail_msg("at %.2f of the Rayleigh step: %s", dt_fraction, err);
+	printf("# %zu grains at %.2f of the Rayleigh step: 14.9 MPa settled in %ld steps, "
+	       "step %.3g s (%.3f of the longest), width %.5f mm\n", c->d->n, dt_fraction,
+	       r->steps, r->dt, r->dt / c->dt_rayleigh, r->width * 1e3);
+	dem_cell_free(c);
+}
+
+static void
+test_step_bounded_by_contacts(void **state)
+{
+	struct dem_stage_result a, b;
+	double ra, rb;
+
+	(void)state;
+	v5_rve(0.25, &a, &ra);
+	assert_true(a.dt < 0.95 * ra);               /* the bound acted */
+	v5_rve(0.15, &b, &rb);
+	assert_true(b.dt == rb);                     /* and leaves a short step alone */
+	assert_true(fabs(a.width / b.width - 1) < 5e-4);
+}
+
 int
 main(void)
 {
@@ -398,6 +567,8 @@ main(void)
 		cmocka_unit_test(test_cache_hit_and_corrupt),
 		cmocka_unit_test(test_domain_choice),
 		cmocka_unit_test(test_stage_runner),
+		cmocka_unit_test(test_closed_pack_cache),
+		cmocka_unit_test(test_step_bounded_by_contacts),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
