@@ -21,6 +21,7 @@
 #include "plan.h"
 #include "tier.h"
 #include "calib.h"
+#include "analytic.h"
 #include "stress.h"
 #include "err.h"
 #include "util.h"
@@ -1016,7 +1017,7 @@ cmd_validate(int argc, char **argv)
  * keeps its own ratio to the root scene; the others are one value for
  * every scene. */
 enum { CL_ABS, CL_SCALE };
-enum { LAW_EMB, LAW_KSTRESS, LAW_PACK, LAW_FINES };
+enum { LAW_EMB, LAW_KSTRESS, LAW_PACK, LAW_FINES, LAW_EMB_H, LAW_PACK_H };
 static const struct closure {
 	const char *sec, *key, *unit;
 	size_t off;
@@ -1040,10 +1041,27 @@ static const struct closure {
 	{ "fines", "damage", "m3/kg", offsetof(struct scene, beta), 1, CL_SCALE, LAW_FINES },
 	{ "fines", "damage_drag_exponent", "", offsetof(struct scene, dmg_exp), 1, CL_ABS,
 	  LAW_FINES },
+	/* the hertz-plastic embedment law and the hertz pack law (analytic.h):
+	 * fitted beside the paper's, and written when they fit better */
+	{ "embedment", "hardness", "MPa", offsetof(struct scene, emb_hardness), 1e6, CL_ABS,
+	  LAW_EMB_H },
+	{ "embedment", "face_contacts", "", offsetof(struct scene, emb_contacts), 1, CL_ABS,
+	  LAW_EMB_H },
+	{ "embedment", "force_spread", "", offsetof(struct scene, emb_spread), 1, CL_ABS,
+	  LAW_EMB_H },
+	{ "embedment", "contact_growth", "", offsetof(struct scene, emb_growth), 1, CL_ABS,
+	  LAW_EMB_H },
+	{ "proppant", "compaction", "", offsetof(struct scene, compaction), 1, CL_ABS,
+	  LAW_PACK_H },
+	{ "proppant", "compaction_exponent", "", offsetof(struct scene, compaction_exp), 1,
+	  CL_ABS, LAW_PACK_H },
+	{ "proppant", "compaction_offset", "", offsetof(struct scene, compaction_off), 1,
+	  CL_ABS, LAW_PACK_H },
 };
 #define NCL (sizeof(closures) / sizeof(closures[0]))
 enum { CI_EMB_REF, CI_EMB_N, CI_EMB_B, CI_EMB_M, CI_K0, CI_ALPHA, CI_PACK, CI_LAMBDA,
-       CI_GAIN, CI_STRAIN, CI_NC, CI_NEXP, CI_BETA, CI_Q };
+       CI_GAIN, CI_STRAIN, CI_NC, CI_NEXP, CI_BETA, CI_Q, CI_EMB_H, CI_EMB_C, CI_EMB_W,
+       CI_EMB_G, CI_PK_C, CI_PK_N, CI_PK_0 };
 
 static double *
 cl_field(struct scene *s, size_t i)
@@ -1085,7 +1103,23 @@ struct cal {
 	char names[512];                /* the fitted scenes' names, for the comments */
 	double kd;                      /* k0 grows as d50^kd (0: the continuum's law) */
 	bool kd_fitted;
+	int emb_law, pack_law;          /* the laws written (SCENE_EMB_*, SCENE_PACK_*) */
+	char emb_src[384], pack_src[384];       /* why each was chosen */
 };
+
+/* Whether closure i belongs to a law the file writes. */
+static bool
+cl_used(const struct cal *c, size_t i)
+{
+	switch (closures[i].law) {
+	case LAW_EMB: return c->emb_law == SCENE_EMB_PAPER;
+	case LAW_EMB_H: return c->emb_law == SCENE_EMB_HERTZ;
+	case LAW_PACK: return c->pack_law == SCENE_PACK_PAPER;
+	case LAW_PACK_H: return c->pack_law == SCENE_PACK_HERTZ;
+	case LAW_KSTRESS: return i != CI_ALPHA || c->pack_law == SCENE_PACK_PAPER;
+	default: return true;
+	}
+}
 
 /* Where closure i's value comes from (the comment above it in the file). */
 __attribute__((format(printf, 3, 4)))
@@ -1119,6 +1153,10 @@ cl_apply(struct scene *s, const struct cal *c, const double *val)
 	}
 	if (!own_k0 && c->kd != 0)
 		s->k0 *= pow(s->d50 / root->d50, c->kd);
+	s->emb_law = c->emb_law;
+	s->pack_law = c->pack_law;
+	if (c->emb_law == SCENE_EMB_HERTZ)
+		s->emb_h_auto = 0;      /* the fitted hardness, not the rock's */
 }
 
 /* The continuum tier on scene s with the closures val[]; r gets the stages. */
@@ -1524,6 +1562,317 @@ fit_fines(struct cal *c)
 	}
 }
 
+/* ---- the hertz laws (analytic.h), fitted beside the paper's ---- */
+
+/* The largest relative difference in a residual vector. */
+static double
+maxabs(const double *r, size_t n)
+{
+	double m = 0.0;
+
+	for (size_t i = 0; i < n; i++)
+		m = fmax(m, fabs(r[i]));
+	return m;
+}
+
+/* A closed-form fit of one law: parameters idx[] of val[] (or kd) under
+ * transforms tr[], residuals per fitted stage, each weighted. */
+#define HZ_KD ((size_t)-1)
+struct hctx {
+	struct cal *c;
+	bool emb;               /* the embedment law (else the pack's) */
+	int law;                /* SCENE_EMB_* or SCENE_PACK_*: the law evaluated */
+	size_t np, idx[CALIB_MAX_P];
+	int tr[CALIB_MAX_P];
+	size_t nr;
+	double *wt;             /* nr weights (the minimax reweighting) */
+	double val[NCL], kd;    /* the closures being tried */
+};
+
+/* The pack and embedment the continuum's laws give for stage i of run k
+ * at closures val[] (kd: the grain-size law of k0), at the tier's own
+ * stresses: the residuals of width and clean permeability (the pack; the
+ * width with the tier's embedment, so the pack law is judged alone), or of
+ * the embedment (floored at 1 um, as the agreement is). */
+static size_t
+hz_eval(struct hctx *h, double *r)
+{
+	struct cal *c = h->c;
+	struct cal t = *c;
+	size_t n = 0;
+
+	memcpy(t.val, h->val, sizeof(t.val));
+	t.kd = h->kd;
+	if (h->emb)
+		t.emb_law = h->law;
+	else
+		t.pack_law = h->law;
+	for (int k = 0; k < c->nfit; k++) {
+		struct scene s = c->run[k].s;
+
+		double sm = 0;
+
+		cl_apply(&s, &t, t.val);
+		for (int i = 0; i < s.sched.n; i++) {
+			const struct cell_obs *o = &c->run[k].r[i].obs;
+			/* the stress the continuum will see (its s' = stress - p_out
+			 * - dp/2; the tier's may differ: the dem tier settles at 0.2
+			 * MPa at least) */
+			double sp = fmax(s.sched.st[i].stress - s.sched.st[i].p_out
+					 - 0.5 * o->dp, 0);
+
+			sm = fmax(sm, sp);
+
+			if (h->emb) {
+				if (!(sm > 0))
+					continue;
+				r[n++] = rel(law_embedment(&s, sm), o->embed, 1e-6);
+			} else {
+				double eps = law_pack_strain(&s, (1 - s.plastic_fraction) * sp
+							     + s.plastic_fraction * sm);
+				double w = s.pack_width * (1 - eps) - 2 * o->embed;
+
+				if (!(o->k_clean > 0))
+					continue;
+				r[n++] = rel(w, o->width, 1e-9);
+				r[n++] = rel(law_k_clean(&s, sp, eps), o->k_clean, 1e-30);
+			}
+		}
+	}
+	return n;
+}
+
+static void
+hz_set(struct hctx *h, const double *p)
+{
+	memcpy(h->val, h->c->val, sizeof(h->val));
+	h->kd = h->c->kd;
+	for (size_t j = 0; j < h->np; j++) {
+		double v = untransform(h->tr[j], p[j]);
+
+		if (h->idx[j] == HZ_KD)
+			h->kd = v;
+		else if (h->idx[j] == CI_K0)
+			h->val[CI_K0] = h->c->root.k0 * v;
+		else
+			h->val[h->idx[j]] = v;
+	}
+}
+
+static int
+hz_resid(void *ctx, const double *p, double *r)
+{
+	struct hctx *h = ctx;
+
+	hz_set(h, p);
+	hz_eval(h, r);
+	for (size_t i = 0; i < h->nr; i++)
+		r[i] *= h->wt[i];
+	return 0;
+}
+
+/* Least squares reweighted toward the smallest largest difference (the
+ * agreement is judged on the largest; Lawson's weights w_i |r_i|), the
+ * best of the rounds kept.  p in: the start; out: the answer.  Returns the
+ * largest difference, or -1 when the fit failed. */
+static double
+hz_fit(struct hctx *h, double *p, struct calib_lm_result *res)
+{
+	double r[CAL_MAX_RUNS * SCENE_MAX_STAGES * 2], best = INFINITY, pb[CALIB_MAX_P], hs[CALIB_MAX_P];
+	struct calib_lm_result rb = { 0 };
+	double wt[CAL_MAX_RUNS * SCENE_MAX_STAGES * 2];
+
+	h->wt = wt;
+	hz_set(h, p);
+	h->nr = hz_eval(h, r);
+	if (h->nr < h->np + 1)
+		return -1;
+	for (size_t i = 0; i < h->nr; i++)
+		wt[i] = 1.0;
+	for (size_t j = 0; j < h->np; j++)
+		hs[j] = 1e-5;
+	memcpy(pb, p, h->np * sizeof(double));
+	for (int round = 0; round < 40; round++) {
+		struct calib_lm_result rr;
+		double m, sw = 0;
+
+		if (calib_lm(hz_resid, h, h->np, h->nr, p, hs, 100, 1e-12, &rr) < 0)
+			break;
+		hz_set(h, p);
+		hz_eval(h, r);
+		m = maxabs(r, h->nr);
+		if (m < best) {
+			best = m;
+			rb = rr;
+			memcpy(pb, p, h->np * sizeof(double));
+		}
+		for (size_t i = 0; i < h->nr; i++) {
+			wt[i] *= sqrt(fmax(fabs(r[i]), 1e-4));
+			sw += wt[i] * wt[i];
+		}
+		for (size_t i = 0; i < h->nr; i++)
+			wt[i] /= sqrt(sw / (double)h->nr);
+	}
+	memcpy(p, pb, h->np * sizeof(double));
+	hz_set(h, p);
+	if (res != NULL)
+		*res = rb;
+	return isfinite(best) ? best : -1;
+}
+
+/* The largest difference of a law at the closures c->val (as they are). */
+static double
+hz_worst(struct cal *c, bool emb, int law)
+{
+	double r[CAL_MAX_RUNS * SCENE_MAX_STAGES * 2];
+	struct hctx h = { .c = c, .emb = emb, .law = law };
+	size_t n;
+
+	memcpy(h.val, c->val, sizeof(h.val));
+	h.kd = c->kd;
+	n = hz_eval(&h, r);
+	return n > 0 ? maxabs(r, n) : INFINITY;
+}
+
+/* Whether the closures h->val (the law h tries) make scenes the continuum
+ * accepts, the root's and every run's; err gets the refusal. */
+static bool
+hz_admit(const struct hctx *h, char *err, size_t n)
+{
+	struct cal t = *h->c;
+
+	memcpy(t.val, h->val, sizeof(t.val));
+	t.kd = h->kd;
+	if (h->emb)
+		t.emb_law = h->law;
+	else
+		t.pack_law = h->law;
+	for (int k = -1; k < t.nfit + (t.hold ? 1 : 0); k++) {
+		struct scene s = k < 0 ? t.root : t.run[k].s;
+
+		cl_apply(&s, &t, t.val);
+		if (scene_validate(&s, err, n) < 0)
+			return false;
+	}
+	return true;
+}
+
+/* The hertz pack law: k0, its grain-size law when the meshes differ, c_h,
+ * n and eps_0; then the law of the two with the smaller largest
+ * difference (width and clean permeability) is the one written. */
+static void
+fit_pack_hertz(struct cal *c)
+{
+	struct hctx h = { .c = c, .emb = false, .law = SCENE_PACK_HERTZ };
+	double p[CALIB_MAX_P], wp = hz_worst(c, false, SCENE_PACK_PAPER), wh;
+	char err[FR_ERRLEN] = "";
+	struct calib_lm_result res;
+	bool mesh = false;
+
+	c->pack_law = SCENE_PACK_PAPER;
+	for (int k = 0; k < c->nfit; k++)
+		mesh |= c->run[k].s.k0 == c->root.k0
+			&& fabs(c->run[k].s.d50 / c->root.d50 - 1) > 1e-9;
+	h.idx[0] = CI_K0, h.tr[0] = TR_LOG, p[0] = 0.0;
+	h.idx[1] = CI_PK_C, h.tr[1] = TR_LOG, p[1] = log(c->val[CI_PK_C]);
+	h.idx[2] = CI_PK_N, h.tr[2] = TR_LOG, p[2] = log(c->val[CI_PK_N]);
+	h.idx[3] = CI_PK_0, h.tr[3] = TR_RAW, p[3] = c->val[CI_PK_0];
+	h.np = 4;
+	if (mesh) {
+		h.idx[4] = HZ_KD, h.tr[4] = TR_RAW, p[4] = c->kd_fitted ? c->kd : 2.0;
+		h.np = 5;
+	}
+	wh = hz_fit(&h, p, &res);
+	if (!(wh >= 0)) {
+		for (size_t i = CI_PK_C; i <= CI_PK_0; i++)
+			setsrc(c, i, "kept from %s: too few stages for the hertz pack law",
+			       base_name(c->root_path));
+		snprintf(c->pack_src, sizeof(c->pack_src), "paper: too few stages for the hertz "
+			 "law");
+		return;
+	}
+	if (wh < wp && !hz_admit(&h, err, sizeof(err))) {
+		snprintf(c->pack_src, sizeof(c->pack_src), "paper: the hertz law's best (%.3g %%) "
+			 "is refused by the continuum tier (%s)", 100 * wh, err);
+		return;
+	}
+	if (!(wh < wp)) {
+		snprintf(c->pack_src, sizeof(c->pack_src), "paper: the %s runs' width and clean "
+			 "permeability within %.3g %% (the hertz law's best: %.3g %%)", c->from->name,
+			 100 * wp, 100 * wh);
+		for (size_t i = CI_PK_C; i <= CI_PK_0; i++)
+			setsrc(c, i, "not written: the paper pack law fits better");
+		return;
+	}
+	c->pack_law = SCENE_PACK_HERTZ;
+	memcpy(c->val, h.val, sizeof(c->val));
+	c->kd = h.kd;
+	c->kd_fitted = mesh;
+	snprintf(c->pack_src, sizeof(c->pack_src), "hertz: the %s runs' width and clean "
+		 "permeability within %.3g %% (the paper law's k0 exp(alpha s'), pack_modulus: "
+		 "%.3g %%)", c->from->name, 100 * wh, 100 * wp);
+	c->fitted[CI_K0] = true;
+	setsrc(c, CI_K0, "fitted to %s runs of %s with the hertz pack law: width and clean "
+	       "permeability of %zu stages, least squares reweighted to the largest "
+	       "difference, %.3g %%", c->from->name, c->names, h.nr / 2, 100 * wh);
+	for (size_t i = CI_PK_C; i <= CI_PK_0; i++) {
+		c->fitted[i] = true;
+		setsrc(c, i, "fitted with the permeability (same %zu stages)", h.nr / 2);
+	}
+}
+
+/* The hertz-plastic embedment law: H, the face's contacts, their spread
+ * and growth, at the pack law chosen; written when its largest difference
+ * is below the paper law's. */
+static void
+fit_emb_hertz(struct cal *c)
+{
+	struct hctx h = { .c = c, .emb = true, .law = SCENE_EMB_HERTZ };
+	double p[CALIB_MAX_P], wp, wh;
+	char err[FR_ERRLEN] = "";
+	struct calib_lm_result res;
+
+	c->emb_law = SCENE_EMB_PAPER;
+	wp = hz_worst(c, true, SCENE_EMB_PAPER);
+	h.idx[0] = CI_EMB_H, h.tr[0] = TR_LOG, p[0] = log(c->val[CI_EMB_H]);
+	h.idx[1] = CI_EMB_C, h.tr[1] = TR_LOG, p[1] = log(c->val[CI_EMB_C]);
+	h.idx[2] = CI_EMB_W, h.tr[2] = TR_LOGIT, p[2] = transform(TR_LOGIT, c->val[CI_EMB_W]);
+	h.idx[3] = CI_EMB_G, h.tr[3] = TR_LOG, p[3] = log(fmax(c->val[CI_EMB_G], 1.0));
+	h.np = 4;
+	wh = hz_fit(&h, p, &res);
+	if (!(wh >= 0)) {
+		snprintf(c->emb_src, sizeof(c->emb_src), "paper: too few stages for the "
+			 "hertz-plastic law");
+		return;
+	}
+	if (wh < wp && !hz_admit(&h, err, sizeof(err))) {
+		snprintf(c->emb_src, sizeof(c->emb_src), "paper: the hertz-plastic law's best "
+			 "(%.3g %%) is refused by the continuum tier (%s)", 100 * wh, err);
+		return;
+	}
+	if (!(wh < wp)) {
+		snprintf(c->emb_src, sizeof(c->emb_src), "paper: the %s runs' embedment within "
+			 "%.3g %% (the hertz-plastic law's best: %.3g %%)", c->from->name, 100 * wp,
+			 100 * wh);
+		for (size_t i = CI_EMB_H; i <= CI_EMB_G; i++)
+			setsrc(c, i, "not written: the paper embedment law fits better");
+		return;
+	}
+	c->emb_law = SCENE_EMB_HERTZ;
+	memcpy(c->val, h.val, sizeof(c->val));
+	snprintf(c->emb_src, sizeof(c->emb_src), "hertz-plastic: the %s runs' embedment within "
+		 "%.3g %% (the paper law's power law: %.3g %%)", c->from->name, 100 * wh,
+		 100 * wp);
+	for (size_t j = 0; j < h.np; j++) {
+		size_t i = h.idx[j];
+
+		c->fitted[i] = res.fitted[j];
+		setsrc(c, i, "fitted to %s runs of %s: embedment of %zu stages, least squares "
+		       "reweighted to the largest difference, %.3g %%%s", c->from->name, c->names,
+		       h.nr, 100 * wh, res.fitted[j] ? "" : " (the runs do not see it: kept)");
+	}
+}
+
 /* A law's fitted closures must make scenes the continuum accepts (the
  * root and every run's): if not, they are kept from the root, and the
  * source says what the tier gave and why it was refused. */
@@ -1642,6 +1991,8 @@ cal_write(const struct cal *c, FILE *fp, const char *out)
 	for (size_t i = 0; i < NCL; i++) {
 		char v[64];
 
+		if (!cl_used(c, i))
+			continue;       /* a law the file does not choose */
 		if (strcmp(sec, closures[i].sec) != 0) {
 			sec = closures[i].sec;
 			fprintf(fp, "\n[%s]\n", sec);
@@ -1658,6 +2009,16 @@ cal_write(const struct cal *c, FILE *fp, const char *out)
 			put_comment(fp, t);
 		}
 	}
+	/* the laws the values above belong to (each section may appear twice
+	 * in the file: the reader takes them as one) */
+	fprintf(fp, "\n[embedment]\n");
+	snprintf(t, sizeof(t), "The embedment law: %s.", c->emb_src[0] ? c->emb_src : "kept");
+	put_comment(fp, t);
+	fprintf(fp, "law = %s\n\n[proppant]\n", c->emb_law == SCENE_EMB_HERTZ ? "hertz-plastic"
+		: "paper");
+	snprintf(t, sizeof(t), "The pack law: %s.", c->pack_src[0] ? c->pack_src : "kept");
+	put_comment(fp, t);
+	fprintf(fp, "pack_law = %s\n", c->pack_law == SCENE_PACK_HERTZ ? "hertz" : "paper");
 	return ferror(fp) ? FR_EIO : 0;
 }
 
@@ -1698,7 +2059,7 @@ cal_knobs(const struct cal *c)
 		double r = cl_get(&c->root, i), def = cl_get(&d, i);
 		char a[64], b[64];
 
-		if (fabs(r - def) <= 1e-9 * fabs(def))
+		if (fabs(r - def) <= 1e-9 * fabs(def) || !cl_used(c, i))
 			continue;
 		fmt_val(i, r, a, sizeof(a));
 		fmt_val(i, c->val[i], b, sizeof(b));
@@ -1784,6 +2145,9 @@ cmd_calibrate(int argc, char **argv)
 	}
 	for (size_t i = 0; i < NCL; i++)
 		c.val[i] = cl_get(&c.root, i);
+	c.val[CI_EMB_H] = law_hardness(&c.root);        /* "auto": the rock's */
+	c.emb_law = c.root.emb_law;
+	c.pack_law = c.root.pack_law;
 	if (cal_run_tier(&c) < 0)
 		goto out;
 	fit_embedment(&c);
@@ -1792,6 +2156,10 @@ cmd_calibrate(int argc, char **argv)
 	cal_admit(&c, LAW_KSTRESS);
 	fit_pack(&c);
 	cal_admit(&c, LAW_PACK);
+	/* the hertz laws beside the paper's: the pack first (its strain sets
+	 * the face's contacts), each written only where it fits better */
+	fit_pack_hertz(&c);
+	fit_emb_hertz(&c);
 	fit_fines(&c);
 	cal_admit(&c, LAW_FINES);
 	if (cal_write(&c, fp, out) < 0 || fflush(fp) != 0 || fsync(fd) != 0) {
@@ -1805,17 +2173,28 @@ cmd_calibrate(int argc, char **argv)
 	}
 	for (size_t i = 0; i < NCL; i++)
 		c.val[i] = cl_get(&back, i);
+	c.emb_law = back.emb_law;
+	c.pack_law = back.pack_law;
 	printf("fracsim calibrate: the continuum tier's closures fitted to %s runs of %s\n",
 	       c.from->name, c.names);
 	printf("%-32s %-16s %-16s %s\n", "closure", base_name(c.root_path), "fitted", "source");
 	for (size_t i = 0; i < NCL; i++) {
 		char a[64], b[64], k[64];
 
-		fmt_val(i, cl_get(&c.root, i), a, sizeof(a));
+		if (!cl_used(&c, i))
+			continue;
+		fmt_val(i, i == CI_EMB_H ? law_hardness(&c.root) : cl_get(&c.root, i), a,
+			sizeof(a));
 		fmt_val(i, c.val[i], b, sizeof(b));
 		snprintf(k, sizeof(k), "%s.%s", closures[i].sec, closures[i].key);
 		printf("%-32s %-16s %-16s %s\n", k, a, b, c.fitted[i] ? "fitted" : "kept");
 	}
+	printf("%-32s %-16s %-16s %s\n", "embedment.law",
+	       c.root.emb_law == SCENE_EMB_HERTZ ? "hertz-plastic" : "paper",
+	       c.emb_law == SCENE_EMB_HERTZ ? "hertz-plastic" : "paper", c.emb_src);
+	printf("%-32s %-16s %-16s %s\n", "proppant.pack_law",
+	       c.root.pack_law == SCENE_PACK_HERTZ ? "hertz" : "paper",
+	       c.pack_law == SCENE_PACK_HERTZ ? "hertz" : "paper", c.pack_src);
 	printf("agreement: the continuum tier with these closures against the %s runs "
 	       "(largest relative difference)\n", c.from->name);
 	for (int k = 0; k < np + (c.hold ? 1 : 0); k++) {

@@ -8,6 +8,7 @@
 #include "analytic.h"
 #include "fluid.h"
 #include "err.h"
+#include "dem_cell.h"
 
 #define PI 3.14159265358979323846
 #define GRAV 9.80665                    /* m/s2 */
@@ -76,13 +77,105 @@ law_beta(const struct law *l, const struct scene *s, double nd)
 }
 
 double
+law_hardness(const struct scene *s)
+{
+	return s->emb_h_auto ? s->hardness * s->ucs : s->emb_hardness;
+}
+
+/* A grain on a face: the two elastic compliances in series, with the dem
+ * tier's Poisson's ratio for both (dem_cell.h), so the continuum's face is
+ * the DEM's slab. */
+double
+law_face_modulus(const struct scene *s)
+{
+	double c = 1.0 - DEM_NU * DEM_NU;
+
+	return 1.0 / (c / s->modulus + c / s->rock_modulus);
+}
+
+/* Contacts per d50^2 of face at pack strain eps: a compacted pack
+ * touches the face at more points (the coordination grows with the
+ * strain), so the load spreads over more contacts. */
+static double
+contacts(const struct scene *s, double eps)
+{
+	return s->emb_contacts * (1.0 + s->emb_growth * fmax(eps, 0.0));
+}
+
+double
+law_embedment_onset_at(const struct scene *s, double eps)
+{
+	double h = law_hardness(s), hc = 3.0 * PI * h / (4.0 * law_face_modulus(s));
+
+	return PI * h * contacts(s, eps) * hc * hc / 4.0;
+}
+
+double
+law_embedment_slope_at(const struct scene *s, double eps)
+{
+	return s->d50 / (contacts(s, eps) * PI * law_hardness(s));
+}
+
+double
+law_embedment_onset(const struct scene *s)
+{
+	return law_embedment_onset_at(s, 0.0);
+}
+
+double
+law_embedment_slope(const struct scene *s)
+{
+	return law_embedment_slope_at(s, 0.0);
+}
+
+double
 law_embedment(const struct scene *s, double sp)
 {
+	double sy, ks, w, eps;
+
 	if (!(sp > 0))
 		return 0;
-	return s->emb_ref * pow(sp / s->emb_stress_ref, s->emb_n)
-		* pow(s->modulus / s->emb_modulus_ref, s->emb_b)
-		* pow(s->emb_size_ref / s->d50, s->emb_m);
+	if (s->emb_law != SCENE_EMB_HERTZ)
+		return s->emb_ref * pow(sp / s->emb_stress_ref, s->emb_n)
+			* pow(s->modulus / s->emb_modulus_ref, s->emb_b)
+			* pow(s->emb_size_ref / s->d50, s->emb_m);
+	/* the pack's strain at the same (largest) stress sets the contacts */
+	eps = law_pack_strain(s, sp);
+	sy = law_embedment_onset_at(s, eps);
+	ks = law_embedment_slope_at(s, eps);
+	w = s->emb_spread;
+	if (sp * (1.0 + w) <= sy)
+		return 0;               /* not even the strongest contact yields */
+	if (sp * (1.0 - w) >= sy)
+		return ks * (sp - sy);  /* every contact has yielded */
+	/* the contacts of x in (s_y/s', 1+w) have, dents k_s (x s' - s_y):
+	 * their mean is the one at the middle of that range */
+	return 0.5 * ks * (sp * (1.0 + w) - sy);
+}
+
+double
+law_pack_strain(const struct scene *s, double se)
+{
+	double eg;
+
+	if (s->pack_law != SCENE_PACK_HERTZ)
+		return se > 0 ? se / s->pack_modulus : 0;
+	/* two equal grains in contact: E* = E / (2 (1 - nu^2)) */
+	eg = s->modulus / (2.0 * (1.0 - DEM_NU * DEM_NU));
+	return s->compaction_off + s->compaction * pow(fmax(se, 0.0) / eg, s->compaction_exp);
+}
+
+double
+law_k_clean(const struct scene *s, double sp, double eps)
+{
+	double p0 = s->porosity0, phi;
+
+	if (s->pack_law != SCENE_PACK_HERTZ)
+		return s->k0 * exp(s->alpha * sp);
+	phi = 1.0 - (1.0 - p0) / (1.0 - eps);
+	if (phi < PHI_MIN)
+		phi = PHI_MIN;
+	return s->k0 * pow(phi / p0, 3) * pow((1.0 - p0) / (1.0 - phi), 2);
 }
 
 double
@@ -199,8 +292,8 @@ mech(struct analytic *a, double sp, double d_prev, double hold)
 
 	a->st.d_e = d_eq > d_prev ? d_eq - (d_eq - d_prev) * exp(-hold / s->emb_time)
 		: d_prev;
-	eps = ((1.0 - s->plastic_fraction) * sp + s->plastic_fraction * a->st.max_s)
-		/ s->pack_modulus;
+	eps = law_pack_strain(s, (1.0 - s->plastic_fraction) * sp
+			      + s->plastic_fraction * a->st.max_s);
 	phi = 1.0 - (1.0 - s->porosity0) / (1.0 - eps);
 	o->eff_stress = sp;
 	o->max_stress = a->st.max_s;
@@ -208,7 +301,7 @@ mech(struct analytic *a, double sp, double d_prev, double hold)
 	o->strain = eps;
 	o->width = s->pack_width * (1.0 - eps) - 2.0 * a->st.d_e;
 	o->porosity = phi < PHI_MIN ? PHI_MIN : phi;
-	o->k_clean = s->k0 * exp(s->alpha * sp);
+	o->k_clean = law_k_clean(s, sp, eps);
 }
 
 /* The fines of one stage (m kg arriving at the inlet over it), passed

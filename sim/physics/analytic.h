@@ -15,7 +15,47 @@
  *   bridging        B = 1 + gain / (1 + exp(-(d_f/d_t - 0.1) / 0.005))
  *   damage          beta_eff = beta (N_d / N_ref)^q, frozen into each
  *                   kilogram when it is captured
- *   embedment       d_eq = d_ref (s'/s_ref)^n (E/E_ref)^b (D_ref/D)^m
+ *   embedment       [embedment] law = paper (the default):
+ *                     d_eq = d_ref (s'/s_ref)^n (E/E_ref)^b (D_ref/D)^m
+ *                   law = hertz-plastic: the face is elastic-perfectly-
+ *                   plastic of hardness H (the dem tier's slab law,
+ *                   dem.h).  A grain of radius R = D/2 pressed on it by F
+ *                   is a Hertz contact, E* = 1 / ((1-nu^2)/E + (1-nu^2)/E_r),
+ *                   until the mean contact pressure 4 E* / (3 pi) sqrt(dn/R)
+ *                   reaches H, at the approach d_y = R (3 pi H / (4 E*))^2
+ *                   and the force F_y = pi H R d_y; beyond it the contact
+ *                   sits at H on a dent of depth p, F = pi H R (d_y + 2 p):
+ *                     p(F) = max(0, F / (pi H R) - d_y) / 2.
+ *                   With c contacts per D^2 of face, the mean contact
+ *                   force is F = s' D^2 / c, so a contact of the mean
+ *                   force yields at the onset stress
+ *                     s_y = pi H c (3 pi H / (4 E*))^2 / 4
+ *                   and dents by k_s (s' - s_y), k_s = D / (c pi H).
+ *                   The contact forces spread uniformly over (1 -+ w) of
+ *                   their mean; the dent is the mean over the dented
+ *                   contacts (what the dem tier reports):
+ *                     s' (1+w) <= s_y:  0 (no contact yields)
+ *                     s' (1-w) >= s_y:  k_s (s' - s_y) (every one has)
+ *                     between:          k_s (s' (1+w) - s_y) / 2
+ *                   continuous at both ends; w = 0 is the single contact.
+ *                   A compacted pack touches the face at more points:
+ *                   c = c0 (1 + g eps_pack(s')), g = contact_growth.
+ *                   No dent below s_y / (1+w): the paper's law, which
+ *                   starts as s'^(2/3) at zero, has no onset.
+ *   pack strain     [proppant] pack_law = paper (the default):
+ *                     eps = s_e / E_pack, k = k0 exp(alpha s')
+ *                   pack_law = hertz: the grains' Hertz contacts,
+ *                     eps = eps_0 + c_h (s_e / E_g*)^n, E_g* = E / (2 (1-nu^2))
+ *                   (Hertz: n = 2/3, and c_h = 1.5^(2/3) = 1.31 for a
+ *                   column of equal spheres; eps_0 the pack's set at no
+ *                   load, 0 by default), and the clean permeability by Kozeny-Carman
+ *                   of the porosity the strain leaves,
+ *                     k = k0 (phi/phi0)^3 ((1-phi0)/(1-phi))^2,
+ *                     phi = 1 - (1 - phi0) / (1 - eps),
+ *                   so d ln k / ds' (the paper's alpha) follows from the
+ *                   grain modulus: at small strain
+ *                     alpha = -(3 (1-phi0)/phi0 + 2) (2/3) c_h E_g*^(-2/3) s'^(-1/3);
+ *                   s_e = (1 - f_p) s' + f_p max s' under either law.
  *   slab erosion    released = 2 L W m_er F(u), F = 1 - (u_c/u)^2 above u_c,
  *                   the largest F seen (eroded fines do not return)
  *
@@ -54,7 +94,23 @@ double law_drag(const struct law *l, const struct scene *s, double mu, double v)
 double law_carry(double nd);
 double law_lambda(const struct law *l, const struct scene *s, double nd);
 double law_beta(const struct law *l, const struct scene *s, double nd);
+/* d_eq at the largest effective stress sp (Pa), by the scene's law. */
 double law_embedment(const struct scene *s, double sp);
+/* The hertz-plastic law's pieces: H (Pa: [embedment] hardness, or auto
+ * the dem tier's [rock] hardness x ucs), E* of a grain on the face, the
+ * onset s_y of a contact of the mean force (Pa) and k_s (m/Pa). */
+double law_hardness(const struct scene *s);
+double law_face_modulus(const struct scene *s);
+double law_embedment_onset(const struct scene *s);
+double law_embedment_slope(const struct scene *s);
+/* The same with the face's contacts at pack strain eps ([embedment]
+ * contact_growth; the two above are at eps = 0). */
+double law_embedment_onset_at(const struct scene *s, double eps);
+double law_embedment_slope_at(const struct scene *s, double eps);
+/* Pack strain at s_e = (1 - f_p) s' + f_p max s' (Pa), by [proppant]
+ * pack_law; the clean permeability at s' with that strain. */
+double law_pack_strain(const struct scene *s, double s_e);
+double law_k_clean(const struct scene *s, double sp, double eps);
 /* kg released from both faces at superficial velocity u (all of the cell). */
 double law_erosion(const struct scene *s, double u);
 

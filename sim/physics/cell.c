@@ -142,8 +142,8 @@ mechanics(struct cell *c, const struct cell_load *ld, double dt)
 	/* embedment is plastic: it only ever relaxes upward */
 	if (d_eq > c->d_e)
 		c->d_e += (d_eq - c->d_e) * -expm1(-dt / s->emb_time);
-	eps = ((1.0 - s->plastic_fraction) * sp
-	       + s->plastic_fraction * c->max_s) / s->pack_modulus;
+	eps = law_pack_strain(s, (1.0 - s->plastic_fraction) * sp
+			      + s->plastic_fraction * c->max_s);
 	/* the solids keep their volume as the pack thins */
 	phi = 1.0 - (1.0 - s->porosity0) / (1.0 - eps);
 	if (phi < PHI_MIN)
@@ -154,7 +154,7 @@ mechanics(struct cell *c, const struct cell_load *ld, double dt)
 	o->strain = eps;
 	o->width = s->pack_width * (1.0 - eps) - 2.0 * c->d_e;
 	o->porosity = phi;
-	o->k_clean = s->k0 * exp(s->alpha * sp);
+	o->k_clean = law_k_clean(s, sp, eps);
 }
 
 /* Where the cumulative retained mass, from the inlet and counting the

@@ -31,7 +31,7 @@ u_bound(const struct scene *s, int i)
 
 	for (int j = 0; j <= i; j++)
 		smax = fmax(smax, s->sched.st[j].stress);
-	w = s->pack_width * (1.0 - smax / s->pack_modulus)
+	w = s->pack_width * (1.0 - law_pack_strain(s, smax))
 		- 2.0 * law_embedment(s, smax);
 	return s->sched.st[i].flow / (s->width * w);
 }
@@ -96,6 +96,13 @@ need_bridging(const struct scene *s, struct plan_note *w)
 static bool
 need_embedment(const struct scene *s, struct plan_note *w)
 {
+	if (s->emb_law == SCENE_EMB_HERTZ) {
+		/* a finite hardness always dents above its onset */
+		note(w, "hertz-plastic faces: dents above %.3g MPa, %.3g mm per face at 35 MPa",
+		     law_embedment_onset(s) / (1.0 + s->emb_spread) / 1e6,
+		     law_embedment(s, 35e6) * 1e3);
+		return true;
+	}
 	if (!(s->emb_ref > 0)) {
 		note(w, "rigid rock (embedment_ref 0): no embedment", 0, 0);
 		return false;
@@ -240,8 +247,10 @@ planned_scene(struct scene *r, const struct scene *s, const struct plan *p)
 		r->er_mass = 0;
 	if (!p->need[PM_BRIDGING] && !p->force[PM_BRIDGING])
 		r->bridge_gain = 0;
-	if (!p->need[PM_EMBEDMENT] && !p->force[PM_EMBEDMENT])
+	if (!p->need[PM_EMBEDMENT] && !p->force[PM_EMBEDMENT]) {
 		r->emb_ref = 0;
+		r->emb_law = SCENE_EMB_PAPER;
+	}
 }
 
 static double

@@ -6,6 +6,7 @@
  * small wrapper struct that holds the scene plus those two, and copies back. */
 #include <errno.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +21,7 @@
 #include "scene_sched.h"
 #include "fileio.h"
 #include "dem_cell.h"
+#include "analytic.h"
 
 #define JACK_MAX 70e6   /* Pa, the jack's maximum stress, for the checks */
 #define PHI_FLOOR 0.05  /* porosity the compacted pack must keep */
@@ -30,6 +32,11 @@ struct wrap {
 	int fidelity;
 	struct sched_raw raw;
 };
+
+/* [embedment] law and [proppant] pack_law, in the order of SCENE_EMB_* and
+ * SCENE_PACK_* (scene.h) */
+static const char *const emb_laws[] = { "paper", "hertz-plastic", NULL };
+static const char *const pack_laws[] = { "paper", "hertz", NULL };
 
 /* [grains] domain, in the order of SCENE_DOMAIN_* (scene.h) */
 static const char *const domains[] = { "auto", "rve", "cell", NULL };
@@ -114,6 +121,19 @@ static const struct conf_key keys[] = {
 	Q("rock", "modulus", UNITS_PRESSURE, rock_modulus, "a modulus such as 3000 MPa"),
 	Q("rock", "hardness", UNITS_NONE, hardness, "a multiple of ucs such as 20"),
 	Q("proppant", "strength", UNITS_PRESSURE, grain_strength, "a contact pressure such as 500 MPa"),
+	{ "embedment", "law", CONF_CHOICE, UNITS_NONE, S(emb_law), 0, 0, 0, emb_laws, 0, NB, NB,
+	  "paper or hertz-plastic" },
+	QA("embedment", "hardness", UNITS_PRESSURE, emb_hardness, emb_h_auto,
+	   "auto or a hardness such as 150 MPa"),
+	Q("embedment", "face_contacts", UNITS_NONE, emb_contacts,
+	  "contacts per d50^2 of face such as 1"),
+	Q("embedment", "force_spread", UNITS_NONE, emb_spread, "a fraction in [0, 1) such as 0.5"),
+	{ "proppant", "pack_law", CONF_CHOICE, UNITS_NONE, S(pack_law), 0, 0, 0, pack_laws, 0,
+	  NB, NB, "paper or hertz" },
+	Q("proppant", "compaction", UNITS_NONE, compaction, "a number such as 1.31"),
+	Q("proppant", "compaction_exponent", UNITS_NONE, compaction_exp, "a number such as 0.667"),
+	Q("proppant", "compaction_offset", UNITS_NONE, compaction_off, "a strain such as -0.01"),
+	Q("embedment", "contact_growth", UNITS_NONE, emb_growth, "a number such as 2"),
 };
 
 #define NKEYS (sizeof(keys) / sizeof(keys[0]))
@@ -168,6 +188,22 @@ scene_defaults(struct scene *s)
 	s->emb_b = log(2.0) / log(3.0); /* 3000 vs 1000 MPa gives exactly 2x (V2) */
 	s->emb_m = 0.5;
 	s->emb_time = 300;
+	/* the hertz-plastic law's (analytic.h): the faces' hardness is the
+	 * dem tier's; one contact per d50^2 of face is a close-packed layer
+	 * (2/sqrt(3) = 1.15) thinned by the pack's randomness; the spread is
+	 * a guess the calibration replaces */
+	s->emb_law = SCENE_EMB_PAPER;
+	s->emb_h_auto = 1;
+	s->emb_hardness = 0;
+	s->emb_contacts = 1.0;
+	s->emb_spread = 0.5;
+	/* the hertz pack law's: a column of equal spheres, eps = (1.5
+	 * s'/E*)^(2/3) = 1.31 (s'/E*)^(2/3) (analytic.h) */
+	s->pack_law = SCENE_PACK_PAPER;
+	s->compaction = 1.31;
+	s->compaction_exp = 2.0 / 3.0;
+	s->compaction_off = 0;
+	s->emb_growth = 0;
 	s->visc_auto = 1;
 	s->viscosity = 1e-3;
 	s->rho_f = 1010;
@@ -279,13 +315,12 @@ bad(const struct vctx *v, const char *sec, const char *key, double si,
 	return FR_ERANGE;
 }
 
-/* Equilibrium embedment per face at effective stress sp (the law of cell.c). */
+/* Equilibrium embedment per face at effective stress sp: the law the
+ * scene chose (analytic.h, the one cell.c calls). */
 static double
 embedment_at(const struct scene *s, double sp)
 {
-	return s->emb_ref * pow(sp / s->emb_stress_ref, s->emb_n)
-		* pow(s->modulus / s->emb_modulus_ref, s->emb_b)
-		* pow(s->emb_size_ref / s->d50, s->emb_m);
+	return law_embedment(s, sp);
 }
 
 #define POS(sec, key, f, dim, unit) \
@@ -345,6 +380,22 @@ check_rock_fluid(const struct vctx *v)
 	POS("rock", "embedment_time", emb_time, UNITS_TIME, "min");
 	POS("rock", "modulus", rock_modulus, UNITS_PRESSURE, "MPa");
 	POS("rock", "hardness", hardness, UNITS_NONE, "");
+	if (!s->emb_h_auto)
+		POS("embedment", "hardness", emb_hardness, UNITS_PRESSURE, "MPa");
+	POS("embedment", "face_contacts", emb_contacts, UNITS_NONE, "");
+	if (!(s->emb_spread >= 0 && s->emb_spread < 1))
+		return bad(v, "embedment", "force_spread", s->emb_spread, UNITS_NONE, "",
+			   "must be in [0, 1) (a share of the mean contact force)");
+	POS("proppant", "compaction", compaction, UNITS_NONE, "");
+	if (!(s->compaction_exp > 0 && s->compaction_exp <= 1.5))
+		return bad(v, "proppant", "compaction_exponent", s->compaction_exp, UNITS_NONE, "",
+			   "must be in (0, 1.5] (Hertz: 2/3)");
+	if (!(fabs(s->compaction_off) < 0.5))
+		return bad(v, "proppant", "compaction_offset", s->compaction_off, UNITS_NONE, "",
+			   "must be a strain in (-0.5, 0.5)");
+	if (!(s->emb_growth >= 0 && s->emb_growth < 1e3))
+		return bad(v, "embedment", "contact_growth", s->emb_growth, UNITS_NONE, "",
+			   "must be in [0, 1000)");
 	POS("proppant", "strength", grain_strength, UNITS_PRESSURE, "MPa");
 	if (!s->visc_auto)
 		POS("fluid", "viscosity", viscosity, UNITS_VISCOSITY, "mPa.s");
@@ -450,23 +501,39 @@ static int
 check_at_jack_max(const struct vctx *v)
 {
 	const struct scene *s = v->s;
-	double d = embedment_at(s, JACK_MAX), eps = JACK_MAX / s->pack_modulus;
-	double w = s->pack_width * (1 - eps) - 2 * d;
-	double phi = 1 - (1 - s->porosity0) / (1 - eps);
+	bool hz = s->emb_law == SCENE_EMB_HERTZ, ph = s->pack_law == SCENE_PACK_HERTZ;
+	double top = JACK_MAX, d, eps, w, phi;
 
+	/* The hertz pack law follows the grains: soft grains (1000 MPa) crush
+	 * the pack toward no porosity well below the jack's 70 MPa, as the dem
+	 * tier's do.  Its scene is checked at its own schedule's largest
+	 * stress; a larger load at run time is refused by the tier (cell.h). */
+	if (ph) {
+		top = 0;
+		for (int i = 0; i < s->sched.n; i++)
+			top = fmax(top, s->sched.st[i].stress);
+	}
+	d = embedment_at(s, top);
+	eps = law_pack_strain(s, top);
+	w = s->pack_width * (1 - eps) - 2 * d;
+	phi = 1 - (1 - s->porosity0) / (1 - eps);
+	/* each refusal names the key of the law the scene chose */
 	if (!(d < 0.5 * s->pack_width))
-		return bad(v, "rock", "embedment_ref", s->emb_ref, UNITS_LENGTH, "mm",
-			   "an embedment larger than half the width "
-			   "(%.4g mm per face at 70 MPa, pack width %.4g mm)",
-			   d * 1e3, s->pack_width * 1e3);
+		return bad(v, hz ? "embedment" : "rock", hz ? "hardness" : "embedment_ref",
+			   hz ? law_hardness(s) : s->emb_ref, hz ? UNITS_PRESSURE : UNITS_LENGTH,
+			   hz ? "MPa" : "mm", "an embedment larger than half the width "
+			   "(%.4g mm per face at %.4g MPa, pack width %.4g mm)",
+			   d * 1e3, top / 1e6, s->pack_width * 1e3);
 	if (!(w > 0))
-		return bad(v, "proppant", "pack_modulus", s->pack_modulus,
-			   UNITS_PRESSURE, "MPa", "the pack closes at 70 MPa "
-			   "(width %.4g mm)", w * 1e3);
+		return bad(v, "proppant", ph ? "compaction" : "pack_modulus",
+			   ph ? s->compaction : s->pack_modulus, ph ? UNITS_NONE : UNITS_PRESSURE,
+			   ph ? "" : "MPa", "the pack closes at %.4g MPa (width %.4g mm)", top / 1e6,
+			   w * 1e3);
 	if (!(phi > PHI_FLOOR))
-		return bad(v, "proppant", "pack_modulus", s->pack_modulus,
-			   UNITS_PRESSURE, "MPa", "porosity %.3g at 70 MPa, "
-			   "below %.2g", phi, PHI_FLOOR);
+		return bad(v, "proppant", ph ? "compaction" : "pack_modulus",
+			   ph ? s->compaction : s->pack_modulus, ph ? UNITS_NONE : UNITS_PRESSURE,
+			   ph ? "" : "MPa", "porosity %.3g at %.4g MPa, below %.2g", phi, top / 1e6,
+			   PHI_FLOOR);
 	return 0;
 }
 
@@ -522,6 +589,8 @@ wrap_in(struct wrap *w, const struct scene *s)
 	w->s.viscosity = NAN;
 	w->s.cake_auto = 0;
 	w->s.cake_resistance = NAN;
+	w->s.emb_h_auto = 0;
+	w->s.emb_hardness = NAN;
 }
 
 static void
@@ -542,6 +611,11 @@ wrap_out(struct scene *s, const struct wrap *w)
 		s->cake_resistance = old.cake_resistance;
 	} else if (s->cake_auto)
 		s->cake_resistance = old.cake_resistance;
+	if (!s->emb_h_auto && isnan(s->emb_hardness)) {
+		s->emb_h_auto = old.emb_h_auto;
+		s->emb_hardness = old.emb_hardness;
+	} else if (s->emb_h_auto)
+		s->emb_hardness = old.emb_hardness;
 	s->d50 = sqrt(s->d_min * s->d_max);
 }
 

@@ -23,6 +23,23 @@
  *               embedment_stress_ref [Pa], embedment_modulus_ref [Pa],
  *               embedment_size_ref [m], stress_exponent, modulus_exponent,
  *               size_exponent, embedment_time [s]
+ *   [embedment] law = paper (default: the power law of [rock] above) or
+ *               hertz-plastic (analytic.h: no dent until a contact's mean
+ *               pressure reaches the hardness; the grains' and the rock's
+ *               moduli, the grain size and these set the onset):
+ *               hardness [Pa] or auto ([rock] hardness x [rock] ucs, the
+ *               dem tier's), face_contacts [-] (grain contacts per d50^2
+ *               of face, default 1), force_spread [-] (the contact forces'
+ *               half-width over their mean, uniform, in [0, 1); default
+ *               0.5), contact_growth [-] (the face's contacts grow with
+ *               the pack's strain as c (1 + growth eps); default 0)
+ *   [proppant]  (also) pack_law = paper (default: strain s'/pack_modulus,
+ *               k0 exp(alpha s')) or hertz (strain eps_0 + c_h (s'/E*)^n
+ *               of the grains' Hertz contacts, k by Kozeny-Carman from the
+ *               porosity: alpha then follows from the grain modulus),
+ *               compaction [-] (c_h, default 1.31), compaction_exponent
+ *               [-] (n, default 2/3), compaction_offset [-] (eps_0,
+ *               default 0)
  *   [fluid]     viscosity [Pa.s] or "auto" (Vogel x brine factor at the cell
  *               temperature), density [kg/m3], salinity [kg/kg]
  *   [fines]     size [m] (median), density [kg/m3], filtration [1/m]
@@ -84,6 +101,12 @@
 
 #define SCENE_MAX_STAGES 32
 
+/* [embedment] law and [proppant] pack_law: indices into the names
+ * scene.c accepts.  PAPER is the default: a scene that names neither key
+ * runs the laws it always ran. */
+enum { SCENE_EMB_PAPER = 0, SCENE_EMB_HERTZ = 1 };
+enum { SCENE_PACK_PAPER = 0, SCENE_PACK_HERTZ = 1 };
+
 /* [grains] domain: indices into the names scene.c accepts. */
 enum { SCENE_DOMAIN_AUTO = 0, SCENE_DOMAIN_RVE = 1, SCENE_DOMAIN_CELL = 2 };
 
@@ -127,6 +150,13 @@ struct scene {
 	double alpha;            /* 1/Pa, k = k0 exp(alpha s') (negative) */
 	double pack_modulus;     /* Pa, apparent modulus of the pack */
 	double plastic_fraction; /* -, share of pack strain that does not recover */
+	/* [proppant] pack_law = paper (strain s'/pack_modulus, k = k0 exp(alpha
+	 * s')) or hertz (strain from the grains' Hertz contacts, k from the
+	 * porosity by Kozeny-Carman: alpha follows from the grain modulus) */
+	int    pack_law;         /* SCENE_PACK_* */
+	double compaction;       /* -, c_h of eps = eps_0 + c_h (s'/E*)^n (hertz) */
+	double compaction_exp;   /* -, n (Hertz: 2/3) */
+	double compaction_off;   /* -, eps_0: the strain at no load (< 0: looser) */
 
 	/* rock and embedment law d_e = d_ref (s'/s_ref)^n (E/E_ref)^b (D_ref/D)^m */
 	double ucs;              /* Pa */
@@ -136,6 +166,15 @@ struct scene {
 	double emb_size_ref;     /* m */
 	double emb_n, emb_b, emb_m;
 	double emb_time;         /* s, relaxation time of embedment toward equilibrium */
+	/* [embedment] law = paper (the power law above) or hertz-plastic
+	 * (analytic.h: the grain's Hertz contact on an elastic-plastic face,
+	 * no dent below the onset) and that law's constants */
+	int    emb_law;          /* SCENE_EMB_* */
+	int    emb_h_auto;       /* 1: emb_hardness is [rock] hardness x ucs */
+	double emb_hardness;     /* Pa, the faces' indentation hardness H */
+	double emb_contacts;     /* -, grain contacts per d50^2 of face */
+	double emb_spread;       /* -, half-width of the contact forces over their mean */
+	double emb_growth;       /* -, contacts grow as c (1 + growth eps_pack) */
 
 	/* the dem tier (tier_dem.c) */
 	double rock_modulus;     /* Pa, the slabs' Young's modulus */
