@@ -10,6 +10,7 @@
 #include <string.h>
 #include <cmocka.h>
 #include "analytic.h"
+#include "dem.h"
 #include "plan.h"
 #include "scene.h"
 #include "err.h"
@@ -248,6 +249,214 @@ test_steps_compose(void **state)
 	analytic_free(b);
 }
 
+/* ---- the hertz laws (analytic.h) ---- */
+
+#define PI_ 3.14159265358979323846
+
+/* got within tol of want, absolutely. */
+static void
+abs_near(double got, double want, double tol)
+{
+	if (!(fabs(got - want) <= tol))
+		fail_msg("got %.17g, want %.17g (abs tol %g)", got, want, tol);
+}
+
+#define NU2 (1.0 - 0.25 * 0.25)         /* the dem tier's Poisson's ratio */
+
+static void
+hertz_scene(struct scene *s, double spread)
+{
+	scene_defaults(s);
+	s->emb_law = SCENE_EMB_HERTZ;
+	s->emb_spread = spread;
+	s->emb_growth = 0;
+	s->pack_law = SCENE_PACK_PAPER;
+}
+
+/* The stress at which a contact of the mean force F = s' D^2 / c has a
+ * mean Hertz pressure F / (pi a^2) of H, by bisection on Hertz's own
+ * formulas (a = sqrt(R d), F = 4/3 E* sqrt(R) d^1.5), not the law's
+ * closed form. */
+static double
+onset_by_hertz(const struct scene *s)
+{
+	double ystar = 1.0 / (NU2 / s->modulus + NU2 / s->rock_modulus);
+	double h = s->hardness * s->ucs, r = s->d50 / 2, lo = 1e3, hi = 1e9;
+
+	for (int i = 0; i < 200; i++) {
+		double sp = sqrt(lo * hi), f = sp * s->d50 * s->d50 / s->emb_contacts;
+		double d = pow(3.0 * f / (4.0 * ystar * sqrt(r)), 2.0 / 3.0);
+
+		if (f / (PI_ * r * d) > h)
+			hi = sp;
+		else
+			lo = sp;
+	}
+	return sqrt(lo * hi);
+}
+
+/* No dent until the mean contact pressure reaches the hardness; at w = 0
+ * the dent above it is the DEM's slab law's (dem_slab_force) for one
+ * grain pressed by the mean force; the law is continuous at the onset. */
+static void
+test_hertz_onset(void **state)
+{
+	struct scene s;
+	double sy, ystar, h, r;
+
+	(void)state;
+	hertz_scene(&s, 0.0);
+	sy = law_embedment_onset(&s);
+	tc_rel(sy, onset_by_hertz(&s), 1e-9);
+	/* the paper's 20/40 on 2000 MPa grains and the 15 MPa rock: ~10 MPa */
+	assert_true(sy > 5e6 && sy < 20e6);
+	assert_true(law_embedment(&s, sy * (1 - 1e-9)) == 0.0);
+	assert_true(law_embedment(&s, 0.5 * sy) == 0.0);
+	/* continuity at the onset: the dent grows from 0 at slope k_s */
+	abs_near(law_embedment(&s, sy * (1 + 1e-6)),
+			  law_embedment_slope(&s) * sy * 1e-6, 1e-15);
+	ystar = 1.0 / (NU2 / s.modulus + NU2 / s.rock_modulus);
+	h = s.hardness * s.ucs;
+	r = s.d50 / 2;
+	for (double k = 1.2; k < 6; k *= 1.7) {
+		double sp = k * sy, f = sp * s.d50 * s.d50 / s.emb_contacts, lo = 0, hi = r;
+		double dp = 0, a, u;
+
+		/* the approach at which the slab's loading curve carries f */
+		for (int i = 0; i < 200; i++) {
+			double mid = 0.5 * (lo + hi), p = 0;
+
+			if (dem_slab_force(r, ystar, h, mid, &p, &a, &u) > f)
+				hi = mid;
+			else
+				lo = mid;
+		}
+		dem_slab_force(r, ystar, h, 0.5 * (lo + hi), &dp, &a, &u);
+		tc_rel(law_embedment(&s, sp), dp, 1e-9);
+	}
+}
+
+/* Spread contact forces: the strongest (1 + w) yields first, every one
+ * has above s_y / (1 - w), and the mean over the dented is continuous at
+ * both ends; above both it is the w = 0 law. */
+static void
+test_hertz_spread(void **state)
+{
+	struct scene s, s0;
+	double sy, ks, lo, hi, e = 1e-7;
+
+	(void)state;
+	hertz_scene(&s, 0.4);
+	hertz_scene(&s0, 0.0);
+	sy = law_embedment_onset(&s);
+	ks = law_embedment_slope(&s);
+	lo = sy / 1.4;
+	hi = sy / 0.6;
+	assert_true(law_embedment(&s, lo * (1 - e)) == 0.0);
+	abs_near(law_embedment(&s, lo * (1 + e)), 0.0, 1e-12);
+	assert_true(law_embedment(&s, lo * (1 + 1e-3)) > 0.0);
+	tc_rel(law_embedment(&s, hi * (1 - e)), law_embedment(&s, hi * (1 + e)), 1e-6);
+	tc_rel(law_embedment(&s, hi * (1 + e)), ks * (hi - sy), 1e-6);
+	tc_rel(law_embedment(&s, 2 * hi), law_embedment(&s0, 2 * hi), 1e-12);
+	/* the dented mean lies above the single contact's below s_y / (1 - w) */
+	assert_true(law_embedment(&s, sy) > law_embedment(&s0, sy));
+	/* linear in the grain size (the onset does not depend on it) */
+	s0.d50 *= 2;
+	tc_rel(law_embedment(&s0, 3 * sy), 2 * ks * 2 * sy, 1e-12);
+	/* more contacts on the face: a later onset, a smaller slope */
+	s.emb_growth = 5;
+	tc_rel(law_embedment_onset_at(&s, 0.1), 1.5 * sy, 1e-12);
+	tc_rel(law_embedment_slope_at(&s, 0.1), ks / 1.5, 1e-12);
+}
+
+/* The default is the paper's law, exactly as before the choice existed. */
+static void
+test_paper_law_default(void **state)
+{
+	struct scene s;
+	double sp = 21e6;
+
+	(void)state;
+	scene_defaults(&s);
+	assert_int_equal(s.emb_law, SCENE_EMB_PAPER);
+	assert_int_equal(s.pack_law, SCENE_PACK_PAPER);
+	assert_true(law_embedment(&s, sp) == s.emb_ref * pow(sp / s.emb_stress_ref, s.emb_n)
+		    * pow(s.modulus / s.emb_modulus_ref, s.emb_b)
+		    * pow(s.emb_size_ref / s.d50, s.emb_m));
+	assert_true(law_pack_strain(&s, sp) == sp / s.pack_modulus);
+	assert_true(law_k_clean(&s, sp, 0.02) == s.k0 * exp(s.alpha * sp));
+}
+
+/* The hertz pack: a column of equal spheres pressed by F = s' D^2 has the
+ * strain (1.5 s'/E*)^(2/3) (Hertz, E* = E / (2 (1 - nu^2))); the
+ * permeability is Kozeny-Carman's of the porosity it leaves, and its
+ * alpha at small strain follows the grain modulus as E^(-2/3). */
+static void
+test_hertz_pack(void **state)
+{
+	struct scene s;
+	double estar, d, r, f, sp = 12e6, eps, phi, k, a1, a3, h = 1e3;
+
+	(void)state;
+	scene_defaults(&s);
+	s.pack_law = SCENE_PACK_HERTZ;
+	s.compaction = pow(1.5, 2.0 / 3.0);
+	estar = s.modulus / (2 * NU2);
+	r = s.d50 / 2;
+	f = sp * s.d50 * s.d50;
+	/* two spheres of radius r: R_eff = r / 2, F = 4/3 E* sqrt(R_eff) d^1.5 */
+	d = pow(3 * f / (4 * estar * sqrt(r / 2)), 2.0 / 3.0);
+	tc_rel(law_pack_strain(&s, sp), d / s.d50, 1e-12);
+	s.compaction_off = -0.01;
+	tc_rel(law_pack_strain(&s, sp), d / s.d50 - 0.01, 1e-12);
+	tc_rel(law_pack_strain(&s, 0), -0.01, 1e-12);
+	s.compaction_off = 0;
+	eps = law_pack_strain(&s, sp);
+	phi = 1 - (1 - s.porosity0) / (1 - eps);
+	k = s.k0 * pow(phi / s.porosity0, 3) * pow((1 - s.porosity0) / (1 - phi), 2);
+	tc_rel(law_k_clean(&s, sp, eps), k, 1e-12);
+	/* alpha = d ln k / ds' at a small stress against the closed form */
+	sp = 0.05e6;
+	a1 = (log(law_k_clean(&s, sp + h, law_pack_strain(&s, sp + h)))
+	      - log(law_k_clean(&s, sp - h, law_pack_strain(&s, sp - h)))) / (2 * h);
+	tc_rel(a1, -(3 * (1 - s.porosity0) / s.porosity0 + 2) * (2.0 / 3.0)
+			  * s.compaction * pow(estar, -2.0 / 3.0) * pow(sp, -1.0 / 3.0), 0.02);
+	s.modulus *= 3;
+	a3 = (log(law_k_clean(&s, sp + h, law_pack_strain(&s, sp + h)))
+	      - log(law_k_clean(&s, sp - h, law_pack_strain(&s, sp - h)))) / (2 * h);
+	tc_rel(a1 / a3, pow(3.0, 2.0 / 3.0), 0.01);
+}
+
+/* Both tiers run the law the scene chose: the analytic tier's settled
+ * embedment and width are the laws' at the stage's s'. */
+static void
+test_hertz_in_tiers(void **state)
+{
+	struct scene s;
+	struct analytic *a;
+	struct cell_obs o;
+	double sp, eps;
+
+	(void)state;
+	hertz_scene(&s, 0.3);
+	s.pack_law = SCENE_PACK_HERTZ;
+	s.emb_growth = 2;
+	s.sched.n = 1;
+	s.sched.st[0].stress = 25e6;
+	s.sched.st[0].flow = 0;
+	s.sched.st[0].hold = 100 * s.emb_time;
+	assert_int_equal(analytic_new(&a, &s, NULL, 0), 0);
+	assert_int_equal(analytic_stage(a, &s.sched.st[0]), 0);
+	analytic_observe(a, &o);
+	sp = s.sched.st[0].stress - s.sched.st[0].p_out;
+	eps = law_pack_strain(&s, sp);
+	tc_rel(o.embed, law_embedment(&s, sp), 1e-9);
+	assert_true(o.embed > 0);
+	tc_rel(o.width, s.pack_width * (1 - eps) - 2 * o.embed, 1e-12);
+	tc_rel(o.k_clean, law_k_clean(&s, sp, eps), 1e-12);
+	analytic_free(a);
+}
+
 int
 main(void)
 {
@@ -257,6 +466,11 @@ main(void)
 		cmocka_unit_test(test_tiers_agree),
 		cmocka_unit_test(test_tiers_converge),
 		cmocka_unit_test(test_steps_compose),
+		cmocka_unit_test(test_hertz_onset),
+		cmocka_unit_test(test_hertz_spread),
+		cmocka_unit_test(test_paper_law_default),
+		cmocka_unit_test(test_hertz_pack),
+		cmocka_unit_test(test_hertz_in_tiers),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
