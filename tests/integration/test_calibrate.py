@@ -106,6 +106,41 @@ ag = agreement(p.stdout)
 check(p.returncode == 0 and ag.get(("fitted", "v6-rate.ini"), (1,))[0] < 1e-6,
       "continuum from continuum agrees exactly: %s" % ag)
 
+# --- the hertz laws: calibrate recovers known constants from the continuum ---
+# Synthetic runs of the continuum with the hertz-plastic embedment and the
+# hertz pack at constants unlike the defaults, on 1000 and 3000 MPa grains
+# (0..35 MPa, no flow, holds of 24 embedment times so the dents settle):
+# starting from paper.ini's paper laws, calibrate must choose both hertz
+# laws and give every constant back within 1 %.
+truth = {"hardness": 120.0, "face_contacts": 1.2, "force_spread": 0.3, "contact_growth": 2.0,
+         "compaction": 1.45, "compaction_exponent": 0.6, "compaction_offset": -0.01}
+syn = []
+for e in (1000, 3000):
+    path = os.path.join(work, "syn-%d.ini" % e)
+    write(path, "[scene]\nbase = %s\n\n[embedment]\nlaw = hertz-plastic\nhardness = 120 MPa\n"
+          "face_contacts = 1.2\nforce_spread = 0.3\ncontact_growth = 2\n\n[proppant]\n"
+          "modulus = %d MPa\npack_law = hertz\ncompaction = 1.45\ncompaction_exponent = 0.6\n"
+          "compaction_offset = -0.01\n\n[schedule]\nstress = 0 MPa to 35 MPa step 5 MPa\n"
+          "hold = 2 h\nflow = 0 mL/min\n" % (os.path.join(SRC, "etc", "scenes", "paper.ini"), e))
+    syn.append(path)
+out3 = os.path.join(work, "hertz.ini")
+p = fracsim("calibrate", "--from", "continuum", *syn, "--out", out3)
+check(p.returncode == 0, "calibrate --from continuum on the hertz scenes exits 0 (%d: %s)"
+      % (p.returncode, p.stderr.strip()))
+k = keys(out3) if os.path.exists(out3) else {}
+check(k.get("law", ("",))[0] == "hertz-plastic" and k.get("pack_law", ("",))[0] == "hertz",
+      "both hertz laws chosen (%s, %s)" % (k.get("law"), k.get("pack_law")))
+for key, want in truth.items():
+    got = num(key)
+    check(abs(got - want) <= 0.01 * abs(want), "%s recovered within 1 %%: %g (true %g)"
+          % (key, got, want))
+check(abs(num("permeability") / 850 - 1) < 0.01, "k0 recovered (%s)" % (k.get("permeability"),))
+check("embedment_ref" not in k and "pack_modulus" not in k,
+      "the paper laws' keys are not written beside the hertz laws")
+ag = agreement(p.stdout)
+check(all(v[0] < 1.0 for v in ag.values()) and len(ag) == 2,
+      "the fitted continuum reproduces the synthetic runs within 1 %%: %s" % ag)
+
 # --- bad input: one line, non-zero, no file ---
 for args, what in [(["--from", "nosuch", "etc/scenes/v1-fines.ini"], "unknown tier"),
                    (["--from", "analytic", "etc/scenes/no-such.ini"], "missing scene"),

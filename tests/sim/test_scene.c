@@ -153,6 +153,27 @@ test_bad_viscosity(void **state)
 		  ":3: [fluid] viscosity = -1 mPa.s: must be > 0", NULL);
 }
 
+/* The hertz laws' keys: a bad value names file:line, the key and what was
+ * expected; the law names are the two the reader knows. */
+static void
+test_bad_hertz_keys(void **state)
+{
+	(void)state;
+	bad_scene("[embedment]\nlaw = hertz\n", FR_EINVAL, ":2:", "paper or hertz-plastic");
+	bad_scene("[embedment]\nlaw = hertz-plastic\nforce_spread = 1.5\n", FR_ERANGE,
+		  ":3: [embedment] force_spread = 1.5: must be in [0, 1)", NULL);
+	bad_scene("[embedment]\nhardness = -3 MPa\n", FR_ERANGE,
+		  ":2: [embedment] hardness = -3 MPa: must be > 0", NULL);
+	bad_scene("[embedment]\nface_contacts = 0\n", FR_ERANGE,
+		  ":2: [embedment] face_contacts = 0: must be > 0", NULL);
+	bad_scene("[proppant]\npack_law = linear\n", FR_EINVAL, ":2:", "paper or hertz");
+	bad_scene("[proppant]\npack_law = hertz\ncompaction_exponent = 2\n", FR_ERANGE,
+		  ":3: [proppant] compaction_exponent = 2: must be in (0, 1.5]", NULL);
+	/* soft grains on the hertz pack law: checked at the schedule's top */
+	bad_scene("[proppant]\npack_law = hertz\ncompaction = 30\n", FR_ERANGE,
+		  ":3: [proppant] compaction = 30:", "at 27 MPa");
+}
+
 static void
 test_bad_porosity(void **state)
 {
@@ -474,6 +495,7 @@ main(void)
 		cmocka_unit_test(test_set),
 		cmocka_unit_test(test_bad_viscosity),
 		cmocka_unit_test(test_bad_porosity),
+		cmocka_unit_test(test_bad_hertz_keys),
 		cmocka_unit_test(test_bad_fines_size),
 		cmocka_unit_test(test_bad_embedment),
 		cmocka_unit_test(test_unknown_key),
