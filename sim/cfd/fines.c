@@ -10,7 +10,10 @@
 
 #define PI 3.14159265358979323846
 #define MAX_CONTACTS 4         /* per sub-step, then the parcel waits */
-#define MAX_BLOCKED  8         /* blocked sub-steps in a row: trapped */
+#define MAX_BLOCKED  8         /* blocked sub-steps in a row: carried through */
+#define KBOLTZ 1.380649e-23    /* J/K */
+#define A_ETA  1e-20           /* J: the Hamaker constant of the collision
+				* efficiency when none is given */
 
 struct fines {
 	struct fines_params p;
@@ -32,6 +35,8 @@ struct fines {
 	long   *last;      /* the grain of the last contact, -1 none */
 	int    *blk;       /* sub-steps in a row that ended blocked */
 	double *path;      /* LAMBDA: path length left before capture, m */
+	double *xc;        /* 3 per slot: where its last collision draw was */
+	uint32_t *nsus;    /* suspended parcels per cell, at the step's start */
 	size_t *act, nact; /* suspended slots, in slot order of arrival */
 	size_t *freel, nfree;
 	uint64_t *nret;    /* retained parcels per cell */
@@ -40,6 +45,7 @@ struct fines {
 	double  carry;     /* injected mass not yet a whole parcel, kg */
 	uint64_t rng;
 	double  tau, gp[3], fadh, mm, vp;
+	double  nfines;    /* fines per parcel */
 };
 
 __attribute__((format(printf, 4, 5)))
@@ -106,6 +112,7 @@ fines_free(struct fines *f)
 		return;
 	free_pack(f);
 	free(f->U); free(f->alpha); free(f->pc); free(f->last); free(f->blk); free(f->path);
+	free(f->xc); free(f->nsus);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
 	free(f);
 }
@@ -449,11 +456,12 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 		     "bits of 1|2|4, or 8 alone with lambda > 0", (double)cap, p->lambda);
 		return NULL;
 	}
-	if (p->p_bridge < 0 || p->p_bridge > 1 || p->bridge_ratio < 0 || p->u_detach < 0 ||
-	    p->f_adh < 0 || p->hamaker < 0 || p->z0 < 0 || p->wall_factor < 0 || p->max_move < 0) {
-		fail(err, errlen, FR_EINVAL, "fines: p_bridge = %g, bridge_ratio = %g; expected "
-		     "p_bridge in [0, 1] and no negative ratio, speed, force or length",
-		     p->p_bridge, p->bridge_ratio);
+	if (p->bridge_ratio < 0 || p->u_detach < 0 || p->f_adh < 0 || p->hamaker < 0 ||
+	    p->z0 < 0 || p->wall_factor < 0 || p->max_move < 0 || p->temp < 0 ||
+	    p->collision < 0 || p->collision > 1 || !isfinite(p->collision)) {
+		fail(err, errlen, FR_EINVAL, "fines: bridge_ratio = %g, collision = %g; expected "
+		     "collision in [0, 1] and no negative ratio, speed, force, length or "
+		     "temperature", p->bridge_ratio, p->collision);
 		return NULL;
 	}
 	for (int a = 0; a < 3; a++)
@@ -472,7 +480,7 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	if (!(f->p.z0 > 0)) f->p.z0 = 0.4e-9;
 	if (!(f->p.wall_factor > 0)) f->p.wall_factor = 1.7009;
 	if (!(f->p.bridge_ratio > 0)) f->p.bridge_ratio = 0.1;
-	if (!(f->p.p_bridge > 0)) f->p.p_bridge = 1.0;
+	if (!(f->p.temp > 0)) f->p.temp = 298.15;
 	if (!f->p.capacity) f->p.capacity = 65536;
 	f->nc = nc;
 	for (int a = 0; a < 3; a++) {
@@ -486,11 +494,13 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->last = malloc(f->cap * sizeof *f->last);
 	f->blk = calloc(f->cap, sizeof *f->blk);
 	f->path = calloc(f->cap, sizeof *f->path);
+	f->xc = calloc(3 * f->cap, sizeof *f->xc);
+	f->nsus = calloc(nc, sizeof *f->nsus);
 	f->act = malloc(f->cap * sizeof *f->act);
 	f->freel = malloc(f->cap * sizeof *f->freel);
 	f->nret = calloc(nc, sizeof *f->nret);
 	f->dep = calloc(nc, sizeof *f->dep);
-	if (!f->U || !f->alpha || !f->pc || !f->last || !f->blk || !f->path || !f->act || !f->freel ||
+	if (!f->U || !f->alpha || !f->pc || !f->last || !f->blk || !f->path || !f->xc || !f->nsus || !f->act || !f->freel ||
 	    !f->nret || !f->dep) {
 		fines_free(f);
 		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
@@ -511,6 +521,7 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->fadh = p->f_adh > 0 ? p->f_adh
 			       : f->p.hamaker * p->d_f / (12.0 * f->p.z0 * f->p.z0);
 	f->vp = p->m_parcel / p->rho_f;
+	f->nfines = f->vp / (PI / 6.0 * p->d_f * p->d_f * p->d_f);
 	f->b.m_parcel = p->m_parcel;
 	if (set_pack(f, pk, err, errlen)) {
 		fines_free(f);
@@ -580,6 +591,7 @@ fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err,
 		q->state = FINES_SUSPENDED;
 		q->mech = FINES_NONE;
 		f->last[id] = q->grain;   /* no second chance on the grain it left */
+		memcpy(f->xc + 3 * id, q->x, sizeof q->x);
 		memcpy(q->v, u, sizeof u);
 		f->act[f->nact++] = id;
 		n++;
@@ -633,24 +645,139 @@ gap(const struct fines *f, long a, long b)
 	return sqrt(dot(d, d)) - f->gr[a] - f->gr[b];
 }
 
-/* Capture decision at a new contact with grain g, outward normal n, the
- * parcel at x in a fluid u.  Returns the mechanism or FINES_NONE. */
+/* P(m, x), the regularised lower incomplete gamma function: for a whole
+ * m, the chance that a Poisson count of mean x is m or more; for a real
+ * m it interpolates that smoothly.  The series below m + 1, the
+ * continued fraction (modified Lentz) above, as in Press et al. */
+static double
+gammp(double m, double x)
+{
+	if (!(m > 0) || !(x > 0))
+		return m > 0 ? 0.0 : 1.0;
+	double lg = m * log(x) - x - lgamma(m);
+	if (x < m + 1.0) {
+		double ap = m, sum = 1.0 / m, del = sum;
+		for (int k = 0; k < 500; k++) {
+			ap += 1.0;
+			del *= x / ap;
+			sum += del;
+			if (fabs(del) < fabs(sum) * 1e-15)
+				break;
+		}
+		return fmin(1.0, sum * exp(lg));
+	}
+	double b = x + 1.0 - m, c = 1.0 / 1e-300, d = 1.0 / b, h = d;
+	for (int i = 1; i < 500; i++) {
+		double an = -i * (i - m);
+		b += 2.0;
+		d = an * d + b;
+		if (fabs(d) < 1e-300) d = 1e-300;
+		c = b + an / c;
+		if (fabs(c) < 1e-300) c = 1e-300;
+		d = 1.0 / d;
+		double del = d * c;
+		h *= del;
+		if (fabs(del - 1.0) < 1e-15)
+			break;
+	}
+	return fmax(0.0, 1.0 - exp(lg) * h);
+}
+
+double
+fines_bridge_prob(double d_f, double d_t, double n_f, double ratio)
+{
+	if (!(d_f > 0) || !(d_t > 0) || !(n_f >= 0))
+		return 0.0;
+	if (d_f >= d_t)
+		return 1.0;
+	if (!(d_f > ratio * d_t))
+		return 0.0;
+	double nbar = n_f * 0.25 * PI * d_t * d_t * d_f;
+	return gammp(d_t / d_f - 1.0, nbar);
+}
+
+double
+fines_collision_eff(double d_f, double d_c, double eps, double U, double mu,
+		    double drho_g, double temp, double hamaker)
+{
+	if (!(U > 0) || !(d_c > 0) || !(d_f > 0) || !(mu > 0))
+		return 1.0;
+	eps = fmin(fmax(eps, 0.2), 0.95);
+	double g = cbrt(1.0 - eps), g5 = pow(g, 5.0), g6 = g5 * g;
+	double As = 2.0 * (1.0 - g5) / (2.0 - 3.0 * g + 3.0 * g5 - 2.0 * g6);
+	double kT = KBOLTZ * temp, ap = 0.5 * d_f;
+	double NR = d_f / d_c;
+	double Dinf = kT / (3.0 * PI * mu * d_f);
+	double NPe = U * d_c / Dinf;
+	double NvdW = hamaker / kT;
+	double NA = hamaker / (12.0 * PI * mu * ap * ap * U);
+	double NG = 2.0 * ap * ap * fabs(drho_g) / (9.0 * mu * U);
+	double eD = 2.4 * cbrt(As) * pow(NR, -0.081) * pow(NPe, -0.715) * pow(NvdW, 0.052);
+	double eI = 0.55 * As * pow(NR, 1.675) * pow(NA, 0.125);
+	double eG = NG > 0 ? 0.22 * pow(NR, -0.24) * pow(NG, 1.11) * pow(NvdW, 0.053) : 0.0;
+	double e = eD + eI + eG;
+	return isfinite(e) ? fmin(e, 1.0) : 1.0;
+}
+
+/* The local number concentration of suspended fines (1/m3 of fluid) in
+ * cell c, from the parcels counted there at the step's start. */
+static double
+conc_at(const struct fines *f, size_t c)
+{
+	double vc = f->h[0] * f->h[1] * f->h[2] * f->alpha[c];
+	return (double)f->nsus[c] * f->nfines / vc;
+}
+
+/* The collision draw at a contact at x on grain g: the fine reached the
+ * grain's surface with the chance 1 - exp(-lambda_c s), s its advance
+ * along the flow since its last draw, lambda_c = 3 (1 - eps) eta /
+ * (2 d_c) the single-collector rate per unit bed length (fines.h). */
 static int
-decide(struct fines *f, long g, const double n[3], const double u[3], double *d_t)
+collides(struct fines *f, size_t id, long g, const double x[3], size_t c)
+{
+	double *xc = f->xc + 3 * id, d[3], U[3], u2, adv;
+	for (int a = 0; a < 3; a++) {
+		d[a] = x[a] - xc[a];
+		if (a && f->p.periodic[a])
+			d[a] -= f->L[a] * nearbyint(d[a] / f->L[a]);
+		U[a] = f->U[3 * c + a];
+		xc[a] = x[a];
+	}
+	u2 = dot(U, U);
+	adv = u2 > 0 ? dot(d, U) / sqrt(u2) : sqrt(dot(d, d));
+	if (!(adv > 0))
+		return 0;
+	double dc = 2.0 * f->gr[g], eps = f->alpha[c];
+	double eta = f->p.collision > 0 ? f->p.collision
+		: fines_collision_eff(f->p.d_f, dc, eps, sqrt(u2), f->p.mu,
+				      (f->p.rho_f - f->p.rho) * sqrt(dot(f->p.g, f->p.g)),
+				      f->p.temp, f->p.hamaker > 0 ? f->p.hamaker : A_ETA);
+	double lam = 1.5 * (1.0 - eps) * eta / dc;
+	return urand(f) < -expm1(-lam * adv);
+}
+
+/* Capture decision at a new contact with grain g, outward normal n, the
+ * parcel id at x in a fluid u.  Returns the mechanism or FINES_NONE. */
+static int
+decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
+       const double u[3], double *d_t)
 {
 	unsigned cap = f->p.capture;
 	double df = f->p.d_f;
+	size_t c = cell_of(f, x);
 
 	*d_t = 0.0;
 	if (cap & (FINES_CAP_STRAIN | FINES_CAP_BRIDGE)) {
 		*d_t = fines_throat(f, (size_t)g, n);
 		if ((cap & FINES_CAP_STRAIN) && df >= *d_t)
 			return FINES_STRAIN;
-		if ((cap & FINES_CAP_BRIDGE) && df > f->p.bridge_ratio * *d_t &&
-		    (f->p.p_bridge >= 1.0 || urand(f) < f->p.p_bridge))
-			return FINES_BRIDGE;
+		if ((cap & FINES_CAP_BRIDGE) && df > f->p.bridge_ratio * *d_t && df < *d_t) {
+			double pb = fines_bridge_prob(df, *d_t, conc_at(f, c), f->p.bridge_ratio);
+			if (pb > 0 && urand(f) < pb)
+				return FINES_BRIDGE;
+		}
 	}
-	if (cap & FINES_CAP_ATTACH) {
+	if ((cap & FINES_CAP_ATTACH) && collides(f, id, g, x, c)) {
 		double us = sqrt(dot(u, u));
 		double re = f->p.rho * us * df / f->p.mu;
 		double fd = f->p.wall_factor * 3.0 * PI * f->p.mu * df * fines_drag_factor(re) * us;
@@ -687,7 +814,7 @@ random_tangent(struct fines *f, const double n[3], double t[3])
 
 /* Move parcel id by s through the pack; capture, slide, boundaries.
  * tnow: the time at the start of the move, h its length (s).  ghost: the
- * grains are not seen (a trapped parcel that may not strain).  Returns 1
+ * grains are not seen (a blocked parcel carried through).  Returns 1
  * when the parcel ended blocked (its contacts used up), else 0. */
 static int
 move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, double h,
@@ -744,10 +871,14 @@ move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, do
 			if (g != f->last[id])
 				f->b.contacts++;
 			if ((f->p.capture & FINES_CAP_STRAIN) && prev >= 0 && prev != g &&
-			    prev2 == g && gap(f, prev, g) < f->p.d_f)
-				mech = FINES_STRAIN;     /* pinned: g, prev, g again */
-			else if (g != f->last[id])
-				mech = decide(f, g, n, u, &d_t);
+			    prev2 == g && gap(f, prev, g) < f->p.d_f) {
+				/* pinned: g, prev, g again, in a junction narrower
+				 * than the fine; it strains there only if it reached
+				 * the surface (the collision draw) */
+				if (collides(f, id, g, x, cell_of(f, x)))
+					mech = FINES_STRAIN;
+			} else if (g != f->last[id])
+				mech = decide(f, id, g, n, x, u, &d_t);
 			if (mech != FINES_NONE) {
 				if (mech == FINES_STRAIN && d_t == 0.0)
 					d_t = fines_throat(f, (size_t)g, n);
@@ -824,6 +955,12 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 	if (!f || !(dt > 0) || !isfinite(dt))
 		return fail(err, errlen, FR_EINVAL, "fines: step dt = %g s; expected > 0",
 			    f ? dt : 0.0);
+	if (f->nact) {
+		/* the local concentration the bridging law reads */
+		memset(f->nsus, 0, f->nc * sizeof *f->nsus);
+		for (size_t k = 0; k < f->nact; k++)
+			f->nsus[cell_of(f, f->pc[f->act[k]].x)]++;
+	}
 	for (size_t k = 0; k < f->nact; k++) {
 		size_t id = f->act[k];
 		struct fines_parcel *q = &f->pc[id];
@@ -851,25 +988,15 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 				q->v[a] = vinf[a] + (q->v[a] - vinf[a]) * E;
 			}
 			f->b.moves++;
-			/* trapped: a pocket it cannot leave is a constriction it
-			 * does not pass, so it strains there; with straining off it
-			 * is let through the grains for one sub-step instead */
+			/* blocked: its straight sub-step meets grains all round
+			 * (the cell's uniform velocity points into a pocket that
+			 * the real flow, which leaves every pore through its
+			 * throats, does not); it is carried through the grains for
+			 * one sub-step, without a capture chance.  No capture
+			 * here: a count of sub-steps is not a mechanism. */
 			int ghost = 0;
 			if (f->blk[id] >= MAX_BLOCKED) {
 				f->blk[id] = 0;
-				if (f->p.capture & FINES_CAP_STRAIN) {
-					long g = f->last[id];
-					double d_t = 0.0;
-					if (g >= 0) {
-						double d[3];
-						rel(f, (size_t)g, q->x, d);
-						for (int a = 0; a < 3; a++)
-							d[a] = -d[a];
-						d_t = fines_throat(f, (size_t)g, d);
-					}
-					retain(f, id, q->x, FINES_STRAIN, g, d_t, f->b.time + t);
-					break;
-				}
 				ghost = 1;
 			}
 			if (move(f, id, s, u, f->b.time + t, h, ghost))
@@ -912,6 +1039,7 @@ fines_add(struct fines *f, const double x[3], const double v[3], char *err, size
 	q->cell = cell_of(f, x);
 	f->last[id] = -1;
 	f->blk[id] = 0;
+	memcpy(f->xc + 3 * id, x, 3 * sizeof *x);
 	f->path[id] = f->p.capture == FINES_CAP_LAMBDA ? -log(urand(f)) / f->p.lambda : 0.0;
 	f->act[f->nact++] = id;
 	f->b.injected++;

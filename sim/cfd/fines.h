@@ -57,26 +57,70 @@
  * direction.
  *
  * Capture (enum fines_mech), decided at each new contact, in this order:
- *   STRAIN  d_f >= d_t (the fine does not fit the local throat), or the
- *           parcel is pinned in the wedge of two grains whose surfaces are
- *           closer than d_f (its slide goes from one to the other and back
- *           within one sub-step: straining at grain junctions, which
- *           retains fines far below the throat size), or it is trapped: its
- *           sub-steps ended blocked (all 4 contacts used) 8 times in a row.
- *           With straining off, a trapped parcel instead passes through the
- *           grains for one sub-step, so that no parcel waits for ever;
- *   BRIDGE  d_f / d_t > bridge_ratio (0.1), with probability p_bridge;
- *   ATTACH  adhesion beats the drag at the contact, F_adh > wall_factor
- *           3 pi mu d_f f(Re) |u|, and |u| < u_detach (a fine released by
- *           the flow does not stick again at the next grain while the flow
- *           stays above the critical velocity).  F_adh is f_adh if given,
- *           else the Hamaker sphere-plate force A d_f / (12 z0^2);
+ *   STRAIN  d_f >= d_t: the fine does not fit the local throat (pure
+ *           geometry, every fine that enters that face).  Also a fine
+ *           pinned in the junction of two grains whose surfaces are closer
+ *           than d_f (its slide goes from one to the other and back within
+ *           one sub-step: straining at grain junctions), but only when the
+ *           collision draw below says it reached the surface: the cell's
+ *           uniform velocity drives every sliding parcel into the
+ *           junctions ahead of it, where the real flow slows to nothing
+ *           and carries in only the fines that touch the grains.
+ *   BRIDGE  bridge_ratio d_t < d_f < d_t (bridge_ratio 0.1: the paper's
+ *           onset; no bridge below it), with the chance that enough other
+ *           fines arrive at the same constriction together to arch across
+ *           it (bridging is a crowd effect: Ramachandran and Fogler, J.
+ *           Fluid Mech. 385, 1999, who saw arches of 2-3 particles at
+ *           d_f/d_t of 0.3-0.5, i.e. about d_t / d_f of them).  The law
+ *           (fines_bridge_prob): an arch needs m = d_t / d_f - 1 fines
+ *           besides this one at the throat's plane within the time one
+ *           fine takes to pass it (its own diameter at the flow's speed),
+ *           so the others come from the fluid slab d_f thick across the
+ *           throat's area pi d_t^2 / 4: a Poisson count of mean
+ *               nbar = n_f (pi / 4) d_t^2 d_f,
+ *           and P_bridge = P(count >= m) = the regularised incomplete
+ *           gamma function P(m, nbar) (smooth in m).  n_f is the local
+ *           number concentration of suspended fines (per m3 of fluid) in
+ *           the parcel's cell, from the parcels there at the step's start,
+ *           each m_parcel / (rho_f pi d_f^3 / 6) fines: a parcel stands
+ *           for its fines, so the law reads the fines' concentration, not
+ *           parcel coincidences, and the answer converges with the parcel
+ *           count.  No fitted knob: the earlier fixed p_bridge is gone.
+ *   ATTACH  the fine reached the grain's surface and adhesion beats the
+ *           drag there.  Reaching the surface is the single-collector
+ *           contact efficiency eta of colloid filtration theory
+ *           (Tufenkji and Elimelech, Environ. Sci. Technol. 38, 529, 2004:
+ *           eta = eta_D + eta_I + eta_G, Brownian diffusion, interception
+ *           and sedimentation in Happel's sphere-in-cell flow, from the
+ *           local superficial speed |U|, fluid fraction eps, grain
+ *           diameter d_c, mu, d_f, the density difference, the temperature
+ *           and the Hamaker constant; fines_collision_eff), or a fixed eta
+ *           (`collision`, for tests).  A bed of such collectors removes
+ *           fines at lambda_c = 3 (1 - eps) eta / (2 d_c) per unit length
+ *           along the flow, so a contact is a collision with the chance
+ *           1 - exp(-lambda_c s), s the parcel's advance along the flow
+ *           since its last draw: the geometry of a straight path between
+ *           grains (which hits every grain in its way) does not set the
+ *           rate, the approach flow does, and the rate is the theory's
+ *           whatever the contact count.  Viscosity and rate enter through
+ *           eta (eta_D ~ (mu U)^-0.715, eta_G ~ (mu U)^-1.11, eta_I ~
+ *           (mu U)^-0.125: slower, thinner flow, more collisions).  A
+ *           colliding fine then sticks when F_adh > wall_factor 3 pi mu
+ *           d_f f(Re) |u| and |u| < u_detach (a fine released by the flow
+ *           does not stick again at the next grain while the flow stays
+ *           above the critical velocity).  F_adh is f_adh if given, else
+ *           the Hamaker sphere-plate force A d_f / (12 z0^2);
  *   LAMBDA  the constant-lambda limit, instead of the three above when
  *           capture = FINES_CAP_LAMBDA: each parcel draws an exponential
  *           free path of mean 1 / lambda at injection and is captured
  *           exactly where its path length uses it up (Herzig's
  *           c = c0 exp(-lambda x) along a straight path), whatever the
  *           step.
+ * A parcel whose sub-steps end blocked (all 4 contacts used, its straight
+ * path walled in) 8 times in a row is carried through the grains for one
+ * sub-step, with no capture: the cell's uniform velocity can point into a
+ * pocket the real flow leaves through its throats; a count of sub-steps
+ * is not a capture mechanism (it was one before, "trapped").
  * Detachment: fines_set_flow releases every ATTACHed parcel whose cell's
  * |u| exceeds u_detach (> 0; 0 never); strained and bridged fines stay.
  * A retained parcel keeps where it stopped (x, its cell, the grain, the
@@ -142,12 +186,15 @@ struct fines_params {
 	double   g[3];            /* gravity, m/s2 (e.g. {0, 0, -9.81}) */
 	double   d_f, rho_f;      /* fines diameter (m) and density, > 0 */
 	double   f_adh;           /* adhesion force at contact, N; 0: Hamaker */
-	double   hamaker, z0;     /* J and m; z0 0: 0.4 nm */
+	double   hamaker, z0;     /* J and m; z0 0: 0.4 nm; hamaker 0: no
+				   * Hamaker adhesion, and 1e-20 J in eta */
 	double   wall_factor;     /* drag at a contact over free drag; 0: 1.7009
 				   * (Goldman, Cox and Brenner 1967) */
 	double   u_detach;        /* critical interstitial speed, m/s; 0: none */
 	double   bridge_ratio;    /* d_f / d_t above which fines bridge; 0: 0.1 */
-	double   p_bridge;        /* bridging probability per contact; 0: 1 */
+	double   collision;       /* fixed single-collector efficiency eta in
+				   * (0, 1]; 0: Tufenkji-Elimelech from the flow */
+	double   temp;            /* K, for Brownian diffusion; 0: 298.15 */
 	unsigned capture;         /* enum fines_capture bits; 0: PHYSICAL */
 	double   lambda;          /* 1/m, with FINES_CAP_LAMBDA, > 0 */
 	double   m_parcel;        /* kg per parcel, > 0: the resolution */
@@ -189,6 +236,18 @@ struct fines;
 
 /* The drag correction f(Re): 1 for Re <= 0.1, 1 + 0.15 Re^0.687 above. */
 double fines_drag_factor(double re);
+
+/* The bridging law (above): the chance that a fine of d_f at a throat of
+ * d_t, in fines at n_f per m3 of fluid, arches across it; 1 when d_f >=
+ * d_t, 0 at or below ratio d_t. */
+double fines_bridge_prob(double d_f, double d_t, double n_f, double ratio);
+
+/* Tufenkji-Elimelech's single-collector contact efficiency eta0 (capped at
+ * 1): fines of d_f (m) on grains of d_c in a bed of porosity eps, at the
+ * superficial speed U (m/s), viscosity mu, drho_g = (rho_f - rho) g (N/m3),
+ * temperature temp (K) and Hamaker constant (J).  1 when U <= 0. */
+double fines_collision_eff(double d_f, double d_c, double eps, double U, double mu,
+			   double drho_g, double temp, double hamaker);
 
 /* The handle, with the pack binned (pk NULL or pk->n 0: no grains).  The
  * pack's box must be the grid's. */

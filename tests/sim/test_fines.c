@@ -310,7 +310,7 @@ test_books_exact(void **state)
 	const double mp = 1e-13;
 	struct fines_params p = pack_params(0.05 * t_med, mp);
 	p.f_adh = 0;   /* no adhesion: straining, bridging and the outlet */
-	p.p_bridge = 0.1;
+	p.collision = 0.01;   /* no adhesion, so only junction straining reads it */
 	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
 	assert_non_null(f);
 	pack_flow(f, &p, 0.01);
@@ -371,6 +371,7 @@ test_attach_detach(void **state)
 	struct fines_params p = pack_params(d_f, 1e-14);
 	p.capture = FINES_CAP_ATTACH;
 	p.u_detach = 0.05;
+	p.collision = 1;   /* every fine reaches the surface within a few grains */
 	/* adhesion at 3x the contact drag at u: all stick at their first contact */
 	p.f_adh = 3 * 1.7009 * 3 * PI_ * MU * d_f * u;
 	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
@@ -410,48 +411,173 @@ test_attach_detach(void **state)
 	fines_free(f);
 }
 
-/* Bridging from local throats: fines of 0.05 and 0.2 of the median local
- * throat through the same pack. */
+/* A steady feed through the pack: fines of d_f at volume fraction phi in
+ * the pore fluid for 1 s in `np` parcels at u = 0.01 m/s, then washed out;
+ * capture by the laws in `cap` (fixed eta `eta` when > 0).  Returns the
+ * retained share; *bridged the bridged share. */
+static double
+feed(double d_f, double phi, long np, unsigned cap, double eta, double f_adh,
+     double *bridged)
+{
+	char err[FR_ERRLEN];
+	const double u = 0.01, T = 1.0, dt = 0.01;
+	const double q = u * (1 - pack.solid) * pack.L[1] * pack.L[2];
+	const double mass = phi * q * T * RHOF;
+	struct fines_params p = pack_params(d_f, mass / (double)np);
+	p.capture = cap;
+	p.collision = eta;
+	p.f_adh = f_adh;
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	pack_flow(f, &p, u);
+	run_pack(f, mass * (1 + 1e-9), (int)(T / dt), dt, 2000);
+	struct fines_books b;
+	fines_books(f, &b);
+	assert_true(b.suspended == 0);
+	if (bridged)
+		*bridged = (double)b.by_mech[FINES_BRIDGE] / (double)b.injected;
+	double r = (double)b.retained / (double)b.injected;
+	fines_free(f);
+	return r;
+}
+
+/* The bridging law itself: no arch at or below the onset, a crowd effect
+ * above it (rising with the concentration, falling with d_t / d_f), and
+ * the Poisson tail it is: for d_t = 3 d_f, two others, P = 1 - e^-n (1 + n). */
+static void
+test_bridge_law(void **state)
+{
+	(void)state;
+	const double d_t = 100e-6, nf = 1e12;
+	assert_true(fines_bridge_prob(9.99e-6, d_t, nf, 0.1) == 0.0);
+	assert_true(fines_bridge_prob(10.01e-6, d_t, nf, 0.1) > 0.0);
+	assert_true(fines_bridge_prob(120e-6, d_t, nf, 0.1) == 1.0);
+	double d_f = d_t / 3, nbar = nf * 0.25 * PI_ * d_t * d_t * d_f;
+	double want = 1 - exp(-nbar) * (1 + nbar);
+	printf("bridging law: d_t = 3 d_f, nbar %.3f: P %.6f (Poisson tail %.6f)\n", nbar,
+	       fines_bridge_prob(d_f, d_t, nf, 0.1), want);
+	assert_true(fabs(fines_bridge_prob(d_f, d_t, nf, 0.1) / want - 1) < 1e-10);
+	/* one other fine: 1 - e^-n */
+	d_f = d_t / 2;
+	nbar = nf * 0.25 * PI_ * d_t * d_t * d_f;
+	assert_true(fabs(fines_bridge_prob(d_f, d_t, nf, 0.1) / (1 - exp(-nbar)) - 1) < 1e-10);
+	/* the large-nbar branch (continued fraction) against the sum */
+	d_f = d_t / 8;
+	nbar = 30.0;
+	double nf2 = nbar / (0.25 * PI_ * d_t * d_t * d_f), term = exp(-nbar), cdf = 0;
+	for (int k = 0; k < 7; k++) {
+		cdf += term;
+		term *= nbar / (k + 1);
+	}
+	assert_true(fabs(fines_bridge_prob(d_f, d_t, nf2, 0.1) - (1 - cdf)) < 1e-12);
+	double lo = fines_bridge_prob(15e-6, d_t, 1e12, 0.1);
+	double hi = fines_bridge_prob(15e-6, d_t, 1e13, 0.1);
+	double big = fines_bridge_prob(30e-6, d_t, 1e12, 0.1);
+	assert_true(hi > lo && big > lo && lo > 0);
+}
+
+/* The collision efficiency: each of its three terms with its scaling in
+ * the approach speed (diffusion U^-0.715, interception U^-0.125,
+ * sedimentation U^-1.11), and Happel's A_s at eps 0.4 (about 37.9). */
+static void
+test_collision_eff(void **state)
+{
+	(void)state;
+	const double dg = (RHOF - RHO) * G, T = 298.15, A = 1e-20;
+	struct { double d_f, dc, U, want; const char *what; } c[] = {
+		{ 0.05e-6, 250e-6, 1e-3, -0.715, "diffusion" },
+		{ 20e-6, 250e-6, 1.0, -0.125, "interception" },
+		{ 40e-6, 2e-3, 0.01, -1.11, "sedimentation" },
+	};
+	for (int k = 0; k < 3; k++) {
+		double e1 = fines_collision_eff(c[k].d_f, c[k].dc, 0.4, c[k].U, MU, dg, T, A);
+		double e2 = fines_collision_eff(c[k].d_f, c[k].dc, 0.4, 2 * c[k].U, MU, dg, T, A);
+		double ord = log(e2 / e1) / log(2.0);
+		printf("collision efficiency, %s: d_f %.3g um, U %.3g m/s: eta %.4g, order in "
+		       "U %.3f (term %.3f)\n", c[k].what, 1e6 * c[k].d_f, c[k].U, e1, ord,
+		       c[k].want);
+		assert_true(e1 > 0 && e1 < 1);
+		assert_true(fabs(ord - c[k].want) < 0.1);
+		/* viscosity acts as U does in every term but interception's
+		 * N_A, and both fall: a thicker flow carries fines past */
+		double em = fines_collision_eff(c[k].d_f, c[k].dc, 0.4, c[k].U, 2 * MU, dg, T, A);
+		assert_true(em < e1);
+	}
+	/* interception alone, A_s from Happel: 0.55 A_s N_R^1.675 N_A^0.125 */
+	const double g = cbrt(0.6), As = 2 * (1 - pow(g, 5)) / (2 - 3 * g + 3 * pow(g, 5) -
+								2 * pow(g, 6));
+	assert_true(fabs(As - 37.9) < 0.5);
+	/* the paper's V5 point: 10 um on 250 um at 0.0167 m/s superficial */
+	double e1 = fines_collision_eff(10e-6, 250e-6, 0.4, 0.0167, 1e-3, dg, T, A);
+	double e10 = fines_collision_eff(10e-6, 250e-6, 0.4, 0.0167, 10e-3, dg, T, A);
+	printf("collision efficiency at the V5 point: eta %.4g at 1 mPa.s, %.4g at 10 mPa.s "
+	       "(lambda_c = 1.5 (1 - eps) eta / d_c = %.3g and %.3g 1/m)\n", e1, e10,
+	       1.5 * 0.6 * e1 / 250e-6, 1.5 * 0.6 * e10 / 250e-6);
+	assert_true(e1 > e10);
+}
+
+/* Collision-limited attachment through the pack: with every collision
+ * sticking and a fixed eta, the pack removes fines at lambda_c = 3 (1 -
+ * eps) eta / (2 d_c) per unit length (Herzig through a bed of collectors),
+ * whatever the number of grain contacts a parcel makes. */
+static void
+test_collision_rate(void **state)
+{
+	(void)state;
+	const double eta = 0.05, d_f = 2e-6;
+	double ret = feed(d_f, 1e-5, 2000, FINES_CAP_ATTACH, eta, 1e-3, NULL);
+	double lam = -log(1 - ret) / pack.L[0];
+	double want = 1.5 * pack.solid * eta / D0;
+	printf("collision-limited attachment, eta %.3g: retained %.3f over %.0f grains, "
+	       "lambda %.4g 1/m against 3 (1 - eps) eta / (2 d) = %.4g (%+.1f %%)\n", eta, ret,
+	       pack.L[0] / D0, lam, want, 100 * (lam / want - 1));
+	assert_true(fabs(lam / want - 1) < 0.15);
+}
+
+/* Bridging through the pack: a crowd effect.  Fines below the onset at
+ * nearly every local throat are hardly retained, fines above it at nearly
+ * every throat are retained far more, but not all (the old fixed-chance
+ * law bridged every one of them at the first contact); the bridged share
+ * rises with the concentration at the same parcel count; and it converges
+ * as the parcels get lighter (the same feed in 4x as many parcels). */
 static void
 test_bridging(void **state)
 {
 	(void)state;
 	char err[FR_ERRLEN];
-	const double ratios[2] = { 0.05, 0.2 };
-	double depth[2], frac_bridge[2];
-	for (int k = 0; k < 2; k++) {
-		const double mp = 1e-13;
-		struct fines_params p = pack_params(ratios[k] * t_med, mp);
-		p.capture = FINES_CAP_STRAIN | FINES_CAP_BRIDGE;
-		struct fines *f = fines_new(&p, &cpk, err, sizeof err);
-		assert_non_null(f);
-		pack_flow(f, &p, 0.01);
-		run_pack(f, 1000 * mp, 1, 0.01, 600);
-		struct fines_books b;
-		fines_books(f, &b);
-		size_t n;
-		const struct fines_parcel *q = fines_parcels(f, &n);
-		double sum = 0;
-		for (size_t i = 0; i < n; i++)
-			if (q[i].state == FINES_RETAINED) {
-				sum += q[i].x[0];
-				if (q[i].mech == FINES_BRIDGE)
-					assert_true(p.d_f > 0.1 * q[i].d_t);
-			}
-		/* a parcel that left or is still moving counts at the outlet:
-		 * the mean depth is then a lower bound for the finer fines */
-		sum += (double)(b.injected - b.retained) * pack.L[0];
-		depth[k] = sum / (double)b.injected;
-		frac_bridge[k] = (double)b.by_mech[FINES_BRIDGE] / (double)b.injected;
-		printf("d_f / d_t,median = %.2f: mean capture depth %.2f grains (pack %.0f), "
-		       "bridged %.3f, strained %.3f, out %.3f\n", ratios[k], depth[k] / D0,
-		       pack.L[0] / D0, frac_bridge[k],
-		       (double)b.by_mech[FINES_STRAIN] / (double)b.injected,
-		       (double)b.out_outlet / (double)b.injected);
-		fines_free(f);
+	/* the spread of local throats: 10 % and 90 % points */
+	struct fines_params p = pack_params(1e-6, 1e-12);
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	enum { NS = 2001 };
+	static double ts[NS];
+	uint64_t s = 5;
+	for (int i = 0; i < NS; i++) {
+		double n[3];
+		for (int a = 0; a < 3; a++)
+			n[a] = 2 * tp_unit(&s) - 1;
+		ts[i] = fines_throat(f, (size_t)(tp_unit(&s) * pack.n), n);
 	}
-	assert_true(depth[1] < depth[0] / 3);
-	assert_true(frac_bridge[1] > 0.5);
+	fines_free(f);
+	for (int i = 1; i < NS; i++)
+		for (int j = i; j > 0 && ts[j - 1] > ts[j]; j--) {
+			double t = ts[j]; ts[j] = ts[j - 1]; ts[j - 1] = t;
+		}
+	const double t10 = ts[NS / 10], t90 = ts[9 * NS / 10];
+	const unsigned B = FINES_CAP_BRIDGE;
+	double bb, ba, bc, bn;
+	double below = feed(0.08 * t10, 0.02, 1000, B, 0, 0, &bb);
+	double above = feed(0.125 * t90, 0.02, 1000, B, 0, 0, &ba);
+	double dilute = feed(0.125 * t90, 0.002, 1000, B, 0, 0, &bc);
+	double fine = feed(0.125 * t90, 0.02, 4000, B, 0, 0, &bn);
+	printf("bridging, 2 %% fines by volume: d_f = 0.08 d_t,10 (below the onset at 90 %% of "
+	       "throats): retained %.3f; d_f = 0.125 d_t,90 (above at 90 %%): %.3f; at 0.2 %% "
+	       "fines %.3f; in 4x the parcels %.3f\n", below, above, dilute, fine);
+	(void)bb; (void)bc;
+	assert_true(above > 3 * below + 0.05);
+	assert_true(above < 0.95);          /* not every fine: a crowd is needed */
+	assert_true(above > dilute + 0.1);  /* the concentration dependence */
+	assert_true(fabs(bn / ba - 1) < 0.15);   /* parcel convergence */
 }
 
 /* Two-way coupling: the deposit lowers the fluid fraction of its cells,
@@ -647,11 +773,14 @@ main(void)
 		cmocka_unit_test(test_herzig),
 		cmocka_unit_test(test_parcel_convergence),
 		cmocka_unit_test(test_bad_input),
+		cmocka_unit_test(test_bridge_law),
+		cmocka_unit_test(test_collision_eff),
 	};
 	const struct CMUnitTest pack_tests[] = {
 		cmocka_unit_test(test_throats),
 		cmocka_unit_test(test_books_exact),
 		cmocka_unit_test(test_attach_detach),
+		cmocka_unit_test(test_collision_rate),
 		cmocka_unit_test(test_bridging),
 		cmocka_unit_test(test_coupling),
 	};
