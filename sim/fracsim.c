@@ -544,6 +544,36 @@ vrun(struct vctx *v, const char *file, const char *const *kv,
 	return 0;
 }
 
+/* The filtration coefficient (1/m) of a retained profile sig at n equal
+ * cells over [0, L]: the lambda of c0 exp(-lambda x) with the profile's
+ * mean depth, from x_mean = 1/lambda - L / (e^(lambda L) - 1) (the mean of
+ * an exponential cut at L; bisection in lambda L).  The moment fit takes
+ * every cell by its mass, so empty cells far down need no logarithm.
+ * NAN with nothing retained. */
+static double
+fit_lambda(const double *sig, int n, double L)
+{
+	double m = 0, mx = 0, lo = -60, hi = 60;
+
+	for (int i = 0; i < n; i++) {
+		m += sig[i];
+		mx += sig[i] * (i + 0.5) * L / n;
+	}
+	if (!(m > 0))
+		return NAN;
+	mx /= m * L;            /* the mean depth over L, in (0, 1) */
+	for (int k = 0; k < 200; k++) {
+		double a = 0.5 * (lo + hi);
+		/* mean of e^(-a t) on [0, 1]; 1/2 at a = 0; falls with a */
+		double f = fabs(a) < 1e-6 ? 0.5 - a / 12 : 1 / a - 1 / expm1(a);
+		if (f > mx)
+			lo = a;
+		else
+			hi = a;
+	}
+	return 0.5 * (lo + hi) / L;
+}
+
 static int
 sgn(double x)
 {
@@ -711,6 +741,50 @@ v2v3(struct vctx *v)
 	}
 }
 
+/* V4 on a tier whose lambda is an output of the capture in the pores, not
+ * an input (cfd-dem): the scene's filtration key does nothing there, so
+ * the lambda sweep is not run.  Each concentration's retained profile is
+ * fitted to exp(-lambda x) (fit_lambda), the rows print kw with the
+ * measured lambda, and the third row checks that kw falls as the measured
+ * lambda and the concentration rise (1 -> 4 %). */
+static void
+v4_grains(struct vctx *v, const char *const *what)
+{
+	static const char *const fr[] = { "0 %", "1 %", "2 %", "3 %", "4 %" };
+	static const char w3[] = "falls with measured lambda and with 1..4 %";
+	struct plan_stage r[SCENE_MAX_STAGES];
+	double kw[5], lam[5], prof[MAX_CELLS];
+	int mono = 1, n = 0;
+	char m[96], a[64], path[1024], err[FR_ERRLEN] = "";
+	struct scene s;
+	struct plan p;
+
+	snprintf(path, sizeof(path), "%s/v4-filtration.ini", v->dir);
+	for (int i = 0; i < 5; i++) {
+		snprintf(a, sizeof(a), "schedule.fines=%s", fr[i]);
+		if (load_scene(&s, path, err, sizeof(err)) < 0 || set_key(&s, a, err, sizeof(err)) < 0
+		    || s.cells > MAX_CELLS || run_scene(&s, v->tier, &p, r, prof) < 0) {
+			snprintf(m, sizeof(m), "v4-filtration.ini with %s", a);
+			row(v, "V4", m, "run refused (stderr)", "-", "-", false, NAN, NULL, 0, 0);
+			return;
+		}
+		n = s.sched.n;
+		kw[i] = r[n - 1].obs.conductivity / UM2CM;
+		lam[i] = i ? fit_lambda(prof, s.cells, s.length) : NAN;
+		mono &= i < 2 || kw[i] < kw[i - 1];
+	}
+	snprintf(m, sizeof(m), "%.4g um2.cm, lambda %.3g/m", kw[1], lam[1]);
+	row(v, "V4", what[0], m, "150 um2.cm", "15", fabs(kw[1] - 150) <= 15, kw[1],
+	    "fines 0->1 %", sgn(kw[1] - kw[0]), -1);
+	snprintf(m, sizeof(m), "%.4g um2.cm, lambda %.3g/m", kw[4], lam[4]);
+	row(v, "V4", what[1], m, "80 um2.cm", "8", fabs(kw[4] - 80) <= 8, kw[4],
+	    "fines 1->4 %", sgn(kw[4] - kw[1]), -1);
+	snprintf(m, sizeof(m), "lambda %.3g..%.3g/m", lam[1], lam[4]);
+	/* the trend: kw against the measured lambda over 1..4 % */
+	row(v, "V4", w3, m, "kw falls", "-", mono && lam[4] > lam[1], kw[4],
+	    "lambda meas. up", lam[4] > lam[1] ? sgn(kw[4] - kw[1]) : -sgn(kw[4] - kw[1]), -1);
+}
+
 static void
 v4(struct vctx *v)
 {
@@ -729,6 +803,10 @@ v4(struct vctx *v)
 		na_row(v, "V4", what[0], "150 um2.cm", "15");
 		na_row(v, "V4", what[1], "80 um2.cm", "8");
 		na_row(v, "V4", what[2], "monotone", "-");
+		return;
+	}
+	if (strcmp(v->tier->name, "cfd-dem") == 0) {
+		v4_grains(v, what);
 		return;
 	}
 	for (int i = 0; i < 5; i++) {

@@ -11,6 +11,7 @@
 #define PI 3.14159265358979323846
 #define MAX_CONTACTS 4         /* per sub-step, then the parcel waits */
 #define MAX_BLOCKED  8         /* blocked sub-steps in a row: carried through */
+#define THROAT_SAMPLES 1024   /* points the pack's mean throat is taken over */
 #define KBOLTZ 1.380649e-23    /* J/K */
 #define A_ETA  1e-20           /* J: the Hamaker constant of the collision
 				* efficiency when none is given */
@@ -36,7 +37,10 @@ struct fines {
 	int    *blk;       /* sub-steps in a row that ended blocked */
 	double *path;      /* LAMBDA: path length left before capture, m */
 	double *xc;        /* 3 per slot: where its last collision draw was */
-	uint32_t *nsus;    /* suspended parcels per cell, at the step's start */
+	double *xt;        /* 3 per slot: where it last went through a throat */
+	double *tres;      /* parcel-seconds per cell in the step under way */
+	double *cres;      /* fines per m3 of fluid per cell, the last step's */
+	int     cset;      /* cres holds something */
 	size_t *act, nact; /* suspended slots, in slot order of arrival */
 	size_t *freel, nfree;
 	uint64_t *nret;    /* retained parcels per cell */
@@ -46,6 +50,7 @@ struct fines {
 	uint64_t rng;
 	double  tau, gp[3], fadh, mm, vp;
 	double  nfines;    /* fines per parcel */
+	double  dt2;       /* m2, the pack's 90 % point of the local throat^2 */
 };
 
 __attribute__((format(printf, 4, 5)))
@@ -112,7 +117,7 @@ fines_free(struct fines *f)
 		return;
 	free_pack(f);
 	free(f->U); free(f->alpha); free(f->pc); free(f->last); free(f->blk); free(f->path);
-	free(f->xc); free(f->nsus);
+	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
 	free(f);
 }
@@ -295,6 +300,13 @@ fines_throat(const struct fines *f, size_t grain, const double nin[3])
 }
 
 static int
+cmp_dbl(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+static int
 set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 {
 	size_t ng = pk ? pk->n : 0, nbins;
@@ -404,6 +416,23 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		free(cur);
 		free(tmp);
 	}
+	/* the pack's mean square local throat, over random points of its
+	 * grains (a fixed stream of its own: the parcels' is not touched) */
+	f->dt2 = 0.0;
+	if (ng) {
+		uint64_t keep = f->rng;
+		double t2[THROAT_SAMPLES];
+		f->rng = UINT64_C(0x5eed);
+		for (int k = 0; k < THROAT_SAMPLES; k++) {
+			size_t g = (size_t)(urand(f) * (double)ng);
+			double n[3] = { 2 * urand(f) - 1, 2 * urand(f) - 1, 2 * urand(f) - 1 };
+			double t = fines_throat(f, g < ng ? g : ng - 1, n);
+			t2[k] = t > 0 ? t * t : 0.0;
+		}
+		qsort(t2, THROAT_SAMPLES, sizeof t2[0], cmp_dbl);
+		f->dt2 = t2[9 * THROAT_SAMPLES / 10];
+		f->rng = keep;
+	}
 	return 0;
 }
 
@@ -495,12 +524,14 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->blk = calloc(f->cap, sizeof *f->blk);
 	f->path = calloc(f->cap, sizeof *f->path);
 	f->xc = calloc(3 * f->cap, sizeof *f->xc);
-	f->nsus = calloc(nc, sizeof *f->nsus);
+	f->xt = calloc(3 * f->cap, sizeof *f->xt);
+	f->tres = calloc(nc, sizeof *f->tres);
+	f->cres = calloc(nc, sizeof *f->cres);
 	f->act = malloc(f->cap * sizeof *f->act);
 	f->freel = malloc(f->cap * sizeof *f->freel);
 	f->nret = calloc(nc, sizeof *f->nret);
 	f->dep = calloc(nc, sizeof *f->dep);
-	if (!f->U || !f->alpha || !f->pc || !f->last || !f->blk || !f->path || !f->xc || !f->nsus || !f->act || !f->freel ||
+	if (!f->U || !f->alpha || !f->pc || !f->last || !f->blk || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
 	    !f->nret || !f->dep) {
 		fines_free(f);
 		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
@@ -592,6 +623,7 @@ fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err,
 		q->mech = FINES_NONE;
 		f->last[id] = q->grain;   /* no second chance on the grain it left */
 		memcpy(f->xc + 3 * id, q->x, sizeof q->x);
+		memcpy(f->xt + 3 * id, q->x, sizeof q->x);
 		memcpy(q->v, u, sizeof u);
 		f->act[f->nact++] = id;
 		n++;
@@ -693,7 +725,7 @@ fines_bridge_prob(double d_f, double d_t, double n_f, double ratio)
 	if (!(d_f > ratio * d_t))
 		return 0.0;
 	double nbar = n_f * 0.25 * PI * d_t * d_t * d_f;
-	return gammp(d_t / d_f - 1.0, nbar);
+	return gammp(ceil(d_t / d_f * (1.0 - 1e-12)) - 1.0, nbar);
 }
 
 double
@@ -720,31 +752,50 @@ fines_collision_eff(double d_f, double d_c, double eps, double U, double mu,
 }
 
 /* The local number concentration of suspended fines (1/m3 of fluid) in
- * cell c, from the parcels counted there at the step's start. */
+ * cell c: the last step's time average (fines.h). */
 static double
 conc_at(const struct fines *f, size_t c)
 {
-	double vc = f->h[0] * f->h[1] * f->h[2] * f->alpha[c];
-	return (double)f->nsus[c] * f->nfines / vc;
+	return f->cres[c];
 }
 
 /* The collision draw at a contact at x on grain g: the fine reached the
  * grain's surface with the chance 1 - exp(-lambda_c s), s its advance
  * along the flow since its last draw, lambda_c = 3 (1 - eps) eta /
  * (2 d_c) the single-collector rate per unit bed length (fines.h). */
+static double
+advance(const struct fines *f, const double from[3], const double x[3], size_t c)
+{
+	double d[3], U[3], u2;
+	for (int a = 0; a < 3; a++) {
+		d[a] = x[a] - from[a];
+		if (a && f->p.periodic[a])
+			d[a] -= f->L[a] * nearbyint(d[a] / f->L[a]);
+		U[a] = f->U[3 * c + a];
+	}
+	u2 = dot(U, U);
+	return u2 > 0 ? dot(d, U) / sqrt(u2) : sqrt(dot(d, d));
+}
+
+/* Payatakes, Tien and Turian's unit bed element, the spacing of the
+ * constrictions along the flow: (pi / (6 (1 - eps)))^(1/3) d_c. */
+static double
+ube_length(const struct fines *f, long g, size_t c)
+{
+	double s = fmax(1.0 - f->alpha[c], 0.05);
+	return cbrt(PI / (6.0 * s)) * 2.0 * f->gr[g];
+}
+
 static int
 collides(struct fines *f, size_t id, long g, const double x[3], size_t c)
 {
-	double *xc = f->xc + 3 * id, d[3], U[3], u2, adv;
+	double *xc = f->xc + 3 * id, U[3], u2, adv;
+	adv = advance(f, xc, x, c);
 	for (int a = 0; a < 3; a++) {
-		d[a] = x[a] - xc[a];
-		if (a && f->p.periodic[a])
-			d[a] -= f->L[a] * nearbyint(d[a] / f->L[a]);
 		U[a] = f->U[3 * c + a];
 		xc[a] = x[a];
 	}
 	u2 = dot(U, U);
-	adv = u2 > 0 ? dot(d, U) / sqrt(u2) : sqrt(dot(d, d));
 	if (!(adv > 0))
 		return 0;
 	double dc = 2.0 * f->gr[g], eps = f->alpha[c];
@@ -769,6 +820,14 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 	*d_t = 0.0;
 	if (cap & (FINES_CAP_STRAIN | FINES_CAP_BRIDGE)) {
 		*d_t = fines_throat(f, (size_t)g, n);
+	}
+	/* one throat per unit bed element of advance, and of the faces met
+	 * the one the flow takes it through: flux per unit area ~ d_t^2
+	 * (fines.h) */
+	if ((cap & (FINES_CAP_STRAIN | FINES_CAP_BRIDGE)) && f->dt2 > 0 &&
+	    advance(f, f->xt + 3 * id, x, c) >= ube_length(f, g, c) &&
+	    urand(f) < *d_t * *d_t / f->dt2) {
+		memcpy(f->xt + 3 * id, x, 3 * sizeof *x);
 		if ((cap & FINES_CAP_STRAIN) && df >= *d_t)
 			return FINES_STRAIN;
 		if ((cap & FINES_CAP_BRIDGE) && df > f->p.bridge_ratio * *d_t && df < *d_t) {
@@ -955,11 +1014,11 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 	if (!f || !(dt > 0) || !isfinite(dt))
 		return fail(err, errlen, FR_EINVAL, "fines: step dt = %g s; expected > 0",
 			    f ? dt : 0.0);
-	if (f->nact) {
-		/* the local concentration the bridging law reads */
-		memset(f->nsus, 0, f->nc * sizeof *f->nsus);
-		for (size_t k = 0; k < f->nact; k++)
-			f->nsus[cell_of(f, f->pc[f->act[k]].x)]++;
+	uint64_t m0 = f->b.moves;
+	if (!f->nact && f->cset) {
+		/* nothing suspended: no fines arrive anywhere */
+		memset(f->cres, 0, f->nc * sizeof *f->cres);
+		f->cset = 0;
 	}
 	for (size_t k = 0; k < f->nact; k++) {
 		size_t id = f->act[k];
@@ -988,6 +1047,7 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 				q->v[a] = vinf[a] + (q->v[a] - vinf[a]) * E;
 			}
 			f->b.moves++;
+			f->tres[c] += h;
 			/* blocked: its straight sub-step meets grains all round
 			 * (the cell's uniform velocity points into a pocket that
 			 * the real flow, which leaves every pore through its
@@ -1010,6 +1070,16 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 	}
 	f->nact = keep;
 	f->b.time += dt;
+	if (f->b.moves > m0) {
+		/* the concentration the bridging law reads in the next step:
+		 * each parcel's fines over the time it spent in each cell */
+		double vc = f->h[0] * f->h[1] * f->h[2];
+		for (size_t c = 0; c < f->nc; c++) {
+			f->cres[c] = f->tres[c] / dt * f->nfines / (vc * f->alpha[c]);
+			f->tres[c] = 0.0;
+		}
+		f->cset = 1;
+	}
 	return 0;
 }
 
@@ -1040,6 +1110,7 @@ fines_add(struct fines *f, const double x[3], const double v[3], char *err, size
 	f->last[id] = -1;
 	f->blk[id] = 0;
 	memcpy(f->xc + 3 * id, x, 3 * sizeof *x);
+	memcpy(f->xt + 3 * id, x, 3 * sizeof *x);
 	f->path[id] = f->p.capture == FINES_CAP_LAMBDA ? -log(urand(f)) / f->p.lambda : 0.0;
 	f->act[f->nact++] = id;
 	f->b.injected++;

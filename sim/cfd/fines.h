@@ -56,9 +56,19 @@
  * 0.35 (90 %) grain diameters.  fines_throat returns it for any grain and
  * direction.
  *
- * Capture (enum fines_mech), decided at each new contact, in this order:
- *   STRAIN  d_f >= d_t: the fine does not fit the local throat (pure
- *           geometry, every fine that enters that face).  Also a fine
+ * Capture (enum fines_mech), decided at each new contact, in this order.
+ * Which face a fine passes.  A contact samples the pore faces by area (a
+ * straight path meets the grains where they are), but the fines ride the
+ * flow, and the flux per unit area through a constriction of d_t goes as
+ * d_t^2 (Poiseuille's mean speed): so the fine is taken into the face it
+ * met, and tested against that throat for straining and bridging, with
+ * the chance d_t^2 / <d_t^2> (capped at 1), <d_t^2> the pack's mean
+ * square local throat over THROAT_SAMPLES random points of its grains
+ * (fines.c).  A face closed by overlapping grains (d_t 0) takes none;
+ * without this a pack compressed to porosity 0.29 strained 10 um fines at
+ * 3 % of all contacts, on faces that carry no flow.
+ *   STRAIN  d_f >= d_t: the fine does not fit the throat of the face it
+ *           went into (pure geometry).  Also a fine
  *           pinned in the junction of two grains whose surfaces are closer
  *           than d_f (its slide goes from one to the other and back within
  *           one sub-step: straining at grain junctions), but only when the
@@ -72,17 +82,23 @@
  *           it (bridging is a crowd effect: Ramachandran and Fogler, J.
  *           Fluid Mech. 385, 1999, who saw arches of 2-3 particles at
  *           d_f/d_t of 0.3-0.5, i.e. about d_t / d_f of them).  The law
- *           (fines_bridge_prob): an arch needs m = d_t / d_f - 1 fines
+ *           (fines_bridge_prob): an arch needs k = ceil(d_t / d_f) fines
+ *           side by side to span the throat, so m = k - 1 fines
  *           besides this one at the throat's plane within the time one
  *           fine takes to pass it (its own diameter at the flow's speed),
  *           so the others come from the fluid slab d_f thick across the
  *           throat's area pi d_t^2 / 4: a Poisson count of mean
  *               nbar = n_f (pi / 4) d_t^2 d_f,
- *           and P_bridge = P(count >= m) = the regularised incomplete
- *           gamma function P(m, nbar) (smooth in m).  n_f is the local
+ *           and P_bridge = P(count >= m) (the regularised incomplete
+ *           gamma function P(m, nbar)).  n_f is the local
  *           number concentration of suspended fines (per m3 of fluid) in
- *           the parcel's cell, from the parcels there at the step's start,
- *           each m_parcel / (rho_f pi d_f^3 / 6) fines: a parcel stands
+ *           the parcel's cell, the previous fines_step's time average:
+ *           every parcel adds the time it spent in the cell, times its
+ *           m_parcel / (rho_f pi d_f^3 / 6) fines, over dt and the cell's
+ *           fluid volume (a snapshot at the step's start would put a whole
+ *           step's injection in the inlet cell); it lags one step, so keep
+ *           dt short against the time fines take to cross the bed (exact
+ *           for a steady feed).  A parcel stands
  *           for its fines, so the law reads the fines' concentration, not
  *           parcel coincidences, and the answer converges with the parcel
  *           count.  No fitted knob: the earlier fixed p_bridge is gone.

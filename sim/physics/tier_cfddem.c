@@ -686,7 +686,16 @@ ensure_fines(struct cfdt *m, double c_in)
 	fp.g[2] = -9.81;        /* the slabs horizontal, the pack's width vertical */
 	fp.d_f = m->s.d_f;
 	fp.rho_f = m->s.rho_s;
-	fp.f_adh = m->s.adhesion * m->s.d_f;
+	/* capture from the fines' own mechanics (fines.h), not the continuum
+	 * tier's fitted knobs ([fines] adhesion, bridging_gain): adhesion is
+	 * the Hamaker sphere-plate force, A 1e-20 J (silica across water,
+	 * the order of Israelachvili's 0.8e-20 J for quartz; the value
+	 * colloid filtration work uses), z0 0.4 nm; the same A in the
+	 * collision efficiency; the onset of bridging the scene's (the
+	 * paper's 0.1) */
+	fp.f_adh = 0.0;
+	fp.hamaker = 1e-20;
+	fp.temp = m->ld.temp > 0.0 ? m->ld.temp : 298.15;
 	fp.bridge_ratio = m->s.bridge_ratio;
 	fp.capture = FINES_CAP_PHYSICAL;
 	fp.m_parcel = m->m_parcel;

@@ -309,8 +309,10 @@ test_books_exact(void **state)
 	char err[FR_ERRLEN];
 	const double mp = 1e-13;
 	struct fines_params p = pack_params(0.05 * t_med, mp);
-	p.f_adh = 0;   /* no adhesion: straining, bridging and the outlet */
-	p.collision = 0.01;   /* no adhesion, so only junction straining reads it */
+	/* every law on: straining, bridging, and attachment limited by a fixed
+	 * collision efficiency (adhesion far above the drag) */
+	p.f_adh = 1e-6;
+	p.collision = 0.02;
 	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
 	assert_non_null(f);
 	pack_flow(f, &p, 0.01);
