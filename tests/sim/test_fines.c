@@ -3,8 +3,14 @@
  * speeds, the implicit drag at steps of 100 relaxation times, exact parcel
  * books through a generated pack, the constant-lambda limit against
  * Herzig's exponential profile, parcel convergence with its observed
- * order, bridging from the local throats, attachment and detachment, no
- * work without suspended fines, and determinism for a seed. */
+ * order, attachment and detachment, no work without suspended fines, and
+ * determinism for a seed.  The capture laws: the bridging law against its
+ * Poisson tail (none below d_f/d_t = 0.1), the collision efficiency's
+ * three terms with their scalings, collision-limited attachment through
+ * a generated pack against lambda = 3 (1 - eps) eta / (2 d), and bridging
+ * through the pack: a jump across the onset, not every fine above it, a
+ * rise with the concentration and convergence in the parcel count (the
+ * last three fail with the old fixed p_bridge law). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
