@@ -32,6 +32,7 @@ unit_tests = {
   'sim/tier_dem'   : [fracsim_dep],
   'sim/calib'      : [fracsim_dep],
   'sim/tier_cfddem': [fracsim_dep],
+  'sim/tier_grains': [fracsim_dep],
   'sim/cfd_frac'   : [cfd_dep],
   'sim/cfd_solve'  : [cfd_dep],
   'sim/cfd_pack'   : [cfd_dep],

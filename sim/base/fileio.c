@@ -109,3 +109,45 @@ out:
 	close(fd);
 	return rc;
 }
+
+#define SAY(...) do { if (err != NULL && errlen > 0) snprintf(err, errlen, __VA_ARGS__); } while (0)
+
+int
+fio_write_atomic(const char *path, int (*body)(FILE *fp, void *ctx), void *ctx, char *err,
+		 size_t errlen)
+{
+	char tmp[4096];
+	FILE *fp;
+	int rc, bad;
+
+	if (path == NULL || body == NULL) {
+		SAY("fio_write_atomic: no %s", path == NULL ? "path" : "writer");
+		return FR_EINVAL;
+	}
+	if ((size_t)snprintf(tmp, sizeof(tmp), "%s.tmp%ld", path, (long)getpid())
+	    >= sizeof(tmp)) {
+		SAY("%.200s...: path too long", path);
+		return FR_EIO;
+	}
+	if (!(fp = fopen(tmp, "w"))) {
+		SAY("%s: %s", tmp, strerror(errno));
+		return FR_EIO;
+	}
+	errno = 0;
+	rc = body(fp, ctx);
+	bad = ferror(fp);
+	if (fclose(fp) != 0)
+		bad = 1;
+	if (rc < 0 || bad) {
+		if (rc >= 0)
+			SAY("%s: write failed: %s", tmp, strerror(errno ? errno : EIO));
+		unlink(tmp);
+		return rc < 0 ? rc : FR_EIO;
+	}
+	if (rename(tmp, path) != 0) {
+		SAY("%s: %s", path, strerror(errno));
+		unlink(tmp);
+		return FR_EIO;
+	}
+	return 0;
+}

@@ -13,6 +13,11 @@
  * FR_ENOTFOUND (no such file), FR_EINVAL (not a regular file), FR_EIO
  * (cannot open or read, or larger than max), FR_ENOMEM.
  *
+ * Writing (fio_write_atomic): a file that fracrig writes whole (a snapshot,
+ * a cache entry) is written to a temporary file beside it and renamed over
+ * it once complete, so a reader never sees half of one and a failed write
+ * leaves the old file, or none, in place.
+ *
  * Ownership: the caller closes the fd or FILE, and frees *text. */
 #ifndef FR_FILEIO_H
 #define FR_FILEIO_H
@@ -34,5 +39,15 @@ FILE *fio_fopen_regular(const char *path, const char *what, int *rc, char *err,
  * bytes (a larger file is refused, however it grows while read). */
 int fio_read_text(const char *path, const char *what, size_t max, char **text,
 		  size_t *len, char *err, size_t errlen);
+
+/* Write path whole or not at all: body(fp, ctx) writes the contents to
+ * path.tmpPID (beside path, so the rename stays on one file system); once
+ * body returns 0 and the stream is written and closed without error, the
+ * temporary file is renamed over path; otherwise it is removed and path is
+ * untouched.  body returns 0 or a negative FR_E* code, filling err itself
+ * if it has more to say.  0, body's code, or FR_EIO with "path: reason" in
+ * err (err may be NULL). */
+int fio_write_atomic(const char *path, int (*body)(FILE *fp, void *ctx), void *ctx,
+		     char *err, size_t errlen);
 
 #endif

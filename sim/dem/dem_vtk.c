@@ -1,14 +1,10 @@
 /* dem_vtk.c -- legacy VTK snapshots of the grains and walls (dem_vtk.h). */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
-#include <string.h>
-#include <unistd.h>
 #include "dem_vtk.h"
 #include "dem_report.h"
 #include "err.h"
-
-#define SAY(...) do { if (err != NULL && errlen > 0) snprintf(err, errlen, __VA_ARGS__); } while (0)
+#include "fileio.h"
 
 static int
 drawn(const struct dem *d)
@@ -108,36 +104,27 @@ write_body(FILE *fp, const struct dem *d, const char *title)
 		fprintf(fp, "1\n");
 }
 
+struct body {
+	const struct dem *d;
+	const char *title;
+};
+
+static int
+body(FILE *fp, void *ctx)
+{
+	const struct body *b = ctx;
+
+	write_body(fp, b->d, b->title);
+	return 0;
+}
+
 int
 dem_vtk_write(const struct dem *d, const char *path, const char *title,
 	      char *err, size_t errlen)
 {
-	char tmp[4096];
-	FILE *fp;
-	int bad;
+	struct body b = { d, title };
 
 	if (d == NULL || path == NULL)
 		return FR_EINVAL;
-	if ((size_t)snprintf(tmp, sizeof(tmp), "%s.tmp%ld", path, (long)getpid())
-	    >= sizeof(tmp)) {
-		SAY("%s: path too long", path);
-		return FR_EIO;
-	}
-	if (!(fp = fopen(tmp, "w"))) {
-		SAY("%s: %s", tmp, strerror(errno));
-		return FR_EIO;
-	}
-	write_body(fp, d, title);
-	bad = ferror(fp);
-	if (fclose(fp) != 0 || bad) {
-		SAY("%s: write failed: %s", tmp, strerror(errno ? errno : EIO));
-		unlink(tmp);
-		return FR_EIO;
-	}
-	if (rename(tmp, path) != 0) {
-		SAY("%s: %s", path, strerror(errno));
-		unlink(tmp);
-		return FR_EIO;
-	}
-	return 0;
+	return fio_write_atomic(path, body, &b, err, errlen);
 }

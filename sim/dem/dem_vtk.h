@@ -21,7 +21,8 @@
  * the drawn ones).
  *
  * dem_vtk_write writes to a temporary file beside path and renames it
- * over path, so a failed write leaves no partial file.  0, or FR_EIO
+ * over path (fio_write_atomic, fileio.h), so a failed write leaves no
+ * partial file.  0, or FR_EIO
  * with "path: strerror" in err. */
 #ifndef FR_DEM_VTK_H
 #define FR_DEM_VTK_H

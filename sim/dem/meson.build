@@ -7,7 +7,8 @@ libdem = static_library('dem',
   # what a stage reports, and its VTK snapshots
   'dem_report.c', 'dem_vtk.c',
   include_directories : simbase_inc,
-  dependencies : [m_dep, omp_dep],
+  # simbase: the snapshots' write-then-rename (fileio.h)
+  dependencies : [simbase_dep, m_dep, omp_dep],
   # sqrt without the errno branch, and selects instead of jumps in the
   # contact loop (no FP traps are used); the results are the same IEEE values
   c_args : ['-fno-math-errno', '-fno-trapping-math'],
@@ -15,4 +16,4 @@ libdem = static_library('dem',
 dem_dep = declare_dependency(
   link_with : libdem,
   include_directories : [include_directories('.'), simbase_inc],
-  dependencies : [m_dep, omp_dep])
+  dependencies : [simbase_dep, m_dep, omp_dep])

@@ -9,6 +9,8 @@ libsimphys = static_library('simphys',
   # the physics tiers (tier.h): the registry, then one file per tier
   'tier.c', 'tier_analytic.c', 'tier_continuum.c',
   'calib.c',  # least squares for fracsim calibrate (calib.h)
+  # what the two grain tiers share: the load check, the re-settling rule
+  'tier_grains.c',
   # the dem tier: the mechanics from grains (the dem/ core, on the base alone)
   'tier_dem.c',
   # the cfd-dem tier: the dem/ pack with the cfd/ fluid on a grid over it

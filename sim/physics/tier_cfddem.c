@@ -9,7 +9,7 @@
  * grain tiers and the bench), except that no density scaling is used.
  * The geometric pack comes from the pack cache (dem_cache.h), so a rerun
  * or a sweep does not rebuild it.  Each stage settles it at the stage's
- * effective stress s' = stress - p_out (at least STRESS_FLOOR: the servo
+ * effective stress s' = stress - p_out (at least TG_STRESS_FLOOR: the servo
  * needs a positive target; 0.2 MPa dents nothing).  The state carries
  * over from stage to stage, so unloading keeps every dent.  The step is
  * DT_FRACTION 0.1 of the Rayleigh step, not dem_cell's 0.25: at 0.25 the
@@ -78,7 +78,6 @@
  * moved, the cost), VTK snapshots of the fluid grid (fluid fraction,
  * pressure, permeability, velocity) and of the grains, and a progress bar
  * that appears once a run has taken more than a second. */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -86,6 +85,7 @@
 #include <time.h>
 #include "tier.h"
 #include "err.h"
+#include "fileio.h"
 #include "fluid.h"
 #include "dem.h"
 #include "dem_cell.h"
@@ -93,19 +93,17 @@
 #include "dem_vtk.h"
 #include "cfd.h"
 #include "fines.h"
+#include "tier_grains.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
 
-#define STRESS_FLOOR 0.2e6      /* Pa */
-#define RESETTLE_REL 0.02
-#define RESETTLE_ABS 0.1e6      /* Pa */
 #define FLUID_FORCE_FRAC 0.01   /* of the mean contact force: the pack moves */
 #define GRID_D50 2.5            /* cell side in median diameters, at least */
 #define SEED 20260415
 #define DT_FRACTION 0.1         /* of the Rayleigh step: see the head */
-#define PROFILE_BINS 16         /* slices of the stage report's profiles */
+#define PROFILE_BINS TG_PROFILE_BINS /* slices of the stage report's profiles */
 #define FRONT_BINS 200          /* slices the front is found in (0.5 % of L) */
 #define Q_MIN 1e-9              /* m3/s (0.06 mL/min, pore Re near 0.005): the flow
 				 * solved below it (and at none), in the Darcy limit,
@@ -253,18 +251,6 @@ spec_from_scene(struct dem_cell_spec *c, const struct scene *s, char *err, size_
 	c->seed = SEED;
 	c->dt_fraction = DT_FRACTION;
 	return 0;
-}
-
-static double
-sauter(const struct dem *d)
-{
-	double r2 = 0.0, r3 = 0.0;
-
-	for (size_t i = 0; i < d->n; i++) {
-		r2 += d->r[i] * d->r[i];
-		r3 += d->r[i] * d->r[i] * d->r[i];
-	}
-	return r2 > 0.0 ? 2.0 * r3 / r2 : 0.0;
 }
 
 static int
@@ -866,9 +852,7 @@ fluid_force_ratio(struct cfdt *m, double *g)
 static int
 report(struct cfdt *m)
 {
-	struct dem_report_spec sp = { 0, 1, PROFILE_BINS, m->s.grain_strength };
-
-	return dem_report(m->dc->d, &sp, &m->rep);
+	return tg_report(m->dc->d, m->s.grain_strength, &m->rep);
 }
 
 /* The fluid-force check: when the fluid's force on some grain passes
@@ -906,7 +890,7 @@ fluid_check(struct cfdt *m, double target)
 static int
 settle(struct cfdt *m, double sp)
 {
-	const double target = fmax(sp, STRESS_FLOOR);
+	const double target = tg_target(sp);
 	struct dem *d = m->dc->d;
 	double c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
 	int rc;
@@ -996,10 +980,7 @@ front_of(const struct cfdt *m, const double *kg, int nb)
 static double
 kozeny_carman(const struct cfdt *m)
 {
-	double phi = m->rep.porosity_mean;
-
-	return phi > 0.0 && phi < 1.0 ? phi * phi * phi * m->d32 * m->d32
-					/ (180.0 * (1 - phi) * (1 - phi)) : 0.0;
+	return tg_kozeny_carman(m->rep.porosity_mean, m->d32);
 }
 
 static void
@@ -1078,23 +1059,14 @@ print_report(const struct cfdt *m)
 
 /* The grid as a legacy VTK structured-points file: fluid fraction,
  * pressure, Darcy permeability and superficial velocity per cell.  Written
- * to a temporary file and renamed, so a failed write leaves none. */
+ * whole or not at all (fio_write_atomic). */
 static int
-grid_vtk(struct cfdt *m, const char *path)
+grid_body(FILE *fp, void *ctx)
 {
+	const struct cfdt *m = ctx;
 	const size_t nc = cfd_ncells(m->f);
 	const double *a = cfd_alpha(m->f), *p = cfd_pressure(m->f), *k = cfd_perm(m->f);
-	char tmp[1300];
-	FILE *fp;
-	int ok;
 
-	if (cfd_velocity(m->f, m->pbuf) < 0)
-		memset(m->pbuf, 0, 3 * nc * sizeof(double));
-	snprintf(tmp, sizeof(tmp), "%s.tmp", path);
-	if (!(fp = fopen(tmp, "w"))) {
-		snprintf(m->err, sizeof(m->err), "%.400s: %s", tmp, strerror(errno));
-		return FR_EIO;
-	}
 	fprintf(fp, "# vtk DataFile Version 3.0\nfracsim cfd-dem tier, stage %d at %.4g MPa\n"
 		"ASCII\nDATASET STRUCTURED_POINTS\nDIMENSIONS %d %d %d\nORIGIN 0 0 %.17g\n"
 		"SPACING %.17g %.17g %.17g\nCELL_DATA %zu\n", m->stage, m->sigma / 1e6,
@@ -1113,34 +1085,28 @@ grid_vtk(struct cfdt *m, const char *path)
 	for (size_t c = 0; c < nc; c++)
 		fprintf(fp, "%.17g %.17g %.17g\n", m->pbuf[3 * c], m->pbuf[3 * c + 1],
 			m->pbuf[3 * c + 2]);
-	ok = !ferror(fp);
-	ok = fclose(fp) == 0 && ok;
-	if (!ok || rename(tmp, path) != 0) {
-		snprintf(m->err, sizeof(m->err), "%.400s: %s", path, strerror(errno));
-		remove(tmp);
-		return FR_EIO;
-	}
 	return 0;
+}
+
+static int
+grid_vtk(struct cfdt *m, const char *path)
+{
+	if (cfd_velocity(m->f, m->pbuf) < 0)
+		memset(m->pbuf, 0, 3 * cfd_ncells(m->f) * sizeof(double));
+	return fio_write_atomic(path, grid_body, m, m->err, sizeof(m->err));
 }
 
 /* The parcels as legacy VTK points: state (1 suspended, 2 retained) and
  * the capture mechanism (fines.h). */
 static int
-parcels_vtk(struct cfdt *m, const char *path)
+parcels_body(FILE *fp, void *ctx)
 {
+	const struct cfdt *m = ctx;
 	size_t np, k = 0;
 	const struct fines_parcel *pp = fines_parcels(m->fp, &np);
-	char tmp[1300];
-	FILE *fp;
-	int ok;
 
 	for (size_t i = 0; i < np; i++)
 		k += pp[i].state != FINES_FREE;
-	snprintf(tmp, sizeof(tmp), "%s.tmp", path);
-	if (!(fp = fopen(tmp, "w"))) {
-		snprintf(m->err, sizeof(m->err), "%.400s: %s", tmp, strerror(errno));
-		return FR_EIO;
-	}
 	fprintf(fp, "# vtk DataFile Version 3.0\nfracsim cfd-dem tier, fines parcels, stage %d\n"
 		"ASCII\nDATASET POLYDATA\nPOINTS %zu double\n", m->stage, k);
 	for (size_t i = 0; i < np; i++)
@@ -1157,14 +1123,13 @@ parcels_vtk(struct cfdt *m, const char *path)
 	for (size_t i = 0; i < np; i++)
 		if (pp[i].state != FINES_FREE)
 			fprintf(fp, "%d\n", pp[i].mech);
-	ok = !ferror(fp);
-	ok = fclose(fp) == 0 && ok;
-	if (!ok || rename(tmp, path) != 0) {
-		snprintf(m->err, sizeof(m->err), "%.400s: %s", path, strerror(errno));
-		remove(tmp);
-		return FR_EIO;
-	}
 	return 0;
+}
+
+static int
+parcels_vtk(struct cfdt *m, const char *path)
+{
+	return fio_write_atomic(path, parcels_body, m, m->err, sizeof(m->err));
 }
 
 static void
@@ -1223,7 +1188,7 @@ c_create(void **model, const struct scene *s, char *err, size_t errlen)
 	if (m->tiles < 1)
 		m->tiles = 1;
 	m->Ls = m->tiles * m->side;
-	m->d32 = sauter(m->dc->d);
+	m->d32 = tg_sauter(m->dc->d);
 	if (!(m->prof = calloc((size_t)s->cells, sizeof(double)))) {
 		c_free(m);
 		return FR_ENOMEM;
@@ -1246,10 +1211,9 @@ c_begin(void *model, const struct sim_stage *stage)
 	m->mu = stage->mu;
 	m->stage++;
 	{
-		double sp = fmax(0.0, st->stress - st->p_out);
+		double sp = tg_effective(st->stress, st->p_out);
 
-		if (m->sigma < 0.0 || fabs(sp - m->sigma) > fmax(RESETTLE_REL * m->sigma,
-								  RESETTLE_ABS))
+		if (tg_moved(m->sigma, sp))
 			rc = settle(m, sp);
 		else {
 			/* the same stress: the pack stays; the flow of this stage */
@@ -1273,7 +1237,7 @@ c_begin(void *model, const struct sim_stage *stage)
 	} else if (suspended(m) > 0 && (rc = fines_run(m, 0.0, st->hold)) < 0)
 		return rc;
 	/* the deposits raised dp: the fluid's force on the grains again */
-	if ((rc = fluid_check(m, fmax(m->sigma, STRESS_FLOOR))) < 0)
+	if ((rc = fluid_check(m, tg_target(m->sigma))) < 0)
 		return rc;
 	progress(m, 1.0, "stage done");
 	print_report(m);
@@ -1289,13 +1253,12 @@ c_step(void *model, const struct cell_load *ld, double dt)
 	double sp;
 	int rc;
 
-	if (!(dt > 0) || !isfinite(ld->stress) || !isfinite(ld->flow) || ld->flow < 0
-	    || !isfinite(ld->p_out) || !(ld->temp > 0))
+	if (tg_load_check(ld, dt) < 0)
 		return FR_EINVAL;
 	m->ld = *ld;
 	m->mu = 0.0;
-	sp = fmax(0.0, ld->stress - ld->p_out);
-	if (m->sigma < 0.0 || fabs(sp - m->sigma) > fmax(RESETTLE_REL * m->sigma, RESETTLE_ABS))
+	sp = tg_effective(ld->stress, ld->p_out);
+	if (tg_moved(m->sigma, sp))
 		rc = settle(m, sp);
 	else
 		rc = solve(m);  /* nothing when the last solution stands */
@@ -1304,7 +1267,7 @@ c_step(void *model, const struct cell_load *ld, double dt)
 	/* fines only when some arrive or some are in the pack */
 	if ((rc = fines_run(m, ld->c_in > 0.0 && isfinite(ld->c_in) ? ld->c_in : 0.0, dt)) < 0)
 		return rc;
-	return m->fouled_solves > 0 ? fluid_check(m, fmax(m->sigma, STRESS_FLOOR)) : 0;
+	return m->fouled_solves > 0 ? fluid_check(m, tg_target(m->sigma)) : 0;
 }
 
 static bool

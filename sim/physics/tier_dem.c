@@ -12,7 +12,7 @@
  *         20000 grains (the paper's 20/40 cell holds about 85000).
  * The pack is made geometrically, cached by its parameters and seed
  * (dem_cache.h: V2's two moduli share one pack per mesh), relaxed, and
- * closed frictionless at STRESS_FLOOR between the still-elastic slabs
+ * closed frictionless at TG_STRESS_FLOOR between the still-elastic slabs
  * (dem_cell.h: with friction the loose pack would jam wider than the
  * scene's porosity; a lab pack is tamped when loaded).  Not at a higher
  * stress, though the platen would be faster there: once the slabs turn
@@ -44,9 +44,10 @@
  * fixed inertial number a heavier grain allows a longer step but needs a
  * slower platen by the same factor, so it would not shorten a stage; the
  * report states it.  The state carries over between stages, so unloading
- * keeps every dent.  A stage of s' below STRESS_FLOOR (0.2 MPa) settles at
- * it: the servo needs a positive target, and 0.2 MPa dents nothing (its
- * contact pressures are far below the hardness).  Before the first stage
+ * keeps every dent.  A stage of s' below TG_STRESS_FLOOR (0.2 MPa,
+ * tier_grains.h) settles at it: the servo needs a positive target, and
+ * 0.2 MPa dents nothing (its contact pressures are far below the
+ * hardness).  Before the first stage
  * the DEM pack is as made (looser than the scene's porosity, in a gap
  * wider than pack_width, dem_cell.h), which is how it is made, not a
  * state of the cell: observe then reports the pack as loaded, the width
@@ -64,7 +65,7 @@
  *
  * The rig drives the tier by step alone: a step re-settles the pack when
  * the effective stress has moved by more than 2 % (or 0.1 MPa) since the
- * last settling, else it only updates the flow and temperature.  The DEM
+ * last settling (tg_moved, tier_grains.h), else it only updates the flow and temperature.  The DEM
  * has no time-dependent creep: a hold changes nothing after settling. */
 #include <math.h>
 #include <stdio.h>
@@ -77,12 +78,9 @@
 #include "dem_cell.h"
 #include "dem_report.h"
 #include "dem_vtk.h"
+#include "tier_grains.h"
 
 #define DENSITY_SCALE 1.0       /* none (above) */
-#define STRESS_FLOOR 0.2e6      /* Pa */
-#define RESETTLE_REL 0.02
-#define RESETTLE_ABS 0.1e6      /* Pa */
-#define PROFILE_BINS 16
 #define SEED 1                  /* the pack's; dem_cell_paper's too (shared cache) */
 #define THREADS 1               /* same bits on any machine */
 
@@ -137,7 +135,7 @@ sim_tier_dem_spec(const struct scene *s, struct dem_cell_spec *c, char *why, siz
 		    : s->grains_domain == SCENE_DOMAIN_RVE ? DEM_DOMAIN_RVE : DEM_DOMAIN_CELL;
 	c->seed = SEED;
 	c->threads = THREADS;
-	c->close_stress = STRESS_FLOOR;
+	c->close_stress = TG_STRESS_FLOOR;
 	if (dem_cell_domain(domain, s->grains_rve, c, &dom, inner, sizeof(inner)) < 0) {
 		snprintf(err, errlen, "dem tier: %s%s[grains] rve = %.6g (domain %s): %s",
 			 s->path, s->path[0] ? ": " : "", s->grains_rve,
@@ -148,18 +146,6 @@ sim_tier_dem_spec(const struct scene *s, struct dem_cell_spec *c, char *why, siz
 		snprintf(why, whylen, "domain %s: %s", dom.kind == DEM_DOMAIN_RVE ? "rve" : "cell",
 			 dom.why);
 	return 0;
-}
-
-static double
-sauter(const struct dem *d)
-{
-	double r2 = 0.0, r3 = 0.0;
-
-	for (size_t i = 0; i < d->n; i++) {
-		r2 += d->r[i] * d->r[i];
-		r3 += d->r[i] * d->r[i] * d->r[i];
-	}
-	return r2 > 0.0 ? 2.0 * r3 / r2 : 0.0;
 }
 
 static double
@@ -174,9 +160,7 @@ viscosity(const struct demt *m)
 static int
 report(struct demt *m)
 {
-	struct dem_report_spec sp = { 0, 1, PROFILE_BINS, m->s.grain_strength };
-
-	return dem_report(m->c->d, &sp, &m->rep);
+	return tg_report(m->c->d, m->s.grain_strength, &m->rep);
 }
 
 static void
@@ -195,7 +179,7 @@ print_report(const struct demt *m)
 			"at %.2g MPa in %ld; dt %.4g s; density scale %.4g (%s)\n", c->dom.kind == DEM_DOMAIN_RVE ? "rve" : "cell",
 			c->dom.why, c->d->n, c->cache_hit ? "loaded from the cache" : "made",
 			c->pack_seconds, c->pack_sweeps, c->pack_overlap, c->relax_steps,
-			STRESS_FLOOR / 1e6, c->close_steps, c->d->dt, DENSITY_SCALE, DENSITY_SCALE == 1.0 ? "none"
+			TG_STRESS_FLOOR / 1e6, c->close_steps, c->d->dt, DENSITY_SCALE, DENSITY_SCALE == 1.0 ? "none"
 			: "grain density times this, settling only");
 	fprintf(fp, "dem stage %d: s' %.4g MPa, %zu grains, %ld steps in %.2f s, "
 		"width %.4f mm, porosity %.4f\n", m->stage, m->sigma / 1e6, r->n_grains,
@@ -242,7 +226,7 @@ snapshot(struct demt *m)
 static int
 settle(struct demt *m, double sp)
 {
-	int rc = dem_cell_stage(m->c, fmax(sp, STRESS_FLOOR), &m->res, m->err, sizeof(m->err));
+	int rc = dem_cell_stage(m->c, tg_target(sp), &m->res, m->err, sizeof(m->err));
 
 	if (rc < 0) {
 		if (g_report != NULL)
@@ -281,7 +265,7 @@ d_create(void **model, const struct scene *s, char *err, size_t errlen)
 		free(m);
 		return rc;
 	}
-	m->d_sauter = sauter(m->c->d);
+	m->d_sauter = tg_sauter(m->c->d);
 	*model = m;
 	return 0;
 }
@@ -296,7 +280,7 @@ d_begin(void *model, const struct sim_stage *stage)
 	m->ld = (struct cell_load){ st->stress, st->p_out, st->flow, st->temp, 0 };
 	m->mu = stage->mu;
 	m->stage++;
-	if ((rc = settle(m, fmax(0.0, st->stress - st->p_out))) < 0)
+	if ((rc = settle(m, tg_effective(st->stress, st->p_out))) < 0)
 		return rc;
 	print_report(m);
 	snapshot(m);
@@ -309,13 +293,12 @@ d_step(void *model, const struct cell_load *ld, double dt)
 	struct demt *m = model;
 	double sp;
 
-	if (!(dt > 0) || !isfinite(ld->stress) || !isfinite(ld->flow) || ld->flow < 0
-	    || !isfinite(ld->p_out) || !(ld->temp > 0))
+	if (tg_load_check(ld, dt) < 0)
 		return FR_EINVAL;
 	m->ld = *ld;
 	m->mu = 0.0;
-	sp = fmax(0.0, ld->stress - ld->p_out);
-	if (m->sigma < 0.0 || fabs(sp - m->sigma) > fmax(RESETTLE_REL * m->sigma, RESETTLE_ABS))
+	sp = tg_effective(ld->stress, ld->p_out);
+	if (tg_moved(m->sigma, sp))
 		return settle(m, sp);
 	return 0;
 }
@@ -349,7 +332,7 @@ d_observe(const void *model, struct cell_obs *o)
 	o->eff_stress = fmax(0.0, m->sigma);
 	o->max_stress = m->max_sigma;
 	o->viscosity = mu;
-	k = phi > 0.0 && phi < 1.0 ? phi * phi * phi * d * d / (180.0 * (1 - phi) * (1 - phi)) : 0.0;
+	k = tg_kozeny_carman(phi, d);
 	o->k_clean = o->k_eff = k;
 	if (m->ld.flow > 0.0 && k > 0.0) {
 		o->conductivity = k * o->width;
