@@ -46,6 +46,8 @@ struct run_opts {
 	const struct sim_tier_ops *tier;        /* NULL: the scene's */
 	bool json, explain, csv, profile, progress;
 	const char *vtk;                        /* --vtk DIR: a grain tier's snapshots */
+	const char *noskip[PM_COUNT];           /* --no-skip RULE, repeatable */
+	int n_noskip;
 };
 
 /* --fidelity NAME: a registered tier ("auto": the default one). */
@@ -136,13 +138,19 @@ print_json(const struct scene *s, const struct plan_stage *r,
 		       "\"sigma_mean_kg_m3\": %.10g, \"sigma_max_kg_m3\": %.10g, "
 		       "\"x_sigma_max_m\": %.10g, \"m_in_kg\": %.10g, \"m_retained_kg\": %.10g, "
 		       "\"m_deposit_kg\": %.10g, \"m_out_kg\": %.10g, \"m_eroded_kg\": %.10g, "
-		       "\"m_suspended_kg\": %.10g}",
+		       "\"m_suspended_kg\": %.10g, \"work\": {\"steps\": %.10g, "
+		       "\"dem_steps\": %.10g, \"grain_steps\": %.10g, \"flow_solves\": %.10g, "
+		       "\"cg_iters\": %.10g, \"parcel_steps\": %.10g, \"parcel_moves\": %.10g, "
+		       "\"marched\": %.10g}}",
 		       i ? "," : "", i + 1, st->stress / 1e6, st->flow * 6e7,
 		       o->viscosity * 1e3, o->conductivity / UM2CM, o->k_eff / DARCY,
 		       o->k_clean / DARCY, o->width * 1e3, o->embed * 1e6, o->embed * 1e6,
 		       o->front, o->front / s->length, o->dp / 1e3, r[i].loss,
 		       r[i].sigma_mean, r[i].sigma_max, r[i].x_sigma_max, o->m_in,
-		       o->m_ret, o->m_deposit, o->m_out, o->m_eroded, o->m_susp);
+		       o->m_ret, o->m_deposit, o->m_out, o->m_eroded, o->m_susp, r[i].steps,
+		       r[i].work.dem_steps, r[i].work.grain_steps, r[i].work.flow_solves,
+		       r[i].work.cg_iters, r[i].work.parcel_steps, r[i].work.parcel_moves,
+		       r[i].work.marched);
 	}
 	printf("\n], \"profile\": {\"stage\": %d, \"x_m\": [", s->sched.n);
 	for (int i = 0; i < s->cells; i++)
@@ -178,7 +186,16 @@ options(int argc, char **argv, struct run_opts *o, char **pos, int maxpos)
 			o->progress = true;
 		else if (strcmp(argv[i], "--vtk") == 0 && i + 1 < argc)
 			o->vtk = argv[++i];
-		else if (np < maxpos)
+		else if (strcmp(argv[i], "--no-skip") == 0 && i + 1 < argc) {
+			/* a rule named twice is forced once; more names than rules
+			 * cannot all be rules */
+			if (o->n_noskip == PM_COUNT) {
+				fprintf(stderr, "fracsim: --no-skip %s: more than %d rules named\n",
+					argv[i + 1], PM_COUNT);
+				return FR_EINVAL;
+			}
+			o->noskip[o->n_noskip++] = argv[++i];
+		} else if (np < maxpos)
 			pos[np++] = argv[i];
 		else {
 			fprintf(stderr, "fracsim: unexpected argument '%s'\n", argv[i]);
@@ -193,7 +210,8 @@ options(int argc, char **argv, struct run_opts *o, char **pos, int maxpos)
  * another). */
 static int
 run_scene_to(FILE *ef, const struct scene *s, const struct sim_tier_ops *tier,
-	     struct plan *p, struct plan_stage *r, double *profile)
+	     struct plan *p, struct plan_stage *r, double *profile,
+	     const char *const *noskip, int n_noskip)
 {
 	char err[FR_ERRLEN] = "";
 	const char *missing;
@@ -208,6 +226,11 @@ run_scene_to(FILE *ef, const struct scene *s, const struct sim_tier_ops *tier,
 			missing, tier->name);
 	}
 	plan_make(p, s);
+	for (int i = 0; i < n_noskip; i++)
+		if ((rc = plan_no_skip(p, noskip[i], tier, err, sizeof(err))) < 0) {
+			fprintf(ef, "fracsim: --no-skip: %s\n", err);
+			return rc;
+		}
 	rc = plan_run(s, p, tier, r, profile, err, sizeof(err));
 	if (rc < 0)
 		fprintf(ef, "fracsim: %s\n", err);
@@ -219,7 +242,7 @@ static int
 run_scene(const struct scene *s, const struct sim_tier_ops *tier,
 	  struct plan *p, struct plan_stage *r, double *profile)
 {
-	return run_scene_to(stderr, s, tier, p, r, profile);
+	return run_scene_to(stderr, s, tier, p, r, profile, NULL, 0);
 }
 
 /* --vtk DIR must be a directory we can write into. */
@@ -262,6 +285,14 @@ cmd_run(int argc, char **argv)
 	}
 	if (o.vtk != NULL && vtk_dir_ok(o.vtk) < 0)
 		return 1;
+	/* every --no-skip a rule of this run's tier, before anything runs */
+	for (int i = 0; i < o.n_noskip; i++) {
+		memset(&p, 0, sizeof(p));
+		if (plan_no_skip(&p, o.noskip[i], o.tier, err, sizeof(err)) < 0) {
+			fprintf(stderr, "fracsim: --no-skip: %s\n", err);
+			return 2;
+		}
+	}
 	/* the grain tiers' per-stage reports (stderr under --json) and
 	 * snapshots; cfd-dem's progress bar on stderr: from the start with
 	 * --progress, or on a terminal once the run has taken a second (so a
@@ -271,12 +302,24 @@ cmd_run(int argc, char **argv)
 				o.progress || isatty(STDERR_FILENO) ? stderr : NULL,
 				o.progress ? 0.0 : 1.0);
 	prof = calloc((size_t)s.cells, sizeof(double));
-	if (prof == NULL || run_scene(&s, o.tier, &p, r, prof) < 0) {
+	if (prof == NULL || run_scene_to(stderr, &s, o.tier, &p, r, prof, o.noskip,
+					 o.n_noskip) < 0) {
 		free(prof);
 		return 1;
 	}
-	if (o.explain)
-		plan_print(&p, o.tier, o.json ? stderr : stdout);
+	if (o.explain) {
+		FILE *ef = o.json ? stderr : stdout;
+
+		plan_print(&p, o.tier, ef);
+		/* the work each stage took, counted, so a skip's saving shows */
+		fprintf(ef, "work (stage: planner steps, DEM steps, grain-steps, flow solves, CG "
+			"iterations, parcel sub-steps, parcel moves, marched steps):\n");
+		for (int i = 0; i < s.sched.n; i++)
+			fprintf(ef, "  %d: %.0f %.0f %.4g %.0f %.0f %.0f %.0f %.0f\n", i + 1, r[i].steps,
+				r[i].work.dem_steps, r[i].work.grain_steps, r[i].work.flow_solves,
+				r[i].work.cg_iters, r[i].work.parcel_steps, r[i].work.parcel_moves,
+				r[i].work.marched);
+	}
 	if (o.json)
 		print_json(&s, r, o.tier, prof);
 	else
@@ -392,7 +435,7 @@ sweep_case(void *ctx, size_t i, FILE *out, FILE *ef)
 			return FR_EINVAL;
 		}
 	}
-	if (run_scene_to(ef, &s, w->o->tier, &p, r, w->prof) < 0) {
+	if (run_scene_to(ef, &s, w->o->tier, &p, r, w->prof, NULL, 0) < 0) {
 		fprintf(ef, "fracsim: sweep ");
 		sweep_name(ef, w, ix);
 		fprintf(ef, ": the run failed (above)\n");
@@ -2367,7 +2410,7 @@ cmd_stress(int argc, char **argv)
 static int cmd_help(int argc, char **argv);
 
 static const struct verb verbs[] = {
-	{ "run", "SCENE [--fidelity TIER] [--json] [--explain] [--profile] [--vtk DIR] [--progress]",
+	{ "run", "SCENE [--fidelity TIER] [--json] [--explain] [--no-skip RULE]... [--profile] [--vtk DIR] [--progress]",
 	  "run a scene's schedule: per stage conductivity, width, embedment, fines", cmd_run },
 	{ "validate", "[--fidelity TIER] [--scenes DIR]",
 	  "check the calibration against the paper's figures", cmd_validate },

@@ -8,12 +8,23 @@
 #include "fluid.h"
 #include "err.h"
 #include "dem_cell.h"
+#include "cfd.h"
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
 #define RE_TURB 2000.0          /* channel Reynolds number (eq. 7, L of eq. 8) */
 #define MARCH_STEP 1.0          /* s, the continuum's outer step while fines move */
 #define SETTLED 10.0            /* holds of this many embedment times settle it (e^-10) */
 #define LAG_STEP 1e-3           /* s, the short steps that close a stage */
 #define BRIDGE_OFF 1e-3         /* B - 1 below this: bridging changes lambda by < 0.1 % */
+#define FORCE_PEAK 4.0          /* the largest grain-slab force over the mean one (the
+				 * dem tier's reports: the largest contact force is 3 to
+				 * 4 times the mean) */
+#define PERM_TOL 0.01           /* the fluid grid's default resolve_tol (cfd.h), which
+				 * the cfd-dem tier keeps */
+#define ELASTIC_MARGIN 0.5      /* elastic slabs when the largest contact pressure is
+				 * below this share of the hardness */
 
 static void
 note(struct plan_note *w, const char *fmt, double a, double b)
@@ -171,16 +182,213 @@ need_march(const struct scene *s, struct plan_note *w)
 	return false;
 }
 
+/* The largest effective stress of the schedule, Pa. */
+static double
+sigma_max(const struct scene *s)
+{
+	double m = 0;
+
+	for (int i = 0; i < s->sched.n; i++)
+		m = fmax(m, s->sched.st[i].stress - s->sched.st[i].p_out);
+	return m;
+}
+
+/* No grain's contact with a slab can reach the slab's hardness: the slabs
+ * stay elastic, and plastic walls would do nothing but cost.  The contact
+ * pressure is Hertz's mean, F / (pi a^2) with a = (3 F R / (4 E*))^(1/3),
+ * for a grain of radius d50 / 2 bearing FORCE_PEAK times the mean force
+ * s' d50^2 (one grain per d50^2 of the slab face) at the schedule's largest
+ * s'; E* from both moduli.  When the rock is far stiffer than the
+ * proppant, E* is the grain's: the grain gives, and the pressure stays
+ * below a hard rock's hardness. */
+static bool
+need_plastic(const struct scene *s, struct plan_note *w)
+{
+	double h = s->hardness * s->ucs, nu2 = 1 - DEM_NU * DEM_NU;
+	double es = 1.0 / (nu2 / s->modulus + nu2 / s->rock_modulus);
+	double f = FORCE_PEAK * sigma_max(s) * s->d50 * s->d50, r = 0.5 * s->d50;
+	double a = cbrt(3 * f * r / (4 * es)), pc = f > 0 ? f / (M_PI * a * a) : 0;
+
+	if (!(h > 0)) {
+		note(w, "no slab hardness: elastic slabs", 0, 0);
+		return false;
+	}
+	if (pc < ELASTIC_MARGIN * h) {
+		snprintf(w->why, sizeof(w->why), "rock %.3g times stiffer than the proppant: "
+			 "contact pressure up to %.3g MPa, below half the slab hardness %.4g "
+			 "MPa: elastic slabs, no plastic walls", s->rock_modulus / s->modulus,
+			 pc / 1e6, h / 1e6);
+		return false;
+	}
+	note(w, "contact pressure up to %.3g MPa against the slab hardness %.4g MPa: "
+	     "plastic walls", pc / 1e6, h / 1e6);
+	return true;
+}
+
+static bool
+fines_injected(const struct scene *s)
+{
+	for (int i = 0; i < s->sched.n; i++)
+		if (s->sched.st[i].fines > 0 && s->sched.st[i].injection > 0
+		    && s->sched.st[i].flow > 0)
+			return true;
+	return false;
+}
+
+static bool
+need_resolve(const struct scene *s, struct plan_note *w)
+{
+	if (!fines_injected(s)) {
+		note(w, "no fines: the permeability changes only with a settling, and the "
+		     "flow is solved once per settling", 0, 0);
+		return false;
+	}
+	note(w, "deposits lower the permeability: the flow is re-solved only when a "
+	     "cell's permeability moves by more than %.3g %%", 100 * PERM_TOL, 0);
+	return false;
+}
+
+/* Time with nothing suspended: a stage with no injection, or its hold
+ * after the injection (once the fines have passed). */
+static bool
+need_idle(const struct scene *s, struct plan_note *w)
+{
+	double idle = 0, total = 0;
+
+	for (int i = 0; i < s->sched.n; i++) {
+		const struct scene_stage *st = &s->sched.st[i];
+		double inj = st->fines > 0 && st->flow > 0 ? fmin(st->injection, st->hold) : 0;
+
+		total += st->hold;
+		idle += st->hold - inj;
+	}
+	if (!(idle > 0)) {
+		note(w, "fines arrive throughout every hold: parcel work at every step", 0, 0);
+		return true;
+	}
+	note(w, "up to %.4g s of %.4g s with no fines arriving: no parcel work once none "
+	     "are suspended", idle, total);
+	return false;
+}
+
+/* The pore Reynolds number rho d50 U / mu at the cell's superficial
+ * velocity U = Q / (W w) (the tier's own planner, cfd_plan, decides from
+ * the settled pack; this is the scene's estimate). */
+static bool
+need_darcy(const struct scene *s, struct plan_note *w)
+{
+	double re = 0;
+
+	for (int i = 0; i < s->sched.n; i++) {
+		const struct scene_stage *st = &s->sched.st[i];
+		double mu = st->visc_mode == 2 ? st->viscosity
+			: (st->visc_mode == 1 || s->visc_auto)
+			? fluid_brine_viscosity(st->temp, s->salinity) : s->viscosity;
+
+		re = fmax(re, s->rho_f * s->d50 * st->flow / (s->width * s->pack_width) / mu);
+	}
+	if (re < CFD_RE_DARCY) {
+		note(w, "pore Re <= %.3g < %.3g: the steady Darcy-Brinkman solve, no "
+		     "inertial term", re, CFD_RE_DARCY);
+		return false;
+	}
+	note(w, "pore Re up to %.3g >= %.3g: the Forchheimer term, by Picard iteration",
+	     re, CFD_RE_DARCY);
+	return true;
+}
+
+static bool
+need_rve(const struct scene *s, struct plan_note *w)
+{
+	struct dem_cell_spec spec;
+	struct dem_domain d, whole;
+	char err[FR_ERRLEN], why[8];
+
+	if (s->grains_domain == SCENE_DOMAIN_CELL) {
+		note(w, "the scene asks for the whole cell ([grains] domain = cell)", 0, 0);
+		return true;
+	}
+	if (sim_tier_dem_spec(s, &spec, why, sizeof(why), err, sizeof(err)) < 0
+	    || dem_cell_domain(s->grains_domain == SCENE_DOMAIN_RVE ? "rve" : NULL,
+			       s->grains_rve, &spec, &d, err, sizeof(err)) < 0
+	    || dem_cell_domain("cell", s->grains_rve, &spec, &whole, err, sizeof(err)) < 0) {
+		snprintf(w->why, sizeof(w->why), "domain refused: %.170s", err);
+		return true;
+	}
+	if (d.kind != DEM_DOMAIN_RVE) {
+		note(w, "the whole cell is small (%.0f grains): no RVE", whole.grains, 0);
+		return true;
+	}
+	snprintf(w->why, sizeof(w->why), "a representative volume of %.0f grains tiled %.4g "
+		 "times over the cell (the whole cell: %.0f grains)", d.grains, d.tiles,
+		 whole.grains);
+	return false;
+}
+
 const struct plan_module_ops plan_modules[PM_COUNT] = {
-	[PM_TRANSPORT] = { "fines.transport", PH_SOURCE | PH_TRANSPORT, 1e-12, need_transport },
-	[PM_EROSION] = { "fines.erosion", PH_SOURCE, 1e-12, need_erosion },
-	[PM_BRIDGING] = { "fines.bridging", PH_TRANSPORT, 2e-3, need_bridging },
-	[PM_EMBEDMENT] = { "mech.embedment", PH_MECH, 1e-12, need_embedment },
-	[PM_HISTORY] = { "mech.history", PH_MECH, 1e-2, need_history },
-	[PM_HEAT] = { "fluid.heat", PH_FLOW, 1e-12, need_heat },
-	[PM_KEPS] = { "flow.k-eps", PH_FLOW, 0, need_keps },
-	[PM_MARCH] = { "run.march", PH_END_OF_STEP, 1e-9, need_march },
+	[PM_TRANSPORT] = { "fines.transport", PH_SOURCE | PH_TRANSPORT, 1e-12, need_transport,
+			   PW_MODEL, 0 },
+	[PM_EROSION] = { "fines.erosion", PH_SOURCE, 1e-12, need_erosion, PW_MODEL, 0 },
+	[PM_BRIDGING] = { "fines.bridging", PH_TRANSPORT, 2e-3, need_bridging, PW_MODEL, 0 },
+	[PM_EMBEDMENT] = { "mech.embedment", PH_MECH, 1e-12, need_embedment, PW_MODEL, 0 },
+	[PM_HISTORY] = { "mech.history", PH_MECH, 1e-2, need_history, PW_MODEL,
+			 SIM_RULE_FREEZE },
+	[PM_HEAT] = { "fluid.heat", PH_FLOW, 1e-12, need_heat, PW_MODEL, 0 },
+	[PM_KEPS] = { "flow.k-eps", PH_FLOW, 0, need_keps, PW_EVERY, 0 },
+	[PM_MARCH] = { "run.march", PH_END_OF_STEP, 1e-9, need_march, PW_MODEL,
+		       SIM_RULE_STEADY },
+	[PM_PLASTIC] = { "grains.plastic", PH_MECH, 1e-3, need_plastic, 0, SIM_RULE_ELASTIC },
+	[PM_RESOLVE] = { "flow.resolve", PH_FLOW, 2e-2, need_resolve, 0, SIM_RULE_RESOLVE },
+	[PM_IDLE] = { "fines.idle", PH_TRANSPORT, 1e-12, need_idle, 0, SIM_RULE_IDLE },
+	[PM_DARCY] = { "flow.darcy", PH_FLOW, 1e-2, need_darcy, 0, SIM_RULE_DARCY },
+	[PM_RVE] = { "grains.rve", PH_MECH, 5e-2, need_rve, 0, SIM_RULE_RVE },
 };
+
+bool
+plan_applies(int m, const struct sim_tier_ops *tier)
+{
+	const struct plan_module_ops *r = &plan_modules[m];
+
+	return (r->where & PW_EVERY) || ((r->where & PW_MODEL) && tier->rules == 0)
+	       || (r->rule & tier->rules);
+}
+
+/* "a, b, c": the rows that apply to tier (NULL: all rows). */
+static void
+row_names(const struct sim_tier_ops *tier, char *buf, size_t n)
+{
+	size_t len = 0;
+
+	buf[0] = '\0';
+	for (int i = 0; i < PM_COUNT; i++)
+		if (tier == NULL || plan_applies(i, tier)) {
+			snprintf(buf + len, n - len, "%s%s", len ? ", " : "", plan_modules[i].name);
+			len = strlen(buf);
+		}
+}
+
+int
+plan_no_skip(struct plan *p, const char *name, const struct sim_tier_ops *tier, char *err,
+	     size_t errlen)
+{
+	char names[600];
+
+	for (int i = 0; i < PM_COUNT; i++) {
+		if (strcmp(plan_modules[i].name, name) != 0)
+			continue;
+		if (!plan_applies(i, tier)) {
+			row_names(tier, names, sizeof(names));
+			snprintf(err, errlen, "rule '%s' is not the %s tier's (its rules: %s)",
+				 name, tier->name, names);
+			return FR_EINVAL;
+		}
+		p->force[i] = true;
+		return 0;
+	}
+	row_names(NULL, names, sizeof(names));
+	snprintf(err, errlen, "no rule '%s' (rules: %s)", name, names);
+	return FR_ENOTFOUND;
+}
 
 void
 plan_make(struct plan *p, const struct scene *s)
@@ -214,18 +422,36 @@ phase_names(unsigned ph, char *buf, size_t n)
 		}
 }
 
+/* "dem, cfd-dem": the registered tiers row m applies to. */
+static void
+tier_names(int m, char *buf, size_t n)
+{
+	size_t len = 0;
+
+	buf[0] = '\0';
+	for (size_t k = 0; k < sim_tier_count(); k++)
+		if (plan_applies(m, sim_tier_at(k))) {
+			snprintf(buf + len, n - len, "%s%s", len ? ", " : "", sim_tier_at(k)->name);
+			len = strlen(buf);
+		}
+}
+
 void
 plan_print(const struct plan *p, const struct sim_tier_ops *tier, FILE *f)
 {
-	char ph[64];
+	char ph[64], tiers[128];
 
 	fprintf(f, "plan (%s tier):\n", tier->name);
 	for (int i = 0; i < PM_COUNT; i++) {
+		if (!plan_applies(i, tier))
+			continue;
 		phase_names(plan_modules[i].phases, ph, sizeof(ph));
-		fprintf(f, "  %-16s %-5s %-16s %s%s\n", plan_modules[i].name,
-			p->need[i] || p->force[i] ? "run" : "skip", ph, p->note[i].why,
+		tier_names(i, tiers, sizeof(tiers));
+		fprintf(f, "  %-16s %-5s %-16s tol %-6.2g %s%s%s [%s]\n", plan_modules[i].name,
+			p->need[i] || p->force[i] ? "run" : "skip", ph, plan_modules[i].tol,
+			p->note[i].why, p->force[i] && !p->need[i] ? " -- forced on (--no-skip)" : "",
 			i == PM_KEPS && p->need[i] && !tier->turbulence
-			? " -- NOT AVAILABLE at this tier: results ignore turbulence" : "");
+			? " -- NOT AVAILABLE at this tier: results ignore turbulence" : "", tiers);
 	}
 	if (strcmp(tier->name, "dem") == 0)
 		fprintf(f, "  grains: %s\n", p->dem_domain);
@@ -242,6 +468,23 @@ planned_scene(struct scene *r, const struct scene *s, const struct plan *p)
 		r->bridge_gain = 0;
 	if (!p->need[PM_EMBEDMENT] && !p->force[PM_EMBEDMENT])
 		r->emb_ref = 0;
+	/* the grain tiers' rules fixed when they build their model */
+	if (!p->need[PM_PLASTIC] && !p->force[PM_PLASTIC])
+		r->hardness = 0;        /* elastic slabs */
+	if (p->force[PM_RVE])
+		r->grains_domain = SCENE_DOMAIN_CELL;
+}
+
+/* The rules forced on that the tier decides as it runs (tier.h). */
+static unsigned
+full_rules(const struct plan *p)
+{
+	unsigned full = 0;
+
+	for (int i = 0; i < PM_COUNT; i++)
+		if (p->force[i])
+			full |= plan_modules[i].rule;
+	return full;
 }
 
 static double
@@ -268,6 +511,7 @@ run_stage(struct sim_tier *model, const struct scene *s, const struct plan *p,
 		.mu = p->need[PM_HEAT] || p->force[PM_HEAT] || st->visc_mode == 2
 			? stage_mu(s, st) : mu_once,
 		.settle = first && !p->need[PM_HISTORY] && !p->force[PM_HISTORY],
+		.full = full_rules(p),
 	};
 	int rc;
 
@@ -366,9 +610,17 @@ plan_run(const struct scene *s0, const struct plan *p,
 	for (int i = 0; i < s.sched.n; i++) {
 		struct plan_stage *r = &out[i];
 
+		struct sim_work w0, w1;
+
 		memset(r, 0, sizeof(*r));
+		sim_tier_work(model, &w0);
 		rc = run_stage(model, &s, p, &s.sched.st[i], i == 0, mu_once,
 			       &r->steps);
+		sim_tier_work(model, &w1);
+		r->work = (struct sim_work){ w1.dem_steps - w0.dem_steps,
+			w1.grain_steps - w0.grain_steps, w1.flow_solves - w0.flow_solves,
+			w1.cg_iters - w0.cg_iters, w1.parcel_steps - w0.parcel_steps,
+			w1.parcel_moves - w0.parcel_moves, w1.marched - w0.marched };
 		sim_tier_observe(model, &r->obs);
 		sim_tier_profile(model, NULL, sig, (size_t)s.cells);
 		if (rc < 0) {

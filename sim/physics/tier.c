@@ -194,6 +194,16 @@ sim_tier_why(const struct sim_tier *t)
 	return w != NULL ? w : "";
 }
 
+void
+sim_tier_work(const struct sim_tier *t, struct sim_work *w)
+{
+	if (w == NULL)
+		return;
+	memset(w, 0, sizeof(*w));
+	if (t != NULL && t->ops->work != NULL)
+		t->ops->work(t->model, w);
+}
+
 void *
 sim_tier_model(const struct sim_tier *t)
 {

@@ -6,7 +6,8 @@
  * rig (rig.h) and fracsim reach a tier only through this table, so they
  * never ask which tier they hold, and the rig runs on any of them.
  *
- * What a tier implements (struct sim_tier_ops, version 1):
+ * What a tier implements (struct sim_tier_ops, version 1; the optional
+ * members at its end were added within version 1, NULL or 0 meaning none):
  *   create   a model of the scene's sample (the scene is copied; a tier may
  *            validate it and refuse with err filled)
  *   begin    the planner begins a stage of the schedule: the stage as
@@ -27,6 +28,9 @@
  *            up to n values into x (m, may be NULL) and sigma (may be NULL);
  *            returns the number of cells.  Optional (NULL: 0 cells).
  *   free     release the model (accepts NULL).
+ *   why      (optional) the last failure's own message.
+ *   rules    (optional) the planner's rules it honours (enum sim_rule).
+ *   work     (optional) its work so far, counted (struct sim_work).
  * and declares what it can do as data, for callers to read without asking
  * its name: `turbulence` (it resolves turbulent flow, the planner's
  * flow.k-eps module) and `fines` (it transports fines; a tier without
@@ -64,12 +68,60 @@
 /* What begin returns when it is not an error. */
 enum { SIM_STAGE_MARCH = 0, SIM_STAGE_SOLVED = 1 };
 
+/* The planner's rules that a tier takes part in (rows of plan.h's table),
+ * one bit each.  A tier lists the ones it honours in its ops' `rules`; the
+ * planner prints those rows for it (`fracsim run --explain`) and hands the
+ * ones to do in full (`--no-skip RULE`) in struct sim_stage's `full`.  A
+ * rule the tier can decide only when it builds its model (the walls, the
+ * domain) reaches it through the planned scene instead (plan.c).  Where a
+ * rule fires is the tier's own test, made as it runs (the stress band,
+ * the permeability change, the parcels in suspension, the pore Re):
+ *   SIM_RULE_FREEZE   mech.history: a stage whose load is within the
+ *                     re-settling band keeps the pack (tier_grains.h)
+ *   SIM_RULE_ELASTIC  grains.plastic: elastic slabs, no plastic walls, when
+ *                     no contact can reach the hardness (planned scene)
+ *   SIM_RULE_RESOLVE  flow.resolve: the flow re-solved only when a cell's
+ *                     permeability has moved past its tolerance
+ *   SIM_RULE_IDLE     fines.idle: no parcel work where no fines are
+ *                     suspended and none arrive
+ *   SIM_RULE_DARCY    flow.darcy: the steady Darcy-Brinkman solve below
+ *                     pore Re 0.1 (the inertial term dropped)
+ *   SIM_RULE_STEADY   run.march: once steady, the rest of a hold in one step
+ *   SIM_RULE_RVE      grains.rve: a representative volume tiled over the
+ *                     cell (planned scene)
+ * 0 in `full` (the default, and what the rig's steps get): every skip the
+ * tier can take. */
+enum sim_rule {
+	SIM_RULE_FREEZE = 1u << 0,
+	SIM_RULE_ELASTIC = 1u << 1,
+	SIM_RULE_RESOLVE = 1u << 2,
+	SIM_RULE_IDLE = 1u << 3,
+	SIM_RULE_DARCY = 1u << 4,
+	SIM_RULE_STEADY = 1u << 5,
+	SIM_RULE_RVE = 1u << 6,
+};
+
 /* A stage as the planner begins it. */
 struct sim_stage {
 	const struct scene_stage *st;   /* loads, hold and injection as scheduled */
 	double mu;      /* Pa.s, the viscosity the plan chose (0: the scene's law) */
 	bool settle;    /* bring the mechanics to equilibrium at the stage's load
 			 * now and freeze them (the plan's "settled once") */
+	unsigned full;  /* SIM_RULE_* bits: do that work in full (--no-skip);
+			 * kept by the tier for the steps that follow */
+};
+
+/* The work a tier has done since it was made, counted (not timed), so a
+ * test can show that a skip saved some: each count is the tier's own,
+ * 0 where the tier has no such work. */
+struct sim_work {
+	double dem_steps;       /* DEM time steps of the settlings */
+	double grain_steps;     /* the same, times the grains moved */
+	double flow_solves;     /* solves of the fluid grid */
+	double cg_iters;        /* their conjugate-gradient iterations */
+	double parcel_steps;    /* sub-steps of the fines' parcels */
+	double parcel_moves;    /* parcel moves within them */
+	double marched;         /* outer steps marched (the tier's own march) */
 };
 
 struct sim_tier_ops {
@@ -90,6 +142,10 @@ struct sim_tier_ops {
 	 * ("unstable: ...", "out of range: ..."), for the caller's message;
 	 * NULL or "": the error code says all there is. */
 	const char *(*why)(const void *model);
+	/* Optional (0, NULL: none): the planner's rules it honours
+	 * (SIM_RULE_* bits), and its work so far. */
+	unsigned rules;
+	void (*work)(const void *model, struct sim_work *w);
 };
 
 /* The registry, in listing order.  One line per tier.  `dem` (tier_dem.c):
@@ -186,6 +242,8 @@ size_t sim_tier_profile(const struct sim_tier *t, double *x, double *sigma,
 const struct sim_tier_ops *sim_tier_ops_of(const struct sim_tier *t);
 /* The tier's why (never NULL: "" when it has none). */
 const char *sim_tier_why(const struct sim_tier *t);
+/* The tier's work so far (all 0 when it counts none). */
+void   sim_tier_work(const struct sim_tier *t, struct sim_work *w);
 
 /* The tier's own model (a struct cell for continuum), for a test that
  * hands in a fake tier and inspects it. */

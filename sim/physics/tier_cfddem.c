@@ -178,6 +178,9 @@ struct cfdt {
 	double f_ratio_moved;           /* the ratio the pack last moved at (0: none) */
 	const char *moved;              /* why the pack last moved */
 	int stage, nstage;
+	unsigned full;                  /* SIM_RULE_* to do in full (the last begin's) */
+	struct sim_work work;           /* DEM steps, CG iterations, parcel sub-steps,
+					 * marched steps (solves and moves: below) */
 	long settles, solves, fluid_moves;
 	double cpu_settle, cpu_fluid;   /* s, over the run */
 	double t0;                      /* s, wall clock at create (progress bar) */
@@ -552,6 +555,10 @@ solve(struct cfdt *m)
 
 	if ((rc = plan_flow(m, q, mu, &pl)) < 0)
 		return rc;
+	/* flow.darcy in full: the inertial term solved (Picard) below pore Re
+	 * 0.1 too, where the planner drops it */
+	if ((m->full & SIM_RULE_DARCY) && !pl.forchheimer)
+		pl.forchheimer = 1;
 	forch = pl.forchheimer;
 	if (m->f != NULL && m->fr.dp > 0.0 && forch == m->forch && pl.brinkman == m->brink
 	    && (!forch || (fabs(qs / m->q_solved - 1) < RESOLVE_TOL
@@ -567,6 +574,7 @@ solve(struct cfdt *m)
 	rc = cfd_solve_flow(m->f, qs, &m->fr, m->err, sizeof(m->err));
 	m->cpu_fluid += clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
 	m->solves++;
+	m->work.cg_iters += m->fr.cg_iters;
 	if (rc < 0 || !(m->fr.dp > 0.0)) {
 		m->fr.dp = 0.0;
 		m->kw = 0.0;
@@ -724,7 +732,8 @@ couple(struct cfdt *m)
 	if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
 				   sizeof(m->err))) < 0)
 		return rc;
-	if (rc == 1) {
+	/* flow.resolve in full: after every fines step, whatever the change */
+	if (rc == 1 || (m->full & SIM_RULE_RESOLVE)) {
 		m->fr.dp = 0.0;
 		if ((rc = solve(m)) < 0)
 			return rc;
@@ -745,8 +754,11 @@ suspended(const struct cfdt *m)
 }
 
 /* dt seconds of fines arriving at c_in (kg/m3) with the flow: injected at
- * the inlet, moved through the solved field, deposited, the flow updated.
- * Nothing is done when none arrive and none are suspended. */
+ * the inlet, moved through the solved field, deposited, the flow updated,
+ * in steps of DT_FINES.  Once none arrive and none are suspended the pack
+ * is steady (frozen, its flow solved, its deposits fixed): the rest is one
+ * step (run.march), with no parcel work (fines.idle); --no-skip marches
+ * it at DT_FINES, or steps the parcels through it. */
 static int
 fines_run(struct cfdt *m, double c_in, double dt)
 {
@@ -757,14 +769,22 @@ fines_run(struct cfdt *m, double c_in, double dt)
 		double h = fmin(DT_FINES, dt - t);
 		double mass = c_in > 0.0 && m->ld.flow > 0.0
 			      ? c_in * m->ld.flow * h * strip_share(m) : 0.0;
+		int idle = !(mass > 0.0) && suspended(m) == 0;
 
-		if (!(mass > 0.0) && suspended(m) == 0)
-			break;
+		if (idle && !(m->full & SIM_RULE_STEADY))
+			h = dt - t;
+		m->work.marched++;
+		/* a handle that never was has no parcels to step in any case */
+		if (idle && (!(m->full & SIM_RULE_IDLE) || m->fp == NULL)) {
+			t += h;
+			continue;
+		}
 		if ((rc = ensure_fines(m, c_in)) < 0 || (rc = flow_to_fines(m)) < 0)
 			break;
 		if (mass > 0.0 && (rc = (int)fines_inject(m->fp, mass, m->err,
 							   sizeof(m->err))) < 0)
 			break;
+		m->work.parcel_steps++;
 		if ((rc = fines_step(m->fp, h, m->err, sizeof(m->err))) < 0
 		    || (rc = couple(m)) < 0)
 			break;
@@ -882,6 +902,8 @@ fluid_check(struct cfdt *m, double target)
 	m->moved = "fluid force";
 	m->fluid_moves++;
 	m->settles++;
+	m->work.dem_steps += (double)m->sr.steps;
+	m->work.grain_steps += (double)m->sr.steps * (double)m->dc->d->n;
 	return 0;
 }
 
@@ -902,6 +924,8 @@ settle(struct cfdt *m, double sp)
 		goto out;
 	m->moved = "stress";
 	m->settles++;
+	m->work.dem_steps += (double)m->sr.steps;
+	m->work.grain_steps += (double)m->sr.steps * (double)m->dc->d->n;
 	progress(m, 0.6, "fluid fraction");
 	if ((rc = fraction(m)) < 0)
 		goto out;
@@ -1209,11 +1233,13 @@ c_begin(void *model, const struct sim_stage *stage)
 		return FR_EINVAL;
 	m->ld = (struct cell_load){ st->stress, st->p_out, st->flow, st->temp, 0 };
 	m->mu = stage->mu;
+	m->full = stage->full;
 	m->stage++;
 	{
 		double sp = tg_effective(st->stress, st->p_out);
 
-		if (tg_moved(m->sigma, sp))
+		/* mech.history: frozen within the band; in full, every stage */
+		if (tg_moved(m->sigma, sp) || (m->full & SIM_RULE_FREEZE))
 			rc = settle(m, sp);
 		else {
 			/* the same stress: the pack stays; the flow of this stage */
@@ -1234,7 +1260,7 @@ c_begin(void *model, const struct sim_stage *stage)
 		progress(m, 0.9, "fines: washing");
 		if (st->hold > inj && (rc = fines_run(m, 0.0, st->hold - inj)) < 0)
 			return rc;
-	} else if (suspended(m) > 0 && (rc = fines_run(m, 0.0, st->hold)) < 0)
+	} else if ((rc = fines_run(m, 0.0, st->hold)) < 0)
 		return rc;
 	/* the deposits raised dp: the fluid's force on the grains again */
 	if ((rc = fluid_check(m, tg_target(m->sigma))) < 0)
@@ -1378,6 +1404,18 @@ c_free(void *model)
 	free(m);
 }
 
+static void
+c_work(const void *model, struct sim_work *w)
+{
+	const struct cfdt *m = model;
+	struct fbooks t;
+
+	*w = m->work;
+	w->flow_solves = (double)m->solves;
+	fines_totals(m, &t);
+	w->parcel_moves = (double)t.moves;
+}
+
 /* The last failure's own message (the DEM's "unstable: ...", the grid's,
  * the planner's "not built: pore Re ..."), for plan_run to name. */
 static const char *
@@ -1401,4 +1439,7 @@ const struct sim_tier_ops sim_tier_cfd_dem = {
 	.profile = c_profile,
 	.why = c_why,
 	.free = c_free,
+	.rules = SIM_RULE_FREEZE | SIM_RULE_ELASTIC | SIM_RULE_RESOLVE | SIM_RULE_IDLE
+		 | SIM_RULE_DARCY | SIM_RULE_STEADY | SIM_RULE_RVE,
+	.work = c_work,
 };

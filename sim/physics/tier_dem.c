@@ -65,8 +65,16 @@
  *
  * The rig drives the tier by step alone: a step re-settles the pack when
  * the effective stress has moved by more than 2 % (or 0.1 MPa) since the
- * last settling (tg_moved, tier_grains.h), else it only updates the flow and temperature.  The DEM
- * has no time-dependent creep: a hold changes nothing after settling. */
+ * last settling (tg_moved, tier_grains.h), else it only updates the flow
+ * and temperature.  The DEM has no time-dependent creep: a hold changes
+ * nothing after settling.  The planner's stages follow the same band
+ * (the rule mech.history: a stage at the stress of the last keeps the
+ * pack frozen) unless told to settle every stage (--no-skip
+ * mech.history).  The planner's other rules here are fixed in the
+ * scene it hands over: grains.plastic (hardness 0: elastic slabs, when no
+ * contact can reach the hardness) and grains.rve (the domain).  The work
+ * counted (sim_work): the DEM steps of the settlings, and those times the
+ * grains. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -105,6 +113,8 @@ struct demt {
 	struct dem_report rep;
 	struct dem_stage_result res;    /* the last settling */
 	int stage;              /* stages begun, for the report and snapshots */
+	unsigned full;          /* SIM_RULE_* to do in full (the last begin's) */
+	struct sim_work work;   /* DEM steps of the settlings */
 	char err[FR_ERRLEN];
 };
 
@@ -235,6 +245,8 @@ settle(struct demt *m, double sp)
 	}
 	m->sigma = sp;
 	m->max_sigma = fmax(m->max_sigma, sp);
+	m->work.dem_steps += (double)m->res.steps;
+	m->work.grain_steps += (double)m->res.steps * (double)m->c->d->n;
 	return report(m);
 }
 
@@ -277,10 +289,23 @@ d_begin(void *model, const struct sim_stage *stage)
 	const struct scene_stage *st = stage->st;
 	int rc;
 
+	double sp = tg_effective(st->stress, st->p_out);
+
 	m->ld = (struct cell_load){ st->stress, st->p_out, st->flow, st->temp, 0 };
 	m->mu = stage->mu;
+	m->full = stage->full;
 	m->stage++;
-	if ((rc = settle(m, tg_effective(st->stress, st->p_out))) < 0)
+	/* mech.history: a stage within the band of the settled pack keeps it
+	 * (frozen); in full, every stage settles again */
+	if (!(m->full & SIM_RULE_FREEZE) && !tg_moved(m->sigma, sp)) {
+		if (g_report != NULL)
+			fprintf(g_report, "dem stage %d: s' %.4g MPa within the re-settling band of "
+				"the pack settled at %.4g MPa: frozen, not settled again\n",
+				m->stage, sp / 1e6, m->sigma / 1e6);
+		snapshot(m);
+		return SIM_STAGE_SOLVED;
+	}
+	if ((rc = settle(m, sp)) < 0)
 		return rc;
 	print_report(m);
 	snapshot(m);
@@ -367,6 +392,12 @@ d_free(void *model)
 	free(m);
 }
 
+static void
+d_work(const void *model, struct sim_work *w)
+{
+	*w = ((const struct demt *)model)->work;
+}
+
 /* The DEM's own message ("unstable: ...", "... not settled in N steps"). */
 static const char *
 d_why(const void *model)
@@ -390,4 +421,8 @@ const struct sim_tier_ops sim_tier_dem = {
 	.profile = d_profile,
 	.free = d_free,
 	.why = d_why,
+	/* mech.history (frozen within the band), grains.plastic and grains.rve
+	 * (the planned scene's hardness and domain) */
+	.rules = SIM_RULE_FREEZE | SIM_RULE_ELASTIC | SIM_RULE_RVE,
+	.work = d_work,
 };
