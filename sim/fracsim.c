@@ -139,8 +139,9 @@ print_json(const struct scene *s, const struct plan_stage *r,
 		       "\"x_sigma_max_m\": %.10g, \"m_in_kg\": %.10g, \"m_retained_kg\": %.10g, "
 		       "\"m_deposit_kg\": %.10g, \"m_out_kg\": %.10g, \"m_eroded_kg\": %.10g, "
 		       "\"m_suspended_kg\": %.10g, \"work\": {\"steps\": %.10g, "
-		       "\"dem_steps\": %.10g, \"grain_steps\": %.10g, \"flow_solves\": %.10g, "
-		       "\"cg_iters\": %.10g, \"parcel_steps\": %.10g, \"parcel_moves\": %.10g, "
+		       "\"dem_steps\": %.10g, \"grain_steps\": %.10g, \"slab_contacts\": %.10g, "
+		       "\"flow_solves\": %.10g, "
+		       "\"parcel_steps\": %.10g, \"parcel_moves\": %.10g, "
 		       "\"marched\": %.10g}}",
 		       i ? "," : "", i + 1, st->stress / 1e6, st->flow * 6e7,
 		       o->viscosity * 1e3, o->conductivity / UM2CM, o->k_eff / DARCY,
@@ -148,8 +149,8 @@ print_json(const struct scene *s, const struct plan_stage *r,
 		       o->front, o->front / s->length, o->dp / 1e3, r[i].loss,
 		       r[i].sigma_mean, r[i].sigma_max, r[i].x_sigma_max, o->m_in,
 		       o->m_ret, o->m_deposit, o->m_out, o->m_eroded, o->m_susp, r[i].steps,
-		       r[i].work.dem_steps, r[i].work.grain_steps, r[i].work.flow_solves,
-		       r[i].work.cg_iters, r[i].work.parcel_steps, r[i].work.parcel_moves,
+		       r[i].work.dem_steps, r[i].work.grain_steps, r[i].work.slab_contacts,
+		       r[i].work.flow_solves, r[i].work.parcel_steps, r[i].work.parcel_moves,
 		       r[i].work.marched);
 	}
 	printf("\n], \"profile\": {\"stage\": %d, \"x_m\": [", s->sched.n);
@@ -312,12 +313,14 @@ cmd_run(int argc, char **argv)
 
 		plan_print(&p, o.tier, ef);
 		/* the work each stage took, counted, so a skip's saving shows */
-		fprintf(ef, "work (stage: planner steps, DEM steps, grain-steps, flow solves, CG "
-			"iterations, parcel sub-steps, parcel moves, marched steps):\n");
+		fprintf(ef, "work (stage: planner steps, DEM steps, grain-steps, plastic slab "
+			"contact-steps, flow solves, parcel sub-steps, parcel "
+			"moves, marched steps):\n");
 		for (int i = 0; i < s.sched.n; i++)
-			fprintf(ef, "  %d: %.0f %.0f %.4g %.0f %.0f %.0f %.0f %.0f\n", i + 1, r[i].steps,
-				r[i].work.dem_steps, r[i].work.grain_steps, r[i].work.flow_solves,
-				r[i].work.cg_iters, r[i].work.parcel_steps, r[i].work.parcel_moves,
+			fprintf(ef, "  %d: %.0f %.0f %.4g %.4g %.0f %.0f %.0f %.0f\n", i + 1,
+				r[i].steps, r[i].work.dem_steps, r[i].work.grain_steps,
+				r[i].work.slab_contacts, r[i].work.flow_solves,
+				r[i].work.parcel_steps, r[i].work.parcel_moves,
 				r[i].work.marched);
 	}
 	if (o.json)

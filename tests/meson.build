@@ -85,6 +85,14 @@ test_physonly = executable('test_physonly', 'sim/test_physonly.c',
   include_directories : config_inc,
   dependencies : [simphys_dep, cmocka_dep],
   link_args : ['-Wl,--no-as-needed'])
+# The planner's rules on the grain tiers: some 17 CPU-s on the normal build
+# (the whole-cell DEM of the RVE rule 7 of them), so a longer timeout for
+# the sanitized build.
+test_plan_grains = executable('test_plan_grains', 'sim/test_plan_grains.c',
+  include_directories : config_inc,
+  dependencies : [fracsim_dep, cmocka_dep, tc_dep])
+test('sim/plan_grains', test_plan_grains, env : test_env, workdir : srcdir, suite : 'unit',
+  timeout : 300)
 test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit',
   timeout : 120)
 

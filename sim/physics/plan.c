@@ -341,7 +341,7 @@ const struct plan_module_ops plan_modules[PM_COUNT] = {
 	[PM_RESOLVE] = { "flow.resolve", PH_FLOW, 2e-2, need_resolve, 0, SIM_RULE_RESOLVE },
 	[PM_IDLE] = { "fines.idle", PH_TRANSPORT, 1e-12, need_idle, 0, SIM_RULE_IDLE },
 	[PM_DARCY] = { "flow.darcy", PH_FLOW, 1e-2, need_darcy, 0, SIM_RULE_DARCY },
-	[PM_RVE] = { "grains.rve", PH_MECH, 5e-2, need_rve, 0, SIM_RULE_RVE },
+	[PM_RVE] = { "grains.rve", PH_MECH, 0.1, need_rve, 0, SIM_RULE_RVE },
 };
 
 bool
@@ -618,8 +618,9 @@ plan_run(const struct scene *s0, const struct plan *p,
 			       &r->steps);
 		sim_tier_work(model, &w1);
 		r->work = (struct sim_work){ w1.dem_steps - w0.dem_steps,
-			w1.grain_steps - w0.grain_steps, w1.flow_solves - w0.flow_solves,
-			w1.cg_iters - w0.cg_iters, w1.parcel_steps - w0.parcel_steps,
+			w1.grain_steps - w0.grain_steps, w1.slab_contacts - w0.slab_contacts,
+			w1.flow_solves - w0.flow_solves,
+			w1.parcel_steps - w0.parcel_steps,
 			w1.parcel_moves - w0.parcel_moves, w1.marched - w0.marched };
 		sim_tier_observe(model, &r->obs);
 		sim_tier_profile(model, NULL, sig, (size_t)s.cells);

@@ -117,8 +117,11 @@ struct sim_stage {
 struct sim_work {
 	double dem_steps;       /* DEM time steps of the settlings */
 	double grain_steps;     /* the same, times the grains moved */
+	double slab_contacts;   /* the same, times the grains touching a plastic
+				 * slab at the settling's end: the plastic contact
+				 * law's evaluations (estimated so; 0 with elastic
+				 * slabs) */
 	double flow_solves;     /* solves of the fluid grid */
-	double cg_iters;        /* their conjugate-gradient iterations */
 	double parcel_steps;    /* sub-steps of the fines' parcels */
 	double parcel_moves;    /* parcel moves within them */
 	double marched;         /* outer steps marched (the tier's own march) */

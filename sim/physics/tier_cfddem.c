@@ -179,8 +179,8 @@ struct cfdt {
 	const char *moved;              /* why the pack last moved */
 	int stage, nstage;
 	unsigned full;                  /* SIM_RULE_* to do in full (the last begin's) */
-	struct sim_work work;           /* DEM steps, CG iterations, parcel sub-steps,
-					 * marched steps (solves and moves: below) */
+	struct sim_work work;           /* DEM steps, parcel sub-steps, marched steps
+					 * (solves and moves: below) */
 	long settles, solves, fluid_moves;
 	double cpu_settle, cpu_fluid;   /* s, over the run */
 	double t0;                      /* s, wall clock at create (progress bar) */
@@ -574,7 +574,6 @@ solve(struct cfdt *m)
 	rc = cfd_solve_flow(m->f, qs, &m->fr, m->err, sizeof(m->err));
 	m->cpu_fluid += clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
 	m->solves++;
-	m->work.cg_iters += m->fr.cg_iters;
 	if (rc < 0 || !(m->fr.dp > 0.0)) {
 		m->fr.dp = 0.0;
 		m->kw = 0.0;
@@ -902,8 +901,7 @@ fluid_check(struct cfdt *m, double target)
 	m->moved = "fluid force";
 	m->fluid_moves++;
 	m->settles++;
-	m->work.dem_steps += (double)m->sr.steps;
-	m->work.grain_steps += (double)m->sr.steps * (double)m->dc->d->n;
+	tg_count_settling(&m->work, m->sr.steps, m->dc->d, m->dc->s.hardness, &m->rep);
 	return 0;
 }
 
@@ -924,8 +922,7 @@ settle(struct cfdt *m, double sp)
 		goto out;
 	m->moved = "stress";
 	m->settles++;
-	m->work.dem_steps += (double)m->sr.steps;
-	m->work.grain_steps += (double)m->sr.steps * (double)m->dc->d->n;
+	tg_count_settling(&m->work, m->sr.steps, m->dc->d, m->dc->s.hardness, &m->rep);
 	progress(m, 0.6, "fluid fraction");
 	if ((rc = fraction(m)) < 0)
 		goto out;
@@ -1244,6 +1241,7 @@ c_begin(void *model, const struct sim_stage *stage)
 		else {
 			/* the same stress: the pack stays; the flow of this stage */
 			m->moved = "not moved (the stress is within the re-settling band)";
+			m->sr.steps = 0;        /* none this stage (the report's count) */
 			rc = solve(m);
 		}
 		if (rc < 0)

@@ -245,9 +245,10 @@ settle(struct demt *m, double sp)
 	}
 	m->sigma = sp;
 	m->max_sigma = fmax(m->max_sigma, sp);
-	m->work.dem_steps += (double)m->res.steps;
-	m->work.grain_steps += (double)m->res.steps * (double)m->c->d->n;
-	return report(m);
+	if ((rc = report(m)) < 0)
+		return rc;
+	tg_count_settling(&m->work, m->res.steps, m->c->d, m->c->s.hardness, &m->rep);
+	return 0;
 }
 
 static int

@@ -2,6 +2,7 @@
 #include <math.h>
 #include "tier_grains.h"
 #include "err.h"
+#include "tier.h"
 
 int
 tg_load_check(const struct cell_load *ld, double dt)
@@ -55,4 +56,14 @@ tg_report(const struct dem *d, double strength, struct dem_report *r)
 	struct dem_report_spec sp = { 0, 1, TG_PROFILE_BINS, strength };
 
 	return dem_report(d, &sp, r);
+}
+
+void
+tg_count_settling(struct sim_work *w, long steps, const struct dem *d, double hardness,
+		  const struct dem_report *r)
+{
+	w->dem_steps += (double)steps;
+	w->grain_steps += (double)steps * (double)d->n;
+	if (hardness > 0.0)
+		w->slab_contacts += (double)steps * (double)(r->touching[0] + r->touching[1]);
 }

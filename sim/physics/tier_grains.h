@@ -54,4 +54,11 @@ double tg_kozeny_carman(double phi, double d);
  * slabs in TG_PROFILE_BINS slices, the crush flag at `strength` Pa. */
 int tg_report(const struct dem *d, double strength, struct dem_report *r);
 
+/* A settling's work into w: its DEM steps, those times the grains, and
+ * those times the grains touching the slabs when the slabs are plastic
+ * (hardness > 0; the report r of the settled pack). */
+struct sim_work;
+void tg_count_settling(struct sim_work *w, long steps, const struct dem *d, double hardness,
+		       const struct dem_report *r);
+
 #endif
