@@ -447,11 +447,12 @@ plan_print(const struct plan *p, const struct sim_tier_ops *tier, FILE *f)
 			continue;
 		phase_names(plan_modules[i].phases, ph, sizeof(ph));
 		tier_names(i, tiers, sizeof(tiers));
-		fprintf(f, "  %-16s %-5s %-16s tol %-6.2g %s%s%s [%s]\n", plan_modules[i].name,
-			p->need[i] || p->force[i] ? "run" : "skip", ph, plan_modules[i].tol,
-			p->note[i].why, p->force[i] && !p->need[i] ? " -- forced on (--no-skip)" : "",
+		fprintf(f, "  %-16s %-5s %-16s %s%s%s [tol %.2g; %s]\n", plan_modules[i].name,
+			p->need[i] || p->force[i] ? "run" : "skip", ph, p->note[i].why,
+			p->force[i] && !p->need[i] ? " -- forced on (--no-skip)" : "",
 			i == PM_KEPS && p->need[i] && !tier->turbulence
-			? " -- NOT AVAILABLE at this tier: results ignore turbulence" : "", tiers);
+			? " -- NOT AVAILABLE at this tier: results ignore turbulence" : "",
+			plan_modules[i].tol, tiers);
 	}
 	if (strcmp(tier->name, "dem") == 0)
 		fprintf(f, "  grains: %s\n", p->dem_domain);

@@ -72,6 +72,16 @@
  * (every fines mass 0, the front 0, the retained profile 0) and the
  * injected fines of a stage are not counted.
  *
+ * The planner's rules (tier.h enum sim_rule; plan.c's rows): this tier
+ * honours mech.history (the stress band above), flow.resolve (the 1 %
+ * permeability change), fines.idle and run.march (fines_run: nothing
+ * suspended and none arriving is steady), flow.darcy (below pore Re 0.1)
+ * and, through the scene the planner hands it, grains.plastic and
+ * grains.rve (the whole cell is refused: not built).  Each can be undone
+ * for a stage by struct sim_stage's `full` (`fracsim run --no-skip
+ * RULE`).  The work is counted (struct sim_work): DEM steps, flow solves,
+ * parcel sub-steps and moves, marched fines steps.
+ *
  * Outputs (sim_tier_cfddem_outputs, process-wide, set by fracsim): a stage
  * report after each settling (width, embedment distribution per face,
  * porosity, the grid and its solve, kw against Kozeny-Carman, why the pack

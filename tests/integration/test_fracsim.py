@@ -75,6 +75,23 @@ check("isothermal" in p.stdout and "laminar" in p.stdout, "--explain says why he
 p = fracsim("run", "etc/scenes/paper.ini", "--explain")
 check(re.search(r"fines.transport\s+skip\s+\S+\s+no fines: no transport", p.stdout) is not None,
       "paper.ini (no fines): no transport")
+check(re.search(r"^\s+mech.history .*\[tol 0.01; analytic, continuum, dem, cfd-dem\]$", p.stdout,
+                re.M) is not None and "flow.resolve" not in p.stdout,
+      "--explain: each row's tolerance and tiers, only the rows of the tier run")
+
+# --no-skip RULE (repeatable): a rule of the tier forced on; an unknown rule,
+# or another tier's, is one line naming it and the rules, exit 2
+p = fracsim("run", "etc/scenes/paper.ini", "--no-skip", "fluid.heat", "--no-skip",
+            "run.march", "--explain")
+check(p.returncode == 0 and re.search(r"^\s+fluid.heat\s+run .*forced on \(--no-skip\)", p.stdout,
+                                      re.M) is not None, "--no-skip fluid.heat runs the module")
+p = fracsim("run", "etc/scenes/paper.ini", "--no-skip", "flow.bogus")
+check(p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+      and "no rule 'flow.bogus' (rules: fines.transport," in p.stderr and "grains.rve" in p.stderr
+      and p.stdout == "", "--no-skip of an unknown rule: one line, exit 2 (%s)" % p.stderr.strip())
+p = fracsim("run", "etc/scenes/paper.ini", "--no-skip", "flow.resolve")
+check(p.returncode == 2 and "not the continuum tier's" in p.stderr,
+      "--no-skip of another tier's rule: exit 2 (%s)" % p.stderr.strip())
 
 # A clean pack has lost nothing: the loss is printed 0, not the round-off
 # of k_eff / k_clean (it was -2.22e-14 at 27 MPa).
