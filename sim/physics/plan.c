@@ -26,6 +26,8 @@
 #define ELASTIC_MARGIN 0.5      /* elastic slabs when the largest contact pressure is
 				 * below this share of the hardness */
 
+static double stage_mu(const struct scene *s, const struct scene_stage *st);
+
 static void
 note(struct plan_note *w, const char *fmt, double a, double b)
 {
@@ -281,11 +283,9 @@ need_darcy(const struct scene *s, struct plan_note *w)
 
 	for (int i = 0; i < s->sched.n; i++) {
 		const struct scene_stage *st = &s->sched.st[i];
-		double mu = st->visc_mode == 2 ? st->viscosity
-			: (st->visc_mode == 1 || s->visc_auto)
-			? fluid_brine_viscosity(st->temp, s->salinity) : s->viscosity;
 
-		re = fmax(re, s->rho_f * s->d50 * st->flow / (s->width * s->pack_width) / mu);
+		re = fmax(re, s->rho_f * s->d50 * st->flow / (s->width * s->pack_width)
+			  / stage_mu(s, st));
 	}
 	if (re < CFD_RE_DARCY) {
 		note(w, "pore Re <= %.3g < %.3g: the steady Darcy-Brinkman solve, no "
