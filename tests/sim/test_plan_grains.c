@@ -295,11 +295,48 @@ test_no_skip_names(void **state)
 	assert_true(plan_applies(PM_KEPS, &sim_tier_cfd_dem));
 }
 
+/* --explain prints the rows of the tier run, each with its tolerance and
+ * tiers, and marks a forced one. */
+static void
+test_print(void **state)
+{
+	struct scene s;
+	struct plan p;
+	char buf[8192], err[FR_ERRLEN] = "";
+	FILE *fp;
+	size_t n;
+
+	(void)state;
+	grain_scene(&s, "1 h", NULL);
+	plan_make(&p, &s);
+	assert_int_equal(plan_no_skip(&p, "flow.resolve", &sim_tier_cfd_dem, err, sizeof err), 0);
+	assert_non_null(fp = tmpfile());
+	plan_print(&p, &sim_tier_cfd_dem, fp);
+	rewind(fp);
+	n = fread(buf, 1, sizeof buf - 1, fp);
+	buf[n] = '\0';
+	fclose(fp);
+	assert_non_null(strstr(buf, "plan (cfd-dem tier):"));
+	assert_non_null(strstr(buf, "forced on (--no-skip) [tol 0.02; cfd-dem]"));
+	assert_non_null(strstr(buf, "[tol 0.01; analytic, continuum, dem, cfd-dem]"));
+	assert_null(strstr(buf, "fines.transport"));   /* the continuum's module */
+	assert_non_null(fp = tmpfile());
+	plan_print(&p, &sim_tier_continuum, fp);
+	rewind(fp);
+	n = fread(buf, 1, sizeof buf - 1, fp);
+	buf[n] = '\0';
+	fclose(fp);
+	assert_non_null(strstr(buf, "fines.transport"));
+	assert_null(strstr(buf, "flow.resolve"));
+	assert_null(strstr(buf, "grains.rve"));
+}
+
 int
 main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_no_skip_names),
+		cmocka_unit_test(test_print),
 		cmocka_unit_test(test_freeze),
 		cmocka_unit_test(test_plastic),
 		cmocka_unit_test(test_resolve),
