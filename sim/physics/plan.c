@@ -458,9 +458,10 @@ plan_print(const struct plan *p, const struct sim_tier_ops *tier, FILE *f)
 		fprintf(f, "  grains: %s\n", p->dem_domain);
 }
 
-/* The scene as the plan runs it: skipped modules switched off. */
+/* The scene as the plan runs it at tier: skipped modules switched off. */
 static void
-planned_scene(struct scene *r, const struct scene *s, const struct plan *p)
+planned_scene(struct scene *r, const struct scene *s, const struct plan *p,
+	      const struct sim_tier_ops *tier)
 {
 	*r = *s;
 	if (!p->need[PM_EROSION] && !p->force[PM_EROSION])
@@ -469,10 +470,12 @@ planned_scene(struct scene *r, const struct scene *s, const struct plan *p)
 		r->bridge_gain = 0;
 	if (!p->need[PM_EMBEDMENT] && !p->force[PM_EMBEDMENT])
 		r->emb_ref = 0;
-	/* the grain tiers' rules fixed when they build their model */
-	if (!p->need[PM_PLASTIC] && !p->force[PM_PLASTIC])
-		r->hardness = 0;        /* elastic slabs */
-	if (p->force[PM_RVE])
+	/* the grain tiers' rules fixed when they build their model, for the
+	 * tiers that honour them only: a hardness of 0 (elastic slabs) is the
+	 * grain tiers' reading, and no valid scene of the others' */
+	if (plan_applies(PM_PLASTIC, tier) && !p->need[PM_PLASTIC] && !p->force[PM_PLASTIC])
+		r->hardness = 0;
+	if (plan_applies(PM_RVE, tier) && p->force[PM_RVE])
 		r->grains_domain = SCENE_DOMAIN_CELL;
 }
 
@@ -594,7 +597,7 @@ plan_run(const struct scene *s0, const struct plan *p,
 	double *sig = NULL, mu_once;
 	int rc;
 
-	planned_scene(&s, s0, p);
+	planned_scene(&s, s0, p, tier);
 	sig = calloc((size_t)s.cells, sizeof(double));
 	if (sig == NULL)
 		return FR_ENOMEM;

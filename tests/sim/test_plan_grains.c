@@ -154,9 +154,20 @@ test_plastic(void **state)
 	struct scene s;
 
 	(void)state;
+	struct plan p;
+	struct plan_stage r[SCENE_MAX_STAGES];
+	char err[FR_ERRLEN] = "";
+
 	grain_scene(&s, "1 h", hard);
 	rule_holds(&s, &sim_tier_dem, PM_PLASTIC, "no plastic walls", W(slab_contacts),
 		   "plastic slab contact-steps");
+	/* the elastic slabs are the grain tiers' reading of the planned scene
+	 * (hardness 0): the continuum, which validates its scene, never sees
+	 * it (it refused "[rock] hardness = 0: must be > 0" before) */
+	plan_make(&p, &s);
+	assert_false(p.need[PM_PLASTIC]);
+	if (plan_run(&s, &p, &sim_tier_continuum, r, NULL, err, sizeof err) != 0)
+		fail_msg("the continuum on a hard-rock scene: %s", err);
 }
 
 /* Fines (4 % for 0.2 s at 200 mL/min, washed for 2 s): the deposits lower
