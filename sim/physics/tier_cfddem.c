@@ -9,7 +9,7 @@
  * grain tiers and the bench), except that no density scaling is used.
  * The geometric pack comes from the pack cache (dem_cache.h), so a rerun
  * or a sweep does not rebuild it.  Each stage settles it at the stage's
- * effective stress s' = stress - p_out (at least STRESS_FLOOR: the servo
+ * effective stress s' = stress - p_out (at least TG_STRESS_FLOOR: the servo
  * needs a positive target; 0.2 MPa dents nothing).  The state carries
  * over from stage to stage, so unloading keeps every dent.  The step is
  * dem_cell's (dem_cell.h, "The step").  `[grains] domain = cell` is
@@ -69,13 +69,22 @@
  * (every fines mass 0, the front 0, the retained profile 0) and the
  * injected fines of a stage are not counted.
  *
+ * The planner's rules (tier.h enum sim_rule; plan.c's rows): this tier
+ * honours mech.history (the stress band above), flow.resolve (the 1 %
+ * permeability change), fines.idle and run.march (fines_run: nothing
+ * suspended and none arriving is steady), flow.darcy (below pore Re 0.1)
+ * and, through the scene the planner hands it, grains.plastic and
+ * grains.rve (the whole cell is refused: not built).  Each can be undone
+ * for a stage by struct sim_stage's `full` (`fracsim run --no-skip
+ * RULE`).  The work is counted (struct sim_work): DEM steps, flow solves,
+ * parcel sub-steps and moves, marched fines steps.
+ *
  * Outputs (sim_tier_cfddem_outputs, process-wide, set by fracsim): a stage
  * report after each settling (width, embedment distribution per face,
  * porosity, the grid and its solve, kw against Kozeny-Carman, why the pack
  * moved, the cost), VTK snapshots of the fluid grid (fluid fraction,
  * pressure, permeability, velocity) and of the grains, and a progress bar
  * that appears once a run has taken more than a second. */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -83,6 +92,7 @@
 #include <time.h>
 #include "tier.h"
 #include "err.h"
+#include "fileio.h"
 #include "fluid.h"
 #include "dem.h"
 #include "dem_cell.h"
@@ -90,18 +100,16 @@
 #include "dem_vtk.h"
 #include "cfd.h"
 #include "fines.h"
+#include "tier_grains.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
 
-#define STRESS_FLOOR 0.2e6      /* Pa */
-#define RESETTLE_REL 0.02
-#define RESETTLE_ABS 0.1e6      /* Pa */
 #define FLUID_FORCE_FRAC 0.01   /* of the mean contact force: the pack moves */
 #define GRID_D50 2.5            /* cell side in median diameters, at least */
 #define SEED 20260415
-#define PROFILE_BINS 16         /* slices of the stage report's profiles */
+#define PROFILE_BINS TG_PROFILE_BINS /* slices of the stage report's profiles */
 #define FRONT_BINS 200          /* slices the front is found in (0.5 % of L) */
 #define Q_MIN 1e-9              /* m3/s (0.06 mL/min, pore Re near 0.005): the flow
 				 * solved below it (and at none), in the Darcy limit,
@@ -176,6 +184,9 @@ struct cfdt {
 	double f_ratio_moved;           /* the ratio the pack last moved at (0: none) */
 	const char *moved;              /* why the pack last moved */
 	int stage, nstage;
+	unsigned full;                  /* SIM_RULE_* to do in full (the last begin's) */
+	struct sim_work work;           /* DEM steps, parcel sub-steps, marched steps
+					 * (solves and moves: below) */
 	long settles, solves, fluid_moves;
 	double cpu_settle, cpu_fluid;   /* s, over the run */
 	double t0;                      /* s, wall clock at create (progress bar) */
@@ -248,18 +259,6 @@ spec_from_scene(struct dem_cell_spec *c, const struct scene *s, char *err, size_
 	c->density_scale = 0;           /* none: the rig's steps are real time */
 	c->seed = SEED;
 	return 0;
-}
-
-static double
-sauter(const struct dem *d)
-{
-	double r2 = 0.0, r3 = 0.0;
-
-	for (size_t i = 0; i < d->n; i++) {
-		r2 += d->r[i] * d->r[i];
-		r3 += d->r[i] * d->r[i] * d->r[i];
-	}
-	return r2 > 0.0 ? 2.0 * r3 / r2 : 0.0;
 }
 
 static int
@@ -561,6 +560,10 @@ solve(struct cfdt *m)
 
 	if ((rc = plan_flow(m, q, mu, &pl)) < 0)
 		return rc;
+	/* flow.darcy in full: the inertial term solved (Picard) below pore Re
+	 * 0.1 too, where the planner drops it */
+	if ((m->full & SIM_RULE_DARCY) && !pl.forchheimer)
+		pl.forchheimer = 1;
 	forch = pl.forchheimer;
 	if (m->f != NULL && m->fr.dp > 0.0 && forch == m->forch && pl.brinkman == m->brink
 	    && (!forch || (fabs(qs / m->q_solved - 1) < RESOLVE_TOL
@@ -742,7 +745,8 @@ couple(struct cfdt *m)
 	if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
 				   sizeof(m->err))) < 0)
 		return rc;
-	if (rc == 1) {
+	/* flow.resolve in full: after every fines step, whatever the change */
+	if (rc == 1 || (m->full & SIM_RULE_RESOLVE)) {
 		m->fr.dp = 0.0;
 		if ((rc = solve(m)) < 0)
 			return rc;
@@ -763,8 +767,11 @@ suspended(const struct cfdt *m)
 }
 
 /* dt seconds of fines arriving at c_in (kg/m3) with the flow: injected at
- * the inlet, moved through the solved field, deposited, the flow updated.
- * Nothing is done when none arrive and none are suspended. */
+ * the inlet, moved through the solved field, deposited, the flow updated,
+ * in steps of DT_FINES.  Once none arrive and none are suspended the pack
+ * is steady (frozen, its flow solved, its deposits fixed): the rest is one
+ * step (run.march), with no parcel work (fines.idle); --no-skip marches
+ * it at DT_FINES, or steps the parcels through it. */
 static int
 fines_run(struct cfdt *m, double c_in, double dt)
 {
@@ -775,14 +782,22 @@ fines_run(struct cfdt *m, double c_in, double dt)
 		double h = fmin(DT_FINES, dt - t);
 		double mass = c_in > 0.0 && m->ld.flow > 0.0
 			      ? c_in * m->ld.flow * h * strip_share(m) : 0.0;
+		int idle = !(mass > 0.0) && suspended(m) == 0;
 
-		if (!(mass > 0.0) && suspended(m) == 0)
-			break;
+		if (idle && !(m->full & SIM_RULE_STEADY))
+			h = dt - t;
+		m->work.marched++;
+		/* a handle that never was has no parcels to step in any case */
+		if (idle && (!(m->full & SIM_RULE_IDLE) || m->fp == NULL)) {
+			t += h;
+			continue;
+		}
 		if ((rc = ensure_fines(m, c_in)) < 0 || (rc = flow_to_fines(m)) < 0)
 			break;
 		if (mass > 0.0 && (rc = (int)fines_inject(m->fp, mass, m->err,
 							   sizeof(m->err))) < 0)
 			break;
+		m->work.parcel_steps++;
 		if ((rc = fines_step(m->fp, h, m->err, sizeof(m->err))) < 0
 		    || (rc = couple(m)) < 0)
 			break;
@@ -870,9 +885,7 @@ fluid_force_ratio(struct cfdt *m, double *g)
 static int
 report(struct cfdt *m)
 {
-	struct dem_report_spec sp = { 0, 1, PROFILE_BINS, m->s.grain_strength };
-
-	return dem_report(m->dc->d, &sp, &m->rep);
+	return tg_report(m->dc->d, m->s.grain_strength, &m->rep);
 }
 
 /* The fluid-force check: when the fluid's force on some grain passes
@@ -902,6 +915,7 @@ fluid_check(struct cfdt *m, double target)
 	m->moved = "fluid force";
 	m->fluid_moves++;
 	m->settles++;
+	tg_count_settling(&m->work, m->sr.steps, m->dc->d, m->dc->s.hardness, &m->rep);
 	return 0;
 }
 
@@ -910,7 +924,7 @@ fluid_check(struct cfdt *m, double target)
 static int
 settle(struct cfdt *m, double sp)
 {
-	const double target = fmax(sp, STRESS_FLOOR);
+	const double target = tg_target(sp);
 	struct dem *d = m->dc->d;
 	double c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
 	int rc;
@@ -922,6 +936,7 @@ settle(struct cfdt *m, double sp)
 		goto out;
 	m->moved = "stress";
 	m->settles++;
+	tg_count_settling(&m->work, m->sr.steps, m->dc->d, m->dc->s.hardness, &m->rep);
 	progress(m, 0.6, "fluid fraction");
 	if ((rc = fraction(m)) < 0)
 		goto out;
@@ -1000,10 +1015,7 @@ front_of(const struct cfdt *m, const double *kg, int nb)
 static double
 kozeny_carman(const struct cfdt *m)
 {
-	double phi = m->rep.porosity_mean;
-
-	return phi > 0.0 && phi < 1.0 ? phi * phi * phi * m->d32 * m->d32
-					/ (180.0 * (1 - phi) * (1 - phi)) : 0.0;
+	return tg_kozeny_carman(m->rep.porosity_mean, m->d32);
 }
 
 static void
@@ -1082,23 +1094,14 @@ print_report(const struct cfdt *m)
 
 /* The grid as a legacy VTK structured-points file: fluid fraction,
  * pressure, Darcy permeability and superficial velocity per cell.  Written
- * to a temporary file and renamed, so a failed write leaves none. */
+ * whole or not at all (fio_write_atomic). */
 static int
-grid_vtk(struct cfdt *m, const char *path)
+grid_body(FILE *fp, void *ctx)
 {
+	const struct cfdt *m = ctx;
 	const size_t nc = cfd_ncells(m->f);
 	const double *a = cfd_alpha(m->f), *p = cfd_pressure(m->f), *k = cfd_perm(m->f);
-	char tmp[1300];
-	FILE *fp;
-	int ok;
 
-	if (cfd_velocity(m->f, m->pbuf) < 0)
-		memset(m->pbuf, 0, 3 * nc * sizeof(double));
-	snprintf(tmp, sizeof(tmp), "%s.tmp", path);
-	if (!(fp = fopen(tmp, "w"))) {
-		snprintf(m->err, sizeof(m->err), "%.400s: %s", tmp, strerror(errno));
-		return FR_EIO;
-	}
 	fprintf(fp, "# vtk DataFile Version 3.0\nfracsim cfd-dem tier, stage %d at %.4g MPa\n"
 		"ASCII\nDATASET STRUCTURED_POINTS\nDIMENSIONS %d %d %d\nORIGIN 0 0 %.17g\n"
 		"SPACING %.17g %.17g %.17g\nCELL_DATA %zu\n", m->stage, m->sigma / 1e6,
@@ -1117,34 +1120,28 @@ grid_vtk(struct cfdt *m, const char *path)
 	for (size_t c = 0; c < nc; c++)
 		fprintf(fp, "%.17g %.17g %.17g\n", m->pbuf[3 * c], m->pbuf[3 * c + 1],
 			m->pbuf[3 * c + 2]);
-	ok = !ferror(fp);
-	ok = fclose(fp) == 0 && ok;
-	if (!ok || rename(tmp, path) != 0) {
-		snprintf(m->err, sizeof(m->err), "%.400s: %s", path, strerror(errno));
-		remove(tmp);
-		return FR_EIO;
-	}
 	return 0;
+}
+
+static int
+grid_vtk(struct cfdt *m, const char *path)
+{
+	if (cfd_velocity(m->f, m->pbuf) < 0)
+		memset(m->pbuf, 0, 3 * cfd_ncells(m->f) * sizeof(double));
+	return fio_write_atomic(path, grid_body, m, m->err, sizeof(m->err));
 }
 
 /* The parcels as legacy VTK points: state (1 suspended, 2 retained) and
  * the capture mechanism (fines.h). */
 static int
-parcels_vtk(struct cfdt *m, const char *path)
+parcels_body(FILE *fp, void *ctx)
 {
+	const struct cfdt *m = ctx;
 	size_t np, k = 0;
 	const struct fines_parcel *pp = fines_parcels(m->fp, &np);
-	char tmp[1300];
-	FILE *fp;
-	int ok;
 
 	for (size_t i = 0; i < np; i++)
 		k += pp[i].state != FINES_FREE;
-	snprintf(tmp, sizeof(tmp), "%s.tmp", path);
-	if (!(fp = fopen(tmp, "w"))) {
-		snprintf(m->err, sizeof(m->err), "%.400s: %s", tmp, strerror(errno));
-		return FR_EIO;
-	}
 	fprintf(fp, "# vtk DataFile Version 3.0\nfracsim cfd-dem tier, fines parcels, stage %d\n"
 		"ASCII\nDATASET POLYDATA\nPOINTS %zu double\n", m->stage, k);
 	for (size_t i = 0; i < np; i++)
@@ -1161,14 +1158,13 @@ parcels_vtk(struct cfdt *m, const char *path)
 	for (size_t i = 0; i < np; i++)
 		if (pp[i].state != FINES_FREE)
 			fprintf(fp, "%d\n", pp[i].mech);
-	ok = !ferror(fp);
-	ok = fclose(fp) == 0 && ok;
-	if (!ok || rename(tmp, path) != 0) {
-		snprintf(m->err, sizeof(m->err), "%.400s: %s", path, strerror(errno));
-		remove(tmp);
-		return FR_EIO;
-	}
 	return 0;
+}
+
+static int
+parcels_vtk(struct cfdt *m, const char *path)
+{
+	return fio_write_atomic(path, parcels_body, m, m->err, sizeof(m->err));
 }
 
 static void
@@ -1227,7 +1223,7 @@ c_create(void **model, const struct scene *s, char *err, size_t errlen)
 	if (m->tiles < 1)
 		m->tiles = 1;
 	m->Ls = m->tiles * m->side;
-	m->d32 = sauter(m->dc->d);
+	m->d32 = tg_sauter(m->dc->d);
 	if (!(m->prof = calloc((size_t)s->cells, sizeof(double)))) {
 		c_free(m);
 		return FR_ENOMEM;
@@ -1248,16 +1244,18 @@ c_begin(void *model, const struct sim_stage *stage)
 		return FR_EINVAL;
 	m->ld = (struct cell_load){ st->stress, st->p_out, st->flow, st->temp, 0 };
 	m->mu = stage->mu;
+	m->full = stage->full;
 	m->stage++;
 	{
-		double sp = fmax(0.0, st->stress - st->p_out);
+		double sp = tg_effective(st->stress, st->p_out);
 
-		if (m->sigma < 0.0 || fabs(sp - m->sigma) > fmax(RESETTLE_REL * m->sigma,
-								  RESETTLE_ABS))
+		/* mech.history: frozen within the band; in full, every stage */
+		if (tg_moved(m->sigma, sp) || (m->full & SIM_RULE_FREEZE))
 			rc = settle(m, sp);
 		else {
 			/* the same stress: the pack stays; the flow of this stage */
 			m->moved = "not moved (the stress is within the re-settling band)";
+			m->sr.steps = 0;        /* none this stage (the report's count) */
 			rc = solve(m);
 		}
 		if (rc < 0)
@@ -1274,10 +1272,10 @@ c_begin(void *model, const struct sim_stage *stage)
 		progress(m, 0.9, "fines: washing");
 		if (st->hold > inj && (rc = fines_run(m, 0.0, st->hold - inj)) < 0)
 			return rc;
-	} else if (suspended(m) > 0 && (rc = fines_run(m, 0.0, st->hold)) < 0)
+	} else if ((rc = fines_run(m, 0.0, st->hold)) < 0)
 		return rc;
 	/* the deposits raised dp: the fluid's force on the grains again */
-	if ((rc = fluid_check(m, fmax(m->sigma, STRESS_FLOOR))) < 0)
+	if ((rc = fluid_check(m, tg_target(m->sigma))) < 0)
 		return rc;
 	progress(m, 1.0, "stage done");
 	print_report(m);
@@ -1293,13 +1291,12 @@ c_step(void *model, const struct cell_load *ld, double dt)
 	double sp;
 	int rc;
 
-	if (!(dt > 0) || !isfinite(ld->stress) || !isfinite(ld->flow) || ld->flow < 0
-	    || !isfinite(ld->p_out) || !(ld->temp > 0))
+	if (tg_load_check(ld, dt) < 0)
 		return FR_EINVAL;
 	m->ld = *ld;
 	m->mu = 0.0;
-	sp = fmax(0.0, ld->stress - ld->p_out);
-	if (m->sigma < 0.0 || fabs(sp - m->sigma) > fmax(RESETTLE_REL * m->sigma, RESETTLE_ABS))
+	sp = tg_effective(ld->stress, ld->p_out);
+	if (tg_moved(m->sigma, sp))
 		rc = settle(m, sp);
 	else
 		rc = solve(m);  /* nothing when the last solution stands */
@@ -1308,7 +1305,7 @@ c_step(void *model, const struct cell_load *ld, double dt)
 	/* fines only when some arrive or some are in the pack */
 	if ((rc = fines_run(m, ld->c_in > 0.0 && isfinite(ld->c_in) ? ld->c_in : 0.0, dt)) < 0)
 		return rc;
-	return m->fouled_solves > 0 ? fluid_check(m, fmax(m->sigma, STRESS_FLOOR)) : 0;
+	return m->fouled_solves > 0 ? fluid_check(m, tg_target(m->sigma)) : 0;
 }
 
 static bool
@@ -1419,6 +1416,18 @@ c_free(void *model)
 	free(m);
 }
 
+static void
+c_work(const void *model, struct sim_work *w)
+{
+	const struct cfdt *m = model;
+	struct fbooks t;
+
+	*w = m->work;
+	w->flow_solves = (double)m->solves;
+	fines_totals(m, &t);
+	w->parcel_moves = (double)t.moves;
+}
+
 /* The last failure's own message (the DEM's "unstable: ...", the grid's,
  * the planner's "not built: pore Re ..."), for plan_run to name. */
 static const char *
@@ -1442,4 +1451,7 @@ const struct sim_tier_ops sim_tier_cfd_dem = {
 	.profile = c_profile,
 	.why = c_why,
 	.free = c_free,
+	.rules = SIM_RULE_FREEZE | SIM_RULE_ELASTIC | SIM_RULE_RESOLVE | SIM_RULE_IDLE
+		 | SIM_RULE_DARCY | SIM_RULE_STEADY | SIM_RULE_RVE,
+	.work = c_work,
 };
