@@ -28,6 +28,7 @@
 #include "serve.h"
 #include "dem/dem_bench.h"
 #include "dem/dem_cell.h"
+#include "accuracy.h"
 
 #define UM2CM 1e-14             /* m3 per um2.cm */
 #define DARCY 9.869233e-13      /* m2 */
@@ -2130,6 +2131,329 @@ cmd_embed(int argc, char **argv)
 	return 0;
 }
 
+/* ---- bench accuracy ---- */
+
+/* The rungs as a map of cases (par.h): case i measures rung i (in forked
+ * children, accuracy.h) and its record is the bytes of its struct
+ * acc_meas; rank 0 gathers them in index order, so the table is the same
+ * on any number of ranks (the timings are each rank's own). */
+struct acc_map {
+	const char *dir;
+	const struct acc_case *c;
+	int repeats;
+};
+
+static int
+acc_case_fn(void *ctx, size_t i, FILE *out, FILE *ef)
+{
+	const struct acc_map *a = ctx;
+	struct acc_meas m;
+
+	if (acc_measure(a->dir, &a->c[i], a->repeats, &m) < 0) {
+		fprintf(ef, "fracsim bench accuracy: %s %s %s: no child process could "
+			"be made\n", a->c[i].scene, a->c[i].tier, a->c[i].set);
+		return FR_EIO;
+	}
+	return fwrite(&m, sizeof(m), 1, out) == 1 ? 0 : FR_ENOMEM;
+}
+
+static const char *
+pct(double v, char *buf, size_t n)
+{
+	if (isfinite(v))
+		snprintf(buf, n, "%.3g", v);
+	else
+		snprintf(buf, n, "-");
+	return buf;
+}
+
+static double
+row_worst(const struct acc_row *r)
+{
+	double w = 0;
+
+	for (int q = 0; q < ACC_NQ; q++)
+		if (isfinite(r->err[q]))
+			w = fmax(w, r->err[q]);
+	return w;
+}
+
+static void
+acc_print(const struct acc_row *rows, size_t n)
+{
+	char b[3][32];
+	const char *last = "";
+
+	for (size_t i = 0; i < n; i++) {
+		const struct acc_row *r = &rows[i];
+
+		if (strcmp(r->scene, last) != 0) {
+			printf("\n%s: errors against the %s answer, %s\n", r->scene,
+			       r->ref_kind == ACC_REF_SELF ? "reference" : r->ref_kind
+			       == ACC_REF_EXACT ? "exact" : "converged reference", r->ref);
+			printf("  %-9s %-9s %8s %4s %10s %10s %9s %11s %11s %11s\n", "tier",
+			       "knob", "value", "reps", "CPU s", "ms/stage", "peak MB",
+			       "err kw %", "err front %", "err embed %");
+			last = r->scene;
+		}
+		if (!r->ok) {
+			printf("  %-9s %-9s %8.4g  %s\n", r->tier, r->knob, r->value, r->status);
+			continue;
+		}
+		printf("  %-9s %-9s %8.4g %4d %10.4g %10.4g %9.1f %10s%s %10s%s %10s%s%s\n",
+		       r->tier, r->knob, r->value, r->repeats, r->cpu_s, r->ms_stage,
+		       r->rss_kb / 1024.0, pct(r->err[0], b[0], 32), r->pareto[0] ? "*" : " ",
+		       pct(r->err[1], b[1], 32), r->pareto[1] ? "*" : " ",
+		       pct(r->err[2], b[2], 32), r->pareto[2] ? "*" : " ",
+		       r->ref_kind == ACC_REF_SELF ? "  (the reference)" : "");
+	}
+	printf("\n* on the Pareto front of its scene for that quantity (no other rung is "
+	       "both faster and closer)\n");
+}
+
+/* The three goals of the benchmark, each PASS or MISS with its figures. */
+static void
+acc_goals(const struct acc_row *rows, size_t n, bool quick)
+{
+	const char *sc[8];
+	size_t ns = 0;
+	bool g1 = true, g2 = true, any1 = false;
+	struct acc_table t = { "this run", (struct acc_row *)rows, n };
+
+	for (size_t i = 0; i < n; i++) {
+		size_t k;
+
+		if (strcmp(rows[i].tier, "continuum") != 0)
+			continue;
+		for (k = 0; k < ns && strcmp(sc[k], rows[i].scene) != 0; k++)
+			;
+		if (k == ns && ns < 8)
+			sc[ns++] = rows[i].scene;
+	}
+	printf("\ngoal 1: the continuum tier within 1 %% of the reference (every quantity) "
+	       "in under 10 ms CPU per stage\n");
+	for (size_t k = 0; k < ns; k++) {
+		const struct acc_row *best = NULL;
+
+		for (size_t i = 0; i < n; i++) {
+			const struct acc_row *r = &rows[i];
+
+			if (strcmp(r->scene, sc[k]) != 0 || strcmp(r->tier, "continuum") != 0
+			    || !r->ok || r->ref_kind == ACC_REF_SELF || !(row_worst(r) < 1.0))
+				continue;
+			if (best == NULL || r->ms_stage < best->ms_stage)
+				best = r;
+		}
+		any1 = true;
+		if (best == NULL) {
+			printf("  %-18s no continuum rung within 1 %%: MISS\n", sc[k]);
+			g1 = false;
+			continue;
+		}
+		printf("  %-18s %s: worst error %.3g %% in %.3g ms per stage: %s\n", sc[k],
+		       best->set, row_worst(best), best->ms_stage,
+		       best->ms_stage < 10 ? "PASS" : "MISS");
+		g1 = g1 && best->ms_stage < 10;
+	}
+	printf("  goal 1: %s\n", any1 && g1 ? "PASS" : "MISS");
+
+	printf("\ngoal 2: auto at 2 %% tolerance within 2 %% of the reference at no more "
+	       "than 1/10 of the reference run's cost; the choice made from the other "
+	       "scenes' rows (leave one out), judged on this one\n");
+	for (size_t k = 0; k < ns; k++) {
+		struct acc_choice ch;
+		char err[FR_ERRLEN];
+		const struct acc_row *got = NULL, *ref = NULL;
+		bool ok;
+
+		if (acc_choose(&t, 2.0, ACC_ALL, sc[k], &ch, err, sizeof(err)) < 0) {
+			printf("  %-18s %s: MISS\n", sc[k], err);
+			g2 = false;
+			continue;
+		}
+		for (size_t i = 0; i < n; i++) {
+			const struct acc_row *r = &rows[i];
+
+			if (strcmp(r->scene, sc[k]) != 0 || !r->ok)
+				continue;
+			if (r->ref_kind == ACC_REF_SELF)
+				ref = r;
+			else if (strcmp(r->tier, ch.tier) == 0 && strcmp(r->set, ch.set) == 0)
+				got = r;
+		}
+		if (got == NULL || ref == NULL) {
+			printf("  %-18s chose %s %s, which did not run here: MISS\n", sc[k],
+			       ch.tier, ch.set);
+			g2 = false;
+			continue;
+		}
+		ok = row_worst(got) <= 2.0 && got->cpu_s <= 0.1 * ref->cpu_s;
+		printf("  %-18s chose %s %s: error %.3g %%, cost %.3g ms = %.3g of the "
+		       "reference %s %s (%.3g ms): %s\n", sc[k], ch.tier, ch.set, row_worst(got),
+		       1e3 * got->cpu_s, got->cpu_s / ref->cpu_s, ref->tier, ref->set,
+		       1e3 * ref->cpu_s, ok ? "PASS" : "MISS");
+		g2 = g2 && ok;
+	}
+	printf("  goal 2: %s\n", ns > 0 && g2 ? "PASS" : "MISS");
+
+	printf("\ngoal 3: the cfd-dem tier converging monotonically as resolution rises, "
+	       "with its observed order\n");
+	if (quick) {
+		printf("  not run (--quick runs the continuum family only)\n");
+		return;
+	}
+	{
+		const struct acc_row *r3[16];
+		size_t m = 0;
+
+		for (size_t i = 0; i < n && m < 16; i++)
+			if (strcmp(rows[i].tier, "cfd-dem") == 0 && rows[i].ref_kind != ACC_REF_SELF)
+				r3[m++] = &rows[i];
+		if (m < 2) {
+			printf("  fewer than two cfd-dem rungs: MISS\n");
+			return;
+		}
+		for (int q = 0; q < ACC_NQ; q++) {
+			bool mono = true, have = true;
+			double sx = 0, sy = 0, sxx = 0, sxy = 0;
+			int np = 0;
+
+			for (size_t i = 0; i < m; i++)
+				if (!r3[i]->ok || !isfinite(r3[i]->err[q]))
+					have = false;
+			if (!have) {
+				printf("  %-12s not measured on every rung\n", acc_q_name(q));
+				continue;
+			}
+			printf("  %-12s", acc_q_name(q));
+			for (size_t i = 0; i < m; i++) {
+				printf(" %s=%g: %.3g %%", r3[i]->knob, r3[i]->value, r3[i]->err[q]);
+				if (i > 0 && !(r3[i]->err[q] < r3[i - 1]->err[q]))
+					mono = false;
+				if (r3[i]->err[q] > 0) {
+					double x = log(1.0 / r3[i]->value), y = log(r3[i]->err[q]);
+
+					sx += x, sy += y, sxx += x * x, sxy += x * y, np++;
+				}
+			}
+			if (np >= 2 && np * sxx - sx * sx > 0)
+				printf("; observed order %.2f in 1/%s", (np * sxy - sx * sy)
+				       / (np * sxx - sx * sx), r3[0]->knob);
+			printf(": %s\n", mono ? "monotone, PASS" : "not monotone, MISS");
+		}
+	}
+}
+
+/* The CSV to path, whole or not at all: written beside it, then renamed. */
+static int
+acc_write(const char *path, const struct acc_row *rows, size_t n)
+{
+	char tmp[1024];
+	FILE *f;
+
+	snprintf(tmp, sizeof(tmp), "%s.tmp", path);
+	if ((f = fopen(tmp, "w")) == NULL) {
+		fprintf(stderr, "fracsim bench accuracy: --csv %s: %s\n", path, strerror(errno));
+		return FR_EIO;
+	}
+	if (acc_csv_write(f, rows, n) < 0 || fclose(f) != 0 || rename(tmp, path) != 0) {
+		fprintf(stderr, "fracsim bench accuracy: --csv %s: %s\n", path, strerror(errno));
+		unlink(tmp);
+		return FR_EIO;
+	}
+	return 0;
+}
+
+/* fracsim bench accuracy: run time against error over every tier's
+ * resolution ladders (accuracy.h). */
+static int
+cmd_bench_accuracy(int argc, char **argv)
+{
+	const char *dir = "etc/scenes", *csv = NULL;
+	bool quick = false;
+	unsigned long long reps = 3;
+	struct acc_case *c = calloc(ACC_MAX_CASES, sizeof(*c));
+	struct acc_meas *m = NULL;
+	struct acc_row *rows = NULL;
+	struct par_result res;
+	struct acc_map am;
+	char *buf = NULL;
+	size_t n, len = 0;
+	FILE *f;
+	int rc;
+	double t0 = fr_mono_s();
+
+	if (c == NULL)
+		return 1;
+	for (int i = 1; i < argc; i++) {
+		const char *o = argv[i], *a = i + 1 < argc ? argv[i + 1] : NULL;
+
+		if (strcmp(o, "--quick") == 0)
+			quick = true;
+		else if (a != NULL && strcmp(o, "--scenes") == 0)
+			dir = argv[++i];
+		else if (a != NULL && strcmp(o, "--csv") == 0)
+			csv = argv[++i];
+		else if (a != NULL && strcmp(o, "--repeats") == 0) {
+			char *e;
+
+			errno = 0;
+			reps = strtoull(a, &e, 10);
+			if (a[0] == '-' || *e != '\0' || errno != 0 || reps < 1 || reps > 64) {
+				fprintf(stderr, "fracsim bench accuracy: --repeats '%s': expected a "
+					"whole number in 1..64\n", a);
+				free(c);
+				return 2;
+			}
+			i++;
+		} else {
+			fprintf(stderr, "fracsim bench accuracy: %s '%s' (expected --quick, "
+				"--repeats N, --scenes DIR, --csv FILE)\n", a == NULL
+				&& o[0] == '-' ? "option without its value" : "unknown option", o);
+			free(c);
+			return 2;
+		}
+	}
+	n = acc_ladder(quick, c, ACC_MAX_CASES);
+	am = (struct acc_map){ dir, c, (int)reps };
+	if ((f = open_memstream(&buf, &len)) == NULL) {
+		free(c);
+		return 1;
+	}
+	rc = par_map(n, acc_case_fn, &am, "fracsim bench accuracy", f, stderr, &res);
+	if (fclose(f) != 0 && rc == 0)
+		rc = FR_ENOMEM;
+	if (rc == 0 && res.failed > 0)
+		rc = FR_EIO;
+	if (rc < 0 || par_rank() != 0)
+		goto out;
+	m = calloc(n, sizeof(*m));
+	rows = calloc(n, sizeof(*rows));
+	if (m == NULL || rows == NULL || len != n * sizeof(*m)) {
+		rc = FR_ENOMEM;
+		goto out;
+	}
+	memcpy(m, buf, len);
+	acc_rows(c, m, n, rows);
+	printf("fracsim bench accuracy%s: %zu rungs, %llu repeats (median CPU time; a rung "
+	       "over 2 s runs once), each in its own process (peak = its max RSS)\n",
+	       quick ? " --quick" : "", n, reps);
+	acc_print(rows, n);
+	acc_goals(rows, n, quick);
+	if (csv != NULL && (rc = acc_write(csv, rows, n)) == 0)
+		printf("\nwrote %s (%zu rows)\n", csv, n);
+	printf("elapsed %.1f s wall on %d rank%s\n", fr_mono_s() - t0, par_size(),
+	       par_size() == 1 ? "" : "s");
+out:
+	free(buf);
+	free(m);
+	free(rows);
+	free(c);
+	if (rc < 0 && par_rank() == 0)
+		fprintf(stderr, "fracsim bench accuracy: the bench did not complete\n");
+	return rc < 0 ? 1 : 0;
+}
+
 /* fracsim bench dem: the DEM core's speed on a settled pack (dem_bench.h). */
 static int
 cmd_bench(int argc, char **argv)
@@ -2142,11 +2466,15 @@ cmd_bench(int argc, char **argv)
 
 	if (argc >= 1 && strcmp(argv[0], "cell") == 0)
 		return cmd_bench_cell(argc, argv);
+	if (argc >= 1 && strcmp(argv[0], "accuracy") == 0)
+		return cmd_bench_accuracy(argc, argv);
 	if (argc < 1 || strcmp(argv[0], "dem") != 0) {
 		fprintf(stderr, "usage: fracsim bench dem --box X,Y,Z --radius R --steps N "
 			"[--threads T] [--fill F] [--seed S] [--json]   (mm)\n"
 			"       fracsim bench cell [--domain rve|cell] [--rve D50S] [--threads T] "
-			"[--seed S] [--cache DIR] [--pack-only] [--json]\n");
+			"[--seed S] [--cache DIR] [--pack-only] [--json]\n"
+			"       fracsim bench accuracy [--quick] [--repeats N] [--scenes DIR] "
+			"[--csv FILE]\n");
 		return 2;
 	}
 	for (int i = 1; i < argc; i++) {
@@ -2439,12 +2767,16 @@ cmd_help(int argc, char **argv)
 }
 
 /* The verbs whose cases spread over MPI ranks (par.h); under mpirun the
- * others run on rank 0 alone while the other ranks wait for its status. */
+ * others run on rank 0 alone while the other ranks wait for its status.
+ * Of bench's, `bench accuracy` spreads (its rungs are the cases). */
 static bool
-verb_par(const char *name)
+verb_par(int argc, char **argv)
 {
 	static const char *const par_verbs[] = { "sweep", "stress" };
+	const char *name = argv[1];
 
+	if (strcmp(name, "bench") == 0)
+		return argc > 2 && strcmp(argv[2], "accuracy") == 0;
 	for (size_t i = 0; i < sizeof(par_verbs) / sizeof(par_verbs[0]); i++)
 		if (strcmp(name, par_verbs[i]) == 0)
 			return true;
@@ -2461,7 +2793,7 @@ dispatch(int argc, char **argv)
 	for (size_t i = 0; i < N_VERBS; i++) {
 		if (strcmp(argv[1], verbs[i].name) != 0)
 			continue;
-		if (par_size() > 1 && !verb_par(argv[1])) {
+		if (par_size() > 1 && !verb_par(argc, argv)) {
 			if (par_rank() != 0)
 				return 0;
 			fprintf(stderr, "fracsim: %s does not spread over ranks: rank 0 runs "

@@ -2,6 +2,15 @@
 # It builds on the base alone and must not link libmodbus: the register
 # map belongs to modbus/; the rig speaks channels (base/channel.h).
 # tests/sim/test_physonly.c, built from simphys_dep alone, fails if it does.
+# The accuracy table fidelity = auto chooses from (accuracy.h): the bench's
+# committed CSV, compiled in as text by a build-time tool, so the program
+# carries the table it was built with and names the file.
+embed_text = executable('embed_text', 'embed_text.c', native : true)
+acc_csv_c = custom_target('accuracy_csv',
+  input : meson.project_source_root() / 'tests/bench/results/accuracy.csv',
+  output : 'accuracy_csv.c',
+  command : [embed_text, '@INPUT@', '@OUTPUT@', 'acc_table_csv',
+             'tests/bench/results/accuracy.csv'])
 libsimphys = static_library('simphys',
   'fluid.c', 'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rig.c',
   # numerical stress tests: seeded scenes at the extremes (stress.h)
@@ -13,6 +22,8 @@ libsimphys = static_library('simphys',
   'tier_dem.c',
   # the cfd-dem tier: the dem/ pack with the cfd/ fluid on a grid over it
   'tier_cfddem.c',
+  # run time against error (fracsim bench accuracy) and auto's table
+  'accuracy.c', 'accuracy_table.c', acc_csv_c,
   dependencies : [simbase_dep, dem_dep, cfd_dep])
 simphys_dep = declare_dependency(
   link_with : libsimphys,

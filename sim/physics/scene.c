@@ -20,6 +20,7 @@
 #include "scene_sched.h"
 #include "fileio.h"
 #include "dem_cell.h"
+#include "accuracy.h"
 
 #define JACK_MAX 70e6   /* Pa, the jack's maximum stress, for the checks */
 #define PHI_FLOOR 0.05  /* porosity the compacted pack must keep */
@@ -108,6 +109,10 @@ static const struct conf_key keys[] = {
 	{ "numerics", "cells", CONF_INT, UNITS_NONE, offsetof(struct wrap, cells),
 	  0, 0, 0, NULL, 0, 4, 10000, "a whole number of cells in 4..10000" },
 	Q("numerics", "cfl", UNITS_NONE, cfl, "a Courant number in (0, 1]"),
+	Q("numerics", "tolerance", UNITS_FRACTION, tolerance, "a percentage such as 2 %"),
+	{ "numerics", "accuracy_for", CONF_STRING, UNITS_NONE, S(accuracy_for),
+	  sizeof(((struct scene *)0)->accuracy_for), 0, 0, NULL, 0, NB, NB,
+	  "a comma list of conductivity, front, embedment" },
 	{ "grains", "domain", CONF_CHOICE, UNITS_NONE, S(grains_domain), 0, 0, 0, domains, 0,
 	  NB, NB, "auto, rve or cell" },
 	Q("grains", "rve", UNITS_NONE, grains_rve, "a side in median grain diameters such as 12"),
@@ -206,6 +211,8 @@ scene_defaults(struct scene *s)
 	s->fidelity = FID_AUTO;
 	s->cells = 50;
 	s->cfl = 0.9;
+	s->tolerance = 0;
+	s->acc_mask = ACC_ALL;
 	lab_schedule(&s->sched);
 }
 
@@ -470,6 +477,8 @@ check_at_jack_max(const struct vctx *v)
 	return 0;
 }
 
+static int check_auto(const struct vctx *v);
+
 static int
 validate(const struct scene *s, const char *text, char *err, size_t errlen)
 {
@@ -493,7 +502,88 @@ validate(const struct scene *s, const char *text, char *err, size_t errlen)
 	if (!(s->grains_rve >= 4 && s->grains_rve <= 1000))
 		return bad(&v, "grains", "rve", s->grains_rve, UNITS_NONE, "",
 			   "expected a side of 4 to 1000 median grain diameters");
+	if ((rc = check_auto(&v)) < 0)
+		return rc;
 	return check_at_jack_max(&v);
+}
+
+/* [numerics] accuracy_for's error: "<path>:<line>: [numerics] accuracy_for =
+ * '<text>': <why>" (bad() prints numbers). */
+static int
+bad_text(const struct vctx *v, const char *key, const char *val, const char *why)
+{
+	int line = v->text != NULL ? find_line(v->text, "numerics", key) : 0;
+
+	if (v->err != NULL && v->errlen > 0) {
+		if (v->s->path[0] != '\0' && line > 0)
+			snprintf(v->err, v->errlen, "%s:%d: [numerics] %s = '%s': %s",
+				 v->s->path, line, key, val, why);
+		else
+			snprintf(v->err, v->errlen, "%s%s[numerics] %s = '%s': %s",
+				 v->s->path, v->s->path[0] ? ": " : "", key, val, why);
+	}
+	return FR_ERANGE;
+}
+
+/* fidelity = auto's keys: a tolerance in (0, 100 %] with fidelity auto (or
+ * already chosen by auto: auto_note), accuracy_for only with a tolerance. */
+static int
+check_auto(const struct vctx *v)
+{
+	const struct scene *s = v->s;
+	char why[300];
+	unsigned mask;
+
+	if (s->accuracy_for[0] != '\0') {
+		if (acc_q_parse(s->accuracy_for, &mask, why, sizeof(why)) < 0)
+			return bad_text(v, "accuracy_for", s->accuracy_for, why);
+		if (!(s->tolerance > 0))
+			return bad_text(v, "accuracy_for", s->accuracy_for,
+					"needs [numerics] tolerance (fidelity = auto chooses "
+					"for these quantities)");
+	}
+	if (s->tolerance == 0)
+		return 0;
+	if (!(s->tolerance > 0 && s->tolerance <= 1))
+		return bad(v, "numerics", "tolerance", s->tolerance, UNITS_FRACTION, "%",
+			   "must be in (0, 100 %]");
+	if (s->fidelity != FID_AUTO && s->auto_note[0] == '\0')
+		return bad(v, "numerics", "tolerance", s->tolerance, UNITS_FRACTION, "%",
+			   "a tolerance is for fidelity = auto (this scene asks for %s)",
+			   scene_fidelity_name(s->fidelity));
+	return 0;
+}
+
+/* fidelity = auto with a tolerance: the cheapest rung of the accuracy table
+ * that meets it becomes the scene's tier and resolution (accuracy.h), and
+ * auto_note says which and why.  Done once, on the scene as loaded (not on
+ * a base: the file that loads it may set its own). */
+static int
+resolve_auto(struct scene *s, const char *text, char *err, size_t errlen)
+{
+	struct vctx v = { s, text, err, errlen };
+	const struct acc_table *t = acc_table_builtin();
+	struct acc_choice ch;
+	char why[FR_ERRLEN], what[64], line[400];
+	unsigned mask = ACC_ALL;
+	int rc;
+
+	if (s->fidelity != FID_AUTO || !(s->tolerance > 0) || s->auto_note[0] != '\0')
+		return 0;
+	if (s->accuracy_for[0] != '\0' && acc_q_parse(s->accuracy_for, &mask, NULL, 0) < 0)
+		return FR_EPARSE;       /* check_auto said why already */
+	s->acc_mask = mask;
+	if (acc_choose(t, 100 * s->tolerance, mask, NULL, &ch, why, sizeof(why)) < 0)
+		return bad(&v, "numerics", "tolerance", s->tolerance, UNITS_FRACTION, "%",
+			   "%s", why);
+	if ((rc = acc_apply(s, &ch, why, sizeof(why))) < 0)
+		return bad(&v, "numerics", "tolerance", s->tolerance, UNITS_FRACTION, "%",
+			   "the chosen rung does not apply: %s", why);
+	acc_q_list(mask, what, sizeof(what));
+	acc_choice_text(&ch, mask, t->source, line, sizeof(line));
+	snprintf(s->auto_note, sizeof(s->auto_note), "auto (tolerance %.3g %% for %s): %s",
+		 100 * s->tolerance, what, line);
+	return validate(s, text, err, errlen);
 }
 
 int
@@ -756,6 +846,8 @@ load_depth(struct scene *s, const struct src *src, const char *path, int depth, 
 	if (rc < 0)
 		goto out;
 	rc = validate(s, text, err, errlen);
+	if (rc == 0 && depth == 0)
+		rc = resolve_auto(s, text, err, errlen);
 out:
 	free(text);
 	free(own);

@@ -42,7 +42,13 @@
  *               dimension] (critical superficial velocity at the
  *               faces), erosion_time [s]
  *   [numerics]  fidelity (auto or a tier name of tier.h), cells (integer),
- *               cfl [-]
+ *               cfl [-], tolerance [-] (with fidelity = auto: the error
+ *               allowed, e.g. "2 %"; auto then picks the cheapest tier and
+ *               resolution of the accuracy table, accuracy.h, whose error
+ *               estimate is below it, and sets fidelity, cells and the
+ *               other knobs of that rung when the scene is loaded),
+ *               accuracy_for (the quantities the tolerance is for: a comma
+ *               list of conductivity, front, embedment; default all three)
  *   [grains]    (the dem tier) domain = auto, rve or cell (a periodic
  *               representative volume tiled over the cell, or the whole
  *               cell with side walls; auto: the RVE when the whole cell
@@ -180,6 +186,10 @@ struct scene {
 	int    fidelity;         /* FID_AUTO or a tier name's index (above) */
 	int    cells;            /* finite volumes along the length */
 	double cfl;              /* Courant number of the explicit transport */
+	double tolerance;        /* -, auto's error bound (0: none; auto is the default tier) */
+	char   accuracy_for[64]; /* [numerics] accuracy_for as written ("": all three) */
+	unsigned acc_mask;       /* its quantities, 1 << enum acc_q (accuracy.h) */
+	char   auto_note[512];   /* what auto chose and its estimate, one line ("": no choice) */
 };
 
 /* Fill s with the defaults of sim/PHYSICS.md §2 (the paper's cell, 20/40). */

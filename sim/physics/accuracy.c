@@ -1,0 +1,366 @@
+/* accuracy.c -- the ladders of `fracsim bench accuracy`, one rung measured
+ * in a child process, and the errors and Pareto marks of the rows
+ * (accuracy.h). */
+#define _DEFAULT_SOURCE         /* wait4: the child's own peak memory */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/time.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+#include "accuracy.h"
+#include "plan.h"
+#include "tier.h"
+#include "err.h"
+#include "util.h"
+
+#define UM2CM 1e-14             /* m3 per um2.cm */
+
+/* ---- the ladders ----
+ *
+ * Scenes (etc/scenes/acc-*.ini; each file says why it makes resolution
+ * matter), their reference, and the ladders run on them.  The continuum
+ * family (analytic and continuum share the laws of analytic.h, so either
+ * answers for the other's model) runs on the first three; the grain family
+ * (dem and cfd-dem share the grain problem of sim_tier_dem_spec) on the
+ * last.  Settings are whole (accuracy.h): the continuum's are cells and
+ * cfl, the grain tiers' the RVE. */
+struct lad {
+	const char *tier, *knob, *fmt;  /* fmt: the settings, %g the knob's value */
+	double v[10];
+	int n, nquick;                  /* the first nquick are the --quick ladder */
+};
+
+struct accscene {
+	const char *file;
+	int kind;                       /* ACC_REF_EXACT or _CONVERGED */
+	const char *ref_tier, *ref_set, *ref_set_quick;
+	bool quick;                     /* in --quick */
+	const struct lad *lad;
+	int nlad;
+};
+
+#define CELLS "numerics.cells=%g;numerics.cfl=0.9"
+#define CFL "numerics.cells=50;numerics.cfl=%g"
+#define RVE "grains.rve=%g"
+
+static const struct lad cont_lads[] = {
+	{ "continuum", "cells", CELLS, { 10, 20, 40, 80, 160, 320, 640, 1280 }, 8, 5 },
+	{ "continuum", "cfl", CFL, { 1, 0.5, 0.25, 0.1 }, 4, 2 },
+	{ "analytic", "cells", CELLS, { 10, 20, 40, 80, 160, 640 }, 6, 3 },
+};
+
+static const struct lad grain_lads[] = {
+	{ "dem", "rve", RVE, { 6, 8, 10, 12, 16 }, 5, 0 },
+	{ "cfd-dem", "rve", RVE, { 6, 8, 10, 12 }, 4, 0 },
+};
+
+#define NL(a) (int)(sizeof(a) / sizeof(a[0]))
+
+static const struct accscene scenes[] = {
+	{ "acc-herzig.ini", ACC_REF_EXACT, "analytic", "numerics.cells=2560;numerics.cfl=0.9",
+	  "numerics.cells=2560;numerics.cfl=0.9", true, cont_lads, NL(cont_lads) },
+	{ "acc-unsat.ini", ACC_REF_EXACT, "analytic", "numerics.cells=2560;numerics.cfl=0.9",
+	  "numerics.cells=2560;numerics.cfl=0.9", true, cont_lads, NL(cont_lads) },
+	{ "acc-transient.ini", ACC_REF_CONVERGED, "continuum",
+	  "numerics.cells=2560;numerics.cfl=0.9", "numerics.cells=640;numerics.cfl=0.9", true,
+	  cont_lads, NL(cont_lads) },
+	{ "acc-grains.ini", ACC_REF_CONVERGED, "cfd-dem", "grains.rve=16", NULL, false,
+	  grain_lads, NL(grain_lads) },
+};
+
+static void
+put_case(struct acc_case *c, const char *scene, const char *tier, const char *knob,
+	 double v, const char *set, bool ref, int kind)
+{
+	memset(c, 0, sizeof(*c));
+	snprintf(c->scene, sizeof(c->scene), "%s", scene);
+	snprintf(c->tier, sizeof(c->tier), "%s", tier);
+	snprintf(c->knob, sizeof(c->knob), "%s", knob);
+	snprintf(c->set, sizeof(c->set), "%s", set);
+	c->value = v;
+	c->ref = ref;
+	c->ref_kind = kind;
+}
+
+size_t
+acc_ladder(bool quick, struct acc_case *out, size_t max)
+{
+	size_t n = 0;
+	char set[128];
+
+	for (size_t s = 0; s < sizeof(scenes) / sizeof(scenes[0]); s++) {
+		const struct accscene *sc = &scenes[s];
+
+		if (quick && !sc->quick)
+			continue;
+		if (n < max)
+			put_case(&out[n++], sc->file, sc->ref_tier, "reference", NAN,
+				 quick ? sc->ref_set_quick : sc->ref_set, true, sc->kind);
+		for (int l = 0; l < sc->nlad; l++) {
+			const struct lad *ld = &sc->lad[l];
+
+			for (int i = 0; i < (quick ? ld->nquick : ld->n) && n < max; i++) {
+				snprintf(set, sizeof(set), ld->fmt, ld->v[i]);
+				put_case(&out[n++], sc->file, ld->tier, ld->knob, ld->v[i], set,
+					 false, sc->kind);
+			}
+		}
+	}
+	return n;
+}
+
+/* ---- one rung ---- */
+
+static double
+cpu_now(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The run itself, in the child: load, set, run, observe. */
+static void
+run_once(const char *dir, const struct acc_case *c, struct acc_meas *m)
+{
+	struct scene s;
+	struct plan p;
+	struct plan_stage r[SCENE_MAX_STAGES];
+	struct acc_choice ch;
+	const struct sim_tier_ops *t;
+	char path[600], err[FR_ERRLEN] = "";
+	double c0, w0;
+
+	memset(m, 0, sizeof(*m));
+	snprintf(path, sizeof(path), "%s/%s", dir, c->scene);
+	memset(&ch, 0, sizeof(ch));
+	snprintf(ch.tier, sizeof(ch.tier), "%s", c->tier);
+	snprintf(ch.set, sizeof(ch.set), "%s", c->set);
+	if (scene_load(&s, path, err, sizeof(err)) < 0 || acc_apply(&s, &ch, err, sizeof(err)) < 0
+	    || scene_validate(&s, err, sizeof(err)) < 0
+	    || sim_tier_lookup(c->tier, &t, err, sizeof(err)) < 0) {
+		snprintf(m->why, sizeof(m->why), "%s", err);
+		return;
+	}
+	plan_make(&p, &s);
+	c0 = cpu_now();
+	w0 = fr_mono_s();
+	if (plan_run(&s, &p, t, r, NULL, err, sizeof(err)) < 0) {
+		snprintf(m->why, sizeof(m->why), "%s", err);
+		return;
+	}
+	m->cpu_s = cpu_now() - c0;
+	m->wall_s = fr_mono_s() - w0;
+	m->ok = 1;
+	m->stages = s.sched.n;
+	m->length = s.length;
+	for (int i = 0; i < s.sched.n; i++) {
+		m->k[i] = r[i].obs.conductivity / UM2CM;
+		m->front[i] = r[i].obs.front / s.length;
+		m->embed[i] = r[i].obs.embed * 1e6;
+	}
+}
+
+static int
+cmp_d(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+/* Read exactly n bytes (the child's record). */
+static int
+read_all(int fd, void *buf, size_t n)
+{
+	char *p = buf;
+
+	while (n > 0) {
+		ssize_t k = read(fd, p, n);
+
+		if (k < 0 && errno == EINTR)
+			continue;
+		if (k <= 0)
+			return FR_EIO;
+		p += k;
+		n -= (size_t)k;
+	}
+	return 0;
+}
+
+int
+acc_measure(const char *dir, const struct acc_case *c, int repeats, struct acc_meas *m)
+{
+	double cpu[64], wall[64];
+	int nrep = repeats < 1 ? 1 : repeats > 64 ? 64 : repeats;
+
+	memset(m, 0, sizeof(*m));
+	for (int k = 0; k < nrep; k++) {
+		struct acc_meas one;
+		struct rusage ru;
+		int fd[2], st = 0;
+		pid_t pid;
+
+		if (pipe(fd) < 0)
+			return FR_EIO;
+		fflush(NULL);   /* the child must not write the parent's buffers again */
+		pid = fork();
+		if (pid < 0) {
+			close(fd[0]);
+			close(fd[1]);
+			return FR_EIO;
+		}
+		if (pid == 0) {
+			ssize_t w;
+
+			close(fd[0]);
+			run_once(dir, c, &one);
+			w = write(fd[1], &one, sizeof(one));
+			_exit(w == (ssize_t)sizeof(one) ? 0 : 1);
+		}
+		close(fd[1]);
+		if (read_all(fd[0], &one, sizeof(one)) < 0) {
+			memset(&one, 0, sizeof(one));
+			snprintf(one.why, sizeof(one.why), "the run's process ended without "
+				 "a result");
+		}
+		close(fd[0]);
+		while (wait4(pid, &st, 0, &ru) < 0 && errno == EINTR)
+			;
+		if (WIFSIGNALED(st)) {
+			snprintf(one.why, sizeof(one.why), "the run's process died of signal %d",
+				 WTERMSIG(st));
+			one.ok = 0;
+		}
+		if (!one.ok) {
+			*m = one;
+			m->repeats = k + 1;
+			return 0;
+		}
+		cpu[k] = one.cpu_s;
+		wall[k] = one.wall_s;
+		if (k == 0)
+			*m = one;
+		if (ru.ru_maxrss > m->rss_kb)
+			m->rss_kb = ru.ru_maxrss;
+		/* a slow rung is timed once: its median would cost minutes */
+		if (k == 0 && one.cpu_s > 2.0) {
+			nrep = 1;
+			break;
+		}
+	}
+	qsort(cpu, (size_t)nrep, sizeof(double), cmp_d);
+	qsort(wall, (size_t)nrep, sizeof(double), cmp_d);
+	m->cpu_s = nrep % 2 ? cpu[nrep / 2] : 0.5 * (cpu[nrep / 2 - 1] + cpu[nrep / 2]);
+	m->wall_s = nrep % 2 ? wall[nrep / 2] : 0.5 * (wall[nrep / 2 - 1] + wall[nrep / 2]);
+	m->repeats = nrep;
+	return 0;
+}
+
+/* ---- rows ---- */
+
+/* The worst relative error over the stages (percent); NaN when the
+ * reference has none of the quantity anywhere and neither has the run. */
+static double
+stage_err(const double *x, const double *ref, int n, double floor_abs, bool rel)
+{
+	double e = 0;
+	bool any = false;
+
+	for (int i = 0; i < n; i++) {
+		double d = fabs(x[i] - ref[i]);
+
+		if (!(fabs(ref[i]) > floor_abs) && !(fabs(x[i]) > floor_abs))
+			continue;
+		any = true;
+		if (rel)
+			d /= fmax(fabs(ref[i]), floor_abs);
+		e = fmax(e, 100 * d);
+	}
+	return any ? e : NAN;
+}
+
+void
+acc_rows(const struct acc_case *c, const struct acc_meas *m, size_t n, struct acc_row *rows)
+{
+	for (size_t i = 0; i < n; i++) {
+		struct acc_row *r = &rows[i];
+		const struct acc_meas *ref = NULL;
+		size_t j;
+
+		memset(r, 0, sizeof(*r));
+		snprintf(r->scene, sizeof(r->scene), "%s", c[i].scene);
+		snprintf(r->tier, sizeof(r->tier), "%s", c[i].tier);
+		snprintf(r->knob, sizeof(r->knob), "%s", c[i].knob);
+		snprintf(r->set, sizeof(r->set), "%s", c[i].set);
+		r->value = c[i].value;
+		r->ref_kind = c[i].ref ? ACC_REF_SELF : c[i].ref_kind;
+		for (j = 0; j < n; j++)
+			if (c[j].ref && strcmp(c[j].scene, c[i].scene) == 0)
+				break;
+		if (j < n) {
+			snprintf(r->ref, sizeof(r->ref), "%s %s", c[j].tier, c[j].set);
+			ref = &m[j];
+		} else
+			snprintf(r->ref, sizeof(r->ref), "none");
+		r->ok = m[i].ok;
+		if (m[i].ok)
+			snprintf(r->status, sizeof(r->status), "ok");
+		else {
+			snprintf(r->status, sizeof(r->status), "refused: %s", m[i].why);
+			for (char *p = r->status; *p; p++)
+				if (*p == ',' || *p == '\n' || *p == '\r')
+					*p = ';';
+		}
+		r->repeats = m[i].repeats;
+		r->cpu_s = m[i].cpu_s;
+		r->wall_s = m[i].wall_s;
+		r->rss_kb = m[i].rss_kb;
+		r->ms_stage = m[i].stages > 0 ? 1e3 * m[i].cpu_s / m[i].stages : NAN;
+		for (int q = 0; q < ACC_NQ; q++)
+			r->err[q] = NAN;
+		r->k = r->front = r->embed = NAN;
+		if (!m[i].ok)
+			continue;
+		r->k = m[i].k[m[i].stages - 1];
+		r->front = m[i].front[m[i].stages - 1];
+		r->embed = m[i].embed[m[i].stages - 1];
+		if (ref == NULL || !ref->ok || ref->stages != m[i].stages)
+			continue;
+		r->err[ACC_K] = stage_err(m[i].k, ref->k, m[i].stages, 1e-30, true);
+		/* the front in fractions of L: its error in percent of L */
+		r->err[ACC_FRONT] = stage_err(m[i].front, ref->front, m[i].stages, 1e-9, false);
+		/* below 1 nm there is no embedment to speak of (no stress) */
+		r->err[ACC_EMBED] = stage_err(m[i].embed, ref->embed, m[i].stages, 1e-3, true);
+	}
+	acc_pareto(rows, n);
+}
+
+void
+acc_pareto(struct acc_row *rows, size_t n)
+{
+	for (size_t i = 0; i < n; i++)
+		for (int q = 0; q < ACC_NQ; q++) {
+			const struct acc_row *a = &rows[i];
+			bool on = a->ok && a->ref_kind != ACC_REF_SELF && isfinite(a->err[q]);
+
+			for (size_t j = 0; on && j < n; j++) {
+				const struct acc_row *b = &rows[j];
+
+				if (j == i || !b->ok || b->ref_kind == ACC_REF_SELF
+				    || !isfinite(b->err[q]) || strcmp(a->scene, b->scene) != 0)
+					continue;
+				if (b->cpu_s <= a->cpu_s && b->err[q] <= a->err[q]
+				    && (b->cpu_s < a->cpu_s || b->err[q] < a->err[q]))
+					on = false;
+			}
+			rows[i].pareto[q] = on;
+		}
+}
