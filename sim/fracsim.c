@@ -98,6 +98,8 @@ static void
 print_text(const struct scene *s, const struct plan_stage *r, const double *prof)
 {
 	printf("scene: %s (%d stages)\n", s->path, s->sched.n);
+	if (s->auto_note[0] != '\0')
+		printf("fidelity: %s\n", s->auto_note);
 	printf("stage  stress  flow    visc    kw       k       width   embed/face front dp       loss  sigma_mean sigma_max@x   retained deposit out    eroded\n");
 	printf("       MPa     mL/min  mPa.s   um2.cm   D       mm      um        %%L    kPa      %%     kg/m3      kg/m3@mm      mg       mg      mg     mg\n");
 	for (int i = 0; i < s->sched.n; i++) {
@@ -123,8 +125,10 @@ static void
 print_json(const struct scene *s, const struct plan_stage *r,
 	   const struct sim_tier_ops *t, const double *prof)
 {
-	printf("{\"scene\": \"%s\", \"fidelity\": \"%s\", \"stages\": [", s->path,
-	       t->name);
+	printf("{\"scene\": \"%s\", \"fidelity\": \"%s\", ", s->path, t->name);
+	if (s->auto_note[0] != '\0')
+		printf("\"auto\": \"%s\", ", s->auto_note);     /* no quotes in it */
+	printf("\"stages\": [");
 	for (int i = 0; i < s->sched.n; i++) {
 		const struct cell_obs *o = &r[i].obs;
 		const struct scene_stage *st = &s->sched.st[i];
@@ -276,6 +280,8 @@ cmd_run(int argc, char **argv)
 		free(prof);
 		return 1;
 	}
+	if (o.explain && s.auto_note[0] != '\0')
+		fprintf(o.json ? stderr : stdout, "fidelity %s\n", s.auto_note);
 	if (o.explain)
 		plan_print(&p, o.tier, o.json ? stderr : stdout);
 	if (o.json)

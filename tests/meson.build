@@ -22,6 +22,7 @@ unit_tests = {
   'sim/verify'     : [fracsim_dep],
   'sim/plan'       : [fracsim_dep],
   'sim/tier'       : [fracsim_dep],
+  'sim/accuracy'   : [fracsim_dep],
   'sim/rng'        : [fracsim_dep],
   'sim/util'       : [simbase_dep],
   'sim/regmap'     : [fracsim_dep],
@@ -128,7 +129,7 @@ test_env.set('FRACRIG_CHROMIUM', chromium.found() ? chromium.full_path() : '')
 # its absence registered instead: upload with libcurl, noupload without.
 integration = ['run', 'bad_input', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
                'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'bench_cell', 'usage', 'scene_stored',
-               'fracsim_cfddem', 'calibrate', 'mpi']
+               'fracsim_cfddem', 'calibrate', 'mpi', 'bench_accuracy']
 integration += curl_dep.found() ? ['upload'] : ['noupload']
 foreach t : integration
   test('integration/' + t, python,

@@ -287,6 +287,20 @@ stage_err(const double *x, const double *ref, int n, double floor_abs, bool rel)
 	return any ? e : NAN;
 }
 
+/* x as the CSV prints it (6 digits), so that the marks made here are the
+ * ones a reader of the CSV finds (two errors that differ in the 9th digit
+ * are a tie there). */
+static double
+as_printed(double x)
+{
+	char b[32];
+
+	if (!isfinite(x))
+		return x;
+	snprintf(b, sizeof(b), "%.6g", x);
+	return strtod(b, NULL);
+}
+
 void
 acc_rows(const struct acc_case *c, const struct acc_meas *m, size_t n, struct acc_row *rows)
 {
@@ -339,6 +353,9 @@ acc_rows(const struct acc_case *c, const struct acc_meas *m, size_t n, struct ac
 		r->err[ACC_FRONT] = stage_err(m[i].front, ref->front, m[i].stages, 1e-9, false);
 		/* below 1 nm there is no embedment to speak of (no stress) */
 		r->err[ACC_EMBED] = stage_err(m[i].embed, ref->embed, m[i].stages, 1e-3, true);
+		for (int q = 0; q < ACC_NQ; q++)
+			r->err[q] = as_printed(r->err[q]);
+		r->cpu_s = as_printed(r->cpu_s);
 	}
 	acc_pareto(rows, n);
 }

@@ -13,3 +13,10 @@ bench_dem_steps = executable('bench_dem_steps', 'bench_dem_steps.c',
 # the plastic slabs' dents on unloading at a step fraction (dem_cell.h)
 bench_slab_dt = executable('bench_slab_dt', 'bench_slab_dt.c',
   dependencies : [dem_dep])
+# the accuracy benchmark's log-log plot from its CSV (fracsim bench accuracy
+# --csv): the daemon's own SVG plots compiled into this tool, since the
+# simulator that writes the CSV must not link the daemon
+accuracy_plot = executable('accuracy_plot', 'accuracy_plot.c',
+  meson.project_source_root() / 'daemon/svg.c',
+  include_directories : include_directories('../../daemon'),
+  dependencies : [simphys_dep])

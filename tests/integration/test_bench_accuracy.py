@@ -1,0 +1,145 @@
+"""fracsim bench accuracy --quick: the CSV parses with every column; the
+Pareto marks are the ones the errors and times give (recomputed here, per
+scene and quantity); the errors fall as the continuum grid refines; the
+three goals are printed, each with PASS or MISS; the plot program draws the
+CSV; a scene with fidelity = auto and a tolerance runs and names its choice.
+Bad options are one-line errors with exit 2.  Timings are printed, never
+asserted."""
+import csv
+import io
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from common import SRC, check, finish  # noqa: E402
+
+FRACSIM = os.environ.get("FRACSIM", os.path.join(SRC, "build", "sim", "fracsim"))
+PLOT = os.path.join(os.path.dirname(FRACSIM), "..", "tests", "bench", "accuracy_plot")
+COLS = ["scene", "tier", "knob", "value", "settings", "reference_kind", "reference",
+        "repeats", "cpu_s", "cpu_ms_per_stage", "wall_s", "peak_rss_kb",
+        "conductivity_um2cm", "front_frac", "embedment_um",
+        "err_conductivity_pct", "err_front_pct", "err_embedment_pct",
+        "pareto_conductivity", "pareto_front", "pareto_embedment", "status"]
+Q = ["conductivity", "front", "embedment"]
+
+
+def fracsim(*args, timeout=300):
+    return subprocess.run([FRACSIM, *args], cwd=SRC, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def num(s):
+    return float(s) if s != "" else math.nan
+
+
+work = tempfile.mkdtemp(prefix="fracrig-bench-acc-")
+out = os.path.join(work, "acc.csv")
+p = fracsim("bench", "accuracy", "--quick", "--repeats", "1", "--csv", out)
+check(p.returncode == 0, "bench accuracy --quick exits 0 (%s)" % p.stderr.strip()[-300:])
+print("# " + (p.stdout.strip().splitlines() or [""])[-1])
+rows = []
+if os.path.exists(out):
+    with open(out, newline="") as f:
+        r = csv.reader(f)
+        head = next(r)
+        check(head == COLS, "the CSV's columns: %r" % head)
+        rows = [dict(zip(head, x)) for x in r]
+check(len(rows) >= 20, "%d rows" % len(rows))
+check(not os.path.exists(out + ".tmp"), "no temporary file left")
+for x in rows:
+    check(x["status"] == "ok", "%s %s %s: %s" % (x["scene"], x["tier"], x["settings"],
+                                                 x["status"]))
+    check(float(x["cpu_s"]) > 0 and int(x["peak_rss_kb"]) > 0,
+          "%s %s: a time and a peak memory" % (x["scene"], x["settings"]))
+
+# each scene has one reference row (error 0, named in every other row)
+scenes = sorted({x["scene"] for x in rows})
+check(scenes == ["acc-herzig.ini", "acc-transient.ini", "acc-unsat.ini"],
+      "the quick scenes: %r" % scenes)
+for s in scenes:
+    refs = [x for x in rows if x["scene"] == s and x["reference_kind"] == "self"]
+    check(len(refs) == 1, "%s: one reference row" % s)
+    if refs:
+        name = refs[0]["tier"] + " " + refs[0]["settings"]
+        check(all(x["reference"] == name for x in rows if x["scene"] == s),
+              "%s: every row names the reference %s" % (s, name))
+
+# the Pareto marks, recomputed: on the front iff no other measured rung of
+# the scene is at least as fast and as close, and better in one
+for q in Q:
+    for x in rows:
+        e, t = num(x["err_%s_pct" % q]), float(x["cpu_s"])
+        cand = x["reference_kind"] != "self" and not math.isnan(e)
+        beaten = any(y is not x and y["scene"] == x["scene"] and y["reference_kind"] != "self"
+                     and not math.isnan(num(y["err_%s_pct" % q]))
+                     and float(y["cpu_s"]) <= t and num(y["err_%s_pct" % q]) <= e
+                     and (float(y["cpu_s"]) < t or num(y["err_%s_pct" % q]) < e)
+                     for y in rows)
+        want = "1" if cand and not beaten else "0"
+        check(x["pareto_%s" % q] == want, "%s %s %s: pareto_%s %s, expected %s" % (
+            x["scene"], x["tier"], x["settings"], q, x["pareto_%s" % q], want))
+
+# errors fall as the continuum grid refines: the front (first order,
+# upwind) at every step, the conductivity from the coarsest to the finest
+for s in scenes:
+    lad = sorted((float(x["value"]), x) for x in rows if x["scene"] == s
+                 and x["tier"] == "continuum" and x["knob"] == "cells")
+    check(len(lad) >= 4, "%s: a continuum cells ladder" % s)
+    ef = [num(x["err_front_pct"]) for _, x in lad]
+    ek = [num(x["err_conductivity_pct"]) for _, x in lad]
+    check(all(b < a for a, b in zip(ef, ef[1:])), "%s: front error falls: %r" % (s, ef))
+    check(ek[-1] < 0.5 * ek[0], "%s: conductivity error falls: %r" % (s, ek))
+    # halving the cells halves the front's error, near enough (order ~1)
+    if len(ef) >= 2 and ef[-1] > 0:
+        order = math.log(ef[-2] / ef[-1]) / math.log(2)
+        check(0.7 < order < 1.5, "%s: the front's observed order %.2f" % (s, order))
+for g in (1, 2, 3):
+    line = [ln for ln in p.stdout.splitlines() if ln.startswith("  goal %d: " % g)
+            or ln.startswith("goal %d:" % g)]
+    check(len(line) >= 1, "goal %d is printed" % g)
+check("goal 1: PASS" in p.stdout or "goal 1: MISS" in p.stdout, "goal 1 says PASS or MISS")
+check("goal 2: PASS" in p.stdout or "goal 2: MISS" in p.stdout, "goal 2 says PASS or MISS")
+
+# the plot, from this CSV, with the project's SVG code
+if os.path.exists(PLOT) and os.path.exists(out):
+    svg = os.path.join(work, "acc.svg")
+    pl = subprocess.run([PLOT, out, svg], capture_output=True, text=True, timeout=60)
+    check(pl.returncode == 0, "accuracy_plot exits 0 (%s)" % pl.stderr.strip())
+    text = open(svg).read() if os.path.exists(svg) else ""
+    check(text.startswith("<svg") and 'class="plot"' in text, "an SVG plot")
+    check('data-name="continuum: front"' in text, "a continuum front series")
+    bad = subprocess.run([PLOT, os.path.join(work, "none.csv"), svg], capture_output=True,
+                         text=True, timeout=60)
+    check(bad.returncode == 1 and len(bad.stderr.strip().splitlines()) == 1,
+          "a missing CSV: one line, exit 1 (%r)" % bad.stderr)
+
+# a scene asking for auto at a tolerance: run names the choice
+scene = os.path.join(work, "auto.ini")
+with open(scene, "w") as f:
+    f.write("[scene]\nbase = %s\n\n[numerics]\nfidelity = auto\ntolerance = 2 %%\n"
+            % os.path.join(SRC, "etc", "scenes", "acc-herzig.ini"))
+r = fracsim("run", scene, "--explain")
+if r.returncode == 0:
+    check("fidelity auto (tolerance 2 % for conductivity, front, embedment)" in r.stdout,
+          "--explain names auto's choice: %r" % r.stdout[:300])
+    check("from tests/bench/results/accuracy.csv" in r.stdout, "and the table it came from")
+else:
+    # a table with no rung under 2 % (an empty one before the first bench):
+    # one line naming the key
+    check(len(r.stderr.strip().splitlines()) == 1 and "[numerics] tolerance" in r.stderr,
+          "auto's refusal is one line naming the key: %r" % r.stderr)
+
+for bad, word in [(["--repeats", "0"], "--repeats"), (["--repeats", "x"], "--repeats"),
+                  (["--bogus"], "--bogus"), (["--csv"], "--csv")]:
+    e = fracsim("bench", "accuracy", *bad)
+    check(e.returncode == 2, "%s: exit 2 (got %d)" % (" ".join(bad), e.returncode))
+    check(len(e.stderr.strip().splitlines()) == 1 and word in e.stderr,
+          "%s: one line naming %s: %r" % (" ".join(bad), word, e.stderr))
+e = fracsim("bench", "accuracy", "--quick", "--repeats", "1", "--csv",
+            os.path.join(work, "no", "such", "dir.csv"))
+check(e.returncode == 1 and "--csv" in e.stderr, "an unwritable --csv: exit 1 naming it")
+subprocess.run(["rm", "-rf", work])
+finish()

@@ -1,0 +1,307 @@
+/* test_accuracy.c -- the accuracy table (accuracy.h) and fidelity = auto:
+ * a small table read back; the choice follows it (the cheapest rung under
+ * the tolerance, reference rows and refused rows not evidence, a missing
+ * quantity never meets it, leave-one-out); a tolerance no rung meets names
+ * the best; the Pareto marks; the errors of acc_rows against the
+ * reference; and the scene keys, whose bad values are file:line:key
+ * errors. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <cmocka.h>
+#include "accuracy.h"
+#include "scene.h"
+#include "err.h"
+#include "tc.h"
+
+#define HDR "scene,tier,knob,value,settings,reference_kind,reference,repeats,cpu_s," \
+	"cpu_ms_per_stage,wall_s,peak_rss_kb,conductivity_um2cm,front_frac,embedment_um," \
+	"err_conductivity_pct,err_front_pct,err_embedment_pct,pareto_conductivity," \
+	"pareto_front,pareto_embedment,status\n"
+
+/* Two scenes; the continuum at 10/40/160 cells, the analytic tier at 20
+ * (fast, but 3 % off on scene b), a dem rung without a front, a refused
+ * rung that would be cheapest, and the references (0 error, cheapest of
+ * all: never chosen). */
+static const char table[] = HDR
+	"a,analytic,reference,nan,numerics.cells=2560,self,x,1,1e-6,1e-6,1e-6,1,1,1,1,0,0,0,0,0,0,ok\n"
+	"a,continuum,cells,10,numerics.cells=10,exact,x,1,1e-4,0.1,1e-4,1,1,1,1,0.4,6.5,0,1,1,1,ok\n"
+	"a,continuum,cells,40,numerics.cells=40,exact,x,1,4e-4,0.4,4e-4,1,1,1,1,0.1,1.8,0,1,1,0,ok\n"
+	"a,continuum,cells,160,numerics.cells=160,exact,x,1,3e-3,3,3e-3,1,1,1,1,0.02,0.5,0,1,1,0,ok\n"
+	"a,analytic,cells,20,numerics.cells=20,exact,x,1,5e-5,0.05,5e-5,1,1,1,1,0,0.04,0,1,1,1,ok\n"
+	"a,continuum,cfl,1,numerics.cfl=1,exact,x,1,1e-5,0.01,1e-5,1,1,1,1,,,,0,0,0,refused: no\n"
+	"b,continuum,cells,10,numerics.cells=10,converged,x,1,1e-4,0.1,1e-4,1,1,1,1,0.5,8.0,0,1,1,1,ok\n"
+	"b,continuum,cells,40,numerics.cells=40,converged,x,1,4e-4,0.5,4e-4,1,1,1,1,0.12,1.9,0,1,1,0,ok\n"
+	"b,continuum,cells,160,numerics.cells=160,converged,x,1,3e-3,4,3e-3,1,1,1,1,0.03,0.6,0,1,1,0,ok\n"
+	"b,analytic,cells,20,numerics.cells=20,converged,x,1,5e-5,0.05,5e-5,1,1,1,1,3,0.1,0,1,1,1,ok\n"
+	"c,dem,rve,8,grains.rve=8,converged,x,1,1,500,1,1,1,,4,1.0,,0.5,1,0,1,ok\n";
+
+static void
+load(struct acc_table *t)
+{
+	char err[FR_ERRLEN] = "";
+
+	if (acc_table_parse("small.csv", table, strlen(table), t, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	assert_int_equal(t->n, 11);
+}
+
+static void
+test_choice_follows_table(void **state)
+{
+	struct acc_table t;
+	struct acc_choice ch;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	load(&t);
+	/* 2 %: the analytic rung is 3 % off on b (conductivity), so the cheapest
+	 * that meets it everywhere is the continuum at 40 cells (1.9 % front) */
+	assert_int_equal(acc_choose(&t, 2.0, ACC_ALL, NULL, &ch, err, sizeof(err)), 0);
+	assert_string_equal(ch.tier, "continuum");
+	assert_string_equal(ch.set, "numerics.cells=40");
+	assert_true(fabs(ch.est[ACC_FRONT] - 1.9) < 1e-12);
+	assert_true(fabs(ch.est[ACC_K] - 0.12) < 1e-12);
+	assert_true(fabs(ch.ms_stage - 0.5) < 1e-12);       /* the worst of the scenes */
+	assert_int_equal(ch.scenes, 2);
+	/* 1 %: 160 cells */
+	assert_int_equal(acc_choose(&t, 1.0, ACC_ALL, NULL, &ch, err, sizeof(err)), 0);
+	assert_string_equal(ch.set, "numerics.cells=160");
+	/* for the front alone at 2 %, the analytic rung (0.1 % on b) is cheapest */
+	assert_int_equal(acc_choose(&t, 2.0, 1u << ACC_FRONT, NULL, &ch, err, sizeof(err)), 0);
+	assert_string_equal(ch.tier, "analytic");
+	/* leaving b out, the analytic rung meets 2 % on everything */
+	assert_int_equal(acc_choose(&t, 2.0, ACC_ALL, "b", &ch, err, sizeof(err)), 0);
+	assert_string_equal(ch.tier, "analytic");
+	assert_string_equal(ch.set, "numerics.cells=20");
+	/* embedment alone at 2 %: the dem rung has no front but meets it; the
+	 * analytic rung is still cheaper */
+	assert_int_equal(acc_choose(&t, 2.0, 1u << ACC_EMBED, NULL, &ch, err, sizeof(err)), 0);
+	assert_string_equal(ch.tier, "analytic");
+	/* the dem rung, with no front, cannot meet a front tolerance even at 100 % */
+	assert_int_equal(acc_choose(&t, 100.0, ACC_ALL, "a", &ch, err, sizeof(err)), 0);
+	assert_string_equal(ch.tier, "analytic");
+	acc_table_free(&t);
+}
+
+static void
+test_no_rung_meets(void **state)
+{
+	struct acc_table t, e;
+	struct acc_choice ch;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	load(&t);
+	assert_int_equal(acc_choose(&t, 0.01, ACC_ALL, NULL, &ch, err, sizeof(err)), FR_ERANGE);
+	/* one line naming the table, the tolerance and the best rung */
+	assert_null(strchr(err, '\n'));
+	assert_non_null(strstr(err, "small.csv"));
+	assert_non_null(strstr(err, "0.01 %"));
+	assert_non_null(strstr(err, "the best: continuum numerics.cells=160 at 0.6 %"));
+	assert_int_equal(acc_table_parse("empty.csv", HDR, strlen(HDR), &e, err, sizeof(err)), 0);
+	assert_int_equal(acc_choose(&e, 2.0, ACC_ALL, NULL, &ch, err, sizeof(err)), FR_ENOTFOUND);
+	assert_non_null(strstr(err, "empty"));
+	acc_table_free(&e);
+	acc_table_free(&t);
+}
+
+static void
+test_parse_errors(void **state)
+{
+	struct acc_table t;
+	char err[FR_ERRLEN] = "", bad[2048];
+
+	(void)state;
+	snprintf(bad, sizeof(bad), "%s%s", HDR,
+		 "a,continuum,cells,ten,numerics.cells=10,exact,x,1,1,1,1,1,1,1,1,1,1,1,0,0,0,ok\n");
+	assert_int_equal(acc_table_parse("t.csv", bad, strlen(bad), &t, err, sizeof(err)),
+			 FR_EPARSE);
+	assert_non_null(strstr(err, "t.csv:2: column value = 'ten'"));
+	snprintf(bad, sizeof(bad), "%s%s", HDR, "a,continuum\n");
+	assert_int_equal(acc_table_parse("t.csv", bad, strlen(bad), &t, err, sizeof(err)),
+			 FR_EPARSE);
+	assert_non_null(strstr(err, "t.csv:2: 2 columns"));
+	snprintf(bad, sizeof(bad), "scene,tire%s", strchr(HDR, ',') + 5);
+	assert_int_equal(acc_table_parse("t.csv", bad, strlen(bad), &t, err, sizeof(err)),
+			 FR_EPARSE);
+	assert_non_null(strstr(err, "t.csv:1: column 2 is 'tire'"));
+}
+
+static void
+test_quantities(void **state)
+{
+	unsigned m;
+	char err[FR_ERRLEN] = "", buf[64];
+
+	(void)state;
+	assert_int_equal(acc_q_parse("conductivity, Front", &m, err, sizeof(err)), 0);
+	assert_int_equal(m, (1u << ACC_K) | (1u << ACC_FRONT));
+	acc_q_list(m, buf, sizeof(buf));
+	assert_string_equal(buf, "conductivity, front");
+	assert_int_equal(acc_q_parse("conductivity, speed", &m, err, sizeof(err)), FR_EPARSE);
+	assert_non_null(strstr(err, "'speed' is not a quantity"));
+	assert_int_equal(acc_q_parse(" ", &m, err, sizeof(err)), FR_EPARSE);
+}
+
+/* acc_rows: the errors are the worst over the stages, against the scene's
+ * reference case; the front in percent of L; the Pareto marks. */
+static void
+test_rows_and_pareto(void **state)
+{
+	struct acc_case c[4];
+	struct acc_meas m[4];
+	struct acc_row r[4];
+
+	(void)state;
+	memset(c, 0, sizeof(c));
+	memset(m, 0, sizeof(m));
+	for (int i = 0; i < 4; i++) {
+		snprintf(c[i].scene, sizeof(c[i].scene), "s");
+		snprintf(c[i].tier, sizeof(c[i].tier), "continuum");
+		c[i].ref_kind = ACC_REF_EXACT;
+		m[i].ok = 1;
+		m[i].stages = 2;
+		m[i].length = 0.1;
+		for (int k = 0; k < 2; k++) {
+			m[i].k[k] = 100;
+			m[i].front[k] = 0.5;
+			m[i].embed[k] = 10;
+		}
+	}
+	c[0].ref = true;
+	m[0].cpu_s = 1;
+	/* 1: slow and close; 2: fast and far; 3: slower and farther than 1 */
+	m[1].cpu_s = 0.01, m[1].k[1] = 101, m[1].front[0] = 0.51;
+	m[2].cpu_s = 0.001, m[2].k[0] = 95, m[2].front[1] = 0.55;
+	m[3].cpu_s = 0.02, m[3].k[1] = 102, m[3].front[1] = 0.6;
+	acc_rows(c, m, 4, r);
+	assert_int_equal(r[0].ref_kind, ACC_REF_SELF);
+	assert_true(fabs(r[1].err[ACC_K] - 1.0) < 1e-9);
+	assert_true(fabs(r[2].err[ACC_K] - 5.0) < 1e-9);
+	assert_true(fabs(r[1].err[ACC_FRONT] - 1.0) < 1e-9);  /* 0.01 of L */
+	assert_true(fabs(r[2].err[ACC_FRONT] - 5.0) < 1e-9);
+	assert_true(r[1].err[ACC_EMBED] == 0);
+	assert_true(r[1].pareto[ACC_K] && r[2].pareto[ACC_K] && !r[3].pareto[ACC_K]);
+	assert_false(r[0].pareto[ACC_K]);
+	/* equal embedment error: the faster one beats the slower ones */
+	assert_true(r[2].pareto[ACC_EMBED] && !r[1].pareto[ACC_EMBED]);
+	/* the CSV reads back with the same marks */
+	{
+		char *buf = NULL;
+		size_t len = 0;
+		FILE *f = open_memstream(&buf, &len);
+		struct acc_table t;
+		char err[FR_ERRLEN] = "";
+
+		assert_non_null(f);
+		assert_int_equal(acc_csv_write(f, r, 4), 0);
+		fclose(f);
+		if (acc_table_parse("mem", buf, len, &t, err, sizeof(err)) != 0)
+			fail_msg("%s", err);
+		assert_int_equal(t.n, 4);
+		for (size_t i = 0; i < 4; i++)
+			for (int q = 0; q < ACC_NQ; q++)
+				assert_int_equal(t.row[i].pareto[q], r[i].pareto[q]);
+		assert_true(fabs(t.row[2].err[ACC_FRONT] - 5.0) < 1e-6);
+		acc_table_free(&t);
+		free(buf);
+	}
+}
+
+/* A scene file's bad auto keys: one line, file:line, the key, the value. */
+static void
+expect_bad(const char *numerics, const char *key, const char *want)
+{
+	char path[600], text[1200], err[FR_ERRLEN] = "", base[600], at[64];
+	struct scene s;
+
+	tc_src("etc/scenes/paper.ini", base, sizeof(base));
+	snprintf(text, sizeof(text), "[scene]\nbase = %s\n\n[numerics]\n%s\n", base, numerics);
+	assert_int_equal(tc_tmpfile(path, sizeof(path), "acc", text), 0);
+	assert_true(scene_load(&s, path, err, sizeof(err)) < 0);
+	unlink(path);
+	snprintf(at, sizeof(at), ":5: [numerics] %s = ", key);
+	if (strstr(err, path) == NULL || strstr(err, at) == NULL || strstr(err, want) == NULL
+	    || strchr(err, '\n') != NULL)
+		fail_msg("expected '%s' ... '%s' ... '%s' in: %s", path, at, want, err);
+}
+
+static void
+test_scene_keys(void **state)
+{
+	(void)state;
+	expect_bad("tolerance = 200 %", "tolerance", "(0, 100 %]");
+	expect_bad("tolerance = -1 %", "tolerance", "(0, 100 %]");
+	expect_bad("tolerance = 2 MPa", "tolerance", "");
+	expect_bad("tolerance = 2 %\nfidelity = continuum", "tolerance",
+		   "is for fidelity = auto (this scene asks for continuum)");
+	expect_bad("accuracy_for = speed\ntolerance = 2 %", "accuracy_for",
+		   "'speed' is not a quantity");
+	expect_bad("accuracy_for = front", "accuracy_for", "needs [numerics] tolerance");
+}
+
+/* With the table compiled in: a reachable tolerance chooses a rung whose
+ * estimate is below it, says so in auto_note and sets the scene's tier and
+ * cells; an unreachable one is one line naming the best rung. */
+static void
+test_scene_auto_builtin(void **state)
+{
+	const struct acc_table *t = acc_table_builtin();
+	char path[600], text[1200], err[FR_ERRLEN] = "", base[600];
+	struct scene s;
+	struct acc_choice ch;
+
+	(void)state;
+	assert_non_null(strstr(t->source, "accuracy.csv"));
+	tc_src("etc/scenes/paper.ini", base, sizeof(base));
+	snprintf(text, sizeof(text), "[scene]\nbase = %s\n\n[numerics]\nfidelity = auto\n"
+		 "tolerance = 0.000001 %%\n", base);
+	assert_int_equal(tc_tmpfile(path, sizeof(path), "acc", text), 0);
+	assert_true(scene_load(&s, path, err, sizeof(err)) < 0);
+	unlink(path);
+	assert_non_null(strstr(err, ":6: [numerics] tolerance = "));
+	assert_true(strstr(err, "the best: ") != NULL || strstr(err, "is empty") != NULL);
+	if (acc_choose(t, 2.0, ACC_ALL, NULL, &ch, err, sizeof(err)) < 0) {
+		print_message("# the compiled table has no rung under 2 %%: %s\n", err);
+		return;
+	}
+	snprintf(text, sizeof(text), "[scene]\nbase = %s\n\n[numerics]\nfidelity = auto\n"
+		 "tolerance = 2 %%\n", base);
+	assert_int_equal(tc_tmpfile(path, sizeof(path), "acc", text), 0);
+	if (scene_load(&s, path, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	unlink(path);
+	assert_string_equal(scene_fidelity_name(s.fidelity), ch.tier);
+	assert_non_null(strstr(s.auto_note, ch.set));
+	assert_non_null(strstr(s.auto_note, "tolerance 2 % for conductivity, front, embedment"));
+	assert_non_null(strstr(s.auto_note, "from tests/bench/results/accuracy.csv"));
+	if (strstr(ch.set, "numerics.cells=") != NULL)
+		assert_int_equal(s.cells, atoi(strstr(ch.set, "numerics.cells=") + 15));
+	for (int q = 0; q < ACC_NQ; q++)
+		assert_true(ch.est[q] < 2.0);
+	/* validated again after the choice, as any caller would */
+	assert_int_equal(scene_validate(&s, err, sizeof(err)), 0);
+}
+
+int
+main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_choice_follows_table),
+		cmocka_unit_test(test_no_rung_meets),
+		cmocka_unit_test(test_parse_errors),
+		cmocka_unit_test(test_quantities),
+		cmocka_unit_test(test_rows_and_pareto),
+		cmocka_unit_test(test_scene_keys),
+		cmocka_unit_test(test_scene_auto_builtin),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
