@@ -2309,61 +2309,98 @@ acc_goals(const struct acc_row *rows, size_t n, bool quick)
 		return;
 	}
 	{
-		const struct acc_row *r3[16];
-		size_t m = 0;
+		bool any = false, all = true;
 
-		for (size_t i = 0; i < n && m < 16; i++)
-			if (strcmp(rows[i].tier, "cfd-dem") == 0 && rows[i].ref_kind != ACC_REF_SELF)
-				r3[m++] = &rows[i];
-		if (m < 2) {
-			printf("  fewer than two cfd-dem rungs: MISS\n");
-			return;
-		}
-		for (int q = 0; q < ACC_NQ; q++) {
-			bool mono = true, have = true;
-			double sx = 0, sy = 0, sxx = 0, sxy = 0;
-			int np = 0;
+		for (size_t i = 0; i < n; i++) {
+			const struct acc_row *r3[16];
+			size_t m = 0;
+			bool seen = false;
 
-			for (size_t i = 0; i < m; i++)
-				if (!r3[i]->ok || !isfinite(r3[i]->err[q]))
-					have = false;
-			if (!have) {
-				printf("  %-12s not measured on every rung\n", acc_q_name(q));
+			if (strcmp(rows[i].tier, "cfd-dem") != 0 || rows[i].ref_kind == ACC_REF_SELF)
 				continue;
-			}
-			printf("  %-12s", acc_q_name(q));
-			for (size_t i = 0; i < m; i++) {
-				printf(" %s=%g: %.3g %%", r3[i]->knob, r3[i]->value, r3[i]->err[q]);
-				if (i > 0 && !(r3[i]->err[q] < r3[i - 1]->err[q]))
-					mono = false;
-				if (r3[i]->err[q] > 0) {
-					double x = log(1.0 / r3[i]->value), y = log(r3[i]->err[q]);
+			for (size_t j = 0; j < i && !seen; j++)
+				seen = strcmp(rows[j].tier, "cfd-dem") == 0
+				       && strcmp(rows[j].scene, rows[i].scene) == 0
+				       && strcmp(rows[j].knob, rows[i].knob) == 0;
+			if (seen)
+				continue;
+			/* the ladder, coarse to fine (the ladder's own order) */
+			for (size_t j = i; j < n && m < 16; j++)
+				if (strcmp(rows[j].tier, "cfd-dem") == 0
+				    && strcmp(rows[j].scene, rows[i].scene) == 0
+				    && strcmp(rows[j].knob, rows[i].knob) == 0)
+					r3[m++] = &rows[j];
+			printf("  %s, %s ladder against %s:\n", rows[i].scene, rows[i].knob,
+			       rows[i].ref);
+			for (int q = 0; q < ACC_NQ; q++) {
+				bool mono = true, have = true;
+				double sx = 0, sy = 0, sxx = 0, sxy = 0;
+				int np = 0;
 
-					sx += x, sy += y, sxx += x * x, sxy += x * y, np++;
+				for (size_t k = 0; k < m; k++)
+					if (!r3[k]->ok || !isfinite(r3[k]->err[q]))
+						have = false;
+				if (!have) {
+					printf("    %-12s not measured on every rung%s\n", acc_q_name(q),
+					       r3[0]->ok ? "" : " (refused: see the table)");
+					continue;
 				}
+				any = true;
+				printf("    %-12s", acc_q_name(q));
+				for (size_t k = 0; k < m; k++) {
+					/* h, the resolution's length: the knob itself for a
+					 * grid or a step, its inverse for a count */
+					bool inv = strcmp(r3[k]->knob, "grid") != 0
+						   && strcmp(r3[k]->knob, "step") != 0;
+					double h = inv ? 1.0 / r3[k]->value : r3[k]->value;
+
+					printf(" %g: %.3g %%", r3[k]->value, r3[k]->err[q]);
+					if (k > 0 && !(r3[k]->err[q] < r3[k - 1]->err[q]))
+						mono = false;
+					if (r3[k]->err[q] > 0) {
+						double x = log(h), y = log(r3[k]->err[q]);
+
+						sx += x, sy += y, sxx += x * x, sxy += x * y, np++;
+					}
+				}
+				if (np >= 2 && np * sxx - sx * sx > 0)
+					printf("; observed order %.2f", (np * sxy - sx * sy)
+					       / (np * sxx - sx * sx));
+				printf(": %s\n", mono ? "monotone" : "not monotone");
+				if (q != ACC_EMBED || strcmp(r3[0]->knob, "rve") == 0)
+					all = all && mono;
 			}
-			if (np >= 2 && np * sxx - sx * sx > 0)
-				printf("; observed order %.2f in 1/%s", (np * sxy - sx * sy)
-				       / (np * sxx - sx * sx), r3[0]->knob);
-			printf(": %s\n", mono ? "monotone, PASS" : "not monotone, MISS");
 		}
+		printf("  (the embedment does not depend on a grid or a parcel: the pack is "
+		       "the same, so it is not judged there)\n");
+		printf("  goal 3: %s\n", any && all ? "PASS" : "MISS");
 	}
 }
 
-/* The CSV to path, whole or not at all: written beside it, then renamed. */
-static int
-acc_write(const char *path, const struct acc_row *rows, size_t n)
+/* The CSV goes to path whole or not at all: written beside it (opened
+ * before the bench runs, so a path that cannot be written is said at
+ * once), then renamed over it. */
+static FILE *
+acc_open(const char *path, char *tmp, size_t n)
 {
-	char tmp[1024];
 	FILE *f;
 
-	snprintf(tmp, sizeof(tmp), "%s.tmp", path);
-	if ((f = fopen(tmp, "w")) == NULL) {
+	snprintf(tmp, n, "%s.tmp", path);
+	if ((f = fopen(tmp, "w")) == NULL)
 		fprintf(stderr, "fracsim bench accuracy: --csv %s: %s\n", path, strerror(errno));
-		return FR_EIO;
-	}
-	if (acc_csv_write(f, rows, n) < 0 || fclose(f) != 0 || rename(tmp, path) != 0) {
-		fprintf(stderr, "fracsim bench accuracy: --csv %s: %s\n", path, strerror(errno));
+	return f;
+}
+
+static int
+acc_close(FILE *f, const char *tmp, const char *path, const struct acc_row *rows, size_t n)
+{
+	if (rows == NULL || acc_csv_write(f, rows, n) < 0 || fclose(f) != 0
+	    || rename(tmp, path) != 0) {
+		if (rows != NULL)
+			fprintf(stderr, "fracsim bench accuracy: --csv %s: %s\n", path,
+				strerror(errno));
+		else
+			fclose(f);
 		unlink(tmp);
 		return FR_EIO;
 	}
@@ -2383,9 +2420,9 @@ cmd_bench_accuracy(int argc, char **argv)
 	struct acc_row *rows = NULL;
 	struct par_result res;
 	struct acc_map am;
-	char *buf = NULL;
+	char *buf = NULL, tmp[1024];
 	size_t n, len = 0;
-	FILE *f;
+	FILE *f, *cf = NULL;
 	int rc;
 	double t0 = fr_mono_s();
 
@@ -2420,6 +2457,10 @@ cmd_bench_accuracy(int argc, char **argv)
 			return 2;
 		}
 	}
+	if (csv != NULL && par_rank() == 0 && (cf = acc_open(csv, tmp, sizeof(tmp))) == NULL) {
+		free(c);
+		return 1;
+	}
 	n = acc_ladder(quick, c, ACC_MAX_CASES);
 	am = (struct acc_map){ dir, c, (int)reps };
 	if ((f = open_memstream(&buf, &len)) == NULL) {
@@ -2446,11 +2487,17 @@ cmd_bench_accuracy(int argc, char **argv)
 	       quick ? " --quick" : "", n, reps);
 	acc_print(rows, n);
 	acc_goals(rows, n, quick);
-	if (csv != NULL && (rc = acc_write(csv, rows, n)) == 0)
-		printf("\nwrote %s (%zu rows)\n", csv, n);
+	if (cf != NULL) {
+		rc = acc_close(cf, tmp, csv, rows, n);
+		cf = NULL;
+		if (rc == 0)
+			printf("\nwrote %s (%zu rows)\n", csv, n);
+	}
 	printf("elapsed %.1f s wall on %d rank%s\n", fr_mono_s() - t0, par_size(),
 	       par_size() == 1 ? "" : "s");
 out:
+	if (cf != NULL)
+		acc_close(cf, tmp, csv, NULL, 0);
 	free(buf);
 	free(m);
 	free(rows);

@@ -60,6 +60,23 @@ static const struct lad grain_lads[] = {
 	{ "cfd-dem", "rve", RVE, { 6, 8, 10, 12 }, 4, 0 },
 };
 
+/* the fluid grid over one pack (the RVE of 12 d50, settled the same way
+ * every rung: only the grid differs) */
+static const struct lad grid_lads[] = {
+	{ "cfd-dem", "grid", "grains.rve=12;grains.grid=%g", { 8, 6, 5, 4, 3 }, 5, 0 },
+};
+
+/* the DEM step (the packs differ: settling is chaotic) */
+static const struct lad step_lads[] = {
+	{ "dem", "step", "grains.rve=8;grains.step=%g", { 0.3, 0.25, 0.2, 0.15, 0.1 }, 5, 0 },
+};
+
+/* the mass per parcel on one pack */
+static const struct lad parcel_lads[] = {
+	{ "cfd-dem", "parcels", "grains.rve=8;fines.parcels=%g", { 250, 500, 1000, 2000, 4000 },
+	  5, 0 },
+};
+
 #define NL(a) (int)(sizeof(a) / sizeof(a[0]))
 
 static const struct accscene scenes[] = {
@@ -72,6 +89,12 @@ static const struct accscene scenes[] = {
 	  cont_lads, NL(cont_lads) },
 	{ "acc-grains.ini", ACC_REF_CONVERGED, "cfd-dem", "grains.rve=16", NULL, false,
 	  grain_lads, NL(grain_lads) },
+	{ "acc-grid.ini", ACC_REF_CONVERGED, "cfd-dem", "grains.rve=12;grains.grid=2.3", NULL,
+	  false, grid_lads, NL(grid_lads) },
+	{ "acc-step.ini", ACC_REF_CONVERGED, "dem", "grains.rve=8;grains.step=0.05", NULL,
+	  false, step_lads, NL(step_lads) },
+	{ "acc-parcels.ini", ACC_REF_CONVERGED, "cfd-dem", "grains.rve=8;fines.parcels=16000",
+	  NULL, false, parcel_lads, NL(parcel_lads) },
 };
 
 static void
@@ -198,7 +221,7 @@ read_all(int fd, void *buf, size_t n)
 int
 acc_measure(const char *dir, const struct acc_case *c, int repeats, struct acc_meas *m)
 {
-	double cpu[64], wall[64];
+	double cpu[64], wall[64], spent = 0;
 	int nrep = repeats < 1 ? 1 : repeats > 64 ? 64 : repeats;
 
 	memset(m, 0, sizeof(*m));
@@ -246,6 +269,11 @@ acc_measure(const char *dir, const struct acc_case *c, int repeats, struct acc_m
 		}
 		cpu[k] = one.cpu_s;
 		wall[k] = one.wall_s;
+		spent += one.cpu_s;
+		/* a rung of a few ms is timed until it has run 50 ms (at most 31
+		 * times): one time slice of another process is its whole cost */
+		if (repeats > 1 && k == nrep - 1 && spent < 0.05 && nrep < 31)
+			nrep++;
 		if (k == 0)
 			*m = one;
 		if (ru.ru_maxrss > m->rss_kb)

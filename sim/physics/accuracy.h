@@ -82,8 +82,10 @@ struct acc_meas {
 	double length;          /* m, the scene's L (for the front's error) */
 };
 
-/* Load dir/c->scene, apply c->set, run it on c->tier `repeats` times, each
- * in a forked child (so its peak memory is its own: getrusage of the
+/* Load dir/c->scene, apply c->set, run it on c->tier `repeats` times (a
+ * rung under 2 s CPU once; with repeats > 1, one that has not used 50 ms
+ * more times, up to 31,
+ * for a median that is not one preemption), each in a forked child (so its peak memory is its own: getrusage of the
  * child), and fill m.  Returns 0 with m->ok = 0 and m->why when the scene or
  * the run is refused; negative only when no child could be made. */
 int acc_measure(const char *dir, const struct acc_case *c, int repeats,

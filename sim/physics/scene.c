@@ -116,6 +116,9 @@ static const struct conf_key keys[] = {
 	{ "grains", "domain", CONF_CHOICE, UNITS_NONE, S(grains_domain), 0, 0, 0, domains, 0,
 	  NB, NB, "auto, rve or cell" },
 	Q("grains", "rve", UNITS_NONE, grains_rve, "a side in median grain diameters such as 12"),
+	Q("grains", "step", UNITS_NONE, grains_step, "a fraction of the Rayleigh step such as 0.25"),
+	Q("grains", "grid", UNITS_NONE, grains_grid, "a side in median grain diameters such as 2.5"),
+	Q("fines", "parcels", UNITS_NONE, parcels, "a number of parcels such as 4000"),
 	Q("rock", "modulus", UNITS_PRESSURE, rock_modulus, "a modulus such as 3000 MPa"),
 	Q("rock", "hardness", UNITS_NONE, hardness, "a multiple of ucs such as 20"),
 	Q("proppant", "strength", UNITS_PRESSURE, grain_strength, "a contact pressure such as 500 MPa"),
@@ -208,6 +211,9 @@ scene_defaults(struct scene *s)
 	s->grain_strength = 500e6;
 	s->grains_domain = SCENE_DOMAIN_AUTO;
 	s->grains_rve = 12;
+	s->grains_step = 0;             /* the tier's own */
+	s->grains_grid = 2.5;
+	s->parcels = 4000;
 	s->fidelity = FID_AUTO;
 	s->cells = 50;
 	s->cfl = 0.9;
@@ -502,6 +508,16 @@ validate(const struct scene *s, const char *text, char *err, size_t errlen)
 	if (!(s->grains_rve >= 4 && s->grains_rve <= 1000))
 		return bad(&v, "grains", "rve", s->grains_rve, UNITS_NONE, "",
 			   "expected a side of 4 to 1000 median grain diameters");
+	if (!(s->grains_step == 0 || (s->grains_step >= 0.01 && s->grains_step <= 0.5)))
+		return bad(&v, "grains", "step", s->grains_step, UNITS_NONE, "",
+			   "expected 0 (the tier's own) or a fraction of the Rayleigh "
+			   "step in 0.01..0.5");
+	if (!(s->grains_grid >= 1 && s->grains_grid <= 50))
+		return bad(&v, "grains", "grid", s->grains_grid, UNITS_NONE, "",
+			   "expected a cell side of 1 to 50 median grain diameters");
+	if (!(s->parcels >= 10 && s->parcels <= 1e7 && s->parcels == floor(s->parcels)))
+		return bad(&v, "fines", "parcels", s->parcels, UNITS_NONE, "",
+			   "expected a whole number of parcels in 10..1e7");
 	if ((rc = check_auto(&v)) < 0)
 		return rc;
 	return check_at_jack_max(&v);

@@ -54,7 +54,14 @@
  *               cell with side walls; auto: the RVE when the whole cell
  *               would hold more than 20000 grains), rve [-] (the RVE's
  *               side along the flow and the height, in median grain
- *               diameters, 4..1000; default 12)
+ *               diameters, 4..1000; default 12), step [-] (the DEM step as a
+ *               fraction of the Rayleigh step, 0.01..0.5; 0, the default: the
+ *               tier's own, 0.25 for dem and 0.1 for cfd-dem), grid [-] (the
+ *               cfd-dem fluid cell's side in median diameters, at least
+ *               two Sauter diameters whatever is asked; 1..50, default 2.5)
+ *   [fines]     (also, the cfd-dem tier) parcels [-] (Lagrangian parcels for
+ *               the schedule's largest stage injection, 10..1e7, default
+ *               4000: the mass per parcel)
  *   [rock]      (also, the dem tier) modulus [Pa] (the slabs' Young's
  *               modulus, default 200 x the default ucs = 3 GPa: an
  *               assumption, dem_cell.h), hardness [-] (the slabs'
@@ -149,6 +156,9 @@ struct scene {
 	double grain_strength;   /* Pa, crush flag threshold */
 	int    grains_domain;    /* SCENE_DOMAIN_* */
 	double grains_rve;       /* -, the RVE's side in median grain diameters */
+	double grains_step;      /* -, the DEM step over the Rayleigh step (0: the tier's) */
+	double grains_grid;      /* -, the cfd-dem fluid cell's side in median diameters */
+	double parcels;          /* -, cfd-dem parcels for the largest stage injection */
 
 	/* fluid */
 	int    visc_auto;        /* 1: viscosity from temperature (fluid.h) */

@@ -102,7 +102,8 @@
 #define RESETTLE_REL 0.02
 #define RESETTLE_ABS 0.1e6      /* Pa */
 #define FLUID_FORCE_FRAC 0.01   /* of the mean contact force: the pack moves */
-#define GRID_D50 2.5            /* cell side in median diameters, at least */
+#define GRID_D50 2.5            /* cell side in median diameters, at least: the
+				 * default of [grains] grid (scene.c) */
 #define SEED 20260415
 #define DT_FRACTION 0.1         /* of the Rayleigh step: see the head */
 #define PROFILE_BINS 16         /* slices of the stage report's profiles */
@@ -115,7 +116,8 @@
 				 * between): about one grid cell of travel at the
 				 * lab's rate */
 #define PARCELS_STAGE 4000      /* parcels for the largest stage injection of
-				 * the schedule (the resolution) */
+				 * the schedule (the resolution): the default of
+				 * [fines] parcels (scene.c) */
 #define PARCELS_CHARGE 4000     /* parcels for a full container (the rig) */
 #define PARCEL_SLOTS 131072     /* parcels held at once (suspended + retained) */
 #define BAR 30                  /* progress bar characters */
@@ -251,7 +253,7 @@ spec_from_scene(struct dem_cell_spec *c, const struct scene *s, char *err, size_
 	c->domain = DEM_DOMAIN_RVE;
 	c->density_scale = 0;           /* none: the rig's steps are real time */
 	c->seed = SEED;
-	c->dt_fraction = DT_FRACTION;
+	c->dt_fraction = s->grains_step > 0 ? s->grains_step : DT_FRACTION;  /* [grains] step */
 	return 0;
 }
 
@@ -268,9 +270,9 @@ sauter(const struct dem *d)
 }
 
 static int
-grid_n(double extent, double d50, double d32)
+grid_n(double extent, double d50, double d32, double grid_d50)
 {
-	int n = (int)floor(extent / fmax(GRID_D50 * d50, 2.0 * d32));
+	int n = (int)floor(extent / fmax(grid_d50 * d50, 2.0 * d32));
 
 	return n < 1 ? 1 : n;
 }
@@ -386,8 +388,8 @@ fraction(struct cfdt *m)
 
 	if ((rc = retire(m)) < 0)
 		return rc;
-	nr[0] = nr[1] = grid_n(m->side, m->s.d50, m->d32);
-	nr[2] = grid_n(zhi - zlo, m->s.d50, m->d32);
+	nr[0] = nr[1] = grid_n(m->side, m->s.d50, m->d32, m->s.grains_grid);
+	nr[2] = grid_n(zhi - zlo, m->s.d50, m->d32, m->s.grains_grid);
 	nrc = (size_t)nr[0] * (size_t)nr[1] * (size_t)nr[2];
 	if (m->alpha_rve == NULL || memcmp(nr, m->n_rve, sizeof(nr)) != 0) {
 		/* the grid changes only with the number of cells across the width */
@@ -649,7 +651,7 @@ parcel_mass(const struct cfdt *m, double c_in)
 				   * st->injection);
 	}
 	if (big > 0.0)
-		return big * strip_share(m) / PARCELS_STAGE;
+		return big * strip_share(m) / m->s.parcels;  /* [fines] parcels */
 	return c_in * m->s.container_volume * strip_share(m) / PARCELS_CHARGE;
 }
 

@@ -133,6 +133,7 @@ sim_tier_dem_spec(const struct scene *s, struct dem_cell_spec *c, char *why, siz
 	c->hardness = s->hardness * s->ucs;
 	c->density_scale = DENSITY_SCALE;
 	c->rve_diameters = s->grains_rve;
+	c->dt_fraction = s->grains_step;        /* [grains] step; 0: dem_cell's own */
 	c->domain = domain == NULL ? DEM_DOMAIN_AUTO
 		    : s->grains_domain == SCENE_DOMAIN_RVE ? DEM_DOMAIN_RVE : DEM_DOMAIN_CELL;
 	c->seed = SEED;
