@@ -89,9 +89,9 @@ set_key(struct scene *s, const char *kv, char *err, size_t n)
 	snprintf(sec, sizeof(sec), "%.*s", (int)(dot - kv), kv);
 	snprintf(key, sizeof(key), "%.*s", (int)(eq - dot - 1), dot + 1);
 	rc = scene_set(s, sec, key, eq + 1, err, n);
-	if (rc < 0)
+	if (rc < 0 || (rc = scene_validate(s, err, n)) < 0)
 		return rc;
-	return scene_validate(s, err, n);
+	return scene_resolve_auto(s, err, n);
 }
 
 static void
@@ -2765,7 +2765,8 @@ static const struct verb verbs[] = {
 	  cmd_embed },
 	{ "bench", "dem --box X,Y,Z --radius R --steps N [--threads T] [--fill F] [--seed S] [--json]",
 	  "time the DEM core on a settled pack (lengths in mm); bench cell [--domain rve|cell]: "
-	  "the paper's 20/40 pack through 3-27 MPa", cmd_bench },
+	  "the paper's 20/40 pack through 3-27 MPa; bench accuracy [--quick] [--repeats N] "
+	  "[--csv FILE]: run time against error over every tier's resolutions", cmd_bench },
 	{ "stress", "[--n N] [--seed S] [--tier TIER] [--case SEED] [--verbose] [--json]",
 	  "seeded random scenes at the extremes: passed, recovered, refused by reason, failed "
 	  "(each with its case seed, for --case)", cmd_stress },

@@ -1011,7 +1011,22 @@ scene_set(struct scene *s, const char *section, const char *key,
 	if (rc < 0)
 		return rc;
 	wrap_out(s, &w);
+	/* a new tolerance undoes auto's last choice: scene_resolve_auto makes
+	 * the next (every rung sets all the knobs it chose) */
+	if (strcmp(section, "numerics") == 0 && s->auto_note[0] != '\0'
+	    && (strcmp(key, "tolerance") == 0 || strcmp(key, "accuracy_for") == 0)) {
+		s->fidelity = FID_AUTO;
+		s->auto_note[0] = '\0';
+	}
 	return 0;
+}
+
+int
+scene_resolve_auto(struct scene *s, char *err, size_t errlen)
+{
+	if (s == NULL)
+		return FR_EINVAL;
+	return resolve_auto(s, NULL, err, errlen);
 }
 
 const char *

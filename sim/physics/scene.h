@@ -249,6 +249,12 @@ uint64_t scene_hash64(const char *text);
 int scene_set(struct scene *s, const char *section, const char *key,
 	      const char *value, char *err, size_t errlen);
 
+/* fidelity = auto with a tolerance, after scene_set changed the scene: the
+ * choice scene_load makes (accuracy.h), made now (0 when the scene does
+ * not ask for one, or has it already).  Errors as scene_load's, without a
+ * line. */
+int scene_resolve_auto(struct scene *s, char *err, size_t errlen);
+
 /* Concentration (kg/m3 of suspension) of a fines mass fraction w. */
 double scene_fines_conc(const struct scene *s, double w);
 

@@ -288,6 +288,15 @@ test_scene_auto_builtin(void **state)
 		assert_true(ch.est[q] < 2.0);
 	/* validated again after the choice, as any caller would */
 	assert_int_equal(scene_validate(&s, err, sizeof(err)), 0);
+	/* a sweep's new tolerance: the choice is made again */
+	assert_int_equal(scene_set(&s, "numerics", "tolerance", "50 %", err, sizeof(err)), 0);
+	assert_int_equal(scene_fidelity_name(s.fidelity)[0] != '\0', 1);
+	assert_int_equal(s.auto_note[0], '\0');
+	if (scene_resolve_auto(&s, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	assert_non_null(strstr(s.auto_note, "tolerance 50 %"));
+	assert_int_equal(acc_choose(t, 50.0, ACC_ALL, NULL, &ch, err, sizeof(err)), 0);
+	assert_string_equal(scene_fidelity_name(s.fidelity), ch.tier);
 }
 
 int
