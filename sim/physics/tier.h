@@ -42,7 +42,10 @@
  * find it by name, and scene.c builds the names it accepts from this list
  * (test_tier checks the two agree).
  *
- * Names: "auto" is not a tier; it means SIM_TIER_DEFAULT.  A name the
+ * Names: "auto" is not a tier; it means SIM_TIER_DEFAULT, unless the scene
+ * gives [numerics] tolerance: then scene_load has already replaced it by
+ * the tier (and resolution) the accuracy table chose (accuracy.h), and
+ * sim_tier_for_scene finds that tier by name like any other.  A name the
  * scene may ask for but no tier answers (SIM_TIERS_PLANNED) is not
  * registered: sim_tier_lookup refuses it, naming the registered tiers, and
  * sim_tier_for_scene answers with the default and says what was missing.

@@ -9,6 +9,7 @@ import csv
 import io
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -141,5 +142,36 @@ for bad, word in [(["--repeats", "0"], "--repeats"), (["--repeats", "x"], "--rep
 e = fracsim("bench", "accuracy", "--quick", "--repeats", "1", "--csv",
             os.path.join(work, "no", "such", "dir.csv"))
 check(e.returncode == 1 and "--csv" in e.stderr, "an unwritable --csv: exit 1 naming it")
+
+# under mpirun -np 2 the rungs spread over the ranks, and every column but
+# the timings (and the Pareto marks, which follow them) is the serial run's
+MPIRUN = shutil.which("mpirun")
+if os.environ.get("FRACRIG_MPI") == "1" and MPIRUN is not None and rows:
+    env = dict(os.environ, FRACSIM_PAR_TRACE="1",
+               OMPI_MCA_btl_vader_single_copy_mechanism="none")
+    # OpenMPI's plugins leave allocations LeakSanitizer cannot suppress by name
+    env["ASAN_OPTIONS"] = env.get("ASAN_OPTIONS", "") + ":detect_leaks=0"
+    for k in [k for k in env if k.startswith(("OMPI_COMM_WORLD", "PMIX_", "PMI_"))]:
+        del env[k]
+    mout = os.path.join(work, "mpi.csv")
+    args = [MPIRUN, "-np", "2", "--oversubscribe"]
+    if os.geteuid() == 0:
+        args.append("--allow-run-as-root")
+    mp = subprocess.run(args + [FRACSIM, "bench", "accuracy", "--quick", "--repeats", "1",
+                                "--csv", mout], cwd=SRC, capture_output=True, text=True,
+                        timeout=300, env=env)
+    check(mp.returncode == 0, "mpirun -np 2 bench accuracy exits 0 (%s)" % mp.stderr[-300:])
+    check("on rank 1 of 2" in mp.stderr, "rank 1 ran rungs")
+    timing = {"repeats", "cpu_s", "cpu_ms_per_stage", "wall_s", "peak_rss_kb",
+              "pareto_conductivity", "pareto_front", "pareto_embedment"}
+    if os.path.exists(mout):
+        with open(mout, newline="") as f:
+            mrows = list(csv.DictReader(f))
+        same = len(mrows) == len(rows) and all(
+            {k: v for k, v in a.items() if k not in timing}
+            == {k: v for k, v in b.items() if k not in timing} for a, b in zip(mrows, rows))
+        check(same, "mpirun -np 2: the serial rows, every column but the timings")
+else:
+    print("# mpirun not run (no MPI in this build, or no mpirun on PATH)")
 subprocess.run(["rm", "-rf", work])
 finish()
