@@ -29,6 +29,7 @@
 #include "dem/dem_bench.h"
 #include "dem/dem_cell.h"
 #include "accuracy.h"
+#include "fileio.h"
 
 #define UM2CM 1e-14             /* m3 per um2.cm */
 #define DARCY 9.869233e-13      /* m2 */
@@ -2302,7 +2303,8 @@ acc_goals(const struct acc_row *rows, size_t n, bool quick)
 	}
 	printf("  goal 2: %s\n", ns > 0 && g2 ? "PASS" : "MISS");
 
-	printf("\ngoal 3: the cfd-dem tier converging monotonically as resolution rises, "
+	printf("\ngoal 3: the cfd-dem tier converging monotonically as resolution rises "
+	       "(each error no larger than the last, the finest below the coarsest), "
 	       "with its observed order\n");
 	if (quick) {
 		printf("  not run (--quick runs the continuum family only)\n");
@@ -2355,7 +2357,11 @@ acc_goals(const struct acc_row *rows, size_t n, bool quick)
 					double h = inv ? 1.0 / r3[k]->value : r3[k]->value;
 
 					printf(" %g: %.3g %%", r3[k]->value, r3[k]->err[q]);
-					if (k > 0 && !(r3[k]->err[q] < r3[k - 1]->err[q]))
+					/* non-increasing (two rungs may make the same
+					 * grid: cells are whole), and falling overall */
+					if (k > 0 && !(r3[k]->err[q] <= r3[k - 1]->err[q]))
+						mono = false;
+					if (k == m - 1 && !(r3[k]->err[q] < r3[0]->err[q]))
 						mono = false;
 					if (r3[k]->err[q] > 0) {
 						double x = log(h), y = log(r3[k]->err[q]);
@@ -2407,12 +2413,42 @@ acc_close(FILE *f, const char *tmp, const char *path, const struct acc_row *rows
 	return 0;
 }
 
+/* --from CSV: the table and the goals of a bench already run, read back
+ * (no rung is run; the goals are judged on the file's rows). */
+static int
+acc_from(struct acc_case *c, const char *path)
+{
+	struct acc_table t;
+	char err[FR_ERRLEN], *text = NULL;
+	size_t len;
+	bool grains = false;
+
+	free(c);
+	if (par_rank() != 0)
+		return 0;
+	if (fio_read_text(path, "the accuracy CSV", (size_t)16 << 20, &text, &len, err,
+			  sizeof(err)) < 0 || acc_table_parse(path, text, len, &t, err,
+							      sizeof(err)) < 0) {
+		fprintf(stderr, "fracsim bench accuracy: --from: %s\n", err);
+		free(text);
+		return 1;
+	}
+	for (size_t i = 0; i < t.n; i++)
+		grains = grains || strcmp(t.row[i].tier, "cfd-dem") == 0;
+	printf("fracsim bench accuracy --from %s: %zu rows (not run again)\n", path, t.n);
+	acc_print(t.row, t.n);
+	acc_goals(t.row, t.n, !grains);
+	acc_table_free(&t);
+	free(text);
+	return 0;
+}
+
 /* fracsim bench accuracy: run time against error over every tier's
  * resolution ladders (accuracy.h). */
 static int
 cmd_bench_accuracy(int argc, char **argv)
 {
-	const char *dir = "etc/scenes", *csv = NULL;
+	const char *dir = "etc/scenes", *csv = NULL, *from = NULL;
 	bool quick = false;
 	unsigned long long reps = 3;
 	struct acc_case *c = calloc(ACC_MAX_CASES, sizeof(*c));
@@ -2437,6 +2473,8 @@ cmd_bench_accuracy(int argc, char **argv)
 			dir = argv[++i];
 		else if (a != NULL && strcmp(o, "--csv") == 0)
 			csv = argv[++i];
+		else if (a != NULL && strcmp(o, "--from") == 0)
+			from = argv[++i];
 		else if (a != NULL && strcmp(o, "--repeats") == 0) {
 			char *e;
 
@@ -2451,12 +2489,14 @@ cmd_bench_accuracy(int argc, char **argv)
 			i++;
 		} else {
 			fprintf(stderr, "fracsim bench accuracy: %s '%s' (expected --quick, "
-				"--repeats N, --scenes DIR, --csv FILE)\n", a == NULL
+				"--repeats N, --scenes DIR, --csv FILE, --from CSV)\n", a == NULL
 				&& o[0] == '-' ? "option without its value" : "unknown option", o);
 			free(c);
 			return 2;
 		}
 	}
+	if (from != NULL)
+		return acc_from(c, from);
 	if (csv != NULL && par_rank() == 0 && (cf = acc_open(csv, tmp, sizeof(tmp))) == NULL) {
 		free(c);
 		return 1;
@@ -2527,7 +2567,7 @@ cmd_bench(int argc, char **argv)
 			"       fracsim bench cell [--domain rve|cell] [--rve D50S] [--threads T] "
 			"[--seed S] [--cache DIR] [--pack-only] [--json]\n"
 			"       fracsim bench accuracy [--quick] [--repeats N] [--scenes DIR] "
-			"[--csv FILE]\n");
+			"[--csv FILE] | --from CSV\n");
 		return 2;
 	}
 	for (int i = 1; i < argc; i++) {

@@ -151,7 +151,8 @@ struct acc_choice {
 /* The cheapest (tier, settings) whose every row's error is below tol_pct
  * for each quantity of mask.  Reference rows (their error is 0 by
  * definition) and refused rows are not evidence; a rung without a
- * quantity asked for cannot meet it.  skip_scene (or NULL): leave that
+ * quantity asked for cannot meet it, nor can a rung that did not run on
+ * every scene its tier ran on (it answers for one ladder's knob only).  skip_scene (or NULL): leave that
  * scene's rows out (the bench's leave-one-out check).  0; FR_ERANGE when
  * no rung meets it, with "no rung ... the best: TIER SETTINGS at X %" in
  * err (FR_ENOTFOUND and "the table ... is empty" when it holds no rung). */

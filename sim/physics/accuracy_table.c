@@ -362,6 +362,30 @@ acc_choose(const struct acc_table *t, double tol_pct, unsigned mask, const char 
 				c[k].est[q] = fmax(c[k].est[q], r->err[q]);
 		}
 	}
+	/* a rung answers only for the knob its ladder steps unless it ran on
+	 * every scene its tier was benchmarked on: a rung of one scene's
+	 * ladder (the grain tiers' parcels, say) is not evidence for the
+	 * tier's other knobs, so it is no candidate */
+	for (size_t k = 0; k < nc; k++) {
+		const char *seen[64];
+		int ns = 0;
+
+		for (size_t i = 0; i < t->n; i++) {
+			const struct acc_row *r = &t->row[i];
+			int j;
+
+			if (r->ref_kind == ACC_REF_SELF || strcmp(r->tier, c[k].first->tier) != 0
+			    || (skip_scene != NULL && strcmp(r->scene, skip_scene) == 0))
+				continue;
+			for (j = 0; j < ns && strcmp(seen[j], r->scene) != 0; j++)
+				;
+			if (j == ns && ns < 64)
+				seen[ns++] = r->scene;
+		}
+		if (c[k].scenes < ns)
+			for (int q = 0; q < ACC_NQ; q++)
+				c[k].bad[q] = true;
+	}
 	for (size_t k = 0; k < nc; k++) {
 		double w = worst(&c[k], mask);
 

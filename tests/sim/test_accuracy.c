@@ -27,8 +27,9 @@
 
 /* Two scenes; the continuum at 10/40/160 cells, the analytic tier at 20
  * (fast, but 3 % off on scene b), a dem rung without a front, a refused
- * rung that would be cheapest, and the references (0 error, cheapest of
- * all: never chosen). */
+ * rung that would be cheapest, a rung measured on one of its tier's
+ * scenes only, and the references (0 error, cheapest of all): the last
+ * three are never chosen. */
 static const char table[] = HDR
 	"a,analytic,reference,nan,numerics.cells=2560,self,x,1,1e-6,1e-6,1e-6,1,1,1,1,0,0,0,0,0,0,ok\n"
 	"a,continuum,cells,10,numerics.cells=10,exact,x,1,1e-4,0.1,1e-4,1,1,1,1,0.4,6.5,0,1,1,1,ok\n"
@@ -40,7 +41,9 @@ static const char table[] = HDR
 	"b,continuum,cells,40,numerics.cells=40,converged,x,1,4e-4,0.5,4e-4,1,1,1,1,0.12,1.9,0,1,1,0,ok\n"
 	"b,continuum,cells,160,numerics.cells=160,converged,x,1,3e-3,4,3e-3,1,1,1,1,0.03,0.6,0,1,1,0,ok\n"
 	"b,analytic,cells,20,numerics.cells=20,converged,x,1,5e-5,0.05,5e-5,1,1,1,1,3,0.1,0,1,1,1,ok\n"
-	"c,dem,rve,8,grains.rve=8,converged,x,1,1,500,1,1,1,,4,1.0,,0.5,1,0,1,ok\n";
+	"c,dem,rve,8,grains.rve=8,converged,x,1,1,500,1,1,1,,4,1.0,,0.5,1,0,1,ok\n"
+	/* the cheapest and closest of all, but on one of its tier's two scenes */
+	"b,continuum,cfl,0.5,numerics.cfl=0.5,converged,x,1,1e-6,1e-3,1e-6,1,1,1,1,0,0,0,1,1,1,ok\n";
 
 static void
 load(struct acc_table *t)
@@ -49,7 +52,7 @@ load(struct acc_table *t)
 
 	if (acc_table_parse("small.csv", table, strlen(table), t, err, sizeof(err)) != 0)
 		fail_msg("%s", err);
-	assert_int_equal(t->n, 11);
+	assert_int_equal(t->n, 12);
 }
 
 static void
@@ -84,9 +87,12 @@ test_choice_follows_table(void **state)
 	 * analytic rung is still cheaper */
 	assert_int_equal(acc_choose(&t, 2.0, 1u << ACC_EMBED, NULL, &ch, err, sizeof(err)), 0);
 	assert_string_equal(ch.tier, "analytic");
-	/* the dem rung, with no front, cannot meet a front tolerance even at 100 % */
+	/* the dem rung, with no front, cannot meet a front tolerance even at
+	 * 100 %; leaving a out, the one-scene rung counts (b is then all of
+	 * the continuum's scenes) and is the cheapest */
 	assert_int_equal(acc_choose(&t, 100.0, ACC_ALL, "a", &ch, err, sizeof(err)), 0);
-	assert_string_equal(ch.tier, "analytic");
+	assert_string_equal(ch.tier, "continuum");
+	assert_string_equal(ch.set, "numerics.cfl=0.5");
 	acc_table_free(&t);
 }
 
