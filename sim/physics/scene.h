@@ -59,13 +59,26 @@
  *               dimension] (critical superficial velocity at the
  *               faces), erosion_time [s]
  *   [numerics]  fidelity (auto or a tier name of tier.h), cells (integer),
- *               cfl [-]
+ *               cfl [-], tolerance [-] (with fidelity = auto: the error
+ *               allowed, e.g. "2 %"; auto then picks the cheapest tier and
+ *               resolution of the accuracy table, accuracy.h, whose error
+ *               estimate is below it, and sets fidelity, cells and the
+ *               other knobs of that rung when the scene is loaded),
+ *               accuracy_for (the quantities the tolerance is for: a comma
+ *               list of conductivity, front, embedment; default all three)
  *   [grains]    (the dem tier) domain = auto, rve or cell (a periodic
  *               representative volume tiled over the cell, or the whole
  *               cell with side walls; auto: the RVE when the whole cell
  *               would hold more than 20000 grains), rve [-] (the RVE's
  *               side along the flow and the height, in median grain
- *               diameters, 4..1000; default 12)
+ *               diameters, 4..1000; default 12), step [-] (the DEM step as a
+ *               fraction of the Rayleigh step, 0.01..0.5; 0, the default: the
+ *               tier's own, 0.25 for dem and 0.1 for cfd-dem), grid [-] (the
+ *               cfd-dem fluid cell's side in median diameters, at least
+ *               two Sauter diameters whatever is asked; 1..50, default 2.5)
+ *   [fines]     (also, the cfd-dem tier) parcels [-] (Lagrangian parcels for
+ *               the schedule's largest stage injection, 10..1e7, default
+ *               4000: the mass per parcel)
  *   [rock]      (also, the dem tier) modulus [Pa] (the slabs' Young's
  *               modulus, default 200 x the default ucs = 3 GPa: an
  *               assumption, dem_cell.h), hardness [-] (the slabs'
@@ -182,6 +195,9 @@ struct scene {
 	double grain_strength;   /* Pa, crush flag threshold */
 	int    grains_domain;    /* SCENE_DOMAIN_* */
 	double grains_rve;       /* -, the RVE's side in median grain diameters */
+	double grains_step;      /* -, the DEM step over the Rayleigh step (0: the tier's) */
+	double grains_grid;      /* -, the cfd-dem fluid cell's side in median diameters */
+	double parcels;          /* -, cfd-dem parcels for the largest stage injection */
 
 	/* fluid */
 	int    visc_auto;        /* 1: viscosity from temperature (fluid.h) */
@@ -219,6 +235,10 @@ struct scene {
 	int    fidelity;         /* FID_AUTO or a tier name's index (above) */
 	int    cells;            /* finite volumes along the length */
 	double cfl;              /* Courant number of the explicit transport */
+	double tolerance;        /* -, auto's error bound (0: none; auto is the default tier) */
+	char   accuracy_for[64]; /* [numerics] accuracy_for as written ("": all three) */
+	unsigned acc_mask;       /* its quantities, 1 << enum acc_q (accuracy.h) */
+	char   auto_note[512];   /* what auto chose and its estimate, one line ("": no choice) */
 };
 
 /* Fill s with the defaults of sim/PHYSICS.md §2 (the paper's cell, 20/40). */
@@ -267,6 +287,12 @@ uint64_t scene_hash64(const char *text);
  * sweeps and tests.  Does not validate; call scene_validate after. */
 int scene_set(struct scene *s, const char *section, const char *key,
 	      const char *value, char *err, size_t errlen);
+
+/* fidelity = auto with a tolerance, after scene_set changed the scene: the
+ * choice scene_load makes (accuracy.h), made now (0 when the scene does
+ * not ask for one, or has it already).  Errors as scene_load's, without a
+ * line. */
+int scene_resolve_auto(struct scene *s, char *err, size_t errlen);
 
 /* Concentration (kg/m3 of suspension) of a fines mass fraction w. */
 double scene_fines_conc(const struct scene *s, double w);
