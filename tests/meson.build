@@ -22,7 +22,6 @@ test_env.set('FRACRIG_TEST_QUICK', test_quick ? '1' : '0')
 # start early too, so their waits overlap the others' computing (.ci/run
 # gives meson test more jobs than cores for that).
 test_priority = {
-  'allocfail' : 100,
   'integration/upload' : 95, 'integration/modbus' : 94, 'integration/daemon' : 93,
   'stress/stress' : 90, 'sim/tier' : 85, 'sim/tier_cfddem' : 84,
   'integration/calibrate' : 80, 'integration/fracsim' : 79, 'sim/physonly' : 70,

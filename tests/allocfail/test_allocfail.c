@@ -30,7 +30,13 @@
  * hides a residue from it: the store's 15 000 runs of a growing database
  * cost minutes under ASan, nearly all of them past the first few hundred,
  * where the same call sites fail frame after frame.  The plain build runs
- * every N. */
+ * every N.
+ *
+ * FRACRIG_ALLOCFAIL_PART=k/n (or the argument k/n) runs the k-th (0-based) of n interleaved
+ * shares of each scenario's runs (run i when i mod n = k; each share ends
+ * on its own run past the last allocation), so that meson runs the shares
+ * side by side: together they are the whole test, and the store's
+ * minutes no longer hold one core alone at the end of the suite. */
 #include <dirent.h>
 #include <errno.h>
 #include <inttypes.h>
@@ -424,14 +430,21 @@ cleanup(void)
 }
 
 int
-main(void)
+main(int argc, char **argv)
 {
 	const char *only = getenv("FRACRIG_ALLOCFAIL_ONLY");
 	int verbose = getenv("FRACRIG_ALLOCFAIL_VERBOSE") != NULL;
 	int quick = tc_quick();
+	const char *part_s = argc > 1 ? argv[1] : getenv("FRACRIG_ALLOCFAIL_PART");
+	long part = 0, parts = 1;
 	int failures = 0;
 
 	setvbuf(stdout, NULL, _IOLBF, 0);     /* a timeout still shows how far it got */
+	if (part_s != NULL && (sscanf(part_s, "%ld/%ld", &part, &parts) != 2 || parts < 1
+			       || part < 0 || part >= parts)) {
+		fprintf(stderr, "allocfail share %s: expected k/n with 0 <= k < n\n", part_s);
+		return 2;
+	}
 	if (sqlite3_config(SQLITE_CONFIG_MALLOC, &sq_methods) != SQLITE_OK) {
 		fprintf(stderr, "sqlite3_config(SQLITE_CONFIG_MALLOC) refused\n");
 		return 1;
@@ -448,6 +461,8 @@ main(void)
 			char err[FR_ERRLEN] = "";
 			int rc;
 
+			if ((runs - 1) % parts != part)
+				continue;      /* another share's run */
 			fail_at = n;
 			n_alloc = 0;
 			injected = 0;
@@ -493,7 +508,7 @@ main(void)
 			}
 		}
 		printf("%-8s %5ld allocations, %5ld failed: %ld runs ended in an error, "
-		       "%ld recovered%s\n", scenarios[i].name, n_alloc, runs - 1, errors,
+		       "%ld recovered%s\n", scenarios[i].name, n_alloc, errors + ok_anyway, errors,
 		       ok_anyway, HAVE_LSAN ? ", no leak (LSan)" : "");
 	}
 	cleanup();
