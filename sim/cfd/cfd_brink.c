@@ -341,24 +341,15 @@ kmul(void *ctx, const double *v, double *out)
 	return 0;
 }
 
-/* Jacobi: K's diagonal (1 on a wall face, where r is 0). */
-static void
-kjacobi(void *ctx, const double *r, double *z)
-{
-	const struct cfd_faces *F = ((const struct kblock *)ctx)->F;
-
-	for (size_t f = 0; f < F->nf; f++)
-		z[f] = r[f] / F->kd[f];
-}
-
-/* w = K^-1 y on axis a (Jacobi CG from 0); -1 past the iteration cap. */
+/* w = K^-1 y on axis a (CG from 0, Jacobi: K's diagonal kd, 1 on a wall
+ * face, where r is 0); -1 past the iteration cap. */
 static int
 ksolve(const struct cfd *c, struct cfd_faces *F, const double *y, double *w, double tol)
 {
 	struct kblock kb = { c, F };
 	const struct cfd_cg cg = {
 		.n = F->nf, .x = w, .r = F->r, .z = F->z, .d = F->d, .q = F->q,
-		.mul = kmul, .prec = kjacobi, .ctx = &kb,
+		.mul = kmul, .jacobi = F->kd, .ctx = &kb,
 		.tol = tol, .maxit = (int)(10 * F->nf + 100),
 	};
 	const double yn = sqrt(cfd_dot(y, y, F->nf));
@@ -385,30 +376,35 @@ bt(struct cfd *c, const double *x)
 	}
 }
 
-/* The faces of cell i on the minus and plus side along axis a. */
+/* The faces of cell i on the minus and plus side along each axis. */
 static void
-cell_faces(const struct cfd *c, size_t i, int a, size_t *fm, size_t *fp)
+cell_faces(const struct cfd *c, size_t i, size_t fm[3], size_t fp[3])
 {
-	const struct cfd_faces *F = &c->fc[a];
-	int t[3] = { (int)(i % (size_t)c->n[0]), (int)((i / (size_t)c->n[0]) % (size_t)c->n[1]),
-		     (int)(i / ((size_t)c->n[0] * (size_t)c->n[1])) };
+	const int idx[3] = { (int)(i % (size_t)c->n[0]),
+			     (int)((i / (size_t)c->n[0]) % (size_t)c->n[1]),
+			     (int)(i / ((size_t)c->n[0] * (size_t)c->n[1])) };
 
-	*fm = fid(F, t[0], t[1], t[2]);
-	t[a] += 1;
-	if (per(c, a) && t[a] == c->n[a])
-		t[a] = 0;
-	*fp = fid(F, t[0], t[1], t[2]);
+	for (int a = 0; a < 3; a++) {
+		const struct cfd_faces *F = &c->fc[a];
+		int t[3] = { idx[0], idx[1], idx[2] };
+		fm[a] = fid(F, t[0], t[1], t[2]);
+		t[a] += 1;
+		if (per(c, a) && t[a] == c->n[a])
+			t[a] = 0;
+		fp[a] = fid(F, t[0], t[1], t[2]);
+	}
 }
 
 /* The outward fluxes of cell i from the face velocities v[a]. */
 void
 cfd_brink_cell_flux(const struct cfd *c, size_t i, double f[NSLOT])
 {
+	size_t fm[3], fp[3];
+
+	cell_faces(c, i, fm, fp);
 	for (int a = 0; a < 3; a++) {
-		size_t fm, fp;
-		cell_faces(c, i, a, &fm, &fp);
-		f[2 * a] = -c->area[a] * c->fc[a].u[fm];
-		f[2 * a + 1] = c->area[a] * c->fc[a].u[fp];
+		f[2 * a] = -c->area[a] * c->fc[a].u[fm[a]];
+		f[2 * a + 1] = c->area[a] * c->fc[a].u[fp[a]];
 	}
 }
 
@@ -418,11 +414,10 @@ bmul(const struct cfd *c, double *const w[3], double *out)
 {
 	for (size_t i = 0; i < c->nc; i++) {
 		double s = 0.0;
-		for (int a = 0; a < 3; a++) {
-			size_t fm, fp;
-			cell_faces(c, i, a, &fm, &fp);
-			s += c->area[a] * (w[a][fp] - w[a][fm]);
-		}
+		size_t fm[3], fp[3];
+		cell_faces(c, i, fm, fp);
+		for (int a = 0; a < 3; a++)
+			s += c->area[a] * (w[a][fp[a]] - w[a][fm[a]]);
 		out[i] = s;
 	}
 }

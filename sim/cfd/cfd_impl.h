@@ -57,13 +57,16 @@ struct cfd {
  * caller's.  On entry x holds the initial guess and r = b - A x; z, d, q
  * are scratch of n values.  mul: out = A v, < 0 to stop the solve (an
  * inner solve that failed); prec: z = M^-1 r with M symmetric positive
- * definite; step (may be NULL): called with each step length after x and
- * r moved, for what the caller carries along (the Brinkman velocities). */
+ * definite; jacobi (may be NULL): instead of prec, z = r / jacobi, done
+ * in the pass that moves r; step (may be NULL): called with each step
+ * length after x and r moved, for what the caller carries along (the
+ * Brinkman velocities). */
 struct cfd_cg {
 	size_t  n;
 	double *x, *r, *z, *d, *q;
 	int   (*mul)(void *ctx, const double *v, double *out);
 	void  (*prec)(void *ctx, const double *r, double *z);
+	const double *jacobi;
 	void  (*step)(void *ctx, double alpha);
 	void   *ctx;
 	double  tol;     /* stop when |r| <= tol |b| */

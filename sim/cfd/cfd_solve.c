@@ -132,9 +132,14 @@ cfd_cg_solve(const struct cfd_cg *cg, double bn, double *resid)
 {
 	const size_t n = cg->n;
 	double *x = cg->x, *r = cg->r, *z = cg->z, *d = cg->d, *q = cg->q, rz, rn;
+	const double *jd = cg->jacobi;
 	int it;
 
-	cg->prec(cg->ctx, r, z);
+	if (jd)
+		for (size_t i = 0; i < n; i++)
+			z[i] = r[i] / jd[i];
+	else
+		cg->prec(cg->ctx, r, z);
 	for (size_t i = 0; i < n; i++)
 		d[i] = z[i];
 	rz = cfd_dot(r, z, n);
@@ -147,14 +152,23 @@ cfd_cg_solve(const struct cfd_cg *cg, double bn, double *resid)
 		if (cg->mul(cg->ctx, d, q) < 0)
 			return -1;
 		double a = rz / cfd_dot(d, q, n);
-		for (size_t i = 0; i < n; i++) {
-			x[i] += a * d[i];
-			r[i] -= a * q[i];
+		if (jd) {      /* z in the same pass: the inner solves' hot loop */
+			for (size_t i = 0; i < n; i++) {
+				x[i] += a * d[i];
+				r[i] -= a * q[i];
+				z[i] = r[i] / jd[i];
+			}
+		} else {
+			for (size_t i = 0; i < n; i++) {
+				x[i] += a * d[i];
+				r[i] -= a * q[i];
+			}
 		}
 		if (cg->step)
 			cg->step(cg->ctx, a);
 		rn = sqrt(cfd_dot(r, r, n));
-		cg->prec(cg->ctx, r, z);
+		if (!jd)
+			cg->prec(cg->ctx, r, z);
 		double rz1 = cfd_dot(r, z, n);
 		for (size_t i = 0; i < n; i++)
 			d[i] = z[i] + rz1 / rz * d[i];
