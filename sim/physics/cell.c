@@ -25,6 +25,9 @@
 #define PHI_MIN 0.05            /* porosity floor; scene_validate keeps us above it */
 #define SKIP_MASS 1e-18         /* kg: below this nothing is left to transport */
 #define FRONT_SHARE 0.9         /* the front holds 90% of the retained mass */
+#define POS_TOL 1e-9            /* a cell may give away this share more than it
+				 * holds (round-off of shares summing to 1) */
+#define SCALE_MIN 0x1p-20       /* halvings of the step beyond which it is refused */
 
 struct ksum {                   /* compensated running sum */
 	double s, c;
@@ -53,6 +56,16 @@ struct cell {
 	double *ret;            /* kg per cell, n values */
 	double *ret_lo;         /* kg, ret's compensation terms (the mass is ret + ret_lo) */
 	double *dmg;            /* m3 per cell: beta_eff x kg captured */
+
+	/* the adaptive step (cell.h): the sub-step's share of the asked one,
+	 * the retries, the first in words; save: the fines arrays as they
+	 * were before a call whose sub-steps may break positivity (4 n
+	 * values, allocated only when the scene's cfl is above 1) */
+	double h_scale;
+	long retries;
+	char retry[256];
+	double *save;
+	struct ksum save_k[4];
 
 	struct cell_obs obs;    /* observables of the last step */
 	char why[256];          /* what the last refused step named (cell_why) */
@@ -89,9 +102,12 @@ cell_new(struct cell **out, const struct scene *s, char *err, size_t errlen)
 	if (c == NULL)
 		goto nomem;
 	c->n = (size_t)s->cells;
-	c->susp = calloc(4 * c->n, sizeof(double));
+	/* above cfl 1 a call may have to be taken again: room for its start */
+	c->susp = calloc((s->cfl > 1 ? 8 : 4) * c->n, sizeof(double));
 	if (c->susp == NULL)
 		goto nomem;
+	c->save = s->cfl > 1 ? c->susp + 4 * c->n : NULL;
+	c->h_scale = 1.0;
 	c->ret = c->susp + c->n;
 	c->dmg = c->ret + c->n;
 	c->ret_lo = c->dmg + c->n;
@@ -201,9 +217,10 @@ struct sweep {                  /* per-sub-step constants of one transport call 
  * the suspended mass turns over every few sub-steps, so its roundings
  * stay at round-off of what is in transit and are not compensated (that
  * would cost the sweep 2x for nothing the balance can see).  Returns the
- * mass leaving the outlet. */
+ * mass leaving the outlet; *bad (if < 0) gets the first cell that gave
+ * away more than it held. */
 static double
-sweep(struct cell *c, const struct sweep *w, double in)
+sweep(struct cell *c, const struct sweep *w, double in, long *bad)
 {
 	double er = w->er_share;
 
@@ -217,6 +234,10 @@ sweep(struct cell *c, const struct sweep *w, double in)
 			cap = room;
 		if (cap < 0)
 			cap = 0;
+		/* positivity: no cell gives away more than it holds (only
+		 * possible when the shares sum past 1, cfl > 1) */
+		if (m - out - cap < -POS_TOL * m && *bad < 0)
+			*bad = (long)i;
 		c->susp[i] = (m - out - cap) + in + er;
 		r = c->ret[i] + cap;
 		rr = r - c->ret[i];
@@ -254,6 +275,28 @@ totals(struct cell *c)
  * with c_i = susp_i / (phi A dx); h as cell.h states.  Returns FR_EINVAL,
  * before touching the fines, for a dt that would need more than MAX_SUB
  * sub-steps. */
+/* The fines arrays and running sums before a call that may be taken
+ * again (transport), and back. */
+static void
+save_fines(struct cell *c)
+{
+	memcpy(c->save, c->susp, 4 * c->n * sizeof(double));
+	c->save_k[0] = c->m_in;
+	c->save_k[1] = c->m_dep;
+	c->save_k[2] = c->m_out;
+	c->save_k[3] = c->m_er;
+}
+
+static void
+restore_fines(struct cell *c)
+{
+	memcpy(c->susp, c->save, 4 * c->n * sizeof(double));
+	c->m_in = c->save_k[0];
+	c->m_dep = c->save_k[1];
+	c->m_out = c->save_k[2];
+	c->m_er = c->save_k[3];
+}
+
 static int
 transport(struct cell *c, double q, double c_in, double mu, double dt)
 {
@@ -262,46 +305,79 @@ transport(struct cell *c, double q, double c_in, double mu, double dt)
 	double area = s->width * o->width, u = q / area, phi = o->porosity;
 	double nd = law_drag(&c->lw, s, mu, u / phi);
 	double carry = law_carry(nd), lam = law_lambda(&c->lw, s, nd);
-	double pend = erosion_pending(c, u), h, decay = 0;
-	struct sweep w;
-	long nsub;
+	double pend0 = erosion_pending(c, u), h0;
 
-	h = s->cfl * phi / (u * (1.0 / c->dx + lam));
-	if (lam > 0 && 0.5 * phi / (lam * u) < h)
-		h = 0.5 * phi / (lam * u);
-	if (pend > SKIP_MASS && 0.25 * s->er_time < h)
-		h = 0.25 * s->er_time;
-	if (!(dt / h <= MAX_SUB)) {
-		snprintf(c->why, sizeof(c->why), "out of range: dt = %.4g s: the explicit "
-			 "transport would need %.3g sub-steps of %.3g s (at most %.0e; "
-			 "expected a shorter step)", dt, dt / h, h, MAX_SUB);
-		return FR_EINVAL;
-	}
-	nsub = (long)ceil(dt / h);
-	if (nsub < 1)
-		nsub = 1;
-	h = dt / (double)nsub;
-	w.k_out = u * h / (phi * c->dx);  /* share of susp_i leaving per sub-step */
-	w.k_cap = lam * u * h / phi;      /* share captured, before blocking */
-	w.beta = law_beta(&c->lw, s, nd);
-	w.r_max = s->sigma_max * area * c->dx;
-	if (pend > SKIP_MASS)
-		decay = -expm1(-h / s->er_time);
-	for (long j = 0; j < nsub; j++) {
-		double arrive = q * c_in * h, in = carry * arrive, er = 0;
+	h0 = s->cfl * phi / (u * (1.0 / c->dx + lam));
+	if (lam > 0 && 0.5 * phi / (lam * u) < h0)
+		h0 = 0.5 * phi / (lam * u);
+	if (pend0 > SKIP_MASS && 0.25 * s->er_time < h0)
+		h0 = 0.25 * s->er_time;
+	/* The adaptive step: at cfl <= 1 a sub-step's shares (leaving plus
+	 * captured) sum to at most 1, so no cell can give away more than it
+	 * holds and the call is taken once.  Above (a scene asking for more
+	 * than the stable step) the call is taken on a saved copy; a sub-step
+	 * that leaves a cell below zero rejects the call, which is taken
+	 * again from the copy at half the step, and the run keeps the shorter
+	 * step from then on (c->h_scale, counted in c->retries). */
+	for (;;) {
+		double h = h0 * c->h_scale, decay = 0, pend = pend0;
+		struct sweep w;
+		long nsub, bad = -1;
+		int risky;
 
-		if (decay > 0) {
-			pend = c->er_target - c->m_er.s;
-			/* the last crumbs go at once, so the cell can fall idle */
-			er = pend > 1e-12 * c->er_target ? pend * decay : pend;
-			if (er < 0)
-				er = 0;
-			ksum_add(&c->m_er, er);
+		if (!(dt / h <= MAX_SUB)) {
+			snprintf(c->why, sizeof(c->why), "out of range: dt = %.4g s: the "
+				 "explicit transport would need %.3g sub-steps of %.3g s (at "
+				 "most %.0e; expected a shorter step)", dt, dt / h, h, MAX_SUB);
+			return FR_EINVAL;
 		}
-		ksum_add(&c->m_in, arrive);
-		ksum_add(&c->m_dep, arrive - in);
-		w.er_share = er / (double)c->n;
-		ksum_add(&c->m_out, sweep(c, &w, in));
+		nsub = (long)ceil(dt / h);
+		if (nsub < 1)
+			nsub = 1;
+		h = dt / (double)nsub;
+		w.k_out = u * h / (phi * c->dx);  /* share of susp_i leaving per sub-step */
+		w.k_cap = lam * u * h / phi;      /* share captured, before blocking */
+		w.beta = law_beta(&c->lw, s, nd);
+		w.r_max = s->sigma_max * area * c->dx;
+		if (pend > SKIP_MASS)
+			decay = -expm1(-h / s->er_time);
+		risky = c->save != NULL && w.k_out + w.k_cap > 1.0;
+		if (risky)
+			save_fines(c);
+		for (long j = 0; j < nsub && bad < 0; j++) {
+			double arrive = q * c_in * h, in = carry * arrive, er = 0;
+
+			if (decay > 0) {
+				pend = c->er_target - c->m_er.s;
+				/* the last crumbs go at once, so the cell can fall idle */
+				er = pend > 1e-12 * c->er_target ? pend * decay : pend;
+				if (er < 0)
+					er = 0;
+				ksum_add(&c->m_er, er);
+			}
+			ksum_add(&c->m_in, arrive);
+			ksum_add(&c->m_dep, arrive - in);
+			w.er_share = er / (double)c->n;
+			ksum_add(&c->m_out, sweep(c, &w, in, &bad));
+			if (!risky)
+				bad = -1;
+		}
+		if (bad < 0)
+			break;
+		restore_fines(c);
+		if (c->retries++ == 0)
+			snprintf(c->retry, sizeof(c->retry), "transport: a sub-step "
+				 "of %.3g s (Courant number %.3g, above the stable 1; cfl "
+				 "%.3g) left cell %.0f below zero: retried at half the step",
+				 h, w.k_out + w.k_cap, s->cfl, (double)(bad + 1) > 1e7
+				 ? 1e7 : (double)(bad + 1));
+		c->h_scale *= 0.5;
+		if (c->h_scale < SCALE_MIN) {
+			snprintf(c->why, sizeof(c->why), "unstable: fines transport: a cell "
+				 "still gave away more than it held after %ld halvings of the "
+				 "step (now %.3g s)", c->retries, h * 0.5);
+			return FR_ERANGE;
+		}
 	}
 	totals(c);
 	c->front = find_front(c);
@@ -457,6 +533,14 @@ const char *
 cell_why(const struct cell *c)
 {
 	return c != NULL ? c->why : "";
+}
+
+long
+cell_retries(const struct cell *c, const char **first)
+{
+	if (first != NULL)
+		*first = c != NULL ? c->retry : "";
+	return c != NULL ? c->retries : 0;
 }
 
 int

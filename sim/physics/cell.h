@@ -28,6 +28,16 @@
  * further capped at erosion_time / 4 while the faces erode.  When no
  * fines are present and none arrive, transport is skipped entirely.
  *
+ * The adaptive step.  At cfl <= 1 those sub-steps are stable and keep
+ * every mass >= 0 by construction.  A scene may ask for more (cfl up to
+ * 2: the user's request for a longer step); then each call is taken on a
+ * saved copy of the fines, and a sub-step that leaves a cell below zero
+ * (it gave away more than it held) rejects the call: it is taken again
+ * from the copy at half the step, and the rest of the run keeps the
+ * shorter step.  cell_retries counts the rejections and says what the
+ * first one was; after 20 halvings the step is refused ("unstable: ...").
+ * A run at cfl 1.5 so recovered gives the run at 0.75 (tests/stress).
+ *
  * Ownership: cell_new allocates; cell_free releases (accepts NULL).  The
  * scene is copied; the caller may free it after cell_new.  No allocation
  * after cell_new. */
@@ -100,6 +110,10 @@ void cell_freeze(struct cell *c, int on);
  * range: width = ..."): a step whose load crushes the pack to zero width
  * is FR_ERANGE, the state left as it was.  "" when nothing was refused. */
 const char *cell_why(const struct cell *c);
+
+/* The adaptive step's rejections so far (cell.h's head), and in *first
+ * (may be NULL) the first one in words ("" when none). */
+long cell_retries(const struct cell *c, const char **first);
 
 /* Whether anything is left to transport (suspended fines or erosion still
  * releasing); when not, any dt costs O(1). */

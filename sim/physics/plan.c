@@ -370,6 +370,7 @@ plan_run(const struct scene *s0, const struct plan *p,
 		rc = run_stage(model, &s, p, &s.sched.st[i], i == 0, mu_once,
 			       &r->steps);
 		sim_tier_observe(model, &r->obs);
+		sim_tier_account(model, &r->acct);
 		sim_tier_profile(model, NULL, sig, (size_t)s.cells);
 		if (rc < 0) {
 			const char *why = sim_tier_why(model);

@@ -76,6 +76,7 @@ struct plan_stage {
 	double x_sigma_max;     /* m, where it is */
 	double sigma_mean;      /* kg/m3, retained mass over the pack volume */
 	double steps;           /* step calls (a marched tier; 0 when solved whole) */
+	struct sim_tier_account acct;   /* the tier's account after the stage */
 };
 
 /* Run the schedule at `tier` (a registered tier, tier.h, or any complete

@@ -107,7 +107,7 @@ static const struct conf_key keys[] = {
 	  0, 0, 0, fidelities, 0, NB, NB, FID_HINTS },
 	{ "numerics", "cells", CONF_INT, UNITS_NONE, offsetof(struct wrap, cells),
 	  0, 0, 0, NULL, 0, 4, 10000, "a whole number of cells in 4..10000" },
-	Q("numerics", "cfl", UNITS_NONE, cfl, "a Courant number in (0, 1]"),
+	Q("numerics", "cfl", UNITS_NONE, cfl, "a Courant number in (0, 2] (stable at 1 or less)"),
 	{ "grains", "domain", CONF_CHOICE, UNITS_NONE, S(grains_domain), 0, 0, 0, domains, 0,
 	  NB, NB, "auto, rve or cell" },
 	Q("grains", "rve", UNITS_NONE, grains_rve, "a side in median grain diameters such as 12"),
@@ -484,9 +484,12 @@ validate(const struct scene *s, const char *text, char *err, size_t errlen)
 	if (s->cells < 4 || s->cells > 10000)
 		return bad(&v, "numerics", "cells", s->cells, UNITS_NONE, "",
 			   "must be a whole number in 4..10000");
-	if (!(s->cfl > 0 && s->cfl <= 1))
+	/* above 1 (the stable limit) the continuum halves its step until it
+	 * is stable, and says so; more than twice the limit is a mistake */
+	if (!(s->cfl > 0 && s->cfl <= 2))
 		return bad(&v, "numerics", "cfl", s->cfl, UNITS_NONE, "",
-			   "must be in (0, 1]");
+			   "must be in (0, 2] (the stable limit is 1; above it the "
+			   "continuum halves its step)");
 	/* the RVE's lower bound is also the neighbour list's (3.5 largest
 	 * grains, checked when the tier is made: it depends on the mesh); the
 	 * upper one keeps a side the cell holds a few times */

@@ -72,6 +72,49 @@ work(const struct scene *s)
 	return tot;
 }
 
+/* The tiers whose cases are made cheap beyond STRESS_WORK (a grain tier's
+ * cost is its pack and its parcels, not the transport's cell updates):
+ * the RVE's side drawn in [rve_lo, rve_hi] median diameters, every hold
+ * cut to hold_max and every injection to inj_max.  The other draws are
+ * the same as on any tier, so one case seed is one scene everywhere. */
+static const struct stress_fit {
+	const char *tier;
+	double rve_lo, rve_hi, hold_max, inj_max;
+} fits[] = {
+	{ "cfd-dem", STRESS_CFDDEM_RVE_LO, STRESS_CFDDEM_RVE_HI, STRESS_CFDDEM_HOLD,
+	  STRESS_CFDDEM_INJ },
+};
+
+void
+stress_fit(uint64_t case_seed, const struct sim_tier_ops *tier, struct scene *s,
+	   struct stress_draws *d)
+{
+	const struct stress_fit *f = NULL;
+	struct rng g;
+
+	for (size_t i = 0; tier != NULL && i < sizeof(fits) / sizeof(fits[0]); i++)
+		if (strcmp(fits[i].tier, tier->name) == 0)
+			f = &fits[i];
+	if (f == NULL)
+		return;
+	/* a stream of its own, so the shared draws do not move */
+	rng_seed(&g, case_seed ^ 0x5EEDF17ULL);
+	s->grains_domain = SCENE_DOMAIN_RVE;
+	s->grains_rve = f->rve_lo + (f->rve_hi - f->rve_lo) * rng_uniform(&g);
+	for (int i = 0; i < s->sched.n; i++) {
+		struct scene_stage *st = &s->sched.st[i];
+
+		st->hold = fmin(st->hold, f->hold_max);
+		st->injection = fmin(st->injection, fmin(st->hold, f->inj_max));
+		if (d != NULL && i < 3) {
+			d->hold[i] = st->hold;
+			d->injection[i] = st->injection;
+		}
+	}
+	if (d != NULL)
+		d->rve = s->grains_rve;
+}
+
 void
 stress_draw(uint64_t case_seed, struct scene *s, struct stress_draws *d)
 {
@@ -245,6 +288,22 @@ check(struct stress_record *r, const struct scene *s, const struct sim_tier_ops 
 			return fail(r, "stage %d: %s %g kg, expected >= 0", i + 1,
 				    "a fines mass", fmin(fmin(o->m_susp, o->m_ret),
 				    fmin(o->m_out, o->m_deposit)));
+		/* the tier's own fields, and its books in parcels (exact) */
+		if (p->acct.nonfinite > 0)
+			return fail(r, "stage %d: %s: %g values not finite", i + 1,
+				    "the tier's fields", p->acct.nonfinite);
+		r->fields += p->acct.fields;
+		if (p->acct.parcels) {
+			const struct sim_tier_account *a = &p->acct;
+			uint64_t books = a->suspended + a->retained + a->out_outlet
+					 + a->out_inlet;
+
+			r->parcels = fmax(r->parcels, (double)a->injected);
+			if (books != a->injected)
+				return fail(r, "stage %d: %s: %g parcels injected less the "
+					    "suspended, retained and out, expected 0", i + 1,
+					    "fines books", (double)a->injected - (double)books);
+		}
 		if (!tier->fines)
 			continue;
 		bal = in > 0 ? fabs(in - sum) / in : fabs(sum);
@@ -277,6 +336,7 @@ stress_run(uint64_t case_seed, const struct sim_tier_ops *tier, struct stress_re
 	r->seed = case_seed;
 	snprintf(r->tier, sizeof(r->tier), "%s", tier->name);
 	stress_draw(case_seed, &s, &r->d);
+	stress_fit(case_seed, tier, &s, &r->d);
 	rc = scene_validate(&s, err, sizeof(err));
 	prof = rc < 0 ? NULL : calloc((size_t)s.cells, sizeof(double));
 	if (rc == 0 && prof == NULL) {
@@ -284,10 +344,19 @@ stress_run(uint64_t case_seed, const struct sim_tier_ops *tier, struct stress_re
 		snprintf(err, sizeof(err), "out of memory for %d cells", s.cells);
 	}
 	if (rc == 0) {
+		/* the stages a refused run did not reach stay zero */
+		memset(out, 0, sizeof(out));
 		plan_make(&p, &s);
 		rc = plan_run(&s, &p, tier, out, prof, err, sizeof(err));
-		for (int i = 0; i < s.sched.n; i++)
+		for (int i = 0; i < s.sched.n; i++) {
 			r->steps += out[i].steps;
+			/* the account is cumulative: the last stage run holds it */
+			if (out[i].acct.retries > r->retries) {
+				r->retries = out[i].acct.retries;
+				snprintf(r->retry, sizeof(r->retry), "%s", out[i].acct.retry);
+			}
+		}
+		r->recovered = r->retries > 0;
 	}
 	if (rc < 0) {
 		snprintf(r->detail, sizeof(r->detail), "%s", err[0] ? err : fr_strerror(rc));
@@ -328,10 +397,14 @@ stress_print(FILE *f, const struct stress_record *r)
 		fprintf(f, ": %s", r->reason);
 	if (r->detail[0])
 		fprintf(f, " | %s", r->detail);
+	if (r->retries > 0)
+		fprintf(f, " | %.0f retries, the first: %s", r->retries, r->retry);
 	fprintf(f, " | mu %.3g mPa.s, d50 %.4g um, fines %.3g %% of %.3g um, d_f/d_t %.3g, "
 		"cfl %.3g, %d cells, %d stages:", r->d.viscosity * 1e3, r->d.d50 * 1e6,
 		r->d.fines * 100, r->d.d_f * 1e6, r->d.ratio, r->d.cfl, r->d.cells,
 		r->d.stages);
+	if (r->d.rve > 0)
+		fprintf(f, " rve %.3g d50,", r->d.rve);
 	for (int i = 0; i < r->d.stages && i < 3; i++)
 		fprintf(f, " %.4g MPa %.4g mL/min %.4g s (inj %.3g s)", r->d.stress[i] / 1e6,
 			r->d.flow[i] / ML_MIN, r->d.hold[i], r->d.injection[i]);
@@ -348,7 +421,7 @@ stress_print_json(FILE *f, const struct stress_record *r)
 	json_str(f, r->reason);
 	fprintf(f, ", \"detail\": ");
 	json_str(f, r->detail);
-	fprintf(f, ", \"steps\": %.0f}", r->steps);
+	fprintf(f, ", \"steps\": %.0f, \"retries\": %.0f}", r->steps, r->retries);
 }
 
 long
@@ -357,11 +430,16 @@ stress_tally(FILE *f, const struct stress_record *r, long n, bool json)
 	long cnt[4] = { 0 }, rc_n[MAX_REASONS] = { 0 }, other = 0;
 	const char *rs[MAX_REASONS];
 	int nr = 0;
-	double big = 0;
-	long ibig = -1;
+	double big = 0, pmax = 0, fields = 0;
+	long ibig = -1, nparc = 0;
 
 	for (long i = 0; i < n; i++) {
 		cnt[r[i].outcome]++;
+		if (r[i].outcome != STRESS_FAILED && r[i].parcels > 0) {
+			nparc++;
+			pmax = fmax(pmax, r[i].parcels);
+		}
+		fields += r[i].fields;
 		if (r[i].outcome != STRESS_FAILED && r[i].imbalance > big) {
 			big = r[i].imbalance;
 			ibig = i;
@@ -390,8 +468,9 @@ stress_tally(FILE *f, const struct stress_record *r, long n, bool json)
 			json_str(f, rs[k]);
 			fprintf(f, ", \"count\": %ld}", rc_n[k]);
 		}
-		fprintf(f, "], \"imbalance_max\": %.6g, \"failed\": %ld, \"failures\": [",
-			big, cnt[STRESS_FAILED]);
+		fprintf(f, "], \"imbalance_max\": %.6g, \"parcel_runs\": %ld, "
+			"\"parcels_max\": %.0f, \"fields_checked\": %.0f, \"failed\": %ld, "
+			"\"failures\": [", big, nparc, pmax, fields, cnt[STRESS_FAILED]);
 		for (long i = 0, j = 0; i < n; i++)
 			if (r[i].outcome == STRESS_FAILED) {
 				fprintf(f, "%s", j++ ? ", " : "");
@@ -411,6 +490,11 @@ stress_tally(FILE *f, const struct stress_record *r, long n, bool json)
 	if (ibig >= 0)
 		fprintf(f, " (case %ld seed 0x%016llx)", r[ibig].index,
 			(unsigned long long)r[ibig].seed);
+	if (nparc > 0)
+		fprintf(f, "\nparcel books exact (injected = suspended + retained + out) in "
+			"%ld runs, up to %.0f parcels", nparc, pmax);
+	if (fields > 0)
+		fprintf(f, "\nfield values checked finite %.0f", fields);
 	fprintf(f, "\nfailed %ld\n", cnt[STRESS_FAILED]);
 	for (long i = 0; i < n; i++)
 		if (r[i].outcome == STRESS_FAILED) {

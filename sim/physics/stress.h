@@ -21,6 +21,12 @@
  * below 1 s) until the continuum's explicit transport would need at most
  * STRESS_WORK cell updates, so that the extremes stay cheap to test.
  *
+ * A grain tier costs its pack and its parcels, not cell updates: on
+ * cfd-dem (stress_fit) the RVE's side is drawn in STRESS_CFDDEM_RVE_LO..HI
+ * median diameters, holds are cut to STRESS_CFDDEM_HOLD and injections to
+ * STRESS_CFDDEM_INJ (the tier's parcels are its fixed resolution per
+ * stage injection); the other draws are every tier's.
+ *
  * A run (stress_run) goes through plan_run, as `fracsim run` does, and
  * ends in one of:
  *   passed     no NaN or Inf in any stage's observables or the profile,
@@ -28,13 +34,13 @@
  *              fines at most retention_max, and the fines mass conserved,
  *              m_in + m_eroded = m_deposit + m_susp + m_ret + m_out to
  *              STRESS_MASS_TOL relative (a tier that transports fines);
- *   recovered  as passed, after the tier shortened its step on its own.
- *              No tier does yet: the continuum picks every sub-step at or
- *              below its stable limit from the scene's cfl, which
- *              scene_validate keeps in (0, 1] (a draw past 1 is refused),
- *              and the dem tier refuses "unstable: ..." rather than retry
- *              with a shorter step (a retry would rebuild the pack and
- *              replay its stages; see stress_record.recovered);
+ *              and what the tier accounts for (tier.h sim_tier_account):
+ *              its own fields all finite, and a tier that counts parcels
+ *              with injected = suspended + retained + out exactly;
+ *   recovered  as passed, after the tier rejected a step and took it
+ *              again shorter (its account's retries > 0): the continuum
+ *              at a cfl in (1, 2] (scene_validate refuses more) halves a
+ *              sub-step that left a cell below zero (cell.h);
  *   refused    the scene or the run stopped with a reason naming the
  *              quantity: scene_validate's "[section] key = value: ..."
  *              (counted as "out of range"), or a message holding
@@ -73,12 +79,17 @@
 #define STRESS_PAST 1.5         /* factor (log) or share of the span (x 1/5, linear) */
 #define STRESS_WORK 3e7         /* cell updates a case may cost the continuum */
 #define STRESS_MASS_TOL 1e-12   /* relative fines-mass balance */
+#define STRESS_CFDDEM_RVE_LO 4.0  /* cfd-dem: the RVE's side, median diameters */
+#define STRESS_CFDDEM_RVE_HI 8.0
+#define STRESS_CFDDEM_HOLD 20.0   /* s, the longest hold */
+#define STRESS_CFDDEM_INJ 2.0     /* s, the longest injection */
 
 enum stress_outcome { STRESS_PASSED, STRESS_RECOVERED, STRESS_REFUSED, STRESS_FAILED };
 
 /* What was drawn, for the record (SI). */
 struct stress_draws {
 	double viscosity, d50, fines, d_f, ratio, cfl;
+	double rve;             /* the grain tiers' RVE side in d50 (stress_fit; 0: not set) */
 	int cells, stages;
 	double stress[3], flow[3], hold[3], injection[3];
 };
@@ -88,7 +99,11 @@ struct stress_record {
 	uint64_t seed;          /* the case seed: stress_run(seed) reruns it */
 	char tier[32];
 	enum stress_outcome outcome;
-	bool recovered;         /* the tier shortened its step (none reports it yet) */
+	bool recovered;         /* the tier rejected a step and took it shorter */
+	double retries;         /* how many times (the account's, over the run) */
+	char retry[256];        /* the first, in the tier's words */
+	double parcels;         /* the most parcels injected (0: the tier counts none) */
+	double fields;          /* field values the tier checked finite */
 	double steps;           /* step calls over all stages */
 	double imbalance;       /* the largest relative fines-mass imbalance of its stages */
 	struct stress_draws d;
@@ -103,7 +118,12 @@ uint64_t stress_case_seed(uint64_t seed, uint64_t i);
  * refused); d (may be NULL) gets the draws. */
 void stress_draw(uint64_t case_seed, struct scene *s, struct stress_draws *d);
 
-/* Draw, run on tier, classify.  Always fills r; returns 0 (the outcome is
+/* Make the drawn scene cheap on tier (see the head; nothing for a tier
+ * without a fit); d (may be NULL) gets the holds, injections and RVE. */
+void stress_fit(uint64_t case_seed, const struct sim_tier_ops *tier, struct scene *s,
+		struct stress_draws *d);
+
+/* Draw, fit, run on tier, classify.  Always fills r; returns 0 (the outcome is
  * in r) or FR_EINVAL for a NULL argument. */
 int stress_run(uint64_t case_seed, const struct sim_tier_ops *tier,
 	       struct stress_record *r);

@@ -194,6 +194,16 @@ sim_tier_why(const struct sim_tier *t)
 	return w != NULL ? w : "";
 }
 
+void
+sim_tier_account(const struct sim_tier *t, struct sim_tier_account *a)
+{
+	if (a == NULL)
+		return;
+	memset(a, 0, sizeof(*a));
+	if (t != NULL && t->ops->account != NULL)
+		t->ops->account(t->model, a);
+}
+
 void *
 sim_tier_model(const struct sim_tier *t)
 {

@@ -57,6 +57,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include "scene.h"
 #include "cell.h"
@@ -70,6 +71,26 @@ struct sim_stage {
 	double mu;      /* Pa.s, the viscosity the plan chose (0: the scene's law) */
 	bool settle;    /* bring the mechanics to equilibrium at the stage's load
 			 * now and freeze them (the plan's "settled once") */
+};
+
+/* What a run has to own up to beyond its observables (the optional
+ * `account` op), cumulative since create:
+ *   retries    steps the tier rejected and took again shorter (its
+ *              adaptive step: a result that broke positivity, or a grain
+ *              loading past the quasi-static bound), and `retry` the first
+ *              of them in words ("" when none);
+ *   parcels    the tier counts its fines in parcels, and the counts are
+ *              its books: injected = suspended + retained + out_outlet +
+ *              out_inlet holds exactly when nothing was lost;
+ *   fields, nonfinite  values of the tier's own fields it looked at (the
+ *              cfd-dem grid's fraction, pressure and permeability, the
+ *              parcels' positions), and how many of them were NaN or Inf. */
+struct sim_tier_account {
+	double retries;
+	char retry[256];
+	bool parcels;
+	uint64_t injected, suspended, retained, out_outlet, out_inlet;
+	double fields, nonfinite;
 };
 
 struct sim_tier_ops {
@@ -90,6 +111,9 @@ struct sim_tier_ops {
 	 * ("unstable: ...", "out of range: ..."), for the caller's message;
 	 * NULL or "": the error code says all there is. */
 	const char *(*why)(const void *model);
+	/* Optional: the account above (NULL: no retries, no parcels, no
+	 * fields looked at). */
+	void (*account)(const void *model, struct sim_tier_account *a);
 };
 
 /* The registry, in listing order.  One line per tier.  `dem` (tier_dem.c):
@@ -186,6 +210,8 @@ size_t sim_tier_profile(const struct sim_tier *t, double *x, double *sigma,
 const struct sim_tier_ops *sim_tier_ops_of(const struct sim_tier *t);
 /* The tier's why (never NULL: "" when it has none). */
 const char *sim_tier_why(const struct sim_tier *t);
+/* The tier's account (all zero when it keeps none). */
+void sim_tier_account(const struct sim_tier *t, struct sim_tier_account *a);
 
 /* The tier's own model (a struct cell for continuum), for a test that
  * hands in a fake tier and inspects it. */

@@ -160,6 +160,7 @@ struct cfdt {
 	double c_inj, c_ret, c_out, c_back;     /* kg in the strip, retired handles */
 	double c_mech[FINES_NMECH];
 	uint64_t c_parcels, c_moves;
+	uint64_t c_n_ret, c_n_out, c_n_back;   /* parcels, retired handles */
 	double *keep;                   /* suspended parcels carried to the next handle */
 	size_t nkeep, capkeep;
 	long fouled_solves;
@@ -315,6 +316,9 @@ retire(struct cfdt *m)
 	for (int k = 0; k < FINES_NMECH; k++)
 		m->c_mech[k] += (double)b.by_mech[k] * m->m_parcel;
 	m->c_parcels += b.injected - b.suspended;
+	m->c_n_ret += b.retained;
+	m->c_n_out += b.out_outlet;
+	m->c_n_back += b.out_inlet;
 	m->c_moves += b.moves;
 	/* the suspended ones are carried as parcels: not injected again */
 	m->c_inj -= (double)b.suspended * m->m_parcel;
@@ -1423,6 +1427,57 @@ c_why(const void *model)
 	return ((const struct cfdt *)model)->err;
 }
 
+static void
+scan(struct sim_tier_account *a, const double *v, size_t n)
+{
+	if (v == NULL)
+		return;
+	for (size_t i = 0; i < n; i++)
+		a->nonfinite += !isfinite(v[i]);
+	a->fields += (double)n;
+}
+
+/* The books in parcels, over the live handle and the retired ones (a
+ * retired handle's suspended parcels are the next one's injected, so they
+ * are counted once; those between handles are suspended), and the fields
+ * looked at for NaN or Inf: the grid's fraction, pressure and
+ * permeability, the live parcels' positions and velocities. */
+static void
+c_account(const void *model, struct sim_tier_account *a)
+{
+	const struct cfdt *m = model;
+	struct fines_books b;
+
+	a->parcels = true;
+	a->injected = m->c_parcels;
+	a->suspended = m->nkeep;
+	a->retained = m->c_n_ret;
+	a->out_outlet = m->c_n_out;
+	a->out_inlet = m->c_n_back;
+	if (m->fp != NULL) {
+		const struct fines_parcel *pp;
+		size_t np;
+
+		fines_books(m->fp, &b);
+		a->injected += b.injected;
+		a->suspended += b.suspended;
+		a->retained += b.retained;
+		a->out_outlet += b.out_outlet;
+		a->out_inlet += b.out_inlet;
+		pp = fines_parcels(m->fp, &np);
+		for (size_t i = 0; i < np; i++)
+			if (pp[i].state != FINES_FREE)
+				scan(a, pp[i].x, 3), scan(a, pp[i].v, 3);
+	}
+	if (m->f != NULL) {
+		size_t nc = cfd_ncells(m->f);
+
+		scan(a, cfd_alpha(m->f), nc);
+		scan(a, cfd_pressure(m->f), nc);
+		scan(a, cfd_perm(m->f), nc);
+	}
+}
+
 const struct sim_tier_ops sim_tier_cfd_dem = {
 	.version = 1,
 	.name = "cfd-dem",
@@ -1437,5 +1492,6 @@ const struct sim_tier_ops sim_tier_cfd_dem = {
 	.observe = c_observe,
 	.profile = c_profile,
 	.why = c_why,
+	.account = c_account,
 	.free = c_free,
 };

@@ -6,6 +6,7 @@
  * freezes the mechanics; the caller then marches the stage with step
  * (SIM_STAGE_MARCH).  The virtual rig drives it by step alone, at the
  * scene's own viscosity law and with the mechanics free. */
+#include <stdio.h>
 #include "tier.h"
 
 static int
@@ -68,6 +69,17 @@ c_why(const void *model)
 	return cell_why(model);
 }
 
+/* The adaptive step's retries (cell.h); no parcels, no fields to scan
+ * beyond the observables. */
+static void
+c_account(const void *model, struct sim_tier_account *a)
+{
+	const char *first;
+
+	a->retries = (double)cell_retries(model, &first);
+	snprintf(a->retry, sizeof(a->retry), "%s", first);
+}
+
 const struct sim_tier_ops sim_tier_continuum = {
 	.version = 1,
 	.name = "continuum",
@@ -82,4 +94,5 @@ const struct sim_tier_ops sim_tier_continuum = {
 	.profile = c_profile,
 	.free = c_free,
 	.why = c_why,
+	.account = c_account,
 };

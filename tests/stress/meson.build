@@ -2,7 +2,13 @@
 # `meson test -C build --suite stress`.  One thread for the dem tier's
 # OpenMP loops: on a shared machine spinning threads cost more than they
 # save on a small RVE.
+# The suite's case counts per tier, in this one place (test_stress.c
+# reads them; a build that must be quicker, e.g. under a sanitizer, can
+# set smaller ones here).  cfd-dem: the first cases whose grains are
+# cheap (see test_stress.c cfddem_few).
+stress_cases = 'analytic=600,continuum=300,dem=3,cfd-dem=2'
 stress_env = environment({
+  'FRACRIG_STRESS_CASES' : stress_cases,
   'FRACRIG_SRCDIR' : srcdir,
   'ASAN_OPTIONS' : 'abort_on_error=1:detect_leaks=1',
   'UBSAN_OPTIONS' : 'halt_on_error=1:print_stacktrace=1',

@@ -21,13 +21,31 @@
 #include "err.h"
 #include "cell.h"
 #include "analytic.h"
+#include "tc_assert.h"
 
 #define ML_MIN (1e-6 / 60.0)
 
+/* The suite's case counts, in one place: FRACRIG_STRESS_CASES (set by
+ * tests/stress/meson.build) as "tier=N,tier=N"; a tier it does not name
+ * runs `dflt`. */
+static long
+cases(const char *tier, long dflt)
+{
+	const char *e = getenv("FRACRIG_STRESS_CASES"), *p;
+	size_t k = strlen(tier);
+
+	for (p = e; p != NULL && *p; p = strchr(p, ',') ? strchr(p, ',') + 1 : NULL)
+		if (strncmp(p, tier, k) == 0 && p[k] == '=')
+			return strtol(p + k + 1, NULL, 10);
+	return dflt;
+}
+
 /* n cases of a run seeded `seed` on tier; the tally to stdout; fails the
- * test if any failed.  *passed and *refused, if not NULL, get the counts. */
+ * test if any failed.  *passed and *refused, if not NULL, get the counts;
+ * *keep, if not NULL, the records (the caller frees them). */
 static void
-many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
+many_keep(const char *tier, uint64_t seed, long n, long *passed, long *refused,
+	  struct stress_record **keep)
 {
 	const struct sim_tier_ops *t = sim_tier_find(tier);
 	struct stress_record *r = calloc((size_t)n, sizeof(*r));
@@ -43,7 +61,10 @@ many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
 		nr += r[i].outcome == STRESS_REFUSED;
 		assert_true(r[i].outcome != STRESS_REFUSED || r[i].reason[0] != '\0');
 	}
-	free(r);
+	if (keep != NULL)
+		*keep = r;
+	else
+		free(r);
 	if (failed > 0)
 		fail_msg("%s: %ld of %ld stress cases failed (their seeds above)", tier,
 			 failed, n);
@@ -51,6 +72,12 @@ many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
 		*passed = np;
 	if (refused != NULL)
 		*refused = nr;
+}
+
+static void
+many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
+{
+	many_keep(tier, seed, n, passed, refused, NULL);
 }
 
 /* A few hundred on each fast tier; the generator's ranges make about a
@@ -61,18 +88,93 @@ analytic_many(void **state)
 	long np, nr;
 
 	(void)state;
-	many("analytic", 14, 600, &np, &nr);
-	assert_true(np >= 50 && nr >= 50);
+	many("analytic", 14, cases("analytic", 600), &np, &nr);
+	assert_true(np >= cases("analytic", 600) / 12 && nr >= cases("analytic", 600) / 12);
 }
 
+/* The continuum, and the adaptive step's count: a case is recovered
+ * exactly when it passed after a retry, and none retries at a cfl of 1
+ * or less (its sub-steps are stable by construction).  Past 1 a case
+ * need not retry: the sub-step may be cut below the cfl's by capture or
+ * erosion, or no fines move. */
 static void
 continuum_many(void **state)
 {
-	long np, nr;
+	long n = cases("continuum", 300), np, nr, rec = 0, retried = 0;
+	struct stress_record *r = NULL;
 
 	(void)state;
-	many("continuum", 15, 300, &np, &nr);
-	assert_true(np >= 25 && nr >= 25);
+	many_keep("continuum", 15, n, &np, &nr, &r);
+	assert_true(np >= n / 12 && nr >= n / 12);
+	for (long i = 0; i < n; i++) {
+		rec += r[i].outcome == STRESS_RECOVERED;
+		retried += r[i].retries > 0 && r[i].outcome != STRESS_REFUSED;
+		if (r[i].d.cfl <= 1 && r[i].retries != 0)
+			fail_msg("case %ld retried at cfl %g", i, r[i].d.cfl);
+		if (r[i].outcome == STRESS_RECOVERED && !(r[i].retries > 0))
+			fail_msg("case %ld recovered with no retry", i);
+	}
+	printf("continuum: %ld recovered, %ld ran with a retry\n", rec, retried);
+	assert_int_equal(rec, retried);
+	assert_true(n < 100 || rec >= 1);
+	free(r);
+}
+
+/* The adaptive step on one scene: the paper's fines stage at cfl 1.5,
+ * half again the stable step, is recovered (one retry: the step halved
+ * to 0.75 is stable, and the run keeps it) and gives the run asked at
+ * 0.75 to 1e-12 relative in conductivity, front, dp and every fines mass
+ * (the same sub-steps from the first call that moved fines); at cfl 2
+ * (the most a scene may ask) also one retry; past 2 the scene is
+ * refused naming the cfl. */
+static void
+continuum_recovers_a_long_step(void **state)
+{
+	const struct sim_tier_ops *t = sim_tier_find("continuum");
+	struct plan_stage a[SCENE_MAX_STAGES], b[SCENE_MAX_STAGES];
+	struct scene s;
+	struct plan p;
+	char err[FR_ERRLEN];
+	int n;
+
+	(void)state;
+	scene_defaults(&s);
+	n = s.sched.n = 2;
+	s.sched.st[0].fines = 1e-4;     /* 0.01 % fines for the first minute */
+	s.sched.st[0].injection = 60;
+	s.cfl = 1.5;
+	plan_make(&p, &s);
+	if (plan_run(&s, &p, t, a, NULL, err, sizeof(err)) != 0)
+		fail_msg("cfl 1.5: %s", err);
+	assert_true(a[n - 1].acct.retries == 1);
+	if (strstr(a[n - 1].acct.retry, "Courant number 1.5") == NULL
+	    || strstr(a[n - 1].acct.retry, "retried at half the step") == NULL)
+		fail_msg("the retry says '%s'", a[n - 1].acct.retry);
+	s.cfl = 0.75;
+	plan_make(&p, &s);
+	assert_int_equal(plan_run(&s, &p, t, b, NULL, err, sizeof(err)), 0);
+	assert_true(b[n - 1].acct.retries == 0);
+	for (int i = 0; i < n; i++) {
+		const struct cell_obs *x = &a[i].obs, *y = &b[i].obs;
+
+		tc_rel(x->conductivity, y->conductivity, 1e-12);
+		tc_rel(x->dp, y->dp, 1e-12);
+		tc_rel(x->m_in, y->m_in, 1e-12);
+		tc_rel(x->m_ret, y->m_ret, 1e-12);
+		tc_rel(x->m_out, y->m_out, 1e-12);
+		tc_rel(x->m_deposit, y->m_deposit, 1e-12);
+		assert_true(fabs(x->m_susp - y->m_susp) <= 1e-12 * x->m_in);
+		assert_true(fabs(x->front - y->front) <= 1e-12 * s.length);
+	}
+	assert_true(b[n - 1].obs.m_ret > 0);
+	s.cfl = 2;
+	plan_make(&p, &s);
+	assert_int_equal(plan_run(&s, &p, t, a, NULL, err, sizeof(err)), 0);
+	assert_true(a[n - 1].acct.retries == 1);
+	s.cfl = 2.01;
+	assert_true(scene_validate(&s, err, sizeof(err)) < 0);
+	if (strstr(err, "[numerics] cfl = 2.01") == NULL || strstr(err, "(0, 2]") == NULL)
+		fail_msg("'%s'", err);
 }
 
 /* The dem tier: a small RVE costs seconds per case at the small grain
@@ -86,11 +188,11 @@ dem_few(void **state)
 	struct stress_record r;
 	struct scene s;
 	char err[FR_ERRLEN];
-	int ran = 0;
+	int ran = 0, want = (int)cases("dem", 3);
 
 	(void)state;
 	assert_non_null(t);
-	for (uint64_t i = 0; i < 200 && ran < 3; i++) {
+	for (uint64_t i = 0; i < 200 && ran < want; i++) {
 		uint64_t seed = stress_case_seed(16, i);
 		struct stress_draws d;
 
@@ -105,7 +207,7 @@ dem_few(void **state)
 				 (unsigned long long)i, (unsigned long long)seed, r.detail);
 		ran++;
 	}
-	assert_int_equal(ran, 3);
+	assert_int_equal(ran, want);
 }
 
 /* Every seed that once failed: `tier 0xSEED [slow] # what it found`.  A
@@ -373,6 +475,7 @@ main(void)
 		cmocka_unit_test(names_too_long_a_step),
 		cmocka_unit_test(regressions),
 		cmocka_unit_test(analytic_many),
+		cmocka_unit_test(continuum_recovers_a_long_step),
 		cmocka_unit_test(continuum_many),
 		cmocka_unit_test(dem_few),
 	};
