@@ -251,4 +251,16 @@ double dem_slab_force(double r, double ystar, double H, double dn, double *dp,
 /* The Rayleigh step of a grain of radius r of material m, s. */
 double dem_rayleigh_dt(const struct dem_material *m, double r);
 
+/* A copy of a prepared DEM's state (grains, walls, tangential histories,
+ * energy references, the step), to go back to: dem_restore puts it back
+ * into the same DEM (the same grains; FR_EINVAL otherwise) and marks the
+ * neighbour list for a rebuild, which carries the histories over.  A run
+ * from a restored state is the saved run up to round-off order (the list
+ * is rebuilt at once).  dem_save returns NULL when out of memory or not
+ * prepared; dem_state_free accepts NULL. */
+struct dem_state;
+struct dem_state *dem_save(const struct dem *d);
+int dem_restore(struct dem *d, const struct dem_state *s);
+void dem_state_free(struct dem_state *s);
+
 #endif

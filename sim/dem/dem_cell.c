@@ -13,6 +13,9 @@
 #define RELAX_STEPS 200      /* the frictionless relax after the geometric pack */
 #define AUTO_GRAINS 20000.0  /* auto: the RVE above this many grains in the cell */
 #define I_LIMIT     1e-3     /* the quasi-static bound on the inertial number */
+#define RETRIES     2        /* replays of a stage (the adaptive step) before it is refused */
+#define KE_ELASTIC  10.0     /* kinetic over elastic energy: not quasi-static (with KE_PLATEN) */
+#define KE_PLATEN   10.0     /* ... and the grains' rms speed above this many platen speeds */
 
 static double
 clk(clockid_t c)
@@ -182,6 +185,7 @@ dem_cell_new(const struct dem_cell_spec *s, char *err, size_t errlen)
 		return NULL;
 	}
 	c->s = *s;
+	c->speed_scale = 1.0;
 	if (dem_cell_domain(s->domain == DEM_DOMAIN_CELL ? "cell"
 			    : s->domain == DEM_DOMAIN_AUTO ? NULL : "rve", s->rve_diameters,
 			    s, &c->dom, err, errlen) < 0)
@@ -292,14 +296,20 @@ dem_cell_free(struct dem_cell *c)
 	free(c);
 }
 
-int
-dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
-	       char *err, size_t errlen)
+/* One try at a stage.  *again: 0, or why a replay may mend it: 1 the
+ * platen too fast (the inertial number past I_LIMIT), 2 the step too long
+ * (the DEM's energy check, or the grains flying: kinetic energy above
+ * KE_ELASTIC times the elastic and the grains' rms speed above KE_PLATEN
+ * platen speeds, which a quasi-static stage never sees). */
+static int
+stage_try(struct dem_cell *c, double stress, struct dem_stage_result *r, char *err,
+	  size_t errlen, int *again)
 {
 	struct dem *d = c->d;
 	struct dem_wall *W = &d->wall[1];
 	const double rho = d->p.grain.rho;
-	double imax = c->s.inertial_max > 0.0 ? c->s.inertial_max : 8e-4;
+	double imax = (c->s.inertial_max > 0.0 ? c->s.inertial_max : 8e-4) * c->speed_scale;
+	double mass = 0.0;
 	long max_steps = c->s.max_steps > 0 ? c->s.max_steps : 400000;
 	double t0 = clk(CLOCK_MONOTONIC), c0 = clk(CLOCK_PROCESS_CPUTIME_ID);
 	const long win = 200;   /* sampled every 10 steps */
@@ -311,6 +321,8 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 		return FR_EINVAL;
 	}
 	r->stress = stress;
+	for (size_t i = 0; i < d->n; i++)
+		mass += d->m[i];
 	r->vmax = imax * dem_cell_width(c) / (c->d50 * sqrt(rho / stress));
 	W->servo_stress = stress;
 	W->servo_area = c->area;
@@ -324,8 +336,10 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 		for (long k = 0; k < win; k += 10) {
 			double P, I;
 
-			if ((rc = dem_run(d, 10, err, errlen)) < 0)
+			if ((rc = dem_run(d, 10, err, errlen)) < 0) {
+				*again = strstr(err, "unstable: ") != NULL ? 2 : 0;
 				goto out;
+			}
 			P = dem_wall_stress(d, 1);
 			mean += P;
 			lo = fmin(lo, P);
@@ -353,9 +367,22 @@ dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
 				 "below %.0e for quasi-static loading (platen %.3g m/s)",
 				 r->inertial, stress / 1e6, I_LIMIT, fabs(W->vel));
 			rc = FR_ERANGE;
+			*again = 1;
 			goto out;
 		}
 		dem_energy(d, &e);
+		if (e.kin + e.rot > KE_ELASTIC * (e.el_n + e.el_t)
+		    && e.kin + e.rot > 0.5 * mass * (KE_PLATEN * r->vmax) * (KE_PLATEN * r->vmax)) {
+			snprintf(err, errlen, "unstable: grains: kinetic energy %.3g J, %.3g times the "
+				 "elastic energy in the contacts, at %.4g MPa after %ld steps (grains "
+				 "at %.3g m/s rms, the platen at most %.3g m/s; expected quasi-static "
+				 "loading)", e.kin + e.rot, (e.kin + e.rot) / fmax(e.el_n + e.el_t,
+				 1e-300), stress / 1e6, r->steps, sqrt(2 * (e.kin + e.rot) / mass),
+				 r->vmax);
+			rc = FR_ERANGE;
+			*again = 2;
+			goto out;
+		}
 		if (fabs(mean - stress) < 0.01 * stress && hi - stress < 0.02 * stress
 		    && stress - lo < 0.02 * stress && e.kin + e.rot < 1e-3 * (e.el_n + e.el_t)) {
 			rc = 0;
@@ -387,6 +414,44 @@ out:
 		snprintf(err, errlen, "grains: out of memory for the embedment");
 	r->seconds = clk(CLOCK_MONOTONIC) - t0;
 	r->cpu_seconds = clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
+	return rc;
+}
+
+/* The adaptive step: a try that a slower platen or a shorter step may
+ * mend is replayed from the stage's start (dem_save) at half the one or
+ * the other, up to RETRIES times; the run keeps them for its later
+ * stages.  The last try's error stands. */
+int
+dem_cell_stage(struct dem_cell *c, double stress, struct dem_stage_result *r,
+	       char *err, size_t errlen)
+{
+	struct dem_state *s0 = dem_save(c->d);
+	long steps = 0;
+	int rc, k;
+
+	for (k = 0;; k++) {
+		int again = 0;
+
+		rc = stage_try(c, stress, r, err, errlen, &again);
+		steps += r->steps;
+		if (rc == 0 || again == 0 || k == RETRIES || s0 == NULL
+		    || dem_restore(c->d, s0) < 0)
+			break;
+		if (c->retries++ == 0) {
+			char why[160];
+
+			snprintf(why, sizeof(why), "%s", err);
+			snprintf(c->retry, sizeof(c->retry), "%s: replayed from the stage's start "
+				 "at half the %s", why, again == 1 ? "platen speed" : "step");
+		}
+		if (again == 1)
+			c->speed_scale *= 0.5;
+		else
+			c->d->dt *= 0.5;
+	}
+	r->retries = k;
+	r->steps_tried = steps;
+	dem_state_free(s0);
 	return rc;
 }
 

@@ -58,6 +58,15 @@
  * the stage is refused (FR_ERANGE, "inertial number ...") if it exceeds
  * 1e-3.
  *
+ * The adaptive step.  A stage that meets an inertial number above 1e-3,
+ * the DEM's "unstable: ..." energy check, or grains flying (kinetic
+ * energy above 10 times the elastic, at an rms speed above 10 platen
+ * speeds) is replayed from its start (dem_save) at half the platen speed
+ * (the first) or half the step (the others), at most twice; the run keeps
+ * the slower platen or shorter step, and c->retries counts the replays.
+ * Then the last error stands: "out of range: grains: inertial number
+ * ..." or "unstable: ...".
+ *
  * The step.  0.25 of the Rayleigh step.  The plastic slab's unloading
  * branch (dem.h) has a bounded stiffness, 2 Y* a_p at most, so unloading
  * needs no shorter step than loading.  Measured on a 100-grain RVE (5 d50,
@@ -174,6 +183,8 @@ struct dem_stage_result {
 	long   steps;                  /* to settle */
 	double inertial;               /* the largest inertial number met */
 	double vmax;                   /* m/s, the platen's speed limit */
+	int    retries;                /* replays of the stage (the adaptive step) */
+	long   steps_tried;            /* steps over every try (steps: the last's) */
 	double seconds, cpu_seconds;   /* wall and process CPU time of the stage */
 };
 
@@ -190,6 +201,11 @@ struct dem_cell {
 	double relax_seconds;
 	long   relax_steps;
 	long   close_steps;            /* of the frictionless closing (0: none) */
+	/* the adaptive step (dem_cell_stage): the platen's speed limit as a
+	 * share of inertial_max's, the replays so far and the first in words */
+	double speed_scale;
+	long   retries;
+	char   retry[256];
 };
 
 /* Build the domain (dem_cell_domain with the spec's choice), the pack

@@ -4,6 +4,8 @@ omp_dep = dependency('openmp')
 libdem = static_library('dem',
   'dem.c', 'dem_force.c', 'dem_nlist.c', 'dem_pack.c', 'dem_bench.c',
   'dem_cache.c', 'dem_cell.c',
+  # a state to replay a stage from (dem_cell's adaptive step)
+  'dem_state.c',
   # what a stage reports, and its VTK snapshots
   'dem_report.c', 'dem_vtk.c',
   include_directories : simbase_inc,

@@ -1448,6 +1448,10 @@ c_account(const void *model, struct sim_tier_account *a)
 	const struct cfdt *m = model;
 	struct fines_books b;
 
+	if (m->dc != NULL) {
+		a->retries = (double)m->dc->retries;
+		snprintf(a->retry, sizeof(a->retry), "%s", m->dc->retry);
+	}
 	a->parcels = true;
 	a->injected = m->c_parcels;
 	a->suspended = m->nkeep;

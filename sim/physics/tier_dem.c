@@ -391,6 +391,18 @@ d_why(const void *model)
 	return ((const struct demt *)model)->err;
 }
 
+/* The adaptive step's replays (dem_cell.h). */
+static void
+d_account(const void *model, struct sim_tier_account *a)
+{
+	const struct demt *m = model;
+
+	if (m->c == NULL)
+		return;
+	a->retries = (double)m->c->retries;
+	snprintf(a->retry, sizeof(a->retry), "%s", m->c->retry);
+}
+
 const struct sim_tier_ops sim_tier_dem = {
 	.version = 1,
 	.name = "dem",
@@ -407,4 +419,5 @@ const struct sim_tier_ops sim_tier_dem = {
 	.profile = d_profile,
 	.free = d_free,
 	.why = d_why,
+	.account = d_account,
 };

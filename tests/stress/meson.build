@@ -16,7 +16,7 @@ stress_env = environment({
 })
 test_stress = executable('test_stress', 'test_stress.c',
   include_directories : config_inc,
-  dependencies : [fracsim_dep, cmocka_dep, tc_dep])
+  dependencies : [fracsim_dep, dem_dep, cmocka_dep, tc_dep])
 test('stress/stress', test_stress, env : stress_env, workdir : srcdir, suite : 'stress',
   timeout : 300)
 # The verb: tally, reruns by seed, --json, bad arguments.

@@ -22,6 +22,7 @@
 #include "cell.h"
 #include "analytic.h"
 #include "tc_assert.h"
+#include "dem_cell.h"
 
 #define ML_MIN (1e-6 / 60.0)
 
@@ -210,13 +211,116 @@ dem_few(void **state)
 	assert_int_equal(ran, want);
 }
 
+/* The cfd-dem tier on the generator's scenes made cheap (stress_fit: an
+ * RVE of 4-8 d50, holds of 20 s at most, injections of 2 s): the first
+ * cases of a seeded run that get past validation with grains of 700 um
+ * or more (a few hundred grains); `fracsim stress --tier cfd-dem` runs
+ * them all.  Each passes with its parcel books exact and its fields
+ * finite, or is refused with a reason. */
+static void
+cfddem_few(void **state)
+{
+	const struct sim_tier_ops *t = sim_tier_find("cfd-dem");
+	struct stress_record r;
+	struct scene s;
+	char err[FR_ERRLEN];
+	int ran = 0, want = (int)cases("cfd-dem", 2), books = 0;
+
+	(void)state;
+	assert_non_null(t);
+	for (uint64_t i = 0; i < 400 && ran < want; i++) {
+		uint64_t seed = stress_case_seed(17, i);
+		struct stress_draws d;
+
+		stress_draw(seed, &s, &d);
+		stress_fit(seed, t, &s, &d);
+		if (d.d50 < 700e-6 || scene_validate(&s, err, sizeof(err)) < 0)
+			continue;
+		stress_run(seed, t, &r);
+		r.index = (long)i;
+		stress_print(stdout, &r);
+		if (r.outcome == STRESS_FAILED)
+			fail_msg("cfd-dem stress case %llu (seed 0x%016llx) failed: %s",
+				 (unsigned long long)i, (unsigned long long)seed, r.detail);
+		assert_true(r.d.rve >= STRESS_CFDDEM_RVE_LO && r.d.rve <= STRESS_CFDDEM_RVE_HI);
+		if (r.outcome != STRESS_REFUSED) {
+			/* the grid and the parcels were looked at */
+			assert_true(r.fields > 0);
+			books += r.parcels > 0;
+		}
+		ran++;
+	}
+	assert_int_equal(ran, want);
+	printf("cfd-dem: %d of %d with parcels, their books exact\n", books, ran);
+}
+
+/* The dem settle's adaptive step (dem_cell.h): a platen asked to run at
+ * an inertial number of 1.6e-3, past the quasi-static 1e-3, is stopped
+ * within the first window of its first stage (the frictionless close at
+ * 0.2 MPa, inside dem_cell_new), the stage replayed from its start at
+ * half the speed (0.8e-3), and the run passes; its widths and dents are
+ * those of a run asked at 0.8e-3 from the start within 0.5 % and 10 %
+ * (the replay rebuilds the neighbour list at once, so the two differ by
+ * the chaotic growth of round-off; on the paper's RVE 5e-4 and 9e-4
+ * agree to 0.1 % and 1.5 %, dem_cell.h).  The count: one retry, and the
+ * slower platen kept for the stages after it (no retry there). */
+static void
+dem_replays_a_fast_platen(void **state)
+{
+	struct dem_cell_spec sp;
+	struct dem_stage_result a[2], b[2];
+	static const double st[2] = { 5e6, 9e6 };
+	char err[FR_ERRLEN];
+	struct dem_cell *c;
+
+	(void)state;
+	dem_cell_paper(&sp);
+	sp.width = 2.4e-3;
+	sp.rve_diameters = 5;
+	sp.cache_dir = "";
+	sp.close_stress = 0.2e6;
+	sp.inertial_max = 1.6e-3;
+	c = dem_cell_new(&sp, err, sizeof(err));
+	if (c == NULL)
+		fail_msg("%s", err);
+	for (int i = 0; i < 2; i++)
+		if (dem_cell_stage(c, st[i], &a[i], err, sizeof(err)) != 0)
+			fail_msg("stage %d: %s", i + 1, err);
+	printf("retried: %s\n", c->retry);
+	assert_int_equal(a[0].retries, 0);
+	assert_int_equal(a[1].retries, 0);
+	assert_true(c->retries == 1 && c->speed_scale == 0.5);
+	assert_non_null(strstr(c->retry, "inertial number"));
+	assert_non_null(strstr(c->retry, "half the platen speed"));
+	assert_true(a[0].inertial <= 1e-3 && a[1].inertial <= 1e-3);
+	dem_cell_free(c);
+	sp.inertial_max = 0.8e-3;
+	c = dem_cell_new(&sp, err, sizeof(err));
+	if (c == NULL)
+		fail_msg("%s", err);
+	for (int i = 0; i < 2; i++) {
+		if (dem_cell_stage(c, st[i], &b[i], err, sizeof(err)) != 0)
+			fail_msg("stage %d: %s", i + 1, err);
+		assert_int_equal(b[i].retries, 0);
+		printf("stage %d: width %.6g / %.6g mm, dents %.4g %.4g / %.4g %.4g um\n", i + 1,
+		       a[i].width * 1e3, b[i].width * 1e3, a[i].emb[0].mean * 1e6,
+		       a[i].emb[1].mean * 1e6, b[i].emb[0].mean * 1e6, b[i].emb[1].mean * 1e6);
+		tc_rel(a[i].width, b[i].width, 5e-3);
+		for (int f = 0; f < 2; f++)
+			assert_true(fabs(a[i].emb[f].mean - b[i].emb[f].mean)
+				    <= 0.1 * fmax(b[i].emb[f].mean, 1e-9));
+	}
+	assert_true(c->retries == 0);
+	dem_cell_free(c);
+}
+
 /* Every seed that once failed: `tier 0xSEED [slow] # what it found`.  A
  * slow one (seconds of dem) runs only with FRACRIG_STRESS_SLOW=1. */
 static void
 regressions(void **state)
 {
 	FILE *f = fopen("tests/stress/regressions.txt", "r");
-	char line[512], tier[32], flag[16];
+	char line[2048], tier[32], flag[16];
 	unsigned long long seed;
 	int n = 0, skipped = 0;
 	const char *slow = getenv("FRACRIG_STRESS_SLOW");
@@ -478,6 +582,8 @@ main(void)
 		cmocka_unit_test(continuum_recovers_a_long_step),
 		cmocka_unit_test(continuum_many),
 		cmocka_unit_test(dem_few),
+		cmocka_unit_test(dem_replays_a_fast_platen),
+		cmocka_unit_test(cfddem_few),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
