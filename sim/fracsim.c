@@ -211,6 +211,16 @@ run_scene_to(FILE *ef, const struct scene *s, const struct sim_tier_ops *tier,
 	rc = plan_run(s, p, tier, r, profile, err, sizeof(err));
 	if (rc < 0)
 		fprintf(ef, "fracsim: %s\n", err);
+	/* the adaptive step says so: the run asked for a step the tier could
+	 * not take, and it took shorter ones (the account is cumulative) */
+	for (int i = 0; rc == 0 && i < s->sched.n; i++)
+		if (r[i].acct.retries > 0) {
+			fprintf(ef, "fracsim: note: %s: the %s tier shortened its step (%.0f "
+				"retries, the first in stage %d): %s\n", s->path[0] ? s->path
+				: "scene", tier->name, r[s->sched.n - 1].acct.retries, i + 1,
+				r[i].acct.retry);
+			break;
+		}
 	return rc;
 }
 

@@ -57,9 +57,11 @@
  * `fracsim stress` hands stress_range's cases to par_map (par.h), which
  * spreads them over MPI ranks and gathers the records in index order.
  *
- * Energy: the dem tier checks its own energy balance and refuses with
- * "unstable: ..." when it grows without a source; the continuum and the
- * analytic tier have no energy to bound (their checks are the masses).
+ * Energy: the grain tiers check their own (dem_cell.h): the DEM's energy
+ * balance, and grains flying (kinetic energy above 10 times the elastic
+ * at more than 10 platen speeds); each is replayed at half the step, then
+ * refused with "unstable: ...".  The continuum and the analytic tier have
+ * no energy to bound (their checks are the masses).
  *
  * Ownership: everything is caller-owned; nothing allocates except inside
  * stress_run (plan_run's model, freed before it returns). */

@@ -1,12 +1,14 @@
 """`fracsim stress` on the command line: the tally's lines, the same seed
 giving the same output, a listed case rerun alone by its seed giving the
 same record, --json parsing as JSON with counts that add up, and bad
-arguments refused with exit 2 and a message naming the option."""
+arguments refused with exit 2 and a message naming the option; and the
+adaptive step as `fracsim run` reports it."""
 import json
 import os
 import re
 import subprocess
 import sys
+import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
 from common import SRC, check, finish  # noqa: E402
@@ -59,6 +61,27 @@ try:
     check(doc["imbalance_max"] <= 1e-12, "--json: fines mass conserved to 1e-12")
 except (ValueError, KeyError) as e:
     check(False, "--json parses with its keys: %s (%s)" % (e, j.stdout[:200]))
+
+# the adaptive step on the command line: V4's charge of fines asked at cfl
+# 1.5 runs (one retry at half the step), says so on stderr, and prints what
+# the same scene asked at 0.75 prints
+with tempfile.TemporaryDirectory() as tmp:
+    outs = {}
+    for cfl in ("1.5", "0.75"):
+        path = os.path.join(tmp, "v4-cfl.ini")
+        with open(path, "w") as f:
+            f.write("[scene]\nbase = %s\n\n[numerics]\ncfl = %s\n"
+                    % (os.path.join(SRC, "etc", "scenes", "v4-filtration.ini"), cfl))
+        p = subprocess.run([FRACSIM, "run", path], cwd=SRC, capture_output=True, text=True,
+                           timeout=60)
+        check(p.returncode == 0, "run at cfl %s: exit 0 (%s)" % (cfl, p.stderr.strip()))
+        outs[cfl] = (p.stdout, p.stderr)
+    check("shortened its step (1 retries" in outs["1.5"][1]
+          and "retried at half the step" in outs["1.5"][1],
+          "cfl 1.5: the note says the step was halved: %s" % outs["1.5"][1].strip())
+    check("shortened" not in outs["0.75"][1], "cfl 0.75: no note")
+    check(outs["1.5"][0] == outs["0.75"][0] and "retained" in outs["1.5"][0],
+          "cfl 1.5 recovered prints the run at 0.75, byte for byte")
 
 for args, what in ((["--n", "-3"], "--n"), (["--n", "x"], "--n"), (["--seed", "1e3"], "--seed"),
                    (["--tier", "nope"], "--tier"), (["--bogus"], "usage")):
