@@ -81,7 +81,9 @@
 #define STRESS_PAST 1.5         /* factor (log) or share of the span (x 1/5, linear) */
 #define STRESS_WORK 3e7         /* cell updates a case may cost the continuum */
 #define STRESS_MASS_TOL 1e-12   /* relative fines-mass balance */
-#define STRESS_CFDDEM_RVE_LO 4.0  /* cfd-dem: the RVE's side, median diameters */
+#define STRESS_CFDDEM_RVE_LO 5.0  /* cfd-dem: the RVE's side, median diameters (below
+				   * 4.95 the tier refuses: the largest grain, d50
+				   * sqrt 2, must fit 3.5 times) */
 #define STRESS_CFDDEM_RVE_HI 8.0
 #define STRESS_CFDDEM_HOLD 20.0   /* s, the longest hold */
 #define STRESS_CFDDEM_INJ 2.0     /* s, the longest injection */

@@ -212,7 +212,7 @@ dem_few(void **state)
 }
 
 /* The cfd-dem tier on the generator's scenes made cheap (stress_fit: an
- * RVE of 4-8 d50, holds of 20 s at most, injections of 2 s): the first
+ * RVE of 5-8 d50, holds of 20 s at most, injections of 2 s): the first
  * cases of a seeded run that get past validation with grains of 700 um
  * or more (a few hundred grains); `fracsim stress --tier cfd-dem` runs
  * them all.  Each passes with its parcel books exact and its fields
