@@ -194,7 +194,9 @@ key_of(char *key, size_t n, const char *prefix, const char *msg, size_t len)
 		} else
 			key[k++] = msg[i];
 	}
-	while (k > 0 && (key[k - 1] == ' ' || key[k - 1] == ':' || key[k - 1] == ','))
+	/* '-': a negative value's sign ("rose from -3.4e-06 J") */
+	while (k > 0 && (key[k - 1] == ' ' || key[k - 1] == ':' || key[k - 1] == ','
+			 || key[k - 1] == '-'))
 		k--;
 	key[k < n ? k : n - 1] = '\0';
 }

@@ -395,6 +395,10 @@ reasons(void **state)
 				  "of range): unstable: the energy balance rose from 2.1e-06 "
 				  "J to 8.2e-06 J", k, sizeof(k)));
 	assert_string_equal(k, "unstable: the energy balance rose from");
+	/* a negative value's sign is not part of the key */
+	assert_true(stress_reason("unstable: the energy balance rose from -3.41e-06 J to "
+				  "-3.2e-06 J", k, sizeof(k)));
+	assert_string_equal(k, "unstable: the energy balance rose from");
 	assert_true(stress_reason("out of range: dp = 45.2 MPa at stage 2: ...", k,
 				  sizeof(k)));
 	assert_string_equal(k, "out of range: dp");
