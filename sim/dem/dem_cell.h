@@ -62,6 +62,15 @@
  * the stage is refused (FR_ERANGE, "inertial number ...") if it exceeds
  * 1e-3.
  *
+ * The adaptive step.  A stage that meets an inertial number above 1e-3,
+ * the DEM's "unstable: ..." energy check, or grains flying (kinetic
+ * energy above 10 times the elastic, at an rms speed above 10 platen
+ * speeds) is replayed from its start (dem_save) at half the platen speed
+ * (the first) or half the step (the others), at most twice; the run keeps
+ * the slower platen or shorter step, and c->retries counts the replays.
+ * Then the last error stands: "out of range: grains: inertial number
+ * ..." or "unstable: ...".
+ *
  * The step.  At most dt_fraction (default 0.25) of the Rayleigh step of
  * the smallest grain, and short enough for the contacts as they are
  * loaded: each stage keeps dem_omega_bound x dt <= 1.8 (OMEGA_DT), the
@@ -202,6 +211,8 @@ struct dem_stage_result {
 	double inertial;               /* the largest inertial number met */
 	double vmax;                   /* m/s, the platen's speed limit */
 	double dt;                     /* s, the step at the end of the stage */
+	int    retries;                /* replays of the stage (the adaptive step) */
+	long   steps_tried;            /* steps over every try (steps: the last's) */
 	double seconds, cpu_seconds;   /* wall and process CPU time of the stage */
 };
 
@@ -221,6 +232,12 @@ struct dem_cell {
 	double relax_seconds;
 	long   relax_steps;
 	long   close_steps;            /* of the frictionless closing (0: none) */
+	/* the adaptive step (dem_cell_stage): the platen's speed limit as a
+	 * share of inertial_max's, the replays so far and the first in words */
+	double speed_scale;
+	double dt_scale;        /* the adaptive step's halvings of the step (1: none) */
+	long   retries;
+	char   retry[256];
 };
 
 /* Build the domain (dem_cell_domain with the spec's choice), the pack

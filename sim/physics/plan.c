@@ -636,6 +636,7 @@ plan_run(const struct scene *s0, const struct plan *p,
 			w1.parcel_steps - w0.parcel_steps,
 			w1.parcel_moves - w0.parcel_moves, w1.marched - w0.marched };
 		sim_tier_observe(model, &r->obs);
+		sim_tier_account(model, &r->acct);
 		sim_tier_profile(model, NULL, sig, (size_t)s.cells);
 		if (rc < 0) {
 			const char *why = sim_tier_why(model);

@@ -120,6 +120,7 @@ struct plan_stage {
 	double sigma_mean;      /* kg/m3, retained mass over the pack volume */
 	double steps;           /* step calls (a marched tier; 0 when solved whole) */
 	struct sim_work work;   /* the tier's work in this stage (tier.h) */
+	struct sim_tier_account acct;   /* the tier's account after the stage */
 };
 
 /* Run the schedule at `tier` (a registered tier, tier.h, or any complete

@@ -64,6 +64,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include "scene.h"
 #include "cell.h"
@@ -130,6 +131,26 @@ struct sim_work {
 	double marched;         /* outer steps marched (the tier's own march) */
 };
 
+/* What a run has to own up to beyond its observables (the optional
+ * `account` op), cumulative since create:
+ *   retries    steps the tier rejected and took again shorter (its
+ *              adaptive step: a result that broke positivity, or a grain
+ *              loading past the quasi-static bound), and `retry` the first
+ *              of them in words ("" when none);
+ *   parcels    the tier counts its fines in parcels, and the counts are
+ *              its books: injected = suspended + retained + out_outlet +
+ *              out_inlet holds exactly when nothing was lost;
+ *   fields, nonfinite  values of the tier's own fields it looked at (the
+ *              cfd-dem grid's fraction, pressure and permeability, the
+ *              parcels' positions), and how many of them were NaN or Inf. */
+struct sim_tier_account {
+	double retries;
+	char retry[256];
+	bool parcels;
+	uint64_t injected, suspended, retained, out_outlet, out_inlet;
+	double fields, nonfinite;
+};
+
 struct sim_tier_ops {
 	int version;            /* 1 */
 	const char *name;       /* "analytic", "continuum" */
@@ -152,6 +173,9 @@ struct sim_tier_ops {
 	 * (SIM_RULE_* bits), and its work so far. */
 	unsigned rules;
 	void (*work)(const void *model, struct sim_work *w);
+	/* Optional: the account above (NULL: no retries, no parcels, no
+	 * fields looked at). */
+	void (*account)(const void *model, struct sim_tier_account *a);
 };
 
 /* The registry, in listing order.  One line per tier.  `dem` (tier_dem.c):
@@ -250,6 +274,8 @@ const struct sim_tier_ops *sim_tier_ops_of(const struct sim_tier *t);
 const char *sim_tier_why(const struct sim_tier *t);
 /* The tier's work so far (all 0 when it counts none). */
 void   sim_tier_work(const struct sim_tier *t, struct sim_work *w);
+/* The tier's account (all zero when it keeps none). */
+void sim_tier_account(const struct sim_tier *t, struct sim_tier_account *a);
 
 /* The tier's own model (a struct cell for continuum), for a test that
  * hands in a fake tier and inspects it. */

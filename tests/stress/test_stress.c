@@ -21,14 +21,32 @@
 #include "err.h"
 #include "cell.h"
 #include "analytic.h"
-#include "tc_cases.h"
+#include "tc_assert.h"
+#include "dem_cell.h"
 
 #define ML_MIN (1e-6 / 60.0)
 
+/* The suite's case counts, in one place: FRACRIG_STRESS_CASES (set by
+ * tests/stress/meson.build) as "tier=N,tier=N"; a tier it does not name
+ * runs `dflt`. */
+static long
+cases(const char *tier, long dflt)
+{
+	const char *e = getenv("FRACRIG_STRESS_CASES"), *p;
+	size_t k = strlen(tier);
+
+	for (p = e; p != NULL && *p; p = strchr(p, ',') ? strchr(p, ',') + 1 : NULL)
+		if (strncmp(p, tier, k) == 0 && p[k] == '=')
+			return strtol(p + k + 1, NULL, 10);
+	return dflt;
+}
+
 /* n cases of a run seeded `seed` on tier; the tally to stdout; fails the
- * test if any failed.  *passed and *refused, if not NULL, get the counts. */
+ * test if any failed.  *passed and *refused, if not NULL, get the counts;
+ * *keep, if not NULL, the records (the caller frees them). */
 static void
-many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
+many_keep(const char *tier, uint64_t seed, long n, long *passed, long *refused,
+	  struct stress_record **keep)
 {
 	const struct sim_tier_ops *t = sim_tier_find(tier);
 	struct stress_record *r = calloc((size_t)n, sizeof(*r));
@@ -44,7 +62,10 @@ many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
 		nr += r[i].outcome == STRESS_REFUSED;
 		assert_true(r[i].outcome != STRESS_REFUSED || r[i].reason[0] != '\0');
 	}
-	free(r);
+	if (keep != NULL)
+		*keep = r;
+	else
+		free(r);
 	if (failed > 0)
 		fail_msg("%s: %ld of %ld stress cases failed (their seeds above)", tier,
 			 failed, n);
@@ -54,28 +75,109 @@ many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
 		*refused = nr;
 }
 
+static void
+many(const char *tier, uint64_t seed, long n, long *passed, long *refused)
+{
+	many_keep(tier, seed, n, passed, refused, NULL);
+}
+
 /* A few hundred on each fast tier; the generator's ranges make about a
  * sixth of them physically meaningful, so both outcomes are exercised (at
  * least one in 12 each).  A quarter of them in the quick setting
- * (tc_cases.h): the same seeded run's first cases. */
+ * (the counts come from tests/stress/meson.build): the same seeded run's first cases. */
 static void
 analytic_many(void **state)
 {
-	long np, nr, n = tc_cases(600, 150);
+	long np, nr, n = cases("analytic", 600);
 
 	(void)state;
 	many("analytic", 14, n, &np, &nr);
 	assert_true(np >= n / 12 && nr >= n / 12);
 }
 
+/* The continuum, and the adaptive step's count: a case is recovered
+ * exactly when it passed after a retry, and none retries at a cfl of 1
+ * or less (its sub-steps are stable by construction).  Past 1 a case
+ * need not retry: the sub-step may be cut below the cfl's by capture or
+ * erosion, or no fines move. */
 static void
 continuum_many(void **state)
 {
-	long np, nr, n = tc_cases(300, 75);
+	long n = cases("continuum", 300), np, nr, rec = 0, retried = 0;
+	struct stress_record *r = NULL;
 
 	(void)state;
-	many("continuum", 15, n, &np, &nr);
+	many_keep("continuum", 15, n, &np, &nr, &r);
 	assert_true(np >= n / 12 && nr >= n / 12);
+	for (long i = 0; i < n; i++) {
+		rec += r[i].outcome == STRESS_RECOVERED;
+		retried += r[i].retries > 0 && r[i].outcome != STRESS_REFUSED;
+		if (r[i].d.cfl <= 1 && r[i].retries != 0)
+			fail_msg("case %ld retried at cfl %g", i, r[i].d.cfl);
+		if (r[i].outcome == STRESS_RECOVERED && !(r[i].retries > 0))
+			fail_msg("case %ld recovered with no retry", i);
+	}
+	printf("continuum: %ld recovered, %ld ran with a retry\n", rec, retried);
+	assert_int_equal(rec, retried);
+	assert_true(n < 100 || rec >= 1);
+	free(r);
+}
+
+/* The adaptive step on one scene: the paper's fines stage at cfl 1.5,
+ * half again the stable step, is recovered (one retry: the step halved
+ * to 0.75 is stable, and the run keeps it) and gives the run asked at
+ * 0.75 to 1e-12 relative in conductivity, front, dp and every fines mass
+ * (the same sub-steps from the first call that moved fines); at cfl 2
+ * (the most a scene may ask) also one retry; past 2 the scene is
+ * refused naming the cfl. */
+static void
+continuum_recovers_a_long_step(void **state)
+{
+	const struct sim_tier_ops *t = sim_tier_find("continuum");
+	struct plan_stage a[SCENE_MAX_STAGES], b[SCENE_MAX_STAGES];
+	struct scene s;
+	struct plan p;
+	char err[FR_ERRLEN];
+	int n;
+
+	(void)state;
+	scene_defaults(&s);
+	n = s.sched.n = 2;
+	s.sched.st[0].fines = 1e-4;     /* 0.01 % fines for the first minute */
+	s.sched.st[0].injection = 60;
+	s.cfl = 1.5;
+	plan_make(&p, &s);
+	if (plan_run(&s, &p, t, a, NULL, err, sizeof(err)) != 0)
+		fail_msg("cfl 1.5: %s", err);
+	assert_true(a[n - 1].acct.retries == 1);
+	if (strstr(a[n - 1].acct.retry, "Courant number 1.5") == NULL
+	    || strstr(a[n - 1].acct.retry, "retried at half the step") == NULL)
+		fail_msg("the retry says '%s'", a[n - 1].acct.retry);
+	s.cfl = 0.75;
+	plan_make(&p, &s);
+	assert_int_equal(plan_run(&s, &p, t, b, NULL, err, sizeof(err)), 0);
+	assert_true(b[n - 1].acct.retries == 0);
+	for (int i = 0; i < n; i++) {
+		const struct cell_obs *x = &a[i].obs, *y = &b[i].obs;
+
+		tc_rel(x->conductivity, y->conductivity, 1e-12);
+		tc_rel(x->dp, y->dp, 1e-12);
+		tc_rel(x->m_in, y->m_in, 1e-12);
+		tc_rel(x->m_ret, y->m_ret, 1e-12);
+		tc_rel(x->m_out, y->m_out, 1e-12);
+		tc_rel(x->m_deposit, y->m_deposit, 1e-12);
+		assert_true(fabs(x->m_susp - y->m_susp) <= 1e-12 * x->m_in);
+		assert_true(fabs(x->front - y->front) <= 1e-12 * s.length);
+	}
+	assert_true(b[n - 1].obs.m_ret > 0);
+	s.cfl = 2;
+	plan_make(&p, &s);
+	assert_int_equal(plan_run(&s, &p, t, a, NULL, err, sizeof(err)), 0);
+	assert_true(a[n - 1].acct.retries == 1);
+	s.cfl = 2.01;
+	assert_true(scene_validate(&s, err, sizeof(err)) < 0);
+	if (strstr(err, "[numerics] cfl = 2.01") == NULL || strstr(err, "(0, 2]") == NULL)
+		fail_msg("'%s'", err);
 }
 
 /* The dem tier: a small RVE costs seconds per case at the small grain
@@ -90,7 +192,7 @@ dem_few(void **state)
 	struct stress_record r;
 	struct scene s;
 	char err[FR_ERRLEN];
-	int ran = 0, want = (int)tc_cases(3, 1);
+	int ran = 0, want = (int)cases("dem", 3);
 
 	(void)state;
 	assert_non_null(t);
@@ -112,13 +214,116 @@ dem_few(void **state)
 	assert_int_equal(ran, want);
 }
 
+/* The cfd-dem tier on the generator's scenes made cheap (stress_fit: an
+ * RVE of 5-8 d50, holds of 20 s at most, injections of 2 s): the first
+ * cases of a seeded run that get past validation with grains of 700 um
+ * or more (a few hundred grains); `fracsim stress --tier cfd-dem` runs
+ * them all.  Each passes with its parcel books exact and its fields
+ * finite, or is refused with a reason. */
+static void
+cfddem_few(void **state)
+{
+	const struct sim_tier_ops *t = sim_tier_find("cfd-dem");
+	struct stress_record r;
+	struct scene s;
+	char err[FR_ERRLEN];
+	int ran = 0, want = (int)cases("cfd-dem", 2), books = 0;
+
+	(void)state;
+	assert_non_null(t);
+	for (uint64_t i = 0; i < 400 && ran < want; i++) {
+		uint64_t seed = stress_case_seed(17, i);
+		struct stress_draws d;
+
+		stress_draw(seed, &s, &d);
+		stress_fit(seed, t, &s, &d);
+		if (d.d50 < 700e-6 || scene_validate(&s, err, sizeof(err)) < 0)
+			continue;
+		stress_run(seed, t, &r);
+		r.index = (long)i;
+		stress_print(stdout, &r);
+		if (r.outcome == STRESS_FAILED)
+			fail_msg("cfd-dem stress case %llu (seed 0x%016llx) failed: %s",
+				 (unsigned long long)i, (unsigned long long)seed, r.detail);
+		assert_true(r.d.rve >= STRESS_CFDDEM_RVE_LO && r.d.rve <= STRESS_CFDDEM_RVE_HI);
+		if (r.outcome != STRESS_REFUSED) {
+			/* the grid and the parcels were looked at */
+			assert_true(r.fields > 0);
+			books += r.parcels > 0;
+		}
+		ran++;
+	}
+	assert_int_equal(ran, want);
+	printf("cfd-dem: %d of %d with parcels, their books exact\n", books, ran);
+}
+
+/* The dem settle's adaptive step (dem_cell.h): a platen asked to run at
+ * an inertial number of 1.6e-3, past the quasi-static 1e-3, is stopped
+ * within the first window of its first stage (the frictionless close at
+ * 0.2 MPa, inside dem_cell_new), the stage replayed from its start at
+ * half the speed (0.8e-3), and the run passes; its widths and dents are
+ * those of a run asked at 0.8e-3 from the start within 0.5 % and 10 %
+ * (the replay rebuilds the neighbour list at once, so the two differ by
+ * the chaotic growth of round-off; on the paper's RVE 5e-4 and 9e-4
+ * agree to 0.1 % and 1.5 %, dem_cell.h).  The count: one retry, and the
+ * slower platen kept for the stages after it (no retry there). */
+static void
+dem_replays_a_fast_platen(void **state)
+{
+	struct dem_cell_spec sp;
+	struct dem_stage_result a[2], b[2];
+	static const double st[2] = { 5e6, 9e6 };
+	char err[FR_ERRLEN];
+	struct dem_cell *c;
+
+	(void)state;
+	dem_cell_paper(&sp);
+	sp.width = 2.4e-3;
+	sp.rve_diameters = 5;
+	sp.cache_dir = "";
+	sp.close_stress = 0.2e6;
+	sp.inertial_max = 1.6e-3;
+	c = dem_cell_new(&sp, err, sizeof(err));
+	if (c == NULL)
+		fail_msg("%s", err);
+	for (int i = 0; i < 2; i++)
+		if (dem_cell_stage(c, st[i], &a[i], err, sizeof(err)) != 0)
+			fail_msg("stage %d: %s", i + 1, err);
+	printf("retried: %s\n", c->retry);
+	assert_int_equal(a[0].retries, 0);
+	assert_int_equal(a[1].retries, 0);
+	assert_true(c->retries == 1 && c->speed_scale == 0.5);
+	assert_non_null(strstr(c->retry, "inertial number"));
+	assert_non_null(strstr(c->retry, "half the platen speed"));
+	assert_true(a[0].inertial <= 1e-3 && a[1].inertial <= 1e-3);
+	dem_cell_free(c);
+	sp.inertial_max = 0.8e-3;
+	c = dem_cell_new(&sp, err, sizeof(err));
+	if (c == NULL)
+		fail_msg("%s", err);
+	for (int i = 0; i < 2; i++) {
+		if (dem_cell_stage(c, st[i], &b[i], err, sizeof(err)) != 0)
+			fail_msg("stage %d: %s", i + 1, err);
+		assert_int_equal(b[i].retries, 0);
+		printf("stage %d: width %.6g / %.6g mm, dents %.4g %.4g / %.4g %.4g um\n", i + 1,
+		       a[i].width * 1e3, b[i].width * 1e3, a[i].emb[0].mean * 1e6,
+		       a[i].emb[1].mean * 1e6, b[i].emb[0].mean * 1e6, b[i].emb[1].mean * 1e6);
+		tc_rel(a[i].width, b[i].width, 5e-3);
+		for (int f = 0; f < 2; f++)
+			assert_true(fabs(a[i].emb[f].mean - b[i].emb[f].mean)
+				    <= 0.1 * fmax(b[i].emb[f].mean, 1e-9));
+	}
+	assert_true(c->retries == 0);
+	dem_cell_free(c);
+}
+
 /* Every seed that once failed: `tier 0xSEED [slow] # what it found`.  A
  * slow one (seconds of dem) runs only with FRACRIG_STRESS_SLOW=1. */
 static void
 regressions(void **state)
 {
 	FILE *f = fopen("tests/stress/regressions.txt", "r");
-	char line[512], tier[32], flag[16];
+	char line[2048], tier[32], flag[16];
 	unsigned long long seed;
 	int n = 0, skipped = 0;
 	const char *slow = getenv("FRACRIG_STRESS_SLOW");
@@ -192,6 +397,10 @@ reasons(void **state)
 	assert_true(stress_reason("scene: stage 1: the model refused the load (value out "
 				  "of range): unstable: the energy balance rose from 2.1e-06 "
 				  "J to 8.2e-06 J", k, sizeof(k)));
+	assert_string_equal(k, "unstable: the energy balance rose from");
+	/* a negative value's sign is not part of the key */
+	assert_true(stress_reason("unstable: the energy balance rose from -3.41e-06 J to "
+				  "-3.2e-06 J", k, sizeof(k)));
 	assert_string_equal(k, "unstable: the energy balance rose from");
 	assert_true(stress_reason("out of range: dp = 45.2 MPa at stage 2: ...", k,
 				  sizeof(k)));
@@ -377,8 +586,11 @@ main(void)
 		cmocka_unit_test(names_too_long_a_step),
 		cmocka_unit_test(regressions),
 		cmocka_unit_test(analytic_many),
+		cmocka_unit_test(continuum_recovers_a_long_step),
 		cmocka_unit_test(continuum_many),
 		cmocka_unit_test(dem_few),
+		cmocka_unit_test(dem_replays_a_fast_platen),
+		cmocka_unit_test(cfddem_few),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
