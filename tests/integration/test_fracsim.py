@@ -143,13 +143,14 @@ for tier in ["lbm", "bogus"]:
           % (tier, p.returncode, p.stderr.strip()))
 p = fracsim("help")
 check("TIER: analytic, continuum, dem, cfd-dem (auto: continuum)" in p.stdout, "help lists the tiers")
-# a scene asking for cfd-dem (built now): the cfd-dem tier answers, unless --fidelity
+# a scene asking for cfd-dem (built now; on paper.ini: v1-fines's 10 % clogs the
+# inlet on that tier, dp above the closure): the cfd-dem tier answers, unless --fidelity
 # chose another; nothing says a tier is missing.  In the quick setting (the
 # ASan build, common.QUICK) on an RVE of 5 grains, not 12: a quarter of the
 # CPU for the same answer, which is all this asks of it
 cfd = write(os.path.join(work, "cfd.ini"),
             "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n%s"
-            % (os.path.join(SRC, "etc", "scenes", "v1-fines.ini"), "[grains]\nrve = 5\n" if QUICK else ""))
+            % (os.path.join(SRC, "etc", "scenes", "paper.ini"), "[grains]\nrve = 5\n" if QUICK else ""))
 for args, tier, warned in [((), "cfd-dem", False), (("--fidelity", "auto"), "continuum", False),
                            (("--fidelity", "analytic"), "analytic", False)]:
     p = fracsim("run", cfd, "--json", *args)

@@ -44,8 +44,12 @@ for what in ("embedment bottom:", "embedment top   :", "fluid: ", "regime: ",
     check(what in p.stdout, "the stage report has '%s'" % what)
 if len(rows) == 3:
     kw = [float(r[4]) for r in rows]
-    check(kw[1] < kw[0] and kw[2] < kw[1],
-          "kw falls with stress and with the fines (%s um2.cm)" % kw)
+    # the fines never raise kw; since the capture depends on the flow and
+    # the concentration (fines.h) this dose spreads along the cell and
+    # lowers the permeability field by less than flow.resolve's tolerance,
+    # so kw may stay as it was (the retained profile is checked below)
+    check(kw[1] < kw[0] and kw[2] <= kw[1],
+          "kw falls with stress, and the fines do not raise it (%s um2.cm)" % kw)
 
 # JSON: the tier's name, the fines books close, the retained profile
 p = fracsim("run", scene, "--json")
