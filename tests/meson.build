@@ -24,7 +24,7 @@ test_env.set('FRACRIG_TEST_QUICK', test_quick ? '1' : '0')
 test_priority = {
   'integration/upload' : 95, 'integration/modbus' : 94, 'integration/daemon' : 93,
   'stress/stress' : 90, 'sim/tier' : 85, 'sim/tier_cfddem' : 84,
-  'integration/calibrate' : 80, 'integration/fracsim' : 79, 'sim/physonly' : 70,
+  'integration/calibrate' : 80, 'integration/fracsim_cfddem' : 83, 'integration/fracsim' : 79, 'sim/physonly' : 70,
   'sim/dem' : 69, 'sim/tier_dem' : 68, 'integration/mpi' : 60, 'integration/html' : 59,
   'sim/cfd_frac' : 50, 'sim/fines' : 49, 'sim/cfd_pack' : 48,
 }
@@ -112,8 +112,15 @@ test_physonly = executable('test_physonly', 'sim/test_physonly.c',
 test_plan_grains = executable('test_plan_grains', 'sim/test_plan_grains.c',
   include_directories : config_inc,
   dependencies : [fracsim_dep, cmocka_dep, tc_dep])
-test('sim/plan_grains', test_plan_grains, env : test_env, workdir : srcdir, suite : 'unit',
-  timeout : 300)
+# One meson test per case (its name the argument), so the cases spread over
+# the cores and start early: as one binary it was the ASan run's long pole
+# (369 s of the step's 575 s in a clean-clone CI).
+foreach c : ['rve', 'freeze', 'resolve', 'idle', 'steady', 'darcy', 'plastic',
+             'print', 'no_skip_names']
+  test('sim/plan_grains/' + c, test_plan_grains, suite : 'unit', workdir : srcdir,
+    env : test_env, args : ['test_' + c],
+    timeout : 300, priority : c == 'rve' ? 89 : 87)
+endforeach
 test('sim/physonly', test_physonly, env : test_env, workdir : srcdir, suite : 'unit',
   timeout : 120, priority : test_priority['sim/physonly'])
 

@@ -176,6 +176,9 @@ test_plastic(void **state)
 static void
 test_resolve(void **state)
 {
+	/* the tier's own parcel count: at 1000 the parcels' front, whose paths follow
+	 * the two runs' slightly different flows, differed by 4 % of L
+	 * (3.8 % seen), past the rule's 2 % */
 	static const char *const fines[] = { "schedule", "fines", "4 %", "schedule",
 		"injection", "0.2 s", "schedule", "stress", "15 MPa", NULL };
 	struct scene s;
@@ -192,7 +195,8 @@ static void
 test_idle(void **state)
 {
 	static const char *const fines[] = { "schedule", "fines", "4 %", "schedule",
-		"injection", "0.2 s", "stage 2", "fines", "0 %", NULL };
+		"injection", "0.2 s", "fines", "parcels", "1000", "stage 2", "fines", "0 %",
+		NULL };   /* 1000 parcels: a quarter of the tier's cost, the rule exact */
 	struct scene s;
 
 	(void)state;
@@ -207,7 +211,8 @@ static void
 test_steady(void **state)
 {
 	static const char *const fines[] = { "schedule", "fines", "4 %", "schedule",
-		"injection", "0.2 s", "stage 2", "fines", "0 %", NULL };
+		"injection", "0.2 s", "fines", "parcels", "1000", "stage 2", "fines", "0 %",
+		NULL };   /* 1000 parcels: a quarter of the tier's cost, the rule exact */
 	struct scene s;
 
 	(void)state;
@@ -343,7 +348,7 @@ test_print(void **state)
 }
 
 int
-main(void)
+main(int argc, char **argv)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_no_skip_names),
@@ -357,8 +362,11 @@ main(void)
 		cmocka_unit_test(test_rve),
 	};
 
-	/* PLAN_GRAINS_FILTER=test_rve: one case (to time it) */
-	if (getenv("PLAN_GRAINS_FILTER") != NULL)
+	/* one case: its name as the argument (meson runs each so, to spread
+	 * them over the cores), or PLAN_GRAINS_FILTER=test_rve (to time it) */
+	if (argc > 1)
+		cmocka_set_test_filter(argv[1]);
+	else if (getenv("PLAN_GRAINS_FILTER") != NULL)
 		cmocka_set_test_filter(getenv("PLAN_GRAINS_FILTER"));
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
