@@ -176,9 +176,9 @@ test_plastic(void **state)
 static void
 test_resolve(void **state)
 {
-	/* the tier's own parcel count: at 1000 the parcels' front, whose paths follow
-	 * the two runs' slightly different flows, differed by 4 % of L
-	 * (3.8 % seen), past the rule's 2 % */
+	/* the tier's own parcel count: at 1000 the parcels' front, whose paths
+	 * follow the two runs' slightly different flows, differed by 6.7 % of L
+	 * (62.7 against 69.5 mm), past the rule's 2 % */
 	static const char *const fines[] = { "schedule", "fines", "4 %", "schedule",
 		"injection", "0.2 s", "schedule", "stress", "15 MPa", NULL };
 	struct scene s;
