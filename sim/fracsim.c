@@ -156,9 +156,9 @@ print_json(const struct scene *s, const struct plan_stage *r,
 		       o->front, o->front / s->length, o->dp / 1e3, r[i].loss,
 		       r[i].sigma_mean, r[i].sigma_max, r[i].x_sigma_max, o->m_in,
 		       o->m_ret, o->m_deposit, o->m_out, o->m_eroded, o->m_susp, r[i].steps,
-		       r[i].work.dem_steps, r[i].work.grain_steps, r[i].work.slab_contacts,
-		       r[i].work.flow_solves, r[i].work.parcel_steps, r[i].work.parcel_moves,
-		       r[i].work.marched);
+		       r[i].tally.dem_steps, r[i].tally.grain_steps, r[i].tally.slab_contacts,
+		       r[i].tally.flow_solves, r[i].tally.parcel_steps, r[i].tally.parcel_moves,
+		       r[i].tally.marched);
 	}
 	printf("\n], \"profile\": {\"stage\": %d, \"x_m\": [", s->sched.n);
 	for (int i = 0; i < s->cells; i++)
@@ -243,13 +243,13 @@ run_scene_to(FILE *ef, const struct scene *s, const struct sim_tier_ops *tier,
 	if (rc < 0)
 		fprintf(ef, "fracsim: %s\n", err);
 	/* the adaptive step says so: the run asked for a step the tier could
-	 * not take, and it took shorter ones (the account is cumulative) */
+	 * not take, and it took shorter ones (the tally's retries are cumulative) */
 	for (int i = 0; rc == 0 && i < s->sched.n; i++)
-		if (r[i].acct.retries > 0) {
+		if (r[i].tally.retries > 0) {
 			fprintf(ef, "fracsim: note: %s: the %s tier shortened its step (%.0f "
 				"retries, the first in stage %d): %s\n", s->path[0] ? s->path
-				: "scene", tier->name, r[s->sched.n - 1].acct.retries, i + 1,
-				r[i].acct.retry);
+				: "scene", tier->name, r[s->sched.n - 1].tally.retries, i + 1,
+				r[i].tally.retry);
 			break;
 		}
 	return rc;
@@ -337,10 +337,10 @@ cmd_run(int argc, char **argv)
 			"moves, marched steps):\n");
 		for (int i = 0; i < s.sched.n; i++)
 			fprintf(ef, "  %d: %.0f %.0f %.4g %.4g %.0f %.0f %.0f %.0f\n", i + 1,
-				r[i].steps, r[i].work.dem_steps, r[i].work.grain_steps,
-				r[i].work.slab_contacts, r[i].work.flow_solves,
-				r[i].work.parcel_steps, r[i].work.parcel_moves,
-				r[i].work.marched);
+				r[i].steps, r[i].tally.dem_steps, r[i].tally.grain_steps,
+				r[i].tally.slab_contacts, r[i].tally.flow_solves,
+				r[i].tally.parcel_steps, r[i].tally.parcel_moves,
+				r[i].tally.marched);
 	}
 	if (o.json)
 		print_json(&s, r, o.tier, prof);

@@ -623,20 +623,15 @@ plan_run(const struct scene *s0, const struct plan *p,
 	for (int i = 0; i < s.sched.n; i++) {
 		struct plan_stage *r = &out[i];
 
-		struct sim_work w0, w1;
+		struct sim_tally t0, t1;
 
 		memset(r, 0, sizeof(*r));
-		sim_tier_work(model, &w0);
+		sim_tier_tally(model, &t0);
 		rc = run_stage(model, &s, p, &s.sched.st[i], i == 0, mu_once,
 			       &r->steps);
-		sim_tier_work(model, &w1);
-		r->work = (struct sim_work){ w1.dem_steps - w0.dem_steps,
-			w1.grain_steps - w0.grain_steps, w1.slab_contacts - w0.slab_contacts,
-			w1.flow_solves - w0.flow_solves,
-			w1.parcel_steps - w0.parcel_steps,
-			w1.parcel_moves - w0.parcel_moves, w1.marched - w0.marched };
+		sim_tier_tally(model, &t1);
+		sim_tally_since(&r->tally, &t1, &t0);
 		sim_tier_observe(model, &r->obs);
-		sim_tier_account(model, &r->acct);
 		sim_tier_profile(model, NULL, sig, (size_t)s.cells);
 		if (rc < 0) {
 			const char *why = sim_tier_why(model);

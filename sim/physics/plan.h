@@ -16,7 +16,7 @@
  * module on (`--no-skip NAME`, plan.force) changes the answer by less than
  * the tolerance stated in its row (tests/sim/test_plan.c, and
  * tests/sim/test_plan_grains.c for the grain tiers' rules), and saves work
- * the tier counts (struct sim_work).
+ * the tier counts (struct sim_tally).
  *
  * Which tiers a row applies to (plan_applies):
  *   PW_MODEL  a module of the cell's continuum model (the laws of
@@ -119,8 +119,8 @@ struct plan_stage {
 	double x_sigma_max;     /* m, where it is */
 	double sigma_mean;      /* kg/m3, retained mass over the pack volume */
 	double steps;           /* step calls (a marched tier; 0 when solved whole) */
-	struct sim_work work;   /* the tier's work in this stage (tier.h) */
-	struct sim_tier_account acct;   /* the tier's account after the stage */
+	struct sim_tally tally; /* the tier's tally (tier.h): its work in this
+				 * stage, its books after it */
 };
 
 /* Run the schedule at `tier` (a registered tier, tier.h, or any complete

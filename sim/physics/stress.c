@@ -291,12 +291,12 @@ check(struct stress_record *r, const struct scene *s, const struct sim_tier_ops 
 				    "a fines mass", fmin(fmin(o->m_susp, o->m_ret),
 				    fmin(o->m_out, o->m_deposit)));
 		/* the tier's own fields, and its books in parcels (exact) */
-		if (p->acct.nonfinite > 0)
+		if (p->tally.nonfinite > 0)
 			return fail(r, "stage %d: %s: %g values not finite", i + 1,
-				    "the tier's fields", p->acct.nonfinite);
-		r->fields += p->acct.fields;
-		if (p->acct.parcels) {
-			const struct sim_tier_account *a = &p->acct;
+				    "the tier's fields", p->tally.nonfinite);
+		r->fields += p->tally.fields;
+		if (p->tally.parcels) {
+			const struct sim_tally *a = &p->tally;
 			uint64_t books = a->suspended + a->retained + a->out_outlet
 					 + a->out_inlet;
 
@@ -352,10 +352,10 @@ stress_run(uint64_t case_seed, const struct sim_tier_ops *tier, struct stress_re
 		rc = plan_run(&s, &p, tier, out, prof, err, sizeof(err));
 		for (int i = 0; i < s.sched.n; i++) {
 			r->steps += out[i].steps;
-			/* the account is cumulative: the last stage run holds it */
-			if (out[i].acct.retries > r->retries) {
-				r->retries = out[i].acct.retries;
-				snprintf(r->retry, sizeof(r->retry), "%s", out[i].acct.retry);
+			/* the tally's books are cumulative: the last stage run holds them */
+			if (out[i].tally.retries > r->retries) {
+				r->retries = out[i].tally.retries;
+				snprintf(r->retry, sizeof(r->retry), "%s", out[i].tally.retry);
 			}
 		}
 		r->recovered = r->retries > 0;

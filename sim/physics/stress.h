@@ -34,11 +34,11 @@
  *              fines at most retention_max, and the fines mass conserved,
  *              m_in + m_eroded = m_deposit + m_susp + m_ret + m_out to
  *              STRESS_MASS_TOL relative (a tier that transports fines);
- *              and what the tier accounts for (tier.h sim_tier_account):
+ *              and what the tier accounts for (tier.h struct sim_tally):
  *              its own fields all finite, and a tier that counts parcels
  *              with injected = suspended + retained + out exactly;
  *   recovered  as passed, after the tier rejected a step and took it
- *              again shorter (its account's retries > 0): the continuum
+ *              again shorter (its tally's retries > 0): the continuum
  *              at a cfl in (1, 2] (scene_validate refuses more) halves a
  *              sub-step that left a cell below zero (cell.h);
  *   refused    the scene or the run stopped with a reason naming the
@@ -104,7 +104,7 @@ struct stress_record {
 	char tier[32];
 	enum stress_outcome outcome;
 	bool recovered;         /* the tier rejected a step and took it shorter */
-	double retries;         /* how many times (the account's, over the run) */
+	double retries;         /* how many times (the tally's, over the run) */
 	char retry[256];        /* the first, in the tier's words */
 	double parcels;         /* the most parcels injected (0: the tier counts none) */
 	double fields;          /* field values the tier checked finite */

@@ -195,23 +195,27 @@ sim_tier_why(const struct sim_tier *t)
 }
 
 void
-sim_tier_work(const struct sim_tier *t, struct sim_work *w)
+sim_tier_tally(const struct sim_tier *t, struct sim_tally *tl)
 {
-	if (w == NULL)
+	if (tl == NULL)
 		return;
-	memset(w, 0, sizeof(*w));
-	if (t != NULL && t->ops->work != NULL)
-		t->ops->work(t->model, w);
+	memset(tl, 0, sizeof(*tl));
+	if (t != NULL && t->ops->tally != NULL)
+		t->ops->tally(t->model, tl);
 }
 
 void
-sim_tier_account(const struct sim_tier *t, struct sim_tier_account *a)
+sim_tally_since(struct sim_tally *d, const struct sim_tally *after,
+		const struct sim_tally *before)
 {
-	if (a == NULL)
-		return;
-	memset(a, 0, sizeof(*a));
-	if (t != NULL && t->ops->account != NULL)
-		t->ops->account(t->model, a);
+	*d = *after;
+	d->dem_steps = after->dem_steps - before->dem_steps;
+	d->grain_steps = after->grain_steps - before->grain_steps;
+	d->slab_contacts = after->slab_contacts - before->slab_contacts;
+	d->flow_solves = after->flow_solves - before->flow_solves;
+	d->parcel_steps = after->parcel_steps - before->parcel_steps;
+	d->parcel_moves = after->parcel_moves - before->parcel_moves;
+	d->marched = after->marched - before->marched;
 }
 
 void *

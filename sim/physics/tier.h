@@ -30,7 +30,9 @@
  *   free     release the model (accepts NULL).
  *   why      (optional) the last failure's own message.
  *   rules    (optional) the planner's rules it honours (enum sim_rule).
- *   work     (optional) its work so far, counted (struct sim_work).
+ *   tally    (optional) what it has to own up to so far: its work counted,
+ *            its retries, its books and the fields it looked at (struct
+ *            sim_tally).
  * and declares what it can do as data, for callers to read without asking
  * its name: `turbulence` (it resolves turbulent flow, the planner's
  * flow.k-eps module) and `fines` (it transports fines; a tier without
@@ -115,24 +117,23 @@ struct sim_stage {
 			 * kept by the tier for the steps that follow */
 };
 
-/* The work a tier has done since it was made, counted (not timed), so a
- * test can show that a skip saved some: each count is the tier's own,
- * 0 where the tier has no such work. */
-struct sim_work {
-	double dem_steps;       /* DEM time steps of the settlings */
-	double grain_steps;     /* the same, times the grains moved */
-	double slab_contacts;   /* the same, times the grains touching a plastic
-				 * slab at the settling's end: the plastic contact
-				 * law's evaluations (estimated so; 0 with elastic
-				 * slabs) */
-	double flow_solves;     /* solves of the fluid grid */
-	double parcel_steps;    /* sub-steps of the fines' parcels */
-	double parcel_moves;    /* parcel moves within them */
-	double marched;         /* outer steps marched (the tier's own march) */
-};
-
-/* What a run has to own up to beyond its observables (the optional
- * `account` op), cumulative since create:
+/* What a tier has to own up to beyond its observables (the optional
+ * `tally` op), one struct so a caller asks once.  Everything is since
+ * create, 0 (or false, "") where the tier has no such thing.
+ *
+ * Its work, counted (not timed), so a test can show that a skip saved
+ * some; the counts only grow, so a stage's share is the difference of the
+ * tallies around it (plan_run's struct plan_stage holds that share):
+ *   dem_steps      DEM time steps of the settlings
+ *   grain_steps    the same, times the grains moved
+ *   slab_contacts  the same, times the grains touching a plastic slab at the
+ *                  settling's end: the plastic contact law's evaluations
+ *                  (estimated so; 0 with elastic slabs)
+ *   flow_solves    solves of the fluid grid
+ *   parcel_steps   sub-steps of the fines' parcels
+ *   parcel_moves   parcel moves within them
+ *   marched        outer steps marched (the tier's own march)
+ * Its books, as they stand (not differenced):
  *   retries    steps the tier rejected and took again shorter (its
  *              adaptive step: a result that broke positivity, or a grain
  *              loading past the quasi-static bound), and `retry` the first
@@ -143,13 +144,22 @@ struct sim_work {
  *   fields, nonfinite  values of the tier's own fields it looked at (the
  *              cfd-dem grid's fraction, pressure and permeability, the
  *              parcels' positions), and how many of them were NaN or Inf. */
-struct sim_tier_account {
+struct sim_tally {
+	double dem_steps, grain_steps, slab_contacts;
+	double flow_solves;
+	double parcel_steps, parcel_moves;
+	double marched;
 	double retries;
 	char retry[256];
 	bool parcels;
 	uint64_t injected, suspended, retained, out_outlet, out_inlet;
 	double fields, nonfinite;
 };
+
+/* The work counters of a tally (dem_steps .. marched) from `before` to
+ * `after` into d, the books as `after` has them: a stage's share. */
+void sim_tally_since(struct sim_tally *d, const struct sim_tally *after,
+		     const struct sim_tally *before);
 
 struct sim_tier_ops {
 	int version;            /* 1 */
@@ -169,13 +179,12 @@ struct sim_tier_ops {
 	 * ("unstable: ...", "out of range: ..."), for the caller's message;
 	 * NULL or "": the error code says all there is. */
 	const char *(*why)(const void *model);
-	/* Optional (0, NULL: none): the planner's rules it honours
-	 * (SIM_RULE_* bits), and its work so far. */
+	/* Optional (0: none): the planner's rules it honours (SIM_RULE_*
+	 * bits). */
 	unsigned rules;
-	void (*work)(const void *model, struct sim_work *w);
-	/* Optional: the account above (NULL: no retries, no parcels, no
-	 * fields looked at). */
-	void (*account)(const void *model, struct sim_tier_account *a);
+	/* Optional (NULL: no work counted, no retries, no parcels, no fields
+	 * looked at): the tally above, into t, which the caller has zeroed. */
+	void (*tally)(const void *model, struct sim_tally *t);
 };
 
 /* The registry, in listing order.  One line per tier.  `dem` (tier_dem.c):
@@ -272,10 +281,8 @@ size_t sim_tier_profile(const struct sim_tier *t, double *x, double *sigma,
 const struct sim_tier_ops *sim_tier_ops_of(const struct sim_tier *t);
 /* The tier's why (never NULL: "" when it has none). */
 const char *sim_tier_why(const struct sim_tier *t);
-/* The tier's work so far (all 0 when it counts none). */
-void   sim_tier_work(const struct sim_tier *t, struct sim_work *w);
-/* The tier's account (all zero when it keeps none). */
-void sim_tier_account(const struct sim_tier *t, struct sim_tier_account *a);
+/* The tier's tally so far (all zero when it keeps none). */
+void   sim_tier_tally(const struct sim_tier *t, struct sim_tally *tl);
 
 /* The tier's own model (a struct cell for continuum), for a test that
  * hands in a fake tier and inspects it. */

@@ -76,7 +76,7 @@
  * and, through the scene the planner hands it, grains.plastic and
  * grains.rve (the whole cell is refused: not built).  Each can be undone
  * for a stage by struct sim_stage's `full` (`fracsim run --no-skip
- * RULE`).  The work is counted (struct sim_work): DEM steps, flow solves,
+ * RULE`).  The work is counted (struct sim_tally): DEM steps, flow solves,
  * parcel sub-steps and moves, marched fines steps.
  *
  * Outputs (sim_tier_cfddem_outputs, process-wide, set by fracsim): a stage
@@ -188,8 +188,8 @@ struct cfdt {
 	const char *moved;              /* why the pack last moved */
 	int stage, nstage;
 	unsigned full;                  /* SIM_RULE_* to do in full (the last begin's) */
-	struct sim_work work;           /* DEM steps, parcel sub-steps, marched steps
-					 * (solves and moves: below) */
+	struct sim_tally work;          /* DEM steps, parcel sub-steps, marched steps
+					 * (solves, moves and the books: c_tally) */
 	long settles, solves, fluid_moves;
 	double cpu_settle, cpu_fluid;   /* s, over the run */
 	double t0;                      /* s, wall clock at create (progress bar) */
@@ -1422,18 +1422,6 @@ c_free(void *model)
 	free(m);
 }
 
-static void
-c_work(const void *model, struct sim_work *w)
-{
-	const struct cfdt *m = model;
-	struct fbooks t;
-
-	*w = m->work;
-	w->flow_solves = (double)m->solves;
-	fines_totals(m, &t);
-	w->parcel_moves = (double)t.moves;
-}
-
 /* The last failure's own message (the DEM's "unstable: ...", the grid's,
  * the planner's "not built: pore Re ..."), for plan_run to name. */
 static const char *
@@ -1443,7 +1431,7 @@ c_why(const void *model)
 }
 
 static void
-scan(struct sim_tier_account *a, const double *v, size_t n)
+scan(struct sim_tally *a, const double *v, size_t n)
 {
 	if (v == NULL)
 		return;
@@ -1452,17 +1440,23 @@ scan(struct sim_tier_account *a, const double *v, size_t n)
 	a->fields += (double)n;
 }
 
-/* The books in parcels, over the live handle and the retired ones (a
- * retired handle's suspended parcels are the next one's injected, so they
- * are counted once; those between handles are suspended), and the fields
+/* The work counted (the flow solves and parcel moves kept apart), the
+ * books in parcels, over the live handle and the retired ones (a retired
+ * handle's suspended parcels are the next one's injected, so they are
+ * counted once; those between handles are suspended), and the fields
  * looked at for NaN or Inf: the grid's fraction, pressure and
  * permeability, the live parcels' positions and velocities. */
 static void
-c_account(const void *model, struct sim_tier_account *a)
+c_tally(const void *model, struct sim_tally *a)
 {
 	const struct cfdt *m = model;
 	struct fines_books b;
+	struct fbooks t;
 
+	*a = m->work;
+	a->flow_solves = (double)m->solves;
+	fines_totals(m, &t);
+	a->parcel_moves = (double)t.moves;
 	if (m->dc != NULL) {
 		a->retries = (double)m->dc->retries;
 		snprintf(a->retry, sizeof(a->retry), "%s", m->dc->retry);
@@ -1511,9 +1505,8 @@ const struct sim_tier_ops sim_tier_cfd_dem = {
 	.observe = c_observe,
 	.profile = c_profile,
 	.why = c_why,
-	.account = c_account,
+	.tally = c_tally,
 	.free = c_free,
 	.rules = SIM_RULE_FREEZE | SIM_RULE_ELASTIC | SIM_RULE_RESOLVE | SIM_RULE_IDLE
 		 | SIM_RULE_DARCY | SIM_RULE_STEADY | SIM_RULE_RVE,
-	.work = c_work,
 };

@@ -72,12 +72,12 @@ c_why(const void *model)
 /* The adaptive step's retries (cell.h); no parcels, no fields to scan
  * beyond the observables. */
 static void
-c_account(const void *model, struct sim_tier_account *a)
+c_tally(const void *model, struct sim_tally *t)
 {
 	const char *first;
 
-	a->retries = (double)cell_retries(model, &first);
-	snprintf(a->retry, sizeof(a->retry), "%s", first);
+	t->retries = (double)cell_retries(model, &first);
+	snprintf(t->retry, sizeof(t->retry), "%s", first);
 }
 
 const struct sim_tier_ops sim_tier_continuum = {
@@ -94,5 +94,5 @@ const struct sim_tier_ops sim_tier_continuum = {
 	.profile = c_profile,
 	.free = c_free,
 	.why = c_why,
-	.account = c_account,
+	.tally = c_tally,
 };

@@ -73,7 +73,7 @@
  * mech.history).  The planner's other rules here are fixed in the
  * scene it hands over: grains.plastic (hardness 0: elastic slabs, when no
  * contact can reach the hardness) and grains.rve (the domain).  The work
- * counted (sim_work): the DEM steps of the settlings, and those times the
+ * counted (sim_tally): the DEM steps of the settlings, and those times the
  * grains. */
 #include <math.h>
 #include <stdio.h>
@@ -114,7 +114,7 @@ struct demt {
 	struct dem_stage_result res;    /* the last settling */
 	int stage;              /* stages begun, for the report and snapshots */
 	unsigned full;          /* SIM_RULE_* to do in full (the last begin's) */
-	struct sim_work work;   /* DEM steps of the settlings */
+	struct sim_tally work;  /* DEM steps of the settlings (the books: d_tally) */
 	char err[FR_ERRLEN];
 };
 
@@ -394,12 +394,6 @@ d_free(void *model)
 	free(m);
 }
 
-static void
-d_work(const void *model, struct sim_work *w)
-{
-	*w = ((const struct demt *)model)->work;
-}
-
 /* The DEM's own message ("unstable: ...", "... not settled in N steps"). */
 static const char *
 d_why(const void *model)
@@ -407,16 +401,17 @@ d_why(const void *model)
 	return ((const struct demt *)model)->err;
 }
 
-/* The adaptive step's replays (dem_cell.h). */
+/* The settlings' work, and the adaptive step's replays (dem_cell.h). */
 static void
-d_account(const void *model, struct sim_tier_account *a)
+d_tally(const void *model, struct sim_tally *t)
 {
 	const struct demt *m = model;
 
+	*t = m->work;
 	if (m->c == NULL)
 		return;
-	a->retries = (double)m->c->retries;
-	snprintf(a->retry, sizeof(a->retry), "%s", m->c->retry);
+	t->retries = (double)m->c->retries;
+	snprintf(t->retry, sizeof(t->retry), "%s", m->c->retry);
 }
 
 const struct sim_tier_ops sim_tier_dem = {
@@ -438,6 +433,5 @@ const struct sim_tier_ops sim_tier_dem = {
 	/* mech.history (frozen within the band), grains.plastic and grains.rve
 	 * (the planned scene's hardness and domain) */
 	.rules = SIM_RULE_FREEZE | SIM_RULE_ELASTIC | SIM_RULE_RVE,
-	.work = d_work,
-	.account = d_account,
+	.tally = d_tally,
 };

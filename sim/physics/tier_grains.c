@@ -59,7 +59,7 @@ tg_report(const struct dem *d, double strength, struct dem_report *r)
 }
 
 void
-tg_count_settling(struct sim_work *w, long steps, const struct dem *d, double hardness,
+tg_count_settling(struct sim_tally *w, long steps, const struct dem *d, double hardness,
 		  const struct dem_report *r)
 {
 	w->dem_steps += (double)steps;

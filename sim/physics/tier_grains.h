@@ -57,8 +57,8 @@ int tg_report(const struct dem *d, double strength, struct dem_report *r);
 /* A settling's work into w: its DEM steps, those times the grains, and
  * those times the grains touching the slabs when the slabs are plastic
  * (hardness > 0; the report r of the settled pack). */
-struct sim_work;
-void tg_count_settling(struct sim_work *w, long steps, const struct dem *d, double hardness,
+struct sim_tally;
+void tg_count_settling(struct sim_tally *w, long steps, const struct dem *d, double hardness,
 		       const struct dem_report *r);
 
 #endif

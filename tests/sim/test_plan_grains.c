@@ -4,7 +4,7 @@
  *     (`fracsim run --no-skip RULE`, plan.force) within the tolerance
  *     the rule's row states (kw, dp, width, embedment, retained fines,
  *     the front; each stage), and
- *   - the skip saved work, counted by the tier (struct sim_work: DEM
+ *   - the skip saved work, counted by the tier (struct sim_tally: DEM
  *     steps or grain-steps, flow solves or CG iterations, parcel
  *     sub-steps, marched steps), never timed.
  * The scenes are the paper's cell with a 5 d50 RVE of 20/40 (about 200
@@ -77,13 +77,13 @@ total(const struct plan_stage *r, int n, size_t off)
 	double t = 0;
 
 	for (int i = 0; i < n; i++)
-		t += *(const double *)((const char *)&r[i].work + off);
+		t += *(const double *)((const char *)&r[i].tally + off);
 	return t;
 }
 
 /* The rule m fires for s (its reason holds `why`); the run with its skip
  * agrees with the run in full within the row's tolerance, and the count at
- * `off` in struct sim_work is smaller with the skip.  Returns the two
+ * `off` in struct sim_tally is smaller with the skip.  Returns the two
  * counts' ratio (full over skipped) for the message. */
 static double
 rule_holds(const struct scene *s, const struct sim_tier_ops *tier, enum plan_mod m,
@@ -126,7 +126,7 @@ rule_holds(const struct scene *s, const struct sim_tier_ops *tier, enum plan_mod
 	return wf / ws;
 }
 
-#define W(f) offsetof(struct sim_work, f)
+#define W(f) offsetof(struct sim_tally, f)
 
 /* Constant stress: the pack settled once and frozen; in full, the second
  * stage settles again at the same stress. */
@@ -273,11 +273,11 @@ test_rve(void **state)
 	print_message("grains.rve on dem: grain-steps %.4g (RVE) against %.4g (whole cell); "
 		      "width %.5g vs %.5g mm, embedment %.4g vs %.4g um, kw %.4g vs %.4g "
 		      "um2.cm (porosity %.4f vs %.4f: the side-wall layer)\n",
-		      a[0].work.grain_steps, b[0].work.grain_steps, a[0].obs.width * 1e3,
+		      a[0].tally.grain_steps, b[0].tally.grain_steps, a[0].obs.width * 1e3,
 		      b[0].obs.width * 1e3, a[0].obs.embed * 1e6, b[0].obs.embed * 1e6,
 		      a[0].obs.conductivity / 1e-14, b[0].obs.conductivity / 1e-14,
 		      a[0].obs.porosity, b[0].obs.porosity);
-	assert_true(a[0].work.grain_steps < b[0].work.grain_steps);
+	assert_true(a[0].tally.grain_steps < b[0].tally.grain_steps);
 }
 
 /* --no-skip names a rule of the tier, or is refused naming the rules. */

@@ -149,14 +149,14 @@ continuum_recovers_a_long_step(void **state)
 	plan_make(&p, &s);
 	if (plan_run(&s, &p, t, a, NULL, err, sizeof(err)) != 0)
 		fail_msg("cfl 1.5: %s", err);
-	assert_true(a[n - 1].acct.retries == 1);
-	if (strstr(a[n - 1].acct.retry, "Courant number 1.5") == NULL
-	    || strstr(a[n - 1].acct.retry, "retried at half the step") == NULL)
-		fail_msg("the retry says '%s'", a[n - 1].acct.retry);
+	assert_true(a[n - 1].tally.retries == 1);
+	if (strstr(a[n - 1].tally.retry, "Courant number 1.5") == NULL
+	    || strstr(a[n - 1].tally.retry, "retried at half the step") == NULL)
+		fail_msg("the retry says '%s'", a[n - 1].tally.retry);
 	s.cfl = 0.75;
 	plan_make(&p, &s);
 	assert_int_equal(plan_run(&s, &p, t, b, NULL, err, sizeof(err)), 0);
-	assert_true(b[n - 1].acct.retries == 0);
+	assert_true(b[n - 1].tally.retries == 0);
 	for (int i = 0; i < n; i++) {
 		const struct cell_obs *x = &a[i].obs, *y = &b[i].obs;
 
@@ -173,7 +173,7 @@ continuum_recovers_a_long_step(void **state)
 	s.cfl = 2;
 	plan_make(&p, &s);
 	assert_int_equal(plan_run(&s, &p, t, a, NULL, err, sizeof(err)), 0);
-	assert_true(a[n - 1].acct.retries == 1);
+	assert_true(a[n - 1].tally.retries == 1);
 	s.cfl = 2.01;
 	assert_true(scene_validate(&s, err, sizeof(err)) < 0);
 	if (strstr(err, "[numerics] cfl = 2.01") == NULL || strstr(err, "(0, 2]") == NULL)
