@@ -1149,908 +1149,7 @@ cmd_validate(int argc, char **argv)
 	return rc;
 }
 
-/* ---- calibrate: the continuum tier's closures fitted to another tier ---- */
-
-#define CAL_MAX_RUNS 16
-
-/* The closures `calibrate` fits, as scene keys.  SCALE closures are ones a
- * scene commonly sets for itself (v5's permeability for its finer mesh,
- * v4's and v7's lambda): the fit moves them by one factor, so each scene
- * keeps its own ratio to the root scene; the others are one value for
- * every scene. */
-enum { CL_ABS, CL_SCALE };
-enum { LAW_EMB, LAW_KSTRESS, LAW_PACK, LAW_FINES, LAW_EMB_H, LAW_PACK_H };
-static const struct closure {
-	const char *sec, *key, *unit;
-	size_t off;
-	double si;              /* SI per unit */
-	int kind, law;
-} closures[] = {
-	{ "rock", "embedment_ref", "um", offsetof(struct scene, emb_ref), 1e-6, CL_ABS, LAW_EMB },
-	{ "rock", "stress_exponent", "", offsetof(struct scene, emb_n), 1, CL_ABS, LAW_EMB },
-	{ "rock", "modulus_exponent", "", offsetof(struct scene, emb_b), 1, CL_ABS, LAW_EMB },
-	{ "rock", "size_exponent", "", offsetof(struct scene, emb_m), 1, CL_ABS, LAW_EMB },
-	{ "proppant", "permeability", "D", offsetof(struct scene, k0), DARCY, CL_SCALE, LAW_KSTRESS },
-	{ "proppant", "compressibility", "1/MPa", offsetof(struct scene, alpha), 1e-6, CL_ABS,
-	  LAW_KSTRESS },
-	{ "proppant", "pack_modulus", "MPa", offsetof(struct scene, pack_modulus), 1e6, CL_ABS,
-	  LAW_PACK },
-	{ "fines", "filtration", "1/m", offsetof(struct scene, lambda), 1, CL_SCALE, LAW_FINES },
-	{ "fines", "bridging_gain", "", offsetof(struct scene, bridge_gain), 1, CL_ABS, LAW_FINES },
-	{ "fines", "strain_share", "", offsetof(struct scene, strain_share), 1, CL_ABS, LAW_FINES },
-	{ "fines", "detach_drag", "", offsetof(struct scene, detach_drag), 1, CL_ABS, LAW_FINES },
-	{ "fines", "detach_exponent", "", offsetof(struct scene, detach_exp), 1, CL_ABS, LAW_FINES },
-	{ "fines", "damage", "m3/kg", offsetof(struct scene, beta), 1, CL_SCALE, LAW_FINES },
-	{ "fines", "damage_drag_exponent", "", offsetof(struct scene, dmg_exp), 1, CL_ABS,
-	  LAW_FINES },
-	/* the hertz-plastic embedment law and the hertz pack law (analytic.h):
-	 * fitted beside the paper's, and written when they fit better */
-	{ "embedment", "hardness", "MPa", offsetof(struct scene, emb_hardness), 1e6, CL_ABS,
-	  LAW_EMB_H },
-	{ "embedment", "face_contacts", "", offsetof(struct scene, emb_contacts), 1, CL_ABS,
-	  LAW_EMB_H },
-	{ "embedment", "force_spread", "", offsetof(struct scene, emb_spread), 1, CL_ABS,
-	  LAW_EMB_H },
-	{ "embedment", "contact_growth", "", offsetof(struct scene, emb_growth), 1, CL_ABS,
-	  LAW_EMB_H },
-	{ "proppant", "compaction", "", offsetof(struct scene, compaction), 1, CL_ABS,
-	  LAW_PACK_H },
-	{ "proppant", "compaction_exponent", "", offsetof(struct scene, compaction_exp), 1,
-	  CL_ABS, LAW_PACK_H },
-	{ "proppant", "compaction_offset", "", offsetof(struct scene, compaction_off), 1,
-	  CL_ABS, LAW_PACK_H },
-};
-#define NCL (sizeof(closures) / sizeof(closures[0]))
-enum { CI_EMB_REF, CI_EMB_N, CI_EMB_B, CI_EMB_M, CI_K0, CI_ALPHA, CI_PACK, CI_LAMBDA,
-       CI_GAIN, CI_STRAIN, CI_NC, CI_NEXP, CI_BETA, CI_Q, CI_EMB_H, CI_EMB_C, CI_EMB_W,
-       CI_EMB_G, CI_PK_C, CI_PK_N, CI_PK_0 };
-
-static double *
-cl_field(struct scene *s, size_t i)
-{
-	return (double *)(void *)((char *)s + closures[i].off);
-}
-
-static double
-cl_get(const struct scene *s, size_t i)
-{
-	return *(const double *)(const void *)((const char *)s + closures[i].off);
-}
-
-static void
-fmt_val(size_t i, double v, char *buf, size_t n)
-{
-	const struct closure *cl = &closures[i];
-
-	snprintf(buf, n, "%.9g%s%s", v / cl->si, cl->unit[0] ? " " : "", cl->unit);
-}
-
-/* One scene and its run on the tier fitted to. */
-struct crun {
-	struct scene s;
-	const char *path;
-	struct plan_stage r[SCENE_MAX_STAGES];
-};
-
-struct cal {
-	const struct sim_tier_ops *from, *cont;
-	struct scene root;              /* the root base of the first scene */
-	char root_path[PATH_MAX];
-	struct crun *run;               /* nfit fitted runs, then the hold-out */
-	int nfit;
-	bool hold;
-	double val[NCL];                /* the closures, as the root scene's values */
-	bool fitted[NCL];
-	char src[NCL][384];             /* where each value comes from */
-	char names[512];                /* the fitted scenes' names, for the comments */
-	double kd;                      /* k0 grows as d50^kd (0: the continuum's law) */
-	bool kd_fitted;
-	int emb_law, pack_law;          /* the laws written (SCENE_EMB_*, SCENE_PACK_*) */
-	char emb_src[384], pack_src[384];       /* why each was chosen */
-};
-
-/* Whether closure i belongs to a law the file writes. */
-static bool
-cl_used(const struct cal *c, size_t i)
-{
-	switch (closures[i].law) {
-	case LAW_EMB: return c->emb_law == SCENE_EMB_PAPER;
-	case LAW_EMB_H: return c->emb_law == SCENE_EMB_HERTZ;
-	case LAW_PACK: return c->pack_law == SCENE_PACK_PAPER;
-	case LAW_PACK_H: return c->pack_law == SCENE_PACK_HERTZ;
-	case LAW_KSTRESS: return i != CI_ALPHA || c->pack_law == SCENE_PACK_PAPER;
-	default: return true;
-	}
-}
-
-/* Where closure i's value comes from (the comment above it in the file). */
-__attribute__((format(printf, 3, 4)))
-static void
-setsrc(struct cal *c, size_t i, const char *fmt, ...)
-{
-	va_list ap;
-
-	va_start(ap, fmt);
-	vsnprintf(c->src[i], sizeof(c->src[0]), fmt, ap);
-	va_end(ap);
-}
-
-/* Put the closures val[] into scene s (a copy of a run's scene).  A
- * scene of another mesh that inherits the root's k0 (it never set its
- * own) gets it scaled by (d50 / d50_root)^kd, the grain-size law the
- * fitted tier showed; the file says so, the continuum has no such law. */
-static void
-cl_apply(struct scene *s, const struct cal *c, const double *val)
-{
-	const struct scene *root = &c->root;
-	bool own_k0 = s->k0 != root->k0;
-
-	for (size_t i = 0; i < NCL; i++) {
-		double r = cl_get(root, i);
-
-		if (closures[i].kind == CL_SCALE && r != 0)
-			*cl_field(s, i) = val[i] * (cl_get(s, i) / r);
-		else
-			*cl_field(s, i) = val[i];
-	}
-	if (!own_k0 && c->kd != 0)
-		s->k0 *= pow(s->d50 / root->d50, c->kd);
-	s->emb_law = c->emb_law;
-	s->pack_law = c->pack_law;
-	if (c->emb_law == SCENE_EMB_HERTZ)
-		s->emb_h_auto = 0;      /* the fitted hardness, not the rock's */
-}
-
-/* The continuum tier on scene s with the closures val[]; r gets the stages. */
-static int
-cal_continuum(const struct cal *c, const struct scene *s0, const double *val,
-	      struct plan_stage *r)
-{
-	struct scene s = *s0;
-	struct plan p;
-	char err[FR_ERRLEN] = "";
-
-	cl_apply(&s, c, val);
-	if (scene_validate(&s, err, sizeof(err)) < 0)
-		return FR_ERANGE;
-	plan_make(&p, &s);
-	return plan_run(&s, &p, c->cont, r, NULL, err, sizeof(err));
-}
-
-/* The relative differences the agreement is judged on, stage by stage:
- * width, embedment (below 1 um as 1 um), permeability and conductivity,
- * and where fines arrived the retained share, the loss and the front
- * (below 0.05 as 0.05).  Returns the largest, with where in *what. */
-static double
-rel(double c, double t, double floor)
-{
-	return (c - t) / fmax(fabs(t), floor);
-}
-
-#define NQ 8
-
-static double
-cal_compare(const struct crun *t, const struct plan_stage *c, bool fines, char *what,
-	    size_t n, char *by, size_t nby)
-{
-	static const char *const q[NQ] = { "width", "embedment", "clean permeability",
-		"permeability", "conductivity", "retained share", "loss", "front" };
-	double worst = 0.0, qmax[NQ] = { 0 };
-	bool seen[NQ] = { false };
-	size_t l = 0;
-
-	snprintf(what, n, "-");
-	for (int i = 0; i < t->s.sched.n; i++) {
-		const struct cell_obs *a = &t->r[i].obs, *b = &c[i].obs;
-		bool flow = a->conductivity > 0, fs = fines && a->m_in > 0;
-		double d[NQ] = {
-			rel(b->width, a->width, 1e-9), rel(b->embed, a->embed, 1e-6),
-			rel(b->k_clean, a->k_clean, 1e-30),
-			/* at no flow a tier may report no dp, so no k_eff: only the
-			 * clean permeability is compared then */
-			flow ? rel(b->k_eff, a->k_eff, 1e-30) : 0,
-			flow ? rel(b->conductivity, a->conductivity, 1e-30) : 0,
-			fs ? rel(b->m_ret / b->m_in, a->m_ret / a->m_in, 0.05) : 0,
-			fs ? rel(c[i].loss, t->r[i].loss, 0.05) : 0,
-			fs ? rel(b->front / t->s.length, a->front / t->s.length, 0.05) : 0 };
-
-		for (int k = 0; k < NQ; k++) {
-			seen[k] |= k < 3 || (k < 5 ? flow : fs);
-			qmax[k] = fmax(qmax[k], fabs(d[k]));
-			if (fabs(d[k]) > worst) {
-				worst = fabs(d[k]);
-				snprintf(what, n, "stage %d %s %+.2f %%", i + 1, q[k], 100 * d[k]);
-			}
-		}
-	}
-	by[0] = '\0';
-	for (int k = 0; k < NQ && l < nby; k++)
-		if (seen[k]) {
-			snprintf(by + l, nby - l, "%s%s %.3g", l ? ", " : "", q[k], 100 * qmax[k]);
-			l += strlen(by + l);
-		}
-	return worst;
-}
-
-static const char *
-base_name(const char *p)
-{
-	const char *s = strrchr(p, '/');
-
-	return s ? s + 1 : p;
-}
-
-/* The embedment law on logs: every stage that embeds, its largest
- * effective stress, modulus and grain size over the law's references. */
-static void
-fit_embedment(struct cal *c)
-{
-	size_t n = 0, cap = (size_t)c->nfit * SCENE_MAX_STAGES;
-	double *y = calloc(cap, sizeof(double)), *u = calloc(cap * 3, sizeof(double));
-	double prior[3] = { c->root.emb_n, c->root.emb_b, c->root.emb_m }, dref, e[3], rms;
-	bool fit[3];
-	int rc;
-
-	for (int k = 0; y != NULL && u != NULL && k < c->nfit; k++) {
-		const struct scene *s = &c->run[k].s;
-
-		for (int i = 0; i < s->sched.n; i++) {
-			const struct cell_obs *o = &c->run[k].r[i].obs;
-
-			if (!(o->embed > 1e-9) || !(o->max_stress > 0))
-				continue;
-			y[n] = o->embed;
-			u[n * 3] = o->max_stress / s->emb_stress_ref;
-			u[n * 3 + 1] = s->modulus / s->emb_modulus_ref;
-			u[n * 3 + 2] = s->emb_size_ref / s->d50;
-			n++;
-		}
-	}
-	rc = n >= 2 ? calib_powerlaw(y, u, n, 3, prior, &dref, e, fit, &rms) : FR_EINVAL;
-	free(y);
-	free(u);
-	if (rc < 0) {
-		for (int j = 0; j < 4; j++)
-			setsrc(c, CI_EMB_REF + j, "kept from %s: the %s "
-				 "runs give %zu stages with embedment, too few for the law",
-				 base_name(c->root_path), c->from->name, n);
-		return;
-	}
-	c->val[CI_EMB_REF] = dref;
-	c->fitted[CI_EMB_REF] = true;
-	setsrc(c, CI_EMB_REF, "fitted to %s runs of %s: %zu stages, "
-		 "least squares on logs, residual %.2g %% rms", c->from->name, c->names, n,
-		 100 * rms);
-	for (int j = 0; j < 3; j++) {
-		static const char *const what[3] = { "stress", "modulus", "grain size" };
-
-		c->val[CI_EMB_N + j] = e[j];
-		c->fitted[CI_EMB_N + j] = fit[j];
-		if (fit[j])
-			setsrc(c, CI_EMB_N + j, "fitted with "
-				 "embedment_ref (same %zu stages, residual %.2g %%)", n, 100 * rms);
-		else
-			setsrc(c, CI_EMB_N + j, "kept from %s: one %s "
-				 "in every run, the exponent is not determined", base_name(c->root_path),
-				 what[j]);
-	}
-}
-
-/* k = k0 exp(alpha s') on logs, every stage, each scene's k over its own
- * k0 (the fit is then one factor on every scene's k0). */
-static void
-fit_kstress(struct cal *c)
-{
-	size_t n = 0, cap = (size_t)c->nfit * SCENE_MAX_STAGES;
-	double *ly = calloc(cap, sizeof(double)), *x = calloc(cap * 2, sizeof(double));
-	double lnf, e[2], rms, prior[2] = { c->root.alpha, 0.0 };
-	bool fit[2] = { false, false };
-	int rc;
-
-	for (int k = 0; ly != NULL && x != NULL && k < c->nfit; k++) {
-		const struct scene *s = &c->run[k].s;
-
-		for (int i = 0; i < s->sched.n; i++) {
-			const struct cell_obs *o = &c->run[k].r[i].obs;
-
-			if (!(o->k_clean > 0))
-				continue;
-			ly[n] = log(o->k_clean / s->k0);
-			x[n * 2] = fmax(o->eff_stress, 0.0);
-			/* a scene that inherits the root's k0 for another mesh
-			 * shows the grain-size law; one that sets its own k0 has
-			 * it in its k0 already */
-			x[n * 2 + 1] = s->k0 == c->root.k0 ? log(s->d50 / c->root.d50) : 0.0;
-			n++;
-		}
-	}
-	rc = n >= 1 ? calib_powerlaw_ex(ly, x, n, 2, prior, &lnf, e, fit, &rms) : FR_EINVAL;
-	free(ly);
-	free(x);
-	if (rc < 0) {
-		setsrc(c, CI_K0, "kept from %s: no permeability in "
-			 "the runs", base_name(c->root_path));
-		setsrc(c, CI_ALPHA, "%s", c->src[CI_K0]);
-		return;
-	}
-	c->val[CI_K0] = c->root.k0 * exp(lnf);
-	c->fitted[CI_K0] = true;
-	setsrc(c, CI_K0, "fitted to %s runs of %s: clean "
-		 "permeability of %zu stages, least squares on logs, residual %.2g %% rms "
-		 "(a scene with its own k0 moves by the same factor, %.4g)", c->from->name,
-		 c->names, n, 100 * rms, exp(lnf));
-	c->val[CI_ALPHA] = e[0];
-	c->fitted[CI_ALPHA] = fit[0];
-	c->kd = e[1];
-	c->kd_fitted = fit[1];
-	if (fit[0])
-		setsrc(c, CI_ALPHA, "fitted with the permeability "
-			 "(same %zu stages, residual %.2g %%)", n, 100 * rms);
-	else
-		setsrc(c, CI_ALPHA, "kept from %s: one stress in "
-			 "every run", base_name(c->root_path));
-}
-
-/* The pack strain eps = ((1 - f_p) s' + f_p s'_max) / E_pack, a line
- * through the origin. */
-static void
-fit_pack(struct cal *c)
-{
-	size_t n = 0, cap = (size_t)c->nfit * SCENE_MAX_STAGES;
-	double *A = calloc(cap, sizeof(double)), *y = calloc(cap, sizeof(double)), inv = 0, rms;
-	double ss = 0;
-	int rc;
-
-	for (int k = 0; A != NULL && y != NULL && k < c->nfit; k++) {
-		const struct scene *s = &c->run[k].s;
-
-		for (int i = 0; i < s->sched.n; i++) {
-			const struct cell_obs *o = &c->run[k].r[i].obs;
-			double x = (1 - s->plastic_fraction) * fmax(o->eff_stress, 0)
-				   + s->plastic_fraction * fmax(o->max_stress, 0);
-
-			if (!(x > 0))
-				continue;
-			A[n] = x;
-			y[n] = o->strain;
-			ss += o->strain * o->strain;
-			n++;
-		}
-	}
-	rc = n >= 1 ? calib_lsq(A, y, n, 1, &inv, &rms) : FR_EINVAL;
-	free(A);
-	free(y);
-	if (rc < 0 || !(inv > 0)) {
-		setsrc(c, CI_PACK, "kept from %s: the runs give no "
-			 "compaction under load", base_name(c->root_path));
-		return;
-	}
-	c->val[CI_PACK] = 1.0 / inv;
-	c->fitted[CI_PACK] = true;
-	setsrc(c, CI_PACK, "fitted to %s runs of %s: pack strain "
-		 "of %zu loaded stages, least squares through 0, residual %.2g %% of the rms "
-		 "strain", c->from->name, c->names, n, 100 * rms / sqrt(ss / (double)n));
-}
-
-/* ---- the fines closures: Levenberg-Marquardt on the continuum tier ---- */
-
-enum { TR_LOG, TR_LOGIT, TR_RAW };
-
-struct fctx {
-	struct cal *c;
-	size_t np, idx[CALIB_MAX_P];
-	int tr[CALIB_MAX_P];
-	size_t nr;
-	struct plan_stage *r;   /* work: one run's stages */
-};
-
-static double
-untransform(int tr, double p)
-{
-	return tr == TR_LOG ? exp(p) : tr == TR_LOGIT ? 1.0 / (1.0 + exp(-p)) : p;
-}
-
-/* Residuals: each fines stage's retained share, loss and front, the
- * continuum's against the tier's (relative, floored at 0.05). */
-static int
-fines_resid(void *ctx, const double *p, double *res)
-{
-	struct fctx *f = ctx;
-	struct cal *c = f->c;
-	double val[NCL];
-	size_t k = 0;
-
-	memcpy(val, c->val, sizeof(val));
-	for (size_t j = 0; j < f->np; j++)
-		val[f->idx[j]] = untransform(f->tr[j], p[j]);
-	for (int q = 0; q < c->nfit; q++) {
-		const struct crun *t = &c->run[q];
-		int rc = cal_continuum(c, &t->s, val, f->r);
-
-		for (int i = 0; i < t->s.sched.n; i++) {
-			const struct cell_obs *a = &t->r[i].obs, *b = &f->r[i].obs;
-
-			if (!(a->m_in > 0))
-				continue;
-			if (rc < 0) {
-				/* closures the scene refuses: a wall, not an error */
-				res[k++] = 1e3;
-				res[k++] = 1e3;
-				res[k++] = 1e3;
-				continue;
-			}
-			res[k++] = rel(b->m_ret / b->m_in, a->m_ret / a->m_in, 0.05);
-			res[k++] = rel(f->r[i].loss, t->r[i].loss, 0.05);
-			res[k++] = rel(b->front / t->s.length, a->front / t->s.length, 0.05);
-		}
-	}
-	return 0;
-}
-
-/* Above this variance inflation a closure is not determined by the runs
- * apart from the others: it is held at the root's value and the rest
- * refitted (a VIF of 100 is a standard error ten times the one it would
- * have alone). */
-#define VIF_MAX 100.0
-
-static double
-transform(int tr, double v)
-{
-	if (tr == TR_LOGIT) {
-		v = fmin(fmax(v, 1e-6), 1 - 1e-6);
-		return log(v / (1 - v));
-	}
-	return tr == TR_RAW ? v : log(fmax(v, 1e-6));
-}
-
-static void
-fit_fines(struct cal *c)
-{
-	struct fctx f = { .c = c };
-	double p[CALIB_MAX_P], h[CALIB_MAX_P];
-	struct calib_lm_result res;
-	bool detach = c->root.detach_drag < 1e20, held[NCL] = { false };
-	size_t want = 0;
-	int rc = 0;
-
-	for (size_t i = CI_LAMBDA; i <= CI_Q; i++) {
-		if (!c->from->fines) {
-			setsrc(c, i, "kept from %s: the %s tier transports no fines",
-			       base_name(c->root_path), c->from->name);
-			held[i] = true;
-			continue;
-		}
-		/* the attachment law is off (capture as Table 1) unless the root
-		 * scene turns it on: its three knobs are then not in the model */
-		if (!detach && (i == CI_STRAIN || i == CI_NC || i == CI_NEXP)) {
-			setsrc(c, i, "kept from %s: the drag-dependent capture is off there",
-			       base_name(c->root_path));
-			held[i] = true;
-			continue;
-		}
-		want++;
-	}
-	for (int q = 0; q < c->nfit; q++)
-		for (int i = 0; i < c->run[q].s.sched.n; i++)
-			f.nr += 3 * (c->run[q].r[i].obs.m_in > 0);
-	if (want == 0)
-		return;
-	if (f.nr < 3) {
-		for (size_t i = CI_LAMBDA; i <= CI_Q; i++)
-			if (!held[i])
-				setsrc(c, i, "kept from %s: no fines arrive in the %s runs",
-				       base_name(c->root_path), c->from->name);
-		return;
-	}
-	f.r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
-	if (f.r == NULL)
-		return;
-	for (;;) {
-		size_t worst = 0;
-		double wv = 0;
-
-		f.np = 0;
-		for (size_t i = CI_LAMBDA; i <= CI_Q; i++) {
-			if (held[i])
-				continue;
-			c->val[i] = cl_get(&c->root, i);
-			f.idx[f.np] = i;
-			f.tr[f.np] = i == CI_STRAIN ? TR_LOGIT : i == CI_Q ? TR_RAW : TR_LOG;
-			p[f.np] = transform(f.tr[f.np], c->val[i]);
-			h[f.np] = 1e-4;
-			f.np++;
-		}
-		if (f.np == 0 || f.nr < f.np)
-			break;
-		rc = calib_lm(fines_resid, &f, f.np, f.nr, p, h, 60, 1e-10, &res);
-		if (rc < 0)
-			break;
-		for (size_t j = 0; j < f.np; j++)
-			if (res.fitted[j] && !(res.vif[j] <= wv)) {
-				wv = res.vif[j];
-				worst = j;
-			}
-		if (!(wv > VIF_MAX))
-			break;
-		held[f.idx[worst]] = true;
-		setsrc(c, f.idx[worst], "kept from %s: the %s runs of %s determine it only "
-		       "together with the other fines closures (variance inflation %.3g)",
-		       base_name(c->root_path), c->from->name, c->names, wv);
-	}
-	free(f.r);
-	for (size_t j = 0; j < f.np; j++) {
-		size_t i = f.idx[j];
-
-		if (rc < 0 || f.nr < f.np) {
-			c->val[i] = cl_get(&c->root, i);
-			if (rc < 0)
-				setsrc(c, i, "kept from %s: the fit failed (%s)",
-				       base_name(c->root_path), fr_strerror(rc));
-			else
-				setsrc(c, i, "kept from %s: %zu fines stages, too few for the "
-				       "closures", base_name(c->root_path), f.nr / 3);
-			continue;
-		}
-		c->val[i] = untransform(f.tr[j], p[j]);
-		c->fitted[i] = res.fitted[j];
-		if (res.fitted[j])
-			setsrc(c, i, "fitted to %s runs of %s: retained share, loss and front "
-			       "of %zu fines stages, Levenberg-Marquardt on the continuum tier, "
-			       "residual %.2g %% rms, variance inflation %.3g", c->from->name,
-			       c->names, f.nr / 3, 100 * sqrt(res.cost / (double)f.nr), res.vif[j]);
-		else
-			setsrc(c, i, "kept from %s: the runs do not see it",
-			       base_name(c->root_path));
-	}
-}
-
-/* ---- the hertz laws (analytic.h), fitted beside the paper's ---- */
-
-/* The largest relative difference in a residual vector. */
-static double
-maxabs(const double *r, size_t n)
-{
-	double m = 0.0;
-
-	for (size_t i = 0; i < n; i++)
-		m = fmax(m, fabs(r[i]));
-	return m;
-}
-
-/* A closed-form fit of one law: parameters idx[] of val[] (or kd) under
- * transforms tr[], residuals per fitted stage, each weighted. */
-#define HZ_KD ((size_t)-1)
-struct hctx {
-	struct cal *c;
-	bool emb;               /* the embedment law (else the pack's) */
-	int law;                /* SCENE_EMB_* or SCENE_PACK_*: the law evaluated */
-	size_t np, idx[CALIB_MAX_P];
-	int tr[CALIB_MAX_P];
-	size_t nr;
-	double *wt;             /* nr weights (the minimax reweighting) */
-	double val[NCL], kd;    /* the closures being tried */
-};
-
-/* The pack and embedment the continuum's laws give for stage i of run k
- * at closures val[] (kd: the grain-size law of k0), at the tier's own
- * stresses: the residuals of width and clean permeability (the pack; the
- * width with the tier's embedment, so the pack law is judged alone), or of
- * the embedment (floored at 1 um, as the agreement is). */
-static size_t
-hz_eval(struct hctx *h, double *r)
-{
-	struct cal *c = h->c;
-	struct cal t = *c;
-	size_t n = 0;
-
-	memcpy(t.val, h->val, sizeof(t.val));
-	t.kd = h->kd;
-	if (h->emb)
-		t.emb_law = h->law;
-	else
-		t.pack_law = h->law;
-	for (int k = 0; k < c->nfit; k++) {
-		struct scene s = c->run[k].s;
-
-		double sm = 0;
-
-		cl_apply(&s, &t, t.val);
-		for (int i = 0; i < s.sched.n; i++) {
-			const struct cell_obs *o = &c->run[k].r[i].obs;
-			/* the stress the continuum will see (its s' = stress - p_out
-			 * - dp/2; the tier's may differ: the dem tier settles at 0.2
-			 * MPa at least) */
-			double sp = fmax(s.sched.st[i].stress - s.sched.st[i].p_out
-					 - 0.5 * o->dp, 0);
-
-			sm = fmax(sm, sp);
-
-			if (h->emb) {
-				if (!(sm > 0))
-					continue;
-				r[n++] = rel(law_embedment(&s, sm), o->embed, 1e-6);
-			} else {
-				double eps = law_pack_strain(&s, (1 - s.plastic_fraction) * sp
-							     + s.plastic_fraction * sm);
-				double w = s.pack_width * (1 - eps) - 2 * o->embed;
-
-				if (!(o->k_clean > 0))
-					continue;
-				r[n++] = rel(w, o->width, 1e-9);
-				r[n++] = rel(law_k_clean(&s, sp, eps), o->k_clean, 1e-30);
-			}
-		}
-	}
-	return n;
-}
-
-static void
-hz_set(struct hctx *h, const double *p)
-{
-	memcpy(h->val, h->c->val, sizeof(h->val));
-	h->kd = h->c->kd;
-	for (size_t j = 0; j < h->np; j++) {
-		double v = untransform(h->tr[j], p[j]);
-
-		if (h->idx[j] == HZ_KD)
-			h->kd = v;
-		else if (h->idx[j] == CI_K0)
-			h->val[CI_K0] = h->c->root.k0 * v;
-		else
-			h->val[h->idx[j]] = v;
-	}
-}
-
-static int
-hz_resid(void *ctx, const double *p, double *r)
-{
-	struct hctx *h = ctx;
-
-	hz_set(h, p);
-	hz_eval(h, r);
-	for (size_t i = 0; i < h->nr; i++)
-		r[i] *= h->wt[i];
-	return 0;
-}
-
-/* Least squares reweighted toward the smallest largest difference (the
- * agreement is judged on the largest; Lawson's weights w_i |r_i|), the
- * best of the rounds kept.  p in: the start; out: the answer.  Returns the
- * largest difference, or -1 when the fit failed. */
-static double
-hz_fit(struct hctx *h, double *p, struct calib_lm_result *res)
-{
-	double r[CAL_MAX_RUNS * SCENE_MAX_STAGES * 2], best = INFINITY, pb[CALIB_MAX_P], hs[CALIB_MAX_P];
-	struct calib_lm_result rb = { 0 };
-	double wt[CAL_MAX_RUNS * SCENE_MAX_STAGES * 2];
-
-	h->wt = wt;
-	hz_set(h, p);
-	h->nr = hz_eval(h, r);
-	if (h->nr < h->np + 1)
-		return -1;
-	for (size_t i = 0; i < h->nr; i++)
-		wt[i] = 1.0;
-	for (size_t j = 0; j < h->np; j++)
-		hs[j] = 1e-5;
-	memcpy(pb, p, h->np * sizeof(double));
-	for (int round = 0; round < 40; round++) {
-		struct calib_lm_result rr;
-		double m, sw = 0;
-
-		if (calib_lm(hz_resid, h, h->np, h->nr, p, hs, 100, 1e-12, &rr) < 0)
-			break;
-		hz_set(h, p);
-		hz_eval(h, r);
-		m = maxabs(r, h->nr);
-		if (m < best) {
-			best = m;
-			rb = rr;
-			memcpy(pb, p, h->np * sizeof(double));
-		}
-		for (size_t i = 0; i < h->nr; i++) {
-			wt[i] *= sqrt(fmax(fabs(r[i]), 1e-4));
-			sw += wt[i] * wt[i];
-		}
-		for (size_t i = 0; i < h->nr; i++)
-			wt[i] /= sqrt(sw / (double)h->nr);
-	}
-	memcpy(p, pb, h->np * sizeof(double));
-	hz_set(h, p);
-	if (res != NULL)
-		*res = rb;
-	return isfinite(best) ? best : -1;
-}
-
-/* The largest difference of a law at the closures c->val (as they are). */
-static double
-hz_worst(struct cal *c, bool emb, int law)
-{
-	double r[CAL_MAX_RUNS * SCENE_MAX_STAGES * 2];
-	struct hctx h = { .c = c, .emb = emb, .law = law };
-	size_t n;
-
-	memcpy(h.val, c->val, sizeof(h.val));
-	h.kd = c->kd;
-	n = hz_eval(&h, r);
-	return n > 0 ? maxabs(r, n) : INFINITY;
-}
-
-/* Whether the closures h->val (the law h tries) make scenes the continuum
- * accepts, the root's and every run's; err gets the refusal. */
-static bool
-hz_admit(const struct hctx *h, char *err, size_t n)
-{
-	struct cal t = *h->c;
-
-	memcpy(t.val, h->val, sizeof(t.val));
-	t.kd = h->kd;
-	if (h->emb)
-		t.emb_law = h->law;
-	else
-		t.pack_law = h->law;
-	for (int k = -1; k < t.nfit + (t.hold ? 1 : 0); k++) {
-		struct scene s = k < 0 ? t.root : t.run[k].s;
-
-		cl_apply(&s, &t, t.val);
-		if (scene_validate(&s, err, n) < 0)
-			return false;
-	}
-	return true;
-}
-
-/* The hertz pack law: k0, its grain-size law when the meshes differ, c_h,
- * n and eps_0; then the law of the two with the smaller largest
- * difference (width and clean permeability) is the one written. */
-static void
-fit_pack_hertz(struct cal *c)
-{
-	struct hctx h = { .c = c, .emb = false, .law = SCENE_PACK_HERTZ };
-	double p[CALIB_MAX_P], wp = hz_worst(c, false, SCENE_PACK_PAPER), wh;
-	char err[FR_ERRLEN] = "";
-	struct calib_lm_result res;
-	bool mesh = false;
-
-	c->pack_law = SCENE_PACK_PAPER;
-	for (int k = 0; k < c->nfit; k++)
-		mesh |= c->run[k].s.k0 == c->root.k0
-			&& fabs(c->run[k].s.d50 / c->root.d50 - 1) > 1e-9;
-	h.idx[0] = CI_K0, h.tr[0] = TR_LOG, p[0] = 0.0;
-	h.idx[1] = CI_PK_C, h.tr[1] = TR_LOG, p[1] = log(c->val[CI_PK_C]);
-	h.idx[2] = CI_PK_N, h.tr[2] = TR_LOG, p[2] = log(c->val[CI_PK_N]);
-	h.idx[3] = CI_PK_0, h.tr[3] = TR_RAW, p[3] = c->val[CI_PK_0];
-	h.np = 4;
-	if (mesh) {
-		h.idx[4] = HZ_KD, h.tr[4] = TR_RAW, p[4] = c->kd_fitted ? c->kd : 2.0;
-		h.np = 5;
-	}
-	wh = hz_fit(&h, p, &res);
-	if (!(wh >= 0)) {
-		for (size_t i = CI_PK_C; i <= CI_PK_0; i++)
-			setsrc(c, i, "kept from %s: too few stages for the hertz pack law",
-			       base_name(c->root_path));
-		snprintf(c->pack_src, sizeof(c->pack_src), "paper: too few stages for the hertz "
-			 "law");
-		return;
-	}
-	if (wh < wp && !hz_admit(&h, err, sizeof(err))) {
-		snprintf(c->pack_src, sizeof(c->pack_src), "paper: the hertz law's best (%.3g %%) "
-			 "is refused by the continuum tier (%s)", 100 * wh, err);
-		return;
-	}
-	if (!(wh < wp)) {
-		snprintf(c->pack_src, sizeof(c->pack_src), "paper: the %s runs' width and clean "
-			 "permeability within %.3g %% (the hertz law's best: %.3g %%)", c->from->name,
-			 100 * wp, 100 * wh);
-		for (size_t i = CI_PK_C; i <= CI_PK_0; i++)
-			setsrc(c, i, "not written: the paper pack law fits better");
-		return;
-	}
-	c->pack_law = SCENE_PACK_HERTZ;
-	memcpy(c->val, h.val, sizeof(c->val));
-	c->kd = h.kd;
-	c->kd_fitted = mesh;
-	snprintf(c->pack_src, sizeof(c->pack_src), "hertz: the %s runs' width and clean "
-		 "permeability within %.3g %% (the paper law's k0 exp(alpha s'), pack_modulus: "
-		 "%.3g %%)", c->from->name, 100 * wh, 100 * wp);
-	c->fitted[CI_K0] = true;
-	setsrc(c, CI_K0, "fitted to %s runs of %s with the hertz pack law: width and clean "
-	       "permeability of %zu stages, least squares reweighted to the largest "
-	       "difference, %.3g %%", c->from->name, c->names, h.nr / 2, 100 * wh);
-	for (size_t i = CI_PK_C; i <= CI_PK_0; i++) {
-		c->fitted[i] = true;
-		setsrc(c, i, "fitted with the permeability (same %zu stages)", h.nr / 2);
-	}
-}
-
-/* The hertz-plastic embedment law: H, the face's contacts, their spread
- * and growth, at the pack law chosen; written when its largest difference
- * is below the paper law's. */
-static void
-fit_emb_hertz(struct cal *c)
-{
-	struct hctx h = { .c = c, .emb = true, .law = SCENE_EMB_HERTZ };
-	double p[CALIB_MAX_P], wp, wh;
-	char err[FR_ERRLEN] = "";
-	struct calib_lm_result res;
-
-	c->emb_law = SCENE_EMB_PAPER;
-	wp = hz_worst(c, true, SCENE_EMB_PAPER);
-	h.idx[0] = CI_EMB_H, h.tr[0] = TR_LOG, p[0] = log(c->val[CI_EMB_H]);
-	h.idx[1] = CI_EMB_C, h.tr[1] = TR_LOG, p[1] = log(c->val[CI_EMB_C]);
-	h.idx[2] = CI_EMB_W, h.tr[2] = TR_LOGIT, p[2] = transform(TR_LOGIT, c->val[CI_EMB_W]);
-	h.idx[3] = CI_EMB_G, h.tr[3] = TR_LOG, p[3] = log(fmax(c->val[CI_EMB_G], 1.0));
-	h.np = 4;
-	wh = hz_fit(&h, p, &res);
-	if (!(wh >= 0)) {
-		snprintf(c->emb_src, sizeof(c->emb_src), "paper: too few stages for the "
-			 "hertz-plastic law");
-		return;
-	}
-	if (wh < wp && !hz_admit(&h, err, sizeof(err))) {
-		snprintf(c->emb_src, sizeof(c->emb_src), "paper: the hertz-plastic law's best "
-			 "(%.3g %%) is refused by the continuum tier (%s)", 100 * wh, err);
-		return;
-	}
-	if (!(wh < wp)) {
-		snprintf(c->emb_src, sizeof(c->emb_src), "paper: the %s runs' embedment within "
-			 "%.3g %% (the hertz-plastic law's best: %.3g %%)", c->from->name, 100 * wp,
-			 100 * wh);
-		for (size_t i = CI_EMB_H; i <= CI_EMB_G; i++)
-			setsrc(c, i, "not written: the paper embedment law fits better");
-		return;
-	}
-	c->emb_law = SCENE_EMB_HERTZ;
-	memcpy(c->val, h.val, sizeof(c->val));
-	snprintf(c->emb_src, sizeof(c->emb_src), "hertz-plastic: the %s runs' embedment within "
-		 "%.3g %% (the paper law's power law: %.3g %%)", c->from->name, 100 * wh,
-		 100 * wp);
-	for (size_t j = 0; j < h.np; j++) {
-		size_t i = h.idx[j];
-
-		c->fitted[i] = res.fitted[j];
-		setsrc(c, i, "fitted to %s runs of %s: embedment of %zu stages, least squares "
-		       "reweighted to the largest difference, %.3g %%%s", c->from->name, c->names,
-		       h.nr, 100 * wh, res.fitted[j] ? "" : " (the runs do not see it: kept)");
-	}
-}
-
-/* A law's fitted closures must make scenes the continuum accepts (the
- * root and every run's): if not, they are kept from the root, and the
- * source says what the tier gave and why it was refused. */
-static void
-cal_admit(struct cal *c, int law)
-{
-	char err[FR_ERRLEN] = "", got[256] = "";
-	int bad = 0;
-
-	for (int k = -1; k < c->nfit + (c->hold ? 1 : 0) && !bad; k++) {
-		struct scene s = k < 0 ? c->root : c->run[k].s;
-
-		cl_apply(&s, c, c->val);
-		bad = scene_validate(&s, err, sizeof(err)) < 0;
-	}
-	if (!bad)
-		return;
-	for (size_t i = 0; i < NCL; i++) {
-		char v[64];
-		size_t l = strlen(got);
-
-		if (closures[i].law != law || !c->fitted[i])
-			continue;
-		fmt_val(i, c->val[i], v, sizeof(v));
-		snprintf(got + l, sizeof(got) - l, "%s%s %s", l ? ", " : "", closures[i].key, v);
-	}
-	for (size_t i = 0; i < NCL; i++) {
-		if (closures[i].law != law)
-			continue;
-		c->val[i] = cl_get(&c->root, i);
-		if (c->fitted[i])
-			setsrc(c, i, "kept from %s: the %s runs give %s, which the continuum "
-			       "tier refuses (%s)", base_name(c->root_path), c->from->name, got, err);
-		c->fitted[i] = false;
-	}
-}
+/* ---- calibrate: the continuum tier's closures fitted to another tier (calib.h) ---- */
 
 /* The root base of a scene: follow [scene] base to the file that has
  * none (at most 8 levels; scene.c refuses deeper). */
@@ -2091,82 +1190,9 @@ root_of(const char *path, char *out, size_t n, struct scene *root)
 	return FR_ERANGE;
 }
 
-/* An INI comment wrapped at 78 columns (the INI reader takes lines of
- * at most 198 characters; a source names every scene fitted). */
-static void
-put_comment(FILE *fp, const char *text)
-{
-	const char *p = text;
-
-	while (*p != '\0') {
-		size_t n = strlen(p), cut = n;
-
-		if (n > 76) {
-			cut = 76;
-			while (cut > 20 && p[cut] != ' ')
-				cut--;
-			if (p[cut] != ' ')
-				cut = 76;   /* one long word: split it */
-		}
-		fprintf(fp, "; %.*s\n", (int)cut, p);
-		p += cut;
-		while (*p == ' ')
-			p++;
-	}
-}
-
-/* The scene file: the root as base, every closure with its source. */
-static int
-cal_write(const struct cal *c, FILE *fp, const char *out)
-{
-	const char *sec = "";
-
-	char t[1024];
-
-	snprintf(t, sizeof(t), "%s -- the continuum tier's closures fitted to %s runs "
-		 "(fracsim calibrate --from %s) of %s%s%s.  Every other key is the base's; "
-		 "each value below says where it comes from.", base_name(out), c->from->name,
-		 c->from->name, c->names, c->hold ? "; held out: " : "",
-		 c->hold ? base_name(c->run[c->nfit].path) : "");
-	put_comment(fp, t);
-	fprintf(fp, "\n[scene]\nbase = %s\n", c->root_path);
-	for (size_t i = 0; i < NCL; i++) {
-		char v[64];
-
-		if (!cl_used(c, i))
-			continue;       /* a law the file does not choose */
-		if (strcmp(sec, closures[i].sec) != 0) {
-			sec = closures[i].sec;
-			fprintf(fp, "\n[%s]\n", sec);
-		}
-		fmt_val(i, c->val[i], v, sizeof(v));
-		put_comment(fp, c->src[i]);
-		fprintf(fp, "%s = %s\n", closures[i].key, v);
-		if (i == CI_K0 && c->kd_fitted) {
-			snprintf(t, sizeof(t), "The %s runs of other meshes give k0 growing as "
-				 "d50^%.4g (Kozeny-Carman: 2).  The continuum tier has no such law: "
-				 "a scene of another mesh based on this one must set its own "
-				 "permeability, this value times (d50 / %.4g um)^%.4g.",
-				 c->from->name, c->kd, c->root.d50 * 1e6, c->kd);
-			put_comment(fp, t);
-		}
-	}
-	/* the laws the values above belong to (each section may appear twice
-	 * in the file: the reader takes them as one) */
-	fprintf(fp, "\n[embedment]\n");
-	snprintf(t, sizeof(t), "The embedment law: %s.", c->emb_src[0] ? c->emb_src : "kept");
-	put_comment(fp, t);
-	fprintf(fp, "law = %s\n\n[proppant]\n", c->emb_law == SCENE_EMB_HERTZ ? "hertz-plastic"
-		: "paper");
-	snprintf(t, sizeof(t), "The pack law: %s.", c->pack_src[0] ? c->pack_src : "kept");
-	put_comment(fp, t);
-	fprintf(fp, "pack_law = %s\n", c->pack_law == SCENE_PACK_HERTZ ? "hertz" : "paper");
-	return ferror(fp) ? FR_EIO : 0;
-}
-
 /* Run every scene on the tier fitted to. */
 static int
-cal_run_tier(struct cal *c)
+cal_run_tier(struct calib *c)
 {
 	int n = c->nfit + (c->hold ? 1 : 0);
 
@@ -2190,27 +1216,28 @@ cal_run_tier(struct cal *c)
 /* The fitted knobs of the root scene (its departures from the defaults
  * among the closures): does the tier fitted to explain them? */
 static void
-cal_knobs(const struct cal *c)
+cal_knobs(const struct calib *c)
 {
 	struct scene d;
 
 	scene_defaults(&d);
-	printf("%s's fitted knobs against the %s runs:\n", base_name(c->root_path),
+	printf("%s's fitted knobs against the %s runs:\n", calib_base_name(c->root_path),
 	       c->from->name);
-	for (size_t i = 0; i < NCL; i++) {
-		double r = cl_get(&c->root, i), def = cl_get(&d, i);
+	for (size_t i = 0; i < CALIB_NCL; i++) {
+		double r = calib_cl_get(&c->root, i), def = calib_cl_get(&d, i);
 		char a[64], b[64];
 
-		if (fabs(r - def) <= 1e-9 * fabs(def) || !cl_used(c, i))
+		if (fabs(r - def) <= 1e-9 * fabs(def) || !calib_cl_used(c, i))
 			continue;
-		fmt_val(i, r, a, sizeof(a));
-		fmt_val(i, c->val[i], b, sizeof(b));
+		calib_fmt_val(i, r, a, sizeof(a));
+		calib_fmt_val(i, c->val[i], b, sizeof(b));
 		if (!c->fitted[i])
 			printf("  %s.%s = %s: still fitted (the %s runs do not determine it)\n",
-			       closures[i].sec, closures[i].key, a, c->from->name);
+			       calib_closures[i].sec, calib_closures[i].key, a, c->from->name);
 		else
-			printf("  %s.%s = %s: the %s runs give %s (%+.1f %%): %s\n", closures[i].sec,
-			       closures[i].key, a, c->from->name, b, 100 * (c->val[i] / r - 1),
+			printf("  %s.%s = %s: the %s runs give %s (%+.1f %%): %s\n",
+			       calib_closures[i].sec, calib_closures[i].key, a, c->from->name, b,
+			       100 * (c->val[i] / r - 1),
 			       fabs(c->val[i] / r - 1) <= 0.10 ? "explained (within 10 %)"
 			       : "not explained, still fitted");
 	}
@@ -2219,8 +1246,8 @@ cal_knobs(const struct cal *c)
 static int
 cmd_calibrate(int argc, char **argv)
 {
-	struct cal c = { 0 };
-	const char *out = NULL, *hold = NULL, *paths[CAL_MAX_RUNS];
+	struct calib c = { 0 };
+	const char *out = NULL, *hold = NULL, *paths[CALIB_MAX_RUNS];
 	char err[FR_ERRLEN] = "", tmp[PATH_MAX + 16];
 	int np = 0, fd = -1, rc = 1, bad = 0;
 	FILE *fp = NULL;
@@ -2236,7 +1263,7 @@ cmd_calibrate(int argc, char **argv)
 			hold = argv[++i];
 		else if (strcmp(argv[i], "--out") == 0 && i + 1 < argc)
 			out = argv[++i];
-		else if (argv[i][0] == '-' || np == CAL_MAX_RUNS - 1) {
+		else if (argv[i][0] == '-' || np == CALIB_MAX_RUNS - 1) {
 			verb_usage(stderr, "calibrate");
 			return 2;
 		} else
@@ -2264,7 +1291,7 @@ cmd_calibrate(int argc, char **argv)
 		}
 		return 1;
 	}
-	c.run = calloc((size_t)np + 1, sizeof(struct crun));
+	c.run = calloc((size_t)np + 1, sizeof(struct calib_run));
 	if (c.run == NULL)
 		goto out;
 	c.nfit = np;
@@ -2277,7 +1304,7 @@ cmd_calibrate(int argc, char **argv)
 			size_t l = strlen(c.names);
 
 			snprintf(c.names + l, sizeof(c.names) - l, "%s%s", k ? ", " : "",
-				 base_name(paths[k]));
+				 calib_base_name(paths[k]));
 		}
 	}
 	if (root_of(paths[0], c.root_path, sizeof(((struct scene *)0)->base), &c.root) < 0) {
@@ -2285,26 +1312,11 @@ cmd_calibrate(int argc, char **argv)
 			"[scene] base (%zu characters)\n", paths[0], sizeof(((struct scene *)0)->base) - 1);
 		goto out;
 	}
-	for (size_t i = 0; i < NCL; i++)
-		c.val[i] = cl_get(&c.root, i);
-	c.val[CI_EMB_H] = law_hardness(&c.root);        /* "auto": the rock's */
-	c.emb_law = c.root.emb_law;
-	c.pack_law = c.root.pack_law;
+	calib_start(&c);
 	if (cal_run_tier(&c) < 0)
 		goto out;
-	fit_embedment(&c);
-	cal_admit(&c, LAW_EMB);
-	fit_kstress(&c);
-	cal_admit(&c, LAW_KSTRESS);
-	fit_pack(&c);
-	cal_admit(&c, LAW_PACK);
-	/* the hertz laws beside the paper's: the pack first (its strain sets
-	 * the face's contacts), each written only where it fits better */
-	fit_pack_hertz(&c);
-	fit_emb_hertz(&c);
-	fit_fines(&c);
-	cal_admit(&c, LAW_FINES);
-	if (cal_write(&c, fp, out) < 0 || fflush(fp) != 0 || fsync(fd) != 0) {
+	calib_fit(&c);
+	if (calib_write(&c, fp, out) < 0 || fflush(fp) != 0 || fsync(fd) != 0) {
 		fprintf(stderr, "fracsim: calibrate --out %s: %s\n", out, strerror(errno));
 		goto out;
 	}
@@ -2313,22 +1325,19 @@ cmd_calibrate(int argc, char **argv)
 		fprintf(stderr, "fracsim: calibrate: the written scene does not load: %s\n", err);
 		goto out;
 	}
-	for (size_t i = 0; i < NCL; i++)
-		c.val[i] = cl_get(&back, i);
-	c.emb_law = back.emb_law;
-	c.pack_law = back.pack_law;
+	calib_take(&c, &back);
 	printf("fracsim calibrate: the continuum tier's closures fitted to %s runs of %s\n",
 	       c.from->name, c.names);
-	printf("%-32s %-16s %-16s %s\n", "closure", base_name(c.root_path), "fitted", "source");
-	for (size_t i = 0; i < NCL; i++) {
+	printf("%-32s %-16s %-16s %s\n", "closure", calib_base_name(c.root_path), "fitted",
+	       "source");
+	for (size_t i = 0; i < CALIB_NCL; i++) {
 		char a[64], b[64], k[64];
 
-		if (!cl_used(&c, i))
+		if (!calib_cl_used(&c, i))
 			continue;
-		fmt_val(i, i == CI_EMB_H ? law_hardness(&c.root) : cl_get(&c.root, i), a,
-			sizeof(a));
-		fmt_val(i, c.val[i], b, sizeof(b));
-		snprintf(k, sizeof(k), "%s.%s", closures[i].sec, closures[i].key);
+		calib_fmt_val(i, calib_root_value(&c, i), a, sizeof(a));
+		calib_fmt_val(i, c.val[i], b, sizeof(b));
+		snprintf(k, sizeof(k), "%s.%s", calib_closures[i].sec, calib_closures[i].key);
 		printf("%-32s %-16s %-16s %s\n", k, a, b, c.fitted[i] ? "fitted" : "kept");
 	}
 	printf("%-32s %-16s %-16s %s\n", "embedment.law",
@@ -2344,15 +1353,16 @@ cmd_calibrate(int argc, char **argv)
 		double tol = k < np ? 0.05 : 0.10, w;
 		char what[96], by[256];
 
-		if (cal_continuum(&c, &c.run[k].s, c.val, r) < 0) {
+		if (calib_continuum(&c, &c.run[k].s, c.val, r) < 0) {
 			fprintf(stderr, "fracsim: calibrate: %s: the continuum tier refuses the "
 				"fitted closures\n", c.run[k].path);
 			goto out;
 		}
-		w = cal_compare(&c.run[k], r, c.from->fines, what, sizeof(what), by, sizeof(by));
+		w = calib_compare(&c.run[k], r, c.from->fines, what, sizeof(what), by,
+				  sizeof(by));
 		printf("  %-9s %-28s %6.2f %%  (%s)  tolerance %.0f %%: %s\n",
-		       k < np ? "fitted" : "held out", base_name(c.run[k].path), 100 * w, what,
-		       100 * tol, w <= tol ? "pass" : "MISS");
+		       k < np ? "fitted" : "held out", calib_base_name(c.run[k].path), 100 * w,
+		       what, 100 * tol, w <= tol ? "pass" : "MISS");
 		printf("            largest by quantity, %%: %s\n", by);
 		bad += w > tol;
 	}

@@ -1,7 +1,10 @@
-/* calib.h -- the fitting behind `fracsim calibrate`: least squares for the
- * continuum tier's closures, fitted to another tier's runs.
+/* calib.h -- `fracsim calibrate`: the continuum tier's closures fitted to
+ * another tier's runs, and the least squares behind it.
  *
- * Three tools, none of which knows a scene or a tier:
+ * Two parts.  The calibration (struct calib, below the tools) fits the
+ * closures and writes them as a scene; fracsim keeps only the command
+ * line, the runs' progress and the tables it prints.  Under it, three
+ * tools, none of which knows a scene or a tier:
  *   calib_lsq       linear least squares, min |A x - y|, by Householder QR
  *                   (no normal equations: their condition is the square of
  *                   A's, and the power-law columns are logs of nearby
@@ -31,8 +34,13 @@
 #ifndef FR_CALIB_H
 #define FR_CALIB_H
 
+#include <limits.h>
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdio.h>
+#include "scene.h"
+#include "plan.h"
+#include "tier.h"
 
 #define CALIB_MAX_P 12
 
@@ -80,5 +88,99 @@ struct calib_lm_result {
 int calib_lm(calib_resid_fn f, void *ctx, size_t np, size_t nr, double *p,
 	     const double *h, int max_iter, double tol,
 	     struct calib_lm_result *res);
+
+/* ---- the calibration ----
+ *
+ * The closures fitted are scene keys (calib_closures: section, key, the
+ * unit they are written in and its size in SI, the scene field).  A
+ * SCALE closure is one a scene commonly sets for itself (a finer mesh's
+ * permeability, a scene's filtration coefficient): the fit moves it by one
+ * factor, so every scene keeps its own ratio to the root scene; the others
+ * are one value for every scene.  Each belongs to a law (the paper's
+ * embedment power law, k0 exp(alpha s'), the paper's pack modulus, the
+ * fines closures, the hertz-plastic embedment law and the hertz pack law):
+ * the paper's laws are fitted first, then the hertz laws beside them, each
+ * written only where its largest difference from the tier's runs is the
+ * smaller; a law whose fitted closures the continuum refuses (for the root
+ * scene or any run) keeps the root's values, and every closure's source
+ * says where its value came from and why.
+ *
+ * Use: fill `from`, `cont`, `root` and `root_path` (the first scene's root
+ * base), `run` with the scenes (nfit fitted, then the hold-out when
+ * `hold`) and `names`; calib_start; run every scene on `from` into its
+ * `r`; calib_fit; calib_write the scene file; load it back and
+ * calib_take its values; then calib_continuum and calib_compare judge the
+ * agreement.  calib_fit allocates its work space and frees it (a failed
+ * allocation leaves a law's closures kept, as a fit too few stages
+ * determine would). */
+#define CALIB_MAX_RUNS 16
+#define CALIB_NCL 21
+
+struct calib_closure {
+	const char *sec, *key, *unit;
+	size_t off;             /* in struct scene */
+	double si;              /* SI per unit */
+	int kind, law;          /* calib.c's CL_* and LAW_* */
+};
+extern const struct calib_closure calib_closures[CALIB_NCL];
+
+/* One scene and its run on the tier fitted to. */
+struct calib_run {
+	struct scene s;
+	const char *path;
+	struct plan_stage r[SCENE_MAX_STAGES];
+};
+
+struct calib {
+	const struct sim_tier_ops *from, *cont;
+	struct scene root;              /* the root base of the first scene */
+	char root_path[PATH_MAX];
+	struct calib_run *run;          /* nfit fitted runs, then the hold-out */
+	int nfit;
+	bool hold;
+	double val[CALIB_NCL];          /* the closures, as the root scene's values */
+	bool fitted[CALIB_NCL];
+	char src[CALIB_NCL][384];       /* where each value comes from */
+	char names[512];                /* the fitted scenes' names, for the comments */
+	double kd;                      /* k0 grows as d50^kd (0: the continuum's law) */
+	bool kd_fitted;
+	int emb_law, pack_law;          /* the laws written (SCENE_EMB_*, SCENE_PACK_*) */
+	char emb_src[384], pack_src[384];       /* why each was chosen */
+};
+
+/* Closure i of scene s (SI), and v in closure i's unit ("12.5 MPa"). */
+double calib_cl_get(const struct scene *s, size_t i);
+void calib_fmt_val(size_t i, double v, char *buf, size_t n);
+/* Whether closure i belongs to a law c writes. */
+bool calib_cl_used(const struct calib *c, size_t i);
+/* The root scene's closure i as it runs ("auto" hardness: the rock's). */
+double calib_root_value(const struct calib *c, size_t i);
+/* A path's last component, as the sources name scenes. */
+const char *calib_base_name(const char *path);
+
+/* The closures and laws from the root scene: where the fits start. */
+void calib_start(struct calib *c);
+/* Fit every law to the runs' stages (c->run[k].r), in the order above. */
+void calib_fit(struct calib *c);
+/* The scene file `out` (its name, for the header comment) into fp: the
+ * root as base, every closure with its source as a comment.  0 or
+ * FR_EIO. */
+int calib_write(const struct calib *c, FILE *fp, const char *out);
+/* The closures and laws as scene s (the written file, loaded) has them. */
+void calib_take(struct calib *c, const struct scene *s);
+
+/* The continuum tier on s0 with the closures val[]; r gets the stages.
+ * FR_ERANGE when the scene refuses them, else plan_run's answer. */
+int calib_continuum(const struct calib *c, const struct scene *s0, const double *val,
+		    struct plan_stage *r);
+/* The largest relative difference of c (the continuum's stages) from
+ * t's, stage by stage: width, embedment (below 1 um as 1 um), clean
+ * permeability, permeability and conductivity where the fluid flows, and
+ * where fines arrived (fines: the tier transports them) the retained
+ * share, the loss and the front (below 0.05 as 0.05).  Where it is into
+ * what ("stage 2 width +1.20 %"), every quantity's largest in percent
+ * into by. */
+double calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines,
+		     char *what, size_t n, char *by, size_t nby);
 
 #endif
