@@ -33,24 +33,7 @@
 #include "err.h"
 #include "tc.h"
 #include "tc_assert.h"
-
-static char g_dir[512];
-
-static int
-setup(void **state)
-{
-	(void)state;
-	if (tc_tmpdir(g_dir, sizeof g_dir, "cfddem") != 0)
-		return -1;
-	return setenv("XDG_CACHE_HOME", g_dir, 1);
-}
-
-static int
-teardown(void **state)
-{
-	(void)state;
-	return tc_rmtree(g_dir);
-}
+#include "tc_packcache.h"
 
 /* The paper's cell, 20/40, a 5 d50 RVE. */
 static void
@@ -327,5 +310,5 @@ main(void)
 		cmocka_unit_test(test_fines_books),
 	};
 
-	return cmocka_run_group_tests(tests, setup, teardown);
+	return cmocka_run_group_tests(tests, tc_packcache_setup, tc_packcache_teardown);
 }
