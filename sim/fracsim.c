@@ -23,6 +23,7 @@
 #include "calib.h"
 #include "analytic.h"
 #include "stress.h"
+#include "vtable.h"
 #include "err.h"
 #include "util.h"
 #include "par.h"
@@ -562,27 +563,11 @@ cmd_sweep(int argc, char **argv)
 
 /* ---- validate (sim/PHYSICS.md §7) ---- */
 
-/* One row of the table, kept so that a tier's rows can be printed beside
- * the continuum tier's.  val is the row's number (the one the difference
- * is taken of); dir is the sign of the row's trend as the tier gives it,
- * paper the sign the paper gives (0: the row states no trend). */
-struct vrow {
-	const char *id;
-	char what[64], model[64], target[32], tol[16], trend[32];
-	double val;
-	int dir, paper;
-	bool pass, na;
-	bool two;               /* trend holds two signs already (V3) */
-};
-
-#define MAX_VROWS 32
-
 struct vctx {
 	const char *dir;
 	const struct sim_tier_ops *tier;
 	const char *cur;        /* the target being run ("V5"), for a refused run's row */
-	int fails, rows, na;
-	struct vrow row[MAX_VROWS];
+	struct vtable t;        /* its rows (vtable.h) */
 };
 
 /* Run dir/file with overrides kv[] (NULL-terminated); r gets every stage. */
@@ -645,43 +630,6 @@ sgn(double x)
 	return (x > 0) - (x < 0);
 }
 
-/* Record a row.  A row passes when its number is on target and its trend
- * (if it states one) has the paper's sign. */
-static void
-row(struct vctx *v, const char *id, const char *what, const char *model,
-    const char *target, const char *tol, bool pass, double val,
-    const char *trend, int dir, int paper)
-{
-	struct vrow *w;
-
-	if (v->rows == MAX_VROWS)
-		return;
-	w = &v->row[v->rows++];
-	memset(w, 0, sizeof(*w));
-	w->id = id;
-	snprintf(w->what, sizeof(w->what), "%s", what);
-	snprintf(w->model, sizeof(w->model), "%s", model);
-	snprintf(w->target, sizeof(w->target), "%s", target);
-	snprintf(w->tol, sizeof(w->tol), "%s", tol);
-	snprintf(w->trend, sizeof(w->trend), "%s", trend ? trend : "");
-	w->val = val;
-	w->dir = dir;
-	w->paper = paper;
-	w->pass = pass && (paper == 0 || dir == paper);
-	if (!w->pass)
-		v->fails++;
-}
-
-/* A row this tier cannot answer: a fines row on a tier without fines. */
-static void
-na_row(struct vctx *v, const char *id, const char *what, const char *target,
-       const char *tol)
-{
-	row(v, id, what, "n/a: tier has no fines", target, tol, true, NAN, NULL, 0, 0);
-	v->row[v->rows - 1].na = true;
-	v->na++;
-}
-
 /* Last stage of a scene with overrides, or NULL with a failed row for the
  * target being run: a run the tier refused is shown in the table (its
  * reason went to stderr), so the rows that did run are still printed and
@@ -695,8 +643,7 @@ vlast(struct vctx *v, const char *file, const char *const *kv, struct plan_stage
 	if (vrun(v, file, kv, r, &n) < 0) {
 		snprintf(what, sizeof(what), "%s%s%s", file, kv && kv[0] ? " with " : "",
 			 kv && kv[0] ? kv[0] : "");
-		row(v, v->cur ? v->cur : "?", what, "run refused (stderr)", "-", "-", false,
-		    NAN, NULL, 0, 0);
+		vt_refused(&v->t, v->cur ? v->cur : "?", what);
 		return NULL;
 	}
 	return &r[n - 1];
@@ -712,7 +659,7 @@ v1(struct vctx *v)
 	char m[64];
 
 	if (!v->tier->fines) {
-		na_row(v, "V1", what, "< 0.05", "-");
+		vt_na_row(&v->t, "V1", what, "< 0.05", "-");
 		return;
 	}
 	f = vlast(v, "v1-fines.ini", NULL, a);
@@ -721,7 +668,7 @@ v1(struct vctx *v)
 		return;
 	snprintf(m, sizeof(m), "kw %.3g / %.4g = %.3f", f->obs.conductivity / UM2CM,
 		 c->obs.conductivity / UM2CM, f->obs.conductivity / c->obs.conductivity);
-	row(v, "V1", what, m, "< 0.05", "-",
+	vt_row(&v->t, "V1", what, m, "< 0.05", "-",
 	    f->obs.conductivity < 0.05 * c->obs.conductivity,
 	    f->obs.conductivity / c->obs.conductivity, "fines: kw",
 	    sgn(f->obs.conductivity - c->obs.conductivity), -1);
@@ -757,18 +704,17 @@ v2v3(struct vctx *v)
 
 				snprintf(what, sizeof(what), "v2-embedment.ini at %s, %s",
 					 mods[i], meshes[j]);
-				row(v, "V2", what, "run refused (stderr)", "-", "-", false,
-				    NAN, NULL, 0, 0);
+				vt_refused(&v->t, "V2", what);
 				return;
 			}
 	e = r[2][0][n - 1].obs.embed;
 	e1 = r[0][0][n - 1].obs.embed;
 	snprintf(m, sizeof(m), "%.4f mm", e * 1e3);
-	row(v, "V2", "embedment at 35 MPa, E_p 3000 MPa, 20/40", m, "0.040 mm",
+	vt_row(&v->t, "V2", "embedment at 35 MPa, E_p 3000 MPa, 20/40", m, "0.040 mm",
 	    "0.004 mm", fabs(e - 0.040e-3) <= 0.004e-3, e * 1e3, "E_p 1000->3000",
 	    sgn(e - e1), 1);
 	snprintf(m, sizeof(m), "%.4f mm", e1 * 1e3);
-	row(v, "V2", "embedment at 35 MPa, E_p 1000 MPa, 20/40", m, "0.020 mm",
+	vt_row(&v->t, "V2", "embedment at 35 MPa, E_p 1000 MPa, 20/40", m, "0.020 mm",
 	    "0.002 mm", fabs(e1 - 0.020e-3) <= 0.002e-3, e1 * 1e3, "stress 5->35 MPa",
 	    sgn(e1 - r[0][0][1].obs.embed), 1);
 	for (int i = 0; i < 3; i++)
@@ -799,10 +745,10 @@ v2v3(struct vctx *v)
 		char t[32];
 
 		snprintf(t, sizeof(t), "stress %c, finer %c", "-0+"[ds + 1], "-0+"[dd + 1]);
-		row(v, "V3", "grows with stress; 20/40 < 30/50 < 40/70", m, "all", "-",
+		vt_row(&v->t, "V3", "grows with stress; 20/40 < 30/50 < 40/70", m, "all", "-",
 		    grow == 9 && order == nst, (double)(grow + order) / (9 + nst), t,
 		    ds == 1 && dd == 1 ? 1 : ds == -1 || dd == -1 ? -1 : 0, 1);
-		v->row[v->rows - 1].two = true;
+		v->t.row[v->t.rows - 1].two = true;
 	}
 }
 
@@ -830,7 +776,7 @@ v4_grains(struct vctx *v, const char *const *what)
 		if (load_scene(&s, path, err, sizeof(err)) < 0 || set_key(&s, a, err, sizeof(err)) < 0
 		    || s.cells > MAX_CELLS || run_scene(&s, v->tier, &p, r, prof) < 0) {
 			snprintf(m, sizeof(m), "v4-filtration.ini with %s", a);
-			row(v, "V4", m, "run refused (stderr)", "-", "-", false, NAN, NULL, 0, 0);
+			vt_refused(&v->t, "V4", m);
 			return;
 		}
 		n = s.sched.n;
@@ -839,14 +785,14 @@ v4_grains(struct vctx *v, const char *const *what)
 		mono &= i < 2 || kw[i] < kw[i - 1];
 	}
 	snprintf(m, sizeof(m), "%.4g um2.cm, lambda %.3g/m", kw[1], lam[1]);
-	row(v, "V4", what[0], m, "150 um2.cm", "15", fabs(kw[1] - 150) <= 15, kw[1],
+	vt_row(&v->t, "V4", what[0], m, "150 um2.cm", "15", fabs(kw[1] - 150) <= 15, kw[1],
 	    "fines 0->1 %", sgn(kw[1] - kw[0]), -1);
 	snprintf(m, sizeof(m), "%.4g um2.cm, lambda %.3g/m", kw[4], lam[4]);
-	row(v, "V4", what[1], m, "80 um2.cm", "8", fabs(kw[4] - 80) <= 8, kw[4],
+	vt_row(&v->t, "V4", what[1], m, "80 um2.cm", "8", fabs(kw[4] - 80) <= 8, kw[4],
 	    "fines 1->4 %", sgn(kw[4] - kw[1]), -1);
 	snprintf(m, sizeof(m), "lambda %.3g..%.3g/m", lam[1], lam[4]);
 	/* the trend: kw against the measured lambda over 1..4 % */
-	row(v, "V4", w3, m, "kw falls", "-", mono && lam[4] > lam[1], kw[4],
+	vt_row(&v->t, "V4", w3, m, "kw falls", "-", mono && lam[4] > lam[1], kw[4],
 	    "lambda meas. up", lam[4] > lam[1] ? sgn(kw[4] - kw[1]) : -sgn(kw[4] - kw[1]), -1);
 }
 
@@ -865,9 +811,9 @@ v4(struct vctx *v)
 	const struct plan_stage *x;
 
 	if (!v->tier->fines) {
-		na_row(v, "V4", what[0], "150 um2.cm", "15");
-		na_row(v, "V4", what[1], "80 um2.cm", "8");
-		na_row(v, "V4", what[2], "monotone", "-");
+		vt_na_row(&v->t, "V4", what[0], "150 um2.cm", "15");
+		vt_na_row(&v->t, "V4", what[1], "80 um2.cm", "8");
+		vt_na_row(&v->t, "V4", what[2], "monotone", "-");
 		return;
 	}
 	if (strcmp(v->tier->name, "cfd-dem") == 0) {
@@ -882,10 +828,10 @@ v4(struct vctx *v)
 		mono &= i < 2 || kw[i] < kw[i - 1];
 	}
 	snprintf(m, sizeof(m), "%.4g um2.cm", kw[1]);
-	row(v, "V4", what[0], m, "150 um2.cm", "15", fabs(kw[1] - 150) <= 15, kw[1],
+	vt_row(&v->t, "V4", what[0], m, "150 um2.cm", "15", fabs(kw[1] - 150) <= 15, kw[1],
 	    "fines 0->1 %", sgn(kw[1] - kw[0]), -1);
 	snprintf(m, sizeof(m), "%.4g um2.cm", kw[4]);
-	row(v, "V4", what[1], m, "80 um2.cm", "8", fabs(kw[4] - 80) <= 8, kw[4],
+	vt_row(&v->t, "V4", what[1], m, "80 um2.cm", "8", fabs(kw[4] - 80) <= 8, kw[4],
 	    "fines 1->4 %", sgn(kw[4] - kw[1]), -1);
 	for (int i = 0; i < 5; i++) {
 		snprintf(a, sizeof(a), "fines.filtration=%s", lams[i]);
@@ -895,7 +841,7 @@ v4(struct vctx *v)
 		lmono &= i == 0 || kl[i] < kl[i - 1];
 	}
 	snprintf(m, sizeof(m), "%.4g..%.4g um2.cm", kl[0], kl[4]);
-	row(v, "V4", what[2], m, "monotone", "-", mono && lmono, kl[4],
+	vt_row(&v->t, "V4", what[2], m, "monotone", "-", mono && lmono, kl[4],
 	    "lambda 5->50", sgn(kl[4] - kl[0]), -1);
 }
 
@@ -920,7 +866,7 @@ v5(struct vctx *v)
 		else
 			snprintf(t, sizeof(t), "%.2f..%.2f L", lo[i], hi[i]);
 		if (!v->tier->fines) {
-			na_row(v, "V5", w, t, "-");
+			vt_na_row(&v->t, "V5", w, t, "-");
 			continue;
 		}
 		snprintf(a, sizeof(a), "stage 2.viscosity=%s", mus[i]);
@@ -931,16 +877,16 @@ v5(struct vctx *v)
 		snprintf(m, sizeof(m), "front %.3f L", f);
 		/* 1 -> 10 mPa.s carries the fines deeper; at 20 the paper says
 		 * the front holds (what grows is the loss): no sign */
-		row(v, "V5", w, m, t, "-", f >= lo[i] && f < hi[i], f,
+		vt_row(&v->t, "V5", w, m, t, "-", f >= lo[i] && f < hi[i], f,
 		    i == 1 ? "1->10 mPa.s" : NULL, i == 1 ? sgn(front[1] - front[0]) : 0,
 		    i == 1 ? 1 : 0);
 	}
 	if (!v->tier->fines) {
-		na_row(v, "V5", lw, "larger", "-");
+		vt_na_row(&v->t, "V5", lw, "larger", "-");
 		return;
 	}
 	snprintf(m, sizeof(m), "%.1f %% vs %.1f %%", 100 * loss[2], 100 * loss[1]);
-	row(v, "V5", lw, m, "larger", "-", loss[2] > loss[1], 100 * loss[2],
+	vt_row(&v->t, "V5", lw, m, "larger", "-", loss[2] > loss[1], 100 * loss[2],
 	    "10->20 mPa.s", sgn(loss[2] - loss[1]), 1);
 }
 
@@ -967,8 +913,8 @@ v6(struct vctx *v)
 		snprintf(w, sizeof(w), "%s: permeability loss", q[i]);
 		snprintf(wf, sizeof(wf), "%s: front", q[i]);
 		if (!v->tier->fines) {
-			na_row(v, "V6", w, lt[i], ltol[i]);
-			na_row(v, "V6", wf, ft[i], "-");
+			vt_na_row(&v->t, "V6", w, lt[i], ltol[i]);
+			vt_na_row(&v->t, "V6", wf, ft[i], "-");
 			continue;
 		}
 		snprintf(a, sizeof(a), "stage 2.flow=%s", q[i]);
@@ -977,10 +923,10 @@ v6(struct vctx *v)
 		f = front[i] = x->obs.front / 0.10;
 		loss[i] = x->loss;
 		snprintf(m, sizeof(m), "%.1f %%", 100 * x->loss);
-		row(v, "V6", w, m, lt[i], ltol[i], x->loss >= llo[i] && x->loss <= lhi[i],
+		vt_row(&v->t, "V6", w, m, lt[i], ltol[i], x->loss >= llo[i] && x->loss <= lhi[i],
 		    100 * x->loss, step[i], i ? sgn(loss[i] - loss[i - 1]) : 0, i ? 1 : 0);
 		snprintf(m, sizeof(m), "%.3f L", f);
-		row(v, "V6", wf, m, ft[i], "-", f >= flo[i] && f < fhi[i], f, step[i],
+		vt_row(&v->t, "V6", wf, m, ft[i], "-", f >= flo[i] && f < fhi[i], f, step[i],
 		    i ? sgn(front[i] - front[i - 1]) : 0, i ? 1 : 0);
 	}
 }
@@ -998,12 +944,12 @@ v7(struct vctx *v)
 	struct scene sc;
 
 	if (!v->tier->fines) {
-		na_row(v, "V7", what, "x1.3 at 0.09->0.11", "<25% off");
+		vt_na_row(&v->t, "V7", what, "x1.3 at 0.09->0.11", "<25% off");
 		return;
 	}
 	snprintf(path, sizeof(path), "%s/v7-bridging.ini", v->dir);
 	if (load_scene(&sc, path, err, sizeof(err)) < 0) {
-		v->fails++;
+		v->t.fails++;
 		return;
 	}
 	d_t = sc.throat_factor * sc.d50;
@@ -1021,7 +967,7 @@ v7(struct vctx *v)
 	 * 0.12 -> 0.14) it changes by less than 25 % */
 	snprintf(m, sizeof(m), "%.2f %.2f | %.2f %.2f | %.2f %.2f", ret[0], ret[1],
 		 ret[2], ret[5], ret[6], ret[7]);
-	row(v, "V7", what, m, "x1.3 at 0.09->0.11", "<25% off", ret[5] / ret[2] >= 1.3
+	vt_row(&v->t, "V7", what, m, "x1.3 at 0.09->0.11", "<25% off", ret[5] / ret[2] >= 1.3
 	    && ret[1] / ret[0] < 1.25 && ret[7] / ret[6] < 1.25, ret[5] / ret[2],
 	    "d_f/d_t 0.09->0.11", sgn(ret[5] - ret[2]), 1);
 }
@@ -1043,42 +989,13 @@ validate_all(struct vctx *v)
 	v7(v);
 }
 
-/* "+ (paper +) ok": the row's trend against the paper's; "-" when the row
- * states none. */
-static void
-trend_text(const struct vrow *w, char *buf, size_t n)
-{
-	static const char sign[] = "-0+";
-
-	if (w->na || w->paper == 0) {
-		snprintf(buf, n, "-");
-		return;
-	}
-	if (w->two)
-		snprintf(buf, n, "%s (paper +, +) %s", w->trend,
-			 w->dir == w->paper ? "ok" : "WRONG");
-	else
-		snprintf(buf, n, "%s %c (paper %c) %s", w->trend, sign[w->dir + 1],
-			 sign[w->paper + 1], w->dir == w->paper ? "ok" : "WRONG");
-}
-
-/* The row of the continuum's table that answers the same case. */
-static const struct vrow *
-same_row(const struct vctx *c, const struct vrow *w)
-{
-	for (int i = 0; i < c->rows; i++)
-		if (strcmp(c->row[i].id, w->id) == 0 && strcmp(c->row[i].what, w->what) == 0)
-			return &c->row[i];
-	return NULL;
-}
-
 static int
 cmd_validate(int argc, char **argv)
 {
 	struct vctx *v = calloc(2, sizeof(*v)), *c = v + 1;
 	const struct sim_tier_ops *cont = sim_tier_find("continuum");
 	bool beside;
-	int dirs = 0, dirs_ok = 0, rc;
+	int rc;
 
 	if (v == NULL)
 		return 1;
@@ -1107,44 +1024,9 @@ cmd_validate(int argc, char **argv)
 		c->dir = v->dir;
 		c->tier = cont;
 		validate_all(c);
-		printf("%-4s %-44s %-24s %-24s %-16s %-22s %-10s %-34s %s\n", "id", "case",
-		       v->tier->name, "continuum", "difference", "target", "tol",
-		       "direction", "result");
-	} else
-		printf("%-4s %-44s %-24s %-22s %-10s %-34s %s\n", "id", "case", "model",
-		       "target", "tol", "direction", "result");
-	for (int i = 0; i < v->rows; i++) {
-		const struct vrow *w = &v->row[i];
-		char tr[64];
-
-		trend_text(w, tr, sizeof(tr));
-		dirs += !w->na && w->paper != 0;
-		dirs_ok += !w->na && w->paper != 0 && w->dir == w->paper;
-		if (beside) {
-			const struct vrow *x = same_row(c, w);
-			char d[40];
-
-			if (w->na || x == NULL || isnan(w->val) || isnan(x->val))
-				snprintf(d, sizeof(d), "-");
-			else if (x->val != 0)
-				snprintf(d, sizeof(d), "%+.4g (%+.1f %%)", w->val - x->val,
-					 100 * (w->val / x->val - 1));
-			else
-				snprintf(d, sizeof(d), "%+.4g", w->val - x->val);
-			printf("%-4s %-44s %-24s %-24s %-16s %-22s %-10s %-34s %s\n", w->id, w->what,
-			       w->model, x ? x->model : "(run failed)", d, w->target, w->tol, tr,
-			       w->na ? "n/a" : w->pass ? "pass" : "FAIL");
-		} else
-			printf("%-4s %-44s %-24s %-22s %-10s %-34s %s\n", w->id, w->what, w->model,
-			       w->target, w->tol, tr, w->pass ? "pass" : "FAIL");
 	}
-	if (v->na > 0)
-		printf("%d rows, %d failed, %d n/a (the %s tier has no fines)\n", v->rows,
-		       v->fails, v->na, v->tier->name);
-	else
-		printf("%d rows, %d failed\n", v->rows, v->fails);
-	printf("directions: %d of %d as the paper's\n", dirs_ok, dirs);
-	rc = v->fails ? 1 : 0;
+	vt_print(stdout, v->tier->name, &v->t, beside ? &c->t : NULL);
+	rc = v->t.fails ? 1 : 0;
 	free(v);
 	return rc;
 }

@@ -51,6 +51,7 @@ unit_tests = {
   'sim/dem_report' : [dem_dep, fracsim_dep],
   'sim/tier_dem'   : [fracsim_dep],
   'sim/calib'      : [fracsim_dep],
+  'sim/vtable'     : [fracsim_dep],
   'sim/tier_cfddem': [fracsim_dep],
   'sim/tier_grains': [fracsim_dep],
   'sim/cfd_frac'   : [cfd_dep],

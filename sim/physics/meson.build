@@ -15,6 +15,8 @@ libsimphys = static_library('simphys',
   'fluid.c', 'scene.c', 'scene_sched.c', 'analytic.c', 'cell.c', 'plan.c', 'rig.c',
   # numerical stress tests: seeded scenes at the extremes (stress.h)
   'stress.c',
+  # the table fracsim validate prints, a tier beside the continuum (vtable.h)
+  'vtable.c',
   # the physics tiers (tier.h): the registry, then one file per tier
   'tier.c', 'tier_analytic.c', 'tier_continuum.c',
   'calib.c',  # least squares for fracsim calibrate (calib.h)
