@@ -72,19 +72,29 @@ lacks(const char *line, const char *bad)
 
 static const char v1_case[] = "10 % fines, 27 MPa: kw / fines-free";
 
+/* The tier's table and the continuum's, empty at each case's start. */
+static struct vtable g_tier, g_cont;
+
+static int
+clear_tables(void **state)
+{
+	(void)state;
+	memset(&g_tier, 0, sizeof g_tier);
+	memset(&g_cont, 0, sizeof g_cont);
+	return 0;
+}
+
 static void
 test_refused_beside_answer(void **state)
 {
-	static struct vtable t, c;
+	struct vtable *t = &g_tier, *c = &g_cont;
 	char buf[8192], ln[512];
 
 	(void)state;
-	memset(&t, 0, sizeof t);
-	memset(&c, 0, sizeof c);
-	vt_refused(&t, "V1", "v1-fines.ini");
-	vt_row(&c, "V1", v1_case, "kw 2.13 / 212 = 0.010", "< 0.05", "-", true, 0.010,
+	vt_refused(t, "V1", "v1-fines.ini");
+	vt_row(c, "V1", v1_case, "kw 2.13 / 212 = 0.010", "< 0.05", "-", true, 0.010,
 	       "fines: kw", -1, -1);
-	print_to(buf, sizeof buf, "cfd-dem", &t, &c);
+	print_to(buf, sizeof buf, "cfd-dem", t, c);
 	line_of(buf, "V1", 0, ln, sizeof ln);
 	has(ln, "run refused (stderr)");
 	has(ln, "kw 2.13 / 212 = 0.010");
@@ -101,20 +111,18 @@ test_refusal_of_three_cases(void **state)
 	static const char *const what[] = { "lambda 35, 15 MPa, 1 % fines: kw",
 		"lambda 35, 15 MPa, 4 % fines: kw", "falls with lambda (5..50) and with 1..4 %" };
 	static const char *const model[] = { "151 um2.cm", "79.5 um2.cm", "120..40 um2.cm" };
-	static struct vtable t, c;
+	struct vtable *t = &g_tier, *c = &g_cont;
 	char buf[8192], ln[512];
 
 	(void)state;
-	memset(&t, 0, sizeof t);
-	memset(&c, 0, sizeof c);
-	vt_refused(&t, "V4", "v4-filtration.ini with schedule.fines=0 %");
-	vt_row(&t, "V5", "1 mPa.s: front (90 % retained)", "front 0.100 L", "< 0.20 L", "-",
+	vt_refused(t, "V4", "v4-filtration.ini with schedule.fines=0 %");
+	vt_row(t, "V5", "1 mPa.s: front (90 % retained)", "front 0.100 L", "< 0.20 L", "-",
 	       true, 0.1, NULL, 0, 0);
 	for (int i = 0; i < 3; i++)
-		vt_row(&c, "V4", what[i], model[i], "-", "-", true, 1.0 + i, NULL, 0, 0);
-	vt_row(&c, "V5", "1 mPa.s: front (90 % retained)", "front 0.120 L", "< 0.20 L", "-",
+		vt_row(c, "V4", what[i], model[i], "-", "-", true, 1.0 + i, NULL, 0, 0);
+	vt_row(c, "V5", "1 mPa.s: front (90 % retained)", "front 0.120 L", "< 0.20 L", "-",
 	       true, 0.12, NULL, 0, 0);
-	print_to(buf, sizeof buf, "cfd-dem", &t, &c);
+	print_to(buf, sizeof buf, "cfd-dem", t, c);
 	has(line_of(buf, "V4", 0, ln, sizeof ln), "run refused (stderr)");
 	has(ln, model[0]);
 	for (int i = 1; i < 3; i++) {
@@ -132,16 +140,14 @@ test_refusal_of_three_cases(void **state)
 static void
 test_continuum_refused(void **state)
 {
-	static struct vtable t, c;
+	struct vtable *t = &g_tier, *c = &g_cont;
 	char buf[8192], ln[512];
 
 	(void)state;
-	memset(&t, 0, sizeof t);
-	memset(&c, 0, sizeof c);
-	vt_row(&t, "V1", v1_case, "kw 3.0 / 200 = 0.015", "< 0.05", "-", true, 0.015,
+	vt_row(t, "V1", v1_case, "kw 3.0 / 200 = 0.015", "< 0.05", "-", true, 0.015,
 	       "fines: kw", -1, -1);
-	vt_refused(&c, "V1", "v1-fines.ini");
-	print_to(buf, sizeof buf, "analytic", &t, &c);
+	vt_refused(c, "V1", "v1-fines.ini");
+	print_to(buf, sizeof buf, "analytic", t, c);
 	line_of(buf, "V1", 0, ln, sizeof ln);
 	has(ln, "kw 3.0 / 200 = 0.015");
 	has(ln, "run refused (stderr)");
@@ -152,17 +158,15 @@ test_continuum_refused(void **state)
 static void
 test_own_wording(void **state)
 {
-	static struct vtable t, c;
+	struct vtable *t = &g_tier, *c = &g_cont;
 	char buf[8192], ln[512];
 
 	(void)state;
-	memset(&t, 0, sizeof t);
-	memset(&c, 0, sizeof c);
-	vt_row(&t, "V4", "falls with measured lambda and with 1..4 %", "lambda 20..60/m",
+	vt_row(t, "V4", "falls with measured lambda and with 1..4 %", "lambda 20..60/m",
 	       "kw falls", "-", true, 80, "lambda meas. up", -1, -1);
-	vt_row(&c, "V4", "falls with lambda (5..50) and with 1..4 %", "120..40 um2.cm",
+	vt_row(c, "V4", "falls with lambda (5..50) and with 1..4 %", "120..40 um2.cm",
 	       "monotone", "-", true, 40, "lambda 5->50", -1, -1);
-	print_to(buf, sizeof buf, "cfd-dem", &t, &c);
+	print_to(buf, sizeof buf, "cfd-dem", t, c);
 	line_of(buf, "V4", 0, ln, sizeof ln);
 	has(ln, "lambda 20..60/m");
 	has(ln, "120..40 um2.cm");
@@ -175,17 +179,15 @@ test_own_wording(void **state)
 static void
 test_same_cases(void **state)
 {
-	static struct vtable t, c;
+	struct vtable *t = &g_tier, *c = &g_cont;
 	char buf[8192], ln[512], want[512];
 
 	(void)state;
-	memset(&t, 0, sizeof t);
-	memset(&c, 0, sizeof c);
-	vt_row(&t, "V2", "embedment at 35 MPa, E_p 3000 MPa, 20/40", "0.0420 mm", "0.040 mm",
+	vt_row(t, "V2", "embedment at 35 MPa, E_p 3000 MPa, 20/40", "0.0420 mm", "0.040 mm",
 	       "0.004 mm", true, 0.042, "E_p 1000->3000", 1, 1);
-	vt_row(&c, "V2", "embedment at 35 MPa, E_p 3000 MPa, 20/40", "0.0400 mm", "0.040 mm",
+	vt_row(c, "V2", "embedment at 35 MPa, E_p 3000 MPa, 20/40", "0.0400 mm", "0.040 mm",
 	       "0.004 mm", true, 0.040, "E_p 1000->3000", 1, 1);
-	print_to(buf, sizeof buf, "analytic", &t, &c);
+	print_to(buf, sizeof buf, "analytic", t, c);
 	/* the line as the table printed it before */
 	snprintf(want, sizeof want, "%-4s %-44s %-24s %-24s %-16s %-22s %-10s %-34s %s", "V2",
 		 "embedment at 35 MPa, E_p 3000 MPa, 20/40", "0.0420 mm", "0.0400 mm",
@@ -198,15 +200,14 @@ test_same_cases(void **state)
 static void
 test_alone(void **state)
 {
-	static struct vtable t;
+	struct vtable *t = &g_tier;
 	char buf[8192], ln[512];
 
 	(void)state;
-	memset(&t, 0, sizeof t);
-	vt_na_row(&t, "V1", v1_case, "< 0.05", "-");
-	vt_row(&t, "V2", "embedment at 35 MPa, E_p 1000 MPa, 20/40", "0.0300 mm", "0.020 mm",
+	vt_na_row(t, "V1", v1_case, "< 0.05", "-");
+	vt_row(t, "V2", "embedment at 35 MPa, E_p 1000 MPa, 20/40", "0.0300 mm", "0.020 mm",
 	       "0.002 mm", false, 0.03, "stress 5->35 MPa", 1, 1);
-	print_to(buf, sizeof buf, "dem", &t, NULL);
+	print_to(buf, sizeof buf, "dem", t, NULL);
 	has(buf, " model ");
 	lacks(buf, "continuum");
 	has(line_of(buf, "V1", 0, ln, sizeof ln), "n/a: tier has no fines");
@@ -219,12 +220,12 @@ int
 main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_refused_beside_answer),
-		cmocka_unit_test(test_refusal_of_three_cases),
-		cmocka_unit_test(test_continuum_refused),
-		cmocka_unit_test(test_own_wording),
-		cmocka_unit_test(test_same_cases),
-		cmocka_unit_test(test_alone),
+		cmocka_unit_test_setup(test_refused_beside_answer, clear_tables),
+		cmocka_unit_test_setup(test_refusal_of_three_cases, clear_tables),
+		cmocka_unit_test_setup(test_continuum_refused, clear_tables),
+		cmocka_unit_test_setup(test_own_wording, clear_tables),
+		cmocka_unit_test_setup(test_same_cases, clear_tables),
+		cmocka_unit_test_setup(test_alone, clear_tables),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
