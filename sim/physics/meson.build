@@ -19,7 +19,7 @@ libsimphys = static_library('simphys',
   'vtable.c',
   # the physics tiers (tier.h): the registry, then one file per tier
   'tier.c', 'tier_analytic.c', 'tier_continuum.c',
-  'calib.c',  # least squares for fracsim calibrate (calib.h)
+  'calib.c',  # fracsim calibrate: the closures' fits and their least squares (calib.h)
   # what the two grain tiers share: the load check, the re-settling rule
   'tier_grains.c',
   # the dem tier: the mechanics from grains (the dem/ core, on the base alone)
