@@ -232,12 +232,7 @@ dem_contacts(const struct dem *d)
 			double s = 0.0, rs = d->r[i] + d->r[j];
 
 			for (int a = 0; a < 3; a++) {
-				double L = d->box.hi[a] - d->box.lo[a];
-
-				if (d->box.periodic[a] && dd[a] > 0.5 * L)
-					dd[a] -= L;
-				else if (d->box.periodic[a] && dd[a] < -0.5 * L)
-					dd[a] += L;
+				dd[a] = dem_sep(d, a, dd[a]);
 				s += dd[a] * dd[a];
 			}
 			c += s < rs * rs;

@@ -306,13 +306,6 @@ flush(struct dem *d, struct cbatch *b, int nb, const struct law *L,
 		flush_impl(d, b, nb, L, o, x, jhi, e, 0);
 }
 
-/* The minimum image of a separation on a periodic axis of length L. */
-static inline double
-wrap(double v, double L)
-{
-	return v > 0.5 * L ? v - L : v < -0.5 * L ? v + L : v;
-}
-
 /* The pairs of rows lo..hi-1 into o (partners from hi on into xo); adds
  * elastic energies to e[2] unless e is NULL. */
 static void
@@ -341,9 +334,9 @@ pairs_range(struct dem *d, size_t lo, size_t hi, const struct law *L,
 			const double rs = ri + r[j];
 
 			if (per) {
-				if (px) dx = wrap(dx, Lx);
-				if (py) dy = wrap(dy, Ly);
-				if (pz) dz = wrap(dz, Lz);
+				if (px) dx = dem_min_image(dx, Lx);
+				if (py) dy = dem_min_image(dy, Ly);
+				if (pz) dz = dem_min_image(dz, Lz);
 			}
 			const double r2 = dx * dx + dy * dy + dz * dz;
 
@@ -612,12 +605,7 @@ dem_omega_bound(const struct dem *d)
 			double s2 = 0.0, rs = d->r[i] + d->r[j];
 
 			for (int a = 0; a < 3; a++) {
-				double L = d->box.hi[a] - d->box.lo[a];
-
-				if (d->box.periodic[a] && dd[a] > 0.5 * L)
-					dd[a] -= L;
-				else if (d->box.periodic[a] && dd[a] < -0.5 * L)
-					dd[a] += L;
+				dd[a] = dem_sep(d, a, dd[a]);
 				s2 += dd[a] * dd[a];
 			}
 			if (!(s2 < rs * rs))

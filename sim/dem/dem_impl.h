@@ -11,6 +11,29 @@
 
 #define DEM_MAX_THREADS 64
 
+/* The minimum image of a separation v on a periodic axis of length L: the
+ * one copy of this rule for every loop of the DEM (list, forces, contact
+ * count, step bound, report, pack generator), so they cannot disagree on
+ * which image of a neighbour a grain sees.  Keeping one image is exact,
+ * not an approximation: the neighbour list refuses a periodic axis
+ * shorter than 3 cutoffs (dem_nlist.c bins_init: L >= 3 (2 rmax + skin)),
+ * so L > 2 (r_i + r_j + skin) and at most one image of a grain is within
+ * the list's range of another (two would need L <= 2 (r_i + r_j + skin)).
+ * Strict comparisons: a separation of exactly L/2 is kept as it is. */
+static inline double
+dem_min_image(double v, double L)
+{
+	return v > 0.5 * L ? v - L : v < -0.5 * L ? v + L : v;
+}
+
+/* The separation v along axis a of d's box: the minimum image when the
+ * axis is periodic, v itself otherwise. */
+static inline double
+dem_sep(const struct dem *d, int a, double v)
+{
+	return d->box.periodic[a] ? dem_min_image(v, d->box.hi[a] - d->box.lo[a]) : v;
+}
+
 /* The half neighbour list in CSR form: the pairs of grain i are
  * row[i] .. row[i+1]-1, partner j[k] > i, tangential history s*[k] (m),
  * oriented with the normal from j to i.  The previous build is kept in the

@@ -324,21 +324,6 @@ swap_lists(struct dem_pairs *pl)
 	pl->onpair = pl->npair;
 }
 
-/* The minimum-image separation along axis a. */
-static inline double
-sep(const struct dem *d, int a, double v)
-{
-	if (d->box.periodic[a]) {
-		double L = d->box.hi[a] - d->box.lo[a];
-
-		if (v > 0.5 * L)
-			v -= L;
-		else if (v < -0.5 * L)
-			v += L;
-	}
-	return v;
-}
-
 /* The partners of grain i (j > i) appended at pl->npair. */
 static int
 list_row(struct dem *d, size_t i)
@@ -375,9 +360,9 @@ list_row(struct dem *d, size_t i)
 		for (size_t jj = pl->cstart[rank]; jj < pl->cstart[rank + 1]; jj++) {
 			if (jj <= i)
 				continue;
-			double dx = sep(d, 0, d->x[i] - d->x[jj]);
-			double dy = sep(d, 1, d->y[i] - d->y[jj]);
-			double dz = sep(d, 2, d->z[i] - d->z[jj]);
+			double dx = dem_sep(d, 0, d->x[i] - d->x[jj]);
+			double dy = dem_sep(d, 1, d->y[i] - d->y[jj]);
+			double dz = dem_sep(d, 2, d->z[i] - d->z[jj]);
 			double cut = d->r[i] + d->r[jj] + d->skin;
 
 			if (dx * dx + dy * dy + dz * dz >= cut * cut)
@@ -423,9 +408,9 @@ row_cost(const struct dem *d, size_t i)
 
 	for (size_t k = pl->row[i]; k < pl->row[i + 1]; k++) {
 		const size_t j = pl->j[k];
-		const double dx = sep(d, 0, d->x[i] - d->x[j]);
-		const double dy = sep(d, 1, d->y[i] - d->y[j]);
-		const double dz = sep(d, 2, d->z[i] - d->z[j]);
+		const double dx = dem_sep(d, 0, d->x[i] - d->x[j]);
+		const double dy = dem_sep(d, 1, d->y[i] - d->y[j]);
+		const double dz = dem_sep(d, 2, d->z[i] - d->z[j]);
 		const double rs = d->r[i] + d->r[j];
 
 		c += dx * dx + dy * dy + dz * dz < rs * rs ? 4 : 1;

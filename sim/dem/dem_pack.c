@@ -332,18 +332,12 @@ near_cells(const struct grid *g, int a, int k, int out[3])
 static inline void
 wrap_d(const struct grid *g, double *d0, double *d1, double *d2)
 {
-	if (g->per[0] && *d0 > 0.5 * g->L[0])
-		*d0 -= g->L[0];
-	else if (g->per[0] && *d0 < -0.5 * g->L[0])
-		*d0 += g->L[0];
-	if (g->per[1] && *d1 > 0.5 * g->L[1])
-		*d1 -= g->L[1];
-	else if (g->per[1] && *d1 < -0.5 * g->L[1])
-		*d1 += g->L[1];
-	if (g->per[2] && *d2 > 0.5 * g->L[2])
-		*d2 -= g->L[2];
-	else if (g->per[2] && *d2 < -0.5 * g->L[2])
-		*d2 += g->L[2];
+	if (g->per[0])
+		*d0 = dem_min_image(*d0, g->L[0]);
+	if (g->per[1])
+		*d1 = dem_min_image(*d1, g->L[1]);
+	if (g->per[2])
+		*d2 = dem_min_image(*d2, g->L[2]);
 }
 
 /* The Verlet list of the sweeps: for each grain (after grid_sort) every

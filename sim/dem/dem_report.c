@@ -135,11 +135,11 @@ dem_report(const struct dem *d, const struct dem_report_spec *spec,
 			double dz = d->z[i] - d->z[j], rs = d->r[i] + d->r[j], dn, rstar, p;
 
 			if (px)
-				dx -= Lx * nearbyint(dx / Lx);
+				dx = dem_min_image(dx, Lx);
 			if (py)
-				dy -= Ly * nearbyint(dy / Ly);
+				dy = dem_min_image(dy, Ly);
 			if (pz)
-				dz -= Lz * nearbyint(dz / Lz);
+				dz = dem_min_image(dz, Lz);
 			dn = rs - sqrt(dx * dx + dy * dy + dz * dz);
 			if (!(dn > 0.0))
 				continue;
@@ -199,11 +199,11 @@ dem_report(const struct dem *d, const struct dem_report_spec *spec,
 			double dz = d->z[i] - d->z[j], rs = d->r[i] + d->r[j];
 
 			if (px)
-				dx -= Lx * nearbyint(dx / Lx);
+				dx = dem_min_image(dx, Lx);
 			if (py)
-				dy -= Ly * nearbyint(dy / Ly);
+				dy = dem_min_image(dy, Ly);
 			if (pz)
-				dz -= Lz * nearbyint(dz / Lz);
+				dz = dem_min_image(dz, Lz);
 			if (dx * dx + dy * dy + dz * dz < rs * rs
 			    && (nc[i] & 0xffffu) + (nc[i] >> 16) >= 4
 			    && (nc[j] & 0xffffu) + (nc[j] >> 16) >= 4)
