@@ -431,6 +431,50 @@ cap_step(struct dem_cell *c, double stress, int predict)
 	return 0;
 }
 
+/* A body force across the slabs' normal (the fluid's push along the flow,
+ * which cfd-dem sets as d->p.g while it re-settles the pack) can be held
+ * on a periodic axis by nothing but friction at the two slabs: the only
+ * other forces along that axis are between grains, and they cancel.  At
+ * rest each slab contact carries at most mu times its normal force, so a
+ * state of rest needs
+ *     M |g_t| <= mu (N_bottom + N_top) = mu (2 stress A - M g_n),
+ * M the grains' mass, g_t the push along the periodic axes, g_n along the
+ * slabs' normal (gravity, negative, loads the bottom slab).  Past that no
+ * stage can settle: the pack slides along the flow and the push's work
+ * turns into kinetic energy.  The stress suite met it (cfd-dem cases
+ * 0xbeeb8da1658eec67 and 0xe099ec6cd7363ca5 before the fines stopped
+ * clogging: a dp of 39 and 160 MPa over the cell against 0.2 and 4.65
+ * MPa of closure, pushes 8 and 1.4 times the friction's hold) as grains
+ * "gaining energy from nowhere", refused "unstable" after two replays at
+ * half the step: the energy came from the push, and the balance, which
+ * counts its work, fell.  So this is refused at the stage's start as out
+ * of range, with the two forces.  0 or FR_ERANGE. */
+static int
+held_by_friction(const struct dem_cell *c, double stress, double mass, char *err,
+		 size_t errlen)
+{
+	const struct dem *d = c->d;
+	double gt2 = 0.0, hold, push;
+
+	for (int a = 0; a < 2; a++)   /* the slabs' normal is z (cell_dem) */
+		if (d->box.periodic[a])
+			gt2 += d->p.g[a] * d->p.g[a];
+	if (!(gt2 > 0.0))
+		return 0;
+	push = mass * sqrt(gt2);
+	hold = d->p.mu * (2.0 * stress * c->area - mass * d->p.g[2]);
+	if (push <= hold)
+		return 0;
+	snprintf(err, errlen, "out of range: grains: a push of %.4g N along the flow (%.4g m/s2 on "
+		 "%.4g g of grains, the fluid's) is above what friction at the slabs can hold at "
+		 "%.4g MPa, mu (N_bottom + N_top) = %.3g x %.4g N = %.4g N (%.3g times over): the "
+		 "pack would slide along the flow (expected a push below the friction's hold: a "
+		 "pressure gradient this steep lifts the pistons first)", push, sqrt(gt2),
+		 mass * 1e3, stress / 1e6, d->p.mu, hold / fmax(d->p.mu, 1e-300), hold,
+		 push / fmax(hold, 1e-300));
+	return FR_ERANGE;
+}
+
 /* One try at a stage.  *again: 0, or why a replay may mend it: 1 the
  * platen too fast (the inertial number past I_LIMIT), 2 the step too long
  * (the DEM's energy check, or the grains flying: kinetic energy above
@@ -458,6 +502,8 @@ stage_try(struct dem_cell *c, double stress, struct dem_stage_result *r, char *e
 	r->stress = stress;
 	for (size_t i = 0; i < d->n; i++)
 		mass += d->m[i];
+	if ((rc = held_by_friction(c, stress, mass, err, errlen)) < 0)
+		return rc;
 	d->dt = c->dt_rayleigh * c->dt_scale;
 	if ((rc = cap_step(c, stress, 1)) < 0)
 		goto nomem;

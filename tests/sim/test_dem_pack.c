@@ -16,7 +16,10 @@
  *     changed key, a truncated or a damaged file rebuild it (same bits);
  *   - the stage runner: the width falls with stress, the platen meets each
  *     stress within 1 %, the inertial number stays below 1e-3, and unloading
- *     keeps the plastic embedment. */
+ *     keeps the plastic embedment;
+ *   - a push along the flow beyond what the slabs' friction holds is
+ *     refused at once as out of range (twice the hold), while a tenth of
+ *     the hold settles to the stress within 1 %. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -557,6 +560,56 @@ test_step_bounded_by_contacts(void **state)
 	assert_true(fabs(a.width / b.width - 1) < 5e-4);
 }
 
+/* A push along the flow (the fluid's, as cfd-dem sets it: a body force
+ * along the periodic x) that the slabs' friction cannot hold is refused
+ * at the stage's start, with both forces, instead of running until the
+ * sliding pack's kinetic energy reads as "unstable" (the stress suite's
+ * cfd-dem cases 0xbeeb8da1658eec67 and 0xe099ec6cd7363ca5 before the
+ * fines stopped clogging); a push well within the hold settles. */
+static void
+test_push_beyond_friction(void **state)
+{
+	const double stress = 3e6;
+	struct dem_cell_spec s;
+	struct dem_stage_result r;
+	char err[FR_ERRLEN];
+	struct dem_cell *c;
+	double mass = 0.0, hold;
+	int rc;
+
+	(void)state;
+	dem_cell_paper(&s);
+	s.width = 2.4e-3;
+	s.rve_diameters = 5;
+	s.cache_dir = "";
+	if (!(c = dem_cell_new(&s, err, sizeof(err))))
+		fail_msg("%s", err);
+	/* the pack at rest first, as cfd-dem pushes a settled pack */
+	if (dem_cell_stage(c, stress, &r, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	for (size_t i = 0; i < c->d->n; i++)
+		mass += c->d->m[i];
+	/* both slabs carry the stress: mu (N_bottom + N_top), no gravity */
+	hold = s.mu * 2.0 * stress * c->area;
+	c->d->p.g[0] = 2.0 * hold / mass;
+	rc = dem_cell_stage(c, stress, &r, err, sizeof(err));
+	printf("# %zu grains, %.4g g, hold %.4g N: %s\n", c->d->n, mass * 1e3, hold, err);
+	assert_int_equal(rc, FR_ERANGE);
+	assert_non_null(strstr(err, "out of range: grains: a push of "));
+	assert_non_null(strstr(err, "(2 times over)"));
+	assert_int_equal(r.steps, 0);
+	assert_int_equal(r.retries, 0);
+	/* a tenth of the hold: the pack comes to rest at the stress */
+	c->d->p.g[0] = 0.1 * hold / mass;
+	rc = dem_cell_stage(c, stress, &r, err, sizeof(err));
+	if (rc != 0)
+		fail_msg("a tenth of the hold: %s", err);
+	printf("# a tenth of the hold: settled in %ld steps, stress %.4g MPa\n", r.steps,
+	       r.stress_mean / 1e6);
+	assert_true(fabs(r.stress_mean / stress - 1) < 0.01);
+	dem_cell_free(c);
+}
+
 int
 main(void)
 {
@@ -569,6 +622,7 @@ main(void)
 		cmocka_unit_test(test_stage_runner),
 		cmocka_unit_test(test_closed_pack_cache),
 		cmocka_unit_test(test_step_bounded_by_contacts),
+		cmocka_unit_test(test_push_beyond_friction),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

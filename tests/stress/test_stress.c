@@ -317,13 +317,16 @@ dem_replays_a_fast_platen(void **state)
 	dem_cell_free(c);
 }
 
-/* Every seed that once failed: `tier 0xSEED [slow] # what it found`.  A
- * slow one (seconds of dem) runs only with FRACRIG_STRESS_SLOW=1. */
+/* Every seed that once failed: `tier 0xSEED [slow] [physics] # what it
+ * found`.  A slow one (seconds of dem) runs only with
+ * FRACRIG_STRESS_SLOW=1.  A physics one must pass or be refused for a
+ * state of the rig ("out of range: ..."), not as "unstable: ...": its bug
+ * made a physical limit look like a numerical blow-up. */
 static void
 regressions(void **state)
 {
 	FILE *f = fopen("tests/stress/regressions.txt", "r");
-	char line[2048], tier[32], flag[16];
+	char line[2048], tier[32], flag[2][16];
 	unsigned long long seed;
 	int n = 0, skipped = 0;
 	const char *slow = getenv("FRACRIG_STRESS_SLOW");
@@ -337,11 +340,18 @@ regressions(void **state)
 
 		if (line[0] == '#' || line[0] == '\n')
 			continue;
-		flag[0] = '\0';
-		k = sscanf(line, "%31s %llx %15s", tier, &seed, flag);
+		int is_slow = 0, physics = 0;
+
+		flag[0][0] = flag[1][0] = '\0';
+		k = sscanf(line, "%31s %llx %15s %15s", tier, &seed, flag[0], flag[1]);
 		if (k < 2)
-			fail_msg("regressions.txt: '%s': expected TIER 0xSEED [slow] # why", line);
-		if (strcmp(flag, "slow") == 0 && !(slow != NULL && strcmp(slow, "1") == 0)) {
+			fail_msg("regressions.txt: '%s': expected TIER 0xSEED [slow] [physics] # why",
+				 line);
+		for (int q = 0; q < 2; q++) {
+			is_slow |= strcmp(flag[q], "slow") == 0;
+			physics |= strcmp(flag[q], "physics") == 0;
+		}
+		if (is_slow && !(slow != NULL && strcmp(slow, "1") == 0)) {
 			skipped++;
 			continue;
 		}
@@ -352,6 +362,9 @@ regressions(void **state)
 		stress_print(stdout, &r);
 		if (r.outcome == STRESS_FAILED)
 			fail_msg("regression %s 0x%016llx failed again: %s", tier, seed, r.detail);
+		if (physics && r.outcome == STRESS_REFUSED && strncmp(r.reason, "out of range: ", 14) != 0)
+			fail_msg("regression %s 0x%016llx refused as '%s', expected passed or a state "
+				 "of the rig (out of range: ...): %s", tier, seed, r.reason, r.detail);
 		n++;
 	}
 	fclose(f);
