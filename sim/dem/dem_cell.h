@@ -71,6 +71,13 @@
  * Then the last error stands: "out of range: grains: inertial number
  * ..." or "unstable: ...".
  *
+ * A push the slabs cannot hold.  A body force across the slabs' normal on
+ * a periodic axis (d->p.g: the fluid's push that cfd-dem re-settles the
+ * pack under) is held by nothing but the friction at the two slabs.  When
+ * the grains' mass times it exceeds mu (N_bottom + N_top) at the stage's
+ * stress, no state of rest exists, and the stage is refused at its start,
+ * before any step: FR_ERANGE, "out of range: grains: a push of ... N".
+ *
  * The step.  At most dt_fraction (default 0.25) of the Rayleigh step of
  * the smallest grain, and short enough for the contacts as they are
  * loaded: each stage keeps dem_omega_bound x dt <= 1.8 (OMEGA_DT), the
