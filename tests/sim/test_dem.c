@@ -1,7 +1,9 @@
 /* test_dem.c -- the DEM core against answers known exactly: Hertz impact
  * (contact time, peak overlap, restitution), a sphere resting on a wall
  * (Hertz approach), momentum to round-off, energy to the integrator's
- * order, the stability limit of the step, and determinism. */
+ * order, the stability limit of the step, determinism, and the minimum
+ * image across a periodic boundary (and the refusal of a box too narrow
+ * for it). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -877,6 +879,67 @@ test_bench_data_file(void **state)
 	assert_int_equal(nvel, r.particles);
 }
 
+/* The force on grain id 0 of a pair overlapping by 1 % of R0 along x, in
+ * a box periodic on every axis, L = side R0; the pair centred at x0 (the
+ * second grain on its -x side, across the boundary when x0 is near lo).
+ * Returns 0, or dem_prepare's code with its message in err. */
+static int
+pair_force(double side, double x0, double f[3], double dn_out[1], char *err, size_t n)
+{
+	struct dem_params p = params(0.5, 0.0, 0.0);
+	const double L = side * R0, sep = 2.0 * R0 * 0.99;
+	struct dem_box b = { { 0, 0, 0 }, { L, L, L }, { 1, 1, 1 } };
+	struct dem *d = dem_new(&p, &b, 2, err, n);
+	double xa[3] = { x0 + 0.5 * sep, 0.5 * L, 0.5 * L }, xb[3] = { x0 - 0.5 * sep, 0.5 * L, 0.5 * L };
+	const double v[3] = { 0, 0, 0 };
+	int rc;
+
+	assert_non_null(d);
+	if (xb[0] < 0)
+		xb[0] += L;
+	assert_int_equal(dem_add(d, xa, v, R0), 0);
+	assert_int_equal(dem_add(d, xb, v, R0), 0);
+	if ((rc = dem_prepare(d, err, n)) == 0) {
+		size_t a = d->id[0] == 0 ? 0 : 1;
+
+		f[0] = d->fx[a];
+		f[1] = d->fy[a];
+		f[2] = d->fz[a];
+		dn_out[0] = 2.0 * R0 - sep;
+		assert_int_equal(dem_contacts(d), 1);
+	}
+	dem_free(d);
+	return rc;
+}
+
+/* The minimum image (dem_impl.h dem_min_image, one rule for every loop):
+ * a pair touching across the periodic boundary feels the force it feels in
+ * the middle of the box, the Hertz force 4/3 E* sqrt(R dn) dn, in a box
+ * just wider than the list allows (3 cutoffs, 2 R0 + skin each; 2.3 R0
+ * here); a narrower box is refused with its length and the minimum, so no
+ * grain can meet two images of one neighbour. */
+static void
+test_min_image_across_boundary(void **state)
+{
+	char err[FR_ERRLEN];
+	double fm[3], fb[3], dn, hertz;
+
+	(void)state;
+	assert_int_equal(pair_force(7.0, 3.5 * R0, fm, &dn, err, sizeof(err)), 0);
+	assert_int_equal(pair_force(7.0, 0.2 * R0, fb, &dn, err, sizeof(err)), 0);
+	hertz = 4.0 / 3.0 * estar() * sqrt(0.5 * R0 * dn) * dn;
+	printf("# across the boundary %.9g N, in the middle %.9g N, Hertz %.9g N\n", fb[0], fm[0],
+	       hertz);
+	assert_true(fabs(fm[0] / hertz - 1) < 1e-9);
+	assert_true(fabs(fb[0] / fm[0] - 1) < 1e-9);
+	assert_true(fabs(fb[1]) < 1e-12 * hertz && fabs(fb[2]) < 1e-12 * hertz);
+	/* below 3 cutoffs: refused, naming the axis, its length and the minimum */
+	assert_int_equal(pair_force(6.5, 3.25 * R0, fb, &dn, err, sizeof(err)), FR_EINVAL);
+	printf("# 6.5 R0: %s\n", err);
+	assert_non_null(strstr(err, "periodic axis x is "));
+	assert_non_null(strstr(err, "expected at least 3 cutoffs"));
+}
+
 int
 main(void)
 {
@@ -898,6 +961,7 @@ main(void)
 		cmocka_unit_test(test_history_across_rebuilds),
 		cmocka_unit_test(test_gravity_work_across_wraps),
 		cmocka_unit_test(test_bench_data_file),
+		cmocka_unit_test(test_min_image_across_boundary),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
