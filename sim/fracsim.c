@@ -2677,225 +2677,6 @@ acc_case_fn(void *ctx, size_t i, FILE *out, FILE *ef)
 	return fwrite(&m, sizeof(m), 1, out) == 1 ? 0 : FR_ENOMEM;
 }
 
-static const char *
-pct(double v, char *buf, size_t n)
-{
-	if (isfinite(v))
-		snprintf(buf, n, "%.3g", v);
-	else
-		snprintf(buf, n, "-");
-	return buf;
-}
-
-static double
-row_worst(const struct acc_row *r)
-{
-	double w = 0;
-
-	for (int q = 0; q < ACC_NQ; q++)
-		if (isfinite(r->err[q]))
-			w = fmax(w, r->err[q]);
-	return w;
-}
-
-static void
-acc_print(const struct acc_row *rows, size_t n)
-{
-	char b[3][32];
-	const char *last = "";
-
-	for (size_t i = 0; i < n; i++) {
-		const struct acc_row *r = &rows[i];
-
-		if (strcmp(r->scene, last) != 0) {
-			printf("\n%s: errors against the %s answer, %s\n", r->scene,
-			       r->ref_kind == ACC_REF_SELF ? "reference" : r->ref_kind
-			       == ACC_REF_EXACT ? "exact" : "converged reference", r->ref);
-			printf("  %-9s %-9s %8s %4s %10s %10s %9s %11s %11s %11s\n", "tier",
-			       "knob", "value", "reps", "CPU s", "ms/stage", "peak MB",
-			       "err kw %", "err front %", "err embed %");
-			last = r->scene;
-		}
-		if (!r->ok) {
-			printf("  %-9s %-9s %8.4g  %s\n", r->tier, r->knob, r->value, r->status);
-			continue;
-		}
-		printf("  %-9s %-9s %8.4g %4d %10.4g %10.4g %9.1f %10s%s %10s%s %10s%s%s\n",
-		       r->tier, r->knob, r->value, r->repeats, r->cpu_s, r->ms_stage,
-		       r->rss_kb / 1024.0, pct(r->err[0], b[0], 32), r->pareto[0] ? "*" : " ",
-		       pct(r->err[1], b[1], 32), r->pareto[1] ? "*" : " ",
-		       pct(r->err[2], b[2], 32), r->pareto[2] ? "*" : " ",
-		       r->ref_kind == ACC_REF_SELF ? "  (the reference)" : "");
-	}
-	printf("\n* on the Pareto front of its scene for that quantity (no other rung is "
-	       "both faster and closer)\n");
-}
-
-/* The three goals of the benchmark, each PASS or MISS with its figures. */
-static void
-acc_goals(const struct acc_row *rows, size_t n, bool quick)
-{
-	const char *sc[8];
-	size_t ns = 0;
-	bool g1 = true, g2 = true, any1 = false;
-	struct acc_table t = { "this run", (struct acc_row *)rows, n };
-
-	for (size_t i = 0; i < n; i++) {
-		size_t k;
-
-		if (strcmp(rows[i].tier, "continuum") != 0)
-			continue;
-		for (k = 0; k < ns && strcmp(sc[k], rows[i].scene) != 0; k++)
-			;
-		if (k == ns && ns < 8)
-			sc[ns++] = rows[i].scene;
-	}
-	printf("\ngoal 1: the continuum tier within 1 %% of the reference (every quantity) "
-	       "in under 10 ms CPU per stage\n");
-	for (size_t k = 0; k < ns; k++) {
-		const struct acc_row *best = NULL;
-
-		for (size_t i = 0; i < n; i++) {
-			const struct acc_row *r = &rows[i];
-
-			if (strcmp(r->scene, sc[k]) != 0 || strcmp(r->tier, "continuum") != 0
-			    || !r->ok || r->ref_kind == ACC_REF_SELF || !(row_worst(r) < 1.0))
-				continue;
-			if (best == NULL || r->ms_stage < best->ms_stage)
-				best = r;
-		}
-		any1 = true;
-		if (best == NULL) {
-			printf("  %-18s no continuum rung within 1 %%: MISS\n", sc[k]);
-			g1 = false;
-			continue;
-		}
-		printf("  %-18s %s: worst error %.3g %% in %.3g ms per stage: %s\n", sc[k],
-		       best->set, row_worst(best), best->ms_stage,
-		       best->ms_stage < 10 ? "PASS" : "MISS");
-		g1 = g1 && best->ms_stage < 10;
-	}
-	printf("  goal 1: %s\n", any1 && g1 ? "PASS" : "MISS");
-
-	printf("\ngoal 2: auto at 2 %% tolerance within 2 %% of the reference at no more "
-	       "than 1/10 of the reference run's cost; the choice made from the other "
-	       "scenes' rows (leave one out), judged on this one\n");
-	for (size_t k = 0; k < ns; k++) {
-		struct acc_choice ch;
-		char err[FR_ERRLEN];
-		const struct acc_row *got = NULL, *ref = NULL;
-		bool ok;
-
-		if (acc_choose(&t, 2.0, ACC_ALL, sc[k], &ch, err, sizeof(err)) < 0) {
-			printf("  %-18s %s: MISS\n", sc[k], err);
-			g2 = false;
-			continue;
-		}
-		for (size_t i = 0; i < n; i++) {
-			const struct acc_row *r = &rows[i];
-
-			if (strcmp(r->scene, sc[k]) != 0 || !r->ok)
-				continue;
-			if (r->ref_kind == ACC_REF_SELF)
-				ref = r;
-			else if (strcmp(r->tier, ch.tier) == 0 && strcmp(r->set, ch.set) == 0)
-				got = r;
-		}
-		if (got == NULL || ref == NULL) {
-			printf("  %-18s chose %s %s, which did not run here: MISS\n", sc[k],
-			       ch.tier, ch.set);
-			g2 = false;
-			continue;
-		}
-		ok = row_worst(got) <= 2.0 && got->cpu_s <= 0.1 * ref->cpu_s;
-		printf("  %-18s chose %s %s: error %.3g %%, cost %.3g ms = %.3g of the "
-		       "reference %s %s (%.3g ms): %s\n", sc[k], ch.tier, ch.set, row_worst(got),
-		       1e3 * got->cpu_s, got->cpu_s / ref->cpu_s, ref->tier, ref->set,
-		       1e3 * ref->cpu_s, ok ? "PASS" : "MISS");
-		g2 = g2 && ok;
-	}
-	printf("  goal 2: %s\n", ns > 0 && g2 ? "PASS" : "MISS");
-
-	printf("\ngoal 3: the cfd-dem tier converging monotonically as resolution rises "
-	       "(each error no larger than the last, the finest below the coarsest), "
-	       "with its observed order\n");
-	if (quick) {
-		printf("  not run (--quick runs the continuum family only)\n");
-		return;
-	}
-	{
-		bool any = false, all = true;
-
-		for (size_t i = 0; i < n; i++) {
-			const struct acc_row *r3[16];
-			size_t m = 0;
-			bool seen = false;
-
-			if (strcmp(rows[i].tier, "cfd-dem") != 0 || rows[i].ref_kind == ACC_REF_SELF)
-				continue;
-			for (size_t j = 0; j < i && !seen; j++)
-				seen = strcmp(rows[j].tier, "cfd-dem") == 0
-				       && strcmp(rows[j].scene, rows[i].scene) == 0
-				       && strcmp(rows[j].knob, rows[i].knob) == 0;
-			if (seen)
-				continue;
-			/* the ladder, coarse to fine (the ladder's own order) */
-			for (size_t j = i; j < n && m < 16; j++)
-				if (strcmp(rows[j].tier, "cfd-dem") == 0
-				    && strcmp(rows[j].scene, rows[i].scene) == 0
-				    && strcmp(rows[j].knob, rows[i].knob) == 0)
-					r3[m++] = &rows[j];
-			printf("  %s, %s ladder against %s:\n", rows[i].scene, rows[i].knob,
-			       rows[i].ref);
-			for (int q = 0; q < ACC_NQ; q++) {
-				bool mono = true, have = true;
-				double sx = 0, sy = 0, sxx = 0, sxy = 0;
-				int np = 0;
-
-				for (size_t k = 0; k < m; k++)
-					if (!r3[k]->ok || !isfinite(r3[k]->err[q]))
-						have = false;
-				if (!have) {
-					printf("    %-12s not measured on every rung%s\n", acc_q_name(q),
-					       r3[0]->ok ? "" : " (refused: see the table)");
-					continue;
-				}
-				any = true;
-				printf("    %-12s", acc_q_name(q));
-				for (size_t k = 0; k < m; k++) {
-					/* h, the resolution's length: the knob itself for a
-					 * grid or a step, its inverse for a count */
-					bool inv = strcmp(r3[k]->knob, "grid") != 0
-						   && strcmp(r3[k]->knob, "step") != 0;
-					double h = inv ? 1.0 / r3[k]->value : r3[k]->value;
-
-					printf(" %g: %.3g %%", r3[k]->value, r3[k]->err[q]);
-					/* non-increasing (two rungs may make the same
-					 * grid: cells are whole), and falling overall */
-					if (k > 0 && !(r3[k]->err[q] <= r3[k - 1]->err[q]))
-						mono = false;
-					if (k == m - 1 && !(r3[k]->err[q] < r3[0]->err[q]))
-						mono = false;
-					if (r3[k]->err[q] > 0) {
-						double x = log(h), y = log(r3[k]->err[q]);
-
-						sx += x, sy += y, sxx += x * x, sxy += x * y, np++;
-					}
-				}
-				if (np >= 2 && np * sxx - sx * sx > 0)
-					printf("; observed order %.2f", (np * sxy - sx * sy)
-					       / (np * sxx - sx * sx));
-				printf(": %s\n", mono ? "monotone" : "not monotone");
-				if (q != ACC_EMBED || strcmp(r3[0]->knob, "rve") == 0)
-					all = all && mono;
-			}
-		}
-		printf("  (the embedment does not depend on a grid or a parcel: the pack is "
-		       "the same, so it is not judged there)\n");
-		printf("  goal 3: %s\n", any && all ? "PASS" : "MISS");
-	}
-}
-
 /* The CSV goes to path whole or not at all: written beside it (opened
  * before the bench runs, so a path that cannot be written is said at
  * once), then renamed over it. */
@@ -2949,8 +2730,8 @@ acc_from(struct acc_case *c, const char *path)
 	for (size_t i = 0; i < t.n; i++)
 		grains = grains || strcmp(t.row[i].tier, "cfd-dem") == 0;
 	printf("fracsim bench accuracy --from %s: %zu rows (not run again)\n", path, t.n);
-	acc_print(t.row, t.n);
-	acc_goals(t.row, t.n, !grains);
+	acc_print(stdout, t.row, t.n);
+	acc_goals(stdout, t.row, t.n, grains);
 	acc_table_free(&t);
 	free(text);
 	return 0;
@@ -3035,11 +2816,12 @@ cmd_bench_accuracy(int argc, char **argv)
 	}
 	memcpy(m, buf, len);
 	acc_rows(c, m, n, rows);
-	printf("fracsim bench accuracy%s: %zu rungs, %llu repeats (median CPU time; a rung "
-	       "over 2 s runs once), each in its own process (peak = its max RSS)\n",
-	       quick ? " --quick" : "", n, reps);
-	acc_print(rows, n);
-	acc_goals(rows, n, quick);
+	printf("fracsim bench accuracy%s: %zu rungs, each in %llu processes (peak = its max "
+	       "RSS) run back to back for %g ms CPU (median of one run's CPU time; a rung "
+	       "over %g s runs once)\n",
+	       quick ? " --quick" : "", n, reps, 1e3 * ACC_BATCH_CPU_S, ACC_SLOW_S);
+	acc_print(stdout, rows, n);
+	acc_goals(stdout, rows, n, !quick);
 	if (cf != NULL) {
 		rc = acc_close(cf, tmp, csv, rows, n);
 		cf = NULL;

@@ -34,7 +34,11 @@ struct lad {
 	const char *tier, *knob, *fmt;  /* fmt: the settings, %g the knob's value */
 	double v[10];
 	int n, nquick;                  /* the first nquick are the --quick ladder */
+	int nseed;                      /* > 0: each value on this many packs, seeds
+					 * SEED0 + 1.. (another realisation each) */
 };
+
+#define SEED0 100
 
 struct accscene {
 	const char *file;
@@ -50,31 +54,36 @@ struct accscene {
 #define RVE "grains.rve=%g"
 
 static const struct lad cont_lads[] = {
-	{ "continuum", "cells", CELLS, { 10, 20, 40, 80, 160, 320, 640, 1280 }, 8, 5 },
-	{ "continuum", "cfl", CFL, { 1, 0.5, 0.25, 0.1 }, 4, 2 },
-	{ "analytic", "cells", CELLS, { 10, 20, 40, 80, 160, 640 }, 6, 3 },
+	{ "continuum", "cells", CELLS, { 10, 20, 40, 80, 160, 320, 640, 1280 }, 8, 5, 0 },
+	{ "continuum", "cfl", CFL, { 1, 0.5, 0.25, 0.1 }, 4, 2, 0 },
+	{ "analytic", "cells", CELLS, { 10, 20, 40, 80, 160, 640 }, 6, 3, 0 },
 };
 
+/* An RVE's kw and dents scatter by several percent from one random pack
+ * to the next of the same size (that scatter, not the size, set the old
+ * single-pack ladder's errors: 6.6, 3.2, 4.7, 1.0 %), so each size runs on
+ * eight packs, the same eight seeds at every size: the error at a size is
+ * their RMS, the error one run of that size should expect. */
 static const struct lad grain_lads[] = {
-	{ "dem", "rve", RVE, { 6, 8, 10, 12, 16 }, 5, 0 },
-	{ "cfd-dem", "rve", RVE, { 6, 8, 10, 12 }, 4, 0 },
+	{ "dem", "rve", RVE, { 6, 9, 12 }, 3, 0, 8 },
+	{ "cfd-dem", "rve", RVE, { 6, 9, 12 }, 3, 0, 8 },
 };
 
 /* the fluid grid over one pack (the RVE of 12 d50, settled the same way
  * every rung: only the grid differs) */
 static const struct lad grid_lads[] = {
-	{ "cfd-dem", "grid", "grains.rve=12;grains.grid=%g", { 8, 6, 5, 4, 3 }, 5, 0 },
+	{ "cfd-dem", "grid", "grains.rve=12;grains.grid=%g", { 8, 6, 5, 4, 3 }, 5, 0, 0 },
 };
 
 /* the DEM step (the packs differ: settling is chaotic) */
 static const struct lad step_lads[] = {
-	{ "dem", "step", "grains.rve=8;grains.step=%g", { 0.3, 0.25, 0.2, 0.15, 0.1 }, 5, 0 },
+	{ "dem", "step", "grains.rve=8;grains.step=%g", { 0.3, 0.25, 0.2, 0.15, 0.1 }, 5, 0, 0 },
 };
 
 /* the mass per parcel on one pack */
 static const struct lad parcel_lads[] = {
 	{ "cfd-dem", "parcels", "grains.rve=8;fines.parcels=%g", { 250, 500, 1000, 2000, 4000 },
-	  5, 0 },
+	  5, 0, 0 },
 };
 
 #define NL(a) (int)(sizeof(a) / sizeof(a[0]))
@@ -128,11 +137,18 @@ acc_ladder(bool quick, struct acc_case *out, size_t max)
 		for (int l = 0; l < sc->nlad; l++) {
 			const struct lad *ld = &sc->lad[l];
 
-			for (int i = 0; i < (quick ? ld->nquick : ld->n) && n < max; i++) {
-				snprintf(set, sizeof(set), ld->fmt, ld->v[i]);
-				put_case(&out[n++], sc->file, ld->tier, ld->knob, ld->v[i], set,
-					 false, sc->kind);
-			}
+			for (int i = 0; i < (quick ? ld->nquick : ld->n) && n < max; i++)
+				for (int k = 0; k < (ld->nseed > 0 ? ld->nseed : 1) && n < max; k++) {
+					size_t len;
+
+					snprintf(set, sizeof(set), ld->fmt, ld->v[i]);
+					len = strlen(set);
+					if (ld->nseed > 0)
+						snprintf(set + len, sizeof(set) - len, ";grains.seed=%d",
+							 SEED0 + 1 + k);
+					put_case(&out[n++], sc->file, ld->tier, ld->knob, ld->v[i],
+						 set, false, sc->kind);
+				}
 		}
 	}
 	return n;
@@ -149,9 +165,29 @@ cpu_now(void)
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* The run itself, in the child: load, set, run, observe. */
+/* One process's record: the rung's outputs (of its first run) and the
+ * time of each of its runs. */
+struct batch {
+	struct acc_meas m;
+	int nt;
+	double cpu[ACC_BATCH_MAX], wall[ACC_BATCH_MAX];
+};
+
+static bool
+same_outputs(const struct acc_meas *a, const struct acc_meas *b)
+{
+	size_t n = (size_t)a->stages * sizeof(double);
+
+	return a->stages == b->stages && memcmp(a->k, b->k, n) == 0
+	       && memcmp(a->front, b->front, n) == 0 && memcmp(a->embed, b->embed, n) == 0;
+}
+
+/* The runs themselves, in the child: load and set once, then run back to
+ * back (the scene is not changed by a run: plan_run works on its copy)
+ * until the runs have used ACC_BATCH_CPU_S, observing the first and
+ * checking that each later one gives the same outputs. */
 static void
-run_once(const char *dir, const struct acc_case *c, struct acc_meas *m)
+run_batch(const char *dir, const struct acc_case *c, bool warm, struct batch *b)
 {
 	struct scene s;
 	struct plan p;
@@ -159,9 +195,10 @@ run_once(const char *dir, const struct acc_case *c, struct acc_meas *m)
 	struct acc_choice ch;
 	const struct sim_tier_ops *t;
 	char path[600], err[FR_ERRLEN] = "";
-	double c0, w0;
+	struct acc_meas *m = &b->m;
+	double spent = 0;
 
-	memset(m, 0, sizeof(*m));
+	memset(b, 0, sizeof(*b));
 	snprintf(path, sizeof(path), "%s/%s", dir, c->scene);
 	memset(&ch, 0, sizeof(ch));
 	snprintf(ch.tier, sizeof(ch.tier), "%s", c->tier);
@@ -173,21 +210,49 @@ run_once(const char *dir, const struct acc_case *c, struct acc_meas *m)
 		return;
 	}
 	plan_make(&p, &s);
-	c0 = cpu_now();
-	w0 = fr_mono_s();
-	if (plan_run(&s, &p, t, r, NULL, err, sizeof(err)) < 0) {
+	/* a grain rung's first run makes its pack and closes it (the pack
+	 * cache, dem_cache.h), once per pack and machine: it is not timed, so
+	 * the time is a run's as a rerun, a sweep or the rig sees it */
+	if (warm && plan_run(&s, &p, t, r, NULL, err, sizeof(err)) < 0) {
 		snprintf(m->why, sizeof(m->why), "%s", err);
 		return;
 	}
-	m->cpu_s = cpu_now() - c0;
-	m->wall_s = fr_mono_s() - w0;
-	m->ok = 1;
-	m->stages = s.sched.n;
-	m->length = s.length;
-	for (int i = 0; i < s.sched.n; i++) {
-		m->k[i] = r[i].obs.conductivity / UM2CM;
-		m->front[i] = r[i].obs.front / s.length;
-		m->embed[i] = r[i].obs.embed * 1e6;
+	while (b->nt < ACC_BATCH_MAX) {
+		struct acc_meas o;
+		double c0 = cpu_now(), w0 = fr_mono_s();
+
+		if (plan_run(&s, &p, t, r, NULL, err, sizeof(err)) < 0) {
+			snprintf(m->why, sizeof(m->why), "%s", err);
+			m->ok = 0;
+			return;
+		}
+		b->cpu[b->nt] = cpu_now() - c0;
+		b->wall[b->nt] = fr_mono_s() - w0;
+		spent += b->cpu[b->nt];
+		memset(&o, 0, sizeof(o));
+		o.stages = s.sched.n;
+		for (int i = 0; i < s.sched.n; i++) {
+			o.k[i] = r[i].obs.conductivity / UM2CM;
+			o.front[i] = r[i].obs.front / s.length;
+			o.embed[i] = r[i].obs.embed * 1e6;
+		}
+		if (b->nt == 0) {
+			m->ok = 1;
+			m->stages = o.stages;
+			m->length = s.length;
+			memcpy(m->k, o.k, sizeof(o.k));
+			memcpy(m->front, o.front, sizeof(o.front));
+			memcpy(m->embed, o.embed, sizeof(o.embed));
+		} else if (!same_outputs(m, &o)) {
+			snprintf(m->why, sizeof(m->why), "not repeatable: run %d of the same "
+				 "settings in one process gave other outputs than the first",
+				 b->nt + 1);
+			m->ok = 0;
+			return;
+		}
+		b->nt++;
+		if (spent >= ACC_BATCH_CPU_S || b->cpu[0] > ACC_SLOW_S)
+			break;
 	}
 }
 
@@ -197,6 +262,22 @@ cmp_d(const void *a, const void *b)
 	double x = *(const double *)a, y = *(const double *)b;
 
 	return (x > y) - (x < y);
+}
+
+double
+acc_quantile(const double *v, size_t n, double q)
+{
+	double x, f;
+	size_t i;
+
+	if (n == 0)
+		return NAN;
+	x = q * (double)(n - 1);
+	i = (size_t)floor(x);
+	if (i >= n - 1)
+		return v[n - 1];
+	f = x - (double)i;
+	return v[i] + f * (v[i + 1] - v[i]);
 }
 
 /* Read exactly n bytes (the child's record). */
@@ -218,78 +299,116 @@ read_all(int fd, void *buf, size_t n)
 	return 0;
 }
 
-int
-acc_measure(const char *dir, const struct acc_case *c, int repeats, struct acc_meas *m)
+/* Write exactly n bytes (the child's record is larger than one write may
+ * take at once). */
+static int
+write_all(int fd, const void *buf, size_t n)
 {
-	double cpu[64], wall[64], spent = 0;
-	int nrep = repeats < 1 ? 1 : repeats > 64 ? 64 : repeats;
+	const char *p = buf;
+
+	while (n > 0) {
+		ssize_t k = write(fd, p, n);
+
+		if (k < 0 && errno == EINTR)
+			continue;
+		if (k <= 0)
+			return FR_EIO;
+		p += k;
+		n -= (size_t)k;
+	}
+	return 0;
+}
+
+int
+acc_measure(const char *dir, const struct acc_case *c, int procs, struct acc_meas *m)
+{
+	int np = procs < 1 ? 1 : procs > 64 ? 64 : procs;
+	size_t cap = (size_t)np * ACC_BATCH_MAX, nt = 0;
+	double *cpu = malloc(cap * sizeof(double)), *wall = malloc(cap * sizeof(double));
+	struct batch *one = malloc(sizeof(*one));
+	int k, rc = 0;
 
 	memset(m, 0, sizeof(*m));
-	for (int k = 0; k < nrep; k++) {
-		struct acc_meas one;
+	if (cpu == NULL || wall == NULL || one == NULL) {
+		rc = FR_ENOMEM;
+		goto out;
+	}
+	for (k = 0; k < np; k++) {
 		struct rusage ru;
 		int fd[2], st = 0;
 		pid_t pid;
 
-		if (pipe(fd) < 0)
-			return FR_EIO;
+		if (pipe(fd) < 0) {
+			rc = FR_EIO;
+			goto out;
+		}
 		fflush(NULL);   /* the child must not write the parent's buffers again */
 		pid = fork();
 		if (pid < 0) {
 			close(fd[0]);
 			close(fd[1]);
-			return FR_EIO;
+			rc = FR_EIO;
+			goto out;
 		}
 		if (pid == 0) {
-			ssize_t w;
-
 			close(fd[0]);
-			run_once(dir, c, &one);
-			w = write(fd[1], &one, sizeof(one));
-			_exit(w == (ssize_t)sizeof(one) ? 0 : 1);
+			run_batch(dir, c, k == 0 && (strcmp(c->tier, "dem") == 0
+						      || strcmp(c->tier, "cfd-dem") == 0), one);
+			_exit(write_all(fd[1], one, sizeof(*one)) == 0 ? 0 : 1);
 		}
 		close(fd[1]);
-		if (read_all(fd[0], &one, sizeof(one)) < 0) {
-			memset(&one, 0, sizeof(one));
-			snprintf(one.why, sizeof(one.why), "the run's process ended without "
-				 "a result");
+		if (read_all(fd[0], one, sizeof(*one)) < 0) {
+			memset(one, 0, sizeof(*one));
+			snprintf(one->m.why, sizeof(one->m.why), "the run's process ended "
+				 "without a result");
 		}
 		close(fd[0]);
 		while (wait4(pid, &st, 0, &ru) < 0 && errno == EINTR)
 			;
 		if (WIFSIGNALED(st)) {
-			snprintf(one.why, sizeof(one.why), "the run's process died of signal %d",
-				 WTERMSIG(st));
-			one.ok = 0;
+			snprintf(one->m.why, sizeof(one->m.why), "the run's process died of "
+				 "signal %d", WTERMSIG(st));
+			one->m.ok = 0;
 		}
-		if (!one.ok) {
-			*m = one;
-			m->repeats = k + 1;
-			return 0;
+		if (one->m.ok && k > 0 && !same_outputs(m, &one->m)) {
+			snprintf(one->m.why, sizeof(one->m.why), "not repeatable: process %d "
+				 "gave other outputs than the first", k + 1);
+			one->m.ok = 0;
 		}
-		cpu[k] = one.cpu_s;
-		wall[k] = one.wall_s;
-		spent += one.cpu_s;
-		/* a rung of a few ms is timed until it has run 50 ms (at most 31
-		 * times): one time slice of another process is its whole cost */
-		if (repeats > 1 && k == nrep - 1 && spent < 0.05 && nrep < 31)
-			nrep++;
+		if (!one->m.ok || one->nt < 1) {
+			*m = one->m;
+			m->ok = 0;
+			m->repeats = (int)nt + one->nt;
+			m->procs = k + 1;
+			goto out;
+		}
 		if (k == 0)
-			*m = one;
+			*m = one->m;
+		for (int i = 0; i < one->nt && nt < cap; i++, nt++) {
+			cpu[nt] = one->cpu[i];
+			wall[nt] = one->wall[i];
+		}
 		if (ru.ru_maxrss > m->rss_kb)
 			m->rss_kb = ru.ru_maxrss;
-		/* a slow rung is timed once: its median would cost minutes */
-		if (k == 0 && one.cpu_s > 2.0) {
-			nrep = 1;
+		/* a slow rung runs once: its median would cost minutes */
+		if (k == 0 && one->cpu[0] > ACC_SLOW_S) {
+			k++;
 			break;
 		}
 	}
-	qsort(cpu, (size_t)nrep, sizeof(double), cmp_d);
-	qsort(wall, (size_t)nrep, sizeof(double), cmp_d);
-	m->cpu_s = nrep % 2 ? cpu[nrep / 2] : 0.5 * (cpu[nrep / 2 - 1] + cpu[nrep / 2]);
-	m->wall_s = nrep % 2 ? wall[nrep / 2] : 0.5 * (wall[nrep / 2 - 1] + wall[nrep / 2]);
-	m->repeats = nrep;
-	return 0;
+	qsort(cpu, nt, sizeof(double), cmp_d);
+	qsort(wall, nt, sizeof(double), cmp_d);
+	m->cpu_s = acc_quantile(cpu, nt, 0.5);
+	m->cpu_q1 = acc_quantile(cpu, nt, 0.25);
+	m->cpu_q3 = acc_quantile(cpu, nt, 0.75);
+	m->wall_s = acc_quantile(wall, nt, 0.5);
+	m->repeats = (int)nt;
+	m->procs = k;
+out:
+	free(cpu);
+	free(wall);
+	free(one);
+	return rc;
 }
 
 /* ---- rows ---- */
@@ -363,6 +482,8 @@ acc_rows(const struct acc_case *c, const struct acc_meas *m, size_t n, struct ac
 		}
 		r->repeats = m[i].repeats;
 		r->cpu_s = m[i].cpu_s;
+		r->cpu_q1_s = m[i].cpu_q1;
+		r->cpu_q3_s = m[i].cpu_q3;
 		r->wall_s = m[i].wall_s;
 		r->rss_kb = m[i].rss_kb;
 		r->ms_stage = m[i].stages > 0 ? 1e3 * m[i].cpu_s / m[i].stages : NAN;
@@ -384,6 +505,8 @@ acc_rows(const struct acc_case *c, const struct acc_meas *m, size_t n, struct ac
 		for (int q = 0; q < ACC_NQ; q++)
 			r->err[q] = as_printed(r->err[q]);
 		r->cpu_s = as_printed(r->cpu_s);
+		r->cpu_q1_s = as_printed(r->cpu_q1_s);
+		r->cpu_q3_s = as_printed(r->cpu_q3_s);
 	}
 	acc_pareto(rows, n);
 }

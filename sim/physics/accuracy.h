@@ -62,7 +62,7 @@ struct acc_case {
 	int ref_kind;           /* ACC_REF_EXACT or _CONVERGED: what the scene's reference is */
 };
 
-#define ACC_MAX_CASES 96
+#define ACC_MAX_CASES 160
 
 /* The bench's rungs, the reference of each scene first: --quick the
  * continuum-family ladders of a few seconds in all, else every tier.
@@ -74,22 +74,43 @@ size_t acc_ladder(bool quick, struct acc_case *out, size_t max);
 struct acc_meas {
 	int ok;                 /* 1: ran; 0: refused (why) */
 	char why[200];
-	int repeats, stages;
-	double cpu_s;           /* median over repeats of the run's CPU time */
+	int repeats, stages;    /* repeats: the runs timed, over every process */
+	int procs;              /* the processes they ran in */
+	double cpu_s;           /* median over the runs of one run's CPU time */
+	double cpu_q1, cpu_q3;  /* its quartiles (the spread of the timing) */
 	double wall_s;          /* median wall time */
 	long rss_kb;            /* largest peak resident size of a repeat's process */
 	double k[SCENE_MAX_STAGES], front[SCENE_MAX_STAGES], embed[SCENE_MAX_STAGES];
 	double length;          /* m, the scene's L (for the front's error) */
 };
 
-/* Load dir/c->scene, apply c->set, run it on c->tier `repeats` times (a
- * rung under 2 s CPU once; with repeats > 1, one that has not used 50 ms
- * more times, up to 31,
- * for a median that is not one preemption), each in a forked child (so its peak memory is its own: getrusage of the
- * child), and fill m.  Returns 0 with m->ok = 0 and m->why when the scene or
- * the run is refused; negative only when no child could be made. */
-int acc_measure(const char *dir, const struct acc_case *c, int repeats,
+/* A process runs its rung back to back until the runs have used
+ * ACC_BATCH_CPU_S of CPU (at most ACC_BATCH_MAX runs): a continuum rung
+ * takes 50 us, far below one time slice of another process, so one run
+ * timed alone measures the machine, not the rung. */
+#define ACC_BATCH_CPU_S 0.025
+#define ACC_BATCH_MAX 512
+/* A first run over this is the rung's only run (its median would cost
+ * minutes; a run of seconds is not at the mercy of one time slice). */
+#define ACC_SLOW_S 2.0
+
+/* Load dir/c->scene, apply c->set, and run it on c->tier in `procs` forked
+ * children (at least 1; each its own peak memory: getrusage of the child),
+ * each running it back to back for ACC_BATCH_CPU_S of CPU time, each run
+ * timed by its own CPU time (CLOCK_PROCESS_CPUTIME_ID) and wall time; the
+ * median and quartiles are over every run of every child.  A rung whose
+ * first run passes ACC_SLOW_S runs once.  Every run of a rung must give the
+ * same outputs to the bit, else it is refused as not repeatable.  A grain
+ * tier's rung runs once untimed before (it makes and caches its pack: a
+ * one-off per pack and machine, not the run's cost).  Returns
+ * 0 with m->ok = 0 and m->why when the scene or the run is refused;
+ * negative only when no child could be made. */
+int acc_measure(const char *dir, const struct acc_case *c, int procs,
 		struct acc_meas *m);
+
+/* The q-quantile (0..1) of n sorted values, linear between order
+ * statistics (the median at 0.5, the quartiles at 0.25 and 0.75). */
+double acc_quantile(const double *sorted, size_t n, double q);
 
 /* ---- rows: errors, Pareto, CSV ---- */
 
@@ -100,8 +121,9 @@ struct acc_row {
 	char ref[160];          /* the reference run: "analytic numerics.cells=2560" */
 	int ok;
 	char status[200];       /* "ok" or why it was refused (no commas) */
-	int repeats;
+	int repeats;            /* the runs timed */
 	double cpu_s, ms_stage, wall_s;
+	double cpu_q1_s, cpu_q3_s;      /* the quartiles of one run's CPU time */
 	long rss_kb;
 	double k, front, embed; /* last stage: um2.cm, fraction of L, um */
 	double err[ACC_NQ];     /* percent; NaN: not measured */
@@ -168,5 +190,33 @@ int acc_apply(struct scene *s, const struct acc_choice *ch, char *err, size_t er
  * from FILE". */
 void acc_choice_text(const struct acc_choice *ch, unsigned mask, const char *source,
 		     char *buf, size_t n);
+
+/* ---- the table printed, and the goals (accuracy_goals.c) ---- */
+
+/* The worst of a row's measured errors (percent; 0 when none is). */
+double acc_row_worst(const struct acc_row *r);
+
+/* The rows as the bench prints them, a table per scene, to out. */
+void acc_print(FILE *out, const struct acc_row *rows, size_t n);
+
+/* The observed order of a ladder: the least-squares slope p of log e
+ * against log h over the points with h > 0 and e > 0 (e = C h^p), and r2,
+ * the share of log e's variance the line explains (1: a clean power law).
+ * Returns the points used; *order and *r2 are NaN below 2 points (or
+ * with one h). */
+int acc_order_fit(const double *h, const double *e, int n, double *order, double *r2);
+
+/* The three goals the bench must show, judged on the rows and printed to
+ * out, each with its figures and PASS or MISS:
+ *   1  the continuum within 1 % of the reference in under 10 ms per stage;
+ *   2  auto at 2 % (chosen from the other scenes' rows: leave one out)
+ *      within 2 % of the reference at no more than 1/10 of its median
+ *      CPU time;
+ *   3  (grains: the grain tiers were run) each cfd-dem ladder's error
+ *      non-increasing coarse to fine and the finest below the coarsest,
+ *      the rows of one value (the packs of several seeds) taken as their
+ *      RMS, with the observed order and its fit.
+ * Returns a mask of the goals that pass (bit g-1 for goal g). */
+unsigned acc_goals(FILE *out, const struct acc_row *rows, size_t n, bool grains);
 
 #endif

@@ -76,13 +76,14 @@ acc_q_list(unsigned mask, char *buf, size_t n)
 
 /* ---- the CSV read back ---- */
 
-#define NCOL 21
+#define NCOL 23
 static const char *const cols[NCOL] = {
 	"scene", "tier", "knob", "value", "settings", "reference_kind", "reference",
 	"repeats", "cpu_s", "cpu_ms_per_stage", "wall_s", "peak_rss_kb",
 	"conductivity_um2cm", "front_frac", "embedment_um",
 	"err_conductivity_pct", "err_front_pct", "err_embedment_pct",
 	"pareto_conductivity", "pareto_front", "pareto_embedment",
+	"cpu_q1_s", "cpu_q3_s",
 };
 /* status is the last column, after these (it may be long; no commas) */
 
@@ -109,7 +110,7 @@ acc_csv_write(FILE *f, const struct acc_row *rows, size_t n)
 		}
 		for (int q = 0; q < ACC_NQ; q++)
 			fprintf(f, ",%d", r->pareto[q] ? 1 : 0);
-		fprintf(f, ",%s\n", r->status);
+		fprintf(f, ",%.6g,%.6g,%s\n", r->cpu_q1_s, r->cpu_q3_s, r->status);
 	}
 	return ferror(f) ? FR_EIO : 0;
 }
@@ -195,12 +196,14 @@ parse_row(const char *name, int line, char f[NCOL + 1][200], struct acc_row *r,
 			goto bad;
 		r->pareto[q] = v == 1;
 	}
+	if (num(f[c = 21], &r->cpu_q1_s, false) < 0 || num(f[c = 22], &r->cpu_q3_s, false) < 0)
+		goto bad;
 	return 0;
 bad:
 	if (err != NULL && errlen > 0)
 		snprintf(err, errlen, "%s:%d: column %s = '%s': expected %s", name, line,
 			 cols[c], f[c], c == 5 ? "exact, converged or self"
-			 : c >= 18 ? "0 or 1" : "a number");
+			 : c >= 18 && c <= 20 ? "0 or 1" : "a number");
 	return FR_EPARSE;
 }
 

@@ -25,7 +25,7 @@ libsimphys = static_library('simphys',
   # the cfd-dem tier: the dem/ pack with the cfd/ fluid on a grid over it
   'tier_cfddem.c',
   # run time against error (fracsim bench accuracy) and auto's table
-  'accuracy.c', 'accuracy_table.c', acc_csv_c,
+  'accuracy.c', 'accuracy_table.c', 'accuracy_goals.c', acc_csv_c,
   dependencies : [simbase_dep, dem_dep, cfd_dep])
 simphys_dep = declare_dependency(
   link_with : libsimphys,

@@ -125,6 +125,7 @@ static const struct conf_key keys[] = {
 	Q("grains", "rve", UNITS_NONE, grains_rve, "a side in median grain diameters such as 12"),
 	Q("grains", "step", UNITS_NONE, grains_step, "a fraction of the Rayleigh step such as 0.25"),
 	Q("grains", "grid", UNITS_NONE, grains_grid, "a side in median grain diameters such as 2.5"),
+	Q("grains", "seed", UNITS_NONE, grains_seed, "a whole number such as 7 (0: the tier's own)"),
 	Q("fines", "parcels", UNITS_NONE, parcels, "a number of parcels such as 4000"),
 	Q("rock", "modulus", UNITS_PRESSURE, rock_modulus, "a modulus such as 3000 MPa"),
 	Q("rock", "hardness", UNITS_NONE, hardness, "a multiple of ucs such as 20"),
@@ -585,6 +586,10 @@ validate(const struct scene *s, const char *text, char *err, size_t errlen)
 	if (!(s->grains_grid >= 1 && s->grains_grid <= 50))
 		return bad(&v, "grains", "grid", s->grains_grid, UNITS_NONE, "",
 			   "expected a cell side of 1 to 50 median grain diameters");
+	if (!(s->grains_seed >= 0 && s->grains_seed <= 2147483647.0
+	      && s->grains_seed == floor(s->grains_seed)))
+		return bad(&v, "grains", "seed", s->grains_seed, UNITS_NONE, "",
+			   "expected a whole number in 0..2147483647 (0: the tier's own)");
 	if (!(s->parcels >= 10 && s->parcels <= 1e7 && s->parcels == floor(s->parcels)))
 		return bad(&v, "fines", "parcels", s->parcels, UNITS_NONE, "",
 			   "expected a whole number of parcels in 10..1e7");

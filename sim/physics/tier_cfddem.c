@@ -260,7 +260,7 @@ spec_from_scene(struct dem_cell_spec *c, const struct scene *s, char *err, size_
 		return rc;
 	c->domain = DEM_DOMAIN_RVE;
 	c->density_scale = 0;           /* none: the rig's steps are real time */
-	c->seed = SEED;
+	c->seed = s->grains_seed > 0 ? (uint64_t)s->grains_seed : SEED;   /* [grains] seed */
 	return 0;
 }
 

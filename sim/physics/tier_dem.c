@@ -144,7 +144,7 @@ sim_tier_dem_spec(const struct scene *s, struct dem_cell_spec *c, char *why, siz
 	c->dt_fraction = s->grains_step;        /* [grains] step; 0: dem_cell's own */
 	c->domain = domain == NULL ? DEM_DOMAIN_AUTO
 		    : s->grains_domain == SCENE_DOMAIN_RVE ? DEM_DOMAIN_RVE : DEM_DOMAIN_CELL;
-	c->seed = SEED;
+	c->seed = s->grains_seed > 0 ? (uint64_t)s->grains_seed : SEED;   /* [grains] seed */
 	c->threads = THREADS;
 	c->close_stress = TG_STRESS_FLOOR;
 	if (dem_cell_domain(domain, s->grains_rve, c, &dom, inner, sizeof(inner)) < 0) {

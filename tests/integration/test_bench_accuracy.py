@@ -23,7 +23,8 @@ COLS = ["scene", "tier", "knob", "value", "settings", "reference_kind", "referen
         "repeats", "cpu_s", "cpu_ms_per_stage", "wall_s", "peak_rss_kb",
         "conductivity_um2cm", "front_frac", "embedment_um",
         "err_conductivity_pct", "err_front_pct", "err_embedment_pct",
-        "pareto_conductivity", "pareto_front", "pareto_embedment", "status"]
+        "pareto_conductivity", "pareto_front", "pareto_embedment", "cpu_q1_s", "cpu_q3_s",
+        "status"]
 Q = ["conductivity", "front", "embedment"]
 
 

@@ -23,7 +23,7 @@
 #define HDR "scene,tier,knob,value,settings,reference_kind,reference,repeats,cpu_s," \
 	"cpu_ms_per_stage,wall_s,peak_rss_kb,conductivity_um2cm,front_frac,embedment_um," \
 	"err_conductivity_pct,err_front_pct,err_embedment_pct,pareto_conductivity," \
-	"pareto_front,pareto_embedment,status\n"
+	"pareto_front,pareto_embedment,cpu_q1_s,cpu_q3_s,status\n"
 
 /* Two scenes; the continuum at 10/40/160 cells, the analytic tier at 20
  * (fast, but 3 % off on scene b), a dem rung without a front, a refused
@@ -31,19 +31,19 @@
  * scenes only, and the references (0 error, cheapest of all): the last
  * three are never chosen. */
 static const char table[] = HDR
-	"a,analytic,reference,nan,numerics.cells=2560,self,x,1,1e-6,1e-6,1e-6,1,1,1,1,0,0,0,0,0,0,ok\n"
-	"a,continuum,cells,10,numerics.cells=10,exact,x,1,1e-4,0.1,1e-4,1,1,1,1,0.4,6.5,0,1,1,1,ok\n"
-	"a,continuum,cells,40,numerics.cells=40,exact,x,1,4e-4,0.4,4e-4,1,1,1,1,0.1,1.8,0,1,1,0,ok\n"
-	"a,continuum,cells,160,numerics.cells=160,exact,x,1,3e-3,3,3e-3,1,1,1,1,0.02,0.5,0,1,1,0,ok\n"
-	"a,analytic,cells,20,numerics.cells=20,exact,x,1,5e-5,0.05,5e-5,1,1,1,1,0,0.04,0,1,1,1,ok\n"
-	"a,continuum,cfl,1,numerics.cfl=1,exact,x,1,1e-5,0.01,1e-5,1,1,1,1,,,,0,0,0,refused: no\n"
-	"b,continuum,cells,10,numerics.cells=10,converged,x,1,1e-4,0.1,1e-4,1,1,1,1,0.5,8.0,0,1,1,1,ok\n"
-	"b,continuum,cells,40,numerics.cells=40,converged,x,1,4e-4,0.5,4e-4,1,1,1,1,0.12,1.9,0,1,1,0,ok\n"
-	"b,continuum,cells,160,numerics.cells=160,converged,x,1,3e-3,4,3e-3,1,1,1,1,0.03,0.6,0,1,1,0,ok\n"
-	"b,analytic,cells,20,numerics.cells=20,converged,x,1,5e-5,0.05,5e-5,1,1,1,1,3,0.1,0,1,1,1,ok\n"
-	"c,dem,rve,8,grains.rve=8,converged,x,1,1,500,1,1,1,,4,1.0,,0.5,1,0,1,ok\n"
+	"a,analytic,reference,nan,numerics.cells=2560,self,x,1,1e-6,1e-6,1e-6,1,1,1,1,0,0,0,0,0,0,0,0,ok\n"
+	"a,continuum,cells,10,numerics.cells=10,exact,x,1,1e-4,0.1,1e-4,1,1,1,1,0.4,6.5,0,1,1,1,0,0,ok\n"
+	"a,continuum,cells,40,numerics.cells=40,exact,x,1,4e-4,0.4,4e-4,1,1,1,1,0.1,1.8,0,1,1,0,0,0,ok\n"
+	"a,continuum,cells,160,numerics.cells=160,exact,x,1,3e-3,3,3e-3,1,1,1,1,0.02,0.5,0,1,1,0,0,0,ok\n"
+	"a,analytic,cells,20,numerics.cells=20,exact,x,1,5e-5,0.05,5e-5,1,1,1,1,0,0.04,0,1,1,1,0,0,ok\n"
+	"a,continuum,cfl,1,numerics.cfl=1,exact,x,1,1e-5,0.01,1e-5,1,1,1,1,,,,0,0,0,0,0,refused: no\n"
+	"b,continuum,cells,10,numerics.cells=10,converged,x,1,1e-4,0.1,1e-4,1,1,1,1,0.5,8.0,0,1,1,1,0,0,ok\n"
+	"b,continuum,cells,40,numerics.cells=40,converged,x,1,4e-4,0.5,4e-4,1,1,1,1,0.12,1.9,0,1,1,0,0,0,ok\n"
+	"b,continuum,cells,160,numerics.cells=160,converged,x,1,3e-3,4,3e-3,1,1,1,1,0.03,0.6,0,1,1,0,0,0,ok\n"
+	"b,analytic,cells,20,numerics.cells=20,converged,x,1,5e-5,0.05,5e-5,1,1,1,1,3,0.1,0,1,1,1,0,0,ok\n"
+	"c,dem,rve,8,grains.rve=8,converged,x,1,1,500,1,1,1,,4,1.0,,0.5,1,0,1,0,0,ok\n"
 	/* the cheapest and closest of all, but on one of its tier's two scenes */
-	"b,continuum,cfl,0.5,numerics.cfl=0.5,converged,x,1,1e-6,1e-3,1e-6,1,1,1,1,0,0,0,1,1,1,ok\n";
+	"b,continuum,cfl,0.5,numerics.cfl=0.5,converged,x,1,1e-6,1e-3,1e-6,1,1,1,1,0,0,0,1,1,1,0,0,ok\n";
 
 static void
 load(struct acc_table *t)
@@ -126,7 +126,7 @@ test_parse_errors(void **state)
 
 	(void)state;
 	snprintf(bad, sizeof(bad), "%s%s", HDR,
-		 "a,continuum,cells,ten,numerics.cells=10,exact,x,1,1,1,1,1,1,1,1,1,1,1,0,0,0,ok\n");
+		 "a,continuum,cells,ten,numerics.cells=10,exact,x,1,1,1,1,1,1,1,1,1,1,1,0,0,0,0,0,ok\n");
 	assert_int_equal(acc_table_parse("t.csv", bad, strlen(bad), &t, err, sizeof(err)),
 			 FR_EPARSE);
 	assert_non_null(strstr(err, "t.csv:2: column value = 'ten'"));
@@ -253,6 +253,30 @@ test_scene_keys(void **state)
 	expect_bad("accuracy_for = front", "accuracy_for", "needs [numerics] tolerance");
 }
 
+/* [grains] seed: a whole number, 0 the tier's own */
+static void
+test_seed_key(void **state)
+{
+	char path[600], text[1200], err[FR_ERRLEN] = "", base[600];
+	struct scene s;
+
+	(void)state;
+	tc_src("etc/scenes/paper.ini", base, sizeof(base));
+	snprintf(text, sizeof(text), "[scene]\nbase = %s\n\n[grains]\nseed = 2.5\n", base);
+	assert_int_equal(tc_tmpfile(path, sizeof(path), "acc", text), 0);
+	assert_true(scene_load(&s, path, err, sizeof(err)) < 0);
+	unlink(path);
+	if (strstr(err, ":5: [grains] seed = 2.5") == NULL || strstr(err, "whole number") == NULL
+	    || strchr(err, '\n') != NULL)
+		fail_msg("%s", err);
+	snprintf(text, sizeof(text), "[scene]\nbase = %s\n\n[grains]\nseed = 7\n", base);
+	assert_int_equal(tc_tmpfile(path, sizeof(path), "acc", text), 0);
+	if (scene_load(&s, path, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	unlink(path);
+	assert_true(s.grains_seed == 7);
+}
+
 /* With the table compiled in: a reachable tolerance chooses a rung whose
  * estimate is below it, says so in auto_note and sets the scene's tier and
  * cells; an unreachable one is one line naming the best rung. */
@@ -305,6 +329,211 @@ test_scene_auto_builtin(void **state)
 	assert_string_equal(scene_fidelity_name(s.fidelity), ch.tier);
 }
 
+/* The observed order: a clean power law gives its exponent and R2 1; a
+ * ladder that is not one gives R2 well below 1; points without an error
+ * are left out. */
+static void
+test_order_fit(void **state)
+{
+	double h[5] = { 1.0 / 6, 1.0 / 9, 1.0 / 12, 1.0 / 16, 0 }, e[5], p, r2;
+
+	(void)state;
+	for (int i = 0; i < 4; i++)
+		e[i] = 3.0 * pow(h[i], 1.5);
+	e[4] = 7;       /* h = 0: not a point */
+	assert_int_equal(acc_order_fit(h, e, 5, &p, &r2), 4);
+	assert_true(fabs(p - 1.5) < 1e-12);
+	assert_true(fabs(r2 - 1.0) < 1e-12);
+	/* a zigzag about a slope of 1: the slope survives, the fit says so */
+	for (int i = 0; i < 4; i++)
+		e[i] = h[i] * (i % 2 ? 0.5 : 2.0);
+	assert_int_equal(acc_order_fit(h, e, 4, &p, &r2), 4);
+	assert_true(r2 < 0.9);
+	/* flat: order 0, explained exactly */
+	for (int i = 0; i < 4; i++)
+		e[i] = 2;
+	acc_order_fit(h, e, 4, &p, &r2);
+	assert_true(fabs(p) < 1e-12 && r2 == 1.0);
+	/* one point: no order */
+	assert_int_equal(acc_order_fit(h, e, 1, &p, &r2), 1);
+	assert_true(isnan(p) && isnan(r2));
+}
+
+static void
+test_quantile(void **state)
+{
+	const double v[5] = { 1, 2, 3, 4, 100 };
+
+	(void)state;
+	assert_true(acc_quantile(v, 5, 0.5) == 3);
+	assert_true(acc_quantile(v, 5, 0.25) == 2);
+	assert_true(acc_quantile(v, 5, 0.75) == 4);
+	assert_true(acc_quantile(v, 4, 0.5) == 2.5);
+	assert_true(acc_quantile(v, 1, 0.75) == 1);
+	assert_true(isnan(acc_quantile(v, 0, 0.5)));
+}
+
+/* The ladders: every cfd-dem and dem RVE size runs on the same eight
+ * seeds, none of them the reference's pack (the tier's own seed), so only
+ * the size changes from one size to the next; the reference of each scene
+ * comes first. */
+static void
+test_ladder_seeds(void **state)
+{
+	static struct acc_case c[ACC_MAX_CASES];
+	size_t n = acc_ladder(false, c, ACC_MAX_CASES), nq;
+	int per[2][3] = { { 0 } };
+
+	(void)state;
+	assert_true(n < ACC_MAX_CASES);         /* nothing cut off */
+	for (size_t i = 0; i < n; i++) {
+		const struct acc_case *r = &c[i];
+		int t = strcmp(r->tier, "dem") == 0 ? 0 : strcmp(r->tier, "cfd-dem") == 0 ? 1 : -1;
+		int v = r->value == 6 ? 0 : r->value == 9 ? 1 : r->value == 12 ? 2 : -1;
+
+		if (i == 0 || strcmp(r->scene, c[i - 1].scene) != 0)
+			assert_true(r->ref);
+		if (strcmp(r->scene, "acc-grains.ini") != 0 || r->ref)
+			continue;
+		assert_string_equal(r->knob, "rve");
+		assert_true(t >= 0 && v >= 0);
+		/* the k-th pack of a size is seed 101 + k at every size */
+		char want[64];
+
+		snprintf(want, sizeof(want), "grains.rve=%g;grains.seed=%d", r->value,
+			 101 + per[t][v]);
+		assert_string_equal(r->set, want);
+		per[t][v]++;
+	}
+	for (int t = 0; t < 2; t++)
+		for (int v = 0; v < 3; v++)
+			assert_int_equal(per[t][v], 8);
+	nq = acc_ladder(true, c, ACC_MAX_CASES);
+	for (size_t i = 0; i < nq; i++)
+		assert_null(strstr(c[i].set, "grains."));
+}
+
+/* A real rung measured: several runs in each process, the quartiles
+ * bracket the median, and the outputs are the run's (the time itself is
+ * not asserted). */
+static void
+test_measure_runs(void **state)
+{
+	struct acc_case c;
+	struct acc_meas m;
+	char dir[600];
+
+	(void)state;
+	tc_src("etc/scenes", dir, sizeof(dir));
+	memset(&c, 0, sizeof(c));
+	snprintf(c.scene, sizeof(c.scene), "acc-herzig.ini");
+	snprintf(c.tier, sizeof(c.tier), "continuum");
+	snprintf(c.set, sizeof(c.set), "numerics.cells=10;numerics.cfl=0.9");
+	assert_int_equal(acc_measure(dir, &c, 2, &m), 0);
+	if (!m.ok)
+		fail_msg("%s", m.why);
+	assert_int_equal(m.procs, 2);
+	assert_true(m.repeats >= 2 && m.repeats <= 2 * ACC_BATCH_MAX);
+	assert_true(m.cpu_q1 <= m.cpu_s && m.cpu_s <= m.cpu_q3 && m.cpu_q1 > 0);
+	assert_true(m.stages >= 1 && m.k[m.stages - 1] > 0);
+	/* a scene that does not load: refused with the reason, no time */
+	snprintf(c.scene, sizeof(c.scene), "no-such-scene.ini");
+	assert_int_equal(acc_measure(dir, &c, 2, &m), 0);
+	assert_false(m.ok);
+	assert_non_null(strstr(m.why, "no-such-scene.ini"));
+}
+
+/* The goals judged on given rows: auto's choice (leave one out) within
+ * 2 % and under a tenth of the reference passes goal 2, and one over a
+ * tenth misses it; an RVE ladder of two packs per size whose single packs
+ * zigzag but whose RMS falls passes goal 3. */
+static void
+row(struct acc_row *r, const char *scene, const char *tier, const char *knob, double v,
+    const char *set, int kind, double cpu, double ek, double ef, double ee)
+{
+	memset(r, 0, sizeof(*r));
+	snprintf(r->scene, sizeof(r->scene), "%s", scene);
+	snprintf(r->tier, sizeof(r->tier), "%s", tier);
+	snprintf(r->knob, sizeof(r->knob), "%s", knob);
+	snprintf(r->set, sizeof(r->set), "%s", set);
+	snprintf(r->ref, sizeof(r->ref), "ref");
+	snprintf(r->status, sizeof(r->status), "ok");
+	r->value = v;
+	r->ref_kind = kind;
+	r->ok = 1;
+	r->repeats = 9;
+	r->cpu_s = r->cpu_q1_s = r->cpu_q3_s = cpu;
+	r->ms_stage = 1e3 * cpu;
+	r->err[ACC_K] = ek;
+	r->err[ACC_FRONT] = ef;
+	r->err[ACC_EMBED] = ee;
+}
+
+static unsigned
+goals_of(struct acc_row *r, size_t n, bool grains, char **text)
+{
+	size_t len = 0;
+	FILE *f = open_memstream(text, &len);
+	unsigned g;
+
+	assert_non_null(f);
+	g = acc_goals(f, r, n, grains);
+	fclose(f);
+	return g;
+}
+
+static void
+test_goals_on_rows(void **state)
+{
+	struct acc_row r[20];
+	size_t n = 0;
+	char *text = NULL;
+	unsigned g;
+
+	(void)state;
+	for (int s = 0; s < 2; s++) {
+		const char *sc = s ? "b" : "a";
+
+		row(&r[n++], sc, "analytic", "reference", NAN, "c=2560", ACC_REF_SELF, 1e-3, 0, 0, 0);
+		row(&r[n++], sc, "continuum", "cells", 10, "c=10", ACC_REF_EXACT, 2e-5, 0.4, 6, 0);
+		row(&r[n++], sc, "continuum", "cells", 80, "c=80", ACC_REF_EXACT, 9e-5, 0.1, 0.9, 0);
+	}
+	/* goal 2 chooses c=80 (c=10 misses 2 % on the front): 0.09 of the cost */
+	g = goals_of(r, n, false, &text);
+	assert_true(g & 1u);
+	assert_true(g & 2u);
+	assert_false(g & 4u);   /* no grain rows: not run */
+	assert_non_null(strstr(text, "chose continuum c=80"));
+	free(text);
+	/* on b the reference is now only 8 times dearer: a miss */
+	r[3].cpu_s = r[3].cpu_q1_s = r[3].cpu_q3_s = 7.2e-4;
+	g = goals_of(r, n, false, &text);
+	assert_false(g & 2u);
+	assert_non_null(strstr(text, "goal 2: MISS"));
+	free(text);
+	/* an RVE ladder: 6, 9, 12 d50 on two packs each; the single packs
+	 * zigzag (4, 1 | 3, 2 | 1.5, 1), the RMS falls (2.92, 2.55, 1.27) */
+	n = 6;
+	row(&r[n++], "g", "cfd-dem", "reference", NAN, "rve=16", ACC_REF_SELF, 10, 0, NAN, 0);
+	row(&r[n++], "g", "cfd-dem", "rve", 6, "rve=6;s=1", ACC_REF_CONVERGED, 1, 4, NAN, 4);
+	row(&r[n++], "g", "cfd-dem", "rve", 6, "rve=6;s=2", ACC_REF_CONVERGED, 1, 1, NAN, 1);
+	row(&r[n++], "g", "cfd-dem", "rve", 9, "rve=9;s=1", ACC_REF_CONVERGED, 2, 3, NAN, 3);
+	row(&r[n++], "g", "cfd-dem", "rve", 9, "rve=9;s=2", ACC_REF_CONVERGED, 2, 2, NAN, 2);
+	row(&r[n++], "g", "cfd-dem", "rve", 12, "rve=12;s=1", ACC_REF_CONVERGED, 3, 1.5, NAN, 1.5);
+	row(&r[n++], "g", "cfd-dem", "rve", 12, "rve=12;s=2", ACC_REF_CONVERGED, 3, 1, NAN, 1);
+	g = goals_of(r, n, true, &text);
+	assert_true(g & 4u);
+	assert_non_null(strstr(text, "6: 2.92 % (1..4, 2 packs)"));
+	assert_non_null(strstr(text, "observed order"));
+	free(text);
+	/* the size-12 packs far off: the RMS rises, not monotone */
+	r[n - 1].err[ACC_K] = 5;
+	g = goals_of(r, n, true, &text);
+	assert_false(g & 4u);
+	assert_non_null(strstr(text, "not monotone"));
+	free(text);
+}
+
 int
 main(void)
 {
@@ -315,7 +544,13 @@ main(void)
 		cmocka_unit_test(test_quantities),
 		cmocka_unit_test(test_rows_and_pareto),
 		cmocka_unit_test(test_scene_keys),
+		cmocka_unit_test(test_seed_key),
 		cmocka_unit_test(test_scene_auto_builtin),
+		cmocka_unit_test(test_order_fit),
+		cmocka_unit_test(test_quantile),
+		cmocka_unit_test(test_ladder_seeds),
+		cmocka_unit_test(test_measure_runs),
+		cmocka_unit_test(test_goals_on_rows),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
