@@ -98,11 +98,11 @@ static const struct accscene scenes[] = {
 	  cont_lads, NL(cont_lads) },
 	{ "acc-grains.ini", ACC_REF_CONVERGED, "cfd-dem", "grains.rve=16", NULL, false,
 	  grain_lads, NL(grain_lads) },
-	{ "acc-grid.ini", ACC_REF_CONVERGED, "cfd-dem", "grains.rve=12;grains.grid=2.3", NULL,
+	{ "acc-grid.ini", ACC_REF_PARTIAL, "cfd-dem", "grains.rve=12;grains.grid=2.3", NULL,
 	  false, grid_lads, NL(grid_lads) },
-	{ "acc-step.ini", ACC_REF_CONVERGED, "dem", "grains.rve=8;grains.step=0.05", NULL,
+	{ "acc-step.ini", ACC_REF_PARTIAL, "dem", "grains.rve=8;grains.step=0.05", NULL,
 	  false, step_lads, NL(step_lads) },
-	{ "acc-parcels.ini", ACC_REF_CONVERGED, "cfd-dem", "grains.rve=8;fines.parcels=16000",
+	{ "acc-parcels.ini", ACC_REF_PARTIAL, "cfd-dem", "grains.rve=8;fines.parcels=16000",
 	  NULL, false, parcel_lads, NL(parcel_lads) },
 };
 

@@ -18,7 +18,9 @@
  *              2560-cell midpoint sums are converged to 6 digits);
  *   converged  otherwise the finest run of the most resolved tier on that
  *              scene (the continuum at 2560 cells through the stage transients;
- *              the cfd-dem tier on its largest RVE for the grain scene).
+ *              the cfd-dem tier on its largest RVE for the grain scene);
+ *   partial    one knob's ladder on a grain scene whose reference holds the
+ *              other knobs where the tier is not converged (enum acc_ref).
  * Quantities, each the worst over the schedule's stages, in percent:
  *   conductivity  |kw - kw_ref| / kw_ref
  *   front         |x90 - x90_ref| / L  (the front in percent of the cell:
@@ -50,7 +52,12 @@ void acc_q_list(unsigned mask, char *buf, size_t n);
 
 /* ---- the ladders ---- */
 
-enum acc_ref { ACC_REF_EXACT = 0, ACC_REF_CONVERGED, ACC_REF_SELF };
+/* PARTIAL: the scene's reference differs from its rungs in the ladder's
+ * knob only, the tier's other knobs held where it is not converged (the
+ * grid on an RVE of 12, the parcels on an RVE of 8): the error is that
+ * knob's share, not the rung's whole error, so auto does not take it as
+ * an estimate (acc_choose). */
+enum acc_ref { ACC_REF_EXACT = 0, ACC_REF_CONVERGED, ACC_REF_SELF, ACC_REF_PARTIAL };
 
 struct acc_case {
 	char scene[48];         /* file name in the scenes directory */
@@ -171,10 +178,13 @@ struct acc_choice {
 };
 
 /* The cheapest (tier, settings) whose every row's error is below tol_pct
- * for each quantity of mask.  Reference rows (their error is 0 by
- * definition) and refused rows are not evidence; a rung without a
+ * for each quantity of mask.  Rows whose settings differ only in
+ * grains.seed (the packs of one RVE size) are one candidate, its estimate
+ * the worst of its packs and its cost the dearest.  Reference rows (their
+ * error is 0 by definition), refused rows and partial rows (one knob's
+ * share of the error, ACC_REF_PARTIAL) are not evidence; a rung without a
  * quantity asked for cannot meet it, nor can a rung that did not run on
- * every scene its tier ran on (it answers for one ladder's knob only).  skip_scene (or NULL): leave that
+ * every scene its tier has evidence on.  skip_scene (or NULL): leave that
  * scene's rows out (the bench's leave-one-out check).  0; FR_ERANGE when
  * no rung meets it, with "no rung ... the best: TIER SETTINGS at X %" in
  * err (FR_ENOTFOUND and "the table ... is empty" when it holds no rung). */

@@ -39,9 +39,12 @@ acc_print(FILE *out, const struct acc_row *rows, size_t n)
 		const struct acc_row *r = &rows[i];
 
 		if (strcmp(r->scene, last) != 0) {
-			fprintf(out, "\n%s: errors against the %s answer, %s\n", r->scene,
-				r->ref_kind == ACC_REF_SELF ? "reference" : r->ref_kind
-				== ACC_REF_EXACT ? "exact" : "converged reference", r->ref);
+			fprintf(out, "\n%s: errors against the %s, %s\n", r->scene,
+				r->ref_kind == ACC_REF_SELF ? "reference answer"
+				: r->ref_kind == ACC_REF_EXACT ? "exact answer"
+				: r->ref_kind == ACC_REF_PARTIAL ? "reference that differs in "
+				"the ladder's knob only (that knob's share of the error)"
+				: "converged reference answer", r->ref);
 			fprintf(out, "  %-9s %-9s %-28s %5s %10s %10s %9s %11s %11s %11s\n",
 				"tier", "knob", "settings", "runs", "CPU ms", "q3/q1", "peak MB",
 				"err kw %", "err front %", "err embed %");

@@ -87,7 +87,7 @@ static const char *const cols[NCOL] = {
 };
 /* status is the last column, after these (it may be long; no commas) */
 
-static const char *const refkind[] = { "exact", "converged", "self" };
+static const char *const refkind[] = { "exact", "converged", "self", "partial" };
 
 int
 acc_csv_write(FILE *f, const struct acc_row *rows, size_t n)
@@ -171,7 +171,7 @@ parse_row(const char *name, int line, char f[NCOL + 1][200], struct acc_row *r,
 	cpy(r->status, sizeof(r->status), f[NCOL]);
 	r->ok = strcmp(f[NCOL], "ok") == 0;
 	r->ref_kind = -1;
-	for (int k = 0; k < 3; k++)
+	for (int k = 0; k < 4; k++)
 		if (strcmp(f[5], refkind[k]) == 0)
 			r->ref_kind = k;
 	if (r->ref_kind < 0) {
@@ -202,7 +202,7 @@ parse_row(const char *name, int line, char f[NCOL + 1][200], struct acc_row *r,
 bad:
 	if (err != NULL && errlen > 0)
 		snprintf(err, errlen, "%s:%d: column %s = '%s': expected %s", name, line,
-			 cols[c], f[c], c == 5 ? "exact, converged or self"
+			 cols[c], f[c], c == 5 ? "exact, converged, partial or self"
 			 : c >= 18 && c <= 20 ? "0 or 1" : "a number");
 	return FR_EPARSE;
 }
@@ -314,6 +314,7 @@ acc_table_builtin(void)
 
 struct cand {
 	const struct acc_row *first;
+	char set[128];          /* first's settings without grains.seed */
 	double est[ACC_NQ], ms;
 	int scenes;
 	bool bad[ACC_NQ];       /* a row without the quantity, or refused */
@@ -331,6 +332,32 @@ worst(const struct cand *c, unsigned mask)
 	return w;
 }
 
+/* A row's settings without its grains.seed (the pack's realisation, not a
+ * resolution), into out. */
+static void
+unseeded(const char *set, char *out, size_t n)
+{
+	char buf[128], *tok, *save = NULL, *p;
+	size_t len = 0;
+
+	snprintf(buf, sizeof(buf), "%s", set);
+	out[0] = '\0';
+	for (p = buf; (tok = strtok_r(p, ";", &save)) != NULL; p = NULL) {
+		if (strncmp(tok, "grains.seed=", 12) == 0)
+			continue;
+		snprintf(out + len, n - len, "%s%s", len ? ";" : "", tok);
+		len = strlen(out);
+	}
+}
+
+/* Whether a row is evidence of a rung's whole error. */
+static bool
+evidence(const struct acc_row *r, const char *skip_scene)
+{
+	return r->ref_kind != ACC_REF_SELF && r->ref_kind != ACC_REF_PARTIAL
+	       && (skip_scene == NULL || strcmp(r->scene, skip_scene) != 0);
+}
+
 int
 acc_choose(const struct acc_table *t, double tol_pct, unsigned mask, const char *skip_scene,
 	   struct acc_choice *ch, char *err, size_t errlen)
@@ -344,19 +371,37 @@ acc_choose(const struct acc_table *t, double tol_pct, unsigned mask, const char 
 	memset(ch, 0, sizeof(*ch));
 	for (size_t i = 0; i < t->n; i++) {
 		const struct acc_row *r = &t->row[i];
+		char set[128];
 		size_t k;
 
-		if (r->ref_kind == ACC_REF_SELF)
+		if (!evidence(r, skip_scene))
 			continue;
-		if (skip_scene != NULL && strcmp(r->scene, skip_scene) == 0)
-			continue;
+		unseeded(r->set, set, sizeof(set));
 		for (k = 0; k < nc; k++)
-			if (strcmp(c[k].first->tier, r->tier) == 0
-			    && strcmp(c[k].first->set, r->set) == 0)
+			if (strcmp(c[k].first->tier, r->tier) == 0 && strcmp(c[k].set, set) == 0)
 				break;
-		if (k == nc)
-			c[nc++].first = r;
-		c[k].scenes++;
+		if (k == nc) {
+			c[nc].first = r;
+			snprintf(c[nc++].set, sizeof(c[0].set), "%s", set);
+		}
+		/* the scenes it ran on (its packs of one scene count once) */
+		{
+			size_t j;
+
+			for (j = 0; j < i; j++) {
+				const struct acc_row *o = &t->row[j];
+				char os[128];
+
+				if (!evidence(o, skip_scene) || strcmp(o->tier, r->tier) != 0
+				    || strcmp(o->scene, r->scene) != 0)
+					continue;
+				unseeded(o->set, os, sizeof(os));
+				if (strcmp(os, set) == 0)
+					break;
+			}
+			if (j == i)
+				c[k].scenes++;
+		}
 		c[k].ms = fmax(c[k].ms, r->ms_stage);
 		for (int q = 0; q < ACC_NQ; q++) {
 			if (!r->ok || !isfinite(r->err[q]))
@@ -377,8 +422,7 @@ acc_choose(const struct acc_table *t, double tol_pct, unsigned mask, const char 
 			const struct acc_row *r = &t->row[i];
 			int j;
 
-			if (r->ref_kind == ACC_REF_SELF || strcmp(r->tier, c[k].first->tier) != 0
-			    || (skip_scene != NULL && strcmp(r->scene, skip_scene) == 0))
+			if (!evidence(r, skip_scene) || strcmp(r->tier, c[k].first->tier) != 0)
 				continue;
 			for (j = 0; j < ns && strcmp(seen[j], r->scene) != 0; j++)
 				;
@@ -410,13 +454,13 @@ acc_choose(const struct acc_table *t, double tol_pct, unsigned mask, const char 
 		else if (err != NULL && errlen > 0)
 			snprintf(err, errlen, "no rung of the accuracy table %s has an error "
 				 "estimate below %.4g %% for %s; the best: %s %s at %.3g %%",
-				 t->source, tol_pct, what, c[near].first->tier, c[near].first->set,
+				 t->source, tol_pct, what, c[near].first->tier, c[near].set,
 				 worst(&c[near], mask));
 		free(c);
 		return rc;
 	}
 	snprintf(ch->tier, sizeof(ch->tier), "%s", c[best].first->tier);
-	snprintf(ch->set, sizeof(ch->set), "%s", c[best].first->set);
+	snprintf(ch->set, sizeof(ch->set), "%s", c[best].set);
 	for (int q = 0; q < ACC_NQ; q++)
 		ch->est[q] = c[best].bad[q] ? NAN : c[best].est[q];
 	ch->ms_stage = c[best].ms;

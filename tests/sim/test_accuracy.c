@@ -329,6 +329,55 @@ test_scene_auto_builtin(void **state)
 	assert_string_equal(scene_fidelity_name(s.fidelity), ch.tier);
 }
 
+/* Auto over the grain tiers: the packs of one RVE size (rows that differ
+ * in grains.seed only) are one candidate, judged by its worst pack; a
+ * partial row (one knob's share of the error) is never a candidate,
+ * however cheap and close. */
+static const char grain_table[] = HDR
+	"g,cfd-dem,reference,nan,grains.rve=16,self,x,1,9,9e3,9,1,1,,1,0,,0,0,0,0,9,9,ok\n"
+	"g,cfd-dem,rve,6,grains.rve=6;grains.seed=101,converged,x,1,1,1e3,1,1,1,,1,5,,4,0,0,0,1,1,ok\n"
+	"g,cfd-dem,rve,6,grains.rve=6;grains.seed=102,converged,x,1,1.2,1.2e3,1,1,1,,1,1,,1,0,0,0,1,1,ok\n"
+	"g,cfd-dem,rve,12,grains.rve=12;grains.seed=101,converged,x,1,3,3e3,1,1,1,,1,1.5,,1,0,0,0,3,3,ok\n"
+	"g,cfd-dem,rve,12,grains.rve=12;grains.seed=102,converged,x,1,3.2,3.2e3,1,1,1,,1,0.5,,0.2,0,0,0,3,3,ok\n"
+	"g,dem,rve,6,grains.rve=6;grains.seed=101,converged,x,1,0.3,300,1,1,1,,1,3,,6,0,0,0,1,1,ok\n"
+	"g,dem,rve,6,grains.rve=6;grains.seed=102,converged,x,1,0.3,300,1,1,1,,1,2,,1,0,0,0,1,1,ok\n"
+	"p,cfd-dem,reference,nan,grains.rve=8;fines.parcels=16000,self,x,1,5,5e3,1,1,1,1,1,0,0,0,0,0,0,1,1,ok\n"
+	"p,cfd-dem,parcels,250,grains.rve=8;fines.parcels=250,partial,x,1,0.5,500,1,1,1,1,1,0.001,0.001,0,0,0,0,1,1,ok\n"
+	"s,dem,step,0.2,grains.rve=8;grains.step=0.2,partial,x,1,0.1,100,1,1,1,,1,0.1,,0.1,0,0,0,1,1,ok\n";
+
+static void
+test_choice_over_grains(void **state)
+{
+	struct acc_table t;
+	struct acc_choice ch;
+	char err[FR_ERRLEN] = "";
+	unsigned ke = (1u << ACC_K) | (1u << ACC_EMBED);
+
+	(void)state;
+	if (acc_table_parse("grains.csv", grain_table, strlen(grain_table), &t, err,
+			    sizeof(err)) != 0)
+		fail_msg("%s", err);
+	assert_int_equal(t.row[8].ref_kind, ACC_REF_PARTIAL);
+	/* 2 %: the RVE of 6 misses on its first pack (5 %), dem's on its
+	 * embedment (6 %); the RVE of 12 meets it on both packs */
+	assert_int_equal(acc_choose(&t, 2.0, ke, NULL, &ch, err, sizeof(err)), 0);
+	assert_string_equal(ch.tier, "cfd-dem");
+	assert_string_equal(ch.set, "grains.rve=12");
+	assert_true(fabs(ch.est[ACC_K] - 1.5) < 1e-12 && fabs(ch.est[ACC_EMBED] - 1.0) < 1e-12);
+	assert_true(fabs(ch.ms_stage - 3.2e3) < 1e-9);      /* the dearer pack */
+	assert_int_equal(ch.scenes, 1);
+	/* 10 %: the dem RVE of 6, the cheapest evidence */
+	assert_int_equal(acc_choose(&t, 10.0, ke, NULL, &ch, err, sizeof(err)), 0);
+	assert_string_equal(ch.tier, "dem");
+	assert_string_equal(ch.set, "grains.rve=6");
+	/* a front is measured only on the partial parcel rows: no candidate */
+	assert_int_equal(acc_choose(&t, 50.0, ACC_ALL, NULL, &ch, err, sizeof(err)), FR_ERANGE);
+	/* 0.1 %: nothing; the best named is a whole rung, not the partial one */
+	assert_int_equal(acc_choose(&t, 0.1, ke, NULL, &ch, err, sizeof(err)), FR_ERANGE);
+	assert_non_null(strstr(err, "the best: cfd-dem grains.rve=12 at 1.5 %"));
+	acc_table_free(&t);
+}
+
 /* The observed order: a clean power law gives its exponent and R2 1; a
  * ladder that is not one gives R2 well below 1; points without an error
  * are left out. */
@@ -546,6 +595,7 @@ main(void)
 		cmocka_unit_test(test_scene_keys),
 		cmocka_unit_test(test_seed_key),
 		cmocka_unit_test(test_scene_auto_builtin),
+		cmocka_unit_test(test_choice_over_grains),
 		cmocka_unit_test(test_order_fit),
 		cmocka_unit_test(test_quantile),
 		cmocka_unit_test(test_ladder_seeds),
