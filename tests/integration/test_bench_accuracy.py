@@ -164,7 +164,8 @@ if os.environ.get("FRACRIG_MPI") == "1" and MPIRUN is not None and rows:
     check(mp.returncode == 0, "mpirun -np 2 bench accuracy exits 0 (%s)" % mp.stderr[-300:])
     check("on rank 1 of 2" in mp.stderr, "rank 1 ran rungs")
     timing = {"repeats", "cpu_s", "cpu_ms_per_stage", "wall_s", "peak_rss_kb",
-              "pareto_conductivity", "pareto_front", "pareto_embedment"}
+              "cpu_q1_s", "cpu_q3_s", "pareto_conductivity", "pareto_front",
+              "pareto_embedment"}
     if os.path.exists(mout):
         with open(mout, newline="") as f:
             mrows = list(csv.DictReader(f))
