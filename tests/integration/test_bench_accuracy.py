@@ -56,6 +56,9 @@ for x in rows:
                                                  x["status"]))
     check(float(x["cpu_s"]) > 0 and int(x["peak_rss_kb"]) > 0,
           "%s %s: a time and a peak memory" % (x["scene"], x["settings"]))
+    # the median of one run's time lies between its quartiles
+    check(float(x["cpu_q1_s"]) <= float(x["cpu_s"]) <= float(x["cpu_q3_s"]),
+          "%s %s: q1 <= median <= q3" % (x["scene"], x["settings"]))
 
 # each scene has one reference row (error 0, named in every other row)
 scenes = sorted({x["scene"] for x in rows})
