@@ -75,7 +75,10 @@
  *               fraction of the Rayleigh step, 0.01..0.5; 0, the default: the
  *               tier's own, 0.25 for dem and 0.1 for cfd-dem), grid [-] (the
  *               cfd-dem fluid cell's side in median diameters, at least
- *               two Sauter diameters whatever is asked; 1..50, default 2.5)
+ *               two Sauter diameters whatever is asked; 1..50, default 2.5),
+ *               seed [-] (the random pack's seed, both grain tiers: another
+ *               seed, another realisation of the same pack; a whole number
+ *               0..2^31-1, 0 the default: the tier's own)
  *   [fines]     (also, the cfd-dem tier) parcels [-] (Lagrangian parcels for
  *               the schedule's largest stage injection, 10..1e7, default
  *               4000: the mass per parcel)
