@@ -2,6 +2,7 @@
  * in a child process, and the errors and Pareto marks of the rows
  * (accuracy.h). */
 #define _DEFAULT_SOURCE         /* wait4: the child's own peak memory */
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -14,6 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 #include "accuracy.h"
+#include "dem_cache.h"
 #include "plan.h"
 #include "tier.h"
 #include "err.h"
@@ -169,9 +171,28 @@ cpu_now(void)
  * time of each of its runs. */
 struct batch {
 	struct acc_meas m;
-	int nt;
+	int nt, cold;           /* runs timed; runs that made a pack, not timed */
 	double cpu[ACC_BATCH_MAX], wall[ACC_BATCH_MAX];
 };
+
+/* The files in the pack cache's directory (-1: no cache, or unreadable). */
+static long
+cache_files(void)
+{
+	char dir[1024];
+	DIR *d;
+	struct dirent *e;
+	long n = 0;
+
+	if (dem_cache_dir(NULL, dir, sizeof(dir)) < 0 || dir[0] == '\0')
+		return -1;
+	if ((d = opendir(dir)) == NULL)
+		return errno == ENOENT ? 0 : -1;        /* made on the first store */
+	while ((e = readdir(d)) != NULL)
+		n += e->d_name[0] != '.';
+	closedir(d);
+	return n;
+}
 
 static bool
 same_outputs(const struct acc_meas *a, const struct acc_meas *b)
@@ -210,15 +231,9 @@ run_batch(const char *dir, const struct acc_case *c, bool warm, struct batch *b)
 		return;
 	}
 	plan_make(&p, &s);
-	/* a grain rung's first run makes its pack and closes it (the pack
-	 * cache, dem_cache.h), once per pack and machine: it is not timed, so
-	 * the time is a run's as a rerun, a sweep or the rig sees it */
-	if (warm && plan_run(&s, &p, t, r, NULL, err, sizeof(err)) < 0) {
-		snprintf(m->why, sizeof(m->why), "%s", err);
-		return;
-	}
 	while (b->nt < ACC_BATCH_MAX) {
 		struct acc_meas o;
+		long files = warm ? cache_files() : -1;
 		double c0 = cpu_now(), w0 = fr_mono_s();
 
 		if (plan_run(&s, &p, t, r, NULL, err, sizeof(err)) < 0) {
@@ -228,6 +243,17 @@ run_batch(const char *dir, const struct acc_case *c, bool warm, struct batch *b)
 		}
 		b->cpu[b->nt] = cpu_now() - c0;
 		b->wall[b->nt] = fr_mono_s() - w0;
+		/* a grain rung's first run may make its pack and close it, once
+		 * per pack and machine (the pack cache, dem_cache.h): a run that
+		 * stored a pack is not timed, and runs again, so the time is a
+		 * run's as a rerun, a sweep or the rig sees it */
+		if (warm) {
+			warm = false;
+			if (files >= 0 && cache_files() > files) {
+				b->cold++;
+				continue;
+			}
+		}
 		spent += b->cpu[b->nt];
 		memset(&o, 0, sizeof(o));
 		o.stages = s.sched.n;

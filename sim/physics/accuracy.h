@@ -108,8 +108,9 @@ struct acc_meas {
  * median and quartiles are over every run of every child.  A rung whose
  * first run passes ACC_SLOW_S runs once.  Every run of a rung must give the
  * same outputs to the bit, else it is refused as not repeatable.  A grain
- * tier's rung runs once untimed before (it makes and caches its pack: a
- * one-off per pack and machine, not the run's cost).  Returns
+ * tier's first run that stored a pack in the pack cache (it made and
+ * closed its pack: a one-off per pack and machine, not the run's cost) is
+ * not timed, and the rung runs again.  Returns
  * 0 with m->ok = 0 and m->why when the scene or the run is refused;
  * negative only when no child could be made. */
 int acc_measure(const char *dir, const struct acc_case *c, int procs,
