@@ -23,7 +23,8 @@ COLS = ["scene", "tier", "knob", "value", "settings", "reference_kind", "referen
         "repeats", "cpu_s", "cpu_ms_per_stage", "wall_s", "peak_rss_kb",
         "conductivity_um2cm", "front_frac", "embedment_um",
         "err_conductivity_pct", "err_front_pct", "err_embedment_pct",
-        "pareto_conductivity", "pareto_front", "pareto_embedment", "status"]
+        "pareto_conductivity", "pareto_front", "pareto_embedment", "cpu_q1_s", "cpu_q3_s",
+        "status"]
 Q = ["conductivity", "front", "embedment"]
 
 
@@ -55,6 +56,9 @@ for x in rows:
                                                  x["status"]))
     check(float(x["cpu_s"]) > 0 and int(x["peak_rss_kb"]) > 0,
           "%s %s: a time and a peak memory" % (x["scene"], x["settings"]))
+    # the median of one run's time lies between its quartiles
+    check(float(x["cpu_q1_s"]) <= float(x["cpu_s"]) <= float(x["cpu_q3_s"]),
+          "%s %s: q1 <= median <= q3" % (x["scene"], x["settings"]))
 
 # each scene has one reference row (error 0, named in every other row)
 scenes = sorted({x["scene"] for x in rows})
@@ -163,7 +167,8 @@ if os.environ.get("FRACRIG_MPI") == "1" and MPIRUN is not None and rows:
     check(mp.returncode == 0, "mpirun -np 2 bench accuracy exits 0 (%s)" % mp.stderr[-300:])
     check("on rank 1 of 2" in mp.stderr, "rank 1 ran rungs")
     timing = {"repeats", "cpu_s", "cpu_ms_per_stage", "wall_s", "peak_rss_kb",
-              "pareto_conductivity", "pareto_front", "pareto_embedment"}
+              "cpu_q1_s", "cpu_q3_s", "pareto_conductivity", "pareto_front",
+              "pareto_embedment"}
     if os.path.exists(mout):
         with open(mout, newline="") as f:
             mrows = list(csv.DictReader(f))
