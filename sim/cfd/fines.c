@@ -9,8 +9,8 @@
 #include "err.h"
 
 #define PI 3.14159265358979323846
-#define MAX_CONTACTS 4         /* per sub-step, then the parcel waits */
-#define MAX_BLOCKED  8         /* blocked sub-steps in a row: carried through */
+#define SLIDE_SPEEDUP 1.5      /* potential flow's surface speed round a sphere */
+#define MAX_CONTACTS 6         /* per sub-step, then it stops at the last one */
 #define THROAT_SAMPLES 1024   /* points the pack's mean throat is taken over */
 #define KBOLTZ 1.380649e-23    /* J/K */
 #define A_ETA  1e-20           /* J: the Hamaker constant of the collision
@@ -30,11 +30,11 @@ struct fines {
 	size_t *bstart, *blist;
 	/* the flow */
 	double *U, *alpha;
+	double *winl;      /* inlet cells (j + ny k): cumulative share of the inflow */
 	/* the parcels */
 	size_t  cap;
 	struct fines_parcel *pc;
 	long   *last;      /* the grain of the last contact, -1 none */
-	int    *blk;       /* sub-steps in a row that ended blocked */
 	double *path;      /* LAMBDA: path length left before capture, m */
 	double *xc;        /* 3 per slot: where its last collision draw was */
 	double *xt;        /* 3 per slot: where it last went through a throat */
@@ -53,6 +53,12 @@ struct fines {
 	double  dt2;       /* m2, the pack's 90 % point of the local throat^2 */
 };
 
+static long first_hit_set(const struct fines *f, const double x[3], const double s[3], const long *gs, int k, double *th);
+static int in_grain(const struct fines *f, const double x[3]);
+static int in_set(const long *gs, int k, long g);
+static size_t cell_of(const struct fines *f, const double x[3]);
+static void fluid_at(const struct fines *f, size_t c, double u[3]);
+static void rel(const struct fines *f, size_t g, const double x[3], double d[3]);
 __attribute__((format(printf, 4, 5)))
 static int
 fail(char *err, size_t errlen, int code, const char *fmt, ...)
@@ -116,7 +122,7 @@ fines_free(struct fines *f)
 	if (!f)
 		return;
 	free_pack(f);
-	free(f->U); free(f->alpha); free(f->pc); free(f->last); free(f->blk); free(f->path);
+	free(f->U); free(f->alpha); free(f->winl); free(f->pc); free(f->last); free(f->path);
 	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
 	free(f);
@@ -519,9 +525,9 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->cap = f->p.capacity;
 	f->U = calloc(3 * nc, sizeof *f->U);
 	f->alpha = malloc(nc * sizeof *f->alpha);
+	f->winl = calloc(nc / (size_t)p->n[0], sizeof *f->winl);
 	f->pc = calloc(f->cap, sizeof *f->pc);
 	f->last = malloc(f->cap * sizeof *f->last);
-	f->blk = calloc(f->cap, sizeof *f->blk);
 	f->path = calloc(f->cap, sizeof *f->path);
 	f->xc = calloc(3 * f->cap, sizeof *f->xc);
 	f->xt = calloc(3 * f->cap, sizeof *f->xt);
@@ -531,7 +537,7 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->freel = malloc(f->cap * sizeof *f->freel);
 	f->nret = calloc(nc, sizeof *f->nret);
 	f->dep = calloc(nc, sizeof *f->dep);
-	if (!f->U || !f->alpha || !f->pc || !f->last || !f->blk || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
+	if (!f->U || !f->alpha || !f->winl || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
 	    !f->nret || !f->dep) {
 		fines_free(f);
 		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
@@ -540,6 +546,8 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	}
 	for (size_t c = 0; c < nc; c++)
 		f->alpha[c] = 1.0;
+	for (size_t j = 0; j < nc / (size_t)p->n[0]; j++)
+		f->winl[j] = (double)(j + 1) / (double)(nc / (size_t)p->n[0]);
 	for (size_t i = 0; i < f->cap; i++) {
 		f->freel[i] = f->cap - 1 - i;   /* pops slot 0 first */
 		f->last[i] = -1;
@@ -584,7 +592,6 @@ release_slot(struct fines *f, size_t id)
 {
 	memset(&f->pc[id], 0, sizeof f->pc[id]);
 	f->last[id] = -1;
-	f->blk[id] = 0;
 	f->freel[f->nfree++] = id;
 }
 
@@ -604,6 +611,17 @@ fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err,
 	}
 	memcpy(f->U, U, 3 * f->nc * sizeof *U);
 	memcpy(f->alpha, alpha, f->nc * sizeof *alpha);
+	{
+		/* the inflow through each inlet cell's face (equal faces) */
+		size_t nx = (size_t)f->p.n[0], nyz = f->nc / nx;
+		double sum = 0.0;
+		for (size_t j = 0; j < nyz; j++) {
+			sum += fmax(U[3 * (nx * j)], 0.0);
+			f->winl[j] = sum;
+		}
+		for (size_t j = 0; j < nyz; j++)
+			f->winl[j] = sum > 0 ? f->winl[j] / sum : (double)(j + 1) / (double)nyz;
+	}
 	if (!(f->p.u_detach > 0))
 		return 0;
 	for (size_t id = 0; id < f->cap; id++) {
@@ -631,11 +649,12 @@ fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err,
 	return n;
 }
 
-/* The grain whose contact sphere the segment x + t s, t in [0, 1], meets
- * first (-1: none); *th the t of the hit.  A start inside a contact sphere
- * while moving inward is a hit at t = 0.  `skip`: a grain just left. */
+/* first_hit skipping the k grains of the contact set gs: the parcel is
+ * on them and moves on none of their inward sides (cone_proj), so a
+ * numerically grazing re-hit is not a new contact. */
 static long
-first_hit(const struct fines *f, const double x[3], const double s[3], long skip, double *th)
+first_hit_set(const struct fines *f, const double x[3], const double s[3], const long *gs,
+	      int k, double *th)
 {
 	double ss = dot(s, s), best = 2.0;
 	long hit = -1;
@@ -644,7 +663,7 @@ first_hit(const struct fines *f, const double x[3], const double s[3], long skip
 		return -1;
 	FOR_GRAINS(f, x, 1, g) {
 		double d[3], R = f->gr[g] + 0.5 * f->p.d_f;
-		if ((long)g == skip)
+		if (in_set(gs, k, (long)g) >= 0)
 			continue;
 		rel(f, g, x, d);
 		double bq = dot(s, d), cq = dot(d, d) - R * R, t;
@@ -846,54 +865,151 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 	return FINES_NONE;
 }
 
-static void
-random_tangent(struct fines *f, const double n[3], double t[3])
+/* The grain of the contact set (k of them) that is g, or -1. */
+static int
+in_set(const long *gs, int k, long g)
 {
-	for (int k = 0; k < 16; k++) {
-		double r[3] = { 2 * urand(f) - 1, 2 * urand(f) - 1, 2 * urand(f) - 1 };
-		double rn = dot(r, n);
+	for (int i = 0; i < k; i++)
+		if (gs[i] == g)
+			return i;
+	return -1;
+}
+
+/* d admissible against the k contact normals: no inward part. */
+static int
+admissible(const double d[3], const double (*nrm)[3], int k)
+{
+	double dl = sqrt(dot(d, d));
+	for (int i = 0; i < k; i++)
+		if (dot(d, nrm[i]) < -1e-12 * dl)
+			return 0;
+	return 1;
+}
+
+/* The fluid's motion at a contact (fines.h, "Contact with the pack"): the
+ * projection of r onto the cone of directions that enter none of the k
+ * (<= 3) grains touched, {d : d . n_i >= 0}.  For a convex cone that is
+ * the longest admissible one of r itself, its projections onto each
+ * contact plane and onto each crease (the line n_i x n_j): every
+ * candidate is an orthogonal projection, |r - p|^2 = |r|^2 - |p|^2.  All
+ * zero: walled in. */
+static void
+cone_proj(double r[3], const double (*nrm)[3], int k)
+{
+	double best[3] = { 0, 0, 0 }, bl = -1.0, c[3];
+
+	if (admissible(r, nrm, k))
+		return;
+	for (int i = 0; i < k; i++) {
+		double rn = dot(r, nrm[i]);
 		for (int a = 0; a < 3; a++)
-			t[a] = r[a] - rn * n[a];
-		double tt = sqrt(dot(t, t));
-		if (tt > 1e-3) {
-			for (int a = 0; a < 3; a++)
-				t[a] /= tt;
-			return;
+			c[a] = r[a] - rn * nrm[i][a];
+		double cl = dot(c, c);
+		if (cl > bl && admissible(c, nrm, k)) {
+			bl = cl;
+			memcpy(best, c, sizeof c);
 		}
 	}
-	/* any vector perpendicular to n */
-	double e[3] = { fabs(n[0]) < 0.9 ? 1.0 : 0.0, fabs(n[0]) < 0.9 ? 0.0 : 1.0, 0.0 };
-	double en = dot(e, n), tt;
+	for (int i = 0; i < k; i++)
+		for (int j = i + 1; j < k; j++) {
+			double t[3], tt;
+			cross(nrm[i], nrm[j], t);
+			tt = dot(t, t);
+			if (!(tt > 1e-18))
+				continue;
+			double rt = dot(r, t) / tt;
+			for (int a = 0; a < 3; a++)
+				c[a] = rt * t[a];
+			double cl = dot(c, c);
+			if (cl > bl && admissible(c, nrm, k)) {
+				bl = cl;
+				memcpy(best, c, sizeof c);
+			}
+		}
+	memcpy(r, best, sizeof best);
+}
+
+/* A parcel walled in at x by the k grains of gs (normals nrm) leaves its
+ * pore the way the fluid does, through the most open way out
+ * (fines.h): of ESCAPE_DIRS directions (a random rotation of the 26 of a
+ * cube's faces, edges and corners) that enter none of the grains
+ * touched, the one with the largest clear run D (up to a grain radius)
+ * times (1 + e . u / |u|) (none straight back against the flow).  e
+ * gets it; returns D (0: no way out). */
+static double
+escape_dir(struct fines *f, const double x[3], const long *gs, const double (*nrm)[3], int k,
+	   const double u[3], double e[3])
+{
+	double ul = sqrt(dot(u, u)), best = 0.0, bd = 0.0;
+	double R[3][3], ax[3] = { 2 * urand(f) - 1, 2 * urand(f) - 1, 2 * urand(f) - 1 };
+	double an = sqrt(dot(ax, ax)), ang = 2 * PI * urand(f);
+	double lmax = f->rmax;
+
+	/* Rodrigues' rotation about a random axis */
+	if (!(an > 1e-6)) {
+		ax[0] = 1; ax[1] = 0; ax[2] = 0; an = 1;
+	}
 	for (int a = 0; a < 3; a++)
-		t[a] = e[a] - en * n[a];
-	tt = sqrt(dot(t, t));
-	for (int a = 0; a < 3; a++)
-		t[a] /= tt;
+		ax[a] /= an;
+	double cs = cos(ang), sn = sin(ang);
+	for (int i = 0; i < 3; i++)
+		for (int j = 0; j < 3; j++) {
+			double kk = (i == j) ? cs : 0.0;
+			double cr = 0.0;
+			if (i != j) {
+				int m = 3 - i - j;
+				double sg = ((i + 1) % 3 == j) ? -1.0 : 1.0;
+				cr = sg * ax[m] * sn;
+			}
+			R[i][j] = kk + (1 - cs) * ax[i] * ax[j] + cr;
+		}
+	for (int o = 0; o < 27; o++) {
+		int l[3] = { o % 3 - 1, (o / 3) % 3 - 1, o / 9 - 1 };
+		if (!l[0] && !l[1] && !l[2])
+			continue;
+		double d[3], dl = sqrt((double)(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]));
+		for (int i = 0; i < 3; i++)
+			d[i] = (R[i][0] * l[0] + R[i][1] * l[1] + R[i][2] * l[2]) / dl;
+		if (!admissible(d, nrm, k))
+			continue;
+		double w = ul > 0 ? 1.0 + dot(d, u) / ul : 1.0;
+		if (!(w > 0))
+			continue;
+		double seg[3], th = 1.0;
+		for (int a = 0; a < 3; a++)
+			seg[a] = lmax * d[a];
+		long g = first_hit_set(f, x, seg, gs, k, &th);
+		double D = g < 0 ? lmax : th * lmax;
+		if (D * w > best) {
+			best = D * w;
+			bd = D;
+			memcpy(e, d, sizeof d);
+		}
+	}
+	return bd;
 }
 
 /* Move parcel id by s through the pack; capture, slide, boundaries.
- * tnow: the time at the start of the move, h its length (s).  ghost: the
- * grains are not seen (a blocked parcel carried through).  Returns 1
- * when the parcel ended blocked (its contacts used up), else 0. */
+ * tnow: the time at the start of the move, h its length (s).  Returns 1
+ * when the parcel ended walled in with no way out (it waits), else 0. */
 static int
-move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, double h,
-     int ghost)
+move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, double h)
 {
 	struct fines_parcel *q = &f->pc[id];
-	double x[3];
-	long prev = -1, prev2 = -1;
-	int blocked = 0;
+	double x[3], nrm[3][3];
+	long gs[3];
+	int ns = 0, blocked = 0, escaped = 0;
 	int lam = f->p.capture == FINES_CAP_LAMBDA;
 	double len0 = sqrt(dot(s, s)), done = 0.0;
 
+	double s0[3], tl = 1.0;   /* the free displacement; the sub-step's time left */
+	memcpy(s0, s, sizeof s0);
 	memcpy(x, q->x, sizeof x);
 	for (int k = 0; k <= MAX_CONTACTS; k++) {
 		double th = 1.0, len = sqrt(dot(s, s));
-		long g = k < MAX_CONTACTS && !ghost ? first_hit(f, x, s, prev, &th) : -1;
-		if (k == MAX_CONTACTS) {
-			blocked = 1;            /* waits at its last contact */
-			break;
-		}
+		long g = k < MAX_CONTACTS ? first_hit_set(f, x, s, gs, ns, &th) : -1;
+		if (k == MAX_CONTACTS)
+			break;                  /* the rest of the sub-step at the last contact */
 		if (g < 0)
 			th = 1.0;
 		if (lam && f->path[id] <= th * len) {
@@ -924,19 +1040,18 @@ move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, do
 			n[a] = nd > 0 ? -d[a] / nd : (a == 0 ? -1.0 : 0.0);
 			x[a] += d[a] + R * (1.0 + 1e-9) * n[a];   /* onto the sphere */
 		}
-		if (g != f->last[id] || (prev >= 0 && prev != g && prev2 == g)) {
+		if (g != f->last[id]) {
 			int mech = FINES_NONE;
 			double d_t = 0.0;
-			if (g != f->last[id])
-				f->b.contacts++;
-			if ((f->p.capture & FINES_CAP_STRAIN) && prev >= 0 && prev != g &&
-			    prev2 == g && gap(f, prev, g) < f->p.d_f) {
-				/* pinned: g, prev, g again, in a junction narrower
-				 * than the fine; it strains there only if it reached
-				 * the surface (the collision draw) */
+			f->b.contacts++;
+			if ((f->p.capture & FINES_CAP_STRAIN) && ns > 0 &&
+			    gap(f, gs[ns - 1], g) < f->p.d_f) {
+				/* pressed into the junction of two grains closer than
+				 * the fine (wedging); it strains there only if it
+				 * reached the surface (the collision draw) */
 				if (collides(f, id, g, x, cell_of(f, x)))
 					mech = FINES_STRAIN;
-			} else if (g != f->last[id])
+			} else
 				mech = decide(f, id, g, n, x, u, &d_t);
 			if (mech != FINES_NONE) {
 				if (mech == FINES_STRAIN && d_t == 0.0)
@@ -951,28 +1066,47 @@ move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, do
 			}
 			f->last[id] = g;
 		}
-		prev2 = prev;
-		prev = g;
-		/* slide: the rest of the displacement into the tangent plane */
-		double rem[3], sn, st[3], tl, rl;
-		for (int a = 0; a < 3; a++)
-			rem[a] = (1.0 - th) * s[a];
-		rl = (1.0 - th) * len;
-		sn = dot(rem, n);
-		for (int a = 0; a < 3; a++)
-			st[a] = rem[a] - sn * n[a];
-		tl = sqrt(dot(st, st));
-		if (tl < 0.1 * rl) {
-			random_tangent(f, n, st);
-			tl = 1.0;
+		/* the contact set: the grains touched in this sub-step (at most
+		 * 3; a fourth replaces the oldest) */
+		if (ns == 3) {
+			memmove(gs, gs + 1, 2 * sizeof gs[0]);
+			memmove(nrm, nrm + 1, 2 * sizeof nrm[0]);
+			ns = 2;
 		}
+		gs[ns] = g;
+		memcpy(nrm[ns], n, sizeof n);
+		ns++;
+		/* slide with the fluid: the rest of the displacement loses its
+		 * parts into the grains touched (the fluid has no normal
+		 * velocity at a wall) */
+		double rem[3], rl;
+		tl *= 1.0 - th;
 		for (int a = 0; a < 3; a++)
-			s[a] = rl > 0 ? st[a] * rl / tl : 0.0;
-		double vn = dot(q->v, n);
-		if (vn < 0)
-			for (int a = 0; a < 3; a++)
-				q->v[a] -= vn * n[a];
-		if (!(rl > 0))
+			rem[a] = tl * s0[a];
+		rl = tl * len0;
+		cone_proj(rem, (const double (*)[3])nrm, ns);
+		for (int a = 0; a < 3; a++)
+			rem[a] *= SLIDE_SPEEDUP;
+		double pl = sqrt(dot(rem, rem));
+		if (!(pl > 1e-6 * rl) && rl > 0 && !escaped) {
+			/* walled in: out through the most open way of its pore */
+			double e[3] = { 0, 0, 0 }, D = escape_dir(f, x, gs, (const double (*)[3])nrm, ns, u, e);
+			f->b.walled++;
+			escaped = 1;
+			if (D > 0) {
+				double l = fmin(rl, D);
+				for (int a = 0; a < 3; a++)
+					rem[a] = l * e[a];
+				pl = l;
+			} else
+				blocked = 1;
+		}
+		memcpy(s, rem, sizeof rem);
+		double vn[3];
+		memcpy(vn, q->v, sizeof vn);
+		cone_proj(vn, (const double (*)[3])nrm, ns);
+		memcpy(q->v, vn, sizeof vn);
+		if (!(pl > 1e-6 * rl) || !(rl > 0))
 			break;
 	}
 	/* the box: out through a port, wrap or reflect across the flow */
@@ -1048,21 +1182,7 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 			}
 			f->b.moves++;
 			f->tres[c] += h;
-			/* blocked: its straight sub-step meets grains all round
-			 * (the cell's uniform velocity points into a pocket that
-			 * the real flow, which leaves every pore through its
-			 * throats, does not); it is carried through the grains for
-			 * one sub-step, without a capture chance.  No capture
-			 * here: a count of sub-steps is not a mechanism. */
-			int ghost = 0;
-			if (f->blk[id] >= MAX_BLOCKED) {
-				f->blk[id] = 0;
-				ghost = 1;
-			}
-			if (move(f, id, s, u, f->b.time + t, h, ghost))
-				f->blk[id]++;
-			else
-				f->blk[id] = 0;
+			move(f, id, s, u, f->b.time + t, h);
 			t += h;
 		}
 		if (q->state == FINES_SUSPENDED)
@@ -1072,11 +1192,22 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 	f->b.time += dt;
 	if (f->b.moves > m0) {
 		/* the concentration the bridging law reads in the next step:
-		 * each parcel's fines over the time it spent in each cell */
+		 * each parcel's fines over the time it spent in each slice of
+		 * cells across the flow, over the slice's fluid volume (fines.h:
+		 * a kernel that holds many parcels, as the law is convex) */
 		double vc = f->h[0] * f->h[1] * f->h[2];
-		for (size_t c = 0; c < f->nc; c++) {
-			f->cres[c] = f->tres[c] / dt * f->nfines / (vc * f->alpha[c]);
-			f->tres[c] = 0.0;
+		size_t nx = (size_t)f->p.n[0], nyz = f->nc / nx;
+		for (size_t i = 0; i < nx; i++) {
+			double tr = 0.0, vf = 0.0;
+			for (size_t j = 0; j < nyz; j++) {
+				tr += f->tres[i + nx * j];
+				vf += vc * f->alpha[i + nx * j];
+			}
+			double nf = tr / dt * f->nfines / vf;
+			for (size_t j = 0; j < nyz; j++) {
+				f->cres[i + nx * j] = nf;
+				f->tres[i + nx * j] = 0.0;
+			}
 		}
 		f->cset = 1;
 	}
@@ -1108,7 +1239,6 @@ fines_add(struct fines *f, const double x[3], const double v[3], char *err, size
 	q->grain = -1;
 	q->cell = cell_of(f, x);
 	f->last[id] = -1;
-	f->blk[id] = 0;
 	memcpy(f->xc + 3 * id, x, 3 * sizeof *x);
 	memcpy(f->xt + 3 * id, x, 3 * sizeof *x);
 	f->path[id] = f->p.capture == FINES_CAP_LAMBDA ? -log(urand(f)) / f->p.lambda : 0.0;
@@ -1146,19 +1276,39 @@ fines_inject(struct fines *f, double mass, char *err, size_t errlen)
 			    "expected a larger capacity or a heavier parcel", nd, (double)f->nfree);
 	long n = (long)nd;
 	f->carry = fmax(0.0, tot - nd * f->p.m_parcel);
+	size_t nyz = f->nc / (size_t)f->p.n[0];
 	for (long k = 0; k < n; k++) {
-		double x[3];
+		double x[3], r = urand(f);
+		/* the inlet cell by its share of the inflow (bisection) */
+		size_t lo = 0, hi = nyz - 1;
+		while (lo < hi) {
+			size_t mid = (lo + hi) / 2;
+			if (f->winl[mid] < r)
+				lo = mid + 1;
+			else
+				hi = mid;
+		}
+		int cj = (int)(lo % (size_t)f->p.n[1]), ck = (int)(lo / (size_t)f->p.n[1]);
 		x[0] = f->p.lo[0] + 1e-9 * f->L[0];
 		for (int t = 0; t < 32; t++) {
-			x[1] = f->p.lo[1] + f->L[1] * urand(f);
-			x[2] = f->p.lo[2] + f->L[2] * urand(f);
+			x[1] = f->p.lo[1] + f->h[1] * (cj + urand(f));
+			x[2] = f->p.lo[2] + f->h[2] * (ck + urand(f));
 			if (!in_grain(f, x))
 				break;
 		}
+		for (int a = 1; a < 3; a++)
+			if (x[a] >= f->p.hi[a])
+				x[a] = nextafter(f->p.hi[a], f->p.lo[a]);
 		if (fines_add(f, x, NULL, err, errlen) < 0)
 			return FR_ERANGE;   /* cannot happen: the slots were counted */
 	}
 	return n;
+}
+
+const double *
+fines_conc(const struct fines *f)
+{
+	return f->cres;
 }
 
 const double *

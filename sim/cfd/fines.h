@@ -36,12 +36,41 @@
  * around a sub-step's start hold every grain its segment can touch; the
  * segment is tested against those grains' contact spheres (radius r_g +
  * d_f / 2, periodic images where the pack is periodic).  The first hit is a
- * contact.  A parcel that is not captured slides: the rest of its
- * displacement is turned into the tangent plane at the contact, keeping
- * its length (a random tangent when it hit head on), and its inward
- * velocity is dropped; up to 4 contacts per sub-step, then it waits at the
- * last one.  A parcel sliding round one grain gets one capture chance from
- * it, not one per sub-step (it remembers the last grain).
+ * contact.
+ *
+ * The flow goes round the grains.  A cell's velocity is uniform, so a
+ * straight step runs into grains; the fluid at a grain has no normal
+ * velocity, and a fine that does not stick is carried along the surface.
+ * So at a contact the rest of the sub-step's *free* displacement (the
+ * drag-integrated one, i.e. the fluid's, not what was left after earlier
+ * contacts) is projected onto the cone of directions that enter none of
+ * the grains touched in this sub-step (one grain: its tangent plane; two:
+ * the plane or their crease, the line n1 x n2; three: the corner), and
+ * multiplied by 3/2, the surface speed of potential flow round a sphere
+ * (Lamb, Hydrodynamics, sec. 92: u_theta = 3/2 U sin(theta) at r = a): the
+ * fluid deflected by a grain speeds up past it, so the mean speed along
+ * the flow stays near u (a tracer's mean residence time is the pore
+ * volume over the flow, L / u).  The grains touched are not hit again
+ * within the sub-step (the projected motion enters none of them).  A
+ * parcel with no admissible motion left (a corner: three grains, or a
+ * crease across the flow) is walled in, in a pocket that the real flow,
+ * which leaves every pore through its throats, does not hold fines in:
+ * it leaves the way the fluid does, through the most open way out of its
+ * pore.  Of 26 directions (the cube's faces, edges and corners, turned by
+ * a random rotation each time) that enter none of the grains touched, it
+ * takes the one with the largest clear run D (up to the largest grain
+ * radius) times 1 + cos(angle to the flow) (the fluid leaves a pore
+ * through its downstream throats; never straight back), for the rest of
+ * the sub-step's length or D if shorter (books.walled counts these).  Up
+ * to MAX_CONTACTS (6) contacts per sub-step, then it stops at the last.
+ * Measured in a dense random pack (porosity 0.31, tests/sim/test_fines.c):
+ * with no capture, a pulse crosses in 1.16 L / u and a steady feed's
+ * suspended concentration is 1.14-1.19 times the feed's in every slice;
+ * with the earlier rule (slide with the remaining displacement, keeping
+ * its length, then wait at the 4th contact and, after 8 such sub-steps,
+ * pass one sub-step through the grains) it was 2.9 L / u and 2.5-3.2
+ * times the feed.  A parcel sliding round one grain gets one capture
+ * chance from it, not one per sub-step (it remembers the last grain).
  *
  * Local throat.  At a contact at point P of grain g (outward normal n) the
  * throat d_t is the constriction of the pore face the fine is entering:
@@ -69,9 +98,9 @@
  * 3 % of all contacts, on faces that carry no flow.
  *   STRAIN  d_f >= d_t: the fine does not fit the throat of the face it
  *           went into (pure geometry).  Also a fine
- *           pinned in the junction of two grains whose surfaces are closer
- *           than d_f (its slide goes from one to the other and back within
- *           one sub-step: straining at grain junctions), but only when the
+ *           pressed into the junction of two grains whose surfaces are
+ *           closer than d_f (sliding on one, it meets the other within the
+ *           sub-step: straining at grain junctions), but only when the
  *           collision draw below says it reached the surface: the cell's
  *           uniform velocity drives every sliding parcel into the
  *           junctions ahead of it, where the real flow slows to nothing
@@ -92,11 +121,18 @@
  *           and P_bridge = P(count >= m) (the regularised incomplete
  *           gamma function P(m, nbar)).  n_f is the local
  *           number concentration of suspended fines (per m3 of fluid) in
- *           the parcel's cell, the previous fines_step's time average:
- *           every parcel adds the time it spent in the cell, times its
- *           m_parcel / (rho_f pi d_f^3 / 6) fines, over dt and the cell's
- *           fluid volume (a snapshot at the step's start would put a whole
- *           step's injection in the inlet cell); it lags one step, so keep
+ *           the parcel's slice of cells across the flow (all cells of its
+ *           cell's column index along x), the previous fines_step's time
+ *           average: every parcel adds the time it spent in the slice,
+ *           times its m_parcel / (rho_f pi d_f^3 / 6) fines, over dt and
+ *           the slice's fluid volume (a snapshot at the step's start would
+ *           put a whole step's injection in the inlet cell).  The kernel
+ *           is the slice, not the cell, because the law is convex in n_f
+ *           (P ~ nbar^m at small nbar): a noisy estimate raises the mean
+ *           P (Jensen), and a cell holds a few parcels per step, so per
+ *           cell the bridged share grew as the parcels got heavier (0.063
+ *           at 1000 parcels against 0.039 at 4000 in the test pack; per
+ *           slice 0.027 and 0.029).  It lags one step, so keep
  *           dt short against the time fines take to cross the bed (exact
  *           for a steady feed).  A parcel stands
  *           for its fines, so the law reads the fines' concentration, not
@@ -132,11 +168,6 @@
  *           exactly where its path length uses it up (Herzig's
  *           c = c0 exp(-lambda x) along a straight path), whatever the
  *           step.
- * A parcel whose sub-steps end blocked (all 4 contacts used, its straight
- * path walled in) 8 times in a row is carried through the grains for one
- * sub-step, with no capture: the cell's uniform velocity can point into a
- * pocket the real flow leaves through its throats; a count of sub-steps
- * is not a capture mechanism (it was one before, "trapped").
  * Detachment: fines_set_flow releases every ATTACHed parcel whose cell's
  * |u| exceeds u_detach (> 0; 0 never); strained and bridged fines stay.
  * A retained parcel keeps where it stopped (x, its cell, the grain, the
@@ -244,6 +275,8 @@ struct fines_books {
 	uint64_t detached;        /* releases so far (each also back in suspended) */
 	uint64_t moves;           /* parcel sub-steps done so far */
 	uint64_t contacts;        /* new grain contacts so far */
+	uint64_t walled;          /* contacts that walled a parcel in (it left by
+				   * the most open way out) */
 	double   m_parcel;
 	double   time;            /* s simulated */
 };
@@ -281,10 +314,14 @@ int fines_set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t
 int fines_set_flow(struct fines *f, const double *U, const double *alpha,
 		   char *err, size_t errlen);
 
-/* Inject `mass` kg at the inlet face (x just inside lo[0], y and z uniform
- * over the face, drawn again, up to 32 times, while they land inside a
- * grain: fines enter through the open area), at the local fluid
- * velocity.  Whole parcels: the remainder below m_parcel is carried to the
+/* Inject `mass` kg at the inlet face (x just inside lo[0]), with the
+ * fluid: each parcel enters through an inlet cell drawn by that cell's
+ * share of the inflow (its U_x; uniform before any flow), at y and z
+ * uniform over the cell's face, drawn again, up to 32 times, while they
+ * land inside a grain (fines enter through the open area), at the local
+ * fluid velocity.  Uniform over the face, a cell with half the mean
+ * inflow got the mean share of fines and held twice the feed's
+ * concentration.  Whole parcels: the remainder below m_parcel is carried to the
  * next call, so a rate injected in many calls is exact on the whole.
  * Returns the parcels injected, or FR_ERANGE (nothing injected) when the
  * slots would not hold them. */
@@ -302,6 +339,10 @@ void fines_books(const struct fines *f, struct fines_books *b);
 
 /* The slots, length *n (the capacity); FINES_FREE ones are unused. */
 const struct fines_parcel *fines_parcels(const struct fines *f, size_t *n);
+
+/* Suspended fines per m3 of fluid per cell, the last fines_step's time
+ * average (what the bridging law reads); length the cell count. */
+const double *fines_conc(const struct fines *f);
 
 /* Retained solid volume per cell, m3, length the cell count. */
 const double *fines_deposit(struct fines *f);

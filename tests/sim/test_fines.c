@@ -177,12 +177,59 @@ setup_pack(void **state)
 	return 0;
 }
 
+/* The dense pack: the same centres with the radii 1.12 times larger, so
+ * neighbours overlap as in a pack compressed under closure (the tier's
+ * settled packs are at porosity 0.27-0.33); its porosity measured by
+ * random points. */
+static double *dense_r;
+static struct cfd_pack dpk;
+static double dense_eps;
+
+static int
+setup_dense(void **state)
+{
+	if (setup_pack(state))
+		return -1;
+	dense_r = malloc(pack.n * sizeof *dense_r);
+	if (!dense_r)
+		return -1;
+	for (size_t i = 0; i < pack.n; i++)
+		dense_r[i] = 1.12 * pack.r[i];
+	dpk = cpk;
+	dpk.r = dense_r;
+	uint64_t s = 31;
+	int in = 0, ns = 20000;
+	for (int k = 0; k < ns; k++) {
+		double x[3] = { pack.L[0] * tp_unit(&s), pack.L[1] * tp_unit(&s),
+				pack.L[2] * tp_unit(&s) };
+		for (size_t i = 0; i < pack.n; i++) {
+			double dx = tp_min_image(x[0] - pack.x[i], pack.L[0]);
+			double dy = tp_min_image(x[1] - pack.y[i], pack.L[1]);
+			double dz = tp_min_image(x[2] - pack.z[i], pack.L[2]);
+			if (dx * dx + dy * dy + dz * dz < dense_r[i] * dense_r[i]) {
+				in++;
+				break;
+			}
+		}
+	}
+	dense_eps = 1.0 - (double)in / ns;
+	return 0;
+}
+
 static int
 teardown_pack(void **state)
 {
 	(void)state;
 	tp_free(&pack);
 	return 0;
+}
+
+static int
+teardown_dense(void **state)
+{
+	free(dense_r);
+	dense_r = NULL;
+	return teardown_pack(state);
 }
 
 static struct fines_params
@@ -207,6 +254,20 @@ pack_flow(struct fines *f, const struct fines_params *p, double u_int)
 	for (size_t c = 0; c < nc; c++) {
 		al[c] = 1 - pack.solid;
 		U[3 * c] = u_int * al[c]; U[3 * c + 1] = 0; U[3 * c + 2] = 0;
+	}
+	assert_true(fines_set_flow(f, U, al, NULL, 0) >= 0);
+}
+
+/* The same with a fluid fraction eps. */
+static void
+pack_flow_eps(struct fines *f, const struct fines_params *p, double u_int, double eps)
+{
+	size_t nc = (size_t)p->n[0] * p->n[1] * p->n[2];
+	double U[3 * 54], al[54];
+	assert_true(nc <= 54);
+	for (size_t c = 0; c < nc; c++) {
+		al[c] = eps;
+		U[3 * c] = u_int * eps; U[3 * c + 1] = 0; U[3 * c + 2] = 0;
 	}
 	assert_true(fines_set_flow(f, U, al, NULL, 0) >= 0);
 }
@@ -449,6 +510,98 @@ feed(double d_f, double phi, long np, unsigned cap, double eta, double f_adh,
 	return r;
 }
 
+/* The flow goes round the grains (fines.h, "Contact with the pack"): with
+ * no capture, a pulse of parcels released at the inlet of the clean pack
+ * crosses it in a mean time within 25 % of L / u (a tracer's mean
+ * residence time is the pore volume over the flow, L / u exactly), and
+ * none goes back out of the inlet beyond 2 %.  Fails on a slide that
+ * keeps parcels waiting in the pockets the uniform cell velocity pushes
+ * them into. */
+static void
+test_transit(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	const double u = 0.01, dt = 0.01, mp = 1e-15;
+	const int np = 500;
+	struct fines_params p = pack_params(2e-6, mp);
+	p.capture = FINES_CAP_LAMBDA;
+	p.lambda = 1e-9;                 /* a free path of 1e9 m: no capture */
+	struct fines *f = fines_new(&p, &dpk, err, sizeof err);
+	assert_non_null(f);
+	pack_flow_eps(f, &p, u, dense_eps);
+	assert_int_equal(fines_inject(f, (np + 0.5) * mp, err, sizeof err), np);
+	struct fines_books b;
+	double tsum = 0;
+	uint64_t out = 0;
+	int s;
+	for (s = 0; s < 2000; s++) {
+		assert_int_equal(fines_step(f, dt, err, sizeof err), 0);
+		check_books(f);
+		fines_books(f, &b);
+		tsum += (double)(b.out_outlet - out) * (s + 0.5) * dt;
+		out = b.out_outlet;
+		if (b.suspended == 0)
+			break;
+	}
+	double tl = pack.L[0] / u, tm = out ? tsum / (double)out : INFINITY;
+	printf("dense pack, porosity %.3f\n", dense_eps);
+	printf("transit, no capture: %llu of %d out at the outlet, %llu back at the inlet, "
+	       "%llu still in; mean transit %.4g s against L / u = %.4g s (%.3f); %.1f "
+	       "sub-steps per parcel\n", (unsigned long long)b.out_outlet, np,
+	       (unsigned long long)b.out_inlet, (unsigned long long)b.suspended, tm, tl, tm / tl,
+	       (double)b.moves / np);
+	assert_true(b.suspended == 0);
+	assert_true(b.out_inlet <= (uint64_t)(0.02 * np));
+	assert_true(fabs(tm / tl - 1) < 0.25);
+	fines_free(f);
+}
+
+/* A steady feed with capture off: the suspended concentration the
+ * bridging law reads (fines_conc) equals the feed's in every slice of the
+ * pack within 20 %, the inlet slice included (a stalled parcel counts in
+ * its cell for as long as it waits, so stalls pile concentration up). */
+static void
+test_feed_conc(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	const double u = 0.01, dt = 0.01, d_f = 2e-6, phi = 0.01;
+	const double q = u * dense_eps * pack.L[1] * pack.L[2];
+	const double rate = phi * q * RHOF;            /* kg/s of fines */
+	const double mp = rate * dt / 20;              /* 20 parcels a step */
+	struct fines_params p = pack_params(d_f, mp);
+	p.capture = FINES_CAP_LAMBDA;
+	p.lambda = 1e-9;
+	struct fines *f = fines_new(&p, &dpk, err, sizeof err);
+	assert_non_null(f);
+	pack_flow_eps(f, &p, u, dense_eps);
+	const int nx = p.n[0], ns = p.n[1] * p.n[2];
+	double col[6] = { 0 };
+	const double n_feed = phi / (PI_ / 6 * d_f * d_f * d_f);
+	/* 1.2 s to fill (3 L / u), then 2 s averaged */
+	int nav = 0;
+	for (int s = 0; s < 320; s++) {
+		assert_true(fines_inject(f, rate * dt, err, sizeof err) >= 0);
+		assert_int_equal(fines_step(f, dt, err, sizeof err), 0);
+		if (s < 120)
+			continue;
+		const double *c = fines_conc(f);
+		for (int j = 0; j < ns; j++)
+			for (int i = 0; i < nx; i++)
+				col[i] += c[(size_t)i + (size_t)nx * (size_t)j] / ns;
+		nav++;
+	}
+	check_books(f);
+	printf("steady feed, no capture: suspended concentration over the feed's by slice:");
+	for (int i = 0; i < nx; i++)
+		printf(" %.3f", col[i] / nav / n_feed);
+	printf("\n");
+	for (int i = 0; i < nx; i++)
+		assert_true(fabs(col[i] / nav / n_feed - 1) < 0.2);
+	fines_free(f);
+}
+
 /* The bridging law itself: no arch at or below the onset, a crowd effect
  * above it (rising with the concentration, falling with d_t / d_f), and
  * the Poisson tail it is: for d_t = 3 d_f, two others, P = 1 - e^-n (1 + n). */
@@ -582,9 +735,12 @@ test_bridging(void **state)
 	       "throats): retained %.3f; d_f = 0.125 d_t,90 (above at 90 %%): %.3f; at 0.2 %% "
 	       "fines %.3f; in 4x the parcels %.3f\n", below, above, dilute, fine);
 	(void)bb; (void)bc;
-	assert_true(above > 3 * below + 0.05);
+	/* (the margins were 0.05 and 0.1 while parcels stalled in pockets
+	 * and piled the concentration the law reads up to 3x the feed's,
+	 * test_feed_conc; at the feed's own concentration about 3 % bridge) */
+	assert_true(above > 3 * below + 0.02);
 	assert_true(above < 0.95);          /* not every fine: a crowd is needed */
-	assert_true(above > dilute + 0.1);  /* the concentration dependence */
+	assert_true(above > 4 * dilute + 0.02);  /* the concentration dependence */
 	assert_true(fabs(bn / ba - 1) < 0.15);   /* parcel convergence */
 }
 
@@ -792,7 +948,13 @@ main(void)
 		cmocka_unit_test(test_bridging),
 		cmocka_unit_test(test_coupling),
 	};
+	const struct CMUnitTest dense_tests[] = {
+		cmocka_unit_test(test_transit),
+		cmocka_unit_test(test_feed_conc),
+	};
 	int rc = cmocka_run_group_tests_name("fines", free_tests, NULL, NULL);
-	return rc | cmocka_run_group_tests_name("fines in a pack", pack_tests, setup_pack,
-						teardown_pack);
+	rc |= cmocka_run_group_tests_name("fines in a pack", pack_tests, setup_pack,
+					  teardown_pack);
+	return rc | cmocka_run_group_tests_name("fines in a dense pack", dense_tests, setup_dense,
+						teardown_dense);
 }
