@@ -28,6 +28,9 @@ struct fines {
 	int     nb[3];
 	double  bh[3];
 	size_t *bstart, *blist;
+	size_t *gcell;     /* the cell of each grain's centre */
+	double *gS;        /* per cell, the surface of the grains centred in it, m2 */
+	double *coat;      /* per cell, the deposits' thickness on its grains, m */
 	/* the flow */
 	double *U, *alpha;
 	double *winl;      /* inlet cells (j + ny k): cumulative share of the inflow */
@@ -110,9 +113,10 @@ fines_parcels(const struct fines *f, size_t *n)
 static void
 free_pack(struct fines *f)
 {
-	free(f->gc); free(f->gr); free(f->bstart); free(f->blist);
+	free(f->gc); free(f->gr); free(f->bstart); free(f->blist); free(f->gcell);
 	f->gc = f->gr = NULL;
 	f->bstart = f->blist = NULL;
+	f->gcell = NULL;
 	f->ng = 0;
 }
 
@@ -122,7 +126,7 @@ fines_free(struct fines *f)
 	if (!f)
 		return;
 	free_pack(f);
-	free(f->U); free(f->alpha); free(f->winl); free(f->pc); free(f->last); free(f->path);
+	free(f->U); free(f->alpha); free(f->winl); free(f->gS); free(f->coat); free(f->pc); free(f->last); free(f->path);
 	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
 	free(f);
@@ -186,6 +190,23 @@ rel(const struct fines *f, size_t g, const double x[3], double d[3])
 	}
 }
 
+/* Grain g's radius with the deposits of its cell on it (fines.h,
+ * "Deposits narrow the throats"). */
+static double
+rad(const struct fines *f, size_t g)
+{
+	return f->gr[g] + f->coat[f->gcell[g]];
+}
+
+/* The deposits' thickness per cell: retained volume over the surface of
+ * the cell's grains. */
+static void
+update_coat(struct fines *f)
+{
+	for (size_t c = 0; c < f->nc; c++)
+		f->coat[c] = f->gS[c] > 0 ? (double)f->nret[c] * f->vp / f->gS[c] : 0.0;
+}
+
 /* Visit the grains of the bins within span of x: calls back with the
  * grain index.  Written as a macro-free loop over a small index set. */
 #define FOR_GRAINS(f, x, span, g)                                              \
@@ -237,7 +258,7 @@ fines_throat(const struct fines *f, size_t grain, const double nin[3])
 		return -1.0;
 	for (int a = 0; a < 3; a++) {
 		n[a] = nin[a] / nn;
-		P[a] = f->gc[3 * grain + a] + f->gr[grain] * n[a];
+		P[a] = f->gc[3 * grain + a] + rad(f, grain) * n[a];
 	}
 	/* the face the fine is entering: the grain hit and the two grains
 	 * whose surfaces are nearest the contact point */
@@ -246,7 +267,7 @@ fines_throat(const struct fines *f, size_t grain, const double nin[3])
 		if (j == grain)
 			continue;
 		rel(f, j, P, d);
-		double sd = sqrt(dot(d, d)) - f->gr[j];
+		double sd = sqrt(dot(d, d)) - rad(f, j);
 		if (sd < s1) {
 			s2 = s1; nb2 = nb1; memcpy(c2, c1, sizeof c1);
 			s1 = sd; nb1 = (long)j;
@@ -260,11 +281,11 @@ fines_throat(const struct fines *f, size_t grain, const double nin[3])
 	if (nb1 < 0)
 		return bmin;              /* no neighbour within a bin: open */
 	const double *A = f->gc + 3 * grain;
-	double ra = f->gr[grain], r1 = f->gr[nb1], X[3];
+	double ra = rad(f, grain), r1 = rad(f, (size_t)nb1), X[3];
 	if (nb2 < 0) {
 		midgap(A, ra, c1, r1, X);
 	} else {
-		double r2 = f->gr[nb2], e1[3], e2[3], e3[3], m[3], w[3], num[3];
+		double r2 = rad(f, (size_t)nb2), e1[3], e2[3], e3[3], m[3], w[3], num[3];
 		sub3(c1, A, e1);
 		sub3(c2, A, e2);
 		sub3(c2, c1, e3);
@@ -298,7 +319,7 @@ fines_throat(const struct fines *f, size_t grain, const double nin[3])
 	rho = fmin(rho, sqrt(dot(d, d)) - r1);
 	if (nb2 >= 0) {
 		sub3(X, c2, d);
-		rho = fmin(rho, sqrt(dot(d, d)) - f->gr[nb2]);
+		rho = fmin(rho, sqrt(dot(d, d)) - rad(f, (size_t)nb2));
 	}
 	if (2.0 * rho > bmin)
 		return bmin;
@@ -369,8 +390,14 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g grains",
 			    (double)ng);
 	}
+	size_t *gcell = malloc((ng ? ng : 1) * sizeof *gcell);
+	if (!gcell) {
+		free(gc); free(gr); free(bstart); free(blist);
+		return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g grains",
+			    (double)ng);
+	}
 	free_pack(f);
-	f->gc = gc; f->gr = gr; f->bstart = bstart; f->blist = blist;
+	f->gc = gc; f->gr = gr; f->bstart = bstart; f->blist = blist; f->gcell = gcell;
 	f->ng = ng;
 	f->rmin = ng ? rmin : 0;
 	f->rmax = rmax;
@@ -391,6 +418,12 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		memcpy(gc + 3 * i, x, sizeof x);
 		gr[i] = pk->r[i];
 	}
+	memset(f->gS, 0, f->nc * sizeof *f->gS);
+	for (size_t i = 0; i < ng; i++) {
+		gcell[i] = cell_of(f, gc + 3 * i);
+		f->gS[gcell[i]] += 4.0 * PI * gr[i] * gr[i];
+	}
+	update_coat(f);
 	for (size_t i = 0; i < ng; i++) {
 		size_t b = 0, mul = 1;
 		for (int a = 0; a < 3; a++) {
@@ -526,6 +559,8 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->U = calloc(3 * nc, sizeof *f->U);
 	f->alpha = malloc(nc * sizeof *f->alpha);
 	f->winl = calloc(nc / (size_t)p->n[0], sizeof *f->winl);
+	f->gS = calloc(nc, sizeof *f->gS);
+	f->coat = calloc(nc, sizeof *f->coat);
 	f->pc = calloc(f->cap, sizeof *f->pc);
 	f->last = malloc(f->cap * sizeof *f->last);
 	f->path = calloc(f->cap, sizeof *f->path);
@@ -537,7 +572,7 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->freel = malloc(f->cap * sizeof *f->freel);
 	f->nret = calloc(nc, sizeof *f->nret);
 	f->dep = calloc(nc, sizeof *f->dep);
-	if (!f->U || !f->alpha || !f->winl || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
+	if (!f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
 	    !f->nret || !f->dep) {
 		fines_free(f);
 		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
@@ -646,6 +681,8 @@ fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err,
 		f->act[f->nact++] = id;
 		n++;
 	}
+	if (n)
+		update_coat(f);
 	return n;
 }
 
@@ -662,7 +699,7 @@ first_hit_set(const struct fines *f, const double x[3], const double s[3], const
 	if (!f->ng || !(ss > 0))
 		return -1;
 	FOR_GRAINS(f, x, 1, g) {
-		double d[3], R = f->gr[g] + 0.5 * f->p.d_f;
+		double d[3], R = rad(f, g) + 0.5 * f->p.d_f;
 		if (in_set(gs, k, (long)g) >= 0)
 			continue;
 		rel(f, g, x, d);
@@ -693,7 +730,7 @@ gap(const struct fines *f, long a, long b)
 {
 	double d[3];
 	rel(f, (size_t)b, f->gc + 3 * a, d);
-	return sqrt(dot(d, d)) - f->gr[a] - f->gr[b];
+	return sqrt(dot(d, d)) - rad(f, (size_t)a) - rad(f, (size_t)b);
 }
 
 /* P(m, x), the regularised lower incomplete gamma function: for a whole
@@ -1035,7 +1072,7 @@ move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, do
 		double d[3], n[3], nd;
 		rel(f, (size_t)g, x, d);
 		nd = sqrt(dot(d, d));
-		double R = f->gr[g] + 0.5 * f->p.d_f;
+		double R = rad(f, (size_t)g) + 0.5 * f->p.d_f;
 		for (int a = 0; a < 3; a++) {
 			n[a] = nd > 0 ? -d[a] / nd : (a == 0 ? -1.0 : 0.0);
 			x[a] += d[a] + R * (1.0 + 1e-9) * n[a];   /* onto the sphere */
@@ -1190,6 +1227,7 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 	}
 	f->nact = keep;
 	f->b.time += dt;
+	update_coat(f);
 	if (f->b.moves > m0) {
 		/* the concentration the bridging law reads in the next step:
 		 * each parcel's fines over the time it spent in each slice of
@@ -1255,7 +1293,7 @@ in_grain(const struct fines *f, const double x[3])
 	if (!f->ng)
 		return 0;
 	FOR_GRAINS(f, x, 1, g) {
-		double d[3], R = f->gr[g] + 0.5 * f->p.d_f;
+		double d[3], R = rad(f, g) + 0.5 * f->p.d_f;
 		rel(f, g, x, d);
 		if (dot(d, d) < R * R)
 			return 1;

@@ -178,6 +178,22 @@
  * axis flagged periodic wraps, otherwise its faces are walls that reflect
  * the parcel.
  *
+ * Deposits narrow the throats (filter ripening, the paper's blocking of
+ * pore throats).  A retained fine is solid that later fines meet: the
+ * retained volume of a cell (its parcels times m_parcel / rho_f) coats
+ * the grains centred in it, a layer of delta = volume / their surface,
+ * so every grain of the cell is r_g + delta to the fines: in the contact
+ * spheres, in the local throat (a throat of the cell's grains narrows by
+ * 2 delta; the flux share d_t^2 / <d_t^2> keeps the clean pack's
+ * <d_t^2>, so a narrowed face also takes fewer fines) and in the junction
+ * gaps.  delta is updated after each fines_step and each release.  Per
+ * cell, not per grain: delta is then the deposited mass's, whatever the
+ * parcel count (one parcel of the tier's 4000 on one grain would be a
+ * 4 um layer), and the books stay the parcels'.  The layer is uniform
+ * over the grains; a deposit that sits in the throat it blocked (an
+ * arch) closes that throat more than its volume spread says: not
+ * modelled.
+ *
  * Two-way coupling.  fines_deposit gives per cell the solid volume of the
  * retained fines (m3: retained count * m_parcel / rho_f), so the caller can
  * lower that cell's fluid fraction (cfd_set_fraction) and re-solve.

@@ -602,6 +602,72 @@ test_feed_conc(void **state)
 	fines_free(f);
 }
 
+/* Deposits narrow the throats (fines.h): with the whole pack in one cell,
+ * every grain carries the coating delta = retained volume / the grains'
+ * surface, so a local throat of the face's three grains (or two) is the
+ * clean one less 2 delta (the circle's centre is the centres'; a few
+ * faces pick other neighbours, the contact point being delta further
+ * out).  delta depends on the retained mass, not on the parcel count. */
+static double
+coat_feed(long np, double M, double *delta, double *frac_exact, double *mean_drop)
+{
+	char err[FR_ERRLEN];
+	struct fines_params p = pack_params(2e-6, M / (double)np);
+	p.n[0] = p.n[1] = p.n[2] = 1;
+	p.capture = FINES_CAP_LAMBDA;
+	p.lambda = 2000;                 /* exp(-8) out: nearly all retained */
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	struct fines *g = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	assert_non_null(g);
+	pack_flow(f, &p, 0.01);
+	pack_flow(g, &p, 0.01);
+	run_pack(f, M * (1 + 1e-9), 10, 0.05, 400);
+	struct fines_books b;
+	fines_books(f, &b);
+	double S = 0;
+	for (size_t i = 0; i < pack.n; i++)
+		S += 4 * PI_ * pack.r[i] * pack.r[i];
+	*delta = (double)b.retained * p.m_parcel / RHOF / S;
+	uint64_t s = 77;
+	int n = 0, exact = 0;
+	double drop = 0;
+	for (int k = 0; k < 2000; k++) {
+		double nv[3];
+		for (int a = 0; a < 3; a++)
+			nv[a] = 2 * tp_unit(&s) - 1;
+		size_t gi = (size_t)(tp_unit(&s) * pack.n);
+		double t0 = fines_throat(g, gi, nv), t1 = fines_throat(f, gi, nv);
+		if (!(t0 > 2 * *delta + 1e-9) || t0 > 0.5 * D0)
+			continue;             /* closed by the coating, or an open pore */
+		n++;
+		exact += fabs(t1 - (t0 - 2 * *delta)) < 1e-9 * D0;
+		drop += (t0 - t1) / (2 * *delta);
+	}
+	*frac_exact = (double)exact / n;
+	*mean_drop = drop / n;
+	fines_free(f);
+	fines_free(g);
+	return (double)b.retained / (double)b.injected;
+}
+
+static void
+test_deposit_throats(void **state)
+{
+	(void)state;
+	const double M = 1.5e-6;         /* kg: a coating of about 5 um */
+	double d1, d4, e1, e4, m1, m4;
+	double r1 = coat_feed(500, M, &d1, &e1, &m1);
+	double r4 = coat_feed(2000, M, &d4, &e4, &m4);
+	printf("deposit coating: %.3f um from %.3f retained (500 parcels), %.3f um from %.3f "
+	       "(2000 parcels); throats narrowed by exactly 2 delta at %.1f %% of faces, mean "
+	       "narrowing %.4f x 2 delta\n", 1e6 * d1, r1, 1e6 * d4, r4, 100 * e4, m4);
+	assert_true(d1 > 0.01 * D0);
+	assert_true(fabs(d4 / d1 - 1) < 0.02);   /* the mass, not the parcels */
+	assert_true(e1 > 0.9 && e4 > 0.9);
+	assert_true(fabs(m4 - 1) < 0.05);
+}
+
 /* The bridging law itself: no arch at or below the onset, a crowd effect
  * above it (rising with the concentration, falling with d_t / d_f), and
  * the Poisson tail it is: for d_t = 3 d_f, two others, P = 1 - e^-n (1 + n). */
@@ -947,6 +1013,7 @@ main(void)
 		cmocka_unit_test(test_collision_rate),
 		cmocka_unit_test(test_bridging),
 		cmocka_unit_test(test_coupling),
+		cmocka_unit_test(test_deposit_throats),
 	};
 	const struct CMUnitTest dense_tests[] = {
 		cmocka_unit_test(test_transit),
