@@ -31,6 +31,7 @@ struct fines {
 	size_t *gcell;     /* the cell of each grain's centre */
 	double *gS;        /* per cell, the surface of the grains centred in it, m2 */
 	double *coat;      /* per cell, the deposits' thickness on its grains, m */
+	double *dep0;      /* per cell, deposits not of this handle's parcels, m3 */
 	/* the flow */
 	double *U, *alpha;
 	double *winl;      /* inlet cells (j + ny k): cumulative share of the inflow */
@@ -126,7 +127,7 @@ fines_free(struct fines *f)
 	if (!f)
 		return;
 	free_pack(f);
-	free(f->U); free(f->alpha); free(f->winl); free(f->gS); free(f->coat); free(f->pc); free(f->last); free(f->path);
+	free(f->U); free(f->alpha); free(f->winl); free(f->gS); free(f->coat); free(f->dep0); free(f->pc); free(f->last); free(f->path);
 	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
 	free(f);
@@ -204,7 +205,8 @@ static void
 update_coat(struct fines *f)
 {
 	for (size_t c = 0; c < f->nc; c++)
-		f->coat[c] = f->gS[c] > 0 ? (double)f->nret[c] * f->vp / f->gS[c] : 0.0;
+		f->coat[c] = f->gS[c] > 0 ? ((double)f->nret[c] * f->vp + f->dep0[c]) / f->gS[c]
+					  : 0.0;
 }
 
 /* Visit the grains of the bins within span of x: calls back with the
@@ -561,6 +563,7 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->winl = calloc(nc / (size_t)p->n[0], sizeof *f->winl);
 	f->gS = calloc(nc, sizeof *f->gS);
 	f->coat = calloc(nc, sizeof *f->coat);
+	f->dep0 = calloc(nc, sizeof *f->dep0);
 	f->pc = calloc(f->cap, sizeof *f->pc);
 	f->last = malloc(f->cap * sizeof *f->last);
 	f->path = calloc(f->cap, sizeof *f->path);
@@ -572,7 +575,7 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->freel = malloc(f->cap * sizeof *f->freel);
 	f->nret = calloc(nc, sizeof *f->nret);
 	f->dep = calloc(nc, sizeof *f->dep);
-	if (!f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
+	if (!f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->dep0 || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
 	    !f->nret || !f->dep) {
 		fines_free(f);
 		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
@@ -1341,6 +1344,20 @@ fines_inject(struct fines *f, double mass, char *err, size_t errlen)
 			return FR_ERANGE;   /* cannot happen: the slots were counted */
 	}
 	return n;
+}
+
+int
+fines_set_carried(struct fines *f, const double *vol, char *err, size_t errlen)
+{
+	if (!f || !vol)
+		return fail(err, errlen, FR_EINVAL, "fines: carried deposits without their array");
+	for (size_t c = 0; c < f->nc; c++)
+		if (!(vol[c] >= 0) || !isfinite(vol[c]))
+			return fail(err, errlen, FR_EINVAL, "fines: carried deposit %g m3 in cell %g; "
+				    "expected >= 0", vol[c], (double)c);
+	memcpy(f->dep0, vol, f->nc * sizeof *vol);
+	update_coat(f);
+	return 0;
 }
 
 const double *

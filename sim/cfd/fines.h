@@ -356,6 +356,12 @@ void fines_books(const struct fines *f, struct fines_books *b);
 /* The slots, length *n (the capacity); FINES_FREE ones are unused. */
 const struct fines_parcel *fines_parcels(const struct fines *f, size_t *n);
 
+/* Deposits in the pack that are not this handle's parcels (e.g. a
+ * previous handle's), m3 of solid per cell, length the cell count:
+ * copied, they coat the grains as the handle's own do (not in the books
+ * nor in fines_deposit). */
+int fines_set_carried(struct fines *f, const double *vol, char *err, size_t errlen);
+
 /* Suspended fines per m3 of fluid per cell, the last fines_step's time
  * average (what the bridging law reads); length the cell count. */
 const double *fines_conc(const struct fines *f);

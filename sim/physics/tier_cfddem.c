@@ -64,10 +64,32 @@
  * (1 - phi)^2) w, with phi the porosity between the slabs (dem_report.h)
  * and d32 the grains' Sauter diameter.
  *
- * Fines.  Not transported yet: the Lagrangian parcels (sim/cfd/fines) are
- * not in this tier, so it declares fines = false, the pack stays clean
- * (every fines mass 0, the front 0, the retained profile 0) and the
- * injected fines of a stage are not counted.
+ * Fines.  Lagrangian parcels (sim/cfd/fines.h has the model and its
+ * sources) through the strip's tiled grains, one handle per settled pack
+ * and viscosity.  A stage's fines enter at the inlet with the flow (each
+ * inlet cell by its share of the inflow) at the scene's concentration,
+ * in steps of DT_FINES, and are moved through the solved field: drag
+ * integrated exactly, carried round the grains (a contact keeps the
+ * fluid's tangential motion; a parcel walled in leaves by the most open
+ * way of its pore), and captured only by mechanics: straining at a
+ * throat smaller than the fine or in a junction, bridging as a Poisson
+ * crowd at d_f / d_t above the scene's onset (read from the suspended
+ * concentration of the parcel's slice), attachment after a
+ * Tufenkji-Elimelech collision where the Hamaker adhesion (A 1e-20 J)
+ * beats the drag; no fitted knob of the continuum tier ([fines]
+ * adhesion, filtration, bridging_gain) is used.  Retained fines coat the
+ * grains of their cell, which narrows the throats later fines meet (the
+ * retired handles' deposits included), and lower the cell's fluid
+ * fraction, re-solving the flow when a permeability moves by more than
+ * cfd's tolerance (two-way).  The parcel mass is the largest stage
+ * injection over [fines] parcels (or a container charge over
+ * PARCELS_CHARGE on the rig); books are whole parcels, so injected =
+ * suspended + retained + out + back exactly.  The stage reports the
+ * retained mass by mechanism, the profile along the flow, the front (90
+ * % of the retained mass) and the permeability loss.  Not modelled: an
+ * arch closes the throat it spans only by its volume spread over the
+ * cell's grains, and no bridge is released by the flow (detachment is
+ * of attached fines above u_detach, off here).
  *
  * The planner's rules (tier.h enum sim_rule; plan.c's rows): this tier
  * honours mech.history (the stress band above), flow.resolve (the 1 %
@@ -709,6 +731,10 @@ ensure_fines(struct cfdt *m, double c_in)
 		return FR_EINVAL;
 	m->mu_fines = mu;
 	m->fines_solves = -1;
+	/* the retired handles' deposits narrow this one's throats too */
+	if (m->dep_carry != NULL && fines_set_carried(m->fp, m->dep_carry, m->err,
+						       sizeof(m->err)) < 0)
+		return FR_EINVAL;
 	for (size_t i = 0; i < m->nkeep; i++) {
 		double x[3] = { fmin(fmax(m->keep[3 * i], 0.0), m->Ls * (1 - 1e-12)),
 				m->keep[3 * i + 1],
