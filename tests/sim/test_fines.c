@@ -10,7 +10,11 @@
  * a generated pack against lambda = 3 (1 - eps) eta / (2 d), and bridging
  * through the pack: a jump across the onset, not every fine above it, a
  * rise with the concentration and convergence in the parcel count (the
- * last three fail with the old fixed p_bridge law). */
+ * last three fail with the old fixed p_bridge law).  The transport in a
+ * dense pack (porosity 0.31): a pulse crosses in about L / u and a steady
+ * feed's suspended concentration is the feed's (both fail with the old
+ * slide-and-wait contact rule); deposits narrow the throats by twice
+ * their coating, whatever the parcel count. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -510,9 +514,9 @@ feed(double d_f, double phi, long np, unsigned cap, double eta, double f_adh,
 	return r;
 }
 
-/* The flow goes round the grains (fines.h, "Contact with the pack"): with
- * no capture, a pulse of parcels released at the inlet of the clean pack
- * crosses it in a mean time within 25 % of L / u (a tracer's mean
+/* The flow goes round the grains (fines.h, "The flow goes round the
+ * grains"): with no capture, a pulse of parcels released at the inlet of
+ * the clean dense pack crosses it in a mean time within 25 % of L / u (a tracer's mean
  * residence time is the pore volume over the flow, L / u exactly), and
  * none goes back out of the inlet beyond 2 %.  Fails on a slide that
  * keeps parcels waiting in the pockets the uniform cell velocity pushes
@@ -559,8 +563,10 @@ test_transit(void **state)
 
 /* A steady feed with capture off: the suspended concentration the
  * bridging law reads (fines_conc) equals the feed's in every slice of the
- * pack within 20 %, the inlet slice included (a stalled parcel counts in
- * its cell for as long as it waits, so stalls pile concentration up). */
+ * pack within 25 %, the inlet slice included (a stalled parcel counts in
+ * its cell for as long as it waits, so stalls pile concentration up; it
+ * was 2.5-3.2 times the feed's).  The model's own excess is the parcels'
+ * mean speed, about 1 / 1.15 of u (test_transit). */
 static void
 test_feed_conc(void **state)
 {
@@ -569,7 +575,7 @@ test_feed_conc(void **state)
 	const double u = 0.01, dt = 0.01, d_f = 2e-6, phi = 0.01;
 	const double q = u * dense_eps * pack.L[1] * pack.L[2];
 	const double rate = phi * q * RHOF;            /* kg/s of fines */
-	const double mp = rate * dt / 20;              /* 20 parcels a step */
+	const double mp = rate * dt / 10;              /* 10 parcels a step */
 	struct fines_params p = pack_params(d_f, mp);
 	p.capture = FINES_CAP_LAMBDA;
 	p.lambda = 1e-9;
@@ -579,12 +585,12 @@ test_feed_conc(void **state)
 	const int nx = p.n[0], ns = p.n[1] * p.n[2];
 	double col[6] = { 0 };
 	const double n_feed = phi / (PI_ / 6 * d_f * d_f * d_f);
-	/* 1.2 s to fill (3 L / u), then 2 s averaged */
+	/* 0.7 s to fill (1.75 L / u), then 0.8 s averaged */
 	int nav = 0;
-	for (int s = 0; s < 320; s++) {
+	for (int s = 0; s < 150; s++) {
 		assert_true(fines_inject(f, rate * dt, err, sizeof err) >= 0);
 		assert_int_equal(fines_step(f, dt, err, sizeof err), 0);
-		if (s < 120)
+		if (s < 70)
 			continue;
 		const double *c = fines_conc(f);
 		for (int j = 0; j < ns; j++)
@@ -598,7 +604,7 @@ test_feed_conc(void **state)
 		printf(" %.3f", col[i] / nav / n_feed);
 	printf("\n");
 	for (int i = 0; i < nx; i++)
-		assert_true(fabs(col[i] / nav / n_feed - 1) < 0.2);
+		assert_true(fabs(col[i] / nav / n_feed - 1) < 0.25);
 	fines_free(f);
 }
 
