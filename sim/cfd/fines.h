@@ -168,6 +168,16 @@
  *           exactly where its path length uses it up (Herzig's
  *           c = c0 exp(-lambda x) along a straight path), whatever the
  *           step.
+ * Bridges are never released (not modelled).  An arch in a converging
+ * throat is a keystone: the drag pushes it into the constriction and the
+ * grains take the thrust as normal force, so it does not fail by drag
+ * against its adhesion (at the V5 point the pressure drop across one
+ * throat, about 3 kPa on pi d_t^2 / 4, is 5e-6 N, a hundred times the
+ * 5e-8 N Hamaker force of one fine: a law "drag above adhesion" would
+ * release every arch).  Arches fail when the friction at their ends
+ * slips (the throat's wall angle beyond the friction angle) or when the
+ * flow reverses or pulses (Ramachandran and Fogler 1999); neither is
+ * built, so a bridged parcel stays.
  * Detachment: fines_set_flow releases every ATTACHed parcel whose cell's
  * |u| exceeds u_detach (> 0; 0 never); strained and bridged fines stay.
  * A retained parcel keeps where it stopped (x, its cell, the grain, the
