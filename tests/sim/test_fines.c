@@ -635,6 +635,13 @@ coat_feed(long np, double M, double *delta, double *frac_exact, double *mean_dro
 	for (size_t i = 0; i < pack.n; i++)
 		S += 4 * PI_ * pack.r[i] * pack.r[i];
 	*delta = (double)b.retained * p.m_parcel / RHOF / S;
+	/* the same volume handed in as carried (a retired handle's) coats
+	 * alike; a negative volume is refused */
+	struct fines *h = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(h);
+	double vol = (double)b.retained * p.m_parcel / RHOF, bad = -1e-12;
+	assert_int_equal(fines_set_carried(h, &bad, err, sizeof err), FR_EINVAL);
+	assert_int_equal(fines_set_carried(h, &vol, err, sizeof err), 0);
 	uint64_t s = 77;
 	int n = 0, exact = 0;
 	double drop = 0;
@@ -644,6 +651,7 @@ coat_feed(long np, double M, double *delta, double *frac_exact, double *mean_dro
 			nv[a] = 2 * tp_unit(&s) - 1;
 		size_t gi = (size_t)(tp_unit(&s) * pack.n);
 		double t0 = fines_throat(g, gi, nv), t1 = fines_throat(f, gi, nv);
+		assert_true(fabs(fines_throat(h, gi, nv) - t1) <= 1e-12 * D0);
 		if (!(t0 > 2 * *delta + 1e-9) || t0 > 0.5 * D0)
 			continue;             /* closed by the coating, or an open pore */
 		n++;
@@ -654,6 +662,7 @@ coat_feed(long np, double M, double *delta, double *frac_exact, double *mean_dro
 	*mean_drop = drop / n;
 	fines_free(f);
 	fines_free(g);
+	fines_free(h);
 	return (double)b.retained / (double)b.injected;
 }
 
