@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "fines.h"
+#include "fines_search.h"
 #include "err.h"
 
 #define PI 3.14159265358979323846
@@ -55,6 +56,8 @@ struct fines {
 	double  tau, gp[3], fadh, mm, vp;
 	double  nfines;    /* fines per parcel */
 	double  dt2;       /* m2, the pack's 90 % point of the local throat^2 */
+	struct fsearch *srch; /* per sub-bin candidates of the contact search
+			       * (fines_search.h); NULL: the full gather */
 };
 
 static long first_hit_set(const struct fines *f, const double x[3], const double s[3], const long *gs, int k, double *th);
@@ -115,6 +118,8 @@ static void
 free_pack(struct fines *f)
 {
 	free(f->gc); free(f->gr); free(f->bstart); free(f->blist); free(f->gcell);
+	fsearch_free(f->srch);
+	f->srch = NULL;
 	f->gc = f->gr = NULL;
 	f->bstart = f->blist = NULL;
 	f->gcell = NULL;
@@ -181,12 +186,13 @@ axis_bins(const struct fines *f, int a, double xa, int span, int *out)
 }
 
 /* d = c_g - x, by the nearest image on the pack's periodic axes. */
-static void
+static inline void
 rel(const struct fines *f, size_t g, const double x[3], double d[3])
 {
 	for (int a = 0; a < 3; a++) {
 		d[a] = f->gc[3 * g + a] - x[a];
-		if (f->pper[a])
+		/* within 0.49 L the nearest image is this one (nearbyint 0) */
+		if (f->pper[a] && !(fabs(d[a]) < 0.49 * f->L[a]))
 			d[a] -= f->L[a] * nearbyint(d[a] / f->L[a]);
 	}
 }
@@ -269,7 +275,12 @@ fines_throat(const struct fines *f, size_t grain, const double nin[3])
 		if (j == grain)
 			continue;
 		rel(f, j, P, d);
-		double sd = sqrt(dot(d, d)) - rad(f, j);
+		double dd = dot(d, d), rj = rad(f, j);
+		/* no sqrt for a grain that is surely no nearer than the second:
+		 * the margin keeps sd >= s2 there in floating point */
+		if (s2 < INFINITY && s2 + rj > 0 && dd > (s2 + rj) * (s2 + rj) * (1.0 + 1e-9))
+			continue;
+		double sd = sqrt(dd) - rj;
 		if (sd < s1) {
 			s2 = s1; nb2 = nb1; memcpy(c2, c1, sizeof c1);
 			s1 = sd; nb1 = (long)j;
@@ -333,6 +344,37 @@ cmp_dbl(const void *a, const void *b)
 {
 	double x = *(const double *)a, y = *(const double *)b;
 	return (x > y) - (x < y);
+}
+
+/* The contact search's per sub-bin lists (fines_search.h), for segments up
+ * to SLIDE_SPEEDUP max_move (a sub-step's move, sped up along a grain) and
+ * coats up to twice today's thickest, at least a tenth of the smallest
+ * grain; fines_step rebuilds them when a coat outgrows that.  Without
+ * memory for them the full gather does the same work, slower. */
+static void
+build_search(struct fines *f)
+{
+	double mc = 0.0;
+
+	fsearch_free(f->srch);
+	f->srch = NULL;
+	if (!f->ng)
+		return;
+	for (size_t c = 0; c < f->nc; c++)
+		mc = fmax(mc, f->coat[c]);
+	struct fsearch_pack sp = {
+		.ng = f->ng, .gc = f->gc, .gr = f->gr, .gcell = f->gcell, .coat = f->coat,
+		.bstart = f->bstart, .blist = f->blist, .half_df = 0.5 * f->p.d_f,
+	};
+	for (int a = 0; a < 3; a++) {
+		sp.nb[a] = f->nb[a];
+		sp.bh[a] = f->bh[a];
+		sp.lo[a] = f->p.lo[a];
+		sp.L[a] = f->L[a];
+		sp.pper[a] = f->pper[a];
+	}
+	f->srch = fsearch_new(&sp, SLIDE_SPEEDUP * f->mm * 1.001, fmax(2.0 * mc, 0.1 * f->rmin),
+			      NULL, 0);
 }
 
 static int
@@ -457,6 +499,7 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		free(cur);
 		free(tmp);
 	}
+	build_search(f);
 	/* the pack's mean square local throat, over random points of its
 	 * grains (a fixed stream of its own: the parcels' is not touched) */
 	f->dt2 = 0.0;
@@ -701,6 +744,12 @@ first_hit_set(const struct fines *f, const double x[3], const double s[3], const
 
 	if (!f->ng || !(ss > 0))
 		return -1;
+	if (f->srch) {
+		/* the same grains in the same order, less those out of reach */
+		long g = fsearch_first_hit(f->srch, x, s, gs, k, th);
+		if (g != FSEARCH_NA)
+			return g;
+	}
 	FOR_GRAINS(f, x, 1, g) {
 		double d[3], R = rad(f, g) + 0.5 * f->p.d_f;
 		if (in_set(gs, k, (long)g) >= 0)
@@ -1189,6 +1238,8 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 		return fail(err, errlen, FR_EINVAL, "fines: step dt = %g s; expected > 0",
 			    f ? dt : 0.0);
 	uint64_t m0 = f->b.moves;
+	if (f->srch && f->nact && !fsearch_covers(f->srch, f->coat, f->nc))
+		build_search(f);        /* a coat outgrew the contact lists */
 	if (!f->nact && f->cset) {
 		/* nothing suspended: no fines arrive anywhere */
 		memset(f->cres, 0, f->nc * sizeof *f->cres);
