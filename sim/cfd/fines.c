@@ -66,6 +66,7 @@ static int in_set(const long *gs, int k, long g);
 static size_t cell_of(const struct fines *f, const double x[3]);
 static void fluid_at(const struct fines *f, size_t c, double u[3]);
 static void rel(const struct fines *f, size_t g, const double x[3], double d[3]);
+static void build_search(struct fines *f);
 __attribute__((format(printf, 4, 5)))
 static int
 fail(char *err, size_t errlen, int code, const char *fmt, ...)
@@ -213,6 +214,8 @@ update_coat(struct fines *f)
 	for (size_t c = 0; c < f->nc; c++)
 		f->coat[c] = f->gS[c] > 0 ? ((double)f->nret[c] * f->vp + f->dep0[c]) / f->gS[c]
 					  : 0.0;
+	if (f->srch && !fsearch_covers(f->srch, f->coat, f->nc))
+		build_search(f);        /* a coat outgrew the contact lists */
 }
 
 /* Visit the grains of the bins within span of x: calls back with the
@@ -252,6 +255,32 @@ midgap(const double A[3], double ra, const double B[3], double rb, double X[3])
 		X[k] = A[k] + s * d[k];
 }
 
+/* One grain j of fines_throat's scan round P (not the grain hit): keeps
+ * the two nearest surfaces, the earlier one on a tie. */
+static inline void
+near2(const struct fines *f, size_t grain, size_t j, const double P[3], double *s1, long *nb1,
+      double c1[3], double *s2, long *nb2, double c2[3])
+{
+	double d[3];
+	if (j == grain)
+		return;
+	rel(f, j, P, d);
+	double dd = dot(d, d), rj = rad(f, j);
+	/* no sqrt for a grain that is surely no nearer than the second:
+	 * the margin keeps sd >= s2 there in floating point */
+	if (*s2 < INFINITY && *s2 + rj > 0 && dd > (*s2 + rj) * (*s2 + rj) * (1.0 + 1e-9))
+		return;
+	double sd = sqrt(dd) - rj;
+	if (sd < *s1) {
+		*s2 = *s1; *nb2 = *nb1; memcpy(c2, c1, 3 * sizeof *c1);
+		*s1 = sd; *nb1 = (long)j;
+		for (int a = 0; a < 3; a++) c1[a] = P[a] + d[a];
+	} else if (sd < *s2) {
+		*s2 = sd; *nb2 = (long)j;
+		for (int a = 0; a < 3; a++) c2[a] = P[a] + d[a];
+	}
+}
+
 double
 fines_throat(const struct fines *f, size_t grain, const double nin[3])
 {
@@ -269,26 +298,28 @@ fines_throat(const struct fines *f, size_t grain, const double nin[3])
 		P[a] = f->gc[3 * grain + a] + rad(f, grain) * n[a];
 	}
 	/* the face the fine is entering: the grain hit and the two grains
-	 * whose surfaces are nearest the contact point */
-	FOR_GRAINS(f, P, 1, j) {
-		double d[3];
-		if (j == grain)
-			continue;
-		rel(f, j, P, d);
-		double dd = dot(d, d), rj = rad(f, j);
-		/* no sqrt for a grain that is surely no nearer than the second:
-		 * the margin keeps sd >= s2 there in floating point */
-		if (s2 < INFINITY && s2 + rj > 0 && dd > (s2 + rj) * (s2 + rj) * (1.0 + 1e-9))
-			continue;
-		double sd = sqrt(dd) - rj;
-		if (sd < s1) {
-			s2 = s1; nb2 = nb1; memcpy(c2, c1, sizeof c1);
-			s1 = sd; nb1 = (long)j;
-			for (int a = 0; a < 3; a++) c1[a] = P[a] + d[a];
-		} else if (sd < s2) {
-			s2 = sd; nb2 = (long)j;
-			for (int a = 0; a < 3; a++) c2[a] = P[a] + d[a];
+	 * whose surfaces are nearest the contact point.  First over the
+	 * contact search's list of P's sub-bin (the same grains in the same
+	 * order, less the far ones); if the two it finds are not surely
+	 * nearer than every grain left out, over the full gather: the
+	 * answer is the same either way (a stable choice of the two
+	 * nearest does not depend on the farther grains). */
+	const uint32_t *lst = NULL;
+	size_t nl = 0;
+	if (f->srch)
+		lst = fsearch_list(f->srch, P, &nl);
+	if (lst) {
+		for (size_t e = 0; e < nl; e++)
+			near2(f, grain, lst[e], P, &s1, &nb1, c1, &s2, &nb2, c2);
+		if (!(nb2 >= 0 && s2 < fsearch_clear(f->srch))) {
+			lst = NULL;
+			nb1 = nb2 = -1;
+			s1 = s2 = INFINITY;
 		}
+	}
+	if (!lst) {
+		FOR_GRAINS(f, P, 1, j)
+			near2(f, grain, j, P, &s1, &nb1, c1, &s2, &nb2, c2);
 	}
 	double bmin = fmin(f->bh[0], fmin(f->bh[1], f->bh[2]));
 	if (nb1 < 0)
@@ -1238,8 +1269,6 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 		return fail(err, errlen, FR_EINVAL, "fines: step dt = %g s; expected > 0",
 			    f ? dt : 0.0);
 	uint64_t m0 = f->b.moves;
-	if (f->srch && f->nact && !fsearch_covers(f->srch, f->coat, f->nc))
-		build_search(f);        /* a coat outgrew the contact lists */
 	if (!f->nact && f->cset) {
 		/* nothing suspended: no fines arrive anywhere */
 		memset(f->cres, 0, f->nc * sizeof *f->cres);

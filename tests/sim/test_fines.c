@@ -26,6 +26,7 @@
 #include <cmocka.h>
 #include "cfd.h"
 #include "fines.h"
+#include "fines_search.h"
 #include "err.h"
 #include "test_cfd_packgen.h"
 
@@ -1008,6 +1009,177 @@ test_bad_input(void **state)
 	fines_free(f);
 }
 
+/* ---- the contact search's lists (fines_search.h) ------------------- */
+
+/* The reference: every grain of the pack by its nearest image, with
+ * fines.c's own arithmetic for the first hit of x + t s. */
+static double
+hit_t(const double c[3], double R, const double x[3], const double s[3], const double L[3],
+      const int per[3])
+{
+	double d[3];
+	for (int a = 0; a < 3; a++) {
+		d[a] = c[a] - x[a];
+		if (per[a])
+			d[a] -= L[a] * nearbyint(d[a] / L[a]);
+	}
+	double ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+	double bq = s[0] * d[0] + s[1] * d[1] + s[2] * d[2];
+	double cq = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) - R * R;
+	if (bq <= 0)
+		return 2.0;
+	if (cq <= 0)
+		return 0.0;
+	double disc = bq * bq - ss * cq;
+	if (disc < 0)
+		return 2.0;
+	double t = (bq - sqrt(disc)) / ss;
+	return t > 1.0 ? 2.0 : t;
+}
+
+/* The per sub-bin lists give the brute force's first hit, bit for bit,
+ * from random points in and just outside the box (and on contact
+ * spheres), for segments up to smax; longer ones are handed back; every
+ * grain a list leaves out is farther than fsearch_clear() from the
+ * point, so the throat's nearest-two scan over the list is exact. */
+static void
+test_search_lists(void **state)
+{
+	(void)state;
+	const size_t ng = pack.n;
+	const double df = 10e-6, coat = 2e-6;
+	const int per[3] = { 0, 1, 1 };
+	double *gc = malloc(3 * ng * sizeof *gc), rmin = INFINITY, rmax = 0;
+	size_t *gcell = calloc(ng, sizeof *gcell), *blist = malloc(ng * sizeof *blist);
+	int nb[3];
+	double bh[3];
+	assert_non_null(gc); assert_non_null(gcell); assert_non_null(blist);
+	for (size_t g = 0; g < ng; g++) {
+		gc[3 * g] = pack.x[g] - pack.L[0] * floor(pack.x[g] / pack.L[0]);
+		gc[3 * g + 1] = pack.y[g] - pack.L[1] * floor(pack.y[g] / pack.L[1]);
+		gc[3 * g + 2] = pack.z[g] - pack.L[2] * floor(pack.z[g] / pack.L[2]);
+		rmin = fmin(rmin, dense_r[g]);
+		rmax = fmax(rmax, dense_r[g]);
+	}
+	const double mm = 0.2 * rmin, smax = 1.5 * mm;
+	for (int a = 0; a < 3; a++) {
+		nb[a] = (int)floor(pack.L[a] / (2 * rmax + df + mm));
+		bh[a] = pack.L[a] / nb[a];
+	}
+	assert_true(nb[0] > 3 && nb[1] > 3 && nb[2] > 3);
+	size_t nbins = (size_t)nb[0] * nb[1] * nb[2], k = 0;
+	size_t *bstart = calloc(nbins + 1, sizeof *bstart);
+	assert_non_null(bstart);
+	for (size_t b = 0; b < nbins; b++) {
+		bstart[b] = k;
+		for (size_t g = 0; g < ng; g++) {
+			size_t bg = 0, mul = 1;
+			for (int a = 0; a < 3; a++) {
+				int i = (int)floor(gc[3 * g + a] / bh[a]);
+				i = i < 0 ? 0 : i >= nb[a] ? nb[a] - 1 : i;
+				bg += mul * (size_t)i;
+				mul *= (size_t)nb[a];
+			}
+			if (bg == b)
+				blist[k++] = g;
+		}
+	}
+	bstart[nbins] = k;
+	assert_int_equal(k, ng);
+	struct fsearch_pack sp = { .ng = ng, .gc = gc, .gr = dense_r, .gcell = gcell,
+				   .coat = &coat, .nb = { nb[0], nb[1], nb[2] },
+				   .bh = { bh[0], bh[1], bh[2] }, .lo = { 0, 0, 0 },
+				   .L = { pack.L[0], pack.L[1], pack.L[2] },
+				   .pper = { 0, 1, 1 }, .bstart = bstart, .blist = blist,
+				   .half_df = 0.5 * df };
+	struct fsearch *fs = fsearch_new(&sp, smax, 2 * coat, NULL, 0);
+	assert_non_null(fs);
+	assert_true(fsearch_covers(fs, &coat, 1));
+	/* the lists keep far fewer than the 27 bins' gather */
+	assert_true(fsearch_entries(fs) < 27 * ng);
+	uint64_t rs = 99;
+	int hits = 0, inside = 0, nq = 20000;
+	for (int q = 0; q < nq; q++) {
+		double x[3], s[3], dl = 0;
+		for (int a = 0; a < 3; a++)
+			x[a] = pack.L[a] * (1.1 * tp_unit(&rs) - 0.05);
+		if (q % 4 == 0) {
+			/* on a contact sphere, as after a contact */
+			size_t g = (size_t)(tp_unit(&rs) * ng) % ng;
+			double n[3] = { tp_unit(&rs) - 0.5, tp_unit(&rs) - 0.5, tp_unit(&rs) - 0.5 };
+			double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+			for (int a = 0; a < 3; a++)
+				x[a] = gc[3 * g + a] + (dense_r[g] + coat + 0.5 * df) * n[a] / nl;
+		}
+		for (int a = 0; a < 3; a++) {
+			s[a] = tp_unit(&rs) - 0.5;
+			dl += s[a] * s[a];
+		}
+		double len = smax * tp_unit(&rs) / sqrt(dl);
+		for (int a = 0; a < 3; a++)
+			s[a] *= len;
+		double best = 2.0, th = -1;
+		for (size_t g = 0; g < ng; g++)
+			best = fmin(best, hit_t(gc + 3 * g, dense_r[g] + coat + 0.5 * df, x, s,
+						pack.L, per));
+		long h = fsearch_first_hit(fs, x, s, NULL, 0, &th);
+		if (best > 1.0) {
+			assert_int_equal(h, -1);
+		} else {
+			assert_true(h >= 0);
+			/* the same fraction, and the grain found is at it */
+			assert_true(th == best);
+			assert_true(hit_t(gc + 3 * h, dense_r[h] + coat + 0.5 * df, x, s, pack.L,
+					  per) == best);
+			hits++;
+			inside += best == 0.0;
+			/* skipping that grain gives the next one, as the brute force */
+			long gs[1] = { h };
+			double b2 = 2.0, th2 = -1;
+			for (size_t g = 0; g < ng; g++)
+				if ((long)g != h)
+					b2 = fmin(b2, hit_t(gc + 3 * g, dense_r[g] + coat + 0.5 * df,
+							    x, s, pack.L, per));
+			long h2 = fsearch_first_hit(fs, x, s, gs, 1, &th2);
+			assert_true(h2 != h);
+			assert_true(b2 > 1.0 ? h2 == -1 : th2 == b2);
+		}
+		/* what a list leaves out is beyond fsearch_clear of x */
+		size_t nl = 0;
+		const uint32_t *lst = fsearch_list(fs, x, &nl);
+		assert_non_null(lst);
+		char *kept = calloc(ng, 1);
+		assert_non_null(kept);
+		for (size_t e = 0; e < nl; e++)
+			kept[lst[e]] = 1;
+		for (size_t g = 0; g < ng; g++) {
+			if (kept[g])
+				continue;
+			double dd = 0;
+			for (int a = 0; a < 3; a++) {
+				double d = gc[3 * g + a] - x[a];
+				if (per[a])
+					d -= pack.L[a] * nearbyint(d / pack.L[a]);
+				dd += d * d;
+			}
+			assert_true(sqrt(dd) - (dense_r[g] + coat) > fsearch_clear(fs));
+		}
+		free(kept);
+	}
+	/* the queries met grains, some from inside a contact sphere */
+	assert_true(hits > nq / 10);
+	assert_true(inside > 0);
+	/* a segment beyond smax goes back to the caller's full gather */
+	double x0[3] = { 0.5 * pack.L[0], 0.5 * pack.L[1], 0.5 * pack.L[2] }, th = 0;
+	double sl[3] = { 1.01 * smax, 0, 0 };
+	assert_int_equal(fsearch_first_hit(fs, x0, sl, NULL, 0, &th), FSEARCH_NA);
+	/* a coat beyond the allowance is not covered */
+	double thick = 3 * coat;
+	assert_false(fsearch_covers(fs, &thick, 1));
+	fsearch_free(fs);
+	free(gc); free(gcell); free(blist); free(bstart);
+}
+
 int
 main(void)
 {
@@ -1033,6 +1205,7 @@ main(void)
 	const struct CMUnitTest dense_tests[] = {
 		cmocka_unit_test(test_transit),
 		cmocka_unit_test(test_feed_conc),
+		cmocka_unit_test(test_search_lists),
 	};
 	int rc = cmocka_run_group_tests_name("fines", free_tests, NULL, NULL);
 	rc |= cmocka_run_group_tests_name("fines in a pack", pack_tests, setup_pack,
