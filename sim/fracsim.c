@@ -649,6 +649,41 @@ vlast(struct vctx *v, const char *file, const char *const *kv, struct plan_stage
 	return &r[n - 1];
 }
 
+/* Run dir/file as vrun does, keeping what a refused run got to: r zeroed
+ * first, so the stages after the refused one stay zero; *last the refused
+ * (or last) stage, *lift 1 when it was refused for p_out + dp above its
+ * closure stress (the planner's check, which it makes on that stage's
+ * observation).  0, or the run's error. */
+static int
+vrun_upto(struct vctx *v, const char *file, struct plan_stage *r, int *last, int *lift,
+	  double *stress)
+{
+	static const struct plan_stage zero;
+	struct scene s;
+	struct plan p;
+	char path[1024], err[FR_ERRLEN] = "";
+	int rc;
+
+	*last = 0;
+	*lift = 0;
+	*stress = 0;
+	snprintf(path, sizeof(path), "%s/%s", v->dir, file);
+	if (load_scene(&s, path, err, sizeof(err)) < 0)
+		return FR_EIO;
+	memset(r, 0, SCENE_MAX_STAGES * sizeof(*r));
+	rc = run_scene(&s, v->tier, &p, r, NULL);
+	*last = s.sched.n - 1;
+	*lift = 0;
+	if (rc < 0) {
+		while (*last > 0 && !memcmp(&r[*last], &zero, sizeof(zero)))
+			--*last;
+		const struct scene_stage *st = &s.sched.st[*last];
+		*lift = st->flow > 0 && st->p_out + r[*last].obs.dp > st->stress;
+	}
+	*stress = s.sched.st[*last].stress;
+	return rc < 0 ? FR_EINVAL : 0;
+}
+
 static void
 v1(struct vctx *v)
 {
@@ -656,16 +691,40 @@ v1(struct vctx *v)
 	static const char what[] = "10 % fines, 27 MPa: kw / fines-free";
 	struct plan_stage a[SCENE_MAX_STAGES], b[SCENE_MAX_STAGES];
 	const struct plan_stage *f, *c;
-	char m[64];
+	char m[96];
+	int last = 0, lift = 0;
+	double sig = 0;
 
 	if (!v->tier->fines) {
 		vt_na_row(&v->t, "V1", what, "< 0.05", "-");
 		return;
 	}
-	f = vlast(v, "v1-fines.ini", NULL, a);
-	c = vlast(v, "v1-fines.ini", free_kv, b);
-	if (f == NULL || c == NULL)
+	if (vrun_upto(v, "v1-fines.ini", a, &last, &lift, &sig) < 0 && !lift) {
+		vt_refused(&v->t, "V1", "v1-fines.ini");
 		return;
+	}
+	f = &a[last];
+	c = vlast(v, "v1-fines.ini", free_kv, b);
+	if (c == NULL)
+		return;
+	if (lift) {
+		/* The deposits lifted the pistons at stage last + 1: the run
+		 * stops there.  Its kw is an upper bound on the 27 MPa one: the
+		 * later stages only add deposits and stress, and both only
+		 * lower kw. */
+		double ub = f->obs.conductivity / c->obs.conductivity;
+
+		fprintf(stderr, "fracsim: validate: V1: refused at stage %d (%.4g MPa): dp %.4g "
+			"MPa above the closure; its kw %.4g um2.cm over the fines-free %.4g at "
+			"27 MPa, %.4g, bounds the 27 MPa ratio from above (deposits and stress "
+			"only lower kw)\n", last + 1, sig / 1e6, f->obs.dp / 1e6,
+			f->obs.conductivity / UM2CM, c->obs.conductivity / UM2CM, ub);
+		snprintf(m, sizeof(m), "lifted at stage %d: <= %.3g / %.4g = %.3g", last + 1,
+			 f->obs.conductivity / UM2CM, c->obs.conductivity / UM2CM, ub);
+		vt_row(&v->t, "V1", what, m, "< 0.05", "-", ub < 0.05, ub, "fines: kw",
+		       sgn(f->obs.conductivity - c->obs.conductivity), -1);
+		return;
+	}
 	snprintf(m, sizeof(m), "kw %.3g / %.4g = %.3f", f->obs.conductivity / UM2CM,
 		 c->obs.conductivity / UM2CM, f->obs.conductivity / c->obs.conductivity);
 	vt_row(&v->t, "V1", what, m, "< 0.05", "-",

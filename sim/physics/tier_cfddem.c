@@ -193,6 +193,10 @@ struct cfdt {
 	size_t nkeep, capkeep;
 	long fouled_solves;
 	double cpu_fines;
+	int lift_stop;                  /* c_begin: stop a stage's fines once it lifts */
+	double lifted_at;               /* s into the stage's fines when p_out + dp
+					 * passed the stress (-1: not lifted) */
+	double t_fines;                 /* s of fines marched in this stage */
 	double kw, kw_clean;            /* m3, the last solve's (fouled and clean) */
 	double mu_fines;                /* Pa.s of the fines handle */
 	long fines_solves;              /* the solve the fines handle's flow is from */
@@ -810,6 +814,8 @@ fines_run(struct cfdt *m, double c_in, double dt)
 	double c0 = clk(CLOCK_PROCESS_CPUTIME_ID), t = 0.0;
 	int rc = 0;
 
+	if (m->lift_stop && m->lifted_at >= 0.0)
+		return 0;                 /* lifted: the planner refuses the stage */
 	while (t < dt) {
 		double h = fmin(DT_FINES, dt - t);
 		double mass = c_in > 0.0 && m->ld.flow > 0.0
@@ -834,7 +840,22 @@ fines_run(struct cfdt *m, double c_in, double dt)
 		    || (rc = couple(m)) < 0)
 			break;
 		t += h;
+		if (m->lift_stop && m->ld.flow > 0.0) {
+			/* the inlet's pore pressure above the closure: the fluid
+			 * would lift the pistons, and the planner refuses the
+			 * stage at its end whatever follows (the deposits that
+			 * raised dp stay); the rest of the stage's parcels would
+			 * only be work on a pack that is no longer held */
+			double dp;
+
+			kw_now(m, &dp);
+			if (m->ld.p_out + dp > m->ld.stress) {
+				m->lifted_at = m->t_fines + t;
+				break;
+			}
+		}
 	}
+	m->t_fines += t;
 	m->cpu_fines += clk(CLOCK_PROCESS_CPUTIME_ID) - c0;
 	if (rc < 0 && g_report != NULL)
 		fprintf(g_report, "cfd-dem: fines: %s\n", m->err);
@@ -1232,6 +1253,7 @@ c_create(void **model, const struct scene *s, char *err, size_t errlen)
 	*model = NULL;
 	if (m == NULL)
 		return FR_ENOMEM;
+	m->lifted_at = -1.0;
 	m->s = *s;
 	m->t0 = clk(CLOCK_MONOTONIC);
 	m->sigma = -1.0;
@@ -1278,6 +1300,9 @@ c_begin(void *model, const struct sim_stage *stage)
 	m->mu = stage->mu;
 	m->full = stage->full;
 	m->stage++;
+	m->lift_stop = 1;
+	m->lifted_at = -1.0;
+	m->t_fines = 0.0;
 	{
 		double sp = tg_effective(st->stress, st->p_out);
 
@@ -1306,9 +1331,15 @@ c_begin(void *model, const struct sim_stage *stage)
 			return rc;
 	} else if ((rc = fines_run(m, 0.0, st->hold)) < 0)
 		return rc;
-	/* the deposits raised dp: the fluid's force on the grains again */
-	if ((rc = fluid_check(m, tg_target(m->sigma))) < 0)
+	/* the deposits raised dp: the fluid's force on the grains again (not
+	 * on a lifted pack, which the planner refuses) */
+	if (m->lifted_at < 0.0 && (rc = fluid_check(m, tg_target(m->sigma))) < 0)
 		return rc;
+	m->lift_stop = 0;
+	if (m->lifted_at >= 0.0 && g_report != NULL)
+		fprintf(g_report, "cfd-dem stage %d: lifted after %.3g s of fines: p_out + dp "
+			"above the closure stress %.4g MPa; the fines stopped there\n", m->stage,
+			m->lifted_at, m->ld.stress / 1e6);
 	progress(m, 1.0, "stage done");
 	print_report(m);
 	snapshot(m);
