@@ -1,0 +1,47 @@
+"""fracsim run --fidelity cfd-dem on a fines load that clogs the pack (a
+5-grain RVE of the paper's cell at 3 MPa, 10 % fines for 30 s, then an
+hour of brine): once the inlet's pore pressure passes the closure stress
+the tier stops the stage's fines and says so, and the planner refuses the
+stage as lifted (exit 1, the closure named).  Before, the tier stepped the
+parcels held in the clogged inlet through the whole hour on a pack the
+fluid had already lifted (minutes of CPU), to reach the same refusal.  The
+pack cache goes to a private directory (XDG_CACHE_HOME)."""
+import os
+import re
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from common import SRC, check, finish, tmpdir, write  # noqa: E402
+
+FRACSIM = os.environ.get("FRACSIM", os.path.join(SRC, "build", "sim", "fracsim"))
+work = tmpdir()
+env = dict(os.environ, XDG_CACHE_HOME=os.path.join(work, "cache"))
+
+scene = write(os.path.join(work, "clog.ini"),
+              "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n[grains]\nrve = 5\n"
+              "[fines]\nparcels = 1000\n"
+              "[schedule]\nstress = 3 MPa\nhold = 1 h\nfines = 10 %%\ninjection = 30 s\n"
+              % os.path.join(SRC, "etc", "scenes", "paper.ini"))
+
+t0 = time.monotonic()
+try:
+    p = subprocess.run([FRACSIM, "run", scene], cwd=SRC, capture_output=True, text=True,
+                       timeout=240, env=env)
+except subprocess.TimeoutExpired:
+    p = None
+wall = time.monotonic() - t0
+check(p is not None, "the clogging scene ends (%.0f s wall)" % wall)
+if p is not None:
+    m = re.search(r"cfd-dem stage 1: lifted after ([0-9.e+-]+) s of fines", p.stdout)
+    check(m is not None and 0 < float(m.group(1)) < 30,
+          "the stage report says when the fines stopped, within the injection (%s)"
+          % (m.group(1) if m else p.stdout[-300:]))
+    check(p.returncode == 1 and "above the closure stress 3 MPa" in p.stderr,
+          "refused as lifted, the closure named (rc %d: %s)" % (p.returncode, p.stderr[-300:]))
+    dp = re.search(r"dp = ([0-9.]+) MPa at stage 1", p.stderr)
+    check(dp is not None and float(dp.group(1)) + 0.1013 > 3.0,
+          "the refused dp is above the closure less the back pressure (%s)"
+          % (dp.group(1) if dp else "-"))
+finish()
