@@ -719,8 +719,8 @@ v1(struct vctx *v)
 			"27 MPa, %.4g, bounds the 27 MPa ratio from above (deposits and stress "
 			"only lower kw)\n", last + 1, sig / 1e6, f->obs.dp / 1e6,
 			f->obs.conductivity / UM2CM, c->obs.conductivity / UM2CM, ub);
-		snprintf(m, sizeof(m), "lifted at stage %d: <= %.3g / %.4g = %.3g", last + 1,
-			 f->obs.conductivity / UM2CM, c->obs.conductivity / UM2CM, ub);
+		/* the column is 24 wide: the numbers are on stderr above */
+		snprintf(m, sizeof(m), "<= %.3g (lifted, st %d)", ub, last + 1);
 		vt_row(&v->t, "V1", what, m, "< 0.05", "-", ub < 0.05, ub, "fines: kw",
 		       sgn(f->obs.conductivity - c->obs.conductivity), -1);
 		return;
