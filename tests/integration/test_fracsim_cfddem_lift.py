@@ -5,7 +5,12 @@ the tier stops the stage's fines and says so, and the planner refuses the
 stage as lifted (exit 1, the closure named).  Before, the tier stepped the
 parcels held in the clogged inlet through the whole hour on a pack the
 fluid had already lifted (minutes of CPU), to reach the same refusal.  The
-pack cache goes to a private directory (XDG_CACHE_HOME)."""
+pack cache goes to a private directory (XDG_CACHE_HOME).
+
+Then `fracsim validate --fidelity cfd-dem` on a folder holding only a small
+v1-fines.ini: its V1 row is the lifted run's bound (its kw over the
+fines-free 27 MPa kw, below the target's 0.05), not "run refused", and
+stderr says at which stage and why; the missing scenes are refused rows."""
 import os
 import re
 import subprocess
@@ -44,4 +49,32 @@ if p is not None:
     check(dp is not None and float(dp.group(1)) + 0.1013 > 3.0,
           "the refused dp is above the closure less the back pressure (%s)"
           % (dp.group(1) if dp else "-"))
+
+vdir = os.path.join(work, "scenes")
+os.mkdir(vdir)
+write(os.path.join(vdir, "v1-fines.ini"),
+      "[scene]\nbase = %s\n[grains]\nrve = 5\n[fines]\nparcels = 1000\n"
+      % os.path.join(SRC, "etc", "scenes", "v1-fines.ini"))
+try:
+    p = subprocess.run([FRACSIM, "validate", "--fidelity", "cfd-dem", "--scenes", vdir],
+                       cwd=SRC, capture_output=True, text=True, timeout=240, env=env)
+except subprocess.TimeoutExpired:
+    p = None
+check(p is not None, "validate on the small V1 ends")
+if p is not None:
+    v1 = [ln for ln in p.stdout.splitlines() if ln.startswith("V1 ")]
+    m = re.search(r"<= ([0-9.e+-]+) \(lifted, st 1\)", v1[0] if v1 else "")
+    check(len(v1) == 1 and m is not None and 0 < float(m.group(1)) < 0.05
+          and v1[0].rstrip().endswith("pass"),
+          "V1's row is the lifted run's bound, below 0.05, passing (%s)" % v1)
+    why = re.search(r"V1: refused at stage 1 \(3 MPa\): dp ([0-9.]+) MPa above the closure; "
+                    r"its kw ([0-9.e+-]+) um2.cm over the fines-free ([0-9.e+-]+) at 27 MPa, "
+                    r"([0-9.e+-]+), bounds", p.stderr)
+    check(why is not None and m is not None
+          and abs(float(why.group(2)) / float(why.group(3)) / float(why.group(4)) - 1) < 1e-3
+          and abs(float(why.group(4)) / float(m.group(1)) - 1) < 5e-3,
+          "stderr names the stage, the dp and the two kw of the bound (%s)"
+          % (why.group(0) if why else p.stderr[-400:]))
+    check("V2   v2-embedment.ini" in p.stdout and "run refused" in p.stdout,
+          "the scenes not in the folder are refused rows")
 finish()
