@@ -122,12 +122,19 @@ fsearch_new(const struct fsearch_pack *pk, double smax, double coat_allow, char 
 				size_t g = pk->blist[k];
 				double d[3][SUB];
 				unsigned m = 0;
-				for (int h = 0; h < SUB; h++) {
-					d[0][h] = axis_dist(pk, 0, bx, h, s->cx[g]);
-					d[1][h] = axis_dist(pk, 1, by, h, s->cy[g]);
-					d[2][h] = axis_dist(pk, 2, bz, h, s->cz[g]);
-				}
 				double reach = pk->gr[g] + coat_allow + pk->half_df + smax + s->margin;
+				const double c3[3] = { s->cx[g], s->cy[g], s->cz[g] };
+				const int b3[3] = { bx, by, bz };
+				int far = 0;
+				/* an axis on which it is out of reach of both halves
+				 * leaves it out of every sub-bin */
+				for (int a = 0; a < 3 && !far; a++) {
+					for (int h = 0; h < SUB; h++)
+						d[a][h] = axis_dist(pk, a, b3[a], h, c3[a]);
+					far = fmin(d[a][0], d[a][1]) > reach;
+				}
+				if (far)
+					continue;
 				for (int sb = 0; sb < SUB * SUB * SUB; sb++) {
 					double dx = d[0][sb % SUB], dy = d[1][(sb / SUB) % SUB],
 					       dz = d[2][sb / (SUB * SUB)];
