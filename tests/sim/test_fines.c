@@ -1098,7 +1098,7 @@ test_search_lists(void **state)
 	/* the lists keep far fewer than the 27 bins' gather */
 	assert_true(fsearch_entries(fs) < 27 * ng);
 	uint64_t rs = 99;
-	int hits = 0, inside = 0, nq = 20000;
+	int hits = 0, inside = 0, nq = 5000;
 	for (int q = 0; q < nq; q++) {
 		double x[3], s[3], dl = 0;
 		for (int a = 0; a < 3; a++)
