@@ -298,29 +298,12 @@ fines_throat(const struct fines *f, size_t grain, const double nin[3])
 		P[a] = f->gc[3 * grain + a] + rad(f, grain) * n[a];
 	}
 	/* the face the fine is entering: the grain hit and the two grains
-	 * whose surfaces are nearest the contact point.  First over the
-	 * contact search's list of P's sub-bin (the same grains in the same
-	 * order, less the far ones); if the two it finds are not surely
-	 * nearer than every grain left out, over the full gather: the
-	 * answer is the same either way (a stable choice of the two
-	 * nearest does not depend on the farther grains). */
-	const uint32_t *lst = NULL;
-	size_t nl = 0;
-	if (f->srch)
-		lst = fsearch_list(f->srch, P, &nl);
-	if (lst) {
-		for (size_t e = 0; e < nl; e++)
-			near2(f, grain, lst[e], P, &s1, &nb1, c1, &s2, &nb2, c2);
-		if (!(nb2 >= 0 && s2 < fsearch_clear(f->srch))) {
-			lst = NULL;
-			nb1 = nb2 = -1;
-			s1 = s2 = INFINITY;
-		}
-	}
-	if (!lst) {
-		FOR_GRAINS(f, P, 1, j)
-			near2(f, grain, j, P, &s1, &nb1, c1, &s2, &nb2, c2);
-	}
+	 * whose surfaces are nearest the contact point.  (Not over the
+	 * contact search's lists: those reach about a third of a grain
+	 * radius, and the second nearest surface is farther in nine
+	 * contacts of ten.) */
+	FOR_GRAINS(f, P, 1, j)
+		near2(f, grain, j, P, &s1, &nb1, c1, &s2, &nb2, c2);
 	double bmin = fmin(f->bh[0], fmin(f->bh[1], f->bh[2]));
 	if (nb1 < 0)
 		return bmin;              /* no neighbour within a bin: open */

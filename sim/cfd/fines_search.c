@@ -290,19 +290,3 @@ fsearch_first_hit(const struct fsearch *s, const double x[3], const double sv[3]
 	return hit;
 }
 
-const uint32_t *
-fsearch_list(const struct fsearch *s, const double x[3], size_t *n)
-{
-	size_t si;
-
-	if (sub_of(s, x, &si))
-		return NULL;
-	*n = s->start[si + 1] - s->start[si];
-	return s->list + s->start[si];
-}
-
-double
-fsearch_clear(const struct fsearch *s)
-{
-	return s->smax + s->p.half_df - 2.0 * s->margin;
-}

@@ -65,15 +65,6 @@ double fsearch_coat_allow(const struct fsearch *s);
 long fsearch_first_hit(const struct fsearch *s, const double x[3], const double sv[3],
 		       const long *gs, int k, double *th);
 
-/* The kept grains of x's sub-bin, in the gather's order: *n of them, or
- * NULL when x is not finite.  A grain left out has its centre farther from
- * x than its radius + coat_allow + d_f / 2 + smax, so (coats within the
- * allowance) its coated surface is more than fsearch_clear() from x: a
- * nearest-surface search that finds its answers nearer than that needs no
- * other grain. */
-const uint32_t *fsearch_list(const struct fsearch *s, const double x[3], size_t *n);
-double fsearch_clear(const struct fsearch *s);
-
 /* Entries over all sub-bins (a size for the benchmark's report). */
 size_t fsearch_entries(const struct fsearch *s);
 

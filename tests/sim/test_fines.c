@@ -1039,9 +1039,7 @@ hit_t(const double c[3], double R, const double x[3], const double s[3], const d
 
 /* The per sub-bin lists give the brute force's first hit, bit for bit,
  * from random points in and just outside the box (and on contact
- * spheres), for segments up to smax; longer ones are handed back; every
- * grain a list leaves out is farther than fsearch_clear() from the
- * point, so the throat's nearest-two scan over the list is exact. */
+ * spheres), for segments up to smax; longer ones are handed back. */
 static void
 test_search_lists(void **state)
 {
@@ -1144,27 +1142,6 @@ test_search_lists(void **state)
 			assert_true(h2 != h);
 			assert_true(b2 > 1.0 ? h2 == -1 : th2 == b2);
 		}
-		/* what a list leaves out is beyond fsearch_clear of x */
-		size_t nl = 0;
-		const uint32_t *lst = fsearch_list(fs, x, &nl);
-		assert_non_null(lst);
-		char *kept = calloc(ng, 1);
-		assert_non_null(kept);
-		for (size_t e = 0; e < nl; e++)
-			kept[lst[e]] = 1;
-		for (size_t g = 0; g < ng; g++) {
-			if (kept[g])
-				continue;
-			double dd = 0;
-			for (int a = 0; a < 3; a++) {
-				double d = gc[3 * g + a] - x[a];
-				if (per[a])
-					d -= pack.L[a] * nearbyint(d / pack.L[a]);
-				dd += d * d;
-			}
-			assert_true(sqrt(dd) - (dense_r[g] + coat) > fsearch_clear(fs));
-		}
-		free(kept);
 	}
 	/* the queries met grains, some from inside a contact sphere */
 	assert_true(hits > nq / 10);
