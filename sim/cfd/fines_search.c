@@ -60,7 +60,7 @@ axis_dist(const struct fsearch_pack *p, int a, int b, int sub, double c)
 	for (int k = -1; k <= 1; k++) {
 		double y = c + k * p->L[a];
 		double d = y < lo ? lo - y : y > hi ? y - hi : 0.0;
-		best = fmin(best, d);
+		best = d < best ? d : best;     /* (no libm call in the build's loop) */
 	}
 	return best;
 }
@@ -131,7 +131,7 @@ fsearch_new(const struct fsearch_pack *pk, double smax, double coat_allow, char 
 				for (int a = 0; a < 3 && !far; a++) {
 					for (int h = 0; h < SUB; h++)
 						d[a][h] = axis_dist(pk, a, b3[a], h, c3[a]);
-					far = fmin(d[a][0], d[a][1]) > reach;
+					far = d[a][0] > reach && d[a][1] > reach;
 				}
 				if (far)
 					continue;
