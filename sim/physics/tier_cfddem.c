@@ -787,15 +787,18 @@ couple(struct cfdt *m)
 	return 0;
 }
 
+/* The parcels in the pack's fluid: the live handle's and those a retired
+ * handle left in keep for the next one (a re-settling between two fines
+ * steps), which are as suspended as the others and must go on moving. */
 static uint64_t
 suspended(const struct cfdt *m)
 {
 	struct fines_books b;
 
 	if (m->fp == NULL)
-		return 0;
+		return m->nkeep;
 	fines_books(m->fp, &b);
-	return b.suspended;
+	return b.suspended + m->nkeep;
 }
 
 /* dt seconds of fines arriving at c_in (kg/m3) with the flow: injected at
@@ -1008,6 +1011,11 @@ fines_totals(const struct cfdt *m, struct fbooks *t)
 		t->mech[k] = m->c_mech[k];
 	t->parcels = m->c_parcels;
 	t->moves = m->c_moves;
+	/* parcels between handles (retire took them off the carried
+	 * injection; the next handle counts them injected again) */
+	t->inj += (double)m->nkeep * m->m_parcel;
+	t->susp = (double)m->nkeep * m->m_parcel;
+	t->parcels += m->nkeep;
 	if (m->fp == NULL)
 		return;
 	fines_books(m->fp, &b);
@@ -1015,7 +1023,7 @@ fines_totals(const struct cfdt *m, struct fbooks *t)
 	t->ret += (double)b.retained * m->m_parcel;
 	t->out += (double)b.out_outlet * m->m_parcel;
 	t->back += (double)b.out_inlet * m->m_parcel;
-	t->susp = (double)b.suspended * m->m_parcel;
+	t->susp += (double)b.suspended * m->m_parcel;
 	for (int k = 0; k < FINES_NMECH; k++)
 		t->mech[k] += (double)b.by_mech[k] * m->m_parcel;
 	t->parcels += b.injected;
@@ -1469,7 +1477,7 @@ scan(struct sim_tally *a, const double *v, size_t n)
 /* The work counted (the flow solves and parcel moves kept apart), the
  * books in parcels, over the live handle and the retired ones (a retired
  * handle's suspended parcels are the next one's injected, so they are
- * counted once; those between handles are suspended), and the fields
+ * counted once; those between handles are injected and suspended), and the fields
  * looked at for NaN or Inf: the grid's fraction, pressure and
  * permeability, the live parcels' positions and velocities. */
 static void
@@ -1488,7 +1496,7 @@ c_tally(const void *model, struct sim_tally *a)
 		snprintf(a->retry, sizeof(a->retry), "%s", m->dc->retry);
 	}
 	a->parcels = true;
-	a->injected = m->c_parcels;
+	a->injected = m->c_parcels + m->nkeep;  /* as fines_totals */
 	a->suspended = m->nkeep;
 	a->retained = m->c_n_ret;
 	a->out_outlet = m->c_n_out;

@@ -15,7 +15,9 @@
  *   - fines (the parcels of sim/cfd/fines): the mass books close exactly
  *     (injected = deposit + suspended + retained + out), the injected mass
  *     is the stage's, the retained profile holds the retained mass, the
- *     deposits lower kw below the clean pack's.
+ *     deposits lower kw below the clean pack's;
+ *   - on the rig's path, a stress step while fines are suspended keeps
+ *     them in the books and moving (they are not idle in between).
  * The pack cache goes to a private directory ($XDG_CACHE_HOME). */
 #include <stdarg.h>
 #include <stddef.h>
@@ -299,6 +301,59 @@ test_fines_books(void **state)
 	sim_tier_free(t);
 }
 
+/* The rig's path: fines arrive with the 1 Hz steps (c_in), and the
+ * stress steps while some are still in the pack.  The re-settling hands
+ * the suspended parcels from the old handle to the new one; in between
+ * (and after) they must stay in the books as suspended, and go on moving:
+ * the pack is not idle while they are in it. */
+static void
+test_fines_resettle(void **state)
+{
+	struct scene s;
+	struct sim_tier *t = NULL;
+	struct sim_tally tl;
+	struct cell_obs a, b;
+	char err[FR_ERRLEN] = "";
+	struct cell_load ld;
+	int i;
+
+	(void)state;
+	tiny_scene(&s);
+	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
+	ld = (struct cell_load){ 9e6, 101325, 200e-6 / 60, 299.15, 0 };
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	/* 0.3 s of 1 % fines: the parcels are a tenth of the way in */
+	ld.c_in = scene_fines_conc(&s, 0.01);
+	assert_int_equal(sim_tier_step(t, &ld, 0.3), 0);
+	ld.c_in = 0.0;
+	sim_tier_observe(t, &a);
+	assert_true(a.m_susp > 0.0);
+	tc_rel_what("fines books before", a.m_deposit + a.m_susp + a.m_ret + a.m_out, a.m_in,
+		    1e-12);
+	/* the stress steps: re-settled, the parcels carried to the new pack */
+	ld.stress = 15e6;
+	assert_int_equal(sim_tier_step(t, &ld, 0.05), 0);
+	sim_tier_observe(t, &b);
+	assert_true(b.width < a.width);
+	tc_rel_what("injected across the re-settling", b.m_in, a.m_in, 1e-12);
+	tc_rel_what("fines books after", b.m_deposit + b.m_susp + b.m_ret + b.m_out, b.m_in,
+		    1e-12);
+	assert_true(b.m_susp > 0.0);
+	assert_false(sim_tier_idle(t));
+	sim_tier_tally(t, &tl);
+	assert_true(tl.injected == tl.suspended + tl.retained + tl.out_outlet + tl.out_inlet);
+	/* washed: they leave or stay, and then the pack is idle */
+	for (i = 0; i < 40 && !sim_tier_idle(t); i++)
+		assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	assert_true(sim_tier_idle(t));
+	sim_tier_observe(t, &b);
+	assert_true(b.m_susp == 0.0 && b.m_out > a.m_out);
+	tc_rel_what("injected after the wash", b.m_in, a.m_in, 1e-12);
+	tc_rel_what("fines books washed", b.m_deposit + b.m_susp + b.m_ret + b.m_out, b.m_in,
+		    1e-12);
+	sim_tier_free(t);
+}
+
 int
 main(void)
 {
@@ -308,6 +363,7 @@ main(void)
 		cmocka_unit_test(test_step),
 		cmocka_unit_test(test_rig_agrees),
 		cmocka_unit_test(test_fines_books),
+		cmocka_unit_test(test_fines_resettle),
 	};
 
 	return cmocka_run_group_tests(tests, tc_packcache_setup, tc_packcache_teardown);
