@@ -82,8 +82,9 @@
  * retired handles' deposits included), and lower the cell's fluid
  * fraction, re-solving the flow when a permeability moves by more than
  * cfd's tolerance (two-way).  The parcel mass is the largest stage
- * injection over [fines] parcels (or a container charge over
- * PARCELS_CHARGE on the rig); books are whole parcels, so injected =
+ * injection over [fines] parcels (or a container charge over [fines]
+ * parcels on the rig, at most PARCEL_PORE of a cell's pores: parcel_mass);
+ * books are whole parcels, so injected =
  * suspended + retained + out + back exactly.  The stage reports the
  * retained mass by mechanism, the profile along the flow, the front (90
  * % of the retained mass) and the permeability loss.  Not modelled: an
@@ -144,7 +145,8 @@
 #define PARCELS_STAGE 4000      /* parcels for the largest stage injection of
 				 * the schedule (the resolution): the default of
 				 * [fines] parcels (scene.c) */
-#define PARCELS_CHARGE 4000     /* parcels for a full container (the rig) */
+#define PARCEL_PORE 0.02        /* the rig's parcel: at most this share of a
+				 * strip cell's mean pore volume, as solid */
 #define PARCEL_SLOTS 131072     /* parcels held at once (suspended + retained) */
 #define BAR 30                  /* progress bar characters */
 
@@ -660,12 +662,24 @@ strip_share(const struct cfdt *m)
 }
 
 /* The parcel mass: the largest stage injection of the schedule over
- * PARCELS_STAGE, or (the rig, whose recipe the scene does not know) a
- * container charge at c_in over PARCELS_CHARGE. */
+ * [fines] parcels, or (the rig, whose recipe the scene does not know) a
+ * container charge at c_in over [fines] parcels, at most PARCEL_PORE of
+ * the mean pore volume of a strip cell as solid.
+ *
+ * Why the bound on the rig.  The charge of a 10 wt% recipe (100 mL at
+ * 107 kg/m3, 10.7 g, 1.6 g of it in the strip) over 4000 parcels made each
+ * parcel 8.9 % of a cell's pore volume: a cell's deposit then grew by
+ * tenths of its pores at a time, and the time to clog the inlet moved
+ * with the resolution (12, 15, 17 s after the fines start at 36 %, 8.9 %,
+ * 2.2 %).  The bound keeps a cell's filling at 20 parcels or more
+ * whatever the charge; a dilute charge (1 % fines: 0.9 %) is not touched.
+ * The fracsim path keeps [fines] parcels over its largest injection, which
+ * bench accuracy ladders. */
 static double
 parcel_mass(const struct cfdt *m, double c_in)
 {
-	double big = 0.0;
+	size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
+	double big = 0.0, pore = 0.0, mp;
 
 	for (int i = 0; i < m->s.sched.n; i++) {
 		const struct scene_stage *st = &m->s.sched.st[i];
@@ -676,7 +690,14 @@ parcel_mass(const struct cfdt *m, double c_in)
 	}
 	if (big > 0.0)
 		return big * strip_share(m) / m->s.parcels;  /* [fines] parcels */
-	return c_in * m->s.container_volume * strip_share(m) / PARCELS_CHARGE;
+	mp = c_in * m->s.container_volume * strip_share(m) / m->s.parcels;
+	/* the clean pack's pores (the fraction is set: a settling came first) */
+	for (size_t c = 0; c < nc && m->alpha != NULL; c++)
+		pore += m->alpha[c];
+	pore *= m->Ls / m->n[0] * m->side / m->n[1] * (m->zhi - m->zlo) / m->n[2] / (double)nc;
+	if (pore > 0.0 && mp > PARCEL_PORE * pore * m->s.rho_s)
+		mp = PARCEL_PORE * pore * m->s.rho_s;
+	return mp;
 }
 
 /* A fines handle on the grid and pack as they are, for the viscosity

@@ -17,7 +17,9 @@
  *     is the stage's, the retained profile holds the retained mass, the
  *     deposits lower kw below the clean pack's;
  *   - on the rig's path, a stress step while fines are suspended keeps
- *     them in the books and moving (they are not idle in between).
+ *     them in the books and moving (they are not idle in between);
+ *   - the rig's parcel mass: bounded by a share of a cell's pores, and
+ *     the answer at the bound is the one of 4 times finer parcels.
  * The pack cache goes to a private directory ($XDG_CACHE_HOME). */
 #include <stdarg.h>
 #include <stddef.h>
@@ -35,6 +37,7 @@
 #include "err.h"
 #include "tc.h"
 #include "tc_assert.h"
+#include "tc_cases.h"
 #include "tc_packcache.h"
 
 /* The paper's cell, 20/40, a 5 d50 RVE. */
@@ -354,6 +357,67 @@ test_fines_resettle(void **state)
 	sim_tier_free(t);
 }
 
+/* One rig path of fines: settled at 9 MPa, 1 s of fines at fraction f
+ * (the container's first second), 1 s of wash; [fines] parcels np. */
+static void
+rig_fines(double np, double f, struct cell_obs *o, struct sim_tally *tl)
+{
+	struct scene s;
+	struct sim_tier *t = NULL;
+	char err[FR_ERRLEN] = "", v[32];
+	struct cell_load ld;
+
+	tiny_scene(&s);
+	snprintf(v, sizeof v, "%.0f", np);
+	assert_int_equal(scene_set(&s, "fines", "parcels", v, err, sizeof err), 0);
+	assert_int_equal(scene_validate(&s, err, sizeof err), 0);
+	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
+	ld = (struct cell_load){ 9e6, 101325, 200e-6 / 60, 299.15, 0 };
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	ld.c_in = scene_fines_conc(&s, f);
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	ld.c_in = 0.0;
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	sim_tier_observe(t, o);
+	sim_tier_tally(t, tl);
+	sim_tier_free(t);
+}
+
+/* The rig's parcel mass is a resolution: [fines] parcels over the
+ * container's charge, at most PARCEL_PORE (2 %) of a cell's pores as
+ * solid.  A 10 % charge (107 kg/m3) over 20 or 80 parcels is held at the
+ * bound either way: the same parcels, the same books.  Over 32000 it is
+ * below the bound, with some 4 times as many parcels, and the retained
+ * share and the permeability loss agree with the bounded run's within 5 %
+ * (measured: 0.625 and 0.0553 at the bound, 272 parcels; 0.632 and 0.0548
+ * at 2133; at a 5 % bound, 108 parcels, the share was 0.713: 13 % off). */
+static void
+test_rig_parcels(void **state)
+{
+	struct cell_obs a, b, c;
+	struct sim_tally ta, tb, tc;
+
+	(void)state;
+	rig_fines(20, 0.10, &a, &ta);
+	rig_fines(80, 0.10, &b, &tb);
+	assert_true(ta.injected == tb.injected && ta.injected > 100);
+	assert_true(a.m_ret == b.m_ret && a.m_in == b.m_in);
+	/* the sanitizer build: the bound only (the finer run is 3 CPU-s here) */
+	if (tc_quick())
+		return;
+	rig_fines(32000, 0.10, &c, &tc);
+	print_message("# parcels %llu (bound) %llu; retained share %.4g %.4g; loss %.4g %.4g\n",
+		      (unsigned long long)tb.injected, (unsigned long long)tc.injected,
+		      b.m_ret / b.m_in, c.m_ret / c.m_in, 1 - b.k_eff / b.k_clean,
+		      1 - c.k_eff / c.k_clean);
+	assert_true(tc.injected > 3 * tb.injected);
+	tc_rel_what("injected", c.m_in, b.m_in, 0.01);
+	tc_rel_what("retained share against the bound's", c.m_ret / c.m_in, b.m_ret / b.m_in,
+		    0.05);
+	tc_rel_what("loss against the bound's", 1 - c.k_eff / c.k_clean, 1 - b.k_eff / b.k_clean,
+		    0.05);
+}
+
 int
 main(void)
 {
@@ -364,6 +428,7 @@ main(void)
 		cmocka_unit_test(test_rig_agrees),
 		cmocka_unit_test(test_fines_books),
 		cmocka_unit_test(test_fines_resettle),
+		cmocka_unit_test(test_rig_parcels),
 	};
 
 	return cmocka_run_group_tests(tests, tc_packcache_setup, tc_packcache_teardown);
