@@ -221,6 +221,11 @@ cmd_run(const struct cli_verb *self, int argc, char **argv)
 		else if (out.test_id > 0)
 			fprintf(stderr, "fracrig: test %lld could not be recorded as finished in %s\n",
 				(long long)out.test_id, out.db_path);
+		if (out.reports && !out.completed) {
+			printf("report:   %s\n", out.json_path);
+			printf("report:   %s\n", out.csv_path);
+			printf("report:   %s\n", out.html_path);
+		}
 		if (out.completed)
 			send_after_run(&o, out.db_path);
 		return code;

@@ -34,14 +34,18 @@
 #include "err.h"
 
 /* Stages that ran: up to the last stored stage row (the test may have
- * ended early), at most the recipe's and the scene's limit. */
+ * ended early) that was not aborted, at most the recipe's and the scene's
+ * limit.  An aborted stage is left out: the rig stopped it part way (a
+ * safety limit, an operator), which the schedule cannot say, and its
+ * cause (a pack clogged by fines) is often what makes the model run
+ * slow on the grain tiers. */
 static int
 stages_ran(const struct report_data *d, const struct recipe *r, int *truncated)
 {
 	int n = 0;
 
 	for (size_t i = 0; i < d->n_stages; i++)
-		if (d->stages[i].idx + 1 > n)
+		if (d->stages[i].idx + 1 > n && strcmp(d->stages[i].status, "aborted") != 0)
 			n = d->stages[i].idx + 1;
 	if (n > (int)r->n_stages)
 		n = (int)r->n_stages;
@@ -96,7 +100,7 @@ model_scene(const struct report_data *d, struct scene *sc, struct report_model *
 	}
 	*sc = *d->scene;
 	if ((m->n = stages_ran(d, r, &m->truncated)) == 0) {
-		snprintf(why, len, "no stage of this test started");
+		snprintf(why, len, "no stage of this test ran to its end");
 		return FR_EMISSING;
 	}
 	fill_schedule(sc, r, m->n, m->injection_s);

@@ -552,7 +552,7 @@ run_ctx_finish(struct run_ctx *x, const char *status, const char *reason,
 		reason = why;
 	}
 	if (out != NULL) {
-		out->completed = out->recorded = 0;
+		out->completed = out->recorded = out->reports = 0;
 		out->test_id = x->test_id;
 		out->ticks = x->q != NULL ? seq_ticks(x->q) : 0;
 		snprintf(out->db_path, sizeof out->db_path, "%s", store_path(x->st));
@@ -586,6 +586,25 @@ run_ctx_finish(struct run_ctx *x, const char *status, const char *reason,
 	if (out != NULL)
 		out->recorded = 1;
 	if (!done) {
+		/* An aborted or failed test keeps its reports too: the stages it
+		 * measured before it stopped, and (in the JSON and HTML) the
+		 * events that say why.  Best effort: the database has it all, and
+		 * the reason below matters more than a file. */
+		char json[1024], csv[1024], html[1024], rerr[FR_ERRLEN];
+
+		snprintf(json, sizeof json, "%s/test-%lld.json", x->c->report_dir, (long long)x->test_id);
+		snprintf(csv, sizeof csv, "%s/test-%lld.csv", x->c->report_dir, (long long)x->test_id);
+		snprintf(html, sizeof html, "%s/test-%lld.html", x->c->report_dir, (long long)x->test_id);
+		if (make_dirs(x->c->report_dir, rerr, sizeof rerr) == 0 &&
+		    report_write_file(x->st, &x->test_id, 1, REPORT_JSON, json, rerr, sizeof rerr) == 0 &&
+		    report_write_file(x->st, &x->test_id, 1, REPORT_CSV, csv, rerr, sizeof rerr) == 0 &&
+		    report_write_file(x->st, &x->test_id, 1, REPORT_HTML, html, rerr, sizeof rerr) == 0 &&
+		    out != NULL) {
+			out->reports = 1;
+			snprintf(out->json_path, sizeof out->json_path, "%s", json);
+			snprintf(out->csv_path, sizeof out->csv_path, "%s", csv);
+			snprintf(out->html_path, sizeof out->html_path, "%s", html);
+		}
 		snprintf(err, errlen, "test %lld %s: %s", (long long)x->test_id, status,
 			 reason != NULL ? reason : "not completed");
 		return RUN_INCOMPLETE;
@@ -596,7 +615,7 @@ run_ctx_finish(struct run_ctx *x, const char *status, const char *reason,
 		snprintf(csv, sizeof csv, "%s/test-%lld.csv", x->c->report_dir, (long long)x->test_id);
 		snprintf(html, sizeof html, "%s/test-%lld.html", x->c->report_dir, (long long)x->test_id);
 		if (out != NULL) {
-			out->completed = 1;
+			out->completed = out->reports = 1;
 			snprintf(out->json_path, sizeof out->json_path, "%s", json);
 			snprintf(out->csv_path, sizeof out->csv_path, "%s", csv);
 			snprintf(out->html_path, sizeof out->html_path, "%s", html);

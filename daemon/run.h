@@ -49,6 +49,8 @@ struct run_outcome {
 	int64_t test_id;
 	int     completed;     /* recorded completed (the reports may still have failed) */
 	int     recorded;      /* the test's end is in the database (any status) */
+	int     reports;       /* the report files below were written (an aborted
+				* test's too: the stages it measured) */
 	char    db_path[512];
 	char    csv_path[1024];
 	char    json_path[1024];

@@ -681,7 +681,14 @@ seq_tick(struct seq *s, double t)
 		s->buf[s->nbuf++] = f;
 	}
 	if ((rc = safety_check_frame(s->c, &f, err, sizeof err)) < 0) {
-		snprintf(s->reason, sizeof s->reason, "%s", err);
+		/* the engineer's first question: where in the test it stopped */
+		if (in_stage(s->state))
+			snprintf(s->reason, sizeof s->reason, "stage %zu/%zu (%s at %.4g MPa): %.400s",
+				 s->k + 1, s->r->n_stages, seq_state_name(s->state),
+				 s->r->stage[s->k].stress / 1e6, err);
+		else
+			snprintf(s->reason, sizeof s->reason, "%s: %.400s",
+				 seq_state_name(s->state), err);
 		fail(s, t, "safety");
 		return rc;
 	}

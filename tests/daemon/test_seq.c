@@ -184,6 +184,8 @@ test_safety_violation_goes_safe(void **state)
 	assert_int_equal(drive(q, f->d, 1, 1e6), FR_ESAFETY);
 	assert_int_equal(seq_state(q), SEQ_ABORTED);
 	assert_non_null(strstr(seq_reason(q), "max_dp"));
+	/* the stage it stopped in comes first */
+	assert_non_null(strstr(seq_reason(q), "stage 2/3 (stabilize at 9 MPa): measured dp "));
 	/* safe state: pump stopped, route closed, stress held where it was */
 	assert_true(fake_state.sp[CH_FLOW_SP] == 0);
 	assert_true(fake_state.sp[CH_ROUTE_SP] == 0);

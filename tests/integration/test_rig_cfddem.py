@@ -1,0 +1,90 @@
+"""fracrig run on the cfd-dem tier, stopped by a safety limit: the paper's
+cell with a 5-grain RVE, a two-stage recipe (3 and 9 MPa, 2 min holds).
+
+1. Clean brine with max_dp at 7.5 kPa: stage 1 measures (dp 6.4 kPa), and
+   the ramp to 9 MPa crosses the limit.  The run exits 1 with a message
+   naming the stage, the channel, the value and the limit; the database
+   keeps every tick up to the abort (one frame a tick, the last one over
+   the limit), stage 1 measured and stage 2 aborted; the reports are
+   written for the stage done (JSON, CSV, HTML), and say 'aborted'.
+The 10 % fines recipe stops the same way in stage 1 (its inlet clogs some
+15 s after the fines arrive), but 13 s of fines on the rig cost about 9
+CPU-s even on this RVE: that case is measured by hand (the README's cfd-dem
+rig runs), not here.
+The pack cache goes to a private directory (XDG_CACHE_HOME)."""
+import json
+import os
+import re
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from common import SRC, check, db, finish, fracrig, read, tmpdir, write  # noqa: E402
+
+work = tmpdir()
+env = dict(os.environ, XDG_CACHE_HOME=os.path.join(work, "cache"))
+scene = write(os.path.join(work, "small.ini"), "[scene]\nbase = %s\n[grains]\nrve = 5\n"
+              % os.path.join(SRC, "etc", "scenes", "cfd-dem.ini"))
+recipe = read("etc/recipes/fines-10pct-3-27.ini")
+for old, new in (("stress = 3 MPa to 27 MPa step 6 MPa", "stress = 3 MPa, 9 MPa"),
+                 ("hold = 1 h", "hold = 2 min"), ("ramp = 0.7 MPa/min", "ramp = 5 MPa/min"),
+                 ("window = 10 min", "window = 1 min"), ("timeout = 2 h", "timeout = 20 min"),
+                 ("measure = 10 min", "measure = 1 min")):
+    check(old in recipe, "fixture: '%s' in the shipped fines recipe" % old)
+    recipe = recipe.replace(old, new, 1)
+conf = read("etc/fracrig.conf")
+check("max_dp = 340 kPa" in conf, "fixture: max_dp in the shipped configuration")
+
+
+def run(name, text, max_dp):
+    r = write(os.path.join(work, name + ".ini"), text)
+    c = write(os.path.join(work, name + ".conf"),
+              conf.replace("max_dp = 340 kPa", "max_dp = %s kPa" % max_dp, 1))
+    dbp = os.path.join(work, name + ".db")
+    p = fracrig("run", r, "--sim", scene, "--config", c, "--db", dbp,
+                "--reports", os.path.join(work, name), env=env)
+    return p, dbp
+
+
+def stopped(p, dbp, what, stage, max_dp, done):
+    err = p.stderr.strip()
+    check(p.returncode == 1, "%s: exit 1 (got %d: %s)" % (what, p.returncode, err[-300:]))
+    check("Sanitizer" not in p.stderr, what + ": no sanitizer report")
+    m = re.search(r"stage (\d)/2 \((\w+) at [\d.]+ MPa\): measured dp ([\d.]+) kPa exceeds "
+                  r"max_dp %s kPa" % re.escape(max_dp), err)
+    check(m is not None and int(m.group(1)) == stage,
+          "%s: the message names stage %d, the channel, the value and the limit (%s)"
+          % (what, stage, err))
+    with db(dbp) as con:
+        t = con.execute("SELECT id, status, reason FROM test").fetchone()
+        n, last = con.execute("SELECT count(*), max(tick) FROM frame WHERE test_id = ?",
+                              (t["id"],)).fetchone()
+        dp = con.execute("SELECT dp FROM frame WHERE test_id = ? AND tick = ?",
+                         (t["id"], last)).fetchone()[0]
+        st = [r["status"] for r in con.execute("SELECT status FROM stage WHERE test_id = ? "
+                                               "ORDER BY idx", (t["id"],))]
+        res = con.execute("SELECT count(*) FROM result WHERE test_id = ?", (t["id"],)).fetchone()[0]
+    check(t["status"] == "aborted" and "stage %d/2" % stage in (t["reason"] or "")
+          and "max_dp" in t["reason"], "%s: recorded aborted with the reason (%s)" % (what, tuple(t)))
+    check(n == last + 1 and n > 700, "%s: every tick up to the abort is stored (%d frames, "
+          "last tick %d)" % (what, n, last))
+    check(dp > float(max_dp) * 1e3, "%s: the last frame's dp %.4g Pa is over the limit" % (what, dp))
+    check(st == ["measured"] * done + ["aborted"] and res == done,
+          "%s: %d stage(s) measured, then the aborted one (%s, %d results)" % (what, done, st, res))
+    paths = re.findall(r"^report:\s+(\S+)$", p.stdout, re.M)
+    check(len(paths) == 3 and all(os.path.getsize(f) > 100 for f in paths),
+          "%s: the three reports are written and named (%s)" % (what, p.stdout.strip()))
+    js = [f for f in paths if f.endswith(".json")]
+    rep = json.load(open(js[0])) if js else {}
+    check(rep.get("test", {}).get("status") == "aborted" and len(rep.get("stages", [])) == done + 1,
+          "%s: the JSON report says aborted, with %d stage(s) (%s)"
+          % (what, done + 1, [s.get("status") for s in rep.get("stages", [])]))
+    return rep
+
+
+clean = recipe.replace("fraction = 10 %", "fraction = 0 %", 1)
+p, dbp = run("clean", clean, "7.5")
+rep = stopped(p, dbp, "clean, max_dp 7.5 kPa", 2, "7.5", 1)
+if rep.get("stages"):
+    kw = rep["stages"][0].get("conductivity_um2cm") or 0
+    check(50 < kw < 150, "stage 1's kw %.4g um2.cm is reported (the clean pack's order)" % kw)
+finish()
