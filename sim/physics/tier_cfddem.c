@@ -671,8 +671,12 @@ strip_share(const struct cfdt *m)
  * parcel 8.9 % of a cell's pore volume: a cell's deposit then grew by
  * tenths of its pores at a time, and the time to clog the inlet moved
  * with the resolution (12, 15, 17 s after the fines start at 36 %, 8.9 %,
- * 2.2 %).  The bound keeps a cell's filling at 20 parcels or more
- * whatever the charge; a dilute charge (1 % fines: 0.9 %) is not touched.
+ * 2.2 %).  The bound keeps a cell's filling at 50 parcels or more
+ * whatever the charge (17 800 for that charge; the clog then comes 19 s
+ * after the fines start); a dilute charge (1 % fines: 0.9 %) is not
+ * touched.  At the bound a short 10 % injection retains the share and
+ * loses the permeability of 4 times finer parcels within 3 %, where a 5 %
+ * bound was 13 % off (tests/sim/test_tier_cfddem.c, test_rig_parcels).
  * The fracsim path keeps [fines] parcels over its largest injection, which
  * bench accuracy ladders. */
 static double
@@ -1498,8 +1502,8 @@ scan(struct sim_tally *a, const double *v, size_t n)
 /* The work counted (the flow solves and parcel moves kept apart), the
  * books in parcels, over the live handle and the retired ones (a retired
  * handle's suspended parcels are the next one's injected, so they are
- * counted once; those between handles are injected and suspended), and the fields
- * looked at for NaN or Inf: the grid's fraction, pressure and
+ * counted once; those between handles are injected and suspended), and
+ * the fields looked at for NaN or Inf: the grid's fraction, pressure and
  * permeability, the live parcels' positions and velocities. */
 static void
 c_tally(const void *model, struct sim_tally *a)
