@@ -357,10 +357,10 @@ test_fines_resettle(void **state)
 	sim_tier_free(t);
 }
 
-/* One rig path of fines: settled at 9 MPa, 1 s of fines at fraction f
+/* One rig path of fines: settled at 9 MPa, tf s of fines at fraction f
  * (the container's first second), 1 s of wash; [fines] parcels np. */
 static void
-rig_fines(double np, double f, struct cell_obs *o, struct sim_tally *tl)
+rig_fines(double np, double f, double tf, struct cell_obs *o, struct sim_tally *tl)
 {
 	struct scene s;
 	struct sim_tier *t = NULL;
@@ -375,7 +375,7 @@ rig_fines(double np, double f, struct cell_obs *o, struct sim_tally *tl)
 	ld = (struct cell_load){ 9e6, 101325, 200e-6 / 60, 299.15, 0 };
 	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
 	ld.c_in = scene_fines_conc(&s, f);
-	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	assert_int_equal(sim_tier_step(t, &ld, tf), 0);
 	ld.c_in = 0.0;
 	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
 	sim_tier_observe(t, o);
@@ -397,15 +397,18 @@ test_rig_parcels(void **state)
 	struct cell_obs a, b, c;
 	struct sim_tally ta, tb, tc;
 
+	/* the sanitizer build: the bound only, on 0.4 s of fines (the tier's
+	 * tests come near their timeout there) */
+	const double tf = tc_quick() ? 0.4 : 1.0;
+
 	(void)state;
-	rig_fines(20, 0.10, &a, &ta);
-	rig_fines(80, 0.10, &b, &tb);
-	assert_true(ta.injected == tb.injected && ta.injected > 100);
+	rig_fines(20, 0.10, tf, &a, &ta);
+	rig_fines(80, 0.10, tf, &b, &tb);
+	assert_true(ta.injected == tb.injected && ta.injected > 100 * tf);
 	assert_true(a.m_ret == b.m_ret && a.m_in == b.m_in);
-	/* the sanitizer build: the bound only (the finer run is 3 CPU-s here) */
 	if (tc_quick())
 		return;
-	rig_fines(32000, 0.10, &c, &tc);
+	rig_fines(32000, 0.10, tf, &c, &tc);
 	print_message("# parcels %llu (bound) %llu; retained share %.4g %.4g; loss %.4g %.4g\n",
 		      (unsigned long long)tb.injected, (unsigned long long)tc.injected,
 		      b.m_ret / b.m_in, c.m_ret / c.m_in, 1 - b.k_eff / b.k_clean,
