@@ -15,7 +15,11 @@
  *   - fines (the parcels of sim/cfd/fines): the mass books close exactly
  *     (injected = deposit + suspended + retained + out), the injected mass
  *     is the stage's, the retained profile holds the retained mass, the
- *     deposits lower kw below the clean pack's.
+ *     deposits lower kw below the clean pack's;
+ *   - on the rig's path, a stress step while fines are suspended keeps
+ *     them in the books and moving (they are not idle in between);
+ *   - the rig's parcel mass: bounded by a share of a cell's pores, and
+ *     the answer at the bound is the one of 4 times finer parcels.
  * The pack cache goes to a private directory ($XDG_CACHE_HOME). */
 #include <stdarg.h>
 #include <stddef.h>
@@ -33,6 +37,7 @@
 #include "err.h"
 #include "tc.h"
 #include "tc_assert.h"
+#include "tc_cases.h"
 #include "tc_packcache.h"
 
 /* The paper's cell, 20/40, a 5 d50 RVE. */
@@ -299,6 +304,123 @@ test_fines_books(void **state)
 	sim_tier_free(t);
 }
 
+/* The rig's path: fines arrive with the 1 Hz steps (c_in), and the
+ * stress steps while some are still in the pack.  The re-settling hands
+ * the suspended parcels from the old handle to the new one; in between
+ * (and after) they must stay in the books as suspended, and go on moving:
+ * the pack is not idle while they are in it. */
+static void
+test_fines_resettle(void **state)
+{
+	struct scene s;
+	struct sim_tier *t = NULL;
+	struct sim_tally tl;
+	struct cell_obs a, b;
+	char err[FR_ERRLEN] = "";
+	struct cell_load ld;
+	int i;
+
+	(void)state;
+	tiny_scene(&s);
+	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
+	ld = (struct cell_load){ 9e6, 101325, 200e-6 / 60, 299.15, 0 };
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	/* 0.3 s of 1 % fines: the parcels are a tenth of the way in */
+	ld.c_in = scene_fines_conc(&s, 0.01);
+	assert_int_equal(sim_tier_step(t, &ld, 0.3), 0);
+	ld.c_in = 0.0;
+	sim_tier_observe(t, &a);
+	assert_true(a.m_susp > 0.0);
+	tc_rel_what("fines books before", a.m_deposit + a.m_susp + a.m_ret + a.m_out, a.m_in,
+		    1e-12);
+	/* the stress steps: re-settled, the parcels carried to the new pack */
+	ld.stress = 15e6;
+	assert_int_equal(sim_tier_step(t, &ld, 0.05), 0);
+	sim_tier_observe(t, &b);
+	assert_true(b.width < a.width);
+	tc_rel_what("injected across the re-settling", b.m_in, a.m_in, 1e-12);
+	tc_rel_what("fines books after", b.m_deposit + b.m_susp + b.m_ret + b.m_out, b.m_in,
+		    1e-12);
+	assert_true(b.m_susp > 0.0);
+	assert_false(sim_tier_idle(t));
+	sim_tier_tally(t, &tl);
+	assert_true(tl.injected == tl.suspended + tl.retained + tl.out_outlet + tl.out_inlet);
+	/* washed: they leave or stay, and then the pack is idle */
+	for (i = 0; i < 40 && !sim_tier_idle(t); i++)
+		assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	assert_true(sim_tier_idle(t));
+	sim_tier_observe(t, &b);
+	assert_true(b.m_susp == 0.0 && b.m_out > a.m_out);
+	tc_rel_what("injected after the wash", b.m_in, a.m_in, 1e-12);
+	tc_rel_what("fines books washed", b.m_deposit + b.m_susp + b.m_ret + b.m_out, b.m_in,
+		    1e-12);
+	sim_tier_free(t);
+}
+
+/* One rig path of fines: settled at 9 MPa, tf s of fines at fraction f
+ * (the container's first second), 1 s of wash; [fines] parcels np. */
+static void
+rig_fines(double np, double f, double tf, struct cell_obs *o, struct sim_tally *tl)
+{
+	struct scene s;
+	struct sim_tier *t = NULL;
+	char err[FR_ERRLEN] = "", v[32];
+	struct cell_load ld;
+
+	tiny_scene(&s);
+	snprintf(v, sizeof v, "%.0f", np);
+	assert_int_equal(scene_set(&s, "fines", "parcels", v, err, sizeof err), 0);
+	assert_int_equal(scene_validate(&s, err, sizeof err), 0);
+	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
+	ld = (struct cell_load){ 9e6, 101325, 200e-6 / 60, 299.15, 0 };
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	ld.c_in = scene_fines_conc(&s, f);
+	assert_int_equal(sim_tier_step(t, &ld, tf), 0);
+	ld.c_in = 0.0;
+	assert_int_equal(sim_tier_step(t, &ld, 1.0), 0);
+	sim_tier_observe(t, o);
+	sim_tier_tally(t, tl);
+	sim_tier_free(t);
+}
+
+/* The rig's parcel mass is a resolution: [fines] parcels over the
+ * container's charge, at most PARCEL_PORE (2 %) of a cell's pores as
+ * solid.  A 10 % charge (107 kg/m3) over 20 or 80 parcels is held at the
+ * bound either way: the same parcels, the same books.  Over 32000 it is
+ * below the bound, with some 4 times as many parcels, and the retained
+ * share and the permeability loss agree with the bounded run's within 5 %
+ * (measured: 0.625 and 0.0553 at the bound, 272 parcels; 0.632 and 0.0548
+ * at 2133; at a 5 % bound, 108 parcels, the share was 0.713: 13 % off). */
+static void
+test_rig_parcels(void **state)
+{
+	struct cell_obs a, b, c;
+	struct sim_tally ta, tb, tc;
+
+	/* the sanitizer build: the bound only, on 0.4 s of fines (the tier's
+	 * tests come near their timeout there) */
+	const double tf = tc_quick() ? 0.4 : 1.0;
+
+	(void)state;
+	rig_fines(20, 0.10, tf, &a, &ta);
+	rig_fines(80, 0.10, tf, &b, &tb);
+	assert_true(ta.injected == tb.injected && ta.injected > 100 * tf);
+	assert_true(a.m_ret == b.m_ret && a.m_in == b.m_in);
+	if (tc_quick())
+		return;
+	rig_fines(32000, 0.10, tf, &c, &tc);
+	print_message("# parcels %llu (bound) %llu; retained share %.4g %.4g; loss %.4g %.4g\n",
+		      (unsigned long long)tb.injected, (unsigned long long)tc.injected,
+		      b.m_ret / b.m_in, c.m_ret / c.m_in, 1 - b.k_eff / b.k_clean,
+		      1 - c.k_eff / c.k_clean);
+	assert_true(tc.injected > 3 * tb.injected);
+	tc_rel_what("injected", c.m_in, b.m_in, 0.01);
+	tc_rel_what("retained share against the bound's", c.m_ret / c.m_in, b.m_ret / b.m_in,
+		    0.05);
+	tc_rel_what("loss against the bound's", 1 - c.k_eff / c.k_clean, 1 - b.k_eff / b.k_clean,
+		    0.05);
+}
+
 int
 main(void)
 {
@@ -308,6 +430,8 @@ main(void)
 		cmocka_unit_test(test_step),
 		cmocka_unit_test(test_rig_agrees),
 		cmocka_unit_test(test_fines_books),
+		cmocka_unit_test(test_fines_resettle),
+		cmocka_unit_test(test_rig_parcels),
 	};
 
 	return cmocka_run_group_tests(tests, tc_packcache_setup, tc_packcache_teardown);
