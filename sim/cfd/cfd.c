@@ -30,7 +30,7 @@ cfd_free(struct cfd *c)
 		return;
 	double *bufs[] = { c->alpha, c->dcell, c->res, c->kd, c->ksolved, c->speed,
 			   c->p, c->b, c->r, c->z, c->dir, c->adir, c->diag, c->tn,
-			   c->tin, c->tout };
+			   c->tin, c->tout, c->kf };
 	for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
 		free(bufs[i]);
 	free(c->nb);
@@ -137,6 +137,7 @@ cfd_new(const struct cfd_params *p, char *err, size_t errlen)
 	int ok = 1;
 	for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
 		ok &= (*bufs[i] = calloc(c->nc, sizeof(double))) != NULL;
+	ok &= (c->kf = malloc(c->nc * sizeof(double))) != NULL;
 	ok &= (c->tn = calloc(c->nc * NSLOT, sizeof(double))) != NULL;
 	ok &= (c->nb = calloc(c->nc * NSLOT, sizeof(int))) != NULL;
 	ok &= (c->tin = calloc(c->nyz, sizeof(double))) != NULL;
@@ -152,6 +153,7 @@ cfd_new(const struct cfd_params *p, char *err, size_t errlen)
 	for (size_t i = 0; i < c->nc; i++) {
 		c->alpha[i] = 1.0;
 		c->speed[i] = 0.0;
+		c->kf[i] = 1.0;
 	}
 	return c;
 }
@@ -163,7 +165,7 @@ double
 cfd_cell_res(const struct cfd *c, size_t i, double u)
 {
 	double rs = cfd_drag_resistivity(c->prm.drag, c->alpha[i], c->dcell[i],
-					 c->prm.mu, c->prm.rho, u);
+					 c->prm.mu, c->prm.rho, u) / c->kf[i];
 	double rmin = c->prm.mu / c->kmax;
 
 	return rs > rmin ? rs : rmin;
@@ -171,13 +173,14 @@ cfd_cell_res(const struct cfd *c, size_t i, double u)
 
 /* Adopt alpha/d from the given arrays; 1 if k moved past resolve_tol. */
 static int
-adopt(struct cfd *c, const double *alpha, const double *d, double d0)
+adopt(struct cfd *c, const double *alpha, const double *d, double d0, const double *kf)
 {
 	int due = !c->solved;
 
 	for (size_t i = 0; i < c->nc; i++) {
 		c->alpha[i] = alpha[i];
 		c->dcell[i] = d ? d[i] : d0;
+		c->kf[i] = kf ? kf[i] : 1.0;
 		c->kd[i] = c->prm.mu / cfd_cell_res(c, i, 0.0);
 		if (c->solved && fabs(c->kd[i] / c->ksolved[i] - 1.0) > c->prm.resolve_tol)
 			due = 1;
@@ -186,8 +189,8 @@ adopt(struct cfd *c, const double *alpha, const double *d, double d0)
 }
 
 int
-cfd_set_fraction(struct cfd *c, const double *alpha, const double *d, double d0,
-		 char *err, size_t errlen)
+cfd_set_fraction_k(struct cfd *c, const double *alpha, const double *d, double d0,
+		   const double *kf, char *err, size_t errlen)
 {
 	char msg[FR_ERRLEN];
 
@@ -198,8 +201,20 @@ cfd_set_fraction(struct cfd *c, const double *alpha, const double *d, double d0,
 				 "alpha in (0, 1] and d > 0", i, alpha[i], di);
 			return fail(err, errlen, FR_EINVAL, msg);
 		}
+		if (kf && !(kf[i] > 0.0 && kf[i] <= 1.0)) {
+			snprintf(msg, sizeof msg, "cfd: cell %zu: permeability factor %g; expected "
+				 "in (0, 1]", i, kf[i]);
+			return fail(err, errlen, FR_EINVAL, msg);
+		}
 	}
-	return adopt(c, alpha, d, d0);
+	return adopt(c, alpha, d, d0, kf);
+}
+
+int
+cfd_set_fraction(struct cfd *c, const double *alpha, const double *d, double d0,
+		 char *err, size_t errlen)
+{
+	return cfd_set_fraction_k(c, alpha, d, d0, NULL, err, errlen);
 }
 
 /* The fraction filtered to a width independent of the grid: the cell
@@ -306,5 +321,5 @@ cfd_update_porosity(struct cfd *c, const struct cfd_pack *pk, char *err, size_t 
 	for (size_t i = 0; i < c->nc; i++)
 		if (!(c->z[i] > 0.0))
 			c->z[i] = d32 > 0.0 ? d32 : 1.0;
-	return adopt(c, c->r, c->z, 0.0);
+	return adopt(c, c->r, c->z, 0.0, NULL);
 }

@@ -307,6 +307,17 @@ int cfd_update_porosity(struct cfd *c, const struct cfd_pack *pk,
 int cfd_set_fraction(struct cfd *c, const double *alpha, const double *d,
 		     double d0, char *err, size_t errlen);
 
+/* The same with a permeability factor per cell, kf in (0, 1] (NULL: 1):
+ * the cell's resistivity is the closure's over kf, so its Darcy k is the
+ * closure's times kf (before the slot cap or the Brinkman floor).  It is
+ * how a change of the pore network that the fraction does not see
+ * reaches the flow: throats shut by fines (fines.h, "Pore blocking") cut
+ * k far more than their volume does.  The re-solve rule is the same
+ * (1 when some cell's k moved past resolve_tol); cfd_set_fraction and
+ * cfd_update_porosity put every factor back to 1. */
+int cfd_set_fraction_k(struct cfd *c, const double *alpha, const double *d,
+		       double d0, const double *kf, char *err, size_t errlen);
+
 /* Solve for the pressure with the current fraction and port pressures;
  * fills out.  On error the last solution is kept in p but not trusted as
  * a warm start. */

@@ -48,6 +48,8 @@ struct cfd {
 	double  hmin, kcap;            /* smallest side; the slot cap h^2 / 12 */
 	double  mu_e;                  /* Brinkman viscosity, Pa s */
 	double *rb;                    /* uncapped R per cell (Brinkman) */
+	double *kf;                    /* per cell, the permeability factor of
+				        * cfd_set_fraction_k (1: none) */
 	struct cfd_faces fc[3];
 };
 

@@ -15,6 +15,8 @@
 #define KBOLTZ 1.380649e-23    /* J/K */
 #define A_ETA  1e-20           /* J: the Hamaker constant of the collision
 				* efficiency when none is given */
+#define FACE_GRAINS 128        /* grains the pore faces are counted on */
+#define FACE_DIRS   512        /* directions sampled on each of them */
 
 struct fines {
 	struct fines_params p;
@@ -55,6 +57,12 @@ struct fines {
 	double  tau, gp[3], fadh, mm, vp;
 	double  nfines;    /* fines per parcel */
 	double  dt2;       /* m2, the pack's 90 % point of the local throat^2 */
+	/* pore blocking (fines.h): the pack's pore faces, the throats shut */
+	struct fines_network net;
+	double *nthr;      /* per cell, open pore faces (throats) */
+	double *shut;      /* per cell, throats shut by this handle's parcels */
+	double *shut0;     /* per cell, throats shut before (carried), a count */
+	int     cake;      /* the capture being decided is on a shut face */
 };
 
 static long first_hit_set(const struct fines *f, const double x[3], const double s[3], const long *gs, int k, double *th);
@@ -130,6 +138,7 @@ fines_free(struct fines *f)
 	free(f->U); free(f->alpha); free(f->winl); free(f->gS); free(f->coat); free(f->dep0); free(f->pc); free(f->last); free(f->path);
 	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
+	free(f->nthr); free(f->shut); free(f->shut0);
 	free(f);
 }
 
@@ -335,6 +344,109 @@ cmp_dbl(const void *a, const void *b)
 	return (x > y) - (x < y);
 }
 
+/* The two grains (other than g) whose surfaces are nearest P, -1 if
+ * none within the 27 bins: the face of the pore at P (fines.h). */
+static void
+nearest2(const struct fines *f, size_t g, const double P[3], long *j1, long *j2)
+{
+	double s1 = INFINITY, s2 = INFINITY;
+
+	*j1 = *j2 = -1;
+	FOR_GRAINS(f, P, 1, j) {
+		double d[3];
+		if (j == g)
+			continue;
+		rel(f, j, P, d);
+		double sd = sqrt(dot(d, d)) - rad(f, j);
+		if (sd < s1) {
+			s2 = s1; *j2 = *j1;
+			s1 = sd; *j1 = (long)j;
+		} else if (sd < s2) {
+			s2 = sd; *j2 = (long)j;
+		}
+	}
+}
+
+/* The pore faces of the pack (fines.h, "Pore blocking"): on FACE_GRAINS
+ * grains, the distinct faces (pairs of nearest neighbours) met over
+ * FACE_DIRS directions, all and open (local throat > 0), and the distinct
+ * neighbours n_e; then the throats per grain, (n_e - 2) open / all (3 n_e
+ * - 6 faces, each of three grains), the pore network's coordination 4 x
+ * open / all, and per cell the throats, its grains times that.  A fixed stream of
+ * its own: the parcels' is not touched. */
+static void
+pack_faces(struct fines *f)
+{
+	struct fines_network nw = { 0 };
+	uint64_t keep = f->rng;
+	long pr[FACE_DIRS][2];
+	unsigned char op[FACE_DIRS];
+	long nbl[2 * FACE_DIRS];
+	size_t ns = f->ng < FACE_GRAINS ? f->ng : FACE_GRAINS;
+	double all = 0, open = 0, deg = 0;
+
+	memset(f->nthr, 0, f->nc * sizeof *f->nthr);
+	f->rng = UINT64_C(0xface5);
+	for (size_t k = 0; k < ns; k++) {
+		size_t g = f->ng <= FACE_GRAINS ? k : (size_t)(urand(f) * (double)f->ng);
+		int np = 0, nn = 0;
+		if (g >= f->ng)
+			g = f->ng - 1;
+		for (int s = 0; s < FACE_DIRS; s++) {
+			double n[3], nl, P[3];
+			long j1, j2;
+			do {
+				for (int a = 0; a < 3; a++)
+					n[a] = 2 * urand(f) - 1;
+				nl = dot(n, n);
+			} while (nl > 1.0 || nl < 1e-6);
+			nl = sqrt(nl);
+			for (int a = 0; a < 3; a++) {
+				n[a] /= nl;
+				P[a] = f->gc[3 * g + a] + rad(f, g) * n[a];
+			}
+			nearest2(f, g, P, &j1, &j2);
+			if (j2 < 0)
+				continue;
+			long a = j1 < j2 ? j1 : j2, b = j1 < j2 ? j2 : j1;
+			int i;
+			for (i = 0; i < np && (pr[i][0] != a || pr[i][1] != b); i++)
+				;
+			if (i == np) {
+				pr[np][0] = a;
+				pr[np][1] = b;
+				op[np++] = fines_throat(f, g, n) > 0;
+				for (int e = 0; e < 2; e++) {
+					long j = e ? b : a;
+					int m;
+					for (m = 0; m < nn && nbl[m] != j; m++)
+						;
+					if (m == nn)
+						nbl[nn++] = j;
+				}
+			}
+		}
+		all += np;
+		for (int i = 0; i < np; i++)
+			open += op[i];
+		deg += nn;
+	}
+	f->rng = keep;
+	if (ns) {
+		nw.faces = all / (double)ns;
+		nw.open_faces = open / (double)ns;
+		nw.degree = deg / (double)ns;
+		/* faces from the neighbours, 3 n_e - 6 a grain (the faces
+		 * found directly miss the smallest, 15-20 % fewer), a third
+		 * of them its own, the open share of them throats */
+		nw.throats_per_grain = all > 0 ? (nw.degree - 2.0) * open / all : 0.0;
+		nw.z = all > 0 ? 4.0 * open / all : 0.0;
+	}
+	f->net = nw;
+	for (size_t i = 0; i < f->ng; i++)
+		f->nthr[f->gcell[i]] += nw.throats_per_grain;
+}
+
 static int
 set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 {
@@ -474,6 +586,7 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		f->dt2 = t2[9 * THROAT_SAMPLES / 10];
 		f->rng = keep;
 	}
+	pack_faces(f);
 	return 0;
 }
 
@@ -575,8 +688,11 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->freel = malloc(f->cap * sizeof *f->freel);
 	f->nret = calloc(nc, sizeof *f->nret);
 	f->dep = calloc(nc, sizeof *f->dep);
+	f->nthr = calloc(nc, sizeof *f->nthr);
+	f->shut = calloc(nc, sizeof *f->shut);
+	f->shut0 = calloc(nc, sizeof *f->shut0);
 	if (!f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->dep0 || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
-	    !f->nret || !f->dep) {
+	    !f->nret || !f->dep || !f->nthr || !f->shut || !f->shut0) {
 		fines_free(f);
 		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
 		     (double)p->capacity, (double)nc);
@@ -607,6 +723,31 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	return f;
 }
 
+/* The throats a parcel retained by mech at a throat of d_t shuts (fines.h,
+ * "Pore blocking"): a bridge is an arch of k = ceil(d_t / d_f) fines,
+ * so its fines / k; a fine strained at a throat it does not fit closes
+ * it alone, so its fines; a fine strained on a face already shut (the
+ * cake), wedged in a junction (d_t above d_f: it sits in the crevice,
+ * out of the flow) or attached shuts none. */
+static double
+shuts(const struct fines *f, int mech, double d_t)
+{
+	if (mech == FINES_BRIDGE && d_t > 0)
+		return f->nfines / ceil(d_t / f->p.d_f * (1.0 - 1e-12));
+	if (mech == FINES_STRAIN && !f->cake && d_t > 0 && d_t <= f->p.d_f)
+		return f->nfines;
+	return 0.0;
+}
+
+/* The share of cell c's throats shut, own and carried, at most 1. */
+static double
+shut_share(const struct fines *f, size_t c)
+{
+	if (!(f->nthr[c] > 0))
+		return 0.0;
+	return fmin(1.0, (f->shut[c] + f->shut0[c]) / f->nthr[c]);
+}
+
 static void
 retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d_t, double t)
 {
@@ -616,10 +757,12 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 	q->state = FINES_RETAINED;
 	q->mech = mech;
 	q->grain = g;
-	q->d_t = d_t;
+	q->d_t = f->cake ? 0.0 : d_t;   /* a shut face: 0 for the fine (fines.h) */
 	q->t = t;
 	q->cell = cell_of(f, x);
 	f->nret[q->cell]++;
+	f->shut[q->cell] += shuts(f, mech, d_t);
+	f->cake = 0;
 	f->b.suspended--;
 	f->b.retained++;
 	f->b.by_mech[mech]++;
@@ -877,6 +1020,7 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 	size_t c = cell_of(f, x);
 
 	*d_t = 0.0;
+	f->cake = 0;
 	if (cap & (FINES_CAP_STRAIN | FINES_CAP_BRIDGE)) {
 		*d_t = fines_throat(f, (size_t)g, n);
 	}
@@ -887,6 +1031,14 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 	    advance(f, f->xt + 3 * id, x, c) >= ube_length(f, g, c) &&
 	    urand(f) < *d_t * *d_t / f->dt2) {
 		memcpy(f->xt + 3 * id, x, 3 * sizeof *x);
+		double ps = shut_share(f, c);
+		if ((cap & FINES_CAP_STRAIN) && ps > 0 && urand(f) < ps) {
+			/* the face is shut: d_t 0 for this fine, strained on the
+			 * fines that close it (the cake; fines.h) */
+			f->cake = 1;
+			f->b.caked++;
+			return FINES_STRAIN;
+		}
 		if ((cap & FINES_CAP_STRAIN) && df >= *d_t)
 			return FINES_STRAIN;
 		if ((cap & FINES_CAP_BRIDGE) && df > f->p.bridge_ratio * *d_t && df < *d_t) {
@@ -1391,5 +1543,50 @@ fines_profile(const struct fines *f, int nbins, enum fines_mech mech, double *pr
 		b = b < 0 ? 0 : b >= nbins ? nbins - 1 : b;
 		prof[b] += f->p.m_parcel;
 	}
+	return 0;
+}
+
+double
+fines_emt_perm(double p, double z, double floor)
+{
+	if (!(p > 0))
+		return 1.0;
+	if (!(z > 2))
+		return floor;
+	double k = 1.0 - p * z / (z - 2.0);
+	return k > floor ? k : floor;
+}
+
+void
+fines_network(const struct fines *f, struct fines_network *nw)
+{
+	*nw = f->net;
+}
+
+const double *fines_throats(const struct fines *f) { return f->nthr; }
+const double *fines_shut(const struct fines *f) { return f->shut; }
+
+int
+fines_shut_share(const struct fines *f, double *share, char *err, size_t errlen)
+{
+	if (!f || !share)
+		return fail(err, errlen, FR_EINVAL, "fines: shut share without its array");
+	for (size_t c = 0; c < f->nc; c++)
+		share[c] = shut_share(f, c);
+	return 0;
+}
+
+int
+fines_set_carried_shut(struct fines *f, const double *share, char *err, size_t errlen)
+{
+	if (!f || !share)
+		return fail(err, errlen, FR_EINVAL, "fines: carried shut throats without their "
+			    "array");
+	for (size_t c = 0; c < f->nc; c++)
+		if (!(share[c] >= 0 && share[c] <= 1))
+			return fail(err, errlen, FR_EINVAL, "fines: carried shut share %g in cell %g; "
+				    "expected in [0, 1]", share[c], (double)c);
+	for (size_t c = 0; c < f->nc; c++)
+		f->shut0[c] = share[c] * f->nthr[c];
 	return 0;
 }

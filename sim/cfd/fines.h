@@ -201,8 +201,63 @@
  * parcel count (one parcel of the tier's 4000 on one grain would be a
  * 4 um layer), and the books stay the parcels'.  The layer is uniform
  * over the grains; a deposit that sits in the throat it blocked (an
- * arch) closes that throat more than its volume spread says: not
- * modelled.
+ * arch) closes that throat more than its volume spread says: that is
+ * "Pore blocking" below.
+ *
+ * Pore blocking (the paper's blocking of pore throats).  A bridged or
+ * strained fine does more than coat: it shuts the throat it sits in, and
+ * a shut face carries no flow.  The books, per cell:
+ *   throats  the open pore faces of the cell's grains, from the pack
+ *            itself.  The pores of a grain pack are the tetrahedra of
+ *            its (Delaunay-like) tessellation, each closed by 4
+ *            triangular faces, each face shared by 3 grains and 2 pores.
+ *            set_pack counts, on FACE_GRAINS (128) grains, the distinct
+ *            faces met over FACE_DIRS (512) directions (the face at a
+ *            point is the grain and its two nearest surfaces, as the
+ *            local throat), all of them and the open ones (local throat
+ *            above 0), and the distinct neighbours (the tessellation's
+ *            degree n_e).  A grain of a tessellation is in 3 n_e - 6
+ *            faces (its neighbours' triangulated sphere), a third of
+ *            each its own: n_e - 2 faces a grain, of which the share
+ *            open / all are throats.  The faces found directly fall 12-20
+ *            % short of 3 n_e - 6 (the smallest are missed; 24 against
+ *            29 in the test pack), so the count is from n_e; n_e itself,
+ *            from nearest surfaces, is a lower bound (11.7 in the test
+ *            pack of solid fraction 0.52, where Voronoi counts run near
+ *            14), so the throats, and so the shut shares, err high.  A
+ *            cell has its grains times that (fines_network,
+ *            fines_throats).
+ *   shut     a bridged parcel is m_parcel / m_fine fines in arches of
+ *            k = ceil(d_t / d_f) across one throat each, so it shuts
+ *            fines / k throats; a parcel strained at a throat it does not
+ *            fit (d_f >= d_t) shuts one per fine; a fine wedged in a
+ *            junction (d_t > d_f: the crevice, out of the flow), strained
+ *            on the cake (below) or attached shuts none.  The shut share
+ *            p of a cell is (own + carried) / throats, at most 1.  It is
+ *            linear in the retained mass, so it converges with the
+ *            parcel count as the coating does (tests/sim/test_fines.c).
+ *   the cake later fines taken into a face of a cell (the flux draw
+ *            above) meet a shut one with the chance p: its d_t is 0 for
+ *            them, and they are strained on the fines that close it
+ *            (books.caked; the face's clean flux share is used, an upper
+ *            bound: the flow through an arch is small, not nil).  Such a
+ *            fine shuts nothing more.
+ *   the law  the cell's permeability over its unblocked one is
+ *            Kirkpatrick's effective-medium result for a bond network of
+ *            coordination z with a share p of its bonds cut (Rev. Mod.
+ *            Phys. 45, 574, 1973, the bond-percolation EMT with the cut
+ *            bonds' conductance 0):
+ *                k / k0 = 1 - p z / (z - 2),
+ *            zero at p = 2 / z (fines_emt_perm), floored at a stated
+ *            small value by the caller (the flow must stay solvable).  z
+ *            is the pack's pore network: 4 faces a pore, of which the
+ *            share open / all are open, z = 4 open / all.  Shut bonds are
+ *            taken as random (the count version, not the
+ *            conductance-weighted one: the fines prefer the wider
+ *            faces, so this errs low on the loss).
+ * The flow sees it through cfd_set_fraction_k (a factor per cell on the
+ * closure's k); retired handles carry their shut shares
+ * (fines_set_carried_shut) as they carry their deposits.
  *
  * Two-way coupling.  fines_deposit gives per cell the solid volume of the
  * retained fines (m3: retained count * m_parcel / rho_f), so the caller can
@@ -303,6 +358,7 @@ struct fines_books {
 	uint64_t contacts;        /* new grain contacts so far */
 	uint64_t walled;          /* contacts that walled a parcel in (it left by
 				   * the most open way out) */
+	uint64_t caked;           /* strained on a shut face (in by_mech[STRAIN]) */
 	double   m_parcel;
 	double   time;            /* s simulated */
 };
@@ -389,5 +445,32 @@ int fines_profile(const struct fines *f, int nbins, enum fines_mech mech,
 double fines_throat(const struct fines *f, size_t grain, const double n[3]);
 
 size_t fines_ngrains(const struct fines *f);
+
+/* The pack's pore faces (fines.h, "Pore blocking"), per grain: faces
+ * found (all, open), the distinct neighbours n_e, the throats ((n_e - 2)
+ * open / all) and the pore network's coordination z = 4 open / all. */
+struct fines_network {
+	double faces, open_faces, degree, throats_per_grain, z;
+};
+void fines_network(const struct fines *f, struct fines_network *nw);
+
+/* Kirkpatrick's effective-medium permeability factor 1 - p z / (z - 2)
+ * of a bond network of coordination z with a share p of its bonds shut,
+ * not below floor; 1 at p <= 0, floor for z <= 2. */
+double fines_emt_perm(double p, double z, double floor);
+
+/* Per cell (length the cell count): the throats, and those shut by this
+ * handle's parcels (uncapped, not the carried ones). */
+const double *fines_throats(const struct fines *f);
+const double *fines_shut(const struct fines *f);
+
+/* Per cell the share of its throats shut, this handle's and the carried,
+ * in [0, 1], into share. */
+int fines_shut_share(const struct fines *f, double *share, char *err, size_t errlen);
+
+/* Throats shut before this handle (a retired one's), as shares per cell
+ * in [0, 1] (a re-settled pack has other throats; the share carries):
+ * copied, they count in fines_shut_share and the cake as its own do. */
+int fines_set_carried_shut(struct fines *f, const double *share, char *err, size_t errlen);
 
 #endif

@@ -1008,6 +1008,132 @@ test_bad_input(void **state)
 	fines_free(f);
 }
 
+
+/* ---- pore blocking (fines.h, "Pore blocking") ------------------------ */
+
+/* Kirkpatrick's effective-medium law against its closed form: 1 - p z /
+ * (z - 2), zero (the floor) at the threshold p = 2 / z and beyond. */
+static void
+test_emt_law(void **state)
+{
+	(void)state;
+	assert_true(fines_emt_perm(0.0, 4.0, 1e-3) == 1.0);
+	assert_true(fabs(fines_emt_perm(0.1, 4.0, 1e-3) - 0.8) < 1e-15);
+	assert_true(fabs(fines_emt_perm(0.2, 3.6, 1e-3) - (1 - 0.2 * 3.6 / 1.6)) < 1e-15);
+	assert_true(fabs(fines_emt_perm(0.25, 6.0, 1e-3) - 0.625) < 1e-15);
+	assert_true(fines_emt_perm(0.5, 4.0, 1e-3) == 1e-3);      /* the threshold 2 / z */
+	assert_true(fines_emt_perm(0.9, 4.0, 1e-3) == 1e-3);
+	assert_true(fines_emt_perm(0.1, 2.0, 1e-3) == 1e-3);      /* no network */
+}
+
+/* The pore faces of the generated pack: the faces per grain found, open
+ * and all, within 25 % of the tessellation's 3 n_e - 6 from the
+ * neighbours found; a cell's throats are its grains times (n_e - 2) open
+ * / all; z in (2, 4]. */
+static void
+test_network(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	struct fines_params p = pack_params(1e-6, 1e-12);
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	struct fines_network nw;
+	assert_non_null(f);
+	fines_network(f, &nw);
+	printf("pore faces per grain: %.2f found (%.2f open), %.2f neighbours (3 n_e - 6 = "
+	       "%.2f); throats per grain %.2f, coordination z = %.3f\n", nw.faces,
+	       nw.open_faces, nw.degree, 3 * nw.degree - 6, nw.throats_per_grain, nw.z);
+	assert_true(nw.z > 2 && nw.z <= 4);
+	assert_true(fabs(nw.faces / (3 * nw.degree - 6) - 1) < 0.25);
+	assert_true(fabs(nw.throats_per_grain - (nw.degree - 2) * nw.open_faces / nw.faces)
+		    < 1e-12);
+	const double *th = fines_throats(f);
+	double sum = 0;
+	for (int c = 0; c < 54; c++)
+		sum += th[c];
+	assert_true(fabs(sum / (nw.throats_per_grain * (double)pack.n) - 1) < 1e-12);
+	fines_free(f);
+}
+
+/* Run fines a little larger than the median throat (strained or bridged
+ * at most faces) as np parcels of total mass M; returns the total share
+ * of throats shut (sum over cells of shut / throats, uncapped) and checks
+ * the books: each cell's shut count is its retained parcels' (fines / k
+ * a bridge, fines a strain at d_f >= d_t, none for the cake's d_t 0). */
+static double
+shut_feed(long np, double M, double *caked, double *ret)
+{
+	char err[FR_ERRLEN];
+	struct fines_params p = pack_params(1.1 * t_med, M / (double)np);
+	p.capture = FINES_CAP_STRAIN | FINES_CAP_BRIDGE;
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	pack_flow(f, &p, 0.01);
+	run_pack(f, M * (1 + 1e-9), 10, 0.05, 400);
+	const double *th = fines_throats(f), *sh = fines_shut(f);
+	double want[54] = { 0 }, nfines = p.m_parcel / (RHOF * PI_ / 6 * pow(p.d_f, 3)), tot = 0;
+	size_t n;
+	const struct fines_parcel *q = fines_parcels(f, &n);
+	for (size_t i = 0; i < n; i++) {
+		if (q[i].state != FINES_RETAINED)
+			continue;
+		if (q[i].mech == FINES_BRIDGE)
+			want[q[i].cell] += nfines / ceil(q[i].d_t / p.d_f * (1 - 1e-12));
+		else if (q[i].mech == FINES_STRAIN && q[i].d_t > 0 && q[i].d_t <= p.d_f)
+			want[q[i].cell] += nfines;
+	}
+	double share[54];
+	assert_int_equal(fines_shut_share(f, share, err, sizeof err), 0);
+	for (int c = 0; c < 54; c++) {
+		assert_true(fabs(sh[c] - want[c]) <= 1e-9 * want[c]);
+		assert_true(fabs(share[c] - fmin(1, sh[c] / th[c])) < 1e-12);
+		tot += sh[c] / th[c];
+	}
+	struct fines_books b;
+	fines_books(f, &b);
+	*caked = (double)b.caked / (double)b.injected;
+	*ret = (double)b.retained / (double)b.injected;
+	fines_free(f);
+	return tot;
+}
+
+static void
+test_shut_converges(void **state)
+{
+	(void)state;
+	const double M = 2e-8;   /* kg: about 1 % of each cell's throats shut */
+	double c1, c4, r1, r4;
+	double s1 = shut_feed(500, M, &c1, &r1), s4 = shut_feed(2000, M, &c4, &r4);
+	printf("throats shut: %.4f (500 parcels; %.3f retained, %.3f on the cake) and %.4f "
+	       "(2000; %.3f, %.3f) cell-shares summed\n", s1, r1, c1, s4, r4, c4);
+	assert_true(s1 > 0.05 && s4 > 0.05);
+	assert_true(c4 > 0);               /* later fines meet shut faces */
+	assert_true(fabs(s4 / s1 - 1) < 0.1);   /* the mass, not the parcels */
+}
+
+/* Carried shut shares count as the handle's own; out of [0, 1] refused. */
+static void
+test_carried_shut(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	struct fines_params p = pack_params(1e-6, 1e-12);
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	double sh[54], out[54];
+	for (int c = 0; c < 54; c++)
+		sh[c] = 0.01 * c;
+	sh[3] = 1.5;
+	assert_int_equal(fines_set_carried_shut(f, sh, err, sizeof err), FR_EINVAL);
+	assert_non_null(strstr(err, "cell 3"));
+	sh[3] = 0.03;
+	assert_int_equal(fines_set_carried_shut(f, sh, err, sizeof err), 0);
+	assert_int_equal(fines_shut_share(f, out, err, sizeof err), 0);
+	for (int c = 0; c < 54; c++)
+		assert_true(fabs(out[c] - sh[c]) < 1e-12);
+	fines_free(f);
+}
+
 int
 main(void)
 {
@@ -1020,6 +1146,7 @@ main(void)
 		cmocka_unit_test(test_bad_input),
 		cmocka_unit_test(test_bridge_law),
 		cmocka_unit_test(test_collision_eff),
+		cmocka_unit_test(test_emt_law),
 	};
 	const struct CMUnitTest pack_tests[] = {
 		cmocka_unit_test(test_throats),
@@ -1029,6 +1156,9 @@ main(void)
 		cmocka_unit_test(test_bridging),
 		cmocka_unit_test(test_coupling),
 		cmocka_unit_test(test_deposit_throats),
+		cmocka_unit_test(test_network),
+		cmocka_unit_test(test_shut_converges),
+		cmocka_unit_test(test_carried_shut),
 	};
 	const struct CMUnitTest dense_tests[] = {
 		cmocka_unit_test(test_transit),
