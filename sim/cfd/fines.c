@@ -59,9 +59,14 @@ struct fines {
 	double  dt2;       /* m2, the pack's 90 % point of the local throat^2 */
 	/* pore blocking (fines.h): the pack's pore faces, the throats shut */
 	struct fines_network net;
-	double *nthr;      /* per cell, open pore faces (throats) */
+	double *nthr;      /* per cell, pore faces (throats) */
 	double *shut;      /* per cell, throats shut by this handle's parcels */
-	double *shut0;     /* per cell, throats shut before (carried), a count */
+	double *sthr;      /* per slice across the flow (x index), its throats */
+	double *shutw;     /* per slice, the shut throats' effective-medium weights */
+	double *shutq;     /* per slice, their flux shares summed */
+	double *shutw0, *shutq0;   /* the same carried (amounts, not shares) */
+	double  gm, emtD, gref2;   /* the clean medium's g_m, its d/dg_m; the
+				    * faces' mean d_t^2 (g = (d_t^2 / gref2)^2) */
 	int     cake;      /* the capture being decided is on a shut face */
 };
 
@@ -138,7 +143,8 @@ fines_free(struct fines *f)
 	free(f->U); free(f->alpha); free(f->winl); free(f->gS); free(f->coat); free(f->dep0); free(f->pc); free(f->last); free(f->path);
 	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
-	free(f->nthr); free(f->shut); free(f->shut0);
+	free(f->nthr); free(f->shut); free(f->sthr); free(f->shutw); free(f->shutq); free(f->shutw0);
+	free(f->shutq0);
 	free(f);
 }
 
@@ -374,10 +380,15 @@ nearest2(const struct fines *f, size_t g, const double P[3], long *j1, long *j2)
  * - 6 faces, each of three grains), the pore network's coordination 4 x
  * open / all, and per cell the throats, its grains times that.  A fixed stream of
  * its own: the parcels' is not touched. */
-static void
+static int
 pack_faces(struct fines *f)
 {
 	struct fines_network nw = { 0 };
+	size_t nface = 0;
+	double *ft = malloc((size_t)FACE_GRAINS * FACE_DIRS * sizeof *ft);
+
+	if (!ft)
+		return FR_ENOMEM;
 	uint64_t keep = f->rng;
 	long pr[FACE_DIRS][2];
 	unsigned char op[FACE_DIRS];
@@ -413,9 +424,11 @@ pack_faces(struct fines *f)
 			for (i = 0; i < np && (pr[i][0] != a || pr[i][1] != b); i++)
 				;
 			if (i == np) {
+				double t = fines_throat(f, g, n);
 				pr[np][0] = a;
 				pr[np][1] = b;
-				op[np++] = fines_throat(f, g, n) > 0;
+				op[np++] = t > 0;
+				ft[nface++] = t > 0 ? t : 0.0;
 				for (int e = 0; e < 2; e++) {
 					long j = e ? b : a;
 					int m;
@@ -439,12 +452,29 @@ pack_faces(struct fines *f)
 		/* faces from the neighbours, 3 n_e - 6 a grain (the faces
 		 * found directly miss the smallest, 15-20 % fewer), a third
 		 * of them its own, the open share of them throats */
-		nw.throats_per_grain = all > 0 ? (nw.degree - 2.0) * open / all : 0.0;
-		nw.z = all > 0 ? 4.0 * open / all : 0.0;
+		nw.throats_per_grain = nw.degree - 2.0;
+		nw.z = 4.0;
 	}
+	/* the clean network's effective medium, with g = d_t^4 (Poiseuille)
+	 * over the faces found, closed ones as bonds of g 0 */
+	f->gref2 = 0.0;
+	for (size_t i = 0; i < nface; i++)
+		f->gref2 += ft[i] * ft[i] / (double)nface;
+	for (size_t i = 0; i < nface; i++) {
+		double r = f->gref2 > 0 ? ft[i] * ft[i] / f->gref2 : 0.0;
+		ft[i] = r * r;
+	}
+	f->gm = fines_emt_medium(ft, nface, 4.0, &f->emtD);
+	nw.g_medium = f->gm;
+	nw.faces_sampled = (double)nface;
+	free(ft);
 	f->net = nw;
 	for (size_t i = 0; i < f->ng; i++)
 		f->nthr[f->gcell[i]] += nw.throats_per_grain;
+	memset(f->sthr, 0, (size_t)f->p.n[0] * sizeof *f->sthr);
+	for (size_t c = 0; c < f->nc; c++)
+		f->sthr[c % (size_t)f->p.n[0]] += f->nthr[c];
+	return 0;
 }
 
 static int
@@ -586,7 +616,10 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		f->dt2 = t2[9 * THROAT_SAMPLES / 10];
 		f->rng = keep;
 	}
-	pack_faces(f);
+	if (pack_faces(f) < 0) {
+		free_pack(f);
+		return fail(err, errlen, FR_ENOMEM, "fines: no memory for the pack's faces");
+	}
 	return 0;
 }
 
@@ -690,9 +723,14 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->dep = calloc(nc, sizeof *f->dep);
 	f->nthr = calloc(nc, sizeof *f->nthr);
 	f->shut = calloc(nc, sizeof *f->shut);
-	f->shut0 = calloc(nc, sizeof *f->shut0);
+	f->sthr = calloc((size_t)p->n[0], sizeof *f->sthr);
+	f->shutw = calloc((size_t)p->n[0], sizeof *f->shutw);
+	f->shutq = calloc((size_t)p->n[0], sizeof *f->shutq);
+	f->shutw0 = calloc((size_t)p->n[0], sizeof *f->shutw0);
+	f->shutq0 = calloc((size_t)p->n[0], sizeof *f->shutq0);
 	if (!f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->dep0 || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
-	    !f->nret || !f->dep || !f->nthr || !f->shut || !f->shut0) {
+	    !f->nret || !f->dep || !f->nthr || !f->shut || !f->sthr || !f->shutw ||
+	    !f->shutq || !f->shutw0 || !f->shutq0) {
 		fines_free(f);
 		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
 		     (double)p->capacity, (double)nc);
@@ -739,13 +777,17 @@ shuts(const struct fines *f, int mech, double d_t)
 	return 0.0;
 }
 
-/* The share of cell c's throats shut, own and carried, at most 1. */
+/* The share of the flow through shut throats in cell c's slice across
+ * the flow, own and carried, at most 1: the chance that a fine taken into
+ * a face meets a shut one (fines.h: per slice, as the bridging law's
+ * concentration). */
 static double
 shut_share(const struct fines *f, size_t c)
 {
-	if (!(f->nthr[c] > 0))
+	size_t i = c % (size_t)f->p.n[0];
+	if (!(f->sthr[i] > 0))
 		return 0.0;
-	return fmin(1.0, (f->shut[c] + f->shut0[c]) / f->nthr[c]);
+	return fmin(1.0, (f->shutq[i] + f->shutq0[i]) / f->sthr[i]);
 }
 
 static void
@@ -761,7 +803,16 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 	q->t = t;
 	q->cell = cell_of(f, x);
 	f->nret[q->cell]++;
-	f->shut[q->cell] += shuts(f, mech, d_t);
+	{
+		double ns = shuts(f, mech, d_t);
+		if (ns > 0) {
+			double r = f->gref2 > 0 ? d_t * d_t / f->gref2 : 0.0;
+			size_t i = q->cell % (size_t)f->p.n[0];
+			f->shut[q->cell] += ns;
+			f->shutw[i] += ns * fines_emt_weight(r * r, f->gm, f->emtD, 4.0);
+			f->shutq[i] += ns * r;
+		}
+	}
 	f->cake = 0;
 	f->b.suspended--;
 	f->b.retained++;
@@ -1566,27 +1617,83 @@ fines_network(const struct fines *f, struct fines_network *nw)
 const double *fines_throats(const struct fines *f) { return f->nthr; }
 const double *fines_shut(const struct fines *f) { return f->shut; }
 
-int
-fines_shut_share(const struct fines *f, double *share, char *err, size_t errlen)
+double
+fines_emt_medium(const double *g, size_t n, double z, double *dfdg)
 {
-	if (!f || !share)
-		return fail(err, errlen, FR_EINVAL, "fines: shut share without its array");
-	for (size_t c = 0; c < f->nc; c++)
-		share[c] = shut_share(f, c);
+	double a = 0.5 * z - 1.0, lo = 0.0, hi = 0.0, gm;
+
+	if (dfdg)
+		*dfdg = 0.0;
+	if (!g || !n || !(a > 0))
+		return 0.0;
+	for (size_t i = 0; i < n; i++)
+		hi = fmax(hi, g[i]);
+	if (!(hi > 0))
+		return 0.0;
+	/* sum (g_m - g) / (g + a g_m) rises with g_m: bisection */
+	for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
+		double m = 0.5 * (lo + hi), sum = 0.0;
+		for (size_t i = 0; i < n; i++)
+			sum += (m - g[i]) / (g[i] + a * m);
+		if (sum > 0)
+			hi = m;
+		else
+			lo = m;
+	}
+	gm = 0.5 * (lo + hi);
+	if (dfdg && gm > 0) {
+		double d = 0.0;
+		for (size_t i = 0; i < n; i++)
+			d += g[i] * (1.0 + a) / ((g[i] + a * gm) * (g[i] + a * gm));
+		*dfdg = d / (double)n;
+	}
+	return gm;
+}
+
+double
+fines_emt_weight(double g, double gm, double dfdg, double z)
+{
+	double a = 0.5 * z - 1.0;
+
+	if (!(a > 0) || !(gm > 0) || !(dfdg > 0) || !(g >= 0))
+		return a > 0 ? z / (z - 2.0) : 0.0;
+	return (1.0 + a) * g / (a * (g + a * gm)) / (gm * dfdg);
+}
+
+int
+fines_block(const struct fines *f, double *b, double *s, char *err, size_t errlen)
+{
+	if (!f || (!b && !s))
+		return fail(err, errlen, FR_EINVAL, "fines: block shares without an array");
+	for (size_t c = 0; c < f->nc; c++) {
+		size_t i = c % (size_t)f->p.n[0];
+		double nt = f->sthr[i];
+		if (b)
+			b[c] = nt > 0 ? (f->shutw[i] + f->shutw0[i]) / nt : 0.0;
+		if (s)
+			s[c] = shut_share(f, c);
+	}
 	return 0;
 }
 
 int
-fines_set_carried_shut(struct fines *f, const double *share, char *err, size_t errlen)
+fines_set_carried_block(struct fines *f, const double *b, const double *s, char *err,
+			size_t errlen)
 {
-	if (!f || !share)
+	if (!f || !b || !s)
 		return fail(err, errlen, FR_EINVAL, "fines: carried shut throats without their "
-			    "array");
+			    "arrays");
 	for (size_t c = 0; c < f->nc; c++)
-		if (!(share[c] >= 0 && share[c] <= 1))
-			return fail(err, errlen, FR_EINVAL, "fines: carried shut share %g in cell %g; "
-				    "expected in [0, 1]", share[c], (double)c);
-	for (size_t c = 0; c < f->nc; c++)
-		f->shut0[c] = share[c] * f->nthr[c];
+		if (!(b[c] >= 0) || !isfinite(b[c]) || !(s[c] >= 0 && s[c] <= 1))
+			return fail(err, errlen, FR_EINVAL, "fines: carried block %g, flow share "
+				    "shut %g in cell %g; expected >= 0 and in [0, 1]", b[c], s[c],
+				    (double)c);
+	memset(f->shutw0, 0, (size_t)f->p.n[0] * sizeof *f->shutw0);
+	memset(f->shutq0, 0, (size_t)f->p.n[0] * sizeof *f->shutq0);
+	for (size_t c = 0; c < f->nc; c++) {
+		size_t i = c % (size_t)f->p.n[0];
+		f->shutw0[i] += b[c] * f->nthr[c];
+		f->shutq0[i] += s[c] * f->nthr[c];
+	}
 	return 0;
 }

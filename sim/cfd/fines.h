@@ -207,57 +207,72 @@
  * Pore blocking (the paper's blocking of pore throats).  A bridged or
  * strained fine does more than coat: it shuts the throat it sits in, and
  * a shut face carries no flow.  The books, per cell:
- *   throats  the open pore faces of the cell's grains, from the pack
- *            itself.  The pores of a grain pack are the tetrahedra of
- *            its (Delaunay-like) tessellation, each closed by 4
- *            triangular faces, each face shared by 3 grains and 2 pores.
- *            set_pack counts, on FACE_GRAINS (128) grains, the distinct
- *            faces met over FACE_DIRS (512) directions (the face at a
- *            point is the grain and its two nearest surfaces, as the
- *            local throat), all of them and the open ones (local throat
- *            above 0), and the distinct neighbours (the tessellation's
- *            degree n_e).  A grain of a tessellation is in 3 n_e - 6
- *            faces (its neighbours' triangulated sphere), a third of
- *            each its own: n_e - 2 faces a grain, of which the share
- *            open / all are throats.  The faces found directly fall 12-20
- *            % short of 3 n_e - 6 (the smallest are missed; 24 against
- *            29 in the test pack), so the count is from n_e; n_e itself,
- *            from nearest surfaces, is a lower bound (11.7 in the test
- *            pack of solid fraction 0.52, where Voronoi counts run near
- *            14), so the throats, and so the shut shares, err high.  A
- *            cell has its grains times that (fines_network,
- *            fines_throats).
+ *   throats  the pore faces of the cell's grains, from the pack itself.
+ *            The pores of a grain pack are the tetrahedra of its
+ *            (Delaunay-like) tessellation, each closed by 4 triangular
+ *            faces (the pore network's coordination z = 4), each face
+ *            shared by 3 grains and 2 pores.  set_pack counts, on
+ *            FACE_GRAINS (128) grains, the distinct faces met over
+ *            FACE_DIRS (512) directions (the face at a point is the grain
+ *            and its two nearest surfaces, as the local throat), and the
+ *            distinct neighbours n_e.  A grain of a tessellation is in
+ *            3 n_e - 6 faces (its neighbours' triangulated sphere), a
+ *            third of each its own: n_e - 2 throats a grain.  The faces
+ *            found directly fall 12-20 % short of 3 n_e - 6 (the
+ *            smallest are missed: 24 against 29 in the test pack), so the
+ *            count is from n_e; n_e itself, from nearest surfaces, is a
+ *            lower bound (11.7 in the test pack of solid fraction 0.52,
+ *            where Voronoi counts run near 14), so the throats err few
+ *            and the shut shares high.  A cell has its grains times
+ *            n_e - 2 (fines_network, fines_throats).  Faces closed by
+ *            touching grains (d_t 0) are throats of conductance 0.
  *   shut     a bridged parcel is m_parcel / m_fine fines in arches of
  *            k = ceil(d_t / d_f) across one throat each, so it shuts
  *            fines / k throats; a parcel strained at a throat it does not
  *            fit (d_f >= d_t) shuts one per fine; a fine wedged in a
  *            junction (d_t > d_f: the crevice, out of the flow), strained
- *            on the cake (below) or attached shuts none.  The shut share
- *            p of a cell is (own + carried) / throats, at most 1.  It is
- *            linear in the retained mass, so it converges with the
- *            parcel count as the coating does (tests/sim/test_fines.c).
- *   the cake later fines taken into a face of a cell (the flux draw
- *            above) meet a shut one with the chance p: its d_t is 0 for
- *            them, and they are strained on the fines that close it
- *            (books.caked; the face's clean flux share is used, an upper
- *            bound: the flow through an arch is small, not nil).  Such a
- *            fine shuts nothing more.
- *   the law  the cell's permeability over its unblocked one is
- *            Kirkpatrick's effective-medium result for a bond network of
- *            coordination z with a share p of its bonds cut (Rev. Mod.
- *            Phys. 45, 574, 1973, the bond-percolation EMT with the cut
- *            bonds' conductance 0):
- *                k / k0 = 1 - p z / (z - 2),
- *            zero at p = 2 / z (fines_emt_perm), floored at a stated
- *            small value by the caller (the flow must stay solvable).  z
- *            is the pack's pore network: 4 faces a pore, of which the
- *            share open / all are open, z = 4 open / all.  Shut bonds are
- *            taken as random (the count version, not the
- *            conductance-weighted one: the fines prefer the wider
- *            faces, so this errs low on the loss).
+ *            on the cake (below) or attached shuts none (fines_shut: the
+ *            count).  Linear in the retained mass, so the books converge
+ *            with the parcel count as the coating does
+ *            (tests/sim/test_fines.c).
+ *   the law  Kirkpatrick's effective medium for a bond network (Rev. Mod.
+ *            Phys. 45, 574, 1973): the medium conductance g_m of bonds
+ *            of conductances g on a lattice of coordination z solves
+ *                < (g_m - g) / (g + (z/2 - 1) g_m) > = 0
+ *            (fines_emt_medium); with all bonds equal and a share p cut,
+ *            k / k0 = 1 - p z / (z - 2) (fines_emt_perm), 0 at p = 2 / z.
+ *            Here g = d_t^4 (a throat's Poiseuille conductance) over the
+ *            faces found on the pack, and the throats shut are the ones
+ *            the fines sit in, of their own d_t: the conductance-weighted
+ *            version.  Cutting a bond of g moves the medium by
+ *                dg_m / g_m = -W(g) / n,
+ *                W(g) = (z/2) g / ((z/2 - 1)(g + (z/2 - 1) g_m)) / (g_m D),
+ *            D = < (z/2) g / (g + (z/2 - 1) g_m)^2 >, the law linearised
+ *            about the clean medium (fines_emt_weight; for equal bonds W =
+ *            z / (z - 2) and it is Kirkpatrick's line exactly).  So a
+ *            cell's block b = sum of W over the shut throats / the
+ *            throats, and k / k0 = 1 - b, floored by the caller at a
+ *            stated small value (the flow must stay solvable).  b is
+ *            taken over the cell's slice across the flow (all cells of
+ *            its x index), as the bridging law's concentration: a parcel
+ *            is far more fines than a cell has throats (the V6 scene's
+ *            parcels are 1530 fines, a cell of its grid about 330
+ *            throats), so per cell one bridged parcel put its cell at the
+ *            floor and the 4000-parcel answer was the parcels' lumps (99
+ *            % loss, 76 cells at the floor), not the mass's.  A fine strained at a
+ *            throat of 10 um where the faces' mean is near 50 um weighs
+ *            (10 / 50)^4 of a mean one: shut, it barely moves k.
+ *   the cake later fines taken into a face (the flux draw above) meet a
+ *            shut one with the chance s of the slice's flow that went
+ *            through its shut throats (sum of d_t^2 / <d_t^2> over them /
+ *            its throats, at most 1): its d_t is 0 for them (stored so),
+ *            and they are strained on the fines that close it
+ *            (books.caked).  The arch is taken to pass its clean share of
+ *            fines: an upper bound, the flow through an arch being small,
+ *            not nil.  Such a fine shuts nothing more.
  * The flow sees it through cfd_set_fraction_k (a factor per cell on the
- * closure's k); retired handles carry their shut shares
- * (fines_set_carried_shut) as they carry their deposits.
+ * closure's k); retired handles carry b and s (fines_set_carried_block)
+ * as they carry their deposits.
  *
  * Two-way coupling.  fines_deposit gives per cell the solid volume of the
  * retained fines (m3: retained count * m_parcel / rho_f), so the caller can
@@ -447,30 +462,41 @@ double fines_throat(const struct fines *f, size_t grain, const double n[3]);
 size_t fines_ngrains(const struct fines *f);
 
 /* The pack's pore faces (fines.h, "Pore blocking"), per grain: faces
- * found (all, open), the distinct neighbours n_e, the throats ((n_e - 2)
- * open / all) and the pore network's coordination z = 4 open / all. */
+ * found (all, open), the distinct neighbours n_e, the throats (n_e - 2),
+ * the pore network's coordination (4), the faces sampled and the clean
+ * medium conductance (in units of the faces' mean d_t^2, squared). */
 struct fines_network {
-	double faces, open_faces, degree, throats_per_grain, z;
+	double faces, open_faces, degree, throats_per_grain, z, faces_sampled, g_medium;
 };
 void fines_network(const struct fines *f, struct fines_network *nw);
 
-/* Kirkpatrick's effective-medium permeability factor 1 - p z / (z - 2)
- * of a bond network of coordination z with a share p of its bonds shut,
- * not below floor; 1 at p <= 0, floor for z <= 2. */
+/* Kirkpatrick's effective medium (fines.h): the medium conductance of n
+ * bonds g (>= 0) with coordination z > 2, and in *dfdg (may be NULL) D,
+ * the mean of (z/2) g / (g + (z/2 - 1) g_m)^2; 0 when every g is 0. */
+double fines_emt_medium(const double *g, size_t n, double z, double *dfdg);
+
+/* The weight W of one cut bond of conductance g in that medium (dg_m /
+ * g_m = -W / n); z / (z - 2) when gm or dfdg is not positive. */
+double fines_emt_weight(double g, double gm, double dfdg, double z);
+
+/* The equal-bond line 1 - p z / (z - 2), not below floor; 1 at p <= 0,
+ * floor for z <= 2. */
 double fines_emt_perm(double p, double z, double floor);
 
-/* Per cell (length the cell count): the throats, and those shut by this
- * handle's parcels (uncapped, not the carried ones). */
+/* Per cell (length the cell count): the throats, and the count shut by
+ * this handle's parcels (not the carried). */
 const double *fines_throats(const struct fines *f);
 const double *fines_shut(const struct fines *f);
 
-/* Per cell the share of its throats shut, this handle's and the carried,
- * in [0, 1], into share. */
-int fines_shut_share(const struct fines *f, double *share, char *err, size_t errlen);
+/* Per cell, this handle's and the carried: the block b (k / k0 = 1 - b,
+ * b >= 0) and the share s in [0, 1] of the flow through shut throats;
+ * either array may be NULL, not both. */
+int fines_block(const struct fines *f, double *b, double *s, char *err, size_t errlen);
 
-/* Throats shut before this handle (a retired one's), as shares per cell
- * in [0, 1] (a re-settled pack has other throats; the share carries):
- * copied, they count in fines_shut_share and the cake as its own do. */
-int fines_set_carried_shut(struct fines *f, const double *share, char *err, size_t errlen);
+/* Blocks from before this handle (a retired one's), b >= 0 and s in [0,
+ * 1] per cell (a re-settled pack has other throats; the shares carry):
+ * copied, they count in fines_block and the cake as its own do. */
+int fines_set_carried_block(struct fines *f, const double *b, const double *s, char *err,
+			    size_t errlen);
 
 #endif

@@ -138,6 +138,11 @@
 				 * solved below it (and at none), in the Darcy limit,
 				 * which rescales exactly to any smaller flow */
 #define RESOLVE_TOL 1e-3        /* relative change of flow or viscosity: re-solve */
+#define K_BLOCKED 1e-3          /* a cell's k over its clean one at and past the
+				 * effective-medium threshold of shut throats
+				 * (fines.h "Pore blocking" gives 0 there): a
+				 * numerical floor that keeps the flow solvable,
+				 * not a property of the pack (stated, not fitted) */
 #define DT_FINES 0.05           /* s, the fines' outer step (the flow is updated
 				 * between): about one grid cell of travel at the
 				 * lab's rate */
@@ -179,6 +184,11 @@ struct cfdt {
 	double *alpha, *dcell;          /* the strip's (n cells), clean */
 	double *alpha_f;                /* the strip's with the fines deposits */
 	double *dep_carry;              /* m3 per cell, deposits of retired fines handles */
+	double *blk_carry;              /* 2 per cell: the throats' block b and the flow
+					 * share shut s, retired handles (fines.h) */
+	double *kf_buf;                 /* per cell, the shut throats' k factor */
+	double *kf_f;                   /* kf_buf when some factor is below 1, else NULL */
+	struct fines_network net;       /* the pore faces of the last handle's pack */
 	double *pbuf;                   /* 3 per strip cell: velocities */
 	double *tx, *ty, *tz, *tr;      /* the grains tiled over the strip */
 	size_t ntiled;
@@ -345,6 +355,12 @@ retire(struct cfdt *m)
 	d = fines_deposit(m->fp);
 	for (size_t c = 0; c < nc; c++)
 		m->dep_carry[c] += d[c];
+	/* the shut throats: the shares (carried ones included) go on */
+	if (m->blk_carry == NULL && !(m->blk_carry = calloc(2 * nc, sizeof(double))))
+		return FR_ENOMEM;
+	if (fines_block(m->fp, m->blk_carry, m->blk_carry + nc, m->err, sizeof(m->err)) < 0)
+		return FR_EINVAL;
+	fines_network(m->fp, &m->net);
 	pp = fines_parcels(m->fp, &np);
 	m->nkeep = 0;
 	for (size_t i = 0; i < np; i++) {
@@ -391,6 +407,24 @@ remap_deposits(struct cfdt *m, int old_nz)
 	}
 	free(m->dep_carry);
 	m->dep_carry = nd;
+	if (m->blk_carry != NULL) {
+		/* the blocks alike: each column's mean (shares, not amounts) */
+		size_t onc = ncol * (size_t)old_nz;
+
+		if (!(nd = calloc(2 * nc, sizeof(double))))
+			return FR_ENOMEM;
+		for (int h = 0; h < 2; h++)
+			for (size_t col = 0; col < ncol; col++) {
+				double sum = 0.0;
+
+				for (int k = 0; k < old_nz; k++)
+					sum += m->blk_carry[h * onc + col + ncol * (size_t)k];
+				for (int k = 0; k < m->n[2]; k++)
+					nd[h * nc + col + ncol * (size_t)k] = sum / old_nz;
+			}
+		free(m->blk_carry);
+		m->blk_carry = nd;
+	}
 	return 0;
 }
 
@@ -419,7 +453,8 @@ fraction(struct cfdt *m)
 		free(m->dcell);
 		free(m->pbuf);
 		free(m->alpha_f);
-		m->alpha = m->dcell = m->pbuf = m->alpha_f = NULL;
+		free(m->kf_buf);
+		m->alpha = m->dcell = m->pbuf = m->alpha_f = m->kf_buf = m->kf_f = NULL;
 		memcpy(m->n_rve, nr, sizeof(nr));
 		m->n[0] = nr[0] * m->tiles;
 		m->n[1] = nr[1];
@@ -431,8 +466,9 @@ fraction(struct cfdt *m)
 		m->dcell = malloc(nc * sizeof(double));
 		m->pbuf = malloc(3 * nc * sizeof(double));
 		m->alpha_f = malloc(nc * sizeof(double));
+		m->kf_buf = malloc(nc * sizeof(double));
 		if (!m->alpha_rve || !m->d_rve || !m->alpha || !m->dcell || !m->pbuf
-		    || !m->alpha_f || remap_deposits(m, old_nz) < 0) {
+		    || !m->alpha_f || !m->kf_buf || remap_deposits(m, old_nz) < 0) {
 			snprintf(m->err, sizeof(m->err), "cfd-dem: out of memory for a grid of "
 				 "%zu cells", nc);
 			return FR_ENOMEM;
@@ -494,16 +530,34 @@ deposits(struct cfdt *m, double *dep)
 		dep[c] = (m->dep_carry != NULL ? m->dep_carry[c] : 0.0) + (d != NULL ? d[c] : 0.0);
 }
 
-/* The fouled fraction: the clean one less the deposits' volume share. */
+/* The fouled fraction: the clean one less the deposits' volume share;
+ * and the shut throats' permeability factor (fines.h "Pore blocking":
+ * Kirkpatrick's effective medium on the pack's pore network, floored at
+ * K_BLOCKED), kf_f NULL when no throat is shut. */
 static void
 fouled(struct cfdt *m)
 {
 	size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
 	double vc = m->Ls / m->n[0] * m->side / m->n[1] * (m->zhi - m->zlo) / m->n[2];
+	int any = 0;
 
 	deposits(m, m->pbuf);
 	for (size_t c = 0; c < nc; c++)
 		m->alpha_f[c] = fmax(CFD_ALPHA_MIN, m->alpha[c] - m->pbuf[c] / vc);
+	m->kf_f = NULL;
+	if (m->fp != NULL) {
+		if (fines_block(m->fp, m->pbuf, NULL, NULL, 0) < 0)
+			return;
+	} else if (m->blk_carry != NULL) {
+		memcpy(m->pbuf, m->blk_carry, nc * sizeof(double));
+	} else
+		return;
+	for (size_t c = 0; c < nc; c++) {
+		m->kf_buf[c] = fmax(K_BLOCKED, fmin(1.0, 1.0 - m->pbuf[c]));
+		any |= m->kf_buf[c] < 1.0;
+	}
+	if (any)
+		m->kf_f = m->kf_buf;
 }
 
 /* The regime of flow q (m3/s through the cell) at viscosity mu, by the
@@ -568,8 +622,8 @@ grid(struct cfdt *m, const struct cfd_plan *pl, double mu)
 	m->brink = p.brinkman;
 	m->mu_grid = mu;
 	m->p_out_grid = p.p_out;
-	if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
-				   sizeof(m->err))) < 0)
+	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+				     sizeof(m->err))) < 0)
 		return rc;
 	return 0;
 }
@@ -625,22 +679,25 @@ solve_both(struct cfdt *m)
 	int rc, any = 0;
 
 	fouled(m);
+	any = m->kf_f != NULL;
 	for (size_t c = 0; c < nc && !any; c++)
 		any = m->alpha_f[c] != m->alpha[c];
 	if (any) {
-		double *t = m->alpha_f;
+		double *t = m->alpha_f, *tk = m->kf_f;
 
 		m->alpha_f = m->alpha;          /* the clean field, for one solve */
+		m->kf_f = NULL;
 		m->fr.dp = 0.0;
 		if (m->f != NULL)
 			cfd_set_fraction(m->f, m->alpha, m->dcell, m->d32, NULL, 0);
 		rc = solve(m);
 		m->alpha_f = t;
+		m->kf_f = tk;
 		if (rc < 0)
 			return rc;
 		m->kw_clean = m->kw;
-		if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
-					   sizeof(m->err))) < 0)
+		if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+					     sizeof(m->err))) < 0)
 			return rc;
 		m->fr.dp = 0.0;
 		return solve(m);
@@ -731,9 +788,15 @@ ensure_fines(struct cfdt *m, double c_in)
 		return FR_EINVAL;
 	m->mu_fines = mu;
 	m->fines_solves = -1;
-	/* the retired handles' deposits narrow this one's throats too */
+	/* the retired handles' deposits narrow this one's throats too, and
+	 * the throats they shut stay shut */
 	if (m->dep_carry != NULL && fines_set_carried(m->fp, m->dep_carry, m->err,
 						       sizeof(m->err)) < 0)
+		return FR_EINVAL;
+	if (m->blk_carry != NULL && fines_set_carried_block(m->fp, m->blk_carry, m->blk_carry
+							     + (size_t)m->n[0] * (size_t)m->n[1]
+							     * (size_t)m->n[2], m->err,
+							     sizeof(m->err)) < 0)
 		return FR_EINVAL;
 	for (size_t i = 0; i < m->nkeep; i++) {
 		double x[3] = { fmin(fmax(m->keep[3 * i], 0.0), m->Ls * (1 - 1e-12)),
@@ -774,8 +837,8 @@ couple(struct cfdt *m)
 	int rc;
 
 	fouled(m);
-	if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
-				   sizeof(m->err))) < 0)
+	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+				     sizeof(m->err))) < 0)
 		return rc;
 	/* flow.resolve in full: after every fines step, whatever the change */
 	if (rc == 1 || (m->full & SIM_RULE_RESOLVE)) {
@@ -1112,6 +1175,36 @@ print_report(const struct cfdt *m)
 			(unsigned long long)t.moves, 100 * front / m->s.length,
 			m->kw_clean / 1e-14, m->kw_clean > 0 ? 100 * (1 - m->kw / m->kw_clean) : 0.0,
 			m->fouled_solves);
+		{
+			/* pore blocking (fines.h): the blocks and their k factor */
+			size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2], nfl = 0;
+			double mean = 0.0, smean = 0.0, kmin = 1.0;
+			int have = 0;
+			struct fines_network nw = m->net;
+
+			if (m->fp != NULL) {
+				fines_network(m->fp, &nw);
+				have = fines_block(m->fp, m->pbuf, m->pbuf + nc, NULL, 0) == 0;
+			} else if (m->blk_carry != NULL) {
+				memcpy(m->pbuf, m->blk_carry, 2 * nc * sizeof(double));
+				have = 1;
+			}
+			for (size_t c = 0; have && c < nc; c++) {
+				double kf = fmax(K_BLOCKED, fmin(1.0, 1.0 - m->pbuf[c]));
+
+				mean += m->pbuf[c] / (double)nc;
+				smean += m->pbuf[nc + c] / (double)nc;
+				kmin = fmin(kmin, kf);
+				nfl += kf <= K_BLOCKED;
+			}
+			if (have)
+				fprintf(fp, "  pore blocking: %.3g throats per grain (n_e - 2; %.3g "
+					"faces found, %.3g open), z 4; mean block b %.3g, flow share "
+					"through shut throats %.3g; k factor (1 - b) down to %.3g, %zu "
+					"cells at the floor %.3g (Kirkpatrick EMT, d_t^4 weighted)\n",
+					nw.throats_per_grain, nw.faces, nw.open_faces, mean, smean, kmin,
+					nfl, K_BLOCKED);
+		}
 		vb = m->s.length / PROFILE_BINS * m->side * (m->zhi - m->zlo);
 		fprintf(fp, "  retained along the flow (%d slices, kg/m3 of pack, inlet to "
 			"outlet):", PROFILE_BINS);
@@ -1433,7 +1526,9 @@ c_free(void *model)
 	fines_free(m->fp);
 	dem_cell_free(m->dc);
 	free(m->alpha_f);
+	free(m->kf_buf);
 	free(m->dep_carry);
+	free(m->blk_carry);
 	free(m->tx);
 	free(m->ty);
 	free(m->tz);

@@ -1011,25 +1011,56 @@ test_bad_input(void **state)
 
 /* ---- pore blocking (fines.h, "Pore blocking") ------------------------ */
 
-/* Kirkpatrick's effective-medium law against its closed form: 1 - p z /
- * (z - 2), zero (the floor) at the threshold p = 2 / z and beyond. */
+/* Kirkpatrick's effective medium against its closed forms: equal bonds
+ * with a share p cut give 1 - p z / (z - 2), zero (the floor) at p = 2 / z;
+ * the medium of such a network solved from its bonds is that line; the
+ * weight of one cut bond in an equal network is z / (z - 2); and for a
+ * two-valued network the linearised law (the weights) matches the full
+ * solve to first order in the share cut. */
 static void
 test_emt_law(void **state)
 {
 	(void)state;
 	assert_true(fines_emt_perm(0.0, 4.0, 1e-3) == 1.0);
 	assert_true(fabs(fines_emt_perm(0.1, 4.0, 1e-3) - 0.8) < 1e-15);
-	assert_true(fabs(fines_emt_perm(0.2, 3.6, 1e-3) - (1 - 0.2 * 3.6 / 1.6)) < 1e-15);
 	assert_true(fabs(fines_emt_perm(0.25, 6.0, 1e-3) - 0.625) < 1e-15);
 	assert_true(fines_emt_perm(0.5, 4.0, 1e-3) == 1e-3);      /* the threshold 2 / z */
 	assert_true(fines_emt_perm(0.9, 4.0, 1e-3) == 1e-3);
 	assert_true(fines_emt_perm(0.1, 2.0, 1e-3) == 1e-3);      /* no network */
+	enum { N = 1000 };
+	static double g[N];
+	double D;
+	for (int z = 3; z <= 6; z++)
+		for (int cut = 0; cut <= 300; cut += 100) {
+			for (int i = 0; i < N; i++)
+				g[i] = i < cut ? 0.0 : 2.5;
+			double gm = fines_emt_medium(g, N, z, &D), p = cut / (double)N;
+			double want = 2.5 * fmax(0.0, 1 - p * z / (z - 2.0));
+			assert_true(fabs(gm - want) < 1e-9 * 2.5);
+		}
+	for (int i = 0; i < N; i++)
+		g[i] = 2.5;
+	double gm = fines_emt_medium(g, N, 4.0, &D);
+	assert_true(fabs(fines_emt_weight(2.5, gm, D, 4.0) - 2.0) < 1e-9);
+	/* bonds of 1 and 0.1, half each; cut 1 % of the strong ones */
+	for (int i = 0; i < N; i++)
+		g[i] = i % 2 ? 1.0 : 0.1;
+	gm = fines_emt_medium(g, N, 4.0, &D);
+	double ws = fines_emt_weight(1.0, gm, D, 4.0), ww = fines_emt_weight(0.1, gm, D, 4.0);
+	for (int i = 1; i < 20; i += 2)
+		g[i] = 0.0;
+	double gc = fines_emt_medium(g, N, 4.0, NULL);
+	printf("effective medium, bonds 1 and 0.1: g_m %.5f, weights %.4f (strong) and %.4f "
+	       "(weak); 10 strong of 1000 cut: %.6f solved, %.6f linearised\n", gm, ws, ww,
+	       gc / gm, 1 - 10 * ws / N);
+	assert_true(ws > 2.0 && ww < 2.0);   /* about the equal network's z / (z - 2) */
+	/* first order: the difference is second order in the drop (4 %) */
+	assert_true(fabs(gc / gm - (1 - 10 * ws / N)) < 0.05 * 10 * ws / N);
 }
 
-/* The pore faces of the generated pack: the faces per grain found, open
- * and all, within 25 % of the tessellation's 3 n_e - 6 from the
- * neighbours found; a cell's throats are its grains times (n_e - 2) open
- * / all; z in (2, 4]. */
+/* The pore faces of the generated pack: the faces per grain found within
+ * 25 % of the tessellation's 3 n_e - 6 from the neighbours found; a
+ * cell's throats are its grains times n_e - 2. */
 static void
 test_network(void **state)
 {
@@ -1041,12 +1072,12 @@ test_network(void **state)
 	assert_non_null(f);
 	fines_network(f, &nw);
 	printf("pore faces per grain: %.2f found (%.2f open), %.2f neighbours (3 n_e - 6 = "
-	       "%.2f); throats per grain %.2f, coordination z = %.3f\n", nw.faces,
-	       nw.open_faces, nw.degree, 3 * nw.degree - 6, nw.throats_per_grain, nw.z);
-	assert_true(nw.z > 2 && nw.z <= 4);
+	       "%.2f); throats per grain %.2f, z %.0f; medium g_m %.4f of the mean d_t^4 "
+	       "scale over %.0f faces\n", nw.faces, nw.open_faces, nw.degree,
+	       3 * nw.degree - 6, nw.throats_per_grain, nw.z, nw.g_medium, nw.faces_sampled);
 	assert_true(fabs(nw.faces / (3 * nw.degree - 6) - 1) < 0.25);
-	assert_true(fabs(nw.throats_per_grain - (nw.degree - 2) * nw.open_faces / nw.faces)
-		    < 1e-12);
+	assert_true(fabs(nw.throats_per_grain - (nw.degree - 2)) < 1e-12);
+	assert_true(nw.g_medium > 0 && nw.g_medium < 2);
 	const double *th = fines_throats(f);
 	double sum = 0;
 	for (int c = 0; c < 54; c++)
@@ -1056,12 +1087,12 @@ test_network(void **state)
 }
 
 /* Run fines a little larger than the median throat (strained or bridged
- * at most faces) as np parcels of total mass M; returns the total share
- * of throats shut (sum over cells of shut / throats, uncapped) and checks
- * the books: each cell's shut count is its retained parcels' (fines / k
- * a bridge, fines a strain at d_f >= d_t, none for the cake's d_t 0). */
+ * at most faces) as np parcels of total mass M; returns the pack's mean
+ * block b and checks the books: each cell's shut count is its retained
+ * parcels' (fines / k a bridge, fines a strain at d_f >= d_t, none for the
+ * cake's d_t 0). */
 static double
-shut_feed(long np, double M, double *caked, double *ret)
+shut_feed(long np, double M, double *caked, double *ret, double *shut)
 {
 	char err[FR_ERRLEN];
 	struct fines_params p = pack_params(1.1 * t_med, M / (double)np);
@@ -1071,7 +1102,8 @@ shut_feed(long np, double M, double *caked, double *ret)
 	pack_flow(f, &p, 0.01);
 	run_pack(f, M * (1 + 1e-9), 10, 0.05, 400);
 	const double *th = fines_throats(f), *sh = fines_shut(f);
-	double want[54] = { 0 }, nfines = p.m_parcel / (RHOF * PI_ / 6 * pow(p.d_f, 3)), tot = 0;
+	double want[54] = { 0 }, nfines = p.m_parcel / (RHOF * PI_ / 6 * pow(p.d_f, 3));
+	double bm = 0, nsh = 0;
 	size_t n;
 	const struct fines_parcel *q = fines_parcels(f, &n);
 	for (size_t i = 0; i < n; i++) {
@@ -1082,19 +1114,22 @@ shut_feed(long np, double M, double *caked, double *ret)
 		else if (q[i].mech == FINES_STRAIN && q[i].d_t > 0 && q[i].d_t <= p.d_f)
 			want[q[i].cell] += nfines;
 	}
-	double share[54];
-	assert_int_equal(fines_shut_share(f, share, err, sizeof err), 0);
+	double b[54], sq[54];
+	assert_int_equal(fines_block(f, b, sq, err, sizeof err), 0);
 	for (int c = 0; c < 54; c++) {
 		assert_true(fabs(sh[c] - want[c]) <= 1e-9 * want[c]);
-		assert_true(fabs(share[c] - fmin(1, sh[c] / th[c])) < 1e-12);
-		tot += sh[c] / th[c];
+		assert_true(b[c] >= 0 && sq[c] >= 0 && sq[c] <= 1);
+		assert_true(b[c] == b[c % 6] && sq[c] == sq[c % 6]);   /* per slice */
+		bm += b[c] / 54;
+		nsh += sh[c] / th[c] / 54;
 	}
-	struct fines_books b;
-	fines_books(f, &b);
-	*caked = (double)b.caked / (double)b.injected;
-	*ret = (double)b.retained / (double)b.injected;
+	struct fines_books bk;
+	fines_books(f, &bk);
+	*caked = (double)bk.caked / (double)bk.injected;
+	*ret = (double)bk.retained / (double)bk.injected;
+	*shut = nsh;
 	fines_free(f);
-	return tot;
+	return bm;
 }
 
 static void
@@ -1102,35 +1137,39 @@ test_shut_converges(void **state)
 {
 	(void)state;
 	const double M = 2e-8;   /* kg: about 1 % of each cell's throats shut */
-	double c1, c4, r1, r4;
-	double s1 = shut_feed(500, M, &c1, &r1), s4 = shut_feed(2000, M, &c4, &r4);
-	printf("throats shut: %.4f (500 parcels; %.3f retained, %.3f on the cake) and %.4f "
-	       "(2000; %.3f, %.3f) cell-shares summed\n", s1, r1, c1, s4, r4, c4);
-	assert_true(s1 > 0.05 && s4 > 0.05);
-	assert_true(c4 > 0);               /* later fines meet shut faces */
-	assert_true(fabs(s4 / s1 - 1) < 0.1);   /* the mass, not the parcels */
+	double c1, c4, r1, r4, n1, n4;
+	double b1 = shut_feed(500, M, &c1, &r1, &n1), b4 = shut_feed(2000, M, &c4, &r4, &n4);
+	printf("pore blocking: %.4f of the throats shut, block b %.4f (500 parcels; %.3f "
+	       "retained, %.3f on the cake); %.4f, %.4f (2000; %.3f, %.3f)\n", n1, b1, r1, c1,
+	       n4, b4, r4, c4);
+	assert_true(n1 > 0.003 && n4 > 0.003);
+	assert_true(c4 > 0);                    /* later fines meet shut faces */
+	assert_true(fabs(n4 / n1 - 1) < 0.1);   /* the mass, not the parcels */
+	assert_true(fabs(b4 / b1 - 1) < 0.1);
 }
 
-/* Carried shut shares count as the handle's own; out of [0, 1] refused. */
+/* Carried blocks count as the handle's own, per slice; out of range refused. */
 static void
-test_carried_shut(void **state)
+test_carried_block(void **state)
 {
 	(void)state;
 	char err[FR_ERRLEN];
 	struct fines_params p = pack_params(1e-6, 1e-12);
 	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
 	assert_non_null(f);
-	double sh[54], out[54];
-	for (int c = 0; c < 54; c++)
-		sh[c] = 0.01 * c;
-	sh[3] = 1.5;
-	assert_int_equal(fines_set_carried_shut(f, sh, err, sizeof err), FR_EINVAL);
+	double b[54], s[54], ob[54], os[54];
+	for (int c = 0; c < 54; c++) {     /* per slice across the flow (x index) */
+		b[c] = 0.3 * (c % 6);
+		s[c] = 0.1 * (c % 6);
+	}
+	s[3] = 1.5;
+	assert_int_equal(fines_set_carried_block(f, b, s, err, sizeof err), FR_EINVAL);
 	assert_non_null(strstr(err, "cell 3"));
-	sh[3] = 0.03;
-	assert_int_equal(fines_set_carried_shut(f, sh, err, sizeof err), 0);
-	assert_int_equal(fines_shut_share(f, out, err, sizeof err), 0);
+	s[3] = 0.3;
+	assert_int_equal(fines_set_carried_block(f, b, s, err, sizeof err), 0);
+	assert_int_equal(fines_block(f, ob, os, err, sizeof err), 0);
 	for (int c = 0; c < 54; c++)
-		assert_true(fabs(out[c] - sh[c]) < 1e-12);
+		assert_true(fabs(ob[c] - b[c]) < 1e-12 && fabs(os[c] - s[c]) < 1e-12);
 	fines_free(f);
 }
 
@@ -1158,7 +1197,7 @@ main(void)
 		cmocka_unit_test(test_deposit_throats),
 		cmocka_unit_test(test_network),
 		cmocka_unit_test(test_shut_converges),
-		cmocka_unit_test(test_carried_shut),
+		cmocka_unit_test(test_carried_block),
 	};
 	const struct CMUnitTest dense_tests[] = {
 		cmocka_unit_test(test_transit),
