@@ -1,8 +1,9 @@
 /* test_cfd_solve.c -- the pressure solve against exact answers: Darcy in a
  * uniform medium, layers in series (harmonic mean) and in parallel
  * (arithmetic mean), the Ergun quadratic in a uniform medium, fluid mass
- * per cell, the re-solve tolerance, and grid convergence with the observed
- * order printed. */
+ * per cell, the re-solve tolerance, grid convergence with the observed
+ * order printed, and a slab of cells with shut throats (a permeability
+ * factor from the effective-medium law) in series with the rest. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -12,6 +13,7 @@
 #include <math.h>
 #include <cmocka.h>
 #include "cfd.h"
+#include "fines.h"
 #include "err.h"
 
 #define PI 3.14159265358979323846
@@ -495,6 +497,51 @@ test_velocity_is_flux_consistent(void **state)
 	}
 }
 
+
+/* Pore blocking end to end: two slices of cells across the flow with a
+ * share p = 0.2 of their throats shut, z = 4: the law gives k / k0 = 1 -
+ * p z / (z - 2) = 0.6 there, and the solved flow has the series
+ * permeability L / (sum h / k) of the slices.  The factor is checked,
+ * asks for a re-solve past the tolerance, and 1 puts the clean k back. */
+static void
+test_perm_factor_in_series(void **state)
+{
+	(void)state;
+	struct cfd_params p = base(10, 6, 4);
+	char err[FR_ERRLEN];
+	struct cfd_result res;
+	static double a[240], kf[240];
+	struct cfd *c = cfd_new(&p, err, sizeof err);
+
+	assert_non_null(c);
+	double f = fines_emt_perm(0.2, 4.0, 1e-3);
+	assert_true(fabs(f - 0.6) < 1e-15);
+	for (int i = 0; i < 240; i++) {
+		a[i] = 0.4;
+		kf[i] = (i % 10 == 3 || i % 10 == 4) ? f : 1.0;
+	}
+	assert_int_equal(cfd_set_fraction(c, a, NULL, D, err, sizeof err), 1);
+	assert_int_equal(cfd_solve(c, &res, err, sizeof err), 0);
+	double k0 = darcy_k(0.4);
+	assert_true(fabs(res.k / k0 - 1) < 1e-10);
+	assert_int_equal(cfd_set_fraction_k(c, a, NULL, D, kf, err, sizeof err), 1);
+	assert_true(fabs(cfd_perm(c)[3] / (f * k0) - 1) < 1e-12);
+	assert_int_equal(cfd_solve(c, &res, err, sizeof err), 0);
+	double want = k0 * 10.0 / (8.0 + 2.0 / f);
+	printf("shut throats: k %.6g m2 solved, series law %.6g (clean %.6g)\n", res.k, want, k0);
+	assert_true(fabs(res.k / want - 1) < 1e-9);
+	/* the same factor again: the solution stands; back to 1: re-solve */
+	assert_int_equal(cfd_set_fraction_k(c, a, NULL, D, kf, err, sizeof err), 0);
+	assert_int_equal(cfd_set_fraction_k(c, a, NULL, D, NULL, err, sizeof err), 1);
+	assert_true(fabs(cfd_perm(c)[3] / k0 - 1) < 1e-12);
+	kf[7] = 0.0;
+	assert_int_equal(cfd_set_fraction_k(c, a, NULL, D, kf, err, sizeof err), FR_EINVAL);
+	assert_non_null(strstr(err, "cell 7"));
+	kf[7] = 1.5;
+	assert_int_equal(cfd_set_fraction_k(c, a, NULL, D, kf, err, sizeof err), FR_EINVAL);
+	cfd_free(c);
+}
+
 int
 main(void)
 {
@@ -510,6 +557,7 @@ main(void)
 		cmocka_unit_test(test_set_flow_rate),
 		cmocka_unit_test(test_preconditioners_agree),
 		cmocka_unit_test(test_velocity_is_flux_consistent),
+		cmocka_unit_test(test_perm_factor_in_series),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
