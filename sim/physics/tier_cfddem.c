@@ -86,10 +86,18 @@
  * PARCELS_CHARGE on the rig); books are whole parcels, so injected =
  * suspended + retained + out + back exactly.  The stage reports the
  * retained mass by mechanism, the profile along the flow, the front (90
- * % of the retained mass) and the permeability loss.  Not modelled: an
- * arch closes the throat it spans only by its volume spread over the
- * cell's grains, and no bridge is released by the flow (detachment is
- * of attached fines above u_detach, off here).
+ * % of the retained mass) and the permeability loss.  Pore blocking
+ * (fines.h): a bridged parcel shuts fines / ceil(d_t / d_f) throats and a
+ * strained one a throat a fine, of the pack's own throat count per cell
+ * (its grains times n_e - 2); the shut throats' d_t^4-weighted
+ * effective-medium block b of each slice across the flow gives the
+ * cell's k a factor 1 - b, floored at K_BLOCKED, through
+ * cfd_set_fraction_k, so the flow is re-solved when it moves k past
+ * cfd's tolerance; later fines at a shut face are strained there (the
+ * cake); retired handles carry their blocks as their deposits.  Not
+ * modelled: no bridge is released by the flow (detachment is of
+ * attached fines above u_detach, off here), and a blocked slice's floor
+ * is numerical, not the cake's own permeability.
  *
  * The planner's rules (tier.h enum sim_rule; plan.c's rows): this tier
  * honours mech.history (the stress band above), flow.resolve (the 1 %
