@@ -65,6 +65,7 @@ struct fines {
 	double *shutw;     /* per slice, the shut throats' effective-medium weights */
 	double *shutq;     /* per slice, their flux shares summed */
 	double *shutw0, *shutq0;   /* the same carried (amounts, not shares) */
+	double *cnts, *cntb;       /* per slice, throats shut by straining, bridging */
 	double  gm, emtD, gref2;   /* the clean medium's g_m, its d/dg_m; the
 				    * faces' mean d_t^2 (g = (d_t^2 / gref2)^2) */
 	int     cake;      /* the capture being decided is on a shut face */
@@ -144,7 +145,7 @@ fines_free(struct fines *f)
 	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
 	free(f->nthr); free(f->shut); free(f->sthr); free(f->shutw); free(f->shutq); free(f->shutw0);
-	free(f->shutq0);
+	free(f->shutq0); free(f->cnts); free(f->cntb);
 	free(f);
 }
 
@@ -458,8 +459,13 @@ pack_faces(struct fines *f)
 	/* the clean network's effective medium, with g = d_t^4 (Poiseuille)
 	 * over the faces found, closed ones as bonds of g 0 */
 	f->gref2 = 0.0;
-	for (size_t i = 0; i < nface; i++)
+	for (size_t i = 0; i < nface; i++) {
 		f->gref2 += ft[i] * ft[i] / (double)nface;
+		if (ft[i] > 0 && ft[i] <= f->p.d_f)
+			nw.strain_share += 1.0 / (double)nface;
+		else if (ft[i] > f->p.d_f && f->p.d_f > f->p.bridge_ratio * ft[i])
+			nw.bridge_share += 1.0 / (double)nface;
+	}
 	for (size_t i = 0; i < nface; i++) {
 		double r = f->gref2 > 0 ? ft[i] * ft[i] / f->gref2 : 0.0;
 		ft[i] = r * r;
@@ -728,9 +734,11 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->shutq = calloc((size_t)p->n[0], sizeof *f->shutq);
 	f->shutw0 = calloc((size_t)p->n[0], sizeof *f->shutw0);
 	f->shutq0 = calloc((size_t)p->n[0], sizeof *f->shutq0);
+	f->cnts = calloc((size_t)p->n[0], sizeof *f->cnts);
+	f->cntb = calloc((size_t)p->n[0], sizeof *f->cntb);
 	if (!f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->dep0 || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
 	    !f->nret || !f->dep || !f->nthr || !f->shut || !f->sthr || !f->shutw ||
-	    !f->shutq || !f->shutw0 || !f->shutq0) {
+	    !f->shutq || !f->shutw0 || !f->shutq0 || !f->cnts || !f->cntb) {
 		fines_free(f);
 		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
 		     (double)p->capacity, (double)nc);
@@ -805,9 +813,16 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 	f->nret[q->cell]++;
 	{
 		double ns = shuts(f, mech, d_t);
+		size_t i = q->cell % (size_t)f->p.n[0];
+		/* no more throats shut than the slice has of the kind: fines
+		 * strained beyond them pile into throats already shut */
+		double *cnt = mech == FINES_STRAIN ? f->cnts : f->cntb;
+		double cap = f->sthr[i] * (mech == FINES_STRAIN ? f->net.strain_share
+							  : f->net.bridge_share);
+		ns = fmin(ns, fmax(0.0, cap - cnt[i]));
 		if (ns > 0) {
 			double r = f->gref2 > 0 ? d_t * d_t / f->gref2 : 0.0;
-			size_t i = q->cell % (size_t)f->p.n[0];
+			cnt[i] += ns;
 			f->shut[q->cell] += ns;
 			f->shutw[i] += ns * fines_emt_weight(r * r, f->gm, f->emtD, 4.0);
 			f->shutq[i] += ns * r;

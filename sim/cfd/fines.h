@@ -232,7 +232,11 @@
  *            fit (d_f >= d_t) shuts one per fine; a fine wedged in a
  *            junction (d_t > d_f: the crevice, out of the flow), strained
  *            on the cake (below) or attached shuts none (fines_shut: the
- *            count).  Linear in the retained mass, so the books converge
+ *            count).  No more are shut in a slice across the flow than it
+ *            has throats of the kind (the faces' share with 0 < d_t <= d_f
+ *            for straining, d_f < d_t < d_f / bridge_ratio for bridging,
+ *            over its throats): fines strained beyond that pile into
+ *            throats already shut.  Linear in the retained mass, so the books converge
  *            with the parcel count as the coating does
  *            (tests/sim/test_fines.c).
  *   the law  Kirkpatrick's effective medium for a bond network (Rev. Mod.
@@ -467,6 +471,8 @@ size_t fines_ngrains(const struct fines *f);
  * medium conductance (in units of the faces' mean d_t^2, squared). */
 struct fines_network {
 	double faces, open_faces, degree, throats_per_grain, z, faces_sampled, g_medium;
+	double strain_share, bridge_share;   /* of the faces: 0 < d_t <= d_f, and
+					      * d_f < d_t < d_f / bridge_ratio */
 };
 void fines_network(const struct fines *f, struct fines_network *nw);
 

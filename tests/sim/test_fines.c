@@ -1123,6 +1123,16 @@ shut_feed(long np, double M, double *caked, double *ret, double *shut)
 		bm += b[c] / 54;
 		nsh += sh[c] / th[c] / 54;
 	}
+	struct fines_network nw;
+	fines_network(f, &nw);
+	for (int i = 0; i < 6; i++) {       /* no more shut than the slice has */
+		double ns = 0, nt = 0;
+		for (int c = i; c < 54; c += 6) {
+			ns += sh[c];
+			nt += th[c];
+		}
+		assert_true(ns <= nt * (nw.strain_share + nw.bridge_share) * (1 + 1e-12));
+	}
 	struct fines_books bk;
 	fines_books(f, &bk);
 	*caked = (double)bk.caked / (double)bk.injected;
