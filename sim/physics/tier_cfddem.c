@@ -91,13 +91,13 @@
  * strained one a throat a fine, of the pack's own throat count per cell
  * (its grains times n_e - 2); the shut throats' d_t^4-weighted
  * effective-medium block b of each slice across the flow gives the
- * cell's k a factor 1 - b, floored at K_BLOCKED, through
+ * cell's k a factor 1 - b, not below the k of a cake of the fines at
+ * random close packing (cake_floor), through
  * cfd_set_fraction_k, so the flow is re-solved when it moves k past
  * cfd's tolerance; later fines at a shut face are strained there (the
  * cake); retired handles carry their blocks as their deposits.  Not
  * modelled: no bridge is released by the flow (detachment is of
- * attached fines above u_detach, off here), and a blocked slice's floor
- * is numerical, not the cake's own permeability.
+ * attached fines above u_detach, off here).
  *
  * The planner's rules (tier.h enum sim_rule; plan.c's rows): this tier
  * honours mech.history (the stress band above), flow.resolve (the 1 %
@@ -146,11 +146,11 @@
 				 * solved below it (and at none), in the Darcy limit,
 				 * which rescales exactly to any smaller flow */
 #define RESOLVE_TOL 1e-3        /* relative change of flow or viscosity: re-solve */
-#define K_BLOCKED 1e-3          /* a cell's k over its clean one at and past the
-				 * effective-medium threshold of shut throats
-				 * (fines.h "Pore blocking" gives 0 there): a
-				 * numerical floor that keeps the flow solvable,
-				 * not a property of the pack (stated, not fitted) */
+#define K_BLOCKED 1e-3          /* the least k factor of a cell, whatever its
+				 * cake (below): keeps the flow solvable */
+#define PHI_CAKE 0.36           /* porosity of the fines' cake: random close
+				 * packing of spheres (Scott and Kilgour, J. Phys.
+				 * D 2, 863, 1969) */
 #define DT_FINES 0.05           /* s, the fines' outer step (the flow is updated
 				 * between): about one grid cell of travel at the
 				 * lab's rate */
@@ -538,10 +538,25 @@ deposits(struct cfdt *m, double *dep)
 		dep[c] = (m->dep_carry != NULL ? m->dep_carry[c] : 0.0) + (d != NULL ? d[c] : 0.0);
 }
 
+/* The cell's k factor when its throats are all shut: the flow goes on
+ * through the fines that shut them, a cake of spheres d_f at PHI_CAKE,
+ * by the same Kozeny-Carman as the cell's (cfd.h CFD_DRAG_CARMAN):
+ * (d_f / d)^2 phi^3 / (1 - phi)^2 over the cell's alpha^3 / (1 -
+ * alpha)^2; not below K_BLOCKED, at most 1. */
+static double
+cake_floor(const struct cfdt *m, size_t c)
+{
+	double a = m->alpha[c], d = m->dcell[c], r = m->s.d_f / d;
+	double kc = r * r * PHI_CAKE * PHI_CAKE * PHI_CAKE / ((1 - PHI_CAKE) * (1 - PHI_CAKE));
+	double k0 = a * a * a / ((1 - a) * (1 - a));
+
+	return fmin(1.0, fmax(K_BLOCKED, a < 1 ? kc / k0 : K_BLOCKED));
+}
+
 /* The fouled fraction: the clean one less the deposits' volume share;
  * and the shut throats' permeability factor (fines.h "Pore blocking":
- * Kirkpatrick's effective medium on the pack's pore network, floored at
- * K_BLOCKED), kf_f NULL when no throat is shut. */
+ * Kirkpatrick's effective medium on the pack's pore network, 1 - b, not
+ * below the cake's, cake_floor), kf_f NULL when no throat is shut. */
 static void
 fouled(struct cfdt *m)
 {
@@ -561,7 +576,7 @@ fouled(struct cfdt *m)
 	} else
 		return;
 	for (size_t c = 0; c < nc; c++) {
-		m->kf_buf[c] = fmax(K_BLOCKED, fmin(1.0, 1.0 - m->pbuf[c]));
+		m->kf_buf[c] = fmax(cake_floor(m, c), fmin(1.0, 1.0 - m->pbuf[c]));
 		any |= m->kf_buf[c] < 1.0;
 	}
 	if (any)
@@ -1186,7 +1201,7 @@ print_report(const struct cfdt *m)
 		{
 			/* pore blocking (fines.h): the blocks and their k factor */
 			size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2], nfl = 0;
-			double mean = 0.0, smean = 0.0, kmin = 1.0;
+			double mean = 0.0, smean = 0.0, kmin = 1.0, flmean = 0.0;
 			int have = 0;
 			struct fines_network nw = m->net;
 
@@ -1198,20 +1213,23 @@ print_report(const struct cfdt *m)
 				have = 1;
 			}
 			for (size_t c = 0; have && c < nc; c++) {
-				double kf = fmax(K_BLOCKED, fmin(1.0, 1.0 - m->pbuf[c]));
+				double fl = cake_floor(m, c);
+				double kf = fmax(fl, fmin(1.0, 1.0 - m->pbuf[c]));
 
 				mean += m->pbuf[c] / (double)nc;
 				smean += m->pbuf[nc + c] / (double)nc;
 				kmin = fmin(kmin, kf);
-				nfl += kf <= K_BLOCKED;
+				nfl += kf <= fl;
+				flmean += fl / (double)nc;
 			}
 			if (have)
 				fprintf(fp, "  pore blocking: %.3g throats per grain (n_e - 2; %.3g "
 					"faces found, %.3g open), z 4; mean block b %.3g, flow share "
 					"through shut throats %.3g; k factor (1 - b) down to %.3g, %zu "
-					"cells at the floor %.3g (Kirkpatrick EMT, d_t^4 weighted)\n",
+					"cells at the cake's (mean %.3g; Kirkpatrick EMT, d_t^4 "
+					"weighted)\n",
 					nw.throats_per_grain, nw.faces, nw.open_faces, mean, smean, kmin,
-					nfl, K_BLOCKED);
+					nfl, flmean);
 		}
 		vb = m->s.length / PROFILE_BINS * m->side * (m->zhi - m->zlo);
 		fprintf(fp, "  retained along the flow (%d slices, kg/m3 of pack, inlet to "
