@@ -255,8 +255,10 @@
  *            about the clean medium (fines_emt_weight; for equal bonds W =
  *            z / (z - 2) and it is Kirkpatrick's line exactly).  So a
  *            cell's block b = sum of W over the shut throats / the
- *            throats, and k / k0 = 1 - b, floored by the caller at a
- *            stated small value (the flow must stay solvable).  b is
+ *            throats, and k / k0 = 1 - b, floored by the caller (the
+ *            tier: the k of a cake of the fines at random close packing,
+ *            0.36, by Kozeny-Carman, about 0.003 of the pack's; the flow
+ *            must stay solvable).  b is
  *            taken over the cell's slice across the flow (all cells of
  *            its x index), as the bridging law's concentration: a parcel
  *            is far more fines than a cell has throats (the V6 scene's
