@@ -1712,3 +1712,9 @@ fines_set_carried_block(struct fines *f, const double *b, const double *s, char 
 	}
 	return 0;
 }
+
+double
+fines_pending(const struct fines *f)
+{
+	return f->carry;
+}

@@ -430,6 +430,11 @@ int fines_set_flow(struct fines *f, const double *U, const double *alpha,
  * slots would not hold them. */
 long fines_inject(struct fines *f, double mass, char *err, size_t errlen);
 
+/* The injected mass not yet a whole parcel (kg), which the next
+ * fines_inject adds to its own; a caller retiring the handle hands it to
+ * the next one (fines_inject of it makes no parcel and keeps it). */
+double fines_pending(const struct fines *f);
+
 /* One parcel at x (inside the box) with velocity v (NULL: the fluid's);
  * returns its slot index, or an error. */
 long fines_add(struct fines *f, const double x[3], const double v[3],

@@ -197,6 +197,8 @@ struct cfdt {
 	double *kf_buf;                 /* per cell, the shut throats' k factor */
 	double *kf_f;                   /* kf_buf when some factor is below 1, else NULL */
 	struct fines_network net;       /* the pore faces of the last handle's pack */
+	double inj_pending;             /* kg injected, not yet a whole parcel, of the
+					 * retired handle: the next one's */
 	double *pbuf;                   /* 3 per strip cell: velocities */
 	double *tx, *ty, *tz, *tr;      /* the grains tiled over the strip */
 	size_t ntiled;
@@ -369,6 +371,7 @@ retire(struct cfdt *m)
 	if (fines_block(m->fp, m->blk_carry, m->blk_carry + nc, m->err, sizeof(m->err)) < 0)
 		return FR_EINVAL;
 	fines_network(m->fp, &m->net);
+	m->inj_pending = fines_pending(m->fp);
 	pp = fines_parcels(m->fp, &np);
 	m->nkeep = 0;
 	for (size_t i = 0; i < np; i++) {
@@ -833,6 +836,13 @@ ensure_fines(struct cfdt *m, double c_in)
 	/* (retire took them off the carried injection: this handle counts
 	 * them as injected, by fines_add) */
 	m->nkeep = 0;
+	/* the retired handle's part of a parcel: lost at every re-settling
+	 * before (the pore blocking re-settles the pack often: 1 % of a
+	 * stage's fines went so in test_tier_cfddem) */
+	if (m->inj_pending > 0.0 && fines_inject(m->fp, m->inj_pending, m->err,
+						  sizeof(m->err)) < 0)
+		return FR_ERANGE;
+	m->inj_pending = 0.0;
 	return 0;
 }
 
@@ -878,8 +888,11 @@ suspended(const struct cfdt *m)
 {
 	struct fines_books b;
 
+	/* with no handle, the parcels a retired one left suspended (they
+	 * wait for the next handle; counted as none, they were dropped when
+	 * the pack re-settled after the injection) */
 	if (m->fp == NULL)
-		return 0;
+		return m->nkeep;
 	fines_books(m->fp, &b);
 	return b.suspended;
 }
@@ -1094,8 +1107,15 @@ fines_totals(const struct cfdt *m, struct fbooks *t)
 		t->mech[k] = m->c_mech[k];
 	t->parcels = m->c_parcels;
 	t->moves = m->c_moves;
-	if (m->fp == NULL)
+	if (m->fp == NULL) {
+		/* the parcels a retired handle left suspended, waiting for the
+		 * next one: retire took them off the injected; they are still
+		 * in the pack (left out, a pack re-settled at the end of a
+		 * stage lost them from the books) */
+		t->inj += (double)m->nkeep * m->m_parcel;
+		t->susp = (double)m->nkeep * m->m_parcel;
 		return;
+	}
 	fines_books(m->fp, &b);
 	t->inj += (double)b.injected * m->m_parcel;
 	t->ret += (double)b.retained * m->m_parcel;
