@@ -69,6 +69,8 @@ struct fines {
 	double  gm, emtD, gref2;   /* the clean medium's g_m, its d/dg_m; the
 				    * faces' mean d_t^2 (g = (d_t^2 / gref2)^2) */
 	int     cake;      /* the capture being decided is on a shut face */
+	int     net_ok;    /* net, nthr, sthr, gm... computed for this pack */
+	double *ftbuf;     /* FACE_GRAINS x FACE_DIRS, scratch of pack_faces */
 };
 
 static long first_hit_set(const struct fines *f, const double x[3], const double s[3], const long *gs, int k, double *th);
@@ -129,6 +131,9 @@ static void
 free_pack(struct fines *f)
 {
 	free(f->gc); free(f->gr); free(f->bstart); free(f->blist); free(f->gcell);
+	free(f->ftbuf);
+	f->ftbuf = NULL;
+	f->net_ok = 0;
 	f->gc = f->gr = NULL;
 	f->bstart = f->blist = NULL;
 	f->gcell = NULL;
@@ -381,15 +386,13 @@ nearest2(const struct fines *f, size_t g, const double P[3], long *j1, long *j2)
  * - 6 faces, each of three grains), the pore network's coordination 4 x
  * open / all, and per cell the throats, its grains times that.  A fixed stream of
  * its own: the parcels' is not touched. */
-static int
+static void
 pack_faces(struct fines *f)
 {
 	struct fines_network nw = { 0 };
 	size_t nface = 0;
-	double *ft = malloc((size_t)FACE_GRAINS * FACE_DIRS * sizeof *ft);
+	double *ft = f->ftbuf;
 
-	if (!ft)
-		return FR_ENOMEM;
 	uint64_t keep = f->rng;
 	long pr[FACE_DIRS][2];
 	unsigned char op[FACE_DIRS];
@@ -473,14 +476,25 @@ pack_faces(struct fines *f)
 	f->gm = fines_emt_medium(ft, nface, 4.0, &f->emtD);
 	nw.g_medium = f->gm;
 	nw.faces_sampled = (double)nface;
-	free(ft);
 	f->net = nw;
 	for (size_t i = 0; i < f->ng; i++)
 		f->nthr[f->gcell[i]] += nw.throats_per_grain;
 	memset(f->sthr, 0, (size_t)f->p.n[0] * sizeof *f->sthr);
 	for (size_t c = 0; c < f->nc; c++)
 		f->sthr[c % (size_t)f->p.n[0]] += f->nthr[c];
-	return 0;
+	f->net_ok = 1;
+}
+
+/* The pore network of the pack, counted the first time it is needed (a
+ * parcel shuts a throat, or a caller asks): a handle whose fines never
+ * strain or bridge does not pay for it.  Allocates nothing (ftbuf is
+ * set_pack's); a cache, so const callers may fill it. */
+static void
+need_net(const struct fines *cf)
+{
+	struct fines *f = (struct fines *)cf;
+	if (!f->net_ok)
+		pack_faces(f);
 }
 
 static int
@@ -622,7 +636,8 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		f->dt2 = t2[9 * THROAT_SAMPLES / 10];
 		f->rng = keep;
 	}
-	if (pack_faces(f) < 0) {
+	f->net_ok = 0;
+	if (!(f->ftbuf = malloc((size_t)FACE_GRAINS * FACE_DIRS * sizeof *f->ftbuf))) {
 		free_pack(f);
 		return fail(err, errlen, FR_ENOMEM, "fines: no memory for the pack's faces");
 	}
@@ -793,7 +808,7 @@ static double
 shut_share(const struct fines *f, size_t c)
 {
 	size_t i = c % (size_t)f->p.n[0];
-	if (!(f->sthr[i] > 0))
+	if (!f->net_ok || !(f->sthr[i] > 0))
 		return 0.0;
 	return fmin(1.0, (f->shutq[i] + f->shutq0[i]) / f->sthr[i]);
 }
@@ -814,6 +829,8 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 	{
 		double ns = shuts(f, mech, d_t);
 		size_t i = q->cell % (size_t)f->p.n[0];
+		if (ns > 0)
+			need_net(f);
 		/* no more throats shut than the slice has of the kind: fines
 		 * strained beyond them pile into throats already shut */
 		double *cnt = mech == FINES_STRAIN ? f->cnts : f->cntb;
@@ -1626,10 +1643,11 @@ fines_emt_perm(double p, double z, double floor)
 void
 fines_network(const struct fines *f, struct fines_network *nw)
 {
+	need_net(f);
 	*nw = f->net;
 }
 
-const double *fines_throats(const struct fines *f) { return f->nthr; }
+const double *fines_throats(const struct fines *f) { need_net(f); return f->nthr; }
 const double *fines_shut(const struct fines *f) { return f->shut; }
 
 double
@@ -1680,6 +1698,7 @@ fines_block(const struct fines *f, double *b, double *s, char *err, size_t errle
 {
 	if (!f || (!b && !s))
 		return fail(err, errlen, FR_EINVAL, "fines: block shares without an array");
+	need_net(f);
 	for (size_t c = 0; c < f->nc; c++) {
 		size_t i = c % (size_t)f->p.n[0];
 		double nt = f->sthr[i];
@@ -1703,6 +1722,7 @@ fines_set_carried_block(struct fines *f, const double *b, const double *s, char 
 			return fail(err, errlen, FR_EINVAL, "fines: carried block %g, flow share "
 				    "shut %g in cell %g; expected >= 0 and in [0, 1]", b[c], s[c],
 				    (double)c);
+	need_net(f);
 	memset(f->shutw0, 0, (size_t)f->p.n[0] * sizeof *f->shutw0);
 	memset(f->shutq0, 0, (size_t)f->p.n[0] * sizeof *f->shutq0);
 	for (size_t c = 0; c < f->nc; c++) {

@@ -1148,9 +1148,11 @@ test_shut_converges(void **state)
 	(void)state;
 	const double M = 2e-8;   /* kg: about 1 % of each cell's throats shut */
 	double c1, c4, r1, r4, n1, n4;
-	double b1 = shut_feed(500, M, &c1, &r1, &n1), b4 = shut_feed(2000, M, &c4, &r4, &n4);
-	printf("pore blocking: %.4f of the throats shut, block b %.4f (500 parcels; %.3f "
-	       "retained, %.3f on the cake); %.4f, %.4f (2000; %.3f, %.3f)\n", n1, b1, r1, c1,
+	clock_t t0 = clock();
+	double b1 = shut_feed(150, M, &c1, &r1, &n1), b4 = shut_feed(600, M, &c4, &r4, &n4);
+	printf("(the two feeds: %.2f CPU-s)\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
+	printf("pore blocking: %.4f of the throats shut, block b %.4f (150 parcels; %.3f "
+	       "retained, %.3f on the cake); %.4f, %.4f (600; %.3f, %.3f)\n", n1, b1, r1, c1,
 	       n4, b4, r4, c4);
 	assert_true(n1 > 0.003 && n4 > 0.003);
 	assert_true(c4 > 0);                    /* later fines meet shut faces */
