@@ -146,6 +146,16 @@
 				 * solved below it (and at none), in the Darcy limit,
 				 * which rescales exactly to any smaller flow */
 #define RESOLVE_TOL 1e-3        /* relative change of flow or viscosity: re-solve */
+#ifndef PORE_BLOCKING_FLOW
+#define PORE_BLOCKING_FLOW 0    /* 1: the shut throats' factor reaches the flow
+				 * (fines.h "Pore blocking"); off by default: with
+				 * it on, the pack plugs at the inlet (losses 89-99
+				 * % on V5/V6, most runs refused at dp above the
+				 * closure stress) and flow.resolve's skip no
+				 * longer keeps kw within its 2 % (test_plan_grains
+				 * test_resolve: 4.13e-13 m3 in full, 1.44e-14
+				 * skipped) */
+#endif
 #define K_BLOCKED 1e-3          /* the least k factor of a cell, whatever its
 				 * cake (below): keeps the flow solvable */
 #define PHI_CAKE 0.36           /* porosity of the fines' cake: random close
@@ -582,7 +592,7 @@ fouled(struct cfdt *m)
 		m->kf_buf[c] = fmax(cake_floor(m, c), fmin(1.0, 1.0 - m->pbuf[c]));
 		any |= m->kf_buf[c] < 1.0;
 	}
-	if (any)
+	if (any && PORE_BLOCKING_FLOW)
 		m->kf_f = m->kf_buf;
 }
 
@@ -1247,9 +1257,10 @@ print_report(const struct cfdt *m)
 					"faces found, %.3g open), z 4; mean block b %.3g, flow share "
 					"through shut throats %.3g; k factor (1 - b) down to %.3g, %zu "
 					"cells at the cake's (mean %.3g; Kirkpatrick EMT, d_t^4 "
-					"weighted)\n",
+					"weighted)%s\n",
 					nw.throats_per_grain, nw.faces, nw.open_faces, mean, smean, kmin,
-					nfl, flmean);
+					nfl, flmean, PORE_BLOCKING_FLOW ? "" : "; not applied to the flow "
+					"(PORE_BLOCKING_FLOW 0)");
 		}
 		vb = m->s.length / PROFILE_BINS * m->side * (m->zhi - m->zlo);
 		fprintf(fp, "  retained along the flow (%d slices, kg/m3 of pack, inlet to "
