@@ -1114,8 +1114,8 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 	    advance(f, f->xt + 3 * id, x, c) >= ube_length(f, g, c) &&
 	    urand(f) < *d_t * *d_t / f->dt2) {
 		memcpy(f->xt + 3 * id, x, 3 * sizeof *x);
-		double ps = shut_share(f, c);
-		if ((cap & FINES_CAP_STRAIN) && ps > 0 && urand(f) < ps) {
+		double ps = f->p.cake ? shut_share(f, c) : 0.0;
+		if ((cap & FINES_CAP_STRAIN) && f->p.cake && ps > 0 && urand(f) < ps) {
 			/* the face is shut: d_t 0 for this fine, strained on the
 			 * fines that close it (the cake; fines.h) */
 			f->cake = 1;

@@ -275,7 +275,8 @@
  *            and they are strained on the fines that close it
  *            (books.caked).  The arch is taken to pass its clean share of
  *            fines: an upper bound, the flow through an arch being small,
- *            not nil.  Such a fine shuts nothing more.
+ *            not nil.  Such a fine shuts nothing more.  Only with
+ *            params.cake set (off by default).
  * The flow sees it through cfd_set_fraction_k (a factor per cell on the
  * closure's k); retired handles carry b and s (fines_set_carried_block)
  * as they carry their deposits.
@@ -348,6 +349,8 @@ struct fines_params {
 	double   lambda;          /* 1/m, with FINES_CAP_LAMBDA, > 0 */
 	double   m_parcel;        /* kg per parcel, > 0: the resolution */
 	size_t   capacity;        /* parcel slots; 0: 65536 */
+	int      cake;            /* 1: fines meeting a shut face are strained
+				   * on it ("Pore blocking", the cake); 0 off */
 	double   max_move;        /* longest sub-step, m; 0: a fifth of the
 				   * smallest grain radius, or a quarter of the
 				   * smallest cell side without a pack */

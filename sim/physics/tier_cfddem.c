@@ -817,6 +817,7 @@ ensure_fines(struct cfdt *m, double c_in)
 	fp.temp = m->ld.temp > 0.0 ? m->ld.temp : 298.15;
 	fp.bridge_ratio = m->s.bridge_ratio;
 	fp.capture = FINES_CAP_PHYSICAL;
+	fp.cake = PORE_BLOCKING_FLOW;   /* the cake goes with the blocked flow */
 	fp.m_parcel = m->m_parcel;
 	fp.capacity = PARCEL_SLOTS;
 	fp.seed = SEED;

@@ -1097,6 +1097,7 @@ shut_feed(long np, double M, double *caked, double *ret, double *shut)
 	char err[FR_ERRLEN];
 	struct fines_params p = pack_params(1.1 * t_med, M / (double)np);
 	p.capture = FINES_CAP_STRAIN | FINES_CAP_BRIDGE;
+	p.cake = 1;
 	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
 	assert_non_null(f);
 	pack_flow(f, &p, 0.01);
