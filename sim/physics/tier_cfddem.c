@@ -87,7 +87,9 @@
  * suspended + retained + out + back exactly.  The stage reports the
  * retained mass by mechanism, the profile along the flow, the front (90
  * % of the retained mass) and the permeability loss.  Pore blocking
- * (fines.h): a bridged parcel shuts fines / ceil(d_t / d_f) throats and a
+ * (fines.h; counted and reported always, applied to the flow and the
+ * cake only with PORE_BLOCKING_FLOW 1, off by default: see there why): a
+ * bridged parcel shuts fines / ceil(d_t / d_f) throats and a
  * strained one a throat a fine, of the pack's own throat count per cell
  * (its grains times n_e - 2); the shut throats' d_t^4-weighted
  * effective-medium block b of each slice across the flow gives the
