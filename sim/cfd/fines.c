@@ -16,6 +16,8 @@
 #define KBOLTZ 1.380649e-23    /* J/K */
 #define A_ETA  1e-20           /* J: the Hamaker constant of the collision
 				* efficiency when none is given */
+#define FACE_GRAINS 128        /* grains the pore faces are counted on */
+#define FACE_DIRS   512        /* directions sampled on each of them */
 
 struct fines {
 	struct fines_params p;
@@ -58,6 +60,20 @@ struct fines {
 	double  dt2;       /* m2, the pack's 90 % point of the local throat^2 */
 	struct fsearch *srch; /* per sub-bin candidates of the contact search
 			       * (fines_search.h); NULL: the full gather */
+	/* pore blocking (fines.h): the pack's pore faces, the throats shut */
+	struct fines_network net;
+	double *nthr;      /* per cell, pore faces (throats) */
+	double *shut;      /* per cell, throats shut by this handle's parcels */
+	double *sthr;      /* per slice across the flow (x index), its throats */
+	double *shutw;     /* per slice, the shut throats' effective-medium weights */
+	double *shutq;     /* per slice, their flux shares summed */
+	double *shutw0, *shutq0;   /* the same carried (amounts, not shares) */
+	double *cnts, *cntb;       /* per slice, throats shut by straining, bridging */
+	double  gm, emtD, gref2;   /* the clean medium's g_m, its d/dg_m; the
+				    * faces' mean d_t^2 (g = (d_t^2 / gref2)^2) */
+	int     cake;      /* the capture being decided is on a shut face */
+	int     net_ok;    /* net, nthr, sthr, gm... computed for this pack */
+	double *ftbuf;     /* FACE_GRAINS x FACE_DIRS, scratch of pack_faces */
 };
 
 static long first_hit_set(const struct fines *f, const double x[3], const double s[3], const long *gs, int k, double *th);
@@ -121,6 +137,9 @@ free_pack(struct fines *f)
 	free(f->gc); free(f->gr); free(f->bstart); free(f->blist); free(f->gcell);
 	fsearch_free(f->srch);
 	f->srch = NULL;
+	free(f->ftbuf);
+	f->ftbuf = NULL;
+	f->net_ok = 0;
 	f->gc = f->gr = NULL;
 	f->bstart = f->blist = NULL;
 	f->gcell = NULL;
@@ -136,6 +155,8 @@ fines_free(struct fines *f)
 	free(f->U); free(f->alpha); free(f->winl); free(f->gS); free(f->coat); free(f->dep0); free(f->pc); free(f->last); free(f->path);
 	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
+	free(f->nthr); free(f->shut); free(f->sthr); free(f->shutw); free(f->shutq); free(f->shutw0);
+	free(f->shutq0); free(f->cnts); free(f->cntb);
 	free(f);
 }
 
@@ -391,6 +412,147 @@ build_search(struct fines *f)
 			      NULL, 0);
 }
 
+/* The two grains (other than g) whose surfaces are nearest P, -1 if
+ * none within the 27 bins: the face of the pore at P (fines.h). */
+static void
+nearest2(const struct fines *f, size_t g, const double P[3], long *j1, long *j2)
+{
+	double s1 = INFINITY, s2 = INFINITY;
+
+	*j1 = *j2 = -1;
+	FOR_GRAINS(f, P, 1, j) {
+		double d[3];
+		if (j == g)
+			continue;
+		rel(f, j, P, d);
+		double sd = sqrt(dot(d, d)) - rad(f, j);
+		if (sd < s1) {
+			s2 = s1; *j2 = *j1;
+			s1 = sd; *j1 = (long)j;
+		} else if (sd < s2) {
+			s2 = sd; *j2 = (long)j;
+		}
+	}
+}
+
+/* The pore faces of the pack (fines.h, "Pore blocking"): on FACE_GRAINS
+ * grains, the distinct faces (pairs of nearest neighbours) met over
+ * FACE_DIRS directions, all and open (local throat > 0), and the distinct
+ * neighbours n_e; then the throats per grain, (n_e - 2) open / all (3 n_e
+ * - 6 faces, each of three grains), the pore network's coordination 4 x
+ * open / all, and per cell the throats, its grains times that.  A fixed stream of
+ * its own: the parcels' is not touched. */
+static void
+pack_faces(struct fines *f)
+{
+	struct fines_network nw = { 0 };
+	size_t nface = 0;
+	double *ft = f->ftbuf;
+
+	uint64_t keep = f->rng;
+	long pr[FACE_DIRS][2];
+	unsigned char op[FACE_DIRS];
+	long nbl[2 * FACE_DIRS];
+	size_t ns = f->ng < FACE_GRAINS ? f->ng : FACE_GRAINS;
+	double all = 0, open = 0, deg = 0;
+
+	memset(f->nthr, 0, f->nc * sizeof *f->nthr);
+	f->rng = UINT64_C(0xface5);
+	for (size_t k = 0; k < ns; k++) {
+		size_t g = f->ng <= FACE_GRAINS ? k : (size_t)(urand(f) * (double)f->ng);
+		int np = 0, nn = 0;
+		if (g >= f->ng)
+			g = f->ng - 1;
+		for (int s = 0; s < FACE_DIRS; s++) {
+			double n[3], nl, P[3];
+			long j1, j2;
+			do {
+				for (int a = 0; a < 3; a++)
+					n[a] = 2 * urand(f) - 1;
+				nl = dot(n, n);
+			} while (nl > 1.0 || nl < 1e-6);
+			nl = sqrt(nl);
+			for (int a = 0; a < 3; a++) {
+				n[a] /= nl;
+				P[a] = f->gc[3 * g + a] + rad(f, g) * n[a];
+			}
+			nearest2(f, g, P, &j1, &j2);
+			if (j2 < 0)
+				continue;
+			long a = j1 < j2 ? j1 : j2, b = j1 < j2 ? j2 : j1;
+			int i;
+			for (i = 0; i < np && (pr[i][0] != a || pr[i][1] != b); i++)
+				;
+			if (i == np) {
+				double t = fines_throat(f, g, n);
+				pr[np][0] = a;
+				pr[np][1] = b;
+				op[np++] = t > 0;
+				ft[nface++] = t > 0 ? t : 0.0;
+				for (int e = 0; e < 2; e++) {
+					long j = e ? b : a;
+					int m;
+					for (m = 0; m < nn && nbl[m] != j; m++)
+						;
+					if (m == nn)
+						nbl[nn++] = j;
+				}
+			}
+		}
+		all += np;
+		for (int i = 0; i < np; i++)
+			open += op[i];
+		deg += nn;
+	}
+	f->rng = keep;
+	if (ns) {
+		nw.faces = all / (double)ns;
+		nw.open_faces = open / (double)ns;
+		nw.degree = deg / (double)ns;
+		/* faces from the neighbours, 3 n_e - 6 a grain (the faces
+		 * found directly miss the smallest, 15-20 % fewer), a third
+		 * of them its own, the open share of them throats */
+		nw.throats_per_grain = nw.degree - 2.0;
+		nw.z = 4.0;
+	}
+	/* the clean network's effective medium, with g = d_t^4 (Poiseuille)
+	 * over the faces found, closed ones as bonds of g 0 */
+	f->gref2 = 0.0;
+	for (size_t i = 0; i < nface; i++) {
+		f->gref2 += ft[i] * ft[i] / (double)nface;
+		if (ft[i] > 0 && ft[i] <= f->p.d_f)
+			nw.strain_share += 1.0 / (double)nface;
+		else if (ft[i] > f->p.d_f && f->p.d_f > f->p.bridge_ratio * ft[i])
+			nw.bridge_share += 1.0 / (double)nface;
+	}
+	for (size_t i = 0; i < nface; i++) {
+		double r = f->gref2 > 0 ? ft[i] * ft[i] / f->gref2 : 0.0;
+		ft[i] = r * r;
+	}
+	f->gm = fines_emt_medium(ft, nface, 4.0, &f->emtD);
+	nw.g_medium = f->gm;
+	nw.faces_sampled = (double)nface;
+	f->net = nw;
+	for (size_t i = 0; i < f->ng; i++)
+		f->nthr[f->gcell[i]] += nw.throats_per_grain;
+	memset(f->sthr, 0, (size_t)f->p.n[0] * sizeof *f->sthr);
+	for (size_t c = 0; c < f->nc; c++)
+		f->sthr[c % (size_t)f->p.n[0]] += f->nthr[c];
+	f->net_ok = 1;
+}
+
+/* The pore network of the pack, counted the first time it is needed (a
+ * parcel shuts a throat, or a caller asks): a handle whose fines never
+ * strain or bridge does not pay for it.  Allocates nothing (ftbuf is
+ * set_pack's); a cache, so const callers may fill it. */
+static void
+need_net(const struct fines *cf)
+{
+	struct fines *f = (struct fines *)cf;
+	if (!f->net_ok)
+		pack_faces(f);
+}
+
 static int
 set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 {
@@ -531,6 +693,11 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		f->dt2 = t2[9 * THROAT_SAMPLES / 10];
 		f->rng = keep;
 	}
+	f->net_ok = 0;
+	if (!(f->ftbuf = malloc((size_t)FACE_GRAINS * FACE_DIRS * sizeof *f->ftbuf))) {
+		free_pack(f);
+		return fail(err, errlen, FR_ENOMEM, "fines: no memory for the pack's faces");
+	}
 	return 0;
 }
 
@@ -632,8 +799,18 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->freel = malloc(f->cap * sizeof *f->freel);
 	f->nret = calloc(nc, sizeof *f->nret);
 	f->dep = calloc(nc, sizeof *f->dep);
+	f->nthr = calloc(nc, sizeof *f->nthr);
+	f->shut = calloc(nc, sizeof *f->shut);
+	f->sthr = calloc((size_t)p->n[0], sizeof *f->sthr);
+	f->shutw = calloc((size_t)p->n[0], sizeof *f->shutw);
+	f->shutq = calloc((size_t)p->n[0], sizeof *f->shutq);
+	f->shutw0 = calloc((size_t)p->n[0], sizeof *f->shutw0);
+	f->shutq0 = calloc((size_t)p->n[0], sizeof *f->shutq0);
+	f->cnts = calloc((size_t)p->n[0], sizeof *f->cnts);
+	f->cntb = calloc((size_t)p->n[0], sizeof *f->cntb);
 	if (!f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->dep0 || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
-	    !f->nret || !f->dep) {
+	    !f->nret || !f->dep || !f->nthr || !f->shut || !f->sthr || !f->shutw ||
+	    !f->shutq || !f->shutw0 || !f->shutq0 || !f->cnts || !f->cntb) {
 		fines_free(f);
 		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
 		     (double)p->capacity, (double)nc);
@@ -664,6 +841,35 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	return f;
 }
 
+/* The throats a parcel retained by mech at a throat of d_t shuts (fines.h,
+ * "Pore blocking"): a bridge is an arch of k = ceil(d_t / d_f) fines,
+ * so its fines / k; a fine strained at a throat it does not fit closes
+ * it alone, so its fines; a fine strained on a face already shut (the
+ * cake), wedged in a junction (d_t above d_f: it sits in the crevice,
+ * out of the flow) or attached shuts none. */
+static double
+shuts(const struct fines *f, int mech, double d_t)
+{
+	if (mech == FINES_BRIDGE && d_t > 0)
+		return f->nfines / ceil(d_t / f->p.d_f * (1.0 - 1e-12));
+	if (mech == FINES_STRAIN && !f->cake && d_t > 0 && d_t <= f->p.d_f)
+		return f->nfines;
+	return 0.0;
+}
+
+/* The share of the flow through shut throats in cell c's slice across
+ * the flow, own and carried, at most 1: the chance that a fine taken into
+ * a face meets a shut one (fines.h: per slice, as the bridging law's
+ * concentration). */
+static double
+shut_share(const struct fines *f, size_t c)
+{
+	size_t i = c % (size_t)f->p.n[0];
+	if (!f->net_ok || !(f->sthr[i] > 0))
+		return 0.0;
+	return fmin(1.0, (f->shutq[i] + f->shutq0[i]) / f->sthr[i]);
+}
+
 static void
 retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d_t, double t)
 {
@@ -673,10 +879,30 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 	q->state = FINES_RETAINED;
 	q->mech = mech;
 	q->grain = g;
-	q->d_t = d_t;
+	q->d_t = f->cake ? 0.0 : d_t;   /* a shut face: 0 for the fine (fines.h) */
 	q->t = t;
 	q->cell = cell_of(f, x);
 	f->nret[q->cell]++;
+	{
+		double ns = shuts(f, mech, d_t);
+		size_t i = q->cell % (size_t)f->p.n[0];
+		if (ns > 0)
+			need_net(f);
+		/* no more throats shut than the slice has of the kind: fines
+		 * strained beyond them pile into throats already shut */
+		double *cnt = mech == FINES_STRAIN ? f->cnts : f->cntb;
+		double cap = f->sthr[i] * (mech == FINES_STRAIN ? f->net.strain_share
+							  : f->net.bridge_share);
+		ns = fmin(ns, fmax(0.0, cap - cnt[i]));
+		if (ns > 0) {
+			double r = f->gref2 > 0 ? d_t * d_t / f->gref2 : 0.0;
+			cnt[i] += ns;
+			f->shut[q->cell] += ns;
+			f->shutw[i] += ns * fines_emt_weight(r * r, f->gm, f->emtD, 4.0);
+			f->shutq[i] += ns * r;
+		}
+	}
+	f->cake = 0;
 	f->b.suspended--;
 	f->b.retained++;
 	f->b.by_mech[mech]++;
@@ -940,6 +1166,7 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 	size_t c = cell_of(f, x);
 
 	*d_t = 0.0;
+	f->cake = 0;
 	if (cap & (FINES_CAP_STRAIN | FINES_CAP_BRIDGE)) {
 		*d_t = fines_throat(f, (size_t)g, n);
 	}
@@ -950,6 +1177,14 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 	    advance(f, f->xt + 3 * id, x, c) >= ube_length(f, g, c) &&
 	    urand(f) < *d_t * *d_t / f->dt2) {
 		memcpy(f->xt + 3 * id, x, 3 * sizeof *x);
+		double ps = f->p.cake ? shut_share(f, c) : 0.0;
+		if ((cap & FINES_CAP_STRAIN) && f->p.cake && ps > 0 && urand(f) < ps) {
+			/* the face is shut: d_t 0 for this fine, strained on the
+			 * fines that close it (the cake; fines.h) */
+			f->cake = 1;
+			f->b.caked++;
+			return FINES_STRAIN;
+		}
 		if ((cap & FINES_CAP_STRAIN) && df >= *d_t)
 			return FINES_STRAIN;
 		if ((cap & FINES_CAP_BRIDGE) && df > f->p.bridge_ratio * *d_t && df < *d_t) {
@@ -1455,4 +1690,114 @@ fines_profile(const struct fines *f, int nbins, enum fines_mech mech, double *pr
 		prof[b] += f->p.m_parcel;
 	}
 	return 0;
+}
+
+double
+fines_emt_perm(double p, double z, double floor)
+{
+	if (!(p > 0))
+		return 1.0;
+	if (!(z > 2))
+		return floor;
+	double k = 1.0 - p * z / (z - 2.0);
+	return k > floor ? k : floor;
+}
+
+void
+fines_network(const struct fines *f, struct fines_network *nw)
+{
+	need_net(f);
+	*nw = f->net;
+}
+
+const double *fines_throats(const struct fines *f) { need_net(f); return f->nthr; }
+const double *fines_shut(const struct fines *f) { return f->shut; }
+
+double
+fines_emt_medium(const double *g, size_t n, double z, double *dfdg)
+{
+	double a = 0.5 * z - 1.0, lo = 0.0, hi = 0.0, gm;
+
+	if (dfdg)
+		*dfdg = 0.0;
+	if (!g || !n || !(a > 0))
+		return 0.0;
+	for (size_t i = 0; i < n; i++)
+		hi = fmax(hi, g[i]);
+	if (!(hi > 0))
+		return 0.0;
+	/* sum (g_m - g) / (g + a g_m) rises with g_m: bisection */
+	for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
+		double m = 0.5 * (lo + hi), sum = 0.0;
+		for (size_t i = 0; i < n; i++)
+			sum += (m - g[i]) / (g[i] + a * m);
+		if (sum > 0)
+			hi = m;
+		else
+			lo = m;
+	}
+	gm = 0.5 * (lo + hi);
+	if (dfdg && gm > 0) {
+		double d = 0.0;
+		for (size_t i = 0; i < n; i++)
+			d += g[i] * (1.0 + a) / ((g[i] + a * gm) * (g[i] + a * gm));
+		*dfdg = d / (double)n;
+	}
+	return gm;
+}
+
+double
+fines_emt_weight(double g, double gm, double dfdg, double z)
+{
+	double a = 0.5 * z - 1.0;
+
+	if (!(a > 0) || !(gm > 0) || !(dfdg > 0) || !(g >= 0))
+		return a > 0 ? z / (z - 2.0) : 0.0;
+	return (1.0 + a) * g / (a * (g + a * gm)) / (gm * dfdg);
+}
+
+int
+fines_block(const struct fines *f, double *b, double *s, char *err, size_t errlen)
+{
+	if (!f || (!b && !s))
+		return fail(err, errlen, FR_EINVAL, "fines: block shares without an array");
+	need_net(f);
+	for (size_t c = 0; c < f->nc; c++) {
+		size_t i = c % (size_t)f->p.n[0];
+		double nt = f->sthr[i];
+		if (b)
+			b[c] = nt > 0 ? (f->shutw[i] + f->shutw0[i]) / nt : 0.0;
+		if (s)
+			s[c] = shut_share(f, c);
+	}
+	return 0;
+}
+
+int
+fines_set_carried_block(struct fines *f, const double *b, const double *s, char *err,
+			size_t errlen)
+{
+	if (!f || !b || !s)
+		return fail(err, errlen, FR_EINVAL, "fines: carried shut throats without their "
+			    "arrays");
+	for (size_t c = 0; c < f->nc; c++)
+		if (!(b[c] >= 0) || !isfinite(b[c]) || !(s[c] >= 0 && s[c] <= 1))
+			return fail(err, errlen, FR_EINVAL, "fines: carried block %g, flow share "
+				    "shut %g in cell %g; expected >= 0 and in [0, 1]", b[c], s[c],
+				    (double)c);
+	need_net(f);
+	memset(f->shutw0, 0, (size_t)f->p.n[0] * sizeof *f->shutw0);
+	memset(f->shutq0, 0, (size_t)f->p.n[0] * sizeof *f->shutq0);
+	for (size_t c = 0; c < f->nc; c++) {
+		size_t i = c % (size_t)f->p.n[0];
+		f->shutw0[i] += b[c] * f->nthr[c];
+		f->shutq0[i] += s[c] * f->nthr[c];
+	}
+	return 0;
+}
+
+double
+fines_pending(const struct fines *f)
+{
+	return f->carry;
 }

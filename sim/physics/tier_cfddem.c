@@ -87,10 +87,20 @@
  * books are whole parcels, so injected =
  * suspended + retained + out + back exactly.  The stage reports the
  * retained mass by mechanism, the profile along the flow, the front (90
- * % of the retained mass) and the permeability loss.  Not modelled: an
- * arch closes the throat it spans only by its volume spread over the
- * cell's grains, and no bridge is released by the flow (detachment is
- * of attached fines above u_detach, off here).
+ * % of the retained mass) and the permeability loss.  Pore blocking
+ * (fines.h; counted and reported always, applied to the flow and the
+ * cake only with PORE_BLOCKING_FLOW 1, off by default: see there why): a
+ * bridged parcel shuts fines / ceil(d_t / d_f) throats and a
+ * strained one a throat a fine, of the pack's own throat count per cell
+ * (its grains times n_e - 2); the shut throats' d_t^4-weighted
+ * effective-medium block b of each slice across the flow gives the
+ * cell's k a factor 1 - b, not below the k of a cake of the fines at
+ * random close packing (cake_floor), through
+ * cfd_set_fraction_k, so the flow is re-solved when it moves k past
+ * cfd's tolerance; later fines at a shut face are strained there (the
+ * cake); retired handles carry their blocks as their deposits.  Not
+ * modelled: no bridge is released by the flow (detachment is of
+ * attached fines above u_detach, off here).
  *
  * The planner's rules (tier.h enum sim_rule; plan.c's rows): this tier
  * honours mech.history (the stress band above), flow.resolve (the 1 %
@@ -139,6 +149,21 @@
 				 * solved below it (and at none), in the Darcy limit,
 				 * which rescales exactly to any smaller flow */
 #define RESOLVE_TOL 1e-3        /* relative change of flow or viscosity: re-solve */
+#ifndef PORE_BLOCKING_FLOW
+#define PORE_BLOCKING_FLOW 0    /* 1: the shut throats' factor reaches the flow
+				 * (fines.h "Pore blocking"); off by default: with
+				 * it on, the pack plugs at the inlet (losses 89-99
+				 * % on V5/V6, most runs refused at dp above the
+				 * closure stress) and flow.resolve's skip no
+				 * longer keeps kw within its 2 % (test_plan_grains
+				 * test_resolve: 4.13e-13 m3 in full, 1.44e-14
+				 * skipped) */
+#endif
+#define K_BLOCKED 1e-3          /* the least k factor of a cell, whatever its
+				 * cake (below): keeps the flow solvable */
+#define PHI_CAKE 0.36           /* porosity of the fines' cake: random close
+				 * packing of spheres (Scott and Kilgour, J. Phys.
+				 * D 2, 863, 1969) */
 #define DT_FINES 0.05           /* s, the fines' outer step (the flow is updated
 				 * between): about one grid cell of travel at the
 				 * lab's rate */
@@ -181,6 +206,13 @@ struct cfdt {
 	double *alpha, *dcell;          /* the strip's (n cells), clean */
 	double *alpha_f;                /* the strip's with the fines deposits */
 	double *dep_carry;              /* m3 per cell, deposits of retired fines handles */
+	double *blk_carry;              /* 2 per cell: the throats' block b and the flow
+					 * share shut s, retired handles (fines.h) */
+	double *kf_buf;                 /* per cell, the shut throats' k factor */
+	double *kf_f;                   /* kf_buf when some factor is below 1, else NULL */
+	struct fines_network net;       /* the pore faces of the last handle's pack */
+	double inj_pending;             /* kg injected, not yet a whole parcel, of the
+					 * retired handle: the next one's */
 	double *pbuf;                   /* 3 per strip cell: velocities */
 	double *tx, *ty, *tz, *tr;      /* the grains tiled over the strip */
 	size_t ntiled;
@@ -351,6 +383,13 @@ retire(struct cfdt *m)
 	d = fines_deposit(m->fp);
 	for (size_t c = 0; c < nc; c++)
 		m->dep_carry[c] += d[c];
+	/* the shut throats: the shares (carried ones included) go on */
+	if (m->blk_carry == NULL && !(m->blk_carry = calloc(2 * nc, sizeof(double))))
+		return FR_ENOMEM;
+	if (fines_block(m->fp, m->blk_carry, m->blk_carry + nc, m->err, sizeof(m->err)) < 0)
+		return FR_EINVAL;
+	fines_network(m->fp, &m->net);
+	m->inj_pending = fines_pending(m->fp);
 	pp = fines_parcels(m->fp, &np);
 	m->nkeep = 0;
 	for (size_t i = 0; i < np; i++) {
@@ -397,6 +436,24 @@ remap_deposits(struct cfdt *m, int old_nz)
 	}
 	free(m->dep_carry);
 	m->dep_carry = nd;
+	if (m->blk_carry != NULL) {
+		/* the blocks alike: each column's mean (shares, not amounts) */
+		size_t onc = ncol * (size_t)old_nz;
+
+		if (!(nd = calloc(2 * nc, sizeof(double))))
+			return FR_ENOMEM;
+		for (int h = 0; h < 2; h++)
+			for (size_t col = 0; col < ncol; col++) {
+				double sum = 0.0;
+
+				for (int k = 0; k < old_nz; k++)
+					sum += m->blk_carry[h * onc + col + ncol * (size_t)k];
+				for (int k = 0; k < m->n[2]; k++)
+					nd[h * nc + col + ncol * (size_t)k] = sum / old_nz;
+			}
+		free(m->blk_carry);
+		m->blk_carry = nd;
+	}
 	return 0;
 }
 
@@ -425,7 +482,8 @@ fraction(struct cfdt *m)
 		free(m->dcell);
 		free(m->pbuf);
 		free(m->alpha_f);
-		m->alpha = m->dcell = m->pbuf = m->alpha_f = NULL;
+		free(m->kf_buf);
+		m->alpha = m->dcell = m->pbuf = m->alpha_f = m->kf_buf = m->kf_f = NULL;
 		memcpy(m->n_rve, nr, sizeof(nr));
 		m->n[0] = nr[0] * m->tiles;
 		m->n[1] = nr[1];
@@ -437,8 +495,9 @@ fraction(struct cfdt *m)
 		m->dcell = malloc(nc * sizeof(double));
 		m->pbuf = malloc(3 * nc * sizeof(double));
 		m->alpha_f = malloc(nc * sizeof(double));
+		m->kf_buf = malloc(nc * sizeof(double));
 		if (!m->alpha_rve || !m->d_rve || !m->alpha || !m->dcell || !m->pbuf
-		    || !m->alpha_f || remap_deposits(m, old_nz) < 0) {
+		    || !m->alpha_f || !m->kf_buf || remap_deposits(m, old_nz) < 0) {
 			snprintf(m->err, sizeof(m->err), "cfd-dem: out of memory for a grid of "
 				 "%zu cells", nc);
 			return FR_ENOMEM;
@@ -500,16 +559,49 @@ deposits(struct cfdt *m, double *dep)
 		dep[c] = (m->dep_carry != NULL ? m->dep_carry[c] : 0.0) + (d != NULL ? d[c] : 0.0);
 }
 
-/* The fouled fraction: the clean one less the deposits' volume share. */
+/* The cell's k factor when its throats are all shut: the flow goes on
+ * through the fines that shut them, a cake of spheres d_f at PHI_CAKE,
+ * by the same Kozeny-Carman as the cell's (cfd.h CFD_DRAG_CARMAN):
+ * (d_f / d)^2 phi^3 / (1 - phi)^2 over the cell's alpha^3 / (1 -
+ * alpha)^2; not below K_BLOCKED, at most 1. */
+static double
+cake_floor(const struct cfdt *m, size_t c)
+{
+	double a = m->alpha[c], d = m->dcell[c], r = m->s.d_f / d;
+	double kc = r * r * PHI_CAKE * PHI_CAKE * PHI_CAKE / ((1 - PHI_CAKE) * (1 - PHI_CAKE));
+	double k0 = a * a * a / ((1 - a) * (1 - a));
+
+	return fmin(1.0, fmax(K_BLOCKED, a < 1 ? kc / k0 : K_BLOCKED));
+}
+
+/* The fouled fraction: the clean one less the deposits' volume share;
+ * and the shut throats' permeability factor (fines.h "Pore blocking":
+ * Kirkpatrick's effective medium on the pack's pore network, 1 - b, not
+ * below the cake's, cake_floor), kf_f NULL when no throat is shut. */
 static void
 fouled(struct cfdt *m)
 {
 	size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
 	double vc = m->Ls / m->n[0] * m->side / m->n[1] * (m->zhi - m->zlo) / m->n[2];
+	int any = 0;
 
 	deposits(m, m->pbuf);
 	for (size_t c = 0; c < nc; c++)
 		m->alpha_f[c] = fmax(CFD_ALPHA_MIN, m->alpha[c] - m->pbuf[c] / vc);
+	m->kf_f = NULL;
+	if (m->fp != NULL) {
+		if (fines_block(m->fp, m->pbuf, NULL, NULL, 0) < 0)
+			return;
+	} else if (m->blk_carry != NULL) {
+		memcpy(m->pbuf, m->blk_carry, nc * sizeof(double));
+	} else
+		return;
+	for (size_t c = 0; c < nc; c++) {
+		m->kf_buf[c] = fmax(cake_floor(m, c), fmin(1.0, 1.0 - m->pbuf[c]));
+		any |= m->kf_buf[c] < 1.0;
+	}
+	if (any && PORE_BLOCKING_FLOW)
+		m->kf_f = m->kf_buf;
 }
 
 /* The regime of flow q (m3/s through the cell) at viscosity mu, by the
@@ -574,8 +666,8 @@ grid(struct cfdt *m, const struct cfd_plan *pl, double mu)
 	m->brink = p.brinkman;
 	m->mu_grid = mu;
 	m->p_out_grid = p.p_out;
-	if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
-				   sizeof(m->err))) < 0)
+	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+				     sizeof(m->err))) < 0)
 		return rc;
 	return 0;
 }
@@ -631,22 +723,25 @@ solve_both(struct cfdt *m)
 	int rc, any = 0;
 
 	fouled(m);
+	any = m->kf_f != NULL;
 	for (size_t c = 0; c < nc && !any; c++)
 		any = m->alpha_f[c] != m->alpha[c];
 	if (any) {
-		double *t = m->alpha_f;
+		double *t = m->alpha_f, *tk = m->kf_f;
 
 		m->alpha_f = m->alpha;          /* the clean field, for one solve */
+		m->kf_f = NULL;
 		m->fr.dp = 0.0;
 		if (m->f != NULL)
 			cfd_set_fraction(m->f, m->alpha, m->dcell, m->d32, NULL, 0);
 		rc = solve(m);
 		m->alpha_f = t;
+		m->kf_f = tk;
 		if (rc < 0)
 			return rc;
 		m->kw_clean = m->kw;
-		if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
-					   sizeof(m->err))) < 0)
+		if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+					     sizeof(m->err))) < 0)
 			return rc;
 		m->fr.dp = 0.0;
 		return solve(m);
@@ -753,6 +848,7 @@ ensure_fines(struct cfdt *m, double c_in)
 	fp.temp = m->ld.temp > 0.0 ? m->ld.temp : 298.15;
 	fp.bridge_ratio = m->s.bridge_ratio;
 	fp.capture = FINES_CAP_PHYSICAL;
+	fp.cake = PORE_BLOCKING_FLOW;   /* the cake goes with the blocked flow */
 	fp.m_parcel = m->m_parcel;
 	fp.capacity = PARCEL_SLOTS;
 	fp.seed = SEED;
@@ -760,9 +856,15 @@ ensure_fines(struct cfdt *m, double c_in)
 		return FR_EINVAL;
 	m->mu_fines = mu;
 	m->fines_solves = -1;
-	/* the retired handles' deposits narrow this one's throats too */
+	/* the retired handles' deposits narrow this one's throats too, and
+	 * the throats they shut stay shut */
 	if (m->dep_carry != NULL && fines_set_carried(m->fp, m->dep_carry, m->err,
 						       sizeof(m->err)) < 0)
+		return FR_EINVAL;
+	if (m->blk_carry != NULL && fines_set_carried_block(m->fp, m->blk_carry, m->blk_carry
+							     + (size_t)m->n[0] * (size_t)m->n[1]
+							     * (size_t)m->n[2], m->err,
+							     sizeof(m->err)) < 0)
 		return FR_EINVAL;
 	for (size_t i = 0; i < m->nkeep; i++) {
 		double x[3] = { fmin(fmax(m->keep[3 * i], 0.0), m->Ls * (1 - 1e-12)),
@@ -776,6 +878,13 @@ ensure_fines(struct cfdt *m, double c_in)
 	/* (retire took them off the carried injection: this handle counts
 	 * them as injected, by fines_add) */
 	m->nkeep = 0;
+	/* the retired handle's part of a parcel: lost at every re-settling
+	 * before (the pore blocking re-settles the pack often: 1 % of a
+	 * stage's fines went so in test_tier_cfddem) */
+	if (m->inj_pending > 0.0 && fines_inject(m->fp, m->inj_pending, m->err,
+						  sizeof(m->err)) < 0)
+		return FR_ERANGE;
+	m->inj_pending = 0.0;
 	return 0;
 }
 
@@ -803,8 +912,8 @@ couple(struct cfdt *m)
 	int rc;
 
 	fouled(m);
-	if ((rc = cfd_set_fraction(m->f, m->alpha_f, m->dcell, m->d32, m->err,
-				   sizeof(m->err))) < 0)
+	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+				     sizeof(m->err))) < 0)
 		return rc;
 	/* flow.resolve in full: after every fines step, whatever the change */
 	if (rc == 1 || (m->full & SIM_RULE_RESOLVE)) {
@@ -824,6 +933,9 @@ suspended(const struct cfdt *m)
 {
 	struct fines_books b;
 
+	/* with no handle, the parcels a retired one left suspended (they
+	 * wait for the next handle; counted as none, they were dropped when
+	 * the pack re-settled after the injection) */
 	if (m->fp == NULL)
 		return m->nkeep;
 	fines_books(m->fp, &b);
@@ -1166,6 +1278,40 @@ print_report(const struct cfdt *m)
 			(unsigned long long)t.moves, 100 * front / m->s.length,
 			m->kw_clean / 1e-14, m->kw_clean > 0 ? 100 * (1 - m->kw / m->kw_clean) : 0.0,
 			m->fouled_solves);
+		{
+			/* pore blocking (fines.h): the blocks and their k factor */
+			size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2], nfl = 0;
+			double mean = 0.0, smean = 0.0, kmin = 1.0, flmean = 0.0;
+			int have = 0;
+			struct fines_network nw = m->net;
+
+			if (m->fp != NULL) {
+				fines_network(m->fp, &nw);
+				have = fines_block(m->fp, m->pbuf, m->pbuf + nc, NULL, 0) == 0;
+			} else if (m->blk_carry != NULL) {
+				memcpy(m->pbuf, m->blk_carry, 2 * nc * sizeof(double));
+				have = 1;
+			}
+			for (size_t c = 0; have && c < nc; c++) {
+				double fl = cake_floor(m, c);
+				double kf = fmax(fl, fmin(1.0, 1.0 - m->pbuf[c]));
+
+				mean += m->pbuf[c] / (double)nc;
+				smean += m->pbuf[nc + c] / (double)nc;
+				kmin = fmin(kmin, kf);
+				nfl += kf <= fl;
+				flmean += fl / (double)nc;
+			}
+			if (have)
+				fprintf(fp, "  pore blocking: %.3g throats per grain (n_e - 2; %.3g "
+					"faces found, %.3g open), z 4; mean block b %.3g, flow share "
+					"through shut throats %.3g; k factor (1 - b) down to %.3g, %zu "
+					"cells at the cake's (mean %.3g; Kirkpatrick EMT, d_t^4 "
+					"weighted)%s\n",
+					nw.throats_per_grain, nw.faces, nw.open_faces, mean, smean, kmin,
+					nfl, flmean, PORE_BLOCKING_FLOW ? "" : "; not applied to the flow "
+					"(PORE_BLOCKING_FLOW 0)");
+		}
 		vb = m->s.length / PROFILE_BINS * m->side * (m->zhi - m->zlo);
 		fprintf(fp, "  retained along the flow (%d slices, kg/m3 of pack, inlet to "
 			"outlet):", PROFILE_BINS);
@@ -1497,7 +1643,9 @@ c_free(void *model)
 	fines_free(m->fp);
 	dem_cell_free(m->dc);
 	free(m->alpha_f);
+	free(m->kf_buf);
 	free(m->dep_carry);
+	free(m->blk_carry);
 	free(m->tx);
 	free(m->ty);
 	free(m->tz);
