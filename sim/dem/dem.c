@@ -470,16 +470,21 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 		return FR_ESTATE;
 	pot0 = potential(d);
 	for (long s = 0; s < steps; s++) {
+		double moved[DEM_MAX_WALLS];
+
 		if (!kicked)
 			mx = kick(d, pending ? DEM_KICK_FUSED : DEM_KICK_START);
 		for (int w = 0; w < d->nwall; w++) {
 			struct dem_wall *W = &d->wall[w];
 
-			if (W->vel != 0.0) {
-				/* force on the grains (-force on the wall) along the move */
-				W->work -= (W->force[0] * W->n[0] + W->force[1] * W->n[1]
-					    + W->force[2] * W->n[2]) * W->vel * d->dt;
-				W->off += W->vel * d->dt;
+			moved[w] = W->vel * d->dt;
+			if (moved[w] != 0.0) {
+				/* the force on the grains (-force on the wall) along the
+				 * move: half of it at the old force here, half at the
+				 * new one after the force pass (the trapezoid, below) */
+				W->work -= 0.5 * (W->force[0] * W->n[0] + W->force[1] * W->n[1]
+						  + W->force[2] * W->n[2]) * moved[w];
+				W->off += moved[w];
 			}
 		}
 		if (dem_nlist_needed_after(d, mx)) {
@@ -502,6 +507,22 @@ dem_run(struct dem *d, long steps, char *err, size_t errlen)
 		for (int w = 0; w < d->nwall; w++) {
 			struct dem_wall *W = &d->wall[w];
 
+			/* The wall's work over the move by the trapezoid, the mean of
+			 * the force before and after it (the drift moves grains and
+			 * wall together, so this is the account the integrator's
+			 * energy keeps).  At the old force alone it is only first
+			 * order: loading or unloading, it misses half of dF dx every
+			 * step, always so that the grains seem to hold more than was
+			 * put in, and a servo platen hunting about its target made
+			 * the balance rise "with no source".  dem stress case
+			 * 0xb15f38f3bf901dcc: by step 30000 of its first try the old
+			 * account had the platen put in 4.03e-6 J, the trapezoid
+			 * 7.26e-6 J, on the same grains (kinetic and elastic
+			 * energies bit for bit the same), and the case was refused
+			 * at 2.0e-7 J of "gain" against a scale of 2.0e-6 J. */
+			if (moved[w] != 0.0)
+				W->work -= 0.5 * (W->force[0] * W->n[0] + W->force[1] * W->n[1]
+						  + W->force[2] * W->n[2]) * moved[w];
 			if (W->servo_stress > 0.0) {
 				double e = (W->servo_stress - dem_wall_stress(d, w))
 					   / (0.1 * W->servo_stress);

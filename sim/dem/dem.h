@@ -50,9 +50,10 @@
  *
  * Energy.  dem_energy() gives kinetic (translational and rotational),
  * elastic (normal Hertz 0.4 kn dn^2 and tangential 0.5 kt |s|^2) and the
- * work done on the grains by gravity and moving walls since dem_prepare
- * (the elastic part is computed at the energy checks and at the end of
- * each dem_run, so it is current whenever a caller can read it).
+ * work done on the grains by gravity and moving walls since dem_prepare,
+ * a wall's by the trapezoid over each move (dem.c); the elastic part is
+ * computed at the energy checks and at the end of each dem_run, so it is
+ * current whenever a caller can read it.
  * dem_run refuses with FR_ERANGE and "unstable: ..." when the balance
  * kinetic + elastic - work grows by more than a tenth of its scale, or any
  * state is not finite: energy without a source means the step is too long.

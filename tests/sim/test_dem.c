@@ -777,6 +777,74 @@ test_history_across_rebuilds(void **state)
 	assert_true(fabs(ft[0] - ft[1]) < 1e-9 * fabs(ft[1]));
 }
 
+/* A moving wall's work by the trapezoid.  One grain, no damping, no
+ * friction, pressed between a fixed wall below and a wall above that
+ * jitters: a stroke of K steps down, then K up, as a servo platen hunting
+ * about its target does.  Nothing dissipates and nothing else works, so
+ * kinetic + elastic - the wall's work must stay at its start to the
+ * integrator's order.  Counted at the force before each move alone (the
+ * old account) it rose by half of dF dx every step: dem stress case
+ * 0xb15f38f3bf901dcc was refused "unstable: the energy balance rose ...
+ * with no source" by that.  Over 200 strokes of 2 steps it rose by 0.32
+ * of the work that went in and out; by the trapezoid it stays within 1e-3
+ * of it, and the drift between the first and last strokes is below 1e-4
+ * (the integrator's error is bounded, not cumulative). */
+static void
+test_wall_work_trapezoid(void **state)
+{
+	struct dem_params p = params(1.0, 0.0, 0.0);
+	struct dem_box b = open_box(4 * R0);
+	const double up[3] = { 0, 0, 1 }, down[3] = { 0, 0, -1 };
+	double x[3] = { 0, 0, R0 }, v[3] = { 0, 0, 0 };
+	char err[FR_ERRLEN];
+	struct dem *d;
+	struct dem_energy e0, e;
+	double gross = 0.0, w_prev, first = 0.0;
+	int top;
+
+	(void)state;
+	p.dt_fraction = 0.2;
+	d = dem_new(&p, &b, 1, err, sizeof(err));
+	assert_non_null(d);
+	dem_add(d, x, v, R0);
+	dem_add_wall(d, up, 0.0, &SAND);
+	/* the top wall's plane is n . x = off with n pointing into the grains:
+	 * -z = off, so the wall at z = 2 R0 - 1e-3 R0 presses the grain */
+	top = dem_add_wall(d, down, -(2.0 * R0 - 1e-3 * R0), &SAND);
+	assert_int_equal(dem_prepare(d, err, sizeof(err)), 0);
+	/* settle the grain between the walls first, with a drag, then no drag */
+	d->p.drag = 0.05 / d->dt;
+	assert_int_equal(dem_run(d, 20000, err, sizeof(err)), 0);
+	d->p.drag = 0.0;
+	dem_freeze(d);
+	dem_rebase_energy(d);
+	dem_energy(d, &e0);
+	w_prev = e0.work;
+	for (int k = 0; k < 200; k++) {
+		for (int dir = 0; dir < 2; dir++) {
+			/* 2 steps at 1e-4 R0 a step: 2e-4 R0 strokes, a fifth of
+			 * the overlap */
+			d->wall[top].vel = (dir == 0 ? 1.0 : -1.0) * 1e-4 * R0 / d->dt;
+			if (dem_run(d, 2, err, sizeof(err)) != 0)
+				fail_msg("stroke %d: %s", k, err);
+			dem_energy(d, &e);
+			gross += fabs(e.work - w_prev);
+			w_prev = e.work;
+		}
+		if (k == 0)
+			first = e.balance - e0.balance;
+	}
+	d->wall[top].vel = 0.0;
+	dem_energy(d, &e);
+	printf("# jittering wall: work in and out %.4g J, balance moved %.4g J (%.3g of it), "
+	       "drift after the first stroke %.3g of it\n", gross, e.balance - e0.balance,
+	       (e.balance - e0.balance) / gross, (e.balance - e0.balance - first) / gross);
+	assert_true(gross > 0.0);
+	assert_true(fabs(e.balance - e0.balance) < 1e-3 * gross);
+	assert_true(fabs(e.balance - e0.balance - first) < 1e-4 * gross);
+	dem_free(d);
+}
+
 /* Gravity's work is not summed step by step but telescoped (the change of
  * sum m g . x over a run); the periodic wrap at rebuilds moves grains by a
  * box length without any work.  Grains falling freely through a box that
@@ -960,6 +1028,7 @@ main(void)
 		cmocka_unit_test(test_threads_same_forces),
 		cmocka_unit_test(test_history_across_rebuilds),
 		cmocka_unit_test(test_gravity_work_across_wraps),
+		cmocka_unit_test(test_wall_work_trapezoid),
 		cmocka_unit_test(test_bench_data_file),
 		cmocka_unit_test(test_min_image_across_boundary),
 	};
