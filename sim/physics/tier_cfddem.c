@@ -924,14 +924,33 @@ report(struct cfdt *m)
  * FLUID_FORCE_FRAC of the mean contact force, the pack is settled again at
  * the same stress with the mean force on the solid as a body force along
  * the flow, and the flow solved on it.  Not again while the ratio stays
- * within 10 % of the one it last moved at (the rig steps at 1 Hz). */
+ * within 10 % of the one it last moved at (the rig steps at 1 Hz).
+ *
+ * First, the pore pressure at the inlet (the back pressure plus dp) above
+ * the closure stress is refused: the fluid, not the pack, would hold the
+ * slabs apart, so no pack settled under that push means anything (the
+ * planner's end-of-stage check says the same, but only after the tier has
+ * re-settled the pack with it: the stress suite met pushes of 39 and 160
+ * MPa of dp against 0.2 and 4.65 MPa of closure, which then read as grains
+ * gaining energy).  The same test as the planner's, p_out + dp > stress
+ * with some flow. */
 static int
 fluid_check(struct cfdt *m, double target)
 {
 	struct dem *d = m->dc->d;
-	double g, phi = m->rep.porosity_mean;
+	double g, phi = m->rep.porosity_mean, dp;
 	int rc;
 
+	kw_now(m, &dp);
+	if (m->ld.flow > 0.0 && m->ld.p_out + dp > m->ld.stress) {
+		snprintf(m->err, sizeof(m->err), "out of range: dp %.4g kPa above the closure "
+			 "%.4g MPa at stage %d (with the back pressure %.4g MPa the pore pressure "
+			 "at the inlet is %.4g MPa): the fluid would lift the slabs, refused before "
+			 "the pack is re-settled with that push (expected p_out + dp <= the closure "
+			 "stress: lower the flow or the viscosity)", dp / 1e3, m->ld.stress / 1e6,
+			 m->stage, m->ld.p_out / 1e6, (m->ld.p_out + dp) / 1e6);
+		return FR_ERANGE;
+	}
 	m->f_ratio = fluid_force_ratio(m, &g);
 	if (!(m->f_ratio > FLUID_FORCE_FRAC) || (m->f_ratio_moved > 0.0
 	    && fabs(m->f_ratio / m->f_ratio_moved - 1) < 0.1))

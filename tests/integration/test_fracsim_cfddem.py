@@ -95,4 +95,27 @@ bar = p.stderr.splitlines()
 check(len(bar) > 3 and "cfd-dem [" + "#" * 30 + "] 100% stage 3/3" in p.stderr
       and all(b.strip() == "" or b.startswith("cfd-dem [") for b in bar),
       "--progress: the bar on stderr, to 100 %% at stage 3/3 (%r)" % p.stderr[-200:])
+# A dp above the closure: the fluid would lift the slabs, so the tier
+# refuses it with the reason before it re-settles the pack under that push
+# (tier_cfddem.c fluid_check).  At 0.3 MPa of closure, 200 mPa.s at 400
+# mL/min make a dp of about 1.8 MPa.  Before, the pack was re-settled with
+# the push ("pack moved: fluid force") and its stage report printed, and
+# only the planner's end-of-stage check refused the run.
+lift = write(os.path.join(work, "lift.ini"),
+             "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n[grains]\nrve = 5\n"
+             "[fluid]\nviscosity = 200 mPa.s\n[schedule]\nstress = 0.3 MPa\nhold = 10 s\n"
+             "flow = 400 mL/min\n" % os.path.join(SRC, "etc", "scenes", "paper.ini"))
+p = fracsim("run", lift)
+m = re.search(r"out of range: dp ([0-9.e+]+) kPa above the closure 0\.3 MPa at stage 1 "
+              r"\(with the back pressure 0\.1013 MPa", p.stderr)
+check(p.returncode == 1 and m is not None and 1000 < float(m.group(1)) < 3000
+      and "refused before the pack is re-settled" in p.stderr,
+      "dp above the closure: exit 1, 'out of range: dp ... kPa above the closure 0.3 MPa at "
+      "stage 1' (rc %d: %s)" % (p.returncode, p.stderr.strip()[-400:]))
+check(not re.search(r"^1 ", p.stdout, re.M) and "cfd-dem stage 1:" not in p.stdout
+      and "pack moved: fluid force" not in p.stdout,
+      "dp above the closure: no table row, no stage report, no re-settle (%r)" % p.stdout[-300:])
+p = fracsim("run", lift, "--json")
+check(p.returncode == 1 and "{" not in p.stdout,
+      "dp above the closure, --json: exit 1 and no partial JSON (%r)" % p.stdout[-200:])
 finish()
