@@ -1867,14 +1867,48 @@ stress_case(void *ctx, size_t i, FILE *out, FILE *ef)
 	const struct stress_map *m = ctx;
 	struct stress_record r;
 
+	struct timespec t0, t1;
+
 	(void)ef;
 	memset(&r, 0, sizeof(r));
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t0);
 	stress_range(m->seed, m->tier, (long)i, (long)i + 1, &r);
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t1);
+	r.cpu_seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
 	return fwrite(&r, sizeof(r), 1, out) == 1 ? 0 : FR_ENOMEM;
 }
 
+/* --verbose: each case's line as its record lands on rank 0, in index
+ * order (par_map_each), so a long tally that is stopped has said what it
+ * found so far.  The line on stdout is the one the end of the run would
+ * have printed (the same bytes with 1 or N ranks); its CPU time, which
+ * depends on the machine, goes to stderr. */
+struct stress_show {
+	bool json;
+};
+
+static void
+stress_landed(void *ctx, size_t i, const void *bytes, size_t len)
+{
+	const struct stress_show *sh = ctx;
+	struct stress_record r;
+
+	if (len != sizeof(r))
+		return;
+	memcpy(&r, bytes, sizeof(r));
+	if (sh->json) {
+		stress_print_json(stdout, &r);
+		printf("\n");
+	} else
+		stress_print(stdout, &r);
+	fflush(stdout);
+	fprintf(stderr, "fracsim stress: case %zu (seed 0x%016llx, %s): %s in %.3g CPU-s\n", i,
+		(unsigned long long)r.seed, r.tier, stress_outcome_name(r.outcome), r.cpu_seconds);
+}
+
 static int
-stress_par(uint64_t seed, const struct sim_tier_ops *tier, long n, struct stress_record *rec)
+stress_par(uint64_t seed, const struct sim_tier_ops *tier, long n, struct stress_record *rec,
+	   const struct stress_show *show)
 {
 	struct stress_map m = { seed, tier };
 	struct par_result res;
@@ -1885,7 +1919,8 @@ stress_par(uint64_t seed, const struct sim_tier_ops *tier, long n, struct stress
 
 	if (f == NULL)
 		return FR_ENOMEM;
-	rc = par_map((size_t)n, stress_case, &m, "fracsim stress", f, stderr, &res);
+	rc = par_map_each((size_t)n, stress_case, &m, "fracsim stress", f, stderr, &res,
+			  show != NULL ? stress_landed : NULL, (void *)show);
 	if (fclose(f) != 0 && rc == 0)
 		rc = FR_ENOMEM;
 	/* a case fails only when its record found no memory */
@@ -1912,6 +1947,7 @@ cmd_stress(int argc, char **argv)
 	const struct sim_tier_ops *tier = sim_tier_default();
 	bool json = false, verbose = false, have_case = false;
 	struct stress_record *rec;
+	struct stress_show show;
 	long failed;
 
 	for (int i = 0; i < argc; i++) {
@@ -1945,6 +1981,7 @@ cmd_stress(int argc, char **argv)
 	}
 	if (have_case)
 		n = 1;
+	show.json = json;
 	rec = calloc(n > 0 ? (size_t)n : 1, sizeof(*rec));
 	if (rec == NULL) {
 		fprintf(stderr, "fracsim stress: out of memory for %llu records\n", n);
@@ -1952,12 +1989,12 @@ cmd_stress(int argc, char **argv)
 	}
 	if (have_case)
 		stress_run((uint64_t)one, tier, &rec[0]);
-	else if (stress_par((uint64_t)seed, tier, (long)n, rec) < 0) {
+	else if (stress_par((uint64_t)seed, tier, (long)n, rec, verbose ? &show : NULL) < 0) {
 		fprintf(stderr, "fracsim stress: out of memory gathering %llu records\n", n);
 		free(rec);
 		return 1;
 	}
-	if (verbose || have_case)
+	if (have_case)	/* the map's cases were shown as they landed */
 		for (unsigned long long i = 0; i < n; i++) {
 			if (json) {
 				stress_print_json(stdout, &rec[i]);

@@ -181,13 +181,21 @@ run_case(par_case_fn fn, void *ctx, size_t i, struct rec *r)
 #endif
 }
 
+/* The hook of par_map_each for the map in hand (par_map is not
+ * re-entrant: one map at a time on every rank). */
+static par_emit_fn g_emit;
+static void *g_emit_ctx;
+
 /* Rank 0: case i's bytes, then the failure line. */
 static void
 emit(const struct rec *r, size_t i, size_t n, const char *who, FILE *out, FILE *err,
      struct par_result *res)
 {
-	if (r->nout > 0 && r->status == 0)     /* a failed case's rows are dropped */
+	if (r->nout > 0 && r->status == 0) {   /* a failed case's rows are dropped */
 		fwrite(r->out, 1, r->nout, out);
+		if (g_emit != NULL)
+			g_emit(g_emit_ctx, i, r->out, r->nout);
+	}
 	if (r->nerr > 0)
 		fwrite(r->err, 1, r->nerr, err);
 	if (r->status < 0) {
@@ -360,9 +368,33 @@ dynamic(void)
 }
 #endif
 
+static int map(size_t n, par_case_fn fn, void *ctx, const char *who, FILE *out, FILE *err,
+	       struct par_result *res);
+
 int
 par_map(size_t n, par_case_fn fn, void *ctx, const char *who,
 	FILE *out, FILE *err, struct par_result *res)
+{
+	return par_map_each(n, fn, ctx, who, out, err, res, NULL, NULL);
+}
+
+int
+par_map_each(size_t n, par_case_fn fn, void *ctx, const char *who, FILE *out, FILE *err,
+	     struct par_result *res, par_emit_fn each, void *each_ctx)
+{
+	int rc;
+
+	g_emit = each;
+	g_emit_ctx = each_ctx;
+	rc = map(n, fn, ctx, who, out, err, res);
+	g_emit = NULL;
+	g_emit_ctx = NULL;
+	return rc;
+}
+
+static int
+map(size_t n, par_case_fn fn, void *ctx, const char *who,
+    FILE *out, FILE *err, struct par_result *res)
 {
 	memset(res, 0, sizeof(*res));
 	res->cases = n;

@@ -82,6 +82,14 @@ bool par_mpi(void);             /* MPI_Init was called */
 int  par_map(size_t n, par_case_fn fn, void *ctx, const char *who,
 	     FILE *out, FILE *err, struct par_result *res);
 
+/* par_map, and on rank 0 each(each_ctx, i, bytes, len) right after case
+ * i's bytes are written to out (in index order, as they are written; not
+ * for a failed case): a caller can show each result as it lands instead
+ * of when the map ends.  each may be NULL (par_map). */
+typedef void (*par_emit_fn)(void *ctx, size_t index, const void *bytes, size_t len);
+int  par_map_each(size_t n, par_case_fn fn, void *ctx, const char *who, FILE *out,
+		  FILE *err, struct par_result *res, par_emit_fn each, void *each_ctx);
+
 /* The largest rc over the ranks (rc itself without MPI). */
 int  par_agree(int rc);
 

@@ -113,6 +113,10 @@ struct stress_record {
 	struct stress_draws d;
 	char reason[128];       /* refused: the group key */
 	char detail[FR_ERRLEN]; /* the whole message (refused, failed) */
+	double cpu_seconds;     /* the case's CPU time where it ran (fracsim stress
+				 * --verbose shows it on stderr; never in the
+				 * records' text, which must not depend on the
+				 * machine) */
 };
 
 /* Case i's seed in a run seeded `seed` (splitmix64 of both). */

@@ -137,6 +137,13 @@ check(p.returncode == sref.returncode and p.stdout == sref.stdout,
       % (p.returncode, p.stdout))
 check(len(re.findall(r"^par: case \d+ on rank 1 of 2$", p.stderr, re.M)) == 20,
       "mpirun -np 2 stress: rank 1 ran 20 of the 40 cases")
+# --verbose shows each case as it lands on rank 0, in index order: its CPU
+# time on stderr (the machine's, so never on stdout)
+for name, got in (("serial", sref.stderr), ("mpirun -np 2", p.stderr)):
+    idx = [int(i) for i in re.findall(r"^fracsim stress: case (\d+) \(seed 0x[0-9a-f]{16}, "
+                                      r"\w[\w-]*\): \w+ in [0-9.e+-]+ CPU-s$", got, re.M)]
+    check(idx == list(range(40)), "%s stress --verbose: a CPU-s line per case on stderr, in "
+          "index order (%s)" % (name, idx))
 
 # --- bad input is refused before any output, on every rank ---
 p = mpirun(2, FRACSIM, "sweep", "etc/scenes/v6-rate.ini", "--vary", "fines.damage=lots")
