@@ -89,4 +89,28 @@ for args, what in ((["--n", "-3"], "--n"), (["--n", "x"], "--n"), (["--seed", "1
     check(p.returncode == 2, "stress %s: exit 2 (got %d)" % (" ".join(args), p.returncode))
     check(what in p.stderr, "stress %s: the message names %s: %s" % (" ".join(args), what,
                                                                     p.stderr.strip()))
+# --verbose streams: each case's line is on stdout as soon as the case is
+# done, not when the run ends.  Seed 1 on the dem tier: case 0 is refused at
+# once (out of range), case 1 settles grains for about a minute of CPU.  So
+# what has come when case 0's line is complete is that line alone; then the
+# run is stopped.  (Before, the whole output came at the exit in one write:
+# case 1's line and the tally with it.)
+with tempfile.TemporaryDirectory() as cache:
+    q = subprocess.Popen([FRACSIM, "stress", "--tier", "dem", "--n", "2", "--seed", "1",
+                          "--verbose"], cwd=SRC, stdout=subprocess.PIPE,
+                         stderr=subprocess.DEVNULL, bufsize=0,
+                         env=dict(os.environ, XDG_CACHE_HOME=cache))
+    got = b""
+    while b"\n" not in got:
+        chunk = os.read(q.stdout.fileno(), 65536)
+        if not chunk:
+            break
+        got += chunk
+    q.kill()
+    q.wait()
+    q.stdout.close()
+got = got.decode(errors="replace")
+check(got.startswith("case 0 seed 0x910a2dec89025cc1 dem: refused: ") and got.count("\n") == 1
+      and "case 1 " not in got and "runs 2" not in got,
+      "stress --verbose: case 0's line comes alone, while case 1 still runs (%r)" % got[-300:])
 finish()
