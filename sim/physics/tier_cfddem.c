@@ -926,14 +926,17 @@ report(struct cfdt *m)
  * the flow, and the flow solved on it.  Not again while the ratio stays
  * within 10 % of the one it last moved at (the rig steps at 1 Hz).
  *
- * First, the pore pressure at the inlet (the back pressure plus dp) above
- * the closure stress is refused: the fluid, not the pack, would hold the
- * slabs apart, so no pack settled under that push means anything (the
+ * Before that re-settle, the pore pressure at the inlet (the back
+ * pressure plus dp) above the closure stress is refused: the fluid, not
+ * the pack, would hold the slabs apart, so no pack settled under that push means anything (the
  * planner's end-of-stage check says the same, but only after the tier has
  * re-settled the pack with it: the stress suite met pushes of 39 and 160
  * MPa of dp against 0.2 and 4.65 MPa of closure, which then read as grains
  * gaining energy).  The same test as the planner's, p_out + dp > stress
- * with some flow. */
+ * with some flow, made only where the push would re-settle the pack: the
+ * rig's path steps through ramps where the closure is still below the
+ * back pressure, with a push far too small to move a grain, and the
+ * planner judges a stage at its end. */
 static int
 fluid_check(struct cfdt *m, double target)
 {
@@ -941,6 +944,10 @@ fluid_check(struct cfdt *m, double target)
 	double g, phi = m->rep.porosity_mean, dp;
 	int rc;
 
+	m->f_ratio = fluid_force_ratio(m, &g);
+	if (!(m->f_ratio > FLUID_FORCE_FRAC) || (m->f_ratio_moved > 0.0
+	    && fabs(m->f_ratio / m->f_ratio_moved - 1) < 0.1))
+		return 0;
 	kw_now(m, &dp);
 	if (m->ld.flow > 0.0 && m->ld.p_out + dp > m->ld.stress) {
 		snprintf(m->err, sizeof(m->err), "out of range: dp %.4g kPa above the closure "
@@ -951,10 +958,6 @@ fluid_check(struct cfdt *m, double target)
 			 m->stage, m->ld.p_out / 1e6, (m->ld.p_out + dp) / 1e6);
 		return FR_ERANGE;
 	}
-	m->f_ratio = fluid_force_ratio(m, &g);
-	if (!(m->f_ratio > FLUID_FORCE_FRAC) || (m->f_ratio_moved > 0.0
-	    && fabs(m->f_ratio / m->f_ratio_moved - 1) < 0.1))
-		return 0;
 	progress(m, 0.75, "re-settling (fluid)");
 	m->f_ratio_moved = m->f_ratio;
 	d->p.g[0] = g / (d->p.grain.rho * fmax(1.0 - phi, 1e-3));
