@@ -785,10 +785,12 @@ test_history_across_rebuilds(void **state)
  * integrator's order.  Counted at the force before each move alone (the
  * old account) it rose by half of dF dx every step: dem stress case
  * 0xb15f38f3bf901dcc was refused "unstable: the energy balance rose ...
- * with no source" by that.  Over 200 strokes of 2 steps it rose by 0.32
- * of the work that went in and out; by the trapezoid it stays within 1e-3
- * of it, and the drift between the first and last strokes is below 1e-4
- * (the integrator's error is bounded, not cumulative). */
+ * with no source" by that.  Here the old account is refused so at the
+ * first stroke (the balance rose by 8.2e-12 J in 2 steps, against 5.8e-11
+ * J of scale); by the trapezoid, over 200 strokes of 2 steps, the balance
+ * moves by 3.6e-7 of the work that went in and out (asserted below 1e-3),
+ * and by -8e-8 of it after the first stroke (below 1e-4: the integrator's
+ * error is bounded, not cumulative). */
 static void
 test_wall_work_trapezoid(void **state)
 {
