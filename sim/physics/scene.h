@@ -203,6 +203,9 @@ struct scene {
 	double grains_seed;      /* -, the pack's random seed (0: the tier's own); another
 				  * seed is another realisation of the same pack */
 	double parcels;          /* -, cfd-dem parcels for the largest stage injection */
+	int    pore_blocking;    /* cfd-dem: 1, the throats fines shut reach the flow
+				  * and the cake ([fines] pore_blocking = on); 0
+				  * (off, the default), counted and reported only */
 
 	/* fluid */
 	int    visc_auto;        /* 1: viscosity from temperature (fluid.h) */

@@ -89,7 +89,8 @@
  * retained mass by mechanism, the profile along the flow, the front (90
  * % of the retained mass) and the permeability loss.  Pore blocking
  * (fines.h; counted and reported always, applied to the flow and the
- * cake only with PORE_BLOCKING_FLOW 1, off by default: see there why): a
+ * cake only with [fines] pore_blocking = on, off by default: see
+ * the note on it below why): a
  * bridged parcel shuts fines / ceil(d_t / d_f) throats and a
  * strained one a throat a fine, of the pack's own throat count per cell
  * (its grains times n_e - 2); the shut throats' d_t^4-weighted
@@ -149,16 +150,11 @@
 				 * solved below it (and at none), in the Darcy limit,
 				 * which rescales exactly to any smaller flow */
 #define RESOLVE_TOL 1e-3        /* relative change of flow or viscosity: re-solve */
-#ifndef PORE_BLOCKING_FLOW
-#define PORE_BLOCKING_FLOW 0    /* 1: the shut throats' factor reaches the flow
-				 * (fines.h "Pore blocking"); off by default: with
-				 * it on, the pack plugs at the inlet (losses 89-99
-				 * % on V5/V6, most runs refused at dp above the
-				 * closure stress) and flow.resolve's skip no
-				 * longer keeps kw within its 2 % (test_plan_grains
-				 * test_resolve: 4.13e-13 m3 in full, 1.44e-14
-				 * skipped) */
-#endif
+/* [fines] pore_blocking (scene.h), off by default: with it on, the pack
+ * plugs at the inlet (losses 89-99 % on V5/V6, most runs refused at dp
+ * above the closure stress), and flow.resolve's skip no longer keeps kw
+ * within its 2 % (test_plan_grains test_resolve: 4.13e-13 m3 in full,
+ * 1.44e-14 skipped), so the default is the tier without it. */
 #define K_BLOCKED 1e-3          /* the least k factor of a cell, whatever its
 				 * cake (below): keeps the flow solvable */
 #define PHI_CAKE 0.36           /* porosity of the fines' cake: random close
@@ -600,7 +596,7 @@ fouled(struct cfdt *m)
 		m->kf_buf[c] = fmax(cake_floor(m, c), fmin(1.0, 1.0 - m->pbuf[c]));
 		any |= m->kf_buf[c] < 1.0;
 	}
-	if (any && PORE_BLOCKING_FLOW)
+	if (any && m->s.pore_blocking)
 		m->kf_f = m->kf_buf;
 }
 
@@ -848,7 +844,7 @@ ensure_fines(struct cfdt *m, double c_in)
 	fp.temp = m->ld.temp > 0.0 ? m->ld.temp : 298.15;
 	fp.bridge_ratio = m->s.bridge_ratio;
 	fp.capture = FINES_CAP_PHYSICAL;
-	fp.cake = PORE_BLOCKING_FLOW;   /* the cake goes with the blocked flow */
+	fp.cake = m->s.pore_blocking;   /* the cake goes with the blocked flow */
 	fp.m_parcel = m->m_parcel;
 	fp.capacity = PARCEL_SLOTS;
 	fp.seed = SEED;
@@ -1331,8 +1327,8 @@ print_report(const struct cfdt *m)
 					"cells at the cake's (mean %.3g; Kirkpatrick EMT, d_t^4 "
 					"weighted)%s\n",
 					nw.throats_per_grain, nw.faces, nw.open_faces, mean, smean, kmin,
-					nfl, flmean, PORE_BLOCKING_FLOW ? "" : "; not applied to the flow "
-					"(PORE_BLOCKING_FLOW 0)");
+					nfl, flmean, m->s.pore_blocking ? "" : "; not applied to the flow "
+					"([fines] pore_blocking = off)");
 		}
 		vb = m->s.length / PROFILE_BINS * m->side * (m->zhi - m->zlo);
 		fprintf(fp, "  retained along the flow (%d slices, kg/m3 of pack, inlet to "

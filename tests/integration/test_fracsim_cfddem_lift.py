@@ -10,7 +10,13 @@ pack cache goes to a private directory (XDG_CACHE_HOME).
 Then `fracsim validate --fidelity cfd-dem` on a folder holding only a small
 v1-fines.ini: its V1 row is the lifted run's bound (its kw over the
 fines-free 27 MPa kw, below the target's 0.05), not "run refused", and
-stderr says at which stage and why; the missing scenes are refused rows."""
+stderr says at which stage and why; the missing scenes are refused rows.
+
+Last, [fines] pore_blocking: V5's scene at 1 mPa.s on a 5-grain RVE, off
+(the default: the shut throats counted and reported, "not applied to the
+flow") and on (their effective-medium factor on the cells' permeability
+and the cake): the same fines, a larger loss with it on; a value other
+than off or on is refused naming the key."""
 import os
 import re
 import subprocess
@@ -77,4 +83,39 @@ if p is not None:
           % (why.group(0) if why else p.stderr[-400:]))
     check("V2   v2-embedment.ini" in p.stdout and "run refused" in p.stdout,
           "the scenes not in the folder are refused rows")
+# [fines] pore_blocking, off against on, on V5 at 1 mPa.s (a 5-grain RVE)
+def v5_loss(onoff):
+    sc = write(os.path.join(work, "pb-%s.ini" % onoff),
+               "[scene]\nbase = %s\n[grains]\nrve = 5\n[fines]\nparcels = 1000\n"
+               "pore_blocking = %s\n[schedule]\nviscosity = 1 mPa.s\n"
+               % (os.path.join(SRC, "etc", "scenes", "v5-viscosity.ini"), onoff))
+    try:
+        r = subprocess.run([FRACSIM, "run", sc, "--fidelity", "cfd-dem"], cwd=SRC,
+                           capture_output=True, text=True, timeout=240, env=env)
+    except subprocess.TimeoutExpired:
+        return None, None, ""
+    losses = re.findall(r"clean kw [0-9.e+-]+ um2\.cm, loss ([0-9.e+-]+) %", r.stdout)
+    return r, (float(losses[-1]) if losses else None), r.stdout
+
+
+r0, off, out0 = v5_loss("off")
+r1, on, out1 = v5_loss("on")
+check(r0 is not None and r0.returncode == 0 and off is not None
+      and "not applied to the flow ([fines] pore_blocking = off)" in out0,
+      "pore_blocking = off: the run ends, the shut throats reported as not applied (%s)"
+      % out0[-300:])
+check(r1 is not None and on is not None and "pore blocking:" in out1
+      and "not applied to the flow" not in out1,
+      "pore_blocking = on: the shut throats reach the flow (%s)" % out1[-300:])
+check(off is not None and on is not None and on > off + 1.0,
+      "pore_blocking = on loses more permeability than off: %s %% against %s %%" % (on, off))
+bad = write(os.path.join(work, "pb-bad.ini"),
+            "[scene]\nbase = %s\n[fines]\npore_blocking = maybe\n"
+            % os.path.join(SRC, "etc", "scenes", "v5-viscosity.ini"))
+p = subprocess.run([FRACSIM, "run", bad, "--fidelity", "cfd-dem"], cwd=SRC,
+                   capture_output=True, text=True, timeout=60, env=env)
+check(p.returncode != 0 and "pore_blocking" in p.stderr and "maybe" in p.stderr
+      and "off or on" in p.stderr and p.stdout == "",
+      "pore_blocking = maybe is refused naming the key, the value and off or on (%r)"
+      % p.stderr.strip())
 finish()
