@@ -13,6 +13,7 @@
 #include "driver.h"
 #include "rig.h"
 #include "scene.h"
+#include "tier.h"
 
 struct sim_conf {
 	char scene[512];        /* "": the built-in defaults */
@@ -89,10 +90,15 @@ sim_advance(struct drv *d, double dt)
 		return FR_EINVAL;
 	}
 	rc = rig_advance(d->priv, dt);
-	if (rc < 0)
+	if (rc < 0) {
+		/* the tier's own reason ("out of range: dp ... above the
+		 * closure ..."), which names the quantity, before the bare code */
+		const char *why = sim_tier_why(rig_tier(d->priv));
+
 		snprintf(d->err, sizeof(d->err), "sim: advancing %g s at "
 			 "t = %g s failed: %s", dt, rig_time(d->priv),
-			 fr_strerror(rc));
+			 why[0] != '\0' ? why : fr_strerror(rc));
+	}
 	return rc;
 }
 

@@ -11,6 +11,11 @@ The 10 % fines recipe stops the same way in stage 1 (its inlet clogs some
 15 s after the fines arrive), but 13 s of fines on the rig cost about 9
 CPU-s even on this RVE: that case is measured by hand (the README's cfd-dem
 rig runs), not here.
+2. The same clean recipe through brine of 200 mPa.s: the pump starts
+   before the jack has any stress, the fluid's push would lift the slabs,
+   and the tier refuses it; the driver's message carries the tier's reason
+   (the dp, the closure, what was expected), not the bare "value out of
+   range" it gave before.
 The pack cache goes to a private directory (XDG_CACHE_HOME)."""
 import json
 import os
@@ -87,4 +92,21 @@ rep = stopped(p, dbp, "clean, max_dp 7.5 kPa", 2, "7.5", 1)
 if rep.get("stages"):
     kw = rep["stages"][0].get("conductivity_um2cm") or 0
     check(50 < kw < 150, "stage 1's kw %.4g um2.cm is reported (the clean pack's order)" % kw)
+# 2. the tier's refusal reaches the engineer with its reason
+thick = write(os.path.join(work, "thick.ini"), "[scene]\nbase = %s\n[fluid]\nviscosity = 200 mPa.s\n"
+              % scene)
+r = write(os.path.join(work, "lift.ini"), clean)
+dbl = os.path.join(work, "lift.db")
+p = fracrig("run", r, "--sim", thick, "--db", dbl, "--reports", os.path.join(work, "lift"), env=env)
+err = p.stderr.strip()
+m = re.search(r"driver: sim: advancing 1 s at t = [\d.]+ s failed: out of range: dp ([\d.]+) kPa "
+              r"above the closure ([\d.]+) MPa", err)
+check(p.returncode == 1 and m is not None and float(m.group(1)) > 100
+      and "value out of range" not in err and "expected p_out + dp <= the closure" in err,
+      "a lifting push on the rig: exit 1 and the tier's reason in the message (%s)" % err[-400:])
+with db(dbl) as con:
+    t = con.execute("SELECT status FROM test").fetchone()
+check(t is not None and t["status"] != "completed",
+      "a lifting push on the rig: the test is not recorded as completed (%s)"
+      % (tuple(t) if t else None))
 finish()
