@@ -998,16 +998,8 @@ first_hit_set(const struct fines *f, const double x[3], const double s[3], const
 		double bq = dot(s, d), cq = dot(d, d) - R * R, t;
 		if (bq <= 0)
 			continue;                 /* moving away from it */
-		if (cq <= 0) {
-			t = 0.0;
-		} else {
-			double disc = bq * bq - ss * cq;
-			if (disc < 0)
-				continue;
-			t = (bq - sqrt(disc)) / ss;
-			if (t > 1.0)
-				continue;
-		}
+		if (!fsearch_seg_t(bq, cq, ss, &t))
+			continue;
 		if (t < best) {
 			best = t;
 			hit = (long)g;

@@ -271,16 +271,8 @@ fsearch_first_hit(const struct fsearch *s, const double x[3], const double sv[3]
 			continue;                 /* moving away from it */
 		double R = s->p.gr[g] + s->p.coat[s->p.gcell[g]] + s->p.half_df, t;
 		double cq = (d0 * d0 + d1 * d1 + d2 * d2) - R * R;
-		if (cq <= 0) {
-			t = 0.0;
-		} else {
-			double disc = bq * bq - ss * cq;
-			if (disc < 0)
-				continue;
-			t = (bq - sqrt(disc)) / ss;
-			if (t > 1.0)
-				continue;
-		}
+		if (!fsearch_seg_t(bq, cq, ss, &t))
+			continue;
 		if (t < best) {
 			best = t;
 			hit = (long)g;

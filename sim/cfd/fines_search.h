@@ -29,6 +29,7 @@
 #ifndef FINES_SEARCH_H
 #define FINES_SEARCH_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -64,6 +65,27 @@ double fsearch_coat_allow(const struct fsearch *s);
  * |s| > smax.  Same answer as fines.c's full gather. */
 long fsearch_first_hit(const struct fsearch *s, const double x[3], const double sv[3],
 		       const long *gs, int k, double *th);
+
+/* Where the segment x + t s (t in [0, 1], ss = |s|^2) first meets a sphere
+ * that it is moving into (bq = s . d > 0, d the centre less x; cq = |d|^2
+ * - R^2): 1 with *t (0 when x is already inside), 0 when it misses within
+ * the segment.  The one root both searches use, so they agree bit for
+ * bit. */
+static inline int
+fsearch_seg_t(double bq, double cq, double ss, double *t)
+{
+	double disc;
+
+	if (cq <= 0) {
+		*t = 0.0;
+		return 1;
+	}
+	disc = bq * bq - ss * cq;
+	if (disc < 0)
+		return 0;
+	*t = (bq - sqrt(disc)) / ss;
+	return *t <= 1.0;
+}
 
 /* Entries over all sub-bins (a size for the benchmark's report). */
 size_t fsearch_entries(const struct fsearch *s);

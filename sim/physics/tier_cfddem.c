@@ -120,6 +120,7 @@
  * pressure, permeability, velocity) and of the grains, and a progress bar
  * that appears once a run has taken more than a second. */
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -344,6 +345,16 @@ kw_now(const struct cfdt *m, double *dp)
 	if (m->ld.flow > 0.0)
 		*dp = mu * m->ld.flow * m->s.length / (m->s.width * m->kw);
 	return m->kw;
+}
+
+/* Whether the inlet's pore pressure (the back pressure + dp, dp set) is
+ * above the closure stress with some flow: the fluid, not the pack, would
+ * hold the slabs apart (the planner's lift test). */
+static bool
+lifts(const struct cfdt *m, double *dp)
+{
+	kw_now(m, dp);
+	return m->ld.flow > 0.0 && m->ld.p_out + *dp > m->ld.stress;
 }
 
 /* Retire the fines handle (its pack is about to move, or its viscosity
@@ -976,19 +987,16 @@ fines_run(struct cfdt *m, double c_in, double dt)
 		    || (rc = couple(m)) < 0)
 			break;
 		t += h;
-		if (m->lift_stop && m->ld.flow > 0.0) {
-			/* the inlet's pore pressure above the closure: the fluid
-			 * would lift the pistons, and the planner refuses the
-			 * stage at its end whatever follows (the deposits that
-			 * raised dp stay); the rest of the stage's parcels would
-			 * only be work on a pack that is no longer held */
-			double dp;
+		/* the inlet's pore pressure above the closure: the fluid would
+		 * lift the pistons, and the planner refuses the stage at its end
+		 * whatever follows (the deposits that raised dp stay); the rest
+		 * of the stage's parcels would only be work on a pack that is no
+		 * longer held */
+		double dp;
 
-			kw_now(m, &dp);
-			if (m->ld.p_out + dp > m->ld.stress) {
-				m->lifted_at = m->t_fines + t;
-				break;
-			}
+		if (m->lift_stop && lifts(m, &dp)) {
+			m->lifted_at = m->t_fines + t;
+			break;
 		}
 	}
 	m->t_fines += t;
@@ -1105,8 +1113,7 @@ fluid_check(struct cfdt *m, double target)
 	if (!(m->f_ratio > FLUID_FORCE_FRAC) || (m->f_ratio_moved > 0.0
 	    && fabs(m->f_ratio / m->f_ratio_moved - 1) < 0.1))
 		return 0;
-	kw_now(m, &dp);
-	if (m->ld.flow > 0.0 && m->ld.p_out + dp > m->ld.stress) {
+	if (lifts(m, &dp)) {
 		snprintf(m->err, sizeof(m->err), "out of range: dp %.4g kPa above the closure "
 			 "%.4g MPa at stage %d (with the back pressure %.4g MPa the pore pressure "
 			 "at the inlet is %.4g MPa): the fluid would lift the slabs, refused before "
