@@ -42,6 +42,14 @@ struct seq {
 	int                   started;     /* the first tick has run */
 	int                   restarted;   /* seq_restart_at: a fresh charge */
 	int                   charge;      /* put_fines may charge the container */
+	/* The pump starts only once the first closure is on the pack (the
+	 * lab's order: stress, then brine), and it runs from then on between
+	 * stages.  `flow` is the current stage's rate (the recipe's); a
+	 * stage whose pump has just started waits for its flow (flow_wait)
+	 * before its stability wait begins. */
+	int                   pumping;
+	int                   flow_wait;
+	double                flow;        /* m3/s */
 
 	struct store_result   res;         /* the last stage's result */
 	int                   have_res;
@@ -231,17 +239,23 @@ enter_prepare(struct seq *s, double t)
 	    (rc = put(s, CH_BPR_SP, r->back_pressure)) < 0 ||
 	    (rc = put(s, CH_RAMP_SP, r->ramp)) < 0 ||
 	    (rc = put(s, CH_ROUTE_SP, 0)) < 0 ||
-	    (rc = put(s, CH_FLOW_SP, r->stage[s->k].flow)) < 0)
+	    (rc = put(s, CH_FLOW_SP, 0)) < 0)
 		return rc;
+	s->pumping = 0;
 	s->t_state = t;
-	event(s, t, "info", "state", "prepare: heating and establishing flow");
+	event(s, t, "info", "state", "prepare: heating; the pump waits for the first closure");
 	return 0;
 }
 
 /* The stage's fines route: stirrer, charge, route through the container.
+ * Called only once the stage is at stress (and on a resume of a stage that
+ * was): fines that reach a pack whose jack is still ramping are carried
+ * into a pack that is not yet the one the stage measures, and at the first
+ * stage into one held by almost no closure at all.
  * Charging is a write of fines_sp; the recipe says whether each stage gets
- * a fresh charge or the first one lasts.  A resume after a pause re-opens
- * the route without a new charge (s->charge == 0). */
+ * a fresh charge or the first one lasts.  A resume after a pause at stress
+ * re-opens the route without a new charge (at_stress cleared s->charge);
+ * a pause in the ramp leaves the charge for the stress. */
 static int
 put_fines(struct seq *s, const struct recipe_stage *g)
 {
@@ -280,10 +294,13 @@ start_stage(struct seq *s, double t)
 	s->drift = NAN;
 
 	s->charge = 1;
-	if ((rc = put(s, CH_FLOW_SP, g->flow)) < 0 ||
-	    (rc = put(s, CH_STRESS_SP, g->stress)) < 0)
-		return rc;
-	if ((rc = put_fines(s, g)) < 0)
+	s->flow = g->flow;
+	s->flow_wait = 0;
+	/* The ramp runs on clean brine (route closed; a stirrer left running
+	 * keeps the container's fines up): the fines come at stress. */
+	if ((s->pumping && (rc = put(s, CH_FLOW_SP, s->flow)) < 0) ||
+	    (rc = put(s, CH_STRESS_SP, g->stress)) < 0 ||
+	    (rc = put(s, CH_ROUTE_SP, 0)) < 0)
 		return rc;
 	if ((rc = store_stage_put(s->st, &s->stage)) < 0) {
 		snprintf(s->reason, sizeof s->reason, "%s", store_errmsg(s->st));
@@ -425,7 +442,7 @@ seq_pause(struct seq *s, double t, double rampdown, char *err, size_t errlen)
 	s->paused_from = s->state;
 	s->t_pause = t;
 	s->rampdown = rampdown > 0 && isfinite(rampdown) ? rampdown : 0;
-	s->flow0 = s->r->stage[s->k].flow;
+	s->flow0 = s->pumping ? s->flow : 0.0;
 	s->pump_stopped = 0;
 	snprintf(msg, sizeof msg, "paused in %s at stage %zu: pump ramping down over %g s",
 		 seq_state_name(s->state), s->k + 1, s->rampdown);
@@ -450,8 +467,11 @@ seq_resume(struct seq *s, double t, char *err, size_t errlen)
 			 seq_state_name(s->state));
 		return FR_ESTATE;
 	}
-	s->charge = 0;
-	if ((rc = put(s, CH_FLOW_SP, g->flow)) < 0 || (rc = put_fines(s, g)) < 0) {
+	/* The fines route re-opens only if the stage had reached its stress
+	 * (a pause in the ramp resumes on clean brine), and the pump only if
+	 * it had started (a pause in the first ramp resumes with it off). */
+	if ((s->pumping && (rc = put(s, CH_FLOW_SP, s->flow)) < 0) ||
+	    (rc = isnan(s->stage.t_at_stress) ? put(s, CH_ROUTE_SP, 0) : put_fines(s, g)) < 0) {
 		snprintf(err, errlen, "%s", s->reason);
 		fail(s, t, "fault");
 		return rc;
@@ -493,9 +513,10 @@ seq_end_unrecorded(struct seq *s, double t, const char *why)
  * wait begins (the buffer restarts, so a window only holds frames after
  * the pause). */
 static int
-resuming_tick(struct seq *s, double t, const struct frame *f, const struct recipe_stage *g)
+resuming_tick(struct seq *s, double t, const struct frame *f)
 {
-	if (fabs(f->v[CH_FLOW] - g->flow) < FLOW_TOL * g->flow) {
+	if (!s->pumping || fabs(f->v[CH_FLOW] - s->flow) < FLOW_TOL * s->flow) {
+		s->flow_wait = 0;
 		if (s->paused_from == SEQ_RAMP) {
 			go(s, SEQ_RAMP, t);
 			return 0;
@@ -527,6 +548,38 @@ ramp_allowance(const struct seq *s, const struct recipe_stage *g)
 	return 2.0 * step / s->r->ramp + s->r->stab_timeout;
 }
 
+/* RAMP -> STABILIZE: the stage's stress is on the pack.  Only now does the
+ * pump start (at the first stage, or the first after a restart) and the
+ * fines route open, so the hold, the fines and the measurement all see the
+ * stage's closure. */
+static int
+at_stress(struct seq *s, double t, const struct recipe_stage *g)
+{
+	char msg[128];
+	int rc;
+
+	s->stage.t_at_stress = t;
+	if (!s->pumping) {
+		if ((rc = put(s, CH_FLOW_SP, s->flow)) < 0)
+			return rc;
+		s->pumping = 1;
+		s->flow_wait = 1;
+	}
+	if ((rc = put_fines(s, g)) < 0)
+		return rc;
+	s->charge = 0;          /* one charge per stage, whatever pauses follow */
+	if (s->flow_wait || (g->fines > 0 && s->r->route_container)) {
+		snprintf(msg, sizeof msg, "stage %zu at stress:%s%s", s->k + 1,
+			 s->flow_wait ? " pump started" : "",
+			 g->fines > 0 && s->r->route_container ? " fines route open" : "");
+		event(s, t, "info", "stage", msg);
+	}
+	s->t_stab0 = t;
+	s->nbuf = 0;
+	go(s, SEQ_STABILIZE, t);
+	return 0;
+}
+
 /* The transitions that look at the frame. */
 static int
 advance_state(struct seq *s, double t, const struct frame *f)
@@ -536,23 +589,17 @@ advance_state(struct seq *s, double t, const struct frame *f)
 
 	switch (s->state) {
 	case SEQ_PREPARE:
-		if (fabs(f->v[CH_TEMP] - r->temperature) < TEMP_TOL &&
-		    fabs(f->v[CH_FLOW] - g->flow) < FLOW_TOL * g->flow)
+		if (fabs(f->v[CH_TEMP] - r->temperature) < TEMP_TOL)
 			return start_stage(s, t);
 		if (t - s->t_state > r->stab_timeout) {
 			snprintf(s->reason, sizeof s->reason,
-				 "prepare: temperature or flow not reached within the stability timeout");
+				 "prepare: temperature not reached within the stability timeout");
 			return FR_ESTATE;
 		}
 		return 0;
 	case SEQ_RAMP:
-		if (fabs(f->v[CH_STRESS] - g->stress) < fmax(STRESS_TOL * g->stress, STRESS_ABS)) {
-			s->stage.t_at_stress = t;
-			s->t_stab0 = t;
-			s->nbuf = 0;
-			go(s, SEQ_STABILIZE, t);
-			return 0;
-		}
+		if (fabs(f->v[CH_STRESS] - g->stress) < fmax(STRESS_TOL * g->stress, STRESS_ABS))
+			return at_stress(s, t, g);
 		if (t - s->t_state > ramp_allowance(s, g)) {
 			char want[32], got[32];
 			units_format(g->stress, UNITS_PRESSURE, "MPa", 4, want, sizeof want);
@@ -567,6 +614,21 @@ advance_state(struct seq *s, double t, const struct frame *f)
 		double since = t - s->t_stab0;
 		size_t w = (size_t)llround(r->stab_window / r->tick);
 
+		if (s->flow_wait) {
+			/* The pump has just started: the stability wait begins
+			 * with the flow established, as after a resume. */
+			if (fabs(f->v[CH_FLOW] - s->flow) < FLOW_TOL * s->flow) {
+				s->flow_wait = 0;
+				s->t_stab0 = t;
+				s->nbuf = 0;
+			} else if (since > r->stab_timeout) {
+				snprintf(s->reason, sizeof s->reason,
+					 "stage %zu: flow not established within the stability timeout "
+					 "after the pump started", s->k + 1);
+				return FR_ESTATE;
+			}
+			return 0;
+		}
 		if (since + 1e-9 < r->stab_window || s->nbuf < w)
 			return 0;
 		s->drift = reduce_drift(s->buf + s->nbuf - w, w, CH_DP);
@@ -601,7 +663,7 @@ advance_state(struct seq *s, double t, const struct frame *f)
 	case SEQ_PAUSED:
 		return pause_tick(s, t);
 	case SEQ_RESUMING:
-		return resuming_tick(s, t, f, g);
+		return resuming_tick(s, t, f);
 	case SEQ_DONE:
 	case SEQ_ABORTED:
 		return 0;

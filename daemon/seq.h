@@ -1,16 +1,24 @@
 /* seq.h -- the sequencer: one test, tick by tick.
  *
- *   PREPARE    temperature, back pressure, pump rate and ramp rate written;
- *              waits until the temperature is within 0.5 K of its set point
- *              and the flow within 2 % (timeout: the recipe's stability
- *              timeout, then the test aborts)
- *   RAMP       a stage begins: stress set point, stage flow, and the fines
- *              (container charged, stirrer on, route through the container)
- *              when the stage has fines; waits until the measured stress is
- *              within 1 % (or 50 kPa) of the target; if the jack has
- *              not got there within twice the recipe ramp's time plus
- *              the stability timeout, the test aborts
- *   STABILIZE  dp drift over the last stability window (reduce_drift) below
+ *   PREPARE    temperature, back pressure and ramp rate written, the pump
+ *              stopped and the fines route closed; waits until the
+ *              temperature is within 0.5 K of its set point (timeout: the
+ *              recipe's stability timeout, then the test aborts)
+ *   RAMP       a stage begins: stress set point, the stage's flow (once the
+ *              pump runs), fines route closed: the ramp runs on clean brine;
+ *              waits until the measured stress is within 1 % (or 50 kPa) of
+ *              the target; if the jack has not got there within twice the
+ *              recipe ramp's time plus the stability timeout, the test
+ *              aborts.  At stress (t_at_stress): the pump starts if it was
+ *              stopped (the first stage, or the first after a restart: the
+ *              closure goes on before the brine, as in the lab's procedure,
+ *              so no pack is pushed by a flow with no closure holding it),
+ *              and the fines (container charged, stirrer on, route through
+ *              the container) when the stage has fines, so the fines meet
+ *              the stage's closure, never a jack still ramping
+ *   STABILIZE  (after the flow is within 2 % if the pump has just started;
+ *              the stability timeout bounds that wait, then the test aborts)
+ *              dp drift over the last stability window (reduce_drift) below
  *              the recipe's threshold, or the stability timeout (flagged)
  *   MEASURE    the window [max(t_stable, t_at_stress + hold - measure),
  *              + measure]: the stage has held at least `hold` at stress and
@@ -26,14 +34,17 @@
  *              point is held; the pump rate ramps down linearly to zero
  *              over the configured ramp-down, then the stirrer stops and
  *              the route closes
- *   RESUMING   (seq_resume) the stage's flow (and fines route) is written
- *              again; once the flow is within 2 % the stage goes back to
+ *   RESUMING   (seq_resume) the stage's flow is written again if the pump
+ *              had started, and the fines route re-opened if the stage had
+ *              reached its stress; once the flow is within 2 % (at once
+ *              with the pump not yet started) the stage goes back to
  *              RAMP (if it was paused there) or to a fresh STABILIZE: a
  *              measurement never spans a pause.  Timeout: the stability
  *              timeout, then the test aborts
  * Restart after a crash (seq_restart_at, before the first tick): the test
- * goes through PREPARE again, then starts stage k afresh (ramp, a fresh
- * stability wait, measure); stages before k keep their stored results.
+ * goes through PREPARE again (pump stopped), then starts stage k afresh
+ * (ramp, pump and fines at stress, a fresh stability wait, measure);
+ * stages before k keep their stored results.
  * k == n_stages goes straight to UNLOAD.
  * Every state change, stage and warning is an event row.  A safety
  * violation, a driver error or seq_abort puts the rig in its safe state

@@ -699,6 +699,121 @@ test_restart_at_stage(void **state)
 	seq_free(q);
 }
 
+/* The lab's order (closure, then brine, then fines at the stage's stress):
+ * tick by tick, the pump stays stopped through the heating and the first
+ * ramp, and starts at the first stress; the fines stage (stage 2) keeps
+ * its route shut and its container uncharged through its ramp, and both
+ * come in the tick the jack reaches 9 MPa.  Before the fix the pump ran
+ * from t = 0 and the fines came with the stress set point, 257 s before
+ * the jack had its stress. */
+static void
+test_fines_and_pump_wait_for_stress(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct fr_clock clk;
+	char err[FR_ERRLEN];
+	double flow = 200e-6 / 60, t_route = NAN, t_stab2 = NAN, t_pump = NAN, t_stab1 = NAN;
+	int ramp_ticks = 0;
+
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	clock_start(&clk, CLOCK_VIRTUAL, 1);
+	while (seq_stage_index(q) < 2 && seq_state(q) != SEQ_ABORTED) {
+		double t = clock_now(&clk);
+		enum seq_state was = seq_state(q);
+		size_t k = seq_stage_index(q);
+
+		assert_int_equal(seq_tick(q, t), 0);
+		if (isnan(t_pump) && fake_state.sp[CH_FLOW_SP] > 0)
+			t_pump = t;
+		if (k == 0 && was == SEQ_RAMP && seq_state(q) == SEQ_STABILIZE)
+			t_stab1 = t;
+		if (seq_stage_index(q) == 1 && seq_state(q) == SEQ_RAMP) {
+			/* the ramp to the fines stage: clean brine, no charge */
+			ramp_ticks++;
+			assert_true(fake_state.sp[CH_ROUTE_SP] == 0);
+			assert_int_equal(fake_state.writes[CH_FINES_SP], 0);
+			assert_true(fake_state.sp[CH_FLOW_SP] == flow);
+		}
+		if (k == 1 && isnan(t_route) && fake_state.sp[CH_ROUTE_SP] == 1)
+			t_route = t;
+		if (k == 1 && was == SEQ_RAMP && seq_state(q) == SEQ_STABILIZE) {
+			t_stab2 = t;
+			/* the jack is at the stage's stress in this very tick */
+			assert_true(fabs(seq_last_frame(q)->v[CH_STRESS] - 9e6) < 0.01 * 9e6);
+			assert_int_equal(fake_state.writes[CH_FINES_SP], 1);
+			assert_true(fake_state.sp[CH_FINES_SP] == 0.02);
+			assert_true(fake_state.sp[CH_STIR_SP] == f->r.stirrer);
+		}
+		assert_int_equal(clock_tick(&clk, f->d, 1), 0);
+	}
+	/* the pump started when stage 1 reached its stress, not before */
+	assert_false(isnan(t_stab1));
+	assert_true(t_pump == t_stab1);
+	assert_true(t_stab1 >= (3e6 - 50e3) / f->r.ramp - 1);
+	/* the route opened at stress, after a ramp of 6 MPa at 0.7 MPa/min */
+	assert_true(ramp_ticks >= (int)floor((6e6 - 0.01 * 9e6) / f->r.ramp) - 1);
+	assert_true(t_route == t_stab2);
+	assert_true(fabs(seq_stage(q)->t_start - t_stab1) > 0);
+	assert_int_equal(count_events(f, "stage") >= 4, 1);   /* two starts, two at-stress */
+	seq_free(q);
+}
+
+/* A pause in the fines stage's ramp resumes on clean brine (the route
+ * stays shut until stress), and a pause at stress re-opens the route with
+ * no second charge.  A pause in the first ramp resumes with the pump
+ * still stopped (it starts at the first stress). */
+static void
+test_pause_keeps_fines_for_stress(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct fr_clock clk;
+	char err[FR_ERRLEN];
+	double flow = 200e-6 / 60;
+
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	clock_start(&clk, CLOCK_VIRTUAL, 1);
+	while (seq_state(q) != SEQ_RAMP)
+		drive_on(q, &clk, f->d, clock_now(&clk) + 1);
+	drive_on(q, &clk, f->d, clock_now(&clk) + 60);
+	assert_int_equal(seq_pause(q, clock_now(&clk), 0, err, sizeof err), 0);
+	drive_on(q, &clk, f->d, clock_now(&clk) + 5);
+	assert_int_equal(seq_resume(q, clock_now(&clk), err, sizeof err), 0);
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0);     /* no closure yet: no pump */
+	drive_on(q, &clk, f->d, clock_now(&clk) + 2);
+	assert_int_equal(seq_state(q), SEQ_RAMP);
+	assert_true(fake_state.sp[CH_FLOW_SP] == 0);
+	/* on to the fines stage's ramp, then pause there */
+	while (seq_stage_index(q) < 1)
+		drive_on(q, &clk, f->d, clock_now(&clk) + 1);
+	drive_on(q, &clk, f->d, clock_now(&clk) + 60);
+	assert_int_equal(seq_state(q), SEQ_RAMP);
+	assert_int_equal(seq_pause(q, clock_now(&clk), 10, err, sizeof err), 0);
+	drive_on(q, &clk, f->d, clock_now(&clk) + 20);
+	assert_int_equal(seq_resume(q, clock_now(&clk), err, sizeof err), 0);
+	assert_true(fake_state.sp[CH_FLOW_SP] == flow);
+	assert_true(fake_state.sp[CH_ROUTE_SP] == 0);
+	assert_int_equal(fake_state.writes[CH_FINES_SP], 0);
+	while (seq_state(q) != SEQ_STABILIZE) {
+		assert_true(fake_state.sp[CH_ROUTE_SP] == 0);
+		drive_on(q, &clk, f->d, clock_now(&clk) + 1);
+	}
+	assert_true(fake_state.sp[CH_ROUTE_SP] == 1);
+	assert_int_equal(fake_state.writes[CH_FINES_SP], 1);
+	/* a pause at stress closes the route; the resume re-opens it, uncharged */
+	drive_on(q, &clk, f->d, clock_now(&clk) + 30);
+	assert_int_equal(seq_pause(q, clock_now(&clk), 0, err, sizeof err), 0);
+	drive_on(q, &clk, f->d, clock_now(&clk) + 5);
+	assert_true(fake_state.sp[CH_ROUTE_SP] == 0);
+	assert_int_equal(seq_resume(q, clock_now(&clk), err, sizeof err), 0);
+	assert_true(fake_state.sp[CH_ROUTE_SP] == 1);
+	assert_int_equal(fake_state.writes[CH_FINES_SP], 1);
+	drive_on(q, &clk, f->d, 1e6);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	seq_free(q);
+}
+
 int
 main(void)
 {
@@ -718,6 +833,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_failed_stage_stops, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_long_hold_small_buffer, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_ramp_not_reached_aborts, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_fines_and_pump_wait_for_stress, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_pause_keeps_fines_for_stress, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -11,11 +11,15 @@ The 10 % fines recipe stops the same way in stage 1 (its inlet clogs some
 15 s after the fines arrive), but 13 s of fines on the rig cost about 9
 CPU-s even on this RVE: that case is measured by hand (the README's cfd-dem
 rig runs), not here.
-2. The same clean recipe through brine of 200 mPa.s: the pump starts
-   before the jack has any stress, the fluid's push would lift the slabs,
-   and the tier refuses it; the driver's message carries the tier's reason
-   (the dp, the closure, what was expected), not the bare "value out of
-   range" it gave before.
+2. The clean recipe through brine of 200 mPa.s at 40 mL/min, on a pack held
+   at 0.2 MPa then ramped to 0.3 MPa: the pump starts only at the first
+   closure (the sequencer's order), stage 1 measures a dp of about 184 kPa,
+   and when the ramp re-settles the pack the fluid's push (p_out + dp above
+   the closure) would lift the slabs, and the tier refuses it; the driver's
+   message carries the tier's reason (the dp, the closure, what was
+   expected), not the bare "value out of range" it gave before.  (Before
+   the pump waited for the closure, the same recipe at 3 MPa reached this
+   refusal in the first ramp, with the pump running on an unloaded pack.)
 The pack cache goes to a private directory (XDG_CACHE_HOME)."""
 import json
 import os
@@ -95,7 +99,12 @@ if rep.get("stages"):
 # 2. the tier's refusal reaches the engineer with its reason
 thick = write(os.path.join(work, "thick.ini"), "[scene]\nbase = %s\n[fluid]\nviscosity = 200 mPa.s\n"
               % scene)
-r = write(os.path.join(work, "lift.ini"), clean)
+lift = clean
+for old, new in (("stress = 3 MPa, 9 MPa", "stress = 0.2 MPa, 0.3 MPa"),
+                 ("flow = 200 mL/min", "flow = 40 mL/min")):
+    check(old in lift, "fixture: '%s' in the clean recipe" % old)
+    lift = lift.replace(old, new, 1)
+r = write(os.path.join(work, "lift.ini"), lift)
 dbl = os.path.join(work, "lift.db")
 p = fracrig("run", r, "--sim", thick, "--db", dbl, "--reports", os.path.join(work, "lift"), env=env)
 err = p.stderr.strip()
