@@ -87,6 +87,12 @@ static const struct conf_key recipe_keys[] = {
 	    "a pump rate, e.g. 200 mL/min"),
 	QTY("conditions", "ramp", UNITS_STRESS_RATE, RF(ramp), 0, NOB, NOB,
 	    "a stress rate, e.g. 0.7 MPa/min"),
+	QTY("conditions", "rate_step_at", UNITS_FRACTION, RF(rate_step_at), 0, 0.0, 0.99,
+	    "a share of the rig's max_dp, 0..99 % (0 %: off), e.g. 80 %"),
+	QTY("conditions", "rate_step_factor", UNITS_FRACTION, RF(rate_step_factor), 0,
+	    0.05, 0.95, "the lowered rate's share of the rate, 5..95 %, e.g. 50 %"),
+	QTY("conditions", "rate_min", UNITS_FLOW, RF(rate_min), 0, NOB, NOB,
+	    "the lowest pump rate of the step-down, e.g. 25 mL/min"),
 
 	QTY("fines", "fraction", UNITS_FRACTION, RF(fines), 0, 0.0, 0.5,
 	    "a fines mass fraction, 0..50 %"),
@@ -442,6 +448,10 @@ check_stages(struct rload *w, char *err, size_t errlen)
 		if (!(st->flow > 0))
 			return bad(w, w->ov_section[i], "flow", FR_ERANGE, err, errlen,
 				   "must be > 0");
+		if (r->rate_step_at > 0 && !(r->rate_min <= st->flow))
+			return bad(w, "conditions", "rate_min", FR_ERANGE, err, errlen,
+				   "above stage %zu's flow %g mL/min (expected > 0 and at most "
+				   "every stage's flow)", i + 1, st->flow * 60e6);
 	}
 	return 0;
 }
@@ -480,6 +490,14 @@ check_recipe(struct rload *w, char *err, size_t errlen)
 		return bad(w, "fluid", "viscosity", FR_ERANGE, err, errlen, "must be > 0");
 	if (!(r->flow > 0))
 		return bad(w, "conditions", "flow", FR_ERANGE, err, errlen, "must be > 0");
+	if (r->rate_step_at == 0 && (conf_find_line(r->text, "conditions", "rate_step_factor",
+						    NULL, 0) > 0 ||
+				     conf_find_line(r->text, "conditions", "rate_min", NULL, 0) > 0))
+		return bad(w, "conditions", "rate_step_at", FR_EINVAL, err, errlen,
+			   "the rate step-down is off, so rate_step_factor and rate_min would "
+			   "do nothing (expected rate_step_at, e.g. 80 %%, or neither key)");
+	if (r->rate_step_at > 0 && !(r->rate_min > 0))
+		return bad(w, "conditions", "rate_min", FR_ERANGE, err, errlen, "must be > 0");
 	if (!(r->ramp >= RAMP_MIN))
 		return bad(w, "conditions", "ramp", FR_ERANGE, err, errlen,
 			   "below %g MPa/min (allowed: %g MPa/min to the rig's [limits] "
@@ -517,6 +535,9 @@ set_defaults(struct recipe *r)
 	r->salinity = 0.02;
 	r->back_pressure = 101325.0;
 	r->ramp = 0.7e6 / 60.0;
+	r->rate_step_at = 0.0;
+	r->rate_step_factor = 0.5;
+	r->rate_min = 25e-6 / 60.0;
 	r->fines = 0.0;
 	r->stirrer = 300.0 / 60.0;
 	r->route_container = 1;

@@ -10,7 +10,18 @@
  *   [cell]       length, width                              (lengths)
  *   [proppant]   mesh ("20/40"), loading (kg/m2), type
  *   [fluid]      name, viscosity ("auto" | Pa.s), salinity (fraction)
- *   [conditions] temperature, back_pressure, flow, ramp (stress rate)
+ *   [conditions] temperature, back_pressure, flow, ramp (stress rate);
+ *                rate_step_at (a share of the rig's max_dp; absent or 0 %:
+ *                off), rate_step_factor (default 50 %), rate_min (default
+ *                25 mL/min): the rate step-down.  With it on, when the dp
+ *                with the pump running passes rate_step_at x max_dp, the
+ *                sequencer lowers the pump rate to rate_step_factor of what
+ *                it was, never below rate_min, and the stage waits for a
+ *                fresh stability at the lower rate (seq.h).  Darcy's kw does
+ *                not depend on the rate, so the stage still measures it,
+ *                inside the dp transducer's range.  rate_step_factor or
+ *                rate_min without rate_step_at is refused (it would do
+ *                nothing); rate_min above a stage's flow is refused.
  *   [fines]      fraction, stirrer (rev/s, rpm), route (bypass|container),
  *                every_stage (yes|no: re-prepare the container each stage)
  *   [stages]     stress = 3 MPa, 9 MPa, ... (comma list) or
@@ -81,6 +92,9 @@ struct recipe {
 	double back_pressure;      /* Pa, absolute */
 	double flow;               /* m3/s, default for stages */
 	double ramp;               /* Pa/s */
+	double rate_step_at;       /* -, share of max_dp; 0: no rate step-down */
+	double rate_step_factor;   /* -, new rate / old rate, 0.05..0.95 */
+	double rate_min;           /* m3/s, the step-down's floor */
 
 	double fines;              /* kg/kg default for stages */
 	double stirrer;            /* rev/s */

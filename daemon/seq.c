@@ -50,6 +50,11 @@ struct seq {
 	int                   pumping;
 	int                   flow_wait;
 	double                flow;        /* m3/s */
+	/* The rate step-down (recipe rate_step_at): the lowest rate it has
+	 * set (INFINITY: none), which later stages keep, and whether the
+	 * floor has been reported. */
+	double                rate_cap;    /* m3/s */
+	int                   at_floor;
 
 	struct store_result   res;         /* the last stage's result */
 	int                   have_res;
@@ -108,6 +113,7 @@ seq_new(struct seq **out, const struct recipe *r, const struct rigconf *c,
 	s->test_id = test_id;
 	s->state = SEQ_PREPARE;
 	s->t_state = -1;        /* entry actions pending */
+	s->rate_cap = INFINITY;
 	safety_watch_init(&s->watch, c);
 	s->keep = (size_t)ceil(wticks) + 16;
 	s->cap = 2 * s->keep;
@@ -294,7 +300,11 @@ start_stage(struct seq *s, double t)
 	s->drift = NAN;
 
 	s->charge = 1;
-	s->flow = g->flow;
+	/* A rate the step-down lowered stays lowered: the next stress only
+	 * raises the dp, and the recipe's rate would be stepped down again
+	 * (or trip max_dp in the ramp). */
+	s->flow = fmin(g->flow, s->rate_cap);
+	s->stage.flow_target = s->flow;
 	s->flow_wait = 0;
 	/* The ramp runs on clean brine (route closed; a stirrer left running
 	 * keeps the container's fines up): the fines come at stress. */
@@ -569,14 +579,79 @@ at_stress(struct seq *s, double t, const struct recipe_stage *g)
 		return rc;
 	s->charge = 0;          /* one charge per stage, whatever pauses follow */
 	if (s->flow_wait || (g->fines > 0 && s->r->route_container)) {
-		snprintf(msg, sizeof msg, "stage %zu at stress:%s%s", s->k + 1,
-			 s->flow_wait ? " pump started" : "",
-			 g->fines > 0 && s->r->route_container ? " fines route open" : "");
+		int fines = g->fines > 0 && s->r->route_container;
+		snprintf(msg, sizeof msg, "stage %zu at stress: %s%s%s", s->k + 1,
+			 s->flow_wait ? "pump started" : "", s->flow_wait && fines ? ", " : "",
+			 fines ? "fines route open" : "");
 		event(s, t, "info", "stage", msg);
 	}
 	s->t_stab0 = t;
 	s->nbuf = 0;
 	go(s, SEQ_STABILIZE, t);
+	return 0;
+}
+
+/* The rate step-down: with the pump running at the stage's rate (not
+ * still settling after a change), a dp above
+ * rate_step_at x max_dp lowers the rate by rate_step_factor, not below
+ * rate_min.  It acts only on a frame below max_dp (safety_check_frame
+ * comes first): a dp that jumps past max_dp within one tick still stops
+ * the test.  kw = mu Q L / (W dp) does not depend on Q while the flow is
+ * Darcy's, so the stage is measured at the lower rate, inside the
+ * transducer's range: a stage at stress restarts its stability wait once
+ * the new flow is established, so no window mixes two rates.  The stage
+ * row keeps the rate it was measured at (flow_target), and the result its
+ * measured mean flow.  At the floor the step-down says so once and does
+ * nothing more: max_dp itself still stops the test. */
+static int
+rate_step(struct seq *s, double t, const struct frame *f)
+{
+	const struct recipe *r = s->r;
+	double limit = r->rate_step_at * s->c->max_dp, to;
+	char msg[320], dp[32], lim[32], q0[32], q1[32], qmin[32];
+	int rc;
+
+	/* A frame the watch still holds for a spike counts: a clog raises dp
+	 * as fast as a spike does, and a needless step costs only a lower
+	 * rate and a fresh stability wait, a missed one the test. */
+	if (!(r->rate_step_at > 0) || !s->pumping || s->flow_wait ||
+	    !(fabs(f->v[CH_FLOW] - s->flow) < FLOW_TOL * s->flow) || !(f->v[CH_DP] > limit))
+		return 0;
+	units_format(f->v[CH_DP], UNITS_PRESSURE, "kPa", 4, dp, sizeof dp);
+	units_format(limit, UNITS_PRESSURE, "kPa", 4, lim, sizeof lim);
+	units_format(s->flow, UNITS_FLOW, "mL/min", 4, q0, sizeof q0);
+	units_format(r->rate_min, UNITS_FLOW, "mL/min", 4, qmin, sizeof qmin);
+	if (s->flow <= r->rate_min * (1 + 1e-9)) {
+		if (!s->at_floor) {
+			snprintf(msg, sizeof msg, "stage %zu: dp %s above %.3g %% of max_dp (%s) at "
+				 "the step-down's floor %s: no lower rate", s->k + 1, dp,
+				 100 * r->rate_step_at, lim, qmin);
+			event(s, t, "warn", "rate", msg);
+			s->at_floor = 1;
+		}
+		return 0;
+	}
+	to = fmax(s->flow * r->rate_step_factor, r->rate_min);
+	if ((rc = put(s, CH_FLOW_SP, to)) < 0)
+		return rc;
+	units_format(to, UNITS_FLOW, "mL/min", 4, q1, sizeof q1);
+	snprintf(msg, sizeof msg, "stage %zu: dp %s above %.3g %% of max_dp (%s): pump rate "
+		 "%s -> %s (floor %s)%s", s->k + 1, dp, 100 * r->rate_step_at, lim, q0, q1, qmin,
+		 s->state == SEQ_RAMP ? "" : "; a fresh stability wait at the new rate");
+	event(s, t, "warn", "rate", msg);
+	s->flow = s->rate_cap = to;
+	s->stage.flow_target = to;
+	if (store_stage_put(s->st, &s->stage) < 0) {
+		snprintf(s->reason, sizeof s->reason, "%s", store_errmsg(s->st));
+		return FR_EDB;
+	}
+	if (s->state == SEQ_STABILIZE || s->state == SEQ_MEASURE) {
+		s->flow_wait = 1;
+		s->t_stab0 = t;
+		s->nbuf = 0;
+		if (s->state == SEQ_MEASURE)
+			go(s, SEQ_STABILIZE, t);
+	}
 	return 0;
 }
 
@@ -586,7 +661,11 @@ advance_state(struct seq *s, double t, const struct frame *f)
 {
 	const struct recipe *r = s->r;
 	const struct recipe_stage *g = &r->stage[s->k < r->n_stages ? s->k : 0];
+	int rc;
 
+	if (s->state == SEQ_RAMP || s->state == SEQ_STABILIZE || s->state == SEQ_MEASURE)
+		if ((rc = rate_step(s, t, f)) < 0)
+			return rc;
 	switch (s->state) {
 	case SEQ_PREPARE:
 		if (fabs(f->v[CH_TEMP] - r->temperature) < TEMP_TOL)

@@ -345,6 +345,21 @@ static const struct bad_case {
 	int code;
 	const char *piece[2];
 } bad_cases[] = {
+	/* the rate step-down (rate_step_* keys sit in [conditions], the last
+	 * section of the minimal recipe) */
+	{ "rate_min = 25 mL/min\n[stages]\nstress = 3 MPa\nhold = 1 h\n", FR_EINVAL,
+	  { "[conditions] rate_step_at (default): the rate step-down is off",
+	    "rate_min would do nothing" } },
+	{ "rate_step_factor = 50 %\n[stages]\nstress = 3 MPa\nhold = 1 h\n", FR_EINVAL,
+	  { "the rate step-down is off", NULL } },
+	{ "rate_step_at = 80 %\nrate_min = 300 mL/min\n[stages]\nstress = 3 MPa\nhold = 1 h\n",
+	  FR_ERANGE, { "[conditions] rate_min = '300 mL/min'", "above stage 1's flow 200 mL/min" } },
+	{ "rate_step_at = 80 %\nrate_min = 0 mL/min\n[stages]\nstress = 3 MPa\nhold = 1 h\n",
+	  FR_ERANGE, { "[conditions] rate_min = '0 mL/min'", "must be > 0" } },
+	{ "rate_step_at = 100 %\n[stages]\nstress = 3 MPa\nhold = 1 h\n",
+	  FR_ERANGE, { "[conditions] rate_step_at = '100 %'", "above the maximum 99 %" } },
+	{ "rate_step_at = 80 %\nrate_step_factor = 1 %\n[stages]\nstress = 3 MPa\nhold = 1 h\n",
+	  FR_ERANGE, { "[conditions] rate_step_factor = '1 %'", "below the minimum 5 %" } },
 	{ "[stages]\nhold = 1 h\n", FR_EMISSING,
 	  { ": [stages] stress: missing", NULL } },
 	{ "[stages]\nstress = 3 MPa to 27 MPa\nhold = 1 h\n", FR_EPARSE,
@@ -414,6 +429,34 @@ static const struct bad_case {
 	  { ":18: [fines] stirrer = '-5 rpm'", NULL } },
 };
 
+/* The rate step-down: off unless rate_step_at is given; its factor and
+ * floor default to 50 % and 25 mL/min. */
+static void
+test_rate_step(void **state)
+{
+	struct recipe r;
+	char err[FR_ERRLEN] = "";
+
+	(void)state;
+	assert_int_equal(load_text(&r, "[stages]\nstress = 3 MPa\nhold = 1 h\n", err,
+				   sizeof err), 0);
+	assert_true(r.rate_step_at == 0);
+	recipe_clear(&r);
+	assert_int_equal(load_text(&r, "rate_step_at = 80 %\n[stages]\nstress = 3 MPa\n"
+				   "hold = 1 h\n", err, sizeof err), 0);
+	near(r.rate_step_at, 0.8);
+	near(r.rate_step_factor, 0.5);
+	near(r.rate_min, 25 * ML_MIN);
+	recipe_clear(&r);
+	assert_int_equal(load_text(&r, "rate_step_at = 70 %\nrate_step_factor = 25 %\n"
+				   "rate_min = 10 mL/min\n[stages]\nstress = 3 MPa\n"
+				   "hold = 1 h\n", err, sizeof err), 0);
+	near(r.rate_step_at, 0.7);
+	near(r.rate_step_factor, 0.25);
+	near(r.rate_min, 10 * ML_MIN);
+	recipe_clear(&r);
+}
+
 static void
 test_bad_inline(void **state)
 {
@@ -452,6 +495,7 @@ main(void)
 		cmocka_unit_test(test_overrides),
 		cmocka_unit_test(test_bad_files),
 		cmocka_unit_test(test_bad_inline),
+		cmocka_unit_test(test_rate_step),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

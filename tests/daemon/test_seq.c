@@ -814,6 +814,120 @@ test_pause_keeps_fines_for_stress(void **state)
 	seq_free(q);
 }
 
+/* The rate step-down: max_dp 6 kPa with the step at 80 % (4.8 kPa); the
+ * fake's dp is 5.15 kPa at 200 mL/min and 3 MPa, so stage 1 steps the pump
+ * to 100 mL/min (dp 2.58 kPa) as soon as it is at stress, waits for a
+ * fresh stability at that rate, and every stage measures at it (9 MPa:
+ * 2.73 kPa, 15 MPa: 2.88 kPa, no second step).  The fake's dp is
+ * proportional to the rate, so kw is the one at 200 mL/min to
+ * round-off: Darcy's kw does not depend on the rate. */
+static void
+test_rate_step_down(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_result *res;
+	struct store_stage *stg;
+	struct store_event *ev;
+	size_t n, ns, ne;
+	char err[FR_ERRLEN];
+	double q0 = 200e-6 / 60, q1 = 100e-6 / 60, t_step = NAN;
+	int steps = 0;
+
+	f->c.max_dp = 6e3;
+	f->r.rate_step_at = 0.8;
+	f->r.rate_step_factor = 0.5;
+	f->r.rate_min = 25e-6 / 60;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(store_flush(f->st), 0);
+	assert_int_equal(store_results_get(f->st, f->test_id, &res, &n), 0);
+	assert_int_equal(store_stages_get(f->st, f->test_id, &stg, &ns), 0);
+	assert_int_equal(store_events_get(f->st, f->test_id, &ev, &ne), 0);
+	for (size_t i = 0; i < ne; i++)
+		if (strcmp(ev[i].kind, "rate") == 0) {
+			steps++;
+			t_step = ev[i].t;
+			assert_string_equal(ev[i].level, "warn");
+			assert_non_null(strstr(ev[i].msg, "stage 1: dp 5.1"));
+			assert_non_null(strstr(ev[i].msg, " kPa above 80 % of max_dp (4.8 kPa): pump "
+					       "rate 200 mL/min -> 100 mL/min (floor 25 mL/min)"));
+		}
+	assert_int_equal(steps, 1);
+	/* at stress, once the started pump's flow is established: the flow is
+	 * judged in the tick after the start (the fake's pump is instant), and
+	 * the step-down looks from the tick after that */
+	assert_true(t_step == stg[0].t_at_stress + 2);
+	assert_int_equal(n, 3);
+	for (size_t i = 0; i < n; i++) {
+		double dp0 = 5e3 * (1 + f->r.stage[i].stress / 100e6);
+		double kw = 1e-3 * q0 * 0.10 / (0.05 * dp0);
+		assert_true(fabs(res[i].conductivity - kw) / kw < 1e-9);
+		assert_true(fabs(res[i].dp - dp0 / 2) < 1e-6);
+		/* measured at the lower rate, and stored with it */
+		assert_true(fabs(res[i].flow - q1) < 1e-15);
+		assert_true(fabs(stg[i].flow_target - q1) < 1e-15);
+		assert_string_equal(stg[i].status, "measured");
+		assert_int_equal(res[i].n, 301);
+	}
+	/* stage 1's window is all after the step and a fresh stability wait */
+	assert_true(res[0].window_start >= t_step + f->r.stab_window - 1e-9);
+	free(ev);
+	free(res);
+	free(stg);
+	seq_free(q);
+}
+
+/* At the floor: max_dp 6 kPa, the step at 60 % (3.6 kPa), rate_min
+ * 150 mL/min.  The step goes 200 -> 150 mL/min (not the factor's 100), dp
+ * 3.86 kPa is still above 3.6 kPa, so the floor is reported once and the
+ * stage measures at 150 mL/min; below max_dp nothing trips.  Off (the
+ * default), the same test runs at 200 mL/min with no step. */
+static void
+test_rate_step_floor(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_result *res;
+	size_t n;
+	char err[FR_ERRLEN];
+
+	f->r.n_stages = 1;
+	f->c.max_dp = 6e3;
+	f->r.rate_step_at = 0.6;
+	f->r.rate_step_factor = 0.5;
+	f->r.rate_min = 150e-6 / 60;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(count_events(f, "rate"), 2);      /* the step, the floor */
+	assert_int_equal(store_results_get(f->st, f->test_id, &res, &n), 0);
+	assert_int_equal(n, 1);
+	assert_true(fabs(res[0].flow - 150e-6 / 60) < 1e-15);
+	{
+		double dp0 = 5e3 * (1 + 3e6 / 100e6), kw = 1e-3 * (200e-6 / 60) * 0.10 / (0.05 * dp0);
+		assert_true(fabs(res[0].conductivity - kw) / kw < 1e-9);
+	}
+	free(res);
+	seq_free(q);
+	f->r.rate_step_at = 0;
+	fake_reset();
+	{
+		struct store_test t = { .name = "seq off", .recipe_text = "[test]",
+					.config_text = "[rig]" };
+		assert_int_equal(store_test_begin(f->st, &t), 0);
+		f->test_id = t.id;
+		free(t.uuid);
+	}
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(count_events(f, "rate"), 0);
+	assert_true(fabs(seq_last_result(q)->flow - 200e-6 / 60) < 1e-15);
+	seq_free(q);
+}
+
 int
 main(void)
 {
@@ -835,6 +949,8 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_ramp_not_reached_aborts, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_fines_and_pump_wait_for_stress, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_pause_keeps_fines_for_stress, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_rate_step_down, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_rate_step_floor, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
