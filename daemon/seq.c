@@ -608,7 +608,7 @@ rate_step(struct seq *s, double t, const struct frame *f)
 {
 	const struct recipe *r = s->r;
 	double limit = r->rate_step_at * s->c->max_dp, to;
-	char msg[320], dp[32], lim[32], q0[32], q1[32], qmin[32];
+	char msg[360], dp[32], lim[32], mx[32], q0[32], q1[32], qmin[32];
 	int rc;
 
 	/* A frame the watch still holds for a spike counts: a clog raises dp
@@ -619,13 +619,14 @@ rate_step(struct seq *s, double t, const struct frame *f)
 		return 0;
 	units_format(f->v[CH_DP], UNITS_PRESSURE, "kPa", 4, dp, sizeof dp);
 	units_format(limit, UNITS_PRESSURE, "kPa", 4, lim, sizeof lim);
+	units_format(s->c->max_dp, UNITS_PRESSURE, "kPa", 4, mx, sizeof mx);
 	units_format(s->flow, UNITS_FLOW, "mL/min", 4, q0, sizeof q0);
 	units_format(r->rate_min, UNITS_FLOW, "mL/min", 4, qmin, sizeof qmin);
 	if (s->flow <= r->rate_min * (1 + 1e-9)) {
 		if (!s->at_floor) {
-			snprintf(msg, sizeof msg, "stage %zu: dp %s above %.3g %% of max_dp (%s) at "
-				 "the step-down's floor %s: no lower rate", s->k + 1, dp,
-				 100 * r->rate_step_at, lim, qmin);
+			snprintf(msg, sizeof msg, "stage %zu: dp %s above %s (%.3g %% of max_dp %s) "
+				 "at the step-down's floor %s: no lower rate", s->k + 1, dp, lim,
+				 100 * r->rate_step_at, mx, qmin);
 			event(s, t, "warn", "rate", msg);
 			s->at_floor = 1;
 		}
@@ -635,8 +636,8 @@ rate_step(struct seq *s, double t, const struct frame *f)
 	if ((rc = put(s, CH_FLOW_SP, to)) < 0)
 		return rc;
 	units_format(to, UNITS_FLOW, "mL/min", 4, q1, sizeof q1);
-	snprintf(msg, sizeof msg, "stage %zu: dp %s above %.3g %% of max_dp (%s): pump rate "
-		 "%s -> %s (floor %s)%s", s->k + 1, dp, 100 * r->rate_step_at, lim, q0, q1, qmin,
+	snprintf(msg, sizeof msg, "stage %zu: dp %s above %s (%.3g %% of max_dp %s): pump rate "
+		 "%s -> %s (floor %s)%s", s->k + 1, dp, lim, 100 * r->rate_step_at, mx, q0, q1, qmin,
 		 s->state == SEQ_RAMP ? "" : "; a fresh stability wait at the new rate");
 	event(s, t, "warn", "rate", msg);
 	s->flow = s->rate_cap = to;

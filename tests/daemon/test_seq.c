@@ -851,7 +851,7 @@ test_rate_step_down(void **state)
 			t_step = ev[i].t;
 			assert_string_equal(ev[i].level, "warn");
 			assert_non_null(strstr(ev[i].msg, "stage 1: dp 5.1"));
-			assert_non_null(strstr(ev[i].msg, " kPa above 80 % of max_dp (4.8 kPa): pump "
+			assert_non_null(strstr(ev[i].msg, " kPa above 4.8 kPa (80 % of max_dp 6 kPa): pump "
 					       "rate 200 mL/min -> 100 mL/min (floor 25 mL/min)"));
 		}
 	assert_int_equal(steps, 1);

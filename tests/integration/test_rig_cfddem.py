@@ -20,6 +20,14 @@ rig runs), not here.
    expected), not the bare "value out of range" it gave before.  (Before
    the pump waited for the closure, the same recipe at 3 MPa reached this
    refusal in the first ramp, with the pump running on an unloaded pack.)
+3. The rate step-down on the same clean recipe (rate_step_at = 50 %) with
+   max_dp at 10 kPa: stage 1's dp of 6.3 kPa at 200 mL/min passes 5 kPa,
+   the pump steps to 100 mL/min, and the test completes, both stages
+   measured at 100 mL/min (stored and in the reports).  The stepped kw is
+   not the 200 mL/min one to the noise: this tier solves the Forchheimer
+   (Ergun inertial) term, pore Re about 16 at 200 mL/min, so the apparent
+   kw at 200 mL/min is some 8 % lower than at 100 mL/min.  Asserted: the
+   lower rate reads a kw 0-15 % higher, the direction of inertia.
 The pack cache goes to a private directory (XDG_CACHE_HOME)."""
 import json
 import os
@@ -93,9 +101,40 @@ def stopped(p, dbp, what, stage, max_dp, done):
 clean = recipe.replace("fraction = 10 %", "fraction = 0 %", 1)
 p, dbp = run("clean", clean, "7.5")
 rep = stopped(p, dbp, "clean, max_dp 7.5 kPa", 2, "7.5", 1)
+kw200 = 0
 if rep.get("stages"):
-    kw = rep["stages"][0].get("conductivity_um2cm") or 0
+    kw200 = kw = rep["stages"][0].get("conductivity_um2cm") or 0
     check(50 < kw < 150, "stage 1's kw %.4g um2.cm is reported (the clean pack's order)" % kw)
+# 3. the rate step-down keeps the dp inside the transducer's range
+stepped = clean.replace("ramp = 5 MPa/min", "ramp = 5 MPa/min\nrate_step_at = 50 %", 1)
+check("rate_step_at" in stepped, "fixture: the step-down key is in the recipe")
+p, dbs = run("step", stepped, "10")
+check(p.returncode == 0 and "test 1 completed" in p.stdout,
+      "rate step-down: the test completes (%d: %s)" % (p.returncode, p.stderr.strip()[-300:]))
+with db(dbs) as con:
+    ev = [r["msg"] for r in con.execute("SELECT msg FROM event WHERE kind = 'rate'")]
+    st = [(r["status"], r["flow_target_m3s"]) for r in
+          con.execute("SELECT status, flow_target_m3s FROM stage ORDER BY idx")]
+    rs = [r["flow_m3s"] for r in con.execute("SELECT flow_m3s FROM result ORDER BY stage_idx")]
+check(len(ev) == 1 and re.search(r"^stage 1: dp [\d.]+ kPa above 5 kPa \(50 % of max_dp 10 kPa\): "
+                                 r"pump rate 200 mL/min -> 100 mL/min", ev[0]) is not None,
+      "rate step-down: one step, 200 -> 100 mL/min, in the events (%s)" % ev)
+check([x[0] for x in st] == ["measured"] * 2
+      and all(abs(x[1] * 6e7 - 100) < 1e-6 for x in st)
+      and len(rs) == 2 and all(abs(q * 6e7 - 100) < 1.0 for q in rs),
+      "rate step-down: both stages measured at 100 mL/min, stage rows and results (%s, %s)"
+      % (st, rs))
+paths = re.findall(r"^report:\s+(\S+)$", p.stdout, re.M)
+js = [json.load(open(f)) for f in paths if f.endswith(".json")]
+flows = [g.get("flow_mL_min") for g in (js[0].get("stages", []) if js else [])]
+check(len(flows) == 2 and all(abs(q - 100) < 1.0 for q in flows),
+      "rate step-down: the JSON report gives each stage's rate (%s)" % flows)
+csv = [f for f in paths if f.endswith(".csv")]
+check(csv and "flow_mL_min" in open(csv[0]).read(), "rate step-down: the CSV has the rate column")
+kw100 = (js[0]["stages"][0].get("conductivity_um2cm") or 0) if flows else 0
+check(kw200 > 0 and 1.0 <= kw100 / kw200 <= 1.15,
+      "rate step-down: stage 1's kw at 100 mL/min %.4g against %.4g at 200 mL/min: higher "
+      "by the inertial share, by 0-15 %%" % (kw100, kw200))
 # 2. the tier's refusal reaches the engineer with its reason
 thick = write(os.path.join(work, "thick.ini"), "[scene]\nbase = %s\n[fluid]\nviscosity = 200 mPa.s\n"
               % scene)
