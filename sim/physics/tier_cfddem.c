@@ -1558,12 +1558,9 @@ c_step(void *model, const struct cell_load *ld, double dt)
 	double sp;
 	int rc;
 
-	if (tg_load_check(ld, dt) < 0)
-		return FR_EINVAL;
-	m->ld = *ld;
-	m->mu = 0.0;
-	sp = tg_effective(ld->stress, ld->p_out);
-	if (tg_moved(m->sigma, sp))
+	if ((rc = tg_step_begin(ld, dt, m->sigma, &m->ld, &m->mu, &sp)) < 0)
+		return rc;
+	if (rc > 0)
 		rc = settle(m, sp);
 	else
 		rc = solve(m);  /* nothing when the last solution stands */
@@ -1716,14 +1713,10 @@ c_tally(const void *model, struct sim_tally *a)
 	struct fines_books b;
 	struct fbooks t;
 
-	*a = m->work;
+	tg_tally_begin(a, &m->work, m->dc);
 	a->flow_solves = (double)m->solves;
 	fines_totals(m, &t);
 	a->parcel_moves = (double)t.moves;
-	if (m->dc != NULL) {
-		a->retries = (double)m->dc->retries;
-		snprintf(a->retry, sizeof(a->retry), "%s", m->dc->retry);
-	}
 	a->parcels = true;
 	a->injected = m->c_parcels + m->nkeep;  /* as fines_totals */
 	a->suspended = m->nkeep;

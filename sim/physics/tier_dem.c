@@ -319,15 +319,9 @@ d_step(void *model, const struct cell_load *ld, double dt)
 {
 	struct demt *m = model;
 	double sp;
+	int rc = tg_step_begin(ld, dt, m->sigma, &m->ld, &m->mu, &sp);
 
-	if (tg_load_check(ld, dt) < 0)
-		return FR_EINVAL;
-	m->ld = *ld;
-	m->mu = 0.0;
-	sp = tg_effective(ld->stress, ld->p_out);
-	if (tg_moved(m->sigma, sp))
-		return settle(m, sp);
-	return 0;
+	return rc > 0 ? settle(m, sp) : rc;
 }
 
 static bool
@@ -407,11 +401,7 @@ d_tally(const void *model, struct sim_tally *t)
 {
 	const struct demt *m = model;
 
-	*t = m->work;
-	if (m->c == NULL)
-		return;
-	t->retries = (double)m->c->retries;
-	snprintf(t->retry, sizeof(t->retry), "%s", m->c->retry);
+	tg_tally_begin(t, &m->work, m->c);
 }
 
 const struct sim_tier_ops sim_tier_dem = {

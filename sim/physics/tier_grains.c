@@ -1,6 +1,8 @@
 /* tier_grains.c -- the grain tiers' shared rules (tier_grains.h). */
 #include <math.h>
+#include <stdio.h>
 #include "tier_grains.h"
+#include "dem_cell.h"
 #include "err.h"
 #include "tier.h"
 
@@ -29,6 +31,28 @@ bool
 tg_moved(double s0, double sp)
 {
 	return s0 < 0.0 || fabs(sp - s0) > fmax(TG_RESETTLE_REL * s0, TG_RESETTLE_ABS);
+}
+
+int
+tg_step_begin(const struct cell_load *ld, double dt, double s0, struct cell_load *keep,
+	      double *mu, double *sp)
+{
+	if (tg_load_check(ld, dt) < 0)
+		return FR_EINVAL;
+	*keep = *ld;
+	*mu = 0.0;
+	*sp = tg_effective(ld->stress, ld->p_out);
+	return tg_moved(s0, *sp) ? 1 : 0;
+}
+
+void
+tg_tally_begin(struct sim_tally *t, const struct sim_tally *work, const struct dem_cell *c)
+{
+	*t = *work;
+	if (c == NULL)
+		return;
+	t->retries = (double)c->retries;
+	snprintf(t->retry, sizeof(t->retry), "%s", c->retry);
 }
 
 double

@@ -30,6 +30,8 @@
 #define TG_RESETTLE_ABS 0.1e6   /* Pa */
 #define TG_PROFILE_BINS 16      /* slices of the stage reports' porosity profile */
 
+struct sim_tally;
+
 /* 0 for a load a step can take (dt > 0, finite stress, p_out and flow,
  * flow >= 0, temperature > 0), else FR_EINVAL. */
 int tg_load_check(const struct cell_load *ld, double dt);
@@ -44,6 +46,19 @@ double tg_target(double sp);
  * settled, always true). */
 bool tg_moved(double s0, double sp);
 
+/* The start of both grain tiers' rig step: the load checked (FR_EINVAL
+ * for a bad one, nothing changed), then kept in *keep, the viscosity cache
+ * *mu cleared (a new temperature), and s' of the load in *sp.  Returns 1
+ * when s' has left the band of the pack settled at s0 (the step settles
+ * again), 0 when the pack stands. */
+int tg_step_begin(const struct cell_load *ld, double dt, double s0, struct cell_load *keep,
+		  double *mu, double *sp);
+
+/* The grain tiers' tally before their own counts: the settlings' work, and
+ * the adaptive step's replays of the DEM cell c (none while c is NULL). */
+struct dem_cell;
+void tg_tally_begin(struct sim_tally *t, const struct sim_tally *work, const struct dem_cell *c);
+
 /* The grains' Sauter mean diameter, 2 sum r^3 / sum r^2 (m; 0 for none). */
 double tg_sauter(const struct dem *d);
 
@@ -57,7 +72,6 @@ int tg_report(const struct dem *d, double strength, struct dem_report *r);
 /* A settling's work into w: its DEM steps, those times the grains, and
  * those times the grains touching the slabs when the slabs are plastic
  * (hardness > 0; the report r of the settled pack). */
-struct sim_tally;
 void tg_count_settling(struct sim_tally *w, long steps, const struct dem *d, double hardness,
 		       const struct dem_report *r);
 
