@@ -41,6 +41,16 @@
  *              RAMP (if it was paused there) or to a fresh STABILIZE: a
  *              measurement never spans a pause.  Timeout: the stability
  *              timeout, then the test aborts
+ * Rate step-down (recipe rate_step_at > 0; off by default): in RAMP,
+ * STABILIZE or MEASURE, with the pump settled at the stage's rate, a frame
+ * whose dp is above rate_step_at x max_dp lowers the rate to
+ * rate_step_factor of itself, never below rate_min, with a "rate" event;
+ * at stress the stage restarts its stability wait once the new flow is
+ * established (a window never spans two rates).  The stage row's
+ * flow_target is the rate measured at, and later stages keep the lowered
+ * rate.  At rate_min it warns once and does nothing more; a dp that
+ * passes max_dp within one tick still stops the test (the frame check
+ * comes first).
  * Restart after a crash (seq_restart_at, before the first tick): the test
  * goes through PREPARE again (pump stopped), then starts stage k afresh
  * (ramp, pump and fines at stress, a fresh stability wait, measure);
