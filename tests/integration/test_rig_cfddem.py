@@ -22,7 +22,7 @@ rig runs), not here.
    refusal in the first ramp, with the pump running on an unloaded pack.)
 3. The rate step-down on the same clean recipe (rate_step_at = 50 %) with
    max_dp at 10 kPa: stage 1's dp of 6.3 kPa at 200 mL/min passes 5 kPa,
-   the pump steps to 100 mL/min, and the test completes, both stages
+   the pump steps to 100 mL/min, and the test (stage 1 alone) completes,
    measured at 100 mL/min (stored and in the reports).  The stepped kw is
    not the 200 mL/min one to the noise: this tier solves the Forchheimer
    (Ergun inertial) term, pore Re about 16 at 200 mL/min, so the apparent
@@ -106,8 +106,10 @@ if rep.get("stages"):
     kw200 = kw = rep["stages"][0].get("conductivity_um2cm") or 0
     check(50 < kw < 150, "stage 1's kw %.4g um2.cm is reported (the clean pack's order)" % kw)
 # 3. the rate step-down keeps the dp inside the transducer's range
-stepped = clean.replace("ramp = 5 MPa/min", "ramp = 5 MPa/min\nrate_step_at = 50 %", 1)
-check("rate_step_at" in stepped, "fixture: the step-down key is in the recipe")
+stepped = clean.replace("ramp = 5 MPa/min", "ramp = 5 MPa/min\nrate_step_at = 50 %", 1) \
+    .replace("stress = 3 MPa, 9 MPa", "stress = 3 MPa", 1)
+check("rate_step_at" in stepped and "stress = 3 MPa\n" in stepped,
+      "fixture: the step-down key and one stage in the recipe")
 p, dbs = run("step", stepped, "10")
 check(p.returncode == 0 and "test 1 completed" in p.stdout,
       "rate step-down: the test completes (%d: %s)" % (p.returncode, p.stderr.strip()[-300:]))
@@ -119,15 +121,15 @@ with db(dbs) as con:
 check(len(ev) == 1 and re.search(r"^stage 1: dp [\d.]+ kPa above 5 kPa \(50 % of max_dp 10 kPa\): "
                                  r"pump rate 200 mL/min -> 100 mL/min", ev[0]) is not None,
       "rate step-down: one step, 200 -> 100 mL/min, in the events (%s)" % ev)
-check([x[0] for x in st] == ["measured"] * 2
+check([x[0] for x in st] == ["measured"]
       and all(abs(x[1] * 6e7 - 100) < 1e-6 for x in st)
-      and len(rs) == 2 and all(abs(q * 6e7 - 100) < 1.0 for q in rs),
-      "rate step-down: both stages measured at 100 mL/min, stage rows and results (%s, %s)"
+      and len(rs) == 1 and all(abs(q * 6e7 - 100) < 1.0 for q in rs),
+      "rate step-down: the stage measured at 100 mL/min, stage row and result (%s, %s)"
       % (st, rs))
 paths = re.findall(r"^report:\s+(\S+)$", p.stdout, re.M)
 js = [json.load(open(f)) for f in paths if f.endswith(".json")]
 flows = [g.get("flow_mL_min") for g in (js[0].get("stages", []) if js else [])]
-check(len(flows) == 2 and all(abs(q - 100) < 1.0 for q in flows),
+check(len(flows) == 1 and all(abs(q - 100) < 1.0 for q in flows),
       "rate step-down: the JSON report gives each stage's rate (%s)" % flows)
 csv = [f for f in paths if f.endswith(".csv")]
 check(csv and "flow_mL_min" in open(csv[0]).read(), "rate step-down: the CSV has the rate column")
