@@ -1636,6 +1636,49 @@ fines_inject(struct fines *f, double mass, char *err, size_t errlen)
 	return n;
 }
 
+/* n parcels resting on a slab face (fines.h): in the wall cell `cell`,
+ * x and y uniform over it, the centre d_f / 2 off the face, drawn again
+ * (up to 32 times) while in a grain's contact sphere, as fines_inject
+ * does at the inlet. */
+long
+fines_add_wall(struct fines *f, size_t cell, long n, char *err, size_t errlen)
+{
+	if (!f || cell >= f->nc || n < 0)
+		return fail(err, errlen, FR_EINVAL, "fines: %g parcels at the wall in cell %g; "
+			    "expected a count >= 0 and a cell of the grid", (double)n, (double)cell);
+	size_t nxy = (size_t)f->p.n[0] * (size_t)f->p.n[1];
+	int ci = (int)(cell % (size_t)f->p.n[0]), cj = (int)(cell / (size_t)f->p.n[0]
+							     % (size_t)f->p.n[1]);
+	int ck = (int)(cell / nxy), top = ck == f->p.n[2] - 1;
+	if (ck != 0 && !top)
+		return fail(err, errlen, FR_EINVAL, "fines: wall parcels in cell %g of layer %d; "
+			    "expected a layer next to a face (0 or %d)", (double)cell, ck,
+			    f->p.n[2] - 1);
+	if ((double)n > (double)f->nfree)
+		return fail(err, errlen, FR_ERANGE, "fines: %g parcels from the wall, %g slots "
+			    "free; expected a larger capacity or a heavier parcel", (double)n,
+			    (double)f->nfree);
+	for (long k = 0; k < n; k++) {
+		double x[3];
+		x[2] = top ? f->p.hi[2] - 0.5 * f->p.d_f * (1 + 1e-9)
+			   : f->p.lo[2] + 0.5 * f->p.d_f * (1 + 1e-9);
+		if (f->h[2] < f->p.d_f)
+			x[2] = f->p.lo[2] + f->h[2] * (ck + 0.5);
+		for (int t = 0; t < 32; t++) {
+			x[0] = f->p.lo[0] + f->h[0] * (ci + urand(f));
+			x[1] = f->p.lo[1] + f->h[1] * (cj + urand(f));
+			if (!in_grain(f, x))
+				break;
+		}
+		for (int a = 0; a < 2; a++)
+			if (x[a] >= f->p.hi[a])
+				x[a] = nextafter(f->p.hi[a], f->p.lo[a]);
+		if (fines_add(f, x, NULL, err, errlen) < 0)
+			return FR_ERANGE;   /* cannot happen: the slots were counted */
+	}
+	return n;
+}
+
 int
 fines_set_carried(struct fines *f, const double *vol, char *err, size_t errlen)
 {

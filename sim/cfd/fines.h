@@ -443,6 +443,15 @@ double fines_pending(const struct fines *f);
 long fines_add(struct fines *f, const double x[3], const double v[3],
 	       char *err, size_t errlen);
 
+/* n parcels released from a slab face (erosion.h) into the wall cell
+ * `cell` (its layer next to the face z = lo[2] or hi[2]): x and y
+ * uniform over the cell, drawn again up to 32 times while inside a
+ * grain, the centre d_f / 2 off the face, at the fluid's velocity.
+ * Counted as injected in the books (the caller keeps the eroded share).
+ * Returns n, or FR_ERANGE (nothing added) when the slots would not hold
+ * them, FR_EINVAL for a cell not next to a face. */
+long fines_add_wall(struct fines *f, size_t cell, long n, char *err, size_t errlen);
+
 /* Move the suspended parcels over dt (s, > 0). */
 int fines_step(struct fines *f, double dt, char *err, size_t errlen);
 

@@ -5,6 +5,7 @@ libcfd = static_library('cfd',
   'cfd.c', 'cfd_solve.c', 'cfd_brink.c', 'cfd_plan.c', 'cfd_mg.c', 'cfd_frac.c', 'cfd_drag.c',
   'fines.c',
   'fines_search.c',
+  'erosion.c',
   include_directories : simbase_inc,
   dependencies : [m_dep])
 cfd_dep = declare_dependency(

@@ -41,7 +41,7 @@ static const char *const pack_laws[] = { "paper", "hertz", NULL };
 
 /* [grains] domain, in the order of SCENE_DOMAIN_* (scene.h) */
 static const char *const domains[] = { "auto", "rve", "cell", NULL };
-/* [fines] pore_blocking: off 0, on 1 */
+/* [fines] pore_blocking and [rock] erosion: off 0, on 1 */
 static const char *const onoff[] = { "off", "on", NULL };
 
 /* "auto", then the tiers' names from the registry (tier.h), so a new tier
@@ -130,6 +130,8 @@ static const struct conf_key keys[] = {
 	Q("grains", "seed", UNITS_NONE, grains_seed, "a whole number such as 7 (0: the tier's own)"),
 	Q("fines", "parcels", UNITS_NONE, parcels, "a number of parcels such as 4000"),
 	{ "fines", "pore_blocking", CONF_CHOICE, UNITS_NONE, S(pore_blocking), 0, 0, 0, onoff, 0,
+	  NB, NB, "off or on" },
+	{ "rock", "erosion", CONF_CHOICE, UNITS_NONE, S(erosion), 0, 0, 0, onoff, 0,
 	  NB, NB, "off or on" },
 	Q("rock", "modulus", UNITS_PRESSURE, rock_modulus, "a modulus such as 3000 MPa"),
 	Q("rock", "hardness", UNITS_NONE, hardness, "a multiple of ucs such as 20"),
@@ -256,6 +258,7 @@ scene_defaults(struct scene *s)
 	s->grains_grid = 2.5;
 	s->parcels = 4000;
 	s->pore_blocking = 0;           /* off: see tier_cfddem.c */
+	s->erosion = 0;                 /* off: see tier_cfddem.c */
 	s->fidelity = FID_AUTO;
 	s->cells = 50;
 	s->cfl = 0.9;

@@ -82,6 +82,9 @@
  *   [fines]     (also, the cfd-dem tier) parcels [-] (Lagrangian parcels for
  *               the schedule's largest stage injection, 10..1e7, default
  *               4000: the mass per parcel)
+ *   [rock]      (also, the cfd-dem tier) erosion = off | on (the slab
+ *               faces' loose fines released where the solved wall shear
+ *               beats their adhesion, sim/cfd/erosion.h; off by default)
  *   [rock]      (also, the dem tier) modulus [Pa] (the slabs' Young's
  *               modulus, default 200 x the default ucs = 3 GPa: an
  *               assumption, dem_cell.h), hardness [-] (the slabs'
@@ -206,6 +209,9 @@ struct scene {
 	int    pore_blocking;    /* cfd-dem: 1, the throats fines shut reach the flow
 				  * and the cake ([fines] pore_blocking = on); 0
 				  * (off, the default), counted and reported only */
+	int    erosion;          /* cfd-dem: 1, the slab faces' loose fines released by
+				  * the wall shear (erosion.h, [rock] erosion = on);
+				  * 0 (off, the default): no slab source */
 
 	/* fluid */
 	int    visc_auto;        /* 1: viscosity from temperature (fluid.h) */

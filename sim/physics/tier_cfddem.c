@@ -135,6 +135,7 @@
 #include "dem_vtk.h"
 #include "cfd.h"
 #include "fines.h"
+#include "erosion.h"
 #include "tier_grains.h"
 
 #ifndef M_PI
@@ -171,6 +172,20 @@
 				 * strip cell's mean pore volume, as solid */
 #define PARCEL_SLOTS 131072     /* parcels held at once (suspended + retained) */
 #define BAR 30                  /* progress bar characters */
+/* [rock] erosion = on (erosion.h has the law): the slabs' skin of loose
+ * fines.  From the paper: the slab's porosity (Table 1, 20.3 %) and its
+ * clay share (§2.1: 24 % illite and 6 % montmorillonite by mass); the
+ * median size is the scene's fines', the face's modulus the scene's [rock]
+ * modulus with the grain tiers' Poisson ratio (DEM_NU).  Assumed, not in
+ * the paper: */
+#define ER_SKIN 50e-6           /* m, assumed: the loose skin of each face, 5 of the
+				 * scene's 10 um fines deep */
+#define ER_SIGMA_G 2.5          /* assumed: the skin's fines sizes, geometric
+				 * standard deviation by mass (log-normal) */
+#define ER_E_FINE 72e9          /* Pa, assumed: the fine's modulus (silica) */
+#define ER_NU_FINE 0.17         /* assumed: its Poisson ratio (silica) */
+#define ER_SLAB_PHI 0.203       /* the slab's porosity (Table 1) */
+#define ER_CLAY 0.30            /* the slab's clay share by mass (§2.1) */
 
 static FILE *g_report, *g_progress;
 static double g_bar_after;      /* s of wall time before the bar shows */
@@ -221,6 +236,9 @@ struct cfdt {
 	uint64_t c_parcels, c_moves;
 	uint64_t c_n_ret, c_n_out, c_n_back;   /* parcels, retired handles */
 	double *keep;                   /* suspended parcels carried to the next handle */
+	struct erosion *er;             /* the slab faces' loose fines ([rock] erosion) */
+	double *er_tau;                 /* Pa per wall cell (erosion.h), scratch */
+	long *er_n;                     /* parcels per wall cell, scratch */
 	size_t nkeep, capkeep;
 	long fouled_solves;
 	double cpu_fines;
@@ -949,6 +967,95 @@ suspended(const struct cfdt *m)
 	return b.suspended + m->nkeep;
 }
 
+/* [rock] erosion = on: the slab faces' loose fines released by the solved
+ * wall shear (sim/cfd/erosion.h), as parcels in the wall cells.  The
+ * shear of a wall cell is R_h |grad p| (erosion_wall_shear) with the
+ * gradient along the faces (x and y) of the last solve's pressure,
+ * scaled to the flow now as the fluid check does, the cell's fouled
+ * fraction and its grains' Sauter diameter.  The parcel is the tier's
+ * (the scene's fines' d_f): the eroded fines are carried and captured
+ * as the injected are.  Called once per fines step, before the idle test
+ * (the released parcels make the pack not idle). */
+static int
+slab_erosion(struct cfdt *m, double c_in)
+{
+	const size_t nx = (size_t)m->n[0], ny = (size_t)m->n[1], nxy = nx * ny;
+	double dp, scale, hx, hy;
+	const double *p, *a;
+	long n;
+	int rc;
+
+	if (!m->s.erosion || m->f == NULL || !(m->ld.flow > 0.0) || !(m->fr.dp > 0.0))
+		return 0;
+	if (m->er == NULL) {
+		struct erosion_params ep;
+
+		memset(&ep, 0, sizeof(ep));
+		memcpy(ep.n, m->n, sizeof(ep.n));
+		ep.lo[2] = m->zlo;
+		ep.hi[0] = m->Ls;
+		ep.hi[1] = m->side;
+		ep.hi[2] = m->zhi;
+		ep.d_m = m->s.d_f;
+		ep.sigma_g = ER_SIGMA_G;
+		ep.hamaker = 1e-20;     /* the parcels' (ensure_fines) */
+		ep.z0 = 0.4e-9;
+		ep.e_fine = ER_E_FINE;
+		ep.nu_fine = ER_NU_FINE;
+		ep.e_wall = m->s.rock_modulus;
+		ep.nu_wall = DEM_NU;
+		ep.inventory = ER_SKIN * (1.0 - ER_SLAB_PHI) * m->s.rho_s * ER_CLAY;
+		if (!(m->er = erosion_new(&ep, m->err, sizeof(m->err))))
+			return FR_EINVAL;
+		m->er_tau = calloc(erosion_nwall(m->er), sizeof(double));
+		m->er_n = calloc(erosion_nwall(m->er), sizeof(long));
+		if (!m->er_tau || !m->er_n)
+			return FR_ENOMEM;
+	}
+	kw_now(m, &dp);
+	scale = dp * (m->Ls / m->s.length) / m->fr.dp;  /* the strip's, at the flow now */
+	p = cfd_pressure(m->f);
+	a = cfd_alpha(m->f);
+	hx = m->Ls / m->n[0];
+	hy = m->side / m->n[1];
+	for (size_t w = 0; w < erosion_nwall(m->er); w++) {
+		int top;
+		size_t col = erosion_wall_cell(m->er, w, &top) % nxy;
+		size_t c = col + (top ? nxy * (size_t)(m->n[2] - 1) : 0), i = col % nx, j = col / nx;
+		double pl = i > 0 ? p[c - 1] : m->p_out_grid + m->fr.dp;
+		double pr = i < nx - 1 ? p[c + 1] : m->p_out_grid;
+		double gx = (pl - pr) / ((i > 0 ? hx : 0.5 * hx) + (i < nx - 1 ? hx : 0.5 * hx));
+		double gy = ny > 1 ? (p[c - j * nx + ((j + ny - 1) % ny) * nx]
+				      - p[c - j * nx + ((j + 1) % ny) * nx]) / (2.0 * hy) : 0.0;
+
+		m->er_tau[w] = erosion_wall_shear(a[c], m->dcell[c], hypot(gx, gy) * scale);
+	}
+	if (!(m->m_parcel > 0.0))
+		m->m_parcel = parcel_mass(m, c_in);
+	if (!(m->m_parcel > 0.0)) {
+		/* no fines in the schedule: the strip's skin over [fines] parcels */
+		struct erosion_books b;
+
+		erosion_books(m->er, &b);
+		m->m_parcel = b.inventory / m->s.parcels;
+	}
+	if ((n = erosion_release(m->er, m->er_tau, m->m_parcel, m->er_n, m->err,
+				 sizeof(m->err))) <= 0)
+		return n < 0 ? (int)n : 0;
+	if ((rc = ensure_fines(m, c_in)) < 0 || (rc = flow_to_fines(m)) < 0)
+		return rc;
+	for (size_t w = 0; w < erosion_nwall(m->er); w++) {
+		int top;
+		size_t col = erosion_wall_cell(m->er, w, &top) % nxy;
+
+		if (m->er_n[w] > 0
+		    && fines_add_wall(m->fp, col + (top ? nxy * (size_t)(m->n[2] - 1) : 0),
+				      m->er_n[w], m->err, sizeof(m->err)) < 0)
+			return FR_ERANGE;
+	}
+	return 0;
+}
+
 /* dt seconds of fines arriving at c_in (kg/m3) with the flow: injected at
  * the inlet, moved through the solved field, deposited, the flow updated,
  * in steps of DT_FINES.  Once none arrive and none are suspended the pack
@@ -967,6 +1074,9 @@ fines_run(struct cfdt *m, double c_in, double dt)
 		double h = fmin(DT_FINES, dt - t);
 		double mass = c_in > 0.0 && m->ld.flow > 0.0
 			      ? c_in * m->ld.flow * h * strip_share(m) : 0.0;
+
+		if ((rc = slab_erosion(m, c_in)) < 0)
+			break;
 		int idle = !(mass > 0.0) && suspended(m) == 0;
 
 		if (idle && !(m->full & SIM_RULE_STEADY))
@@ -1177,6 +1287,7 @@ out:
  * ones'. */
 struct fbooks {
 	double inj, ret, out, back, susp, mech[FINES_NMECH];
+	double ero;                     /* of inj: eroded from the slabs (erosion.h) */
 	uint64_t parcels, moves;
 };
 
@@ -1194,6 +1305,12 @@ fines_totals(const struct cfdt *m, struct fbooks *t)
 		t->mech[k] = m->c_mech[k];
 	t->parcels = m->c_parcels;
 	t->moves = m->c_moves;
+	if (m->er != NULL) {
+		struct erosion_books eb;
+
+		erosion_books(m->er, &eb);
+		t->ero = (double)eb.parcels * m->m_parcel;
+	}
 	/* parcels between handles (retire took them off the carried
 	 * injection; the next handle counts them injected again) */
 	t->inj += (double)m->nkeep * m->m_parcel;
@@ -1303,6 +1420,26 @@ print_report(const struct cfdt *m)
 			(unsigned long long)t.moves, 100 * front / m->s.length,
 			m->kw_clean / 1e-14, m->kw_clean > 0 ? 100 * (1 - m->kw / m->kw_clean) : 0.0,
 			m->fouled_solves);
+		if (m->er != NULL) {
+			/* the slab source (erosion.h): of the injected, the eroded */
+			struct erosion_books eb;
+			struct erosion_params ep = { .d_m = m->s.d_f, .e_fine = ER_E_FINE,
+						     .nu_fine = ER_NU_FINE, .e_wall = m->s.rock_modulus,
+						     .nu_wall = DEM_NU };
+
+			erosion_books(m->er, &eb);
+			fprintf(fp, "  slab erosion: injected %.4g = %.4g through the inlet + %.4g "
+				"eroded from the faces (mg, cell); skin %.4g mg, released %.4g "
+				"(%.4g waiting for a whole parcel); critical wall shear %.4g Pa for "
+				"the median %.3g um fine (rolling: O'Neill drag and Goldman-Cox-Brenner "
+				"torque against the Hamaker adhesion at DMT's contact radius), sizes "
+				"log-normal sigma_g %.3g; wall shear up to %.4g Pa (R_h |grad p|), "
+				"released share up to %.4g\n", t.inj * sc * 1e6,
+				(t.inj - t.ero) * sc * 1e6, t.ero * sc * 1e6, eb.inventory * sc * 1e6,
+				eb.released * sc * 1e6, eb.waiting * sc * 1e6,
+				erosion_tau_crit(&ep, m->s.d_f), m->s.d_f * 1e6, ER_SIGMA_G,
+				eb.tau_max, eb.share_max);
+		}
 		{
 			/* pore blocking (fines.h): the blocks and their k factor */
 			size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2], nfl = 0;
@@ -1614,7 +1751,8 @@ c_observe(const void *model, struct cell_obs *o)
 	 * the inlet's (m_deposit), so m_in = m_deposit + m_susp + m_ret +
 	 * m_out exactly */
 	fines_totals(m, &t);
-	o->m_in = t.inj * sc;
+	o->m_in = (t.inj - t.ero) * sc;        /* through the inlet */
+	o->m_eroded = t.ero * sc;              /* from the slab faces */
 	o->m_ret = t.ret * sc;
 	o->m_out = t.out * sc;
 	o->m_deposit = t.back * sc;
@@ -1676,6 +1814,9 @@ c_free(void *model)
 	free(m->tz);
 	free(m->tr);
 	free(m->keep);
+	erosion_free(m->er);
+	free(m->er_tau);
+	free(m->er_n);
 	free(m->prof);
 	free(m->alpha_rve);
 	free(m->d_rve);
