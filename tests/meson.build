@@ -58,6 +58,7 @@ unit_tests = {
   'sim/cfd_solve'  : [cfd_dep],
   'sim/cfd_pack'   : [cfd_dep],
   'sim/fines'      : [cfd_dep],
+  'sim/erosion'    : [fracsim_dep, cfd_dep],
   'sim/cfd_brinkman' : [cfd_dep],
   'sim/cfd_plan'   : [cfd_dep],
   'drivers/drv_sim': [drivers_dep],

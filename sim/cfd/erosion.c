@@ -18,8 +18,8 @@ struct erosion {
 	double area;          /* m2 of face per wall cell */
 	double tau_c;         /* Pa, tau_c of the median fine */
 	double *share;        /* per wall cell: the share released so far */
-	double *wait;         /* per wall cell: kg released, not a whole parcel */
-	double released, eroded, tau_max, share_max;
+	double wait;          /* kg released, not yet a whole parcel (all cells) */
+	double released, eroded, tau_max, share_max, tau_mean, tau_first;
 	uint64_t parcels;
 };
 
@@ -135,8 +135,7 @@ erosion_new(const struct erosion_params *p, char *err, size_t errlen)
 	e->area = (p->hi[0] - p->lo[0]) / p->n[0] * (p->hi[1] - p->lo[1]) / p->n[1];
 	e->tau_c = erosion_tau_crit(p, p->d_m);
 	e->share = calloc(e->nw, sizeof(double));
-	e->wait = calloc(e->nw, sizeof(double));
-	if (!e->share || !e->wait) {
+	if (!e->share) {
 		erosion_free(e);
 		fail(err, errlen, FR_ENOMEM, "erosion: out of memory for %zu wall cells",
 		     2 * (size_t)p->n[0] * (size_t)p->n[1]);
@@ -151,7 +150,6 @@ erosion_free(struct erosion *e)
 	if (!e)
 		return;
 	free(e->share);
-	free(e->wait);
 	free(e);
 }
 
@@ -185,30 +183,38 @@ erosion_release(struct erosion *e, const double *tau, double m_parcel, long *par
 		if (!(tau[w] >= 0) || !isfinite(tau[w]))
 			return fail(err, errlen, FR_EINVAL, "erosion: wall shear %g Pa at wall "
 				    "cell %zu; expected >= 0", tau[w], w);
+	e->tau_mean = 0.0;
 	for (size_t w = 0; w < e->nw; w++) {
 		double f = erosion_share(&e->p, tau[w]), k;
 
+		e->tau_mean += tau[w] / (double)e->nw;
 		if (tau[w] > e->tau_max)
 			e->tau_max = tau[w];
 		if (f > e->share[w]) {
 			double dm = (f - e->share[w]) * e->p.inventory * e->area;
 
 			e->share[w] = f;
-			e->wait[w] += dm;
+			e->wait += dm;
 			e->released += dm;
 			if (f > e->share_max)
 				e->share_max = f;
 		}
-		/* whole parcels; the rest waits in the cell */
-		k = floor(e->wait[w] / m_parcel + 1e-9);
+		/* whole parcels of the running sum, where it crosses each
+		 * m_parcel: the remainder (under one parcel in all) goes on to
+		 * the next cell and the next call.  Per cell it waited, under one
+		 * parcel in each: with 1280 wall cells and 3 ng parcels that held
+		 * 15 % of the V6 skin back at 300 mL/min. */
+		k = floor(e->wait / m_parcel + 1e-9);
 		parcels[w] = (long)k;
 		if (k > 0) {
-			e->wait[w] = fmax(0.0, e->wait[w] - k * m_parcel);
+			e->wait = fmax(0.0, e->wait - k * m_parcel);
 			e->eroded += k * m_parcel;
 			e->parcels += (uint64_t)k;
 			n += (long)k;
 		}
 	}
+	if (!(e->tau_first > 0.0))
+		e->tau_first = e->tau_mean;
 	return n;
 }
 
@@ -221,8 +227,9 @@ erosion_books(const struct erosion *e, struct erosion_books *b)
 	b->inventory = e->p.inventory * e->area * (double)e->nw;
 	b->released = e->released;
 	b->eroded = e->eroded;
-	for (size_t w = 0; w < e->nw; w++)
-		b->waiting += e->wait[w];
+	b->waiting = e->wait;
+	b->tau_mean = e->tau_mean;
+	b->tau_first = e->tau_first;
 	b->parcels = e->parcels;
 	b->tau_max = e->tau_max;
 	b->share_max = e->share_max;

@@ -70,10 +70,11 @@
  *
  * Books.  Per wall cell (the layer of cells next to each slab: k = 0 and
  * k = nz - 1 of the grid, cfd.h's indexing) the face area, its skin
- * inventory (inventory kg/m2 times the area), the share released so far
- * and the released mass not yet a whole parcel.  erosion_release turns
- * the shear into whole parcels of m_parcel (the remainder waits in the
- * cell for the next call), so the books are parcels: eroded mass =
+ * inventory (inventory kg/m2 times the area) and the share released so
+ * far; the released mass not yet a whole parcel waits, less than one
+ * parcel over all the cells.  erosion_release turns the shear into whole
+ * parcels of m_parcel (a parcel goes out in the cell where the running
+ * sum of the released mass crosses it), so the books are parcels: eroded mass =
  * parcels x m_parcel exactly, and released + still on the face + waiting
  * = the inventory (erosion_books).
  *
@@ -108,6 +109,8 @@ struct erosion_books {
 	double waiting;       /* kg released, not yet a whole parcel */
 	uint64_t parcels;     /* parcels handed out */
 	double tau_max;       /* Pa, the largest wall shear seen */
+	double tau_mean;      /* Pa, the mean over the wall cells, last release */
+	double tau_first;     /* Pa, that mean at the first release with some shear */
 	double share_max;     /* the largest released share of a wall cell */
 };
 
@@ -143,8 +146,8 @@ size_t erosion_wall_cell(const struct erosion *e, size_t w, int *top);
 
 /* Release by the wall shear tau (Pa, per wall index, length
  * erosion_nwall): each cell's newly exceeded share of its skin goes to
- * its waiting mass, whose whole parcels of m_parcel (kg, > 0) go out in
- * parcels[w] (length erosion_nwall).  Returns the parcels in all (>= 0)
+ * the waiting mass, whose whole parcels of m_parcel (kg, > 0) go out in
+ * parcels[w] (length erosion_nwall) as the running sum crosses them.  Returns the parcels in all (>= 0)
  * or an error (nothing changed). */
 long erosion_release(struct erosion *e, const double *tau, double m_parcel, long *parcels,
 		     char *err, size_t errlen);

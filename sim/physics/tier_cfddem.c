@@ -1433,12 +1433,13 @@ print_report(const struct cfdt *m)
 				"(%.4g waiting for a whole parcel); critical wall shear %.4g Pa for "
 				"the median %.3g um fine (rolling: O'Neill drag and Goldman-Cox-Brenner "
 				"torque against the Hamaker adhesion at DMT's contact radius), sizes "
-				"log-normal sigma_g %.3g; wall shear up to %.4g Pa (R_h |grad p|), "
-				"released share up to %.4g\n", t.inj * sc * 1e6,
+				"log-normal sigma_g %.3g; wall shear (R_h |grad p|) at first %.4g Pa "
+				"mean, %.4g at the last step, up to %.4g, released share up to "
+				"%.4g\n", t.inj * sc * 1e6,
 				(t.inj - t.ero) * sc * 1e6, t.ero * sc * 1e6, eb.inventory * sc * 1e6,
 				eb.released * sc * 1e6, eb.waiting * sc * 1e6,
 				erosion_tau_crit(&ep, m->s.d_f), m->s.d_f * 1e6, ER_SIGMA_G,
-				eb.tau_max, eb.share_max);
+				eb.tau_first, eb.tau_mean, eb.tau_max, eb.share_max);
 		}
 		{
 			/* pore blocking (fines.h): the blocks and their k factor */
