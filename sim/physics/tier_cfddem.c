@@ -1435,11 +1435,14 @@ print_report(const struct cfdt *m)
 				"torque against the Hamaker adhesion at DMT's contact radius), sizes "
 				"log-normal sigma_g %.3g; wall shear (R_h |grad p|) at first %.4g Pa "
 				"mean, %.4g at the last step, up to %.4g, released share up to "
-				"%.4g\n", t.inj * sc * 1e6,
+				"%.4g; the median fine's onset near %.3g mL/min (the wall shear "
+				"in proportion to the flow)\n", t.inj * sc * 1e6,
 				(t.inj - t.ero) * sc * 1e6, t.ero * sc * 1e6, eb.inventory * sc * 1e6,
 				eb.released * sc * 1e6, eb.waiting * sc * 1e6,
 				erosion_tau_crit(&ep, m->s.d_f), m->s.d_f * 1e6, ER_SIGMA_G,
-				eb.tau_first, eb.tau_mean, eb.tau_max, eb.share_max);
+				eb.tau_first, eb.tau_mean, eb.tau_max, eb.share_max,
+				eb.tau_mean > 0.0 ? m->ld.flow * 6e7 * erosion_tau_crit(&ep, m->s.d_f)
+				/ eb.tau_mean : 0.0);
 		}
 		{
 			/* pore blocking (fines.h): the blocks and their k factor */
