@@ -103,6 +103,20 @@
  * modelled: no bridge is released by the flow (detachment is of
  * attached fines above u_detach, off here).
  *
+ * Fines from the slabs ([rock] erosion = on; off by default).  The faces'
+ * skin of loose fines (sim/cfd/erosion.h: a rolling torque balance of
+ * O'Neill's drag and Goldman-Cox-Brenner's torque against the Hamaker
+ * adhesion at DMT's contact radius, over a log-normal skin) is released
+ * where the wall cells' shear R_h |grad p| of the solved flow exceeds its
+ * critical, as parcels d_f / 2 off the face (fines_add_wall), and booked
+ * apart: the observation's m_in is the inlet's, m_eroded the slabs', and
+ * m_in + m_eroded = deposit + suspended + retained + out.  Why off: the
+ * median fine's critical shear is 0.38 Pa, the wall cells' 93 / 186 / 280
+ * Pa at V6's 100 / 200 / 300 mL/min (onset near 0.4 mL/min), so the whole
+ * skin goes at every rate; a source that does not grow with the rate
+ * lengthens the fronts most where the inlet brings least, and V6's front
+ * then falls with the rate (0.94, 0.86, 0.83 L) where the paper's rises.
+ *
  * The planner's rules (tier.h enum sim_rule; plan.c's rows): this tier
  * honours mech.history (the stress band above), flow.resolve (the 1 %
  * permeability change), fines.idle and run.march (fines_run: nothing
