@@ -1292,7 +1292,8 @@ cmd_calibrate(int argc, char **argv)
 	for (int k = 0; k < np + (c.hold ? 1 : 0); k++) {
 		struct plan_stage r[SCENE_MAX_STAGES];
 		double tol = k < np ? 0.05 : 0.10, w;
-		char what[96], by[256];
+		char what[96], by[256], lacks[1024];
+		int q;
 
 		if (calib_continuum(&c, &c.run[k].s, c.val, r) < 0) {
 			fprintf(stderr, "fracsim: calibrate: %s: the continuum tier refuses the "
@@ -1300,11 +1301,16 @@ cmd_calibrate(int argc, char **argv)
 			goto out;
 		}
 		w = calib_compare(&c.run[k], r, c.from->fines, what, sizeof(what), by,
-				  sizeof(by));
+				  sizeof(by), &q);
 		printf("  %-9s %-28s %6.2f %%  (%s)  tolerance %.0f %%: %s\n",
 		       k < np ? "fitted" : "held out", calib_base_name(c.run[k].path), 100 * w,
 		       what, 100 * tol, w <= tol ? "pass" : "MISS");
 		printf("            largest by quantity, %%: %s\n", by);
+		if (w > tol) {
+			calib_lacks(&c, &c.run[k], q, lacks, sizeof(lacks));
+			printf("            missed by %.2f %% (of the %.0f %%); the continuum "
+			       "lacks %s\n", 100 * (w - tol), 100 * tol, lacks);
+		}
 		bad += w > tol;
 	}
 	cal_knobs(&c);

@@ -386,7 +386,7 @@ out:
  * keeps its own ratio to the root scene; the others are one value for
  * every scene. */
 enum { CL_ABS, CL_SCALE };
-enum { LAW_EMB, LAW_KSTRESS, LAW_PACK, LAW_FINES, LAW_EMB_H, LAW_PACK_H };
+enum { LAW_EMB, LAW_KSTRESS, LAW_PACK, LAW_FINES, LAW_EMB_H, LAW_PACK_H, LAW_EROSION };
 const struct calib_closure calib_closures[] = {
 	{ "rock", "embedment_ref", "um", offsetof(struct scene, emb_ref), 1e-6, CL_ABS, LAW_EMB },
 	{ "rock", "stress_exponent", "", offsetof(struct scene, emb_n), 1, CL_ABS, LAW_EMB },
@@ -421,12 +421,16 @@ const struct calib_closure calib_closures[] = {
 	  CL_ABS, LAW_PACK_H },
 	{ "proppant", "compaction_offset", "", offsetof(struct scene, compaction_off), 1,
 	  CL_ABS, LAW_PACK_H },
+	/* the slab faces' loose fines, scoured above a critical velocity */
+	{ "rock", "erosion_mass", "kg/m2", offsetof(struct scene, er_mass), 1, CL_ABS, LAW_EROSION },
+	{ "rock", "erosion_velocity", "", offsetof(struct scene, er_velocity), 1, CL_ABS,
+	  LAW_EROSION },
 };
 _Static_assert(sizeof(calib_closures) / sizeof(calib_closures[0]) == CALIB_NCL,
 	       "CALIB_NCL counts the closures");
 enum { CI_EMB_REF, CI_EMB_N, CI_EMB_B, CI_EMB_M, CI_K0, CI_ALPHA, CI_PACK, CI_LAMBDA,
        CI_GAIN, CI_STRAIN, CI_NC, CI_NEXP, CI_BETA, CI_Q, CI_EMB_H, CI_EMB_C, CI_EMB_W,
-       CI_EMB_G, CI_PK_C, CI_PK_N, CI_PK_0 };
+       CI_EMB_G, CI_PK_C, CI_PK_N, CI_PK_0, CI_ER_M, CI_ER_V };
 
 static double *
 cl_field(struct scene *s, size_t i)
@@ -530,7 +534,7 @@ rel(double c, double t, double floor)
 
 double
 calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines, char *what,
-	    size_t n, char *by, size_t nby)
+	    size_t n, char *by, size_t nby, int *qworst)
 {
 	static const char *const q[NQ] = { "width", "embedment", "clean permeability",
 		"permeability", "conductivity", "retained share", "loss", "front" };
@@ -539,6 +543,8 @@ calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines,
 	size_t l = 0;
 
 	snprintf(what, n, "-");
+	if (qworst != NULL)
+		*qworst = CALIB_Q_NONE;
 	for (int i = 0; i < t->s.sched.n; i++) {
 		const struct cell_obs *a = &t->r[i].obs, *b = &c[i].obs;
 		bool flow = a->conductivity > 0, fs = fines && a->m_in > 0;
@@ -558,6 +564,8 @@ calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines,
 			qmax[k] = fmax(qmax[k], fabs(d[k]));
 			if (fabs(d[k]) > worst) {
 				worst = fabs(d[k]);
+				if (qworst != NULL)
+					*qworst = k;
 				snprintf(what, n, "stage %d %s %+.2f %%", i + 1, q[k], 100 * d[k]);
 			}
 		}
@@ -569,6 +577,101 @@ calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines,
 			l += strlen(by + l);
 		}
 	return worst;
+}
+
+/* The tier's own fines numbers, stage by stage, read as the continuum's
+ * closures would need them: the clean-bed lambda that retains its share
+ * R over the length, -ln(1 - R) / L (Herzig's exponential profile), and
+ * the damage per retained kilogram to first order, loss / sigma_mean.
+ * Their range over the fitted runs (with the scenes at either end) says
+ * whether one closure can follow them all. */
+struct spread {
+	double lo, hi;
+	int klo, khi;
+};
+
+static void
+spread_add(struct spread *sp, double v, int k)
+{
+	if (!isfinite(v))
+		return;
+	if (sp->klo < 0 || v < sp->lo)
+		sp->lo = v, sp->klo = k;
+	if (sp->khi < 0 || v > sp->hi)
+		sp->hi = v, sp->khi = k;
+}
+
+static void
+tier_fines(const struct calib *c, struct spread *lam, struct spread *dmg)
+{
+	*lam = (struct spread){ 0, 0, -1, -1 };
+	*dmg = *lam;
+	for (int k = 0; k < c->nfit + (c->hold ? 1 : 0); k++)
+		for (int i = 0; i < c->run[k].s.sched.n; i++) {
+			const struct plan_stage *r = &c->run[k].r[i];
+			double R = r->obs.m_in > 0 ? r->obs.m_ret / r->obs.m_in : NAN;
+
+			if (!(r->obs.m_in > 0))
+				continue;
+			if (R > 0 && R < 1)
+				spread_add(lam, -log1p(-R) / c->run[k].s.length, k);
+			if (r->sigma_mean > 0)
+				spread_add(dmg, r->loss / r->sigma_mean, k);
+		}
+}
+
+void
+calib_lacks(const struct calib *c, const struct calib_run *t, int q, char *buf, size_t n)
+{
+	struct spread lam, dmg;
+	char rng[320] = "";
+	bool fines = false;
+
+	for (int i = 0; i < t->s.sched.n; i++)
+		fines |= t->r[i].obs.m_in > 0;
+	/* without fines the permeability is the clean pack's, whatever its
+	 * dp says: the law of the pack, not the damage */
+	if (!fines && (q == CALIB_Q_K || q == CALIB_Q_COND))
+		q = CALIB_Q_KCLEAN;
+	tier_fines(c, &lam, &dmg);
+	switch (q) {
+	case CALIB_Q_WIDTH:
+		snprintf(buf, n, "the pack law (%s): the tier's pack compacts otherwise than "
+			 "either pack law the continuum has", c->pack_law == SCENE_PACK_HERTZ
+			 ? "hertz" : "paper");
+		return;
+	case CALIB_Q_EMBED:
+		snprintf(buf, n, "the embedment law: %s", c->emb_src[0] ? c->emb_src
+			 : "neither the power law nor hertz-plastic follows the tier's dents");
+		return;
+	case CALIB_Q_KCLEAN:
+		snprintf(buf, n, "the permeability-stress law (%s)%s", c->pack_src[0]
+			 ? c->pack_src : "k0 exp(alpha s')", c->kd_fitted ? " and k0's grain-size "
+			 "law, which the continuum does not have (the file says how to set it)" : "");
+		return;
+	case CALIB_Q_K: case CALIB_Q_COND: case CALIB_Q_LOSS:
+		if (dmg.klo >= 0)
+			snprintf(rng, sizeof(rng), ": the tier's loss per retained kg (loss / "
+				 "sigma_mean) is %.3g m3/kg in %s to %.3g in %s, against one damage "
+				 "times (N_d/N_ref)^%.3g with no grain-size or deposit-shape law",
+				 dmg.lo, calib_base_name(c->run[dmg.klo].path), dmg.hi,
+				 calib_base_name(c->run[dmg.khi].path), c->val[CI_Q]);
+		snprintf(buf, n, "the damage%s", rng);
+		return;
+	case CALIB_Q_RET: case CALIB_Q_FRONT:
+		if (lam.klo >= 0)
+			snprintf(rng, sizeof(rng), ": the tier's clean-bed lambda from its "
+				 "retained share, -ln(1 - R)/L, is %.3g 1/m in %s to %.3g in %s; "
+				 "the continuum's lambda(viscosity, rate, d_f/d_t) is Table 1's times "
+				 "the bridging step and the drag law, and the front also needs the "
+				 "profile's shape, which one lambda fixes", lam.lo,
+				 calib_base_name(c->run[lam.klo].path), lam.hi,
+				 calib_base_name(c->run[lam.khi].path));
+		snprintf(buf, n, "the capture law%s", rng);
+		return;
+	default:
+		snprintf(buf, n, "nothing: the runs agree");
+	}
 }
 
 const char *
@@ -731,6 +834,51 @@ fit_pack(struct calib *c)
 		 "strain", c->from->name, c->names, n, 100 * rms / sqrt(ss / (double)n));
 }
 
+/* The slab erosion.  It is a mechanism, not a number the runs' shares
+ * fix: when the continuum with the root's closures erodes the slab faces
+ * in some run and the tier erodes nothing in any (a tier without the
+ * mechanism, or one whose faces hold), the fit is erosion off, so the
+ * fines fit after it is not asked to absorb the continuum's eroded
+ * fines.  Otherwise the runs do not determine it and the root's values
+ * stay. */
+static void
+fit_erosion(struct calib *c)
+{
+	struct plan_stage *r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
+	double tier = 0, cont = 0;
+	const char *root = calib_base_name(c->root_path);
+
+	for (int k = 0; r != NULL && k < c->nfit; k++) {
+		for (int i = 0; i < c->run[k].s.sched.n; i++)
+			tier += c->run[k].r[i].obs.m_eroded;
+		if (calib_continuum(c, &c->run[k].s, c->val, r) < 0)
+			continue;
+		for (int i = 0; i < c->run[k].s.sched.n; i++)
+			cont += r[i].obs.m_eroded;
+	}
+	free(r);
+	if (!c->from->fines) {
+		setsrc(c, CI_ER_M, "kept from %s: the %s tier transports no fines", root,
+		       c->from->name);
+		setsrc(c, CI_ER_V, "%s", c->src[CI_ER_M]);
+	} else if (tier > 0 || !(cont > 0)) {
+		setsrc(c, CI_ER_M, "kept from %s: %s (the %s runs erode %.3g mg, the continuum "
+		       "with %s's closures %.3g mg)", root, tier > 0 ? "the tier erodes; its "
+		       "erosion law is not fitted here" : "neither tier erodes in these runs",
+		       c->from->name, tier * 1e6, root, cont * 1e6);
+		setsrc(c, CI_ER_V, "%s", c->src[CI_ER_M]);
+	} else {
+		c->val[CI_ER_M] = 0;
+		c->fitted[CI_ER_M] = true;
+		setsrc(c, CI_ER_M, "from the %s runs of %s: they erode nothing from the slab "
+		       "faces in any stage, where the continuum with %s's closures erodes "
+		       "%.3g mg: erosion off", c->from->name, c->names, root, cont * 1e6);
+		setsrc(c, CI_ER_V, "kept from %s: not determined, no erosion in the %s runs "
+		       "(it matters only to a scene that sets erosion_mass again)", root,
+		       c->from->name);
+	}
+}
+
 /* ---- the fines closures: Levenberg-Marquardt on the continuum tier ---- */
 
 enum { TR_LOG, TR_LOGIT, TR_RAW };
@@ -802,6 +950,11 @@ transform(int tr, double v)
 	return tr == TR_RAW ? v : log(fmax(v, 1e-6));
 }
 
+/* The order fit_fines holds the fines closures in when the runs have
+ * fewer residuals than closures: the drag law's shape, then its scale,
+ * then the bridging; lambda and the damage are never held for this. */
+static const size_t fines_hold_first[] = { CI_NEXP, CI_Q, CI_STRAIN, CI_NC, CI_GAIN };
+
 static void
 fit_fines(struct calib *c)
 {
@@ -840,6 +993,22 @@ fit_fines(struct calib *c)
 				setsrc(c, i, "kept from %s: no fines arrive in the %s runs",
 				       calib_base_name(c->root_path), c->from->name);
 		return;
+	}
+	/* fewer residuals than closures: rather than keep them all, hold the
+	 * ones a few runs see least (the shape of the drag law first, the
+	 * clean-bed lambda and the damage last), so two fines runs still give
+	 * lambda and the damage */
+	for (size_t d = 0; d < sizeof(fines_hold_first) / sizeof(fines_hold_first[0])
+	     && want > f.nr; d++) {
+		size_t i = fines_hold_first[d];
+
+		if (held[i])
+			continue;
+		held[i] = true;
+		want--;
+		setsrc(c, i, "kept from %s: the %s runs give %zu fines stages (%zu residuals), "
+		       "too few for every fines closure; this one is held first",
+		       calib_base_name(c->root_path), c->from->name, f.nr / 3, f.nr);
 	}
 	f.r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
 	if (f.r == NULL)
@@ -1369,6 +1538,7 @@ calib_fit(struct calib *c)
 	 * the face's contacts), each written only where it fits better */
 	fit_pack_hertz(c);
 	fit_emb_hertz(c);
+	fit_erosion(c);
 	fit_fines(c);
 	cal_admit(c, LAW_FINES);
 }

@@ -114,7 +114,7 @@ int calib_lm(calib_resid_fn f, void *ctx, size_t np, size_t nr, double *p,
  * allocation leaves a law's closures kept, as a fit too few stages
  * determine would). */
 #define CALIB_MAX_RUNS 16
-#define CALIB_NCL 21
+#define CALIB_NCL 23
 
 struct calib_closure {
 	const char *sec, *key, *unit;
@@ -181,6 +181,21 @@ int calib_continuum(const struct calib *c, const struct scene *s0, const double 
  * what ("stage 2 width +1.20 %"), every quantity's largest in percent
  * into by. */
 double calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines,
-		     char *what, size_t n, char *by, size_t nby);
+		     char *what, size_t n, char *by, size_t nby, int *qworst);
+
+/* The quantities calib_compare judges, in its order; *qworst (may be
+ * NULL) gets the one with the largest difference, CALIB_Q_NONE when
+ * every difference is 0. */
+enum { CALIB_Q_NONE = -1, CALIB_Q_WIDTH, CALIB_Q_EMBED, CALIB_Q_KCLEAN, CALIB_Q_K,
+       CALIB_Q_COND, CALIB_Q_RET, CALIB_Q_LOSS, CALIB_Q_FRONT };
+
+/* For a run t that misses: which closure the continuum lacks to follow
+ * the tier in quantity q (CALIB_Q_*; the permeability of a run without
+ * fines is the pack law's, not the damage's), with the evidence the runs give (the
+ * tier's own lambda from its retained shares, -ln(1 - R)/L, and its loss
+ * per retained kilogram, each as a range over every run with the scenes
+ * at either end), into buf. */
+void calib_lacks(const struct calib *c, const struct calib_run *t, int q, char *buf,
+		 size_t n);
 
 #endif
