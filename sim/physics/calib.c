@@ -950,6 +950,62 @@ transform(int tr, double v)
 	return tr == TR_RAW ? v : log(fmax(v, 1e-6));
 }
 
+/* The tier's own lambda and damage of a fines stage, as the continuum's
+ * closures read them: -ln(1 - R)/L (Herzig's exponential profile over
+ * the length) and loss / sigma_mean (first order in the deposit); 0 where
+ * the stage gives none. */
+static void
+stage_fines(const struct plan_stage *r, double length, double *lam, double *dmg)
+{
+	double R = r->obs.m_in > 0 ? r->obs.m_ret / r->obs.m_in : 0;
+
+	*lam = R > 0 && R < 1 ? -log1p(-R) / length : 0;
+	*dmg = r->obs.m_in > 0 && r->sigma_mean > 0 && r->loss > 0 ? r->loss / r->sigma_mean : 0;
+}
+
+/* Where the fines fit starts: the root's closures with lambda and the
+ * damage moved, a few times over, by the geometric mean ratio of the
+ * tier's own lambda and damage (stage_fines) to the continuum's at the
+ * closures so far.  The continuum's capture falls off a cliff in the drag
+ * number (the attachment law's steep exponent), and a fit started from
+ * the root's closures far from the tier can step across it into a basin
+ * where the damage trades against the retained share; starting where
+ * both tiers retain and lose alike avoids that. */
+static void
+fines_start(struct calib *c, struct plan_stage *r, double *start)
+{
+	double val[CALIB_NCL];
+
+	for (size_t i = 0; i < CALIB_NCL; i++)
+		start[i] = val[i] = calib_cl_get(&c->root, i);
+	memcpy(val, c->val, sizeof(val));
+	for (int it = 0; it < 4; it++) {
+		double sl = 0, sd = 0;
+		int nl = 0, nd = 0;
+
+		for (int k = 0; k < c->nfit; k++) {
+			if (calib_continuum(c, &c->run[k].s, val, r) < 0)
+				return;
+			for (int i = 0; i < c->run[k].s.sched.n; i++) {
+				double lt, dt, lc, dc;
+
+				stage_fines(&c->run[k].r[i], c->run[k].s.length, &lt, &dt);
+				stage_fines(&r[i], c->run[k].s.length, &lc, &dc);
+				if (lt > 0 && lc > 0)
+					sl += log(lt / lc), nl++;
+				if (dt > 0 && dc > 0)
+					sd += log(dt / dc), nd++;
+			}
+		}
+		if (nl > 0)
+			val[CI_LAMBDA] *= exp(sl / nl);
+		if (nd > 0)
+			val[CI_BETA] *= exp(sd / nd);
+	}
+	start[CI_LAMBDA] = val[CI_LAMBDA];
+	start[CI_BETA] = val[CI_BETA];
+}
+
 /* The order fit_fines holds the fines closures in when the runs have
  * fewer residuals than closures: the drag law's shape, then its scale,
  * then the bridging; lambda and the damage are never held for this. */
@@ -962,6 +1018,7 @@ fit_fines(struct calib *c)
 	double p[CALIB_MAX_P], h[CALIB_MAX_P];
 	struct calib_lm_result res;
 	bool detach = c->root.detach_drag < 1e20, held[CALIB_NCL] = { false };
+	double start[CALIB_NCL];
 	size_t want = 0;
 	int rc = 0;
 
@@ -1013,6 +1070,7 @@ fit_fines(struct calib *c)
 	f.r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
 	if (f.r == NULL)
 		return;
+	fines_start(c, f.r, start);
 	for (;;) {
 		size_t worst = 0;
 		double wv = 0;
@@ -1021,7 +1079,7 @@ fit_fines(struct calib *c)
 		for (size_t i = CI_LAMBDA; i <= CI_Q; i++) {
 			if (held[i])
 				continue;
-			c->val[i] = calib_cl_get(&c->root, i);
+			c->val[i] = start[i];
 			f.idx[f.np] = i;
 			f.tr[f.np] = i == CI_STRAIN ? TR_LOGIT : i == CI_Q ? TR_RAW : TR_LOG;
 			p[f.np] = transform(f.tr[f.np], c->val[i]);
@@ -1041,9 +1099,17 @@ fit_fines(struct calib *c)
 		if (!(wv > VIF_MAX))
 			break;
 		held[f.idx[worst]] = true;
-		setsrc(c, f.idx[worst], "kept from %s: the %s runs of %s determine it only "
-		       "together with the other fines closures (variance inflation %.3g)",
-		       calib_base_name(c->root_path), c->from->name, c->names, wv);
+		if (start[f.idx[worst]] != calib_cl_get(&c->root, f.idx[worst]))
+			setsrc(c, f.idx[worst], "from the %s runs of %s: %s's value times the "
+			       "ratio of the tier's own %s to the continuum's (geometric mean over "
+			       "the fines stages); the fit then holds it there, as the runs determine "
+			       "it only together with the other fines closures (variance inflation "
+			       "%.3g)", c->from->name, c->names, calib_base_name(c->root_path),
+			       f.idx[worst] == CI_LAMBDA ? "-ln(1 - R)/L" : "loss / sigma_mean", wv);
+		else
+			setsrc(c, f.idx[worst], "kept from %s: the %s runs of %s determine it "
+			       "only together with the other fines closures (variance inflation %.3g)",
+			       calib_base_name(c->root_path), c->from->name, c->names, wv);
 	}
 	free(f.r);
 	for (size_t j = 0; j < f.np; j++) {

@@ -6,7 +6,13 @@ it) on two scenes with one held back: exit 0, the fitted scenes agree
 within 5 % and the held-out one within 10 %, the mechanics closures come
 back as the scene's own (the two tiers share those laws exactly), every
 value carries its source, and the file it writes is a scene fracsim runs.
-Bad input is one line and leaves no file.  validate --fidelity analytic
+calibrate --from cfd-dem on two tiny V5 runs (a 5-grain RVE) with V6's
+slow run held back: every closure written with its source, the fines
+closures fitted from the two runs, erosion off (the tier erodes nothing),
+an agreement line per run whose verdict is its number against 5 or 10 %,
+each miss saying by how much and which closure the continuum lacks, and
+the file a scene fracsim runs.  Bad input is one line and leaves no file,
+a scene the cfd-dem tier refuses included.  validate --fidelity analytic
 prints both tiers with their differences; --fidelity dem (a small box, so
 it takes seconds) answers the mechanics rows and says n/a for the fines
 rows."""
@@ -140,6 +146,82 @@ check("embedment_ref" not in k and "pack_modulus" not in k,
 ag = agreement(p.stdout)
 check(all(v[0] < 1.0 for v in ag.values()) and len(ag) == 2,
       "the fitted continuum reproduces the synthetic runs within 1 %%: %s" % ag)
+
+# --- calibrate --from cfd-dem: two tiny V5 runs fitted, V6's slow one held back ---
+# A 5-grain RVE, 100 parcels and 6 s of brine after the fines (a second each): this checks the machinery
+# (the file, its sources, the agreement and its verdict), not the figures;
+# the pack cache goes to a private directory.
+cenv = dict(os.environ, XDG_CACHE_HOME=os.path.join(work, "cache"))
+V5 = os.path.join(SRC, "etc", "scenes", "v5-viscosity.ini")
+
+
+def tiny(name, visc, flow):
+    return write(os.path.join(work, name),
+                 "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n[grains]\nrve = 5\n"
+                 "[fines]\nparcels = 100\n[schedule]\nviscosity = %s\n[stage 2]\nhold = 6 s\n"
+                 "flow = %s\n" % (V5, visc, flow))
+
+
+cfd = [tiny("cd-10.ini", "10 mPa.s", "200 mL/min"), tiny("cd-20.ini", "20 mPa.s", "200 mL/min")]
+cfd_hold = tiny("cd-q100.ini", "10 mPa.s", "100 mL/min")
+out4 = os.path.join(work, "cfddem.ini")
+p = subprocess.run([FRACSIM, "calibrate", "--from", "cfd-dem", *cfd, "--hold-out", cfd_hold,
+                    "--out", out4], cwd=SRC, capture_output=True, text=True, timeout=600, env=cenv)
+ag = agreement(p.stdout)
+check(set(ag) == {("fitted", "cd-10.ini"), ("fitted", "cd-20.ini"), ("held out", "cd-q100.ini")},
+      "cfd-dem: an agreement line per scene (%d: %s %s)" % (p.returncode, ag, p.stderr[-300:]))
+for (kind, name), (pct, tol, verdict) in ag.items():
+    want = 5 if kind == "fitted" else 10
+    check(tol == want and verdict == ("pass" if pct <= want else "MISS"),
+          "cfd-dem: %s %s judged against %d %%: %.2f %% is %s" % (kind, name, want, pct, verdict))
+missed = [v for v in ag.values() if v[2] == "MISS"]
+check(p.returncode == (1 if missed else 0), "cfd-dem: the exit status is the verdict (%d, %d missed)"
+      % (p.returncode, len(missed)))
+# every miss says by how much and which closure the continuum lacks
+lacks = re.findall(r"^ {12}missed by ([0-9.]+) % \(of the (\d+) %\); the continuum lacks (\S.*)$",
+                   p.stdout, re.M)
+check(len(lacks) == len(missed) and all(
+    abs(float(b) - (v[0] - v[1])) < 0.011 for (b, _, _), v in zip(lacks, missed)),
+      "cfd-dem: a 'missed by' line under each miss, its size the excess (%s)" % lacks)
+check(all(re.match(r"the (pack law|embedment law|permeability-stress law|damage|capture law)", w)
+          for _, _, w in lacks), "cfd-dem: each names the closure the continuum lacks")
+check(os.path.exists(out4) and not [f for f in os.listdir(work) if f.startswith("cfddem.ini.")],
+      "cfd-dem: the file is written (even when it misses), no temporary left")
+k = keys(out4) if os.path.exists(out4) else {}
+sources = ("fitted to cfd-dem runs of", "fitted with", "kept from paper.ini", "from the cfd-dem runs",
+           "The embedment law:", "The pack law:")
+check(len(k) > 10 and all(any(x in k[key][1] for x in sources) for key in k if key != "base"),
+      "cfd-dem: every closure has its source line: %s"
+      % [(key, v[1][:60]) for key, v in k.items() if not any(x in v[1] for x in sources)])
+for key in ("filtration", "damage"):
+    check(key in k and re.search(r"(fitted to|from) the cfd-dem runs of cd-10.ini, cd-20.ini|"
+                                 r"^fitted to cfd-dem runs of cd-10.ini, cd-20.ini", k[key][1]),
+          "cfd-dem: %s comes from the two runs' fines (%s)" % (key, k.get(key)))
+check("too few for every fines closure" in k.get("detach_exponent", ("", ""))[1],
+      "cfd-dem: two fines stages hold the drag law's steepness, and say why (%s)"
+      % (k.get("detach_exponent"),))
+# at 15 MPa neither tier erodes the slabs: the runs do not determine it
+check("neither tier erodes in these runs" in k.get("erosion_mass", ("", ""))[1]
+      and num("erosion_mass") == 0.135, "cfd-dem: erosion kept, and says why (%s)"
+      % (k.get("erosion_mass"),))
+p2 = fracsim("run", out4, "--fidelity", "continuum")
+check(p2.returncode == 0 and re.search(r"^5\s", p2.stdout, re.M) is not None,
+      "cfd-dem: the written scene loads and runs (%s)" % p2.stderr.strip()[-200:])
+
+# a scene the cfd-dem tier refuses (the brine would lift the slabs): one
+# line naming it, non-zero, no file
+lift = write(os.path.join(work, "cd-lift.ini"),
+             "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n[grains]\nrve = 5\n"
+             "[fluid]\nviscosity = 200 mPa.s\n[schedule]\nstress = 0.3 MPa\nhold = 10 s\n"
+             "flow = 400 mL/min\n" % os.path.join(SRC, "etc", "scenes", "paper.ini"))
+bad = os.path.join(work, "bad-cfd.ini")
+p = subprocess.run([FRACSIM, "calibrate", "--from", "cfd-dem", lift, cfd[0], "--out", bad], cwd=SRC,
+                   capture_output=True, text=True, timeout=600, env=cenv)
+err = p.stderr.strip().splitlines()
+check(p.returncode != 0 and len(err) == 1 and lift in err[0] and "cfd-dem" in err[0]
+      and "above the closure" in err[0],
+      "cfd-dem refuses a scene: non-zero, one line naming it and why (%d: %r)" % (p.returncode, err))
+check(not [f for f in os.listdir(work) if f.startswith("bad-cfd.ini")], "cfd-dem refusal: no file left")
 
 # --- bad input: one line, non-zero, no file ---
 for args, what in [(["--from", "nosuch", "etc/scenes/v1-fines.ini"], "unknown tier"),
