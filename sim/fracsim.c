@@ -1175,6 +1175,11 @@ cal_knobs(const struct calib *c)
 		if (!c->fitted[i])
 			printf("  %s.%s = %s: still fitted (the %s runs do not determine it)\n",
 			       calib_closures[i].sec, calib_closures[i].key, a, c->from->name);
+		else if (c->val[i] == 0 && strcmp(calib_closures[i].key, "erosion_mass") == 0)
+			printf("  %s.%s = %s: still fitted: the %s runs erode nothing where the "
+			       "continuum would, so the fit turns erosion off; they neither explain "
+			       "nor refute the mechanism\n", calib_closures[i].sec,
+			       calib_closures[i].key, a, c->from->name);
 		else
 			printf("  %s.%s = %s: the %s runs give %s (%+.1f %%): %s\n",
 			       calib_closures[i].sec, calib_closures[i].key, a, c->from->name, b,

@@ -658,17 +658,35 @@ calib_lacks(const struct calib *c, const struct calib_run *t, int q, char *buf, 
 				 calib_base_name(c->run[dmg.khi].path), c->val[CI_Q]);
 		snprintf(buf, n, "the damage%s", rng);
 		return;
-	case CALIB_Q_RET: case CALIB_Q_FRONT:
+	case CALIB_Q_RET: case CALIB_Q_FRONT: {
+		char shape[256] = "";
+
+		/* one lambda gives Herzig's exponential, whose inlet peak over the
+		 * mean is lambda L / R; a tier whose head is sharper (or flatter)
+		 * captures at more than one rate along the path.  The peak is one
+		 * cell's, so a coarse parcel count raises it: a factor of two or
+		 * more is the shape, not the noise */
+		for (int i = 0; i < t->s.sched.n && !shape[0]; i++) {
+			const struct plan_stage *r = &t->r[i];
+			double R = r->obs.m_in > 0 ? r->obs.m_ret / r->obs.m_in : 0, lL;
+
+			if (!(R > 0 && R < 1 && r->sigma_mean > 0))
+				continue;
+			lL = -log1p(-R);
+			snprintf(shape, sizeof(shape), "; in stage %d the tier's peak retained over "
+				 "its mean is %.3g, where one exponential with its retained share "
+				 "%.3g gives %.3g: its profile is not one lambda's", i + 1,
+				 r->sigma_max / r->sigma_mean, R, lL / R);
+		}
 		if (lam.klo >= 0)
 			snprintf(rng, sizeof(rng), ": the tier's clean-bed lambda from its "
-				 "retained share, -ln(1 - R)/L, is %.3g 1/m in %s to %.3g in %s; "
-				 "the continuum's lambda(viscosity, rate, d_f/d_t) is Table 1's times "
-				 "the bridging step and the drag law, and the front also needs the "
-				 "profile's shape, which one lambda fixes", lam.lo,
-				 calib_base_name(c->run[lam.klo].path), lam.hi,
+				 "retained share, -ln(1 - R)/L, is %.3g 1/m in %s to %.3g in %s, "
+				 "against Table 1's lambda times the bridging step and the drag law",
+				 lam.lo, calib_base_name(c->run[lam.klo].path), lam.hi,
 				 calib_base_name(c->run[lam.khi].path));
-		snprintf(buf, n, "the capture law%s", rng);
+		snprintf(buf, n, "the capture law%s%s", rng, shape);
 		return;
+	}
 	default:
 		snprintf(buf, n, "nothing: the runs agree");
 	}

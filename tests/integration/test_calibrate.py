@@ -174,6 +174,13 @@ for (kind, name), (pct, tol, verdict) in ag.items():
     want = 5 if kind == "fitted" else 10
     check(tol == want and verdict == ("pass" if pct <= want else "MISS"),
           "cfd-dem: %s %s judged against %d %%: %.2f %% is %s" % (kind, name, want, pct, verdict))
+# the fines fit starts where both tiers retain and lose alike: from
+# paper.ini's closures it stepped across the capture law's drag cliff and
+# left the loss 370 % off the tier's (the retained share 36 %)
+byq = re.findall(r"^  fitted .*\n {12}largest by quantity, %: (.*)$", p.stdout, re.M)
+byq = [dict((m.rsplit(" ", 1)[0], float(m.rsplit(" ", 1)[1])) for m in b.split(", ")) for b in byq]
+check(len(byq) == 2 and all(b.get("loss", 1e9) < 10 and b.get("retained share", 1e9) < 10 for b in byq),
+      "cfd-dem: the fitted runs' loss and retained share within 10 %% (%s)" % byq)
 missed = [v for v in ag.values() if v[2] == "MISS"]
 check(p.returncode == (1 if missed else 0), "cfd-dem: the exit status is the verdict (%d, %d missed)"
       % (p.returncode, len(missed)))
