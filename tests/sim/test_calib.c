@@ -276,6 +276,78 @@ test_lm_blind_and_errors(void **state)
 	assert_int_equal(calib_lm(blind_resid, NULL, 2, 1, q, h, 50, 1e-14, &res), FR_EINVAL);
 }
 
+/* One stage of a fines run: width 3.6 mm, 5 um dents, 20 D, flowing;
+ * share R of 0.1 g retained, the loss, the mean and peak deposit. */
+static void
+fines_stage(struct calib_run *t, const char *path, double R, double loss, double mean,
+	    double peak)
+{
+	struct plan_stage *r = &t->r[0];
+
+	scene_defaults(&t->s);
+	t->s.sched.n = 1;
+	t->path = path;
+	memset(r, 0, sizeof(*r));
+	r->obs.width = 3.6e-3;
+	r->obs.embed = 5e-6;
+	r->obs.k_clean = r->obs.k_eff = 20 * 9.869233e-13;
+	r->obs.conductivity = r->obs.k_eff * r->obs.width;
+	r->obs.m_in = 1e-4;
+	r->obs.m_ret = R * 1e-4;
+	r->obs.front = 0.5 * t->s.length;
+	r->loss = loss;
+	r->sigma_mean = mean;
+	r->sigma_max = peak;
+}
+
+/* calib_compare names the quantity that differs most (the loss here,
+ * floored at 0.05: 0.06 against 0.04 is +40 %), and none when the two
+ * agree; calib_lacks maps it to the closure, with the tier's own numbers:
+ * its loss per retained kilogram in each run (0.04 / 4 and 0.02 / 1), its
+ * lambda from the share (-ln(1 - 0.5)/L = 6.93 1/m over 0.1 m) and one
+ * exponential's peak over mean (ln 2 / 0.5 = 1.39) against its 4; a run
+ * without fines sends the permeability to the pack's law, not the
+ * damage. */
+static void
+test_compare_and_lacks(void **state)
+{
+	static struct calib c;
+	static struct calib_run run[2];
+	struct plan_stage cont[1];
+	char what[96], by[256], buf[1024];
+	int q = 99;
+	double w;
+
+	(void)state;
+	memset(&c, 0, sizeof(c));
+	fines_stage(&run[0], "dir/a.ini", 0.5, 0.04, 4.0, 16.0);
+	fines_stage(&run[1], "b.ini", 0.5, 0.02, 1.0, 4.0);
+	c.run = run;
+	c.nfit = 2;
+	cont[0] = run[0].r[0];
+	w = calib_compare(&run[0], cont, true, what, sizeof(what), by, sizeof(by), &q);
+	assert_true(w == 0 && q == CALIB_Q_NONE);
+	cont[0].loss = 0.06;
+	w = calib_compare(&run[0], cont, true, what, sizeof(what), by, sizeof(by), &q);
+	assert_true(fabs(w - 0.4) < 1e-12);
+	assert_int_equal(q, CALIB_Q_LOSS);
+	assert_string_equal(what, "stage 1 loss +40.00 %");
+	calib_lacks(&c, &run[0], q, buf, sizeof(buf));
+	assert_non_null(strstr(buf, "the damage: the tier's loss per retained kg (loss / "
+				   "sigma_mean) is 0.01 m3/kg in a.ini to 0.02 in b.ini"));
+	calib_lacks(&c, &run[1], CALIB_Q_FRONT, buf, sizeof(buf));
+	assert_non_null(strstr(buf, "the capture law: the tier's clean-bed lambda from its "
+				   "retained share, -ln(1 - R)/L, is 6.93 1/m in a.ini to 6.93"));
+	assert_non_null(strstr(buf, "peak retained over its mean is 4, where one exponential "
+				   "with its retained share 0.5 gives 1.39"));
+	/* no fines in the run: its permeability is the pack law's */
+	run[1].r[0].obs.m_in = 0;
+	calib_lacks(&c, &run[1], CALIB_Q_COND, buf, sizeof(buf));
+	assert_true(strncmp(buf, "the permeability-stress law", 27) == 0);
+	calib_lacks(&c, &run[1], CALIB_Q_NONE, buf, sizeof(buf));
+	assert_string_equal(buf, "nothing: the runs agree");
+}
+
 int
 main(void)
 {
@@ -289,6 +361,7 @@ main(void)
 		cmocka_unit_test(test_lm_capture),
 		cmocka_unit_test(test_lm_blind_and_errors),
 		cmocka_unit_test(test_lm_degenerate),
+		cmocka_unit_test(test_compare_and_lacks),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
