@@ -1157,7 +1157,7 @@ cal_run_tier(struct calib *c)
 /* The fitted knobs of the root scene (its departures from the defaults
  * among the closures): does the tier fitted to explain them? */
 static void
-cal_knobs(const struct calib *c)
+cal_knobs(const struct calib *c, const double *fit)
 {
 	struct scene d;
 
@@ -1168,10 +1168,23 @@ cal_knobs(const struct calib *c)
 		double r = calib_cl_get(&c->root, i), def = calib_cl_get(&d, i);
 		char a[64], b[64];
 
-		if (fabs(r - def) <= 1e-9 * fabs(def) || !calib_cl_used(c, i))
+		/* the root's departures from the defaults, and every knob of a
+		 * law not written that the runs fitted all the same */
+		if (fabs(r - def) <= 1e-9 * fabs(def) && (calib_cl_used(c, i) || !c->fitted[i]))
 			continue;
 		calib_fmt_val(i, r, a, sizeof(a));
 		calib_fmt_val(i, c->val[i], b, sizeof(b));
+		if (!calib_cl_used(c, i)) {
+			/* a knob of the law the file does not choose: what the runs
+			 * give for it all the same, so it is still judged */
+			calib_fmt_val(i, fit[i], b, sizeof(b));
+			if (c->fitted[i])
+				printf("  %s.%s = %s: the %s runs give %s (%+.1f %%) with its law, "
+				       "which is not written (the other law fits them better)\n",
+				       calib_closures[i].sec, calib_closures[i].key, a,
+				       c->from->name, b, 100 * (fit[i] / r - 1));
+			continue;
+		}
 		if (!c->fitted[i])
 			printf("  %s.%s = %s: still fitted (the %s runs do not determine it)\n",
 			       calib_closures[i].sec, calib_closures[i].key, a, c->from->name);
@@ -1195,6 +1208,7 @@ cmd_calibrate(int argc, char **argv)
 	struct calib c = { 0 };
 	const char *out = NULL, *hold = NULL, *paths[CALIB_MAX_RUNS];
 	char err[FR_ERRLEN] = "", tmp[PATH_MAX + 16];
+	double fit[CALIB_NCL];
 	int np = 0, fd = -1, rc = 1, bad = 0;
 	FILE *fp = NULL;
 	struct scene back;
@@ -1271,6 +1285,9 @@ cmd_calibrate(int argc, char **argv)
 		fprintf(stderr, "fracsim: calibrate: the written scene does not load: %s\n", err);
 		goto out;
 	}
+	/* the fitted values of the laws not written, for the knobs' verdicts
+	 * (the file, loaded back, has the base's values for those) */
+	memcpy(fit, c.val, sizeof(fit));
 	calib_take(&c, &back);
 	printf("fracsim calibrate: the continuum tier's closures fitted to %s runs of %s\n",
 	       c.from->name, c.names);
@@ -1318,7 +1335,7 @@ cmd_calibrate(int argc, char **argv)
 		}
 		bad += w > tol;
 	}
-	cal_knobs(&c);
+	cal_knobs(&c, fit);
 	if (fclose(fp) != 0) {
 		fp = NULL;
 		fprintf(stderr, "fracsim: calibrate --out %s: %s\n", out, strerror(errno));

@@ -103,7 +103,16 @@ int calib_lm(calib_resid_fn f, void *ctx, size_t np, size_t nr, double *p,
  * written only where its largest difference from the tier's runs is the
  * smaller; a law whose fitted closures the continuum refuses (for the root
  * scene or any run) keeps the root's values, and every closure's source
- * says where its value came from and why.
+ * says where its value came from and why.  The slab erosion is a mechanism
+ * more than a number: where the continuum at the root's closures erodes
+ * in some run and the tier erodes nothing in any, it is fitted off (before
+ * the fines, so they are not asked to absorb eroded fines); otherwise
+ * kept.  The fines closures are fitted on the continuum itself, from a
+ * start where lambda and the damage are moved by the tier's own
+ * -ln(1 - R)/L and loss / sigma_mean over the continuum's (the capture
+ * law's drag cliff otherwise traps the fit); with fewer residuals (3 a
+ * fines stage) than closures, the drag law's shape is held first, lambda
+ * and the damage never. 
  *
  * Use: fill `from`, `cont`, `root` and `root_path` (the first scene's root
  * base), `run` with the scenes (nfit fitted, then the hold-out when
