@@ -112,7 +112,7 @@ int calib_lm(calib_resid_fn f, void *ctx, size_t np, size_t nr, double *p,
  * -ln(1 - R)/L and loss / sigma_mean over the continuum's (the capture
  * law's drag cliff otherwise traps the fit); with fewer residuals (3 a
  * fines stage) than closures, the drag law's shape is held first, lambda
- * and the damage never. 
+ * and the damage never.
  *
  * Use: fill `from`, `cont`, `root` and `root_path` (the first scene's root
  * base), `run` with the scenes (nfit fitted, then the hold-out when
