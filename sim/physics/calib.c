@@ -862,10 +862,13 @@ fit_pack(struct calib *c)
 static void
 fit_erosion(struct calib *c)
 {
-	struct plan_stage *r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
+	struct plan_stage *r = NULL;
 	double tier = 0, cont = 0;
 	const char *root = calib_base_name(c->root_path);
 
+	/* a tier without fines says nothing of eroded fines: no runs needed */
+	if (c->from->fines)
+		r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
 	for (int k = 0; r != NULL && k < c->nfit; k++) {
 		for (int i = 0; i < c->run[k].s.sched.n; i++)
 			tier += c->run[k].r[i].obs.m_eroded;
