@@ -620,6 +620,9 @@ tier_fines(const struct calib *c, struct spread *lam, struct spread *dmg)
 		}
 }
 
+/* Holds of this many embedment times settle the continuum's dent (e^-10). */
+#define SETTLE_TIMES 10.0
+
 void
 calib_lacks(const struct calib *c, const struct calib_run *t, int q, char *buf, size_t n)
 {
@@ -640,10 +643,27 @@ calib_lacks(const struct calib *c, const struct calib_run *t, int q, char *buf, 
 			 "either pack law the continuum has", c->pack_law == SCENE_PACK_HERTZ
 			 ? "hertz" : "paper");
 		return;
-	case CALIB_Q_EMBED:
-		snprintf(buf, n, "the embedment law: %s", c->emb_src[0] ? c->emb_src
-			 : "neither the power law nor hertz-plastic follows the tier's dents");
+	case CALIB_Q_EMBED: {
+		char lag[256] = "";
+		double top = 0;
+
+		/* a grain tier's dents are settled at once; the continuum's relax
+		 * over embedment_time, so a short hold at a new stress leaves its
+		 * dent behind whatever the law */
+		for (int i = 0; i < t->s.sched.n && !lag[0]; i++) {
+			const struct scene_stage *st = &t->s.sched.st[i];
+
+			if (st->stress > top && st->hold < SETTLE_TIMES * t->s.emb_time)
+				snprintf(lag, sizeof(lag), "; and stage %d is held %.3g s at a new "
+					 "stress, under %g embedment times (%.3g s): the continuum's "
+					 "dent has not settled there, hold longer", i + 1, st->hold,
+					 SETTLE_TIMES, SETTLE_TIMES * t->s.emb_time);
+			top = fmax(top, st->stress);
+		}
+		snprintf(buf, n, "the embedment law: %s%s", c->emb_src[0] ? c->emb_src
+			 : "neither the power law nor hertz-plastic follows the tier's dents", lag);
 		return;
+	}
 	case CALIB_Q_KCLEAN:
 		snprintf(buf, n, "the permeability-stress law (%s)%s", c->pack_src[0]
 			 ? c->pack_src : "k0 exp(alpha s')", c->kd_fitted ? " and k0's grain-size "

@@ -344,6 +344,17 @@ test_compare_and_lacks(void **state)
 	run[1].r[0].obs.m_in = 0;
 	calib_lacks(&c, &run[1], CALIB_Q_COND, buf, sizeof(buf));
 	assert_true(strncmp(buf, "the permeability-stress law", 27) == 0);
+	/* a 10 s hold at a new stress: the continuum's dent (5 min to relax)
+	 * lags the grains' whatever the law, and the line says so */
+	run[1].s.sched.st[0].stress = 15e6;
+	run[1].s.sched.st[0].hold = 10;
+	run[1].s.emb_time = 300;
+	calib_lacks(&c, &run[1], CALIB_Q_EMBED, buf, sizeof(buf));
+	assert_non_null(strstr(buf, "stage 1 is held 10 s at a new stress, under 10 embedment "
+				   "times (3e+03 s): the continuum's dent has not settled"));
+	run[1].s.sched.st[0].hold = 3600;
+	calib_lacks(&c, &run[1], CALIB_Q_EMBED, buf, sizeof(buf));
+	assert_null(strstr(buf, "has not settled"));
 	calib_lacks(&c, &run[1], CALIB_Q_NONE, buf, sizeof(buf));
 	assert_string_equal(buf, "nothing: the runs agree");
 }
