@@ -1157,7 +1157,7 @@ cal_run_tier(struct calib *c)
 /* The fitted knobs of the root scene (its departures from the defaults
  * among the closures): does the tier fitted to explain them? */
 static void
-cal_knobs(const struct calib *c)
+cal_knobs(const struct calib *c, const double *fit)
 {
 	struct scene d;
 
@@ -1168,13 +1168,31 @@ cal_knobs(const struct calib *c)
 		double r = calib_cl_get(&c->root, i), def = calib_cl_get(&d, i);
 		char a[64], b[64];
 
-		if (fabs(r - def) <= 1e-9 * fabs(def) || !calib_cl_used(c, i))
+		/* the root's departures from the defaults, and every knob of a
+		 * law not written that the runs fitted all the same */
+		if (fabs(r - def) <= 1e-9 * fabs(def) && (calib_cl_used(c, i) || !c->fitted[i]))
 			continue;
 		calib_fmt_val(i, r, a, sizeof(a));
 		calib_fmt_val(i, c->val[i], b, sizeof(b));
+		if (!calib_cl_used(c, i)) {
+			/* a knob of the law the file does not choose: what the runs
+			 * give for it all the same, so it is still judged */
+			calib_fmt_val(i, fit[i], b, sizeof(b));
+			if (c->fitted[i])
+				printf("  %s.%s = %s: the %s runs give %s (%+.1f %%) with its law, "
+				       "which is not written (the other law fits them better)\n",
+				       calib_closures[i].sec, calib_closures[i].key, a,
+				       c->from->name, b, 100 * (fit[i] / r - 1));
+			continue;
+		}
 		if (!c->fitted[i])
 			printf("  %s.%s = %s: still fitted (the %s runs do not determine it)\n",
 			       calib_closures[i].sec, calib_closures[i].key, a, c->from->name);
+		else if (c->val[i] == 0 && strcmp(calib_closures[i].key, "erosion_mass") == 0)
+			printf("  %s.%s = %s: still fitted: the %s runs erode nothing where the "
+			       "continuum would, so the fit turns erosion off; they neither explain "
+			       "nor refute the mechanism\n", calib_closures[i].sec,
+			       calib_closures[i].key, a, c->from->name);
 		else
 			printf("  %s.%s = %s: the %s runs give %s (%+.1f %%): %s\n",
 			       calib_closures[i].sec, calib_closures[i].key, a, c->from->name, b,
@@ -1190,6 +1208,7 @@ cmd_calibrate(int argc, char **argv)
 	struct calib c = { 0 };
 	const char *out = NULL, *hold = NULL, *paths[CALIB_MAX_RUNS];
 	char err[FR_ERRLEN] = "", tmp[PATH_MAX + 16];
+	double fit[CALIB_NCL];
 	int np = 0, fd = -1, rc = 1, bad = 0;
 	FILE *fp = NULL;
 	struct scene back;
@@ -1266,6 +1285,9 @@ cmd_calibrate(int argc, char **argv)
 		fprintf(stderr, "fracsim: calibrate: the written scene does not load: %s\n", err);
 		goto out;
 	}
+	/* the fitted values of the laws not written, for the knobs' verdicts
+	 * (the file, loaded back, has the base's values for those) */
+	memcpy(fit, c.val, sizeof(fit));
 	calib_take(&c, &back);
 	printf("fracsim calibrate: the continuum tier's closures fitted to %s runs of %s\n",
 	       c.from->name, c.names);
@@ -1292,7 +1314,8 @@ cmd_calibrate(int argc, char **argv)
 	for (int k = 0; k < np + (c.hold ? 1 : 0); k++) {
 		struct plan_stage r[SCENE_MAX_STAGES];
 		double tol = k < np ? 0.05 : 0.10, w;
-		char what[96], by[256];
+		char what[96], by[256], lacks[1024];
+		int q;
 
 		if (calib_continuum(&c, &c.run[k].s, c.val, r) < 0) {
 			fprintf(stderr, "fracsim: calibrate: %s: the continuum tier refuses the "
@@ -1300,14 +1323,19 @@ cmd_calibrate(int argc, char **argv)
 			goto out;
 		}
 		w = calib_compare(&c.run[k], r, c.from->fines, what, sizeof(what), by,
-				  sizeof(by));
+				  sizeof(by), &q);
 		printf("  %-9s %-28s %6.2f %%  (%s)  tolerance %.0f %%: %s\n",
 		       k < np ? "fitted" : "held out", calib_base_name(c.run[k].path), 100 * w,
 		       what, 100 * tol, w <= tol ? "pass" : "MISS");
 		printf("            largest by quantity, %%: %s\n", by);
+		if (w > tol) {
+			calib_lacks(&c, &c.run[k], q, lacks, sizeof(lacks));
+			printf("            missed by %.2f %% (of the %.0f %%); the continuum "
+			       "lacks %s\n", 100 * (w - tol), 100 * tol, lacks);
+		}
 		bad += w > tol;
 	}
-	cal_knobs(&c);
+	cal_knobs(&c, fit);
 	if (fclose(fp) != 0) {
 		fp = NULL;
 		fprintf(stderr, "fracsim: calibrate --out %s: %s\n", out, strerror(errno));

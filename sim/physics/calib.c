@@ -386,7 +386,7 @@ out:
  * keeps its own ratio to the root scene; the others are one value for
  * every scene. */
 enum { CL_ABS, CL_SCALE };
-enum { LAW_EMB, LAW_KSTRESS, LAW_PACK, LAW_FINES, LAW_EMB_H, LAW_PACK_H };
+enum { LAW_EMB, LAW_KSTRESS, LAW_PACK, LAW_FINES, LAW_EMB_H, LAW_PACK_H, LAW_EROSION };
 const struct calib_closure calib_closures[] = {
 	{ "rock", "embedment_ref", "um", offsetof(struct scene, emb_ref), 1e-6, CL_ABS, LAW_EMB },
 	{ "rock", "stress_exponent", "", offsetof(struct scene, emb_n), 1, CL_ABS, LAW_EMB },
@@ -421,12 +421,16 @@ const struct calib_closure calib_closures[] = {
 	  CL_ABS, LAW_PACK_H },
 	{ "proppant", "compaction_offset", "", offsetof(struct scene, compaction_off), 1,
 	  CL_ABS, LAW_PACK_H },
+	/* the slab faces' loose fines, scoured above a critical velocity */
+	{ "rock", "erosion_mass", "kg/m2", offsetof(struct scene, er_mass), 1, CL_ABS, LAW_EROSION },
+	{ "rock", "erosion_velocity", "", offsetof(struct scene, er_velocity), 1, CL_ABS,
+	  LAW_EROSION },
 };
 _Static_assert(sizeof(calib_closures) / sizeof(calib_closures[0]) == CALIB_NCL,
 	       "CALIB_NCL counts the closures");
 enum { CI_EMB_REF, CI_EMB_N, CI_EMB_B, CI_EMB_M, CI_K0, CI_ALPHA, CI_PACK, CI_LAMBDA,
        CI_GAIN, CI_STRAIN, CI_NC, CI_NEXP, CI_BETA, CI_Q, CI_EMB_H, CI_EMB_C, CI_EMB_W,
-       CI_EMB_G, CI_PK_C, CI_PK_N, CI_PK_0 };
+       CI_EMB_G, CI_PK_C, CI_PK_N, CI_PK_0, CI_ER_M, CI_ER_V };
 
 static double *
 cl_field(struct scene *s, size_t i)
@@ -530,7 +534,7 @@ rel(double c, double t, double floor)
 
 double
 calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines, char *what,
-	    size_t n, char *by, size_t nby)
+	    size_t n, char *by, size_t nby, int *qworst)
 {
 	static const char *const q[NQ] = { "width", "embedment", "clean permeability",
 		"permeability", "conductivity", "retained share", "loss", "front" };
@@ -539,6 +543,8 @@ calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines,
 	size_t l = 0;
 
 	snprintf(what, n, "-");
+	if (qworst != NULL)
+		*qworst = CALIB_Q_NONE;
 	for (int i = 0; i < t->s.sched.n; i++) {
 		const struct cell_obs *a = &t->r[i].obs, *b = &c[i].obs;
 		bool flow = a->conductivity > 0, fs = fines && a->m_in > 0;
@@ -558,6 +564,8 @@ calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines,
 			qmax[k] = fmax(qmax[k], fabs(d[k]));
 			if (fabs(d[k]) > worst) {
 				worst = fabs(d[k]);
+				if (qworst != NULL)
+					*qworst = k;
 				snprintf(what, n, "stage %d %s %+.2f %%", i + 1, q[k], 100 * d[k]);
 			}
 		}
@@ -569,6 +577,139 @@ calib_compare(const struct calib_run *t, const struct plan_stage *c, bool fines,
 			l += strlen(by + l);
 		}
 	return worst;
+}
+
+/* The tier's own fines numbers, stage by stage, read as the continuum's
+ * closures would need them: the clean-bed lambda that retains its share
+ * R over the length, -ln(1 - R) / L (Herzig's exponential profile), and
+ * the damage per retained kilogram to first order, loss / sigma_mean.
+ * Their range over the fitted runs (with the scenes at either end) says
+ * whether one closure can follow them all. */
+struct spread {
+	double lo, hi;
+	int klo, khi;
+};
+
+static void
+spread_add(struct spread *sp, double v, int k)
+{
+	if (!isfinite(v))
+		return;
+	if (sp->klo < 0 || v < sp->lo)
+		sp->lo = v, sp->klo = k;
+	if (sp->khi < 0 || v > sp->hi)
+		sp->hi = v, sp->khi = k;
+}
+
+static void
+tier_fines(const struct calib *c, struct spread *lam, struct spread *dmg)
+{
+	*lam = (struct spread){ 0, 0, -1, -1 };
+	*dmg = *lam;
+	for (int k = 0; k < c->nfit + (c->hold ? 1 : 0); k++)
+		for (int i = 0; i < c->run[k].s.sched.n; i++) {
+			const struct plan_stage *r = &c->run[k].r[i];
+			double R = r->obs.m_in > 0 ? r->obs.m_ret / r->obs.m_in : NAN;
+
+			if (!(r->obs.m_in > 0))
+				continue;
+			if (R > 0 && R < 1)
+				spread_add(lam, -log1p(-R) / c->run[k].s.length, k);
+			if (r->sigma_mean > 0)
+				spread_add(dmg, r->loss / r->sigma_mean, k);
+		}
+}
+
+/* Holds of this many embedment times settle the continuum's dent (e^-10). */
+#define SETTLE_TIMES 10.0
+
+void
+calib_lacks(const struct calib *c, const struct calib_run *t, int q, char *buf, size_t n)
+{
+	struct spread lam, dmg;
+	char rng[320] = "";
+	bool fines = false;
+
+	for (int i = 0; i < t->s.sched.n; i++)
+		fines |= t->r[i].obs.m_in > 0;
+	/* without fines the permeability is the clean pack's, whatever its
+	 * dp says: the law of the pack, not the damage */
+	if (!fines && (q == CALIB_Q_K || q == CALIB_Q_COND))
+		q = CALIB_Q_KCLEAN;
+	tier_fines(c, &lam, &dmg);
+	switch (q) {
+	case CALIB_Q_WIDTH:
+		snprintf(buf, n, "the pack law (%s): the tier's pack compacts otherwise than "
+			 "either pack law the continuum has", c->pack_law == SCENE_PACK_HERTZ
+			 ? "hertz" : "paper");
+		return;
+	case CALIB_Q_EMBED: {
+		char lag[256] = "";
+		double top = 0;
+
+		/* a grain tier's dents are settled at once; the continuum's relax
+		 * over embedment_time, so a short hold at a new stress leaves its
+		 * dent behind whatever the law */
+		for (int i = 0; i < t->s.sched.n && !lag[0]; i++) {
+			const struct scene_stage *st = &t->s.sched.st[i];
+
+			if (st->stress > top && st->hold < SETTLE_TIMES * t->s.emb_time)
+				snprintf(lag, sizeof(lag), "; and stage %d is held %.3g s at a new "
+					 "stress, under %g embedment times (%.3g s): the continuum's "
+					 "dent has not settled there, hold longer", i + 1, st->hold,
+					 SETTLE_TIMES, SETTLE_TIMES * t->s.emb_time);
+			top = fmax(top, st->stress);
+		}
+		snprintf(buf, n, "the embedment law: %s%s", c->emb_src[0] ? c->emb_src
+			 : "neither the power law nor hertz-plastic follows the tier's dents", lag);
+		return;
+	}
+	case CALIB_Q_KCLEAN:
+		snprintf(buf, n, "the permeability-stress law (%s)%s", c->pack_src[0]
+			 ? c->pack_src : "k0 exp(alpha s')", c->kd_fitted ? " and k0's grain-size "
+			 "law, which the continuum does not have (the file says how to set it)" : "");
+		return;
+	case CALIB_Q_K: case CALIB_Q_COND: case CALIB_Q_LOSS:
+		if (dmg.klo >= 0)
+			snprintf(rng, sizeof(rng), ": the tier's loss per retained kg (loss / "
+				 "sigma_mean) is %.3g m3/kg in %s to %.3g in %s, against one damage "
+				 "times (N_d/N_ref)^%.3g with no grain-size or deposit-shape law",
+				 dmg.lo, calib_base_name(c->run[dmg.klo].path), dmg.hi,
+				 calib_base_name(c->run[dmg.khi].path), c->val[CI_Q]);
+		snprintf(buf, n, "the damage%s", rng);
+		return;
+	case CALIB_Q_RET: case CALIB_Q_FRONT: {
+		char shape[256] = "";
+
+		/* one lambda gives Herzig's exponential, whose inlet peak over the
+		 * mean is lambda L / R; a tier whose head is sharper (or flatter)
+		 * captures at more than one rate along the path.  The peak is one
+		 * cell's, so a coarse parcel count raises it: a factor of two or
+		 * more is the shape, not the noise */
+		for (int i = 0; i < t->s.sched.n && !shape[0]; i++) {
+			const struct plan_stage *r = &t->r[i];
+			double R = r->obs.m_in > 0 ? r->obs.m_ret / r->obs.m_in : 0, lL;
+
+			if (!(R > 0 && R < 1 && r->sigma_mean > 0))
+				continue;
+			lL = -log1p(-R);
+			snprintf(shape, sizeof(shape), "; in stage %d the tier's peak retained over "
+				 "its mean is %.3g, where one exponential with its retained share "
+				 "%.3g gives %.3g: its profile is not one lambda's", i + 1,
+				 r->sigma_max / r->sigma_mean, R, lL / R);
+		}
+		if (lam.klo >= 0)
+			snprintf(rng, sizeof(rng), ": the tier's clean-bed lambda from its "
+				 "retained share, -ln(1 - R)/L, is %.3g 1/m in %s to %.3g in %s, "
+				 "against Table 1's lambda times the bridging step and the drag law",
+				 lam.lo, calib_base_name(c->run[lam.klo].path), lam.hi,
+				 calib_base_name(c->run[lam.khi].path));
+		snprintf(buf, n, "the capture law%s%s", rng, shape);
+		return;
+	}
+	default:
+		snprintf(buf, n, "nothing: the runs agree");
+	}
 }
 
 const char *
@@ -731,6 +872,54 @@ fit_pack(struct calib *c)
 		 "strain", c->from->name, c->names, n, 100 * rms / sqrt(ss / (double)n));
 }
 
+/* The slab erosion.  It is a mechanism, not a number the runs' shares
+ * fix: when the continuum with the root's closures erodes the slab faces
+ * in some run and the tier erodes nothing in any (a tier without the
+ * mechanism, or one whose faces hold), the fit is erosion off, so the
+ * fines fit after it is not asked to absorb the continuum's eroded
+ * fines.  Otherwise the runs do not determine it and the root's values
+ * stay. */
+static void
+fit_erosion(struct calib *c)
+{
+	struct plan_stage *r = NULL;
+	double tier = 0, cont = 0;
+	const char *root = calib_base_name(c->root_path);
+
+	/* a tier without fines says nothing of eroded fines: no runs needed */
+	if (c->from->fines)
+		r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
+	for (int k = 0; r != NULL && k < c->nfit; k++) {
+		for (int i = 0; i < c->run[k].s.sched.n; i++)
+			tier += c->run[k].r[i].obs.m_eroded;
+		if (calib_continuum(c, &c->run[k].s, c->val, r) < 0)
+			continue;
+		for (int i = 0; i < c->run[k].s.sched.n; i++)
+			cont += r[i].obs.m_eroded;
+	}
+	free(r);
+	if (!c->from->fines) {
+		setsrc(c, CI_ER_M, "kept from %s: the %s tier transports no fines", root,
+		       c->from->name);
+		setsrc(c, CI_ER_V, "%s", c->src[CI_ER_M]);
+	} else if (tier > 0 || !(cont > 0)) {
+		setsrc(c, CI_ER_M, "kept from %s: %s (the %s runs erode %.3g mg, the continuum "
+		       "with %s's closures %.3g mg)", root, tier > 0 ? "the tier erodes; its "
+		       "erosion law is not fitted here" : "neither tier erodes in these runs",
+		       c->from->name, tier * 1e6, root, cont * 1e6);
+		setsrc(c, CI_ER_V, "%s", c->src[CI_ER_M]);
+	} else {
+		c->val[CI_ER_M] = 0;
+		c->fitted[CI_ER_M] = true;
+		setsrc(c, CI_ER_M, "from the %s runs of %s: they erode nothing from the slab "
+		       "faces in any stage, where the continuum with %s's closures erodes "
+		       "%.3g mg: erosion off", c->from->name, c->names, root, cont * 1e6);
+		setsrc(c, CI_ER_V, "kept from %s: not determined, no erosion in the %s runs "
+		       "(it matters only to a scene that sets erosion_mass again)", root,
+		       c->from->name);
+	}
+}
+
 /* ---- the fines closures: Levenberg-Marquardt on the continuum tier ---- */
 
 enum { TR_LOG, TR_LOGIT, TR_RAW };
@@ -802,6 +991,67 @@ transform(int tr, double v)
 	return tr == TR_RAW ? v : log(fmax(v, 1e-6));
 }
 
+/* The tier's own lambda and damage of a fines stage, as the continuum's
+ * closures read them: -ln(1 - R)/L (Herzig's exponential profile over
+ * the length) and loss / sigma_mean (first order in the deposit); 0 where
+ * the stage gives none. */
+static void
+stage_fines(const struct plan_stage *r, double length, double *lam, double *dmg)
+{
+	double R = r->obs.m_in > 0 ? r->obs.m_ret / r->obs.m_in : 0;
+
+	*lam = R > 0 && R < 1 ? -log1p(-R) / length : 0;
+	*dmg = r->obs.m_in > 0 && r->sigma_mean > 0 && r->loss > 0 ? r->loss / r->sigma_mean : 0;
+}
+
+/* Where the fines fit starts: the root's closures with lambda and the
+ * damage moved, a few times over, by the geometric mean ratio of the
+ * tier's own lambda and damage (stage_fines) to the continuum's at the
+ * closures so far.  The continuum's capture falls off a cliff in the drag
+ * number (the attachment law's steep exponent), and a fit started from
+ * the root's closures far from the tier can step across it into a basin
+ * where the damage trades against the retained share; starting where
+ * both tiers retain and lose alike avoids that. */
+static void
+fines_start(struct calib *c, struct plan_stage *r, double *start)
+{
+	double val[CALIB_NCL];
+
+	for (size_t i = 0; i < CALIB_NCL; i++)
+		start[i] = val[i] = calib_cl_get(&c->root, i);
+	memcpy(val, c->val, sizeof(val));
+	for (int it = 0; it < 4; it++) {
+		double sl = 0, sd = 0;
+		int nl = 0, nd = 0;
+
+		for (int k = 0; k < c->nfit; k++) {
+			if (calib_continuum(c, &c->run[k].s, val, r) < 0)
+				return;
+			for (int i = 0; i < c->run[k].s.sched.n; i++) {
+				double lt, dt, lc, dc;
+
+				stage_fines(&c->run[k].r[i], c->run[k].s.length, &lt, &dt);
+				stage_fines(&r[i], c->run[k].s.length, &lc, &dc);
+				if (lt > 0 && lc > 0)
+					sl += log(lt / lc), nl++;
+				if (dt > 0 && dc > 0)
+					sd += log(dt / dc), nd++;
+			}
+		}
+		if (nl > 0)
+			val[CI_LAMBDA] *= exp(sl / nl);
+		if (nd > 0)
+			val[CI_BETA] *= exp(sd / nd);
+	}
+	start[CI_LAMBDA] = val[CI_LAMBDA];
+	start[CI_BETA] = val[CI_BETA];
+}
+
+/* The order fit_fines holds the fines closures in when the runs have
+ * fewer residuals than closures: the drag law's shape, then its scale,
+ * then the bridging; lambda and the damage are never held for this. */
+static const size_t fines_hold_first[] = { CI_NEXP, CI_Q, CI_STRAIN, CI_NC, CI_GAIN };
+
 static void
 fit_fines(struct calib *c)
 {
@@ -809,6 +1059,7 @@ fit_fines(struct calib *c)
 	double p[CALIB_MAX_P], h[CALIB_MAX_P];
 	struct calib_lm_result res;
 	bool detach = c->root.detach_drag < 1e20, held[CALIB_NCL] = { false };
+	double start[CALIB_NCL];
 	size_t want = 0;
 	int rc = 0;
 
@@ -841,9 +1092,26 @@ fit_fines(struct calib *c)
 				       calib_base_name(c->root_path), c->from->name);
 		return;
 	}
+	/* fewer residuals than closures: rather than keep them all, hold the
+	 * ones a few runs see least (the shape of the drag law first, the
+	 * clean-bed lambda and the damage last), so two fines runs still give
+	 * lambda and the damage */
+	for (size_t d = 0; d < sizeof(fines_hold_first) / sizeof(fines_hold_first[0])
+	     && want > f.nr; d++) {
+		size_t i = fines_hold_first[d];
+
+		if (held[i])
+			continue;
+		held[i] = true;
+		want--;
+		setsrc(c, i, "kept from %s: the %s runs give %zu fines stages (%zu residuals), "
+		       "too few for every fines closure; this one is held first",
+		       calib_base_name(c->root_path), c->from->name, f.nr / 3, f.nr);
+	}
 	f.r = calloc(SCENE_MAX_STAGES, sizeof(struct plan_stage));
 	if (f.r == NULL)
 		return;
+	fines_start(c, f.r, start);
 	for (;;) {
 		size_t worst = 0;
 		double wv = 0;
@@ -852,7 +1120,7 @@ fit_fines(struct calib *c)
 		for (size_t i = CI_LAMBDA; i <= CI_Q; i++) {
 			if (held[i])
 				continue;
-			c->val[i] = calib_cl_get(&c->root, i);
+			c->val[i] = start[i];
 			f.idx[f.np] = i;
 			f.tr[f.np] = i == CI_STRAIN ? TR_LOGIT : i == CI_Q ? TR_RAW : TR_LOG;
 			p[f.np] = transform(f.tr[f.np], c->val[i]);
@@ -872,9 +1140,17 @@ fit_fines(struct calib *c)
 		if (!(wv > VIF_MAX))
 			break;
 		held[f.idx[worst]] = true;
-		setsrc(c, f.idx[worst], "kept from %s: the %s runs of %s determine it only "
-		       "together with the other fines closures (variance inflation %.3g)",
-		       calib_base_name(c->root_path), c->from->name, c->names, wv);
+		if (start[f.idx[worst]] != calib_cl_get(&c->root, f.idx[worst]))
+			setsrc(c, f.idx[worst], "from the %s runs of %s: %s's value times the "
+			       "ratio of the tier's own %s to the continuum's (geometric mean over "
+			       "the fines stages); the fit then holds it there, as the runs determine "
+			       "it only together with the other fines closures (variance inflation "
+			       "%.3g)", c->from->name, c->names, calib_base_name(c->root_path),
+			       f.idx[worst] == CI_LAMBDA ? "-ln(1 - R)/L" : "loss / sigma_mean", wv);
+		else
+			setsrc(c, f.idx[worst], "kept from %s: the %s runs of %s determine it "
+			       "only together with the other fines closures (variance inflation %.3g)",
+			       calib_base_name(c->root_path), c->from->name, c->names, wv);
 	}
 	free(f.r);
 	for (size_t j = 0; j < f.np; j++) {
@@ -1369,6 +1645,7 @@ calib_fit(struct calib *c)
 	 * the face's contacts), each written only where it fits better */
 	fit_pack_hertz(c);
 	fit_emb_hertz(c);
+	fit_erosion(c);
 	fit_fines(c);
 	cal_admit(c, LAW_FINES);
 }
