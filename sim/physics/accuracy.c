@@ -36,8 +36,10 @@ struct lad {
 	const char *tier, *knob, *fmt;  /* fmt: the settings, %g the knob's value */
 	double v[10];
 	int n, nquick;                  /* the first nquick are the --quick ladder */
-	int nseed;                      /* > 0: each value on this many packs, seeds
-					 * SEED0 + 1.. (another realisation each) */
+	int nseed;                      /* > 0: each value on this many realisations,
+					 * seeds SEED0 + 1.. of seedkey */
+	const char *seedkey;            /* "grains.seed" (packs) or "fines.seed" (the
+					 * parcels' stream); NULL with nseed 0 */
 };
 
 #define SEED0 100
@@ -56,9 +58,9 @@ struct accscene {
 #define RVE "grains.rve=%g"
 
 static const struct lad cont_lads[] = {
-	{ "continuum", "cells", CELLS, { 10, 20, 40, 80, 160, 320, 640, 1280 }, 8, 5, 0 },
-	{ "continuum", "cfl", CFL, { 1, 0.5, 0.25, 0.1 }, 4, 2, 0 },
-	{ "analytic", "cells", CELLS, { 10, 20, 40, 80, 160, 640 }, 6, 3, 0 },
+	{ "continuum", "cells", CELLS, { 10, 20, 40, 80, 160, 320, 640, 1280 }, 8, 5, 0, NULL },
+	{ "continuum", "cfl", CFL, { 1, 0.5, 0.25, 0.1 }, 4, 2, 0, NULL },
+	{ "analytic", "cells", CELLS, { 10, 20, 40, 80, 160, 640 }, 6, 3, 0, NULL },
 };
 
 /* An RVE's kw and dents scatter by several percent from one random pack
@@ -67,25 +69,40 @@ static const struct lad cont_lads[] = {
  * eight packs, the same eight seeds at every size: the error at a size is
  * their RMS, the error one run of that size should expect. */
 static const struct lad grain_lads[] = {
-	{ "dem", "rve", RVE, { 6, 9, 12 }, 3, 0, 8 },
-	{ "cfd-dem", "rve", RVE, { 6, 9, 12 }, 3, 0, 8 },
+	{ "dem", "rve", RVE, { 6, 9, 12 }, 3, 0, 8, "grains.seed" },
+	{ "cfd-dem", "rve", RVE, { 6, 9, 12 }, 3, 0, 8, "grains.seed" },
 };
 
 /* the fluid grid over one pack (the RVE of 12 d50, settled the same way
  * every rung: only the grid differs) */
 static const struct lad grid_lads[] = {
-	{ "cfd-dem", "grid", "grains.rve=12;grains.grid=%g", { 8, 6, 5, 4, 3 }, 5, 0, 0 },
+	{ "cfd-dem", "grid", "grains.rve=12;grains.grid=%g", { 8, 6, 5, 4, 3 }, 5, 0, 0, NULL },
 };
 
 /* the DEM step (the packs differ: settling is chaotic) */
 static const struct lad step_lads[] = {
-	{ "dem", "step", "grains.rve=8;grains.step=%g", { 0.3, 0.25, 0.2, 0.15, 0.1 }, 5, 0, 0 },
+	{ "dem", "step", "grains.rve=8;grains.step=%g", { 0.3, 0.25, 0.2, 0.15, 0.1 }, 5, 0, 0, NULL },
 };
 
-/* the mass per parcel on one pack */
+/* the mass per parcel on one pack.  A parcel count draws its own parcel
+ * stream, so one run per count measures that draw's luck, not the count
+ * (the old single-stream ladder: front 2.78, 2.14, 2.30, 0.19, 0.27 % of
+ * L).  Each count runs on PARCEL_SEEDS streams (the same four seeds at
+ * every count), its error their RMS: the error one run of that count
+ * should expect, which falls as N^-1/2 where the error is the draw's.
+ * Four: the bench's cost (the 4000-parcel rung is about 15 CPU-s a run)
+ * against an RMS of n draws whose own scatter is about 1/sqrt(2n), 35 %. */
+#define PARCEL_SEEDS 4
 static const struct lad parcel_lads[] = {
 	{ "cfd-dem", "parcels", "grains.rve=8;fines.parcels=%g", { 250, 500, 1000, 2000, 4000 },
-	  5, 0, 0 },
+	  5, 0, PARCEL_SEEDS, "fines.seed" },
+};
+
+/* the point-in-cell count of the fluid fraction on one pack and grid
+ * (acc-points.ini says why): against the exact overlap, its limit */
+static const struct lad points_lads[] = {
+	{ "cfd-dem", "points", "grains.rve=12;grains.points=%g", { 8, 32, 128, 512, 2048 },
+	  5, 0, 0, NULL },
 };
 
 #define NL(a) (int)(sizeof(a) / sizeof(a[0]))
@@ -104,6 +121,8 @@ static const struct accscene scenes[] = {
 	  false, grid_lads, NL(grid_lads) },
 	{ "acc-step.ini", ACC_REF_PARTIAL, "dem", "grains.rve=8;grains.step=0.05", NULL,
 	  false, step_lads, NL(step_lads) },
+	{ "acc-points.ini", ACC_REF_PARTIAL, "cfd-dem", "grains.rve=12;grains.points=0", NULL,
+	  false, points_lads, NL(points_lads) },
 	{ "acc-parcels.ini", ACC_REF_PARTIAL, "cfd-dem", "grains.rve=8;fines.parcels=16000",
 	  NULL, false, parcel_lads, NL(parcel_lads) },
 };
@@ -146,8 +165,8 @@ acc_ladder(bool quick, struct acc_case *out, size_t max)
 					snprintf(set, sizeof(set), ld->fmt, ld->v[i]);
 					len = strlen(set);
 					if (ld->nseed > 0)
-						snprintf(set + len, sizeof(set) - len, ";grains.seed=%d",
-							 SEED0 + 1 + k);
+						snprintf(set + len, sizeof(set) - len, ";%s=%d",
+							 ld->seedkey, SEED0 + 1 + k);
 					put_case(&out[n++], sc->file, ld->tier, ld->knob, ld->v[i],
 						 set, false, sc->kind);
 				}

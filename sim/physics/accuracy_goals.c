@@ -266,8 +266,9 @@ ladder3(FILE *out, const struct acc_row *rows, size_t n, const struct acc_row *f
 		fprintf(out, "    %-12s", acc_q_name(q));
 		for (int k = 0; k < m; k++) {
 			if (cnt[k] > 1)
-				fprintf(out, " %g: %.3g %% (%.3g..%.3g, %d packs)", val[k], e[k], lo[k],
-					hi[k], cnt[k]);
+				fprintf(out, " %g: %.3g %% (%.3g..%.3g, %d %s)", val[k], e[k], lo[k],
+					hi[k], cnt[k], strcmp(first->knob, "rve") == 0 ? "packs"
+					: "streams");
 			else
 				fprintf(out, " %g: %.3g %%", val[k], e[k]);
 			/* non-increasing (two rungs may make the same grid: cells are
@@ -282,7 +283,7 @@ ladder3(FILE *out, const struct acc_row *rows, size_t n, const struct acc_row *f
 		if (acc_order_fit(h, e, m, &p, &r2) >= 2 && isfinite(p))
 			fprintf(out, "; observed order %.2f (R2 %.2f over %d rungs)", p, r2, m);
 		fprintf(out, ": %s%s%s\n", mono ? "monotone" : "not monotone",
-			packs > 1 ? ", RMS over the packs" : "", count ? "" : " (not judged)");
+			packs > 1 ? ", RMS over the seeds" : "", count ? "" : " (not judged)");
 		if (count) {
 			*judged = true;
 			all = all && mono;
@@ -295,6 +296,7 @@ static void
 goal3(FILE *out, const struct acc_row *rows, size_t n, bool grains, bool *pass)
 {
 	bool any = false, all = true;
+	char yes[256] = "", no[256] = "";
 
 	fprintf(out, "\ngoal 3: the cfd-dem tier converging monotonically as resolution rises "
 		"(each error no larger than the last, the finest below the coarsest), "
@@ -313,14 +315,27 @@ goal3(FILE *out, const struct acc_row *rows, size_t n, bool grains, bool *pass)
 			seen = strcmp(rows[j].tier, "cfd-dem") == 0 && rows[j].ref_kind != ACC_REF_SELF
 			       && strcmp(rows[j].scene, rows[i].scene) == 0
 			       && strcmp(rows[j].knob, rows[i].knob) == 0;
-		if (!seen)
-			all = ladder3(out, rows, n, &rows[i], &any) && all;
+		if (!seen) {
+			bool judged = false, mono = ladder3(out, rows, n, &rows[i], &judged);
+			char *to = mono ? yes : no;
+			size_t len = strlen(to);
+
+			if (!judged)
+				continue;
+			any = true;
+			all = all && mono;
+			/* "acc-grid grid": the scene without its .ini, the knob */
+			snprintf(to + len, sizeof(yes) - len, "%s%.*s %s", len ? ", " : "",
+				 (int)strcspn(rows[i].scene, "."), rows[i].scene, rows[i].knob);
+		}
 	}
-	fprintf(out, "  (an RVE rung's error is the RMS over its packs, each another seed of "
-		"the same pack: the error one run at that size should expect; the embedment "
-		"does not depend on a grid or a parcel: the pack is the same, so it is not "
-		"judged there)\n");
-	fprintf(out, "  goal 3: %s\n", any && all ? "PASS" : "MISS");
+	fprintf(out, "  (a rung of several seeds has the RMS of their errors, the error one "
+		"run of it should expect: another pack of the same size for an RVE, another "
+		"draw of the parcel stream for a parcel count; the embedment does not depend "
+		"on a grid, a parcel or the fraction's points: the pack is the same, so it is "
+		"not judged there)\n");
+	fprintf(out, "  goal 3: %s (monotone: %s; not monotone: %s)\n", any && all ? "PASS" : "MISS",
+		yes[0] ? yes : "none", no[0] ? no : "none");
 	*pass = any && all;
 }
 

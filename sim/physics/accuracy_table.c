@@ -332,8 +332,8 @@ worst(const struct cand *c, unsigned mask)
 	return w;
 }
 
-/* A row's settings without its grains.seed (the pack's realisation, not a
- * resolution), into out. */
+/* A row's settings without its grains.seed or fines.seed (the pack's or
+ * the parcels' realisation, not a resolution), into out. */
 static void
 unseeded(const char *set, char *out, size_t n)
 {
@@ -343,7 +343,7 @@ unseeded(const char *set, char *out, size_t n)
 	snprintf(buf, sizeof(buf), "%s", set);
 	out[0] = '\0';
 	for (p = buf; (tok = strtok_r(p, ";", &save)) != NULL; p = NULL) {
-		if (strncmp(tok, "grains.seed=", 12) == 0)
+		if (strncmp(tok, "grains.seed=", 12) == 0 || strncmp(tok, "fines.seed=", 11) == 0)
 			continue;
 		snprintf(out + len, n - len, "%s%s", len ? ";" : "", tok);
 		len = strlen(out);

@@ -128,6 +128,8 @@ static const struct conf_key keys[] = {
 	Q("grains", "step", UNITS_NONE, grains_step, "a fraction of the Rayleigh step such as 0.25"),
 	Q("grains", "grid", UNITS_NONE, grains_grid, "a side in median grain diameters such as 2.5"),
 	Q("grains", "seed", UNITS_NONE, grains_seed, "a whole number such as 7 (0: the tier's own)"),
+	Q("grains", "points", UNITS_NONE, grains_points, "a number of points per grain such as 64 (0: the exact overlap)"),
+	Q("fines", "seed", UNITS_NONE, fines_seed, "a whole number such as 7 (0: the tier's own)"),
 	Q("fines", "parcels", UNITS_NONE, parcels, "a number of parcels such as 4000"),
 	{ "fines", "pore_blocking", CONF_CHOICE, UNITS_NONE, S(pore_blocking), 0, 0, 0, onoff, 0,
 	  NB, NB, "off or on" },
@@ -594,6 +596,15 @@ validate(const struct scene *s, const char *text, char *err, size_t errlen)
 	if (!(s->grains_seed >= 0 && s->grains_seed <= 2147483647.0
 	      && s->grains_seed == floor(s->grains_seed)))
 		return bad(&v, "grains", "seed", s->grains_seed, UNITS_NONE, "",
+			   "expected a whole number in 0..2147483647 (0: the tier's own)");
+	if (!(s->grains_points >= 0 && s->grains_points <= 65536
+	      && s->grains_points == floor(s->grains_points)))
+		return bad(&v, "grains", "points", s->grains_points, UNITS_NONE, "",
+			   "expected a whole number of points per grain in 0..65536 (0: the "
+			   "exact sphere-cell overlap)");
+	if (!(s->fines_seed >= 0 && s->fines_seed <= 2147483647.0
+	      && s->fines_seed == floor(s->fines_seed)))
+		return bad(&v, "fines", "seed", s->fines_seed, UNITS_NONE, "",
 			   "expected a whole number in 0..2147483647 (0: the tier's own)");
 	if (!(s->parcels >= 10 && s->parcels <= 1e7 && s->parcels == floor(s->parcels)))
 		return bad(&v, "fines", "parcels", s->parcels, UNITS_NONE, "",

@@ -78,10 +78,16 @@
  *               two Sauter diameters whatever is asked; 1..50, default 2.5),
  *               seed [-] (the random pack's seed, both grain tiers: another
  *               seed, another realisation of the same pack; a whole number
- *               0..2^31-1, 0 the default: the tier's own)
+ *               0..2^31-1, 0 the default: the tier's own), points [-] (the
+ *               cfd-dem fluid fraction by that many sample points per grain,
+ *               each carrying its share of the grain's volume to the cell it
+ *               falls in; 0..65536, 0 the default: the exact sphere-cell
+ *               overlap, the count's limit)
  *   [fines]     (also, the cfd-dem tier) parcels [-] (Lagrangian parcels for
  *               the schedule's largest stage injection, 10..1e7, default
- *               4000: the mass per parcel)
+ *               4000: the mass per parcel), seed [-] (the parcels' random
+ *               stream: another seed, another draw; 0..2^31-1, 0 the
+ *               default: the tier's own)
  *   [rock]      (also, the dem tier) modulus [Pa] (the slabs' Young's
  *               modulus, default 200 x the default ucs = 3 GPa: an
  *               assumption, dem_cell.h), hardness [-] (the slabs'
@@ -203,6 +209,11 @@ struct scene {
 	double grains_seed;      /* -, the pack's random seed (0: the tier's own); another
 				  * seed is another realisation of the same pack */
 	double parcels;          /* -, cfd-dem parcels for the largest stage injection */
+	double grains_points;    /* -, cfd-dem fluid fraction by this many points per
+				  * grain (the point-in-cell count); 0, the default:
+				  * the exact sphere-cell overlap, its limit */
+	double fines_seed;       /* -, the cfd-dem parcels' random seed (0: the tier's
+				  * own); another seed, another draw of the same stream */
 	int    pore_blocking;    /* cfd-dem: 1, the throats fines shut reach the flow
 				  * and the cake ([fines] pore_blocking = on); 0
 				  * (off, the default), counted and reported only */

@@ -533,7 +533,10 @@ fraction(struct cfdt *m)
 			m->tz[k] = d->z[i];
 			m->tr[k] = d->r[i];
 		}
-	if ((rc = cfd_fraction(&pk, nr, CFD_FRAC_OVERLAP, 0, m->alpha_rve, m->d_rve, m->err,
+	/* [grains] points: the point count of the same fraction (the bench's
+	 * ladder of it converges to the exact overlap, the default) */
+	if ((rc = cfd_fraction(&pk, nr, m->s.grains_points > 0 ? CFD_FRAC_POINTS : CFD_FRAC_OVERLAP,
+			       (int)m->s.grains_points, m->alpha_rve, m->d_rve, m->err,
 			       sizeof(m->err))) < 0)
 		return rc;
 	for (int k = 0; k < m->n[2]; k++)
@@ -858,7 +861,7 @@ ensure_fines(struct cfdt *m, double c_in)
 	fp.cake = m->s.pore_blocking;   /* the cake goes with the blocked flow */
 	fp.m_parcel = m->m_parcel;
 	fp.capacity = PARCEL_SLOTS;
-	fp.seed = SEED;
+	fp.seed = m->s.fines_seed > 0 ? (uint64_t)m->s.fines_seed : SEED;    /* [fines] seed */
 	if (!(m->fp = fines_new(&fp, &pk, m->err, sizeof(m->err))))
 		return FR_EINVAL;
 	m->mu_fines = mu;

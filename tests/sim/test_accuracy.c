@@ -275,6 +275,39 @@ test_seed_key(void **state)
 		fail_msg("%s", err);
 	unlink(path);
 	assert_true(s.grains_seed == 7);
+	/* the bench's two other ladder keys: [fines] seed (the parcels'
+	 * stream) and [grains] points (the point-in-cell count), each a whole
+	 * number, refused otherwise in one line naming the key */
+	static const struct { const char *sec, *key, *bad, *want; } k[] = {
+		{ "fines", "seed", "-1", "whole number" },
+		{ "grains", "points", "2.5", "points per grain" },
+		{ "grains", "points", "-3", "points per grain" },
+	};
+	for (size_t i = 0; i < sizeof(k) / sizeof(k[0]); i++) {
+		char at[96];
+
+		snprintf(text, sizeof(text), "[scene]\nbase = %s\n\n[%s]\n%s = %s\n", base, k[i].sec,
+			 k[i].key, k[i].bad);
+		assert_int_equal(tc_tmpfile(path, sizeof(path), "acc", text), 0);
+		assert_true(scene_load(&s, path, err, sizeof(err)) < 0);
+		unlink(path);
+		snprintf(at, sizeof(at), ":5: [%s] %s = %s", k[i].sec, k[i].key, k[i].bad);
+		if (strstr(err, at) == NULL || strstr(err, k[i].want) == NULL
+		    || strchr(err, '\n') != NULL)
+			fail_msg("%s", err);
+	}
+	snprintf(text, sizeof(text), "[scene]\nbase = %s\n\n[fines]\nseed = 9\n\n[grains]\n"
+		 "points = 64\n", base);
+	assert_int_equal(tc_tmpfile(path, sizeof(path), "acc", text), 0);
+	if (scene_load(&s, path, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	unlink(path);
+	assert_true(s.fines_seed == 9 && s.grains_points == 64);
+	/* the defaults: the tier's own stream, the exact overlap */
+	tc_src("etc/scenes/paper.ini", path, sizeof(path));
+	if (scene_load(&s, path, err, sizeof(err)) != 0)
+		fail_msg("%s", err);
+	assert_true(s.fines_seed == 0 && s.grains_points == 0);
 }
 
 /* With the table compiled in: a reachable tolerance chooses a rung whose
@@ -457,6 +490,34 @@ test_ladder_seeds(void **state)
 	for (int t = 0; t < 2; t++)
 		for (int v = 0; v < 3; v++)
 			assert_int_equal(per[t][v], 8);
+	/* the parcel counts each on the same four parcel streams (fines.seed
+	 * 101..104, the pack held); the point counts on the one pack, against
+	 * the exact overlap (points 0) */
+	int parcels = 0, points = 0;
+
+	for (size_t i = 0; i < n; i++) {
+		const struct acc_case *r = &c[i];
+		char want[96];
+
+		if (strcmp(r->scene, "acc-parcels.ini") == 0 && !r->ref) {
+			snprintf(want, sizeof(want), "grains.rve=8;fines.parcels=%g;fines.seed=%d",
+				 r->value, 101 + parcels % 4);
+			assert_string_equal(r->set, want);
+			parcels++;
+		} else if (strcmp(r->scene, "acc-points.ini") == 0) {
+			if (r->ref) {
+				assert_string_equal(r->set, "grains.rve=12;grains.points=0");
+				assert_int_equal(r->ref_kind, ACC_REF_PARTIAL);
+				continue;
+			}
+			snprintf(want, sizeof(want), "grains.rve=12;grains.points=%g", r->value);
+			assert_string_equal(r->set, want);
+			assert_string_equal(r->tier, "cfd-dem");
+			points++;
+		}
+	}
+	assert_int_equal(parcels, 5 * 4);
+	assert_int_equal(points, 5);
 	nq = acc_ladder(true, c, ACC_MAX_CASES);
 	for (size_t i = 0; i < nq; i++)
 		assert_null(strstr(c[i].set, "grains."));
@@ -574,7 +635,27 @@ test_goals_on_rows(void **state)
 	assert_true(g & 4u);
 	assert_non_null(strstr(text, "6: 2.92 % (1..4, 2 packs)"));
 	assert_non_null(strstr(text, "observed order"));
+	assert_non_null(strstr(text, "goal 3: PASS (monotone: g rve; not monotone: none)"));
 	free(text);
+	/* a second cfd-dem ladder that rises (a points ladder, embedment not
+	 * judged there): goal 3 misses and names which ladder */
+	size_t n1 = n;
+
+	row(&r[n++], "p.ini", "cfd-dem", "reference", NAN, "pt=0", ACC_REF_SELF, 3, 0, NAN, 0);
+	row(&r[n++], "p.ini", "cfd-dem", "points", 8, "pt=8", ACC_REF_PARTIAL, 3, 1, NAN, 0);
+	row(&r[n++], "p.ini", "cfd-dem", "points", 64, "pt=64", ACC_REF_PARTIAL, 3, 2, NAN, 0);
+	g = goals_of(r, n, true, &text);
+	assert_false(g & 4u);
+	if (strstr(text, "goal 3: MISS (monotone: g rve; not monotone: p points)") == NULL)
+		fail_msg("%s", text);
+	free(text);
+	/* falling: both monotone, the points ladder's order printed */
+	r[n - 1].err[ACC_K] = 0.125;
+	g = goals_of(r, n, true, &text);
+	assert_true(g & 4u);
+	assert_non_null(strstr(text, "observed order 1.00 (R2 1.00 over 2 rungs)"));
+	free(text);
+	n = n1;
 	/* the size-12 packs far off: the RMS rises, not monotone */
 	r[n - 1].err[ACC_K] = 5;
 	g = goals_of(r, n, true, &text);
