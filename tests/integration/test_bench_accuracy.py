@@ -3,8 +3,10 @@ Pareto marks are the ones the errors and times give (recomputed here, per
 scene and quantity); the errors fall as the continuum grid refines; the
 three goals are printed, each with PASS or MISS; the plot program draws the
 CSV; a scene with fidelity = auto and a tolerance runs and names its choice.
-Bad options are one-line errors with exit 2.  Timings are printed, never
-asserted."""
+Bad options are one-line errors with exit 2.  The two keys the cfd-dem
+ladders step reach the tier: [grains] points (the point-in-cell count)
+converges to the exact overlap, and [fines] seed draws another parcel stream,
+the same one for the same seed.  Timings are printed, never asserted."""
 import csv
 import io
 import math
@@ -178,5 +180,44 @@ if os.environ.get("FRACRIG_MPI") == "1" and MPIRUN is not None and rows:
         check(same, "mpirun -np 2: the serial rows, every column but the timings")
 else:
     print("# mpirun not run (no MPI in this build, or no mpirun on PATH)")
+# the cfd-dem ladders' keys on a small RVE (5 d50, one stage; about a
+# second of CPU in all, the pack made once in a private cache)
+cenv = dict(os.environ, XDG_CACHE_HOME=os.path.join(work, "cache"))
+
+
+def sweep(base, extra, vary):
+    path = os.path.join(work, "small.ini")
+    with open(path, "w") as f:
+        f.write("[scene]\nbase = %s\n\n[grains]\nrve = 5\n%s" % (
+            os.path.join(SRC, "etc", "scenes", base), extra))
+    r = subprocess.run([FRACSIM, "sweep", path, "--vary", vary, "--csv", "--stages",
+                        "--fidelity", "cfd-dem"], cwd=SRC, capture_output=True, text=True,
+                       timeout=300, env=cenv)
+    check(r.returncode == 0, "sweep %s exits 0 (%s)" % (vary, r.stderr.strip()[-300:]))
+    return list(csv.DictReader(io.StringIO(r.stdout)))
+
+
+pt = sweep("acc-grains.ini", "\n[schedule]\nstress = 10 MPa\n", "grains.points=0,8,512")
+if len(pt) == 3:
+    k0, k8, k512 = (float(x["conductivity_um2cm"]) for x in pt)
+    e8, e512 = abs(k8 / k0 - 1), abs(k512 / k0 - 1)
+    print("# points: kw %.6g (overlap), %.6g (8 points), %.6g (512)" % (k0, k8, k512))
+    # 8 points per grain miscount the cut grains (about 2 % on kw); 512
+    # are 64 times as many, well within a fifth of that and of 0.2 %
+    check(e8 > 1e-3, "8 points per grain are not the exact overlap: %.3g" % e8)
+    check(e512 < 0.2 * e8 and e512 < 2e-3, "512 points converge on the overlap: %.3g "
+          "against %.3g at 8" % (e512, e8))
+    check(pt[0]["width_mm"] == pt[1]["width_mm"] == pt[2]["width_mm"],
+          "the pack is the same (the points are the fluid's only)")
+fs = sweep("acc-parcels.ini", "\n[fines]\nparcels = 200\n\n[schedule]\nhold = 10 s\n",
+           "fines.seed=1,2,1")
+if len(fs) == 3:
+    cols = ("front_frac", "retained_mg", "out_mg")
+    a, b, c = ([x[k] for k in cols] for x in fs)
+    check(a == c, "the same parcel seed draws the same stream: %r %r" % (a, c))
+    check(a != b, "another seed, another draw: %r %r" % (a, b))
+    check(abs(float(a[1]) + float(a[2]) - float(b[1]) - float(b[2]))
+          < 1e-6 * (float(a[1]) + float(a[2])) + 0.01,
+          "the same mass injected whatever the seed (retained + out): %r %r" % (a, b))
 subprocess.run(["rm", "-rf", work])
 finish()
