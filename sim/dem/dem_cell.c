@@ -515,6 +515,8 @@ stage_try(struct dem_cell *c, double stress, struct dem_stage_result *r, char *e
 	rc = FR_ERANGE;
 	while (r->steps < max_steps) {
 		double mean = 0.0, lo = INFINITY, hi = -INFINITY;
+		/* the window's start, for the stalled-platen test below */
+		const double w_start = dem_cell_width(c), v_start = W->servo_vmax, dt_win = d->dt;
 		struct dem_energy e;
 
 		for (long k = 0; k < win; k += 10) {
@@ -581,6 +583,27 @@ stage_try(struct dem_cell *c, double stress, struct dem_stage_result *r, char *e
 		 * about the target with the mean on it: halve vmax while the
 		 * stress swings by more than 4 % about a mean within 5 %. */
 		if (hi - lo > 0.04 * stress && fabs(mean - stress) < 0.05 * stress
+		    && W->servo_vmax > r->vmax / 64)
+			W->servo_vmax *= 0.5;
+		/* A platen that hunts step by step.  Where a step's move changes
+		 * the platen's force by about the band (fine grains on a stiff
+		 * slab at a low target: one move of vmax dt is a tenth of the
+		 * target's force), the law flips the platen's direction every
+		 * step: its stress alternates high, low, high about the target
+		 * while the platen stands still.  The samples above are 10 steps
+		 * apart, an even number, so they see one phase only: a steady
+		 * stress far from the target, no swing, and the rule above never
+		 * fires (dem stress case 0xb15f38f3bf901dcc: closing at 0.2 MPa,
+		 * every sample 0.107-0.111 MPa from step 30000 to 400000 while the
+		 * platen, commanded at full speed, moved 0.3 um in 5000 steps
+		 * against 71 um at that speed).  So: every sample on one side of
+		 * the band, which commands the full speed, and the platen moved
+		 * less than half of that speed over the window, is a platen that
+		 * hunts, and vmax is halved as above.  A platen that follows its
+		 * law moves exactly vmax dt each such step, so nothing else
+		 * changes. */
+		if ((hi < 0.9 * stress || lo > 1.1 * stress)
+		    && fabs(dem_cell_width(c) - w_start) < 0.5 * v_start * (double)win * dt_win
 		    && W->servo_vmax > r->vmax / 64)
 			W->servo_vmax *= 0.5;
 		rc = FR_ERANGE;
