@@ -610,6 +610,45 @@ test_push_beyond_friction(void **state)
 	dem_cell_free(c);
 }
 
+/* A platen that hunts step by step: fine grains many across the gap at a
+ * low target, where one move of the platen's top speed changes its force
+ * by more than the servo's band, so its law flips the direction every
+ * step and the stress alternates about the target while the platen stands
+ * still.  The stage's samples, an even number of steps apart, saw one
+ * phase only (a steady stress far from the target) and the stage ran out
+ * of steps (dem stress case 0xb15f38f3bf901dcc).  It must settle within
+ * its budget, at the target. */
+static void
+test_platen_hunting(void **state)
+{
+	const double stress = 0.02e6;
+	struct dem_cell_spec s;
+	struct dem_stage_result r;
+	char err[FR_ERRLEN];
+	struct dem_cell *c;
+	int rc;
+
+	(void)state;
+	dem_cell_paper(&s);
+	s.sizes.d_min = 100e-6;
+	s.sizes.d_max = 120e-6;
+	s.width = 1.3e-3;
+	s.rve_diameters = 4;
+	s.dt_fraction = 0.5;
+	s.inertial_max = 9.5e-4;
+	s.max_steps = 80000;
+	s.cache_dir = "";
+	if (!(c = dem_cell_new(&s, err, sizeof(err))))
+		fail_msg("%s", err);
+	rc = dem_cell_stage(c, stress, &r, err, sizeof(err));
+	printf("# %zu grains, %.0f across: %ld steps, stress %.4g MPa (%s)\n", c->d->n,
+	       s.width / 110e-6, r.steps, r.stress_mean / 1e6, rc == 0 ? "settled" : err);
+	if (rc != 0)
+		fail_msg("%s", err);
+	assert_true(fabs(r.stress_mean / stress - 1) < 0.01);
+	dem_cell_free(c);
+}
+
 int
 main(void)
 {
@@ -623,6 +662,7 @@ main(void)
 		cmocka_unit_test(test_closed_pack_cache),
 		cmocka_unit_test(test_step_bounded_by_contacts),
 		cmocka_unit_test(test_push_beyond_friction),
+		cmocka_unit_test(test_platen_hunting),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
