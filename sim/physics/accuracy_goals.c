@@ -276,14 +276,24 @@ ladder3(FILE *out, const struct acc_row *rows, size_t n, const struct acc_row *f
 			if (k > 0 && !(e[k] <= e[k - 1]))
 				mono = false;
 		}
-		if (!(e[m - 1] < e[0]))
+		/* every rung exactly the reference's (the embedment of one pack):
+		 * nothing to converge, and nothing against it */
+		bool zero = true;
+
+		for (int k = 0; k < m; k++)
+			zero = zero && e[k] == 0;
+		if (!(e[m - 1] < e[0]) && !zero)
 			mono = false;
 		double p, r2;
+		/* the fit skips a rung of error 0 (no logarithm): say how many it used */
+		int used = acc_order_fit(h, e, m, &p, &r2);
 
-		if (acc_order_fit(h, e, m, &p, &r2) >= 2 && isfinite(p))
-			fprintf(out, "; observed order %.2f (R2 %.2f over %d rungs)", p, r2, m);
-		fprintf(out, ": %s%s%s\n", mono ? "monotone" : "not monotone",
-			packs > 1 ? ", RMS over the seeds" : "", count ? "" : " (not judged)");
+		if (used >= 2 && isfinite(p))
+			fprintf(out, "; observed order %.2f (R2 %.2f over %d of %d rungs)", p, r2, used,
+				m);
+		fprintf(out, ": %s%s%s\n", zero ? "0 on every rung" : mono ? "monotone"
+			: "not monotone", packs > 1 ? ", RMS over the seeds" : "",
+			count ? "" : " (not judged)");
 		if (count) {
 			*judged = true;
 			all = all && mono;

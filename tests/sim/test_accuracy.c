@@ -653,7 +653,7 @@ test_goals_on_rows(void **state)
 	r[n - 1].err[ACC_K] = 0.125;
 	g = goals_of(r, n, true, &text);
 	assert_true(g & 4u);
-	assert_non_null(strstr(text, "observed order 1.00 (R2 1.00 over 2 rungs)"));
+	assert_non_null(strstr(text, "observed order 1.00 (R2 1.00 over 2 of 2 rungs)"));
 	free(text);
 	n = n1;
 	/* the size-12 packs far off: the RMS rises, not monotone */
