@@ -18,6 +18,15 @@
 				* efficiency when none is given */
 #define FACE_GRAINS 128        /* grains the pore faces are counted on */
 #define FACE_DIRS   512        /* directions sampled on each of them */
+#define PHI_JAM     0.64       /* the most solid a cell's pores hold: fines at
+				* random close packing (Scott and Kilgour, J.
+				* Phys. D 2, 863, 1969; fines.h "The pores' room") */
+#define CAKE_G  (32.0 * 0.36 * 0.36 * 0.36 / (180.0 * 0.64 * 0.64))
+			       /* a shut throat's conductance over an open one's,
+				* times (d_t / d_f)^2: a plug of the fines at
+				* porosity 0.36 (Kozeny-Carman, 180) against a
+				* Poiseuille tube (d_t^2 / 32) (fines.h) */
+#define PORE_SIDE   8          /* lattice points per cell side, the pore estimate */
 
 struct fines {
 	struct fines_params p;
@@ -73,7 +82,11 @@ struct fines {
 				    * faces' mean d_t^2 (g = (d_t^2 / gref2)^2) */
 	int     cake;      /* the capture being decided is on a shut face */
 	int     net_ok;    /* net, nthr, sthr, gm... computed for this pack */
+	double *pore;      /* per cell, its clean pore volume, m3 (fines.h) */
+	int     pore_ok;   /* pore holds this pack's (or the caller's) */
 	double *ftbuf;     /* FACE_GRAINS x FACE_DIRS, scratch of pack_faces */
+	double *fdt;       /* the faces' local throats, m, ascending (nfdt) */
+	size_t  nfdt, nface;   /* faces found open, and all */
 };
 
 static long first_hit_set(const struct fines *f, const double x[3], const double s[3], const long *gs, int k, double *th);
@@ -83,6 +96,8 @@ static size_t cell_of(const struct fines *f, const double x[3]);
 static void fluid_at(const struct fines *f, size_t c, double u[3]);
 static void rel(const struct fines *f, size_t g, const double x[3], double d[3]);
 static void build_search(struct fines *f);
+static double arch_share(const struct fines *f, size_t c);
+static void release_slot(struct fines *f, size_t id);
 __attribute__((format(printf, 4, 5)))
 static int
 fail(char *err, size_t errlen, int code, const char *fmt, ...)
@@ -139,6 +154,8 @@ free_pack(struct fines *f)
 	f->srch = NULL;
 	free(f->ftbuf);
 	f->ftbuf = NULL;
+	free(f->fdt);
+	f->fdt = NULL;
 	f->net_ok = 0;
 	f->gc = f->gr = NULL;
 	f->bstart = f->blist = NULL;
@@ -156,7 +173,7 @@ fines_free(struct fines *f)
 	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
 	free(f->nthr); free(f->shut); free(f->sthr); free(f->shutw); free(f->shutq); free(f->shutw0);
-	free(f->shutq0); free(f->cnts); free(f->cntb);
+	free(f->shutq0); free(f->cnts); free(f->cntb); free(f->pore);
 	free(f);
 }
 
@@ -515,6 +532,14 @@ pack_faces(struct fines *f)
 		nw.throats_per_grain = nw.degree - 2.0;
 		nw.z = 4.0;
 	}
+	/* the open faces' throats, ascending, for the arches' share (fines.h
+	 * "Arches that fail") */
+	f->nfdt = 0;
+	for (size_t i = 0; i < nface; i++)
+		if (ft[i] > 0)
+			f->fdt[f->nfdt++] = ft[i];
+	qsort(f->fdt, f->nfdt, sizeof *f->fdt, cmp_dbl);
+	f->nface = nface;
 	/* the clean network's effective medium, with g = d_t^4 (Poiseuille)
 	 * over the faces found, closed ones as bonds of g 0 */
 	f->gref2 = 0.0;
@@ -531,6 +556,7 @@ pack_faces(struct fines *f)
 	}
 	f->gm = fines_emt_medium(ft, nface, 4.0, &f->emtD);
 	nw.g_medium = f->gm;
+	nw.throat2 = f->gref2;
 	nw.faces_sampled = (double)nface;
 	f->net = nw;
 	for (size_t i = 0; i < f->ng; i++)
@@ -694,7 +720,9 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		f->rng = keep;
 	}
 	f->net_ok = 0;
-	if (!(f->ftbuf = malloc((size_t)FACE_GRAINS * FACE_DIRS * sizeof *f->ftbuf))) {
+	f->pore_ok = 0;
+	if (!(f->ftbuf = malloc((size_t)FACE_GRAINS * FACE_DIRS * sizeof *f->ftbuf)) ||
+	    !(f->fdt = malloc((size_t)FACE_GRAINS * FACE_DIRS * sizeof *f->fdt))) {
 		free_pack(f);
 		return fail(err, errlen, FR_ENOMEM, "fines: no memory for the pack's faces");
 	}
@@ -808,7 +836,9 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->shutq0 = calloc((size_t)p->n[0], sizeof *f->shutq0);
 	f->cnts = calloc((size_t)p->n[0], sizeof *f->cnts);
 	f->cntb = calloc((size_t)p->n[0], sizeof *f->cntb);
-	if (!f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->dep0 || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
+	f->pore = calloc(nc, sizeof *f->pore);
+	if (!f->pore ||
+	    !f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->dep0 || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
 	    !f->nret || !f->dep || !f->nthr || !f->shut || !f->sthr || !f->shutw ||
 	    !f->shutq || !f->shutw0 || !f->shutq0 || !f->cnts || !f->cntb) {
 		fines_free(f);
@@ -870,18 +900,104 @@ shut_share(const struct fines *f, size_t c)
 	return fmin(1.0, (f->shutq[i] + f->shutq0[i]) / f->sthr[i]);
 }
 
+/* The clean pore volume of each cell (fines.h "The pores' room"), the
+ * first time a capture needs it, unless the caller set it: the share of
+ * a PORE_SIDE^3 lattice of points at the centres of equal sub-cells that
+ * is outside every grain (bare radii: the pores before any deposit), times
+ * the cell's volume.  Deterministic (no draw from the parcels' stream);
+ * allocates nothing; a cache, so const callers may fill it. */
 static void
+need_pore(const struct fines *cf)
+{
+	struct fines *f = (struct fines *)cf;
+	double vc = f->h[0] * f->h[1] * f->h[2];
+	size_t nx = (size_t)f->p.n[0], ny = (size_t)f->p.n[1];
+
+	if (f->pore_ok)
+		return;
+	for (size_t c = 0; c < f->nc; c++) {
+		size_t ic[3] = { c % nx, (c / nx) % ny, c / (nx * ny) };
+		int out = 0;
+		for (int l = 0; l < PORE_SIDE * PORE_SIDE * PORE_SIDE; l++) {
+			int li[3] = { l % PORE_SIDE, (l / PORE_SIDE) % PORE_SIDE,
+				      l / (PORE_SIDE * PORE_SIDE) };
+			double x[3];
+			int in = 0;
+			for (int a = 0; a < 3; a++)
+				x[a] = f->p.lo[a] + ((double)ic[a] + (li[a] + 0.5) / PORE_SIDE) * f->h[a];
+			if (f->ng) {
+				FOR_GRAINS(f, x, 1, g) {
+					double d[3];
+					rel(f, g, x, d);
+					if (dot(d, d) < f->gr[g] * f->gr[g]) {
+						in = 1;
+						break;
+					}
+				}
+			}
+			out += !in;
+		}
+		f->pore[c] = vc * (double)out / (double)(PORE_SIDE * PORE_SIDE * PORE_SIDE);
+	}
+	f->pore_ok = 1;
+}
+
+/* Whether cell c has room for one more parcel's solid: its deposits (this
+ * handle's and the carried) and the parcel within PHI_JAM of its pores. */
+static int
+room(const struct fines *f, size_t c)
+{
+	need_pore(f);
+	double cap = PHI_JAM * f->pore[c];
+	return (double)(f->nret[c] + 1) * f->vp + f->dep0[c] <= cap * (1.0 + 1e-12);
+}
+
+/* Retain parcel id at x by mech (on grain g, local throat d_t, at time t).
+ * A cell whose pores are full (room) takes no more: the fine is strained
+ * at the face of the jammed fines, i.e. retained in the nearest cell
+ * upstream along its row with room, at that cell's downstream face, by
+ * straining, shutting nothing (books.jammed); when no cell upstream has
+ * room (the row is jammed to the inlet) it is turned back, out through
+ * the inlet (books.turned, in out_inlet), its slot freed: returns 0, 1
+ * when retained. */
+static int
 retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d_t, double t)
 {
 	struct fines_parcel *q = &f->pc[id];
-	memcpy(q->x, x, sizeof q->x);
+	size_t c = cell_of(f, x), nx = (size_t)f->p.n[0];
+	double y[3];
+
+	memcpy(y, x, sizeof y);
+	if (!room(f, c)) {
+		size_t i = c % nx, k = i;
+		while (k > 0 && !room(f, c - (i - k + 1)))
+			k--;
+		if (k == 0) {
+			/* jammed to the inlet: it cannot have come in; it stays
+			 * upstream of the pack, with the fines at its face */
+			f->b.turned++;
+			f->b.out_inlet++;
+			f->b.suspended--;
+			f->cake = 0;
+			release_slot(f, id);
+			return 0;
+		}
+		c -= i - k + 1;
+		y[0] = f->p.lo[0] + ((double)k - 1e-6) * f->h[0];   /* the face of cell k */
+		mech = FINES_STRAIN;
+		g = -1;
+		d_t = 0.0;
+		f->cake = 1;           /* on the jammed fines: shuts nothing */
+		f->b.jammed++;
+	}
+	memcpy(q->x, y, sizeof q->x);
 	q->v[0] = q->v[1] = q->v[2] = 0.0;
 	q->state = FINES_RETAINED;
 	q->mech = mech;
 	q->grain = g;
 	q->d_t = f->cake ? 0.0 : d_t;   /* a shut face: 0 for the fine (fines.h) */
 	q->t = t;
-	q->cell = cell_of(f, x);
+	q->cell = c;
 	f->nret[q->cell]++;
 	{
 		double ns = shuts(f, mech, d_t);
@@ -891,8 +1007,8 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 		/* no more throats shut than the slice has of the kind: fines
 		 * strained beyond them pile into throats already shut */
 		double *cnt = mech == FINES_STRAIN ? f->cnts : f->cntb;
-		double cap = f->sthr[i] * (mech == FINES_STRAIN ? f->net.strain_share
-							  : f->net.bridge_share);
+		double cap = ns > 0 ? f->sthr[i] * (mech == FINES_STRAIN ? f->net.strain_share
+								 : arch_share(f, q->cell)) : 0.0;
 		ns = fmin(ns, fmax(0.0, cap - cnt[i]));
 		if (ns > 0) {
 			double r = f->gref2 > 0 ? d_t * d_t / f->gref2 : 0.0;
@@ -906,6 +1022,7 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 	f->b.suspended--;
 	f->b.retained++;
 	f->b.by_mech[mech]++;
+	return 1;
 }
 
 static void
@@ -1147,6 +1264,70 @@ collides(struct fines *f, size_t id, long g, const double x[3], size_t c)
 	return urand(f) < -expm1(-lam * adv);
 }
 
+/* Whether an arch of fines across a throat of d_t holds where the mean
+ * throat's speed is um (fines.h "Arches that fail"): the drag on its k =
+ * ceil(d_t / d_f) fines at the throat's speed um d_t^2 / <d_t^2> within
+ * the adhesion at its two ends, 2 F_adh.  k d_t^2 f(Re) grows with d_t,
+ * so an arch holds in every throat up to some size and in none above. */
+static int
+holds_at(const struct fines *f, double d_t, double um)
+{
+	double k = ceil(d_t / f->p.d_f * (1.0 - 1e-12));
+	double ut = um * (f->gref2 > 0 ? d_t * d_t / f->gref2 : 1.0);
+	double re = f->p.rho * ut * f->p.d_f / f->p.mu;
+	double fd = f->p.wall_factor * 3.0 * PI * f->p.mu * f->p.d_f * fines_drag_factor(re) * ut;
+	return k * fd <= 2.0 * f->fadh;
+}
+
+/* The mean throat's speed in cell c of interstitial fluid u: |u|, over
+ * the open share 1 - s of its slice's flow (at most 100 times). */
+static double
+throat_speed(const struct fines *f, const double u[3], size_t c)
+{
+	return sqrt(dot(u, u)) / fmax(1.0 - shut_share(f, c), 0.01);
+}
+
+static int
+arch_holds(const struct fines *f, double d_t, const double u[3], size_t c)
+{
+	need_net(f);
+	return holds_at(f, d_t, throat_speed(f, u, c));
+}
+
+/* The share of the pack's faces that an arch can shut in cell c now:
+ * d_f < d_t < d_f / bridge_ratio, and (params.arch) the arch holds there
+ * (a binary search on the ascending faces: holds_at is true up to a
+ * size). */
+static double
+arch_share(const struct fines *f, size_t c)
+{
+	if (!f->p.arch)
+		return f->net.bridge_share;
+	if (!f->nface)
+		return 0.0;
+	double u[3], um, top = f->p.d_f / f->p.bridge_ratio;
+	fluid_at(f, c, u);
+	um = throat_speed(f, u, c);
+	size_t lo = 0, hi = f->nfdt;    /* the first face above d_f, the first that fails */
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		if (f->fdt[mid] <= f->p.d_f)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	size_t a = lo;
+	hi = f->nfdt;
+	while (lo < hi) {
+		size_t mid = lo + (hi - lo) / 2;
+		if (f->fdt[mid] < top && holds_at(f, f->fdt[mid], um))
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return (double)(lo - a) / (double)f->nface;
+}
+
 /* Capture decision at a new contact with grain g, outward normal n, the
  * parcel id at x in a fluid u.  Returns the mechanism or FINES_NONE. */
 static int
@@ -1170,6 +1351,12 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 	    urand(f) < *d_t * *d_t / f->dt2) {
 		memcpy(f->xt + 3 * id, x, 3 * sizeof *x);
 		double ps = f->p.cake ? shut_share(f, c) : 0.0;
+		if (f->p.arch && ps > 0 && ps < 1) {
+			/* a shut throat keeps the flow of the fines that fill it
+			 * (fines.h "Arches that fail"): r of an open one's */
+			double r = CAKE_G * f->p.d_f * f->p.d_f / f->gref2;
+			ps = ps * r / (1.0 - ps + ps * r);
+		}
 		if ((cap & FINES_CAP_STRAIN) && f->p.cake && ps > 0 && urand(f) < ps) {
 			/* the face is shut: d_t 0 for this fine, strained on the
 			 * fines that close it (the cake; fines.h) */
@@ -1181,8 +1368,11 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 			return FINES_STRAIN;
 		if ((cap & FINES_CAP_BRIDGE) && df > f->p.bridge_ratio * *d_t && df < *d_t) {
 			double pb = fines_bridge_prob(df, *d_t, conc_at(f, c), f->p.bridge_ratio);
-			if (pb > 0 && urand(f) < pb)
-				return FINES_BRIDGE;
+			if (pb > 0 && urand(f) < pb) {
+				if (!f->p.arch || arch_holds(f, *d_t, u, c))
+					return FINES_BRIDGE;
+				f->b.broken++;   /* formed and failed: the fines go on */
+			}
 		}
 	}
 	if ((cap & FINES_CAP_ATTACH) && collides(f, id, g, x, c)) {
@@ -1390,8 +1580,8 @@ move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, do
 				for (int a = 1; a < 3; a++)
 					if (f->p.periodic[a])
 						x[a] -= f->L[a] * floor((x[a] - f->p.lo[a]) / f->L[a]);
-				retain(f, id, x, mech, g, d_t, tc);
-				f->last[id] = g;
+				if (retain(f, id, x, mech, g, d_t, tc))
+					f->last[id] = g;
 				return 0;
 			}
 			f->last[id] = g;
@@ -1648,6 +1838,28 @@ fines_set_carried(struct fines *f, const double *vol, char *err, size_t errlen)
 	memcpy(f->dep0, vol, f->nc * sizeof *vol);
 	update_coat(f);
 	return 0;
+}
+
+int
+fines_set_pores(struct fines *f, const double *vol, char *err, size_t errlen)
+{
+	if (!f || !vol)
+		return fail(err, errlen, FR_EINVAL, "fines: pore volumes without their array");
+	double vc = f->h[0] * f->h[1] * f->h[2];
+	for (size_t c = 0; c < f->nc; c++)
+		if (!(vol[c] >= 0) || !(vol[c] <= vc * (1.0 + 1e-9)))
+			return fail(err, errlen, FR_EINVAL, "fines: pore volume %g m3 in cell %g; "
+				    "expected in [0, %g] (the cell's volume)", vol[c], (double)c, vc);
+	memcpy(f->pore, vol, f->nc * sizeof *vol);
+	f->pore_ok = 1;
+	return 0;
+}
+
+const double *
+fines_pores(const struct fines *f)
+{
+	need_pore(f);
+	return f->pore;
 }
 
 const double *

@@ -168,16 +168,46 @@
  *           exactly where its path length uses it up (Herzig's
  *           c = c0 exp(-lambda x) along a straight path), whatever the
  *           step.
- * Bridges are never released (not modelled).  An arch in a converging
+ * Bridges are never released once formed.  A closed arch in a converging
  * throat is a keystone: the drag pushes it into the constriction and the
  * grains take the thrust as normal force, so it does not fail by drag
  * against its adhesion (at the V5 point the pressure drop across one
  * throat, about 3 kPa on pi d_t^2 / 4, is 5e-6 N, a hundred times the
- * 5e-8 N Hamaker force of one fine: a law "drag above adhesion" would
- * release every arch).  Arches fail when the friction at their ends
- * slips (the throat's wall angle beyond the friction angle) or when the
- * flow reverses or pulses (Ramachandran and Fogler 1999); neither is
- * built, so a bridged parcel stays.
+ * 5e-8 N Hamaker force of one fine: a law "drag above adhesion" on the
+ * closed arch would release every arch).  Closed arches fail when the
+ * friction at their ends slips or when the flow reverses or pulses
+ * (Ramachandran and Fogler 1999); neither is built.
+ * Arches that fail (params.arch; the tier's [fines] pore_blocking =
+ * arch).  Before it closes, an arch is fines gathering across the throat
+ * in the flowing fluid: the flow still passes it, so its load is the
+ * drag on its fines, not the pressure drop on a shut throat, and what
+ * holds them there is their adhesion to the grains at its two ends.
+ * Ramachandran and Fogler (J. Fluid Mech. 385, 1999) saw arches form
+ * only when enough particles met at the constriction together (the crowd
+ * law above), and saw bridges break and form again under the flow; here
+ * the arch that the crowd law forms holds only when
+ *     k F_d <= 2 F_adh,
+ *     F_d = wall_factor 3 pi mu d_f f(Re) u_t,
+ *     u_t = |u| (d_t^2 / <d_t^2>_faces) / (1 - s),
+ * k = ceil(d_t / d_f) its fines, F_d the drag on one at a wall (the
+ * attachment law's), u_t the fluid's speed through that throat (the
+ * throats of a slice share the pressure drop, so the Poiseuille mean
+ * speed goes as d_t^2, scaled so that a throat of the faces' mean d_t^2
+ * has the cell's interstitial |u|; the flow the slice's shut throats no
+ * longer take, its share s (the cake's, below), goes through the open
+ * ones, at most 100 times faster), F_adh the adhesion of one fine (the
+ * same Hamaker sphere-plate force).  Friction at its ends is not
+ * counted: a chord of fines across a throat of three grains has nothing
+ * to lean on out of its own plane until it closes.  An arch that fails
+ * is not formed: its fines go on (books.broken) and may bridge a throat
+ * downstream where the drag is less (the arches re-form further in).
+ * This responds to the local drag (mu, the rate, the throat's size and
+ * how much of its slice is already shut), not to a knob: at the V5 point
+ * (10 mPa.s, |u| about 0.05 m/s) one fine's F_d is about 9e-8 N against
+ * F_adh 5e-8 N, so only arches in throats well below the mean hold; at
+ * 1 mPa.s ten times more do; and as a slice shuts, the open throats'
+ * faster flow stops new arches forming there (the blocking saturates).
+ * With params.arch 0 every arch the crowd law forms holds.
  * Detachment: fines_set_flow releases every ATTACHed parcel whose cell's
  * |u| exceeds u_detach (> 0; 0 never); strained and bridged fines stay.
  * A retained parcel keeps where it stopped (x, its cell, the grain, the
@@ -276,10 +306,45 @@
  *            (books.caked).  The arch is taken to pass its clean share of
  *            fines: an upper bound, the flow through an arch being small,
  *            not nil.  Such a fine shuts nothing more.  Only with
- *            params.cake set (off by default).
+ *            params.cake set (off by default).  With params.arch the
+ *            shut throats take only their real share of the flow, and
+ *            the fines with it: a shut throat is a plug of the fines at
+ *            porosity 0.36, of conductance r = 32 k_c / d_t^2 of the open
+ *            throat's (Kozeny-Carman's k_c = d_f^2 phi^3 / (180 (1 -
+ *            phi)^2) against a Poiseuille tube's d_t^2 / 32), r =
+ *            0.0203 (d_f / d_t)^2 at the faces' mean d_t^2, so a fine
+ *            meets a shut face with the chance s r / (1 - s + s r):
+ *            about 0 while the slice has open throats, 1 when it has
+ *            none.  With the clean share s the cake held V5's front at
+ *            0.23 L (0.52 L with the real share).
  * The flow sees it through cfd_set_fraction_k (a factor per cell on the
  * closure's k); retired handles carry b and s (fines_set_carried_block)
  * as they carry their deposits.
+ *
+ * The pores' room.  A cell cannot hold more solid than its pores: the
+ * retained fines in it (this handle's and the carried) stop at PHI_JAM
+ * (0.64) of its clean pore volume, random close packing of equal spheres
+ * (Scott and Kilgour, J. Phys. D 2, 863, 1969), the densest a random
+ * heap of fines reaches without ordering.  A parcel to be retained in a
+ * full cell is strained at the face of its jammed fines instead: the
+ * pores of a packing of spheres of d_f pass nothing of d_f (its throats
+ * are about 0.15 d_f), so a fine arriving at a jammed cell stops against
+ * it, upstream.  It is retained in the nearest cell upstream along its
+ * row (same y, z) with room, at that cell's downstream face, by
+ * straining, shutting no throat (books.jammed): the cake grows back
+ * toward the inlet.  When no cell upstream has room (the row is jammed
+ * to the inlet) the fine cannot have come in: it stays upstream of the
+ * pack, with the fines at the inlet face, and is booked out through the
+ * inlet (books.turned, counted in out_inlet).  (A parcel still moving
+ * in jammed cells is an artefact of the cell-uniform coat; letting it go
+ * on made the clogging scene of test_fracsim_cfddem_lift step parcels
+ * that could not stop anywhere for minutes.)  So no cell
+ * ever holds more than PHI_JAM of its pores, in whole parcels: the
+ * deposit of a cell fed beyond that is floor(PHI_JAM pore / vp)
+ * parcels.  The pore volume is the caller's (fines_set_pores, e.g. the
+ * flow's fluid fraction times the cell volume) or, by default, the
+ * share of a lattice of 8^3 points per cell outside the bare grains
+ * (fines_pores), computed at the first capture after each new pack.
  *
  * Two-way coupling.  fines_deposit gives per cell the solid volume of the
  * retained fines (m3: retained count * m_parcel / rho_f), so the caller can
@@ -351,6 +416,9 @@ struct fines_params {
 	size_t   capacity;        /* parcel slots; 0: 65536 */
 	int      cake;            /* 1: fines meeting a shut face are strained
 				   * on it ("Pore blocking", the cake); 0 off */
+	int      arch;            /* 1: an arch holds only while the drag on it
+				   * is within its ends' adhesion ("Arches that
+				   * fail"); 0: every arch holds */
 	double   max_move;        /* longest sub-step, m; 0: a fifth of the
 				   * smallest grain radius, or a quarter of the
 				   * smallest cell side without a pack */
@@ -383,6 +451,13 @@ struct fines_books {
 	uint64_t walled;          /* contacts that walled a parcel in (it left by
 				   * the most open way out) */
 	uint64_t caked;           /* strained on a shut face (in by_mech[STRAIN]) */
+	uint64_t broken;          /* arches that formed and failed at once under
+				   * the drag (params.arch); the fines went on */
+	uint64_t jammed;          /* stopped at the face of a cell whose pores are
+				   * full, in the cell upstream (in by_mech[STRAIN]) */
+	uint64_t turned;          /* captures in a row jammed to the inlet: turned
+				   * back, out through the inlet (in out_inlet;
+				   * fines.h, "The pores' room") */
 	double   m_parcel;
 	double   time;            /* s simulated */
 };
@@ -461,6 +536,15 @@ int fines_set_carried(struct fines *f, const double *vol, char *err, size_t errl
  * average (what the bridging law reads); length the cell count. */
 const double *fines_conc(const struct fines *f);
 
+/* The clean pore volume of each cell, m3 (length the cell count), that
+ * caps its deposits at PHI_JAM ("The pores' room"): copied, in [0, the
+ * cell's volume]; it holds until the next pack (fines_set_pack), after
+ * which the lattice estimate is used again unless set anew. */
+int fines_set_pores(struct fines *f, const double *vol, char *err, size_t errlen);
+
+/* The pore volumes in use (the caller's, or the lattice estimate). */
+const double *fines_pores(const struct fines *f);
+
 /* Retained solid volume per cell, m3, length the cell count. */
 const double *fines_deposit(struct fines *f);
 
@@ -483,6 +567,7 @@ struct fines_network {
 	double faces, open_faces, degree, throats_per_grain, z, faces_sampled, g_medium;
 	double strain_share, bridge_share;   /* of the faces: 0 < d_t <= d_f, and
 					      * d_f < d_t < d_f / bridge_ratio */
+	double throat2;                      /* m2, the faces' mean d_t^2 */
 };
 void fines_network(const struct fines *f, struct fines_network *nw);
 

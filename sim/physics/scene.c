@@ -41,8 +41,8 @@ static const char *const pack_laws[] = { "paper", "hertz", NULL };
 
 /* [grains] domain, in the order of SCENE_DOMAIN_* (scene.h) */
 static const char *const domains[] = { "auto", "rve", "cell", NULL };
-/* [fines] pore_blocking: off 0, on 1 */
-static const char *const onoff[] = { "off", "on", NULL };
+/* [fines] pore_blocking: off 0, on 1, arch 2 (scene.h SCENE_BLOCK_*) */
+static const char *const onoff[] = { "off", "on", "arch", NULL };
 
 /* "auto", then the tiers' names from the registry (tier.h), so a new tier
  * needs no line here. */
@@ -130,7 +130,7 @@ static const struct conf_key keys[] = {
 	Q("grains", "seed", UNITS_NONE, grains_seed, "a whole number such as 7 (0: the tier's own)"),
 	Q("fines", "parcels", UNITS_NONE, parcels, "a number of parcels such as 4000"),
 	{ "fines", "pore_blocking", CONF_CHOICE, UNITS_NONE, S(pore_blocking), 0, 0, 0, onoff, 0,
-	  NB, NB, "off or on" },
+	  NB, NB, "off, on or arch" },
 	Q("rock", "modulus", UNITS_PRESSURE, rock_modulus, "a modulus such as 3000 MPa"),
 	Q("rock", "hardness", UNITS_NONE, hardness, "a multiple of ucs such as 20"),
 	Q("proppant", "strength", UNITS_PRESSURE, grain_strength, "a contact pressure such as 500 MPa"),
@@ -255,7 +255,7 @@ scene_defaults(struct scene *s)
 	s->grains_step = 0;             /* the tier's own */
 	s->grains_grid = 2.5;
 	s->parcels = 4000;
-	s->pore_blocking = 0;           /* off: see tier_cfddem.c */
+	s->pore_blocking = SCENE_BLOCK_OFF;    /* see tier_cfddem.c */
 	s->fidelity = FID_AUTO;
 	s->cells = 50;
 	s->cfl = 0.9;

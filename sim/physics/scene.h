@@ -125,6 +125,8 @@ enum { SCENE_PACK_PAPER = 0, SCENE_PACK_HERTZ = 1 };
 
 /* [grains] domain: indices into the names scene.c accepts. */
 enum { SCENE_DOMAIN_AUTO = 0, SCENE_DOMAIN_RVE = 1, SCENE_DOMAIN_CELL = 2 };
+/* [fines] pore_blocking, in the order of scene.c's choices */
+enum { SCENE_BLOCK_OFF = 0, SCENE_BLOCK_ON = 1, SCENE_BLOCK_ARCH = 2 };
 
 /* One stage of the schedule, SI.  visc_mode: 0 the scene's [fluid] law,
  * 1 auto (temperature), 2 the fixed viscosity below. */
@@ -203,9 +205,12 @@ struct scene {
 	double grains_seed;      /* -, the pack's random seed (0: the tier's own); another
 				  * seed is another realisation of the same pack */
 	double parcels;          /* -, cfd-dem parcels for the largest stage injection */
-	int    pore_blocking;    /* cfd-dem: 1, the throats fines shut reach the flow
-				  * and the cake ([fines] pore_blocking = on); 0
-				  * (off, the default), counted and reported only */
+	int    pore_blocking;    /* cfd-dem: SCENE_BLOCK_ON, the throats fines shut
+				  * reach the flow and the cake ([fines]
+				  * pore_blocking = on); SCENE_BLOCK_ARCH, the
+				  * same with arches that fail under the drag
+				  * (= arch, fines.h); SCENE_BLOCK_OFF (= off),
+				  * counted and reported only */
 
 	/* fluid */
 	int    visc_auto;        /* 1: viscosity from temperature (fluid.h) */

@@ -87,9 +87,11 @@
  * books are whole parcels, so injected =
  * suspended + retained + out + back exactly.  The stage reports the
  * retained mass by mechanism, the profile along the flow, the front (90
- * % of the retained mass) and the permeability loss.  Pore blocking
+ * % of the retained mass) and the permeability loss.  No cell holds
+ * more than 0.64 of its clean pores as fines (fines.h "The pores' room":
+ * the tier hands fines its fluid fraction's pore volumes).  Pore blocking
  * (fines.h; counted and reported always, applied to the flow and the
- * cake only with [fines] pore_blocking = on, off by default: see
+ * cake only with [fines] pore_blocking = on or arch, off by default: see
  * the note on it below why): a
  * bridged parcel shuts fines / ceil(d_t / d_f) throats and a
  * strained one a throat a fine, of the pack's own throat count per cell
@@ -99,9 +101,13 @@
  * random close packing (cake_floor), through
  * cfd_set_fraction_k, so the flow is re-solved when it moves k past
  * cfd's tolerance; later fines at a shut face are strained there (the
- * cake); retired handles carry their blocks as their deposits.  Not
- * modelled: no bridge is released by the flow (detachment is of
- * attached fines above u_detach, off here).
+ * cake); retired handles carry their blocks as their deposits.  With
+ * pore_blocking = arch an arch forms only where the drag on its fines
+ * stays within their adhesion at its ends (fines.h "Arches that fail":
+ * fewer and smaller arches at higher viscosity and rate, and fewer as a
+ * slice shuts), and the cake takes only the shut throats' real share of
+ * the flow.  Not modelled: no closed bridge is released by the flow
+ * (detachment is of attached fines above u_detach, off here).
  *
  * The planner's rules (tier.h enum sim_rule; plan.c's rows): this tier
  * honours mech.history (the stress band above), flow.resolve (the 1 %
@@ -155,9 +161,19 @@
  * plugs at the inlet (losses 89-99 % on V5/V6, most runs refused at dp
  * above the closure stress), and flow.resolve's skip no longer keeps kw
  * within its 2 % (test_plan_grains test_resolve: 4.13e-13 m3 in full,
- * 1.44e-14 skipped), so the default is the tier without it. */
+ * 1.44e-14 skipped).  With arch (arches that fail under the drag) V5/V6
+ * lose 13-20 % at 10-20 mPa.s and 100-300 mL/min (paper 35-80 %), with
+ * the fronts where off has them, but at 1 mPa.s the arches hold and V4's
+ * 4 % pack plugs (0.27 um2.cm against 80), V5's loss still falls with
+ * viscosity and V6's is flat with rate; so the default stays off.
+ * test_resolve with arch at 0.87 mPa.s fails the same way as with on: the
+ * inlet slice plugs in some realizations and not in others (stage 1 loss
+ * over four fines seeds 94/42/7/97 % skipped, 94/94/94/7 % in full), the
+ * answer being bimodal at the test's parcels, whichever the rule. */
 #define K_BLOCKED 1e-3          /* the least k factor of a cell, whatever its
 				 * cake (below): keeps the flow solvable */
+#define PHI_JAM (1.0 - PHI_CAKE) /* the fines' share of a full cell's pores
+				 * (fines.c's cap, the same packing) */
 #define PHI_CAKE 0.36           /* porosity of the fines' cake: random close
 				 * packing of spheres (Scott and Kilgour, J. Phys.
 				 * D 2, 863, 1969) */
@@ -592,10 +608,22 @@ fouled(struct cfdt *m)
 	double vc = m->Ls / m->n[0] * m->side / m->n[1] * (m->zhi - m->zlo) / m->n[2];
 	int any = 0;
 
+	double vp = m->m_parcel / m->s.rho_s;
+	int jam = 0;
+
 	deposits(m, m->pbuf);
-	for (size_t c = 0; c < nc; c++)
+	for (size_t c = 0; c < nc; c++) {
 		m->alpha_f[c] = fmax(CFD_ALPHA_MIN, m->alpha[c] - m->pbuf[c] / vc);
-	m->kf_f = NULL;
+		/* a cell whose pores are full (no room for another parcel at
+		 * PHI_JAM: fines.h "The pores' room") is a cake of the fines,
+		 * whatever pore_blocking: its k is the cake's, not the grains'
+		 * Kozeny-Carman at the reduced fraction (fifty times more, the
+		 * fines' own surface not counted) */
+		m->kf_buf[c] = m->pbuf[c] + vp > PHI_JAM * m->alpha[c] * vc * (1 + 1e-12)
+			? cake_floor(m, c) : 1.0;
+		jam |= m->kf_buf[c] < 1.0;
+	}
+	m->kf_f = jam ? m->kf_buf : NULL;
 	if (m->fp != NULL) {
 		if (fines_block(m->fp, m->pbuf, NULL, NULL, 0) < 0)
 			return;
@@ -603,11 +631,14 @@ fouled(struct cfdt *m)
 		memcpy(m->pbuf, m->blk_carry, nc * sizeof(double));
 	} else
 		return;
+	if (!m->s.pore_blocking)
+		return;
 	for (size_t c = 0; c < nc; c++) {
-		m->kf_buf[c] = fmax(cake_floor(m, c), fmin(1.0, 1.0 - m->pbuf[c]));
+		m->kf_buf[c] = fmin(m->kf_buf[c], fmax(cake_floor(m, c),
+						       fmin(1.0, 1.0 - m->pbuf[c])));
 		any |= m->kf_buf[c] < 1.0;
 	}
-	if (any && m->s.pore_blocking)
+	if (any)
 		m->kf_f = m->kf_buf;
 }
 
@@ -855,12 +886,24 @@ ensure_fines(struct cfdt *m, double c_in)
 	fp.temp = m->ld.temp > 0.0 ? m->ld.temp : 298.15;
 	fp.bridge_ratio = m->s.bridge_ratio;
 	fp.capture = FINES_CAP_PHYSICAL;
-	fp.cake = m->s.pore_blocking;   /* the cake goes with the blocked flow */
+	fp.cake = m->s.pore_blocking != SCENE_BLOCK_OFF;   /* the cake goes with the
+							     * blocked flow */
+	fp.arch = m->s.pore_blocking == SCENE_BLOCK_ARCH;
 	fp.m_parcel = m->m_parcel;
 	fp.capacity = PARCEL_SLOTS;
 	fp.seed = SEED;
 	if (!(m->fp = fines_new(&fp, &pk, m->err, sizeof(m->err))))
 		return FR_EINVAL;
+	{
+		/* the deposits stop at 0.64 of the pores the flow sees (fines.h
+		 * "The pores' room"): the clean fraction's */
+		size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
+		double vc = m->Ls / m->n[0] * m->side / m->n[1] * (m->zhi - m->zlo) / m->n[2];
+		for (size_t c = 0; c < nc; c++)
+			m->pbuf[c] = fmin(m->alpha[c], 1.0) * vc;
+		if (fines_set_pores(m->fp, m->pbuf, m->err, sizeof(m->err)) < 0)
+			return FR_EINVAL;
+	}
 	m->mu_fines = mu;
 	m->fines_solves = -1;
 	/* the retired handles' deposits narrow this one's throats too, and
@@ -1327,15 +1370,24 @@ print_report(const struct cfdt *m)
 				nfl += kf <= fl;
 				flmean += fl / (double)nc;
 			}
+			struct fines_books lb = { 0 };
+
+			if (m->fp != NULL)
+				fines_books(m->fp, &lb);
 			if (have)
 				fprintf(fp, "  pore blocking: %.3g throats per grain (n_e - 2; %.3g "
 					"faces found, %.3g open), z 4; mean block b %.3g, flow share "
 					"through shut throats %.3g; k factor (1 - b) down to %.3g, %zu "
 					"cells at the cake's (mean %.3g; Kirkpatrick EMT, d_t^4 "
-					"weighted)%s\n",
+					"weighted); this pack's fines: %llu arches failed under the "
+					"drag, %llu parcels stopped at full cells, %llu turned back at a "
+					"jammed inlet%s\n",
 					nw.throats_per_grain, nw.faces, nw.open_faces, mean, smean, kmin,
-					nfl, flmean, m->s.pore_blocking ? "" : "; not applied to the flow "
-					"([fines] pore_blocking = off)");
+					nfl, flmean, (unsigned long long)lb.broken,
+					(unsigned long long)lb.jammed, (unsigned long long)lb.turned,
+					m->s.pore_blocking == SCENE_BLOCK_ARCH ? " ([fines] pore_blocking "
+					"= arch)" : m->s.pore_blocking ? " ([fines] pore_blocking = on)"
+					: "; not applied to the flow ([fines] pore_blocking = off)");
 		}
 		vb = m->s.length / PROFILE_BINS * m->side * (m->zhi - m->zlo);
 		fprintf(fp, "  retained along the flow (%d slices, kg/m3 of pack, inlet to "

@@ -14,9 +14,11 @@ stderr says at which stage and why; the missing scenes are refused rows.
 
 Last, [fines] pore_blocking: V5's scene at 1 mPa.s on a 5-grain RVE, off
 (the default: the shut throats counted and reported, "not applied to the
-flow") and on (their effective-medium factor on the cells' permeability
-and the cake): the same fines, a larger loss with it on; a value other
-than off or on is refused naming the key."""
+flow"), on (their effective-medium factor on the cells' permeability
+and the cake) and arch (the same with arches that fail under the drag):
+the same fines, a larger loss with on and with arch (at 1 mPa.s the
+arches hold); a value other than off, on or arch is refused naming the
+key."""
 import os
 import re
 import subprocess
@@ -30,6 +32,10 @@ FRACSIM = os.environ.get("FRACSIM", os.path.join(SRC, "build", "sim", "fracsim")
 work = tmpdir()
 env = dict(os.environ, XDG_CACHE_HOME=os.path.join(work, "cache"))
 
+# (Since no cell holds more than 0.64 of its pores as fines, a full cell
+# is a cake of them with a cake's permeability; the load lifts the slabs
+# after 6.7 s of fines, where, over-filled to 114 % of its pores, it did
+# after 11.1 s.)
 scene = write(os.path.join(work, "clog.ini"),
               "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n[grains]\nrve = 5\n"
               "[fines]\nparcels = 1000\n"
@@ -100,6 +106,7 @@ def v5_loss(onoff):
 
 r0, off, out0 = v5_loss("off")
 r1, on, out1 = v5_loss("on")
+r2, arch, out2 = v5_loss("arch")
 check(r0 is not None and r0.returncode == 0 and off is not None
       and "not applied to the flow ([fines] pore_blocking = off)" in out0,
       "pore_blocking = off: the run ends, the shut throats reported as not applied (%s)"
@@ -109,13 +116,21 @@ check(r1 is not None and on is not None and "pore blocking:" in out1
       "pore_blocking = on: the shut throats reach the flow (%s)" % out1[-300:])
 check(off is not None and on is not None and on > off + 1.0,
       "pore_blocking = on loses more permeability than off: %s %% against %s %%" % (on, off))
+# arches that fail under the drag: at 1 mPa.s the drag on an arch is a
+# tenth of the V5 point's, within its ends' adhesion in most throats, so
+# the arches hold and the loss is well above off's (measured 93 % against 11 %)
+check(r2 is not None and arch is not None and "([fines] pore_blocking = arch)" in out2
+      and re.search(r"\d+ arches failed under the drag", out2) is not None
+      and arch > off + 1.0,
+      "pore_blocking = arch: applied, its failed arches reported, at 1 mPa.s a loss above "
+      "off's: %s %% against %s %% (%s)" % (arch, off, out2[-300:]))
 bad = write(os.path.join(work, "pb-bad.ini"),
             "[scene]\nbase = %s\n[fines]\npore_blocking = maybe\n"
             % os.path.join(SRC, "etc", "scenes", "v5-viscosity.ini"))
 p = subprocess.run([FRACSIM, "run", bad, "--fidelity", "cfd-dem"], cwd=SRC,
                    capture_output=True, text=True, timeout=60, env=env)
 check(p.returncode != 0 and "pore_blocking" in p.stderr and "maybe" in p.stderr
-      and "off or on" in p.stderr and p.stdout == "",
-      "pore_blocking = maybe is refused naming the key, the value and off or on (%r)"
+      and "off, on or arch" in p.stderr and p.stdout == "",
+      "pore_blocking = maybe is refused naming the key, the value and off, on or arch (%r)"
       % p.stderr.strip())
 finish()

@@ -1309,6 +1309,182 @@ test_shut_converges(void **state)
 	assert_true(fabs(b4 / b1 - 1) < 0.1);
 }
 
+/* Whether x is inside a grain of the test pack (bare radii). */
+static int
+in_pack(const double x[3])
+{
+	for (size_t i = 0; i < pack.n; i++) {
+		double dx = tp_min_image(x[0] - pack.x[i], pack.L[0]);
+		double dy = tp_min_image(x[1] - pack.y[i], pack.L[1]);
+		double dz = tp_min_image(x[2] - pack.z[i], pack.L[2]);
+		if (dx * dx + dy * dy + dz * dz < pack.r[i] * pack.r[i])
+			return 1;
+	}
+	return 0;
+}
+
+/* The pores' room (fines.h): no cell holds more than 0.64 of its pores as
+ * solid.  Cells x = 2 have room for 3 parcels, x = 1 for 2, x = 0 for
+ * none; 40 parcels a row start in cell x = 2 and stick at their first
+ * collision.  The x = 2 cells hold exactly 3, the fines beyond them are
+ * strained at their face in x = 1 (2 each), and the rest, with no room
+ * upstream, are turned back out through the inlet; the books stay exact.  Also: the lattice estimate of
+ * the pores is the pack's porosity. */
+static void
+test_pore_room(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	const double mp = 1e-12, vp = mp / RHOF, u = 0.01;
+	struct fines_params p = pack_params(2e-6, mp);
+	p.capture = FINES_CAP_ATTACH;
+	p.collision = 1;
+	p.f_adh = 1e-3;            /* every colliding fine sticks */
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	const double *pe = fines_pores(f);
+	double vc = pack.L[0] / 6 * pack.L[1] / 3 * pack.L[2] / 3, pm = 0, pore[54];
+	for (int c = 0; c < 54; c++)
+		pm += pe[c] / vc / 54;
+	printf("pores: lattice estimate %.4f of the cells, the pack's porosity %.4f\n", pm,
+	       1 - pack.solid);
+	assert_true(fabs(pm / (1 - pack.solid) - 1) < 0.03);
+	for (int c = 0; c < 54; c++) {
+		int i = c % 6;
+		pore[c] = i == 2 ? 3.5 * vp / 0.64 : i == 1 ? 2.5 * vp / 0.64
+			: i == 0 ? 0.5 * vp / 0.64 : pe[c];
+	}
+	pore[7] = 2 * vc;
+	assert_int_equal(fines_set_pores(f, pore, err, sizeof err), FR_EINVAL);
+	assert_non_null(strstr(err, "cell 7"));
+	pore[7] = 2.5 * vp / 0.64;
+	assert_int_equal(fines_set_pores(f, pore, err, sizeof err), 0);
+	pack_flow(f, &p, u);
+	uint64_t s = 99;
+	for (int row = 0; row < 9; row++)
+		for (int k = 0; k < 40; k++) {
+			double x[3];
+			do {
+				x[0] = pack.L[0] / 6 * (2 + 0.2 + 0.6 * tp_unit(&s));
+				x[1] = pack.L[1] / 3 * (row % 3 + tp_unit(&s));
+				x[2] = pack.L[2] / 3 * (row / 3 + tp_unit(&s));
+			} while (in_pack(x));
+			assert_true(fines_add(f, x, NULL, err, sizeof err) >= 0);
+		}
+	run_pack(f, 0, 0, 0.005, 4000);
+	struct fines_books b;
+	fines_books(f, &b);
+	const double *dep = fines_deposit(f);
+	int full2 = 0, full1 = 0;
+	for (int c = 0; c < 54; c++) {
+		int i = c % 6;
+		assert_true(dep[c] <= 0.64 * pore[c] * (1 + 1e-12));
+		if (i == 0)
+			assert_true(dep[c] == 0);
+		full2 += i == 2 && fabs(dep[c] / (3 * vp) - 1) < 1e-12;
+		full1 += i == 1 && fabs(dep[c] / (2 * vp) - 1) < 1e-12;
+	}
+	size_t n;
+	const struct fines_parcel *q = fines_parcels(f, &n);
+	for (size_t i = 0; i < n; i++)
+		if (q[i].state == FINES_RETAINED && q[i].cell % 6 == 1) {
+			/* strained at the face of the full cell x = 2 */
+			assert_true(q[i].mech == FINES_STRAIN && q[i].grain == -1);
+			assert_true(fabs(q[i].x[0] - 2 * pack.L[0] / 6) < 1e-5 * pack.L[0]);
+		}
+	printf("pore room: %llu injected, %llu retained, %llu jammed upstream, %llu turned "
+	       "back, %llu out; %d of 9 cells at x = 2 hold their 3, %d of 9 at x = 1 their 2\n",
+	       (unsigned long long)b.injected, (unsigned long long)b.retained,
+	       (unsigned long long)b.jammed, (unsigned long long)b.turned,
+	       (unsigned long long)b.out_outlet, full2, full1);
+	assert_true(b.injected == 360 && b.suspended == 0);
+	assert_true(full2 == 9 && full1 == 9);
+	assert_true(b.jammed == 18 && b.turned > 0 && b.out_inlet == b.turned);
+	check_books(f);
+	fines_free(f);
+}
+
+/* A bridging feed as feed()'s (fines of d_f at 2 % by volume, 1000
+ * parcels, bridging alone) at interstitial u, with params.arch and f_adh;
+ * returns the bridged share, *broken the arches that failed per parcel
+ * injected.  Every arch kept must hold by the law (fines.h "Arches that
+ * fail"): k F_d <= 2 F_adh at the throat's speed, which is at least u
+ * d_t^2 / <d_t^2> (the slice's shut share only speeds it up) and with
+ * f(Re) >= 1, so k times the Stokes drag there is within 2 F_adh. */
+static double
+arch_feed(double d_f, double u, int arch, double f_adh, double *broken, struct fines_books *bk,
+	  struct fines **keep)
+{
+	char err[FR_ERRLEN];
+	const double T = 1.0, dt = 0.01;
+	const double q = u * (1 - pack.solid) * pack.L[1] * pack.L[2];
+	const double mass = 0.02 * q * T * RHOF;
+	struct fines_params p = pack_params(d_f, mass / 1000.0);
+	p.capture = FINES_CAP_BRIDGE;
+	p.arch = arch;
+	p.f_adh = f_adh;
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	pack_flow(f, &p, u);
+	run_pack(f, mass * (1 + 1e-9), (int)(T / dt), dt, 2000);
+	struct fines_books b;
+	fines_books(f, &b);
+	assert_true(b.suspended == 0);
+	check_books(f);
+	struct fines_network nw;
+	fines_network(f, &nw);
+	size_t n;
+	const struct fines_parcel *qs = fines_parcels(f, &n);
+	for (size_t i = 0; arch && i < n; i++) {
+		if (qs[i].state != FINES_RETAINED || qs[i].mech != FINES_BRIDGE)
+			continue;
+		double k = ceil(qs[i].d_t / d_f * (1 - 1e-12));
+		double fd = 1.7009 * 3 * PI_ * MU * d_f * u * qs[i].d_t * qs[i].d_t / nw.throat2;
+		assert_true(k * fd <= 2 * f_adh * (1 + 1e-9));
+	}
+	*broken = (double)b.broken / (double)b.injected;
+	if (bk)
+		*bk = b;
+	if (keep)
+		*keep = f;
+	else
+		fines_free(f);
+	return (double)b.by_mech[FINES_BRIDGE] / (double)b.injected;
+}
+
+/* Arches that fail (fines.h): with adhesion far above any drag the law
+ * changes nothing (the same parcels, bit for bit, as without it); with
+ * the adhesion at half the Stokes drag on one fine at the mean throat,
+ * only arches in the smaller throats hold, the rest fail (broken); four
+ * times the speed fails more of them (the drag response). */
+static void
+test_arch_law(void **state)
+{
+	(void)state;
+	const double d_f = 1.2e-5, u = 0.01;
+	const double fd1 = 1.7009 * 3 * PI_ * MU * d_f * u;
+	double br0, br1, br2, br3;
+	struct fines_books b0, b1;
+	struct fines *f0, *f1;
+	clock_t t0 = clock();
+	double s0 = arch_feed(d_f, u, 0, 1e-3, &br0, &b0, &f0);
+	double s1 = arch_feed(d_f, u, 1, 1e-3, &br1, &b1, &f1);
+	size_t n0, n1;
+	const struct fines_parcel *q0 = fines_parcels(f0, &n0), *q1 = fines_parcels(f1, &n1);
+	assert_true(n0 == n1 && s0 == s1 && br1 == 0);
+	assert_memory_equal(q0, q1, n0 * sizeof *q0);
+	fines_free(f0);
+	fines_free(f1);
+	double s2 = arch_feed(d_f, u, 1, 0.5 * fd1, &br2, NULL, NULL);
+	double s3 = arch_feed(d_f, 4 * u, 1, 0.5 * fd1, &br3, NULL, NULL);
+	printf("arches that fail: bridged %.4f with every arch held; F_adh = F_d / 2 at the "
+	       "mean throat: bridged %.4f (%.4f failed), at 4x the speed %.4f (%.4f failed); "
+	       "%.2f CPU-s\n", s0, s2, br2, s3, br3, (double)(clock() - t0) / CLOCKS_PER_SEC);
+	assert_true(s0 > 0.01);
+	assert_true(br2 > 0 && s2 < s0 && s2 > 0);
+	assert_true(s3 < s2 && br3 > 0);
+}
+
 /* Carried blocks count as the handle's own, per slice; out of range refused. */
 static void
 test_carried_block(void **state)
@@ -1359,6 +1535,8 @@ main(void)
 		cmocka_unit_test(test_network),
 		cmocka_unit_test(test_shut_converges),
 		cmocka_unit_test(test_carried_block),
+		cmocka_unit_test(test_pore_room),
+		cmocka_unit_test(test_arch_law),
 	};
 	const struct CMUnitTest dense_tests[] = {
 		cmocka_unit_test(test_transit),
