@@ -669,8 +669,11 @@ run_ctx_step(struct run_ctx *x, int wait)
 		return 0;
 	rc = wait ? clock_tick(&x->clk, x->d, x->r.tick) : clock_step(&x->clk, x->d, x->r.tick);
 	if (rc < 0) {
-		char why[FR_ERRLEN + 16];
-		snprintf(why, sizeof why, "driver: %s", x->d->err);
+		/* the engineer's first question: where in the test it stopped */
+		char why[FR_ERRLEN + 128], at[96];
+
+		seq_where(x->q, at, sizeof at);
+		snprintf(why, sizeof why, "%s: driver: %s", at, x->d->err);
 		seq_abort(x->q, clock_now(&x->clk), why);
 		return 0;
 	}

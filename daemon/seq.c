@@ -168,6 +168,19 @@ in_stage(enum seq_state st)
 	       st == SEQ_RESUMING;
 }
 
+size_t
+seq_where(const struct seq *s, char *buf, size_t n)
+{
+	int w;
+
+	if (in_stage(s->state))
+		w = snprintf(buf, n, "stage %zu/%zu (%s at %.4g MPa)", s->k + 1, s->r->n_stages,
+			     seq_state_name(s->state), s->r->stage[s->k].stress / 1e6);
+	else
+		w = snprintf(buf, n, "%s", seq_state_name(s->state));
+	return w < 0 ? 0 : (size_t)w;
+}
+
 static void
 event(struct seq *s, double t, const char *level, const char *kind, const char *msg)
 {
@@ -802,7 +815,10 @@ seq_tick(struct seq *s, double t)
 			goto failed;
 	}
 	if ((rc = drv_read_frame(s->d, &f)) < 0) {
-		snprintf(s->reason, sizeof s->reason, "driver: %.480s", s->d->err);
+		char at[96];
+
+		seq_where(s, at, sizeof at);
+		snprintf(s->reason, sizeof s->reason, "%s: driver: %.400s", at, s->d->err);
 		goto failed;
 	}
 	f.t = t;
@@ -824,13 +840,10 @@ seq_tick(struct seq *s, double t)
 	}
 	if ((rc = safety_check_frame(s->c, &f, err, sizeof err)) < 0) {
 		/* the engineer's first question: where in the test it stopped */
-		if (in_stage(s->state))
-			snprintf(s->reason, sizeof s->reason, "stage %zu/%zu (%s at %.4g MPa): %.400s",
-				 s->k + 1, s->r->n_stages, seq_state_name(s->state),
-				 s->r->stage[s->k].stress / 1e6, err);
-		else
-			snprintf(s->reason, sizeof s->reason, "%s: %.400s",
-				 seq_state_name(s->state), err);
+		char at[96];
+
+		seq_where(s, at, sizeof at);
+		snprintf(s->reason, sizeof s->reason, "%s: %.400s", at, err);
 		fail(s, t, "safety");
 		return rc;
 	}

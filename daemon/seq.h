@@ -141,6 +141,10 @@ void seq_on_event(struct seq *s, seq_event_fn fn, void *user);
 enum seq_state seq_state(const struct seq *s);
 const char    *seq_state_name(enum seq_state st);
 const char    *seq_reason(const struct seq *s);   /* "" unless aborted or failed */
+/* Where the test is, as an abort names it: "stage 2/5 (ramp at 9 MPa)", or
+ * the state's name outside a stage ("prepare").  snprintf's contract: the
+ * length it wanted, buf always terminated when n > 0. */
+size_t         seq_where(const struct seq *s, char *buf, size_t n);
 int64_t        seq_ticks(const struct seq *s);     /* frames stored */
 size_t         seq_stage_index(const struct seq *s);
 /* The last frame read (NULL before the first tick). */

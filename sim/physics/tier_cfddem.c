@@ -1284,12 +1284,18 @@ fluid_check(struct cfdt *m, double target)
 	    && fabs(m->f_ratio / m->f_ratio_moved - 1) < 0.1))
 		return 0;
 	if (lifts(m, &dp)) {
+		/* the rig's path begins no stage of its own (m->stage stays 0):
+		 * the sequencer names its stage in the abort, so say none here */
+		char at[32] = "";
+
+		if (m->stage > 0)
+			snprintf(at, sizeof at, " at stage %d", m->stage);
 		snprintf(m->err, sizeof(m->err), "out of range: dp %.4g kPa above the closure "
-			 "%.4g MPa at stage %d (with the back pressure %.4g MPa the pore pressure "
+			 "%.4g MPa%s (with the back pressure %.4g MPa the pore pressure "
 			 "at the inlet is %.4g MPa): the fluid would lift the slabs, refused before "
 			 "the pack is re-settled with that push (expected p_out + dp <= the closure "
 			 "stress: lower the flow or the viscosity)", dp / 1e3, m->ld.stress / 1e6,
-			 m->stage, m->ld.p_out / 1e6, (m->ld.p_out + dp) / 1e6);
+			 at, m->ld.p_out / 1e6, (m->ld.p_out + dp) / 1e6);
 		return FR_ERANGE;
 	}
 	progress(m, 0.75, "re-settling (fluid)");

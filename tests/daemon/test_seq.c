@@ -589,7 +589,8 @@ test_step_driver_error_aborts(void **state)
 	clock_start(&x.clk, CLOCK_VIRTUAL, 1);
 	assert_int_equal(run_ctx_loop(&x, NULL), FR_EABORT);
 	assert_int_equal(seq_state(x.q), SEQ_ABORTED);
-	assert_string_equal(seq_reason(x.q), "driver: fake: the jack is stuck");
+	/* the reason says where the test stopped: the first ramp, at t = 100 s */
+	assert_string_equal(seq_reason(x.q), "stage 1/3 (ramp at 3 MPa): driver: fake: the jack is stuck");
 	/* the tick that could not end is not counted as time */
 	assert_true(clock_now(&x.clk) == 100);
 	/* the abort put the rig in its safe state: pump stopped */

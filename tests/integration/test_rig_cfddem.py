@@ -154,6 +154,10 @@ m = re.search(r"driver: sim: advancing 1 s at t = [\d.]+ s failed: out of range:
 check(p.returncode == 1 and m is not None and float(m.group(1)) > 100
       and "value out of range" not in err and "expected p_out + dp <= the closure" in err,
       "a lifting push on the rig: exit 1 and the tier's reason in the message (%s)" % err[-400:])
+# the tier begins no stage of its own on the rig: its message must not name
+# a "stage 0" beside the sequencer's "stage 1/N"
+check("at stage 0" not in err and re.search(r"stage \d+/\d+", err) is not None,
+      "a lifting push on the rig: the stage named once, the sequencer's (%s)" % err[-400:])
 with db(dbl) as con:
     t = con.execute("SELECT status FROM test").fetchone()
 check(t is not None and t["status"] != "completed",
