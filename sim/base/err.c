@@ -15,6 +15,19 @@ fr_seterr(char *err, size_t errlen, const char *fmt, ...)
 	va_end(ap);
 }
 
+int
+fr_fail(char *err, size_t errlen, int code, const char *fmt, ...)
+{
+	va_list ap;
+
+	if (err != NULL && errlen > 0) {
+		va_start(ap, fmt);
+		vsnprintf(err, errlen, fmt, ap);
+		va_end(ap);
+	}
+	return code;
+}
+
 const char *
 fr_strerror(int code)
 {

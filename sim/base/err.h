@@ -36,4 +36,8 @@ const char *fr_strerror(int code);
 __attribute__((format(printf, 3, 4)))
 void fr_seterr(char *err, size_t errlen, const char *fmt, ...);
 
+/* The same, then return code: `return fr_fail(err, n, FR_EINVAL, "…", …);`. */
+__attribute__((format(printf, 4, 5)))
+int fr_fail(char *err, size_t errlen, int code, const char *fmt, ...);
+
 #endif

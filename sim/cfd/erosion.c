@@ -23,20 +23,6 @@ struct erosion {
 	uint64_t parcels;
 };
 
-__attribute__((format(printf, 4, 5)))
-static int
-fail(char *err, size_t errlen, int code, const char *fmt, ...)
-{
-	if (err && errlen) {
-		va_list ap;
-
-		va_start(ap, fmt);
-		vsnprintf(err, errlen, fmt, ap);
-		va_end(ap);
-	}
-	return code;
-}
-
 double
 erosion_adhesion(double d, double hamaker, double z0)
 {
@@ -106,12 +92,12 @@ erosion_new(const struct erosion_params *p, char *err, size_t errlen)
 	struct erosion *e;
 
 	if (!p) {
-		fail(err, errlen, FR_EINVAL, "erosion: no parameters");
+		fr_fail(err, errlen, FR_EINVAL, "erosion: no parameters");
 		return NULL;
 	}
 	for (int a = 0; a < 3; a++)
 		if (p->n[a] < 1 || !(p->hi[a] > p->lo[a])) {
-			fail(err, errlen, FR_EINVAL, "erosion: grid axis %d of %d cells over [%g, "
+			fr_fail(err, errlen, FR_EINVAL, "erosion: grid axis %d of %d cells over [%g, "
 			     "%g] m; expected >= 1 cell over a positive extent", a, p->n[a],
 			     p->lo[a], p->hi[a]);
 			return NULL;
@@ -120,14 +106,14 @@ erosion_new(const struct erosion_params *p, char *err, size_t errlen)
 	    || !(p->inventory >= 0) || !isfinite(p->inventory) || !(p->e_fine > 0)
 	    || !(p->e_wall > 0) || !(p->nu_fine >= 0 && p->nu_fine < 0.5)
 	    || !(p->nu_wall >= 0 && p->nu_wall < 0.5) || p->hamaker < 0 || p->z0 < 0) {
-		fail(err, errlen, FR_EINVAL, "erosion: median %g m, sigma_g %g, inventory %g "
+		fr_fail(err, errlen, FR_EINVAL, "erosion: median %g m, sigma_g %g, inventory %g "
 		     "kg/m2, moduli %g and %g Pa, Poisson %g and %g; expected d > 0, sigma_g >= "
 		     "1, inventory >= 0, moduli > 0, Poisson in [0, 0.5)", p->d_m, p->sigma_g,
 		     p->inventory, p->e_fine, p->e_wall, p->nu_fine, p->nu_wall);
 		return NULL;
 	}
 	if (!(e = calloc(1, sizeof(*e)))) {
-		fail(err, errlen, FR_ENOMEM, "erosion: out of memory");
+		fr_fail(err, errlen, FR_ENOMEM, "erosion: out of memory");
 		return NULL;
 	}
 	e->p = *p;
@@ -137,7 +123,7 @@ erosion_new(const struct erosion_params *p, char *err, size_t errlen)
 	e->share = calloc(e->nw, sizeof(double));
 	if (!e->share) {
 		erosion_free(e);
-		fail(err, errlen, FR_ENOMEM, "erosion: out of memory for %zu wall cells",
+		fr_fail(err, errlen, FR_ENOMEM, "erosion: out of memory for %zu wall cells",
 		     2 * (size_t)p->n[0] * (size_t)p->n[1]);
 		return NULL;
 	}
@@ -177,11 +163,11 @@ erosion_release(struct erosion *e, const double *tau, double m_parcel, long *par
 	long n = 0;
 
 	if (!e || !tau || !parcels || !(m_parcel > 0) || !isfinite(m_parcel))
-		return fail(err, errlen, FR_EINVAL, "erosion: release with parcels of %g kg; "
+		return fr_fail(err, errlen, FR_EINVAL, "erosion: release with parcels of %g kg; "
 			    "expected the shear, the counts and a parcel mass > 0", m_parcel);
 	for (size_t w = 0; w < e->nw; w++)
 		if (!(tau[w] >= 0) || !isfinite(tau[w]))
-			return fail(err, errlen, FR_EINVAL, "erosion: wall shear %g Pa at wall "
+			return fr_fail(err, errlen, FR_EINVAL, "erosion: wall shear %g Pa at wall "
 				    "cell %zu; expected >= 0", tau[w], w);
 	e->tau_mean = 0.0;
 	for (size_t w = 0; w < e->nw; w++) {

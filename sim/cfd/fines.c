@@ -98,19 +98,6 @@ static void rel(const struct fines *f, size_t g, const double x[3], double d[3])
 static void build_search(struct fines *f);
 static double arch_share(const struct fines *f, size_t c);
 static void release_slot(struct fines *f, size_t id);
-__attribute__((format(printf, 4, 5)))
-static int
-fail(char *err, size_t errlen, int code, const char *fmt, ...)
-{
-	if (err && errlen) {
-		va_list ap;
-		va_start(ap, fmt);
-		vsnprintf(err, errlen, fmt, ap);
-		va_end(ap);
-	}
-	return code;
-}
-
 /* splitmix64: small, seedable with any value, good enough for the
  * injection points and the capture draws. */
 static double
@@ -587,12 +574,12 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 
 	if (pk && ng) {
 		if (!pk->x || !pk->y || !pk->z || !pk->r)
-			return fail(err, errlen, FR_EINVAL, "fines: pack of %g grains without its "
+			return fr_fail(err, errlen, FR_EINVAL, "fines: pack of %g grains without its "
 				    "arrays", (double)ng);
 		for (int a = 0; a < 3; a++) {
 			double tol = 1e-9 * f->L[a];
 			if (fabs(pk->lo[a] - f->p.lo[a]) > tol || fabs(pk->hi[a] - f->p.hi[a]) > tol)
-				return fail(err, errlen, FR_EINVAL, "fines: pack box [%g, %g] m on "
+				return fr_fail(err, errlen, FR_EINVAL, "fines: pack box [%g, %g] m on "
 					    "axis %d, the grid's [%g, %g] m; expected the same box",
 					    pk->lo[a], pk->hi[a], a, f->p.lo[a], f->p.hi[a]);
 		}
@@ -600,7 +587,7 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 			double r = pk->r[i];
 			if (!(r > 0) || !isfinite(r) || !isfinite(pk->x[i]) || !isfinite(pk->y[i]) ||
 			    !isfinite(pk->z[i]))
-				return fail(err, errlen, FR_EINVAL, "fines: grain %g: radius %g m or "
+				return fr_fail(err, errlen, FR_EINVAL, "fines: grain %g: radius %g m or "
 					    "its centre not finite and positive", (double)i, r);
 			rmin = fmin(rmin, r);
 			rmax = fmax(rmax, r);
@@ -633,13 +620,13 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 	blist = malloc((ng ? ng : 1) * sizeof *blist);
 	if (!gc || !gr || !bstart || !blist) {
 		free(gc); free(gr); free(bstart); free(blist);
-		return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g grains",
+		return fr_fail(err, errlen, FR_ENOMEM, "fines: no memory for %g grains",
 			    (double)ng);
 	}
 	size_t *gcell = malloc((ng ? ng : 1) * sizeof *gcell);
 	if (!gcell) {
 		free(gc); free(gr); free(bstart); free(blist);
-		return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g grains",
+		return fr_fail(err, errlen, FR_ENOMEM, "fines: no memory for %g grains",
 			    (double)ng);
 	}
 	free_pack(f);
@@ -691,7 +678,7 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 		if (!cur || !tmp) {
 			free(cur); free(tmp);
 			free_pack(f);
-			return fail(err, errlen, FR_ENOMEM, "fines: no memory for %g bins",
+			return fr_fail(err, errlen, FR_ENOMEM, "fines: no memory for %g bins",
 				    (double)nbins);
 		}
 		memcpy(cur, bstart, (nbins + 1) * sizeof *cur);
@@ -724,7 +711,7 @@ set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 	if (!(f->ftbuf = malloc((size_t)FACE_GRAINS * FACE_DIRS * sizeof *f->ftbuf)) ||
 	    !(f->fdt = malloc((size_t)FACE_GRAINS * FACE_DIRS * sizeof *f->fdt))) {
 		free_pack(f);
-		return fail(err, errlen, FR_ENOMEM, "fines: no memory for the pack's faces");
+		return fr_fail(err, errlen, FR_ENOMEM, "fines: no memory for the pack's faces");
 	}
 	return 0;
 }
@@ -733,7 +720,7 @@ int
 fines_set_pack(struct fines *f, const struct cfd_pack *pk, char *err, size_t errlen)
 {
 	if (!f)
-		return fail(err, errlen, FR_EINVAL, "fines: no handle");
+		return fr_fail(err, errlen, FR_EINVAL, "fines: no handle");
 	return set_pack(f, pk, err, errlen);
 }
 
@@ -744,57 +731,57 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	size_t nc = 1;
 
 	if (!p) {
-		fail(err, errlen, FR_EINVAL, "fines: no parameters");
+		fr_fail(err, errlen, FR_EINVAL, "fines: no parameters");
 		return NULL;
 	}
 	for (int a = 0; a < 3; a++) {
 		if (p->n[a] < 1 || !(p->hi[a] > p->lo[a]) || !isfinite(p->lo[a]) ||
 		    !isfinite(p->hi[a])) {
-			fail(err, errlen, FR_EINVAL, "fines: axis %d: %d cells over [%g, %g] m; "
+			fr_fail(err, errlen, FR_EINVAL, "fines: axis %d: %d cells over [%g, %g] m; "
 			     "expected >= 1 cell and lo < hi", a, p->n[a], p->lo[a], p->hi[a]);
 			return NULL;
 		}
 		nc *= (size_t)p->n[a];
 	}
 	if (!(p->mu > 0) || !(p->rho > 0) || !isfinite(p->mu) || !isfinite(p->rho)) {
-		fail(err, errlen, FR_EINVAL, "fines: mu = %g Pa s, rho = %g kg/m3; expected both > 0",
+		fr_fail(err, errlen, FR_EINVAL, "fines: mu = %g Pa s, rho = %g kg/m3; expected both > 0",
 		     p->mu, p->rho);
 		return NULL;
 	}
 	if (!(p->d_f > 0) || !(p->rho_f > 0) || !isfinite(p->d_f) || !isfinite(p->rho_f)) {
-		fail(err, errlen, FR_EINVAL, "fines: d_f = %g m, rho_f = %g kg/m3; expected both > 0",
+		fr_fail(err, errlen, FR_EINVAL, "fines: d_f = %g m, rho_f = %g kg/m3; expected both > 0",
 		     p->d_f, p->rho_f);
 		return NULL;
 	}
 	if (!(p->m_parcel > 0) || !isfinite(p->m_parcel)) {
-		fail(err, errlen, FR_EINVAL, "fines: m_parcel = %g kg; expected > 0",
+		fr_fail(err, errlen, FR_EINVAL, "fines: m_parcel = %g kg; expected > 0",
 		     p->m_parcel);
 		return NULL;
 	}
 	unsigned cap = p->capture ? p->capture : FINES_CAP_PHYSICAL;
 	if ((cap & ~15u) || ((cap & FINES_CAP_LAMBDA) && cap != FINES_CAP_LAMBDA) ||
 	    (cap == FINES_CAP_LAMBDA && !(p->lambda > 0 && isfinite(p->lambda)))) {
-		fail(err, errlen, FR_EINVAL, "fines: capture bits %g with lambda = %g 1/m; expected "
+		fr_fail(err, errlen, FR_EINVAL, "fines: capture bits %g with lambda = %g 1/m; expected "
 		     "bits of 1|2|4, or 8 alone with lambda > 0", (double)cap, p->lambda);
 		return NULL;
 	}
 	if (p->bridge_ratio < 0 || p->u_detach < 0 || p->f_adh < 0 || p->hamaker < 0 ||
 	    p->z0 < 0 || p->wall_factor < 0 || p->max_move < 0 || p->temp < 0 ||
 	    p->collision < 0 || p->collision > 1 || !isfinite(p->collision)) {
-		fail(err, errlen, FR_EINVAL, "fines: bridge_ratio = %g, collision = %g; expected "
+		fr_fail(err, errlen, FR_EINVAL, "fines: bridge_ratio = %g, collision = %g; expected "
 		     "collision in [0, 1] and no negative ratio, speed, force, length or "
 		     "temperature", p->bridge_ratio, p->collision);
 		return NULL;
 	}
 	for (int a = 0; a < 3; a++)
 		if (!isfinite(p->g[a])) {
-			fail(err, errlen, FR_EINVAL, "fines: gravity component %g m/s2; expected "
+			fr_fail(err, errlen, FR_EINVAL, "fines: gravity component %g m/s2; expected "
 			     "finite", p->g[a]);
 			return NULL;
 		}
 	f = calloc(1, sizeof *f);
 	if (!f) {
-		fail(err, errlen, FR_ENOMEM, "fines: no memory");
+		fr_fail(err, errlen, FR_ENOMEM, "fines: no memory");
 		return NULL;
 	}
 	f->p = *p;
@@ -842,7 +829,7 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	    !f->nret || !f->dep || !f->nthr || !f->shut || !f->sthr || !f->shutw ||
 	    !f->shutq || !f->shutw0 || !f->shutq0 || !f->cnts || !f->cntb) {
 		fines_free(f);
-		fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
+		fr_fail(err, errlen, FR_ENOMEM, "fines: no memory for %g parcels over %g cells",
 		     (double)p->capacity, (double)nc);
 		return NULL;
 	}
@@ -1039,11 +1026,11 @@ fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err,
 	int n = 0;
 
 	if (!f || !U || !alpha)
-		return fail(err, errlen, FR_EINVAL, "fines: set_flow without its arrays");
+		return fr_fail(err, errlen, FR_EINVAL, "fines: set_flow without its arrays");
 	for (size_t c = 0; c < f->nc; c++) {
 		if (!(alpha[c] > 0 && alpha[c] <= 1) || !isfinite(U[3 * c]) ||
 		    !isfinite(U[3 * c + 1]) || !isfinite(U[3 * c + 2]))
-			return fail(err, errlen, FR_EINVAL, "fines: cell %g: fluid fraction %g or its "
+			return fr_fail(err, errlen, FR_EINVAL, "fines: cell %g: fluid fraction %g or its "
 				    "velocity out of range; expected alpha in (0, 1], U finite",
 				    (double)c, alpha[c]);
 	}
@@ -1666,7 +1653,7 @@ fines_step(struct fines *f, double dt, char *err, size_t errlen)
 	size_t keep = 0;
 
 	if (!f || !(dt > 0) || !isfinite(dt))
-		return fail(err, errlen, FR_EINVAL, "fines: step dt = %g s; expected > 0",
+		return fr_fail(err, errlen, FR_EINVAL, "fines: step dt = %g s; expected > 0",
 			    f ? dt : 0.0);
 	uint64_t m0 = f->b.moves;
 	if (!f->nact && f->cset) {
@@ -1739,14 +1726,14 @@ long
 fines_add(struct fines *f, const double x[3], const double v[3], char *err, size_t errlen)
 {
 	if (!f || !x)
-		return fail(err, errlen, FR_EINVAL, "fines: add without a position");
+		return fr_fail(err, errlen, FR_EINVAL, "fines: add without a position");
 	for (int a = 0; a < 3; a++)
 		if (!(x[a] >= f->p.lo[a] && x[a] < f->p.hi[a]) || (v && !isfinite(v[a])))
-			return fail(err, errlen, FR_EINVAL, "fines: parcel at %g m on axis %d, "
+			return fr_fail(err, errlen, FR_EINVAL, "fines: parcel at %g m on axis %d, "
 				    "box [%g, %g) m; expected inside the box, finite velocity",
 				    x[a], a, f->p.lo[a], f->p.hi[a]);
 	if (!f->nfree)
-		return fail(err, errlen, FR_ERANGE, "fines: all %g parcel slots in use; "
+		return fr_fail(err, errlen, FR_ERANGE, "fines: all %g parcel slots in use; "
 			    "expected a larger capacity", (double)f->cap);
 	size_t id = f->freel[--f->nfree];
 	struct fines_parcel *q = &f->pc[id];
@@ -1788,12 +1775,12 @@ long
 fines_inject(struct fines *f, double mass, char *err, size_t errlen)
 {
 	if (!f || !(mass >= 0) || !isfinite(mass))
-		return fail(err, errlen, FR_EINVAL, "fines: inject %g kg; expected >= 0",
+		return fr_fail(err, errlen, FR_EINVAL, "fines: inject %g kg; expected >= 0",
 			    f ? mass : 0.0);
 	double tot = mass + f->carry;
 	double nd = floor(tot / f->p.m_parcel + 1e-9);
 	if (nd > (double)f->nfree)
-		return fail(err, errlen, FR_ERANGE, "fines: %g parcels to inject, %g slots free; "
+		return fr_fail(err, errlen, FR_ERANGE, "fines: %g parcels to inject, %g slots free; "
 			    "expected a larger capacity or a heavier parcel", nd, (double)f->nfree);
 	long n = (long)nd;
 	f->carry = fmax(0.0, tot - nd * f->p.m_parcel);
@@ -1834,18 +1821,18 @@ long
 fines_add_wall(struct fines *f, size_t cell, long n, char *err, size_t errlen)
 {
 	if (!f || cell >= f->nc || n < 0)
-		return fail(err, errlen, FR_EINVAL, "fines: %g parcels at the wall in cell %g; "
+		return fr_fail(err, errlen, FR_EINVAL, "fines: %g parcels at the wall in cell %g; "
 			    "expected a count >= 0 and a cell of the grid", (double)n, (double)cell);
 	size_t nxy = (size_t)f->p.n[0] * (size_t)f->p.n[1];
 	int ci = (int)(cell % (size_t)f->p.n[0]), cj = (int)(cell / (size_t)f->p.n[0]
 							     % (size_t)f->p.n[1]);
 	int ck = (int)(cell / nxy), top = ck == f->p.n[2] - 1;
 	if (ck != 0 && !top)
-		return fail(err, errlen, FR_EINVAL, "fines: wall parcels in cell %g of layer %d; "
+		return fr_fail(err, errlen, FR_EINVAL, "fines: wall parcels in cell %g of layer %d; "
 			    "expected a layer next to a face (0 or %d)", (double)cell, ck,
 			    f->p.n[2] - 1);
 	if ((double)n > (double)f->nfree)
-		return fail(err, errlen, FR_ERANGE, "fines: %g parcels from the wall, %g slots "
+		return fr_fail(err, errlen, FR_ERANGE, "fines: %g parcels from the wall, %g slots "
 			    "free; expected a larger capacity or a heavier parcel", (double)n,
 			    (double)f->nfree);
 	for (long k = 0; k < n; k++) {
@@ -1873,10 +1860,10 @@ int
 fines_set_carried(struct fines *f, const double *vol, char *err, size_t errlen)
 {
 	if (!f || !vol)
-		return fail(err, errlen, FR_EINVAL, "fines: carried deposits without their array");
+		return fr_fail(err, errlen, FR_EINVAL, "fines: carried deposits without their array");
 	for (size_t c = 0; c < f->nc; c++)
 		if (!(vol[c] >= 0) || !isfinite(vol[c]))
-			return fail(err, errlen, FR_EINVAL, "fines: carried deposit %g m3 in cell %g; "
+			return fr_fail(err, errlen, FR_EINVAL, "fines: carried deposit %g m3 in cell %g; "
 				    "expected >= 0", vol[c], (double)c);
 	memcpy(f->dep0, vol, f->nc * sizeof *vol);
 	update_coat(f);
@@ -1887,11 +1874,11 @@ int
 fines_set_pores(struct fines *f, const double *vol, char *err, size_t errlen)
 {
 	if (!f || !vol)
-		return fail(err, errlen, FR_EINVAL, "fines: pore volumes without their array");
+		return fr_fail(err, errlen, FR_EINVAL, "fines: pore volumes without their array");
 	double vc = f->h[0] * f->h[1] * f->h[2];
 	for (size_t c = 0; c < f->nc; c++)
 		if (!(vol[c] >= 0) || !(vol[c] <= vc * (1.0 + 1e-9)))
-			return fail(err, errlen, FR_EINVAL, "fines: pore volume %g m3 in cell %g; "
+			return fr_fail(err, errlen, FR_EINVAL, "fines: pore volume %g m3 in cell %g; "
 				    "expected in [0, %g] (the cell's volume)", vol[c], (double)c, vc);
 	memcpy(f->pore, vol, f->nc * sizeof *vol);
 	f->pore_ok = 1;
@@ -1924,7 +1911,7 @@ fines_profile(const struct fines *f, int nbins, enum fines_mech mech, double *pr
 	      char *err, size_t errlen)
 {
 	if (!f || nbins < 1 || !prof || (int)mech < 0 || mech >= FINES_NMECH)
-		return fail(err, errlen, FR_EINVAL, "fines: profile of %g bins, mechanism %g; "
+		return fr_fail(err, errlen, FR_EINVAL, "fines: profile of %g bins, mechanism %g; "
 			    "expected >= 1 bin and a known mechanism", (double)nbins, (double)mech);
 	for (int i = 0; i < nbins; i++)
 		prof[i] = 0.0;
@@ -2007,7 +1994,7 @@ int
 fines_block(const struct fines *f, double *b, double *s, char *err, size_t errlen)
 {
 	if (!f || (!b && !s))
-		return fail(err, errlen, FR_EINVAL, "fines: block shares without an array");
+		return fr_fail(err, errlen, FR_EINVAL, "fines: block shares without an array");
 	need_net(f);
 	for (size_t c = 0; c < f->nc; c++) {
 		size_t i = c % (size_t)f->p.n[0];
@@ -2025,11 +2012,11 @@ fines_set_carried_block(struct fines *f, const double *b, const double *s, char 
 			size_t errlen)
 {
 	if (!f || !b || !s)
-		return fail(err, errlen, FR_EINVAL, "fines: carried shut throats without their "
+		return fr_fail(err, errlen, FR_EINVAL, "fines: carried shut throats without their "
 			    "arrays");
 	for (size_t c = 0; c < f->nc; c++)
 		if (!(b[c] >= 0) || !isfinite(b[c]) || !(s[c] >= 0 && s[c] <= 1))
-			return fail(err, errlen, FR_EINVAL, "fines: carried block %g, flow share "
+			return fr_fail(err, errlen, FR_EINVAL, "fines: carried block %g, flow share "
 				    "shut %g in cell %g; expected >= 0 and in [0, 1]", b[c], s[c],
 				    (double)c);
 	need_net(f);
