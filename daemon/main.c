@@ -703,8 +703,17 @@ main(int argc, char **argv)
 		argv[2] = (char *)"--socket";
 		argv[3] = sock;
 	}
-	if ((v = cli_find(verbs, N_VERBS, argv[1])) != NULL)
+	if ((v = cli_find(verbs, N_VERBS, argv[1])) != NULL) {
+		/* `fracrig run --help`: what a new user types first; the verb's
+		 * own line of the table, not "unknown option '--help'" */
+		if (argc == 3 && (strcmp(argv[2], "--help") == 0 || strcmp(argv[2], "-h") == 0)
+		    && v->fn != cmd_help) {
+			printf("usage: fracrig %s%s%s\n      %s\n", cli_verb_name(v),
+			       v->args[0] != '\0' ? " " : "", v->args, v->help);
+			return 0;
+		}
 		return v->fn(v, argc - 1, argv + 1);
+	}
 	log_msg(LOG_ERR, "unknown command '%s'", argv[1]);
 	usage(stderr);
 	return RUN_BADINPUT;

@@ -2204,6 +2204,12 @@ dispatch(int argc, char **argv)
 			fprintf(stderr, "fracsim: %s does not spread over ranks: rank 0 runs "
 				"it, the other %d wait\n", argv[1], par_size() - 1);
 		}
+		/* `fracsim run --help`: the verb's own usage line, not a scene
+		 * named "--help" */
+		if (argc == 3 && (strcmp(argv[2], "--help") == 0 || strcmp(argv[2], "-h") == 0)) {
+			verb_usage(stdout, argv[1]);
+			return 0;
+		}
 		return verbs[i].fn(argc - 2, argv + 2);
 	}
 	fprintf(stderr, "fracsim: unknown verb '%s' (try fracsim help)\n", argv[1]);

@@ -93,6 +93,23 @@ for ln in rig:
     r = fracrig(v, "--no-such-option", timeout=60)
     check("unknown command" not in r.stderr and r.returncode in (0, 2),
           "fracrig %s is dispatched (exit %d: %s)" % (v, r.returncode, r.stderr.strip()[:120]))
+# `VERB --help` (and -h) prints that verb's own row and exits 0: before, fracrig
+# said "unknown option '--help'" and fracsim tried to open a scene "--help".
+for prog, rows in (("fracrig", rig), ("fracsim", sim)):
+    for ln in rows:
+        v = verb(ln)
+        if v in ("--help", "--version", "help"):
+            continue
+        for opt in ("--help", "-h"):
+            if prog == "fracrig":
+                r = fracrig(v, opt, timeout=60)
+            else:
+                r = subprocess.run([FRACSIM, v, opt], cwd=SRC, capture_output=True,
+                                   text=True, timeout=60)
+            first = r.stdout.splitlines()[0] if r.stdout else ""
+            check(r.returncode == 0 and first == "usage: " + ln,
+                  "%s %s %s: exit 0 and its row (exit %d: %r %r)"
+                  % (prog, v, opt, r.returncode, first, r.stderr.strip()[:120]))
 r = fracrig("frobnicate")
 check(r.returncode == 2 and "unknown command 'frobnicate'" in r.stderr
       and table_lines(r.stderr, "fracrig") == rig,
