@@ -10,7 +10,7 @@
 #include "units.h"
 
 #define TEMP_TOL     0.5      /* K, prepare: temperature reached */
-#define FLOW_TOL     0.02     /* -, prepare: flow reached */
+#define FLOW_TOL     0.02     /* -, the flow is at its set point */
 #define STRESS_TOL   0.01     /* -, ramp: at stress */
 #define STRESS_ABS   50e3     /* Pa, ramp: at stress, floor of the tolerance */
 #define UNLOADED     0.5e6    /* Pa, unload: done below */
@@ -532,13 +532,20 @@ seq_end_unrecorded(struct seq *s, double t, const char *why)
 	return 0;
 }
 
+/* The measured flow is within FLOW_TOL of the stage's current rate. */
+static int
+flow_settled(const struct seq *s, const struct frame *f)
+{
+	return fabs(f->v[CH_FLOW] - s->flow) < FLOW_TOL * s->flow;
+}
+
 /* Resuming: once the flow is back, the ramp goes on, or a fresh stability
  * wait begins (the buffer restarts, so a window only holds frames after
  * the pause). */
 static int
 resuming_tick(struct seq *s, double t, const struct frame *f)
 {
-	if (!s->pumping || fabs(f->v[CH_FLOW] - s->flow) < FLOW_TOL * s->flow) {
+	if (!s->pumping || flow_settled(s, f)) {
 		s->flow_wait = 0;
 		if (s->paused_from == SEQ_RAMP) {
 			go(s, SEQ_RAMP, t);
@@ -628,7 +635,7 @@ rate_step(struct seq *s, double t, const struct frame *f)
 	 * as fast as a spike does, and a needless step costs only a lower
 	 * rate and a fresh stability wait, a missed one the test. */
 	if (!(r->rate_step_at > 0) || !s->pumping || s->flow_wait ||
-	    !(fabs(f->v[CH_FLOW] - s->flow) < FLOW_TOL * s->flow) || !(f->v[CH_DP] > limit))
+	    !flow_settled(s, f) || !(f->v[CH_DP] > limit))
 		return 0;
 	units_format(f->v[CH_DP], UNITS_PRESSURE, "kPa", 4, dp, sizeof dp);
 	units_format(limit, UNITS_PRESSURE, "kPa", 4, lim, sizeof lim);
@@ -710,7 +717,7 @@ advance_state(struct seq *s, double t, const struct frame *f)
 		if (s->flow_wait) {
 			/* The pump has just started: the stability wait begins
 			 * with the flow established, as after a resume. */
-			if (fabs(f->v[CH_FLOW] - s->flow) < FLOW_TOL * s->flow) {
+			if (flow_settled(s, f)) {
 				s->flow_wait = 0;
 				s->t_stab0 = t;
 				s->nbuf = 0;
