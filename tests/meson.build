@@ -61,6 +61,7 @@ unit_tests = {
   'sim/erosion'    : [fracsim_dep, cfd_dep],
   'sim/cfd_brinkman' : [cfd_dep],
   'sim/cfd_plan'   : [cfd_dep],
+  'sim/cfd_mixture': [cfd_dep],
   'drivers/drv_sim': [drivers_dep],
   'drivers/drv_conf': [drivers_dep],
   'drivers/drv_modbus': [drivers_dep, dependency('threads')],

@@ -278,6 +278,27 @@ const char *cfd_drag_name(enum cfd_drag drag);
 double cfd_drag_resistivity(enum cfd_drag drag, double alpha, double d,
 			    double mu, double rho, double u);
 
+/* A pack fouled by deposited fines, for the Carman closure: Kozeny-Carman
+ * on the specific surface of the solid mixture (Carman, Trans. Inst. Chem.
+ * Eng. 15, 150, 1937; Flow of Gases through Porous Media, 1956),
+ *     k = alpha_f^3 / (5 S_v^2),   S_v = 6 (1 - alpha) / d + 6 phi / d_f,
+ * S_v the solid surface per bed volume: the grains' (clean fraction alpha,
+ * Sauter diameter d) and the deposited fines' (volume share phi = dep /
+ * vc, diameter d_f), at the fouled fraction alpha_f = alpha - phi (not
+ * below CFD_ALPHA_MIN).  With 5 as Carman's constant it is the closure's
+ * own alpha^3 d^2 / (180 (1 - alpha)^2) for the grains alone.  The law is
+ * handed to the closure as the solid's Sauter diameter, the mixture's
+ * d_mix = 6 (1 - alpha_f) / S_v (the usual way to put Kozeny-Carman on a
+ * bimodal or fines-laden pack), so the Carman closure at (alpha_f, d_mix)
+ * is the law above in its viscous term and Ergun's inertial term on the
+ * same S_v (for alpha_f below 0.8, where the closure is Carman-Ergun).
+ * For each of n cells: alpha_f from alpha and dep (m3 of fines solid per
+ * cell of volume vc), d_mix from d (NULL: d0 everywhere); a cell without
+ * deposit (dep <= 0) keeps alpha and d bit for bit.  Pure function;
+ * alpha_f and d_mix may not alias the inputs. */
+void cfd_fouled(size_t n, const double *alpha, const double *d, double d0,
+		const double *dep, double vc, double d_f, double *alpha_f, double *d_mix);
+
 /* The fraction of a pack on an n[0] x n[1] x n[2] grid over the pack's
  * box, into alpha (length n0 n1 n2) and, if dcell is not NULL, each cell's
  * Sauter grain size (m).  n_points only for CFD_FRAC_POINTS (>= 1).

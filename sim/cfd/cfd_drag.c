@@ -73,3 +73,21 @@ cfd_drag_resistivity(enum cfd_drag drag, double alpha, double d, double mu,
 	}
 	return 0.0;
 }
+
+void
+cfd_fouled(size_t n, const double *alpha, const double *d, double d0, const double *dep,
+	   double vc, double d_f, double *alpha_f, double *d_mix)
+{
+	for (size_t c = 0; c < n; c++) {
+		double dc = d != NULL ? d[c] : d0, phi = dep[c] / vc;
+
+		if (!(dep[c] > 0.0)) {
+			alpha_f[c] = alpha[c];
+			d_mix[c] = dc;
+			continue;
+		}
+		alpha_f[c] = fmax(CFD_ALPHA_MIN, alpha[c] - phi);
+		/* 6 (1 - alpha_f) / S_v, the 6s cancelled */
+		d_mix[c] = (1.0 - alpha_f[c]) / ((1.0 - alpha[c]) / dc + phi / d_f);
+	}
+}

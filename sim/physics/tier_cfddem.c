@@ -247,6 +247,10 @@ struct cfdt {
 	double *alpha_rve, *d_rve;      /* the RVE's field (n_rve cells) */
 	double *alpha, *dcell;          /* the strip's (n cells), clean */
 	double *alpha_f;                /* the strip's with the fines deposits */
+	double *dmix;                   /* the Sauter diameter of grains and deposits
+					 * (cfd_fouled: Carman on the mixture) */
+	double *dflow;                  /* what the flow is handed: dmix, or dcell
+					 * for the clean solve */
 	double *dep_carry;              /* m3 per cell, deposits of retired fines handles */
 	double *blk_carry;              /* 2 per cell: the throats' block b and the flow
 					 * share shut s, retired handles (fines.h) */
@@ -537,8 +541,10 @@ fraction(struct cfdt *m)
 		free(m->dcell);
 		free(m->pbuf);
 		free(m->alpha_f);
+		free(m->dmix);
 		free(m->kf_buf);
-		m->alpha = m->dcell = m->pbuf = m->alpha_f = m->kf_buf = m->kf_f = NULL;
+		m->alpha = m->dcell = m->pbuf = m->alpha_f = m->dmix = m->dflow = NULL;
+		m->kf_buf = m->kf_f = NULL;
 		memcpy(m->n_rve, nr, sizeof(nr));
 		m->n[0] = nr[0] * m->tiles;
 		m->n[1] = nr[1];
@@ -550,9 +556,11 @@ fraction(struct cfdt *m)
 		m->dcell = malloc(nc * sizeof(double));
 		m->pbuf = malloc(3 * nc * sizeof(double));
 		m->alpha_f = malloc(nc * sizeof(double));
+		m->dmix = malloc(nc * sizeof(double));
+		m->dflow = m->dmix;
 		m->kf_buf = malloc(nc * sizeof(double));
 		if (!m->alpha_rve || !m->d_rve || !m->alpha || !m->dcell || !m->pbuf
-		    || !m->alpha_f || !m->kf_buf || remap_deposits(m, old_nz) < 0) {
+		    || !m->alpha_f || !m->dmix || !m->kf_buf || remap_deposits(m, old_nz) < 0) {
 			snprintf(m->err, sizeof(m->err), "cfd-dem: out of memory for a grid of "
 				 "%zu cells", nc);
 			return FR_ENOMEM;
@@ -621,21 +629,52 @@ deposits(struct cfdt *m, double *dep)
  * through the fines that shut them, a cake of spheres d_f at PHI_CAKE,
  * by the same Kozeny-Carman as the cell's (cfd.h CFD_DRAG_CARMAN):
  * (d_f / d)^2 phi^3 / (1 - phi)^2 over the cell's alpha^3 / (1 -
- * alpha)^2; not below K_BLOCKED, at most 1. */
+ * alpha)^2, with the cell's alpha and d those the flow is handed (the
+ * fouled fraction and the mixture's Sauter diameter: the factor is on
+ * the mixture's k, so the fines are not counted again); not below
+ * K_BLOCKED, at most 1 (a cell whose mixture is already tighter than the
+ * cake takes no factor). */
 static double
 cake_floor(const struct cfdt *m, size_t c)
 {
-	double a = m->alpha[c], d = m->dcell[c], r = m->s.d_f / d;
+	double a = m->alpha_f[c], d = m->dmix[c], r = m->s.d_f / d;
 	double kc = r * r * PHI_CAKE * PHI_CAKE * PHI_CAKE / ((1 - PHI_CAKE) * (1 - PHI_CAKE));
 	double k0 = a * a * a / ((1 - a) * (1 - a));
 
 	return fmin(1.0, fmax(K_BLOCKED, a < 1 ? kc / k0 : K_BLOCKED));
 }
 
-/* The fouled fraction: the clean one less the deposits' volume share;
- * and the shut throats' permeability factor (fines.h "Pore blocking":
- * Kirkpatrick's effective medium on the pack's pore network, 1 - b, not
- * below the cake's, cake_floor), kf_f NULL when no throat is shut. */
+/* The fouled field (cfd_fouled): the clean fraction less the deposits'
+ * volume share, and the mixture's Sauter diameter, so that the closure's
+ * k is Kozeny-Carman on the surface of grains and deposited fines
+ * together; and the shut throats' permeability factor (fines.h "Pore
+ * blocking": Kirkpatrick's effective medium on the pack's pore network,
+ * 1 - b, not below the cake's, cake_floor), kf_f NULL when no throat is
+ * shut.
+ *
+ * Why the mixture.  Kozeny-Carman on the grains' surface alone (the
+ * fouled fraction with the grains' d) made a deposit of d_f = 10 um cost
+ * what the same volume of 700 um grains costs, about 70 times too
+ * little per unit volume at the start, and a full cell then had to be
+ * put at the cake's k by a rule of its own, a step of 20 to 200 times.
+ * Counted as surface, the fines cost from the first parcel (k falls as
+ * (S_g / (S_g + S_f))^2 at small deposits, S_f = 6 phi / d_f), and the
+ * law is continuous and strictly falling up to the pores' cap (PHI_JAM
+ * of the clean pores, fines.h "The pores' room"), where it gives
+ *     k_cap / k_cake = alpha^3 / (alpha + (1 - alpha) (d_f / d) / PHI_JAM)^2,
+ * about alpha: the cell is its grains (no flow) and a cake of the fines
+ * filling its pores, and a cake in a share alpha of the volume, round
+ * obstacles, conducts about alpha (Bruggeman's alpha^1.5, Maxwell's 2
+ * alpha / (3 - alpha) on either side) of the cake alone; so a full cell
+ * needs no rule of its own, and the old one (k_cake) would now be a step
+ * up of 1 / alpha.  (At the scene's alpha 0.36-0.40 and d_f / d 0.014:
+ * 0.34-0.37.)
+ *
+ * Pore blocking (on, arch) multiplies its factor 1 - b on top: the shut
+ * throats are taken out of the network and the open ones keep the
+ * mixture's k.  That counts the fines of a shut throat twice, once as
+ * the throat they shut and once as surface spread over the open pores;
+ * blocking being off by default, it is left so and said here. */
 static void
 fouled(struct cfdt *m)
 {
@@ -643,22 +682,11 @@ fouled(struct cfdt *m)
 	double vc = m->Ls / m->n[0] * m->side / m->n[1] * (m->zhi - m->zlo) / m->n[2];
 	int any = 0;
 
-	double vp = m->m_parcel / m->s.rho_s;
-	int jam = 0;
-
 	deposits(m, m->pbuf);
-	for (size_t c = 0; c < nc; c++) {
-		m->alpha_f[c] = fmax(CFD_ALPHA_MIN, m->alpha[c] - m->pbuf[c] / vc);
-		/* a cell whose pores are full (no room for another parcel at
-		 * PHI_JAM: fines.h "The pores' room") is a cake of the fines,
-		 * whatever pore_blocking: its k is the cake's, not the grains'
-		 * Kozeny-Carman at the reduced fraction (fifty times more, the
-		 * fines' own surface not counted) */
-		m->kf_buf[c] = m->pbuf[c] + vp > PHI_JAM * m->alpha[c] * vc * (1 + 1e-12)
-			? cake_floor(m, c) : 1.0;
-		jam |= m->kf_buf[c] < 1.0;
-	}
-	m->kf_f = jam ? m->kf_buf : NULL;
+	cfd_fouled(nc, m->alpha, m->dcell, m->d32, m->pbuf, vc, m->s.d_f, m->alpha_f, m->dmix);
+	m->kf_f = NULL;
+	if (!m->s.pore_blocking)
+		return;
 	if (m->fp != NULL) {
 		if (fines_block(m->fp, m->pbuf, NULL, NULL, 0) < 0)
 			return;
@@ -666,11 +694,8 @@ fouled(struct cfdt *m)
 		memcpy(m->pbuf, m->blk_carry, nc * sizeof(double));
 	} else
 		return;
-	if (!m->s.pore_blocking)
-		return;
 	for (size_t c = 0; c < nc; c++) {
-		m->kf_buf[c] = fmin(m->kf_buf[c], fmax(cake_floor(m, c),
-						       fmin(1.0, 1.0 - m->pbuf[c])));
+		m->kf_buf[c] = fmax(cake_floor(m, c), fmin(1.0, 1.0 - m->pbuf[c]));
 		any |= m->kf_buf[c] < 1.0;
 	}
 	if (any)
@@ -739,7 +764,7 @@ grid(struct cfdt *m, const struct cfd_plan *pl, double mu)
 	m->brink = p.brinkman;
 	m->mu_grid = mu;
 	m->p_out_grid = p.p_out;
-	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dflow, m->d32, m->kf_f, m->err,
 				     sizeof(m->err))) < 0)
 		return rc;
 	return 0;
@@ -803,17 +828,19 @@ solve_both(struct cfdt *m)
 		double *t = m->alpha_f, *tk = m->kf_f;
 
 		m->alpha_f = m->alpha;          /* the clean field, for one solve */
+		m->dflow = m->dcell;
 		m->kf_f = NULL;
 		m->fr.dp = 0.0;
 		if (m->f != NULL)
 			cfd_set_fraction(m->f, m->alpha, m->dcell, m->d32, NULL, 0);
 		rc = solve(m);
 		m->alpha_f = t;
+		m->dflow = m->dmix;
 		m->kf_f = tk;
 		if (rc < 0)
 			return rc;
 		m->kw_clean = m->kw;
-		if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+		if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dflow, m->d32, m->kf_f, m->err,
 					     sizeof(m->err))) < 0)
 			return rc;
 		m->fr.dp = 0.0;
@@ -997,7 +1024,7 @@ couple(struct cfdt *m)
 	int rc;
 
 	fouled(m);
-	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dflow, m->d32, m->kf_f, m->err,
 				     sizeof(m->err))) < 0)
 		return rc;
 	/* flow.resolve in full: after every fines step, whatever the change */
@@ -1088,7 +1115,8 @@ slab_erosion(struct cfdt *m, double c_in)
 		double gy = ny > 1 ? (p[c - j * nx + ((j + ny - 1) % ny) * nx]
 				      - p[c - j * nx + ((j + 1) % ny) * nx]) / (2.0 * hy) : 0.0;
 
-		m->er_tau[w] = erosion_wall_shear(a[c], m->dcell[c], hypot(gx, gy) * scale);
+		/* Kozeny's R_h = alpha_f / S_v, the deposits' surface counted */
+		m->er_tau[w] = erosion_wall_shear(a[c], m->dflow[c], hypot(gx, gy) * scale);
 	}
 	if (!(m->m_parcel > 0.0))
 		m->m_parcel = parcel_mass(m, c_in);
@@ -1882,6 +1910,7 @@ c_free(void *model)
 	fines_free(m->fp);
 	dem_cell_free(m->dc);
 	free(m->alpha_f);
+	free(m->dmix);
 	free(m->kf_buf);
 	free(m->dep_carry);
 	free(m->blk_carry);
