@@ -252,6 +252,8 @@ struct cfdt {
 	double *dflow;                  /* what the flow is handed: dmix, or dcell
 					 * for the clean solve */
 	double *dep_carry;              /* m3 per cell, deposits of retired fines handles */
+	double *plug_carry;             /* m3 per cell, of dep_carry the fines in shut
+					 * throats or on them (plugs, below) */
 	double *blk_carry;              /* 2 per cell: the throats' block b and the flow
 					 * share shut s, retired handles (fines.h) */
 	double *kf_buf;                 /* per cell, the shut throats' k factor */
@@ -409,6 +411,34 @@ lifts(const struct cfdt *m, double *dp)
 	return m->ld.flow > 0.0 && m->ld.p_out + *dp > m->ld.stress;
 }
 
+/* Whether a retained fine is a plug (fines.h "Pore blocking"): in the
+ * throat it shut or piled on one (bridged; strained at a throat it does
+ * not fit, or on a shut face or jammed fines, stored with d_t 0), not a
+ * coat on the grains (attached; wedged in a junction wider than itself). */
+static bool
+is_plug(const struct fines_parcel *q, double d_f)
+{
+	return q->state == FINES_RETAINED
+		&& ((q->mech == FINES_BRIDGE && q->d_t > 0.0)
+		    || (q->mech == FINES_STRAIN && q->d_t <= d_f));
+}
+
+/* Add the live handle's plugs (m3 of solid per cell) to v. */
+static void
+live_plugs(const struct cfdt *m, double *v)
+{
+	const struct fines_parcel *pp;
+	size_t np, nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
+	double vp = m->m_parcel / m->s.rho_s;
+
+	if (m->fp == NULL)
+		return;
+	pp = fines_parcels(m->fp, &np);
+	for (size_t i = 0; i < np; i++)
+		if (is_plug(&pp[i], m->s.d_f) && pp[i].cell < nc)
+			v[pp[i].cell] += vp;
+}
+
 /* Retire the fines handle (its pack is about to move, or its viscosity
  * changed): its books go to the carried totals, its deposits to
  * dep_carry on the grid as it is, its suspended parcels to keep (x, y and
@@ -442,6 +472,9 @@ retire(struct cfdt *m)
 	d = fines_deposit(m->fp);
 	for (size_t c = 0; c < nc; c++)
 		m->dep_carry[c] += d[c];
+	if (m->plug_carry == NULL && !(m->plug_carry = calloc(nc, sizeof(double))))
+		return FR_ENOMEM;
+	live_plugs(m, m->plug_carry);
 	/* the shut throats: the shares (carried ones included) go on */
 	if (m->blk_carry == NULL && !(m->blk_carry = calloc(2 * nc, sizeof(double))))
 		return FR_ENOMEM;
@@ -473,8 +506,34 @@ retire(struct cfdt *m)
 	return 0;
 }
 
-/* dep_carry onto a grid with another number of cells across the width
- * (the only count that changes): each column's deposit spread evenly. */
+/* An amount per cell (m3) onto a grid of nz cells across the width from
+ * old_nz: each column's sum spread evenly. */
+static int
+remap_amount(const struct cfdt *m, int old_nz, double **v)
+{
+	size_t ncol = (size_t)m->n[0] * (size_t)m->n[1], nc = ncol * (size_t)m->n[2];
+	double *nd;
+
+	if (*v == NULL)
+		return 0;
+	if (!(nd = calloc(nc, sizeof(double))))
+		return FR_ENOMEM;
+	for (size_t col = 0; col < ncol; col++) {
+		double sum = 0.0;
+
+		for (int k = 0; k < old_nz; k++)
+			sum += (*v)[col + ncol * (size_t)k];
+		for (int k = 0; k < m->n[2]; k++)
+			nd[col + ncol * (size_t)k] = sum / m->n[2];
+	}
+	free(*v);
+	*v = nd;
+	return 0;
+}
+
+/* dep_carry (and plug_carry) onto a grid with another number of cells
+ * across the width (the only count that changes): each column's deposit
+ * spread evenly. */
 static int
 remap_deposits(struct cfdt *m, int old_nz)
 {
@@ -483,18 +542,9 @@ remap_deposits(struct cfdt *m, int old_nz)
 
 	if (m->dep_carry == NULL || old_nz == m->n[2])
 		return 0;
-	if (!(nd = calloc(nc, sizeof(double))))
+	if (remap_amount(m, old_nz, &m->dep_carry) < 0
+	    || remap_amount(m, old_nz, &m->plug_carry) < 0)
 		return FR_ENOMEM;
-	for (size_t col = 0; col < ncol; col++) {
-		double sum = 0.0;
-
-		for (int k = 0; k < old_nz; k++)
-			sum += m->dep_carry[col + ncol * (size_t)k];
-		for (int k = 0; k < m->n[2]; k++)
-			nd[col + ncol * (size_t)k] = sum / m->n[2];
-	}
-	free(m->dep_carry);
-	m->dep_carry = nd;
 	if (m->blk_carry != NULL) {
 		/* the blocks alike: each column's mean (shares, not amounts) */
 		size_t onc = ncol * (size_t)old_nz;
@@ -670,32 +720,55 @@ cake_floor(const struct cfdt *m, size_t c)
  * up of 1 / alpha.  (At the scene's alpha 0.36-0.40 and d_f / d 0.014:
  * 0.34-0.37.)
  *
- * Pore blocking (on, arch) multiplies its factor 1 - b on top: the shut
- * throats are taken out of the network and the open ones keep the
- * mixture's k.  That counts the fines of a shut throat twice, once as
- * the throat they shut and once as surface spread over the open pores;
- * blocking being off by default, it is left so and said here. */
+ * Pore blocking (on, arch): each fine counted once.  A fine in a shut
+ * throat (a plug: is_plug) is in the effective medium's 1 - b, the throat
+ * it took out of the network; spread as surface over the open pores as
+ * well, it would be counted twice.  So the blocked cell's k is Kozeny-
+ * Carman on the grains and the coating fines alone (fraction and surface)
+ * times 1 - b, not below the cake's; and, since a cell that fills up is a
+ * cake of its fines whichever way they came (the effective medium's b
+ * stops at the throats of the kind, the surface law does not), never above
+ * Kozeny-Carman on the whole mixture.  The factor handed with the
+ * mixture's field is then
+ *     kf = min(1, max(k_cake, k_coat (1 - b)) / k_mix),
+ * not below K_BLOCKED: the more restrictive of the two pictures, never
+ * their product; continuous, and 1 - b where a cell has no plug. */
 static void
 fouled(struct cfdt *m)
 {
 	size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
 	double vc = m->Ls / m->n[0] * m->side / m->n[1] * (m->zhi - m->zlo) / m->n[2];
+	double *coat = m->pbuf, *ac = m->pbuf + nc, *dc = m->pbuf + 2 * nc;
 	int any = 0;
 
-	deposits(m, m->pbuf);
-	cfd_fouled(nc, m->alpha, m->dcell, m->d32, m->pbuf, vc, m->s.d_f, m->alpha_f, m->dmix);
+	deposits(m, coat);
+	cfd_fouled(nc, m->alpha, m->dcell, m->d32, coat, vc, m->s.d_f, m->alpha_f, m->dmix);
 	m->kf_f = NULL;
-	if (!m->s.pore_blocking)
+	if (!m->s.pore_blocking || (m->fp == NULL && m->blk_carry == NULL))
 		return;
+	/* the coat: the deposits less the plugs (ac as scratch) */
+	for (size_t c = 0; c < nc; c++)
+		ac[c] = m->plug_carry != NULL ? m->plug_carry[c] : 0.0;
+	live_plugs(m, ac);
+	for (size_t c = 0; c < nc; c++)
+		coat[c] = fmax(0.0, coat[c] - ac[c]);
+	cfd_fouled(nc, m->alpha, m->dcell, m->d32, coat, vc, m->s.d_f, ac, dc);
+	/* the blocks into coat, now free */
 	if (m->fp != NULL) {
-		if (fines_block(m->fp, m->pbuf, NULL, NULL, 0) < 0)
+		if (fines_block(m->fp, coat, NULL, NULL, 0) < 0)
 			return;
-	} else if (m->blk_carry != NULL) {
-		memcpy(m->pbuf, m->blk_carry, nc * sizeof(double));
 	} else
-		return;
+		memcpy(coat, m->blk_carry, nc * sizeof(double));
 	for (size_t c = 0; c < nc; c++) {
-		m->kf_buf[c] = fmax(cake_floor(m, c), fmin(1.0, 1.0 - m->pbuf[c]));
+		double a = m->alpha_f[c], d = m->dmix[c];
+		double kmix = a * a * a * d * d / ((1 - a) * (1 - a));
+		double kcoat = ac[c] * ac[c] * ac[c] * dc[c] * dc[c]
+			/ ((1 - ac[c]) * (1 - ac[c]));
+		/* no plug in the cell: the coat is the mixture, exactly 1 */
+		double share = ac[c] == a && dc[c] == d ? 1.0 : kcoat / kmix;
+
+		m->kf_buf[c] = fmin(1.0, fmax(K_BLOCKED, fmax(cake_floor(m, c),
+							  share * fmin(1.0, 1.0 - coat[c]))));
 		any |= m->kf_buf[c] < 1.0;
 	}
 	if (any)
@@ -1913,6 +1986,7 @@ c_free(void *model)
 	free(m->dmix);
 	free(m->kf_buf);
 	free(m->dep_carry);
+	free(m->plug_carry);
 	free(m->blk_carry);
 	free(m->tx);
 	free(m->ty);
