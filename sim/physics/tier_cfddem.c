@@ -80,8 +80,10 @@
  * adhesion, filtration, bridging_gain) is used.  Retained fines coat the
  * grains of their cell, which narrows the throats later fines meet (the
  * retired handles' deposits included), and lower the cell's fluid
- * fraction, re-solving the flow when a permeability moves by more than
- * cfd's tolerance (two-way).  The parcel mass is the largest stage
+ * fraction and its permeability, Kozeny-Carman on the surface of the
+ * grains and the fines together (fouled, cfd.h cfd_fouled), re-solving
+ * the flow when a permeability moves by more than cfd's tolerance
+ * (two-way).  The parcel mass is the largest stage
  * injection over [fines] parcels (or a container charge over [fines]
  * parcels on the rig, at most PARCEL_PORE of a cell's pores: parcel_mass);
  * books are whole parcels, so injected =
@@ -704,21 +706,34 @@ cake_floor(const struct cfdt *m, size_t c)
  *
  * Why the mixture.  Kozeny-Carman on the grains' surface alone (the
  * fouled fraction with the grains' d) made a deposit of d_f = 10 um cost
- * what the same volume of 700 um grains costs, about 70 times too
- * little per unit volume at the start, and a full cell then had to be
- * put at the cake's k by a rule of its own, a step of 20 to 200 times.
- * Counted as surface, the fines cost from the first parcel (k falls as
- * (S_g / (S_g + S_f))^2 at small deposits, S_f = 6 phi / d_f), and the
- * law is continuous and strictly falling up to the pores' cap (PHI_JAM
- * of the clean pores, fines.h "The pores' room"), where it gives
+ * what the same volume of grains costs: at small deposits d ln k / d phi
+ * is 3 / alpha + 2 / (1 - alpha) for grains, 3 / alpha + 2 d / (d_f (1 -
+ * alpha)) for the fines' surface, 7 times more on V5/V6's 50/70 pack (d32
+ * 261 um, alpha 0.3) and 19 times on 20/40 (600 um, 0.4).  A full cell
+ * then took a rule of its own, the cake's k over the clean cell's as a
+ * factor on the fouled closure, a drop of 300-1000 times (K_BLOCKED) in
+ * one parcel.  Counted as surface, the fines cost from the first parcel
+ * (k falls as (S_g / (S_g + S_f))^2 at small deposits, S_f = 6 phi /
+ * d_f), and the law is continuous and strictly falling up to the pores'
+ * cap (PHI_JAM of the clean pores, fines.h "The pores' room"), where
  *     k_cap / k_cake = alpha^3 / (alpha + (1 - alpha) (d_f / d) / PHI_JAM)^2,
- * about alpha: the cell is its grains (no flow) and a cake of the fines
- * filling its pores, and a cake in a share alpha of the volume, round
- * obstacles, conducts about alpha (Bruggeman's alpha^1.5, Maxwell's 2
- * alpha / (3 - alpha) on either side) of the cake alone; so a full cell
- * needs no rule of its own, and the old one (k_cake) would now be a step
- * up of 1 / alpha.  (At the scene's alpha 0.36-0.40 and d_f / d 0.014:
- * 0.34-0.37.)
+ * 0.8-0.93 alpha on these packs (0.23 on 50/70 at alpha 0.3, 0.37 on 20/40
+ * at 0.4): the cell is its grains (no flow) and a cake of the fines filling
+ * its pores, and a cake in a share alpha of the volume round impermeable
+ * grains conducts about alpha of the cake alone (Maxwell's 2 alpha / (3 -
+ * alpha), Bruggeman's alpha^1.5 on either side).  So a full cell needs no
+ * rule of its own; the cap stops the deposits (fines.c), and the cell's k
+ * stops with them.
+ *
+ * What the surface term over- and understates (not tuned).  fines.h puts
+ * the retained fines as a coat on the grains of their cell.  Kozeny-
+ * Carman counts each fine's whole surface as wetted: a monolayer on a
+ * grain hides part of its own and the grain's surface, so the coat's cost
+ * is overstated, by up to about 2 in S_f (4 in its share of 1 / k), while
+ * the deposit is thin; fines wedged in junctions or in pore bodies out of
+ * the main paths sit in near-still fluid and cost less than the law says;
+ * fines in the throats, which carry the pack's resistance, cost more than
+ * a surface spread evenly (pore blocking's effective medium, below). 
  *
  * Pore blocking (on, arch): each fine counted once.  A fine in a shut
  * throat (a plug: is_plug) is in the effective medium's 1 - b, the throat

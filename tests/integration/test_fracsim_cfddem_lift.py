@@ -33,9 +33,11 @@ work = tmpdir()
 env = dict(os.environ, XDG_CACHE_HOME=os.path.join(work, "cache"))
 
 # (Since no cell holds more than 0.64 of its pores as fines, a full cell
-# is a cake of them with a cake's permeability; the load lifts the slabs
-# after 6.7 s of fines, where, over-filled to 114 % of its pores, it did
-# after 11.1 s.)
+# is a cake of them; the load lifts the slabs after 9.8 s of fines, dp
+# 3.09 MPa, with Kozeny-Carman on the grains and fines' surface, which
+# closes in on the cake's permeability continuously; 6.7 s and 3.51 MPa
+# with the grains' surface alone and a full cell stepped to the cake's;
+# over-filled to 114 % of its pores, 11.1 s.)
 scene = write(os.path.join(work, "clog.ini"),
               "[scene]\nbase = %s\n[numerics]\nfidelity = cfd-dem\n[grains]\nrve = 5\n"
               "[fines]\nparcels = 1000\n"
