@@ -200,7 +200,7 @@
 #define PARCELS_STAGE 4000      /* parcels for the largest stage injection of
 				 * the schedule (the resolution): the default of
 				 * [fines] parcels (scene.c) */
-#define PARCEL_PORE 0.02        /* the rig's parcel: at most this share of a
+#define PARCEL_PORE 0.01        /* the rig's parcel: at most this share of a
 				 * strip cell's mean pore volume, as solid */
 #define PARCEL_SLOTS 131072     /* parcels held at once (suspended + retained) */
 #define BAR 30                  /* progress bar characters */
@@ -958,12 +958,23 @@ strip_share(const struct cfdt *m)
  * parcel 8.9 % of a cell's pore volume: a cell's deposit then grew by
  * tenths of its pores at a time, and the time to clog the inlet moved
  * with the resolution (12, 15, 17 s after the fines start at 36 %, 8.9 %,
- * 2.2 %).  The bound keeps a cell's filling at 50 parcels or more
- * whatever the charge (17 800 for that charge; the clog then comes 19 s
- * after the fines start); a dilute charge (1 % fines: 0.9 %) is not
- * touched.  At the bound a short 10 % injection retains the share and
- * loses the permeability of 4 times finer parcels within 3 %, where a 5 %
- * bound was 13 % off (tests/sim/test_tier_cfddem.c, test_rig_parcels).
+ * 2.2 %).  The bound (then 2 %) kept a cell's filling at 50 parcels or
+ * more whatever the charge (17 800 for that charge; the clog then came 19
+ * s after the fines start); a dilute charge (1 % fines: 0.9 %) was not
+ * touched (nor is it at 1 %).  At that bound a short 10 % injection
+ * retained the share and lost the permeability of 4 times finer parcels
+ * within 3 % (grains' Kozeny-Carman), where a 5 % bound was 13 % off (tests/sim/test_tier_cfddem.c, test_rig_parcels).
+ * The bound was 2 % until the mixture's Kozeny-Carman (cfd_fouled), where
+ * each parcel's surface costs k at once: on the paper's cell at 3 MPa,
+ * 200 mL/min, a 10 % charge (tests/bench/bench_rig_fines), the 2 % bound
+ * put dP at 80.7 / 266 / 1953 kPa after 3 / 4 / 6 s of fines where 1, 0.5
+ * and 0.25 % give 45.0 / 46.3 / 46.0, 81.0 / 81.5 / 80.8 and 235 / 228 /
+ * 230 (the slabs lift at 10 s in all three, after 7 at 2 %): the 2 %
+ * parcel's lumps tripled dP each second where the converged trace rises
+ * 1.7-2 times.  At 1 % it is within 2 % of 0.25 %'s to 6 s and 6 % to 8
+ * s (the last second before the lift scatters by 15 % between the three:
+ * which slice shuts first), for 1.2 times the 2 % bound's CPU (0.5 %: 2,
+ * 0.25 %: 3.5).  At most 64 parcels a cell at the cap, 0.64 / PARCEL_PORE.
  * The fracsim path keeps [fines] parcels over its largest injection, which
  * bench accuracy ladders. */
 static double

@@ -20,3 +20,7 @@ accuracy_plot = executable('accuracy_plot', 'accuracy_plot.c',
   meson.project_source_root() / 'daemon/svg.c',
   include_directories : include_directories('../../daemon'),
   dependencies : [simphys_dep])
+# the cfd-dem tier on the rig's path, the first seconds of a container's
+# fines: the parcel resolution's convergence (tier_cfddem.c PARCEL_PORE)
+bench_rig_fines = executable('bench_rig_fines', 'bench_rig_fines.c',
+  dependencies : [simphys_dep])

@@ -384,9 +384,9 @@ rig_fines(double np, double f, double tf, struct cell_obs *o, struct sim_tally *
 }
 
 /* The rig's parcel mass is a resolution: [fines] parcels over the
- * container's charge, at most PARCEL_PORE (2 %) of a cell's pores as
+ * container's charge, at most PARCEL_PORE (1 %) of a cell's pores as
  * solid.  A 10 % charge (107 kg/m3) over 20 or 80 parcels is held at the
- * bound either way: the same parcels, the same books.  Over 32000 it is
+ * bound either way: the same parcels, the same books.  Over 64000 it is
  * below the bound, with some 4 times as many parcels, and the retained
  * share and the permeability loss agree with the bounded run's within 6
  * and 5 %
@@ -395,7 +395,8 @@ rig_fines(double np, double f, double tf, struct cell_obs *o, struct sim_tally *
  * parcels, the share was 0.713: 13 % off.  With Kozeny-Carman on the
  * mixture, where each parcel's surface costs k, 0.6287 and 0.551 at the
  * bound, 0.6614 and 0.571 at 1066: 5.2 % and 3.6 %, so the share's
- * tolerance went from 5 to 6 %). */
+ * tolerance went from 5 to 6 %; with the bound at 1 %, 0.6305 and 0.551
+ * at 544, 0.6531 and 0.5705 at 2133: 3.5 % each). */
 static void
 test_rig_parcels(void **state)
 {
@@ -413,7 +414,7 @@ test_rig_parcels(void **state)
 	assert_true(a.m_ret == b.m_ret && a.m_in == b.m_in);
 	if (tc_quick())
 		return;
-	rig_fines(32000, 0.10, tf, &c, &tc);
+	rig_fines(64000, 0.10, tf, &c, &tc);
 	print_message("# parcels %llu (bound) %llu; retained share %.4g %.4g; loss %.4g %.4g\n",
 		      (unsigned long long)tb.injected, (unsigned long long)tc.injected,
 		      b.m_ret / b.m_in, c.m_ret / c.m_in, 1 - b.k_eff / b.k_clean,
