@@ -299,6 +299,30 @@ double cfd_drag_resistivity(enum cfd_drag drag, double alpha, double d,
 void cfd_fouled(size_t n, const double *alpha, const double *d, double d0,
 		const double *dep, double vc, double d_f, double *alpha_f, double *d_mix);
 
+/* The k factor of a cell whose throats are all shut, on the Carman closure
+ * at (alpha, d) (the fouled fraction and the mixture's Sauter diameter,
+ * cfd_fouled): the flow goes on through a cake of spheres d_f at porosity
+ * phi_cake, by the same Kozeny-Carman, (d_f / d)^2 phi_cake^3 / (1 -
+ * phi_cake)^2 over alpha^3 / (1 - alpha)^2; within [k_min, 1] (1: the
+ * mixture is already tighter than the cake; k_min at alpha >= 1).  Pure
+ * function. */
+double cfd_cake_factor(double alpha, double d, double d_f, double phi_cake, double k_min);
+
+/* The k factor of a cell with shut throats (pore blocking), on the
+ * mixture's closure at (alpha, d) (cfd_fouled of all the cell's fines),
+ * with (alpha_c, d_c) cfd_fouled of the coating fines alone (the deposit
+ * less the plugs) and b the shut throats' effective-medium block in [0,
+ * 1]:
+ *     kf = min(1, max(k_cake, k_coat (1 - b)) / k_mix),
+ * k_cake the cake's (cfd_cake_factor) times k_mix, k_coat and k_mix
+ * Kozeny-Carman at (alpha_c, d_c) and (alpha, d), not below k_min.  Each
+ * fine is counted once: a plug is in 1 - b, not in the surface.  A cell
+ * without plugs (alpha_c == alpha, d_c == d) takes 1 - b exactly (above
+ * the cake's); b = 1 gives the cake's factor; a full cell, whose mixture is
+ * tighter than the cake, 1 (its mixture's k).  Pure function. */
+double cfd_blocked_factor(double alpha, double d, double alpha_c, double d_c, double b,
+			  double d_f, double phi_cake, double k_min);
+
 /* The fraction of a pack on an n[0] x n[1] x n[2] grid over the pack's
  * box, into alpha (length n0 n1 n2) and, if dcell is not NULL, each cell's
  * Sauter grain size (m).  n_points only for CFD_FRAC_POINTS (>= 1).

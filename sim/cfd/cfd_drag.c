@@ -91,3 +91,26 @@ cfd_fouled(size_t n, const double *alpha, const double *d, double d0, const doub
 		d_mix[c] = (1.0 - alpha_f[c]) / ((1.0 - alpha[c]) / dc + phi / d_f);
 	}
 }
+
+double
+cfd_cake_factor(double alpha, double d, double d_f, double phi_cake, double k_min)
+{
+	double r = d_f / d;
+	double kc = r * r * phi_cake * phi_cake * phi_cake / ((1 - phi_cake) * (1 - phi_cake));
+	double k0 = alpha * alpha * alpha / ((1 - alpha) * (1 - alpha));
+
+	return fmin(1.0, fmax(k_min, alpha < 1 ? kc / k0 : k_min));
+}
+
+double
+cfd_blocked_factor(double alpha, double d, double alpha_c, double d_c, double b, double d_f,
+		   double phi_cake, double k_min)
+{
+	double kmix = alpha * alpha * alpha * d * d / ((1 - alpha) * (1 - alpha));
+	double kcoat = alpha_c * alpha_c * alpha_c * d_c * d_c / ((1 - alpha_c) * (1 - alpha_c));
+	/* no plug in the cell: the coat is the mixture, exactly 1 */
+	double share = alpha_c == alpha && d_c == d ? 1.0 : kcoat / kmix;
+
+	return fmin(1.0, fmax(k_min, fmax(cfd_cake_factor(alpha, d, d_f, phi_cake, k_min),
+					  share * fmin(1.0, 1.0 - b))));
+}

@@ -689,11 +689,7 @@ deposits(struct cfdt *m, double *dep)
 static double
 cake_floor(const struct cfdt *m, size_t c)
 {
-	double a = m->alpha_f[c], d = m->dmix[c], r = m->s.d_f / d;
-	double kc = r * r * PHI_CAKE * PHI_CAKE * PHI_CAKE / ((1 - PHI_CAKE) * (1 - PHI_CAKE));
-	double k0 = a * a * a / ((1 - a) * (1 - a));
-
-	return fmin(1.0, fmax(K_BLOCKED, a < 1 ? kc / k0 : K_BLOCKED));
+	return cfd_cake_factor(m->alpha_f[c], m->dmix[c], m->s.d_f, PHI_CAKE, K_BLOCKED);
 }
 
 /* The fouled field (cfd_fouled): the clean fraction less the deposits'
@@ -775,15 +771,8 @@ fouled(struct cfdt *m)
 	} else
 		memcpy(coat, m->blk_carry, nc * sizeof(double));
 	for (size_t c = 0; c < nc; c++) {
-		double a = m->alpha_f[c], d = m->dmix[c];
-		double kmix = a * a * a * d * d / ((1 - a) * (1 - a));
-		double kcoat = ac[c] * ac[c] * ac[c] * dc[c] * dc[c]
-			/ ((1 - ac[c]) * (1 - ac[c]));
-		/* no plug in the cell: the coat is the mixture, exactly 1 */
-		double share = ac[c] == a && dc[c] == d ? 1.0 : kcoat / kmix;
-
-		m->kf_buf[c] = fmin(1.0, fmax(K_BLOCKED, fmax(cake_floor(m, c),
-							  share * fmin(1.0, 1.0 - coat[c]))));
+		m->kf_buf[c] = cfd_blocked_factor(m->alpha_f[c], m->dmix[c], ac[c], dc[c], coat[c],
+						  m->s.d_f, PHI_CAKE, K_BLOCKED);
 		any |= m->kf_buf[c] < 1.0;
 	}
 	if (any)

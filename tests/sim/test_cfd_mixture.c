@@ -7,7 +7,8 @@
  * 1e-12 relative at stated deposits, continuous and strictly falling from
  * no deposit up to the pores' cap (0.64 of the clean pores, fines.h), and
  * at the cap about alpha times the k of a cake of the fines, by the
- * closed-form ratio. */
+ * closed-form ratio.  And the blocked-mode factor of a cell with shut
+ * throats (cfd_blocked_factor) on hand-computed cases. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -202,6 +203,49 @@ test_continuous_to_the_cap(void **state)
 	cfd_free(c);
 }
 
+/* The blocked-mode factor (cfd_blocked_factor, cfd_cake_factor) on
+ * hand-computed cases, d_f 10 um, the cake at 0.36, the least factor 1e-3:
+ * - no plug (the coat is the mixture): 1 - b exactly, whatever b, where
+ *   the cake is below it (alpha 0.35, d 600 um: cake (1/60)^2 0.36^3 /
+ *   0.64^2 over 0.35^3 / 0.65^2 = 3.118e-4, held at 1e-3);
+ * - all plug (b = 1): the cake's, at alpha 0.2, d 60 um (1/36) 0.046656 /
+ *   0.4096 / (0.008 / 0.64) = 0.253125 exactly in decimals; at alpha 0.35,
+ *   d 600 um the least factor 1e-3;
+ * - a plug with a thinner coat: alpha 0.30, d 300 um for the mixture, 0.32
+ *   and 400 um for the coat: k_coat / k_mix = 0.32^3 0.4^2 / 0.68^2 over
+ *   0.3^3 0.3^2 / 0.7^2 = 2.286345707491421, times 1 - b = 0.4:
+ *   0.9145382829965683 (the cake's 0.002296875 below it), and at b = 0.5
+ *   above 1, so 1;
+ * - a full cell (0.64 of alpha 0.35's pores as fines: alpha_f 0.126, d_mix
+ *   0.874 / (0.65 / 600 um + 0.224 / 10 um) = 37.2 um): the mixture is
+ *   tighter than the cake (its factor 3.14, held at 1), so 1 at any
+ *   b: the cell's k is its mixture's. */
+static void
+test_blocked_factor(void **state)
+{
+	const double kmin = 1e-3, dfull = 0.874 / (0.65 / 600e-6 + 0.224 / D_F);
+
+	(void)state;
+	for (double b = 0.0; b <= 0.9; b += 0.1)
+		assert_true(cfd_blocked_factor(0.35, 600e-6, 0.35, 600e-6, b, D_F, PHI_CAKE, kmin)
+			    == 1.0 - b);
+	assert_true(cfd_cake_factor(0.35, 600e-6, D_F, PHI_CAKE, kmin) == kmin);
+	assert_true(cfd_blocked_factor(0.35, 600e-6, 0.35, 600e-6, 1.0, D_F, PHI_CAKE, kmin)
+		    == kmin);
+	assert_true(fabs(cfd_blocked_factor(0.2, 60e-6, 0.2, 60e-6, 1.0, D_F, PHI_CAKE, kmin)
+			 / 0.253125 - 1) < 1e-12);
+	assert_true(fabs(cfd_cake_factor(0.3, 300e-6, D_F, PHI_CAKE, kmin) / 0.002296875 - 1)
+		    < 1e-12);
+	assert_true(fabs(cfd_blocked_factor(0.30, 300e-6, 0.32, 400e-6, 0.6, D_F, PHI_CAKE, kmin)
+			 / 0.9145382829965683 - 1) < 1e-12);
+	assert_true(cfd_blocked_factor(0.30, 300e-6, 0.32, 400e-6, 0.5, D_F, PHI_CAKE, kmin)
+		    == 1.0);
+	assert_true(cfd_cake_factor(0.126, dfull, D_F, PHI_CAKE, kmin) == 1.0);
+	for (double b = 0.0; b <= 1.0; b += 0.25)
+		assert_true(cfd_blocked_factor(0.126, dfull, 0.2, 100e-6, b, D_F, PHI_CAKE, kmin)
+			    == 1.0);
+}
+
 int
 main(void)
 {
@@ -209,6 +253,7 @@ main(void)
 		cmocka_unit_test(test_clean_is_bit_identical),
 		cmocka_unit_test(test_closed_form),
 		cmocka_unit_test(test_continuous_to_the_cap),
+		cmocka_unit_test(test_blocked_factor),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
