@@ -952,18 +952,22 @@ strip_share(const struct cfdt *m)
  * s after the fines start); a dilute charge (1 % fines: 0.9 %) was not
  * touched (nor is it at 1 %).  At that bound a short 10 % injection
  * retained the share and lost the permeability of 4 times finer parcels
- * within 3 % (grains' Kozeny-Carman), where a 5 % bound was 13 % off (tests/sim/test_tier_cfddem.c, test_rig_parcels).
+ * within 3 % (grains' Kozeny-Carman), where a 5 % bound was 13 % off
+ * (tests/sim/test_tier_cfddem.c, test_rig_parcels).
  * The bound was 2 % until the mixture's Kozeny-Carman (cfd_fouled), where
  * each parcel's surface costs k at once: on the paper's cell at 3 MPa,
  * 200 mL/min, a 10 % charge (tests/bench/bench_rig_fines), the 2 % bound
  * put dP at 80.7 / 266 / 1953 kPa after 3 / 4 / 6 s of fines where 1, 0.5
  * and 0.25 % give 45.0 / 46.3 / 46.0, 81.0 / 81.5 / 80.8 and 235 / 228 /
- * 230 (the slabs lift at 10 s in all three, after 7 at 2 %): the 2 %
- * parcel's lumps tripled dP each second where the converged trace rises
- * 1.7-2 times.  At 1 % it is within 2 % of 0.25 %'s to 6 s and 6 % to 8
- * s (the last second before the lift scatters by 15 % between the three:
- * which slice shuts first), for 1.2 times the 2 % bound's CPU (0.5 %: 2,
- * 0.25 %: 3.5).  At most 64 parcels a cell at the cap, 0.64 / PARCEL_PORE.
+ * 230 (the slabs lift in the 10th second in all three, the 7th at 2
+ * %): the 2 % parcel's lumps tripled dP each second where the converged
+ * trace rises 1.7-2 times.  Two realizations at 1 % are within 4 % of 0.25 %'s to 6
+ * s (0.24 MPa) and 6-9 % high at 7 s (0.40 against 0.376 MPa; 0.5 %:
+ * 0.373); the last two seconds before the lift (above 0.7 MPa) scatter by
+ * 15-35 % between realizations at any of these resolutions (which slice
+ * shuts first), and the slabs lift in the same second.  The cost: 1.2
+ * times the 2 % bound's CPU (0.5 %: 2, 0.25 %: 3.5).  At most 64 parcels a
+ * cell at the cap, 0.64 / PARCEL_PORE.
  * The fracsim path keeps [fines] parcels over its largest injection, which
  * bench accuracy ladders. */
 static double
