@@ -816,16 +816,60 @@ v2v3(struct vctx *v)
  * the lambda sweep is not run.  Each concentration's retained profile is
  * fitted to exp(-lambda x) (fit_lambda), the rows print kw with the
  * measured lambda, and the third row checks that kw falls as the measured
- * lambda and the concentration rise (1 -> 4 %). */
+ * lambda and the concentration rise (1 -> 4 %).  One parcel stream's
+ * lambda scatters by 0.4-0.8 /m (the moment fit's own standard error over
+ * some 3000 retained parcels is about 0.65 /m), as much as lambda moves
+ * from 1 to 4 %, so a single draw at each end made the row's direction a
+ * coin toss.  At 1 and 4 % the trend is judged on V4_SEEDS parcel streams
+ * ([fines] seed; the first the tier's own): lambda is "up" only when the
+ * mean rises by more than twice the difference's standard error, "flat"
+ * (no direction: the paper's is not shown) within it. */
+#define V4_SEEDS 4
+
+static int
+v4_lambda_stats(struct vctx *v, const char *path, const char *conc, const double *prof0,
+		double *mean, double *se)
+{
+	static const char *const seeds[V4_SEEDS] = { NULL, "fines.seed=101", "fines.seed=102",
+		"fines.seed=103" };
+	struct plan_stage r[SCENE_MAX_STAGES];
+	double prof[MAX_CELLS], lam[V4_SEEDS], m = 0, q = 0;
+	char a[64], err[FR_ERRLEN] = "";
+	struct scene s;
+	struct plan p;
+
+	snprintf(a, sizeof(a), "schedule.fines=%s", conc);
+	for (int k = 0; k < V4_SEEDS; k++) {
+		if (load_scene(&s, path, err, sizeof(err)) < 0 || set_key(&s, a, err, sizeof(err)) < 0)
+			return -1;
+		if (k == 0) {
+			lam[k] = fit_lambda(prof0, s.cells, s.length);
+		} else {
+			if (set_key(&s, seeds[k], err, sizeof(err)) < 0 || s.cells > MAX_CELLS
+			    || run_scene(&s, v->tier, &p, r, prof) < 0)
+				return -1;
+			lam[k] = fit_lambda(prof, s.cells, s.length);
+		}
+		m += lam[k];
+	}
+	m /= V4_SEEDS;
+	for (int k = 0; k < V4_SEEDS; k++)
+		q += (lam[k] - m) * (lam[k] - m);
+	*mean = m;
+	*se = sqrt(q / (V4_SEEDS - 1) / V4_SEEDS);
+	return 0;
+}
+
 static void
 v4_grains(struct vctx *v, const char *const *what)
 {
 	static const char *const fr[] = { "0 %", "1 %", "2 %", "3 %", "4 %" };
 	static const char w3[] = "falls with measured lambda and with 1..4 %";
 	struct plan_stage r[SCENE_MAX_STAGES];
-	double kw[5], lam[5], prof[MAX_CELLS];
-	int mono = 1, n = 0;
-	char m[96], a[64], path[1024], err[FR_ERRLEN] = "";
+	double kw[5], lam[5], prof[MAX_CELLS], prof1[MAX_CELLS], prof4[MAX_CELLS];
+	double l1, s1, l4, s4, dl, sd;
+	int mono = 1, n = 0, ldir;
+	char m[128], a[64], t[48], path[1024], err[FR_ERRLEN] = "";
 	struct scene s;
 	struct plan p;
 
@@ -841,6 +885,10 @@ v4_grains(struct vctx *v, const char *const *what)
 		n = s.sched.n;
 		kw[i] = r[n - 1].obs.conductivity / UM2CM;
 		lam[i] = i ? fit_lambda(prof, s.cells, s.length) : NAN;
+		if (i == 1)
+			memcpy(prof1, prof, (size_t)s.cells * sizeof(double));
+		if (i == 4)
+			memcpy(prof4, prof, (size_t)s.cells * sizeof(double));
 		mono &= i < 2 || kw[i] < kw[i - 1];
 	}
 	snprintf(m, sizeof(m), "%.4g um2.cm, lambda %.3g/m", kw[1], lam[1]);
@@ -849,10 +897,22 @@ v4_grains(struct vctx *v, const char *const *what)
 	snprintf(m, sizeof(m), "%.4g um2.cm, lambda %.3g/m", kw[4], lam[4]);
 	vt_row(&v->t, "V4", what[1], m, "80 um2.cm", "8", fabs(kw[4] - 80) <= 8, kw[4],
 	    "fines 1->4 %", sgn(kw[4] - kw[1]), -1);
-	snprintf(m, sizeof(m), "lambda %.3g..%.3g/m", lam[1], lam[4]);
-	/* the trend: kw against the measured lambda over 1..4 % */
-	vt_row(&v->t, "V4", w3, m, "kw falls", "-", mono && lam[4] > lam[1], kw[4],
-	    "lambda meas. up", lam[4] > lam[1] ? sgn(kw[4] - kw[1]) : -sgn(kw[4] - kw[1]), -1);
+	if (v4_lambda_stats(v, path, fr[1], prof1, &l1, &s1) < 0
+	    || v4_lambda_stats(v, path, fr[4], prof4, &l4, &s4) < 0) {
+		vt_refused(&v->t, "V4", "v4-filtration.ini with fines.seed=101..103");
+		return;
+	}
+	dl = l4 - l1;
+	sd = sqrt(s1 * s1 + s4 * s4);
+	ldir = dl > 2 * sd ? 1 : dl < -2 * sd ? -1 : 0;
+	snprintf(m, sizeof(m), "lambda %.3g+-%.2g..%.3g+-%.2g/m (%d streams)", l1, s1, l4, s4,
+		 V4_SEEDS);
+	snprintf(t, sizeof(t), "lambda %s %+.2g (2se %.2g)", ldir > 0 ? "up" : ldir < 0 ? "down" : "flat",
+		 dl, 2 * sd);
+	/* the trend: kw against the measured lambda over 1..4 %; with lambda
+	 * flat within its scatter the paper's direction is not shown (0) */
+	vt_row(&v->t, "V4", w3, m, "kw falls", "-", mono && ldir > 0, kw[4], t,
+	    ldir * sgn(kw[4] - kw[1]), -1);
 }
 
 static void
