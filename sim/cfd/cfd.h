@@ -108,9 +108,12 @@
  *     Darcy(-Brinkman) limit is solved directly; up to CFD_RE_UNSTEADY
  *     (150, where Dybbs & Edwards (1984) see pore flow turn unsteady,
  *     turbulent from about 300) the steady Darcy-Forchheimer problem is
- *     solved (forchheimer = 1, a Picard loop); above it a turbulence
- *     model (k-epsilon) is needed, which is not built: cfd_plan returns
- *     FR_ERANGE with "not built: pore Re ..." as its reason.
+ *     solved (forchheimer = 1, a Picard loop); above it the same problem
+ *     is solved for the cells' mean flow (CFD_REGIME_TURBULENT): Ergun's
+ *     inertial term is Burke-Plummer's law of turbulent flow through a
+ *     bed, so the mean drag holds there; the pores' turbulence itself
+ *     (k-epsilon) is not built, and the reason says so.  (It was refused
+ *     before, though the rig's pump reaches pore Re over 1000.)
  *   - the channel Re of the paper's eqs. 7-8 (U = Q / (w H) over the length
  *     w H / (2 (w + H))), about 30 in the lab cell, is reported but does
  *     not decide: inside a pack the pores, not the channel, set the
@@ -235,13 +238,14 @@ struct cfd_result {
 struct cfd;
 
 #define CFD_RE_DARCY        0.1    /* pore Re below which inertia is dropped */
-#define CFD_RE_UNSTEADY     150.0  /* pore Re above which steady flow fails */
+#define CFD_RE_UNSTEADY     150.0  /* pore Re above which the pores' flow is unsteady */
 #define CFD_BRINKMAN_WEIGHT 1e-3   /* k / h^2 above which Brinkman is solved */
 
 enum cfd_regime {
 	CFD_REGIME_DARCY_BRINKMAN = 0,  /* steady, no inertia */
 	CFD_REGIME_FORCHHEIMER    = 1,  /* steady, with the inertial drag */
-	CFD_REGIME_TURBULENT      = 2,  /* needs k-epsilon: not built */
+	CFD_REGIME_TURBULENT      = 2,  /* unsteady pores: the mean flow with
+					 * Ergun's drag (k-epsilon not built) */
 };
 
 struct cfd_plan_in {
@@ -265,9 +269,8 @@ struct cfd_plan {
 	char   reason[320];             /* one line, for --explain */
 };
 
-/* Fill out (reason included) and return 0; FR_ERANGE with "not built:
- * ..." in reason and err when the flow needs turbulence; FR_EINVAL on bad
- * input (nothing meaningful in out).  Pure function. */
+/* Fill out (reason included) and return 0 for every flow; FR_EINVAL on
+ * bad input (nothing meaningful in out).  Pure function. */
 int cfd_plan(const struct cfd_plan_in *in, struct cfd_plan *out, char *err, size_t errlen);
 
 /* The closure's name as printed, e.g. "ergun-wen-yu (Gidaspow 1994)". */

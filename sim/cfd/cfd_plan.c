@@ -33,16 +33,6 @@ cfd_plan(const struct cfd_plan_in *in, struct cfd_plan *out, char *err, size_t e
 	out->inertia = x / (1.0 + x);
 	out->weight = rmax > 0.0 ? in->mu / rmax / (in->h * in->h) : INFINITY;
 	out->brinkman = out->weight > CFD_BRINKMAN_WEIGHT;
-	if (out->re_pore > CFD_RE_UNSTEADY) {
-		out->regime = CFD_REGIME_TURBULENT;
-		snprintf(out->reason, sizeof out->reason, "not built: pore Re %.3g is above %g, "
-			 "where pore flow turns unsteady and then turbulent (Dybbs & Edwards 1984) "
-			 "and needs the k-epsilon model, which this tier does not implement",
-			 out->re_pore, CFD_RE_UNSTEADY);
-		if (err)
-			snprintf(err, errlen, "%s", out->reason);
-		return FR_ERANGE;
-	}
 	char bk[96];
 	if (out->brinkman)
 		snprintf(bk, sizeof bk, "Brinkman term solved (k/h^2 %.2g above %g)",
@@ -55,6 +45,22 @@ cfd_plan(const struct cfd_plan_in *in, struct cfd_plan *out, char *err, size_t e
 		snprintf(out->reason, sizeof out->reason, "steady Darcy-Brinkman: pore Re %.3g "
 			 "far below 1 (inertia %.2g%% of the drag, channel Re %.3g); %s",
 			 out->re_pore, 100.0 * out->inertia, out->re_channel, bk);
+	} else if (out->re_pore > CFD_RE_UNSTEADY) {
+		/* the pores' flow is unsteady here, turbulent from about 300;
+		 * the cells average it, and the mean drag of a packed bed there
+		 * is still Ergun's: its inertial term is Burke-Plummer's law for
+		 * turbulent flow through beds, fitted to data well past this
+		 * Re.  The pump's 1000 mL/min reaches pore Re over 1000 (3 mm
+		 * grains, 0.2 mPa s); the Picard loop's relaxed step
+		 * (cfd_solve.c) solves it at an inertial share near 1.  What is
+		 * not resolved is the pores' turbulence itself (k-epsilon) */
+		out->regime = CFD_REGIME_TURBULENT;
+		out->forchheimer = 1;
+		snprintf(out->reason, sizeof out->reason, "mean-flow Darcy-Forchheimer: pore Re "
+			 "%.3g above %g (unsteady pores, Dybbs & Edwards 1984), Ergun's "
+			 "Burke-Plummer term the mean drag (inertia %.2g%%, channel Re %.3g; "
+			 "k-epsilon not built); %s", out->re_pore, CFD_RE_UNSTEADY,
+			 100.0 * out->inertia, out->re_channel, bk);
 	} else {
 		out->regime = CFD_REGIME_FORCHHEIMER;
 		out->forchheimer = 1;

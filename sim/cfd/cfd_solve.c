@@ -256,6 +256,35 @@ speeds(struct cfd *c)
 	}
 }
 
+/* The Picard loop's next speeds.  The loop lags the inertial drag: cell i
+ * is solved with the resistivity R(s) of its last speed s, so its new
+ * speed is about G / R(s), and near the answer an error e in s comes back
+ * as -m e, m = (R(s) - R(0)) / R(s) the cell's inertial share of the
+ * drag.  Plain Picard (taking the new speed as it is) therefore closes in
+ * on the answer by m per pass, alternating: fast at the lab's flows (m
+ * below 0.1 at pore Re 4), but above pore Re of a few hundred m passes
+ * 0.9 and 200 passes no longer reach 1e-10 (Ergun's Burke-Plummer limit,
+ * m -> 1).  Where m > 1/2 the step is relaxed by 1 / (1 + m), which
+ * cancels that first-order error (the scalar problem's Newton step); at m
+ * <= 1/2 the plain step is kept, so those flows are solved as before, bit
+ * for bit. */
+static void
+picard_speeds(struct cfd *c)
+{
+	const double pin = c->prm.p_in - c->prm.p_out;
+
+	for (size_t i = 0; i < c->nc; i++) {
+		double f[NSLOT], u[3], s, r, m;
+
+		cell_flux(c, c->p, i, pin, 0.0, f);
+		flux_velocity(c, f, u);
+		s = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+		r = cfd_cell_res(c, i, s);
+		m = r > 0.0 ? (r - cfd_cell_res(c, i, 0.0)) / r : 0.0;
+		c->speed[i] = m > 0.5 ? c->speed[i] + (s - c->speed[i]) / (1.0 + m) : s;
+	}
+}
+
 int
 cfd_flux(const struct cfd *c, double *f)
 {
@@ -346,7 +375,7 @@ cfd_solve(struct cfd *c, struct cfd_result *out, char *err, size_t errlen)
 		q = 0.5 * (qin + qout);
 		if (!c->prm.forchheimer)
 			break;
-		speeds(c);
+		picard_speeds(c);
 		if (pic > 1 && fabs(q - qprev) <= 1e-10 * fabs(q))
 			break;
 		qprev = q;

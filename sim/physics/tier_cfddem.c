@@ -43,7 +43,7 @@
  * 1.8 for the inertial term).  The regime is the fluid's planner's
  * (cfd_plan, from the pore Reynolds number rho d32 U / mu of the cell's
  * superficial velocity U = Q / (W w), and the Brinkman weight of the most
- * open cell; turbulence, beyond pore Re 150, is refused as not built):
+ * open cell; beyond pore Re 150 the cells' mean flow, k-epsilon not built):
  * below pore Re 0.1 the steady Darcy limit is solved directly, and dp is
  * then linear in Q and mu, so a change of flow or viscosity rescales the
  * last solution exactly; above it the Forchheimer term is solved by Picard
@@ -679,7 +679,7 @@ fouled(struct cfdt *m)
 
 /* The regime of flow q (m3/s through the cell) at viscosity mu, by the
  * fluid's planner (cfd.h cfd_plan: Darcy below pore Re 0.1, Forchheimer up
- * to 150, turbulence beyond, which is not built; Brinkman where a cell is
+ * to 150 and the mean flow beyond (k-epsilon not built); Brinkman where a cell is
  * open enough), from the grains' Sauter diameter and the fouled field. */
 static int
 plan_flow(struct cfdt *m, double q, double mu, struct cfd_plan *pl)
@@ -1903,7 +1903,7 @@ c_free(void *model)
 }
 
 /* The last failure's own message (the DEM's "unstable: ...", the grid's,
- * the planner's "not built: pore Re ..."), for plan_run to name. */
+ * the fluid's "out of range: dp ..."), for plan_run to name. */
 static const char *
 c_why(const void *model)
 {

@@ -1,7 +1,7 @@
 /* test_cfd_plan.c -- the regime planner: the paper's flow (pore Re about
  * 4: Darcy-Forchheimer), a slow viscous one (Darcy-Brinkman, said with its
- * number), an open cell (Brinkman term solved), a turbulent one (refused
- * as not built, naming Re) and bad input. */
+ * number), an open cell (Brinkman term solved), one past pore Re 150 (the
+ * mean flow with Ergun's drag, said so) and bad input. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -77,23 +77,34 @@ test_slow_viscous_flow_is_darcy_brinkman(void **state)
 	assert_int_equal(pl.brinkman, pl.weight > 1e-3);
 }
 
+/* Above pore Re 150 the pores' flow is unsteady; the cells' mean flow is
+ * still solved, with Ergun's inertial term (Burke-Plummer's law of
+ * turbulent flow through beds), and the reason says where it is and that
+ * k-epsilon is not built.  It was refused ("not built: pore Re ..."),
+ * which the stress tally counted as a failure: a flow the rig's pump
+ * gives (a cfd-dem case at 868 mL/min of 0.3 mPa s through 0.8 mm
+ * grains, pore Re 228). */
 static void
-test_turbulent_flow_is_refused(void **state)
+test_unsteady_pores_solve_the_mean_flow(void **state)
 {
 	struct cfd_plan_in in = paper();
 	struct cfd_plan pl;
-	char err[FR_ERRLEN];
+	char err[FR_ERRLEN] = "";
 
 	(void)state;
 	in.q *= 50;      /* pore Re 210 */
-	assert_int_equal(cfd_plan(&in, &pl, err, sizeof err), FR_ERANGE);
-	printf("50 times the paper's flow: %s\n", err);
-	assert_int_equal(pl.regime, CFD_REGIME_TURBULENT);
-	assert_non_null(strstr(err, "not built: pore Re 210 is above 150"));
-	assert_non_null(strstr(err, "k-epsilon"));
-	assert_string_equal(err, pl.reason);
-	in.q /= 1.5;     /* 140: still steady */
 	assert_int_equal(cfd_plan(&in, &pl, err, sizeof err), 0);
+	printf("50 times the paper's flow: %s\n", pl.reason);
+	assert_int_equal(pl.regime, CFD_REGIME_TURBULENT);
+	assert_int_equal(pl.forchheimer, 1);
+	assert_non_null(strstr(pl.reason, "mean-flow Darcy-Forchheimer: pore Re 210 above 150"));
+	assert_non_null(strstr(pl.reason, "k-epsilon not built"));
+	assert_true(pl.inertia > 0.7);
+	assert_string_equal(err, "");
+	in.q /= 1.5;     /* 140: steady */
+	assert_int_equal(cfd_plan(&in, &pl, err, sizeof err), 0);
+	assert_int_equal(pl.regime, CFD_REGIME_FORCHHEIMER);
+	assert_non_null(strstr(pl.reason, "steady Darcy-Forchheimer: pore Re 140"));
 }
 
 static void
@@ -119,7 +130,7 @@ main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_paper_flow_is_forchheimer),
 		cmocka_unit_test(test_slow_viscous_flow_is_darcy_brinkman),
-		cmocka_unit_test(test_turbulent_flow_is_refused),
+		cmocka_unit_test(test_unsteady_pores_solve_the_mean_flow),
 		cmocka_unit_test(test_bad_input_is_refused),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

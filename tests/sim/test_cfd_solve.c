@@ -149,6 +149,43 @@ test_forchheimer_uniform_is_exact_ergun(void **state)
 	cfd_free(c);
 }
 
+/* The same uniform medium driven to an inertial share of 0.95 (pore Re
+ * about 950, Burke-Plummer's end of Ergun's law; the rig's pump reaches
+ * pore Re over 1000 with 3 mm grains): the Picard loop still lands on
+ * the exact U, in few passes.  Plain Picard closes in by the share per
+ * pass, 0.95^200 = 3.5e-5, and stopped with "did not settle in 200
+ * passes" (a cfd-dem stress case at 868 mL/min met it). */
+static void
+test_forchheimer_near_burke_plummer(void **state)
+{
+	struct cfd_params p = base(10, 3, 3);
+	char err[FR_ERRLEN];
+	struct cfd_result res;
+	static double a[90];
+	const double al = 0.42, as = 1 - al, m = 0.95;
+	double ca = 150 * MU * as * as / (al * al * al * D * D);
+	double cb = 1.75 * RHO * as / (al * al * al * D);
+	double u = m / (1 - m) * ca / cb, g = ca * u + cb * u * u;
+
+	(void)state;
+	p.forchheimer = 1;
+	p.p_in = p.p_out + g * 0.10;
+	struct cfd *c = cfd_new(&p, err, sizeof err);
+	assert_non_null(c);
+	for (int i = 0; i < 90; i++)
+		a[i] = al;
+	assert_int_equal(cfd_set_fraction(c, a, NULL, D, err, sizeof err), 1);
+	if (cfd_solve(c, &res, err, sizeof err) != 0)
+		fail_msg("%s", err);
+	double urun = res.q / (0.05 * 0.004);
+	printf("Ergun at share %.2f: U %.6e m/s (exact %.6e, 1 %+.1e), Re_p %.0f, "
+	       "%d Picard passes\n", m, urun, u, urun / u - 1, RHO * D * u / MU,
+	       res.picard_iters);
+	assert_true(fabs(urun / u - 1) < 1e-8);
+	assert_true(res.picard_iters <= 40);
+	cfd_free(c);
+}
+
 /* A random field on a grid: net outflow of every cell is the CG residual
  * (<= 1e-12 of the throughput here), and what enters leaves. */
 static void
@@ -549,6 +586,7 @@ main(void)
 		cmocka_unit_test(test_uniform_is_exact_darcy),
 		cmocka_unit_test(test_layers_take_harmonic_and_arithmetic_means),
 		cmocka_unit_test(test_forchheimer_uniform_is_exact_ergun),
+		cmocka_unit_test(test_forchheimer_near_burke_plummer),
 		cmocka_unit_test(test_mass_conserved_per_cell),
 		cmocka_unit_test(test_resolve_only_past_tolerance),
 		cmocka_unit_test(test_bad_parameters_are_refused),
