@@ -607,6 +607,22 @@ plan_run(const struct scene *s0, const struct plan *p,
 	int rc;
 
 	planned_scene(&s, s0, p, tier);
+	/* a stage whose back pressure alone is above its closure lifts the
+	 * pistons at any dp >= 0 (lifted, below): refused before a tier is
+	 * made, which on the grain tiers means a settled pack (32 CPU-s for
+	 * 1.5 mm grains on the dem tier, refused after it all the same) */
+	for (int i = 0; i < s.sched.n; i++) {
+		const struct scene_stage *st = &s.sched.st[i];
+
+		if (st->flow > 0 && st->p_out > st->stress) {
+			snprintf(err, errlen, "out of range: dp = 0 MPa or more at stage %d: the back "
+				 "pressure %.4g MPa alone is above the closure stress %.4g MPa "
+				 "(the fluid would lift the pistons; expected p_out + dp <= "
+				 "stress: raise the stress or lower the back pressure)", i + 1,
+				 st->p_out / 1e6, st->stress / 1e6);
+			return FR_ERANGE;
+		}
+	}
 	sig = calloc((size_t)s.cells, sizeof(double));
 	if (sig == NULL)
 		return FR_ENOMEM;

@@ -587,6 +587,53 @@ tier_why_reaches_the_message(void **state)
 	assert_string_equal(k, "unstable: the energy balance rose from");
 }
 
+/* A stage whose back pressure alone is above its closure (a draw of 0 MPa
+ * with the rig's 1 atm) lifts the pistons at any dp: plan_run refuses it
+ * as "out of range: dp" before it makes the tier.  Before, the tier was
+ * made and the stage run first: on the dem tier, dem 0x540d6c3702d41b8c
+ * (1.5 mm grains, 0 MPa) settled its pack for 32 CPU-s to be refused. */
+static int creates;
+static int c_create(void **m, const struct scene *s, char *e, size_t n)
+{
+	creates++;
+	return f_create(m, s, e, n);
+}
+
+static void
+lift_refused_before_the_tier(void **state)
+{
+	const struct sim_tier_ops fake = { .version = 1, .name = "fake", .summary = "",
+		.create = c_create, .step = f_step, .observe = f_observe, .free = f_free,
+		.why = f_why };
+	struct scene s;
+	struct plan p;
+	struct plan_stage out[SCENE_MAX_STAGES];
+	double prof[64];
+	char err[FR_ERRLEN], k[128];
+
+	(void)state;
+	scene_defaults(&s);
+	s.sched.n = 2;
+	s.sched.st[1] = s.sched.st[0];
+	s.sched.st[1].stress = 0;       /* the jack's floor, back pressure 1 atm */
+	assert_int_equal(scene_validate(&s, err, sizeof(err)), 0);
+	plan_make(&p, &s);
+	creates = 0;
+	assert_int_equal(plan_run(&s, &p, &fake, out, prof, err, sizeof(err)), FR_ERANGE);
+	if (strstr(err, "out of range: dp = 0 MPa or more at stage 2") == NULL
+	    || strstr(err, "back pressure 0.1013 MPa alone is above the closure stress 0 MPa")
+	    == NULL)
+		fail_msg("'%s'", err);
+	assert_int_equal(creates, 0);
+	assert_true(stress_reason(err, k, sizeof(k)));
+	assert_string_equal(k, "out of range: dp");
+	/* no flow, no lift: the stage is made and run (the fake then fails) */
+	s.sched.st[1].flow = 0;
+	plan_make(&p, &s);
+	assert_int_equal(plan_run(&s, &p, &fake, out, prof, err, sizeof(err)), FR_ERANGE);
+	assert_int_equal(creates, 1);
+}
+
 int
 main(void)
 {
@@ -595,6 +642,7 @@ main(void)
 		cmocka_unit_test(case_loop_splits),
 		cmocka_unit_test(refuses_dp_above_closure),
 		cmocka_unit_test(tier_why_reaches_the_message),
+		cmocka_unit_test(lift_refused_before_the_tier),
 		cmocka_unit_test(refuses_crushed_pack),
 		cmocka_unit_test(names_too_long_a_step),
 		cmocka_unit_test(regressions),

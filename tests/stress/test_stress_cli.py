@@ -90,13 +90,16 @@ for args, what in ((["--n", "-3"], "--n"), (["--n", "x"], "--n"), (["--seed", "1
     check(what in p.stderr, "stress %s: the message names %s: %s" % (" ".join(args), what,
                                                                     p.stderr.strip()))
 # --verbose streams: each case's line is on stdout as soon as the case is
-# done, not when the run ends.  Seed 1 on the dem tier: case 0 is refused at
-# once (out of range), case 1 settles grains for about a minute of CPU.  So
+# done, not when the run ends.  Seed 2 on the dem tier: case 0 is refused at
+# once (out of range: the jack), case 1 settles 0.43 mm grains at two
+# stresses, seconds of CPU at least.  (Seed 1's case 1, a stage at 0 MPa,
+# is refused at once since the back pressure's lift is checked before the
+# tier is made.)  So
 # what has come when case 0's line is complete is that line alone; then the
 # run is stopped.  (Before, the whole output came at the exit in one write:
 # case 1's line and the tally with it.)
 with tempfile.TemporaryDirectory() as cache:
-    q = subprocess.Popen([FRACSIM, "stress", "--tier", "dem", "--n", "2", "--seed", "1",
+    q = subprocess.Popen([FRACSIM, "stress", "--tier", "dem", "--n", "2", "--seed", "2",
                           "--verbose"], cwd=SRC, stdout=subprocess.PIPE,
                          stderr=subprocess.DEVNULL, bufsize=0,
                          env=dict(os.environ, XDG_CACHE_HOME=cache))
@@ -110,7 +113,7 @@ with tempfile.TemporaryDirectory() as cache:
     q.wait()
     q.stdout.close()
 got = got.decode(errors="replace")
-check(got.startswith("case 0 seed 0x910a2dec89025cc1 dem: refused: ") and got.count("\n") == 1
+check(got.startswith("case 0 seed 0x975835de1c9756ce dem: refused: ") and got.count("\n") == 1
       and "case 1 " not in got and "runs 2" not in got,
       "stress --verbose: case 0's line comes alone, while case 1 still runs (%r)" % got[-300:])
 finish()
