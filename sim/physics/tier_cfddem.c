@@ -80,8 +80,10 @@
  * adhesion, filtration, bridging_gain) is used.  Retained fines coat the
  * grains of their cell, which narrows the throats later fines meet (the
  * retired handles' deposits included), and lower the cell's fluid
- * fraction, re-solving the flow when a permeability moves by more than
- * cfd's tolerance (two-way).  The parcel mass is the largest stage
+ * fraction and its permeability, Kozeny-Carman on the surface of the
+ * grains and the fines together (fouled, cfd.h cfd_fouled), re-solving
+ * the flow when a permeability moves by more than cfd's tolerance
+ * (two-way).  The parcel mass is the largest stage
  * injection over [fines] parcels (or a container charge over [fines]
  * parcels on the rig, at most PARCEL_PORE of a cell's pores: parcel_mass);
  * books are whole parcels, so injected =
@@ -198,7 +200,7 @@
 #define PARCELS_STAGE 4000      /* parcels for the largest stage injection of
 				 * the schedule (the resolution): the default of
 				 * [fines] parcels (scene.c) */
-#define PARCEL_PORE 0.02        /* the rig's parcel: at most this share of a
+#define PARCEL_PORE 0.01        /* the rig's parcel: at most this share of a
 				 * strip cell's mean pore volume, as solid */
 #define PARCEL_SLOTS 131072     /* parcels held at once (suspended + retained) */
 #define BAR 30                  /* progress bar characters */
@@ -247,7 +249,13 @@ struct cfdt {
 	double *alpha_rve, *d_rve;      /* the RVE's field (n_rve cells) */
 	double *alpha, *dcell;          /* the strip's (n cells), clean */
 	double *alpha_f;                /* the strip's with the fines deposits */
+	double *dmix;                   /* the Sauter diameter of grains and deposits
+					 * (cfd_fouled: Carman on the mixture) */
+	double *dflow;                  /* what the flow is handed: dmix, or dcell
+					 * for the clean solve */
 	double *dep_carry;              /* m3 per cell, deposits of retired fines handles */
+	double *plug_carry;             /* m3 per cell, of dep_carry the fines in shut
+					 * throats or on them (plugs, below) */
 	double *blk_carry;              /* 2 per cell: the throats' block b and the flow
 					 * share shut s, retired handles (fines.h) */
 	double *kf_buf;                 /* per cell, the shut throats' k factor */
@@ -405,6 +413,34 @@ lifts(const struct cfdt *m, double *dp)
 	return m->ld.flow > 0.0 && m->ld.p_out + *dp > m->ld.stress;
 }
 
+/* Whether a retained fine is a plug (fines.h "Pore blocking"): in the
+ * throat it shut or piled on one (bridged; strained at a throat it does
+ * not fit, or on a shut face or jammed fines, stored with d_t 0), not a
+ * coat on the grains (attached; wedged in a junction wider than itself). */
+static bool
+is_plug(const struct fines_parcel *q, double d_f)
+{
+	return q->state == FINES_RETAINED
+		&& ((q->mech == FINES_BRIDGE && q->d_t > 0.0)
+		    || (q->mech == FINES_STRAIN && q->d_t <= d_f));
+}
+
+/* Add the live handle's plugs (m3 of solid per cell) to v. */
+static void
+live_plugs(const struct cfdt *m, double *v)
+{
+	const struct fines_parcel *pp;
+	size_t np, nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
+	double vp = m->m_parcel / m->s.rho_s;
+
+	if (m->fp == NULL)
+		return;
+	pp = fines_parcels(m->fp, &np);
+	for (size_t i = 0; i < np; i++)
+		if (is_plug(&pp[i], m->s.d_f) && pp[i].cell < nc)
+			v[pp[i].cell] += vp;
+}
+
 /* Retire the fines handle (its pack is about to move, or its viscosity
  * changed): its books go to the carried totals, its deposits to
  * dep_carry on the grid as it is, its suspended parcels to keep (x, y and
@@ -438,6 +474,9 @@ retire(struct cfdt *m)
 	d = fines_deposit(m->fp);
 	for (size_t c = 0; c < nc; c++)
 		m->dep_carry[c] += d[c];
+	if (m->plug_carry == NULL && !(m->plug_carry = calloc(nc, sizeof(double))))
+		return FR_ENOMEM;
+	live_plugs(m, m->plug_carry);
 	/* the shut throats: the shares (carried ones included) go on */
 	if (m->blk_carry == NULL && !(m->blk_carry = calloc(2 * nc, sizeof(double))))
 		return FR_ENOMEM;
@@ -469,8 +508,34 @@ retire(struct cfdt *m)
 	return 0;
 }
 
-/* dep_carry onto a grid with another number of cells across the width
- * (the only count that changes): each column's deposit spread evenly. */
+/* An amount per cell (m3) onto a grid of nz cells across the width from
+ * old_nz: each column's sum spread evenly. */
+static int
+remap_amount(const struct cfdt *m, int old_nz, double **v)
+{
+	size_t ncol = (size_t)m->n[0] * (size_t)m->n[1], nc = ncol * (size_t)m->n[2];
+	double *nd;
+
+	if (*v == NULL)
+		return 0;
+	if (!(nd = calloc(nc, sizeof(double))))
+		return FR_ENOMEM;
+	for (size_t col = 0; col < ncol; col++) {
+		double sum = 0.0;
+
+		for (int k = 0; k < old_nz; k++)
+			sum += (*v)[col + ncol * (size_t)k];
+		for (int k = 0; k < m->n[2]; k++)
+			nd[col + ncol * (size_t)k] = sum / m->n[2];
+	}
+	free(*v);
+	*v = nd;
+	return 0;
+}
+
+/* dep_carry (and plug_carry) onto a grid with another number of cells
+ * across the width (the only count that changes): each column's deposit
+ * spread evenly. */
 static int
 remap_deposits(struct cfdt *m, int old_nz)
 {
@@ -479,18 +544,9 @@ remap_deposits(struct cfdt *m, int old_nz)
 
 	if (m->dep_carry == NULL || old_nz == m->n[2])
 		return 0;
-	if (!(nd = calloc(nc, sizeof(double))))
+	if (remap_amount(m, old_nz, &m->dep_carry) < 0
+	    || remap_amount(m, old_nz, &m->plug_carry) < 0)
 		return FR_ENOMEM;
-	for (size_t col = 0; col < ncol; col++) {
-		double sum = 0.0;
-
-		for (int k = 0; k < old_nz; k++)
-			sum += m->dep_carry[col + ncol * (size_t)k];
-		for (int k = 0; k < m->n[2]; k++)
-			nd[col + ncol * (size_t)k] = sum / m->n[2];
-	}
-	free(m->dep_carry);
-	m->dep_carry = nd;
 	if (m->blk_carry != NULL) {
 		/* the blocks alike: each column's mean (shares, not amounts) */
 		size_t onc = ncol * (size_t)old_nz;
@@ -537,8 +593,10 @@ fraction(struct cfdt *m)
 		free(m->dcell);
 		free(m->pbuf);
 		free(m->alpha_f);
+		free(m->dmix);
 		free(m->kf_buf);
-		m->alpha = m->dcell = m->pbuf = m->alpha_f = m->kf_buf = m->kf_f = NULL;
+		m->alpha = m->dcell = m->pbuf = m->alpha_f = m->dmix = m->dflow = NULL;
+		m->kf_buf = m->kf_f = NULL;
 		memcpy(m->n_rve, nr, sizeof(nr));
 		m->n[0] = nr[0] * m->tiles;
 		m->n[1] = nr[1];
@@ -550,9 +608,11 @@ fraction(struct cfdt *m)
 		m->dcell = malloc(nc * sizeof(double));
 		m->pbuf = malloc(3 * nc * sizeof(double));
 		m->alpha_f = malloc(nc * sizeof(double));
+		m->dmix = malloc(nc * sizeof(double));
+		m->dflow = m->dmix;
 		m->kf_buf = malloc(nc * sizeof(double));
 		if (!m->alpha_rve || !m->d_rve || !m->alpha || !m->dcell || !m->pbuf
-		    || !m->alpha_f || !m->kf_buf || remap_deposits(m, old_nz) < 0) {
+		    || !m->alpha_f || !m->dmix || !m->kf_buf || remap_deposits(m, old_nz) < 0) {
 			snprintf(m->err, sizeof(m->err), "cfd-dem: out of memory for a grid of "
 				 "%zu cells", nc);
 			return FR_ENOMEM;
@@ -621,56 +681,98 @@ deposits(struct cfdt *m, double *dep)
  * through the fines that shut them, a cake of spheres d_f at PHI_CAKE,
  * by the same Kozeny-Carman as the cell's (cfd.h CFD_DRAG_CARMAN):
  * (d_f / d)^2 phi^3 / (1 - phi)^2 over the cell's alpha^3 / (1 -
- * alpha)^2; not below K_BLOCKED, at most 1. */
+ * alpha)^2, with the cell's alpha and d those the flow is handed (the
+ * fouled fraction and the mixture's Sauter diameter: the factor is on
+ * the mixture's k, so the fines are not counted again); not below
+ * K_BLOCKED, at most 1 (a cell whose mixture is already tighter than the
+ * cake takes no factor). */
 static double
 cake_floor(const struct cfdt *m, size_t c)
 {
-	double a = m->alpha[c], d = m->dcell[c], r = m->s.d_f / d;
-	double kc = r * r * PHI_CAKE * PHI_CAKE * PHI_CAKE / ((1 - PHI_CAKE) * (1 - PHI_CAKE));
-	double k0 = a * a * a / ((1 - a) * (1 - a));
-
-	return fmin(1.0, fmax(K_BLOCKED, a < 1 ? kc / k0 : K_BLOCKED));
+	return cfd_cake_factor(m->alpha_f[c], m->dmix[c], m->s.d_f, PHI_CAKE, K_BLOCKED);
 }
 
-/* The fouled fraction: the clean one less the deposits' volume share;
- * and the shut throats' permeability factor (fines.h "Pore blocking":
- * Kirkpatrick's effective medium on the pack's pore network, 1 - b, not
- * below the cake's, cake_floor), kf_f NULL when no throat is shut. */
+/* The fouled field (cfd_fouled): the clean fraction less the deposits'
+ * volume share, and the mixture's Sauter diameter, so that the closure's
+ * k is Kozeny-Carman on the surface of grains and deposited fines
+ * together; and the shut throats' permeability factor (fines.h "Pore
+ * blocking": Kirkpatrick's effective medium on the pack's pore network,
+ * 1 - b, not below the cake's, cake_floor), kf_f NULL when no throat is
+ * shut.
+ *
+ * Why the mixture.  Kozeny-Carman on the grains' surface alone (the
+ * fouled fraction with the grains' d) made a deposit of d_f = 10 um cost
+ * what the same volume of grains costs: at small deposits d ln k / d phi
+ * is 3 / alpha + 2 / (1 - alpha) for grains, 3 / alpha + 2 d / (d_f (1 -
+ * alpha)) for the fines' surface, 7 times more on V5/V6's 50/70 pack (d32
+ * 261 um, alpha 0.3) and 19 times on 20/40 (600 um, 0.4).  A full cell
+ * then took a rule of its own, the cake's k over the clean cell's as a
+ * factor on the fouled closure, a drop of 300-1000 times (K_BLOCKED) in
+ * one parcel.  Counted as surface, the fines cost from the first parcel
+ * (k falls as (S_g / (S_g + S_f))^2 at small deposits, S_f = 6 phi /
+ * d_f), and the law is continuous and strictly falling up to the pores'
+ * cap (PHI_JAM of the clean pores, fines.h "The pores' room"), where
+ *     k_cap / k_cake = alpha^3 / (alpha + (1 - alpha) (d_f / d) / PHI_JAM)^2,
+ * 0.8-0.93 alpha on these packs (0.23 on 50/70 at alpha 0.3, 0.37 on 20/40
+ * at 0.4): the cell is its grains (no flow) and a cake of the fines filling
+ * its pores, and a cake in a share alpha of the volume round impermeable
+ * grains conducts about alpha of the cake alone (Maxwell's 2 alpha / (3 -
+ * alpha), Bruggeman's alpha^1.5 on either side).  So a full cell needs no
+ * rule of its own; the cap stops the deposits (fines.c), and the cell's k
+ * stops with them.
+ *
+ * What the surface term over- and understates (not tuned).  fines.h puts
+ * the retained fines as a coat on the grains of their cell.  Kozeny-
+ * Carman counts each fine's whole surface as wetted: a monolayer on a
+ * grain hides part of its own and the grain's surface, so the coat's cost
+ * is overstated, by up to about 2 in S_f (4 in its share of 1 / k), while
+ * the deposit is thin; fines wedged in junctions or in pore bodies out of
+ * the main paths sit in near-still fluid and cost less than the law says;
+ * fines in the throats, which carry the pack's resistance, cost more than
+ * a surface spread evenly (pore blocking's effective medium, below). 
+ *
+ * Pore blocking (on, arch): each fine counted once.  A fine in a shut
+ * throat (a plug: is_plug) is in the effective medium's 1 - b, the throat
+ * it took out of the network; spread as surface over the open pores as
+ * well, it would be counted twice.  So the blocked cell's k is Kozeny-
+ * Carman on the grains and the coating fines alone (fraction and surface)
+ * times 1 - b, not below the cake's; and, since a cell that fills up is a
+ * cake of its fines whichever way they came (the effective medium's b
+ * stops at the throats of the kind, the surface law does not), never above
+ * Kozeny-Carman on the whole mixture.  The factor handed with the
+ * mixture's field is then
+ *     kf = min(1, max(k_cake, k_coat (1 - b)) / k_mix),
+ * not below K_BLOCKED: the more restrictive of the two pictures, never
+ * their product; continuous, and 1 - b where a cell has no plug. */
 static void
 fouled(struct cfdt *m)
 {
 	size_t nc = (size_t)m->n[0] * (size_t)m->n[1] * (size_t)m->n[2];
 	double vc = m->Ls / m->n[0] * m->side / m->n[1] * (m->zhi - m->zlo) / m->n[2];
+	double *coat = m->pbuf, *ac = m->pbuf + nc, *dc = m->pbuf + 2 * nc;
 	int any = 0;
 
-	double vp = m->m_parcel / m->s.rho_s;
-	int jam = 0;
-
-	deposits(m, m->pbuf);
-	for (size_t c = 0; c < nc; c++) {
-		m->alpha_f[c] = fmax(CFD_ALPHA_MIN, m->alpha[c] - m->pbuf[c] / vc);
-		/* a cell whose pores are full (no room for another parcel at
-		 * PHI_JAM: fines.h "The pores' room") is a cake of the fines,
-		 * whatever pore_blocking: its k is the cake's, not the grains'
-		 * Kozeny-Carman at the reduced fraction (fifty times more, the
-		 * fines' own surface not counted) */
-		m->kf_buf[c] = m->pbuf[c] + vp > PHI_JAM * m->alpha[c] * vc * (1 + 1e-12)
-			? cake_floor(m, c) : 1.0;
-		jam |= m->kf_buf[c] < 1.0;
-	}
-	m->kf_f = jam ? m->kf_buf : NULL;
+	deposits(m, coat);
+	cfd_fouled(nc, m->alpha, m->dcell, m->d32, coat, vc, m->s.d_f, m->alpha_f, m->dmix);
+	m->kf_f = NULL;
+	if (!m->s.pore_blocking || (m->fp == NULL && m->blk_carry == NULL))
+		return;
+	/* the coat: the deposits less the plugs (ac as scratch) */
+	for (size_t c = 0; c < nc; c++)
+		ac[c] = m->plug_carry != NULL ? m->plug_carry[c] : 0.0;
+	live_plugs(m, ac);
+	for (size_t c = 0; c < nc; c++)
+		coat[c] = fmax(0.0, coat[c] - ac[c]);
+	cfd_fouled(nc, m->alpha, m->dcell, m->d32, coat, vc, m->s.d_f, ac, dc);
+	/* the blocks into coat, now free */
 	if (m->fp != NULL) {
-		if (fines_block(m->fp, m->pbuf, NULL, NULL, 0) < 0)
+		if (fines_block(m->fp, coat, NULL, NULL, 0) < 0)
 			return;
-	} else if (m->blk_carry != NULL) {
-		memcpy(m->pbuf, m->blk_carry, nc * sizeof(double));
 	} else
-		return;
-	if (!m->s.pore_blocking)
-		return;
+		memcpy(coat, m->blk_carry, nc * sizeof(double));
 	for (size_t c = 0; c < nc; c++) {
-		m->kf_buf[c] = fmin(m->kf_buf[c], fmax(cake_floor(m, c),
-						       fmin(1.0, 1.0 - m->pbuf[c])));
+		m->kf_buf[c] = cfd_blocked_factor(m->alpha_f[c], m->dmix[c], ac[c], dc[c], coat[c],
+						  m->s.d_f, PHI_CAKE, K_BLOCKED);
 		any |= m->kf_buf[c] < 1.0;
 	}
 	if (any)
@@ -739,7 +841,7 @@ grid(struct cfdt *m, const struct cfd_plan *pl, double mu)
 	m->brink = p.brinkman;
 	m->mu_grid = mu;
 	m->p_out_grid = p.p_out;
-	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dflow, m->d32, m->kf_f, m->err,
 				     sizeof(m->err))) < 0)
 		return rc;
 	return 0;
@@ -803,17 +905,19 @@ solve_both(struct cfdt *m)
 		double *t = m->alpha_f, *tk = m->kf_f;
 
 		m->alpha_f = m->alpha;          /* the clean field, for one solve */
+		m->dflow = m->dcell;
 		m->kf_f = NULL;
 		m->fr.dp = 0.0;
 		if (m->f != NULL)
 			cfd_set_fraction(m->f, m->alpha, m->dcell, m->d32, NULL, 0);
 		rc = solve(m);
 		m->alpha_f = t;
+		m->dflow = m->dmix;
 		m->kf_f = tk;
 		if (rc < 0)
 			return rc;
 		m->kw_clean = m->kw;
-		if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+		if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dflow, m->d32, m->kf_f, m->err,
 					     sizeof(m->err))) < 0)
 			return rc;
 		m->fr.dp = 0.0;
@@ -843,12 +947,27 @@ strip_share(const struct cfdt *m)
  * parcel 8.9 % of a cell's pore volume: a cell's deposit then grew by
  * tenths of its pores at a time, and the time to clog the inlet moved
  * with the resolution (12, 15, 17 s after the fines start at 36 %, 8.9 %,
- * 2.2 %).  The bound keeps a cell's filling at 50 parcels or more
- * whatever the charge (17 800 for that charge; the clog then comes 19 s
- * after the fines start); a dilute charge (1 % fines: 0.9 %) is not
- * touched.  At the bound a short 10 % injection retains the share and
- * loses the permeability of 4 times finer parcels within 3 %, where a 5 %
- * bound was 13 % off (tests/sim/test_tier_cfddem.c, test_rig_parcels).
+ * 2.2 %).  The bound (then 2 %) kept a cell's filling at 50 parcels or
+ * more whatever the charge (17 800 for that charge; the clog then came 19
+ * s after the fines start); a dilute charge (1 % fines: 0.9 %) was not
+ * touched (nor is it at 1 %).  At that bound a short 10 % injection
+ * retained the share and lost the permeability of 4 times finer parcels
+ * within 3 % (grains' Kozeny-Carman), where a 5 % bound was 13 % off
+ * (tests/sim/test_tier_cfddem.c, test_rig_parcels).
+ * The bound was 2 % until the mixture's Kozeny-Carman (cfd_fouled), where
+ * each parcel's surface costs k at once: on the paper's cell at 3 MPa,
+ * 200 mL/min, a 10 % charge (tests/bench/bench_rig_fines), the 2 % bound
+ * put dP at 80.7 / 266 / 1953 kPa after 3 / 4 / 6 s of fines where 1, 0.5
+ * and 0.25 % give 45.0 / 46.3 / 46.0, 81.0 / 81.5 / 80.8 and 235 / 228 /
+ * 230 (the slabs lift in the 10th second in all three, the 7th at 2
+ * %): the 2 % parcel's lumps tripled dP each second where the converged
+ * trace rises 1.7-2 times.  Two realizations at 1 % are within 4 % of 0.25 %'s to 6
+ * s (0.24 MPa) and 6-9 % high at 7 s (0.40 against 0.376 MPa; 0.5 %:
+ * 0.373); the last two seconds before the lift (above 0.7 MPa) scatter by
+ * 15-35 % between realizations at any of these resolutions (which slice
+ * shuts first), and the slabs lift in the same second.  The cost: 1.2
+ * times the 2 % bound's CPU (0.5 %: 2, 0.25 %: 3.5).  At most 64 parcels a
+ * cell at the cap, 0.64 / PARCEL_PORE.
  * The fracsim path keeps [fines] parcels over its largest injection, which
  * bench accuracy ladders. */
 static double
@@ -997,7 +1116,7 @@ couple(struct cfdt *m)
 	int rc;
 
 	fouled(m);
-	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dcell, m->d32, m->kf_f, m->err,
+	if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dflow, m->d32, m->kf_f, m->err,
 				     sizeof(m->err))) < 0)
 		return rc;
 	/* flow.resolve in full: after every fines step, whatever the change */
@@ -1088,7 +1207,8 @@ slab_erosion(struct cfdt *m, double c_in)
 		double gy = ny > 1 ? (p[c - j * nx + ((j + ny - 1) % ny) * nx]
 				      - p[c - j * nx + ((j + 1) % ny) * nx]) / (2.0 * hy) : 0.0;
 
-		m->er_tau[w] = erosion_wall_shear(a[c], m->dcell[c], hypot(gx, gy) * scale);
+		/* Kozeny's R_h = alpha_f / S_v, the deposits' surface counted */
+		m->er_tau[w] = erosion_wall_shear(a[c], m->dflow[c], hypot(gx, gy) * scale);
 	}
 	if (!(m->m_parcel > 0.0))
 		m->m_parcel = parcel_mass(m, c_in);
@@ -1882,8 +2002,10 @@ c_free(void *model)
 	fines_free(m->fp);
 	dem_cell_free(m->dc);
 	free(m->alpha_f);
+	free(m->dmix);
 	free(m->kf_buf);
 	free(m->dep_carry);
+	free(m->plug_carry);
 	free(m->blk_carry);
 	free(m->tx);
 	free(m->ty);
