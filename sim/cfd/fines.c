@@ -81,6 +81,8 @@ struct fines {
 	double  gm, emtD, gref2;   /* the clean medium's g_m, its d/dg_m; the
 				    * faces' mean d_t^2 (g = (d_t^2 / gref2)^2) */
 	int     cake;      /* the capture being decided is on a shut face */
+	int     wedge;     /* the capture being made is a wedge in a junction */
+	double *pshut;     /* per slot, the throats its capture shut (retain) */
 	int     net_ok;    /* net, nthr, sthr, gm... computed for this pack */
 	double *pore;      /* per cell, its clean pore volume, m3 (fines.h) */
 	int     pore_ok;   /* pore holds this pack's (or the caller's) */
@@ -120,6 +122,15 @@ fines_drag_factor(double re)
 
 size_t fines_ngrains(const struct fines *f) { return f->ng; }
 
+int
+fines_drag_holds(double d_f, double f_adh, int held, double mu, double rho, double u,
+		 double wf)
+{
+	double re = rho * u * d_f / mu;
+	double fd = (wf > 0 ? wf : 1.7009) * 3.0 * PI * mu * d_f * fines_drag_factor(re) * u;
+	return (double)held * f_adh > fd;
+}
+
 void
 fines_books(const struct fines *f, struct fines_books *b)
 {
@@ -157,7 +168,7 @@ fines_free(struct fines *f)
 		return;
 	free_pack(f);
 	free(f->U); free(f->alpha); free(f->winl); free(f->gS); free(f->coat); free(f->dep0); free(f->pc); free(f->last); free(f->path);
-	free(f->xc); free(f->xt); free(f->tres); free(f->cres);
+	free(f->xc); free(f->xt); free(f->tres); free(f->cres); free(f->pshut);
 	free(f->act); free(f->freel); free(f->nret); free(f->dep);
 	free(f->nthr); free(f->shut); free(f->sthr); free(f->shutw); free(f->shutq); free(f->shutw0);
 	free(f->shutq0); free(f->cnts); free(f->cntb); free(f->pore);
@@ -824,7 +835,8 @@ fines_new(const struct fines_params *p, const struct cfd_pack *pk, char *err, si
 	f->cnts = calloc((size_t)p->n[0], sizeof *f->cnts);
 	f->cntb = calloc((size_t)p->n[0], sizeof *f->cntb);
 	f->pore = calloc(nc, sizeof *f->pore);
-	if (!f->pore ||
+	f->pshut = calloc(f->cap, sizeof *f->pshut);
+	if (!f->pore || !f->pshut ||
 	    !f->U || !f->alpha || !f->winl || !f->gS || !f->coat || !f->dep0 || !f->pc || !f->last || !f->path || !f->xc || !f->xt || !f->tres || !f->cres || !f->act || !f->freel ||
 	    !f->nret || !f->dep || !f->nthr || !f->shut || !f->sthr || !f->shutw ||
 	    !f->shutq || !f->shutw0 || !f->shutq0 || !f->cnts || !f->cntb) {
@@ -966,6 +978,7 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 			f->b.out_inlet++;
 			f->b.suspended--;
 			f->cake = 0;
+			f->wedge = 0;
 			release_slot(f, id);
 			return 0;
 		}
@@ -975,6 +988,7 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 		g = -1;
 		d_t = 0.0;
 		f->cake = 1;           /* on the jammed fines: shuts nothing */
+		f->wedge = 0;          /* held by the jammed fines, not adhesion */
 		f->b.jammed++;
 	}
 	memcpy(q->x, y, sizeof q->x);
@@ -985,6 +999,8 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 	q->d_t = f->cake ? 0.0 : d_t;   /* a shut face: 0 for the fine (fines.h) */
 	q->t = t;
 	q->cell = c;
+	q->held = mech == FINES_ATTACH ? 1 : f->wedge ? 2 : 0;
+	f->pshut[id] = 0.0;
 	f->nret[q->cell]++;
 	{
 		double ns = shuts(f, mech, d_t);
@@ -1000,12 +1016,14 @@ retain(struct fines *f, size_t id, const double x[3], int mech, long g, double d
 		if (ns > 0) {
 			double r = f->gref2 > 0 ? d_t * d_t / f->gref2 : 0.0;
 			cnt[i] += ns;
+			f->pshut[id] = ns;
 			f->shut[q->cell] += ns;
 			f->shutw[i] += ns * fines_emt_weight(r * r, f->gm, f->emtD, 4.0);
 			f->shutq[i] += ns * r;
 		}
 	}
 	f->cake = 0;
+	f->wedge = 0;
 	f->b.suspended--;
 	f->b.retained++;
 	f->b.by_mech[mech]++;
@@ -1016,6 +1034,7 @@ static void
 release_slot(struct fines *f, size_t id)
 {
 	memset(&f->pc[id], 0, sizeof f->pc[id]);
+	f->pshut[id] = 0.0;
 	f->last[id] = -1;
 	f->freel[f->nfree++] = id;
 }
@@ -1047,23 +1066,41 @@ fines_set_flow(struct fines *f, const double *U, const double *alpha, char *err,
 		for (size_t j = 0; j < nyz; j++)
 			f->winl[j] = sum > 0 ? f->winl[j] / sum : (double)(j + 1) / (double)nyz;
 	}
-	if (!(f->p.u_detach > 0))
+	if (!(f->p.u_detach > 0) && !f->p.release)
 		return 0;
 	for (size_t id = 0; id < f->cap; id++) {
 		struct fines_parcel *q = &f->pc[id];
 		double u[3];
-		if (q->state != FINES_RETAINED || q->mech != FINES_ATTACH)
+		if (q->state != FINES_RETAINED || !(q->mech == FINES_ATTACH || q->held > 0))
 			continue;
 		fluid_at(f, q->cell, u);
-		if (sqrt(dot(u, u)) <= f->p.u_detach)
+		double us = sqrt(dot(u, u));
+		int go = f->p.u_detach > 0 && q->mech == FINES_ATTACH && us > f->p.u_detach;
+		if (f->p.release && q->held > 0 &&
+		    !fines_drag_holds(f->p.d_f, f->fadh, q->held, f->p.mu, f->p.rho, us,
+				      f->p.wall_factor))
+			go = 1;
+		if (!go)
 			continue;
+		if (f->pshut[id] > 0) {
+			/* a wedged fine that shut a throat opens it again */
+			size_t i = q->cell % (size_t)f->p.n[0];
+			double ns = f->pshut[id], r = f->gref2 > 0 ? q->d_t * q->d_t / f->gref2 : 0.0;
+			f->cnts[i] = fmax(0.0, f->cnts[i] - ns);
+			f->shut[q->cell] = fmax(0.0, f->shut[q->cell] - ns);
+			f->shutw[i] = fmax(0.0, f->shutw[i] - ns * fines_emt_weight(r * r, f->gm,
+										f->emtD, 4.0));
+			f->shutq[i] = fmax(0.0, f->shutq[i] - ns * r);
+			f->pshut[id] = 0.0;
+		}
 		f->nret[q->cell]--;
 		f->b.retained--;
-		f->b.by_mech[FINES_ATTACH]--;
+		f->b.by_mech[q->mech]--;
 		f->b.suspended++;
 		f->b.detached++;
 		q->state = FINES_SUSPENDED;
 		q->mech = FINES_NONE;
+		q->held = 0;
 		f->last[id] = q->grain;   /* no second chance on the grain it left */
 		memcpy(f->xc + 3 * id, q->x, sizeof q->x);
 		memcpy(f->xt + 3 * id, q->x, sizeof q->x);
@@ -1556,8 +1593,19 @@ move(struct fines *f, size_t id, double s[3], const double u[3], double tnow, do
 				/* pressed into the junction of two grains closer than
 				 * the fine (wedging); it strains there only if it
 				 * reached the surface (the collision draw) */
-				if (collides(f, id, g, x, cell_of(f, x)))
-					mech = FINES_STRAIN;
+				if (collides(f, id, g, x, cell_of(f, x))) {
+					/* held at its two contacts (fines.h "Drag
+					 * release"): with params.release only while
+					 * their adhesion beats the drag */
+					if (!f->p.release ||
+					    fines_drag_holds(f->p.d_f, f->fadh, 2, f->p.mu, f->p.rho,
+							     sqrt(dot(u, u)), f->p.wall_factor)) {
+						mech = FINES_STRAIN;
+						f->wedge = 1;
+						f->b.wedged++;
+					} else
+						f->b.swept++;
+				}
 			} else
 				mech = decide(f, id, g, n, x, u, &d_t);
 			if (mech != FINES_NONE) {

@@ -210,6 +210,35 @@
  * With params.arch 0 every arch the crowd law forms holds.
  * Detachment: fines_set_flow releases every ATTACHed parcel whose cell's
  * |u| exceeds u_detach (> 0; 0 never); strained and bridged fines stay.
+ * Drag release (params.release; the tier's [fines] release = on).  Two
+ * kinds of retained fines are held by adhesion, not by geometry: an
+ * attached fine (one contact) and a fine wedged in the junction of two
+ * grains closer than d_f (two contacts: the ring of the junction is not
+ * a hole it cannot pass, the flow can roll or slide it along and out of
+ * the ring).  Straining in grain junctions falls as the flow rises
+ * because the drag takes the fines out of them (Bradford, Torkzaban and
+ * Walker, Water Res. 41, 3012, 2007; Torkzaban, Bradford and Walker,
+ * Langmuir 23, 9652, 2007; Johnson, Li and Tong, Environ. Sci. Technol.
+ * 41, 1279, 2007), and a retained fine is released once the flow at it
+ * passes its critical velocity, so that a pore holds at most the
+ * deposit at which its narrowing speeds the flow up to that velocity
+ * (the maximum retention function of Bedrikovetsky et al., Transp.
+ * Porous Med. 86, 353, 2011).  Here both use the attachment law's own
+ * balance: a fine held at n contacts stays while
+ *     n F_adh > wall_factor 3 pi mu d_f f(Re) |u|
+ * (fines_drag_holds; n = 1 is exactly the attachment test), so its
+ * critical speed is u_c = n F_adh / (wall_factor 3 pi mu d_f) in the
+ * Stokes range: with the Hamaker 5.2e-8 N of a 10 um fine at 10 mPa.s,
+ * 0.032 m/s attached and 0.065 m/s wedged.  A fine pressed into a
+ * junction where the balance fails is not strained there and goes on
+ * (books.swept); at every fines_set_flow the attached and wedged fines
+ * whose cell's |u| now fails it are released (books.detached), with the
+ * throats a wedged one shut opened again.  |u| is the cell's interstitial
+ * speed, as in the attachment law: the slower flow inside a junction is
+ * not resolved, so the release is an upper bound on what the drag takes.
+ * Fines strained at a throat they do not fit, bridged, caked or stopped
+ * at a jammed cell are held by geometry and stay.  With params.release 0
+ * every wedged fine holds (and ATTACH release is by u_detach only).
  * A retained parcel keeps where it stopped (x, its cell, the grain, the
  * local throat, the time) and why (mech).
  *
@@ -416,6 +445,11 @@ struct fines_params {
 	size_t   capacity;        /* parcel slots; 0: 65536 */
 	int      cake;            /* 1: fines meeting a shut face are strained
 				   * on it ("Pore blocking", the cake); 0 off */
+	int      release;         /* 1: the fines adhesion holds (attached, and
+				   * wedged in a junction) stay only while the
+				   * drag is within their contacts' adhesion,
+				   * and are released when it is not ("Drag
+				   * release"); 0: wedged fines always hold */
 	int      arch;            /* 1: an arch holds only while the drag on it
 				   * is within its ends' adhesion ("Arches that
 				   * fail"); 0: every arch holds */
@@ -433,6 +467,9 @@ struct fines_parcel {
 	double x[3], v[3];
 	int    state;     /* enum fines_state */
 	int    mech;      /* enum fines_mech, FINES_NONE unless retained */
+	int    held;      /* contacts whose adhesion holds it against the drag:
+			   * 1 attached, 2 wedged in a junction, 0 held by
+			   * the geometry (a throat, an arch, the cake) */
 	long   grain;
 	size_t cell;
 	double d_t;
@@ -451,6 +488,10 @@ struct fines_books {
 	uint64_t walled;          /* contacts that walled a parcel in (it left by
 				   * the most open way out) */
 	uint64_t caked;           /* strained on a shut face (in by_mech[STRAIN]) */
+	uint64_t wedged;          /* strained in a junction of two grains closer
+				   * than d_f (in by_mech[STRAIN]) */
+	uint64_t swept;           /* fines pressed into a junction that the drag
+				   * carried on at once (params.release) */
 	uint64_t broken;          /* arches that formed and failed at once under
 				   * the drag (params.arch); the fines went on */
 	uint64_t jammed;          /* stopped at the face of a cell whose pores are
@@ -478,6 +519,13 @@ double fines_bridge_prob(double d_f, double d_t, double n_f, double ratio);
  * temperature temp (K) and Hamaker constant (J).  1 when U <= 0. */
 double fines_collision_eff(double d_f, double d_c, double eps, double U, double mu,
 			   double drho_g, double temp, double hamaker);
+
+/* The drag-release balance ("Drag release"): whether a fine of d_f held
+ * by the adhesion f_adh (N) at each of `held` contacts stays in a fluid
+ * of mu, rho at the interstitial speed u (m/s), with the wall factor wf
+ * (0: 1.7009): held f_adh > wf 3 pi mu d_f f(Re) u.  1 stays, 0 goes. */
+int fines_drag_holds(double d_f, double f_adh, int held, double mu, double rho, double u,
+		     double wf);
 
 /* The handle, with the pack binned (pk NULL or pk->n 0: no grains).  The
  * pack's box must be the grid's. */

@@ -137,6 +137,8 @@ static const struct conf_key keys[] = {
 	  NB, NB, "off, on or arch" },
 	{ "rock", "erosion", CONF_CHOICE, UNITS_NONE, S(erosion), 0, 0, 0, onoff, 0,
 	  NB, NB, "off or on" },
+	{ "fines", "drag_release", CONF_CHOICE, UNITS_NONE, S(drag_release), 0, 0, 0, onoff, 0,
+	  NB, NB, "off or on" },
 	Q("rock", "modulus", UNITS_PRESSURE, rock_modulus, "a modulus such as 3000 MPa"),
 	Q("rock", "hardness", UNITS_NONE, hardness, "a multiple of ucs such as 20"),
 	Q("proppant", "strength", UNITS_PRESSURE, grain_strength, "a contact pressure such as 500 MPa"),
@@ -263,6 +265,7 @@ scene_defaults(struct scene *s)
 	s->parcels = 4000;
 	s->pore_blocking = SCENE_BLOCK_OFF;    /* see tier_cfddem.c */
 	s->erosion = 0;                 /* off: see tier_cfddem.c */
+	s->drag_release = 0;            /* off: see sim/cfd/fines.h "Drag release" */
 	s->fidelity = FID_AUTO;
 	s->cells = 50;
 	s->cfl = 0.9;

@@ -228,6 +228,12 @@ struct scene {
 	int    erosion;          /* cfd-dem: 1, the slab faces' loose fines released by
 				  * the wall shear (erosion.h, [rock] erosion = on);
 				  * 0 (off, the default): no slab source */
+	int    drag_release;     /* cfd-dem: 1, fines held by adhesion (attached, or
+				  * wedged in a junction) stay only while it beats
+				  * the drag and are released when the flow at them
+				  * passes that ([fines] drag_release = on;
+				  * sim/cfd/fines.h "Drag release"); 0 (off, the
+				  * default): wedged fines always hold */
 
 	/* fluid */
 	int    visc_auto;        /* 1: viscosity from temperature (fluid.h) */

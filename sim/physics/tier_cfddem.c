@@ -107,7 +107,11 @@
  * fewer and smaller arches at higher viscosity and rate, and fewer as a
  * slice shuts), and the cake takes only the shut throats' real share of
  * the flow.  Not modelled: no closed bridge is released by the flow
- * (detachment is of attached fines above u_detach, off here).
+ * (detachment is of attached fines above u_detach, off here).  With
+ * [fines] drag_release = on (off by default) the fines held by adhesion,
+ * attached (one contact) or wedged in a junction (two), stay only while
+ * it beats the drag at their cell's speed, and are released when a new
+ * flow breaks that (fines.h "Drag release").
  *
  * Fines from the slabs ([rock] erosion = on; off by default).  The faces'
  * skin of loose fines (sim/cfd/erosion.h: a rolling torque balance of
@@ -924,6 +928,7 @@ ensure_fines(struct cfdt *m, double c_in)
 	fp.cake = m->s.pore_blocking != SCENE_BLOCK_OFF;   /* the cake goes with the
 							     * blocked flow */
 	fp.arch = m->s.pore_blocking == SCENE_BLOCK_ARCH;
+	fp.release = m->s.drag_release;   /* [fines] drag_release (fines.h) */
 	fp.m_parcel = m->m_parcel;
 	fp.capacity = PARCEL_SLOTS;
 	fp.seed = m->s.fines_seed > 0 ? (uint64_t)m->s.fines_seed : SEED;    /* [fines] seed */

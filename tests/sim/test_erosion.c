@@ -302,7 +302,8 @@ run_stage(struct cell_obs *o, const char *erosion, const char *parcels, double i
 	sim_tier_free(t);
 }
 
-/* [rock] erosion: off by default, on and off read, anything else refused
+/* [rock] erosion and [fines] drag_release: off by default, on and off
+ * read, anything else refused
  * with what is expected (scene_load adds the file, line and key). */
 static void
 test_scene_key(void **state)
@@ -319,6 +320,14 @@ test_scene_key(void **state)
 	assert_int_equal(s.erosion, 0);
 	assert_true(scene_set(&s, "rock", "erosion", "maybe", err, sizeof err) < 0);
 	tc_has_all("erosion = maybe", err, "off or on", NULL);
+	/* [fines] drag_release (fines.h "Drag release") likewise */
+	assert_int_equal(s.drag_release, 0);
+	assert_int_equal(scene_set(&s, "fines", "drag_release", "on", err, sizeof err), 0);
+	assert_int_equal(s.drag_release, 1);
+	assert_int_equal(scene_set(&s, "fines", "drag_release", "off", err, sizeof err), 0);
+	assert_int_equal(s.drag_release, 0);
+	assert_true(scene_set(&s, "fines", "drag_release", "yes", err, sizeof err) < 0);
+	tc_has_all("drag_release = yes", err, "off or on", NULL);
 }
 
 /* Books exact with the slabs as a source; off erodes nothing. */

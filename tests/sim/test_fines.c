@@ -14,7 +14,9 @@
  * dense pack (porosity 0.31): a pulse crosses in about L / u and a steady
  * feed's suspended concentration is the feed's (both fail with the old
  * slide-and-wait contact rule); deposits narrow the throats by twice
- * their coating, whatever the parcel count. */
+ * their coating, whatever the parcel count.  Drag release: attached and
+ * wedged fines released exactly across their analytic critical speed,
+ * throat-strained ones kept. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -1485,6 +1487,151 @@ test_arch_law(void **state)
 	assert_true(s3 < s2 && br3 > 0);
 }
 
+/* Drag release (fines.h): the balance n F_adh > 1.7009 3 pi mu d_f u at its
+ * analytic critical speed; an attached fine released exactly across it
+ * (one contact) and not below; fines pressed into junctions swept on
+ * where two contacts' adhesion is below the drag, kept (and later
+ * released by a faster flow) where it is above; throat-strained fines
+ * stay; the books exact throughout. */
+static void
+test_drag_release(void **state)
+{
+	(void)state;
+	char err[FR_ERRLEN];
+	clock_t t0 = clock();
+	const double d_f = 2e-6, u = 0.01;
+	const double fd1 = 1.7009 * 3 * PI_ * MU * d_f * u;   /* contact drag at u (Stokes) */
+	/* the balance: u_c = n F_adh / (1.7009 3 pi mu d_f), Re 0.02 here */
+	for (int n = 1; n <= 2; n++) {
+		double uc = n * fd1 / (1.7009 * 3 * PI_ * MU * d_f);
+		assert_true(fabs(uc - n * u) < 1e-15);
+		assert_true(fines_drag_holds(d_f, fd1, n, MU, RHO, uc * (1 - 1e-9), 0));
+		assert_false(fines_drag_holds(d_f, fd1, n, MU, RHO, uc * (1 + 1e-9), 0));
+	}
+	/* above Re 0.1 the Schiller-Naumann factor raises the drag: a speed
+	 * that holds in Stokes drag at f = 1 fails with f(Re) > 1 */
+	{
+		double ub = 0.2, re = RHO * ub * d_f / MU;            /* Re 0.4 */
+		double fsn = 1 + 0.15 * pow(re, 0.687);
+		double fa = 1.7009 * 3 * PI_ * MU * d_f * ub * (1 + fsn) / 2;
+		assert_false(fines_drag_holds(d_f, fa, 1, MU, RHO, ub, 0));
+		assert_true(fines_drag_holds(d_f, fa * fsn / ((1 + fsn) / 2) * (1 + 1e-9), 1, MU,
+					     RHO, ub, 0));
+	}
+	/* one contact: attached at u with F_adh = 3 F_d(u), so u_c = 3 u */
+	struct fines_params p = pack_params(d_f, 1e-14);
+	p.capture = FINES_CAP_ATTACH;
+	p.collision = 1;
+	p.release = 1;
+	p.f_adh = 3 * fd1;
+	struct fines *f = fines_new(&p, &cpk, err, sizeof err);
+	assert_non_null(f);
+	pack_flow(f, &p, u);
+	run_pack(f, 300 * 1e-14, 1, 0.01, 400);
+	struct fines_books b;
+	fines_books(f, &b);
+	assert_true(b.injected == 300 && b.by_mech[FINES_ATTACH] == 300);
+	size_t n;
+	const struct fines_parcel *q = fines_parcels(f, &n);
+	for (size_t i = 0; i < n; i++)
+		if (q[i].state == FINES_RETAINED)
+			assert_int_equal(q[i].held, 1);
+	pack_flow(f, &p, 3 * u * (1 - 1e-6));       /* just below u_c: all stay */
+	fines_books(f, &b);
+	assert_true(b.detached == 0 && b.retained == 300);
+	pack_flow(f, &p, 3 * u * (1 + 1e-6));       /* just above: all go */
+	fines_books(f, &b);
+	assert_true(b.detached == 300 && b.retained == 0 && b.suspended == 300);
+	check_books(f);
+	run_pack(f, 0, 0, 0.002, 2000);
+	fines_books(f, &b);
+	assert_true(b.retained == 0 && b.out_outlet + b.suspended == 300);
+	fines_free(f);
+	/* without the release, the same speed takes none (u_detach 0) */
+	p.release = 0;
+	f = fines_new(&p, &cpk, err, sizeof err);
+	pack_flow(f, &p, u);
+	run_pack(f, 300 * 1e-14, 1, 0.01, 400);
+	pack_flow(f, &p, 30 * u);
+	fines_books(f, &b);
+	assert_true(b.detached == 0 && b.retained == 300);
+	fines_free(f);
+
+	/* two contacts: straining only, every contact a collision, fines of a
+	 * half the median throat (junction and throat strains) */
+	struct fines_books w0, w1, w2;
+	const double df2 = 0.5 * t_med, fd2 = 1.7009 * 3 * PI_ * MU * df2 * u;
+	struct fines_params ps = pack_params(df2, 1e-13);
+	ps.capture = FINES_CAP_STRAIN;
+	ps.collision = 1;
+	ps.f_adh = 0.4 * fd2;                       /* 2 F_adh = 0.8 F_d: swept */
+	for (int k = 0; k < 3; k++) {
+		ps.release = k > 0;
+		if (k == 2)
+			ps.f_adh = 0.75 * fd2;      /* 2 F_adh = 1.5 F_d: held */
+		f = fines_new(&ps, &cpk, err, sizeof err);
+		assert_non_null(f);
+		pack_flow(f, &ps, u);
+		run_pack(f, 1000 * 1e-13, 10, 0.01, 400);
+		fines_books(f, k == 0 ? &w0 : k == 1 ? &w1 : &w2);
+		if (k < 2) {
+			fines_free(f);
+			continue;
+		}
+		/* the wedged ones hold at two contacts, the throat-strained by
+		 * geometry; a flow just above their u_c takes every wedged one */
+		size_t nw = 0, ng = 0;
+		q = fines_parcels(f, &n);
+		for (size_t i = 0; i < n; i++)
+			if (q[i].state == FINES_RETAINED) {
+				assert_true(q[i].mech == FINES_STRAIN);
+				assert_true(q[i].held == 2 || q[i].held == 0);
+				nw += q[i].held == 2;
+				ng += q[i].held == 0;
+			}
+		const double *sh = fines_shut(f);
+		double s0 = 0, s1 = 0;
+		for (int c = 0; c < 54; c++)
+			s0 += sh[c];
+		/* u_c: 2 F_adh = 1.5 F_d(u) = F_d(u_c) f(Re(u_c)) / f = 1 at u, by
+		 * bisection (Re about 0.3: Schiller-Naumann) */
+		double lo = u, hi = 1.5 * u;
+		for (int it = 0; it < 100; it++) {
+			double m = 0.5 * (lo + hi);
+			double fr = 1 + 0.15 * pow(RHO * m * df2 / MU, 0.687);
+			if (m / u * fr < 1.5)
+				lo = m;
+			else
+				hi = m;
+		}
+		pack_flow(f, &ps, lo * (1 - 1e-6));     /* just below u_c: none */
+		fines_books(f, &b);
+		assert_true(b.detached == 0);
+		pack_flow(f, &ps, lo * (1 + 1e-6));
+		fines_books(f, &b);
+		check_books(f);
+		printf("drag release: %zu wedged, %zu throat-strained; above u_c = %.4g u: %llu "
+		       "released, %llu kept; shut throats %.4g -> ", nw, ng, lo / u,
+		       (unsigned long long)b.detached,
+		       (unsigned long long)b.retained, s0);
+		for (int c = 0; c < 54; c++)
+			s1 += sh[c];
+		printf("%.4g\n", s1);
+		assert_true(nw > 0 && b.detached == nw && b.retained == ng);
+		assert_true(s1 <= s0 * (1 + 1e-12) && s1 >= 0);
+		fines_free(f);
+	}
+	printf("junctions: off %llu wedged (of %llu retained); on, 2 F_adh = 0.8 F_d: %llu "
+	       "wedged, %llu swept; 2 F_adh = 1.5 F_d: %llu wedged, %llu swept; %.2f CPU-s\n",
+	       (unsigned long long)w0.wedged, (unsigned long long)w0.retained,
+	       (unsigned long long)w1.wedged, (unsigned long long)w1.swept,
+	       (unsigned long long)w2.wedged, (unsigned long long)w2.swept,
+	       (double)(clock() - t0) / CLOCKS_PER_SEC);
+	assert_true(w0.wedged > 0 && w0.swept == 0);
+	assert_true(w1.wedged == 0 && w1.swept > 0);
+	assert_true(w2.wedged > 0 && w2.swept == 0);
+}
+
 /* Carried blocks count as the handle's own, per slice; out of range refused. */
 static void
 test_carried_block(void **state)
@@ -1537,6 +1684,7 @@ main(void)
 		cmocka_unit_test(test_carried_block),
 		cmocka_unit_test(test_pore_room),
 		cmocka_unit_test(test_arch_law),
+		cmocka_unit_test(test_drag_release),
 	};
 	const struct CMUnitTest dense_tests[] = {
 		cmocka_unit_test(test_transit),
