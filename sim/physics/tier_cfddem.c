@@ -1735,10 +1735,13 @@ c_begin(void *model, const struct sim_stage *stage)
 		if (tg_moved(m->sigma, sp) || (m->full & SIM_RULE_FREEZE))
 			rc = settle(m, sp);
 		else {
-			/* the same stress: the pack stays; the flow of this stage */
+			/* the same stress: the pack stays; the flow of this stage,
+			 * and the clean pack's at it (the loss's reference: a
+			 * clean kw kept from a stage at another flow or viscosity
+			 * put the Forchheimer term's share into the loss) */
 			m->moved = "not moved (the stress is within the re-settling band)";
 			m->sr.steps = 0;        /* none this stage (the report's count) */
-			rc = solve(m);
+			rc = solve_both(m);
 		}
 		if (rc < 0)
 			return rc;
