@@ -289,7 +289,6 @@ struct cfdt {
 					 * passed the stress (-1: not lifted) */
 	double t_fines;                 /* s of fines marched in this stage */
 	double kw, kw_clean;            /* m3, the last solve's (fouled and clean) */
-	int forch_clean;                /* kw_clean came from a Forchheimer solve */
 	double mu_fines;                /* Pa.s of the fines handle */
 	long fines_solves;              /* the solve the fines handle's flow is from */
 	double *prof;                   /* s.cells, scratch of the profile */
@@ -922,7 +921,6 @@ solve_both(struct cfdt *m)
 		if (rc < 0)
 			return rc;
 		m->kw_clean = m->kw;
-		m->forch_clean = m->forch;
 		if ((rc = cfd_set_fraction_k(m->f, m->alpha_f, m->dflow, m->d32, m->kf_f, m->err,
 					     sizeof(m->err))) < 0)
 			return rc;
@@ -933,7 +931,6 @@ solve_both(struct cfdt *m)
 	if ((rc = solve(m)) < 0)
 		return rc;
 	m->kw_clean = m->kw;
-	m->forch_clean = m->forch;
 	return 0;
 }
 
@@ -1858,16 +1855,10 @@ c_begin(void *model, const struct sim_stage *stage)
 		if (tg_moved(m->sigma, sp) || (m->full & SIM_RULE_FREEZE))
 			rc = settle(m, sp);
 		else {
-			/* the same stress: the pack stays; the flow of this stage,
-			 * and the clean pack's at it where inertia counts, now or
-			 * in the clean kw kept (the loss's reference: one kept from
-			 * a stage at another flow or viscosity put the Forchheimer
-			 * term's share into the loss; a Darcy kw holds at any) */
+			/* the same stress: the pack stays; the flow of this stage */
 			m->moved = "not moved (the stress is within the re-settling band)";
 			m->sr.steps = 0;        /* none this stage (the report's count) */
 			rc = solve(m);
-			if (rc == 0 && (m->forch || m->forch_clean))
-				rc = solve_both(m);
 		}
 		if (rc < 0)
 			return rc;

@@ -163,36 +163,6 @@ test_forchheimer(void **state)
 	sim_tier_free(t);
 }
 
-/* The loss's reference: a stage at the same stress and another flow keeps
- * the pack, and its clean kw is the clean pack's at that stage's flow (a
- * Forchheimer solve), not the previous stage's Darcy one.  Without fines
- * k_eff is k_clean exactly; before, k_clean was stage 1's, above k_eff by
- * the inertial share (the "loss" of a clean pack). */
-static void
-test_clean_at_flow(void **state)
-{
-	struct scene s;
-	struct sim_tier *t = NULL;
-	struct scene_stage st;
-	struct cell_obs lo, hi;
-	char err[FR_ERRLEN] = "";
-
-	(void)state;
-	tiny_scene(&s);
-	st = s.sched.st[0];
-	st.fines = 0.0;
-	assert_int_equal(sim_tier_new(&t, &sim_tier_cfd_dem, &s, err, sizeof err), 0);
-	assert_int_equal(begin_at(t, &st, 15, 1.0), SIM_STAGE_SOLVED);
-	sim_tier_observe(t, &lo);
-	tc_rel_what("stage 1: clean = effective", lo.k_clean, lo.k_eff, 1e-12);
-	assert_int_equal(begin_at(t, &st, 15, 200.0), SIM_STAGE_SOLVED);
-	sim_tier_observe(t, &hi);
-	assert_true(hi.width == lo.width);          /* not re-settled */
-	assert_true(hi.k_eff < 0.99 * lo.k_eff);    /* the inertial term */
-	tc_rel_what("stage 2: clean = effective at its own flow", hi.k_clean, hi.k_eff, 1e-12);
-	sim_tier_free(t);
-}
-
 /* The rig's 1 Hz step: nothing moves when nothing changed; the Darcy limit
  * rescales exactly with the flow; a stress step re-settles. */
 static void
@@ -463,7 +433,6 @@ main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_kozeny_carman_and_stress),
 		cmocka_unit_test(test_forchheimer),
-		cmocka_unit_test(test_clean_at_flow),
 		cmocka_unit_test(test_step),
 		cmocka_unit_test(test_rig_agrees),
 		cmocka_unit_test(test_fines_books),
