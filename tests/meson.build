@@ -172,7 +172,7 @@ test_env.set('FRACRIG_CHROMIUM', chromium.found() ? chromium.full_path() : '')
 # ASan run on one core).
 integration = ['run', 'bad_input', 'cli_io', 'report_schema', 'html', 'modbus', 'fracsim',
                'daemon', 'replay', 'hostile', 'import', 'deps', 'bench_dem', 'bench_cell', 'usage', 'scene_stored',
-               'fracsim_cfddem', 'fracsim_cfddem_lift', 'rig_cfddem', 'calibrate', 'mpi', 'bench_accuracy']
+               'fracsim_cfddem', 'fracsim_cfddem_lift', 'rig_cfddem', 'rig_cfddem_agree', 'calibrate', 'mpi', 'bench_accuracy']
 integration += curl_dep.found() ? ['upload'] : ['noupload']
 foreach t : integration
   test('integration/' + t, python,
