@@ -611,10 +611,14 @@ at_stress(struct seq *s, double t, const struct recipe_stage *g)
 	return 0;
 }
 
-/* The rate step-down: with the pump running at the stage's rate (not
- * still settling after a change), a dp above
- * rate_step_at x max_dp lowers the rate by rate_step_factor, not below
- * rate_min.  It acts only on a frame below max_dp (safety_check_frame
+/* The rate step-down: with the pump running and its flow not above the
+ * set point, a dp above rate_step_at x max_dp lowers the rate by
+ * rate_step_factor, not below rate_min.  A flow still rising to the set
+ * point (a pump just started, as the first fines arrive) counts: its dp
+ * can only grow as the flow comes up, so waiting for the flow to settle
+ * would let a clogging pack run into max_dp unchecked.  A flow still
+ * above the set point (falling after an earlier step) does not: its dp is
+ * not yet the new rate's.  It acts only on a frame below max_dp (safety_check_frame
  * comes first): a dp that jumps past max_dp within one tick still stops
  * the test.  kw = mu Q L / (W dp) does not depend on Q while the flow is
  * Darcy's, so the stage is measured at the lower rate, inside the
@@ -634,8 +638,8 @@ rate_step(struct seq *s, double t, const struct frame *f)
 	/* A frame the watch still holds for a spike counts: a clog raises dp
 	 * as fast as a spike does, and a needless step costs only a lower
 	 * rate and a fresh stability wait, a missed one the test. */
-	if (!(r->rate_step_at > 0) || !s->pumping || s->flow_wait ||
-	    !flow_settled(s, f) || !(f->v[CH_DP] > limit))
+	if (!(r->rate_step_at > 0) || !s->pumping ||
+	    !(f->v[CH_FLOW] < s->flow * (1 + FLOW_TOL)) || !(f->v[CH_DP] > limit))
 		return 0;
 	units_format(f->v[CH_DP], UNITS_PRESSURE, "kPa", 4, dp, sizeof dp);
 	units_format(limit, UNITS_PRESSURE, "kPa", 4, lim, sizeof lim);

@@ -22,6 +22,9 @@ struct fake {
 	double dp_offset;         /* Pa added to the measured dp (a transducer zero) */
 	double temp_offset;       /* K added to the measured temperature (a cold oven) */
 	double jack_max;          /* Pa, the jack cannot load beyond (0: no limit) */
+	double pump_rate;         /* m3/s per s the flow moves to its set point
+	                           * (0: an instant pump) */
+	double flow;              /* m3/s, the flow of a pump with pump_rate > 0 */
 	int    strict;            /* refuse set points outside the instrument's range,
 	                           * as the virtual rig and a Modbus device do */
 };
@@ -55,10 +58,16 @@ fake_write(struct drv *d, enum chan c, double v)
 }
 
 static double
+fake_flow(const struct fake *f)
+{
+	return f->pump_rate > 0 ? f->flow : f->sp[CH_FLOW_SP];
+}
+
+static double
 fake_dp(const struct fake *f)
 {
 	/* permeability falls with stress: dp grows by 1 % per MPa */
-	return f->dp_per_flow * f->sp[CH_FLOW_SP] * (1 + f->stress / 100e6) + f->dp_drift * f->t;
+	return f->dp_per_flow * fake_flow(f) * (1 + f->stress / 100e6) + f->dp_drift * f->t;
 }
 
 static int
@@ -74,7 +83,7 @@ fake_read(struct drv *d, struct frame *out)
 		out->v[i] = f->sp[i];
 	out->t = f->t;
 	out->v[CH_STRESS] = f->stress + f->stress_offset;
-	out->v[CH_FLOW] = f->sp[CH_FLOW_SP];
+	out->v[CH_FLOW] = fake_flow(f);
 	out->v[CH_TEMP] = f->sp[CH_TEMP_SP] + f->temp_offset;
 	out->v[CH_DP] = fake_dp(f) + f->dp_offset;
 	if (!isnan(f->dp_spike_at) && f->t >= f->dp_spike_at)
@@ -102,6 +111,10 @@ fake_advance(struct drv *d, double dt)
 		f->stress += (to > f->stress ? 1 : -1) * rate * dt;
 	if (f->jack_max > 0 && f->stress > f->jack_max)
 		f->stress = f->jack_max;
+	if (fabs(f->sp[CH_FLOW_SP] - f->flow) <= f->pump_rate * dt)
+		f->flow = f->sp[CH_FLOW_SP];
+	else
+		f->flow += (f->sp[CH_FLOW_SP] > f->flow ? 1 : -1) * f->pump_rate * dt;
 	return 0;
 }
 

@@ -856,10 +856,9 @@ test_rate_step_down(void **state)
 					       "rate 200 mL/min -> 100 mL/min (floor 25 mL/min)"));
 		}
 	assert_int_equal(steps, 1);
-	/* at stress, once the started pump's flow is established: the flow is
-	 * judged in the tick after the start (the fake's pump is instant), and
-	 * the step-down looks from the tick after that */
-	assert_true(t_step == stg[0].t_at_stress + 2);
+	/* at stress, in the first frame after the pump's start (the fake's pump
+	 * is instant, so that frame reads the stage's flow and its dp) */
+	assert_true(t_step == stg[0].t_at_stress + 1);
 	assert_int_equal(n, 3);
 	for (size_t i = 0; i < n; i++) {
 		double dp0 = 5e3 * (1 + f->r.stage[i].stress / 100e6);
@@ -929,6 +928,62 @@ test_rate_step_floor(void **state)
 	seq_free(q);
 }
 
+/* The step-down while a started pump's flow is still rising (the first
+ * fines arrive with it): max_dp 5 kPa, the step at 60 % (3 kPa), a pump
+ * that comes up at 20 mL/min a second, dp 5 kPa x Q/200 mL/min x 1.03 at
+ * 3 MPa.  The flow passes 116.5 mL/min (dp 3 kPa) 6 s after the start: the
+ * rate steps to 100 mL/min there, the flow (120 mL/min, above the new set
+ * point) falls to it without a second step, and the stage is measured at
+ * 100 mL/min.  Waiting for the flow to settle at 200 mL/min (the old rule)
+ * let dp reach 5.15 kPa, over max_dp, and the test aborted. */
+static void
+test_rate_step_during_pump_start(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_result *res;
+	struct store_stage *stg;
+	struct store_event *ev;
+	size_t n, ns, ne;
+	char err[FR_ERRLEN];
+	double t_step = NAN, q1 = 100e-6 / 60;
+	int steps = 0;
+
+	f->r.n_stages = 1;
+	f->c.max_dp = 5e3;
+	f->r.rate_step_at = 0.6;
+	f->r.rate_step_factor = 0.5;
+	f->r.rate_min = 25e-6 / 60;
+	fake_state.pump_rate = 20e-6 / 60;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(store_flush(f->st), 0);
+	assert_int_equal(store_results_get(f->st, f->test_id, &res, &n), 0);
+	assert_int_equal(store_stages_get(f->st, f->test_id, &stg, &ns), 0);
+	assert_int_equal(store_events_get(f->st, f->test_id, &ev, &ne), 0);
+	for (size_t i = 0; i < ne; i++)
+		if (strcmp(ev[i].kind, "rate") == 0) {
+			steps++;
+			t_step = ev[i].t;
+			assert_non_null(strstr(ev[i].msg, "stage 1: dp 3.09 kPa above 3 kPa (60 % of "
+					       "max_dp 5 kPa): pump rate 200 mL/min -> 100 mL/min"));
+		}
+	assert_int_equal(steps, 1);
+	assert_int_equal(ns, 1);
+	assert_true(t_step == stg[0].t_at_stress + 6);
+	assert_int_equal(n, 1);
+	assert_string_equal(stg[0].status, "measured");
+	assert_true(fabs(stg[0].flow_target - q1) < 1e-15);
+	assert_true(fabs(res[0].flow - q1) < 1e-15);
+	assert_true(fabs(res[0].dp - 5e3 * 1.03 / 2) < 1e-6);
+	assert_true(res[0].window_start >= t_step + f->r.stab_window - 1e-9);
+	free(ev);
+	free(res);
+	free(stg);
+	seq_free(q);
+}
+
 int
 main(void)
 {
@@ -952,6 +1007,7 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_pause_keeps_fines_for_stress, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_rate_step_down, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_rate_step_floor, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_rate_step_during_pump_start, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
