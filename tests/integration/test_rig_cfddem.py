@@ -48,6 +48,11 @@ for old, new in (("stress = 3 MPa to 27 MPa step 6 MPa", "stress = 3 MPa, 9 MPa"
                  ("measure = 10 min", "measure = 1 min")):
     check(old in recipe, "fixture: '%s' in the shipped fines recipe" % old)
     recipe = recipe.replace(old, new, 1)
+# The shipped fines recipe steps its rate down at 80 % of max_dp; cases 1
+# and 2 are about what stops a test, so they run without it, and case 3
+# sets its own.
+recipe, n = re.subn(r"(?m)^rate_(?:step_at|step_factor|min) = .*\n", "", recipe)
+check(n == 3, "fixture: the shipped fines recipe's three step-down keys (%d)" % n)
 conf = read("etc/fracrig.conf")
 check("max_dp = 340 kPa" in conf, "fixture: max_dp in the shipped configuration")
 
