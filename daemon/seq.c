@@ -14,6 +14,9 @@
 #define STRESS_TOL   0.01     /* -, ramp: at stress */
 #define STRESS_ABS   50e3     /* Pa, ramp: at stress, floor of the tolerance */
 #define UNLOADED     0.5e6    /* Pa, unload: done below */
+#define STEP_LEAD    2        /* ticks the rate step-down looks ahead: a pump's
+                               * flow needs about that to come most of the way
+                               * down to a lower set point */
 
 struct seq {
 	const struct recipe  *r;
@@ -55,6 +58,10 @@ struct seq {
 	 * floor has been reported. */
 	double                rate_cap;    /* m3/s */
 	int                   at_floor;
+	double                dp_step;     /* Pa, dp at the last step (0: none) */
+	double                res_prev[2]; /* Pa s/m3, the last frame's dp/Q, over its
+	                                    * flow and over the tick's mean (NaN: none) */
+	double                q_prev;      /* m3/s, the last frame's flow (NaN: none) */
 
 	struct store_result   res;         /* the last stage's result */
 	int                   have_res;
@@ -114,6 +121,7 @@ seq_new(struct seq **out, const struct recipe *r, const struct rigconf *c,
 	s->state = SEQ_PREPARE;
 	s->t_state = -1;        /* entry actions pending */
 	s->rate_cap = INFINITY;
+	s->res_prev[0] = s->res_prev[1] = s->q_prev = NAN;
 	safety_watch_init(&s->watch, c);
 	s->keep = (size_t)ceil(wticks) + 16;
 	s->cap = 2 * s->keep;
@@ -611,14 +619,28 @@ at_stress(struct seq *s, double t, const struct recipe_stage *g)
 	return 0;
 }
 
-/* The rate step-down: with the pump running and its flow not above the
- * set point, a dp above rate_step_at x max_dp lowers the rate by
- * rate_step_factor, not below rate_min.  A flow still rising to the set
- * point (a pump just started, as the first fines arrive) counts: its dp
- * can only grow as the flow comes up, so waiting for the flow to settle
- * would let a clogging pack run into max_dp unchecked.  A flow still
- * above the set point (falling after an earlier step) does not: its dp is
- * not yet the new rate's.  It acts only on a frame below max_dp (safety_check_frame
+/* The rate step-down: with the pump running, a dp above rate_step_at x
+ * max_dp, now or STEP_LEAD ticks ahead, lowers the rate by
+ * rate_step_factor, not below rate_min.  Ahead is the dp at the pack's
+ * present resistance growth: dp/Q grows by g a tick, and the dp is
+ * extrapolated as dp g^STEP_LEAD.  While the flow changes, a dp reading
+ * may reflect the flow at the tick's end or its mean over the tick (the
+ * virtual rig's does: its pump start reads dp/Q x1.6 a tick on a clean
+ * pack against the end's flow, x1.03 against the tick's mean), and the
+ * wrong choice shows a growth that is the pump's, not the pack's; g is
+ * the smaller of the two (Q the frame's flow, or the mean of it and the
+ * last frame's), so only a growth both see steps ahead of the level.  A pack that plugs as its fines arrive
+ * doubles its dp in a second; a step taken only once the level is passed
+ * comes a tick too late, with the pump's flow still coming down, and
+ * max_dp stops the test.  A steady or slowly drifting dp (g about 1) is
+ * judged on its level alone.  A flow
+ * still rising to the set point (a pump just started, as the first fines
+ * arrive) counts: its dp can only grow as the flow comes up, so waiting
+ * for the flow to settle would let a clogging pack run into max_dp
+ * unchecked.  A flow still above the set point (falling after an earlier
+ * step) waits for the new rate's dp, unless dp climbs above what it was
+ * at that step: then the pack is plugging faster than the pump's flow
+ * comes down, and the next step cannot wait either.  It acts only on a frame below max_dp (safety_check_frame
  * comes first): a dp that jumps past max_dp within one tick still stops
  * the test.  kw = mu Q L / (W dp) does not depend on Q while the flow is
  * Darcy's, so the stage is measured at the lower rate, inside the
@@ -632,24 +654,43 @@ rate_step(struct seq *s, double t, const struct frame *f)
 {
 	const struct recipe *r = s->r;
 	double limit = r->rate_step_at * s->c->max_dp, to;
-	char msg[360], dp[32], lim[32], mx[32], q0[32], q1[32], qmin[32];
+	double qm = 0.5 * (f->v[CH_FLOW] + s->q_prev), g = INFINITY, ahead;
+	double res[2] = {
+		f->v[CH_FLOW] > 0 ? f->v[CH_DP] / f->v[CH_FLOW] : NAN,
+		qm > 0 ? f->v[CH_DP] / qm : NAN,
+	};
+	char msg[420], dp[32], lim[32], mx[32], q0[32], q1[32], qmin[32], why[96];
 	int rc;
 
+	for (int i = 0; i < 2; i++) {
+		/* NaN (no last frame, no flow) gives no growth */
+		g = fmin(g, s->res_prev[i] > 0 && res[i] > s->res_prev[i] ?
+			 res[i] / s->res_prev[i] : 1.0);
+		s->res_prev[i] = s->pumping ? res[i] : NAN;
+	}
+	s->q_prev = s->pumping ? f->v[CH_FLOW] : NAN;
+	ahead = f->v[CH_DP] * pow(g, STEP_LEAD);
 	/* A frame the watch still holds for a spike counts: a clog raises dp
 	 * as fast as a spike does, and a needless step costs only a lower
 	 * rate and a fresh stability wait, a missed one the test. */
-	if (!(r->rate_step_at > 0) || !s->pumping ||
-	    !(f->v[CH_FLOW] < s->flow * (1 + FLOW_TOL)) || !(f->v[CH_DP] > limit))
+	if (!(r->rate_step_at > 0) || !s->pumping || !(ahead > limit))
+		return 0;
+	if (!(f->v[CH_FLOW] < s->flow * (1 + FLOW_TOL)) && !(f->v[CH_DP] > s->dp_step))
 		return 0;
 	units_format(f->v[CH_DP], UNITS_PRESSURE, "kPa", 4, dp, sizeof dp);
 	units_format(limit, UNITS_PRESSURE, "kPa", 4, lim, sizeof lim);
 	units_format(s->c->max_dp, UNITS_PRESSURE, "kPa", 4, mx, sizeof mx);
 	units_format(s->flow, UNITS_FLOW, "mL/min", 4, q0, sizeof q0);
 	units_format(r->rate_min, UNITS_FLOW, "mL/min", 4, qmin, sizeof qmin);
+	if (f->v[CH_DP] > limit)
+		snprintf(why, sizeof why, "above");
+	else
+		snprintf(why, sizeof why, "(dp/Q x%.3g a tick) heading %d ticks ahead above", g,
+			 STEP_LEAD);
 	if (s->flow <= r->rate_min * (1 + 1e-9)) {
 		if (!s->at_floor) {
-			snprintf(msg, sizeof msg, "stage %zu: dp %s above %s (%.3g %% of max_dp %s) "
-				 "at the step-down's floor %s: no lower rate", s->k + 1, dp, lim,
+			snprintf(msg, sizeof msg, "stage %zu: dp %s %s %s (%.3g %% of max_dp %s) "
+				 "at the step-down's floor %s: no lower rate", s->k + 1, dp, why, lim,
 				 100 * r->rate_step_at, mx, qmin);
 			event(s, t, "warn", "rate", msg);
 			s->at_floor = 1;
@@ -660,11 +701,12 @@ rate_step(struct seq *s, double t, const struct frame *f)
 	if ((rc = put(s, CH_FLOW_SP, to)) < 0)
 		return rc;
 	units_format(to, UNITS_FLOW, "mL/min", 4, q1, sizeof q1);
-	snprintf(msg, sizeof msg, "stage %zu: dp %s above %s (%.3g %% of max_dp %s): pump rate "
-		 "%s -> %s (floor %s)%s", s->k + 1, dp, lim, 100 * r->rate_step_at, mx, q0, q1, qmin,
-		 s->state == SEQ_RAMP ? "" : "; a fresh stability wait at the new rate");
+	snprintf(msg, sizeof msg, "stage %zu: dp %s %s %s (%.3g %% of max_dp %s): pump rate "
+		 "%s -> %s (floor %s)%s", s->k + 1, dp, why, lim, 100 * r->rate_step_at, mx, q0, q1,
+		 qmin, s->state == SEQ_RAMP ? "" : "; a fresh stability wait at the new rate");
 	event(s, t, "warn", "rate", msg);
 	s->flow = s->rate_cap = to;
+	s->dp_step = f->v[CH_DP];
 	s->stage.flow_target = to;
 	if (store_stage_put(s->st, &s->stage) < 0) {
 		snprintf(s->reason, sizeof s->reason, "%s", store_errmsg(s->st));

@@ -42,10 +42,13 @@
  *              measurement never spans a pause.  Timeout: the stability
  *              timeout, then the test aborts
  * Rate step-down (recipe rate_step_at > 0; off by default): in RAMP,
- * STABILIZE or MEASURE, with the pump running and its flow not above the
- * set point (rising after a pump start counts; falling after a step does
- * not), a frame whose dp is above rate_step_at x max_dp lowers the rate
- * to rate_step_factor of itself, never below rate_min, with a "rate" event;
+ * STABILIZE or MEASURE, with the pump running, a frame whose dp is above
+ * rate_step_at x max_dp, or would be 2 ticks ahead at the present growth
+ * of dp/Q (a pack plugging as its fines arrive), lowers the rate to
+ * rate_step_factor of itself, never below rate_min, with a "rate" event.
+ * A flow still coming up after a pump start counts; one still falling
+ * after a step waits for the new rate's dp unless dp rises past its value
+ * at that step;
  * at stress the stage restarts its stability wait once the new flow is
  * established (a window never spans two rates).  The stage row's
  * flow_target is the rate measured at, and later stages keep the lowered

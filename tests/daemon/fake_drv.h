@@ -25,6 +25,10 @@ struct fake {
 	double pump_rate;         /* m3/s per s the flow moves to its set point
 	                           * (0: an instant pump) */
 	double flow;              /* m3/s, the flow of a pump with pump_rate > 0 */
+	double plug_rate;         /* 1/s: with the fines route open, the pack's
+	                           * resistance grows by (1 + plug_rate dt) a step... */
+	double plug_max;          /* ...up to this factor (the charge is spent) */
+	double plug;              /* the resistance factor now (1: clean) */
 	int    strict;            /* refuse set points outside the instrument's range,
 	                           * as the virtual rig and a Modbus device do */
 };
@@ -67,7 +71,8 @@ static double
 fake_dp(const struct fake *f)
 {
 	/* permeability falls with stress: dp grows by 1 % per MPa */
-	return f->dp_per_flow * fake_flow(f) * (1 + f->stress / 100e6) + f->dp_drift * f->t;
+	return f->dp_per_flow * fake_flow(f) * (1 + f->stress / 100e6) * f->plug +
+	       f->dp_drift * f->t;
 }
 
 static int
@@ -111,6 +116,8 @@ fake_advance(struct drv *d, double dt)
 		f->stress += (to > f->stress ? 1 : -1) * rate * dt;
 	if (f->jack_max > 0 && f->stress > f->jack_max)
 		f->stress = f->jack_max;
+	if (f->sp[CH_ROUTE_SP] == 1 && f->plug_rate > 0)
+		f->plug = fmin(f->plug * (1 + f->plug_rate * dt), f->plug_max);
 	if (fabs(f->sp[CH_FLOW_SP] - f->flow) <= f->pump_rate * dt)
 		f->flow = f->sp[CH_FLOW_SP];
 	else
@@ -133,6 +140,7 @@ fake_reset(void)
 	fake_state.dp_per_flow = 5e3 / (200e-6 / 60);  /* 5 kPa at 200 mL/min */
 	fake_state.dp_spike_at = NAN;
 	fake_state.fail_read_at = NAN;
+	fake_state.plug = 1;
 }
 
 static struct drv fake_drv;

@@ -118,10 +118,10 @@ test_fines(void **state)
 	assert_int_equal(r.route_container, 1);
 	assert_int_equal(r.fines_every_stage, 1);
 	/* the step-down the shipped fines recipe carries (its comment says
-	 * why): 80 % of max_dp, halving, down to 25 mL/min */
+	 * why): 80 % of max_dp, halving, down to 2 mL/min */
 	near(r.rate_step_at, 0.80);
 	near(r.rate_step_factor, 0.50);
-	near(r.rate_min, 25e-6 / 60);
+	near(r.rate_min, 2e-6 / 60);
 	check_common(&r);
 	near(recipe_max_fines(&r), 0.10);
 	recipe_clear(&r);

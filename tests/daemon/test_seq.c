@@ -984,6 +984,72 @@ test_rate_step_during_pump_start(void **state)
 	seq_free(q);
 }
 
+/* A pack that plugs as its fines arrive: the resistance grows x1.7 a tick
+ * once the route opens, up to 50 times the clean pack's, while the pump
+ * comes up (and down) at 30 mL/min a second; max_dp 100 kPa, the step at
+ * 80 %.  Looking STEP_LEAD ticks ahead at the present growth steps at
+ * 55 kPa (the flow still coming up), then at 75 and 95 kPa although the
+ * flow is still above each new set point, because dp keeps rising past
+ * its value at the last step; the stage is measured at 25 mL/min, dp
+ * 32.19 kPa.  Stepping on the level alone, or ahead but waiting for each
+ * lowered flow, lets the plug outrun the pump over max_dp: the test
+ * aborts (the rules of the commits before this one). */
+static void
+test_rate_step_ahead_of_a_plug(void **state)
+{
+	struct fx *f = *state;
+	struct seq *q;
+	struct store_result *res;
+	struct store_stage *stg;
+	struct store_event *ev;
+	size_t n, ns, ne;
+	char err[FR_ERRLEN];
+	double q1 = 25e-6 / 60, dp0 = 5e3 * 1.03;
+	int steps = 0, ahead = 0, above = 0;
+
+	f->r.n_stages = 1;
+	f->r.stage[0].fines = 0.02;
+	f->c.max_dp = 100e3;
+	f->r.rate_step_at = 0.8;
+	f->r.rate_step_factor = 0.5;
+	f->r.rate_min = 10e-6 / 60;
+	fake_state.pump_rate = 30e-6 / 60;
+	fake_state.plug_rate = 0.7;
+	fake_state.plug_max = 50;
+	assert_int_equal(seq_new(&q, &f->r, &f->c, f->d, f->st, f->test_id, err, sizeof err), 0);
+	assert_int_equal(drive(q, f->d, 1, 1e6), 0);
+	assert_int_equal(seq_state(q), SEQ_DONE);
+	assert_int_equal(store_flush(f->st), 0);
+	assert_int_equal(store_results_get(f->st, f->test_id, &res, &n), 0);
+	assert_int_equal(store_stages_get(f->st, f->test_id, &stg, &ns), 0);
+	assert_int_equal(store_events_get(f->st, f->test_id, &ev, &ne), 0);
+	for (size_t i = 0; i < ne; i++)
+		if (strcmp(ev[i].kind, "rate") == 0) {
+			steps++;
+			/* the growth it names is the smaller of dp/Q over the
+			 * frame's flow (x1.7 here) and over the tick's mean */
+			ahead += strstr(ev[i].msg, " a tick) heading 2 ticks ahead above 80 kPa "
+					"(80 % of max_dp 100 kPa)") != NULL;
+			if (steps == 1)
+				assert_non_null(strstr(ev[i].msg, "stage 1: dp 54.84 kPa (dp/Q x1.65 a "
+							    "tick) heading 2 ticks ahead"));
+			above += strstr(ev[i].msg, "stage 1: dp 95.1 kPa above 80 kPa (80 % of max_dp "
+					"100 kPa): pump rate 50 mL/min -> 25 mL/min") != NULL;
+		}
+	assert_int_equal(steps, 3);             /* 200 -> 100 -> 50 -> 25 mL/min */
+	assert_int_equal(ahead, 2);
+	assert_int_equal(above, 1);
+	assert_int_equal(n, 1);
+	assert_string_equal(stg[0].status, "measured");
+	assert_true(fabs(stg[0].flow_target - q1) < 1e-15);
+	assert_true(fabs(res[0].flow - q1) < 1e-15);
+	assert_true(fabs(res[0].dp - dp0 * 50 / 8) < 1e-6);
+	free(ev);
+	free(res);
+	free(stg);
+	seq_free(q);
+}
+
 int
 main(void)
 {
@@ -1008,6 +1074,7 @@ main(void)
 		cmocka_unit_test_setup_teardown(test_rate_step_down, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_rate_step_floor, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_rate_step_during_pump_start, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_rate_step_ahead_of_a_plug, setup, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
