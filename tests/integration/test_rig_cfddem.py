@@ -28,6 +28,17 @@ rig runs), not here.
    (Ergun inertial) term, pore Re about 16 at 200 mL/min, so the apparent
    kw at 200 mL/min is some 8 % lower than at 100 mL/min.  Asserted: the
    lower rate reads a kw 0-15 % higher, the direction of inertia.
+4. A fines stage with the step-down: one stage at 3 MPa, a 10 mL charge
+   of 10 % fines (1 g) in 250 parcels.  The deposits take the pack's dp at
+   200 mL/min from 6.3 to some 43 kPa within 15 s of the pump's start
+   (mixture Kozeny-Carman).  With max_dp at 40 kPa, the same stage without
+   the step-down stops at max_dp (40.4 kPa, 11 s after the pump's start);
+   with rate_step_at = 50 % the pump steps down as dp heads past 20 kPa
+   (measured: 200 -> 100 mL/min at 14.6 kPa, dp/Q x1.5 a tick, and to 50
+   mL/min at 18.3 kPa the next tick, the flow still coming down and dp
+   still rising), no frame reaches max_dp, the test completes, and the
+   stage is measured at the stepped rate (stage row, result, JSON), its kw
+   (10.8 um2.cm) well under the clean pack's.
 The pack cache goes to a private directory (XDG_CACHE_HOME)."""
 import json
 import os
@@ -142,6 +153,57 @@ kw100 = (js[0]["stages"][0].get("conductivity_um2cm") or 0) if flows else 0
 check(kw200 > 0 and 1.0 <= kw100 / kw200 <= 1.15,
       "rate step-down: stage 1's kw at 100 mL/min %.4g against %.4g at 200 mL/min: higher "
       "by the inertial share, by 0-15 %%" % (kw100, kw200))
+# 4. a fines stage that would pass max_dp, held inside it by the step-down
+fscene = write(os.path.join(work, "fines.ini"), "[scene]\nbase = %s\n[fines]\n"
+               "container_volume = 10 mL\nparcels = 250\n" % scene)
+one = recipe.replace("stress = 3 MPa, 9 MPa", "stress = 3 MPa", 1)
+check("stress = 3 MPa\n" in one and "fraction = 10 %" in one, "fixture: one fines stage")
+
+
+def run_fines(name, text):
+    r = write(os.path.join(work, name + ".ini"), text)
+    c = write(os.path.join(work, name + ".conf"),
+              conf.replace("max_dp = 340 kPa", "max_dp = 40 kPa", 1))
+    dbp = os.path.join(work, name + ".db")
+    return fracrig("run", r, "--sim", fscene, "--config", c, "--db", dbp,
+                   "--reports", os.path.join(work, name), env=env), dbp
+
+
+p, dbn = run_fines("fines-nostep", one)
+check(p.returncode == 1 and re.search(r"stage 1/1 \(stabilize at 3 MPa\): measured dp [\d.]+ kPa "
+                                      r"exceeds max_dp 40 kPa", p.stderr) is not None,
+      "fines, no step-down: the deposits take dp over max_dp 40 kPa (%d: %s)"
+      % (p.returncode, p.stderr.strip()[-300:]))
+p, dbf = run_fines("fines-step", one.replace("ramp = 5 MPa/min", "ramp = 5 MPa/min\n"
+                                             "rate_step_at = 50 %", 1))
+check(p.returncode == 0 and "test 1 completed" in p.stdout,
+      "fines with the step-down: the test completes (%d: %s)" % (p.returncode, p.stderr.strip()[-300:]))
+with db(dbf) as con:
+    ev = [(r["t_s"], r["msg"]) for r in con.execute("SELECT t_s, msg FROM event WHERE kind = 'rate' "
+                                                    "ORDER BY id")]
+    at = con.execute("SELECT t_at_stress_s, status, flow_target_m3s FROM stage").fetchone()
+    top = con.execute("SELECT max(dp) FROM frame").fetchone()[0]
+    rs = [r["flow_m3s"] for r in con.execute("SELECT flow_m3s FROM result")]
+steps = [re.search(r"^stage 1: dp ([\d.]+) kPa (?:above|\(dp/Q x[\d.]+ a tick\) heading 2 ticks "
+                   r"ahead above) 20 kPa \(50 % of max_dp 40 kPa\): pump rate ([\d.]+) mL/min -> "
+                   r"([\d.]+) mL/min", m) for _, m in ev]
+check(ev and all(steps) and float(steps[0].group(2)) == 200 and at is not None
+      and all(t >= at["t_at_stress_s"] for t, _ in ev),
+      "fines with the step-down: the rate steps from 200 mL/min once the fines arrive (%s)" % ev)
+q = float(steps[-1].group(3)) if ev and all(steps) else 0
+check(top is not None and top < 40e3, "fines with the step-down: no frame reaches max_dp (max %s Pa)"
+      % top)
+check(at is not None and at["status"] == "measured" and 0 < q < 200
+      and abs(at["flow_target_m3s"] * 6e7 - q) < 1e-6 and len(rs) == 1 and abs(rs[0] * 6e7 - q) < 1,
+      "fines with the step-down: measured at the stepped rate %g mL/min (stage %s, result %s)"
+      % (q, tuple(at) if at else None, rs))
+paths = re.findall(r"^report:\s+(\S+)$", p.stdout, re.M)
+js = [json.load(open(f)) for f in paths if f.endswith(".json")]
+g = js[0]["stages"][0] if js and js[0].get("stages") else {}
+check(len(paths) == 3 and js[0]["test"]["status"] == "completed"
+      and abs(g.get("flow_mL_min", 0) - q) < 1 and 0 < g.get("conductivity_um2cm", 0) < 0.5 * kw200,
+      "fines with the step-down: the three reports, the JSON's rate %s mL/min and kw %s um2.cm "
+      "(clean %.4g)" % (g.get("flow_mL_min"), g.get("conductivity_um2cm"), kw200))
 # 2. the tier's refusal reaches the engineer with its reason
 thick = write(os.path.join(work, "thick.ini"), "[scene]\nbase = %s\n[fluid]\nviscosity = 200 mPa.s\n"
               % scene)
