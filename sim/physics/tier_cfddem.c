@@ -80,8 +80,10 @@
  * adhesion, filtration, bridging_gain) is used.  Retained fines coat the
  * grains of their cell, which narrows the throats later fines meet (the
  * retired handles' deposits included), and lower the cell's fluid
- * fraction, re-solving the flow when a permeability moves by more than
- * cfd's tolerance (two-way).  The parcel mass is the largest stage
+ * fraction and its permeability, Kozeny-Carman on the surface of the
+ * grains and the fines together (fouled, cfd.h cfd_fouled), re-solving
+ * the flow when a permeability moves by more than cfd's tolerance
+ * (two-way).  The parcel mass is the largest stage
  * injection over [fines] parcels (or a container charge over [fines]
  * parcels on the rig, at most PARCEL_PORE of a cell's pores: parcel_mass);
  * books are whole parcels, so injected =
@@ -198,7 +200,7 @@
 #define PARCELS_STAGE 4000      /* parcels for the largest stage injection of
 				 * the schedule (the resolution): the default of
 				 * [fines] parcels (scene.c) */
-#define PARCEL_PORE 0.02        /* the rig's parcel: at most this share of a
+#define PARCEL_PORE 0.01        /* the rig's parcel: at most this share of a
 				 * strip cell's mean pore volume, as solid */
 #define PARCEL_SLOTS 131072     /* parcels held at once (suspended + retained) */
 #define BAR 30                  /* progress bar characters */
@@ -687,11 +689,7 @@ deposits(struct cfdt *m, double *dep)
 static double
 cake_floor(const struct cfdt *m, size_t c)
 {
-	double a = m->alpha_f[c], d = m->dmix[c], r = m->s.d_f / d;
-	double kc = r * r * PHI_CAKE * PHI_CAKE * PHI_CAKE / ((1 - PHI_CAKE) * (1 - PHI_CAKE));
-	double k0 = a * a * a / ((1 - a) * (1 - a));
-
-	return fmin(1.0, fmax(K_BLOCKED, a < 1 ? kc / k0 : K_BLOCKED));
+	return cfd_cake_factor(m->alpha_f[c], m->dmix[c], m->s.d_f, PHI_CAKE, K_BLOCKED);
 }
 
 /* The fouled field (cfd_fouled): the clean fraction less the deposits'
@@ -704,21 +702,34 @@ cake_floor(const struct cfdt *m, size_t c)
  *
  * Why the mixture.  Kozeny-Carman on the grains' surface alone (the
  * fouled fraction with the grains' d) made a deposit of d_f = 10 um cost
- * what the same volume of 700 um grains costs, about 70 times too
- * little per unit volume at the start, and a full cell then had to be
- * put at the cake's k by a rule of its own, a step of 20 to 200 times.
- * Counted as surface, the fines cost from the first parcel (k falls as
- * (S_g / (S_g + S_f))^2 at small deposits, S_f = 6 phi / d_f), and the
- * law is continuous and strictly falling up to the pores' cap (PHI_JAM
- * of the clean pores, fines.h "The pores' room"), where it gives
+ * what the same volume of grains costs: at small deposits d ln k / d phi
+ * is 3 / alpha + 2 / (1 - alpha) for grains, 3 / alpha + 2 d / (d_f (1 -
+ * alpha)) for the fines' surface, 7 times more on V5/V6's 50/70 pack (d32
+ * 261 um, alpha 0.3) and 19 times on 20/40 (600 um, 0.4).  A full cell
+ * then took a rule of its own, the cake's k over the clean cell's as a
+ * factor on the fouled closure, a drop of 300-1000 times (K_BLOCKED) in
+ * one parcel.  Counted as surface, the fines cost from the first parcel
+ * (k falls as (S_g / (S_g + S_f))^2 at small deposits, S_f = 6 phi /
+ * d_f), and the law is continuous and strictly falling up to the pores'
+ * cap (PHI_JAM of the clean pores, fines.h "The pores' room"), where
  *     k_cap / k_cake = alpha^3 / (alpha + (1 - alpha) (d_f / d) / PHI_JAM)^2,
- * about alpha: the cell is its grains (no flow) and a cake of the fines
- * filling its pores, and a cake in a share alpha of the volume, round
- * obstacles, conducts about alpha (Bruggeman's alpha^1.5, Maxwell's 2
- * alpha / (3 - alpha) on either side) of the cake alone; so a full cell
- * needs no rule of its own, and the old one (k_cake) would now be a step
- * up of 1 / alpha.  (At the scene's alpha 0.36-0.40 and d_f / d 0.014:
- * 0.34-0.37.)
+ * 0.8-0.93 alpha on these packs (0.23 on 50/70 at alpha 0.3, 0.37 on 20/40
+ * at 0.4): the cell is its grains (no flow) and a cake of the fines filling
+ * its pores, and a cake in a share alpha of the volume round impermeable
+ * grains conducts about alpha of the cake alone (Maxwell's 2 alpha / (3 -
+ * alpha), Bruggeman's alpha^1.5 on either side).  So a full cell needs no
+ * rule of its own; the cap stops the deposits (fines.c), and the cell's k
+ * stops with them.
+ *
+ * What the surface term over- and understates (not tuned).  fines.h puts
+ * the retained fines as a coat on the grains of their cell.  Kozeny-
+ * Carman counts each fine's whole surface as wetted: a monolayer on a
+ * grain hides part of its own and the grain's surface, so the coat's cost
+ * is overstated, by up to about 2 in S_f (4 in its share of 1 / k), while
+ * the deposit is thin; fines wedged in junctions or in pore bodies out of
+ * the main paths sit in near-still fluid and cost less than the law says;
+ * fines in the throats, which carry the pack's resistance, cost more than
+ * a surface spread evenly (pore blocking's effective medium, below). 
  *
  * Pore blocking (on, arch): each fine counted once.  A fine in a shut
  * throat (a plug: is_plug) is in the effective medium's 1 - b, the throat
@@ -760,15 +771,8 @@ fouled(struct cfdt *m)
 	} else
 		memcpy(coat, m->blk_carry, nc * sizeof(double));
 	for (size_t c = 0; c < nc; c++) {
-		double a = m->alpha_f[c], d = m->dmix[c];
-		double kmix = a * a * a * d * d / ((1 - a) * (1 - a));
-		double kcoat = ac[c] * ac[c] * ac[c] * dc[c] * dc[c]
-			/ ((1 - ac[c]) * (1 - ac[c]));
-		/* no plug in the cell: the coat is the mixture, exactly 1 */
-		double share = ac[c] == a && dc[c] == d ? 1.0 : kcoat / kmix;
-
-		m->kf_buf[c] = fmin(1.0, fmax(K_BLOCKED, fmax(cake_floor(m, c),
-							  share * fmin(1.0, 1.0 - coat[c]))));
+		m->kf_buf[c] = cfd_blocked_factor(m->alpha_f[c], m->dmix[c], ac[c], dc[c], coat[c],
+						  m->s.d_f, PHI_CAKE, K_BLOCKED);
 		any |= m->kf_buf[c] < 1.0;
 	}
 	if (any)
@@ -943,12 +947,27 @@ strip_share(const struct cfdt *m)
  * parcel 8.9 % of a cell's pore volume: a cell's deposit then grew by
  * tenths of its pores at a time, and the time to clog the inlet moved
  * with the resolution (12, 15, 17 s after the fines start at 36 %, 8.9 %,
- * 2.2 %).  The bound keeps a cell's filling at 50 parcels or more
- * whatever the charge (17 800 for that charge; the clog then comes 19 s
- * after the fines start); a dilute charge (1 % fines: 0.9 %) is not
- * touched.  At the bound a short 10 % injection retains the share and
- * loses the permeability of 4 times finer parcels within 3 %, where a 5 %
- * bound was 13 % off (tests/sim/test_tier_cfddem.c, test_rig_parcels).
+ * 2.2 %).  The bound (then 2 %) kept a cell's filling at 50 parcels or
+ * more whatever the charge (17 800 for that charge; the clog then came 19
+ * s after the fines start); a dilute charge (1 % fines: 0.9 %) was not
+ * touched (nor is it at 1 %).  At that bound a short 10 % injection
+ * retained the share and lost the permeability of 4 times finer parcels
+ * within 3 % (grains' Kozeny-Carman), where a 5 % bound was 13 % off
+ * (tests/sim/test_tier_cfddem.c, test_rig_parcels).
+ * The bound was 2 % until the mixture's Kozeny-Carman (cfd_fouled), where
+ * each parcel's surface costs k at once: on the paper's cell at 3 MPa,
+ * 200 mL/min, a 10 % charge (tests/bench/bench_rig_fines), the 2 % bound
+ * put dP at 80.7 / 266 / 1953 kPa after 3 / 4 / 6 s of fines where 1, 0.5
+ * and 0.25 % give 45.0 / 46.3 / 46.0, 81.0 / 81.5 / 80.8 and 235 / 228 /
+ * 230 (the slabs lift in the 10th second in all three, the 7th at 2
+ * %): the 2 % parcel's lumps tripled dP each second where the converged
+ * trace rises 1.7-2 times.  Two realizations at 1 % are within 4 % of 0.25 %'s to 6
+ * s (0.24 MPa) and 6-9 % high at 7 s (0.40 against 0.376 MPa; 0.5 %:
+ * 0.373); the last two seconds before the lift (above 0.7 MPa) scatter by
+ * 15-35 % between realizations at any of these resolutions (which slice
+ * shuts first), and the slabs lift in the same second.  The cost: 1.2
+ * times the 2 % bound's CPU (0.5 %: 2, 0.25 %: 3.5).  At most 64 parcels a
+ * cell at the cap, 0.64 / PARCEL_PORE.
  * The fracsim path keeps [fines] parcels over its largest injection, which
  * bench accuracy ladders. */
 static double
