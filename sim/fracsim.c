@@ -1716,17 +1716,107 @@ acc_from(struct acc_case *c, const char *path)
 	return 0;
 }
 
+/* Whether scene file f ("acc-grid.ini") is in the comma list only
+ * ("acc-grid,acc-parcels": names with or without .ini). */
+static bool
+acc_in_list(const char *only, const char *f)
+{
+	size_t fl = strcspn(f, ".");
+
+	for (const char *p = only; *p;) {
+		size_t n = strcspn(p, ",");
+		const char *w = p;
+		size_t wl = n;
+
+		while (wl > 0 && *w == ' ')
+			w++, wl--;
+		while (wl > 0 && w[wl - 1] == ' ')
+			wl--;
+		if ((wl == fl && strncmp(w, f, fl) == 0) || (wl == strlen(f) && strncmp(w, f, wl) == 0))
+			return true;
+		p += n;
+		if (*p == ',')
+			p++;
+	}
+	return false;
+}
+
+/* --only with --csv: the rows of the scenes run replace that file's rows
+ * of the same scenes, the others kept, in the ladders' scene order, so the
+ * table stays whole (the goals are judged on it).  *out is allocated (the
+ * caller frees it); the old file must hold every scene not run, or the
+ * table would be partial: FR_ENOTFOUND then. */
+static int
+acc_merge(const char *path, const struct acc_case *all, size_t nall, const char *only,
+	  const struct acc_row *rows, size_t n, struct acc_row **out, size_t *nout)
+{
+	struct acc_table t = { "", NULL, 0 };
+	char err[FR_ERRLEN], *text = NULL;
+	size_t len, k = 0;
+	struct acc_row *m;
+	int rc = 0;
+
+	*out = NULL;
+	*nout = 0;
+	if (fio_read_text(path, "the accuracy CSV", (size_t)16 << 20, &text, &len, err,
+			  sizeof(err)) < 0 || acc_table_parse(path, text, len, &t, err,
+							      sizeof(err)) < 0) {
+		fprintf(stderr, "fracsim bench accuracy: --only with --csv: %s\n", err);
+		free(text);
+		return FR_EIO;
+	}
+	free(text);
+	if ((m = calloc(t.n + n + 1, sizeof(*m))) == NULL) {
+		acc_table_free(&t);
+		return FR_ENOMEM;
+	}
+	for (size_t i = 0; i < nall && rc == 0; i++) {
+		const char *sc = all[i].scene;
+		bool have = false;
+
+		if (i > 0 && strcmp(sc, all[i - 1].scene) == 0)
+			continue;       /* one pass per scene */
+		if (acc_in_list(only, sc)) {
+			for (size_t j = 0; j < n; j++)
+				if (strcmp(rows[j].scene, sc) == 0)
+					m[k++] = rows[j];
+			continue;
+		}
+		for (size_t j = 0; j < t.n; j++)
+			if (strcmp(t.row[j].scene, sc) == 0 && k < t.n + n) {
+				m[k++] = t.row[j];
+				have = true;
+			}
+		if (!have) {
+			fprintf(stderr, "fracsim bench accuracy: --only: %s has no rows of %s, which "
+				"was not run; expected a whole table to merge into (run that scene "
+				"too, or write another --csv)\n", path, sc);
+			rc = FR_ENOTFOUND;
+		}
+	}
+	acc_table_free(&t);
+	if (rc < 0) {
+		free(m);
+		return rc;
+	}
+	acc_pareto(m, k);
+	*out = m;
+	*nout = k;
+	return 0;
+}
+
 /* fracsim bench accuracy: run time against error over every tier's
  * resolution ladders (accuracy.h). */
 static int
 cmd_bench_accuracy(int argc, char **argv)
 {
-	const char *dir = "etc/scenes", *csv = NULL, *from = NULL;
+	const char *dir = "etc/scenes", *csv = NULL, *from = NULL, *only = NULL;
 	bool quick = false;
 	unsigned long long reps = 3;
-	struct acc_case *c = calloc(ACC_MAX_CASES, sizeof(*c));
+	struct acc_case *c = calloc(ACC_MAX_CASES, sizeof(*c)), *all = NULL;
 	struct acc_meas *m = NULL;
-	struct acc_row *rows = NULL;
+	struct acc_row *rows = NULL, *merged = NULL;
+	size_t nall = 0, nm = 0;
 	struct par_result res;
 	struct acc_map am;
 	char *buf = NULL, tmp[1024];
@@ -1748,6 +1838,8 @@ cmd_bench_accuracy(int argc, char **argv)
 			csv = argv[++i];
 		else if (a != NULL && strcmp(o, "--from") == 0)
 			from = argv[++i];
+		else if (a != NULL && strcmp(o, "--only") == 0)
+			only = argv[++i];
 		else if (a != NULL && strcmp(o, "--repeats") == 0) {
 			char *e;
 
@@ -1762,7 +1854,8 @@ cmd_bench_accuracy(int argc, char **argv)
 			i++;
 		} else {
 			fprintf(stderr, "fracsim bench accuracy: %s '%s' (expected --quick, "
-				"--repeats N, --scenes DIR, --csv FILE, --from CSV)\n", a == NULL
+				"--repeats N, --scenes DIR, --only SCENES, --csv FILE, --from "
+				"CSV)\n", a == NULL
 				&& o[0] == '-' ? "option without its value" : "unknown option", o);
 			free(c);
 			return 2;
@@ -1775,6 +1868,35 @@ cmd_bench_accuracy(int argc, char **argv)
 		return 1;
 	}
 	n = acc_ladder(quick, c, ACC_MAX_CASES);
+	if (only != NULL) {
+		/* --only: the rungs of those scenes (the ladder kept whole for the
+		 * merge's scene order) */
+		size_t k = 0;
+
+		all = malloc(n * sizeof(*all));
+		if (all == NULL) {
+			free(c);
+			return 1;
+		}
+		memcpy(all, c, n * sizeof(*all));
+		nall = n;
+		for (size_t i = 0; i < n; i++)
+			if (acc_in_list(only, c[i].scene))
+				c[k++] = c[i];
+		if (k == 0) {
+			fprintf(stderr, "fracsim bench accuracy: --only '%s': no bench scene of "
+				"that name (expected a comma list such as acc-grid,acc-parcels)\n",
+				only);
+			free(all);
+			free(c);
+			if (cf != NULL) {
+				fclose(cf);
+				unlink(tmp);
+			}
+			return 2;
+		}
+		n = k;
+	}
 	am = (struct acc_map){ dir, c, (int)reps };
 	if ((f = open_memstream(&buf, &len)) == NULL) {
 		free(c);
@@ -1800,12 +1922,21 @@ cmd_bench_accuracy(int argc, char **argv)
 	       "over %g s runs once)\n",
 	       quick ? " --quick" : "", n, reps, 1e3 * ACC_BATCH_CPU_S, ACC_SLOW_S);
 	acc_print(stdout, rows, n);
-	acc_goals(stdout, rows, n, !quick);
+	if (only != NULL && cf != NULL) {
+		/* the goals on the whole table the rows were merged into */
+		if ((rc = acc_merge(csv, all, nall, only, rows, n, &merged, &nm)) < 0)
+			goto out;
+		printf("\nthe goals on %s with the rows of %s replaced (%zu rows)\n", csv, only,
+		       nm);
+		acc_goals(stdout, merged, nm, true);
+	} else
+		acc_goals(stdout, rows, n, !quick && only == NULL);
 	if (cf != NULL) {
-		rc = acc_close(cf, tmp, csv, rows, n);
+		rc = merged != NULL ? acc_close(cf, tmp, csv, merged, nm)
+				    : acc_close(cf, tmp, csv, rows, n);
 		cf = NULL;
 		if (rc == 0)
-			printf("\nwrote %s (%zu rows)\n", csv, n);
+			printf("\nwrote %s (%zu rows)\n", csv, merged != NULL ? nm : n);
 	}
 	printf("elapsed %.1f s wall on %d rank%s\n", fr_mono_s() - t0, par_size(),
 	       par_size() == 1 ? "" : "s");
@@ -1815,6 +1946,8 @@ out:
 	free(buf);
 	free(m);
 	free(rows);
+	free(merged);
+	free(all);
 	free(c);
 	if (rc < 0 && par_rank() == 0)
 		fprintf(stderr, "fracsim bench accuracy: the bench did not complete\n");
@@ -1841,7 +1974,7 @@ cmd_bench(int argc, char **argv)
 			"       fracsim bench cell [--domain rve|cell] [--rve D50S] [--threads T] "
 			"[--seed S] [--cache DIR] [--pack-only] [--json]\n"
 			"       fracsim bench accuracy [--quick] [--repeats N] [--scenes DIR] "
-			"[--csv FILE] | --from CSV\n");
+			"[--only SCENES] [--csv FILE] | --from CSV\n");
 		return 2;
 	}
 	for (int i = 1; i < argc; i++) {
@@ -2117,7 +2250,7 @@ static const struct verb verbs[] = {
 	{ "bench", "dem --box X,Y,Z --radius R --steps N [--threads T] [--fill F] [--seed S] [--json]",
 	  "time the DEM core on a settled pack (lengths in mm); bench cell [--domain rve|cell]: "
 	  "the paper's 20/40 pack through 3-27 MPa; bench accuracy [--quick] [--repeats N] "
-	  "[--csv FILE]: run time against error over every tier's resolutions", cmd_bench },
+	  "[--only SCENES] [--csv FILE]: run time against error over every tier's resolutions", cmd_bench },
 	{ "stress", "[--n N] [--seed S] [--tier TIER] [--case SEED] [--verbose] [--json]",
 	  "seeded random scenes at the extremes: passed, recovered, refused by reason, failed "
 	  "(each with its case seed, for --case)", cmd_stress },

@@ -286,6 +286,18 @@ int cfd_fraction(const struct cfd_pack *pk, const int n[3], enum cfd_frac m,
 		 int n_points, double *alpha, double *dcell,
 		 char *err, size_t errlen);
 
+/* The same fraction filtered by a Gaussian of standard deviation width
+ * (m) and sampled at the cell centres: the pack's solid indicator
+ * convolved with the Gaussian (each sphere's share in closed form), a
+ * field fixed by the pack and the width alone, which a finer grid only
+ * samples more finely (the averaging volume no longer shrinks with the
+ * cell, so a closure fitted on volumes of several grains stays in its
+ * range on cells narrower than a grain).  Periodic axes wrap; at a wall
+ * the filter reflects (mirror images), so no solid leaves through it.
+ * dcell as cfd_fraction's.  Allocates nothing. */
+int cfd_fraction_gauss(const struct cfd_pack *pk, const int n[3], double width,
+		       double *alpha, double *dcell, char *err, size_t errlen);
+
 /* Volume of the intersection of a sphere (centre c, radius r) with the box
  * [b0, b1] (m3).  Pure function. */
 double cfd_sphere_box(const double c[3], double r, const double b0[3],

@@ -310,3 +310,130 @@ cfd_fraction(const struct cfd_pack *pk, const int n[3], enum cfd_frac m,
 	}
 	return 0;
 }
+
+/* ---- the Gaussian-filtered fraction ---- */
+
+/* The share of a Gaussian of standard deviation sg about a point at
+ * distance r from a ball's centre that falls in the ball (radius R): the
+ * ball's indicator convolved with the Gaussian, in closed form (the
+ * non-central chi distribution of 3 degrees of freedom). */
+static double
+ball_gauss(double r, double R, double sg)
+{
+	const double s2 = sqrt(2.0) * sg;
+
+	if (r < 1e-9 * R)       /* the limit r -> 0 */
+		return erf(R / s2) - sqrt(2.0 / PI) * (R / sg) * exp(-R * R / (s2 * s2));
+	return 0.5 * (erf((R - r) / s2) + erf((R + r) / s2))
+	       - sg / (r * sqrt(2.0 * PI)) * (exp(-(R - r) * (R - r) / (s2 * s2))
+					      - exp(-(R + r) * (R + r) / (s2 * s2)));
+}
+
+/* The images of a coordinate within `cut` of the box along one axis:
+ * periodic shifts, or for a wall axis the mirror images about both faces
+ * (the reflecting filter: no solid leaves through a wall). */
+static int
+images(double c, double lo, double hi, int periodic, double cut, double *out, int max)
+{
+	const double L = hi - lo;
+	const int k = (int)ceil(cut / L) + 1;
+	int n = 0;
+
+	for (int j = -k; j <= k && n < max; j++) {
+		double a = c + j * (periodic ? L : 2.0 * L);
+
+		if (a > lo - cut && a < hi + cut)
+			out[n++] = a;
+		if (!periodic) {
+			double b = 2.0 * lo - c + j * 2.0 * L;
+
+			if (b > lo - cut && b < hi + cut && n < max)
+				out[n++] = b;
+		}
+	}
+	return n;
+}
+
+#define GAUSS_CUT 6.0   /* in standard deviations: the tail beyond is < 1e-9 */
+#define GAUSS_IMG 16    /* images per axis at most */
+
+int
+cfd_fraction_gauss(const struct cfd_pack *pk, const int n[3], double width,
+		   double *alpha, double *dcell, char *err, size_t errlen)
+{
+	double h[3], s2 = 0.0, s3 = 0.0, d32;
+	size_t nc;
+	int rc = check(pk, n, CFD_FRAC_OVERLAP, 0, err, errlen);
+
+	if (rc)
+		return rc;
+	if (!(width > 0.0) || !isfinite(width)) {
+		if (err)
+			snprintf(err, errlen, "cfd: filter width %g m; expected > 0", width);
+		return FR_EINVAL;
+	}
+	for (int a = 0; a < 3; a++)
+		h[a] = (pk->hi[a] - pk->lo[a]) / n[a];
+	nc = (size_t)n[0] * (size_t)n[1] * (size_t)n[2];
+	/* alpha and dcell hold the solid fraction and fraction / d until the end */
+	for (size_t c = 0; c < nc; c++) {
+		alpha[c] = 0.0;
+		if (dcell) dcell[c] = 0.0;
+	}
+	for (size_t s = 0; s < pk->n; s++) {
+		const double R = pk->r[s], cut = R + GAUSS_CUT * width;
+		const double cen[3] = { pk->x[s], pk->y[s], pk->z[s] };
+		double im[3][GAUSS_IMG];
+		int ni[3];
+
+		s2 += R * R;
+		s3 += R * R * R;
+		for (int a = 0; a < 3; a++)
+			ni[a] = images(cen[a], pk->lo[a], pk->hi[a], pk->periodic[a], cut, im[a],
+				       GAUSS_IMG);
+		for (int ix = 0; ix < ni[0]; ix++)
+			for (int iy = 0; iy < ni[1]; iy++)
+				for (int iz = 0; iz < ni[2]; iz++) {
+					const double p[3] = { im[0][ix], im[1][iy], im[2][iz] };
+					int lo[3], hi[3];
+
+					/* the cell centres within cut of the image */
+					for (int a = 0; a < 3; a++) {
+						lo[a] = (int)ceil((p[a] - cut - pk->lo[a]) / h[a] - 0.5);
+						hi[a] = (int)floor((p[a] + cut - pk->lo[a]) / h[a] - 0.5);
+						lo[a] = lo[a] < 0 ? 0 : lo[a];
+						hi[a] = hi[a] > n[a] - 1 ? n[a] - 1 : hi[a];
+					}
+					for (int k = lo[2]; k <= hi[2]; k++)
+						for (int j = lo[1]; j <= hi[1]; j++)
+							for (int i = lo[0]; i <= hi[0]; i++) {
+								double dx = pk->lo[0] + (i + 0.5) * h[0] - p[0];
+								double dy = pk->lo[1] + (j + 0.5) * h[1] - p[1];
+								double dz = pk->lo[2] + (k + 0.5) * h[2] - p[2];
+								double r = sqrt(dx * dx + dy * dy + dz * dz);
+								size_t c = (size_t)i + (size_t)n[0]
+									   * ((size_t)j + (size_t)n[1] * (size_t)k);
+								double f;
+
+								if (r >= cut)
+									continue;
+								f = ball_gauss(r, R, width);
+								alpha[c] += f;
+								if (dcell)
+									dcell[c] += f / (2.0 * R);
+							}
+				}
+	}
+	d32 = s2 > 0.0 ? 2.0 * s3 / s2 : 0.0;
+	for (size_t c = 0; c < nc; c++) {
+		double fs = alpha[c];
+		if (dcell)
+			dcell[c] = fs > 0.0 ? fs / dcell[c] : d32;
+		alpha[c] = 1.0 - fs;
+		if (alpha[c] < CFD_ALPHA_MIN)
+			alpha[c] = CFD_ALPHA_MIN;
+		if (alpha[c] > 1.0)
+			alpha[c] = 1.0;
+	}
+	return 0;
+}

@@ -74,9 +74,16 @@ static const struct lad grain_lads[] = {
 };
 
 /* the fluid grid over one pack (the RVE of 12 d50, settled the same way
- * every rung: only the grid differs) */
+ * every rung: only the grid differs), its fraction filtered by a Gaussian
+ * of 2 d50 whatever the cell (acc-grid.ini says why): a model fixed by
+ * the pack, which the grid only samples.  Each rung has more cells than
+ * the last on every axis, across the gap included (2, 3, 4, 5 at both
+ * stresses); the reference (0.9 d50, 6 across the gap) is the finest grid
+ * on which the planner keeps the Darcy limit (k / h^2 below 1e-3: finer,
+ * it adds the Brinkman term, another model) */
+#define GRID_SET "grains.rve=12;grains.smooth=2;grains.grid=%g"
 static const struct lad grid_lads[] = {
-	{ "cfd-dem", "grid", "grains.rve=12;grains.grid=%g", { 8, 6, 5, 4, 3 }, 5, 0, 0, NULL },
+	{ "cfd-dem", "grid", GRID_SET, { 2.8, 1.9, 1.4, 1.1 }, 4, 0, 0, NULL },
 };
 
 /* the DEM step (the packs differ: settling is chaotic) */
@@ -84,18 +91,25 @@ static const struct lad step_lads[] = {
 	{ "dem", "step", "grains.rve=8;grains.step=%g", { 0.3, 0.25, 0.2, 0.15, 0.1 }, 5, 0, 0, NULL },
 };
 
-/* the mass per parcel on one pack.  A parcel count draws its own parcel
- * stream, so one run per count measures that draw's luck, not the count
- * (the old single-stream ladder: front 2.78, 2.14, 2.30, 0.19, 0.27 % of
- * L).  Each count runs on PARCEL_SEEDS streams (the same four seeds at
- * every count), its error their RMS: the error one run of that count
- * should expect, which falls as N^-1/2 where the error is the draw's.
- * Four: the bench's cost (the 4000-parcel rung is about 15 CPU-s a run)
- * against an RMS of n draws whose own scatter is about 1/sqrt(2n), 35 %. */
-#define PARCEL_SEEDS 4
+/* the mass per parcel on one pack (acc-parcels.ini has the figures).  A
+ * parcel count draws its own parcel stream, and the front (the 90 % point
+ * of the retained parcels, on the flat tail of their profile) scatters
+ * from one draw to the next by 1.3 to 3.3 % of L at 250 to 1000 parcels:
+ * that scatter, not the count, set the old ladders (one stream: 2.78,
+ * 2.14, 2.30, 0.19, 0.27 %; four: 1.62, 4.21, 1.27, 1.70, 0.56 %, an RMS
+ * of four draws being uncertain by about 1/sqrt(8), 35 %, while rungs a
+ * factor 2 apart differ by 1/sqrt(2) if the error is the draw's).  So each
+ * count runs on PARCEL_SEEDS streams (the same seeds at every count) and
+ * its error is their RMS, the error one run of that count should expect,
+ * and the counts are a factor 4 apart: with 16 streams the RMS is good to
+ * about 18 %, and a statistical error halves from rung to rung, so luck
+ * alone reverses a step about 1 time in 300, not 1 in 4.  The reference
+ * is one run of 64000 parcels (as many as four runs of 16000: its own
+ * draw's error is about 0.3 % of L). */
+#define PARCEL_SEEDS 16
 static const struct lad parcel_lads[] = {
-	{ "cfd-dem", "parcels", "grains.rve=8;fines.parcels=%g", { 250, 500, 1000, 2000, 4000 },
-	  5, 0, PARCEL_SEEDS, "fines.seed" },
+	{ "cfd-dem", "parcels", "grains.rve=8;fines.parcels=%g", { 250, 1000, 4000 },
+	  3, 0, PARCEL_SEEDS, "fines.seed" },
 };
 
 /* the point-in-cell count of the fluid fraction on one pack and grid
@@ -117,13 +131,13 @@ static const struct accscene scenes[] = {
 	  cont_lads, NL(cont_lads) },
 	{ "acc-grains.ini", ACC_REF_CONVERGED, "cfd-dem", "grains.rve=16", NULL, false,
 	  grain_lads, NL(grain_lads) },
-	{ "acc-grid.ini", ACC_REF_PARTIAL, "cfd-dem", "grains.rve=12;grains.grid=2.3", NULL,
-	  false, grid_lads, NL(grid_lads) },
+	{ "acc-grid.ini", ACC_REF_PARTIAL, "cfd-dem", "grains.rve=12;grains.smooth=2;grains.grid=0.9",
+	  NULL, false, grid_lads, NL(grid_lads) },
 	{ "acc-step.ini", ACC_REF_PARTIAL, "dem", "grains.rve=8;grains.step=0.05", NULL,
 	  false, step_lads, NL(step_lads) },
 	{ "acc-points.ini", ACC_REF_PARTIAL, "cfd-dem", "grains.rve=12;grains.points=0", NULL,
 	  false, points_lads, NL(points_lads) },
-	{ "acc-parcels.ini", ACC_REF_PARTIAL, "cfd-dem", "grains.rve=8;fines.parcels=16000",
+	{ "acc-parcels.ini", ACC_REF_PARTIAL, "cfd-dem", "grains.rve=8;fines.parcels=64000",
 	  NULL, false, parcel_lads, NL(parcel_lads) },
 };
 

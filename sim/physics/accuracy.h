@@ -69,7 +69,7 @@ struct acc_case {
 	int ref_kind;           /* ACC_REF_EXACT or _CONVERGED: what the scene's reference is */
 };
 
-#define ACC_MAX_CASES 160
+#define ACC_MAX_CASES 256
 
 /* The bench's rungs, the reference of each scene first: --quick the
  * continuum-family ladders of a few seconds in all, else every tier.

@@ -130,6 +130,7 @@ static const struct conf_key keys[] = {
 	Q("grains", "step", UNITS_NONE, grains_step, "a fraction of the Rayleigh step such as 0.25"),
 	Q("grains", "grid", UNITS_NONE, grains_grid, "a side in median grain diameters such as 2.5"),
 	Q("grains", "seed", UNITS_NONE, grains_seed, "a whole number such as 7 (0: the tier's own)"),
+	Q("grains", "smooth", UNITS_NONE, grains_smooth, "a filter width in median grain diameters such as 2 (0: none)"),
 	Q("grains", "points", UNITS_NONE, grains_points, "a number of points per grain such as 64 (0: the exact overlap)"),
 	Q("fines", "seed", UNITS_NONE, fines_seed, "a whole number such as 7 (0: the tier's own)"),
 	Q("fines", "parcels", UNITS_NONE, parcels, "a number of parcels such as 4000"),
@@ -260,6 +261,7 @@ scene_defaults(struct scene *s)
 	s->grains_rve = 12;
 	s->grains_step = 0;             /* the tier's own */
 	s->grains_grid = 2.5;
+	s->grains_smooth = 0;           /* the cell average alone */
 	s->parcels = 4000;
 	s->pore_blocking = SCENE_BLOCK_OFF;    /* see tier_cfddem.c */
 	s->erosion = 0;                 /* off: see tier_cfddem.c */
@@ -595,9 +597,17 @@ validate(const struct scene *s, const char *text, char *err, size_t errlen)
 		return bad(&v, "grains", "step", s->grains_step, UNITS_NONE, "",
 			   "expected 0 (the tier's own) or a fraction of the Rayleigh "
 			   "step in 0.01..0.5");
-	if (!(s->grains_grid >= 1 && s->grains_grid <= 50))
+	/* a cell narrower than a grain only with [grains] smooth, whose
+	 * closure reads a filter fixed in grains, not the cell */
+	if (!(s->grains_grid >= (s->grains_smooth > 0 ? 0.5 : 1) && s->grains_grid <= 50))
 		return bad(&v, "grains", "grid", s->grains_grid, UNITS_NONE, "",
-			   "expected a cell side of 1 to 50 median grain diameters");
+			   s->grains_smooth > 0 ? "expected a cell side of 0.5 to 50 median "
+			   "grain diameters (with [grains] smooth)" : "expected a cell side of "
+			   "1 to 50 median grain diameters (0.5 with [grains] smooth)");
+	if (!(s->grains_smooth == 0 || (s->grains_smooth >= 0.5 && s->grains_smooth <= 20)))
+		return bad(&v, "grains", "smooth", s->grains_smooth, UNITS_NONE, "",
+			   "expected 0 (none) or a filter width of 0.5 to 20 median grain "
+			   "diameters");
 	if (!(s->grains_seed >= 0 && s->grains_seed <= 2147483647.0
 	      && s->grains_seed == floor(s->grains_seed)))
 		return bad(&v, "grains", "seed", s->grains_seed, UNITS_NONE, "",

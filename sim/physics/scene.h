@@ -211,6 +211,11 @@ struct scene {
 	double grains_rve;       /* -, the RVE's side in median grain diameters */
 	double grains_step;      /* -, the DEM step over the Rayleigh step (0: the tier's) */
 	double grains_grid;      /* -, the cfd-dem fluid cell's side in median diameters */
+	double grains_smooth;    /* -, cfd-dem: the fluid fraction filtered to this
+				  * width (standard deviation) in median diameters
+				  * whatever the cell, which then may be narrower
+				  * than 2 Sauter diameters; 0, the default: the
+				  * cell average alone */
 	double grains_seed;      /* -, the pack's random seed (0: the tier's own); another
 				  * seed is another realisation of the same pack */
 	double parcels;          /* -, cfd-dem parcels for the largest stage injection */

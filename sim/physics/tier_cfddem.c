@@ -30,7 +30,9 @@
  * The fluid.  The settled RVE's fluid fraction, by the exact sphere-cell
  * overlap (cfd.h CFD_FRAC_OVERLAP, the divided-volume variant), on a grid
  * of cells GRID_D50 (2.5) median diameters wide or more (and at least the
- * 2 Sauter diameters cfd.h requires).  The RVE's field is tiled along the
+ * 2 Sauter diameters cfd.h requires; with [grains] smooth the field is
+ * filtered by a Gaussian of that width in grains whatever the cell, cfd.h
+ * cfd_fraction_gauss, and the cell may be narrower).  The RVE's field is tiled along the
  * flow over the whole length L of the cell (round(L / side) tiles; the
  * tile is stretched by less than half a tile over L, a fraction being a
  * ratio of volumes), so that the inlet and outlet ports are the cell's
@@ -369,10 +371,16 @@ spec_from_scene(struct dem_cell_spec *c, const struct scene *s, char *err, size_
 	return 0;
 }
 
+/* Cells across an extent: [grains] grid median diameters wide or more,
+ * and at least 2 Sauter diameters when the closure reads the cell's own
+ * average (a cell must hold grains enough for its porosity to be the
+ * pack's); with [grains] smooth the closure reads the fraction filtered to
+ * a width fixed in grains, not the cell's, so the floor is the scene's
+ * grid alone (the bench's grid ladder, acc-grid.ini). */
 static int
-grid_n(double extent, double d50, double d32, double grid_d50)
+grid_n(double extent, double d50, double d32, double grid_d50, bool smoothed)
 {
-	int n = (int)floor(extent / fmax(grid_d50 * d50, 2.0 * d32));
+	int n = (int)floor(extent / fmax(grid_d50 * d50, smoothed ? 0.0 : 2.0 * d32));
 
 	return n < 1 ? 1 : n;
 }
@@ -526,8 +534,8 @@ fraction(struct cfdt *m)
 
 	if ((rc = retire(m)) < 0)
 		return rc;
-	nr[0] = nr[1] = grid_n(m->side, m->s.d50, m->d32, m->s.grains_grid);
-	nr[2] = grid_n(zhi - zlo, m->s.d50, m->d32, m->s.grains_grid);
+	nr[0] = nr[1] = grid_n(m->side, m->s.d50, m->d32, m->s.grains_grid, m->s.grains_smooth > 0);
+	nr[2] = grid_n(zhi - zlo, m->s.d50, m->d32, m->s.grains_grid, m->s.grains_smooth > 0);
 	nrc = (size_t)nr[0] * (size_t)nr[1] * (size_t)nr[2];
 	if (m->alpha_rve == NULL || memcmp(nr, m->n_rve, sizeof(nr)) != 0) {
 		/* the grid changes only with the number of cells across the width */
@@ -582,10 +590,20 @@ fraction(struct cfdt *m)
 			m->tr[k] = d->r[i];
 		}
 	/* [grains] points: the point count of the same fraction (the bench's
-	 * ladder of it converges to the exact overlap, the default) */
-	if ((rc = cfd_fraction(&pk, nr, m->s.grains_points > 0 ? CFD_FRAC_POINTS : CFD_FRAC_OVERLAP,
-			       (int)m->s.grains_points, m->alpha_rve, m->d_rve, m->err,
-			       sizeof(m->err))) < 0)
+	 * ladder of it converges to the exact overlap, the default).
+	 * [grains] smooth: the fraction filtered by a Gaussian of that width
+	 * in grains (cfd_fraction_gauss), periodic along x and y as the RVE
+	 * is, reflected at the slabs: the closure reads the same averaged
+	 * pack on every grid, which a finer grid only samples more finely
+	 * (the bench's grid ladder, acc-grid.ini) */
+	if (m->s.grains_smooth > 0)
+		rc = cfd_fraction_gauss(&pk, nr, m->s.grains_smooth * m->s.d50, m->alpha_rve,
+					m->d_rve, m->err, sizeof(m->err));
+	else
+		rc = cfd_fraction(&pk, nr, m->s.grains_points > 0 ? CFD_FRAC_POINTS : CFD_FRAC_OVERLAP,
+				  (int)m->s.grains_points, m->alpha_rve, m->d_rve, m->err,
+				  sizeof(m->err));
+	if (rc < 0)
 		return rc;
 	for (int k = 0; k < m->n[2]; k++)
 		for (int j = 0; j < m->n[1]; j++)
@@ -1449,10 +1467,12 @@ print_report(const struct cfdt *m)
 			"p90 %.4g, max %.4g\n", k ? "top   " : "bottom", r->emb[k].count,
 			r->touching[k], r->emb[k].mean * 1e6, r->emb[k].p10 * 1e6,
 			r->emb[k].p90 * 1e6, r->emb[k].max * 1e6);
-	fprintf(fp, "  fluid: %d x %d x %d cells (%.3g x %.3g x %.3g mm), fraction by the "
-		"exact overlap, drag %s; CG %d iterations, residual %.2g, div %.2g\n",
+	fprintf(fp, "  fluid: %d x %d x %d cells (%.3g x %.3g x %.3g mm), fraction by "
+		"%s, drag %s; CG %d iterations, residual %.2g, div %.2g\n",
 		m->n[0], m->n[1], m->n[2], m->Ls / m->n[0] * 1e3,
-		m->side / m->n[1] * 1e3, (m->zhi - m->zlo) / m->n[2] * 1e3, f->drag,
+		m->side / m->n[1] * 1e3, (m->zhi - m->zlo) / m->n[2] * 1e3,
+		m->s.grains_smooth > 0 ? "a Gaussian filter of the pack at the cell centres"
+		: m->s.grains_points > 0 ? "the point count" : "the exact overlap", f->drag,
 		f->cg_iters, f->cg_resid, f->div_max);
 	fprintf(fp, "  regime: %s: %s, %s (the planner: %s); pore Re up to %.3g in a cell, "
 		"k/h^2 up to %.2g, %zu open cells\n",

@@ -3,10 +3,12 @@ Pareto marks are the ones the errors and times give (recomputed here, per
 scene and quantity); the errors fall as the continuum grid refines; the
 three goals are printed, each with PASS or MISS; the plot program draws the
 CSV; a scene with fidelity = auto and a tolerance runs and names its choice.
-Bad options are one-line errors with exit 2.  The two keys the cfd-dem
-ladders step reach the tier: [grains] points (the point-in-cell count)
-converges to the exact overlap, and [fines] seed draws another parcel stream,
-the same one for the same seed.  Timings are printed, never asserted."""
+Bad options are one-line errors with exit 2.  --only SCENES with --csv
+replaces those scenes' rows of the file and keeps the others.  The keys the
+cfd-dem ladders step reach the tier: [grains] points (the point-in-cell
+count) converges to the exact overlap, [grains] smooth (the filtered
+fraction) lets cells below 2 d32, and [fines] seed draws another parcel
+stream, the same one for the same seed.  Timings are printed, never asserted."""
 import csv
 import io
 import math
@@ -149,6 +151,32 @@ e = fracsim("bench", "accuracy", "--quick", "--repeats", "1", "--csv",
             os.path.join(work, "no", "such", "dir.csv"))
 check(e.returncode == 1 and "--csv" in e.stderr, "an unwritable --csv: exit 1 naming it")
 
+# --only SCENES with --csv: those scenes' rungs run, and their rows replace
+# the same scenes' rows of the file, every other row kept as it was
+if os.path.exists(out):
+    keep = os.path.join(work, "merge.csv")
+    shutil.copy(out, keep)
+    with open(out) as f:
+        before = f.read().splitlines()
+    o = fracsim("bench", "accuracy", "--quick", "--repeats", "1", "--only", "acc-unsat",
+                "--csv", keep)
+    check(o.returncode == 0, "--only acc-unsat exits 0 (%s)" % o.stderr.strip()[-300:])
+    with open(keep) as f:
+        after = f.read().splitlines()
+    check(len(after) == len(before), "--only: as many rows as before (%d, %d)"
+          % (len(after), len(before)))
+    check([x for x in after if not x.startswith("acc-unsat.ini,")]
+          == [x for x in before if not x.startswith("acc-unsat.ini,")],
+          "--only: the other scenes' rows are the file's, line for line")
+    check(any(x.startswith("acc-unsat.ini,") for x in after), "--only: the scene's rows")
+    check("acc-herzig.ini" not in o.stdout.split("the goals on")[0],
+          "--only: the other scenes are not run")
+    e = fracsim("bench", "accuracy", "--only", "acc-nosuch", "--csv", os.path.join(work, "n.csv"))
+    check(e.returncode == 2 and len(e.stderr.strip().splitlines()) == 1
+          and "acc-nosuch" in e.stderr, "--only with no such scene: one line, exit 2: %r"
+          % e.stderr)
+    check(not os.path.exists(os.path.join(work, "n.csv.tmp")), "and no temporary file left")
+
 # under mpirun -np 2 the rungs spread over the ranks, and every column but
 # the timings (and the Pareto marks, which follow them) is the serial run's
 MPIRUN = shutil.which("mpirun")
@@ -209,6 +237,16 @@ if len(pt) == 3:
           "against %.3g at 8" % (e512, e8))
     check(pt[0]["width_mm"] == pt[1]["width_mm"] == pt[2]["width_mm"],
           "the pack is the same (the points are the fluid's only)")
+# [grains] smooth: the fraction filtered at 2 d50 lets the cell go below
+# the 2 d32 floor (1.2 d50 asked: floored at 2 d32 without the filter); the
+# pack is the same, kw moves by the averaging only (a few percent)
+sm = sweep("acc-grains.ini", "grid = 1.2\n\n[schedule]\nstress = 10 MPa\n",
+           "grains.smooth=0,2")
+if len(sm) == 2:
+    k0, k2 = (float(x["conductivity_um2cm"]) for x in sm)
+    print("# smooth: kw %.6g (cell average, 2 d32 cells), %.6g (filtered, 1.2 d50)" % (k0, k2))
+    check(sm[0]["width_mm"] == sm[1]["width_mm"], "smooth: the same pack")
+    check(k0 != k2 and abs(k2 / k0 - 1) < 0.1, "smooth: kw %.6g against %.6g" % (k2, k0))
 fs = sweep("acc-parcels.ini", "\n[fines]\nparcels = 200\n\n[schedule]\nhold = 10 s\n",
            "fines.seed=1,2,1")
 if len(fs) == 3:

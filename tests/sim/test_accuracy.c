@@ -490,20 +490,37 @@ test_ladder_seeds(void **state)
 	for (int t = 0; t < 2; t++)
 		for (int v = 0; v < 3; v++)
 			assert_int_equal(per[t][v], 8);
-	/* the parcel counts each on the same four parcel streams (fines.seed
-	 * 101..104, the pack held); the point counts on the one pack, against
-	 * the exact overlap (points 0) */
-	int parcels = 0, points = 0;
+	/* the parcel counts (a factor 4 apart) each on the same sixteen parcel
+	 * streams (fines.seed 101..116, the pack held), against one run of
+	 * 64000; the point counts on the one pack, against the exact overlap
+	 * (points 0); the grid, filtered at 2 d50, each rung finer than the
+	 * last, against 0.9 d50 */
+	int parcels = 0, points = 0, grids = 0;
+	double last_grid = INFINITY;
 
 	for (size_t i = 0; i < n; i++) {
 		const struct acc_case *r = &c[i];
 		char want[96];
 
-		if (strcmp(r->scene, "acc-parcels.ini") == 0 && !r->ref) {
+		if (strcmp(r->scene, "acc-parcels.ini") == 0 && r->ref)
+			assert_string_equal(r->set, "grains.rve=8;fines.parcels=64000");
+		else if (strcmp(r->scene, "acc-parcels.ini") == 0) {
 			snprintf(want, sizeof(want), "grains.rve=8;fines.parcels=%g;fines.seed=%d",
-				 r->value, 101 + parcels % 4);
+				 r->value, 101 + parcels % 16);
 			assert_string_equal(r->set, want);
+			assert_true(parcels % 16 != 0 || parcels == 0 || r->value == 4 * c[i - 1].value);
 			parcels++;
+		} else if (strcmp(r->scene, "acc-grid.ini") == 0) {
+			if (r->ref) {
+				assert_string_equal(r->set, "grains.rve=12;grains.smooth=2;grains.grid=0.9");
+				continue;
+			}
+			snprintf(want, sizeof(want), "grains.rve=12;grains.smooth=2;grains.grid=%g",
+				 r->value);
+			assert_string_equal(r->set, want);
+			assert_true(r->value < last_grid && r->value > 0.9);
+			last_grid = r->value;
+			grids++;
 		} else if (strcmp(r->scene, "acc-points.ini") == 0) {
 			if (r->ref) {
 				assert_string_equal(r->set, "grains.rve=12;grains.points=0");
@@ -516,8 +533,9 @@ test_ladder_seeds(void **state)
 			points++;
 		}
 	}
-	assert_int_equal(parcels, 5 * 4);
+	assert_int_equal(parcels, 3 * 16);
 	assert_int_equal(points, 5);
+	assert_int_equal(grids, 4);
 	nq = acc_ladder(true, c, ACC_MAX_CASES);
 	for (size_t i = 0; i < nq; i++)
 		assert_null(strstr(c[i].set, "grains."));

@@ -200,6 +200,62 @@ test_fraction_rejects_bad_input(void **state)
 	assert_true(fabs((1 - alpha[0]) * 8 / (2.0 / 3.0 * PI * 0.125) - 1) < 1e-12);
 }
 
+/* The Gaussian-filtered fraction (cfd_fraction_gauss) against numbers
+ * worked by hand, and its solid kept through a periodic face and a wall:
+ *   - at a sphere's centre with the filter's sigma equal to its radius,
+ *     the solid share is P(|X| < sigma) of a 3-D Gaussian, erf(1/sqrt 2)
+ *     - sqrt(2/pi) e^-1/2 = 0.682689 - 0.483941 = 0.198748;
+ *   - at 2 R off the centre of a ball of R = sigma, the closed form
+ *     1/2 [erf(-1/sqrt 2) + erf(3/sqrt 2)] - 1/(2 sqrt(2 pi))
+ *     [e^-1/2 - e^-9/2] = 0.157305 - 0.118769 = 0.038536;
+ *   - on a fine grid the cells' solid adds up to the sphere's volume,
+ *     wherever it sits (the periodic images and the mirror images at a
+ *     wall hand back what the filter spreads outside);
+ *   - a cell centre common to two grids gets the same value on both (the
+ *     field is the pack's, not the grid's). */
+static void
+test_gauss_filter(void **state)
+{
+	static double a[40 * 40 * 40], b[27];
+	double x = 0.0, y = 0.0, z = 0.0, r = 1.0;
+	struct cfd_pack pk = { .n = 1, .x = &x, .y = &y, .z = &z, .r = &r,
+			       .lo = { -5, -5, -5 }, .hi = { 5, 5, 5 }, .periodic = { 1, 1, 0 } };
+	int n1[3] = { 1, 1, 1 }, n[3] = { 40, 40, 40 };
+	char err[FR_ERRLEN];
+
+	(void)state;
+	/* one cell: its centre is the sphere's */
+	assert_int_equal(cfd_fraction_gauss(&pk, n1, 1.0, a, NULL, err, sizeof err), 0);
+	assert_true(fabs((1 - a[0]) - 0.198748) < 2e-6);
+	/* 5 cells of 2 along x: the centre of the cell at x = 2 is 2 R off */
+	int n5[3] = { 5, 1, 1 };
+	assert_int_equal(cfd_fraction_gauss(&pk, n5, 1.0, a, NULL, err, sizeof err), 0);
+	assert_true(fabs((1 - a[3]) - 0.038536) < 2e-6);
+	/* the solid kept: inside, across the periodic x face, against the wall */
+	const double at[3][3] = { { 0.3, -0.2, 0.1 }, { 4.6, 0.0, 0.0 }, { 0.0, 0.0, -4.2 } };
+	for (int k = 0; k < 3; k++) {
+		double sum = 0.0, v = 4.0 / 3.0 * PI, vc = 0.25 * 0.25 * 0.25;
+		x = at[k][0], y = at[k][1], z = at[k][2];
+		assert_int_equal(cfd_fraction_gauss(&pk, n, 0.6, a, NULL, err, sizeof err), 0);
+		for (size_t i = 0; i < 40 * 40 * 40; i++)
+			sum += (1 - a[i]) * vc;
+		printf("gauss filter, sphere at (%g, %g, %g): solid %.6f of its volume\n", x, y, z,
+		       sum / v);
+		assert_true(fabs(sum / v - 1) < 1e-3);
+	}
+	/* 3 and 9 cells over the box: cell 1 of 3 and cell 4 of 9 are both
+	 * centred on the origin */
+	{
+		int g3[3] = { 3, 3, 3 }, g9[3] = { 9, 9, 9 };
+		x = 0.4, y = -0.3, z = 0.2;
+		assert_int_equal(cfd_fraction_gauss(&pk, g3, 0.8, b, NULL, err, sizeof err), 0);
+		assert_int_equal(cfd_fraction_gauss(&pk, g9, 0.8, a, NULL, err, sizeof err), 0);
+		assert_true(fabs(b[1 + 3 * (1 + 3 * 1)] - a[4 + 9 * (4 + 9 * 4)]) < 1e-14);
+	}
+	assert_int_equal(cfd_fraction_gauss(&pk, n, 0.0, a, NULL, err, sizeof err), FR_EINVAL);
+	assert_non_null(strstr(err, "filter width"));
+}
+
 int
 main(void)
 {
@@ -209,6 +265,7 @@ main(void)
 		cmocka_unit_test(test_fraction_conserves_solid),
 		cmocka_unit_test(test_points_agree_with_overlap_in_large_cells),
 		cmocka_unit_test(test_fraction_rejects_bad_input),
+		cmocka_unit_test(test_gauss_filter),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
