@@ -242,6 +242,20 @@ test_grains(void **state)
 	bad_scene("[grains]\nrve = 2000\n", FR_ERANGE,
 		  ":2: [grains] rve = 2000: ", "expected a side of 4 to 1000");
 	bad_scene("[grains]\nrve = 8 mm\n", FR_EUNIT, ":2: [grains] rve = '8 mm': ", NULL);
+	/* [grains] smooth: 0 (none, the default) or 0.5..20 d50; a cell below
+	 * one grain only with it */
+	assert_true(s.grains_smooth == 0);
+	bad_scene("[grains]\nsmooth = 0.2\n", FR_ERANGE, ":2: [grains] smooth = 0.2: ",
+		  "expected 0 (none) or a filter width of 0.5 to 20 median grain diameters");
+	bad_scene("[grains]\ngrid = 0.9\n", FR_ERANGE, ":2: [grains] grid = 0.9: ",
+		  "expected a cell side of 1 to 50 median grain diameters (0.5 with [grains] smooth)");
+	bad_scene("[grains]\nsmooth = 2\ngrid = 0.4\n", FR_ERANGE, "[grains] grid = 0.4: ",
+		  "expected a cell side of 0.5 to 50 median grain diameters (with [grains] smooth)");
+	assert_int_equal(tc_tmpfile(path, sizeof path, "scene", "[grains]\nsmooth = 2\ngrid = 0.9\n"),
+			 0);
+	assert_int_equal(scene_load(&s, path, err, sizeof(err)), 0);
+	unlink(path);
+	assert_true(s.grains_smooth == 2 && s.grains_grid == 0.9);
 	/* the key moved: the old [numerics] dem_box is an unknown key now */
 	bad_scene("[numerics]\ndem_box = 8\n", FR_ENOTFOUND, ":2: [numerics] dem_box",
 		  "unknown key 'dem_box'");
