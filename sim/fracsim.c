@@ -1929,8 +1929,17 @@ cmd_bench_accuracy(int argc, char **argv)
 		printf("\nthe goals on %s with the rows of %s replaced (%zu rows)\n", csv, only,
 		       nm);
 		acc_goals(stdout, merged, nm, true);
-	} else
-		acc_goals(stdout, rows, n, !quick && only == NULL);
+	} else {
+		/* --only without --csv: goal 3 on the ladders that ran, if any */
+		bool grains = !quick;
+
+		if (only != NULL) {
+			grains = false;
+			for (size_t i = 0; i < n; i++)
+				grains = grains || strcmp(rows[i].tier, "cfd-dem") == 0;
+		}
+		acc_goals(stdout, rows, n, grains);
+	}
 	if (cf != NULL) {
 		rc = merged != NULL ? acc_close(cf, tmp, csv, merged, nm)
 				    : acc_close(cf, tmp, csv, rows, n);
