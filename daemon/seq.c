@@ -620,35 +620,34 @@ at_stress(struct seq *s, double t, const struct recipe_stage *g)
 }
 
 /* The rate step-down: with the pump running, a dp above rate_step_at x
- * max_dp, now or STEP_LEAD ticks ahead, lowers the rate by
- * rate_step_factor, not below rate_min.  Ahead is the dp at the pack's
- * present resistance growth: dp/Q grows by g a tick, and the dp is
- * extrapolated as dp g^STEP_LEAD.  While the flow changes, a dp reading
- * may reflect the flow at the tick's end or its mean over the tick (the
- * virtual rig's does: its pump start reads dp/Q x1.6 a tick on a clean
- * pack against the end's flow, x1.03 against the tick's mean), and the
- * wrong choice shows a growth that is the pump's, not the pack's; g is
- * the smaller of the two (Q the frame's flow, or the mean of it and the
- * last frame's), so only a growth both see steps ahead of the level.  A pack that plugs as its fines arrive
- * doubles its dp in a second; a step taken only once the level is passed
- * comes a tick too late, with the pump's flow still coming down, and
- * max_dp stops the test.  A steady or slowly drifting dp (g about 1) is
- * judged on its level alone.  A flow
- * still rising to the set point (a pump just started, as the first fines
- * arrive) counts: its dp can only grow as the flow comes up, so waiting
- * for the flow to settle would let a clogging pack run into max_dp
+ * max_dp, now or STEP_LEAD ticks ahead, lowers the rate by rate_step_factor,
+ * not below rate_min.  Ahead is the dp at the pack's present resistance
+ * growth: dp/Q grows by g a tick, and the dp is extrapolated as dp
+ * g^STEP_LEAD.  While the flow changes, a dp reading may reflect the flow at
+ * the tick's end or its mean over the tick (the virtual rig's does: its pump
+ * start reads dp/Q x1.6 a tick on a clean pack against the end's flow, x1.03
+ * against the tick's mean), and the wrong choice shows a growth that is the
+ * pump's, not the pack's; g is the smaller of the two (Q the frame's flow,
+ * or the mean of it and the last frame's), so only a growth both see steps
+ * ahead of the level.  A pack that plugs as its fines arrive doubles its dp
+ * in a second; a step taken only once the level is passed comes a tick too
+ * late, with the pump's flow still coming down, and max_dp stops the test.
+ * A steady or slowly drifting dp (g about 1) is judged on its level alone.
+ * A flow still rising to the set point (a pump just started, as the first
+ * fines arrive) counts: its dp can only grow as the flow comes up, so
+ * waiting for the flow to settle would let a clogging pack run into max_dp
  * unchecked.  A flow still above the set point (falling after an earlier
- * step) waits for the new rate's dp, unless dp climbs above what it was
- * at that step: then the pack is plugging faster than the pump's flow
- * comes down, and the next step cannot wait either.  It acts only on a frame below max_dp (safety_check_frame
- * comes first): a dp that jumps past max_dp within one tick still stops
- * the test.  kw = mu Q L / (W dp) does not depend on Q while the flow is
- * Darcy's, so the stage is measured at the lower rate, inside the
- * transducer's range: a stage at stress restarts its stability wait once
- * the new flow is established, so no window mixes two rates.  The stage
- * row keeps the rate it was measured at (flow_target), and the result its
- * measured mean flow.  At the floor the step-down says so once and does
- * nothing more: max_dp itself still stops the test. */
+ * step) waits for the new rate's dp, unless dp climbs above what it was at
+ * that step: then the pack is plugging faster than the pump's flow comes
+ * down, and the next step cannot wait either.  It acts only on a frame below
+ * max_dp (safety_check_frame comes first): a dp that jumps past max_dp
+ * within one tick still stops the test.  kw = mu Q L / (W dp) does not
+ * depend on Q while the flow is Darcy's, so the stage is measured at the
+ * lower rate, inside the transducer's range: a stage at stress restarts its
+ * stability wait once the new flow is established, so no window mixes two
+ * rates.  The stage row keeps the rate it was measured at (flow_target), and
+ * the result its measured mean flow.  At the floor the step-down says so
+ * once and does nothing more: max_dp itself still stops the test. */
 static int
 rate_step(struct seq *s, double t, const struct frame *f)
 {
