@@ -122,13 +122,23 @@ fines_drag_factor(double re)
 
 size_t fines_ngrains(const struct fines *f) { return f->ng; }
 
+/* The drag on a fine of d at a wall in a flow of speed u: O'Neill's wall
+ * factor wf times Stokes's 3 pi mu d u, with Schiller-Naumann's
+ * correction at the fine's Re.  The one force every adhesion balance of
+ * this module weighs (attachment, arches, drag release). */
+static double
+wall_drag(double wf, double mu, double rho, double d, double u)
+{
+	double re = rho * u * d / mu;
+
+	return wf * 3.0 * PI * mu * d * fines_drag_factor(re) * u;
+}
+
 int
 fines_drag_holds(double d_f, double f_adh, int held, double mu, double rho, double u,
 		 double wf)
 {
-	double re = rho * u * d_f / mu;
-	double fd = (wf > 0 ? wf : 1.7009) * 3.0 * PI * mu * d_f * fines_drag_factor(re) * u;
-	return (double)held * f_adh > fd;
+	return (double)held * f_adh > wall_drag(wf > 0 ? wf : 1.7009, mu, rho, d_f, u);
 }
 
 void
@@ -1298,9 +1308,8 @@ holds_at(const struct fines *f, double d_t, double um)
 {
 	double k = ceil(d_t / f->p.d_f * (1.0 - 1e-12));
 	double ut = um * (f->gref2 > 0 ? d_t * d_t / f->gref2 : 1.0);
-	double re = f->p.rho * ut * f->p.d_f / f->p.mu;
-	double fd = f->p.wall_factor * 3.0 * PI * f->p.mu * f->p.d_f * fines_drag_factor(re) * ut;
-	return k * fd <= 2.0 * f->fadh;
+
+	return k * wall_drag(f->p.wall_factor, f->p.mu, f->p.rho, f->p.d_f, ut) <= 2.0 * f->fadh;
 }
 
 /* The mean throat's speed in cell c of interstitial fluid u: |u|, over
@@ -1401,8 +1410,8 @@ decide(struct fines *f, size_t id, long g, const double n[3], const double x[3],
 	}
 	if ((cap & FINES_CAP_ATTACH) && collides(f, id, g, x, c)) {
 		double us = sqrt(dot(u, u));
-		double re = f->p.rho * us * df / f->p.mu;
-		double fd = f->p.wall_factor * 3.0 * PI * f->p.mu * df * fines_drag_factor(re) * us;
+		double fd = wall_drag(f->p.wall_factor, f->p.mu, f->p.rho, df, us);
+
 		if (f->fadh > fd && (!(f->p.u_detach > 0) || us < f->p.u_detach))
 			return FINES_ATTACH;
 	}
