@@ -560,17 +560,26 @@ run_stage(struct sim_tier *model, const struct scene *s, const struct plan *p,
  * closure stress: the fluid, not the pack, would hold the slabs apart
  * (the pistons lift), so no answer of any tier means anything.  Checked at
  * the end of each stage, where dp is largest (damage only grows within a
- * stage).  Tier-independent, so it is here and not in each tier. */
+ * stage), and before any tier is made with dp = 0: a back pressure alone
+ * above the closure lifts the pistons at any dp, and a grain tier would
+ * settle its pack first for nothing.  Tier-independent, so it is here and
+ * not in each tier. */
 static int
-lifted(const struct scene_stage *st, const struct cell_obs *o, int i, char *err,
-       size_t errlen)
+lifted(const struct scene_stage *st, double dp, int i, char *err, size_t errlen)
 {
-	if (!(st->flow > 0) || !(st->p_out + o->dp > st->stress))
+	if (!(st->flow > 0) || !(st->p_out + dp > st->stress))
 		return 0;
-	snprintf(err, errlen, "out of range: dp = %.4g MPa at stage %d: with the back "
-		 "pressure %.4g MPa it is above the closure stress %.4g MPa (the fluid "
-		 "would lift the pistons; expected p_out + dp <= stress: lower the flow "
-		 "or the viscosity)", o->dp / 1e6, i + 1, st->p_out / 1e6, st->stress / 1e6);
+	if (dp > 0)
+		snprintf(err, errlen, "out of range: dp = %.4g MPa at stage %d: with the back "
+			 "pressure %.4g MPa it is above the closure stress %.4g MPa (the fluid "
+			 "would lift the pistons; expected p_out + dp <= stress: lower the flow "
+			 "or the viscosity)", dp / 1e6, i + 1, st->p_out / 1e6, st->stress / 1e6);
+	else
+		snprintf(err, errlen, "out of range: dp = 0 MPa or more at stage %d: the back "
+			 "pressure %.4g MPa alone is above the closure stress %.4g MPa "
+			 "(the fluid would lift the pistons; expected p_out + dp <= "
+			 "stress: raise the stress or lower the back pressure)", i + 1,
+			 st->p_out / 1e6, st->stress / 1e6);
 	return FR_ERANGE;
 }
 
@@ -607,22 +616,12 @@ plan_run(const struct scene *s0, const struct plan *p,
 	int rc;
 
 	planned_scene(&s, s0, p, tier);
-	/* a stage whose back pressure alone is above its closure lifts the
-	 * pistons at any dp >= 0 (lifted, below): refused before a tier is
-	 * made, which on the grain tiers means a settled pack (32 CPU-s for
-	 * 1.5 mm grains on the dem tier, refused after it all the same) */
-	for (int i = 0; i < s.sched.n; i++) {
-		const struct scene_stage *st = &s.sched.st[i];
-
-		if (st->flow > 0 && st->p_out > st->stress) {
-			snprintf(err, errlen, "out of range: dp = 0 MPa or more at stage %d: the back "
-				 "pressure %.4g MPa alone is above the closure stress %.4g MPa "
-				 "(the fluid would lift the pistons; expected p_out + dp <= "
-				 "stress: raise the stress or lower the back pressure)", i + 1,
-				 st->p_out / 1e6, st->stress / 1e6);
-			return FR_ERANGE;
-		}
-	}
+	/* a back pressure alone above a stage's closure (lifted at dp = 0):
+	 * refused before a tier is made, which on the grain tiers means a
+	 * settled pack (32 CPU-s for 1.5 mm grains on the dem tier) */
+	for (int i = 0; i < s.sched.n; i++)
+		if ((rc = lifted(&s.sched.st[i], 0.0, i, err, errlen)) < 0)
+			return rc;
 	sig = calloc((size_t)s.cells, sizeof(double));
 	if (sig == NULL)
 		return FR_ENOMEM;
@@ -657,7 +656,7 @@ plan_run(const struct scene *s0, const struct plan *p,
 				 fr_strerror(rc), why[0] ? ": " : "", why);
 			goto out;
 		}
-		if ((rc = lifted(&s.sched.st[i], &r->obs, i, err, errlen)) < 0)
+		if ((rc = lifted(&s.sched.st[i], r->obs.dp, i, err, errlen)) < 0)
 			goto out;
 		summarize(r, sig, (size_t)s.cells, s.length / s.cells);
 		if (profile != NULL && i == s.sched.n - 1)
